@@ -1,0 +1,365 @@
+//! The exact integrator: within one contact state the system `y' = A_s y + g_s + b cos(omega tau)`
+//! is linear with constant coefficients, so
+//!
+//! ```text
+//! y(tau0 + s) = y_p(tau0 + s) + V exp(Lambda s) V^-1 (y(tau0) - y_p(tau0)),
+//! y_p(tau)    = -A_s^-1 g_s + Re(Y e^{i omega tau}),   (i omega I - A_s) Y = b,
+//! ```
+//!
+//! with `A_s = V Lambda V^-1` computed once per model, omega and contact state (faer's
+//! non-symmetric eigendecomposition). Complex-conjugate pairs are folded: only eigenvalues with
+//! `Im >= 0` are kept, the pair counted twice through its real part.
+//!
+//! # Contact switches
+//! The contact-node displacement `x_c(s)` of a piece is a closed-form sum of exponentials. A
+//! switch is a root of `g(s) = distance of x_c to the threshold`. From a point `s` with `g > 0`
+//! the step `u` solves `g + g' u - M u^2 / 2 = 0`, where `M` bounds `|g''|` on `[s, s + u]`:
+//! `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}` (every `Re lambda_j <= 0`, so
+//! the bound at `s` holds for the whole step). `g` stays positive on the step: no crossing can be
+//! missed, however close two crossings lie. Near a root the steps converge quadratically; once
+//! `g` is below the round-off level of its sum, one Newton step lands on the root.
+
+use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
+use crate::model::{ContactState, ModelError, System};
+use nalgebra::{Complex, DMatrix, DVector};
+
+type C64 = Complex<f64>;
+
+/// Limit on the number of root-search steps within one piece (far above what any piece needs;
+/// reaching it means the state left the physical range, reported as an error).
+const MAX_STEPS_PER_PIECE: usize = 1_000_000;
+
+/// Per contact state: the folded eigendecomposition and the particular solution.
+#[derive(Debug, Clone)]
+pub struct StateTable {
+    /// Representative eigenvalues (real ones and those with `Im > 0`).
+    pub lambda: Vec<C64>,
+    /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
+    pub weight: Vec<f64>,
+    /// Eigenvector columns of the representatives (2n x r).
+    pub vcols: DMatrix<C64>,
+    /// Rows of `V^-1` of the representatives (r x 2n).
+    pub vinv: DMatrix<C64>,
+    /// Constant part of the particular solution, `-A_s^-1 g_s` (2n).
+    pub y_const: DVector<f64>,
+    /// Harmonic amplitude `Y` of the particular solution (2n).
+    pub y_harm: DVector<C64>,
+    /// `|lambda_j|^2`.
+    lambda_abs2: Vec<f64>,
+    /// Contact-node row of the eigenvectors, `V[c, j]`.
+    xc_row: Vec<C64>,
+}
+
+impl StateTable {
+    fn new(sys: &System, s: ContactState, omega: f64) -> Result<StateTable, ModelError> {
+        let n = sys.ndof();
+        let a = sys.first_order_matrix(s)?;
+        let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| a[(i, j)]);
+        let eig = faer::linalg::solvers::Eigen::new_from_real(af.as_ref())
+            .map_err(|e| ModelError::Linalg(format!("eigendecomposition failed: {e:?}")))?;
+        let u = eig.U();
+        let sd = eig.S().column_vector();
+        let v = DMatrix::<C64>::from_fn(2 * n, 2 * n, |i, j| {
+            let z = u[(i, j)];
+            C64::new(z.re, z.im)
+        });
+        let vinv_full = v
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| ModelError::Linalg(format!("eigenvectors of state {s:?} are singular")))?;
+        let mut reps = Vec::new();
+        let mut weight = Vec::new();
+        for j in 0..2 * n {
+            let l = sd[j];
+            if l.im == 0.0 {
+                reps.push(j);
+                weight.push(1.0);
+            } else if l.im > 0.0 {
+                reps.push(j);
+                weight.push(2.0);
+            }
+        }
+        let folded: f64 = weight.iter().sum();
+        if folded as usize != 2 * n {
+            return Err(ModelError::Linalg(format!(
+                "eigenvalues of state {s:?} do not come in exact conjugate pairs"
+            )));
+        }
+        let r = reps.len();
+        let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
+        let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
+        let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
+        let c = sys.contact.dof;
+        let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
+        let lambda_abs2 = lambda.iter().map(|l| l.norm_sqr()).collect();
+
+        // Particular solution. Constant: K_s x = g_s e_c, v = 0.
+        let ks = sys.stiffness_in(s);
+        let mut y_const = DVector::zeros(2 * n);
+        let g = sys.contact_load(s);
+        if g != 0.0 {
+            let mut rhs = DVector::zeros(n);
+            rhs[c] = g;
+            let x = ks
+                .clone()
+                .lu()
+                .solve(&rhs)
+                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            y_const.rows_mut(0, n).copy_from(&x);
+        }
+        // Harmonic: (K_s - omega^2 M + i omega C) X = f, Y = (X, i omega X).
+        let dyn_m = DMatrix::<C64>::from_fn(n, n, |i, j| {
+            C64::new(ks[(i, j)] - omega * omega * sys.mass[(i, j)], omega * sys.damping[(i, j)])
+        });
+        let f = DVector::<C64>::from_fn(n, |i, _| C64::new(sys.force[i], 0.0));
+        let x = dyn_m.lu().solve(&f).ok_or_else(|| {
+            ModelError::Linalg(format!(
+                "dynamic stiffness is singular at omega = {omega} in state {s:?} (undamped resonance)"
+            ))
+        })?;
+        let iw = C64::new(0.0, omega);
+        let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
+        Ok(StateTable { lambda, weight, vcols, vinv, y_const, y_harm, lambda_abs2, xc_row })
+    }
+
+    /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
+    fn particular(&self, theta: f64, out: &mut DVector<f64>) {
+        let e = C64::from_polar(1.0, theta);
+        for i in 0..out.len() {
+            out[i] = self.y_const[i] + (self.y_harm[i] * e).re;
+        }
+    }
+}
+
+/// The exact integrator for one [`System`] at one forcing frequency.
+///
+/// Construction precomputes the three state tables (`O(n^3)`); each [`Integrator::step`] then
+/// costs `O(n r)` per piece start and `O(r)` per root-search step (`r ~ n` representatives), and
+/// allocates nothing.
+#[derive(Debug, Clone)]
+pub struct ExactIntegrator {
+    sys: System,
+    omega: f64,
+    t_period: f64,
+    tables: [StateTable; 3],
+    // Work buffers of the current piece.
+    z: Vec<C64>,
+    w: Vec<C64>,
+    yp: DVector<f64>,
+    r: DVector<f64>,
+    /// Number of root-search evaluations so far (diagnostics).
+    pub evaluations: u64,
+}
+
+/// Contact-node values of a piece at local time `s`.
+struct Probe {
+    x: f64,
+    v: f64,
+    /// Bound on `|x_c''|` from `s` onwards.
+    curv: f64,
+    /// Magnitude of the terms of the sum (round-off scale of `x`).
+    scale: f64,
+}
+
+impl ExactIntegrator {
+    /// Prepare the integrator of `sys` at forcing frequency `omega` (dimensionless).
+    ///
+    /// # Errors
+    /// [`IntegrateError::InvalidParameter`] for `omega <= 0` or non-finite;
+    /// [`IntegrateError::Model`] if a state's matrix cannot be decomposed or the dynamic
+    /// stiffness is singular (undamped resonance).
+    pub fn new(sys: &System, omega: f64) -> Result<ExactIntegrator, IntegrateError> {
+        check_omega(omega)?;
+        let tables = [
+            StateTable::new(sys, ContactState::Free, omega)?,
+            StateTable::new(sys, ContactState::Site1, omega)?,
+            StateTable::new(sys, ContactState::Site2, omega)?,
+        ];
+        let rmax = tables.iter().map(|t| t.lambda.len()).max().unwrap_or(0);
+        let n2 = 2 * sys.ndof();
+        Ok(ExactIntegrator {
+            sys: sys.clone(),
+            omega,
+            t_period: std::f64::consts::TAU / omega,
+            tables,
+            z: vec![C64::new(0.0, 0.0); rmax],
+            w: vec![C64::new(0.0, 0.0); rmax],
+            yp: DVector::zeros(n2),
+            r: DVector::zeros(n2),
+            evaluations: 0,
+        })
+    }
+
+    /// The state table of contact state `s`.
+    pub fn table(&self, s: ContactState) -> &StateTable {
+        &self.tables[s.index()]
+    }
+
+    /// Start a piece at `state`: modal coordinates `z = V^-1 (y - y_p)`, contact-row weights `w`.
+    fn start_piece(&mut self, state: &State) {
+        let tab = &self.tables[state.contact.index()];
+        tab.particular(self.omega * state.time.phase, &mut self.yp);
+        self.r.copy_from(&state.y);
+        self.r -= &self.yp;
+        let rcount = tab.lambda.len();
+        for k in 0..rcount {
+            let mut acc = C64::new(0.0, 0.0);
+            for i in 0..self.r.len() {
+                acc += tab.vinv[(k, i)] * self.r[i];
+            }
+            self.z[k] = acc;
+            self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
+        }
+    }
+
+    /// Contact-node displacement, velocity and curvature bound at local time `s` of the piece
+    /// started at phase `phase0` in state `st`.
+    fn probe(&mut self, st: ContactState, phase0: f64, s: f64) -> Probe {
+        self.evaluations += 1;
+        let tab = &self.tables[st.index()];
+        let c = self.sys.contact.dof;
+        let n = self.sys.ndof();
+        let e = C64::from_polar(1.0, self.omega * (phase0 + s));
+        let hx = tab.y_harm[c] * e;
+        let hv = tab.y_harm[n + c] * e;
+        let hmag = tab.y_harm[c].norm();
+        let mut x = tab.y_const[c] + hx.re;
+        let mut v = hv.re;
+        let mut curv = self.omega * self.omega * hmag;
+        let mut scale = tab.y_const[c].abs() + hmag;
+        for k in 0..tab.lambda.len() {
+            let l = tab.lambda[k];
+            let t = self.w[k] * (l * s).exp();
+            x += t.re;
+            v += (l * t).re;
+            let m = t.norm();
+            curv += m * tab.lambda_abs2[k];
+            scale += m;
+        }
+        Probe { x, v, curv, scale }
+    }
+
+    /// Full state at local time `s` of the current piece into `out`.
+    fn eval_state(&mut self, st: ContactState, phase0: f64, s: f64, out: &mut DVector<f64>) {
+        let tab = &self.tables[st.index()];
+        tab.particular(self.omega * (phase0 + s), out);
+        for k in 0..tab.lambda.len() {
+            let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
+            for i in 0..out.len() {
+                out[i] += (tab.vcols[(i, k)] * t).re;
+            }
+        }
+    }
+}
+
+/// Largest `u` such that `g + d u - m u^2 / 2 > 0` on `[0, u)` for `g >= 0` (infinite when the
+/// lower bound never reaches zero).
+fn safe_step(g: f64, d: f64, m: f64) -> f64 {
+    let g = g.max(0.0);
+    if m <= 0.0 {
+        return if d >= 0.0 { f64::INFINITY } else { g / -d };
+    }
+    let disc = (d * d + 2.0 * m * g).sqrt();
+    if d >= 0.0 {
+        (d + disc) / m
+    } else {
+        2.0 * g / (disc - d)
+    }
+}
+
+/// The thresholds a state can cross: (distance g, its derivative sign, target state).
+fn thresholds(st: ContactState, x: f64, v: f64, gap1: f64, gap2: f64) -> [(f64, f64, ContactState); 2] {
+    const NONE: (f64, f64, ContactState) = (f64::INFINITY, 0.0, ContactState::Free);
+    match st {
+        ContactState::Free => [(gap1 - x, -v, ContactState::Site1), (x + gap2, v, ContactState::Site2)],
+        ContactState::Site1 => [(x - gap1, v, ContactState::Free), NONE],
+        ContactState::Site2 => [(-gap2 - x, -v, ContactState::Free), NONE],
+    }
+}
+
+impl Integrator for ExactIntegrator {
+    fn system(&self) -> &System {
+        &self.sys
+    }
+
+    fn omega(&self) -> f64 {
+        self.omega
+    }
+
+    fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError> {
+        let s_end = state.time.until(until, self.t_period);
+        if s_end <= 0.0 {
+            return Ok(Step::Reached);
+        }
+        self.start_piece(state);
+        let st = state.contact;
+        let phase0 = state.time.phase;
+        let (gap1, gap2) = (self.sys.contact.gap1, self.sys.contact.gap2);
+        // Smallest step taken when the safe step degenerates (exact tangency): a few ulps of tau.
+        let h_min = 8.0 * f64::EPSILON * (1.0 + state.time.tau(self.t_period).abs());
+        let mut s = 0.0;
+        let mut hit: Option<(f64, ContactState)> = None;
+        for _ in 0..MAX_STEPS_PER_PIECE {
+            let p = self.probe(st, phase0, s);
+            if !(p.x.is_finite() && p.v.is_finite()) {
+                return Err(IntegrateError::NonFinite { tau: state.time.tau(self.t_period) + s });
+            }
+            // Round-off level of g: a few ulps of the largest term of the sum.
+            let tol = 16.0 * f64::EPSILON * (p.scale + gap1.max(gap2));
+            let mut h = f64::INFINITY;
+            for (g, d, target) in thresholds(st, p.x, p.v, gap1, gap2) {
+                if !g.is_finite() {
+                    continue;
+                }
+                if g <= tol && d < 0.0 {
+                    // At the root to round-off: one Newton step onto it.
+                    let se = s + g.max(0.0) / -d;
+                    if hit.is_none_or(|(sh, _)| se < sh) {
+                        hit = Some((se, target));
+                    }
+                } else {
+                    h = h.min(safe_step(g, d, p.curv));
+                }
+            }
+            if let Some((se, target)) = hit {
+                if se <= s_end {
+                    return Ok(Step::Contact(self.apply_switch(state, st, target, phase0, se)));
+                }
+                hit = None;
+            }
+            let h = h.max(h_min);
+            if s + h >= s_end {
+                // The whole remaining interval is free of crossings: land on `until` exactly.
+                let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
+                self.eval_state(st, phase0, s_end, &mut y);
+                state.y.copy_from(&y);
+                self.r = y;
+                state.time = until;
+                return Ok(Step::Reached);
+            }
+            s += h;
+        }
+        Err(IntegrateError::StepLimit { tau: state.time.tau(self.t_period), steps: MAX_STEPS_PER_PIECE })
+    }
+}
+
+impl ExactIntegrator {
+    fn apply_switch(&mut self, state: &mut State, from: ContactState, to: ContactState, phase0: f64, se: f64) -> Event {
+        let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
+        self.eval_state(from, phase0, se, &mut y);
+        state.y.copy_from(&y);
+        self.r = y;
+        let c = self.sys.contact.dof;
+        let n = self.sys.ndof();
+        // The switch lies on the threshold; pin x_c there (a round-off change) so the new piece
+        // starts exactly at g = 0.
+        let thr = match (from, to) {
+            (ContactState::Site1, _) | (_, ContactState::Site1) => self.sys.contact.gap1,
+            _ => -self.sys.contact.gap2,
+        };
+        state.y[c] = thr;
+        state.time = state.time.add(se, self.t_period);
+        state.contact = to;
+        Event::switch(from, to, state.time, self.t_period, thr, state.y[n + c])
+    }
+}

@@ -1,0 +1,199 @@
+//! The `vibroimpact` command line: one subcommand per task, `--json` for one JSON document on
+//! stdout, files written atomically, exit code 2 with a message on stderr for any error.
+
+use clap::{Args, Parser, Subcommand};
+use std::process::ExitCode;
+use vibroimpact::model::ModelConfig;
+use vibroimpact::scene::tasks::{run_modes, run_simulate, ModesReport, SimulateReport};
+use vibroimpact::scene::{apply_set, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
+
+#[derive(Parser)]
+#[command(name = "vibroimpact", version, about = "Vibro-impact dynamics and impact wear of loosely supported rods")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args, Clone)]
+struct ModelArgs {
+    /// Model: the FE beam or the s.d.o.f. oscillator.
+    #[arg(long, value_parser = ["beam", "sdof"])]
+    model: Option<String>,
+    /// Override a model value by its scene key, e.g. beam.elements=8, contact.node=4,
+    /// force.position_m=0.5, contact.gap1=1.3, sdof.zeta=0.01 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl ModelArgs {
+    fn apply(&self, cfg: &mut ModelConfig) -> Result<(), SceneError> {
+        if let Some(m) = &self.model {
+            apply_set(cfg, &format!("model={m}"))?;
+        }
+        for s in &self.set {
+            apply_set(cfg, s)?;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Eigenfrequencies of the beam without contact (FE and continuous).
+    Modes {
+        /// Number of elements (default 4, the paper's mesh).
+        #[arg(long)]
+        elements: Option<usize>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Integrate the model over forcing periods and report the contact switches.
+    Simulate {
+        /// Forcing frequency omega = Omega / omega0 (> 0).
+        #[arg(long)]
+        omega: f64,
+        /// Number of forcing periods (>= 1).
+        #[arg(long)]
+        periods: u64,
+        /// Periods at the start whose events are not reported.
+        #[arg(long, default_value_t = 0)]
+        transient: u64,
+        /// Integrator.
+        #[arg(long, value_enum, default_value_t = IntegratorKind::Exact)]
+        integrator: IntegratorKind,
+        /// Newmark step dtau (default T/256).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Start from the state in this JSON file ({"tau" or "period"+"phase", "x": [..], "v": [..]};
+        /// the "final" object of a previous --json output works).
+        #[arg(long)]
+        initial: Option<String>,
+        /// Write the contact-node trajectory (tau,x,v) to this CSV file.
+        #[arg(long)]
+        csv: Option<String>,
+        /// Trajectory samples per forcing period for --csv.
+        #[arg(long, default_value_t = 64)]
+        samples_per_period: u32,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scene file (model + task), see docs/scenes.md.
+    Run {
+        /// The scene file.
+        scene: String,
+        /// Override a model value of the scene (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn read_initial(path: &str) -> anyhow::Result<vibroimpact::scene::tasks::InitialState> {
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io { path: path.into(), message: e.to_string() })?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| SceneError::Malformed { source_name: path.into(), message: e.to_string() })?;
+    // Accept a whole `simulate --json` document as well as its "final" object.
+    let v = v.get("final").cloned().unwrap_or(v);
+    let v = strip_keys(v, &["tau"], &["period", "phase"]);
+    serde_json::from_value(v).map_err(|e| SceneError::Malformed { source_name: path.into(), message: e.to_string() }.into())
+}
+
+/// Drop `drop` keys when all `unless` keys are present (a "final" object holds both forms of time).
+fn strip_keys(mut v: serde_json::Value, drop: &[&str], unless: &[&str]) -> serde_json::Value {
+    if let Some(o) = v.as_object_mut() {
+        if unless.iter().all(|k| o.contains_key(*k)) {
+            for k in drop {
+                o.remove(*k);
+            }
+        }
+    }
+    v
+}
+
+fn dispatch(cmd: Command) -> anyhow::Result<()> {
+    match cmd {
+        Command::Modes { elements, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            if let Some(n) = elements {
+                apply_set(&mut cfg, &format!("beam.elements={n}"))?;
+            }
+            let r = run_modes(&cfg)?;
+            print_modes(&r, json)
+        }
+        Command::Simulate { omega, periods, transient, integrator, dt, initial, csv, samples_per_period, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let initial = initial.as_deref().map(read_initial).transpose()?;
+            let task = SimulateTask { omega, periods, integrator, dt, transient, initial, samples_per_period, csv };
+            simulate(&cfg, &task, json)
+        }
+        Command::Run { scene, set, json } => {
+            let mut sc = Scene::from_file(&scene)?;
+            for s in &set {
+                apply_set(&mut sc.model, s)?;
+            }
+            if !sc.description.is_empty() && !json {
+                println!("# {}", sc.description);
+            }
+            match &sc.task {
+                Task::Modes(_) => print_modes(&run_modes(&sc.model)?, json),
+                Task::Simulate(t) => simulate(&sc.model, t, json),
+            }
+        }
+    }
+}
+
+fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool) -> anyhow::Result<()> {
+    let r = run_simulate(cfg, task)?;
+    if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    print_simulate(&r, json)
+}
+
+fn print_modes(r: &ModesReport, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(r)?);
+        return Ok(());
+    }
+    println!("FE beam, {} elements: omega0 = {:.4} rad/s", r.elements, r.omega0_rad_s);
+    println!("{:>4} {:>14} {:>10} {:>16}", "mode", "FE (rad/s)", "ratio", "continuous");
+    for (i, (w, q)) in r.frequencies_rad_s.iter().zip(&r.ratios).enumerate() {
+        let c = r.continuous_rad_s.get(i).map(|c| format!("{c:16.4}")).unwrap_or_default();
+        println!("{:>4} {:>14.4} {:>10.4} {}", i + 1, w, q, c);
+    }
+    Ok(())
+}
+
+fn print_simulate(r: &SimulateReport, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(r)?);
+        return Ok(());
+    }
+    println!("omega = {}, T = {:.6}, integrator = {:?}", r.omega, r.period, r.integrator);
+    println!("{} contact switches, {} impacts on Sigma (site 1)", r.events.len(), r.section_velocities.len());
+    let tail: Vec<String> = r.section_velocities.iter().rev().take(8).rev().map(|v| format!("{v:.6}")).collect();
+    println!("last impact velocities on Sigma: [{}]", tail.join(", "));
+    let f = &r.final_state;
+    println!("final tau = {:.6}: x = {:?}", f.tau, f.x.iter().map(|x| (x * 1e6).round() / 1e6).collect::<Vec<_>>());
+    Ok(())
+}

@@ -1,0 +1,109 @@
+//! Eigenfrequencies: the FE generalized symmetric eigenproblem `K phi = omega^2 M phi`, and the
+//! frequency equation of the continuous Euler-Bernoulli beam with the same spring supports
+//! (the oracle the FE values converge to).
+
+use super::{BeamConfig, ModelError};
+use nalgebra::{DMatrix, Matrix4};
+
+/// Undamped eigenfrequencies in rad/s of `K phi = omega^2 M phi`, ascending.
+///
+/// Solved as the standard symmetric problem `L^-1 K L^-T` with `M = L L^T` (Cholesky).
+///
+/// # Errors
+/// [`ModelError::Linalg`] if `M` is not positive definite or `K` has a negative eigenvalue.
+pub fn eigenfrequencies(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Vec<f64>, ModelError> {
+    let chol = m
+        .clone()
+        .cholesky()
+        .ok_or_else(|| ModelError::Linalg("mass matrix is not positive definite".into()))?;
+    let l = chol.l();
+    let linv = l
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| ModelError::Linalg("Cholesky factor is singular".into()))?;
+    let a = &linv * k * linv.transpose();
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut w: Vec<f64> = Vec::with_capacity(eig.eigenvalues.len());
+    for &lam in eig.eigenvalues.iter() {
+        if lam < 0.0 {
+            return Err(ModelError::Linalg(format!("negative stiffness eigenvalue {lam}")));
+        }
+        w.push(lam.sqrt());
+    }
+    w.sort_by(f64::total_cmp);
+    Ok(w)
+}
+
+/// FE eigenfrequencies of the beam without contact in rad/s, ascending.
+///
+/// # Errors
+/// As [`eigenfrequencies`].
+pub fn beam_eigenfrequencies(b: &BeamConfig) -> Result<Vec<f64>, ModelError> {
+    let (m, k) = super::beam::assemble(b);
+    eigenfrequencies(&m, &k)
+}
+
+/// Determinant of the continuous beam's boundary-condition matrix at wavenumber `beta` (1/m),
+/// scaled by `exp(-2 beta L)` so that it stays finite; its roots are the eigen-wavenumbers.
+///
+/// `w(x) = A cos bx + B sin bx + C cosh bx + D sinh bx` with, at x = 0 (springs),
+/// `EI w''' = -k_tra w` and `EI w'' = k_rot w'`, and at x = L (free) `w'' = w''' = 0`.
+pub fn frequency_determinant(b: &BeamConfig, beta: f64) -> f64 {
+    let ei = b.flexural_rigidity;
+    let a = beta * b.length;
+    let (ca, sa) = (a.cos(), a.sin());
+    let e = (-a).exp();
+    // cosh and sinh times exp(-a): the hyperbolic columns scaled together with the whole det.
+    let (ch, sh) = (0.5 * (1.0 + e * e), 0.5 * (1.0 - e * e));
+    let (kt, kr) = (b.k_tra, b.k_rot);
+    let b3 = ei * beta.powi(3);
+    let b2 = ei * beta * beta;
+    // Rows: shear at 0, moment at 0, moment at L, shear at L. Columns A, B, C, D; the C and D
+    // columns are multiplied by exp(-a), which scales the determinant by exp(-2a) and keeps
+    // its sign.
+    let m = Matrix4::new(
+        kt, -b3, kt * e, b3 * e, //
+        -b2, -kr * beta, b2 * e, -kr * beta * e, //
+        -ca, -sa, ch, sh, //
+        sa, -ca, sh, ch,
+    );
+    // Normalize rows 1 and 2 so the magnitude is O(1) over the range of beta.
+    m.determinant() / ((kt + b3) * (b2 + kr * beta))
+}
+
+/// The first `count` eigenfrequencies in rad/s of the continuous beam with the same spring
+/// supports: roots of [`frequency_determinant`] located by a scan in `beta L` of step 0.01 and
+/// refined by bisection to round-off, `omega = beta^2 sqrt(EI / (rho A))`.
+pub fn continuous_eigenfrequencies(b: &BeamConfig, count: usize) -> Vec<f64> {
+    let l = b.length;
+    let mut out = Vec::with_capacity(count);
+    let step = 0.01 / l;
+    let mut lo = 1e-6 / l;
+    let mut dlo = frequency_determinant(b, lo);
+    while out.len() < count && lo * l < 1e3 {
+        let hi = lo + step;
+        let dhi = frequency_determinant(b, hi);
+        if dlo == 0.0 || dlo.signum() != dhi.signum() {
+            let (mut a, mut c, mut da) = (lo, hi, dlo);
+            for _ in 0..200 {
+                let mid = 0.5 * (a + c);
+                if mid <= a || mid >= c {
+                    break;
+                }
+                let dm = frequency_determinant(b, mid);
+                if dm.signum() == da.signum() {
+                    a = mid;
+                    da = dm;
+                } else {
+                    c = mid;
+                }
+            }
+            let beta = 0.5 * (a + c);
+            out.push(beta * beta * (b.flexural_rigidity / (b.density * b.area)).sqrt());
+        }
+        lo = hi;
+        dlo = dhi;
+    }
+    out
+}

@@ -1,0 +1,192 @@
+//! Scenes: a JSON file holding a model (the same keys as [`ModelConfig`]) and a task.
+//! The schema is documented in `docs/scenes.md`; `--set KEY=VALUE` overrides use the same keys.
+
+pub mod tasks;
+
+use crate::model::{ModelConfig, ModelError};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+pub use tasks::{IntegratorKind, ModesTask, SimulateTask, Task};
+
+/// Errors of scene parsing and option handling.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The scene is not valid JSON or does not match the schema.
+    #[error("malformed scene {source_name}: {message}")]
+    Malformed {
+        /// File name or `--set`.
+        source_name: String,
+        /// serde's message (with line and column).
+        message: String,
+    },
+    /// A `--set` key names no model value.
+    #[error("unknown key `{key}`; valid keys: {}", valid.join(", "))]
+    UnknownKey {
+        /// The key given.
+        key: String,
+        /// Every valid key.
+        valid: Vec<String>,
+    },
+    /// A value is out of range.
+    #[error("invalid value {value} for `{key}`: allowed {allowed}")]
+    InvalidValue {
+        /// The key or option.
+        key: String,
+        /// The value given.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS message.
+        message: String,
+    },
+}
+
+impl From<ModelError> for SceneError {
+    fn from(e: ModelError) -> Self {
+        match e {
+            ModelError::InvalidParameter { key, value, allowed } => SceneError::InvalidValue { key, value, allowed },
+            other => SceneError::InvalidValue { key: "model".into(), value: other.to_string(), allowed: "a model that can be assembled".into() },
+        }
+    }
+}
+
+/// A scene: what the paper's figure or study shows, the model, and the task.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// One line saying what the scene (or the paper's figure) shows.
+    #[serde(default)]
+    pub description: String,
+    /// The model; absent keys take the defaults of Table 1 / Appendix A.
+    #[serde(default)]
+    pub model: ModelConfig,
+    /// What to compute.
+    pub task: Task,
+}
+
+impl Scene {
+    /// Parse a scene from JSON text; `name` labels error messages.
+    ///
+    /// # Errors
+    /// [`SceneError::Malformed`] for invalid JSON, unknown keys or wrong types;
+    /// [`SceneError::InvalidValue`] for a value out of range.
+    pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = serde_json::from_str(text)
+            .map_err(|e| SceneError::Malformed { source_name: name.into(), message: e.to_string() })?;
+        scene.model.validate()?;
+        scene.task.validate()?;
+        Ok(scene)
+    }
+
+    /// Read and parse a scene file.
+    ///
+    /// # Errors
+    /// [`SceneError::Io`] if the file cannot be read, else as [`Scene::from_json`].
+    pub fn from_file(path: &str) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io { path: path.into(), message: e.to_string() })?;
+        Scene::from_json(&text, path)
+    }
+}
+
+/// Every `--set` key of a model: the dotted paths of the leaves of [`ModelConfig`].
+pub fn valid_keys() -> Vec<String> {
+    let v = serde_json::to_value(ModelConfig::default()).unwrap_or(Value::Null);
+    let mut out = Vec::new();
+    collect_leaves(&v, "", &mut out);
+    out
+}
+
+fn collect_leaves(v: &Value, prefix: &str, out: &mut Vec<String>) {
+    match v {
+        Value::Object(m) => {
+            for (k, child) in m {
+                let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                collect_leaves(child, &p, out);
+            }
+        }
+        _ => out.push(prefix.to_string()),
+    }
+}
+
+/// Apply one `KEY=VALUE` override to a model configuration, then validate it.
+///
+/// VALUE is read as JSON (`8`, `0.5`, `null`, `"sdof"`), or as a bare string when it is not JSON
+/// (`model=sdof`). Setting `force.node` clears `force.position_m` and vice versa.
+///
+/// # Errors
+/// [`SceneError::UnknownKey`] with the list of valid keys; [`SceneError::InvalidValue`] for a
+/// value of the wrong type or out of range (NaN and infinities included).
+pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
+    let (key, raw) = assignment.split_once('=').ok_or_else(|| SceneError::InvalidValue {
+        key: assignment.into(),
+        value: String::new(),
+        allowed: "KEY=VALUE".into(),
+    })?;
+    let key = key.trim();
+    let raw = raw.trim();
+    let valid = valid_keys();
+    if !valid.iter().any(|k| k == key) {
+        return Err(SceneError::UnknownKey { key: key.into(), valid });
+    }
+    let value: Value = match serde_json::from_str(raw) {
+        Ok(v) => v,
+        Err(_) => {
+            if let Ok(x) = raw.parse::<f64>() {
+                // Parses as a number but is not JSON: NaN or an infinity.
+                return Err(SceneError::InvalidValue { key: key.into(), value: x.to_string(), allowed: "a finite number".into() });
+            }
+            Value::String(raw.into())
+        }
+    };
+    let mut tree = serde_json::to_value(*cfg).map_err(|e| SceneError::Malformed { source_name: "--set".into(), message: e.to_string() })?;
+    let parts: Vec<&str> = key.split('.').collect();
+    {
+        let mut node = &mut tree;
+        for p in &parts[..parts.len() - 1] {
+            node = node.get_mut(*p).ok_or_else(|| SceneError::UnknownKey { key: key.into(), valid: valid.clone() })?;
+        }
+        let last = parts[parts.len() - 1];
+        let obj = node.as_object_mut().ok_or_else(|| SceneError::UnknownKey { key: key.into(), valid: valid.clone() })?;
+        if !value.is_null() {
+            if key == "force.node" {
+                obj.insert("position_m".into(), Value::Null);
+            } else if key == "force.position_m" {
+                obj.insert("node".into(), Value::Null);
+            }
+        }
+        obj.insert(last.into(), value);
+    }
+    let new: ModelConfig = serde_json::from_value(tree).map_err(|e| SceneError::InvalidValue {
+        key: key.into(),
+        value: raw.into(),
+        allowed: format!("a value of the right type ({e})"),
+    })?;
+    new.validate()?;
+    *cfg = new;
+    Ok(())
+}
+
+/// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename,
+/// so that an interrupted run leaves either the old file or the complete new one.
+///
+/// # Errors
+/// [`SceneError::Io`] if the file cannot be written.
+pub fn write_atomic(path: &str, contents: &[u8]) -> Result<(), SceneError> {
+    let io = |e: std::io::Error| SceneError::Io { path: path.into(), message: e.to_string() };
+    let p = std::path::Path::new(path);
+    let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, contents).map_err(io)?;
+    std::fs::rename(&tmp, p).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
+}

@@ -1,0 +1,301 @@
+//! Tasks a scene or the command line can run, and their reports (serialized as the `--json`
+//! documents of the CLI).
+
+use super::SceneError;
+use crate::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Time};
+use crate::model::{modes, ModelConfig, ModelKind};
+use serde::{Deserialize, Serialize};
+
+/// Which integrator a simulation uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Closed-form pieces with exact contact-switch location (default).
+    #[default]
+    Exact,
+    /// Newmark average acceleration with the step cut at contact switches.
+    Newmark,
+}
+
+/// A task of a scene, tagged by `kind`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Task {
+    /// Eigenfrequencies of the beam without contact.
+    Modes(ModesTask),
+    /// A time integration from rest or from a given state.
+    Simulate(SimulateTask),
+}
+
+impl Task {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field and its allowed range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        match self {
+            Task::Modes(_) => Ok(()),
+            Task::Simulate(s) => s.validate(),
+        }
+    }
+}
+
+/// `modes`: the FE eigenfrequencies (and, for comparison, the continuous beam's).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModesTask {}
+
+/// Report of the `modes` task (`vibroimpact modes --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct ModesReport {
+    /// Number of elements.
+    pub elements: usize,
+    /// The fundamental eigenfrequency omega0 in rad/s (the time scale of eq. 1).
+    pub omega0_rad_s: f64,
+    /// All FE eigenfrequencies in rad/s, ascending.
+    pub frequencies_rad_s: Vec<f64>,
+    /// `frequencies_rad_s / omega0`: the dimensionless eigenfrequencies.
+    pub ratios: Vec<f64>,
+    /// The first four eigenfrequencies of the continuous beam with the same supports, rad/s.
+    pub continuous_rad_s: Vec<f64>,
+}
+
+/// Compute the [`ModesReport`] of a beam configuration.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] if the beam is invalid or its matrices cannot be factorized.
+pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
+    let mut beam_cfg = *cfg;
+    beam_cfg.model = ModelKind::Beam;
+    beam_cfg.validate()?;
+    let f = modes::beam_eigenfrequencies(&cfg.beam)?;
+    let w0 = f[0];
+    Ok(ModesReport {
+        elements: cfg.beam.elements,
+        omega0_rad_s: w0,
+        ratios: f.iter().map(|w| w / w0).collect(),
+        frequencies_rad_s: f,
+        continuous_rad_s: modes::continuous_eigenfrequencies(&cfg.beam, 4),
+    })
+}
+
+/// A state to start from: time as `(period, phase)` or as `tau`, and `x`, `v` of every dof.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialState {
+    /// Forcing-period index (with `phase`); takes precedence over `tau`.
+    #[serde(default)]
+    pub period: Option<u64>,
+    /// Phase within the period, `[0, T)`.
+    #[serde(default)]
+    pub phase: Option<f64>,
+    /// Dimensionless time (used when `period`/`phase` are absent; default 0).
+    #[serde(default)]
+    pub tau: Option<f64>,
+    /// Displacements, one per dof (x = X / X0).
+    pub x: Vec<f64>,
+    /// Velocities, one per dof (v = dx / dtau).
+    pub v: Vec<f64>,
+}
+
+/// `simulate`: integrate `periods` forcing periods.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulateTask {
+    /// Forcing frequency omega = Omega / omega0, > 0.
+    pub omega: f64,
+    /// Number of forcing periods to integrate, >= 1.
+    pub periods: u64,
+    /// Integrator (default `exact`).
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Newmark step dtau (default `T / 256`); ignored by the exact integrator.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Periods whose events are not reported (default 0): a transient to discard.
+    #[serde(default)]
+    pub transient: u64,
+    /// Start state (default: from rest at tau = 0).
+    #[serde(default)]
+    pub initial: Option<InitialState>,
+    /// Samples per forcing period of the optional trajectory CSV (default 64).
+    #[serde(default = "default_samples")]
+    pub samples_per_period: u32,
+    /// Write the contact-node trajectory `tau,x,v` to this CSV file (not stored otherwise).
+    #[serde(default)]
+    pub csv: Option<String>,
+}
+
+fn default_samples() -> u32 {
+    64
+}
+
+impl SimulateTask {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field and its allowed range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let bad = |key: &str, value: String, allowed: &str| SceneError::InvalidValue { key: key.into(), value, allowed: allowed.into() };
+        if !(self.omega.is_finite() && self.omega > 0.0) {
+            return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
+        }
+        if self.periods == 0 {
+            return Err(bad("periods", "0".into(), "an integer >= 1"));
+        }
+        if self.periods > 1_000_000_000 {
+            return Err(bad("periods", self.periods.to_string(), "an integer <= 1e9"));
+        }
+        if let Some(dt) = self.dt {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(bad("dt", dt.to_string(), "a finite number > 0"));
+            }
+        }
+        if self.transient >= self.periods {
+            return Err(bad("transient", self.transient.to_string(), &format!("an integer < periods ({})", self.periods)));
+        }
+        if self.samples_per_period == 0 || self.samples_per_period > 100_000 {
+            return Err(bad("samples_per_period", self.samples_per_period.to_string(), "an integer in 1..=100000"));
+        }
+        Ok(())
+    }
+}
+
+/// The final state of a simulation (also accepted back as an [`InitialState`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct FinalState {
+    /// Dimensionless time.
+    pub tau: f64,
+    /// Forcing-period index.
+    pub period: u64,
+    /// Phase within the period.
+    pub phase: f64,
+    /// Displacements (x = X / X0).
+    pub x: Vec<f64>,
+    /// Velocities (v = dx / dtau).
+    pub v: Vec<f64>,
+}
+
+/// Report of the `simulate` task (`vibroimpact simulate --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulateReport {
+    /// Forcing frequency omega.
+    pub omega: f64,
+    /// Forcing period T = 2 pi / omega.
+    pub period: f64,
+    /// Integrator used.
+    pub integrator: IntegratorKind,
+    /// Contact switches after the transient.
+    pub events: Vec<Event>,
+    /// Impact velocities on the impact section Sigma (site 1, entering) after the transient.
+    pub section_velocities: Vec<f64>,
+    /// The state at the end.
+    #[serde(rename = "final")]
+    pub final_state: FinalState,
+    /// The trajectory CSV text, when asked for (written by the caller, not serialized).
+    #[serde(skip)]
+    pub csv: Option<String>,
+}
+
+fn initial_state(cfg: &ModelConfig, sys: &crate::model::System, t: &SimulateTask) -> Result<State, SceneError> {
+    let Some(init) = &t.initial else { return Ok(State::at_rest(sys)) };
+    let n = sys.ndof();
+    if init.x.len() != n || init.v.len() != n {
+        return Err(SceneError::InvalidValue {
+            key: "initial.x/initial.v".into(),
+            value: format!("{} and {} values", init.x.len(), init.v.len()),
+            allowed: format!("{n} values each (the model's degrees of freedom, model = {:?})", cfg.model),
+        });
+    }
+    if let Some(bad) = init.x.iter().chain(init.v.iter()).find(|z| !z.is_finite()) {
+        return Err(SceneError::InvalidValue { key: "initial".into(), value: bad.to_string(), allowed: "finite numbers".into() });
+    }
+    let tp = std::f64::consts::TAU / t.omega;
+    let time = match (init.period, init.phase, init.tau) {
+        (Some(k), ph, _) => {
+            let ph = ph.unwrap_or(0.0);
+            if !(ph.is_finite() && (0.0..tp).contains(&ph)) {
+                return Err(SceneError::InvalidValue { key: "initial.phase".into(), value: ph.to_string(), allowed: format!("[0, T) with T = {tp}") });
+            }
+            Time { period: k, phase: ph }
+        }
+        (None, _, tau) => {
+            let tau = tau.unwrap_or(0.0);
+            if !(tau.is_finite() && tau >= 0.0) {
+                return Err(SceneError::InvalidValue { key: "initial.tau".into(), value: tau.to_string(), allowed: "a finite number >= 0".into() });
+            }
+            Time::ZERO.add(tau, tp)
+        }
+    };
+    Ok(State::new(sys, time, &init.x, &init.v))
+}
+
+/// Run a simulation.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] for bad input; integration failures are reported as
+/// [`crate::Error::Integrate`].
+pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateReport, crate::Error> {
+    t.validate()?;
+    let sys = cfg.build()?;
+    let mut state = initial_state(cfg, &sys, t)?;
+    let tp = std::f64::consts::TAU / t.omega;
+    let mut integ: Box<dyn Integrator> = match t.integrator {
+        IntegratorKind::Exact => Box::new(ExactIntegrator::new(&sys, t.omega)?),
+        IntegratorKind::Newmark => Box::new(NewmarkIntegrator::new(&sys, t.omega, t.dt.unwrap_or(tp / 256.0))?),
+    };
+    let start = state.time.period;
+    let keep_from = Time::period_start(start + t.transient);
+    let end = Time::period_start(start + t.periods);
+    let mut events = Vec::new();
+    let mut section = Vec::new();
+    let mut record = |e: &Event, _s: &State| {
+        if e.time >= keep_from {
+            if e.is_impact_section() {
+                section.push(e.v);
+            }
+            events.push(*e);
+        }
+    };
+    let csv = if t.csv.is_some() {
+        let mut text = String::from("tau,x,v\n");
+        let c = sys.contact.dof;
+        let n = sys.ndof();
+        let m = t.samples_per_period as u64;
+        let push = |text: &mut String, s: &State| {
+            use std::fmt::Write;
+            let _ = writeln!(text, "{:.12},{:.12e},{:.12e}", s.time.tau(tp), s.y[c], s.y[n + c]);
+        };
+        push(&mut text, &state);
+        for k in start..start + t.periods {
+            for j in 1..=m {
+                let target = if j == m { Time::period_start(k + 1) } else { Time { period: k, phase: tp * j as f64 / m as f64 } };
+                if target <= state.time {
+                    continue;
+                }
+                run_until(integ.as_mut(), &mut state, target, &mut record)?;
+                push(&mut text, &state);
+            }
+        }
+        Some(text)
+    } else {
+        run_until(integ.as_mut(), &mut state, end, &mut record)?;
+        None
+    };
+    let n = sys.ndof();
+    Ok(SimulateReport {
+        omega: t.omega,
+        period: tp,
+        integrator: t.integrator,
+        events,
+        section_velocities: section,
+        final_state: FinalState {
+            tau: state.time.tau(tp),
+            period: state.time.period,
+            phase: state.time.phase,
+            x: state.y.rows(0, n).iter().copied().collect(),
+            v: state.y.rows(n, n).iter().copied().collect(),
+        },
+        csv,
+    })
+}
