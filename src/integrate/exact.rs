@@ -46,6 +46,8 @@ pub struct StateTable {
     pub y_harm: DVector<C64>,
     /// `|lambda_j|^2`.
     lambda_abs2: Vec<f64>,
+    /// `|Y_c|`, the amplitude of the contact-node harmonic response.
+    hmag: f64,
     /// Contact-node row of the eigenvectors, `V[c, j]`.
     xc_row: Vec<C64>,
 }
@@ -119,7 +121,8 @@ impl StateTable {
         })?;
         let iw = C64::new(0.0, omega);
         let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
-        Ok(StateTable { lambda, weight, vcols, vinv, y_const, y_harm, lambda_abs2, xc_row })
+        let hmag = y_harm[c].norm();
+        Ok(StateTable { lambda, weight, vcols, vinv, y_const, y_harm, lambda_abs2, hmag, xc_row })
     }
 
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
@@ -145,6 +148,13 @@ pub struct ExactIntegrator {
     // Work buffers of the current piece.
     z: Vec<C64>,
     w: Vec<C64>,
+    /// `|w_k|` of the current piece.
+    wmag: Vec<f64>,
+    /// Terms of the current piece still above the drop level (indices into the table).
+    active: Vec<usize>,
+    /// Upper bounds on the dropped terms' contributions to `x_c` and to `|x_c''|`.
+    dropped_x: f64,
+    dropped_curv: f64,
     yp: DVector<f64>,
     r: DVector<f64>,
     /// Number of root-search evaluations so far (diagnostics).
@@ -184,6 +194,10 @@ impl ExactIntegrator {
             tables,
             z: vec![C64::new(0.0, 0.0); rmax],
             w: vec![C64::new(0.0, 0.0); rmax],
+            wmag: vec![0.0; rmax],
+            active: Vec::with_capacity(rmax),
+            dropped_x: 0.0,
+            dropped_curv: 0.0,
             yp: DVector::zeros(n2),
             r: DVector::zeros(n2),
             evaluations: 0,
@@ -209,12 +223,23 @@ impl ExactIntegrator {
             }
             self.z[k] = acc;
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
+            self.wmag[k] = self.w[k].norm();
         }
+        self.active.clear();
+        self.active.extend(0..rcount);
+        self.dropped_x = 0.0;
+        self.dropped_curv = 0.0;
     }
 
     /// Contact-node displacement, velocity and curvature bound at local time `s` of the piece
-    /// started at phase `phase0` in state `st`.
+    /// started at phase `phase0` in state `st`. Successive calls within a piece must have
+    /// non-decreasing `s`: a term whose magnitude bound `|w_k| e^{Re lambda_k s}` has fallen below
+    /// `DROP` times the sum's scale (with its curvature `|lambda_k|^2` times that) is dropped for
+    /// the rest of the piece, its bounds kept in `dropped_x` and `dropped_curv` (every
+    /// `Re lambda_k <= 0`, so they stay bounds).
     fn probe(&mut self, st: ContactState, phase0: f64, s: f64) -> Probe {
+        /// Relative size below which a decayed term no longer changes `x_c` at double precision.
+        const DROP: f64 = 1e-18;
         self.evaluations += 1;
         let tab = &self.tables[st.index()];
         let c = self.sys.contact.dof;
@@ -222,19 +247,33 @@ impl ExactIntegrator {
         let e = C64::from_polar(1.0, self.omega * (phase0 + s));
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;
-        let hmag = tab.y_harm[c].norm();
+        let hmag = tab.hmag;
         let mut x = tab.y_const[c] + hx.re;
         let mut v = hv.re;
-        let mut curv = self.omega * self.omega * hmag;
-        let mut scale = tab.y_const[c].abs() + hmag;
-        for k in 0..tab.lambda.len() {
+        let mut curv = self.omega * self.omega * hmag + self.dropped_curv;
+        let mut scale = tab.y_const[c].abs() + hmag + self.dropped_x;
+        let mut i = 0;
+        while i < self.active.len() {
+            let k = self.active[i];
             let l = tab.lambda[k];
-            let t = self.w[k] * (l * s).exp();
+            let er = (l.re * s).exp();
+            let m = self.wmag[k] * er;
+            let l2 = tab.lambda_abs2[k];
+            if m * (1.0 + l2) < DROP * scale.max(1.0) {
+                self.dropped_x += m;
+                self.dropped_curv += m * l2;
+                curv += m * l2;
+                scale += m;
+                self.active.swap_remove(i);
+                continue;
+            }
+            let (sn, cs) = (l.im * s).sin_cos();
+            let t = self.w[k] * C64::new(er * cs, er * sn);
             x += t.re;
             v += (l * t).re;
-            let m = t.norm();
-            curv += m * tab.lambda_abs2[k];
+            curv += m * l2;
             scale += m;
+            i += 1;
         }
         Probe { x, v, curv, scale }
     }
