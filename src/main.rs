@@ -53,19 +53,19 @@ enum Command {
     /// Integrate the model over forcing periods and report the contact switches.
     Simulate {
         /// Forcing frequency omega = Omega / omega0 (> 0).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         omega: f64,
         /// Number of forcing periods (>= 1).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         periods: u64,
         /// Periods at the start whose events are not reported.
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
         transient: u64,
         /// Integrator.
         #[arg(long, value_enum, default_value_t = IntegratorKind::Exact)]
         integrator: IntegratorKind,
         /// Newmark step dtau (default T/256).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         dt: Option<f64>,
         /// Start from the state in this JSON file ({"tau" or "period"+"phase", "x": [..], "v": [..]};
         /// the "final" object of a previous --json output works).
@@ -75,7 +75,7 @@ enum Command {
         #[arg(long)]
         csv: Option<String>,
         /// Trajectory samples per forcing period for --csv.
-        #[arg(long, default_value_t = 64)]
+        #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
         samples_per_period: u32,
         #[command(flatten)]
         model: ModelArgs,
@@ -108,12 +108,14 @@ fn main() -> ExitCode {
 }
 
 fn read_initial(path: &str) -> anyhow::Result<vibroimpact::scene::tasks::InitialState> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io { path: path.into(), message: e.to_string() })?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| SceneError::Malformed { source_name: path.into(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read --initial file: {e}") })?;
+    let malformed = |e: serde_json::Error| SceneError::Malformed { source_name: format!("--initial file {path}"), message: e.to_string() };
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(malformed)?;
     // Accept a whole `simulate --json` document as well as its "final" object.
     let v = v.get("final").cloned().unwrap_or(v);
     let v = strip_keys(v, &["tau"], &["period", "phase"]);
-    serde_json::from_value(v).map_err(|e| SceneError::Malformed { source_name: path.into(), message: e.to_string() }.into())
+    serde_json::from_value(v).map_err(|e| malformed(e).into())
 }
 
 /// Drop `drop` keys when all `unless` keys are present (a "final" object holds both forms of time).
@@ -144,29 +146,39 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
             let task = SimulateTask { omega, periods, integrator, dt, transient, initial, samples_per_period, csv };
-            simulate(&cfg, &task, json)
+            simulate(&cfg, &task, json, || {})
         }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
             for s in &set {
                 apply_set(&mut sc.model, s)?;
             }
-            if !sc.description.is_empty() && !json {
-                println!("# {}", sc.description);
-            }
+            // Compute first: a failing scene prints nothing on stdout, not even its description.
+            let heading = || {
+                if !sc.description.is_empty() && !json {
+                    println!("# {}", sc.description);
+                }
+            };
             match &sc.task {
-                Task::Modes(_) => print_modes(&run_modes(&sc.model)?, json),
-                Task::Simulate(t) => simulate(&sc.model, t, json),
+                Task::Modes(_) => {
+                    let r = run_modes(&sc.model)?;
+                    heading();
+                    print_modes(&r, json)
+                }
+                Task::Simulate(t) => simulate(&sc.model, t, json, heading),
             }
         }
     }
 }
 
-fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool) -> anyhow::Result<()> {
+/// Run a simulation, write its CSV, then call `heading` and print the report: nothing reaches
+/// stdout or the CSV path unless the whole run succeeded.
+fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool, heading: impl FnOnce()) -> anyhow::Result<()> {
     let r = run_simulate(cfg, task)?;
     if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
         write_atomic(path, text.as_bytes())?;
     }
+    heading();
     print_simulate(&r, json)
 }
 

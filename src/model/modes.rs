@@ -7,29 +7,32 @@ use nalgebra::{DMatrix, Matrix4};
 
 /// Undamped eigenfrequencies in rad/s of `K phi = omega^2 M phi`, ascending.
 ///
-/// Solved as the standard symmetric problem `L^-1 K L^-T` with `M = L L^T` (Cholesky).
+/// Solved as the standard symmetric problem `L^-1 M L^-T psi = mu psi` with `K = L L^T`
+/// (Cholesky) and `omega = mu^-1/2`: the low modes are the largest `mu`, so they are computed to
+/// relative round-off even when the fine meshes and stiff support springs make `K` ill
+/// conditioned (factoring `M` instead floors the fundamental at ~3e-8 relative with 64 elements).
 ///
 /// # Errors
-/// [`ModelError::Linalg`] if `M` is not positive definite or `K` has a negative eigenvalue.
+/// [`ModelError::Linalg`] if `K` is not positive definite (an unsupported beam) or `M` singular.
 pub fn eigenfrequencies(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Vec<f64>, ModelError> {
-    let chol = m
+    let chol = k
         .clone()
         .cholesky()
-        .ok_or_else(|| ModelError::Linalg("mass matrix is not positive definite".into()))?;
+        .ok_or_else(|| ModelError::Linalg("stiffness matrix is not positive definite".into()))?;
     let l = chol.l();
     let linv = l
         .clone()
         .try_inverse()
         .ok_or_else(|| ModelError::Linalg("Cholesky factor is singular".into()))?;
-    let a = &linv * k * linv.transpose();
+    let a = &linv * m * linv.transpose();
     let a = (&a + a.transpose()) * 0.5;
     let eig = a.symmetric_eigen();
     let mut w: Vec<f64> = Vec::with_capacity(eig.eigenvalues.len());
-    for &lam in eig.eigenvalues.iter() {
-        if lam < 0.0 {
-            return Err(ModelError::Linalg(format!("negative stiffness eigenvalue {lam}")));
+    for &mu in eig.eigenvalues.iter() {
+        if mu <= 0.0 {
+            return Err(ModelError::Linalg(format!("mass matrix has a non-positive eigenvalue {mu}")));
         }
-        w.push(lam.sqrt());
+        w.push(1.0 / mu.sqrt());
     }
     w.sort_by(f64::total_cmp);
     Ok(w)

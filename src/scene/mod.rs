@@ -12,10 +12,10 @@ pub use tasks::{IntegratorKind, ModesTask, SimulateTask, Task};
 /// Errors of scene parsing and option handling.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    /// The scene is not valid JSON or does not match the schema.
-    #[error("malformed scene {source_name}: {message}")]
+    /// The scene (or `--initial` file) is not valid JSON or does not match the schema.
+    #[error("malformed {source_name}: {message}")]
     Malformed {
-        /// File name or `--set`.
+        /// What was read: `scene <file>`, `--initial file <file>` or `--set`.
         source_name: String,
         /// serde's message (with line and column).
         message: String,
@@ -79,7 +79,7 @@ impl Scene {
     /// [`SceneError::InvalidValue`] for a value out of range.
     pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
         let scene: Scene = serde_json::from_str(text)
-            .map_err(|e| SceneError::Malformed { source_name: name.into(), message: e.to_string() })?;
+            .map_err(|e| SceneError::Malformed { source_name: format!("scene {name}"), message: e.to_string() })?;
         scene.model.validate()?;
         scene.task.validate()?;
         Ok(scene)
@@ -90,7 +90,8 @@ impl Scene {
     /// # Errors
     /// [`SceneError::Io`] if the file cannot be read, else as [`Scene::from_json`].
     pub fn from_file(path: &str) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io { path: path.into(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read scene file: {e}") })?;
         Scene::from_json(&text, path)
     }
 }
@@ -125,8 +126,8 @@ fn collect_leaves(v: &Value, prefix: &str, out: &mut Vec<String>) {
 /// value of the wrong type or out of range (NaN and infinities included).
 pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
     let (key, raw) = assignment.split_once('=').ok_or_else(|| SceneError::InvalidValue {
-        key: assignment.into(),
-        value: String::new(),
+        key: "--set".into(),
+        value: format!("`{assignment}`"),
         allowed: "KEY=VALUE".into(),
     })?;
     let key = key.trim();
@@ -138,9 +139,10 @@ pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
     let value: Value = match serde_json::from_str(raw) {
         Ok(v) => v,
         Err(_) => {
-            if let Ok(x) = raw.parse::<f64>() {
+            if let (Ok(x), false) = (raw.parse::<f64>(), key == "model") {
                 // Parses as a number but is not JSON: NaN or an infinity.
-                return Err(SceneError::InvalidValue { key: key.into(), value: x.to_string(), allowed: "a finite number".into() });
+                let allowed = finite_range(cfg, key).unwrap_or_else(|| "a finite number".into());
+                return Err(SceneError::InvalidValue { key: key.into(), value: x.to_string(), allowed });
             }
             Value::String(raw.into())
         }
@@ -173,18 +175,36 @@ pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
     Ok(())
 }
 
+/// The allowed range of a numeric key, as its own validation states it: found by setting a
+/// finite stand-in outside every range (`-f64::MAX`, or `u64::MAX` for integer keys). `None`
+/// when the key takes any finite number or the chosen model ignores it.
+fn finite_range(cfg: &ModelConfig, key: &str) -> Option<String> {
+    [format!("{:e}", -f64::MAX), u64::MAX.to_string()].iter().find_map(|stand_in| {
+        let mut probe = *cfg;
+        match apply_set(&mut probe, &format!("{key}={stand_in}")) {
+            Err(SceneError::InvalidValue { key: k, allowed, .. }) if k == key && !allowed.starts_with("a value of the right type") => {
+                Some(allowed)
+            }
+            _ => None,
+        }
+    })
+}
+
 /// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename,
 /// so that an interrupted run leaves either the old file or the complete new one.
 ///
 /// # Errors
 /// [`SceneError::Io`] if the file cannot be written.
 pub fn write_atomic(path: &str, contents: &[u8]) -> Result<(), SceneError> {
-    let io = |e: std::io::Error| SceneError::Io { path: path.into(), message: e.to_string() };
+    let io = |e: std::io::Error| SceneError::Io { path: path.into(), message: format!("cannot write: {e}") };
     let p = std::path::Path::new(path);
     let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
     let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(io)?;
+    std::fs::write(&tmp, contents).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })?;
     std::fs::rename(&tmp, p).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         io(e)

@@ -200,15 +200,18 @@ pub struct SimulateReport {
 fn initial_state(cfg: &ModelConfig, sys: &crate::model::System, t: &SimulateTask) -> Result<State, SceneError> {
     let Some(init) = &t.initial else { return Ok(State::at_rest(sys)) };
     let n = sys.ndof();
-    if init.x.len() != n || init.v.len() != n {
-        return Err(SceneError::InvalidValue {
-            key: "initial.x/initial.v".into(),
-            value: format!("{} and {} values", init.x.len(), init.v.len()),
-            allowed: format!("{n} values each (the model's degrees of freedom, model = {:?})", cfg.model),
-        });
-    }
-    if let Some(bad) = init.x.iter().chain(init.v.iter()).find(|z| !z.is_finite()) {
-        return Err(SceneError::InvalidValue { key: "initial".into(), value: bad.to_string(), allowed: "finite numbers".into() });
+    let model = serde_json::to_value(cfg.model).ok().and_then(|m| m.as_str().map(String::from)).unwrap_or_default();
+    for (key, vals) in [("initial.x", &init.x), ("initial.v", &init.v)] {
+        if vals.len() != n {
+            return Err(SceneError::InvalidValue {
+                key: key.into(),
+                value: format!("of length {}", vals.len()),
+                allowed: format!("length {n} (one value per degree of freedom of model = {model})"),
+            });
+        }
+        if let Some(bad) = vals.iter().find(|z| !z.is_finite()) {
+            return Err(SceneError::InvalidValue { key: key.into(), value: bad.to_string(), allowed: "finite numbers".into() });
+        }
     }
     let tp = std::f64::consts::TAU / t.omega;
     let time = match (init.period, init.phase, init.tau) {
