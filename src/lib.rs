@@ -7,7 +7,8 @@
 //!
 //! The pipeline runs one way (`docs/architecture.md`):
 //! [`model`] (FE beam, s.d.o.f., modes) -> [`integrate`] (exact and Newmark integrators with
-//! contact-switch location) -> [`scene`] (JSON scenes and tasks) -> the `vibroimpact` binary.
+//! contact-switch location) -> [`poincare`] (sections, return maps, Jacobians) -> [`orbit`]
+//! (Newton, Floquet multipliers) -> [`scene`] (JSON scenes and tasks) -> the `vibroimpact` binary.
 //!
 //! ```
 //! use vibroimpact::model::ModelConfig;
@@ -26,6 +27,8 @@
 
 pub mod integrate;
 pub mod model;
+pub mod orbit;
+pub mod poincare;
 pub mod scene;
 
 /// The crate's error: one variant per module, joined with `#[from]`.
@@ -37,6 +40,12 @@ pub enum Error {
     /// An integration failed.
     #[error(transparent)]
     Integrate(#[from] integrate::IntegrateError),
+    /// A Poincaré map failed.
+    #[error(transparent)]
+    Poincare(#[from] poincare::PoincareError),
+    /// A periodic-orbit solve failed.
+    #[error(transparent)]
+    Orbit(#[from] orbit::OrbitError),
     /// A scene or option is malformed.
     #[error(transparent)]
     Scene(#[from] scene::SceneError),

@@ -4,8 +4,8 @@
 use clap::{Args, Parser, Subcommand};
 use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
-use vibroimpact::scene::tasks::{run_modes, run_simulate, ModesReport, SimulateReport};
-use vibroimpact::scene::{apply_set, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
+use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
+use vibroimpact::scene::{apply_set, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
 #[derive(Parser)]
 #[command(name = "vibroimpact", version, about = "Vibro-impact dynamics and impact wear of loosely supported rods")]
@@ -107,27 +107,23 @@ fn main() -> ExitCode {
     }
 }
 
-fn read_initial(path: &str) -> anyhow::Result<vibroimpact::scene::tasks::InitialState> {
+fn read_initial(path: &str) -> anyhow::Result<InitialState> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read --initial file: {e}") })?;
-    let malformed = |e: serde_json::Error| SceneError::Malformed { source_name: format!("--initial file {path}"), message: e.to_string() };
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(malformed)?;
-    // Accept a whole `simulate --json` document as well as its "final" object.
-    let v = v.get("final").cloned().unwrap_or(v);
-    let v = strip_keys(v, &["tau"], &["period", "phase"]);
-    serde_json::from_value(v).map_err(|e| malformed(e).into())
-}
-
-/// Drop `drop` keys when all `unless` keys are present (a "final" object holds both forms of time).
-fn strip_keys(mut v: serde_json::Value, drop: &[&str], unless: &[&str]) -> serde_json::Value {
-    if let Some(o) = v.as_object_mut() {
-        if unless.iter().all(|k| o.contains_key(*k)) {
-            for k in drop {
-                o.remove(*k);
-            }
-        }
+    let source = format!("--initial file {path}");
+    // Accept a whole `simulate --json` document as well as its "final" object (whose `tau` is
+    // ignored in favour of `period` and `phase`).
+    #[derive(serde::Deserialize)]
+    struct Document {
+        #[serde(rename = "final")]
+        final_state: InitialState,
     }
-    v
+    let v: serde_json::Value = parse_json(&text, &source)?;
+    if v.get("final").is_some() {
+        Ok(parse_json::<Document>(&text, &source)?.final_state)
+    } else {
+        Ok(parse_json::<InitialState>(&text, &source)?)
+    }
 }
 
 fn dispatch(cmd: Command) -> anyhow::Result<()> {

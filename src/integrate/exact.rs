@@ -44,6 +44,12 @@ pub struct StateTable {
     pub y_const: DVector<f64>,
     /// Harmonic amplitude `Y` of the particular solution (2n).
     pub y_harm: DVector<C64>,
+    /// The first-order matrix `A_s` (2n x 2n).
+    pub a: DMatrix<f64>,
+    /// Constant load `g_s` of the first-order system (contact pre-load, 2n).
+    pub g: DVector<f64>,
+    /// Harmonic load amplitude `b` of the first-order system (`M^-1 f` in the velocity rows).
+    pub b: DVector<f64>,
     /// `|lambda_j|^2`.
     lambda_abs2: Vec<f64>,
     /// `|Y_c|`, the amplitude of the contact-node harmonic response.
@@ -122,7 +128,16 @@ impl StateTable {
         let iw = C64::new(0.0, omega);
         let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
         let hmag = y_harm[c].norm();
-        Ok(StateTable { lambda, weight, vcols, vinv, y_const, y_harm, lambda_abs2, hmag, xc_row })
+        let minv = sys.mass.clone().lu();
+        let mut g_vec = DVector::zeros(2 * n);
+        let mut b_vec = DVector::zeros(2 * n);
+        let mut unit = DVector::zeros(n);
+        unit[c] = g;
+        let mg = minv.solve(&unit).ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let mf = minv.solve(&sys.force).ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        g_vec.rows_mut(n, n).copy_from(&mg);
+        b_vec.rows_mut(n, n).copy_from(&mf);
+        Ok(StateTable { lambda, weight, vcols, vinv, y_const, y_harm, a, g: g_vec, b: b_vec, lambda_abs2, hmag, xc_row })
     }
 
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
@@ -157,6 +172,10 @@ pub struct ExactIntegrator {
     dropped_curv: f64,
     yp: DVector<f64>,
     r: DVector<f64>,
+    /// Accumulated state-transition matrix `d y(now) / d y(reset)` when tracking is on.
+    stm: Option<DMatrix<f64>>,
+    stm_piece: DMatrix<f64>,
+    stm_tmp: DMatrix<f64>,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
 }
@@ -200,6 +219,9 @@ impl ExactIntegrator {
             dropped_curv: 0.0,
             yp: DVector::zeros(n2),
             r: DVector::zeros(n2),
+            stm: None,
+            stm_piece: DMatrix::zeros(n2, n2),
+            stm_tmp: DMatrix::zeros(n2, n2),
             evaluations: 0,
         })
     }
@@ -207,6 +229,48 @@ impl ExactIntegrator {
     /// The state table of contact state `s`.
     pub fn table(&self, s: ContactState) -> &StateTable {
         &self.tables[s.index()]
+    }
+
+    /// Start (or stop) accumulating the state-transition matrix `Phi = d y(now) / d y(start)`
+    /// over the following steps; starting resets it to the identity. Off by default: no
+    /// Jacobian work is done unless asked.
+    ///
+    /// Across a contact switch `Phi` is continued without a jump: the saltation matrix
+    /// `S = I + (f+ - f-) n^T / (n^T f-)` is the identity because the contact force
+    /// `-k_c (x_c - x1)` vanishes on the threshold, so `f+ = f-` there.
+    pub fn track_stm(&mut self, on: bool) {
+        let n2 = 2 * self.sys.ndof();
+        self.stm = on.then(|| DMatrix::identity(n2, n2));
+    }
+
+    /// The accumulated state-transition matrix, if tracking is on.
+    pub fn stm(&self) -> Option<&DMatrix<f64>> {
+        self.stm.as_ref()
+    }
+
+    /// The vector field `y' = A_s y + g_s + b cos(omega tau)` at `state` (eq. 1, first order).
+    pub fn vector_field(&self, state: &State) -> DVector<f64> {
+        let tab = &self.tables[state.contact.index()];
+        &tab.a * &state.y + &tab.g + &tab.b * (self.omega * state.time.phase).cos()
+    }
+
+    /// Multiply the accumulated STM by the piece's `Phi(s) = Re(V e^{Lambda s} V^-1)`.
+    fn accumulate_stm(&mut self, st: ContactState, s: f64) {
+        let Some(acc) = self.stm.as_mut() else { return };
+        let tab = &self.tables[st.index()];
+        let n2 = acc.nrows();
+        self.stm_piece.fill(0.0);
+        for k in 0..tab.lambda.len() {
+            let e = (tab.lambda[k] * s).exp() * tab.weight[k];
+            for j in 0..n2 {
+                let rj = tab.vinv[(k, j)] * e;
+                for i in 0..n2 {
+                    self.stm_piece[(i, j)] += (tab.vcols[(i, k)] * rj).re;
+                }
+            }
+        }
+        self.stm_piece.mul_to(acc, &mut self.stm_tmp);
+        std::mem::swap(acc, &mut self.stm_tmp);
     }
 
     /// Start a piece at `state`: modal coordinates `z = V^-1 (y - y_p)`, contact-row weights `w`.
@@ -374,6 +438,7 @@ impl Integrator for ExactIntegrator {
                 state.y.copy_from(&y);
                 self.r = y;
                 state.time = until;
+                self.accumulate_stm(st, s_end);
                 return Ok(Step::Reached);
             }
             s += h;
@@ -388,6 +453,7 @@ impl ExactIntegrator {
         self.eval_state(from, phase0, se, &mut y);
         state.y.copy_from(&y);
         self.r = y;
+        self.accumulate_stm(from, se);
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
         // The switch lies on the threshold; pin x_c there (a round-off change) so the new piece

@@ -78,8 +78,7 @@ impl Scene {
     /// [`SceneError::Malformed`] for invalid JSON, unknown keys or wrong types;
     /// [`SceneError::InvalidValue`] for a value out of range.
     pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
-        let scene: Scene = serde_json::from_str(text)
-            .map_err(|e| SceneError::Malformed { source_name: format!("scene {name}"), message: e.to_string() })?;
+        let scene: Scene = parse_json(text, &format!("scene {name}"))?;
         scene.model.validate()?;
         scene.task.validate()?;
         Ok(scene)
@@ -94,6 +93,90 @@ impl Scene {
             .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read scene file: {e}") })?;
         Scene::from_json(&text, path)
     }
+}
+
+/// Parse JSON text into `T`. A value of the wrong type, an unknown or missing field is reported
+/// with the dotted path of the value at fault (`model.beam.elements`) before serde's message and
+/// position.
+///
+/// # Errors
+/// [`SceneError::Malformed`] labelled with `source_name`.
+pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str) -> Result<T, SceneError> {
+    serde_json::from_str(text).map_err(|e| {
+        let msg = e.to_string();
+        let at = match e.classify() {
+            // Reported at the closing brace of the object that lacks the field: locate that object.
+            serde_json::error::Category::Data if msg.starts_with("missing field") => json_path_at(text, e.line(), e.column() + 1),
+            serde_json::error::Category::Data => json_path_at(text, e.line(), e.column()),
+            _ if msg.starts_with("number out of range") => json_path_at(text, e.line(), e.column()),
+            _ => None,
+        };
+        let message = match at {
+            Some(path) => format!("at `{path}`: {e}"),
+            None => e.to_string(),
+        };
+        SceneError::Malformed { source_name: source_name.into(), message }
+    })
+}
+
+/// The dotted path (`model.beam.elements`, `initial.x[2]`) of the value being read when serde
+/// stopped at 1-based `line`, `column` (the last character it consumed) of the JSON `text`, from
+/// a scan of the text before that character; `None` at the top level. Errors inside the
+/// internally tagged `task` are raised after its closing brace and are located at `task`.
+fn json_path_at(text: &str, line: usize, column: usize) -> Option<String> {
+    enum Frame {
+        Object { key: Option<String>, expect_key: bool },
+        Array(usize),
+    }
+    let line_start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
+    let end = (line_start + column.saturating_sub(1)).min(text.len());
+    let bytes = &text.as_bytes()[..end];
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                if let Some(Frame::Object { key, expect_key: expect @ true }) = stack.last_mut() {
+                    *key = Some(String::from_utf8_lossy(&bytes[start..i.min(bytes.len())]).into_owned());
+                    *expect = false;
+                }
+            }
+            b'{' => stack.push(Frame::Object { key: None, expect_key: true }),
+            b'[' => stack.push(Frame::Array(0)),
+            b'}' | b']' => {
+                stack.pop();
+            }
+            b',' => match stack.last_mut() {
+                Some(Frame::Object { key, expect_key }) => {
+                    *key = None;
+                    *expect_key = true;
+                }
+                Some(Frame::Array(n)) => *n += 1,
+                None => {}
+            },
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for f in &stack {
+        match f {
+            Frame::Object { key: Some(k), .. } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Frame::Object { key: None, .. } => break,
+            Frame::Array(n) => path.push_str(&format!("[{n}]")),
+        }
+    }
+    (!path.is_empty()).then_some(path)
 }
 
 /// Every `--set` key of a model: the dotted paths of the leaves of [`ModelConfig`].

@@ -1,0 +1,369 @@
+//! Periodic orbits: fixed points of `P^k` (eq. 5) by a globally convergent Newton method, their
+//! Floquet multipliers, stability and mirror symmetry (paper Sections 3.2 and 4.1).
+//!
+//! Unknowns are the section's reduced coordinates `u` (see [`crate::poincare`]). The residual is
+//! `F(u) = P^k(u) - u` with, on Sigma, the time row `tau^ - tau - 2 pi n / omega` (eq. 5), `n` the
+//! number of forcing periods the orbit spans. Newton steps `J p = -F` (`J = DP^k - I`, analytic)
+//! are globalized by a backtracking line search on `f = |F|^2 / 2` (Armijo constant 1e-4, quadratic
+//! then cubic backtracking bounded to `[0.1, 0.5]` of the previous step, as in the paper's ref. [30],
+//! Numerical Recipes' `lnsrch`); a trial point off the section (`v_c <= 0`) or without impact is
+//! rejected by halving the step.
+
+use crate::integrate::{run_until, Event, State, Time};
+use crate::model::System;
+use crate::poincare::{PoincareError, PoincareMap, SectionKind};
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::Serialize;
+
+/// Errors of the orbit solver.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OrbitError {
+    /// The map failed (no impact, integration failure).
+    #[error(transparent)]
+    Map(#[from] PoincareError),
+    /// Newton did not converge.
+    #[error("Newton did not converge: {iterations} iterations, residual {residual:.3e}")]
+    NewtonDiverged {
+        /// Iterations done.
+        iterations: usize,
+        /// Last residual `|F|_inf`.
+        residual: f64,
+    },
+    /// The Newton matrix `DP^k - I` is singular (a multiplier at exactly +1).
+    #[error("singular Newton matrix at iteration {iteration}")]
+    Singular {
+        /// Iteration.
+        iteration: usize,
+    },
+    /// The eigenvalue solver failed.
+    #[error("eigenvalue computation failed")]
+    Eigen,
+}
+
+/// Settings of the Newton solver (defaults in brackets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonSettings {
+    /// Converged when `|F|_inf <= tol * max(1, |u|_inf)` (1e-11: a few hundred ulps of the
+    /// coordinates, reached in one or two quadratic steps once Newton is close).
+    pub tol: f64,
+    /// Maximum Newton iterations (50).
+    pub max_iter: usize,
+    /// Maximum step length relative to `max(|u|_2, dim)` (100, Numerical Recipes' `STPMX`).
+    pub max_step: f64,
+}
+
+impl Default for NewtonSettings {
+    fn default() -> Self {
+        NewtonSettings { tol: 1e-11, max_iter: 50, max_step: 100.0 }
+    }
+}
+
+/// Diagnostics of a converged solve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShootInfo {
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final `|F|_inf`.
+    pub residual: f64,
+}
+
+/// A periodic orbit: a fixed point of `P^k` spanning `periods` forcing periods.
+#[derive(Debug, Clone)]
+pub struct Orbit {
+    /// The section the orbit was solved on.
+    pub section: SectionKind,
+    /// Map iterates `k` of the fixed point (on Sigma_t equal to `periods`).
+    pub k: usize,
+    /// Forcing periods `n` the orbit spans (its period is `n T`).
+    pub periods: u64,
+    /// The fixed point as a state on the section.
+    pub start: State,
+    /// Its reduced coordinates.
+    pub coords: DVector<f64>,
+    /// Jacobian of `P^k` at the fixed point.
+    pub jacobian: DMatrix<f64>,
+    /// Floquet multipliers (eigenvalues of the Jacobian), by decreasing modulus.
+    pub multipliers: Vec<Complex<f64>>,
+    /// Impact velocities on Sigma (site 1 entering) along one period of the orbit, in time order.
+    pub section_velocities: Vec<f64>,
+    /// Impact velocities on site 2 (entering, `v < 0`) along one period of the orbit.
+    pub site2_velocities: Vec<f64>,
+    /// Contact switches along one period of the orbit.
+    pub events: Vec<Event>,
+    /// True if the orbit is its own mirror image (x -> -x, tau -> tau + T/2); needs equal gaps.
+    pub symmetric: bool,
+}
+
+impl Orbit {
+    /// Largest multiplier modulus.
+    pub fn spectral_radius(&self) -> f64 {
+        self.multipliers.iter().map(|m| m.norm()).fold(0.0, f64::max)
+    }
+
+    /// Stable if every multiplier lies inside the unit circle.
+    pub fn stable(&self) -> bool {
+        self.spectral_radius() < 1.0
+    }
+
+    /// Impacts on Sigma per orbit period.
+    pub fn impacts(&self) -> usize {
+        self.section_velocities.len()
+    }
+}
+
+/// Eigenvalues of a real square matrix (faer), sorted by decreasing modulus.
+///
+/// # Errors
+/// [`OrbitError::Eigen`] if the QR iteration fails.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, OrbitError> {
+    let f = faer::Mat::<f64>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+    let ev = f.eigenvalues().map_err(|_| OrbitError::Eigen)?;
+    let mut out: Vec<Complex<f64>> = ev.iter().map(|z| Complex::new(z.re, z.im)).collect();
+    out.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    Ok(out)
+}
+
+/// Residual evaluation: `F(u)` and optionally `DP^k(u)`; `None` when the point is off the
+/// section or the map fails at it.
+struct Residual<'a> {
+    map: &'a mut PoincareMap,
+    k: usize,
+    periods: u64,
+    base_period: u64,
+}
+
+impl Residual<'_> {
+    fn eval(&mut self, u: &DVector<f64>, jac: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+        let start = self.map.state_from(u, self.base_period)?;
+        let mut st = start.clone();
+        let j = self.map.iterate(&mut st, self.k, jac, |_| {}).ok()?;
+        let mut f = self.map.coords(&st) - u;
+        if self.map.kind() == SectionKind::Impact {
+            let tp = self.map.period();
+            f[0] = start.time.until(st.time, tp) - self.periods as f64 * tp;
+        }
+        if !f.iter().all(|z| z.is_finite()) {
+            return None;
+        }
+        Some((f, j.map(|j| j.jacobian)))
+    }
+}
+
+fn inf_norm(v: &DVector<f64>) -> f64 {
+    v.iter().fold(0.0, |a, z| a.max(z.abs()))
+}
+
+/// Solve `P^k(u) = u` (+ `n T` in time on Sigma) from the guess `guess` (a state on the section,
+/// or any state: it is first moved onto the section).
+///
+/// On Sigma_t `k` is the orbit's number of forcing periods; on Sigma it is the number of impacts
+/// on site 1 per orbit period, and the number of periods `n` is taken from the guess
+/// (`round((tau^ - tau) / T)` after `k` iterates).
+///
+/// # Errors
+/// [`OrbitError::NewtonDiverged`] when the iteration does not converge within `max_iter`, or the
+/// line search cannot decrease `|F|`; [`OrbitError::Singular`]; [`OrbitError::Map`].
+pub fn solve(map: &mut PoincareMap, guess: &State, k: usize, settings: &NewtonSettings) -> Result<(Orbit, ShootInfo), OrbitError> {
+    let mut g = guess.clone();
+    map.to_section(&mut g)?;
+    let k = k.max(1);
+    let tp = map.period();
+    let periods = match map.kind() {
+        SectionKind::Stroboscopic => k as u64,
+        SectionKind::Impact => {
+            let mut st = g.clone();
+            map.iterate(&mut st, k, false, |_| {})?;
+            (g.time.until(st.time, tp) / tp).round().max(1.0) as u64
+        }
+    };
+    solve_with_periods(map, &g, k, periods, settings)
+}
+
+/// As [`solve`] with the number of forcing periods `n` given (used by continuation, which keeps
+/// `n` fixed along a branch).
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_with_periods(
+    map: &mut PoincareMap,
+    guess_on_section: &State,
+    k: usize,
+    periods: u64,
+    settings: &NewtonSettings,
+) -> Result<(Orbit, ShootInfo), OrbitError> {
+    let base_period = guess_on_section.time.period;
+    let mut u = map.coords(guess_on_section);
+    let dim = u.len();
+    let mut res = Residual { map, k, periods, base_period };
+    let (mut f, mut jac) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })?;
+    let mut fval = 0.5 * f.norm_squared();
+    let stpmax = settings.max_step * u.norm().max(dim as f64);
+    let mut iterations = 0;
+    loop {
+        let scale = inf_norm(&u).max(1.0);
+        if inf_norm(&f) <= settings.tol * scale {
+            break;
+        }
+        if iterations >= settings.max_iter {
+            return Err(OrbitError::NewtonDiverged { iterations, residual: inf_norm(&f) });
+        }
+        iterations += 1;
+        let j = jac.take().unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim);
+        let mut p = j.lu().solve(&(-&f)).ok_or(OrbitError::Singular { iteration: iterations })?;
+        let pn = p.norm();
+        if pn > stpmax {
+            p *= stpmax / pn;
+        }
+        // Newton direction of f = |F|^2 / 2: slope = grad f . p = -|F|^2 (before scaling).
+        let slope = -f.norm_squared() * (stpmax / pn).min(1.0);
+        let mut lam = 1.0;
+        let mut prev: Option<(f64, f64)> = None;
+        let accepted = loop {
+            if lam < 1e-12 {
+                break None;
+            }
+            let trial = &u + &p * lam;
+            match res.eval(&trial, false) {
+                None => {
+                    prev = None;
+                    lam *= 0.5;
+                }
+                Some((ft, _)) => {
+                    let fv = 0.5 * ft.norm_squared();
+                    if fv <= fval + 1e-4 * lam * slope {
+                        break Some(trial);
+                    }
+                    // Quadratic (first) or cubic (later) backtracking.
+                    let tmp = match prev {
+                        None => -slope / (2.0 * (fv - fval - slope)),
+                        Some((lam2, f2)) => {
+                            let r1 = fv - fval - lam * slope;
+                            let r2 = f2 - fval - lam2 * slope;
+                            let a = (r1 / (lam * lam) - r2 / (lam2 * lam2)) / (lam - lam2);
+                            let b = (-lam2 * r1 / (lam * lam) + lam * r2 / (lam2 * lam2)) / (lam - lam2);
+                            if a == 0.0 {
+                                -slope / (2.0 * b)
+                            } else {
+                                let disc = b * b - 3.0 * a * slope;
+                                if disc < 0.0 {
+                                    0.5 * lam
+                                } else if b <= 0.0 {
+                                    (-b + disc.sqrt()) / (3.0 * a)
+                                } else {
+                                    -slope / (b + disc.sqrt())
+                                }
+                            }
+                        }
+                    };
+                    prev = Some((lam, fv));
+                    let tmp = if tmp.is_finite() { tmp.min(0.5 * lam) } else { 0.5 * lam };
+                    lam = tmp.max(0.1 * lam);
+                }
+            }
+        };
+        let Some(newu) = accepted else {
+            return Err(OrbitError::NewtonDiverged { iterations, residual: inf_norm(&f) });
+        };
+        let step = inf_norm(&(&newu - &u));
+        u = newu;
+        let (fn_, jn) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged { iterations, residual: f64::INFINITY })?;
+        f = fn_;
+        jac = jn;
+        fval = 0.5 * f.norm_squared();
+        if step <= 4.0 * f64::EPSILON * inf_norm(&u).max(1.0) && inf_norm(&f) <= 1e3 * settings.tol * inf_norm(&u).max(1.0) {
+            // Stalled at round-off.
+            break;
+        }
+    }
+    let residual = inf_norm(&f);
+    let jacobian = jac.unwrap_or_else(|| DMatrix::identity(dim, dim));
+    let map = res.map;
+    let start = map.state_from(&u, base_period).ok_or(OrbitError::NewtonDiverged { iterations, residual })?;
+    let orbit = finish(map, start, u, jacobian, k, periods)?;
+    Ok((orbit, ShootInfo { iterations, residual }))
+}
+
+/// Build the [`Orbit`] record at a converged point: multipliers, one pass for its events and
+/// section velocities, and the symmetry test.
+fn finish(map: &mut PoincareMap, start: State, coords: DVector<f64>, jacobian: DMatrix<f64>, k: usize, periods: u64) -> Result<Orbit, OrbitError> {
+    let multipliers = eigenvalues(&jacobian)?;
+    let mut st = start.clone();
+    let mut events = Vec::new();
+    map.iterate(&mut st, k, false, |e| events.push(*e))?;
+    let section_velocities = events.iter().filter(|e| e.is_impact_section()).map(|e| e.v).collect();
+    let site2_velocities = events.iter().filter(|e| e.site == 2 && e.kind == crate::integrate::EventKind::Enter).map(|e| e.v).collect();
+    let symmetric = is_symmetric(map, &start, periods)?;
+    Ok(Orbit { section: map.kind(), k, periods, start, coords, jacobian, multipliers, section_velocities, site2_velocities, events, symmetric })
+}
+
+/// The stroboscopic points of the orbit through `start` over `periods` periods.
+fn strobe_points(map: &mut PoincareMap, start: &State, periods: u64) -> Result<Vec<DVector<f64>>, OrbitError> {
+    let mut st = start.clone();
+    let integ = map.integrator();
+    if st.time.phase != 0.0 {
+        let next = Time::period_start(st.time.period + 1);
+        run_until(integ, &mut st, next, |_, _| {}).map_err(PoincareError::from)?;
+    }
+    let mut pts = Vec::with_capacity(periods as usize);
+    for _ in 0..periods {
+        pts.push(st.y.clone());
+        let next = Time::period_start(st.time.period + 1);
+        run_until(integ, &mut st, next, |_, _| {}).map_err(PoincareError::from)?;
+    }
+    Ok(pts)
+}
+
+/// The mirror image of a state: `-y` half a period later.
+pub fn mirror_state(sys: &System, s: &State, t_period: f64) -> State {
+    let c = &sys.contact;
+    let y = -&s.y;
+    State {
+        time: s.time.add(0.5 * t_period, t_period),
+        contact: crate::model::ContactState::of_displacement(y[c.dof], c.gap1, c.gap2),
+        y,
+    }
+}
+
+/// True if the orbit through `start` is its own mirror image (needs equal gaps).
+fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bool, OrbitError> {
+    let sys = map.system().clone();
+    if sys.contact.gap1 != sys.contact.gap2 {
+        return Ok(false);
+    }
+    let tp = map.period();
+    let pts = strobe_points(map, start, periods)?;
+    let m0 = State { time: Time::period_start(start.time.period + 1), contact: crate::model::ContactState::Free, y: pts[0].clone() };
+    let mut mir = mirror_state(&sys, &m0, tp);
+    let next = Time::period_start(mir.time.period + 1);
+    run_until(map.integrator(), &mut mir, next, |_, _| {}).map_err(PoincareError::from)?;
+    let scale = pts.iter().map(|p| p.amax()).fold(1.0, f64::max);
+    // 1e-7 relative: the orbit is converged to ~1e-11, the mirror integration adds round-off;
+    // asymmetric orbits near a symmetry breaking differ by O(sqrt(distance)) (pitchfork), so a
+    // fixed point 1e-7 away would need a parameter within ~1e-14 of the bifurcation.
+    Ok(pts.iter().any(|p| (p - &mir.y).amax() <= 1e-7 * scale))
+}
+
+/// The mirror orbit's fixed point on the same section: the image of `orbit.start` under
+/// `x -> -x, tau -> tau + T/2`, moved onto the section. Produced by symmetry, not searched for.
+///
+/// # Errors
+/// [`OrbitError::Map`] if the mirror state does not reach the section.
+pub fn mirror_start(map: &mut PoincareMap, orbit: &Orbit) -> Result<State, OrbitError> {
+    let sys = map.system().clone();
+    let tp = map.period();
+    let mut m = mirror_state(&sys, &orbit.start, tp);
+    map.to_section(&mut m)?;
+    Ok(m)
+}
+
+/// A guess for a periodic orbit from a transient: iterate the map `transient` times from
+/// `start` (e.g. from rest) and return the point reached on the section.
+///
+/// # Errors
+/// [`OrbitError::Map`].
+pub fn transient_guess(map: &mut PoincareMap, start: &State, transient: usize) -> Result<State, OrbitError> {
+    let mut st = start.clone();
+    map.to_section(&mut st)?;
+    map.iterate(&mut st, transient, false, |_| {})?;
+    Ok(st)
+}
