@@ -7,6 +7,15 @@ use vibroimpact::model::ModelConfig;
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
+/// `println!` that returns an error instead of panicking when stdout is closed (`| head`) or full.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)
+            .map_err(|e| SceneError::Io { path: "stdout".into(), message: e.to_string() })
+    }};
+}
+
 #[derive(Parser)]
 #[command(name = "vibroimpact", version, about = "Vibro-impact dynamics and impact wear of loosely supported rods")]
 struct Cli {
@@ -101,7 +110,8 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            // Not `eprintln!`: that panics when stderr is closed.
+            let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("error: {e}\n"));
             ExitCode::from(2)
         }
     }
@@ -142,7 +152,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
             let task = SimulateTask { omega, periods, integrator, dt, transient, initial, samples_per_period, csv };
-            simulate(&cfg, &task, json, || {})
+            simulate(&cfg, &task, json, || Ok(()))
         }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
@@ -150,15 +160,16 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 apply_set(&mut sc.model, s)?;
             }
             // Compute first: a failing scene prints nothing on stdout, not even its description.
-            let heading = || {
+            let heading = || -> anyhow::Result<()> {
                 if !sc.description.is_empty() && !json {
-                    println!("# {}", sc.description);
+                    say!("# {}", sc.description)?;
                 }
+                Ok(())
             };
             match &sc.task {
                 Task::Modes(_) => {
                     let r = run_modes(&sc.model)?;
-                    heading();
+                    heading()?;
                     print_modes(&r, json)
                 }
                 Task::Simulate(t) => simulate(&sc.model, t, json, heading),
@@ -169,39 +180,39 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
 
 /// Run a simulation, write its CSV, then call `heading` and print the report: nothing reaches
 /// stdout or the CSV path unless the whole run succeeded.
-fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool, heading: impl FnOnce()) -> anyhow::Result<()> {
+fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
     let r = run_simulate(cfg, task)?;
     if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
         write_atomic(path, text.as_bytes())?;
     }
-    heading();
+    heading()?;
     print_simulate(&r, json)
 }
 
 fn print_modes(r: &ModesReport, json: bool) -> anyhow::Result<()> {
     if json {
-        println!("{}", serde_json::to_string_pretty(r)?);
+        say!("{}", serde_json::to_string_pretty(r)?)?;
         return Ok(());
     }
-    println!("FE beam, {} elements: omega0 = {:.4} rad/s", r.elements, r.omega0_rad_s);
-    println!("{:>4} {:>14} {:>10} {:>16}", "mode", "FE (rad/s)", "ratio", "continuous");
+    say!("FE beam, {} elements: omega0 = {:.4} rad/s", r.elements, r.omega0_rad_s)?;
+    say!("{:>4} {:>14} {:>10} {:>16}", "mode", "FE (rad/s)", "ratio", "continuous")?;
     for (i, (w, q)) in r.frequencies_rad_s.iter().zip(&r.ratios).enumerate() {
         let c = r.continuous_rad_s.get(i).map(|c| format!("{c:16.4}")).unwrap_or_default();
-        println!("{:>4} {:>14.4} {:>10.4} {}", i + 1, w, q, c);
+        say!("{:>4} {:>14.4} {:>10.4} {}", i + 1, w, q, c)?;
     }
     Ok(())
 }
 
 fn print_simulate(r: &SimulateReport, json: bool) -> anyhow::Result<()> {
     if json {
-        println!("{}", serde_json::to_string(r)?);
+        say!("{}", serde_json::to_string(r)?)?;
         return Ok(());
     }
-    println!("omega = {}, T = {:.6}, integrator = {:?}", r.omega, r.period, r.integrator);
-    println!("{} contact switches, {} impacts on Sigma (site 1)", r.events.len(), r.section_velocities.len());
+    say!("omega = {}, T = {:.6}, integrator = {:?}", r.omega, r.period, r.integrator)?;
+    say!("{} contact switches, {} impacts on Sigma (site 1)", r.events.len(), r.section_velocities.len())?;
     let tail: Vec<String> = r.section_velocities.iter().rev().take(8).rev().map(|v| format!("{v:.6}")).collect();
-    println!("last impact velocities on Sigma: [{}]", tail.join(", "));
+    say!("last impact velocities on Sigma: [{}]", tail.join(", "))?;
     let f = &r.final_state;
-    println!("final tau = {:.6}: x = {:?}", f.tau, f.x.iter().map(|x| (x * 1e6).round() / 1e6).collect::<Vec<_>>());
+    say!("final tau = {:.6}: x = {:?}", f.tau, f.x.iter().map(|x| (x * 1e6).round() / 1e6).collect::<Vec<_>>())?;
     Ok(())
 }
