@@ -29,6 +29,7 @@ pub mod continuation;
 pub mod integrate;
 pub mod model;
 pub mod orbit;
+pub mod plot;
 pub mod poincare;
 pub mod scene;
 

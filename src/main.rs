@@ -5,7 +5,7 @@ use clap::{Args, Parser, Subcommand};
 use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
-use vibroimpact::scene::{apply_set, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
+use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
 /// `println!` that returns an error instead of panicking when stdout is closed (`| head`) or full.
 macro_rules! say {
@@ -36,13 +36,9 @@ struct ModelArgs {
 
 impl ModelArgs {
     fn apply(&self, cfg: &mut ModelConfig) -> Result<(), SceneError> {
-        if let Some(m) = &self.model {
-            apply_set(cfg, &format!("model={m}"))?;
-        }
-        for s in &self.set {
-            apply_set(cfg, s)?;
-        }
-        Ok(())
+        let mut all: Vec<String> = self.model.iter().map(|m| format!("model={m}")).collect();
+        all.extend(self.set.iter().cloned());
+        apply_sets(cfg, &all)
     }
 }
 
@@ -156,9 +152,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
         }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
-            for s in &set {
-                apply_set(&mut sc.model, s)?;
-            }
+            apply_sets(&mut sc.model, &set)?;
             // Compute first: a failing scene prints nothing on stdout, not even its description.
             let heading = || -> anyhow::Result<()> {
                 if !sc.description.is_empty() && !json {

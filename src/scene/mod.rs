@@ -201,13 +201,38 @@ fn collect_leaves(v: &Value, prefix: &str, out: &mut Vec<String>) {
 
 /// Apply one `KEY=VALUE` override to a model configuration, then validate it.
 ///
+/// # Errors
+/// As [`set_value`], and [`SceneError::InvalidValue`] if the result is out of range.
+pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
+    set_value(cfg, assignment)?;
+    cfg.validate()?;
+    Ok(())
+}
+
+/// Apply several `KEY=VALUE` overrides in order and validate once at the end, so that the
+/// order does not matter (`contact.node=8 beam.elements=8` works).
+///
+/// # Errors
+/// As [`set_value`] and [`ModelConfig::validate`].
+pub fn apply_sets<S: AsRef<str>>(cfg: &mut ModelConfig, assignments: &[S]) -> Result<(), SceneError> {
+    let mut c = *cfg;
+    for a in assignments {
+        set_value(&mut c, a.as_ref())?;
+    }
+    c.validate()?;
+    *cfg = c;
+    Ok(())
+}
+
+/// Apply one `KEY=VALUE` override without validating the whole model (see [`apply_sets`]).
+///
 /// VALUE is read as JSON (`8`, `0.5`, `null`, `"sdof"`), or as a bare string when it is not JSON
 /// (`model=sdof`). Setting `force.node` clears `force.position_m` and vice versa.
 ///
 /// # Errors
 /// [`SceneError::UnknownKey`] with the list of valid keys; [`SceneError::InvalidValue`] for a
-/// value of the wrong type or out of range (NaN and infinities included).
-pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
+/// value of the wrong type, NaN or an infinity.
+pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
     let (key, raw) = assignment.split_once('=').ok_or_else(|| SceneError::InvalidValue {
         key: "--set".into(),
         value: format!("`{assignment}`"),
@@ -253,7 +278,6 @@ pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
         value: raw.into(),
         allowed: format!("a value of the right type ({e})"),
     })?;
-    new.validate()?;
     *cfg = new;
     Ok(())
 }
