@@ -4,6 +4,8 @@
 use clap::{Args, Parser, Subcommand};
 use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
+use vibroimpact::poincare::SectionKind;
+use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
@@ -88,6 +90,79 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Find a periodic orbit (fixed point of P^k) by Newton, with its Floquet multipliers.
+    Orbit {
+        /// Forcing frequency omega (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Map iterates k: impacts on Sigma per orbit, or forcing periods on Sigma_t.
+        #[arg(long, default_value_t = 1)]
+        period: usize,
+        /// Map iterates of the transient before Newton.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Start the transient from this state (as for simulate --initial).
+        #[arg(long)]
+        initial: Option<String>,
+        /// Also report the mirror orbit (built by symmetry).
+        #[arg(long)]
+        mirror: bool,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Continue a branch of periodic orbits in a parameter and locate its bifurcations.
+    Continue {
+        /// omega, or a numeric model key (contact.gap1, sdof.beta, ...).
+        #[arg(long, default_value = "omega")]
+        param: String,
+        /// Start value.
+        #[arg(long, allow_negative_numbers = true)]
+        from: f64,
+        /// End value.
+        #[arg(long, allow_negative_numbers = true)]
+        to: f64,
+        /// Step (default |to - from| / 100).
+        #[arg(long, allow_negative_numbers = true)]
+        step: Option<f64>,
+        /// Forcing frequency when --param is not omega.
+        #[arg(long, allow_negative_numbers = true)]
+        omega: Option<f64>,
+        /// Section: impact or time.
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Map iterates k of the fixed point.
+        #[arg(long, default_value_t = 1)]
+        period: usize,
+        /// Pseudo-arclength continuation (passes folds, traces unstable parts).
+        #[arg(long)]
+        arclength: bool,
+        /// Map iterates of the transient that gives the first guess.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Start the transient from this state.
+        #[arg(long)]
+        initial: Option<String>,
+        /// Do not locate bifurcations.
+        #[arg(long)]
+        no_locate: bool,
+        /// Write the branch figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        /// Write the branch points (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene file (model + task), see docs/scenes.md.
     Run {
         /// The scene file.
@@ -150,6 +225,20 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let task = SimulateTask { omega, periods, integrator, dt, transient, initial, samples_per_period, csv };
             simulate(&cfg, &task, json, || Ok(()))
         }
+        Command::Orbit { omega, section, period, transient, initial, mirror, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let initial = initial.as_deref().map(read_initial).transpose()?;
+            let task = OrbitTask { omega, section, period, transient, initial, mirror };
+            orbit(&cfg, &task, json, || Ok(()))
+        }
+        Command::Continue { param, from, to, step, omega, section, period, arclength, transient, initial, no_locate, svg, csv, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let initial = initial.as_deref().map(read_initial).transpose()?;
+            let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv };
+            continuation(&cfg, &task, json, || Ok(()))
+        }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
             apply_sets(&mut sc.model, &set)?;
@@ -167,6 +256,8 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                     print_modes(&r, json)
                 }
                 Task::Simulate(t) => simulate(&sc.model, t, json, heading),
+                Task::Orbit(t) => orbit(&sc.model, t, json, heading),
+                Task::Continue(t) => continuation(&sc.model, t, json, heading),
             }
         }
     }
@@ -181,6 +272,56 @@ fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool, heading: impl Fn
     }
     heading()?;
     print_simulate(&r, json)
+}
+
+fn orbit(cfg: &ModelConfig, task: &OrbitTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_orbit(cfg, task)?;
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string_pretty(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}, section = {:?}: period-{} orbit (k = {}), {} impact(s) on Sigma per period", r.omega, r.section, r.period, r.k, r.impacts_per_period)?;
+    say!("Newton: {} iterations, residual {:.2e}", r.iterations, r.residual)?;
+    say!("impact velocities on Sigma: {:?}", r.section_velocities)?;
+    say!("symmetric: {}, stable: {} (largest |multiplier| = {:.6})", r.symmetric, r.stable, r.spectral_radius)?;
+    for m in r.multipliers.iter().take(6) {
+        say!("  multiplier {:+.6} {:+.6}i  |{:.6}|", m[0], m[1], m[0].hypot(m[1]))?;
+    }
+    if let Some(mv) = &r.mirror_section_velocities {
+        say!("mirror orbit: impact velocities on Sigma {:?}", mv)?;
+    }
+    Ok(())
+}
+
+fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_continue(cfg, task)?;
+    if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    let b = &r.branch;
+    say!("{} points in {} = [{}, {}]", b.points.len(), b.param_name, task.from, task.to)?;
+    if let Some(s) = &b.stopped {
+        say!("branch ended: {s}")?;
+    }
+    for bf in &b.bifurcations {
+        let rho = vibroimpact::continuation::spectral_radius(&bf.multipliers);
+        let extra = match (bf.angle, bf.impacts) {
+            (Some(a), _) => format!(", angle {a:.6} rad"),
+            (_, Some((a, c))) => format!(", impacts {a} -> {c}"),
+            _ => String::new(),
+        };
+        say!("{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})", serde_json::to_value(bf.kind)?.as_str().unwrap_or(""), b.param_name, bf.param, rho, extra)?;
+    }
+    Ok(())
 }
 
 fn print_modes(r: &ModesReport, json: bool) -> anyhow::Result<()> {

@@ -40,9 +40,22 @@ pub enum OrbitError {
     Eigen,
 }
 
+/// How the Newton matrix `DP^k` is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JacobianKind {
+    /// Analytic: products of the pieces' state-transition matrices (default).
+    #[default]
+    Analytic,
+    /// Central finite differences, `2 dim` extra map evaluations (the baseline of the bench;
+    /// step `1e-7 max(1, |u_j|)`).
+    FiniteDifference,
+}
+
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonSettings {
+    /// Analytic or finite-difference Jacobian (analytic).
+    pub jacobian: JacobianKind,
     /// Converged when `|F|_inf <= tol * max(1, |u|_inf)` (1e-11: a few hundred ulps of the
     /// coordinates, reached in one or two quadratic steps once Newton is close).
     pub tol: f64,
@@ -54,7 +67,7 @@ pub struct NewtonSettings {
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        NewtonSettings { tol: 1e-11, max_iter: 50, max_step: 100.0 }
+        NewtonSettings { jacobian: JacobianKind::Analytic, tol: 1e-11, max_iter: 50, max_step: 100.0 }
     }
 }
 
@@ -130,10 +143,35 @@ struct Residual<'a> {
     k: usize,
     periods: u64,
     base_period: u64,
+    fd: bool,
 }
 
 impl Residual<'_> {
     fn eval(&mut self, u: &DVector<f64>, jac: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+        if jac && self.fd {
+            let (f, _) = self.eval_map(u, false)?;
+            let dim = u.len();
+            let mut j = DMatrix::zeros(dim, dim);
+            for c in 0..dim {
+                let h = 1e-7 * u[c].abs().max(1.0);
+                let mut up = u.clone();
+                up[c] += h;
+                let mut um = u.clone();
+                um[c] -= h;
+                let (fp, _) = self.eval_map(&up, false)?;
+                let (fm, _) = self.eval_map(&um, false)?;
+                // F = P(u) - u, so DP = dF/du + I.
+                let col = (fp - fm) / (2.0 * h);
+                for r in 0..dim {
+                    j[(r, c)] = col[r] + if r == c { 1.0 } else { 0.0 };
+                }
+            }
+            return Some((f, Some(j)));
+        }
+        self.eval_map(u, jac)
+    }
+
+    fn eval_map(&mut self, u: &DVector<f64>, jac: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
         let start = self.map.state_from(u, self.base_period)?;
         let mut st = start.clone();
         let j = self.map.iterate(&mut st, self.k, jac, |_| {}).ok()?;
@@ -194,7 +232,7 @@ pub fn solve_with_periods(
     let base_period = guess_on_section.time.period;
     let mut u = map.coords(guess_on_section);
     let dim = u.len();
-    let mut res = Residual { map, k, periods, base_period };
+    let mut res = Residual { map, k, periods, base_period, fd: settings.jacobian == JacobianKind::FiniteDifference };
     let (mut f, mut jac) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })?;
     let mut fval = 0.5 * f.norm_squared();
     let stpmax = settings.max_step * u.norm().max(dim as f64);

@@ -25,6 +25,10 @@ pub enum Task {
     Modes(ModesTask),
     /// A time integration from rest or from a given state.
     Simulate(SimulateTask),
+    /// A periodic orbit by Newton, with its multipliers.
+    Orbit(super::orbits::OrbitTask),
+    /// A branch of periodic orbits in a parameter, with its bifurcations.
+    Continue(super::orbits::ContinueTask),
 }
 
 impl Task {
@@ -36,6 +40,8 @@ impl Task {
         match self {
             Task::Modes(_) => Ok(()),
             Task::Simulate(s) => s.validate(),
+            Task::Orbit(o) => o.validate(),
+            Task::Continue(c) => c.validate(),
         }
     }
 }
@@ -198,7 +204,16 @@ pub struct SimulateReport {
 }
 
 fn initial_state(cfg: &ModelConfig, sys: &crate::model::System, t: &SimulateTask) -> Result<State, SceneError> {
-    let Some(init) = &t.initial else { return Ok(State::at_rest(sys)) };
+    initial_state_for(cfg, sys, t.omega, t.initial.as_ref())
+}
+
+/// The start state of a task: from rest, or the checked [`InitialState`] at forcing frequency
+/// `omega`.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] for a wrong length, a non-finite value or a time out of range.
+pub fn initial_state_for(cfg: &ModelConfig, sys: &crate::model::System, omega: f64, initial: Option<&InitialState>) -> Result<State, SceneError> {
+    let Some(init) = initial else { return Ok(State::at_rest(sys)) };
     let n = sys.ndof();
     let model = serde_json::to_value(cfg.model).ok().and_then(|m| m.as_str().map(String::from)).unwrap_or_default();
     for (key, vals) in [("initial.x", &init.x), ("initial.v", &init.v)] {
@@ -213,7 +228,7 @@ fn initial_state(cfg: &ModelConfig, sys: &crate::model::System, t: &SimulateTask
             return Err(SceneError::InvalidValue { key: key.into(), value: bad.to_string(), allowed: "finite numbers".into() });
         }
     }
-    let tp = std::f64::consts::TAU / t.omega;
+    let tp = std::f64::consts::TAU / omega;
     let time = match (init.period, init.phase, init.tau) {
         (Some(k), ph, _) => {
             let ph = ph.unwrap_or(0.0);
