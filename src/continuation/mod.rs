@@ -227,7 +227,9 @@ impl Solver<'_> {
     /// Newton at parameter `p` from coordinates `u` (k, n fixed).
     fn correct(&self, p: f64, u: &DVector<f64>, kn: (usize, u64)) -> Option<BranchPoint> {
         let mut map = self.map_at(p).ok()?;
-        let guess = map.state_from(u, 0)?;
+        // Period label 1, so that a phase slightly below 0 (a neighbour's phase at a new omega)
+        // still maps to a valid time.
+        let guess = map.state_from(u, 1)?;
         let (o, info) = solve_with_periods(&mut map, &guess, kn.0, kn.1, &self.s.newton).ok()?;
         Some(point(p, &o, info.iterations))
     }
@@ -235,7 +237,7 @@ impl Solver<'_> {
     /// Residual `F(u, p)` for the arclength corrector.
     fn residual(&self, p: f64, u: &DVector<f64>, kn: (usize, u64), jac: bool) -> Option<(DVector<f64>, Option<nalgebra::DMatrix<f64>>)> {
         let mut map = self.map_at(p).ok()?;
-        let st0 = map.state_from(u, 0)?;
+        let st0 = map.state_from(u, 1)?;
         let mut st = st0.clone();
         let j = map.iterate(&mut st, kn.0, jac, |_| {}).ok()?;
         let mut f = map.coords(&st) - u;
@@ -358,8 +360,8 @@ fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut
     let mut h = s.step;
     // First step sequential, to get a secant.
     let first = points[0].clone();
-    let Some(p1) = sv.correct(first.param + dir * s.step, &first.coords, first.kn) else {
-        *stopped = Some("no second point for the secant".into());
+    let Some(p1) = (0..8).find_map(|i| sv.correct(first.param + dir * s.step / 2f64.powi(i), &first.coords, first.kn)) else {
+        *stopped = Some("no second point for the secant (8 halvings of the step)".into());
         return;
     };
     points.push(p1);
@@ -383,6 +385,16 @@ fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut
             Some((u, p)) => {
                 let kn = b.kn;
                 if !(lo - 1e-12..=hi + 1e-12).contains(&p) {
+                    // Past an end of the range: land on it by a plain correction from the
+                    // linear interpolation between the last point and the corrected one.
+                    let end = if p > hi { hi } else { lo };
+                    if (end - b.param).abs() > 1e-12 && (end - b.param).signum() == (p - b.param).signum() {
+                        let f = (end - b.param) / (p - b.param);
+                        let ue = &b.coords + (&u - &b.coords) * f;
+                        if let Some(bp) = sv.correct(end, &ue, kn) {
+                            points.push(bp);
+                        }
+                    }
                     return;
                 }
                 // Record with its multipliers through a plain Newton at the corrected point.

@@ -325,6 +325,8 @@ pub fn solve_with_periods(
 /// section velocities, and the symmetry test.
 fn finish(map: &mut PoincareMap, start: State, coords: DVector<f64>, jacobian: DMatrix<f64>, k: usize, periods: u64) -> Result<Orbit, OrbitError> {
     let multipliers = eigenvalues(&jacobian)?;
+    // Newton's unknowns may hold an unwrapped phase; report the wrapped coordinates.
+    let coords = if map.kind() == SectionKind::Impact { map.coords(&start) } else { coords };
     let mut st = start.clone();
     let mut events = Vec::new();
     map.iterate(&mut st, k, false, |e| events.push(*e))?;
