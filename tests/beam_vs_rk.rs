@@ -18,7 +18,7 @@
 //! re-step, catches a contact entered and left within one step.
 //!
 //! # What is asserted
-//! - `exact_beam_matches_dormand_prince` (omega = 6.505 and 7.8): the event sequences match
+//! - `exact_beam_matches_dormand_prince` (omega = 6.505, 7.3 and 7.8): the event sequences match
 //!   one-to-one in (site, kind); every event time agrees to `TOL_TAU = 1e-9` (absolute, tau
 //!   units); every contact-node event velocity to `TOL_V = 1e-6`; the state at the end of the
 //!   horizon to `TOL_Y = 1e-8` relative to its largest component; and the oracle's own error,
@@ -26,7 +26,7 @@
 //! - `rk_oracle_first_impact_matches_high_precision_reference`: the first impact time of the
 //!   oracle against a 40-digit reference (matrix exponential in mpmath on the same f64
 //!   matrices), to 1e-13.
-//! - `sensitive_transients_keep_the_event_sequence` (omega = 5.61 and 7.3): sequences match
+//! - `sensitive_transients_keep_the_event_sequence` (omega = 5.61): sequences match
 //!   one-to-one, times only to `TOL_TAU_SENSITIVE = 1e-6` (see below).
 //!
 //! # Where the tolerance comes from
@@ -36,18 +36,17 @@
 //! and RK(1e-13) of 3e-13 to 8e-13 at omega = 6.505 and 7.8 (printed as `RK self`); an
 //! event-time error is the displacement error divided by the contact-node velocity at the switch
 //! (|v_c| ~ 3-30 here), plus the 1e-14 root tolerance. The oracle is thus good to ~1e-12 and 1e-9 is the
-//! requested bound. The measured exact-vs-RK differences (2e-10 to 3e-10) are, however, set by
-//! the *exact* integrator: it is already ~3e-12 to 8e-12 off at the very first impact (one piece
-//! from rest), where the RK oracle agrees with the 40-digit reference to 1e-14. Cause: the
-//! eigendecomposition of the unbalanced first-order matrix `A_s = [[0, I], [-M^-1 K, -M^-1 C]]`
-//! (`||A_s||_F ~ 1.3e6`, eigenvector condition `||V|| ||V^-1|| ~ 9e4`) loses ~4-5 digits; the
-//! dynamics of the transient from rest then amplifies that by ~30 (6.505) to ~130 (7.8). At 7.3
-//! the amplification is ~400 (9.5e-10, no margin left under 1e-9 although RK(1e-12) vs
-//! RK(1e-13) differ by only 8e-13 there); at 5.61 it is ~5e4 (1.4e-7), and even RK(1e-12) vs
-//! RK(1e-13) differ by ~4e-10, so 1e-9 cannot hold at 5.61 for any double-precision integrator
-//! that is not ~1e-14 accurate. Those two omegas are checked for the event sequence and to 1e-6
-//! only. The velocity tolerance is the time tolerance times the contact-node acceleration at a
-//! switch (|a_c| up to ~1e3), the final-state tolerance the time tolerance times
+//! requested bound. The measured exact-vs-RK differences are set by the *exact* integrator's
+//! first-impact error (one piece from rest, where the RK oracle agrees with the 40-digit
+//! reference to 1e-15) times the amplification of the transient from rest. Before the exact
+//! integrator balanced its first-order matrix (`src/integrate/exact.rs`, `StateTable::new`) that
+//! first-impact error was 2e-12 to 8e-12 (eigenvector condition ~9e4 of the unbalanced
+//! `A_s`, `||A_s||_F ~ 1.3e6`) and the differences 2e-10 to 1e-9 (7.3 had no margin); balanced,
+//! it is 2e-14 to 1e-12 and the differences 2e-12 (7.8), 1e-11 (7.3), 2e-11 (6.505). At 5.61 the
+//! transient amplifies by ~5e4 and even RK(1e-12) vs RK(1e-13) differ by ~4e-10, so 1e-9 cannot
+//! hold there for any double-precision integrator; 5.61 is checked for the event sequence and
+//! to 1e-6 only. The velocity tolerance is the time tolerance times the contact-node
+//! acceleration at a switch (|a_c| up to ~1e3), the final-state tolerance the time tolerance times
 //! `|y'| / |y| ~ 10`.
 //!
 //! Print the table with `cargo test --release --test beam_vs_rk -- --nocapture`.
@@ -511,7 +510,7 @@ fn print_table(title: &str, rows: &[Comparison]) {
 #[test]
 fn exact_beam_matches_dormand_prince() {
     let sys = ModelConfig::default().build().expect("default beam");
-    let rows: Vec<Comparison> = [6.505, 7.8]
+    let rows: Vec<Comparison> = [6.505, 7.3, 7.8]
         .iter()
         .map(|&w| compare(&sys, w, TOL_TAU, TOL_V, TOL_Y))
         .collect();
@@ -534,11 +533,11 @@ fn exact_beam_matches_dormand_prince() {
 
 #[test]
 fn sensitive_transients_keep_the_event_sequence() {
-    // At these omegas the transient from rest amplifies the exact integrator's ~3e-12 error at
-    // the first impact by ~400 (7.3) and ~5e4 (5.61) over 24 periods: the event sequence is
-    // robust, the event times agree only to ~1e-9 and ~1e-7 (module docs).
+    // At 5.61 the transient from rest amplifies the exact integrator's ~8e-13 error at the first
+    // impact by ~5e4 over 24 periods: the event sequence is robust, the event times agree only
+    // to ~2e-8 (module docs).
     let sys = ModelConfig::default().build().expect("default beam");
-    let rows: Vec<Comparison> = [5.61, 7.3]
+    let rows: Vec<Comparison> = [5.61]
         .iter()
         .map(|&w| compare(&sys, w, TOL_TAU_SENSITIVE, 1e3 * TOL_TAU_SENSITIVE, 1e-5))
         .collect();

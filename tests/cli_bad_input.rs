@@ -137,7 +137,7 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
             serde_json::json!({"task": {"kind": "simulate", "omega": 6.505, "periods": 3, "bogus": 1}}).to_string(),
             vec!["malformed scene", "at `task`", "unknown field `bogus`", "`omega`, `periods`"],
         ),
-        ("unknown_kind", r#"{"task": {"kind": "dance"}}"#.into(), vec!["malformed scene", "at `task.kind`", "unknown variant `dance`", "`modes` or `simulate`"]),
+        ("unknown_kind", r#"{"task": {"kind": "dance"}}"#.into(), vec!["malformed scene", "at `task.kind`", "unknown variant `dance`", "expected one of `modes`, `simulate`"]),
         (
             "wrong_type_model",
             r#"{"model": {"beam": {"elements": "four"}}, "task": {"kind": "modes"}}"#.into(),

@@ -1,9 +1,10 @@
 //! Analytic Jacobian of the Poincaré maps (both sections) against central finite differences,
 //! as a proptest over states and parameters, for the beam and the s.d.o.f. model.
 //!
-//! Tolerance 1e-6 relative to max(1, |J|_max) (the issue's). Central differences with step
-//! h = 1e-6 max(1, |u_j|) carry a truncation error ~ h^2 |P'''| and a round-off error
-//! ~ eps |P| / h ~ 1e-10 |P|; both sit well below 1e-6. The map is only C^1 at grazing (an
+//! Tolerance 1e-6 relative to max(1, |J|_max) (the issue's). The reference is the Richardson
+//! extrapolation of central differences at h = 1e-5 max(1, |u_j|) and h/4: truncation error
+//! O(h^4 |P^(5)|), round-off ~ eps |P| / h ~ 1e-11 |P|; both sit well below 1e-6 where the map is
+//! smooth (plain central differences at h = 1e-6 reached 1.8e-6 on a case with |J| ~ 1e3). The map is only C^1 at grazing (an
 //! impact appearing or vanishing under the perturbation): such cases are rejected by checking
 //! that the two perturbed iterates see the same sequence of contact switches.
 
@@ -55,16 +56,22 @@ fn check(cfg: ModelConfig, omega: f64, kind: SectionKind, start: State) -> Resul
     let scale = j.amax().max(1.0);
     let mut worst: f64 = 0.0;
     for c in 0..u0.len() {
-        let h = 1e-6 * u0[c].abs().max(1.0);
-        let (mut up, mut um) = (u0.clone(), u0.clone());
-        up[c] += h;
-        um[c] -= h;
-        let (ap, am) = (apply(&mut map, &up), apply(&mut map, &um));
-        prop_assume!(ap.is_some() && am.is_some(), "a perturbed point leaves the section");
-        let (Some((fp, sp)), Some((fm, sm))) = (ap, am) else { unreachable!() };
-        prop_assume!(sp == sig0 && sm == sig0, "grazing within the perturbation");
-        let col = (fp - fm) / (2.0 * h);
-        let err = (&col - j.column(c)).amax() / scale;
+        // Central differences at h and h/4, combined by Richardson extrapolation (error
+        // O(h^4)); a large gap between the two signals a point too close to non-smoothness.
+        let mut cols = Vec::new();
+        for h in [1e-5 * u0[c].abs().max(1.0), 0.25e-5 * u0[c].abs().max(1.0)] {
+            let (mut up, mut um) = (u0.clone(), u0.clone());
+            up[c] += h;
+            um[c] -= h;
+            let (ap, am) = (apply(&mut map, &up), apply(&mut map, &um));
+            prop_assume!(ap.is_some() && am.is_some(), "a perturbed point leaves the section");
+            let (Some((fp, sp)), Some((fm, sm))) = (ap, am) else { unreachable!() };
+            prop_assume!(sp == sig0 && sm == sig0, "grazing within the perturbation");
+            cols.push((fp - fm) / (2.0 * h));
+        }
+        let rich = (&cols[1] * 16.0 - &cols[0]) / 15.0;
+        prop_assume!((&cols[1] - &cols[0]).amax() < 1e-3 * scale, "finite differences not converged");
+        let err = (&rich - j.column(c)).amax() / scale;
         worst = worst.max(err);
     }
     if std::env::var_os("VI_VERBOSE").is_some() {

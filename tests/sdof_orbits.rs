@@ -32,10 +32,26 @@ fn sig(x: f64, d: i32) -> f64 {
     (x * f).round() / f
 }
 
-fn symmetric_branch(cfg: &ModelConfig, section: SectionKind) -> vibroimpact::continuation::Branch {
+/// The stable symmetric orbit at omega = 4.8 as a start state. The transient from rest is
+/// chaotic for hundreds of periods and its length depends on round-off (a run that stops at
+/// every period start escapes later than one that does not), so the guess is taken from a long
+/// transient of the impact map, whose orbit then serves both sections.
+fn start_at_4_8(cfg: &ModelConfig) -> State {
     let sys = cfg.build().unwrap();
-    let mut m = PoincareMap::new(&sys, 4.8, section).unwrap();
-    let g = transient_guess(&mut m, &State::at_rest(&sys), 500).unwrap();
+    let mut m = PoincareMap::new(&sys, 4.8, SectionKind::Impact).unwrap();
+    for transient in [3000, 10000, 30000] {
+        let g = transient_guess(&mut m, &State::at_rest(&sys), transient).unwrap();
+        if let Ok((o, _)) = solve(&mut m, &g, 1, &NewtonSettings::default()) {
+            if o.symmetric && o.stable() {
+                return o.start;
+            }
+        }
+    }
+    panic!("no stable symmetric orbit at omega = 4.8 after 30000 impacts from rest");
+}
+
+fn symmetric_branch(cfg: &ModelConfig, section: SectionKind) -> vibroimpact::continuation::Branch {
+    let g = start_at_4_8(cfg);
     let mut s = ContinuationSettings::new(Param::Omega, 4.8, 4.4, 0.01, section);
     s.arclength = true;
     continue_branch(cfg, 4.8, &g, &s).unwrap()
@@ -80,8 +96,7 @@ fn triple(beta: f64) -> Triple {
     let sys = cfg.build().unwrap();
     let mut map = PoincareMap::new(&sys, 4.4, SectionKind::Impact).unwrap();
     // The symmetric orbit at 4.4: follow it from 4.8 (where it is stable) in omega.
-    let mut m8 = PoincareMap::new(&sys, 4.8, SectionKind::Impact).unwrap();
-    let g8 = transient_guess(&mut m8, &State::at_rest(&sys), 500).unwrap();
+    let g8 = start_at_4_8(&cfg);
     let mut s = ContinuationSettings::new(Param::Omega, 4.8, 4.4, 0.01, SectionKind::Impact);
     s.arclength = true;
     s.locate = false;

@@ -62,14 +62,26 @@ impl StateTable {
     fn new(sys: &System, s: ContactState, omega: f64) -> Result<StateTable, ModelError> {
         let n = sys.ndof();
         let a = sys.first_order_matrix(s)?;
-        let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| a[(i, j)]);
+        // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
+        // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
+        // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
+        // and the eigenvector condition ~1e5, which cost 4-5 digits in the fundamental
+        // eigenvalue (a first-impact time off by 8e-12; measured with tests/beam_vs_rk.rs).
+        let kblock = a.view((n, 0), (n, n)).norm();
+        let sigma = if kblock > 0.0 { kblock.sqrt() } else { 1.0 };
+        let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
+            let d = |k: usize| if k < n { 1.0 } else { sigma };
+            a[(i, j)] * d(j) / d(i)
+        });
         let eig = faer::linalg::solvers::Eigen::new_from_real(af.as_ref())
             .map_err(|e| ModelError::Linalg(format!("eigendecomposition failed: {e:?}")))?;
         let u = eig.U();
         let sd = eig.S().column_vector();
+        // Back to y: V = D Vh.
         let v = DMatrix::<C64>::from_fn(2 * n, 2 * n, |i, j| {
             let z = u[(i, j)];
-            C64::new(z.re, z.im)
+            let d = if i < n { 1.0 } else { sigma };
+            C64::new(z.re * d, z.im * d)
         });
         let vinv_full = v
             .clone()
