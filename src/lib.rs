@@ -32,6 +32,7 @@ pub mod orbit;
 pub mod plot;
 pub mod poincare;
 pub mod scene;
+pub mod wear;
 
 /// The crate's error: one variant per module, joined with `#[from]`.
 #[derive(Debug, thiserror::Error)]

@@ -407,3 +407,53 @@ pub fn transient_guess(map: &mut PoincareMap, start: &State, transient: usize) -
     map.iterate(&mut st, transient, false, |_| {})?;
     Ok(st)
 }
+
+/// A real eigenvector of `m` for the real eigenvalue `mu`, by inverse iteration on
+/// `m - (mu + 1e-10 max(1, |mu|)) I` (the shift keeps the matrix invertible), normalized to unit
+/// length.
+pub fn real_eigenvector(m: &DMatrix<f64>, mu: f64) -> Option<DVector<f64>> {
+    let n = m.nrows();
+    let shift = mu + 1e-10 * mu.abs().max(1.0);
+    let lu = (m - DMatrix::identity(n, n) * shift).lu();
+    let mut v = DVector::from_fn(n, |i, _| 1.0 + 0.1 * i as f64);
+    for _ in 0..8 {
+        v = lu.solve(&v)?;
+        let nv = v.norm();
+        if !(nv.is_finite() && nv > 0.0) {
+            return None;
+        }
+        v /= nv;
+    }
+    Some(v)
+}
+
+/// Branch switching at a symmetric orbit: Newton from the orbit's fixed point displaced along
+/// the real eigenvector of its multiplier nearest +1 (the critical direction of a symmetry
+/// breaking) by a ladder of distances `d |u|` with `d` in `ladder`, both signs; returns the first
+/// converged orbit that is not symmetric.
+///
+/// # Errors
+/// [`OrbitError::NewtonDiverged`] when no displaced start converges to an asymmetric orbit.
+pub fn switch_to_asymmetric(map: &mut PoincareMap, orbit: &Orbit, ladder: &[f64], settings: &NewtonSettings) -> Result<Orbit, OrbitError> {
+    let mu = orbit
+        .multipliers
+        .iter()
+        .filter(|m| m.im == 0.0 && m.re > 0.0)
+        .min_by(|a, b| (a.re - 1.0).abs().total_cmp(&(b.re - 1.0).abs()))
+        .map(|m| m.re)
+        .ok_or(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })?;
+    let v = real_eigenvector(&orbit.jacobian, mu).ok_or(OrbitError::Eigen)?;
+    let scale = orbit.coords.amax().max(1.0);
+    for &d in ladder {
+        for sign in [1.0, -1.0] {
+            let u = &orbit.coords + &v * (sign * d * scale);
+            let Some(g) = map.state_from(&u, orbit.start.time.period) else { continue };
+            if let Ok((o, _)) = solve_with_periods(map, &g, orbit.k, orbit.periods, settings) {
+                if !o.symmetric {
+                    return Ok(o);
+                }
+            }
+        }
+    }
+    Err(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })
+}
