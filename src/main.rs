@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
+use vibroimpact::scene::wear::{run_wear, WearTask};
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
@@ -157,6 +158,53 @@ enum Command {
         /// Write the branch points (CSV).
         #[arg(long)]
         csv: Option<String>,
+        /// Add the work-rates <w>_1, <w>_2 of each point (eq. 9, Fig. 12).
+        #[arg(long)]
+        work_rate: bool,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Follow a stable orbit while site 1 wears (eq. 13): gaps, work-rates, wear time, lifetime.
+    Wear {
+        /// Forcing frequency omega (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Final gap of site 1 (units of X0).
+        #[arg(long, allow_negative_numbers = true)]
+        to_gap: f64,
+        /// RK4 step in x1.
+        #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+        step: f64,
+        /// Impact-map iterates of the transient that gives the start orbit.
+        #[arg(long, default_value_t = 1000)]
+        transient: usize,
+        /// Start from this orbit (the JSON of `orbit --json`: its "state") or state file.
+        #[arg(long)]
+        from_orbit: Option<String>,
+        /// Start from the asymmetric orbit found by branch switching at the symmetric one.
+        #[arg(long)]
+        asymmetric: bool,
+        /// Start from the mirror image of the start orbit.
+        #[arg(long)]
+        mirror: bool,
+        /// Gaps x1 at which to record the contact-node phase orbit (Fig. 16), comma-separated.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        orbits_at: Vec<f64>,
+        /// Target gaps of the lifetime comparison, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "2,3", allow_negative_numbers = true)]
+        targets: Vec<f64>,
+        /// Keep following the orbit after it loses stability.
+        #[arg(long)]
+        follow_unstable: bool,
+        /// Figure prefix: PREFIX-ratio.svg, PREFIX-work.svg, PREFIX-gaps.svg, PREFIX-orbits.svg.
+        #[arg(long)]
+        svg: Option<String>,
+        /// Write the path (CSV).
+        #[arg(long)]
+        csv: Option<String>,
         #[command(flatten)]
         model: ModelArgs,
         /// Print one JSON document.
@@ -232,12 +280,20 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let task = OrbitTask { omega, section, period, transient, initial, mirror };
             orbit(&cfg, &task, json, || Ok(()))
         }
-        Command::Continue { param, from, to, step, omega, section, period, arclength, transient, initial, no_locate, svg, csv, model, json } => {
+        Command::Continue { param, from, to, step, omega, section, period, arclength, transient, initial, no_locate, svg, csv, work_rate, model, json } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
-            let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv };
+            let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv, work_rate };
             continuation(&cfg, &task, json, || Ok(()))
+        }
+        Command::Wear { omega, to_gap, step, transient, from_orbit, asymmetric, mirror, orbits_at, targets, follow_unstable, svg, csv, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let initial = from_orbit.as_deref().map(read_orbit_state).transpose()?;
+            let transient = if initial.is_some() { 0 } else { transient };
+            let task = WearTask { omega, to_gap, step, transient, initial, asymmetric, mirror, orbits_at, targets, follow_unstable, svg, csv };
+            wear(&cfg, &task, json, || Ok(()))
         }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
@@ -258,6 +314,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 Task::Simulate(t) => simulate(&sc.model, t, json, heading),
                 Task::Orbit(t) => orbit(&sc.model, t, json, heading),
                 Task::Continue(t) => continuation(&sc.model, t, json, heading),
+                Task::Wear(t) => wear(&sc.model, t, json, heading),
             }
         }
     }
@@ -320,6 +377,60 @@ fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: imp
             _ => String::new(),
         };
         say!("{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})", serde_json::to_value(bf.kind)?.as_str().unwrap_or(""), b.param_name, bf.param, rho, extra)?;
+    }
+    Ok(())
+}
+
+/// The start state of `wear --from-orbit`: the "state" of an `orbit --json` document, or a
+/// plain state file as for `--initial`.
+fn read_orbit_state(path: &str) -> anyhow::Result<InitialState> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read --from-orbit file: {e}") })?;
+    let source = format!("--from-orbit file {path}");
+    let v: serde_json::Value = parse_json(&text, &source)?;
+    match v.get("state") {
+        Some(state) => {
+            let mut st = state.clone();
+            if let Some(o) = st.as_object_mut() {
+                o.remove("tau");
+            }
+            Ok(serde_json::from_value(st).map_err(|e| SceneError::Malformed { source_name: source, message: format!("at `state`: {e}") })?)
+        }
+        None => read_initial(path),
+    }
+}
+
+fn wear(cfg: &ModelConfig, task: &WearTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_wear(cfg, task)?;
+    for (path, text) in &r.figures {
+        write_atomic(path, text.as_bytes())?;
+    }
+    if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}", task.omega, r.start_velocities.0, r.start_velocities.1)?;
+    say!("start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}", r.start_work_rates.0, r.start_work_rates.1)?;
+    say!("{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}", "x1", "x2", "x2/x1", "<w>_1", "<w>_2", "T", "stable")?;
+    let n = r.path.steps.len();
+    let every = (n / 20).max(1);
+    for (i, p) in r.path.steps.iter().enumerate() {
+        if i % every == 0 || i + 1 == n {
+            say!("{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}", p.x1, p.x2, p.ratio, p.w1, p.w2, p.t, p.stable)?;
+        }
+    }
+    if let Some(s) = &r.path.stopped {
+        say!("stopped: {s}")?;
+    }
+    for l in &r.lifetimes {
+        match (l.incremental, l.ratio) {
+            (Some(t), Some(q)) => say!("to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q)?,
+            _ => say!("to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear)?,
+        }
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 
 pub mod orbits;
 pub mod tasks;
+pub mod wear;
 
 use crate::model::{ModelConfig, ModelError};
 use serde::{Deserialize, Serialize};

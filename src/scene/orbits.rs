@@ -219,6 +219,9 @@ pub struct ContinueTask {
     /// Write the branch points (param, stable, impacts, v...) here.
     #[serde(default)]
     pub csv: Option<String>,
+    /// Add the work-rates `<w>_1`, `<w>_2` (eq. 9) of every point (Fig. 12).
+    #[serde(default)]
+    pub work_rate: bool,
 }
 
 impl ContinueTask {
@@ -267,6 +270,8 @@ pub struct ContinueReport {
     pub branch: Branch,
     /// The section.
     pub section: SectionKind,
+    /// Work-rates `[<w>_1, <w>_2]` of each point, when asked (`--work-rate`).
+    pub work_rates: Option<Vec<[f64; 2]>>,
     /// SVG text of the figure (written by the caller, not serialized).
     #[serde(skip)]
     pub svg: Option<String>,
@@ -301,8 +306,25 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         Some(_) => Some(crate::plot::render_svg(&branch_figure(&branch, t.section)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
         None => None,
     };
+    let work_rates = if t.work_rate {
+        let mut out = Vec::with_capacity(branch.points.len());
+        for p in &branch.points {
+            let (c, w) = crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
+            let sys = c.build()?;
+            let mut map = PoincareMap::new(&sys, w, t.section)?;
+            let start = p.start.clone().ok_or_else(|| SceneError::InvalidValue { key: "work_rate".into(), value: p.param.to_string(), allowed: "a branch point with its orbit".into() })?;
+            let mut st = start.clone();
+            let until = if st.time.phase == 0.0 { crate::integrate::Time::period_start(st.time.period + p.kn.1) } else { st.time.add(p.kn.1 as f64 * map.period(), map.period()) };
+            let wk = crate::wear::work_until(map.integrator(), &mut st, until)?;
+            let (a, b) = wk.rates();
+            out.push([a, b]);
+        }
+        Some(out)
+    } else {
+        None
+    };
     let csv = t.csv.as_ref().map(|_| branch_csv(&branch));
-    Ok(ContinueReport { branch, section: t.section, svg, csv })
+    Ok(ContinueReport { branch, section: t.section, work_rates, svg, csv })
 }
 
 /// CSV of a branch: `param,stable,symmetric,impacts,spectral_radius,v1,v2,...`.

@@ -29,6 +29,8 @@ pub enum Task {
     Orbit(super::orbits::OrbitTask),
     /// A branch of periodic orbits in a parameter, with its bifurcations.
     Continue(super::orbits::ContinueTask),
+    /// Wear-driven gap evolution and lifetime along a stable orbit.
+    Wear(super::wear::WearTask),
 }
 
 impl Task {
@@ -42,6 +44,7 @@ impl Task {
             Task::Simulate(s) => s.validate(),
             Task::Orbit(o) => o.validate(),
             Task::Continue(c) => c.validate(),
+            Task::Wear(w) => w.validate(),
         }
     }
 }
