@@ -161,6 +161,9 @@ enum Command {
         /// Add the work-rates <w>_1, <w>_2 of each point (eq. 9, Fig. 12).
         #[arg(long)]
         work_rate: bool,
+        /// Start on the asymmetric branch (branch switching at the symmetric orbit found at --from).
+        #[arg(long)]
+        asymmetric: bool,
         #[command(flatten)]
         model: ModelArgs,
         /// Print one JSON document.
@@ -280,11 +283,11 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let task = OrbitTask { omega, section, period, transient, initial, mirror };
             orbit(&cfg, &task, json, || Ok(()))
         }
-        Command::Continue { param, from, to, step, omega, section, period, arclength, transient, initial, no_locate, svg, csv, work_rate, model, json } => {
+        Command::Continue { param, from, to, step, omega, section, period, arclength, transient, initial, no_locate, svg, csv, work_rate, asymmetric, model, json } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
-            let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv, work_rate };
+            let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv, work_rate, asymmetric };
             continuation(&cfg, &task, json, || Ok(()))
         }
         Command::Wear { omega, to_gap, step, transient, from_orbit, asymmetric, mirror, orbits_at, targets, follow_unstable, svg, csv, model, json } => {

@@ -222,6 +222,10 @@ pub struct ContinueTask {
     /// Add the work-rates `<w>_1`, `<w>_2` (eq. 9) of every point (Fig. 12).
     #[serde(default)]
     pub work_rate: bool,
+    /// Start on the asymmetric branch: branch switching at the symmetric orbit the transient
+    /// finds at `from` (default false).
+    #[serde(default)]
+    pub asymmetric: bool,
 }
 
 impl ContinueTask {
@@ -292,7 +296,14 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     let sys = c0.build()?;
     let mut map = PoincareMap::new(&sys, w0, t.section)?;
     let start = initial_state_for(&c0, &sys, w0, t.initial.as_ref())?;
-    let guess = transient_guess(&mut map, &start, t.transient)?;
+    let mut guess = transient_guess(&mut map, &start, t.transient)?;
+    if t.asymmetric {
+        let newton = NewtonSettings::default();
+        let (o, _) = solve(&mut map, &guess, t.period, &newton)?;
+        if o.symmetric {
+            guess = crate::orbit::switch_to_asymmetric(&mut map, &o, &[1e-3, 1e-2, 3e-2, 0.1, 0.3], &newton)?.start;
+        }
+    }
     let mut s = ContinuationSettings::new(param, t.from, t.to, t.step.unwrap_or((t.to - t.from).abs() / 100.0), t.section);
     s.k = t.period;
     s.arclength = t.arclength;
