@@ -25,6 +25,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod calibrate;
 pub mod continuation;
 pub mod integrate;
 pub mod model;

@@ -7,6 +7,7 @@ use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
 use vibroimpact::scene::wear::{run_wear, WearTask};
+use vibroimpact::scene::calibrate::{run_calibrate, CalibrateTask};
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
@@ -214,6 +215,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Rank candidate beam configurations by their distance to the paper's fingerprint.
+    Calibrate {
+        /// The study's scene (task kind `calibrate`), e.g. validation/calibrate.json.
+        #[arg(long)]
+        scene: String,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        /// No progress lines on stderr.
+        #[arg(long)]
+        quiet: bool,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene file (model + task), see docs/scenes.md.
     Run {
         /// The scene file.
@@ -298,6 +314,16 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let task = WearTask { omega, to_gap, step, transient, initial, asymmetric, mirror, orbits_at, targets, follow_unstable, svg, csv };
             wear(&cfg, &task, json, || Ok(()))
         }
+        Command::Calibrate { scene, svg, quiet, json } => {
+            let sc = Scene::from_file(&scene)?;
+            let Task::Calibrate(mut t) = sc.task.clone() else {
+                return Err(SceneError::InvalidValue { key: "task.kind".into(), value: "not calibrate".into(), allowed: "a scene of kind `calibrate`".into() }.into());
+            };
+            if svg.is_some() {
+                t.svg = svg;
+            }
+            calibrate(&sc.model, &t, json, quiet, || Ok(()))
+        }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
             apply_sets(&mut sc.model, &set)?;
@@ -318,6 +344,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 Task::Orbit(t) => orbit(&sc.model, t, json, heading),
                 Task::Continue(t) => continuation(&sc.model, t, json, heading),
                 Task::Wear(t) => wear(&sc.model, t, json, heading),
+                Task::Calibrate(t) => calibrate(&sc.model, t, json, false, heading),
             }
         }
     }
@@ -434,6 +461,36 @@ fn wear(cfg: &ModelConfig, task: &WearTask, json: bool, heading: impl FnOnce() -
             (Some(t), Some(q)) => say!("to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q)?,
             _ => say!("to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear)?,
         }
+    }
+    Ok(())
+}
+
+fn calibrate(cfg: &ModelConfig, task: &CalibrateTask, json: bool, quiet: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    use std::io::IsTerminal;
+    let show = !quiet && std::io::stderr().is_terminal();
+    let progress = move |k: usize, n: usize| {
+        if show {
+            let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("\rcalibrate: {k}/{n} candidates"));
+        }
+    };
+    let r = run_calibrate(cfg, task, &progress)?;
+    if show {
+        let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("\n"));
+    }
+    if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("{} candidates in {:.1} s; paper: v(6.505) ~ 42, 1 -> 2 impacts at 6.508, cyclic fold at 6.5131", r.candidates, r.seconds)?;
+    say!("{:>4} {:>6} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8}", "node", "x_F(m)", "omega0", "v(6.505)", "omega_12", "omega_loss", "kind", "distance")?;
+    for f in &r.ranking {
+        let o = |x: Option<f64>, d: usize| x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "-".into());
+        let kind = f.loss_kind.map(|k| serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()).unwrap_or_else(|| "-".into());
+        say!("{:>4} {:>6.3} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8.2}", f.candidate.contact_node, f.candidate.force_position_m, format!("{:.3} rad/s", f.omega0_rad_s), o(f.v_6505, 2), o(f.omega_12, 5), o(f.omega_loss, 5), kind, f.distance)?;
     }
     Ok(())
 }

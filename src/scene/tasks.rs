@@ -31,6 +31,8 @@ pub enum Task {
     Continue(super::orbits::ContinueTask),
     /// Wear-driven gap evolution and lifetime along a stable orbit.
     Wear(super::wear::WearTask),
+    /// The calibration study of the unprinted beam configuration.
+    Calibrate(super::calibrate::CalibrateTask),
 }
 
 impl Task {
@@ -45,6 +47,7 @@ impl Task {
             Task::Orbit(o) => o.validate(),
             Task::Continue(c) => c.validate(),
             Task::Wear(w) => w.validate(),
+            Task::Calibrate(_) => Ok(()),
         }
     }
 }

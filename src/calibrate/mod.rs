@@ -1,0 +1,207 @@
+//! Identification of the paper's unprinted beam configuration from its published bifurcation
+//! fingerprint (model updating against measurements; see `docs/reproduction.md`).
+//!
+//! The paper prints Table 1 but not where the force acts, where exactly the contact node is
+//! ("near the other end"), nor how omega0 is defined beyond "the fundamental eigenfrequency".
+//! Each candidate configuration is scored on the computable facts of Section 6.1:
+//!
+//! | item | paper | tolerance (why) |
+//! |---|---|---|
+//! | `v_6505`: impact velocity of the stable period-one orbit at omega = 6.505 | ~42 | 2 (read off Figs. 2a and 3, "v ~ 42", about 5 %) |
+//! | `omega_12`: omega of the 1 -> 2 impacts change on that branch | 6.508 | 0.065 (1 % of omega: the modelling uncertainty of a 4-element beam and of Table 1's rounded values; printed to 3 decimals) |
+//! | `omega_loss`: omega where the period-one branch loses stability | 6.5131 | 0.065 (as above) |
+//! | `fold_gap`: `omega_loss - omega_12` | 0.0051 | 0.002 (the structure: the fold follows the change closely) |
+//! | `kind`: the loss is a cyclic fold (real multiplier through +1) | cyclic fold | a mismatch counts 3 |
+//!
+//! Distance = sqrt(sum ((ours - paper) / tol)^2); a missing item (no stable period-one orbit at
+//! 6.505, no change or no loss in the scan range) counts 10, more than any near miss. No item is
+//! fitted by a parameter that exists only to fit it: the candidates are placements and the
+//! omega0 definition, all physical alternatives the paper leaves open; a refinement in the force
+//! position (a continuous unknown of the experiment) fits one item (`omega_12`) and leaves the
+//! others as predictions.
+
+use crate::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};
+use crate::integrate::State;
+use crate::model::ModelConfig;
+use crate::orbit::{solve, transient_guess, NewtonSettings};
+use crate::poincare::{PoincareMap, SectionKind};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// How omega0 (the time scale) is defined.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Omega0 {
+    /// The fundamental FE eigenfrequency of the beam without contact (46.1896 rad/s).
+    FeFundamental,
+    /// `sqrt(k1 / m)` with `k1 = F / (beta X0) = 939.34 N/m` the equivalent s.d.o.f. stiffness
+    /// of Appendix A and `m` the beam's mass (47.07 rad/s).
+    EquivalentSdof,
+}
+
+/// One candidate configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Contact node.
+    pub contact_node: usize,
+    /// Force position along the beam, m.
+    pub force_position_m: f64,
+    /// omega0 definition.
+    pub omega0: Omega0,
+}
+
+/// The fingerprint of one candidate.
+#[derive(Debug, Clone, Serialize)]
+pub struct Fingerprint {
+    /// The candidate.
+    pub candidate: Candidate,
+    /// omega0 used, rad/s.
+    pub omega0_rad_s: f64,
+    /// Impact velocity of the period-one orbit at omega = 6.505 (if stable and period one).
+    pub v_6505: Option<f64>,
+    /// omega of the first 1 -> 2 impacts change on the period-one branch.
+    pub omega_12: Option<f64>,
+    /// omega of the first loss of stability on the branch after `omega_12`.
+    pub omega_loss: Option<f64>,
+    /// Kind of that loss.
+    pub loss_kind: Option<BifurcationKind>,
+    /// Distance to the paper (see the module docs).
+    pub distance: f64,
+    /// Why an item is missing, if one is.
+    pub note: Option<String>,
+}
+
+/// The paper's values.
+pub const PAPER: (f64, f64, f64) = (42.0, 6.508, 6.5131);
+
+/// The equivalent s.d.o.f. stiffness k1 = F / (beta X0) of Appendix A, N/m.
+pub fn k1_equivalent(cfg: &ModelConfig) -> f64 {
+    cfg.force.amplitude / (cfg.sdof.beta * cfg.contact.gap_m)
+}
+
+fn distance(f: &Fingerprint) -> f64 {
+    let (pv, p12, pfold) = PAPER;
+    let mut d2 = 0.0;
+    let mut term = |x: Option<f64>, paper: f64, tol: f64| {
+        d2 += match x {
+            Some(v) => ((v - paper) / tol).powi(2),
+            None => 100.0,
+        }
+    };
+    term(f.v_6505, pv, 2.0);
+    term(f.omega_12, p12, 0.065);
+    term(f.omega_loss, pfold, 0.065);
+    term(f.omega_12.zip(f.omega_loss).map(|(a, b)| b - a), pfold - p12, 0.002);
+    d2 += match f.loss_kind {
+        Some(BifurcationKind::CyclicFold) => 0.0,
+        Some(_) => 9.0,
+        None => 100.0,
+    };
+    d2.sqrt()
+}
+
+/// Evaluate one candidate: the period-one orbit at 6.505, and the period-one branch continued
+/// on Sigma_t by pseudo-arclength from `scan.0` to `scan.1` (dimensionless omega).
+pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerprint {
+    let mut cfg = *base;
+    cfg.contact.node = c.contact_node;
+    cfg.force.node = None;
+    cfg.force.position_m = Some(c.force_position_m);
+    let beam_mass = cfg.beam.density * cfg.beam.area * cfg.beam.length;
+    cfg.beam.omega0 = match c.omega0 {
+        Omega0::FeFundamental => None,
+        Omega0::EquivalentSdof => Some((k1_equivalent(&cfg) / beam_mass).sqrt()),
+    };
+    let mut f = Fingerprint { candidate: c, omega0_rad_s: f64::NAN, v_6505: None, omega_12: None, omega_loss: None, loss_kind: None, distance: f64::INFINITY, note: None };
+    let Ok(sys) = cfg.build() else {
+        f.note = Some("model does not build".into());
+        return f;
+    };
+    f.omega0_rad_s = sys.omega0;
+    let newton = NewtonSettings::default();
+    if let Ok(mut map) = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic) {
+        if let Ok(g) = transient_guess(&mut map, &State::at_rest(&sys), 600) {
+            if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
+                if o.stable() && o.impacts() == 1 {
+                    f.v_6505 = o.section_velocities.first().copied();
+                }
+            }
+        }
+    }
+    let start = (|| {
+        let mut map = PoincareMap::new(&sys, scan.0, SectionKind::Stroboscopic).ok()?;
+        let g = transient_guess(&mut map, &State::at_rest(&sys), 600).ok()?;
+        let (o, _) = solve(&mut map, &g, 1, &newton).ok()?;
+        (o.stable() && o.impacts() == 1).then_some(o.start)
+    })();
+    let Some(start) = start else {
+        f.note = Some(format!("no stable period-one orbit with one impact at omega = {} from rest", scan.0));
+        f.distance = distance(&f);
+        return f;
+    };
+    let mut s = ContinuationSettings::new(Param::Omega, scan.0, scan.1, 0.004, SectionKind::Stroboscopic);
+    s.arclength = true;
+    s.max_points = 2000;
+    match continue_branch(&cfg, scan.0, &start, &s) {
+        Ok(b) => {
+            // The velocity at 6.505 on the branch (the transient from rest may reach another
+            // attractor): linear interpolation between the stable one-impact points around it.
+            if let Some(w) = b.points.windows(2).find(|w| (w[0].param - 6.505) * (w[1].param - 6.505) <= 0.0 && w[0].stable && w[1].stable && w[0].impacts == 1 && w[1].impacts == 1) {
+                let u = (6.505 - w[0].param) / (w[1].param - w[0].param);
+                f.v_6505 = Some(w[0].section_velocities[0] + u * (w[1].section_velocities[0] - w[0].section_velocities[0]));
+            }
+            let change = b.bifurcations.iter().find(|x| x.kind == BifurcationKind::ImpactCountChange && x.impacts == Some((1, 2)));
+            f.omega_12 = change.map(|x| x.param);
+            let after = change.map(|x| x.param).unwrap_or(scan.0);
+            let loss = b.bifurcations.iter().find(|x| {
+                x.param >= after && matches!(x.kind, BifurcationKind::CyclicFold | BifurcationKind::Flip | BifurcationKind::NeimarkSacker | BifurcationKind::SymmetryBreaking)
+            });
+            f.omega_loss = loss.map(|x| x.param);
+            f.loss_kind = loss.map(|x| x.kind);
+            if change.is_none() {
+                f.note = Some("no 1 -> 2 impact change in the scan range".into());
+            }
+        }
+        Err(e) => f.note = Some(e.to_string()),
+    }
+    f.distance = distance(&f);
+    f
+}
+
+/// The candidate set: contact nodes, force positions (every node and every element midpoint,
+/// or the given positions) and both omega0 definitions.
+pub fn candidates(base: &ModelConfig, contact_nodes: &[usize], positions: Option<&[f64]>) -> Vec<Candidate> {
+    let n = base.beam.elements;
+    let l = base.beam.length / n as f64;
+    let mut pos: Vec<f64> = match positions {
+        Some(p) => p.to_vec(),
+        None => (1..=2 * n).map(|k| k as f64 * 0.5 * l).collect(),
+    };
+    pos.retain(|p| *p <= base.beam.length + 1e-12 && *p >= 0.0);
+    let mut out = Vec::new();
+    for &c in contact_nodes {
+        for &p in &pos {
+            for o in [Omega0::FeFundamental, Omega0::EquivalentSdof] {
+                out.push(Candidate { contact_node: c, force_position_m: p.min(base.beam.length), omega0: o });
+            }
+        }
+    }
+    out
+}
+
+/// Evaluate all candidates in parallel (rayon), sorted by distance; `progress` is called after
+/// each candidate with (done, total).
+pub fn study(base: &ModelConfig, cands: &[Candidate], scan: (f64, f64), progress: &(dyn Fn(usize, usize) + Sync)) -> Vec<Fingerprint> {
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let mut out: Vec<Fingerprint> = cands
+        .par_iter()
+        .map(|&c| {
+            let f = evaluate(base, c, scan);
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(k, cands.len());
+            f
+        })
+        .collect();
+    out.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+    out
+}

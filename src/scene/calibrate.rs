@@ -1,0 +1,104 @@
+//! The `calibrate` task: evaluate the paper's bifurcation fingerprint over candidate beam
+//! configurations (`crate::calibrate`) and rank them by their distance to the paper.
+
+use super::SceneError;
+use crate::calibrate::{candidates, study, Candidate, Fingerprint, Omega0};
+use crate::model::ModelConfig;
+use crate::plot::{Figure, Series, Style};
+use serde::{Deserialize, Serialize};
+
+fn default_nodes() -> Vec<usize> {
+    vec![2, 3, 4]
+}
+fn default_omega0() -> Vec<Omega0> {
+    vec![Omega0::FeFundamental, Omega0::EquivalentSdof]
+}
+fn default_scan() -> (f64, f64) {
+    (6.0, 7.2)
+}
+
+/// `calibrate`: the candidate grid and the scan range of the continuation.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrateTask {
+    /// Contact nodes to try (default [2, 3, 4]).
+    #[serde(default = "default_nodes")]
+    pub contact_nodes: Vec<usize>,
+    /// Force positions in m (default: every node and every element midpoint).
+    #[serde(default)]
+    pub positions_m: Option<Vec<f64>>,
+    /// omega0 definitions (default both).
+    #[serde(default = "default_omega0")]
+    pub omega0: Vec<Omega0>,
+    /// Range of omega of the period-one branch continuation (default [6.0, 7.2]).
+    #[serde(default = "default_scan")]
+    pub scan: (f64, f64),
+    /// Write the figure (omega of the 1 -> 2 change and of the loss against force position).
+    #[serde(default)]
+    pub svg: Option<String>,
+}
+
+impl CalibrateTask {
+    /// Check the task's values against the model.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field.
+    pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
+        let bad = |key: &str, v: String, allowed: String| SceneError::InvalidValue { key: key.into(), value: v, allowed };
+        if let Some(n) = self.contact_nodes.iter().find(|n| **n > cfg.beam.elements) {
+            return Err(bad("contact_nodes", n.to_string(), format!("nodes in 0..={}", cfg.beam.elements)));
+        }
+        if let Some(p) = self.positions_m.iter().flatten().find(|p| !(p.is_finite() && (0.0..=cfg.beam.length).contains(*p))) {
+            return Err(bad("positions_m", p.to_string(), format!("positions in [0, {}] m", cfg.beam.length)));
+        }
+        if !(self.scan.0.is_finite() && self.scan.0 > 0.0 && self.scan.1 > self.scan.0) {
+            return Err(bad("scan", format!("{:?}", self.scan), "0 < from < to".into()));
+        }
+        Ok(())
+    }
+}
+
+/// Report of the `calibrate` task.
+#[derive(Debug, Clone, Serialize)]
+pub struct CalibrateReport {
+    /// Candidates evaluated.
+    pub candidates: usize,
+    /// Fingerprints, nearest to the paper first.
+    pub ranking: Vec<Fingerprint>,
+    /// Wall time, s.
+    pub seconds: f64,
+    /// SVG text (not serialized).
+    #[serde(skip)]
+    pub svg: Option<String>,
+}
+
+/// Run the study.
+///
+/// # Errors
+/// Bad input.
+pub fn run_calibrate(cfg: &ModelConfig, t: &CalibrateTask, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<CalibrateReport, crate::Error> {
+    t.validate(cfg)?;
+    let t0 = std::time::Instant::now();
+    let cands: Vec<Candidate> = candidates(cfg, &t.contact_nodes, t.positions_m.as_deref()).into_iter().filter(|c| t.omega0.contains(&c.omega0)).collect();
+    let ranking = study(cfg, &cands, t.scan, progress);
+    let svg = match &t.svg {
+        Some(_) => Some(crate::plot::render_svg(&figure(&ranking)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        None => None,
+    };
+    Ok(CalibrateReport { candidates: cands.len(), ranking, seconds: t0.elapsed().as_secs_f64(), svg })
+}
+
+fn figure(r: &[Fingerprint]) -> Figure {
+    let mut series = Vec::new();
+    for (i, (node_w0, label)) in [((3usize, Omega0::FeFundamental), "omega_12, node 3, omega0 FE"), ((3, Omega0::EquivalentSdof), "omega_12, node 3, omega0 = sqrt(k1/m)")].iter().enumerate() {
+        let mut pts: Vec<(f64, f64)> = r
+            .iter()
+            .filter(|f| f.candidate.contact_node == node_w0.0 && f.candidate.omega0 == node_w0.1)
+            .filter_map(|f| f.omega_12.map(|w| (f.candidate.force_position_m, w)))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push(Series { points: pts, style: Style::Markers, color: i + 1, label: label.to_string() });
+    }
+    series.push(Series { points: vec![(0.0, 6.508), (0.64, 6.508)], style: Style::Dashed, color: 3, label: "paper 6.508".into() });
+    Figure { title: "Calibration: omega of the 1 -> 2 impact change vs force position".into(), xlabel: "force position (m from the supported end)".into(), ylabel: "omega_12".into(), series }
+}
