@@ -5,6 +5,10 @@ use clap::{Args, Parser, Subcommand};
 use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
+use vibroimpact::scene::figures::{
+    diagram_csv, diagram_figure, merge_diagrams, periodic_windows, run_diagram, run_psd, run_trajectory, DiagramDoc, DiagramTask, PlotKind, PsdTask,
+    TrajectoryTask,
+};
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
@@ -163,10 +167,169 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Brute-force bifurcation diagram: the last --keep of --transient + --keep map iterates
+    /// for each parameter value (paper Fig. 2), parallel over the values.
+    Diagram {
+        /// omega, or a numeric model key (contact.gap1, sdof.beta, force.amplitude, ...).
+        #[arg(long, default_value = "omega")]
+        param: String,
+        /// First parameter value.
+        #[arg(long, allow_negative_numbers = true)]
+        from: f64,
+        /// Last parameter value.
+        #[arg(long, allow_negative_numbers = true)]
+        to: f64,
+        /// Number of parameter values (from and to included).
+        #[arg(long, allow_negative_numbers = true)]
+        steps: usize,
+        /// Forcing frequency when --param is not omega.
+        #[arg(long, allow_negative_numbers = true)]
+        omega: Option<f64>,
+        /// Map iterates discarded per value.
+        #[arg(long, default_value_t = 800, allow_negative_numbers = true)]
+        transient: usize,
+        /// Map iterates kept per value.
+        #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
+        keep: usize,
+        /// Section: impact (Sigma, keeps v) or time (Sigma_t, keeps x and v).
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Start each value from the previous value's final state (sequential within a shard).
+        #[arg(long)]
+        follow: bool,
+        /// Worker threads (default: one per core); the output does not depend on it.
+        #[arg(long, allow_negative_numbers = true)]
+        threads: Option<usize>,
+        /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Write the data document (JSON; the input of `merge`).
+        #[arg(long)]
+        out: Option<String>,
+        /// Write the kept points (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        /// No progress bar (it is also off when stderr is not a terminal).
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print the data document as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Join the shard documents (diagram --shard K/N --out FILE) of one sweep.
+    Merge {
+        /// The shard documents, in any order.
+        #[arg(required = true)]
+        files: Vec<String>,
+        /// Write the merged document here.
+        #[arg(long)]
+        out: String,
+        /// Also write the kept points (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        /// Also write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        /// Print a JSON summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Contact-node trajectory: phase portrait, time history or stroboscopic points
+    /// (paper Figs. 3-5, 10, 11, 16).
+    Trajectory {
+        /// Forcing frequency (repeatable: one curve each, drawn solid, dotted, dashed).
+        #[arg(long, required = true, allow_negative_numbers = true)]
+        omega: Vec<f64>,
+        /// A model key varied between curves at one omega (with --values), e.g. contact.gap1.
+        #[arg(long)]
+        param: Option<String>,
+        /// Values of --param, comma-separated: one curve each.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        values: Vec<f64>,
+        /// Forcing periods recorded.
+        #[arg(long, allow_negative_numbers = true)]
+        periods: u64,
+        /// Forcing periods discarded first.
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+        transient: u64,
+        /// Samples per forcing period (every contact switch is added).
+        #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
+        samples_per_period: u32,
+        /// Only the points on Sigma_t (one per period), drawn as circles (Fig. 10).
+        #[arg(long)]
+        strobe: bool,
+        /// Phase portrait (v vs x) or time history (x vs tau).
+        #[arg(long, value_enum, default_value_t = PlotKind::Phase)]
+        plot: PlotKind,
+        /// Axis ranges h0,h1,v0,v1 (x0,x1,v0,v1 for a phase portrait; tau0,tau1,x0,x1 for a
+        /// time history).
+        #[arg(long, allow_hyphen_values = true)]
+        window: Option<String>,
+        /// Draw the mirror image x -> -x, v -> -v (the mirror orbit).
+        #[arg(long)]
+        mirror: bool,
+        /// Write the points (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Displacement PSD of the contact node in steady state (paper Fig. 6).
+    Psd {
+        /// Forcing frequency (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Forcing periods analysed.
+        #[arg(long, allow_negative_numbers = true)]
+        periods: u64,
+        /// Forcing periods discarded first.
+        #[arg(long, default_value_t = 500, allow_negative_numbers = true)]
+        transient: u64,
+        /// Samples per forcing period.
+        #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
+        samples_per_period: u32,
+        /// Upper end of the plotted frequency axis (default 10 omega).
+        #[arg(long, allow_negative_numbers = true)]
+        max_frequency: Option<f64>,
+        /// Write frequency,psd (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene file (model + task), see docs/scenes.md.
     Run {
         /// The scene file.
         scene: String,
+        /// Write the task's figure here (overrides the scene's `svg`).
+        #[arg(long)]
+        svg: Option<String>,
+        /// Write the task's CSV here (overrides the scene's `csv`).
+        #[arg(long)]
+        csv: Option<String>,
+        /// Write a diagram's data document here (overrides the scene's `out`).
+        #[arg(long)]
+        out: Option<String>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
         /// Override a model value of the scene (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -239,9 +402,30 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv };
             continuation(&cfg, &task, json, || Ok(()))
         }
-        Command::Run { scene, set, json } => {
+        Command::Diagram { param, from, to, steps, omega, transient, keep, section, follow, threads, shard, out, csv, svg, quiet, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let task = DiagramTask { param, from, to, steps, omega, transient, keep, section, follow, shard, threads, out, csv, svg };
+            diagram(&cfg, &task, json, quiet, || Ok(()))
+        }
+        Command::Merge { files, out, csv, svg, json } => merge(&files, &out, csv.as_deref(), svg.as_deref(), json),
+        Command::Trajectory { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, mirror, csv, svg, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let window = window.as_deref().map(parse_window).transpose()?;
+            let task = TrajectoryTask { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, mirror, csv, svg };
+            trajectory(&cfg, &task, json, || Ok(()))
+        }
+        Command::Psd { omega, periods, transient, samples_per_period, max_frequency, csv, svg, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let task = PsdTask { omega, periods, transient, samples_per_period, max_frequency, csv, svg };
+            psd(&cfg, &task, json, || Ok(()))
+        }
+        Command::Run { scene, svg, csv, out, quiet, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
             apply_sets(&mut sc.model, &set)?;
+            override_outputs(&mut sc.task, svg, csv, out)?;
             // Compute first: a failing scene prints nothing on stdout, not even its description.
             let heading = || -> anyhow::Result<()> {
                 if !sc.description.is_empty() && !json {
@@ -258,9 +442,204 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 Task::Simulate(t) => simulate(&sc.model, t, json, heading),
                 Task::Orbit(t) => orbit(&sc.model, t, json, heading),
                 Task::Continue(t) => continuation(&sc.model, t, json, heading),
+                Task::Diagram(t) => diagram(&sc.model, t, json, quiet, heading),
+                Task::Trajectory(t) => trajectory(&sc.model, t, json, heading),
+                Task::Psd(t) => psd(&sc.model, t, json, heading),
             }
         }
     }
+}
+
+/// Put the `run --svg/--csv/--out` paths into the scene's task.
+fn override_outputs(task: &mut Task, svg: Option<String>, csv: Option<String>, out: Option<String>) -> Result<(), SceneError> {
+    let refuse = |opt: &str, kind: &str| SceneError::InvalidValue { key: opt.into(), value: "given".into(), allowed: format!("not for a `{kind}` task") };
+    let kind = serde_json::to_value(&*task).ok().and_then(|v| v.get("kind").and_then(|k| k.as_str().map(String::from))).unwrap_or_default();
+    type Slot<'a> = Option<&'a mut Option<String>>;
+    let (t_svg, t_csv, t_out): (Slot, Slot, Slot) = match task {
+        Task::Modes(_) => (None, None, None),
+        Task::Simulate(t) => (None, Some(&mut t.csv), None),
+        Task::Orbit(_) => (None, None, None),
+        Task::Continue(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+        Task::Diagram(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
+        Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+        Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+    };
+    for (opt, given, slot) in [("--svg", svg, t_svg), ("--csv", csv, t_csv), ("--out", out, t_out)] {
+        match (given, slot) {
+            (None, _) => {}
+            (Some(p), Some(slot)) => *slot = Some(p),
+            (Some(_), None) => return Err(refuse(opt, &kind)),
+        }
+    }
+    Ok(())
+}
+
+/// Fail before any work if an output's directory does not exist (so nothing is computed in
+/// vain and nothing is written when a later output could not be).
+fn check_outputs(paths: &[Option<&str>]) -> Result<(), SceneError> {
+    for p in paths.iter().flatten() {
+        let path = std::path::Path::new(p);
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+        if !dir.is_dir() {
+            return Err(SceneError::Io { path: (*p).into(), message: format!("cannot write: directory {} does not exist", dir.display()) });
+        }
+        if path.is_dir() {
+            return Err(SceneError::Io { path: (*p).into(), message: "cannot write: is a directory".into() });
+        }
+    }
+    Ok(())
+}
+
+fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
+    let err = || SceneError::InvalidValue { key: "--window".into(), value: format!("`{s}`"), allowed: "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1".into() };
+    let v: Vec<f64> = s.split(',').map(|z| z.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| err())?;
+    match v.as_slice() {
+        &[a, b, c, d] if [a, b, c, d].iter().all(|z| z.is_finite()) && b > a && d > c => Ok([a, b, c, d]),
+        _ => Err(err()),
+    }
+}
+
+fn progress_bar(len: u64, quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} values, eta {eta}") {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb
+}
+
+fn print_windows(doc: &DiagramDoc) -> anyhow::Result<()> {
+    let w = periodic_windows(doc, 1);
+    if w.is_empty() {
+        say!("no periodic values (period detector: tolerance 1e-6 relative)")?;
+    }
+    for win in w {
+        let per: Vec<String> = win.periods.iter().map(|(p, n)| format!("{p} iterate(s) / {n} period(s)")).collect();
+        say!("periodic {} in [{}, {}] ({} values): {}", doc.sweep.param, win.from, win.to, win.count, per.join(", "))?;
+    }
+    Ok(())
+}
+
+fn diagram(cfg: &ModelConfig, task: &DiagramTask, json: bool, quiet: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    task.validate_for(cfg)?;
+    check_outputs(&[task.out.as_deref(), task.csv.as_deref(), task.svg.as_deref()])?;
+    let shard = task.shard()?;
+    let count = (0..task.steps).filter(|&i| shard.holds(i)).count();
+    let pb = progress_bar(count as u64, quiet);
+    let t0 = std::time::Instant::now();
+    let doc = run_diagram(cfg, task, &|| pb.inc(1))?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    pb.finish_and_clear();
+    let text = serde_json::to_string(&doc)?;
+    let svg = match &task.svg {
+        Some(_) => Some(vibroimpact::plot::render_svg(&diagram_figure(&doc)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        None => None,
+    };
+    let csv = task.csv.as_ref().map(|_| diagram_csv(&doc));
+    if let Some(p) = &task.out {
+        write_atomic(p, text.as_bytes())?;
+    }
+    if let (Some(p), Some(t)) = (&task.csv, &csv) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    if let (Some(p), Some(t)) = (&task.svg, &svg) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{text}")?;
+        return Ok(());
+    }
+    let iterates = count * (task.transient + task.keep);
+    say!(
+        "{} values of {} in [{}, {}] (shard {}/{}), section {:?}, {} + {} iterates each: {:.2} s ({:.0} iterates/s)",
+        count, task.param, task.from, task.to, shard.k, shard.n, task.section, task.transient, task.keep, elapsed, iterates as f64 / elapsed.max(1e-9)
+    )?;
+    let notes = doc.points.iter().filter(|p| p.note.is_some()).count();
+    if notes > 0 {
+        say!("{notes} value(s) with a note (e.g. {})", doc.points.iter().find_map(|p| p.note.clone()).unwrap_or_default())?;
+    }
+    print_windows(&doc)
+}
+
+fn merge(files: &[String], out: &str, csv: Option<&str>, svg: Option<&str>, json: bool) -> anyhow::Result<()> {
+    check_outputs(&[Some(out), csv, svg])?;
+    let mut docs = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(f).map_err(|e| SceneError::Io { path: f.clone(), message: format!("cannot read diagram document: {e}") })?;
+        let d: DiagramDoc = parse_json(&text, &format!("diagram document {f}"))?;
+        docs.push((f.clone(), d));
+    }
+    let doc = merge_diagrams(&docs)?;
+    let text = serde_json::to_string(&doc)?;
+    let svg_text = match svg {
+        Some(_) => Some(vibroimpact::plot::render_svg(&diagram_figure(&doc)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        None => None,
+    };
+    write_atomic(out, text.as_bytes())?;
+    if let Some(p) = csv {
+        write_atomic(p, diagram_csv(&doc).as_bytes())?;
+    }
+    if let (Some(p), Some(t)) = (svg, &svg_text) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    if json {
+        say!("{}", serde_json::json!({"shards": docs.len(), "points": doc.points.len(), "windows": periodic_windows(&doc, 1)}))?;
+        return Ok(());
+    }
+    say!("merged {} shard(s): {} values of {} in [{}, {}]", docs.len(), doc.points.len(), doc.sweep.param, doc.sweep.from, doc.sweep.to)?;
+    print_windows(&doc)
+}
+
+fn trajectory(cfg: &ModelConfig, task: &TrajectoryTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    task.validate_for(cfg)?;
+    check_outputs(&[task.csv.as_deref(), task.svg.as_deref()])?;
+    let r = run_trajectory(cfg, task)?;
+    if let (Some(p), Some(t)) = (&task.csv, &r.csv) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    if let (Some(p), Some(t)) = (&task.svg, &r.svg) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    for c in &r.curves {
+        let what = c.value.map(|v| format!(", value {v}")).unwrap_or_default();
+        say!(
+            "omega = {}{what}: {} points, x in [{:.6}, {:.6}], v in [{:.6}, {:.6}], {} impacts on Sigma, distinct velocities {:?}",
+            c.omega, c.points, c.x_range[0], c.x_range[1], c.v_range[0], c.v_range[1], c.impacts, c.section_velocities.iter().map(|v| (v * 1e6).round() / 1e6).collect::<Vec<_>>()
+        )?;
+    }
+    Ok(())
+}
+
+fn psd(cfg: &ModelConfig, task: &PsdTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    task.validate()?;
+    check_outputs(&[task.csv.as_deref(), task.svg.as_deref()])?;
+    let r = run_psd(cfg, task)?;
+    if let (Some(p), Some(t)) = (&task.csv, &r.csv) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    if let (Some(p), Some(t)) = (&task.svg, &r.svg) {
+        write_atomic(p, t.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}: {} samples, dtau = {:.6}, dnu = {:.6}, Hann window, mean x = {:.6}", r.omega, r.samples, r.dtau, r.dnu, r.mean)?;
+    say!("Parseval: mean square {:.9e}, integrated PSD {:.9e}", r.mean_square, r.integrated)?;
+    for p in &r.peaks {
+        say!("  peak at nu = {:.6} ({:.6} omega): {:.6e}", p.frequency, p.over_omega, p.power)?;
+    }
+    Ok(())
 }
 
 /// Run a simulation, write its CSV, then call `heading` and print the report: nothing reaches

@@ -1,5 +1,6 @@
-//! SVG figures (plotters): axes labelled in the paper's variables, solid / dashed lines and point
-//! clouds. Only built when a command is asked for `--svg`.
+//! SVG figures (plotters): axes labelled in the paper's variables, solid / dotted / dashed lines,
+//! point clouds, optional fixed axis ranges (zoom windows, Fig. 4) and a logarithmic y axis
+//! (PSD, Fig. 6). Only built when a command is asked for `--svg`.
 
 use plotters::prelude::*;
 use plotters::series::DashedLineSeries;
@@ -9,8 +10,12 @@ use plotters::series::DashedLineSeries;
 pub enum Style {
     /// Solid line (stable branches, time histories).
     Solid,
-    /// Dashed line (unstable branches).
+    /// Dashed line (unstable branches; the paper's "broken line").
     Dashed,
+    /// Dotted line (the paper's second curve in overlays, Figs. 3, 4, 7a).
+    Dotted,
+    /// Hollow circles (stroboscopic point clouds, Fig. 10: "marked with a black circle").
+    Circles,
     /// Small dots (section points, brute-force diagrams).
     Points,
     /// Larger crosses (bifurcation markers).
@@ -41,6 +46,21 @@ pub struct Figure {
     pub ylabel: String,
     /// The series, drawn in order.
     pub series: Vec<Series>,
+    /// Fixed x-axis range `(min, max)` (default `None`: the data's range plus 3 %). Lines are
+    /// clipped to the plotted area.
+    pub x_range: Option<(f64, f64)>,
+    /// Fixed y-axis range `(min, max)` (default `None`), in data units even when `log_y`.
+    pub y_range: Option<(f64, f64)>,
+    /// Logarithmic y axis (default `false`): points with `y <= 0` are not drawn; tick labels
+    /// are powers of ten.
+    pub log_y: bool,
+}
+
+impl Figure {
+    /// A figure with automatic linear axes.
+    pub fn new(title: impl Into<String>, xlabel: impl Into<String>, ylabel: impl Into<String>, series: Vec<Series>) -> Figure {
+        Figure { title: title.into(), xlabel: xlabel.into(), ylabel: ylabel.into(), series, x_range: None, y_range: None, log_y: false }
+    }
 }
 
 fn color(i: usize) -> RGBColor {
@@ -48,9 +68,31 @@ fn color(i: usize) -> RGBColor {
 }
 
 fn bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
+    let (x, y) = data_bounds(fig);
+    let ty = |v: f64| if fig.log_y { v.log10() } else { v };
+    let x = fig.x_range.filter(|r| r.0.is_finite() && r.1.is_finite() && r.1 > r.0).unwrap_or(x);
+    let y = fig
+        .y_range
+        .map(|r| (ty(r.0), ty(r.1)))
+        .filter(|r| r.0.is_finite() && r.1.is_finite() && r.1 > r.0)
+        .unwrap_or(y);
+    (x, y)
+}
+
+/// The series transformed to plot coordinates (`log10 y` on a log axis).
+fn plotted(fig: &Figure, s: &Series) -> Vec<(f64, f64)> {
+    if fig.log_y {
+        s.points.iter().map(|&(x, y)| (x, if y > 0.0 { y.log10() } else { f64::NAN })).collect()
+    } else {
+        s.points.clone()
+    }
+}
+
+fn data_bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for s in &fig.series {
-        for &(x, y) in &s.points {
+    let transformed: Vec<Vec<(f64, f64)>> = fig.series.iter().map(|s| plotted(fig, s)).collect();
+    for s in &transformed {
+        for &(x, y) in s {
             if x.is_finite() && y.is_finite() {
                 x0 = x0.min(x);
                 x1 = x1.max(x);
@@ -69,12 +111,66 @@ fn bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
     (pad(x0, x1), pad(y0, y1))
 }
 
+/// Clip a polyline to the rectangle `[x0, x1] x [y0, y1]` (Liang-Barsky per segment): parts
+/// outside are replaced by breaks (NaN points), crossings are interpolated onto the border.
+fn clip(points: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Vec<(f64, f64)> {
+    let inside = |p: (f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
+    let brk = (f64::NAN, f64::NAN);
+    let mut out = Vec::with_capacity(points.len());
+    for (i, &p) in points.iter().enumerate() {
+        let finite = p.0.is_finite() && p.1.is_finite();
+        let prev = if i > 0 { Some(points[i - 1]) } else { None };
+        let prev = prev.filter(|q| q.0.is_finite() && q.1.is_finite());
+        match (prev, finite) {
+            (_, false) => out.push(brk),
+            (None, true) => out.push(if inside(p) { p } else { brk }),
+            (Some(q), true) => {
+                // Segment q -> p, parameter t in [0, 1].
+                let (dx, dy) = (p.0 - q.0, p.1 - q.1);
+                let (mut t0, mut t1) = (0.0f64, 1.0f64);
+                let mut visible = true;
+                for (pp, qq) in [(-dx, q.0 - x0), (dx, x1 - q.0), (-dy, q.1 - y0), (dy, y1 - q.1)] {
+                    if pp == 0.0 {
+                        if qq < 0.0 {
+                            visible = false;
+                        }
+                    } else {
+                        let r = qq / pp;
+                        if pp < 0.0 {
+                            t0 = t0.max(r);
+                        } else {
+                            t1 = t1.min(r);
+                        }
+                    }
+                }
+                if !visible || t0 > t1 {
+                    out.push(brk);
+                    continue;
+                }
+                if t0 > 0.0 {
+                    out.push(brk);
+                    out.push((q.0 + t0 * dx, q.1 + t0 * dy));
+                }
+                if t1 < 1.0 {
+                    out.push((q.0 + t1 * dx, q.1 + t1 * dy));
+                    out.push(brk);
+                } else {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Split a polyline at non-finite points.
 fn runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     let mut out = vec![Vec::new()];
     for &p in points {
         if p.0.is_finite() && p.1.is_finite() {
-            out.last_mut().map(|r| r.push(p));
+            if let Some(r) = out.last_mut() {
+                r.push(p);
+            }
         } else if out.last().is_some_and(|r| !r.is_empty()) {
             out.push(Vec::new());
         }
@@ -93,6 +189,8 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
         let root = SVGBackend::with_string(&mut buf, (800, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let ((x0, x1), (y0, y1)) = bounds(fig);
+        let log_y = fig.log_y;
+        let ylab = move |v: &f64| if log_y { format!("1e{v:.1}").replace(".0", "") } else { format!("{v}") };
         let mut chart = ChartBuilder::on(&root)
             .caption(&fig.title, ("sans-serif", 18))
             .margin(12)
@@ -104,36 +202,52 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             .configure_mesh()
             .x_desc(&fig.xlabel)
             .y_desc(&fig.ylabel)
+            .y_label_formatter(&ylab)
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(|e| e.to_string())?;
         let mut legend = false;
+        let inside = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite() && p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
         for s in &fig.series {
             let c = color(s.color);
             let label = s.label.clone();
+            let pts = plotted(fig, s);
+            let line = clip(&pts, (x0, x1), (y0, y1));
             let drawn = match s.style {
                 Style::Solid => {
                     let mut last = None;
-                    for r in runs(&s.points) {
+                    for r in runs(&line) {
                         last = Some(chart.draw_series(LineSeries::new(r, c.stroke_width(2))).map_err(|e| e.to_string())?);
                     }
                     last
                 }
                 Style::Dashed => {
                     let mut last = None;
-                    for r in runs(&s.points) {
+                    for r in runs(&line) {
                         last = Some(chart.draw_series(DashedLineSeries::new(r, 6, 4, c.stroke_width(2))).map_err(|e| e.to_string())?);
                     }
                     last
                 }
+                Style::Dotted => {
+                    let mut last = None;
+                    for r in runs(&line) {
+                        last = Some(chart.draw_series(DashedLineSeries::new(r, 2, 3, c.stroke_width(2))).map_err(|e| e.to_string())?);
+                    }
+                    last
+                }
+                Style::Circles => Some(
+                    chart
+                        .draw_series(pts.iter().filter(|p| inside(p)).map(|&p| Circle::new(p, 2, c.stroke_width(1))))
+                        .map_err(|e| e.to_string())?,
+                ),
                 Style::Points => Some(
                     chart
-                        .draw_series(s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|&p| Circle::new(p, 1, c.filled())))
+                        .draw_series(pts.iter().filter(|p| inside(p)).map(|&p| Circle::new(p, 1, c.filled())))
                         .map_err(|e| e.to_string())?,
                 ),
                 Style::Markers => Some(
                     chart
-                        .draw_series(s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|&p| Cross::new(p, 6, c.stroke_width(2))))
+                        .draw_series(pts.iter().filter(|p| inside(p)).map(|&p| Cross::new(p, 6, c.stroke_width(2))))
                         .map_err(|e| e.to_string())?,
                 ),
             };

@@ -19,7 +19,9 @@ fn cases() -> u32 {
 }
 
 /// `P(u)` as coordinates (absolute time in the first slot for Sigma) and its switch signature.
-fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Vec<(u8, EventKind)>)> {
+type Applied = (DVector<f64>, Vec<(u8, EventKind)>);
+
+fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<Applied> {
     let mut st = map.state_from(u, 0)?;
     let mut sig = Vec::new();
     map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind))).ok()?;

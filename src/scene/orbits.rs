@@ -357,11 +357,11 @@ pub fn branch_figure(b: &Branch, section: SectionKind) -> Figure {
         SectionKind::Impact => "impact section",
         SectionKind::Stroboscopic => "orbits solved on the time section",
     };
-    Figure {
-        title: format!("Periodic orbits vs {} ({sec}; solid stable, dashed unstable)", b.param_name),
-        xlabel: b.param_name.clone(),
-        ylabel: "v (impact velocity at x = +x1)".into(),
+    Figure::new(
+        format!("Periodic orbits vs {} ({sec}; solid stable, dashed unstable)", b.param_name),
+        b.param_name.clone(),
+        "v (impact velocity at x = +x1)",
         series,
-    }
+    )
 }
 

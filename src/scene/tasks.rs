@@ -29,6 +29,12 @@ pub enum Task {
     Orbit(super::orbits::OrbitTask),
     /// A branch of periodic orbits in a parameter, with its bifurcations.
     Continue(super::orbits::ContinueTask),
+    /// A brute-force bifurcation diagram (Fig. 2).
+    Diagram(super::figures::DiagramTask),
+    /// Contact-node phase portraits, time histories and stroboscopic clouds (Figs. 3-5, 10, 11, 16).
+    Trajectory(super::figures::TrajectoryTask),
+    /// The displacement PSD of the contact node (Fig. 6).
+    Psd(super::figures::PsdTask),
 }
 
 impl Task {
@@ -42,6 +48,9 @@ impl Task {
             Task::Simulate(s) => s.validate(),
             Task::Orbit(o) => o.validate(),
             Task::Continue(c) => c.validate(),
+            Task::Diagram(d) => d.validate(),
+            Task::Trajectory(t) => t.validate(),
+            Task::Psd(p) => p.validate(),
         }
     }
 }
