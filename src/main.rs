@@ -270,6 +270,13 @@ enum Command {
         /// time history).
         #[arg(long, allow_hyphen_values = true)]
         window: Option<String>,
+        /// Reach the attractor by a ramp in omega from this value (from rest there), keeping the
+        /// branch a slow sweep follows.
+        #[arg(long, allow_negative_numbers = true)]
+        follow_from: Option<f64>,
+        /// Omegas in the ramp (each integrated --transient periods).
+        #[arg(long, default_value_t = 20, allow_negative_numbers = true)]
+        follow_steps: usize,
         /// Draw the mirror image x -> -x, v -> -v (the mirror orbit).
         #[arg(long)]
         mirror: bool,
@@ -409,11 +416,11 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             diagram(&cfg, &task, json, quiet, || Ok(()))
         }
         Command::Merge { files, out, csv, svg, json } => merge(&files, &out, csv.as_deref(), svg.as_deref(), json),
-        Command::Trajectory { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, mirror, csv, svg, model, json } => {
+        Command::Trajectory { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, follow_from, follow_steps, mirror, csv, svg, model, json } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let window = window.as_deref().map(parse_window).transpose()?;
-            let task = TrajectoryTask { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, mirror, csv, svg };
+            let task = TrajectoryTask { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, follow_from, follow_steps, mirror, csv, svg };
             trajectory(&cfg, &task, json, || Ok(()))
         }
         Command::Psd { omega, periods, transient, samples_per_period, max_frequency, csv, svg, model, json } => {

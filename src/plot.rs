@@ -3,6 +3,7 @@
 //! (PSD, Fig. 6). Only built when a command is asked for `--svg`.
 
 use plotters::prelude::*;
+use plotters::element::DashedPathElement;
 use plotters::series::DashedLineSeries;
 
 /// How a series is drawn.
@@ -253,7 +254,19 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             };
             if let (Some(d), false) = (drawn, label.is_empty()) {
                 legend = true;
-                d.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                // The legend sample shows the line style.
+                let d = d.label(label);
+                match s.style {
+                    Style::Dashed => {
+                        d.legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 18, y)], 5, 3, c.stroke_width(2)));
+                    }
+                    Style::Dotted => {
+                        d.legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 18, y)], 2, 3, c.stroke_width(2)));
+                    }
+                    _ => {
+                        d.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                    }
+                }
             }
         }
         if legend {

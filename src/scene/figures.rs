@@ -12,6 +12,7 @@
 //! - [`PsdTask`] / [`run_psd`] and [`psd`]: Hann-windowed one-sided periodogram, power per unit
 //!   of dimensionless angular frequency (the unit of omega), Parseval-checked.
 
+use super::orbits::StateReport;
 use super::tasks::initial_state_for;
 use super::SceneError;
 use crate::continuation::{with_param, Param};
@@ -616,6 +617,9 @@ pub enum PlotKind {
 fn default_spp() -> u32 {
     200
 }
+fn default_follow_steps() -> usize {
+    20
+}
 
 /// `trajectory`: the contact node's `x` and `v` over `periods` forcing periods after a
 /// transient of `transient` periods from rest, for one or several curves (omegas, or values of
@@ -649,6 +653,17 @@ pub struct TrajectoryTask {
     /// `tau0, tau1, x0, x1` of a time history. The CSV holds all points.
     #[serde(default)]
     pub window: Option<[f64; 4]>,
+    /// Reach the attractor by a ramp in omega (default `None`: from rest at omega): start from
+    /// rest at `follow_from`, integrate `transient` periods at each of `follow_steps` omegas
+    /// evenly from `follow_from` to the curve's omega, each from the previous final state (the
+    /// forcing phase angle kept). Selects the branch a slow sweep follows where attractors
+    /// coexist (the period-one orbit of the default beam near its fold at 6.7473, which from
+    /// rest falls on the chaotic attractor). Not with `param`.
+    #[serde(default)]
+    pub follow_from: Option<f64>,
+    /// Number of omegas of the ramp, `2..=10000` (default 20).
+    #[serde(default = "default_follow_steps")]
+    pub follow_steps: usize,
     /// Draw the mirror image `x -> -x, v -> -v` (the mirror orbit, Fig. 11b; exact by the
     /// symmetry of the two-sided stops when `gap1 = gap2`) instead of the computed curve.
     #[serde(default)]
@@ -717,6 +732,15 @@ impl TrajectoryTask {
         if !self.strobe && self.periods * self.samples_per_period as u64 > 20_000_000 {
             return Err(bad("periods", self.periods, format!("at most 2e7 samples: periods * samples_per_period <= 20000000 (samples_per_period = {})", self.samples_per_period)));
         }
+        if let Some(w0) = self.follow_from {
+            check_positive("follow_from", w0)?;
+            if self.param.is_some() {
+                return Err(bad("follow_from", w0, "absent when param is given (the ramp is in omega)"));
+            }
+        }
+        if !(2..=10_000).contains(&self.follow_steps) {
+            return Err(bad("follow_steps", self.follow_steps, "an integer in 2..=10000"));
+        }
         if let Some(w) = self.window {
             if !(w.iter().all(|z| z.is_finite()) && w[1] > w[0] && w[3] > w[2]) {
                 return Err(bad("window", format!("{},{},{},{}", w[0], w[1], w[2], w[3]), "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1"));
@@ -743,6 +767,9 @@ pub struct Curve {
     pub v: Vec<f64>,
     /// Impact velocities on Sigma (site 1) over the recorded periods.
     pub section_velocities: Vec<f64>,
+    /// The state at the end (usable as an `initial` state of `orbit`, `continue`, `simulate`;
+    /// not mirrored).
+    pub final_state: StateReport,
 }
 
 /// Report of the `trajectory` task.
@@ -778,11 +805,15 @@ pub struct CurveSummary {
     pub section_velocities: Vec<f64>,
     /// Impacts on Sigma over the recorded periods.
     pub impacts: usize,
+    /// The state at the end of the curve (an `initial` state for `orbit`, `continue`,
+    /// `simulate`: e.g. the period-one orbit past the point where from rest falls on chaos).
+    #[serde(rename = "final")]
+    pub final_state: StateReport,
 }
 
 /// Integrate one curve: transient, then samples (or stroboscopic points) and every switch.
-/// `(tau, x, v, impact velocities on Sigma)` of one curve.
-type CurveData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+/// `(tau, x, v, impact velocities on Sigma, final state)` of one curve.
+type CurveData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, StateReport);
 
 fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result<CurveData, crate::Error> {
     let sys = cfg.build()?;
@@ -790,7 +821,22 @@ fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result
     let tp = integ.period();
     let mut st = initial_state_for(cfg, &sys, omega, None)?;
     let (c, n) = (sys.contact.dof, sys.ndof());
-    run_until(&mut integ, &mut st, Time::period_start(t.transient), |_, _| {})?;
+    if let Some(w0) = t.follow_from {
+        let steps = t.follow_steps.max(2);
+        let mut tp_old = std::f64::consts::TAU / w0;
+        for j in 0..steps - 1 {
+            let wj = w0 + (omega - w0) * j as f64 / (steps - 1) as f64;
+            let mut ig = ExactIntegrator::new(&sys, wj)?;
+            st = rebase(&sys, st, tp_old, ig.period());
+            let until = Time::period_start(st.time.period + t.transient);
+            run_until(&mut ig, &mut st, until, |_, _| {})?;
+            tp_old = ig.period();
+        }
+        st = rebase(&sys, st, tp_old, tp);
+    }
+    let until = Time::period_start(st.time.period + t.transient);
+    run_until(&mut integ, &mut st, until, |_, _| {})?;
+    let base = st.time.period;
     let cap = if t.strobe { t.periods as usize + 1 } else { (t.periods * t.samples_per_period as u64) as usize + 1 };
     let (mut tau, mut x, mut v, mut sec) = (Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::new());
     let push = |s: &State, tau: &mut Vec<f64>, x: &mut Vec<f64>, v: &mut Vec<f64>| {
@@ -800,15 +846,17 @@ fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result
     };
     push(&st, &mut tau, &mut x, &mut v);
     let m = if t.strobe { 1 } else { t.samples_per_period as u64 };
-    for k in t.transient..t.transient + t.periods {
+    for k in base..base + t.periods {
         for j in 1..=m {
             let target = if j == m { Time::period_start(k + 1) } else { Time { period: k, phase: tp * j as f64 / m as f64 } };
             if target <= st.time {
                 continue;
             }
             run_until(&mut integ, &mut st, target, |e, s| {
-                if e.is_impact_section() {
-                    sec.push(e.v);
+                // Impacts on Sigma of the curve drawn: of the mirror image, the site-2 impacts.
+                let on_sigma = if t.mirror { e.site == 2 && e.kind == crate::integrate::EventKind::Enter } else { e.is_impact_section() };
+                if on_sigma {
+                    sec.push(if t.mirror { -e.v } else { e.v });
                 }
                 if !t.strobe {
                     push(s, &mut tau, &mut x, &mut v);
@@ -821,7 +869,7 @@ fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result
         x.iter_mut().for_each(|z| *z = -*z);
         v.iter_mut().for_each(|z| *z = -*z);
     }
-    Ok((tau, x, v, sec))
+    Ok((tau, x, v, sec, StateReport::of(&st, tp)))
 }
 
 fn range(s: &[f64]) -> [f64; 2] {
@@ -860,7 +908,16 @@ pub fn run_trajectory(cfg: &ModelConfig, t: &TrajectoryTask) -> Result<Trajector
     let data: Vec<Curve> = specs
         .par_iter()
         .map(|(c, w, val, label)| {
-            trajectory_curve(c, *w, t).map(|(tau, x, v, sec)| Curve { omega: *w, value: *val, label: label.clone(), tau, x, v, section_velocities: sec })
+            trajectory_curve(c, *w, t).map(|(tau, x, v, sec, fin)| Curve {
+                omega: *w,
+                value: *val,
+                label: label.clone(),
+                tau,
+                x,
+                v,
+                section_velocities: sec,
+                final_state: fin,
+            })
         })
         .collect::<Result<_, _>>()?;
     let curves = data
@@ -873,6 +930,7 @@ pub fn run_trajectory(cfg: &ModelConfig, t: &TrajectoryTask) -> Result<Trajector
             v_range: range(&cv.v),
             section_velocities: distinct(&cv.section_velocities),
             impacts: cv.section_velocities.len(),
+            final_state: cv.final_state.clone(),
         })
         .collect();
     let svg = match &t.svg {
