@@ -155,3 +155,23 @@ fn psd_of_a_sum_of_sines() {
     assert!(psd(&x[..3], dtau).is_err());
     assert!(psd(&x, 0.0).is_err());
 }
+
+/// Every scene in validation/paper/ parses and validates (the figure scenes are rendered by
+/// validation/paper/render.sh; running them all is too slow for the suite), and the scenes of
+/// the new kinds have a description.
+#[test]
+fn paper_scenes_parse_and_validate() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/paper");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("validation/paper") {
+        let path = entry.expect("entry").path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let name = path.to_string_lossy().into_owned();
+        let sc = vibroimpact::scene::Scene::from_file(&name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(sc.description.starts_with("Paper Fig.") || sc.description.starts_with("Our equivalent of paper Fig."), "{name}");
+        n += 1;
+    }
+    assert!(n >= 25, "{n} scenes");
+}
