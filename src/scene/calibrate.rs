@@ -100,5 +100,5 @@ fn figure(r: &[Fingerprint]) -> Figure {
         series.push(Series { points: pts, style: Style::Markers, color: i + 1, label: label.to_string() });
     }
     series.push(Series { points: vec![(0.0, 6.508), (0.64, 6.508)], style: Style::Dashed, color: 3, label: "paper 6.508".into() });
-    Figure { title: "Calibration: omega of the 1 -> 2 impact change vs force position".into(), xlabel: "force position (m from the supported end)".into(), ylabel: "omega_12".into(), series }
+    Figure { x_range: None, y_range: None, log_y: false, title: "Calibration: omega of the 1 -> 2 impact change vs force position".into(), xlabel: "force position (m from the supported end)".into(), ylabel: "omega_12".into(), series }
 }

@@ -2,6 +2,7 @@
 //! The schema is documented in `docs/scenes.md`; `--set KEY=VALUE` overrides use the same keys.
 
 pub mod calibrate;
+pub mod figures;
 pub mod orbits;
 pub mod tasks;
 pub mod wear;

@@ -33,6 +33,12 @@ pub enum Task {
     Wear(super::wear::WearTask),
     /// The calibration study of the unprinted beam configuration.
     Calibrate(super::calibrate::CalibrateTask),
+    /// A brute-force bifurcation diagram (Fig. 2).
+    Diagram(super::figures::DiagramTask),
+    /// Contact-node phase portraits, time histories and stroboscopic clouds (Figs. 3-5, 10, 11, 16).
+    Trajectory(super::figures::TrajectoryTask),
+    /// The displacement PSD of the contact node (Fig. 6).
+    Psd(super::figures::PsdTask),
 }
 
 impl Task {
@@ -48,6 +54,9 @@ impl Task {
             Task::Continue(c) => c.validate(),
             Task::Wear(w) => w.validate(),
             Task::Calibrate(_) => Ok(()),
+            Task::Diagram(d) => d.validate(),
+            Task::Trajectory(t) => t.validate(),
+            Task::Psd(p) => p.validate(),
         }
     }
 }

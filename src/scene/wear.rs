@@ -212,7 +212,7 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
     let mut out = vec![
         (
             "ratio",
-            Figure {
+            Figure { x_range: None, y_range: None, log_y: false,
                 title: format!("Gap ratio x2/x1 vs gap x1 at omega = {omega} (Fig. 13)"),
                 xlabel: "x1 (gap of site 1, units of X0)".into(),
                 ylabel: "x2 / x1".into(),
@@ -221,7 +221,7 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
         ),
         (
             "work",
-            Figure {
+            Figure { x_range: None, y_range: None, log_y: false,
                 title: format!("Impact work-rate vs gap x1 at omega = {omega} (Fig. 14)"),
                 xlabel: "x1 (gap of site 1, units of X0)".into(),
                 ylabel: "<w> (units k_c X0^2 per unit tau)".into(),
@@ -233,7 +233,7 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
         ),
         (
             "gaps",
-            Figure {
+            Figure { x_range: None, y_range: None, log_y: false,
                 title: format!("Gaps vs wear time at omega = {omega} (Fig. 15)"),
                 xlabel: "wear time T (eq. 13, includes k')".into(),
                 ylabel: "gap (units of X0)".into(),
@@ -247,7 +247,7 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
     if !orbits.is_empty() {
         out.push((
             "orbits",
-            Figure {
+            Figure { x_range: None, y_range: None, log_y: false,
                 title: format!("Contact-node phase orbits at omega = {omega} (Fig. 16)"),
                 xlabel: "x (contact node, units of X0)".into(),
                 ylabel: "v = dx/dtau".into(),
