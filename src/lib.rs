@@ -27,6 +27,7 @@
 
 pub mod continuation;
 pub mod integrate;
+pub mod manifold;
 pub mod model;
 pub mod orbit;
 pub mod plot;

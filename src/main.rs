@@ -5,6 +5,7 @@ use clap::{Args, Parser, Subcommand};
 use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
+use vibroimpact::scene::manifolds::{run_basin, run_manifold, BasinTask, ManifoldTask};
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
 use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
@@ -163,6 +164,75 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Stable and unstable half-manifolds of a period-one saddle and their homoclinic
+    /// intersections (paper Figs. 19-20).
+    Manifold {
+        /// Forcing frequency omega of the saddle (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Arclength of each half-manifold, scaled units (coordinates divided by the fixed
+        /// points' size); (0, 1000].
+        #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+        length: f64,
+        /// Reach the saddle by continuation from this omega (e.g. 4.8 for the s.d.o.f. at 4.4).
+        #[arg(long, allow_negative_numbers = true)]
+        continue_from: Option<f64>,
+        /// Map iterates of the transient from rest before Newton.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Skip the stable half-manifolds (always skipped for the beam, which has no inverse map).
+        #[arg(long)]
+        no_stable: bool,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        /// Write the curves (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Basins of attraction of the foci next to a saddle by brute force (s.d.o.f.).
+    Basin {
+        /// Forcing frequency omega (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Section: impact or time.
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Cells per axis (2..=2000).
+        #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
+        grid: i64,
+        /// Window u0_min,u0_max,u1_min,u1_max (phase and v on Sigma, x and v on Sigma_t).
+        #[arg(long, allow_negative_numbers = true)]
+        window: Option<String>,
+        /// Most map iterates per cell (1..=1000000).
+        #[arg(long, default_value_t = 3000, allow_negative_numbers = true)]
+        max_iter: i64,
+        /// Arclength of the overlaid stable half-manifolds (0: none).
+        #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+        length: f64,
+        /// Reach the saddle by continuation from this omega.
+        #[arg(long, allow_negative_numbers = true)]
+        continue_from: Option<f64>,
+        /// Map iterates of the transient from rest before Newton.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene file (model + task), see docs/scenes.md.
     Run {
         /// The scene file.
@@ -239,6 +309,23 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv };
             continuation(&cfg, &task, json, || Ok(()))
         }
+        Command::Manifold { omega, section, length, continue_from, transient, no_stable, svg, csv, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let stable = if no_stable { Some(false) } else { None };
+            let task = ManifoldTask { omega, section, continue_from, transient, length, stable, svg, csv };
+            manifold(&cfg, &task, json, || Ok(()))
+        }
+        Command::Basin { omega, section, grid, window, max_iter, length, continue_from, transient, svg, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let window = window.as_deref().map(parse_window).transpose()?;
+            let bad = |key: &str, v: i64, allowed: &str| SceneError::InvalidValue { key: key.into(), value: v.to_string(), allowed: allowed.into() };
+            let grid = usize::try_from(grid).map_err(|_| bad("grid", grid, "an integer in 2..=2000"))?;
+            let max_iter = usize::try_from(max_iter).map_err(|_| bad("max_iter", max_iter, "an integer in 1..=1000000"))?;
+            let task = BasinTask { omega, section, continue_from, transient, grid, window, max_iter, length, svg };
+            basin(&cfg, &task, json, || Ok(()))
+        }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
             apply_sets(&mut sc.model, &set)?;
@@ -258,6 +345,8 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 Task::Simulate(t) => simulate(&sc.model, t, json, heading),
                 Task::Orbit(t) => orbit(&sc.model, t, json, heading),
                 Task::Continue(t) => continuation(&sc.model, t, json, heading),
+                Task::Manifold(t) => manifold(&sc.model, t, json, heading),
+                Task::Basin(t) => basin(&sc.model, t, json, heading),
             }
         }
     }
@@ -320,6 +409,72 @@ fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: imp
             _ => String::new(),
         };
         say!("{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})", serde_json::to_value(bf.kind)?.as_str().unwrap_or(""), b.param_name, bf.param, rho, extra)?;
+    }
+    Ok(())
+}
+
+/// `--window a,b,c,d` as four numbers.
+fn parse_window(text: &str) -> Result<[f64; 4], SceneError> {
+    let bad = || SceneError::InvalidValue { key: "window".into(), value: format!("`{text}`"), allowed: "four finite numbers u0_min,u0_max,u1_min,u1_max with min < max".into() };
+    let v: Vec<f64> = text.split(',').map(|z| z.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    let w: [f64; 4] = v.try_into().map_err(|_| bad())?;
+    if !(w.iter().all(|z| z.is_finite()) && w[0] < w[1] && w[2] < w[3]) {
+        return Err(bad());
+    }
+    Ok(w)
+}
+
+fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_manifold(cfg, task)?;
+    if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}, section = {:?}: saddle at {:?}, mu = {:.6}, lambda_s = {:?}", r.omega, r.section, r.saddle.coords.iter().take(2).collect::<Vec<_>>(), r.mu, r.lambda_s)?;
+    for (i, f) in r.foci.iter().enumerate() {
+        say!("focus {i}: {:?} (|multiplier| {:.6})", f.coords.iter().take(2).collect::<Vec<_>>(), f.multipliers_abs.first().copied().unwrap_or(0.0))?;
+    }
+    for c in &r.curves {
+        say!(
+            "{}: {} points, {} levels, arclength {:.3}, {} breaks; end nearest focus {:?} at distance {:.3e} (tail min {:.3e})",
+            c.name,
+            c.points,
+            c.curve.level_count,
+            c.curve.arclength,
+            c.curve.breaks,
+            c.end_nearest_focus,
+            c.end_distance.unwrap_or(f64::NAN),
+            c.tail_min_distance.unwrap_or(f64::NAN)
+        )?;
+    }
+    if let Some(h) = &r.homoclinic {
+        say!("homoclinic intersections: {} ({} crossings)", if h.found { "yes" } else { "no" }, h.count)?;
+    }
+    Ok(())
+}
+
+fn basin(cfg: &ModelConfig, task: &BasinTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_basin(cfg, task)?;
+    if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}, section = {:?}, grid {}x{}, window {:?}", r.omega, r.section, r.basin.grid, r.basin.grid, r.basin.window)?;
+    say!("cells per focus {:?}, undecided {}, off the section {}", &r.basin.counts[..r.attractors.len()], r.basin.counts[r.attractors.len()], r.basin.counts[r.attractors.len() + 1])?;
+    say!("mean iterates to capture {:.1}; {} boundary cells", r.basin.mean_iterations, r.boundary_cells)?;
+    if let Some(f) = r.boundary_near_stable_manifold {
+        say!("boundary cells within 3 cell diagonals of W^s: {:.1} %", 100.0 * f)?;
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Scenes: a JSON file holding a model (the same keys as [`ModelConfig`]) and a task.
 //! The schema is documented in `docs/scenes.md`; `--set KEY=VALUE` overrides use the same keys.
 
+pub mod manifolds;
 pub mod orbits;
 pub mod tasks;
 

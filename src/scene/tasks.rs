@@ -29,6 +29,10 @@ pub enum Task {
     Orbit(super::orbits::OrbitTask),
     /// A branch of periodic orbits in a parameter, with its bifurcations.
     Continue(super::orbits::ContinueTask),
+    /// Half-manifolds of a saddle and their homoclinic intersections (Figs. 19-20).
+    Manifold(super::manifolds::ManifoldTask),
+    /// Basins of attraction by brute force, with the stable manifold overlaid.
+    Basin(super::manifolds::BasinTask),
 }
 
 impl Task {
@@ -42,6 +46,8 @@ impl Task {
             Task::Simulate(s) => s.validate(),
             Task::Orbit(o) => o.validate(),
             Task::Continue(c) => c.validate(),
+            Task::Manifold(m) => m.validate(),
+            Task::Basin(b) => b.validate(),
         }
     }
 }

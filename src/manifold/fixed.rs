@@ -1,0 +1,144 @@
+//! The fixed points a manifold or basin computation needs: a saddle with one real unstable
+//! multiplier and the stable asymmetric orbits (the foci of Figs. 19-20) found from it by branch
+//! switching along its unstable eigenvector, plus their mirror images (built by symmetry).
+
+use crate::continuation::{continue_branch, ContinuationSettings, Param};
+use crate::integrate::State;
+use crate::model::ModelConfig;
+use crate::orbit::{eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit};
+use crate::poincare::{PoincareMap, SectionKind};
+use crate::scene::SceneError;
+use nalgebra::{DMatrix, DVector};
+
+/// How the saddle is found (defaults in brackets).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SaddleSearch {
+    /// Forcing frequency omega of the saddle.
+    pub omega: f64,
+    /// Section.
+    pub section: SectionKind,
+    /// If set, find a stable orbit at this omega from a long transient from rest (3000, 10000,
+    /// then 30000 impacts; the s.d.o.f. transient from rest is chaotic for hundreds of periods)
+    /// and follow it by pseudo-arclength continuation (step 0.01) to `omega`: the way the
+    /// unstable symmetric orbit at omega = 4.4 is reached from the stable one at 4.8 (None).
+    pub continue_from: Option<f64>,
+    /// Map iterates of the transient from rest when `continue_from` is not set (300).
+    pub transient: usize,
+}
+
+/// The saddle, its eigen-directions, and the stable fixed points.
+#[derive(Debug, Clone)]
+pub struct FixedPoints {
+    /// The saddle orbit.
+    pub saddle: Orbit,
+    /// Its unstable multiplier (real, `|mu| > 1`).
+    pub mu: f64,
+    /// Unstable eigenvector (unit 2-norm, reduced coordinates).
+    pub e_u: DVector<f64>,
+    /// The stable multiplier of smallest modulus and its eigenvector, if real (2-D maps).
+    pub stable: Option<(f64, DVector<f64>)>,
+    /// Stable orbits found by branch switching (a focus and its mirror), possibly empty.
+    pub foci: Vec<Orbit>,
+}
+
+/// Eigenvector of the real eigenvalue `lambda` of `j` by inverse iteration (shift `lambda (1 +
+/// 1e-10)`: close enough that three solves converge to round-off, far enough that LU does not
+/// break down).
+pub fn eigenvector(j: &DMatrix<f64>, lambda: f64) -> Option<DVector<f64>> {
+    let n = j.nrows();
+    let shift = lambda * (1.0 + 1e-10) + 1e-14;
+    let lu = (j - DMatrix::identity(n, n) * shift).lu();
+    let mut v = DVector::from_fn(n, |i, _| 1.0 + 0.1 * i as f64);
+    for _ in 0..4 {
+        v = lu.solve(&v)?;
+        let nv = v.norm();
+        if !(nv.is_finite() && nv > 0.0) {
+            return None;
+        }
+        v /= nv;
+    }
+    Some(v)
+}
+
+fn bad(key: &str, value: String, allowed: String) -> crate::Error {
+    SceneError::InvalidValue { key: key.into(), value, allowed }.into()
+}
+
+/// Find the saddle and the foci.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] naming `omega` (or `continue_from`) when no orbit is found there
+/// or the orbit found is not a saddle with exactly one real unstable multiplier; map failures.
+pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::Error> {
+    let sys = cfg.build()?;
+    let mut map = PoincareMap::new(&sys, s.omega, s.section)?;
+    let newton = NewtonSettings::default();
+    let guess = match s.continue_from {
+        Some(w0) => {
+            let mut m0 = PoincareMap::new(&sys, w0, SectionKind::Impact)?;
+            let mut start = None;
+            for transient in [3000, 10000, 30000] {
+                let g = transient_guess(&mut m0, &State::at_rest(&sys), transient)?;
+                if let Ok((o, _)) = solve(&mut m0, &g, 1, &newton) {
+                    if o.stable() {
+                        start = Some(o.start);
+                        break;
+                    }
+                }
+            }
+            let start = start.ok_or_else(|| bad("continue_from", w0.to_string(), "an omega with a stable period-one orbit reached from rest".into()))?;
+            let step = 0.01f64.min((w0 - s.omega).abs() / 4.0).max(1e-6);
+            let mut cs = ContinuationSettings::new(Param::Omega, w0, s.omega, step, s.section);
+            cs.arclength = true;
+            cs.locate = false;
+            let b = continue_branch(cfg, w0, &start, &cs)
+                .map_err(|e| bad("continue_from", w0.to_string(), format!("an omega whose orbit can be continued to omega = {} ({e})", s.omega)))?;
+            let last = b.points.last().filter(|p| (p.param - s.omega).abs() < 1e-9).and_then(|p| p.start.clone());
+            last.ok_or_else(|| bad("continue_from", w0.to_string(), format!("an omega whose branch reaches omega = {}", s.omega)))?
+        }
+        None => transient_guess(&mut map, &State::at_rest(&sys), s.transient)?,
+    };
+    let (saddle, _) = solve(&mut map, &guess, 1, &newton).map_err(|e| bad("omega", s.omega.to_string(), format!("an omega with a period-one orbit ({e})")))?;
+    let outside: Vec<_> = saddle.multipliers.iter().filter(|m| m.norm() > 1.0).collect();
+    if outside.len() != 1 || outside[0].im != 0.0 {
+        return Err(bad(
+            "omega",
+            s.omega.to_string(),
+            format!(
+                "an omega where the period-one orbit found is a saddle with one real unstable multiplier (found {} outside the unit circle, largest |mu| = {:.6})",
+                outside.len(),
+                saddle.spectral_radius()
+            ),
+        ));
+    }
+    let mu = outside[0].re;
+    let e_u = eigenvector(&saddle.jacobian, mu).ok_or_else(|| bad("omega", s.omega.to_string(), "a saddle with a computable eigenvector".into()))?;
+    let ev = eigenvalues(&saddle.jacobian)?;
+    let stable = ev
+        .last()
+        .filter(|l| l.im == 0.0 && l.norm() > 0.0 && saddle.jacobian.nrows() == 2)
+        .and_then(|l| eigenvector(&saddle.jacobian, l.re).map(|v| (l.re, v)));
+    // Branch switching, as in tests/sdof_orbits.rs: Newton from the saddle displaced along e_u by
+    // a ladder of distances (both signs); the first stable asymmetric fixed point is a focus.
+    let mut foci = Vec::new();
+    'search: for d in [1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0] {
+        for sign in [1.0, -1.0] {
+            let u = &saddle.coords + &e_u * (d * sign);
+            let Some(g) = map.state_from(&u, saddle.start.time.period) else { continue };
+            if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
+                if o.stable() && !o.symmetric {
+                    foci.push(o);
+                    break 'search;
+                }
+            }
+        }
+    }
+    if let Some(f) = foci.first().cloned() {
+        if let Ok(m) = mirror_start(&mut map, &f) {
+            if let Ok((o, _)) = solve(&mut map, &m, 1, &newton) {
+                foci.push(o);
+            }
+        }
+    }
+    Ok(FixedPoints { saddle, mu, e_u, stable, foci })
+}

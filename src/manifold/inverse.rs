@@ -1,0 +1,232 @@
+//! The inverse of the s.d.o.f. return maps: the flow of eq. (A.1) run backward in time on the
+//! closed-form pieces of eqs. (A.2)-(A.3) ([`SdofPiece`]), which hold for any `tau`, before the
+//! piece start as well as after it.
+//!
+//! # Why the closed form
+//! Backward in time the damped transient `exp(-zeta (tau - tau_i))` grows, by `exp(zeta T)`
+//! (0.7 % at omega = 4.4, zeta = 0.005) per forcing period: harmless for the 2-D s.d.o.f.,
+//! and the closed form has no discretisation error, so `P(P^-1(u)) = u` holds to round-off
+//! (tested to 1e-10 in `tests/manifolds.rs`). The beam's inverse would need the same for a
+//! 20-D state whose stiff modes grow by `exp(400 zeta_k T)` backward; it is not offered.
+//!
+//! # Never missing a crossing
+//! Backward from a point at local backward time `s` (tau = tau_0 - s) the distance `g >= 0` of
+//! `x` to a threshold satisfies `g(s + u) >= g + g_s u - M u^2 / 2` with `g_s = dg/ds` and
+//! `M` a bound on `|x''|` over the step:
+//! `M = omega^2 sqrt(gamma^2 + delta^2) + sqrt(A^2 + B^2) w_i^2 exp(zeta (s + H))`
+//! (the transient is `Re((A - iB) e^{lambda (tau - tau_i)})` with `|lambda|^2 = w_i^2`, and it
+//! grows backward at most by `exp(zeta H)` over a step no longer than `H`). The step `u` keeps
+//! the lower bound positive, as in [`crate::integrate::exact`], so no crossing can be jumped
+//! over however close two crossings lie; once `g` is at round-off level, Newton steps on the
+//! closed form land on the root.
+
+use crate::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
+use crate::model::sdof::SdofPiece;
+
+/// Longest backward step `H` in tau (1.0, about T / 1.4 at omega = 4.4): bounds the backward
+/// growth factor `exp(zeta H)` used in the curvature bound.
+const H_MAX: f64 = 1.0;
+/// Limit on root-search steps within one piece (far above what a piece needs).
+const MAX_STEPS: usize = 1_000_000;
+
+/// Errors of the backward flow.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InverseError {
+    /// The backward flow is only implemented for the s.d.o.f. model.
+    #[error("the inverse map needs model = sdof (got a beam)")]
+    NotSdof,
+    /// No earlier impact on Sigma within the backward horizon.
+    #[error("no earlier impact on the section within {periods} forcing periods backward")]
+    NoImpact {
+        /// The horizon searched, in forcing periods.
+        periods: u64,
+    },
+    /// The state became non-finite or the step limit was hit.
+    #[error("backward integration failed at tau = {tau}")]
+    Failed {
+        /// The time reached.
+        tau: f64,
+    },
+}
+
+/// A point of the s.d.o.f. phase space: time, displacement, velocity (all dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// Time tau (may be negative: the backward flow keeps tau unwrapped).
+    pub tau: f64,
+    /// Displacement x = X / X0.
+    pub x: f64,
+    /// Velocity v = dx / dtau.
+    pub v: f64,
+}
+
+/// The backward flow of the s.d.o.f. oscillator (eq. A.1) at one forcing frequency.
+#[derive(Debug, Clone)]
+pub struct SdofBackward {
+    cfg: SdofConfig,
+    contact: ContactConfig,
+    omega: f64,
+    t_period: f64,
+    /// Backward horizon of the search for the previous impact, in forcing periods (default 200).
+    pub max_periods: u64,
+}
+
+impl SdofBackward {
+    /// The backward flow of the s.d.o.f. model `cfg` at forcing frequency `omega` (> 0).
+    ///
+    /// # Errors
+    /// [`InverseError::NotSdof`] for a beam model.
+    pub fn new(cfg: &ModelConfig, omega: f64) -> Result<SdofBackward, InverseError> {
+        if cfg.model != ModelKind::Sdof {
+            return Err(InverseError::NotSdof);
+        }
+        Ok(SdofBackward { cfg: cfg.sdof, contact: cfg.contact, omega, t_period: std::f64::consts::TAU / omega, max_periods: 200 })
+    }
+
+    /// Forcing period T = 2 pi / omega.
+    pub fn period(&self) -> f64 {
+        self.t_period
+    }
+
+    /// The contact state the trajectory was in just BEFORE `p` (on a threshold it depends on the
+    /// direction of motion).
+    fn state_before(&self, p: &Point) -> ContactState {
+        let (g1, g2) = (self.contact.gap1, self.contact.gap2);
+        if p.x > g1 || (p.x == g1 && p.v < 0.0) {
+            ContactState::Site1
+        } else if p.x < -g2 || (p.x == -g2 && p.v > 0.0) {
+            ContactState::Site2
+        } else {
+            ContactState::Free
+        }
+    }
+
+    /// Run backward from `p` to the previous point where the flow crosses a contact threshold or
+    /// reaches `tau_stop` (<= p.tau), whichever comes first. Returns the point, the state it
+    /// enters backward and whether a crossing `(from, to)` happened.
+    fn piece_back(&self, p: Point, st: ContactState, tau_stop: f64) -> Result<(Point, Option<(ContactState, ContactState)>), InverseError> {
+        let piece = SdofPiece::new(&self.cfg, &self.contact, self.omega, st, p.tau, p.x, p.v);
+        let (g1, g2) = (self.contact.gap1, self.contact.gap2);
+        let forced = self.omega * self.omega * piece.gamma.hypot(piece.delta);
+        let wi2 = piece.omega_d * piece.omega_d + piece.zeta * piece.zeta;
+        let tr = piece.a.hypot(piece.b) * wi2;
+        let s_end = p.tau - tau_stop;
+        // Round-off level of g: a few ulps of the largest term of the sum, as in `exact`.
+        let h_min = 8.0 * f64::EPSILON * (1.0 + p.tau.abs());
+        let mut s = 0.0;
+        for _ in 0..MAX_STEPS {
+            let tau = p.tau - s;
+            let (x, v) = (piece.x(tau), piece.v(tau));
+            if !(x.is_finite() && v.is_finite()) {
+                return Err(InverseError::Failed { tau });
+            }
+            let grow = (piece.zeta * s).exp();
+            let scale = piece.a.hypot(piece.b) * grow + piece.gamma.hypot(piece.delta) + piece.offset.abs() + g1.max(g2);
+            let tol = 16.0 * f64::EPSILON * scale;
+            let m = forced + tr * grow * (piece.zeta * H_MAX).exp();
+            // (distance g, dg/ds with s backward time, target state, threshold)
+            let cands: [(f64, f64, ContactState, f64); 2] = match st {
+                ContactState::Free => [(g1 - x, v, ContactState::Site1, g1), (x + g2, -v, ContactState::Site2, -g2)],
+                ContactState::Site1 => [(x - g1, -v, ContactState::Free, g1), (f64::INFINITY, 0.0, ContactState::Free, 0.0)],
+                ContactState::Site2 => [(-g2 - x, v, ContactState::Free, -g2), (f64::INFINITY, 0.0, ContactState::Free, 0.0)],
+            };
+            let mut h = H_MAX;
+            let mut hit: Option<(f64, ContactState, f64)> = None;
+            for (g, d, target, thr) in cands {
+                if !g.is_finite() {
+                    continue;
+                }
+                if g <= tol && d < 0.0 {
+                    let se = s + g.max(0.0) / -d;
+                    if hit.is_none_or(|(sh, _, _)| se < sh) {
+                        hit = Some((se, target, thr));
+                    }
+                } else {
+                    h = h.min(safe_step(g, d, m));
+                }
+            }
+            if let Some((se, target, thr)) = hit {
+                if se <= s_end {
+                    // Newton polish on the closed form: x(tau) = thr (the step above is already one
+                    // Newton step; two more take the root to round-off).
+                    let mut t = p.tau - se;
+                    for _ in 0..2 {
+                        let dv = piece.v(t);
+                        if dv != 0.0 {
+                            let dt = (piece.x(t) - thr) / dv;
+                            if dt.abs() < 1e-6 {
+                                t -= dt;
+                            }
+                        }
+                    }
+                    let q = Point { tau: t, x: thr, v: piece.v(t) };
+                    return Ok((q, Some((st, target))));
+                }
+            }
+            let h = h.max(h_min);
+            if s + h >= s_end {
+                let q = Point { tau: tau_stop, x: piece.x(tau_stop), v: piece.v(tau_stop) };
+                return Ok((q, None));
+            }
+            s += h;
+        }
+        Err(InverseError::Failed { tau: p.tau - s })
+    }
+
+    /// The previous impact on the impact section Sigma (x = x1 entered with v > 0) before `p`:
+    /// the inverse of the impact map P of eq. (3). `p` is normally itself on Sigma.
+    ///
+    /// # Errors
+    /// [`InverseError::NoImpact`] beyond `max_periods` periods backward; [`InverseError::Failed`].
+    pub fn previous_impact(&self, p: Point) -> Result<Point, InverseError> {
+        let tau_stop = p.tau - self.max_periods as f64 * self.t_period;
+        let mut st = self.state_before(&p);
+        let mut cur = p;
+        loop {
+            let (q, cross) = self.piece_back(cur, st, tau_stop)?;
+            match cross {
+                None => return Err(InverseError::NoImpact { periods: self.max_periods }),
+                // Backward out of site 1 into free flight: forward in time this is the impact.
+                Some((ContactState::Site1, ContactState::Free)) => return Ok(q),
+                Some((_, to)) => {
+                    st = to;
+                    cur = q;
+                }
+            }
+        }
+    }
+
+    /// The state at `tau_stop <= p.tau` on the backward trajectory through `p` (the inverse of
+    /// the stroboscopic map of eq. (14) for `tau_stop = p.tau - T`).
+    ///
+    /// # Errors
+    /// [`InverseError::Failed`].
+    pub fn back_to(&self, p: Point, tau_stop: f64) -> Result<Point, InverseError> {
+        let mut st = self.state_before(&p);
+        let mut cur = p;
+        loop {
+            let (q, cross) = self.piece_back(cur, st, tau_stop)?;
+            match cross {
+                None => return Ok(q),
+                Some((_, to)) => {
+                    st = to;
+                    cur = q;
+                }
+            }
+        }
+    }
+}
+
+/// Largest `u` with `g + d u - m u^2 / 2 > 0` on `[0, u)` for `g >= 0` (see `integrate::exact`).
+fn safe_step(g: f64, d: f64, m: f64) -> f64 {
+    let g = g.max(0.0);
+    if m <= 0.0 {
+        return if d >= 0.0 { f64::INFINITY } else { g / -d };
+    }
+    let disc = (d * d + 2.0 * m * g).sqrt();
+    if d >= 0.0 {
+        (d + disc) / m
+    } else {
+        2.0 * g / (disc - d)
+    }
+}

@@ -1,0 +1,656 @@
+//! The `manifold` and `basin` tasks (paper Section 6.2.3, Figs. 19-20): half-manifolds of a
+//! saddle with their homoclinic intersections, and brute-force basins of attraction.
+
+use super::SceneError;
+use crate::manifold::basin::{self, Basin, BasinSettings};
+use crate::manifold::fixed::{self, FixedPoints, SaddleSearch};
+use crate::manifold::{crossings, distance_to_polyline, grow, Crossing, ForwardMap, HalfManifold, InverseMap, Resolution, Stability};
+use crate::model::{ModelConfig, ModelKind};
+use crate::orbit::Orbit;
+use crate::plot::{Figure, Series, Style};
+use crate::poincare::{reduced_indices, PoincareMap, SectionKind};
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+fn default_transient() -> usize {
+    300
+}
+fn default_length() -> f64 {
+    10.0
+}
+fn default_grid() -> usize {
+    100
+}
+fn default_max_iter() -> usize {
+    3000
+}
+
+fn invalid(key: &str, value: impl ToString, allowed: &str) -> SceneError {
+    SceneError::InvalidValue { key: key.into(), value: value.to_string(), allowed: allowed.into() }
+}
+
+fn check_common(omega: f64, continue_from: Option<f64>, transient: usize) -> Result<(), SceneError> {
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(invalid("omega", omega, "a finite number > 0"));
+    }
+    if let Some(w) = continue_from {
+        if !(w.is_finite() && w > 0.0) || w == omega {
+            return Err(invalid("continue_from", w, "a finite number > 0 other than omega"));
+        }
+    }
+    if transient > 1_000_000 {
+        return Err(invalid("transient", transient, "an integer <= 1000000"));
+    }
+    Ok(())
+}
+
+/// `manifold`: the half-manifolds of a period-one saddle (Figs. 19, 20).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManifoldTask {
+    /// Forcing frequency omega of the saddle (> 0).
+    pub omega: f64,
+    /// Section: `impact` (Sigma, default) or `time` (Sigma_t).
+    #[serde(default)]
+    pub section: SectionKind,
+    /// Reach the saddle by continuation from this omega (see [`SaddleSearch::continue_from`];
+    /// default: Newton from a transient from rest at `omega`).
+    #[serde(default)]
+    pub continue_from: Option<f64>,
+    /// Map iterates of the transient from rest (default 300).
+    #[serde(default = "default_transient")]
+    pub transient: usize,
+    /// Arclength of each half-manifold in scaled units (each coordinate divided by its scale,
+    /// about the size of the fixed points' coordinates; default 10, range (0, 1000]).
+    #[serde(default = "default_length")]
+    pub length: f64,
+    /// Also the stable half-manifolds (default: true for the s.d.o.f., which has an inverse map;
+    /// the beam has none, so `true` with the beam is an error).
+    #[serde(default)]
+    pub stable: Option<bool>,
+    /// Write the figure here (SVG).
+    #[serde(default)]
+    pub svg: Option<String>,
+    /// Write the curves here (CSV: `curve,index,level,u0,u1,...`).
+    #[serde(default)]
+    pub csv: Option<String>,
+}
+
+impl ManifoldTask {
+    /// Check the task's values against the model.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        check_common(self.omega, self.continue_from, self.transient)?;
+        if !(self.length.is_finite() && self.length > 0.0 && self.length <= 1000.0) {
+            return Err(invalid("length", self.length, "a finite number in (0, 1000]"));
+        }
+        Ok(())
+    }
+}
+
+/// `basin`: basins of attraction of the foci by brute force, with the stable manifold overlaid.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinTask {
+    /// Forcing frequency omega (> 0).
+    pub omega: f64,
+    /// Section (default impact).
+    #[serde(default)]
+    pub section: SectionKind,
+    /// As for [`ManifoldTask::continue_from`].
+    #[serde(default)]
+    pub continue_from: Option<f64>,
+    /// Map iterates of the transient from rest (default 300).
+    #[serde(default = "default_transient")]
+    pub transient: usize,
+    /// Cells per axis (default 100, range 2..=2000).
+    #[serde(default = "default_grid")]
+    pub grid: usize,
+    /// Window `[u0_min, u0_max, u1_min, u1_max]` (default: centred on the saddle, 6 times the
+    /// largest focus offset in each coordinate, at most T wide in phase, `v >= 0` on Sigma).
+    #[serde(default)]
+    pub window: Option<[f64; 4]>,
+    /// Most map iterates per cell (default 3000, range 1..=1000000).
+    #[serde(default = "default_max_iter")]
+    pub max_iter: usize,
+    /// Arclength of the overlaid stable half-manifolds (default 10; 0 for none).
+    #[serde(default = "default_length")]
+    pub length: f64,
+    /// Write the figure here (SVG).
+    #[serde(default)]
+    pub svg: Option<String>,
+}
+
+impl BasinTask {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        check_common(self.omega, self.continue_from, self.transient)?;
+        if !(2..=2000).contains(&self.grid) {
+            return Err(invalid("grid", self.grid, "an integer in 2..=2000"));
+        }
+        if !(1..=1_000_000).contains(&self.max_iter) {
+            return Err(invalid("max_iter", self.max_iter, "an integer in 1..=1000000"));
+        }
+        if let Some(w) = self.window {
+            if !(w.iter().all(|z| z.is_finite()) && w[0] < w[1] && w[2] < w[3]) {
+                return Err(invalid("window", format!("{w:?}"), "four finite numbers u0_min < u0_max, u1_min < u1_max"));
+            }
+        }
+        if !(self.length.is_finite() && (0.0..=1000.0).contains(&self.length)) {
+            return Err(invalid("length", self.length, "a finite number in [0, 1000]"));
+        }
+        Ok(())
+    }
+}
+
+/// A fixed point in a report.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointReport {
+    /// Reduced section coordinates (the phase lifted next to the saddle's on Sigma).
+    pub coords: Vec<f64>,
+    /// Multiplier moduli, decreasing.
+    pub multipliers_abs: Vec<f64>,
+    /// Impact velocities on Sigma along the orbit.
+    pub section_velocities: Vec<f64>,
+    /// Mirror-symmetric orbit.
+    pub symmetric: bool,
+}
+
+/// One half-manifold in a report.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveReport {
+    /// Name: `Wu+`, `Wu-`, `Ws+`, `Ws-`.
+    pub name: String,
+    /// Summary of the computation.
+    #[serde(flatten)]
+    pub curve: HalfManifold,
+    /// Number of points.
+    pub points: usize,
+    /// The focus nearest to the curve's last point (index into `foci`), if any focus is known.
+    pub end_nearest_focus: Option<usize>,
+    /// Scaled distance of the last point to that focus (small: the curve spirals into it).
+    pub end_distance: Option<f64>,
+    /// Smallest scaled distance of the curve's last 20 % to that focus.
+    pub tail_min_distance: Option<f64>,
+}
+
+/// Homoclinic intersections of `W^u` and `W^s` of the saddle.
+#[derive(Debug, Clone, Serialize)]
+pub struct HomoclinicReport {
+    /// True if any transversal crossing was found away from the saddle.
+    pub found: bool,
+    /// Number of crossings (all pairs of half-manifolds, all translates).
+    pub count: usize,
+    /// Up to 20 crossings, `(pair, point)`.
+    pub examples: Vec<(String, Crossing)>,
+    /// Radius (scaled) around the saddle excluded from the search.
+    pub exclude_radius: f64,
+}
+
+/// Report of the `manifold` task.
+#[derive(Debug, Clone, Serialize)]
+pub struct ManifoldReport {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// Section.
+    pub section: SectionKind,
+    /// Model kind.
+    pub model: ModelKind,
+    /// The saddle.
+    pub saddle: PointReport,
+    /// Unstable multiplier.
+    pub mu: f64,
+    /// Stable multiplier (2-D maps).
+    pub lambda_s: Option<f64>,
+    /// The stable foci found (a focus and its mirror).
+    pub foci: Vec<PointReport>,
+    /// Coordinate scales of the distances.
+    pub resolution: Resolution,
+    /// The half-manifolds.
+    pub curves: Vec<CurveReport>,
+    /// Homoclinic intersections (when the stable manifolds were computed).
+    pub homoclinic: Option<HomoclinicReport>,
+    /// Names of the two plotted coordinates.
+    pub plot_axes: [String; 2],
+    /// SVG text (written by the caller).
+    #[serde(skip)]
+    pub svg: Option<String>,
+    /// CSV text (written by the caller).
+    #[serde(skip)]
+    pub csv: Option<String>,
+    /// The curves' points (for tests and callers; not serialized).
+    #[serde(skip)]
+    pub polylines: Vec<Vec<DVector<f64>>>,
+}
+
+/// Lift the phase of `u` (Sigma) to the representative nearest `p`.
+fn lift_near(u: &DVector<f64>, p: &DVector<f64>, section: SectionKind, tp: f64) -> DVector<f64> {
+    let mut v = u.clone();
+    if section == SectionKind::Impact {
+        v[0] -= ((v[0] - p[0]) / tp).round() * tp;
+    }
+    v
+}
+
+fn point_report(o: &Orbit, coords: &DVector<f64>) -> PointReport {
+    PointReport {
+        coords: coords.iter().copied().collect(),
+        multipliers_abs: o.multipliers.iter().map(|m| m.norm()).collect(),
+        section_velocities: o.section_velocities.clone(),
+        symmetric: o.symmetric,
+    }
+}
+
+/// Coordinate scales: the period for the phase, else the largest modulus of the coordinate over
+/// the fixed points, floored at 1e-3 of the largest scale (so that no coordinate is divided by ~0).
+fn scales(fp: &FixedPoints, section: SectionKind, tp: f64) -> Vec<f64> {
+    let n = fp.saddle.coords.len();
+    let mut s: Vec<f64> = (0..n)
+        .map(|i| {
+            std::iter::once(&fp.saddle.coords).chain(fp.foci.iter().map(|f| &f.coords)).map(|c| c[i].abs()).fold(0.0, f64::max)
+        })
+        .collect();
+    if section == SectionKind::Impact {
+        s[0] = tp;
+    }
+    let m = s.iter().copied().fold(0.0, f64::max).max(1e-12);
+    for z in &mut s {
+        *z = z.max(1e-3 * m);
+    }
+    s
+}
+
+/// The saddle, foci and per-model data shared by the two tasks.
+struct Setup {
+    fp: FixedPoints,
+    map: PoincareMap,
+    tp: f64,
+    foci: Vec<DVector<f64>>,
+    scale: Vec<f64>,
+}
+
+fn setup(cfg: &ModelConfig, omega: f64, section: SectionKind, continue_from: Option<f64>, transient: usize) -> Result<Setup, crate::Error> {
+    let fp = fixed::find(cfg, &SaddleSearch { omega, section, continue_from, transient })?;
+    let sys = cfg.build()?;
+    let map = PoincareMap::new(&sys, omega, section)?;
+    let tp = map.period();
+    let foci = fp.foci.iter().map(|f| lift_near(&f.coords, &fp.saddle.coords, section, tp)).collect();
+    let scale = scales(&fp, section, tp);
+    Ok(Setup { fp, map, tp, foci, scale })
+}
+
+/// Indices of the two plotted coordinates and their names: `(phase, v_c)` on Sigma, `(x_c, v_c)`
+/// on Sigma_t.
+fn plot_axes(cfg: &ModelConfig, section: SectionKind) -> Result<([usize; 2], [String; 2]), crate::Error> {
+    let sys = cfg.build()?;
+    let (n, c) = (sys.ndof(), sys.contact.dof);
+    Ok(match section {
+        SectionKind::Impact => {
+            let r = reduced_indices(n, c);
+            let iv = r.iter().position(|&i| i == n + c).map(|p| p + 1).unwrap_or(1);
+            ([0, iv], ["tau mod T (impact phase, lifted)".into(), "v_c (impact velocity)".into()])
+        }
+        SectionKind::Stroboscopic => ([c, n + c], ["x_c at tau = 0 mod T".into(), "v_c at tau = 0 mod T".into()]),
+    })
+}
+
+/// Grow the requested half-manifolds of the saddle.
+fn half_manifolds(cfg: &ModelConfig, su: &mut Setup, omega: f64, section: SectionKind, stable: bool, res: &Resolution) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
+    let fp = &su.fp;
+    let p = &fp.saddle.coords;
+    let k2 = if fp.mu < 0.0 { 2 } else { 1 };
+    let periods = fp.saddle.periods * k2 as u64;
+    let mut fwd = ForwardMap { map: su.map.clone(), k: k2, periods };
+    let mu = fp.mu.powi(k2 as i32);
+    let mut out = Vec::new();
+    for side in [1i8, -1] {
+        let h = grow(&mut fwd, p, &fp.e_u, mu, side, Stability::Unstable, res);
+        out.push((format!("Wu{}", if side > 0 { "+" } else { "-" }), h));
+    }
+    if stable {
+        let (lam, e_s) = fp.stable.clone().ok_or_else(|| invalid("stable", true, "false: the saddle has no real stable multiplier with a computable eigenvector"))?;
+        let ks = if lam < 0.0 { 2 } else { 1 };
+        let mut inv = InverseMap::new(cfg, omega, section, ks, fp.saddle.periods * ks as u64).map_err(|_| invalid("stable", true, "false for model = beam (the inverse map is implemented for the s.d.o.f. only)"))?;
+        let m_inv = 1.0 / lam.powi(ks as i32);
+        for side in [1i8, -1] {
+            let h = grow(&mut inv, p, &e_s, m_inv, side, Stability::Stable, res);
+            out.push((format!("Ws{}", if side > 0 { "+" } else { "-" }), h));
+        }
+    }
+    let _ = &mut su.map;
+    Ok(out)
+}
+
+fn nearest_focus(q: &DVector<f64>, foci: &[DVector<f64>], res: &Resolution, section: SectionKind, tp: f64) -> Option<(usize, f64)> {
+    foci.iter()
+        .enumerate()
+        .map(|(i, f)| (i, res.dist(&lift_near(q, f, section, tp), f)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Run the `manifold` task.
+///
+/// # Errors
+/// Bad input ([`SceneError`]), no saddle, map failures, a failed figure.
+pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldReport, crate::Error> {
+    t.validate()?;
+    let stable = t.stable.unwrap_or(cfg.model == ModelKind::Sdof);
+    if stable && cfg.model != ModelKind::Sdof {
+        return Err(invalid("stable", true, "false for model = beam (the inverse map is implemented for the s.d.o.f. only)").into());
+    }
+    let mut su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    let mut res = Resolution::new(su.scale.clone());
+    res.max_length = t.length;
+    let curves = half_manifolds(cfg, &mut su, t.omega, t.section, stable, &res)?;
+    let tp = su.tp;
+    let p = su.fp.saddle.coords.clone();
+    let mut reports = Vec::new();
+    for (name, h) in &curves {
+        let last = h.points.iter().rev().find(|q| q.iter().all(|z| z.is_finite()));
+        let near = last.and_then(|q| nearest_focus(q, &su.foci, &res, t.section, tp));
+        let tail_min = near.map(|(i, _)| {
+            let from = h.points.len() * 4 / 5;
+            h.points[from..]
+                .iter()
+                .filter(|q| q.iter().all(|z| z.is_finite()))
+                .map(|q| res.dist(&lift_near(q, &su.foci[i], t.section, tp), &su.foci[i]))
+                .fold(f64::INFINITY, f64::min)
+        });
+        reports.push(CurveReport {
+            name: name.clone(),
+            curve: h.clone(),
+            points: h.points.len(),
+            end_nearest_focus: near.map(|x| x.0),
+            end_distance: near.map(|x| x.1),
+            tail_min_distance: tail_min,
+        });
+    }
+    let homoclinic = stable.then(|| {
+        let exclude_radius = 1e-3;
+        let period = (t.section == SectionKind::Impact).then_some(tp);
+        let mut all = Vec::new();
+        for (na, a) in curves.iter().filter(|c| c.1.kind == Stability::Unstable) {
+            for (nb, b) in curves.iter().filter(|c| c.1.kind == Stability::Stable) {
+                for c in crossings(&a.points, &b.points, &res.scale, period, &p, exclude_radius) {
+                    all.push((format!("{na} x {nb}"), c));
+                }
+            }
+        }
+        HomoclinicReport { found: !all.is_empty(), count: all.len(), examples: all.iter().take(20).cloned().collect(), exclude_radius }
+    });
+    let (axes, names) = plot_axes(cfg, t.section)?;
+    let svg = match &t.svg {
+        Some(_) => Some(crate::plot::render_svg(&manifold_figure(t.omega, cfg, &curves, &p, &su.foci, axes, &names)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        None => None,
+    };
+    let csv = t.csv.as_ref().map(|_| {
+        use std::fmt::Write;
+        let mut s = String::from("curve,index,level,coords\n");
+        for (name, h) in &curves {
+            for (i, (q, l)) in h.points.iter().zip(&h.levels).enumerate() {
+                let cs: Vec<String> = q.iter().map(|z| format!("{z:.12e}")).collect();
+                let _ = writeln!(s, "{name},{i},{l},{}", cs.join(","));
+            }
+        }
+        s
+    });
+    Ok(ManifoldReport {
+        omega: t.omega,
+        section: t.section,
+        model: cfg.model,
+        saddle: point_report(&su.fp.saddle, &p),
+        mu: su.fp.mu,
+        lambda_s: su.fp.stable.as_ref().map(|s| s.0),
+        foci: su.fp.foci.iter().zip(&su.foci).map(|(o, c)| point_report(o, c)).collect(),
+        resolution: res,
+        polylines: curves.iter().map(|c| c.1.points.clone()).collect(),
+        curves: reports,
+        homoclinic,
+        plot_axes: names,
+        svg,
+        csv,
+    })
+}
+
+fn manifold_figure(omega: f64, cfg: &ModelConfig, curves: &[(String, HalfManifold)], p: &DVector<f64>, foci: &[DVector<f64>], axes: [usize; 2], names: &[String; 2]) -> Figure {
+    let proj = |q: &DVector<f64>| (q[axes[0]], q[axes[1]]);
+    let mut series = Vec::new();
+    for (i, (name, h)) in curves.iter().enumerate() {
+        let style = if h.kind == Stability::Unstable { Style::Dashed } else { Style::Solid };
+        let color = match (h.kind, i % 2) {
+            (Stability::Unstable, 0) => 1,
+            (Stability::Unstable, _) => 2,
+            (Stability::Stable, 0) => 0,
+            (Stability::Stable, _) => 3,
+        };
+        series.push(Series { points: h.points.iter().map(proj).collect(), style, color, label: name.clone() });
+    }
+    series.push(Series { points: vec![proj(p)], style: Style::Markers, color: 4, label: "S (saddle)".into() });
+    series.push(Series { points: foci.iter().map(proj).collect(), style: Style::Markers, color: 0, label: "x (stable foci)".into() });
+    let model = match cfg.model {
+        ModelKind::Sdof => format!("s.d.o.f., beta = {}", cfg.sdof.beta),
+        ModelKind::Beam => "beam".to_string(),
+    };
+    Figure {
+        title: format!("Half-manifolds of the saddle at omega = {omega} ({model}); dashed W^u, solid W^s"),
+        xlabel: names[0].clone(),
+        ylabel: names[1].clone(),
+        series,
+    }
+}
+
+/// Report of the `basin` task.
+#[derive(Debug, Clone, Serialize)]
+pub struct BasinReport {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// Section.
+    pub section: SectionKind,
+    /// The saddle's coordinates.
+    pub saddle: Vec<f64>,
+    /// The attractors (foci) the cells are labelled by.
+    pub attractors: Vec<[f64; 2]>,
+    /// The settings used.
+    pub settings: BasinSettings,
+    /// The basin picture's counts and labels.
+    pub basin: Basin,
+    /// Boundary cells (neighbours with different labels).
+    pub boundary_cells: usize,
+    /// Fraction of the boundary cells within 3 cell diagonals of the stable manifold (or a
+    /// translate by T on Sigma), when it was computed.
+    pub boundary_near_stable_manifold: Option<f64>,
+    /// Arclengths of the overlaid stable half-manifolds (scaled).
+    pub stable_arclengths: Vec<f64>,
+    /// SVG text (written by the caller).
+    #[serde(skip)]
+    pub svg: Option<String>,
+    /// The stable half-manifolds (not serialized).
+    #[serde(skip)]
+    pub stable_curves: Vec<Vec<DVector<f64>>>,
+}
+
+/// Run the `basin` task (s.d.o.f. only: a 2-D section).
+///
+/// # Errors
+/// Bad input, a beam model (key `model`), no saddle, a failed figure.
+pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate::Error> {
+    t.validate()?;
+    if cfg.model != ModelKind::Sdof {
+        return Err(invalid("model", "beam", "sdof (basins need a 2-D section)").into());
+    }
+    let mut su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    if su.foci.is_empty() {
+        return Err(invalid("omega", t.omega, "an omega where stable foci are found next to the saddle").into());
+    }
+    let p = su.fp.saddle.coords.clone();
+    let tp = su.tp;
+    // Default window: centred on the saddle, 6 times the largest focus offset per coordinate
+    // (the spirals of W^s around the foci reach about 5 times that at beta = 41.1), the phase
+    // span at most T and v >= 0 on Sigma.
+    let window = t.window.unwrap_or_else(|| {
+        let d0 = su.foci.iter().map(|f| (f[0] - p[0]).abs()).fold(0.0, f64::max).max(1e-3 * su.scale[0]);
+        let d1 = su.foci.iter().map(|f| (f[1] - p[1]).abs()).fold(0.0, f64::max).max(1e-3 * su.scale[1]);
+        let h0 = match t.section {
+            SectionKind::Impact => (6.0 * d0).min(0.5 * tp),
+            SectionKind::Stroboscopic => 6.0 * d0,
+        };
+        let lo1 = if t.section == SectionKind::Impact { (p[1] - 6.0 * d1).max(0.0) } else { p[1] - 6.0 * d1 };
+        [p[0] - h0, p[0] + h0, lo1, p[1] + 6.0 * d1]
+    });
+    // Capture radius: a quarter of the smallest scaled distance among the saddle and the foci, so
+    // that a captured point is nearer its focus than halfway to anything else.
+    let mut pts: Vec<&DVector<f64>> = su.foci.iter().collect();
+    pts.push(&p);
+    let mut dmin = f64::INFINITY;
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            let mut a = pts[i].clone();
+            if t.section == SectionKind::Impact {
+                a = lift_near(&a, pts[j], t.section, tp);
+            }
+            dmin = dmin.min(Resolution::new(su.scale.clone()).dist(&a, pts[j]));
+        }
+    }
+    let settings = BasinSettings { window, grid: t.grid, max_iter: t.max_iter, capture: 0.25 * dmin, confirm: 10, scale: [su.scale[0], su.scale[1]] };
+    let attractors: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
+    let b = basin::compute(&su.map, &attractors, &settings);
+    let bc = b.boundary_cells();
+    let mut res = Resolution::new(su.scale.clone());
+    res.max_length = t.length;
+    let stable_curves: Vec<Vec<DVector<f64>>> = if t.length > 0.0 {
+        half_manifolds(cfg, &mut su, t.omega, t.section, true, &res)?.into_iter().filter(|c| c.1.kind == Stability::Stable).map(|c| c.1.points).collect()
+    } else {
+        Vec::new()
+    };
+    let near = (!stable_curves.is_empty() && !bc.is_empty()).then(|| {
+        let h0 = (window[1] - window[0]) / t.grid as f64 / su.scale[0];
+        let h1 = (window[3] - window[2]) / t.grid as f64 / su.scale[1];
+        let tol = 3.0 * h0.hypot(h1);
+        let ok = bc
+            .iter()
+            .filter(|&&(i, j)| {
+                let c = b.center(i, j);
+                let q = DVector::from_vec(vec![c[0], c[1]]);
+                stable_curves.iter().any(|curve| distance_to_stable(&q, curve, &su.scale, t.section, tp) <= tol)
+            })
+            .count();
+        ok as f64 / bc.len() as f64
+    });
+    let svg = match &t.svg {
+        Some(_) => Some(basin_svg(t.omega, cfg, &b, &stable_curves, &p, &attractors, t.section, tp).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        None => None,
+    };
+    Ok(BasinReport {
+        omega: t.omega,
+        section: t.section,
+        saddle: p.iter().copied().collect(),
+        attractors,
+        settings,
+        boundary_cells: bc.len(),
+        boundary_near_stable_manifold: near,
+        stable_arclengths: Vec::new(),
+        basin: b,
+        svg,
+        stable_curves,
+    })
+}
+
+/// Scaled distance of `q` to a curve and (on Sigma) its translates by multiples of T.
+pub fn distance_to_stable(q: &DVector<f64>, curve: &[DVector<f64>], scale: &[f64], section: SectionKind, tp: f64) -> f64 {
+    if section != SectionKind::Impact {
+        return distance_to_polyline(q, curve, scale);
+    }
+    let (lo, hi) = curve.iter().filter(|c| c[0].is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| (m.0.min(c[0]), m.1.max(c[0])));
+    if !lo.is_finite() {
+        return f64::INFINITY;
+    }
+    let m0 = ((q[0] - hi) / tp).floor() as i64;
+    let m1 = ((q[0] - lo) / tp).ceil() as i64;
+    (m0..=m1)
+        .map(|m| {
+            let mut qq = q.clone();
+            qq[0] -= m as f64 * tp;
+            distance_to_polyline(&qq, curve, scale)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn basin_svg(omega: f64, cfg: &ModelConfig, b: &Basin, stable: &[Vec<DVector<f64>>], p: &DVector<f64>, att: &[[f64; 2]], section: SectionKind, tp: f64) -> Result<String, String> {
+    use plotters::prelude::*;
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (800, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let w = b.window;
+        let (xn, yn) = match section {
+            SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
+            SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("Basins at omega = {omega}, beta = {} (red / blue: the two foci; grey: undecided)", cfg.sdof.beta), ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(w[0]..w[1], w[2]..w[3])
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc(xn).y_desc(yn).light_line_style(WHITE.mix(0.0)).draw().map_err(|e| e.to_string())?;
+        let n = b.grid;
+        let h0 = (w[1] - w[0]) / n as f64;
+        let h1 = (w[3] - w[2]) / n as f64;
+        let col = |l: i32| match l {
+            0 => RGBColor(240, 170, 170),
+            1 => RGBColor(170, 190, 240),
+            basin::OFF_SECTION => RGBColor(255, 255, 255),
+            _ => RGBColor(200, 200, 200),
+        };
+        // One rectangle per run of equal labels in a row (keeps the SVG small).
+        for i in 0..n {
+            let mut j = 0;
+            while j < n {
+                let l = b.labels[i * n + j];
+                let mut k = j;
+                while k + 1 < n && b.labels[i * n + k + 1] == l {
+                    k += 1;
+                }
+                let x0 = w[0] + j as f64 * h0;
+                let x1 = w[0] + (k + 1) as f64 * h0;
+                let y0 = w[2] + i as f64 * h1;
+                chart.draw_series(std::iter::once(Rectangle::new([(x0, y0), (x1, y0 + h1)], col(l).filled()))).map_err(|e| e.to_string())?;
+                j = k + 1;
+            }
+        }
+        // Stable manifolds with their translates by T that cross the window.
+        for (ci, c) in stable.iter().enumerate() {
+            let shifts: Vec<i64> = if section == SectionKind::Impact { (-3..=3).collect() } else { vec![0] };
+            for m in shifts {
+                let mut run: Vec<(f64, f64)> = Vec::new();
+                let mut flush = |run: &mut Vec<(f64, f64)>| -> Result<(), String> {
+                    if run.len() > 1 {
+                        chart.draw_series(LineSeries::new(run.clone(), if ci == 0 { BLACK.stroke_width(2) } else { RGBColor(60, 60, 60).stroke_width(1) })).map_err(|e| e.to_string())?;
+                    }
+                    run.clear();
+                    Ok(())
+                };
+                for q in c {
+                    let x = q[0] + m as f64 * tp;
+                    if q[0].is_finite() && q[1].is_finite() && x >= w[0] && x <= w[1] && q[1] >= w[2] && q[1] <= w[3] {
+                        run.push((x, q[1]));
+                    } else {
+                        flush(&mut run)?;
+                    }
+                }
+                flush(&mut run)?;
+            }
+        }
+        chart.draw_series(std::iter::once(Cross::new((p[0], p[1]), 7, RGBColor(20, 140, 60).stroke_width(3)))).map_err(|e| e.to_string())?;
+        chart.draw_series(att.iter().map(|a| Cross::new((a[0], a[1]), 7, BLACK.stroke_width(3)))).map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(buf)
+}
