@@ -453,6 +453,17 @@ fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl Fn
             c.end_distance.unwrap_or(f64::NAN),
             c.tail_min_distance.unwrap_or(f64::NAN)
         )?;
+        if let (Some(d), Some(st), Some(dd)) = (c.destination, c.destination_step, c.destination_distances) {
+            say!(
+                "  after {} more iterates: {:?}, last step {:.2e}, distance to nearest focus ({:?}) {:.3e}, to the saddle {:.3e}",
+                vibroimpact::scene::manifolds::SETTLE,
+                d,
+                st,
+                c.destination_focus,
+                dd[0],
+                dd[1]
+            )?;
+        }
     }
     if let Some(h) = &r.homoclinic {
         say!("homoclinic intersections: {} ({} crossings)", if h.found { "yes" } else { "no" }, h.count)?;

@@ -10,6 +10,10 @@ use crate::poincare::{PoincareMap, SectionKind};
 use crate::scene::SceneError;
 use nalgebra::{DMatrix, DVector};
 
+/// Map iterates of the fallback focus search along `W^u` (3000: several e-folding times of the
+/// slowest contraction, exp(-zeta T) per period for the s.d.o.f.).
+const SETTLE_FOCI: usize = 3000;
+
 /// How the saddle is found (defaults in brackets).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SaddleSearch {
@@ -129,6 +133,23 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
                 if o.stable() && !o.symmetric {
                     foci.push(o);
                     break 'search;
+                }
+            }
+        }
+    }
+    if foci.is_empty() {
+        // Fallback (weak saddles, far foci): follow each side of W^u from 1e-3 along e_u for
+        // `SETTLE_FOCI` iterates, then Newton from where it went.
+        'settle: for sign in [1.0, -1.0] {
+            let u = &saddle.coords + &e_u * (1e-3 * sign * saddle.coords.amax().max(1.0));
+            let Some(mut g) = map.state_from(&u, saddle.start.time.period) else { continue };
+            if map.iterate(&mut g, SETTLE_FOCI, false, |_| {}).is_err() {
+                continue;
+            }
+            if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
+                if o.stable() && !o.symmetric {
+                    foci.push(o);
+                    break 'settle;
                 }
             }
         }

@@ -165,7 +165,7 @@ pub struct Resolution {
     pub max_length: f64,
     /// Most points per half-manifold (default 20000).
     pub max_points: usize,
-    /// Most levels `j` (images of the fundamental domain; default 1000; a level shorter than 1e-3 of the fundamental domain also ends the growth: the
+    /// Most levels `j` (images of the fundamental domain; default 1000; a level shorter than 1e-3 of the longest level so far also ends the growth: the
     /// curve has converged onto an attractor).
     pub max_levels: usize,
 }
@@ -270,7 +270,8 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
     let mut truncated = false;
     let mut j: u32 = 0;
     let mut breaks = 0;
-    let mut first_len = 0.0;
+    let mut max_len: f64 = 0.0;
+    let mut prev: Vec<(f64, DVector<f64>)> = Vec::new();
     'grow: loop {
         // Refine the current level.
         for _pass in 0..64 {
@@ -320,7 +321,14 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
                 next.push(level[i].clone());
                 if i < m - 1 && mark[i] {
                     let f = 0.5 * (level[i].0 + level[i + 1].0);
-                    next.push((f, eval_at(map, p, &dir, mu, j, f, &mut evaluations)));
+                    let q = match (j, interpolate(&prev, f)) {
+                        (0, _) | (_, None) => eval_at(map, p, &dir, mu, j, f, &mut evaluations),
+                        (_, Some(pre)) => {
+                            evaluations += 1;
+                            map.apply(&pre).unwrap_or_else(|| nan_vec(n))
+                        }
+                    };
+                    next.push((f, q));
                 }
             }
             level = next;
@@ -361,13 +369,13 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
             break;
         }
         let level_len: f64 = level.windows(2).filter(|w| finite(&w[0].1) && finite(&w[1].1)).map(|w| res.dist(&w[0].1, &w[1].1)).sum();
-        if j == 0 {
-            first_len = level_len;
-        } else if level_len < 1e-3 * first_len {
+        max_len = max_len.max(level_len);
+        if level_len < 1e-3 * max_len {
             break;
         }
         // Next level: the images of this level's points.
         j += 1;
+        prev = level.clone();
         level = level
             .into_iter()
             .map(|(f, q)| {
@@ -385,6 +393,39 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
         }
     }
     HalfManifold { kind, side, multiplier: mu, points, levels, level_count: j as usize + 1, arclength, evaluations, breaks, truncated }
+}
+
+/// The pre-image of parameter `f` on the previous level: quadratic (Lagrange) interpolation in
+/// `f` through the three stored points nearest `f`, exact when `f` is stored. `None` near a
+/// failed point (the caller then maps from the fundamental domain).
+///
+/// The interpolation error, at most the sagitta of the resolved previous level
+/// (`~ Delta^2 kappa / 8`, below `max_dist_angle / 8` by the refinement conditions, and one
+/// order smaller for the quadratic), lies mostly across the curve, where the map contracts (the
+/// stable directions of `P` for `W^u`, of `P^-1` for `W^s`), so it does not accumulate over
+/// levels (Hobson 1993, Krauskopf and Osinga 1998).
+fn interpolate(prev: &[(f64, DVector<f64>)], f: f64) -> Option<DVector<f64>> {
+    if prev.len() < 3 {
+        return None;
+    }
+    let i = prev.partition_point(|(g, _)| *g < f);
+    if i < prev.len() && prev[i].0 == f {
+        return finite(&prev[i].1).then(|| prev[i].1.clone());
+    }
+    // Three consecutive points around f: prev[i - 1] < f < prev[i], plus the next (or previous).
+    if i == 0 || i >= prev.len() {
+        return None;
+    }
+    let lo = (i - 1).min(prev.len() - 3);
+    let pts = &prev[lo..lo + 3];
+    if !pts.iter().all(|(_, q)| finite(q)) {
+        return None;
+    }
+    let (f0, f1, f2) = (pts[0].0, pts[1].0, pts[2].0);
+    let l0 = (f - f1) * (f - f2) / ((f0 - f1) * (f0 - f2));
+    let l1 = (f - f0) * (f - f2) / ((f1 - f0) * (f1 - f2));
+    let l2 = (f - f0) * (f - f1) / ((f2 - f0) * (f2 - f1));
+    Some(&pts[0].1 * l0 + &pts[1].1 * l1 + &pts[2].1 * l2)
 }
 
 /// Scaled distance of `q` to the polyline `pts` (segments between consecutive finite points).
@@ -456,40 +497,74 @@ pub fn crossings(a: &[DVector<f64>], b: &[DVector<f64>], scale: &[f64], period: 
         let dx = if ts > 0.0 { let r = (q[0] - c[0]) - m * ts; r - (r / ts).round() * ts } else { q[0] - c[0] };
         dx.hypot(q[1] - c[1]) < exclude_radius
     };
+    // Uniform grid of b's segments (cell = 4 median segment lengths), so that the cost is about
+    // linear in the number of segments instead of |a| |b|.
+    let seg_ok = |p: &[[f64; 2]]| p.iter().all(|q| q[0].is_finite() && q[1].is_finite());
+    let mut lens: Vec<f64> = pb.windows(2).filter(|w| seg_ok(w)).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).collect();
+    if lens.is_empty() {
+        return Vec::new();
+    }
+    lens.sort_by(f64::total_cmp);
+    let h = (4.0 * lens[lens.len() / 2]).max(1e-12);
+    let cell = |x: f64| (x / h).floor() as i64;
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+    for (jj, w) in pb.windows(2).enumerate() {
+        if !seg_ok(w) || near(w[0], 0.0) || near(w[1], 0.0) {
+            continue;
+        }
+        let (cx0, cx1) = (cell(w[0][0].min(w[1][0])), cell(w[0][0].max(w[1][0])));
+        let (cy0, cy1) = (cell(w[0][1].min(w[1][1])), cell(w[0][1].max(w[1][1])));
+        if (cx1 - cx0 + 1) * (cy1 - cy0 + 1) > 1_000_000 {
+            continue;
+        }
+        for cx in cx0..=cx1 {
+            for cy in cy0..=cy1 {
+                grid.entry((cx, cy)).or_default().push(jj);
+            }
+        }
+    }
     let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for &m in &shifts {
         let off = m as f64 * ts;
         for (i, sa) in pa.windows(2).enumerate() {
-            let (p1, p2) = (sa[0], sa[1]);
-            if !(p1[0].is_finite() && p1[1].is_finite() && p2[0].is_finite() && p2[1].is_finite()) || near(p1, 0.0) || near(p2, 0.0) {
+            if !seg_ok(sa) || near(sa[0], 0.0) || near(sa[1], 0.0) {
                 continue;
             }
-            let (xa0, xa1) = (p1[0].min(p2[0]), p1[0].max(p2[0]));
-            let (ya0, ya1) = (p1[1].min(p2[1]), p1[1].max(p2[1]));
-            for (jj, sb) in pb.windows(2).enumerate() {
-                let q1 = [sb[0][0] + off, sb[0][1]];
-                let q2 = [sb[1][0] + off, sb[1][1]];
-                if q1[0].max(q2[0]) < xa0 || q1[0].min(q2[0]) > xa1 || q1[1].max(q2[1]) < ya0 || q1[1].min(q2[1]) > ya1 {
-                    continue;
-                }
-                if !(q1[0].is_finite() && q1[1].is_finite() && q2[0].is_finite() && q2[1].is_finite()) || near(q1, 0.0) || near(q2, 0.0) {
-                    continue;
-                }
-                // Solve p1 + s (p2 - p1) = q1 + t (q2 - q1).
-                let r = [p2[0] - p1[0], p2[1] - p1[1]];
-                let sv = [q2[0] - q1[0], q2[1] - q1[1]];
-                let den = r[0] * sv[1] - r[1] * sv[0];
-                if den == 0.0 {
-                    continue;
-                }
-                let w = [q1[0] - p1[0], q1[1] - p1[1]];
-                let s = (w[0] * sv[1] - w[1] * sv[0]) / den;
-                let t = (w[0] * r[1] - w[1] * r[0]) / den;
-                if (0.0..1.0).contains(&s) && (0.0..1.0).contains(&t) {
-                    out.push(Crossing { point: [(p1[0] + s * r[0]) * scale[0], (p1[1] + s * r[1]) * scale[1]], segment_a: i, segment_b: jj, shift: m });
+            // The a-segment moved by -off into b's frame.
+            let p1 = [sa[0][0] - off, sa[0][1]];
+            let p2 = [sa[1][0] - off, sa[1][1]];
+            let (cx0, cx1) = (cell(p1[0].min(p2[0])), cell(p1[0].max(p2[0])));
+            let (cy0, cy1) = (cell(p1[1].min(p2[1])), cell(p1[1].max(p2[1])));
+            if (cx1 - cx0 + 1) * (cy1 - cy0 + 1) > 1_000_000 {
+                continue;
+            }
+            for cx in cx0..=cx1 {
+                for cy in cy0..=cy1 {
+                    let Some(list) = grid.get(&(cx, cy)) else { continue };
+                    for &jj in list {
+                        if !seen.insert((i, jj, m)) {
+                            continue;
+                        }
+                        let (q1, q2) = (pb[jj], pb[jj + 1]);
+                        // Solve p1 + s (p2 - p1) = q1 + t (q2 - q1).
+                        let r = [p2[0] - p1[0], p2[1] - p1[1]];
+                        let sv = [q2[0] - q1[0], q2[1] - q1[1]];
+                        let den = r[0] * sv[1] - r[1] * sv[0];
+                        if den == 0.0 {
+                            continue;
+                        }
+                        let w = [q1[0] - p1[0], q1[1] - p1[1]];
+                        let s = (w[0] * sv[1] - w[1] * sv[0]) / den;
+                        let t = (w[0] * r[1] - w[1] * r[0]) / den;
+                        if (0.0..1.0).contains(&s) && (0.0..1.0).contains(&t) {
+                            out.push(Crossing { point: [(sa[0][0] + s * r[0]) * scale[0], (sa[0][1] + s * r[1]) * scale[1]], segment_a: i, segment_b: jj, shift: m });
+                        }
+                    }
                 }
             }
         }
+        seen.clear();
     }
     out
 }

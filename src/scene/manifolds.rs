@@ -177,7 +177,20 @@ pub struct CurveReport {
     pub end_distance: Option<f64>,
     /// Smallest scaled distance of the curve's last 20 % to that focus.
     pub tail_min_distance: Option<f64>,
+    /// Where the curve's last point goes: its plotted coordinates after [`SETTLE`] more map
+    /// iterates (unstable half-manifolds only; `None` if the map failed).
+    pub destination: Option<[f64; 2]>,
+    /// Scaled distance between the last two of those iterates (near 0: a period-one attractor).
+    pub destination_step: Option<f64>,
+    /// Scaled distance of the destination to the nearest focus and to the saddle.
+    pub destination_distances: Option<[f64; 2]>,
+    /// Index (into `foci`) of the focus nearest the destination.
+    pub destination_focus: Option<usize>,
 }
+
+/// Map iterates after the end of an unstable half-manifold to see where it goes (2000: many
+/// e-folding times of the slowest contraction at the foci, exp(-zeta T) = 0.993 per period).
+pub const SETTLE: usize = 2000;
 
 /// Homoclinic intersections of `W^u` and `W^s` of the saddle.
 #[derive(Debug, Clone, Serialize)]
@@ -246,23 +259,33 @@ fn point_report(o: &Orbit, coords: &DVector<f64>) -> PointReport {
     }
 }
 
-/// Coordinate scales: the period for the phase, else the largest modulus of the coordinate over
-/// the fixed points, floored at 1e-3 of the largest scale (so that no coordinate is divided by ~0).
-fn scales(fp: &FixedPoints, section: SectionKind, tp: f64) -> Vec<f64> {
-    let n = fp.saddle.coords.len();
-    let mut s: Vec<f64> = (0..n)
-        .map(|i| {
-            std::iter::once(&fp.saddle.coords).chain(fp.foci.iter().map(|f| &f.coords)).map(|c| c[i].abs()).fold(0.0, f64::max)
+/// Coordinate scales: the period T for the phase on Sigma; for the displacements (and rotations)
+/// together the largest modulus among them over the fixed points, and likewise for the
+/// velocities (one scale per group, so that a coordinate that is nearly zero at the fixed points
+/// does not dominate the distances), floored at 1e-12.
+fn scales(fp: &FixedPoints, section: SectionKind, tp: f64, ndof: usize, contact_dof: usize) -> Vec<f64> {
+    let m = fp.saddle.coords.len();
+    // y-index of each coordinate (None for the phase).
+    let yidx: Vec<Option<usize>> = match section {
+        SectionKind::Stroboscopic => (0..m).map(Some).collect(),
+        SectionKind::Impact => std::iter::once(None).chain(reduced_indices(ndof, contact_dof).into_iter().map(Some)).collect(),
+    };
+    let pts: Vec<&DVector<f64>> = std::iter::once(&fp.saddle.coords).chain(fp.foci.iter().map(|f| &f.coords)).collect();
+    let group_max = |vel: bool| {
+        (0..m)
+            .filter(|&i| yidx[i].is_some_and(|y| (y >= ndof) == vel))
+            .flat_map(|i| pts.iter().map(move |c| c[i].abs()))
+            .fold(0.0, f64::max)
+            .max(1e-12)
+    };
+    let (sx, sv) = (group_max(false), group_max(true));
+    yidx.iter()
+        .map(|y| match y {
+            None => tp,
+            Some(y) if *y >= ndof => sv,
+            Some(_) => sx,
         })
-        .collect();
-    if section == SectionKind::Impact {
-        s[0] = tp;
-    }
-    let m = s.iter().copied().fold(0.0, f64::max).max(1e-12);
-    for z in &mut s {
-        *z = z.max(1e-3 * m);
-    }
-    s
+        .collect()
 }
 
 /// The saddle, foci and per-model data shared by the two tasks.
@@ -279,8 +302,9 @@ fn setup(cfg: &ModelConfig, omega: f64, section: SectionKind, continue_from: Opt
     let sys = cfg.build()?;
     let map = PoincareMap::new(&sys, omega, section)?;
     let tp = map.period();
+    let (ndof, cdof) = (sys.ndof(), sys.contact.dof);
     let foci = fp.foci.iter().map(|f| lift_near(&f.coords, &fp.saddle.coords, section, tp)).collect();
-    let scale = scales(&fp, section, tp);
+    let scale = scales(&fp, section, tp, ndof, cdof);
     Ok(Setup { fp, map, tp, foci, scale })
 }
 
@@ -299,11 +323,24 @@ fn plot_axes(cfg: &ModelConfig, section: SectionKind) -> Result<([usize; 2], [St
     })
 }
 
+/// The power `m` of the map used to grow a half-manifold with multiplier `mu` (`|mu| > 1`): the
+/// smallest even `m` (for `mu < 0`, so that each half is invariant) or any `m` (for `mu > 0`)
+/// with `|mu|^m >= 2`, at most 1000. `W^u` of `P^m` is `W^u` of `P`; a weak saddle (`mu` = 1.009
+/// for the beam near its symmetry breaking) would otherwise need thousands of short levels.
+fn map_power(mu: f64) -> usize {
+    let a = mu.abs();
+    let mut m = if a > 1.0 { (2f64.ln() / a.ln()).ceil().max(1.0) as usize } else { 1 };
+    if mu < 0.0 && m % 2 == 1 {
+        m += 1;
+    }
+    m.min(1000)
+}
+
 /// Grow the requested half-manifolds of the saddle.
 fn half_manifolds(cfg: &ModelConfig, su: &mut Setup, omega: f64, section: SectionKind, stable: bool, res: &Resolution) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
     let fp = &su.fp;
     let p = &fp.saddle.coords;
-    let k2 = if fp.mu < 0.0 { 2 } else { 1 };
+    let k2 = map_power(fp.mu);
     let periods = fp.saddle.periods * k2 as u64;
     let mut fwd = ForwardMap { map: su.map.clone(), k: k2, periods };
     let mu = fp.mu.powi(k2 as i32);
@@ -314,7 +351,7 @@ fn half_manifolds(cfg: &ModelConfig, su: &mut Setup, omega: f64, section: Sectio
     }
     if stable {
         let (lam, e_s) = fp.stable.clone().ok_or_else(|| invalid("stable", true, "false: the saddle has no real stable multiplier with a computable eigenvector"))?;
-        let ks = if lam < 0.0 { 2 } else { 1 };
+        let ks = map_power(1.0 / lam);
         let mut inv = InverseMap::new(cfg, omega, section, ks, fp.saddle.periods * ks as u64).map_err(|_| invalid("stable", true, "false for model = beam (the inverse map is implemented for the s.d.o.f. only)"))?;
         let m_inv = 1.0 / lam.powi(ks as i32);
         for side in [1i8, -1] {
@@ -349,6 +386,7 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
     let curves = half_manifolds(cfg, &mut su, t.omega, t.section, stable, &res)?;
     let tp = su.tp;
     let p = su.fp.saddle.coords.clone();
+    let (axes, names) = plot_axes(cfg, t.section)?;
     let mut reports = Vec::new();
     for (name, h) in &curves {
         let last = h.points.iter().rev().find(|q| q.iter().all(|z| z.is_finite()));
@@ -361,7 +399,40 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
                 .map(|q| res.dist(&lift_near(q, &su.foci[i], t.section, tp), &su.foci[i]))
                 .fold(f64::INFINITY, f64::min)
         });
+        let mut dest = None;
+        let mut dest_focus = None;
+        if h.kind == Stability::Unstable {
+            if let Some(q0) = last {
+                let mut fwd = ForwardMap { map: su.map.clone(), k: 1, periods: su.fp.saddle.periods };
+                let mut q = q0.clone();
+                let mut prev = q.clone();
+                let mut ok = true;
+                for _ in 0..SETTLE {
+                    prev = q.clone();
+                    match crate::manifold::LiftedMap::apply(&mut fwd, &q) {
+                        Some(x) => q = x,
+                        None => {
+                            ok = false;
+                            break;
+                        }
+                    }
+                }
+                if ok {
+                    let step = res.dist(&lift_near(&q, &prev, t.section, tp), &prev);
+                    let nf = nearest_focus(&q, &su.foci, &res, t.section, tp);
+                    let df = nf.map(|x| x.1).unwrap_or(f64::INFINITY);
+                    dest_focus = nf.map(|x| x.0);
+                    let ds = res.dist(&lift_near(&q, &p, t.section, tp), &p);
+                    let ql = lift_near(&q, &p, t.section, tp);
+                    dest = Some(([ql[axes[0]], ql[axes[1]]], step, [df, ds]));
+                }
+            }
+        }
         reports.push(CurveReport {
+            destination: dest.map(|d| d.0),
+            destination_step: dest.map(|d| d.1),
+            destination_distances: dest.map(|d| d.2),
+            destination_focus: dest_focus,
             name: name.clone(),
             curve: h.clone(),
             points: h.points.len(),
@@ -383,7 +454,6 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
         }
         HomoclinicReport { found: !all.is_empty(), count: all.len(), examples: all.iter().take(20).cloned().collect(), exclude_radius }
     });
-    let (axes, names) = plot_axes(cfg, t.section)?;
     let svg = match &t.svg {
         Some(_) => Some(crate::plot::render_svg(&manifold_figure(t.omega, cfg, &curves, &p, &su.foci, axes, &names)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
         None => None,
