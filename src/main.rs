@@ -437,9 +437,10 @@ fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl Fn
         say!("{}", serde_json::to_string(&r)?)?;
         return Ok(());
     }
-    say!("omega = {}, section = {:?}: saddle at {:?}, mu = {:.6}, lambda_s = {:?}", r.omega, r.section, r.saddle.coords.iter().take(2).collect::<Vec<_>>(), r.mu, r.lambda_s)?;
+    say!("omega = {}, section = {:?}; plotted ({}, {})", r.omega, r.section, r.plot_axes[0], r.plot_axes[1])?;
+    say!("saddle S at {:?}, mu = {:.6}, lambda_s = {:?}", r.saddle.plot, r.mu, r.lambda_s)?;
     for (i, f) in r.foci.iter().enumerate() {
-        say!("focus {i}: {:?} (|multiplier| {:.6})", f.coords.iter().take(2).collect::<Vec<_>>(), f.multipliers_abs.first().copied().unwrap_or(0.0))?;
+        say!("focus {i}: {:?} (|multiplier| {:.6})", f.plot, f.multipliers_abs.first().copied().unwrap_or(0.0))?;
     }
     for c in &r.curves {
         say!(

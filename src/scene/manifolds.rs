@@ -159,6 +159,8 @@ pub struct PointReport {
     pub section_velocities: Vec<f64>,
     /// Mirror-symmetric orbit.
     pub symmetric: bool,
+    /// The two plotted coordinates (see `plot_axes` of the report).
+    pub plot: [f64; 2],
 }
 
 /// One half-manifold in a report.
@@ -250,8 +252,9 @@ fn lift_near(u: &DVector<f64>, p: &DVector<f64>, section: SectionKind, tp: f64) 
     v
 }
 
-fn point_report(o: &Orbit, coords: &DVector<f64>) -> PointReport {
+fn point_report(o: &Orbit, coords: &DVector<f64>, axes: [usize; 2]) -> PointReport {
     PointReport {
+        plot: [coords[axes[0]], coords[axes[1]]],
         coords: coords.iter().copied().collect(),
         multipliers_abs: o.multipliers.iter().map(|m| m.norm()).collect(),
         section_velocities: o.section_velocities.clone(),
@@ -473,10 +476,10 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
         omega: t.omega,
         section: t.section,
         model: cfg.model,
-        saddle: point_report(&su.fp.saddle, &p),
+        saddle: point_report(&su.fp.saddle, &p, axes),
         mu: su.fp.mu,
         lambda_s: su.fp.stable.as_ref().map(|s| s.0),
-        foci: su.fp.foci.iter().zip(&su.foci).map(|(o, c)| point_report(o, c)).collect(),
+        foci: su.fp.foci.iter().zip(&su.foci).map(|(o, c)| point_report(o, c, axes)).collect(),
         resolution: res,
         polylines: curves.iter().map(|c| c.1.points.clone()).collect(),
         curves: reports,
