@@ -111,7 +111,7 @@ impl SdofBackward {
         let wi2 = piece.omega_d * piece.omega_d + piece.zeta * piece.zeta;
         let tr = piece.a.hypot(piece.b) * wi2;
         let s_end = p.tau - tau_stop;
-        // Round-off level of g: a few ulps of the largest term of the sum, as in `exact`.
+        // Smallest step when the safe step degenerates (exact tangency): a few ulps of tau.
         let h_min = 8.0 * f64::EPSILON * (1.0 + p.tau.abs());
         let mut s = 0.0;
         for _ in 0..MAX_STEPS {
@@ -121,6 +121,7 @@ impl SdofBackward {
                 return Err(InverseError::Failed { tau });
             }
             let grow = (piece.zeta * s).exp();
+            // Round-off level of g: a few ulps of the largest term of the sum, as in `exact`.
             let scale = piece.a.hypot(piece.b) * grow + piece.gamma.hypot(piece.delta) + piece.offset.abs() + g1.max(g2);
             let tol = 16.0 * f64::EPSILON * scale;
             let m = forced + tr * grow * (piece.zeta * H_MAX).exp();

@@ -341,7 +341,7 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
         let last_level = j as usize + 1 >= res.max_levels || truncated;
         let m = level.len();
         let upto = if last_level { m } else { m - 1 };
-        for (i, (_, q)) in level.iter().take(upto).enumerate() {
+        for (_, q) in level.iter().take(upto) {
             if let Some(prev) = points.last() {
                 if finite(prev) && finite(q) {
                     let d = res.dist(prev, q);
@@ -360,7 +360,6 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
             points.push(q.clone());
             levels.push(j);
             if arclength >= res.max_length {
-                let _ = i;
                 break 'grow;
             }
         }

@@ -340,7 +340,7 @@ fn map_power(mu: f64) -> usize {
 }
 
 /// Grow the requested half-manifolds of the saddle.
-fn half_manifolds(cfg: &ModelConfig, su: &mut Setup, omega: f64, section: SectionKind, stable: bool, res: &Resolution) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
+fn half_manifolds(cfg: &ModelConfig, su: &Setup, omega: f64, section: SectionKind, stable: bool, res: &Resolution) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
     let fp = &su.fp;
     let p = &fp.saddle.coords;
     let k2 = map_power(fp.mu);
@@ -362,7 +362,6 @@ fn half_manifolds(cfg: &ModelConfig, su: &mut Setup, omega: f64, section: Sectio
             out.push((format!("Ws{}", if side > 0 { "+" } else { "-" }), h));
         }
     }
-    let _ = &mut su.map;
     Ok(out)
 }
 
@@ -383,10 +382,10 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
     if stable && cfg.model != ModelKind::Sdof {
         return Err(invalid("stable", true, "false for model = beam (the inverse map is implemented for the s.d.o.f. only)").into());
     }
-    let mut su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
     let mut res = Resolution::new(su.scale.clone());
     res.max_length = t.length;
-    let curves = half_manifolds(cfg, &mut su, t.omega, t.section, stable, &res)?;
+    let curves = half_manifolds(cfg, &su, t.omega, t.section, stable, &res)?;
     let tp = su.tp;
     let p = su.fp.saddle.coords.clone();
     let (axes, names) = plot_axes(cfg, t.section)?;
@@ -556,7 +555,7 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
     if cfg.model != ModelKind::Sdof {
         return Err(invalid("model", "beam", "sdof (basins need a 2-D section)").into());
     }
-    let mut su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
     if su.foci.is_empty() {
         return Err(invalid("omega", t.omega, "an omega where stable foci are found next to the saddle").into());
     }
@@ -595,11 +594,13 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
     let bc = b.boundary_cells();
     let mut res = Resolution::new(su.scale.clone());
     res.max_length = t.length;
-    let stable_curves: Vec<Vec<DVector<f64>>> = if t.length > 0.0 {
-        half_manifolds(cfg, &mut su, t.omega, t.section, true, &res)?.into_iter().filter(|c| c.1.kind == Stability::Stable).map(|c| c.1.points).collect()
+    let stable: Vec<HalfManifold> = if t.length > 0.0 {
+        half_manifolds(cfg, &su, t.omega, t.section, true, &res)?.into_iter().filter(|c| c.1.kind == Stability::Stable).map(|c| c.1).collect()
     } else {
         Vec::new()
     };
+    let stable_arclengths: Vec<f64> = stable.iter().map(|h| h.arclength).collect();
+    let stable_curves: Vec<Vec<DVector<f64>>> = stable.into_iter().map(|h| h.points).collect();
     let near = (!stable_curves.is_empty() && !bc.is_empty()).then(|| {
         let h0 = (window[1] - window[0]) / t.grid as f64 / su.scale[0];
         let h1 = (window[3] - window[2]) / t.grid as f64 / su.scale[1];
@@ -626,7 +627,7 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
         settings,
         boundary_cells: bc.len(),
         boundary_near_stable_manifold: near,
-        stable_arclengths: Vec::new(),
+        stable_arclengths,
         basin: b,
         svg,
         stable_curves,
