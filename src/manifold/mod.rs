@@ -1,6 +1,6 @@
 //! One-dimensional stable and unstable half-manifolds of saddle fixed points of the return maps,
 //! their homoclinic intersections, and brute-force basins of attraction (paper Section 6.2.3,
-//! Figs. 19-20; the paper uses Parker and Chua's algorithm, its ref. [33]).
+//! Figs. 19-20; the paper uses Parker and Chua's algorithm, its ref. \[33\]).
 //!
 //! # The half-manifolds
 //! A saddle `p` of `P^k` with one real multiplier `mu` outside the unit circle has a
