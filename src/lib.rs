@@ -28,6 +28,7 @@
 pub mod calibrate;
 pub mod continuation;
 pub mod integrate;
+pub mod manifold;
 pub mod model;
 pub mod orbit;
 pub mod plot;

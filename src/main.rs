@@ -9,6 +9,7 @@ use vibroimpact::scene::figures::{
     diagram_csv, diagram_figure, merge_diagrams, periodic_windows, run_diagram, run_psd, run_trajectory, DiagramDoc, DiagramTask, PlotKind, PsdTask,
     TrajectoryTask,
 };
+use vibroimpact::scene::manifolds::{run_basin, run_manifold, BasinTask, ManifoldTask};
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
 use vibroimpact::scene::wear::{run_wear, WearTask};
 use vibroimpact::scene::calibrate::{run_calibrate, CalibrateTask};
@@ -388,6 +389,75 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Stable and unstable half-manifolds of a period-one saddle and their homoclinic
+    /// intersections (paper Figs. 19-20).
+    Manifold {
+        /// Forcing frequency omega of the saddle (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Arclength of each half-manifold, scaled units (coordinates divided by the fixed
+        /// points' size); (0, 1000].
+        #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+        length: f64,
+        /// Reach the saddle by continuation from this omega (e.g. 4.8 for the s.d.o.f. at 4.4).
+        #[arg(long, allow_negative_numbers = true)]
+        continue_from: Option<f64>,
+        /// Map iterates of the transient from rest before Newton.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Skip the stable half-manifolds (always skipped for the beam, which has no inverse map).
+        #[arg(long)]
+        no_stable: bool,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        /// Write the curves (CSV).
+        #[arg(long)]
+        csv: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Basins of attraction of the foci next to a saddle by brute force (s.d.o.f.).
+    Basin {
+        /// Forcing frequency omega (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Section: impact or time.
+        #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+        section: SectionKind,
+        /// Cells per axis (2..=2000).
+        #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
+        grid: i64,
+        /// Window u0_min,u0_max,u1_min,u1_max (phase and v on Sigma, x and v on Sigma_t).
+        #[arg(long, allow_negative_numbers = true)]
+        window: Option<String>,
+        /// Most map iterates per cell (1..=1000000).
+        #[arg(long, default_value_t = 3000, allow_negative_numbers = true)]
+        max_iter: i64,
+        /// Arclength of the overlaid stable half-manifolds (0: none).
+        #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+        length: f64,
+        /// Reach the saddle by continuation from this omega.
+        #[arg(long, allow_negative_numbers = true)]
+        continue_from: Option<f64>,
+        /// Map iterates of the transient from rest before Newton.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Write the figure (SVG).
+        #[arg(long)]
+        svg: Option<String>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene file (model + task), see docs/scenes.md.
     Run {
         /// The scene file.
@@ -494,6 +564,23 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             }
             calibrate(&sc.model, &t, json, quiet, || Ok(()))
         }
+        Command::Manifold { omega, section, length, continue_from, transient, no_stable, svg, csv, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let stable = if no_stable { Some(false) } else { None };
+            let task = ManifoldTask { omega, section, continue_from, transient, length, stable, svg, csv };
+            manifold(&cfg, &task, json, || Ok(()))
+        }
+        Command::Basin { omega, section, grid, window, max_iter, length, continue_from, transient, svg, model, json } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let window = window.as_deref().map(parse_window).transpose()?;
+            let bad = |key: &str, v: i64, allowed: &str| SceneError::InvalidValue { key: key.into(), value: v.to_string(), allowed: allowed.into() };
+            let grid = usize::try_from(grid).map_err(|_| bad("grid", grid, "an integer in 2..=2000"))?;
+            let max_iter = usize::try_from(max_iter).map_err(|_| bad("max_iter", max_iter, "an integer in 1..=1000000"))?;
+            let task = BasinTask { omega, section, continue_from, transient, grid, window, max_iter, length, svg };
+            basin(&cfg, &task, json, || Ok(()))
+        }
         Command::Diagram { param, from, to, steps, omega, transient, keep, section, follow, threads, shard, out, csv, svg, quiet, model, json } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
@@ -539,6 +626,8 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 Task::Diagram(t) => diagram(&sc.model, t, json, quiet, heading),
                 Task::Trajectory(t) => trajectory(&sc.model, t, json, heading),
                 Task::Psd(t) => psd(&sc.model, t, json, heading),
+                Task::Manifold(t) => manifold(&sc.model, t, json, heading),
+                Task::Basin(t) => basin(&sc.model, t, json, heading),
             }
         }
     }
@@ -559,6 +648,8 @@ fn override_outputs(task: &mut Task, svg: Option<String>, csv: Option<String>, o
         Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
         Task::Wear(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
         Task::Calibrate(t) => (Some(&mut t.svg), None, None),
+        Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+        Task::Basin(t) => (Some(&mut t.svg), None, None),
     };
     for (opt, given, slot) in [("--svg", svg, t_svg), ("--csv", csv, t_csv), ("--out", out, t_out)] {
         match (given, slot) {
@@ -879,6 +970,73 @@ fn calibrate(cfg: &ModelConfig, task: &CalibrateTask, json: bool, quiet: bool, h
         let o = |x: Option<f64>, d: usize| x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "-".into());
         let kind = f.loss_kind.map(|k| serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()).unwrap_or_else(|| "-".into());
         say!("{:>4} {:>6.3} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8.2}", f.candidate.contact_node, f.candidate.force_position_m, format!("{:.3} rad/s", f.omega0_rad_s), o(f.v_6505, 2), o(f.omega_12, 5), o(f.omega_loss, 5), kind, f.distance)?;
+    }
+    Ok(())
+}
+
+fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_manifold(cfg, task)?;
+    if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}, section = {:?}; plotted ({}, {})", r.omega, r.section, r.plot_axes[0], r.plot_axes[1])?;
+    say!("saddle S at {:?}, mu = {:.6}, lambda_s = {:?}", r.saddle.plot, r.mu, r.lambda_s)?;
+    for (i, f) in r.foci.iter().enumerate() {
+        say!("focus {i}: {:?} (|multiplier| {:.6})", f.plot, f.multipliers_abs.first().copied().unwrap_or(0.0))?;
+    }
+    for c in &r.curves {
+        say!(
+            "{}: {} points, {} levels, arclength {:.3}, {} breaks; end nearest focus {:?} at distance {:.3e} (tail min {:.3e})",
+            c.name,
+            c.points,
+            c.curve.level_count,
+            c.curve.arclength,
+            c.curve.breaks,
+            c.end_nearest_focus,
+            c.end_distance.unwrap_or(f64::NAN),
+            c.tail_min_distance.unwrap_or(f64::NAN)
+        )?;
+        if let (Some(d), Some(st), Some(dd)) = (c.destination, c.destination_step, c.destination_distances) {
+            say!(
+                "  after {} more iterates: {:?}, last step {:.2e}, distance to nearest focus ({:?}) {:.3e}, to the saddle {:.3e}",
+                vibroimpact::scene::manifolds::SETTLE,
+                d,
+                st,
+                c.destination_focus,
+                dd[0],
+                dd[1]
+            )?;
+        }
+    }
+    if let Some(h) = &r.homoclinic {
+        say!("homoclinic intersections: {} ({} crossings)", if h.found { "yes" } else { "no" }, h.count)?;
+    }
+    Ok(())
+}
+
+fn basin(cfg: &ModelConfig, task: &BasinTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let r = run_basin(cfg, task)?;
+    if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
+        write_atomic(path, text.as_bytes())?;
+    }
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?)?;
+        return Ok(());
+    }
+    say!("omega = {}, section = {:?}, grid {}x{}, window {:?}", r.omega, r.section, r.basin.grid, r.basin.grid, r.basin.window)?;
+    say!("cells per focus {:?}, undecided {}, off the section {}", &r.basin.counts[..r.attractors.len()], r.basin.counts[r.attractors.len()], r.basin.counts[r.attractors.len() + 1])?;
+    say!("mean iterates to capture {:.1}; {} boundary cells", r.basin.mean_iterations, r.boundary_cells)?;
+    if let Some(f) = r.boundary_near_stable_manifold {
+        say!("boundary cells within 3 cell diagonals of W^s: {:.1} %", 100.0 * f)?;
     }
     Ok(())
 }

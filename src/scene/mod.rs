@@ -3,6 +3,7 @@
 
 pub mod calibrate;
 pub mod figures;
+pub mod manifolds;
 pub mod orbits;
 pub mod tasks;
 pub mod wear;

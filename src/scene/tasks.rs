@@ -39,6 +39,10 @@ pub enum Task {
     Trajectory(super::figures::TrajectoryTask),
     /// The displacement PSD of the contact node (Fig. 6).
     Psd(super::figures::PsdTask),
+    /// Half-manifolds of a saddle and their homoclinic intersections (Figs. 19-20).
+    Manifold(super::manifolds::ManifoldTask),
+    /// Basins of attraction by brute force, with the stable manifold overlaid.
+    Basin(super::manifolds::BasinTask),
 }
 
 impl Task {
@@ -57,6 +61,8 @@ impl Task {
             Task::Diagram(d) => d.validate(),
             Task::Trajectory(t) => t.validate(),
             Task::Psd(p) => p.validate(),
+            Task::Manifold(m) => m.validate(),
+            Task::Basin(b) => b.validate(),
         }
     }
 }
