@@ -63,15 +63,16 @@ const ENERGY_CASES: u32 = 64;
 /// energy sums (`v^T M v`, `x^T K x`, `dx . f`, `vbar^T C vbar`, each a few ulps of the sum of
 /// the magnitudes of its terms) plus the round-off of the stored state entering the identity:
 /// `x_{n+1} = x_n + D` is rounded to `eps |x|` while `v_{n+1}` was formed from the unrounded `D`,
-/// which leaves `eps |x| (|K x| + |f| + |g_s|)` in the balance. `StepEnergy::scale` (the sum of
-/// `|before|, |after|, |work|, |dissipation|`) does not contain this term: with a large force and
-/// a small state the ratio `residual / scale` grows without bound (`sdof.beta = 60`,
-/// `x0 = 1e-5`, `dtau = 1e-6` gives ~3e-11 = 1e5 eps, see
-/// `energy_balance_with_large_force_and_small_state`), so the tolerance is taken relative to
+/// which leaves `eps |x| (|K x| + |f| + |g_s|)` in the balance. `StepEnergy::scale` used to be
+/// only the sum of `|before|, |after|, |work|, |dissipation|`, and with a large force and a small
+/// state `residual / scale` grew without bound (`sdof.beta = 60`, `x0 = 1e-5`, `dtau = 1e-6`
+/// gave ~3e-11 = 1e5 eps); it now includes the state terms below (src/integrate/newmark.rs), and
+/// `energy_balance_with_large_force_and_small_state` prints both ratios. The tolerance is taken
+/// relative to
 /// `roundoff_magnitude` = `scale` + `|x|^T (|K_s| |x| + |f|)` + `|v|^T |M| |v|` +
 /// `k_c (gap1 + gap2) |x_c|` at both ends of the step. Measured over 4 x 20000 random cases of
 /// this proptest (1.6e7 steps, 1.4e6 of them cut at a switch): max `|residual| / magnitude` =
-/// 1.15e-15 (5.2 eps); against `StepEnergy::scale` alone the same runs reach 1.8e-13. Tolerance:
+/// 1.15e-15 (5.2 eps); against the old `StepEnergy::scale` the same runs reached 1.8e-13. Tolerance:
 /// ~100 times the measured maximum.
 const ENERGY_TOL: f64 = 1e-13;
 

@@ -25,6 +25,12 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
 
+/// Default and smallest root tolerance: the round-off level of the contact-node sum, a few ulps
+/// of its largest term (`16 eps`).
+pub const ROOT_TOL_DEFAULT: f64 = 16.0 * f64::EPSILON;
+/// Largest root tolerance accepted by [`ExactIntegrator::with_root_tol`].
+pub const ROOT_TOL_MAX: f64 = 1e-2;
+
 /// Limit on the number of root-search steps within one piece (far above what any piece needs;
 /// reaching it means the state left the physical range, reported as an error).
 const MAX_STEPS_PER_PIECE: usize = 1_000_000;
@@ -188,6 +194,8 @@ pub struct ExactIntegrator {
     stm: Option<DMatrix<f64>>,
     stm_piece: DMatrix<f64>,
     stm_tmp: DMatrix<f64>,
+    /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
+    root_tol: f64,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
 }
@@ -234,8 +242,40 @@ impl ExactIntegrator {
             stm: None,
             stm_piece: DMatrix::zeros(n2, n2),
             stm_tmp: DMatrix::zeros(n2, n2),
+            root_tol: ROOT_TOL_DEFAULT,
             evaluations: 0,
         })
+    }
+
+    /// Set the relative root tolerance `rtol` of the contact-switch search (default
+    /// [`ROOT_TOL_DEFAULT`] = `16 eps`, the round-off level: switch times exact to round-off).
+    ///
+    /// The search stops approaching a root once the distance to the threshold satisfies
+    /// `g <= rtol (S + max(x1, x2))`, `S` the magnitude of the terms of the contact-node sum, and
+    /// then lands on the root by one Newton step `g / |g'|`. That step's time error is at most
+    /// `M g^2 / (2 |g'|^3)` (`M` the bound on `|x_c''|`), quadratic in `rtol`; a looser `rtol`
+    /// saves the last few converging steps of each switch. Used by the work-precision benchmark
+    /// (`benches/work_precision.rs`, `docs/performance.md`).
+    ///
+    /// # Errors
+    /// [`IntegrateError::InvalidParameter`] (key `root_tol`) unless
+    /// `ROOT_TOL_DEFAULT <= rtol <= ROOT_TOL_MAX`: below the round-off level the test could never
+    /// pass, above `1e-2` the Newton landing step is no longer a small correction.
+    pub fn with_root_tol(mut self, rtol: f64) -> Result<ExactIntegrator, IntegrateError> {
+        if !(rtol.is_finite() && (ROOT_TOL_DEFAULT..=ROOT_TOL_MAX).contains(&rtol)) {
+            return Err(IntegrateError::InvalidParameter {
+                key: "root_tol".into(),
+                value: rtol.to_string(),
+                allowed: format!("a number in [{ROOT_TOL_DEFAULT:e}, {ROOT_TOL_MAX:e}]"),
+            });
+        }
+        self.root_tol = rtol;
+        Ok(self)
+    }
+
+    /// The relative root tolerance in use (default [`ROOT_TOL_DEFAULT`]).
+    pub fn root_tol(&self) -> f64 {
+        self.root_tol
     }
 
     /// The state table of contact state `s`.
@@ -419,8 +459,9 @@ impl Integrator for ExactIntegrator {
             if !(p.x.is_finite() && p.v.is_finite()) {
                 return Err(IntegrateError::NonFinite { tau: state.time.tau(self.t_period) + s });
             }
-            // Round-off level of g: a few ulps of the largest term of the sum.
-            let tol = 16.0 * f64::EPSILON * (p.scale + gap1.max(gap2));
+            // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
+            // largest term of the sum; looser when set by `with_root_tol`.
+            let tol = self.root_tol * (p.scale + gap1.max(gap2));
             let mut h = f64::INFINITY;
             for (g, d, target) in thresholds(st, p.x, p.v, gap1, gap2) {
                 if !g.is_finite() {

@@ -31,7 +31,14 @@ pub struct StepEnergy {
     pub work: f64,
     /// Damping dissipation `h vbar^T C vbar`.
     pub dissipation: f64,
-    /// Magnitude scale of the terms (for a relative round-off tolerance).
+    /// Round-off magnitude of the balance (for a relative tolerance: `|residual()|` is a few
+    /// `eps * scale`). The sum of `|before|, |after|, |work|, |dissipation|` plus, at both ends
+    /// of the step, the magnitudes of the state terms: `|x|^T (|K_s| |x| + |f|)`,
+    /// `|v|^T |M| |v|` and `|g_s| |x_c|`. The state terms carry the round-off of
+    /// `x_{n+1} = x_n + D` (rounded to `eps |x|`, while `v_{n+1}` is formed from the unrounded
+    /// `D`), which leaves about `eps |x| |K x - f|` in the balance; without them a large force on
+    /// a small state gives `|residual| / scale` without bound (tests/newmark.rs,
+    /// `energy_balance_with_large_force_and_small_state`).
     pub scale: f64,
 }
 
@@ -146,7 +153,7 @@ impl NewmarkIntegrator {
         Trial { x: x + d, v: vn }
     }
 
-    fn energy_terms(&self, x0: &DVector<f64>, v0: &DVector<f64>, t: &Trial, phase: f64, h: f64) -> StepEnergy {
+    fn energy_terms(&self, st: ContactState, x0: &DVector<f64>, v0: &DVector<f64>, t: &Trial, phase: f64, h: f64) -> StepEnergy {
         let before = self.sys.energy(x0, v0);
         let after = self.sys.energy(&t.x, &t.v);
         let dx = &t.x - x0;
@@ -154,8 +161,22 @@ impl NewmarkIntegrator {
         let work = dx.dot(&fbar);
         let vbar = (v0 + &t.v) * 0.5;
         let dissipation = h * vbar.dot(&(&self.sys.damping * &vbar));
-        StepEnergy { before, after, work, dissipation, scale: before.abs() + after.abs() + work.abs() + dissipation.abs() }
+        let ks = &self.k_state[st.index()];
+        let (dof, gs) = (self.sys.contact.dof, self.sys.contact_load(st).abs());
+        let mut scale = before.abs() + after.abs() + work.abs() + dissipation.abs();
+        for (x, v) in [(x0, v0), (&t.x, &t.v)] {
+            // |x|^T (|K_s| |x| + |f|) + |v|^T |M| |v| + |g_s| |x_c|: round-off of the state terms.
+            scale += abs_form(ks, x, x) + x.iter().zip(self.sys.force.iter()).map(|(a, f)| (a * f).abs()).sum::<f64>();
+            scale += abs_form(&self.sys.mass, v, v) + gs * x[dof].abs();
+        }
+        StepEnergy { before, after, work, dissipation, scale }
     }
+}
+
+/// `sum_i |a_i| sum_j |m_ij| |b_j|`.
+fn abs_form(m: &DMatrix<f64>, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+    let n = a.len();
+    (0..n).map(|i| a[i].abs() * (0..n).map(|j| m[(i, j)].abs() * b[j].abs()).sum::<f64>()).sum()
 }
 
 fn keff(sys: &System, ks: &DMatrix<f64>, h: f64) -> DMatrix<f64> {
@@ -193,7 +214,7 @@ impl Integrator for NewmarkIntegrator {
         let new_state = ContactState::of_displacement(t.x[dof], gap1, gap2);
         if new_state == st {
             if self.record_energy {
-                self.last = Some(self.energy_terms(&x0, &v0, &t, phase, h));
+                self.last = Some(self.energy_terms(st, &x0, &v0, &t, phase, h));
             }
             state.y.rows_mut(0, n).copy_from(&t.x);
             state.y.rows_mut(n, n).copy_from(&t.v);
@@ -248,7 +269,7 @@ impl Integrator for NewmarkIntegrator {
         let hc = theta * h;
         let mut tc = self.trial(st, &x0, &v0, phase, hc);
         if self.record_energy {
-            self.last = Some(self.energy_terms(&x0, &v0, &tc, phase, hc));
+            self.last = Some(self.energy_terms(st, &x0, &v0, &tc, phase, hc));
         }
         tc.x[dof] = thr;
         state.y.rows_mut(0, n).copy_from(&tc.x);
