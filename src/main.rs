@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
-use vibroimpact::scene::tasks::{run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
+use vibroimpact::scene::tasks::{run_export, run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
 use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
 
 /// `println!` that returns an error instead of panicking when stdout is closed (`| head`) or full.
@@ -163,6 +163,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the model's dimensionless matrices M, C, K, f, the contact (dof, stiffness, gaps),
+    /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
+    Export {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document (the only output format; accepted for symmetry).
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene file (model + task), see docs/scenes.md.
     Run {
         /// The scene file.
@@ -238,6 +247,13 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let initial = initial.as_deref().map(read_initial).transpose()?;
             let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv };
             continuation(&cfg, &task, json, || Ok(()))
+        }
+        Command::Export { model, json: _ } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let r = run_export(&cfg)?;
+            say!("{}", serde_json::to_string(&r)?)?;
+            Ok(())
         }
         Command::Run { scene, set, json } => {
             let mut sc = Scene::from_file(&scene)?;
