@@ -20,7 +20,7 @@
 //! `g` is below the round-off level of its sum, one Newton step lands on the root.
 
 use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
-use crate::model::{ContactState, ModelError, System};
+use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
@@ -138,11 +138,18 @@ impl StateTable {
             C64::new(ks[(i, j)] - omega * omega * sys.mass[(i, j)], omega * sys.damping[(i, j)])
         });
         let f = DVector::<C64>::from_fn(n, |i, _| C64::new(sys.force[i], 0.0));
-        let x = dyn_m.lu().solve(&f).ok_or_else(|| {
-            ModelError::Linalg(format!(
-                "dynamic stiffness is singular at omega = {omega} in state {s:?} (undamped resonance)"
-            ))
-        })?;
+        let resonance = |amplification: f64| ModelError::Resonance { omega, state: s, amplification };
+        let x = dyn_m.lu().solve(&f).ok_or_else(|| resonance(f64::INFINITY))?;
+        // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`).
+        let fmax = sys.force.amax();
+        if fmax > 0.0 {
+            let xs = ks.clone().lu().solve(&sys.force).ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            let xmax = x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
+            let amplification = xmax / xs.amax();
+            if !(amplification <= RESONANCE_LIMIT) {
+                return Err(resonance(amplification));
+            }
+        }
         let iw = C64::new(0.0, omega);
         let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
         let hmag = y_harm[c].norm();

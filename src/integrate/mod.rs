@@ -249,14 +249,29 @@ pub fn run_to_event<I: Integrator + ?Sized>(
     }
 }
 
+/// Accepted range of the dimensionless forcing frequency `omega = Omega / omega0`: four decades
+/// either side of the fundamental. Outside it one forcing period spans over 1e4 fundamental
+/// periods or under 1e-4 of one; the runs failed with unclear errors (`omega = 1e300`: "state
+/// became non-finite at tau = 0", `1e-300`: "contact-switch search exceeded 1000000 steps").
+pub const OMEGA_RANGE: (f64, f64) = (1e-4, 1e4);
+
 pub(crate) fn check_omega(omega: f64) -> Result<(), IntegrateError> {
-    if omega.is_finite() && omega > 0.0 {
-        Ok(())
-    } else {
-        Err(IntegrateError::InvalidParameter {
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(IntegrateError::InvalidParameter {
             key: "omega".into(),
             value: omega.to_string(),
             allowed: "a finite number > 0".into(),
-        })
+        });
     }
+    if !(OMEGA_RANGE.0..=OMEGA_RANGE.1).contains(&omega) {
+        return Err(IntegrateError::InvalidParameter {
+            key: "omega".into(),
+            value: format!("{omega:e}"),
+            allowed: format!(
+                "a number in [{:e}, {:e}] (omega = Omega / omega0, four decades either side of the fundamental)",
+                OMEGA_RANGE.0, OMEGA_RANGE.1
+            ),
+        });
+    }
+    Ok(())
 }

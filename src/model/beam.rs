@@ -99,9 +99,19 @@ pub fn load_vector(b: &BeamConfig, f: &ForceConfig) -> Result<DVector<f64>, Mode
 /// [`ModelError::Linalg`] if the mass matrix is not positive definite.
 pub fn build_system(b: &BeamConfig, c: &ContactConfig, f: &ForceConfig) -> Result<System, ModelError> {
     let (m, k) = assemble(b);
+    let w1 = modes::eigenfrequencies(&m, &k)?[0];
     let omega0 = match b.omega0 {
+        // Within three decades of the fundamental: farther, the dimensionless matrices are
+        // scaled so far from 1 that the integrators' round-off tolerances no longer apply.
+        Some(w) if !(w1 * 1e-3..=w1 * 1e3).contains(&w) => {
+            return Err(super::config::invalid(
+                "beam.omega0",
+                super::config::show(w),
+                &format!("a number in [{:.4e}, {:.4e}] rad/s (1e-3 to 1e3 times the fundamental eigenfrequency {w1:.4} rad/s)", w1 * 1e-3, w1 * 1e3),
+            ))
+        }
         Some(w) => w,
-        None => modes::eigenfrequencies(&m, &k)?[0],
+        None => w1,
     };
     let mref = b.density * b.area * b.length;
     let load = load_vector(b, f)?;

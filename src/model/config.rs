@@ -159,15 +159,61 @@ fn non_negative(key: &str, v: f64) -> Result<(), ModelError> {
     }
 }
 
+/// How far a physical value may lie from its Table 1 default: `SPAN^-1 .. SPAN` times it.
+///
+/// Six decades each way hold every rod, tube and stop the model is meant for; beyond them the
+/// dimensionless matrices span more than ~20 decades and the eigendecompositions fail to converge
+/// or the states overflow, which gave messages naming no input (`beam.flexural_rigidity=1e300`:
+/// "stiffness matrix is not positive definite", `beam.density=1e300`: "state became non-finite
+/// at tau = 1.8e-15", `contact.stiffness=1e300`: "eigendecomposition failed: NoConvergence").
+pub const SPAN: f64 = 1e6;
+
+/// A value for a message: plain for moderate magnitudes, `1e300` style otherwise.
+pub(crate) fn show(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// `positive`, then within `[default / SPAN, default * SPAN]`.
+fn in_span(key: &str, v: f64, default: f64, unit: &str) -> Result<(), ModelError> {
+    in_span_of(key, v, default, SPAN, unit)
+}
+
+/// `positive`, then within `[default / span, default * span]`.
+fn in_span_of(key: &str, v: f64, default: f64, span: f64, unit: &str) -> Result<(), ModelError> {
+    positive(key, v)?;
+    let (lo, hi) = (default / span, default * span);
+    if v < lo || v > hi {
+        return Err(invalid(key, show(v), &format!("a number in [{lo:e}, {hi:e}] {unit} ({:e} to {span:e} times the Table 1 value {default})", 1.0 / span)));
+    }
+    Ok(())
+}
+
+/// `non_negative`, then at most `default * SPAN`.
+fn below_span(key: &str, v: f64, default: f64, unit: &str) -> Result<(), ModelError> {
+    non_negative(key, v)?;
+    if v > default * SPAN {
+        return Err(invalid(key, show(v), &format!("a number in [0, {:e}] {unit} (at most 1e6 times the Table 1 value {default})", default * SPAN)));
+    }
+    Ok(())
+}
+
 impl ModelConfig {
     /// Check every value that the chosen model uses.
+    ///
+    /// Beyond the sign and finiteness checks, the beam's physical values must lie within six
+    /// decades of their Table 1 defaults ([`SPAN`]; damping and force from 0 up to 1e6 times
+    /// them; the length within three decades) and the gaps `x1`, `x2` within `[1e-6, 1e6]` (units of X0).
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] naming the first offending key and its allowed range.
     pub fn validate(&self) -> Result<(), ModelError> {
         let c = &self.contact;
-        positive("contact.gap1", c.gap1)?;
-        positive("contact.gap2", c.gap2)?;
+        in_span("contact.gap1", c.gap1, 1.0, "(units of X0)")?;
+        in_span("contact.gap2", c.gap2, 1.0, "(units of X0)")?;
         match self.model {
             ModelKind::Sdof => {
                 let s = &self.sdof;
@@ -186,14 +232,17 @@ impl ModelConfig {
                 if !(1..=256).contains(&b.elements) {
                     return Err(invalid("beam.elements", b.elements, "an integer in 1..=256"));
                 }
-                positive("beam.density", b.density)?;
-                positive("beam.area", b.area)?;
-                positive("beam.length", b.length)?;
-                positive("beam.flexural_rigidity", b.flexural_rigidity)?;
-                non_negative("beam.c_m", b.c_m)?;
-                non_negative("beam.c_k", b.c_k)?;
-                positive("beam.k_tra", b.k_tra)?;
-                positive("beam.k_rot", b.k_rot)?;
+                let d = BeamConfig::default();
+                in_span("beam.density", b.density, d.density, "kg/m^3")?;
+                in_span("beam.area", b.area, d.area, "m^2")?;
+                // The length enters the element stiffness as L^-3 (and the mass as L): six decades
+                // of L are eighteen of K; at L = 6.5e-7 m the stiffness factorization failed.
+                in_span_of("beam.length", b.length, d.length, 1e3, "m")?;
+                in_span("beam.flexural_rigidity", b.flexural_rigidity, d.flexural_rigidity, "N m^2")?;
+                below_span("beam.c_m", b.c_m, d.c_m, "1/s")?;
+                below_span("beam.c_k", b.c_k, d.c_k, "s")?;
+                in_span("beam.k_tra", b.k_tra, d.k_tra, "N/m")?;
+                in_span("beam.k_rot", b.k_rot, d.k_rot, "N m/rad")?;
                 if let Some(w0) = b.omega0 {
                     positive("beam.omega0", w0)?;
                 }
@@ -204,11 +253,16 @@ impl ModelConfig {
                         &format!("a node in 0..={} (beam.elements = {})", b.elements, b.elements),
                     ));
                 }
-                positive("contact.stiffness", c.stiffness)?;
-                positive("contact.gap_m", c.gap_m)?;
+                let dc = ContactConfig::default();
+                in_span("contact.stiffness", c.stiffness, dc.stiffness, "N/m")?;
+                in_span("contact.gap_m", c.gap_m, dc.gap_m, "m")?;
                 let f = &self.force;
                 if !f.amplitude.is_finite() {
                     return Err(invalid("force.amplitude", f.amplitude, "a finite number (N)"));
+                }
+                let fmax = ForceConfig::default().amplitude * SPAN;
+                if f.amplitude.abs() > fmax {
+                    return Err(invalid("force.amplitude", show(f.amplitude), &format!("a finite number in [-{fmax:e}, {fmax:e}] N (at most 1e6 times the Table 1 value 6)")));
                 }
                 match (f.node, f.position_m) {
                     (Some(_), Some(_)) => {

@@ -40,7 +40,31 @@ pub enum ModelError {
     /// A matrix factorization failed (the model is singular or not positive definite).
     #[error("linear algebra failure: {0}")]
     Linalg(String),
+    /// The forcing frequency is (numerically) an eigenfrequency of a contact state whose
+    /// damping is too small: the harmonic particular solution, and with it the map, is undefined
+    /// (singular dynamic stiffness `K_s - omega^2 M + i omega C`) or exceeds the static response
+    /// by more than [`RESONANCE_LIMIT`], where the closed form loses more than half its digits.
+    #[error(
+        "undamped resonance: omega = {omega} is an eigenfrequency of contact state {state:?} (harmonic response {amplification:.3e} \
+         times the static one; the dynamic stiffness K_s - omega^2 M + i omega C is singular), so the map is undefined; \
+         add damping (beam.c_m, beam.c_k, sdof.zeta > 0) or move omega"
+    )]
+    Resonance {
+        /// The forcing frequency (dimensionless).
+        omega: f64,
+        /// The contact state in resonance.
+        state: ContactState,
+        /// `|X|_inf / |K_s^-1 f|_inf` (infinite when the dynamic stiffness is exactly singular).
+        amplification: f64,
+    },
 }
+
+/// Largest accepted amplification `|X| / |X_static|` of the harmonic response over the static
+/// one (1e8): the closed form `y = y_p + homogeneous part` starts from rest with the two parts
+/// cancelling, so an amplification `A` costs `log10 A` of the 16 digits; above 1e8 fewer than 8
+/// remain (undamped at omega = 1, the default beam's velocities came out in steps of 1/8).
+/// Physical damping is far from it: `A ~ 1 / (2 zeta)` needs `zeta < 5e-9`.
+pub const RESONANCE_LIMIT: f64 = 1e8;
 
 /// The three contact states of the two-sided elastic stop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]

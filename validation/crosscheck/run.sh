@@ -7,11 +7,15 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 cd "$root"
-cargo build --release --quiet
-target="${CARGO_TARGET_DIR:-$root/target}"
-# A private copy of the binary: a shared target dir may be rebuilt by another checkout meanwhile.
+# The binary cargo reports (wherever the target dir is), copied: a shared target dir may be
+# rebuilt by another checkout meanwhile.
+exe="$(cargo build --release --quiet --bin vibroimpact --message-format=json \
+    | python3 -c 'import json,sys
+for l in sys.stdin:
+    m = json.loads(l)
+    if m.get("reason") == "compiler-artifact" and m.get("executable"): print(m["executable"])' | tail -n 1)"
 bin="$(mktemp -d)/vibroimpact"
-cp "$target/release/vibroimpact" "$bin"
+cp "$exe" "$bin"
 venv="$here/.venv"
 py="$venv/bin/python"
 if [ ! -x "$py" ]; then
