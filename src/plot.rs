@@ -74,7 +74,9 @@ fn runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     let mut out = vec![Vec::new()];
     for &p in points {
         if p.0.is_finite() && p.1.is_finite() {
-            out.last_mut().map(|r| r.push(p));
+            if let Some(r) = out.last_mut() {
+                r.push(p);
+            }
         } else if out.last().is_some_and(|r| !r.is_empty()) {
             out.push(Vec::new());
         }

@@ -18,8 +18,11 @@ fn cases() -> u32 {
     std::env::var("VI_PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(24)
 }
 
+/// The switch signature of one map application: (site, kind) of every contact switch.
+type Signature = Vec<(u8, EventKind)>;
+
 /// `P(u)` as coordinates (absolute time in the first slot for Sigma) and its switch signature.
-fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Vec<(u8, EventKind)>)> {
+fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signature)> {
     let mut st = map.state_from(u, 0)?;
     let mut sig = Vec::new();
     map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind))).ok()?;

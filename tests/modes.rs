@@ -57,11 +57,11 @@ fn fe_converges_to_the_continuous_beam_at_fourth_order() {
         let rates: Vec<String> = (0..4).map(|i| format!("{:6.2}", (errs[k - 1][i] / errs[k][i]).log2())).collect();
         println!("{:>4} -> {:>3}: {}", meshes[k - 1], meshes[k], rates.join(" "));
     }
-    for i in 0..2 {
-        assert!(errs[4][i] < 1e-6, "mode {} at 32 elements: {:e}", i + 1, errs[4][i]);
+    for (i, e) in errs[4].iter().enumerate().take(2) {
+        assert!(*e < 1e-6, "mode {} at 32 elements: {e:e}", i + 1);
     }
-    for i in 0..4 {
-        assert!(errs[5][i] < 1e-6, "mode {} at 64 elements: {:e}", i + 1, errs[5][i]);
+    for (i, e) in errs[5].iter().enumerate().take(4) {
+        assert!(*e < 1e-6, "mode {} at 64 elements: {e:e}", i + 1);
     }
     // A-priori bound (beta h)^4 / 1440 from 4 elements on (2 elements are pre-asymptotic).
     let b = BeamConfig::default();
@@ -74,8 +74,8 @@ fn fe_converges_to_the_continuous_beam_at_fourth_order() {
         }
     }
     // Fourth-order rate on mode 1 and 2 between 8 and 16 elements (before round-off floors it).
-    for i in 0..2 {
-        let rate = (errs[2][i] / errs[3][i]).log2();
+    for (i, (a, b)) in errs[2].iter().zip(&errs[3]).enumerate().take(2) {
+        let rate = (a / b).log2();
         assert!((3.7..4.3).contains(&rate), "mode {} rate {rate}", i + 1);
     }
 }

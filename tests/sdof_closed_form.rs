@@ -221,8 +221,8 @@ fn near_grazing() {
     // Free linear response amplitude beta / sqrt((1 - w^2)^2 + (2 zeta w)^2): tune beta so the
     // steady amplitude exceeds the gap by a tiny overshoot; each contact is then a shallow
     // graze whose two crossings lie 2 sqrt(2 overshoot / x'') apart (3e-4 tau for 1e-8).
-    let (zeta, omega) = (0.05, 0.8);
-    let amp1 = 1.0 / ((1.0 - omega * omega as f64).powi(2) + (2.0 * zeta * omega).powi(2)).sqrt();
+    let (zeta, omega) = (0.05f64, 0.8f64);
+    let amp1 = 1.0 / ((1.0 - omega * omega).powi(2) + (2.0 * zeta * omega).powi(2)).sqrt();
     for overshoot in [1e-4, 1e-6, 1e-8] {
         let s = SdofConfig { zeta, w2: 132.7414, beta: (1.0 + overshoot) / amp1 };
         let name = format!("near grazing ({overshoot:e} overshoot)");

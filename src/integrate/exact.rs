@@ -146,7 +146,7 @@ impl StateTable {
             let xs = ks.clone().lu().solve(&sys.force).ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
             let xmax = x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
             let amplification = xmax / xs.amax();
-            if !(amplification <= RESONANCE_LIMIT) {
+            if amplification.is_nan() || amplification > RESONANCE_LIMIT {
                 return Err(resonance(amplification));
             }
         }

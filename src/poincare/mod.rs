@@ -245,7 +245,7 @@ impl PoincareMap {
                     y[i] = u[r + 1];
                 }
                 y[c] = sys.contact.gap1;
-                if !(y[n + c] > 0.0) || !u[0].is_finite() {
+                if y[n + c].is_nan() || y[n + c] <= 0.0 || !u[0].is_finite() {
                     return None;
                 }
                 let shift = (u[0] / tp).floor();
