@@ -22,7 +22,7 @@
 //!
 //! # `long_run_keeps_the_forcing_phase_and_bounded_energy`
 //! The default beam at omega = 6.505 (stable period-one orbit) over `LONG_PERIODS` = 1e4 forcing
-//! periods (1e6 with `VI_LONG=1`, ~30 s): every period start is reached exactly
+//! periods (1e6 with `VI_LONG=1`, ~40 s): every period start is reached exactly
 //! (`Time { period: k, phase: 0.0 }`), every event's phase lies in `[0, T)` and its `tau`
 //! increases, the energy at every period start stays below 10 times the maximum over the first
 //! 100 periods, and the stroboscopic point at the end agrees with the one a period earlier to
