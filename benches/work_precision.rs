@@ -258,13 +258,16 @@ fn check(rows: &[Row]) {
 
 fn figure(cases: &[(f64, &[Row])]) -> String {
     let mut series = Vec::new();
-    let mut color = 0;
     for (omega, rows) in cases {
-        for (name, pick) in [
+        // One colour per method (black exact, red Newmark, blue DP5(4)), one line style per case.
+        for (color, (name, pick)) in [
             ("exact", (|m: &Method| matches!(m, Method::Exact(_))) as fn(&Method) -> bool),
             ("Newmark", |m: &Method| matches!(m, Method::Newmark(_))),
             ("DP5(4)", |m: &Method| matches!(m, Method::Rk(_))),
-        ] {
+        ]
+        .into_iter()
+        .enumerate()
+        {
             // The reference row has zero error against itself: plot it at 1e-16 (round-off).
             let points: Vec<(f64, f64)> = rows
                 .iter()
@@ -272,7 +275,6 @@ fn figure(cases: &[(f64, &[Row])]) -> String {
                 .map(|r| (r.err_tau.max(1e-16).log10(), (r.time * 1e3).log10()))
                 .collect();
             series.push(Series { points, style: if *omega == cases[0].0 { Style::Solid } else { Style::Dashed }, color, label: format!("{name}, omega = {omega}") });
-            color = (color + 1) % 5;
         }
     }
     let fig = Figure {
