@@ -16,6 +16,9 @@
 //!   find no switch before the recorded one (a switch it finds within `TOL_EVENT` of the recorded
 //!   one is the same switch).
 //!
+//! A case at an undamped resonance (zero damping, omega an eigenfrequency) is rejected by the
+//! model (`ModelError::Resonance`) and skipped.
+//!
 //! On the same model, Newmark at `dtau = T/256` over 300 steps must satisfy its discrete energy
 //! balance in every step: `|residual| <= ENERGY_TOL * StepEnergy::scale` (tests/newmark.rs
 //! measures ~6e-16 against the scale; `ENERGY_TOL` = 1e-13 is its tolerance too).
@@ -31,8 +34,8 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::cell::Cell;
-use vibroimpact::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Integrator, State, Step, Time};
-use vibroimpact::model::{ContactState, ModelConfig, System};
+use vibroimpact::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, IntegrateError, Integrator, State, Step, Time};
+use vibroimpact::model::{ContactState, ModelConfig, ModelError, System};
 use vibroimpact::scene::apply_sets;
 
 /// Switches per case at most (bounds the run time of a case with a very stiff, chattering stop).
@@ -133,7 +136,12 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
     let tp = std::f64::consts::TAU / omega;
     let periods = ((30.0 / tp).ceil() as u64).clamp(2, 50);
     let end = Time::period_start(periods);
-    let mut integ = ExactIntegrator::new(sys, omega).map_err(|e| TestCaseError::fail(format!("integrator: {e}")))?;
+    let mut integ = match ExactIntegrator::new(sys, omega) {
+        // Zero damping with omega at an eigenfrequency (proptest's shrinking drives omega to 1,
+        // the fundamental): the map is undefined and the model rejected by name, as it should be.
+        Err(IntegrateError::Model(ModelError::Resonance { .. })) => return Err(TestCaseError::reject("undamped resonance")),
+        r => r.map_err(|e| TestCaseError::fail(format!("integrator: {e}")))?,
+    };
     let mut st = State::at_rest(sys);
     // (state at piece start, event time ending the piece or None at the horizon)
     let mut pieces: Vec<(State, Option<f64>)> = Vec::new();
@@ -231,11 +239,16 @@ fn random_models_integrate_cleanly() {
     let result = runner.run(&case_strategy(), |case| {
         let (sys, desc) = case.build();
         let omega = 10f64.powf(case.log_omega);
-        let st = check_exact(&sys, omega).map_err(|e| TestCaseError::fail(format!("{e} [omega = {omega}, {desc}]")))?;
+        // Keep rejections as rejections; name the model in failures.
+        let named = |e: TestCaseError| match e {
+            TestCaseError::Fail(m) => TestCaseError::fail(format!("{m} [omega = {omega}, {desc}]")),
+            reject => reject,
+        };
+        let st = check_exact(&sys, omega).map_err(named)?;
         events.set(events.get() + st.events);
         samples.set(samples.get() + st.samples);
         side.set(side.get().max(st.worst_side));
-        let w = check_newmark(&sys, omega).map_err(|e| TestCaseError::fail(format!("{e} [omega = {omega}, {desc}]")))?;
+        let w = check_newmark(&sys, omega).map_err(named)?;
         energy.set(energy.get().max(w));
         Ok(())
     });
