@@ -58,10 +58,10 @@ fn fe_converges_to_the_continuous_beam_at_fourth_order() {
         println!("{:>4} -> {:>3}: {}", meshes[k - 1], meshes[k], rates.join(" "));
     }
     for (i, e) in errs[4].iter().enumerate().take(2) {
-        assert!(*e < 1e-6, "mode {} at 32 elements: {:e}", i + 1, e);
+        assert!(*e < 1e-6, "mode {} at 32 elements: {e:e}", i + 1);
     }
     for (i, e) in errs[5].iter().enumerate().take(4) {
-        assert!(*e < 1e-6, "mode {} at 64 elements: {:e}", i + 1, e);
+        assert!(*e < 1e-6, "mode {} at 64 elements: {e:e}", i + 1);
     }
     // A-priori bound (beta h)^4 / 1440 from 4 elements on (2 elements are pre-asymptotic).
     let b = BeamConfig::default();
@@ -74,8 +74,8 @@ fn fe_converges_to_the_continuous_beam_at_fourth_order() {
         }
     }
     // Fourth-order rate on mode 1 and 2 between 8 and 16 elements (before round-off floors it).
-    for (i, (e2, e3)) in errs[2].iter().zip(&errs[3]).enumerate().take(2) {
-        let rate = (e2 / e3).log2();
+    for (i, (a, b)) in errs[2].iter().zip(&errs[3]).enumerate().take(2) {
+        let rate = (a / b).log2();
         assert!((3.7..4.3).contains(&rate), "mode {} rate {rate}", i + 1);
     }
 }
