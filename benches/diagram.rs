@@ -39,7 +39,14 @@ fn bench(c: &mut Criterion) {
             svg: None,
         };
         g.bench_function(format!("threads_{threads}"), |b| {
-            b.iter(|| black_box(run_diagram(&cfg, &task, &|| {}).expect("sweep").points.len()))
+            b.iter(|| {
+                black_box(
+                    run_diagram(&cfg, &task, &|| {})
+                        .expect("sweep")
+                        .points
+                        .len(),
+                )
+            })
         });
     }
     g.finish();

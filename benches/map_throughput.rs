@@ -10,7 +10,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
-use vibroimpact::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Integrator, State, Time};
+use vibroimpact::integrate::{
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Integrator, State, Time,
+};
 use vibroimpact::model::{ModelConfig, System};
 
 const OMEGA: f64 = 6.505;
@@ -51,11 +53,18 @@ fn bench(c: &mut Criterion) {
         let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / n as f64).unwrap();
         let times = event_times(&mut nm, &start, 20);
         let err = if times.len() == reference.len() {
-            times.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+            times
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
         } else {
             f64::NAN
         };
-        eprintln!("newmark dtau = T/{n}: max event-time error over 20 periods = {err:.3e} ({} events)", times.len());
+        eprintln!(
+            "newmark dtau = T/{n}: max event-time error over 20 periods = {err:.3e} ({} events)",
+            times.len()
+        );
         g.bench_function(format!("newmark/T_over_{n}/100_periods"), |b| {
             b.iter(|| {
                 let mut st = start.clone();

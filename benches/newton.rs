@@ -45,9 +45,14 @@ fn bench(c: &mut Criterion) {
         let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
         u[j] += sign * 1e-4 * u[j].abs().max(1.0);
     }
-    let start: State = map.state_from(&u, base).expect("perturbed point on the section");
+    let start: State = map
+        .state_from(&u, base)
+        .expect("perturbed point on the section");
     let analytic = NewtonSettings::default();
-    let fd = NewtonSettings { jacobian: JacobianKind::FiniteDifference, ..NewtonSettings::default() };
+    let fd = NewtonSettings {
+        jacobian: JacobianKind::FiniteDifference,
+        ..NewtonSettings::default()
+    };
 
     let mut times = Vec::new();
     for (name, s) in [("analytic", analytic), ("finite_difference", fd)] {
@@ -65,11 +70,22 @@ fn bench(c: &mut Criterion) {
         );
         times.push(t);
     }
-    eprintln!("newton: finite-difference / analytic time per solve = {:.2} (one run)", times[1] / times[0]);
+    eprintln!(
+        "newton: finite-difference / analytic time per solve = {:.2} (one run)",
+        times[1] / times[0]
+    );
 
     let mut g = c.benchmark_group("newton");
     for (name, s) in [("analytic", analytic), ("finite_difference", fd)] {
-        g.bench_function(name, |b| b.iter(|| black_box(orbit::solve_with_periods(&mut map, &start, 1, fixed.periods, &s).unwrap().1)));
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    orbit::solve_with_periods(&mut map, &start, 1, fixed.periods, &s)
+                        .unwrap()
+                        .1,
+                )
+            })
+        });
     }
     g.finish();
 }

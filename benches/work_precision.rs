@@ -37,7 +37,10 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-use vibroimpact::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, EventKind, Integrator, State, Time};
+use vibroimpact::integrate::{
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, EventKind, Integrator, State,
+    Time,
+};
 use vibroimpact::model::{ModelConfig, System};
 use vibroimpact::plot::{render_svg, Figure, Series, Style};
 use vibroimpact::scene::apply_set;
@@ -64,7 +67,9 @@ enum Method {
 impl Method {
     fn label(&self) -> String {
         match self {
-            Method::Exact(t) if *t == vibroimpact::integrate::exact::ROOT_TOL_DEFAULT => "exact, root_tol 16 eps (reference)".into(),
+            Method::Exact(t) if *t == vibroimpact::integrate::exact::ROOT_TOL_DEFAULT => {
+                "exact, root_tol 16 eps (reference)".into()
+            }
             Method::Exact(t) => format!("exact, root_tol {t:.0e}"),
             Method::Newmark(n) => format!("Newmark, dtau = T/{n}"),
             Method::Rk(t) => format!("Dormand-Prince 5(4), tol {t:.0e}"),
@@ -73,7 +78,9 @@ impl Method {
 
     fn key(&self) -> String {
         match self {
-            Method::Exact(t) if *t == vibroimpact::integrate::exact::ROOT_TOL_DEFAULT => "exact/rtol_16eps".into(),
+            Method::Exact(t) if *t == vibroimpact::integrate::exact::ROOT_TOL_DEFAULT => {
+                "exact/rtol_16eps".into()
+            }
             Method::Exact(t) => format!("exact/rtol_{t:.0e}"),
             Method::Newmark(n) => format!("newmark/T_over_{n}"),
             Method::Rk(t) => format!("rk45/tol_{t:.0e}"),
@@ -103,8 +110,15 @@ fn methods() -> Vec<Method> {
 fn run_integrator<I: Integrator>(integ: &mut I, sys: &System, periods: u64) -> Vec<Ev> {
     let mut st = State::at_rest(sys);
     let mut out = Vec::new();
-    run_until(integ, &mut st, Time::period_start(periods), |e, _| out.push(Ev { tau: e.tau, site: e.site, kind: e.kind, v: e.v }))
-        .expect("integration");
+    run_until(integ, &mut st, Time::period_start(periods), |e, _| {
+        out.push(Ev {
+            tau: e.tau,
+            site: e.site,
+            kind: e.kind,
+            v: e.v,
+        })
+    })
+    .expect("integration");
     out
 }
 
@@ -113,7 +127,10 @@ fn run(m: Method, sys: &System, omega: f64, periods: u64) -> Vec<Ev> {
     let tp = std::f64::consts::TAU / omega;
     match m {
         Method::Exact(rtol) => {
-            let mut integ = ExactIntegrator::new(sys, omega).unwrap().with_root_tol(rtol).unwrap();
+            let mut integ = ExactIntegrator::new(sys, omega)
+                .unwrap()
+                .with_root_tol(rtol)
+                .unwrap();
             run_integrator(&mut integ, sys, periods)
         }
         Method::Newmark(n) => {
@@ -122,7 +139,14 @@ fn run(m: Method, sys: &System, omega: f64, periods: u64) -> Vec<Ev> {
         }
         Method::Rk(tol) => {
             let (ev, _) = dopri::Rk::new(dopri::Rhs::new(sys, omega), tol).run(periods as f64 * tp);
-            ev.iter().map(|e| Ev { tau: e.tau, site: e.site, kind: e.kind, v: e.v }).collect()
+            ev.iter()
+                .map(|e| Ev {
+                    tau: e.tau,
+                    site: e.site,
+                    kind: e.kind,
+                    v: e.v,
+                })
+                .collect()
         }
     }
 }
@@ -171,7 +195,12 @@ struct Row {
 }
 
 fn work_precision_table(sys: &System, omega: f64, periods: u64) -> (Vec<Row>, String) {
-    let reference = run(Method::Exact(vibroimpact::integrate::exact::ROOT_TOL_DEFAULT), sys, omega, periods);
+    let reference = run(
+        Method::Exact(vibroimpact::integrate::exact::ROOT_TOL_DEFAULT),
+        sys,
+        omega,
+        periods,
+    );
     let mut rows = Vec::new();
     for m in methods() {
         let ev = run(m, sys, omega, periods);
@@ -179,7 +208,14 @@ fn work_precision_table(sys: &System, omega: f64, periods: u64) -> (Vec<Row>, St
         let time = time_min(|| {
             black_box(run(m, sys, omega, periods));
         });
-        rows.push(Row { method: m, time, err_tau, err_v, first_diff, events: ev.len() });
+        rows.push(Row {
+            method: m,
+            time,
+            err_tau,
+            err_v,
+            first_diff,
+            events: ev.len(),
+        });
     }
     let t_ref = rows[0].time;
     let mut md = format!(
@@ -190,7 +226,11 @@ fn work_precision_table(sys: &System, omega: f64, periods: u64) -> (Vec<Row>, St
     for r in &rows {
         let seq = match r.first_diff {
             None => "same".to_string(),
-            Some(i) => format!("differs from switch {i} on ({} vs {})", r.events, reference.len()),
+            Some(i) => format!(
+                "differs from switch {i} on ({} vs {})",
+                r.events,
+                reference.len()
+            ),
         };
         md += &format!(
             "| {} | {:.3} | {:.2} | {:.2e} | {:.2e} | {} |\n",
@@ -207,7 +247,11 @@ fn work_precision_table(sys: &System, omega: f64, periods: u64) -> (Vec<Row>, St
 
 fn model_with_elements(e: usize) -> System {
     let mut cfg = ModelConfig::default();
-    for kv in [format!("beam.elements={e}"), format!("contact.node={}", 3 * e / 4), format!("force.node={}", e / 2)] {
+    for kv in [
+        format!("beam.elements={e}"),
+        format!("contact.node={}", 3 * e / 4),
+        format!("force.node={}", e / 2),
+    ] {
         apply_set(&mut cfg, &kv).unwrap();
     }
     cfg.build().unwrap()
@@ -232,8 +276,15 @@ fn scaling_table() -> String {
         let tn = time_min(|| {
             black_box(run_integrator(&mut nm, &sys, PERIODS));
         }) / PERIODS as f64;
-        let (ge, gn) = prev.map(|(a, b)| (format!("{:.2}x", te / a), format!("{:.2}x", tn / b))).unwrap_or(("-".into(), "-".into()));
-        md += &format!("| {e} | {} | {:.1} | {ge} | {:.1} | {gn} |\n", sys.ndof(), te * 1e6, tn * 1e6);
+        let (ge, gn) = prev
+            .map(|(a, b)| (format!("{:.2}x", te / a), format!("{:.2}x", tn / b)))
+            .unwrap_or(("-".into(), "-".into()));
+        md += &format!(
+            "| {e} | {} | {:.1} | {ge} | {:.1} | {gn} |\n",
+            sys.ndof(),
+            te * 1e6,
+            tn * 1e6
+        );
         prev = Some((te, tn));
     }
     md
@@ -247,13 +298,27 @@ fn scaling_table() -> String {
 fn check(rows: &[Row]) {
     let find = |m: &dyn Fn(&Method) -> bool| rows.iter().find(|r| m(&r.method)).expect("row");
     let rk12 = find(&|m| matches!(m, Method::Rk(t) if *t == 1e-12));
-    assert!(rk12.first_diff.is_none() && rk12.err_tau < 1e-8, "RK 1e-12 vs exact: {:e}", rk12.err_tau);
+    assert!(
+        rk12.first_diff.is_none() && rk12.err_tau < 1e-8,
+        "RK 1e-12 vs exact: {:e}",
+        rk12.err_tau
+    );
     let n1 = find(&|m| matches!(m, Method::Newmark(1024)));
     let n4 = find(&|m| matches!(m, Method::Newmark(4096)));
     assert!(n1.first_diff.is_none() && n4.first_diff.is_none());
-    assert!(n1.err_tau / n4.err_tau > 8.0, "Newmark order: {:e} -> {:e}", n1.err_tau, n4.err_tau);
+    assert!(
+        n1.err_tau / n4.err_tau > 8.0,
+        "Newmark order: {:e} -> {:e}",
+        n1.err_tau,
+        n4.err_tau
+    );
     let rk8 = find(&|m| matches!(m, Method::Rk(t) if *t == 1e-8));
-    assert!(rows[0].time < rk8.time, "exact {} s vs RK 1e-8 {} s", rows[0].time, rk8.time);
+    assert!(
+        rows[0].time < rk8.time,
+        "exact {} s vs RK 1e-8 {} s",
+        rows[0].time,
+        rk8.time
+    );
 }
 
 fn figure(cases: &[(f64, &[Row])]) -> String {
@@ -261,7 +326,10 @@ fn figure(cases: &[(f64, &[Row])]) -> String {
     for (omega, rows) in cases {
         // One colour per method (black exact, red Newmark, blue DP5(4)), one line style per case.
         for (color, (name, pick)) in [
-            ("exact", (|m: &Method| matches!(m, Method::Exact(_))) as fn(&Method) -> bool),
+            (
+                "exact",
+                (|m: &Method| matches!(m, Method::Exact(_))) as fn(&Method) -> bool,
+            ),
             ("Newmark", |m: &Method| matches!(m, Method::Newmark(_))),
             ("DP5(4)", |m: &Method| matches!(m, Method::Rk(_))),
         ]
@@ -274,11 +342,24 @@ fn figure(cases: &[(f64, &[Row])]) -> String {
                 .filter(|r| pick(&r.method) && r.first_diff.is_none())
                 .map(|r| (r.err_tau.max(1e-16).log10(), (r.time * 1e3).log10()))
                 .collect();
-            series.push(Series { points, style: if *omega == cases[0].0 { Style::Solid } else { Style::Dashed }, color, label: format!("{name}, omega = {omega}") });
+            series.push(Series {
+                points,
+                style: if *omega == cases[0].0 {
+                    Style::Solid
+                } else {
+                    Style::Dashed
+                },
+                color,
+                label: format!("{name}, omega = {omega}"),
+            });
         }
     }
     let fig = Figure {
-        title: "Work-precision, default beam (solid 6.505 / 100 periods, dashed 5.0 / 10 periods)".into(),
+        x_range: None,
+        y_range: None,
+        log_y: false,
+        title: "Work-precision, default beam (solid 6.505 / 100 periods, dashed 5.0 / 10 periods)"
+            .into(),
         xlabel: "log10 max event-time error (tau units; reference plotted at 1e-16)".into(),
         ylabel: "log10 run time (ms)".into(),
         series,
@@ -311,7 +392,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("work_precision");
     for (omega, periods) in cases {
         for m in methods() {
-            g.bench_function(format!("omega_{omega}/{}", m.key()), |b| b.iter(|| black_box(run(m, &sys, omega, periods).len())));
+            g.bench_function(format!("omega_{omega}/{}", m.key()), |b| {
+                b.iter(|| black_box(run(m, &sys, omega, periods).len()))
+            });
         }
     }
     g.finish();

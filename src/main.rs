@@ -5,16 +5,21 @@ use clap::{Args, Parser, Subcommand};
 use std::process::ExitCode;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
+use vibroimpact::scene::calibrate::{run_calibrate, CalibrateTask};
 use vibroimpact::scene::figures::{
-    diagram_csv, diagram_figure, merge_diagrams, periodic_windows, run_diagram, run_psd, run_trajectory, DiagramDoc, DiagramTask, PlotKind, PsdTask,
-    TrajectoryTask,
+    diagram_csv, diagram_figure, merge_diagrams, periodic_windows, run_diagram, run_psd,
+    run_trajectory, DiagramDoc, DiagramTask, PlotKind, PsdTask, TrajectoryTask,
 };
 use vibroimpact::scene::manifolds::{run_basin, run_manifold, BasinTask, ManifoldTask};
 use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
+use vibroimpact::scene::tasks::{
+    run_export, run_modes, run_simulate, InitialState, ModesReport, SimulateReport,
+};
 use vibroimpact::scene::wear::{run_wear, WearTask};
-use vibroimpact::scene::calibrate::{run_calibrate, CalibrateTask};
-use vibroimpact::scene::tasks::{run_export, run_modes, run_simulate, InitialState, ModesReport, SimulateReport};
-use vibroimpact::scene::{apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError, SimulateTask, Task};
+use vibroimpact::scene::{
+    apply_set, apply_sets, parse_json, write_atomic, IntegratorKind, Scene, SceneError,
+    SimulateTask, Task,
+};
 
 /// `println!` that returns an error instead of panicking when stdout is closed (`| head`) or full.
 macro_rules! say {
@@ -26,7 +31,11 @@ macro_rules! say {
 }
 
 #[derive(Parser)]
-#[command(name = "vibroimpact", version, about = "Vibro-impact dynamics and impact wear of loosely supported rods")]
+#[command(
+    name = "vibroimpact",
+    version,
+    about = "Vibro-impact dynamics and impact wear of loosely supported rods"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -357,7 +366,12 @@ enum Command {
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         orbits_at: Vec<f64>,
         /// Target gaps of the lifetime comparison, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "2,3", allow_negative_numbers = true)]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "2,3",
+            allow_negative_numbers = true
+        )]
         targets: Vec<f64>,
         /// Keep following the orbit after it loses stability.
         #[arg(long)]
@@ -505,8 +519,10 @@ fn main() -> ExitCode {
 }
 
 fn read_initial(path: &str) -> anyhow::Result<InitialState> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read --initial file: {e}") })?;
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        path: path.into(),
+        message: format!("cannot read --initial file: {e}"),
+    })?;
     let source = format!("--initial file {path}");
     // Accept a whole `simulate --json` document as well as its "final" object (whose `tau` is
     // ignored in favour of `period` and `phase`).
@@ -525,7 +541,11 @@ fn read_initial(path: &str) -> anyhow::Result<InitialState> {
 
 fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
-        Command::Modes { elements, model, json } => {
+        Command::Modes {
+            elements,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             if let Some(n) = elements {
@@ -534,80 +554,325 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let r = run_modes(&cfg)?;
             print_modes(&r, json)
         }
-        Command::Simulate { omega, periods, transient, integrator, dt, initial, csv, samples_per_period, model, json } => {
+        Command::Simulate {
+            omega,
+            periods,
+            transient,
+            integrator,
+            dt,
+            initial,
+            csv,
+            samples_per_period,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
-            let task = SimulateTask { omega, periods, integrator, dt, transient, initial, samples_per_period, csv };
+            let task = SimulateTask {
+                omega,
+                periods,
+                integrator,
+                dt,
+                transient,
+                initial,
+                samples_per_period,
+                csv,
+            };
             simulate(&cfg, &task, json, || Ok(()))
         }
-        Command::Orbit { omega, section, period, transient, initial, mirror, model, json } => {
+        Command::Orbit {
+            omega,
+            section,
+            period,
+            transient,
+            initial,
+            mirror,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
-            let task = OrbitTask { omega, section, period, transient, initial, mirror };
+            let task = OrbitTask {
+                omega,
+                section,
+                period,
+                transient,
+                initial,
+                mirror,
+            };
             orbit(&cfg, &task, json, || Ok(()))
         }
-        Command::Continue { param, from, to, step, omega, section, period, arclength, transient, initial, no_locate, svg, csv, work_rate, asymmetric, model, json } => {
+        Command::Continue {
+            param,
+            from,
+            to,
+            step,
+            omega,
+            section,
+            period,
+            arclength,
+            transient,
+            initial,
+            no_locate,
+            svg,
+            csv,
+            work_rate,
+            asymmetric,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let initial = initial.as_deref().map(read_initial).transpose()?;
-            let task = ContinueTask { param, from, to, step, omega, section, period, arclength, transient, initial, locate: !no_locate, svg, csv, work_rate, asymmetric };
+            let task = ContinueTask {
+                param,
+                from,
+                to,
+                step,
+                omega,
+                section,
+                period,
+                arclength,
+                transient,
+                initial,
+                locate: !no_locate,
+                svg,
+                csv,
+                work_rate,
+                asymmetric,
+            };
             continuation(&cfg, &task, json, || Ok(()))
         }
-        Command::Wear { omega, to_gap, step, transient, from_orbit, asymmetric, mirror, orbits_at, targets, follow_unstable, svg, csv, model, json } => {
+        Command::Wear {
+            omega,
+            to_gap,
+            step,
+            transient,
+            from_orbit,
+            asymmetric,
+            mirror,
+            orbits_at,
+            targets,
+            follow_unstable,
+            svg,
+            csv,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let initial = from_orbit.as_deref().map(read_orbit_state).transpose()?;
             let transient = if initial.is_some() { 0 } else { transient };
-            let task = WearTask { omega, to_gap, step, transient, initial, asymmetric, mirror, orbits_at, targets, follow_unstable, svg, csv };
+            let task = WearTask {
+                omega,
+                to_gap,
+                step,
+                transient,
+                initial,
+                asymmetric,
+                mirror,
+                orbits_at,
+                targets,
+                follow_unstable,
+                svg,
+                csv,
+            };
             wear(&cfg, &task, json, || Ok(()))
         }
-        Command::Calibrate { scene, svg, quiet, json } => {
+        Command::Calibrate {
+            scene,
+            svg,
+            quiet,
+            json,
+        } => {
             let sc = Scene::from_file(&scene)?;
             let Task::Calibrate(mut t) = sc.task.clone() else {
-                return Err(SceneError::InvalidValue { key: "task.kind".into(), value: "not calibrate".into(), allowed: "a scene of kind `calibrate`".into() }.into());
+                return Err(SceneError::InvalidValue {
+                    key: "task.kind".into(),
+                    value: "not calibrate".into(),
+                    allowed: "a scene of kind `calibrate`".into(),
+                }
+                .into());
             };
             if svg.is_some() {
                 t.svg = svg;
             }
             calibrate(&sc.model, &t, json, quiet, || Ok(()))
         }
-        Command::Manifold { omega, section, length, continue_from, transient, no_stable, svg, csv, model, json } => {
+        Command::Manifold {
+            omega,
+            section,
+            length,
+            continue_from,
+            transient,
+            no_stable,
+            svg,
+            csv,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let stable = if no_stable { Some(false) } else { None };
-            let task = ManifoldTask { omega, section, continue_from, transient, length, stable, svg, csv };
+            let task = ManifoldTask {
+                omega,
+                section,
+                continue_from,
+                transient,
+                length,
+                stable,
+                svg,
+                csv,
+            };
             manifold(&cfg, &task, json, || Ok(()))
         }
-        Command::Basin { omega, section, grid, window, max_iter, length, continue_from, transient, svg, model, json } => {
+        Command::Basin {
+            omega,
+            section,
+            grid,
+            window,
+            max_iter,
+            length,
+            continue_from,
+            transient,
+            svg,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let window = window.as_deref().map(parse_window).transpose()?;
-            let bad = |key: &str, v: i64, allowed: &str| SceneError::InvalidValue { key: key.into(), value: v.to_string(), allowed: allowed.into() };
-            let grid = usize::try_from(grid).map_err(|_| bad("grid", grid, "an integer in 2..=2000"))?;
-            let max_iter = usize::try_from(max_iter).map_err(|_| bad("max_iter", max_iter, "an integer in 1..=1000000"))?;
-            let task = BasinTask { omega, section, continue_from, transient, grid, window, max_iter, length, svg };
+            let bad = |key: &str, v: i64, allowed: &str| SceneError::InvalidValue {
+                key: key.into(),
+                value: v.to_string(),
+                allowed: allowed.into(),
+            };
+            let grid =
+                usize::try_from(grid).map_err(|_| bad("grid", grid, "an integer in 2..=2000"))?;
+            let max_iter = usize::try_from(max_iter)
+                .map_err(|_| bad("max_iter", max_iter, "an integer in 1..=1000000"))?;
+            let task = BasinTask {
+                omega,
+                section,
+                continue_from,
+                transient,
+                grid,
+                window,
+                max_iter,
+                length,
+                svg,
+            };
             basin(&cfg, &task, json, || Ok(()))
         }
-        Command::Diagram { param, from, to, steps, omega, transient, keep, section, follow, threads, shard, out, csv, svg, quiet, model, json } => {
+        Command::Diagram {
+            param,
+            from,
+            to,
+            steps,
+            omega,
+            transient,
+            keep,
+            section,
+            follow,
+            threads,
+            shard,
+            out,
+            csv,
+            svg,
+            quiet,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
-            let task = DiagramTask { param, from, to, steps, omega, transient, keep, section, follow, shard, threads, out, csv, svg };
+            let task = DiagramTask {
+                param,
+                from,
+                to,
+                steps,
+                omega,
+                transient,
+                keep,
+                section,
+                follow,
+                shard,
+                threads,
+                out,
+                csv,
+                svg,
+            };
             diagram(&cfg, &task, json, quiet, || Ok(()))
         }
-        Command::Merge { files, out, csv, svg, json } => merge(&files, &out, csv.as_deref(), svg.as_deref(), json),
-        Command::Trajectory { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, follow_from, follow_steps, mirror, csv, svg, model, json } => {
+        Command::Merge {
+            files,
+            out,
+            csv,
+            svg,
+            json,
+        } => merge(&files, &out, csv.as_deref(), svg.as_deref(), json),
+        Command::Trajectory {
+            omega,
+            param,
+            values,
+            periods,
+            transient,
+            samples_per_period,
+            strobe,
+            plot,
+            window,
+            follow_from,
+            follow_steps,
+            mirror,
+            csv,
+            svg,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let window = window.as_deref().map(parse_window).transpose()?;
-            let task = TrajectoryTask { omega, param, values, periods, transient, samples_per_period, strobe, plot, window, follow_from, follow_steps, mirror, csv, svg };
+            let task = TrajectoryTask {
+                omega,
+                param,
+                values,
+                periods,
+                transient,
+                samples_per_period,
+                strobe,
+                plot,
+                window,
+                follow_from,
+                follow_steps,
+                mirror,
+                csv,
+                svg,
+            };
             trajectory(&cfg, &task, json, || Ok(()))
         }
-        Command::Psd { omega, periods, transient, samples_per_period, max_frequency, csv, svg, model, json } => {
+        Command::Psd {
+            omega,
+            periods,
+            transient,
+            samples_per_period,
+            max_frequency,
+            csv,
+            svg,
+            model,
+            json,
+        } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
-            let task = PsdTask { omega, periods, transient, samples_per_period, max_frequency, csv, svg };
+            let task = PsdTask {
+                omega,
+                periods,
+                transient,
+                samples_per_period,
+                max_frequency,
+                csv,
+                svg,
+            };
             psd(&cfg, &task, json, || Ok(()))
         }
         Command::Export { model, json: _ } => {
@@ -617,7 +882,15 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             say!("{}", serde_json::to_string(&r)?)?;
             Ok(())
         }
-        Command::Run { scene, svg, csv, out, quiet, set, json } => {
+        Command::Run {
+            scene,
+            svg,
+            csv,
+            out,
+            quiet,
+            set,
+            json,
+        } => {
             let mut sc = Scene::from_file(&scene)?;
             apply_sets(&mut sc.model, &set)?;
             override_outputs(&mut sc.task, svg, csv, out)?;
@@ -650,9 +923,21 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
 }
 
 /// Put the `run --svg/--csv/--out` paths into the scene's task.
-fn override_outputs(task: &mut Task, svg: Option<String>, csv: Option<String>, out: Option<String>) -> Result<(), SceneError> {
-    let refuse = |opt: &str, kind: &str| SceneError::InvalidValue { key: opt.into(), value: "given".into(), allowed: format!("not for a `{kind}` task") };
-    let kind = serde_json::to_value(&*task).ok().and_then(|v| v.get("kind").and_then(|k| k.as_str().map(String::from))).unwrap_or_default();
+fn override_outputs(
+    task: &mut Task,
+    svg: Option<String>,
+    csv: Option<String>,
+    out: Option<String>,
+) -> Result<(), SceneError> {
+    let refuse = |opt: &str, kind: &str| SceneError::InvalidValue {
+        key: opt.into(),
+        value: "given".into(),
+        allowed: format!("not for a `{kind}` task"),
+    };
+    let kind = serde_json::to_value(&*task)
+        .ok()
+        .and_then(|v| v.get("kind").and_then(|k| k.as_str().map(String::from)))
+        .unwrap_or_default();
     type Slot<'a> = Option<&'a mut Option<String>>;
     let (t_svg, t_csv, t_out): (Slot, Slot, Slot) = match task {
         Task::Modes(_) => (None, None, None),
@@ -667,7 +952,11 @@ fn override_outputs(task: &mut Task, svg: Option<String>, csv: Option<String>, o
         Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
         Task::Basin(t) => (Some(&mut t.svg), None, None),
     };
-    for (opt, given, slot) in [("--svg", svg, t_svg), ("--csv", csv, t_csv), ("--out", out, t_out)] {
+    for (opt, given, slot) in [
+        ("--svg", svg, t_svg),
+        ("--csv", csv, t_csv),
+        ("--out", out, t_out),
+    ] {
         match (given, slot) {
             (None, _) => {}
             (Some(p), Some(slot)) => *slot = Some(p),
@@ -682,22 +971,41 @@ fn override_outputs(task: &mut Task, svg: Option<String>, csv: Option<String>, o
 fn check_outputs(paths: &[Option<&str>]) -> Result<(), SceneError> {
     for p in paths.iter().flatten() {
         let path = std::path::Path::new(p);
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
         if !dir.is_dir() {
-            return Err(SceneError::Io { path: (*p).into(), message: format!("cannot write: directory {} does not exist", dir.display()) });
+            return Err(SceneError::Io {
+                path: (*p).into(),
+                message: format!("cannot write: directory {} does not exist", dir.display()),
+            });
         }
         if path.is_dir() {
-            return Err(SceneError::Io { path: (*p).into(), message: "cannot write: is a directory".into() });
+            return Err(SceneError::Io {
+                path: (*p).into(),
+                message: "cannot write: is a directory".into(),
+            });
         }
     }
     Ok(())
 }
 
 fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
-    let err = || SceneError::InvalidValue { key: "--window".into(), value: format!("`{s}`"), allowed: "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1".into() };
-    let v: Vec<f64> = s.split(',').map(|z| z.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| err())?;
+    let err = || SceneError::InvalidValue {
+        key: "--window".into(),
+        value: format!("`{s}`"),
+        allowed: "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1".into(),
+    };
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|z| z.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| err())?;
     match v.as_slice() {
-        &[a, b, c, d] if [a, b, c, d].iter().all(|z| z.is_finite()) && b > a && d > c => Ok([a, b, c, d]),
+        &[a, b, c, d] if [a, b, c, d].iter().all(|z| z.is_finite()) && b > a && d > c => {
+            Ok([a, b, c, d])
+        }
         _ => Err(err()),
     }
 }
@@ -708,7 +1016,9 @@ fn progress_bar(len: u64, quiet: bool) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let pb = indicatif::ProgressBar::new(len);
-    if let Ok(style) = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} values, eta {eta}") {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:40}] {pos}/{len} values, eta {eta}",
+    ) {
         pb.set_style(style.progress_chars("=> "));
     }
     pb
@@ -720,15 +1030,36 @@ fn print_windows(doc: &DiagramDoc) -> anyhow::Result<()> {
         say!("no periodic values (period detector: tolerance 1e-6 relative)")?;
     }
     for win in w {
-        let per: Vec<String> = win.periods.iter().map(|(p, n)| format!("{p} iterate(s) / {n} period(s)")).collect();
-        say!("periodic {} in [{}, {}] ({} values): {}", doc.sweep.param, win.from, win.to, win.count, per.join(", "))?;
+        let per: Vec<String> = win
+            .periods
+            .iter()
+            .map(|(p, n)| format!("{p} iterate(s) / {n} period(s)"))
+            .collect();
+        say!(
+            "periodic {} in [{}, {}] ({} values): {}",
+            doc.sweep.param,
+            win.from,
+            win.to,
+            win.count,
+            per.join(", ")
+        )?;
     }
     Ok(())
 }
 
-fn diagram(cfg: &ModelConfig, task: &DiagramTask, json: bool, quiet: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn diagram(
+    cfg: &ModelConfig,
+    task: &DiagramTask,
+    json: bool,
+    quiet: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     task.validate_for(cfg)?;
-    check_outputs(&[task.out.as_deref(), task.csv.as_deref(), task.svg.as_deref()])?;
+    check_outputs(&[
+        task.out.as_deref(),
+        task.csv.as_deref(),
+        task.svg.as_deref(),
+    ])?;
     let shard = task.shard()?;
     let count = (0..task.steps).filter(|&i| shard.holds(i)).count();
     let pb = progress_bar(count as u64, quiet);
@@ -738,7 +1069,12 @@ fn diagram(cfg: &ModelConfig, task: &DiagramTask, json: bool, quiet: bool, headi
     pb.finish_and_clear();
     let text = serde_json::to_string(&doc)?;
     let svg = match &task.svg {
-        Some(_) => Some(vibroimpact::plot::render_svg(&diagram_figure(&doc)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => Some(
+            vibroimpact::plot::render_svg(&diagram_figure(&doc)).map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
         None => None,
     };
     let csv = task.csv.as_ref().map(|_| diagram_csv(&doc));
@@ -763,23 +1099,43 @@ fn diagram(cfg: &ModelConfig, task: &DiagramTask, json: bool, quiet: bool, headi
     )?;
     let notes = doc.points.iter().filter(|p| p.note.is_some()).count();
     if notes > 0 {
-        say!("{notes} value(s) with a note (e.g. {})", doc.points.iter().find_map(|p| p.note.clone()).unwrap_or_default())?;
+        say!(
+            "{notes} value(s) with a note (e.g. {})",
+            doc.points
+                .iter()
+                .find_map(|p| p.note.clone())
+                .unwrap_or_default()
+        )?;
     }
     print_windows(&doc)
 }
 
-fn merge(files: &[String], out: &str, csv: Option<&str>, svg: Option<&str>, json: bool) -> anyhow::Result<()> {
+fn merge(
+    files: &[String],
+    out: &str,
+    csv: Option<&str>,
+    svg: Option<&str>,
+    json: bool,
+) -> anyhow::Result<()> {
     check_outputs(&[Some(out), csv, svg])?;
     let mut docs = Vec::new();
     for f in files {
-        let text = std::fs::read_to_string(f).map_err(|e| SceneError::Io { path: f.clone(), message: format!("cannot read diagram document: {e}") })?;
+        let text = std::fs::read_to_string(f).map_err(|e| SceneError::Io {
+            path: f.clone(),
+            message: format!("cannot read diagram document: {e}"),
+        })?;
         let d: DiagramDoc = parse_json(&text, &format!("diagram document {f}"))?;
         docs.push((f.clone(), d));
     }
     let doc = merge_diagrams(&docs)?;
     let text = serde_json::to_string(&doc)?;
     let svg_text = match svg {
-        Some(_) => Some(vibroimpact::plot::render_svg(&diagram_figure(&doc)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => Some(
+            vibroimpact::plot::render_svg(&diagram_figure(&doc)).map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
         None => None,
     };
     write_atomic(out, text.as_bytes())?;
@@ -790,14 +1146,29 @@ fn merge(files: &[String], out: &str, csv: Option<&str>, svg: Option<&str>, json
         write_atomic(p, t.as_bytes())?;
     }
     if json {
-        say!("{}", serde_json::json!({"shards": docs.len(), "points": doc.points.len(), "windows": periodic_windows(&doc, 1)}))?;
+        say!(
+            "{}",
+            serde_json::json!({"shards": docs.len(), "points": doc.points.len(), "windows": periodic_windows(&doc, 1)})
+        )?;
         return Ok(());
     }
-    say!("merged {} shard(s): {} values of {} in [{}, {}]", docs.len(), doc.points.len(), doc.sweep.param, doc.sweep.from, doc.sweep.to)?;
+    say!(
+        "merged {} shard(s): {} values of {} in [{}, {}]",
+        docs.len(),
+        doc.points.len(),
+        doc.sweep.param,
+        doc.sweep.from,
+        doc.sweep.to
+    )?;
     print_windows(&doc)
 }
 
-fn trajectory(cfg: &ModelConfig, task: &TrajectoryTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn trajectory(
+    cfg: &ModelConfig,
+    task: &TrajectoryTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     task.validate_for(cfg)?;
     check_outputs(&[task.csv.as_deref(), task.svg.as_deref()])?;
     let r = run_trajectory(cfg, task)?;
@@ -822,7 +1193,12 @@ fn trajectory(cfg: &ModelConfig, task: &TrajectoryTask, json: bool, heading: imp
     Ok(())
 }
 
-fn psd(cfg: &ModelConfig, task: &PsdTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn psd(
+    cfg: &ModelConfig,
+    task: &PsdTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     task.validate()?;
     check_outputs(&[task.csv.as_deref(), task.svg.as_deref()])?;
     let r = run_psd(cfg, task)?;
@@ -837,17 +1213,38 @@ fn psd(cfg: &ModelConfig, task: &PsdTask, json: bool, heading: impl FnOnce() -> 
         say!("{}", serde_json::to_string(&r)?)?;
         return Ok(());
     }
-    say!("omega = {}: {} samples, dtau = {:.6}, dnu = {:.6}, Hann window, mean x = {:.6}", r.omega, r.samples, r.dtau, r.dnu, r.mean)?;
-    say!("Parseval: mean square {:.9e}, integrated PSD {:.9e}", r.mean_square, r.integrated)?;
+    say!(
+        "omega = {}: {} samples, dtau = {:.6}, dnu = {:.6}, Hann window, mean x = {:.6}",
+        r.omega,
+        r.samples,
+        r.dtau,
+        r.dnu,
+        r.mean
+    )?;
+    say!(
+        "Parseval: mean square {:.9e}, integrated PSD {:.9e}",
+        r.mean_square,
+        r.integrated
+    )?;
     for p in &r.peaks {
-        say!("  peak at nu = {:.6} ({:.6} omega): {:.6e}", p.frequency, p.over_omega, p.power)?;
+        say!(
+            "  peak at nu = {:.6} ({:.6} omega): {:.6e}",
+            p.frequency,
+            p.over_omega,
+            p.power
+        )?;
     }
     Ok(())
 }
 
 /// Run a simulation, write its CSV, then call `heading` and print the report: nothing reaches
 /// stdout or the CSV path unless the whole run succeeded.
-fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn simulate(
+    cfg: &ModelConfig,
+    task: &SimulateTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let r = run_simulate(cfg, task)?;
     if let (Some(path), Some(text)) = (&task.csv, &r.csv) {
         write_atomic(path, text.as_bytes())?;
@@ -856,19 +1253,45 @@ fn simulate(cfg: &ModelConfig, task: &SimulateTask, json: bool, heading: impl Fn
     print_simulate(&r, json)
 }
 
-fn orbit(cfg: &ModelConfig, task: &OrbitTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn orbit(
+    cfg: &ModelConfig,
+    task: &OrbitTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let r = run_orbit(cfg, task)?;
     heading()?;
     if json {
         say!("{}", serde_json::to_string_pretty(&r)?)?;
         return Ok(());
     }
-    say!("omega = {}, section = {:?}: period-{} orbit (k = {}), {} impact(s) on Sigma per period", r.omega, r.section, r.period, r.k, r.impacts_per_period)?;
-    say!("Newton: {} iterations, residual {:.2e}", r.iterations, r.residual)?;
+    say!(
+        "omega = {}, section = {:?}: period-{} orbit (k = {}), {} impact(s) on Sigma per period",
+        r.omega,
+        r.section,
+        r.period,
+        r.k,
+        r.impacts_per_period
+    )?;
+    say!(
+        "Newton: {} iterations, residual {:.2e}",
+        r.iterations,
+        r.residual
+    )?;
     say!("impact velocities on Sigma: {:?}", r.section_velocities)?;
-    say!("symmetric: {}, stable: {} (largest |multiplier| = {:.6})", r.symmetric, r.stable, r.spectral_radius)?;
+    say!(
+        "symmetric: {}, stable: {} (largest |multiplier| = {:.6})",
+        r.symmetric,
+        r.stable,
+        r.spectral_radius
+    )?;
     for m in r.multipliers.iter().take(6) {
-        say!("  multiplier {:+.6} {:+.6}i  |{:.6}|", m[0], m[1], m[0].hypot(m[1]))?;
+        say!(
+            "  multiplier {:+.6} {:+.6}i  |{:.6}|",
+            m[0],
+            m[1],
+            m[0].hypot(m[1])
+        )?;
     }
     if let Some(mv) = &r.mirror_section_velocities {
         say!("mirror orbit: impact velocities on Sigma {:?}", mv)?;
@@ -876,7 +1299,12 @@ fn orbit(cfg: &ModelConfig, task: &OrbitTask, json: bool, heading: impl FnOnce()
     Ok(())
 }
 
-fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn continuation(
+    cfg: &ModelConfig,
+    task: &ContinueTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let r = run_continue(cfg, task)?;
     if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
         write_atomic(path, text.as_bytes())?;
@@ -890,7 +1318,13 @@ fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: imp
         return Ok(());
     }
     let b = &r.branch;
-    say!("{} points in {} = [{}, {}]", b.points.len(), b.param_name, task.from, task.to)?;
+    say!(
+        "{} points in {} = [{}, {}]",
+        b.points.len(),
+        b.param_name,
+        task.from,
+        task.to
+    )?;
     if let Some(s) = &b.stopped {
         say!("branch ended: {s}")?;
     }
@@ -901,7 +1335,14 @@ fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: imp
             (_, Some((a, c))) => format!(", impacts {a} -> {c}"),
             _ => String::new(),
         };
-        say!("{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})", serde_json::to_value(bf.kind)?.as_str().unwrap_or(""), b.param_name, bf.param, rho, extra)?;
+        say!(
+            "{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})",
+            serde_json::to_value(bf.kind)?.as_str().unwrap_or(""),
+            b.param_name,
+            bf.param,
+            rho,
+            extra
+        )?;
     }
     Ok(())
 }
@@ -909,8 +1350,10 @@ fn continuation(cfg: &ModelConfig, task: &ContinueTask, json: bool, heading: imp
 /// The start state of `wear --from-orbit`: the "state" of an `orbit --json` document, or a
 /// plain state file as for `--initial`.
 fn read_orbit_state(path: &str) -> anyhow::Result<InitialState> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read --from-orbit file: {e}") })?;
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        path: path.into(),
+        message: format!("cannot read --from-orbit file: {e}"),
+    })?;
     let source = format!("--from-orbit file {path}");
     let v: serde_json::Value = parse_json(&text, &source)?;
     match v.get("state") {
@@ -919,13 +1362,23 @@ fn read_orbit_state(path: &str) -> anyhow::Result<InitialState> {
             if let Some(o) = st.as_object_mut() {
                 o.remove("tau");
             }
-            Ok(serde_json::from_value(st).map_err(|e| SceneError::Malformed { source_name: source, message: format!("at `state`: {e}") })?)
+            Ok(
+                serde_json::from_value(st).map_err(|e| SceneError::Malformed {
+                    source_name: source,
+                    message: format!("at `state`: {e}"),
+                })?,
+            )
         }
         None => read_initial(path),
     }
 }
 
-fn wear(cfg: &ModelConfig, task: &WearTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn wear(
+    cfg: &ModelConfig,
+    task: &WearTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let r = run_wear(cfg, task)?;
     for (path, text) in &r.figures {
         write_atomic(path, text.as_bytes())?;
@@ -938,14 +1391,41 @@ fn wear(cfg: &ModelConfig, task: &WearTask, json: bool, heading: impl FnOnce() -
         say!("{}", serde_json::to_string(&r)?)?;
         return Ok(());
     }
-    say!("omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}", task.omega, r.start_velocities.0, r.start_velocities.1)?;
-    say!("start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}", r.start_work_rates.0, r.start_work_rates.1)?;
-    say!("{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}", "x1", "x2", "x2/x1", "<w>_1", "<w>_2", "T", "stable")?;
+    say!(
+        "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
+        task.omega,
+        r.start_velocities.0,
+        r.start_velocities.1
+    )?;
+    say!(
+        "start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}",
+        r.start_work_rates.0,
+        r.start_work_rates.1
+    )?;
+    say!(
+        "{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}",
+        "x1",
+        "x2",
+        "x2/x1",
+        "<w>_1",
+        "<w>_2",
+        "T",
+        "stable"
+    )?;
     let n = r.path.steps.len();
     let every = (n / 20).max(1);
     for (i, p) in r.path.steps.iter().enumerate() {
         if i % every == 0 || i + 1 == n {
-            say!("{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}", p.x1, p.x2, p.ratio, p.w1, p.w2, p.t, p.stable)?;
+            say!(
+                "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
+                p.x1,
+                p.x2,
+                p.ratio,
+                p.w1,
+                p.w2,
+                p.t,
+                p.stable
+            )?;
         }
     }
     if let Some(s) = &r.path.stopped {
@@ -960,12 +1440,21 @@ fn wear(cfg: &ModelConfig, task: &WearTask, json: bool, heading: impl FnOnce() -
     Ok(())
 }
 
-fn calibrate(cfg: &ModelConfig, task: &CalibrateTask, json: bool, quiet: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn calibrate(
+    cfg: &ModelConfig,
+    task: &CalibrateTask,
+    json: bool,
+    quiet: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     use std::io::IsTerminal;
     let show = !quiet && std::io::stderr().is_terminal();
     let progress = move |k: usize, n: usize| {
         if show {
-            let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("\rcalibrate: {k}/{n} candidates"));
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!("\rcalibrate: {k}/{n} candidates"),
+            );
         }
     };
     let r = run_calibrate(cfg, task, &progress)?;
@@ -981,16 +1470,50 @@ fn calibrate(cfg: &ModelConfig, task: &CalibrateTask, json: bool, quiet: bool, h
         return Ok(());
     }
     say!("{} candidates in {:.1} s; paper: v(6.505) ~ 42, 1 -> 2 impacts at 6.508, cyclic fold at 6.5131", r.candidates, r.seconds)?;
-    say!("{:>4} {:>6} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8}", "node", "x_F(m)", "omega0", "v(6.505)", "omega_12", "omega_loss", "kind", "distance")?;
+    say!(
+        "{:>4} {:>6} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8}",
+        "node",
+        "x_F(m)",
+        "omega0",
+        "v(6.505)",
+        "omega_12",
+        "omega_loss",
+        "kind",
+        "distance"
+    )?;
     for f in &r.ranking {
-        let o = |x: Option<f64>, d: usize| x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "-".into());
-        let kind = f.loss_kind.map(|k| serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()).unwrap_or_else(|| "-".into());
-        say!("{:>4} {:>6.3} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8.2}", f.candidate.contact_node, f.candidate.force_position_m, format!("{:.3} rad/s", f.omega0_rad_s), o(f.v_6505, 2), o(f.omega_12, 5), o(f.omega_loss, 5), kind, f.distance)?;
+        let o =
+            |x: Option<f64>, d: usize| x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "-".into());
+        let kind = f
+            .loss_kind
+            .map(|k| {
+                serde_json::to_value(k)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default()
+            })
+            .unwrap_or_else(|| "-".into());
+        say!(
+            "{:>4} {:>6.3} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8.2}",
+            f.candidate.contact_node,
+            f.candidate.force_position_m,
+            format!("{:.3} rad/s", f.omega0_rad_s),
+            o(f.v_6505, 2),
+            o(f.omega_12, 5),
+            o(f.omega_loss, 5),
+            kind,
+            f.distance
+        )?;
     }
     Ok(())
 }
 
-fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn manifold(
+    cfg: &ModelConfig,
+    task: &ManifoldTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let r = run_manifold(cfg, task)?;
     if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
         write_atomic(path, text.as_bytes())?;
@@ -1003,10 +1526,25 @@ fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl Fn
         say!("{}", serde_json::to_string(&r)?)?;
         return Ok(());
     }
-    say!("omega = {}, section = {:?}; plotted ({}, {})", r.omega, r.section, r.plot_axes[0], r.plot_axes[1])?;
-    say!("saddle S at {:?}, mu = {:.6}, lambda_s = {:?}", r.saddle.plot, r.mu, r.lambda_s)?;
+    say!(
+        "omega = {}, section = {:?}; plotted ({}, {})",
+        r.omega,
+        r.section,
+        r.plot_axes[0],
+        r.plot_axes[1]
+    )?;
+    say!(
+        "saddle S at {:?}, mu = {:.6}, lambda_s = {:?}",
+        r.saddle.plot,
+        r.mu,
+        r.lambda_s
+    )?;
     for (i, f) in r.foci.iter().enumerate() {
-        say!("focus {i}: {:?} (|multiplier| {:.6})", f.plot, f.multipliers_abs.first().copied().unwrap_or(0.0))?;
+        say!(
+            "focus {i}: {:?} (|multiplier| {:.6})",
+            f.plot,
+            f.multipliers_abs.first().copied().unwrap_or(0.0)
+        )?;
     }
     for c in &r.curves {
         say!(
@@ -1020,7 +1558,9 @@ fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl Fn
             c.end_distance.unwrap_or(f64::NAN),
             c.tail_min_distance.unwrap_or(f64::NAN)
         )?;
-        if let (Some(d), Some(st), Some(dd)) = (c.destination, c.destination_step, c.destination_distances) {
+        if let (Some(d), Some(st), Some(dd)) =
+            (c.destination, c.destination_step, c.destination_distances)
+        {
             say!(
                 "  after {} more iterates: {:?}, last step {:.2e}, distance to nearest focus ({:?}) {:.3e}, to the saddle {:.3e}",
                 vibroimpact::scene::manifolds::SETTLE,
@@ -1033,12 +1573,21 @@ fn manifold(cfg: &ModelConfig, task: &ManifoldTask, json: bool, heading: impl Fn
         }
     }
     if let Some(h) = &r.homoclinic {
-        say!("homoclinic intersections: {} ({} crossings)", if h.found { "yes" } else { "no" }, h.count)?;
+        say!(
+            "homoclinic intersections: {} ({} crossings)",
+            if h.found { "yes" } else { "no" },
+            h.count
+        )?;
     }
     Ok(())
 }
 
-fn basin(cfg: &ModelConfig, task: &BasinTask, json: bool, heading: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+fn basin(
+    cfg: &ModelConfig,
+    task: &BasinTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let r = run_basin(cfg, task)?;
     if let (Some(path), Some(text)) = (&task.svg, &r.svg) {
         write_atomic(path, text.as_bytes())?;
@@ -1048,11 +1597,30 @@ fn basin(cfg: &ModelConfig, task: &BasinTask, json: bool, heading: impl FnOnce()
         say!("{}", serde_json::to_string(&r)?)?;
         return Ok(());
     }
-    say!("omega = {}, section = {:?}, grid {}x{}, window {:?}", r.omega, r.section, r.basin.grid, r.basin.grid, r.basin.window)?;
-    say!("cells per focus {:?}, undecided {}, off the section {}", &r.basin.counts[..r.attractors.len()], r.basin.counts[r.attractors.len()], r.basin.counts[r.attractors.len() + 1])?;
-    say!("mean iterates to capture {:.1}; {} boundary cells", r.basin.mean_iterations, r.boundary_cells)?;
+    say!(
+        "omega = {}, section = {:?}, grid {}x{}, window {:?}",
+        r.omega,
+        r.section,
+        r.basin.grid,
+        r.basin.grid,
+        r.basin.window
+    )?;
+    say!(
+        "cells per focus {:?}, undecided {}, off the section {}",
+        &r.basin.counts[..r.attractors.len()],
+        r.basin.counts[r.attractors.len()],
+        r.basin.counts[r.attractors.len() + 1]
+    )?;
+    say!(
+        "mean iterates to capture {:.1}; {} boundary cells",
+        r.basin.mean_iterations,
+        r.boundary_cells
+    )?;
     if let Some(f) = r.boundary_near_stable_manifold {
-        say!("boundary cells within 3 cell diagonals of W^s: {:.1} %", 100.0 * f)?;
+        say!(
+            "boundary cells within 3 cell diagonals of W^s: {:.1} %",
+            100.0 * f
+        )?;
     }
     Ok(())
 }
@@ -1062,10 +1630,24 @@ fn print_modes(r: &ModesReport, json: bool) -> anyhow::Result<()> {
         say!("{}", serde_json::to_string_pretty(r)?)?;
         return Ok(());
     }
-    say!("FE beam, {} elements: omega0 = {:.4} rad/s", r.elements, r.omega0_rad_s)?;
-    say!("{:>4} {:>14} {:>10} {:>16}", "mode", "FE (rad/s)", "ratio", "continuous")?;
+    say!(
+        "FE beam, {} elements: omega0 = {:.4} rad/s",
+        r.elements,
+        r.omega0_rad_s
+    )?;
+    say!(
+        "{:>4} {:>14} {:>10} {:>16}",
+        "mode",
+        "FE (rad/s)",
+        "ratio",
+        "continuous"
+    )?;
     for (i, (w, q)) in r.frequencies_rad_s.iter().zip(&r.ratios).enumerate() {
-        let c = r.continuous_rad_s.get(i).map(|c| format!("{c:16.4}")).unwrap_or_default();
+        let c = r
+            .continuous_rad_s
+            .get(i)
+            .map(|c| format!("{c:16.4}"))
+            .unwrap_or_default();
         say!("{:>4} {:>14.4} {:>10.4} {}", i + 1, w, q, c)?;
     }
     Ok(())
@@ -1076,11 +1658,33 @@ fn print_simulate(r: &SimulateReport, json: bool) -> anyhow::Result<()> {
         say!("{}", serde_json::to_string(r)?)?;
         return Ok(());
     }
-    say!("omega = {}, T = {:.6}, integrator = {:?}", r.omega, r.period, r.integrator)?;
-    say!("{} contact switches, {} impacts on Sigma (site 1)", r.events.len(), r.section_velocities.len())?;
-    let tail: Vec<String> = r.section_velocities.iter().rev().take(8).rev().map(|v| format!("{v:.6}")).collect();
+    say!(
+        "omega = {}, T = {:.6}, integrator = {:?}",
+        r.omega,
+        r.period,
+        r.integrator
+    )?;
+    say!(
+        "{} contact switches, {} impacts on Sigma (site 1)",
+        r.events.len(),
+        r.section_velocities.len()
+    )?;
+    let tail: Vec<String> = r
+        .section_velocities
+        .iter()
+        .rev()
+        .take(8)
+        .rev()
+        .map(|v| format!("{v:.6}"))
+        .collect();
     say!("last impact velocities on Sigma: [{}]", tail.join(", "))?;
     let f = &r.final_state;
-    say!("final tau = {:.6}: x = {:?}", f.tau, f.x.iter().map(|x| (x * 1e6).round() / 1e6).collect::<Vec<_>>())?;
+    say!(
+        "final tau = {:.6}: x = {:?}",
+        f.tau,
+        f.x.iter()
+            .map(|x| (x * 1e6).round() / 1e6)
+            .collect::<Vec<_>>()
+    )?;
     Ok(())
 }

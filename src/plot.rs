@@ -2,8 +2,8 @@
 //! point clouds, optional fixed axis ranges (zoom windows, Fig. 4) and a logarithmic y axis
 //! (PSD, Fig. 6). Only built when a command is asked for `--svg`.
 
-use plotters::prelude::*;
 use plotters::element::DashedPathElement;
+use plotters::prelude::*;
 use plotters::series::DashedLineSeries;
 
 /// How a series is drawn.
@@ -59,19 +59,41 @@ pub struct Figure {
 
 impl Figure {
     /// A figure with automatic linear axes.
-    pub fn new(title: impl Into<String>, xlabel: impl Into<String>, ylabel: impl Into<String>, series: Vec<Series>) -> Figure {
-        Figure { title: title.into(), xlabel: xlabel.into(), ylabel: ylabel.into(), series, x_range: None, y_range: None, log_y: false }
+    pub fn new(
+        title: impl Into<String>,
+        xlabel: impl Into<String>,
+        ylabel: impl Into<String>,
+        series: Vec<Series>,
+    ) -> Figure {
+        Figure {
+            title: title.into(),
+            xlabel: xlabel.into(),
+            ylabel: ylabel.into(),
+            series,
+            x_range: None,
+            y_range: None,
+            log_y: false,
+        }
     }
 }
 
 fn color(i: usize) -> RGBColor {
-    [BLACK, RGBColor(200, 30, 30), RGBColor(30, 60, 200), RGBColor(130, 130, 130), RGBColor(20, 140, 60)][i % 5]
+    [
+        BLACK,
+        RGBColor(200, 30, 30),
+        RGBColor(30, 60, 200),
+        RGBColor(130, 130, 130),
+        RGBColor(20, 140, 60),
+    ][i % 5]
 }
 
 fn bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
     let (x, y) = data_bounds(fig);
     let ty = |v: f64| if fig.log_y { v.log10() } else { v };
-    let x = fig.x_range.filter(|r| r.0.is_finite() && r.1.is_finite() && r.1 > r.0).unwrap_or(x);
+    let x = fig
+        .x_range
+        .filter(|r| r.0.is_finite() && r.1.is_finite() && r.1 > r.0)
+        .unwrap_or(x);
     let y = fig
         .y_range
         .map(|r| (ty(r.0), ty(r.1)))
@@ -83,14 +105,22 @@ fn bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
 /// The series transformed to plot coordinates (`log10 y` on a log axis).
 fn plotted(fig: &Figure, s: &Series) -> Vec<(f64, f64)> {
     if fig.log_y {
-        s.points.iter().map(|&(x, y)| (x, if y > 0.0 { y.log10() } else { f64::NAN })).collect()
+        s.points
+            .iter()
+            .map(|&(x, y)| (x, if y > 0.0 { y.log10() } else { f64::NAN }))
+            .collect()
     } else {
         s.points.clone()
     }
 }
 
 fn data_bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     let transformed: Vec<Vec<(f64, f64)>> = fig.series.iter().map(|s| plotted(fig, s)).collect();
     for s in &transformed {
         for &(x, y) in s {
@@ -106,7 +136,11 @@ fn data_bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
         return ((0.0, 1.0), (0.0, 1.0));
     }
     let pad = |a: f64, b: f64| {
-        let d = if b > a { 0.03 * (b - a) } else { 0.5 * a.abs().max(1.0) };
+        let d = if b > a {
+            0.03 * (b - a)
+        } else {
+            0.5 * a.abs().max(1.0)
+        };
         (a - d, b + d)
     };
     (pad(x0, x1), pad(y0, y1))
@@ -130,7 +164,12 @@ fn clip(points: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Ve
                 let (dx, dy) = (p.0 - q.0, p.1 - q.1);
                 let (mut t0, mut t1) = (0.0f64, 1.0f64);
                 let mut visible = true;
-                for (pp, qq) in [(-dx, q.0 - x0), (dx, x1 - q.0), (-dy, q.1 - y0), (dy, y1 - q.1)] {
+                for (pp, qq) in [
+                    (-dx, q.0 - x0),
+                    (dx, x1 - q.0),
+                    (-dy, q.1 - y0),
+                    (dy, y1 - q.1),
+                ] {
                     if pp == 0.0 {
                         if qq < 0.0 {
                             visible = false;
@@ -191,7 +230,13 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let ((x0, x1), (y0, y1)) = bounds(fig);
         let log_y = fig.log_y;
-        let ylab = move |v: &f64| if log_y { format!("1e{v:.1}").replace(".0", "") } else { format!("{v}") };
+        let ylab = move |v: &f64| {
+            if log_y {
+                format!("1e{v:.1}").replace(".0", "")
+            } else {
+                format!("{v}")
+            }
+        };
         let mut chart = ChartBuilder::on(&root)
             .caption(&fig.title, ("sans-serif", 18))
             .margin(12)
@@ -208,7 +253,9 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             .draw()
             .map_err(|e| e.to_string())?;
         let mut legend = false;
-        let inside = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite() && p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
+        let inside = |p: &(f64, f64)| {
+            p.0.is_finite() && p.1.is_finite() && p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1
+        };
         for s in &fig.series {
             let c = color(s.color);
             let label = s.label.clone();
@@ -218,37 +265,61 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                 Style::Solid => {
                     let mut last = None;
                     for r in runs(&line) {
-                        last = Some(chart.draw_series(LineSeries::new(r, c.stroke_width(2))).map_err(|e| e.to_string())?);
+                        last = Some(
+                            chart
+                                .draw_series(LineSeries::new(r, c.stroke_width(2)))
+                                .map_err(|e| e.to_string())?,
+                        );
                     }
                     last
                 }
                 Style::Dashed => {
                     let mut last = None;
                     for r in runs(&line) {
-                        last = Some(chart.draw_series(DashedLineSeries::new(r, 6, 4, c.stroke_width(2))).map_err(|e| e.to_string())?);
+                        last = Some(
+                            chart
+                                .draw_series(DashedLineSeries::new(r, 6, 4, c.stroke_width(2)))
+                                .map_err(|e| e.to_string())?,
+                        );
                     }
                     last
                 }
                 Style::Dotted => {
                     let mut last = None;
                     for r in runs(&line) {
-                        last = Some(chart.draw_series(DashedLineSeries::new(r, 2, 3, c.stroke_width(2))).map_err(|e| e.to_string())?);
+                        last = Some(
+                            chart
+                                .draw_series(DashedLineSeries::new(r, 2, 3, c.stroke_width(2)))
+                                .map_err(|e| e.to_string())?,
+                        );
                     }
                     last
                 }
                 Style::Circles => Some(
                     chart
-                        .draw_series(pts.iter().filter(|p| inside(p)).map(|&p| Circle::new(p, 2, c.stroke_width(1))))
+                        .draw_series(
+                            pts.iter()
+                                .filter(|p| inside(p))
+                                .map(|&p| Circle::new(p, 2, c.stroke_width(1))),
+                        )
                         .map_err(|e| e.to_string())?,
                 ),
                 Style::Points => Some(
                     chart
-                        .draw_series(pts.iter().filter(|p| inside(p)).map(|&p| Circle::new(p, 1, c.filled())))
+                        .draw_series(
+                            pts.iter()
+                                .filter(|p| inside(p))
+                                .map(|&p| Circle::new(p, 1, c.filled())),
+                        )
                         .map_err(|e| e.to_string())?,
                 ),
                 Style::Markers => Some(
                     chart
-                        .draw_series(pts.iter().filter(|p| inside(p)).map(|&p| Cross::new(p, 6, c.stroke_width(2))))
+                        .draw_series(
+                            pts.iter()
+                                .filter(|p| inside(p))
+                                .map(|&p| Cross::new(p, 6, c.stroke_width(2))),
+                        )
                         .map_err(|e| e.to_string())?,
                 ),
             };
@@ -258,13 +329,29 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                 let d = d.label(label);
                 match s.style {
                     Style::Dashed => {
-                        d.legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 18, y)], 5, 3, c.stroke_width(2)));
+                        d.legend(move |(x, y)| {
+                            DashedPathElement::new(
+                                vec![(x, y), (x + 18, y)],
+                                5,
+                                3,
+                                c.stroke_width(2),
+                            )
+                        });
                     }
                     Style::Dotted => {
-                        d.legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 18, y)], 2, 3, c.stroke_width(2)));
+                        d.legend(move |(x, y)| {
+                            DashedPathElement::new(
+                                vec![(x, y), (x + 18, y)],
+                                2,
+                                3,
+                                c.stroke_width(2),
+                            )
+                        });
                     }
                     _ => {
-                        d.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                        d.legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                        });
                     }
                 }
             }

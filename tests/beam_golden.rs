@@ -47,15 +47,31 @@ fn period_one_branch_fingerprint() {
     let mut s = ContinuationSettings::new(Param::Omega, 6.5, 6.8, 0.002, SectionKind::Stroboscopic);
     s.arclength = true;
     let b = continue_branch(&cfg, 6.5, &g, &s).unwrap();
-    let change = b.bifurcations.iter().find(|x| x.kind == BifurcationKind::ImpactCountChange).unwrap();
-    let fold = b.bifurcations.iter().find(|x| x.kind == BifurcationKind::CyclicFold).unwrap();
+    let change = b
+        .bifurcations
+        .iter()
+        .find(|x| x.kind == BifurcationKind::ImpactCountChange)
+        .unwrap();
+    let fold = b
+        .bifurcations
+        .iter()
+        .find(|x| x.kind == BifurcationKind::CyclicFold)
+        .unwrap();
     assert!(change.param < fold.param, "1 -> 2 impacts before the fold");
     assert_eq!(change.impacts, Some((1, 2)));
     // No multiplier leaves the unit circle at the impact-count change (paper 6.1.1).
     assert!(vibroimpact::continuation::spectral_radius(&change.multipliers) < 1.0);
     // The fold: one real multiplier at +1.
     assert!((fold.multipliers[0][0] - 1.0).abs() < 1e-5 && fold.multipliers[0][1] == 0.0);
-    let near = b.points.iter().min_by(|x, y| (x.param - fold.param).abs().total_cmp(&(y.param - fold.param).abs())).unwrap();
+    let near = b
+        .points
+        .iter()
+        .min_by(|x, y| {
+            (x.param - fold.param)
+                .abs()
+                .total_cmp(&(y.param - fold.param).abs())
+        })
+        .unwrap();
     let mut v = near.section_velocities.clone();
     v.sort_by(f64::total_cmp);
     snap(
@@ -78,15 +94,36 @@ fn asymmetric_start(cfg: &ModelConfig, omega: f64) -> State {
     let sys = cfg.build().unwrap();
     let mut m54 = PoincareMap::new(&sys, 5.4, SectionKind::Stroboscopic).unwrap();
     let g = transient_guess(&mut m54, &State::at_rest(&sys), 2000).unwrap();
-    let g = State { time: Time::period_start(0), ..g };
+    let g = State {
+        time: Time::period_start(0),
+        ..g
+    };
     let mut map = PoincareMap::new(&sys, 5.388, SectionKind::Stroboscopic).unwrap();
     let (s, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
-    let a = switch_to_asymmetric(&mut map, &s, &[1e-3, 1e-2, 3e-2, 0.1, 0.3], &NewtonSettings::default()).unwrap();
+    let a = switch_to_asymmetric(
+        &mut map,
+        &s,
+        &[1e-3, 1e-2, 3e-2, 0.1, 0.3],
+        &NewtonSettings::default(),
+    )
+    .unwrap();
     // Follow the asymmetric branch from 5.388 to omega in small sequential steps.
-    let s = ContinuationSettings::new(Param::Omega, 5.388, omega, 0.0005, SectionKind::Stroboscopic);
+    let s = ContinuationSettings::new(
+        Param::Omega,
+        5.388,
+        omega,
+        0.0005,
+        SectionKind::Stroboscopic,
+    );
     let b = continue_branch(cfg, 5.388, &a.start, &s).unwrap();
     let last = b.points.last().unwrap();
-    assert!((last.param - omega).abs() < 1e-12 && !last.symmetric && last.stable, "asymmetric and stable at {omega}: {} {} {}", last.param, last.symmetric, last.stable);
+    assert!(
+        (last.param - omega).abs() < 1e-12 && !last.symmetric && last.stable,
+        "asymmetric and stable at {omega}: {} {} {}",
+        last.param,
+        last.symmetric,
+        last.stable
+    );
     last.start.clone().unwrap()
 }
 
@@ -96,18 +133,30 @@ fn wear_lifetimes() {
     let sys = cfg.build().unwrap();
     let mut out = Vec::new();
     // Our equivalent of the paper's omega = 5.610 (its stable asymmetric branch), and 9.9.
-    for (omega, paper_omega, paper_ratio, asym) in [(5.385, 5.610, 1.48, true), (9.9, 9.9, 1.0 / 2.2, false)] {
+    for (omega, paper_omega, paper_ratio, asym) in
+        [(5.385, 5.610, 1.48, true), (9.9, 9.9, 1.0 / 2.2, false)]
+    {
         let start = if asym {
             asymmetric_start(&cfg, omega)
         } else {
             let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
             let g = transient_guess(&mut map, &State::at_rest(&sys), 2000).unwrap();
-            solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap().0.start
+            solve(&mut map, &g, 1, &NewtonSettings::default())
+                .unwrap()
+                .0
+                .start
         };
         let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
         let (o, _) = solve(&mut map, &start, 1, &NewtonSettings::default()).unwrap();
         let (w1, w2) = orbit_work(&mut map, &o).unwrap().rates();
-        let s = WearSettings { omega, x1_to: 3.0, h: 0.01, k: 1, stop_unstable: true, newton: NewtonSettings::default() };
+        let s = WearSettings {
+            omega,
+            x1_to: 3.0,
+            h: 0.01,
+            k: 1,
+            stop_unstable: true,
+            newton: NewtonSettings::default(),
+        };
         let p = wear_evolution(&cfg, &o.start, &s).unwrap();
         let l2 = lifetime(&p, 2.0);
         let l3 = lifetime(&p, 3.0);

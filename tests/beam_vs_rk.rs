@@ -87,11 +87,21 @@ struct Comparison {
     rk_rejected: usize,
 }
 
-fn exact_events(sys: &System, omega: f64, periods: u64) -> (Vec<vibroimpact::integrate::Event>, State) {
+fn exact_events(
+    sys: &System,
+    omega: f64,
+    periods: u64,
+) -> (Vec<vibroimpact::integrate::Event>, State) {
     let mut exact = ExactIntegrator::new(sys, omega).expect("exact integrator");
     let mut state = State::at_rest(sys);
     let mut ev = Vec::new();
-    run_until(&mut exact, &mut state, Time::period_start(periods), |e, _| ev.push(*e)).expect("exact integration");
+    run_until(
+        &mut exact,
+        &mut state,
+        Time::period_start(periods),
+        |e, _| ev.push(*e),
+    )
+    .expect("exact integration");
     (ev, state)
 }
 
@@ -149,7 +159,11 @@ fn compare(sys: &System, omega: f64, tol_tau: f64, tol_v: f64, tol_y: f64) -> Co
         rk_self = rk_self.max((q.tau - r.tau).abs());
     }
     let ymax = state.y.iter().fold(0.0f64, |m, z| m.max(z.abs()));
-    let dy = state.y.iter().zip(&y_rk).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let dy = state
+        .y
+        .iter()
+        .zip(&y_rk)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     let max_dy_rel = dy / ymax;
     assert!(
         max_dy_rel <= tol_y,
@@ -158,7 +172,10 @@ fn compare(sys: &System, omega: f64, tol_tau: f64, tol_v: f64, tol_y: f64) -> Co
     Comparison {
         omega,
         events: ex_events.len(),
-        impacts: ex_events.iter().filter(|e| e.kind == EventKind::Enter).count(),
+        impacts: ex_events
+            .iter()
+            .filter(|e| e.kind == EventKind::Enter)
+            .count(),
         max_dtau,
         max_dv,
         max_dy_rel,
@@ -172,12 +189,28 @@ fn print_table(title: &str, rows: &[Comparison]) {
     println!("{title}");
     println!(
         "{:>7} {:>7} {:>8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>8}",
-        "omega", "events", "impacts", "max|dtau|", "max|dv|", "final dy/y", "RK self", "RK steps", "rejected"
+        "omega",
+        "events",
+        "impacts",
+        "max|dtau|",
+        "max|dv|",
+        "final dy/y",
+        "RK self",
+        "RK steps",
+        "rejected"
     );
     for r in rows {
         println!(
             "{:>7.3} {:>7} {:>8} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e} {:>9} {:>8}",
-            r.omega, r.events, r.impacts, r.max_dtau, r.max_dv, r.max_dy_rel, r.rk_self, r.rk_steps, r.rk_rejected
+            r.omega,
+            r.events,
+            r.impacts,
+            r.max_dtau,
+            r.max_dv,
+            r.max_dy_rel,
+            r.rk_self,
+            r.rk_steps,
+            r.rk_rejected
         );
     }
 }

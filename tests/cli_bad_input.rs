@@ -54,38 +54,137 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         (&["--omega", "inf"], &["`omega`", "a finite number > 0"]),
         (&["--periods", "0"], &["`periods`", "an integer >= 1"]),
         (&["--periods", "-1"], &["--periods", "invalid digit"]),
-        (&["--set", "contact.gap1=-1"], &["`contact.gap1`", "a finite number > 0"]),
-        (&["--set", "contact.gap1=0"], &["`contact.gap1`", "a finite number > 0"]),
-        (&["--set", "contact.gap2=NaN"], &["`contact.gap2`", "a finite number > 0"]),
-        (&["--set", "contact.gap2=inf"], &["`contact.gap2`", "a finite number > 0"]),
-        (&["--set", "beam.length=0"], &["`beam.length`", "a finite number > 0"]),
-        (&["--set", "beam.density=-5"], &["`beam.density`", "a finite number > 0"]),
-        (&["--set", "beam.area=1e999"], &["`beam.area`", "a finite number > 0"]),
-        (&["--set", "beam.flexural_rigidity=0"], &["`beam.flexural_rigidity`", "a finite number > 0"]),
-        (&["--set", "beam.c_m=-1"], &["`beam.c_m`", "a finite number >= 0"]),
-        (&["--set", "beam.k_tra=-1"], &["`beam.k_tra`", "a finite number > 0"]),
-        (&["--set", "beam.k_rot=0"], &["`beam.k_rot`", "a finite number > 0"]),
-        (&["--set", "beam.omega0=0"], &["`beam.omega0`", "a finite number > 0"]),
-        (&["--set", "beam.elements=0"], &["`beam.elements`", "an integer in 1..=256"]),
-        (&["--set", "beam.elements=1.5"], &["`beam.elements`", "expected usize"]),
-        (&["--set", "contact.stiffness=0"], &["`contact.stiffness`", "a finite number > 0"]),
-        (&["--set", "contact.gap_m=0"], &["`contact.gap_m`", "a finite number > 0"]),
-        (&["--set", "contact.node=9"], &["`contact.node`", "a node in 0..=4"]),
-        (&["--set", "contact.node=-1"], &["`contact.node`", "expected usize"]),
-        (&["--set", "force.node=5"], &["`force.node`", "a node in 0..=4"]),
-        (&["--set", "force.node=null"], &["`force.node`", "exactly one of force.node and force.position_m"]),
-        (&["--set", "force.position_m=0.7"], &["`force.position_m`", "a position in [0, 0.64] m"]),
-        (&["--set", "force.amplitude=inf"], &["`force.amplitude`", "a finite number"]),
-        (&["--set", "model=foo"], &["`model`", "expected `beam` or `sdof`"]),
-        (&["--set", "no.such.key=1"], &["unknown key `no.such.key`", "valid keys:"]),
-        (&["--set", "contact.gap1"], &["`--set`", "`contact.gap1`", "KEY=VALUE"]),
-        (&["--set", "sdof.w2=0.5", "--model", "sdof"], &["`sdof.w2`", "a finite number > 1"]),
-        (&["--set", "sdof.zeta=1.5", "--model", "sdof"], &["`sdof.zeta`", "0 <= zeta < 1"]),
-        (&["--set", "sdof.beta=nan", "--model", "sdof"], &["`sdof.beta`", "a finite number"]),
-        (&["--dt", "0", "--integrator", "newmark"], &["`dt`", "a finite number > 0"]),
-        (&["--dt", "nan", "--integrator", "newmark"], &["`dt`", "a finite number > 0"]),
-        (&["--transient", "5", "--periods", "5"], &["`transient`", "an integer < periods (5)"]),
-        (&["--samples-per-period", "0"], &["`samples_per_period`", "an integer in 1..=100000"]),
+        (
+            &["--set", "contact.gap1=-1"],
+            &["`contact.gap1`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "contact.gap1=0"],
+            &["`contact.gap1`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "contact.gap2=NaN"],
+            &["`contact.gap2`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "contact.gap2=inf"],
+            &["`contact.gap2`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.length=0"],
+            &["`beam.length`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.density=-5"],
+            &["`beam.density`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.area=1e999"],
+            &["`beam.area`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.flexural_rigidity=0"],
+            &["`beam.flexural_rigidity`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.c_m=-1"],
+            &["`beam.c_m`", "a finite number >= 0"],
+        ),
+        (
+            &["--set", "beam.k_tra=-1"],
+            &["`beam.k_tra`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.k_rot=0"],
+            &["`beam.k_rot`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.omega0=0"],
+            &["`beam.omega0`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "beam.elements=0"],
+            &["`beam.elements`", "an integer in 1..=256"],
+        ),
+        (
+            &["--set", "beam.elements=1.5"],
+            &["`beam.elements`", "expected usize"],
+        ),
+        (
+            &["--set", "contact.stiffness=0"],
+            &["`contact.stiffness`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "contact.gap_m=0"],
+            &["`contact.gap_m`", "a finite number > 0"],
+        ),
+        (
+            &["--set", "contact.node=9"],
+            &["`contact.node`", "a node in 0..=4"],
+        ),
+        (
+            &["--set", "contact.node=-1"],
+            &["`contact.node`", "expected usize"],
+        ),
+        (
+            &["--set", "force.node=5"],
+            &["`force.node`", "a node in 0..=4"],
+        ),
+        (
+            &["--set", "force.node=null"],
+            &[
+                "`force.node`",
+                "exactly one of force.node and force.position_m",
+            ],
+        ),
+        (
+            &["--set", "force.position_m=0.7"],
+            &["`force.position_m`", "a position in [0, 0.64] m"],
+        ),
+        (
+            &["--set", "force.amplitude=inf"],
+            &["`force.amplitude`", "a finite number"],
+        ),
+        (
+            &["--set", "model=foo"],
+            &["`model`", "expected `beam` or `sdof`"],
+        ),
+        (
+            &["--set", "no.such.key=1"],
+            &["unknown key `no.such.key`", "valid keys:"],
+        ),
+        (
+            &["--set", "contact.gap1"],
+            &["`--set`", "`contact.gap1`", "KEY=VALUE"],
+        ),
+        (
+            &["--set", "sdof.w2=0.5", "--model", "sdof"],
+            &["`sdof.w2`", "a finite number > 1"],
+        ),
+        (
+            &["--set", "sdof.zeta=1.5", "--model", "sdof"],
+            &["`sdof.zeta`", "0 <= zeta < 1"],
+        ),
+        (
+            &["--set", "sdof.beta=nan", "--model", "sdof"],
+            &["`sdof.beta`", "a finite number"],
+        ),
+        (
+            &["--dt", "0", "--integrator", "newmark"],
+            &["`dt`", "a finite number > 0"],
+        ),
+        (
+            &["--dt", "nan", "--integrator", "newmark"],
+            &["`dt`", "a finite number > 0"],
+        ),
+        (
+            &["--transient", "5", "--periods", "5"],
+            &["`transient`", "an integer < periods (5)"],
+        ),
+        (
+            &["--samples-per-period", "0"],
+            &["`samples_per_period`", "an integer in 1..=100000"],
+        ),
     ];
     for (i, (extra, expect)) in simulate.iter().enumerate() {
         let out = dir.join(format!("simulate{i}.csv"));
@@ -99,26 +198,44 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         }
         args.extend(s(extra));
         args.extend(s(&["--csv", &out.to_string_lossy()]));
-        cases.push(Case { args, expect: s(expect), out: Some(out) });
+        cases.push(Case {
+            args,
+            expect: s(expect),
+            out: Some(out),
+        });
     }
 
     // A CSV into a directory that does not exist: the write itself fails.
     let nodir = dir.join("no-such-dir").join("x.csv");
     cases.push(Case {
-        args: s(&["simulate", "--omega", "6.505", "--periods", "2", "--csv", &nodir.to_string_lossy()]),
+        args: s(&[
+            "simulate",
+            "--omega",
+            "6.505",
+            "--periods",
+            "2",
+            "--csv",
+            &nodir.to_string_lossy(),
+        ]),
         expect: s(&[&nodir.to_string_lossy(), "cannot write"]),
         out: Some(nodir.clone()),
     });
 
     // `modes` with a bad beam.
-    cases.push(Case { args: s(&["modes", "--elements", "0"]), expect: s(&["`beam.elements`", "1..=256"]), out: None });
-    cases.push(Case { args: s(&["modes", "--set", "beam.length=0"]), expect: s(&["`beam.length`", "> 0"]), out: None });
+    cases.push(Case {
+        args: s(&["modes", "--elements", "0"]),
+        expect: s(&["`beam.elements`", "1..=256"]),
+        out: None,
+    });
+    cases.push(Case {
+        args: s(&["modes", "--set", "beam.length=0"]),
+        expect: s(&["`beam.length`", "> 0"]),
+        out: None,
+    });
 
     // `run` with bad scene files; the scenes that could run name a CSV that must not appear.
     let scene_csv = |name: &str| dir.join(format!("{name}.csv"));
-    let sim = |name: &str| {
-        serde_json::json!({"kind": "simulate", "omega": 6.505, "periods": 3, "csv": scene_csv(name).to_string_lossy()})
-    };
+    let sim = |name: &str| serde_json::json!({"kind": "simulate", "omega": 6.505, "periods": 3, "csv": scene_csv(name).to_string_lossy()});
     let scenes: Vec<(&str, String, Vec<&str>)> = vec![
         ("malformed", "{\"task\": {\"kind\": \"simulate\", \"omega\": 6.505\n".into(), vec!["malformed scene", "EOF while parsing"]),
         ("not_json", "model: beam\n".into(), vec!["malformed scene", "expected value"]),
@@ -198,10 +315,18 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         if e[0] == "malformed scene" {
             e.push(path.clone());
         }
-        cases.push(Case { args: s(&["run", &path]), expect: e, out: Some(scene_csv(name)) });
+        cases.push(Case {
+            args: s(&["run", &path]),
+            expect: e,
+            out: Some(scene_csv(name)),
+        });
     }
     let missing = dir.join("missing.json").to_string_lossy().into_owned();
-    cases.push(Case { args: s(&["run", &missing]), expect: s(&[&missing, "cannot read scene file"]), out: None });
+    cases.push(Case {
+        args: s(&["run", &missing]),
+        expect: s(&[&missing, "cannot read scene file"]),
+        out: None,
+    });
     let good_scene = write(&dir, "good.json", r#"{"task": {"kind": "modes"}}"#);
     cases.push(Case {
         args: s(&["run", &good_scene, "--set", "beam.density=-5"]),
@@ -212,21 +337,80 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
     // `--initial` files: wrong lengths, malformed, missing.
     let ten = "[0,0,0,0,0,0,0,0,0,0]";
     let initials: Vec<(&str, String, Vec<&str>)> = vec![
-        ("initial_x", format!(r#"{{"x": [0, 0, 0], "v": {ten}}}"#), vec!["`initial.x`", "of length 3", "allowed length 10"]),
-        ("initial_v", format!(r#"{{"x": {ten}, "v": [0]}}"#), vec!["`initial.v`", "of length 1", "allowed length 10"]),
-        ("initial_sdof", format!(r#"{{"x": {ten}, "v": {ten}}}"#), vec!["`initial.x`", "of length 10", "allowed length 1", "model = sdof"]),
-        ("initial_phase", format!(r#"{{"period": 2, "phase": 5.0, "x": {ten}, "v": {ten}}}"#), vec!["`initial.phase`", "[0, T)"]),
-        ("initial_tau", format!(r#"{{"tau": -1, "x": {ten}, "v": {ten}}}"#), vec!["`initial.tau`", ">= 0"]),
-        ("initial_malformed", "{\"x\": [0,".into(), vec!["malformed --initial file", "EOF while parsing"]),
-        ("initial_unknown", format!(r#"{{"x": {ten}, "v": {ten}, "y": 1}}"#), vec!["malformed --initial file", "unknown field `y`"]),
-        ("initial_type", format!(r#"{{"x": [0, 0, 0, 0, 0, 0, 0, 0, "z", 0], "v": {ten}}}"#), vec!["malformed --initial file", "at `x[8]`", "expected f64"]),
-        ("initial_missing_v", r#"{"x": [0]}"#.into(), vec!["malformed --initial file", "missing field `v`"]),
-        ("initial_final", r#"{"omega": 6.505, "final": {"x": 1, "v": []}}"#.into(), vec!["malformed --initial file", "at `final.x`", "expected a sequence"]),
+        (
+            "initial_x",
+            format!(r#"{{"x": [0, 0, 0], "v": {ten}}}"#),
+            vec!["`initial.x`", "of length 3", "allowed length 10"],
+        ),
+        (
+            "initial_v",
+            format!(r#"{{"x": {ten}, "v": [0]}}"#),
+            vec!["`initial.v`", "of length 1", "allowed length 10"],
+        ),
+        (
+            "initial_sdof",
+            format!(r#"{{"x": {ten}, "v": {ten}}}"#),
+            vec![
+                "`initial.x`",
+                "of length 10",
+                "allowed length 1",
+                "model = sdof",
+            ],
+        ),
+        (
+            "initial_phase",
+            format!(r#"{{"period": 2, "phase": 5.0, "x": {ten}, "v": {ten}}}"#),
+            vec!["`initial.phase`", "[0, T)"],
+        ),
+        (
+            "initial_tau",
+            format!(r#"{{"tau": -1, "x": {ten}, "v": {ten}}}"#),
+            vec!["`initial.tau`", ">= 0"],
+        ),
+        (
+            "initial_malformed",
+            "{\"x\": [0,".into(),
+            vec!["malformed --initial file", "EOF while parsing"],
+        ),
+        (
+            "initial_unknown",
+            format!(r#"{{"x": {ten}, "v": {ten}, "y": 1}}"#),
+            vec!["malformed --initial file", "unknown field `y`"],
+        ),
+        (
+            "initial_type",
+            format!(r#"{{"x": [0, 0, 0, 0, 0, 0, 0, 0, "z", 0], "v": {ten}}}"#),
+            vec!["malformed --initial file", "at `x[8]`", "expected f64"],
+        ),
+        (
+            "initial_missing_v",
+            r#"{"x": [0]}"#.into(),
+            vec!["malformed --initial file", "missing field `v`"],
+        ),
+        (
+            "initial_final",
+            r#"{"omega": 6.505, "final": {"x": 1, "v": []}}"#.into(),
+            vec![
+                "malformed --initial file",
+                "at `final.x`",
+                "expected a sequence",
+            ],
+        ),
     ];
     for (name, text, expect) in &initials {
         let path = write(&dir, &format!("{name}.json"), text);
         let out = dir.join(format!("{name}.csv"));
-        let mut args = s(&["simulate", "--omega", "6.505", "--periods", "3", "--initial", &path, "--csv", &out.to_string_lossy()]);
+        let mut args = s(&[
+            "simulate",
+            "--omega",
+            "6.505",
+            "--periods",
+            "3",
+            "--initial",
+            &path,
+            "--csv",
+            &out.to_string_lossy(),
+        ]);
         if *name == "initial_sdof" {
             args.extend(s(&["--model", "sdof"]));
         }
@@ -234,11 +418,23 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         if !expect[0].starts_with("malformed") {
             e.insert(0, "invalid value".into());
         }
-        cases.push(Case { args, expect: e, out: Some(out) });
+        cases.push(Case {
+            args,
+            expect: e,
+            out: Some(out),
+        });
     }
     let missing_init = dir.join("no-initial.json").to_string_lossy().into_owned();
     cases.push(Case {
-        args: s(&["simulate", "--omega", "6.505", "--periods", "3", "--initial", &missing_init]),
+        args: s(&[
+            "simulate",
+            "--omega",
+            "6.505",
+            "--periods",
+            "3",
+            "--initial",
+            &missing_init,
+        ]),
         expect: s(&[&missing_init, "cannot read --initial file"]),
         out: None,
     });
@@ -281,7 +477,12 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
             }
         }
         if !why.is_empty() {
-            failures.push(format!("{:?}\n    {}\n    stderr: {}", c.args, why.join("; "), stderr.trim()));
+            failures.push(format!(
+                "{:?}\n    {}\n    stderr: {}",
+                c.args,
+                why.join("; "),
+                stderr.trim()
+            ));
         }
     }
     // No temporary file of the atomic writer is left behind either.
@@ -291,20 +492,40 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.contains(".tmp") || n.ends_with(".csv"))
         .collect();
-    assert!(leftovers.is_empty(), "files left in {}: {leftovers:?}", dir.display());
+    assert!(
+        leftovers.is_empty(),
+        "files left in {}: {leftovers:?}",
+        dir.display()
+    );
     let _ = std::fs::remove_dir_all(&dir);
-    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
 fn simulate_json_and_csv() {
     let dir = temp_dir("simulate_json_and_csv");
     let csv = dir.join("out.csv");
-    let o = run(&s(&["simulate", "--omega", "6.505", "--periods", "3", "--json", "--csv", &csv.to_string_lossy()]));
+    let o = run(&s(&[
+        "simulate",
+        "--omega",
+        "6.505",
+        "--periods",
+        "3",
+        "--json",
+        "--csv",
+        &csv.to_string_lossy(),
+    ]));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "stderr: {stderr}");
     assert!(stderr.is_empty(), "stderr: {stderr}");
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
+    let v: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
     assert!(v["events"].is_array(), "{v}");
     assert!(v["section_velocities"].is_array(), "{v}");
     let f = &v["final"];
@@ -312,13 +533,21 @@ fn simulate_json_and_csv() {
     assert_eq!(f["x"].as_array().map(Vec::len), Some(10), "{f}");
     assert_eq!(f["v"].as_array().map(Vec::len), Some(10), "{f}");
     let period = v["period"].as_f64().unwrap();
-    assert!((f["tau"].as_f64().unwrap() - 3.0 * period).abs() < 1e-9, "final tau {f} vs 3 T = {}", 3.0 * period);
+    assert!(
+        (f["tau"].as_f64().unwrap() - 3.0 * period).abs() < 1e-9,
+        "final tau {f} vs 3 T = {}",
+        3.0 * period
+    );
 
     let text = std::fs::read_to_string(&csv).expect("the CSV exists");
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("tau,x,v"));
     let rows: Vec<&str> = lines.collect();
-    assert_eq!(rows.len(), 1 + 3 * 64, "one row at the start and 64 per period");
+    assert_eq!(
+        rows.len(),
+        1 + 3 * 64,
+        "one row at the start and 64 per period"
+    );
     for r in &rows {
         let cols: Vec<f64> = r.split(',').map(|c| c.parse().expect("a number")).collect();
         assert_eq!(cols.len(), 3, "{r}");
@@ -326,19 +555,41 @@ fn simulate_json_and_csv() {
     }
     // The "final" object is accepted back by --initial.
     let init = write(&dir, "final.json", &f.to_string());
-    let o = run(&s(&["simulate", "--omega", "6.505", "--periods", "1", "--initial", &init, "--json"]));
-    assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&s(&[
+        "simulate",
+        "--omega",
+        "6.505",
+        "--periods",
+        "1",
+        "--initial",
+        &init,
+        "--json",
+    ]));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn modes_json() {
     let o = run(&s(&["modes", "--json"]));
-    assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
     let w0 = v["omega0_rad_s"].as_f64().expect("omega0_rad_s");
     assert!((w0 - 46.1896).abs() < 1e-4, "omega0 = {w0}");
-    let f = v["frequencies_rad_s"].as_array().expect("frequencies_rad_s");
+    let f = v["frequencies_rad_s"]
+        .as_array()
+        .expect("frequencies_rad_s");
     let r = v["ratios"].as_array().expect("ratios");
     assert_eq!(f.len(), r.len());
     assert!(!f.is_empty());
@@ -350,16 +601,29 @@ fn modes_json() {
 fn paper_scene_fig05a_runs() {
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/validation/paper/fig05a.json");
     let o = run(&s(&["run", scene, "--json"]));
-    assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
     assert_eq!(v["omega"].as_f64(), Some(6.505));
-    assert!(!v["section_velocities"].as_array().unwrap().is_empty(), "impacts on Sigma after the transient");
+    assert!(
+        !v["section_velocities"].as_array().unwrap().is_empty(),
+        "impacts on Sigma after the transient"
+    );
 }
 
 #[test]
 fn closed_stdout_is_an_error_not_a_panic() {
     // The reader of stdout goes away before the report is printed (as `vibroimpact ... | head -1`).
-    for args in [s(&["modes", "--json"]), s(&["modes"]), s(&["simulate", "--omega", "6.505", "--periods", "20", "--json"])] {
+    for args in [
+        s(&["modes", "--json"]),
+        s(&["modes"]),
+        s(&["simulate", "--omega", "6.505", "--periods", "20", "--json"]),
+    ] {
         let mut child = bin()
             .args(&args)
             .stdout(std::process::Stdio::piped())
@@ -371,7 +635,11 @@ fn closed_stdout_is_an_error_not_a_panic() {
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
         // 2 with `error: stdout: Broken pipe` when the write came after the close, else 0.
-        assert!(matches!(o.status.code(), Some(0) | Some(2)), "{args:?}: {:?} {stderr}", o.status);
+        assert!(
+            matches!(o.status.code(), Some(0) | Some(2)),
+            "{args:?}: {:?} {stderr}",
+            o.status
+        );
         if o.status.code() == Some(2) {
             assert!(stderr.contains("error: stdout:"), "{args:?}: {stderr}");
         }

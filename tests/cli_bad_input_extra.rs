@@ -23,7 +23,10 @@
 use std::process::Command;
 
 fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vibroimpact")).args(args).output().expect("run vibroimpact")
+    Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+        .args(args)
+        .output()
+        .expect("run vibroimpact")
 }
 
 #[test]
@@ -34,26 +37,90 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
     let csv = dir.join("out.csv");
     let csv_s = csv.to_string_lossy().into_owned();
     let cases: &[(&[&str], &[&str])] = &[
-        (&["--omega", "1", "--set", "beam.c_m=0", "--set", "beam.c_k=0"], &["undamped resonance", "omega = 1", "Free", "add damping"]),
-        (&["--omega", "1", "--model", "sdof", "--set", "sdof.zeta=0"], &["undamped resonance", "omega = 1", "Free", "add damping"]),
-        (&["--omega", "6.505", "--set", "beam.flexural_rigidity=1e300"], &["`beam.flexural_rigidity`", "1e300", "[2.49e-5, 2.49e7] N m^2"]),
-        (&["--omega", "6.505", "--set", "beam.flexural_rigidity=1e-300"], &["`beam.flexural_rigidity`", "1e-300"]),
-        (&["--omega", "6.505", "--set", "beam.density=1e-300"], &["`beam.density`", "kg/m^3"]),
-        (&["--omega", "6.505", "--set", "beam.density=1e300"], &["`beam.density`", "kg/m^3"]),
-        (&["--omega", "6.505", "--set", "beam.area=1e-300"], &["`beam.area`", "m^2"]),
-        (&["--omega", "6.505", "--set", "beam.length=1e300"], &["`beam.length`", "[6.4e-4, 6.4e2] m"]),
-        (&["--omega", "6.505", "--set", "beam.length=6.5e-7"], &["`beam.length`", "[6.4e-4, 6.4e2] m"]),
-        (&["--omega", "6.505", "--set", "beam.k_tra=1e300"], &["`beam.k_tra`", "N/m"]),
-        (&["--omega", "6.505", "--set", "beam.k_rot=1e-300"], &["`beam.k_rot`", "N m/rad"]),
-        (&["--omega", "6.505", "--set", "beam.c_k=1e300"], &["`beam.c_k`", "[0, 2.975e1] s"]),
-        (&["--omega", "6.505", "--set", "beam.c_m=1e300"], &["`beam.c_m`", "1/s"]),
-        (&["--omega", "6.505", "--set", "beam.omega0=1e300"], &["`beam.omega0`", "fundamental eigenfrequency 46.1896 rad/s"]),
-        (&["--omega", "6.505", "--set", "beam.omega0=1e-3"], &["`beam.omega0`", "rad/s"]),
-        (&["--omega", "6.505", "--set", "contact.stiffness=1e300"], &["`contact.stiffness`", "[1.2375e-1, 1.2375e11] N/m"]),
-        (&["--omega", "6.505", "--set", "contact.gap_m=1e-300"], &["`contact.gap_m`", " m "]),
-        (&["--omega", "6.505", "--set", "contact.gap1=1e300"], &["`contact.gap1`", "[1e-6, 1e6] (units of X0)"]),
-        (&["--omega", "6.505", "--set", "contact.gap2=1e-9"], &["`contact.gap2`", "(units of X0)"]),
-        (&["--omega", "6.505", "--set", "force.amplitude=1e300"], &["`force.amplitude`", "[-6e6, 6e6] N"]),
+        (
+            &["--omega", "1", "--set", "beam.c_m=0", "--set", "beam.c_k=0"],
+            &["undamped resonance", "omega = 1", "Free", "add damping"],
+        ),
+        (
+            &["--omega", "1", "--model", "sdof", "--set", "sdof.zeta=0"],
+            &["undamped resonance", "omega = 1", "Free", "add damping"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.flexural_rigidity=1e300"],
+            &[
+                "`beam.flexural_rigidity`",
+                "1e300",
+                "[2.49e-5, 2.49e7] N m^2",
+            ],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.flexural_rigidity=1e-300"],
+            &["`beam.flexural_rigidity`", "1e-300"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.density=1e-300"],
+            &["`beam.density`", "kg/m^3"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.density=1e300"],
+            &["`beam.density`", "kg/m^3"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.area=1e-300"],
+            &["`beam.area`", "m^2"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.length=1e300"],
+            &["`beam.length`", "[6.4e-4, 6.4e2] m"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.length=6.5e-7"],
+            &["`beam.length`", "[6.4e-4, 6.4e2] m"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.k_tra=1e300"],
+            &["`beam.k_tra`", "N/m"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.k_rot=1e-300"],
+            &["`beam.k_rot`", "N m/rad"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.c_k=1e300"],
+            &["`beam.c_k`", "[0, 2.975e1] s"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.c_m=1e300"],
+            &["`beam.c_m`", "1/s"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.omega0=1e300"],
+            &["`beam.omega0`", "fundamental eigenfrequency 46.1896 rad/s"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "beam.omega0=1e-3"],
+            &["`beam.omega0`", "rad/s"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "contact.stiffness=1e300"],
+            &["`contact.stiffness`", "[1.2375e-1, 1.2375e11] N/m"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "contact.gap_m=1e-300"],
+            &["`contact.gap_m`", " m "],
+        ),
+        (
+            &["--omega", "6.505", "--set", "contact.gap1=1e300"],
+            &["`contact.gap1`", "[1e-6, 1e6] (units of X0)"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "contact.gap2=1e-9"],
+            &["`contact.gap2`", "(units of X0)"],
+        ),
+        (
+            &["--omega", "6.505", "--set", "force.amplitude=1e300"],
+            &["`force.amplitude`", "[-6e6, 6e6] N"],
+        ),
         (&["--omega", "1e300"], &["`omega`", "[1e-4, 1e4]"]),
         (&["--omega", "1e-300"], &["`omega`", "[1e-4, 1e4]"]),
     ];
@@ -70,27 +137,87 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
             && !err.contains("panicked")
             && !csv.exists();
         if !ok {
-            failures.push(format!("{full:?}: exit {:?}, stderr {err:?}, stdout {} bytes", out.status.code(), out.stdout.len()));
+            failures.push(format!(
+                "{full:?}: exit {:?}, stderr {err:?}, stdout {} bytes",
+                out.status.code(),
+                out.stdout.len()
+            ));
         }
     }
     // The same undamped resonance reached by `orbit` and through a scene file.
-    let out = run(&["orbit", "--omega", "1", "--set", "beam.c_m=0", "--set", "beam.c_k=0"]);
+    let out = run(&[
+        "orbit",
+        "--omega",
+        "1",
+        "--set",
+        "beam.c_m=0",
+        "--set",
+        "beam.c_k=0",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    if !(out.status.code() == Some(2) && err.contains("undamped resonance") && out.stdout.is_empty()) {
-        failures.push(format!("orbit at resonance: exit {:?}, stderr {err:?}", out.status.code()));
+    if !(out.status.code() == Some(2)
+        && err.contains("undamped resonance")
+        && out.stdout.is_empty())
+    {
+        failures.push(format!(
+            "orbit at resonance: exit {:?}, stderr {err:?}",
+            out.status.code()
+        ));
     }
     let _ = std::fs::remove_dir_all(&dir);
-    assert!(failures.is_empty(), "{} of {} cases wrong:\n{}", failures.len(), cases.len() + 1, failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases wrong:\n{}",
+        failures.len(),
+        cases.len() + 1,
+        failures.join("\n")
+    );
 }
 
 #[test]
 fn edges_of_the_ranges_still_run() {
     // The ends of the accepted ranges must still integrate (positive controls for the limits).
-    for kv in ["contact.stiffness=1.2375e11", "beam.flexural_rigidity=2.49e7", "beam.k_tra=0.149", "beam.length=6.4e-4", "beam.c_k=29.75", "force.amplitude=6e6"] {
-        let out = run(&["simulate", "--omega", "6.505", "--periods", "2", "--json", "--set", kv]);
-        assert_eq!(out.status.code(), Some(0), "{kv}: {}", String::from_utf8_lossy(&out.stderr));
+    for kv in [
+        "contact.stiffness=1.2375e11",
+        "beam.flexural_rigidity=2.49e7",
+        "beam.k_tra=0.149",
+        "beam.length=6.4e-4",
+        "beam.c_k=29.75",
+        "force.amplitude=6e6",
+    ] {
+        let out = run(&[
+            "simulate",
+            "--omega",
+            "6.505",
+            "--periods",
+            "2",
+            "--json",
+            "--set",
+            kv,
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{kv}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     // Zero damping away from resonance is fine.
-    let out = run(&["simulate", "--omega", "6.505", "--periods", "2", "--set", "beam.c_m=0", "--set", "beam.c_k=0"]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "simulate",
+        "--omega",
+        "6.505",
+        "--periods",
+        "2",
+        "--set",
+        "beam.c_m=0",
+        "--set",
+        "beam.c_k=0",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -59,38 +59,238 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
     };
     let missing_dir = p(&dir.join("no-such-dir").join("f.svg"));
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
-        (diagram(&["--from", "6", "--to", "7", "--steps", "0"]), vec!["`steps`", "1..=1000000"]),
-        (diagram(&["--from", "0", "--to", "7", "--steps", "3"]), vec!["`from`", "a finite number > 0"]),
-        (diagram(&["--from", "6", "--to", "nan", "--steps", "3"]), vec!["`to`", "a finite number"]),
-        (diagram(&["--from", "6", "--to", "6", "--steps", "3"]), vec!["`to`", "!= from"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "3", "--keep", "0"]), vec!["`keep`", "1..=100000"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "3", "--shard", "4/3"]), vec!["`shard`", "K/N"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "3", "--shard", "x"]), vec!["`shard`", "K/N"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "3", "--threads", "0"]), vec!["`threads`", "1..=1024"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "-2"]), vec!["--steps", "invalid digit"]),
-        (diagram(&["--param", "contact.gap1", "--from", "1", "--to", "1.2", "--steps", "3"]), vec!["`omega`", "needed when param = contact.gap1"]),
-        (diagram(&["--param", "contact.gap1", "--omega", "6.5", "--from", "-1", "--to", "1.2", "--steps", "3"]), vec!["`from`", "contact.gap1"]),
-        (diagram(&["--param", "no.such", "--omega", "6.5", "--from", "1", "--to", "1.2", "--steps", "3"]), vec!["unknown key `no.such`"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "3", "--section", "space"]), vec!["--section", "impact"]),
-        (diagram(&["--from", "6", "--to", "7", "--steps", "3", "--set", "contact.gap1=0"]), vec!["`contact.gap1`", "a finite number > 0"]),
-        (s(&["diagram", "--from", "6", "--to", "7", "--steps", "2", "--svg", &missing_dir]), vec!["no-such-dir", "cannot write"]),
-        (traj(&["--omega", "0", "--periods", "2"]), vec!["`omega`", "a finite number > 0"]),
-        (traj(&["--omega", "6.5", "--periods", "0"]), vec!["`periods`", "1..=1000000"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--samples-per-period", "0"]), vec!["`samples_per_period`", "1..=100000"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--window", "1,0,0,1"]), vec!["--window", "h0 < h1"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--window", "a,b"]), vec!["--window", "four finite numbers"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--values", "1.2"]), vec!["`values`", "unless param is given"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--param", "contact.gap1"]), vec!["`values`", "1 to 16 values"]),
-        (traj(&["--omega", "6.5", "--omega", "6.6", "--periods", "2", "--param", "contact.gap1", "--values", "1.2"]), vec!["`omega`", "exactly one"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--param", "contact.gap1", "--values", "-1"]), vec!["`values`", "contact.gap1"]),
-        (traj(&["--omega", "6.5", "--periods", "2", "--plot", "polar"]), vec!["--plot", "phase"]),
+        (
+            diagram(&["--from", "6", "--to", "7", "--steps", "0"]),
+            vec!["`steps`", "1..=1000000"],
+        ),
+        (
+            diagram(&["--from", "0", "--to", "7", "--steps", "3"]),
+            vec!["`from`", "a finite number > 0"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "nan", "--steps", "3"]),
+            vec!["`to`", "a finite number"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "6", "--steps", "3"]),
+            vec!["`to`", "!= from"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--keep", "0"]),
+            vec!["`keep`", "1..=100000"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--shard", "4/3"]),
+            vec!["`shard`", "K/N"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--shard", "x"]),
+            vec!["`shard`", "K/N"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--threads", "0"]),
+            vec!["`threads`", "1..=1024"],
+        ),
+        (
+            diagram(&["--from", "6", "--to", "7", "--steps", "-2"]),
+            vec!["--steps", "invalid digit"],
+        ),
+        (
+            diagram(&[
+                "--param",
+                "contact.gap1",
+                "--from",
+                "1",
+                "--to",
+                "1.2",
+                "--steps",
+                "3",
+            ]),
+            vec!["`omega`", "needed when param = contact.gap1"],
+        ),
+        (
+            diagram(&[
+                "--param",
+                "contact.gap1",
+                "--omega",
+                "6.5",
+                "--from",
+                "-1",
+                "--to",
+                "1.2",
+                "--steps",
+                "3",
+            ]),
+            vec!["`from`", "contact.gap1"],
+        ),
+        (
+            diagram(&[
+                "--param", "no.such", "--omega", "6.5", "--from", "1", "--to", "1.2", "--steps",
+                "3",
+            ]),
+            vec!["unknown key `no.such`"],
+        ),
+        (
+            diagram(&[
+                "--from",
+                "6",
+                "--to",
+                "7",
+                "--steps",
+                "3",
+                "--section",
+                "space",
+            ]),
+            vec!["--section", "impact"],
+        ),
+        (
+            diagram(&[
+                "--from",
+                "6",
+                "--to",
+                "7",
+                "--steps",
+                "3",
+                "--set",
+                "contact.gap1=0",
+            ]),
+            vec!["`contact.gap1`", "a finite number > 0"],
+        ),
+        (
+            s(&[
+                "diagram",
+                "--from",
+                "6",
+                "--to",
+                "7",
+                "--steps",
+                "2",
+                "--svg",
+                &missing_dir,
+            ]),
+            vec!["no-such-dir", "cannot write"],
+        ),
+        (
+            traj(&["--omega", "0", "--periods", "2"]),
+            vec!["`omega`", "a finite number > 0"],
+        ),
+        (
+            traj(&["--omega", "6.5", "--periods", "0"]),
+            vec!["`periods`", "1..=1000000"],
+        ),
+        (
+            traj(&[
+                "--omega",
+                "6.5",
+                "--periods",
+                "2",
+                "--samples-per-period",
+                "0",
+            ]),
+            vec!["`samples_per_period`", "1..=100000"],
+        ),
+        (
+            traj(&["--omega", "6.5", "--periods", "2", "--window", "1,0,0,1"]),
+            vec!["--window", "h0 < h1"],
+        ),
+        (
+            traj(&["--omega", "6.5", "--periods", "2", "--window", "a,b"]),
+            vec!["--window", "four finite numbers"],
+        ),
+        (
+            traj(&["--omega", "6.5", "--periods", "2", "--values", "1.2"]),
+            vec!["`values`", "unless param is given"],
+        ),
+        (
+            traj(&[
+                "--omega",
+                "6.5",
+                "--periods",
+                "2",
+                "--param",
+                "contact.gap1",
+            ]),
+            vec!["`values`", "1 to 16 values"],
+        ),
+        (
+            traj(&[
+                "--omega",
+                "6.5",
+                "--omega",
+                "6.6",
+                "--periods",
+                "2",
+                "--param",
+                "contact.gap1",
+                "--values",
+                "1.2",
+            ]),
+            vec!["`omega`", "exactly one"],
+        ),
+        (
+            traj(&[
+                "--omega",
+                "6.5",
+                "--periods",
+                "2",
+                "--param",
+                "contact.gap1",
+                "--values",
+                "-1",
+            ]),
+            vec!["`values`", "contact.gap1"],
+        ),
+        (
+            traj(&["--omega", "6.5", "--periods", "2", "--plot", "polar"]),
+            vec!["--plot", "phase"],
+        ),
         (traj(&["--periods", "2"]), vec!["--omega"]),
-        (s(&["trajectory", "--omega", "6.5", "--periods", "2", "--csv", &missing_dir]), vec!["no-such-dir", "cannot write"]),
-        (psd(&["--omega", "-1", "--periods", "8"]), vec!["`omega`", "a finite number > 0"]),
-        (psd(&["--omega", "6.5", "--periods", "3"]), vec!["`periods`", "4..=1000000"]),
-        (psd(&["--omega", "6.5", "--periods", "8", "--samples-per-period", "1"]), vec!["`samples_per_period`", "2..=4096"]),
-        (psd(&["--omega", "6.5", "--periods", "8", "--max-frequency", "0"]), vec!["`max_frequency`", "a finite number > 0"]),
-        (psd(&["--omega", "6.5", "--periods", "8", "--set", "beam.elements=0"]), vec!["`beam.elements`", "1..=256"]),
+        (
+            s(&[
+                "trajectory",
+                "--omega",
+                "6.5",
+                "--periods",
+                "2",
+                "--csv",
+                &missing_dir,
+            ]),
+            vec!["no-such-dir", "cannot write"],
+        ),
+        (
+            psd(&["--omega", "-1", "--periods", "8"]),
+            vec!["`omega`", "a finite number > 0"],
+        ),
+        (
+            psd(&["--omega", "6.5", "--periods", "3"]),
+            vec!["`periods`", "4..=1000000"],
+        ),
+        (
+            psd(&[
+                "--omega",
+                "6.5",
+                "--periods",
+                "8",
+                "--samples-per-period",
+                "1",
+            ]),
+            vec!["`samples_per_period`", "2..=4096"],
+        ),
+        (
+            psd(&["--omega", "6.5", "--periods", "8", "--max-frequency", "0"]),
+            vec!["`max_frequency`", "a finite number > 0"],
+        ),
+        (
+            psd(&[
+                "--omega",
+                "6.5",
+                "--periods",
+                "8",
+                "--set",
+                "beam.elements=0",
+            ]),
+            vec!["`beam.elements`", "1..=256"],
+        ),
     ];
     for (args, expect) in &cases {
         let o = run(args);
@@ -101,7 +301,11 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
             assert!(err.contains(e), "args {args:?}: stderr lacks {e:?}: {err}");
         }
         assert!(!err.contains("panicked"), "args {args:?}: {err}");
-        assert!(o.stdout.is_empty(), "args {args:?}: stdout {}", String::from_utf8_lossy(&o.stdout));
+        assert!(
+            o.stdout.is_empty(),
+            "args {args:?}: stdout {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
         for f in [&svg, &csv, &out] {
             assert!(!f.exists(), "args {args:?}: {} was written", f.display());
         }
@@ -120,11 +324,43 @@ fn bad_scenes_and_run_overrides() {
         p(&f)
     };
     let cases: Vec<(String, Vec<String>, Vec<&str>)> = vec![
-        (write("a.json", r#"{"task": {"kind": "diagram", "from": 6, "to": 7, "steps": 0}}"#), vec![], vec!["`steps`"]),
-        (write("b.json", r#"{"task": {"kind": "trajectory", "omega": [], "periods": 2}}"#), vec![], vec!["`omega`", "1 to 16"]),
-        (write("c.json", r#"{"task": {"kind": "psd", "omega": 6.5, "periods": 8, "window": 1}}"#), vec![], vec!["unknown field `window`"]),
-        (write("d.json", r#"{"task": {"kind": "trajectory", "omega": [6.5], "periods": 2, "window": [0, 1, 1, 0]}}"#), vec![], vec!["`window`"]),
-        (write("e.json", r#"{"task": {"kind": "modes"}}"#), vec!["--svg".into(), p(&svg)], vec!["--svg", "not for a `modes` task"]),
+        (
+            write(
+                "a.json",
+                r#"{"task": {"kind": "diagram", "from": 6, "to": 7, "steps": 0}}"#,
+            ),
+            vec![],
+            vec!["`steps`"],
+        ),
+        (
+            write(
+                "b.json",
+                r#"{"task": {"kind": "trajectory", "omega": [], "periods": 2}}"#,
+            ),
+            vec![],
+            vec!["`omega`", "1 to 16"],
+        ),
+        (
+            write(
+                "c.json",
+                r#"{"task": {"kind": "psd", "omega": 6.5, "periods": 8, "window": 1}}"#,
+            ),
+            vec![],
+            vec!["unknown field `window`"],
+        ),
+        (
+            write(
+                "d.json",
+                r#"{"task": {"kind": "trajectory", "omega": [6.5], "periods": 2, "window": [0, 1, 1, 0]}}"#,
+            ),
+            vec![],
+            vec!["`window`"],
+        ),
+        (
+            write("e.json", r#"{"task": {"kind": "modes"}}"#),
+            vec!["--svg".into(), p(&svg)],
+            vec!["--svg", "not for a `modes` task"],
+        ),
     ];
     for (scene, extra, expect) in &cases {
         let mut args = vec!["run".to_string(), scene.clone()];
@@ -145,28 +381,78 @@ fn bad_scenes_and_run_overrides() {
 #[test]
 fn shard_and_merge_through_the_binary() {
     let dir = temp_dir("merge");
-    let base = s(&["diagram", "--from", "6.4", "--to", "6.8", "--steps", "5", "--transient", "30", "--keep", "10", "--quiet"]);
+    let base = s(&[
+        "diagram",
+        "--from",
+        "6.4",
+        "--to",
+        "6.8",
+        "--steps",
+        "5",
+        "--transient",
+        "30",
+        "--keep",
+        "10",
+        "--quiet",
+    ]);
     let go = |extra: &[String]| {
         let mut a = base.clone();
         a.extend(extra.iter().cloned());
         let o = run(&a);
-        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     };
     let whole = dir.join("whole.json");
-    go(&[String::from("--out"), p(&whole), "--threads".into(), "2".into()]);
+    go(&[
+        String::from("--out"),
+        p(&whole),
+        "--threads".into(),
+        "2".into(),
+    ]);
     let parts: Vec<PathBuf> = (1..=2).map(|k| dir.join(format!("s{k}.json"))).collect();
     for (k, f) in parts.iter().enumerate() {
-        go(&[String::from("--out"), p(f), "--shard".into(), format!("{}/2", k + 1)]);
+        go(&[
+            String::from("--out"),
+            p(f),
+            "--shard".into(),
+            format!("{}/2", k + 1),
+        ]);
     }
     let merged = dir.join("merged.json");
     let svg = dir.join("merged.svg");
-    let o = run(&[s(&["merge"]), vec![p(&parts[1]), p(&parts[0])], s(&["--out"]), vec![p(&merged)], s(&["--svg"]), vec![p(&svg)]].concat());
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(std::fs::read(&merged).expect("merged"), std::fs::read(&whole).expect("whole"));
-    assert!(std::fs::read_to_string(&svg).expect("svg").starts_with("<svg"));
+    let o = run(&[
+        s(&["merge"]),
+        vec![p(&parts[1]), p(&parts[0])],
+        s(&["--out"]),
+        vec![p(&merged)],
+        s(&["--svg"]),
+        vec![p(&svg)],
+    ]
+    .concat());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&merged).expect("merged"),
+        std::fs::read(&whole).expect("whole")
+    );
+    assert!(std::fs::read_to_string(&svg)
+        .expect("svg")
+        .starts_with("<svg"));
 
     let bad = dir.join("bad.json");
-    for files in [vec![p(&parts[0])], vec![p(&parts[0]), p(&parts[0])], vec![p(&parts[0]), p(&dir.join("none.json"))]] {
+    for files in [
+        vec![p(&parts[0])],
+        vec![p(&parts[0]), p(&parts[0])],
+        vec![p(&parts[0]), p(&dir.join("none.json"))],
+    ] {
         let o = run(&[s(&["merge"]), files.clone(), s(&["--out"]), vec![p(&bad)]].concat());
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{files:?}: {err}");
@@ -181,23 +467,65 @@ fn trajectory_and_psd_write_svg_and_csv() {
     let dir = temp_dir("ok");
     let (svg, csv) = (dir.join("t.svg"), dir.join("t.csv"));
     let o = run(&[
-        s(&["trajectory", "--omega", "6.505", "--omega", "6.51", "--periods", "2", "--transient", "20", "--window", "0.9,1.1,-60,60", "--svg"]),
+        s(&[
+            "trajectory",
+            "--omega",
+            "6.505",
+            "--omega",
+            "6.51",
+            "--periods",
+            "2",
+            "--transient",
+            "20",
+            "--window",
+            "0.9,1.1,-60,60",
+            "--svg",
+        ]),
         vec![p(&svg), "--csv".into(), p(&csv)],
     ]
     .concat());
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(std::fs::read_to_string(&svg).expect("svg").contains("<svg"));
     let text = std::fs::read_to_string(&csv).expect("csv");
     assert!(text.starts_with("curve,omega,value,tau,x,v\n"));
     assert!(text.lines().count() > 2 * 2 * 200);
     let (svg, csv) = (dir.join("p.svg"), dir.join("p.csv"));
-    let o = run(&[s(&["psd", "--omega", "6.505", "--periods", "64", "--transient", "50", "--json", "--svg"]), vec![p(&svg), "--csv".into(), p(&csv)]].concat());
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&[
+        s(&[
+            "psd",
+            "--omega",
+            "6.505",
+            "--periods",
+            "64",
+            "--transient",
+            "50",
+            "--json",
+            "--svg",
+        ]),
+        vec![p(&svg), "--csv".into(), p(&csv)],
+    ]
+    .concat());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
     // Period-one motion: the largest peak is the forcing frequency (bin width omega / 64).
     let f = r["peaks"][0]["over_omega"].as_f64().expect("peak");
     assert!((f - 1.0).abs() < 1.0 / 64.0, "peak at {f} omega");
-    let (ms, int) = (r["mean_square"].as_f64().expect("ms"), r["integrated"].as_f64().expect("int"));
+    let (ms, int) = (
+        r["mean_square"].as_f64().expect("ms"),
+        r["integrated"].as_f64().expect("int"),
+    );
     assert!((ms - int).abs() < 1e-9 * ms);
-    assert!(std::fs::read_to_string(&csv).expect("csv").starts_with("frequency,psd\n"));
+    assert!(std::fs::read_to_string(&csv)
+        .expect("csv")
+        .starts_with("frequency,psd\n"));
 }

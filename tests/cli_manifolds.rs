@@ -7,7 +7,10 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn temp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vibroimpact-cli-manifolds-{}-{test}", std::process::id()));
+    let d = std::env::temp_dir().join(format!(
+        "vibroimpact-cli-manifolds-{}-{test}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("create temp dir");
     d
@@ -18,28 +21,91 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
     let dir = temp_dir("bad");
     let sdof = ["--model", "sdof"];
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
-        (vec!["manifold", "--omega", "0"], vec!["`omega`", "a finite number > 0"]),
-        (vec!["manifold", "--omega", "-4.4"], vec!["`omega`", "a finite number > 0"]),
-        (vec!["manifold", "--omega", "nan"], vec!["`omega`", "a finite number > 0"]),
-        (vec!["manifold", "--omega", "4.4", "--length", "0"], vec!["`length`", "(0, 1000]"]),
-        (vec!["manifold", "--omega", "4.4", "--length", "-1"], vec!["`length`", "(0, 1000]"]),
-        (vec!["manifold", "--omega", "4.4", "--length", "inf"], vec!["`length`", "(0, 1000]"]),
-        (vec!["manifold", "--omega", "4.4", "--continue-from", "-1"], vec!["`continue_from`", "a finite number > 0"]),
-        (vec!["manifold", "--omega", "4.4", "--continue-from", "4.4"], vec!["`continue_from`", "other than omega"]),
-        (vec!["manifold", "--omega", "4.4", "--section", "space"], vec!["--section", "invalid value"]),
+        (
+            vec!["manifold", "--omega", "0"],
+            vec!["`omega`", "a finite number > 0"],
+        ),
+        (
+            vec!["manifold", "--omega", "-4.4"],
+            vec!["`omega`", "a finite number > 0"],
+        ),
+        (
+            vec!["manifold", "--omega", "nan"],
+            vec!["`omega`", "a finite number > 0"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--length", "0"],
+            vec!["`length`", "(0, 1000]"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--length", "-1"],
+            vec!["`length`", "(0, 1000]"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--length", "inf"],
+            vec!["`length`", "(0, 1000]"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--continue-from", "-1"],
+            vec!["`continue_from`", "a finite number > 0"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--continue-from", "4.4"],
+            vec!["`continue_from`", "other than omega"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--section", "space"],
+            vec!["--section", "invalid value"],
+        ),
         // A stable symmetric orbit is no saddle.
-        (vec!["manifold", "--omega", "4.8", "--transient", "3000"], vec!["`omega`", "a saddle with one real unstable multiplier"]),
-        (vec!["manifold", "--omega", "4.4", "--set", "sdof.beta=nan"], vec!["`sdof.beta`", "a finite number"]),
-        (vec!["basin", "--omega", "4.4", "--grid", "1"], vec!["`grid`", "2..=2000"]),
-        (vec!["basin", "--omega", "4.4", "--grid", "-5"], vec!["`grid`", "2..=2000"]),
-        (vec!["basin", "--omega", "4.4", "--grid", "5000"], vec!["`grid`", "2..=2000"]),
-        (vec!["basin", "--omega", "4.4", "--max-iter", "0"], vec!["`max_iter`", "1..=1000000"]),
-        (vec!["basin", "--omega", "4.4", "--window", "1,2,3"], vec!["`--window`", "four finite numbers"]),
-        (vec!["basin", "--omega", "4.4", "--window", "2,1,0,1"], vec!["`--window`", "h0 < h1"]),
-        (vec!["basin", "--omega", "4.4", "--window", "0,1,a,2"], vec!["`--window`", "four finite numbers"]),
-        (vec!["basin", "--omega", "4.4", "--window", "0,1,0,inf"], vec!["`--window`", "four finite numbers"]),
-        (vec!["basin", "--omega", "4.4", "--length", "-1"], vec!["`length`", "[0, 1000]"]),
-        (vec!["basin", "--omega", "0"], vec!["`omega`", "a finite number > 0"]),
+        (
+            vec!["manifold", "--omega", "4.8", "--transient", "3000"],
+            vec!["`omega`", "a saddle with one real unstable multiplier"],
+        ),
+        (
+            vec!["manifold", "--omega", "4.4", "--set", "sdof.beta=nan"],
+            vec!["`sdof.beta`", "a finite number"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--grid", "1"],
+            vec!["`grid`", "2..=2000"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--grid", "-5"],
+            vec!["`grid`", "2..=2000"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--grid", "5000"],
+            vec!["`grid`", "2..=2000"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--max-iter", "0"],
+            vec!["`max_iter`", "1..=1000000"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--window", "1,2,3"],
+            vec!["`--window`", "four finite numbers"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--window", "2,1,0,1"],
+            vec!["`--window`", "h0 < h1"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--window", "0,1,a,2"],
+            vec!["`--window`", "four finite numbers"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--window", "0,1,0,inf"],
+            vec!["`--window`", "four finite numbers"],
+        ),
+        (
+            vec!["basin", "--omega", "4.4", "--length", "-1"],
+            vec!["`length`", "[0, 1000]"],
+        ),
+        (
+            vec!["basin", "--omega", "0"],
+            vec!["`omega`", "a finite number > 0"],
+        ),
     ];
     for (i, (args, expect)) in cases.iter().enumerate() {
         let svg = dir.join(format!("case{i}.svg"));
@@ -57,30 +123,60 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
         }
         let out = cmd.output().expect("run vibroimpact");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "case {i} {args:?}: exit code; stderr: {err}");
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "case {i} {args:?}: exit code; stderr: {err}"
+        );
         assert!(out.stdout.is_empty(), "case {i} {args:?}: stdout not empty");
         for e in expect {
-            assert!(err.contains(e), "case {i} {args:?}: stderr lacks {e:?}: {err}");
+            assert!(
+                err.contains(e),
+                "case {i} {args:?}: stderr lacks {e:?}: {err}"
+            );
         }
         assert!(!err.contains("panicked"), "case {i}: {err}");
-        assert!(!svg.exists() && !csv.exists(), "case {i} {args:?}: output file written");
+        assert!(
+            !svg.exists() && !csv.exists(),
+            "case {i} {args:?}: output file written"
+        );
     }
     // The beam: basins need a 2-D section, and the beam has no inverse map for W^s.
     let svg = dir.join("beam.svg");
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact")).args(["basin", "--omega", "5.407", "--svg", &svg.to_string_lossy()]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+        .args(["basin", "--omega", "5.407", "--svg", &svg.to_string_lossy()])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("`model`") && err.contains("sdof"), "{err}");
     assert!(!svg.exists());
     let bad_scene = dir.join("scene.json");
-    std::fs::write(&bad_scene, r#"{"task": {"kind": "manifold", "omega": 5.407, "stable": true, "svg": "never.svg"}}"#).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact")).args(["run", &bad_scene.to_string_lossy()]).output().unwrap();
+    std::fs::write(
+        &bad_scene,
+        r#"{"task": {"kind": "manifold", "omega": 5.407, "stable": true, "svg": "never.svg"}}"#,
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+        .args(["run", &bad_scene.to_string_lossy()])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("`stable`") && err.contains("model = beam"), "{err}");
+    assert!(
+        err.contains("`stable`") && err.contains("model = beam"),
+        "{err}"
+    );
     let bad_scene2 = dir.join("scene2.json");
-    std::fs::write(&bad_scene2, r#"{"model": {"model": "sdof"}, "task": {"kind": "basin", "omega": 4.4, "grid": 0}}"#).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact")).args(["run", &bad_scene2.to_string_lossy()]).output().unwrap();
+    std::fs::write(
+        &bad_scene2,
+        r#"{"model": {"model": "sdof"}, "task": {"kind": "basin", "omega": 4.4, "grid": 0}}"#,
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+        .args(["run", &bad_scene2.to_string_lossy()])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("`grid`"), "{err}");
@@ -92,11 +188,34 @@ fn manifold_json_svg_csv_at_beta_41_1() {
     let svg = dir.join("m.svg");
     let csv = dir.join("m.csv");
     let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
-        .args(["manifold", "--model", "sdof", "--set", "sdof.beta=41.1", "--omega", "4.4", "--continue-from", "4.8", "--length", "3", "--json"])
-        .args(["--svg", &svg.to_string_lossy(), "--csv", &csv.to_string_lossy()])
+        .args([
+            "manifold",
+            "--model",
+            "sdof",
+            "--set",
+            "sdof.beta=41.1",
+            "--omega",
+            "4.4",
+            "--continue-from",
+            "4.8",
+            "--length",
+            "3",
+            "--json",
+        ])
+        .args([
+            "--svg",
+            &svg.to_string_lossy(),
+            "--csv",
+            &csv.to_string_lossy(),
+        ])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["homoclinic"]["found"], false);
     assert_eq!(v["curves"].as_array().unwrap().len(), 4);

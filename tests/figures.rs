@@ -4,7 +4,9 @@
 
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
-use vibroimpact::scene::figures::{detect_period, merge_diagrams, psd, run_diagram, DiagramDoc, DiagramTask, Shard};
+use vibroimpact::scene::figures::{
+    detect_period, merge_diagrams, psd, run_diagram, DiagramDoc, DiagramTask, Shard,
+};
 
 fn task(from: f64, to: f64, steps: usize) -> DiagramTask {
     DiagramTask {
@@ -52,8 +54,16 @@ fn merged_shards_equal_the_unsharded_sweep_bit_for_bit() {
         let merged = merge_diagrams(&parts).expect("merge");
         assert_eq!(json(&merged), json(&whole), "section {section:?}");
         for (a, b) in merged.points.iter().zip(&whole.points) {
-            assert!(a.v.iter().zip(&b.v).all(|(x, y)| x.to_bits() == y.to_bits()));
-            assert!(a.x.iter().zip(&b.x).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(a
+                .v
+                .iter()
+                .zip(&b.v)
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(a
+                .x
+                .iter()
+                .zip(&b.x)
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
         }
         // A missing shard, a duplicated shard and a shard of another sweep are refused.
         assert!(merge_diagrams(&parts[..2]).is_err());
@@ -99,7 +109,11 @@ fn period_one_orbit_is_detected_at_6_505() {
     let p = &d.points[0];
     let per = p.period.expect("periodic");
     assert_eq!((per.iterates, per.forcing_periods), (1, 1));
-    assert!((p.v[19] - 38.59949797052372).abs() < 1e-6, "v = {}", p.v[19]);
+    assert!(
+        (p.v[19] - 38.59949797052372).abs() < 1e-6,
+        "v = {}",
+        p.v[19]
+    );
 }
 
 #[test]
@@ -109,7 +123,11 @@ fn period_detector_on_synthetic_sequences() {
     let taus: Vec<f64> = (0..40).map(|i| i as f64 * 7.0 / 3.0).collect();
     let p = detect_period(&v, &[], &taus, tp, 1e-6).expect("period 3");
     assert_eq!((p.iterates, p.forcing_periods), (3, 7));
-    let noisy: Vec<f64> = v.iter().enumerate().map(|(i, a)| a + 1e-3 * (i as f64).sin()).collect();
+    let noisy: Vec<f64> = v
+        .iter()
+        .enumerate()
+        .map(|(i, a)| a + 1e-3 * (i as f64).sin())
+        .collect();
     assert!(detect_period(&noisy, &[], &taus, tp, 1e-6).is_none());
 }
 
@@ -141,14 +159,22 @@ fn psd_of_a_sum_of_sines() {
     // Parseval, exact by construction of the normalization (round-off of an FFT of 16k points).
     assert!((p.integrated - p.mean_square).abs() < 1e-12 * p.mean_square);
     let k_of = |nu: f64| (nu / p.dnu).round() as usize;
-    let peak = (1..p.power.len()).max_by(|&i, &j| p.power[i].total_cmp(&p.power[j])).expect("bins");
+    let peak = (1..p.power.len())
+        .max_by(|&i, &j| p.power[i].total_cmp(&p.power[j]))
+        .expect("bins");
     assert_eq!(peak, k_of(nu1));
     for (nu, a) in [(nu1, a1), (nu2, a2)] {
         let k = k_of(nu);
-        let local = (k - 3..=k + 3).max_by(|&i, &j| p.power[i].total_cmp(&p.power[j])).expect("bins");
+        let local = (k - 3..=k + 3)
+            .max_by(|&i, &j| p.power[i].total_cmp(&p.power[j]))
+            .expect("bins");
         assert!((p.frequency[local] - nu).abs() <= 0.5 * p.dnu);
         let power: f64 = p.power[k - 2..=k + 2].iter().sum::<f64>() * p.dnu;
-        assert!((power - a * a / 2.0).abs() < 1e-9 * a * a, "power at {nu}: {power} vs {}", a * a / 2.0);
+        assert!(
+            (power - a * a / 2.0).abs() < 1e-9 * a * a,
+            "power at {nu}: {power} vs {}",
+            a * a / 2.0
+        );
     }
     // Total power: A1^2/2 + A2^2/2 (the mean is removed).
     assert!((p.mean_square - (a1 * a1 + a2 * a2) / 2.0).abs() < 1e-9);
@@ -169,8 +195,13 @@ fn paper_scenes_parse_and_validate() {
             continue;
         }
         let name = path.to_string_lossy().into_owned();
-        let sc = vibroimpact::scene::Scene::from_file(&name).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(sc.description.starts_with("Paper Fig.") || sc.description.starts_with("Our equivalent of paper Fig."), "{name}");
+        let sc =
+            vibroimpact::scene::Scene::from_file(&name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            sc.description.starts_with("Paper Fig.")
+                || sc.description.starts_with("Our equivalent of paper Fig."),
+            "{name}"
+        );
         n += 1;
     }
     assert!(n >= 25, "{n} scenes");

@@ -15,7 +15,10 @@ use vibroimpact::model::{ModelConfig, ModelKind};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 
 fn cases() -> u32 {
-    std::env::var("VI_PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(24)
+    std::env::var("VI_PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(24)
 }
 
 /// The switch signature of one map application: (site, kind) of every contact switch.
@@ -25,7 +28,8 @@ type Signature = Vec<(u8, EventKind)>;
 fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signature)> {
     let mut st = map.state_from(u, 0)?;
     let mut sig = Vec::new();
-    map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind))).ok()?;
+    map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind)))
+        .ok()?;
     let mut c = map.coords(&st);
     if map.kind() == SectionKind::Impact {
         c[0] = st.time.tau(map.period());
@@ -33,12 +37,20 @@ fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signa
     Some((c, sig))
 }
 
-fn check(cfg: ModelConfig, omega: f64, kind: SectionKind, start: State) -> Result<(), TestCaseError> {
+fn check(
+    cfg: ModelConfig,
+    omega: f64,
+    kind: SectionKind,
+    start: State,
+) -> Result<(), TestCaseError> {
     let sys = cfg.build().unwrap();
     let mut map = PoincareMap::new(&sys, omega, kind).unwrap();
     map.max_periods = 50;
     let mut st = start;
-    prop_assume!(map.to_section(&mut st).is_ok(), "no impact within 50 periods");
+    prop_assume!(
+        map.to_section(&mut st).is_ok(),
+        "no impact within 50 periods"
+    );
     let u = map.coords(&st);
     let mut s0 = map.state_from(&u, st.time.period).unwrap();
     let it = map.iterate(&mut s0, 1, true, |_| {});
@@ -67,27 +79,48 @@ fn check(cfg: ModelConfig, omega: f64, kind: SectionKind, start: State) -> Resul
             up[c] += h;
             um[c] -= h;
             let (ap, am) = (apply(&mut map, &up), apply(&mut map, &um));
-            prop_assume!(ap.is_some() && am.is_some(), "a perturbed point leaves the section");
-            let (Some((fp, sp)), Some((fm, sm))) = (ap, am) else { unreachable!() };
+            prop_assume!(
+                ap.is_some() && am.is_some(),
+                "a perturbed point leaves the section"
+            );
+            let (Some((fp, sp)), Some((fm, sm))) = (ap, am) else {
+                unreachable!()
+            };
             prop_assume!(sp == sig0 && sm == sig0, "grazing within the perturbation");
             cols.push((fp - fm) / (2.0 * h));
         }
         let rich = (&cols[1] * 16.0 - &cols[0]) / 15.0;
-        prop_assume!((&cols[1] - &cols[0]).amax() < 1e-3 * scale, "finite differences not converged");
+        prop_assume!(
+            (&cols[1] - &cols[0]).amax() < 1e-3 * scale,
+            "finite differences not converged"
+        );
         let err = (&rich - j.column(c)).amax() / scale;
         worst = worst.max(err);
     }
     if std::env::var_os("VI_VERBOSE").is_some() {
         eprintln!("{kind:?} omega {omega:.3}: |J| = {scale:.3e}, max relative error {worst:.2e}");
     }
-    prop_assert!(worst < 1e-6, "max relative error {worst:e} (|J| = {scale:e})");
+    prop_assert!(
+        worst < 1e-6,
+        "max relative error {worst:e} (|J| = {scale:e})"
+    );
     Ok(())
 }
 
 fn state(sys_n: usize, t: f64, vals: &[f64], amp: f64) -> (Time, Vec<f64>, Vec<f64>) {
     let x = vals[..sys_n].iter().map(|v| v * amp).collect();
-    let v = vals[sys_n..2 * sys_n].iter().map(|v| v * amp * 5.0).collect();
-    (Time { period: 0, phase: t }, x, v)
+    let v = vals[sys_n..2 * sys_n]
+        .iter()
+        .map(|v| v * amp * 5.0)
+        .collect();
+    (
+        Time {
+            period: 0,
+            phase: t,
+        },
+        x,
+        v,
+    )
 }
 
 proptest! {

@@ -27,11 +27,22 @@ fn run(sys: &System, omega: f64, y0: &[f64], t0: Time, horizon: f64) -> (Vec<Eve
 /// is kept at tau = 4, where the amplification stays below ~1e4.
 const HORIZON: f64 = 4.0;
 
-fn check_mirror(cfg: ModelConfig, omega: f64, y0: Vec<f64>, phase_frac: f64) -> Result<(), TestCaseError> {
+fn check_mirror(
+    cfg: ModelConfig,
+    omega: f64,
+    y0: Vec<f64>,
+    phase_frac: f64,
+) -> Result<(), TestCaseError> {
     let sys = cfg.build().unwrap();
     let tp = std::f64::consts::TAU / omega;
-    let t0 = Time { period: 0, phase: phase_frac * 0.5 * tp };
-    let t1 = Time { period: 0, phase: t0.phase + 0.5 * tp };
+    let t0 = Time {
+        period: 0,
+        phase: phase_frac * 0.5 * tp,
+    };
+    let t1 = Time {
+        period: 0,
+        phase: t0.phase + 0.5 * tp,
+    };
     let ym: Vec<f64> = y0.iter().map(|v| -v).collect();
     let (ea, sa) = run(&sys, omega, &y0, t0, HORIZON);
     let (eb, sb) = run(&sys, omega, &ym, t1, HORIZON);
@@ -39,12 +50,28 @@ fn check_mirror(cfg: ModelConfig, omega: f64, y0: Vec<f64>, phase_frac: f64) -> 
     for (a, b) in ea.iter().zip(&eb) {
         prop_assert_eq!(a.site, 3 - b.site);
         prop_assert_eq!(a.kind, b.kind);
-        prop_assert!((a.tau + 0.5 * tp - b.tau).abs() < 1e-9 * (1.0 + a.tau.abs()), "tau {} vs {}", a.tau, b.tau);
-        prop_assert!((a.v + b.v).abs() < 1e-9 * (1.0 + a.v.abs()), "v {} vs {}", a.v, b.v);
+        prop_assert!(
+            (a.tau + 0.5 * tp - b.tau).abs() < 1e-9 * (1.0 + a.tau.abs()),
+            "tau {} vs {}",
+            a.tau,
+            b.tau
+        );
+        prop_assert!(
+            (a.v + b.v).abs() < 1e-9 * (1.0 + a.v.abs()),
+            "v {} vs {}",
+            a.v,
+            b.v
+        );
     }
     let scale = sa.y.amax().max(1.0);
     for i in 0..sa.y.len() {
-        prop_assert!((sa.y[i] + sb.y[i]).abs() < 1e-9 * scale, "y[{}] {} vs {}", i, sa.y[i], sb.y[i]);
+        prop_assert!(
+            (sa.y[i] + sb.y[i]).abs() < 1e-9 * scale,
+            "y[{}] {} vs {}",
+            i,
+            sa.y[i],
+            sb.y[i]
+        );
     }
     Ok(())
 }

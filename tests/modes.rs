@@ -15,7 +15,10 @@
 use vibroimpact::model::{modes, BeamConfig};
 
 fn fe(elements: usize) -> Vec<f64> {
-    let b = BeamConfig { elements, ..BeamConfig::default() };
+    let b = BeamConfig {
+        elements,
+        ..BeamConfig::default()
+    };
     modes::beam_eigenfrequencies(&b).unwrap()
 }
 
@@ -31,7 +34,11 @@ fn continuous_fundamental_is_46_1885() {
     let c = modes::continuous_eigenfrequencies(&BeamConfig::default(), 4);
     assert_eq!(c.len(), 4);
     // DESIGN.md: continuous 46.1885 rad/s.
-    assert!((c[0] - 46.1885).abs() < 5e-5, "continuous omega1 = {}", c[0]);
+    assert!(
+        (c[0] - 46.1885).abs() < 5e-5,
+        "continuous omega1 = {}",
+        c[0]
+    );
     // The roots are ordered and distinct.
     assert!(c.windows(2).all(|p| p[1] > p[0] * 1.5));
 }
@@ -44,18 +51,39 @@ fn fe_converges_to_the_continuous_beam_at_fourth_order() {
         .iter()
         .map(|&n| {
             let w = fe(n);
-            (0..4).map(|i| if i < w.len() { (w[i] - exact[i]).abs() / exact[i] } else { f64::NAN }).collect()
+            (0..4)
+                .map(|i| {
+                    if i < w.len() {
+                        (w[i] - exact[i]).abs() / exact[i]
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect()
         })
         .collect();
     println!("relative error of FE eigenfrequencies vs the continuous beam");
-    println!("{:>9} {:>12} {:>12} {:>12} {:>12}", "elements", "mode 1", "mode 2", "mode 3", "mode 4");
+    println!(
+        "{:>9} {:>12} {:>12} {:>12} {:>12}",
+        "elements", "mode 1", "mode 2", "mode 3", "mode 4"
+    );
     for (n, e) in meshes.iter().zip(&errs) {
-        println!("{:>9} {:>12.3e} {:>12.3e} {:>12.3e} {:>12.3e}", n, e[0], e[1], e[2], e[3]);
+        println!(
+            "{:>9} {:>12.3e} {:>12.3e} {:>12.3e} {:>12.3e}",
+            n, e[0], e[1], e[2], e[3]
+        );
     }
     println!("observed convergence rate log2(e_h / e_h/2):");
     for k in 1..meshes.len() {
-        let rates: Vec<String> = (0..4).map(|i| format!("{:6.2}", (errs[k - 1][i] / errs[k][i]).log2())).collect();
-        println!("{:>4} -> {:>3}: {}", meshes[k - 1], meshes[k], rates.join(" "));
+        let rates: Vec<String> = (0..4)
+            .map(|i| format!("{:6.2}", (errs[k - 1][i] / errs[k][i]).log2()))
+            .collect();
+        println!(
+            "{:>4} -> {:>3}: {}",
+            meshes[k - 1],
+            meshes[k],
+            rates.join(" ")
+        );
     }
     for (i, e) in errs[4].iter().enumerate().take(2) {
         assert!(*e < 1e-6, "mode {} at 32 elements: {e:e}", i + 1);
@@ -70,7 +98,13 @@ fn fe_converges_to_the_continuous_beam_at_fourth_order() {
         for i in 0..4 {
             let beta = (exact[i] * (b.density * b.area / b.flexural_rigidity).sqrt()).sqrt();
             let bound = (beta * h).powi(4) / 1440.0;
-            assert!(errs[k][i] < bound, "mode {} at {n} elements: {:e} > {:e}", i + 1, errs[k][i], bound);
+            assert!(
+                errs[k][i] < bound,
+                "mode {} at {n} elements: {:e} > {:e}",
+                i + 1,
+                errs[k][i],
+                bound
+            );
         }
     }
     // Fourth-order rate on mode 1 and 2 between 8 and 16 elements (before round-off floors it).

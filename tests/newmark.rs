@@ -38,7 +38,8 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::cell::{Cell, RefCell};
 use vibroimpact::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Step, Time,
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Step,
+    Time,
 };
 use vibroimpact::model::{ModelConfig, ModelKind, System};
 use vibroimpact::scene::apply_set;
@@ -79,7 +80,10 @@ const ENERGY_TOL: f64 = 1e-13;
 fn events<I: Integrator>(integ: &mut I, sys: &System, periods: u64) -> Vec<Event> {
     let mut state = State::at_rest(sys);
     let mut ev = Vec::new();
-    run_until(integ, &mut state, Time::period_start(periods), |e, _| ev.push(*e)).expect("integration");
+    run_until(integ, &mut state, Time::period_start(periods), |e, _| {
+        ev.push(*e)
+    })
+    .expect("integration");
     ev
 }
 
@@ -93,7 +97,11 @@ enum Level {
 /// the levels.
 fn switch_time_convergence(name: &str, sys: &System, omega: f64, periods: u64) -> Vec<Level> {
     let t = std::f64::consts::TAU / omega;
-    let reference = events(&mut ExactIntegrator::new(sys, omega).expect("exact"), sys, periods);
+    let reference = events(
+        &mut ExactIntegrator::new(sys, omega).expect("exact"),
+        sys,
+        periods,
+    );
     assert!(
         reference.len() >= 10,
         "{name}: too few contact switches ({}) to measure anything",
@@ -121,7 +129,11 @@ fn switch_time_convergence(name: &str, sys: &System, omega: f64, periods: u64) -
             got.get(i)
                 .is_none_or(|a| (a.site, a.kind) != (reference[i].site, reference[i].kind))
         });
-        let errs: Vec<f64> = got.iter().zip(&reference).map(|(a, b)| (a.tau - b.tau).abs()).collect();
+        let errs: Vec<f64> = got
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a.tau - b.tau).abs())
+            .collect();
         let level = match first_diff {
             None => {
                 let (at, err) = errs
@@ -241,11 +253,17 @@ impl Model {
 
 fn model_strategy() -> impl Strategy<Value = Model> {
     prop_oneof![
-        (0.0..=0.2f64, 2.0..=500.0f64, 0.5..=60.0f64).prop_map(|(zeta, w2, beta)| Model::Sdof { zeta, w2, beta }),
-        (0.0..=5.0f64, 0.0..=5.0f64, -2.0..=2.0f64).prop_map(|(cm_factor, ck_factor, lg)| Model::Beam {
-            cm_factor,
-            ck_factor,
-            kc_factor: 10f64.powf(lg)
+        (0.0..=0.2f64, 2.0..=500.0f64, 0.5..=60.0f64).prop_map(|(zeta, w2, beta)| Model::Sdof {
+            zeta,
+            w2,
+            beta
+        }),
+        (0.0..=5.0f64, 0.0..=5.0f64, -2.0..=2.0f64).prop_map(|(cm_factor, ck_factor, lg)| {
+            Model::Beam {
+                cm_factor,
+                ck_factor,
+                kc_factor: 10f64.powf(lg),
+            }
         }),
     ]
 }
@@ -271,14 +289,16 @@ fn case_strategy() -> impl Strategy<Value = Case> {
         -3.0..=0.5f64,
         -3.0..=1.3f64,
     )
-        .prop_map(|(model, omega, log_frac, unit, log_amp_x, log_amp_v)| Case {
-            model,
-            omega,
-            log_frac,
-            unit,
-            log_amp_x,
-            log_amp_v,
-        })
+        .prop_map(
+            |(model, omega, log_frac, unit, log_amp_x, log_amp_v)| Case {
+                model,
+                omega,
+                log_frac,
+                unit,
+                log_amp_x,
+                log_amp_v,
+            },
+        )
 }
 
 /// `sum_i |a_i| sum_j |m_ij| |b_j|`.
@@ -321,7 +341,10 @@ fn every_newmark_step_satisfies_the_discrete_energy_balance() {
         let sys = case.model.build();
         let n = sys.mass.nrows();
         let dtau = std::f64::consts::TAU / case.omega * 10f64.powf(case.log_frac);
-        let x: Vec<f64> = case.unit[..n].iter().map(|u| u * 10f64.powf(case.log_amp_x)).collect();
+        let x: Vec<f64> = case.unit[..n]
+            .iter()
+            .map(|u| u * 10f64.powf(case.log_amp_x))
+            .collect();
         let v: Vec<f64> = case.unit[10..10 + n]
             .iter()
             .map(|u| u * 10f64.powf(case.log_amp_v))
@@ -388,11 +411,21 @@ fn energy_balance_with_large_force_and_small_state() {
         let (mut worst, mut worst_scale) = (0.0f64, 0.0f64);
         for k in 0..50 {
             let x = x0 * (1.0 + 0.013 * k as f64);
-            let mut state = State::new(&sys, Time { period: 0, phase: 0.3 }, &[x], &[0.0]);
+            let mut state = State::new(
+                &sys,
+                Time {
+                    period: 0,
+                    phase: 0.3,
+                },
+                &[x],
+                &[0.0],
+            );
             let y0: Vec<f64> = state.y.iter().copied().collect();
             let mut integ = NewmarkIntegrator::new(&sys, 5.0, dtau).expect("newmark");
             integ.record_energy(true);
-            integ.step(&mut state, Time::period_start(10)).expect("newmark step");
+            integ
+                .step(&mut state, Time::period_start(10))
+                .expect("newmark step");
             let e = integ.last_energy().expect("energy recorded");
             let y1: Vec<f64> = state.y.iter().copied().collect();
             let mag = roundoff_magnitude(&sys, e.scale, &y0, &y1);

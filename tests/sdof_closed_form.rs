@@ -28,9 +28,18 @@ struct OracleEvent {
 /// Distance to the threshold(s) of `st`: positive inside the state.
 fn dist(st: ContactState, x: f64, c: &ContactConfig) -> [(f64, ContactState); 2] {
     match st {
-        ContactState::Free => [(c.gap1 - x, ContactState::Site1), (x + c.gap2, ContactState::Site2)],
-        ContactState::Site1 => [(x - c.gap1, ContactState::Free), (f64::INFINITY, ContactState::Free)],
-        ContactState::Site2 => [(-c.gap2 - x, ContactState::Free), (f64::INFINITY, ContactState::Free)],
+        ContactState::Free => [
+            (c.gap1 - x, ContactState::Site1),
+            (x + c.gap2, ContactState::Site2),
+        ],
+        ContactState::Site1 => [
+            (x - c.gap1, ContactState::Free),
+            (f64::INFINITY, ContactState::Free),
+        ],
+        ContactState::Site2 => [
+            (-c.gap2 - x, ContactState::Free),
+            (f64::INFINITY, ContactState::Free),
+        ],
     }
 }
 
@@ -52,7 +61,14 @@ fn bisect(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
 
 /// Chain the closed-form pieces from rest up to `tau_end`.
 fn oracle(s: &SdofConfig, c: &ContactConfig, omega: f64, tau_end: f64) -> Vec<OracleEvent> {
-    oracle_from(s, c, omega, (0.0, 0.0, 0.0, ContactState::Free), tau_end, usize::MAX)
+    oracle_from(
+        s,
+        c,
+        omega,
+        (0.0, 0.0, 0.0, ContactState::Free),
+        tau_end,
+        usize::MAX,
+    )
 }
 
 /// Chain the closed-form pieces from `(tau0, x0, v0, state)` up to `tau_end` or `max_events`.
@@ -98,7 +114,13 @@ fn oracle_from(
                         (ContactState::Free, s2) => (s2.site(), true),
                         (s1, _) => (s1.site(), false),
                     };
-                    events.push(OracleEvent { tau: t, site, enter, x, v });
+                    events.push(OracleEvent {
+                        tau: t,
+                        site,
+                        enter,
+                        x,
+                        v,
+                    });
                     if events.len() >= max_events {
                         break 'pieces;
                     }
@@ -118,14 +140,33 @@ fn oracle_from(
     events
 }
 
-fn run_ours(s: SdofConfig, c: ContactConfig, omega: f64, periods: u64) -> Vec<vibroimpact::integrate::Event> {
-    let cfg = ModelConfig { model: ModelKind::Sdof, sdof: s, contact: c, ..ModelConfig::default() };
+fn run_ours(
+    s: SdofConfig,
+    c: ContactConfig,
+    omega: f64,
+    periods: u64,
+) -> Vec<vibroimpact::integrate::Event> {
+    let cfg = ModelConfig {
+        model: ModelKind::Sdof,
+        sdof: s,
+        contact: c,
+        ..ModelConfig::default()
+    };
     let sys = cfg.build().unwrap();
     let mut integ = ExactIntegrator::new(&sys, omega).unwrap();
     let mut state = State::at_rest(&sys);
     let mut ours = Vec::new();
-    run_until(&mut integ, &mut state, Time::period_start(periods), |e, _| ours.push(*e)).unwrap();
-    assert!(!ours.is_empty(), "no contact at all (the case tests nothing)");
+    run_until(
+        &mut integ,
+        &mut state,
+        Time::period_start(periods),
+        |e, _| ours.push(*e),
+    )
+    .unwrap();
+    assert!(
+        !ours.is_empty(),
+        "no contact at all (the case tests nothing)"
+    );
     ours
 }
 
@@ -148,10 +189,19 @@ fn compare(name: &str, s: SdofConfig, c: ContactConfig, omega: f64, periods: u64
     let (mut dt, mut dv) = (0.0f64, 0.0f64);
     for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
         assert_eq!(a.site, b.site, "{name}: event {k} site");
-        assert_eq!(a.kind == EventKind::Enter, b.enter, "{name}: event {k} kind");
+        assert_eq!(
+            a.kind == EventKind::Enter,
+            b.enter,
+            "{name}: event {k} kind"
+        );
         dt = dt.max((a.tau - b.tau).abs());
         dv = dv.max((a.v - b.v).abs() / b.v.abs().max(1.0));
-        assert!((a.x - b.x).abs() < 1e-10, "{name}: event {k} x {} vs {}", a.x, b.x);
+        assert!(
+            (a.x - b.x).abs() < 1e-10,
+            "{name}: event {k} x {} vs {}",
+            a.x,
+            b.x
+        );
     }
     println!("global    {name:<30} omega {omega:<6} events {:>5}  max|dtau| {dt:.2e}  max|dv|/max(1,|v|) {dv:.2e}", ours.len());
     assert!(dt < 1e-10, "{name}: switch times differ by {dt:e}");
@@ -170,9 +220,17 @@ fn compare_pieces(name: &str, s: SdofConfig, c: ContactConfig, omega: f64, perio
     let mut start = (0.0, 0.0, 0.0, ContactState::Free);
     for (k, a) in ours.iter().enumerate() {
         let next = oracle_from(&s, &c, omega, start, a.tau + 1.0, 1);
-        assert_eq!(next.len(), 1, "{name}: oracle finds no switch after event {k}");
+        assert_eq!(
+            next.len(),
+            1,
+            "{name}: oracle finds no switch after event {k}"
+        );
         let b = next[0];
-        assert_eq!((a.site, a.kind == EventKind::Enter), (b.site, b.enter), "{name}: event {k} kind");
+        assert_eq!(
+            (a.site, a.kind == EventKind::Enter),
+            (b.site, b.enter),
+            "{name}: event {k} kind"
+        );
         dt = dt.max((a.tau - b.tau).abs());
         dv = dv.max((a.v - b.v).abs() / b.v.abs().max(1.0));
         start = (a.tau, a.x, a.v, state_after(a));
@@ -199,19 +257,41 @@ fn paper_parameters_symmetric_gaps() {
 
 #[test]
 fn off_paper_parameters() {
-    let s = SdofConfig { zeta: 0.02, w2: 50.0, beta: 7.0 };
+    let s = SdofConfig {
+        zeta: 0.02,
+        w2: 50.0,
+        beta: 7.0,
+    };
     // Chaotic at omega = 2.3: the global comparison with the oracle agrees to 5e-12 for the
     // first 80 switches (tau < 48), then the difference grows tenfold per ~10 tau (measured:
     // 1.8e-10 at tau 61, 3.9e-7 at tau 84, O(1) at tau 159): a positive Lyapunov exponent,
     // so only the piecewise comparison is meaningful over 100 periods.
-    compare_pieces("zeta .02, w2 50, beta 7", s, ContactConfig::default(), 2.3, 100);
-    let s = SdofConfig { zeta: 0.01, w2: 10.0, beta: 3.0 };
-    let c = ContactConfig { gap1: 1.2, gap2: 0.8, ..ContactConfig::default() };
+    compare_pieces(
+        "zeta .02, w2 50, beta 7",
+        s,
+        ContactConfig::default(),
+        2.3,
+        100,
+    );
+    let s = SdofConfig {
+        zeta: 0.01,
+        w2: 10.0,
+        beta: 3.0,
+    };
+    let c = ContactConfig {
+        gap1: 1.2,
+        gap2: 0.8,
+        ..ContactConfig::default()
+    };
     // Sensitive too (the global difference reaches 8e-10 by 100 periods): piecewise only.
     compare_pieces("asymmetric gaps 1.2 / 0.8", s, c, 1.7, 100);
     // With more damping the motion settles on a periodic orbit, and the whole sequence from
     // rest must agree.
-    let s = SdofConfig { zeta: 0.05, w2: 10.0, beta: 3.0 };
+    let s = SdofConfig {
+        zeta: 0.05,
+        w2: 10.0,
+        beta: 3.0,
+    };
     compare("asym. gaps, zeta 0.05", s, c, 1.7, 100);
     compare_pieces("asym. gaps, zeta 0.05", s, c, 1.7, 100);
 }
@@ -224,10 +304,17 @@ fn near_grazing() {
     let (zeta, omega) = (0.05f64, 0.8f64);
     let amp1 = 1.0 / ((1.0 - omega * omega).powi(2) + (2.0 * zeta * omega).powi(2)).sqrt();
     for overshoot in [1e-4, 1e-6, 1e-8] {
-        let s = SdofConfig { zeta, w2: 132.7414, beta: (1.0 + overshoot) / amp1 };
+        let s = SdofConfig {
+            zeta,
+            w2: 132.7414,
+            beta: (1.0 + overshoot) / amp1,
+        };
         let name = format!("near grazing ({overshoot:e} overshoot)");
         let n = compare(&name, s, ContactConfig::default(), omega, 100);
         compare_pieces(&name, s, ContactConfig::default(), omega, 100);
-        assert!(n > 100, "the near-grazing case must keep touching: {n} events");
+        assert!(
+            n > 100,
+            "the near-grazing case must keep touching: {n} events"
+        );
     }
 }

@@ -13,11 +13,16 @@ use serde_json::json;
 use vibroimpact::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};
 use vibroimpact::integrate::State;
 use vibroimpact::model::{ModelConfig, ModelKind};
-use vibroimpact::orbit::{eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit};
+use vibroimpact::orbit::{
+    eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit,
+};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 
 fn sdof(beta: f64) -> ModelConfig {
-    let mut c = ModelConfig { model: ModelKind::Sdof, ..ModelConfig::default() };
+    let mut c = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     c.sdof.beta = beta;
     c
 }
@@ -62,7 +67,11 @@ fn symmetry_breaking_near_4_6215_on_both_sections() {
     let mut found = Vec::new();
     for section in [SectionKind::Impact, SectionKind::Stroboscopic] {
         let b = symmetric_branch(&sdof(51.0997), section);
-        let sb: Vec<_> = b.bifurcations.iter().filter(|x| x.kind == BifurcationKind::SymmetryBreaking).collect();
+        let sb: Vec<_> = b
+            .bifurcations
+            .iter()
+            .filter(|x| x.kind == BifurcationKind::SymmetryBreaking)
+            .collect();
         assert_eq!(sb.len(), 1, "{section:?}: {:?}", b.bifurcations);
         let w = sb[0].param;
         // The critical multiplier is +1 (to the bisection's resolution).
@@ -102,8 +111,19 @@ fn triple(beta: f64) -> Triple {
     s.locate = false;
     let b = continue_branch(&cfg, 4.8, &g8, &s).unwrap();
     let last = b.points.last().unwrap();
-    assert!((last.param - 4.4).abs() < 1e-9 && last.symmetric, "beta {beta}: the symmetric branch must reach 4.4: {} {}", last.param, last.symmetric);
-    let (saddle, _) = solve(&mut map, last.start.as_ref().unwrap(), 1, &NewtonSettings::default()).unwrap();
+    assert!(
+        (last.param - 4.4).abs() < 1e-9 && last.symmetric,
+        "beta {beta}: the symmetric branch must reach 4.4: {} {}",
+        last.param,
+        last.symmetric
+    );
+    let (saddle, _) = solve(
+        &mut map,
+        last.start.as_ref().unwrap(),
+        1,
+        &NewtonSettings::default(),
+    )
+    .unwrap();
     assert!((saddle.start.time.phase - 0.0).is_finite());
     // Unstable eigenvector of the saddle, in the impact section's coordinates.
     let j = &saddle.jacobian;
@@ -120,7 +140,9 @@ fn triple(beta: f64) -> Triple {
     'search: for d in [1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0] {
         for sign in [1.0, -1.0] {
             let u = &saddle.coords + &v * (d * sign);
-            let Some(g) = map.state_from(&u, 0) else { continue };
+            let Some(g) = map.state_from(&u, 0) else {
+                continue;
+            };
             if let Ok((o, _)) = solve(&mut map, &g, 1, &NewtonSettings::default()) {
                 if o.stable() && !o.symmetric {
                     foci.push(o);
@@ -129,11 +151,18 @@ fn triple(beta: f64) -> Triple {
             }
         }
     }
-    assert!(!foci.is_empty(), "beta {beta}: no focus found by branch switching");
+    assert!(
+        !foci.is_empty(),
+        "beta {beta}: no focus found by branch switching"
+    );
     let focus = foci.remove(0);
     let m = mirror_start(&mut map, &focus).unwrap();
     let (mirror, _) = solve(&mut map, &m, 1, &NewtonSettings::default()).unwrap();
-    Triple { saddle, focus, mirror }
+    Triple {
+        saddle,
+        focus,
+        mirror,
+    }
 }
 
 #[test]
@@ -149,13 +178,27 @@ fn saddle_and_two_foci_at_omega_4_4() {
             t.focus.spectral_radius(),
             t.mirror.section_velocities
         );
-        assert!(t.saddle.symmetric && !t.saddle.stable(), "beta {beta}: the symmetric orbit is a saddle");
+        assert!(
+            t.saddle.symmetric && !t.saddle.stable(),
+            "beta {beta}: the symmetric orbit is a saddle"
+        );
         // One unstable real multiplier (a saddle of the 2-D map).
-        let outside: Vec<_> = t.saddle.multipliers.iter().filter(|m| m.norm() > 1.0).collect();
+        let outside: Vec<_> = t
+            .saddle
+            .multipliers
+            .iter()
+            .filter(|m| m.norm() > 1.0)
+            .collect();
         assert_eq!(outside.len(), 1, "beta {beta}: {:?}", t.saddle.multipliers);
         assert!(outside[0].im == 0.0 && outside[0].re > 1.0);
-        assert!(!t.focus.symmetric && t.focus.stable(), "beta {beta}: the asymmetric orbit is a stable focus");
-        assert!(t.focus.multipliers[0].im != 0.0, "a focus has a complex pair");
+        assert!(
+            !t.focus.symmetric && t.focus.stable(),
+            "beta {beta}: the asymmetric orbit is a stable focus"
+        );
+        assert!(
+            t.focus.multipliers[0].im != 0.0,
+            "a focus has a complex pair"
+        );
         assert!(t.mirror.stable() && !t.mirror.symmetric);
         // The mirror orbit has the focus's site-2 impacts on site 1 and vice versa.
         assert!((t.mirror.section_velocities[0] + t.focus.site2_velocities[0]).abs() < 1e-8);
@@ -166,8 +209,14 @@ fn saddle_and_two_foci_at_omega_4_4() {
         // has |mu| = exp(-zeta T).
         let det = (-2.0 * 0.005 * std::f64::consts::TAU / 4.4f64).exp();
         let prod = t.saddle.multipliers[0] * t.saddle.multipliers[1];
-        assert!((prod.re - det).abs() < 1e-9 * det && prod.im.abs() < 1e-12, "beta {beta}: {prod} vs {det}");
-        assert!((t.focus.spectral_radius() - det.sqrt()).abs() < 1e-9, "beta {beta}");
+        assert!(
+            (prod.re - det).abs() < 1e-9 * det && prod.im.abs() < 1e-12,
+            "beta {beta}: {prod} vs {det}"
+        );
+        assert!(
+            (t.focus.spectral_radius() - det.sqrt()).abs() < 1e-9,
+            "beta {beta}"
+        );
         // The same multipliers (the mirror map conjugates the two).
         assert!((t.mirror.spectral_radius() - t.focus.spectral_radius()).abs() < 1e-9);
         snap.push(json!({

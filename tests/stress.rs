@@ -34,7 +34,10 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::cell::Cell;
-use vibroimpact::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, IntegrateError, Integrator, State, Step, Time};
+use vibroimpact::integrate::{
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, IntegrateError, Integrator,
+    State, Step, Time,
+};
 use vibroimpact::model::{ContactState, ModelConfig, ModelError, System};
 use vibroimpact::scene::apply_sets;
 
@@ -53,7 +56,10 @@ const TOL_EVENT: f64 = 1e-9;
 const ENERGY_TOL: f64 = 1e-13;
 
 fn cases() -> u32 {
-    std::env::var("VI_STRESS_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(32)
+    std::env::var("VI_STRESS_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(32)
 }
 
 #[derive(Debug, Clone)]
@@ -81,7 +87,10 @@ impl Case {
             format!("force.node={}", node(self.force_frac)),
             format!("contact.gap1={}", 10f64.powf(self.log_gap1)),
             format!("contact.gap2={}", 10f64.powf(self.log_gap2)),
-            format!("contact.stiffness={}", d.contact.stiffness * 10f64.powf(self.log_kc)),
+            format!(
+                "contact.stiffness={}",
+                d.contact.stiffness * 10f64.powf(self.log_kc)
+            ),
             format!("beam.c_m={}", d.beam.c_m * self.cm_factor),
             format!("beam.c_k={}", d.beam.c_k * self.ck_factor),
         ];
@@ -103,17 +112,29 @@ fn case_strategy() -> impl Strategy<Value = Case> {
         prop_oneof![Just(0.0), 0.0..=40.0f64],
         (0.1f64.log10())..=(20f64.log10()),
     )
-        .prop_map(|(elements, contact_frac, force_frac, log_gap1, log_gap2, log_kc, cm_factor, ck_factor, log_omega)| Case {
-            elements,
-            contact_frac,
-            force_frac,
-            log_gap1,
-            log_gap2,
-            log_kc,
-            cm_factor,
-            ck_factor,
-            log_omega,
-        })
+        .prop_map(
+            |(
+                elements,
+                contact_frac,
+                force_frac,
+                log_gap1,
+                log_gap2,
+                log_kc,
+                cm_factor,
+                ck_factor,
+                log_omega,
+            )| Case {
+                elements,
+                contact_frac,
+                force_frac,
+                log_gap1,
+                log_gap2,
+                log_kc,
+                cm_factor,
+                ck_factor,
+                log_omega,
+            },
+        )
 }
 
 /// Signed distance of `x_c` into the allowed region of contact state `s` (>= 0 inside).
@@ -139,7 +160,9 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
     let mut integ = match ExactIntegrator::new(sys, omega) {
         // Zero damping with omega at an eigenfrequency (proptest's shrinking drives omega to 1,
         // the fundamental): the map is undefined and the model rejected by name, as it should be.
-        Err(IntegrateError::Model(ModelError::Resonance { .. })) => return Err(TestCaseError::reject("undamped resonance")),
+        Err(IntegrateError::Model(ModelError::Resonance { .. })) => {
+            return Err(TestCaseError::reject("undamped resonance"))
+        }
         r => r.map_err(|e| TestCaseError::fail(format!("integrator: {e}")))?,
     };
     let mut st = State::at_rest(sys);
@@ -149,12 +172,27 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
     let mut last_tau = f64::NEG_INFINITY;
     let mut events = 0;
     loop {
-        let step = integ.step(&mut st, end).map_err(|e| TestCaseError::fail(format!("step: {e}")))?;
-        prop_assert!(st.y.iter().all(|z| z.is_finite()), "non-finite state at {:?}", st.time);
+        let step = integ
+            .step(&mut st, end)
+            .map_err(|e| TestCaseError::fail(format!("step: {e}")))?;
+        prop_assert!(
+            st.y.iter().all(|z| z.is_finite()),
+            "non-finite state at {:?}",
+            st.time
+        );
         match step {
             Step::Contact(e) => {
-                prop_assert!(e.tau > last_tau, "event times not increasing: {} after {}", e.tau, last_tau);
-                prop_assert!(e.time.phase >= 0.0 && e.time.phase < tp, "phase {} outside [0, T)", e.time.phase);
+                prop_assert!(
+                    e.tau > last_tau,
+                    "event times not increasing: {} after {}",
+                    e.tau,
+                    last_tau
+                );
+                prop_assert!(
+                    e.time.phase >= 0.0 && e.time.phase < tp,
+                    "phase {} outside [0, T)",
+                    e.time.phase
+                );
                 last_tau = e.tau;
                 events += 1;
                 pieces.push((std::mem::replace(&mut piece_start, st.clone()), Some(e.tau)));
@@ -181,7 +219,10 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
         let mut s = start.clone();
         for j in 1..k {
             let target = start.time.add(len * j as f64 / k as f64, tp);
-            match probe.step(&mut s, target).map_err(|e| TestCaseError::fail(format!("re-step: {e}")))? {
+            match probe
+                .step(&mut s, target)
+                .map_err(|e| TestCaseError::fail(format!("re-step: {e}")))?
+            {
                 Step::Reached => {}
                 Step::Contact(e) => {
                     prop_assert!(
@@ -209,23 +250,35 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
             );
         }
     }
-    Ok(ExactStats { events, samples, worst_side })
+    Ok(ExactStats {
+        events,
+        samples,
+        worst_side,
+    })
 }
 
 fn check_newmark(sys: &System, omega: f64) -> Result<f64, TestCaseError> {
     let tp = std::f64::consts::TAU / omega;
-    let mut nm = NewmarkIntegrator::new(sys, omega, tp / 256.0).map_err(|e| TestCaseError::fail(format!("newmark: {e}")))?;
+    let mut nm = NewmarkIntegrator::new(sys, omega, tp / 256.0)
+        .map_err(|e| TestCaseError::fail(format!("newmark: {e}")))?;
     nm.record_energy(true);
     let mut st = State::at_rest(sys);
     let until = Time::period_start(u64::MAX / 4);
     let mut worst = 0.0f64;
     for k in 0..300 {
-        nm.step(&mut st, until).map_err(|e| TestCaseError::fail(format!("newmark step: {e}")))?;
-        prop_assert!(st.y.iter().all(|z| z.is_finite()), "Newmark: non-finite state at step {k}");
+        nm.step(&mut st, until)
+            .map_err(|e| TestCaseError::fail(format!("newmark step: {e}")))?;
+        prop_assert!(
+            st.y.iter().all(|z| z.is_finite()),
+            "Newmark: non-finite state at step {k}"
+        );
         let e = nm.last_energy().expect("energy recorded");
         let r = e.residual().abs() / e.scale.max(f64::MIN_POSITIVE);
         worst = worst.max(r);
-        prop_assert!(r <= ENERGY_TOL, "Newmark step {k}: |residual| / scale = {r:e} ({e:?})");
+        prop_assert!(
+            r <= ENERGY_TOL,
+            "Newmark step {k}: |residual| / scale = {r:e} ({e:?})"
+        );
     }
     Ok(worst)
 }
@@ -235,7 +288,11 @@ fn random_models_integrate_cleanly() {
     let n = cases();
     let (events, samples) = (Cell::new(0usize), Cell::new(0usize));
     let (side, energy) = (Cell::new(0.0f64), Cell::new(0.0f64));
-    let mut runner = TestRunner::new(Config { cases: n, failure_persistence: None, ..Config::default() });
+    let mut runner = TestRunner::new(Config {
+        cases: n,
+        failure_persistence: None,
+        ..Config::default()
+    });
     let result = runner.run(&case_strategy(), |case| {
         let (sys, desc) = case.build();
         let omega = 10f64.powf(case.log_omega);
@@ -296,13 +353,23 @@ fn long_run_keeps_the_forcing_phase_and_bounded_energy() {
             last_tau = e.tau;
         })
         .unwrap();
-        assert_eq!(st.time, Time { period: k, phase: 0.0 }, "period start {k} not exact");
+        assert_eq!(
+            st.time,
+            Time {
+                period: k,
+                phase: 0.0
+            },
+            "period start {k} not exact"
+        );
         let e = energy(&st);
         if k <= 100 {
             e_first = e_first.max(e);
         } else {
             e_max = e_max.max(e);
-            assert!(e <= 10.0 * e_first, "energy {e} at period {k} above 10 x {e_first}");
+            assert!(
+                e <= 10.0 * e_first,
+                "energy {e} at period {k} above 10 x {e_first}"
+            );
         }
     }
     assert_eq!(bad_phase, 0, "event phases outside [0, T)");

@@ -14,14 +14,21 @@
 
 use vibroimpact::integrate::{exact::ExactIntegrator, Integrator, State, Step, Time};
 use vibroimpact::model::{ContactState, ModelConfig, ModelKind};
-use vibroimpact::orbit::{mirror_start, solve, switch_to_asymmetric, transient_guess, NewtonSettings};
+use vibroimpact::orbit::{
+    mirror_start, solve, switch_to_asymmetric, transient_guess, NewtonSettings,
+};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
-use vibroimpact::wear::{lifetime, orbit_work, piece_work, wear_evolution, work_until, ContactSeries, WearSettings};
+use vibroimpact::wear::{
+    lifetime, orbit_work, piece_work, wear_evolution, work_until, ContactSeries, WearSettings,
+};
 
 #[test]
 fn undamped_contact_phase_work_is_the_squared_penetration() {
     for (w2, v0) in [(132.7414, 8.0), (10.0, 1.0), (500.0, 30.0), (2.0, 0.3)] {
-        let mut cfg = ModelConfig { model: ModelKind::Sdof, ..ModelConfig::default() };
+        let mut cfg = ModelConfig {
+            model: ModelKind::Sdof,
+            ..ModelConfig::default()
+        };
         cfg.sdof.zeta = 0.0;
         cfg.sdof.beta = 0.0;
         cfg.sdof.w2 = w2;
@@ -45,7 +52,11 @@ fn undamped_contact_phase_work_is_the_squared_penetration() {
         let a = (1.0 / (w2 * w2) + v0 * v0 / w2).sqrt();
         let d = a - 1.0 / w2;
         let rel = (w.site1 - d * d).abs() / (d * d);
-        println!("w2 {w2:>8} v0 {v0:>5}: work {:.15e} closed form {:.15e} rel {rel:.1e}", w.site1, d * d);
+        println!(
+            "w2 {w2:>8} v0 {v0:>5}: work {:.15e} closed form {:.15e} rel {rel:.1e}",
+            w.site1,
+            d * d
+        );
         assert!(rel < 1e-12, "w2 {w2} v0 {v0}: {} vs {}", w.site1, d * d);
         assert_eq!(w.site2, 0.0);
     }
@@ -68,7 +79,8 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
     let sys = ModelConfig::default().build().unwrap();
     let mut integ = ExactIntegrator::new(&sys, 5.61).unwrap();
     let mut st = State::at_rest(&sys);
-    vibroimpact::integrate::run_until(&mut integ, &mut st, Time::period_start(200), |_, _| {}).unwrap();
+    vibroimpact::integrate::run_until(&mut integ, &mut st, Time::period_start(200), |_, _| {})
+        .unwrap();
     let tp = integ.period();
     let mut checked = 0;
     while checked < 4 {
@@ -79,7 +91,11 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
             continue;
         }
         let len = s0.time.until(st.time, tp);
-        let thr = if s0.contact == ContactState::Site1 { sys.contact.gap1 } else { -sys.contact.gap2 };
+        let thr = if s0.contact == ContactState::Site1 {
+            sys.contact.gap1
+        } else {
+            -sys.contact.gap2
+        };
         let exact = piece_work(&series, s0.contact, thr, len);
         // Turning points by dense sampling (independent of the safe-step root search).
         let n = 20_000;
@@ -92,14 +108,19 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
                 let (mut a, mut b) = (len * (i - 1) as f64 / n as f64, s);
                 for _ in 0..80 {
                     let m = 0.5 * (a + b);
-                    if series.derivative(m, 1).signum() == prev.signum() { a = m } else { b = m }
+                    if series.derivative(m, 1).signum() == prev.signum() {
+                        a = m
+                    } else {
+                        b = m
+                    }
                 }
                 cuts.push(0.5 * (a + b));
             }
             prev = v;
         }
         cuts.push(len);
-        let integrand = |s: f64| (series.derivative(s, 0) - thr).abs() * series.derivative(s, 1).abs();
+        let integrand =
+            |s: f64| (series.derivative(s, 0) - thr).abs() * series.derivative(s, 1).abs();
         let mut errs = Vec::new();
         for panels in [1usize, 2, 4, 8] {
             let mut q = 0.0;
@@ -116,7 +137,10 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
         }
         println!("{:?} phase of length {len:.4}, {} turning points: exact {exact:.12e}; GL8 rel. errors {:?}", s0.contact, cuts.len() - 2, errs.iter().map(|e| format!("{e:.1e}")).collect::<Vec<_>>());
         assert!(errs[3] < 1e-10, "{errs:?}");
-        assert!(errs.windows(2).all(|e| e[1] <= e[0] * 1.01 || e[1] < 1e-13), "quadrature must converge: {errs:?}");
+        assert!(
+            errs.windows(2).all(|e| e[1] <= e[0] * 1.01 || e[1] < 1e-13),
+            "quadrature must converge: {errs:?}"
+        );
         checked += 1;
         if let Step::Reached = step {
             break;
@@ -140,16 +164,28 @@ fn mirror_symmetry_of_the_work_rates() {
     let mut map = PoincareMap::new(&sys, 5.388, SectionKind::Stroboscopic).unwrap();
     let mut m54 = PoincareMap::new(&sys, 5.4, SectionKind::Stroboscopic).unwrap();
     let g = transient_guess(&mut m54, &State::at_rest(&sys), 2000).unwrap();
-    let g = State { time: Time::period_start(0), ..g };
+    let g = State {
+        time: Time::period_start(0),
+        ..g
+    };
     let (s, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
-    let asym = switch_to_asymmetric(&mut map, &s, &[1e-3, 1e-2, 3e-2, 0.1, 0.3], &NewtonSettings::default()).unwrap();
+    let asym = switch_to_asymmetric(
+        &mut map,
+        &s,
+        &[1e-3, 1e-2, 3e-2, 0.1, 0.3],
+        &NewtonSettings::default(),
+    )
+    .unwrap();
     let m = mirror_start(&mut map, &asym).unwrap();
     let (mir, _) = solve(&mut map, &m, 1, &NewtonSettings::default()).unwrap();
     let (a1, a2) = orbit_work(&mut map, &asym).unwrap().rates();
     let (m1, m2) = orbit_work(&mut map, &mir).unwrap().rates();
     println!("asymmetric orbit at 5.388: ({a1:.12e}, {a2:.12e}); mirror ({m1:.12e}, {m2:.12e})");
     assert!((a1 - m2).abs() < 1e-9 * a1 && (a2 - m1).abs() < 1e-9 * a2);
-    assert!((a1 - a2).abs() > 1e-4 * a1, "the asymmetric orbit has unequal work-rates");
+    assert!(
+        (a1 - a2).abs() > 1e-4 * a1,
+        "the asymmetric orbit has unequal work-rates"
+    );
 }
 
 #[test]
@@ -161,13 +197,27 @@ fn wear_path_is_fourth_order_in_the_step() {
     let (o, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
     let mut ts = Vec::new();
     for h in [0.1, 0.05, 0.025] {
-        let s = WearSettings { omega: 5.61, x1_to: 1.5, h, k: 1, stop_unstable: true, newton: NewtonSettings::default() };
+        let s = WearSettings {
+            omega: 5.61,
+            x1_to: 1.5,
+            h,
+            k: 1,
+            stop_unstable: true,
+            newton: NewtonSettings::default(),
+        };
         let p = wear_evolution(&cfg, &o.start, &s).unwrap();
         assert!(p.stopped.is_none(), "{:?}", p.stopped);
         ts.push(lifetime(&p, 1.5).incremental.unwrap());
     }
     let (e1, e2) = ((ts[0] - ts[1]).abs(), (ts[1] - ts[2]).abs());
-    println!("T(1.5) for h = 0.1, 0.05, 0.025: {ts:?}; differences {e1:.2e}, {e2:.2e}, ratio {:.1}", e1 / e2);
+    println!(
+        "T(1.5) for h = 0.1, 0.05, 0.025: {ts:?}; differences {e1:.2e}, {e2:.2e}, ratio {:.1}",
+        e1 / e2
+    );
     assert!(e2 < 1e-6 * ts[2]);
-    assert!(e1 / e2 > 8.0, "fourth order (ratio 16 expected): {}", e1 / e2);
+    assert!(
+        e1 / e2 > 8.0,
+        "fourth order (ratio 16 expected): {}",
+        e1 / e2
+    );
 }

@@ -91,7 +91,11 @@ fn distance(f: &Fingerprint) -> f64 {
     term(f.v_6505, pv, 2.0);
     term(f.omega_12, p12, 0.065);
     term(f.omega_loss, pfold, 0.065);
-    term(f.omega_12.zip(f.omega_loss).map(|(a, b)| b - a), pfold - p12, 0.002);
+    term(
+        f.omega_12.zip(f.omega_loss).map(|(a, b)| b - a),
+        pfold - p12,
+        0.002,
+    );
     d2 += match f.loss_kind {
         Some(BifurcationKind::CyclicFold) => 0.0,
         Some(_) => 9.0,
@@ -112,7 +116,16 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
         Omega0::FeFundamental => None,
         Omega0::EquivalentSdof => Some((k1_equivalent(&cfg) / beam_mass).sqrt()),
     };
-    let mut f = Fingerprint { candidate: c, omega0_rad_s: f64::NAN, v_6505: None, omega_12: None, omega_loss: None, loss_kind: None, distance: f64::INFINITY, note: None };
+    let mut f = Fingerprint {
+        candidate: c,
+        omega0_rad_s: f64::NAN,
+        v_6505: None,
+        omega_12: None,
+        omega_loss: None,
+        loss_kind: None,
+        distance: f64::INFINITY,
+        note: None,
+    };
     let Ok(sys) = cfg.build() else {
         f.note = Some("model does not build".into());
         return f;
@@ -135,26 +148,53 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
         (o.stable() && o.impacts() == 1).then_some(o.start)
     })();
     let Some(start) = start else {
-        f.note = Some(format!("no stable period-one orbit with one impact at omega = {} from rest", scan.0));
+        f.note = Some(format!(
+            "no stable period-one orbit with one impact at omega = {} from rest",
+            scan.0
+        ));
         f.distance = distance(&f);
         return f;
     };
-    let mut s = ContinuationSettings::new(Param::Omega, scan.0, scan.1, 0.004, SectionKind::Stroboscopic);
+    let mut s = ContinuationSettings::new(
+        Param::Omega,
+        scan.0,
+        scan.1,
+        0.004,
+        SectionKind::Stroboscopic,
+    );
     s.arclength = true;
     s.max_points = 2000;
     match continue_branch(&cfg, scan.0, &start, &s) {
         Ok(b) => {
             // The velocity at 6.505 on the branch (the transient from rest may reach another
             // attractor): linear interpolation between the stable one-impact points around it.
-            if let Some(w) = b.points.windows(2).find(|w| (w[0].param - 6.505) * (w[1].param - 6.505) <= 0.0 && w[0].stable && w[1].stable && w[0].impacts == 1 && w[1].impacts == 1) {
+            if let Some(w) = b.points.windows(2).find(|w| {
+                (w[0].param - 6.505) * (w[1].param - 6.505) <= 0.0
+                    && w[0].stable
+                    && w[1].stable
+                    && w[0].impacts == 1
+                    && w[1].impacts == 1
+            }) {
                 let u = (6.505 - w[0].param) / (w[1].param - w[0].param);
-                f.v_6505 = Some(w[0].section_velocities[0] + u * (w[1].section_velocities[0] - w[0].section_velocities[0]));
+                f.v_6505 = Some(
+                    w[0].section_velocities[0]
+                        + u * (w[1].section_velocities[0] - w[0].section_velocities[0]),
+                );
             }
-            let change = b.bifurcations.iter().find(|x| x.kind == BifurcationKind::ImpactCountChange && x.impacts == Some((1, 2)));
+            let change = b.bifurcations.iter().find(|x| {
+                x.kind == BifurcationKind::ImpactCountChange && x.impacts == Some((1, 2))
+            });
             f.omega_12 = change.map(|x| x.param);
             let after = change.map(|x| x.param).unwrap_or(scan.0);
             let loss = b.bifurcations.iter().find(|x| {
-                x.param >= after && matches!(x.kind, BifurcationKind::CyclicFold | BifurcationKind::Flip | BifurcationKind::NeimarkSacker | BifurcationKind::SymmetryBreaking)
+                x.param >= after
+                    && matches!(
+                        x.kind,
+                        BifurcationKind::CyclicFold
+                            | BifurcationKind::Flip
+                            | BifurcationKind::NeimarkSacker
+                            | BifurcationKind::SymmetryBreaking
+                    )
             });
             f.omega_loss = loss.map(|x| x.param);
             f.loss_kind = loss.map(|x| x.kind);
@@ -170,7 +210,11 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
 
 /// The candidate set: contact nodes, force positions (every node and every element midpoint,
 /// or the given positions) and both omega0 definitions.
-pub fn candidates(base: &ModelConfig, contact_nodes: &[usize], positions: Option<&[f64]>) -> Vec<Candidate> {
+pub fn candidates(
+    base: &ModelConfig,
+    contact_nodes: &[usize],
+    positions: Option<&[f64]>,
+) -> Vec<Candidate> {
     let n = base.beam.elements;
     let l = base.beam.length / n as f64;
     let mut pos: Vec<f64> = match positions {
@@ -182,7 +226,11 @@ pub fn candidates(base: &ModelConfig, contact_nodes: &[usize], positions: Option
     for &c in contact_nodes {
         for &p in &pos {
             for o in [Omega0::FeFundamental, Omega0::EquivalentSdof] {
-                out.push(Candidate { contact_node: c, force_position_m: p.min(base.beam.length), omega0: o });
+                out.push(Candidate {
+                    contact_node: c,
+                    force_position_m: p.min(base.beam.length),
+                    omega0: o,
+                });
             }
         }
     }
@@ -191,7 +239,12 @@ pub fn candidates(base: &ModelConfig, contact_nodes: &[usize], positions: Option
 
 /// Evaluate all candidates in parallel (rayon), sorted by distance; `progress` is called after
 /// each candidate with (done, total).
-pub fn study(base: &ModelConfig, cands: &[Candidate], scan: (f64, f64), progress: &(dyn Fn(usize, usize) + Sync)) -> Vec<Fingerprint> {
+pub fn study(
+    base: &ModelConfig,
+    cands: &[Candidate],
+    scan: (f64, f64),
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Fingerprint> {
     let done = std::sync::atomic::AtomicUsize::new(0);
     let mut out: Vec<Fingerprint> = cands
         .par_iter()

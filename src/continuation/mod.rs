@@ -56,7 +56,12 @@ impl Param {
 ///
 /// # Errors
 /// [`SceneError`] if the key is unknown or the value invalid.
-pub fn with_param(cfg: &ModelConfig, omega: f64, p: &Param, value: f64) -> Result<(ModelConfig, f64), SceneError> {
+pub fn with_param(
+    cfg: &ModelConfig,
+    omega: f64,
+    p: &Param,
+    value: f64,
+) -> Result<(ModelConfig, f64), SceneError> {
     match p {
         Param::Omega => Ok((*cfg, value)),
         Param::Model(key) => {
@@ -109,7 +114,18 @@ pub struct ContinuationSettings {
 impl ContinuationSettings {
     /// Sequential continuation from `from` to `to` in steps of `step` on `section`.
     pub fn new(param: Param, from: f64, to: f64, step: f64, section: SectionKind) -> Self {
-        ContinuationSettings { param, from, to, step, section, k: 1, arclength: false, locate: true, max_points: 10_000, newton: NewtonSettings::default() }
+        ContinuationSettings {
+            param,
+            from,
+            to,
+            step,
+            section,
+            k: 1,
+            arclength: false,
+            locate: true,
+            max_points: 10_000,
+            newton: NewtonSettings::default(),
+        }
     }
 }
 
@@ -235,7 +251,13 @@ impl Solver<'_> {
     }
 
     /// Residual `F(u, p)` for the arclength corrector.
-    fn residual(&self, p: f64, u: &DVector<f64>, kn: (usize, u64), jac: bool) -> Option<(DVector<f64>, Option<nalgebra::DMatrix<f64>>)> {
+    fn residual(
+        &self,
+        p: f64,
+        u: &DVector<f64>,
+        kn: (usize, u64),
+        jac: bool,
+    ) -> Option<(DVector<f64>, Option<nalgebra::DMatrix<f64>>)> {
         let mut map = self.map_at(p).ok()?;
         let st0 = map.state_from(u, 1)?;
         let mut st = st0.clone();
@@ -250,7 +272,13 @@ impl Solver<'_> {
 
     /// Pseudo-arclength corrector from the prediction `(u, p)` with tangent `(tu, tp)` in the
     /// weighted metric `w |du|^2 + dp^2`.
-    fn correct_arclength(&self, zp: (&DVector<f64>, f64), t: (&DVector<f64>, f64), kn: (usize, u64), w: f64) -> Option<(DVector<f64>, f64)> {
+    fn correct_arclength(
+        &self,
+        zp: (&DVector<f64>, f64),
+        t: (&DVector<f64>, f64),
+        kn: (usize, u64),
+        w: f64,
+    ) -> Option<(DVector<f64>, f64)> {
         let (mut u, mut p) = (zp.0.clone(), zp.1);
         let dim = u.len();
         for _ in 0..self.s.newton.max_iter {
@@ -308,10 +336,20 @@ fn point(p: f64, o: &Orbit, iterations: usize) -> BranchPoint {
 ///
 /// # Errors
 /// [`ContinuationError::Start`] if no orbit is found at `from`; bad parameters.
-pub fn continue_branch(cfg: &ModelConfig, omega: f64, guess: &State, settings: &ContinuationSettings) -> Result<Branch, ContinuationError> {
-    let sv = Solver { cfg, omega, s: settings };
+pub fn continue_branch(
+    cfg: &ModelConfig,
+    omega: f64,
+    guess: &State,
+    settings: &ContinuationSettings,
+) -> Result<Branch, ContinuationError> {
+    let sv = Solver {
+        cfg,
+        omega,
+        s: settings,
+    };
     let mut map = sv.map_at(settings.from)?;
-    let (o0, info) = crate::orbit::solve(&mut map, guess, settings.k, &settings.newton).map_err(ContinuationError::Start)?;
+    let (o0, info) = crate::orbit::solve(&mut map, guess, settings.k, &settings.newton)
+        .map_err(ContinuationError::Start)?;
     let mut points = vec![point(settings.from, &o0, info.iterations)];
     let dir = (settings.to - settings.from).signum();
     let mut stopped = None;
@@ -328,14 +366,21 @@ pub fn continue_branch(cfg: &ModelConfig, omega: f64, guess: &State, settings: &
             if done >= span * (1.0 - 1e-12) {
                 break;
             }
-            let p = if done + h >= span * (1.0 - 1e-9) { settings.to } else { last.param + dir * h };
+            let p = if done + h >= span * (1.0 - 1e-9) {
+                settings.to
+            } else {
+                last.param + dir * h
+            };
             let corrected = sv.correct(p, &last.coords, last.kn).or_else(|| {
                 // On Sigma the number of impacts per period may have changed: retry with k from
                 // the neighbouring counts (paper 6.1.1).
                 if settings.section != SectionKind::Impact {
                     return None;
                 }
-                [last.kn.0 + 1, last.kn.0.saturating_sub(1)].into_iter().filter(|&k| k >= 1).find_map(|k| sv.correct(p, &last.coords, (k, last.kn.1)))
+                [last.kn.0 + 1, last.kn.0.saturating_sub(1)]
+                    .into_iter()
+                    .filter(|&k| k >= 1)
+                    .find_map(|k| sv.correct(p, &last.coords, (k, last.kn.1)))
             });
             match corrected {
                 Some(bp) => {
@@ -350,8 +395,17 @@ pub fn continue_branch(cfg: &ModelConfig, omega: f64, guess: &State, settings: &
             }
         }
     }
-    let bifurcations = if settings.locate { locate_all(&sv, &points) } else { Vec::new() };
-    Ok(Branch { param_name: settings.param.name().to_string(), points, bifurcations, stopped })
+    let bifurcations = if settings.locate {
+        locate_all(&sv, &points)
+    } else {
+        Vec::new()
+    };
+    Ok(Branch {
+        param_name: settings.param.name().to_string(),
+        points,
+        bifurcations,
+        stopped,
+    })
 }
 
 fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut Option<String>) {
@@ -360,7 +414,13 @@ fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut
     let mut h = s.step;
     // First step sequential, to get a secant.
     let first = points[0].clone();
-    let Some(p1) = (0..8).find_map(|i| sv.correct(first.param + dir * s.step / 2f64.powi(i), &first.coords, first.kn)) else {
+    let Some(p1) = (0..8).find_map(|i| {
+        sv.correct(
+            first.param + dir * s.step / 2f64.powi(i),
+            &first.coords,
+            first.kn,
+        )
+    }) else {
         *stopped = Some("no second point for the secant (8 halvings of the step)".into());
         return;
     };
@@ -388,7 +448,9 @@ fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut
                     // Past an end of the range: land on it by a plain correction from the
                     // linear interpolation between the last point and the corrected one.
                     let end = if p > hi { hi } else { lo };
-                    if (end - b.param).abs() > 1e-12 && (end - b.param).signum() == (p - b.param).signum() {
+                    if (end - b.param).abs() > 1e-12
+                        && (end - b.param).signum() == (p - b.param).signum()
+                    {
                         let f = (end - b.param) / (p - b.param);
                         let ue = &b.coords + (&u - &b.coords) * f;
                         if let Some(bp) = sv.correct(end, &ue, kn) {
@@ -412,7 +474,11 @@ fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut
             None => {
                 h *= 0.5;
                 if h < 1e-6 * s.step {
-                    *stopped = Some(format!("arclength corrector failed near {} = {}", s.param.name(), b.param));
+                    *stopped = Some(format!(
+                        "arclength corrector failed near {} = {}",
+                        s.param.name(),
+                        b.param
+                    ));
                     return;
                 }
             }
@@ -424,7 +490,12 @@ fn arclength(sv: &Solver, points: &mut Vec<BranchPoint>, dir: f64, stopped: &mut
 /// `a`): each midpoint is corrected onto the branch by the arclength corrector with the segment
 /// as tangent, so the bisection also works across a fold. Stops at `|dp| <= 1e-9` and `|dz|`
 /// small, or after 60 halvings.
-fn bisect_segment(sv: &Solver, a: &BranchPoint, b: &BranchPoint, pred: &dyn Fn(&BranchPoint) -> bool) -> Option<(BranchPoint, BranchPoint)> {
+fn bisect_segment(
+    sv: &Solver,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    pred: &dyn Fn(&BranchPoint) -> bool,
+) -> Option<(BranchPoint, BranchPoint)> {
     let (mut lo, mut hi) = (a.clone(), b.clone());
     let w = 1.0 / a.coords.norm_squared().max(1.0);
     for _ in 0..60 {
@@ -440,7 +511,10 @@ fn bisect_segment(sv: &Solver, a: &BranchPoint, b: &BranchPoint, pred: &dyn Fn(&
         let tp = dp / norm;
         let m = sv
             .correct_arclength((&um, pm), (&tu, tp), lo.kn, w)
-            .and_then(|(u, p)| sv.correct(p, &u, lo.kn).or_else(|| sv.correct(p, &u, hi.kn)))
+            .and_then(|(u, p)| {
+                sv.correct(p, &u, lo.kn)
+                    .or_else(|| sv.correct(p, &u, hi.kn))
+            })
             .or_else(|| sv.correct(pm, &um, lo.kn))?;
         if pred(&m) {
             lo = m;
@@ -483,19 +557,33 @@ fn locate_all(sv: &Solver, pts: &[BranchPoint]) -> Vec<Bifurcation> {
                     .map(|z| z[1].atan2(z[0]))
                     .unwrap_or(0.0)
             });
-            out.push(Bifurcation { kind, param: 0.5 * (lo.param + hi.param), multipliers: at.multipliers.clone(), angle, impacts: None });
+            out.push(Bifurcation {
+                kind,
+                param: 0.5 * (lo.param + hi.param),
+                multipliers: at.multipliers.clone(),
+                angle,
+                impacts: None,
+            });
         }
         if a.impacts != b.impacts {
             let na = a.impacts;
             let pred = move |p: &BranchPoint| p.impacts == na;
             let (lo, hi) = bisect_segment(sv, a, b, &pred).unwrap_or((a.clone(), b.clone()));
             let inside = |p: &BranchPoint| outside(&p.multipliers) == (0, 0, 0);
-            let kind = if inside(&lo) == inside(&hi) && outside(&lo.multipliers) == outside(&hi.multipliers) {
+            let kind = if inside(&lo) == inside(&hi)
+                && outside(&lo.multipliers) == outside(&hi.multipliers)
+            {
                 BifurcationKind::ImpactCountChange
             } else {
                 BifurcationKind::Grazing
             };
-            out.push(Bifurcation { kind, param: 0.5 * (lo.param + hi.param), multipliers: hi.multipliers.clone(), angle: None, impacts: Some((a.impacts, b.impacts)) });
+            out.push(Bifurcation {
+                kind,
+                param: 0.5 * (lo.param + hi.param),
+                multipliers: hi.multipliers.clone(),
+                angle: None,
+                impacts: Some((a.impacts, b.impacts)),
+            });
         }
     }
     out
@@ -503,5 +591,7 @@ fn locate_all(sv: &Solver, pts: &[BranchPoint]) -> Vec<Bifurcation> {
 
 /// The critical multiplier modulus of a point (for reports).
 pub fn spectral_radius(m: &[[f64; 2]]) -> f64 {
-    m.iter().map(|z| Complex::new(z[0], z[1]).norm()).fold(0.0, f64::max)
+    m.iter()
+        .map(|z| Complex::new(z[0], z[1]).norm())
+        .fold(0.0, f64::max)
 }

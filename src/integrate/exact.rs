@@ -89,10 +89,9 @@ impl StateTable {
             let d = if i < n { 1.0 } else { sigma };
             C64::new(z.re * d, z.im * d)
         });
-        let vinv_full = v
-            .clone()
-            .try_inverse()
-            .ok_or_else(|| ModelError::Linalg(format!("eigenvectors of state {s:?} are singular")))?;
+        let vinv_full = v.clone().try_inverse().ok_or_else(|| {
+            ModelError::Linalg(format!("eigenvectors of state {s:?} are singular"))
+        })?;
         let mut reps = Vec::new();
         let mut weight = Vec::new();
         for j in 0..2 * n {
@@ -135,15 +134,29 @@ impl StateTable {
         }
         // Harmonic: (K_s - omega^2 M + i omega C) X = f, Y = (X, i omega X).
         let dyn_m = DMatrix::<C64>::from_fn(n, n, |i, j| {
-            C64::new(ks[(i, j)] - omega * omega * sys.mass[(i, j)], omega * sys.damping[(i, j)])
+            C64::new(
+                ks[(i, j)] - omega * omega * sys.mass[(i, j)],
+                omega * sys.damping[(i, j)],
+            )
         });
         let f = DVector::<C64>::from_fn(n, |i, _| C64::new(sys.force[i], 0.0));
-        let resonance = |amplification: f64| ModelError::Resonance { omega, state: s, amplification };
-        let x = dyn_m.lu().solve(&f).ok_or_else(|| resonance(f64::INFINITY))?;
+        let resonance = |amplification: f64| ModelError::Resonance {
+            omega,
+            state: s,
+            amplification,
+        };
+        let x = dyn_m
+            .lu()
+            .solve(&f)
+            .ok_or_else(|| resonance(f64::INFINITY))?;
         // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`).
         let fmax = sys.force.amax();
         if fmax > 0.0 {
-            let xs = ks.clone().lu().solve(&sys.force).ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            let xs = ks
+                .clone()
+                .lu()
+                .solve(&sys.force)
+                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
             let xmax = x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
             let amplification = xmax / xs.amax();
             if amplification.is_nan() || amplification > RESONANCE_LIMIT {
@@ -158,11 +171,28 @@ impl StateTable {
         let mut b_vec = DVector::zeros(2 * n);
         let mut unit = DVector::zeros(n);
         unit[c] = g;
-        let mg = minv.solve(&unit).ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
-        let mf = minv.solve(&sys.force).ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let mg = minv
+            .solve(&unit)
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let mf = minv
+            .solve(&sys.force)
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         g_vec.rows_mut(n, n).copy_from(&mg);
         b_vec.rows_mut(n, n).copy_from(&mf);
-        Ok(StateTable { lambda, weight, vcols, vinv, y_const, y_harm, a, g: g_vec, b: b_vec, lambda_abs2, hmag, xc_row })
+        Ok(StateTable {
+            lambda,
+            weight,
+            vcols,
+            vinv,
+            y_const,
+            y_harm,
+            a,
+            g: g_vec,
+            b: b_vec,
+            lambda_abs2,
+            hmag,
+            xc_row,
+        })
     }
 
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
@@ -430,10 +460,19 @@ fn safe_step(g: f64, d: f64, m: f64) -> f64 {
 }
 
 /// The thresholds a state can cross: (distance g, its derivative sign, target state).
-fn thresholds(st: ContactState, x: f64, v: f64, gap1: f64, gap2: f64) -> [(f64, f64, ContactState); 2] {
+fn thresholds(
+    st: ContactState,
+    x: f64,
+    v: f64,
+    gap1: f64,
+    gap2: f64,
+) -> [(f64, f64, ContactState); 2] {
     const NONE: (f64, f64, ContactState) = (f64::INFINITY, 0.0, ContactState::Free);
     match st {
-        ContactState::Free => [(gap1 - x, -v, ContactState::Site1), (x + gap2, v, ContactState::Site2)],
+        ContactState::Free => [
+            (gap1 - x, -v, ContactState::Site1),
+            (x + gap2, v, ContactState::Site2),
+        ],
         ContactState::Site1 => [(x - gap1, v, ContactState::Free), NONE],
         ContactState::Site2 => [(-gap2 - x, -v, ContactState::Free), NONE],
     }
@@ -464,7 +503,9 @@ impl Integrator for ExactIntegrator {
         for _ in 0..MAX_STEPS_PER_PIECE {
             let p = self.probe(st, phase0, s);
             if !(p.x.is_finite() && p.v.is_finite()) {
-                return Err(IntegrateError::NonFinite { tau: state.time.tau(self.t_period) + s });
+                return Err(IntegrateError::NonFinite {
+                    tau: state.time.tau(self.t_period) + s,
+                });
             }
             // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
             // largest term of the sum; looser when set by `with_root_tol`.
@@ -486,7 +527,9 @@ impl Integrator for ExactIntegrator {
             }
             if let Some((se, target)) = hit {
                 if se <= s_end {
-                    return Ok(Step::Contact(self.apply_switch(state, st, target, phase0, se)));
+                    return Ok(Step::Contact(
+                        self.apply_switch(state, st, target, phase0, se),
+                    ));
                 }
                 hit = None;
             }
@@ -503,12 +546,22 @@ impl Integrator for ExactIntegrator {
             }
             s += h;
         }
-        Err(IntegrateError::StepLimit { tau: state.time.tau(self.t_period), steps: MAX_STEPS_PER_PIECE })
+        Err(IntegrateError::StepLimit {
+            tau: state.time.tau(self.t_period),
+            steps: MAX_STEPS_PER_PIECE,
+        })
     }
 }
 
 impl ExactIntegrator {
-    fn apply_switch(&mut self, state: &mut State, from: ContactState, to: ContactState, phase0: f64, se: f64) -> Event {
+    fn apply_switch(
+        &mut self,
+        state: &mut State,
+        from: ContactState,
+        to: ContactState,
+        phase0: f64,
+        se: f64,
+    ) -> Event {
         let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
         self.eval_state(from, phase0, se, &mut y);
         state.y.copy_from(&y);

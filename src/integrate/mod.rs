@@ -63,11 +63,17 @@ pub struct Time {
 
 impl Time {
     /// tau = 0.
-    pub const ZERO: Time = Time { period: 0, phase: 0.0 };
+    pub const ZERO: Time = Time {
+        period: 0,
+        phase: 0.0,
+    };
 
     /// The start of forcing period `k` (a point of the stroboscopic section, eq. 14).
     pub fn period_start(k: u64) -> Time {
-        Time { period: k, phase: 0.0 }
+        Time {
+            period: k,
+            phase: 0.0,
+        }
     }
 
     /// Dimensionless time tau for forcing period `t_period`.
@@ -88,7 +94,10 @@ impl Time {
                 period += 1;
             }
         }
-        Time { period, phase: phase.max(0.0) }
+        Time {
+            period,
+            phase: phase.max(0.0),
+        }
     }
 
     /// `later - self` in tau units.
@@ -111,7 +120,11 @@ pub struct State {
 impl State {
     /// All displacements and velocities zero at tau = 0 ("from rest").
     pub fn at_rest(sys: &System) -> State {
-        State { time: Time::ZERO, y: DVector::zeros(2 * sys.ndof()), contact: ContactState::Free }
+        State {
+            time: Time::ZERO,
+            y: DVector::zeros(2 * sys.ndof()),
+            contact: ContactState::Free,
+        }
     }
 
     /// A state from given `x` and `v` at `time`; the contact state follows from `x_c`.
@@ -123,7 +136,11 @@ impl State {
             y[n + i] = v[i];
         }
         let c = &sys.contact;
-        State { time, contact: ContactState::of_displacement(y[c.dof], c.gap1, c.gap2), y }
+        State {
+            time,
+            contact: ContactState::of_displacement(y[c.dof], c.gap1, c.gap2),
+            y,
+        }
     }
 
     /// Contact-node displacement `x_c`.
@@ -167,12 +184,26 @@ pub struct Event {
 
 impl Event {
     /// Builds the event of the switch from `from` to `to` at `time`, with contact-node `x`, `v`.
-    pub fn switch(from: ContactState, to: ContactState, time: Time, t_period: f64, x: f64, v: f64) -> Event {
+    pub fn switch(
+        from: ContactState,
+        to: ContactState,
+        time: Time,
+        t_period: f64,
+        x: f64,
+        v: f64,
+    ) -> Event {
         let (site, kind) = match (from, to) {
             (ContactState::Free, s) => (s.site(), EventKind::Enter),
             (s, _) => (s.site(), EventKind::Leave),
         };
-        Event { time, tau: time.tau(t_period), site, kind, x, v }
+        Event {
+            time,
+            tau: time.tau(t_period),
+            site,
+            kind,
+            x,
+            v,
+        }
     }
 
     /// True for an impact on site 1 with `v > 0`: a point of the impact section Sigma (eq. 2).

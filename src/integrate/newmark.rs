@@ -93,9 +93,15 @@ impl NewmarkIntegrator {
         let k_state = ContactState::ALL.map(|s| sys.stiffness_in(s));
         let mut keff_inv = Vec::with_capacity(3);
         for k in &k_state {
-            keff_inv.push(keff(sys, k, dtau).try_inverse().ok_or_else(|| ModelError::Linalg("K_eff is singular".into()))?);
+            keff_inv.push(
+                keff(sys, k, dtau)
+                    .try_inverse()
+                    .ok_or_else(|| ModelError::Linalg("K_eff is singular".into()))?,
+            );
         }
-        let keff_inv: [DMatrix<f64>; 3] = keff_inv.try_into().map_err(|_| ModelError::Linalg("internal".into()))?;
+        let keff_inv: [DMatrix<f64>; 3] = keff_inv
+            .try_into()
+            .map_err(|_| ModelError::Linalg("internal".into()))?;
         Ok(NewmarkIntegrator {
             sys: sys.clone(),
             omega,
@@ -132,28 +138,54 @@ impl NewmarkIntegrator {
     }
 
     /// Acceleration from the equation of motion in contact state `st`.
-    fn accel(&self, st: ContactState, x: &DVector<f64>, v: &DVector<f64>, phase: f64) -> DVector<f64> {
+    fn accel(
+        &self,
+        st: ContactState,
+        x: &DVector<f64>,
+        v: &DVector<f64>,
+        phase: f64,
+    ) -> DVector<f64> {
         let mut rhs = self.force_at(phase) - &self.k_state[st.index()] * x - &self.sys.damping * v;
         rhs[self.sys.contact.dof] += self.sys.contact_load(st);
         &self.minv * rhs
     }
 
     /// One Newmark step of length `h` from `(x, v)` at `phase` in state `st`.
-    fn trial(&self, st: ContactState, x: &DVector<f64>, v: &DVector<f64>, phase: f64, h: f64) -> Trial {
+    fn trial(
+        &self,
+        st: ContactState,
+        x: &DVector<f64>,
+        v: &DVector<f64>,
+        phase: f64,
+        h: f64,
+    ) -> Trial {
         let a = self.accel(st, x, v, phase);
         let ks = &self.k_state[st.index()];
-        let mut r = self.force_at(phase + h) - ks * x + &self.sys.mass * (v * (4.0 / h) + &a) + &self.sys.damping * v;
+        let mut r = self.force_at(phase + h) - ks * x
+            + &self.sys.mass * (v * (4.0 / h) + &a)
+            + &self.sys.damping * v;
         r[self.sys.contact.dof] += self.sys.contact_load(st);
         let d = if h == self.h {
             &self.keff_inv[st.index()] * r
         } else {
-            keff(&self.sys, ks, h).lu().solve(&r).unwrap_or_else(|| DVector::from_element(x.len(), f64::NAN))
+            keff(&self.sys, ks, h)
+                .lu()
+                .solve(&r)
+                .unwrap_or_else(|| DVector::from_element(x.len(), f64::NAN))
         };
         let vn = &d * (2.0 / h) - v;
         Trial { x: x + d, v: vn }
     }
 
-    fn energy_terms(&self, st: ContactState, x0: &DVector<f64>, v0: &DVector<f64>, t: &Trial, phase: f64, h: f64) -> StepEnergy {
+    fn energy_terms(
+        &self,
+        st: ContactState,
+        x0: &DVector<f64>,
+        v0: &DVector<f64>,
+        t: &Trial,
+        phase: f64,
+        h: f64,
+    ) -> StepEnergy {
         let before = self.sys.energy(x0, v0);
         let after = self.sys.energy(&t.x, &t.v);
         let dx = &t.x - x0;
@@ -166,17 +198,29 @@ impl NewmarkIntegrator {
         let mut scale = before.abs() + after.abs() + work.abs() + dissipation.abs();
         for (x, v) in [(x0, v0), (&t.x, &t.v)] {
             // |x|^T (|K_s| |x| + |f|) + |v|^T |M| |v| + |g_s| |x_c|: round-off of the state terms.
-            scale += abs_form(ks, x, x) + x.iter().zip(self.sys.force.iter()).map(|(a, f)| (a * f).abs()).sum::<f64>();
+            scale += abs_form(ks, x, x)
+                + x.iter()
+                    .zip(self.sys.force.iter())
+                    .map(|(a, f)| (a * f).abs())
+                    .sum::<f64>();
             scale += abs_form(&self.sys.mass, v, v) + gs * x[dof].abs();
         }
-        StepEnergy { before, after, work, dissipation, scale }
+        StepEnergy {
+            before,
+            after,
+            work,
+            dissipation,
+            scale,
+        }
     }
 }
 
 /// `sum_i |a_i| sum_j |m_ij| |b_j|`.
 fn abs_form(m: &DMatrix<f64>, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
     let n = a.len();
-    (0..n).map(|i| a[i].abs() * (0..n).map(|j| m[(i, j)].abs() * b[j].abs()).sum::<f64>()).sum()
+    (0..n)
+        .map(|i| a[i].abs() * (0..n).map(|j| m[(i, j)].abs() * b[j].abs()).sum::<f64>())
+        .sum()
 }
 
 fn keff(sys: &System, ks: &DMatrix<f64>, h: f64) -> DMatrix<f64> {
@@ -209,7 +253,9 @@ impl Integrator for NewmarkIntegrator {
         let (gap1, gap2, dof) = (c.gap1, c.gap2, c.dof);
         let t = self.trial(st, &x0, &v0, phase, h);
         if !t.x.iter().chain(t.v.iter()).all(|z| z.is_finite()) {
-            return Err(IntegrateError::NonFinite { tau: state.time.tau(self.t_period) });
+            return Err(IntegrateError::NonFinite {
+                tau: state.time.tau(self.t_period),
+            });
         }
         let new_state = ContactState::of_displacement(t.x[dof], gap1, gap2);
         if new_state == st {
@@ -227,7 +273,14 @@ impl Integrator for NewmarkIntegrator {
         }
         // A switch within the step: which threshold, and the cut step landing on it.
         let (thr, target) = match (st, new_state) {
-            (ContactState::Free, s) => (if s == ContactState::Site1 { gap1 } else { -gap2 }, s),
+            (ContactState::Free, s) => (
+                if s == ContactState::Site1 {
+                    gap1
+                } else {
+                    -gap2
+                },
+                s,
+            ),
             (ContactState::Site1, _) => (gap1, ContactState::Free),
             (ContactState::Site2, _) => (-gap2, ContactState::Free),
         };
@@ -276,6 +329,13 @@ impl Integrator for NewmarkIntegrator {
         state.y.rows_mut(n, n).copy_from(&tc.v);
         state.time = state.time.add(hc, self.t_period);
         state.contact = target;
-        Ok(Step::Contact(Event::switch(st, target, state.time, self.t_period, thr, tc.v[dof])))
+        Ok(Step::Contact(Event::switch(
+            st,
+            target,
+            state.time,
+            self.t_period,
+            thr,
+            tc.v[dof],
+        )))
     }
 }

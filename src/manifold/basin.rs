@@ -70,8 +70,15 @@ impl Basin {
                 if l < 0 {
                     continue;
                 }
-                let nb = [(i.wrapping_sub(1), j), (i + 1, j), (i, j.wrapping_sub(1)), (i, j + 1)];
-                if nb.iter().any(|&(a, b)| a < n && b < n && self.labels[a * n + b] >= 0 && self.labels[a * n + b] != l) {
+                let nb = [
+                    (i.wrapping_sub(1), j),
+                    (i + 1, j),
+                    (i, j.wrapping_sub(1)),
+                    (i, j + 1),
+                ];
+                if nb.iter().any(|&(a, b)| {
+                    a < n && b < n && self.labels[a * n + b] >= 0 && self.labels[a * n + b] != l
+                }) {
                     out.push((i, j));
                 }
             }
@@ -96,7 +103,13 @@ fn sdist(a: &DVector<f64>, b: &[f64; 2], scale: &[f64; 2], period: Option<f64>) 
 pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) -> Basin {
     let n = s.grid;
     let period = (map.kind() == SectionKind::Impact).then(|| map.period());
-    let proto = Basin { window: s.window, grid: n, labels: Vec::new(), counts: Vec::new(), mean_iterations: 0.0 };
+    let proto = Basin {
+        window: s.window,
+        grid: n,
+        labels: Vec::new(),
+        counts: Vec::new(),
+        mean_iterations: 0.0,
+    };
     let cells: Vec<(i32, usize)> = (0..n * n)
         .into_par_iter()
         .map_init(
@@ -104,7 +117,9 @@ pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) ->
             |m, idx| {
                 let c = proto.center(idx / n, idx % n);
                 let u = DVector::from_vec(vec![c[0], c[1]]);
-                let Some(mut st) = m.state_from(&u, 1000) else { return (OFF_SECTION, 0) };
+                let Some(mut st) = m.state_from(&u, 1000) else {
+                    return (OFF_SECTION, 0);
+                };
                 let mut run = 0usize;
                 let mut last = UNDECIDED;
                 for it in 0..s.max_iter {
@@ -112,7 +127,9 @@ pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) ->
                         return (UNDECIDED, it);
                     }
                     let q = m.coords(&st);
-                    let hit = attractors.iter().position(|a| sdist(&q, a, &s.scale, period) < s.capture);
+                    let hit = attractors
+                        .iter()
+                        .position(|a| sdist(&q, a, &s.scale, period) < s.capture);
                     match hit {
                         Some(k) if k as i32 == last => run += 1,
                         Some(k) => {
@@ -145,5 +162,10 @@ pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) ->
             }
         }
     }
-    Basin { labels: cells.iter().map(|c| c.0).collect(), counts, mean_iterations: if lab > 0 { sum / lab as f64 } else { 0.0 }, ..proto }
+    Basin {
+        labels: cells.iter().map(|c| c.0).collect(),
+        counts,
+        mean_iterations: if lab > 0 { sum / lab as f64 } else { 0.0 },
+        ..proto
+    }
 }

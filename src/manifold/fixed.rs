@@ -65,7 +65,12 @@ pub fn eigenvector(j: &DMatrix<f64>, lambda: f64) -> Option<DVector<f64>> {
 }
 
 fn bad(key: &str, value: String, allowed: String) -> crate::Error {
-    SceneError::InvalidValue { key: key.into(), value, allowed }.into()
+    SceneError::InvalidValue {
+        key: key.into(),
+        value,
+        allowed,
+    }
+    .into()
 }
 
 /// Find the saddle and the foci.
@@ -90,20 +95,54 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
                     }
                 }
             }
-            let start = start.ok_or_else(|| bad("continue_from", w0.to_string(), "an omega with a stable period-one orbit reached from rest".into()))?;
+            let start = start.ok_or_else(|| {
+                bad(
+                    "continue_from",
+                    w0.to_string(),
+                    "an omega with a stable period-one orbit reached from rest".into(),
+                )
+            })?;
             let step = 0.01f64.min((w0 - s.omega).abs() / 4.0).max(1e-6);
             let mut cs = ContinuationSettings::new(Param::Omega, w0, s.omega, step, s.section);
             cs.arclength = true;
             cs.locate = false;
-            let b = continue_branch(cfg, w0, &start, &cs)
-                .map_err(|e| bad("continue_from", w0.to_string(), format!("an omega whose orbit can be continued to omega = {} ({e})", s.omega)))?;
-            let last = b.points.last().filter(|p| (p.param - s.omega).abs() < 1e-9).and_then(|p| p.start.clone());
-            last.ok_or_else(|| bad("continue_from", w0.to_string(), format!("an omega whose branch reaches omega = {}", s.omega)))?
+            let b = continue_branch(cfg, w0, &start, &cs).map_err(|e| {
+                bad(
+                    "continue_from",
+                    w0.to_string(),
+                    format!(
+                        "an omega whose orbit can be continued to omega = {} ({e})",
+                        s.omega
+                    ),
+                )
+            })?;
+            let last = b
+                .points
+                .last()
+                .filter(|p| (p.param - s.omega).abs() < 1e-9)
+                .and_then(|p| p.start.clone());
+            last.ok_or_else(|| {
+                bad(
+                    "continue_from",
+                    w0.to_string(),
+                    format!("an omega whose branch reaches omega = {}", s.omega),
+                )
+            })?
         }
         None => transient_guess(&mut map, &State::at_rest(&sys), s.transient)?,
     };
-    let (saddle, _) = solve(&mut map, &guess, 1, &newton).map_err(|e| bad("omega", s.omega.to_string(), format!("an omega with a period-one orbit ({e})")))?;
-    let outside: Vec<_> = saddle.multipliers.iter().filter(|m| m.norm() > 1.0).collect();
+    let (saddle, _) = solve(&mut map, &guess, 1, &newton).map_err(|e| {
+        bad(
+            "omega",
+            s.omega.to_string(),
+            format!("an omega with a period-one orbit ({e})"),
+        )
+    })?;
+    let outside: Vec<_> = saddle
+        .multipliers
+        .iter()
+        .filter(|m| m.norm() > 1.0)
+        .collect();
     if outside.len() != 1 || outside[0].im != 0.0 {
         return Err(bad(
             "omega",
@@ -116,7 +155,13 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
         ));
     }
     let mu = outside[0].re;
-    let e_u = eigenvector(&saddle.jacobian, mu).ok_or_else(|| bad("omega", s.omega.to_string(), "a saddle with a computable eigenvector".into()))?;
+    let e_u = eigenvector(&saddle.jacobian, mu).ok_or_else(|| {
+        bad(
+            "omega",
+            s.omega.to_string(),
+            "a saddle with a computable eigenvector".into(),
+        )
+    })?;
     let ev = eigenvalues(&saddle.jacobian)?;
     let stable = ev
         .last()
@@ -128,7 +173,9 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
     'search: for d in [1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0] {
         for sign in [1.0, -1.0] {
             let u = &saddle.coords + &e_u * (d * sign);
-            let Some(g) = map.state_from(&u, saddle.start.time.period) else { continue };
+            let Some(g) = map.state_from(&u, saddle.start.time.period) else {
+                continue;
+            };
             if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
                 if o.stable() && !o.symmetric {
                     foci.push(o);
@@ -142,7 +189,9 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
         // `SETTLE_FOCI` iterates, then Newton from where it went.
         'settle: for sign in [1.0, -1.0] {
             let u = &saddle.coords + &e_u * (1e-3 * sign * saddle.coords.amax().max(1.0));
-            let Some(mut g) = map.state_from(&u, saddle.start.time.period) else { continue };
+            let Some(mut g) = map.state_from(&u, saddle.start.time.period) else {
+                continue;
+            };
             if map.iterate(&mut g, SETTLE_FOCI, false, |_| {}).is_err() {
                 continue;
             }
@@ -161,5 +210,11 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
             }
         }
     }
-    Ok(FixedPoints { saddle, mu, e_u, stable, foci })
+    Ok(FixedPoints {
+        saddle,
+        mu,
+        e_u,
+        stable,
+        foci,
+    })
 }

@@ -20,8 +20,8 @@
 //! over however close two crossings lie; once `g` is at round-off level, Newton steps on the
 //! closed form land on the root.
 
-use crate::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
 use crate::model::sdof::SdofPiece;
+use crate::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
 
 /// Longest backward step `H` in tau (1.0, about T / 1.4 at omega = 4.4): bounds the backward
 /// growth factor `exp(zeta H)` used in the curvature bound.
@@ -80,7 +80,13 @@ impl SdofBackward {
         if cfg.model != ModelKind::Sdof {
             return Err(InverseError::NotSdof);
         }
-        Ok(SdofBackward { cfg: cfg.sdof, contact: cfg.contact, omega, t_period: std::f64::consts::TAU / omega, max_periods: 200 })
+        Ok(SdofBackward {
+            cfg: cfg.sdof,
+            contact: cfg.contact,
+            omega,
+            t_period: std::f64::consts::TAU / omega,
+            max_periods: 200,
+        })
     }
 
     /// Forcing period T = 2 pi / omega.
@@ -104,7 +110,12 @@ impl SdofBackward {
     /// Run backward from `p` to the previous point where the flow crosses a contact threshold or
     /// reaches `tau_stop` (<= p.tau), whichever comes first. Returns the point, the state it
     /// enters backward and whether a crossing `(from, to)` happened.
-    fn piece_back(&self, p: Point, st: ContactState, tau_stop: f64) -> Result<(Point, Option<(ContactState, ContactState)>), InverseError> {
+    fn piece_back(
+        &self,
+        p: Point,
+        st: ContactState,
+        tau_stop: f64,
+    ) -> Result<(Point, Option<(ContactState, ContactState)>), InverseError> {
         let piece = SdofPiece::new(&self.cfg, &self.contact, self.omega, st, p.tau, p.x, p.v);
         let (g1, g2) = (self.contact.gap1, self.contact.gap2);
         let forced = self.omega * self.omega * piece.gamma.hypot(piece.delta);
@@ -122,14 +133,26 @@ impl SdofBackward {
             }
             let grow = (piece.zeta * s).exp();
             // Round-off level of g: a few ulps of the largest term of the sum, as in `exact`.
-            let scale = piece.a.hypot(piece.b) * grow + piece.gamma.hypot(piece.delta) + piece.offset.abs() + g1.max(g2);
+            let scale = piece.a.hypot(piece.b) * grow
+                + piece.gamma.hypot(piece.delta)
+                + piece.offset.abs()
+                + g1.max(g2);
             let tol = 16.0 * f64::EPSILON * scale;
             let m = forced + tr * grow * (piece.zeta * H_MAX).exp();
             // (distance g, dg/ds with s backward time, target state, threshold)
             let cands: [(f64, f64, ContactState, f64); 2] = match st {
-                ContactState::Free => [(g1 - x, v, ContactState::Site1, g1), (x + g2, -v, ContactState::Site2, -g2)],
-                ContactState::Site1 => [(x - g1, -v, ContactState::Free, g1), (f64::INFINITY, 0.0, ContactState::Free, 0.0)],
-                ContactState::Site2 => [(-g2 - x, v, ContactState::Free, -g2), (f64::INFINITY, 0.0, ContactState::Free, 0.0)],
+                ContactState::Free => [
+                    (g1 - x, v, ContactState::Site1, g1),
+                    (x + g2, -v, ContactState::Site2, -g2),
+                ],
+                ContactState::Site1 => [
+                    (x - g1, -v, ContactState::Free, g1),
+                    (f64::INFINITY, 0.0, ContactState::Free, 0.0),
+                ],
+                ContactState::Site2 => [
+                    (-g2 - x, v, ContactState::Free, -g2),
+                    (f64::INFINITY, 0.0, ContactState::Free, 0.0),
+                ],
             };
             let mut h = H_MAX;
             let mut hit: Option<(f64, ContactState, f64)> = None;
@@ -160,13 +183,21 @@ impl SdofBackward {
                             }
                         }
                     }
-                    let q = Point { tau: t, x: thr, v: piece.v(t) };
+                    let q = Point {
+                        tau: t,
+                        x: thr,
+                        v: piece.v(t),
+                    };
                     return Ok((q, Some((st, target))));
                 }
             }
             let h = h.max(h_min);
             if s + h >= s_end {
-                let q = Point { tau: tau_stop, x: piece.x(tau_stop), v: piece.v(tau_stop) };
+                let q = Point {
+                    tau: tau_stop,
+                    x: piece.x(tau_stop),
+                    v: piece.v(tau_stop),
+                };
                 return Ok((q, None));
             }
             s += h;
@@ -186,7 +217,11 @@ impl SdofBackward {
         loop {
             let (q, cross) = self.piece_back(cur, st, tau_stop)?;
             match cross {
-                None => return Err(InverseError::NoImpact { periods: self.max_periods }),
+                None => {
+                    return Err(InverseError::NoImpact {
+                        periods: self.max_periods,
+                    })
+                }
                 // Backward out of site 1 into free flight: forward in time this is the impact.
                 Some((ContactState::Site1, ContactState::Free)) => return Ok(q),
                 Some((_, to)) => {

@@ -108,8 +108,20 @@ impl InverseMap {
     ///
     /// # Errors
     /// [`inverse::InverseError::NotSdof`] for a beam.
-    pub fn new(cfg: &ModelConfig, omega: f64, section: SectionKind, k: usize, periods: u64) -> Result<InverseMap, inverse::InverseError> {
-        Ok(InverseMap { back: inverse::SdofBackward::new(cfg, omega)?, section, gap1: cfg.contact.gap1, k, periods })
+    pub fn new(
+        cfg: &ModelConfig,
+        omega: f64,
+        section: SectionKind,
+        k: usize,
+        periods: u64,
+    ) -> Result<InverseMap, inverse::InverseError> {
+        Ok(InverseMap {
+            back: inverse::SdofBackward::new(cfg, omega)?,
+            section,
+            gap1: cfg.contact.gap1,
+            k,
+            periods,
+        })
     }
 }
 
@@ -124,14 +136,25 @@ impl LiftedMap for InverseMap {
                 if u[1] <= 0.0 {
                     return None;
                 }
-                let mut p = inverse::Point { tau: u[0], x: self.gap1, v: u[1] };
+                let mut p = inverse::Point {
+                    tau: u[0],
+                    x: self.gap1,
+                    v: u[1],
+                };
                 for _ in 0..self.k {
                     p = self.back.previous_impact(p).ok()?;
                 }
-                Some(DVector::from_vec(vec![p.tau + self.periods as f64 * tp, p.v]))
+                Some(DVector::from_vec(vec![
+                    p.tau + self.periods as f64 * tp,
+                    p.v,
+                ]))
             }
             SectionKind::Stroboscopic => {
-                let p = inverse::Point { tau: 0.0, x: u[0], v: u[1] };
+                let p = inverse::Point {
+                    tau: 0.0,
+                    x: u[0],
+                    v: u[1],
+                };
                 let q = self.back.back_to(p, -(self.k as f64) * tp).ok()?;
                 Some(DVector::from_vec(vec![q.x, q.v]))
             }
@@ -189,7 +212,12 @@ impl Resolution {
 
     /// Scaled Euclidean distance.
     pub fn dist(&self, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
-        a.iter().zip(b.iter()).zip(&self.scale).map(|((x, y), s)| ((x - y) / s).powi(2)).sum::<f64>().sqrt()
+        a.iter()
+            .zip(b.iter())
+            .zip(&self.scale)
+            .map(|((x, y), s)| ((x - y) / s).powi(2))
+            .sum::<f64>()
+            .sqrt()
     }
 }
 
@@ -244,14 +272,30 @@ fn finite(v: &DVector<f64>) -> bool {
 ///
 /// `map` must already be `P^2` (or its inverse) if the original multiplier was negative; pass
 /// `mu` accordingly (positive).
-pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f64, side: i8, kind: Stability, res: &Resolution) -> HalfManifold {
+pub fn grow<M: LiftedMap>(
+    map: &mut M,
+    p: &DVector<f64>,
+    e: &DVector<f64>,
+    mu: f64,
+    side: i8,
+    kind: Stability,
+    res: &Resolution,
+) -> HalfManifold {
     let n = p.len();
     let zero = DVector::zeros(n);
     let en = res.dist(e, &zero);
     let dir = e * (f64::from(side) * res.delta / en);
     let mut evaluations = 0usize;
     // q(j, f) from the fundamental domain.
-    fn eval_at<M: LiftedMap>(map: &mut M, p: &DVector<f64>, dir: &DVector<f64>, mu: f64, j: u32, f: f64, evals: &mut usize) -> DVector<f64> {
+    fn eval_at<M: LiftedMap>(
+        map: &mut M,
+        p: &DVector<f64>,
+        dir: &DVector<f64>,
+        mu: f64,
+        j: u32,
+        f: f64,
+        evals: &mut usize,
+    ) -> DVector<f64> {
         let mut q = p + dir * mu.powf(f);
         for _ in 0..j {
             *evals += 1;
@@ -263,7 +307,10 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
         q
     }
     const N0: usize = 16;
-    let mut level: Vec<(f64, DVector<f64>)> = (0..=N0).map(|i| i as f64 / N0 as f64).map(|f| (f, eval_at(map, p, &dir, mu, 0, f, &mut evaluations))).collect();
+    let mut level: Vec<(f64, DVector<f64>)> = (0..=N0)
+        .map(|i| i as f64 / N0 as f64)
+        .map(|f| (f, eval_at(map, p, &dir, mu, 0, f, &mut evaluations)))
+        .collect();
     let mut points: Vec<DVector<f64>> = Vec::new();
     let mut levels: Vec<u32> = Vec::new();
     let mut arclength = 0.0;
@@ -367,7 +414,11 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
             truncated = truncated || arclength < res.max_length;
             break;
         }
-        let level_len: f64 = level.windows(2).filter(|w| finite(&w[0].1) && finite(&w[1].1)).map(|w| res.dist(&w[0].1, &w[1].1)).sum();
+        let level_len: f64 = level
+            .windows(2)
+            .filter(|w| finite(&w[0].1) && finite(&w[1].1))
+            .map(|w| res.dist(&w[0].1, &w[1].1))
+            .sum();
         max_len = max_len.max(level_len);
         if level_len < 1e-3 * max_len {
             break;
@@ -391,7 +442,18 @@ pub fn grow<M: LiftedMap>(map: &mut M, p: &DVector<f64>, e: &DVector<f64>, mu: f
             break;
         }
     }
-    HalfManifold { kind, side, multiplier: mu, points, levels, level_count: j as usize + 1, arclength, evaluations, breaks, truncated }
+    HalfManifold {
+        kind,
+        side,
+        multiplier: mu,
+        points,
+        levels,
+        level_count: j as usize + 1,
+        arclength,
+        evaluations,
+        breaks,
+        truncated,
+    }
 }
 
 /// The pre-image of parameter `f` on the previous level: quadratic (Lagrange) interpolation in
@@ -444,8 +506,14 @@ pub fn distance_to_polyline(q: &DVector<f64>, pts: &[DVector<f64>], scale: &[f64
             ab2 += ab * ab;
             aq_ab += ab * aq;
         }
-        let t = if ab2 > 0.0 { (aq_ab / ab2).clamp(0.0, 1.0) } else { 0.0 };
-        let d2: f64 = (0..n).map(|k| ((q[k] - a[k] - t * (b[k] - a[k])) / scale[k]).powi(2)).sum();
+        let t = if ab2 > 0.0 {
+            (aq_ab / ab2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d2: f64 = (0..n)
+            .map(|k| ((q[k] - a[k] - t * (b[k] - a[k])) / scale[k]).powi(2))
+            .sum();
         best = best.min(d2.sqrt());
     }
     best
@@ -468,14 +536,42 @@ pub struct Crossing {
 /// the lifted impact section; `period = None`: no translates), in the plane of the first two
 /// coordinates, skipping segments with an end closer than `exclude_radius` (scaled) to `center`
 /// or its translates (the saddle itself, where `W^u` and `W^s` meet without a homoclinic point).
-pub fn crossings(a: &[DVector<f64>], b: &[DVector<f64>], scale: &[f64], period: Option<f64>, center: &DVector<f64>, exclude_radius: f64) -> Vec<Crossing> {
-    let pa: Vec<[f64; 2]> = a.iter().map(|q| [q[0] / scale[0], q[1] / scale[1]]).collect();
-    let pb: Vec<[f64; 2]> = b.iter().map(|q| [q[0] / scale[0], q[1] / scale[1]]).collect();
+pub fn crossings(
+    a: &[DVector<f64>],
+    b: &[DVector<f64>],
+    scale: &[f64],
+    period: Option<f64>,
+    center: &DVector<f64>,
+    exclude_radius: f64,
+) -> Vec<Crossing> {
+    let pa: Vec<[f64; 2]> = a
+        .iter()
+        .map(|q| [q[0] / scale[0], q[1] / scale[1]])
+        .collect();
+    let pb: Vec<[f64; 2]> = b
+        .iter()
+        .map(|q| [q[0] / scale[0], q[1] / scale[1]])
+        .collect();
     let c = [center[0] / scale[0], center[1] / scale[1]];
     let bbox = |p: &[[f64; 2]]| {
-        p.iter().filter(|q| q[0].is_finite() && q[1].is_finite()).fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |m, q| {
-            [m[0].min(q[0]), m[1].max(q[0]), m[2].min(q[1]), m[3].max(q[1])]
-        })
+        p.iter()
+            .filter(|q| q[0].is_finite() && q[1].is_finite())
+            .fold(
+                [
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                ],
+                |m, q| {
+                    [
+                        m[0].min(q[0]),
+                        m[1].max(q[0]),
+                        m[2].min(q[1]),
+                        m[3].max(q[1]),
+                    ]
+                },
+            )
     };
     let (ba, bb) = (bbox(&pa), bbox(&pb));
     if !ba[0].is_finite() || !bb[0].is_finite() {
@@ -493,20 +589,30 @@ pub fn crossings(a: &[DVector<f64>], b: &[DVector<f64>], scale: &[f64], period: 
     let ts = period.map(|t| t / scale[0]).unwrap_or(0.0);
     let near = |q: [f64; 2], m: f64| {
         // Distance to the nearest translate of the centre.
-        let dx = if ts > 0.0 { let r = (q[0] - c[0]) - m * ts; r - (r / ts).round() * ts } else { q[0] - c[0] };
+        let dx = if ts > 0.0 {
+            let r = (q[0] - c[0]) - m * ts;
+            r - (r / ts).round() * ts
+        } else {
+            q[0] - c[0]
+        };
         dx.hypot(q[1] - c[1]) < exclude_radius
     };
     // Uniform grid of b's segments (cell = 4 median segment lengths), so that the cost is about
     // linear in the number of segments instead of |a| |b|.
     let seg_ok = |p: &[[f64; 2]]| p.iter().all(|q| q[0].is_finite() && q[1].is_finite());
-    let mut lens: Vec<f64> = pb.windows(2).filter(|w| seg_ok(w)).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).collect();
+    let mut lens: Vec<f64> = pb
+        .windows(2)
+        .filter(|w| seg_ok(w))
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .collect();
     if lens.is_empty() {
         return Vec::new();
     }
     lens.sort_by(f64::total_cmp);
     let h = (4.0 * lens[lens.len() / 2]).max(1e-12);
     let cell = |x: f64| (x / h).floor() as i64;
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
     for (jj, w) in pb.windows(2).enumerate() {
         if !seg_ok(w) || near(w[0], 0.0) || near(w[1], 0.0) {
             continue;
@@ -540,7 +646,9 @@ pub fn crossings(a: &[DVector<f64>], b: &[DVector<f64>], scale: &[f64], period: 
             }
             for cx in cx0..=cx1 {
                 for cy in cy0..=cy1 {
-                    let Some(list) = grid.get(&(cx, cy)) else { continue };
+                    let Some(list) = grid.get(&(cx, cy)) else {
+                        continue;
+                    };
                     for &jj in list {
                         if !seen.insert((i, jj, m)) {
                             continue;
@@ -557,7 +665,15 @@ pub fn crossings(a: &[DVector<f64>], b: &[DVector<f64>], scale: &[f64], period: 
                         let s = (w[0] * sv[1] - w[1] * sv[0]) / den;
                         let t = (w[0] * r[1] - w[1] * r[0]) / den;
                         if (0.0..1.0).contains(&s) && (0.0..1.0).contains(&t) {
-                            out.push(Crossing { point: [(sa[0][0] + s * r[0]) * scale[0], (sa[0][1] + s * r[1]) * scale[1]], segment_a: i, segment_b: jj, shift: m });
+                            out.push(Crossing {
+                                point: [
+                                    (sa[0][0] + s * r[0]) * scale[0],
+                                    (sa[0][1] + s * r[1]) * scale[1],
+                                ],
+                                segment_a: i,
+                                segment_b: jj,
+                                shift: m,
+                            });
                         }
                     }
                 }

@@ -6,7 +6,9 @@
 //! node 0 (no dof is fixed), Rayleigh damping `C = c_m M + c_k K` with `K` the stiffness of the
 //! beam and its support springs (the contact springs add no damping).
 
-use super::{config::invalid, modes, BeamConfig, Contact, ContactConfig, ForceConfig, ModelError, System};
+use super::{
+    config::invalid, modes, BeamConfig, Contact, ContactConfig, ForceConfig, ModelError, System,
+};
 use nalgebra::{DMatrix, DVector, Matrix4};
 
 /// Element stiffness of a cubic Hermite Euler-Bernoulli element, `EI / l^3 [...]` (N/m units).
@@ -14,10 +16,22 @@ pub fn element_stiffness(ei: f64, l: f64) -> Matrix4<f64> {
     let k = ei / (l * l * l);
     let (l2, l1) = (l * l, l);
     k * Matrix4::new(
-        12.0, 6.0 * l1, -12.0, 6.0 * l1, //
-        6.0 * l1, 4.0 * l2, -6.0 * l1, 2.0 * l2, //
-        -12.0, -6.0 * l1, 12.0, -6.0 * l1, //
-        6.0 * l1, 2.0 * l2, -6.0 * l1, 4.0 * l2,
+        12.0,
+        6.0 * l1,
+        -12.0,
+        6.0 * l1, //
+        6.0 * l1,
+        4.0 * l2,
+        -6.0 * l1,
+        2.0 * l2, //
+        -12.0,
+        -6.0 * l1,
+        12.0,
+        -6.0 * l1, //
+        6.0 * l1,
+        2.0 * l2,
+        -6.0 * l1,
+        4.0 * l2,
     )
 }
 
@@ -26,10 +40,22 @@ pub fn element_mass(rho_a: f64, l: f64) -> Matrix4<f64> {
     let m = rho_a * l / 420.0;
     let (l2, l1) = (l * l, l);
     m * Matrix4::new(
-        156.0, 22.0 * l1, 54.0, -13.0 * l1, //
-        22.0 * l1, 4.0 * l2, 13.0 * l1, -3.0 * l2, //
-        54.0, 13.0 * l1, 156.0, -22.0 * l1, //
-        -13.0 * l1, -3.0 * l2, -22.0 * l1, 4.0 * l2,
+        156.0,
+        22.0 * l1,
+        54.0,
+        -13.0 * l1, //
+        22.0 * l1,
+        4.0 * l2,
+        13.0 * l1,
+        -3.0 * l2, //
+        54.0,
+        13.0 * l1,
+        156.0,
+        -22.0 * l1, //
+        -13.0 * l1,
+        -3.0 * l2,
+        -22.0 * l1,
+        4.0 * l2,
     )
 }
 
@@ -38,7 +64,12 @@ pub fn element_mass(rho_a: f64, l: f64) -> Matrix4<f64> {
 /// `N4 = l (xi^3 - xi^2)`. A point load `F` at `xi` is the consistent nodal load `F N(xi)`.
 pub fn hermite_shape(xi: f64, l: f64) -> [f64; 4] {
     let (x2, x3) = (xi * xi, xi * xi * xi);
-    [1.0 - 3.0 * x2 + 2.0 * x3, l * (xi - 2.0 * x2 + x3), 3.0 * x2 - 2.0 * x3, l * (x3 - x2)]
+    [
+        1.0 - 3.0 * x2 + 2.0 * x3,
+        l * (xi - 2.0 * x2 + x3),
+        3.0 * x2 - 2.0 * x3,
+        l * (x3 - x2),
+    ]
 }
 
 /// Dimensional global matrices `(M, K)` in kg and N/m of the beam with its support springs.
@@ -97,7 +128,11 @@ pub fn load_vector(b: &BeamConfig, f: &ForceConfig) -> Result<DVector<f64>, Mode
 ///
 /// # Errors
 /// [`ModelError::Linalg`] if the mass matrix is not positive definite.
-pub fn build_system(b: &BeamConfig, c: &ContactConfig, f: &ForceConfig) -> Result<System, ModelError> {
+pub fn build_system(
+    b: &BeamConfig,
+    c: &ContactConfig,
+    f: &ForceConfig,
+) -> Result<System, ModelError> {
     let (m, k) = assemble(b);
     let w1 = modes::eigenfrequencies(&m, &k)?[0];
     let omega0 = match b.omega0 {

@@ -81,7 +81,13 @@ pub struct ContactConfig {
 
 impl Default for ContactConfig {
     fn default() -> Self {
-        ContactConfig { node: 3, stiffness: 123_750.0, gap_m: 1.25e-4, gap1: 1.0, gap2: 1.0 }
+        ContactConfig {
+            node: 3,
+            stiffness: 123_750.0,
+            gap_m: 1.25e-4,
+            gap1: 1.0,
+            gap2: 1.0,
+        }
     }
 }
 
@@ -100,7 +106,11 @@ pub struct ForceConfig {
 
 impl Default for ForceConfig {
     fn default() -> Self {
-        ForceConfig { amplitude: 6.0, node: Some(2), position_m: None }
+        ForceConfig {
+            amplitude: 6.0,
+            node: Some(2),
+            position_m: None,
+        }
     }
 }
 
@@ -118,7 +128,11 @@ pub struct SdofConfig {
 
 impl Default for SdofConfig {
     fn default() -> Self {
-        SdofConfig { zeta: 0.005, beta: 51.0997, w2: 132.7414 }
+        SdofConfig {
+            zeta: 0.005,
+            beta: 51.0997,
+            w2: 132.7414,
+        }
     }
 }
 
@@ -140,7 +154,11 @@ pub struct ModelConfig {
 
 /// Build an [`ModelError::InvalidParameter`].
 pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> ModelError {
-    ModelError::InvalidParameter { key: key.into(), value: value.to_string(), allowed: allowed.into() }
+    ModelError::InvalidParameter {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
 }
 
 fn positive(key: &str, v: f64) -> Result<(), ModelError> {
@@ -196,7 +214,14 @@ fn in_span_of(key: &str, v: f64, default: f64, span: f64, unit: &str) -> Result<
 fn below_span(key: &str, v: f64, default: f64, unit: &str) -> Result<(), ModelError> {
     non_negative(key, v)?;
     if v > default * SPAN {
-        return Err(invalid(key, show(v), &format!("a number in [0, {:e}] {unit} (at most 1e6 times the Table 1 value {default})", default * SPAN)));
+        return Err(invalid(
+            key,
+            show(v),
+            &format!(
+                "a number in [0, {:e}] {unit} (at most 1e6 times the Table 1 value {default})",
+                default * SPAN
+            ),
+        ));
     }
     Ok(())
 }
@@ -230,7 +255,11 @@ impl ModelConfig {
             ModelKind::Beam => {
                 let b = &self.beam;
                 if !(1..=256).contains(&b.elements) {
-                    return Err(invalid("beam.elements", b.elements, "an integer in 1..=256"));
+                    return Err(invalid(
+                        "beam.elements",
+                        b.elements,
+                        "an integer in 1..=256",
+                    ));
                 }
                 let d = BeamConfig::default();
                 in_span("beam.density", b.density, d.density, "kg/m^3")?;
@@ -238,7 +267,12 @@ impl ModelConfig {
                 // The length enters the element stiffness as L^-3 (and the mass as L): six decades
                 // of L are eighteen of K; at L = 6.5e-7 m the stiffness factorization failed.
                 in_span_of("beam.length", b.length, d.length, 1e3, "m")?;
-                in_span("beam.flexural_rigidity", b.flexural_rigidity, d.flexural_rigidity, "N m^2")?;
+                in_span(
+                    "beam.flexural_rigidity",
+                    b.flexural_rigidity,
+                    d.flexural_rigidity,
+                    "N m^2",
+                )?;
                 below_span("beam.c_m", b.c_m, d.c_m, "1/s")?;
                 below_span("beam.c_k", b.c_k, d.c_k, "s")?;
                 in_span("beam.k_tra", b.k_tra, d.k_tra, "N/m")?;
@@ -250,7 +284,10 @@ impl ModelConfig {
                     return Err(invalid(
                         "contact.node",
                         c.node,
-                        &format!("a node in 0..={} (beam.elements = {})", b.elements, b.elements),
+                        &format!(
+                            "a node in 0..={} (beam.elements = {})",
+                            b.elements, b.elements
+                        ),
                     ));
                 }
                 let dc = ContactConfig::default();
@@ -258,7 +295,11 @@ impl ModelConfig {
                 in_span("contact.gap_m", c.gap_m, dc.gap_m, "m")?;
                 let f = &self.force;
                 if !f.amplitude.is_finite() {
-                    return Err(invalid("force.amplitude", f.amplitude, "a finite number (N)"));
+                    return Err(invalid(
+                        "force.amplitude",
+                        f.amplitude,
+                        "a finite number (N)",
+                    ));
                 }
                 let fmax = ForceConfig::default().amplitude * SPAN;
                 if f.amplitude.abs() > fmax {
@@ -283,7 +324,10 @@ impl ModelConfig {
                         return Err(invalid(
                             "force.node",
                             n,
-                            &format!("a node in 0..={} (beam.elements = {})", b.elements, b.elements),
+                            &format!(
+                                "a node in 0..={} (beam.elements = {})",
+                                b.elements, b.elements
+                            ),
                         ))
                     }
                     (None, Some(p)) if !(p.is_finite() && (0.0..=b.length).contains(&p)) => {

@@ -80,7 +80,8 @@ pub enum ContactState {
 
 impl ContactState {
     /// All states, in the order used to index per-state tables.
-    pub const ALL: [ContactState; 3] = [ContactState::Free, ContactState::Site1, ContactState::Site2];
+    pub const ALL: [ContactState; 3] =
+        [ContactState::Free, ContactState::Site1, ContactState::Site2];
 
     /// Index into per-state tables (Free 0, Site1 1, Site2 2).
     pub fn index(self) -> usize {

@@ -30,7 +30,9 @@ pub fn eigenfrequencies(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Vec<f64>, 
     let mut w: Vec<f64> = Vec::with_capacity(eig.eigenvalues.len());
     for &mu in eig.eigenvalues.iter() {
         if mu <= 0.0 {
-            return Err(ModelError::Linalg(format!("mass matrix has a non-positive eigenvalue {mu}")));
+            return Err(ModelError::Linalg(format!(
+                "mass matrix has a non-positive eigenvalue {mu}"
+            )));
         }
         w.push(1.0 / mu.sqrt());
     }
@@ -66,10 +68,22 @@ pub fn frequency_determinant(b: &BeamConfig, beta: f64) -> f64 {
     // columns are multiplied by exp(-a), which scales the determinant by exp(-2a) and keeps
     // its sign.
     let m = Matrix4::new(
-        kt, -b3, kt * e, b3 * e, //
-        -b2, -kr * beta, b2 * e, -kr * beta * e, //
-        -ca, -sa, ch, sh, //
-        sa, -ca, sh, ch,
+        kt,
+        -b3,
+        kt * e,
+        b3 * e, //
+        -b2,
+        -kr * beta,
+        b2 * e,
+        -kr * beta * e, //
+        -ca,
+        -sa,
+        ch,
+        sh, //
+        sa,
+        -ca,
+        sh,
+        ch,
     );
     // Normalize rows 1 and 2 so the magnitude is O(1) over the range of beta.
     m.determinant() / ((kt + b3) * (b2 + kr * beta))

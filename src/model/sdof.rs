@@ -15,7 +15,12 @@ pub fn build_system(s: &SdofConfig, c: &ContactConfig) -> System {
         damping: DMatrix::from_element(1, 1, 2.0 * s.zeta),
         stiffness: DMatrix::from_element(1, 1, 1.0),
         force: DVector::from_element(1, s.beta),
-        contact: Contact { dof: 0, stiffness: s.w2 - 1.0, gap1: c.gap1, gap2: c.gap2 },
+        contact: Contact {
+            dof: 0,
+            stiffness: s.w2 - 1.0,
+            gap1: c.gap1,
+            gap2: c.gap2,
+        },
         omega0: 1.0,
         x0: 1.0,
     }
@@ -58,7 +63,15 @@ pub struct SdofPiece {
 
 impl SdofPiece {
     /// The piece starting at `(tau0, x0, v0)` in contact state `state`.
-    pub fn new(cfg: &SdofConfig, c: &ContactConfig, omega: f64, state: ContactState, tau0: f64, x0: f64, v0: f64) -> Self {
+    pub fn new(
+        cfg: &SdofConfig,
+        c: &ContactConfig,
+        omega: f64,
+        state: ContactState,
+        tau0: f64,
+        x0: f64,
+        v0: f64,
+    ) -> Self {
         let (wi2, offset) = match state {
             ContactState::Free => (1.0, 0.0),
             ContactState::Site1 => (cfg.w2, (1.0 - 1.0 / cfg.w2) * c.gap1),
@@ -74,7 +87,17 @@ impl SdofPiece {
         let vst = omega * (-gamma * s0 + delta * c0);
         let a = x0 - xst - offset;
         let b = (v0 - vst + zeta * a) / omega_d;
-        SdofPiece { tau0, omega, zeta, omega_d, a, b, gamma, delta, offset }
+        SdofPiece {
+            tau0,
+            omega,
+            zeta,
+            omega_d,
+            a,
+            b,
+            gamma,
+            delta,
+            offset,
+        }
     }
 
     /// Displacement x(tau), eq. (A.2).
@@ -95,6 +118,7 @@ impl SdofPiece {
         let (cw, sw) = ((self.omega_d * s).cos(), (self.omega_d * s).sin());
         let w = self.omega_d;
         e * ((-self.zeta * self.a + w * self.b) * cw + (-self.zeta * self.b - w * self.a) * sw)
-            + self.omega * (-self.gamma * (self.omega * tau).sin() + self.delta * (self.omega * tau).cos())
+            + self.omega
+                * (-self.gamma * (self.omega * tau).sin() + self.delta * (self.omega * tau).cos())
     }
 }

@@ -67,7 +67,12 @@ pub struct NewtonSettings {
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        NewtonSettings { jacobian: JacobianKind::Analytic, tol: 1e-11, max_iter: 50, max_step: 100.0 }
+        NewtonSettings {
+            jacobian: JacobianKind::Analytic,
+            tol: 1e-11,
+            max_iter: 50,
+            max_step: 100.0,
+        }
     }
 }
 
@@ -110,7 +115,10 @@ pub struct Orbit {
 impl Orbit {
     /// Largest multiplier modulus.
     pub fn spectral_radius(&self) -> f64 {
-        self.multipliers.iter().map(|m| m.norm()).fold(0.0, f64::max)
+        self.multipliers
+            .iter()
+            .map(|m| m.norm())
+            .fold(0.0, f64::max)
     }
 
     /// Stable if every multiplier lies inside the unit circle.
@@ -147,7 +155,11 @@ struct Residual<'a> {
 }
 
 impl Residual<'_> {
-    fn eval(&mut self, u: &DVector<f64>, jac: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+    fn eval(
+        &mut self,
+        u: &DVector<f64>,
+        jac: bool,
+    ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
         if jac && self.fd {
             let (f, _) = self.eval_map(u, false)?;
             let dim = u.len();
@@ -171,7 +183,11 @@ impl Residual<'_> {
         self.eval_map(u, jac)
     }
 
-    fn eval_map(&mut self, u: &DVector<f64>, jac: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+    fn eval_map(
+        &mut self,
+        u: &DVector<f64>,
+        jac: bool,
+    ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
         let start = self.map.state_from(u, self.base_period)?;
         let mut st = start.clone();
         let j = self.map.iterate(&mut st, self.k, jac, |_| {}).ok()?;
@@ -201,7 +217,12 @@ fn inf_norm(v: &DVector<f64>) -> f64 {
 /// # Errors
 /// [`OrbitError::NewtonDiverged`] when the iteration does not converge within `max_iter`, or the
 /// line search cannot decrease `|F|`; [`OrbitError::Singular`]; [`OrbitError::Map`].
-pub fn solve(map: &mut PoincareMap, guess: &State, k: usize, settings: &NewtonSettings) -> Result<(Orbit, ShootInfo), OrbitError> {
+pub fn solve(
+    map: &mut PoincareMap,
+    guess: &State,
+    k: usize,
+    settings: &NewtonSettings,
+) -> Result<(Orbit, ShootInfo), OrbitError> {
     let mut g = guess.clone();
     map.to_section(&mut g)?;
     let k = k.max(1);
@@ -232,8 +253,17 @@ pub fn solve_with_periods(
     let base_period = guess_on_section.time.period;
     let mut u = map.coords(guess_on_section);
     let dim = u.len();
-    let mut res = Residual { map, k, periods, base_period, fd: settings.jacobian == JacobianKind::FiniteDifference };
-    let (mut f, mut jac) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })?;
+    let mut res = Residual {
+        map,
+        k,
+        periods,
+        base_period,
+        fd: settings.jacobian == JacobianKind::FiniteDifference,
+    };
+    let (mut f, mut jac) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged {
+        iterations: 0,
+        residual: f64::INFINITY,
+    })?;
     let mut fval = 0.5 * f.norm_squared();
     let stpmax = settings.max_step * u.norm().max(dim as f64);
     let mut iterations = 0;
@@ -243,11 +273,17 @@ pub fn solve_with_periods(
             break;
         }
         if iterations >= settings.max_iter {
-            return Err(OrbitError::NewtonDiverged { iterations, residual: inf_norm(&f) });
+            return Err(OrbitError::NewtonDiverged {
+                iterations,
+                residual: inf_norm(&f),
+            });
         }
         iterations += 1;
-        let j = jac.take().unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim);
-        let mut p = j.lu().solve(&(-&f)).ok_or(OrbitError::Singular { iteration: iterations })?;
+        let j =
+            jac.take().unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim);
+        let mut p = j.lu().solve(&(-&f)).ok_or(OrbitError::Singular {
+            iteration: iterations,
+        })?;
         let pn = p.norm();
         if pn > stpmax {
             p *= stpmax / pn;
@@ -278,7 +314,8 @@ pub fn solve_with_periods(
                             let r1 = fv - fval - lam * slope;
                             let r2 = f2 - fval - lam2 * slope;
                             let a = (r1 / (lam * lam) - r2 / (lam2 * lam2)) / (lam - lam2);
-                            let b = (-lam2 * r1 / (lam * lam) + lam * r2 / (lam2 * lam2)) / (lam - lam2);
+                            let b = (-lam2 * r1 / (lam * lam) + lam * r2 / (lam2 * lam2))
+                                / (lam - lam2);
                             if a == 0.0 {
                                 -slope / (2.0 * b)
                             } else {
@@ -294,21 +331,33 @@ pub fn solve_with_periods(
                         }
                     };
                     prev = Some((lam, fv));
-                    let tmp = if tmp.is_finite() { tmp.min(0.5 * lam) } else { 0.5 * lam };
+                    let tmp = if tmp.is_finite() {
+                        tmp.min(0.5 * lam)
+                    } else {
+                        0.5 * lam
+                    };
                     lam = tmp.max(0.1 * lam);
                 }
             }
         };
         let Some(newu) = accepted else {
-            return Err(OrbitError::NewtonDiverged { iterations, residual: inf_norm(&f) });
+            return Err(OrbitError::NewtonDiverged {
+                iterations,
+                residual: inf_norm(&f),
+            });
         };
         let step = inf_norm(&(&newu - &u));
         u = newu;
-        let (fn_, jn) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged { iterations, residual: f64::INFINITY })?;
+        let (fn_, jn) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged {
+            iterations,
+            residual: f64::INFINITY,
+        })?;
         f = fn_;
         jac = jn;
         fval = 0.5 * f.norm_squared();
-        if step <= 4.0 * f64::EPSILON * inf_norm(&u).max(1.0) && inf_norm(&f) <= 1e3 * settings.tol * inf_norm(&u).max(1.0) {
+        if step <= 4.0 * f64::EPSILON * inf_norm(&u).max(1.0)
+            && inf_norm(&f) <= 1e3 * settings.tol * inf_norm(&u).max(1.0)
+        {
             // Stalled at round-off.
             break;
         }
@@ -316,28 +365,74 @@ pub fn solve_with_periods(
     let residual = inf_norm(&f);
     let jacobian = jac.unwrap_or_else(|| DMatrix::identity(dim, dim));
     let map = res.map;
-    let start = map.state_from(&u, base_period).ok_or(OrbitError::NewtonDiverged { iterations, residual })?;
+    let start = map
+        .state_from(&u, base_period)
+        .ok_or(OrbitError::NewtonDiverged {
+            iterations,
+            residual,
+        })?;
     let orbit = finish(map, start, u, jacobian, k, periods)?;
-    Ok((orbit, ShootInfo { iterations, residual }))
+    Ok((
+        orbit,
+        ShootInfo {
+            iterations,
+            residual,
+        },
+    ))
 }
 
 /// Build the [`Orbit`] record at a converged point: multipliers, one pass for its events and
 /// section velocities, and the symmetry test.
-fn finish(map: &mut PoincareMap, start: State, coords: DVector<f64>, jacobian: DMatrix<f64>, k: usize, periods: u64) -> Result<Orbit, OrbitError> {
+fn finish(
+    map: &mut PoincareMap,
+    start: State,
+    coords: DVector<f64>,
+    jacobian: DMatrix<f64>,
+    k: usize,
+    periods: u64,
+) -> Result<Orbit, OrbitError> {
     let multipliers = eigenvalues(&jacobian)?;
     // Newton's unknowns may hold an unwrapped phase; report the wrapped coordinates.
-    let coords = if map.kind() == SectionKind::Impact { map.coords(&start) } else { coords };
+    let coords = if map.kind() == SectionKind::Impact {
+        map.coords(&start)
+    } else {
+        coords
+    };
     let mut st = start.clone();
     let mut events = Vec::new();
     map.iterate(&mut st, k, false, |e| events.push(*e))?;
-    let section_velocities = events.iter().filter(|e| e.is_impact_section()).map(|e| e.v).collect();
-    let site2_velocities = events.iter().filter(|e| e.site == 2 && e.kind == crate::integrate::EventKind::Enter).map(|e| e.v).collect();
+    let section_velocities = events
+        .iter()
+        .filter(|e| e.is_impact_section())
+        .map(|e| e.v)
+        .collect();
+    let site2_velocities = events
+        .iter()
+        .filter(|e| e.site == 2 && e.kind == crate::integrate::EventKind::Enter)
+        .map(|e| e.v)
+        .collect();
     let symmetric = is_symmetric(map, &start, periods)?;
-    Ok(Orbit { section: map.kind(), k, periods, start, coords, jacobian, multipliers, section_velocities, site2_velocities, events, symmetric })
+    Ok(Orbit {
+        section: map.kind(),
+        k,
+        periods,
+        start,
+        coords,
+        jacobian,
+        multipliers,
+        section_velocities,
+        site2_velocities,
+        events,
+        symmetric,
+    })
 }
 
 /// The stroboscopic points of the orbit through `start` over `periods` periods.
-fn strobe_points(map: &mut PoincareMap, start: &State, periods: u64) -> Result<Vec<DVector<f64>>, OrbitError> {
+fn strobe_points(
+    map: &mut PoincareMap,
+    start: &State,
+    periods: u64,
+) -> Result<Vec<DVector<f64>>, OrbitError> {
     let mut st = start.clone();
     let integ = map.integrator();
     if st.time.phase != 0.0 {
@@ -372,7 +467,11 @@ fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bo
     }
     let tp = map.period();
     let pts = strobe_points(map, start, periods)?;
-    let m0 = State { time: Time::period_start(start.time.period + 1), contact: crate::model::ContactState::Free, y: pts[0].clone() };
+    let m0 = State {
+        time: Time::period_start(start.time.period + 1),
+        contact: crate::model::ContactState::Free,
+        y: pts[0].clone(),
+    };
     let mut mir = mirror_state(&sys, &m0, tp);
     let next = Time::period_start(mir.time.period + 1);
     run_until(map.integrator(), &mut mir, next, |_, _| {}).map_err(PoincareError::from)?;
@@ -401,7 +500,11 @@ pub fn mirror_start(map: &mut PoincareMap, orbit: &Orbit) -> Result<State, Orbit
 ///
 /// # Errors
 /// [`OrbitError::Map`].
-pub fn transient_guess(map: &mut PoincareMap, start: &State, transient: usize) -> Result<State, OrbitError> {
+pub fn transient_guess(
+    map: &mut PoincareMap,
+    start: &State,
+    transient: usize,
+) -> Result<State, OrbitError> {
     let mut st = start.clone();
     map.to_section(&mut st)?;
     map.iterate(&mut st, transient, false, |_| {})?;
@@ -434,20 +537,30 @@ pub fn real_eigenvector(m: &DMatrix<f64>, mu: f64) -> Option<DVector<f64>> {
 ///
 /// # Errors
 /// [`OrbitError::NewtonDiverged`] when no displaced start converges to an asymmetric orbit.
-pub fn switch_to_asymmetric(map: &mut PoincareMap, orbit: &Orbit, ladder: &[f64], settings: &NewtonSettings) -> Result<Orbit, OrbitError> {
+pub fn switch_to_asymmetric(
+    map: &mut PoincareMap,
+    orbit: &Orbit,
+    ladder: &[f64],
+    settings: &NewtonSettings,
+) -> Result<Orbit, OrbitError> {
     let mu = orbit
         .multipliers
         .iter()
         .filter(|m| m.im == 0.0 && m.re > 0.0)
         .min_by(|a, b| (a.re - 1.0).abs().total_cmp(&(b.re - 1.0).abs()))
         .map(|m| m.re)
-        .ok_or(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })?;
+        .ok_or(OrbitError::NewtonDiverged {
+            iterations: 0,
+            residual: f64::INFINITY,
+        })?;
     let v = real_eigenvector(&orbit.jacobian, mu).ok_or(OrbitError::Eigen)?;
     let scale = orbit.coords.amax().max(1.0);
     for &d in ladder {
         for sign in [1.0, -1.0] {
             let u = &orbit.coords + &v * (sign * d * scale);
-            let Some(g) = map.state_from(&u, orbit.start.time.period) else { continue };
+            let Some(g) = map.state_from(&u, orbit.start.time.period) else {
+                continue;
+            };
             if let Ok((o, _)) = solve_with_periods(map, &g, orbit.k, orbit.periods, settings) {
                 if !o.symmetric {
                     return Ok(o);
@@ -455,5 +568,8 @@ pub fn switch_to_asymmetric(map: &mut PoincareMap, orbit: &Orbit, ladder: &[f64]
             }
         }
     }
-    Err(OrbitError::NewtonDiverged { iterations: 0, residual: f64::INFINITY })
+    Err(OrbitError::NewtonDiverged {
+        iterations: 0,
+        residual: f64::INFINITY,
+    })
 }

@@ -12,7 +12,9 @@
 //! hit: with `delta = Phi (dy0 - f0 dtau0)`,
 //! `dtau^ = -delta_c / v^_c` and `dy^ = (I - f^ e_c^T / v^_c) delta`.
 
-use crate::integrate::{exact::ExactIntegrator, run_to_event, run_until, Event, IntegrateError, Integrator, State, Time};
+use crate::integrate::{
+    exact::ExactIntegrator, run_to_event, run_until, Event, IntegrateError, Integrator, State, Time,
+};
 use crate::model::{ContactState, System};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -37,7 +39,9 @@ pub enum PoincareError {
     #[error(transparent)]
     Integrate(#[from] IntegrateError),
     /// No impact on Sigma within the search horizon.
-    #[error("no impact on the section (site 1) within {periods} forcing periods at omega = {omega}")]
+    #[error(
+        "no impact on the section (site 1) within {periods} forcing periods at omega = {omega}"
+    )]
     NoImpact {
         /// Forcing frequency.
         omega: f64,
@@ -45,7 +49,9 @@ pub enum PoincareError {
         periods: u64,
     },
     /// A point handed to the impact map does not lie on Sigma.
-    #[error("state is not on the impact section: x_c - x1 = {offset}, v_c = {vc} (need 0 and > 0)")]
+    #[error(
+        "state is not on the impact section: x_c - x1 = {offset}, v_c = {vc} (need 0 and > 0)"
+    )]
     NotOnSection {
         /// `x_c - x1`.
         offset: f64,
@@ -76,7 +82,11 @@ impl PoincareMap {
     /// # Errors
     /// As [`ExactIntegrator::new`].
     pub fn new(sys: &System, omega: f64, kind: SectionKind) -> Result<PoincareMap, PoincareError> {
-        Ok(PoincareMap { integ: ExactIntegrator::new(sys, omega)?, kind, max_periods: 1000 })
+        Ok(PoincareMap {
+            integ: ExactIntegrator::new(sys, omega)?,
+            kind,
+            max_periods: 1000,
+        })
     }
 
     /// The section.
@@ -120,7 +130,10 @@ impl PoincareMap {
                 let limit = Time::period_start(state.time.period + self.max_periods);
                 match run_to_event(&mut self.integ, state, limit, |e| e.is_impact_section())? {
                     Some(_) => Ok(()),
-                    None => Err(PoincareError::NoImpact { omega: self.integ.omega(), periods: self.max_periods }),
+                    None => Err(PoincareError::NoImpact {
+                        omega: self.integ.omega(),
+                        periods: self.max_periods,
+                    }),
                 }
             }
         }
@@ -128,7 +141,9 @@ impl PoincareMap {
 
     fn on_impact_section(&self, state: &State) -> bool {
         let sys = self.integ.system();
-        state.contact == ContactState::Site1 && state.xc(sys) == sys.contact.gap1 && state.vc(sys) > 0.0
+        state.contact == ContactState::Site1
+            && state.xc(sys) == sys.contact.gap1
+            && state.vc(sys) > 0.0
     }
 
     /// Apply `P^k` to a state on the section, calling `on_event` at every contact switch; with
@@ -147,9 +162,16 @@ impl PoincareMap {
         let sys_c = self.integ.system().contact;
         let n = self.integ.system().ndof();
         if self.kind == SectionKind::Impact && !self.on_impact_section(state) {
-            return Err(PoincareError::NotOnSection { offset: state.y[sys_c.dof] - sys_c.gap1, vc: state.y[n + sys_c.dof] });
+            return Err(PoincareError::NotOnSection {
+                offset: state.y[sys_c.dof] - sys_c.gap1,
+                vc: state.y[n + sys_c.dof],
+            });
         }
-        let f0 = if jacobian && self.kind == SectionKind::Impact { Some(self.integ.vector_field(state)) } else { None };
+        let f0 = if jacobian && self.kind == SectionKind::Impact {
+            Some(self.integ.vector_field(state))
+        } else {
+            None
+        };
         self.integ.track_stm(jacobian);
         for _ in 0..k {
             match self.kind {
@@ -165,7 +187,10 @@ impl PoincareMap {
                     })?;
                     if hit.is_none() {
                         self.integ.track_stm(false);
-                        return Err(PoincareError::NoImpact { omega: self.integ.omega(), periods: self.max_periods });
+                        return Err(PoincareError::NoImpact {
+                            omega: self.integ.omega(),
+                            periods: self.max_periods,
+                        });
                     }
                 }
             }
@@ -173,7 +198,11 @@ impl PoincareMap {
         if !jacobian {
             return Ok(None);
         }
-        let phi = self.integ.stm().cloned().unwrap_or_else(|| DMatrix::identity(2 * n, 2 * n));
+        let phi = self
+            .integ
+            .stm()
+            .cloned()
+            .unwrap_or_else(|| DMatrix::identity(2 * n, 2 * n));
         self.integ.track_stm(false);
         let jac = match self.kind {
             SectionKind::Stroboscopic => phi,
@@ -257,7 +286,14 @@ impl PoincareMap {
                 if p < 0 {
                     return None;
                 }
-                Some(State { time: Time { period: p as u64, phase: phase.max(0.0) }, y, contact: ContactState::Site1 })
+                Some(State {
+                    time: Time {
+                        period: p as u64,
+                        phase: phase.max(0.0),
+                    },
+                    y,
+                    contact: ContactState::Site1,
+                })
             }
         }
     }

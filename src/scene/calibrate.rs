@@ -44,15 +44,36 @@ impl CalibrateTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: String| SceneError::InvalidValue { key: key.into(), value: v, allowed };
+        let bad = |key: &str, v: String, allowed: String| SceneError::InvalidValue {
+            key: key.into(),
+            value: v,
+            allowed,
+        };
         if let Some(n) = self.contact_nodes.iter().find(|n| **n > cfg.beam.elements) {
-            return Err(bad("contact_nodes", n.to_string(), format!("nodes in 0..={}", cfg.beam.elements)));
+            return Err(bad(
+                "contact_nodes",
+                n.to_string(),
+                format!("nodes in 0..={}", cfg.beam.elements),
+            ));
         }
-        if let Some(p) = self.positions_m.iter().flatten().find(|p| !(p.is_finite() && (0.0..=cfg.beam.length).contains(*p))) {
-            return Err(bad("positions_m", p.to_string(), format!("positions in [0, {}] m", cfg.beam.length)));
+        if let Some(p) = self
+            .positions_m
+            .iter()
+            .flatten()
+            .find(|p| !(p.is_finite() && (0.0..=cfg.beam.length).contains(*p)))
+        {
+            return Err(bad(
+                "positions_m",
+                p.to_string(),
+                format!("positions in [0, {}] m", cfg.beam.length),
+            ));
         }
         if !(self.scan.0.is_finite() && self.scan.0 > 0.0 && self.scan.1 > self.scan.0) {
-            return Err(bad("scan", format!("{:?}", self.scan), "0 < from < to".into()));
+            return Err(bad(
+                "scan",
+                format!("{:?}", self.scan),
+                "0 < from < to".into(),
+            ));
         }
         Ok(())
     }
@@ -76,29 +97,78 @@ pub struct CalibrateReport {
 ///
 /// # Errors
 /// Bad input.
-pub fn run_calibrate(cfg: &ModelConfig, t: &CalibrateTask, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<CalibrateReport, crate::Error> {
+pub fn run_calibrate(
+    cfg: &ModelConfig,
+    t: &CalibrateTask,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<CalibrateReport, crate::Error> {
     t.validate(cfg)?;
     let t0 = std::time::Instant::now();
-    let cands: Vec<Candidate> = candidates(cfg, &t.contact_nodes, t.positions_m.as_deref()).into_iter().filter(|c| t.omega0.contains(&c.omega0)).collect();
+    let cands: Vec<Candidate> = candidates(cfg, &t.contact_nodes, t.positions_m.as_deref())
+        .into_iter()
+        .filter(|c| t.omega0.contains(&c.omega0))
+        .collect();
     let ranking = study(cfg, &cands, t.scan, progress);
     let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&figure(&ranking)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => {
+            Some(
+                crate::plot::render_svg(&figure(&ranking)).map_err(|e| SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                })?,
+            )
+        }
         None => None,
     };
-    Ok(CalibrateReport { candidates: cands.len(), ranking, seconds: t0.elapsed().as_secs_f64(), svg })
+    Ok(CalibrateReport {
+        candidates: cands.len(),
+        ranking,
+        seconds: t0.elapsed().as_secs_f64(),
+        svg,
+    })
 }
 
 fn figure(r: &[Fingerprint]) -> Figure {
     let mut series = Vec::new();
-    for (i, (node_w0, label)) in [((3usize, Omega0::FeFundamental), "omega_12, node 3, omega0 FE"), ((3, Omega0::EquivalentSdof), "omega_12, node 3, omega0 = sqrt(k1/m)")].iter().enumerate() {
+    for (i, (node_w0, label)) in [
+        (
+            (3usize, Omega0::FeFundamental),
+            "omega_12, node 3, omega0 FE",
+        ),
+        (
+            (3, Omega0::EquivalentSdof),
+            "omega_12, node 3, omega0 = sqrt(k1/m)",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
         let mut pts: Vec<(f64, f64)> = r
             .iter()
             .filter(|f| f.candidate.contact_node == node_w0.0 && f.candidate.omega0 == node_w0.1)
             .filter_map(|f| f.omega_12.map(|w| (f.candidate.force_position_m, w)))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        series.push(Series { points: pts, style: Style::Markers, color: i + 1, label: label.to_string() });
+        series.push(Series {
+            points: pts,
+            style: Style::Markers,
+            color: i + 1,
+            label: label.to_string(),
+        });
     }
-    series.push(Series { points: vec![(0.0, 6.508), (0.64, 6.508)], style: Style::Dashed, color: 3, label: "paper 6.508".into() });
-    Figure { x_range: None, y_range: None, log_y: false, title: "Calibration: omega of the 1 -> 2 impact change vs force position".into(), xlabel: "force position (m from the supported end)".into(), ylabel: "omega_12".into(), series }
+    series.push(Series {
+        points: vec![(0.0, 6.508), (0.64, 6.508)],
+        style: Style::Dashed,
+        color: 3,
+        label: "paper 6.508".into(),
+    });
+    Figure {
+        x_range: None,
+        y_range: None,
+        log_y: false,
+        title: "Calibration: omega of the 1 -> 2 impact change vs force position".into(),
+        xlabel: "force position (m from the supported end)".into(),
+        ylabel: "omega_12".into(),
+        series,
+    }
 }

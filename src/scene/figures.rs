@@ -31,7 +31,11 @@ pub const DIAGRAM_VERSION: u32 = 1;
 pub const PERIOD_TOL: f64 = 1e-6;
 
 fn bad(key: &str, value: impl ToString, allowed: impl Into<String>) -> SceneError {
-    SceneError::InvalidValue { key: key.into(), value: value.to_string(), allowed: allowed.into() }
+    SceneError::InvalidValue {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
 }
 
 fn check_positive(key: &str, w: f64) -> Result<(), SceneError> {
@@ -43,7 +47,12 @@ fn check_positive(key: &str, w: f64) -> Result<(), SceneError> {
 }
 
 /// Check `param` is `omega` or a model key, and that the parameter can be applied at `values`.
-fn check_param(cfg: Option<&ModelConfig>, param: &str, omega: Option<f64>, values: &[(&str, f64)]) -> Result<(), SceneError> {
+fn check_param(
+    cfg: Option<&ModelConfig>,
+    param: &str,
+    omega: Option<f64>,
+    values: &[(&str, f64)],
+) -> Result<(), SceneError> {
     for &(k, v) in values {
         if !v.is_finite() {
             return Err(bad(k, v, "a finite number"));
@@ -56,16 +65,31 @@ fn check_param(cfg: Option<&ModelConfig>, param: &str, omega: Option<f64>, value
         return Ok(());
     }
     if !super::valid_keys().iter().any(|k| k == param) {
-        return Err(SceneError::UnknownKey { key: param.into(), valid: super::valid_keys() });
+        return Err(SceneError::UnknownKey {
+            key: param.into(),
+            valid: super::valid_keys(),
+        });
     }
     match omega {
         Some(w) => check_positive("omega", w)?,
-        None => return Err(bad("omega", "missing", format!("a forcing frequency > 0 (needed when param = {param})"))),
+        None => {
+            return Err(bad(
+                "omega",
+                "missing",
+                format!("a forcing frequency > 0 (needed when param = {param})"),
+            ))
+        }
     }
     if let Some(cfg) = cfg {
         let p = Param::parse(param);
         for &(k, v) in values {
-            with_param(cfg, omega.unwrap_or(1.0), &p, v).map_err(|e| bad(k, v, format!("a value of `{param}` the model accepts ({e})")))?;
+            with_param(cfg, omega.unwrap_or(1.0), &p, v).map_err(|e| {
+                bad(
+                    k,
+                    v,
+                    format!("a value of `{param}` the model accepts ({e})"),
+                )
+            })?;
         }
     }
     Ok(())
@@ -95,7 +119,13 @@ impl Shard {
     /// # Errors
     /// [`SceneError::InvalidValue`] for `shard` unless `1 <= K <= N <= 10000`.
     pub fn parse(s: &str) -> Result<Shard, SceneError> {
-        let err = || bad("shard", format!("`{s}`"), "K/N with integers 1 <= K <= N <= 10000");
+        let err = || {
+            bad(
+                "shard",
+                format!("`{s}`"),
+                "K/N with integers 1 <= K <= N <= 10000",
+            )
+        };
         let (k, n) = s.split_once('/').ok_or_else(err)?;
         let k: usize = k.trim().parse().map_err(|_| err())?;
         let n: usize = n.trim().parse().map_err(|_| err())?;
@@ -197,12 +227,21 @@ impl DiagramTask {
         if !(1..=1_000_000).contains(&self.steps) {
             return Err(bad("steps", self.steps, "an integer in 1..=1000000"));
         }
-        check_param(cfg, &self.param, self.omega, &[("from", self.from), ("to", self.to)])?;
+        check_param(
+            cfg,
+            &self.param,
+            self.omega,
+            &[("from", self.from), ("to", self.to)],
+        )?;
         if self.steps > 1 && self.to == self.from {
             return Err(bad("to", self.to, "a number != from when steps > 1"));
         }
         if self.transient > 10_000_000 {
-            return Err(bad("transient", self.transient, "an integer in 0..=10000000"));
+            return Err(bad(
+                "transient",
+                self.transient,
+                "an integer in 0..=10000000",
+            ));
         }
         if !(1..=100_000).contains(&self.keep) {
             return Err(bad("keep", self.keep, "an integer in 1..=100000"));
@@ -223,7 +262,11 @@ impl DiagramTask {
     /// # Errors
     /// As [`Shard::parse`].
     pub fn shard(&self) -> Result<Shard, SceneError> {
-        self.shard.as_deref().map(Shard::parse).transpose().map(|s| s.unwrap_or(Shard::WHOLE))
+        self.shard
+            .as_deref()
+            .map(Shard::parse)
+            .transpose()
+            .map(|s| s.unwrap_or(Shard::WHOLE))
     }
 
     /// Parameter value `i`.
@@ -324,15 +367,36 @@ pub fn model_hash(cfg: &ModelConfig) -> String {
 /// The smallest period `p <= len / 2` of the kept points: `|v_i - v_{i-p}| <= tol * max|v|`
 /// (and likewise for `x` when given) for every `i >= p`; the forcing periods of the cycle from
 /// the section times `taus` and the forcing period `t_period`. `None` if no such `p`.
-pub fn detect_period(v: &[f64], x: &[f64], taus: &[f64], t_period: f64, tol: f64) -> Option<Periodicity> {
+pub fn detect_period(
+    v: &[f64],
+    x: &[f64],
+    taus: &[f64],
+    t_period: f64,
+    tol: f64,
+) -> Option<Periodicity> {
     let len = v.len();
-    let scale = |s: &[f64]| s.iter().fold(0.0f64, |m, a| m.max(a.abs())).max(f64::MIN_POSITIVE);
+    let scale = |s: &[f64]| {
+        s.iter()
+            .fold(0.0f64, |m, a| m.max(a.abs()))
+            .max(f64::MIN_POSITIVE)
+    };
     let (sv, sx) = (scale(v), scale(x));
     let close = |s: &[f64], sc: f64, i: usize, p: usize| (s[i] - s[i - p]).abs() <= tol * sc;
-    (1..=len / 2).find(|&p| (p..len).all(|i| close(v, sv, i, p) && (x.is_empty() || close(x, sx, i, p)))).map(|p| {
-        let n = if taus.len() == len && len > p { ((taus[len - 1] - taus[len - 1 - p]) / t_period).round().max(0.0) as u64 } else { p as u64 };
-        Periodicity { iterates: p, forcing_periods: n }
-    })
+    (1..=len / 2)
+        .find(|&p| (p..len).all(|i| close(v, sv, i, p) && (x.is_empty() || close(x, sx, i, p))))
+        .map(|p| {
+            let n = if taus.len() == len && len > p {
+                ((taus[len - 1] - taus[len - 1 - p]) / t_period)
+                    .round()
+                    .max(0.0) as u64
+            } else {
+                p as u64
+            };
+            Periodicity {
+                iterates: p,
+                forcing_periods: n,
+            }
+        })
 }
 
 /// Move a state of a neighbouring parameter value to the model `sys` at forcing period
@@ -357,9 +421,23 @@ fn rebase(sys: &System, mut s: State, tp_old: f64, tp_new: f64) -> State {
 
 /// Compute the kept points of one parameter value. Returns the point and the final state with
 /// its forcing period (for `follow`).
-fn sweep_point(cfg: &ModelConfig, base: Option<&System>, t: &DiagramTask, param: &Param, i: usize, start: Option<(State, f64)>) -> (DiagramPoint, Option<(State, f64)>) {
+fn sweep_point(
+    cfg: &ModelConfig,
+    base: Option<&System>,
+    t: &DiagramTask,
+    param: &Param,
+    i: usize,
+    start: Option<(State, f64)>,
+) -> (DiagramPoint, Option<(State, f64)>) {
     let value = t.value(i);
-    let mut point = DiagramPoint { index: i, param: value, v: Vec::new(), x: Vec::new(), period: None, note: None };
+    let mut point = DiagramPoint {
+        index: i,
+        param: value,
+        v: Vec::new(),
+        x: Vec::new(),
+        period: None,
+        note: None,
+    };
     let omega = t.omega.unwrap_or(value);
     let built;
     let (sys, w) = match (base, with_param(cfg, omega, param, value)) {
@@ -425,12 +503,20 @@ fn sweep_point(cfg: &ModelConfig, base: Option<&System>, t: &DiagramTask, param:
 /// # Errors
 /// Bad input ([`SceneError`]); failures at single parameter values are not errors but notes
 /// on their points.
-pub fn run_diagram(cfg: &ModelConfig, t: &DiagramTask, progress: &(dyn Fn() + Sync)) -> Result<DiagramDoc, crate::Error> {
+pub fn run_diagram(
+    cfg: &ModelConfig,
+    t: &DiagramTask,
+    progress: &(dyn Fn() + Sync),
+) -> Result<DiagramDoc, crate::Error> {
     t.validate_for(cfg)?;
     let shard = t.shard()?;
     let param = Param::parse(&t.param);
     // The system does not depend on omega: build it once for an omega sweep.
-    let base = if param == Param::Omega { Some(cfg.build()?) } else { None };
+    let base = if param == Param::Omega {
+        Some(cfg.build()?)
+    } else {
+        None
+    };
     let indices: Vec<usize> = (0..t.steps).filter(|&i| shard.holds(i)).collect();
     let compute = || -> Vec<DiagramPoint> {
         if t.follow {
@@ -458,11 +544,23 @@ pub fn run_diagram(cfg: &ModelConfig, t: &DiagramTask, progress: &(dyn Fn() + Sy
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| bad("threads", n, format!("a thread count the system can start ({e})")))?
+            .map_err(|e| {
+                bad(
+                    "threads",
+                    n,
+                    format!("a thread count the system can start ({e})"),
+                )
+            })?
             .install(compute),
         None => compute(),
     };
-    Ok(DiagramDoc { format: DIAGRAM_FORMAT.into(), version: DIAGRAM_VERSION, sweep: sweep_meta(cfg, t), shard, points })
+    Ok(DiagramDoc {
+        format: DIAGRAM_FORMAT.into(),
+        version: DIAGRAM_VERSION,
+        sweep: sweep_meta(cfg, t),
+        shard,
+        points,
+    })
 }
 
 /// The [`SweepMeta`] of a task on a model.
@@ -499,31 +597,75 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
     let mut seen = vec![None::<&str>; n];
     for (name, d) in docs {
         if d.format != DIAGRAM_FORMAT || d.version != DIAGRAM_VERSION {
-            return Err(bad("merge", name, format!("a {DIAGRAM_FORMAT} document of version {DIAGRAM_VERSION}")));
+            return Err(bad(
+                "merge",
+                name,
+                format!("a {DIAGRAM_FORMAT} document of version {DIAGRAM_VERSION}"),
+            ));
         }
         if d.sweep != first.sweep {
             return Err(bad("merge", name, format!("a shard of the same sweep as {name0} (param, range, steps, section, transient, keep, follow and model hash {} must agree)", first.sweep.model_hash)));
         }
         if d.shard.n != n || d.shard.k == 0 || d.shard.k > n {
-            return Err(bad("merge", name, format!("a shard K/{n} like {name0} (found {}/{})", d.shard.k, d.shard.n)));
+            return Err(bad(
+                "merge",
+                name,
+                format!(
+                    "a shard K/{n} like {name0} (found {}/{})",
+                    d.shard.k, d.shard.n
+                ),
+            ));
         }
         if let Some(other) = seen[d.shard.k - 1] {
-            return Err(bad("merge", name, format!("shard {}/{n} only once (also in {other})", d.shard.k)));
+            return Err(bad(
+                "merge",
+                name,
+                format!("shard {}/{n} only once (also in {other})", d.shard.k),
+            ));
         }
         seen[d.shard.k - 1] = Some(name);
-        let expect: Vec<usize> = (0..first.sweep.steps).filter(|&i| d.shard.holds(i)).collect();
+        let expect: Vec<usize> = (0..first.sweep.steps)
+            .filter(|&i| d.shard.holds(i))
+            .collect();
         let got: Vec<usize> = d.points.iter().map(|p| p.index).collect();
         if got != expect {
-            return Err(bad("merge", name, format!("the {} points of shard {}/{n} in index order (found {})", expect.len(), d.shard.k, got.len())));
+            return Err(bad(
+                "merge",
+                name,
+                format!(
+                    "the {} points of shard {}/{n} in index order (found {})",
+                    expect.len(),
+                    d.shard.k,
+                    got.len()
+                ),
+            ));
         }
     }
-    let missing: Vec<String> = seen.iter().enumerate().filter(|(_, s)| s.is_none()).map(|(k, _)| format!("{}/{n}", k + 1)).collect();
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(k, _)| format!("{}/{n}", k + 1))
+        .collect();
     if !missing.is_empty() {
-        return Err(bad("merge", format!("{} file(s)", docs.len()), format!("all {n} shards (missing {})", missing.join(", "))));
+        return Err(bad(
+            "merge",
+            format!("{} file(s)", docs.len()),
+            format!("all {n} shards (missing {})", missing.join(", ")),
+        ));
     }
-    let mut points: Vec<DiagramPoint> = docs.iter().flat_map(|(_, d)| d.points.iter().cloned()).collect();
+    let mut points: Vec<DiagramPoint> = docs
+        .iter()
+        .flat_map(|(_, d)| d.points.iter().cloned())
+        .collect();
     points.sort_by_key(|p| p.index);
-    Ok(DiagramDoc { format: DIAGRAM_FORMAT.into(), version: DIAGRAM_VERSION, sweep: first.sweep.clone(), shard: Shard::WHOLE, points })
+    Ok(DiagramDoc {
+        format: DIAGRAM_FORMAT.into(),
+        version: DIAGRAM_VERSION,
+        sweep: first.sweep.clone(),
+        shard: Shard::WHOLE,
+        points,
+    })
 }
 
 /// A run of consecutive parameter values whose kept points are periodic.
@@ -556,7 +698,12 @@ pub fn periodic_windows(doc: &DiagramDoc, min_count: usize) -> Vec<Window> {
                             w.periods.push(key);
                         }
                     }
-                    _ => out.push(Window { from: p.param, to: p.param, count: 1, periods: vec![key] }),
+                    _ => out.push(Window {
+                        from: p.param,
+                        to: p.param,
+                        count: 1,
+                        periods: vec![key],
+                    }),
                 }
                 last = Some(p.index);
             }
@@ -572,7 +719,11 @@ pub fn periodic_windows(doc: &DiagramDoc, min_count: usize) -> Vec<Window> {
 pub fn diagram_csv(doc: &DiagramDoc) -> String {
     use std::fmt::Write;
     let time = doc.sweep.section == SectionKind::Stroboscopic;
-    let mut s = String::from(if time { "index,param,iterate,x,v\n" } else { "index,param,iterate,v\n" });
+    let mut s = String::from(if time {
+        "index,param,iterate,x,v\n"
+    } else {
+        "index,param,iterate,v\n"
+    });
     for p in &doc.points {
         for (j, v) in p.v.iter().enumerate() {
             let _ = match p.x.get(j) {
@@ -586,17 +737,44 @@ pub fn diagram_csv(doc: &DiagramDoc) -> String {
 
 /// The diagram figure: every kept `v` against the parameter (Fig. 2).
 pub fn diagram_figure(doc: &DiagramDoc) -> Figure {
-    let pts: Vec<(f64, f64)> = doc.points.iter().flat_map(|p| p.v.iter().map(move |&v| (p.param, v))).collect();
+    let pts: Vec<(f64, f64)> = doc
+        .points
+        .iter()
+        .flat_map(|p| p.v.iter().map(move |&v| (p.param, v)))
+        .collect();
     let sw = &doc.sweep;
     let (sec, ylabel) = match sw.section {
         SectionKind::Impact => ("impact section Sigma", "v (impact velocity at x = +x1)"),
-        SectionKind::Stroboscopic => ("time section Sigma_t", "v (contact-node velocity on Sigma_t)"),
+        SectionKind::Stroboscopic => (
+            "time section Sigma_t",
+            "v (contact-node velocity on Sigma_t)",
+        ),
     };
-    let mut title = format!("{} vs {}: last {} of {} iterates ({sec})", if sw.section == SectionKind::Impact { "Impact velocity" } else { "Velocity" }, sw.param, sw.keep, sw.keep + sw.transient);
+    let mut title = format!(
+        "{} vs {}: last {} of {} iterates ({sec})",
+        if sw.section == SectionKind::Impact {
+            "Impact velocity"
+        } else {
+            "Velocity"
+        },
+        sw.param,
+        sw.keep,
+        sw.keep + sw.transient
+    );
     if doc.shard != Shard::WHOLE {
         title.push_str(&format!(", shard {}/{}", doc.shard.k, doc.shard.n));
     }
-    Figure::new(title, sw.param.clone(), ylabel, vec![Series { points: pts, style: Style::Points, color: 0, label: String::new() }])
+    Figure::new(
+        title,
+        sw.param.clone(),
+        ylabel,
+        vec![Series {
+            points: pts,
+            style: Style::Points,
+            color: 0,
+            label: String::new(),
+        }],
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -695,7 +873,11 @@ impl TrajectoryTask {
 
     fn validate_inner(&self, cfg: Option<&ModelConfig>) -> Result<(), SceneError> {
         if self.omega.is_empty() || self.omega.len() > 16 {
-            return Err(bad("omega", format!("{} value(s)", self.omega.len()), "1 to 16 forcing frequencies"));
+            return Err(bad(
+                "omega",
+                format!("{} value(s)", self.omega.len()),
+                "1 to 16 forcing frequencies",
+            ));
         }
         for &w in &self.omega {
             check_positive("omega", w)?;
@@ -703,20 +885,36 @@ impl TrajectoryTask {
         match &self.param {
             Some(p) => {
                 if self.omega.len() != 1 {
-                    return Err(bad("omega", format!("{} value(s)", self.omega.len()), "exactly one forcing frequency when param is given"));
+                    return Err(bad(
+                        "omega",
+                        format!("{} value(s)", self.omega.len()),
+                        "exactly one forcing frequency when param is given",
+                    ));
                 }
                 if self.values.is_empty() || self.values.len() > 16 {
-                    return Err(bad("values", format!("{} value(s)", self.values.len()), format!("1 to 16 values of {p}")));
+                    return Err(bad(
+                        "values",
+                        format!("{} value(s)", self.values.len()),
+                        format!("1 to 16 values of {p}"),
+                    ));
                 }
                 if p == "omega" {
-                    return Err(bad("param", p, "a model key (give several omegas with omega instead)"));
+                    return Err(bad(
+                        "param",
+                        p,
+                        "a model key (give several omegas with omega instead)",
+                    ));
                 }
                 let vals: Vec<(&str, f64)> = self.values.iter().map(|&v| ("values", v)).collect();
                 check_param(cfg, p, Some(self.omega[0]), &vals)?;
             }
             None => {
                 if !self.values.is_empty() {
-                    return Err(bad("values", format!("{} value(s)", self.values.len()), "none unless param is given"));
+                    return Err(bad(
+                        "values",
+                        format!("{} value(s)", self.values.len()),
+                        "none unless param is given",
+                    ));
                 }
             }
         }
@@ -724,10 +922,18 @@ impl TrajectoryTask {
             return Err(bad("periods", self.periods, "an integer in 1..=1000000"));
         }
         if self.transient > 100_000_000 {
-            return Err(bad("transient", self.transient, "an integer in 0..=100000000"));
+            return Err(bad(
+                "transient",
+                self.transient,
+                "an integer in 0..=100000000",
+            ));
         }
         if !(1..=100_000).contains(&self.samples_per_period) {
-            return Err(bad("samples_per_period", self.samples_per_period, "an integer in 1..=100000"));
+            return Err(bad(
+                "samples_per_period",
+                self.samples_per_period,
+                "an integer in 1..=100000",
+            ));
         }
         if !self.strobe && self.periods * self.samples_per_period as u64 > 20_000_000 {
             return Err(bad("periods", self.periods, format!("at most 2e7 samples: periods * samples_per_period <= 20000000 (samples_per_period = {})", self.samples_per_period)));
@@ -735,15 +941,27 @@ impl TrajectoryTask {
         if let Some(w0) = self.follow_from {
             check_positive("follow_from", w0)?;
             if self.param.is_some() {
-                return Err(bad("follow_from", w0, "absent when param is given (the ramp is in omega)"));
+                return Err(bad(
+                    "follow_from",
+                    w0,
+                    "absent when param is given (the ramp is in omega)",
+                ));
             }
         }
         if !(2..=10_000).contains(&self.follow_steps) {
-            return Err(bad("follow_steps", self.follow_steps, "an integer in 2..=10000"));
+            return Err(bad(
+                "follow_steps",
+                self.follow_steps,
+                "an integer in 2..=10000",
+            ));
         }
         if let Some(w) = self.window {
             if !(w.iter().all(|z| z.is_finite()) && w[1] > w[0] && w[3] > w[2]) {
-                return Err(bad("window", format!("{},{},{},{}", w[0], w[1], w[2], w[3]), "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1"));
+                return Err(bad(
+                    "window",
+                    format!("{},{},{},{}", w[0], w[1], w[2], w[3]),
+                    "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1",
+                ));
             }
         }
         Ok(())
@@ -815,7 +1033,11 @@ pub struct CurveSummary {
 /// `(tau, x, v, impact velocities on Sigma, final state)` of one curve.
 type CurveData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, StateReport);
 
-fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result<CurveData, crate::Error> {
+fn trajectory_curve(
+    cfg: &ModelConfig,
+    omega: f64,
+    t: &TrajectoryTask,
+) -> Result<CurveData, crate::Error> {
     let sys = cfg.build()?;
     let mut integ = ExactIntegrator::new(&sys, omega)?;
     let tp = integ.period();
@@ -837,24 +1059,48 @@ fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result
     let until = Time::period_start(st.time.period + t.transient);
     run_until(&mut integ, &mut st, until, |_, _| {})?;
     let base = st.time.period;
-    let cap = if t.strobe { t.periods as usize + 1 } else { (t.periods * t.samples_per_period as u64) as usize + 1 };
-    let (mut tau, mut x, mut v, mut sec) = (Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::new());
+    let cap = if t.strobe {
+        t.periods as usize + 1
+    } else {
+        (t.periods * t.samples_per_period as u64) as usize + 1
+    };
+    let (mut tau, mut x, mut v, mut sec) = (
+        Vec::with_capacity(cap),
+        Vec::with_capacity(cap),
+        Vec::with_capacity(cap),
+        Vec::new(),
+    );
     let push = |s: &State, tau: &mut Vec<f64>, x: &mut Vec<f64>, v: &mut Vec<f64>| {
         tau.push(s.time.tau(tp));
         x.push(s.y[c]);
         v.push(s.y[n + c]);
     };
     push(&st, &mut tau, &mut x, &mut v);
-    let m = if t.strobe { 1 } else { t.samples_per_period as u64 };
+    let m = if t.strobe {
+        1
+    } else {
+        t.samples_per_period as u64
+    };
     for k in base..base + t.periods {
         for j in 1..=m {
-            let target = if j == m { Time::period_start(k + 1) } else { Time { period: k, phase: tp * j as f64 / m as f64 } };
+            let target = if j == m {
+                Time::period_start(k + 1)
+            } else {
+                Time {
+                    period: k,
+                    phase: tp * j as f64 / m as f64,
+                }
+            };
             if target <= st.time {
                 continue;
             }
             run_until(&mut integ, &mut st, target, |e, s| {
                 // Impacts on Sigma of the curve drawn: of the mirror image, the site-2 impacts.
-                let on_sigma = if t.mirror { e.site == 2 && e.kind == crate::integrate::EventKind::Enter } else { e.is_impact_section() };
+                let on_sigma = if t.mirror {
+                    e.site == 2 && e.kind == crate::integrate::EventKind::Enter
+                } else {
+                    e.is_impact_section()
+                };
                 if on_sigma {
                     sec.push(if t.mirror { -e.v } else { e.v });
                 }
@@ -873,13 +1119,18 @@ fn trajectory_curve(cfg: &ModelConfig, omega: f64, t: &TrajectoryTask) -> Result
 }
 
 fn range(s: &[f64]) -> [f64; 2] {
-    s.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, &a| [r[0].min(a), r[1].max(a)])
+    s.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, &a| {
+        [r[0].min(a), r[1].max(a)]
+    })
 }
 
 fn distinct(vals: &[f64]) -> Vec<f64> {
     let mut out: Vec<f64> = Vec::new();
     for &v in vals {
-        if !out.iter().any(|&u| (u - v).abs() <= 1e-6 * u.abs().max(v.abs()).max(1e-12)) {
+        if !out
+            .iter()
+            .any(|&u| (u - v).abs() <= 1e-6 * u.abs().max(v.abs()).max(1e-12))
+        {
             out.push(v);
             if out.len() >= 16 {
                 break;
@@ -893,17 +1144,27 @@ fn distinct(vals: &[f64]) -> Vec<f64> {
 ///
 /// # Errors
 /// Bad input or an integration failure.
-pub fn run_trajectory(cfg: &ModelConfig, t: &TrajectoryTask) -> Result<TrajectoryReport, crate::Error> {
+pub fn run_trajectory(
+    cfg: &ModelConfig,
+    t: &TrajectoryTask,
+) -> Result<TrajectoryReport, crate::Error> {
     t.validate_for(cfg)?;
     let specs: Vec<(ModelConfig, f64, Option<f64>, String)> = match &t.param {
         Some(p) => {
             let par = Param::parse(p);
             t.values
                 .iter()
-                .map(|&val| with_param(cfg, t.omega[0], &par, val).map(|(c, w)| (c, w, Some(val), format!("{p} = {val}"))))
+                .map(|&val| {
+                    with_param(cfg, t.omega[0], &par, val)
+                        .map(|(c, w)| (c, w, Some(val), format!("{p} = {val}")))
+                })
                 .collect::<Result<_, _>>()?
         }
-        None => t.omega.iter().map(|&w| (*cfg, w, None, format!("omega = {w}"))).collect(),
+        None => t
+            .omega
+            .iter()
+            .map(|&w| (*cfg, w, None, format!("omega = {w}")))
+            .collect(),
     };
     let data: Vec<Curve> = specs
         .par_iter()
@@ -934,11 +1195,21 @@ pub fn run_trajectory(cfg: &ModelConfig, t: &TrajectoryTask) -> Result<Trajector
         })
         .collect();
     let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&trajectory_figure(&data, t)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => Some(
+            crate::plot::render_svg(&trajectory_figure(&data, t)).map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
         None => None,
     };
     let csv = t.csv.as_ref().map(|_| trajectory_csv(&data));
-    Ok(TrajectoryReport { curves, data, svg, csv })
+    Ok(TrajectoryReport {
+        curves,
+        data,
+        svg,
+        csv,
+    })
 }
 
 /// CSV of the curves: `curve,omega,value,tau,x,v` (value empty when no key is varied).
@@ -948,7 +1219,11 @@ pub fn trajectory_csv(data: &[Curve]) -> String {
     for (i, cv) in data.iter().enumerate() {
         let val = cv.value.map(|v| v.to_string()).unwrap_or_default();
         for j in 0..cv.x.len() {
-            let _ = writeln!(s, "{i},{},{val},{:.12},{:.12e},{:.12e}", cv.omega, cv.tau[j], cv.x[j], cv.v[j]);
+            let _ = writeln!(
+                s,
+                "{i},{},{val},{:.12},{:.12e},{:.12e}",
+                cv.omega, cv.tau[j], cv.x[j], cv.v[j]
+            );
         }
     }
     s
@@ -967,14 +1242,29 @@ pub fn trajectory_figure(data: &[Curve], t: &TrajectoryTask) -> Figure {
                 PlotKind::Phase => cv.x.iter().zip(&cv.v).map(|(&x, &v)| (x, v)).collect(),
                 PlotKind::Time => cv.tau.iter().zip(&cv.x).map(|(&a, &x)| (a, x)).collect(),
             };
-            let style = if t.strobe { Style::Circles } else { CURVE_STYLES[i % 3] };
+            let style = if t.strobe {
+                Style::Circles
+            } else {
+                CURVE_STYLES[i % 3]
+            };
             let color = if t.strobe { i % 5 } else { (i / 3) % 5 };
-            let label = if data.len() > 1 { cv.label.clone() } else { String::new() };
-            Series { points, style, color, label }
+            let label = if data.len() > 1 {
+                cv.label.clone()
+            } else {
+                String::new()
+            };
+            Series {
+                points,
+                style,
+                color,
+                label,
+            }
         })
         .collect();
     let what = match (t.strobe, t.plot) {
-        (true, PlotKind::Phase) => format!("Stroboscopic points on Sigma_t ({} periods)", t.periods),
+        (true, PlotKind::Phase) => {
+            format!("Stroboscopic points on Sigma_t ({} periods)", t.periods)
+        }
         (true, PlotKind::Time) => "Contact-node x on Sigma_t vs tau".to_string(),
         (false, PlotKind::Phase) => "Phase portrait of the contact node".to_string(),
         (false, PlotKind::Time) => "Contact-node displacement vs time".to_string(),
@@ -985,8 +1275,14 @@ pub fn trajectory_figure(data: &[Curve], t: &TrajectoryTask) -> Figure {
         title.push_str(" (mirror image)");
     }
     let (xl, yl) = match t.plot {
-        PlotKind::Phase => ("x (contact-node displacement, units of X0)", "v (contact-node velocity dx/dtau)"),
-        PlotKind::Time => ("tau (dimensionless time omega0 t)", "x (contact-node displacement, units of X0)"),
+        PlotKind::Phase => (
+            "x (contact-node displacement, units of X0)",
+            "v (contact-node velocity dx/dtau)",
+        ),
+        PlotKind::Time => (
+            "tau (dimensionless time omega0 t)",
+            "x (contact-node displacement, units of X0)",
+        ),
     };
     let mut f = Figure::new(title, xl, yl, series);
     if let Some(w) = t.window {
@@ -1038,14 +1334,17 @@ pub fn psd(x: &[f64], dtau: f64) -> Result<Psd, SceneError> {
         return Err(bad("samples", "non-finite", "finite samples"));
     }
     let mean = x.iter().sum::<f64>() / n as f64;
-    let w: Vec<f64> = (0..n).map(|i| (std::f64::consts::PI * i as f64 / n as f64).sin().powi(2)).collect();
+    let w: Vec<f64> = (0..n)
+        .map(|i| (std::f64::consts::PI * i as f64 / n as f64).sin().powi(2))
+        .collect();
     let sw2: f64 = w.iter().map(|a| a * a).sum();
     let mut input: Vec<f64> = x.iter().zip(&w).map(|(a, b)| (a - mean) * b).collect();
     let msq = input.iter().map(|a| a * a).sum::<f64>() / sw2;
     let mut planner = realfft::RealFftPlanner::<f64>::new();
     let r2c = planner.plan_fft_forward(n);
     let mut spec = r2c.make_output_vec();
-    r2c.process(&mut input, &mut spec).map_err(|e| bad("samples", n, format!("a length the FFT accepts ({e})")))?;
+    r2c.process(&mut input, &mut spec)
+        .map_err(|e| bad("samples", n, format!("a length the FFT accepts ({e})")))?;
     let dnu = std::f64::consts::TAU / (n as f64 * dtau);
     let c = dtau / (std::f64::consts::TAU * sw2);
     let power: Vec<f64> = spec
@@ -1053,13 +1352,24 @@ pub fn psd(x: &[f64], dtau: f64) -> Result<Psd, SceneError> {
         .enumerate()
         .map(|(k, z)| {
             // One-sided: the bins k and N - k are folded, except k = 0 and (even N) k = N/2.
-            let s = if k == 0 || (n % 2 == 0 && k == n / 2) { 1.0 } else { 2.0 };
+            let s = if k == 0 || (n % 2 == 0 && k == n / 2) {
+                1.0
+            } else {
+                2.0
+            };
             s * c * z.norm_sqr()
         })
         .collect();
     let integrated = power.iter().sum::<f64>() * dnu;
     let frequency = (0..power.len()).map(|k| k as f64 * dnu).collect();
-    Ok(Psd { frequency, power, dnu, mean_square: msq, integrated, mean })
+    Ok(Psd {
+        frequency,
+        power,
+        dnu,
+        mean_square: msq,
+        integrated,
+        mean,
+    })
 }
 
 fn default_psd_spp() -> u32 {
@@ -1107,13 +1417,25 @@ impl PsdTask {
             return Err(bad("periods", self.periods, "an integer in 4..=1000000"));
         }
         if self.transient > 100_000_000 {
-            return Err(bad("transient", self.transient, "an integer in 0..=100000000"));
+            return Err(bad(
+                "transient",
+                self.transient,
+                "an integer in 0..=100000000",
+            ));
         }
         if !(2..=4096).contains(&self.samples_per_period) {
-            return Err(bad("samples_per_period", self.samples_per_period, "an integer in 2..=4096"));
+            return Err(bad(
+                "samples_per_period",
+                self.samples_per_period,
+                "an integer in 2..=4096",
+            ));
         }
         if self.periods * self.samples_per_period as u64 > 50_000_000 {
-            return Err(bad("periods", self.periods, "at most 5e7 samples (periods * samples_per_period)"));
+            return Err(bad(
+                "periods",
+                self.periods,
+                "at most 5e7 samples (periods * samples_per_period)",
+            ));
         }
         if let Some(f) = self.max_frequency {
             check_positive("max_frequency", f)?;
@@ -1176,12 +1498,20 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
     let tp = integ.period();
     let mut st = State::at_rest(&sys);
     let c = sys.contact.dof;
-    run_until(&mut integ, &mut st, Time::period_start(t.transient), |_, _| {})?;
+    run_until(
+        &mut integ,
+        &mut st,
+        Time::period_start(t.transient),
+        |_, _| {},
+    )?;
     let m = t.samples_per_period as u64;
     let mut x = Vec::with_capacity((t.periods * m) as usize);
     for k in t.transient..t.transient + t.periods {
         for j in 0..m {
-            let target = Time { period: k, phase: tp * j as f64 / m as f64 };
+            let target = Time {
+                period: k,
+                phase: tp * j as f64 / m as f64,
+            };
             if target > st.time {
                 run_until(&mut integ, &mut st, target, |_, _| {})?;
             }
@@ -1192,12 +1522,23 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
     let p = psd(&x, dtau)?;
     let mut peaks: Vec<Peak> = (1..p.power.len() - 1)
         .filter(|&k| p.power[k] > p.power[k - 1] && p.power[k] >= p.power[k + 1])
-        .map(|k| Peak { frequency: p.frequency[k], over_omega: p.frequency[k] / t.omega, power: p.power[k] })
+        .map(|k| Peak {
+            frequency: p.frequency[k],
+            over_omega: p.frequency[k] / t.omega,
+            power: p.power[k],
+        })
         .collect();
     peaks.sort_by(|a, b| b.power.total_cmp(&a.power));
     peaks.truncate(10);
     let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&psd_figure(&p, t)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => {
+            Some(
+                crate::plot::render_svg(&psd_figure(&p, t)).map_err(|e| SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                })?,
+            )
+        }
         None => None,
     };
     let csv = t.csv.as_ref().map(|_| {
@@ -1227,12 +1568,26 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
 /// The PSD figure: log PSD against frequency in units of omega0 (Fig. 6).
 pub fn psd_figure(p: &Psd, t: &PsdTask) -> Figure {
     let fmax = t.max_frequency.unwrap_or(10.0 * t.omega);
-    let pts: Vec<(f64, f64)> = p.frequency.iter().zip(&p.power).filter(|(f, _)| **f > 0.0 && **f <= fmax).map(|(&f, &q)| (f, q)).collect();
+    let pts: Vec<(f64, f64)> = p
+        .frequency
+        .iter()
+        .zip(&p.power)
+        .filter(|(f, _)| **f > 0.0 && **f <= fmax)
+        .map(|(&f, &q)| (f, q))
+        .collect();
     let mut fig = Figure::new(
-        format!("Displacement PSD of the contact node, omega = {} ({} periods, Hann window)", t.omega, t.periods),
+        format!(
+            "Displacement PSD of the contact node, omega = {} ({} periods, Hann window)",
+            t.omega, t.periods
+        ),
         "frequency / omega0 (dimensionless angular frequency, like omega)",
         "PSD of x (X0^2 per unit frequency)",
-        vec![Series { points: pts, style: Style::Solid, color: 0, label: String::new() }],
+        vec![Series {
+            points: pts,
+            style: Style::Solid,
+            color: 0,
+            label: String::new(),
+        }],
     );
     fig.log_y = true;
     fig.x_range = Some((0.0, fmax));

@@ -4,7 +4,10 @@
 use super::SceneError;
 use crate::manifold::basin::{self, Basin, BasinSettings};
 use crate::manifold::fixed::{self, FixedPoints, SaddleSearch};
-use crate::manifold::{crossings, distance_to_polyline, grow, Crossing, ForwardMap, HalfManifold, InverseMap, Resolution, Stability};
+use crate::manifold::{
+    crossings, distance_to_polyline, grow, Crossing, ForwardMap, HalfManifold, InverseMap,
+    Resolution, Stability,
+};
 use crate::model::{ModelConfig, ModelKind};
 use crate::orbit::Orbit;
 use crate::plot::{Figure, Series, Style};
@@ -26,16 +29,28 @@ fn default_max_iter() -> usize {
 }
 
 fn invalid(key: &str, value: impl ToString, allowed: &str) -> SceneError {
-    SceneError::InvalidValue { key: key.into(), value: value.to_string(), allowed: allowed.into() }
+    SceneError::InvalidValue {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
 }
 
-fn check_common(omega: f64, continue_from: Option<f64>, transient: usize) -> Result<(), SceneError> {
+fn check_common(
+    omega: f64,
+    continue_from: Option<f64>,
+    transient: usize,
+) -> Result<(), SceneError> {
     if !(omega.is_finite() && omega > 0.0) {
         return Err(invalid("omega", omega, "a finite number > 0"));
     }
     if let Some(w) = continue_from {
         if !(w.is_finite() && w > 0.0) || w == omega {
-            return Err(invalid("continue_from", w, "a finite number > 0 other than omega"));
+            return Err(invalid(
+                "continue_from",
+                w,
+                "a finite number > 0 other than omega",
+            ));
         }
     }
     if transient > 1_000_000 {
@@ -84,7 +99,11 @@ impl ManifoldTask {
     pub fn validate(&self) -> Result<(), SceneError> {
         check_common(self.omega, self.continue_from, self.transient)?;
         if !(self.length.is_finite() && self.length > 0.0 && self.length <= 1000.0) {
-            return Err(invalid("length", self.length, "a finite number in (0, 1000]"));
+            return Err(invalid(
+                "length",
+                self.length,
+                "a finite number in (0, 1000]",
+            ));
         }
         Ok(())
     }
@@ -134,15 +153,27 @@ impl BasinTask {
             return Err(invalid("grid", self.grid, "an integer in 2..=2000"));
         }
         if !(1..=1_000_000).contains(&self.max_iter) {
-            return Err(invalid("max_iter", self.max_iter, "an integer in 1..=1000000"));
+            return Err(invalid(
+                "max_iter",
+                self.max_iter,
+                "an integer in 1..=1000000",
+            ));
         }
         if let Some(w) = self.window {
             if !(w.iter().all(|z| z.is_finite()) && w[0] < w[1] && w[2] < w[3]) {
-                return Err(invalid("window", format!("{w:?}"), "four finite numbers u0_min < u0_max, u1_min < u1_max"));
+                return Err(invalid(
+                    "window",
+                    format!("{w:?}"),
+                    "four finite numbers u0_min < u0_max, u1_min < u1_max",
+                ));
             }
         }
         if !(self.length.is_finite() && (0.0..=1000.0).contains(&self.length)) {
-            return Err(invalid("length", self.length, "a finite number in [0, 1000]"));
+            return Err(invalid(
+                "length",
+                self.length,
+                "a finite number in [0, 1000]",
+            ));
         }
         Ok(())
     }
@@ -266,14 +297,24 @@ fn point_report(o: &Orbit, coords: &DVector<f64>, axes: [usize; 2]) -> PointRepo
 /// together the largest modulus among them over the fixed points, and likewise for the
 /// velocities (one scale per group, so that a coordinate that is nearly zero at the fixed points
 /// does not dominate the distances), floored at 1e-12.
-fn scales(fp: &FixedPoints, section: SectionKind, tp: f64, ndof: usize, contact_dof: usize) -> Vec<f64> {
+fn scales(
+    fp: &FixedPoints,
+    section: SectionKind,
+    tp: f64,
+    ndof: usize,
+    contact_dof: usize,
+) -> Vec<f64> {
     let m = fp.saddle.coords.len();
     // y-index of each coordinate (None for the phase).
     let yidx: Vec<Option<usize>> = match section {
         SectionKind::Stroboscopic => (0..m).map(Some).collect(),
-        SectionKind::Impact => std::iter::once(None).chain(reduced_indices(ndof, contact_dof).into_iter().map(Some)).collect(),
+        SectionKind::Impact => std::iter::once(None)
+            .chain(reduced_indices(ndof, contact_dof).into_iter().map(Some))
+            .collect(),
     };
-    let pts: Vec<&DVector<f64>> = std::iter::once(&fp.saddle.coords).chain(fp.foci.iter().map(|f| &f.coords)).collect();
+    let pts: Vec<&DVector<f64>> = std::iter::once(&fp.saddle.coords)
+        .chain(fp.foci.iter().map(|f| &f.coords))
+        .collect();
     let group_max = |vel: bool| {
         (0..m)
             .filter(|&i| yidx[i].is_some_and(|y| (y >= ndof) == vel))
@@ -300,29 +341,69 @@ struct Setup {
     scale: Vec<f64>,
 }
 
-fn setup(cfg: &ModelConfig, omega: f64, section: SectionKind, continue_from: Option<f64>, transient: usize) -> Result<Setup, crate::Error> {
-    let fp = fixed::find(cfg, &SaddleSearch { omega, section, continue_from, transient })?;
+fn setup(
+    cfg: &ModelConfig,
+    omega: f64,
+    section: SectionKind,
+    continue_from: Option<f64>,
+    transient: usize,
+) -> Result<Setup, crate::Error> {
+    let fp = fixed::find(
+        cfg,
+        &SaddleSearch {
+            omega,
+            section,
+            continue_from,
+            transient,
+        },
+    )?;
     let sys = cfg.build()?;
     let map = PoincareMap::new(&sys, omega, section)?;
     let tp = map.period();
     let (ndof, cdof) = (sys.ndof(), sys.contact.dof);
-    let foci = fp.foci.iter().map(|f| lift_near(&f.coords, &fp.saddle.coords, section, tp)).collect();
+    let foci = fp
+        .foci
+        .iter()
+        .map(|f| lift_near(&f.coords, &fp.saddle.coords, section, tp))
+        .collect();
     let scale = scales(&fp, section, tp, ndof, cdof);
-    Ok(Setup { fp, map, tp, foci, scale })
+    Ok(Setup {
+        fp,
+        map,
+        tp,
+        foci,
+        scale,
+    })
 }
 
 /// Indices of the two plotted coordinates and their names: `(phase, v_c)` on Sigma, `(x_c, v_c)`
 /// on Sigma_t.
-fn plot_axes(cfg: &ModelConfig, section: SectionKind) -> Result<([usize; 2], [String; 2]), crate::Error> {
+fn plot_axes(
+    cfg: &ModelConfig,
+    section: SectionKind,
+) -> Result<([usize; 2], [String; 2]), crate::Error> {
     let sys = cfg.build()?;
     let (n, c) = (sys.ndof(), sys.contact.dof);
     Ok(match section {
         SectionKind::Impact => {
             let r = reduced_indices(n, c);
-            let iv = r.iter().position(|&i| i == n + c).map(|p| p + 1).unwrap_or(1);
-            ([0, iv], ["tau mod T (impact phase, lifted)".into(), "v_c (impact velocity)".into()])
+            let iv = r
+                .iter()
+                .position(|&i| i == n + c)
+                .map(|p| p + 1)
+                .unwrap_or(1);
+            (
+                [0, iv],
+                [
+                    "tau mod T (impact phase, lifted)".into(),
+                    "v_c (impact velocity)".into(),
+                ],
+            )
         }
-        SectionKind::Stroboscopic => ([c, n + c], ["x_c at tau = 0 mod T".into(), "v_c at tau = 0 mod T".into()]),
+        SectionKind::Stroboscopic => (
+            [c, n + c],
+            ["x_c at tau = 0 mod T".into(), "v_c at tau = 0 mod T".into()],
+        ),
     })
 }
 
@@ -332,7 +413,11 @@ fn plot_axes(cfg: &ModelConfig, section: SectionKind) -> Result<([usize; 2], [St
 /// for the beam near its symmetry breaking) would otherwise need thousands of short levels.
 fn map_power(mu: f64) -> usize {
     let a = mu.abs();
-    let mut m = if a > 1.0 { (2f64.ln() / a.ln()).ceil().max(1.0) as usize } else { 1 };
+    let mut m = if a > 1.0 {
+        (2f64.ln() / a.ln()).ceil().max(1.0) as usize
+    } else {
+        1
+    };
     if mu < 0.0 && m % 2 == 1 {
         m += 1;
     }
@@ -340,12 +425,23 @@ fn map_power(mu: f64) -> usize {
 }
 
 /// Grow the requested half-manifolds of the saddle.
-fn half_manifolds(cfg: &ModelConfig, su: &Setup, omega: f64, section: SectionKind, stable: bool, res: &Resolution) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
+fn half_manifolds(
+    cfg: &ModelConfig,
+    su: &Setup,
+    omega: f64,
+    section: SectionKind,
+    stable: bool,
+    res: &Resolution,
+) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
     let fp = &su.fp;
     let p = &fp.saddle.coords;
     let k2 = map_power(fp.mu);
     let periods = fp.saddle.periods * k2 as u64;
-    let mut fwd = ForwardMap { map: su.map.clone(), k: k2, periods };
+    let mut fwd = ForwardMap {
+        map: su.map.clone(),
+        k: k2,
+        periods,
+    };
     let mu = fp.mu.powi(k2 as i32);
     let mut out = Vec::new();
     for side in [1i8, -1] {
@@ -353,9 +449,22 @@ fn half_manifolds(cfg: &ModelConfig, su: &Setup, omega: f64, section: SectionKin
         out.push((format!("Wu{}", if side > 0 { "+" } else { "-" }), h));
     }
     if stable {
-        let (lam, e_s) = fp.stable.clone().ok_or_else(|| invalid("stable", true, "false: the saddle has no real stable multiplier with a computable eigenvector"))?;
+        let (lam, e_s) = fp.stable.clone().ok_or_else(|| {
+            invalid(
+                "stable",
+                true,
+                "false: the saddle has no real stable multiplier with a computable eigenvector",
+            )
+        })?;
         let ks = map_power(1.0 / lam);
-        let mut inv = InverseMap::new(cfg, omega, section, ks, fp.saddle.periods * ks as u64).map_err(|_| invalid("stable", true, "false for model = beam (the inverse map is implemented for the s.d.o.f. only)"))?;
+        let mut inv = InverseMap::new(cfg, omega, section, ks, fp.saddle.periods * ks as u64)
+            .map_err(|_| {
+                invalid(
+                    "stable",
+                    true,
+                    "false for model = beam (the inverse map is implemented for the s.d.o.f. only)",
+                )
+            })?;
         let m_inv = 1.0 / lam.powi(ks as i32);
         for side in [1i8, -1] {
             let h = grow(&mut inv, p, &e_s, m_inv, side, Stability::Stable, res);
@@ -365,7 +474,13 @@ fn half_manifolds(cfg: &ModelConfig, su: &Setup, omega: f64, section: SectionKin
     Ok(out)
 }
 
-fn nearest_focus(q: &DVector<f64>, foci: &[DVector<f64>], res: &Resolution, section: SectionKind, tp: f64) -> Option<(usize, f64)> {
+fn nearest_focus(
+    q: &DVector<f64>,
+    foci: &[DVector<f64>],
+    res: &Resolution,
+    section: SectionKind,
+    tp: f64,
+) -> Option<(usize, f64)> {
     foci.iter()
         .enumerate()
         .map(|(i, f)| (i, res.dist(&lift_near(q, f, section, tp), f)))
@@ -380,7 +495,12 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
     t.validate()?;
     let stable = t.stable.unwrap_or(cfg.model == ModelKind::Sdof);
     if stable && cfg.model != ModelKind::Sdof {
-        return Err(invalid("stable", true, "false for model = beam (the inverse map is implemented for the s.d.o.f. only)").into());
+        return Err(invalid(
+            "stable",
+            true,
+            "false for model = beam (the inverse map is implemented for the s.d.o.f. only)",
+        )
+        .into());
     }
     let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
     let mut res = Resolution::new(su.scale.clone());
@@ -391,7 +511,11 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
     let (axes, names) = plot_axes(cfg, t.section)?;
     let mut reports = Vec::new();
     for (name, h) in &curves {
-        let last = h.points.iter().rev().find(|q| q.iter().all(|z| z.is_finite()));
+        let last = h
+            .points
+            .iter()
+            .rev()
+            .find(|q| q.iter().all(|z| z.is_finite()));
         let near = last.and_then(|q| nearest_focus(q, &su.foci, &res, t.section, tp));
         let tail_min = near.map(|(i, _)| {
             let from = h.points.len() * 4 / 5;
@@ -405,7 +529,11 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
         let mut dest_focus = None;
         if h.kind == Stability::Unstable {
             if let Some(q0) = last {
-                let mut fwd = ForwardMap { map: su.map.clone(), k: 1, periods: su.fp.saddle.periods };
+                let mut fwd = ForwardMap {
+                    map: su.map.clone(),
+                    k: 1,
+                    periods: su.fp.saddle.periods,
+                };
                 let mut q = q0.clone();
                 let mut prev = q.clone();
                 let mut ok = true;
@@ -454,10 +582,23 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
                 }
             }
         }
-        HomoclinicReport { found: !all.is_empty(), count: all.len(), examples: all.iter().take(20).cloned().collect(), exclude_radius }
+        HomoclinicReport {
+            found: !all.is_empty(),
+            count: all.len(),
+            examples: all.iter().take(20).cloned().collect(),
+            exclude_radius,
+        }
     });
     let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&manifold_figure(t.omega, cfg, &curves, &p, &su.foci, axes, &names)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => Some(
+            crate::plot::render_svg(&manifold_figure(
+                t.omega, cfg, &curves, &p, &su.foci, axes, &names,
+            ))
+            .map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
         None => None,
     };
     let csv = t.csv.as_ref().map(|_| {
@@ -478,7 +619,13 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
         saddle: point_report(&su.fp.saddle, &p, axes),
         mu: su.fp.mu,
         lambda_s: su.fp.stable.as_ref().map(|s| s.0),
-        foci: su.fp.foci.iter().zip(&su.foci).map(|(o, c)| point_report(o, c, axes)).collect(),
+        foci: su
+            .fp
+            .foci
+            .iter()
+            .zip(&su.foci)
+            .map(|(o, c)| point_report(o, c, axes))
+            .collect(),
         resolution: res,
         polylines: curves.iter().map(|c| c.1.points.clone()).collect(),
         curves: reports,
@@ -489,27 +636,59 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
     })
 }
 
-fn manifold_figure(omega: f64, cfg: &ModelConfig, curves: &[(String, HalfManifold)], p: &DVector<f64>, foci: &[DVector<f64>], axes: [usize; 2], names: &[String; 2]) -> Figure {
+fn manifold_figure(
+    omega: f64,
+    cfg: &ModelConfig,
+    curves: &[(String, HalfManifold)],
+    p: &DVector<f64>,
+    foci: &[DVector<f64>],
+    axes: [usize; 2],
+    names: &[String; 2],
+) -> Figure {
     let proj = |q: &DVector<f64>| (q[axes[0]], q[axes[1]]);
     let mut series = Vec::new();
     for (i, (name, h)) in curves.iter().enumerate() {
-        let style = if h.kind == Stability::Unstable { Style::Dashed } else { Style::Solid };
+        let style = if h.kind == Stability::Unstable {
+            Style::Dashed
+        } else {
+            Style::Solid
+        };
         let color = match (h.kind, i % 2) {
             (Stability::Unstable, 0) => 1,
             (Stability::Unstable, _) => 2,
             (Stability::Stable, 0) => 0,
             (Stability::Stable, _) => 3,
         };
-        series.push(Series { points: h.points.iter().map(proj).collect(), style, color, label: name.clone() });
+        series.push(Series {
+            points: h.points.iter().map(proj).collect(),
+            style,
+            color,
+            label: name.clone(),
+        });
     }
-    series.push(Series { points: vec![proj(p)], style: Style::Markers, color: 4, label: "S (saddle)".into() });
-    series.push(Series { points: foci.iter().map(proj).collect(), style: Style::Markers, color: 0, label: "x (stable foci)".into() });
+    series.push(Series {
+        points: vec![proj(p)],
+        style: Style::Markers,
+        color: 4,
+        label: "S (saddle)".into(),
+    });
+    series.push(Series {
+        points: foci.iter().map(proj).collect(),
+        style: Style::Markers,
+        color: 0,
+        label: "x (stable foci)".into(),
+    });
     let model = match cfg.model {
         ModelKind::Sdof => format!("s.d.o.f., beta = {}", cfg.sdof.beta),
         ModelKind::Beam => "beam".to_string(),
     };
-    Figure { x_range: None, y_range: None, log_y: false,
-        title: format!("Half-manifolds of the saddle at omega = {omega} ({model}); dashed W^u, solid W^s"),
+    Figure {
+        x_range: None,
+        y_range: None,
+        log_y: false,
+        title: format!(
+            "Half-manifolds of the saddle at omega = {omega} ({model}); dashed W^u, solid W^s"
+        ),
         xlabel: names[0].clone(),
         ylabel: names[1].clone(),
         series,
@@ -557,7 +736,12 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
     }
     let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
     if su.foci.is_empty() {
-        return Err(invalid("omega", t.omega, "an omega where stable foci are found next to the saddle").into());
+        return Err(invalid(
+            "omega",
+            t.omega,
+            "an omega where stable foci are found next to the saddle",
+        )
+        .into());
     }
     let p = su.fp.saddle.coords.clone();
     let tp = su.tp;
@@ -565,13 +749,27 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
     // (the spirals of W^s around the foci reach about 5 times that at beta = 41.1), the phase
     // span at most T and v >= 0 on Sigma.
     let window = t.window.unwrap_or_else(|| {
-        let d0 = su.foci.iter().map(|f| (f[0] - p[0]).abs()).fold(0.0, f64::max).max(1e-3 * su.scale[0]);
-        let d1 = su.foci.iter().map(|f| (f[1] - p[1]).abs()).fold(0.0, f64::max).max(1e-3 * su.scale[1]);
+        let d0 = su
+            .foci
+            .iter()
+            .map(|f| (f[0] - p[0]).abs())
+            .fold(0.0, f64::max)
+            .max(1e-3 * su.scale[0]);
+        let d1 = su
+            .foci
+            .iter()
+            .map(|f| (f[1] - p[1]).abs())
+            .fold(0.0, f64::max)
+            .max(1e-3 * su.scale[1]);
         let h0 = match t.section {
             SectionKind::Impact => (6.0 * d0).min(0.5 * tp),
             SectionKind::Stroboscopic => 6.0 * d0,
         };
-        let lo1 = if t.section == SectionKind::Impact { (p[1] - 6.0 * d1).max(0.0) } else { p[1] - 6.0 * d1 };
+        let lo1 = if t.section == SectionKind::Impact {
+            (p[1] - 6.0 * d1).max(0.0)
+        } else {
+            p[1] - 6.0 * d1
+        };
         [p[0] - h0, p[0] + h0, lo1, p[1] + 6.0 * d1]
     });
     // Capture radius: a quarter of the smallest scaled distance among the saddle and the foci, so
@@ -588,14 +786,25 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
             dmin = dmin.min(Resolution::new(su.scale.clone()).dist(&a, pts[j]));
         }
     }
-    let settings = BasinSettings { window, grid: t.grid, max_iter: t.max_iter, capture: 0.25 * dmin, confirm: 10, scale: [su.scale[0], su.scale[1]] };
+    let settings = BasinSettings {
+        window,
+        grid: t.grid,
+        max_iter: t.max_iter,
+        capture: 0.25 * dmin,
+        confirm: 10,
+        scale: [su.scale[0], su.scale[1]],
+    };
     let attractors: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
     let b = basin::compute(&su.map, &attractors, &settings);
     let bc = b.boundary_cells();
     let mut res = Resolution::new(su.scale.clone());
     res.max_length = t.length;
     let stable: Vec<HalfManifold> = if t.length > 0.0 {
-        half_manifolds(cfg, &su, t.omega, t.section, true, &res)?.into_iter().filter(|c| c.1.kind == Stability::Stable).map(|c| c.1).collect()
+        half_manifolds(cfg, &su, t.omega, t.section, true, &res)?
+            .into_iter()
+            .filter(|c| c.1.kind == Stability::Stable)
+            .map(|c| c.1)
+            .collect()
     } else {
         Vec::new()
     };
@@ -610,13 +819,30 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
             .filter(|&&(i, j)| {
                 let c = b.center(i, j);
                 let q = DVector::from_vec(vec![c[0], c[1]]);
-                stable_curves.iter().any(|curve| distance_to_stable(&q, curve, &su.scale, t.section, tp) <= tol)
+                stable_curves
+                    .iter()
+                    .any(|curve| distance_to_stable(&q, curve, &su.scale, t.section, tp) <= tol)
             })
             .count();
         ok as f64 / bc.len() as f64
     });
     let svg = match &t.svg {
-        Some(_) => Some(basin_svg(t.omega, cfg, &b, &stable_curves, &p, &attractors, t.section, tp).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => Some(
+            basin_svg(
+                t.omega,
+                cfg,
+                &b,
+                &stable_curves,
+                &p,
+                &attractors,
+                t.section,
+                tp,
+            )
+            .map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
         None => None,
     };
     Ok(BasinReport {
@@ -635,11 +861,22 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
 }
 
 /// Scaled distance of `q` to a curve and (on Sigma) its translates by multiples of T.
-pub fn distance_to_stable(q: &DVector<f64>, curve: &[DVector<f64>], scale: &[f64], section: SectionKind, tp: f64) -> f64 {
+pub fn distance_to_stable(
+    q: &DVector<f64>,
+    curve: &[DVector<f64>],
+    scale: &[f64],
+    section: SectionKind,
+    tp: f64,
+) -> f64 {
     if section != SectionKind::Impact {
         return distance_to_polyline(q, curve, scale);
     }
-    let (lo, hi) = curve.iter().filter(|c| c[0].is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| (m.0.min(c[0]), m.1.max(c[0])));
+    let (lo, hi) = curve
+        .iter()
+        .filter(|c| c[0].is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
+            (m.0.min(c[0]), m.1.max(c[0]))
+        });
     if !lo.is_finite() {
         return f64::INFINITY;
     }
@@ -655,7 +892,16 @@ pub fn distance_to_stable(q: &DVector<f64>, curve: &[DVector<f64>], scale: &[f64
 }
 
 #[allow(clippy::too_many_arguments)]
-fn basin_svg(omega: f64, cfg: &ModelConfig, b: &Basin, stable: &[Vec<DVector<f64>>], p: &DVector<f64>, att: &[[f64; 2]], section: SectionKind, tp: f64) -> Result<String, String> {
+fn basin_svg(
+    omega: f64,
+    cfg: &ModelConfig,
+    b: &Basin,
+    stable: &[Vec<DVector<f64>>],
+    p: &DVector<f64>,
+    att: &[[f64; 2]],
+    section: SectionKind,
+    tp: f64,
+) -> Result<String, String> {
     use plotters::prelude::*;
     let mut buf = String::new();
     {
@@ -673,7 +919,13 @@ fn basin_svg(omega: f64, cfg: &ModelConfig, b: &Basin, stable: &[Vec<DVector<f64
             .y_label_area_size(64)
             .build_cartesian_2d(w[0]..w[1], w[2]..w[3])
             .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc(xn).y_desc(yn).light_line_style(WHITE.mix(0.0)).draw().map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(xn)
+            .y_desc(yn)
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|e| e.to_string())?;
         let n = b.grid;
         let h0 = (w[1] - w[0]) / n as f64;
         let h1 = (w[3] - w[2]) / n as f64;
@@ -695,25 +947,49 @@ fn basin_svg(omega: f64, cfg: &ModelConfig, b: &Basin, stable: &[Vec<DVector<f64
                 let x0 = w[0] + j as f64 * h0;
                 let x1 = w[0] + (k + 1) as f64 * h0;
                 let y0 = w[2] + i as f64 * h1;
-                chart.draw_series(std::iter::once(Rectangle::new([(x0, y0), (x1, y0 + h1)], col(l).filled()))).map_err(|e| e.to_string())?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0, y0), (x1, y0 + h1)],
+                        col(l).filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
                 j = k + 1;
             }
         }
         // Stable manifolds with their translates by T that cross the window.
         for (ci, c) in stable.iter().enumerate() {
-            let shifts: Vec<i64> = if section == SectionKind::Impact { (-3..=3).collect() } else { vec![0] };
+            let shifts: Vec<i64> = if section == SectionKind::Impact {
+                (-3..=3).collect()
+            } else {
+                vec![0]
+            };
             for m in shifts {
                 let mut run: Vec<(f64, f64)> = Vec::new();
                 let mut flush = |run: &mut Vec<(f64, f64)>| -> Result<(), String> {
                     if run.len() > 1 {
-                        chart.draw_series(LineSeries::new(run.clone(), if ci == 0 { BLACK.stroke_width(2) } else { RGBColor(60, 60, 60).stroke_width(1) })).map_err(|e| e.to_string())?;
+                        chart
+                            .draw_series(LineSeries::new(
+                                run.clone(),
+                                if ci == 0 {
+                                    BLACK.stroke_width(2)
+                                } else {
+                                    RGBColor(60, 60, 60).stroke_width(1)
+                                },
+                            ))
+                            .map_err(|e| e.to_string())?;
                     }
                     run.clear();
                     Ok(())
                 };
                 for q in c {
                     let x = q[0] + m as f64 * tp;
-                    if q[0].is_finite() && q[1].is_finite() && x >= w[0] && x <= w[1] && q[1] >= w[2] && q[1] <= w[3] {
+                    if q[0].is_finite()
+                        && q[1].is_finite()
+                        && x >= w[0]
+                        && x <= w[1]
+                        && q[1] >= w[2]
+                        && q[1] <= w[3]
+                    {
                         run.push((x, q[1]));
                     } else {
                         flush(&mut run)?;
@@ -722,8 +998,19 @@ fn basin_svg(omega: f64, cfg: &ModelConfig, b: &Basin, stable: &[Vec<DVector<f64
                 flush(&mut run)?;
             }
         }
-        chart.draw_series(std::iter::once(Cross::new((p[0], p[1]), 7, RGBColor(20, 140, 60).stroke_width(3)))).map_err(|e| e.to_string())?;
-        chart.draw_series(att.iter().map(|a| Cross::new((a[0], a[1]), 7, BLACK.stroke_width(3)))).map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(Cross::new(
+                (p[0], p[1]),
+                7,
+                RGBColor(20, 140, 60).stroke_width(3),
+            )))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                att.iter()
+                    .map(|a| Cross::new((a[0], a[1]), 7, BLACK.stroke_width(3))),
+            )
+            .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(buf)

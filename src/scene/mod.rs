@@ -56,8 +56,20 @@ pub enum SceneError {
 impl From<ModelError> for SceneError {
     fn from(e: ModelError) -> Self {
         match e {
-            ModelError::InvalidParameter { key, value, allowed } => SceneError::InvalidValue { key, value, allowed },
-            other => SceneError::InvalidValue { key: "model".into(), value: other.to_string(), allowed: "a model that can be assembled".into() },
+            ModelError::InvalidParameter {
+                key,
+                value,
+                allowed,
+            } => SceneError::InvalidValue {
+                key,
+                value,
+                allowed,
+            },
+            other => SceneError::InvalidValue {
+                key: "model".into(),
+                value: other.to_string(),
+                allowed: "a model that can be assembled".into(),
+            },
         }
     }
 }
@@ -94,8 +106,10 @@ impl Scene {
     /// # Errors
     /// [`SceneError::Io`] if the file cannot be read, else as [`Scene::from_json`].
     pub fn from_file(path: &str) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SceneError::Io { path: path.into(), message: format!("cannot read scene file: {e}") })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+            path: path.into(),
+            message: format!("cannot read scene file: {e}"),
+        })?;
         Scene::from_json(&text, path)
     }
 }
@@ -106,12 +120,17 @@ impl Scene {
 ///
 /// # Errors
 /// [`SceneError::Malformed`] labelled with `source_name`.
-pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str) -> Result<T, SceneError> {
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source_name: &str,
+) -> Result<T, SceneError> {
     serde_json::from_str(text).map_err(|e| {
         let msg = e.to_string();
         let at = match e.classify() {
             // Reported at the closing brace of the object that lacks the field: locate that object.
-            serde_json::error::Category::Data if msg.starts_with("missing field") => json_path_at(text, e.line(), e.column() + 1),
+            serde_json::error::Category::Data if msg.starts_with("missing field") => {
+                json_path_at(text, e.line(), e.column() + 1)
+            }
             serde_json::error::Category::Data => json_path_at(text, e.line(), e.column()),
             _ if msg.starts_with("number out of range") => json_path_at(text, e.line(), e.column()),
             _ => None,
@@ -120,7 +139,10 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str)
             Some(path) => format!("at `{path}`: {e}"),
             None => e.to_string(),
         };
-        SceneError::Malformed { source_name: source_name.into(), message }
+        SceneError::Malformed {
+            source_name: source_name.into(),
+            message,
+        }
     })
 }
 
@@ -130,10 +152,17 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str)
 /// internally tagged `task` are raised after its closing brace and are located at `task`.
 fn json_path_at(text: &str, line: usize, column: usize) -> Option<String> {
     enum Frame {
-        Object { key: Option<String>, expect_key: bool },
+        Object {
+            key: Option<String>,
+            expect_key: bool,
+        },
         Array(usize),
     }
-    let line_start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
+    let line_start: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum();
     let end = (line_start + column.saturating_sub(1)).min(text.len());
     let bytes = &text.as_bytes()[..end];
     let mut stack: Vec<Frame> = Vec::new();
@@ -146,12 +175,21 @@ fn json_path_at(text: &str, line: usize, column: usize) -> Option<String> {
                 while i < bytes.len() && bytes[i] != b'"' {
                     i += if bytes[i] == b'\\' { 2 } else { 1 };
                 }
-                if let Some(Frame::Object { key, expect_key: expect @ true }) = stack.last_mut() {
-                    *key = Some(String::from_utf8_lossy(&bytes[start..i.min(bytes.len())]).into_owned());
+                if let Some(Frame::Object {
+                    key,
+                    expect_key: expect @ true,
+                }) = stack.last_mut()
+                {
+                    *key = Some(
+                        String::from_utf8_lossy(&bytes[start..i.min(bytes.len())]).into_owned(),
+                    );
                     *expect = false;
                 }
             }
-            b'{' => stack.push(Frame::Object { key: None, expect_key: true }),
+            b'{' => stack.push(Frame::Object {
+                key: None,
+                expect_key: true,
+            }),
             b'[' => stack.push(Frame::Array(0)),
             b'}' | b']' => {
                 stack.pop();
@@ -196,7 +234,11 @@ fn collect_leaves(v: &Value, prefix: &str, out: &mut Vec<String>) {
     match v {
         Value::Object(m) => {
             for (k, child) in m {
-                let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 collect_leaves(child, &p, out);
             }
         }
@@ -219,7 +261,10 @@ pub fn apply_set(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
 ///
 /// # Errors
 /// As [`set_value`] and [`ModelConfig::validate`].
-pub fn apply_sets<S: AsRef<str>>(cfg: &mut ModelConfig, assignments: &[S]) -> Result<(), SceneError> {
+pub fn apply_sets<S: AsRef<str>>(
+    cfg: &mut ModelConfig,
+    assignments: &[S],
+) -> Result<(), SceneError> {
     let mut c = *cfg;
     for a in assignments {
         set_value(&mut c, a.as_ref())?;
@@ -238,16 +283,21 @@ pub fn apply_sets<S: AsRef<str>>(cfg: &mut ModelConfig, assignments: &[S]) -> Re
 /// [`SceneError::UnknownKey`] with the list of valid keys; [`SceneError::InvalidValue`] for a
 /// value of the wrong type, NaN or an infinity.
 pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
-    let (key, raw) = assignment.split_once('=').ok_or_else(|| SceneError::InvalidValue {
-        key: "--set".into(),
-        value: format!("`{assignment}`"),
-        allowed: "KEY=VALUE".into(),
-    })?;
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| SceneError::InvalidValue {
+            key: "--set".into(),
+            value: format!("`{assignment}`"),
+            allowed: "KEY=VALUE".into(),
+        })?;
     let key = key.trim();
     let raw = raw.trim();
     let valid = valid_keys();
     if !valid.iter().any(|k| k == key) {
-        return Err(SceneError::UnknownKey { key: key.into(), valid });
+        return Err(SceneError::UnknownKey {
+            key: key.into(),
+            valid,
+        });
     }
     let value: Value = match serde_json::from_str(raw) {
         Ok(v) => v,
@@ -255,20 +305,33 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
             if let (Ok(x), false) = (raw.parse::<f64>(), key == "model") {
                 // Parses as a number but is not JSON: NaN or an infinity.
                 let allowed = finite_range(cfg, key).unwrap_or_else(|| "a finite number".into());
-                return Err(SceneError::InvalidValue { key: key.into(), value: x.to_string(), allowed });
+                return Err(SceneError::InvalidValue {
+                    key: key.into(),
+                    value: x.to_string(),
+                    allowed,
+                });
             }
             Value::String(raw.into())
         }
     };
-    let mut tree = serde_json::to_value(*cfg).map_err(|e| SceneError::Malformed { source_name: "--set".into(), message: e.to_string() })?;
+    let mut tree = serde_json::to_value(*cfg).map_err(|e| SceneError::Malformed {
+        source_name: "--set".into(),
+        message: e.to_string(),
+    })?;
     let parts: Vec<&str> = key.split('.').collect();
     {
         let mut node = &mut tree;
         for p in &parts[..parts.len() - 1] {
-            node = node.get_mut(*p).ok_or_else(|| SceneError::UnknownKey { key: key.into(), valid: valid.clone() })?;
+            node = node.get_mut(*p).ok_or_else(|| SceneError::UnknownKey {
+                key: key.into(),
+                valid: valid.clone(),
+            })?;
         }
         let last = parts[parts.len() - 1];
-        let obj = node.as_object_mut().ok_or_else(|| SceneError::UnknownKey { key: key.into(), valid: valid.clone() })?;
+        let obj = node.as_object_mut().ok_or_else(|| SceneError::UnknownKey {
+            key: key.into(),
+            valid: valid.clone(),
+        })?;
         if !value.is_null() {
             if key == "force.node" {
                 obj.insert("position_m".into(), Value::Null);
@@ -291,15 +354,19 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
 /// finite stand-in outside every range (`-f64::MAX`, or `u64::MAX` for integer keys). `None`
 /// when the key takes any finite number or the chosen model ignores it.
 fn finite_range(cfg: &ModelConfig, key: &str) -> Option<String> {
-    [format!("{:e}", -f64::MAX), u64::MAX.to_string()].iter().find_map(|stand_in| {
-        let mut probe = *cfg;
-        match apply_set(&mut probe, &format!("{key}={stand_in}")) {
-            Err(SceneError::InvalidValue { key: k, allowed, .. }) if k == key && !allowed.starts_with("a value of the right type") => {
-                Some(allowed)
+    [format!("{:e}", -f64::MAX), u64::MAX.to_string()]
+        .iter()
+        .find_map(|stand_in| {
+            let mut probe = *cfg;
+            match apply_set(&mut probe, &format!("{key}={stand_in}")) {
+                Err(SceneError::InvalidValue {
+                    key: k, allowed, ..
+                }) if k == key && !allowed.starts_with("a value of the right type") => {
+                    Some(allowed)
+                }
+                _ => None,
             }
-            _ => None,
-        }
-    })
+        })
 }
 
 /// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename,
@@ -308,10 +375,19 @@ fn finite_range(cfg: &ModelConfig, key: &str) -> Option<String> {
 /// # Errors
 /// [`SceneError::Io`] if the file cannot be written.
 pub fn write_atomic(path: &str, contents: &[u8]) -> Result<(), SceneError> {
-    let io = |e: std::io::Error| SceneError::Io { path: path.into(), message: format!("cannot write: {e}") };
+    let io = |e: std::io::Error| SceneError::Io {
+        path: path.into(),
+        message: format!("cannot write: {e}"),
+    };
     let p = std::path::Path::new(path);
-    let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = p
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     std::fs::write(&tmp, contents).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);

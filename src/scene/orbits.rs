@@ -25,7 +25,11 @@ fn check_omega(key: &str, w: f64) -> Result<(), SceneError> {
     if w.is_finite() && w > 0.0 {
         Ok(())
     } else {
-        Err(SceneError::InvalidValue { key: key.into(), value: w.to_string(), allowed: "a finite number > 0".into() })
+        Err(SceneError::InvalidValue {
+            key: key.into(),
+            value: w.to_string(),
+            allowed: "a finite number > 0".into(),
+        })
     }
 }
 
@@ -33,7 +37,11 @@ fn check_k(k: usize) -> Result<(), SceneError> {
     if (1..=1000).contains(&k) {
         Ok(())
     } else {
-        Err(SceneError::InvalidValue { key: "period".into(), value: k.to_string(), allowed: "an integer in 1..=1000".into() })
+        Err(SceneError::InvalidValue {
+            key: "period".into(),
+            value: k.to_string(),
+            allowed: "an integer in 1..=1000".into(),
+        })
     }
 }
 
@@ -234,7 +242,11 @@ impl ContinueTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue { key: key.into(), value: v, allowed: allowed.into() };
+        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue {
+            key: key.into(),
+            value: v,
+            allowed: allowed.into(),
+        };
         if !self.from.is_finite() {
             return Err(bad("from", self.from.to_string(), "a finite number"));
         }
@@ -256,10 +268,22 @@ impl ContinueTask {
         } else {
             match self.omega {
                 Some(w) => check_omega("omega", w)?,
-                None => return Err(bad("omega", "missing".into(), &format!("a forcing frequency > 0 (needed when param = {})", self.param))),
+                None => {
+                    return Err(bad(
+                        "omega",
+                        "missing".into(),
+                        &format!(
+                            "a forcing frequency > 0 (needed when param = {})",
+                            self.param
+                        ),
+                    ))
+                }
             }
             if !super::valid_keys().iter().any(|k| k == &self.param) {
-                return Err(SceneError::UnknownKey { key: self.param.clone(), valid: super::valid_keys() });
+                return Err(SceneError::UnknownKey {
+                    key: self.param.clone(),
+                    valid: super::valid_keys(),
+                });
             }
         }
         check_k(self.period)
@@ -301,10 +325,22 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         let newton = NewtonSettings::default();
         let (o, _) = solve(&mut map, &guess, t.period, &newton)?;
         if o.symmetric {
-            guess = crate::orbit::switch_to_asymmetric(&mut map, &o, &[1e-3, 1e-2, 3e-2, 0.1, 0.3], &newton)?.start;
+            guess = crate::orbit::switch_to_asymmetric(
+                &mut map,
+                &o,
+                &[1e-3, 1e-2, 3e-2, 0.1, 0.3],
+                &newton,
+            )?
+            .start;
         }
     }
-    let mut s = ContinuationSettings::new(param, t.from, t.to, t.step.unwrap_or((t.to - t.from).abs() / 100.0), t.section);
+    let mut s = ContinuationSettings::new(
+        param,
+        t.from,
+        t.to,
+        t.step.unwrap_or((t.to - t.from).abs() / 100.0),
+        t.section,
+    );
     s.k = t.period;
     s.arclength = t.arclength;
     s.locate = t.locate;
@@ -314,18 +350,34 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         allowed: format!("a parameter value with a periodic orbit ({e})"),
     })?;
     let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&branch_figure(&branch, t.section)).map_err(|e| SceneError::Io { path: "svg".into(), message: e })?),
+        Some(_) => Some(
+            crate::plot::render_svg(&branch_figure(&branch, t.section)).map_err(|e| {
+                SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                }
+            })?,
+        ),
         None => None,
     };
     let work_rates = if t.work_rate {
         let mut out = Vec::with_capacity(branch.points.len());
         for p in &branch.points {
-            let (c, w) = crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
+            let (c, w) =
+                crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
             let sys = c.build()?;
             let mut map = PoincareMap::new(&sys, w, t.section)?;
-            let start = p.start.clone().ok_or_else(|| SceneError::InvalidValue { key: "work_rate".into(), value: p.param.to_string(), allowed: "a branch point with its orbit".into() })?;
+            let start = p.start.clone().ok_or_else(|| SceneError::InvalidValue {
+                key: "work_rate".into(),
+                value: p.param.to_string(),
+                allowed: "a branch point with its orbit".into(),
+            })?;
             let mut st = start.clone();
-            let until = if st.time.phase == 0.0 { crate::integrate::Time::period_start(st.time.period + p.kn.1) } else { st.time.add(p.kn.1 as f64 * map.period(), map.period()) };
+            let until = if st.time.phase == 0.0 {
+                crate::integrate::Time::period_start(st.time.period + p.kn.1)
+            } else {
+                st.time.add(p.kn.1 as f64 * map.period(), map.period())
+            };
             let wk = crate::wear::work_until(map.integrator(), &mut st, until)?;
             let (a, b) = wk.rates();
             out.push([a, b]);
@@ -335,16 +387,38 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         None
     };
     let csv = t.csv.as_ref().map(|_| branch_csv(&branch));
-    Ok(ContinueReport { branch, section: t.section, work_rates, svg, csv })
+    Ok(ContinueReport {
+        branch,
+        section: t.section,
+        work_rates,
+        svg,
+        csv,
+    })
 }
 
 /// CSV of a branch: `param,stable,symmetric,impacts,spectral_radius,v1,v2,...`.
 pub fn branch_csv(b: &Branch) -> String {
     use std::fmt::Write;
-    let mut s = format!("{},stable,symmetric,impacts,spectral_radius,section_velocities\n", b.param_name);
+    let mut s = format!(
+        "{},stable,symmetric,impacts,spectral_radius,section_velocities\n",
+        b.param_name
+    );
     for p in &b.points {
-        let vs: Vec<String> = p.section_velocities.iter().map(|v| format!("{v:.10e}")).collect();
-        let _ = writeln!(s, "{:.12},{},{},{},{:.8},{}", p.param, p.stable, p.symmetric, p.impacts, crate::continuation::spectral_radius(&p.multipliers), vs.join(";"));
+        let vs: Vec<String> = p
+            .section_velocities
+            .iter()
+            .map(|v| format!("{v:.10e}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{:.12},{},{},{},{:.8},{}",
+            p.param,
+            p.stable,
+            p.symmetric,
+            p.impacts,
+            crate::continuation::spectral_radius(&p.multipliers),
+            vs.join(";")
+        );
     }
     s
 }
@@ -358,7 +432,10 @@ pub fn branch_figure(b: &Branch, section: SectionKind) -> Figure {
     while i < b.points.len() {
         let (st, imp) = (b.points[i].stable, b.points[i].impacts);
         let mut j = i;
-        while j + 1 < b.points.len() && b.points[j + 1].stable == st && b.points[j + 1].impacts == imp {
+        while j + 1 < b.points.len()
+            && b.points[j + 1].stable == st
+            && b.points[j + 1].impacts == imp
+        {
             j += 1;
         }
         let hi = (j + 1).min(b.points.len() - 1);
@@ -373,7 +450,12 @@ pub fn branch_figure(b: &Branch, section: SectionKind) -> Figure {
                 .iter()
                 .filter_map(|p| sorted(p).get(v).map(|&y| (p.param, y)))
                 .collect();
-            series.push(Series { points: pts, style: if st { Style::Solid } else { Style::Dashed }, color: 0, label: String::new() });
+            series.push(Series {
+                points: pts,
+                style: if st { Style::Solid } else { Style::Dashed },
+                color: 0,
+                label: String::new(),
+            });
         }
         i = j + 1;
     }
@@ -381,20 +463,35 @@ pub fn branch_figure(b: &Branch, section: SectionKind) -> Figure {
         .bifurcations
         .iter()
         .filter_map(|bf| {
-            let near = b.points.iter().min_by(|x, y| (x.param - bf.param).abs().total_cmp(&(y.param - bf.param).abs()))?;
-            near.section_velocities.iter().copied().reduce(f64::max).map(|v| (bf.param, v))
+            let near = b.points.iter().min_by(|x, y| {
+                (x.param - bf.param)
+                    .abs()
+                    .total_cmp(&(y.param - bf.param).abs())
+            })?;
+            near.section_velocities
+                .iter()
+                .copied()
+                .reduce(f64::max)
+                .map(|v| (bf.param, v))
         })
         .collect();
-    series.push(Series { points: marks, style: Style::Markers, color: 1, label: "bifurcation".into() });
+    series.push(Series {
+        points: marks,
+        style: Style::Markers,
+        color: 1,
+        label: "bifurcation".into(),
+    });
     let sec = match section {
         SectionKind::Impact => "impact section",
         SectionKind::Stroboscopic => "orbits solved on the time section",
     };
     Figure::new(
-        format!("Periodic orbits vs {} ({sec}; solid stable, dashed unstable)", b.param_name),
+        format!(
+            "Periodic orbits vs {} ({sec}; solid stable, dashed unstable)",
+            b.param_name
+        ),
         b.param_name.clone(),
         "v (impact velocity at x = +x1)",
         series,
     )
 }
-

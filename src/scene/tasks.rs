@@ -2,7 +2,9 @@
 //! documents of the CLI).
 
 use super::SceneError;
-use crate::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Time};
+use crate::integrate::{
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Time,
+};
 use crate::model::{modes, ModelConfig, ModelKind};
 use serde::{Deserialize, Serialize};
 
@@ -142,7 +144,11 @@ pub struct ExportReport {
 /// [`SceneError`] from an invalid configuration.
 pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
     let sys = cfg.build()?;
-    let rows = |m: &nalgebra::DMatrix<f64>| (0..m.nrows()).map(|i| m.row(i).iter().copied().collect()).collect();
+    let rows = |m: &nalgebra::DMatrix<f64>| {
+        (0..m.nrows())
+            .map(|i| m.row(i).iter().copied().collect())
+            .collect()
+    };
     Ok(ExportReport {
         ndof: sys.ndof(),
         mass: rows(&sys.mass),
@@ -215,7 +221,11 @@ impl SimulateTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field and its allowed range.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, value: String, allowed: &str| SceneError::InvalidValue { key: key.into(), value, allowed: allowed.into() };
+        let bad = |key: &str, value: String, allowed: &str| SceneError::InvalidValue {
+            key: key.into(),
+            value,
+            allowed: allowed.into(),
+        };
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -223,7 +233,11 @@ impl SimulateTask {
             return Err(bad("periods", "0".into(), "an integer >= 1"));
         }
         if self.periods > 1_000_000_000 {
-            return Err(bad("periods", self.periods.to_string(), "an integer <= 1e9"));
+            return Err(bad(
+                "periods",
+                self.periods.to_string(),
+                "an integer <= 1e9",
+            ));
         }
         if let Some(dt) = self.dt {
             if !(dt.is_finite() && dt > 0.0) {
@@ -231,10 +245,18 @@ impl SimulateTask {
             }
         }
         if self.transient >= self.periods {
-            return Err(bad("transient", self.transient.to_string(), &format!("an integer < periods ({})", self.periods)));
+            return Err(bad(
+                "transient",
+                self.transient.to_string(),
+                &format!("an integer < periods ({})", self.periods),
+            ));
         }
         if self.samples_per_period == 0 || self.samples_per_period > 100_000 {
-            return Err(bad("samples_per_period", self.samples_per_period.to_string(), "an integer in 1..=100000"));
+            return Err(bad(
+                "samples_per_period",
+                self.samples_per_period.to_string(),
+                "an integer in 1..=100000",
+            ));
         }
         Ok(())
     }
@@ -276,7 +298,11 @@ pub struct SimulateReport {
     pub csv: Option<String>,
 }
 
-fn initial_state(cfg: &ModelConfig, sys: &crate::model::System, t: &SimulateTask) -> Result<State, SceneError> {
+fn initial_state(
+    cfg: &ModelConfig,
+    sys: &crate::model::System,
+    t: &SimulateTask,
+) -> Result<State, SceneError> {
     initial_state_for(cfg, sys, t.omega, t.initial.as_ref())
 }
 
@@ -285,10 +311,20 @@ fn initial_state(cfg: &ModelConfig, sys: &crate::model::System, t: &SimulateTask
 ///
 /// # Errors
 /// [`SceneError::InvalidValue`] for a wrong length, a non-finite value or a time out of range.
-pub fn initial_state_for(cfg: &ModelConfig, sys: &crate::model::System, omega: f64, initial: Option<&InitialState>) -> Result<State, SceneError> {
-    let Some(init) = initial else { return Ok(State::at_rest(sys)) };
+pub fn initial_state_for(
+    cfg: &ModelConfig,
+    sys: &crate::model::System,
+    omega: f64,
+    initial: Option<&InitialState>,
+) -> Result<State, SceneError> {
+    let Some(init) = initial else {
+        return Ok(State::at_rest(sys));
+    };
     let n = sys.ndof();
-    let model = serde_json::to_value(cfg.model).ok().and_then(|m| m.as_str().map(String::from)).unwrap_or_default();
+    let model = serde_json::to_value(cfg.model)
+        .ok()
+        .and_then(|m| m.as_str().map(String::from))
+        .unwrap_or_default();
     for (key, vals) in [("initial.x", &init.x), ("initial.v", &init.v)] {
         if vals.len() != n {
             return Err(SceneError::InvalidValue {
@@ -298,7 +334,11 @@ pub fn initial_state_for(cfg: &ModelConfig, sys: &crate::model::System, omega: f
             });
         }
         if let Some(bad) = vals.iter().find(|z| !z.is_finite()) {
-            return Err(SceneError::InvalidValue { key: key.into(), value: bad.to_string(), allowed: "finite numbers".into() });
+            return Err(SceneError::InvalidValue {
+                key: key.into(),
+                value: bad.to_string(),
+                allowed: "finite numbers".into(),
+            });
         }
     }
     let tp = std::f64::consts::TAU / omega;
@@ -306,14 +346,25 @@ pub fn initial_state_for(cfg: &ModelConfig, sys: &crate::model::System, omega: f
         (Some(k), ph, _) => {
             let ph = ph.unwrap_or(0.0);
             if !(ph.is_finite() && (0.0..tp).contains(&ph)) {
-                return Err(SceneError::InvalidValue { key: "initial.phase".into(), value: ph.to_string(), allowed: format!("[0, T) with T = {tp}") });
+                return Err(SceneError::InvalidValue {
+                    key: "initial.phase".into(),
+                    value: ph.to_string(),
+                    allowed: format!("[0, T) with T = {tp}"),
+                });
             }
-            Time { period: k, phase: ph }
+            Time {
+                period: k,
+                phase: ph,
+            }
         }
         (None, _, tau) => {
             let tau = tau.unwrap_or(0.0);
             if !(tau.is_finite() && tau >= 0.0) {
-                return Err(SceneError::InvalidValue { key: "initial.tau".into(), value: tau.to_string(), allowed: "a finite number >= 0".into() });
+                return Err(SceneError::InvalidValue {
+                    key: "initial.tau".into(),
+                    value: tau.to_string(),
+                    allowed: "a finite number >= 0".into(),
+                });
             }
             Time::ZERO.add(tau, tp)
         }
@@ -333,7 +384,11 @@ pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateRepor
     let tp = std::f64::consts::TAU / t.omega;
     let mut integ: Box<dyn Integrator> = match t.integrator {
         IntegratorKind::Exact => Box::new(ExactIntegrator::new(&sys, t.omega)?),
-        IntegratorKind::Newmark => Box::new(NewmarkIntegrator::new(&sys, t.omega, t.dt.unwrap_or(tp / 256.0))?),
+        IntegratorKind::Newmark => Box::new(NewmarkIntegrator::new(
+            &sys,
+            t.omega,
+            t.dt.unwrap_or(tp / 256.0),
+        )?),
     };
     let start = state.time.period;
     let keep_from = Time::period_start(start + t.transient);
@@ -355,12 +410,25 @@ pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateRepor
         let m = t.samples_per_period as u64;
         let push = |text: &mut String, s: &State| {
             use std::fmt::Write;
-            let _ = writeln!(text, "{:.12},{:.12e},{:.12e}", s.time.tau(tp), s.y[c], s.y[n + c]);
+            let _ = writeln!(
+                text,
+                "{:.12},{:.12e},{:.12e}",
+                s.time.tau(tp),
+                s.y[c],
+                s.y[n + c]
+            );
         };
         push(&mut text, &state);
         for k in start..start + t.periods {
             for j in 1..=m {
-                let target = if j == m { Time::period_start(k + 1) } else { Time { period: k, phase: tp * j as f64 / m as f64 } };
+                let target = if j == m {
+                    Time::period_start(k + 1)
+                } else {
+                    Time {
+                        period: k,
+                        phase: tp * j as f64 / m as f64,
+                    }
+                };
                 if target <= state.time {
                     continue;
                 }

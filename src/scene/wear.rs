@@ -72,7 +72,11 @@ impl WearTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue { key: key.into(), value: v, allowed: allowed.into() };
+        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue {
+            key: key.into(),
+            value: v,
+            allowed: allowed.into(),
+        };
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -80,9 +84,18 @@ impl WearTask {
             return Err(bad("step", self.step.to_string(), "a number in (0, 1]"));
         }
         if !(self.to_gap.is_finite() && self.to_gap > 0.0 && self.to_gap <= 100.0) {
-            return Err(bad("to_gap", self.to_gap.to_string(), "a gap in (0, 100] (units of X0), above contact.gap1"));
+            return Err(bad(
+                "to_gap",
+                self.to_gap.to_string(),
+                "a gap in (0, 100] (units of X0), above contact.gap1",
+            ));
         }
-        if let Some(x) = self.orbits_at.iter().chain(&self.targets).find(|x| !(x.is_finite() && **x > 0.0)) {
+        if let Some(x) = self
+            .orbits_at
+            .iter()
+            .chain(&self.targets)
+            .find(|x| !(x.is_finite() && **x > 0.0))
+        {
             return Err(bad("orbits_at/targets", x.to_string(), "finite gaps > 0"));
         }
         Ok(())
@@ -131,7 +144,12 @@ pub struct WearReport {
 pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Error> {
     t.validate()?;
     if t.to_gap <= cfg.contact.gap1 {
-        return Err(SceneError::InvalidValue { key: "to_gap".into(), value: t.to_gap.to_string(), allowed: format!("a gap above contact.gap1 = {}", cfg.contact.gap1) }.into());
+        return Err(SceneError::InvalidValue {
+            key: "to_gap".into(),
+            value: t.to_gap.to_string(),
+            allowed: format!("a gap above contact.gap1 = {}", cfg.contact.gap1),
+        }
+        .into());
     }
     let sys = cfg.build()?;
     let mut map = PoincareMap::new(&sys, t.omega, SectionKind::Stroboscopic)?;
@@ -147,26 +165,43 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         o = solve(&mut map, &m, 1, &newton)?.0;
     }
     let w0 = orbit_work(&mut map, &o)?.rates();
-    let settings = WearSettings { omega: t.omega, x1_to: t.to_gap, h: t.step, k: o.periods as usize, stop_unstable: !t.follow_unstable, newton };
+    let settings = WearSettings {
+        omega: t.omega,
+        x1_to: t.to_gap,
+        h: t.step,
+        k: o.periods as usize,
+        stop_unstable: !t.follow_unstable,
+        newton,
+    };
     let path = wear_evolution(cfg, &o.start, &settings).map_err(|e| SceneError::InvalidValue {
         key: "omega".into(),
         value: t.omega.to_string(),
         allowed: format!("a frequency with a periodic orbit to follow ({e})"),
     })?;
     let lifetimes = t.targets.iter().map(|&x| lifetime(&path, x)).collect();
-    let phase_orbits = t.orbits_at.iter().filter_map(|&x| phase_orbit(cfg, t.omega, &path, x)).collect::<Vec<_>>();
+    let phase_orbits = t
+        .orbits_at
+        .iter()
+        .filter_map(|&x| phase_orbit(cfg, t.omega, &path, x))
+        .collect::<Vec<_>>();
     let tp = map.period();
     let mut figures = Vec::new();
     if let Some(prefix) = &t.svg {
         for (name, fig) in wear_figures(&path, &phase_orbits, t.omega) {
-            let svg = crate::plot::render_svg(&fig).map_err(|e| SceneError::Io { path: prefix.clone(), message: e })?;
+            let svg = crate::plot::render_svg(&fig).map_err(|e| SceneError::Io {
+                path: prefix.clone(),
+                message: e,
+            })?;
             figures.push((format!("{prefix}-{name}.svg"), svg));
         }
     }
     let csv = t.csv.as_ref().map(|_| {
         let mut s = String::from("x1,x2,ratio,w1,w2,T,stable,spectral_radius\n");
         for p in &path.steps {
-            s.push_str(&format!("{:.10},{:.10},{:.10},{:.10e},{:.10e},{:.10e},{},{:.8}\n", p.x1, p.x2, p.ratio, p.w1, p.w2, p.t, p.stable, p.spectral_radius));
+            s.push_str(&format!(
+                "{:.10},{:.10},{:.10},{:.10e},{:.10e},{:.10e},{},{:.8}\n",
+                p.x1, p.x2, p.ratio, p.w1, p.w2, p.t, p.stable, p.spectral_radius
+            ));
         }
         s
     });
@@ -184,7 +219,10 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
 
 /// The contact-node phase orbit at gap `x1` on the path (the nearest path point's orbit).
 fn phase_orbit(cfg: &ModelConfig, omega: f64, path: &WearPath, x1: f64) -> Option<PhaseOrbit> {
-    let p = path.steps.iter().min_by(|a, b| (a.x1 - x1).abs().total_cmp(&(b.x1 - x1).abs()))?;
+    let p = path
+        .steps
+        .iter()
+        .min_by(|a, b| (a.x1 - x1).abs().total_cmp(&(b.x1 - x1).abs()))?;
     if (p.x1 - x1).abs() > path.h {
         return None;
     }
@@ -200,46 +238,93 @@ fn phase_orbit(cfg: &ModelConfig, omega: f64, path: &WearPath, x1: f64) -> Optio
     let mut points = vec![[st.y[dof], st.y[n + dof]]];
     let p0 = st.time.period;
     for j in 1..=256u64 {
-        let target = if j == 256 { Time::period_start(p0 + 1) } else { Time { period: p0, phase: tp * j as f64 / 256.0 } };
+        let target = if j == 256 {
+            Time::period_start(p0 + 1)
+        } else {
+            Time {
+                period: p0,
+                phase: tp * j as f64 / 256.0,
+            }
+        };
         run_until(&mut integ, &mut st, target, |_, _| {}).ok()?;
         points.push([st.y[dof], st.y[n + dof]]);
     }
-    Some(PhaseOrbit { x1: p.x1, x2: p.x2, points })
+    Some(PhaseOrbit {
+        x1: p.x1,
+        x2: p.x2,
+        points,
+    })
 }
 
 fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'static str, Figure)> {
-    let pts = |f: &dyn Fn(&crate::wear::WearStep) -> (f64, f64)| path.steps.iter().map(f).collect::<Vec<_>>();
+    let pts = |f: &dyn Fn(&crate::wear::WearStep) -> (f64, f64)| {
+        path.steps.iter().map(f).collect::<Vec<_>>()
+    };
     let mut out = vec![
         (
             "ratio",
-            Figure { x_range: None, y_range: None, log_y: false,
+            Figure {
+                x_range: None,
+                y_range: None,
+                log_y: false,
                 title: format!("Gap ratio x2/x1 vs gap x1 at omega = {omega} (Fig. 13)"),
                 xlabel: "x1 (gap of site 1, units of X0)".into(),
                 ylabel: "x2 / x1".into(),
-                series: vec![Series { points: pts(&|p| (p.x1, p.ratio)), style: Style::Solid, color: 0, label: String::new() }],
+                series: vec![Series {
+                    points: pts(&|p| (p.x1, p.ratio)),
+                    style: Style::Solid,
+                    color: 0,
+                    label: String::new(),
+                }],
             },
         ),
         (
             "work",
-            Figure { x_range: None, y_range: None, log_y: false,
+            Figure {
+                x_range: None,
+                y_range: None,
+                log_y: false,
                 title: format!("Impact work-rate vs gap x1 at omega = {omega} (Fig. 14)"),
                 xlabel: "x1 (gap of site 1, units of X0)".into(),
                 ylabel: "<w> (units k_c X0^2 per unit tau)".into(),
                 series: vec![
-                    Series { points: pts(&|p| (p.x1, p.w1)), style: Style::Solid, color: 0, label: "site 1".into() },
-                    Series { points: pts(&|p| (p.x1, p.w2)), style: Style::Dashed, color: 2, label: "site 2".into() },
+                    Series {
+                        points: pts(&|p| (p.x1, p.w1)),
+                        style: Style::Solid,
+                        color: 0,
+                        label: "site 1".into(),
+                    },
+                    Series {
+                        points: pts(&|p| (p.x1, p.w2)),
+                        style: Style::Dashed,
+                        color: 2,
+                        label: "site 2".into(),
+                    },
                 ],
             },
         ),
         (
             "gaps",
-            Figure { x_range: None, y_range: None, log_y: false,
+            Figure {
+                x_range: None,
+                y_range: None,
+                log_y: false,
                 title: format!("Gaps vs wear time at omega = {omega} (Fig. 15)"),
                 xlabel: "wear time T (eq. 13, includes k')".into(),
                 ylabel: "gap (units of X0)".into(),
                 series: vec![
-                    Series { points: pts(&|p| (p.t, p.x1)), style: Style::Solid, color: 0, label: "x1".into() },
-                    Series { points: pts(&|p| (p.t, p.x2)), style: Style::Dashed, color: 2, label: "x2".into() },
+                    Series {
+                        points: pts(&|p| (p.t, p.x1)),
+                        style: Style::Solid,
+                        color: 0,
+                        label: "x1".into(),
+                    },
+                    Series {
+                        points: pts(&|p| (p.t, p.x2)),
+                        style: Style::Dashed,
+                        color: 2,
+                        label: "x2".into(),
+                    },
                 ],
             },
         ),
@@ -247,7 +332,10 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
     if !orbits.is_empty() {
         out.push((
             "orbits",
-            Figure { x_range: None, y_range: None, log_y: false,
+            Figure {
+                x_range: None,
+                y_range: None,
+                log_y: false,
                 title: format!("Contact-node phase orbits at omega = {omega} (Fig. 16)"),
                 xlabel: "x (contact node, units of X0)".into(),
                 ylabel: "v = dx/dtau".into(),

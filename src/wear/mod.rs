@@ -55,7 +55,13 @@ impl ContactSeries {
             }
             terms.push((tab.vcols[(c, k)] * z * tab.weight[k], tab.lambda[k]));
         }
-        ContactSeries { omega, phase0: state.time.phase, c0: tab.y_const[c], h: tab.y_harm[c], terms }
+        ContactSeries {
+            omega,
+            phase0: state.time.phase,
+            c0: tab.y_const[c],
+            h: tab.y_harm[c],
+            terms,
+        }
     }
 
     /// The `m`-th derivative of `x_c` at local time `s` (m = 0: `x_c`, 1: `v_c`, 2: `a_c`).
@@ -90,7 +96,11 @@ impl ContactSeries {
         // step that lands a rounding error past a root is caught (g < 0) instead of silently
         // changing sides.
         let f0 = self.derivative(0.0, m);
-        let mut sg = if f0 > 0.0 || (f0 == 0.0 && self.derivative(0.0, m + 1) >= 0.0) { 1.0 } else { -1.0 };
+        let mut sg = if f0 > 0.0 || (f0 == 0.0 && self.derivative(0.0, m + 1) >= 0.0) {
+            1.0
+        } else {
+            -1.0
+        };
         let mut fresh = false;
         for _ in 0..1_000_000 {
             let f = self.derivative(s, m);
@@ -180,7 +190,11 @@ impl Work {
 ///
 /// # Errors
 /// As [`Integrator::step`].
-pub fn work_until(integ: &mut ExactIntegrator, state: &mut State, until: Time) -> Result<Work, IntegrateError> {
+pub fn work_until(
+    integ: &mut ExactIntegrator,
+    state: &mut State,
+    until: Time,
+) -> Result<Work, IntegrateError> {
     let tp = integ.period();
     let t0 = state.time;
     let (gap1, gap2) = (integ.system().contact.gap1, integ.system().contact.gap2);
@@ -192,7 +206,11 @@ pub fn work_until(integ: &mut ExactIntegrator, state: &mut State, until: Time) -
         let step = integ.step(state, until)?;
         if let Some(series) = series {
             let len = start.until(state.time, tp);
-            let thr = if st == ContactState::Site1 { gap1 } else { -gap2 };
+            let thr = if st == ContactState::Site1 {
+                gap1
+            } else {
+                -gap2
+            };
             let e = piece_work(&series, st, thr, len);
             if st == ContactState::Site1 {
                 w.site1 += e;
@@ -236,11 +254,21 @@ pub struct RunningWorkRate {
 ///
 /// # Errors
 /// As [`Integrator::step`].
-pub fn running_work_rate(integ: &mut ExactIntegrator, state: &mut State, periods: u64) -> Result<RunningWorkRate, IntegrateError> {
-    let p0 = if state.time.phase == 0.0 { state.time.period } else { state.time.period + 1 };
+pub fn running_work_rate(
+    integ: &mut ExactIntegrator,
+    state: &mut State,
+    periods: u64,
+) -> Result<RunningWorkRate, IntegrateError> {
+    let p0 = if state.time.phase == 0.0 {
+        state.time.period
+    } else {
+        state.time.period + 1
+    };
     work_until(integ, state, Time::period_start(p0))?;
     let periods = periods.max(2);
-    let mut checkpoints: Vec<u64> = std::iter::successors(Some(1u64), |k| k.checked_mul(2)).take_while(|&k| k < periods).collect();
+    let mut checkpoints: Vec<u64> = std::iter::successors(Some(1u64), |k| k.checked_mul(2))
+        .take_while(|&k| k < periods)
+        .collect();
     checkpoints.push(periods / 2);
     checkpoints.push(periods);
     checkpoints.sort_unstable();
@@ -262,10 +290,20 @@ pub fn running_work_rate(integ: &mut ExactIntegrator, state: &mut State, periods
     }
     let (a, b) = total.rates();
     let (ha, hb) = half.rates();
-    let second = Work { site1: total.site1 - half.site1, site2: total.site2 - half.site2, duration: total.duration - half.duration, contacts: (0, 0) };
+    let second = Work {
+        site1: total.site1 - half.site1,
+        site2: total.site2 - half.site2,
+        duration: total.duration - half.duration,
+        contacts: (0, 0),
+    };
     let (sa, sb) = second.rates();
     let half_change = ((sa + sb) - (ha + hb)).abs() / (a + b).abs().max(f64::MIN_POSITIVE);
-    Ok(RunningWorkRate { periods, rates: (a, b), history, half_change })
+    Ok(RunningWorkRate {
+        periods,
+        rates: (a, b),
+        history,
+        half_change,
+    })
 }
 
 /// Work done over one period of a periodic orbit, from its fixed point: `rates()` gives
@@ -277,7 +315,11 @@ pub fn orbit_work(map: &mut PoincareMap, orbit: &Orbit) -> Result<Work, Integrat
     let tp = map.period();
     let mut st = orbit.start.clone();
     let until = st.time.add(orbit.periods as f64 * tp, tp);
-    let until = if st.time.phase == 0.0 { Time::period_start(st.time.period + orbit.periods) } else { until };
+    let until = if st.time.phase == 0.0 {
+        Time::period_start(st.time.period + orbit.periods)
+    } else {
+        until
+    };
     work_until(map.integrator(), &mut st, until)
 }
 
@@ -393,13 +435,20 @@ impl Evaluator<'_> {
         c.contact.gap1 = x1;
         c.contact.gap2 = x2;
         let sys = c.build().map_err(|e| e.to_string())?;
-        let mut map = PoincareMap::new(&sys, self.s.omega, SectionKind::Stroboscopic).map_err(|e| e.to_string())?;
+        let mut map = PoincareMap::new(&sys, self.s.omega, SectionKind::Stroboscopic)
+            .map_err(|e| e.to_string())?;
         let mut g = guess.clone();
         g.contact = ContactState::of_displacement(g.y[sys.contact.dof], x1, x2);
-        let (o, _) = solve_with_periods(&mut map, &g, self.s.k, self.s.k as u64, &self.s.newton).map_err(|e| format!("orbit lost at x1 = {x1:.6}, x2 = {x2:.6}: {e}"))?;
+        let (o, _) = solve_with_periods(&mut map, &g, self.s.k, self.s.k as u64, &self.s.newton)
+            .map_err(|e| format!("orbit lost at x1 = {x1:.6}, x2 = {x2:.6}: {e}"))?;
         let w = orbit_work(&mut map, &o).map_err(|e| e.to_string())?;
         let (w1, w2) = w.rates();
-        Ok(Eval { w1, w2, impacts: w.contacts, orbit: o })
+        Ok(Eval {
+            w1,
+            w2,
+            impacts: w.contacts,
+            orbit: o,
+        })
     }
 }
 
@@ -412,7 +461,11 @@ impl Evaluator<'_> {
 ///
 /// # Errors
 /// [`WearError::Start`] if no orbit is found at the initial gaps.
-pub fn wear_evolution(cfg: &ModelConfig, start: &State, s: &WearSettings) -> Result<WearPath, WearError> {
+pub fn wear_evolution(
+    cfg: &ModelConfig,
+    start: &State,
+    s: &WearSettings,
+) -> Result<WearPath, WearError> {
     let ev = Evaluator { cfg, s };
     let (x10, x20) = (cfg.contact.gap1, cfg.contact.gap2);
     let e0 = ev.at(x10, x20, start).map_err(WearError::Start)?;
@@ -448,18 +501,22 @@ pub fn wear_evolution(cfg: &ModelConfig, start: &State, s: &WearSettings) -> Res
             let st2 = ev.at(x1 + 0.5 * h, x2 + 0.5 * h * k1.0, &g);
             let r = st2.and_then(|e2| {
                 let k2 = f(&e2);
-                ev.at(x1 + 0.5 * h, x2 + 0.5 * h * k2.0, &e2.orbit.start).and_then(|e3| {
-                    let k3 = f(&e3);
-                    ev.at(x1 + h, x2 + h * k3.0, &e3.orbit.start).and_then(|e4| {
-                        let k4 = f(&e4);
-                        let nx2 = x2 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-                        let nt = t + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-                        ev.at(x1 + h, nx2, &e4.orbit.start).map(|en| (nx2, nt, en))
+                ev.at(x1 + 0.5 * h, x2 + 0.5 * h * k2.0, &e2.orbit.start)
+                    .and_then(|e3| {
+                        let k3 = f(&e3);
+                        ev.at(x1 + h, x2 + h * k3.0, &e3.orbit.start)
+                            .and_then(|e4| {
+                                let k4 = f(&e4);
+                                let nx2 = x2 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+                                let nt = t + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+                                ev.at(x1 + h, nx2, &e4.orbit.start).map(|en| (nx2, nt, en))
+                            })
                     })
-                })
             });
             match r {
-                Ok(v) if v.2.w1 > 0.0 && v.2.impacts.0 > 0 && v.2.impacts.1 > 0 => break Some((h, v)),
+                Ok(v) if v.2.w1 > 0.0 && v.2.impacts.0 > 0 && v.2.impacts.1 > 0 => {
+                    break Some((h, v))
+                }
                 Ok(v) => {
                     // Impacts ceased inside the step: locate the gap by bisection (x2 frozen at
                     // its linear prediction) and stop there.
@@ -480,8 +537,15 @@ pub fn wear_evolution(cfg: &ModelConfig, start: &State, s: &WearSettings) -> Res
                         }
                     }
                     cease = Some(0.5 * (lo + hi));
-                    let site = if v.2.impacts.0 == 0 || v.2.w1 <= 0.0 { 1 } else { 2 };
-                    stopped = Some(format!("impacts cease at site {site} at x1 = {:.6}", 0.5 * (lo + hi)));
+                    let site = if v.2.impacts.0 == 0 || v.2.w1 <= 0.0 {
+                        1
+                    } else {
+                        2
+                    };
+                    stopped = Some(format!(
+                        "impacts cease at site {site} at x1 = {:.6}",
+                        0.5 * (lo + hi)
+                    ));
                     break None;
                 }
                 Err(m) => {
@@ -494,7 +558,9 @@ pub fn wear_evolution(cfg: &ModelConfig, start: &State, s: &WearSettings) -> Res
                 }
             }
         };
-        let Some((h, (nx2, nt, en))) = next else { break };
+        let Some((h, (nx2, nt, en))) = next else {
+            break;
+        };
         x1 += h;
         x2 = nx2;
         t = nt;
@@ -503,11 +569,20 @@ pub fn wear_evolution(cfg: &ModelConfig, start: &State, s: &WearSettings) -> Res
         steps.push(step);
         cur = en;
         if unstable && s.stop_unstable {
-            stopped = Some(format!("orbit unstable at x1 = {x1:.6} (largest |multiplier| {:.6})", cur.orbit.spectral_radius()));
+            stopped = Some(format!(
+                "orbit unstable at x1 = {x1:.6} (largest |multiplier| {:.6})",
+                cur.orbit.spectral_radius()
+            ));
             break;
         }
     }
-    Ok(WearPath { omega: s.omega, h: s.h, steps, stopped, impacts_cease_at: cease })
+    Ok(WearPath {
+        omega: s.omega,
+        h: s.h,
+        steps,
+        stopped,
+        impacts_cease_at: cease,
+    })
 }
 
 /// Incremental wear time at `x1` on the path by cubic Hermite interpolation of `T(x1)` with
@@ -523,12 +598,19 @@ pub fn time_at(path: &WearPath, x1: f64) -> Option<f64> {
                 return Some(a.t);
             }
             let u = (x1 - a.x1) / h;
-            let (h00, h10, h01, h11) = (2.0 * u.powi(3) - 3.0 * u * u + 1.0, u.powi(3) - 2.0 * u * u + u, -2.0 * u.powi(3) + 3.0 * u * u, u.powi(3) - u * u);
+            let (h00, h10, h01, h11) = (
+                2.0 * u.powi(3) - 3.0 * u * u + 1.0,
+                u.powi(3) - 2.0 * u * u + u,
+                -2.0 * u.powi(3) + 3.0 * u * u,
+                u.powi(3) - u * u,
+            );
             return Some(h00 * a.t + h10 * h / a.w1 + h01 * b.t + h11 * h / b.w1);
         }
     }
     // The ends of the path (the last step lands on the target up to the rounding of x1 += h).
-    s.iter().find(|f| (f.x1 - x1).abs() <= 1e-9 * x1.abs().max(1.0)).map(|f| f.t)
+    s.iter()
+        .find(|f| (f.x1 - x1).abs() <= 1e-9 * x1.abs().max(1.0))
+        .map(|f| f.t)
 }
 
 /// The incremental lifetime to gap `target` against the linear estimate
@@ -538,5 +620,11 @@ pub fn lifetime(path: &WearPath, target: f64) -> Lifetime {
     let depth = target - s0.x1;
     let linear = depth / s0.w1;
     let incremental = time_at(path, target);
-    Lifetime { target_gap: target, wear_depth: depth, incremental, linear, ratio: incremental.map(|t| t / linear) }
+    Lifetime {
+        target_gap: target,
+        wear_depth: depth,
+        incremental,
+        linear,
+        ratio: incremental.map(|t| t / linear),
+    }
 }

@@ -61,7 +61,11 @@ impl Rhs {
         let n2 = 2 * n;
         let c = sys.contact.dof;
         let kc = sys.contact.stiffness;
-        let minv = sys.mass.clone().try_inverse().expect("mass matrix invertible");
+        let minv = sys
+            .mass
+            .clone()
+            .try_inverse()
+            .expect("mass matrix invertible");
         let mut a: [Vec<f64>; 3] = [vec![0.0; n2 * n2], vec![0.0; n2 * n2], vec![0.0; n2 * n2]];
         let mut g: [Vec<f64>; 3] = [vec![0.0; n2], vec![0.0; n2], vec![0.0; n2]];
         // Contact force on dof c: Site1: -kc (x_c - gap1) = -kc x_c + kc gap1,
@@ -199,16 +203,28 @@ impl Rk {
         }
         f.eval(s, tau + C5 * h, tmp, &mut k[4]);
         for i in 0..n2 {
-            tmp[i] = y[i] + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
+            tmp[i] = y[i]
+                + h * (A61 * k[0][i]
+                    + A62 * k[1][i]
+                    + A63 * k[2][i]
+                    + A64 * k[3][i]
+                    + A65 * k[4][i]);
         }
         f.eval(s, tau + h, tmp, &mut k[5]);
         for i in 0..n2 {
-            out[i] = y[i] + h * (B1 * k[0][i] + B3 * k[2][i] + B4 * k[3][i] + B5 * k[4][i] + B6 * k[5][i]);
+            out[i] = y[i]
+                + h * (B1 * k[0][i] + B3 * k[2][i] + B4 * k[3][i] + B5 * k[4][i] + B6 * k[5][i]);
         }
         f.eval(s, tau + h, out, &mut k[6]);
         let mut sum = 0.0;
         for i in 0..n2 {
-            let e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
+            let e = h
+                * (E1 * k[0][i]
+                    + E3 * k[2][i]
+                    + E4 * k[3][i]
+                    + E5 * k[4][i]
+                    + E6 * k[5][i]
+                    + E7 * k[6][i]);
             let sc = tol * (1.0 + y[i].abs().max(out[i].abs()));
             sum += (e / sc) * (e / sc);
         }
@@ -338,4 +354,3 @@ impl Rk {
         (events, y)
     }
 }
-
