@@ -446,7 +446,7 @@ impl ExactIntegrator {
 
 /// Largest `u` such that `g + d u - m u^2 / 2 > 0` on `[0, u)` for `g >= 0` (infinite when the
 /// lower bound never reaches zero).
-fn safe_step(g: f64, d: f64, m: f64) -> f64 {
+pub(crate) fn safe_step(g: f64, d: f64, m: f64) -> f64 {
     let g = g.max(0.0);
     if m <= 0.0 {
         return if d >= 0.0 { f64::INFINITY } else { g / -d };

@@ -20,6 +20,7 @@
 //! over however close two crossings lie; once `g` is at round-off level, Newton steps on the
 //! closed form land on the root.
 
+use crate::integrate::exact::safe_step;
 use crate::model::sdof::SdofPiece;
 use crate::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
 
@@ -253,16 +254,3 @@ impl SdofBackward {
     }
 }
 
-/// Largest `u` with `g + d u - m u^2 / 2 > 0` on `[0, u)` for `g >= 0` (see `integrate::exact`).
-fn safe_step(g: f64, d: f64, m: f64) -> f64 {
-    let g = g.max(0.0);
-    if m <= 0.0 {
-        return if d >= 0.0 { f64::INFINITY } else { g / -d };
-    }
-    let disc = (d * d + 2.0 * m * g).sqrt();
-    if d >= 0.0 {
-        (d + disc) / m
-    } else {
-        2.0 * g / (disc - d)
-    }
-}

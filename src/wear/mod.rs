@@ -18,6 +18,7 @@
 //! stage solving the periodic orbit at the stage's gaps by Newton from the last orbit. The error
 //! is estimated by step doubling (the same path at `h/2`, Richardson).
 
+use crate::integrate::exact::safe_step;
 use crate::integrate::{exact::ExactIntegrator, IntegrateError, Integrator, State, Step, Time};
 use crate::model::ContactState;
 use nalgebra::Complex;
@@ -135,18 +136,6 @@ impl ContactSeries {
     }
 }
 
-/// Largest `u` with `g + d u - m u^2 / 2 > 0` on `[0, u)` for `g >= 0`.
-fn safe_step(g: f64, d: f64, m: f64) -> f64 {
-    if m <= 0.0 {
-        return if d >= 0.0 { f64::INFINITY } else { g / -d };
-    }
-    let disc = (d * d + 2.0 * m * g).sqrt();
-    if d >= 0.0 {
-        (d + disc) / m
-    } else {
-        2.0 * g / (disc - d)
-    }
-}
 
 /// Work `int [|x_c| - x_i]^+ |v_c| dtau` (eq. 8, units `k_c X0^2`) of the piece of `series` on
 /// `[0, s_end]` in contact state `state` with threshold `thr` (`x1` or `-x2`).
