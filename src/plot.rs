@@ -219,6 +219,17 @@ fn runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
+/// A tick label: the value rounded to 10 significant digits and printed in its shortest form,
+/// so that tick positions such as `0.1 + 0.7` show as `0.8`, not `0.7999999999999999`.
+fn tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    let f = 10f64.powi(9 - e);
+    format!("{}", (v * f).round() / f)
+}
+
 /// Render the figure to SVG text (800 x 560 px).
 ///
 /// # Errors
@@ -234,9 +245,10 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             if log_y {
                 format!("1e{v:.1}").replace(".0", "")
             } else {
-                format!("{v}")
+                tick(*v)
             }
         };
+        let xlab = |v: &f64| tick(*v);
         let mut chart = ChartBuilder::on(&root)
             .caption(&fig.title, ("sans-serif", 18))
             .margin(12)
@@ -249,6 +261,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             .x_desc(&fig.xlabel)
             .y_desc(&fig.ylabel)
             .y_label_formatter(&ylab)
+            .x_label_formatter(&xlab)
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(|e| e.to_string())?;
