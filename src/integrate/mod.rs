@@ -106,6 +106,30 @@ impl Time {
     }
 }
 
+/// The sample times of a trajectory: `per_period` equally spaced times in each of the forcing
+/// periods `first .. first + periods`, ending on each period start (exact phases, no
+/// accumulation of `k T + j T / m` in floating point).
+pub fn sample_times(
+    first: u64,
+    periods: u64,
+    per_period: u64,
+    t_period: f64,
+) -> impl Iterator<Item = Time> {
+    let m = per_period.max(1);
+    (first..first + periods).flat_map(move |k| {
+        (1..=m).map(move |j| {
+            if j == m {
+                Time::period_start(k + 1)
+            } else {
+                Time {
+                    period: k,
+                    phase: t_period * j as f64 / m as f64,
+                }
+            }
+        })
+    })
+}
+
 /// The integrated state: time, `y = (x, v)` (length `2 n`), and the contact state it lies in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {

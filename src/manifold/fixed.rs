@@ -8,7 +8,7 @@ use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit};
 use crate::poincare::{PoincareMap, SectionKind};
 use crate::scene::SceneError;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// Map iterates of the fallback focus search along `W^u` (3000: several e-folding times of the
 /// slowest contraction, exp(-zeta T) per period for the s.d.o.f.).
@@ -43,25 +43,6 @@ pub struct FixedPoints {
     pub stable: Option<(f64, DVector<f64>)>,
     /// Stable orbits found by branch switching (a focus and its mirror), possibly empty.
     pub foci: Vec<Orbit>,
-}
-
-/// Eigenvector of the real eigenvalue `lambda` of `j` by inverse iteration (shift `lambda (1 +
-/// 1e-10)`: close enough that three solves converge to round-off, far enough that LU does not
-/// break down).
-pub fn eigenvector(j: &DMatrix<f64>, lambda: f64) -> Option<DVector<f64>> {
-    let n = j.nrows();
-    let shift = lambda * (1.0 + 1e-10) + 1e-14;
-    let lu = (j - DMatrix::identity(n, n) * shift).lu();
-    let mut v = DVector::from_fn(n, |i, _| 1.0 + 0.1 * i as f64);
-    for _ in 0..4 {
-        v = lu.solve(&v)?;
-        let nv = v.norm();
-        if !(nv.is_finite() && nv > 0.0) {
-            return None;
-        }
-        v /= nv;
-    }
-    Some(v)
 }
 
 fn bad(key: &str, value: String, allowed: String) -> crate::Error {
@@ -155,7 +136,7 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
         ));
     }
     let mu = outside[0].re;
-    let e_u = eigenvector(&saddle.jacobian, mu).ok_or_else(|| {
+    let e_u = crate::orbit::real_eigenvector(&saddle.jacobian, mu).ok_or_else(|| {
         bad(
             "omega",
             s.omega.to_string(),
@@ -166,7 +147,7 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
     let stable = ev
         .last()
         .filter(|l| l.im == 0.0 && l.norm() > 0.0 && saddle.jacobian.nrows() == 2)
-        .and_then(|l| eigenvector(&saddle.jacobian, l.re).map(|v| (l.re, v)));
+        .and_then(|l| crate::orbit::real_eigenvector(&saddle.jacobian, l.re).map(|v| (l.re, v)));
     // Branch switching, as in tests/sdof_orbits.rs: Newton from the saddle displaced along e_u by
     // a ladder of distances (both signs); the first stable asymmetric fixed point is a focus.
     let mut foci = Vec::new();

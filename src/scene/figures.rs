@@ -1081,35 +1081,25 @@ fn trajectory_curve(
     } else {
         t.samples_per_period as u64
     };
-    for k in base..base + t.periods {
-        for j in 1..=m {
-            let target = if j == m {
-                Time::period_start(k + 1)
-            } else {
-                Time {
-                    period: k,
-                    phase: tp * j as f64 / m as f64,
-                }
-            };
-            if target <= st.time {
-                continue;
-            }
-            run_until(&mut integ, &mut st, target, |e, s| {
-                // Impacts on Sigma of the curve drawn: of the mirror image, the site-2 impacts.
-                let on_sigma = if t.mirror {
-                    e.site == 2 && e.kind == crate::integrate::EventKind::Enter
-                } else {
-                    e.is_impact_section()
-                };
-                if on_sigma {
-                    sec.push(if t.mirror { -e.v } else { e.v });
-                }
-                if !t.strobe {
-                    push(s, &mut tau, &mut x, &mut v);
-                }
-            })?;
-            push(&st, &mut tau, &mut x, &mut v);
+    for target in crate::integrate::sample_times(base, t.periods, m, tp) {
+        if target <= st.time {
+            continue;
         }
+        run_until(&mut integ, &mut st, target, |e, s| {
+            // Impacts on Sigma of the curve drawn: of the mirror image, the site-2 impacts.
+            let on_sigma = if t.mirror {
+                e.site == 2 && e.kind == crate::integrate::EventKind::Enter
+            } else {
+                e.is_impact_section()
+            };
+            if on_sigma {
+                sec.push(if t.mirror { -e.v } else { e.v });
+            }
+            if !t.strobe {
+                push(s, &mut tau, &mut x, &mut v);
+            }
+        })?;
+        push(&st, &mut tau, &mut x, &mut v);
     }
     if t.mirror {
         x.iter_mut().for_each(|z| *z = -*z);

@@ -419,22 +419,12 @@ pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateRepor
             );
         };
         push(&mut text, &state);
-        for k in start..start + t.periods {
-            for j in 1..=m {
-                let target = if j == m {
-                    Time::period_start(k + 1)
-                } else {
-                    Time {
-                        period: k,
-                        phase: tp * j as f64 / m as f64,
-                    }
-                };
-                if target <= state.time {
-                    continue;
-                }
-                run_until(integ.as_mut(), &mut state, target, &mut record)?;
-                push(&mut text, &state);
+        for target in crate::integrate::sample_times(start, t.periods, m, tp) {
+            if target <= state.time {
+                continue;
             }
+            run_until(integ.as_mut(), &mut state, target, &mut record)?;
+            push(&mut text, &state);
         }
         Some(text)
     } else {

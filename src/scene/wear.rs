@@ -4,7 +4,7 @@
 use super::orbits::StateReport;
 use super::tasks::{initial_state_for, InitialState};
 use super::SceneError;
-use crate::integrate::{run_until, State, Time};
+use crate::integrate::{run_until, State};
 use crate::model::ModelConfig;
 use crate::orbit::{solve, switch_to_asymmetric, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
@@ -237,15 +237,7 @@ fn phase_orbit(cfg: &ModelConfig, omega: f64, path: &WearPath, x1: f64) -> Optio
     let dof = sys.contact.dof;
     let mut points = vec![[st.y[dof], st.y[n + dof]]];
     let p0 = st.time.period;
-    for j in 1..=256u64 {
-        let target = if j == 256 {
-            Time::period_start(p0 + 1)
-        } else {
-            Time {
-                period: p0,
-                phase: tp * j as f64 / 256.0,
-            }
-        };
+    for target in crate::integrate::sample_times(p0, 1, 256, tp) {
         run_until(&mut integ, &mut st, target, |_, _| {}).ok()?;
         points.push([st.y[dof], st.y[n + dof]]);
     }

@@ -136,7 +136,6 @@ impl ContactSeries {
     }
 }
 
-
 /// Work `int [|x_c| - x_i]^+ |v_c| dtau` (eq. 8, units `k_c X0^2`) of the piece of `series` on
 /// `[0, s_end]` in contact state `state` with threshold `thr` (`x1` or `-x2`).
 pub fn piece_work(series: &ContactSeries, state: ContactState, thr: f64, s_end: f64) -> f64 {
