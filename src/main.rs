@@ -1630,16 +1630,23 @@ fn print_modes(r: &ModesReport, json: bool) -> anyhow::Result<()> {
         say!("{}", serde_json::to_string_pretty(r)?)?;
         return Ok(());
     }
+    let def = match r.omega0_definition {
+        vibroimpact::model::Omega0::FeFundamental => "fe_fundamental".to_string(),
+        vibroimpact::model::Omega0::EquivalentSdof => "equivalent_sdof, sqrt(k1/m)".to_string(),
+        vibroimpact::model::Omega0::RadPerS(_) => "given".to_string(),
+    };
     say!(
-        "FE beam, {} elements: omega0 = {:.4} rad/s",
+        "FE beam, {} elements: fundamental {:.4} rad/s; omega0 = {:.4} rad/s ({def})",
         r.elements,
+        r.fundamental_rad_s,
         r.omega0_rad_s
     )?;
     say!(
-        "{:>4} {:>14} {:>10} {:>16}",
+        "{:>4} {:>14} {:>10} {:>10} {:>16}",
         "mode",
         "FE (rad/s)",
         "ratio",
+        "/ omega0",
         "continuous"
     )?;
     for (i, (w, q)) in r.frequencies_rad_s.iter().zip(&r.ratios).enumerate() {
@@ -1648,7 +1655,14 @@ fn print_modes(r: &ModesReport, json: bool) -> anyhow::Result<()> {
             .get(i)
             .map(|c| format!("{c:16.4}"))
             .unwrap_or_default();
-        say!("{:>4} {:>14.4} {:>10.4} {}", i + 1, w, q, c)?;
+        say!(
+            "{:>4} {:>14.4} {:>10.4} {:>10.4} {}",
+            i + 1,
+            w,
+            q,
+            r.dimensionless[i],
+            c
+        )?;
     }
     Ok(())
 }

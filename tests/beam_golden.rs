@@ -9,9 +9,9 @@
 
 use serde_json::json;
 use vibroimpact::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};
-use vibroimpact::integrate::{State, Time};
+use vibroimpact::integrate::State;
 use vibroimpact::model::ModelConfig;
-use vibroimpact::orbit::{solve, switch_to_asymmetric, transient_guess, NewtonSettings};
+use vibroimpact::orbit::{solve, transient_guess, NewtonSettings};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 use vibroimpact::wear::{lifetime, orbit_work, wear_evolution, WearSettings};
 
@@ -34,19 +34,37 @@ fn snap(name: &str, v: serde_json::Value) {
     });
 }
 
+/// The stable period-one branch of the default beam on Sigma_t from omega = 6.0 (reached from
+/// rest there; at 6.505 a transient from rest ends on another attractor, the orbit is met by
+/// continuation as in the paper's sweep).
+fn period_one_branch(cfg: &ModelConfig, to: f64) -> vibroimpact::continuation::Branch {
+    let sys = cfg.build().unwrap();
+    let mut smap = PoincareMap::new(&sys, 6.0, SectionKind::Stroboscopic).unwrap();
+    let g = transient_guess(&mut smap, &State::at_rest(&sys), 600).unwrap();
+    let (o, _) = solve(&mut smap, &g, 1, &NewtonSettings::default()).unwrap();
+    assert!(o.stable() && o.impacts() == 1, "stable period one at 6.0");
+    let mut s = ContinuationSettings::new(Param::Omega, 6.0, to, 0.004, SectionKind::Stroboscopic);
+    s.arclength = true;
+    continue_branch(cfg, 6.0, &o.start, &s).unwrap()
+}
+
 #[test]
 fn period_one_branch_fingerprint() {
     let cfg = ModelConfig::default();
     let sys = cfg.build().unwrap();
-    let mut map = PoincareMap::new(&sys, 6.505, SectionKind::Impact).unwrap();
-    let g = transient_guess(&mut map, &State::at_rest(&sys), 300).unwrap();
+    let b = period_one_branch(&cfg, 6.6);
+    // The orbit at 6.505 by Newton from the branch point nearest to it.
+    let near = |w: f64| {
+        b.points
+            .iter()
+            .filter(|p| p.start.is_some())
+            .min_by(|x, y| (x.param - w).abs().total_cmp(&(y.param - w).abs()))
+            .unwrap()
+    };
+    let mut map = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic).unwrap();
+    let g = near(6.505).start.clone().unwrap();
     let (o, info) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
     assert!(o.stable() && o.symmetric && o.impacts() == 1);
-    let mut smap = PoincareMap::new(&sys, 6.5, SectionKind::Stroboscopic).unwrap();
-    let g = transient_guess(&mut smap, &State::at_rest(&sys), 500).unwrap();
-    let mut s = ContinuationSettings::new(Param::Omega, 6.5, 6.8, 0.002, SectionKind::Stroboscopic);
-    s.arclength = true;
-    let b = continue_branch(&cfg, 6.5, &g, &s).unwrap();
     let change = b
         .bifurcations
         .iter()
@@ -63,16 +81,7 @@ fn period_one_branch_fingerprint() {
     assert!(vibroimpact::continuation::spectral_radius(&change.multipliers) < 1.0);
     // The fold: one real multiplier at +1.
     assert!((fold.multipliers[0][0] - 1.0).abs() < 1e-5 && fold.multipliers[0][1] == 0.0);
-    let near = b
-        .points
-        .iter()
-        .min_by(|x, y| {
-            (x.param - fold.param)
-                .abs()
-                .total_cmp(&(y.param - fold.param).abs())
-        })
-        .unwrap();
-    let mut v = near.section_velocities.clone();
+    let mut v = near(fold.param).section_velocities.clone();
     v.sort_by(f64::total_cmp);
     snap(
         "beam_period_one_fingerprint",
@@ -80,7 +89,7 @@ fn period_one_branch_fingerprint() {
             "orbit_6_505": {
                 "section_velocity": entry("impact velocity of the period-one orbit at omega = 6.505", o.section_velocities[0], 42.0, 7),
                 "largest_multiplier_abs": sig(o.spectral_radius(), 4),
-                "newton_iterations_from_transient": info.iterations,
+                "newton_iterations_from_branch": info.iterations,
             },
             "impact_count_change": entry("omega of the change from 1 to 2 impacts per period", change.param, 6.508, 7),
             "cyclic_fold": entry("omega of the cyclic fold ending the period-one branch", fold.param, 6.5131, 7),
@@ -89,42 +98,18 @@ fn period_one_branch_fingerprint() {
     );
 }
 
-/// The stable asymmetric orbit of the default beam at `omega` (branch switching at 5.388).
-fn asymmetric_start(cfg: &ModelConfig, omega: f64) -> State {
-    let sys = cfg.build().unwrap();
-    let mut m54 = PoincareMap::new(&sys, 5.4, SectionKind::Stroboscopic).unwrap();
-    let g = transient_guess(&mut m54, &State::at_rest(&sys), 2000).unwrap();
-    let g = State {
-        time: Time::period_start(0),
-        ..g
-    };
-    let mut map = PoincareMap::new(&sys, 5.388, SectionKind::Stroboscopic).unwrap();
-    let (s, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
-    let a = switch_to_asymmetric(
-        &mut map,
-        &s,
-        &[1e-3, 1e-2, 3e-2, 0.1, 0.3],
-        &NewtonSettings::default(),
-    )
-    .unwrap();
-    // Follow the asymmetric branch from 5.388 to omega in small sequential steps.
-    let s = ContinuationSettings::new(
-        Param::Omega,
-        5.388,
-        omega,
-        0.0005,
-        SectionKind::Stroboscopic,
-    );
-    let b = continue_branch(cfg, 5.388, &a.start, &s).unwrap();
-    let last = b.points.last().unwrap();
-    assert!(
-        (last.param - omega).abs() < 1e-12 && !last.symmetric && last.stable,
-        "asymmetric and stable at {omega}: {} {} {}",
-        last.param,
-        last.symmetric,
-        last.stable
-    );
-    last.start.clone().unwrap()
+/// A kick from rest: zero displacement, velocity growing linearly along the beam to `v_c` at
+/// the contact node (translation dofs only). At 9.9 a transient from rest stays below the gap
+/// (a non-impacting orbit); from this kick (any `v_c` in 30..100 tried) it reaches the stable
+/// impacting period-one orbit the wear study needs.
+fn kick(sys: &vibroimpact::model::System, v_c: f64) -> State {
+    let n = sys.ndof();
+    let c = sys.contact.dof;
+    let mut st = State::at_rest(sys);
+    for node in 0..n / 2 {
+        st.y[n + 2 * node] = v_c * (2 * node) as f64 / c as f64;
+    }
+    st
 }
 
 #[test]
@@ -132,15 +117,16 @@ fn wear_lifetimes() {
     let cfg = ModelConfig::default();
     let sys = cfg.build().unwrap();
     let mut out = Vec::new();
-    // Our equivalent of the paper's omega = 5.610 (its stable asymmetric branch), and 9.9.
-    for (omega, paper_omega, paper_ratio, asym) in
-        [(5.385, 5.610, 1.48, true), (9.9, 9.9, 1.0 / 2.2, false)]
+    // The paper's wear cases start on stable asymmetric orbits at 5.610 and 9.900; the default
+    // beam has none there (docs/reproduction.md), so both start on its stable symmetric
+    // impacting orbit: at 5.61 from rest, at 9.9 from a kick.
+    for (omega, paper_omega, paper_ratio, kicked) in
+        [(5.61, 5.610, 1.48, false), (9.9, 9.9, 1.0 / 2.2, true)]
     {
-        let start = if asym {
-            asymmetric_start(&cfg, omega)
-        } else {
+        let start = {
             let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
-            let g = transient_guess(&mut map, &State::at_rest(&sys), 2000).unwrap();
+            let from = if kicked { kick(&sys, 60.0) } else { State::at_rest(&sys) };
+            let g = transient_guess(&mut map, &from, 2000).unwrap();
             solve(&mut map, &g, 1, &NewtonSettings::default())
                 .unwrap()
                 .0
@@ -148,6 +134,7 @@ fn wear_lifetimes() {
         };
         let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
         let (o, _) = solve(&mut map, &start, 1, &NewtonSettings::default()).unwrap();
+        assert!(o.stable() && o.impacts() == 1, "stable impacting orbit at {omega}");
         let (w1, w2) = orbit_work(&mut map, &o).unwrap().rates();
         let s = WearSettings {
             omega,
@@ -165,6 +152,7 @@ fn wear_lifetimes() {
             "omega": omega,
             "paper_omega": paper_omega,
             "start_symmetric": o.symmetric,
+            "start": if kicked { "kick v_c = 60, 2000 periods" } else { "rest, 2000 periods" },
             "start_work_rates": [sig(w1, 6), sig(w2, 6)],
             "incremental_over_linear_gap_2": l2.ratio.map(|r| entry("incremental / linear lifetime to gap 2 (wear depth 1)", r, paper_ratio, 5)),
             "incremental_over_linear_gap_3": l3.ratio.map(|r| entry("incremental / linear lifetime to gap 3 (wear depth 2)", r, paper_ratio, 5)),

@@ -18,34 +18,37 @@
 //! re-step, catches a contact entered and left within one step.
 //!
 //! # What is asserted
-//! - `exact_beam_matches_dormand_prince` (omega = 6.505, 7.3 and 7.8): the event sequences match
+//! - `exact_beam_matches_dormand_prince` (omega = 6.3 and 6.505): the event sequences match
 //!   one-to-one in (site, kind); every event time agrees to `TOL_TAU = 1e-9` (absolute, tau
 //!   units); every contact-node event velocity to `TOL_V = 1e-6`; the state at the end of the
 //!   horizon to `TOL_Y = 1e-8` relative to its largest component; and the oracle's own error,
 //!   estimated as RK(1e-12) vs RK(1e-13), stays below `TOL_TAU / 10`.
 //! - `rk_oracle_first_impact_matches_high_precision_reference`: the first impact time of the
 //!   oracle against a 40-digit reference (matrix exponential in mpmath on the same f64
-//!   matrices), to 1e-13.
-//! - `sensitive_transients_keep_the_event_sequence` (omega = 5.61): sequences match
+//!   matrices, `validation/crosscheck/first_impact_reference.py`), to 1e-12 in the
+//!   displacement-equivalent `|dtau| |v_c|`.
+//! - `sensitive_transients_keep_the_event_sequence` (omega = 5.61, 7.3, 7.8): sequences match
 //!   one-to-one, times only to `TOL_TAU_SENSITIVE = 1e-6` (see below).
 //!
 //! # Where the tolerance comes from
 //! The RK local error per step is held below ~1e-12 (relative and absolute). Over the horizon
 //! (~20 tau units, ~1e5 accepted steps) the local errors accumulate, partly cancelling and
 //! partly damped, to a global error that shows up as event-time differences between RK(1e-12)
-//! and RK(1e-13) of 3e-13 to 8e-13 at omega = 6.505 and 7.8 (printed as `RK self`); an
+//! and RK(1e-13) of 1e-12 to 1.3e-11 at omega = 6.3 and 6.505 (printed as `RK self`); an
 //! event-time error is the displacement error divided by the contact-node velocity at the switch
-//! (|v_c| ~ 3-30 here), plus the 1e-14 root tolerance. The oracle is thus good to ~1e-12 and 1e-9 is the
-//! requested bound. The measured exact-vs-RK differences are set by the *exact* integrator's
+//! (|v_c| ~ 1-30 here), plus the 1e-14 root tolerance. The oracle is thus good to ~1e-11 and
+//! 1e-9 is the requested bound. The measured exact-vs-RK differences are set by the *exact* integrator's
 //! first-impact error (one piece from rest, where the RK oracle agrees with the 40-digit
-//! reference to 1e-15) times the amplification of the transient from rest. Before the exact
+//! reference to 1e-13) times the amplification of the transient from rest. Before the exact
 //! integrator balanced its first-order matrix (`src/integrate/exact.rs`, `StateTable::new`) that
 //! first-impact error was 2e-12 to 8e-12 (eigenvector condition ~9e4 of the unbalanced
 //! `A_s`, `||A_s||_F ~ 1.3e6`) and the differences 2e-10 to 1e-9 (7.3 had no margin); balanced,
-//! it is 2e-14 to 1e-12 and the differences 2e-12 (7.8), 1e-11 (7.3), 2e-11 (6.505). At 5.61 the
-//! transient amplifies by ~5e4 and even RK(1e-12) vs RK(1e-13) differ by ~4e-10, so 1e-9 cannot
-//! hold there for any double-precision integrator; 5.61 is checked for the event sequence and
-//! to 1e-6 only. The velocity tolerance is the time tolerance times the contact-node
+//! it is 1e-12 to 3e-12 on the calibrated default (the first impacts are slow, |v_c| 0.7-4.7,
+//! with the force 0.11 m from the support) and the differences 7.5e-11 (6.3), 1.2e-11 (6.505).
+//! At 5.61, 7.3 and 7.8 the transients from rest are chaotic or start with a near-grazing
+//! impact (|v_c| = 0.72 at 7.8) and amplify: there RK(1e-12) vs RK(1e-13) alone differ by up
+//! to 1.5e-9 (7.8), so 1e-9 cannot hold for any double-precision integrator; they are checked
+//! for the event sequence and to 1e-6 only (measured 4e-11, 3e-10, 3e-8). The velocity tolerance is the time tolerance times the contact-node
 //! acceleration at a switch (|a_c| up to ~1e3), the final-state tolerance the time tolerance times
 //! `|y'| / |y| ~ 10`.
 //!
@@ -218,7 +221,7 @@ fn print_table(title: &str, rows: &[Comparison]) {
 #[test]
 fn exact_beam_matches_dormand_prince() {
     let sys = ModelConfig::default().build().expect("default beam");
-    let rows: Vec<Comparison> = [6.505, 7.3, 7.8]
+    let rows: Vec<Comparison> = [6.3, 6.505]
         .iter()
         .map(|&w| compare(&sys, w, TOL_TAU, TOL_V, TOL_Y))
         .collect();
@@ -245,7 +248,7 @@ fn sensitive_transients_keep_the_event_sequence() {
     // impact by ~5e4 over 24 periods: the event sequence is robust, the event times agree only
     // to ~2e-8 (module docs).
     let sys = ModelConfig::default().build().expect("default beam");
-    let rows: Vec<Comparison> = [5.61]
+    let rows: Vec<Comparison> = [5.61, 7.3, 7.8]
         .iter()
         .map(|&w| compare(&sys, w, TOL_TAU_SENSITIVE, 1e3 * TOL_TAU_SENSITIVE, 1e-5))
         .collect();
@@ -255,19 +258,20 @@ fn sensitive_transients_keep_the_event_sequence() {
     );
 }
 
-/// First impact from rest (site 1, enter), from a 40-digit computation on the f64 matrices of
-/// the default beam: `y(tau) = y_p(tau) - expm(A_free tau) y_p(0)`, `(i omega - A) Y = b`,
-/// `x_c(tau1) = 1` by mpmath's `findroot` at `mp.dps = 40`. (omega, tau1, v_c(tau1)), rounded to
-/// f64; the 20-digit values are
-/// 6.505: 0.18386384500140348008, 9.2046655614517453139;
-/// 7.8:   0.18818026788361885861, 8.0354436013170953201;
-/// 5.61:  0.18172492737967331259, 9.8142082024097421936;
-/// 7.3:   0.18630152211420477165, 8.5350070056457797690.
-const FIRST_IMPACT_REFERENCE: [(f64, f64, f64); 4] = [
-    (6.505, 0.183_863_845_001_403_5, 9.204_665_561_451_746),
-    (7.8, 0.188_180_267_883_618_86, 8.035_443_601_317_095),
-    (5.61, 0.181_724_927_379_673_3, 9.814_208_202_409_742),
-    (7.3, 0.186_301_522_114_204_78, 8.535_007_005_645_78),
+/// First impact from rest, from a 40-digit computation on the f64 matrices of the default
+/// beam: `y(tau) = y_p(tau) - expm(A_free tau) y_p(0)`, `(i omega - A) Y = b`,
+/// `x_c(tau1) = 1` or `-1` by mpmath's `findroot` at `mp.dps = 40`
+/// (`validation/crosscheck/first_impact_reference.py`; recompute with it after a change of the
+/// model defaults). (omega, site, tau1, v_c(tau1)), rounded to f64; the 20-digit values are
+/// 6.505: site 1, 2.2174458868817164109, 4.6820071376698157579;
+/// 7.8:   site 1, 1.1221697275409316939, 0.72107497569015735608;
+/// 5.61:  site 2, 3.007417802001018773, -1.2697058843160426314;
+/// 7.3:   site 2, 1.6274392962337714987, -4.2450507248917220343.
+const FIRST_IMPACT_REFERENCE: [(f64, u8, f64, f64); 4] = [
+    (6.505, 1, 2.217_445_886_881_716_4, 4.682_007_137_669_816),
+    (7.8, 1, 1.122_169_727_540_931_7, 0.721_074_975_690_157_4),
+    (5.61, 2, 3.007_417_802_001_018_8, -1.269_705_884_316_042_6),
+    (7.3, 2, 1.627_439_296_233_771_5, -4.245_050_724_891_722),
 ];
 
 #[test]
@@ -285,10 +289,10 @@ fn rk_oracle_first_impact_matches_high_precision_reference() {
     ];
     let fp_ref = [
         1.0290438095238097,
-        2.191241163088162,
-        1591.6471529818095,
-        53.05817517789851,
-        136.79060788051962,
+        2.1504195429949537,
+        1532.8965187838542,
+        52.8562521875,
+        131.7414140625,
     ];
     for (a, b) in fp.iter().zip(&fp_ref) {
         assert!(
@@ -301,31 +305,39 @@ fn rk_oracle_first_impact_matches_high_precision_reference() {
         "{:>7} {:>20} {:>11} {:>11} {:>11}",
         "omega", "tau1 (reference)", "RK err", "exact err", "exact dv"
     );
-    for (omega, tau1, v1) in FIRST_IMPACT_REFERENCE {
-        let (rk_ev, _) = Rk::new(Rhs::new(&sys, omega), RK_TOL).run(1.0);
-        let (ex_ev, _) = exact_events(&sys, omega, 1);
+    for (omega, site, tau1, v1) in FIRST_IMPACT_REFERENCE {
+        // Long enough for the first impact (up to 8.1 tau units, 9.5 forcing periods at 7.3).
+        let periods = (tau1 * omega / std::f64::consts::TAU).ceil() as u64 + 1;
+        let (rk_ev, _) = Rk::new(Rhs::new(&sys, omega), RK_TOL)
+            .run(periods as f64 * std::f64::consts::TAU / omega);
+        let (ex_ev, _) = exact_events(&sys, omega, periods);
         let (r, e) = (rk_ev[0], ex_ev[0]);
-        assert_eq!((r.site, r.kind), (1, EventKind::Enter));
-        assert_eq!((e.site, e.kind), (1, EventKind::Enter));
+        assert_eq!((r.site, r.kind), (site, EventKind::Enter));
+        assert_eq!((e.site, e.kind), (site, EventKind::Enter));
         println!(
             "{omega:>7.3} {tau1:>20.17} {:>11.2e} {:>11.2e} {:>11.2e}",
             r.tau - tau1,
             e.tau - tau1,
             e.v - v1
         );
+        // A time error is a displacement error divided by the crossing velocity: bound the
+        // displacement-equivalent error |dtau| |v_c| by the oracle's local tolerance 1e-12
+        // (one piece from rest; the first impacts range from |v_c| = 0.72 at 7.8 to 4.7).
         assert!(
-            (r.tau - tau1).abs() <= 1e-13,
+            (r.tau - tau1).abs() * v1.abs() <= 1e-12,
             "omega = {omega}: RK oracle first impact {} vs reference {tau1}",
             r.tau
         );
+        // The oracle controls each component to 1e-12 (1 + |y_i|), |y| up to ~1e2 here.
         assert!(
-            (r.v - v1).abs() <= 1e-11,
+            (r.v - v1).abs() <= 1e-10,
             "omega = {omega}: RK oracle impact velocity {} vs reference {v1}",
             r.v
         );
-        // The exact integrator is ~1e-11 off here (module docs); a loose bound only.
+        // The exact integrator is ~1e-12 off in displacement here (module docs); a loose
+        // bound only.
         assert!(
-            (e.tau - tau1).abs() <= 1e-10,
+            (e.tau - tau1).abs() * v1.abs() <= 1e-10,
             "omega = {omega}: exact first impact {} vs reference {tau1}",
             e.tau
         );

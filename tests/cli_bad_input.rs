@@ -131,11 +131,15 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
             &["`force.node`", "a node in 0..=4"],
         ),
         (
-            &["--set", "force.node=null"],
+            &["--set", "beam.omega0=fast"],
             &[
-                "`force.node`",
-                "exactly one of force.node and force.position_m",
+                "`beam.omega0`",
+                "a number in rad/s, \"fe_fundamental\" or \"equivalent_sdof\"",
             ],
+        ),
+        (
+            &["--set", "beam.k1_equivalent=-1"],
+            &["`beam.k1_equivalent`", "a finite number > 0"],
         ),
         (
             &["--set", "force.position_m=0.7"],
@@ -585,16 +589,27 @@ fn modes_json() {
     );
     let v: serde_json::Value =
         serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
+    // The fundamental (tests/modes.rs checks it against the continuous beam) and the default
+    // time scale omega0 = sqrt(k1 / m), k1 = F / (beta X0) (Appendix A), recomputed here from
+    // Table 1: F = 6 N, beta = 51.0997, X0 = 1.25e-4 m, m = rho A L.
+    let w1 = v["fundamental_rad_s"].as_f64().expect("fundamental_rad_s");
+    assert!((w1 - 46.1896).abs() < 1e-4, "fundamental = {w1}");
     let w0 = v["omega0_rad_s"].as_f64().expect("omega0_rad_s");
-    assert!((w0 - 46.1896).abs() < 1e-4, "omega0 = {w0}");
+    let k1: f64 = 6.0 / (51.0997 * 1.25e-4);
+    let m = 9347.51 * 7.088e-5 * 0.64;
+    assert!((w0 - (k1 / m).sqrt()).abs() < 1e-12 * w0, "omega0 = {w0}");
+    assert_eq!(v["omega0_definition"], "equivalent_sdof");
     let f = v["frequencies_rad_s"]
         .as_array()
         .expect("frequencies_rad_s");
     let r = v["ratios"].as_array().expect("ratios");
+    let d = v["dimensionless"].as_array().expect("dimensionless");
     assert_eq!(f.len(), r.len());
+    assert_eq!(f.len(), d.len());
     assert!(!f.is_empty());
     assert!((r[0].as_f64().unwrap() - 1.0).abs() < 1e-12);
-    assert!((f[0].as_f64().unwrap() - w0).abs() < 1e-12);
+    assert!((f[0].as_f64().unwrap() - w1).abs() < 1e-12);
+    assert!((d[0].as_f64().unwrap() - w1 / w0).abs() < 1e-12);
 }
 
 #[test]

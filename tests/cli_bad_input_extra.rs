@@ -38,7 +38,17 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
     let csv_s = csv.to_string_lossy().into_owned();
     let cases: &[(&[&str], &[&str])] = &[
         (
-            &["--omega", "1", "--set", "beam.c_m=0", "--set", "beam.c_k=0"],
+            // omega = 1 is the fundamental only when it is the time scale.
+            &[
+                "--omega",
+                "1",
+                "--set",
+                "beam.c_m=0",
+                "--set",
+                "beam.c_k=0",
+                "--set",
+                "beam.omega0=fe_fundamental",
+            ],
             &["undamped resonance", "omega = 1", "Free", "add damping"],
         ),
         (
@@ -153,6 +163,8 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
         "beam.c_m=0",
         "--set",
         "beam.c_k=0",
+        "--set",
+        "beam.omega0=fe_fundamental",
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
     if !(out.status.code() == Some(2)
@@ -213,6 +225,8 @@ fn edges_of_the_ranges_still_run() {
         "beam.c_m=0",
         "--set",
         "beam.c_k=0",
+        "--set",
+        "beam.omega0=fe_fundamental",
     ]);
     assert_eq!(
         out.status.code(),

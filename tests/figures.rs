@@ -3,7 +3,9 @@
 //! of the default beam, and the PSD against a sum of sines of known frequencies and powers.
 
 use vibroimpact::model::ModelConfig;
-use vibroimpact::poincare::SectionKind;
+use vibroimpact::integrate::State;
+use vibroimpact::orbit::{solve, transient_guess, NewtonSettings};
+use vibroimpact::poincare::{PoincareMap, SectionKind};
 use vibroimpact::scene::figures::{
     detect_period, merge_diagrams, psd, run_diagram, DiagramDoc, DiagramTask, Shard,
 };
@@ -96,23 +98,30 @@ fn diagram_is_identical_for_one_and_two_threads() {
     assert!(one.points.windows(2).all(|w| w[0].index + 1 == w[1].index));
 }
 
-/// At omega = 6.505 the default beam has a stable period-one orbit with one impact on Sigma
-/// per period at v = 38.5995 (README, `orbit --omega 6.505`; largest |multiplier| 0.972, so
-/// 0.972^1000 ~ 1e-12 after the transient): the diagram keeps that velocity and the detector
-/// reports period 1 / 1 forcing period.
+/// At omega = 6.3 the default beam reaches from rest a stable period-one orbit with one impact
+/// on Sigma per period (largest |multiplier| 0.972, so 0.972^1000 ~ 1e-12 after the transient):
+/// the diagram keeps the velocity of the orbit Newton finds (an independent path to the same
+/// number) and the detector reports period 1 / 1 forcing period.
 #[test]
-fn period_one_orbit_is_detected_at_6_505() {
+fn period_one_orbit_is_detected_at_6_3() {
     let cfg = ModelConfig::default();
-    let mut t = task(6.505, 6.505, 1);
+    let sys = cfg.build().unwrap();
+    let mut map = PoincareMap::new(&sys, 6.3, SectionKind::Impact).unwrap();
+    let g = transient_guess(&mut map, &State::at_rest(&sys), 300).unwrap();
+    let (o, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
+    assert!(o.stable() && o.impacts() == 1);
+    let mut t = task(6.3, 6.3, 1);
     t.transient = 1000;
     let d = run_diagram(&cfg, &t, &|| {}).expect("sweep");
     let p = &d.points[0];
     let per = p.period.expect("periodic");
     assert_eq!((per.iterates, per.forcing_periods), (1, 1));
+    // Newton's residual 1e-11 and the transient's 1e-12 contraction, times |v| ~ 30.
     assert!(
-        (p.v[19] - 38.59949797052372).abs() < 1e-6,
-        "v = {}",
-        p.v[19]
+        (p.v[19] - o.section_velocities[0]).abs() < 1e-8,
+        "v = {} vs Newton {}",
+        p.v[19],
+        o.section_velocities[0]
     );
 }
 

@@ -147,7 +147,7 @@ proptest! {
                      damp in 0.5f64..3.0) {
         let mut cfg = ModelConfig::default();
         cfg.contact.node = node;
-        cfg.force.node = Some(force_node);
+        cfg.force.place_at_node(force_node);
         cfg.beam.c_m *= damp;
         cfg.beam.c_k *= damp;
         let sys = cfg.build().unwrap();

@@ -319,11 +319,12 @@ fn stable_manifold_is_the_basin_boundary_at_beta_41_1() {
 
 #[test]
 fn beam_unstable_half_manifolds_end_on_the_two_foci() {
-    // Default beam with the force at the free end (node 4): its symmetric period-one orbit is a
-    // saddle between the symmetry breakings at omega = 5.358 and 5.411 on Sigma_t, with a mirror
-    // pair of stable asymmetric orbits near 5.407 (the model's nearest equivalent of Fig. 20).
-    let mut cfg = ModelConfig::default();
-    cfg.force.node = Some(4);
+    // The uncalibrated beam (omega0 the FE fundamental) with the force at the free end (node 4):
+    // its symmetric period-one orbit is a saddle between the symmetry breakings at omega = 5.358
+    // and 5.411 on Sigma_t, with a mirror pair of stable asymmetric orbits near 5.407 (the
+    // nearest equivalent of Fig. 20 found, docs/manifolds.md).
+    let mut cfg = ModelConfig::uncalibrated();
+    cfg.force.place_at_node(4);
     let t = ManifoldTask {
         omega: 5.407,
         section: SectionKind::Stroboscopic,

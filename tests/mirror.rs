@@ -99,7 +99,7 @@ proptest! {
         cfg.contact.gap1 = gap;
         cfg.contact.gap2 = gap;
         cfg.contact.node = node;
-        cfg.force.node = Some(force_node);
+        cfg.force.place_at_node(force_node);
         let y0: Vec<f64> = seed.iter().map(|s| s * amp).collect();
         check_mirror(cfg, omega, y0, phase)?;
     }

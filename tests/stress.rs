@@ -326,7 +326,9 @@ fn random_models_integrate_cleanly() {
 fn long_run_keeps_the_forcing_phase_and_bounded_energy() {
     let long = std::env::var("VI_LONG").is_ok_and(|v| v == "1");
     let periods: u64 = if long { 1_000_000 } else { 10_000 };
-    const OMEGA: f64 = 6.505;
+    // 6.3: from rest the default beam settles on its stable period-one orbit (at 6.505 it
+    // reaches a chaotic attractor; the stable orbit there is met only by continuation).
+    const OMEGA: f64 = 6.3;
     let sys = ModelConfig::default().build().unwrap();
     let tp = std::f64::consts::TAU / OMEGA;
     let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();

@@ -151,7 +151,9 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
 
 #[test]
 fn mirror_symmetry_of_the_work_rates() {
-    let sys = ModelConfig::default().build().unwrap();
+    // The uncalibrated model: it has the stable asymmetric orbit at 5.388 this test needs (the
+    // calibrated default has none near 5.61, docs/reproduction.md).
+    let sys = ModelConfig::uncalibrated().build().unwrap();
     // Symmetric orbit at 5.61.
     let mut map = PoincareMap::new(&sys, 5.61, SectionKind::Stroboscopic).unwrap();
     let g = transient_guess(&mut map, &State::at_rest(&sys), 2000).unwrap();

@@ -12,6 +12,11 @@
 //! | `omega_loss`: omega where the period-one branch loses stability | 6.5131 | 0.065 (as above) |
 //! | `fold_gap`: `omega_loss - omega_12` | 0.0051 | 0.002 (the structure: the fold follows the change closely) |
 //! | `kind`: the loss is a cyclic fold (real multiplier through +1) | cyclic fold | a mismatch counts 3 |
+//! | `lyapunov_6515`: largest Lyapunov exponent of the map at 6.515 from the last stable branch point | > 0 ("chaotic motion is prevalent at 6.515") | a non-positive or missing exponent counts 3 (the sign is the observable; its size depends on the run length, see `tests/lyapunov.rs`) |
+//!
+//! The windows of Fig. 2b, the period-three pair and the period-seven orbit form a second
+//! stage ([`windows`]), evaluated by `scene::calibrate` on the best candidates only (it needs a
+//! brute-force sweep each).
 //!
 //! Distance = sqrt(sum ((ours - paper) / tol)^2); a missing item (no stable period-one orbit at
 //! 6.505, no change or no loss in the scan range) counts 10, more than any near miss. No item is
@@ -20,24 +25,20 @@
 //! position (a continuous unknown of the experiment) fits one item (`omega_12`) and leaves the
 //! others as predictions.
 
+pub mod windows;
+
 use crate::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};
 use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{solve, transient_guess, NewtonSettings};
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::poincare::{largest_lyapunov, PoincareMap, SectionKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// How omega0 (the time scale) is defined.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Omega0 {
-    /// The fundamental FE eigenfrequency of the beam without contact (46.1896 rad/s).
-    FeFundamental,
-    /// `sqrt(k1 / m)` with `k1 = F / (beta X0) = 939.34 N/m` the equivalent s.d.o.f. stiffness
-    /// of Appendix A and `m` the beam's mass (47.07 rad/s).
-    EquivalentSdof,
-}
+/// How omega0 (the time scale) is defined: the model's [`crate::model::Omega0`]; a study
+/// uses [`Omega0::FeFundamental`] (46.1896 rad/s) and [`Omega0::EquivalentSdof`]
+/// (`sqrt(k1 / m)` with `k1 = F / (beta X0) = 939.34 N/m`, 47.07 rad/s).
+pub use crate::model::Omega0;
 
 /// One candidate configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -65,6 +66,9 @@ pub struct Fingerprint {
     pub omega_loss: Option<f64>,
     /// Kind of that loss.
     pub loss_kind: Option<BifurcationKind>,
+    /// Largest Lyapunov exponent of the stroboscopic map at omega = 6.515 (per forcing
+    /// period), started on the last stable branch point below 6.515: positive = chaos.
+    pub lyapunov_6515: Option<f64>,
     /// Distance to the paper (see the module docs).
     pub distance: f64,
     /// Why an item is missing, if one is.
@@ -74,10 +78,8 @@ pub struct Fingerprint {
 /// The paper's values.
 pub const PAPER: (f64, f64, f64) = (42.0, 6.508, 6.5131);
 
-/// The equivalent s.d.o.f. stiffness k1 = F / (beta X0) of Appendix A, N/m.
-pub fn k1_equivalent(cfg: &ModelConfig) -> f64 {
-    cfg.force.amplitude / (cfg.sdof.beta * cfg.contact.gap_m)
-}
+/// Where the paper finds chaos just above the fold (Section 6.1, Figs. 5b, 6).
+pub const CHAOS_OMEGA: f64 = 6.515;
 
 fn distance(f: &Fingerprint) -> f64 {
     let (pv, p12, pfold) = PAPER;
@@ -101,6 +103,10 @@ fn distance(f: &Fingerprint) -> f64 {
         Some(_) => 9.0,
         None => 100.0,
     };
+    d2 += match f.lyapunov_6515 {
+        Some(l) if l > 0.0 => 0.0,
+        _ => 9.0,
+    };
     d2.sqrt()
 }
 
@@ -109,13 +115,8 @@ fn distance(f: &Fingerprint) -> f64 {
 pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerprint {
     let mut cfg = *base;
     cfg.contact.node = c.contact_node;
-    cfg.force.node = None;
-    cfg.force.position_m = Some(c.force_position_m);
-    let beam_mass = cfg.beam.density * cfg.beam.area * cfg.beam.length;
-    cfg.beam.omega0 = match c.omega0 {
-        Omega0::FeFundamental => None,
-        Omega0::EquivalentSdof => Some((k1_equivalent(&cfg) / beam_mass).sqrt()),
-    };
+    cfg.force.place_at(c.force_position_m);
+    cfg.beam.omega0 = c.omega0;
     let mut f = Fingerprint {
         candidate: c,
         omega0_rad_s: f64::NAN,
@@ -123,6 +124,7 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
         omega_12: None,
         omega_loss: None,
         loss_kind: None,
+        lyapunov_6515: None,
         distance: f64::INFINITY,
         note: None,
     };
@@ -198,6 +200,17 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
             });
             f.omega_loss = loss.map(|x| x.param);
             f.loss_kind = loss.map(|x| x.kind);
+            f.lyapunov_6515 = b
+                .points
+                .iter()
+                .filter(|p| p.stable && p.param <= CHAOS_OMEGA && p.start.is_some())
+                .max_by(|x, y| x.param.total_cmp(&y.param))
+                .and_then(|p| {
+                    let mut map = PoincareMap::new(&sys, CHAOS_OMEGA, SectionKind::Stroboscopic).ok()?;
+                    let st = p.start.as_ref()?;
+                    largest_lyapunov(&mut map, st, 300, 2000).ok()
+                })
+                .map(|l| l.exponent);
             if change.is_none() {
                 f.note = Some("no 1 -> 2 impact change in the scan range".into());
             }

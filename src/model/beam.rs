@@ -7,7 +7,8 @@
 //! beam and its support springs (the contact springs add no damping).
 
 use super::{
-    config::invalid, modes, BeamConfig, Contact, ContactConfig, ForceConfig, ModelError, System,
+    config::invalid, modes, BeamConfig, Contact, ContactConfig, ForceConfig, ModelError, Omega0,
+    System, DEFAULT_FORCE_FRACTION,
 };
 use nalgebra::{DMatrix, DVector, Matrix4};
 
@@ -95,12 +96,18 @@ pub fn assemble(b: &BeamConfig) -> (DMatrix<f64>, DMatrix<f64>) {
     (m, k)
 }
 
-/// Dimensional load vector (N) of the force `f`: at a node, or at `position_m` as a consistent
-/// nodal load through the Hermite shape functions.
+/// Dimensional load vector (N) of the force `f`: at a node, or at `position_m` (default
+/// [`DEFAULT_FORCE_FRACTION`] of the length) as a consistent nodal load through the Hermite
+/// shape functions.
 pub fn load_vector(b: &BeamConfig, f: &ForceConfig) -> Result<DVector<f64>, ModelError> {
     let n = b.elements;
     let mut load = DVector::zeros(2 * (n + 1));
-    match (f.node, f.position_m) {
+    let position = match (f.node, f.position_m) {
+        (None, None) => Some(DEFAULT_FORCE_FRACTION * b.length),
+        (None, p) => p,
+        _ => None,
+    };
+    match (f.node, position) {
         (Some(node), None) if node <= n => load[2 * node] = f.amplitude,
         (None, Some(p)) if p.is_finite() && (0.0..=b.length).contains(&p) => {
             let l = b.length / n as f64;
@@ -124,10 +131,13 @@ pub fn load_vector(b: &BeamConfig, f: &ForceConfig) -> Result<DVector<f64>, Mode
 
 /// Assemble the dimensionless [`System`] of the beam (eq. 1).
 ///
-/// omega0 is `b.omega0` if given, else the fundamental eigenfrequency of the beam without contact.
+/// omega0 follows `b.omega0` ([`Omega0`]): the fundamental eigenfrequency of the beam without
+/// contact, `sqrt(k1 / m)` (Appendix A), or a given value.
 ///
 /// # Errors
-/// [`ModelError::Linalg`] if the mass matrix is not positive definite.
+/// [`ModelError::Linalg`] if the mass matrix is not positive definite;
+/// [`ModelError::InvalidParameter`] for an omega0 farther than three decades from the
+/// fundamental eigenfrequency.
 pub fn build_system(
     b: &BeamConfig,
     c: &ContactConfig,
@@ -135,19 +145,25 @@ pub fn build_system(
 ) -> Result<System, ModelError> {
     let (m, k) = assemble(b);
     let w1 = modes::eigenfrequencies(&m, &k)?[0];
+    let mref = b.density * b.area * b.length;
     let omega0 = match b.omega0 {
-        // Within three decades of the fundamental: farther, the dimensionless matrices are
-        // scaled so far from 1 that the integrators' round-off tolerances no longer apply.
-        Some(w) if !(w1 * 1e-3..=w1 * 1e3).contains(&w) => {
-            return Err(super::config::invalid(
-                "beam.omega0",
-                super::config::show(w),
-                &format!("a number in [{:.4e}, {:.4e}] rad/s (1e-3 to 1e3 times the fundamental eigenfrequency {w1:.4} rad/s)", w1 * 1e-3, w1 * 1e3),
-            ))
-        }
-        Some(w) => w,
-        None => w1,
+        Omega0::FeFundamental => w1,
+        Omega0::EquivalentSdof => (b.k1_equivalent / mref).sqrt(),
+        Omega0::RadPerS(w) => w,
     };
+    // Within three decades of the fundamental: farther, the dimensionless matrices are
+    // scaled so far from 1 that the integrators' round-off tolerances no longer apply.
+    if !(w1 * 1e-3..=w1 * 1e3).contains(&omega0) {
+        let key = match b.omega0 {
+            Omega0::EquivalentSdof => "beam.k1_equivalent",
+            _ => "beam.omega0",
+        };
+        return Err(super::config::invalid(
+            key,
+            super::config::show(omega0),
+            &format!("an omega0 in [{:.4e}, {:.4e}] rad/s (1e-3 to 1e3 times the fundamental eigenfrequency {w1:.4} rad/s)", w1 * 1e-3, w1 * 1e3),
+        ));
+    }
     let mref = b.density * b.area * b.length;
     let load = load_vector(b, f)?;
     let damping = (&m * b.c_m + &k * b.c_k) / (mref * omega0);

@@ -39,9 +39,67 @@ pub struct BeamConfig {
     pub k_tra: f64,
     /// Torsion support spring k_rot at node 0 in N m/rad (default 5.35e2).
     pub k_rot: f64,
-    /// The reference frequency omega0 in rad/s that scales time; `null` (default) takes the
-    /// fundamental eigenfrequency of the free beam (46.1896 rad/s for Table 1 and 4 elements).
-    pub omega0: Option<f64>,
+    /// The reference frequency omega0 that scales time (`tau = omega0 t`, eq. 1): a number in
+    /// rad/s, `"fe_fundamental"` (the fundamental eigenfrequency of the beam without contact,
+    /// 46.1896 rad/s for Table 1 and 4 elements) or `"equivalent_sdof"` (default: `sqrt(k1 / m)`
+    /// with `k1 = beam.k1_equivalent` and `m` the beam's mass, 47.0665 rad/s for Table 1; the
+    /// Appendix A definition `omega0^2 = k1 / m`, chosen by the calibration study,
+    /// `docs/reproduction.md`).
+    pub omega0: Omega0,
+    /// The equivalent s.d.o.f. stiffness k1 in N/m of Appendix A that the `"equivalent_sdof"`
+    /// omega0 uses (default [`K1_EQUIVALENT`] = 939.34 N/m).
+    pub k1_equivalent: f64,
+}
+
+/// The Appendix A stiffness `k1 = F / (beta X0)` in N/m with Table 1's `F = 6 N`,
+/// `X0 = 1.25e-4 m` and the paper's `beta = 51.0997` (Fig. 19a): 939.340 N/m.
+pub const K1_EQUIVALENT: f64 = 6.0 / (51.0997 * 1.25e-4);
+
+/// Where the harmonic force acts by default, as a fraction of the beam's length from the
+/// supported end: 0.11 m of the 0.64 m Table 1 beam, as a consistent nodal load. The paper does
+/// not print the position; the calibration study (`validation/calibrate.json`,
+/// `docs/reproduction.md`) places it there. A fraction (not metres) keeps the default on the
+/// beam when a scene changes `beam.length`.
+pub const DEFAULT_FORCE_FRACTION: f64 = 11.0 / 64.0;
+
+/// How omega0 (the time scale of eq. 1) is defined; see [`BeamConfig::omega0`].
+///
+/// In a scene: a number (rad/s), `"fe_fundamental"` or `"equivalent_sdof"`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Omega0 {
+    /// The fundamental eigenfrequency of the FE beam without contact (the literal reading of
+    /// Section 2: "omega0 is the fundamental eigenfrequency of the beam").
+    FeFundamental,
+    /// `sqrt(k1 / m)` with `k1` = [`BeamConfig::k1_equivalent`] and `m = rho A L` (Appendix A:
+    /// `omega0^2 = k1 / m`). The default.
+    #[default]
+    EquivalentSdof,
+    /// A given value in rad/s.
+    RadPerS(f64),
+}
+
+impl Serialize for Omega0 {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Omega0::FeFundamental => s.serialize_str("fe_fundamental"),
+            Omega0::EquivalentSdof => s.serialize_str("equivalent_sdof"),
+            Omega0::RadPerS(w) => s.serialize_f64(*w),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Omega0 {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = serde_json::Value::deserialize(d)?;
+        match &v {
+            serde_json::Value::String(s) if s == "fe_fundamental" => Ok(Omega0::FeFundamental),
+            serde_json::Value::String(s) if s == "equivalent_sdof" => Ok(Omega0::EquivalentSdof),
+            serde_json::Value::Number(n) => Ok(Omega0::RadPerS(n.as_f64().unwrap_or(f64::NAN))),
+            other => Err(serde::de::Error::custom(format!(
+                "beam.omega0 = {other}: allowed a number in rad/s, \"fe_fundamental\" or \"equivalent_sdof\""
+            ))),
+        }
+    }
 }
 
 impl Default for BeamConfig {
@@ -56,7 +114,8 @@ impl Default for BeamConfig {
             c_k: 2.975e-5,
             k_tra: 1.48e5,
             k_rot: 5.35e2,
-            omega0: None,
+            omega0: Omega0::EquivalentSdof,
+            k1_equivalent: K1_EQUIVALENT,
         }
     }
 }
@@ -92,15 +151,20 @@ impl Default for ContactConfig {
 }
 
 /// The harmonic load `F cos(Omega t)` on the beam.
+///
+/// Where it acts: `node`, or `position_m`, or neither (the default): then at
+/// [`DEFAULT_FORCE_FRACTION`] of the length, 0.11 m from the support of the Table 1 beam, as a
+/// consistent nodal load. Both at once is an error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ForceConfig {
     /// Force amplitude F in N (default 6).
     pub amplitude: f64,
-    /// Node the force acts on (default 2). Exclusive with `position_m`.
+    /// Node the force acts on (default none: see [`ForceConfig`]). Exclusive with `position_m`.
     pub node: Option<usize>,
     /// Position along the beam in m from the supported end, applied as a consistent nodal load
-    /// through the Hermite shape functions. Exclusive with `node`.
+    /// through the Hermite shape functions (default none: see [`ForceConfig`]). Exclusive with
+    /// `node`.
     pub position_m: Option<f64>,
 }
 
@@ -108,9 +172,23 @@ impl Default for ForceConfig {
     fn default() -> Self {
         ForceConfig {
             amplitude: 6.0,
-            node: Some(2),
+            node: None,
             position_m: None,
         }
+    }
+}
+
+impl ForceConfig {
+    /// Put the force at node `n` (clears `position_m`).
+    pub fn place_at_node(&mut self, n: usize) {
+        self.node = Some(n);
+        self.position_m = None;
+    }
+
+    /// Put the force at `p` metres from the supported end as a consistent load (clears `node`).
+    pub fn place_at(&mut self, p: f64) {
+        self.node = None;
+        self.position_m = Some(p);
     }
 }
 
@@ -150,6 +228,20 @@ pub struct ModelConfig {
     pub force: ForceConfig,
     /// s.d.o.f. parameters (`sdof.*`).
     pub sdof: SdofConfig,
+}
+
+impl ModelConfig {
+    /// The uncalibrated reading of the paper, the project default before the calibration
+    /// study: force at node 2 (mid-length), omega0 the FE fundamental (46.1896 rad/s); all else
+    /// as [`ModelConfig::default`]. Kept for comparison (`docs/reproduction.md`) and for the
+    /// tests and figures whose subject is a property rather than the default's numbers.
+    /// In a scene: `"beam": {"omega0": "fe_fundamental"}, "force": {"node": 2}`.
+    pub fn uncalibrated() -> ModelConfig {
+        let mut c = ModelConfig::default();
+        c.beam.omega0 = Omega0::FeFundamental;
+        c.force.place_at_node(2);
+        c
+    }
 }
 
 /// Build an [`ModelError::InvalidParameter`].
@@ -277,9 +369,10 @@ impl ModelConfig {
                 below_span("beam.c_k", b.c_k, d.c_k, "s")?;
                 in_span("beam.k_tra", b.k_tra, d.k_tra, "N/m")?;
                 in_span("beam.k_rot", b.k_rot, d.k_rot, "N m/rad")?;
-                if let Some(w0) = b.omega0 {
+                if let Omega0::RadPerS(w0) = b.omega0 {
                     positive("beam.omega0", w0)?;
                 }
+                in_span("beam.k1_equivalent", b.k1_equivalent, K1_EQUIVALENT, "N/m")?;
                 if c.node > b.elements {
                     return Err(invalid(
                         "contact.node",
@@ -310,13 +403,6 @@ impl ModelConfig {
                         return Err(invalid(
                             "force.position_m",
                             "set together with force.node",
-                            "exactly one of force.node and force.position_m",
-                        ))
-                    }
-                    (None, None) => {
-                        return Err(invalid(
-                            "force.node",
-                            "null",
                             "exactly one of force.node and force.position_m",
                         ))
                     }

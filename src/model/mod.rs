@@ -20,7 +20,10 @@ pub mod config;
 pub mod modes;
 pub mod sdof;
 
-pub use config::{BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, SdofConfig};
+pub use config::{
+    BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
+    DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
+};
 
 use nalgebra::{DMatrix, DVector};
 

@@ -19,6 +19,9 @@ use crate::model::{ContactState, System};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+pub mod lyapunov;
+pub use lyapunov::{largest_lyapunov, LyapunovEstimate};
+
 /// Which Poincaré section.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]

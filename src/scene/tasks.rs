@@ -79,12 +79,20 @@ pub struct ModesTask {}
 pub struct ModesReport {
     /// Number of elements.
     pub elements: usize,
-    /// The fundamental eigenfrequency omega0 in rad/s (the time scale of eq. 1).
+    /// The fundamental FE eigenfrequency of the beam without contact, rad/s.
+    pub fundamental_rad_s: f64,
+    /// The time scale omega0 of eq. 1 in rad/s, as `beam.omega0` defines it (default
+    /// `sqrt(k1 / m)` = 47.0665 rad/s; see [`crate::model::Omega0`]).
     pub omega0_rad_s: f64,
+    /// The definition behind `omega0_rad_s`.
+    pub omega0_definition: crate::model::Omega0,
     /// All FE eigenfrequencies in rad/s, ascending.
     pub frequencies_rad_s: Vec<f64>,
-    /// `frequencies_rad_s / omega0`: the dimensionless eigenfrequencies.
+    /// `frequencies_rad_s / fundamental_rad_s`.
     pub ratios: Vec<f64>,
+    /// `frequencies_rad_s / omega0_rad_s`: the eigenfrequencies in the dimensionless time of
+    /// eq. 1 (compare with the forcing frequency omega).
+    pub dimensionless: Vec<f64>,
     /// The first four eigenfrequencies of the continuous beam with the same supports, rad/s.
     pub continuous_rad_s: Vec<f64>,
 }
@@ -98,11 +106,15 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
     beam_cfg.model = ModelKind::Beam;
     beam_cfg.validate()?;
     let f = modes::beam_eigenfrequencies(&cfg.beam)?;
-    let w0 = f[0];
+    let w1 = f[0];
+    let w0 = beam_cfg.build()?.omega0;
     Ok(ModesReport {
         elements: cfg.beam.elements,
+        fundamental_rad_s: w1,
         omega0_rad_s: w0,
-        ratios: f.iter().map(|w| w / w0).collect(),
+        omega0_definition: cfg.beam.omega0,
+        ratios: f.iter().map(|w| w / w1).collect(),
+        dimensionless: f.iter().map(|w| w / w0).collect(),
         frequencies_rad_s: f,
         continuous_rad_s: modes::continuous_eigenfrequencies(&cfg.beam, 4),
     })
