@@ -4,7 +4,9 @@
 //! two degrees of freedom per node: deflection `w_i` (index `2 i`) and rotation `theta_i`
 //! (index `2 i + 1`). Consistent mass, a lateral spring `k_tra` and a torsion spring `k_rot` at
 //! node 0 (no dof is fixed), Rayleigh damping `C = c_m M + c_k K` with `K` the stiffness of the
-//! beam and its support springs (the contact springs add no damping).
+//! beam and its support springs. The contact springs add no damping by default; with
+//! `contact.damping` an engaged spring adds the dashpot `c_k k_c` on the contact dof
+//! ([`super::Contact::damping`]), so an engaged state's damping is `c_m M + c_k (K + k_c e_c e_c^T)`.
 
 use super::{
     config::invalid, modes, BeamConfig, Contact, ContactConfig, ForceConfig, ModelError, System,
@@ -161,6 +163,12 @@ pub fn build_system(
             stiffness: c.stiffness / (mref * omega0 * omega0),
             gap1: c.gap1,
             gap2: c.gap2,
+            // The same scaling as `damping` above: (c_k k_c) / (m_ref omega0).
+            damping: if c.damping {
+                b.c_k * c.stiffness / (mref * omega0)
+            } else {
+                0.0
+            },
         },
         omega0,
         x0: c.gap_m,

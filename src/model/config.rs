@@ -77,6 +77,14 @@ pub struct ContactConfig {
     pub gap1: f64,
     /// Gap of site 2 in units of X0 (default 1).
     pub gap2: f64,
+    /// Contact damping switch (default `false`: undamped contact). When true, an engaged contact
+    /// spring carries the Rayleigh stiffness-proportional damper `c_k k_c` (`beam.c_k` in s
+    /// times `contact.stiffness` in N/m, a dashpot in N s/m) on the contact dof, so that the
+    /// engaged state's damping matrix is `c_m M + c_k K_s` with `K_s` including `k_c`; when false
+    /// the contact springs are purely elastic (`C = c_m M + c_k K` without `k_c`). The paper
+    /// (Rayleigh damping) does not say which; the option lets the calibration test both.
+    /// Ignored by the s.d.o.f. model (its contact is always undamped).
+    pub damping: bool,
 }
 
 impl Default for ContactConfig {
@@ -87,6 +95,7 @@ impl Default for ContactConfig {
             gap_m: 1.25e-4,
             gap1: 1.0,
             gap2: 1.0,
+            damping: false,
         }
     }
 }

@@ -5,14 +5,18 @@
 //!
 //! ```text
 //! M x'' + C x' + K x = f cos(omega tau) + f_c(x_c),        (eq. 1, second-order form)
-//! f_c = -k_c (x_c - x1) e_c   for x_c >  x1   (site 1, state Site1)
-//! f_c = -k_c (x_c + x2) e_c   for x_c < -x2   (site 2, state Site2)
-//! f_c = 0                     otherwise       (state Free)
+//! f_c = -(k_c (x_c - x1) + c_d v_c) e_c   for x_c >  x1   (site 1, state Site1)
+//! f_c = -(k_c (x_c + x2) + c_d v_c) e_c   for x_c < -x2   (site 2, state Site2)
+//! f_c = 0                                 otherwise       (state Free)
 //! ```
+//!
+//! with the contact dashpot `c_d = c_k k_c` when `contact.damping` is on (beam only) and
+//! `c_d = 0` by default (undamped contact springs).
 //!
 //! with x = X / X0 for every degree of freedom, tau = omega0 t, omega = Omega / omega0, and every
 //! matrix divided by the reference mass `m` (the beam's total mass, or the s.d.o.f. mass): `M / m`,
-//! `C / (m omega0)`, `K / (m omega0^2)`, `f = F / (m omega0^2 X0)`, `k_c / (m omega0^2)`.
+//! `C / (m omega0)`, `K / (m omega0^2)`, `f = F / (m omega0^2 X0)`, `k_c / (m omega0^2)`,
+//! `c_d / (m omega0)`.
 //! Energies of the dimensionless system are therefore in units of `m omega0^2 X0^2`.
 
 pub mod beam;
@@ -72,9 +76,11 @@ pub const RESONANCE_LIMIT: f64 = 1e8;
 pub enum ContactState {
     /// `-x2 <= x_c <= x1`: no contact force.
     Free,
-    /// `x_c > x1`: the spring of site 1 pushes back with `-k_c (x_c - x1)`.
+    /// `x_c > x1`: the spring of site 1 pushes back with `-k_c (x_c - x1)` (plus `-c_d v_c`
+    /// with contact damping).
     Site1,
-    /// `x_c < -x2`: the spring of site 2 pushes back with `-k_c (x_c + x2)`.
+    /// `x_c < -x2`: the spring of site 2 pushes back with `-k_c (x_c + x2)` (plus `-c_d v_c`
+    /// with contact damping).
     Site2,
 }
 
@@ -121,6 +127,10 @@ pub struct Contact {
     pub gap1: f64,
     /// Gap of site 2, `x2 > 0`, in units of X0 (paper default 1).
     pub gap2: f64,
+    /// Contact dashpot of an engaged spring, dimensionless: `c_d / (m omega0)` with
+    /// `c_d = c_k k_c` (N s/m) when `contact.damping` is on, so `c_k k_c / (m omega0)`; 0 when
+    /// off (the default) and always 0 for the s.d.o.f. model.
+    pub damping: f64,
 }
 
 /// A dimensionless piecewise-linear structural system (eq. 1 of the paper).
@@ -131,7 +141,8 @@ pub struct Contact {
 pub struct System {
     /// Mass matrix `M / m` (n x n, symmetric positive definite).
     pub mass: DMatrix<f64>,
-    /// Damping matrix `C / (m omega0)` (n x n, symmetric positive semi-definite).
+    /// Damping matrix `C / (m omega0)` without contact (n x n, symmetric positive
+    /// semi-definite); [`System::damping_in`] adds the contact dashpot of an engaged state.
     pub damping: DMatrix<f64>,
     /// Stiffness matrix without contact `K / (m omega0^2)` (n x n, symmetric positive definite).
     pub stiffness: DMatrix<f64>,
@@ -162,6 +173,17 @@ impl System {
         k
     }
 
+    /// Damping matrix of contact state `s`: `C` plus `c_d e_c e_c^T` when a spring is engaged
+    /// and the contact dashpot `c_d` ([`Contact::damping`]) is nonzero; exactly `C` otherwise.
+    pub fn damping_in(&self, s: ContactState) -> DMatrix<f64> {
+        let mut c = self.damping.clone();
+        if s != ContactState::Free && self.contact.damping != 0.0 {
+            let d = self.contact.dof;
+            c[(d, d)] += self.contact.damping;
+        }
+        c
+    }
+
     /// Constant load of contact state `s` (the spring pre-load `k_c x1` or `-k_c x2` on the contact
     /// dof), so that the contact force is `-k_c x_c e_c + g_s`.
     pub fn contact_load(&self, s: ContactState) -> f64 {
@@ -172,19 +194,24 @@ impl System {
         }
     }
 
-    /// Contact force on the contact dof at displacement `x_c` (continuous, zero at both thresholds).
-    pub fn contact_force(&self, x_c: f64) -> f64 {
+    /// Contact force on the contact dof at displacement `x_c` and velocity `v_c`: the elastic
+    /// force `-k_c (x_c - x1)` (site 1) or `-k_c (x_c + x2)` (site 2), plus the dashpot
+    /// `-c_d v_c` while a spring is engaged; 0 for `-x2 <= x_c <= x1`. The elastic part is
+    /// continuous and zero at both thresholds; with `c_d > 0` the force jumps by `c_d v_c` there
+    /// (and can pull, `-c_d v_c` of the sign opposite to the spring force, just before a release).
+    pub fn contact_force(&self, x_c: f64, v_c: f64) -> f64 {
         let c = &self.contact;
         if x_c > c.gap1 {
-            -c.stiffness * (x_c - c.gap1)
+            -c.stiffness * (x_c - c.gap1) - c.damping * v_c
         } else if x_c < -c.gap2 {
-            -c.stiffness * (x_c + c.gap2)
+            -c.stiffness * (x_c + c.gap2) - c.damping * v_c
         } else {
             0.0
         }
     }
 
-    /// Potential energy stored in the contact springs at `x_c`: `k_c ([|x_c| - x_i]^+)^2 / 2`.
+    /// Potential energy stored in the contact springs at `x_c`: `k_c ([|x_c| - x_i]^+)^2 / 2`
+    /// (elastic only; the contact dashpot stores none).
     pub fn contact_energy(&self, x_c: f64) -> f64 {
         let c = &self.contact;
         let d = if x_c > c.gap1 {
@@ -204,7 +231,8 @@ impl System {
             + self.contact_energy(x[self.contact.dof])
     }
 
-    /// The first-order matrix `A_s = [[0, I], [-M^-1 K_s, -M^-1 C]]` of contact state `s` (2n x 2n).
+    /// The first-order matrix `A_s = [[0, I], [-M^-1 K_s, -M^-1 C_s]]` of contact state `s`
+    /// (2n x 2n), `K_s` = [`System::stiffness_in`], `C_s` = [`System::damping_in`].
     ///
     /// # Errors
     /// [`ModelError::Linalg`] if `M` is singular.
@@ -215,7 +243,7 @@ impl System {
             .solve(&self.stiffness_in(s))
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         let minv_c = lu
-            .solve(&self.damping)
+            .solve(&self.damping_in(s))
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {

@@ -9,6 +9,7 @@ use super::{Contact, ContactConfig, ContactState, SdofConfig, System};
 use nalgebra::{DMatrix, DVector};
 
 /// The s.d.o.f. oscillator as a one-dof [`System`] (omega0 = 1, X0 = 1: already dimensionless).
+/// Its contact is undamped: `contact.damping` is ignored (eq. A.1 has no contact dashpot).
 pub fn build_system(s: &SdofConfig, c: &ContactConfig) -> System {
     System {
         mass: DMatrix::from_element(1, 1, 1.0),
@@ -20,6 +21,7 @@ pub fn build_system(s: &SdofConfig, c: &ContactConfig) -> System {
             stiffness: s.w2 - 1.0,
             gap1: c.gap1,
             gap2: c.gap2,
+            damping: 0.0,
         },
         omega0: 1.0,
         x0: 1.0,
