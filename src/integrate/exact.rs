@@ -18,6 +18,11 @@
 //! the bound at `s` holds for the whole step). `g` stays positive on the step: no crossing can be
 //! missed, however close two crossings lie. Near a root the steps converge quadratically; once
 //! `g` is below the round-off level of its sum, one Newton step lands on the root.
+//!
+//! An engaged state's damping is `C_s` ([`System::damping_in`]: `C`, plus the contact dashpot
+//! when `contact.damping` is on) in both `A_s` and the particular solution; with the dashpot the
+//! vector field jumps at a switch and the state-transition matrix takes the saltation jump
+//! described at [`ExactIntegrator::track_stm`].
 
 use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
 use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
@@ -132,11 +137,12 @@ impl StateTable {
                 .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
             y_const.rows_mut(0, n).copy_from(&x);
         }
-        // Harmonic: (K_s - omega^2 M + i omega C) X = f, Y = (X, i omega X).
+        // Harmonic: (K_s - omega^2 M + i omega C_s) X = f, Y = (X, i omega X).
+        let cs = sys.damping_in(s);
         let dyn_m = DMatrix::<C64>::from_fn(n, n, |i, j| {
             C64::new(
                 ks[(i, j)] - omega * omega * sys.mass[(i, j)],
-                omega * sys.damping[(i, j)],
+                omega * cs[(i, j)],
             )
         });
         let f = DVector::<C64>::from_fn(n, |i, _| C64::new(sys.force[i], 0.0));
@@ -231,6 +237,9 @@ pub struct ExactIntegrator {
     stm: Option<DMatrix<f64>>,
     stm_piece: DMatrix<f64>,
     stm_tmp: DMatrix<f64>,
+    /// `c_d M^-1 e_c` (n), the velocity rows of the saltation matrix's rank-one term, when the
+    /// contact carries a dashpot (`c_d > 0`); `None` for undamped contact (no jump).
+    saltation: Option<DVector<f64>>,
     /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
     root_tol: f64,
     /// Number of root-search evaluations so far (diagnostics).
@@ -263,6 +272,19 @@ impl ExactIntegrator {
         ];
         let rmax = tables.iter().map(|t| t.lambda.len()).max().unwrap_or(0);
         let n2 = 2 * sys.ndof();
+        let saltation = if sys.contact.damping != 0.0 {
+            let mut e_c = DVector::zeros(sys.ndof());
+            e_c[sys.contact.dof] = sys.contact.damping;
+            Some(
+                sys.mass
+                    .clone()
+                    .lu()
+                    .solve(&e_c)
+                    .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?,
+            )
+        } else {
+            None
+        };
         Ok(ExactIntegrator {
             sys: sys.clone(),
             omega,
@@ -279,6 +301,7 @@ impl ExactIntegrator {
             stm: None,
             stm_piece: DMatrix::zeros(n2, n2),
             stm_tmp: DMatrix::zeros(n2, n2),
+            saltation,
             root_tol: ROOT_TOL_DEFAULT,
             evaluations: 0,
         })
@@ -324,9 +347,21 @@ impl ExactIntegrator {
     /// over the following steps; starting resets it to the identity. Off by default: no
     /// Jacobian work is done unless asked.
     ///
-    /// Across a contact switch `Phi` is continued without a jump: the saltation matrix
-    /// `S = I + (f+ - f-) n^T / (n^T f-)` is the identity because the contact force
-    /// `-k_c (x_c - x1)` vanishes on the threshold, so `f+ = f-` there.
+    /// Across a contact switch `Phi` is multiplied by the saltation matrix
+    /// `S = I + (f+ - f-) n^T / (n^T f-)` (`f-`, `f+` the vector fields before and after the
+    /// switch, `n = (e_c, 0)` the normal of the threshold `x_c = +x1` or `-x2`, `n^T f- = v_c`):
+    /// - undamped contact (the default): the elastic contact force vanishes on the threshold, so
+    ///   `f+ = f-`, `S = I`, and `Phi` is continued without a jump (no work is done);
+    /// - with the contact dashpot `c_d` ([`crate::model::Contact::damping`]) the force jumps by
+    ///   `-c_d v_c e_c` on engaging and by `+c_d v_c e_c` on releasing, so
+    ///   `f+ - f- = -+ c_d v_c (0, M^-1 e_c)` and `S = I -+ c_d (0, M^-1 e_c) (e_c, 0)^T`
+    ///   (minus on engaging, plus on releasing; `v_c` cancels, so `S` stays bounded at grazing):
+    ///   the velocity rows of `Phi` change by `-+ c_d M^-1 e_c` times its row `c`.
+    ///
+    /// The jump is applied at every switch, the last one included, so that `Phi` is the
+    /// Jacobian of the state just after the final switch: projected along `f+` (the field of the
+    /// new state) onto the section it equals the projection along `f-` without that jump, as
+    /// [`crate::poincare`] uses it.
     pub fn track_stm(&mut self, on: bool) {
         let n2 = 2 * self.sys.ndof();
         self.stm = on.then(|| DMatrix::identity(n2, n2));
@@ -360,6 +395,24 @@ impl ExactIntegrator {
         }
         self.stm_piece.mul_to(acc, &mut self.stm_tmp);
         std::mem::swap(acc, &mut self.stm_tmp);
+    }
+
+    /// Multiply the accumulated STM by the saltation matrix of a switch into `to` (see
+    /// [`ExactIntegrator::track_stm`]); nothing for undamped contact.
+    fn apply_saltation(&mut self, to: ContactState) {
+        let (Some(acc), Some(m)) = (self.stm.as_mut(), self.saltation.as_ref()) else {
+            return;
+        };
+        let n = m.len();
+        let c = self.sys.contact.dof;
+        // Engaging: S = I - c_d (0, M^-1 e_c) e_c^T; releasing: the opposite sign.
+        let sign = if to == ContactState::Free { 1.0 } else { -1.0 };
+        for j in 0..2 * n {
+            let pc = sign * acc[(c, j)];
+            for i in 0..n {
+                acc[(n + i, j)] += m[i] * pc;
+            }
+        }
     }
 
     /// Start a piece at `state`: modal coordinates `z = V^-1 (y - y_p)`, contact-row weights `w`.
@@ -567,6 +620,7 @@ impl ExactIntegrator {
         state.y.copy_from(&y);
         self.r = y;
         self.accumulate_stm(from, se);
+        self.apply_saltation(to);
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
         // The switch lies on the threshold; pin x_c there (a round-off change) so the new piece

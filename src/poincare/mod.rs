@@ -7,10 +7,16 @@
 //!   coordinates are the whole state `y`, 2n values.
 //!
 //! On request the Jacobian of `P^k` in these coordinates, computed analytically: the product
-//! `Phi` of the pieces' state-transition matrices (no saltation jump, see
+//! `Phi` of the pieces' state-transition matrices and of the saltation matrices of the switches
+//! (the identity for undamped contact; a jump in the velocity rows with the contact dashpot, see
 //! [`ExactIntegrator::track_stm`]), and for Sigma the projection onto the section at the final
 //! hit: with `delta = Phi (dy0 - f0 dtau0)`,
-//! `dtau^ = -delta_c / v^_c` and `dy^ = (I - f^ e_c^T / v^_c) delta`.
+//! `dtau^ = -delta_c / v^_c` and `dy^ = (I - f^ e_c^T / v^_c) delta`. Here `f0` and `f^` are
+//! the vector fields of the engaged state (site 1) at the start and at the hit, the states in
+//! which the points of Sigma lie: `f0` is the field the map starts with, and `f^` belongs with
+//! `Phi` including the final switch's saltation (`(I - f+ e_c^T / v_c) S = I - f- e_c^T / v_c`,
+//! so the result is the projection along the free-flight field `f-` the hit arrives with).
+//! Nothing here assumes `f+ = f-`.
 
 use crate::integrate::{
     exact::ExactIntegrator, run_to_event, run_until, Event, IntegrateError, Integrator, State, Time,
