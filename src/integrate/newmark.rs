@@ -4,17 +4,22 @@
 //!
 //! ```text
 //! x_{n+1} = x_n + h v_n + h^2/4 (a_n + a_{n+1}),   v_{n+1} = v_n + h/2 (a_n + a_{n+1}),
-//! M a_{n+1} + C v_{n+1} + K_s x_{n+1} = f cos(omega tau_{n+1}) + g_s e_c,
+//! M a_{n+1} + C_s v_{n+1} + K_s x_{n+1} = f cos(omega tau_{n+1}) + g_s e_c,
 //! ```
 //!
-//! solved for `D = x_{n+1} - x_n` from `K_eff D = r`, `K_eff = K_s + (2/h) C + (4/h^2) M`,
-//! `r = f_{n+1} + g_s e_c - K_s x_n + M (4/h v_n + a_n) + C v_n`. A step that would change the
+//! solved for `D = x_{n+1} - x_n` from `K_eff D = r`, `K_eff = K_s + (2/h) C_s + (4/h^2) M`,
+//! `r = f_{n+1} + g_s e_c - K_s x_n + M (4/h v_n + a_n) + C_s v_n`, with `K_s`, `C_s` the
+//! stiffness and damping of contact state `s` ([`System::stiffness_in`],
+//! [`System::damping_in`]; `C_s = C` unless the contact dashpot is on). A step that would change the
 //! contact state is replaced by the step of length `theta h` that ends on the threshold
 //! (`theta` by the Illinois variant of regula falsi on `x_c(theta h) - threshold`).
 //!
 //! Within one contact state the scheme satisfies the discrete energy balance
-//! `Delta(v^T M v / 2 + x^T K x / 2 + contact energy) = Delta x^T (f_n + f_{n+1}) / 2 - h vbar^T C vbar`
-//! exactly (vbar = (v_n + v_{n+1}) / 2); [`NewmarkIntegrator::last_energy`] reports its terms.
+//! `Delta(v^T M v / 2 + x^T K x / 2 + contact energy) = Delta x^T (f_n + f_{n+1}) / 2 - h vbar^T C_s vbar`
+//! exactly (vbar = (v_n + v_{n+1}) / 2; the contact dashpot's dissipation is part of
+//! `C_s`); [`NewmarkIntegrator::last_energy`] reports its terms. A step begins with the
+//! acceleration of its own state's equation of motion, so the acceleration jump of the
+//! dashpot at a switch needs no special treatment.
 
 use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
 use crate::model::{ContactState, ModelError, System};
@@ -29,7 +34,8 @@ pub struct StepEnergy {
     pub after: f64,
     /// Work of the harmonic force, `Delta x^T (f_n + f_{n+1}) / 2`.
     pub work: f64,
-    /// Damping dissipation `h vbar^T C vbar`.
+    /// Damping dissipation `h vbar^T C_s vbar` (`C_s` the damping of the step's contact state,
+    /// the contact dashpot included when it is on).
     pub dissipation: f64,
     /// Round-off magnitude of the balance (for a relative tolerance: `|residual()|` is a few
     /// `eps * scale`). The sum of `|before|, |after|, |work|, |dissipation|` plus, at both ends
@@ -60,6 +66,8 @@ pub struct NewmarkIntegrator {
     /// `K_eff^-1` of each contact state at the nominal step.
     keff_inv: [DMatrix<f64>; 3],
     k_state: [DMatrix<f64>; 3],
+    /// Damping matrix `C_s` of each contact state.
+    c_state: [DMatrix<f64>; 3],
     /// Energy terms of the last step, if recording is on.
     last: Option<StepEnergy>,
     record_energy: bool,
@@ -91,10 +99,11 @@ impl NewmarkIntegrator {
             .try_inverse()
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         let k_state = ContactState::ALL.map(|s| sys.stiffness_in(s));
+        let c_state = ContactState::ALL.map(|s| sys.damping_in(s));
         let mut keff_inv = Vec::with_capacity(3);
-        for k in &k_state {
+        for (k, c) in k_state.iter().zip(&c_state) {
             keff_inv.push(
-                keff(sys, k, dtau)
+                keff(sys, k, c, dtau)
                     .try_inverse()
                     .ok_or_else(|| ModelError::Linalg("K_eff is singular".into()))?,
             );
@@ -110,6 +119,7 @@ impl NewmarkIntegrator {
             minv,
             keff_inv,
             k_state,
+            c_state,
             last: None,
             record_energy: false,
         })
@@ -145,7 +155,8 @@ impl NewmarkIntegrator {
         v: &DVector<f64>,
         phase: f64,
     ) -> DVector<f64> {
-        let mut rhs = self.force_at(phase) - &self.k_state[st.index()] * x - &self.sys.damping * v;
+        let mut rhs =
+            self.force_at(phase) - &self.k_state[st.index()] * x - &self.c_state[st.index()] * v;
         rhs[self.sys.contact.dof] += self.sys.contact_load(st);
         &self.minv * rhs
     }
@@ -161,14 +172,14 @@ impl NewmarkIntegrator {
     ) -> Trial {
         let a = self.accel(st, x, v, phase);
         let ks = &self.k_state[st.index()];
-        let mut r = self.force_at(phase + h) - ks * x
-            + &self.sys.mass * (v * (4.0 / h) + &a)
-            + &self.sys.damping * v;
+        let cs = &self.c_state[st.index()];
+        let mut r =
+            self.force_at(phase + h) - ks * x + &self.sys.mass * (v * (4.0 / h) + &a) + cs * v;
         r[self.sys.contact.dof] += self.sys.contact_load(st);
         let d = if h == self.h {
             &self.keff_inv[st.index()] * r
         } else {
-            keff(&self.sys, ks, h)
+            keff(&self.sys, ks, cs, h)
                 .lu()
                 .solve(&r)
                 .unwrap_or_else(|| DVector::from_element(x.len(), f64::NAN))
@@ -192,7 +203,7 @@ impl NewmarkIntegrator {
         let fbar = (self.force_at(phase) + self.force_at(phase + h)) * 0.5;
         let work = dx.dot(&fbar);
         let vbar = (v0 + &t.v) * 0.5;
-        let dissipation = h * vbar.dot(&(&self.sys.damping * &vbar));
+        let dissipation = h * vbar.dot(&(&self.c_state[st.index()] * &vbar));
         let ks = &self.k_state[st.index()];
         let (dof, gs) = (self.sys.contact.dof, self.sys.contact_load(st).abs());
         let mut scale = before.abs() + after.abs() + work.abs() + dissipation.abs();
@@ -223,8 +234,8 @@ fn abs_form(m: &DMatrix<f64>, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
         .sum()
 }
 
-fn keff(sys: &System, ks: &DMatrix<f64>, h: f64) -> DMatrix<f64> {
-    ks + &sys.damping * (2.0 / h) + &sys.mass * (4.0 / (h * h))
+fn keff(sys: &System, ks: &DMatrix<f64>, cs: &DMatrix<f64>, h: f64) -> DMatrix<f64> {
+    ks + cs * (2.0 / h) + &sys.mass * (4.0 / (h * h))
 }
 
 impl Integrator for NewmarkIntegrator {
