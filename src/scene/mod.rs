@@ -277,11 +277,13 @@ pub fn apply_sets<S: AsRef<str>>(
 /// Apply one `KEY=VALUE` override without validating the whole model (see [`apply_sets`]).
 ///
 /// VALUE is read as JSON (`8`, `0.5`, `null`, `"sdof"`), or as a bare string when it is not JSON
-/// (`model=sdof`). Setting `force.node` clears `force.position_m` and vice versa.
+/// (`model=sdof`); a switch (`contact.damping`) takes exactly `true` or `false`. Setting
+/// `force.node` clears `force.position_m` and vice versa.
 ///
 /// # Errors
 /// [`SceneError::UnknownKey`] with the list of valid keys; [`SceneError::InvalidValue`] for a
-/// value of the wrong type, NaN or an infinity.
+/// value of the wrong type, NaN or an infinity, or a switch set to anything but `true` or
+/// `false` (allowed "true or false").
 pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
     let (key, raw) = assignment
         .split_once('=')
@@ -299,6 +301,31 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
             valid,
         });
     }
+    let mut tree = serde_json::to_value(*cfg).map_err(|e| SceneError::Malformed {
+        source_name: "--set".into(),
+        message: e.to_string(),
+    })?;
+    let is_bool = key
+        .split('.')
+        .try_fold(&tree, |node, p| node.get(p))
+        .is_some_and(Value::is_boolean);
+    if is_bool {
+        // A switch (`contact.damping`): exactly `true` or `false`, nothing JSON would coerce.
+        let value = match raw {
+            "true" => true,
+            "false" => false,
+            _ => {
+                return Err(SceneError::InvalidValue {
+                    key: key.into(),
+                    value: raw.into(),
+                    allowed: "true or false".into(),
+                })
+            }
+        };
+        set_leaf(&mut tree, key, Value::Bool(value), &valid)?;
+        *cfg = from_tree(tree, key, raw)?;
+        return Ok(());
+    }
     let value: Value = match serde_json::from_str(raw) {
         Ok(v) => v,
         Err(_) => {
@@ -314,23 +341,27 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
             Value::String(raw.into())
         }
     };
-    let mut tree = serde_json::to_value(*cfg).map_err(|e| SceneError::Malformed {
-        source_name: "--set".into(),
-        message: e.to_string(),
-    })?;
+    set_leaf(&mut tree, key, value, &valid)?;
+    *cfg = from_tree(tree, key, raw)?;
+    Ok(())
+}
+
+/// Put `value` at the dotted `key` of the serialized model `tree`; setting `force.node` (non-null)
+/// clears `force.position_m` and vice versa.
+fn set_leaf(tree: &mut Value, key: &str, value: Value, valid: &[String]) -> Result<(), SceneError> {
     let parts: Vec<&str> = key.split('.').collect();
     {
-        let mut node = &mut tree;
+        let mut node = tree;
         for p in &parts[..parts.len() - 1] {
             node = node.get_mut(*p).ok_or_else(|| SceneError::UnknownKey {
                 key: key.into(),
-                valid: valid.clone(),
+                valid: valid.to_vec(),
             })?;
         }
         let last = parts[parts.len() - 1];
         let obj = node.as_object_mut().ok_or_else(|| SceneError::UnknownKey {
             key: key.into(),
-            valid: valid.clone(),
+            valid: valid.to_vec(),
         })?;
         if !value.is_null() {
             if key == "force.node" {
@@ -341,13 +372,16 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
         }
         obj.insert(last.into(), value);
     }
-    let new: ModelConfig = serde_json::from_value(tree).map_err(|e| SceneError::InvalidValue {
+    Ok(())
+}
+
+/// The model of the edited `tree`; a value of the wrong type is reported for `key` = `raw`.
+fn from_tree(tree: Value, key: &str, raw: &str) -> Result<ModelConfig, SceneError> {
+    serde_json::from_value(tree).map_err(|e| SceneError::InvalidValue {
         key: key.into(),
         value: raw.into(),
         allowed: format!("a value of the right type ({e})"),
-    })?;
-    *cfg = new;
-    Ok(())
+    })
 }
 
 /// The allowed range of a numeric key, as its own validation states it: found by setting a
