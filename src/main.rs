@@ -1471,10 +1471,11 @@ fn calibrate(
     }
     say!("{} candidates in {:.1} s; paper: v(6.505) ~ 42, 1 -> 2 impacts at 6.508, cyclic fold at 6.5131", r.candidates, r.seconds)?;
     say!(
-        "{:>4} {:>6} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8}",
+        "{:>4} {:>6} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8}",
         "node",
         "x_F(m)",
         "omega0",
+        "c_damp",
         "v(6.505)",
         "omega_12",
         "omega_loss",
@@ -1494,10 +1495,15 @@ fn calibrate(
             })
             .unwrap_or_else(|| "-".into());
         say!(
-            "{:>4} {:>6.3} {:>15} {:>8} {:>10} {:>10} {:>13} {:>8.2}",
+            "{:>4} {:>6.3} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8.2}",
             f.candidate.contact_node,
             f.candidate.force_position_m,
             format!("{:.3} rad/s", f.omega0_rad_s),
+            if f.candidate.contact_damping {
+                "on"
+            } else {
+                "off"
+            },
             o(f.v_6505, 2),
             o(f.omega_12, 5),
             o(f.omega_loss, 5),

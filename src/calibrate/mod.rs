@@ -15,8 +15,9 @@
 //!
 //! Distance = sqrt(sum ((ours - paper) / tol)^2); a missing item (no stable period-one orbit at
 //! 6.505, no change or no loss in the scan range) counts 10, more than any near miss. No item is
-//! fitted by a parameter that exists only to fit it: the candidates are placements and the
-//! omega0 definition, all physical alternatives the paper leaves open; a refinement in the force
+//! fitted by a parameter that exists only to fit it: the candidates are placements, the
+//! omega0 definition and whether the contact spring carries the Rayleigh damping `c_k k_c`
+//! (`contact.damping`), all physical alternatives the paper leaves open; a refinement in the force
 //! position (a continuous unknown of the experiment) fits one item (`omega_12`) and leaves the
 //! others as predictions.
 
@@ -48,6 +49,10 @@ pub struct Candidate {
     pub force_position_m: f64,
     /// omega0 definition.
     pub omega0: Omega0,
+    /// Whether the engaged contact spring carries the stiffness-proportional damper `c_k k_c`
+    /// (`contact.damping`; default false, undamped contact).
+    #[serde(default)]
+    pub contact_damping: bool,
 }
 
 /// The fingerprint of one candidate.
@@ -109,6 +114,7 @@ fn distance(f: &Fingerprint) -> f64 {
 pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerprint {
     let mut cfg = *base;
     cfg.contact.node = c.contact_node;
+    cfg.contact.damping = c.contact_damping;
     cfg.force.node = None;
     cfg.force.position_m = Some(c.force_position_m);
     let beam_mass = cfg.beam.density * cfg.beam.area * cfg.beam.length;
@@ -208,12 +214,15 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
     f
 }
 
-/// The candidate set: contact nodes, force positions (every node and every element midpoint,
-/// or the given positions) and both omega0 definitions.
+/// The candidate set: the product of the contact nodes, the force positions (every node and
+/// every element midpoint, or the given positions), both omega0 definitions and the contact
+/// damping switches `contact_damping` (each distinct value once, in the order given; `[false]`
+/// is the undamped contact alone).
 pub fn candidates(
     base: &ModelConfig,
     contact_nodes: &[usize],
     positions: Option<&[f64]>,
+    contact_damping: &[bool],
 ) -> Vec<Candidate> {
     let n = base.beam.elements;
     let l = base.beam.length / n as f64;
@@ -222,15 +231,24 @@ pub fn candidates(
         None => (1..=2 * n).map(|k| k as f64 * 0.5 * l).collect(),
     };
     pos.retain(|p| *p <= base.beam.length + 1e-12 && *p >= 0.0);
+    let mut damping: Vec<bool> = Vec::new();
+    for &d in contact_damping {
+        if !damping.contains(&d) {
+            damping.push(d);
+        }
+    }
     let mut out = Vec::new();
     for &c in contact_nodes {
         for &p in &pos {
             for o in [Omega0::FeFundamental, Omega0::EquivalentSdof] {
-                out.push(Candidate {
-                    contact_node: c,
-                    force_position_m: p.min(base.beam.length),
-                    omega0: o,
-                });
+                for &d in &damping {
+                    out.push(Candidate {
+                        contact_node: c,
+                        force_position_m: p.min(base.beam.length),
+                        omega0: o,
+                        contact_damping: d,
+                    });
+                }
             }
         }
     }

@@ -16,6 +16,9 @@ fn default_omega0() -> Vec<Omega0> {
 fn default_scan() -> (f64, f64) {
     (6.0, 7.2)
 }
+fn default_contact_damping() -> Vec<bool> {
+    vec![false]
+}
 
 /// `calibrate`: the candidate grid and the scan range of the continuation.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -30,6 +33,11 @@ pub struct CalibrateTask {
     /// omega0 definitions (default both).
     #[serde(default = "default_omega0")]
     pub omega0: Vec<Omega0>,
+    /// Contact damping switches to try (`contact.damping` of each candidate): default `[false]`
+    /// (undamped contact only); `[false, true]` doubles the candidates with and without the
+    /// dashpot `c_k k_c` on the engaged contact spring.
+    #[serde(default = "default_contact_damping")]
+    pub contact_damping: Vec<bool>,
     /// Range of omega of the period-one branch continuation (default [6.0, 7.2]).
     #[serde(default = "default_scan")]
     pub scan: (f64, f64),
@@ -68,6 +76,13 @@ impl CalibrateTask {
                 format!("positions in [0, {}] m", cfg.beam.length),
             ));
         }
+        if self.contact_damping.is_empty() {
+            return Err(bad(
+                "contact_damping",
+                "[]".into(),
+                "a non-empty list of false and/or true".into(),
+            ));
+        }
         if !(self.scan.0.is_finite() && self.scan.0 > 0.0 && self.scan.1 > self.scan.0) {
             return Err(bad(
                 "scan",
@@ -104,10 +119,15 @@ pub fn run_calibrate(
 ) -> Result<CalibrateReport, crate::Error> {
     t.validate(cfg)?;
     let t0 = std::time::Instant::now();
-    let cands: Vec<Candidate> = candidates(cfg, &t.contact_nodes, t.positions_m.as_deref())
-        .into_iter()
-        .filter(|c| t.omega0.contains(&c.omega0))
-        .collect();
+    let cands: Vec<Candidate> = candidates(
+        cfg,
+        &t.contact_nodes,
+        t.positions_m.as_deref(),
+        &t.contact_damping,
+    )
+    .into_iter()
+    .filter(|c| t.omega0.contains(&c.omega0))
+    .collect();
     let ranking = study(cfg, &cands, t.scan, progress);
     let svg = match &t.svg {
         Some(_) => {
@@ -130,31 +150,44 @@ pub fn run_calibrate(
 
 fn figure(r: &[Fingerprint]) -> Figure {
     let mut series = Vec::new();
-    for (i, (node_w0, label)) in [
-        (
-            (3usize, Omega0::FeFundamental),
-            "omega_12, node 3, omega0 FE",
-        ),
-        (
-            (3, Omega0::EquivalentSdof),
-            "omega_12, node 3, omega0 = sqrt(k1/m)",
-        ),
-    ]
-    .iter()
-    .enumerate()
-    {
-        let mut pts: Vec<(f64, f64)> = r
-            .iter()
-            .filter(|f| f.candidate.contact_node == node_w0.0 && f.candidate.omega0 == node_w0.1)
-            .filter_map(|f| f.omega_12.map(|w| (f.candidate.force_position_m, w)))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        series.push(Series {
-            points: pts,
-            style: Style::Markers,
-            color: i + 1,
-            label: label.to_string(),
-        });
+    // Undamped contact in colours 1 and 2 (as before the option existed); the damped contact's
+    // series, only when such candidates were evaluated, in colours 4 and 0 (3 is the paper line).
+    let damped = r.iter().any(|f| f.candidate.contact_damping);
+    let variants: &[(bool, [usize; 2], &str)] = if damped {
+        &[(false, [1, 2], ""), (true, [4, 0], ", contact damped")]
+    } else {
+        &[(false, [1, 2], "")]
+    };
+    for &(d, colors, suffix) in variants {
+        for (w0, color, label) in [
+            (
+                Omega0::FeFundamental,
+                colors[0],
+                "omega_12, node 3, omega0 FE",
+            ),
+            (
+                Omega0::EquivalentSdof,
+                colors[1],
+                "omega_12, node 3, omega0 = sqrt(k1/m)",
+            ),
+        ] {
+            let mut pts: Vec<(f64, f64)> = r
+                .iter()
+                .filter(|f| {
+                    f.candidate.contact_node == 3
+                        && f.candidate.omega0 == w0
+                        && f.candidate.contact_damping == d
+                })
+                .filter_map(|f| f.omega_12.map(|w| (f.candidate.force_position_m, w)))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series.push(Series {
+                points: pts,
+                style: Style::Markers,
+                color,
+                label: format!("{label}{suffix}"),
+            });
+        }
     }
     series.push(Series {
         points: vec![(0.0, 6.508), (0.64, 6.508)],
