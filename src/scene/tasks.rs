@@ -118,7 +118,8 @@ pub struct ExportReport {
     pub ndof: usize,
     /// Mass matrix (n x n).
     pub mass: Vec<Vec<f64>>,
-    /// Damping matrix (n x n), contact springs add none.
+    /// Damping matrix without contact (n x n); an engaged spring adds `contact_damping` on the
+    /// contact dof's diagonal.
     pub damping: Vec<Vec<f64>>,
     /// Stiffness matrix without contact (n x n).
     pub stiffness: Vec<Vec<f64>>,
@@ -128,6 +129,9 @@ pub struct ExportReport {
     pub contact_dof: usize,
     /// Contact spring stiffness, dimensionless.
     pub contact_stiffness: f64,
+    /// Contact dashpot of an engaged spring, dimensionless (`c_k k_c / (m omega0)` with
+    /// `contact.damping` on, 0 by default).
+    pub contact_damping: f64,
     /// Gap of site 1 (`x_c > gap1` engages site 1), units of X0.
     pub gap1: f64,
     /// Gap of site 2 (`x_c < -gap2` engages site 2), units of X0.
@@ -157,6 +161,7 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
         force: sys.force.iter().copied().collect(),
         contact_dof: sys.contact.dof,
         contact_stiffness: sys.contact.stiffness,
+        contact_damping: sys.contact.damping,
         gap1: sys.contact.gap1,
         gap2: sys.contact.gap2,
         omega0: sys.omega0,

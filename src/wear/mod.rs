@@ -9,7 +9,9 @@
 //! the stretches between the turning points (zeros of `v_c`), which are located as roots of the
 //! closed-form `v_c(s)` of the piece by the same curvature-bounded safe step as the contact
 //! switches ([`crate::integrate::exact`]): no quadrature, error at round-off. A phase with one
-//! turning point gives `d_max^2`.
+//! turning point gives `d_max^2`. With `contact.damping` on, the energy the contact dashpot
+//! dissipates (`c_d v_c^2` integrated over the phase) is not wear work: the work-rate stays the
+//! elastic impact work above, computed the same way.
 //!
 //! # Gap evolution (eqs. 10-13)
 //! With the gap `x1` of site 1 as the control parameter, `dx2/dx1 = <w>_2 / <w>_1` and the wear

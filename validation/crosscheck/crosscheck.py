@@ -56,17 +56,21 @@ class Model:
         self.n, self.c, self.omega = n, ex["contact_dof"], omega
         self.gap1, self.gap2 = ex["gap1"], ex["gap2"]
         kc = ex["contact_stiffness"]
+        # Contact dashpot of an engaged spring (0 unless contact.damping is on).
+        cd = ex.get("contact_damping", 0.0)
         minv = np.linalg.inv(m)
         self.a, self.g = [], []
-        # Contact force on dof c: site 1 -kc (x_c - gap1), site 2 -kc (x_c + gap2).
+        # Contact force on dof c: site 1 -kc (x_c - gap1) - cd v_c, site 2 -kc (x_c + gap2) - cd v_c.
         for s, preload in enumerate([0.0, kc * self.gap1, -kc * self.gap2]):
             ks = k.copy()
+            cs = c.copy()
             if s:
                 ks[self.c, self.c] += kc
+                cs[self.c, self.c] += cd
             a = np.zeros((2 * n, 2 * n))
             a[:n, n:] = np.eye(n)
             a[n:, :n] = -minv @ ks
-            a[n:, n:] = -minv @ c
+            a[n:, n:] = -minv @ cs
             g = np.zeros(2 * n)
             g[n:] = minv[:, self.c] * preload
             self.a.append(a)
