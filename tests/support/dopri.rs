@@ -3,8 +3,10 @@
 //! row of the work-precision table); included by `#[path]`, so each user compiles its own copy.
 //!
 //! It builds its own first-order system `y' = A_s y + g_s + b cos(omega tau)` of each contact state
-//! from the raw fields of [`System`] and nothing of the exact integrator. See the header of
-//! `tests/beam_vs_rk.rs` for the step control, the switch location and the measured accuracy.
+//! from the raw fields of [`System`] (the contact dashpot `contact.damping` added to `C` of the
+//! engaged states here, not through `System::damping_in`) and nothing of the exact integrator.
+//! See the header of `tests/beam_vs_rk.rs` for the step control, the switch location and the
+//! measured accuracy.
 #![allow(dead_code)] // each includer uses a subset (the bench reads no step counts)
 
 use vibroimpact::integrate::EventKind;
@@ -61,6 +63,8 @@ impl Rhs {
         let n2 = 2 * n;
         let c = sys.contact.dof;
         let kc = sys.contact.stiffness;
+        // The contact dashpot of an engaged spring (0 unless `contact.damping` is on).
+        let cd = sys.contact.damping;
         let minv = sys
             .mass
             .clone()
@@ -68,16 +72,20 @@ impl Rhs {
             .expect("mass matrix invertible");
         let mut a: [Vec<f64>; 3] = [vec![0.0; n2 * n2], vec![0.0; n2 * n2], vec![0.0; n2 * n2]];
         let mut g: [Vec<f64>; 3] = [vec![0.0; n2], vec![0.0; n2], vec![0.0; n2]];
-        // Contact force on dof c: Site1: -kc (x_c - gap1) = -kc x_c + kc gap1,
-        //                         Site2: -kc (x_c + gap2) = -kc x_c - kc gap2.
+        // Contact force on dof c: Site1: -kc (x_c - gap1) - cd v_c = -kc x_c + kc gap1 - cd v_c,
+        //                         Site2: -kc (x_c + gap2) - cd v_c = -kc x_c - kc gap2 - cd v_c.
         let preload = [0.0, kc * sys.contact.gap1, -kc * sys.contact.gap2];
         for s in 0..3 {
             let mut ks = sys.stiffness.clone();
+            let mut cs = sys.damping.clone();
             if s != 0 {
                 ks[(c, c)] += kc;
+                if cd != 0.0 {
+                    cs[(c, c)] += cd;
+                }
             }
             let mk = &minv * &ks;
-            let mc = &minv * &sys.damping;
+            let mc = &minv * &cs;
             let m = &mut a[s];
             for i in 0..n {
                 m[i * n2 + n + i] = 1.0;
