@@ -327,7 +327,10 @@ fn damped_exact_matches_dormand_prince() {
 const JAC_TOL: f64 = 1e-6;
 
 /// `P(u)` as coordinates (absolute time in the first slot for Sigma) and its switch signature.
-fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Vec<(u8, EventKind)>)> {
+/// The switch signature of one map application: (site, kind) of every contact switch.
+type Signature = Vec<(u8, EventKind)>;
+
+fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signature)> {
     let mut st = map.state_from(u, 0)?;
     let mut sig = Vec::new();
     map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind)))
