@@ -351,7 +351,7 @@ impl ExactIntegrator {
     /// `S = I + (f+ - f-) n^T / (n^T f-)` (`f-`, `f+` the vector fields before and after the
     /// switch, `n = (e_c, 0)` the normal of the threshold `x_c = +x1` or `-x2`, `n^T f- = v_c`):
     /// - undamped contact (the default): the elastic contact force vanishes on the threshold, so
-    ///   `f+ = f-`, `S = I`, and `Phi` is continued without a jump (no work is done);
+    ///   `f+ = f-`, `S = I`, and `Phi` is continued without a jump (nothing is computed);
     /// - with the contact dashpot `c_d` ([`crate::model::Contact::damping`]) the force jumps by
     ///   `-c_d v_c e_c` on engaging and by `+c_d v_c e_c` on releasing, so
     ///   `f+ - f- = -+ c_d v_c (0, M^-1 e_c)` and `S = I -+ c_d (0, M^-1 e_c) (e_c, 0)^T`
