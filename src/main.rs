@@ -1469,9 +1469,9 @@ fn calibrate(
         say!("{}", serde_json::to_string(&r)?)?;
         return Ok(());
     }
-    say!("{} candidates in {:.1} s; paper: v(6.505) ~ 42, 1 -> 2 impacts at 6.508, cyclic fold at 6.5131", r.candidates, r.seconds)?;
+    say!("{} candidates in {:.1} s; paper: v(6.505) ~ 42, 1 -> 2 impacts at 6.508, cyclic fold at 6.5131, chaos at 6.515 (lambda > 0)", r.candidates, r.seconds)?;
     say!(
-        "{:>4} {:>6} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8}",
+        "{:>4} {:>6} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8} {:>8}",
         "node",
         "x_F(m)",
         "omega0",
@@ -1480,6 +1480,7 @@ fn calibrate(
         "omega_12",
         "omega_loss",
         "kind",
+        "lambda",
         "distance"
     )?;
     for f in &r.ranking {
@@ -1495,7 +1496,7 @@ fn calibrate(
             })
             .unwrap_or_else(|| "-".into());
         say!(
-            "{:>4} {:>6.3} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8.2}",
+            "{:>4} {:>6.3} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8} {:>8.2}",
             f.candidate.contact_node,
             f.candidate.force_position_m,
             format!("{:.3} rad/s", f.omega0_rad_s),
@@ -1508,8 +1509,51 @@ fn calibrate(
             o(f.omega_12, 5),
             o(f.omega_loss, 5),
             kind,
+            o(f.lyapunov_6515, 3),
             f.distance
         )?;
+    }
+    if !r.second.is_empty() {
+        say!("second stage (follow sweep of [5.75, 8.2]; paper windows [6.68, 6.84], [7.258, 7.342], [7.65, 7.95]; period 3 at 7.3; period 7 with 8 impacts, Neimark-Sacker 7.72125):")?;
+        for (c, s) in &r.second {
+            let m = |k: vibroimpact::calibrate::windows::Mark| {
+                serde_json::to_value(k)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default()
+            };
+            let wins: Vec<String> = s
+                .matches
+                .iter()
+                .map(|w| match &w.ours {
+                    Some(o) => format!(
+                        "[{:.3}, {:.3}] J={:.2} {}",
+                        o.from,
+                        o.to,
+                        w.jaccard,
+                        m(w.mark)
+                    ),
+                    None => format!("none {}", m(w.mark)),
+                })
+                .collect();
+            say!(
+                "  node {} x_F {:.3} m, {}, damping {}: windows {}; at 7.3 {:?} {}; period 7 {:?} {} (lower edge {:?})",
+                c.contact_node,
+                c.force_position_m,
+                match c.omega0 {
+                    vibroimpact::model::Omega0::FeFundamental => "omega0 FE",
+                    vibroimpact::model::Omega0::EquivalentSdof => "omega0 sqrt(k1/m)",
+                    vibroimpact::model::Omega0::RadPerS(_) => "omega0 given",
+                },
+                if c.contact_damping { "on" } else { "off" },
+                wins.join(" | "),
+                s.at_7_3,
+                m(s.period_three),
+                s.period_seven_at,
+                m(s.period_seven),
+                s.period_seven_lower_edge
+            )?;
+        }
     }
     Ok(())
 }

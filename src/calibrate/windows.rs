@@ -74,30 +74,31 @@ pub struct SecondStage {
     pub period_seven_lower_edge: Option<f64>,
 }
 
-/// Runs of consecutive periodic values with omega in `[lo, hi]` (sweep order kept).
+/// Runs of periodic values with omega in `[lo, hi]` (sweep order kept). A single
+/// non-periodic value between two periodic ones does not end a run: inside a window the period
+/// detector misses isolated values whose transient has not settled in the 800 iterates (seen on
+/// the default beam at 7.31-7.37, every third or fourth value).
 pub fn windows(values: &[SweepValue], lo: f64, hi: f64) -> Vec<Window> {
     let mut out: Vec<Window> = Vec::new();
-    let mut open = false;
-    for &(w, p) in values {
-        match p {
-            Some(per) if (lo..=hi).contains(&w) => {
-                if open {
-                    let last = out.last_mut().expect("open window");
-                    last.to = w;
-                    if !last.periods.contains(&per) {
-                        last.periods.push(per);
-                    }
-                } else {
-                    out.push(Window {
-                        from: w,
-                        to: w,
-                        periods: vec![per],
-                    });
-                    open = true;
+    let mut last: Option<usize> = None;
+    for (i, &(w, p)) in values.iter().enumerate() {
+        let Some(per) = p.filter(|_| (lo..=hi).contains(&w)) else {
+            continue;
+        };
+        match (last, out.last_mut()) {
+            (Some(j), Some(win)) if i <= j + 2 => {
+                win.to = w;
+                if !win.periods.contains(&per) {
+                    win.periods.push(per);
                 }
             }
-            _ => open = false,
+            _ => out.push(Window {
+                from: w,
+                to: w,
+                periods: vec![per],
+            }),
         }
+        last = Some(i);
     }
     out
 }
@@ -197,12 +198,15 @@ mod tests {
 
     #[test]
     fn windows_and_marks_of_a_synthetic_sweep() {
-        // Periodic on [6.70, 6.80] (period 1), [7.30, 7.32] (3 impacts / 3 periods), and a
-        // period-seven orbit with 8 impacts at 7.80 alone.
+        // Periodic on [6.70, 6.80] (period 1) but for one missed value at 6.75 (bridged),
+        // [7.30, 7.32] (3 impacts / 3 periods), and a period-seven orbit with 8 impacts at 7.80
+        // alone.
         let v: Vec<SweepValue> = (0..=300)
             .map(|i| {
                 let w = 6.5 + i as f64 * 0.005;
-                let p = if (6.70 - 1e-9..=6.80 + 1e-9).contains(&w) {
+                let p = if (w - 6.75).abs() < 1e-9 {
+                    None
+                } else if (6.70 - 1e-9..=6.80 + 1e-9).contains(&w) {
                     Some((1, 1))
                 } else if (7.30 - 1e-9..=7.32 + 1e-9).contains(&w) {
                     Some((3, 3))

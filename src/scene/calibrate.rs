@@ -2,9 +2,12 @@
 //! configurations (`crate::calibrate`) and rank them by their distance to the paper.
 
 use super::SceneError;
+use crate::calibrate::windows::{second_stage, SecondStage, SweepValue};
 use crate::calibrate::{candidates, study, Candidate, Fingerprint, Omega0};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
+use super::figures::{run_diagram, DiagramTask};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 fn default_nodes() -> Vec<usize> {
@@ -18,6 +21,9 @@ fn default_scan() -> (f64, f64) {
 }
 fn default_contact_damping() -> Vec<bool> {
     vec![false]
+}
+fn default_second_stage() -> usize {
+    6
 }
 
 /// `calibrate`: the candidate grid and the scan range of the continuation.
@@ -41,6 +47,11 @@ pub struct CalibrateTask {
     /// Range of omega of the period-one branch continuation (default [6.0, 7.2]).
     #[serde(default = "default_scan")]
     pub scan: (f64, f64),
+    /// How many of the best candidates get the second stage (`crate::calibrate::windows`: a
+    /// sweep of the impact map over [5.75, 8.2], 491 values, 800 + 200 iterates each as
+    /// the paper's Fig. 2b, followed and from rest, about 20 s per candidate); default 6, 0 skips it.
+    #[serde(default = "default_second_stage")]
+    pub second_stage: usize,
     /// Write the figure (omega of the 1 -> 2 change and of the loss against force position).
     #[serde(default)]
     pub svg: Option<String>,
@@ -101,6 +112,8 @@ pub struct CalibrateReport {
     pub candidates: usize,
     /// Fingerprints, nearest to the paper first.
     pub ranking: Vec<Fingerprint>,
+    /// The second stage of the first `second_stage` candidates of the ranking, in rank order.
+    pub second: Vec<(Candidate, SecondStage)>,
     /// Wall time, s.
     pub seconds: f64,
     /// SVG text (not serialized).
@@ -129,6 +142,14 @@ pub fn run_calibrate(
     .filter(|c| t.omega0.contains(&c.omega0))
     .collect();
     let ranking = study(cfg, &cands, t.scan, progress);
+    let second = ranking
+        .iter()
+        .take(t.second_stage)
+        .map(|f| f.candidate)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|c| sweep(cfg, c).map(|v| (c, second_stage(&v))))
+        .collect::<Result<Vec<_>, _>>()?;
     let svg = match &t.svg {
         Some(_) => {
             Some(
@@ -143,9 +164,48 @@ pub fn run_calibrate(
     Ok(CalibrateReport {
         candidates: cands.len(),
         ranking,
+        second,
         seconds: t0.elapsed().as_secs_f64(),
         svg,
     })
+}
+
+/// The second stage's sweep of one candidate over [5.75, 8.2] in steps of 0.005 (the paper's
+/// Fig. 2b range), 800 + 200 impact-map iterates per value, twice: followed upward (so that the
+/// period-one branch below the fold is the one swept, as the paper's sequence needs) and from
+/// rest. Inside the chaotic range either sweep alone misses windows whose basins it does not
+/// enter (measured on the default: the followed sweep alone found [6.97, 7.065], a transient
+/// of 400 instead [7.32, 7.375]); a value counts as periodic if either sweep finds it periodic
+/// (the followed sweep's periodicity first).
+fn sweep(base: &ModelConfig, c: Candidate) -> Result<Vec<SweepValue>, crate::Error> {
+    let mut cfg = *base;
+    cfg.contact.node = c.contact_node;
+    cfg.contact.damping = c.contact_damping;
+    cfg.force.place_at(c.force_position_m);
+    cfg.beam.omega0 = c.omega0;
+    let run = |follow: bool| -> Result<Vec<SweepValue>, crate::Error> {
+        // Through serde, so that the task's other fields take their documented defaults.
+        let t: DiagramTask = serde_json::from_value(serde_json::json!({
+            "from": 5.75, "to": 8.2, "steps": 491, "transient": 800, "keep": 200,
+            "follow": follow, "threads": 1,
+        }))
+        .map_err(|e| SceneError::Malformed {
+            source_name: "calibrate second stage".into(),
+            message: e.to_string(),
+        })?;
+        let d = run_diagram(&cfg, &t, &|| {})?;
+        Ok(d.points
+            .iter()
+            .map(|p| (p.param, p.period.map(|q| (q.iterates, q.forcing_periods))))
+            .collect())
+    };
+    let followed = run(true)?;
+    let rest = run(false)?;
+    Ok(followed
+        .into_iter()
+        .zip(rest)
+        .map(|(f, r)| (f.0, f.1.or(r.1)))
+        .collect())
 }
 
 fn figure(r: &[Fingerprint]) -> Figure {
