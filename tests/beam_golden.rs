@@ -138,13 +138,14 @@ fn wear_lifetimes() {
         let (w1, w2) = orbit_work(&mut map, &o).unwrap().rates();
         let s = WearSettings {
             omega,
-            x1_to: 3.0,
+            x1_to: 4.5,
             h: 0.01,
             k: 1,
             stop_unstable: true,
             newton: NewtonSettings::default(),
         };
         let p = wear_evolution(&cfg, &o.start, &s).unwrap();
+        let last = p.steps.last().unwrap();
         let l2 = lifetime(&p, 2.0);
         let l3 = lifetime(&p, 3.0);
         println!("omega {omega}: start w = ({w1:.6}, {w2:.6}); T(2) = {:?}, T(3) = {:?}, ratios {:?} {:?}; stopped {:?}", l2.incremental, l3.incremental, l2.ratio, l3.ratio, p.stopped);
@@ -156,8 +157,16 @@ fn wear_lifetimes() {
             "start_work_rates": [sig(w1, 6), sig(w2, 6)],
             "incremental_over_linear_gap_2": l2.ratio.map(|r| entry("incremental / linear lifetime to gap 2 (wear depth 1)", r, paper_ratio, 5)),
             "incremental_over_linear_gap_3": l3.ratio.map(|r| entry("incremental / linear lifetime to gap 3 (wear depth 2)", r, paper_ratio, 5)),
-            "gap_ratio_at_x1_3": sig(p.steps.last().unwrap().ratio, 6),
-            "stopped": p.stopped,
+            "gap_ratio_at_end": sig(last.ratio, 6),
+            // Where the followed orbit ends (a fold: the largest multiplier reaches 1), rounded:
+            // the stop message itself carries round-off-sensitive residuals.
+            "end_of_orbit": if kicked {
+                entry("x1 where the impacting orbit ends (paper: impacts cease beyond x1 = 4.20)", last.x1, 4.20, 4)
+            } else {
+                json!({"x1": sig(last.x1, 4)})
+            },
+            "end_spectral_radius": sig(last.spectral_radius, 2),
+            "stopped_before_4_5": p.stopped.is_some(),
             "note": "paper: the linear estimate under-estimates by 1.48 at 5.610 (ratio 1.48) and over-estimates by 2.2 at 9.900 (ratio 1/2.2)",
         }));
     }
