@@ -18,7 +18,8 @@ const TRANSIENT: usize = 100;
 const KEEP: usize = 100;
 
 fn bench(c: &mut Criterion) {
-    let cfg = ModelConfig::default();
+    // The model docs/performance.md was measured on (force at node 2, FE omega0).
+    let cfg = ModelConfig::uncalibrated();
     let mut g = c.benchmark_group("diagram");
     g.throughput(Throughput::Elements((STEPS * (TRANSIENT + KEEP)) as u64));
     for threads in [1usize, 2] {

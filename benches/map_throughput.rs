@@ -1,4 +1,4 @@
-//! `map_throughput`: forced periods per second of the integrators on the default beam at
+//! `map_throughput`: forced periods per second of the integrators on the uncalibrated beam (force at node 2, FE omega0) at
 //! omega = 6.505 (the paper's period-one orbit), starting on the attractor (after 200 periods).
 //!
 //! - `exact/100_periods`: the exact integrator (event-time error at round-off, ~1e-13).
@@ -33,7 +33,8 @@ fn event_times<I: Integrator>(integ: &mut I, start: &State, periods: u64) -> Vec
 }
 
 fn bench(c: &mut Criterion) {
-    let sys = ModelConfig::default().build().unwrap();
+    // The model docs/performance.md was measured on (force at node 2, FE omega0).
+    let sys = ModelConfig::uncalibrated().build().unwrap();
     let start = on_attractor(&sys);
     let tp = std::f64::consts::TAU / OMEGA;
     let mut exact = ExactIntegrator::new(&sys, OMEGA).unwrap();

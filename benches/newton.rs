@@ -35,7 +35,8 @@ fn time_min(mut f: impl FnMut()) -> f64 {
 }
 
 fn bench(c: &mut Criterion) {
-    let sys = ModelConfig::default().build().unwrap();
+    // The model docs/performance.md was measured on (force at node 2, FE omega0).
+    let sys = ModelConfig::uncalibrated().build().unwrap();
     let mut map = PoincareMap::new(&sys, OMEGA, SectionKind::Impact).unwrap();
     let guess = orbit::transient_guess(&mut map, &State::at_rest(&sys), 300).unwrap();
     let (fixed, _) = orbit::solve(&mut map, &guess, 1, &NewtonSettings::default()).unwrap();

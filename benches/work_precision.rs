@@ -25,7 +25,7 @@
 //!
 //! # Cost growth with elements
 //! Time per forcing period for 4, 8, 16, 32 elements (contact node at `3/4 L` = node `3 e / 4`,
-//! force node at `L / 2` = node `e / 2`, the default placement), omega = 6.505, 50 periods
+//! force node at `L / 2` = node `e / 2`, the uncalibrated placement), omega = 6.505, 50 periods
 //! from rest, exact integrator and Newmark at `T/1024`.
 //!
 //! # Output
@@ -246,7 +246,8 @@ fn work_precision_table(sys: &System, omega: f64, periods: u64) -> (Vec<Row>, St
 }
 
 fn model_with_elements(e: usize) -> System {
-    let mut cfg = ModelConfig::default();
+    // The model docs/performance.md was measured on (force at node 2, FE omega0).
+    let mut cfg = ModelConfig::uncalibrated();
     for kv in [
         format!("beam.elements={e}"),
         format!("contact.node={}", 3 * e / 4),
@@ -368,7 +369,8 @@ fn figure(cases: &[(f64, &[Row])]) -> String {
 }
 
 fn bench(c: &mut Criterion) {
-    let sys = ModelConfig::default().build().unwrap();
+    // The model docs/performance.md was measured on (force at node 2, FE omega0).
+    let sys = ModelConfig::uncalibrated().build().unwrap();
     let cases: [(f64, u64); 2] = [(6.505, 100), (5.0, 10)];
     let mut all_md = String::new();
     let mut all_rows = Vec::new();
