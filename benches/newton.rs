@@ -1,4 +1,4 @@
-//! `newton`: Newton solves per second for the period-one orbit of the default beam at
+//! `newton`: Newton solves per second for the period-one orbit of the uncalibrated beam at
 //! omega = 6.505 on the impact section Sigma, with the analytic map Jacobian (products of the
 //! pieces' state-transition matrices, the default) against central finite differences
 //! (`JacobianKind::FiniteDifference`, `2 dim` extra map evaluations per Jacobian).
