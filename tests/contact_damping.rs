@@ -326,66 +326,8 @@ fn damped_exact_matches_dormand_prince() {
 /// Relative tolerance on the Jacobian (as tests/jacobian.rs).
 const JAC_TOL: f64 = 1e-6;
 
-/// `P(u)` as coordinates (absolute time in the first slot for Sigma) and its switch signature.
-/// The switch signature of one map application: (site, kind) of every contact switch.
-type Signature = Vec<(u8, EventKind)>;
-
-fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signature)> {
-    let mut st = map.state_from(u, 0)?;
-    let mut sig = Vec::new();
-    map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind)))
-        .ok()?;
-    let mut c = map.coords(&st);
-    if map.kind() == SectionKind::Impact {
-        c[0] = st.time.tau(map.period());
-    }
-    Some((c, sig))
-}
-
-/// Max relative error of the analytic Jacobian of `P` at the section point reached from `start`,
-/// and `|J|_max` and the number of switches; `None` when the point is unfit for finite
-/// differences (no return, grazing within the perturbation).
-fn jacobian_error(
-    sys: &System,
-    omega: f64,
-    kind: SectionKind,
-    start: State,
-) -> Option<(f64, f64, usize)> {
-    let mut map = PoincareMap::new(sys, omega, kind).unwrap();
-    map.max_periods = 50;
-    let mut st = start;
-    map.to_section(&mut st).ok()?;
-    let u = map.coords(&st);
-    let mut s0 = map.state_from(&u, st.time.period)?;
-    let j = map.iterate(&mut s0, 1, true, |_| {}).ok()??.jacobian;
-    let mut u0 = u.clone();
-    if kind == SectionKind::Impact {
-        u0[0] = st.time.phase;
-    }
-    let (_, sig0) = apply(&mut map, &u0)?;
-    let scale = j.amax().max(1.0);
-    let mut worst = 0.0f64;
-    for c in 0..u0.len() {
-        let mut cols = Vec::new();
-        for h in [1e-5 * u0[c].abs().max(1.0), 0.25e-5 * u0[c].abs().max(1.0)] {
-            let (mut up, mut um) = (u0.clone(), u0.clone());
-            up[c] += h;
-            um[c] -= h;
-            let (fp, sp) = apply(&mut map, &up)?;
-            let (fm, sm) = apply(&mut map, &um)?;
-            if sp != sig0 || sm != sig0 {
-                return None;
-            }
-            cols.push((fp - fm) / (2.0 * h));
-        }
-        if (&cols[1] - &cols[0]).amax() >= 1e-3 * scale {
-            return None;
-        }
-        let rich = (&cols[1] * 16.0 - &cols[0]) / 15.0;
-        worst = worst.max((&rich - j.column(c)).amax() / scale);
-    }
-    Some((worst, scale, sig0.len()))
-}
+#[path = "support/map_fd.rs"]
+mod map_fd;
 
 #[test]
 fn damped_jacobian_matches_finite_differences() {
@@ -425,7 +367,7 @@ fn damped_jacobian_matches_finite_differences() {
                     |_, _| {},
                 )
                 .unwrap();
-                let Some((err, scale, switches)) = jacobian_error(&sys, omega, kind, st) else {
+                let Some((err, scale, switches)) = map_fd::jacobian_error(&sys, omega, kind, st).ok() else {
                     println!(
                         "{omega:>6} {ck_factor:>5} {:>7} skipped (grazing or no return)",
                         if ki == 0 { "Sigma" } else { "Sigma_t" }

@@ -8,11 +8,10 @@
 //! impact appearing or vanishing under the perturbation): such cases are rejected by checking
 //! that the two perturbed iterates see the same sequence of contact switches.
 
-use nalgebra::DVector;
 use proptest::prelude::*;
-use vibroimpact::integrate::{EventKind, State, Time};
+use vibroimpact::integrate::{State, Time};
 use vibroimpact::model::{ModelConfig, ModelKind};
-use vibroimpact::poincare::{PoincareMap, SectionKind};
+use vibroimpact::poincare::SectionKind;
 
 fn cases() -> u32 {
     std::env::var("VI_PROPTEST_CASES")
@@ -21,21 +20,8 @@ fn cases() -> u32 {
         .unwrap_or(24)
 }
 
-/// The switch signature of one map application: (site, kind) of every contact switch.
-type Signature = Vec<(u8, EventKind)>;
-
-/// `P(u)` as coordinates (absolute time in the first slot for Sigma) and its switch signature.
-fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signature)> {
-    let mut st = map.state_from(u, 0)?;
-    let mut sig = Vec::new();
-    map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind)))
-        .ok()?;
-    let mut c = map.coords(&st);
-    if map.kind() == SectionKind::Impact {
-        c[0] = st.time.tau(map.period());
-    }
-    Some((c, sig))
-}
+#[path = "support/map_fd.rs"]
+mod map_fd;
 
 fn check(
     cfg: ModelConfig,
@@ -44,59 +30,11 @@ fn check(
     start: State,
 ) -> Result<(), TestCaseError> {
     let sys = cfg.build().unwrap();
-    let mut map = PoincareMap::new(&sys, omega, kind).unwrap();
-    map.max_periods = 50;
-    let mut st = start;
-    prop_assume!(
-        map.to_section(&mut st).is_ok(),
-        "no impact within 50 periods"
-    );
-    let u = map.coords(&st);
-    let mut s0 = map.state_from(&u, st.time.period).unwrap();
-    let it = map.iterate(&mut s0, 1, true, |_| {});
-    prop_assume!(matches!(it, Ok(Some(_))), "no return to the section");
-    let Ok(Some(j)) = it else { unreachable!() };
-    let j = j.jacobian;
-    let u0 = {
-        let mut u0 = u.clone();
-        if kind == SectionKind::Impact {
-            // Keep the phase in [0, T) and the period index 0 for the perturbed states.
-            u0[0] = st.time.phase;
-        }
-        u0
+    let r = map_fd::jacobian_error(&sys, omega, kind, start);
+    prop_assume!(r.is_ok(), "{:?}", r.err());
+    let Ok((worst, scale, _)) = r else {
+        unreachable!()
     };
-    let a0 = apply(&mut map, &u0);
-    prop_assume!(a0.is_some());
-    let Some((_, sig0)) = a0 else { unreachable!() };
-    let scale = j.amax().max(1.0);
-    let mut worst: f64 = 0.0;
-    for c in 0..u0.len() {
-        // Central differences at h and h/4, combined by Richardson extrapolation (error
-        // O(h^4)); a large gap between the two signals a point too close to non-smoothness.
-        let mut cols = Vec::new();
-        for h in [1e-5 * u0[c].abs().max(1.0), 0.25e-5 * u0[c].abs().max(1.0)] {
-            let (mut up, mut um) = (u0.clone(), u0.clone());
-            up[c] += h;
-            um[c] -= h;
-            let (ap, am) = (apply(&mut map, &up), apply(&mut map, &um));
-            prop_assume!(
-                ap.is_some() && am.is_some(),
-                "a perturbed point leaves the section"
-            );
-            let (Some((fp, sp)), Some((fm, sm))) = (ap, am) else {
-                unreachable!()
-            };
-            prop_assume!(sp == sig0 && sm == sig0, "grazing within the perturbation");
-            cols.push((fp - fm) / (2.0 * h));
-        }
-        let rich = (&cols[1] * 16.0 - &cols[0]) / 15.0;
-        prop_assume!(
-            (&cols[1] - &cols[0]).amax() < 1e-3 * scale,
-            "finite differences not converged"
-        );
-        let err = (&rich - j.column(c)).amax() / scale;
-        worst = worst.max(err);
-    }
     if std::env::var_os("VI_VERBOSE").is_some() {
         eprintln!("{kind:?} omega {omega:.3}: |J| = {scale:.3e}, max relative error {worst:.2e}");
     }
