@@ -32,6 +32,7 @@ fn bench(c: &mut Criterion) {
             keep: KEEP,
             section: SectionKind::Impact,
             follow: false,
+            initial: None,
             shard: None,
             threads: Some(threads),
             out: None,

@@ -215,6 +215,10 @@ enum Command {
         /// Start each value from the previous value's final state (sequential within a shard).
         #[arg(long)]
         follow: bool,
+        /// Start the first value from the state in this JSON file instead of rest (as for
+        /// simulate --initial); with --follow the sweep starts on the orbit of that state.
+        #[arg(long)]
+        initial: Option<String>,
         /// Worker threads (default: one per core); the output does not depend on it.
         #[arg(long, allow_negative_numbers = true)]
         threads: Option<usize>,
@@ -776,6 +780,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             keep,
             section,
             follow,
+            initial,
             threads,
             shard,
             out,
@@ -787,6 +792,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
         } => {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
+            let initial = initial.as_deref().map(read_initial).transpose()?;
             let task = DiagramTask {
                 param,
                 from,
@@ -797,6 +803,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 keep,
                 section,
                 follow,
+                initial,
                 shard,
                 threads,
                 out,

@@ -58,7 +58,36 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
         v
     };
     let missing_dir = p(&dir.join("no-such-dir").join("f.svg"));
+    let short = dir.join("short.json");
+    std::fs::write(&short, r#"{"x": [0.0], "v": [0.0]}"#).expect("write short.json");
+    let (short, no_file) = (p(&short), p(&dir.join("none.json")));
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (
+            diagram(&[
+                "--from",
+                "6",
+                "--to",
+                "7",
+                "--steps",
+                "3",
+                "--initial",
+                &no_file,
+            ]),
+            vec!["--initial", "none.json"],
+        ),
+        (
+            diagram(&[
+                "--from",
+                "6",
+                "--to",
+                "7",
+                "--steps",
+                "3",
+                "--initial",
+                &short,
+            ]),
+            vec!["`initial.x`", "length 10"],
+        ),
         (
             diagram(&["--from", "6", "--to", "7", "--steps", "0"]),
             vec!["`steps`", "1..=1000000"],
@@ -528,4 +557,71 @@ fn trajectory_and_psd_write_svg_and_csv() {
     assert!(std::fs::read_to_string(&csv)
         .expect("csv")
         .starts_with("frequency,psd\n"));
+}
+
+/// `diagram --initial FILE` with the `final` state of a `trajectory --json` run on the stable
+/// period-one orbit at 6.3 (1000 periods from rest, contraction 0.972 per period): the sweep
+/// keeps that orbit's impact velocity from the first iterate on, and the data document records
+/// the state.
+#[test]
+fn diagram_starts_from_an_initial_file() {
+    let dir = temp_dir("initial");
+    let o = run(&s(&[
+        "trajectory",
+        "--omega",
+        "6.3",
+        "--periods",
+        "1",
+        "--transient",
+        "1000",
+        "--json",
+    ]));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let v_orbit = r["curves"][0]["section_velocities"][0].as_f64().expect("v");
+    let state = dir.join("state.json");
+    std::fs::write(&state, r["curves"][0]["final"].to_string()).expect("write state");
+    let sweep = |init: bool| {
+        let mut a = s(&[
+            "diagram",
+            "--from",
+            "6.3",
+            "--to",
+            "6.3",
+            "--steps",
+            "1",
+            "--transient",
+            "0",
+            "--keep",
+            "5",
+            "--quiet",
+            "--json",
+        ]);
+        if init {
+            a.extend(["--initial".into(), p(&state)]);
+        }
+        let o = run(&a);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("diagram json")
+    };
+    let d = sweep(true);
+    for v in d["points"][0]["v"].as_array().expect("v") {
+        let v = v.as_f64().expect("number");
+        assert!((v - v_orbit).abs() < 1e-8 * v_orbit, "{v} vs {v_orbit}");
+    }
+    assert!(d["sweep"]["initial"]["x"].is_array());
+    let rest = sweep(false);
+    assert!(rest["sweep"].get("initial").is_none());
+    let v_rest = rest["points"][0]["v"][0].as_f64().expect("v");
+    assert!((v_rest - v_orbit).abs() > 1.0, "{v_rest} vs {v_orbit}");
 }

@@ -2,8 +2,8 @@
 //! output does not depend on the thread count, the period detector finds the period-one orbit
 //! of the default beam, and the PSD against a sum of sines of known frequencies and powers.
 
-use vibroimpact::model::ModelConfig;
 use vibroimpact::integrate::State;
+use vibroimpact::model::ModelConfig;
 use vibroimpact::orbit::{solve, transient_guess, NewtonSettings};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 use vibroimpact::scene::figures::{
@@ -21,6 +21,7 @@ fn task(from: f64, to: f64, steps: usize) -> DiagramTask {
         keep: 20,
         section: SectionKind::Impact,
         follow: false,
+        initial: None,
         shard: None,
         threads: Some(1),
         out: None,
@@ -123,6 +124,67 @@ fn period_one_orbit_is_detected_at_6_3() {
         p.v[19],
         o.section_velocities[0]
     );
+}
+
+/// `initial`: a one-value diagram started on the stable period-one orbit at 6.3 (the fixed point
+/// Newton finds, given as an `initial` state) keeps that orbit's impact velocity from the first
+/// kept iterate on, with no transient; from rest the same sweep is far from it. With `follow`
+/// the state starts the sequence, and the state is part of the sweep's identity for `merge`. A
+/// state of the wrong length is bad input, not a note.
+#[test]
+fn diagram_from_an_initial_state_keeps_its_orbit() {
+    use vibroimpact::scene::tasks::InitialState;
+    let cfg = ModelConfig::default();
+    let sys = cfg.build().unwrap();
+    let mut map = PoincareMap::new(&sys, 6.3, SectionKind::Impact).unwrap();
+    let g = transient_guess(&mut map, &State::at_rest(&sys), 300).unwrap();
+    let (o, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
+    assert!(o.stable() && o.impacts() == 1);
+    let n = sys.ndof();
+    let init = InitialState {
+        period: Some(o.start.time.period),
+        phase: Some(o.start.time.phase),
+        tau: None,
+        x: o.start.y.as_slice()[..n].to_vec(),
+        v: o.start.y.as_slice()[n..].to_vec(),
+    };
+    let v0 = o.section_velocities[0];
+    let mut t = task(6.3, 6.3, 1);
+    t.transient = 0;
+    t.keep = 10;
+    let rest = run_diagram(&cfg, &t, &|| {}).expect("from rest");
+    assert!(
+        (rest.points[0].v[0] - v0).abs() > 1.0,
+        "rest {:?}",
+        rest.points[0].v
+    );
+    t.initial = Some(init.clone());
+    for follow in [false, true] {
+        t.follow = follow;
+        let d = run_diagram(&cfg, &t, &|| {}).expect("from the orbit");
+        let p = &d.points[0];
+        assert!(
+            p.v.iter().all(|v| (v - v0).abs() < 1e-8),
+            "follow {follow}: {:?} vs Newton {v0}",
+            p.v
+        );
+        assert_eq!(p.period.map(|q| q.iterates), Some(1));
+        assert_eq!(d.sweep.initial.as_ref(), Some(&init));
+        // Read back: the state round-trips, a sweep from rest is another sweep.
+        let back: DiagramDoc = serde_json::from_str(&json(&d)).expect("read back");
+        assert_eq!(back, d);
+        assert!(merge_diagrams(&[("a".into(), back.clone())]).is_ok());
+        let mut other = back;
+        other.sweep.initial = None;
+        assert_ne!(other.sweep, d.sweep);
+    }
+    // Without `initial` the document has no such key (older documents read the same).
+    assert!(!json(&rest).contains("\"initial\""));
+    let mut short = init;
+    short.x.pop();
+    t.initial = Some(short);
+    let e = run_diagram(&cfg, &t, &|| {}).expect_err("wrong length");
+    assert!(e.to_string().contains("initial.x"), "{e}");
 }
 
 #[test]

@@ -13,7 +13,7 @@
 //!   of dimensionless angular frequency (the unit of omega), Parseval-checked.
 
 use super::orbits::StateReport;
-use super::tasks::initial_state_for;
+use super::tasks::{initial_state_for, InitialState};
 use super::SceneError;
 use crate::continuation::{with_param, Param};
 use crate::integrate::{exact::ExactIntegrator, run_until, Integrator, State, Time};
@@ -156,8 +156,9 @@ fn default_keep() -> usize {
 ///
 /// The parameter values are `p_i = from + (to - from) i / (steps - 1)`, `i = 0..steps`
 /// (`p_0 = from` for `steps = 1`). For each, the start state (from rest, or with `follow` the
-/// final state of the previous value of the same shard) is moved onto the section, the map is
-/// applied `transient` times, then `keep` more times, each image kept.
+/// final state of the previous value of the same shard; `initial` replaces rest for the first
+/// value) is moved onto the section, the map is applied `transient` times, then `keep` more
+/// times, each image kept.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DiagramTask {
@@ -187,6 +188,15 @@ pub struct DiagramTask {
     /// instead of from rest (default false).
     #[serde(default)]
     pub follow: bool,
+    /// Start state instead of rest (default `None`: from rest), the form of the `initial` of
+    /// `continue`, `orbit`, `simulate` (the `final` state of a `trajectory` or `simulate` report
+    /// works), read at the forcing frequency of the first value. Without `follow` it is used
+    /// for the first value `p_0` only (the other values start from rest); with `follow` it
+    /// starts the sequence of each shard (the whole sweep: `p_0`), so a sweep can start on a
+    /// chosen branch where the first value has several attractors. Part of the sweep's identity
+    /// (`merge` checks it).
+    #[serde(default)]
+    pub initial: Option<InitialState>,
     /// Compute only this shard, `"K/N"` (default: the whole sweep).
     #[serde(default)]
     pub shard: Option<String>,
@@ -301,6 +311,9 @@ pub struct SweepMeta {
     pub keep: usize,
     /// Follow mode (start from the previous value's state).
     pub follow: bool,
+    /// The start state of the first value, if not rest (absent from documents without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<InitialState>,
     /// FNV-1a 64-bit hash (hex) of the model's canonical JSON ([`model_hash`]).
     pub model_hash: String,
     /// The model.
@@ -518,9 +531,26 @@ pub fn run_diagram(
         None
     };
     let indices: Vec<usize> = (0..t.steps).filter(|&i| shard.holds(i)).collect();
+    // The checked start state of the first value (bad input is an error, not a note).
+    let start = match &t.initial {
+        None => None,
+        Some(init) => {
+            let omega = t.omega.unwrap_or(t.value(0));
+            let built;
+            let sys0 = match &base {
+                Some(s) => s,
+                None => {
+                    built = with_param(cfg, omega, &param, t.value(0))?.0.build()?;
+                    &built
+                }
+            };
+            let st = initial_state_for(cfg, sys0, omega, Some(init))?;
+            Some((st, std::f64::consts::TAU / omega))
+        }
+    };
     let compute = || -> Vec<DiagramPoint> {
         if t.follow {
-            let mut state = None;
+            let mut state = start.clone();
             let mut out = Vec::with_capacity(indices.len());
             for &i in &indices {
                 let (p, s) = sweep_point(cfg, base.as_ref(), t, &param, i, state.take());
@@ -533,7 +563,8 @@ pub fn run_diagram(
             indices
                 .par_iter()
                 .map(|&i| {
-                    let p = sweep_point(cfg, base.as_ref(), t, &param, i, None).0;
+                    let s0 = if i == 0 { start.clone() } else { None };
+                    let p = sweep_point(cfg, base.as_ref(), t, &param, i, s0).0;
                     progress();
                     p
                 })
@@ -575,6 +606,7 @@ pub fn sweep_meta(cfg: &ModelConfig, t: &DiagramTask) -> SweepMeta {
         transient: t.transient,
         keep: t.keep,
         follow: t.follow,
+        initial: t.initial.clone(),
         model_hash: model_hash(cfg),
         model: *cfg,
     }

@@ -182,7 +182,7 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
 }
 
 /// A state to start from: time as `(period, phase)` or as `tau`, and `x`, `v` of every dof.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialState {
     /// Forcing-period index (with `phase`); takes precedence over `tau`.
