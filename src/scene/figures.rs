@@ -867,8 +867,8 @@ pub struct TrajectoryTask {
     /// rest at `follow_from`, integrate `transient` periods at each of `follow_steps` omegas
     /// evenly from `follow_from` to the curve's omega, each from the previous final state (the
     /// forcing phase angle kept). Selects the branch a slow sweep follows where attractors
-    /// coexist (the period-one orbit of the default beam near its fold at 6.7473, which from
-    /// rest falls on the chaotic attractor). Not with `param`.
+    /// coexist (the period-one branch of the default beam in 6.42-6.5112, up to its cyclic
+    /// fold, where from rest the motion falls on a chaotic attractor). Not with `param`.
     #[serde(default)]
     pub follow_from: Option<f64>,
     /// Number of omegas of the ramp, `2..=10000` (default 20).
