@@ -301,30 +301,9 @@ fn case_strategy() -> impl Strategy<Value = Case> {
         )
 }
 
-/// `sum_i |a_i| sum_j |m_ij| |b_j|`.
-fn abs_form(m: &nalgebra::DMatrix<f64>, a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len();
-    (0..n)
-        .map(|i| a[i].abs() * (0..n).map(|j| m[(i, j)].abs() * b[j].abs()).sum::<f64>())
-        .sum()
-}
-
-/// Round-off magnitude of the energy balance of a step from `y0` to `y1` (see `ENERGY_TOL`).
-fn roundoff_magnitude(sys: &System, scale: f64, y0: &[f64], y1: &[f64]) -> f64 {
-    let n = sys.mass.nrows();
-    let c = &sys.contact;
-    let mut ks = sys.stiffness.clone();
-    ks[(c.dof, c.dof)] += c.stiffness;
-    let fabs: Vec<f64> = sys.force.iter().map(|f| f.abs()).collect();
-    let mut m = scale;
-    for y in [y0, y1] {
-        let (x, v) = (&y[..n], &y[n..]);
-        m += abs_form(&ks, x, x) + x.iter().zip(&fabs).map(|(a, b)| a.abs() * b).sum::<f64>();
-        m += abs_form(&sys.mass, v, v);
-        m += c.stiffness * (c.gap1 + c.gap2) * x[c.dof].abs();
-    }
-    m
-}
+#[path = "support/roundoff.rs"]
+mod roundoff;
+use roundoff::roundoff_magnitude;
 
 #[test]
 fn every_newmark_step_satisfies_the_discrete_energy_balance() {
