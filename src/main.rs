@@ -11,7 +11,9 @@ use vibroimpact::scene::figures::{
     run_trajectory, DiagramDoc, DiagramTask, PlotKind, PsdTask, TrajectoryTask,
 };
 use vibroimpact::scene::manifolds::{run_basin, run_manifold, BasinTask, ManifoldTask};
-use vibroimpact::scene::orbits::{run_continue, run_orbit, ContinueTask, OrbitTask};
+use vibroimpact::scene::orbits::{
+    run_continue, run_lyapunov, run_orbit, ContinueTask, LyapunovTask, OrbitTask,
+};
 use vibroimpact::scene::tasks::{
     run_export, run_modes, run_simulate, InitialState, ModesReport, SimulateReport,
 };
@@ -126,6 +128,30 @@ enum Command {
         /// Also report the mirror orbit (built by symmetry).
         #[arg(long)]
         mirror: bool,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Largest Lyapunov exponent of the Poincaré map: > 0 on a chaotic attractor (the paper's
+    /// chaos at 6.515), ln|mu_max| per iterate on a stable periodic orbit.
+    Lyapunov {
+        /// Forcing frequency omega (> 0).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: f64,
+        /// Section: time (Sigma_t, per forcing period) or impact (Sigma, per impact).
+        #[arg(long, value_enum, default_value_t = SectionKind::Stroboscopic)]
+        section: SectionKind,
+        /// Map iterates before the tangent vector starts.
+        #[arg(long, default_value_t = 300)]
+        transient: usize,
+        /// Map iterates averaged (>= 2).
+        #[arg(long, default_value_t = 2000)]
+        iterates: usize,
+        /// Start from this state (as for simulate --initial; the "state" of `orbit --json` works).
+        #[arg(long)]
+        initial: Option<String>,
         #[command(flatten)]
         model: ModelArgs,
         /// Print one JSON document.
@@ -608,6 +634,27 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             };
             orbit(&cfg, &task, json, || Ok(()))
         }
+        Command::Lyapunov {
+            omega,
+            section,
+            transient,
+            iterates,
+            initial,
+            model,
+            json,
+        } => {
+            let mut cfg = ModelConfig::default();
+            model.apply(&mut cfg)?;
+            let initial = initial.as_deref().map(read_initial).transpose()?;
+            let task = LyapunovTask {
+                omega,
+                section,
+                transient,
+                iterates,
+                initial,
+            };
+            lyapunov(&cfg, &task, json, || Ok(()))
+        }
         Command::Continue {
             param,
             from,
@@ -916,6 +963,7 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
                 }
                 Task::Simulate(t) => simulate(&sc.model, t, json, heading),
                 Task::Orbit(t) => orbit(&sc.model, t, json, heading),
+                Task::Lyapunov(t) => lyapunov(&sc.model, t, json, heading),
                 Task::Continue(t) => continuation(&sc.model, t, json, heading),
                 Task::Wear(t) => wear(&sc.model, t, json, heading),
                 Task::Calibrate(t) => calibrate(&sc.model, t, json, false, heading),
@@ -949,7 +997,7 @@ fn override_outputs(
     let (t_svg, t_csv, t_out): (Slot, Slot, Slot) = match task {
         Task::Modes(_) => (None, None, None),
         Task::Simulate(t) => (None, Some(&mut t.csv), None),
-        Task::Orbit(_) => (None, None, None),
+        Task::Orbit(_) | Task::Lyapunov(_) => (None, None, None),
         Task::Continue(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
         Task::Diagram(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
         Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
@@ -1258,6 +1306,33 @@ fn simulate(
     }
     heading()?;
     print_simulate(&r, json)
+}
+
+fn lyapunov(
+    cfg: &ModelConfig,
+    task: &LyapunovTask,
+    json: bool,
+    heading: impl FnOnce() -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let r = run_lyapunov(cfg, task)?;
+    heading()?;
+    if json {
+        say!("{}", serde_json::to_string_pretty(&r)?)?;
+        return Ok(());
+    }
+    let per = match r.section {
+        SectionKind::Stroboscopic => "forcing period",
+        SectionKind::Impact => "impact on Sigma",
+    };
+    say!(
+        "omega = {}: largest Lyapunov exponent {:.6} per {per} over {} iterates (first half {:.6}): {}",
+        r.omega,
+        r.estimate.exponent,
+        r.estimate.iterates,
+        r.estimate.first_half,
+        if r.estimate.exponent > 0.0 { "chaotic" } else { "not chaotic (an attracting orbit or torus)" }
+    )?;
+    Ok(())
 }
 
 fn orbit(

@@ -53,3 +53,32 @@ fn motion_at_6_515_is_chaotic() {
     assert!(l.exponent > 0.05, "{}", l.exponent);
     assert!((l.exponent - l.first_half).abs() < 0.5 * l.exponent);
 }
+
+/// The `lyapunov` command: the same estimate as the library on Sigma_t at 6.3, as JSON; bad
+/// input (`--iterates 1`, `--omega 0`) exits 2 naming the option, with nothing on stdout.
+#[test]
+fn lyapunov_command() {
+    let bin = env!("CARGO_BIN_EXE_vibroimpact");
+    let o = std::process::Command::new(bin)
+        .args(["lyapunov", "--omega", "6.3", "--iterates", "400", "--transient", "600", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cli = v["estimate"]["exponent"].as_f64().unwrap();
+    let sys = ModelConfig::default().build().unwrap();
+    let mut map = PoincareMap::new(&sys, 6.3, SectionKind::Stroboscopic).unwrap();
+    let mut st = State::at_rest(&sys);
+    map.to_section(&mut st).unwrap();
+    let lib = largest_lyapunov(&mut map, &st, 600, 400).unwrap().exponent;
+    assert_eq!(cli, lib, "CLI and library differ");
+    for (args, key) in [
+        (&["lyapunov", "--omega", "6.3", "--iterates", "1"][..], "`iterates`"),
+        (&["lyapunov", "--omega", "0"][..], "`omega`"),
+    ] {
+        let o = std::process::Command::new(bin).args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(key) && o.stdout.is_empty(), "{args:?}: {err}");
+    }
+}

@@ -31,6 +31,8 @@ pub enum Task {
     Orbit(super::orbits::OrbitTask),
     /// A branch of periodic orbits in a parameter, with its bifurcations.
     Continue(super::orbits::ContinueTask),
+    /// The largest Lyapunov exponent of a Poincaré map (chaos as a number).
+    Lyapunov(super::orbits::LyapunovTask),
     /// Wear-driven gap evolution and lifetime along a stable orbit.
     Wear(super::wear::WearTask),
     /// The calibration study of the unprinted beam configuration.
@@ -57,6 +59,7 @@ impl Task {
             Task::Modes(_) => Ok(()),
             Task::Simulate(s) => s.validate(),
             Task::Orbit(o) => o.validate(),
+            Task::Lyapunov(l) => l.validate(),
             Task::Continue(c) => c.validate(),
             Task::Wear(w) => w.validate(),
             Task::Calibrate(_) => Ok(()),
