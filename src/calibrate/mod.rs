@@ -56,6 +56,18 @@ pub struct Candidate {
     pub contact_damping: bool,
 }
 
+impl Candidate {
+    /// `base` with this candidate's contact node, contact dashpot, force position and omega0.
+    pub fn model(&self, base: &ModelConfig) -> ModelConfig {
+        let mut cfg = *base;
+        cfg.contact.node = self.contact_node;
+        cfg.contact.damping = self.contact_damping;
+        cfg.force.place_at(self.force_position_m);
+        cfg.beam.omega0 = self.omega0;
+        cfg
+    }
+}
+
 /// The fingerprint of one candidate.
 #[derive(Debug, Clone, Serialize)]
 pub struct Fingerprint {
@@ -118,11 +130,7 @@ fn distance(f: &Fingerprint) -> f64 {
 /// Evaluate one candidate: the period-one orbit at 6.505, and the period-one branch continued
 /// on Sigma_t by pseudo-arclength from `scan.0` to `scan.1` (dimensionless omega).
 pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerprint {
-    let mut cfg = *base;
-    cfg.contact.node = c.contact_node;
-    cfg.contact.damping = c.contact_damping;
-    cfg.force.place_at(c.force_position_m);
-    cfg.beam.omega0 = c.omega0;
+    let cfg = c.model(base);
     let mut f = Fingerprint {
         candidate: c,
         omega0_rad_s: f64::NAN,

@@ -178,11 +178,7 @@ pub fn run_calibrate(
 /// of 400 instead [7.32, 7.375]); a value counts as periodic if either sweep finds it periodic
 /// (the followed sweep's periodicity first).
 fn sweep(base: &ModelConfig, c: Candidate) -> Result<Vec<SweepValue>, crate::Error> {
-    let mut cfg = *base;
-    cfg.contact.node = c.contact_node;
-    cfg.contact.damping = c.contact_damping;
-    cfg.force.place_at(c.force_position_m);
-    cfg.beam.omega0 = c.omega0;
+    let cfg = c.model(base);
     let run = |follow: bool| -> Result<Vec<SweepValue>, crate::Error> {
         // Through serde, so that the task's other fields take their documented defaults.
         let t: DiagramTask = serde_json::from_value(serde_json::json!({
