@@ -26,6 +26,8 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod continuation;
 pub mod integrate;
 pub mod manifold;
@@ -34,6 +36,8 @@ pub mod orbit;
 pub mod plot;
 pub mod poincare;
 pub mod scene;
+pub mod spectrum;
+pub mod sweep;
 pub mod wear;
 
 /// The crate's error: one variant per module, joined with `#[from]`.

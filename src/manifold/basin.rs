@@ -169,3 +169,34 @@ pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) ->
         ..proto
     }
 }
+
+/// Scaled distance of `q` to a curve and (on Sigma) its translates by multiples of T.
+pub fn distance_to_stable(
+    q: &DVector<f64>,
+    curve: &[DVector<f64>],
+    scale: &[f64],
+    section: SectionKind,
+    tp: f64,
+) -> f64 {
+    if section != SectionKind::Impact {
+        return super::distance_to_polyline(q, curve, scale);
+    }
+    let (lo, hi) = curve
+        .iter()
+        .filter(|c| c[0].is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
+            (m.0.min(c[0]), m.1.max(c[0]))
+        });
+    if !lo.is_finite() {
+        return f64::INFINITY;
+    }
+    let m0 = ((q[0] - hi) / tp).floor() as i64;
+    let m1 = ((q[0] - lo) / tp).ceil() as i64;
+    (m0..=m1)
+        .map(|m| {
+            let mut qq = q.clone();
+            qq[0] -= m as f64 * tp;
+            super::distance_to_polyline(&qq, curve, scale)
+        })
+        .fold(f64::INFINITY, f64::min)
+}

@@ -6,7 +6,8 @@ use crate::calibrate::windows::{second_stage, SecondStage, SweepValue};
 use crate::calibrate::{candidates, study, Candidate, Fingerprint, Omega0};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
-use super::figures::{run_diagram, DiagramTask};
+use super::diagram::{run_diagram, DiagramTask};
+use super::report::{line, Outputs, Report, Run};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -63,11 +64,7 @@ impl CalibrateTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: String| SceneError::InvalidValue {
-            key: key.into(),
-            value: v,
-            allowed,
-        };
+        let bad = |key: &str, v: String, allowed: String| SceneError::invalid(key, v, allowed);
         if let Some(n) = self.contact_nodes.iter().find(|n| **n > cfg.beam.elements) {
             return Err(bad(
                 "contact_nodes",
@@ -260,4 +257,132 @@ fn figure(r: &[Fingerprint]) -> Figure {
         ylabel: "omega_12".into(),
         series,
     }
+}
+
+fn text(r: &CalibrateReport) -> String {
+    let mut out = String::new();
+    line!(out, "{} candidates in {:.1} s; paper: v(6.505) ~ 42, 1 -> 2 impacts at 6.508, cyclic fold at 6.5131, chaos at 6.515 (lambda > 0)", r.candidates, r.seconds);
+    line!(
+        out,
+        "{:>4} {:>6} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8} {:>8}",
+        "node",
+        "x_F(m)",
+        "omega0",
+        "c_damp",
+        "v(6.505)",
+        "omega_12",
+        "omega_loss",
+        "kind",
+        "lambda",
+        "distance"
+    );
+    for f in &r.ranking {
+        let o =
+            |x: Option<f64>, d: usize| x.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "-".into());
+        let kind = f
+            .loss_kind
+            .map(|k| {
+                serde_json::to_value(k)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default()
+            })
+            .unwrap_or_else(|| "-".into());
+        line!(
+        out,
+            "{:>4} {:>6.3} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8} {:>8.2}",
+            f.candidate.contact_node,
+            f.candidate.force_position_m,
+            format!("{:.3} rad/s", f.omega0_rad_s),
+            if f.candidate.contact_damping {
+                "on"
+            } else {
+                "off"
+            },
+            o(f.v_6505, 2),
+            o(f.omega_12, 5),
+            o(f.omega_loss, 5),
+            kind,
+            o(f.lyapunov_6515, 3),
+            f.distance
+        );
+    }
+    if !r.second.is_empty() {
+        line!(out, "second stage (follow sweep of [5.75, 8.2]; paper windows [6.68, 6.84], [7.258, 7.342], [7.65, 7.95]; period 3 at 7.3; period 7 with 8 impacts, Neimark-Sacker 7.72125):");
+        for (c, s) in &r.second {
+            let m = |k: crate::calibrate::windows::Mark| {
+                serde_json::to_value(k)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default()
+            };
+            let wins: Vec<String> = s
+                .matches
+                .iter()
+                .map(|w| match &w.ours {
+                    Some(o) => format!(
+                        "[{:.3}, {:.3}] J={:.2} {}",
+                        o.from,
+                        o.to,
+                        w.jaccard,
+                        m(w.mark)
+                    ),
+                    None => format!("none {}", m(w.mark)),
+                })
+                .collect();
+            line!(
+        out,
+                "  node {} x_F {:.3} m, {}, damping {}: windows {}; at 7.3 {:?} {}; period 7 {:?} {} (lower edge {:?})",
+                c.contact_node,
+                c.force_position_m,
+                match c.omega0 {
+                    crate::model::Omega0::FeFundamental => "omega0 FE",
+                    crate::model::Omega0::EquivalentSdof => "omega0 sqrt(k1/m)",
+                    crate::model::Omega0::RadPerS(_) => "omega0 given",
+                },
+                if c.contact_damping { "on" } else { "off" },
+                wins.join(" | "),
+                s.at_7_3,
+                m(s.period_three),
+                s.period_seven_at,
+                m(s.period_seven),
+                s.period_seven_lower_edge
+            );
+        }
+    }
+    out
+}
+
+impl Report for CalibrateReport {
+    fn text(&self) -> String {
+        text(self)
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        serde_json::to_string(self)
+    }
+}
+
+/// Run the calibration study with progress lines on a terminal's stderr (unless `quiet`) and
+/// prepare its figure.
+///
+/// # Errors
+/// As [`run_calibrate`].
+pub fn prepare(cfg: &ModelConfig, task: &CalibrateTask, quiet: bool) -> Result<Run, crate::Error> {
+    use std::io::IsTerminal;
+    let show = !quiet && std::io::stderr().is_terminal();
+    let progress = move |k: usize, n: usize| {
+        if show {
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!("\rcalibrate: {k}/{n} candidates"),
+            );
+        }
+    };
+    let r = run_calibrate(cfg, task, &progress)?;
+    if show {
+        let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("\n"));
+    }
+    let mut out = Outputs::default();
+    out.add(task.svg.as_ref(), r.svg.as_ref());
+    Ok(Run::new(r, out))
 }

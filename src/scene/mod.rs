@@ -1,18 +1,34 @@
 //! Scenes: a JSON file holding a model (the same keys as [`ModelConfig`]) and a task.
 //! The schema is documented in `docs/scenes.md`; `--set KEY=VALUE` overrides use the same keys.
 
+pub mod basin;
 pub mod calibrate;
-pub mod figures;
-pub mod manifolds;
-pub mod orbits;
-pub mod tasks;
+mod checks;
+pub mod continuation;
+pub mod diagram;
+mod error_ctor;
+pub mod export;
+pub mod initial;
+pub mod lyapunov;
+pub mod manifold;
+pub mod merge;
+pub mod modes;
+pub mod orbit;
+pub mod psd;
+pub mod report;
+pub mod simulate;
+pub mod task;
+pub mod trajectory;
 pub mod wear;
 
 use crate::model::{ModelConfig, ModelError};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-pub use tasks::{IntegratorKind, ModesTask, SimulateTask, Task};
+pub use modes::ModesTask;
+pub use report::{Outputs, Report, Run};
+pub use simulate::{IntegratorKind, SimulateTask};
+pub use task::{run, RunOptions, Task};
 
 /// Errors of scene parsing and option handling.
 #[derive(Debug, thiserror::Error)]

@@ -1,8 +1,8 @@
 //! The `wear` task: work-rates on a periodic orbit, the wear-driven gap evolution (eq. 13) and
 //! the incremental against the linear lifetime (paper Sections 5 and 6.2, Figs. 13-16).
 
-use super::orbits::StateReport;
-use super::tasks::{initial_state_for, InitialState};
+use super::initial::{initial_state_for, InitialState, StateReport};
+use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
 use crate::integrate::{run_until, State};
 use crate::model::ModelConfig;
@@ -72,11 +72,7 @@ impl WearTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue {
-            key: key.into(),
-            value: v,
-            allowed: allowed.into(),
-        };
+        let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -144,11 +140,11 @@ pub struct WearReport {
 pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Error> {
     t.validate()?;
     if t.to_gap <= cfg.contact.gap1 {
-        return Err(SceneError::InvalidValue {
-            key: "to_gap".into(),
-            value: t.to_gap.to_string(),
-            allowed: format!("a gap above contact.gap1 = {}", cfg.contact.gap1),
-        }
+        return Err(SceneError::invalid(
+            "to_gap",
+            t.to_gap,
+            format!("a gap above contact.gap1 = {}", cfg.contact.gap1),
+        )
         .into());
     }
     let sys = cfg.build()?;
@@ -173,10 +169,12 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         stop_unstable: !t.follow_unstable,
         newton,
     };
-    let path = wear_evolution(cfg, &o.start, &settings).map_err(|e| SceneError::InvalidValue {
-        key: "omega".into(),
-        value: t.omega.to_string(),
-        allowed: format!("a frequency with a periodic orbit to follow ({e})"),
+    let path = wear_evolution(cfg, &o.start, &settings).map_err(|e| {
+        SceneError::invalid(
+            "omega",
+            t.omega,
+            format!("a frequency with a periodic orbit to follow ({e})"),
+        )
     })?;
     let lifetimes = t.targets.iter().map(|&x| lifetime(&path, x)).collect();
     let phase_orbits = t
@@ -345,4 +343,86 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
         ));
     }
     out
+}
+
+/// The `wear` report with the forcing frequency it was asked for (the text names it).
+struct WearRun {
+    r: WearReport,
+    omega: f64,
+}
+
+impl Report for WearRun {
+    fn text(&self) -> String {
+        let r = &self.r;
+        let task = self;
+        let mut out = String::new();
+    line!(
+        out,
+        "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
+        task.omega,
+        r.start_velocities.0,
+        r.start_velocities.1
+    );
+    line!(
+        out,
+        "start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}",
+        r.start_work_rates.0,
+        r.start_work_rates.1
+    );
+    line!(
+        out,
+        "{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}",
+        "x1",
+        "x2",
+        "x2/x1",
+        "<w>_1",
+        "<w>_2",
+        "T",
+        "stable"
+    );
+    let n = r.path.steps.len();
+    let every = (n / 20).max(1);
+    for (i, p) in r.path.steps.iter().enumerate() {
+        if i % every == 0 || i + 1 == n {
+            line!(
+        out,
+                "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
+                p.x1,
+                p.x2,
+                p.ratio,
+                p.w1,
+                p.w2,
+                p.t,
+                p.stable
+            );
+        }
+    }
+    if let Some(s) = &r.path.stopped {
+        line!(out, "stopped: {s}");
+    }
+    for l in &r.lifetimes {
+        match (l.incremental, l.ratio) {
+            (Some(t), Some(q)) => line!(out, "to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q),
+            _ => line!(out, "to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear),
+        }
+    }
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        serde_json::to_string(&self.r)
+    }
+}
+
+/// Run the `wear` task and prepare its figures and CSV.
+///
+/// # Errors
+/// As [`run_wear`].
+pub fn prepare(cfg: &ModelConfig, t: &WearTask) -> Result<Run, crate::Error> {
+    let r = run_wear(cfg, t)?;
+    let mut out = Outputs::default();
+    for (path, text) in &r.figures {
+        out.add(Some(path), Some(text));
+    }
+    out.add(t.csv.as_ref(), r.csv.as_ref());
+    Ok(Run::new(WearRun { r, omega: t.omega }, out))
 }

@@ -1,12 +1,13 @@
-//! The `orbit` and `continue` tasks: periodic orbits, their multipliers, and branches with their
-//! bifurcations (paper Sections 3.2, 4 and 6.1).
+//! `continue`: a branch of periodic orbits continued in a parameter (sequential or
+//! pseudo-arclength), with its bifurcations, work-rates, CSV and figure (`vibroimpact continue`).
 
-use super::tasks::{initial_state_for, InitialState};
+use super::checks::{check_k, check_positive as check_omega};
+use super::initial::{initial_state_for, InitialState};
+use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
 use crate::continuation::{continue_branch, Branch, ContinuationSettings, Param};
-use crate::integrate::State;
 use crate::model::ModelConfig;
-use crate::orbit::{mirror_start, solve, transient_guess, NewtonSettings, Orbit, ShootInfo};
+use crate::orbit::{solve, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
 use crate::poincare::{PoincareMap, SectionKind};
 use serde::{Deserialize, Serialize};
@@ -19,255 +20,6 @@ fn default_transient() -> usize {
 }
 fn default_true() -> bool {
     true
-}
-
-fn check_omega(key: &str, w: f64) -> Result<(), SceneError> {
-    if w.is_finite() && w > 0.0 {
-        Ok(())
-    } else {
-        Err(SceneError::InvalidValue {
-            key: key.into(),
-            value: w.to_string(),
-            allowed: "a finite number > 0".into(),
-        })
-    }
-}
-
-fn check_k(k: usize) -> Result<(), SceneError> {
-    if (1..=1000).contains(&k) {
-        Ok(())
-    } else {
-        Err(SceneError::InvalidValue {
-            key: "period".into(),
-            value: k.to_string(),
-            allowed: "an integer in 1..=1000".into(),
-        })
-    }
-}
-
-/// `orbit`: a periodic orbit by Newton from a transient (or a given state).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OrbitTask {
-    /// Forcing frequency omega (> 0).
-    pub omega: f64,
-    /// Section: `impact` (Sigma, default) or `time` (Sigma_t).
-    #[serde(default)]
-    pub section: SectionKind,
-    /// Map iterates `k` of the fixed point: impacts on Sigma per orbit, or forcing periods on
-    /// Sigma_t (default 1).
-    #[serde(default = "default_k")]
-    pub period: usize,
-    /// Map iterates from the start state before Newton (default 300).
-    #[serde(default = "default_transient")]
-    pub transient: usize,
-    /// Start state (default: from rest).
-    #[serde(default)]
-    pub initial: Option<InitialState>,
-    /// Also report the mirror orbit (x -> -x, tau -> tau + T/2), built by symmetry (default false).
-    #[serde(default)]
-    pub mirror: bool,
-}
-
-impl OrbitTask {
-    /// Check the task's values.
-    ///
-    /// # Errors
-    /// [`SceneError::InvalidValue`] naming the field.
-    pub fn validate(&self) -> Result<(), SceneError> {
-        check_omega("omega", self.omega)?;
-        check_k(self.period)
-    }
-}
-
-/// A state in a report: time and the dof vectors.
-#[derive(Debug, Clone, Serialize)]
-pub struct StateReport {
-    /// Dimensionless time.
-    pub tau: f64,
-    /// Forcing-period index.
-    pub period: u64,
-    /// Phase in the period.
-    pub phase: f64,
-    /// Displacements.
-    pub x: Vec<f64>,
-    /// Velocities.
-    pub v: Vec<f64>,
-}
-
-impl StateReport {
-    /// From a state of a model with `n` dofs and period `tp`.
-    pub fn of(s: &State, tp: f64) -> StateReport {
-        let n = s.y.len() / 2;
-        StateReport {
-            tau: s.time.tau(tp),
-            period: s.time.period,
-            phase: s.time.phase,
-            x: s.y.rows(0, n).iter().copied().collect(),
-            v: s.y.rows(n, n).iter().copied().collect(),
-        }
-    }
-}
-
-/// Report of the `orbit` task (`vibroimpact orbit --json`).
-#[derive(Debug, Clone, Serialize)]
-pub struct OrbitReport {
-    /// True when Newton converged (otherwise the command fails with the error).
-    pub converged: bool,
-    /// Forcing frequency.
-    pub omega: f64,
-    /// Section used.
-    pub section: SectionKind,
-    /// Forcing periods `n` the orbit spans.
-    pub period: u64,
-    /// Map iterates `k`.
-    pub k: usize,
-    /// Impacts on Sigma (site 1) per orbit period.
-    pub impacts_per_period: usize,
-    /// Impact velocities on Sigma along the orbit.
-    pub section_velocities: Vec<f64>,
-    /// Impact velocities on site 2 along the orbit.
-    pub site2_velocities: Vec<f64>,
-    /// The fixed point as a state.
-    pub state: StateReport,
-    /// Floquet multipliers `[re, im]` by decreasing modulus.
-    pub multipliers: Vec<[f64; 2]>,
-    /// Largest multiplier modulus.
-    pub spectral_radius: f64,
-    /// All multipliers inside the unit circle.
-    pub stable: bool,
-    /// The orbit is its own mirror image.
-    pub symmetric: bool,
-    /// Final Newton residual `|F|_inf`.
-    pub residual: f64,
-    /// Newton iterations.
-    pub iterations: usize,
-    /// The mirror orbit's impact velocities on Sigma (when asked and the orbit is asymmetric).
-    pub mirror_section_velocities: Option<Vec<f64>>,
-}
-
-fn orbit_report(o: &Orbit, info: ShootInfo, omega: f64, tp: f64) -> OrbitReport {
-    OrbitReport {
-        converged: true,
-        omega,
-        section: o.section,
-        period: o.periods,
-        k: o.k,
-        impacts_per_period: o.impacts(),
-        section_velocities: o.section_velocities.clone(),
-        site2_velocities: o.site2_velocities.clone(),
-        state: StateReport::of(&o.start, tp),
-        multipliers: o.multipliers.iter().map(|m| [m.re, m.im]).collect(),
-        spectral_radius: o.spectral_radius(),
-        stable: o.stable(),
-        symmetric: o.symmetric,
-        residual: info.residual,
-        iterations: info.iterations,
-        mirror_section_velocities: None,
-    }
-}
-
-/// Run the `orbit` task.
-///
-/// # Errors
-/// Bad input ([`SceneError`]) or a failed solve ([`crate::Error::Orbit`]).
-pub fn run_orbit(cfg: &ModelConfig, t: &OrbitTask) -> Result<OrbitReport, crate::Error> {
-    t.validate()?;
-    let sys = cfg.build()?;
-    let mut map = PoincareMap::new(&sys, t.omega, t.section)?;
-    let start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
-    let guess = transient_guess(&mut map, &start, t.transient)?;
-    let (o, info) = solve(&mut map, &guess, t.period, &NewtonSettings::default())?;
-    let mut r = orbit_report(&o, info, t.omega, map.period());
-    if t.mirror && !o.symmetric {
-        let m = mirror_start(&mut map, &o)?;
-        let (om, _) = solve(&mut map, &m, o.k, &NewtonSettings::default())?;
-        r.mirror_section_velocities = Some(om.section_velocities);
-    }
-    Ok(r)
-}
-
-fn default_lyapunov_section() -> SectionKind {
-    SectionKind::Stroboscopic
-}
-fn default_lyapunov_transient() -> usize {
-    300
-}
-fn default_lyapunov_iterates() -> usize {
-    2000
-}
-
-/// `lyapunov`: the largest Lyapunov exponent of the Poincaré map
-/// ([`crate::poincare::largest_lyapunov`]): positive on a chaotic attractor (the paper's
-/// "chaos at 6.515", Section 6.1), `ln |mu_max|` per iterate on a stable periodic orbit.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LyapunovTask {
-    /// Forcing frequency omega, > 0.
-    pub omega: f64,
-    /// Section (default `time`, Sigma_t: the exponent is per forcing period).
-    #[serde(default = "default_lyapunov_section")]
-    pub section: SectionKind,
-    /// Map iterates before the tangent vector is started (default 300), `0..=10000000`.
-    #[serde(default = "default_lyapunov_transient")]
-    pub transient: usize,
-    /// Map iterates averaged (default 2000), `2..=10000000`.
-    #[serde(default = "default_lyapunov_iterates")]
-    pub iterates: usize,
-    /// Start state (default: from rest; give a state on a branch to measure its attractor).
-    #[serde(default)]
-    pub initial: Option<InitialState>,
-}
-
-impl LyapunovTask {
-    /// Check the task's values.
-    ///
-    /// # Errors
-    /// [`SceneError::InvalidValue`] naming the field.
-    pub fn validate(&self) -> Result<(), SceneError> {
-        check_omega("omega", self.omega)?;
-        let bad = |key: &str, v: usize, allowed: &str| SceneError::InvalidValue {
-            key: key.into(),
-            value: v.to_string(),
-            allowed: allowed.into(),
-        };
-        if self.transient > 10_000_000 {
-            return Err(bad("transient", self.transient, "an integer in 0..=10000000"));
-        }
-        if !(2..=10_000_000).contains(&self.iterates) {
-            return Err(bad("iterates", self.iterates, "an integer in 2..=10000000"));
-        }
-        Ok(())
-    }
-}
-
-/// Report of the `lyapunov` task.
-#[derive(Debug, Clone, Serialize)]
-pub struct LyapunovReport {
-    /// Forcing frequency.
-    pub omega: f64,
-    /// Section used.
-    pub section: SectionKind,
-    /// The estimate (exponent per map iterate, its first half, iterates).
-    pub estimate: crate::poincare::LyapunovEstimate,
-}
-
-/// Run the `lyapunov` task.
-///
-/// # Errors
-/// Bad input ([`SceneError`]) or a failed map iterate (for example no impact on Sigma).
-pub fn run_lyapunov(cfg: &ModelConfig, t: &LyapunovTask) -> Result<LyapunovReport, crate::Error> {
-    t.validate()?;
-    let sys = cfg.build()?;
-    let mut map = PoincareMap::new(&sys, t.omega, t.section)?;
-    let mut start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
-    map.to_section(&mut start)?;
-    let estimate = crate::poincare::largest_lyapunov(&mut map, &start, t.transient, t.iterates)?;
-    Ok(LyapunovReport {
-        omega: t.omega,
-        section: t.section,
-        estimate,
-    })
 }
 
 /// `continue`: a branch of periodic orbits in a parameter.
@@ -325,11 +77,7 @@ impl ContinueTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue {
-            key: key.into(),
-            value: v,
-            allowed: allowed.into(),
-        };
+        let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
         if !self.from.is_finite() {
             return Err(bad("from", self.from.to_string(), "a finite number"));
         }
@@ -427,10 +175,12 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     s.k = t.period;
     s.arclength = t.arclength;
     s.locate = t.locate;
-    let branch = continue_branch(cfg, omega, &guess, &s).map_err(|e| SceneError::InvalidValue {
-        key: "from".into(),
-        value: t.from.to_string(),
-        allowed: format!("a parameter value with a periodic orbit ({e})"),
+    let branch = continue_branch(cfg, omega, &guess, &s).map_err(|e| {
+        SceneError::invalid(
+            "from",
+            t.from,
+            format!("a parameter value with a periodic orbit ({e})"),
+        )
     })?;
     let svg = match &t.svg {
         Some(_) => Some(
@@ -450,11 +200,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
                 crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
             let sys = c.build()?;
             let mut map = PoincareMap::new(&sys, w, t.section)?;
-            let start = p.start.clone().ok_or_else(|| SceneError::InvalidValue {
-                key: "work_rate".into(),
-                value: p.param.to_string(),
-                allowed: "a branch point with its orbit".into(),
-            })?;
+            let start = p.start.clone().ok_or_else(|| SceneError::invalid("work_rate", p.param, "a branch point with its orbit"))?;
             let mut st = start.clone();
             let until = if st.time.phase == 0.0 {
                 crate::integrate::Time::period_start(st.time.period + p.kn.1)
@@ -577,4 +323,63 @@ pub fn branch_figure(b: &Branch, section: SectionKind) -> Figure {
         "v (impact velocity at x = +x1)",
         series,
     )
+}
+
+/// The `continue` report with the range it was asked for (the text names it).
+struct ContinueRun {
+    r: ContinueReport,
+    from: f64,
+    to: f64,
+}
+
+impl Report for ContinueRun {
+    fn text(&self) -> String {
+        let (r, task) = (&self.r, self);
+        let mut out = String::new();
+    let b = &r.branch;
+    line!(
+        out,
+        "{} points in {} = [{}, {}]",
+        b.points.len(),
+        b.param_name,
+        task.from,
+        task.to
+    );
+    if let Some(s) = &b.stopped {
+        line!(out, "branch ended: {s}");
+    }
+    for bf in &b.bifurcations {
+        let rho = crate::continuation::spectral_radius(&bf.multipliers);
+        let extra = match (bf.angle, bf.impacts) {
+            (Some(a), _) => format!(", angle {a:.6} rad"),
+            (_, Some((a, c))) => format!(", impacts {a} -> {c}"),
+            _ => String::new(),
+        };
+        line!(
+        out,
+            "{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})",
+            serde_json::to_value(bf.kind).unwrap_or_default().as_str().unwrap_or(""),
+            b.param_name,
+            bf.param,
+            rho,
+            extra
+        );
+    }
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        serde_json::to_string(&self.r)
+    }
+}
+
+/// Run the `continue` task and prepare its figure and CSV.
+///
+/// # Errors
+/// As [`run_continue`].
+pub fn prepare(cfg: &ModelConfig, t: &ContinueTask) -> Result<Run, crate::Error> {
+    let r = run_continue(cfg, t)?;
+    let mut out = Outputs::default();
+    out.add(t.svg.as_ref(), r.svg.as_ref());
+    out.add(t.csv.as_ref(), r.csv.as_ref());
+    Ok(Run::new(ContinueRun { r, from: t.from, to: t.to }, out))
 }

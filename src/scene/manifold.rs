@@ -1,11 +1,12 @@
-//! The `manifold` and `basin` tasks (paper Section 6.2.3, Figs. 19-20): half-manifolds of a
-//! saddle with their homoclinic intersections, and brute-force basins of attraction.
+//! `manifold`: the stable and unstable half-manifolds of a period-one saddle and their
+//! homoclinic intersections (paper Section 6.2.3, Figs. 19-20); the saddle search and the
+//! scaled coordinates it sets up are shared with `basin`.
 
+use super::report::{line, report, Outputs, Run};
 use super::SceneError;
-use crate::manifold::basin::{self, Basin, BasinSettings};
 use crate::manifold::fixed::{self, FixedPoints, SaddleSearch};
 use crate::manifold::{
-    crossings, distance_to_polyline, grow, Crossing, ForwardMap, HalfManifold, InverseMap,
+    crossings, grow, Crossing, ForwardMap, HalfManifold, InverseMap,
     Resolution, Stability,
 };
 use crate::model::{ModelConfig, ModelKind};
@@ -15,28 +16,18 @@ use crate::poincare::{reduced_indices, PoincareMap, SectionKind};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-fn default_transient() -> usize {
+pub(crate) fn default_transient() -> usize {
     300
 }
-fn default_length() -> f64 {
+pub(crate) fn default_length() -> f64 {
     10.0
 }
-fn default_grid() -> usize {
-    100
-}
-fn default_max_iter() -> usize {
-    3000
+
+pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
+    SceneError::invalid(key, value, allowed)
 }
 
-fn invalid(key: &str, value: impl ToString, allowed: &str) -> SceneError {
-    SceneError::InvalidValue {
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
-
-fn check_common(
+pub(crate) fn check_common(
     omega: f64,
     continue_from: Option<f64>,
     transient: usize,
@@ -103,76 +94,6 @@ impl ManifoldTask {
                 "length",
                 self.length,
                 "a finite number in (0, 1000]",
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// `basin`: basins of attraction of the foci by brute force, with the stable manifold overlaid.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BasinTask {
-    /// Forcing frequency omega (> 0).
-    pub omega: f64,
-    /// Section (default impact).
-    #[serde(default)]
-    pub section: SectionKind,
-    /// As for [`ManifoldTask::continue_from`].
-    #[serde(default)]
-    pub continue_from: Option<f64>,
-    /// Map iterates of the transient from rest (default 300).
-    #[serde(default = "default_transient")]
-    pub transient: usize,
-    /// Cells per axis (default 100, range 2..=2000).
-    #[serde(default = "default_grid")]
-    pub grid: usize,
-    /// Window `[u0_min, u0_max, u1_min, u1_max]` (default: centred on the saddle, 6 times the
-    /// largest focus offset in each coordinate, at most T wide in phase, `v >= 0` on Sigma).
-    #[serde(default)]
-    pub window: Option<[f64; 4]>,
-    /// Most map iterates per cell (default 3000, range 1..=1000000).
-    #[serde(default = "default_max_iter")]
-    pub max_iter: usize,
-    /// Arclength of the overlaid stable half-manifolds (default 10; 0 for none).
-    #[serde(default = "default_length")]
-    pub length: f64,
-    /// Write the figure here (SVG).
-    #[serde(default)]
-    pub svg: Option<String>,
-}
-
-impl BasinTask {
-    /// Check the task's values.
-    ///
-    /// # Errors
-    /// [`SceneError::InvalidValue`] naming the field.
-    pub fn validate(&self) -> Result<(), SceneError> {
-        check_common(self.omega, self.continue_from, self.transient)?;
-        if !(2..=2000).contains(&self.grid) {
-            return Err(invalid("grid", self.grid, "an integer in 2..=2000"));
-        }
-        if !(1..=1_000_000).contains(&self.max_iter) {
-            return Err(invalid(
-                "max_iter",
-                self.max_iter,
-                "an integer in 1..=1000000",
-            ));
-        }
-        if let Some(w) = self.window {
-            if !(w.iter().all(|z| z.is_finite()) && w[0] < w[1] && w[2] < w[3]) {
-                return Err(invalid(
-                    "window",
-                    format!("{w:?}"),
-                    "four finite numbers u0_min < u0_max, u1_min < u1_max",
-                ));
-            }
-        }
-        if !(self.length.is_finite() && (0.0..=1000.0).contains(&self.length)) {
-            return Err(invalid(
-                "length",
-                self.length,
-                "a finite number in [0, 1000]",
             ));
         }
         Ok(())
@@ -275,7 +196,7 @@ pub struct ManifoldReport {
 }
 
 /// Lift the phase of `u` (Sigma) to the representative nearest `p`.
-fn lift_near(u: &DVector<f64>, p: &DVector<f64>, section: SectionKind, tp: f64) -> DVector<f64> {
+pub(crate) fn lift_near(u: &DVector<f64>, p: &DVector<f64>, section: SectionKind, tp: f64) -> DVector<f64> {
     let mut v = u.clone();
     if section == SectionKind::Impact {
         v[0] -= ((v[0] - p[0]) / tp).round() * tp;
@@ -333,15 +254,15 @@ fn scales(
 }
 
 /// The saddle, foci and per-model data shared by the two tasks.
-struct Setup {
-    fp: FixedPoints,
-    map: PoincareMap,
-    tp: f64,
-    foci: Vec<DVector<f64>>,
-    scale: Vec<f64>,
+pub(crate) struct Setup {
+    pub(crate) fp: FixedPoints,
+    pub(crate) map: PoincareMap,
+    pub(crate) tp: f64,
+    pub(crate) foci: Vec<DVector<f64>>,
+    pub(crate) scale: Vec<f64>,
 }
 
-fn setup(
+pub(crate) fn setup(
     cfg: &ModelConfig,
     omega: f64,
     section: SectionKind,
@@ -425,7 +346,7 @@ fn map_power(mu: f64) -> usize {
 }
 
 /// Grow the requested half-manifolds of the saddle.
-fn half_manifolds(
+pub(crate) fn half_manifolds(
     cfg: &ModelConfig,
     su: &Setup,
     omega: f64,
@@ -695,323 +616,79 @@ fn manifold_figure(
     }
 }
 
-/// Report of the `basin` task.
-#[derive(Debug, Clone, Serialize)]
-pub struct BasinReport {
-    /// Forcing frequency.
-    pub omega: f64,
-    /// Section.
-    pub section: SectionKind,
-    /// The saddle's coordinates.
-    pub saddle: Vec<f64>,
-    /// The attractors (foci) the cells are labelled by.
-    pub attractors: Vec<[f64; 2]>,
-    /// The settings used.
-    pub settings: BasinSettings,
-    /// The basin picture's counts and labels.
-    pub basin: Basin,
-    /// Boundary cells (neighbours with different labels).
-    pub boundary_cells: usize,
-    /// Fraction of the boundary cells within 3 cell diagonals of the stable manifold (or a
-    /// translate by T on Sigma), when it was computed.
-    pub boundary_near_stable_manifold: Option<f64>,
-    /// Arclengths of the overlaid stable half-manifolds (scaled).
-    pub stable_arclengths: Vec<f64>,
-    /// SVG text (written by the caller).
-    #[serde(skip)]
-    pub svg: Option<String>,
-    /// The stable half-manifolds (not serialized).
-    #[serde(skip)]
-    pub stable_curves: Vec<Vec<DVector<f64>>>,
+fn text(r: &ManifoldReport) -> String {
+    let mut out = String::new();
+    line!(
+        out,
+        "omega = {}, section = {:?}; plotted ({}, {})",
+        r.omega,
+        r.section,
+        r.plot_axes[0],
+        r.plot_axes[1]
+    );
+    line!(
+        out,
+        "saddle S at {:?}, mu = {:.6}, lambda_s = {:?}",
+        r.saddle.plot,
+        r.mu,
+        r.lambda_s
+    );
+    for (i, f) in r.foci.iter().enumerate() {
+        line!(
+        out,
+            "focus {i}: {:?} (|multiplier| {:.6})",
+            f.plot,
+            f.multipliers_abs.first().copied().unwrap_or(0.0)
+        );
+    }
+    for c in &r.curves {
+        line!(
+        out,
+            "{}: {} points, {} levels, arclength {:.3}, {} breaks; end nearest focus {:?} at distance {:.3e} (tail min {:.3e})",
+            c.name,
+            c.points,
+            c.curve.level_count,
+            c.curve.arclength,
+            c.curve.breaks,
+            c.end_nearest_focus,
+            c.end_distance.unwrap_or(f64::NAN),
+            c.tail_min_distance.unwrap_or(f64::NAN)
+        );
+        if let (Some(d), Some(st), Some(dd)) =
+            (c.destination, c.destination_step, c.destination_distances)
+        {
+            line!(
+        out,
+                "  after {} more iterates: {:?}, last step {:.2e}, distance to nearest focus ({:?}) {:.3e}, to the saddle {:.3e}",
+                SETTLE,
+                d,
+                st,
+                c.destination_focus,
+                dd[0],
+                dd[1]
+            );
+        }
+    }
+    if let Some(h) = &r.homoclinic {
+        line!(
+        out,
+            "homoclinic intersections: {} ({} crossings)",
+            if h.found { "yes" } else { "no" },
+            h.count
+        );
+    }
+    out
 }
+report!(ManifoldReport, text);
 
-/// Run the `basin` task (s.d.o.f. only: a 2-D section).
+/// Run the `manifold` task and prepare its figure and CSV.
 ///
 /// # Errors
-/// Bad input, a beam model (key `model`), no saddle, a failed figure.
-pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate::Error> {
-    t.validate()?;
-    if cfg.model != ModelKind::Sdof {
-        return Err(invalid("model", "beam", "sdof (basins need a 2-D section)").into());
-    }
-    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
-    if su.foci.is_empty() {
-        return Err(invalid(
-            "omega",
-            t.omega,
-            "an omega where stable foci are found next to the saddle",
-        )
-        .into());
-    }
-    let p = su.fp.saddle.coords.clone();
-    let tp = su.tp;
-    // Default window: centred on the saddle, 6 times the largest focus offset per coordinate
-    // (the spirals of W^s around the foci reach about 5 times that at beta = 41.1), the phase
-    // span at most T and v >= 0 on Sigma.
-    let window = t.window.unwrap_or_else(|| {
-        let d0 = su
-            .foci
-            .iter()
-            .map(|f| (f[0] - p[0]).abs())
-            .fold(0.0, f64::max)
-            .max(1e-3 * su.scale[0]);
-        let d1 = su
-            .foci
-            .iter()
-            .map(|f| (f[1] - p[1]).abs())
-            .fold(0.0, f64::max)
-            .max(1e-3 * su.scale[1]);
-        let h0 = match t.section {
-            SectionKind::Impact => (6.0 * d0).min(0.5 * tp),
-            SectionKind::Stroboscopic => 6.0 * d0,
-        };
-        let lo1 = if t.section == SectionKind::Impact {
-            (p[1] - 6.0 * d1).max(0.0)
-        } else {
-            p[1] - 6.0 * d1
-        };
-        [p[0] - h0, p[0] + h0, lo1, p[1] + 6.0 * d1]
-    });
-    // Capture radius: a quarter of the smallest scaled distance among the saddle and the foci, so
-    // that a captured point is nearer its focus than halfway to anything else.
-    let mut pts: Vec<&DVector<f64>> = su.foci.iter().collect();
-    pts.push(&p);
-    let mut dmin = f64::INFINITY;
-    for i in 0..pts.len() {
-        for j in i + 1..pts.len() {
-            let mut a = pts[i].clone();
-            if t.section == SectionKind::Impact {
-                a = lift_near(&a, pts[j], t.section, tp);
-            }
-            dmin = dmin.min(Resolution::new(su.scale.clone()).dist(&a, pts[j]));
-        }
-    }
-    let settings = BasinSettings {
-        window,
-        grid: t.grid,
-        max_iter: t.max_iter,
-        capture: 0.25 * dmin,
-        confirm: 10,
-        scale: [su.scale[0], su.scale[1]],
-    };
-    let attractors: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
-    let b = basin::compute(&su.map, &attractors, &settings);
-    let bc = b.boundary_cells();
-    let mut res = Resolution::new(su.scale.clone());
-    res.max_length = t.length;
-    let stable: Vec<HalfManifold> = if t.length > 0.0 {
-        half_manifolds(cfg, &su, t.omega, t.section, true, &res)?
-            .into_iter()
-            .filter(|c| c.1.kind == Stability::Stable)
-            .map(|c| c.1)
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let stable_arclengths: Vec<f64> = stable.iter().map(|h| h.arclength).collect();
-    let stable_curves: Vec<Vec<DVector<f64>>> = stable.into_iter().map(|h| h.points).collect();
-    let near = (!stable_curves.is_empty() && !bc.is_empty()).then(|| {
-        let h0 = (window[1] - window[0]) / t.grid as f64 / su.scale[0];
-        let h1 = (window[3] - window[2]) / t.grid as f64 / su.scale[1];
-        let tol = 3.0 * h0.hypot(h1);
-        let ok = bc
-            .iter()
-            .filter(|&&(i, j)| {
-                let c = b.center(i, j);
-                let q = DVector::from_vec(vec![c[0], c[1]]);
-                stable_curves
-                    .iter()
-                    .any(|curve| distance_to_stable(&q, curve, &su.scale, t.section, tp) <= tol)
-            })
-            .count();
-        ok as f64 / bc.len() as f64
-    });
-    let svg = match &t.svg {
-        Some(_) => Some(
-            basin_svg(
-                t.omega,
-                cfg,
-                &b,
-                &stable_curves,
-                &p,
-                &attractors,
-                t.section,
-                tp,
-            )
-            .map_err(|e| SceneError::Io {
-                path: "svg".into(),
-                message: e,
-            })?,
-        ),
-        None => None,
-    };
-    Ok(BasinReport {
-        omega: t.omega,
-        section: t.section,
-        saddle: p.iter().copied().collect(),
-        attractors,
-        settings,
-        boundary_cells: bc.len(),
-        boundary_near_stable_manifold: near,
-        stable_arclengths,
-        basin: b,
-        svg,
-        stable_curves,
-    })
-}
-
-/// Scaled distance of `q` to a curve and (on Sigma) its translates by multiples of T.
-pub fn distance_to_stable(
-    q: &DVector<f64>,
-    curve: &[DVector<f64>],
-    scale: &[f64],
-    section: SectionKind,
-    tp: f64,
-) -> f64 {
-    if section != SectionKind::Impact {
-        return distance_to_polyline(q, curve, scale);
-    }
-    let (lo, hi) = curve
-        .iter()
-        .filter(|c| c[0].is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
-            (m.0.min(c[0]), m.1.max(c[0]))
-        });
-    if !lo.is_finite() {
-        return f64::INFINITY;
-    }
-    let m0 = ((q[0] - hi) / tp).floor() as i64;
-    let m1 = ((q[0] - lo) / tp).ceil() as i64;
-    (m0..=m1)
-        .map(|m| {
-            let mut qq = q.clone();
-            qq[0] -= m as f64 * tp;
-            distance_to_polyline(&qq, curve, scale)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn basin_svg(
-    omega: f64,
-    cfg: &ModelConfig,
-    b: &Basin,
-    stable: &[Vec<DVector<f64>>],
-    p: &DVector<f64>,
-    att: &[[f64; 2]],
-    section: SectionKind,
-    tp: f64,
-) -> Result<String, String> {
-    use plotters::prelude::*;
-    let mut buf = String::new();
-    {
-        let root = SVGBackend::with_string(&mut buf, (800, 640)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let w = b.window;
-        let (xn, yn) = match section {
-            SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
-            SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
-        };
-        let mut chart = ChartBuilder::on(&root)
-            .caption(format!("Basins at omega = {omega}, beta = {} (red / blue: the two foci; grey: undecided)", cfg.sdof.beta), ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(w[0]..w[1], w[2]..w[3])
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc(xn)
-            .y_desc(yn)
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        let n = b.grid;
-        let h0 = (w[1] - w[0]) / n as f64;
-        let h1 = (w[3] - w[2]) / n as f64;
-        let col = |l: i32| match l {
-            0 => RGBColor(240, 170, 170),
-            1 => RGBColor(170, 190, 240),
-            basin::OFF_SECTION => RGBColor(255, 255, 255),
-            _ => RGBColor(200, 200, 200),
-        };
-        // One rectangle per run of equal labels in a row (keeps the SVG small).
-        for i in 0..n {
-            let mut j = 0;
-            while j < n {
-                let l = b.labels[i * n + j];
-                let mut k = j;
-                while k + 1 < n && b.labels[i * n + k + 1] == l {
-                    k += 1;
-                }
-                let x0 = w[0] + j as f64 * h0;
-                let x1 = w[0] + (k + 1) as f64 * h0;
-                let y0 = w[2] + i as f64 * h1;
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(x0, y0), (x1, y0 + h1)],
-                        col(l).filled(),
-                    )))
-                    .map_err(|e| e.to_string())?;
-                j = k + 1;
-            }
-        }
-        // Stable manifolds with their translates by T that cross the window.
-        for (ci, c) in stable.iter().enumerate() {
-            let shifts: Vec<i64> = if section == SectionKind::Impact {
-                (-3..=3).collect()
-            } else {
-                vec![0]
-            };
-            for m in shifts {
-                let mut run: Vec<(f64, f64)> = Vec::new();
-                let mut flush = |run: &mut Vec<(f64, f64)>| -> Result<(), String> {
-                    if run.len() > 1 {
-                        chart
-                            .draw_series(LineSeries::new(
-                                run.clone(),
-                                if ci == 0 {
-                                    BLACK.stroke_width(2)
-                                } else {
-                                    RGBColor(60, 60, 60).stroke_width(1)
-                                },
-                            ))
-                            .map_err(|e| e.to_string())?;
-                    }
-                    run.clear();
-                    Ok(())
-                };
-                for q in c {
-                    let x = q[0] + m as f64 * tp;
-                    if q[0].is_finite()
-                        && q[1].is_finite()
-                        && x >= w[0]
-                        && x <= w[1]
-                        && q[1] >= w[2]
-                        && q[1] <= w[3]
-                    {
-                        run.push((x, q[1]));
-                    } else {
-                        flush(&mut run)?;
-                    }
-                }
-                flush(&mut run)?;
-            }
-        }
-        chart
-            .draw_series(std::iter::once(Cross::new(
-                (p[0], p[1]),
-                7,
-                RGBColor(20, 140, 60).stroke_width(3),
-            )))
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(
-                att.iter()
-                    .map(|a| Cross::new((a[0], a[1]), 7, BLACK.stroke_width(3))),
-            )
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(buf)
+/// As [`run_manifold`].
+pub fn prepare(cfg: &ModelConfig, t: &ManifoldTask) -> Result<Run, crate::Error> {
+    let r = run_manifold(cfg, t)?;
+    let mut out = Outputs::default();
+    out.add(t.svg.as_ref(), r.svg.as_ref());
+    out.add(t.csv.as_ref(), r.csv.as_ref());
+    Ok(Run::new(r, out))
 }

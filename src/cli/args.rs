@@ -1,0 +1,572 @@
+//! The clap definitions of the command line: one args struct per subcommand (the flags, their
+//! defaults and help texts), resolved into a scene task by `cli::resolve`.
+
+use clap::{Args, Parser, Subcommand};
+use crate::model::ModelConfig;
+use crate::poincare::SectionKind;
+use crate::scene::trajectory::PlotKind;
+use crate::scene::{apply_sets, IntegratorKind, SceneError};
+
+#[derive(Parser)]
+#[command(
+    name = "vibroimpact",
+    version,
+    about = "Vibro-impact dynamics and impact wear of loosely supported rods"
+)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Args, Clone)]
+pub(crate) struct ModelArgs {
+    /// Model: the FE beam or the s.d.o.f. oscillator.
+    #[arg(long, value_parser = ["beam", "sdof"])]
+    pub(crate) model: Option<String>,
+    /// Override a model value by its scene key, e.g. beam.elements=8, contact.node=4,
+    /// force.position_m=0.5, contact.gap1=1.3, sdof.zeta=0.01 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(crate) set: Vec<String>,
+}
+
+impl ModelArgs {
+    pub(crate) fn apply(&self, cfg: &mut ModelConfig) -> Result<(), SceneError> {
+        let mut all: Vec<String> = self.model.iter().map(|m| format!("model={m}")).collect();
+        all.extend(self.set.iter().cloned());
+        apply_sets(cfg, &all)
+    }
+}
+
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    /// Eigenfrequencies of the beam without contact (FE and continuous).
+    Modes(ModesArgs),
+    /// Integrate the model over forcing periods and report the contact switches.
+    Simulate(SimulateArgs),
+    /// Find a periodic orbit (fixed point of P^k) by Newton, with its Floquet multipliers.
+    Orbit(OrbitArgs),
+    /// Largest Lyapunov exponent of the Poincaré map: > 0 on a chaotic attractor (the paper's
+    /// chaos at 6.515), ln|mu_max| per iterate on a stable periodic orbit.
+    Lyapunov(LyapunovArgs),
+    /// Continue a branch of periodic orbits in a parameter and locate its bifurcations.
+    Continue(ContinueArgs),
+    /// Brute-force bifurcation diagram: the last --keep of --transient + --keep map iterates
+    /// for each parameter value (paper Fig. 2), parallel over the values.
+    Diagram(DiagramArgs),
+    /// Join the shard documents (diagram --shard K/N --out FILE) of one sweep.
+    Merge(MergeArgs),
+    /// Contact-node trajectory: phase portrait, time history or stroboscopic points
+    /// (paper Figs. 3-5, 10, 11, 16).
+    Trajectory(TrajectoryArgs),
+    /// Displacement PSD of the contact node in steady state (paper Fig. 6).
+    Psd(PsdArgs),
+    /// Follow a stable orbit while site 1 wears (eq. 13): gaps, work-rates, wear time, lifetime.
+    Wear(WearArgs),
+    /// Rank candidate beam configurations by their distance to the paper's fingerprint.
+    Calibrate(CalibrateArgs),
+    /// Stable and unstable half-manifolds of a period-one saddle and their homoclinic
+    /// intersections (paper Figs. 19-20).
+    Manifold(ManifoldArgs),
+    /// Basins of attraction of the foci next to a saddle by brute force (s.d.o.f.).
+    Basin(BasinArgs),
+    /// Print the model's dimensionless matrices M, C, K, f, the contact (dof, stiffness, gaps),
+    /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
+    Export(ExportArgs),
+    /// Run a scene file (model + task), see docs/scenes.md.
+    Run(RunArgs),
+}
+
+// `modes`
+#[derive(Args)]
+pub(crate) struct ModesArgs {
+    /// Number of elements (default 4, the paper's mesh).
+    #[arg(long)]
+    pub(crate) elements: Option<usize>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `simulate`
+#[derive(Args)]
+pub(crate) struct SimulateArgs {
+    /// Forcing frequency omega = Omega / omega0 (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Number of forcing periods (>= 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) periods: u64,
+    /// Periods at the start whose events are not reported.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    pub(crate) transient: u64,
+    /// Integrator.
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Exact)]
+    pub(crate) integrator: IntegratorKind,
+    /// Newmark step dtau (default T/256).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) dt: Option<f64>,
+    /// Start from the state in this JSON file ({"tau" or "period"+"phase", "x": [..], "v": [..]};
+    /// the "final" object of a previous --json output works).
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    /// Write the contact-node trajectory (tau,x,v) to this CSV file.
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Trajectory samples per forcing period for --csv.
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
+    pub(crate) samples_per_period: u32,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `orbit`
+#[derive(Args)]
+pub(crate) struct OrbitArgs {
+    /// Forcing frequency omega (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
+    #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+    pub(crate) section: SectionKind,
+    /// Map iterates k: impacts on Sigma per orbit, or forcing periods on Sigma_t.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) period: usize,
+    /// Map iterates of the transient before Newton.
+    #[arg(long, default_value_t = 300)]
+    pub(crate) transient: usize,
+    /// Start the transient from this state (as for simulate --initial).
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    /// Also report the mirror orbit (built by symmetry).
+    #[arg(long)]
+    pub(crate) mirror: bool,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `lyapunov`
+#[derive(Args)]
+pub(crate) struct LyapunovArgs {
+    /// Forcing frequency omega (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Section: time (Sigma_t, per forcing period) or impact (Sigma, per impact).
+    #[arg(long, value_enum, default_value_t = SectionKind::Stroboscopic)]
+    pub(crate) section: SectionKind,
+    /// Map iterates before the tangent vector starts.
+    #[arg(long, default_value_t = 300)]
+    pub(crate) transient: usize,
+    /// Map iterates averaged (>= 2).
+    #[arg(long, default_value_t = 2000)]
+    pub(crate) iterates: usize,
+    /// Start from this state (as for simulate --initial; the "state" of `orbit --json` works).
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `continue`
+#[derive(Args)]
+pub(crate) struct ContinueArgs {
+    /// omega, or a numeric model key (contact.gap1, sdof.beta, ...).
+    #[arg(long, default_value = "omega")]
+    pub(crate) param: String,
+    /// Start value.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) from: f64,
+    /// End value.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) to: f64,
+    /// Step (default |to - from| / 100).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) step: Option<f64>,
+    /// Forcing frequency when --param is not omega.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: Option<f64>,
+    /// Section: impact or time.
+    #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+    pub(crate) section: SectionKind,
+    /// Map iterates k of the fixed point.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) period: usize,
+    /// Pseudo-arclength continuation (passes folds, traces unstable parts).
+    #[arg(long)]
+    pub(crate) arclength: bool,
+    /// Map iterates of the transient that gives the first guess.
+    #[arg(long, default_value_t = 300)]
+    pub(crate) transient: usize,
+    /// Start the transient from this state.
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    /// Do not locate bifurcations.
+    #[arg(long)]
+    pub(crate) no_locate: bool,
+    /// Write the branch figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// Write the branch points (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Add the work-rates <w>_1, <w>_2 of each point (eq. 9, Fig. 12).
+    #[arg(long)]
+    pub(crate) work_rate: bool,
+    /// Start on the asymmetric branch (branch switching at the symmetric orbit found at --from).
+    #[arg(long)]
+    pub(crate) asymmetric: bool,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `diagram`
+#[derive(Args)]
+pub(crate) struct DiagramArgs {
+    /// omega, or a numeric model key (contact.gap1, sdof.beta, force.amplitude, ...).
+    #[arg(long, default_value = "omega")]
+    pub(crate) param: String,
+    /// First parameter value.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) from: f64,
+    /// Last parameter value.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) to: f64,
+    /// Number of parameter values (from and to included).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) steps: usize,
+    /// Forcing frequency when --param is not omega.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: Option<f64>,
+    /// Map iterates discarded per value.
+    #[arg(long, default_value_t = 800, allow_negative_numbers = true)]
+    pub(crate) transient: usize,
+    /// Map iterates kept per value.
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
+    pub(crate) keep: usize,
+    /// Section: impact (Sigma, keeps v) or time (Sigma_t, keeps x and v).
+    #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+    pub(crate) section: SectionKind,
+    /// Start each value from the previous value's final state (sequential within a shard).
+    #[arg(long)]
+    pub(crate) follow: bool,
+    /// Start the first value from the state in this JSON file instead of rest (as for
+    /// simulate --initial); with --follow the sweep starts on the orbit of that state.
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    /// Worker threads (default: one per core); the output does not depend on it.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) threads: Option<usize>,
+    /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1).
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
+    /// Write the data document (JSON; the input of `merge`).
+    #[arg(long)]
+    pub(crate) out: Option<String>,
+    /// Write the kept points (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print the data document as JSON on stdout.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `merge`
+#[derive(Args)]
+pub(crate) struct MergeArgs {
+    /// The shard documents, in any order.
+    #[arg(required = true)]
+    pub(crate) files: Vec<String>,
+    /// Write the merged document here.
+    #[arg(long)]
+    pub(crate) out: String,
+    /// Also write the kept points (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Also write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// Print a JSON summary.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `trajectory`
+#[derive(Args)]
+pub(crate) struct TrajectoryArgs {
+    /// Forcing frequency (repeatable: one curve each, drawn solid, dotted, dashed).
+    #[arg(long, required = true, allow_negative_numbers = true)]
+    pub(crate) omega: Vec<f64>,
+    /// A model key varied between curves at one omega (with --values), e.g. contact.gap1.
+    #[arg(long)]
+    pub(crate) param: Option<String>,
+    /// Values of --param, comma-separated: one curve each.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub(crate) values: Vec<f64>,
+    /// Forcing periods recorded.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) periods: u64,
+    /// Forcing periods discarded first.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    pub(crate) transient: u64,
+    /// Samples per forcing period (every contact switch is added).
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
+    pub(crate) samples_per_period: u32,
+    /// Only the points on Sigma_t (one per period), drawn as circles (Fig. 10).
+    #[arg(long)]
+    pub(crate) strobe: bool,
+    /// Phase portrait (v vs x) or time history (x vs tau).
+    #[arg(long, value_enum, default_value_t = PlotKind::Phase)]
+    pub(crate) plot: PlotKind,
+    /// Axis ranges h0,h1,v0,v1 (x0,x1,v0,v1 for a phase portrait; tau0,tau1,x0,x1 for a
+    /// time history).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) window: Option<String>,
+    /// Reach the attractor by a ramp in omega from this value (from rest there), keeping the
+    /// branch a slow sweep follows.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) follow_from: Option<f64>,
+    /// Omegas in the ramp (each integrated --transient periods).
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true)]
+    pub(crate) follow_steps: usize,
+    /// Draw the mirror image x -> -x, v -> -v (the mirror orbit).
+    #[arg(long)]
+    pub(crate) mirror: bool,
+    /// Write the points (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `psd`
+#[derive(Args)]
+pub(crate) struct PsdArgs {
+    /// Forcing frequency (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Forcing periods analysed.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) periods: u64,
+    /// Forcing periods discarded first.
+    #[arg(long, default_value_t = 500, allow_negative_numbers = true)]
+    pub(crate) transient: u64,
+    /// Samples per forcing period.
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
+    pub(crate) samples_per_period: u32,
+    /// Upper end of the plotted frequency axis (default 10 omega).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) max_frequency: Option<f64>,
+    /// Write frequency,psd (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `wear`
+#[derive(Args)]
+pub(crate) struct WearArgs {
+    /// Forcing frequency omega (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Final gap of site 1 (units of X0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) to_gap: f64,
+    /// RK4 step in x1.
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub(crate) step: f64,
+    /// Impact-map iterates of the transient that gives the start orbit.
+    #[arg(long, default_value_t = 1000)]
+    pub(crate) transient: usize,
+    /// Start from this orbit (the JSON of `orbit --json`: its "state") or state file.
+    #[arg(long)]
+    pub(crate) from_orbit: Option<String>,
+    /// Start from the asymmetric orbit found by branch switching at the symmetric one.
+    #[arg(long)]
+    pub(crate) asymmetric: bool,
+    /// Start from the mirror image of the start orbit.
+    #[arg(long)]
+    pub(crate) mirror: bool,
+    /// Gaps x1 at which to record the contact-node phase orbit (Fig. 16), comma-separated.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub(crate) orbits_at: Vec<f64>,
+    /// Target gaps of the lifetime comparison, comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "2,3",
+        allow_negative_numbers = true
+    )]
+    pub(crate) targets: Vec<f64>,
+    /// Keep following the orbit after it loses stability.
+    #[arg(long)]
+    pub(crate) follow_unstable: bool,
+    /// Figure prefix: PREFIX-ratio.svg, PREFIX-work.svg, PREFIX-gaps.svg, PREFIX-orbits.svg.
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// Write the path (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `calibrate`
+#[derive(Args)]
+pub(crate) struct CalibrateArgs {
+    /// The study's scene (task kind `calibrate`), e.g. validation/calibrate.json.
+    #[arg(long)]
+    pub(crate) scene: String,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `manifold`
+#[derive(Args)]
+pub(crate) struct ManifoldArgs {
+    /// Forcing frequency omega of the saddle (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
+    #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+    pub(crate) section: SectionKind,
+    /// Arclength of each half-manifold, scaled units (coordinates divided by the fixed
+    /// points' size); (0, 1000].
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub(crate) length: f64,
+    /// Reach the saddle by continuation from this omega (e.g. 4.8 for the s.d.o.f. at 4.4).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) continue_from: Option<f64>,
+    /// Map iterates of the transient from rest before Newton.
+    #[arg(long, default_value_t = 300)]
+    pub(crate) transient: usize,
+    /// Skip the stable half-manifolds (always skipped for the beam, which has no inverse map).
+    #[arg(long)]
+    pub(crate) no_stable: bool,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// Write the curves (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `basin`
+#[derive(Args)]
+pub(crate) struct BasinArgs {
+    /// Forcing frequency omega (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: f64,
+    /// Section: impact or time.
+    #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
+    pub(crate) section: SectionKind,
+    /// Cells per axis (2..=2000).
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
+    pub(crate) grid: i64,
+    /// Window u0_min,u0_max,u1_min,u1_max (phase and v on Sigma, x and v on Sigma_t).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) window: Option<String>,
+    /// Most map iterates per cell (1..=1000000).
+    #[arg(long, default_value_t = 3000, allow_negative_numbers = true)]
+    pub(crate) max_iter: i64,
+    /// Arclength of the overlaid stable half-manifolds (0: none).
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub(crate) length: f64,
+    /// Reach the saddle by continuation from this omega.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) continue_from: Option<f64>,
+    /// Map iterates of the transient from rest before Newton.
+    #[arg(long, default_value_t = 300)]
+    pub(crate) transient: usize,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `export`
+#[derive(Args)]
+pub(crate) struct ExportArgs {
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document (the only output format; accepted for symmetry).
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+// `run`
+#[derive(Args)]
+pub(crate) struct RunArgs {
+    /// The scene file.
+    pub(crate) scene: String,
+    /// Write the task's figure here (overrides the scene's `svg`).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// Write the task's CSV here (overrides the scene's `csv`).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Write a diagram's data document here (overrides the scene's `out`).
+    #[arg(long)]
+    pub(crate) out: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    /// Override a model value of the scene (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(crate) set: Vec<String>,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}

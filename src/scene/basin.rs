@@ -1,0 +1,427 @@
+//! `basin`: basins of attraction of the foci next to a saddle by brute force (s.d.o.f.), with
+//! the stable half-manifolds overlaid; the numerics are [`crate::manifold::basin`].
+
+use super::manifold::{
+    check_common, default_length, default_transient, half_manifolds, invalid, lift_near, setup,
+};
+use super::report::{line, report, Outputs, Run};
+use super::SceneError;
+use crate::manifold::basin::{self, distance_to_stable, Basin, BasinSettings};
+use crate::manifold::{HalfManifold, Resolution, Stability};
+use crate::model::{ModelConfig, ModelKind};
+use crate::poincare::SectionKind;
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+fn default_grid() -> usize {
+    100
+}
+fn default_max_iter() -> usize {
+    3000
+}
+
+/// `basin`: basins of attraction of the foci by brute force, with the stable manifold overlaid.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinTask {
+    /// Forcing frequency omega (> 0).
+    pub omega: f64,
+    /// Section (default impact).
+    #[serde(default)]
+    pub section: SectionKind,
+    /// As for [`ManifoldTask::continue_from`].
+    #[serde(default)]
+    pub continue_from: Option<f64>,
+    /// Map iterates of the transient from rest (default 300).
+    #[serde(default = "default_transient")]
+    pub transient: usize,
+    /// Cells per axis (default 100, range 2..=2000).
+    #[serde(default = "default_grid")]
+    pub grid: usize,
+    /// Window `[u0_min, u0_max, u1_min, u1_max]` (default: centred on the saddle, 6 times the
+    /// largest focus offset in each coordinate, at most T wide in phase, `v >= 0` on Sigma).
+    #[serde(default)]
+    pub window: Option<[f64; 4]>,
+    /// Most map iterates per cell (default 3000, range 1..=1000000).
+    #[serde(default = "default_max_iter")]
+    pub max_iter: usize,
+    /// Arclength of the overlaid stable half-manifolds (default 10; 0 for none).
+    #[serde(default = "default_length")]
+    pub length: f64,
+    /// Write the figure here (SVG).
+    #[serde(default)]
+    pub svg: Option<String>,
+}
+
+impl BasinTask {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        check_common(self.omega, self.continue_from, self.transient)?;
+        if !(2..=2000).contains(&self.grid) {
+            return Err(invalid("grid", self.grid, "an integer in 2..=2000"));
+        }
+        if !(1..=1_000_000).contains(&self.max_iter) {
+            return Err(invalid(
+                "max_iter",
+                self.max_iter,
+                "an integer in 1..=1000000",
+            ));
+        }
+        if let Some(w) = self.window {
+            if !(w.iter().all(|z| z.is_finite()) && w[0] < w[1] && w[2] < w[3]) {
+                return Err(invalid(
+                    "window",
+                    format!("{w:?}"),
+                    "four finite numbers u0_min < u0_max, u1_min < u1_max",
+                ));
+            }
+        }
+        if !(self.length.is_finite() && (0.0..=1000.0).contains(&self.length)) {
+            return Err(invalid(
+                "length",
+                self.length,
+                "a finite number in [0, 1000]",
+            ));
+        }
+        Ok(())
+    }
+}
+
+
+/// Report of the `basin` task.
+#[derive(Debug, Clone, Serialize)]
+pub struct BasinReport {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// Section.
+    pub section: SectionKind,
+    /// The saddle's coordinates.
+    pub saddle: Vec<f64>,
+    /// The attractors (foci) the cells are labelled by.
+    pub attractors: Vec<[f64; 2]>,
+    /// The settings used.
+    pub settings: BasinSettings,
+    /// The basin picture's counts and labels.
+    pub basin: Basin,
+    /// Boundary cells (neighbours with different labels).
+    pub boundary_cells: usize,
+    /// Fraction of the boundary cells within 3 cell diagonals of the stable manifold (or a
+    /// translate by T on Sigma), when it was computed.
+    pub boundary_near_stable_manifold: Option<f64>,
+    /// Arclengths of the overlaid stable half-manifolds (scaled).
+    pub stable_arclengths: Vec<f64>,
+    /// SVG text (written by the caller).
+    #[serde(skip)]
+    pub svg: Option<String>,
+    /// The stable half-manifolds (not serialized).
+    #[serde(skip)]
+    pub stable_curves: Vec<Vec<DVector<f64>>>,
+}
+
+/// Run the `basin` task (s.d.o.f. only: a 2-D section).
+///
+/// # Errors
+/// Bad input, a beam model (key `model`), no saddle, a failed figure.
+pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate::Error> {
+    t.validate()?;
+    if cfg.model != ModelKind::Sdof {
+        return Err(invalid("model", "beam", "sdof (basins need a 2-D section)").into());
+    }
+    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    if su.foci.is_empty() {
+        return Err(invalid(
+            "omega",
+            t.omega,
+            "an omega where stable foci are found next to the saddle",
+        )
+        .into());
+    }
+    let p = su.fp.saddle.coords.clone();
+    let tp = su.tp;
+    // Default window: centred on the saddle, 6 times the largest focus offset per coordinate
+    // (the spirals of W^s around the foci reach about 5 times that at beta = 41.1), the phase
+    // span at most T and v >= 0 on Sigma.
+    let window = t.window.unwrap_or_else(|| {
+        let d0 = su
+            .foci
+            .iter()
+            .map(|f| (f[0] - p[0]).abs())
+            .fold(0.0, f64::max)
+            .max(1e-3 * su.scale[0]);
+        let d1 = su
+            .foci
+            .iter()
+            .map(|f| (f[1] - p[1]).abs())
+            .fold(0.0, f64::max)
+            .max(1e-3 * su.scale[1]);
+        let h0 = match t.section {
+            SectionKind::Impact => (6.0 * d0).min(0.5 * tp),
+            SectionKind::Stroboscopic => 6.0 * d0,
+        };
+        let lo1 = if t.section == SectionKind::Impact {
+            (p[1] - 6.0 * d1).max(0.0)
+        } else {
+            p[1] - 6.0 * d1
+        };
+        [p[0] - h0, p[0] + h0, lo1, p[1] + 6.0 * d1]
+    });
+    // Capture radius: a quarter of the smallest scaled distance among the saddle and the foci, so
+    // that a captured point is nearer its focus than halfway to anything else.
+    let mut pts: Vec<&DVector<f64>> = su.foci.iter().collect();
+    pts.push(&p);
+    let mut dmin = f64::INFINITY;
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            let mut a = pts[i].clone();
+            if t.section == SectionKind::Impact {
+                a = lift_near(&a, pts[j], t.section, tp);
+            }
+            dmin = dmin.min(Resolution::new(su.scale.clone()).dist(&a, pts[j]));
+        }
+    }
+    let settings = BasinSettings {
+        window,
+        grid: t.grid,
+        max_iter: t.max_iter,
+        capture: 0.25 * dmin,
+        confirm: 10,
+        scale: [su.scale[0], su.scale[1]],
+    };
+    let attractors: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
+    let b = basin::compute(&su.map, &attractors, &settings);
+    let bc = b.boundary_cells();
+    let mut res = Resolution::new(su.scale.clone());
+    res.max_length = t.length;
+    let stable: Vec<HalfManifold> = if t.length > 0.0 {
+        half_manifolds(cfg, &su, t.omega, t.section, true, &res)?
+            .into_iter()
+            .filter(|c| c.1.kind == Stability::Stable)
+            .map(|c| c.1)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let stable_arclengths: Vec<f64> = stable.iter().map(|h| h.arclength).collect();
+    let stable_curves: Vec<Vec<DVector<f64>>> = stable.into_iter().map(|h| h.points).collect();
+    let near = (!stable_curves.is_empty() && !bc.is_empty()).then(|| {
+        let h0 = (window[1] - window[0]) / t.grid as f64 / su.scale[0];
+        let h1 = (window[3] - window[2]) / t.grid as f64 / su.scale[1];
+        let tol = 3.0 * h0.hypot(h1);
+        let ok = bc
+            .iter()
+            .filter(|&&(i, j)| {
+                let c = b.center(i, j);
+                let q = DVector::from_vec(vec![c[0], c[1]]);
+                stable_curves
+                    .iter()
+                    .any(|curve| distance_to_stable(&q, curve, &su.scale, t.section, tp) <= tol)
+            })
+            .count();
+        ok as f64 / bc.len() as f64
+    });
+    let svg = match &t.svg {
+        Some(_) => Some(
+            basin_svg(
+                t.omega,
+                cfg,
+                &b,
+                &stable_curves,
+                &p,
+                &attractors,
+                t.section,
+                tp,
+            )
+            .map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
+        None => None,
+    };
+    Ok(BasinReport {
+        omega: t.omega,
+        section: t.section,
+        saddle: p.iter().copied().collect(),
+        attractors,
+        settings,
+        boundary_cells: bc.len(),
+        boundary_near_stable_manifold: near,
+        stable_arclengths,
+        basin: b,
+        svg,
+        stable_curves,
+    })
+}
+#[allow(clippy::too_many_arguments)]
+fn basin_svg(
+    omega: f64,
+    cfg: &ModelConfig,
+    b: &Basin,
+    stable: &[Vec<DVector<f64>>],
+    p: &DVector<f64>,
+    att: &[[f64; 2]],
+    section: SectionKind,
+    tp: f64,
+) -> Result<String, String> {
+    use plotters::prelude::*;
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (800, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let w = b.window;
+        let (xn, yn) = match section {
+            SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
+            SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("Basins at omega = {omega}, beta = {} (red / blue: the two foci; grey: undecided)", cfg.sdof.beta), ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(w[0]..w[1], w[2]..w[3])
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(xn)
+            .y_desc(yn)
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let n = b.grid;
+        let h0 = (w[1] - w[0]) / n as f64;
+        let h1 = (w[3] - w[2]) / n as f64;
+        let col = |l: i32| match l {
+            0 => RGBColor(240, 170, 170),
+            1 => RGBColor(170, 190, 240),
+            basin::OFF_SECTION => RGBColor(255, 255, 255),
+            _ => RGBColor(200, 200, 200),
+        };
+        // One rectangle per run of equal labels in a row (keeps the SVG small).
+        for i in 0..n {
+            let mut j = 0;
+            while j < n {
+                let l = b.labels[i * n + j];
+                let mut k = j;
+                while k + 1 < n && b.labels[i * n + k + 1] == l {
+                    k += 1;
+                }
+                let x0 = w[0] + j as f64 * h0;
+                let x1 = w[0] + (k + 1) as f64 * h0;
+                let y0 = w[2] + i as f64 * h1;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0, y0), (x1, y0 + h1)],
+                        col(l).filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
+                j = k + 1;
+            }
+        }
+        // Stable manifolds with their translates by T that cross the window.
+        for (ci, c) in stable.iter().enumerate() {
+            let shifts: Vec<i64> = if section == SectionKind::Impact {
+                (-3..=3).collect()
+            } else {
+                vec![0]
+            };
+            for m in shifts {
+                let mut run: Vec<(f64, f64)> = Vec::new();
+                let mut flush = |run: &mut Vec<(f64, f64)>| -> Result<(), String> {
+                    if run.len() > 1 {
+                        chart
+                            .draw_series(LineSeries::new(
+                                run.clone(),
+                                if ci == 0 {
+                                    BLACK.stroke_width(2)
+                                } else {
+                                    RGBColor(60, 60, 60).stroke_width(1)
+                                },
+                            ))
+                            .map_err(|e| e.to_string())?;
+                    }
+                    run.clear();
+                    Ok(())
+                };
+                for q in c {
+                    let x = q[0] + m as f64 * tp;
+                    if q[0].is_finite()
+                        && q[1].is_finite()
+                        && x >= w[0]
+                        && x <= w[1]
+                        && q[1] >= w[2]
+                        && q[1] <= w[3]
+                    {
+                        run.push((x, q[1]));
+                    } else {
+                        flush(&mut run)?;
+                    }
+                }
+                flush(&mut run)?;
+            }
+        }
+        chart
+            .draw_series(std::iter::once(Cross::new(
+                (p[0], p[1]),
+                7,
+                RGBColor(20, 140, 60).stroke_width(3),
+            )))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                att.iter()
+                    .map(|a| Cross::new((a[0], a[1]), 7, BLACK.stroke_width(3))),
+            )
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(buf)
+}
+
+fn text(r: &BasinReport) -> String {
+    let mut out = String::new();
+    line!(
+        out,
+        "omega = {}, section = {:?}, grid {}x{}, window {:?}",
+        r.omega,
+        r.section,
+        r.basin.grid,
+        r.basin.grid,
+        r.basin.window
+    );
+    line!(
+        out,
+        "cells per focus {:?}, undecided {}, off the section {}",
+        &r.basin.counts[..r.attractors.len()],
+        r.basin.counts[r.attractors.len()],
+        r.basin.counts[r.attractors.len() + 1]
+    );
+    line!(
+        out,
+        "mean iterates to capture {:.1}; {} boundary cells",
+        r.basin.mean_iterations,
+        r.boundary_cells
+    );
+    if let Some(f) = r.boundary_near_stable_manifold {
+        line!(
+        out,
+            "boundary cells within 3 cell diagonals of W^s: {:.1} %",
+            100.0 * f
+        );
+    }
+    out
+}
+report!(BasinReport, text);
+
+/// Run the `basin` task and prepare its figure.
+///
+/// # Errors
+/// As [`run_basin`].
+pub fn prepare(cfg: &ModelConfig, t: &BasinTask) -> Result<Run, crate::Error> {
+    let r = run_basin(cfg, t)?;
+    let mut out = Outputs::default();
+    out.add(t.svg.as_ref(), r.svg.as_ref());
+    Ok(Run::new(r, out))
+}

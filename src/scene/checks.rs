@@ -1,0 +1,76 @@
+//! Value checks shared by several task files (each message names the key and its range).
+
+use super::{valid_keys, SceneError};
+use crate::continuation::{with_param, Param};
+use crate::model::ModelConfig;
+
+fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
+    SceneError::invalid(key, value, allowed)
+}
+
+/// `w` must be a finite number > 0 (a forcing frequency, a length, ...).
+pub(crate) fn check_positive(key: &str, w: f64) -> Result<(), SceneError> {
+    if w.is_finite() && w > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(key, w, "a finite number > 0"))
+    }
+}
+
+/// The map power `k` (key `period`) must be in `1..=1000`.
+pub(crate) fn check_k(k: usize) -> Result<(), SceneError> {
+    if (1..=1000).contains(&k) {
+        Ok(())
+    } else {
+        Err(bad("period", k, "an integer in 1..=1000"))
+    }
+}
+
+/// Check `param` is `omega` or a model key, and that the parameter can be applied at `values`.
+pub(crate) fn check_param(
+    cfg: Option<&ModelConfig>,
+    param: &str,
+    omega: Option<f64>,
+    values: &[(&str, f64)],
+) -> Result<(), SceneError> {
+    for &(k, v) in values {
+        if !v.is_finite() {
+            return Err(bad(k, v, "a finite number"));
+        }
+    }
+    if param == "omega" {
+        for &(k, v) in values {
+            check_positive(k, v)?;
+        }
+        return Ok(());
+    }
+    if !valid_keys().iter().any(|k| k == param) {
+        return Err(SceneError::UnknownKey {
+            key: param.into(),
+            valid: valid_keys(),
+        });
+    }
+    match omega {
+        Some(w) => check_positive("omega", w)?,
+        None => {
+            return Err(bad(
+                "omega",
+                "missing",
+                format!("a forcing frequency > 0 (needed when param = {param})"),
+            ))
+        }
+    }
+    if let Some(cfg) = cfg {
+        let p = Param::parse(param);
+        for &(k, v) in values {
+            with_param(cfg, omega.unwrap_or(1.0), &p, v).map_err(|e| {
+                bad(
+                    k,
+                    v,
+                    format!("a value of `{param}` the model accepts ({e})"),
+                )
+            })?;
+        }
+    }
+    Ok(())
+}

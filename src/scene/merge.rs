@@ -1,0 +1,170 @@
+//! `merge`: join the shard documents of one sweep (`diagram --shard K/N --out FILE`) into the
+//! document of the whole sweep.
+
+use super::diagram::{
+    diagram_csv, diagram_svg, windows_text, DiagramDoc, DIAGRAM_FORMAT, DIAGRAM_VERSION,
+};
+use super::report::{check_outputs, line, Outputs, Report, Run};
+use super::{parse_json, SceneError};
+use crate::sweep::{periodic_windows, DiagramPoint, Shard};
+
+fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
+    SceneError::invalid(key, value, allowed)
+}
+
+/// Join the shards of one sweep into the document of the whole sweep (shard `1/1`).
+///
+/// Checks that every document is a diagram document of the same sweep ([`SweepMeta`] equal,
+/// model hash included), that they are parts of the same `N`, that each `K` in `1..=N` appears
+/// exactly once and that each holds exactly its indices. `docs` pairs each document with its
+/// file name (for messages). Without `follow` the result is bit for bit the unsharded sweep's.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] with key `merge` naming the file and what is wrong.
+pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, SceneError> {
+    let Some((name0, first)) = docs.first() else {
+        return Err(bad("merge", "no files", "one or more diagram documents"));
+    };
+    let n = first.shard.n;
+    let mut seen = vec![None::<&str>; n];
+    for (name, d) in docs {
+        if d.format != DIAGRAM_FORMAT || d.version != DIAGRAM_VERSION {
+            return Err(bad(
+                "merge",
+                name,
+                format!("a {DIAGRAM_FORMAT} document of version {DIAGRAM_VERSION}"),
+            ));
+        }
+        if d.sweep != first.sweep {
+            return Err(bad("merge", name, format!("a shard of the same sweep as {name0} (param, range, steps, section, transient, keep, follow and model hash {} must agree)", first.sweep.model_hash)));
+        }
+        if d.shard.n != n || d.shard.k == 0 || d.shard.k > n {
+            return Err(bad(
+                "merge",
+                name,
+                format!(
+                    "a shard K/{n} like {name0} (found {}/{})",
+                    d.shard.k, d.shard.n
+                ),
+            ));
+        }
+        if let Some(other) = seen[d.shard.k - 1] {
+            return Err(bad(
+                "merge",
+                name,
+                format!("shard {}/{n} only once (also in {other})", d.shard.k),
+            ));
+        }
+        seen[d.shard.k - 1] = Some(name);
+        let expect: Vec<usize> = (0..first.sweep.steps)
+            .filter(|&i| d.shard.holds(i))
+            .collect();
+        let got: Vec<usize> = d.points.iter().map(|p| p.index).collect();
+        if got != expect {
+            return Err(bad(
+                "merge",
+                name,
+                format!(
+                    "the {} points of shard {}/{n} in index order (found {})",
+                    expect.len(),
+                    d.shard.k,
+                    got.len()
+                ),
+            ));
+        }
+    }
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(k, _)| format!("{}/{n}", k + 1))
+        .collect();
+    if !missing.is_empty() {
+        return Err(bad(
+            "merge",
+            format!("{} file(s)", docs.len()),
+            format!("all {n} shards (missing {})", missing.join(", ")),
+        ));
+    }
+    let mut points: Vec<DiagramPoint> = docs
+        .iter()
+        .flat_map(|(_, d)| d.points.iter().cloned())
+        .collect();
+    points.sort_by_key(|p| p.index);
+    Ok(DiagramDoc {
+        format: DIAGRAM_FORMAT.into(),
+        version: DIAGRAM_VERSION,
+        sweep: first.sweep.clone(),
+        shard: Shard::WHOLE,
+        points,
+    })
+}
+
+/// A finished merge: the merged document and the number of shards.
+struct MergeRun {
+    doc: DiagramDoc,
+    shards: usize,
+}
+
+impl Report for MergeRun {
+    fn text(&self) -> String {
+        let (doc, shards) = (&self.doc, self.shards);
+        let mut out = String::new();
+    line!(
+        out,
+        "merged {} shard(s): {} values of {} in [{}, {}]",
+        shards,
+        doc.points.len(),
+        doc.sweep.param,
+        doc.sweep.from,
+        doc.sweep.to
+    );
+    out.push_str(&windows_text(doc));
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        let doc = &self.doc;
+        Ok(serde_json::json!({"shards": self.shards, "points": doc.points.len(), "windows": periodic_windows(&doc.points, doc.shard.n, 1)}).to_string())
+    }
+}
+
+/// Read the shard documents `files`, merge them and prepare the merged document (`out`), its
+/// CSV and its figure.
+///
+/// # Errors
+/// An output directory that does not exist (before reading), a file that cannot be read or is
+/// not a diagram document, or shards that do not make one sweep ([`merge_diagrams`]).
+pub fn prepare(
+    files: &[String],
+    out: &str,
+    csv: Option<&str>,
+    svg: Option<&str>,
+) -> Result<Run, crate::Error> {
+    check_outputs(&[Some(out), csv, svg])?;
+    let mut docs = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(f).map_err(|e| SceneError::Io {
+            path: f.clone(),
+            message: format!("cannot read diagram document: {e}"),
+        })?;
+        let d: DiagramDoc = parse_json(&text, &format!("diagram document {f}"))?;
+        docs.push((f.clone(), d));
+    }
+    let doc = merge_diagrams(&docs)?;
+    let text = serde_json::to_string(&doc).map_err(|e| SceneError::Io {
+        path: "json".into(),
+        message: e.to_string(),
+    })?;
+    let svg_text = match svg {
+        Some(_) => Some(diagram_svg(&doc)?),
+        None => None,
+    };
+    let mut outputs = Outputs::default();
+    outputs.add(Some(&out.to_string()), Some(&text));
+    if let Some(p) = csv {
+        outputs.add(Some(&p.to_string()), Some(&diagram_csv(&doc)));
+    }
+    outputs.add(svg.map(String::from).as_ref(), svg_text.as_ref());
+    let shards = docs.len();
+    Ok(Run::new(MergeRun { doc, shards }, outputs))
+}

@@ -1,0 +1,115 @@
+//! `modes`: the FE eigenfrequencies of the beam without contact and, for comparison, the
+//! continuous beam's with the same supports (`vibroimpact modes`).
+
+use super::report::{line, Outputs, Report, Run};
+use super::SceneError;
+use crate::model::{modes, ModelConfig, ModelKind};
+use serde::{Deserialize, Serialize};
+
+/// `modes`: the FE eigenfrequencies (and, for comparison, the continuous beam's).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModesTask {}
+
+/// Report of the `modes` task (`vibroimpact modes --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct ModesReport {
+    /// Number of elements.
+    pub elements: usize,
+    /// The fundamental FE eigenfrequency of the beam without contact, rad/s.
+    pub fundamental_rad_s: f64,
+    /// The time scale omega0 of eq. 1 in rad/s, as `beam.omega0` defines it (default
+    /// `sqrt(k1 / m)` = 47.0665 rad/s; see [`crate::model::Omega0`]).
+    pub omega0_rad_s: f64,
+    /// The definition behind `omega0_rad_s`.
+    pub omega0_definition: crate::model::Omega0,
+    /// All FE eigenfrequencies in rad/s, ascending.
+    pub frequencies_rad_s: Vec<f64>,
+    /// `frequencies_rad_s / fundamental_rad_s`.
+    pub ratios: Vec<f64>,
+    /// `frequencies_rad_s / omega0_rad_s`: the eigenfrequencies in the dimensionless time of
+    /// eq. 1 (compare with the forcing frequency omega).
+    pub dimensionless: Vec<f64>,
+    /// The first four eigenfrequencies of the continuous beam with the same supports, rad/s.
+    pub continuous_rad_s: Vec<f64>,
+}
+
+/// Compute the [`ModesReport`] of a beam configuration.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] if the beam is invalid or its matrices cannot be factorized.
+pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
+    let mut beam_cfg = *cfg;
+    beam_cfg.model = ModelKind::Beam;
+    beam_cfg.validate()?;
+    let f = modes::beam_eigenfrequencies(&cfg.beam)?;
+    let w1 = f[0];
+    let w0 = beam_cfg.build()?.omega0;
+    Ok(ModesReport {
+        elements: cfg.beam.elements,
+        fundamental_rad_s: w1,
+        omega0_rad_s: w0,
+        omega0_definition: cfg.beam.omega0,
+        ratios: f.iter().map(|w| w / w1).collect(),
+        dimensionless: f.iter().map(|w| w / w0).collect(),
+        frequencies_rad_s: f,
+        continuous_rad_s: modes::continuous_eigenfrequencies(&cfg.beam, 4),
+    })
+}
+
+
+impl Report for ModesReport {
+    fn text(&self) -> String {
+        let r = self;
+        let mut s = String::new();
+        let def = match r.omega0_definition {
+            crate::model::Omega0::FeFundamental => "fe_fundamental".to_string(),
+            crate::model::Omega0::EquivalentSdof => "equivalent_sdof, sqrt(k1/m)".to_string(),
+            crate::model::Omega0::RadPerS(_) => "given".to_string(),
+        };
+        line!(
+            s,
+            "FE beam, {} elements: fundamental {:.4} rad/s; omega0 = {:.4} rad/s ({def})",
+            r.elements,
+            r.fundamental_rad_s,
+            r.omega0_rad_s
+        );
+        line!(
+            s,
+            "{:>4} {:>14} {:>10} {:>10} {:>16}",
+            "mode",
+            "FE (rad/s)",
+            "ratio",
+            "/ omega0",
+            "continuous"
+        );
+        for (i, (w, q)) in r.frequencies_rad_s.iter().zip(&r.ratios).enumerate() {
+            let c = r
+                .continuous_rad_s
+                .get(i)
+                .map(|c| format!("{c:16.4}"))
+                .unwrap_or_default();
+            line!(
+                s,
+                "{:>4} {:>14.4} {:>10.4} {:>10.4} {}",
+                i + 1,
+                w,
+                q,
+                r.dimensionless[i],
+                c
+            );
+        }
+        s
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        serde_json::to_string_pretty(self)
+    }
+}
+
+/// Run the `modes` task (it writes no file).
+///
+/// # Errors
+/// As [`run_modes`].
+pub fn prepare(cfg: &ModelConfig) -> Result<Run, crate::Error> {
+    Ok(Run::new(run_modes(cfg)?, Outputs::default()))
+}

@@ -1,0 +1,259 @@
+//! `simulate`: integrate the model over forcing periods and report the contact switches
+//! (`vibroimpact simulate`).
+
+use super::initial::{initial_state_for, InitialState};
+use super::report::{line, report, Outputs, Run};
+use super::SceneError;
+use crate::integrate::{
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Time,
+};
+use crate::model::ModelConfig;
+use serde::{Deserialize, Serialize};
+
+/// Which integrator a simulation uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, )]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Closed-form pieces with exact contact-switch location (default).
+    #[default]
+    Exact,
+    /// Newmark average acceleration with the step cut at contact switches.
+    Newmark,
+}
+
+/// `simulate`: integrate `periods` forcing periods.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulateTask {
+    /// Forcing frequency omega = Omega / omega0, > 0.
+    pub omega: f64,
+    /// Number of forcing periods to integrate, >= 1.
+    pub periods: u64,
+    /// Integrator (default `exact`).
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Newmark step dtau (default `T / 256`); ignored by the exact integrator.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Periods whose events are not reported (default 0): a transient to discard.
+    #[serde(default)]
+    pub transient: u64,
+    /// Start state (default: from rest at tau = 0).
+    #[serde(default)]
+    pub initial: Option<InitialState>,
+    /// Samples per forcing period of the optional trajectory CSV (default 64).
+    #[serde(default = "default_samples")]
+    pub samples_per_period: u32,
+    /// Write the contact-node trajectory `tau,x,v` to this CSV file (not stored otherwise).
+    #[serde(default)]
+    pub csv: Option<String>,
+}
+
+fn default_samples() -> u32 {
+    64
+}
+
+impl SimulateTask {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field and its allowed range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let bad = |key: &str, value: String, allowed: &str| SceneError::invalid(key, value, allowed);
+        if !(self.omega.is_finite() && self.omega > 0.0) {
+            return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
+        }
+        if self.periods == 0 {
+            return Err(bad("periods", "0".into(), "an integer >= 1"));
+        }
+        if self.periods > 1_000_000_000 {
+            return Err(bad(
+                "periods",
+                self.periods.to_string(),
+                "an integer <= 1e9",
+            ));
+        }
+        if let Some(dt) = self.dt {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(bad("dt", dt.to_string(), "a finite number > 0"));
+            }
+        }
+        if self.transient >= self.periods {
+            return Err(bad(
+                "transient",
+                self.transient.to_string(),
+                &format!("an integer < periods ({})", self.periods),
+            ));
+        }
+        if self.samples_per_period == 0 || self.samples_per_period > 100_000 {
+            return Err(bad(
+                "samples_per_period",
+                self.samples_per_period.to_string(),
+                "an integer in 1..=100000",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The final state of a simulation (also accepted back as an [`InitialState`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct FinalState {
+    /// Dimensionless time.
+    pub tau: f64,
+    /// Forcing-period index.
+    pub period: u64,
+    /// Phase within the period.
+    pub phase: f64,
+    /// Displacements (x = X / X0).
+    pub x: Vec<f64>,
+    /// Velocities (v = dx / dtau).
+    pub v: Vec<f64>,
+}
+
+/// Report of the `simulate` task (`vibroimpact simulate --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulateReport {
+    /// Forcing frequency omega.
+    pub omega: f64,
+    /// Forcing period T = 2 pi / omega.
+    pub period: f64,
+    /// Integrator used.
+    pub integrator: IntegratorKind,
+    /// Contact switches after the transient.
+    pub events: Vec<Event>,
+    /// Impact velocities on the impact section Sigma (site 1, entering) after the transient.
+    pub section_velocities: Vec<f64>,
+    /// The state at the end.
+    #[serde(rename = "final")]
+    pub final_state: FinalState,
+    /// The trajectory CSV text, when asked for (written by the caller, not serialized).
+    #[serde(skip)]
+    pub csv: Option<String>,
+}
+
+/// Run a simulation.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] for bad input; integration failures are reported as
+/// [`crate::Error::Integrate`].
+pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateReport, crate::Error> {
+    t.validate()?;
+    let sys = cfg.build()?;
+    let mut state = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
+    let tp = std::f64::consts::TAU / t.omega;
+    let mut integ: Box<dyn Integrator> = match t.integrator {
+        IntegratorKind::Exact => Box::new(ExactIntegrator::new(&sys, t.omega)?),
+        IntegratorKind::Newmark => Box::new(NewmarkIntegrator::new(
+            &sys,
+            t.omega,
+            t.dt.unwrap_or(tp / 256.0),
+        )?),
+    };
+    let start = state.time.period;
+    let keep_from = Time::period_start(start + t.transient);
+    let end = Time::period_start(start + t.periods);
+    let mut events = Vec::new();
+    let mut section = Vec::new();
+    let mut record = |e: &Event, _s: &State| {
+        if e.time >= keep_from {
+            if e.is_impact_section() {
+                section.push(e.v);
+            }
+            events.push(*e);
+        }
+    };
+    let csv = if t.csv.is_some() {
+        let mut text = String::from("tau,x,v\n");
+        let c = sys.contact.dof;
+        let n = sys.ndof();
+        let m = t.samples_per_period as u64;
+        let push = |text: &mut String, s: &State| {
+            use std::fmt::Write;
+            let _ = writeln!(
+                text,
+                "{:.12},{:.12e},{:.12e}",
+                s.time.tau(tp),
+                s.y[c],
+                s.y[n + c]
+            );
+        };
+        push(&mut text, &state);
+        for target in crate::integrate::sample_times(start, t.periods, m, tp) {
+            if target <= state.time {
+                continue;
+            }
+            run_until(integ.as_mut(), &mut state, target, &mut record)?;
+            push(&mut text, &state);
+        }
+        Some(text)
+    } else {
+        run_until(integ.as_mut(), &mut state, end, &mut record)?;
+        None
+    };
+    let n = sys.ndof();
+    Ok(SimulateReport {
+        omega: t.omega,
+        period: tp,
+        integrator: t.integrator,
+        events,
+        section_velocities: section,
+        final_state: FinalState {
+            tau: state.time.tau(tp),
+            period: state.time.period,
+            phase: state.time.phase,
+            x: state.y.rows(0, n).iter().copied().collect(),
+            v: state.y.rows(n, n).iter().copied().collect(),
+        },
+        csv,
+    })
+}
+
+fn text(r: &SimulateReport) -> String {
+    let mut s = String::new();
+    line!(
+        s,
+        "omega = {}, T = {:.6}, integrator = {:?}",
+        r.omega,
+        r.period,
+        r.integrator
+    );
+    line!(
+        s,
+        "{} contact switches, {} impacts on Sigma (site 1)",
+        r.events.len(),
+        r.section_velocities.len()
+    );
+    let tail: Vec<String> = r
+        .section_velocities
+        .iter()
+        .rev()
+        .take(8)
+        .rev()
+        .map(|v| format!("{v:.6}"))
+        .collect();
+    line!(s, "last impact velocities on Sigma: [{}]", tail.join(", "));
+    let f = &r.final_state;
+    line!(
+        s,
+        "final tau = {:.6}: x = {:?}",
+        f.tau,
+        f.x.iter()
+            .map(|x| (x * 1e6).round() / 1e6)
+            .collect::<Vec<_>>()
+    );
+    s
+}
+report!(SimulateReport, text);
+
+/// Run a simulation and prepare its CSV.
+///
+/// # Errors
+/// As [`run_simulate`].
+pub fn prepare(cfg: &ModelConfig, t: &SimulateTask) -> Result<Run, crate::Error> {
+    let r = run_simulate(cfg, t)?;
+    let mut out = Outputs::default();
+    out.add(t.csv.as_ref(), r.csv.as_ref());
+    Ok(Run::new(r, out))
+}

@@ -1,0 +1,139 @@
+//! The task of a scene ([`Task`], tagged by `kind`) and the one runner every subcommand and
+//! `run SCENE` go through ([`run`]): compute, prepare the outputs, hand back the report. Adding a
+//! task is one file in `scene/` (settings, report, `prepare`), one arm here, and one args
+//! struct in `cli/`.
+
+use super::report::Run;
+use super::{basin, calibrate, continuation, diagram, lyapunov, manifold, modes, orbit};
+use super::{psd, simulate, trajectory, wear, SceneError};
+use crate::model::ModelConfig;
+use serde::{Deserialize, Serialize};
+
+/// A task of a scene, tagged by `kind`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Task {
+    /// Eigenfrequencies of the beam without contact.
+    Modes(super::modes::ModesTask),
+    /// A time integration from rest or from a given state.
+    Simulate(super::simulate::SimulateTask),
+    /// A periodic orbit by Newton, with its multipliers.
+    Orbit(super::orbit::OrbitTask),
+    /// A branch of periodic orbits in a parameter, with its bifurcations.
+    Continue(super::continuation::ContinueTask),
+    /// The largest Lyapunov exponent of a Poincaré map (chaos as a number).
+    Lyapunov(super::lyapunov::LyapunovTask),
+    /// Wear-driven gap evolution and lifetime along a stable orbit.
+    Wear(super::wear::WearTask),
+    /// The calibration study of the unprinted beam configuration.
+    Calibrate(super::calibrate::CalibrateTask),
+    /// A brute-force bifurcation diagram (Fig. 2).
+    Diagram(super::diagram::DiagramTask),
+    /// Contact-node phase portraits, time histories and stroboscopic clouds (Figs. 3-5, 10, 11, 16).
+    Trajectory(super::trajectory::TrajectoryTask),
+    /// The displacement PSD of the contact node (Fig. 6).
+    Psd(super::psd::PsdTask),
+    /// Half-manifolds of a saddle and their homoclinic intersections (Figs. 19-20).
+    Manifold(super::manifold::ManifoldTask),
+    /// Basins of attraction by brute force, with the stable manifold overlaid.
+    Basin(super::basin::BasinTask),
+}
+
+impl Task {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field and its allowed range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        match self {
+            Task::Modes(_) => Ok(()),
+            Task::Simulate(s) => s.validate(),
+            Task::Orbit(o) => o.validate(),
+            Task::Lyapunov(l) => l.validate(),
+            Task::Continue(c) => c.validate(),
+            Task::Wear(w) => w.validate(),
+            Task::Calibrate(_) => Ok(()),
+            Task::Diagram(d) => d.validate(),
+            Task::Trajectory(t) => t.validate(),
+            Task::Psd(p) => p.validate(),
+            Task::Manifold(m) => m.validate(),
+            Task::Basin(b) => b.validate(),
+        }
+    }
+}
+
+
+/// How a task runs, beside its settings.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// No progress output on stderr (`diagram`, `calibrate`; they show none off a terminal).
+    pub quiet: bool,
+}
+
+/// Run `task` on the model `cfg`: the report and the outputs it prepared (nothing is written
+/// yet: commit them with [`super::Outputs::commit`]).
+///
+/// # Errors
+/// The task's bad input or numerical failure.
+pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
+    match task {
+        Task::Modes(_) => modes::prepare(cfg),
+        Task::Simulate(t) => simulate::prepare(cfg, t),
+        Task::Orbit(t) => orbit::prepare(cfg, t),
+        Task::Lyapunov(t) => lyapunov::prepare(cfg, t),
+        Task::Continue(t) => continuation::prepare(cfg, t),
+        Task::Wear(t) => wear::prepare(cfg, t),
+        Task::Calibrate(t) => calibrate::prepare(cfg, t, opts.quiet),
+        Task::Diagram(t) => diagram::prepare(cfg, t, opts.quiet),
+        Task::Trajectory(t) => trajectory::prepare(cfg, t),
+        Task::Psd(t) => psd::prepare(cfg, t),
+        Task::Manifold(t) => manifold::prepare(cfg, t),
+        Task::Basin(t) => basin::prepare(cfg, t),
+    }
+}
+
+impl Task {
+    /// Put the `run --svg/--csv/--out` paths into the task.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the option when the task has no such output.
+    pub fn override_outputs(
+        &mut self,
+        svg: Option<String>,
+        csv: Option<String>,
+        out: Option<String>,
+    ) -> Result<(), SceneError> {
+        let kind = serde_json::to_value(&*self)
+            .ok()
+            .and_then(|v| v.get("kind").and_then(|k| k.as_str().map(String::from)))
+            .unwrap_or_default();
+        let refuse =
+            |opt: &str| SceneError::invalid(opt, "given", format!("not for a `{kind}` task"));
+        type Slot<'a> = Option<&'a mut Option<String>>;
+        let (t_svg, t_csv, t_out): (Slot, Slot, Slot) = match self {
+            Task::Modes(_) => (None, None, None),
+            Task::Simulate(t) => (None, Some(&mut t.csv), None),
+            Task::Orbit(_) | Task::Lyapunov(_) => (None, None, None),
+            Task::Continue(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Diagram(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
+            Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Wear(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Calibrate(t) => (Some(&mut t.svg), None, None),
+            Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Basin(t) => (Some(&mut t.svg), None, None),
+        };
+        for (opt, given, slot) in [
+            ("--svg", svg, t_svg),
+            ("--csv", csv, t_csv),
+            ("--out", out, t_out),
+        ] {
+            match (given, slot) {
+                (None, _) => {}
+                (Some(p), Some(slot)) => *slot = Some(p),
+                (Some(_), None) => return Err(refuse(opt)),
+            }
+        }
+        Ok(())
+    }
+}

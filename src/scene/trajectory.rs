@@ -1,0 +1,549 @@
+//! `trajectory`: contact-node phase portraits, time histories and stroboscopic points (paper
+//! Figs. 3-5, 10, 11, 16): `x(tau)`, `v(tau)` sampled on a grid plus every contact switch (so
+//! the corners of the phase portrait are exact), one curve per omega or parameter value.
+
+use super::checks::{check_param, check_positive};
+use crate::sweep::rebase;
+use super::initial::{initial_state_for, StateReport};
+use super::report::{check_outputs, line, report, Outputs, Run};
+use super::SceneError;
+use crate::continuation::{with_param, Param};
+use crate::integrate::{exact::ExactIntegrator, run_until, Integrator, State, Time};
+use crate::model::ModelConfig;
+use crate::plot::{Figure, Series, Style};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
+    SceneError::invalid(key, value, allowed)
+}
+
+/// What a trajectory figure shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
+pub enum PlotKind {
+    /// Phase portrait: `v` against `x` of the contact node (Figs. 3, 4, 11, 16).
+    #[default]
+    Phase,
+    /// Time history: `x` against `tau` (Fig. 5).
+    Time,
+}
+
+fn default_spp() -> u32 {
+    200
+}
+fn default_follow_steps() -> usize {
+    20
+}
+
+/// `trajectory`: the contact node's `x` and `v` over `periods` forcing periods after a
+/// transient of `transient` periods from rest, for one or several curves (omegas, or values of
+/// a model key at one omega).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryTask {
+    /// Forcing frequencies, one curve each (or exactly one when `values` is given).
+    pub omega: Vec<f64>,
+    /// A model key varied between curves (with `values`), e.g. `contact.gap1` (Fig. 16).
+    #[serde(default)]
+    pub param: Option<String>,
+    /// Values of `param`, one curve each.
+    #[serde(default)]
+    pub values: Vec<f64>,
+    /// Forcing periods recorded, `1..=1000000`.
+    pub periods: u64,
+    /// Forcing periods discarded first (default 0), `0..=100000000`.
+    #[serde(default)]
+    pub transient: u64,
+    /// Samples per forcing period (default 200), `1..=100000`; every contact switch is added.
+    #[serde(default = "default_spp")]
+    pub samples_per_period: u32,
+    /// Record only the stroboscopic points `tau = 0 mod T` (Sigma_t, Fig. 10), drawn as circles.
+    #[serde(default)]
+    pub strobe: bool,
+    /// Phase portrait (default) or time history.
+    #[serde(default)]
+    pub plot: PlotKind,
+    /// Axis ranges `[h0, h1, v0, v1]`: `x0, x1, v0, v1` of a phase portrait (zoom, Fig. 4),
+    /// `tau0, tau1, x0, x1` of a time history. The CSV holds all points.
+    #[serde(default)]
+    pub window: Option<[f64; 4]>,
+    /// Reach the attractor by a ramp in omega (default `None`: from rest at omega): start from
+    /// rest at `follow_from`, integrate `transient` periods at each of `follow_steps` omegas
+    /// evenly from `follow_from` to the curve's omega, each from the previous final state (the
+    /// forcing phase angle kept). Selects the branch a slow sweep follows where attractors
+    /// coexist (the period-one branch of the default beam in 6.42-6.5112, up to its cyclic
+    /// fold, where from rest the motion falls on a chaotic attractor). Not with `param`.
+    #[serde(default)]
+    pub follow_from: Option<f64>,
+    /// Number of omegas of the ramp, `2..=10000` (default 20).
+    #[serde(default = "default_follow_steps")]
+    pub follow_steps: usize,
+    /// Draw the mirror image `x -> -x, v -> -v` (the mirror orbit, Fig. 11b; exact by the
+    /// symmetry of the two-sided stops when `gap1 = gap2`) instead of the computed curve.
+    #[serde(default)]
+    pub mirror: bool,
+    /// Write the points (`curve,omega,value,tau,x,v`) here.
+    #[serde(default)]
+    pub csv: Option<String>,
+    /// Write the figure here.
+    #[serde(default)]
+    pub svg: Option<String>,
+}
+
+impl TrajectoryTask {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        self.validate_inner(None)
+    }
+
+    /// Check the task's values and that the model accepts every value of `param`.
+    ///
+    /// # Errors
+    /// As [`TrajectoryTask::validate`].
+    pub fn validate_for(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
+        self.validate_inner(Some(cfg))
+    }
+
+    fn validate_inner(&self, cfg: Option<&ModelConfig>) -> Result<(), SceneError> {
+        if self.omega.is_empty() || self.omega.len() > 16 {
+            return Err(bad(
+                "omega",
+                format!("{} value(s)", self.omega.len()),
+                "1 to 16 forcing frequencies",
+            ));
+        }
+        for &w in &self.omega {
+            check_positive("omega", w)?;
+        }
+        match &self.param {
+            Some(p) => {
+                if self.omega.len() != 1 {
+                    return Err(bad(
+                        "omega",
+                        format!("{} value(s)", self.omega.len()),
+                        "exactly one forcing frequency when param is given",
+                    ));
+                }
+                if self.values.is_empty() || self.values.len() > 16 {
+                    return Err(bad(
+                        "values",
+                        format!("{} value(s)", self.values.len()),
+                        format!("1 to 16 values of {p}"),
+                    ));
+                }
+                if p == "omega" {
+                    return Err(bad(
+                        "param",
+                        p,
+                        "a model key (give several omegas with omega instead)",
+                    ));
+                }
+                let vals: Vec<(&str, f64)> = self.values.iter().map(|&v| ("values", v)).collect();
+                check_param(cfg, p, Some(self.omega[0]), &vals)?;
+            }
+            None => {
+                if !self.values.is_empty() {
+                    return Err(bad(
+                        "values",
+                        format!("{} value(s)", self.values.len()),
+                        "none unless param is given",
+                    ));
+                }
+            }
+        }
+        if !(1..=1_000_000).contains(&self.periods) {
+            return Err(bad("periods", self.periods, "an integer in 1..=1000000"));
+        }
+        if self.transient > 100_000_000 {
+            return Err(bad(
+                "transient",
+                self.transient,
+                "an integer in 0..=100000000",
+            ));
+        }
+        if !(1..=100_000).contains(&self.samples_per_period) {
+            return Err(bad(
+                "samples_per_period",
+                self.samples_per_period,
+                "an integer in 1..=100000",
+            ));
+        }
+        if !self.strobe && self.periods * self.samples_per_period as u64 > 20_000_000 {
+            return Err(bad("periods", self.periods, format!("at most 2e7 samples: periods * samples_per_period <= 20000000 (samples_per_period = {})", self.samples_per_period)));
+        }
+        if let Some(w0) = self.follow_from {
+            check_positive("follow_from", w0)?;
+            if self.param.is_some() {
+                return Err(bad(
+                    "follow_from",
+                    w0,
+                    "absent when param is given (the ramp is in omega)",
+                ));
+            }
+        }
+        if !(2..=10_000).contains(&self.follow_steps) {
+            return Err(bad(
+                "follow_steps",
+                self.follow_steps,
+                "an integer in 2..=10000",
+            ));
+        }
+        if let Some(w) = self.window {
+            if !(w.iter().all(|z| z.is_finite()) && w[1] > w[0] && w[3] > w[2]) {
+                return Err(bad(
+                    "window",
+                    format!("{},{},{},{}", w[0], w[1], w[2], w[3]),
+                    "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One curve of a trajectory.
+#[derive(Debug, Clone, Serialize)]
+pub struct Curve {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// The value of the varied model key, if any.
+    pub value: Option<f64>,
+    /// Legend label.
+    pub label: String,
+    /// Sample times tau.
+    pub tau: Vec<f64>,
+    /// Contact-node displacement `x_c` (units of X0).
+    pub x: Vec<f64>,
+    /// Contact-node velocity `v_c = dx_c / dtau`.
+    pub v: Vec<f64>,
+    /// Impact velocities on Sigma (site 1) over the recorded periods.
+    pub section_velocities: Vec<f64>,
+    /// The state at the end (usable as an `initial` state of `orbit`, `continue`, `simulate`;
+    /// not mirrored).
+    pub final_state: StateReport,
+}
+
+/// Report of the `trajectory` task.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrajectoryReport {
+    /// The curves (points not serialized; see the CSV).
+    pub curves: Vec<CurveSummary>,
+    /// The full curves (not serialized).
+    #[serde(skip)]
+    pub data: Vec<Curve>,
+    /// SVG text (written by the caller).
+    #[serde(skip)]
+    pub svg: Option<String>,
+    /// CSV text (written by the caller).
+    #[serde(skip)]
+    pub csv: Option<String>,
+}
+
+/// Summary of one curve in the JSON report.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveSummary {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// Value of the varied key.
+    pub value: Option<f64>,
+    /// Number of points.
+    pub points: usize,
+    /// Range of `x`.
+    pub x_range: [f64; 2],
+    /// Range of `v`.
+    pub v_range: [f64; 2],
+    /// Distinct impact velocities on Sigma (rounded to 1e-6 relative), at most 16.
+    pub section_velocities: Vec<f64>,
+    /// Impacts on Sigma over the recorded periods.
+    pub impacts: usize,
+    /// The state at the end of the curve (an `initial` state for `orbit`, `continue`,
+    /// `simulate`: e.g. the period-one orbit past the point where from rest falls on chaos).
+    #[serde(rename = "final")]
+    pub final_state: StateReport,
+}
+
+/// Integrate one curve: transient, then samples (or stroboscopic points) and every switch.
+/// `(tau, x, v, impact velocities on Sigma, final state)` of one curve.
+type CurveData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, StateReport);
+
+fn trajectory_curve(
+    cfg: &ModelConfig,
+    omega: f64,
+    t: &TrajectoryTask,
+) -> Result<CurveData, crate::Error> {
+    let sys = cfg.build()?;
+    let mut integ = ExactIntegrator::new(&sys, omega)?;
+    let tp = integ.period();
+    let mut st = initial_state_for(cfg, &sys, omega, None)?;
+    let (c, n) = (sys.contact.dof, sys.ndof());
+    if let Some(w0) = t.follow_from {
+        let steps = t.follow_steps.max(2);
+        let mut tp_old = std::f64::consts::TAU / w0;
+        for j in 0..steps - 1 {
+            let wj = w0 + (omega - w0) * j as f64 / (steps - 1) as f64;
+            let mut ig = ExactIntegrator::new(&sys, wj)?;
+            st = rebase(&sys, st, tp_old, ig.period());
+            let until = Time::period_start(st.time.period + t.transient);
+            run_until(&mut ig, &mut st, until, |_, _| {})?;
+            tp_old = ig.period();
+        }
+        st = rebase(&sys, st, tp_old, tp);
+    }
+    let until = Time::period_start(st.time.period + t.transient);
+    run_until(&mut integ, &mut st, until, |_, _| {})?;
+    let base = st.time.period;
+    let cap = if t.strobe {
+        t.periods as usize + 1
+    } else {
+        (t.periods * t.samples_per_period as u64) as usize + 1
+    };
+    let (mut tau, mut x, mut v, mut sec) = (
+        Vec::with_capacity(cap),
+        Vec::with_capacity(cap),
+        Vec::with_capacity(cap),
+        Vec::new(),
+    );
+    let push = |s: &State, tau: &mut Vec<f64>, x: &mut Vec<f64>, v: &mut Vec<f64>| {
+        tau.push(s.time.tau(tp));
+        x.push(s.y[c]);
+        v.push(s.y[n + c]);
+    };
+    push(&st, &mut tau, &mut x, &mut v);
+    let m = if t.strobe {
+        1
+    } else {
+        t.samples_per_period as u64
+    };
+    for target in crate::integrate::sample_times(base, t.periods, m, tp) {
+        if target <= st.time {
+            continue;
+        }
+        run_until(&mut integ, &mut st, target, |e, s| {
+            // Impacts on Sigma of the curve drawn: of the mirror image, the site-2 impacts.
+            let on_sigma = if t.mirror {
+                e.site == 2 && e.kind == crate::integrate::EventKind::Enter
+            } else {
+                e.is_impact_section()
+            };
+            if on_sigma {
+                sec.push(if t.mirror { -e.v } else { e.v });
+            }
+            if !t.strobe {
+                push(s, &mut tau, &mut x, &mut v);
+            }
+        })?;
+        push(&st, &mut tau, &mut x, &mut v);
+    }
+    if t.mirror {
+        x.iter_mut().for_each(|z| *z = -*z);
+        v.iter_mut().for_each(|z| *z = -*z);
+    }
+    Ok((tau, x, v, sec, StateReport::of(&st, tp)))
+}
+
+fn range(s: &[f64]) -> [f64; 2] {
+    s.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, &a| {
+        [r[0].min(a), r[1].max(a)]
+    })
+}
+
+fn distinct(vals: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for &v in vals {
+        if !out
+            .iter()
+            .any(|&u| (u - v).abs() <= 1e-6 * u.abs().max(v.abs()).max(1e-12))
+        {
+            out.push(v);
+            if out.len() >= 16 {
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Run the `trajectory` task; curves are computed in parallel (one thread each).
+///
+/// # Errors
+/// Bad input or an integration failure.
+pub fn run_trajectory(
+    cfg: &ModelConfig,
+    t: &TrajectoryTask,
+) -> Result<TrajectoryReport, crate::Error> {
+    t.validate_for(cfg)?;
+    let specs: Vec<(ModelConfig, f64, Option<f64>, String)> = match &t.param {
+        Some(p) => {
+            let par = Param::parse(p);
+            t.values
+                .iter()
+                .map(|&val| {
+                    with_param(cfg, t.omega[0], &par, val)
+                        .map(|(c, w)| (c, w, Some(val), format!("{p} = {val}")))
+                })
+                .collect::<Result<_, _>>()?
+        }
+        None => t
+            .omega
+            .iter()
+            .map(|&w| (*cfg, w, None, format!("omega = {w}")))
+            .collect(),
+    };
+    let data: Vec<Curve> = specs
+        .par_iter()
+        .map(|(c, w, val, label)| {
+            trajectory_curve(c, *w, t).map(|(tau, x, v, sec, fin)| Curve {
+                omega: *w,
+                value: *val,
+                label: label.clone(),
+                tau,
+                x,
+                v,
+                section_velocities: sec,
+                final_state: fin,
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let curves = data
+        .iter()
+        .map(|cv| CurveSummary {
+            omega: cv.omega,
+            value: cv.value,
+            points: cv.x.len(),
+            x_range: range(&cv.x),
+            v_range: range(&cv.v),
+            section_velocities: distinct(&cv.section_velocities),
+            impacts: cv.section_velocities.len(),
+            final_state: cv.final_state.clone(),
+        })
+        .collect();
+    let svg = match &t.svg {
+        Some(_) => Some(
+            crate::plot::render_svg(&trajectory_figure(&data, t)).map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            })?,
+        ),
+        None => None,
+    };
+    let csv = t.csv.as_ref().map(|_| trajectory_csv(&data));
+    Ok(TrajectoryReport {
+        curves,
+        data,
+        svg,
+        csv,
+    })
+}
+
+/// CSV of the curves: `curve,omega,value,tau,x,v` (value empty when no key is varied).
+pub fn trajectory_csv(data: &[Curve]) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("curve,omega,value,tau,x,v\n");
+    for (i, cv) in data.iter().enumerate() {
+        let val = cv.value.map(|v| v.to_string()).unwrap_or_default();
+        for j in 0..cv.x.len() {
+            let _ = writeln!(
+                s,
+                "{i},{},{val},{:.12},{:.12e},{:.12e}",
+                cv.omega, cv.tau[j], cv.x[j], cv.v[j]
+            );
+        }
+    }
+    s
+}
+
+/// Line styles of successive curves: the paper's solid, dotted, broken.
+pub const CURVE_STYLES: [Style; 3] = [Style::Solid, Style::Dotted, Style::Dashed];
+
+/// The trajectory figure: phase portrait, time history or stroboscopic cloud.
+pub fn trajectory_figure(data: &[Curve], t: &TrajectoryTask) -> Figure {
+    let series = data
+        .iter()
+        .enumerate()
+        .map(|(i, cv)| {
+            let points: Vec<(f64, f64)> = match t.plot {
+                PlotKind::Phase => cv.x.iter().zip(&cv.v).map(|(&x, &v)| (x, v)).collect(),
+                PlotKind::Time => cv.tau.iter().zip(&cv.x).map(|(&a, &x)| (a, x)).collect(),
+            };
+            let style = if t.strobe {
+                Style::Circles
+            } else {
+                CURVE_STYLES[i % 3]
+            };
+            let color = if t.strobe { i % 5 } else { (i / 3) % 5 };
+            let label = if data.len() > 1 {
+                cv.label.clone()
+            } else {
+                String::new()
+            };
+            Series {
+                points,
+                style,
+                color,
+                label,
+            }
+        })
+        .collect();
+    let what = match (t.strobe, t.plot) {
+        (true, PlotKind::Phase) => {
+            format!("Stroboscopic points on Sigma_t ({} periods)", t.periods)
+        }
+        (true, PlotKind::Time) => "Contact-node x on Sigma_t vs tau".to_string(),
+        (false, PlotKind::Phase) => "Phase portrait of the contact node".to_string(),
+        (false, PlotKind::Time) => "Contact-node displacement vs time".to_string(),
+    };
+    let labels: Vec<&str> = data.iter().map(|c| c.label.as_str()).collect();
+    let mut title = format!("{what}, {}", labels.join(", "));
+    if t.mirror {
+        title.push_str(" (mirror image)");
+    }
+    let (xl, yl) = match t.plot {
+        PlotKind::Phase => (
+            "x (contact-node displacement, units of X0)",
+            "v (contact-node velocity dx/dtau)",
+        ),
+        PlotKind::Time => (
+            "tau (dimensionless time omega0 t)",
+            "x (contact-node displacement, units of X0)",
+        ),
+    };
+    let mut f = Figure::new(title, xl, yl, series);
+    if let Some(w) = t.window {
+        f.x_range = Some((w[0], w[1]));
+        f.y_range = Some((w[2], w[3]));
+    }
+    f
+}
+
+fn text(r: &TrajectoryReport) -> String {
+    let mut out = String::new();
+    for c in &r.curves {
+        let what = c.value.map(|v| format!(", value {v}")).unwrap_or_default();
+        line!(
+        out,
+            "omega = {}{what}: {} points, x in [{:.6}, {:.6}], v in [{:.6}, {:.6}], {} impacts on Sigma, distinct velocities {:?}",
+            c.omega, c.points, c.x_range[0], c.x_range[1], c.v_range[0], c.v_range[1], c.impacts, c.section_velocities.iter().map(|v| (v * 1e6).round() / 1e6).collect::<Vec<_>>()
+        );
+    }
+    out
+}
+report!(TrajectoryReport, text);
+
+/// Run the `trajectory` task and prepare its CSV and figure.
+///
+/// # Errors
+/// As [`run_trajectory`]; an output directory that does not exist before any work.
+pub fn prepare(cfg: &ModelConfig, task: &TrajectoryTask) -> Result<Run, crate::Error> {
+    task.validate_for(cfg)?;
+    check_outputs(&[task.csv.as_deref(), task.svg.as_deref()])?;
+    let r = run_trajectory(cfg, task)?;
+    let mut out = Outputs::default();
+    out.add(task.csv.as_ref(), r.csv.as_ref());
+    out.add(task.svg.as_ref(), r.svg.as_ref());
+    Ok(Run::new(r, out))
+}
