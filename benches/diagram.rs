@@ -11,7 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::SectionKind;
-use vibroimpact::scene::figures::{run_diagram, DiagramTask};
+use vibroimpact::scene::diagram::{run_diagram, DiagramTask};
 
 const STEPS: usize = 8;
 const TRANSIENT: usize = 100;

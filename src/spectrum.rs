@@ -101,4 +101,3 @@ pub fn psd(x: &[f64], dtau: f64) -> Result<Psd, SpectrumError> {
         mean,
     })
 }
-

@@ -4,30 +4,12 @@
 //!
 //! The messages quoted here are tabulated in `docs/bad-input.md`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "support/cli.rs"]
+#[allow(dead_code)]
+mod cli;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
-}
-
-/// A fresh directory for one test: temp dir + process id + test name.
-fn temp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vibroimpact-cli-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("create temp dir");
-    d
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).expect("write test input");
-    p.to_string_lossy().into_owned()
-}
-
-fn run(args: &[String]) -> Output {
-    bin().args(args).output().expect("run vibroimpact")
-}
+use cli::{bin, run, s, temp_dir, write};
+use std::path::PathBuf;
 
 /// One rejected input: the arguments, substrings stderr must contain (the key first, then the
 /// allowed range or the reason), and the `--csv` path that must not exist afterwards.
@@ -35,10 +17,6 @@ struct Case {
     args: Vec<String>,
     expect: Vec<String>,
     out: Option<PathBuf>,
-}
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
 }
 
 #[test]

@@ -20,14 +20,11 @@
 //! nothing on stdout, no panic, and the `--csv` file not created. Tabulated in
 //! `docs/bad-input.md` ("Out-of-range magnitudes and resonance").
 
-use std::process::Command;
+#[path = "support/cli.rs"]
+#[allow(dead_code)]
+mod cli;
 
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
-        .args(args)
-        .output()
-        .expect("run vibroimpact")
-}
+use cli::run;
 
 #[test]
 fn magnitudes_and_resonance_are_rejected_by_name() {

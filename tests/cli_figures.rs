@@ -2,31 +2,12 @@
 //! and `run` exits with code 2, names the option (or scene key) on stderr, and writes no output
 //! file and nothing on stdout; plus positive runs that write SVG and CSV, shard and merge.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "support/cli.rs"]
+#[allow(dead_code)]
+mod cli;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
-}
-
-fn temp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vibroimpact-clifig-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("create temp dir");
-    d
-}
-
-fn run(args: &[String]) -> Output {
-    bin().args(args).output().expect("run vibroimpact")
-}
-
-fn s(v: &[&str]) -> Vec<String> {
-    v.iter().map(|x| x.to_string()).collect()
-}
-
-fn p(path: &Path) -> String {
-    path.to_string_lossy().into_owned()
-}
+use cli::{assert_rejected, p, run, temp_dir, w};
+use std::path::PathBuf;
 
 /// Every rejected case: exit 2, `error:` and each expected substring on stderr, empty stdout,
 /// and none of the output paths exists afterwards.
@@ -36,308 +17,186 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
     let svg = dir.join("out.svg");
     let csv = dir.join("out.csv");
     let out = dir.join("out.json");
-    let outs = |a: &[&str]| {
-        let mut v = s(a);
+    let outs = |cmd: &str, a: Vec<String>| {
+        let mut v = w(cmd);
         v.extend(["--svg".into(), p(&svg), "--csv".into(), p(&csv)]);
+        v.extend(a);
         v
     };
-    let diagram = |a: &[&str]| {
-        let mut v = outs(&["diagram", "--transient", "2"]);
-        v.extend(s(a));
+    let diagram = |a: Vec<String>| {
+        let mut v = outs("diagram --transient 2", a);
         v.extend(["--out".into(), p(&out), "--quiet".into()]);
         v
     };
-    let traj = |a: &[&str]| {
-        let mut v = outs(&["trajectory"]);
-        v.extend(s(a));
-        v
-    };
-    let psd = |a: &[&str]| {
-        let mut v = outs(&["psd"]);
-        v.extend(s(a));
-        v
-    };
+    let traj = |a: Vec<String>| outs("trajectory", a);
+    let psd = |a: Vec<String>| outs("psd", a);
     let missing_dir = p(&dir.join("no-such-dir").join("f.svg"));
     let short = dir.join("short.json");
     std::fs::write(&short, r#"{"x": [0.0], "v": [0.0]}"#).expect("write short.json");
     let (short, no_file) = (p(&short), p(&dir.join("none.json")));
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (
-            diagram(&[
-                "--from",
-                "6",
-                "--to",
-                "7",
-                "--steps",
-                "3",
-                "--initial",
-                &no_file,
-            ]),
+            diagram(
+                [
+                    w("--from 6 --to 7 --steps 3 --initial"),
+                    vec![no_file.clone()],
+                ]
+                .concat(),
+            ),
             vec!["--initial", "none.json"],
         ),
         (
-            diagram(&[
-                "--from",
-                "6",
-                "--to",
-                "7",
-                "--steps",
-                "3",
-                "--initial",
-                &short,
-            ]),
+            diagram(
+                [
+                    w("--from 6 --to 7 --steps 3 --initial"),
+                    vec![short.clone()],
+                ]
+                .concat(),
+            ),
             vec!["`initial.x`", "length 10"],
         ),
         (
-            diagram(&["--from", "6", "--to", "7", "--steps", "0"]),
+            diagram(w("--from 6 --to 7 --steps 0")),
             vec!["`steps`", "1..=1000000"],
         ),
         (
-            diagram(&["--from", "0", "--to", "7", "--steps", "3"]),
+            diagram(w("--from 0 --to 7 --steps 3")),
             vec!["`from`", "a finite number > 0"],
         ),
         (
-            diagram(&["--from", "6", "--to", "nan", "--steps", "3"]),
+            diagram(w("--from 6 --to nan --steps 3")),
             vec!["`to`", "a finite number"],
         ),
         (
-            diagram(&["--from", "6", "--to", "6", "--steps", "3"]),
+            diagram(w("--from 6 --to 6 --steps 3")),
             vec!["`to`", "!= from"],
         ),
         (
-            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--keep", "0"]),
+            diagram(w("--from 6 --to 7 --steps 3 --keep 0")),
             vec!["`keep`", "1..=100000"],
         ),
         (
-            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--shard", "4/3"]),
+            diagram(w("--from 6 --to 7 --steps 3 --shard 4/3")),
             vec!["`shard`", "K/N"],
         ),
         (
-            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--shard", "x"]),
+            diagram(w("--from 6 --to 7 --steps 3 --shard x")),
             vec!["`shard`", "K/N"],
         ),
         (
-            diagram(&["--from", "6", "--to", "7", "--steps", "3", "--threads", "0"]),
+            diagram(w("--from 6 --to 7 --steps 3 --threads 0")),
             vec!["`threads`", "1..=1024"],
         ),
         (
-            diagram(&["--from", "6", "--to", "7", "--steps", "-2"]),
+            diagram(w("--from 6 --to 7 --steps -2")),
             vec!["--steps", "invalid digit"],
         ),
         (
-            diagram(&[
-                "--param",
-                "contact.gap1",
-                "--from",
-                "1",
-                "--to",
-                "1.2",
-                "--steps",
-                "3",
-            ]),
+            diagram(w("--param contact.gap1 --from 1 --to 1.2 --steps 3")),
             vec!["`omega`", "needed when param = contact.gap1"],
         ),
         (
-            diagram(&[
-                "--param",
-                "contact.gap1",
-                "--omega",
-                "6.5",
-                "--from",
-                "-1",
-                "--to",
-                "1.2",
-                "--steps",
-                "3",
-            ]),
+            diagram(w(
+                "--param contact.gap1 --omega 6.5 --from -1 --to 1.2 --steps 3",
+            )),
             vec!["`from`", "contact.gap1"],
         ),
         (
-            diagram(&[
-                "--param", "no.such", "--omega", "6.5", "--from", "1", "--to", "1.2", "--steps",
-                "3",
-            ]),
+            diagram(w("--param no.such --omega 6.5 --from 1 --to 1.2 --steps 3")),
             vec!["unknown key `no.such`"],
         ),
         (
-            diagram(&[
-                "--from",
-                "6",
-                "--to",
-                "7",
-                "--steps",
-                "3",
-                "--section",
-                "space",
-            ]),
+            diagram(w("--from 6 --to 7 --steps 3 --section space")),
             vec!["--section", "impact"],
         ),
         (
-            diagram(&[
-                "--from",
-                "6",
-                "--to",
-                "7",
-                "--steps",
-                "3",
-                "--set",
-                "contact.gap1=0",
-            ]),
+            diagram(w("--from 6 --to 7 --steps 3 --set contact.gap1=0")),
             vec!["`contact.gap1`", "a finite number > 0"],
         ),
         (
-            s(&[
-                "diagram",
-                "--from",
-                "6",
-                "--to",
-                "7",
-                "--steps",
-                "2",
-                "--svg",
-                &missing_dir,
-            ]),
+            [
+                w("diagram --from 6 --to 7 --steps 2 --svg"),
+                vec![missing_dir.clone()],
+            ]
+            .concat(),
             vec!["no-such-dir", "cannot write"],
         ),
         (
-            traj(&["--omega", "0", "--periods", "2"]),
+            traj(w("--omega 0 --periods 2")),
             vec!["`omega`", "a finite number > 0"],
         ),
         (
-            traj(&["--omega", "6.5", "--periods", "0"]),
+            traj(w("--omega 6.5 --periods 0")),
             vec!["`periods`", "1..=1000000"],
         ),
         (
-            traj(&[
-                "--omega",
-                "6.5",
-                "--periods",
-                "2",
-                "--samples-per-period",
-                "0",
-            ]),
+            traj(w("--omega 6.5 --periods 2 --samples-per-period 0")),
             vec!["`samples_per_period`", "1..=100000"],
         ),
         (
-            traj(&["--omega", "6.5", "--periods", "2", "--window", "1,0,0,1"]),
+            traj(w("--omega 6.5 --periods 2 --window 1,0,0,1")),
             vec!["--window", "h0 < h1"],
         ),
         (
-            traj(&["--omega", "6.5", "--periods", "2", "--window", "a,b"]),
+            traj(w("--omega 6.5 --periods 2 --window a,b")),
             vec!["--window", "four finite numbers"],
         ),
         (
-            traj(&["--omega", "6.5", "--periods", "2", "--values", "1.2"]),
+            traj(w("--omega 6.5 --periods 2 --values 1.2")),
             vec!["`values`", "unless param is given"],
         ),
         (
-            traj(&[
-                "--omega",
-                "6.5",
-                "--periods",
-                "2",
-                "--param",
-                "contact.gap1",
-            ]),
+            traj(w("--omega 6.5 --periods 2 --param contact.gap1")),
             vec!["`values`", "1 to 16 values"],
         ),
         (
-            traj(&[
-                "--omega",
-                "6.5",
-                "--omega",
-                "6.6",
-                "--periods",
-                "2",
-                "--param",
-                "contact.gap1",
-                "--values",
-                "1.2",
-            ]),
+            traj(w(
+                "--omega 6.5 --omega 6.6 --periods 2 --param contact.gap1 --values 1.2",
+            )),
             vec!["`omega`", "exactly one"],
         ),
         (
-            traj(&[
-                "--omega",
-                "6.5",
-                "--periods",
-                "2",
-                "--param",
-                "contact.gap1",
-                "--values",
-                "-1",
-            ]),
+            traj(w(
+                "--omega 6.5 --periods 2 --param contact.gap1 --values -1",
+            )),
             vec!["`values`", "contact.gap1"],
         ),
         (
-            traj(&["--omega", "6.5", "--periods", "2", "--plot", "polar"]),
+            traj(w("--omega 6.5 --periods 2 --plot polar")),
             vec!["--plot", "phase"],
         ),
-        (traj(&["--periods", "2"]), vec!["--omega"]),
+        (traj(w("--periods 2")), vec!["--omega"]),
         (
-            s(&[
-                "trajectory",
-                "--omega",
-                "6.5",
-                "--periods",
-                "2",
-                "--csv",
-                &missing_dir,
-            ]),
+            [
+                w("trajectory --omega 6.5 --periods 2 --csv"),
+                vec![missing_dir.clone()],
+            ]
+            .concat(),
             vec!["no-such-dir", "cannot write"],
         ),
         (
-            psd(&["--omega", "-1", "--periods", "8"]),
+            psd(w("--omega -1 --periods 8")),
             vec!["`omega`", "a finite number > 0"],
         ),
         (
-            psd(&["--omega", "6.5", "--periods", "3"]),
+            psd(w("--omega 6.5 --periods 3")),
             vec!["`periods`", "4..=1000000"],
         ),
         (
-            psd(&[
-                "--omega",
-                "6.5",
-                "--periods",
-                "8",
-                "--samples-per-period",
-                "1",
-            ]),
+            psd(w("--omega 6.5 --periods 8 --samples-per-period 1")),
             vec!["`samples_per_period`", "2..=4096"],
         ),
         (
-            psd(&["--omega", "6.5", "--periods", "8", "--max-frequency", "0"]),
+            psd(w("--omega 6.5 --periods 8 --max-frequency 0")),
             vec!["`max_frequency`", "a finite number > 0"],
         ),
         (
-            psd(&[
-                "--omega",
-                "6.5",
-                "--periods",
-                "8",
-                "--set",
-                "beam.elements=0",
-            ]),
+            psd(w("--omega 6.5 --periods 8 --set beam.elements=0")),
             vec!["`beam.elements`", "1..=256"],
         ),
     ];
     for (args, expect) in &cases {
-        let o = run(args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "args {args:?}: stderr {err}");
-        assert!(err.contains("error"), "args {args:?}: stderr {err}");
-        for e in expect {
-            assert!(err.contains(e), "args {args:?}: stderr lacks {e:?}: {err}");
-        }
-        assert!(!err.contains("panicked"), "args {args:?}: {err}");
-        assert!(
-            o.stdout.is_empty(),
-            "args {args:?}: stdout {}",
-            String::from_utf8_lossy(&o.stdout)
-        );
-        for f in [&svg, &csv, &out] {
-            assert!(!f.exists(), "args {args:?}: {} was written", f.display());
-        }
+        assert_rejected(args, expect, &[&svg, &csv, &out]);
     }
 }
 
@@ -410,20 +269,7 @@ fn bad_scenes_and_run_overrides() {
 #[test]
 fn shard_and_merge_through_the_binary() {
     let dir = temp_dir("merge");
-    let base = s(&[
-        "diagram",
-        "--from",
-        "6.4",
-        "--to",
-        "6.8",
-        "--steps",
-        "5",
-        "--transient",
-        "30",
-        "--keep",
-        "10",
-        "--quiet",
-    ]);
+    let base = w("diagram --from 6.4 --to 6.8 --steps 5 --transient 30 --keep 10 --quiet");
     let go = |extra: &[String]| {
         let mut a = base.clone();
         a.extend(extra.iter().cloned());
@@ -454,11 +300,11 @@ fn shard_and_merge_through_the_binary() {
     let merged = dir.join("merged.json");
     let svg = dir.join("merged.svg");
     let o = run(&[
-        s(&["merge"]),
+        w("merge"),
         vec![p(&parts[1]), p(&parts[0])],
-        s(&["--out"]),
+        w("--out"),
         vec![p(&merged)],
-        s(&["--svg"]),
+        w("--svg"),
         vec![p(&svg)],
     ]
     .concat());
@@ -482,7 +328,7 @@ fn shard_and_merge_through_the_binary() {
         vec![p(&parts[0]), p(&parts[0])],
         vec![p(&parts[0]), p(&dir.join("none.json"))],
     ] {
-        let o = run(&[s(&["merge"]), files.clone(), s(&["--out"]), vec![p(&bad)]].concat());
+        let o = run(&[w("merge"), files.clone(), w("--out"), vec![p(&bad)]].concat());
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{files:?}: {err}");
         assert!(err.contains("merge") || err.contains("none.json"), "{err}");
@@ -496,20 +342,7 @@ fn trajectory_and_psd_write_svg_and_csv() {
     let dir = temp_dir("ok");
     let (svg, csv) = (dir.join("t.svg"), dir.join("t.csv"));
     let o = run(&[
-        s(&[
-            "trajectory",
-            "--omega",
-            "6.505",
-            "--omega",
-            "6.51",
-            "--periods",
-            "2",
-            "--transient",
-            "20",
-            "--window",
-            "0.9,1.1,-60,60",
-            "--svg",
-        ]),
+        w("trajectory --omega 6.505 --omega 6.51 --periods 2 --transient 20 --window 0.9,1.1,-60,60 --svg"),
         vec![p(&svg), "--csv".into(), p(&csv)],
     ]
     .concat());
@@ -525,17 +358,7 @@ fn trajectory_and_psd_write_svg_and_csv() {
     assert!(text.lines().count() > 2 * 2 * 200);
     let (svg, csv) = (dir.join("p.svg"), dir.join("p.csv"));
     let o = run(&[
-        s(&[
-            "psd",
-            "--omega",
-            "6.505",
-            "--periods",
-            "64",
-            "--transient",
-            "50",
-            "--json",
-            "--svg",
-        ]),
+        w("psd --omega 6.505 --periods 64 --transient 50 --json --svg"),
         vec![p(&svg), "--csv".into(), p(&csv)],
     ]
     .concat());
@@ -566,16 +389,9 @@ fn trajectory_and_psd_write_svg_and_csv() {
 #[test]
 fn diagram_starts_from_an_initial_file() {
     let dir = temp_dir("initial");
-    let o = run(&s(&[
-        "trajectory",
-        "--omega",
-        "6.3",
-        "--periods",
-        "1",
-        "--transient",
-        "1000",
-        "--json",
-    ]));
+    let o = run(&w(
+        "trajectory --omega 6.3 --periods 1 --transient 1000 --json",
+    ));
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -587,21 +403,8 @@ fn diagram_starts_from_an_initial_file() {
     let state = dir.join("state.json");
     std::fs::write(&state, r["curves"][0]["final"].to_string()).expect("write state");
     let sweep = |init: bool| {
-        let mut a = s(&[
-            "diagram",
-            "--from",
-            "6.3",
-            "--to",
-            "6.3",
-            "--steps",
-            "1",
-            "--transient",
-            "0",
-            "--keep",
-            "5",
-            "--quiet",
-            "--json",
-        ]);
+        let mut a =
+            w("diagram --from 6.3 --to 6.3 --steps 1 --transient 0 --keep 5 --quiet --json");
         if init {
             a.extend(["--initial".into(), p(&state)]);
         }

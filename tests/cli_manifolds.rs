@@ -3,18 +3,11 @@
 //! positive control: `manifold --json --svg --csv` at beta = 41.1 reports no homoclinic
 //! intersection and writes both files.
 
-use std::path::PathBuf;
-use std::process::Command;
+#[path = "support/cli.rs"]
+#[allow(dead_code)]
+mod cli;
 
-fn temp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "vibroimpact-cli-manifolds-{}-{test}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("create temp dir");
-    d
-}
+use cli::{bin, temp_dir};
 
 #[test]
 fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
@@ -110,7 +103,7 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
     for (i, (args, expect)) in cases.iter().enumerate() {
         let svg = dir.join(format!("case{i}.svg"));
         let csv = dir.join(format!("case{i}.csv"));
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_vibroimpact"));
+        let mut cmd = bin();
         cmd.args(args);
         if !args.contains(&"--set") {
             cmd.args(sdof);
@@ -143,7 +136,7 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
     }
     // The beam: basins need a 2-D section, and the beam has no inverse map for W^s.
     let svg = dir.join("beam.svg");
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+    let out = bin()
         .args(["basin", "--omega", "5.407", "--svg", &svg.to_string_lossy()])
         .output()
         .unwrap();
@@ -157,7 +150,7 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
         r#"{"task": {"kind": "manifold", "omega": 5.407, "stable": true, "svg": "never.svg"}}"#,
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+    let out = bin()
         .args(["run", &bad_scene.to_string_lossy()])
         .output()
         .unwrap();
@@ -173,7 +166,7 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
         r#"{"model": {"model": "sdof"}, "task": {"kind": "basin", "omega": 4.4, "grid": 0}}"#,
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+    let out = bin()
         .args(["run", &bad_scene2.to_string_lossy()])
         .output()
         .unwrap();
@@ -187,7 +180,7 @@ fn manifold_json_svg_csv_at_beta_41_1() {
     let dir = temp_dir("ok");
     let svg = dir.join("m.svg");
     let csv = dir.join("m.csv");
-    let out = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+    let out = bin()
         .args([
             "manifold",
             "--model",

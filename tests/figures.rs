@@ -6,9 +6,10 @@ use vibroimpact::integrate::State;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::orbit::{solve, transient_guess, NewtonSettings};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
-use vibroimpact::scene::figures::{
-    detect_period, merge_diagrams, psd, run_diagram, DiagramDoc, DiagramTask, Shard,
-};
+use vibroimpact::scene::diagram::{run_diagram, DiagramDoc, DiagramTask};
+use vibroimpact::scene::merge::merge_diagrams;
+use vibroimpact::spectrum::psd;
+use vibroimpact::sweep::{detect_period, Shard};
 
 fn task(from: f64, to: f64, steps: usize) -> DiagramTask {
     DiagramTask {
@@ -133,7 +134,7 @@ fn period_one_orbit_is_detected_at_6_3() {
 /// state of the wrong length is bad input, not a note.
 #[test]
 fn diagram_from_an_initial_state_keeps_its_orbit() {
-    use vibroimpact::scene::tasks::InitialState;
+    use vibroimpact::scene::initial::InitialState;
     let cfg = ModelConfig::default();
     let sys = cfg.build().unwrap();
     let mut map = PoincareMap::new(&sys, 6.3, SectionKind::Impact).unwrap();

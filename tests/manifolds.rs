@@ -9,12 +9,12 @@
 //! - the beam's unstable half-manifolds end on the two stable foci (Fig. 20's reading).
 
 use nalgebra::DVector;
+use vibroimpact::manifold::basin::distance_to_stable;
 use vibroimpact::manifold::{distance_to_polyline, ForwardMap, InverseMap, LiftedMap, Stability};
 use vibroimpact::model::{ModelConfig, ModelKind};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
-use vibroimpact::scene::manifolds::{
-    distance_to_stable, run_basin, run_manifold, BasinTask, ManifoldReport, ManifoldTask,
-};
+use vibroimpact::scene::basin::{run_basin, BasinTask};
+use vibroimpact::scene::manifold::{run_manifold, ManifoldReport, ManifoldTask};
 
 fn sdof(beta: f64) -> ModelConfig {
     let mut c = ModelConfig {

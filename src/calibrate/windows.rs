@@ -1,7 +1,7 @@
 //! The second stage of the fingerprint: the periodic windows of Fig. 2b, the period-three pair
 //! at omega = 7.3 and the period-seven orbit of the fourth window (Section 6.1), read off a
-//! brute-force sweep (the caller runs it: `scene::calibrate` with `scene::figures::run_diagram`
-//! in follow mode, the way the paper's diagram is made).
+//! brute-force sweep (the caller runs it: `scene::calibrate` with `scene::diagram::run_diagram`,
+//! the task around `crate::sweep`, in follow mode, the way the paper's diagram is made).
 //!
 //! | item | paper | computed as | mark |
 //! |---|---|---|---|

@@ -1,11 +1,11 @@
 //! The clap definitions of the command line: one args struct per subcommand (the flags, their
 //! defaults and help texts), resolved into a scene task by `cli::resolve`.
 
-use clap::{Args, Parser, Subcommand};
 use crate::model::ModelConfig;
 use crate::poincare::SectionKind;
 use crate::scene::trajectory::PlotKind;
 use crate::scene::{apply_sets, IntegratorKind, SceneError};
+use clap::{Args, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(

@@ -5,20 +5,19 @@
 //! model and task. Exit code 2 with `error: ...` on stderr for any error.
 
 mod args;
+mod resolve;
 
 use crate::model::ModelConfig;
-use crate::scene::initial::{read_initial, read_orbit_state};
 use crate::scene::{
-    apply_set, apply_sets, basin::BasinTask, continuation::ContinueTask, diagram::DiagramTask,
-    lyapunov::LyapunovTask, manifold::ManifoldTask, merge, orbit::OrbitTask, psd::PsdTask,
-    trajectory::TrajectoryTask, wear::WearTask, ModesTask, Run, RunOptions, Scene, SceneError,
-    SimulateTask, Task,
+    apply_set, apply_sets, merge, ModesTask, Run, RunOptions, Scene, SceneError, Task,
 };
 use args::{Cli, Command};
 use clap::Parser;
 use std::process::ExitCode;
 
 /// What a command line asks for: a task on a model, or a merge of shard documents.
+// One value per process: the size difference of the variants does not matter.
+#[allow(clippy::large_enum_variant)]
 enum Job {
     Task {
         model: ModelConfig,
@@ -108,7 +107,10 @@ impl Command {
 }
 
 /// A task on the default model with the `--model` / `--set` overrides of `model`.
-fn on_model(model: &args::ModelArgs, task: impl FnOnce() -> anyhow::Result<Task>) -> anyhow::Result<Job> {
+fn on_model(
+    model: &args::ModelArgs,
+    task: impl FnOnce() -> anyhow::Result<Task>,
+) -> anyhow::Result<Job> {
     let mut cfg = ModelConfig::default();
     model.apply(&mut cfg)?;
     Ok(Job::Task {
@@ -117,10 +119,6 @@ fn on_model(model: &args::ModelArgs, task: impl FnOnce() -> anyhow::Result<Task>
         opts: RunOptions::default(),
         heading: String::new(),
     })
-}
-
-fn read(path: &Option<String>) -> anyhow::Result<Option<crate::scene::initial::InitialState>> {
-    Ok(path.as_deref().map(read_initial).transpose()?)
 }
 
 /// The `Args -> Settings` step: each subcommand's options into a model and a task.
@@ -134,74 +132,11 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             }
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
-        Command::Simulate(a) => on_model(&a.model, || {
-            Ok(Task::Simulate(SimulateTask {
-                omega: a.omega,
-                periods: a.periods,
-                integrator: a.integrator,
-                dt: a.dt,
-                transient: a.transient,
-                initial: read(&a.initial)?,
-                samples_per_period: a.samples_per_period,
-                csv: a.csv.clone(),
-            }))
-        }),
-        Command::Orbit(a) => on_model(&a.model, || {
-            Ok(Task::Orbit(OrbitTask {
-                omega: a.omega,
-                section: a.section,
-                period: a.period,
-                transient: a.transient,
-                initial: read(&a.initial)?,
-                mirror: a.mirror,
-            }))
-        }),
-        Command::Lyapunov(a) => on_model(&a.model, || {
-            Ok(Task::Lyapunov(LyapunovTask {
-                omega: a.omega,
-                section: a.section,
-                transient: a.transient,
-                iterates: a.iterates,
-                initial: read(&a.initial)?,
-            }))
-        }),
-        Command::Continue(a) => on_model(&a.model, || {
-            Ok(Task::Continue(ContinueTask {
-                param: a.param.clone(),
-                from: a.from,
-                to: a.to,
-                step: a.step,
-                omega: a.omega,
-                section: a.section,
-                period: a.period,
-                arclength: a.arclength,
-                transient: a.transient,
-                initial: read(&a.initial)?,
-                locate: !a.no_locate,
-                svg: a.svg.clone(),
-                csv: a.csv.clone(),
-                work_rate: a.work_rate,
-                asymmetric: a.asymmetric,
-            }))
-        }),
-        Command::Wear(a) => on_model(&a.model, || {
-            let initial = a.from_orbit.as_deref().map(read_orbit_state).transpose()?;
-            let transient = if initial.is_some() { 0 } else { a.transient };
-            Ok(Task::Wear(WearTask {
-                omega: a.omega,
-                to_gap: a.to_gap,
-                step: a.step,
-                transient,
-                initial,
-                asymmetric: a.asymmetric,
-                mirror: a.mirror,
-                orbits_at: a.orbits_at.clone(),
-                targets: a.targets.clone(),
-                follow_unstable: a.follow_unstable,
-                svg: a.svg.clone(),
-                csv: a.csv.clone(),
-            }))
-        }),
+        Command::Simulate(a) => on_model(&a.model, || a.task()),
+        Command::Orbit(a) => on_model(&a.model, || a.task()),
+        Command::Lyapunov(a) => on_model(&a.model, || a.task()),
+        Command::Continue(a) => on_model(&a.model, || a.task()),
+        Command::Wear(a) => on_model(&a.model, || a.task()),
         Command::Calibrate(a) => {
             let sc = Scene::from_file(&a.scene)?;
             let Task::Calibrate(mut t) = sc.task.clone() else {
@@ -222,92 +157,19 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
                 heading: String::new(),
             })
         }
-        Command::Manifold(a) => on_model(&a.model, || {
-            Ok(Task::Manifold(ManifoldTask {
-                omega: a.omega,
-                section: a.section,
-                continue_from: a.continue_from,
-                transient: a.transient,
-                length: a.length,
-                stable: if a.no_stable { Some(false) } else { None },
-                svg: a.svg.clone(),
-                csv: a.csv.clone(),
-            }))
-        }),
-        Command::Basin(a) => on_model(&a.model, || {
-            let window = a.window.as_deref().map(parse_window).transpose()?;
-            let int = |key: &str, v: i64, allowed: &str| {
-                usize::try_from(v).map_err(|_| SceneError::invalid(key, v, allowed))
-            };
-            Ok(Task::Basin(BasinTask {
-                omega: a.omega,
-                section: a.section,
-                continue_from: a.continue_from,
-                transient: a.transient,
-                grid: int("grid", a.grid, "an integer in 2..=2000")?,
-                window,
-                max_iter: int("max_iter", a.max_iter, "an integer in 1..=1000000")?,
-                length: a.length,
-                svg: a.svg.clone(),
-            }))
-        }),
+        Command::Manifold(a) => on_model(&a.model, || a.task()),
+        Command::Basin(a) => on_model(&a.model, || a.task()),
         Command::Diagram(a) => {
             let quiet = a.quiet;
-            let mut job = on_model(&a.model, || {
-                Ok(Task::Diagram(DiagramTask {
-                    param: a.param.clone(),
-                    from: a.from,
-                    to: a.to,
-                    steps: a.steps,
-                    omega: a.omega,
-                    transient: a.transient,
-                    keep: a.keep,
-                    section: a.section,
-                    follow: a.follow,
-                    initial: read(&a.initial)?,
-                    shard: a.shard.clone(),
-                    threads: a.threads,
-                    out: a.out.clone(),
-                    csv: a.csv.clone(),
-                    svg: a.svg.clone(),
-                }))
-            })?;
+            let mut job = on_model(&a.model, || a.task())?;
             if let Job::Task { opts, .. } = &mut job {
                 opts.quiet = quiet;
             }
             Ok(job)
         }
         Command::Merge(a) => Ok(Job::Merge(a)),
-        Command::Trajectory(a) => on_model(&a.model, || {
-            let window = a.window.as_deref().map(parse_window).transpose()?;
-            Ok(Task::Trajectory(TrajectoryTask {
-                omega: a.omega.clone(),
-                param: a.param.clone(),
-                values: a.values.clone(),
-                periods: a.periods,
-                transient: a.transient,
-                samples_per_period: a.samples_per_period,
-                strobe: a.strobe,
-                plot: a.plot,
-                window,
-                follow_from: a.follow_from,
-                follow_steps: a.follow_steps,
-                mirror: a.mirror,
-                csv: a.csv.clone(),
-                svg: a.svg.clone(),
-            }))
-        }),
-        Command::Psd(a) => on_model(&a.model, || {
-            Ok(Task::Psd(PsdTask {
-                omega: a.omega,
-                periods: a.periods,
-                transient: a.transient,
-                samples_per_period: a.samples_per_period,
-                max_frequency: a.max_frequency,
-                csv: a.csv.clone(),
-                svg: a.svg.clone(),
-            }))
-        }),
+        Command::Trajectory(a) => on_model(&a.model, || a.task()),
+        Command::Psd(a) => on_model(&a.model, || a.task()),
         Command::Export(a) => {
             let mut cfg = ModelConfig::default();
             a.model.apply(&mut cfg)?;
@@ -334,25 +196,4 @@ fn on_model_cfg(model: ModelConfig, task: Task) -> anyhow::Result<Job> {
         opts: RunOptions::default(),
         heading: String::new(),
     })
-}
-
-fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
-    let err = || {
-        SceneError::invalid(
-            "--window",
-            format!("`{s}`"),
-            "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1",
-        )
-    };
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|z| z.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| err())?;
-    match v.as_slice() {
-        &[a, b, c, d] if [a, b, c, d].iter().all(|z| z.is_finite()) && b > a && d > c => {
-            Ok([a, b, c, d])
-        }
-        _ => Err(err()),
-    }
 }

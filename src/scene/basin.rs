@@ -90,7 +90,6 @@ impl BasinTask {
     }
 }
 
-
 /// Report of the `basin` task.
 #[derive(Debug, Clone, Serialize)]
 pub struct BasinReport {
@@ -406,7 +405,7 @@ fn text(r: &BasinReport) -> String {
     );
     if let Some(f) = r.boundary_near_stable_manifold {
         line!(
-        out,
+            out,
             "boundary cells within 3 cell diagonals of W^s: {:.1} %",
             100.0 * f
         );

@@ -1,13 +1,13 @@
 //! The `calibrate` task: evaluate the paper's bifurcation fingerprint over candidate beam
 //! configurations (`crate::calibrate`) and rank them by their distance to the paper.
 
+use super::diagram::{run_diagram, DiagramTask};
+use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
 use crate::calibrate::windows::{second_stage, SecondStage, SweepValue};
 use crate::calibrate::{candidates, study, Candidate, Fingerprint, Omega0};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
-use super::diagram::{run_diagram, DiagramTask};
-use super::report::{line, Outputs, Report, Run};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -289,7 +289,7 @@ fn text(r: &CalibrateReport) -> String {
             })
             .unwrap_or_else(|| "-".into());
         line!(
-        out,
+            out,
             "{:>4} {:>6.3} {:>15} {:>7} {:>8} {:>10} {:>10} {:>13} {:>8} {:>8.2}",
             f.candidate.contact_node,
             f.candidate.force_position_m,

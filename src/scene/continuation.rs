@@ -200,7 +200,9 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
                 crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
             let sys = c.build()?;
             let mut map = PoincareMap::new(&sys, w, t.section)?;
-            let start = p.start.clone().ok_or_else(|| SceneError::invalid("work_rate", p.param, "a branch point with its orbit"))?;
+            let start = p.start.clone().ok_or_else(|| {
+                SceneError::invalid("work_rate", p.param, "a branch point with its orbit")
+            })?;
             let mut st = start.clone();
             let until = if st.time.phase == 0.0 {
                 crate::integrate::Time::period_start(st.time.period + p.kn.1)
@@ -336,35 +338,38 @@ impl Report for ContinueRun {
     fn text(&self) -> String {
         let (r, task) = (&self.r, self);
         let mut out = String::new();
-    let b = &r.branch;
-    line!(
-        out,
-        "{} points in {} = [{}, {}]",
-        b.points.len(),
-        b.param_name,
-        task.from,
-        task.to
-    );
-    if let Some(s) = &b.stopped {
-        line!(out, "branch ended: {s}");
-    }
-    for bf in &b.bifurcations {
-        let rho = crate::continuation::spectral_radius(&bf.multipliers);
-        let extra = match (bf.angle, bf.impacts) {
-            (Some(a), _) => format!(", angle {a:.6} rad"),
-            (_, Some((a, c))) => format!(", impacts {a} -> {c}"),
-            _ => String::new(),
-        };
+        let b = &r.branch;
         line!(
-        out,
-            "{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})",
-            serde_json::to_value(bf.kind).unwrap_or_default().as_str().unwrap_or(""),
+            out,
+            "{} points in {} = [{}, {}]",
+            b.points.len(),
             b.param_name,
-            bf.param,
-            rho,
-            extra
+            task.from,
+            task.to
         );
-    }
+        if let Some(s) = &b.stopped {
+            line!(out, "branch ended: {s}");
+        }
+        for bf in &b.bifurcations {
+            let rho = crate::continuation::spectral_radius(&bf.multipliers);
+            let extra = match (bf.angle, bf.impacts) {
+                (Some(a), _) => format!(", angle {a:.6} rad"),
+                (_, Some((a, c))) => format!(", impacts {a} -> {c}"),
+                _ => String::new(),
+            };
+            line!(
+                out,
+                "{:<20} at {} = {:.9} (largest |multiplier| {:.6}{})",
+                serde_json::to_value(bf.kind)
+                    .unwrap_or_default()
+                    .as_str()
+                    .unwrap_or(""),
+                b.param_name,
+                bf.param,
+                rho,
+                extra
+            );
+        }
         out
     }
     fn json(&self) -> serde_json::Result<String> {
@@ -381,5 +386,12 @@ pub fn prepare(cfg: &ModelConfig, t: &ContinueTask) -> Result<Run, crate::Error>
     let mut out = Outputs::default();
     out.add(t.svg.as_ref(), r.svg.as_ref());
     out.add(t.csv.as_ref(), r.csv.as_ref());
-    Ok(Run::new(ContinueRun { r, from: t.from, to: t.to }, out))
+    Ok(Run::new(
+        ContinueRun {
+            r,
+            from: t.from,
+            to: t.to,
+        },
+        out,
+    ))
 }

@@ -385,7 +385,10 @@ pub(crate) fn windows_text(doc: &DiagramDoc) -> String {
     let mut out = String::new();
     let w = periodic_windows(&doc.points, doc.shard.n, 1);
     if w.is_empty() {
-        line!(out, "no periodic values (period detector: tolerance 1e-6 relative)");
+        line!(
+            out,
+            "no periodic values (period detector: tolerance 1e-6 relative)"
+        );
     }
     for win in w {
         let per: Vec<String> = win
@@ -394,7 +397,7 @@ pub(crate) fn windows_text(doc: &DiagramDoc) -> String {
             .map(|(p, n)| format!("{p} iterate(s) / {n} period(s)"))
             .collect();
         line!(
-        out,
+            out,
             "periodic {} in [{}, {}] ({} values): {}",
             doc.sweep.param,
             win.from,
@@ -421,24 +424,24 @@ impl Report for DiagramRun {
         let (doc, task, shard, count, elapsed) =
             (&self.doc, &self.task, &self.shard, self.count, self.elapsed);
         let mut out = String::new();
-    let iterates = count * (task.transient + task.keep);
-    line!(
+        let iterates = count * (task.transient + task.keep);
+        line!(
         out,
         "{} values of {} in [{}, {}] (shard {}/{}), section {:?}, {} + {} iterates each: {:.2} s ({:.0} iterates/s)",
         count, task.param, task.from, task.to, shard.k, shard.n, task.section, task.transient, task.keep, elapsed, iterates as f64 / elapsed.max(1e-9)
     );
-    let notes = doc.points.iter().filter(|p| p.note.is_some()).count();
-    if notes > 0 {
-        line!(
-        out,
-            "{notes} value(s) with a note (e.g. {})",
-            doc.points
-                .iter()
-                .find_map(|p| p.note.clone())
-                .unwrap_or_default()
-        );
-    }
-    out.push_str(&windows_text(doc));
+        let notes = doc.points.iter().filter(|p| p.note.is_some()).count();
+        if notes > 0 {
+            line!(
+                out,
+                "{notes} value(s) with a note (e.g. {})",
+                doc.points
+                    .iter()
+                    .find_map(|p| p.note.clone())
+                    .unwrap_or_default()
+            );
+        }
+        out.push_str(&windows_text(doc));
         out
     }
     fn json(&self) -> serde_json::Result<String> {

@@ -67,7 +67,6 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
     })
 }
 
-
 /// `export` prints its JSON document with and without `--json`.
 impl Report for ExportReport {
     fn text(&self) -> String {

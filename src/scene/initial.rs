@@ -77,7 +77,11 @@ pub fn initial_state_for(
         (None, _, tau) => {
             let tau = tau.unwrap_or(0.0);
             if !(tau.is_finite() && tau >= 0.0) {
-                return Err(SceneError::invalid("initial.tau", tau, "a finite number >= 0"));
+                return Err(SceneError::invalid(
+                    "initial.tau",
+                    tau,
+                    "a finite number >= 0",
+                ));
             }
             Time::ZERO.add(tau, tp)
         }

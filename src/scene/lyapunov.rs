@@ -50,7 +50,11 @@ impl LyapunovTask {
         check_omega("omega", self.omega)?;
         let bad = |key: &str, v: usize, allowed: &str| SceneError::invalid(key, v, allowed);
         if self.transient > 10_000_000 {
-            return Err(bad("transient", self.transient, "an integer in 0..=10000000"));
+            return Err(bad(
+                "transient",
+                self.transient,
+                "an integer in 0..=10000000",
+            ));
         }
         if !(2..=10_000_000).contains(&self.iterates) {
             return Err(bad("iterates", self.iterates, "an integer in 2..=10000000"));

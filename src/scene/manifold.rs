@@ -6,8 +6,7 @@ use super::report::{line, report, Outputs, Run};
 use super::SceneError;
 use crate::manifold::fixed::{self, FixedPoints, SaddleSearch};
 use crate::manifold::{
-    crossings, grow, Crossing, ForwardMap, HalfManifold, InverseMap,
-    Resolution, Stability,
+    crossings, grow, Crossing, ForwardMap, HalfManifold, InverseMap, Resolution, Stability,
 };
 use crate::model::{ModelConfig, ModelKind};
 use crate::orbit::Orbit;
@@ -196,7 +195,12 @@ pub struct ManifoldReport {
 }
 
 /// Lift the phase of `u` (Sigma) to the representative nearest `p`.
-pub(crate) fn lift_near(u: &DVector<f64>, p: &DVector<f64>, section: SectionKind, tp: f64) -> DVector<f64> {
+pub(crate) fn lift_near(
+    u: &DVector<f64>,
+    p: &DVector<f64>,
+    section: SectionKind,
+    tp: f64,
+) -> DVector<f64> {
     let mut v = u.clone();
     if section == SectionKind::Impact {
         v[0] -= ((v[0] - p[0]) / tp).round() * tp;
@@ -635,7 +639,7 @@ fn text(r: &ManifoldReport) -> String {
     );
     for (i, f) in r.foci.iter().enumerate() {
         line!(
-        out,
+            out,
             "focus {i}: {:?} (|multiplier| {:.6})",
             f.plot,
             f.multipliers_abs.first().copied().unwrap_or(0.0)
@@ -671,7 +675,7 @@ fn text(r: &ManifoldReport) -> String {
     }
     if let Some(h) = &r.homoclinic {
         line!(
-        out,
+            out,
             "homoclinic intersections: {} ({} crossings)",
             if h.found { "yes" } else { "no" },
             h.count

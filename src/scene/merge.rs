@@ -110,16 +110,16 @@ impl Report for MergeRun {
     fn text(&self) -> String {
         let (doc, shards) = (&self.doc, self.shards);
         let mut out = String::new();
-    line!(
-        out,
-        "merged {} shard(s): {} values of {} in [{}, {}]",
-        shards,
-        doc.points.len(),
-        doc.sweep.param,
-        doc.sweep.from,
-        doc.sweep.to
-    );
-    out.push_str(&windows_text(doc));
+        line!(
+            out,
+            "merged {} shard(s): {} values of {} in [{}, {}]",
+            shards,
+            doc.points.len(),
+            doc.sweep.param,
+            doc.sweep.from,
+            doc.sweep.to
+        );
+        out.push_str(&windows_text(doc));
         out
     }
     fn json(&self) -> serde_json::Result<String> {

@@ -57,7 +57,6 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
     })
 }
 
-
 impl Report for ModesReport {
     fn text(&self) -> String {
         let r = self;

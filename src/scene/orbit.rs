@@ -147,7 +147,11 @@ fn text(r: &OrbitReport) -> String {
         r.iterations,
         r.residual
     );
-    line!(out, "impact velocities on Sigma: {:?}", r.section_velocities);
+    line!(
+        out,
+        "impact velocities on Sigma: {:?}",
+        r.section_velocities
+    );
     line!(
         out,
         "symmetric: {}, stable: {} (largest |multiplier| = {:.6})",
@@ -157,7 +161,7 @@ fn text(r: &OrbitReport) -> String {
     );
     for m in r.multipliers.iter().take(6) {
         line!(
-        out,
+            out,
             "  multiplier {:+.6} {:+.6}i  |{:.6}|",
             m[0],
             m[1],

@@ -255,7 +255,7 @@ fn text(r: &PsdReport) -> String {
     );
     for p in &r.peaks {
         line!(
-        out,
+            out,
             "  peak at nu = {:.6} ({:.6} omega): {:.6e}",
             p.frequency,
             p.over_omega,

@@ -11,7 +11,7 @@ use crate::model::ModelConfig;
 use serde::{Deserialize, Serialize};
 
 /// Which integrator a simulation uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, )]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorKind {
@@ -60,7 +60,8 @@ impl SimulateTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field and its allowed range.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, value: String, allowed: &str| SceneError::invalid(key, value, allowed);
+        let bad =
+            |key: &str, value: String, allowed: &str| SceneError::invalid(key, value, allowed);
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }

@@ -62,7 +62,6 @@ impl Task {
     }
 }
 
-
 /// How a task runs, beside its settings.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RunOptions {

@@ -3,7 +3,6 @@
 //! the corners of the phase portrait are exact), one curve per omega or parameter value.
 
 use super::checks::{check_param, check_positive};
-use crate::sweep::rebase;
 use super::initial::{initial_state_for, StateReport};
 use super::report::{check_outputs, line, report, Outputs, Run};
 use super::SceneError;
@@ -11,6 +10,7 @@ use crate::continuation::{with_param, Param};
 use crate::integrate::{exact::ExactIntegrator, run_until, Integrator, State, Time};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
+use crate::sweep::rebase;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -356,56 +356,56 @@ impl Report for WearRun {
         let r = &self.r;
         let task = self;
         let mut out = String::new();
-    line!(
-        out,
-        "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
-        task.omega,
-        r.start_velocities.0,
-        r.start_velocities.1
-    );
-    line!(
-        out,
-        "start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}",
-        r.start_work_rates.0,
-        r.start_work_rates.1
-    );
-    line!(
-        out,
-        "{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}",
-        "x1",
-        "x2",
-        "x2/x1",
-        "<w>_1",
-        "<w>_2",
-        "T",
-        "stable"
-    );
-    let n = r.path.steps.len();
-    let every = (n / 20).max(1);
-    for (i, p) in r.path.steps.iter().enumerate() {
-        if i % every == 0 || i + 1 == n {
-            line!(
-        out,
-                "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
-                p.x1,
-                p.x2,
-                p.ratio,
-                p.w1,
-                p.w2,
-                p.t,
-                p.stable
-            );
+        line!(
+            out,
+            "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
+            task.omega,
+            r.start_velocities.0,
+            r.start_velocities.1
+        );
+        line!(
+            out,
+            "start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}",
+            r.start_work_rates.0,
+            r.start_work_rates.1
+        );
+        line!(
+            out,
+            "{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}",
+            "x1",
+            "x2",
+            "x2/x1",
+            "<w>_1",
+            "<w>_2",
+            "T",
+            "stable"
+        );
+        let n = r.path.steps.len();
+        let every = (n / 20).max(1);
+        for (i, p) in r.path.steps.iter().enumerate() {
+            if i % every == 0 || i + 1 == n {
+                line!(
+                    out,
+                    "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
+                    p.x1,
+                    p.x2,
+                    p.ratio,
+                    p.w1,
+                    p.w2,
+                    p.t,
+                    p.stable
+                );
+            }
         }
-    }
-    if let Some(s) = &r.path.stopped {
-        line!(out, "stopped: {s}");
-    }
-    for l in &r.lifetimes {
-        match (l.incremental, l.ratio) {
+        if let Some(s) = &r.path.stopped {
+            line!(out, "stopped: {s}");
+        }
+        for l in &r.lifetimes {
+            match (l.incremental, l.ratio) {
             (Some(t), Some(q)) => line!(out, "to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q),
             _ => line!(out, "to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear),
         }
-    }
+        }
         out
     }
     fn json(&self) -> serde_json::Result<String> {

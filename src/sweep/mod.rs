@@ -127,7 +127,6 @@ pub struct DiagramPoint {
     pub note: Option<String>,
 }
 
-
 /// FNV-1a 64-bit hash of the model's canonical JSON (serde field order), as 16 hex digits.
 pub fn model_hash(cfg: &ModelConfig) -> String {
     let text = serde_json::to_string(cfg).unwrap_or_default();
@@ -366,4 +365,3 @@ pub fn periodic_windows(points: &[DiagramPoint], stride: usize, min_count: usize
     out.retain(|w| w.count >= min_count.max(1));
     out
 }
-

@@ -1,0 +1,216 @@
+//! The `Args -> Settings` step: each subcommand's options into its scene task (the fields of
+//! the task struct from the args struct; `--initial` files read, `--window` parsed, the
+//! basin's integer options range-checked).
+
+use super::args;
+use crate::scene::initial::{read_initial, read_orbit_state, InitialState};
+use crate::scene::{
+    basin::BasinTask, continuation::ContinueTask, diagram::DiagramTask, lyapunov::LyapunovTask,
+    manifold::ManifoldTask, orbit::OrbitTask, psd::PsdTask, trajectory::TrajectoryTask,
+    wear::WearTask, SceneError, SimulateTask, Task,
+};
+
+fn read(path: &Option<String>) -> anyhow::Result<Option<InitialState>> {
+    Ok(path.as_deref().map(read_initial).transpose()?)
+}
+
+impl args::SimulateArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Simulate(SimulateTask {
+            omega: self.omega,
+            periods: self.periods,
+            integrator: self.integrator,
+            dt: self.dt,
+            transient: self.transient,
+            initial: read(&self.initial)?,
+            samples_per_period: self.samples_per_period,
+            csv: self.csv.clone(),
+        }))
+    }
+}
+
+impl args::OrbitArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Orbit(OrbitTask {
+            omega: self.omega,
+            section: self.section,
+            period: self.period,
+            transient: self.transient,
+            initial: read(&self.initial)?,
+            mirror: self.mirror,
+        }))
+    }
+}
+
+impl args::LyapunovArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Lyapunov(LyapunovTask {
+            omega: self.omega,
+            section: self.section,
+            transient: self.transient,
+            iterates: self.iterates,
+            initial: read(&self.initial)?,
+        }))
+    }
+}
+
+impl args::ContinueArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Continue(ContinueTask {
+            param: self.param.clone(),
+            from: self.from,
+            to: self.to,
+            step: self.step,
+            omega: self.omega,
+            section: self.section,
+            period: self.period,
+            arclength: self.arclength,
+            transient: self.transient,
+            initial: read(&self.initial)?,
+            locate: !self.no_locate,
+            svg: self.svg.clone(),
+            csv: self.csv.clone(),
+            work_rate: self.work_rate,
+            asymmetric: self.asymmetric,
+        }))
+    }
+}
+
+impl args::WearArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        let initial = self
+            .from_orbit
+            .as_deref()
+            .map(read_orbit_state)
+            .transpose()?;
+        let transient = if initial.is_some() { 0 } else { self.transient };
+        Ok(Task::Wear(WearTask {
+            omega: self.omega,
+            to_gap: self.to_gap,
+            step: self.step,
+            transient,
+            initial,
+            asymmetric: self.asymmetric,
+            mirror: self.mirror,
+            orbits_at: self.orbits_at.clone(),
+            targets: self.targets.clone(),
+            follow_unstable: self.follow_unstable,
+            svg: self.svg.clone(),
+            csv: self.csv.clone(),
+        }))
+    }
+}
+
+impl args::ManifoldArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Manifold(ManifoldTask {
+            omega: self.omega,
+            section: self.section,
+            continue_from: self.continue_from,
+            transient: self.transient,
+            length: self.length,
+            stable: if self.no_stable { Some(false) } else { None },
+            svg: self.svg.clone(),
+            csv: self.csv.clone(),
+        }))
+    }
+}
+
+impl args::BasinArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        let window = self.window.as_deref().map(parse_window).transpose()?;
+        let int = |key: &str, v: i64, allowed: &str| {
+            usize::try_from(v).map_err(|_| SceneError::invalid(key, v, allowed))
+        };
+        Ok(Task::Basin(BasinTask {
+            omega: self.omega,
+            section: self.section,
+            continue_from: self.continue_from,
+            transient: self.transient,
+            grid: int("grid", self.grid, "an integer in 2..=2000")?,
+            window,
+            max_iter: int("max_iter", self.max_iter, "an integer in 1..=1000000")?,
+            length: self.length,
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
+impl args::TrajectoryArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        let window = self.window.as_deref().map(parse_window).transpose()?;
+        Ok(Task::Trajectory(TrajectoryTask {
+            omega: self.omega.clone(),
+            param: self.param.clone(),
+            values: self.values.clone(),
+            periods: self.periods,
+            transient: self.transient,
+            samples_per_period: self.samples_per_period,
+            strobe: self.strobe,
+            plot: self.plot,
+            window,
+            follow_from: self.follow_from,
+            follow_steps: self.follow_steps,
+            mirror: self.mirror,
+            csv: self.csv.clone(),
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
+impl args::PsdArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Psd(PsdTask {
+            omega: self.omega,
+            periods: self.periods,
+            transient: self.transient,
+            samples_per_period: self.samples_per_period,
+            max_frequency: self.max_frequency,
+            csv: self.csv.clone(),
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
+impl args::DiagramArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Diagram(DiagramTask {
+            param: self.param.clone(),
+            from: self.from,
+            to: self.to,
+            steps: self.steps,
+            omega: self.omega,
+            transient: self.transient,
+            keep: self.keep,
+            section: self.section,
+            follow: self.follow,
+            initial: read(&self.initial)?,
+            shard: self.shard.clone(),
+            threads: self.threads,
+            out: self.out.clone(),
+            csv: self.csv.clone(),
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
+pub(super) fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
+    let err = || {
+        SceneError::invalid(
+            "--window",
+            format!("`{s}`"),
+            "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1",
+        )
+    };
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|z| z.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| err())?;
+    match v.as_slice() {
+        &[a, b, c, d] if [a, b, c, d].iter().all(|z| z.is_finite()) && b > a && d > c => {
+            Ok([a, b, c, d])
+        }
+        _ => Err(err()),
+    }
+}
