@@ -37,6 +37,16 @@ impl ModelArgs {
     }
 }
 
+// The options at the end of most subcommands: the model and `--json`.
+#[derive(Args)]
+pub(crate) struct Common {
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print one JSON document.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
 #[derive(Subcommand)]
 pub(crate) enum Command {
     /// Eigenfrequencies of the beam without contact (FE and continuous).
@@ -83,10 +93,7 @@ pub(crate) struct ModesArgs {
     #[arg(long)]
     pub(crate) elements: Option<usize>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `simulate`
@@ -118,10 +125,7 @@ pub(crate) struct SimulateArgs {
     #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub(crate) samples_per_period: u32,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `orbit`
@@ -146,10 +150,7 @@ pub(crate) struct OrbitArgs {
     #[arg(long)]
     pub(crate) mirror: bool,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `lyapunov`
@@ -171,10 +172,7 @@ pub(crate) struct LyapunovArgs {
     #[arg(long)]
     pub(crate) initial: Option<String>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `continue`
@@ -226,10 +224,7 @@ pub(crate) struct ContinueArgs {
     #[arg(long)]
     pub(crate) asymmetric: bool,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `diagram`
@@ -359,10 +354,7 @@ pub(crate) struct TrajectoryArgs {
     #[arg(long)]
     pub(crate) svg: Option<String>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `psd`
@@ -390,10 +382,7 @@ pub(crate) struct PsdArgs {
     #[arg(long)]
     pub(crate) svg: Option<String>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `wear`
@@ -441,10 +430,7 @@ pub(crate) struct WearArgs {
     #[arg(long)]
     pub(crate) csv: Option<String>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `calibrate`
@@ -493,10 +479,7 @@ pub(crate) struct ManifoldArgs {
     #[arg(long)]
     pub(crate) csv: Option<String>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `basin`
@@ -530,10 +513,7 @@ pub(crate) struct BasinArgs {
     #[arg(long)]
     pub(crate) svg: Option<String>,
     #[command(flatten)]
-    pub(crate) model: ModelArgs,
-    /// Print one JSON document.
-    #[arg(long)]
-    pub(crate) json: bool,
+    pub(crate) common: Common,
 }
 
 // `export`

@@ -87,19 +87,19 @@ impl Command {
     /// `--json` given (for `export` the output is JSON either way).
     fn json(&self) -> bool {
         match self {
-            Command::Modes(a) => a.json,
-            Command::Simulate(a) => a.json,
-            Command::Orbit(a) => a.json,
-            Command::Lyapunov(a) => a.json,
-            Command::Continue(a) => a.json,
+            Command::Modes(a) => a.common.json,
+            Command::Simulate(a) => a.common.json,
+            Command::Orbit(a) => a.common.json,
+            Command::Lyapunov(a) => a.common.json,
+            Command::Continue(a) => a.common.json,
             Command::Diagram(a) => a.json,
             Command::Merge(a) => a.json,
-            Command::Trajectory(a) => a.json,
-            Command::Psd(a) => a.json,
-            Command::Wear(a) => a.json,
+            Command::Trajectory(a) => a.common.json,
+            Command::Psd(a) => a.common.json,
+            Command::Wear(a) => a.common.json,
             Command::Calibrate(a) => a.json,
-            Command::Manifold(a) => a.json,
-            Command::Basin(a) => a.json,
+            Command::Manifold(a) => a.common.json,
+            Command::Basin(a) => a.common.json,
             Command::Export(_) => false,
             Command::Run(a) => a.json,
         }
@@ -126,17 +126,17 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
     match cmd {
         Command::Modes(a) => {
             let mut cfg = ModelConfig::default();
-            a.model.apply(&mut cfg)?;
+            a.common.model.apply(&mut cfg)?;
             if let Some(n) = a.elements {
                 apply_set(&mut cfg, &format!("beam.elements={n}"))?;
             }
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
-        Command::Simulate(a) => on_model(&a.model, || a.task()),
-        Command::Orbit(a) => on_model(&a.model, || a.task()),
-        Command::Lyapunov(a) => on_model(&a.model, || a.task()),
-        Command::Continue(a) => on_model(&a.model, || a.task()),
-        Command::Wear(a) => on_model(&a.model, || a.task()),
+        Command::Simulate(a) => on_model(&a.common.model, || a.task()),
+        Command::Orbit(a) => on_model(&a.common.model, || a.task()),
+        Command::Lyapunov(a) => on_model(&a.common.model, || a.task()),
+        Command::Continue(a) => on_model(&a.common.model, || a.task()),
+        Command::Wear(a) => on_model(&a.common.model, || a.task()),
         Command::Calibrate(a) => {
             let sc = Scene::from_file(&a.scene)?;
             let Task::Calibrate(mut t) = sc.task.clone() else {
@@ -157,8 +157,8 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
                 heading: String::new(),
             })
         }
-        Command::Manifold(a) => on_model(&a.model, || a.task()),
-        Command::Basin(a) => on_model(&a.model, || a.task()),
+        Command::Manifold(a) => on_model(&a.common.model, || a.task()),
+        Command::Basin(a) => on_model(&a.common.model, || a.task()),
         Command::Diagram(a) => {
             let quiet = a.quiet;
             let mut job = on_model(&a.model, || a.task())?;
@@ -168,8 +168,8 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             Ok(job)
         }
         Command::Merge(a) => Ok(Job::Merge(a)),
-        Command::Trajectory(a) => on_model(&a.model, || a.task()),
-        Command::Psd(a) => on_model(&a.model, || a.task()),
+        Command::Trajectory(a) => on_model(&a.common.model, || a.task()),
+        Command::Psd(a) => on_model(&a.common.model, || a.task()),
         Command::Export(a) => {
             let mut cfg = ModelConfig::default();
             a.model.apply(&mut cfg)?;

@@ -29,14 +29,15 @@ pub mod lyapunov;
 pub use lyapunov::{largest_lyapunov, LyapunovEstimate};
 
 /// Which Poincaré section.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum SectionKind {
     /// The impact section Sigma (eq. 2): site 1 engaged with `v_c > 0`.
     #[default]
     Impact,
     /// The stroboscopic section Sigma_t (eq. 14): the start of every forcing period.
-    #[value(name = "time")]
+    #[cfg_attr(feature = "cli", value(name = "time"))]
     #[serde(rename = "time")]
     Stroboscopic,
 }
