@@ -61,7 +61,7 @@ echo "ran $n commands into $OUT"
 if [ "${GOLDEN:-1}" != 0 ]; then
   # The golden snapshots (golden/*.snap) through their tests: pass/fail and the test names.
   (cd "$REPO" && for t in $(grep -l 'golden' tests/*.rs | xargs -n1 basename | sed 's/\.rs$//'); do
-     INSTA_UPDATE=no cargo test --release --quiet --test "$t" 2>&1 \
+     INSTA_UPDATE=no cargo test --release --test "$t" 2>&1 \
        | grep -E '^test |^test result' | sed 's/ finished in .*//' | sort > "$OUT/golden-$t.txt"
    done)
   sha256sum "$REPO"/golden/*.snap | sed "s#$REPO/##" > "$OUT/golden-snapshots.sha256"
