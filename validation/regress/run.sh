@@ -19,6 +19,9 @@ if [ -z "${BIN:-}" ]; then
   (cd "$REPO" && cargo build --release --quiet) || exit 1
   BIN=$REPO/target/release/vibroimpact
 fi
+# clap prints the program's file name in usage lines: run BIN through a link named vibroimpact
+LINKDIR=$(mktemp -d); ln -s "$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")" "$LINKDIR/vibroimpact"
+BIN=$LINKDIR/vibroimpact
 export REPO BIN
 
 # The input files of docs/bad-input.md ("Input files used above"), rebuilt from its table.
@@ -55,7 +58,7 @@ while IFS= read -r cmd; do
    done)
   rm -rf "$work"
 done < "$LIST"
-rm -rf "$FIX" "$LIST"
+rm -rf "$FIX" "$LIST" "$LINKDIR"
 echo "ran $n commands into $OUT"
 
 if [ "${GOLDEN:-1}" != 0 ]; then
