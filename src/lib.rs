@@ -36,7 +36,9 @@ pub mod poincare;
 pub mod scene;
 pub mod wear;
 
-/// The crate's error: one variant per module, joined with `#[from]`.
+/// The crate's error: one variant per module, joined with `#[from]`. [`Error::kind`] sorts it
+/// into bad input, a numerical failure or an I/O failure (`docs/architecture.md`, "Keys and
+/// errors").
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A model could not be built.
@@ -54,6 +56,191 @@ pub enum Error {
     /// A scene or option is malformed.
     #[error(transparent)]
     Scene(#[from] scene::SceneError),
+    /// A continuation failed.
+    #[error(transparent)]
+    Continuation(#[from] continuation::ContinuationError),
+    /// A wear study failed.
+    #[error(transparent)]
+    Wear(#[from] wear::WearError),
+    /// The fixed points of a manifold or basin were not found.
+    #[error(transparent)]
+    Manifold(#[from] manifold::ManifoldError),
+}
+
+/// What kind of failure an error is: the seam for the binary's exit codes (issue 18: 2 for bad
+/// input, 3 for a numerical failure).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// The input is wrong: a value out of range, an unknown key, a malformed file, an option
+    /// that does not apply. The message names the key and what is allowed.
+    BadInput,
+    /// The input is valid but the computation failed or found nothing: Newton did not
+    /// converge, no impact within the horizon, no saddle at this omega, a factorization or an
+    /// undamped resonance of a valid model, a non-finite state.
+    Numerical,
+    /// A file could not be read or written (also a closed stdout).
+    Io,
+}
+
+impl ErrorKind {
+    /// The exit code issue 18 assigns: 2 for [`ErrorKind::BadInput`] and [`ErrorKind::Io`]
+    /// (as today), 3 for [`ErrorKind::Numerical`].
+    pub fn exit_code(self) -> u8 {
+        match self {
+            ErrorKind::BadInput | ErrorKind::Io => 2,
+            ErrorKind::Numerical => 3,
+        }
+    }
+
+    /// The kind of any error value: a crate error found by downcasting `e` (or, for a wrapper
+    /// such as `anyhow::Error`, the first error of its `source()` chain that is one); anything
+    /// else is [`ErrorKind::BadInput`], what the binary has always reported.
+    pub fn of(e: &(dyn std::error::Error + 'static)) -> ErrorKind {
+        let mut cur: Option<&(dyn std::error::Error + 'static)> = Some(e);
+        while let Some(x) = cur {
+            macro_rules! try_kind {
+                ($($t:ty),*) => {$(
+                    if let Some(err) = x.downcast_ref::<$t>() {
+                        return err.kind();
+                    }
+                )*};
+            }
+            try_kind!(
+                Error,
+                model::ModelError,
+                integrate::IntegrateError,
+                poincare::PoincareError,
+                orbit::OrbitError,
+                scene::SceneError,
+                continuation::ContinuationError,
+                wear::WearError,
+                manifold::ManifoldError
+            );
+            if x.downcast_ref::<std::io::Error>().is_some() {
+                return ErrorKind::Io;
+            }
+            cur = x.source();
+        }
+        ErrorKind::BadInput
+    }
+}
+
+impl Error {
+    /// Bad input, a numerical failure or I/O ([`ErrorKind`]).
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Model(e) => e.kind(),
+            Error::Integrate(e) => e.kind(),
+            Error::Poincare(e) => e.kind(),
+            Error::Orbit(e) => e.kind(),
+            Error::Scene(e) => e.kind(),
+            Error::Continuation(e) => e.kind(),
+            Error::Wear(e) => e.kind(),
+            Error::Manifold(e) => e.kind(),
+        }
+    }
+}
+
+impl model::ModelError {
+    /// A bad value, unknown key or wrong type is bad input; a valid model that cannot be
+    /// assembled (factorization, undamped resonance) is numerical.
+    pub fn kind(&self) -> ErrorKind {
+        use model::ModelError as E;
+        match self {
+            E::InvalidParameter(_) | E::UnknownKey { .. } | E::WrongType { .. } => {
+                ErrorKind::BadInput
+            }
+            E::Linalg(_) | E::Resonance { .. } => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl integrate::IntegrateError {
+    /// An option out of range is bad input; a non-finite state or the step limit numerical.
+    pub fn kind(&self) -> ErrorKind {
+        use integrate::IntegrateError as E;
+        match self {
+            E::Model(e) => e.kind(),
+            E::InvalidParameter { .. } => ErrorKind::BadInput,
+            E::NonFinite { .. } | E::StepLimit { .. } => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl poincare::PoincareError {
+    /// The integration's kind; no impact, or a point off the section, numerical.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            poincare::PoincareError::Integrate(e) => e.kind(),
+            _ => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl orbit::OrbitError {
+    /// The map's kind; Newton and eigenvalue failures numerical.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            orbit::OrbitError::Map(e) => e.kind(),
+            _ => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl scene::SceneError {
+    /// Malformed input, unknown keys and invalid values are bad input; a model that cannot be
+    /// assembled numerical; a file that cannot be read or written I/O.
+    pub fn kind(&self) -> ErrorKind {
+        use scene::SceneError as E;
+        match self {
+            E::Malformed { .. } | E::UnknownKey { .. } | E::InvalidValue(_) => ErrorKind::BadInput,
+            E::Model(e) => e.kind(),
+            E::Io { .. } => ErrorKind::Io,
+        }
+    }
+}
+
+impl continuation::ContinuationError {
+    /// The model's or the map's kind; no orbit at the start numerical.
+    pub fn kind(&self) -> ErrorKind {
+        use continuation::ContinuationError as E;
+        match self {
+            E::Model(e) => e.kind(),
+            E::Map(e) => e.kind(),
+            E::Start(_) => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl wear::WearError {
+    /// The model's, integration's or map's kind; a lost orbit or no start orbit numerical.
+    pub fn kind(&self) -> ErrorKind {
+        use wear::WearError as E;
+        match self {
+            E::Model(e) => e.kind(),
+            E::Integrate(e) => e.kind(),
+            E::Map(e) => e.kind(),
+            E::Start { .. } | E::OrbitLost { .. } => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl manifold::ManifoldError {
+    /// The model's, map's or orbit's kind; every failure to find the saddle numerical.
+    pub fn kind(&self) -> ErrorKind {
+        use manifold::ManifoldError as E;
+        match self {
+            E::Model(e) => e.kind(),
+            E::Map(e) => e.kind(),
+            E::Orbit(e) => e.kind(),
+            E::NoStableStart { .. }
+            | E::Continuation { .. }
+            | E::BranchShort { .. }
+            | E::NoOrbit { .. }
+            | E::NotASaddle { .. }
+            | E::NoEigenvector { .. } => ErrorKind::Numerical,
+        }
+    }
 }
 
 /// Result with the crate's [`Error`].

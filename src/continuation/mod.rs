@@ -17,56 +17,60 @@
 //! `grazing`.
 
 use crate::integrate::State;
-use crate::model::ModelConfig;
+use crate::model::{ModelConfig, ModelError, ModelKey};
 use crate::orbit::{solve_with_periods, NewtonSettings, Orbit, OrbitError};
 use crate::poincare::{PoincareMap, SectionKind};
-use crate::scene::{apply_set, SceneError};
 use nalgebra::{Complex, DVector};
 use serde::Serialize;
 
 /// The continuation parameter: the forcing frequency, or any numeric model key.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Param {
     /// omega = Omega / omega0.
     Omega,
-    /// A model value by its scene key (e.g. `contact.gap1`, `sdof.beta`).
-    Model(String),
+    /// A model value by its key (e.g. `contact.gap1`, `sdof.beta`), set by
+    /// [`ModelKey::set_f64`].
+    Model(ModelKey),
 }
 
 impl Param {
-    /// Parse `omega` or a scene key.
-    pub fn parse(s: &str) -> Param {
+    /// Parse `omega` or a model key.
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownKey`] for a name that is neither.
+    pub fn parse(s: &str) -> Result<Param, ModelError> {
         if s == "omega" {
-            Param::Omega
+            Ok(Param::Omega)
         } else {
-            Param::Model(s.to_string())
+            s.parse().map(Param::Model)
         }
     }
 
-    /// The name as given.
-    pub fn name(&self) -> &str {
+    /// The name (`omega` or the key).
+    pub fn name(&self) -> &'static str {
         match self {
             Param::Omega => "omega",
-            Param::Model(k) => k,
+            Param::Model(k) => k.name(),
         }
     }
 }
 
-/// A model and forcing frequency with the parameter applied.
+/// A model and forcing frequency with the parameter applied, and the model validated.
 ///
 /// # Errors
-/// [`SceneError`] if the key is unknown or the value invalid.
+/// [`ModelError::InvalidParameter`] if the value is not finite or the model refuses it.
 pub fn with_param(
     cfg: &ModelConfig,
     omega: f64,
     p: &Param,
     value: f64,
-) -> Result<(ModelConfig, f64), SceneError> {
+) -> Result<(ModelConfig, f64), ModelError> {
     match p {
         Param::Omega => Ok((*cfg, value)),
         Param::Model(key) => {
             let mut c = *cfg;
-            apply_set(&mut c, &format!("{key}={value:e}"))?;
+            key.set_f64(&mut c, value)?;
+            c.validate()?;
             Ok((c, omega))
         }
     }
@@ -77,7 +81,7 @@ pub fn with_param(
 pub enum ContinuationError {
     /// Bad parameter or model.
     #[error(transparent)]
-    Scene(#[from] SceneError),
+    Model(#[from] ModelError),
     /// The first orbit could not be found.
     #[error("no periodic orbit at the start of the branch: {0}")]
     Start(OrbitError),
@@ -236,7 +240,7 @@ struct Solver<'a> {
 impl Solver<'_> {
     fn map_at(&self, p: f64) -> Result<PoincareMap, ContinuationError> {
         let (c, w) = with_param(self.cfg, self.omega, &self.s.param, p)?;
-        let sys = c.build().map_err(SceneError::from)?;
+        let sys = c.build()?;
         Ok(PoincareMap::new(&sys, w, self.s.section)?)
     }
 

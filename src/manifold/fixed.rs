@@ -7,7 +7,7 @@ use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit};
 use crate::poincare::{PoincareMap, SectionKind};
-use crate::scene::SceneError;
+use super::ManifoldError;
 use nalgebra::DVector;
 
 /// Map iterates of the fallback focus search along `W^u` (3000: several e-folding times of the
@@ -45,21 +45,12 @@ pub struct FixedPoints {
     pub foci: Vec<Orbit>,
 }
 
-fn bad(key: &str, value: String, allowed: String) -> crate::Error {
-    SceneError::InvalidValue {
-        key: key.into(),
-        value,
-        allowed,
-    }
-    .into()
-}
-
 /// Find the saddle and the foci.
 ///
 /// # Errors
-/// [`SceneError::InvalidValue`] naming `omega` (or `continue_from`) when no orbit is found there
-/// or the orbit found is not a saddle with exactly one real unstable multiplier; map failures.
-pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::Error> {
+/// [`ManifoldError`]: no orbit found at `omega` (or from `continue_from`), an orbit that is not
+/// a saddle with exactly one real unstable multiplier, model and map failures.
+pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, ManifoldError> {
     let sys = cfg.build()?;
     let mut map = PoincareMap::new(&sys, s.omega, s.section)?;
     let newton = NewtonSettings::default();
@@ -76,73 +67,50 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, crate::E
                     }
                 }
             }
-            let start = start.ok_or_else(|| {
-                bad(
-                    "continue_from",
-                    w0.to_string(),
-                    "an omega with a stable period-one orbit reached from rest".into(),
-                )
-            })?;
+            let start = start.ok_or(ManifoldError::NoStableStart { continue_from: w0 })?;
             let step = 0.01f64.min((w0 - s.omega).abs() / 4.0).max(1e-6);
             let mut cs = ContinuationSettings::new(Param::Omega, w0, s.omega, step, s.section);
             cs.arclength = true;
             cs.locate = false;
             let b = continue_branch(cfg, w0, &start, &cs).map_err(|e| {
-                bad(
-                    "continue_from",
-                    w0.to_string(),
-                    format!(
-                        "an omega whose orbit can be continued to omega = {} ({e})",
-                        s.omega
-                    ),
-                )
+                ManifoldError::Continuation {
+                    continue_from: w0,
+                    omega: s.omega,
+                    source: Box::new(e),
+                }
             })?;
             let last = b
                 .points
                 .last()
                 .filter(|p| (p.param - s.omega).abs() < 1e-9)
                 .and_then(|p| p.start.clone());
-            last.ok_or_else(|| {
-                bad(
-                    "continue_from",
-                    w0.to_string(),
-                    format!("an omega whose branch reaches omega = {}", s.omega),
-                )
+            last.ok_or(ManifoldError::BranchShort {
+                continue_from: w0,
+                omega: s.omega,
             })?
         }
         None => transient_guess(&mut map, &State::at_rest(&sys), s.transient)?,
     };
-    let (saddle, _) = solve(&mut map, &guess, 1, &newton).map_err(|e| {
-        bad(
-            "omega",
-            s.omega.to_string(),
-            format!("an omega with a period-one orbit ({e})"),
-        )
-    })?;
+    let (saddle, _) =
+        solve(&mut map, &guess, 1, &newton).map_err(|e| ManifoldError::NoOrbit {
+            omega: s.omega,
+            source: e,
+        })?;
     let outside: Vec<_> = saddle
         .multipliers
         .iter()
         .filter(|m| m.norm() > 1.0)
         .collect();
     if outside.len() != 1 || outside[0].im != 0.0 {
-        return Err(bad(
-            "omega",
-            s.omega.to_string(),
-            format!(
-                "an omega where the period-one orbit found is a saddle with one real unstable multiplier (found {} outside the unit circle, largest |mu| = {:.6})",
-                outside.len(),
-                saddle.spectral_radius()
-            ),
-        ));
+        return Err(ManifoldError::NotASaddle {
+            omega: s.omega,
+            outside: outside.len(),
+            spectral_radius: saddle.spectral_radius(),
+        });
     }
     let mu = outside[0].re;
-    let e_u = crate::orbit::real_eigenvector(&saddle.jacobian, mu).ok_or_else(|| {
-        bad(
-            "omega",
-            s.omega.to_string(),
-            "a saddle with a computable eigenvector".into(),
-        )
-    })?;
+    let e_u = crate::orbit::real_eigenvector(&saddle.jacobian, mu)
+        .ok_or(ManifoldError::NoEigenvector { omega: s.omega })?;
     let ev = eigenvalues(&saddle.jacobian)?;
     let stable = ev
         .last()

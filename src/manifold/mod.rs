@@ -47,6 +47,75 @@ use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::DVector;
 use serde::Serialize;
 
+/// Errors of the fixed-point search a manifold or basin needs ([`fixed::find`]).
+///
+/// The failures to find the saddle keep the wording they had as invalid values of `omega` or
+/// `continue_from` (`invalid value 4.8 for `omega`: allowed an omega where ...`), so the
+/// command line prints the same text; they are numerical outcomes at a valid input, not bad
+/// input ([`crate::ErrorKind::Numerical`]).
+#[derive(Debug, thiserror::Error)]
+pub enum ManifoldError {
+    /// The model could not be built.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    /// A return map failed.
+    #[error(transparent)]
+    Map(#[from] crate::poincare::PoincareError),
+    /// An orbit solve or eigen-decomposition failed.
+    #[error(transparent)]
+    Orbit(#[from] crate::orbit::OrbitError),
+    /// No stable period-one orbit is reached from rest at `continue_from` (3000, 10000 and
+    /// 30000 impacts of transient).
+    #[error("invalid value {continue_from} for `continue_from`: allowed an omega with a stable period-one orbit reached from rest")]
+    NoStableStart {
+        /// The start frequency.
+        continue_from: f64,
+    },
+    /// The continuation from `continue_from` towards `omega` failed.
+    #[error("invalid value {continue_from} for `continue_from`: allowed an omega whose orbit can be continued to omega = {omega} ({source})")]
+    Continuation {
+        /// The start frequency.
+        continue_from: f64,
+        /// The saddle's frequency.
+        omega: f64,
+        /// Why the continuation failed.
+        source: Box<crate::continuation::ContinuationError>,
+    },
+    /// The branch from `continue_from` ended before `omega`.
+    #[error("invalid value {continue_from} for `continue_from`: allowed an omega whose branch reaches omega = {omega}")]
+    BranchShort {
+        /// The start frequency.
+        continue_from: f64,
+        /// The saddle's frequency.
+        omega: f64,
+    },
+    /// Newton found no period-one orbit at `omega`.
+    #[error("invalid value {omega} for `omega`: allowed an omega with a period-one orbit ({source})")]
+    NoOrbit {
+        /// The frequency.
+        omega: f64,
+        /// Why Newton failed.
+        source: crate::orbit::OrbitError,
+    },
+    /// The period-one orbit at `omega` is not a saddle with exactly one real unstable
+    /// multiplier.
+    #[error("invalid value {omega} for `omega`: allowed an omega where the period-one orbit found is a saddle with one real unstable multiplier (found {outside} outside the unit circle, largest |mu| = {spectral_radius:.6})")]
+    NotASaddle {
+        /// The frequency.
+        omega: f64,
+        /// Multipliers outside the unit circle.
+        outside: usize,
+        /// Largest multiplier modulus.
+        spectral_radius: f64,
+    },
+    /// The unstable eigenvector of the saddle could not be computed.
+    #[error("invalid value {omega} for `omega`: allowed a saddle with a computable eigenvector")]
+    NoEigenvector {
+        /// The frequency.
+        omega: f64,
+    },
+}
+
 /// Base forcing period of the states the lifted forward map starts from: phases down to
 /// `-BASE_PERIOD T` are representable (`Time` counts periods as `u64`), while the integrator's
 /// minimum step `8 eps (1 + tau)` stays below 1e-11.

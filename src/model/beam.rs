@@ -8,10 +8,12 @@
 //! `contact.damping` an engaged spring adds the dashpot `c_k k_c` on the contact dof
 //! ([`super::Contact::damping`]), so an engaged state's damping is `c_m M + c_k (K + k_c e_c e_c^T)`.
 
-use super::{
-    config::invalid, modes, BeamConfig, Contact, ContactConfig, ForceConfig, ModelError, Omega0,
-    System, DEFAULT_FORCE_FRACTION,
-};
+//!
+//! This file holds the FE matrices only; [`super::modes`] solves their eigenproblem and
+//! [`super::build`] scales them into the dimensionless [`super::System`].
+
+use super::config::{BeamConfig, ForceConfig, DEFAULT_FORCE_FRACTION};
+use super::{invalid, ModelError};
 use nalgebra::{DMatrix, DVector, Matrix4};
 
 /// Element stiffness of a cubic Hermite Euler-Bernoulli element, `EI / l^3 [...]` (N/m units).
@@ -129,64 +131,4 @@ pub fn load_vector(b: &BeamConfig, f: &ForceConfig) -> Result<DVector<f64>, Mode
         }
     }
     Ok(load)
-}
-
-/// Assemble the dimensionless [`System`] of the beam (eq. 1).
-///
-/// omega0 follows `b.omega0` ([`Omega0`]): the fundamental eigenfrequency of the beam without
-/// contact, `sqrt(k1 / m)` (Appendix A), or a given value.
-///
-/// # Errors
-/// [`ModelError::Linalg`] if the mass matrix is not positive definite;
-/// [`ModelError::InvalidParameter`] for an omega0 farther than three decades from the
-/// fundamental eigenfrequency.
-pub fn build_system(
-    b: &BeamConfig,
-    c: &ContactConfig,
-    f: &ForceConfig,
-) -> Result<System, ModelError> {
-    let (m, k) = assemble(b);
-    let w1 = modes::eigenfrequencies(&m, &k)?[0];
-    let mref = b.density * b.area * b.length;
-    let omega0 = match b.omega0 {
-        Omega0::FeFundamental => w1,
-        Omega0::EquivalentSdof => (b.k1_equivalent / mref).sqrt(),
-        Omega0::RadPerS(w) => w,
-    };
-    // Within three decades of the fundamental: farther, the dimensionless matrices are
-    // scaled so far from 1 that the integrators' round-off tolerances no longer apply.
-    if !(w1 * 1e-3..=w1 * 1e3).contains(&omega0) {
-        let key = match b.omega0 {
-            Omega0::EquivalentSdof => "beam.k1_equivalent",
-            _ => "beam.omega0",
-        };
-        return Err(super::config::invalid(
-            key,
-            super::config::show(omega0),
-            &format!("an omega0 in [{:.4e}, {:.4e}] rad/s (1e-3 to 1e3 times the fundamental eigenfrequency {w1:.4} rad/s)", w1 * 1e-3, w1 * 1e3),
-        ));
-    }
-    let mref = b.density * b.area * b.length;
-    let load = load_vector(b, f)?;
-    let damping = (&m * b.c_m + &k * b.c_k) / (mref * omega0);
-    Ok(System {
-        mass: &m / mref,
-        damping,
-        stiffness: &k / (mref * omega0 * omega0),
-        force: load / (mref * omega0 * omega0 * c.gap_m),
-        contact: Contact {
-            dof: 2 * c.node,
-            stiffness: c.stiffness / (mref * omega0 * omega0),
-            gap1: c.gap1,
-            gap2: c.gap2,
-            // The same scaling as `damping` above: (c_k k_c) / (m_ref omega0).
-            damping: if c.damping {
-                b.c_k * c.stiffness / (mref * omega0)
-            } else {
-                0.0
-            },
-        },
-        omega0,
-        x0: c.gap_m,
-    })
 }

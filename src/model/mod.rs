@@ -19,30 +19,83 @@
 //! `c_d / (m omega0)`.
 //! Energies of the dimensionless system are therefore in units of `m omega0^2 X0^2`.
 
+//!
+//! Files and their dependency direction (no cycle; `docs/architecture.md`, "Keys and errors"):
+//! [`config`] (plain data) -> [`keys`] (a [`ModelKey`] reads and writes one value) ->
+//! [`validate`] (the rules, [`ModelConfig::validate`]); [`config`] -> [`beam`] (FE matrices) ->
+//! [`modes`] (eigenproblems) -> [`build`] ([`ModelConfig::build`], the dimensionless [`System`]);
+//! [`sdof`] -> [`build`]. This file holds what all of them share: [`System`], [`ContactState`],
+//! [`ModelError`] and the [`InvalidValue`] payload.
+
 pub mod beam;
+pub mod build;
 pub mod config;
+pub mod keys;
 pub mod modes;
 pub mod sdof;
+pub mod validate;
 
 pub use config::{
     BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
     DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
 };
+pub use keys::{KeyValue, ModelKey, ValueKind};
+pub use validate::{Interval, Rule, SPAN};
 
 use nalgebra::{DMatrix, DVector};
+
+/// A value outside its allowed range: the one payload every layer reports bad values with
+/// ([`ModelError::InvalidParameter`], `scene::SceneError::InvalidValue`,
+/// `manifold::ManifoldError`). Printed `invalid value VALUE for `KEY`: allowed ALLOWED`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("invalid value {value} for `{key}`: allowed {allowed}")]
+pub struct InvalidValue {
+    /// The scene key or option of the offending value (e.g. `contact.node`, `omega`).
+    pub key: String,
+    /// The value given, as text.
+    pub value: String,
+    /// The allowed range, in words.
+    pub allowed: String,
+}
+
+impl InvalidValue {
+    /// The payload for `key` = `value`, allowed `allowed`.
+    pub fn new(
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> InvalidValue {
+        InvalidValue {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
 
 /// Errors raised while building a model from its configuration.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
-    /// A configuration value lies outside its allowed range.
-    #[error("invalid value {value} for `{key}`: allowed {allowed}")]
-    InvalidParameter {
-        /// The scene key of the offending value (e.g. `contact.node`).
+    /// A configuration value lies outside its allowed range, or has the wrong type.
+    #[error(transparent)]
+    InvalidParameter(InvalidValue),
+    /// A key names no model value (`--set no.such.key=1`).
+    #[error("unknown key `{key}`; valid keys: {}", keys::ModelKey::names().join(", "))]
+    UnknownKey {
+        /// The key given.
         key: String,
-        /// The value given, as text.
-        value: String,
-        /// The allowed range, in words.
-        allowed: String,
+    },
+    /// A [`KeyValue`] of a type the key does not hold was handed to [`ModelKey::set`]
+    /// (for example a count for `contact.gap1`). A programming error of the caller; the
+    /// command line cannot produce it.
+    #[error("a {value:?} does not fit `{key}` (it holds {expected:?})")]
+    WrongType {
+        /// The key.
+        key: ModelKey,
+        /// The value handed over.
+        value: KeyValue,
+        /// The kind of value the key holds.
+        expected: ValueKind,
     },
     /// A matrix factorization failed (the model is singular or not positive definite).
     #[error("linear algebra failure: {0}")]
@@ -72,6 +125,25 @@ pub enum ModelError {
 /// remain (undamped at omega = 1, the default beam's velocities came out in steps of 1/8).
 /// Physical damping is far from it: `A ~ 1 / (2 zeta)` needs `zeta < 5e-9`.
 pub const RESONANCE_LIMIT: f64 = 1e8;
+
+impl ModelError {
+    /// The invalid-value payload of a bad value (`InvalidParameter`), if this is one.
+    pub fn invalid_value(&self) -> Option<&InvalidValue> {
+        match self {
+            ModelError::InvalidParameter(v) => Some(v),
+            _ => None,
+        }
+    }
+}
+
+/// Build a [`ModelError::InvalidParameter`].
+pub(crate) fn invalid(
+    key: &str,
+    value: impl std::fmt::Display,
+    allowed: impl Into<String>,
+) -> ModelError {
+    ModelError::InvalidParameter(InvalidValue::new(key, value, allowed))
+}
 
 /// The three contact states of the two-sided elastic stop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]

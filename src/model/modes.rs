@@ -2,7 +2,8 @@
 //! frequency equation of the continuous Euler-Bernoulli beam with the same spring supports
 //! (the oracle the FE values converge to).
 
-use super::{BeamConfig, ModelError};
+use super::config::BeamConfig;
+use super::ModelError;
 use nalgebra::{DMatrix, Matrix4};
 
 /// Undamped eigenfrequencies in rad/s of `K phi = omega^2 M phi`, ascending.

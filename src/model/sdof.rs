@@ -5,7 +5,8 @@
 //! `h(x) = w^2 x - (w^2 - 1) x1` above `x1` (`+ (w^2 - 1) x2` below `-x2`); the paper has
 //! `x1 = x2 = 1`. As a [`System`] it is `M = 1`, `C = 2 zeta`, `K = 1`, `k_c = w^2 - 1`, `f = beta`.
 
-use super::{Contact, ContactConfig, ContactState, SdofConfig, System};
+use super::config::{ContactConfig, SdofConfig};
+use super::{Contact, ContactState, System};
 use nalgebra::{DMatrix, DVector};
 
 /// The s.d.o.f. oscillator as a one-dof [`System`] (omega0 = 1, X0 = 1: already dimensionless).

@@ -63,11 +63,7 @@ impl CalibrateTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: String| SceneError::InvalidValue {
-            key: key.into(),
-            value: v,
-            allowed,
-        };
+        let bad = |key: &str, v: String, allowed: String| SceneError::invalid(key, v, allowed);
         if let Some(n) = self.contact_nodes.iter().find(|n| **n > cfg.beam.elements) {
             return Err(bad(
                 "contact_nodes",

@@ -31,11 +31,7 @@ pub const DIAGRAM_VERSION: u32 = 1;
 pub const PERIOD_TOL: f64 = 1e-6;
 
 fn bad(key: &str, value: impl ToString, allowed: impl Into<String>) -> SceneError {
-    SceneError::InvalidValue {
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
+    SceneError::invalid(key, value.to_string(), allowed)
 }
 
 fn check_positive(key: &str, w: f64) -> Result<(), SceneError> {
@@ -81,7 +77,7 @@ fn check_param(
         }
     }
     if let Some(cfg) = cfg {
-        let p = Param::parse(param);
+        let p = Param::parse(param)?;
         for &(k, v) in values {
             with_param(cfg, omega.unwrap_or(1.0), &p, v).map_err(|e| {
                 bad(
@@ -523,7 +519,7 @@ pub fn run_diagram(
 ) -> Result<DiagramDoc, crate::Error> {
     t.validate_for(cfg)?;
     let shard = t.shard()?;
-    let param = Param::parse(&t.param);
+    let param = Param::parse(&t.param)?;
     // The system does not depend on omega: build it once for an omega sweep.
     let base = if param == Param::Omega {
         Some(cfg.build()?)
@@ -1173,7 +1169,7 @@ pub fn run_trajectory(
     t.validate_for(cfg)?;
     let specs: Vec<(ModelConfig, f64, Option<f64>, String)> = match &t.param {
         Some(p) => {
-            let par = Param::parse(p);
+            let par = Param::parse(p)?;
             t.values
                 .iter()
                 .map(|&val| {

@@ -29,11 +29,7 @@ fn default_max_iter() -> usize {
 }
 
 fn invalid(key: &str, value: impl ToString, allowed: &str) -> SceneError {
-    SceneError::InvalidValue {
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
+    SceneError::invalid(key, value.to_string(), allowed)
 }
 
 fn check_common(

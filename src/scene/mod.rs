@@ -8,9 +8,8 @@ pub mod orbits;
 pub mod tasks;
 pub mod wear;
 
-use crate::model::{ModelConfig, ModelError};
+use crate::model::{InvalidValue, ModelConfig, ModelError, ModelKey};
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 pub use tasks::{IntegratorKind, ModesTask, SimulateTask, Task};
 
@@ -33,16 +32,13 @@ pub enum SceneError {
         /// Every valid key.
         valid: Vec<String>,
     },
-    /// A value is out of range.
-    #[error("invalid value {value} for `{key}`: allowed {allowed}")]
-    InvalidValue {
-        /// The key or option.
-        key: String,
-        /// The value given.
-        value: String,
-        /// The allowed range.
-        allowed: String,
-    },
+    /// A value is out of range (the key or option, the value given, the allowed range).
+    #[error(transparent)]
+    InvalidValue(InvalidValue),
+    /// A model that passed validation could not be assembled (a factorization failed, an
+    /// undamped resonance): not bad input but a numerical failure.
+    #[error(transparent)]
+    Model(ModelError),
     /// A file could not be read or written.
     #[error("{path}: {message}")]
     Io {
@@ -53,23 +49,36 @@ pub enum SceneError {
     },
 }
 
+impl SceneError {
+    /// A [`SceneError::InvalidValue`]: `key` = `value` is refused, `allowed` says what is
+    /// allowed.
+    pub fn invalid(
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> SceneError {
+        SceneError::InvalidValue(InvalidValue::new(key, value, allowed))
+    }
+}
+
+impl From<InvalidValue> for SceneError {
+    fn from(v: InvalidValue) -> Self {
+        SceneError::InvalidValue(v)
+    }
+}
+
 impl From<ModelError> for SceneError {
+    /// A bad value stays a [`SceneError::InvalidValue`], an unknown key a
+    /// [`SceneError::UnknownKey`] (with the list of keys); a failure to assemble a valid model
+    /// is [`SceneError::Model`].
     fn from(e: ModelError) -> Self {
         match e {
-            ModelError::InvalidParameter {
+            ModelError::InvalidParameter(v) => SceneError::InvalidValue(v),
+            ModelError::UnknownKey { key } => SceneError::UnknownKey {
                 key,
-                value,
-                allowed,
-            } => SceneError::InvalidValue {
-                key,
-                value,
-                allowed,
+                valid: valid_keys(),
             },
-            other => SceneError::InvalidValue {
-                key: "model".into(),
-                value: other.to_string(),
-                allowed: "a model that can be assembled".into(),
-            },
+            other => SceneError::Model(other),
         }
     }
 }
@@ -222,28 +231,10 @@ fn json_path_at(text: &str, line: usize, column: usize) -> Option<String> {
     (!path.is_empty()).then_some(path)
 }
 
-/// Every `--set` key of a model: the dotted paths of the leaves of [`ModelConfig`].
+/// Every `--set` key of a model: the dotted paths of the leaves of [`ModelConfig`], sorted
+/// ([`ModelKey::ALL`]).
 pub fn valid_keys() -> Vec<String> {
-    let v = serde_json::to_value(ModelConfig::default()).unwrap_or(Value::Null);
-    let mut out = Vec::new();
-    collect_leaves(&v, "", &mut out);
-    out
-}
-
-fn collect_leaves(v: &Value, prefix: &str, out: &mut Vec<String>) {
-    match v {
-        Value::Object(m) => {
-            for (k, child) in m {
-                let p = if prefix.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                collect_leaves(child, &p, out);
-            }
-        }
-        _ => out.push(prefix.to_string()),
-    }
+    ModelKey::ALL.iter().map(|k| k.name().to_string()).collect()
 }
 
 /// Apply one `KEY=VALUE` override to a model configuration, then validate it.
@@ -276,131 +267,24 @@ pub fn apply_sets<S: AsRef<str>>(
 
 /// Apply one `KEY=VALUE` override without validating the whole model (see [`apply_sets`]).
 ///
-/// VALUE is read as JSON (`8`, `0.5`, `null`, `"sdof"`), or as a bare string when it is not JSON
-/// (`model=sdof`); a switch (`contact.damping`) takes exactly `true` or `false`. Setting
-/// `force.node` clears `force.position_m` and vice versa.
+/// KEY is parsed into a [`ModelKey`], VALUE read by [`ModelKey::parse_value`]: JSON (`8`,
+/// `0.5`, `null`, `"sdof"`), or a bare string when it is not JSON (`model=sdof`); a switch
+/// (`contact.damping`) takes exactly `true` or `false`. Setting `force.node` clears
+/// `force.position_m` and vice versa.
 ///
 /// # Errors
 /// [`SceneError::UnknownKey`] with the list of valid keys; [`SceneError::InvalidValue`] for a
-/// value of the wrong type, NaN or an infinity, or a switch set to anything but `true` or
-/// `false` (allowed "true or false").
+/// value of the wrong type, NaN or an infinity (with the key's range from its validation rule,
+/// [`ModelKey::rule`]), or a switch set to anything but `true` or `false` (allowed "true or
+/// false").
 pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneError> {
     let (key, raw) = assignment
         .split_once('=')
-        .ok_or_else(|| SceneError::InvalidValue {
-            key: "--set".into(),
-            value: format!("`{assignment}`"),
-            allowed: "KEY=VALUE".into(),
-        })?;
-    let key = key.trim();
-    let raw = raw.trim();
-    let valid = valid_keys();
-    if !valid.iter().any(|k| k == key) {
-        return Err(SceneError::UnknownKey {
-            key: key.into(),
-            valid,
-        });
-    }
-    let mut tree = serde_json::to_value(*cfg).map_err(|e| SceneError::Malformed {
-        source_name: "--set".into(),
-        message: e.to_string(),
-    })?;
-    let is_bool = key
-        .split('.')
-        .try_fold(&tree, |node, p| node.get(p))
-        .is_some_and(Value::is_boolean);
-    if is_bool {
-        // A switch (`contact.damping`): exactly `true` or `false`, nothing JSON would coerce.
-        let value = match raw {
-            "true" => true,
-            "false" => false,
-            _ => {
-                return Err(SceneError::InvalidValue {
-                    key: key.into(),
-                    value: raw.into(),
-                    allowed: "true or false".into(),
-                })
-            }
-        };
-        set_leaf(&mut tree, key, Value::Bool(value), &valid)?;
-        *cfg = from_tree(tree, key, raw)?;
-        return Ok(());
-    }
-    let value: Value = match serde_json::from_str(raw) {
-        Ok(v) => v,
-        Err(_) => {
-            if let (Ok(x), false) = (raw.parse::<f64>(), key == "model") {
-                // Parses as a number but is not JSON: NaN or an infinity.
-                let allowed = finite_range(cfg, key).unwrap_or_else(|| "a finite number".into());
-                return Err(SceneError::InvalidValue {
-                    key: key.into(),
-                    value: x.to_string(),
-                    allowed,
-                });
-            }
-            Value::String(raw.into())
-        }
-    };
-    set_leaf(&mut tree, key, value, &valid)?;
-    *cfg = from_tree(tree, key, raw)?;
+        .ok_or_else(|| SceneError::invalid("--set", format!("`{assignment}`"), "KEY=VALUE"))?;
+    let key: ModelKey = key.trim().parse()?;
+    let value = key.parse_value(cfg, raw.trim())?;
+    key.set(cfg, value)?;
     Ok(())
-}
-
-/// Put `value` at the dotted `key` of the serialized model `tree`; setting `force.node` (non-null)
-/// clears `force.position_m` and vice versa.
-fn set_leaf(tree: &mut Value, key: &str, value: Value, valid: &[String]) -> Result<(), SceneError> {
-    let parts: Vec<&str> = key.split('.').collect();
-    {
-        let mut node = tree;
-        for p in &parts[..parts.len() - 1] {
-            node = node.get_mut(*p).ok_or_else(|| SceneError::UnknownKey {
-                key: key.into(),
-                valid: valid.to_vec(),
-            })?;
-        }
-        let last = parts[parts.len() - 1];
-        let obj = node.as_object_mut().ok_or_else(|| SceneError::UnknownKey {
-            key: key.into(),
-            valid: valid.to_vec(),
-        })?;
-        if !value.is_null() {
-            if key == "force.node" {
-                obj.insert("position_m".into(), Value::Null);
-            } else if key == "force.position_m" {
-                obj.insert("node".into(), Value::Null);
-            }
-        }
-        obj.insert(last.into(), value);
-    }
-    Ok(())
-}
-
-/// The model of the edited `tree`; a value of the wrong type is reported for `key` = `raw`.
-fn from_tree(tree: Value, key: &str, raw: &str) -> Result<ModelConfig, SceneError> {
-    serde_json::from_value(tree).map_err(|e| SceneError::InvalidValue {
-        key: key.into(),
-        value: raw.into(),
-        allowed: format!("a value of the right type ({e})"),
-    })
-}
-
-/// The allowed range of a numeric key, as its own validation states it: found by setting a
-/// finite stand-in outside every range (`-f64::MAX`, or `u64::MAX` for integer keys). `None`
-/// when the key takes any finite number or the chosen model ignores it.
-fn finite_range(cfg: &ModelConfig, key: &str) -> Option<String> {
-    [format!("{:e}", -f64::MAX), u64::MAX.to_string()]
-        .iter()
-        .find_map(|stand_in| {
-            let mut probe = *cfg;
-            match apply_set(&mut probe, &format!("{key}={stand_in}")) {
-                Err(SceneError::InvalidValue {
-                    key: k, allowed, ..
-                }) if k == key && !allowed.starts_with("a value of the right type") => {
-                    Some(allowed)
-                }
-                _ => None,
-            }
-        })
 }
 
 /// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename,

@@ -25,11 +25,7 @@ fn check_omega(key: &str, w: f64) -> Result<(), SceneError> {
     if w.is_finite() && w > 0.0 {
         Ok(())
     } else {
-        Err(SceneError::InvalidValue {
-            key: key.into(),
-            value: w.to_string(),
-            allowed: "a finite number > 0".into(),
-        })
+        Err(SceneError::invalid(key, w.to_string(), "a finite number > 0"))
     }
 }
 
@@ -37,11 +33,7 @@ fn check_k(k: usize) -> Result<(), SceneError> {
     if (1..=1000).contains(&k) {
         Ok(())
     } else {
-        Err(SceneError::InvalidValue {
-            key: "period".into(),
-            value: k.to_string(),
-            allowed: "an integer in 1..=1000".into(),
-        })
+        Err(SceneError::invalid("period", k.to_string(), "an integer in 1..=1000"))
     }
 }
 
@@ -226,11 +218,7 @@ impl LyapunovTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
         check_omega("omega", self.omega)?;
-        let bad = |key: &str, v: usize, allowed: &str| SceneError::InvalidValue {
-            key: key.into(),
-            value: v.to_string(),
-            allowed: allowed.into(),
-        };
+        let bad = |key: &str, v: usize, allowed: &str| SceneError::invalid(key, v.to_string(), allowed);
         if self.transient > 10_000_000 {
             return Err(bad("transient", self.transient, "an integer in 0..=10000000"));
         }
@@ -325,11 +313,7 @@ impl ContinueTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue {
-            key: key.into(),
-            value: v,
-            allowed: allowed.into(),
-        };
+        let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
         if !self.from.is_finite() {
             return Err(bad("from", self.from.to_string(), "a finite number"));
         }
@@ -397,7 +381,7 @@ pub struct ContinueReport {
 /// Bad input, no orbit at the start, or a failed figure.
 pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueReport, crate::Error> {
     t.validate()?;
-    let param = Param::parse(&t.param);
+    let param = Param::parse(&t.param)?;
     let omega = t.omega.unwrap_or(t.from);
     let (c0, w0) = crate::continuation::with_param(cfg, omega, &param, t.from)?;
     let sys = c0.build()?;
@@ -427,11 +411,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     s.k = t.period;
     s.arclength = t.arclength;
     s.locate = t.locate;
-    let branch = continue_branch(cfg, omega, &guess, &s).map_err(|e| SceneError::InvalidValue {
-        key: "from".into(),
-        value: t.from.to_string(),
-        allowed: format!("a parameter value with a periodic orbit ({e})"),
-    })?;
+    let branch = continue_branch(cfg, omega, &guess, &s).map_err(|e| SceneError::invalid("from", t.from.to_string(), format!("a parameter value with a periodic orbit ({e})")))?;
     let svg = match &t.svg {
         Some(_) => Some(
             crate::plot::render_svg(&branch_figure(&branch, t.section)).map_err(|e| {
@@ -447,14 +427,10 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         let mut out = Vec::with_capacity(branch.points.len());
         for p in &branch.points {
             let (c, w) =
-                crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
+                crate::continuation::with_param(cfg, omega, &Param::parse(&t.param)?, p.param)?;
             let sys = c.build()?;
             let mut map = PoincareMap::new(&sys, w, t.section)?;
-            let start = p.start.clone().ok_or_else(|| SceneError::InvalidValue {
-                key: "work_rate".into(),
-                value: p.param.to_string(),
-                allowed: "a branch point with its orbit".into(),
-            })?;
+            let start = p.start.clone().ok_or_else(|| SceneError::invalid("work_rate", p.param.to_string(), "a branch point with its orbit"))?;
             let mut st = start.clone();
             let until = if st.time.phase == 0.0 {
                 crate::integrate::Time::period_start(st.time.period + p.kn.1)

@@ -72,11 +72,7 @@ impl WearTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, v: String, allowed: &str| SceneError::InvalidValue {
-            key: key.into(),
-            value: v,
-            allowed: allowed.into(),
-        };
+        let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -144,11 +140,7 @@ pub struct WearReport {
 pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Error> {
     t.validate()?;
     if t.to_gap <= cfg.contact.gap1 {
-        return Err(SceneError::InvalidValue {
-            key: "to_gap".into(),
-            value: t.to_gap.to_string(),
-            allowed: format!("a gap above contact.gap1 = {}", cfg.contact.gap1),
-        }
+        return Err(SceneError::invalid("to_gap", t.to_gap.to_string(), format!("a gap above contact.gap1 = {}", cfg.contact.gap1))
         .into());
     }
     let sys = cfg.build()?;
@@ -173,11 +165,7 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         stop_unstable: !t.follow_unstable,
         newton,
     };
-    let path = wear_evolution(cfg, &o.start, &settings).map_err(|e| SceneError::InvalidValue {
-        key: "omega".into(),
-        value: t.omega.to_string(),
-        allowed: format!("a frequency with a periodic orbit to follow ({e})"),
-    })?;
+    let path = wear_evolution(cfg, &o.start, &settings)?;
     let lifetimes = t.targets.iter().map(|&x| lifetime(&path, x)).collect();
     let phase_orbits = t
         .orbits_at

@@ -318,20 +318,89 @@ use crate::orbit::{solve_with_periods, NewtonSettings, Orbit};
 use crate::poincare::{PoincareMap, SectionKind};
 
 /// Errors of the wear study.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WearError {
-    /// A bad setting or model value.
+    /// A model along the path could not be built (a gap out of range).
     #[error(transparent)]
-    Scene(#[from] crate::scene::SceneError),
-    /// The start orbit was not found.
-    #[error("no periodic orbit to start the wear study from: {0}")]
-    Start(String),
+    Model(#[from] crate::model::ModelError),
+    /// No periodic orbit at the initial gaps, so the study cannot start. Printed in the words
+    /// the `wear` task has always used for it (an `omega` with no orbit to follow); a numerical
+    /// outcome at a valid input ([`crate::ErrorKind::Numerical`]).
+    #[error("invalid value {omega} for `omega`: allowed a frequency with a periodic orbit to follow (no periodic orbit to start the wear study from: {cause})")]
+    Start {
+        /// The forcing frequency.
+        omega: f64,
+        /// Why the orbit at the initial gaps was not found.
+        cause: Box<WearError>,
+    },
+    /// Newton lost the orbit at gaps `(x1, x2)`.
+    #[error("orbit lost at x1 = {x1:.6}, x2 = {x2:.6}: {source}")]
+    OrbitLost {
+        /// Gap of site 1.
+        x1: f64,
+        /// Gap of site 2.
+        x2: f64,
+        /// Newton's failure.
+        source: crate::orbit::OrbitError,
+    },
     /// An integration failed.
     #[error(transparent)]
     Integrate(#[from] IntegrateError),
     /// A map could not be built.
     #[error(transparent)]
     Map(#[from] crate::poincare::PoincareError),
+}
+
+/// Why a wear path ended before its target (argmin's `TerminationReason`): printed and
+/// serialized as the sentence it stands for (`"impacts cease at site 2 at x1 = 2.345678"`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum WearStop {
+    /// `<w>_1 <= 0` or no impact at site 1 on the orbit at `x1`.
+    NoImpactsAtSite1 {
+        /// Gap of site 1.
+        x1: f64,
+    },
+    /// Impacts at `site` ceased inside a step; `x1` located by bisection to 1e-6.
+    ImpactsCease {
+        /// The site (1 or 2).
+        site: u8,
+        /// Gap of site 1 where they cease.
+        x1: f64,
+    },
+    /// The orbit was lost: the RK4 step failed after four halvings.
+    Failed(WearError),
+    /// The orbit became unstable (and the settings stop there).
+    Unstable {
+        /// Gap of site 1.
+        x1: f64,
+        /// Largest multiplier modulus.
+        spectral_radius: f64,
+    },
+}
+
+impl std::fmt::Display for WearStop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WearStop::NoImpactsAtSite1 { x1 } => write!(f, "no impacts at site 1 at x1 = {x1:.6}"),
+            WearStop::ImpactsCease { site, x1 } => {
+                write!(f, "impacts cease at site {site} at x1 = {x1:.6}")
+            }
+            WearStop::Failed(e) => write!(f, "{e}"),
+            WearStop::Unstable {
+                x1,
+                spectral_radius,
+            } => write!(
+                f,
+                "orbit unstable at x1 = {x1:.6} (largest |multiplier| {spectral_radius:.6})"
+            ),
+        }
+    }
+}
+
+impl Serialize for WearStop {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 /// Settings of a wear study (defaults in brackets).
@@ -402,7 +471,7 @@ pub struct WearPath {
     /// The path.
     pub steps: Vec<WearStep>,
     /// Why it ended before the target, if it did.
-    pub stopped: Option<String>,
+    pub stopped: Option<WearStop>,
     /// The gap `x1` where impacts at a site ceased, if they did (located by bisection to 1e-6).
     pub impacts_cease_at: Option<f64>,
 }
@@ -420,18 +489,17 @@ struct Eval {
 }
 
 impl Evaluator<'_> {
-    fn at(&self, x1: f64, x2: f64, guess: &State) -> Result<Eval, String> {
+    fn at(&self, x1: f64, x2: f64, guess: &State) -> Result<Eval, WearError> {
         let mut c = *self.cfg;
         c.contact.gap1 = x1;
         c.contact.gap2 = x2;
-        let sys = c.build().map_err(|e| e.to_string())?;
-        let mut map = PoincareMap::new(&sys, self.s.omega, SectionKind::Stroboscopic)
-            .map_err(|e| e.to_string())?;
+        let sys = c.build()?;
+        let mut map = PoincareMap::new(&sys, self.s.omega, SectionKind::Stroboscopic)?;
         let mut g = guess.clone();
         g.contact = ContactState::of_displacement(g.y[sys.contact.dof], x1, x2);
         let (o, _) = solve_with_periods(&mut map, &g, self.s.k, self.s.k as u64, &self.s.newton)
-            .map_err(|e| format!("orbit lost at x1 = {x1:.6}, x2 = {x2:.6}: {e}"))?;
-        let w = orbit_work(&mut map, &o).map_err(|e| e.to_string())?;
+            .map_err(|e| WearError::OrbitLost { x1, x2, source: e })?;
+        let w = orbit_work(&mut map, &o)?;
         let (w1, w2) = w.rates();
         Ok(Eval {
             w1,
@@ -450,7 +518,7 @@ impl Evaluator<'_> {
 /// unstable (`stop_unstable`).
 ///
 /// # Errors
-/// [`WearError::Start`] if no orbit is found at the initial gaps.
+/// [`WearError::Start`] if no orbit is found at the initial gaps (its cause inside).
 pub fn wear_evolution(
     cfg: &ModelConfig,
     start: &State,
@@ -458,7 +526,10 @@ pub fn wear_evolution(
 ) -> Result<WearPath, WearError> {
     let ev = Evaluator { cfg, s };
     let (x10, x20) = (cfg.contact.gap1, cfg.contact.gap2);
-    let e0 = ev.at(x10, x20, start).map_err(WearError::Start)?;
+    let e0 = ev.at(x10, x20, start).map_err(|e| WearError::Start {
+        omega: s.omega,
+        cause: Box::new(e),
+    })?;
     let mk = |x1: f64, x2: f64, t: f64, e: &Eval| WearStep {
         x1,
         x2,
@@ -480,7 +551,7 @@ pub fn wear_evolution(
     let (mut x1, mut x2, mut t) = (x10, x20, 0.0);
     while (s.x1_to - x1) * dir > 1e-12 {
         if cur.w1 <= 0.0 || cur.impacts.0 == 0 {
-            stopped = Some(format!("no impacts at site 1 at x1 = {x1:.6}"));
+            stopped = Some(WearStop::NoImpactsAtSite1 { x1 });
             break;
         }
         let mut h = (s.h * dir).abs().min((s.x1_to - x1).abs()) * dir;
@@ -532,16 +603,16 @@ pub fn wear_evolution(
                     } else {
                         2
                     };
-                    stopped = Some(format!(
-                        "impacts cease at site {site} at x1 = {:.6}",
-                        0.5 * (lo + hi)
-                    ));
+                    stopped = Some(WearStop::ImpactsCease {
+                        site,
+                        x1: 0.5 * (lo + hi),
+                    });
                     break None;
                 }
                 Err(m) => {
                     attempt += 1;
                     if attempt > 4 {
-                        stopped = Some(m);
+                        stopped = Some(WearStop::Failed(m));
                         break None;
                     }
                     h *= 0.5;
@@ -559,10 +630,10 @@ pub fn wear_evolution(
         steps.push(step);
         cur = en;
         if unstable && s.stop_unstable {
-            stopped = Some(format!(
-                "orbit unstable at x1 = {x1:.6} (largest |multiplier| {:.6})",
-                cur.orbit.spectral_radius()
-            ));
+            stopped = Some(WearStop::Unstable {
+                x1,
+                spectral_radius: cur.orbit.spectral_radius(),
+            });
             break;
         }
     }

@@ -1,0 +1,444 @@
+//! The validation rules of a [`ModelConfig`]: one [`Rule`] per numeric key, the single source of
+//! both [`ModelConfig::validate`] and the allowed range a key reports ([`ModelKey::rule`]).
+//!
+//! The rules, in the order they are checked (the first failing value is reported):
+//! `contact.gap1`, `contact.gap2` (both models); for `model = sdof` then `sdof.zeta`,
+//! `sdof.beta`, `sdof.w2`; for `model = beam` then `beam.elements`, the beam's physical values,
+//! `beam.omega0` (when a number), `beam.k1_equivalent`, `contact.node`, `contact.stiffness`,
+//! `contact.gap_m`, `force.amplitude`, the exclusivity of `force.node` and `force.position_m`,
+//! then whichever of them is set. Keys of the model not in use have no rule.
+
+use super::config::K1_EQUIVALENT;
+use super::config::{BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0};
+use super::keys::{KeyValue, ModelKey};
+use super::{invalid, ModelError};
+
+/// How far a physical value may lie from its Table 1 default: `SPAN^-1 .. SPAN` times it.
+///
+/// Six decades each way hold every rod, tube and stop the model is meant for; beyond them the
+/// dimensionless matrices span more than ~20 decades and the eigendecompositions fail to converge
+/// or the states overflow, which gave messages naming no input (`beam.flexural_rigidity=1e300`:
+/// "stiffness matrix is not positive definite", `beam.density=1e300`: "state became non-finite
+/// at tau = 1.8e-15", `contact.stiffness=1e300`: "eigendecomposition failed: NoConvergence").
+pub const SPAN: f64 = 1e6;
+
+/// The span of `beam.length` (three decades: the length enters the element stiffness as L^-3
+/// and the mass as L, so six decades of L are eighteen of K; at L = 6.5e-7 m the stiffness
+/// factorization failed).
+const LENGTH_SPAN: f64 = 1e3;
+
+/// The largest number of beam elements (256).
+pub const MAX_ELEMENTS: usize = 256;
+
+/// A value for a message: plain for moderate magnitudes, `1e300` style otherwise. Both forms
+/// are Rust's shortest round-trip text, so a printed bound parses back to the bound itself.
+pub(crate) fn show(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// The allowed values of one numeric model key, as [`ModelConfig::validate`] checks them.
+///
+/// Physical values of the beam use [`Rule::Span`] ([`SPAN`] around Table 1, [`LENGTH_SPAN`]
+/// for the length) or [`Rule::Below`] (damping); the rest are named after what they bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rule {
+    /// Any finite number (`sdof.beta`).
+    Finite,
+    /// A finite number > 0 (`beam.omega0` in rad/s; its window around the fundamental is
+    /// checked by [`ModelConfig::build`], which needs the eigenfrequency).
+    Positive,
+    /// A number > 0 in `[default / span, default * span]` (the beam's physical values, the
+    /// contact stiffness and gaps).
+    Span {
+        /// The Table 1 value.
+        default: f64,
+        /// The factor either way ([`SPAN`], or [`LENGTH_SPAN`] for `beam.length`).
+        span: f64,
+        /// The unit, as printed.
+        unit: &'static str,
+    },
+    /// A number in `[0, default * SPAN]` (the Rayleigh damping coefficients).
+    Below {
+        /// The Table 1 value.
+        default: f64,
+        /// The unit, as printed.
+        unit: &'static str,
+    },
+    /// A finite force amplitude in `[-max, max]` N, `max` = 1e6 times Table 1's 6 N.
+    Amplitude {
+        /// The largest |F| in N.
+        max: f64,
+    },
+    /// The s.d.o.f. damping ratio, `0 <= zeta < 1`.
+    Zeta,
+    /// The s.d.o.f. stiffness ratio `w^2 > 1` (and `w^2 > zeta^2`, implied once zeta < 1).
+    W2 {
+        /// The damping ratio of the model.
+        zeta: f64,
+    },
+    /// The number of beam elements, `1..=256`.
+    Elements,
+    /// A beam node, `0..=elements` (`contact.node`, `force.node`).
+    Node {
+        /// `beam.elements`.
+        elements: usize,
+    },
+    /// A position along the beam in `[0, length]` m (`force.position_m`).
+    Position {
+        /// `beam.length` in m.
+        length: f64,
+    },
+}
+
+/// An interval of allowed values: `[lo, hi]` with each end open or closed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    /// Lower end (may be `-inf`).
+    pub lo: f64,
+    /// Whether `lo` itself is allowed.
+    pub lo_closed: bool,
+    /// Upper end (may be `inf`).
+    pub hi: f64,
+    /// Whether `hi` itself is allowed.
+    pub hi_closed: bool,
+}
+
+impl Interval {
+    /// Whether `v` lies in the interval (NaN never does).
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.lo_closed {
+            v >= self.lo
+        } else {
+            v > self.lo
+        };
+        let below = if self.hi_closed {
+            v <= self.hi
+        } else {
+            v < self.hi
+        };
+        above && below
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ModelError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, v, "a finite number > 0"))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ModelError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, v, "a finite number >= 0"))
+    }
+}
+
+impl Rule {
+    /// The values the rule allows. Integer rules give their integer range as numbers.
+    pub fn interval(&self) -> Interval {
+        let closed = |lo: f64, hi: f64| Interval {
+            lo,
+            lo_closed: true,
+            hi,
+            hi_closed: true,
+        };
+        let inf = f64::INFINITY;
+        match *self {
+            Rule::Finite => Interval {
+                lo: -inf,
+                lo_closed: false,
+                hi: inf,
+                hi_closed: false,
+            },
+            Rule::Positive => Interval {
+                lo: 0.0,
+                lo_closed: false,
+                hi: inf,
+                hi_closed: false,
+            },
+            Rule::Span { default, span, .. } => closed(default / span, default * span),
+            Rule::Below { default, .. } => closed(0.0, default * SPAN),
+            Rule::Amplitude { max } => closed(-max, max),
+            Rule::Zeta => Interval {
+                lo: 0.0,
+                lo_closed: true,
+                hi: 1.0,
+                hi_closed: false,
+            },
+            Rule::W2 { zeta } => Interval {
+                lo: 1f64.max(zeta * zeta),
+                lo_closed: false,
+                hi: inf,
+                hi_closed: false,
+            },
+            Rule::Elements => closed(1.0, MAX_ELEMENTS as f64),
+            Rule::Node { elements } => closed(0.0, elements as f64),
+            Rule::Position { length } => closed(0.0, length),
+        }
+    }
+
+    /// Whether the rule holds integers (`beam.elements`, the nodes).
+    pub fn is_integer(&self) -> bool {
+        matches!(self, Rule::Elements | Rule::Node { .. })
+    }
+
+    /// Check `value` for `key`.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming `key`, the value and the allowed range (the
+    /// message of the stage that fails: sign or finiteness first, then the bounds); a count
+    /// handed to a real rule or the reverse is checked as the number it is.
+    pub fn check(&self, key: &str, value: KeyValue) -> Result<(), ModelError> {
+        let v = match value {
+            KeyValue::Count(n) => return self.check_count(key, n),
+            KeyValue::Number(v) => v,
+            _ => return Ok(()),
+        };
+        match *self {
+            Rule::Finite => {
+                if !v.is_finite() {
+                    return Err(invalid(key, v, "a finite number"));
+                }
+            }
+            Rule::Positive => positive(key, v)?,
+            Rule::Span {
+                default,
+                span,
+                unit,
+            } => {
+                positive(key, v)?;
+                let (lo, hi) = (default / span, default * span);
+                if v < lo || v > hi {
+                    return Err(invalid(key, show(v), format!("a number in [{lo:e}, {hi:e}] {unit} ({:e} to {span:e} times the Table 1 value {default})", 1.0 / span)));
+                }
+            }
+            Rule::Below { default, unit } => {
+                non_negative(key, v)?;
+                if v > default * SPAN {
+                    return Err(invalid(
+                        key,
+                        show(v),
+                        format!(
+                            "a number in [0, {:e}] {unit} (at most 1e6 times the Table 1 value {default})",
+                            default * SPAN
+                        ),
+                    ));
+                }
+            }
+            Rule::Amplitude { max } => {
+                if !v.is_finite() {
+                    return Err(invalid(key, v, "a finite number (N)"));
+                }
+                if v.abs() > max {
+                    return Err(invalid(key, show(v), amplitude_text(max)));
+                }
+            }
+            Rule::Zeta => {
+                if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+                    return Err(invalid(key, v, "0 <= zeta < 1"));
+                }
+            }
+            Rule::W2 { zeta } => {
+                if !(v.is_finite() && v > 1.0 && v - zeta * zeta > 0.0) {
+                    return Err(invalid(key, v, "a finite number > 1"));
+                }
+            }
+            Rule::Position { length } => {
+                if !(v.is_finite() && (0.0..=length).contains(&v)) {
+                    return Err(invalid(key, v, position_text(length)));
+                }
+            }
+            Rule::Elements | Rule::Node { .. } => {
+                if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0) {
+                    return Err(invalid(key, v, self.integer_text()));
+                }
+                return self.check_count(key, v as usize);
+            }
+        }
+        Ok(())
+    }
+
+    fn check_count(&self, key: &str, n: usize) -> Result<(), ModelError> {
+        let ok = match *self {
+            Rule::Elements => (1..=MAX_ELEMENTS).contains(&n),
+            Rule::Node { elements } => n <= elements,
+            _ => return self.check(key, KeyValue::Number(n as f64)),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(invalid(key, n, self.integer_text()))
+        }
+    }
+
+    fn integer_text(&self) -> String {
+        match *self {
+            Rule::Node { elements } => {
+                format!("a node in 0..={elements} (beam.elements = {elements})")
+            }
+            _ => format!("an integer in 1..={MAX_ELEMENTS}"),
+        }
+    }
+
+    /// The allowed range `--set` names for a NaN or an infinite value: the statement of the
+    /// rule's lower bound (sign or minimum; `force.amplitude` its magnitude bound, the integer
+    /// rules their range). `None` for [`Rule::Finite`], which any finite number satisfies.
+    pub fn non_finite_text(&self) -> Option<String> {
+        Some(match *self {
+            Rule::Finite => return None,
+            Rule::Positive | Rule::Span { .. } => "a finite number > 0".into(),
+            Rule::Below { .. } => "a finite number >= 0".into(),
+            Rule::Amplitude { max } => amplitude_text(max),
+            Rule::Zeta => "0 <= zeta < 1".into(),
+            Rule::W2 { .. } => "a finite number > 1".into(),
+            Rule::Elements | Rule::Node { .. } => self.integer_text(),
+            Rule::Position { length } => position_text(length),
+        })
+    }
+}
+
+fn amplitude_text(max: f64) -> String {
+    format!("a finite number in [-{max:e}, {max:e}] N (at most 1e6 times the Table 1 value 6)")
+}
+
+fn position_text(length: f64) -> String {
+    format!("a position in [0, {length}] m (beam.length)")
+}
+
+impl ModelKey {
+    /// The rule [`ModelConfig::validate`] checks this key's value against in `cfg`; `None` for
+    /// keys the model in use ignores and for the non-numeric keys (`model`,
+    /// `contact.damping`). The rule of `contact.node`, `force.node` depends on
+    /// `beam.elements`, that of `force.position_m` on `beam.length`, that of `sdof.w2` on
+    /// `sdof.zeta`.
+    pub fn rule(self, cfg: &ModelConfig) -> Option<Rule> {
+        use ModelKey as K;
+        let b = BeamConfig::default();
+        let c = ContactConfig::default();
+        let span = |default: f64, unit: &'static str| Rule::Span {
+            default,
+            span: SPAN,
+            unit,
+        };
+        let beam = cfg.model == ModelKind::Beam;
+        let sdof = cfg.model == ModelKind::Sdof;
+        Some(match self {
+            K::ContactGap1 | K::ContactGap2 => span(1.0, "(units of X0)"),
+            K::SdofZeta if sdof => Rule::Zeta,
+            K::SdofBeta if sdof => Rule::Finite,
+            K::SdofW2 if sdof => Rule::W2 {
+                zeta: cfg.sdof.zeta,
+            },
+            K::BeamElements if beam => Rule::Elements,
+            K::BeamDensity if beam => span(b.density, "kg/m^3"),
+            K::BeamArea if beam => span(b.area, "m^2"),
+            K::BeamLength if beam => Rule::Span {
+                default: b.length,
+                span: LENGTH_SPAN,
+                unit: "m",
+            },
+            K::BeamFlexuralRigidity if beam => span(b.flexural_rigidity, "N m^2"),
+            K::BeamCM if beam => Rule::Below {
+                default: b.c_m,
+                unit: "1/s",
+            },
+            K::BeamCK if beam => Rule::Below {
+                default: b.c_k,
+                unit: "s",
+            },
+            K::BeamKTra if beam => span(b.k_tra, "N/m"),
+            K::BeamKRot if beam => span(b.k_rot, "N m/rad"),
+            K::BeamOmega0 if beam => Rule::Positive,
+            K::BeamK1Equivalent if beam => span(K1_EQUIVALENT, "N/m"),
+            K::ContactNode | K::ForceNode if beam => Rule::Node {
+                elements: cfg.beam.elements,
+            },
+            K::ContactStiffness if beam => span(c.stiffness, "N/m"),
+            K::ContactGapM if beam => span(c.gap_m, "m"),
+            K::ForceAmplitude if beam => Rule::Amplitude {
+                max: ForceConfig::default().amplitude * SPAN,
+            },
+            K::ForcePositionM if beam => Rule::Position {
+                length: cfg.beam.length,
+            },
+            _ => return None,
+        })
+    }
+
+    /// Check this key's value in `cfg` against its [`rule`](ModelKey::rule) (nothing to check
+    /// for a named omega0 or an unset force position).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the key.
+    pub fn check(self, cfg: &ModelConfig) -> Result<(), ModelError> {
+        let Some(rule) = self.rule(cfg) else {
+            return Ok(());
+        };
+        match self.get(cfg) {
+            v @ (KeyValue::Number(_) | KeyValue::Count(_)) => rule.check(self.name(), v),
+            KeyValue::Omega0(Omega0::RadPerS(w)) => rule.check(self.name(), KeyValue::Number(w)),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl ModelConfig {
+    /// Check every value that the chosen model uses, in the order of the module documentation.
+    ///
+    /// Beyond the sign and finiteness checks, the beam's physical values must lie within six
+    /// decades of their Table 1 defaults ([`SPAN`]; damping and force from 0 up to 1e6 times
+    /// them; the length within three decades) and the gaps `x1`, `x2` within `[1e-6, 1e6]` (units of X0).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the first offending key and its allowed range.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        use ModelKey as K;
+        K::ContactGap1.check(self)?;
+        K::ContactGap2.check(self)?;
+        match self.model {
+            ModelKind::Sdof => {
+                for k in [K::SdofZeta, K::SdofBeta, K::SdofW2] {
+                    k.check(self)?;
+                }
+            }
+            ModelKind::Beam => {
+                for k in [
+                    K::BeamElements,
+                    K::BeamDensity,
+                    K::BeamArea,
+                    K::BeamLength,
+                    K::BeamFlexuralRigidity,
+                    K::BeamCM,
+                    K::BeamCK,
+                    K::BeamKTra,
+                    K::BeamKRot,
+                    K::BeamOmega0,
+                    K::BeamK1Equivalent,
+                    K::ContactNode,
+                    K::ContactStiffness,
+                    K::ContactGapM,
+                    K::ForceAmplitude,
+                ] {
+                    k.check(self)?;
+                }
+                if self.force.node.is_some() && self.force.position_m.is_some() {
+                    return Err(invalid(
+                        "force.position_m",
+                        "set together with force.node",
+                        "exactly one of force.node and force.position_m",
+                    ));
+                }
+                K::ForceNode.check(self)?;
+                K::ForcePositionM.check(self)?;
+            }
+        }
+        Ok(())
+    }
+}
