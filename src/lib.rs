@@ -201,42 +201,44 @@ impl scene::SceneError {
 }
 
 impl continuation::ContinuationError {
-    /// The model's or the map's kind; no orbit at the start numerical.
+    /// The kind of the cause: the model's, the map's, or the start orbit's solve (Newton's
+    /// failure numerical).
     pub fn kind(&self) -> ErrorKind {
         use continuation::ContinuationError as E;
         match self {
             E::Model(e) => e.kind(),
             E::Map(e) => e.kind(),
-            E::Start(_) => ErrorKind::Numerical,
+            E::Start(e) => e.kind(),
         }
     }
 }
 
 impl wear::WearError {
-    /// The model's, integration's or map's kind; a lost orbit or no start orbit numerical.
+    /// The kind of the cause (no start orbit: the kind of why; a lost orbit: Newton's).
     pub fn kind(&self) -> ErrorKind {
         use wear::WearError as E;
         match self {
             E::Model(e) => e.kind(),
             E::Integrate(e) => e.kind(),
             E::Map(e) => e.kind(),
-            E::Start { .. } | E::OrbitLost { .. } => ErrorKind::Numerical,
+            E::Start { cause, .. } => cause.kind(),
+            E::OrbitLost { source, .. } => source.kind(),
         }
     }
 }
 
 impl manifold::ManifoldError {
-    /// The model's, map's or orbit's kind; every failure to find the saddle numerical.
+    /// The kind of the cause where there is one (model, map, orbit solve, continuation);
+    /// no saddle found, not a saddle, no eigenvector: numerical.
     pub fn kind(&self) -> ErrorKind {
         use manifold::ManifoldError as E;
         match self {
             E::Model(e) => e.kind(),
             E::Map(e) => e.kind(),
-            E::Orbit(e) => e.kind(),
+            E::Orbit(e) | E::NoOrbit { source: e, .. } => e.kind(),
+            E::Continuation { source, .. } => source.kind(),
             E::NoStableStart { .. }
-            | E::Continuation { .. }
             | E::BranchShort { .. }
-            | E::NoOrbit { .. }
             | E::NotASaddle { .. }
             | E::NoEigenvector { .. } => ErrorKind::Numerical,
         }
