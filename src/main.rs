@@ -740,7 +740,11 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
         } => {
             let sc = Scene::from_file(&scene)?;
             let Task::Calibrate(mut t) = sc.task.clone() else {
-                return Err(SceneError::invalid("task.kind", "not calibrate", "a scene of kind `calibrate`")
+                return Err(SceneError::invalid(
+                    "task.kind",
+                    "not calibrate",
+                    "a scene of kind `calibrate`",
+                )
                 .into());
             };
             if svg.is_some() {
@@ -791,7 +795,8 @@ fn dispatch(cmd: Command) -> anyhow::Result<()> {
             let mut cfg = ModelConfig::default();
             model.apply(&mut cfg)?;
             let window = window.as_deref().map(parse_window).transpose()?;
-            let bad = |key: &str, v: i64, allowed: &str| SceneError::invalid(key, v.to_string(), allowed);
+            let bad =
+                |key: &str, v: i64, allowed: &str| SceneError::invalid(key, v.to_string(), allowed);
             let grid =
                 usize::try_from(grid).map_err(|_| bad("grid", grid, "an integer in 2..=2000"))?;
             let max_iter = usize::try_from(max_iter)
@@ -976,7 +981,9 @@ fn override_outputs(
     csv: Option<String>,
     out: Option<String>,
 ) -> Result<(), SceneError> {
-    let refuse = |opt: &str, kind: &str| SceneError::invalid(opt, "given", format!("not for a `{kind}` task"));
+    let refuse = |opt: &str, kind: &str| {
+        SceneError::invalid(opt, "given", format!("not for a `{kind}` task"))
+    };
     let kind = serde_json::to_value(&*task)
         .ok()
         .and_then(|v| v.get("kind").and_then(|k| k.as_str().map(String::from)))
@@ -1035,7 +1042,13 @@ fn check_outputs(paths: &[Option<&str>]) -> Result<(), SceneError> {
 }
 
 fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
-    let err = || SceneError::invalid("--window", format!("`{s}`"), "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1");
+    let err = || {
+        SceneError::invalid(
+            "--window",
+            format!("`{s}`"),
+            "four finite numbers h0,h1,v0,v1 with h0 < h1 and v0 < v1",
+        )
+    };
     let v: Vec<f64> = s
         .split(',')
         .map(|z| z.trim().parse::<f64>())

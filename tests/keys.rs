@@ -65,7 +65,12 @@ fn configs() -> Vec<ModelConfig> {
     fine.contact.node = 6;
     fine.force.place_at(0.5);
     fine.beam.omega0 = Omega0::RadPerS(50.0);
-    vec![ModelConfig::default(), ModelConfig::uncalibrated(), fine, sdof()]
+    vec![
+        ModelConfig::default(),
+        ModelConfig::uncalibrated(),
+        fine,
+        sdof(),
+    ]
 }
 
 #[test]
@@ -298,7 +303,11 @@ fn printed_ranges_are_the_bounds_to_the_last_bit() {
             set_number(&mut c, k, up(iv.hi), false);
             let v = refused_for(&c, k).expect("refused above the range");
             let (lo, hi) = bracket(&v.allowed);
-            assert_eq!((lo.to_bits(), hi.to_bits()), (iv.lo.to_bits(), iv.hi.to_bits()), "{k}: {v}");
+            assert_eq!(
+                (lo.to_bits(), hi.to_bits()),
+                (iv.lo.to_bits(), iv.hi.to_bits()),
+                "{k}: {v}"
+            );
             // The printed upper bound is accepted.
             let mut c = base;
             set_number(&mut c, k, hi, false);
@@ -406,10 +415,14 @@ fn errors_are_classified() {
     // Bad input: a value out of range, through every layer.
     let mut c = ModelConfig::default();
     let e = apply_set(&mut c, "contact.gap1=-1").unwrap_err();
-    assert!(matches!(&e, SceneError::InvalidValue(v) if v.key == "contact.gap1" && v.value == "-1"));
+    assert!(
+        matches!(&e, SceneError::InvalidValue(v) if v.key == "contact.gap1" && v.value == "-1")
+    );
     assert_eq!(e.kind(), ErrorKind::BadInput);
     let e = apply_set(&mut c, "no.such.key=1").unwrap_err();
-    assert!(matches!(&e, SceneError::UnknownKey { key, valid } if key == "no.such.key" && valid.len() == 24));
+    assert!(
+        matches!(&e, SceneError::UnknownKey { key, valid } if key == "no.such.key" && valid.len() == 24)
+    );
     assert_eq!(Error::from(e).kind(), ErrorKind::BadInput);
     let e = apply_set(&mut c, "contact.damping=maybe").unwrap_err();
     assert!(matches!(&e, SceneError::InvalidValue(v) if v.allowed == "true or false"));
@@ -459,7 +472,9 @@ fn wear_reports_why_it_cannot_start_as_a_typed_cause() {
     match &e {
         WearError::Start { omega, cause } => {
             assert_eq!(*omega, 6.505);
-            assert!(matches!(&**cause, WearError::Model(ModelError::InvalidParameter(v)) if v.key == "beam.omega0"));
+            assert!(
+                matches!(&**cause, WearError::Model(ModelError::InvalidParameter(v)) if v.key == "beam.omega0")
+            );
         }
         other => panic!("{other:?}"),
     }

@@ -2,12 +2,12 @@
 //! multiplier and the stable asymmetric orbits (the foci of Figs. 19-20) found from it by branch
 //! switching along its unstable eigenvector, plus their mirror images (built by symmetry).
 
+use super::ManifoldError;
 use crate::continuation::{continue_branch, ContinuationSettings, Param};
 use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit};
 use crate::poincare::{PoincareMap, SectionKind};
-use super::ManifoldError;
 use nalgebra::DVector;
 
 /// Map iterates of the fallback focus search along `W^u` (3000: several e-folding times of the
@@ -72,13 +72,12 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
             let mut cs = ContinuationSettings::new(Param::Omega, w0, s.omega, step, s.section);
             cs.arclength = true;
             cs.locate = false;
-            let b = continue_branch(cfg, w0, &start, &cs).map_err(|e| {
-                ManifoldError::Continuation {
+            let b =
+                continue_branch(cfg, w0, &start, &cs).map_err(|e| ManifoldError::Continuation {
                     continue_from: w0,
                     omega: s.omega,
                     source: Box::new(e),
-                }
-            })?;
+                })?;
             let last = b
                 .points
                 .last()
@@ -91,11 +90,10 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
         }
         None => transient_guess(&mut map, &State::at_rest(&sys), s.transient)?,
     };
-    let (saddle, _) =
-        solve(&mut map, &guess, 1, &newton).map_err(|e| ManifoldError::NoOrbit {
-            omega: s.omega,
-            source: e,
-        })?;
+    let (saddle, _) = solve(&mut map, &guess, 1, &newton).map_err(|e| ManifoldError::NoOrbit {
+        omega: s.omega,
+        source: e,
+    })?;
     let outside: Vec<_> = saddle
         .multipliers
         .iter()

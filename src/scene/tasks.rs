@@ -241,7 +241,8 @@ impl SimulateTask {
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field and its allowed range.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, value: String, allowed: &str| SceneError::invalid(key, value, allowed);
+        let bad =
+            |key: &str, value: String, allowed: &str| SceneError::invalid(key, value, allowed);
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -343,7 +344,11 @@ pub fn initial_state_for(
         .unwrap_or_default();
     for (key, vals) in [("initial.x", &init.x), ("initial.v", &init.v)] {
         if vals.len() != n {
-            return Err(SceneError::invalid(key, format!("of length {}", vals.len()), format!("length {n} (one value per degree of freedom of model = {model})")));
+            return Err(SceneError::invalid(
+                key,
+                format!("of length {}", vals.len()),
+                format!("length {n} (one value per degree of freedom of model = {model})"),
+            ));
         }
         if let Some(bad) = vals.iter().find(|z| !z.is_finite()) {
             return Err(SceneError::invalid(key, bad.to_string(), "finite numbers"));
@@ -354,7 +359,11 @@ pub fn initial_state_for(
         (Some(k), ph, _) => {
             let ph = ph.unwrap_or(0.0);
             if !(ph.is_finite() && (0.0..tp).contains(&ph)) {
-                return Err(SceneError::invalid("initial.phase", ph.to_string(), format!("[0, T) with T = {tp}")));
+                return Err(SceneError::invalid(
+                    "initial.phase",
+                    ph.to_string(),
+                    format!("[0, T) with T = {tp}"),
+                ));
             }
             Time {
                 period: k,
@@ -364,7 +373,11 @@ pub fn initial_state_for(
         (None, _, tau) => {
             let tau = tau.unwrap_or(0.0);
             if !(tau.is_finite() && tau >= 0.0) {
-                return Err(SceneError::invalid("initial.tau", tau.to_string(), "a finite number >= 0"));
+                return Err(SceneError::invalid(
+                    "initial.tau",
+                    tau.to_string(),
+                    "a finite number >= 0",
+                ));
             }
             Time::ZERO.add(tau, tp)
         }

@@ -140,7 +140,11 @@ pub struct WearReport {
 pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Error> {
     t.validate()?;
     if t.to_gap <= cfg.contact.gap1 {
-        return Err(SceneError::invalid("to_gap", t.to_gap.to_string(), format!("a gap above contact.gap1 = {}", cfg.contact.gap1))
+        return Err(SceneError::invalid(
+            "to_gap",
+            t.to_gap.to_string(),
+            format!("a gap above contact.gap1 = {}", cfg.contact.gap1),
+        )
         .into());
     }
     let sys = cfg.build()?;
