@@ -61,7 +61,7 @@ pub(crate) fn check_param(
         }
     }
     if let Some(cfg) = cfg {
-        let p = Param::parse(param);
+        let p = Param::parse(param)?;
         for &(k, v) in values {
             with_param(cfg, omega.unwrap_or(1.0), &p, v).map_err(|e| {
                 bad(

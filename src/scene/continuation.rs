@@ -145,7 +145,7 @@ pub struct ContinueReport {
 /// Bad input, no orbit at the start, or a failed figure.
 pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueReport, crate::Error> {
     t.validate()?;
-    let param = Param::parse(&t.param);
+    let param = Param::parse(&t.param)?;
     let omega = t.omega.unwrap_or(t.from);
     let (c0, w0) = crate::continuation::with_param(cfg, omega, &param, t.from)?;
     let sys = c0.build()?;
@@ -197,7 +197,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         let mut out = Vec::with_capacity(branch.points.len());
         for p in &branch.points {
             let (c, w) =
-                crate::continuation::with_param(cfg, omega, &Param::parse(&t.param), p.param)?;
+                crate::continuation::with_param(cfg, omega, &Param::parse(&t.param)?, p.param)?;
             let sys = c.build()?;
             let mut map = PoincareMap::new(&sys, w, t.section)?;
             let start = p.start.clone().ok_or_else(|| {

@@ -185,7 +185,7 @@ impl DiagramTask {
     /// As [`DiagramTask::shard`].
     pub fn sweep(&self) -> Result<Sweep, SceneError> {
         Ok(Sweep {
-            param: Param::parse(&self.param),
+            param: Param::parse(&self.param)?,
             from: self.from,
             to: self.to,
             steps: self.steps,

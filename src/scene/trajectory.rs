@@ -379,7 +379,7 @@ pub fn run_trajectory(
     t.validate_for(cfg)?;
     let specs: Vec<(ModelConfig, f64, Option<f64>, String)> = match &t.param {
         Some(p) => {
-            let par = Param::parse(p);
+            let par = Param::parse(p)?;
             t.values
                 .iter()
                 .map(|&val| {

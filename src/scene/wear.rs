@@ -169,13 +169,7 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         stop_unstable: !t.follow_unstable,
         newton,
     };
-    let path = wear_evolution(cfg, &o.start, &settings).map_err(|e| {
-        SceneError::invalid(
-            "omega",
-            t.omega,
-            format!("a frequency with a periodic orbit to follow ({e})"),
-        )
-    })?;
+    let path = wear_evolution(cfg, &o.start, &settings)?;
     let lifetimes = t.targets.iter().map(|&x| lifetime(&path, x)).collect();
     let phase_orbits = t
         .orbits_at
