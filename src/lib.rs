@@ -8,7 +8,10 @@
 //! The pipeline runs one way (`docs/architecture.md`):
 //! [`model`] (FE beam, s.d.o.f., modes) -> [`integrate`] (exact and Newmark integrators with
 //! contact-switch location) -> [`poincare`] (sections, return maps, Jacobians) -> [`orbit`]
-//! (Newton, Floquet multipliers) -> [`scene`] (JSON scenes and tasks) -> the `vibroimpact` binary.
+//! (Newton, Floquet multipliers) -> [`continuation`], [`wear`], [`manifold`], [`sweep`] (the
+//! brute-force diagram sweep), [`spectrum`] (the PSD), [`calibrate`] -> [`scene`] (JSON scenes,
+//! one file per task, the one runner `scene::run`) -> `cli` (feature `cli`: clap args resolved
+//! into a scene task) -> the `vibroimpact` binary.
 //!
 //! ```
 //! use vibroimpact::model::ModelConfig;

@@ -1,5 +1,5 @@
 //! The `vibroimpact` command line (feature `cli`, on by default): [`main`] parses the arguments
-//! ([`args`], clap derive), resolves the subcommand into a model and a scene [`Task`] (the
+//! (`args`, clap derive), resolves the subcommand into a model and a scene [`Task`] (the
 //! `Args -> Settings` step), runs it through the one runner [`crate::scene::run`], commits the
 //! prepared outputs and prints the report. `run SCENE` takes the same path with the scene's
 //! model and task. Exit code 2 with `error: ...` on stderr for any error.

@@ -29,7 +29,7 @@ pub struct BasinTask {
     /// Section (default impact).
     #[serde(default)]
     pub section: SectionKind,
-    /// As for [`ManifoldTask::continue_from`].
+    /// As for [`crate::scene::manifold::ManifoldTask::continue_from`].
     #[serde(default)]
     pub continue_from: Option<f64>,
     /// Map iterates of the transient from rest (default 300).

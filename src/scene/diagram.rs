@@ -99,7 +99,7 @@ pub struct DiagramTask {
     /// the output.
     #[serde(default)]
     pub threads: Option<usize>,
-    /// Write the data document (JSON, the shard format of [`merge_diagrams`]) here.
+    /// Write the data document (JSON, the shard format of [`crate::scene::merge::merge_diagrams`]) here.
     #[serde(default)]
     pub out: Option<String>,
     /// Write the kept points as CSV here.

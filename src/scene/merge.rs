@@ -14,7 +14,7 @@ fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display
 
 /// Join the shards of one sweep into the document of the whole sweep (shard `1/1`).
 ///
-/// Checks that every document is a diagram document of the same sweep ([`SweepMeta`] equal,
+/// Checks that every document is a diagram document of the same sweep ([`crate::scene::diagram::SweepMeta`] equal,
 /// model hash included), that they are parts of the same `N`, that each `K` in `1..=N` appears
 /// exactly once and that each holds exactly its indices. `docs` pairs each document with its
 /// file name (for messages). Without `follow` the result is bit for bit the unsharded sweep's.

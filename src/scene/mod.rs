@@ -1,5 +1,9 @@
 //! Scenes: a JSON file holding a model (the same keys as [`ModelConfig`]) and a task.
 //! The schema is documented in `docs/scenes.md`; `--set KEY=VALUE` overrides use the same keys.
+//!
+//! One file per task (`modes`, `simulate`, `orbit`, ..., `basin`: settings, report, `run_*`,
+//! its text through [`Report`], `prepare`), the [`Task`] enum and the one runner [`run`] in
+//! `task.rs`, the prepared files ([`Outputs`]) in `report.rs` (`docs/architecture.md`).
 
 pub mod basin;
 pub mod calibrate;
