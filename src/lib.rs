@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod classify;
 pub mod continuation;
 pub mod integrate;
 pub mod manifold;

@@ -15,28 +15,35 @@
 # absent and apt-get is not usable (not root, no network), `start` prints a SKIP line and exits
 # 0 with $VI_SLURM_DIR/skip written, so that callers (validation/slurm/test.sh) skip too.
 #
-# Pitfalls met on this machine (Debian 12, slurm-wlm 22.05.8, munge 0.5.15, gVisor container),
-# each handled below:
-#  - munged refuses a key that is readable by group/other, and a key shorter than 32 bytes: the
-#    key is made with `mungekey` (or dd from /dev/urandom) and chmod 0400.
-#  - munged checks that the directories of its socket, key, log and pid are not writable by
-#    others; /tmp is world-writable (sticky), so the state directory's parents fail that check:
-#    munged runs with --force (it then only warns); the socket dir is 0755 so that non-root
-#    job users could reach it too (munged warns "Socket is inaccessible" when it is 0700).
-#  - the clients find munged through slurm.conf's AuthInfo=socket=..., the same socket for the
-#    daemons and the commands; without it they look in /run/munge and fail with "Munge encode
-#    failed: Failed to access /run/munge/munge.socket.2".
-#  - the node name must be what `hostname -s` says and it must resolve (it is 127.0.0.1 in
-#    /etc/hosts here); NodeAddr/ControlAddr are set to 127.0.0.1 explicitly so that a host whose
-#    name resolves to an unreachable address still works.
-#  - no cgroup: proctrack/linuxproc, task/none, jobacct_gather/none; with the defaults slurmd
-#    aborts in a container ("cgroup namespace ... not mounted" / "unable to mount cgroup").
-#    A cgroup.conf with CgroupPlugin=autodetect is still read by slurmd 22.05 at startup; one is
-#    written next to slurm.conf (IgnoreSystemd=yes) so the system's /etc/slurm is never used.
-#  - RealMemory: slurmd reports what it measures (`slurmd -C`); a RealMemory above it puts the
-#    node in state INVAL/DRAIN ("Low RealMemory"). It is set from `slurmd -C`, minus nothing.
-#  - the node comes up "unknown" for a moment after slurmd registers; `start` waits (bounded,
-#    60 s) until sinfo shows it idle and prints the logs otherwise.
+# Pitfalls (Debian 12, slurm-wlm 22.05.8, munge 0.5.15, a gVisor VM; "seen" = reproduced here,
+# "guarded" = handled for other machines, not reproduced here):
+#  - seen: munged refuses a key readable by group/other ("Keyfile is insecure: ... should not be
+#    readable or writable by group (perms=0644)"): the key is made with `mungekey` (dd from
+#    /dev/urandom where it is absent) and chmod 0400.
+#  - seen: munged warns "Socket is inaccessible: execute permissions for all required" when the
+#    socket's directory is 0700; it is 0755 so that non-root job users could reach it too.
+#    guarded: munged checks the ownership/permissions of its directories' parents; the sticky
+#    /tmp passes here, --force turns a failure there into a warning elsewhere.
+#  - seen: the clients (sbatch, squeue, sinfo) and the daemons must agree on the socket:
+#    slurm.conf's AuthInfo=socket=... (else they look for /run/munge/munge.socket.2 and fail
+#    with "Munge encode failed ... Did you start munged?"), and every command needs
+#    SLURM_CONF=$VI_SLURM_DIR/slurm.conf (the env file), else it reads /etc/slurm/slurm.conf.
+#  - seen: RealMemory above what slurmd measures puts the node in state INVAL ("Low RealMemory
+#    (reported:24105 < 100.00% of configured:999999)"); it is taken from `slurmd -C`.
+#  - guarded: the node name is `hostname -s` (here "vm", 127.0.0.1 in /etc/hosts); NodeAddr and
+#    the controller address are set to 127.0.0.1 so that a name resolving to an unreachable
+#    address (or not at all) does not matter.
+#  - guarded: proctrack/linuxproc, task/none, jobacct_gather/none need no cgroup; here cgroup v1
+#    is mounted and proctrack/cgroup + task/cgroup also ran a job, but containers without a
+#    writable /sys/fs/cgroup (unprivileged Docker CI) do not allow them. A cgroup.conf is
+#    written next to slurm.conf so that the system's /etc/slurm is never read.
+#  - seen, harmless: "mpi/pmix_v4: can not load PMIx library" in both logs (Debian builds the
+#    plugin, MpiDefault=none does not stop slurmd from probing it); "Configured MailProg is
+#    invalid" unless MailProg is set (it is /bin/true).
+#  - seen: SLURM_ARRAY_TASK_COUNT is 1 in a resubmission of one index (`--array=2`), so the
+#    shard count N travels in VI_SHARDS (sweep.sbatch), not in the array size.
+#  - the node is "unknown" for a moment after slurmd registers; `start` waits (bounded,
+#    $VI_SLURM_WAIT = 60 s) until sinfo shows it idle (1 s here) and prints the logs otherwise.
 set -euo pipefail
 
 DIR=${VI_SLURM_DIR:-/tmp/vi-slurm}
