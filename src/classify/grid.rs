@@ -1,0 +1,478 @@
+//! The two-parameter grid: a [`Study`] over the plane (p1, p2), its parts, its documents and the
+//! merge of the parts.
+
+use super::{build, classify_cells, classify_row, CellResult, ClassifySettings, SettingsError};
+use crate::model::{ModelConfig, System};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Display;
+
+/// The `format` field of a map document.
+pub const MAP_FORMAT: &str = "vibroimpact-map";
+/// The `version` of the map document layout.
+pub const MAP_VERSION: u32 = 1;
+
+/// One parameter axis: `steps` values from `from` to `to`, both included.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// The parameter: `omega` or a numeric model key (`sdof.beta`, `contact.gap1`, ...); the
+    /// closure given to [`run_grid`] interprets it.
+    pub name: String,
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Number of values, 1..=100000.
+    pub steps: usize,
+}
+
+impl Axis {
+    /// Value `i`: `from + (to - from) i / (steps - 1)` (`from` when `steps = 1`).
+    pub fn value(&self, i: usize) -> f64 {
+        if self.steps <= 1 {
+            self.from
+        } else {
+            self.from + (self.to - self.from) * i as f64 / (self.steps - 1) as f64
+        }
+    }
+
+    fn validate(&self, which: &str) -> Result<(), GridError> {
+        if !(self.from.is_finite() && self.to.is_finite()) {
+            return Err(GridError::Invalid {
+                field: format!("{which}.from/to"),
+                value: format!("{} .. {}", self.from, self.to),
+                allowed: "finite numbers".into(),
+            });
+        }
+        if self.steps == 0 || self.steps > 100_000 {
+            return Err(GridError::Invalid {
+                field: format!("{which}.steps"),
+                value: self.steps.to_string(),
+                allowed: "1..=100000".into(),
+            });
+        }
+        if self.name.is_empty() {
+            return Err(GridError::Invalid {
+                field: format!("{which}.name"),
+                value: "\"\"".into(),
+                allowed: "omega or a numeric model key".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A two-parameter study: everything that determines its cells' results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// The first parameter, varied along each row (and followed along when `follow`).
+    pub p1: Axis,
+    /// The second parameter, one row per value.
+    pub p2: Axis,
+    /// The forcing frequency when neither parameter is omega (recorded for the hash; the
+    /// closure applies it).
+    pub omega: Option<f64>,
+    /// Start each cell of a row from the final state of the previous cell (the first from rest).
+    pub follow: bool,
+    /// The classification settings.
+    pub settings: ClassifySettings,
+    /// The base model the closure varies.
+    pub model: ModelConfig,
+}
+
+impl Study {
+    /// Number of cells, `p1.steps * p2.steps`.
+    pub fn cells(&self) -> usize {
+        self.p1.steps * self.p2.steps
+    }
+
+    /// The study hash: FNV-1a (64 bit) of the JSON text of (format, version, program version,
+    /// study), as 16 hex digits. Two documents with the same hash come from the same study run
+    /// by the same program version.
+    pub fn hash(&self) -> String {
+        let text = serde_json::to_string(&(MAP_FORMAT, MAP_VERSION, program(), self))
+            .unwrap_or_default();
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+fn program() -> String {
+    format!("vibroimpact {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// How a study is cut into parts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShardBy {
+    /// Part `k` of `n` holds the rows `j` (p2 index) with `j mod n = k - 1` (default; works
+    /// with `follow`).
+    #[default]
+    Rows,
+    /// Part `k` of `n` holds the cells `c = j * p1.steps + i` with `c mod n = k - 1` (finer
+    /// balance; not with `follow`, which needs a row's previous cell).
+    Cells,
+}
+
+/// Part `k` of `n` of a study (1-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Part {
+    /// Which part, `1..=n`.
+    pub k: usize,
+    /// Number of parts, `1..=10000`.
+    pub n: usize,
+}
+
+impl Part {
+    /// The whole study.
+    pub const WHOLE: Part = Part { k: 1, n: 1 };
+
+    /// Parse `K/N` (`1 <= K <= N <= 10000`).
+    ///
+    /// # Errors
+    /// [`GridError::Invalid`] with field `shard`.
+    pub fn parse(s: &str) -> Result<Part, GridError> {
+        let err = || GridError::Invalid {
+            field: "shard".into(),
+            value: format!("`{s}`"),
+            allowed: "K/N with integers 1 <= K <= N <= 10000".into(),
+        };
+        let (k, n) = s.split_once('/').ok_or_else(err)?;
+        let k: usize = k.trim().parse().map_err(|_| err())?;
+        let n: usize = n.trim().parse().map_err(|_| err())?;
+        if k == 0 || n == 0 || k > n || n > 10_000 {
+            return Err(err());
+        }
+        Ok(Part { k, n })
+    }
+
+    /// True when index `i` (a row or a cell, by [`ShardBy`]) belongs to this part.
+    pub fn holds(&self, i: usize) -> bool {
+        i % self.n == self.k - 1
+    }
+}
+
+/// One cell of a map document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cell {
+    /// Cell index `j * p1.steps + i`.
+    pub index: usize,
+    /// Index along p1.
+    pub i: usize,
+    /// Index along p2.
+    pub j: usize,
+    /// Value of p1.
+    pub p1: f64,
+    /// Value of p2.
+    pub p2: f64,
+    /// The classification.
+    pub result: CellResult,
+}
+
+/// A map document: one part of a study, or (`shard` 1/1) the whole study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapDoc {
+    /// [`MAP_FORMAT`].
+    pub format: String,
+    /// [`MAP_VERSION`].
+    pub version: u32,
+    /// `vibroimpact <crate version>`.
+    pub program: String,
+    /// [`Study::hash`].
+    pub study_hash: String,
+    /// The study.
+    pub study: Study,
+    /// Which part (1/1 for a whole study).
+    pub shard: Part,
+    /// How the study was cut (`rows` for a whole study).
+    pub by: ShardBy,
+    /// The part's cells in index order.
+    pub cells: Vec<Cell>,
+}
+
+/// Errors of the grid and of the merge.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridError {
+    /// A setting out of range.
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+    /// A field of the study or an option out of range.
+    #[error("invalid value {value} for `{field}`: allowed {allowed}")]
+    Invalid {
+        /// The field.
+        field: String,
+        /// The value given.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// The part documents cannot be merged.
+    #[error("merge: {file}: expected {expected}")]
+    Merge {
+        /// The offending file (or a summary of the set).
+        file: String,
+        /// What was expected of it.
+        expected: String,
+    },
+}
+
+/// The indices of the cells a part holds, in index order.
+pub fn part_cells(study: &Study, part: Part, by: ShardBy) -> Vec<usize> {
+    let n1 = study.p1.steps;
+    (0..study.cells())
+        .filter(|&c| match by {
+            ShardBy::Rows => part.holds(c / n1),
+            ShardBy::Cells => part.holds(c),
+        })
+        .collect()
+}
+
+/// Run part `part` of `study`, cut by `by`. `cell_model(p1, p2)` gives the model and forcing
+/// frequency of the cell at (p1, p2) (the scene layer builds it from the parameter keys); an
+/// error there is kept as the cell's [`super::Attractor::Failed`]. Rows (and, without `follow`,
+/// cells) run in parallel on `threads` worker threads (default: rayon's global pool); the
+/// document does not depend on the thread count. `progress` is called once per cell done.
+///
+/// # Errors
+/// [`GridError`] for bad settings, axes, part or thread count, and for `follow` with
+/// [`ShardBy::Cells`].
+pub fn run_grid<F, E>(
+    study: &Study,
+    part: Part,
+    by: ShardBy,
+    threads: Option<usize>,
+    cell_model: &F,
+    progress: &(dyn Fn() + Sync),
+) -> Result<MapDoc, GridError>
+where
+    F: Fn(f64, f64) -> Result<(ModelConfig, f64), E> + Sync,
+    E: Display,
+{
+    study.settings.validate()?;
+    study.p1.validate("p1")?;
+    study.p2.validate("p2")?;
+    if study.cells() > 10_000_000 {
+        return Err(GridError::Invalid {
+            field: "p1.steps * p2.steps".into(),
+            value: study.cells().to_string(),
+            allowed: "at most 1e7 cells".into(),
+        });
+    }
+    if part.k == 0 || part.k > part.n || part.n > 10_000 {
+        return Err(GridError::Invalid {
+            field: "shard".into(),
+            value: format!("{}/{}", part.k, part.n),
+            allowed: "K/N with 1 <= K <= N <= 10000".into(),
+        });
+    }
+    if study.follow && by == ShardBy::Cells && part.n > 1 {
+        return Err(GridError::Invalid {
+            field: "by".into(),
+            value: "cells".into(),
+            allowed: "rows when following along p1 (a cell starts from its row's previous cell)"
+                .into(),
+        });
+    }
+    let by = if part.n == 1 { ShardBy::Rows } else { by };
+    let n1 = study.p1.steps;
+    let held = part_cells(study, part, by);
+    let make = |c: usize| -> Result<(System, f64), String> {
+        let (cfg, omega) =
+            cell_model(study.p1.value(c % n1), study.p2.value(c / n1)).map_err(|e| e.to_string())?;
+        Ok((build(&cfg)?, omega))
+    };
+    let s = &study.settings;
+    let compute = || -> Vec<CellResult> {
+        if study.follow {
+            // Rows in parallel, each row's cells in order.
+            let mut rows: Vec<Vec<usize>> = Vec::new();
+            for &c in &held {
+                match rows.last_mut() {
+                    Some(r) if r[0] / n1 == c / n1 => r.push(c),
+                    _ => rows.push(vec![c]),
+                }
+            }
+            rows.par_iter()
+                .map(|row| {
+                    // The system is rebuilt only when the model changes along the row
+                    // (an omega row keeps one system).
+                    let last: std::cell::RefCell<Option<(ModelConfig, System)>> =
+                        std::cell::RefCell::new(None);
+                    let r = classify_row(row, true, s, |c| {
+                        let (cfg, omega) = cell_model(study.p1.value(c % n1), study.p2.value(c / n1))
+                            .map_err(|e| e.to_string())?;
+                        let mut l = last.borrow_mut();
+                        if let Some((c0, sys)) = l.as_ref() {
+                            if *c0 == cfg {
+                                progress();
+                                return Ok((sys.clone(), omega));
+                            }
+                        }
+                        let sys = build(&cfg)?;
+                        *l = Some((cfg, sys.clone()));
+                        progress();
+                        Ok((sys, omega))
+                    });
+                    r
+                })
+                .flatten()
+                .collect()
+        } else {
+            classify_cells(&held, s, |c| {
+                let r = make(c);
+                progress();
+                r
+            })
+        }
+    };
+    let results = match threads {
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| GridError::Invalid {
+                field: "threads".into(),
+                value: t.to_string(),
+                allowed: format!("a thread count the system can start ({e})"),
+            })?
+            .install(compute),
+        None => compute(),
+    };
+    let cells = held
+        .iter()
+        .zip(results)
+        .map(|(&c, result)| Cell {
+            index: c,
+            i: c % n1,
+            j: c / n1,
+            p1: study.p1.value(c % n1),
+            p2: study.p2.value(c / n1),
+            result,
+        })
+        .collect();
+    Ok(MapDoc {
+        format: MAP_FORMAT.into(),
+        version: MAP_VERSION,
+        program: program(),
+        study_hash: study.hash(),
+        study: study.clone(),
+        shard: part,
+        by,
+        cells,
+    })
+}
+
+/// Join the part documents of one study (in any order) into the whole study's document, equal
+/// to (and serialized byte for byte as) the unsharded run's.
+///
+/// Checks, naming the file: each is a map document of this version, its hash matches its study
+/// and the first document's (same study, model and program version), all are parts `K/N` of
+/// the same `N` cut the same way, each `K` appears once, each holds exactly its cells, and no
+/// part is missing. `docs` pairs each document with its file name.
+///
+/// # Errors
+/// [`GridError::Merge`].
+pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
+    let bad = |file: &str, expected: String| GridError::Merge {
+        file: file.into(),
+        expected,
+    };
+    let Some((name0, first)) = docs.first() else {
+        return Err(bad("(no files)", "one or more map documents".into()));
+    };
+    let n = first.shard.n;
+    let mut seen: Vec<Option<&str>> = vec![None; n];
+    for (name, d) in docs {
+        if d.format != MAP_FORMAT || d.version != MAP_VERSION {
+            return Err(bad(
+                name,
+                format!("a {MAP_FORMAT} document of version {MAP_VERSION} (found {} version {})", d.format, d.version),
+            ));
+        }
+        if d.study.hash() != d.study_hash || d.program != program() {
+            return Err(bad(
+                name,
+                format!(
+                    "a document written by {} whose study_hash matches its study (found {} from {}, recomputed {})",
+                    program(),
+                    d.study_hash,
+                    d.program,
+                    d.study.hash()
+                ),
+            ));
+        }
+        if d.study_hash != first.study_hash || d.study != first.study {
+            return Err(bad(
+                name,
+                format!(
+                    "a part of the same study as {name0} (study hash {}, found {})",
+                    first.study_hash, d.study_hash
+                ),
+            ));
+        }
+        if d.shard.n != n || d.shard.k == 0 || d.shard.k > n || d.by != first.by {
+            return Err(bad(
+                name,
+                format!(
+                    "a part K/{n} cut by {:?} like {name0} (found {}/{} by {:?})",
+                    first.by, d.shard.k, d.shard.n, d.by
+                ),
+            ));
+        }
+        if let Some(other) = seen[d.shard.k - 1] {
+            return Err(bad(
+                name,
+                format!("part {}/{n} only once (it is also {other})", d.shard.k),
+            ));
+        }
+        seen[d.shard.k - 1] = Some(name);
+        let expect = part_cells(&d.study, d.shard, d.by);
+        let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
+        if got != expect {
+            return Err(bad(
+                name,
+                format!(
+                    "the {} cells of part {}/{n} in index order (found {})",
+                    expect.len(),
+                    d.shard.k,
+                    got.len()
+                ),
+            ));
+        }
+    }
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(k, _)| format!("{}/{n}", k + 1))
+        .collect();
+    if !missing.is_empty() {
+        return Err(bad(
+            &format!("{} file(s)", docs.len()),
+            format!("all {n} parts (missing {})", missing.join(", ")),
+        ));
+    }
+    let mut cells: Vec<Cell> = docs
+        .iter()
+        .flat_map(|(_, d)| d.cells.iter().cloned())
+        .collect();
+    cells.sort_by_key(|c| c.index);
+    Ok(MapDoc {
+        format: MAP_FORMAT.into(),
+        version: MAP_VERSION,
+        program: program(),
+        study_hash: first.study_hash.clone(),
+        study: first.study.clone(),
+        shard: Part::WHOLE,
+        by: ShardBy::Rows,
+        cells,
+    })
+}
