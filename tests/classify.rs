@@ -9,7 +9,7 @@
 //! multi-thread and merged run.
 
 use vibroimpact::classify::*;
-use vibroimpact::integrate::{run_until, exact::ExactIntegrator, State, Time};
+use vibroimpact::integrate::{exact::ExactIntegrator, run_until, State, Time};
 use vibroimpact::model::{ModelConfig, ModelKind};
 use vibroimpact::orbit::{mirror_state, solve, NewtonSettings};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
@@ -62,7 +62,10 @@ fn period_one_symmetric_at_4_8() {
     let (r, st) = classify_cell(&sys, 4.8, None, &long());
     let st = st.unwrap();
     let Attractor::Periodic {
-        k, rho, symmetric, distance,
+        k,
+        rho,
+        symmetric,
+        distance,
     } = r.attractor
     else {
         panic!("{r:?}")
@@ -109,13 +112,18 @@ fn asymmetric_foci_at_4_4_followed_from_4_8() {
     for c in &doc.cells {
         println!("{:.3}: {:?}", c.p1, c.result.attractor);
         match &c.result.attractor {
-            Attractor::Periodic { k: 1, symmetric, .. } => sym.push(*symmetric),
+            Attractor::Periodic {
+                k: 1, symmetric, ..
+            } => sym.push(*symmetric),
             a => panic!("omega {}: {a:?}", c.p1),
         }
     }
     // The symmetric orbit loses stability at omega = 4.6215 (tests/sdof_orbits.rs, by
     // continuation and bisection): symmetric down to 4.65, asymmetric from 4.60 on.
-    assert_eq!(sym, [true, true, true, true, false, false, false, false, false]);
+    assert_eq!(
+        sym,
+        [true, true, true, true, false, false, false, false, false]
+    );
 
     // The mirror pair of foci at 4.4: the mirror image of the focus reached is classified as a
     // distinct stable period-one orbit with the same multipliers.
@@ -132,12 +140,25 @@ fn asymmetric_foci_at_4_4_followed_from_4_8() {
     run_until(&mut integ, &mut mir, next, |_, _| {}).unwrap();
     let (b, fb) = classify_cell(&sys, 4.4, Some(mir), &s);
     let fb = fb.unwrap();
-    let (Attractor::Periodic { rho: ra, symmetric: false, .. }, Attractor::Periodic { rho: rb, symmetric: false, .. }) =
-        (&a.attractor, &b.attractor)
+    let (
+        Attractor::Periodic {
+            rho: ra,
+            symmetric: false,
+            ..
+        },
+        Attractor::Periodic {
+            rho: rb,
+            symmetric: false,
+            ..
+        },
+    ) = (&a.attractor, &b.attractor)
     else {
         panic!("{a:?} / {b:?}")
     };
-    println!("4.4 foci: rho {ra:.9} / {rb:.9}, |x_a - x_b| = {}", (&fa.y - &fb.y).amax());
+    println!(
+        "4.4 foci: rho {ra:.9} / {rb:.9}, |x_a - x_b| = {}",
+        (&fa.y - &fb.y).amax()
+    );
     assert!((ra - rb).abs() < 1e-6);
     assert!((&fa.y - &fb.y).amax() > 0.1, "the two foci are distinct");
     // A focus: complex multipliers of modulus near 1 (slow convergence); the multiplier on
@@ -158,7 +179,8 @@ fn non_impacting_at_small_beta_is_the_linear_response() {
     // x'' + 2 zeta x' + x = beta cos(omega tau): x = A cos(omega tau - phi),
     // A = beta / sqrt((1 - omega^2)^2 + (2 zeta omega)^2), tan phi = 2 zeta omega / (1 - omega^2).
     let (zeta, omega): (f64, f64) = (0.005, 4.8);
-    let amp = |beta: f64| beta / ((1.0 - omega * omega).powi(2) + (2.0 * zeta * omega).powi(2)).sqrt();
+    let amp =
+        |beta: f64| beta / ((1.0 - omega * omega).powi(2) + (2.0 * zeta * omega).powi(2)).sqrt();
     let beta = 5.0;
     assert!(amp(beta) < 1.0);
     let sys = sdof(beta).build().unwrap();
@@ -171,12 +193,25 @@ fn non_impacting_at_small_beta_is_the_linear_response() {
     // The transient decays like exp(-zeta tau): after 1200 periods, exp(-0.005 * 1571) ~ 4e-4
     // of the start; allow 1e-3 of the amplitude.
     println!("strobe point ({}, {}) vs ({x}, {v})", st.y[0], st.y[1]);
-    assert!((st.y[0] - x).abs() < 1e-3 * amp(beta), "x {} vs {x}", st.y[0]);
-    assert!((st.y[1] - v).abs() < 1e-3 * amp(beta) * omega, "v {} vs {v}", st.y[1]);
+    assert!(
+        (st.y[0] - x).abs() < 1e-3 * amp(beta),
+        "x {} vs {x}",
+        st.y[0]
+    );
+    assert!(
+        (st.y[1] - v).abs() < 1e-3 * amp(beta) * omega,
+        "v {} vs {v}",
+        st.y[1]
+    );
     // Above grazing (A > 1) the same omega impacts.
     let beta = 30.0;
     assert!(amp(beta) > 1.0);
-    let (r, _) = classify_cell(&sdof(beta).build().unwrap(), omega, None, &ClassifySettings::default());
+    let (r, _) = classify_cell(
+        &sdof(beta).build().unwrap(),
+        omega,
+        None,
+        &ClassifySettings::default(),
+    );
     assert_ne!(r.attractor, Attractor::NonImpacting, "{r:?}");
     assert!(r.impacts_per_period > 0.0);
 }
@@ -199,7 +234,10 @@ fn chaotic_cell_has_a_clearly_positive_exponent() {
     // 25 % (finite-time exponents of a chaotic attractor scatter by O(1/sqrt(n))).
     let mut map = PoincareMap::new(&sys, 4.0, SectionKind::Stroboscopic).unwrap();
     let e = vibroimpact::poincare::largest_lyapunov(&mut map, &st.unwrap(), 0, 4000).unwrap();
-    println!("4000 iterates: {:.4} (first half {:.4})", e.exponent, e.first_half);
+    println!(
+        "4000 iterates: {:.4} (first half {:.4})",
+        e.exponent, e.first_half
+    );
     assert!(e.exponent > 0.1);
     assert!((e.exponent - lyapunov).abs() < 0.25 * lyapunov);
 }
@@ -251,13 +289,33 @@ fn parts(study: &Study, n: usize, by: ShardBy, threads: usize) -> Vec<(String, M
 fn shards_merge_to_the_unsharded_run_byte_for_byte() {
     for follow in [false, true] {
         let study = small_study(follow);
-        let whole = run_grid(&study, Part::WHOLE, ShardBy::Rows, Some(1), &cell_sdof, &|| {}).unwrap();
+        let whole = run_grid(
+            &study,
+            Part::WHOLE,
+            ShardBy::Rows,
+            Some(1),
+            &cell_sdof,
+            &|| {},
+        )
+        .unwrap();
         let reference = text(&whole);
         assert_eq!(whole.cells.len(), 24);
-        let labels: Vec<String> = whole.cells.iter().map(|c| c.result.attractor.label()).collect();
+        let labels: Vec<String> = whole
+            .cells
+            .iter()
+            .map(|c| c.result.attractor.label())
+            .collect();
         println!("follow {follow}: {labels:?}");
         // Thread count does not matter.
-        let two = run_grid(&study, Part::WHOLE, ShardBy::Rows, Some(2), &cell_sdof, &|| {}).unwrap();
+        let two = run_grid(
+            &study,
+            Part::WHOLE,
+            ShardBy::Rows,
+            Some(2),
+            &cell_sdof,
+            &|| {},
+        )
+        .unwrap();
         assert_eq!(text(&two), reference);
         let mut cuts = vec![(3, ShardBy::Rows), (4, ShardBy::Rows)];
         if !follow {
@@ -267,7 +325,11 @@ fn shards_merge_to_the_unsharded_run_byte_for_byte() {
             let mut p = parts(&study, n, by, 2);
             p.reverse(); // any order
             let merged = merge(&p).unwrap();
-            assert_eq!(text(&merged), reference, "follow {follow}, {n} parts by {by:?}");
+            assert_eq!(
+                text(&merged),
+                reference,
+                "follow {follow}, {n} parts by {by:?}"
+            );
         }
     }
 }
@@ -300,18 +362,32 @@ fn merge_refuses_missing_repeated_and_foreign_parts() {
     let e = merge(&[p[0].clone(), p[1].clone(), short]).unwrap_err();
     assert!(e.to_string().contains("cells of part 3/3"), "{e}");
     // Every refusal is a Merge error (the CLI maps it to exit 2).
-    assert!(matches!(merge(&p[..1]).unwrap_err(), GridError::Merge { .. }));
+    assert!(matches!(
+        merge(&p[..1]).unwrap_err(),
+        GridError::Merge { .. }
+    ));
 }
 
 #[test]
 fn bad_settings_and_parts_name_the_field() {
     let mut study = small_study(true);
-    let e = run_grid(&study, Part { k: 1, n: 2 }, ShardBy::Cells, None, &cell_sdof, &|| {}).unwrap_err();
+    let e = run_grid(
+        &study,
+        Part { k: 1, n: 2 },
+        ShardBy::Cells,
+        None,
+        &cell_sdof,
+        &|| {},
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`by`"), "{e}");
     study.settings.iterates = 3;
     let e = run_grid(&study, Part::WHOLE, ShardBy::Rows, None, &cell_sdof, &|| {}).unwrap_err();
     assert!(e.to_string().contains("`iterates`"), "{e}");
-    assert!(Part::parse("0/3").unwrap_err().to_string().contains("`shard`"));
+    assert!(Part::parse("0/3")
+        .unwrap_err()
+        .to_string()
+        .contains("`shard`"));
     assert!(Part::parse("4/3").is_err());
     assert_eq!(Part::parse("2/3").unwrap(), Part { k: 2, n: 3 });
     // A cell whose model cannot be made is a failed cell, not an error of the grid.

@@ -92,8 +92,8 @@ impl Study {
     /// study), as 16 hex digits. Two documents with the same hash come from the same study run
     /// by the same program version.
     pub fn hash(&self) -> String {
-        let text = serde_json::to_string(&(MAP_FORMAT, MAP_VERSION, program(), self))
-            .unwrap_or_default();
+        let text =
+            serde_json::to_string(&(MAP_FORMAT, MAP_VERSION, program(), self)).unwrap_or_default();
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         for b in text.bytes() {
             h ^= b as u64;
@@ -286,8 +286,8 @@ where
     let n1 = study.p1.steps;
     let held = part_cells(study, part, by);
     let make = |c: usize| -> Result<(System, f64), String> {
-        let (cfg, omega) =
-            cell_model(study.p1.value(c % n1), study.p2.value(c / n1)).map_err(|e| e.to_string())?;
+        let (cfg, omega) = cell_model(study.p1.value(c % n1), study.p2.value(c / n1))
+            .map_err(|e| e.to_string())?;
         Ok((build(&cfg)?, omega))
     };
     let s = &study.settings;
@@ -308,8 +308,9 @@ where
                     let last: std::cell::RefCell<Option<(ModelConfig, System)>> =
                         std::cell::RefCell::new(None);
                     let r = classify_row(row, true, s, |c| {
-                        let (cfg, omega) = cell_model(study.p1.value(c % n1), study.p2.value(c / n1))
-                            .map_err(|e| e.to_string())?;
+                        let (cfg, omega) =
+                            cell_model(study.p1.value(c % n1), study.p2.value(c / n1))
+                                .map_err(|e| e.to_string())?;
                         let mut l = last.borrow_mut();
                         if let Some((c0, sys)) = l.as_ref() {
                             if *c0 == cfg {
@@ -394,7 +395,10 @@ pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
         if d.format != MAP_FORMAT || d.version != MAP_VERSION {
             return Err(bad(
                 name,
-                format!("a {MAP_FORMAT} document of version {MAP_VERSION} (found {} version {})", d.format, d.version),
+                format!(
+                    "a {MAP_FORMAT} document of version {MAP_VERSION} (found {} version {})",
+                    d.format, d.version
+                ),
             ));
         }
         if d.study.hash() != d.study_hash || d.program != program() {

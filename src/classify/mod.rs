@@ -271,7 +271,9 @@ pub fn classify_cell(
         Ok(m) => m,
         Err(e) => return (failed(e), None),
     };
-    let mut st = start.map(|x| rebase(sys, x)).unwrap_or_else(|| State::at_rest(sys));
+    let mut st = start
+        .map(|x| rebase(sys, x))
+        .unwrap_or_else(|| State::at_rest(sys));
     let escaped = |st: &State| st.y.iter().any(|v| !v.is_finite() || v.abs() > s.escape);
     let mut done = 0usize;
     // Transient, in chunks so that an escape stops it early.
@@ -295,9 +297,8 @@ pub fn classify_cell(
             );
         }
     }
-    let scale_of = |pts: &[nalgebra::DVector<f64>]| {
-        pts.iter().map(|p| p.amax()).fold(1.0f64, f64::max)
-    };
+    let scale_of =
+        |pts: &[nalgebra::DVector<f64>]| pts.iter().map(|p| p.amax()).fold(1.0f64, f64::max);
     let mut extra = 0usize;
     loop {
         // Record `iterates` points and the impacts among them.
