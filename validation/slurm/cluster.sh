@@ -197,10 +197,17 @@ EOF
 
 stop_daemons() {
   [ -f "$DIR/pids" ] || return 0
-  # Reverse order: slurmd, slurmctld, munged.
-  local pids
-  pids=$(awk '{print $2}' "$DIR/pids" | tac)
-  for pid in $pids; do alive "$pid" && kill "$pid" 2>/dev/null || true; done
+  # Reverse order: slurmd, slurmctld, munged. Only a pid still running the recorded program
+  # is signalled (a pids file left by a crash or a reboot must not kill a reused pid).
+  local pids="" name pid
+  while read -r name pid; do
+    if alive "$pid" && [ "$(ps -p "$pid" -o comm= 2>/dev/null)" = "$name" ]; then
+      pids="$pid $pids"
+    elif alive "$pid"; then
+      echo "cluster.sh: pid $pid is not $name any more; left alone" >&2
+    fi
+  done <"$DIR/pids"
+  for pid in $pids; do kill "$pid" 2>/dev/null || true; done
   for pid in $pids; do
     for _ in $(seq 50); do alive "$pid" || break; sleep 0.1; done
     alive "$pid" && kill -9 "$pid" 2>/dev/null || true
