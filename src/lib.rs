@@ -29,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod classify;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod continuation;
