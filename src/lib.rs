@@ -27,6 +27,7 @@
 
 pub mod calibrate;
 pub mod continuation;
+pub mod files;
 pub mod integrate;
 pub mod manifold;
 pub mod model;
