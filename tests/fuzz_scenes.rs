@@ -24,7 +24,7 @@ use serde_json::{json, Value};
 /// their own code).
 const ALLOWED_EXIT: &[i32] = &[0, 2];
 /// Cases per property (two properties); `VIBRO_FUZZ_CASES=N` runs N instead (a longer hunt).
-const CASES: u32 = 40;
+const CASES: u32 = 150;
 
 fn cases() -> u32 {
     std::env::var("VIBRO_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(CASES)
