@@ -5,8 +5,8 @@ use std::path::Path;
 
 use super::FilesError;
 
-/// Cap of a scene file, 1 MiB. The largest scene in `validation/` is 6 KB
-/// (`validation/calibrate.json`, a list of 23 positions and 30 scan values); a scene is a model
+/// Cap of a scene file, 1 MiB. The largest scene in `validation/` is 1.5 KB
+/// (`validation/paper/fig07a.json`, with a 10-dof initial state); a scene is a model
 /// (at most a few hundred bytes) and one task, whose longest lists (calibration candidates,
 /// `omegas`) would need tens of thousands of entries to reach this.
 pub const SCENE_MAX_BYTES: u64 = 1 << 20;
