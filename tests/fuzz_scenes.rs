@@ -26,6 +26,14 @@ const ALLOWED_EXIT: &[i32] = &[0, 2];
 /// Cases per property (two properties); `VIBRO_FUZZ_CASES=N` runs N instead (a longer hunt).
 const CASES: u32 = 150;
 
+/// Seed of the case generator (fixed, so that a run is reproducible); `VIBRO_FUZZ_SEED=N`
+/// draws other cases.
+const SEED: u64 = 18;
+
+fn seed() -> u64 {
+    std::env::var("VIBRO_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(SEED)
+}
+
 fn cases() -> u32 {
     std::env::var("VIBRO_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(CASES)
 }
@@ -335,6 +343,7 @@ proptest! {
         cases: cases(),
         max_shrink_iters: 32,
         failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed()),
         ..ProptestConfig::default()
     })]
 
@@ -374,4 +383,25 @@ fn skeletons_are_valid() {
             .unwrap();
         assert!(out.status.success(), "{text}: {}", String::from_utf8_lossy(&out.stderr));
     }
+}
+
+/// Every output field of every skeleton, in turn, pointed into a missing directory: the run
+/// fails (exit 2) and no file at all is left, whichever output it would have written first.
+#[test]
+#[ignore = "fails until the runner commits all outputs together (issue 18): a continue scene leaves its svg and a wear scene its three SVGs when the csv cannot be written; un-ignore after wiring files::commit_all"]
+fn an_unwritable_output_leaves_no_other_output() {
+    let mut failures = Vec::new();
+    for (i, sk) in skeletons().into_iter().enumerate() {
+        for field in ["csv", "svg", "out"] {
+            if sk["task"].get(field).is_none() {
+                continue;
+            }
+            let mut s = sk.clone();
+            s["task"][field] = json!("missing/x.out");
+            if let Err(e) = check(&s, field) {
+                failures.push(format!("skeleton {i}, {field}: {e}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
