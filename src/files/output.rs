@@ -73,10 +73,17 @@ fn check_static(path: &Path) -> Result<(PathBuf, Option<Permissions>), FilesErro
                 dir: dir.to_path_buf(),
             })
         }
-        Err(_) => {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Err(FilesError::DirectoryMissing {
                 path: path.to_path_buf(),
                 dir: dir.to_path_buf(),
+            })
+        }
+        Err(e) => {
+            return Err(FilesError::NotWritable {
+                path: path.to_path_buf(),
+                dir: dir.to_path_buf(),
+                cause: e,
             })
         }
     }
