@@ -33,6 +33,7 @@ pub mod classify;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod continuation;
+pub mod files;
 pub mod integrate;
 pub mod manifold;
 pub mod model;
