@@ -1,21 +1,33 @@
-//! `map_throughput`: forced periods per second of the integrators on the uncalibrated beam (force at node 2, FE omega0) at
-//! omega = 6.505 (the paper's period-one orbit), starting on the attractor (after 200 periods).
+//! `map_throughput`: forced periods per second of the integrators at omega = 6.505, on two cases,
+//! each starting on its attractor (after 200 periods from rest):
 //!
-//! - `exact/100_periods`: the exact integrator (event-time error at round-off, ~1e-13).
-//! - `newmark/T_over_N/100_periods`: Newmark at dtau = T/N; its event-time error for each N is
-//!   printed once before the timing (max over the events of 20 periods, against the exact
-//!   integrator), so the cost of reaching a given error can be read off.
+//! - `period_one`: the uncalibrated beam (force at node 2, FE omega0), the paper's stable
+//!   period-one orbit;
+//! - `chaotic`: the default (calibrated) beam, whose motion from rest at 6.505 is chaotic.
+//!
+//! Rows:
+//! - `<case>/exact_global/100_periods`, `<case>/exact_split/100_periods`: the exact integrator
+//!   (event-time error at round-off, ~1e-13) with the old (`SwitchBound::Global`) and the new
+//!   (`SwitchBound::Split`, default) bound of the switch search, timed in the same run.
+//! - `period_one/newmark/T_over_N/100_periods`: Newmark at dtau = T/N; its event-time error for
+//!   each N is printed once before the timing (max over the events of 20 periods, against the
+//!   exact integrator), so the cost of reaching a given error can be read off.
+//!
+//! Before the timings the bench prints, per case, the exact integrator's work counters over the
+//! 100 periods ([`vibroimpact::integrate::exact::SearchCounters`]): pieces, probes, probes per
+//! piece.
 //!
 //! Throughput = 100 / (time per iteration) periods/s. Run `cargo bench --bench map_throughput`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use vibroimpact::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Integrator, State, Time,
+    exact::{ExactIntegrator, SwitchBound}, newmark::NewmarkIntegrator, run_until, Integrator, State, Time,
 };
 use vibroimpact::model::{ModelConfig, System};
 
 const OMEGA: f64 = 6.505;
+const PERIODS: u64 = 100;
 
 fn on_attractor(sys: &System) -> State {
     let mut integ = ExactIntegrator::new(sys, OMEGA).unwrap();
@@ -32,24 +44,68 @@ fn event_times<I: Integrator>(integ: &mut I, start: &State, periods: u64) -> Vec
     out
 }
 
+fn run_exact(integ: &mut ExactIntegrator, start: &State) -> f64 {
+    let mut st = start.clone();
+    let end = Time::period_start(st.time.period + PERIODS);
+    run_until(integ, &mut st, end, |_, _| {}).unwrap();
+    st.y[0]
+}
+
+/// The two switch-search bounds compared side by side (old `Global`, new `Split`).
+const BOUNDS: [(SwitchBound, &str); 2] = [(SwitchBound::Global, "global"), (SwitchBound::Split, "split")];
+
+fn exact(sys: &System, bound: SwitchBound) -> ExactIntegrator {
+    ExactIntegrator::new(sys, OMEGA).unwrap().with_bound(bound)
+}
+
+fn report_counters(case: &str, sys: &System, start: &State) {
+    let mut times = Vec::new();
+    for (bound, name) in BOUNDS {
+        let mut integ = exact(sys, bound);
+        let t = event_times(&mut integ, start, PERIODS);
+        let c = integ.counters;
+        eprintln!(
+            "{case}: exact ({name} bound) over {PERIODS} periods: {} switches, {} pieces, {} probes, {:.2} probes per piece",
+            t.len(),
+            c.pieces,
+            c.probes,
+            c.probes as f64 / c.pieces as f64
+        );
+        times.push(t);
+    }
+    let diff = if times[0].len() == times[1].len() {
+        times[0].iter().zip(&times[1]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+    } else {
+        f64::NAN
+    };
+    eprintln!("{case}: max |tau_global - tau_split| over the switches = {diff:.2e}");
+}
+
 fn bench(c: &mut Criterion) {
     // The model docs/performance.md was measured on (force at node 2, FE omega0).
     let sys = ModelConfig::uncalibrated().build().unwrap();
     let start = on_attractor(&sys);
+    let chaos_sys = ModelConfig::default().build().unwrap();
+    let chaos_start = on_attractor(&chaos_sys);
+    report_counters("period_one", &sys, &start);
+    report_counters("chaotic", &chaos_sys, &chaos_start);
     let tp = std::f64::consts::TAU / OMEGA;
-    let mut exact = ExactIntegrator::new(&sys, OMEGA).unwrap();
-    let reference = event_times(&mut exact, &start, 20);
+    let reference = event_times(&mut exact(&sys, SwitchBound::default()), &start, 20);
 
     let mut g = c.benchmark_group("map_throughput");
-    g.throughput(Throughput::Elements(100));
-    g.bench_function("exact/100_periods", |b| {
-        b.iter(|| {
-            let mut st = start.clone();
-            let end = Time::period_start(st.time.period + 100);
-            run_until(&mut exact, &mut st, end, |_, _| {}).unwrap();
-            black_box(st.y[0])
-        })
-    });
+    g.throughput(Throughput::Elements(PERIODS));
+    for (case, sys, start) in [("period_one", &sys, &start), ("chaotic", &chaos_sys, &chaos_start)] {
+        for (bound, name) in BOUNDS {
+            let mut integ = exact(sys, bound);
+            g.bench_function(format!("{case}/exact_{name}/100_periods"), |b| {
+                b.iter(|| black_box(run_exact(&mut integ, start)))
+            });
+        }
+    }
+    if std::env::var("VI_MT_EXACT_ONLY").is_ok_and(|v| v == "1") {
+        g.finish();
+        return;
+    }
     for n in [64u32, 256, 1024, 4096] {
         let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / n as f64).unwrap();
         let times = event_times(&mut nm, &start, 20);
@@ -66,10 +122,10 @@ fn bench(c: &mut Criterion) {
             "newmark dtau = T/{n}: max event-time error over 20 periods = {err:.3e} ({} events)",
             times.len()
         );
-        g.bench_function(format!("newmark/T_over_{n}/100_periods"), |b| {
+        g.bench_function(format!("period_one/newmark/T_over_{n}/100_periods"), |b| {
             b.iter(|| {
                 let mut st = start.clone();
-                let end = Time::period_start(st.time.period + 100);
+                let end = Time::period_start(st.time.period + PERIODS);
                 run_until(&mut nm, &mut st, end, |_, _| {}).unwrap();
                 black_box(st.y[0])
             })

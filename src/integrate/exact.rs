@@ -11,22 +11,46 @@
 //! `Im >= 0` are kept, the pair counted twice through its real part.
 //!
 //! # Contact switches
-//! The contact-node displacement `x_c(s)` of a piece is a closed-form sum of exponentials. A
-//! switch is a root of `g(s) = distance of x_c to the threshold`. From a point `s` with `g > 0`
-//! the step `u` solves `g + g' u - M u^2 / 2 = 0`, where `M` bounds `|g''|` on `[s, s + u]`:
-//! `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}` (every `Re lambda_j <= 0`, so
-//! the bound at `s` holds for the whole step). `g` stays positive on the step: no crossing can be
-//! missed, however close two crossings lie. Near a root the steps converge quadratically; once
-//! `g` is below the round-off level of its sum, one Newton step lands on the root.
+//! The contact-node displacement `x_c(s) = c0 + Re(X_h e^{i omega (phase0 + s)}) + sum_j t_j(s)`,
+//! `t_j(s) = Re(w_j e^{lambda_j s})`, of a piece is a closed-form sum of exponentials. A switch
+//! is a root of `g(s) = sigma (x_c - threshold) >= 0` (`sigma = +-1`, the side of the current
+//! state). The search ([`super::root::RootFinder`]) steps from `s` by a length `u` on which a
+//! lower bound of `g` is proven positive, so no crossing can be missed, however close two
+//! crossings lie:
+//!
+//! - **Global bound** ([`SwitchBound::Global`], the search before issue 13): `g(s + u) >= g + g'
+//!   u - M u^2 / 2` with `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}`
+//!   bounding `|g''|` on `[s, inf)` (every `Re lambda_j <= 0`).
+//! - **Split bound** ([`SwitchBound::Split`], the default): for any subset `F` of the terms (the
+//!   "fast" ones), `|t_j(s + u)| <= |w_j| e^{Re lambda_j s} = m_j` for `u >= 0`, and the rest
+//!   `g_S = g - sigma sum_F t_j` has `|g_S''| <= M_S = M - sum_F m_j |lambda_j|^2`. Hence
+//!   `g(s + u) >= (g - sigma sum_F t_j(s) - sum_F m_j) + (g' - sigma sum_F t_j'(s)) u - M_S u^2 / 2`
+//!   for every `u >= 0`, which is again a quadratic lower bound; the step is the largest of
+//!   [`safe_step`] over the `r + 1` nested subsets "the `k` fastest terms" (`k = 0` is the global
+//!   bound, so the split step is never shorter). A stiff mode of tiny amplitude then costs its
+//!   amplitude instead of `|lambda|^2` times it. Both sums are rounded up (a relative `4 eps`
+//!   on `sum m_j`, `8 eps M` on `M_S`, and the root tolerance subtracted from the constant), so
+//!   the bound survives the rounding of its own evaluation.
+//!
+//! Landing: once `g` is below the round-off level of its sum (`tol`, [`ExactIntegrator::with_root_tol`])
+//! and decreasing, one Newton step `g / -g'` lands on the root. With the split bound the Newton
+//! step is also taken earlier when the first root is proven to lie within the round-off of the
+//! switch phase of it ([`super::root::newton_lands`]: it lies between the roots of
+//! `g + g' u -+ M u^2 / 2`, as does the Newton point; the bracket is `~ M g^2 / |g'|^3` wide),
+//! which saves the last converging probe of most switches. A landing is taken only if no other
+//! threshold's safe step ends before it. `tests/stress.rs` re-integrates every piece of random
+//! models through a dense grid and finds no missed switch (`docs/validation.md`).
 //!
 //! An engaged state's damping is `C_s` ([`System::damping_in`]: `C`, plus the contact dashpot
 //! when `contact.damping` is on) in both `A_s` and the particular solution; with the dashpot the
 //! vector field jumps at a switch and the state-transition matrix takes the saltation jump
 //! described at [`ExactIntegrator::track_stm`].
 
+use super::root::{newton_lands, Found, RootFinder, Switch};
 use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
 use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
+use std::sync::OnceLock;
 
 type C64 = Complex<f64>;
 
@@ -39,6 +63,19 @@ pub const ROOT_TOL_MAX: f64 = 1e-2;
 /// Limit on the number of root-search steps within one piece (far above what any piece needs;
 /// reaching it means the state left the physical range, reported as an error).
 const MAX_STEPS_PER_PIECE: usize = 1_000_000;
+
+/// Per contact state, built at construction: the first-order system and its particular
+/// solution. Cheap next to the eigendecomposition, and it is where an undamped resonance is
+/// found, so that [`ExactIntegrator::new`] still rejects one for every state.
+#[derive(Debug, Clone)]
+struct Forced {
+    a: DMatrix<f64>,
+    g: DVector<f64>,
+    b: DVector<f64>,
+    y_const: DVector<f64>,
+    y_harm: DVector<C64>,
+    hmag: f64,
+}
 
 /// Per contact state: the folded eigendecomposition and the particular solution.
 #[derive(Debug, Clone)]
@@ -67,12 +104,16 @@ pub struct StateTable {
     hmag: f64,
     /// Contact-node row of the eigenvectors, `V[c, j]`.
     xc_row: Vec<C64>,
+    /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
+    fast_first: Vec<usize>,
 }
 
 impl StateTable {
-    fn new(sys: &System, s: ContactState, omega: f64) -> Result<StateTable, ModelError> {
+    /// The eigendecomposition of state `s`, built on the state's first entry from its eager
+    /// part `f` (`O(n^3)`).
+    fn new(sys: &System, s: ContactState, f: &Forced) -> Result<StateTable, ModelError> {
         let n = sys.ndof();
-        let a = sys.first_order_matrix(s)?;
+        let a = &f.a;
         // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
         // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
         // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
@@ -121,8 +162,36 @@ impl StateTable {
         let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
         let c = sys.contact.dof;
         let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
-        let lambda_abs2 = lambda.iter().map(|l| l.norm_sqr()).collect();
+        let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
+        let mut fast_first: Vec<usize> = (0..r).collect();
+        fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
 
+        Ok(StateTable {
+            lambda,
+            weight,
+            vcols,
+            vinv,
+            y_const: f.y_const.clone(),
+            y_harm: f.y_harm.clone(),
+            a: f.a.clone(),
+            g: f.g.clone(),
+            b: f.b.clone(),
+            lambda_abs2,
+            hmag: f.hmag,
+            xc_row,
+            fast_first,
+        })
+    }
+
+}
+
+impl Forced {
+    /// The eager part of state `s`: first-order matrix, loads and particular solution
+    /// (`O(n^3)` LU solves; fails at an undamped resonance of `s`).
+    fn forced(sys: &System, s: ContactState, omega: f64) -> Result<Forced, ModelError> {
+        let n = sys.ndof();
+        let c = sys.contact.dof;
+        let a = sys.first_order_matrix(s)?;
         // Particular solution. Constant: K_s x = g_s e_c, v = 0.
         let ks = sys.stiffness_in(s);
         let mut y_const = DVector::zeros(2 * n);
@@ -185,22 +254,19 @@ impl StateTable {
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         g_vec.rows_mut(n, n).copy_from(&mg);
         b_vec.rows_mut(n, n).copy_from(&mf);
-        Ok(StateTable {
-            lambda,
-            weight,
-            vcols,
-            vinv,
-            y_const,
-            y_harm,
+        Ok(Forced {
             a,
             g: g_vec,
             b: b_vec,
-            lambda_abs2,
+            y_const,
+            y_harm,
             hmag,
-            xc_row,
         })
     }
 
+}
+
+impl StateTable {
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
     fn particular(&self, theta: f64, out: &mut DVector<f64>) {
         let e = C64::from_polar(1.0, theta);
@@ -220,7 +286,10 @@ pub struct ExactIntegrator {
     sys: System,
     omega: f64,
     t_period: f64,
-    tables: [StateTable; 3],
+    /// The eager part of each state's table (see [`Forced`]).
+    forced: [Forced; 3],
+    /// The eigendecomposition of each state, built on the state's first entry and kept.
+    tables: [OnceLock<Result<StateTable, ModelError>>; 3],
     // Work buffers of the current piece.
     z: Vec<C64>,
     w: Vec<C64>,
@@ -242,8 +311,52 @@ pub struct ExactIntegrator {
     saltation: Option<DVector<f64>>,
     /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
     root_tol: f64,
+    /// Which lower bound sets the safe step (see [`SwitchBound`]).
+    bound: SwitchBound,
+    /// Per active term of the last probe (in `active` order): `Re t_k`, `Re(lambda_k t_k)`,
+    /// `|t_k|` and `|t_k| |lambda_k|^2`, `t_k = w_k e^{lambda_k s}`.
+    term_x: Vec<f64>,
+    term_v: Vec<f64>,
+    term_m: Vec<f64>,
+    term_c: Vec<f64>,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
+    /// Work counters (diagnostics; see [`SearchCounters`]).
+    pub counters: SearchCounters,
+}
+
+/// The lower bound on the switch function `g(s + u)` that sets the safe step of the
+/// contact-switch search (module docs, "Contact switches").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum SwitchBound {
+    /// One curvature bound over all terms: `g + g' u - M u^2 / 2`,
+    /// `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}`. The search before
+    /// issue 13; kept for the side-by-side benches until the new figures are in.
+    Global,
+    /// The best of the splits into slow terms (curvature bound) and fast terms (amplitude
+    /// bound), see the module docs. The default.
+    #[default]
+    Split,
+}
+
+/// The already built table of a state the current step has entered.
+fn built(tables: &[OnceLock<Result<StateTable, ModelError>>; 3], s: ContactState) -> &StateTable {
+    match tables[s.index()].get() {
+        Some(Ok(t)) => t,
+        _ => unreachable!("step() builds the table of a state before using it"),
+    }
+}
+
+/// Counters of the work an [`ExactIntegrator`] did, for tests that prove work is skipped and for
+/// the steps-per-piece figures of `docs/performance.md`. All start at zero.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SearchCounters {
+    /// Pieces started (one modal start `V^-1 (y - y_p)` each, `O(n r)`).
+    pub pieces: u64,
+    /// Root-search probes (contact-node sum evaluations, `O(r)` each).
+    pub probes: u64,
+    /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
+    pub stm_products: u64,
 }
 
 /// Contact-node values of a piece at local time `s`.
@@ -265,12 +378,13 @@ impl ExactIntegrator {
     /// stiffness is singular (undamped resonance).
     pub fn new(sys: &System, omega: f64) -> Result<ExactIntegrator, IntegrateError> {
         check_omega(omega)?;
-        let tables = [
-            StateTable::new(sys, ContactState::Free, omega)?,
-            StateTable::new(sys, ContactState::Site1, omega)?,
-            StateTable::new(sys, ContactState::Site2, omega)?,
+        let forced = [
+            Forced::forced(sys, ContactState::Free, omega)?,
+            Forced::forced(sys, ContactState::Site1, omega)?,
+            Forced::forced(sys, ContactState::Site2, omega)?,
         ];
-        let rmax = tables.iter().map(|t| t.lambda.len()).max().unwrap_or(0);
+        // At most 2n representatives per state (all eigenvalues real).
+        let rmax = 2 * sys.ndof();
         let n2 = 2 * sys.ndof();
         let saltation = if sys.contact.damping != 0.0 {
             let mut e_c = DVector::zeros(sys.ndof());
@@ -289,7 +403,8 @@ impl ExactIntegrator {
             sys: sys.clone(),
             omega,
             t_period: std::f64::consts::TAU / omega,
-            tables,
+            forced,
+            tables: Default::default(),
             z: vec![C64::new(0.0, 0.0); rmax],
             w: vec![C64::new(0.0, 0.0); rmax],
             wmag: vec![0.0; rmax],
@@ -303,7 +418,13 @@ impl ExactIntegrator {
             stm_tmp: DMatrix::zeros(n2, n2),
             saltation,
             root_tol: ROOT_TOL_DEFAULT,
+            bound: SwitchBound::default(),
+            term_x: vec![0.0; rmax],
+            term_v: vec![0.0; rmax],
+            term_m: vec![0.0; rmax],
+            term_c: vec![0.0; rmax],
             evaluations: 0,
+            counters: SearchCounters::default(),
         })
     }
 
@@ -333,15 +454,52 @@ impl ExactIntegrator {
         Ok(self)
     }
 
+    /// Choose the lower bound of the switch search (default [`SwitchBound::Split`]). Both find
+    /// every switch; they differ in the number of probes per piece (see
+    /// [`SearchCounters::probes`]) and in the last bits of the switch times.
+    pub fn with_bound(mut self, bound: SwitchBound) -> ExactIntegrator {
+        self.bound = bound;
+        self
+    }
+
     /// The relative root tolerance in use (default [`ROOT_TOL_DEFAULT`]).
     pub fn root_tol(&self) -> f64 {
         self.root_tol
     }
 
-    /// The state table of contact state `s`.
-    pub fn table(&self, s: ContactState) -> &StateTable {
-        &self.tables[s.index()]
+    /// The state table of contact state `s`, its eigendecomposition built on first use.
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] if the state's first-order matrix cannot be decomposed.
+    pub fn try_table(&self, s: ContactState) -> Result<&StateTable, IntegrateError> {
+        let i = s.index();
+        self.tables[i]
+            .get_or_init(|| StateTable::new(&self.sys, s, &self.forced[i]))
+            .as_ref()
+            .map_err(|e| IntegrateError::Model(e.clone()))
     }
+
+    /// The state table of contact state `s`, its eigendecomposition built on first use (see
+    /// [`ExactIntegrator::try_table`]).
+    ///
+    /// # Panics
+    /// If the decomposition of `s` fails, which [`Integrator::step`] reports as an error the
+    /// first time it enters `s`: call this for states the integrator has entered, or use
+    /// [`ExactIntegrator::try_table`].
+    pub fn table(&self, s: ContactState) -> &StateTable {
+        match self.try_table(s) {
+            Ok(t) => t,
+            Err(e) => panic!("state table of {s:?}: {e}"),
+        }
+    }
+
+    /// How many contact states have had their eigendecomposition built (at most 3): a state
+    /// the run never enters is never decomposed.
+    pub fn decomposed_states(&self) -> usize {
+        self.tables.iter().filter(|t| t.get().is_some()).count()
+    }
+
+
 
     /// Start (or stop) accumulating the state-transition matrix `Phi = d y(now) / d y(start)`
     /// over the following steps; starting resets it to the identity. Off by default: no
@@ -374,14 +532,15 @@ impl ExactIntegrator {
 
     /// The vector field `y' = A_s y + g_s + b cos(omega tau)` at `state` (eq. 1, first order).
     pub fn vector_field(&self, state: &State) -> DVector<f64> {
-        let tab = &self.tables[state.contact.index()];
+        let tab = &self.forced[state.contact.index()];
         &tab.a * &state.y + &tab.g + &tab.b * (self.omega * state.time.phase).cos()
     }
 
     /// Multiply the accumulated STM by the piece's `Phi(s) = Re(V e^{Lambda s} V^-1)`.
     fn accumulate_stm(&mut self, st: ContactState, s: f64) {
         let Some(acc) = self.stm.as_mut() else { return };
-        let tab = &self.tables[st.index()];
+        self.counters.stm_products += 1;
+        let tab = built(&self.tables, st);
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);
         for k in 0..tab.lambda.len() {
@@ -417,7 +576,8 @@ impl ExactIntegrator {
 
     /// Start a piece at `state`: modal coordinates `z = V^-1 (y - y_p)`, contact-row weights `w`.
     fn start_piece(&mut self, state: &State) {
-        let tab = &self.tables[state.contact.index()];
+        self.counters.pieces += 1;
+        let tab = built(&self.tables, state.contact);
         tab.particular(self.omega * state.time.phase, &mut self.yp);
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
@@ -432,7 +592,10 @@ impl ExactIntegrator {
             self.wmag[k] = self.w[k].norm();
         }
         self.active.clear();
-        self.active.extend(0..rcount);
+        match self.bound {
+            SwitchBound::Global => self.active.extend(0..rcount),
+            SwitchBound::Split => self.active.extend_from_slice(&tab.fast_first),
+        }
         self.dropped_x = 0.0;
         self.dropped_curv = 0.0;
     }
@@ -447,7 +610,8 @@ impl ExactIntegrator {
         /// Relative size below which a decayed term no longer changes `x_c` at double precision.
         const DROP: f64 = 1e-18;
         self.evaluations += 1;
-        let tab = &self.tables[st.index()];
+        self.counters.probes += 1;
+        let tab = built(&self.tables, st);
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
         let e = C64::from_polar(1.0, self.omega * (phase0 + s));
@@ -470,15 +634,28 @@ impl ExactIntegrator {
                 self.dropped_curv += m * l2;
                 curv += m * l2;
                 scale += m;
-                self.active.swap_remove(i);
+                match self.bound {
+                    SwitchBound::Global => {
+                        self.active.swap_remove(i);
+                    }
+                    // Keep the fastest-first order the split bound walks.
+                    SwitchBound::Split => {
+                        self.active.remove(i);
+                    }
+                }
                 continue;
             }
             let (sn, cs) = (l.im * s).sin_cos();
             let t = self.w[k] * C64::new(er * cs, er * sn);
+            let tv = (l * t).re;
             x += t.re;
-            v += (l * t).re;
+            v += tv;
             curv += m * l2;
             scale += m;
+            self.term_x[i] = t.re;
+            self.term_v[i] = tv;
+            self.term_m[i] = m;
+            self.term_c[i] = m * l2;
             i += 1;
         }
         Probe { x, v, curv, scale }
@@ -486,7 +663,7 @@ impl ExactIntegrator {
 
     /// Full state at local time `s` of the current piece into `out`.
     fn eval_state(&mut self, st: ContactState, phase0: f64, s: f64, out: &mut DVector<f64>) {
-        let tab = &self.tables[st.index()];
+        let tab = built(&self.tables, st);
         tab.particular(self.omega * (phase0 + s), out);
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
@@ -497,37 +674,63 @@ impl ExactIntegrator {
     }
 }
 
-/// Largest `u` such that `g + d u - m u^2 / 2 > 0` on `[0, u)` for `g >= 0` (infinite when the
-/// lower bound never reaches zero).
-pub(crate) fn safe_step(g: f64, d: f64, m: f64) -> f64 {
-    let g = g.max(0.0);
-    if m <= 0.0 {
-        return if d >= 0.0 { f64::INFINITY } else { g / -d };
+pub(crate) use super::root::safe_step;
+
+/// The safe step of the split bound for the switch function `g = sigma x_c + const`
+/// (`d = g'`, `curv` the bound on `|x_c''|` over all terms): the largest of
+/// `safe_step(g_k, d_k, M_k)` over the cuts `k = 0..=r` of the active terms (fastest first), where
+/// the `k` fastest terms are bounded by their amplitude and the others by their curvature:
+/// `g_k = g - sigma sum_{j<k} Re t_j - sum_{j<k} |t_j| - margin`, `d_k = d - sigma sum_{j<k}
+/// Re(lambda_j t_j)`, `M_k = curv - sum_{j<k} |t_j| |lambda_j|^2`. Cut 0 is the global bound.
+#[allow(clippy::too_many_arguments)]
+fn split_safe_step(
+    g: f64,
+    d: f64,
+    sigma: f64,
+    curv: f64,
+    margin: f64,
+    tx: &[f64],
+    tv: &[f64],
+    tm: &[f64],
+    tc: &[f64],
+) -> f64 {
+    let mut best = safe_step(g, d, curv);
+    let (mut sx, mut sv, mut sa, mut sc) = (0.0, 0.0, 0.0, 0.0);
+    for j in 0..tx.len() {
+        sx += tx[j];
+        sv += tv[j];
+        sa += tm[j];
+        sc += tc[j];
+        // The amplitude sum is rounded up by a relative 4 eps so that the bound stays a bound
+        // after rounding; `margin` (the root tolerance) covers the rounding of `g` itself.
+        let gk = g - sigma * sx - sa * (1.0 + 4.0 * f64::EPSILON) - margin;
+        if gk <= 0.0 {
+            continue;
+        }
+        // The slow curvature: the total minus the fast terms', padded by 8 eps of the total so
+        // that the rounding of the difference cannot make it smaller than the true sum.
+        let mk = (curv - sc).max(0.0) + 8.0 * f64::EPSILON * curv;
+        best = best.max(safe_step(gk, d - sigma * sv, mk));
     }
-    let disc = (d * d + 2.0 * m * g).sqrt();
-    if d >= 0.0 {
-        (d + disc) / m
-    } else {
-        2.0 * g / (disc - d)
-    }
+    best
 }
 
-/// The thresholds a state can cross: (distance g, its derivative sign, target state).
+/// The thresholds a state can cross: (distance g, its derivative, sigma, target state), where
+/// `g = sigma x_c + const`.
 fn thresholds(
     st: ContactState,
     x: f64,
     v: f64,
     gap1: f64,
     gap2: f64,
-) -> [(f64, f64, ContactState); 2] {
-    const NONE: (f64, f64, ContactState) = (f64::INFINITY, 0.0, ContactState::Free);
+) -> [Option<(f64, f64, f64, ContactState)>; 2] {
     match st {
         ContactState::Free => [
-            (gap1 - x, -v, ContactState::Site1),
-            (x + gap2, v, ContactState::Site2),
+            Some((gap1 - x, -v, -1.0, ContactState::Site1)),
+            Some((x + gap2, v, 1.0, ContactState::Site2)),
         ],
-        ContactState::Site1 => [(x - gap1, v, ContactState::Free), NONE],
-        ContactState::Site2 => [(-gap2 - x, -v, ContactState::Free), NONE],
+        ContactState::Site1 => [Some((x - gap1, v, 1.0, ContactState::Free)), None],
+        ContactState::Site2 => [Some((-gap2 - x, -v, -1.0, ContactState::Free)), None],
     }
 }
 
@@ -545,49 +748,68 @@ impl Integrator for ExactIntegrator {
         if s_end <= 0.0 {
             return Ok(Step::Reached);
         }
+        self.try_table(state.contact)?;
         self.start_piece(state);
         let st = state.contact;
         let phase0 = state.time.phase;
         let (gap1, gap2) = (self.sys.contact.gap1, self.sys.contact.gap2);
         // Smallest step taken when the safe step degenerates (exact tangency): a few ulps of tau.
         let h_min = 8.0 * f64::EPSILON * (1.0 + state.time.tau(self.t_period).abs());
-        let mut s = 0.0;
-        let mut hit: Option<(f64, ContactState)> = None;
-        for _ in 0..MAX_STEPS_PER_PIECE {
+        let finder = RootFinder {
+            h_min,
+            h_max: f64::INFINITY,
+            max_steps: MAX_STEPS_PER_PIECE,
+        };
+        let tau0 = state.time.tau(self.t_period);
+        let found = finder.first_root(0.0, s_end, |s| {
             let p = self.probe(st, phase0, s);
             if !(p.x.is_finite() && p.v.is_finite()) {
-                return Err(IntegrateError::NonFinite {
-                    tau: state.time.tau(self.t_period) + s,
-                });
+                return Err(IntegrateError::NonFinite { tau: tau0 + s });
             }
             // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
             // largest term of the sum; looser when set by `with_root_tol`.
             let tol = self.root_tol * (p.scale + gap1.max(gap2));
-            let mut h = f64::INFINITY;
-            for (g, d, target) in thresholds(st, p.x, p.v, gap1, gap2) {
-                if !g.is_finite() {
-                    continue;
-                }
-                if g <= tol && d < 0.0 {
-                    // At the root to round-off: one Newton step onto it.
-                    let se = s + g.max(0.0) / -d;
-                    if hit.is_none_or(|(sh, _)| se < sh) {
-                        hit = Some((se, target));
+            let na = self.active.len();
+            // Landing on a root: `g` at the tolerance, or (split bound) the Newton step's error
+            // bracket below the round-off of the switch's phase.
+            let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
+            let sw = thresholds(st, p.x, p.v, gap1, gap2).map(|t| {
+                t.map(|(g, d, sigma, target)| {
+                    let landed = d < 0.0
+                        && (g <= tol
+                            || (self.bound == SwitchBound::Split
+                                && newton_lands(g, d, p.curv, tol_t)));
+                    let safe = match self.bound {
+                        SwitchBound::Global => safe_step(g, d, p.curv),
+                        SwitchBound::Split if landed => safe_step(g, d, p.curv),
+                        SwitchBound::Split => split_safe_step(
+                            g,
+                            d,
+                            sigma,
+                            p.curv,
+                            tol,
+                            &self.term_x[..na],
+                            &self.term_v[..na],
+                            &self.term_m[..na],
+                            &self.term_c[..na],
+                        ),
+                    };
+                    Switch {
+                        g,
+                        d,
+                        safe,
+                        land: landed.then(|| g.max(0.0) / -d),
+                        target,
                     }
-                } else {
-                    h = h.min(safe_step(g, d, p.curv));
-                }
-            }
-            if let Some((se, target)) = hit {
-                if se <= s_end {
-                    return Ok(Step::Contact(
-                        self.apply_switch(state, st, target, phase0, se),
-                    ));
-                }
-                hit = None;
-            }
-            let h = h.max(h_min);
-            if s + h >= s_end {
+                })
+            });
+            Ok(sw)
+        })?;
+        match found {
+            Found::Root { s: se, target } => Ok(Step::Contact(
+                self.apply_switch(state, st, target, phase0, se),
+            )),
+            Found::End => {
                 // The whole remaining interval is free of crossings: land on `until` exactly.
                 let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
                 self.eval_state(st, phase0, s_end, &mut y);
@@ -595,14 +817,13 @@ impl Integrator for ExactIntegrator {
                 self.r = y;
                 state.time = until;
                 self.accumulate_stm(st, s_end);
-                return Ok(Step::Reached);
+                Ok(Step::Reached)
             }
-            s += h;
+            Found::StepLimit { .. } => Err(IntegrateError::StepLimit {
+                tau: tau0,
+                steps: MAX_STEPS_PER_PIECE,
+            }),
         }
-        Err(IntegrateError::StepLimit {
-            tau: state.time.tau(self.t_period),
-            steps: MAX_STEPS_PER_PIECE,
-        })
     }
 }
 

@@ -15,6 +15,7 @@
 
 pub mod exact;
 pub mod newmark;
+pub mod root;
 
 use crate::model::{ContactState, ModelError, System};
 use nalgebra::DVector;

@@ -16,11 +16,12 @@
 //! `M = omega^2 sqrt(gamma^2 + delta^2) + sqrt(A^2 + B^2) w_i^2 exp(zeta (s + H))`
 //! (the transient is `Re((A - iB) e^{lambda (tau - tau_i)})` with `|lambda|^2 = w_i^2`, and it
 //! grows backward at most by `exp(zeta H)` over a step no longer than `H`). The step `u` keeps
-//! the lower bound positive, as in [`crate::integrate::exact`], so no crossing can be jumped
+//! the lower bound positive ([`crate::integrate::root::RootFinder`], shared with
+//! [`crate::integrate::exact`]), so no crossing can be jumped
 //! over however close two crossings lie; once `g` is at round-off level, Newton steps on the
 //! closed form land on the root.
 
-use crate::integrate::exact::safe_step;
+use crate::integrate::root::{safe_step, Found, RootFinder, Switch};
 use crate::model::sdof::SdofPiece;
 use crate::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
 
@@ -125,8 +126,12 @@ impl SdofBackward {
         let s_end = p.tau - tau_stop;
         // Smallest step when the safe step degenerates (exact tangency): a few ulps of tau.
         let h_min = 8.0 * f64::EPSILON * (1.0 + p.tau.abs());
-        let mut s = 0.0;
-        for _ in 0..MAX_STEPS {
+        let finder = RootFinder {
+            h_min,
+            h_max: H_MAX,
+            max_steps: MAX_STEPS,
+        };
+        let found = finder.first_root(0.0, s_end, |s| {
             let tau = p.tau - s;
             let (x, v) = (piece.x(tau), piece.v(tau));
             if !(x.is_finite() && v.is_finite()) {
@@ -141,69 +146,58 @@ impl SdofBackward {
             let tol = 16.0 * f64::EPSILON * scale;
             let m = forced + tr * grow * (piece.zeta * H_MAX).exp();
             // (distance g, dg/ds with s backward time, target state, threshold)
-            let cands: [(f64, f64, ContactState, f64); 2] = match st {
+            let cands: [Option<(f64, f64, ContactState, f64)>; 2] = match st {
                 ContactState::Free => [
-                    (g1 - x, v, ContactState::Site1, g1),
-                    (x + g2, -v, ContactState::Site2, -g2),
+                    Some((g1 - x, v, ContactState::Site1, g1)),
+                    Some((x + g2, -v, ContactState::Site2, -g2)),
                 ],
-                ContactState::Site1 => [
-                    (x - g1, -v, ContactState::Free, g1),
-                    (f64::INFINITY, 0.0, ContactState::Free, 0.0),
-                ],
-                ContactState::Site2 => [
-                    (-g2 - x, v, ContactState::Free, -g2),
-                    (f64::INFINITY, 0.0, ContactState::Free, 0.0),
-                ],
+                ContactState::Site1 => [Some((x - g1, -v, ContactState::Free, g1)), None],
+                ContactState::Site2 => [Some((-g2 - x, v, ContactState::Free, -g2)), None],
             };
-            let mut h = H_MAX;
-            let mut hit: Option<(f64, ContactState, f64)> = None;
-            for (g, d, target, thr) in cands {
-                if !g.is_finite() {
-                    continue;
-                }
-                if g <= tol && d < 0.0 {
-                    let se = s + g.max(0.0) / -d;
-                    if hit.is_none_or(|(sh, _, _)| se < sh) {
-                        hit = Some((se, target, thr));
-                    }
-                } else {
-                    h = h.min(safe_step(g, d, m));
-                }
-            }
-            if let Some((se, target, thr)) = hit {
-                if se <= s_end {
-                    // Newton polish on the closed form: x(tau) = thr (the step above is already one
-                    // Newton step; two more take the root to round-off).
-                    let mut t = p.tau - se;
-                    for _ in 0..2 {
-                        let dv = piece.v(t);
-                        if dv != 0.0 {
-                            let dt = (piece.x(t) - thr) / dv;
-                            if dt.abs() < 1e-6 {
-                                t -= dt;
-                            }
+            Ok(cands.map(|c| {
+                c.map(|(g, d, target, thr)| Switch {
+                    g,
+                    d,
+                    safe: safe_step(g, d, m),
+                    land: (g <= tol && d < 0.0).then(|| g.max(0.0) / -d),
+                    target: (target, thr),
+                })
+            }))
+        })?;
+        match found {
+            Found::Root {
+                s: se,
+                target: (target, thr),
+            } => {
+                // Newton polish on the closed form: x(tau) = thr (the landing is already one
+                // Newton step; two more take the root to round-off).
+                let mut t = p.tau - se;
+                for _ in 0..2 {
+                    let dv = piece.v(t);
+                    if dv != 0.0 {
+                        let dt = (piece.x(t) - thr) / dv;
+                        if dt.abs() < 1e-6 {
+                            t -= dt;
                         }
                     }
-                    let q = Point {
-                        tau: t,
-                        x: thr,
-                        v: piece.v(t),
-                    };
-                    return Ok((q, Some((st, target))));
                 }
+                let q = Point {
+                    tau: t,
+                    x: thr,
+                    v: piece.v(t),
+                };
+                Ok((q, Some((st, target))))
             }
-            let h = h.max(h_min);
-            if s + h >= s_end {
+            Found::End => {
                 let q = Point {
                     tau: tau_stop,
                     x: piece.x(tau_stop),
                     v: piece.v(tau_stop),
                 };
-                return Ok((q, None));
+                Ok((q, None))
             }
-            s += h;
+            Found::StepLimit { s } => Err(InverseError::Failed { tau: p.tau - s }),
         }
-        Err(InverseError::Failed { tau: p.tau - s })
     }
 
     /// The previous impact on the impact section Sigma (x = x1 entered with v > 0) before `p`:

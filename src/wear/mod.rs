@@ -20,7 +20,7 @@
 //! stage solving the periodic orbit at the stage's gaps by Newton from the last orbit. The error
 //! is estimated by step doubling (the same path at `h/2`, Richardson).
 
-use crate::integrate::exact::safe_step;
+use crate::integrate::root::{safe_step, Found, RootFinder, Switch};
 use crate::integrate::{exact::ExactIntegrator, IntegrateError, Integrator, State, Step, Time};
 use crate::model::ContactState;
 use nalgebra::Complex;
@@ -105,34 +105,46 @@ impl ContactSeries {
             -1.0
         };
         let mut fresh = false;
-        for _ in 0..1_000_000 {
-            let f = self.derivative(s, m);
-            let mut g = sg * f;
-            let d = sg * self.derivative(s, m + 1);
-            let curv = self.bound(s, m + 2);
-            let tol = 16.0 * f64::EPSILON * self.bound(s, m);
-            if fresh {
-                // Just past a recorded root: f is at its round-off level there, whatever its sign.
-                fresh = false;
-                if g.abs() <= tol {
-                    g = 0.0;
+        let finder = RootFinder {
+            h_min,
+            h_max: f64::INFINITY,
+            max_steps: 1_000_000,
+        };
+        loop {
+            let found = finder.first_root(s, s_end, |s| {
+                let f = self.derivative(s, m);
+                let mut g = sg * f;
+                let d = sg * self.derivative(s, m + 1);
+                let curv = self.bound(s, m + 2);
+                let tol = 16.0 * f64::EPSILON * self.bound(s, m);
+                let mut land = None;
+                if fresh {
+                    // Just past a recorded root: f is at its round-off level there, whatever its
+                    // sign.
+                    fresh = false;
+                    if g.abs() <= tol {
+                        g = 0.0;
+                    }
+                } else if g < 0.0 || (g <= tol && d < 0.0) {
+                    land = Some(g.max(0.0) / -d.min(-f64::MIN_POSITIVE));
                 }
-            } else if g < 0.0 || (g <= tol && d < 0.0) {
-                let r = s + g.max(0.0) / -d.min(-f64::MIN_POSITIVE);
-                if r >= s_end {
-                    break;
+                Ok::<_, std::convert::Infallible>([Some(Switch {
+                    g,
+                    d,
+                    safe: safe_step(g.max(0.0), d, curv),
+                    land,
+                    target: (),
+                })])
+            });
+            match found {
+                Ok(Found::Root { s: r, .. }) if r < s_end => {
+                    out.push(r);
+                    s = r;
+                    sg = -sg;
+                    fresh = true;
                 }
-                out.push(r);
-                s = r;
-                sg = -sg;
-                fresh = true;
-                continue;
+                _ => break,
             }
-            let u = safe_step(g.max(0.0), d, curv).max(h_min);
-            if s + u >= s_end {
-                break;
-            }
-            s += u;
         }
         out
     }
