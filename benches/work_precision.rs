@@ -26,7 +26,10 @@
 //! # Cost growth with elements
 //! Time per forcing period for 4, 8, 16, 32 elements (contact node at `3/4 L` = node `3 e / 4`,
 //! force node at `L / 2` = node `e / 2`, the uncalibrated placement), omega = 6.505, 50 periods
-//! from rest, exact integrator and Newmark at `T/1024`.
+//! from rest, exact integrator and Newmark at `T/1024`. The exact integrator is timed with both
+//! switch-search bounds in the same run (`SwitchBound::Global`, the search before issue 13, and
+//! `SwitchBound::Split`, the default), with its probes per piece; `VI_WP_SCALING_ONLY=1` prints
+//! this table alone.
 //!
 //! # Output
 //! The tables go to stderr as Markdown. With `VI_WP_OUT=DIR` the bench also writes
@@ -38,7 +41,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 use vibroimpact::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, EventKind, Integrator, State,
+    exact::{ExactIntegrator, SwitchBound}, newmark::NewmarkIntegrator, run_until, EventKind, Integrator, State,
     Time,
 };
 use vibroimpact::model::{ModelConfig, System};
@@ -263,27 +266,41 @@ fn scaling_table() -> String {
     const PERIODS: u64 = 50;
     let tp = std::f64::consts::TAU / OMEGA;
     let mut md = format!(
-        "omega = {OMEGA}, {PERIODS} forcing periods from rest; contact node 3e/4, force node e/2\n\n\
-         | elements | dof | exact: us / period | growth | Newmark T/1024: us / period | growth |\n|---|---|---|---|---|---|\n"
+        "omega = {OMEGA}, {PERIODS} forcing periods from rest; contact node 3e/4, force node e/2; \
+         exact with the old (global) and the new (split) switch bound in the same run\n\n\
+         | elements | dof | exact global: us / period | probes / piece | exact split: us / period | probes / piece | global / split | split growth | Newmark T/1024: us / period | growth |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n"
     );
     let mut prev: Option<(f64, f64)> = None;
     for e in [4usize, 8, 16, 32] {
         let sys = model_with_elements(e);
-        let mut ex = ExactIntegrator::new(&sys, OMEGA).unwrap();
+        let mut per = [(0.0, 0.0); 2];
+        for (i, bound) in [SwitchBound::Global, SwitchBound::Split].into_iter().enumerate() {
+            let mut ex = ExactIntegrator::new(&sys, OMEGA).unwrap().with_bound(bound);
+            run_integrator(&mut ex, &sys, PERIODS);
+            let c = ex.counters;
+            let ppp = c.probes as f64 / c.pieces as f64;
+            let t = time_min(|| {
+                black_box(run_integrator(&mut ex, &sys, PERIODS));
+            }) / PERIODS as f64;
+            per[i] = (t, ppp);
+        }
         let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / 1024.0).unwrap();
-        let te = time_min(|| {
-            black_box(run_integrator(&mut ex, &sys, PERIODS));
-        }) / PERIODS as f64;
         let tn = time_min(|| {
             black_box(run_integrator(&mut nm, &sys, PERIODS));
         }) / PERIODS as f64;
+        let te = per[1].0;
         let (ge, gn) = prev
             .map(|(a, b)| (format!("{:.2}x", te / a), format!("{:.2}x", tn / b)))
             .unwrap_or(("-".into(), "-".into()));
         md += &format!(
-            "| {e} | {} | {:.1} | {ge} | {:.1} | {gn} |\n",
+            "| {e} | {} | {:.1} | {:.2} | {:.1} | {:.2} | {:.2} | {ge} | {:.1} | {gn} |\n",
             sys.ndof(),
+            per[0].0 * 1e6,
+            per[0].1,
             te * 1e6,
+            per[1].1,
+            per[0].0 / te,
             tn * 1e6
         );
         prev = Some((te, tn));
@@ -291,11 +308,6 @@ fn scaling_table() -> String {
     md
 }
 
-/// Sanity of the measured orders of magnitude (so the CI smoke run fails on a regression):
-/// the RK oracle at 1e-12 agrees with the reference to 1e-8 at omega = 6.505 (the oracle test
-/// asserts 1e-9 over 24 periods; 100 periods here), Newmark converges at second order
-/// (T/1024 -> T/4096 must gain at least a factor 8 of the ideal 16), and the exact integrator
-/// at its default tolerance is faster than RK at 1e-8.
 fn check(rows: &[Row]) {
     let find = |m: &dyn Fn(&Method) -> bool| rows.iter().find(|r| m(&r.method)).expect("row");
     let rk12 = find(&|m| matches!(m, Method::Rk(t) if *t == 1e-12));
@@ -369,6 +381,10 @@ fn figure(cases: &[(f64, &[Row])]) -> String {
 }
 
 fn bench(c: &mut Criterion) {
+    if std::env::var("VI_WP_SCALING_ONLY").is_ok_and(|v| v == "1") {
+        eprintln!("\n{}", scaling_table());
+        return;
+    }
     // The model docs/performance.md was measured on (force at node 2, FE omega0).
     let sys = ModelConfig::uncalibrated().build().unwrap();
     let cases: [(f64, u64); 2] = [(6.505, 100), (5.0, 10)];

@@ -773,36 +773,49 @@ impl Integrator for ExactIntegrator {
             // Landing on a root: `g` at the tolerance, or (split bound) the Newton step's error
             // bracket below the round-off of the switch's phase.
             let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
-            let sw = thresholds(st, p.x, p.v, gap1, gap2).map(|t| {
-                t.map(|(g, d, sigma, target)| {
-                    let landed = d < 0.0
-                        && (g <= tol
-                            || (self.bound == SwitchBound::Split
-                                && newton_lands(g, d, p.curv, tol_t)));
-                    let safe = match self.bound {
-                        SwitchBound::Global => safe_step(g, d, p.curv),
-                        SwitchBound::Split if landed => safe_step(g, d, p.curv),
-                        SwitchBound::Split => split_safe_step(
-                            g,
-                            d,
-                            sigma,
-                            p.curv,
-                            tol,
-                            &self.term_x[..na],
-                            &self.term_v[..na],
-                            &self.term_m[..na],
-                            &self.term_c[..na],
-                        ),
-                    };
-                    Switch {
-                        g,
-                        d,
-                        safe,
-                        land: landed.then(|| g.max(0.0) / -d),
-                        target,
+            let split = self.bound == SwitchBound::Split;
+            let mut sigmas = [0.0; 2];
+            let mut sw = [None, None];
+            for (i, t) in thresholds(st, p.x, p.v, gap1, gap2).into_iter().enumerate() {
+                let Some((g, d, sigma, target)) = t else { continue };
+                let landed = d < 0.0 && (g <= tol || (split && newton_lands(g, d, p.curv, tol_t)));
+                sigmas[i] = sigma;
+                sw[i] = Some(Switch {
+                    g,
+                    d,
+                    safe: safe_step(g, d, p.curv),
+                    land: landed.then(|| g.max(0.0) / -d),
+                    target,
+                });
+            }
+            if split {
+                // Refine (split and cubic bounds) only the threshold that limits the step, and
+                // another only if the refined step passes its global one; not at all once the
+                // step reaches the end of the interval.
+                let mut refined = [false; 2];
+                loop {
+                    let lim = (0..2)
+                        .filter_map(|i| sw[i].map(|w: Switch<ContactState>| (i, w.safe)))
+                        .min_by(|a, b| a.1.total_cmp(&b.1));
+                    let Some((i, h)) = lim else { break };
+                    let w = sw[i].as_mut().expect("present");
+                    if refined[i] || w.land.is_some() || s + h >= s_end {
+                        break;
                     }
-                })
-            });
+                    refined[i] = true;
+                    w.safe = split_safe_step(
+                        w.g,
+                        w.d,
+                        sigmas[i],
+                        p.curv,
+                        tol,
+                        &self.term_x[..na],
+                        &self.term_v[..na],
+                        &self.term_m[..na],
+                        &self.term_c[..na],
+                    );
+                }
+            }
             Ok(sw)
         })?;
         match found {
