@@ -268,18 +268,20 @@ fn scaling_table() -> String {
     let mut md = format!(
         "omega = {OMEGA}, {PERIODS} forcing periods from rest; contact node 3e/4, force node e/2; \
          exact with the old (global) and the new (split) switch bound in the same run\n\n\
-         | elements | dof | exact global: us / period | probes / piece | exact split: us / period | probes / piece | global / split | split growth | Newmark T/1024: us / period | growth |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n"
+         | elements | dof | pieces / period | exact global: us / period | probes / piece | exact split: us / period | probes / piece | global / split | split growth | Newmark T/1024: us / period | growth |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let mut prev: Option<(f64, f64)> = None;
     for e in [4usize, 8, 16, 32] {
         let sys = model_with_elements(e);
         let mut per = [(0.0, 0.0); 2];
+        let mut pieces = 0.0;
         for (i, bound) in [SwitchBound::Global, SwitchBound::Split].into_iter().enumerate() {
             let mut ex = ExactIntegrator::new(&sys, OMEGA).unwrap().with_bound(bound);
             run_integrator(&mut ex, &sys, PERIODS);
             let c = ex.counters;
             let ppp = c.probes as f64 / c.pieces as f64;
+            pieces = c.pieces as f64 / PERIODS as f64;
             let t = time_min(|| {
                 black_box(run_integrator(&mut ex, &sys, PERIODS));
             }) / PERIODS as f64;
@@ -294,7 +296,7 @@ fn scaling_table() -> String {
             .map(|(a, b)| (format!("{:.2}x", te / a), format!("{:.2}x", tn / b)))
             .unwrap_or(("-".into(), "-".into()));
         md += &format!(
-            "| {e} | {} | {:.1} | {:.2} | {:.1} | {:.2} | {:.2} | {ge} | {:.1} | {gn} |\n",
+            "| {e} | {} | {pieces:.1} | {:.1} | {:.2} | {:.1} | {:.2} | {:.2} | {ge} | {:.1} | {gn} |\n",
             sys.ndof(),
             per[0].0 * 1e6,
             per[0].1,
