@@ -10,6 +10,10 @@
 //! - [`newmark::NewmarkIntegrator`]: the paper's average-acceleration Newmark scheme with the step
 //!   cut to land on each contact switch.
 //!
+//! [`root::RootFinder`] is the contact-switch search shared by the exact integrator, the backward
+//! s.d.o.f. flow ([`crate::manifold::inverse`]) and the wear series ([`crate::wear`]): it steps by
+//! caller-proven root-free lengths, so no crossing is missed.
+//!
 //! Time is kept as a forcing-period index plus a phase in `[0, T)`, `T = 2 pi / omega`, so that the
 //! forcing phase stays exact over arbitrarily long runs.
 
