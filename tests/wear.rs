@@ -39,7 +39,7 @@ fn undamped_contact_phase_work_is_the_squared_penetration() {
         let mut st = State::new(&sys, Time::ZERO, &[1.0], &[v0]);
         st.contact = ContactState::Site1;
         // The contact phase is the first piece: from entry to the release event.
-        let series = ContactSeries::of_piece(&integ, &st);
+        let series = ContactSeries::of_piece(&integ, &st).unwrap();
         let step = integ.step(&mut st, Time::period_start(1)).unwrap();
         assert!(matches!(step, Step::Contact(e) if e.site == 1), "{step:?}");
         let len = st.time.tau(integ.period());
@@ -85,7 +85,7 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
     let mut checked = 0;
     while checked < 4 {
         let s0 = st.clone();
-        let series = ContactSeries::of_piece(&integ, &s0);
+        let series = ContactSeries::of_piece(&integ, &s0).unwrap();
         let step = integ.step(&mut st, Time::period_start(400)).unwrap();
         if s0.contact == ContactState::Free {
             continue;

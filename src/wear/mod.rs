@@ -42,12 +42,16 @@ pub struct ContactSeries {
 
 impl ContactSeries {
     /// The series of the piece that starts at `state` (in its contact state) for `integ`.
-    pub fn of_piece(integ: &ExactIntegrator, state: &State) -> ContactSeries {
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] if the contact state's eigendecomposition (built lazily on
+    /// first use) fails.
+    pub fn of_piece(integ: &ExactIntegrator, state: &State) -> Result<ContactSeries, IntegrateError> {
         let sys = integ.system();
         let n = sys.ndof();
         let c = sys.contact.dof;
         let omega = integ.omega();
-        let tab = integ.table(state.contact);
+        let tab = integ.try_table(state.contact)?;
         let e = C64::from_polar(1.0, omega * state.time.phase);
         let mut terms = Vec::with_capacity(tab.lambda.len());
         for k in 0..tab.lambda.len() {
@@ -58,13 +62,13 @@ impl ContactSeries {
             }
             terms.push((tab.vcols[(c, k)] * z * tab.weight[k], tab.lambda[k]));
         }
-        ContactSeries {
+        Ok(ContactSeries {
             omega,
             phase0: state.time.phase,
             c0: tab.y_const[c],
             h: tab.y_harm[c],
             terms,
-        }
+        })
     }
 
     /// The `m`-th derivative of `x_c` at local time `s` (m = 0: `x_c`, 1: `v_c`, 2: `a_c`).
@@ -203,7 +207,10 @@ pub fn work_until(
     let mut w = Work::default();
     loop {
         let st = state.contact;
-        let series = (st != ContactState::Free).then(|| ContactSeries::of_piece(integ, state));
+        let series = match st {
+            ContactState::Free => None,
+            _ => Some(ContactSeries::of_piece(integ, state)?),
+        };
         let start = state.time;
         let step = integ.step(state, until)?;
         if let Some(series) = series {
