@@ -336,6 +336,74 @@ fn finite(v: &DVector<f64>) -> bool {
     v.iter().all(|z| z.is_finite())
 }
 
+/// The intervals of one level to bisect (Parker-Chua's resolution rules, `Resolution`): too
+/// long a chord, too sharp a turn between neighbouring chords, or a boundary between a mapped
+/// and a failed point not yet narrowed to 1e-6 of the fundamental domain.
+fn refinement_marks(level: &[(f64, DVector<f64>)], res: &Resolution) -> Vec<bool> {
+    let m = level.len();
+    let n = level.first().map_or(0, |(_, q)| q.len());
+    let mut mark = vec![false; m.saturating_sub(1)];
+    for i in 0..m - 1 {
+        let (fa, a) = &level[i];
+        let (fb, b) = &level[i + 1];
+        if fb - fa < res.min_param {
+            continue;
+        }
+        if !(finite(a) && finite(b)) {
+            // Narrow down a failure boundary to 1e-6 of the domain, then leave it broken.
+            if finite(a) != finite(b) && fb - fa > 1e-6 {
+                mark[i] = true;
+            }
+            continue;
+        }
+        let d = res.dist(a, b);
+        if d > res.max_dist {
+            mark[i] = true;
+        }
+        if i + 2 < m && d > res.min_dist {
+            let c = &level[i + 2].1;
+            let d2 = res.dist(b, c);
+            if finite(c) && d2 > res.min_dist {
+                let u1: Vec<f64> = (0..n).map(|k| (b[k] - a[k]) / res.scale[k]).collect();
+                let u2: Vec<f64> = (0..n).map(|k| (c[k] - b[k]) / res.scale[k]).collect();
+                let dot: f64 = u1.iter().zip(&u2).map(|(x, y)| x * y).sum();
+                let ang = (dot / (d * d2)).clamp(-1.0, 1.0).acos();
+                if ang > res.max_angle || ang * d.max(d2) > res.max_dist_angle {
+                    if level[i + 1].0 - level[i].0 >= res.min_param {
+                        mark[i] = true;
+                    }
+                    if level[i + 2].0 - level[i + 1].0 >= res.min_param {
+                        mark[i + 1] = true;
+                    }
+                }
+            }
+        }
+    }
+    mark
+}
+
+/// The point `q(j, f)`: the fundamental-domain point `p + dir mu^f` mapped `j` times (NaN once
+/// the map fails), counting the map evaluations in `evals`.
+fn eval_at<M: LiftedMap>(
+    map: &mut M,
+    p: &DVector<f64>,
+    dir: &DVector<f64>,
+    mu: f64,
+    j: u32,
+    f: f64,
+    evals: &mut usize,
+) -> DVector<f64> {
+    let mut q = p + dir * mu.powf(f);
+    for _ in 0..j {
+        *evals += 1;
+        q = match map.apply(&q) {
+            Some(x) => x,
+            None => return nan_vec(q.len()),
+        };
+    }
+    q
+}
+
 /// Grow one half-manifold of the fixed point `p` of the lifted map `map` along the eigenvector
 /// `e` (any length) with multiplier `mu` (`|mu| > 1` for `map`).
 ///
@@ -355,26 +423,6 @@ pub fn grow<M: LiftedMap>(
     let en = res.dist(e, &zero);
     let dir = e * (f64::from(side) * res.delta / en);
     let mut evaluations = 0usize;
-    // q(j, f) from the fundamental domain.
-    fn eval_at<M: LiftedMap>(
-        map: &mut M,
-        p: &DVector<f64>,
-        dir: &DVector<f64>,
-        mu: f64,
-        j: u32,
-        f: f64,
-        evals: &mut usize,
-    ) -> DVector<f64> {
-        let mut q = p + dir * mu.powf(f);
-        for _ in 0..j {
-            *evals += 1;
-            q = match map.apply(&q) {
-                Some(x) => x,
-                None => return nan_vec(q.len()),
-            };
-        }
-        q
-    }
     const N0: usize = 16;
     let mut level: Vec<(f64, DVector<f64>)> = (0..=N0)
         .map(|i| i as f64 / N0 as f64)
@@ -392,43 +440,7 @@ pub fn grow<M: LiftedMap>(
         // Refine the current level.
         for _pass in 0..64 {
             let m = level.len();
-            let mut mark = vec![false; m.saturating_sub(1)];
-            for i in 0..m - 1 {
-                let (fa, a) = &level[i];
-                let (fb, b) = &level[i + 1];
-                if fb - fa < res.min_param {
-                    continue;
-                }
-                if !(finite(a) && finite(b)) {
-                    // Narrow down a failure boundary to 1e-6 of the domain, then leave it broken.
-                    if finite(a) != finite(b) && fb - fa > 1e-6 {
-                        mark[i] = true;
-                    }
-                    continue;
-                }
-                let d = res.dist(a, b);
-                if d > res.max_dist {
-                    mark[i] = true;
-                }
-                if i + 2 < m && d > res.min_dist {
-                    let c = &level[i + 2].1;
-                    let d2 = res.dist(b, c);
-                    if finite(c) && d2 > res.min_dist {
-                        let u1: Vec<f64> = (0..n).map(|k| (b[k] - a[k]) / res.scale[k]).collect();
-                        let u2: Vec<f64> = (0..n).map(|k| (c[k] - b[k]) / res.scale[k]).collect();
-                        let dot: f64 = u1.iter().zip(&u2).map(|(x, y)| x * y).sum();
-                        let ang = (dot / (d * d2)).clamp(-1.0, 1.0).acos();
-                        if ang > res.max_angle || ang * d.max(d2) > res.max_dist_angle {
-                            if level[i + 1].0 - level[i].0 >= res.min_param {
-                                mark[i] = true;
-                            }
-                            if level[i + 2].0 - level[i + 1].0 >= res.min_param {
-                                mark[i + 1] = true;
-                            }
-                        }
-                    }
-                }
-            }
+            let mark = refinement_marks(&level, res);
             if !mark.iter().any(|&x| x) {
                 break;
             }
