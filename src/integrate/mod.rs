@@ -20,6 +20,7 @@
 pub mod exact;
 pub mod newmark;
 pub mod root;
+mod tables;
 
 use crate::model::{ContactState, ModelError, System};
 use nalgebra::DVector;

@@ -1,0 +1,221 @@
+//! Per-contact-state tables of the exact integrator ([`super::exact`]): the first-order matrix
+//! `A_s`, its particular solution for the harmonic load (built at construction, where an
+//! undamped resonance is found), and the balanced eigendecomposition `A_s = V Lambda V^-1`
+//! (built lazily on first entry of the state). The equations are in `exact.rs`'s module docs.
+
+use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
+use nalgebra::{Complex, DMatrix, DVector};
+
+type C64 = Complex<f64>;
+
+/// Per contact state, built at construction: the first-order system and its particular
+/// solution. Cheap next to the eigendecomposition, and it is where an undamped resonance is
+/// found, so that [`ExactIntegrator::new`] still rejects one for every state.
+#[derive(Debug, Clone)]
+pub(crate) struct Forced {
+    pub(crate) a: DMatrix<f64>,
+    pub(crate) g: DVector<f64>,
+    pub(crate) b: DVector<f64>,
+    pub(crate) y_const: DVector<f64>,
+    pub(crate) y_harm: DVector<C64>,
+    pub(crate) hmag: f64,
+}
+
+/// Per contact state: the folded eigendecomposition and the particular solution.
+#[derive(Debug, Clone)]
+pub struct StateTable {
+    /// Representative eigenvalues (real ones and those with `Im > 0`).
+    pub lambda: Vec<C64>,
+    /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
+    pub weight: Vec<f64>,
+    /// Eigenvector columns of the representatives (2n x r).
+    pub vcols: DMatrix<C64>,
+    /// Rows of `V^-1` of the representatives (r x 2n).
+    pub vinv: DMatrix<C64>,
+    /// Constant part of the particular solution, `-A_s^-1 g_s` (2n).
+    pub y_const: DVector<f64>,
+    /// Harmonic amplitude `Y` of the particular solution (2n).
+    pub y_harm: DVector<C64>,
+    /// The first-order matrix `A_s` (2n x 2n).
+    pub a: DMatrix<f64>,
+    /// Constant load `g_s` of the first-order system (contact pre-load, 2n).
+    pub g: DVector<f64>,
+    /// Harmonic load amplitude `b` of the first-order system (`M^-1 f` in the velocity rows).
+    pub b: DVector<f64>,
+    /// `|lambda_j|^2`.
+    pub(crate) lambda_abs2: Vec<f64>,
+    /// `|Y_c|`, the amplitude of the contact-node harmonic response.
+    pub(crate) hmag: f64,
+    /// Contact-node row of the eigenvectors, `V[c, j]`.
+    pub(crate) xc_row: Vec<C64>,
+    /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
+    pub(crate) fast_first: Vec<usize>,
+}
+
+impl StateTable {
+    /// The eigendecomposition of state `s`, built on the state's first entry from its eager
+    /// part `f` (`O(n^3)`).
+    pub(crate) fn new(sys: &System, s: ContactState, f: &Forced) -> Result<StateTable, ModelError> {
+        let n = sys.ndof();
+        let a = &f.a;
+        // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
+        // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
+        // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
+        // and the eigenvector condition ~1e5, which cost 4-5 digits in the fundamental
+        // eigenvalue (a first-impact time off by 8e-12; measured with tests/beam_vs_rk.rs).
+        let kblock = a.view((n, 0), (n, n)).norm();
+        let sigma = if kblock > 0.0 { kblock.sqrt() } else { 1.0 };
+        let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
+            let d = |k: usize| if k < n { 1.0 } else { sigma };
+            a[(i, j)] * d(j) / d(i)
+        });
+        let eig = faer::linalg::solvers::Eigen::new_from_real(af.as_ref())
+            .map_err(|e| ModelError::Linalg(format!("eigendecomposition failed: {e:?}")))?;
+        let u = eig.U();
+        let sd = eig.S().column_vector();
+        // Back to y: V = D Vh.
+        let v = DMatrix::<C64>::from_fn(2 * n, 2 * n, |i, j| {
+            let z = u[(i, j)];
+            let d = if i < n { 1.0 } else { sigma };
+            C64::new(z.re * d, z.im * d)
+        });
+        let vinv_full = v.clone().try_inverse().ok_or_else(|| {
+            ModelError::Linalg(format!("eigenvectors of state {s:?} are singular"))
+        })?;
+        let mut reps = Vec::new();
+        let mut weight = Vec::new();
+        for j in 0..2 * n {
+            let l = sd[j];
+            if l.im == 0.0 {
+                reps.push(j);
+                weight.push(1.0);
+            } else if l.im > 0.0 {
+                reps.push(j);
+                weight.push(2.0);
+            }
+        }
+        let folded: f64 = weight.iter().sum();
+        if folded as usize != 2 * n {
+            return Err(ModelError::Linalg(format!(
+                "eigenvalues of state {s:?} do not come in exact conjugate pairs"
+            )));
+        }
+        let r = reps.len();
+        let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
+        let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
+        let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
+        let c = sys.contact.dof;
+        let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
+        let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
+        let mut fast_first: Vec<usize> = (0..r).collect();
+        fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
+
+        Ok(StateTable {
+            lambda,
+            weight,
+            vcols,
+            vinv,
+            y_const: f.y_const.clone(),
+            y_harm: f.y_harm.clone(),
+            a: f.a.clone(),
+            g: f.g.clone(),
+            b: f.b.clone(),
+            lambda_abs2,
+            hmag: f.hmag,
+            xc_row,
+            fast_first,
+        })
+    }
+
+}
+
+impl Forced {
+    /// The eager part of state `s`: first-order matrix, loads and particular solution
+    /// (`O(n^3)` LU solves; fails at an undamped resonance of `s`).
+    pub(crate) fn forced(sys: &System, s: ContactState, omega: f64) -> Result<Forced, ModelError> {
+        let n = sys.ndof();
+        let c = sys.contact.dof;
+        let a = sys.first_order_matrix(s)?;
+        // Particular solution. Constant: K_s x = g_s e_c, v = 0.
+        let ks = sys.stiffness_in(s);
+        let mut y_const = DVector::zeros(2 * n);
+        let g = sys.contact_load(s);
+        if g != 0.0 {
+            let mut rhs = DVector::zeros(n);
+            rhs[c] = g;
+            let x = ks
+                .clone()
+                .lu()
+                .solve(&rhs)
+                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            y_const.rows_mut(0, n).copy_from(&x);
+        }
+        // Harmonic: (K_s - omega^2 M + i omega C_s) X = f, Y = (X, i omega X).
+        let cs = sys.damping_in(s);
+        let dyn_m = DMatrix::<C64>::from_fn(n, n, |i, j| {
+            C64::new(
+                ks[(i, j)] - omega * omega * sys.mass[(i, j)],
+                omega * cs[(i, j)],
+            )
+        });
+        let f = DVector::<C64>::from_fn(n, |i, _| C64::new(sys.force[i], 0.0));
+        let resonance = |amplification: f64| ModelError::Resonance {
+            omega,
+            state: s,
+            amplification,
+        };
+        let x = dyn_m
+            .lu()
+            .solve(&f)
+            .ok_or_else(|| resonance(f64::INFINITY))?;
+        // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`).
+        let fmax = sys.force.amax();
+        if fmax > 0.0 {
+            let xs = ks
+                .clone()
+                .lu()
+                .solve(&sys.force)
+                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            let xmax = x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
+            let amplification = xmax / xs.amax();
+            if amplification.is_nan() || amplification > RESONANCE_LIMIT {
+                return Err(resonance(amplification));
+            }
+        }
+        let iw = C64::new(0.0, omega);
+        let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
+        let hmag = y_harm[c].norm();
+        let minv = sys.mass.clone().lu();
+        let mut g_vec = DVector::zeros(2 * n);
+        let mut b_vec = DVector::zeros(2 * n);
+        let mut unit = DVector::zeros(n);
+        unit[c] = g;
+        let mg = minv
+            .solve(&unit)
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let mf = minv
+            .solve(&sys.force)
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        g_vec.rows_mut(n, n).copy_from(&mg);
+        b_vec.rows_mut(n, n).copy_from(&mf);
+        Ok(Forced {
+            a,
+            g: g_vec,
+            b: b_vec,
+            y_const,
+            y_harm,
+            hmag,
+        })
+    }
+
+}
+
+impl StateTable {
+    /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
+    pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
+        let e = C64::from_polar(1.0, theta);
+        for i in 0..out.len() {
+            out[i] = self.y_const[i] + (self.y_harm[i] * e).re;
+        }
+    }
+}
