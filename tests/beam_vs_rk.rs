@@ -54,7 +54,7 @@
 //!
 //! Print the table with `cargo test --release --test beam_vs_rk -- --nocapture`.
 
-use vibroimpact::integrate::{exact::ExactIntegrator, run_until, EventKind, State, Time};
+use vibroimpact::integrate::EventKind;
 use vibroimpact::model::{ModelConfig, System};
 
 /// Forcing periods integrated (at least 20).
@@ -74,6 +74,9 @@ const TOL_Y: f64 = 1e-8;
 
 #[path = "support/dopri.rs"]
 mod dopri;
+#[path = "support/oracle.rs"]
+mod oracle;
+use oracle::{exact_run, match_events};
 use dopri::{Rhs, Rk};
 
 /// One exact-vs-RK comparison at one omega.
@@ -90,77 +93,32 @@ struct Comparison {
     rk_rejected: usize,
 }
 
-fn exact_events(
-    sys: &System,
-    omega: f64,
-    periods: u64,
-) -> (Vec<vibroimpact::integrate::Event>, State) {
-    let mut exact = ExactIntegrator::new(sys, omega).expect("exact integrator");
-    let mut state = State::at_rest(sys);
-    let mut ev = Vec::new();
-    run_until(
-        &mut exact,
-        &mut state,
-        Time::period_start(periods),
-        |e, _| ev.push(*e),
-    )
-    .expect("exact integration");
-    (ev, state)
-}
 
 /// Integrate both ways; assert the one-to-one (site, kind) match and the given tolerances.
 fn compare(sys: &System, omega: f64, tol_tau: f64, tol_v: f64, tol_y: f64) -> Comparison {
     let tau_end = PERIODS as f64 * std::f64::consts::TAU / omega;
-    let (ex_events, state) = exact_events(sys, omega, PERIODS);
+    let (ex_events, state) = exact_run(sys, omega, PERIODS);
     let mut rk = Rk::new(Rhs::new(sys, omega), RK_TOL);
     let (rk_events, y_rk) = rk.run(tau_end);
     let (rk_fine, _) = Rk::new(Rhs::new(sys, omega), RK_TOL_CHECK).run(tau_end);
 
-    let seq = |v: &mut dyn Iterator<Item = (u8, EventKind)>| v.collect::<Vec<_>>();
+    let label = format!("omega = {omega}");
+    let d = match_events(&label, &ex_events, &rk_events, &rk_fine);
+    let (e, r) = (&ex_events[d.dtau_at], &rk_events[d.dtau_at]);
     assert!(
-        !ex_events.is_empty(),
-        "omega = {omega}: no contact at all, the comparison is vacuous"
+        d.dtau <= tol_tau,
+        "{label}: event {} time differs by {:e} > {tol_tau:e}: exact {e:?}, RK {r:?}",
+        d.dtau_at,
+        d.dtau
     );
-    assert_eq!(
-        ex_events.len(),
-        rk_events.len(),
-        "omega = {omega}: event counts differ (exact {}, RK {});\nexact {:?}\nRK    {:?}",
-        ex_events.len(),
-        rk_events.len(),
-        seq(&mut ex_events.iter().map(|e| (e.site, e.kind))),
-        seq(&mut rk_events.iter().map(|e| (e.site, e.kind))),
+    let (e, r) = (&ex_events[d.dv_at], &rk_events[d.dv_at]);
+    assert!(
+        d.dv <= tol_v,
+        "{label}: event {} velocity differs by {:e} > {tol_v:e}: exact {e:?}, RK {r:?}",
+        d.dv_at,
+        d.dv
     );
-    assert_eq!(
-        rk_events.len(),
-        rk_fine.len(),
-        "omega = {omega}: RK event count depends on the RK tolerance"
-    );
-    let (mut max_dtau, mut max_dv, mut rk_self) = (0.0f64, 0.0f64, 0.0f64);
-    for (i, ((e, r), q)) in ex_events.iter().zip(&rk_events).zip(&rk_fine).enumerate() {
-        assert_eq!(
-            (e.site, e.kind),
-            (r.site, r.kind),
-            "omega = {omega}: event {i} differs: exact {e:?}, RK {r:?}"
-        );
-        assert_eq!(
-            (q.site, q.kind),
-            (r.site, r.kind),
-            "omega = {omega}: RK event {i} depends on the RK tolerance"
-        );
-        let dtau = (e.tau - r.tau).abs();
-        let dv = (e.v - r.v).abs();
-        assert!(
-            dtau <= tol_tau,
-            "omega = {omega}: event {i} time differs by {dtau:e} > {tol_tau:e}: exact {e:?}, RK {r:?}"
-        );
-        assert!(
-            dv <= tol_v,
-            "omega = {omega}: event {i} velocity differs by {dv:e} > {tol_v:e}: exact {e:?}, RK {r:?}"
-        );
-        max_dtau = max_dtau.max(dtau);
-        max_dv = max_dv.max(dv);
-        rk_self = rk_self.max((q.tau - r.tau).abs());
-    }
+    let (max_dtau, max_dv, rk_self) = (d.dtau, d.dv, d.rk_self);
     let ymax = state.y.iter().fold(0.0f64, |m, z| m.max(z.abs()));
     let dy = state
         .y
@@ -310,7 +268,7 @@ fn rk_oracle_first_impact_matches_high_precision_reference() {
         let periods = (tau1 * omega / std::f64::consts::TAU).ceil() as u64 + 1;
         let (rk_ev, _) = Rk::new(Rhs::new(&sys, omega), RK_TOL)
             .run(periods as f64 * std::f64::consts::TAU / omega);
-        let (ex_ev, _) = exact_events(&sys, omega, periods);
+        let (ex_ev, _) = exact_run(&sys, omega, periods);
         let (r, e) = (rk_ev[0], ex_ev[0]);
         assert_eq!((r.site, r.kind), (site, EventKind::Enter));
         assert_eq!((e.site, e.kind), (site, EventKind::Enter));

@@ -33,6 +33,9 @@ use vibroimpact::scene::{apply_set, Scene};
 
 #[path = "support/dopri.rs"]
 mod dopri;
+#[path = "support/oracle.rs"]
+mod oracle;
+use oracle::{exact_run, match_events};
 use dopri::{Rhs, Rk};
 
 fn damped() -> ModelConfig {
@@ -166,19 +169,6 @@ const RK_TOL_HALF: f64 = 0.5e-12;
 /// (~10), as in `tests/beam_vs_rk.rs`.
 const ORACLE_TOL_TAU: f64 = 1e-9;
 
-fn exact_run(sys: &System, omega: f64, periods: u64) -> (Vec<Event>, State) {
-    let mut exact = ExactIntegrator::new(sys, omega).expect("exact integrator");
-    let mut state = State::at_rest(sys);
-    let mut ev = Vec::new();
-    run_until(
-        &mut exact,
-        &mut state,
-        Time::period_start(periods),
-        |e, _| ev.push(*e),
-    )
-    .expect("exact integration");
-    (ev, state)
-}
 
 /// Exact vs oracle on one model: (events, impacts, max |dtau|, max |dv|, final |dy| / |y|,
 /// max |dtau| of RK(tol) vs RK(tol / 2), first release time exact and RK).
@@ -197,34 +187,8 @@ fn against_oracle(sys: &System, omega: f64) -> OracleRow {
     let (ex, state) = exact_run(sys, omega, ORACLE_PERIODS);
     let (rk, _) = Rk::new(Rhs::new(sys, omega), RK_TOL).run(tau_end);
     let (rk2, y_rk2) = Rk::new(Rhs::new(sys, omega), RK_TOL_HALF).run(tau_end);
-    assert_eq!(
-        ex.len(),
-        rk2.len(),
-        "event counts: exact {}, RK {}",
-        ex.len(),
-        rk2.len()
-    );
-    assert_eq!(
-        rk.len(),
-        rk2.len(),
-        "RK event count depends on its tolerance"
-    );
-    let (mut dtau, mut dv, mut rk_self) = (0.0f64, 0.0f64, 0.0f64);
-    for (i, ((e, r), q)) in ex.iter().zip(&rk).zip(&rk2).enumerate() {
-        assert_eq!(
-            (e.site, e.kind),
-            (q.site, q.kind),
-            "event {i}: exact {e:?}, RK {q:?}"
-        );
-        assert_eq!(
-            (r.site, r.kind),
-            (q.site, q.kind),
-            "RK event {i} depends on its tolerance"
-        );
-        dtau = dtau.max((e.tau - q.tau).abs());
-        dv = dv.max((e.v - q.v).abs());
-        rk_self = rk_self.max((r.tau - q.tau).abs());
-    }
+    let d = match_events(&format!("omega = {omega}"), &ex, &rk2, &rk);
+    let (dtau, dv, rk_self) = (d.dtau, d.dv, d.rk_self);
     let i = ex
         .iter()
         .position(|e| e.kind == EventKind::Leave)
