@@ -382,3 +382,126 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
     }
     Ok(buf)
 }
+
+/// A two-parameter map figure (the classic period map): one filled rectangle per cell, its
+/// colour picked by class, a legend of the classes, and optional curves drawn over the cells.
+#[derive(Debug, Clone)]
+pub struct MapFigure {
+    /// Title (one line).
+    pub title: String,
+    /// x-axis label (the first parameter).
+    pub xlabel: String,
+    /// y-axis label (the second parameter).
+    pub ylabel: String,
+    /// `(x, y)` cell centres with an index into `classes`.
+    pub cells: Vec<(f64, f64, usize)>,
+    /// Cell width and height (data units; the spacing of the grid).
+    pub cell_size: (f64, f64),
+    /// Legend entries `(label, (r, g, b))`, one per class, in legend order.
+    pub classes: Vec<(String, (u8, u8, u8))>,
+    /// Curves drawn over the cells (grazing, bifurcation curves), with their legend labels
+    /// (default none; a line is broken where a point is not finite).
+    pub curves: Vec<Series>,
+}
+
+/// Render a map figure to SVG text (900 x 620 px; the legend right of the plot area).
+///
+/// # Errors
+/// A message if plotters fails to draw.
+pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (900, 620)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (plot, side) = root.split_horizontally(720);
+        let (dx, dy) = (fig.cell_size.0.abs(), fig.cell_size.1.abs());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y, _) in &fig.cells {
+            x0 = x0.min(x - dx / 2.0);
+            x1 = x1.max(x + dx / 2.0);
+            y0 = y0.min(y - dy / 2.0);
+            y1 = y1.max(y + dy / 2.0);
+        }
+        if !(x0.is_finite() && x1 > x0) {
+            (x0, x1) = (x0.min(0.0), x0.max(0.0) + 1.0);
+        }
+        if !(y0.is_finite() && y1 > y0) {
+            (y0, y1) = (y0.min(0.0), y0.max(0.0) + 1.0);
+        }
+        let xlab = |v: &f64| tick(*v);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(&fig.title, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(&fig.xlabel)
+            .y_desc(&fig.ylabel)
+            .x_label_formatter(&xlab)
+            .y_label_formatter(&xlab)
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let rgb = |i: usize| {
+            let (r, g, b) = fig.classes.get(i).map(|c| c.1).unwrap_or((255, 255, 255));
+            RGBColor(r, g, b)
+        };
+        chart
+            .draw_series(fig.cells.iter().map(|&(x, y, c)| {
+                Rectangle::new(
+                    [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
+                    rgb(c).filled(),
+                )
+            }))
+            .map_err(|e| e.to_string())?;
+        for s in &fig.curves {
+            let c = color(s.color);
+            for r in runs(&clip(&s.points, (x0, x1), (y0, y1))) {
+                chart
+                    .draw_series(LineSeries::new(r, c.stroke_width(3)))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        // The legend: classes, then curves.
+        let mut row = 0i32;
+        let mut entry = |label: &str, fill: RGBColor, line: bool| -> Result<(), String> {
+            let y = 40 + 22 * row;
+            if line {
+                side.draw(&PathElement::new(
+                    vec![(8, y + 7), (30, y + 7)],
+                    fill.stroke_width(3),
+                ))
+                .map_err(|e| e.to_string())?;
+            } else {
+                side.draw(&Rectangle::new([(8, y), (30, y + 14)], fill.filled()))
+                    .map_err(|e| e.to_string())?;
+                side.draw(&Rectangle::new([(8, y), (30, y + 14)], BLACK.stroke_width(1)))
+                    .map_err(|e| e.to_string())?;
+            }
+            side.draw(&Text::new(
+                label.to_string(),
+                (36, y),
+                ("sans-serif", 13).into_font(),
+            ))
+            .map_err(|e| e.to_string())?;
+            row += 1;
+            Ok(())
+        };
+        for (i, (label, _)) in fig.classes.iter().enumerate() {
+            entry(label, rgb(i), false)?;
+        }
+        for s in fig.curves.iter().filter(|s| !s.label.is_empty()) {
+            entry(&s.label, color(s.color), true)?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(buf)
+}

@@ -384,12 +384,12 @@ fn bad_settings_and_parts_name_the_field() {
     study.settings.iterates = 3;
     let e = run_grid(&study, Part::WHOLE, ShardBy::Rows, None, &cell_sdof, &|| {}).unwrap_err();
     assert!(e.to_string().contains("`iterates`"), "{e}");
-    assert!(Part::parse("0/3")
+    assert!(parse_part("0/3")
         .unwrap_err()
         .to_string()
         .contains("`shard`"));
-    assert!(Part::parse("4/3").is_err());
-    assert_eq!(Part::parse("2/3").unwrap(), Part { k: 2, n: 3 });
+    assert!(parse_part("4/3").is_err());
+    assert_eq!(parse_part("2/3").unwrap(), Part { k: 2, n: 3 });
     // A cell whose model cannot be made is a failed cell, not an error of the grid.
     let mut s = small_study(false);
     s.p2.from = -1.0;

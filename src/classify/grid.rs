@@ -120,43 +120,20 @@ pub enum ShardBy {
     Cells,
 }
 
-/// Part `k` of `n` of a study (1-based).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Part {
-    /// Which part, `1..=n`.
-    pub k: usize,
-    /// Number of parts, `1..=10000`.
-    pub n: usize,
-}
+/// Part `k` of `n` of a study (1-based): the one shard type of the crate
+/// ([`crate::sweep::Shard`], `{"k": K, "n": N}` in every document).
+pub type Part = crate::sweep::Shard;
 
-impl Part {
-    /// The whole study.
-    pub const WHOLE: Part = Part { k: 1, n: 1 };
-
-    /// Parse `K/N` (`1 <= K <= N <= 10000`).
-    ///
-    /// # Errors
-    /// [`GridError::Invalid`] with field `shard`.
-    pub fn parse(s: &str) -> Result<Part, GridError> {
-        let err = || GridError::Invalid {
-            field: "shard".into(),
-            value: format!("`{s}`"),
-            allowed: "K/N with integers 1 <= K <= N <= 10000".into(),
-        };
-        let (k, n) = s.split_once('/').ok_or_else(err)?;
-        let k: usize = k.trim().parse().map_err(|_| err())?;
-        let n: usize = n.trim().parse().map_err(|_| err())?;
-        if k == 0 || n == 0 || k > n || n > 10_000 {
-            return Err(err());
-        }
-        Ok(Part { k, n })
-    }
-
-    /// True when index `i` (a row or a cell, by [`ShardBy`]) belongs to this part.
-    pub fn holds(&self, i: usize) -> bool {
-        i % self.n == self.k - 1
-    }
+/// Parse `K/N` (`1 <= K <= N <= 10000`) into a [`Part`].
+///
+/// # Errors
+/// [`GridError::Invalid`] with field `shard`.
+pub fn parse_part(s: &str) -> Result<Part, GridError> {
+    Part::parse(s).ok_or_else(|| GridError::Invalid {
+        field: "shard".into(),
+        value: format!("`{s}`"),
+        allowed: "K/N with integers 1 <= K <= N <= 10000".into(),
+    })
 }
 
 /// One cell of a map document.

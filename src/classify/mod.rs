@@ -50,7 +50,7 @@ use serde::{Deserialize, Serialize};
 
 mod grid;
 pub use grid::{
-    merge, part_cells, run_grid, Axis, Cell, GridError, MapDoc, Part, ShardBy, Study, MAP_FORMAT,
+    merge, parse_part, part_cells, run_grid, Axis, Cell, GridError, MapDoc, Part, ShardBy, Study, MAP_FORMAT,
     MAP_VERSION,
 };
 
@@ -80,6 +80,15 @@ pub struct ClassifySettings {
     pub lyapunov_zero: f64,
     /// A state with `|y|_inf` above this (gap units) is an escape (1e6).
     pub escape: f64,
+    /// Also compute the mean work-rates `(<w>_1, <w>_2)` (eq. 9, units `k_c X0^2` per tau) of
+    /// every periodic cell over one period of its orbit ([`crate::wear::orbit_work`]) (false;
+    /// absent from documents when false).
+    #[serde(skip_serializing_if = "is_false")]
+    pub work_rate: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl Default for ClassifySettings {
@@ -93,6 +102,7 @@ impl Default for ClassifySettings {
             lyapunov_iterates: 400,
             lyapunov_zero: 0.01,
             escape: 1e6,
+            work_rate: false,
         }
     }
 }
@@ -233,6 +243,10 @@ pub struct CellResult {
     pub max_impact_velocity: f64,
     /// Map iterates done in all (transient, recorded, extensions; not the Lyapunov run).
     pub map_iterates: usize,
+    /// Mean work-rates `[<w>_1, <w>_2]` (eq. 9, `k_c X0^2` per tau) over one period of the
+    /// orbit, for a periodic cell when [`ClassifySettings::work_rate`] is set (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub work_rate: Option<[f64; 2]>,
 }
 
 /// Move a state of a neighbouring cell onto the stroboscopic section of `sys` at period 0: on
@@ -252,6 +266,7 @@ fn failed(reason: impl ToString) -> CellResult {
         impacts_per_period: 0.0,
         max_impact_velocity: 0.0,
         map_iterates: 0,
+        work_rate: None,
     }
 }
 
@@ -292,6 +307,7 @@ pub fn classify_cell(
                     impacts_per_period: 0.0,
                     max_impact_velocity: 0.0,
                     map_iterates: done,
+                    work_rate: None,
                 },
                 None,
             );
@@ -326,6 +342,7 @@ pub fn classify_cell(
                         impacts_per_period: 0.0,
                         max_impact_velocity: vmax,
                         map_iterates: done,
+                        work_rate: None,
                     },
                     None,
                 );
@@ -337,6 +354,7 @@ pub fn classify_cell(
             impacts_per_period: impacts as f64 / s.iterates as f64,
             max_impact_velocity: vmax,
             map_iterates: done,
+            work_rate: None,
         };
         if switches == 0 {
             return (result(Attractor::NonImpacting), Some(st));
@@ -387,15 +405,23 @@ pub fn classify_cell(
                             break;
                         }
                     }
-                    return (
-                        result(Attractor::Periodic {
-                            k,
-                            rho,
-                            symmetric: orbit.symmetric,
-                            distance,
-                        }),
-                        Some(st),
-                    );
+                    let mut r = result(Attractor::Periodic {
+                        k,
+                        rho,
+                        symmetric: orbit.symmetric,
+                        distance,
+                    });
+                    if s.work_rate {
+                        // Over the whole P^k orbit (k/d repeats of the minimal one): the same mean.
+                        match crate::wear::orbit_work(&mut map, &orbit) {
+                            Ok(w) => {
+                                let (w1, w2) = w.rates();
+                                r.work_rate = Some([w1, w2]);
+                            }
+                            Err(e) => return (failed(e), None),
+                        }
+                    }
+                    return (r, Some(st));
                 }
                 // Converging to the stable orbit (within 10 % of the scale: inside the linear
                 // neighbourhood where |u - u*| shrinks like rho^n): iterate the periods the

@@ -79,6 +79,9 @@ pub(crate) enum Command {
     Manifold(ManifoldArgs),
     /// Basins of attraction of the foci next to a saddle by brute force (s.d.o.f.).
     Basin(BasinArgs),
+    /// Two-parameter map of the attractors (period map): each cell's attractor classified as
+    /// period k, quasi-periodic, chaotic, non-impacting, escape or undecided (docs/scenes.md).
+    Map(MapArgs),
     /// Print the model's dimensionless matrices M, C, K, f, the contact (dof, stiffness, gaps),
     /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
     Export(ExportArgs),
@@ -516,6 +519,73 @@ pub(crate) struct BasinArgs {
     pub(crate) common: Common,
 }
 
+// `map`
+#[derive(Args)]
+pub(crate) struct MapArgs {
+    /// First parameter, along the rows (followed with --follow): omega or a numeric model key.
+    #[arg(long, default_value = "omega")]
+    pub(crate) param: String,
+    /// First value of --param.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) from: f64,
+    /// Last value of --param.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) to: f64,
+    /// Values of --param (1..=10000).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) steps: usize,
+    /// Second parameter, one row per value: omega or a numeric model key (sdof.beta, contact.gap1, ...).
+    #[arg(long)]
+    pub(crate) param2: String,
+    /// First value of --param2.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) from2: f64,
+    /// Last value of --param2.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) to2: f64,
+    /// Values of --param2 (1..=10000; steps * steps2 <= 1000000).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) steps2: usize,
+    /// Forcing frequency when neither parameter is omega.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) omega: Option<f64>,
+    /// What the figure colours: period (class), lyapunov, impacts, work_rate.
+    #[arg(long, value_enum, default_value_t = crate::scene::map::Measure::Period)]
+    pub(crate) measure: crate::scene::map::Measure,
+    /// Map iterates discarded per cell.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true)]
+    pub(crate) transient: usize,
+    /// Map iterates recorded per cell.
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
+    pub(crate) iterates: usize,
+    /// Start each cell of a row from the previous cell's final state (the first from rest).
+    #[arg(long)]
+    pub(crate) follow: bool,
+    /// Worker threads (default: one per core); the output does not depend on it.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) threads: Option<usize>,
+    /// Compute only the K-th of N parts (rows j with j mod N = K - 1).
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
+    /// Write the data document (JSON; the input of `merge`).
+    #[arg(long)]
+    pub(crate) out: Option<String>,
+    /// Write one line per cell (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Write the figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
+    /// Print a JSON summary (cells, class counts, study hash).
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
 // `export`
 #[derive(Args)]
 pub(crate) struct ExportArgs {
@@ -540,6 +610,9 @@ pub(crate) struct RunArgs {
     /// Write a diagram's data document here (overrides the scene's `out`).
     #[arg(long)]
     pub(crate) out: Option<String>,
+    /// Compute only part K of N of a scene whose task shards (diagram, map).
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,

@@ -100,6 +100,7 @@ impl Command {
             Command::Calibrate(a) => a.json,
             Command::Manifold(a) => a.common.json,
             Command::Basin(a) => a.common.json,
+            Command::Map(a) => a.json,
             Command::Export(_) => false,
             Command::Run(a) => a.json,
         }
@@ -167,6 +168,14 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             }
             Ok(job)
         }
+        Command::Map(a) => {
+            let quiet = a.quiet;
+            let mut job = on_model(&a.model, || a.task())?;
+            if let Job::Task { opts, .. } = &mut job {
+                opts.quiet = quiet;
+            }
+            Ok(job)
+        }
         Command::Merge(a) => Ok(Job::Merge(a)),
         Command::Trajectory(a) => on_model(&a.common.model, || a.task()),
         Command::Psd(a) => on_model(&a.common.model, || a.task()),
@@ -179,6 +188,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             let mut sc = Scene::from_file(&a.scene)?;
             apply_sets(&mut sc.model, &a.set)?;
             sc.task.override_outputs(a.svg, a.csv, a.out)?;
+            sc.task.override_shard(a.shard)?;
             Ok(Job::Task {
                 model: sc.model,
                 task: sc.task,

@@ -194,6 +194,34 @@ impl args::DiagramArgs {
     }
 }
 
+impl args::MapArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Map(crate::scene::map::MapTask {
+            param: self.param.clone(),
+            from: self.from,
+            to: self.to,
+            steps: self.steps,
+            param2: self.param2.clone(),
+            from2: self.from2,
+            to2: self.to2,
+            steps2: self.steps2,
+            omega: self.omega,
+            measure: self.measure,
+            transient: self.transient,
+            iterates: self.iterates,
+            settings: Default::default(),
+            follow: self.follow,
+            shard: self.shard.clone(),
+            by: Default::default(),
+            threads: self.threads,
+            curves: Vec::new(),
+            out: self.out.clone(),
+            csv: self.csv.clone(),
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
 pub(super) fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
     let err = || {
         SceneError::invalid(

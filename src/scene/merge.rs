@@ -1,5 +1,6 @@
-//! `merge`: join the shard documents of one sweep (`diagram --shard K/N --out FILE`) into the
-//! document of the whole sweep.
+//! `merge`: join the shard documents of one sweep (`diagram --shard K/N --out FILE`) or of one
+//! map (`map --shard K/N --out FILE`) into the document of the whole study, dispatching on the
+//! documents' `format`.
 
 use super::diagram::{
     diagram_csv, diagram_svg, windows_text, DiagramDoc, DIAGRAM_FORMAT, DIAGRAM_VERSION,
@@ -128,6 +129,82 @@ impl Report for MergeRun {
     }
 }
 
+/// A finished merge of map parts.
+struct MapMergeRun {
+    doc: crate::classify::MapDoc,
+    shards: usize,
+}
+
+impl Report for MapMergeRun {
+    fn text(&self) -> String {
+        let d = &self.doc;
+        let mut out = String::new();
+        line!(
+            out,
+            "merged {} part(s): {} cells of ({}, {}), study hash {}",
+            self.shards,
+            d.cells.len(),
+            d.study.p1.name,
+            d.study.p2.name,
+            d.study_hash
+        );
+        out.push_str(&super::map::counts_text(d));
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        let counts: serde_json::Map<String, serde_json::Value> = super::map::class_counts(&self.doc)
+            .into_iter()
+            .map(|(l, n)| (l, n.into()))
+            .collect();
+        Ok(serde_json::json!({"shards": self.shards, "cells": self.doc.cells.len(), "study_hash": self.doc.study_hash, "classes": counts}).to_string())
+    }
+}
+
+/// Merge map part documents (`texts` pairs each file name with its text).
+fn prepare_maps(
+    texts: &[(String, String)],
+    out: &str,
+    csv: Option<&str>,
+    svg: Option<&str>,
+) -> Result<Run, crate::Error> {
+    let mut docs = Vec::new();
+    for (f, text) in texts {
+        let d: crate::classify::MapDoc = parse_json(text, &format!("map document {f}"))?;
+        docs.push((f.clone(), d));
+    }
+    let doc = crate::classify::merge(&docs).map_err(|e| match e {
+        crate::classify::GridError::Merge { file, expected } => bad("merge", file, expected),
+        other => bad("merge", "files", other.to_string()),
+    })?;
+    let text = super::map::map_json(&doc)?;
+    let measure = if doc.study.settings.work_rate {
+        super::map::Measure::WorkRate
+    } else {
+        super::map::Measure::Period
+    };
+    let svg_text = match svg {
+        Some(_) => Some(super::map::map_svg(&doc, measure, &[])?),
+        None => None,
+    };
+    let mut outputs = Outputs::default();
+    outputs.add(Some(&out.to_string()), Some(&text));
+    if let Some(p) = csv {
+        outputs.add(Some(&p.to_string()), Some(&super::map::map_csv(&doc)));
+    }
+    outputs.add(svg.map(String::from).as_ref(), svg_text.as_ref());
+    let shards = docs.len();
+    Ok(Run::new(MapMergeRun { doc, shards }, outputs))
+}
+
+/// The `format` field of a document's text (`None` if it is not a JSON object with one).
+fn format_of(text: &str) -> Option<String> {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        format: Option<String>,
+    }
+    serde_json::from_str::<Head>(text).ok()?.format
+}
+
 /// Read the shard documents `files`, merge them and prepare the merged document (`out`), its
 /// CSV and its figure.
 ///
@@ -141,13 +218,37 @@ pub fn prepare(
     svg: Option<&str>,
 ) -> Result<Run, crate::Error> {
     check_outputs(&[Some(out), csv, svg])?;
-    let mut docs = Vec::new();
+    let mut texts = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(f).map_err(|e| SceneError::Io {
             path: f.clone(),
             message: format!("cannot read diagram document: {e}"),
         })?;
-        let d: DiagramDoc = parse_json(&text, &format!("diagram document {f}"))?;
+        texts.push((f.clone(), text));
+    }
+    // Dispatch on the first document's format; every other must have the same.
+    let first = texts.first().and_then(|(_, t)| format_of(t));
+    for (f, t) in &texts {
+        let this = format_of(t);
+        if first.is_some() && this != first && (this.is_some() || first.as_deref() == Some(crate::classify::MAP_FORMAT)) {
+            return Err(bad(
+                "merge",
+                f,
+                format!(
+                    "a document of the same format as {} ({})",
+                    texts[0].0,
+                    first.as_deref().unwrap_or("unknown")
+                ),
+            )
+            .into());
+        }
+    }
+    if first.as_deref() == Some(crate::classify::MAP_FORMAT) {
+        return prepare_maps(&texts, out, csv, svg);
+    }
+    let mut docs = Vec::new();
+    for (f, text) in &texts {
+        let d: DiagramDoc = parse_json(text, &format!("diagram document {f}"))?;
         docs.push((f.clone(), d));
     }
     let doc = merge_diagrams(&docs)?;

@@ -14,6 +14,7 @@ pub mod export;
 pub mod initial;
 pub mod lyapunov;
 pub mod manifold;
+pub mod map;
 pub mod merge;
 pub mod modes;
 pub mod orbit;

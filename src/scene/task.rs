@@ -4,7 +4,7 @@
 //! struct in `cli/`.
 
 use super::report::Run;
-use super::{basin, calibrate, continuation, diagram, lyapunov, manifold, modes, orbit};
+use super::{basin, calibrate, continuation, diagram, lyapunov, manifold, map, modes, orbit};
 use super::{psd, simulate, trajectory, wear, SceneError};
 use crate::model::ModelConfig;
 use serde::{Deserialize, Serialize};
@@ -37,6 +37,8 @@ pub enum Task {
     Manifold(super::manifold::ManifoldTask),
     /// Basins of attraction by brute force, with the stable manifold overlaid.
     Basin(super::basin::BasinTask),
+    /// A two-parameter map of the attractors (period map), sharded like a diagram.
+    Map(super::map::MapTask),
 }
 
 impl Task {
@@ -58,6 +60,7 @@ impl Task {
             Task::Psd(p) => p.validate(),
             Task::Manifold(m) => m.validate(),
             Task::Basin(b) => b.validate(),
+            Task::Map(m) => m.validate(),
         }
     }
 }
@@ -88,6 +91,7 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
         Task::Psd(t) => psd::prepare(cfg, t),
         Task::Manifold(t) => manifold::prepare(cfg, t),
         Task::Basin(t) => basin::prepare(cfg, t),
+        Task::Map(t) => map::prepare(cfg, t, opts.quiet),
     }
 }
 
@@ -121,6 +125,7 @@ impl Task {
             Task::Calibrate(t) => (Some(&mut t.svg), None, None),
             Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Basin(t) => (Some(&mut t.svg), None, None),
+            Task::Map(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
         };
         for (opt, given, slot) in [
             ("--svg", svg, t_svg),
@@ -131,6 +136,28 @@ impl Task {
                 (None, _) => {}
                 (Some(p), Some(slot)) => *slot = Some(p),
                 (Some(_), None) => return Err(refuse(opt)),
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Task {
+    /// Put the `run --shard K/N` part into a task that shards (`diagram`, `map`).
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming `--shard` when the task does not shard.
+    pub fn override_shard(&mut self, shard: Option<String>) -> Result<(), SceneError> {
+        let Some(s) = shard else { return Ok(()) };
+        match self {
+            Task::Diagram(t) => t.shard = Some(s),
+            Task::Map(t) => t.shard = Some(s),
+            _ => {
+                return Err(SceneError::invalid(
+                    "--shard",
+                    s,
+                    "a scene whose task shards (kind `diagram` or `map`)",
+                ))
             }
         }
         Ok(())
