@@ -10,12 +10,10 @@
 #
 # Array task K writes DIR/shard-K.json (atomically: the program writes a temporary file and
 # renames it), and its log goes where sbatch's -o says (submit.sh: DIR/logs/).
-#  - SCENE.json: `vibroimpact run SCENE --shard K/N --out DIR/shard-K.json` when `run` takes
-#    --shard; otherwise (today) a copy of the scene with task.shard = "K/N" and task.out set is
-#    written to DIR/scenes/ and run (works for every task kind whose scene has a `shard` field:
-#    `diagram` today).
+#  - SCENE.json: `vibroimpact run SCENE --shard K/N --out DIR/shard-K.json` (a scene whose task
+#    shards: `diagram`, `map`).
 #  - -- SUBCOMMAND ARGS...: `vibroimpact SUBCOMMAND ARGS... --shard K/N --out DIR/shard-K.json`
-#    (`diagram ...`, and `map`, `calibrate`, `montecarlo` once they shard).
+#    (`diagram ...`, `map ...`).
 # N is VI_SHARDS, not SLURM_ARRAY_TASK_COUNT: a resubmission of one index (`--array=2`) has a
 # task count of 1 but is still shard 2 of N. VI_BIN is the program (default: target/release/
 # vibroimpact under the submission directory, else `vibroimpact` on PATH). VI_THREADS sets
@@ -37,22 +35,6 @@ if [ "${1:-}" = "--" ]; then
   "$VI_BIN" "$@" --shard "$K/$N" --out "$dest" --quiet
 else
   scene=${1:?"usage: sweep.sbatch SCENE.json | -- SUBCOMMAND ARGS..."}
-  if "$VI_BIN" run --help 2>/dev/null | grep -q -- '--shard'; then
-    "$VI_BIN" run "$scene" --shard "$K/$N" --out "$dest" --quiet
-  else
-    mkdir -p "$OUT/scenes"
-    sharded="$OUT/scenes/shard-$K.json"
-    python3 - "$scene" "$sharded" "$K/$N" <<'PY'
-import json, os, sys
-src, dst, part = sys.argv[1:4]
-with open(src) as f:
-    s = json.load(f)
-s["task"]["shard"] = part
-s["task"].pop("out", None); s["task"].pop("svg", None); s["task"].pop("csv", None)
-with open(dst, "w") as f:
-    json.dump(s, f)
-PY
-    "$VI_BIN" run "$sharded" --out "$dest" --quiet
-  fi
+  "$VI_BIN" run "$scene" --shard "$K/$N" --out "$dest" --quiet
 fi
 echo "vi-sweep: shard $K/$N done in $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.2f", b - a}') s -> $dest"
