@@ -26,6 +26,7 @@
 //! position (a continuous unknown of the experiment) fits one item (`omega_12`) and leaves the
 //! others as predictions.
 
+pub mod shard;
 pub mod windows;
 
 use crate::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};

@@ -442,6 +442,12 @@ pub(crate) struct CalibrateArgs {
     /// The study's scene (task kind `calibrate`), e.g. validation/calibrate.json.
     #[arg(long)]
     pub(crate) scene: String,
+    /// Evaluate only the K-th of N parts of the candidates (i mod N = K - 1); no second stage.
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
+    /// Write the calibration document (JSON; the input of `merge`).
+    #[arg(long)]
+    pub(crate) out: Option<String>,
     /// Write the figure (SVG).
     #[arg(long)]
     pub(crate) svg: Option<String>,

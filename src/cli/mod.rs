@@ -151,6 +151,12 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             if a.svg.is_some() {
                 t.svg = a.svg;
             }
+            if a.shard.is_some() {
+                t.shard = a.shard;
+            }
+            if a.out.is_some() {
+                t.out = a.out;
+            }
             Ok(Job::Task {
                 model: sc.model,
                 task: Task::Calibrate(t),

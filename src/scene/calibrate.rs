@@ -5,7 +5,7 @@ use super::diagram::{run_diagram, DiagramTask};
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
 use crate::calibrate::windows::{second_stage, SecondStage, SweepValue};
-use crate::calibrate::{candidates, study, Candidate, Fingerprint, Omega0};
+use crate::calibrate::{Candidate, Fingerprint, Omega0};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
 use rayon::prelude::*;
@@ -56,6 +56,39 @@ pub struct CalibrateTask {
     /// Write the figure (omega of the 1 -> 2 change and of the loss against force position).
     #[serde(default)]
     pub svg: Option<String>,
+    /// Evaluate only part `"K/N"` of the candidates (those `i` with `i mod N = K - 1`; default:
+    /// all). A part skips the second stage (it needs the whole ranking).
+    #[serde(default)]
+    pub shard: Option<String>,
+    /// Write the calibration document (JSON, [`crate::calibrate::shard::CalibrateDoc`]; the
+    /// input of `merge`).
+    #[serde(default)]
+    pub out: Option<String>,
+}
+
+impl CalibrateTask {
+    /// The study this task runs on `cfg`.
+    pub fn study(&self, cfg: &ModelConfig) -> crate::calibrate::shard::CalibrateStudy {
+        crate::calibrate::shard::CalibrateStudy {
+            contact_nodes: self.contact_nodes.clone(),
+            positions_m: self.positions_m.clone(),
+            omega0: self.omega0.clone(),
+            contact_damping: self.contact_damping.clone(),
+            scan: self.scan,
+            model: *cfg,
+        }
+    }
+
+    /// The part to evaluate.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] for `shard`.
+    pub fn part(&self) -> Result<crate::sweep::Shard, SceneError> {
+        match &self.shard {
+            None => Ok(crate::sweep::Shard::WHOLE),
+            Some(s) => super::diagram::parse_shard(s),
+        }
+    }
 }
 
 impl CalibrateTask {
@@ -116,6 +149,9 @@ pub struct CalibrateReport {
     /// SVG text (not serialized).
     #[serde(skip)]
     pub svg: Option<String>,
+    /// The calibration document (not serialized; written to `out`).
+    #[serde(skip)]
+    pub doc: Option<String>,
 }
 
 /// Run the study.
@@ -129,19 +165,28 @@ pub fn run_calibrate(
 ) -> Result<CalibrateReport, crate::Error> {
     t.validate(cfg)?;
     let t0 = std::time::Instant::now();
-    let cands: Vec<Candidate> = candidates(
-        cfg,
-        &t.contact_nodes,
-        t.positions_m.as_deref(),
-        &t.contact_damping,
-    )
-    .into_iter()
-    .filter(|c| t.omega0.contains(&c.omega0))
-    .collect();
-    let ranking = study(cfg, &cands, t.scan, progress);
+    let part = t.part()?;
+    let st = t.study(cfg);
+    let fps = crate::calibrate::shard::evaluate_part(&st, part, progress);
+    let doc = match &t.out {
+        Some(_) => Some(
+            serde_json::to_string(&crate::calibrate::shard::document(&st, part, &fps)).map_err(
+                |e| SceneError::Io {
+                    path: "json".into(),
+                    message: e.to_string(),
+                },
+            )?,
+        ),
+        None => None,
+    };
+    // The stable sort of the candidate-ordered fingerprints: `study`'s ranking.
+    let mut ranking: Vec<Fingerprint> = fps.into_iter().map(|(_, f)| f).collect();
+    ranking.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+    let n_cands = ranking.len();
+    let second_n = if part == crate::sweep::Shard::WHOLE { t.second_stage } else { 0 };
     let second = ranking
         .iter()
-        .take(t.second_stage)
+        .take(second_n)
         .map(|f| f.candidate)
         .collect::<Vec<_>>()
         .into_par_iter()
@@ -159,11 +204,12 @@ pub fn run_calibrate(
         None => None,
     };
     Ok(CalibrateReport {
-        candidates: cands.len(),
+        candidates: n_cands,
         ranking,
         second,
         seconds: t0.elapsed().as_secs_f64(),
         svg,
+        doc,
     })
 }
 
@@ -383,6 +429,7 @@ pub fn prepare(cfg: &ModelConfig, task: &CalibrateTask, quiet: bool) -> Result<R
         let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("\n"));
     }
     let mut out = Outputs::default();
+    out.add(task.out.as_ref(), r.doc.as_ref());
     out.add(task.svg.as_ref(), r.svg.as_ref());
     Ok(Run::new(r, out))
 }

@@ -196,6 +196,71 @@ fn prepare_maps(
     Ok(Run::new(MapMergeRun { doc, shards }, outputs))
 }
 
+/// A finished merge of calibration parts: the ranking of the whole study.
+struct CalibrateMergeRun {
+    doc: crate::calibrate::shard::CalibrateDoc,
+    shards: usize,
+}
+
+impl Report for CalibrateMergeRun {
+    fn text(&self) -> String {
+        let mut out = String::new();
+        line!(
+            out,
+            "merged {} part(s): {} candidates, study hash {}; nearest to the paper first:",
+            self.shards,
+            self.doc.entries.len(),
+            self.doc.study_hash
+        );
+        for (r, e) in self.doc.ranking().iter().enumerate().take(10) {
+            let c = &e.candidate;
+            line!(
+                out,
+                "  {:2}. distance {:.3}: node {}, x_F {:.4} m, omega0 {:?}, damping {}, v(6.505) {:?}, 1->2 at {:?}, loss at {:?} ({})",
+                r + 1,
+                e.distance,
+                c.contact_node,
+                c.force_position_m,
+                c.omega0,
+                c.contact_damping,
+                e.v_6505,
+                e.omega_12,
+                e.omega_loss,
+                e.loss_kind.as_deref().unwrap_or("none")
+            );
+        }
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        let ranking: Vec<serde_json::Value> = self
+            .doc
+            .ranking()
+            .iter()
+            .map(|e| serde_json::json!({"index": e.index, "candidate": e.candidate, "distance": e.distance}))
+            .collect();
+        Ok(serde_json::json!({"shards": self.shards, "candidates": self.doc.entries.len(), "study_hash": self.doc.study_hash, "ranking": ranking}).to_string())
+    }
+}
+
+/// Merge calibration part documents.
+fn prepare_calibrations(texts: &[(String, String)], out: &str) -> Result<Run, crate::Error> {
+    let mut docs = Vec::new();
+    for (f, text) in texts {
+        let d: crate::calibrate::shard::CalibrateDoc =
+            parse_json(text, &format!("calibration document {f}"))?;
+        docs.push((f.clone(), d));
+    }
+    let doc = crate::calibrate::shard::merge(&docs).map_err(|(file, expected)| bad("merge", file, expected))?;
+    let text = serde_json::to_string(&doc).map_err(|e| SceneError::Io {
+        path: "json".into(),
+        message: e.to_string(),
+    })?;
+    let mut outputs = Outputs::default();
+    outputs.add(Some(&out.to_string()), Some(&text));
+    let shards = docs.len();
+    Ok(Run::new(CalibrateMergeRun { doc, shards }, outputs))
+}
+
 /// The `format` field of a document's text (`None` if it is not a JSON object with one).
 fn format_of(text: &str) -> Option<String> {
     #[derive(serde::Deserialize)]
@@ -245,6 +310,12 @@ pub fn prepare(
     }
     if first.as_deref() == Some(crate::classify::MAP_FORMAT) {
         return prepare_maps(&texts, out, csv, svg);
+    }
+    if first.as_deref() == Some(crate::calibrate::shard::CALIBRATE_FORMAT) {
+        if let Some(opt) = csv.map(|_| "--csv").or(svg.map(|_| "--svg")) {
+            return Err(bad(opt, "given", "not for calibration documents (only --out)").into());
+        }
+        return prepare_calibrations(&texts, out);
     }
     let mut docs = Vec::new();
     for (f, text) in &texts {

@@ -122,7 +122,7 @@ impl Task {
             Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Wear(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Calibrate(t) => (Some(&mut t.svg), None, None),
+            Task::Calibrate(t) => (Some(&mut t.svg), None, Some(&mut t.out)),
             Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Basin(t) => (Some(&mut t.svg), None, None),
             Task::Map(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
@@ -152,11 +152,12 @@ impl Task {
         match self {
             Task::Diagram(t) => t.shard = Some(s),
             Task::Map(t) => t.shard = Some(s),
+            Task::Calibrate(t) => t.shard = Some(s),
             _ => {
                 return Err(SceneError::invalid(
                     "--shard",
                     s,
-                    "a scene whose task shards (kind `diagram` or `map`)",
+                    "a scene whose task shards (kind `diagram`, `map` or `calibrate`)",
                 ))
             }
         }
