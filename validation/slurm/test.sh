@@ -19,8 +19,9 @@ work=${VI_SLURM_WORK:-$root/target/slurm-test}
 # The cases: name | how to run the whole task unsharded | what to shard | N | a command
 # writing shard 1/N of a different study (to FILE, appended as --out FILE).
 # "what to shard" is a scene file, or "-- SUBCOMMAND ARGS..." (see sweep.sbatch).
-# calibrate and montecarlo: a line each once they take --shard K/N --out FILE.
+# montecarlo: a line once it takes --shard K/N --out FILE.
 CASES=(
+  "calibrate|run validation/slurm/cases/calibrate.json|validation/slurm/cases/calibrate.json|4|run validation/slurm/cases/calibrate-other.json --quiet --shard 1/4"
   "map|run validation/slurm/cases/map.json|validation/slurm/cases/map.json|4|map --model sdof --set sdof.zeta=0.01 --param omega --from 4 --to 5 --steps 12 --param2 sdof.beta --from2 40 --to2 55 --steps2 8 --transient 300 --iterates 100 --follow --quiet --shard 1/4"
   "diagram|run validation/slurm/cases/diagram.json|validation/slurm/cases/diagram.json|4|diagram --model sdof --set sdof.beta=50 --param omega --from 3.5 --to 5 --steps 48 --transient 300 --keep 100 --quiet --shard 1/4"
 )
