@@ -31,17 +31,32 @@ fn calibrate_parts_merge_to_the_unsharded_run_and_ranking() {
     std::fs::write(p("small.json"), task("")).unwrap();
     std::fs::write(p("other.json"), task(r#", "scan": [6.0, 7.0]"#)).unwrap();
     let (rc, whole_report, err) = run(&[
-        "calibrate", "--scene", &p("small.json"), "--out", &p("whole.json"), "--quiet", "--json",
+        "calibrate",
+        "--scene",
+        &p("small.json"),
+        "--out",
+        &p("whole.json"),
+        "--quiet",
+        "--json",
     ]);
     assert_eq!(rc, 0, "{err}");
     for k in 1..=4 {
         let (rc, _, err) = run(&[
-            "calibrate", "--scene", &p("small.json"), "--shard", &format!("{k}/4"), "--out",
-            &p(&format!("part-{k}.json")), "--quiet",
+            "calibrate",
+            "--scene",
+            &p("small.json"),
+            "--shard",
+            &format!("{k}/4"),
+            "--out",
+            &p(&format!("part-{k}.json")),
+            "--quiet",
         ]);
         assert_eq!(rc, 0, "{err}");
     }
-    let parts: Vec<String> = (1..=4).rev().map(|k| p(&format!("part-{k}.json"))).collect();
+    let parts: Vec<String> = (1..=4)
+        .rev()
+        .map(|k| p(&format!("part-{k}.json")))
+        .collect();
     let mut args = vec!["merge".to_string()];
     args.extend(parts.iter().cloned());
     args.extend(["--out".into(), p("merged.json"), "--json".into()]);
@@ -65,15 +80,31 @@ fn calibrate_parts_merge_to_the_unsharded_run_and_ranking() {
     let (rc, _, err) = run(&["merge", &parts[0], &parts[1], &parts[2], "--out", &x]);
     assert_eq!(rc, 2);
     assert!(err.contains("missing 1/4"), "{err}");
-    let (rc, _, err) = run(&["merge", &parts[0], &parts[1], &parts[2], &parts[3], &parts[3], "--out", &x]);
+    let (rc, _, err) = run(&[
+        "merge", &parts[0], &parts[1], &parts[2], &parts[3], &parts[3], "--out", &x,
+    ]);
     assert_eq!(rc, 2);
     assert!(err.contains("only once"), "{err}");
     let (rc, _, err) = run(&[
-        "calibrate", "--scene", &p("other.json"), "--shard", "4/4", "--out", &p("foreign-4.json"),
+        "calibrate",
+        "--scene",
+        &p("other.json"),
+        "--shard",
+        "4/4",
+        "--out",
+        &p("foreign-4.json"),
         "--quiet",
     ]);
     assert_eq!(rc, 0, "{err}");
-    let (rc, _, err) = run(&["merge", &p("foreign-4.json"), &parts[1], &parts[2], &parts[3], "--out", &x]);
+    let (rc, _, err) = run(&[
+        "merge",
+        &p("foreign-4.json"),
+        &parts[1],
+        &parts[2],
+        &parts[3],
+        "--out",
+        &x,
+    ]);
     assert_eq!(rc, 2);
     assert!(err.contains("a part of the same study"), "{err}");
     assert!(!d.join("x.json").exists());

@@ -29,9 +29,31 @@ fn run(args: &[&str]) -> (i32, String, String) {
 }
 
 const MAP: &[&str] = &[
-    "map", "--model", "sdof", "--param", "omega", "--from", "4.2", "--to", "4.8", "--steps", "5",
-    "--param2", "sdof.beta", "--from2", "40", "--to2", "55", "--steps2", "5", "--transient",
-    "300", "--iterates", "100", "--follow", "--quiet",
+    "map",
+    "--model",
+    "sdof",
+    "--param",
+    "omega",
+    "--from",
+    "4.2",
+    "--to",
+    "4.8",
+    "--steps",
+    "5",
+    "--param2",
+    "sdof.beta",
+    "--from2",
+    "40",
+    "--to2",
+    "55",
+    "--steps2",
+    "5",
+    "--transient",
+    "300",
+    "--iterates",
+    "100",
+    "--follow",
+    "--quiet",
 ];
 
 fn map_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
@@ -55,7 +77,14 @@ fn map_parts_merge_to_the_unsharded_document_byte_for_byte() {
     for k in 1..=3 {
         let p = s(&d.join(format!("part-{k}.json")));
         let shard = format!("{k}/3");
-        let (rc, _, err) = run(&map_args(&["--threads", "1", "--shard", &shard, "--out", &p]));
+        let (rc, _, err) = run(&map_args(&[
+            "--threads",
+            "1",
+            "--shard",
+            &shard,
+            "--out",
+            &p,
+        ]));
         assert_eq!(rc, 0, "{err}");
         parts.push(p);
     }
@@ -70,29 +99,70 @@ fn map_parts_merge_to_the_unsharded_document_byte_for_byte() {
     );
 
     // The refusals, each exit 2 with what is wrong.
-    let (rc, _, err) = run(&["merge", &parts[0], &parts[1], "--out", &s(&d.join("x.json"))]);
+    let (rc, _, err) = run(&[
+        "merge",
+        &parts[0],
+        &parts[1],
+        "--out",
+        &s(&d.join("x.json")),
+    ]);
     assert_eq!(rc, 2);
     assert!(err.contains("missing 3/3"), "{err}");
     let (rc, _, err) = run(&[
-        "merge", &parts[0], &parts[1], &parts[2], &parts[0], "--out", &s(&d.join("x.json")),
+        "merge",
+        &parts[0],
+        &parts[1],
+        &parts[2],
+        &parts[0],
+        "--out",
+        &s(&d.join("x.json")),
     ]);
     assert_eq!(rc, 2);
     assert!(err.contains("part 1/3 only once"), "{err}");
     let foreign = s(&d.join("foreign-1.json"));
     let (rc, _, err) = run(&map_args(&[
-        "--set", "sdof.zeta=0.01", "--shard", "1/3", "--out", &foreign,
+        "--set",
+        "sdof.zeta=0.01",
+        "--shard",
+        "1/3",
+        "--out",
+        &foreign,
     ]));
     assert_eq!(rc, 0, "{err}");
-    let (rc, _, err) = run(&["merge", &foreign, &parts[1], &parts[2], "--out", &s(&d.join("x.json"))]);
+    let (rc, _, err) = run(&[
+        "merge",
+        &foreign,
+        &parts[1],
+        &parts[2],
+        "--out",
+        &s(&d.join("x.json")),
+    ]);
     assert_eq!(rc, 2);
     assert!(err.contains("a part of the same study as"), "{err}");
-    assert!(!d.join("x.json").exists(), "a refused merge wrote its output");
+    assert!(
+        !d.join("x.json").exists(),
+        "a refused merge wrote its output"
+    );
 
     // A map part and a diagram shard do not merge.
     let diag = s(&d.join("diagram.json"));
     let (rc, _, err) = run(&[
-        "diagram", "--model", "sdof", "--from", "4", "--to", "5", "--steps", "3", "--transient",
-        "10", "--keep", "5", "--quiet", "--out", &diag,
+        "diagram",
+        "--model",
+        "sdof",
+        "--from",
+        "4",
+        "--to",
+        "5",
+        "--steps",
+        "3",
+        "--transient",
+        "10",
+        "--keep",
+        "5",
+        "--quiet",
+        "--out",
+        &diag,
     ]);
     assert_eq!(rc, 0, "{err}");
     let (rc, _, err) = run(&["merge", &parts[0], &diag, "--out", &s(&d.join("x.json"))]);
@@ -104,7 +174,9 @@ fn scene(d: &Path, name: &str, task: &str) -> String {
     let p = d.join(name);
     std::fs::write(
         &p,
-        format!("{{\"description\": \"test\", \"model\": {{\"model\": \"sdof\"}}, \"task\": {task}}}"),
+        format!(
+            "{{\"description\": \"test\", \"model\": {{\"model\": \"sdof\"}}, \"task\": {task}}}"
+        ),
     )
     .unwrap();
     s(&p)
@@ -136,7 +208,15 @@ fn run_scene_shards_merge_to_the_unsharded_run() {
         let mut parts = Vec::new();
         for k in (1..=4).rev() {
             let p = s(&d.join(format!("p{k}.json")));
-            let (rc, _, err) = run(&["run", sc, "--quiet", "--shard", &format!("{k}/4"), "--out", &p]);
+            let (rc, _, err) = run(&[
+                "run",
+                sc,
+                "--quiet",
+                "--shard",
+                &format!("{k}/4"),
+                "--out",
+                &p,
+            ]);
             assert_eq!(rc, 0, "{sc}: {err}");
             parts.push(p);
         }
@@ -162,9 +242,18 @@ fn run_scene_shards_merge_to_the_unsharded_run() {
 #[test]
 fn map_bounds_are_refused_with_the_field_and_range() {
     let cases: &[(&[&str], &str)] = &[
-        (&["--steps", "0"], "`steps`: allowed an integer in 1..=10000"),
-        (&["--steps", "1001", "--steps2", "1001"], "`steps * steps2`: allowed at most 1000000 cells"),
-        (&["--steps2", "10001"], "`steps2`: allowed an integer in 1..=10000"),
+        (
+            &["--steps", "0"],
+            "`steps`: allowed an integer in 1..=10000",
+        ),
+        (
+            &["--steps", "1001", "--steps2", "1001"],
+            "`steps * steps2`: allowed at most 1000000 cells",
+        ),
+        (
+            &["--steps2", "10001"],
+            "`steps2`: allowed an integer in 1..=10000",
+        ),
         (&["--param2", "omega"], "`param2`"),
         (&["--shard", "5/4"], "`shard`"),
         (&["--iterates", "3"], "`iterates`"),
@@ -172,8 +261,20 @@ fn map_bounds_are_refused_with_the_field_and_range() {
     for (over, want) in cases {
         // The later occurrence of a flag wins in clap only for repeated values: build fresh.
         let mut args = vec![
-            "map", "--model", "sdof", "--from", "4", "--to", "5", "--param2", "sdof.beta",
-            "--from2", "40", "--to2", "50", "--quiet",
+            "map",
+            "--model",
+            "sdof",
+            "--from",
+            "4",
+            "--to",
+            "5",
+            "--param2",
+            "sdof.beta",
+            "--from2",
+            "40",
+            "--to2",
+            "50",
+            "--quiet",
         ];
         let has = |f: &str| over.contains(&f);
         if !has("--steps") {
@@ -214,17 +315,101 @@ fn grazing_curve_separates_non_impacting_cells() {
         let ws = w.to_string();
         let csv = s(&d.join("g.csv"));
         let (rc, _, err) = run(&[
-            "map", "--model", "sdof", "--param", "sdof.beta", "--from", &lo, "--to", &hi,
-            "--steps", "17", "--param2", "omega", "--from2", &ws, "--to2", &ws, "--steps2", "1",
-            "--transient", "500", "--follow", "--quiet", "--csv", &csv,
+            "map",
+            "--model",
+            "sdof",
+            "--param",
+            "sdof.beta",
+            "--from",
+            &lo,
+            "--to",
+            &hi,
+            "--steps",
+            "17",
+            "--param2",
+            "omega",
+            "--from2",
+            &ws,
+            "--to2",
+            &ws,
+            "--steps2",
+            "1",
+            "--transient",
+            "500",
+            "--follow",
+            "--quiet",
+            "--csv",
+            &csv,
         ]);
         assert_eq!(rc, 0, "{err}");
         let text = std::fs::read_to_string(&csv).unwrap();
-        let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+        let rows: Vec<Vec<&str>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect())
+            .collect();
         for r in &rows[..13] {
-            assert_eq!(r[5], "non_impacting", "omega {w}, beta {} <= 0.9 beta_g: {text}", r[3]);
+            assert_eq!(
+                r[5], "non_impacting",
+                "omega {w}, beta {} <= 0.9 beta_g: {text}",
+                r[3]
+            );
         }
-        assert_ne!(rows[16][5], "non_impacting", "omega {w}, 1.1 beta_g: {text}");
+        assert_ne!(
+            rows[16][5], "non_impacting",
+            "omega {w}, 1.1 beta_g: {text}"
+        );
         assert!(rows[16][10].parse::<f64>().unwrap() > 0.0, "{text}");
     }
+}
+
+/// `--measure work_rate`: the mean work-rates of a periodic cell. On the symmetric period-one
+/// orbit of the s.d.o.f. at omega 4.8, beta 51.0997 (tests/classify.rs: symmetric, mirror
+/// defect < 1e-5) the mirror map exchanges the sites, so `<w>_1 = <w>_2` up to the orbit's
+/// Newton tolerance (1e-9 relative on the state; 1e-6 relative allowed for the work). A chaotic
+/// cell (beta 35, omega 4.0) has none.
+#[test]
+fn work_rate_of_the_symmetric_orbit_is_equal_at_both_sites() {
+    let d = dir("shard_map_work");
+    let csv = s(&d.join("w.csv"));
+    let (rc, _, err) = run(&[
+        "map",
+        "--model",
+        "sdof",
+        "--param",
+        "omega",
+        "--from",
+        "4.8",
+        "--to",
+        "4.8",
+        "--steps",
+        "1",
+        "--param2",
+        "sdof.beta",
+        "--from2",
+        "51.0997",
+        "--to2",
+        "51.0997",
+        "--steps2",
+        "1",
+        "--transient",
+        "10000",
+        "--measure",
+        "work_rate",
+        "--quiet",
+        "--csv",
+        &csv,
+        "--svg",
+        &s(&d.join("w.svg")),
+    ]);
+    assert_eq!(rc, 0, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let r: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(r[5], "period-1", "{text}");
+    let (w1, w2): (f64, f64) = (r[12].parse().unwrap(), r[13].parse().unwrap());
+    assert!(w1 > 0.0 && w2 > 0.0, "{text}");
+    assert!((w1 / w2 - 1.0).abs() < 1e-6, "w1 {w1} w2 {w2}");
+    assert!(std::fs::read_to_string(d.join("w.svg"))
+        .unwrap()
+        .contains("work-rate"));
 }

@@ -190,14 +190,19 @@ pub fn document(study: &CalibrateStudy, part: Shard, fps: &[(usize, Fingerprint)
 /// `(file, what was expected)`.
 pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, String)> {
     let Some((name0, first)) = docs.first() else {
-        return Err(("(no files)".into(), "one or more calibration documents".into()));
+        return Err((
+            "(no files)".into(),
+            "one or more calibration documents".into(),
+        ));
     };
     let n = first.shard.n;
     let mut seen: Vec<Option<&str>> = vec![None; n];
     for (name, d) in docs {
         let bad = |e: String| Err((name.clone(), e));
         if d.format != CALIBRATE_FORMAT || d.version != CALIBRATE_VERSION {
-            return bad(format!("a {CALIBRATE_FORMAT} document of version {CALIBRATE_VERSION}"));
+            return bad(format!(
+                "a {CALIBRATE_FORMAT} document of version {CALIBRATE_VERSION}"
+            ));
         }
         if d.study.hash() != d.study_hash || d.program != program() {
             return bad(format!(
@@ -214,10 +219,16 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
             ));
         }
         if d.shard.n != n || d.shard.k == 0 || d.shard.k > n {
-            return bad(format!("a part K/{n} like {name0} (found {}/{})", d.shard.k, d.shard.n));
+            return bad(format!(
+                "a part K/{n} like {name0} (found {}/{})",
+                d.shard.k, d.shard.n
+            ));
         }
         if let Some(other) = seen[d.shard.k - 1] {
-            return bad(format!("part {}/{n} only once (it is also {other})", d.shard.k));
+            return bad(format!(
+                "part {}/{n} only once (it is also {other})",
+                d.shard.k
+            ));
         }
         seen[d.shard.k - 1] = Some(name);
         let expect: Vec<usize> = (0..d.candidates).filter(|&i| d.shard.holds(i)).collect();
@@ -243,7 +254,10 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
             format!("all {n} parts (missing {})", missing.join(", ")),
         ));
     }
-    let mut entries: Vec<Entry> = docs.iter().flat_map(|(_, d)| d.entries.iter().cloned()).collect();
+    let mut entries: Vec<Entry> = docs
+        .iter()
+        .flat_map(|(_, d)| d.entries.iter().cloned())
+        .collect();
     entries.sort_by_key(|e| e.index);
     Ok(CalibrateDoc {
         shard: Shard::WHOLE,

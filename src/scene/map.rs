@@ -323,10 +323,16 @@ pub fn map_csv(doc: &MapDoc) -> String {
     for c in &doc.cells {
         let r = &c.result;
         let (k, rho, lyap, sigma) = match &r.attractor {
-            Attractor::Periodic { k, rho, .. } => (k.to_string(), rho.to_string(), "".into(), "".into()),
-            Attractor::Chaotic { lyapunov, sigma } | Attractor::QuasiPeriodic { lyapunov, sigma } => {
-                ("".into(), "".into(), lyapunov.to_string(), sigma.to_string())
+            Attractor::Periodic { k, rho, .. } => {
+                (k.to_string(), rho.to_string(), "".into(), "".into())
             }
+            Attractor::Chaotic { lyapunov, sigma }
+            | Attractor::QuasiPeriodic { lyapunov, sigma } => (
+                "".into(),
+                "".into(),
+                lyapunov.to_string(),
+                sigma.to_string(),
+            ),
             _ => (String::new(), String::new(), String::new(), String::new()),
         };
         let (w1, w2) = match r.work_rate {
@@ -371,7 +377,10 @@ fn class_colour(label: &str) -> (u8, u8, u8) {
         "undecided" => (255, 255, 255),
         "escape" => (250, 200, 200),
         "failed" => (255, 0, 255),
-        l => match l.strip_prefix("period-").and_then(|k| k.parse::<usize>().ok()) {
+        l => match l
+            .strip_prefix("period-")
+            .and_then(|k| k.parse::<usize>().ok())
+        {
             Some(k) if k <= 10 => PERIODS[k - 1],
             _ => (60, 60, 160),
         },
@@ -405,12 +414,18 @@ pub fn grazing_curve(study: &Study) -> Option<Vec<[f64; 2]>> {
     }
     let g = m.contact.gap1.min(m.contact.gap2);
     let z = m.sdof.zeta;
-    let (a, b) = (study.p1.from.min(study.p1.to), study.p1.from.max(study.p1.to));
+    let (a, b) = (
+        study.p1.from.min(study.p1.to),
+        study.p1.from.max(study.p1.to),
+    );
     Some(
         (0..=200)
             .map(|i| {
                 let w = a + (b - a) * i as f64 / 200.0;
-                [w, g * ((1.0 - w * w).powi(2) + (2.0 * z * w).powi(2)).sqrt()]
+                [
+                    w,
+                    g * ((1.0 - w * w).powi(2) + (2.0 * z * w).powi(2)).sqrt(),
+                ]
             })
             .collect(),
     )
@@ -429,17 +444,26 @@ pub fn map_figure(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> MapFig
     };
     let (mut classes, mut cells) = (Vec::<(String, (u8, u8, u8))>::new(), Vec::new());
     let vals: Vec<Option<f64>> = doc.cells.iter().map(|c| measure_of(c, measure)).collect();
-    let finite: Vec<f64> = vals.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    let finite: Vec<f64> = vals
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
     let (lo, hi) = finite
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     const BINS: usize = 8;
     for (c, v) in doc.cells.iter().zip(&vals) {
         let label = match (measure, v) {
             (Measure::Period, _) => c.result.attractor.label(),
             (_, Some(v)) if v.is_finite() => {
                 let b = if hi > lo {
-                    (((v - lo) / (hi - lo)) * BINS as f64).floor().min(BINS as f64 - 1.0) as usize
+                    (((v - lo) / (hi - lo)) * BINS as f64)
+                        .floor()
+                        .min(BINS as f64 - 1.0) as usize
                 } else {
                     0
                 };
@@ -458,9 +482,15 @@ pub fn map_figure(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> MapFig
                         class_colour(&label)
                     }
                 } else {
-                    let t = v.map(|v| if hi > lo { (v - lo) / (hi - lo) } else { 0.0 }).unwrap_or(0.0);
+                    let t = v
+                        .map(|v| if hi > lo { (v - lo) / (hi - lo) } else { 0.0 })
+                        .unwrap_or(0.0);
                     // Blue (low) to yellow (high).
-                    ((40.0 + 215.0 * t) as u8, (40.0 + 180.0 * t) as u8, (200.0 - 170.0 * t) as u8)
+                    (
+                        (40.0 + 215.0 * t) as u8,
+                        (40.0 + 180.0 * t) as u8,
+                        (200.0 - 170.0 * t) as u8,
+                    )
                 };
                 classes.push((label, colour));
                 classes.len() - 1
@@ -470,7 +500,10 @@ pub fn map_figure(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> MapFig
     }
     // Legend order: periods by k, then the others, by label.
     let mut order: Vec<usize> = (0..classes.len()).collect();
-    let key = |l: &str| match l.strip_prefix("period-").and_then(|k| k.parse::<usize>().ok()) {
+    let key = |l: &str| match l
+        .strip_prefix("period-")
+        .and_then(|k| k.parse::<usize>().ok())
+    {
         Some(k) => (0, k, String::new()),
         None => (1, 0, l.to_string()),
     };
@@ -485,7 +518,12 @@ pub fn map_figure(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> MapFig
     }
     let counts: Vec<(String, usize)> = classes
         .iter()
-        .map(|(l, _)| (l.clone(), cells.iter().filter(|c| classes[c.2].0 == *l).count()))
+        .map(|(l, _)| {
+            (
+                l.clone(),
+                cells.iter().filter(|c| classes[c.2].0 == *l).count(),
+            )
+        })
         .collect();
     let classes = counts
         .into_iter()
@@ -522,7 +560,11 @@ pub fn map_figure(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> MapFig
         st.p1.steps,
         st.p2.steps,
         st.settings.transient,
-        if st.follow { ", followed" } else { ", from rest" }
+        if st.follow {
+            ", followed"
+        } else {
+            ", from rest"
+        }
     );
     if doc.shard != Part::WHOLE {
         title.push_str(&format!(", part {}/{}", doc.shard.k, doc.shard.n));
