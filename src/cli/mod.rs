@@ -100,6 +100,7 @@ impl Command {
             Command::Calibrate(a) => a.json,
             Command::Manifold(a) => a.common.json,
             Command::Basin(a) => a.common.json,
+            Command::Map(a) => a.json,
             Command::Export(_) => false,
             Command::Run(a) => a.json,
         }
@@ -150,6 +151,12 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             if a.svg.is_some() {
                 t.svg = a.svg;
             }
+            if a.shard.is_some() {
+                t.shard = a.shard;
+            }
+            if a.out.is_some() {
+                t.out = a.out;
+            }
             Ok(Job::Task {
                 model: sc.model,
                 task: Task::Calibrate(t),
@@ -160,6 +167,14 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Manifold(a) => on_model(&a.common.model, || a.task()),
         Command::Basin(a) => on_model(&a.common.model, || a.task()),
         Command::Diagram(a) => {
+            let quiet = a.quiet;
+            let mut job = on_model(&a.model, || a.task())?;
+            if let Job::Task { opts, .. } = &mut job {
+                opts.quiet = quiet;
+            }
+            Ok(job)
+        }
+        Command::Map(a) => {
             let quiet = a.quiet;
             let mut job = on_model(&a.model, || a.task())?;
             if let Job::Task { opts, .. } = &mut job {
@@ -179,6 +194,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             let mut sc = Scene::from_file(&a.scene)?;
             apply_sets(&mut sc.model, &a.set)?;
             sc.task.override_outputs(a.svg, a.csv, a.out)?;
+            sc.task.override_shard(a.shard)?;
             Ok(Job::Task {
                 model: sc.model,
                 task: sc.task,
