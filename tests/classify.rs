@@ -129,10 +129,17 @@ fn asymmetric_foci_at_4_4_followed_from_4_8() {
     // distinct stable period-one orbit with the same multipliers.
     let sys = cfg.build().unwrap();
     let s = ClassifySettings::default();
-    let (_, st48) = classify_cell(&sys, 4.8, None, &long());
-    let (_, st46) = classify_cell(&sys, 4.6, st48, &s);
-    let (a, fa) = classify_cell(&sys, 4.4, st46, &s);
-    let fa = fa.unwrap();
+    // The focus reached by following the row above cell by cell (the row's own steps: a jump
+    // from 4.6 straight to 4.4 may fall into a long chaotic transient instead).
+    let mut st = None;
+    let mut a = None;
+    for i in 0..9 {
+        let w = 4.8 + (4.4 - 4.8) * f64::from(i) / 8.0;
+        let (r, next) = classify_cell(&sys, w, st, &long());
+        st = next;
+        a = Some(r);
+    }
+    let (a, fa) = (a.unwrap(), st.unwrap());
     let tp = std::f64::consts::TAU / 4.4;
     let mut mir = mirror_state(&sys, &fa, tp);
     let mut integ = ExactIntegrator::new(&sys, 4.4).unwrap();
@@ -218,21 +225,25 @@ fn non_impacting_at_small_beta_is_the_linear_response() {
 
 #[test]
 fn chaotic_cell_has_a_clearly_positive_exponent() {
-    // beta 35, omega 4.0: chaotic after 20000 periods from rest.
-    let sys = sdof(35.0).build().unwrap();
+    // beta 60, omega 3.6: chaotic from rest after 2e4, 5e4 and 1e5 periods (`vibroimpact
+    // lyapunov --model sdof --set sdof.beta=60 --omega 3.6 --transient N`: 0.957, 0.966, 0.957),
+    // and so with the switch search before issue 13 too, whose last bits differ: an attractor,
+    // not a long chaotic transient. (beta 35, omega 4.0, chosen first, was one: it ends on a
+    // period-one orbit after ~2e4 periods once round-off changes.)
+    let sys = sdof(60.0).build().unwrap();
     let s = ClassifySettings {
         transient: 20_000,
         ..ClassifySettings::default()
     };
-    let (r, st) = classify_cell(&sys, 4.0, None, &s);
+    let (r, st) = classify_cell(&sys, 3.6, None, &s);
     let Attractor::Chaotic { lyapunov, sigma } = r.attractor else {
         panic!("{r:?}")
     };
-    println!("beta 35, omega 4.0: lambda {lyapunov:.4} +- {sigma:.4} per period");
+    println!("beta 60, omega 3.6: lambda {lyapunov:.4} +- {sigma:.4} per period");
     assert!(lyapunov - 2.0 * sigma > 0.1);
     // A run 10 times longer from the returned state keeps the exponent positive and within
     // 25 % (finite-time exponents of a chaotic attractor scatter by O(1/sqrt(n))).
-    let mut map = PoincareMap::new(&sys, 4.0, SectionKind::Stroboscopic).unwrap();
+    let mut map = PoincareMap::new(&sys, 3.6, SectionKind::Stroboscopic).unwrap();
     let e = vibroimpact::poincare::largest_lyapunov(&mut map, &st.unwrap(), 0, 4000).unwrap();
     println!(
         "4000 iterates: {:.4} (first half {:.4})",
