@@ -20,9 +20,8 @@ use std::time::{Duration, Instant};
 use proptest::prelude::*;
 use serde_json::{json, Value};
 
-/// Exit codes a run may end with: 0 success, 2 bad input (add 3 once numerical failures get
-/// their own code).
-const ALLOWED_EXIT: &[i32] = &[0, 2];
+/// Exit codes a run may end with: 0 success, 2 bad input (or I/O), 3 numerical failure.
+const ALLOWED_EXIT: &[i32] = &[0, 2, 3];
 /// Cases per property (two properties); `VIBRO_FUZZ_CASES=N` runs N instead (a longer hunt).
 const CASES: u32 = 150;
 

@@ -2,12 +2,14 @@
 //! (`args`, clap derive), resolves the subcommand into a model and a scene [`Task`] (the
 //! `Args -> Settings` step), runs it through the one runner [`crate::scene::run`], commits the
 //! prepared outputs and prints the report. `run SCENE` takes the same path with the scene's
-//! model and task. Exit code 2 with `error: ...` on stderr for any error.
+//! model and task. On an error, `error: ...` on stderr and the exit code of its [`ErrorKind`]
+//! ([`exit_code`]): 2 for bad input (and I/O), 3 for a numerical failure of a valid input.
 
 mod args;
 mod resolve;
 
 use crate::model::ModelConfig;
+use crate::ErrorKind;
 use crate::scene::{
     apply_set, apply_sets, merge, ModesTask, Run, RunOptions, Scene, SceneError, Task,
 };
@@ -30,17 +32,40 @@ enum Job {
     Export(ModelConfig),
 }
 
-/// Parse the command line, run it, print the report; exit code 2 on any error.
+/// Parse the command line, run it, print the report; on an error the exit code of
+/// [`exit_code`] (2 bad input or I/O, 3 numerical failure).
 pub fn main() -> ExitCode {
+    // First thing: Ctrl-C / SIGTERM at any moment removes the temporary outputs (exit 128 + signo).
+    let _ = crate::files::install_signal_cleanup();
     let cli = Cli::parse();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            let code = exit_code(&e);
+            let cause = if code == 3 { "numerical failure: " } else { "" };
             // Not `eprintln!`: that panics when stderr is closed.
-            let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("error: {e}\n"));
-            ExitCode::from(2)
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!("error: {cause}{e}\n"),
+            );
+            ExitCode::from(code)
         }
     }
+}
+
+/// The exit code of an error: the [`ErrorKind`] of the first crate error in its chain
+/// ([`ErrorKind::of`]), a [`crate::files::FilesError`] by [`crate::files::FilesError::kind`]
+/// (bad input 2, I/O 2); 2 for anything else (a clap or serde error is bad input).
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    for cause in e.chain() {
+        if let Some(f) = cause.downcast_ref::<crate::files::FilesError>() {
+            return match f.kind() {
+                crate::files::FilesErrorKind::BadInput => ErrorKind::BadInput.exit_code(),
+                crate::files::FilesErrorKind::Io => ErrorKind::Io.exit_code(),
+            };
+        }
+    }
+    ErrorKind::of(e.as_ref()).exit_code()
 }
 
 /// Write to stdout, an error instead of a panic when stdout is closed (`| head`) or full.
