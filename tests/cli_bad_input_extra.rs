@@ -137,7 +137,10 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
         full.extend_from_slice(args);
         let out = run(&full);
         let err = String::from_utf8_lossy(&out.stderr);
-        let ok = out.status.code() == Some(2)
+        // An undamped resonance of a valid model is a numerical failure (exit 3, issue 18);
+        // every other case is bad input (exit 2).
+        let want = if expect.contains(&"undamped resonance") { 3 } else { 2 };
+        let ok = out.status.code() == Some(want)
             && err.starts_with("error:")
             && expect.iter().all(|e| err.contains(e))
             && out.stdout.is_empty()
@@ -164,7 +167,7 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
         "beam.omega0=fe_fundamental",
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    if !(out.status.code() == Some(2)
+    if !(out.status.code() == Some(3)
         && err.contains("undamped resonance")
         && out.stdout.is_empty())
     {

@@ -387,7 +387,6 @@ fn skeletons_are_valid() {
 /// Every output field of every skeleton, in turn, pointed into a missing directory: the run
 /// fails (exit 2) and no file at all is left, whichever output it would have written first.
 #[test]
-#[ignore = "fails until the runner commits all outputs together (issue 18): a continue scene leaves its svg and a wear scene its three SVGs when the csv cannot be written; un-ignore after wiring files::commit_all"]
 fn an_unwritable_output_leaves_no_other_output() {
     let mut failures = Vec::new();
     for (i, sk) in skeletons().into_iter().enumerate() {

@@ -527,10 +527,19 @@ pub(crate) struct ExportArgs {
 }
 
 // `run`
+/// Run a scene file: a model and one task of kind modes, simulate, orbit, continue, lyapunov,
+/// wear, calibrate, diagram, trajectory, psd, manifold or basin (`docs/scenes.md`).
+///
+/// Output paths in the scene (`svg`, `csv`, `out`) are resolved relative to the scene file and
+/// must stay inside its directory (no absolute path, no `..`) unless --allow-outside-paths;
+/// paths given here (--svg, --csv, --out) are taken as they are.
 #[derive(Args)]
 pub(crate) struct RunArgs {
-    /// The scene file.
+    /// The scene file (at most 1 MiB of UTF-8 JSON; a byte-order mark is accepted).
     pub(crate) scene: String,
+    /// Let the scene's output paths be absolute or leave the scene's directory.
+    #[arg(long)]
+    pub(crate) allow_outside_paths: bool,
     /// Write the task's figure here (overrides the scene's `svg`).
     #[arg(long)]
     pub(crate) svg: Option<String>,

@@ -68,6 +68,20 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     ErrorKind::of(e.as_ref()).exit_code()
 }
 
+/// `text` with every control character escaped (`\u{1b}`, `\r`, ...), so that a scene's
+/// `description` cannot move the cursor or recolour the terminal.
+fn escape_control(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 /// Write to stdout, an error instead of a panic when stdout is closed (`| head`) or full.
 fn say(text: &str) -> Result<(), SceneError> {
     use std::io::Write as _;
@@ -88,20 +102,32 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
             task,
             opts,
             heading,
-        } => (crate::scene::run(&model, &task, opts)?, heading),
+        } => {
+            // Every output checked before any work: a run that could not write one writes none.
+            crate::files::check_targets(&task.output_paths())?;
+            (crate::scene::run(&model, &task, opts)?, heading)
+        }
         Job::Merge(m) => (
             merge::prepare(&m.files, &m.out, m.csv.as_deref(), m.svg.as_deref())?,
             String::new(),
         ),
         Job::Export(model) => (crate::scene::export::prepare(&model)?, String::new()),
     };
-    // Compute first, then write, then print: a failing task writes and prints nothing.
-    run.outputs.commit()?;
+    // Compute first, then write (all or none), then print: a failing task writes and prints
+    // nothing. The written paths go to stderr only, so the documented stdout (text and
+    // `--json`) is unchanged (docs/bad-input.md, "Output files").
+    let written = run.outputs.commit()?;
+    for p in &written {
+        let _ = std::io::Write::write_fmt(
+            &mut std::io::stderr(),
+            format_args!("wrote {}\n", p.display()),
+        );
+    }
     if json {
         say(&format!("{}\n", run.report.json()?))?;
     } else {
         if !heading.is_empty() {
-            say(&format!("# {heading}\n"))?;
+            say(&format!("# {}\n", escape_control(&heading)))?;
         }
         say(&run.report.text())?;
     }
@@ -203,6 +229,8 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Run(a) => {
             let mut sc = Scene::from_file(&a.scene)?;
             apply_sets(&mut sc.model, &a.set)?;
+            sc.task
+                .resolve_scene_paths(&a.scene, a.allow_outside_paths)?;
             sc.task.override_outputs(a.svg, a.csv, a.out)?;
             Ok(Job::Task {
                 model: sc.model,

@@ -102,7 +102,7 @@ pub enum FilesError {
     },
     /// A path named in a scene file leaves the scene file's directory.
     #[error(
-        "invalid value {} for `{field}`: allowed a relative path inside the scene's directory {} ({reason}; pass the flag that allows outside paths to write there)",
+        "invalid value {} for `{field}`: allowed a relative path inside the scene's directory {} ({reason}; `run --allow-outside-paths` allows it)",
         path.display(),
         scene_dir.display()
     )]

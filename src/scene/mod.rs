@@ -305,33 +305,3 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
     key.set(cfg, value)?;
     Ok(())
 }
-
-/// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename,
-/// so that an interrupted run leaves either the old file or the complete new one.
-///
-/// # Errors
-/// [`SceneError::Io`] if the file cannot be written.
-pub fn write_atomic(path: &str, contents: &[u8]) -> Result<(), SceneError> {
-    let io = |e: std::io::Error| SceneError::Io {
-        path: path.into(),
-        message: format!("cannot write: {e}"),
-    };
-    let p = std::path::Path::new(path);
-    let dir = p
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = p
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })?;
-    std::fs::rename(&tmp, p).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
-}

@@ -3,7 +3,9 @@
 //! commits all outputs together with [`Outputs::commit`] once the whole task succeeded, so a
 //! failing task leaves no file and prints nothing.
 
-use super::{write_atomic, SceneError};
+use super::SceneError;
+use crate::files::{commit_all, FilesError};
+use std::path::PathBuf;
 
 /// A task's report: the text printed without `--json` and the JSON document printed with it.
 pub trait Report {
@@ -28,17 +30,19 @@ impl Outputs {
         }
     }
 
-    /// Write every prepared file, in order, each atomically ([`write_atomic`]). (Not yet
-    /// all-or-nothing across files: a later issue makes the commit transactional; this is the
-    /// one place that will change.)
+    /// The paths, in order.
+    pub fn paths(&self) -> Vec<&str> {
+        self.0.iter().map(|(p, _)| p.as_str()).collect()
+    }
+
+    /// Write every prepared file, all or none ([`crate::files::commit_all`]: exclusive
+    /// temporary files in each target's directory, checked again, then renamed together;
+    /// `docs/files.md`). The written paths, in order.
     ///
     /// # Errors
-    /// [`SceneError::Io`] of the first file that cannot be written.
-    pub fn commit(&self) -> Result<(), SceneError> {
-        for (path, bytes) in &self.0 {
-            write_atomic(path, bytes)?;
-        }
-        Ok(())
+    /// The [`FilesError`] of the first file that cannot be written; then no file was replaced.
+    pub fn commit(&self) -> Result<Vec<PathBuf>, FilesError> {
+        commit_all(self.0.iter().map(|(p, b)| (PathBuf::from(p), b.as_slice())))
     }
 }
 
@@ -60,32 +64,27 @@ impl Run {
     }
 }
 
-/// Fail before any work if an output's directory does not exist (so nothing is computed in
-/// vain and nothing is written when a later output could not be).
+/// Fail before any work if an output cannot be written ([`crate::files::check_targets`]: the
+/// directory exists and takes a new file, the target is absent or a writable regular file, no
+/// path twice), so nothing is computed in vain and nothing is written when a later output could
+/// not be.
 ///
 /// # Errors
-/// [`SceneError::Io`] naming the path.
+/// [`SceneError::Io`] naming the path and the reason (the [`FilesError`] message).
 pub fn check_outputs(paths: &[Option<&str>]) -> Result<(), SceneError> {
-    for p in paths.iter().flatten() {
-        let path = std::path::Path::new(p);
-        let dir = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(std::path::Path::new("."));
-        if !dir.is_dir() {
-            return Err(SceneError::Io {
-                path: (*p).into(),
-                message: format!("cannot write: directory {} does not exist", dir.display()),
-            });
-        }
-        if path.is_dir() {
-            return Err(SceneError::Io {
-                path: (*p).into(),
-                message: "cannot write: is a directory".into(),
-            });
-        }
-    }
-    Ok(())
+    let given: Vec<&str> = paths.iter().flatten().copied().collect();
+    crate::files::check_targets(&given).map_err(files_error)
+}
+
+/// A [`FilesError`] as a [`SceneError::Io`] (same message: path first, then the reason).
+pub fn files_error(e: FilesError) -> SceneError {
+    let path = e.path().display().to_string();
+    let full = e.to_string();
+    let message = full
+        .strip_prefix(&format!("{path}: "))
+        .map(String::from)
+        .unwrap_or(full);
+    SceneError::Io { path, message }
 }
 
 /// `writeln!` into a `String` (infallible), for the text reports.

@@ -91,7 +91,87 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
     }
 }
 
+/// A task's output path fields (`svg`, `csv`, `out`), `None` where the task has no such output.
+type Slots<'a> = (
+    Option<&'a mut Option<String>>,
+    Option<&'a mut Option<String>>,
+    Option<&'a mut Option<String>>,
+);
+
 impl Task {
+    /// The task's output path fields (`svg`, `csv`, `out`).
+    fn output_slots(&mut self) -> Slots<'_> {
+        match self {
+            Task::Modes(_) => (None, None, None),
+            Task::Simulate(t) => (None, Some(&mut t.csv), None),
+            Task::Orbit(_) | Task::Lyapunov(_) => (None, None, None),
+            Task::Continue(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Diagram(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
+            Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Wear(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Calibrate(t) => (Some(&mut t.svg), None, None),
+            Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Basin(t) => (Some(&mut t.svg), None, None),
+        }
+    }
+
+    /// Every file the task will write, for the check before the run
+    /// ([`crate::files::check_targets`]): its `svg`, `csv` and `out` paths; for `wear` the
+    /// figures `PREFIX-ratio.svg`, `PREFIX-work.svg`, `PREFIX-gaps.svg` (and `PREFIX-orbits.svg`
+    /// with `orbits_at`) instead of the prefix.
+    pub fn output_paths(&self) -> Vec<String> {
+        let mut t = self.clone();
+        let wear_orbits = match self {
+            Task::Wear(w) => Some(!w.orbits_at.is_empty()),
+            _ => None,
+        };
+        let (svg, csv, out) = t.output_slots();
+        let mut paths = Vec::new();
+        if let Some(Some(p)) = svg.map(|s| s.clone()) {
+            match wear_orbits {
+                Some(orbits) => {
+                    for name in ["ratio", "work", "gaps"] {
+                        paths.push(format!("{p}-{name}.svg"));
+                    }
+                    if orbits {
+                        paths.push(format!("{p}-orbits.svg"));
+                    }
+                }
+                None => paths.push(p),
+            }
+        }
+        for slot in [csv, out].into_iter().flatten() {
+            if let Some(p) = slot.clone() {
+                paths.push(p);
+            }
+        }
+        paths
+    }
+
+    /// Resolve every output path of a scene file's task relative to the scene file and keep it
+    /// inside the scene's directory unless `allow_outside` ([`crate::files::resolve_scene_path`];
+    /// the field is named `task.svg`, `task.csv`, `task.out`).
+    ///
+    /// # Errors
+    /// The [`crate::files::FilesError`] of the first path that leaves the directory.
+    pub fn resolve_scene_paths(
+        &mut self,
+        scene_file: &str,
+        allow_outside: bool,
+    ) -> Result<(), crate::files::FilesError> {
+        let (svg, csv, out) = self.output_slots();
+        for (field, slot) in [("task.svg", svg), ("task.csv", csv), ("task.out", out)] {
+            if let Some(slot) = slot {
+                if let Some(p) = slot.as_ref() {
+                    let r = crate::files::resolve_scene_path(scene_file, p, field, allow_outside)?;
+                    *slot = Some(r.to_string_lossy().into_owned());
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Put the `run --svg/--csv/--out` paths into the task.
     ///
     /// # Errors
@@ -108,20 +188,7 @@ impl Task {
             .unwrap_or_default();
         let refuse =
             |opt: &str| SceneError::invalid(opt, "given", format!("not for a `{kind}` task"));
-        type Slot<'a> = Option<&'a mut Option<String>>;
-        let (t_svg, t_csv, t_out): (Slot, Slot, Slot) = match self {
-            Task::Modes(_) => (None, None, None),
-            Task::Simulate(t) => (None, Some(&mut t.csv), None),
-            Task::Orbit(_) | Task::Lyapunov(_) => (None, None, None),
-            Task::Continue(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Diagram(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
-            Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Wear(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Calibrate(t) => (Some(&mut t.svg), None, None),
-            Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Basin(t) => (Some(&mut t.svg), None, None),
-        };
+        let (t_svg, t_csv, t_out) = self.output_slots();
         for (opt, given, slot) in [
             ("--svg", svg, t_svg),
             ("--csv", csv, t_csv),
