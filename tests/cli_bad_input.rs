@@ -286,7 +286,9 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         (
             "initial_wrong_length",
             serde_json::json!({"description": "must not be printed", "task": {"kind": "simulate", "omega": 6.505, "periods": 3,
-                "csv": scene_csv("initial_wrong_length").to_string_lossy(), "initial": {"x": [0.0, 0.0], "v": [0.0, 0.0]}}})
+                // Relative: a scene's paths are resolved next to it (issue 18); the same file
+                // as `scene_csv("initial_wrong_length")`.
+                "csv": "initial_wrong_length.csv", "initial": {"x": [0.0, 0.0], "v": [0.0, 0.0]}}})
             .to_string(),
             vec!["`initial.x`", "length 10"],
         ),
@@ -505,7 +507,8 @@ fn simulate_json_and_csv() {
     ]));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "stderr: {stderr}");
-    assert!(stderr.is_empty(), "stderr: {stderr}");
+    // The one written file is listed on stderr (issue 18), nothing else.
+    assert_eq!(stderr, format!("wrote {}\n", csv.display()), "stderr: {stderr}");
     let v: serde_json::Value =
         serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
     assert!(v["events"].is_array(), "{v}");

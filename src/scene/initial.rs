@@ -27,6 +27,13 @@ pub struct InitialState {
     pub v: Vec<f64>,
 }
 
+/// The largest forcing-period index an initial state may start at (`initial.period`, and
+/// `initial.tau` <= this many periods): `tau = period T + phase` then keeps a resolution of
+/// `1e9 * 2^-52`, about `2.2e-7` of a period, in f64, so a run from there integrates what it
+/// claims (issue 18: `"period": u64::MAX` or `"tau": 1e300` integrated nothing and reported the
+/// start as the end).
+pub const MAX_INITIAL_PERIOD: u64 = 1_000_000_000;
+
 /// The start state of a task: from rest, or the checked [`InitialState`] at forcing frequency
 /// `omega`.
 ///
@@ -61,6 +68,13 @@ pub fn initial_state_for(
     let tp = std::f64::consts::TAU / omega;
     let time = match (init.period, init.phase, init.tau) {
         (Some(k), ph, _) => {
+            if k > MAX_INITIAL_PERIOD {
+                return Err(SceneError::invalid(
+                    "initial.period",
+                    k,
+                    format!("an integer in 0..={MAX_INITIAL_PERIOD}"),
+                ));
+            }
             let ph = ph.unwrap_or(0.0);
             if !(ph.is_finite() && (0.0..tp).contains(&ph)) {
                 return Err(SceneError::invalid(
@@ -76,11 +90,19 @@ pub fn initial_state_for(
         }
         (None, _, tau) => {
             let tau = tau.unwrap_or(0.0);
+            let max_tau = MAX_INITIAL_PERIOD as f64 * tp;
             if !(tau.is_finite() && tau >= 0.0) {
                 return Err(SceneError::invalid(
                     "initial.tau",
                     tau,
                     "a finite number >= 0",
+                ));
+            }
+            if tau > max_tau {
+                return Err(SceneError::invalid(
+                    "initial.tau",
+                    tau,
+                    format!("[0, {max_tau}] ({MAX_INITIAL_PERIOD} forcing periods of T = {tp})"),
                 ));
             }
             Time::ZERO.add(tau, tp)
@@ -125,10 +147,9 @@ impl StateReport {
 /// [`SceneError::Io`] if the file cannot be read, [`SceneError::Malformed`] if it is not such a
 /// document.
 pub fn read_initial(path: &str) -> Result<InitialState, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
-        path: path.into(),
-        message: format!("cannot read --initial file: {e}"),
-    })?;
+    // At most `STATE_MAX_BYTES` (64 MiB), a byte-order mark dropped (issue 18).
+    let text = crate::files::read_capped(path, crate::files::STATE_MAX_BYTES, "--initial file")
+        .map_err(super::report::files_error)?;
     let source = format!("--initial file {path}");
     #[derive(serde::Deserialize)]
     struct Document {
@@ -149,10 +170,8 @@ pub fn read_initial(path: &str) -> Result<InitialState, SceneError> {
 /// # Errors
 /// As [`read_initial`], naming `--from-orbit`.
 pub fn read_orbit_state(path: &str) -> Result<InitialState, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
-        path: path.into(),
-        message: format!("cannot read --from-orbit file: {e}"),
-    })?;
+    let text = crate::files::read_capped(path, crate::files::STATE_MAX_BYTES, "--from-orbit file")
+        .map_err(super::report::files_error)?;
     let source = format!("--from-orbit file {path}");
     let v: serde_json::Value = parse_json(&text, &source)?;
     match v.get("state") {

@@ -143,10 +143,10 @@ pub fn prepare(
     check_outputs(&[Some(out), csv, svg])?;
     let mut docs = Vec::new();
     for f in files {
-        let text = std::fs::read_to_string(f).map_err(|e| SceneError::Io {
-            path: f.clone(),
-            message: format!("cannot read diagram document: {e}"),
-        })?;
+        // At most `DOCUMENT_MAX_BYTES` (256 MiB) per shard (issue 18).
+        let text =
+            crate::files::read_capped(f, crate::files::DOCUMENT_MAX_BYTES, "diagram document")
+                .map_err(super::report::files_error)?;
         let d: DiagramDoc = parse_json(&text, &format!("diagram document {f}"))?;
         docs.push((f.clone(), d));
     }

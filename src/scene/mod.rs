@@ -134,10 +134,10 @@ impl Scene {
     /// # Errors
     /// [`SceneError::Io`] if the file cannot be read, else as [`Scene::from_json`].
     pub fn from_file(path: &str) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
-            path: path.into(),
-            message: format!("cannot read scene file: {e}"),
-        })?;
+        // At most `SCENE_MAX_BYTES` (1 MiB; `/dev/zero` costs the cap, not all memory), a
+        // UTF-8 byte-order mark dropped (issue 18).
+        let text = crate::files::read_capped(path, crate::files::SCENE_MAX_BYTES, "scene file")
+            .map_err(report::files_error)?;
         Scene::from_json(&text, path)
     }
 }
