@@ -116,9 +116,11 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
         }
         let out = cmd.output().expect("run vibroimpact");
         let err = String::from_utf8_lossy(&out.stderr);
+        // "Not a saddle there" is a numerical finding on a valid input: exit 3 (issue 18).
+        let want = if expect.iter().any(|e| e.contains("saddle")) { 3 } else { 2 };
         assert_eq!(
             out.status.code(),
-            Some(2),
+            Some(want),
             "case {i} {args:?}: exit code; stderr: {err}"
         );
         assert!(out.stdout.is_empty(), "case {i} {args:?}: stdout not empty");

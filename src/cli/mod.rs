@@ -100,9 +100,10 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
         Job::Task {
             model,
             task,
-            opts,
+            mut opts,
             heading,
         } => {
+            opts.json = json;
             // Every output checked before any work: a run that could not write one writes none.
             crate::files::check_targets(&task.output_paths())?;
             (crate::scene::run(&model, &task, opts)?, heading)
@@ -204,7 +205,10 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             Ok(Job::Task {
                 model: sc.model,
                 task: Task::Calibrate(t),
-                opts: RunOptions { quiet: a.quiet },
+                opts: RunOptions {
+                    quiet: a.quiet,
+                    ..RunOptions::default()
+                },
                 heading: String::new(),
             })
         }
@@ -235,7 +239,10 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             Ok(Job::Task {
                 model: sc.model,
                 task: sc.task,
-                opts: RunOptions { quiet: a.quiet },
+                opts: RunOptions {
+                    quiet: a.quiet,
+                    ..RunOptions::default()
+                },
                 heading: sc.description,
             })
         }

@@ -8,6 +8,20 @@ fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display
     SceneError::invalid(key, value, allowed)
 }
 
+/// The largest transient (forcing periods iterated before Newton or recording) of `orbit`,
+/// `continue`, `wear` (the same bound as `diagram` and `lyapunov`): 1e7 periods, minutes of
+/// work, where an unbounded `usize` let `--transient 18446744073709551615` run until killed.
+pub(crate) const MAX_TRANSIENT: usize = 10_000_000;
+
+/// `transient` must be in `0..=MAX_TRANSIENT`.
+pub(crate) fn check_transient(transient: usize) -> Result<(), SceneError> {
+    if transient <= MAX_TRANSIENT {
+        Ok(())
+    } else {
+        Err(bad("transient", transient, format!("an integer in 0..={MAX_TRANSIENT}")))
+    }
+}
+
 /// `w` must be a finite number > 0 (a forcing frequency, a length, ...).
 pub(crate) fn check_positive(key: &str, w: f64) -> Result<(), SceneError> {
     if w.is_finite() && w > 0.0 {

@@ -78,6 +78,7 @@ impl ContinueTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
         let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
+        super::checks::check_transient(self.transient)?;
         if !self.from.is_finite() {
             return Err(bad("from", self.from.to_string(), "a finite number"));
         }

@@ -151,6 +151,18 @@ impl DiagramTask {
         if !(1..=100_000).contains(&self.keep) {
             return Err(bad("keep", self.keep, "an integer in 1..=100000"));
         }
+        // Every kept point is held (and written, ~25 bytes each): at most 1e8 points (issue 18:
+        // `--steps 1000000 --keep 100000` asked for 1e11).
+        if (self.steps as u64).saturating_mul(self.keep as u64) > 100_000_000 {
+            return Err(bad(
+                "keep",
+                self.keep,
+                format!(
+                    "at most 1e8 points: steps * keep <= 100000000 (steps = {})",
+                    self.steps
+                ),
+            ));
+        }
         if let Some(s) = &self.shard {
             parse_shard(s)?;
         }

@@ -48,6 +48,7 @@ impl OrbitTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
         check_omega("omega", self.omega)?;
+        super::checks::check_transient(self.transient)?;
         check_k(self.period)
     }
 }

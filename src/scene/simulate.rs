@@ -50,6 +50,17 @@ pub struct SimulateTask {
     pub csv: Option<String>,
 }
 
+/// The most rows of a `simulate` CSV (`periods * samples_per_period`).
+pub const MAX_CSV_ROWS: u64 = 20_000_000;
+/// The most Newmark steps of one run (`periods * T / dt`): about an hour of work.
+pub const MAX_NEWMARK_STEPS: f64 = 1e9;
+/// The most Newmark steps per forcing period (`T / dt`): below that, `dt` is so small that the
+/// state loses its resolution (`--dt 1e-300` ended "state became non-finite").
+pub const MAX_NEWMARK_STEPS_PER_PERIOD: f64 = 1e6;
+/// The most periods recorded (`periods - transient`) when the events are kept for `--json`
+/// (~350 bytes of JSON a period at omega = 6.3: 350 MB).
+pub const MAX_JSON_PERIODS: u64 = 1_000_000;
+
 fn default_samples() -> u32 {
     64
 }
@@ -94,6 +105,35 @@ impl SimulateTask {
                 "an integer in 1..=100000",
             ));
         }
+        // The CSV is held until the commit (~60 bytes a row): at most 2e7 rows, as `trajectory`.
+        if self.csv.is_some()
+            && self.periods.saturating_mul(self.samples_per_period as u64) > MAX_CSV_ROWS
+        {
+            return Err(bad(
+                "periods",
+                self.periods.to_string(),
+                &format!(
+                    "at most 2e7 CSV rows: periods * samples_per_period <= {MAX_CSV_ROWS} (samples_per_period = {})",
+                    self.samples_per_period
+                ),
+            ));
+        }
+        if let (IntegratorKind::Newmark, Some(dt)) = (self.integrator, self.dt) {
+            let tp = std::f64::consts::TAU / self.omega;
+            let steps = self.periods as f64 * tp / dt;
+            let min_dt = tp / MAX_NEWMARK_STEPS_PER_PERIOD;
+            if dt < min_dt || steps > MAX_NEWMARK_STEPS {
+                return Err(bad(
+                    "dt",
+                    format!("{dt:e}"),
+                    &format!(
+                        "a step >= max(T / 1e6, periods * T / 1e9) = {:e} (T = {tp}, periods = {})",
+                        min_dt.max(self.periods as f64 * tp / MAX_NEWMARK_STEPS),
+                        self.periods
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -129,18 +169,50 @@ pub struct SimulateReport {
     /// The state at the end.
     #[serde(rename = "final")]
     pub final_state: FinalState,
+    /// Contact switches after the transient (the length of `events` when they are kept).
+    #[serde(skip)]
+    pub events_count: u64,
+    /// Impacts on Sigma after the transient (the length of `section_velocities` when kept).
+    #[serde(skip)]
+    pub section_count: u64,
+    /// The last (up to) 8 impact velocities on Sigma, for the text report.
+    #[serde(skip)]
+    pub section_tail: Vec<f64>,
     /// The trajectory CSV text, when asked for (written by the caller, not serialized).
     #[serde(skip)]
     pub csv: Option<String>,
 }
 
-/// Run a simulation.
+/// Run a simulation, keeping every event (for `--json`).
 ///
 /// # Errors
 /// [`SceneError::InvalidValue`] for bad input; integration failures are reported as
 /// [`crate::Error::Integrate`].
 pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateReport, crate::Error> {
+    run_simulate_keeping(cfg, t, true)
+}
+
+/// Run a simulation; with `keep_events` false only the counts and the last 8 section
+/// velocities are kept (`events` and `section_velocities` stay empty), so the memory does not
+/// grow with `periods` (the text report prints no more).
+///
+/// # Errors
+/// As [`run_simulate`]; with `keep_events`, [`SceneError::InvalidValue`] for `periods` when
+/// more than [`MAX_JSON_PERIODS`] periods would be recorded.
+pub fn run_simulate_keeping(
+    cfg: &ModelConfig,
+    t: &SimulateTask,
+    keep_events: bool,
+) -> Result<SimulateReport, crate::Error> {
     t.validate()?;
+    if keep_events && t.periods - t.transient > MAX_JSON_PERIODS {
+        return Err(SceneError::invalid(
+            "periods",
+            t.periods,
+            format!("with --json, periods - transient <= {MAX_JSON_PERIODS} (every contact switch is printed); without --json up to 1e9"),
+        )
+        .into());
+    }
     let sys = cfg.build()?;
     let mut state = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
     let tp = std::f64::consts::TAU / t.omega;
@@ -157,12 +229,24 @@ pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateRepor
     let end = Time::period_start(start + t.periods);
     let mut events = Vec::new();
     let mut section = Vec::new();
+    let (mut events_count, mut section_count) = (0u64, 0u64);
+    let mut tail = std::collections::VecDeque::with_capacity(8);
     let mut record = |e: &Event, _s: &State| {
         if e.time >= keep_from {
             if e.is_impact_section() {
-                section.push(e.v);
+                section_count += 1;
+                if tail.len() == 8 {
+                    tail.pop_front();
+                }
+                tail.push_back(e.v);
+                if keep_events {
+                    section.push(e.v);
+                }
             }
-            events.push(*e);
+            events_count += 1;
+            if keep_events {
+                events.push(*e);
+            }
         }
     };
     let csv = if t.csv.is_some() {
@@ -200,6 +284,9 @@ pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateRepor
         integrator: t.integrator,
         events,
         section_velocities: section,
+        events_count,
+        section_count,
+        section_tail: tail.into_iter().collect(),
         final_state: FinalState {
             tau: state.time.tau(tp),
             period: state.time.period,
@@ -223,17 +310,10 @@ fn text(r: &SimulateReport) -> String {
     line!(
         s,
         "{} contact switches, {} impacts on Sigma (site 1)",
-        r.events.len(),
-        r.section_velocities.len()
+        r.events_count,
+        r.section_count
     );
-    let tail: Vec<String> = r
-        .section_velocities
-        .iter()
-        .rev()
-        .take(8)
-        .rev()
-        .map(|v| format!("{v:.6}"))
-        .collect();
+    let tail: Vec<String> = r.section_tail.iter().map(|v| format!("{v:.6}")).collect();
     line!(s, "last impact velocities on Sigma: [{}]", tail.join(", "));
     let f = &r.final_state;
     line!(
@@ -252,8 +332,8 @@ report!(SimulateReport, text);
 ///
 /// # Errors
 /// As [`run_simulate`].
-pub fn prepare(cfg: &ModelConfig, t: &SimulateTask) -> Result<Run, crate::Error> {
-    let r = run_simulate(cfg, t)?;
+pub fn prepare(cfg: &ModelConfig, t: &SimulateTask, json: bool) -> Result<Run, crate::Error> {
+    let r = run_simulate_keeping(cfg, t, json)?;
     let mut out = Outputs::default();
     out.add(t.csv.as_ref(), r.csv.as_ref());
     Ok(Run::new(r, out))

@@ -67,6 +67,9 @@ impl Task {
 pub struct RunOptions {
     /// No progress output on stderr (`diagram`, `calibrate`; they show none off a terminal).
     pub quiet: bool,
+    /// The `--json` document will be printed: tasks keep what only it shows (`simulate`'s
+    /// events); without it they keep only what the text report prints.
+    pub json: bool,
 }
 
 /// Run `task` on the model `cfg`: the report and the outputs it prepared (nothing is written
@@ -77,7 +80,7 @@ pub struct RunOptions {
 pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
     match task {
         Task::Modes(_) => modes::prepare(cfg),
-        Task::Simulate(t) => simulate::prepare(cfg, t),
+        Task::Simulate(t) => simulate::prepare(cfg, t, opts.json),
         Task::Orbit(t) => orbit::prepare(cfg, t),
         Task::Lyapunov(t) => lyapunov::prepare(cfg, t),
         Task::Continue(t) => continuation::prepare(cfg, t),

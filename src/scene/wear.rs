@@ -73,11 +73,14 @@ impl WearTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
         let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
+        super::checks::check_transient(self.transient)?;
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
-        if !(self.step.is_finite() && self.step > 0.0 && self.step <= 1.0) {
-            return Err(bad("step", self.step.to_string(), "a number in (0, 1]"));
+        // Bounded below so that the gap path takes at most about 1e6 Newton solves per unit
+        // of gap (`--step 1e-9` ran until killed).
+        if !(self.step.is_finite() && (1e-6..=1.0).contains(&self.step)) {
+            return Err(bad("step", self.step.to_string(), "a number in [1e-6, 1]"));
         }
         if !(self.to_gap.is_finite() && self.to_gap > 0.0 && self.to_gap <= 100.0) {
             return Err(bad(
