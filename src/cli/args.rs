@@ -99,19 +99,20 @@ pub(crate) struct ModesArgs {
 // `simulate`
 #[derive(Args)]
 pub(crate) struct SimulateArgs {
-    /// Forcing frequency omega = Omega / omega0 (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Forcing frequency omega = Omega / omega0, in [1e-4, 1e4].
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
-    /// Number of forcing periods (>= 1).
+    /// Number of forcing periods, 1..=1e9 (with --json, periods - transient <= 1e6; with --csv,
+    /// periods * samples-per-period <= 2e7).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) periods: u64,
-    /// Periods at the start whose events are not reported.
+    /// Periods at the start whose events are not reported (< periods).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub(crate) transient: u64,
     /// Integrator.
     #[arg(long, value_enum, default_value_t = IntegratorKind::Exact)]
     pub(crate) integrator: IntegratorKind,
-    /// Newmark step dtau (default T/256).
+    /// Newmark step dtau (default T/256), at least max(T / 1e6, periods * T / 1e9).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) dt: Option<f64>,
     /// Start from the state in this JSON file ({"tau" or "period"+"phase", "x": [..], "v": [..]};
@@ -131,8 +132,8 @@ pub(crate) struct SimulateArgs {
 // `orbit`
 #[derive(Args)]
 pub(crate) struct OrbitArgs {
-    /// Forcing frequency omega (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
     /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
     #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
@@ -140,7 +141,7 @@ pub(crate) struct OrbitArgs {
     /// Map iterates k: impacts on Sigma per orbit, or forcing periods on Sigma_t.
     #[arg(long, default_value_t = 1)]
     pub(crate) period: usize,
-    /// Map iterates of the transient before Newton.
+    /// Map iterates of the transient before Newton, 0..=1e7.
     #[arg(long, default_value_t = 300)]
     pub(crate) transient: usize,
     /// Start the transient from this state (as for simulate --initial).
@@ -156,8 +157,8 @@ pub(crate) struct OrbitArgs {
 // `lyapunov`
 #[derive(Args)]
 pub(crate) struct LyapunovArgs {
-    /// Forcing frequency omega (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
     /// Section: time (Sigma_t, per forcing period) or impact (Sigma, per impact).
     #[arg(long, value_enum, default_value_t = SectionKind::Stroboscopic)]
@@ -191,7 +192,7 @@ pub(crate) struct ContinueArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) step: Option<f64>,
     /// Forcing frequency when --param is not omega.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: Option<f64>,
     /// Section: impact or time.
     #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
@@ -202,7 +203,7 @@ pub(crate) struct ContinueArgs {
     /// Pseudo-arclength continuation (passes folds, traces unstable parts).
     #[arg(long)]
     pub(crate) arclength: bool,
-    /// Map iterates of the transient that gives the first guess.
+    /// Map iterates of the transient that gives the first guess, 0..=1e7.
     #[arg(long, default_value_t = 300)]
     pub(crate) transient: usize,
     /// Start the transient from this state.
@@ -239,16 +240,16 @@ pub(crate) struct DiagramArgs {
     /// Last parameter value.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) to: f64,
-    /// Number of parameter values (from and to included).
+    /// Number of parameter values (from and to included), 1..=1e6.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) steps: usize,
     /// Forcing frequency when --param is not omega.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: Option<f64>,
-    /// Map iterates discarded per value.
+    /// Map iterates discarded per value, 0..=1e7.
     #[arg(long, default_value_t = 800, allow_negative_numbers = true)]
     pub(crate) transient: usize,
-    /// Map iterates kept per value.
+    /// Map iterates kept per value, 1..=1e5, and steps * keep <= 1e8.
     #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
     pub(crate) keep: usize,
     /// Section: impact (Sigma, keeps v) or time (Sigma_t, keeps x and v).
@@ -361,7 +362,7 @@ pub(crate) struct TrajectoryArgs {
 #[derive(Args)]
 pub(crate) struct PsdArgs {
     /// Forcing frequency (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
     /// Forcing periods analysed.
     #[arg(long, allow_negative_numbers = true)]
@@ -388,16 +389,16 @@ pub(crate) struct PsdArgs {
 // `wear`
 #[derive(Args)]
 pub(crate) struct WearArgs {
-    /// Forcing frequency omega (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
     /// Final gap of site 1 (units of X0).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) to_gap: f64,
-    /// RK4 step in x1.
+    /// RK4 step in x1, in [1e-6, 1].
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub(crate) step: f64,
-    /// Impact-map iterates of the transient that gives the start orbit.
+    /// Impact-map iterates of the transient that gives the start orbit, 0..=1e7.
     #[arg(long, default_value_t = 1000)]
     pub(crate) transient: usize,
     /// Start from this orbit (the JSON of `orbit --json`: its "state") or state file.
@@ -453,8 +454,8 @@ pub(crate) struct CalibrateArgs {
 // `manifold`
 #[derive(Args)]
 pub(crate) struct ManifoldArgs {
-    /// Forcing frequency omega of the saddle (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Forcing frequency omega of the saddle, in [1e-4, 1e4].
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
     /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
     #[arg(long, value_enum, default_value_t = SectionKind::Impact)]
@@ -485,8 +486,8 @@ pub(crate) struct ManifoldArgs {
 // `basin`
 #[derive(Args)]
 pub(crate) struct BasinArgs {
-    /// Forcing frequency omega (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[arg(long, allow_hyphen_values = true)]
     pub(crate) omega: f64,
     /// Section: impact or time.
     #[arg(long, value_enum, default_value_t = SectionKind::Impact)]

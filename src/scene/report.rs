@@ -87,6 +87,18 @@ pub fn files_error(e: FilesError) -> SceneError {
     SceneError::Io { path, message }
 }
 
+/// `x` rounded to 6 decimals for a text report, or `x` itself where `x * 1e6` overflows
+/// (issue 18: `sdof.beta=1e306` printed `x = [inf]` while the JSON held 5.7e303); bit-identical
+/// to `(x * 1e6).round() / 1e6` wherever that is finite.
+pub fn round6(x: f64) -> f64 {
+    let r = (x * 1e6).round() / 1e6;
+    if r.is_finite() || !x.is_finite() {
+        r
+    } else {
+        x
+    }
+}
+
 /// `writeln!` into a `String` (infallible), for the text reports.
 macro_rules! line {
     ($s:expr, $($arg:tt)*) => {{

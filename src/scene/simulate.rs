@@ -321,7 +321,7 @@ fn text(r: &SimulateReport) -> String {
         "final tau = {:.6}: x = {:?}",
         f.tau,
         f.x.iter()
-            .map(|x| (x * 1e6).round() / 1e6)
+            .map(|&x| super::report::round6(x))
             .collect::<Vec<_>>()
     );
     s

@@ -527,7 +527,7 @@ fn text(r: &TrajectoryReport) -> String {
         line!(
         out,
             "omega = {}{what}: {} points, x in [{:.6}, {:.6}], v in [{:.6}, {:.6}], {} impacts on Sigma, distinct velocities {:?}",
-            c.omega, c.points, c.x_range[0], c.x_range[1], c.v_range[0], c.v_range[1], c.impacts, c.section_velocities.iter().map(|v| (v * 1e6).round() / 1e6).collect::<Vec<_>>()
+            c.omega, c.points, c.x_range[0], c.x_range[1], c.v_range[0], c.v_range[1], c.impacts, c.section_velocities.iter().map(|&v| super::report::round6(v)).collect::<Vec<_>>()
         );
     }
     out
