@@ -83,6 +83,14 @@ pub(crate) enum Command {
     /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
     Export(ExportArgs),
     /// Run a scene file (model + task), see docs/scenes.md.
+    ///
+    /// The task's `kind` is one of: modes, simulate, orbit, continue, lyapunov, wear, calibrate,
+    /// diagram, trajectory, psd, manifold, basin.
+    ///
+    /// Output paths in the scene (`svg`, `csv`, `out`) are resolved relative to the scene file and
+    /// must stay inside its directory (no absolute path, no `..`) unless --allow-outside-paths;
+    /// paths given here (--svg, --csv, --out) are taken as they are. Every written file is listed
+    /// on stderr (`wrote PATH`).
     Run(RunArgs),
 }
 
@@ -528,12 +536,6 @@ pub(crate) struct ExportArgs {
 }
 
 // `run`
-/// Run a scene file: a model and one task of kind modes, simulate, orbit, continue, lyapunov,
-/// wear, calibrate, diagram, trajectory, psd, manifold or basin (`docs/scenes.md`).
-///
-/// Output paths in the scene (`svg`, `csv`, `out`) are resolved relative to the scene file and
-/// must stay inside its directory (no absolute path, no `..`) unless --allow-outside-paths;
-/// paths given here (--svg, --csv, --out) are taken as they are.
 #[derive(Args)]
 pub(crate) struct RunArgs {
     /// The scene file (at most 1 MiB of UTF-8 JSON; a byte-order mark is accepted).
