@@ -101,7 +101,7 @@ pub fn initial_state_for(
             if tau > max_tau {
                 return Err(SceneError::invalid(
                     "initial.tau",
-                    tau,
+                    format!("{tau:e}"),
                     format!("[0, {max_tau}] ({MAX_INITIAL_PERIOD} forcing periods of T = {tp})"),
                 ));
             }
