@@ -204,3 +204,22 @@ fn omega_minus_inf_is_a_value_and_run_help_lists_the_kinds() {
     let (_, help, _) = out(&w("simulate --help"));
     assert!(help.contains("[1e-4, 1e4]") && help.contains("T / 1e6"), "{help}");
 }
+
+#[test]
+fn calibrate_scenes_with_empty_lists_or_a_numeric_omega0_are_refused() {
+    // Each ran "0 candidates" (or dropped the number) with exit 0.
+    let dir = temp_dir("issue18_calibrate");
+    for (i, (field, key)) in [
+        (r#""contact_nodes": []"#, "`contact_nodes`"),
+        (r#""positions_m": []"#, "`positions_m`"),
+        (r#""omega0": []"#, "`omega0`"),
+        (r#""omega0": [3.0]"#, "`omega0`"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let f = write(&dir, &format!("c{i}.json"), &format!(r#"{{"task": {{"kind": "calibrate", {field}}}}}"#));
+        assert_rejected(&["calibrate".to_string(), "--scene".into(), f.clone(), "--quiet".into()], &[key], &[]);
+        assert_rejected(&["run".to_string(), f, "--quiet".into()], &[key], &[]);
+    }
+}

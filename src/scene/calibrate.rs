@@ -65,6 +65,33 @@ impl CalibrateTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
         let bad = |key: &str, v: String, allowed: String| SceneError::invalid(key, v, allowed);
+        // Empty lists ran "0 candidates" and a numeric omega0 was dropped silently (issue 18).
+        if self.contact_nodes.is_empty() {
+            return Err(bad("contact_nodes", "[]".into(), "a non-empty list of nodes".into()));
+        }
+        if self.positions_m.as_ref().is_some_and(|p| p.is_empty()) {
+            return Err(bad(
+                "positions_m",
+                "[]".into(),
+                "a non-empty list of positions in m, or absent (every node and midpoint)".into(),
+            ));
+        }
+        if self.omega0.is_empty() {
+            return Err(bad(
+                "omega0",
+                "[]".into(),
+                "a non-empty list of \"fe_fundamental\" and/or \"equivalent_sdof\"".into(),
+            ));
+        }
+        if let Some(Omega0::RadPerS(w)) =
+            self.omega0.iter().find(|w| matches!(w, Omega0::RadPerS(_)))
+        {
+            return Err(bad(
+                "omega0",
+                w.to_string(),
+                "\"fe_fundamental\" and/or \"equivalent_sdof\" (the study compares the two definitions; a number in rad/s is not a candidate)".into(),
+            ));
+        }
         if let Some(n) = self.contact_nodes.iter().find(|n| **n > cfg.beam.elements) {
             return Err(bad(
                 "contact_nodes",
