@@ -223,3 +223,33 @@ fn calibrate_scenes_with_empty_lists_or_a_numeric_omega0_are_refused() {
         assert_rejected(&["run".to_string(), f, "--quiet".into()], &[key], &[]);
     }
 }
+
+#[test]
+fn merge_checks_every_point_against_its_sweep() {
+    // A shard whose point `param` was edited by +0.5 was merged with exit 0.
+    let dir = temp_dir("issue18_merge");
+    let shard = |k: &str| {
+        let f = dir.join(format!("s{k}.json"));
+        let mut a = w("diagram --from 6.2 --to 6.6 --steps 5 --transient 50 --keep 20 --quiet --shard");
+        a.push(format!("{k}/2"));
+        a.push("--out".into());
+        a.push(f.display().to_string());
+        assert_eq!(run(&a).status.code(), Some(0));
+        f
+    };
+    let (s1, s2) = (shard("1"), shard("2"));
+    let m = dir.join("m.json");
+    let ok = run(&["merge".to_string(), s1.display().to_string(), s2.display().to_string(), "--out".into(), m.display().to_string()]);
+    assert_eq!(ok.status.code(), Some(0));
+    let mut d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&s2).unwrap()).unwrap();
+    let p = d["points"][0]["param"].as_f64().unwrap();
+    d["points"][0]["param"] = serde_json::json!(p + 0.5);
+    let e = dir.join("s2e.json");
+    std::fs::write(&e, d.to_string()).unwrap();
+    let m2 = dir.join("m2.json");
+    assert_rejected(
+        &["merge".to_string(), s1.display().to_string(), e.display().to_string(), "--out".into(), m2.display().to_string()],
+        &["s2e.json", "points on the sweep"],
+        &[&m2],
+    );
+}

@@ -72,6 +72,35 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
                 ),
             ));
         }
+        // Every point's parameter must be the sweep's value at its index, to the bit (JSON
+        // numbers round-trip exactly): an edited `param` was merged before (issue 18).
+        let sw = &first.sweep;
+        if let Some(p) = d.points.iter().find(|p| {
+            p.param.to_bits() != crate::sweep::value(sw.from, sw.to, sw.steps, p.index).to_bits()
+        }) {
+            return Err(bad(
+                "merge",
+                name,
+                format!(
+                    "points on the sweep: point {} has {} = {:e}, the sweep's value is {:e}",
+                    p.index,
+                    sw.param,
+                    p.param,
+                    crate::sweep::value(sw.from, sw.to, sw.steps, p.index)
+                ),
+            ));
+        }
+        if let Some(p) = d
+            .points
+            .iter()
+            .find(|p| p.v.iter().chain(&p.x).any(|z| !z.is_finite()))
+        {
+            return Err(bad(
+                "merge",
+                name,
+                format!("finite kept values (point {} has a non-finite one)", p.index),
+            ));
+        }
     }
     let missing: Vec<String> = seen
         .iter()
