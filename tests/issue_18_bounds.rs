@@ -253,3 +253,21 @@ fn merge_checks_every_point_against_its_sweep() {
         &[&m2],
     );
 }
+
+#[test]
+fn set_accepts_every_number_rust_parses() {
+    // `+1.2`, `.5`, `1.`, `01.5` were refused as "invalid value 1.2 ... allowed a finite number
+    // > 0" and `beam.elements=04` as "invalid value 4 ... 1..=256": now they are those numbers,
+    // the same run as the JSON spelling.
+    for (spelled, json) in [("+1.2", "1.2"), (".5", "0.5"), ("1.", "1"), ("01.5", "1.5")] {
+        let a = out(&w(&format!("simulate --omega 6.3 --periods 3 --json --set contact.gap1={spelled}")));
+        let b = out(&w(&format!("simulate --omega 6.3 --periods 3 --json --set contact.gap1={json}")));
+        assert_eq!(a.0, Some(0), "{spelled}: {}", a.2);
+        assert_eq!(a.1, b.1, "{spelled}");
+    }
+    let a = out(&w("modes --json --set beam.elements=04"));
+    let b = out(&w("modes --json --set beam.elements=4"));
+    assert_eq!(a.0, Some(0), "{}", a.2);
+    assert_eq!(a.1, b.1);
+    assert_rejected(&w("modes --set beam.elements=4.5"), &["`beam.elements`", "4.5"], &[]);
+}

@@ -364,13 +364,20 @@ impl ModelKey {
         }
         let json: Value = match serde_json::from_str(raw) {
             Ok(v) => v,
-            Err(_) => {
-                if let (Ok(x), false) = (raw.parse::<f64>(), self == ModelKey::Model) {
-                    // Parses as a number but is not JSON: NaN or an infinity.
-                    return Err(self.not_json_number(cfg, x));
-                }
-                Value::String(raw.into())
-            }
+            Err(_) => match (raw.parse::<f64>(), self == ModelKey::Model) {
+                // Parses as a number but is not JSON: NaN or an infinity.
+                (Ok(x), false) if !x.is_finite() => return Err(self.not_json_number(cfg, x)),
+                // Any other spelling Rust's `f64` / `usize` parsing accepts (`+1.2`, `.5`, `1.`,
+                // `01.5`, `04`) is that number (issue 18: they were refused with the parsed value
+                // printed as if it were out of range).
+                (Ok(x), false) => match (self.kind(), raw.parse::<usize>()) {
+                    (ValueKind::Count | ValueKind::OptionalCount, Ok(n)) => Value::from(n),
+                    _ => serde_json::Number::from_f64(x)
+                        .map(Value::Number)
+                        .unwrap_or_else(|| Value::String(raw.into())),
+                },
+                _ => Value::String(raw.into()),
+            },
         };
         self.value_from_json(json)
             .map_err(|e| invalid(self.name(), raw, format!("a value of the right type ({e})")))
