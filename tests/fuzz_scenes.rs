@@ -20,9 +20,8 @@ use std::time::{Duration, Instant};
 use proptest::prelude::*;
 use serde_json::{json, Value};
 
-/// Exit codes a run may end with: 0 success, 2 bad input (add 3 once numerical failures get
-/// their own code).
-const ALLOWED_EXIT: &[i32] = &[0, 2];
+/// Exit codes a run may end with: 0 success, 2 bad input (or I/O), 3 numerical failure.
+const ALLOWED_EXIT: &[i32] = &[0, 2, 3];
 /// Cases per property (two properties); `VIBRO_FUZZ_CASES=N` runs N instead (a longer hunt).
 const CASES: u32 = 150;
 
@@ -388,7 +387,6 @@ fn skeletons_are_valid() {
 /// Every output field of every skeleton, in turn, pointed into a missing directory: the run
 /// fails (exit 2) and no file at all is left, whichever output it would have written first.
 #[test]
-#[ignore = "fails until the runner commits all outputs together (issue 18): a continue scene leaves its svg and a wear scene its three SVGs when the csv cannot be written; un-ignore after wiring files::commit_all"]
 fn an_unwritable_output_leaves_no_other_output() {
     let mut failures = Vec::new();
     for (i, sk) in skeletons().into_iter().enumerate() {

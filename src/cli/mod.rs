@@ -2,12 +2,14 @@
 //! (`args`, clap derive), resolves the subcommand into a model and a scene [`Task`] (the
 //! `Args -> Settings` step), runs it through the one runner [`crate::scene::run`], commits the
 //! prepared outputs and prints the report. `run SCENE` takes the same path with the scene's
-//! model and task. Exit code 2 with `error: ...` on stderr for any error.
+//! model and task. On an error, `error: ...` on stderr and the exit code of its [`ErrorKind`]
+//! ([`exit_code`]): 2 for bad input (and I/O), 3 for a numerical failure of a valid input.
 
 mod args;
 mod resolve;
 
 use crate::model::ModelConfig;
+use crate::ErrorKind;
 use crate::scene::{
     apply_set, apply_sets, merge, ModesTask, Run, RunOptions, Scene, SceneError, Task,
 };
@@ -30,17 +32,54 @@ enum Job {
     Export(ModelConfig),
 }
 
-/// Parse the command line, run it, print the report; exit code 2 on any error.
+/// Parse the command line, run it, print the report; on an error the exit code of
+/// [`exit_code`] (2 bad input or I/O, 3 numerical failure).
 pub fn main() -> ExitCode {
+    // First thing: Ctrl-C / SIGTERM at any moment removes the temporary outputs (exit 128 + signo).
+    let _ = crate::files::install_signal_cleanup();
     let cli = Cli::parse();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            let code = exit_code(&e);
+            let cause = if code == 3 { "numerical failure: " } else { "" };
             // Not `eprintln!`: that panics when stderr is closed.
-            let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("error: {e}\n"));
-            ExitCode::from(2)
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!("error: {cause}{e}\n"),
+            );
+            ExitCode::from(code)
         }
     }
+}
+
+/// The exit code of an error: the [`ErrorKind`] of the first crate error in its chain
+/// ([`ErrorKind::of`]), a [`crate::files::FilesError`] by [`crate::files::FilesError::kind`]
+/// (bad input 2, I/O 2); 2 for anything else (a clap or serde error is bad input).
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    for cause in e.chain() {
+        if let Some(f) = cause.downcast_ref::<crate::files::FilesError>() {
+            return match f.kind() {
+                crate::files::FilesErrorKind::BadInput => ErrorKind::BadInput.exit_code(),
+                crate::files::FilesErrorKind::Io => ErrorKind::Io.exit_code(),
+            };
+        }
+    }
+    ErrorKind::of(e.as_ref()).exit_code()
+}
+
+/// `text` with every control character escaped (`\u{1b}`, `\r`, ...), so that a scene's
+/// `description` cannot move the cursor or recolour the terminal.
+fn escape_control(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// Write to stdout, an error instead of a panic when stdout is closed (`| head`) or full.
@@ -61,22 +100,35 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
         Job::Task {
             model,
             task,
-            opts,
+            mut opts,
             heading,
-        } => (crate::scene::run(&model, &task, opts)?, heading),
+        } => {
+            opts.json = json;
+            // Every output checked before any work: a run that could not write one writes none.
+            crate::files::check_targets(&task.output_paths())?;
+            (crate::scene::run(&model, &task, opts)?, heading)
+        }
         Job::Merge(m) => (
             merge::prepare(&m.files, &m.out, m.csv.as_deref(), m.svg.as_deref())?,
             String::new(),
         ),
         Job::Export(model) => (crate::scene::export::prepare(&model)?, String::new()),
     };
-    // Compute first, then write, then print: a failing task writes and prints nothing.
-    run.outputs.commit()?;
+    // Compute first, then write (all or none), then print: a failing task writes and prints
+    // nothing. The written paths go to stderr only, so the documented stdout (text and
+    // `--json`) is unchanged (docs/bad-input.md, "Output files").
+    let written = run.outputs.commit()?;
+    for p in &written {
+        let _ = std::io::Write::write_fmt(
+            &mut std::io::stderr(),
+            format_args!("wrote {}\n", p.display()),
+        );
+    }
     if json {
         say(&format!("{}\n", run.report.json()?))?;
     } else {
         if !heading.is_empty() {
-            say(&format!("# {heading}\n"))?;
+            say(&format!("# {}\n", escape_control(&heading)))?;
         }
         say(&run.report.text())?;
     }
@@ -160,7 +212,10 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             Ok(Job::Task {
                 model: sc.model,
                 task: Task::Calibrate(t),
-                opts: RunOptions { quiet: a.quiet },
+                opts: RunOptions {
+                    quiet: a.quiet,
+                    ..RunOptions::default()
+                },
                 heading: String::new(),
             })
         }
@@ -193,12 +248,17 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Run(a) => {
             let mut sc = Scene::from_file(&a.scene)?;
             apply_sets(&mut sc.model, &a.set)?;
+            sc.task
+                .resolve_scene_paths(&a.scene, a.allow_outside_paths)?;
             sc.task.override_outputs(a.svg, a.csv, a.out)?;
             sc.task.override_shard(a.shard)?;
             Ok(Job::Task {
                 model: sc.model,
                 task: sc.task,
-                opts: RunOptions { quiet: a.quiet },
+                opts: RunOptions {
+                    quiet: a.quiet,
+                    ..RunOptions::default()
+                },
                 heading: sc.description,
             })
         }

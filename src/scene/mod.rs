@@ -135,10 +135,10 @@ impl Scene {
     /// # Errors
     /// [`SceneError::Io`] if the file cannot be read, else as [`Scene::from_json`].
     pub fn from_file(path: &str) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
-            path: path.into(),
-            message: format!("cannot read scene file: {e}"),
-        })?;
+        // At most `SCENE_MAX_BYTES` (1 MiB; `/dev/zero` costs the cap, not all memory), a
+        // UTF-8 byte-order mark dropped (issue 18).
+        let text = crate::files::read_capped(path, crate::files::SCENE_MAX_BYTES, "scene file")
+            .map_err(report::files_error)?;
         Scene::from_json(&text, path)
     }
 }
@@ -305,34 +305,4 @@ pub fn set_value(cfg: &mut ModelConfig, assignment: &str) -> Result<(), SceneErr
     let value = key.parse_value(cfg, raw.trim())?;
     key.set(cfg, value)?;
     Ok(())
-}
-
-/// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename,
-/// so that an interrupted run leaves either the old file or the complete new one.
-///
-/// # Errors
-/// [`SceneError::Io`] if the file cannot be written.
-pub fn write_atomic(path: &str, contents: &[u8]) -> Result<(), SceneError> {
-    let io = |e: std::io::Error| SceneError::Io {
-        path: path.into(),
-        message: format!("cannot write: {e}"),
-    };
-    let p = std::path::Path::new(path);
-    let dir = p
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = p
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })?;
-    std::fs::rename(&tmp, p).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
 }
