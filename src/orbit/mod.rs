@@ -238,29 +238,43 @@ pub fn solve(
     solve_with_periods(map, &g, k, periods, settings)
 }
 
-/// As [`solve`] with the number of forcing periods `n` given (used by continuation, which keeps
-/// `n` fixed along a branch).
+/// The result of [`newton`]: the root, its residual and the last evaluated Jacobian.
+#[derive(Debug, Clone)]
+pub struct NewtonRoot {
+    /// The converged unknowns.
+    pub u: DVector<f64>,
+    /// The residual `F(u)` there.
+    pub f: DVector<f64>,
+    /// The Jacobian returned by the residual at `u` (as the residual defines it: for the orbit
+    /// solve `DP^k`, for the arclength corrector the bordered matrix).
+    pub jac: Option<DMatrix<f64>>,
+    /// Newton iterations done.
+    pub iterations: usize,
+}
+
+/// The globally convergent Newton method of the orbit solve and of the continuation's
+/// correctors (the paper's ref. [30], Numerical Recipes' `newt`/`lnsrch`), written once.
+///
+/// `eval(u, jac)` returns `F(u)` and, when `jac`, a matrix from which `newton_matrix` makes the
+/// Newton matrix `dF/du` (the orbit solve returns `DP^k` and subtracts `I`; a bordered system
+/// returns `dF/du` itself); `None` marks a trial point off the section or a failed map, which
+/// the line search rejects by halving. Converged when `|F|_inf <= tol max(1, |u|_inf)`, or
+/// stalled at round-off (step below `4 eps |u|` with `|F|` within `1e3 tol`). The step is
+/// bounded by `max_step max(|u|_2, dim)`, backtracking on `f = |F|^2 / 2` with Armijo constant
+/// 1e-4, quadratic then cubic, each new `lambda` in `[0.1, 0.5]` of the previous one.
 ///
 /// # Errors
-/// As [`solve`].
-pub fn solve_with_periods(
-    map: &mut PoincareMap,
-    guess_on_section: &State,
-    k: usize,
-    periods: u64,
+/// [`OrbitError::NewtonDiverged`] (no convergence in `max_iter`, line search failed, or `F`
+/// not evaluable at the start), [`OrbitError::Singular`] (singular Newton matrix).
+pub fn newton(
+    mut eval: impl FnMut(&DVector<f64>, bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
+    newton_matrix: impl Fn(Option<DMatrix<f64>>, usize) -> DMatrix<f64>,
+    u0: DVector<f64>,
     settings: &NewtonSettings,
-) -> Result<(Orbit, ShootInfo), OrbitError> {
-    let base_period = guess_on_section.time.period;
-    let mut u = map.coords(guess_on_section);
+) -> Result<NewtonRoot, OrbitError> {
+    let mut u = u0;
     let dim = u.len();
-    let mut res = Residual {
-        map,
-        k,
-        periods,
-        base_period,
-        fd: settings.jacobian == JacobianKind::FiniteDifference,
-    };
-    let (mut f, mut jac) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged {
+    let (mut f, mut jac) = eval(&u, true).ok_or(OrbitError::NewtonDiverged {
         iterations: 0,
         residual: f64::INFINITY,
     })?;
@@ -279,8 +293,7 @@ pub fn solve_with_periods(
             });
         }
         iterations += 1;
-        let j =
-            jac.take().unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim);
+        let j = newton_matrix(jac.take(), dim);
         let mut p = j.lu().solve(&(-&f)).ok_or(OrbitError::Singular {
             iteration: iterations,
         })?;
@@ -297,7 +310,7 @@ pub fn solve_with_periods(
                 break None;
             }
             let trial = &u + &p * lam;
-            match res.eval(&trial, false) {
+            match eval(&trial, false) {
                 None => {
                     prev = None;
                     lam *= 0.5;
@@ -348,7 +361,7 @@ pub fn solve_with_periods(
         };
         let step = inf_norm(&(&newu - &u));
         u = newu;
-        let (fn_, jn) = res.eval(&u, true).ok_or(OrbitError::NewtonDiverged {
+        let (fn_, jn) = eval(&u, true).ok_or(OrbitError::NewtonDiverged {
             iterations,
             residual: f64::INFINITY,
         })?;
@@ -362,6 +375,45 @@ pub fn solve_with_periods(
             break;
         }
     }
+    Ok(NewtonRoot {
+        u,
+        f,
+        jac,
+        iterations,
+    })
+}
+
+/// As [`solve`] with the number of forcing periods `n` given (used by continuation, which keeps
+/// `n` fixed along a branch).
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_with_periods(
+    map: &mut PoincareMap,
+    guess_on_section: &State,
+    k: usize,
+    periods: u64,
+    settings: &NewtonSettings,
+) -> Result<(Orbit, ShootInfo), OrbitError> {
+    let base_period = guess_on_section.time.period;
+    let u0 = map.coords(guess_on_section);
+    let mut res = Residual {
+        map,
+        k,
+        periods,
+        base_period,
+        fd: settings.jacobian == JacobianKind::FiniteDifference,
+    };
+    let root = newton(
+        |u, jac| res.eval(u, jac),
+        |j, dim| {
+            j.unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim)
+        },
+        u0,
+        settings,
+    )?;
+    let (u, f, jac, iterations) = (root.u, root.f, root.jac, root.iterations);
+    let dim = u.len();
     let residual = inf_norm(&f);
     let jacobian = jac.unwrap_or_else(|| DMatrix::identity(dim, dim));
     let map = res.map;

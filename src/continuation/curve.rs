@@ -1,0 +1,523 @@
+//! Two-parameter curves of located points (docs/continuation.md, "Two-parameter curves").
+//!
+//! A located fold, flip, Neimark-Sacker, symmetry-breaking or grazing point is followed in a
+//! second parameter `param2` by the minimally extended system, solved by the shared Newton
+//! at each `param2` (sequential in `param2`, secant predictor):
+//! - fold / flip / Neimark-Sacker: unknowns `(u, p)`, equations `P^k(u) - u = 0` (with the time
+//!   row on Sigma) and the test function `det(J - I)`, `det(J + I)` or the bialternate product;
+//! - symmetry breaking: unknowns `(y, p)` on Sigma_t, `G(y) - y = 0` and `det(DG + I) = 0`
+//!   (`G = R o P_{nT/2}`: the symmetric orbit's equation is regular at the symmetry breaking);
+//! - grazing (also the impact-count change): unknowns `(y, p, tau_g)` on Sigma_t,
+//!   `P^n(y) - y = 0`, `x_c(tau_g) = gap` and `v_c(tau_g) = 0` (the contact displacement touches
+//!   the gap tangentially at `tau_g` after the period start; `-x_c` and `gap2` for site 2).
+//!
+//! The Jacobian is by central differences (step `1e-7 max(1, |z_i|)`), which costs `dim + 2`
+//! residuals per Newton step and converges linearly with a factor ~1e-7.
+
+use super::testfn::{bialternate_product, det_shift, half_map, strobe_point};
+use super::{with_param, BranchPoint, ContinuationError, ContinuationSettings, Param};
+use crate::integrate::{run_until, State};
+use crate::model::ModelConfig;
+use crate::orbit::{eigenvalues, newton, solve_with_periods, NewtonSettings};
+use crate::poincare::{PoincareMap, SectionKind};
+use crate::scene::SceneError;
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// The kind of point followed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurveKind {
+    /// Cyclic fold, `det(J - I) = 0`.
+    Fold,
+    /// Flip, `det(J + I) = 0`.
+    Flip,
+    /// Neimark-Sacker, bialternate product `= 0`.
+    NeimarkSacker,
+    /// Symmetry breaking of a symmetric orbit, `det(DG + I) = 0`.
+    SymmetryBreaking,
+    /// Grazing of a contact (also the impact-count change): `x_c = gap`, `v_c = 0`.
+    Grazing,
+}
+
+/// Settings of a two-parameter curve (defaults in brackets).
+#[derive(Debug, Clone)]
+pub struct CurveSettings {
+    /// The kind of point.
+    pub kind: CurveKind,
+    /// The first parameter, solved for (omega).
+    pub param: Param,
+    /// The second parameter, stepped (`sdof.beta`).
+    pub param2: Param,
+    /// Start of `param2` (its value at the located point).
+    pub from2: f64,
+    /// End of `param2`.
+    pub to2: f64,
+    /// Step in `param2`; halved on a failed Newton down to `step2 / 64` (`|to2 - from2| / 50`).
+    pub step2: f64,
+    /// The section of the orbit equations for fold, flip and Neimark-Sacker (impact); the
+    /// symmetry breaking and grazing systems are always on Sigma_t.
+    pub section: SectionKind,
+    /// Site of a grazing point (1 or 2; 1).
+    pub site: u8,
+    /// Maximum number of points (1000).
+    pub max_points: usize,
+    /// Newton settings (tolerance 1e-11 relative as for orbits).
+    pub newton: NewtonSettings,
+}
+
+impl Default for CurveSettings {
+    fn default() -> Self {
+        CurveSettings {
+            kind: CurveKind::Fold,
+            param: Param::Omega,
+            param2: Param::Model("sdof.beta".into()),
+            from2: 0.0,
+            to2: 1.0,
+            step2: 0.02,
+            section: SectionKind::Impact,
+            site: 1,
+            max_points: 1000,
+            newton: NewtonSettings::default(),
+        }
+    }
+}
+
+/// On which side in `param` of a curve point the orbit followed by Newton from it is stable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StableSide {
+    /// Stable below (`param - delta`), not above.
+    Below,
+    /// Stable above.
+    Above,
+    /// Stable on both sides (e.g. a grazing that changes no multiplier).
+    Both,
+    /// Stable on neither side.
+    Neither,
+}
+
+/// One point of a curve.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurvePoint {
+    /// The first parameter (solved).
+    pub param: f64,
+    /// The second parameter (stepped).
+    pub param2: f64,
+    /// Multipliers of the orbit `[re, im]`, by decreasing modulus.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Stability beside the point (`delta = 1e-6 max(1, |param|)`).
+    pub stable_side: StableSide,
+}
+
+/// Why a curve ended before `to2`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "reason")]
+pub enum CurveStop {
+    /// Newton failed at the step floor.
+    NewtonFailed {
+        /// The last `param2` reached.
+        param2: f64,
+    },
+    /// `max_points` reached.
+    MaxPoints,
+}
+
+/// A codimension-two annotation: another test function changed sign between two curve points.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CurveEvent {
+    /// `fold`, `flip` or `neimark_sacker` (the other test that changed sign).
+    pub test: &'static str,
+    /// Between this `param2` ...
+    pub param2_before: f64,
+    /// ... and this one.
+    pub param2_after: f64,
+}
+
+/// A two-parameter curve.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveResult {
+    /// Kind of the point followed.
+    pub kind: CurveKind,
+    /// Name of the first parameter.
+    pub param: String,
+    /// Name of the second parameter.
+    pub param2: String,
+    /// The points, in `param2` order.
+    pub points: Vec<CurvePoint>,
+    /// Codimension-two annotations met on the way.
+    pub events: Vec<CurveEvent>,
+    /// Why the curve ended before `to2`.
+    pub stopped: Option<CurveStop>,
+}
+
+struct Ctx<'a> {
+    cfg: &'a ModelConfig,
+    omega: f64,
+    s: &'a CurveSettings,
+    kn: (usize, u64),
+}
+
+impl Ctx<'_> {
+    fn map(&self, p: f64, p2: f64, section: SectionKind) -> Option<PoincareMap> {
+        let (c1, w1) = with_param(self.cfg, self.omega, &self.s.param2, p2).ok()?;
+        let (c, w) = with_param(&c1, w1, &self.s.param, p).ok()?;
+        let sys = c.build().map_err(SceneError::from).ok()?;
+        PoincareMap::new(&sys, w, section).ok()
+    }
+
+    fn section(&self) -> SectionKind {
+        match self.s.kind {
+            CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => self.s.section,
+            _ => SectionKind::Stroboscopic,
+        }
+    }
+
+    /// Orbit residual `F(u)` and `DP^k` at `(p, p2)`.
+    fn orbit(
+        &self,
+        map: &mut PoincareMap,
+        u: &DVector<f64>,
+    ) -> Option<(DVector<f64>, DMatrix<f64>, State)> {
+        let st0 = map.state_from(u, 1)?;
+        let mut st = st0.clone();
+        let j = map.iterate(&mut st, self.kn.0, true, |_| {}).ok()??;
+        let mut f = map.coords(&st) - u;
+        if map.kind() == SectionKind::Impact {
+            let tp = map.period();
+            f[0] = st0.time.until(st.time, tp) - self.kn.1 as f64 * tp;
+        }
+        Some((f, j.jacobian, st0))
+    }
+
+    /// The extended residual at `z` (layout per kind, see the module doc).
+    fn residual(&self, z: &DVector<f64>, p2: f64) -> Option<DVector<f64>> {
+        let m = match self.s.kind {
+            CurveKind::Grazing => z.len() - 2,
+            _ => z.len() - 1,
+        };
+        let u = z.rows(0, m).into_owned();
+        let p = z[m];
+        let mut map = self.map(p, p2, self.section())?;
+        let mut r = DVector::zeros(z.len());
+        match self.s.kind {
+            CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => {
+                let (f, j, _) = self.orbit(&mut map, &u)?;
+                r.rows_mut(0, m).copy_from(&f);
+                r[m] = match self.s.kind {
+                    CurveKind::Fold => det_shift(&j, -1.0),
+                    CurveKind::Flip => det_shift(&j, 1.0),
+                    _ => bialternate_product(&eigenvalues(&j).ok()?),
+                };
+            }
+            CurveKind::SymmetryBreaking => {
+                let (g, dg) = half_map(map.integrator(), &u, 1, self.kn.1, true).ok()?;
+                r.rows_mut(0, m).copy_from(&(g - &u));
+                r[m] = det_shift(&dg?, 1.0);
+            }
+            CurveKind::Grazing => {
+                let (f, _, st0) = self.orbit(&mut map, &u)?;
+                r.rows_mut(0, m).copy_from(&f);
+                let tg = z[m + 1];
+                let sys = map.system().clone();
+                let tp = map.period();
+                if !(tg > 0.0 && tg < self.kn.1 as f64 * tp) {
+                    return None;
+                }
+                let mut st = st0;
+                let until = st.time.add(tg, tp);
+                run_until(map.integrator(), &mut st, until, |_, _| {}).ok()?;
+                let (x, v) = (st.xc(&sys), st.vc(&sys));
+                if self.s.site == 2 {
+                    r[m] = -x - sys.contact.gap2;
+                    r[m + 1] = -v;
+                } else {
+                    r[m] = x - sys.contact.gap1;
+                    r[m + 1] = v;
+                }
+            }
+        }
+        r.iter().all(|x| x.is_finite()).then_some(r)
+    }
+
+    fn solve(&self, z0: &DVector<f64>, p2: f64) -> Option<DVector<f64>> {
+        let n = z0.len();
+        let eval = |z: &DVector<f64>, jac: bool| -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+            let r = self.residual(z, p2)?;
+            if !jac {
+                return Some((r, None));
+            }
+            let mut j = DMatrix::zeros(n, n);
+            for c in 0..n {
+                let h = 1e-7 * z[c].abs().max(1.0);
+                let mut zp = z.clone();
+                zp[c] += h;
+                let mut zm = z.clone();
+                zm[c] -= h;
+                let col = (self.residual(&zp, p2)? - self.residual(&zm, p2)?) / (2.0 * h);
+                j.set_column(c, &col);
+            }
+            Some((r, Some(j)))
+        };
+        newton(
+            eval,
+            |j, d| j.unwrap_or_else(|| DMatrix::identity(d, d)),
+            z0.clone(),
+            &self.s.newton,
+        )
+        .ok()
+        .map(|r| r.u)
+    }
+
+    /// Multipliers at the converged `z`, the signs of the three generic tests, and the stable
+    /// side.
+    fn describe(&self, z: &DVector<f64>, p2: f64) -> Option<(CurvePoint, [i8; 3])> {
+        let m = match self.s.kind {
+            CurveKind::Grazing => z.len() - 2,
+            _ => z.len() - 1,
+        };
+        let u = z.rows(0, m).into_owned();
+        let p = z[m];
+        let sec = self.section();
+        let mut map = self.map(p, p2, sec)?;
+        let (_, j, st0) = self.orbit(&mut map, &u)?;
+        let mu = eigenvalues(&j).ok()?;
+        let sg = |x: f64| x.signum() as i8;
+        let signs = [
+            sg(det_shift(&j, -1.0)),
+            sg(det_shift(&j, 1.0)),
+            sg(bialternate_product(&mu)),
+        ];
+        let delta = 1e-6 * p.abs().max(1.0);
+        let stable_at = |q: f64| -> Option<bool> {
+            let mut mp = self.map(q, p2, sec)?;
+            let (o, _) =
+                solve_with_periods(&mut mp, &st0, self.kn.0, self.kn.1, &self.s.newton).ok()?;
+            Some(o.stable())
+        };
+        let side = match (stable_at(p - delta), stable_at(p + delta)) {
+            (Some(true), Some(true)) => StableSide::Both,
+            (Some(true), _) => StableSide::Below,
+            (_, Some(true)) => StableSide::Above,
+            _ => StableSide::Neither,
+        };
+        Some((
+            CurvePoint {
+                param: p,
+                param2: p2,
+                multipliers: mu.iter().map(|z| [z.re, z.im]).collect(),
+                stable_side: side,
+            },
+            signs,
+        ))
+    }
+}
+
+/// The initial unknowns of the extended system at a located point.
+fn initial(ctx: &Ctx, pt: &BranchPoint, p2: f64) -> Option<DVector<f64>> {
+    let p = pt.param;
+    let start = pt.start.clone()?;
+    let u: DVector<f64> = match ctx.s.kind {
+        CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => {
+            let mut map = ctx.map(p, p2, ctx.s.section)?;
+            let mut st = start;
+            map.to_section(&mut st).ok()?;
+            map.coords(&st)
+        }
+        _ => {
+            let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
+            let st = strobe_point(map.integrator(), &start).ok()?;
+            st.y
+        }
+    };
+    let m = u.len();
+    let extra = if ctx.s.kind == CurveKind::Grazing { 2 } else { 1 };
+    let mut z = DVector::zeros(m + extra);
+    z.rows_mut(0, m).copy_from(&u);
+    z[m] = p;
+    if ctx.s.kind == CurveKind::Grazing {
+        z[m + 1] = grazing_time(ctx, &u, p, p2)?;
+    }
+    Some(z)
+}
+
+/// The time after the period start of the extremum of the contact displacement nearest the
+/// gap (a local maximum of `x_c` for site 1, minimum for site 2), sampled at `n T / 512`.
+fn grazing_time(ctx: &Ctx, y: &DVector<f64>, p: f64, p2: f64) -> Option<f64> {
+    let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
+    let sys = map.system().clone();
+    let tp = map.period();
+    let st0 = map.state_from(y, 1)?;
+    let n = 512 * ctx.kn.1 as usize;
+    let dt = ctx.kn.1 as f64 * tp / n as f64;
+    let sgn = if ctx.s.site == 2 { -1.0 } else { 1.0 };
+    let gap = if ctx.s.site == 2 {
+        sys.contact.gap2
+    } else {
+        sys.contact.gap1
+    };
+    let mut st = st0.clone();
+    let integ = map.integrator();
+    let mut best: Option<(f64, f64)> = None;
+    let mut prev_v = sgn * st.vc(&sys);
+    for i in 1..=n {
+        let t = st0.time.add(i as f64 * dt, tp);
+        run_until(integ, &mut st, t, |_, _| {}).ok()?;
+        let v = sgn * st.vc(&sys);
+        if prev_v > 0.0 && v <= 0.0 {
+            let d = (sgn * st.xc(&sys) - gap).abs();
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, (i as f64 - 0.5) * dt));
+            }
+        }
+        prev_v = v;
+    }
+    best.map(|(_, t)| t)
+}
+
+/// Follow the located point `pt` (a branch point at `pt.param`, from a branch computed with
+/// `param2 = settings.from2`, e.g. [`super::Bifurcation::point`]) in `param2` from `from2` to
+/// `to2`.
+///
+/// # Errors
+/// [`ContinuationError::Setting`] for bad settings or a point the system cannot start from.
+pub fn run_curve(
+    cfg: &ModelConfig,
+    omega: f64,
+    pt: &BranchPoint,
+    settings: &CurveSettings,
+) -> Result<CurveResult, ContinuationError> {
+    let bad = |key, value: String, allowed| ContinuationError::Setting {
+        key,
+        value,
+        allowed,
+    };
+    if !(settings.from2.is_finite() && settings.to2.is_finite()) || settings.from2 == settings.to2
+    {
+        return Err(bad("to2", settings.to2.to_string(), "finite, different from from2"));
+    }
+    if !(settings.step2.is_finite() && settings.step2 > 0.0) {
+        return Err(bad("step2", settings.step2.to_string(), "a finite number > 0"));
+    }
+    if settings.site != 1 && settings.site != 2 {
+        return Err(bad("site", settings.site.to_string(), "1 or 2"));
+    }
+    let kn = match settings.kind {
+        CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => pt.kn,
+        _ => (pt.kn.1 as usize, pt.kn.1),
+    };
+    if settings.kind == CurveKind::SymmetryBreaking && kn.1 % 2 == 0 {
+        return Err(bad(
+            "kind",
+            "symmetry_breaking".into(),
+            "a symmetric orbit of an odd number of periods",
+        ));
+    }
+    let ctx = Ctx {
+        cfg,
+        omega,
+        s: settings,
+        kn,
+    };
+    let z0 = initial(&ctx, pt, settings.from2).ok_or_else(|| {
+        bad("start", pt.param.to_string(), "a located point whose orbit can be integrated")
+    })?;
+    let dir = (settings.to2 - settings.from2).signum();
+    let span = (settings.to2 - settings.from2).abs();
+    let mut out = CurveResult {
+        kind: settings.kind,
+        param: settings.param.name().to_string(),
+        param2: settings.param2.name().to_string(),
+        points: Vec::new(),
+        events: Vec::new(),
+        stopped: None,
+    };
+    let Some(z) = ctx.solve(&z0, settings.from2) else {
+        out.stopped = Some(CurveStop::NewtonFailed {
+            param2: settings.from2,
+        });
+        return Ok(out);
+    };
+    let mut zs: Vec<(f64, DVector<f64>)> = vec![(settings.from2, z)];
+    let mut signs_prev = None;
+    if let Some((cp, sg)) = ctx.describe(&zs[0].1, settings.from2) {
+        out.points.push(cp);
+        signs_prev = Some(sg);
+    }
+    let mut h = settings.step2;
+    while out.points.len() < settings.max_points {
+        let (q, z) = zs.last().cloned().unwrap_or_else(|| unreachable!());
+        let done = (q - settings.from2).abs();
+        if done >= span * (1.0 - 1e-12) {
+            break;
+        }
+        let q1 = if done + h >= span * (1.0 - 1e-9) {
+            settings.to2
+        } else {
+            q + dir * h
+        };
+        // Secant predictor in param2.
+        let guess = if zs.len() >= 2 {
+            let (qa, za) = &zs[zs.len() - 2];
+            &z + (&z - za) * ((q1 - q) / (q - qa))
+        } else {
+            z.clone()
+        };
+        match ctx.solve(&guess, q1).or_else(|| ctx.solve(&z, q1)) {
+            Some(zn) => {
+                if let Some((cp, sg)) = ctx.describe(&zn, q1) {
+                    if let Some(sp) = signs_prev {
+                        for (i, name) in ["fold", "flip", "neimark_sacker"].iter().enumerate() {
+                            let own = matches!(
+                                (i, settings.kind),
+                                (0, CurveKind::Fold)
+                                    | (1, CurveKind::Flip)
+                                    | (2, CurveKind::NeimarkSacker)
+                            );
+                            if !own && sp[i] != sg[i] {
+                                out.events.push(CurveEvent {
+                                    test: name,
+                                    param2_before: q,
+                                    param2_after: q1,
+                                });
+                            }
+                        }
+                    }
+                    signs_prev = Some(sg);
+                    out.points.push(cp);
+                }
+                zs.push((q1, zn));
+                h = (h * 1.5).min(settings.step2);
+            }
+            None if h > settings.step2 / 64.0 => h *= 0.5,
+            None => {
+                out.stopped = Some(CurveStop::NewtonFailed { param2: q });
+                return Ok(out);
+            }
+        }
+    }
+    if out.points.len() >= settings.max_points {
+        out.stopped = Some(CurveStop::MaxPoints);
+    }
+    Ok(out)
+}
+
+/// The curve from a one-parameter run's located point: `settings.from2` is the value of
+/// `param2` in `cfg`.
+///
+/// # Errors
+/// As [`run_curve`].
+pub fn curve_from(
+    cfg: &ModelConfig,
+    omega: f64,
+    branch_settings: &ContinuationSettings,
+    pt: &BranchPoint,
+    settings: &CurveSettings,
+) -> Result<CurveResult, ContinuationError> {
+    let mut s = settings.clone();
+    s.param = branch_settings.param.clone();
+    if matches!(s.kind, CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker) {
+        s.section = branch_settings.section;
+    }
+    run_curve(cfg, omega, pt, &s)
+}

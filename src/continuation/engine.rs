@@ -1,0 +1,840 @@
+//! The continuation engine: predictor, the shared Newton corrector, the branch guard with step
+//! control, and the location of the test functions' sign changes.
+
+use super::testfn::{self, half_map, strobe_point};
+use super::{
+    mults, with_param, Bifurcation, BifurcationKind, BranchPoint, ContinuationError,
+    ContinuationSettings,
+};
+use crate::integrate::State;
+use crate::model::ModelConfig;
+use crate::orbit::{newton, solve_with_periods, NewtonSettings, Orbit};
+use crate::poincare::{PoincareMap, SectionKind};
+use crate::scene::SceneError;
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use std::fmt;
+
+/// Why a step was rejected by the branch guard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuardFailure {
+    /// Newton did not converge (or the map failed).
+    NewtonFailed,
+    /// Newton needed more than `guard.max_iterations`.
+    SlowNewton,
+    /// The corrected orbit's mirror symmetry differs from the branch's.
+    SymmetryChanged,
+    /// The impacts per period changed and no continuous change was located between the points.
+    ImpactsJumped,
+    /// The angle between successive secants exceeded `guard.max_angle_deg`.
+    SecantAngle,
+    /// A period-doubled branch fell back onto the orbit of half its period.
+    PeriodHalved,
+}
+
+impl fmt::Display for GuardFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            GuardFailure::NewtonFailed => "Newton failed",
+            GuardFailure::SlowNewton => "Newton needed too many iterations",
+            GuardFailure::SymmetryChanged => "the orbit's symmetry changed",
+            GuardFailure::ImpactsJumped => "the impacts per period jumped",
+            GuardFailure::SecantAngle => "the secant turned too sharply",
+            GuardFailure::PeriodHalved => "the orbit fell back to half its period",
+        })
+    }
+}
+
+/// Why a branch ended before `to`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "reason")]
+pub enum StopReason {
+    /// `max_points` reached.
+    MaxPoints,
+    /// The step was halved to its floor and still rejected.
+    StepTooSmall {
+        /// The parameter of the last accepted point.
+        param: f64,
+        /// The last rejection.
+        failure: GuardFailure,
+    },
+    /// No second point for the first secant (arclength).
+    NoSecant,
+    /// The asymmetric branch ended on the symmetric branch at a located symmetry breaking.
+    MetSymmetricBranch {
+        /// The symmetry breaking.
+        param: f64,
+    },
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StopReason::MaxPoints => write!(f, "max_points reached"),
+            StopReason::StepTooSmall { param, failure } => write!(
+                f,
+                "step at its floor after {param}: {failure} (orbit lost: fold, grazing or loss of the impact)"
+            ),
+            StopReason::NoSecant => write!(f, "no second point for the secant (8 halvings of the step)"),
+            StopReason::MetSymmetricBranch { param } => write!(
+                f,
+                "the asymmetric branch ends on the symmetric branch at the symmetry breaking {param}"
+            ),
+        }
+    }
+}
+
+/// A computed branch.
+#[derive(Debug, Clone, Serialize)]
+pub struct Branch {
+    /// The parameter name.
+    pub param_name: String,
+    /// The points, in continuation order.
+    pub points: Vec<BranchPoint>,
+    /// The located events.
+    pub bifurcations: Vec<Bifurcation>,
+    /// Why the branch ended before `to`, if it did.
+    pub stopped: Option<StopReason>,
+    /// Steps rejected by the guard (each followed by a halving).
+    pub rejected_steps: usize,
+}
+
+pub(crate) struct Solver<'a> {
+    pub cfg: &'a ModelConfig,
+    pub omega: f64,
+    pub s: &'a ContinuationSettings,
+}
+
+impl Solver<'_> {
+    pub fn map_at(&self, p: f64) -> Result<PoincareMap, ContinuationError> {
+        let (c, w) = with_param(self.cfg, self.omega, &self.s.param, p)?;
+        let sys = c.build().map_err(SceneError::from)?;
+        Ok(PoincareMap::new(&sys, w, self.s.section)?)
+    }
+
+    /// The map of the stroboscopic section at `p` (for the half-period map).
+    pub fn strobe_map_at(&self, p: f64) -> Result<PoincareMap, ContinuationError> {
+        let (c, w) = with_param(self.cfg, self.omega, &self.s.param, p)?;
+        let sys = c.build().map_err(SceneError::from)?;
+        Ok(PoincareMap::new(&sys, w, SectionKind::Stroboscopic)?)
+    }
+
+    /// Newton at parameter `p` from coordinates `u` (k, n fixed).
+    pub fn correct(&self, p: f64, u: &DVector<f64>, kn: (usize, u64)) -> Option<BranchPoint> {
+        let mut map = self.map_at(p).ok()?;
+        // Period label 1, so that a phase slightly below 0 (a neighbour's phase at a new omega)
+        // still maps to a valid time.
+        let guess = map.state_from(u, 1)?;
+        let (o, info) = solve_with_periods(&mut map, &guess, kn.0, kn.1, &self.s.newton).ok()?;
+        point(&mut map, p, &o, info.iterations)
+    }
+
+    /// Newton at `p` from a state.
+    pub fn correct_state(&self, p: f64, g: &State, kn: (usize, u64)) -> Option<BranchPoint> {
+        let mut map = self.map_at(p).ok()?;
+        let mut g = g.clone();
+        map.to_section(&mut g).ok()?;
+        let (o, info) = solve_with_periods(&mut map, &g, kn.0, kn.1, &self.s.newton).ok()?;
+        point(&mut map, p, &o, info.iterations)
+    }
+
+    /// Residual `F(u, p)` for the arclength corrector.
+    fn residual(
+        &self,
+        p: f64,
+        u: &DVector<f64>,
+        kn: (usize, u64),
+        jac: bool,
+    ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+        let mut map = self.map_at(p).ok()?;
+        let st0 = map.state_from(u, 1)?;
+        let mut st = st0.clone();
+        let j = map.iterate(&mut st, kn.0, jac, |_| {}).ok()?;
+        let mut f = map.coords(&st) - u;
+        if map.kind() == SectionKind::Impact {
+            let tp = map.period();
+            f[0] = st0.time.until(st.time, tp) - kn.1 as f64 * tp;
+        }
+        if !f.iter().all(|z| z.is_finite()) {
+            return None;
+        }
+        Some((f, j.map(|j| j.jacobian)))
+    }
+
+    /// Pseudo-arclength corrector from the prediction `(u, p)` with tangent `(tu, tp)` in the
+    /// weighted metric `w |du|^2 + dp^2`: the shared [`newton`] on the bordered system
+    /// `[F(u, p); w tu . (u - up) + tp (p - pp)] = 0`, `dF/du` analytic, `dF/dp` by central
+    /// differences (step `1e-6 max(|p|, 1e-3)`).
+    pub fn correct_arclength(
+        &self,
+        zp: (&DVector<f64>, f64),
+        t: (&DVector<f64>, f64),
+        kn: (usize, u64),
+        w: f64,
+    ) -> Option<(DVector<f64>, f64)> {
+        let dim = zp.0.len();
+        let mut z0 = DVector::zeros(dim + 1);
+        z0.rows_mut(0, dim).copy_from(zp.0);
+        z0[dim] = zp.1;
+        let eval = |z: &DVector<f64>, jac: bool| -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+            let u = z.rows(0, dim).into_owned();
+            let p = z[dim];
+            let (f, j) = self.residual(p, &u, kn, jac)?;
+            let mut r = DVector::zeros(dim + 1);
+            r.rows_mut(0, dim).copy_from(&f);
+            r[dim] = w * (&u - zp.0).dot(t.0) + (p - zp.1) * t.1;
+            let a = if jac {
+                let j = j?;
+                let hp = 1e-6 * p.abs().max(1e-3);
+                let (fp, _) = self.residual(p + hp, &u, kn, false)?;
+                let (fm, _) = self.residual(p - hp, &u, kn, false)?;
+                let fpar = (fp - fm) / (2.0 * hp);
+                let mut a = DMatrix::zeros(dim + 1, dim + 1);
+                for rr in 0..dim {
+                    for c in 0..dim {
+                        a[(rr, c)] = j[(rr, c)] - if rr == c { 1.0 } else { 0.0 };
+                    }
+                    a[(rr, dim)] = fpar[rr];
+                }
+                for c in 0..dim {
+                    a[(dim, c)] = w * t.0[c];
+                }
+                a[(dim, dim)] = t.1;
+                Some(a)
+            } else {
+                None
+            };
+            Some((r, a))
+        };
+        let root = newton(
+            eval,
+            |a, n| a.unwrap_or_else(|| DMatrix::identity(n, n)),
+            z0,
+            &self.s.newton,
+        )
+        .ok()?;
+        Some((root.u.rows(0, dim).into_owned(), root.u[dim]))
+    }
+
+    /// Newton on the symmetric orbit's equation `G(y) = y` (stroboscopic section, `n` odd) at
+    /// `p` from `y`: regular at a symmetry breaking (`DG - I` is singular only at a symmetric
+    /// fold). Returns the fixed point and `det(DG + I)`.
+    pub fn symmetric_at(&self, p: f64, y: &DVector<f64>, n: u64) -> Option<(DVector<f64>, f64)> {
+        let mut map = self.strobe_map_at(p).ok()?;
+        let integ = map.integrator();
+        let root = newton(
+            |y, jac| {
+                let (g, dg) = half_map(integ, y, 1, n, jac).ok()?;
+                Some((g - y, dg))
+            },
+            |j, m| j.unwrap_or_else(|| DMatrix::identity(m, m)) - DMatrix::identity(m, m),
+            y.clone(),
+            &NewtonSettings::default(),
+        )
+        .ok()?;
+        let dg = root.jac?;
+        Some((root.u, testfn::det_shift(&dg, 1.0)))
+    }
+
+    /// The stroboscopic point of a branch point (the start of the period after its start).
+    pub fn strobe_of(&self, b: &BranchPoint) -> Option<DVector<f64>> {
+        let mut map = self.map_at(b.param).ok()?;
+        let st = strobe_point(map.integrator(), b.start.as_ref()?).ok()?;
+        Some(st.y)
+    }
+}
+
+/// The branch point of a converged orbit, with its test functions.
+pub(crate) fn point(
+    map: &mut PoincareMap,
+    p: f64,
+    o: &Orbit,
+    iterations: usize,
+) -> Option<BranchPoint> {
+    let tests = testfn::evaluate(
+        map.integrator(),
+        &o.jacobian,
+        &o.multipliers,
+        &o.start,
+        o.periods,
+        o.symmetric,
+    )
+    .ok()?;
+    let half_period_distance = if o.k % 2 == 0 && o.periods % 2 == 0 {
+        let mut st = o.start.clone();
+        map.iterate(&mut st, o.k / 2, false, |_| {}).ok()?;
+        let d = map.coords(&st) - &o.coords;
+        let d0 = if map.kind() == SectionKind::Impact {
+            // Phase row: compare modulo the period.
+            let tp = map.period();
+            let x = d[0].rem_euclid(tp);
+            x.min(tp - x)
+        } else {
+            d[0].abs()
+        };
+        let rest = d.rows(1, d.len() - 1).amax();
+        Some(d0.max(rest) / o.coords.amax().max(1.0))
+    } else {
+        None
+    };
+    Some(BranchPoint {
+        param: p,
+        half_period_distance,
+        section_velocities: o.section_velocities.clone(),
+        site2_velocities: o.site2_velocities.clone(),
+        impacts: o.impacts(),
+        stable: o.stable(),
+        symmetric: o.symmetric,
+        multipliers: mults(&o.multipliers),
+        iterations,
+        tests,
+        coords: o.coords.clone(),
+        start: Some(o.start.clone()),
+        kn: (o.k, o.periods),
+    })
+}
+
+/// Continue the orbit through `guess` (a state near the orbit at `settings.from`) from `from` to
+/// `to`. The model parameter of `settings.param` is overwritten at each step. Only this branch
+/// is followed (for switching see [`super::run_tree`]).
+///
+/// # Errors
+/// [`ContinuationError::Start`] if no orbit is found at `from`; bad parameters.
+pub fn continue_branch(
+    cfg: &ModelConfig,
+    omega: f64,
+    guess: &State,
+    settings: &ContinuationSettings,
+) -> Result<Branch, ContinuationError> {
+    settings.validate()?;
+    let sv = Solver {
+        cfg,
+        omega,
+        s: settings,
+    };
+    let first = start_point(&sv, guess)?;
+    Ok(follow(&sv, first, None))
+}
+
+pub(crate) fn start_point(sv: &Solver, guess: &State) -> Result<BranchPoint, ContinuationError> {
+    let mut map = sv.map_at(sv.s.from)?;
+    let (o0, info) = crate::orbit::solve(&mut map, guess, sv.s.k, &sv.s.newton)
+        .map_err(ContinuationError::Start)?;
+    point(&mut map, sv.s.from, &o0, info.iterations).ok_or_else(|| {
+        ContinuationError::Start(crate::orbit::OrbitError::NewtonDiverged {
+            iterations: info.iterations,
+            residual: f64::NAN,
+        })
+    })
+}
+
+/// The weighted secant metric's norm of `b - a`.
+fn dist(a: &BranchPoint, b: &BranchPoint, w: f64) -> f64 {
+    let dp = b.param - a.param;
+    (w * (&b.coords - &a.coords).norm_squared() + dp * dp).sqrt()
+}
+
+fn cos_angle(a0: &BranchPoint, a: &BranchPoint, b: &BranchPoint, w: f64) -> f64 {
+    let (d1, d2) = (&a.coords - &a0.coords, &b.coords - &a.coords);
+    let (p1, p2) = (a.param - a0.param, b.param - a.param);
+    let dot = w * d1.dot(&d2) + p1 * p2;
+    let n = dist(a0, a, w) * dist(a, b, w);
+    if n == 0.0 {
+        1.0
+    } else {
+        dot / n
+    }
+}
+
+/// Follow the branch from `first` (and `second`, a second point giving the first secant in
+/// arclength mode) to `settings.to`.
+pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint>) -> Branch {
+    let s = sv.s;
+    let dir = (s.to - s.from).signum();
+    let (lo, hi) = (s.from.min(s.to), s.from.max(s.to));
+    let span = (s.to - s.from).abs();
+    let w = 1.0 / first.coords.norm_squared().max(1.0);
+    let cos_max = s.guard.max_angle_deg.to_radians().cos();
+    let mut points = vec![first];
+    let mut bifs = Vec::new();
+    let mut stopped = None;
+    let mut rejected = 0;
+    let mut h = s.step;
+    if s.arclength {
+        let second = second.or_else(|| {
+            let f = points[0].clone();
+            (0..8).find_map(|i| {
+                let b = sv.correct(f.param + dir * s.step / 2f64.powi(i), &f.coords, f.kn)?;
+                (!s.guard.enabled || b.symmetric == f.symmetric).then_some(b)
+            })
+        });
+        let Some(p1) = second else {
+            return Branch {
+                param_name: s.param.name().to_string(),
+                points,
+                bifurcations: bifs,
+                stopped: Some(StopReason::NoSecant),
+                rejected_steps: 0,
+            };
+        };
+        let a = points[0].clone();
+        accept_segment(sv, &a, &p1, 0, w, &mut bifs);
+        points.push(p1);
+    }
+    let (h_min, h_max, grow) = if s.arclength {
+        (1e-6 * s.step, 20.0 * s.step, 1.3)
+    } else {
+        (s.step / 64.0, s.step, 1.5)
+    };
+    'outer: while points.len() < s.max_points {
+        let n = points.len();
+        let last = points[n - 1].clone();
+        let mut at_end = false;
+        let cand: Result<BranchPoint, GuardFailure> = if s.arclength {
+            let a = &points[n - 2];
+            let du = &last.coords - &a.coords;
+            let dp = last.param - a.param;
+            let norm = (w * du.norm_squared() + dp * dp).sqrt();
+            if norm == 0.0 {
+                stopped = Some(StopReason::StepTooSmall {
+                    param: last.param,
+                    failure: GuardFailure::NewtonFailed,
+                });
+                break;
+            }
+            let (tu, tp) = (du / norm, dp / norm);
+            let up = &last.coords + &tu * h;
+            let pp = last.param + tp * h;
+            match sv.correct_arclength((&up, pp), (&tu, tp), last.kn, w) {
+                Some((u, p)) if !(lo - 1e-12..=hi + 1e-12).contains(&p) => {
+                    // Past an end of the range: land on it by a plain correction from the
+                    // linear interpolation between the last point and the corrected one.
+                    let end = if p > hi { hi } else { lo };
+                    at_end = true;
+                    if (end - last.param).abs() > 1e-12
+                        && (end - last.param).signum() == (p - last.param).signum()
+                    {
+                        let f = (end - last.param) / (p - last.param);
+                        let ue = &last.coords + (&u - &last.coords) * f;
+                        sv.correct(end, &ue, last.kn)
+                            .ok_or(GuardFailure::NewtonFailed)
+                    } else {
+                        break 'outer;
+                    }
+                }
+                Some((u, p)) => sv.correct(p, &u, last.kn).ok_or(GuardFailure::NewtonFailed),
+                None => Err(GuardFailure::NewtonFailed),
+            }
+        } else {
+            let done = (last.param - s.from).abs();
+            if done >= span * (1.0 - 1e-12) {
+                break;
+            }
+            let p = if done + h >= span * (1.0 - 1e-9) {
+                s.to
+            } else {
+                last.param + dir * h
+            };
+            sv.correct(p, &last.coords, last.kn)
+                .or_else(|| {
+                    // On Sigma the number of impacts per period may have changed: retry with k
+                    // from the neighbouring counts (paper 6.1.1).
+                    if s.section != SectionKind::Impact {
+                        return None;
+                    }
+                    [last.kn.0 + 1, last.kn.0.saturating_sub(1)]
+                        .into_iter()
+                        .filter(|&k| k >= 1)
+                        .find_map(|k| sv.correct(p, &last.coords, (k, last.kn.1)))
+                })
+                .ok_or(GuardFailure::NewtonFailed)
+        };
+        let verdict = cand.and_then(|b| {
+            if s.guard.enabled {
+                if b.iterations > s.guard.max_iterations {
+                    return Err(GuardFailure::SlowNewton);
+                }
+                if b.symmetric != last.symmetric {
+                    return Err(GuardFailure::SymmetryChanged);
+                }
+                if let (Some(da), Some(db)) = (last.half_period_distance, b.half_period_distance) {
+                    if db < 1e-3 * da || db < 1e-9 {
+                        return Err(GuardFailure::PeriodHalved);
+                    }
+                }
+                // An asymmetric point whose symmetry defect collapsed by more than 1e3 in one
+                // step landed on (within Newton's round-off stall of) the symmetric orbit.
+                if let (Some(da), Some(db)) = (&last.tests.defect, &b.tests.defect) {
+                    if db.norm() < 1e-3 * da.norm() {
+                        return Err(GuardFailure::SymmetryChanged);
+                    }
+                }
+                if n >= 2 && cos_angle(&points[n - 2], &last, &b, w) < cos_max {
+                    return Err(GuardFailure::SecantAngle);
+                }
+            }
+            Ok(b)
+        });
+        let verdict = verdict.and_then(|b| {
+            let k = bifs.len();
+            if accept_segment(sv, &last, &b, n - 1, w, &mut bifs) || !s.guard.enabled {
+                Ok(b)
+            } else {
+                bifs.truncate(k);
+                Err(GuardFailure::ImpactsJumped)
+            }
+        });
+        match verdict {
+            Ok(b) => {
+                points.push(b);
+                h = (h * grow).min(h_max);
+                if at_end {
+                    break;
+                }
+            }
+            Err(f) => {
+                rejected += 1;
+                if h * 0.5 >= h_min * (1.0 - 1e-12) && !at_end {
+                    h *= 0.5;
+                    continue;
+                }
+                // At the step floor. A symmetric branch near its symmetry breaking (where
+                // Newton on P^k is nearly singular): one step by the symmetric orbit's equation
+                // G(y) = y, regular there, then verified by Newton on P^k from its root.
+                if last.symmetric && last.tests.symmetry_breaking.is_some() && !at_end {
+                    let d = if s.arclength {
+                        (last.param - points[n - 2].param).signum()
+                    } else {
+                        dir
+                    };
+                    let p = last.param + d * (s.step / 64.0);
+                    if (lo..=hi).contains(&p) {
+                        if let Some(b) = symmetric_step(sv, &last, p) {
+                            if accept_segment(sv, &last, &b, n - 1, w, &mut bifs) {
+                                points.push(b);
+                                continue;
+                            }
+                        }
+                    }
+                }
+                // An asymmetric branch that cannot go on may end on the
+                // symmetric branch: look for the symmetry breaking just ahead.
+                if last.tests.defect.is_some() {
+                    let d = if s.arclength {
+                        (last.param - points[n - 2].param).signum()
+                    } else {
+                        dir
+                    };
+                    if let Some(bf) = sb_ahead(sv, &last, n - 1, d, h.max(h_min) * 4.0) {
+                        let param = bf.param;
+                        bifs.push(bf);
+                        stopped = Some(StopReason::MetSymmetricBranch { param });
+                        break;
+                    }
+                }
+                stopped = Some(StopReason::StepTooSmall {
+                    param: last.param,
+                    failure: f,
+                });
+                break;
+            }
+        }
+    }
+    if stopped.is_none() && points.len() >= s.max_points {
+        stopped = Some(StopReason::MaxPoints);
+    }
+    Branch {
+        param_name: s.param.name().to_string(),
+        points,
+        bifurcations: bifs,
+        stopped,
+        rejected_steps: rejected,
+    }
+}
+
+/// Sign of a value with 0 counted as its own class.
+fn sgn(x: f64) -> i8 {
+    if x > 0.0 {
+        1
+    } else if x < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Locate every event on the accepted segment `a -> b` (index `i` of `a`) into `out`. Returns
+/// false if the impacts per period changed and the change could not be followed continuously
+/// (the bisection's bracket did not close: the two points are on different branches).
+fn accept_segment(
+    sv: &Solver,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    i: usize,
+    w: f64,
+    out: &mut Vec<Bifurcation>,
+) -> bool {
+    if !sv.s.locate {
+        return true;
+    }
+    let ta = &a.tests;
+    let tb = &b.tests;
+    let sym = a.symmetric && b.symmetric;
+    // Fold: on a symmetric branch det(DP - I) = det(DG - I) det(DG + I); the symmetric fold is
+    // the first factor.
+    let fold = match (sym, ta.symmetric_fold, tb.symmetric_fold) {
+        (true, Some(x), Some(y)) => sgn(x) != sgn(y),
+        _ => sgn(ta.fold) != sgn(tb.fold),
+    };
+    if fold {
+        let sa = if sym { ta.symmetric_fold.map(sgn) } else { None };
+        let sa_plain = sgn(ta.fold);
+        let pred = move |p: &BranchPoint| match sa {
+            Some(s0) => p.tests.symmetric_fold.map(sgn) == Some(s0),
+            None => sgn(p.tests.fold) == sa_plain,
+        };
+        if let Some(bf) = locate(sv, a, b, i, &pred, BifurcationKind::CyclicFold) {
+            out.push(bf);
+        }
+    }
+    if sgn(ta.flip) != sgn(tb.flip) {
+        let s0 = sgn(ta.flip);
+        let pred = move |p: &BranchPoint| sgn(p.tests.flip) == s0;
+        if let Some(bf) = locate(sv, a, b, i, &pred, BifurcationKind::Flip) {
+            out.push(bf);
+        }
+    }
+    if sgn(ta.neimark_sacker) != sgn(tb.neimark_sacker) {
+        let s0 = sgn(ta.neimark_sacker);
+        let pred = move |p: &BranchPoint| sgn(p.tests.neimark_sacker) == s0;
+        if let Some(mut bf) = locate(sv, a, b, i, &pred, BifurcationKind::NeimarkSacker) {
+            // Keep it only if a complex pair sits on the unit circle (a real pair mu, 1/mu
+            // zeroes the bialternate product too: a neutral saddle, no bifurcation).
+            let on_circle = bf
+                .multipliers
+                .iter()
+                .any(|z| z[1] != 0.0 && (z[0].hypot(z[1]) - 1.0).abs() < 1e-5);
+            if on_circle {
+                bf.angle = testfn::critical_angle(&bf.multipliers);
+                out.push(bf);
+            }
+        }
+    }
+    if sym {
+        if let (Some(x), Some(y)) = (ta.symmetry_breaking, tb.symmetry_breaking) {
+            if sgn(x) != sgn(y) {
+                if let Some(bf) = sb_on_symmetric(sv, a, b, i) {
+                    out.push(bf);
+                }
+            }
+        }
+    }
+    if let (Some(da), Some(db)) = (&ta.defect, &tb.defect) {
+        if da.dot(db) < 0.0 {
+            // The branch passed through a symmetric orbit onto the mirror: the symmetry
+            // breaking is at the turning point of the parameter, beyond both points (above the
+            // larger parameter or below the smaller one; both are tried).
+            let (pmax, pmin) = if b.param >= a.param { (b, a) } else { (a, b) };
+            let reach = 2.0 * dist(a, b, w) + 1e-6;
+            if let Some(bf) =
+                sb_ahead(sv, pmax, i, 1.0, reach).or_else(|| sb_ahead(sv, pmin, i, -1.0, reach))
+            {
+                out.push(bf);
+            }
+        }
+    }
+    if a.signature() != b.signature() {
+        let na = a.signature();
+        let pred = move |p: &BranchPoint| p.signature() == na;
+        let Some((lo, hi)) = bisect_segment(sv, a, b, &pred) else {
+            return false;
+        };
+        if !closed(&lo, &hi, w) {
+            return false;
+        }
+        let outside0 = |p: &BranchPoint| {
+            p.multipliers
+                .iter()
+                .filter(|z| z[0].hypot(z[1]) >= 1.0)
+                .count()
+        };
+        let kind = if outside0(&lo) == outside0(&hi) {
+            BifurcationKind::ImpactCountChange
+        } else {
+            BifurcationKind::Grazing
+        };
+        out.push(Bifurcation {
+            kind,
+            param: 0.5 * (lo.param + hi.param),
+            multipliers: hi.multipliers.clone(),
+            angle: None,
+            impacts: Some((a.impacts, b.impacts)),
+            segment: i,
+            from_asymmetric: false,
+            point: Some(hi),
+        });
+    }
+    true
+}
+
+/// The bisection bracket closed onto one point of one branch (`|dp| <= 1e-9`, and the states
+/// within `1e-6` in the metric: two branches stay apart by far more).
+fn closed(lo: &BranchPoint, hi: &BranchPoint, w: f64) -> bool {
+    (hi.param - lo.param).abs() <= 1e-9 && dist(lo, hi, w) <= 1e-6
+}
+
+fn locate(
+    sv: &Solver,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    i: usize,
+    pred: &dyn Fn(&BranchPoint) -> bool,
+    kind: BifurcationKind,
+) -> Option<Bifurcation> {
+    let (lo, hi) = bisect_segment(sv, a, b, pred).unwrap_or((a.clone(), b.clone()));
+    Some(Bifurcation {
+        kind,
+        param: 0.5 * (lo.param + hi.param),
+        multipliers: hi.multipliers.clone(),
+        angle: None,
+        impacts: None,
+        segment: i,
+        from_asymmetric: false,
+        point: Some(hi),
+    })
+}
+
+/// Bisection along the segment between two branch points on the predicate `pred` (true at
+/// `a`): each midpoint is corrected onto the branch by the arclength corrector with the segment
+/// as tangent, so the bisection also works across a fold. Stops at `|dp| <= 1e-9` and `|dz|`
+/// small, or after 60 halvings.
+pub(crate) fn bisect_segment(
+    sv: &Solver,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    pred: &dyn Fn(&BranchPoint) -> bool,
+) -> Option<(BranchPoint, BranchPoint)> {
+    let (mut lo, mut hi) = (a.clone(), b.clone());
+    let w = 1.0 / a.coords.norm_squared().max(1.0);
+    for _ in 0..60 {
+        let du = &hi.coords - &lo.coords;
+        let dp = hi.param - lo.param;
+        let norm = (w * du.norm_squared() + dp * dp).sqrt();
+        if dp.abs() <= 1e-9 && norm <= 1e-7 {
+            break;
+        }
+        let um = (&lo.coords + &hi.coords) * 0.5;
+        let pm = 0.5 * (lo.param + hi.param);
+        let tu = &du / norm;
+        let tp = dp / norm;
+        let m = sv
+            .correct_arclength((&um, pm), (&tu, tp), lo.kn, w)
+            .and_then(|(u, p)| {
+                sv.correct(p, &u, lo.kn)
+                    .or_else(|| sv.correct(p, &u, hi.kn))
+            })
+            .or_else(|| sv.correct(pm, &um, lo.kn))?;
+        if pred(&m) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    Some((lo, hi))
+}
+
+/// Bisection in the parameter of `det(DG + I)` on the symmetric orbit `G(y) = y` between
+/// `(p0, y0)` and `(p1, y1)` of opposite signs `s0`: to `|dp| <= 1e-9`. Returns the parameter
+/// and the fixed point of `G` there.
+fn bisect_symmetric(
+    sv: &Solver,
+    mut p0: f64,
+    mut y0: DVector<f64>,
+    s0: i8,
+    mut p1: f64,
+    n: u64,
+) -> (f64, DVector<f64>) {
+    for _ in 0..80 {
+        if (p1 - p0).abs() <= 1e-9 {
+            break;
+        }
+        let pm = 0.5 * (p0 + p1);
+        match sv.symmetric_at(pm, &y0, n) {
+            Some((y, d)) if sgn(d) == s0 => {
+                p0 = pm;
+                y0 = y;
+            }
+            Some(_) => p1 = pm,
+            None => break,
+        }
+    }
+    (0.5 * (p0 + p1), y0)
+}
+
+/// The branch point at parameter `p` of the symmetric orbit with stroboscopic point `y`.
+fn point_from_strobe(sv: &Solver, p: f64, y: &DVector<f64>, kn: (usize, u64)) -> Option<BranchPoint> {
+    let sm = sv.strobe_map_at(p).ok()?;
+    let st = sm.state_from(y, 1)?;
+    sv.correct_state(p, &st, kn)
+}
+
+/// The symmetric orbit at `p` from the symmetric point `a` by Newton on `G(y) = y`.
+fn symmetric_step(sv: &Solver, a: &BranchPoint, p: f64) -> Option<BranchPoint> {
+    let y = sv.strobe_of(a)?;
+    let (y, _) = sv.symmetric_at(p, &y, a.kn.1)?;
+    point_from_strobe(sv, p, &y, a.kn).filter(|b| b.symmetric)
+}
+
+/// A symmetry breaking between two symmetric points (sign change of `det(DG + I)`).
+fn sb_on_symmetric(sv: &Solver, a: &BranchPoint, b: &BranchPoint, i: usize) -> Option<Bifurcation> {
+    let n = a.kn.1;
+    let ya = sv.strobe_of(a)?;
+    let (ya, da) = sv.symmetric_at(a.param, &ya, n)?;
+    let (p, y) = bisect_symmetric(sv, a.param, ya, sgn(da), b.param, n);
+    let pt = point_from_strobe(sv, p, &y, a.kn).or_else(|| Some(b.clone()))?;
+    Some(Bifurcation {
+        kind: BifurcationKind::SymmetryBreaking,
+        param: p,
+        multipliers: pt.multipliers.clone(),
+        angle: None,
+        impacts: None,
+        segment: i,
+        from_asymmetric: false,
+        point: Some(pt),
+    })
+}
+
+/// From an asymmetric point `a`, the symmetry breaking ahead in direction `d` within `reach`:
+/// the symmetric orbit at `a.param` from the symmetrized guess `(y + G(y)) / 2`, then steps of
+/// `reach / 8` along the symmetric branch until `det(DG + I)` changes sign, then bisection.
+fn sb_ahead(sv: &Solver, a: &BranchPoint, i: usize, d: f64, reach: f64) -> Option<Bifurcation> {
+    let n = a.kn.1;
+    let y = sv.strobe_of(a)?;
+    let g = &y + a.tests.defect.as_ref()?;
+    let ys = (&y + &g) * 0.5;
+    let (mut y0, d0) = sv.symmetric_at(a.param, &ys, n)?;
+    let s0 = sgn(d0);
+    let mut p0 = a.param;
+    for j in 1..=8 {
+        let p1 = a.param + d * reach * j as f64 / 8.0;
+        let (y1, d1) = sv.symmetric_at(p1, &y0, n)?;
+        if sgn(d1) != s0 {
+            let (p, y) = bisect_symmetric(sv, p0, y0, s0, p1, n);
+            let pt = point_from_strobe(sv, p, &y, a.kn)?;
+            return Some(Bifurcation {
+                kind: BifurcationKind::SymmetryBreaking,
+                param: p,
+                multipliers: pt.multipliers.clone(),
+                angle: None,
+                impacts: None,
+                segment: i,
+                from_asymmetric: true,
+                point: Some(pt),
+            });
+        }
+        p0 = p1;
+        y0 = y1;
+    }
+    None
+}
