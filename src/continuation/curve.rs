@@ -7,11 +7,15 @@
 //!   row on Sigma) and the test function `det(J - I)`, `det(J + I)` or the bialternate product;
 //! - symmetry breaking: unknowns `(y, p)` on Sigma_t, `G(y) - y = 0` and `det(DG + I) = 0`
 //!   (`G = R o P_{nT/2}`: the symmetric orbit's equation is regular at the symmetry breaking);
-//! - grazing (also the impact-count change): unknowns `(y, p, tau_g)` on Sigma_t,
-//!   `P^n(y) - y = 0`, `x_c(tau_g) = gap` and `v_c(tau_g) = 0` (the contact displacement touches
-//!   the gap tangentially at `tau_g` after the period start; `-x_c` and `gap2` for site 2).
+//! - grazing (also the impact-count change): nested, `g(p) = x_c(tau*) - gap = 0` by the secant
+//!   method in `p`, with the orbit `P^n(y) = y` (Sigma_t) re-solved by Newton at every `p` and
+//!   `tau*` the extremum of the contact displacement (`v_c = 0`) followed from the located point
+//!   (`-x_c` and `gap2` for site 2). `g` is continuous through the tangency (after it the
+//!   extremum lies in a contact phase) but only `C^{1/2}`-smooth there with the elastic stops, which
+//!   made a finite-difference Newton on `(y, p, tau_g)` stall on wrong roots (measured: up to
+//!   3e-2 off the closed form); the nested secant has no such Jacobian.
 //!
-//! The Jacobian is by central differences (step `1e-7 max(1, |z_i|)`), which costs `dim + 2`
+//! The Jacobian of the fold, flip, Neimark-Sacker and symmetry-breaking systems is by central differences (step `1e-7 max(1, |z_i|)`), which costs `dim + 2`
 //! residuals per Newton step and converges linearly with a factor ~1e-7.
 
 use super::testfn::{bialternate_product, det_shift, half_map, strobe_point};
@@ -156,6 +160,10 @@ struct Ctx<'a> {
     omega: f64,
     s: &'a CurveSettings,
     kn: (usize, u64),
+    /// Grazing: the tracked extremum is a maximum of `+-x_c` (a free-flight peak touching the
+    /// gap from inside) or a minimum (a dip inside a contact phase touching it from the contact
+    /// side: the split of one contact into two, the beam's impact-count change).
+    graze_max: std::cell::Cell<bool>,
 }
 
 impl Ctx<'_> {
@@ -313,6 +321,94 @@ impl Ctx<'_> {
     }
 }
 
+/// The grazing function at `(p, p2)`: the orbit by Newton from `y` (Sigma_t), then the extremum
+/// of the contact displacement nearest `tg` (bracketed on 64 samples of `n T / 8` around it,
+/// refined by 60 bisections of `v_c = 0`): `g = +-x_c(tau*) - gap` (0 at the tangency; positive
+/// once it is a contact phase). Returns `(g, y, tau*)`.
+fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(f64, DVector<f64>, f64)> {
+    let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
+    let st = map.state_from(y, 1)?;
+    let (o, _) = solve_with_periods(&mut map, &st, ctx.kn.0, ctx.kn.1, &ctx.s.newton).ok()?;
+    let sys = map.system().clone();
+    let tp = map.period();
+    let span = ctx.kn.1 as f64 * tp;
+    let sgn = if ctx.s.site == 2 { -1.0 } else { 1.0 };
+    let gap = if ctx.s.site == 2 { sys.contact.gap2 } else { sys.contact.gap1 };
+    let w = span / 16.0;
+    let t0 = (tg - w).max(1e-9 * span);
+    let t1 = (tg + w).min(span);
+    let integ = map.integrator();
+    let at = |from: &State, dt: f64, integ: &mut crate::integrate::exact::ExactIntegrator| -> Option<State> {
+        let mut s = from.clone();
+        let until = s.time.add(dt, tp);
+        run_until(integ, &mut s, until, |_, _| {}).ok()?;
+        Some(s)
+    };
+    let mut prev = at(&o.start, t0, integ)?;
+    let mut prev_t = t0;
+    let mut best: Option<(f64, State, f64)> = None;
+    for i in 1..=64 {
+        let t = t0 + (t1 - t0) * i as f64 / 64.0;
+        let cur = at(&prev, t - prev_t, integ)?;
+        let (va, vb) = (sgn * prev.vc(&sys), sgn * cur.vc(&sys));
+        let hit = if ctx.graze_max.get() {
+            va > 0.0 && vb <= 0.0
+        } else {
+            va < 0.0 && vb >= 0.0
+        };
+        if hit {
+            let d = ((prev_t + t) * 0.5 - tg).abs();
+            if best.as_ref().is_none_or(|b| d < (b.0 - tg).abs()) {
+                best = Some((prev_t, prev.clone(), t - prev_t));
+            }
+        }
+        prev = cur;
+        prev_t = t;
+    }
+    let (ta, sa, mut len) = best?;
+    let (mut lo_s, mut lo_t) = (sa, ta);
+    for _ in 0..60 {
+        len *= 0.5;
+        let m = at(&lo_s, len, integ)?;
+        if (sgn * m.vc(&sys) > 0.0) == ctx.graze_max.get() {
+            lo_s = m;
+            lo_t += len;
+        }
+    }
+    let g = sgn * lo_s.xc(&sys) - gap;
+    Some((g, o.start.y.clone(), lo_t))
+}
+
+/// Solve `g(p) = 0` at fixed `p2` by the secant method from `p` (and `p + 1e-6 max(1, |p|)`),
+/// the orbit re-solved at every evaluation; to `|dp| <= 1e-13 max(1, |p|)` (accepted at
+/// `1e-11`, with `|g| <= 1e-8 max(1, |y|)`).
+fn graze_solve(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(f64, DVector<f64>, f64)> {
+    let mut p0 = p;
+    let (mut g0, mut y0, mut t0) = graze_eval(ctx, p0, p2, y, tg)?;
+    let mut p1 = p + 1e-6 * p.abs().max(1.0);
+    let (mut g1, mut y1, mut t1) = graze_eval(ctx, p1, p2, &y0, t0)?;
+    for _ in 0..40 {
+        if g1 == g0 {
+            break;
+        }
+        let pn = p1 - g1 * (p1 - p0) / (g1 - g0);
+        if !pn.is_finite() {
+            return None;
+        }
+        let (gn, yn, tn) = graze_eval(ctx, pn, p2, &y1, t1)?;
+        (p0, g0, y0, t0) = (p1, g1, y1, t1);
+        (p1, g1, y1, t1) = (pn, gn, yn, tn);
+        if (p1 - p0).abs() <= 1e-13 * p1.abs().max(1.0) || g1 == 0.0 {
+            break;
+        }
+    }
+    let _ = (&y0, t0);
+    // Converged in p; g itself carries the orbit's residual (1e-11 of |y|_inf, velocities ~40
+    // on the beam), so the sanity bound on it is 1e-8 of max(1, |y|_inf).
+    let converged = (p1 - p0).abs() <= 1e-11 * p1.abs().max(1.0) || g1 == 0.0;
+    (converged && g1.abs() <= 1e-8 * y1.amax().max(1.0)).then_some((p1, y1, t1))
+}
+
 /// The initial unknowns of the extended system at a located point.
 fn initial(ctx: &Ctx, pt: &BranchPoint, p2: f64) -> Option<DVector<f64>> {
     let p = pt.param;
@@ -342,7 +438,8 @@ fn initial(ctx: &Ctx, pt: &BranchPoint, p2: f64) -> Option<DVector<f64>> {
 }
 
 /// The time after the period start of the extremum of the contact displacement nearest the
-/// gap (a local maximum of `x_c` for site 1, minimum for site 2), sampled at `n T / 512`.
+/// gap (of `x_c` for site 1, `-x_c` for site 2; a maximum or a minimum, recorded in
+/// `ctx.graze_max`), sampled at `n T / 512`.
 fn grazing_time(ctx: &Ctx, y: &DVector<f64>, p: f64, p2: f64) -> Option<f64> {
     let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
     let sys = map.system().clone();
@@ -358,21 +455,26 @@ fn grazing_time(ctx: &Ctx, y: &DVector<f64>, p: f64, p2: f64) -> Option<f64> {
     };
     let mut st = st0.clone();
     let integ = map.integrator();
-    let mut best: Option<(f64, f64)> = None;
+    let mut best: Option<(f64, f64, bool)> = None;
     let mut prev_v = sgn * st.vc(&sys);
     for i in 1..=n {
         let t = st0.time.add(i as f64 * dt, tp);
         run_until(integ, &mut st, t, |_, _| {}).ok()?;
         let v = sgn * st.vc(&sys);
-        if prev_v > 0.0 && v <= 0.0 {
+        let is_max = prev_v > 0.0 && v <= 0.0;
+        let is_min = prev_v < 0.0 && v >= 0.0;
+        if is_max || is_min {
             let d = (sgn * st.xc(&sys) - gap).abs();
-            if best.is_none_or(|(bd, _)| d < bd) {
-                best = Some((d, (i as f64 - 0.5) * dt));
+            if best.is_none_or(|(bd, _, _)| d < bd) {
+                best = Some((d, (i as f64 - 0.5) * dt, is_max));
             }
         }
         prev_v = v;
     }
-    best.map(|(_, t)| t)
+    best.map(|(_, t, is_max)| {
+        ctx.graze_max.set(is_max);
+        t
+    })
 }
 
 /// Follow the located point `pt` (a branch point at `pt.param`, from a branch computed with
@@ -418,6 +520,7 @@ pub fn run_curve(
         omega,
         s: settings,
         kn,
+        graze_max: std::cell::Cell::new(true),
     };
     let z0 = initial(&ctx, pt, settings.from2).ok_or_else(|| {
         bad("start", pt.param.to_string(), "a located point whose orbit can be integrated")
@@ -432,6 +535,9 @@ pub fn run_curve(
         events: Vec::new(),
         stopped: None,
     };
+    if settings.kind == CurveKind::Grazing {
+        return Ok(grazing_curve(&ctx, &z0, out));
+    }
     let Some(z) = ctx.solve(&z0, settings.from2) else {
         out.stopped = Some(CurveStop::NewtonFailed {
             param2: settings.from2,
@@ -500,6 +606,60 @@ pub fn run_curve(
         out.stopped = Some(CurveStop::MaxPoints);
     }
     Ok(out)
+}
+
+/// The grazing curve by the nested solve ([`graze_solve`]), sequential in `param2` with a
+/// secant predictor in `param`.
+fn grazing_curve(ctx: &Ctx, z0: &DVector<f64>, mut out: CurveResult) -> CurveResult {
+    let s = ctx.s;
+    let m = z0.len() - 2;
+    let y0 = z0.rows(0, m).into_owned();
+    let (p0, tg0) = (z0[m], z0[m + 1]);
+    let dir = (s.to2 - s.from2).signum();
+    let span = (s.to2 - s.from2).abs();
+    let Some(first) = graze_solve(ctx, p0, s.from2, &y0, tg0) else {
+        out.stopped = Some(CurveStop::NewtonFailed { param2: s.from2 });
+        return out;
+    };
+    let mut pts: Vec<(f64, f64, DVector<f64>, f64)> = vec![(s.from2, first.0, first.1, first.2)];
+    let mut h = s.step2;
+    while pts.len() < s.max_points {
+        let (q, p, y, tg) = pts.last().cloned().unwrap_or_else(|| unreachable!());
+        let done = (q - s.from2).abs();
+        if done >= span * (1.0 - 1e-12) {
+            break;
+        }
+        let q1 = if done + h >= span * (1.0 - 1e-9) { s.to2 } else { q + dir * h };
+        let pg = if pts.len() >= 2 {
+            let (qa, pa, _, _) = &pts[pts.len() - 2];
+            p + (p - pa) * (q1 - q) / (q - qa)
+        } else {
+            p
+        };
+        match graze_solve(ctx, pg, q1, &y, tg) {
+            Some((pn, yn, tn)) => {
+                pts.push((q1, pn, yn, tn));
+                h = (h * 1.5).min(s.step2);
+            }
+            None if h > s.step2 / 64.0 => h *= 0.5,
+            None => {
+                out.stopped = Some(CurveStop::NewtonFailed { param2: q });
+                break;
+            }
+        }
+    }
+    for (q, p, y, _) in &pts {
+        let mut z = DVector::zeros(m + 2);
+        z.rows_mut(0, m).copy_from(y);
+        z[m] = *p;
+        if let Some((cp, _)) = ctx.describe(&z, *q) {
+            out.points.push(cp);
+        }
+    }
+    if out.stopped.is_none() && pts.len() >= s.max_points {
+        out.stopped = Some(CurveStop::MaxPoints);
+    }
+    out
 }
 
 /// The curve from a one-parameter run's located point: `settings.from2` is the value of

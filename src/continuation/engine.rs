@@ -59,7 +59,7 @@ pub enum StopReason {
         /// The last rejection.
         failure: GuardFailure,
     },
-    /// No second point for the first secant (arclength).
+    /// No second point for the first secant (arclength; 16 halvings of the step).
     NoSecant,
     /// The asymmetric branch ended on the symmetric branch at a located symmetry breaking.
     MetSymmetricBranch {
@@ -76,7 +76,7 @@ impl fmt::Display for StopReason {
                 f,
                 "step at its floor after {param}: {failure} (orbit lost: fold, grazing or loss of the impact)"
             ),
-            StopReason::NoSecant => write!(f, "no second point for the secant (8 halvings of the step)"),
+            StopReason::NoSecant => write!(f, "no second point for the secant (16 halvings of the step)"),
             StopReason::MetSymmetricBranch { param } => write!(
                 f,
                 "the asymmetric branch ends on the symmetric branch at the symmetry breaking {param}"
@@ -364,9 +364,9 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
     if s.arclength {
         let second = second.or_else(|| {
             let f = points[0].clone();
-            (0..8).find_map(|i| {
+            (0..16).find_map(|i| {
                 let b = sv.correct(f.param + dir * s.step / 2f64.powi(i), &f.coords, f.kn)?;
-                (!s.guard.enabled || b.symmetric == f.symmetric).then_some(b)
+                (!s.guard.enabled || same_branch(s, &f, &b).is_ok()).then_some(b)
             })
         });
         let Some(p1) = second else {
@@ -452,24 +452,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
         };
         let verdict = cand.and_then(|b| {
             if s.guard.enabled {
-                if b.iterations > s.guard.max_iterations {
-                    return Err(GuardFailure::SlowNewton);
-                }
-                if b.symmetric != last.symmetric {
-                    return Err(GuardFailure::SymmetryChanged);
-                }
-                if let (Some(da), Some(db)) = (last.half_period_distance, b.half_period_distance) {
-                    if db < 1e-3 * da || db < 1e-9 {
-                        return Err(GuardFailure::PeriodHalved);
-                    }
-                }
-                // An asymmetric point whose symmetry defect collapsed by more than 1e3 in one
-                // step landed on (within Newton's round-off stall of) the symmetric orbit.
-                if let (Some(da), Some(db)) = (&last.tests.defect, &b.tests.defect) {
-                    if db.norm() < 1e-3 * da.norm() {
-                        return Err(GuardFailure::SymmetryChanged);
-                    }
-                }
+                same_branch(s, &last, &b)?;
                 if n >= 2 && cos_angle(&points[n - 2], &last, &b, w) < cos_max {
                     return Err(GuardFailure::SecantAngle);
                 }
@@ -526,7 +509,8 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
                     } else {
                         dir
                     };
-                    if let Some(bf) = sb_ahead(sv, &last, n - 1, d, h.max(h_min) * 4.0) {
+                    let reach = (h.max(h_min) * 4.0).max(s.step);
+                    if let Some(bf) = sb_ahead(sv, &last, n - 1, d, reach) {
                         let param = bf.param;
                         bifs.push(bf);
                         stopped = Some(StopReason::MetSymmetricBranch { param });
@@ -551,6 +535,34 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
         stopped,
         rejected_steps: rejected,
     }
+}
+
+/// The guard's point checks (all but the secant angle): Newton iterations, symmetry, no
+/// collapse of the symmetry defect or of the distance to the half-period orbit.
+fn same_branch(
+    s: &ContinuationSettings,
+    last: &BranchPoint,
+    b: &BranchPoint,
+) -> Result<(), GuardFailure> {
+    if b.iterations > s.guard.max_iterations {
+        return Err(GuardFailure::SlowNewton);
+    }
+    if b.symmetric != last.symmetric {
+        return Err(GuardFailure::SymmetryChanged);
+    }
+    if let (Some(da), Some(db)) = (last.half_period_distance, b.half_period_distance) {
+        if db < 1e-3 * da || db < 1e-9 {
+            return Err(GuardFailure::PeriodHalved);
+        }
+    }
+    // An asymmetric point whose symmetry defect collapsed by more than 1e3 in one step landed
+    // on (within Newton's round-off stall of) the symmetric orbit.
+    if let (Some(da), Some(db)) = (&last.tests.defect, &b.tests.defect) {
+        if db.norm() < 1e-3 * da.norm() {
+            return Err(GuardFailure::SymmetryChanged);
+        }
+    }
+    Ok(())
 }
 
 /// Sign of a value with 0 counted as its own class.
@@ -666,6 +678,7 @@ fn accept_segment(
         };
         out.push(Bifurcation {
             kind,
+            resolved: true,
             param: 0.5 * (lo.param + hi.param),
             multipliers: hi.multipliers.clone(),
             angle: None,
@@ -693,8 +706,10 @@ fn locate(
     kind: BifurcationKind,
 ) -> Option<Bifurcation> {
     let (lo, hi) = bisect_segment(sv, a, b, pred).unwrap_or((a.clone(), b.clone()));
+    let w = 1.0 / a.coords.norm_squared().max(1.0);
     Some(Bifurcation {
         kind,
+        resolved: closed(&lo, &hi, w),
         param: 0.5 * (lo.param + hi.param),
         multipliers: hi.multipliers.clone(),
         angle: None,
@@ -734,7 +749,9 @@ pub(crate) fn bisect_segment(
                 sv.correct(p, &u, lo.kn)
                     .or_else(|| sv.correct(p, &u, hi.kn))
             })
-            .or_else(|| sv.correct(pm, &um, lo.kn))?;
+            .or_else(|| sv.correct(pm, &um, lo.kn))
+            .or_else(|| sv.correct(pm, &lo.coords, lo.kn))
+            .or_else(|| sv.correct(pm, &hi.coords, hi.kn))?;
         if pred(&m) {
             lo = m;
         } else {
@@ -776,7 +793,20 @@ fn bisect_symmetric(
 fn point_from_strobe(sv: &Solver, p: f64, y: &DVector<f64>, kn: (usize, u64)) -> Option<BranchPoint> {
     let sm = sv.strobe_map_at(p).ok()?;
     let st = sm.state_from(y, 1)?;
-    sv.correct_state(p, &st, kn)
+    sv.correct_state(p, &st, kn).or_else(|| {
+        // At the located point itself DP^k - I is singular (a multiplier at +1): record the
+        // orbit from G's root, which is a fixed point of P^k to ~1e-10, with Newton's
+        // tolerance relaxed to 1e-8 so that it is taken as it is.
+        let mut map = sv.map_at(p).ok()?;
+        let mut g = st.clone();
+        map.to_section(&mut g).ok()?;
+        let relaxed = NewtonSettings {
+            tol: 1e-8,
+            ..sv.s.newton
+        };
+        let (o, info) = solve_with_periods(&mut map, &g, kn.0, kn.1, &relaxed).ok()?;
+        point(&mut map, p, &o, info.iterations)
+    })
 }
 
 /// The symmetric orbit at `p` from the symmetric point `a` by Newton on `G(y) = y`.
@@ -795,6 +825,7 @@ fn sb_on_symmetric(sv: &Solver, a: &BranchPoint, b: &BranchPoint, i: usize) -> O
     let pt = point_from_strobe(sv, p, &y, a.kn).or_else(|| Some(b.clone()))?;
     Some(Bifurcation {
         kind: BifurcationKind::SymmetryBreaking,
+        resolved: true,
         param: p,
         multipliers: pt.multipliers.clone(),
         angle: None,
@@ -824,6 +855,7 @@ fn sb_ahead(sv: &Solver, a: &BranchPoint, i: usize, d: f64, reach: f64) -> Optio
             let pt = point_from_strobe(sv, p, &y, a.kn)?;
             return Some(Bifurcation {
                 kind: BifurcationKind::SymmetryBreaking,
+                resolved: true,
                 param: p,
                 multipliers: pt.multipliers.clone(),
                 angle: None,

@@ -298,8 +298,11 @@ pub enum BifurcationKind {
 pub struct Bifurcation {
     /// Kind.
     pub kind: BifurcationKind,
-    /// Parameter value (located to `1e-9`).
+    /// Parameter value (located to `1e-9` when `resolved`).
     pub param: f64,
+    /// The bisection closed to `|dp| <= 1e-9` onto one point (false: a midpoint could not be
+    /// corrected and `param` is only bracketed by the segment).
+    pub resolved: bool,
     /// Multipliers at the located point `[re, im]`.
     pub multipliers: Vec<[f64; 2]>,
     /// Angle `arg(mu)` of the critical pair in radians (Neimark-Sacker only).

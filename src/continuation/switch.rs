@@ -186,9 +186,14 @@ fn born_at(
     };
     let s = sv.s;
     let bound = |p: f64| if p >= bf.param { hi } else { lo };
+    let pts = &node.branch.points;
+    let after = pts
+        .get(bf.segment + 1)
+        .map_or(1.0, |q| (q.param - bf.param).signum());
+    let after = if after == 0.0 { 1.0 } else { after };
     match bf.kind {
         BifurcationKind::SymmetryBreaking if !bf.from_asymmetric => {
-            let Some(a) = displaced(sv, pt, bf.param, 1.0, pt.kn, |o| {
+            let Some(a) = displaced(sv, pt, after, bf.param, 1.0, pt.kn, |o| {
                 !o.symmetric && o.tests.defect.as_ref().is_some_and(|d| d.norm() > 1e-6)
             }) else {
                 return Vec::new();
@@ -225,7 +230,7 @@ fn born_at(
         BifurcationKind::Flip => {
             let kn2 = (2 * pt.kn.0, 2 * pt.kn.1);
             let (k, scale) = (pt.kn.0, pt.coords.amax().max(1.0));
-            let Some(a) = displaced(sv, pt, bf.param, -1.0, kn2, |o| {
+            let Some(a) = displaced(sv, pt, after, bf.param, -1.0, kn2, |o| {
                 // Not the period-one orbit counted twice.
                 let Ok(mut map) = sv.map_at(o.param) else {
                     return false;
@@ -265,13 +270,15 @@ fn born_at(
     }
 }
 
-/// Newton at `p* +- delta` (`delta` in `1e-4, 1e-3` times `max(1, |p*|)`) from the located
+/// Newton at `p* +- delta` (`delta` in `1e-5, 1e-4, 1e-3` times `max(1, |p*|)`, first on the side
+/// `after` the parent went on to, where a supercritical branch is born) from the located
 /// orbit displaced by `eps max(1, |u|)` (`eps` in `1e-3 .. 0.3`, both signs) along the real
 /// eigenvector of its multiplier nearest `mu`, for the orbit `kn`; the first converged point
 /// with `accept` is returned.
 fn displaced(
     sv: &Solver,
     pt: &BranchPoint,
+    after: f64,
     p_star: f64,
     mu: f64,
     kn: (usize, u64),
@@ -295,8 +302,8 @@ fn displaced(
     let v = real_eigenvector(&o.jacobian, m)?;
     let scale = o.coords.amax().max(1.0);
     let ps = p_star.abs().max(1.0);
-    for delta in [1e-4, 1e-3] {
-        for side in [1.0, -1.0] {
+    for delta in [1e-5, 1e-4, 1e-3] {
+        for side in [after, -after] {
             let p = p_star + side * delta * ps;
             for eps in [1e-3, 1e-2, 3e-2, 0.1, 0.3] {
                 for sign in [1.0, -1.0] {
