@@ -164,6 +164,10 @@ struct Ctx<'a> {
     /// gap from inside) or a minimum (a dip inside a contact phase touching it from the contact
     /// side: the split of one contact into two, the beam's impact-count change).
     graze_max: std::cell::Cell<bool>,
+    /// Grazing: the stability of the located orbit; an orbit solve landing on one of the other
+    /// stability is another orbit (near a grazing an unstable impacting orbit coexists, measured
+    /// on the s.d.o.f. at beta 0.46: 1.6e-4 off the closed form) and is rejected.
+    graze_stable: std::cell::Cell<Option<bool>>,
 }
 
 impl Ctx<'_> {
@@ -329,6 +333,11 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
     let st = map.state_from(y, 1)?;
     let (o, _) = solve_with_periods(&mut map, &st, ctx.kn.0, ctx.kn.1, &ctx.s.newton).ok()?;
+    match ctx.graze_stable.get() {
+        None => ctx.graze_stable.set(Some(o.stable())),
+        Some(st) if st != o.stable() => return None,
+        Some(_) => {}
+    }
     let sys = map.system().clone();
     let tp = map.period();
     let span = ctx.kn.1 as f64 * tp;
@@ -521,6 +530,7 @@ pub fn run_curve(
         s: settings,
         kn,
         graze_max: std::cell::Cell::new(true),
+        graze_stable: std::cell::Cell::new(None),
     };
     let z0 = initial(&ctx, pt, settings.from2).ok_or_else(|| {
         bad("start", pt.param.to_string(), "a located point whose orbit can be integrated")

@@ -8,7 +8,7 @@ use super::{
 };
 use crate::integrate::State;
 use crate::model::ModelConfig;
-use crate::orbit::{newton, solve_with_periods, NewtonSettings, Orbit};
+use crate::orbit::{newton, newton_with, solve_with_periods, Globalization, NewtonSettings, Orbit};
 use crate::poincare::{PoincareMap, SectionKind};
 use crate::scene::SceneError;
 use nalgebra::{DMatrix, DVector};
@@ -163,7 +163,8 @@ impl Solver<'_> {
     }
 
     /// Pseudo-arclength corrector from the prediction `(u, p)` with tangent `(tu, tp)` in the
-    /// weighted metric `w |du|^2 + dp^2`: the shared [`newton`] on the bordered system
+    /// weighted metric `w |du|^2 + dp^2`: the shared [`newton_with`] (full steps, step 1e-10
+    /// and residual 1e-9 relative, as this corrector had before the sharing) on the bordered system
     /// `[F(u, p); w tu . (u - up) + tp (p - pp)] = 0`, `dF/du` analytic, `dF/dp` by central
     /// differences (step `1e-6 max(|p|, 1e-3)`).
     pub fn correct_arclength(
@@ -207,11 +208,15 @@ impl Solver<'_> {
             };
             Some((r, a))
         };
-        let root = newton(
+        let root = newton_with(
             eval,
             |a, n| a.unwrap_or_else(|| DMatrix::identity(n, n)),
             z0,
             &self.s.newton,
+            Globalization::FullStep {
+                step_tol: 1e-10,
+                residual_tol: 1e-9,
+            },
         )
         .ok()?;
         Some((root.u.rows(0, dim).into_owned(), root.u[dim]))

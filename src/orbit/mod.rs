@@ -267,11 +267,71 @@ pub struct NewtonRoot {
 /// [`OrbitError::NewtonDiverged`] (no convergence in `max_iter`, line search failed, or `F`
 /// not evaluable at the start), [`OrbitError::Singular`] (singular Newton matrix).
 pub fn newton(
-    mut eval: impl FnMut(&DVector<f64>, bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
+    eval: impl FnMut(&DVector<f64>, bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
     newton_matrix: impl Fn(Option<DMatrix<f64>>, usize) -> DMatrix<f64>,
     u0: DVector<f64>,
     settings: &NewtonSettings,
 ) -> Result<NewtonRoot, OrbitError> {
+    newton_with(eval, newton_matrix, u0, settings, Globalization::LineSearch)
+}
+
+/// How [`newton_with`] takes its steps and decides convergence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Globalization {
+    /// The line search and residual test of [`newton`].
+    LineSearch,
+    /// Full Newton steps, converged when the step is at most `step_tol max(1, |u|_inf)` and the
+    /// residual before it at most `residual_tol max(1, |u|_inf)` (the continuation's
+    /// pseudo-arclength corrector: 1e-10 and 1e-9; a line search there changed the default
+    /// beam's golden branch sampling).
+    FullStep {
+        /// Step tolerance (relative).
+        step_tol: f64,
+        /// Residual tolerance (relative).
+        residual_tol: f64,
+    },
+}
+
+/// [`newton`] with a choice of [`Globalization`].
+///
+/// # Errors
+/// As [`newton`].
+pub fn newton_with(
+    mut eval: impl FnMut(&DVector<f64>, bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
+    newton_matrix: impl Fn(Option<DMatrix<f64>>, usize) -> DMatrix<f64>,
+    u0: DVector<f64>,
+    settings: &NewtonSettings,
+    glob: Globalization,
+) -> Result<NewtonRoot, OrbitError> {
+    if let Globalization::FullStep {
+        step_tol,
+        residual_tol,
+    } = glob
+    {
+        let mut u = u0;
+        for it in 0..settings.max_iter {
+            let (f, j) = eval(&u, true).ok_or(OrbitError::NewtonDiverged {
+                iterations: it,
+                residual: f64::INFINITY,
+            })?;
+            let a = newton_matrix(j, u.len());
+            let d = a.lu().solve(&(-&f)).ok_or(OrbitError::Singular { iteration: it + 1 })?;
+            u += &d;
+            let scale = u.amax().max(1.0);
+            if d.amax() <= step_tol * scale && f.amax() <= residual_tol * scale {
+                return Ok(NewtonRoot {
+                    u,
+                    f,
+                    jac: None,
+                    iterations: it + 1,
+                });
+            }
+        }
+        return Err(OrbitError::NewtonDiverged {
+            iterations: settings.max_iter,
+            residual: f64::NAN,
+        });
+    }
     let mut u = u0;
     let dim = u.len();
     let (mut f, mut jac) = eval(&u, true).ok_or(OrbitError::NewtonDiverged {
