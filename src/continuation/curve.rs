@@ -202,7 +202,8 @@ impl Ctx<'_> {
         Some((f, j.jacobian, st0))
     }
 
-    /// The extended residual at `z` (layout per kind, see the module doc).
+    /// The extended residual at `z = (u, p)` of the fold, flip, Neimark-Sacker and
+    /// symmetry-breaking systems (see the module doc).
     fn residual(&self, z: &DVector<f64>, p2: f64) -> Option<DVector<f64>> {
         let m = match self.s.kind {
             CurveKind::Grazing => z.len() - 2,
@@ -227,27 +228,8 @@ impl Ctx<'_> {
                 r.rows_mut(0, m).copy_from(&(g - &u));
                 r[m] = det_shift(&dg?, 1.0);
             }
-            CurveKind::Grazing => {
-                let (f, _, st0) = self.orbit(&mut map, &u)?;
-                r.rows_mut(0, m).copy_from(&f);
-                let tg = z[m + 1];
-                let sys = map.system().clone();
-                let tp = map.period();
-                if !(tg > 0.0 && tg < self.kn.1 as f64 * tp) {
-                    return None;
-                }
-                let mut st = st0;
-                let until = st.time.add(tg, tp);
-                run_until(map.integrator(), &mut st, until, |_, _| {}).ok()?;
-                let (x, v) = (st.xc(&sys), st.vc(&sys));
-                if self.s.site == 2 {
-                    r[m] = -x - sys.contact.gap2;
-                    r[m + 1] = -v;
-                } else {
-                    r[m] = x - sys.contact.gap1;
-                    r[m + 1] = v;
-                }
-            }
+            // Solved by the nested secant (`graze_solve`), not by this system.
+            CurveKind::Grazing => return None,
         }
         r.iter().all(|x| x.is_finite()).then_some(r)
     }
