@@ -223,6 +223,10 @@ pub(crate) struct ContinueArgs {
     /// Start on the asymmetric branch (branch switching at the symmetric orbit found at --from).
     #[arg(long)]
     pub(crate) asymmetric: bool,
+    /// Branch-switching depth 0..8: follow what is born at each located symmetry breaking,
+    /// flip or fold, recursively; the report gets the tree of branches.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) switch: usize,
     #[command(flatten)]
     pub(crate) common: Common,
 }

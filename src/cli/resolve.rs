@@ -72,6 +72,7 @@ impl args::ContinueArgs {
             csv: self.csv.clone(),
             work_rate: self.work_rate,
             asymmetric: self.asymmetric,
+            switch: self.switch,
         }))
     }
 }

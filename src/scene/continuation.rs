@@ -5,7 +5,7 @@ use super::checks::{check_k, check_positive as check_omega};
 use super::initial::{initial_state_for, InitialState};
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
-use crate::continuation::{continue_branch, Branch, ContinuationSettings, Param};
+use crate::continuation::{continue_branch, run_tree, Branch, BranchTree, ContinuationSettings, Param};
 use crate::model::ModelConfig;
 use crate::orbit::{solve, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
@@ -69,6 +69,11 @@ pub struct ContinueTask {
     /// finds at `from` (default false).
     #[serde(default)]
     pub asymmetric: bool,
+    /// Branch-switching depth (0 .. 8, default 0): follow what is born at each located
+    /// symmetry breaking, flip or (sequential) fold, recursively to this depth; the report
+    /// gets the tree of branches (docs/continuation.md, "Branch switching").
+    #[serde(default)]
+    pub switch: usize,
 }
 
 impl ContinueTask {
@@ -117,6 +122,9 @@ impl ContinueTask {
                 });
             }
         }
+        if self.switch > 8 {
+            return Err(bad("switch", self.switch.to_string(), "0 .. 8"));
+        }
         check_k(self.period)
     }
 }
@@ -131,6 +139,10 @@ pub struct ContinueReport {
     pub section: SectionKind,
     /// Work-rates `[<w>_1, <w>_2]` of each point, when asked (`--work-rate`).
     pub work_rates: Option<Vec<[f64; 2]>>,
+    /// The tree of branches when `switch > 0` (absent otherwise); its branch 0 is the branch
+    /// above.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tree: Option<BranchTree>,
     /// SVG text of the figure (written by the caller, not serialized).
     #[serde(skip)]
     pub svg: Option<String>,
@@ -175,16 +187,27 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     s.k = t.period;
     s.arclength = t.arclength;
     s.locate = t.locate;
-    let branch = continue_branch(cfg, omega, &guess, &s).map_err(|e| {
+    s.switch = t.switch;
+    let no_start = |e: crate::continuation::ContinuationError| {
         SceneError::invalid(
             "from",
             t.from,
             format!("a parameter value with a periodic orbit ({e})"),
         )
-    })?;
+    };
+    let (branch, tree) = if t.switch > 0 {
+        let tree = run_tree(cfg, omega, &guess, &s).map_err(no_start)?;
+        (tree.branches[0].branch.clone(), Some(tree))
+    } else {
+        (continue_branch(cfg, omega, &guess, &s).map_err(no_start)?, None)
+    };
     let svg = match &t.svg {
         Some(_) => Some(
-            crate::plot::render_svg(&branch_figure(&branch, t.section)).map_err(|e| {
+            crate::plot::render_svg(&match &tree {
+                Some(tr) => tree_figure(tr, t.section),
+                None => branch_figure(&branch, t.section),
+            })
+            .map_err(|e| {
                 SceneError::Io {
                     path: "svg".into(),
                     message: e,
@@ -220,6 +243,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     let csv = t.csv.as_ref().map(|_| branch_csv(&branch));
     Ok(ContinueReport {
         branch,
+        tree,
         section: t.section,
         work_rates,
         svg,
@@ -327,6 +351,65 @@ pub fn branch_figure(b: &Branch, section: SectionKind) -> Figure {
     )
 }
 
+/// The tree figure: every branch of a [`BranchTree`] as in [`branch_figure`] (stable solid,
+/// unstable dashed), one colour per depth, one legend entry per branch (`#id origin, n
+/// periods`), located points marked.
+pub fn tree_figure(t: &BranchTree, section: SectionKind) -> Figure {
+    const COLORS: [usize; 4] = [0, 2, 4, 3];
+    let mut series = Vec::new();
+    let mut marks = Vec::new();
+    for node in &t.branches {
+        let f = branch_figure(&node.branch, section);
+        let mut first = true;
+        for mut s in f.series {
+            if s.style == Style::Markers {
+                marks.extend(s.points);
+                continue;
+            }
+            s.color = COLORS[node.depth % COLORS.len()];
+            if first && !s.points.is_empty() {
+                s.label = format!(
+                    "#{} {} (n = {})",
+                    node.id,
+                    serde_json::to_value(node.origin)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default(),
+                    node.kn.1
+                );
+                first = false;
+            }
+            series.push(s);
+        }
+    }
+    series.push(Series {
+        points: marks,
+        style: Style::Markers,
+        color: 1,
+        label: "located point".into(),
+    });
+    let sec = match section {
+        SectionKind::Impact => "impact section",
+        SectionKind::Stroboscopic => "orbits solved on the time section",
+    };
+    Figure::new(
+        format!(
+            "Tree of branches vs {} ({sec}; solid stable, dashed unstable)",
+            t.param_name
+        ),
+        t.param_name.clone(),
+        "v (impact velocity at x = +x1)",
+        series,
+    )
+}
+
+fn kind_name<T: Serialize>(k: &T) -> String {
+    serde_json::to_value(k)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
 /// The `continue` report with the range it was asked for (the text names it).
 struct ContinueRun {
     r: ContinueReport,
@@ -369,6 +452,51 @@ impl Report for ContinueRun {
                 rho,
                 extra
             );
+        }
+        if let Some(tree) = &r.tree {
+            line!(out, "tree of branches: {} branches", tree.branches.len());
+            for node in &tree.branches {
+                let born = match (&node.parent, &node.born_at) {
+                    (Some(p), Some(at)) => format!(
+                        ", born on #{p} at {} {} = {:.9}",
+                        kind_name(&at.kind),
+                        tree.param_name,
+                        at.param
+                    ),
+                    _ => String::new(),
+                };
+                let (lo, hi) = node.branch.points.iter().fold((f64::MAX, f64::MIN), |a, p| {
+                    (a.0.min(p.param), a.1.max(p.param))
+                });
+                line!(
+                    out,
+                    "#{} {} (depth {}, {} periods{born}): {} points in [{lo:.6}, {hi:.6}]",
+                    node.id,
+                    kind_name(&node.origin),
+                    node.depth,
+                    node.kn.1,
+                    node.branch.points.len()
+                );
+                for bf in &node.branch.bifurcations {
+                    line!(
+                        out,
+                        "    {:<20} at {} = {:.9}",
+                        kind_name(&bf.kind),
+                        tree.param_name,
+                        bf.param
+                    );
+                }
+            }
+            for f in &tree.failed_switches {
+                line!(
+                    out,
+                    "no branch started at the {} of #{} at {} = {:.9}",
+                    kind_name(&f.at.kind),
+                    f.parent,
+                    tree.param_name,
+                    f.at.param
+                );
+            }
         }
         out
     }
