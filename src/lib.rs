@@ -219,6 +219,7 @@ impl continuation::ContinuationError {
             E::Map(e) => e.kind(),
             E::Start(e) => e.kind(),
             E::Setting { .. } => ErrorKind::BadInput,
+            E::NotFound { .. } => ErrorKind::Numerical,
         }
     }
 }

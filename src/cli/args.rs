@@ -60,6 +60,9 @@ pub(crate) enum Command {
     Lyapunov(LyapunovArgs),
     /// Continue a branch of periodic orbits in a parameter and locate its bifurcations.
     Continue(ContinueArgs),
+    /// Follow a located fold, flip, Neimark-Sacker, symmetry breaking, grazing or impact-count
+    /// change in a second parameter (two-parameter bifurcation curve).
+    Curve(CurveArgs),
     /// Brute-force bifurcation diagram: the last --keep of --transient + --keep map iterates
     /// for each parameter value (paper Fig. 2), parallel over the values.
     Diagram(DiagramArgs),
@@ -227,6 +230,56 @@ pub(crate) struct ContinueArgs {
     /// flip or fold, recursively; the report gets the tree of branches.
     #[arg(long, default_value_t = 0)]
     pub(crate) switch: usize,
+    #[command(flatten)]
+    pub(crate) common: Common,
+}
+
+// `curve`
+#[derive(Args)]
+pub(crate) struct CurveArgs {
+    /// The kind of point followed.
+    #[arg(long, value_enum)]
+    pub(crate) kind: crate::scene::curve::CurveTaskKind,
+    /// The first parameter, solved for (omega only).
+    #[arg(long, default_value = "omega")]
+    pub(crate) param: String,
+    /// The second parameter: a numeric model key (sdof.beta, contact.gap1, ...).
+    #[arg(long)]
+    pub(crate) param2: String,
+    /// Start value of param2 (the model is set to it).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) from2: f64,
+    /// End value of param2 (!= from2).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) to2: f64,
+    /// Forcing frequency the point is searched from: continued in omega up and down by
+    /// --search, the located point of the kind nearest to it is followed.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) start: f64,
+    /// Half-width in omega of the search around --start.
+    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
+    pub(crate) search: f64,
+    /// Arclength step of the search (default search / 50).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) search_step: Option<f64>,
+    /// Number of steps in param2 (ignored with --step).
+    #[arg(long, default_value_t = 50)]
+    pub(crate) steps: usize,
+    /// Step in param2 (default |to2 - from2| / steps).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) step: Option<f64>,
+    /// Contact site of a grazing point (1 or 2).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) site: u8,
+    /// Map iterates (periods) of the transient that gives the first guess.
+    #[arg(long, default_value_t = 3000)]
+    pub(crate) transient: usize,
+    /// Start the transient from this state.
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    /// Write the curve figure (SVG).
+    #[arg(long)]
+    pub(crate) svg: Option<String>,
     #[command(flatten)]
     pub(crate) common: Common,
 }

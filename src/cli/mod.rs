@@ -92,6 +92,7 @@ impl Command {
             Command::Orbit(a) => a.common.json,
             Command::Lyapunov(a) => a.common.json,
             Command::Continue(a) => a.common.json,
+            Command::Curve(a) => a.common.json,
             Command::Diagram(a) => a.json,
             Command::Merge(a) => a.json,
             Command::Trajectory(a) => a.common.json,
@@ -136,6 +137,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Orbit(a) => on_model(&a.common.model, || a.task()),
         Command::Lyapunov(a) => on_model(&a.common.model, || a.task()),
         Command::Continue(a) => on_model(&a.common.model, || a.task()),
+        Command::Curve(a) => on_model(&a.common.model, || a.task()),
         Command::Wear(a) => on_model(&a.common.model, || a.task()),
         Command::Calibrate(a) => {
             let sc = Scene::from_file(&a.scene)?;

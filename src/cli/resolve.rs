@@ -77,6 +77,27 @@ impl args::ContinueArgs {
     }
 }
 
+impl args::CurveArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        Ok(Task::Curve(crate::scene::curve::CurveTask {
+            curve_kind: self.kind,
+            param: self.param.clone(),
+            param2: self.param2.clone(),
+            from2: self.from2,
+            to2: self.to2,
+            start: self.start,
+            search: self.search,
+            search_step: self.search_step,
+            steps: self.steps,
+            step2: self.step,
+            site: self.site,
+            transient: self.transient,
+            initial: read(&self.initial)?,
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
 impl args::WearArgs {
     pub(super) fn task(&self) -> anyhow::Result<Task> {
         let initial = self

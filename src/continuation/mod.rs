@@ -101,6 +101,16 @@ pub enum ContinuationError {
     /// Building the map failed.
     #[error(transparent)]
     Map(#[from] crate::poincare::PoincareError),
+    /// No located point of the kind asked for (a numerical failure, not bad input): the
+    /// `curve` task's search around its start frequency found none, or the curve could not
+    /// start from it.
+    #[error("no {what}: {cause}")]
+    NotFound {
+        /// What was searched, e.g. `flip point within 4.4 +- 0.1 in omega`.
+        what: String,
+        /// Why none was found.
+        cause: String,
+    },
     /// A setting is out of its range.
     #[error("{key} = {value}: allowed {allowed}")]
     Setting {

@@ -9,6 +9,7 @@ pub mod basin;
 pub mod calibrate;
 mod checks;
 pub mod continuation;
+pub mod curve;
 pub mod diagram;
 pub mod export;
 pub mod initial;

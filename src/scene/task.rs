@@ -4,7 +4,7 @@
 //! struct in `cli/`.
 
 use super::report::Run;
-use super::{basin, calibrate, continuation, diagram, lyapunov, manifold, modes, orbit};
+use super::{basin, calibrate, continuation, curve, diagram, lyapunov, manifold, modes, orbit};
 use super::{psd, simulate, trajectory, wear, SceneError};
 use crate::model::ModelConfig;
 use serde::{Deserialize, Serialize};
@@ -21,6 +21,8 @@ pub enum Task {
     Orbit(super::orbit::OrbitTask),
     /// A branch of periodic orbits in a parameter, with its bifurcations.
     Continue(super::continuation::ContinueTask),
+    /// A located bifurcation followed in a second parameter (two-parameter curve).
+    Curve(super::curve::CurveTask),
     /// The largest Lyapunov exponent of a Poincaré map (chaos as a number).
     Lyapunov(super::lyapunov::LyapunovTask),
     /// Wear-driven gap evolution and lifetime along a stable orbit.
@@ -51,6 +53,7 @@ impl Task {
             Task::Orbit(o) => o.validate(),
             Task::Lyapunov(l) => l.validate(),
             Task::Continue(c) => c.validate(),
+            Task::Curve(c) => c.validate(),
             Task::Wear(w) => w.validate(),
             Task::Calibrate(_) => Ok(()),
             Task::Diagram(d) => d.validate(),
@@ -81,6 +84,7 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
         Task::Orbit(t) => orbit::prepare(cfg, t),
         Task::Lyapunov(t) => lyapunov::prepare(cfg, t),
         Task::Continue(t) => continuation::prepare(cfg, t),
+        Task::Curve(t) => curve::prepare(cfg, t),
         Task::Wear(t) => wear::prepare(cfg, t),
         Task::Calibrate(t) => calibrate::prepare(cfg, t, opts.quiet),
         Task::Diagram(t) => diagram::prepare(cfg, t, opts.quiet),
@@ -114,6 +118,7 @@ impl Task {
             Task::Simulate(t) => (None, Some(&mut t.csv), None),
             Task::Orbit(_) | Task::Lyapunov(_) => (None, None, None),
             Task::Continue(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Curve(t) => (Some(&mut t.svg), None, None),
             Task::Diagram(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
             Task::Trajectory(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Psd(t) => (Some(&mut t.svg), Some(&mut t.csv), None),

@@ -1,0 +1,375 @@
+//! `curve`: a located fold, flip, Neimark-Sacker, symmetry-breaking, grazing or impact-count
+//! change followed in a second parameter (`vibroimpact curve`, docs/scenes.md "curve").
+//!
+//! The start point: at `param2 = from2` the orbit at `start` is found (transient from rest or
+//! `initial`, then Newton on Sigma_t), continued by pseudo-arclength on Sigma_t in omega from
+//! `start` up to `start + search` and down to `start - search`; the located point of the kind
+//! nearest to `start` is followed by [`crate::continuation::run_curve`].
+
+use super::checks::check_positive;
+use super::initial::{initial_state_for, InitialState};
+use super::report::{line, Outputs, Report, Run};
+use super::SceneError;
+use crate::continuation::{
+    continue_branch, run_curve, spectral_radius, Bifurcation, BifurcationKind,
+    ContinuationSettings, CurveKind, CurveResult, CurveSettings, Param,
+};
+use crate::model::ModelConfig;
+use crate::orbit::{solve, transient_guess, NewtonSettings};
+use crate::plot::{Figure, Series, Style};
+use crate::poincare::{PoincareMap, SectionKind};
+use serde::{Deserialize, Serialize};
+
+/// The kind of point a `curve` task follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[cfg_attr(feature = "cli", value(rename_all = "snake_case"))]
+#[serde(rename_all = "snake_case")]
+pub enum CurveTaskKind {
+    /// Cyclic fold (`cyclic_fold` of `continue`).
+    Fold,
+    /// Flip (period doubling).
+    Flip,
+    /// Neimark-Sacker.
+    NeimarkSacker,
+    /// Symmetry breaking of a symmetric orbit.
+    SymmetryBreaking,
+    /// Grazing (or an impact-count change: the located point nearest to `start` of either).
+    Grazing,
+    /// Impact-count change (followed by the grazing system: the contact's extremum at the gap).
+    ImpactChange,
+}
+
+impl CurveTaskKind {
+    fn matches(self, k: BifurcationKind) -> bool {
+        use BifurcationKind as B;
+        match self {
+            CurveTaskKind::Fold => k == B::CyclicFold,
+            CurveTaskKind::Flip => k == B::Flip,
+            CurveTaskKind::NeimarkSacker => k == B::NeimarkSacker,
+            CurveTaskKind::SymmetryBreaking => k == B::SymmetryBreaking,
+            CurveTaskKind::Grazing => k == B::Grazing || k == B::ImpactCountChange,
+            CurveTaskKind::ImpactChange => k == B::ImpactCountChange,
+        }
+    }
+    fn system(self) -> CurveKind {
+        match self {
+            CurveTaskKind::Fold => CurveKind::Fold,
+            CurveTaskKind::Flip => CurveKind::Flip,
+            CurveTaskKind::NeimarkSacker => CurveKind::NeimarkSacker,
+            CurveTaskKind::SymmetryBreaking => CurveKind::SymmetryBreaking,
+            CurveTaskKind::Grazing | CurveTaskKind::ImpactChange => CurveKind::Grazing,
+        }
+    }
+}
+
+fn default_search() -> f64 {
+    0.25
+}
+fn default_transient() -> usize {
+    3000
+}
+fn default_site() -> u8 {
+    1
+}
+fn default_steps() -> usize {
+    50
+}
+
+/// `curve`: a located point followed in a second parameter.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurveTask {
+    /// The kind of point (`fold`, `flip`, `neimark_sacker`, `symmetry_breaking`, `grazing`,
+    /// `impact_change`).
+    #[serde(rename = "curve")]
+    pub curve_kind: CurveTaskKind,
+    /// The first parameter, solved for: `omega` (the only one supported).
+    pub param: String,
+    /// The second parameter, stepped: a numeric model key (`sdof.beta`, `contact.gap1`, ...).
+    pub param2: String,
+    /// Start of `param2` (the model is set to it before the point is located).
+    pub from2: f64,
+    /// End of `param2` (!= from2).
+    pub to2: f64,
+    /// Forcing frequency the point is searched from (> 0).
+    pub start: f64,
+    /// Half-width in omega of the search around `start` (> 0, default 0.25).
+    #[serde(default = "default_search")]
+    pub search: f64,
+    /// Arclength step of the search (> 0, default search / 50).
+    #[serde(default)]
+    pub search_step: Option<f64>,
+    /// Number of steps in `param2` (1 ..= 1000, default 50); ignored when `step2` is given.
+    #[serde(default = "default_steps")]
+    pub steps: usize,
+    /// Step in `param2` (> 0, default |to2 - from2| / steps).
+    #[serde(default)]
+    pub step2: Option<f64>,
+    /// Contact site of a grazing point (1 or 2, default 1).
+    #[serde(default = "default_site")]
+    pub site: u8,
+    /// Map iterates of the transient that gives the first guess (default 3000).
+    #[serde(default = "default_transient")]
+    pub transient: usize,
+    /// Start state of the transient (default: from rest).
+    #[serde(default)]
+    pub initial: Option<InitialState>,
+    /// Write the curve figure (param2 against param) here.
+    #[serde(default)]
+    pub svg: Option<String>,
+}
+
+impl CurveTask {
+    /// Check the task's values.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] naming the field, [`SceneError::UnknownKey`] for `param2`.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
+        if self.param != "omega" {
+            return Err(bad("param", self.param.clone(), "omega"));
+        }
+        if !super::valid_keys().iter().any(|k| k == &self.param2) {
+            return Err(SceneError::UnknownKey {
+                key: self.param2.clone(),
+                valid: super::valid_keys(),
+            });
+        }
+        let key: crate::model::ModelKey = self.param2.parse().map_err(|_| {
+            bad("param2", self.param2.clone(), "a numeric model key")
+        })?;
+        if key.get_f64(&ModelConfig::default()).is_none() {
+            return Err(bad(
+                "param2",
+                self.param2.clone(),
+                "a numeric model key (sdof.beta, contact.gap1, ...)",
+            ));
+        }
+        if !self.from2.is_finite() {
+            return Err(bad("from2", self.from2.to_string(), "a finite number"));
+        }
+        if !self.to2.is_finite() || self.to2 == self.from2 {
+            return Err(bad("to2", self.to2.to_string(), "a finite number != from2"));
+        }
+        check_positive("start", self.start)?;
+        check_positive("search", self.search)?;
+        if self.search >= self.start {
+            return Err(bad(
+                "search",
+                self.search.to_string(),
+                "a number > 0 and < start",
+            ));
+        }
+        if let Some(h) = self.search_step {
+            check_positive("search_step", h)?;
+            if self.search / h > 1e5 {
+                return Err(bad("search_step", h.to_string(), "at least search / 1e5"));
+            }
+        }
+        if !(1..=1000).contains(&self.steps) {
+            return Err(bad("steps", self.steps.to_string(), "an integer in 1..=1000"));
+        }
+        if let Some(h) = self.step2 {
+            check_positive("step2", h)?;
+            if (self.to2 - self.from2).abs() / h > 1000.0 {
+                return Err(bad("step2", h.to_string(), "at least |to2 - from2| / 1000"));
+            }
+        }
+        if self.site != 1 && self.site != 2 {
+            return Err(bad("site", self.site.to_string(), "1 or 2"));
+        }
+        Ok(())
+    }
+}
+
+/// Report of the `curve` task.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveReport {
+    /// The kind asked for.
+    pub kind: CurveTaskKind,
+    /// The curve (its `kind` is the system solved: `grazing` for `impact_change`).
+    #[serde(flatten)]
+    pub curve: CurveResult,
+    /// The located point the curve starts from (parameter, kind) at `param2 = from2`.
+    pub located: Bifurcation,
+    /// SVG text (written by the caller).
+    #[serde(skip)]
+    pub svg: Option<String>,
+}
+
+/// The numerical failure "no point of this kind near start".
+fn not_found(t: &CurveTask, why: String) -> crate::Error {
+    crate::continuation::ContinuationError::NotFound {
+        what: format!(
+            "{} point within start {} +- {} in omega",
+            serde_json::to_value(t.curve_kind)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default(),
+            t.start,
+            t.search
+        ),
+        cause: why,
+    }
+    .into()
+}
+
+/// Run the `curve` task.
+///
+/// # Errors
+/// Bad input, no point of the kind near `start`, or a failed figure.
+pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, crate::Error> {
+    t.validate()?;
+    let param2 = Param::parse(&t.param2)?;
+    let (c0, _) = crate::continuation::with_param(cfg, t.start, &param2, t.from2)?;
+    let sys = c0.build()?;
+    let mut map = PoincareMap::new(&sys, t.start, SectionKind::Stroboscopic)?;
+    let rest = initial_state_for(&c0, &sys, t.start, t.initial.as_ref())?;
+    let guess = transient_guess(&mut map, &rest, t.transient)?;
+    let (o, _) = solve(&mut map, &guess, 1, &NewtonSettings::default())
+        .map_err(|e| not_found(t, format!("no period-one orbit at start: {e}")))?;
+    let h = t.search_step.unwrap_or(t.search / 50.0);
+    let mut found: Vec<Bifurcation> = Vec::new();
+    let mut last_err = None;
+    for to in [t.start + t.search, t.start - t.search] {
+        let mut s = ContinuationSettings::new(Param::Omega, t.start, to, h, SectionKind::Stroboscopic);
+        s.arclength = true;
+        match continue_branch(&c0, t.start, &o.start, &s) {
+            Ok(b) => found.extend(
+                b.bifurcations
+                    .into_iter()
+                    .filter(|x| t.curve_kind.matches(x.kind) && x.point.is_some()),
+            ),
+            Err(e) => last_err = Some(e.to_string()),
+        }
+    }
+    let Some(at) = found
+        .into_iter()
+        .min_by(|a, b| (a.param - t.start).abs().total_cmp(&(b.param - t.start).abs()))
+    else {
+        return Err(not_found(
+            t,
+            last_err.unwrap_or_else(|| "none located on the branch through start".into()),
+        ));
+    };
+    let span = (t.to2 - t.from2).abs();
+    let cs = CurveSettings {
+        kind: t.curve_kind.system(),
+        param: Param::Omega,
+        param2,
+        from2: t.from2,
+        to2: t.to2,
+        step2: t.step2.unwrap_or(span / t.steps as f64),
+        section: SectionKind::Stroboscopic,
+        site: t.site,
+        ..CurveSettings::default()
+    };
+    let pt = at.point.as_ref().ok_or_else(|| not_found(t, "no orbit at the point".into()))?;
+    let curve = run_curve(&c0, t.start, pt, &cs)
+        .map_err(|e| not_found(t, format!("the curve cannot start there: {e}")))?;
+    let svg = match &t.svg {
+        Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
+            SceneError::Io {
+                path: "svg".into(),
+                message: e,
+            }
+        })?),
+        None => None,
+    };
+    let mut located = at;
+    located.point = None;
+    Ok(CurveReport {
+        kind: t.curve_kind,
+        curve,
+        located,
+        svg,
+    })
+}
+
+/// The curve figure: `param2` against `param`, solid, the points marked.
+pub fn curve_figure(c: &CurveResult) -> Figure {
+    let pts: Vec<(f64, f64)> = c.points.iter().map(|p| (p.param, p.param2)).collect();
+    let name = serde_json::to_value(c.kind)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    Figure::new(
+        format!("{name} curve in ({}, {})", c.param, c.param2),
+        c.param.clone(),
+        c.param2.clone(),
+        vec![
+            Series {
+                points: pts.clone(),
+                style: Style::Solid,
+                color: 0,
+                label: name,
+            },
+            Series {
+                points: pts,
+                style: Style::Markers,
+                color: 1,
+                label: String::new(),
+            },
+        ],
+    )
+}
+
+struct CurveRun(CurveReport);
+
+impl Report for CurveRun {
+    fn text(&self) -> String {
+        let r = &self.0;
+        let c = &r.curve;
+        let mut out = String::new();
+        line!(
+            out,
+            "located at {} = {}: {} = {:.10}",
+            c.param2,
+            c.points.first().map_or(f64::NAN, |p| p.param2),
+            c.param,
+            r.located.param
+        );
+        line!(out, "{} points", c.points.len());
+        for p in &c.points {
+            line!(
+                out,
+                "  {} {:.10}  {} {:.10}  largest |multiplier| {:.6}  stable {:?}",
+                c.param2,
+                p.param2,
+                c.param,
+                p.param,
+                spectral_radius(&p.multipliers),
+                p.stable_side
+            );
+        }
+        for e in &c.events {
+            line!(
+                out,
+                "{} test changes sign between {} = {} and {}",
+                e.test,
+                c.param2,
+                e.param2_before,
+                e.param2_after
+            );
+        }
+        if let Some(s) = &c.stopped {
+            line!(out, "curve ended: {s:?}");
+        }
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        serde_json::to_string(&self.0)
+    }
+}
+
+/// Run the `curve` task and prepare its figure.
+///
+/// # Errors
+/// As [`run_curve_task`].
+pub fn prepare(cfg: &ModelConfig, t: &CurveTask) -> Result<Run, crate::Error> {
+    let r = run_curve_task(cfg, t)?;
+    let mut out = Outputs::default();
+    out.add(t.svg.as_ref(), r.svg.as_ref());
+    Ok(Run::new(CurveRun(r), out))
+}
