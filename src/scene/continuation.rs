@@ -477,6 +477,9 @@ impl Report for ContinueRun {
                     node.kn.1,
                     node.branch.points.len()
                 );
+                if let Some(st) = &node.branch.stopped {
+                    line!(out, "    ended: {st}");
+                }
                 for bf in &node.branch.bifurcations {
                     line!(
                         out,
