@@ -490,6 +490,42 @@ impl Report for ContinueRun {
                     );
                 }
             }
+            // The period-doubling chain from the start: each branch's first flip and the
+            // period-doubled child born there; ratios of successive intervals beside the
+            // universal constants (dissipative 4.6692, area-preserving 8.7210).
+            let mut flips = Vec::new();
+            let mut id = 0;
+            while let Some((j, f)) = tree.branches[id]
+                .branch
+                .bifurcations
+                .iter()
+                .enumerate()
+                .find(|(_, b)| b.kind == crate::continuation::BifurcationKind::Flip)
+            {
+                flips.push((tree.branches[id].kn.1, f.param));
+                match tree.branches.iter().find(|c| {
+                    c.parent == Some(id)
+                        && c.origin == crate::continuation::BranchOrigin::PeriodDoubled
+                        && c.born_at.is_some_and(|b| b.bifurcation == j)
+                }) {
+                    Some(c) => id = c.id,
+                    None => break,
+                }
+            }
+            if flips.len() >= 2 {
+                line!(out, "period-doubling cascade:");
+                for (n, p) in &flips {
+                    line!(out, "    flip of period {n:>3} at {} = {p:.10}", tree.param_name);
+                }
+                for (i, w) in flips.windows(3).enumerate() {
+                    line!(
+                        out,
+                        "    ratio {}: {:.4} (Feigenbaum: dissipative 4.6692, area-preserving 8.7210)",
+                        i + 1,
+                        (w[0].1 - w[1].1) / (w[1].1 - w[2].1)
+                    );
+                }
+            }
             for f in &tree.failed_switches {
                 line!(
                     out,
