@@ -180,6 +180,11 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
     );
     s.arclength = true;
     s.max_points = 2000;
+    // Unguarded, as the fingerprint was defined (docs/calibration-run.txt): at this step the
+    // branch guard stops 1.5e-4 before the default's cyclic fold (a secant turn > 90 degrees in
+    // the tight S between the 1 -> 2 impact change and the fold, docs/continuation.md), where
+    // the unguarded arclength passes the fold and locates it.
+    s.guard.enabled = false;
     match continue_branch(&cfg, scan.0, &start, &s) {
         Ok(b) => {
             // The velocity at 6.505 on the branch (the transient from rest may reach another
