@@ -218,6 +218,8 @@ impl continuation::ContinuationError {
             E::Model(e) => e.kind(),
             E::Map(e) => e.kind(),
             E::Start(e) => e.kind(),
+            E::Setting { .. } => ErrorKind::BadInput,
+            E::NotFound { .. } => ErrorKind::Numerical,
         }
     }
 }
