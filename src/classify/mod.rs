@@ -43,7 +43,7 @@
 
 use crate::integrate::{State, Time};
 use crate::model::{ContactState, ModelConfig, System};
-use crate::orbit::{solve, NewtonSettings};
+use crate::orbit::{solve, NewtonSettings, Orbit};
 use crate::poincare::{largest_lyapunov, PoincareMap, SectionKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -289,32 +289,10 @@ pub fn classify_cell(
     let mut st = start
         .map(|x| rebase(sys, x))
         .unwrap_or_else(|| State::at_rest(sys));
-    let escaped = |st: &State| st.y.iter().any(|v| !v.is_finite() || v.abs() > s.escape);
-    let mut done = 0usize;
-    // Transient, in chunks so that an escape stops it early.
-    let mut left = s.transient;
-    while left > 0 {
-        let step = left.min(100);
-        if let Err(e) = map.iterate(&mut st, step, false, |_| {}) {
-            return (failed(e), None);
-        }
-        done += step;
-        left -= step;
-        if escaped(&st) {
-            return (
-                CellResult {
-                    attractor: Attractor::Escape,
-                    impacts_per_period: 0.0,
-                    max_impact_velocity: 0.0,
-                    map_iterates: done,
-                    work_rate: None,
-                },
-                None,
-            );
-        }
-    }
-    let scale_of =
-        |pts: &[nalgebra::DVector<f64>]| pts.iter().map(|p| p.amax()).fold(1.0f64, f64::max);
+    let mut done = match transient(&mut map, &mut st, s) {
+        Ok(n) => n,
+        Err(r) => return (r, None),
+    };
     let mut extra = 0usize;
     loop {
         // Record `iterates` points and the impacts among them.
@@ -335,17 +313,8 @@ pub fn classify_cell(
                 return (failed(e), None);
             }
             done += 1;
-            if escaped(&st) {
-                return (
-                    CellResult {
-                        attractor: Attractor::Escape,
-                        impacts_per_period: 0.0,
-                        max_impact_velocity: vmax,
-                        map_iterates: done,
-                        work_rate: None,
-                    },
-                    None,
-                );
+            if escaped(&st, s) {
+                return (escape(vmax, done), None);
             }
             pts.push(st.y.clone());
         }
@@ -359,7 +328,7 @@ pub fn classify_cell(
         if switches == 0 {
             return (result(Attractor::NonImpacting), Some(st));
         }
-        let scale = scale_of(&pts);
+        let scale = pts.iter().map(|p| p.amax()).fold(1.0f64, f64::max);
         let m = pts.len();
         let closure = |k: usize| {
             (0..m - k)
@@ -393,18 +362,7 @@ pub fn classify_cell(
                     // is near a multiple of 2 pi, so the fixed point of P^k may be one of P^d,
                     // d | k. The smallest such d is the period; DP^k = (DP^d)^(k/d), so the
                     // spectral radius of P^d is rho^(d/k).
-                    let mut k = k;
-                    let mut rho = rho;
-                    for d in (1..k).filter(|d| k % d == 0) {
-                        let mut x = orbit.start.clone();
-                        if map.iterate(&mut x, d, false, |_| {}).is_ok()
-                            && (map.coords(&x) - &orbit.coords).amax() <= s.tol * scale
-                        {
-                            rho = rho.powf(d as f64 / k as f64);
-                            k = d;
-                            break;
-                        }
-                    }
+                    let (k, rho) = minimal_period(&mut map, &orbit, s.tol * scale);
                     let mut r = result(Attractor::Periodic {
                         k,
                         rho,
@@ -459,39 +417,9 @@ pub fn classify_cell(
             _ => {}
         }
         // No period: the largest Lyapunov exponent decides.
-        let est = match largest_lyapunov(&mut map, &st, 0, s.lyapunov_iterates) {
-            Ok(e) => e,
+        let attractor = match largest_lyapunov(&mut map, &st, 0, s.lyapunov_iterates) {
+            Ok(est) => by_lyapunov(est.exponent, (est.exponent - est.first_half).abs(), s),
             Err(e) => return (failed(e), None),
-        };
-        let (lambda, sigma) = (est.exponent, (est.exponent - est.first_half).abs());
-        let attractor = if !lambda.is_finite() {
-            Attractor::Undecided {
-                reason: format!("non-finite Lyapunov exponent ({lambda})"),
-            }
-        } else if lambda - 2.0 * sigma > s.lyapunov_zero {
-            Attractor::Chaotic {
-                lyapunov: lambda,
-                sigma,
-            }
-        } else if lambda.abs() <= s.lyapunov_zero + 2.0 * sigma && sigma <= s.lyapunov_zero {
-            Attractor::QuasiPeriodic {
-                lyapunov: lambda,
-                sigma,
-            }
-        } else if lambda < 0.0 {
-            Attractor::Undecided {
-                reason: format!(
-                    "no period up to {} but a negative Lyapunov exponent {lambda:.4} +- {sigma:.4} per period (longer period or slow convergence)",
-                    s.max_period
-                ),
-            }
-        } else {
-            Attractor::Undecided {
-                reason: format!(
-                    "Lyapunov exponent {lambda:.4} +- {sigma:.4} per period: not resolved (uncertainty above {} or exponent not beyond it)",
-                    s.lyapunov_zero
-                ),
-            }
         };
         // The Lyapunov run moved a copy; the returned state is the last recorded one.
         return (result(attractor), Some(st));
@@ -542,4 +470,89 @@ where
 /// Build the system of a cell from a model (the error as text, kept in the cell's result).
 pub(crate) fn build(cfg: &ModelConfig) -> Result<System, String> {
     cfg.build().map_err(|e| e.to_string())
+}
+
+/// A cell without a period: the class its largest Lyapunov exponent `lambda` (uncertainty
+/// `sigma`, the gap to the first half's estimate) gives under [`ClassifySettings::lyapunov_zero`].
+fn by_lyapunov(lambda: f64, sigma: f64, s: &ClassifySettings) -> Attractor {
+    if !lambda.is_finite() {
+        Attractor::Undecided {
+            reason: format!("non-finite Lyapunov exponent ({lambda})"),
+        }
+    } else if lambda - 2.0 * sigma > s.lyapunov_zero {
+        Attractor::Chaotic {
+            lyapunov: lambda,
+            sigma,
+        }
+    } else if lambda.abs() <= s.lyapunov_zero + 2.0 * sigma && sigma <= s.lyapunov_zero {
+        Attractor::QuasiPeriodic {
+            lyapunov: lambda,
+            sigma,
+        }
+    } else if lambda < 0.0 {
+        Attractor::Undecided {
+            reason: format!(
+                "no period up to {} but a negative Lyapunov exponent {lambda:.4} +- {sigma:.4} per period (longer period or slow convergence)",
+                s.max_period
+            ),
+        }
+    } else {
+        Attractor::Undecided {
+            reason: format!(
+                "Lyapunov exponent {lambda:.4} +- {sigma:.4} per period: not resolved (uncertainty above {} or exponent not beyond it)",
+                s.lyapunov_zero
+            ),
+        }
+    }
+}
+
+/// The minimal period of a stable fixed point of `P^k`: a converging focus can close first at a
+/// k where its rotation is near a multiple of 2 pi, so the fixed point of `P^k` may be one of
+/// `P^d`, `d | k`. The smallest such d (the orbit's start mapped d times within `tol` of itself)
+/// is the period; `DP^k = (DP^d)^(k/d)`, so the spectral radius of `P^d` is `rho^(d/k)`.
+fn minimal_period(map: &mut PoincareMap, orbit: &Orbit, tol: f64) -> (usize, f64) {
+    let (k, rho) = (orbit.k, orbit.spectral_radius());
+    for d in (1..k).filter(|d| k % d == 0) {
+        let mut x = orbit.start.clone();
+        if map.iterate(&mut x, d, false, |_| {}).is_ok()
+            && (map.coords(&x) - &orbit.coords).amax() <= tol
+        {
+            return (d, rho.powf(d as f64 / k as f64));
+        }
+    }
+    (k, rho)
+}
+
+/// The result of a cell whose state left the bounded range ([`ClassifySettings::escape`]).
+fn escape(max_impact_velocity: f64, map_iterates: usize) -> CellResult {
+    CellResult {
+        attractor: Attractor::Escape,
+        impacts_per_period: 0.0,
+        max_impact_velocity,
+        map_iterates,
+        work_rate: None,
+    }
+}
+
+/// Whether `st` left the bounded range: a non-finite or a larger than
+/// [`ClassifySettings::escape`] component.
+fn escaped(st: &State, s: &ClassifySettings) -> bool {
+    st.y.iter().any(|v| !v.is_finite() || v.abs() > s.escape)
+}
+
+/// The transient of a cell, in chunks of 100 periods so that an escape stops it early: the
+/// periods done, or the cell's result if it escaped or the map failed.
+fn transient(map: &mut PoincareMap, st: &mut State, s: &ClassifySettings) -> Result<usize, CellResult> {
+    let mut done = 0usize;
+    let mut left = s.transient;
+    while left > 0 {
+        let step = left.min(100);
+        map.iterate(st, step, false, |_| {}).map_err(failed)?;
+        done += step;
+        left -= step;
+        if escaped(st, s) {
+            return Err(escape(0.0, done));
+        }
+    }
+    Ok(done)
 }
