@@ -149,28 +149,33 @@ fn bad_input_names_the_field() {
     assert!(err.contains("no flip point within start 0.5 +- 0.1"), "{err}");
 }
 
-/// Every scene of validation/continuation/ runs (in a scratch directory: each writes its figure
-/// to docs/figures/) and writes its SVG; the flip cascade prints four ratios.
+/// Every scene of validation/continuation/ runs (in a scratch directory, its figure asked for
+/// with `--svg`: the scenes name no output) and writes its SVG; the flip cascade prints its
+/// three ratios.
 #[test]
 fn continuation_scenes_run_and_write_their_figures() {
     let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let tmp = std::env::temp_dir().join(format!("vi-cont-scenes-{}", std::process::id()));
-    std::fs::create_dir_all(tmp.join("docs/figures")).unwrap();
+    std::fs::create_dir_all(&tmp).unwrap();
     let mut n = 0;
     for e in std::fs::read_dir(repo.join("validation/continuation")).unwrap() {
         let path = e.unwrap().path();
-        let scene: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        let svg = scene["task"]["svg"].as_str().unwrap().to_string();
+        let svg = tmp.join("figure.svg");
+        let _ = std::fs::remove_file(&svg);
         let o = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
             .arg("run")
             .arg(&path)
+            .arg("--svg")
+            .arg(&svg)
             .current_dir(&tmp)
             .output()
             .unwrap();
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{path:?}: {}", String::from_utf8_lossy(&o.stderr));
-        assert!(std::fs::read_to_string(tmp.join(&svg)).unwrap().starts_with("<svg"), "{svg}");
+        assert!(
+            std::fs::read_to_string(&svg).unwrap().starts_with("<svg"),
+            "{path:?}: no SVG"
+        );
         if path.ends_with("sdof_flip_cascade.json") {
             assert_eq!(out.matches("    ratio ").count(), 3, "{out}");
         }
