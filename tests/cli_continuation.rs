@@ -36,7 +36,16 @@ fn sb_params(branch: &serde_json::Value) -> Vec<f64> {
 /// 300 map iterates leave Newton 0.5 away, measured) reports the symmetry breaking at 4.6215.
 #[test]
 fn continue_reports_the_sdof_symmetry_breaking() {
-    let base = ["continue", "--model", "sdof", "--param", "omega", "--transient", "3000", "--json"];
+    let base = [
+        "continue",
+        "--model",
+        "sdof",
+        "--param",
+        "omega",
+        "--transient",
+        "3000",
+        "--json",
+    ];
     let up = json(&[&base[..], &["--from", "4.40", "--to", "4.80"]].concat());
     let down = json(&[&base[..], &["--from", "4.80", "--to", "4.40"]].concat());
     let (a, b) = (sb_params(&up), sb_params(&down));
@@ -56,8 +65,20 @@ fn continue_reports_the_sdof_symmetry_breaking() {
 #[test]
 fn switch_one_yields_the_asymmetric_pair() {
     let d = json(&[
-        "continue", "--model", "sdof", "--param", "omega", "--from", "4.80", "--to", "4.40",
-        "--transient", "3000", "--switch", "1", "--json",
+        "continue",
+        "--model",
+        "sdof",
+        "--param",
+        "omega",
+        "--from",
+        "4.80",
+        "--to",
+        "4.40",
+        "--transient",
+        "3000",
+        "--switch",
+        "1",
+        "--json",
     ]);
     let br = d["tree"]["branches"].as_array().unwrap();
     let origins: Vec<&str> = br.iter().map(|b| b["origin"].as_str().unwrap()).collect();
@@ -75,8 +96,18 @@ fn switch_one_yields_the_asymmetric_pair() {
     }
     // The root branch is the one of the output without --switch.
     let plain = json(&[
-        "continue", "--model", "sdof", "--param", "omega", "--from", "4.80", "--to", "4.40",
-        "--transient", "3000", "--json",
+        "continue",
+        "--model",
+        "sdof",
+        "--param",
+        "omega",
+        "--from",
+        "4.80",
+        "--to",
+        "4.40",
+        "--transient",
+        "3000",
+        "--json",
     ]);
     assert_eq!(plain["points"], d["points"]);
     assert_eq!(plain["points"], br[0]["branch"]["points"]);
@@ -88,9 +119,26 @@ fn switch_one_yields_the_asymmetric_pair() {
 #[test]
 fn curve_grazing_matches_the_closed_form() {
     let d = json(&[
-        "curve", "--kind", "grazing", "--param", "omega", "--param2", "sdof.beta",
-        "--from2", "0.5", "--to2", "0.2", "--start", "0.5", "--search", "0.3", "--model", "sdof",
-        "--steps", "15", "--json",
+        "curve",
+        "--kind",
+        "grazing",
+        "--param",
+        "omega",
+        "--param2",
+        "sdof.beta",
+        "--from2",
+        "0.5",
+        "--to2",
+        "0.2",
+        "--start",
+        "0.5",
+        "--search",
+        "0.3",
+        "--model",
+        "sdof",
+        "--steps",
+        "15",
+        "--json",
     ]);
     assert_eq!(d["kind"], "grazing");
     assert_eq!(d["param"], "omega");
@@ -114,14 +162,53 @@ fn curve_grazing_matches_the_closed_form() {
 
 #[test]
 fn bad_input_names_the_field() {
-    let base = ["curve", "--model", "sdof", "--param2", "sdof.beta", "--start", "0.5"];
+    let base = [
+        "curve",
+        "--model",
+        "sdof",
+        "--param2",
+        "sdof.beta",
+        "--start",
+        "0.5",
+    ];
     let rows: &[(&[&str], &str)] = &[
-        (&["--kind", "bogus", "--from2", "0.5", "--to2", "0.2"], "--kind"),
-        (&["--kind", "grazing", "--from2", "0.5", "--to2", "0.5"], "to2"),
-        (&["--kind", "grazing", "--from2", "NaN", "--to2", "0.2"], "from2"),
-        (&["--kind", "grazing", "--from2", "0.5", "--to2", "0.2", "--steps", "0"], "steps"),
-        (&["--kind", "grazing", "--from2", "0.5", "--to2", "0.2", "--param", "sdof.beta"], "param"),
-        (&["--kind", "grazing", "--from2", "0.5", "--to2", "0.2", "--search", "-1"], "search"),
+        (
+            &["--kind", "bogus", "--from2", "0.5", "--to2", "0.2"],
+            "--kind",
+        ),
+        (
+            &["--kind", "grazing", "--from2", "0.5", "--to2", "0.5"],
+            "to2",
+        ),
+        (
+            &["--kind", "grazing", "--from2", "NaN", "--to2", "0.2"],
+            "from2",
+        ),
+        (
+            &[
+                "--kind", "grazing", "--from2", "0.5", "--to2", "0.2", "--steps", "0",
+            ],
+            "steps",
+        ),
+        (
+            &[
+                "--kind",
+                "grazing",
+                "--from2",
+                "0.5",
+                "--to2",
+                "0.2",
+                "--param",
+                "sdof.beta",
+            ],
+            "param",
+        ),
+        (
+            &[
+                "--kind", "grazing", "--from2", "0.5", "--to2", "0.2", "--search", "-1",
+            ],
+            "search",
+        ),
     ];
     for (extra, field) in rows {
         let (code, _, err) = run(&[&base[..], extra].concat());
@@ -129,24 +216,59 @@ fn bad_input_names_the_field() {
         assert!(err.contains(field), "{extra:?}: {err}");
     }
     // A key that is not numeric, and one that does not exist.
-    let (code, _, err) = run(&["curve", "--model", "sdof", "--kind", "fold", "--param2", "model",
-        "--from2", "0", "--to2", "1", "--start", "0.5"]);
+    let (code, _, err) = run(&[
+        "curve", "--model", "sdof", "--kind", "fold", "--param2", "model", "--from2", "0", "--to2",
+        "1", "--start", "0.5",
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("param2") && err.contains("numeric"), "{err}");
-    let (code, _, err) = run(&["curve", "--model", "sdof", "--kind", "fold", "--param2", "sdof.nope",
-        "--from2", "0", "--to2", "1", "--start", "0.5"]);
+    let (code, _, err) = run(&[
+        "curve",
+        "--model",
+        "sdof",
+        "--kind",
+        "fold",
+        "--param2",
+        "sdof.nope",
+        "--from2",
+        "0",
+        "--to2",
+        "1",
+        "--start",
+        "0.5",
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("sdof.nope"), "{err}");
     // --switch out of range.
-    let (code, _, err) = run(&["continue", "--model", "sdof", "--from", "4.4", "--to", "4.8", "--switch", "9"]);
+    let (code, _, err) = run(&[
+        "continue", "--model", "sdof", "--from", "4.4", "--to", "4.8", "--switch", "9",
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("switch"), "{err}");
     // No flip near 0.5 on the non-impacting branch: a numerical failure with its cause (exit
     // code of a numerical failure: 2 today, 3 once issue 18's codes land).
-    let (code, _, err) = run(&["curve", "--model", "sdof", "--kind", "flip", "--param2", "sdof.beta",
-        "--from2", "0.5", "--to2", "0.2", "--start", "0.5", "--search", "0.1"]);
+    let (code, _, err) = run(&[
+        "curve",
+        "--model",
+        "sdof",
+        "--kind",
+        "flip",
+        "--param2",
+        "sdof.beta",
+        "--from2",
+        "0.5",
+        "--to2",
+        "0.2",
+        "--start",
+        "0.5",
+        "--search",
+        "0.1",
+    ]);
     assert_ne!(code, 0);
-    assert!(err.contains("no flip point within start 0.5 +- 0.1"), "{err}");
+    assert!(
+        err.contains("no flip point within start 0.5 +- 0.1"),
+        "{err}"
+    );
 }
 
 /// Every scene of validation/continuation/ runs (in a scratch directory, its figure asked for
@@ -171,7 +293,11 @@ fn continuation_scenes_run_and_write_their_figures() {
             .output()
             .unwrap();
         let out = String::from_utf8_lossy(&o.stdout);
-        assert!(o.status.success(), "{path:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{path:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(
             std::fs::read_to_string(&svg).unwrap().starts_with("<svg"),
             "{path:?}: no SVG"

@@ -41,7 +41,10 @@ fn beam() -> System {
 fn run<I: Integrator>(integ: &mut I, state: &mut State, until: Time) -> Vec<Event> {
     let mut ev = Vec::new();
     run_until(integ, state, until, |e, _| ev.push(*e)).expect("integration");
-    assert_eq!(state.time, until, "run_until must end exactly at the requested time");
+    assert_eq!(
+        state.time, until,
+        "run_until must end exactly at the requested time"
+    );
     ev
 }
 
@@ -57,11 +60,19 @@ fn contract<I: Integrator>(
     let mut state = State::at_rest(sys);
     let end = Time::period_start(PERIODS);
     let ev = run(&mut integ, &mut state, end);
-    assert!(ev.len() >= 4, "the case must impact (got {} switches)", ev.len());
+    assert!(
+        ev.len() >= 4,
+        "the case must impact (got {} switches)",
+        ev.len()
+    );
     let mut contact = ContactState::Free;
     for (i, e) in ev.iter().enumerate() {
         if i > 0 {
-            assert!(e.tau > ev[i - 1].tau, "switch {i} not after switch {}", i - 1);
+            assert!(
+                e.tau > ev[i - 1].tau,
+                "switch {i} not after switch {}",
+                i - 1
+            );
         }
         let gap = if e.site == 1 { g1 } else { -g2 };
         assert!(
@@ -76,7 +87,11 @@ fn contract<I: Integrator>(
         };
         match e.kind {
             EventKind::Enter => {
-                assert_eq!(contact, ContactState::Free, "switch {i}: enter while engaged");
+                assert_eq!(
+                    contact,
+                    ContactState::Free,
+                    "switch {i}: enter while engaged"
+                );
                 contact = site;
             }
             EventKind::Leave => {
@@ -85,14 +100,21 @@ fn contract<I: Integrator>(
             }
         }
     }
-    assert_eq!(state.contact, contact, "final contact state differs from the events");
+    assert_eq!(
+        state.contact, contact,
+        "final contact state differs from the events"
+    );
 
     // Split at the half period index: the same switches.
     let mut integ = make();
     let mut s2 = State::at_rest(sys);
     let mut ev2 = run(&mut integ, &mut s2, Time::period_start(PERIODS / 2));
     ev2.extend(run(&mut integ, &mut s2, end));
-    assert_eq!(ev.len(), ev2.len(), "a split run finds another number of switches");
+    assert_eq!(
+        ev.len(),
+        ev2.len(),
+        "a split run finds another number of switches"
+    );
     for (a, b) in ev.iter().zip(&ev2) {
         assert_eq!((a.site, a.kind), (b.site, b.kind));
         assert!(
@@ -110,7 +132,11 @@ fn max_dtau(a: &[Event], b: &[Event]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| {
-            assert_eq!((x.site, x.kind), (y.site, y.kind), "switch sequences differ");
+            assert_eq!(
+                (x.site, x.kind),
+                (y.site, y.kind),
+                "switch sequences differ"
+            );
             (x.tau - y.tau).abs()
         })
         .fold(0.0, f64::max)
@@ -120,13 +146,28 @@ fn conformance(sys: &System, omega: f64) {
     let tp = std::f64::consts::TAU / omega;
     // Exact: threshold to the root tolerance (16 eps relative), split run to round-off of the
     // phase (1e-12 on tau ~ 10).
-    let exact = contract(sys, || ExactIntegrator::new(sys, omega).unwrap(), 1e-12, 1e-12);
+    let exact = contract(
+        sys,
+        || ExactIntegrator::new(sys, omega).unwrap(),
+        1e-12,
+        1e-12,
+    );
     // Newmark at T/2000 and T/4000: cut steps land on the threshold to its root tolerance; the
     // split run re-cuts the step sequence at T/2, a difference of Newmark's own error
     // (~(omega h)^2 / 12 relative on tau ~ 10: 1e-5 at h = T/2000).
     let h = tp / 2000.0;
-    let nm1 = contract(sys, || NewmarkIntegrator::new(sys, omega, h).unwrap(), 1e-9, 1e-4);
-    let nm2 = contract(sys, || NewmarkIntegrator::new(sys, omega, h / 2.0).unwrap(), 1e-9, 1e-4);
+    let nm1 = contract(
+        sys,
+        || NewmarkIntegrator::new(sys, omega, h).unwrap(),
+        1e-9,
+        1e-4,
+    );
+    let nm2 = contract(
+        sys,
+        || NewmarkIntegrator::new(sys, omega, h / 2.0).unwrap(),
+        1e-9,
+        1e-4,
+    );
     let (e1, e2) = (max_dtau(&exact, &nm1), max_dtau(&exact, &nm2));
     let ratio = e1 / e2;
     println!("omega {omega}: Newmark switch-time error {e1:e} (h) {e2:e} (h/2), ratio {ratio:.3}");
@@ -136,7 +177,10 @@ fn conformance(sys: &System, omega: f64) {
     );
 
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        assert!(ExactIntegrator::new(sys, bad).is_err(), "exact accepted omega {bad}");
+        assert!(
+            ExactIntegrator::new(sys, bad).is_err(),
+            "exact accepted omega {bad}"
+        );
         assert!(
             NewmarkIntegrator::new(sys, bad, h).is_err(),
             "Newmark accepted omega {bad}"

@@ -50,8 +50,8 @@ use serde::{Deserialize, Serialize};
 
 mod grid;
 pub use grid::{
-    merge, parse_part, part_cells, run_grid, Axis, Cell, GridError, MapDoc, Part, ShardBy, Study, MAP_FORMAT,
-    MAP_VERSION,
+    merge, parse_part, part_cells, run_grid, Axis, Cell, GridError, MapDoc, Part, ShardBy, Study,
+    MAP_FORMAT, MAP_VERSION,
 };
 
 /// Settings of the classification of one cell (defaults in brackets).
@@ -542,7 +542,11 @@ fn escaped(st: &State, s: &ClassifySettings) -> bool {
 
 /// The transient of a cell, in chunks of 100 periods so that an escape stops it early: the
 /// periods done, or the cell's result if it escaped or the map failed.
-fn transient(map: &mut PoincareMap, st: &mut State, s: &ClassifySettings) -> Result<usize, CellResult> {
+fn transient(
+    map: &mut PoincareMap,
+    st: &mut State,
+    s: &ClassifySettings,
+) -> Result<usize, CellResult> {
     let mut done = 0usize;
     let mut left = s.transient;
     while left > 0 {

@@ -2,10 +2,7 @@
 //! control, and the location of the test functions' sign changes.
 
 use super::testfn::{self, half_map, strobe_point};
-use super::{
-    mults, with_param, Bifurcation, BifurcationKind, BranchPoint, ContinuationError,
-    ContinuationSettings,
-};
+use super::{mults, with_param, Bifurcation, BranchPoint, ContinuationError, ContinuationSettings};
 use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{newton, newton_with, solve_with_periods, Globalization, NewtonSettings, Orbit};
@@ -13,6 +10,8 @@ use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use std::fmt;
+
+use super::locate::{accept_segment, sb_ahead, symmetric_step};
 
 /// Why a step was rejected by the branch guard.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -334,7 +333,7 @@ pub(crate) fn start_point(sv: &Solver, guess: &State) -> Result<BranchPoint, Con
 }
 
 /// The weighted secant metric's norm of `b - a`.
-fn dist(a: &BranchPoint, b: &BranchPoint, w: f64) -> f64 {
+pub(crate) fn dist(a: &BranchPoint, b: &BranchPoint, w: f64) -> f64 {
     let dp = b.param - a.param;
     (w * (&b.coords - &a.coords).norm_squared() + dp * dp).sqrt()
 }
@@ -394,65 +393,21 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
     'outer: while points.len() < s.max_points {
         let n = points.len();
         let last = points[n - 1].clone();
-        let mut at_end = false;
-        let cand: Result<BranchPoint, GuardFailure> = if s.arclength {
-            let a = &points[n - 2];
-            let du = &last.coords - &a.coords;
-            let dp = last.param - a.param;
-            let norm = (w * du.norm_squared() + dp * dp).sqrt();
-            if norm == 0.0 {
+        let predicted = if s.arclength {
+            arclength_step(sv, &points[n - 2], &last, h, w, (lo, hi))
+        } else {
+            sequential_step(sv, &last, h, dir, span)
+        };
+        let (cand, at_end) = match predicted {
+            Predicted::Candidate(c, at_end) => (c, at_end),
+            Predicted::Done => break 'outer,
+            Predicted::Degenerate => {
                 stopped = Some(StopReason::StepTooSmall {
                     param: last.param,
                     failure: GuardFailure::NewtonFailed,
                 });
                 break;
             }
-            let (tu, tp) = (du / norm, dp / norm);
-            let up = &last.coords + &tu * h;
-            let pp = last.param + tp * h;
-            match sv.correct_arclength((&up, pp), (&tu, tp), last.kn, w) {
-                Some((u, p)) if !(lo - 1e-12..=hi + 1e-12).contains(&p) => {
-                    // Past an end of the range: land on it by a plain correction from the
-                    // linear interpolation between the last point and the corrected one.
-                    let end = if p > hi { hi } else { lo };
-                    at_end = true;
-                    if (end - last.param).abs() > 1e-12
-                        && (end - last.param).signum() == (p - last.param).signum()
-                    {
-                        let f = (end - last.param) / (p - last.param);
-                        let ue = &last.coords + (&u - &last.coords) * f;
-                        sv.correct(end, &ue, last.kn)
-                            .ok_or(GuardFailure::NewtonFailed)
-                    } else {
-                        break 'outer;
-                    }
-                }
-                Some((u, p)) => sv.correct(p, &u, last.kn).ok_or(GuardFailure::NewtonFailed),
-                None => Err(GuardFailure::NewtonFailed),
-            }
-        } else {
-            let done = (last.param - s.from).abs();
-            if done >= span * (1.0 - 1e-12) {
-                break;
-            }
-            let p = if done + h >= span * (1.0 - 1e-9) {
-                s.to
-            } else {
-                last.param + dir * h
-            };
-            sv.correct(p, &last.coords, last.kn)
-                .or_else(|| {
-                    // On Sigma the number of impacts per period may have changed: retry with k
-                    // from the neighbouring counts (paper 6.1.1).
-                    if s.section != SectionKind::Impact {
-                        return None;
-                    }
-                    [last.kn.0 + 1, last.kn.0.saturating_sub(1)]
-                        .into_iter()
-                        .filter(|&k| k >= 1)
-                        .find_map(|k| sv.correct(p, &last.coords, (k, last.kn.1)))
-                })
-                .ok_or(GuardFailure::NewtonFailed)
         };
         let verdict = cand.and_then(|b| {
             if s.guard.enabled {
@@ -541,6 +496,90 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
     }
 }
 
+/// What one predictor-corrector step proposes.
+enum Predicted {
+    /// A corrected point (or why the correction failed), and whether it lands on an end of the
+    /// range.
+    Candidate(Result<BranchPoint, GuardFailure>, bool),
+    /// The range is done.
+    Done,
+    /// The secant has zero length (two equal points): no direction to go on.
+    Degenerate,
+}
+
+/// One pseudo-arclength step of length `h` along the secant from `a` to `last` (coordinates
+/// weighted by `w`), corrected; past an end of `range` it lands on that end by a plain
+/// correction from the linear interpolation between `last` and the corrected point.
+fn arclength_step(
+    sv: &Solver,
+    a: &BranchPoint,
+    last: &BranchPoint,
+    h: f64,
+    w: f64,
+    (lo, hi): (f64, f64),
+) -> Predicted {
+    let du = &last.coords - &a.coords;
+    let dp = last.param - a.param;
+    let norm = (w * du.norm_squared() + dp * dp).sqrt();
+    if norm == 0.0 {
+        return Predicted::Degenerate;
+    }
+    let (tu, tp) = (du / norm, dp / norm);
+    let up = &last.coords + &tu * h;
+    let pp = last.param + tp * h;
+    match sv.correct_arclength((&up, pp), (&tu, tp), last.kn, w) {
+        Some((u, p)) if !(lo - 1e-12..=hi + 1e-12).contains(&p) => {
+            let end = if p > hi { hi } else { lo };
+            if (end - last.param).abs() > 1e-12
+                && (end - last.param).signum() == (p - last.param).signum()
+            {
+                let f = (end - last.param) / (p - last.param);
+                let ue = &last.coords + (&u - &last.coords) * f;
+                let c = sv
+                    .correct(end, &ue, last.kn)
+                    .ok_or(GuardFailure::NewtonFailed);
+                Predicted::Candidate(c, true)
+            } else {
+                Predicted::Done
+            }
+        }
+        Some((u, p)) => Predicted::Candidate(
+            sv.correct(p, &u, last.kn).ok_or(GuardFailure::NewtonFailed),
+            false,
+        ),
+        None => Predicted::Candidate(Err(GuardFailure::NewtonFailed), false),
+    }
+}
+
+/// One sequential step (the paper's Section 4.2): the next parameter value `h` further in
+/// direction `dir` (the last one exactly `s.to`), corrected from the last point; on Sigma with
+/// the neighbouring impact counts too if the count changed (paper 6.1.1).
+fn sequential_step(sv: &Solver, last: &BranchPoint, h: f64, dir: f64, span: f64) -> Predicted {
+    let s = sv.s;
+    let done = (last.param - s.from).abs();
+    if done >= span * (1.0 - 1e-12) {
+        return Predicted::Done;
+    }
+    let p = if done + h >= span * (1.0 - 1e-9) {
+        s.to
+    } else {
+        last.param + dir * h
+    };
+    let c = sv
+        .correct(p, &last.coords, last.kn)
+        .or_else(|| {
+            if s.section != SectionKind::Impact {
+                return None;
+            }
+            [last.kn.0 + 1, last.kn.0.saturating_sub(1)]
+                .into_iter()
+                .filter(|&k| k >= 1)
+                .find_map(|k| sv.correct(p, &last.coords, (k, last.kn.1)))
+        })
+        .ok_or(GuardFailure::NewtonFailed);
+    Predicted::Candidate(c, false)
+}
+
 /// The guard's point checks (all but the secant angle): Newton iterations, symmetry, no
 /// collapse of the symmetry defect or of the distance to the half-period orbit.
 fn same_branch(
@@ -567,310 +606,4 @@ fn same_branch(
         }
     }
     Ok(())
-}
-
-/// Sign of a value with 0 counted as its own class.
-fn sgn(x: f64) -> i8 {
-    if x > 0.0 {
-        1
-    } else if x < 0.0 {
-        -1
-    } else {
-        0
-    }
-}
-
-/// Locate every event on the accepted segment `a -> b` (index `i` of `a`) into `out`. Returns
-/// false if the impacts per period changed and the change could not be followed continuously
-/// (the bisection's bracket did not close: the two points are on different branches).
-fn accept_segment(
-    sv: &Solver,
-    a: &BranchPoint,
-    b: &BranchPoint,
-    i: usize,
-    w: f64,
-    out: &mut Vec<Bifurcation>,
-) -> bool {
-    if !sv.s.locate {
-        return true;
-    }
-    let ta = &a.tests;
-    let tb = &b.tests;
-    let sym = a.symmetric && b.symmetric;
-    // Fold: on a symmetric branch det(DP - I) = det(DG - I) det(DG + I); the symmetric fold is
-    // the first factor.
-    let fold = match (sym, ta.symmetric_fold, tb.symmetric_fold) {
-        (true, Some(x), Some(y)) => sgn(x) != sgn(y),
-        _ => sgn(ta.fold) != sgn(tb.fold),
-    };
-    if fold {
-        let sa = if sym { ta.symmetric_fold.map(sgn) } else { None };
-        let sa_plain = sgn(ta.fold);
-        let pred = move |p: &BranchPoint| match sa {
-            Some(s0) => p.tests.symmetric_fold.map(sgn) == Some(s0),
-            None => sgn(p.tests.fold) == sa_plain,
-        };
-        if let Some(bf) = locate(sv, a, b, i, &pred, BifurcationKind::CyclicFold) {
-            out.push(bf);
-        }
-    }
-    if sgn(ta.flip) != sgn(tb.flip) {
-        let s0 = sgn(ta.flip);
-        let pred = move |p: &BranchPoint| sgn(p.tests.flip) == s0;
-        if let Some(bf) = locate(sv, a, b, i, &pred, BifurcationKind::Flip) {
-            out.push(bf);
-        }
-    }
-    if sgn(ta.neimark_sacker) != sgn(tb.neimark_sacker) {
-        let s0 = sgn(ta.neimark_sacker);
-        let pred = move |p: &BranchPoint| sgn(p.tests.neimark_sacker) == s0;
-        if let Some(mut bf) = locate(sv, a, b, i, &pred, BifurcationKind::NeimarkSacker) {
-            // Keep it only if a complex pair sits on the unit circle (a real pair mu, 1/mu
-            // zeroes the bialternate product too: a neutral saddle, no bifurcation).
-            let on_circle = bf
-                .multipliers
-                .iter()
-                .any(|z| z[1] != 0.0 && (z[0].hypot(z[1]) - 1.0).abs() < 1e-5);
-            if on_circle {
-                bf.angle = testfn::critical_angle(&bf.multipliers);
-                out.push(bf);
-            }
-        }
-    }
-    if sym {
-        if let (Some(x), Some(y)) = (ta.symmetry_breaking, tb.symmetry_breaking) {
-            if sgn(x) != sgn(y) {
-                if let Some(bf) = sb_on_symmetric(sv, a, b, i) {
-                    out.push(bf);
-                }
-            }
-        }
-    }
-    if let (Some(da), Some(db)) = (&ta.defect, &tb.defect) {
-        if da.dot(db) < 0.0 {
-            // The branch passed through a symmetric orbit onto the mirror: the symmetry
-            // breaking is at the turning point of the parameter, beyond both points (above the
-            // larger parameter or below the smaller one; both are tried).
-            let (pmax, pmin) = if b.param >= a.param { (b, a) } else { (a, b) };
-            let reach = 2.0 * dist(a, b, w) + 1e-6;
-            if let Some(bf) =
-                sb_ahead(sv, pmax, i, 1.0, reach).or_else(|| sb_ahead(sv, pmin, i, -1.0, reach))
-            {
-                out.push(bf);
-            }
-        }
-    }
-    if a.signature() != b.signature() {
-        let na = a.signature();
-        let pred = move |p: &BranchPoint| p.signature() == na;
-        let Some((lo, hi)) = bisect_segment(sv, a, b, &pred) else {
-            return false;
-        };
-        if !closed(&lo, &hi, w) {
-            return false;
-        }
-        let outside0 = |p: &BranchPoint| {
-            p.multipliers
-                .iter()
-                .filter(|z| z[0].hypot(z[1]) >= 1.0)
-                .count()
-        };
-        let kind = if outside0(&lo) == outside0(&hi) {
-            BifurcationKind::ImpactCountChange
-        } else {
-            BifurcationKind::Grazing
-        };
-        out.push(Bifurcation {
-            kind,
-            resolved: true,
-            param: 0.5 * (lo.param + hi.param),
-            multipliers: hi.multipliers.clone(),
-            angle: None,
-            impacts: Some((a.impacts, b.impacts)),
-            segment: i,
-            from_asymmetric: false,
-            point: Some(hi),
-        });
-    }
-    true
-}
-
-/// The bisection bracket closed onto one point of one branch (`|dp| <= 1e-9`, and the states
-/// within `1e-6` in the metric: two branches stay apart by far more).
-fn closed(lo: &BranchPoint, hi: &BranchPoint, w: f64) -> bool {
-    (hi.param - lo.param).abs() <= 1e-9 && dist(lo, hi, w) <= 1e-6
-}
-
-fn locate(
-    sv: &Solver,
-    a: &BranchPoint,
-    b: &BranchPoint,
-    i: usize,
-    pred: &dyn Fn(&BranchPoint) -> bool,
-    kind: BifurcationKind,
-) -> Option<Bifurcation> {
-    let (lo, hi) = bisect_segment(sv, a, b, pred).unwrap_or((a.clone(), b.clone()));
-    let w = 1.0 / a.coords.norm_squared().max(1.0);
-    Some(Bifurcation {
-        kind,
-        resolved: closed(&lo, &hi, w),
-        param: 0.5 * (lo.param + hi.param),
-        multipliers: hi.multipliers.clone(),
-        angle: None,
-        impacts: None,
-        segment: i,
-        from_asymmetric: false,
-        point: Some(hi),
-    })
-}
-
-/// Bisection along the segment between two branch points on the predicate `pred` (true at
-/// `a`): each midpoint is corrected onto the branch by the arclength corrector with the segment
-/// as tangent, so the bisection also works across a fold. Stops at `|dp| <= 1e-9` and `|dz|`
-/// small, or after 60 halvings.
-pub(crate) fn bisect_segment(
-    sv: &Solver,
-    a: &BranchPoint,
-    b: &BranchPoint,
-    pred: &dyn Fn(&BranchPoint) -> bool,
-) -> Option<(BranchPoint, BranchPoint)> {
-    let (mut lo, mut hi) = (a.clone(), b.clone());
-    let w = 1.0 / a.coords.norm_squared().max(1.0);
-    for _ in 0..60 {
-        let du = &hi.coords - &lo.coords;
-        let dp = hi.param - lo.param;
-        let norm = (w * du.norm_squared() + dp * dp).sqrt();
-        if dp.abs() <= 1e-9 && norm <= 1e-7 {
-            break;
-        }
-        let um = (&lo.coords + &hi.coords) * 0.5;
-        let pm = 0.5 * (lo.param + hi.param);
-        let tu = &du / norm;
-        let tp = dp / norm;
-        let m = sv
-            .correct_arclength((&um, pm), (&tu, tp), lo.kn, w)
-            .and_then(|(u, p)| {
-                sv.correct(p, &u, lo.kn)
-                    .or_else(|| sv.correct(p, &u, hi.kn))
-            })
-            .or_else(|| sv.correct(pm, &um, lo.kn))
-            .or_else(|| sv.correct(pm, &lo.coords, lo.kn))
-            .or_else(|| sv.correct(pm, &hi.coords, hi.kn))?;
-        if pred(&m) {
-            lo = m;
-        } else {
-            hi = m;
-        }
-    }
-    Some((lo, hi))
-}
-
-/// Bisection in the parameter of `det(DG + I)` on the symmetric orbit `G(y) = y` between
-/// `(p0, y0)` and `(p1, y1)` of opposite signs `s0`: to `|dp| <= 1e-9`. Returns the parameter
-/// and the fixed point of `G` there.
-fn bisect_symmetric(
-    sv: &Solver,
-    mut p0: f64,
-    mut y0: DVector<f64>,
-    s0: i8,
-    mut p1: f64,
-    n: u64,
-) -> (f64, DVector<f64>) {
-    for _ in 0..80 {
-        if (p1 - p0).abs() <= 1e-9 {
-            break;
-        }
-        let pm = 0.5 * (p0 + p1);
-        match sv.symmetric_at(pm, &y0, n) {
-            Some((y, d)) if sgn(d) == s0 => {
-                p0 = pm;
-                y0 = y;
-            }
-            Some(_) => p1 = pm,
-            None => break,
-        }
-    }
-    (0.5 * (p0 + p1), y0)
-}
-
-/// The branch point at parameter `p` of the symmetric orbit with stroboscopic point `y`.
-fn point_from_strobe(sv: &Solver, p: f64, y: &DVector<f64>, kn: (usize, u64)) -> Option<BranchPoint> {
-    let sm = sv.strobe_map_at(p).ok()?;
-    let st = sm.state_from(y, 1)?;
-    sv.correct_state(p, &st, kn).or_else(|| {
-        // At the located point itself DP^k - I is singular (a multiplier at +1): record the
-        // orbit from G's root, which is a fixed point of P^k to ~1e-10, with Newton's
-        // tolerance relaxed to 1e-8 so that it is taken as it is.
-        let mut map = sv.map_at(p).ok()?;
-        let mut g = st.clone();
-        map.to_section(&mut g).ok()?;
-        let relaxed = NewtonSettings {
-            tol: 1e-8,
-            ..sv.s.newton
-        };
-        let (o, info) = solve_with_periods(&mut map, &g, kn.0, kn.1, &relaxed).ok()?;
-        point(&mut map, p, &o, info.iterations)
-    })
-}
-
-/// The symmetric orbit at `p` from the symmetric point `a` by Newton on `G(y) = y`.
-fn symmetric_step(sv: &Solver, a: &BranchPoint, p: f64) -> Option<BranchPoint> {
-    let y = sv.strobe_of(a)?;
-    let (y, _) = sv.symmetric_at(p, &y, a.kn.1)?;
-    point_from_strobe(sv, p, &y, a.kn).filter(|b| b.symmetric)
-}
-
-/// A symmetry breaking between two symmetric points (sign change of `det(DG + I)`).
-fn sb_on_symmetric(sv: &Solver, a: &BranchPoint, b: &BranchPoint, i: usize) -> Option<Bifurcation> {
-    let n = a.kn.1;
-    let ya = sv.strobe_of(a)?;
-    let (ya, da) = sv.symmetric_at(a.param, &ya, n)?;
-    let (p, y) = bisect_symmetric(sv, a.param, ya, sgn(da), b.param, n);
-    let pt = point_from_strobe(sv, p, &y, a.kn).or_else(|| Some(b.clone()))?;
-    Some(Bifurcation {
-        kind: BifurcationKind::SymmetryBreaking,
-        resolved: true,
-        param: p,
-        multipliers: pt.multipliers.clone(),
-        angle: None,
-        impacts: None,
-        segment: i,
-        from_asymmetric: false,
-        point: Some(pt),
-    })
-}
-
-/// From an asymmetric point `a`, the symmetry breaking ahead in direction `d` within `reach`:
-/// the symmetric orbit at `a.param` from the symmetrized guess `(y + G(y)) / 2`, then steps of
-/// `reach / 8` along the symmetric branch until `det(DG + I)` changes sign, then bisection.
-fn sb_ahead(sv: &Solver, a: &BranchPoint, i: usize, d: f64, reach: f64) -> Option<Bifurcation> {
-    let n = a.kn.1;
-    let y = sv.strobe_of(a)?;
-    let g = &y + a.tests.defect.as_ref()?;
-    let ys = (&y + &g) * 0.5;
-    let (mut y0, d0) = sv.symmetric_at(a.param, &ys, n)?;
-    let s0 = sgn(d0);
-    let mut p0 = a.param;
-    for j in 1..=8 {
-        let p1 = a.param + d * reach * j as f64 / 8.0;
-        let (y1, d1) = sv.symmetric_at(p1, &y0, n)?;
-        if sgn(d1) != s0 {
-            let (p, y) = bisect_symmetric(sv, p0, y0, s0, p1, n);
-            let pt = point_from_strobe(sv, p, &y, a.kn)?;
-            return Some(Bifurcation {
-                kind: BifurcationKind::SymmetryBreaking,
-                resolved: true,
-                param: p,
-                multipliers: pt.multipliers.clone(),
-                angle: None,
-                impacts: None,
-                segment: i,
-                from_asymmetric: true,
-                point: Some(pt),
-            });
-        }
-        p0 = p1;
-        y0 = y1;
-    }
-    None
 }

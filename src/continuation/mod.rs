@@ -21,6 +21,7 @@
 
 pub mod curve;
 mod engine;
+mod locate;
 pub mod switch;
 pub mod testfn;
 

@@ -67,7 +67,6 @@ pub const ROOT_TOL_MAX: f64 = 1e-2;
 /// reaching it means the state left the physical range, reported as an error).
 const MAX_STEPS_PER_PIECE: usize = 1_000_000;
 
-
 /// The exact integrator for one [`System`] at one forcing frequency.
 ///
 /// Construction precomputes the three state tables (`O(n^3)`); each [`Integrator::step`] then
@@ -290,8 +289,6 @@ impl ExactIntegrator {
     pub fn decomposed_states(&self) -> usize {
         self.tables.iter().filter(|t| t.get().is_some()).count()
     }
-
-
 
     /// Start (or stop) accumulating the state-transition matrix `Phi = d y(now) / d y(start)`
     /// over the following steps; starting resets it to the identity. Off by default: no
@@ -569,7 +566,9 @@ impl Integrator for ExactIntegrator {
             let mut sigmas = [0.0; 2];
             let mut sw = [None, None];
             for (i, t) in thresholds(st, p.x, p.v, gap1, gap2).into_iter().enumerate() {
-                let Some((g, d, sigma, target)) = t else { continue };
+                let Some((g, d, sigma, target)) = t else {
+                    continue;
+                };
                 let landed = d < 0.0 && (g <= tol || (split && newton_lands(g, d, p.curv, tol_t)));
                 sigmas[i] = sigma;
                 sw[i] = Some(Switch {

@@ -126,7 +126,6 @@ impl StateTable {
             fast_first,
         })
     }
-
 }
 
 impl Forced {
@@ -207,7 +206,6 @@ impl Forced {
             hmag,
         })
     }
-
 }
 
 impl StateTable {

@@ -90,7 +90,9 @@ pub enum ManifoldError {
         omega: f64,
     },
     /// Newton found no period-one orbit at `omega`.
-    #[error("invalid value {omega} for `omega`: allowed an omega with a period-one orbit ({source})")]
+    #[error(
+        "invalid value {omega} for `omega`: allowed an omega with a period-one orbit ({source})"
+    )]
     NoOrbit {
         /// The frequency.
         omega: f64,

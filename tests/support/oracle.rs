@@ -45,7 +45,9 @@ pub struct EventDiff {
 /// naming `label` and the first difference. Returns the largest time and velocity differences
 /// of `exact` against `rk`.
 pub fn match_events(label: &str, exact: &[Event], rk: &[RkEvent], check: &[RkEvent]) -> EventDiff {
-    let sk = |v: &mut dyn Iterator<Item = (u8, vibroimpact::integrate::EventKind)>| v.collect::<Vec<_>>();
+    let sk = |v: &mut dyn Iterator<Item = (u8, vibroimpact::integrate::EventKind)>| {
+        v.collect::<Vec<_>>()
+    };
     assert!(
         !exact.is_empty(),
         "{label}: no contact at all, the comparison is vacuous"
