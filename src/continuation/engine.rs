@@ -2,7 +2,10 @@
 //! control, and the location of the test functions' sign changes.
 
 use super::testfn::{self, half_map, strobe_point};
-use super::{mults, with_param, Bifurcation, BranchPoint, ContinuationError, ContinuationSettings};
+use super::{
+    mults, with_param, Bifurcation, BifurcationKind, BranchPoint, ContinuationError,
+    ContinuationSettings,
+};
 use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{newton, newton_with, solve_with_periods, Globalization, NewtonSettings, Orbit};
@@ -471,7 +474,15 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
                     let reach = (h.max(h_min) * 4.0).max(s.step);
                     if let Some(bf) = sb_ahead(sv, &last, n - 1, d, reach) {
                         let param = bf.param;
-                        bifs.push(bf);
+                        // The same point may already be located by the defect's sign change on
+                        // the last segment: report it once (both are bisected to 1e-9).
+                        let known = bifs.iter().any(|b: &Bifurcation| {
+                            b.kind == BifurcationKind::SymmetryBreaking
+                                && (b.param - param).abs() <= 1e-8
+                        });
+                        if !known {
+                            bifs.push(bf);
+                        }
                         stopped = Some(StopReason::MetSymmetricBranch { param });
                         break;
                     }
