@@ -242,16 +242,10 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
             ));
         }
     }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(k, _)| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
+    if let Some(missing) = crate::sweep::missing_parts(&seen) {
         return Err((
             format!("{} file(s)", docs.len()),
-            format!("all {n} parts (missing {})", missing.join(", ")),
+            format!("all {n} parts (missing {missing})"),
         ));
     }
     let mut entries: Vec<Entry> = docs

@@ -429,16 +429,10 @@ pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
             ));
         }
     }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(k, _)| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
+    if let Some(missing) = crate::sweep::missing_parts(&seen) {
         return Err(bad(
             &format!("{} file(s)", docs.len()),
-            format!("all {n} parts (missing {})", missing.join(", ")),
+            format!("all {n} parts (missing {missing})"),
         ));
     }
     let mut cells: Vec<Cell> = docs

@@ -117,7 +117,7 @@ fn check_existing(path: &Path) -> Result<Option<Permissions>, FilesError> {
 }
 
 /// Create a temporary file for `target` in `dir`, registered for removal on a signal. The name
-/// is `.NAME.XXXXXX.tmp` with six random characters; `tempfile` opens it with
+/// is `.NAME.<six random characters>.tmp` with six random characters; `tempfile` opens it with
 /// `O_CREAT | O_EXCL`, so an existing file or symbolic link at that name is never opened or
 /// followed (another name is drawn). Mode: the target's, or `0o666` less the umask for a new file.
 fn create_temp(
@@ -231,7 +231,7 @@ impl PreparedFile {
         &self.target
     }
 
-    /// The temporary file written now (`DIR/.NAME.XXXXXX.tmp`).
+    /// The temporary file written now (`DIR/.NAME.<six random characters>.tmp`).
     pub fn temp_path(&self) -> &Path {
         &self.temp
     }

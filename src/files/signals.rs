@@ -36,7 +36,7 @@ pub fn live_temp_files() -> Vec<PathBuf> {
 ///
 /// A signal that arrives while a commit renames its files waits for the last rename (all new
 /// files are then in place, the status is still 128 + the signal number). SIGKILL cannot be
-/// handled: after it, temporary files `.NAME.XXXXXX.tmp` may remain next to the outputs.
+/// handled: after it, temporary files `.NAME.<six random characters>.tmp` may remain next to the outputs.
 ///
 /// # Errors
 /// [`FilesError::Signal`] if the handler cannot be registered.

@@ -103,17 +103,11 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
             ));
         }
     }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(k, _)| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
+    if let Some(missing) = crate::sweep::missing_parts(&seen) {
         return Err(bad(
             "merge",
             format!("{} file(s)", docs.len()),
-            format!("all {n} shards (missing {})", missing.join(", ")),
+            format!("all {n} shards (missing {missing})"),
         ));
     }
     let mut points: Vec<DiagramPoint> = docs

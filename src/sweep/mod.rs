@@ -365,3 +365,17 @@ pub fn periodic_windows(points: &[DiagramPoint], stride: usize, min_count: usize
     out.retain(|w| w.count >= min_count.max(1));
     out
 }
+
+/// The parts no document held, listed as `"K/N, ..."` (`seen[K - 1]` is empty for part `K` of
+/// `N = seen.len()`), or `None` when every part is there: the one "missing shard" check of the
+/// diagram, map and calibration merges.
+pub fn missing_parts<T>(seen: &[Option<T>]) -> Option<String> {
+    let n = seen.len();
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(k, _)| format!("{}/{n}", k + 1))
+        .collect();
+    (!missing.is_empty()).then(|| missing.join(", "))
+}
