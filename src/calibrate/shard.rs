@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 
 /// The `format` of a calibration document.
 pub const CALIBRATE_FORMAT: &str = "vibroimpact-calibrate";
-/// Its layout version.
-pub const CALIBRATE_VERSION: u32 = 1;
+/// Its layout version (2: `results_hash` added).
+pub const CALIBRATE_VERSION: u32 = 2;
 
 /// What determines a calibration study's fingerprints (the study hash covers it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,12 +51,7 @@ impl CalibrateStudy {
     pub fn hash(&self) -> String {
         let text = serde_json::to_string(&(CALIBRATE_FORMAT, CALIBRATE_VERSION, program(), self))
             .unwrap_or_default();
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in text.bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        format!("{h:016x}")
+        crate::sweep::parts::fnv1a_hex(&text)
     }
 }
 
@@ -130,6 +125,9 @@ pub struct CalibrateDoc {
     pub shard: Shard,
     /// Candidates of the whole study.
     pub candidates: usize,
+    /// Content hash of `(shard, entries)` ([`crate::sweep::parts::results_hash`]): [`merge`]
+    /// refuses a part whose fingerprints were edited after they were computed.
+    pub results_hash: String,
     /// The part's fingerprints, in candidate order.
     pub entries: Vec<Entry>,
 }
@@ -169,6 +167,15 @@ pub fn evaluate_part(
 
 /// The document of a part from its fingerprints.
 pub fn document(study: &CalibrateStudy, part: Shard, fps: &[(usize, Fingerprint)]) -> CalibrateDoc {
+    with_entries(
+        study,
+        part,
+        fps.iter().map(|(i, f)| Entry::of(*i, f)).collect(),
+    )
+}
+
+/// The document of part `part` of `study` holding `entries` (its content hash computed).
+fn with_entries(study: &CalibrateStudy, part: Shard, entries: Vec<Entry>) -> CalibrateDoc {
     CalibrateDoc {
         format: CALIBRATE_FORMAT.into(),
         version: CALIBRATE_VERSION,
@@ -177,7 +184,8 @@ pub fn document(study: &CalibrateStudy, part: Shard, fps: &[(usize, Fingerprint)
         study: study.clone(),
         shard: part,
         candidates: study.candidates().len(),
-        entries: fps.iter().map(|(i, f)| Entry::of(*i, f)).collect(),
+        results_hash: crate::sweep::parts::results_hash(part, &entries),
+        entries,
     }
 }
 
@@ -189,73 +197,75 @@ pub fn document(study: &CalibrateStudy, part: Shard, fps: &[(usize, Fingerprint)
 /// # Errors
 /// `(file, what was expected)`.
 pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, String)> {
+    use crate::sweep::parts::{check_hash, check_items, results_hash, Parts};
     let Some((name0, first)) = docs.first() else {
         return Err((
             "(no files)".into(),
             "one or more calibration documents".into(),
         ));
     };
-    let n = first.shard.n;
-    let mut seen: Vec<Option<&str>> = vec![None; n];
+    let mut parts = Parts::new("part", name0, first.shard.n);
+    let candidates = first.study.candidates();
     for (name, d) in docs {
-        let bad = |e: String| Err((name.clone(), e));
+        let refuse = |e: String| (name.clone(), e);
         if d.format != CALIBRATE_FORMAT || d.version != CALIBRATE_VERSION {
-            return bad(format!(
+            return Err(refuse(format!(
                 "a {CALIBRATE_FORMAT} document of version {CALIBRATE_VERSION}"
-            ));
+            )));
         }
         if d.study.hash() != d.study_hash || d.program != program() {
-            return bad(format!(
+            return Err(refuse(format!(
                 "a document written by {} whose study_hash matches its study (found {} from {})",
                 program(),
                 d.study_hash,
                 d.program
-            ));
+            )));
         }
         if d.study_hash != first.study_hash || d.study != first.study {
-            return bad(format!(
+            return Err(refuse(format!(
                 "a part of the same study as {name0} (study hash {}, found {})",
                 first.study_hash, d.study_hash
-            ));
+            )));
         }
-        if d.shard.n != n || d.shard.k == 0 || d.shard.k > n {
-            return bad(format!(
-                "a part K/{n} like {name0} (found {}/{})",
-                d.shard.k, d.shard.n
-            ));
-        }
-        if let Some(other) = seen[d.shard.k - 1] {
-            return bad(format!(
-                "part {}/{n} only once (it is also {other})",
-                d.shard.k
-            ));
-        }
-        seen[d.shard.k - 1] = Some(name);
-        let expect: Vec<usize> = (0..d.candidates).filter(|&i| d.shard.holds(i)).collect();
+        parts.admit(name, d.shard, "").map_err(refuse)?;
+        let expect: Vec<usize> = (0..candidates.len())
+            .filter(|&i| d.shard.holds(i))
+            .collect();
         let got: Vec<usize> = d.entries.iter().map(|e| e.index).collect();
-        if got != expect || d.candidates != first.candidates {
-            return bad(format!(
-                "the {} candidates of part {}/{n} in order (found {})",
-                expect.len(),
-                d.shard.k,
-                got.len()
-            ));
+        let count = (d.candidates != candidates.len()).then(|| {
+            format!(
+                "the study's {} candidates (found candidates = {})",
+                candidates.len(),
+                d.candidates
+            )
+        });
+        count
+            .map_or(Ok(()), Err)
+            .and_then(|()| check_items("part", "candidates", d.shard, &expect, &got))
+            .map_err(refuse)?;
+        // Every entry's candidate is the study's candidate at its index (issue 18).
+        if let Some(e) = d
+            .entries
+            .iter()
+            .find(|e| e.candidate != candidates[e.index])
+        {
+            return Err(refuse(format!(
+                "entries on the study's candidates: entry {} has {:?}, the study's candidate {} is {:?}",
+                e.index, e.candidate, e.index, candidates[e.index]
+            )));
         }
+        check_hash(
+            "entries",
+            &d.results_hash,
+            &results_hash(d.shard, &d.entries),
+        )
+        .map_err(refuse)?;
     }
-    if let Some(missing) = crate::sweep::missing_parts(&seen) {
-        return Err((
-            format!("{} file(s)", docs.len()),
-            format!("all {n} parts (missing {missing})"),
-        ));
-    }
+    parts.complete(docs.len())?;
     let mut entries: Vec<Entry> = docs
         .iter()
         .flat_map(|(_, d)| d.entries.iter().cloned())
         .collect();
     entries.sort_by_key(|e| e.index);
-    Ok(CalibrateDoc {
-        shard: Shard::WHOLE,
-        entries,
-        ..first.clone()
-    })
+    Ok(with_entries(&first.study, Shard::WHOLE, entries))
 }

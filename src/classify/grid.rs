@@ -9,8 +9,8 @@ use std::fmt::Display;
 
 /// The `format` field of a map document.
 pub const MAP_FORMAT: &str = "vibroimpact-map";
-/// The `version` of the map document layout.
-pub const MAP_VERSION: u32 = 1;
+/// The `version` of the map document layout (2: `results_hash` added).
+pub const MAP_VERSION: u32 = 2;
 
 /// One parameter axis: `steps` values from `from` to `to`, both included.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -94,12 +94,7 @@ impl Study {
     pub fn hash(&self) -> String {
         let text =
             serde_json::to_string(&(MAP_FORMAT, MAP_VERSION, program(), self)).unwrap_or_default();
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in text.bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        format!("{h:016x}")
+        crate::sweep::parts::fnv1a_hex(&text)
     }
 }
 
@@ -172,8 +167,28 @@ pub struct MapDoc {
     pub shard: Part,
     /// How the study was cut (`rows` for a whole study).
     pub by: ShardBy,
+    /// Content hash of `(shard, cells)` ([`crate::sweep::parts::results_hash`]): [`merge`]
+    /// refuses a part whose cells were edited after they were computed.
+    pub results_hash: String,
     /// The part's cells in index order.
     pub cells: Vec<Cell>,
+}
+
+impl MapDoc {
+    /// The document of part `shard` (cut by `by`) of `study` holding `cells`.
+    pub fn new(study: &Study, shard: Part, by: ShardBy, cells: Vec<Cell>) -> MapDoc {
+        MapDoc {
+            format: MAP_FORMAT.into(),
+            version: MAP_VERSION,
+            program: program(),
+            study_hash: study.hash(),
+            study: study.clone(),
+            shard,
+            by,
+            results_hash: crate::sweep::parts::results_hash(shard, &cells),
+            cells,
+        }
+    }
 }
 
 /// Errors of the grid and of the merge.
@@ -336,16 +351,7 @@ where
             result,
         })
         .collect();
-    Ok(MapDoc {
-        format: MAP_FORMAT.into(),
-        version: MAP_VERSION,
-        program: program(),
-        study_hash: study.hash(),
-        study: study.clone(),
-        shard: part,
-        by,
-        cells,
-    })
+    Ok(MapDoc::new(study, part, by, cells))
 }
 
 /// Join the part documents of one study (in any order) into the whole study's document, equal
@@ -359,6 +365,7 @@ where
 /// # Errors
 /// [`GridError::Merge`].
 pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
+    use crate::sweep::parts::{check_hash, check_items, results_hash, Parts};
     let bad = |file: &str, expected: String| GridError::Merge {
         file: file.into(),
         expected,
@@ -366,88 +373,71 @@ pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
     let Some((name0, first)) = docs.first() else {
         return Err(bad("(no files)", "one or more map documents".into()));
     };
-    let n = first.shard.n;
-    let mut seen: Vec<Option<&str>> = vec![None; n];
+    let mut parts = Parts::new("part", name0, first.shard.n);
     for (name, d) in docs {
+        let refuse = |e: String| bad(name, e);
         if d.format != MAP_FORMAT || d.version != MAP_VERSION {
-            return Err(bad(
-                name,
-                format!(
-                    "a {MAP_FORMAT} document of version {MAP_VERSION} (found {} version {})",
-                    d.format, d.version
-                ),
-            ));
+            return Err(refuse(format!(
+                "a {MAP_FORMAT} document of version {MAP_VERSION} (found {} version {})",
+                d.format, d.version
+            )));
         }
         if d.study.hash() != d.study_hash || d.program != program() {
-            return Err(bad(
-                name,
-                format!(
-                    "a document written by {} whose study_hash matches its study (found {} from {}, recomputed {})",
-                    program(),
-                    d.study_hash,
-                    d.program,
-                    d.study.hash()
-                ),
-            ));
+            return Err(refuse(format!(
+                "a document written by {} whose study_hash matches its study (found {} from {}, recomputed {})",
+                program(),
+                d.study_hash,
+                d.program,
+                d.study.hash()
+            )));
         }
         if d.study_hash != first.study_hash || d.study != first.study {
-            return Err(bad(
-                name,
-                format!(
-                    "a part of the same study as {name0} (study hash {}, found {})",
-                    first.study_hash, d.study_hash
-                ),
-            ));
+            return Err(refuse(format!(
+                "a part of the same study as {name0} (study hash {}, found {})",
+                first.study_hash, d.study_hash
+            )));
         }
-        if d.shard.n != n || d.shard.k == 0 || d.shard.k > n || d.by != first.by {
-            return Err(bad(
-                name,
-                format!(
-                    "a part K/{n} cut by {:?} like {name0} (found {}/{} by {:?})",
-                    first.by, d.shard.k, d.shard.n, d.by
-                ),
-            ));
+        let how = format!(" cut by {:?}", first.by);
+        if d.by != first.by {
+            return Err(refuse(format!(
+                "a part K/{}{how} like {name0} (found {}/{} by {:?})",
+                first.shard.n, d.shard.k, d.shard.n, d.by
+            )));
         }
-        if let Some(other) = seen[d.shard.k - 1] {
-            return Err(bad(
-                name,
-                format!("part {}/{n} only once (it is also {other})", d.shard.k),
-            ));
-        }
-        seen[d.shard.k - 1] = Some(name);
+        parts.admit(name, d.shard, &how).map_err(refuse)?;
         let expect = part_cells(&d.study, d.shard, d.by);
         let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
-        if got != expect {
-            return Err(bad(
-                name,
-                format!(
-                    "the {} cells of part {}/{n} in index order (found {})",
-                    expect.len(),
-                    d.shard.k,
-                    got.len()
-                ),
-            ));
+        check_items("part", "cells", d.shard, &expect, &got).map_err(refuse)?;
+        // Every cell on the study's grid, to the bit (issue 18: an edited parameter value).
+        let (a1, a2, n1) = (&d.study.p1, &d.study.p2, d.study.p1.steps);
+        if let Some(c) = d.cells.iter().find(|c| {
+            c.i != c.index % n1
+                || c.j != c.index / n1
+                || c.p1.to_bits() != a1.value(c.index % n1).to_bits()
+                || c.p2.to_bits() != a2.value(c.index / n1).to_bits()
+        }) {
+            return Err(refuse(format!(
+                "cells on the study's grid: cell {} has (i, j) = ({}, {}), ({}, {}) = ({:e}, {:e}); the grid's are ({}, {}), ({:e}, {:e})",
+                c.index,
+                c.i,
+                c.j,
+                a1.name,
+                a2.name,
+                c.p1,
+                c.p2,
+                c.index % n1,
+                c.index / n1,
+                a1.value(c.index % n1),
+                a2.value(c.index / n1)
+            )));
         }
+        check_hash("cells", &d.results_hash, &results_hash(d.shard, &d.cells)).map_err(refuse)?;
     }
-    if let Some(missing) = crate::sweep::missing_parts(&seen) {
-        return Err(bad(
-            &format!("{} file(s)", docs.len()),
-            format!("all {n} parts (missing {missing})"),
-        ));
-    }
+    parts.complete(docs.len()).map_err(|(f, e)| bad(&f, e))?;
     let mut cells: Vec<Cell> = docs
         .iter()
         .flat_map(|(_, d)| d.cells.iter().cloned())
         .collect();
     cells.sort_by_key(|c| c.index);
-    Ok(MapDoc {
-        format: MAP_FORMAT.into(),
-        version: MAP_VERSION,
-        program: program(),
-        study_hash: first.study_hash.clone(),
-        study: first.study.clone(),
-        shard: Part::WHOLE,
-        by: ShardBy::Rows,
-        cells,
-    })
+    Ok(MapDoc::new(&first.study, Part::WHOLE, ShardBy::Rows, cells))
 }

@@ -15,8 +15,8 @@ use serde::{Deserialize, Serialize};
 
 /// The `format` tag of a diagram data document.
 pub const DIAGRAM_FORMAT: &str = "vibroimpact-diagram";
-/// The version of the diagram data document.
-pub const DIAGRAM_VERSION: u32 = 1;
+/// The version of the diagram data document (2: `results_hash` added, issue 15).
+pub const DIAGRAM_VERSION: u32 = 2;
 
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
     SceneError::invalid(key, value, allowed)
@@ -255,8 +255,25 @@ pub struct DiagramDoc {
     pub sweep: SweepMeta,
     /// Which part of the sweep the points are (`1/1` for a whole or merged sweep).
     pub shard: Shard,
+    /// Content hash of `(shard, points)` ([`crate::sweep::parts::results_hash`]): `merge`
+    /// refuses a document whose points were edited after they were computed.
+    pub results_hash: String,
     /// The points, by increasing index.
     pub points: Vec<DiagramPoint>,
+}
+
+impl DiagramDoc {
+    /// The document of part `shard` of `sweep` holding `points` (its content hash computed).
+    pub fn new(sweep: SweepMeta, shard: Shard, points: Vec<DiagramPoint>) -> DiagramDoc {
+        DiagramDoc {
+            format: DIAGRAM_FORMAT.into(),
+            version: DIAGRAM_VERSION,
+            sweep,
+            shard,
+            results_hash: crate::sweep::parts::results_hash(shard, &points),
+            points,
+        }
+    }
 }
 
 /// Run the `diagram` task (the shard it names), calling `progress` once per parameter value
@@ -302,13 +319,7 @@ pub fn run_diagram(
             format!("a thread count the system can start ({e})"),
         )
     })?;
-    Ok(DiagramDoc {
-        format: DIAGRAM_FORMAT.into(),
-        version: DIAGRAM_VERSION,
-        sweep: sweep_meta(cfg, t),
-        shard: spec.shard,
-        points,
-    })
+    Ok(DiagramDoc::new(sweep_meta(cfg, t), spec.shard, points))
 }
 
 /// The [`SweepMeta`] of a task on a model.

@@ -23,105 +23,63 @@ fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display
 /// # Errors
 /// [`SceneError::InvalidValue`] with key `merge` naming the file and what is wrong.
 pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, SceneError> {
+    use crate::sweep::parts::{check_hash, check_items, results_hash, Parts};
     let Some((name0, first)) = docs.first() else {
         return Err(bad("merge", "no files", "one or more diagram documents"));
     };
-    let n = first.shard.n;
-    let mut seen = vec![None::<&str>; n];
+    let mut parts = Parts::new("shard", name0, first.shard.n);
     for (name, d) in docs {
+        let refuse = |e: String| bad("merge", name, e);
         if d.format != DIAGRAM_FORMAT || d.version != DIAGRAM_VERSION {
-            return Err(bad(
-                "merge",
-                name,
-                format!("a {DIAGRAM_FORMAT} document of version {DIAGRAM_VERSION}"),
-            ));
+            return Err(refuse(format!(
+                "a {DIAGRAM_FORMAT} document of version {DIAGRAM_VERSION}"
+            )));
         }
         if d.sweep != first.sweep {
-            return Err(bad("merge", name, format!("a shard of the same sweep as {name0} (param, range, steps, section, transient, keep, follow and model hash {} must agree)", first.sweep.model_hash)));
+            return Err(refuse(format!("a shard of the same sweep as {name0} (param, range, steps, section, transient, keep, follow and model hash {} must agree)", first.sweep.model_hash)));
         }
-        if d.shard.n != n || d.shard.k == 0 || d.shard.k > n {
-            return Err(bad(
-                "merge",
-                name,
-                format!(
-                    "a shard K/{n} like {name0} (found {}/{})",
-                    d.shard.k, d.shard.n
-                ),
-            ));
-        }
-        if let Some(other) = seen[d.shard.k - 1] {
-            return Err(bad(
-                "merge",
-                name,
-                format!("shard {}/{n} only once (also in {other})", d.shard.k),
-            ));
-        }
-        seen[d.shard.k - 1] = Some(name);
+        parts.admit(name, d.shard, "").map_err(refuse)?;
         let expect: Vec<usize> = (0..first.sweep.steps)
             .filter(|&i| d.shard.holds(i))
             .collect();
         let got: Vec<usize> = d.points.iter().map(|p| p.index).collect();
-        if got != expect {
-            return Err(bad(
-                "merge",
-                name,
-                format!(
-                    "the {} points of shard {}/{n} in index order (found {})",
-                    expect.len(),
-                    d.shard.k,
-                    got.len()
-                ),
-            ));
-        }
+        check_items("shard", "points", d.shard, &expect, &got).map_err(refuse)?;
         // Every point's parameter must be the sweep's value at its index, to the bit (JSON
         // numbers round-trip exactly): an edited `param` was merged before (issue 18).
         let sw = &first.sweep;
         if let Some(p) = d.points.iter().find(|p| {
             p.param.to_bits() != crate::sweep::value(sw.from, sw.to, sw.steps, p.index).to_bits()
         }) {
-            return Err(bad(
-                "merge",
-                name,
-                format!(
-                    "points on the sweep: point {} has {} = {:e}, the sweep's value is {:e}",
-                    p.index,
-                    sw.param,
-                    p.param,
-                    crate::sweep::value(sw.from, sw.to, sw.steps, p.index)
-                ),
-            ));
+            return Err(refuse(format!(
+                "points on the sweep: point {} has {} = {:e}, the sweep's value is {:e}",
+                p.index,
+                sw.param,
+                p.param,
+                crate::sweep::value(sw.from, sw.to, sw.steps, p.index)
+            )));
         }
         if let Some(p) = d
             .points
             .iter()
             .find(|p| p.v.iter().chain(&p.x).any(|z| !z.is_finite()))
         {
-            return Err(bad(
-                "merge",
-                name,
-                format!("finite kept values (point {} has a non-finite one)", p.index),
-            ));
+            return Err(refuse(format!(
+                "finite kept values (point {} has a non-finite one)",
+                p.index
+            )));
         }
+        // The kept values: the content hash written with them (issue 18).
+        check_hash("points", &d.results_hash, &results_hash(d.shard, &d.points)).map_err(refuse)?;
     }
-    if let Some(missing) = crate::sweep::missing_parts(&seen) {
-        return Err(bad(
-            "merge",
-            format!("{} file(s)", docs.len()),
-            format!("all {n} shards (missing {missing})"),
-        ));
-    }
+    parts
+        .complete(docs.len())
+        .map_err(|(f, e)| bad("merge", f, e))?;
     let mut points: Vec<DiagramPoint> = docs
         .iter()
         .flat_map(|(_, d)| d.points.iter().cloned())
         .collect();
     points.sort_by_key(|p| p.index);
-    Ok(DiagramDoc {
-        format: DIAGRAM_FORMAT.into(),
-        version: DIAGRAM_VERSION,
-        sweep: first.sweep.clone(),
-        shard: Shard::WHOLE,
-        points,
-    })
+    Ok(DiagramDoc::new(first.sweep.clone(), Shard::WHOLE, points))
 }
 
 /// A finished merge: the merged document and the number of shards.
@@ -175,10 +133,11 @@ impl Report for MapMergeRun {
         out
     }
     fn json(&self) -> serde_json::Result<String> {
-        let counts: serde_json::Map<String, serde_json::Value> = super::map::class_counts(&self.doc)
-            .into_iter()
-            .map(|(l, n)| (l, n.into()))
-            .collect();
+        let counts: serde_json::Map<String, serde_json::Value> =
+            super::map::class_counts(&self.doc)
+                .into_iter()
+                .map(|(l, n)| (l, n.into()))
+                .collect();
         Ok(serde_json::json!({"shards": self.shards, "cells": self.doc.cells.len(), "study_hash": self.doc.study_hash, "classes": counts}).to_string())
     }
 }
@@ -273,7 +232,8 @@ fn prepare_calibrations(texts: &[(String, String)], out: &str) -> Result<Run, cr
             parse_json(text, &format!("calibration document {f}"))?;
         docs.push((f.clone(), d));
     }
-    let doc = crate::calibrate::shard::merge(&docs).map_err(|(file, expected)| bad("merge", file, expected))?;
+    let doc = crate::calibrate::shard::merge(&docs)
+        .map_err(|(file, expected)| bad("merge", file, expected))?;
     let text = serde_json::to_string(&doc).map_err(|e| SceneError::Io {
         path: "json".into(),
         message: e.to_string(),
@@ -317,7 +277,10 @@ pub fn prepare(
     let first = texts.first().and_then(|(_, t)| format_of(t));
     for (f, t) in &texts {
         let this = format_of(t);
-        if first.is_some() && this != first && (this.is_some() || first.as_deref() == Some(crate::classify::MAP_FORMAT)) {
+        if first.is_some()
+            && this != first
+            && (this.is_some() || first.as_deref() == Some(crate::classify::MAP_FORMAT))
+        {
             return Err(bad(
                 "merge",
                 f,
@@ -330,14 +293,19 @@ pub fn prepare(
             .into());
         }
     }
-    if first.as_deref() == Some(crate::classify::MAP_FORMAT) {
-        return prepare_maps(&texts, out, csv, svg);
-    }
-    if first.as_deref() == Some(crate::calibrate::shard::CALIBRATE_FORMAT) {
-        if let Some(opt) = csv.map(|_| "--csv").or(svg.map(|_| "--svg")) {
-            return Err(bad(opt, "given", "not for calibration documents (only --out)").into());
+    // One arm per document format; a new shardable task (the Monte Carlo of issue 17) adds
+    // its format here with a `prepare_*` that parses its documents, checks them with
+    // `crate::sweep::parts` (same study, each part once, none missing, items on the study,
+    // `results_hash`) and builds the merged document with the unsharded run's constructor.
+    match first.as_deref() {
+        Some(crate::classify::MAP_FORMAT) => return prepare_maps(&texts, out, csv, svg),
+        Some(crate::calibrate::shard::CALIBRATE_FORMAT) => {
+            if let Some(opt) = csv.map(|_| "--csv").or(svg.map(|_| "--svg")) {
+                return Err(bad(opt, "given", "not for calibration documents (only --out)").into());
+            }
+            return prepare_calibrations(&texts, out);
         }
-        return prepare_calibrations(&texts, out);
+        _ => {}
     }
     let mut docs = Vec::new();
     for (f, text) in &texts {

@@ -17,6 +17,8 @@ use crate::poincare::{PoincareMap, SectionKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub mod parts;
+
 /// Relative tolerance of the period detector (see [`detect_period`]).
 pub const PERIOD_TOL: f64 = 1e-6;
 
@@ -129,13 +131,7 @@ pub struct DiagramPoint {
 
 /// FNV-1a 64-bit hash of the model's canonical JSON (serde field order), as 16 hex digits.
 pub fn model_hash(cfg: &ModelConfig) -> String {
-    let text = serde_json::to_string(cfg).unwrap_or_default();
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    parts::fnv1a_hex(&serde_json::to_string(cfg).unwrap_or_default())
 }
 
 /// The smallest period `p <= len / 2` of the kept points: `|v_i - v_{i-p}| <= tol * max|v|`
