@@ -230,6 +230,8 @@ fn stable_manifold_is_the_basin_boundary_at_beta_41_1() {
         max_iter: 2000,
         length: 10.0,
         svg: None,
+        shard: None,
+        out: None,
     };
     let r = run_basin(&cfg, &t).unwrap();
     let b = &r.basin;

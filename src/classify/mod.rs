@@ -282,6 +282,47 @@ pub fn classify_cell(
     start: Option<State>,
     s: &ClassifySettings,
 ) -> (CellResult, Option<State>) {
+    classify_with_orbit(sys, omega, start, s, &mut None)
+}
+
+/// As [`classify_cell`], and for a periodic result also the orbit: its start state on
+/// Sigma_t at a period start, its minimal period `k` (the result's) and its `k` points (the
+/// section coordinates of `P^0 .. P^(k-1)` of the start), so that the cells reaching one orbit
+/// can be told from those reaching another (the `basin` task).
+pub fn classify_cell_orbit(
+    sys: &System,
+    omega: f64,
+    start: Option<State>,
+    s: &ClassifySettings,
+) -> (CellResult, Option<State>, Option<Vec<Vec<f64>>>) {
+    let mut orbit = None;
+    let (r, st) = classify_with_orbit(sys, omega, start, s, &mut orbit);
+    let points = match (&r.attractor, orbit) {
+        (Attractor::Periodic { k, .. }, Some(o)) => {
+            PoincareMap::new(sys, omega, SectionKind::Stroboscopic)
+                .ok()
+                .and_then(|mut map| {
+                    let mut x = o.start.clone();
+                    let mut pts = vec![map.coords(&x).iter().copied().collect::<Vec<f64>>()];
+                    for _ in 1..*k {
+                        map.iterate(&mut x, 1, false, |_| {}).ok()?;
+                        pts.push(map.coords(&x).iter().copied().collect());
+                    }
+                    Some(pts)
+                })
+        }
+        _ => None,
+    };
+    (r, st, points)
+}
+
+fn classify_with_orbit(
+    sys: &System,
+    omega: f64,
+    start: Option<State>,
+    s: &ClassifySettings,
+    keep: &mut Option<Orbit>,
+) -> (CellResult, Option<State>) {
     let mut map = match PoincareMap::new(sys, omega, SectionKind::Stroboscopic) {
         Ok(m) => m,
         Err(e) => return (failed(e), None),
@@ -363,6 +404,7 @@ pub fn classify_cell(
                     // d | k. The smallest such d is the period; DP^k = (DP^d)^(k/d), so the
                     // spectral radius of P^d is rho^(d/k).
                     let (k, rho) = minimal_period(&mut map, &orbit, s.tol * scale);
+                    *keep = Some(orbit.clone());
                     let mut r = result(Attractor::Periodic {
                         k,
                         rho,

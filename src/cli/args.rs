@@ -587,6 +587,12 @@ pub(crate) struct BasinArgs {
     /// Write the figure (SVG).
     #[arg(long)]
     pub(crate) svg: Option<String>,
+    /// Compute only the K-th of N parts (cells c with c mod N = K - 1; needs --out).
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
+    /// Write the basin document (JSON; the input of `merge`).
+    #[arg(long)]
+    pub(crate) out: Option<String>,
     #[command(flatten)]
     pub(crate) common: Common,
 }

@@ -154,6 +154,8 @@ impl args::BasinArgs {
             max_iter: int("max_iter", self.max_iter, "an integer in 1..=1000000")?,
             length: self.length,
             svg: self.svg.clone(),
+            shard: self.shard.clone(),
+            out: self.out.clone(),
         }))
     }
 }

@@ -1,12 +1,21 @@
 //! Basins of attraction by brute force (paper Section 6.2.3: "for other situations it is
 //! necessary to revert to brute force number crunching"): a grid of initial conditions on a 2-D
 //! section, each iterated with the return map until it is captured by one of the known
-//! attractors, in parallel (rayon).
+//! attractors (the foci next to the saddle), in parallel (rayon). A cell not captured within
+//! `max_iter` iterates is classified from its last state on Sigma_t by the same classification
+//! as the period maps ([`crate::classify`]: period k confirmed by Newton's multipliers,
+//! quasi-periodic, chaotic, non-impacting, escape, undecided with a reason), so every attractor
+//! the grid meets gets a label and a basin ([`finish`]), and a cell left undecided keeps why.
+//!
+//! The cells' ends ([`CellEnd`]) are what a part document of a sharded basin holds; [`finish`]
+//! turns the ends of the whole grid, in index order, into the labels, the attractor catalogue
+//! and the counts, the same for the unsharded run and for a merge of its parts.
 
+use crate::classify::{classify_cell_orbit, Attractor, CellResult, ClassifySettings};
 use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::DVector;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Label of a cell that lies off the section (`v <= 0` on Sigma).
 pub const OFF_SECTION: i32 = -2;
@@ -14,7 +23,8 @@ pub const OFF_SECTION: i32 = -2;
 pub const UNDECIDED: i32 = -1;
 
 /// Settings of a basin computation (defaults in brackets).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BasinSettings {
     /// Window `[u0_min, u0_max, u1_min, u1_max]` in section coordinates: `(phase, v)` on Sigma,
     /// `(x, v)` on Sigma_t.
@@ -32,6 +42,211 @@ pub struct BasinSettings {
     pub confirm: usize,
     /// Scale of each coordinate for the capture distance.
     pub scale: [f64; 2],
+    /// The classification of the cells not captured within `max_iter` (its `transient` is
+    /// replaced by 0: the cell's `max_iter` iterates were the transient; the defaults of
+    /// [`ClassifySettings`] otherwise: 200 recorded iterates, up to 10 x 200 more for a slowly
+    /// converging focus, 400 Lyapunov iterates).
+    pub classify: ClassifySettings,
+}
+
+/// The `format` of a basin document.
+pub const BASIN_FORMAT: &str = "vibroimpact-basin";
+/// Its layout version.
+pub const BASIN_VERSION: u32 = 1;
+
+/// What determines a basin picture's cells (the study hash covers it): the task's values as
+/// resolved (window, capture radius, scales) and what the set-up found (saddle, foci).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinStudy {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// Section of the picture.
+    pub section: SectionKind,
+    /// The omega the saddle was continued from, if any.
+    pub continue_from: Option<f64>,
+    /// Map iterates of the set-up's transient.
+    pub transient: usize,
+    /// The grid and the capture and classification settings.
+    pub settings: BasinSettings,
+    /// The saddle, section coordinates.
+    pub saddle: [f64; 2],
+    /// The foci (the known attractors), section coordinates.
+    pub foci: Vec<[f64; 2]>,
+    /// The foci's points on Sigma_t `[x, v]` (to recognise a classified period-1 cell).
+    pub foci_t: Vec<[f64; 2]>,
+    /// The model.
+    pub model: crate::model::ModelConfig,
+}
+
+impl BasinStudy {
+    /// FNV-1a (64 bit, hex) of the JSON of (format, version, program, study).
+    pub fn hash(&self) -> String {
+        let text = serde_json::to_string(&(BASIN_FORMAT, BASIN_VERSION, program(), self))
+            .unwrap_or_default();
+        crate::sweep::parts::fnv1a_hex(&text)
+    }
+}
+
+fn program() -> String {
+    format!("vibroimpact {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// One cell of a basin document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinCell {
+    /// Row-major index `i * grid + j`.
+    pub index: usize,
+    /// How it ended.
+    pub end: CellEnd,
+}
+
+/// A basin document: part `K/N` of a picture (cells `c` with `c mod N = K - 1`), or the whole
+/// (1/1); the `--out` file of `basin` and the input and output of `merge`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinDoc {
+    /// [`BASIN_FORMAT`].
+    pub format: String,
+    /// [`BASIN_VERSION`].
+    pub version: u32,
+    /// `vibroimpact <version>`.
+    pub program: String,
+    /// [`BasinStudy::hash`].
+    pub study_hash: String,
+    /// The study.
+    pub study: BasinStudy,
+    /// Which part.
+    pub shard: crate::sweep::Shard,
+    /// Content hash of `(shard, cells)` ([`crate::sweep::parts::results_hash`]).
+    pub results_hash: String,
+    /// The part's cells in index order.
+    pub cells: Vec<BasinCell>,
+}
+
+impl BasinDoc {
+    /// The document of part `shard` of `study` holding `cells`.
+    pub fn new(study: &BasinStudy, shard: crate::sweep::Shard, cells: Vec<BasinCell>) -> BasinDoc {
+        BasinDoc {
+            format: BASIN_FORMAT.into(),
+            version: BASIN_VERSION,
+            program: program(),
+            study_hash: study.hash(),
+            study: study.clone(),
+            shard,
+            results_hash: crate::sweep::parts::results_hash(shard, &cells),
+            cells,
+        }
+    }
+
+    /// The picture of a whole document (shard 1/1).
+    pub fn finish(&self) -> Basin {
+        let ends: Vec<CellEnd> = self.cells.iter().map(|c| c.end.clone()).collect();
+        finish(&self.study.settings, &self.study.foci_t, &ends)
+    }
+}
+
+/// The cells part `shard` holds: `c` with `c mod N = K - 1`.
+pub fn part_cells(grid: usize, shard: crate::sweep::Shard) -> Vec<usize> {
+    (0..grid * grid).filter(|&c| shard.holds(c)).collect()
+}
+
+/// Join the parts of one basin picture (any order) into the whole picture's document, byte
+/// for byte the unsharded run's: each a basin document of this version whose hash matches its
+/// study and the first's, each part once, none missing, each holding exactly its cells in
+/// index order, its `results_hash` matching its cells.
+///
+/// # Errors
+/// `(file, what was expected)`.
+pub fn merge(docs: &[(String, BasinDoc)]) -> Result<BasinDoc, (String, String)> {
+    use crate::sweep::parts::{check_hash, check_items, results_hash, Parts};
+    let Some((name0, first)) = docs.first() else {
+        return Err(("(no files)".into(), "one or more basin documents".into()));
+    };
+    let mut parts = Parts::new("part", name0, first.shard.n);
+    for (name, d) in docs {
+        let refuse = |e: String| (name.clone(), e);
+        if d.format != BASIN_FORMAT || d.version != BASIN_VERSION {
+            return Err(refuse(format!(
+                "a {BASIN_FORMAT} document of version {BASIN_VERSION}"
+            )));
+        }
+        if d.study.hash() != d.study_hash || d.program != program() {
+            return Err(refuse(format!(
+                "a document written by {} whose study_hash matches its study (found {} from {})",
+                program(),
+                d.study_hash,
+                d.program
+            )));
+        }
+        if d.study_hash != first.study_hash || d.study != first.study {
+            return Err(refuse(format!(
+                "a part of the same study as {name0} (study hash {}, found {})",
+                first.study_hash, d.study_hash
+            )));
+        }
+        parts.admit(name, d.shard, "").map_err(refuse)?;
+        let expect = part_cells(d.study.settings.grid, d.shard);
+        let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
+        check_items("part", "cells", d.shard, &expect, &got).map_err(refuse)?;
+        check_hash("cells", &d.results_hash, &results_hash(d.shard, &d.cells)).map_err(refuse)?;
+    }
+    parts.complete(docs.len())?;
+    let mut cells: Vec<BasinCell> = docs
+        .iter()
+        .flat_map(|(_, d)| d.cells.iter().cloned())
+        .collect();
+    cells.sort_by_key(|c| c.index);
+    Ok(BasinDoc::new(
+        &first.study,
+        crate::sweep::Shard::WHOLE,
+        cells,
+    ))
+}
+
+/// How one cell ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "end", rename_all = "snake_case", deny_unknown_fields)]
+pub enum CellEnd {
+    /// Captured by focus `focus` (index into the known attractors) after `iterates` map
+    /// iterates.
+    Captured {
+        /// The focus.
+        focus: usize,
+        /// Map iterates to capture.
+        iterates: usize,
+    },
+    /// The cell centre lies off the section (`v <= 0` on Sigma).
+    OffSection,
+    /// Not captured within `max_iter`: the classification from the last state, and for a
+    /// periodic attractor the points of its orbit on Sigma_t (`[x, v]`, `k` of them).
+    Classified {
+        /// The classification (on Sigma_t).
+        result: CellResult,
+        /// The periodic orbit's points on Sigma_t, if periodic.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orbit: Option<Vec<[f64; 2]>>,
+    },
+    /// The section map failed before `max_iter` (the reason).
+    Failed {
+        /// The error.
+        reason: String,
+    },
+}
+
+/// One attractor of a basin picture.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BasinAttractor {
+    /// Its name: `focus 1`, `focus 2` (the known foci, on the section of the picture), then
+    /// `period-3 a`, `period-3 b`, ... (distinct orbits of one period, in the order their first
+    /// cell appears), `chaotic`, `quasi_periodic`, `non_impacting`, `escape` (one each: the
+    /// classification does not tell two chaotic attractors apart).
+    pub label: String,
+    /// A point of it on Sigma_t `[x, v]` (the orbit point of least `x`), for a periodic one.
+    pub point: Option<[f64; 2]>,
+    /// Cells in its basin.
+    pub cells: usize,
 }
 
 /// A computed basin picture.
@@ -42,21 +257,27 @@ pub struct Basin {
     /// Cells per axis.
     pub grid: usize,
     /// Label per cell, row-major with row `i` at `u1 = u1_min + (i + 1/2) h1` and column `j` at
-    /// `u0 = u0_min + (j + 1/2) h0`: the attractor index, [`UNDECIDED`] or [`OFF_SECTION`].
+    /// `u0 = u0_min + (j + 1/2) h0`: the index into `attractors`, [`UNDECIDED`] or
+    /// [`OFF_SECTION`].
     pub labels: Vec<i32>,
-    /// Cells per label, indexed as the attractors, then undecided, then off-section.
+    /// Every attractor met: the known foci first (also when no cell reaches one), then the
+    /// others in the order of their first cell.
+    pub attractors: Vec<BasinAttractor>,
+    /// Cells per label, indexed as `attractors`, then undecided, then off-section.
     pub counts: Vec<usize>,
-    /// Mean iterates to capture of the labelled cells.
+    /// Why the undecided cells are undecided: each reason (the classification's, its numbers
+    /// cut off at the first `:` or `(`) with its cell count, most frequent first.
+    pub undecided: Vec<(String, usize)>,
+    /// Mean iterates to capture of the cells captured by a focus.
     pub mean_iterations: f64,
+    /// Cells captured by a focus within `max_iter` (the others labelled were classified).
+    pub captured: usize,
 }
 
 impl Basin {
     /// Centre of cell `(i, j)` (row `i` in `u1`, column `j` in `u0`).
     pub fn center(&self, i: usize, j: usize) -> [f64; 2] {
-        let w = self.window;
-        let h0 = (w[1] - w[0]) / self.grid as f64;
-        let h1 = (w[3] - w[2]) / self.grid as f64;
-        [w[0] + (j as f64 + 0.5) * h0, w[2] + (i as f64 + 0.5) * h1]
+        center(self.window, self.grid, i, j)
     }
 
     /// Cells with a 4-neighbour of a different attractor label (both labels `>= 0`): the
@@ -96,35 +317,41 @@ fn sdist(a: &DVector<f64>, b: &[f64; 2], scale: &[f64; 2], period: Option<f64>) 
     (d0 / scale[0]).hypot((a[1] - b[1]) / scale[1])
 }
 
-/// Label every cell of the grid by the attractor (among `attractors`, 2-D section coordinates)
-/// that captures it.
+/// The end of every cell in `cells` (indices into the row-major grid), in that order.
 ///
 /// `map` must be a 2-D section map (the s.d.o.f.); it is cloned once per worker thread.
-pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) -> Basin {
+/// `attractors` are the known foci in the section's coordinates. The result does not depend on
+/// the thread count.
+pub fn cell_ends(
+    map: &PoincareMap,
+    omega: f64,
+    attractors: &[[f64; 2]],
+    s: &BasinSettings,
+    cells: &[usize],
+) -> Vec<CellEnd> {
     let n = s.grid;
     let period = (map.kind() == SectionKind::Impact).then(|| map.period());
-    let proto = Basin {
-        window: s.window,
-        grid: n,
-        labels: Vec::new(),
-        counts: Vec::new(),
-        mean_iterations: 0.0,
+    let classify = ClassifySettings {
+        transient: 0,
+        ..s.classify
     };
-    let cells: Vec<(i32, usize)> = (0..n * n)
-        .into_par_iter()
+    cells
+        .par_iter()
         .map_init(
             || map.clone(),
-            |m, idx| {
-                let c = proto.center(idx / n, idx % n);
+            |m, &idx| {
+                let c = center(s.window, n, idx / n, idx % n);
                 let u = DVector::from_vec(vec![c[0], c[1]]);
                 let Some(mut st) = m.state_from(&u, 1000) else {
-                    return (OFF_SECTION, 0);
+                    return CellEnd::OffSection;
                 };
                 let mut run = 0usize;
                 let mut last = UNDECIDED;
                 for it in 0..s.max_iter {
-                    if m.iterate(&mut st, 1, false, |_| {}).is_err() {
-                        return (UNDECIDED, it);
+                    if let Err(e) = m.iterate(&mut st, 1, false, |_| {}) {
+                        return CellEnd::Failed {
+                            reason: e.to_string(),
+                        };
                     }
                     let q = m.coords(&st);
                     let hit = attractors
@@ -142,32 +369,202 @@ pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) ->
                         }
                     }
                     if run >= s.confirm {
-                        return (last, it + 1);
+                        return CellEnd::Captured {
+                            focus: last as usize,
+                            iterates: it + 1,
+                        };
                     }
                 }
-                (UNDECIDED, s.max_iter)
+                // Not captured: classify from the last state, moved to the next period start.
+                let sys = m.system().clone();
+                let mut strobe = match PoincareMap::new(&sys, omega, SectionKind::Stroboscopic) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        return CellEnd::Failed {
+                            reason: e.to_string(),
+                        }
+                    }
+                };
+                if let Err(e) = strobe.to_section(&mut st) {
+                    return CellEnd::Failed {
+                        reason: e.to_string(),
+                    };
+                }
+                let (result, _, orbit) = classify_cell_orbit(&sys, omega, Some(st), &classify);
+                CellEnd::Classified {
+                    result,
+                    orbit: orbit.map(|o| o.iter().map(|p| [p[0], p[1]]).collect()),
+                }
             },
         )
+        .collect()
+}
+
+/// Centre of cell `(i, j)` of a `grid x grid` picture of `window`.
+fn center(w: [f64; 4], grid: usize, i: usize, j: usize) -> [f64; 2] {
+    let h0 = (w[1] - w[0]) / grid as f64;
+    let h1 = (w[3] - w[2]) / grid as f64;
+    [w[0] + (j as f64 + 0.5) * h0, w[2] + (i as f64 + 0.5) * h1]
+}
+
+/// Relative distance on Sigma_t under which two periodic orbits of one period are the same
+/// attractor: 1e-6 of `max(1, |p|_inf)`, the classification's closure tolerance
+/// ([`ClassifySettings::tol`] default; Newton's fixed points agree to about 1e-9, distinct
+/// orbits of the s.d.o.f. differ by O(0.1) in gap units).
+pub const SAME_ORBIT: f64 = 1e-6;
+
+/// The picture of the whole grid from the ends of all its cells in index order: labels, the
+/// attractor catalogue (the known foci first, `foci_t` being their points on Sigma_t, then every
+/// other attractor met, in the order of its first cell), counts and the reasons of the
+/// undecided cells. A periodic orbit of period 1 within [`SAME_ORBIT`] of a focus's point is
+/// that focus.
+pub fn finish(s: &BasinSettings, foci_t: &[[f64; 2]], ends: &[CellEnd]) -> Basin {
+    let nf = foci_t.len();
+    let mut att: Vec<BasinAttractor> = (0..nf)
+        .map(|i| BasinAttractor {
+            label: format!("focus {}", i + 1),
+            point: Some(foci_t[i]),
+            cells: 0,
+        })
         .collect();
-    let mut counts = vec![0usize; attractors.len() + 2];
-    let (mut sum, mut lab) = (0.0, 0usize);
-    for &(l, it) in &cells {
-        match l {
-            UNDECIDED => counts[attractors.len()] += 1,
-            OFF_SECTION => counts[attractors.len() + 1] += 1,
-            k => {
-                counts[k as usize] += 1;
-                sum += it as f64;
-                lab += 1;
+    // Per catalogue entry: the period (0 for a non-periodic class) and, for a class, its label.
+    let mut kinds: Vec<(usize, String)> = (0..nf).map(|_| (1, String::new())).collect();
+    let mut reasons = std::collections::BTreeMap::<String, usize>::new();
+    let (mut sum, mut captured) = (0.0, 0usize);
+    let (mut undecided, mut off) = (0usize, 0usize);
+    let same = |a: &[f64; 2], b: &[f64; 2]| {
+        let scale = a[0].abs().max(a[1].abs()).max(1.0);
+        (a[0] - b[0]).abs().max((a[1] - b[1]).abs()) <= SAME_ORBIT * scale
+    };
+    let mut labels = Vec::with_capacity(ends.len());
+    for e in ends {
+        let l: i32 = match e {
+            CellEnd::Captured { focus, iterates } => {
+                sum += *iterates as f64;
+                captured += 1;
+                *focus as i32
             }
+            CellEnd::OffSection => {
+                off += 1;
+                OFF_SECTION
+            }
+            CellEnd::Failed { reason } => {
+                undecided += 1;
+                *reasons
+                    .entry(format!("map failed: {}", short(reason)))
+                    .or_default() += 1;
+                UNDECIDED
+            }
+            CellEnd::Classified { result, orbit } => match (&result.attractor, orbit) {
+                (Attractor::Periodic { k, .. }, Some(pts)) if !pts.is_empty() => {
+                    let p = pts
+                        .iter()
+                        .copied()
+                        .fold(pts[0], |m, q| if q[0] < m[0] { q } else { m });
+                    let found = (0..att.len()).find(|&a| {
+                        kinds[a].1.is_empty()
+                            && kinds[a].0 == *k
+                            && att[a].point.is_some_and(|q| {
+                                // A focus is one point; an orbit is compared by its least-x point,
+                                // or, for a focus (period 1), by any of its points.
+                                same(&q, &p) || (a < nf && pts.iter().any(|r| same(&q, r)))
+                            })
+                    });
+                    match found {
+                        Some(a) => a as i32,
+                        None => {
+                            let m = kinds.iter().filter(|x| x.1.is_empty() && x.0 == *k).count()
+                                - if *k == 1 { nf } else { 0 };
+                            att.push(BasinAttractor {
+                                label: format!("period-{k} {}", letter(m)),
+                                point: Some(p),
+                                cells: 0,
+                            });
+                            kinds.push((*k, String::new()));
+                            (att.len() - 1) as i32
+                        }
+                    }
+                }
+                (Attractor::Undecided { reason } | Attractor::Failed { reason }, _) => {
+                    undecided += 1;
+                    *reasons.entry(short(reason)).or_default() += 1;
+                    UNDECIDED
+                }
+                (a, _) => {
+                    let class = a.label();
+                    match kinds.iter().position(|x| x.1 == class) {
+                        Some(i) => i as i32,
+                        None => {
+                            att.push(BasinAttractor {
+                                label: class.clone(),
+                                point: None,
+                                cells: 0,
+                            });
+                            kinds.push((0, class));
+                            (att.len() - 1) as i32
+                        }
+                    }
+                }
+            },
+        };
+        if l >= 0 {
+            att[l as usize].cells += 1;
         }
+        labels.push(l);
     }
+    let mut counts: Vec<usize> = att.iter().map(|a| a.cells).collect();
+    counts.extend([undecided, off]);
+    let mut undecided: Vec<(String, usize)> = reasons.into_iter().collect();
+    undecided.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
     Basin {
-        labels: cells.iter().map(|c| c.0).collect(),
+        window: s.window,
+        grid: s.grid,
+        labels,
+        attractors: att,
         counts,
-        mean_iterations: if lab > 0 { sum / lab as f64 } else { 0.0 },
-        ..proto
+        undecided,
+        mean_iterations: if captured > 0 {
+            sum / captured as f64
+        } else {
+            0.0
+        },
+        captured,
     }
+}
+
+/// `a`, `b`, ..., `z`, `aa`, `ab`, ...: the names of distinct orbits of one period.
+fn letter(m: usize) -> String {
+    let mut s = String::new();
+    let mut m = m + 1;
+    while m > 0 {
+        m -= 1;
+        s.insert(0, (b'a' + (m % 26) as u8) as char);
+        m /= 26;
+    }
+    s
+}
+
+/// A reason without its numbers: the text before the first `(`, each number replaced by `x`
+/// and a trailing `:` dropped, so that the undecided cells group by cause ("Lyapunov exponent
+/// x +- x per period: not resolved", "slowly converging to a stable period-1 orbit").
+fn short(reason: &str) -> String {
+    let head = reason.split('(').next().unwrap_or(reason);
+    let words: Vec<&str> = head
+        .split_whitespace()
+        .map(|w| {
+            let core = w.trim_end_matches([':', ',']);
+            if core.parse::<f64>().is_ok() {
+                if core.len() < w.len() {
+                    "x:"
+                } else {
+                    "x"
+                }
+            } else {
+                w
+            }
+        })
+        .collect();
+    words.join(" ").trim_end_matches(':').to_string()
 }
 
 /// Scaled distance of `q` to a curve and (on Sigma) its translates by multiples of T.

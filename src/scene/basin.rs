@@ -1,12 +1,16 @@
-//! `basin`: basins of attraction of the foci next to a saddle by brute force (s.d.o.f.), with
-//! the stable half-manifolds overlaid; the numerics are [`crate::manifold::basin`].
+//! `basin`: basins of attraction by brute force (s.d.o.f.), with the stable half-manifolds
+//! overlaid: the foci next to a saddle and every other attractor a cell reaches (classified as
+//! the period maps are); shardable by cell (`--shard K/N --out FILE`, joined by `merge`). The
+//! numerics are [`crate::manifold::basin`].
 
 use super::manifold::{
     check_common, default_length, default_transient, half_manifolds, invalid, lift_near, setup,
 };
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
-use crate::manifold::basin::{self, distance_to_stable, Basin, BasinSettings};
+use crate::manifold::basin::{
+    self, distance_to_stable, Basin, BasinCell, BasinDoc, BasinSettings, BasinStudy,
+};
 use crate::manifold::{HalfManifold, Resolution, Stability};
 use crate::model::{ModelConfig, ModelKind};
 use crate::poincare::SectionKind;
@@ -51,9 +55,29 @@ pub struct BasinTask {
     /// Write the figure here (SVG).
     #[serde(default)]
     pub svg: Option<String>,
+    /// Compute only part `"K/N"` of the cells (those `c = i * grid + j` with `c mod N = K -
+    /// 1`; default: all). A part writes its document (`out`) and no figure; `merge` joins the
+    /// parts into the whole picture's document.
+    #[serde(default)]
+    pub shard: Option<String>,
+    /// Write the basin document (JSON, [`crate::manifold::basin::BasinDoc`]; the input of
+    /// `merge`).
+    #[serde(default)]
+    pub out: Option<String>,
 }
 
 impl BasinTask {
+    /// The part to compute.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidValue`] for `shard`.
+    pub fn part(&self) -> Result<crate::sweep::Shard, SceneError> {
+        match &self.shard {
+            None => Ok(crate::sweep::Shard::WHOLE),
+            Some(s) => super::diagram::parse_shard(s),
+        }
+    }
+
     /// Check the task's values.
     ///
     /// # Errors
@@ -86,6 +110,13 @@ impl BasinTask {
                 "a finite number in [0, 1000]",
             ));
         }
+        if self.part()? != crate::sweep::Shard::WHOLE && self.out.is_none() {
+            return Err(invalid(
+                "out",
+                "absent",
+                "a file for the part's document when shard is a part K/N with N > 1",
+            ));
+        }
         Ok(())
     }
 }
@@ -99,7 +130,8 @@ pub struct BasinReport {
     pub section: SectionKind,
     /// The saddle's coordinates.
     pub saddle: Vec<f64>,
-    /// The attractors (foci) the cells are labelled by.
+    /// The foci next to the saddle (the known attractors; every attractor met, foci first, is
+    /// in `basin.attractors`).
     pub attractors: Vec<[f64; 2]>,
     /// The settings used.
     pub settings: BasinSettings,
@@ -118,13 +150,20 @@ pub struct BasinReport {
     /// The stable half-manifolds (not serialized).
     #[serde(skip)]
     pub stable_curves: Vec<Vec<DVector<f64>>>,
+    /// The basin document (not serialized; written to `out`).
+    #[serde(skip)]
+    pub doc: Option<String>,
 }
 
-/// Run the `basin` task (s.d.o.f. only: a 2-D section).
-///
-/// # Errors
-/// Bad input, a beam model (key `model`), no saddle, a failed figure.
-pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate::Error> {
+/// What a basin run resolved before the cells: the set-up, the study and its foci.
+struct Resolved {
+    su: super::manifold::Setup,
+    study: BasinStudy,
+}
+
+/// The set-up of a basin picture: the saddle and foci, the window, the capture radius, the
+/// foci's points on Sigma_t.
+fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
     t.validate()?;
     if cfg.model != ModelKind::Sdof {
         return Err(invalid("model", "beam", "sdof (basins need a 2-D section)").into());
@@ -188,14 +227,93 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
         capture: 0.25 * dmin,
         confirm: 10,
         scale: [su.scale[0], su.scale[1]],
+        classify: crate::classify::ClassifySettings::default(),
     };
-    let attractors: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
-    let b = basin::compute(&su.map, &attractors, &settings);
+    let foci: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
+    // The foci on Sigma_t: from the section point to the next period start (on Sigma_t already
+    // for a Sigma_t picture).
+    let foci_t = match t.section {
+        SectionKind::Stroboscopic => foci.clone(),
+        SectionKind::Impact => {
+            let sys = cfg.build()?;
+            let mut strobe =
+                crate::poincare::PoincareMap::new(&sys, t.omega, SectionKind::Stroboscopic)?;
+            let mut out = Vec::new();
+            for f in &su.foci {
+                let mut st = su.map.state_from(f, 1000).ok_or_else(|| {
+                    invalid(
+                        "omega",
+                        t.omega,
+                        "an omega whose foci lie on the impact section",
+                    )
+                })?;
+                strobe.to_section(&mut st)?;
+                let q = strobe.coords(&st);
+                out.push([q[0], q[1]]);
+            }
+            out
+        }
+    };
+    let study = BasinStudy {
+        omega: t.omega,
+        section: t.section,
+        continue_from: t.continue_from,
+        transient: t.transient,
+        settings,
+        saddle: [p[0], p[1]],
+        foci,
+        foci_t,
+        model: *cfg,
+    };
+    Ok(Resolved { su, study })
+}
+
+/// Compute the cells of part `part` and their document.
+fn compute_part(r: &Resolved, part: crate::sweep::Shard) -> BasinDoc {
+    let st = &r.study;
+    let held = basin::part_cells(st.settings.grid, part);
+    let ends = basin::cell_ends(&r.su.map, st.omega, &st.foci, &st.settings, &held);
+    let cells = held
+        .into_iter()
+        .zip(ends)
+        .map(|(index, end)| BasinCell { index, end })
+        .collect();
+    BasinDoc::new(st, part, cells)
+}
+
+fn doc_json(doc: &BasinDoc) -> Result<String, SceneError> {
+    serde_json::to_string(doc).map_err(|e| SceneError::Io {
+        path: "json".into(),
+        message: e.to_string(),
+    })
+}
+
+/// Run the `basin` task (s.d.o.f. only: a 2-D section).
+///
+/// # Errors
+/// Bad input, a beam model (key `model`), no saddle, a failed figure.
+pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate::Error> {
+    if t.part()? != crate::sweep::Shard::WHOLE {
+        return Err(invalid(
+            "shard",
+            t.shard.as_deref().unwrap_or(""),
+            "1/1 for the whole picture (a part K/N is computed by `prepare`, written to `out`)",
+        )
+        .into());
+    }
+    let r = resolve(cfg, t)?;
+    let doc = compute_part(&r, crate::sweep::Shard::WHOLE);
+    let b = doc.finish();
+    let (su, window) = (&r.su, r.study.settings.window);
+    let p = su.fp.saddle.coords.clone();
+    let tp = su.tp;
+    let settings = r.study.settings.clone();
+    let attractors = r.study.foci.clone();
     let bc = b.boundary_cells();
     let mut res = Resolution::new(su.scale.clone());
     res.max_length = t.length;
     let stable: Vec<HalfManifold> = if t.length > 0.0 {
-        half_manifolds(cfg, &su, t.omega, t.section, true, &res)?
+        half_manifolds(cfg, su, t.omega, t.section, true, &res)?
             .into_iter()
             .filter(|c| c.1.kind == Stability::Stable)
             .map(|c| c.1)
@@ -252,10 +370,38 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
         basin: b,
         svg,
         stable_curves,
+        doc: match &t.out {
+            Some(_) => Some(doc_json(&doc)?),
+            None => None,
+        },
     })
 }
+
+/// The colour of attractor `l` of a basin picture: the two foci red and blue as before, then a
+/// fixed cycle; white off the section, grey undecided.
+fn colour(l: i32) -> plotters::style::RGBColor {
+    use plotters::style::RGBColor;
+    const CYCLE: [RGBColor; 8] = [
+        RGBColor(240, 170, 170),
+        RGBColor(170, 190, 240),
+        RGBColor(150, 215, 150),
+        RGBColor(245, 210, 120),
+        RGBColor(200, 160, 230),
+        RGBColor(120, 210, 215),
+        RGBColor(235, 150, 205),
+        RGBColor(120, 120, 120),
+    ];
+    match l {
+        basin::OFF_SECTION => RGBColor(255, 255, 255),
+        basin::UNDECIDED => RGBColor(200, 200, 200),
+        k => CYCLE[k as usize % CYCLE.len()],
+    }
+}
+
+/// The figure of a basin picture (the cells coloured by attractor, a legend with each
+/// attractor's cell count, `stable` curves, the saddle `p` and the foci `att` overlaid).
 #[allow(clippy::too_many_arguments)]
-fn basin_svg(
+pub(crate) fn basin_svg(
     omega: f64,
     cfg: &ModelConfig,
     b: &Basin,
@@ -276,7 +422,13 @@ fn basin_svg(
             SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
         };
         let mut chart = ChartBuilder::on(&root)
-            .caption(format!("Basins at omega = {omega}, beta = {} (red / blue: the two foci; grey: undecided)", cfg.sdof.beta), ("sans-serif", 16))
+            .caption(
+                format!(
+                    "Basins at omega = {omega}, beta = {} (grey: undecided)",
+                    cfg.sdof.beta
+                ),
+                ("sans-serif", 16),
+            )
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(64)
@@ -292,12 +444,7 @@ fn basin_svg(
         let n = b.grid;
         let h0 = (w[1] - w[0]) / n as f64;
         let h1 = (w[3] - w[2]) / n as f64;
-        let col = |l: i32| match l {
-            0 => RGBColor(240, 170, 170),
-            1 => RGBColor(170, 190, 240),
-            basin::OFF_SECTION => RGBColor(255, 255, 255),
-            _ => RGBColor(200, 200, 200),
-        };
+        let col = colour;
         // One rectangle per run of equal labels in a row (keeps the SVG small).
         for i in 0..n {
             let mut j = 0;
@@ -361,6 +508,32 @@ fn basin_svg(
                 flush(&mut run)?;
             }
         }
+        // The legend: each attractor (and the undecided cells) with its count.
+        let undecided = b.counts[b.attractors.len()];
+        let entries = b
+            .attractors
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (i as i32, format!("{} ({} cells)", a.label, a.cells)))
+            .chain(
+                (undecided > 0)
+                    .then(|| (basin::UNDECIDED, format!("undecided ({undecided} cells)"))),
+            );
+        for (l, label) in entries {
+            let c = col(l);
+            chart
+                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
         chart
             .draw_series(std::iter::once(Cross::new(
                 (p[0], p[1]),
@@ -379,6 +552,32 @@ fn basin_svg(
     Ok(buf)
 }
 
+/// The lines of a basin picture's counts: every attractor with its cells, the undecided cells
+/// and why, the cells off the section.
+pub(crate) fn counts_text(b: &Basin) -> String {
+    let mut out = String::new();
+    let na = b.attractors.len();
+    let list: Vec<String> = b
+        .attractors
+        .iter()
+        .map(|a| format!("{} {}", a.label, a.cells))
+        .collect();
+    line!(out, "attractors (cells): {}", list.join(", "));
+    line!(
+        out,
+        "undecided {}, off the section {}; {} cells captured by a focus (mean {:.1} iterates), {} classified",
+        b.counts[na],
+        b.counts[na + 1],
+        b.captured,
+        b.mean_iterations,
+        b.counts[..na].iter().sum::<usize>() - b.captured
+    );
+    for (reason, n) in &b.undecided {
+        line!(out, "  undecided: {n} cells: {reason}");
+    }
+    out
+}
+
 fn text(r: &BasinReport) -> String {
     let mut out = String::new();
     line!(
@@ -390,19 +589,8 @@ fn text(r: &BasinReport) -> String {
         r.basin.grid,
         r.basin.window
     );
-    line!(
-        out,
-        "cells per focus {:?}, undecided {}, off the section {}",
-        &r.basin.counts[..r.attractors.len()],
-        r.basin.counts[r.attractors.len()],
-        r.basin.counts[r.attractors.len() + 1]
-    );
-    line!(
-        out,
-        "mean iterates to capture {:.1}; {} boundary cells",
-        r.basin.mean_iterations,
-        r.boundary_cells
-    );
+    out.push_str(&counts_text(&r.basin));
+    line!(out, "{} boundary cells", r.boundary_cells);
     if let Some(f) = r.boundary_near_stable_manifold {
         line!(
             out,
@@ -414,13 +602,70 @@ fn text(r: &BasinReport) -> String {
 }
 report!(BasinReport, text);
 
-/// Run the `basin` task and prepare its figure.
+/// A computed part of a basin picture.
+#[derive(Debug, Clone, Serialize)]
+pub struct BasinPartReport {
+    /// Which part.
+    pub shard: crate::sweep::Shard,
+    /// Cells computed.
+    pub cells: usize,
+    /// Cells captured by a focus.
+    pub captured: usize,
+    /// The study hash.
+    pub study_hash: String,
+}
+
+fn part_text(r: &BasinPartReport) -> String {
+    let mut out = String::new();
+    line!(
+        out,
+        "basin part {}/{}: {} cells ({} captured by a focus, the others classified), study hash {}; merge the parts for the picture",
+        r.shard.k,
+        r.shard.n,
+        r.cells,
+        r.captured,
+        r.study_hash
+    );
+    out
+}
+report!(BasinPartReport, part_text);
+
+/// Run the `basin` task (or the part it names) and prepare its document and figure.
 ///
 /// # Errors
 /// As [`run_basin`].
 pub fn prepare(cfg: &ModelConfig, t: &BasinTask) -> Result<Run, crate::Error> {
+    let part = t.part()?;
+    if part != crate::sweep::Shard::WHOLE {
+        if t.svg.is_some() {
+            return Err(invalid(
+                "svg",
+                "given",
+                "no figure for a part (merge the parts, then --svg)",
+            )
+            .into());
+        }
+        let r = resolve(cfg, t)?;
+        let doc = compute_part(&r, part);
+        let text = doc_json(&doc)?;
+        let mut out = Outputs::default();
+        out.add(t.out.as_ref(), Some(&text));
+        let captured = doc
+            .cells
+            .iter()
+            .filter(|c| matches!(c.end, basin::CellEnd::Captured { .. }))
+            .count();
+        let rep = BasinPartReport {
+            shard: part,
+            cells: doc.cells.len(),
+            captured,
+            study_hash: doc.study_hash,
+        };
+        return Ok(Run::new(rep, out));
+    }
     let r = run_basin(cfg, t)?;
     let mut out = Outputs::default();
     out.add(t.svg.as_ref(), r.svg.as_ref());
+    out.add(t.out.as_ref(), r.doc.as_ref());
     Ok(Run::new(r, out))
 }

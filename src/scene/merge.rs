@@ -244,6 +244,89 @@ fn prepare_calibrations(texts: &[(String, String)], out: &str) -> Result<Run, cr
     Ok(Run::new(CalibrateMergeRun { doc, shards }, outputs))
 }
 
+/// A finished merge of basin parts: the whole picture.
+struct BasinMergeRun {
+    basin: crate::manifold::basin::Basin,
+    study_hash: String,
+    shards: usize,
+}
+
+impl Report for BasinMergeRun {
+    fn text(&self) -> String {
+        let mut out = String::new();
+        line!(
+            out,
+            "merged {} part(s): {} cells, study hash {}",
+            self.shards,
+            self.basin.labels.len(),
+            self.study_hash
+        );
+        out.push_str(&super::basin::counts_text(&self.basin));
+        out
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        Ok(serde_json::json!({"shards": self.shards, "cells": self.basin.labels.len(), "study_hash": self.study_hash, "attractors": self.basin.attractors, "counts": self.basin.counts, "undecided": self.basin.undecided}).to_string())
+    }
+}
+
+/// Merge basin part documents; the figure has no stable manifolds (the unsharded `basin`
+/// draws them).
+fn prepare_basins(
+    texts: &[(String, String)],
+    out: &str,
+    svg: Option<&str>,
+) -> Result<Run, crate::Error> {
+    use crate::manifold::basin::{merge, BasinDoc};
+    let mut docs = Vec::new();
+    for (f, text) in texts {
+        let d: BasinDoc = parse_json(text, &format!("basin document {f}"))?;
+        docs.push((f.clone(), d));
+    }
+    let doc = merge(&docs).map_err(|(file, expected)| bad("merge", file, expected))?;
+    let text = serde_json::to_string(&doc).map_err(|e| SceneError::Io {
+        path: "json".into(),
+        message: e.to_string(),
+    })?;
+    let basin = doc.finish();
+    let svg_text = match svg {
+        Some(_) => {
+            let st = &doc.study;
+            let cfg = st.model;
+            let saddle = nalgebra::DVector::from_vec(st.saddle.to_vec());
+            let tp = std::f64::consts::TAU / st.omega;
+            Some(
+                super::basin::basin_svg(
+                    st.omega,
+                    &cfg,
+                    &basin,
+                    &[],
+                    &saddle,
+                    &st.foci,
+                    st.section,
+                    tp,
+                )
+                .map_err(|e| SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                })?,
+            )
+        }
+        None => None,
+    };
+    let mut outputs = Outputs::default();
+    outputs.add(Some(&out.to_string()), Some(&text));
+    outputs.add(svg.map(String::from).as_ref(), svg_text.as_ref());
+    let shards = docs.len();
+    Ok(Run::new(
+        BasinMergeRun {
+            basin,
+            study_hash: doc.study_hash,
+            shards,
+        },
+        outputs,
+    ))
+}
+
 /// The `format` field of a document's text (`None` if it is not a JSON object with one).
 fn format_of(text: &str) -> Option<String> {
     #[derive(serde::Deserialize)]
@@ -304,6 +387,17 @@ pub fn prepare(
                 return Err(bad(opt, "given", "not for calibration documents (only --out)").into());
             }
             return prepare_calibrations(&texts, out);
+        }
+        Some(crate::manifold::basin::BASIN_FORMAT) => {
+            if csv.is_some() {
+                return Err(bad(
+                    "--csv",
+                    "given",
+                    "not for basin documents (--out and --svg)",
+                )
+                .into());
+            }
+            return prepare_basins(&texts, out, svg);
         }
         _ => {}
     }

@@ -125,7 +125,7 @@ impl Task {
             Task::Wear(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Calibrate(t) => (Some(&mut t.svg), None, Some(&mut t.out)),
             Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
-            Task::Basin(t) => (Some(&mut t.svg), None, None),
+            Task::Basin(t) => (Some(&mut t.svg), None, Some(&mut t.out)),
             Task::Map(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
         }
     }
@@ -229,11 +229,12 @@ impl Task {
             Task::Diagram(t) => t.shard = Some(s),
             Task::Map(t) => t.shard = Some(s),
             Task::Calibrate(t) => t.shard = Some(s),
+            Task::Basin(t) => t.shard = Some(s),
             _ => {
                 return Err(SceneError::invalid(
                     "--shard",
                     s,
-                    "a scene whose task shards (kind `diagram`, `map` or `calibrate`)",
+                    "a scene whose task shards (kind `diagram`, `map`, `calibrate` or `basin`)",
                 ))
             }
         }
