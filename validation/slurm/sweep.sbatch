@@ -11,9 +11,9 @@
 # Array task K writes DIR/shard-K.json (atomically: the program writes a temporary file and
 # renames it), and its log goes where sbatch's -o says (submit.sh: DIR/logs/).
 #  - SCENE.json: `vibroimpact run SCENE --shard K/N --out DIR/shard-K.json` (a scene whose task
-#    shards: `diagram`, `map`).
+#    shards: `diagram`, `map`, `calibrate`, `basin`).
 #  - -- SUBCOMMAND ARGS...: `vibroimpact SUBCOMMAND ARGS... --shard K/N --out DIR/shard-K.json`
-#    (`diagram ...`, `map ...`).
+#    (`diagram ...`, `map ...`; not `basin ...`, which has no --quiet: use a scene).
 # N is VI_SHARDS, not SLURM_ARRAY_TASK_COUNT: a resubmission of one index (`--array=2`) has a
 # task count of 1 but is still shard 2 of N. VI_BIN is the program (default: target/release/
 # vibroimpact under the submission directory, else `vibroimpact` on PATH). VI_THREADS sets

@@ -24,7 +24,7 @@ CASES=(
   "calibrate|run validation/slurm/cases/calibrate.json|validation/slurm/cases/calibrate.json|4|run validation/slurm/cases/calibrate-other.json --quiet --shard 1/4"
   "map|run validation/slurm/cases/map.json|validation/slurm/cases/map.json|4|map --model sdof --set sdof.zeta=0.01 --param omega --from 4 --to 5 --steps 12 --param2 sdof.beta --from2 40 --to2 55 --steps2 8 --transient 300 --iterates 100 --follow --quiet --shard 1/4"
   "diagram|run validation/slurm/cases/diagram.json|validation/slurm/cases/diagram.json|4|diagram --model sdof --set sdof.beta=50 --param omega --from 3.5 --to 5 --steps 48 --transient 300 --keep 100 --quiet --shard 1/4"
-  "basin|run validation/slurm/cases/basin.json|validation/slurm/cases/basin.json|4|basin --model sdof --set sdof.beta=41.1 --set sdof.zeta=0.0051 --omega 4.4 --continue-from 4.8 --grid 8 --max-iter 300 --length 0 --quiet --shard 1/4"
+  "basin|run validation/slurm/cases/basin.json|validation/slurm/cases/basin.json|4|basin --model sdof --set sdof.beta=41.1 --set sdof.zeta=0.0051 --omega 4.4 --continue-from 4.8 --grid 8 --max-iter 300 --length 0 --shard 1/4"
 )
 
 fail() { echo "FAIL: slurm test: $*" >&2; diagnostics; exit 1; }
