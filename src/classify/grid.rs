@@ -28,13 +28,11 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Value `i`: `from + (to - from) i / (steps - 1)` (`from` when `steps = 1`).
+    /// Value `i`: `from + (to - from) i / (steps - 1)` (`from` when `steps = 1`): the one
+    /// sweep formula, [`crate::sweep::value`] (a diagram's values and a map's are the same
+    /// numbers).
     pub fn value(&self, i: usize) -> f64 {
-        if self.steps <= 1 {
-            self.from
-        } else {
-            self.from + (self.to - self.from) * i as f64 / (self.steps - 1) as f64
-        }
+        crate::sweep::value(self.from, self.to, self.steps, i)
     }
 
     fn validate(&self, which: &str) -> Result<(), GridError> {
