@@ -263,6 +263,17 @@ fn fourth_window_neimark_sacker_7_72125() {
     assert_eq!(lo.kind, BifurcationKind::NeimarkSacker);
     let lo_v = check_point(&cfg, lo, &down, 7);
     let hi_v = check_point(&cfg, hi, &up, 7);
+    // Inside the paper's window: the default's periodic orbit of [7.79, 7.81] (period six,
+    // asymmetric, 6 impacts at 7.80), followed down from 7.80 and up.
+    let o6 = orbit_from_rest(&cfg, 7.80, 6, 800);
+    assert!(o6.impacts() == 6 && !o6.symmetric);
+    let down6 = follow(&cfg, &o6.start, 6, 7.80, 7.65, 0.001);
+    let up6 = follow(&cfg, &o6.start, 6, 7.80, 7.95, 0.001);
+    let lo6 = first_loss(&down6);
+    let hi6 = first_loss(&up6);
+    assert_eq!(lo6.kind, BifurcationKind::NeimarkSacker);
+    let lo6_v = check_point(&cfg, lo6, &down6, 6);
+    let hi6_v = check_point(&cfg, hi6, &up6, 6);
     let changes: Vec<Value> = down
         .bifurcations
         .iter()
@@ -297,6 +308,14 @@ fn fourth_window_neimark_sacker_7_72125() {
             "impact_count_changes": changes,
             "fig9_multipliers_near_the_point": fig9,
             "paper_window": [7.65, 7.95],
+            "in_window_orbit": {
+                "orbit": "the stable asymmetric period-six orbit (6 impacts at 7.80) of the default's window [7.790, 7.810]: not period seven, but inside the paper's window and losing stability the paper's way (a Neimark-Sacker pair as omega decreases)",
+                "scene": "validation/paper/bif_window4_period6_down.json, validation/paper/bif_window4_period6_up.json",
+                "neimark_sacker": entry("omega of the Neimark-Sacker point of the period-six orbit (omega decreasing)", lo6.param, 7.72125),
+                "neimark_sacker_point": lo6_v,
+                "upper_end": hi6_v,
+                "stable_interval": [sig(lo6.param, 7), sig(hi6.param, 7)],
+            },
         }),
     );
 }
