@@ -413,7 +413,7 @@ mod figures {
             steps,
             omega: None,
             transient: 800,
-            keep: 100,
+            keep: 40,
             section: SectionKind::Impact,
             follow: false,
             shard: Shard::parse("1/1").unwrap(),
@@ -497,6 +497,56 @@ mod figures {
         b.bifurcations.iter().filter(|x| x.resolved).collect()
     }
 
+    /// The multipliers of `DP^k` at the offsets [`fig9_offsets`] from the located point.
+    fn fig9(cfg: &ModelConfig, ns: &Bifurcation, k: usize, what: &str, name: &str) {
+        let mut s = vec![Series {
+            points: (0..=200)
+                .map(|i| {
+                    let t = i as f64 * std::f64::consts::TAU / 200.0;
+                    (t.cos(), t.sin())
+                })
+                .collect(),
+            style: Style::Dotted,
+            color: 3,
+            label: "unit circle".into(),
+        }];
+        let mut st = Vec::new();
+        let mut un = Vec::new();
+        for d in fig9_offsets() {
+            let orb = resolve_at(cfg, ns, ns.param + d, k);
+            let pts = orb.multipliers.iter().map(|z| (z.re, z.im));
+            if orb.stable() {
+                st.extend(pts)
+            } else {
+                un.extend(pts)
+            }
+        }
+        s.push(Series {
+            points: st,
+            style: Style::Circles,
+            color: 0,
+            label: "stable (omega above the point)".into(),
+        });
+        s.push(Series {
+            points: un,
+            style: Style::Markers,
+            color: 1,
+            label: "unstable (below)".into(),
+        });
+        let mut f = Figure::new(
+            format!(
+                "Fig. 9 equivalent: multipliers of DP^{k}, {what}, NS at {:.6}",
+                ns.param
+            ),
+            "Re mu",
+            "Im mu",
+            s,
+        );
+        f.x_range = Some((-1.3, 1.3));
+        f.y_range = Some((-1.3, 1.3));
+        write(name, &f);
+    }
+
     pub fn all() {
         let cfg = ModelConfig::default();
         // Windows 1 and 4: both analogues are in [6.95, 7.09].
@@ -565,54 +615,50 @@ mod figures {
         f.y_range = Some((0.0, 40.0));
         write("bif_window3", &f);
 
-        // Fig. 9 equivalent: the multipliers of DP^7 near the Neimark-Sacker point.
-        let ns = first_loss(&b7d);
-        let mut s = vec![Series {
-            points: (0..=200)
-                .map(|i| {
-                    let t = i as f64 * std::f64::consts::TAU / 200.0;
-                    (t.cos(), t.sin())
-                })
-                .collect(),
-            style: Style::Dotted,
-            color: 3,
-            label: "unit circle".into(),
-        }];
-        let mut st = Vec::new();
-        let mut un = Vec::new();
-        for d in fig9_offsets() {
-            let orb = resolve_at(&cfg, ns, ns.param + d, 7);
-            let pts = orb.multipliers.iter().map(|z| (z.re, z.im));
-            if orb.stable() {
-                st.extend(pts)
-            } else {
-                un.extend(pts)
+        // Fig. 9 equivalent: the multipliers near the Neimark-Sacker points.
+        fig9(
+            &cfg,
+            first_loss(&b7d),
+            7,
+            "(8, 7) orbit",
+            "bif_fig09_multipliers",
+        );
+
+        // Window 4 inside the paper's window: the period-six orbit.
+        let o6 = orbit_from_rest(&cfg, 7.80, 6, 800);
+        let b6d = follow(&cfg, &o6.start, 6, 7.80, 7.74, 0.001);
+        let b6u = follow(&cfg, &o6.start, 6, 7.80, 7.83, 0.001);
+        let mut s = vec![diagram(&cfg, 7.74, 7.83, 91)];
+        for (b, c, l, m) in [
+            (&b6d, 2, "period 6, 6 impacts", false),
+            (&b6u, 2, "", false),
+            (&b6d, 4, "its mirror", true),
+            (&b6u, 4, "", true),
+        ] {
+            let mut v = branch(b, c, l, m);
+            if l.is_empty() {
+                v.iter_mut().for_each(|x| x.label.clear());
             }
+            s.extend(v);
         }
-        s.push(Series {
-            points: st,
-            style: Style::Circles,
-            color: 0,
-            label: "stable (omega above the point)".into(),
-        });
-        s.push(Series {
-            points: un,
-            style: Style::Markers,
-            color: 1,
-            label: "unstable (below)".into(),
-        });
+        let all: Vec<&Bifurcation> = [&b6d, &b6u].iter().flat_map(|b| losses(b)).collect();
+        s.push(marks(&all));
         let mut f = Figure::new(
-            format!(
-                "Fig. 9 equivalent: multipliers of DP^7, (8, 7) orbit, NS at {:.6}",
-                ns.param
-            ),
-            "Re mu",
-            "Im mu",
+            "Window 4 (default beam, in the paper's window): the period-six orbit",
+            "omega",
+            "v (impact velocity, site 1)",
             s,
         );
-        f.x_range = Some((-1.3, 1.3));
-        f.y_range = Some((-1.3, 1.3));
-        write("bif_fig09_multipliers", &f);
+        f.x_range = Some((7.74, 7.83));
+        f.y_range = Some((0.0, 40.0));
+        write("bif_window4_period6", &f);
+        fig9(
+            &cfg,
+            first_loss(&b6d),
+            6,
+            "period-six orbit",
+            "bif_fig09_multipliers_period6",
+        );
 
         // Fig. 17 region.
         let o1 = orbit_from_rest(&cfg, 5.8, 1, 2000);
