@@ -690,3 +690,90 @@ mod figures {
         write("bif_fig17", &f);
     }
 }
+
+/// Every scene of validation/paper/bif_*.json (and fig17.json) run through the binary locates
+/// the snapshot's point: the CLI's scene path and the library runs above agree. Tolerance
+/// 1e-8: the snapshot rounds omega to 9 significant digits (<= 5e-9 at omega ~ 7) and both are
+/// located to 1e-9.
+#[test]
+fn scenes_reproduce_the_snapshots() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cases = [
+        (
+            "bif_window1_down",
+            "bifurcation_window1_neimark_6_68",
+            "/loss_going_down_point/omega",
+        ),
+        (
+            "bif_window1_up",
+            "bifurcation_window1_neimark_6_68",
+            "/upper_end_point/omega",
+        ),
+        (
+            "bif_window3_down",
+            "bifurcation_window3_period_five",
+            "/lower_end_point/omega",
+        ),
+        (
+            "bif_window3_up",
+            "bifurcation_window3_period_five",
+            "/upper_end_point/omega",
+        ),
+        (
+            "bif_window4_down",
+            "bifurcation_window4_neimark_7_72125",
+            "/neimark_sacker_point/omega",
+        ),
+        (
+            "bif_window4_up",
+            "bifurcation_window4_neimark_7_72125",
+            "/upper_end/omega",
+        ),
+        (
+            "bif_window4_period6_down",
+            "bifurcation_window4_neimark_7_72125",
+            "/in_window_orbit/neimark_sacker_point/omega",
+        ),
+        (
+            "bif_window4_period6_up",
+            "bifurcation_window4_neimark_7_72125",
+            "/in_window_orbit/upper_end/omega",
+        ),
+        (
+            "bif_fig17_tree",
+            "bifurcation_fig17_5_61",
+            "/lower_fold_point/omega",
+        ),
+    ];
+    for (scene, snap_name, ptr) in cases {
+        let text = std::fs::read_to_string(format!("{root}/golden/{snap_name}.snap")).unwrap();
+        // The insta header is the first `---`-delimited block.
+        let body = text.splitn(3, "---\n").nth(2).unwrap();
+        let golden: Value = serde_json::from_str(body).unwrap();
+        let want = golden.pointer(ptr).and_then(Value::as_f64).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+            .args([
+                "run",
+                &format!("{root}/validation/paper/{scene}.json"),
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{scene}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let got: Vec<f64> = doc["bifurcations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|b| b["param"].as_f64())
+            .collect();
+        assert!(
+            got.iter().any(|p| (p - want).abs() < 1e-8),
+            "{scene}: {want} not among {got:?}"
+        );
+    }
+}
