@@ -18,6 +18,16 @@
 //! piece.
 //!
 //! Throughput = 100 / (time per iteration) periods/s. Run `cargo bench --bench map_throughput`.
+//!
+//! # Paired timing (`VI_MT_PAIRED=ROUNDS`)
+//! On a shared machine criterion's sequential rows move with the load. With `VI_MT_PAIRED=ROUNDS`
+//! the bench first times the old and the new bound interleaved: `ROUNDS` rounds, each running
+//! every variant once over 100 periods (the order rotated per round), in thread CPU time
+//! (`support/cputime.rs`, which leaves out the time the thread waits for a core). It prints per
+//! case and variant the minimum and the median time per period and the median over the rounds of
+//! the per-round ratio to the old bound, for the two cases above and for 8, 16, 32 elements
+//! (the uncalibrated placement of `work_precision`'s growth table: contact node `3e/4`, force
+//! node `e/2`, on the attractor after 200 periods from rest). `VI_MT_PAIRED_ONLY=1` stops after.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -25,6 +35,10 @@ use vibroimpact::integrate::{
     exact::{ExactIntegrator, SwitchBound}, newmark::NewmarkIntegrator, run_until, Integrator, State, Time,
 };
 use vibroimpact::model::{ModelConfig, System};
+use vibroimpact::scene::apply_set;
+
+#[path = "support/cputime.rs"]
+mod cputime;
 
 const OMEGA: f64 = 6.505;
 const PERIODS: u64 = 100;
@@ -81,7 +95,73 @@ fn report_counters(case: &str, sys: &System, start: &State) {
     eprintln!("{case}: max |tau_global - tau_split| over the switches = {diff:.2e}");
 }
 
+/// The uncalibrated beam with `e` elements, contact node `3e/4`, force node `e/2` (the
+/// placement of `work_precision`'s growth table).
+fn model_with_elements(e: usize) -> System {
+    let mut cfg = ModelConfig::uncalibrated();
+    for kv in [
+        format!("beam.elements={e}"),
+        format!("contact.node={}", 3 * e / 4),
+        format!("force.node={}", e / 2),
+    ] {
+        apply_set(&mut cfg, &kv).unwrap();
+    }
+    cfg.build().unwrap()
+}
+
+/// The paired timing of the module docs: a Markdown table on stderr.
+fn paired_table(rounds: usize) {
+    let mut cases: Vec<(String, System)> = vec![
+        ("period_one (uncalibrated, 4 el.)".into(), ModelConfig::uncalibrated().build().unwrap()),
+        ("chaotic (default, 4 el.)".into(), ModelConfig::default().build().unwrap()),
+    ];
+    for e in [8usize, 16, 32] {
+        cases.push((format!("{e} elements (uncalibrated)"), model_with_elements(e)));
+    }
+    eprintln!(
+        "\npaired timing, {rounds} rounds of {PERIODS} periods, thread CPU time\n\n\
+         | case | bound | switches | probes / piece | min us / period | median us / period | median ratio to global |\n\
+         |---|---|---|---|---|---|---|"
+    );
+    for (name, sys) in &cases {
+        let start = on_attractor(sys);
+        let mut integs: Vec<ExactIntegrator> = BOUNDS.iter().map(|&(b, _)| exact(sys, b)).collect();
+        let mut counts = Vec::new();
+        for integ in integs.iter_mut() {
+            let t = event_times(integ, &start, PERIODS);
+            counts.push((t.len(), integ.counters));
+        }
+        let (first, rest) = integs.split_at_mut(1);
+        let (a, b) = (&mut first[0], &mut rest[0]);
+        let (sa, sb) = (start.clone(), start.clone());
+        let mut fa = || {
+            black_box(run_exact(a, &sa));
+        };
+        let mut fb = || {
+            black_box(run_exact(b, &sb));
+        };
+        let res = cputime::paired(rounds, &mut [&mut fa, &mut fb]);
+        for (i, (_, bname)) in BOUNDS.iter().enumerate() {
+            let (n, c) = counts[i];
+            let (min, med, ratio) = res[i];
+            eprintln!(
+                "| {name} | {bname} | {n} | {:.2} | {:.2} | {:.2} | {:.3} |",
+                c.probes as f64 / c.pieces as f64,
+                min / PERIODS as f64 * 1e6,
+                med / PERIODS as f64 * 1e6,
+                ratio
+            );
+        }
+    }
+}
+
 fn bench(c: &mut Criterion) {
+    if let Some(rounds) = std::env::var("VI_MT_PAIRED").ok().and_then(|v| v.parse().ok()) {
+        paired_table(rounds);
+        if std::env::var("VI_MT_PAIRED_ONLY").is_ok_and(|v| v == "1") {
+            return;
+        }
+    }
     // The model docs/performance.md was measured on (force at node 2, FE omega0).
     let sys = ModelConfig::uncalibrated().build().unwrap();
     let start = on_attractor(&sys);

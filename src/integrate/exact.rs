@@ -504,6 +504,28 @@ fn split_safe_step(
     best
 }
 
+/// Clear the upper halves of the vector registers (`vzeroupper`) on x86-64 CPUs with AVX; a
+/// no-op elsewhere. Called at the start of every [`Integrator::step`]. Values are unchanged
+/// (the low 128 bits, all this crate's scalar code uses, are kept), only the speed: faer's
+/// wide SIMD kernels (the eigendecompositions of 8 elements and more) can leave the upper
+/// state dirty, and then every later mix of this crate's SSE code with libm's VEX-encoded
+/// `exp` and `sincos` pays a transition penalty. Measured (`VI_MT_PAIRED`,
+/// `docs/performance.md`): 10x at 8 elements, 5.5x at 32; nothing at 4 (faer's scalar path).
+#[inline]
+pub(crate) fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx")]
+        unsafe fn zeroupper() {
+            std::arch::x86_64::_mm256_zeroupper()
+        }
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX, which `vzeroupper` requires.
+            unsafe { zeroupper() }
+        }
+    }
+}
+
 /// The thresholds a state can cross: (distance g, its derivative, sigma, target state), where
 /// `g = sigma x_c + const`.
 fn thresholds(
@@ -533,6 +555,7 @@ impl Integrator for ExactIntegrator {
     }
 
     fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError> {
+        clear_upper_vector_state();
         let s_end = state.time.until(until, self.t_period);
         if s_end <= 0.0 {
             return Ok(Step::Reached);
