@@ -32,7 +32,9 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use vibroimpact::integrate::{
-    exact::{ExactIntegrator, SwitchBound}, newmark::NewmarkIntegrator, run_until, Integrator, State, Time,
+    exact::{ExactIntegrator, SwitchBound},
+    newmark::NewmarkIntegrator,
+    run_until, Integrator, State, Time,
 };
 use vibroimpact::model::{ModelConfig, System};
 use vibroimpact::scene::apply_set;
@@ -66,7 +68,10 @@ fn run_exact(integ: &mut ExactIntegrator, start: &State) -> f64 {
 }
 
 /// The two switch-search bounds compared side by side (old `Global`, new `Split`).
-const BOUNDS: [(SwitchBound, &str); 2] = [(SwitchBound::Global, "global"), (SwitchBound::Split, "split")];
+const BOUNDS: [(SwitchBound, &str); 2] = [
+    (SwitchBound::Global, "global"),
+    (SwitchBound::Split, "split"),
+];
 
 fn exact(sys: &System, bound: SwitchBound) -> ExactIntegrator {
     ExactIntegrator::new(sys, OMEGA).unwrap().with_bound(bound)
@@ -88,7 +93,11 @@ fn report_counters(case: &str, sys: &System, start: &State) {
         times.push(t);
     }
     let diff = if times[0].len() == times[1].len() {
-        times[0].iter().zip(&times[1]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+        times[0]
+            .iter()
+            .zip(&times[1])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
     } else {
         f64::NAN
     };
@@ -112,11 +121,20 @@ fn model_with_elements(e: usize) -> System {
 /// The paired timing of the module docs: a Markdown table on stderr.
 fn paired_table(rounds: usize) {
     let mut cases: Vec<(String, System)> = vec![
-        ("period_one (uncalibrated, 4 el.)".into(), ModelConfig::uncalibrated().build().unwrap()),
-        ("chaotic (default, 4 el.)".into(), ModelConfig::default().build().unwrap()),
+        (
+            "period_one (uncalibrated, 4 el.)".into(),
+            ModelConfig::uncalibrated().build().unwrap(),
+        ),
+        (
+            "chaotic (default, 4 el.)".into(),
+            ModelConfig::default().build().unwrap(),
+        ),
     ];
     for e in [8usize, 16, 32] {
-        cases.push((format!("{e} elements (uncalibrated)"), model_with_elements(e)));
+        cases.push((
+            format!("{e} elements (uncalibrated)"),
+            model_with_elements(e),
+        ));
     }
     eprintln!(
         "\npaired timing, {rounds} rounds of {PERIODS} periods, thread CPU time\n\n\
@@ -156,7 +174,10 @@ fn paired_table(rounds: usize) {
 }
 
 fn bench(c: &mut Criterion) {
-    if let Some(rounds) = std::env::var("VI_MT_PAIRED").ok().and_then(|v| v.parse().ok()) {
+    if let Some(rounds) = std::env::var("VI_MT_PAIRED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
         paired_table(rounds);
         if std::env::var("VI_MT_PAIRED_ONLY").is_ok_and(|v| v == "1") {
             return;
@@ -174,7 +195,10 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("map_throughput");
     g.throughput(Throughput::Elements(PERIODS));
-    for (case, sys, start) in [("period_one", &sys, &start), ("chaotic", &chaos_sys, &chaos_start)] {
+    for (case, sys, start) in [
+        ("period_one", &sys, &start),
+        ("chaotic", &chaos_sys, &chaos_start),
+    ] {
         for (bound, name) in BOUNDS {
             let mut integ = exact(sys, bound);
             g.bench_function(format!("{case}/exact_{name}/100_periods"), |b| {

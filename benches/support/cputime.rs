@@ -55,4 +55,3 @@ pub fn paired(rounds: usize, variants: &mut [&mut dyn FnMut()]) -> Vec<(f64, f64
         })
         .collect()
 }
-

@@ -50,6 +50,7 @@ use super::root::{newton_lands, Found, RootFinder, Switch};
 use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
 use crate::model::{ContactState, ModelError, System};
 use nalgebra::{Complex, DMatrix, DVector};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 
 use super::tables::Forced;
@@ -95,6 +96,9 @@ pub struct ExactIntegrator {
     r: DVector<f64>,
     /// Accumulated state-transition matrix `d y(now) / d y(reset)` when tracking is on.
     stm: Option<DMatrix<f64>>,
+    /// The STM's storage while tracking is off, reused by the next [`ExactIntegrator::track_stm`]
+    /// so that a map iterate with a Jacobian allocates nothing here.
+    stm_spare: Option<DMatrix<f64>>,
     stm_piece: DMatrix<f64>,
     stm_tmp: DMatrix<f64>,
     /// `c_d M^-1 e_c` (n), the velocity rows of the saltation matrix's rank-one term, when the
@@ -149,6 +153,13 @@ pub struct SearchCounters {
     /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
     pub stm_products: u64,
 }
+
+/// Piece state-transition matrices multiplied by every [`ExactIntegrator`] of the process so
+/// far ([`SearchCounters::stm_products`] summed over all integrators, threads included), for
+/// tests that prove a whole task (a scene run, whose integrators are internal) does no Jacobian
+/// work: `tests/alloc_per_iterate.rs`. Counted only where an STM is tracked, so the count costs
+/// nothing when none is.
+pub static STM_PRODUCTS_TOTAL: AtomicU64 = AtomicU64::new(0);
 
 /// Contact-node values of a piece at local time `s`.
 struct Probe {
@@ -205,6 +216,7 @@ impl ExactIntegrator {
             yp: DVector::zeros(n2),
             r: DVector::zeros(n2),
             stm: None,
+            stm_spare: None,
             stm_piece: DMatrix::zeros(n2, n2),
             stm_tmp: DMatrix::zeros(n2, n2),
             saltation,
@@ -311,7 +323,14 @@ impl ExactIntegrator {
     /// [`crate::poincare`] uses it.
     pub fn track_stm(&mut self, on: bool) {
         let n2 = 2 * self.sys.ndof();
-        self.stm = on.then(|| DMatrix::identity(n2, n2));
+        let spare = self.stm.take().or_else(|| self.stm_spare.take());
+        if on {
+            let mut m = spare.unwrap_or_else(|| DMatrix::zeros(n2, n2));
+            m.fill_with_identity();
+            self.stm = Some(m);
+        } else {
+            self.stm_spare = spare;
+        }
     }
 
     /// The accumulated state-transition matrix, if tracking is on.
@@ -329,6 +348,7 @@ impl ExactIntegrator {
     fn accumulate_stm(&mut self, st: ContactState, s: f64) {
         let Some(acc) = self.stm.as_mut() else { return };
         self.counters.stm_products += 1;
+        STM_PRODUCTS_TOTAL.fetch_add(1, Ordering::Relaxed);
         let tab = built(&self.tables, st);
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);

@@ -122,11 +122,12 @@ pub fn compute(map: &PoincareMap, attractors: &[[f64; 2]], s: &BasinSettings) ->
                 };
                 let mut run = 0usize;
                 let mut last = UNDECIDED;
+                let mut q = DVector::zeros(st.y.len());
                 for it in 0..s.max_iter {
                     if m.iterate(&mut st, 1, false, |_| {}).is_err() {
                         return (UNDECIDED, it);
                     }
-                    let q = m.coords(&st);
+                    m.coords_into(&st, &mut q);
                     let hit = attractors
                         .iter()
                         .position(|a| sdist(&q, a, &s.scale, period) < s.capture);

@@ -6,9 +6,15 @@
 //! `ln |J u| / |u|` per iterate (units: per forcing period on Sigma_t, per impact on Sigma).
 //! Positive on a chaotic attractor, negative on a stable periodic orbit (there it tends to
 //! `ln` of the largest multiplier's modulus divided by the period), zero on a torus.
+//!
+//! On Sigma_t the map's Jacobian is the state-transition matrix over one period, so the loop
+//! pushes `u` through the integrator's accumulated STM in place (`mul_to`, the product the
+//! operator `&J * &u` computes, so the estimate is bit-identical to forming `J`): no allocation
+//! per iterate (`tests/alloc_per_iterate.rs` counts them). On Sigma the reduced Jacobian is
+//! formed by [`PoincareMap::iterate`] (a few allocations per iterate).
 
-use super::{PoincareError, PoincareMap};
-use crate::integrate::State;
+use super::{PoincareError, PoincareMap, SectionKind};
+use crate::integrate::{run_until, State, Time};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -45,12 +51,27 @@ pub fn largest_lyapunov(
     u /= u.norm();
     let iterates = iterates.max(2);
     let (mut sum, mut half) = (0.0, 0.0);
+    let mut ju = DVector::zeros(dim);
     for k in 0..iterates {
-        let j = map
-            .iterate(&mut st, 1, true, |_| {})?
-            .expect("jacobian requested")
-            .jacobian;
-        u = &j * &u;
+        if map.kind() == SectionKind::Stroboscopic {
+            // `PoincareMap::iterate(.., 1, true, ..)` on Sigma_t without its copy of the STM.
+            let integ = map.integrator();
+            integ.track_stm(true);
+            let next = Time::period_start(st.time.period + 1);
+            let run = run_until(integ, &mut st, next, |_, _| {});
+            if let Some(phi) = integ.stm() {
+                phi.mul_to(&u, &mut ju);
+            }
+            integ.track_stm(false);
+            run?;
+        } else {
+            let j = map
+                .iterate(&mut st, 1, true, |_| {})?
+                .expect("jacobian requested")
+                .jacobian;
+            j.mul_to(&u, &mut ju);
+        }
+        std::mem::swap(&mut u, &mut ju);
         let g = u.norm();
         sum += g.ln();
         u /= g;

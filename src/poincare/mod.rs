@@ -245,18 +245,24 @@ impl PoincareMap {
     /// Reduced coordinates of a state on the section: `y` (Sigma_t) or `(phase, y without x_c)`
     /// (Sigma; the time enters through its phase in `[0, T)`).
     pub fn coords(&self, state: &State) -> DVector<f64> {
+        let mut u = DVector::zeros(state.y.len());
+        self.coords_into(state, &mut u);
+        u
+    }
+
+    /// [`PoincareMap::coords`] into `out` (length `2n`), allocating nothing (the basin loop's
+    /// per-iterate coordinates, issue 13).
+    pub fn coords_into(&self, state: &State, out: &mut DVector<f64>) {
         match self.kind {
-            SectionKind::Stroboscopic => state.y.clone(),
+            SectionKind::Stroboscopic => out.copy_from(&state.y),
             SectionKind::Impact => {
-                let n = self.integ.system().ndof();
                 let c = self.integ.system().contact.dof;
-                let idx = reduced_indices(n, c);
-                let mut u = DVector::zeros(2 * n);
-                u[0] = state.time.phase;
-                for (r, &i) in idx.iter().enumerate() {
-                    u[r + 1] = state.y[i];
+                out[0] = state.time.phase;
+                // The reduced indices (`reduced_indices`): every coordinate but x_c.
+                let idx = (0..state.y.len()).filter(|&i| i != c);
+                for (r, i) in idx.enumerate() {
+                    out[r + 1] = state.y[i];
                 }
-                u
             }
         }
     }
