@@ -6,9 +6,9 @@
 //! - `chaotic`: the default (calibrated) beam, whose motion from rest at 6.505 is chaotic.
 //!
 //! Rows:
-//! - `<case>/exact_global/100_periods`, `<case>/exact_split/100_periods`: the exact integrator
-//!   (event-time error at round-off, ~1e-13) with the old (`SwitchBound::Global`) and the new
-//!   (`SwitchBound::Split`, default) bound of the switch search, timed in the same run.
+//! - `<case>/exact/100_periods`: the exact integrator (event-time error at round-off, ~1e-13).
+//!   Until issue 13's figures were in, the old (global) bound of the switch search was timed
+//!   beside it; `docs/performance.md` keeps that side-by-side table.
 //! - `period_one/newmark/T_over_N/100_periods`: Newmark at dtau = T/N; its event-time error for
 //!   each N is printed once before the timing (max over the events of 20 periods, against the
 //!   exact integrator), so the cost of reaching a given error can be read off.
@@ -19,22 +19,19 @@
 //!
 //! Throughput = 100 / (time per iteration) periods/s. Run `cargo bench --bench map_throughput`.
 //!
-//! # Paired timing (`VI_MT_PAIRED=ROUNDS`)
-//! On a shared machine criterion's sequential rows move with the load. With `VI_MT_PAIRED=ROUNDS`
-//! the bench first times the old and the new bound interleaved: `ROUNDS` rounds, each running
-//! every variant once over 100 periods (the order rotated per round), in thread CPU time
-//! (`support/cputime.rs`, which leaves out the time the thread waits for a core). It prints per
-//! case and variant the minimum and the median time per period and the median over the rounds of
-//! the per-round ratio to the old bound, for the two cases above and for 8, 16, 32 elements
+//! # CPU-time table (`VI_MT_PAIRED=ROUNDS`)
+//! On a shared machine criterion's wall-clock rows move with the load. With `VI_MT_PAIRED=ROUNDS`
+//! the bench first times the exact integrator over 100 periods `ROUNDS` times per case in thread
+//! CPU time (`support/cputime.rs`, which leaves out the time the thread waits for a core; a busy
+//! sibling hyperthread still shows), and prints the minimum and the median time per period, for
+//! the two cases above and for 8, 16, 32 elements
 //! (the uncalibrated placement of `work_precision`'s growth table: contact node `3e/4`, force
 //! node `e/2`, on the attractor after 200 periods from rest). `VI_MT_PAIRED_ONLY=1` stops after.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use vibroimpact::integrate::{
-    exact::{ExactIntegrator, SwitchBound},
-    newmark::NewmarkIntegrator,
-    run_until, Integrator, State, Time,
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Integrator, State, Time,
 };
 use vibroimpact::model::{ModelConfig, System};
 use vibroimpact::scene::apply_set;
@@ -67,41 +64,21 @@ fn run_exact(integ: &mut ExactIntegrator, start: &State) -> f64 {
     st.y[0]
 }
 
-/// The two switch-search bounds compared side by side (old `Global`, new `Split`).
-const BOUNDS: [(SwitchBound, &str); 2] = [
-    (SwitchBound::Global, "global"),
-    (SwitchBound::Split, "split"),
-];
-
-fn exact(sys: &System, bound: SwitchBound) -> ExactIntegrator {
-    ExactIntegrator::new(sys, OMEGA).unwrap().with_bound(bound)
+fn exact(sys: &System) -> ExactIntegrator {
+    ExactIntegrator::new(sys, OMEGA).unwrap()
 }
 
 fn report_counters(case: &str, sys: &System, start: &State) {
-    let mut times = Vec::new();
-    for (bound, name) in BOUNDS {
-        let mut integ = exact(sys, bound);
-        let t = event_times(&mut integ, start, PERIODS);
-        let c = integ.counters;
-        eprintln!(
-            "{case}: exact ({name} bound) over {PERIODS} periods: {} switches, {} pieces, {} probes, {:.2} probes per piece",
-            t.len(),
-            c.pieces,
-            c.probes,
-            c.probes as f64 / c.pieces as f64
-        );
-        times.push(t);
-    }
-    let diff = if times[0].len() == times[1].len() {
-        times[0]
-            .iter()
-            .zip(&times[1])
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
-    } else {
-        f64::NAN
-    };
-    eprintln!("{case}: max |tau_global - tau_split| over the switches = {diff:.2e}");
+    let mut integ = exact(sys);
+    let t = event_times(&mut integ, start, PERIODS);
+    let c = integ.counters;
+    eprintln!(
+        "{case}: exact over {PERIODS} periods: {} switches, {} pieces, {} probes, {:.2} probes per piece",
+        t.len(),
+        c.pieces,
+        c.probes,
+        c.probes as f64 / c.pieces as f64
+    );
 }
 
 /// The uncalibrated beam with `e` elements, contact node `3e/4`, force node `e/2` (the
@@ -118,7 +95,7 @@ fn model_with_elements(e: usize) -> System {
     cfg.build().unwrap()
 }
 
-/// The paired timing of the module docs: a Markdown table on stderr.
+/// The CPU-time table of the module docs, as Markdown on stderr.
 fn paired_table(rounds: usize) {
     let mut cases: Vec<(String, System)> = vec![
         (
@@ -137,39 +114,25 @@ fn paired_table(rounds: usize) {
         ));
     }
     eprintln!(
-        "\npaired timing, {rounds} rounds of {PERIODS} periods, thread CPU time\n\n\
-         | case | bound | switches | probes / piece | min us / period | median us / period | median ratio to global |\n\
-         |---|---|---|---|---|---|---|"
+        "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time\n\n\
+         | case | switches | probes / piece | min us / period | median us / period |\n\
+         |---|---|---|---|---|"
     );
     for (name, sys) in &cases {
         let start = on_attractor(sys);
-        let mut integs: Vec<ExactIntegrator> = BOUNDS.iter().map(|&(b, _)| exact(sys, b)).collect();
-        let mut counts = Vec::new();
-        for integ in integs.iter_mut() {
-            let t = event_times(integ, &start, PERIODS);
-            counts.push((t.len(), integ.counters));
-        }
-        let (first, rest) = integs.split_at_mut(1);
-        let (a, b) = (&mut first[0], &mut rest[0]);
-        let (sa, sb) = (start.clone(), start.clone());
-        let mut fa = || {
-            black_box(run_exact(a, &sa));
+        let mut integ = exact(sys);
+        let n = event_times(&mut integ, &start, PERIODS).len();
+        let c = integ.counters;
+        let mut f = || {
+            black_box(run_exact(&mut integ, &start));
         };
-        let mut fb = || {
-            black_box(run_exact(b, &sb));
-        };
-        let res = cputime::paired(rounds, &mut [&mut fa, &mut fb]);
-        for (i, (_, bname)) in BOUNDS.iter().enumerate() {
-            let (n, c) = counts[i];
-            let (min, med, ratio) = res[i];
-            eprintln!(
-                "| {name} | {bname} | {n} | {:.2} | {:.2} | {:.2} | {:.3} |",
-                c.probes as f64 / c.pieces as f64,
-                min / PERIODS as f64 * 1e6,
-                med / PERIODS as f64 * 1e6,
-                ratio
-            );
-        }
+        let (min, med, _) = cputime::paired(rounds, &mut [&mut f])[0];
+        eprintln!(
+            "| {name} | {n} | {:.2} | {:.2} | {:.2} |",
+            c.probes as f64 / c.pieces as f64,
+            min / PERIODS as f64 * 1e6,
+            med / PERIODS as f64 * 1e6,
+        );
     }
 }
 
@@ -191,7 +154,7 @@ fn bench(c: &mut Criterion) {
     report_counters("period_one", &sys, &start);
     report_counters("chaotic", &chaos_sys, &chaos_start);
     let tp = std::f64::consts::TAU / OMEGA;
-    let reference = event_times(&mut exact(&sys, SwitchBound::default()), &start, 20);
+    let reference = event_times(&mut exact(&sys), &start, 20);
 
     let mut g = c.benchmark_group("map_throughput");
     g.throughput(Throughput::Elements(PERIODS));
@@ -199,12 +162,10 @@ fn bench(c: &mut Criterion) {
         ("period_one", &sys, &start),
         ("chaotic", &chaos_sys, &chaos_start),
     ] {
-        for (bound, name) in BOUNDS {
-            let mut integ = exact(sys, bound);
-            g.bench_function(format!("{case}/exact_{name}/100_periods"), |b| {
-                b.iter(|| black_box(run_exact(&mut integ, start)))
-            });
-        }
+        let mut integ = exact(sys);
+        g.bench_function(format!("{case}/exact/100_periods"), |b| {
+            b.iter(|| black_box(run_exact(&mut integ, start)))
+        });
     }
     if std::env::var("VI_MT_EXACT_ONLY").is_ok_and(|v| v == "1") {
         g.finish();

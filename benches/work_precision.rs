@@ -26,10 +26,10 @@
 //! # Cost growth with elements
 //! Time per forcing period for 4, 8, 16, 32 elements (contact node at `3/4 L` = node `3 e / 4`,
 //! force node at `L / 2` = node `e / 2`, the uncalibrated placement), omega = 6.505, 50 periods
-//! from rest, exact integrator and Newmark at `T/1024`. The exact integrator is timed with both
-//! switch-search bounds in the same run (`SwitchBound::Global`, the search before issue 13, and
-//! `SwitchBound::Split`, the default), with its probes per piece; `VI_WP_SCALING_ONLY=1` prints
-//! this table alone.
+//! from rest, exact integrator (with its probes per piece) and Newmark at `T/1024`;
+//! `VI_WP_SCALING_ONLY=1` prints this table alone. (Until issue 13's figures were in, the old
+//! global bound of the switch search was timed beside the exact integrator;
+//! `docs/performance.md` keeps that table.)
 //!
 //! # Output
 //! The tables go to stderr as Markdown. With `VI_WP_OUT=DIR` the bench also writes
@@ -41,7 +41,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 use vibroimpact::integrate::{
-    exact::{ExactIntegrator, SwitchBound}, newmark::NewmarkIntegrator, run_until, EventKind, Integrator, State,
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, EventKind, Integrator, State,
     Time,
 };
 use vibroimpact::model::{ModelConfig, System};
@@ -267,42 +267,32 @@ fn scaling_table() -> String {
     let tp = std::f64::consts::TAU / OMEGA;
     let mut md = format!(
         "omega = {OMEGA}, {PERIODS} forcing periods from rest; contact node 3e/4, force node e/2; \
-         exact with the old (global) and the new (split) switch bound in the same run\n\n\
-         | elements | dof | pieces / period | exact global: us / period | probes / piece | exact split: us / period | probes / piece | global / split | split growth | Newmark T/1024: us / period | growth |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n"
+\n\n\
+         | elements | dof | pieces / period | exact: us / period | probes / piece | growth | Newmark T/1024: us / period | growth |\n\
+         |---|---|---|---|---|---|---|---|\n"
     );
     let mut prev: Option<(f64, f64)> = None;
     for e in [4usize, 8, 16, 32] {
         let sys = model_with_elements(e);
-        let mut per = [(0.0, 0.0); 2];
-        let mut pieces = 0.0;
-        for (i, bound) in [SwitchBound::Global, SwitchBound::Split].into_iter().enumerate() {
-            let mut ex = ExactIntegrator::new(&sys, OMEGA).unwrap().with_bound(bound);
-            run_integrator(&mut ex, &sys, PERIODS);
-            let c = ex.counters;
-            let ppp = c.probes as f64 / c.pieces as f64;
-            pieces = c.pieces as f64 / PERIODS as f64;
-            let t = time_min(|| {
-                black_box(run_integrator(&mut ex, &sys, PERIODS));
-            }) / PERIODS as f64;
-            per[i] = (t, ppp);
-        }
+        let mut ex = ExactIntegrator::new(&sys, OMEGA).unwrap();
+        run_integrator(&mut ex, &sys, PERIODS);
+        let c = ex.counters;
+        let ppp = c.probes as f64 / c.pieces as f64;
+        let pieces = c.pieces as f64 / PERIODS as f64;
+        let te = time_min(|| {
+            black_box(run_integrator(&mut ex, &sys, PERIODS));
+        }) / PERIODS as f64;
         let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / 1024.0).unwrap();
         let tn = time_min(|| {
             black_box(run_integrator(&mut nm, &sys, PERIODS));
         }) / PERIODS as f64;
-        let te = per[1].0;
         let (ge, gn) = prev
             .map(|(a, b)| (format!("{:.2}x", te / a), format!("{:.2}x", tn / b)))
             .unwrap_or(("-".into(), "-".into()));
         md += &format!(
-            "| {e} | {} | {pieces:.1} | {:.1} | {:.2} | {:.1} | {:.2} | {:.2} | {ge} | {:.1} | {gn} |\n",
+            "| {e} | {} | {pieces:.1} | {:.1} | {ppp:.2} | {ge} | {:.1} | {gn} |\n",
             sys.ndof(),
-            per[0].0 * 1e6,
-            per[0].1,
             te * 1e6,
-            per[1].1,
-            per[0].0 / te,
             tn * 1e6
         );
         prev = Some((te, tn));

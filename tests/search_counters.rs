@@ -8,11 +8,12 @@
 //! - no eigendecomposition of a contact state the run never enters: a new integrator has none,
 //!   a run in free flight before the first impact has one (Free), a run through impacts on both
 //!   stops has three;
-//! - the split bound of the switch search takes fewer probes per piece than the global one on
-//!   the period-one orbit and finds the same switches (times within 1e-12: both land on each
-//!   root to round-off; the orbit is stable, so round-off does not grow).
+//! - the split bound of the switch search takes fewer probes per piece on the period-one orbit
+//!   than the global bound it replaced (9.90 per piece on this run, measured beside it before the
+//!   global bound was removed, `docs/performance.md`; the split bound measured 7.14, and the
+//!   switch times of the two agreed to 5.1e-13).
 
-use vibroimpact::integrate::exact::{ExactIntegrator, SwitchBound};
+use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::{run_until, State, Time};
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::{PoincareMap, SectionKind};
@@ -60,27 +61,24 @@ fn states_are_decomposed_on_first_entry_only() {
 }
 
 #[test]
-fn split_bound_takes_fewer_probes_and_finds_the_same_switches() {
+fn split_bound_takes_fewer_probes_than_the_global_one_did() {
+    /// Probes per piece of the removed global bound on this run (`docs/performance.md`).
+    const GLOBAL_PROBES_PER_PIECE: f64 = 9.90;
     let sys = ModelConfig::uncalibrated().build().unwrap();
-    let run = |bound: SwitchBound| {
-        let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap().with_bound(bound);
-        let mut st = State::at_rest(&sys);
-        let mut t = Vec::new();
-        run_until(&mut integ, &mut st, Time::period_start(300), |e, _| t.push(e.tau)).unwrap();
-        (t, integ.counters)
-    };
-    let (tg, cg) = run(SwitchBound::Global);
-    let (ts, cs) = run(SwitchBound::Split);
-    assert_eq!(tg.len(), ts.len(), "switch count");
-    let err = tg.iter().zip(&ts).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    let (pg, ps) = (
-        cg.probes as f64 / cg.pieces as f64,
-        cs.probes as f64 / cs.pieces as f64,
+    let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();
+    let mut st = State::at_rest(&sys);
+    let mut n = 0;
+    run_until(&mut integ, &mut st, Time::period_start(300), |_, _| n += 1).unwrap();
+    let c = integ.counters;
+    let ps = c.probes as f64 / c.pieces as f64;
+    println!("{n} switches; probes per piece {ps:.2} (global bound: {GLOBAL_PROBES_PER_PIECE})");
+    assert_eq!(
+        c.pieces,
+        n + 1,
+        "one modal start per piece, one piece per switch"
     );
-    println!(
-        "{} switches; probes per piece: global {pg:.2}, split {ps:.2}; max |dtau| {err:.2e}",
-        tg.len()
+    assert!(
+        ps < 0.8 * GLOBAL_PROBES_PER_PIECE,
+        "split bound: {ps} probes per piece"
     );
-    assert!(err <= 1e-12, "switch times differ by {err:e}");
-    assert!(ps < pg, "split {ps} not below global {pg}");
 }

@@ -18,11 +18,11 @@
 //! lower bound of `g` is proven positive, so no crossing can be missed, however close two
 //! crossings lie:
 //!
-//! - **Global bound** ([`SwitchBound::Global`], the search before issue 13): `g(s + u) >= g + g'
-//!   u - M u^2 / 2` with `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}`
-//!   bounding `|g''|` on `[s, inf)` (every `Re lambda_j <= 0`).
-//! - **Split bound** ([`SwitchBound::Split`], the default): for any subset `F` of the terms (the
-//!   "fast" ones), `|t_j(s + u)| <= |w_j| e^{Re lambda_j s} = m_j` for `u >= 0`, and the rest
+//! - **Global bound** (the search before issue 13, cut 0 below): `g(s + u) >= g + g' u - M u^2 / 2`
+//!   with `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}` bounding `|g''|` on
+//!   `[s, inf)` (every `Re lambda_j <= 0`).
+//! - **Split bound** (the search since issue 13): for any subset `F` of the terms (the "fast"
+//!   ones), `|t_j(s + u)| <= |w_j| e^{Re lambda_j s} = m_j` for `u >= 0`, and the rest
 //!   `g_S = g - sigma sum_F t_j` has `|g_S''| <= M_S = M - sum_F m_j |lambda_j|^2`. Hence
 //!   `g(s + u) >= (g - sigma sum_F t_j(s) - sum_F m_j) + (g' - sigma sum_F t_j'(s)) u - M_S u^2 / 2`
 //!   for every `u >= 0`, which is again a quadratic lower bound; the step is the largest of
@@ -33,7 +33,7 @@
 //!   the bound survives the rounding of its own evaluation.
 //!
 //! Landing: once `g` is below the round-off level of its sum (`tol`, [`ExactIntegrator::with_root_tol`])
-//! and decreasing, one Newton step `g / -g'` lands on the root. With the split bound the Newton
+//! and decreasing, one Newton step `g / -g'` lands on the root. The Newton
 //! step is also taken earlier when the first root is proven to lie within the round-off of the
 //! switch phase of it ([`super::root::newton_lands`]: it lies between the roots of
 //! `g + g' u -+ M u^2 / 2`, as does the Newton point; the bracket is `~ M g^2 / |g'|^3` wide),
@@ -106,8 +106,6 @@ pub struct ExactIntegrator {
     saltation: Option<DVector<f64>>,
     /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
     root_tol: f64,
-    /// Which lower bound sets the safe step (see [`SwitchBound`]).
-    bound: SwitchBound,
     /// Per active term of the last probe (in `active` order): `Re t_k`, `Re(lambda_k t_k)`,
     /// `|t_k|` and `|t_k| |lambda_k|^2`, `t_k = w_k e^{lambda_k s}`.
     term_x: Vec<f64>,
@@ -118,20 +116,6 @@ pub struct ExactIntegrator {
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
     pub counters: SearchCounters,
-}
-
-/// The lower bound on the switch function `g(s + u)` that sets the safe step of the
-/// contact-switch search (module docs, "Contact switches").
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum SwitchBound {
-    /// One curvature bound over all terms: `g + g' u - M u^2 / 2`,
-    /// `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}`. The search before
-    /// issue 13; kept for the side-by-side benches until the new figures are in.
-    Global,
-    /// The best of the splits into slow terms (curvature bound) and fast terms (amplitude
-    /// bound), see the module docs. The default.
-    #[default]
-    Split,
 }
 
 /// The already built table of a state the current step has entered.
@@ -221,7 +205,6 @@ impl ExactIntegrator {
             stm_tmp: DMatrix::zeros(n2, n2),
             saltation,
             root_tol: ROOT_TOL_DEFAULT,
-            bound: SwitchBound::default(),
             term_x: vec![0.0; rmax],
             term_v: vec![0.0; rmax],
             term_m: vec![0.0; rmax],
@@ -255,14 +238,6 @@ impl ExactIntegrator {
         }
         self.root_tol = rtol;
         Ok(self)
-    }
-
-    /// Choose the lower bound of the switch search (default [`SwitchBound::Split`]). Both find
-    /// every switch; they differ in the number of probes per piece (see
-    /// [`SearchCounters::probes`]) and in the last bits of the switch times.
-    pub fn with_bound(mut self, bound: SwitchBound) -> ExactIntegrator {
-        self.bound = bound;
-        self
     }
 
     /// The relative root tolerance in use (default [`ROOT_TOL_DEFAULT`]).
@@ -401,10 +376,7 @@ impl ExactIntegrator {
             self.wmag[k] = self.w[k].norm();
         }
         self.active.clear();
-        match self.bound {
-            SwitchBound::Global => self.active.extend(0..rcount),
-            SwitchBound::Split => self.active.extend_from_slice(&tab.fast_first),
-        }
+        self.active.extend_from_slice(&tab.fast_first);
         self.dropped_x = 0.0;
         self.dropped_curv = 0.0;
     }
@@ -443,15 +415,8 @@ impl ExactIntegrator {
                 self.dropped_curv += m * l2;
                 curv += m * l2;
                 scale += m;
-                match self.bound {
-                    SwitchBound::Global => {
-                        self.active.swap_remove(i);
-                    }
-                    // Keep the fastest-first order the split bound walks.
-                    SwitchBound::Split => {
-                        self.active.remove(i);
-                    }
-                }
+                // Keep the fastest-first order the split bound walks.
+                self.active.remove(i);
                 continue;
             }
             let (sn, cs) = (l.im * s).sin_cos();
@@ -602,17 +567,16 @@ impl Integrator for ExactIntegrator {
             // largest term of the sum; looser when set by `with_root_tol`.
             let tol = self.root_tol * (p.scale + gap1.max(gap2));
             let na = self.active.len();
-            // Landing on a root: `g` at the tolerance, or (split bound) the Newton step's error
-            // bracket below the round-off of the switch's phase.
+            // Landing on a root: `g` at the tolerance, or the Newton step's error bracket below
+            // the round-off of the switch's phase.
             let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
-            let split = self.bound == SwitchBound::Split;
             let mut sigmas = [0.0; 2];
             let mut sw = [None, None];
             for (i, t) in thresholds(st, p.x, p.v, gap1, gap2).into_iter().enumerate() {
                 let Some((g, d, sigma, target)) = t else {
                     continue;
                 };
-                let landed = d < 0.0 && (g <= tol || (split && newton_lands(g, d, p.curv, tol_t)));
+                let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
                 sigmas[i] = sigma;
                 sw[i] = Some(Switch {
                     g,
@@ -622,33 +586,31 @@ impl Integrator for ExactIntegrator {
                     target,
                 });
             }
-            if split {
-                // Refine (split and cubic bounds) only the threshold that limits the step, and
-                // another only if the refined step passes its global one; not at all once the
-                // step reaches the end of the interval.
-                let mut refined = [false; 2];
-                loop {
-                    let lim = (0..2)
-                        .filter_map(|i| sw[i].map(|w: Switch<ContactState>| (i, w.safe)))
-                        .min_by(|a, b| a.1.total_cmp(&b.1));
-                    let Some((i, h)) = lim else { break };
-                    let w = sw[i].as_mut().expect("present");
-                    if refined[i] || w.land.is_some() || s + h >= s_end {
-                        break;
-                    }
-                    refined[i] = true;
-                    w.safe = split_safe_step(
-                        w.g,
-                        w.d,
-                        sigmas[i],
-                        p.curv,
-                        tol,
-                        &self.term_x[..na],
-                        &self.term_v[..na],
-                        &self.term_m[..na],
-                        &self.term_c[..na],
-                    );
+            // Refine (the split bound) only the threshold that limits the step, and another
+            // only if the refined step passes its global one; not at all once the step reaches
+            // the end of the interval.
+            let mut refined = [false; 2];
+            loop {
+                let lim = (0..2)
+                    .filter_map(|i| sw[i].map(|w: Switch<ContactState>| (i, w.safe)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                let Some((i, h)) = lim else { break };
+                let w = sw[i].as_mut().expect("present");
+                if refined[i] || w.land.is_some() || s + h >= s_end {
+                    break;
                 }
+                refined[i] = true;
+                w.safe = split_safe_step(
+                    w.g,
+                    w.d,
+                    sigmas[i],
+                    p.curv,
+                    tol,
+                    &self.term_x[..na],
+                    &self.term_v[..na],
+                    &self.term_m[..na],
+                    &self.term_c[..na],
+                );
             }
             Ok(sw)
         })?;
