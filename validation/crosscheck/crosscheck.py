@@ -225,14 +225,18 @@ def main():
     ap.add_argument("--periods", type=int, default=20)
     ap.add_argument("--no-diffrax", action="store_true")
     ap.add_argument("--out", help="write the results as JSON here")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="model override passed to the binary (repeatable), e.g. "
+                         "beam.omega0=fe_fundamental force.node=2 for the uncalibrated model")
     args = ap.parse_args()
     w, periods = args.omega, args.periods
     tp = 2 * math.pi / w
     tau_end = periods * tp
 
-    ex = run_json([args.bin, "export", "--json"])
+    sets = [a for kv in args.set for a in ("--set", kv)]
+    ex = run_json([args.bin, "export", "--json"] + sets)
     mdl = Model(ex, w)
-    sim = [args.bin, "simulate", "--omega", str(w), "--json"]
+    sim = [args.bin, "simulate", "--omega", str(w), "--json"] + sets
     rust = run_json(sim + ["--periods", str(periods)])
     ref = events_of(rust)
     t1, _ = time_min(lambda: run_json(sim + ["--periods", str(periods)]), 3)
