@@ -347,13 +347,14 @@ pub fn cell_ends(
                 };
                 let mut run = 0usize;
                 let mut last = UNDECIDED;
+                let mut q = DVector::zeros(st.y.len());
                 for it in 0..s.max_iter {
                     if let Err(e) = m.iterate(&mut st, 1, false, |_| {}) {
                         return CellEnd::Failed {
                             reason: e.to_string(),
                         };
                     }
-                    let q = m.coords(&st);
+                    m.coords_into(&st, &mut q);
                     let hit = attractors
                         .iter()
                         .position(|a| sdist(&q, a, &s.scale, period) < s.capture);
