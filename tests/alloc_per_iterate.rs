@@ -8,14 +8,14 @@
 //!   same warm-up, which builds the lazy state tables), except one per piece STM product
 //!   (nalgebra's `gemm` above 5 x 5 goes to matrixmultiply, which allocates its packing buffer per
 //!   call; a product of our own would change the STM's round-off). The basin loop
-//!   (`manifold::basin::compute`, capture radius 0 so that every cell runs all its iterates)
+//!   (`manifold::basin::cell_ends`, every cell captured after exactly `confirm` iterates)
 //!   allocates nothing per iterate either (its coordinates go to a buffer,
 //!   `PoincareMap::coords_into`; `coords` allocated two per iterate).
 //! - **no state-transition matrix** in the tasks that ask for no Jacobian (`simulate`,
 //!   `trajectory`, `psd`, `diagram`): the process-wide count of piece STM products
 //!   (`exact::STM_PRODUCTS_TOTAL`) does not move over a scene run of each; the `basin` task's
-//!   count is that of its set-up alone (Newton on the saddle and the foci), the same for a 4 x 4
-//!   and an 8 x 8 grid, so labelling the cells tracks none; the `lyapunov` task (which needs one)
+//!   capture loop tracks none (its set-up's Newton and the classification of uncaptured cells
+//!   need Jacobians); the `lyapunov` task (which needs one)
 //!   moves it.
 //!
 //! Everything runs in one `#[test]`, so no other test of this binary allocates or integrates
@@ -25,7 +25,8 @@ use std::alloc::{GlobalAlloc, Layout, System as SysAlloc};
 use std::sync::atomic::{AtomicU64, Ordering};
 use vibroimpact::integrate::exact::STM_PRODUCTS_TOTAL;
 use vibroimpact::integrate::State;
-use vibroimpact::manifold::basin::{compute, BasinSettings};
+use vibroimpact::classify::ClassifySettings;
+use vibroimpact::manifold::basin::{cell_ends, BasinSettings};
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::{largest_lyapunov, PoincareMap, SectionKind};
 use vibroimpact::scene::task::{run, RunOptions};
@@ -151,9 +152,12 @@ fn map_loops_allocate_nothing_per_iterate_and_tasks_track_no_stm() {
             run(&s2.model, &s2.task, opts).unwrap();
         })
     });
-    assert_eq!(
-        a, b,
-        "diagram: allocations with 50 vs 100 transient iterates per value"
+    // One allocation per iterate would add 4 values x 50 iterates = 200. The output stage
+    // (the document's JSON and its `results_hash`) grows its strings by amounts that depend on
+    // the printed digits, a few reallocations either way: allowed up to 4 (one per value).
+    assert!(
+        a.abs_diff(b) <= 4,
+        "diagram: allocations with 50 vs 100 transient iterates per value: {a} vs {b}"
     );
     // The Lyapunov loop on Sigma_t: its only allocations are those of nalgebra's matrix
     // product (matrixmultiply's packing buffer, one per `mul_to` above 5 x 5), one per piece
@@ -169,28 +173,33 @@ fn map_loops_allocate_nothing_per_iterate_and_tasks_track_no_stm() {
         pb - pa,
         "lyapunov: allocations beyond one per STM product"
     );
-    // The basin loop (s.d.o.f., Sigma): capture radius 0, so every cell runs max_iter iterates.
+    // The basin loop (s.d.o.f., Sigma): an infinite capture radius, so that every iterate of
+    // every cell is "near" the one attractor and each cell runs exactly `confirm` iterates and
+    // is captured. (A cell not captured is classified afterwards, and the classification's
+    // allocations depend on where the cell ends, so capture radius 0 cannot isolate the loop.)
     let cfg: ModelConfig =
         serde_json::from_str(r#"{"model": "sdof", "sdof": {"beta": 41.1}}"#).expect("sdof config");
     let sys = cfg.build().unwrap();
     let map = PoincareMap::new(&sys, 4.4, SectionKind::Impact).unwrap();
-    let settings = |max_iter: usize| BasinSettings {
+    let settings = |confirm: usize| BasinSettings {
         window: [0.1, 0.5, 5.0, 15.0],
         grid: 2,
-        max_iter,
-        capture: 0.0,
-        confirm: 10,
+        max_iter: 1000,
+        capture: f64::INFINITY,
+        confirm,
         scale: [1.0, 1.0],
+        classify: ClassifySettings::default(),
     };
-    compute(&map, &[[0.3, 10.0]], &settings(5));
+    let cells: Vec<usize> = (0..4).collect();
+    cell_ends(&map, 4.4, &[[0.3, 10.0]], &settings(5), &cells);
     let a = fewest(|| {
         allocs(|| {
-            compute(&map, &[[0.3, 10.0]], &settings(100));
+            cell_ends(&map, 4.4, &[[0.3, 10.0]], &settings(100), &cells);
         })
     });
     let b = fewest(|| {
         allocs(|| {
-            compute(&map, &[[0.3, 10.0]], &settings(200));
+            cell_ends(&map, 4.4, &[[0.3, 10.0]], &settings(200), &cells);
         })
     });
     assert_eq!(a, b, "basin: allocations with 100 vs 200 iterates per cell");
@@ -206,17 +215,16 @@ fn map_loops_allocate_nothing_per_iterate_and_tasks_track_no_stm() {
         let n = run_scene(&format!("{{{model}, \"task\": {task}}}"));
         assert_eq!(n, 0, "STM products in {task}");
     }
-    let n = run_scene(
-        r#"{"model": {"model": "sdof", "sdof": {"beta": 41.1}},
-            "task": {"kind": "basin", "omega": 4.4, "continue_from": 4.8, "grid": 4}}"#,
+    // The basin task locates its saddle and foci by Newton (Jacobians) and classifies a cell
+    // no focus captures with the multiplier test of `classify` (issue 15: Jacobians by design);
+    // the capture loop itself tracks none.
+    let before = STM_PRODUCTS_TOTAL.load(Ordering::SeqCst);
+    cell_ends(&map, 4.4, &[[0.3, 10.0]], &settings(100), &cells);
+    assert_eq!(
+        STM_PRODUCTS_TOTAL.load(Ordering::SeqCst) - before,
+        0,
+        "basin: STM products in the capture loop"
     );
-    // The basin task locates its saddle and foci by Newton (Jacobians), then labels the cells
-    // without: its STM products are those of the set-up alone, the same for any grid.
-    let m = run_scene(
-        r#"{"model": {"model": "sdof", "sdof": {"beta": 41.1}},
-            "task": {"kind": "basin", "omega": 4.4, "continue_from": 4.8, "grid": 8}}"#,
-    );
-    assert_eq!(n, m, "basin: STM products with a 4x4 vs an 8x8 grid");
     let n = run_scene(&format!(
         "{{{model}, \"task\": {{\"kind\": \"lyapunov\", \"omega\": 6.515, \"transient\": 5, \"iterates\": 10}}}}"
     ));
