@@ -52,6 +52,7 @@ use crate::model::{ContactState, ModelError, System};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::sync::OnceLock;
 
+use super::signal::{Signal, SignalLoad};
 use super::tables::Forced;
 pub use super::tables::StateTable;
 
@@ -110,6 +111,8 @@ pub struct ExactIntegrator {
     term_v: Vec<f64>,
     term_m: Vec<f64>,
     term_c: Vec<f64>,
+    /// The load as a sampled signal instead of `cos(omega tau)` ([`ExactIntegrator::with_signal`]).
+    signal: Option<SignalLoad>,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
@@ -214,6 +217,7 @@ impl ExactIntegrator {
             term_v: vec![0.0; rmax],
             term_m: vec![0.0; rmax],
             term_c: vec![0.0; rmax],
+            signal: None,
             evaluations: 0,
             counters: SearchCounters::default(),
         })
@@ -319,10 +323,35 @@ impl ExactIntegrator {
         self.stm.as_ref()
     }
 
-    /// The vector field `y' = A_s y + g_s + b cos(omega tau)` at `state` (eq. 1, first order).
+    /// The vector field `y' = A_s y + g_s + b cos(omega tau)` at `state` (eq. 1, first order);
+    /// `b s(tau)` with a signal load ([`ExactIntegrator::with_signal`]).
     pub fn vector_field(&self, state: &State) -> DVector<f64> {
         let tab = &self.forced[state.contact.index()];
-        &tab.a * &state.y + &tab.g + &tab.b * (self.omega * state.time.phase).cos()
+        let load = match &self.signal {
+            Some(sl) => sl.signal.value(state.time.tau(self.t_period)),
+            None => (self.omega * state.time.phase).cos(),
+        };
+        &tab.a * &state.y + &tab.g + &tab.b * load
+    }
+
+    /// Replace the harmonic load `f cos(omega tau)` by `f s(tau)`, `s` a sampled signal with
+    /// first-order hold (`super::signal`, where the exact ramp piece is derived). Each sample
+    /// time becomes an internal event ([`Step::Internal`]); `omega` keeps only its role of
+    /// setting the period `T` of [`Time`] (the stroboscopic section).
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] if a state's stiffness matrix is singular.
+    pub fn with_signal(mut self, signal: std::sync::Arc<Signal>) -> Result<Self, IntegrateError> {
+        self.signal = Some(SignalLoad::new(&self.sys, signal)?);
+        Ok(self)
+    }
+
+    /// The end of the current signal piece's sample interval (after [`Self::start_piece`]).
+    fn sample_end(&self, state: &State) -> Option<Time> {
+        let sl = self.signal.as_ref()?;
+        let sig = &sl.signal;
+        let k = sig.interval_of(state.time, self.t_period);
+        (k + 1 < sig.samples().len()).then(|| sig.time_of(k + 1, self.t_period))
     }
 
     /// Multiply the accumulated STM by the piece's `Phi(s) = Re(V e^{Lambda s} V^-1)`.
@@ -367,7 +396,12 @@ impl ExactIntegrator {
     fn start_piece(&mut self, state: &State) {
         self.counters.pieces += 1;
         let tab = built(&self.tables, state.contact);
-        tab.particular(self.omega * state.time.phase, &mut self.yp);
+        if let Some(sl) = self.signal.as_mut() {
+            sl.start(state.contact, state.time, self.t_period, &tab.y_const);
+            self.yp.copy_from(&sl.p0);
+        } else {
+            tab.particular(self.omega * state.time.phase, &mut self.yp);
+        }
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
@@ -411,6 +445,12 @@ impl ExactIntegrator {
         let mut v = hv.re;
         let mut curv = self.omega * self.omega * hmag + self.dropped_curv;
         let mut scale = tab.y_const[c].abs() + hmag + self.dropped_x;
+        if let Some(sl) = &self.signal {
+            // The affine particular part of a signal piece: no curvature (signal.rs docs).
+            (x, v) = (sl.p0[c] + sl.p1[c] * s, sl.p1[c]);
+            curv = self.dropped_curv;
+            scale = sl.p0[c].abs() + (sl.p1[c] * s).abs() + self.dropped_x;
+        }
         let mut i = 0;
         while i < self.active.len() {
             let k = self.active[i];
@@ -453,7 +493,10 @@ impl ExactIntegrator {
     /// Full state at local time `s` of the current piece into `out`.
     fn eval_state(&mut self, st: ContactState, phase0: f64, s: f64, out: &mut DVector<f64>) {
         let tab = built(&self.tables, st);
-        tab.particular(self.omega * (phase0 + s), out);
+        match &self.signal {
+            Some(sl) => sl.particular(s, out),
+            None => tab.particular(self.omega * (phase0 + s), out),
+        }
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
             for i in 0..out.len() {
@@ -533,12 +576,17 @@ impl Integrator for ExactIntegrator {
     }
 
     fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError> {
-        let s_end = state.time.until(until, self.t_period);
+        let mut s_end = state.time.until(until, self.t_period);
         if s_end <= 0.0 {
             return Ok(Step::Reached);
         }
         self.try_table(state.contact)?;
         self.start_piece(state);
+        // A signal piece ends at the next sample time (an internal event, signal.rs docs).
+        let sample_end = self.sample_end(state).filter(|&t| t < until);
+        if let Some(t) = sample_end {
+            s_end = state.time.until(t, self.t_period);
+        }
         let st = state.contact;
         let phase0 = state.time.phase;
         let (gap1, gap2) = (self.sys.contact.gap1, self.sys.contact.gap2);
@@ -619,9 +667,13 @@ impl Integrator for ExactIntegrator {
                 self.eval_state(st, phase0, s_end, &mut y);
                 state.y.copy_from(&y);
                 self.r = y;
-                state.time = until;
+                state.time = sample_end.unwrap_or(until);
                 self.accumulate_stm(st, s_end);
-                Ok(Step::Reached)
+                Ok(if sample_end.is_some() {
+                    Step::Internal
+                } else {
+                    Step::Reached
+                })
             }
             Found::StepLimit { .. } => Err(IntegrateError::StepLimit {
                 tau: tau0,

@@ -20,6 +20,7 @@
 pub mod exact;
 pub mod newmark;
 pub mod root;
+pub mod signal;
 mod tables;
 
 use crate::model::{ContactState, ModelError, System};

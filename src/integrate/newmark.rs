@@ -71,6 +71,9 @@ pub struct NewmarkIntegrator {
     /// Energy terms of the last step, if recording is on.
     last: Option<StepEnergy>,
     record_energy: bool,
+    /// The load as a sampled signal ([`NewmarkIntegrator::with_signal`]) and the tau of the
+    /// current step's period start (set by `step`).
+    signal: Option<(std::sync::Arc<super::signal::Signal>, f64)>,
 }
 
 struct Trial {
@@ -122,6 +125,7 @@ impl NewmarkIntegrator {
             c_state,
             last: None,
             record_energy: false,
+            signal: None,
         })
     }
 
@@ -144,7 +148,18 @@ impl NewmarkIntegrator {
     }
 
     fn force_at(&self, phase: f64) -> DVector<f64> {
+        if let Some((sig, tau_period)) = &self.signal {
+            return &self.sys.force * sig.value(tau_period + phase);
+        }
         &self.sys.force * (self.omega * phase).cos()
+    }
+
+    /// Replace the harmonic load `f cos(omega tau)` by `f s(tau)`, the sampled signal with
+    /// first-order hold of [`super::signal`] (the same load the exact integrator takes). The
+    /// steps do not stop at the sample times.
+    pub fn with_signal(mut self, signal: std::sync::Arc<super::signal::Signal>) -> Self {
+        self.signal = Some((signal, 0.0));
+        self
     }
 
     /// Acceleration from the equation of motion in contact state `st`.
@@ -259,6 +274,9 @@ impl Integrator for NewmarkIntegrator {
         let x0 = state.y.rows(0, n).into_owned();
         let v0 = state.y.rows(n, n).into_owned();
         let phase = state.time.phase;
+        if let Some((_, tau_period)) = self.signal.as_mut() {
+            *tau_period = state.time.period as f64 * self.t_period;
+        }
         let st = state.contact;
         let c = &self.sys.contact;
         let (gap1, gap2, dof) = (c.gap1, c.gap2, c.dof);

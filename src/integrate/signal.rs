@@ -1,0 +1,264 @@
+//! Forcing given as a signal: the load `f s(tau)` with `f` the model's load vector
+//! ([`System::force`], the amplitude of the harmonic load) and `s(tau)` a sampled scalar
+//! history, samples `s_k = s(k h)` at a fixed step `h` (dimensionless time), linearly
+//! interpolated between them (first-order hold). Used in place of `cos(omega tau)` by
+//! [`super::exact::ExactIntegrator::with_signal`] and
+//! [`super::newmark::NewmarkIntegrator::with_signal`].
+//!
+//! # The exact piece of a ramp
+//! On a sample interval `[tau_k, tau_k+1]` the load is affine in time,
+//! `s(tau) = s_k + a_k (tau - tau_k)`, `a_k = (s_k+1 - s_k) / h`, so within one contact state
+//! `y' = A_s y + g_s + b s(tau)` (`b = (0, M^-1 f)`) has the particular solution
+//!
+//! ```text
+//! y_p(tau) = -A_s^-1 (g_s + b s(tau)) - A_s^-2 b a_k,
+//! ```
+//!
+//! (check: `y_p' = -A_s^-1 b a_k`, and `A_s y_p + g_s + b s = -g_s - b s - A_s^-1 b a_k + g_s + b s
+//! = y_p'`). With `A_s = [[0, I], [-M^-1 K_s, -M^-1 C_s]]` the two solves are explicit:
+//! `A_s^-1 b = (-K_s^-1 f, 0)` and `A_s^-2 b = (K_s^-1 C_s K_s^-1 f, -K_s^-1 f)`, so
+//!
+//! ```text
+//! y_p(tau) = y_const + ( q s(tau) - d a_k ,  q a_k ),   q = K_s^-1 f,  d = K_s^-1 C_s q,
+//! ```
+//!
+//! `y_const = -A_s^-1 g_s` the contact pre-load's static part (the same as for the harmonic
+//! load). The piece is then, as for the harmonic load, `y(tau0 + u) = y_p(tau0 + u) + V
+//! e^{Lambda u} V^-1 (y(tau0) - y_p(tau0))`, with `y_p(tau0 + u) = p0 + p1 u` affine in `u`
+//! (`p0 = y_p(tau0)`, `p1 = (q a_k, 0)`): exact up to round-off, like the harmonic piece.
+//!
+//! # Sample times are internal events
+//! `a_k` jumps at every sample time, so a piece ends there: the exact integrator stops at the
+//! next sample time inside `until` and returns [`super::Step::Internal`] (not a contact switch,
+//! not a section crossing; [`super::run_until`] and [`super::run_to_event`] step over it). The
+//! load is continuous in time (first-order hold), so the vector field is continuous across a
+//! sample time and the state-transition matrix is continued by the piece products alone (no
+//! saltation); the Jacobian logic of [`crate::poincare`] is unchanged.
+//!
+//! # The switch search still brackets
+//! The contact-node displacement of a piece is `x_c(u) = p0_c + p1_c u + sum_j Re(w_j e^{lambda_j
+//! u})`. The affine part has zero second derivative, so `|x_c''| <= sum_j |w_j| |lambda_j|^2
+//! e^{Re lambda_j u}` — the bound `M` of the harmonic case without its `omega^2 |X_h|` term — and
+//! Taylor's theorem with remainder still gives `g(u0 + u) >= g + g' u - M u^2 / 2` on the piece,
+//! and the split bound's `g_S` (which keeps the affine part among the "slow" terms) still has
+//! `|g_S''| <= M_S`. The affine part enters only the value `x` and the derivative `v` of the
+//! probe, and the scale of the root tolerance (`|p0_c| + |p1_c| u`). The bounds hold only on the
+//! sample interval, and the piece never extends past it.
+//!
+//! # Beyond the samples
+//! After the last sample `s_{N-1}` the signal is held constant (`a = 0`, no further sample
+//! event); before the first one (`tau < 0`) there is no time in this program.
+
+use super::{IntegrateError, Time};
+use crate::model::{ContactState, ModelError, System};
+use nalgebra::DVector;
+use std::sync::Arc;
+
+/// A sampled scalar load history: `s(k h) = samples[k]`, linear in between, held after the last
+/// sample. Multiplies the model's load vector `f` (so `s = cos(omega tau)` sampled reproduces the
+/// harmonic load).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signal {
+    /// Sample step `h` in dimensionless time `tau` (> 0).
+    step: f64,
+    /// Samples `s_k`, dimensionless (multiples of the load amplitude), at least two.
+    samples: Vec<f64>,
+}
+
+impl Signal {
+    /// A signal of `samples` at step `step` (dimensionless time).
+    ///
+    /// # Errors
+    /// [`IntegrateError::InvalidParameter`] (key `signal.step`) unless `step` is finite and
+    /// `> 0`; (key `signal.samples`) for fewer than two samples or a non-finite one.
+    pub fn new(step: f64, samples: Vec<f64>) -> Result<Signal, IntegrateError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(IntegrateError::InvalidParameter {
+                key: "signal.step".into(),
+                value: step.to_string(),
+                allowed: "a finite number > 0".into(),
+            });
+        }
+        if samples.len() < 2 {
+            return Err(IntegrateError::InvalidParameter {
+                key: "signal.samples".into(),
+                value: format!("{} samples", samples.len()),
+                allowed: "at least 2 samples".into(),
+            });
+        }
+        if let Some(i) = samples.iter().position(|x| !x.is_finite()) {
+            return Err(IntegrateError::InvalidParameter {
+                key: "signal.samples".into(),
+                value: format!("sample {i} = {}", samples[i]),
+                allowed: "finite numbers".into(),
+            });
+        }
+        Ok(Signal { step, samples })
+    }
+
+    /// `samples[k] = f(k step)` for `k = 0..count`.
+    ///
+    /// # Errors
+    /// As [`Signal::new`].
+    pub fn sampled(
+        step: f64,
+        count: usize,
+        f: impl Fn(f64) -> f64,
+    ) -> Result<Signal, IntegrateError> {
+        Signal::new(step, (0..count).map(|k| f(k as f64 * step)).collect())
+    }
+
+    /// The sample step `h`.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// The samples.
+    pub fn samples(&self) -> &[f64] {
+        &self.samples
+    }
+
+    /// Time of the last sample, `(N - 1) h`.
+    pub fn duration(&self) -> f64 {
+        (self.samples.len() - 1) as f64 * self.step
+    }
+
+    /// The signal at dimensionless time `tau` (first-order hold; `s_0` before 0, the last sample
+    /// after the end).
+    pub fn value(&self, tau: f64) -> f64 {
+        let n = self.samples.len();
+        let x = tau / self.step;
+        if !(x > 0.0) {
+            return self.samples[0];
+        }
+        let k = x.floor() as usize;
+        if k + 1 >= n {
+            return self.samples[n - 1];
+        }
+        let r = x - k as f64;
+        self.samples[k] + r * (self.samples[k + 1] - self.samples[k])
+    }
+
+    /// The time of sample `k` as a [`Time`] of forcing period `t_period`. A deterministic
+    /// function of `k`, so a state put there by the integrator is found again in interval `k`.
+    pub fn time_of(&self, k: usize, t_period: f64) -> Time {
+        let tau = k as f64 * self.step;
+        let p = (tau / t_period).floor().max(0.0);
+        let mut phase = tau - p * t_period;
+        let mut period = p as u64;
+        if phase >= t_period {
+            phase -= t_period;
+            period += 1;
+        }
+        Time {
+            period,
+            phase: phase.max(0.0),
+        }
+    }
+
+    /// The index `k` of the sample interval `[tau_k, tau_k+1)` holding `time` (the last sample's
+    /// index once past the end), robust to round-off: `time_of(k) <= time < time_of(k + 1)`.
+    pub fn interval_of(&self, time: Time, t_period: f64) -> usize {
+        let last = self.samples.len() - 1;
+        let guess = (time.tau(t_period) / self.step).floor();
+        let mut k = if guess > 0.0 {
+            (guess as usize).min(last)
+        } else {
+            0
+        };
+        while k < last && self.time_of(k + 1, t_period) <= time {
+            k += 1;
+        }
+        while k > 0 && self.time_of(k, t_period) > time {
+            k -= 1;
+        }
+        k
+    }
+
+    /// Slope `a_k` of interval `k` (0 from the last sample on).
+    pub fn slope(&self, k: usize) -> f64 {
+        if k + 1 >= self.samples.len() {
+            0.0
+        } else {
+            (self.samples[k + 1] - self.samples[k]) / self.step
+        }
+    }
+}
+
+/// The signal load of an [`super::exact::ExactIntegrator`]: per contact state the vectors `q`,
+/// `d` of the ramp's particular solution (module docs), and the affine particular solution
+/// `p0 + p1 u` of the current piece.
+#[derive(Debug, Clone)]
+pub(crate) struct SignalLoad {
+    pub(crate) signal: Arc<Signal>,
+    /// `q_s = K_s^-1 f` per state (n).
+    q: [DVector<f64>; 3],
+    /// `d_s = K_s^-1 C_s q_s` per state (n).
+    d: [DVector<f64>; 3],
+    /// Particular solution of the current piece at its start (2n).
+    pub(crate) p0: DVector<f64>,
+    /// Its constant rate (2n).
+    pub(crate) p1: DVector<f64>,
+}
+
+impl SignalLoad {
+    /// The per-state vectors of `sys` (three `O(n^3)` LU solves).
+    pub(crate) fn new(sys: &System, signal: Arc<Signal>) -> Result<SignalLoad, ModelError> {
+        let n = sys.ndof();
+        let mut q = Vec::with_capacity(3);
+        let mut d = Vec::with_capacity(3);
+        for s in ContactState::ALL {
+            let lu = sys.stiffness_in(s).lu();
+            let singular = || ModelError::Linalg("stiffness matrix is singular".into());
+            let qs = lu.solve(&sys.force).ok_or_else(singular)?;
+            let ds = lu.solve(&(sys.damping_in(s) * &qs)).ok_or_else(singular)?;
+            q.push(qs);
+            d.push(ds);
+        }
+        let arr = |v: Vec<DVector<f64>>| -> [DVector<f64>; 3] {
+            v.try_into().expect("three contact states")
+        };
+        Ok(SignalLoad {
+            signal,
+            q: arr(q),
+            d: arr(d),
+            p0: DVector::zeros(2 * n),
+            p1: DVector::zeros(2 * n),
+        })
+    }
+
+    /// Start a piece at `time` in state `st` (`y_const` that state's static part): sets `p0`
+    /// and `p1`.
+    pub(crate) fn start(
+        &mut self,
+        st: ContactState,
+        time: Time,
+        t_period: f64,
+        y_const: &DVector<f64>,
+    ) {
+        let sig = &self.signal;
+        let k = sig.interval_of(time, t_period);
+        let a = sig.slope(k);
+        let last = k + 1 >= sig.samples.len();
+        let s0 = if last {
+            sig.samples[sig.samples.len() - 1]
+        } else {
+            sig.samples[k] + a * sig.time_of(k, t_period).until(time, t_period)
+        };
+        let (q, d) = (&self.q[st.index()], &self.d[st.index()]);
+        let n = q.len();
+        for i in 0..n {
+            self.p0[i] = y_const[i] + q[i] * s0 - d[i] * a;
+            self.p0[n + i] = y_const[n + i] + q[i] * a;
+            self.p1[i] = q[i] * a;
+            self.p1[n + i] = 0.0;
+        }
+    }
+
+    /// Particular solution of the current piece at local time `u` into `out`.
+    pub(crate) fn particular(&self, u: f64, out: &mut DVector<f64>) {
+        for i in 0..out.len() {
+            out[i] = self.p0[i] + self.p1[i] * u;
+        }
+    }
+}
