@@ -39,6 +39,7 @@ pub mod manifold;
 pub mod model;
 pub mod orbit;
 pub mod plot;
+pub mod random;
 pub mod poincare;
 pub mod scene;
 pub mod spectrum;

@@ -346,6 +346,11 @@ impl ExactIntegrator {
         Ok(self)
     }
 
+    /// The signal load, if one replaces the harmonic load.
+    pub(crate) fn signal_load(&self) -> Option<&SignalLoad> {
+        self.signal.as_ref()
+    }
+
     /// The end of the current signal piece's sample interval (after [`Self::start_piece`]).
     fn sample_end(&self, state: &State) -> Option<Time> {
         let sl = self.signal.as_ref()?;

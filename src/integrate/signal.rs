@@ -49,10 +49,14 @@
 //! After the last sample `s_{N-1}` the signal is held constant (`a = 0`, no further sample
 //! event); before the first one (`tau < 0`) there is no time in this program.
 
-use super::{IntegrateError, Time};
+use super::exact::ExactIntegrator;
+use super::root::{safe_step, Found, RootFinder, Switch};
+use super::{IntegrateError, Integrator, State, Time};
 use crate::model::{ContactState, ModelError, System};
-use nalgebra::DVector;
+use nalgebra::{Complex, DVector};
 use std::sync::Arc;
+
+type C64 = Complex<f64>;
 
 /// A sampled scalar load history: `s(k h) = samples[k]`, linear in between, held after the last
 /// sample. Multiplies the model's load vector `f` (so `s = cos(omega tau)` sampled reproduces the
@@ -236,11 +240,25 @@ impl SignalLoad {
         t_period: f64,
         y_const: &DVector<f64>,
     ) {
+        let (mut p0, mut p1) = (std::mem::take(&mut self.p0), std::mem::take(&mut self.p1));
+        self.fill(st, time, t_period, y_const, &mut p0, &mut p1);
+        (self.p0, self.p1) = (p0, p1);
+    }
+
+    /// The affine particular solution `p0 + p1 u` of a piece starting at `time` in state `st`.
+    fn fill(
+        &self,
+        st: ContactState,
+        time: Time,
+        t_period: f64,
+        y_const: &DVector<f64>,
+        p0: &mut DVector<f64>,
+        p1: &mut DVector<f64>,
+    ) {
         let sig = &self.signal;
         let k = sig.interval_of(time, t_period);
         let a = sig.slope(k);
-        let last = k + 1 >= sig.samples.len();
-        let s0 = if last {
+        let s0 = if k + 1 >= sig.samples.len() {
             sig.samples[sig.samples.len() - 1]
         } else {
             sig.samples[k] + a * sig.time_of(k, t_period).until(time, t_period)
@@ -248,10 +266,10 @@ impl SignalLoad {
         let (q, d) = (&self.q[st.index()], &self.d[st.index()]);
         let n = q.len();
         for i in 0..n {
-            self.p0[i] = y_const[i] + q[i] * s0 - d[i] * a;
-            self.p0[n + i] = y_const[n + i] + q[i] * a;
-            self.p1[i] = q[i] * a;
-            self.p1[n + i] = 0.0;
+            p0[i] = y_const[i] + q[i] * s0 - d[i] * a;
+            p0[n + i] = y_const[n + i] + q[i] * a;
+            p1[i] = q[i] * a;
+            p1[n + i] = 0.0;
         }
     }
 
@@ -260,5 +278,138 @@ impl SignalLoad {
         for i in 0..out.len() {
             out[i] = self.p0[i] + self.p1[i] * u;
         }
+    }
+}
+
+/// The contact-node displacement of one signal piece in closed form,
+/// `x_c(u) = c0 + c1 u + sum_k Re(w_k e^{lambda_k u})` (the folded weights of conjugate pairs
+/// included in `w_k`): the signal counterpart of [`crate::wear::ContactSeries`], for the work
+/// and the peak penetration of a contact phase under a signal load.
+#[derive(Debug, Clone)]
+pub struct SignalSeries {
+    c0: f64,
+    c1: f64,
+    terms: Vec<(C64, C64)>,
+}
+
+impl SignalSeries {
+    /// The series of the piece that `integ` (which must carry a signal,
+    /// [`ExactIntegrator::with_signal`]) starts at `state`; `None` without a signal.
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] if the state's eigendecomposition fails.
+    pub fn of_piece(
+        integ: &ExactIntegrator,
+        state: &State,
+    ) -> Result<Option<SignalSeries>, IntegrateError> {
+        let Some(sl) = integ.signal_load() else {
+            return Ok(None);
+        };
+        let sys = integ.system();
+        let (n, c) = (sys.ndof(), sys.contact.dof);
+        let tab = integ.try_table(state.contact)?;
+        let (mut p0, mut p1) = (DVector::zeros(2 * n), DVector::zeros(2 * n));
+        sl.fill(
+            state.contact,
+            state.time,
+            integ.period(),
+            &tab.y_const,
+            &mut p0,
+            &mut p1,
+        );
+        let r = &state.y - &p0;
+        let terms = (0..tab.lambda.len())
+            .map(|k| {
+                let z: C64 = (0..2 * n).map(|i| tab.vinv[(k, i)] * r[i]).sum();
+                (tab.vcols[(c, k)] * z * tab.weight[k], tab.lambda[k])
+            })
+            .collect();
+        Ok(Some(SignalSeries {
+            c0: p0[c],
+            c1: p1[c],
+            terms,
+        }))
+    }
+
+    /// The `m`-th derivative of `x_c` at local time `u`.
+    pub fn derivative(&self, u: f64, m: i32) -> f64 {
+        let mut x = match m {
+            0 => self.c0 + self.c1 * u,
+            1 => self.c1,
+            _ => 0.0,
+        };
+        for (w, l) in &self.terms {
+            x += (w * l.powi(m) * (l * u).exp()).re;
+        }
+        x
+    }
+
+    /// A bound on `|x_c^(m)|` on `[u, u_end]`: the affine part's (`|c0| + |c1| u_end` for
+    /// `m = 0`, `|c1|` for 1, 0 above) plus `sum |w_k| |lambda_k|^m e^{Re lambda_k u}` (every
+    /// `Re lambda_k <= 0`).
+    fn bound(&self, u: f64, u_end: f64, m: i32) -> f64 {
+        let mut b = match m {
+            0 => self.c0.abs() + (self.c1 * u_end).abs(),
+            1 => self.c1.abs(),
+            _ => 0.0,
+        };
+        for (w, l) in &self.terms {
+            b += w.norm() * l.norm().powi(m) * (l.re.min(0.0) * u).exp();
+        }
+        b
+    }
+
+    /// All sign changes of `x_c^(m)` in `(0, u_end)`, in order, by the safe step of
+    /// [`super::root`]: `|f| + f' u sign(f) - M u^2 / 2` with `M` the bound of `|x_c^(m+2)|`
+    /// (the same search as [`crate::wear::ContactSeries::roots`]; for `m >= 1` the affine part
+    /// adds nothing to `M`).
+    pub fn roots(&self, m: i32, u_end: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        let finder = RootFinder {
+            h_min: 8.0 * f64::EPSILON * (1.0 + u_end.abs()),
+            h_max: f64::INFINITY,
+            max_steps: 1_000_000,
+        };
+        let f0 = self.derivative(0.0, m);
+        let mut sg = if f0 > 0.0 || (f0 == 0.0 && self.derivative(0.0, m + 1) >= 0.0) {
+            1.0
+        } else {
+            -1.0
+        };
+        let (mut s, mut fresh) = (0.0, false);
+        loop {
+            let found = finder.first_root(s, u_end, |u| {
+                let mut g = sg * self.derivative(u, m);
+                let d = sg * self.derivative(u, m + 1);
+                let curv = self.bound(u, u_end, m + 2);
+                let tol = 16.0 * f64::EPSILON * self.bound(u, u_end, m);
+                let mut land = None;
+                if fresh {
+                    fresh = false;
+                    if g.abs() <= tol {
+                        g = 0.0;
+                    }
+                } else if g < 0.0 || (g <= tol && d < 0.0) {
+                    land = Some(g.max(0.0) / -d.min(-f64::MIN_POSITIVE));
+                }
+                Ok::<_, std::convert::Infallible>([Some(Switch {
+                    g,
+                    d,
+                    safe: safe_step(g.max(0.0), d, curv),
+                    land,
+                    target: (),
+                })])
+            });
+            match found {
+                Ok(Found::Root { s: r, .. }) if r < u_end => {
+                    out.push(r);
+                    s = r;
+                    sg = -sg;
+                    fresh = true;
+                }
+                _ => break,
+            }
+        }
+        out
     }
 }

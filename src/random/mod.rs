@@ -1,0 +1,349 @@
+//! Random loads: a stationary Gaussian load history from a one-sided power spectral density, by
+//! spectral synthesis with a seed ([`synthesize`]), integrated exactly as a sampled signal
+//! ([`crate::integrate::signal`]); the statistics of a long run ([`stats`]); the linear
+//! reference `sigma^2 = int |H(omega)|^2 S(omega) d omega` ([`linear_variance`]).
+//!
+//! # Units
+//! The load is `f s(tau)`, `f` the model's load vector (the harmonic load's amplitude, `force.*`
+//! keys) and `s` a dimensionless multiplier; the spectrum is the one-sided PSD `S(omega)` of `s`
+//! over the dimensionless angular frequency `omega = Omega / omega0` (the unit of the harmonic
+//! `omega`), so `Var s = int_0^inf S d omega`. A force of RMS `F_rms` newtons on a model of load
+//! amplitude `F` is `s` of RMS `F_rms / F`.
+//!
+//! # Synthesis
+//! With sample step `h`, `L` (a power of two, at least the number of samples of the run) and
+//! `d omega = 2 pi / (L h)`, the samples are
+//!
+//! ```text
+//! s_k = sum_{j=1}^{L/2-1} sqrt(S(omega_j) d omega) (a_j cos(omega_j k h) + b_j sin(omega_j k h)),
+//! omega_j = j d omega,   a_j, b_j ~ N(0, 1) independent,
+//! ```
+//!
+//! one inverse real FFT of length `L` (realfft). Each `s_k` is exactly Gaussian with variance
+//! `sum_j S(omega_j) d omega` (the Riemann sum of `int S`), and the sequence is stationary (it is
+//! periodic with period `L h`, longer than the run). The normals are drawn in the order `a_1,
+//! b_1, a_2, b_2, ...` from `ChaCha8Rng::seed_from_u64(seed)` through `rand_distr`'s
+//! `StandardNormal`: ChaCha's stream is specified and portable (independent of the platform's
+//! word size and endianness), so one seed gives one signal on every machine (up to the last bit
+//! of the platform's `exp`/`ln` in the normal sampler's tails and the FFT's twiddles).
+//!
+//! # Sample step
+//! `h = 2 pi / (p omega_max)`, `omega_max` the highest frequency where `S > 0` and `p` points
+//! per period of it ([`POINTS_PER_PERIOD`] = 20 by default). The first-order hold passes a
+//! component at `omega` with gain `sinc^2(omega h / 2) ~ 1 - (omega h)^2 / 12`: at `omega_max`
+//! and `p = 20` that is 0.8 % of its variance lost (0.4 % of its RMS), less below; the images
+//! above `2 pi / h - omega_max` are filtered by the structure.
+
+pub mod stats;
+
+use crate::integrate::signal::Signal;
+use crate::model::{ContactState, ModelError, System};
+use nalgebra::{Complex, DMatrix, DVector};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// Default points per period of the highest frequency of the spectrum (see the module docs).
+pub const POINTS_PER_PERIOD: usize = 20;
+
+/// Errors of the random-load set-up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RandomError {
+    /// A spectrum value or option out of range.
+    #[error(transparent)]
+    Invalid(#[from] crate::model::InvalidValue),
+    /// An integration failed.
+    #[error(transparent)]
+    Integrate(#[from] crate::integrate::IntegrateError),
+    /// The model could not be prepared.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> RandomError {
+    RandomError::Invalid(crate::model::InvalidValue::new(key, value, allowed))
+}
+
+/// A one-sided power spectral density of the load multiplier `s` (module docs, "Units").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Spectrum {
+    /// Band-limited white noise: `S = rms^2 / (hi - lo)` on `[lo, hi]`, 0 outside.
+    Band {
+        /// Lower band edge (dimensionless angular frequency, >= 0).
+        lo: f64,
+        /// Upper band edge (> lo).
+        hi: f64,
+        /// RMS of `s` (> 0).
+        rms: f64,
+    },
+    /// A tabulated density: points `(omega_i, S_i)` with increasing `omega_i >= 0` and
+    /// `S_i >= 0`, linear in between, 0 outside the table.
+    Table {
+        /// The frequencies `omega_i`.
+        omega: Vec<f64>,
+        /// The densities `S_i`.
+        density: Vec<f64>,
+    },
+}
+
+impl Spectrum {
+    /// Check the spectrum (keys `spectrum.lo`, `spectrum.hi`, `spectrum.rms`,
+    /// `spectrum.omega`, `spectrum.density`).
+    ///
+    /// # Errors
+    /// [`RandomError::Invalid`] naming the field and its range.
+    pub fn validate(&self) -> Result<(), RandomError> {
+        match self {
+            Spectrum::Band { lo, hi, rms } => {
+                if !(lo.is_finite() && *lo >= 0.0) {
+                    return Err(invalid("spectrum.lo", lo, "a finite number >= 0"));
+                }
+                if !(hi.is_finite() && hi > lo && *hi <= crate::integrate::OMEGA_RANGE.1) {
+                    return Err(invalid(
+                        "spectrum.hi",
+                        hi,
+                        &format!("a finite number > spectrum.lo = {lo} and <= 1e4"),
+                    ));
+                }
+                if !(rms.is_finite() && *rms > 0.0) {
+                    return Err(invalid("spectrum.rms", rms, "a finite number > 0"));
+                }
+            }
+            Spectrum::Table { omega, density } => {
+                if omega.len() < 2 || omega.len() != density.len() {
+                    return Err(invalid(
+                        "spectrum.omega",
+                        format!("{} frequencies, {} densities", omega.len(), density.len()),
+                        "at least 2 points, as many densities as frequencies",
+                    ));
+                }
+                for (i, w) in omega.iter().enumerate() {
+                    let ok = w.is_finite()
+                        && *w >= 0.0
+                        && *w <= crate::integrate::OMEGA_RANGE.1
+                        && (i == 0 || *w > omega[i - 1]);
+                    if !ok {
+                        return Err(invalid(
+                            &format!("spectrum.omega[{i}]"),
+                            w,
+                            "finite numbers in [0, 1e4], strictly increasing",
+                        ));
+                    }
+                }
+                for (i, s) in density.iter().enumerate() {
+                    if !(s.is_finite() && *s >= 0.0) {
+                        return Err(invalid(
+                            &format!("spectrum.density[{i}]"),
+                            s,
+                            "a finite number >= 0",
+                        ));
+                    }
+                }
+                if self.variance() <= 0.0 {
+                    return Err(invalid(
+                        "spectrum.density",
+                        "all zero",
+                        "a spectrum with a positive integral",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A tabulated spectrum from text: one `omega S` pair a line (whitespace or comma
+    /// separated; `#` starts a comment; blank lines skipped).
+    ///
+    /// # Errors
+    /// [`RandomError::Invalid`] (key `spectrum.file`, naming the line) for a malformed line,
+    /// then [`Spectrum::validate`].
+    pub fn parse_table(text: &str) -> Result<Spectrum, RandomError> {
+        let (mut omega, mut density) = (Vec::new(), Vec::new());
+        for (i, line) in text.lines().enumerate() {
+            let line = line.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let f: Vec<&str> = line
+                .split(|c: char| c == ',' || c.is_whitespace())
+                .filter(|s| !s.is_empty())
+                .collect();
+            let parsed: Option<Vec<f64>> = f.iter().map(|s| s.parse().ok()).collect();
+            match parsed.as_deref() {
+                Some([w, s]) => {
+                    omega.push(*w);
+                    density.push(*s);
+                }
+                _ => {
+                    return Err(invalid(
+                        "spectrum.file",
+                        format!("line {}: {line:?}", i + 1),
+                        "two numbers a line: omega (dimensionless) and S(omega)",
+                    ))
+                }
+            }
+        }
+        let s = Spectrum::Table { omega, density };
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The density `S(omega)`.
+    pub fn density(&self, w: f64) -> f64 {
+        match self {
+            Spectrum::Band { lo, hi, rms } => {
+                if (*lo..=*hi).contains(&w) {
+                    rms * rms / (hi - lo)
+                } else {
+                    0.0
+                }
+            }
+            Spectrum::Table { omega, density } => {
+                let n = omega.len();
+                if n == 0 || w < omega[0] || w > omega[n - 1] {
+                    return 0.0;
+                }
+                let j = omega.partition_point(|&x| x <= w).clamp(1, n - 1);
+                let r = (w - omega[j - 1]) / (omega[j] - omega[j - 1]);
+                density[j - 1] + r * (density[j] - density[j - 1])
+            }
+        }
+    }
+
+    /// `int_0^inf S d omega`, the variance of `s` (exact: the table is piecewise linear).
+    pub fn variance(&self) -> f64 {
+        match self {
+            Spectrum::Band { rms, .. } => rms * rms,
+            Spectrum::Table { omega, density } => (1..omega.len())
+                .map(|j| 0.5 * (density[j] + density[j - 1]) * (omega[j] - omega[j - 1]))
+                .sum(),
+        }
+    }
+
+    /// The support `[lo, hi]` of the spectrum (`hi` the highest frequency with `S > 0`).
+    pub fn support(&self) -> (f64, f64) {
+        match self {
+            Spectrum::Band { lo, hi, .. } => (*lo, *hi),
+            Spectrum::Table { omega, density } => {
+                let last = density.iter().rposition(|&s| s > 0.0).unwrap_or(0);
+                let hi = omega[(last + 1).min(omega.len() - 1)];
+                let first = density.iter().position(|&s| s > 0.0).unwrap_or(0);
+                (omega[first.saturating_sub(1)], hi)
+            }
+        }
+    }
+}
+
+/// The sample step `h = 2 pi / (p omega_max)` (module docs, "Sample step").
+pub fn sample_step(spectrum: &Spectrum, points_per_period: usize) -> f64 {
+    std::f64::consts::TAU / (points_per_period.max(2) as f64 * spectrum.support().1)
+}
+
+/// The load history of `duration` (dimensionless time) from `spectrum` with `seed`, at the
+/// sample step [`sample_step`] (module docs, "Synthesis").
+///
+/// # Errors
+/// [`RandomError::Invalid`] for a bad spectrum, a `duration` not finite and `> 0`, or more
+/// than 2^28 samples.
+pub fn synthesize(
+    spectrum: &Spectrum,
+    seed: u64,
+    duration: f64,
+    points_per_period: usize,
+) -> Result<Signal, RandomError> {
+    spectrum.validate()?;
+    let h = sample_step(spectrum, points_per_period);
+    let count = duration / h;
+    if !(duration.is_finite() && duration > 0.0 && count <= (1u64 << 28) as f64) {
+        return Err(invalid(
+            "duration",
+            duration,
+            &format!(
+                "a finite number > 0 of at most 2^28 sample steps (h = {h:e} from the spectrum)"
+            ),
+        ));
+    }
+    let n = count.ceil() as usize + 2;
+    let l = n.next_power_of_two().max(4);
+    let dw = std::f64::consts::TAU / (l as f64 * h);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut planner = realfft::RealFftPlanner::<f64>::new();
+    let c2r = planner.plan_fft_inverse(l);
+    let mut spec = c2r.make_input_vec();
+    for (j, z) in spec.iter_mut().enumerate().take(l / 2).skip(1) {
+        let a: f64 = StandardNormal.sample(&mut rng);
+        let b: f64 = StandardNormal.sample(&mut rng);
+        let amp = (spectrum.density(j as f64 * dw) * dw).sqrt();
+        // The inverse FFT gives x_k = X_0 + 2 sum Re(X_j e^{+i omega_j k h}) + ..., and
+        // Re((a - i b) e^{i phi}) = a cos(phi) + b sin(phi).
+        *z = Complex::new(0.5 * amp * a, -0.5 * amp * b);
+    }
+    let mut out = c2r.make_output_vec();
+    c2r.process(&mut spec, &mut out).map_err(|e| {
+        invalid(
+            "duration",
+            duration,
+            &format!("an FFT length realfft takes ({e})"),
+        )
+    })?;
+    out.truncate(n);
+    Ok(Signal::new(h, out)?)
+}
+
+/// The linear (non-impacting) variance of the contact-node displacement under `spectrum`:
+/// `sigma^2 = int |H_c(omega)|^2 S(omega) d omega`, `H_c = [(K - omega^2 M + i omega C)^-1 f]_c`
+/// the FE frequency response of the free state, by composite Simpson on `panels` panels over
+/// the spectrum's support (refined where `S` has kinks: each table interval separately).
+///
+/// # Errors
+/// [`ModelError::Linalg`] if the dynamic stiffness is singular on the grid.
+pub fn linear_variance(
+    sys: &System,
+    spectrum: &Spectrum,
+    dof: usize,
+    panels: usize,
+) -> Result<f64, ModelError> {
+    let n = sys.ndof();
+    let k = sys.stiffness_in(ContactState::Free);
+    let c = sys.damping_in(ContactState::Free);
+    let f = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(sys.force[i], 0.0));
+    let h2 = |w: f64| -> Result<f64, ModelError> {
+        let d = DMatrix::<Complex<f64>>::from_fn(n, n, |i, j| {
+            Complex::new(k[(i, j)] - w * w * sys.mass[(i, j)], w * c[(i, j)])
+        });
+        let x = d
+            .lu()
+            .solve(&f)
+            .ok_or_else(|| ModelError::Linalg("dynamic stiffness is singular".into()))?;
+        Ok(x[dof].norm_sqr() * spectrum.density(w))
+    };
+    let edges: Vec<f64> = match spectrum {
+        Spectrum::Band { lo, hi, .. } => vec![*lo, *hi],
+        Spectrum::Table { omega, .. } => omega.clone(),
+    };
+    let span = edges[edges.len() - 1] - edges[0];
+    let mut total = 0.0;
+    for e in edges.windows(2) {
+        let m = (((e[1] - e[0]) / span * panels as f64).ceil() as usize).max(2);
+        let m = m + m % 2;
+        let dx = (e[1] - e[0]) / m as f64;
+        // Inside the interval: the density is continuous there (end values taken from inside).
+        let inner = |i: usize| e[0] + dx * i as f64;
+        let mut sum = 0.0;
+        for i in 0..=m {
+            let w = inner(i).clamp(e[0] + 1e-12 * dx, e[1] - 1e-12 * dx);
+            let wt = if i == 0 || i == m {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += wt * h2(w)?;
+        }
+        total += sum * dx / 3.0;
+    }
+    Ok(total)
+}

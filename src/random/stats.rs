@@ -1,0 +1,289 @@
+//! Statistics of one long run under a signal load: RMS of every degree of freedom, impact rate
+//! and mean work-rate per face with batch-means confidence intervals, impact velocities and
+//! peak contact forces.
+//!
+//! # Estimators
+//! - **RMS**: the mean of `x_i^2` over the sample times of the signal (a uniform grid of step
+//!   `h`; every sample time ends a piece of the exact integrator, so the state there is exact).
+//!   For a stationary response the grid mean is an unbiased estimate of `E x_i^2` at any `h`.
+//! - **Work-rate** of face `i` (eq. 8-9, units `k_c X0^2` per unit tau): the work of each piece
+//!   in contact, `sum |Delta d^2| / 2` between the turning points of `v_c`, located exactly in
+//!   the closed-form series of the piece ([`SignalSeries::roots`]), as in [`crate::wear`];
+//!   divided by the time.
+//! - **Impact rate**: entries into face `i` per unit tau. **Impact velocity**: `|v_c|` at an
+//!   entry. **Peak contact force**: `k_c d_max` of a contact phase (dimensionless force
+//!   `F / (m omega0^2 X0)`), `d_max` the largest penetration (at a turning point of `v_c`).
+//!
+//! # Confidence intervals: batch means
+//! After a transient, the run is cut into [`BATCHES`] = 20 batches of equal length `L`; each
+//! statistic's batch values `m_b` give the interval `mean +- t m_sd / sqrt(B)`, `t = 2.093` the
+//! two-sided 95 % quantile of Student's t with 19 degrees of freedom. The batch means are close
+//! to independent when `L` is long against the correlation time of the response,
+//! `tau_c = 1 / min_j |Re lambda_j|` (the slowest decay rate of the free state: the response's
+//! autocorrelation decays at least that fast once the load's own correlation time, `~ 1 /
+//! bandwidth`, is shorter): for an exponential autocorrelation the correlation of neighbouring
+//! batch means is `~ tau_c / L`, so the default `L = 20 tau_c` leaves 5 % (the interval too
+//! narrow by `~ sqrt(1 + 2 * 0.05) - 1 = 5 %`). The lag-1 correlation of the batch means is
+//! reported as the check. The RMS interval is the square root of the `x^2` interval's ends.
+
+use crate::integrate::exact::ExactIntegrator;
+use crate::integrate::signal::SignalSeries;
+use crate::integrate::{EventKind, IntegrateError, Integrator, State, Step, Time};
+use crate::model::ContactState;
+use serde::Serialize;
+
+/// Number of batches of the batch-means intervals.
+pub const BATCHES: usize = 20;
+/// Two-sided 95 % quantile of Student's t with `BATCHES - 1 = 19` degrees of freedom.
+pub const T_QUANTILE_19: f64 = 2.093;
+
+/// A mean with its 95 % batch-means interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    /// The mean over the batches.
+    pub mean: f64,
+    /// Lower end of the 95 % interval.
+    pub lo: f64,
+    /// Upper end of the 95 % interval.
+    pub hi: f64,
+    /// Lag-1 correlation of the batch values (near 0 when the batches are long enough).
+    pub lag1: f64,
+}
+
+impl Estimate {
+    /// The estimate of the batch values `b`.
+    pub fn of_batches(b: &[f64]) -> Estimate {
+        let n = b.len() as f64;
+        let mean = b.iter().sum::<f64>() / n;
+        let var = b.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        let half = T_QUANTILE_19 * (var / n).sqrt();
+        let num: f64 = b.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
+        let den: f64 = b.iter().map(|x| (x - mean).powi(2)).sum();
+        Estimate {
+            mean,
+            lo: mean - half,
+            hi: mean + half,
+            lag1: if den > 0.0 { num / den } else { 0.0 },
+        }
+    }
+
+    /// The square root of an estimate of a mean square (ends clamped at 0).
+    pub fn sqrt(self) -> Estimate {
+        Estimate {
+            mean: self.mean.max(0.0).sqrt(),
+            lo: self.lo.max(0.0).sqrt(),
+            hi: self.hi.max(0.0).sqrt(),
+            lag1: self.lag1,
+        }
+    }
+
+    /// Half-width of the interval over the mean (infinite for a zero mean).
+    pub fn relative_half_width(&self) -> f64 {
+        0.5 * (self.hi - self.lo) / self.mean.abs()
+    }
+}
+
+/// A histogram of equal bins on `[0, max]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Histogram {
+    /// Bin edges (`bins + 1`).
+    pub edges: Vec<f64>,
+    /// Counts per bin.
+    pub counts: Vec<u64>,
+}
+
+impl Histogram {
+    /// `bins` equal bins from 0 to the largest value (one empty bin for no values).
+    pub fn of(values: &[f64], bins: usize) -> Histogram {
+        let bins = bins.max(1);
+        let max = values.iter().copied().fold(0.0, f64::max);
+        let top = if max > 0.0 { max } else { 1.0 };
+        let edges = (0..=bins).map(|i| top * i as f64 / bins as f64).collect();
+        let mut counts = vec![0; bins];
+        for v in values {
+            let i = ((v / top) * bins as f64) as usize;
+            counts[i.min(bins - 1)] += 1;
+        }
+        Histogram { edges, counts }
+    }
+}
+
+/// Per face (site 1 at `+x1`, site 2 at `-x2`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaceStats {
+    /// Site number.
+    pub site: u8,
+    /// Impacts (entries) over the measured time.
+    pub impacts: u64,
+    /// Impact rate, entries per unit tau.
+    pub impact_rate: Estimate,
+    /// Mean work-rate `<w>` (units `k_c X0^2` per unit tau, eq. 9).
+    pub work_rate: Estimate,
+    /// Impact velocities `|v_c|` at entry.
+    #[serde(skip)]
+    pub impact_velocities: Vec<f64>,
+    /// Peak contact forces `k_c d_max` of the phases completed.
+    #[serde(skip)]
+    pub peak_forces: Vec<f64>,
+}
+
+/// The statistics of one long run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LongRun {
+    /// Correlation time `tau_c = 1 / min |Re lambda|` of the free state.
+    pub correlation_time: f64,
+    /// Discarded transient (tau).
+    pub transient: f64,
+    /// Batch length `L` (tau).
+    pub batch_length: f64,
+    /// Number of batches.
+    pub batches: usize,
+    /// RMS of each degree of freedom's displacement (dimensionless, units X0).
+    pub rms: Vec<Estimate>,
+    /// Site 1 then site 2.
+    pub faces: [FaceStats; 2],
+    /// Samples in the RMS means.
+    pub samples: u64,
+}
+
+/// The slowest decay time `1 / min |Re lambda|` of the free state of `integ`.
+///
+/// # Errors
+/// [`IntegrateError::Model`] if the free state's eigendecomposition fails.
+pub fn correlation_time(integ: &ExactIntegrator) -> Result<f64, IntegrateError> {
+    let tab = integ.try_table(ContactState::Free)?;
+    let slow = tab
+        .lambda
+        .iter()
+        .map(|l| -l.re)
+        .fold(f64::INFINITY, f64::min);
+    Ok(1.0 / slow)
+}
+
+#[derive(Default, Clone)]
+struct Acc {
+    sq: Vec<f64>,
+    count: u64,
+    work: [f64; 2],
+    impacts: [u64; 2],
+}
+
+/// Run `integ` (carrying a signal load) from `start` through `transient` and then `batches`
+/// batches of length `batch`, and collect the statistics (module docs).
+///
+/// # Errors
+/// As [`Integrator::step`].
+pub fn long_run(
+    integ: &mut ExactIntegrator,
+    start: State,
+    transient: f64,
+    batch: f64,
+    batches: usize,
+) -> Result<LongRun, IntegrateError> {
+    let sys = integ.system().clone();
+    let t = integ.period();
+    let n = sys.ndof();
+    let kc = sys.contact.stiffness;
+    let tau_c = correlation_time(integ)?;
+    let mut st = start;
+    let t0 = st.time.add(transient, t);
+    crate::integrate::run_until(integ, &mut st, t0, |_, _| {})?;
+    let mut per_batch: Vec<Acc> = Vec::with_capacity(batches);
+    let mut vel: [Vec<f64>; 2] = Default::default();
+    let mut peak: [Vec<f64>; 2] = Default::default();
+    // Largest penetration of the contact phase in progress (None before its entry).
+    let mut dmax: Option<f64> = None;
+    let tau0 = t0.tau(t);
+    for b in 0..batches {
+        let end = Time::ZERO.add(tau0 + batch * (b + 1) as f64, t);
+        let mut acc = Acc {
+            sq: vec![0.0; n],
+            ..Acc::default()
+        };
+        loop {
+            let contact = st.contact;
+            let series = if contact != ContactState::Free {
+                SignalSeries::of_piece(integ, &st)?
+            } else {
+                None
+            };
+            let before = st.time;
+            let step = integ.step(&mut st, end)?;
+            if let Some(series) = series {
+                let u_end = before.until(st.time, t);
+                let thr = if contact == ContactState::Site1 {
+                    sys.contact.gap1
+                } else {
+                    -sys.contact.gap2
+                };
+                let pen = |u: f64| (series.derivative(u, 0) - thr).abs();
+                let (mut w, mut prev) = (0.0, pen(0.0));
+                let mut top = prev;
+                for r in series.roots(1, u_end) {
+                    let d = pen(r);
+                    w += 0.5 * (d * d - prev * prev).abs();
+                    top = top.max(d);
+                    prev = d;
+                }
+                let d = if matches!(step, Step::Contact(_)) {
+                    0.0
+                } else {
+                    pen(u_end)
+                };
+                w += 0.5 * (d * d - prev * prev).abs();
+                acc.work[contact.index() - 1] += w;
+                dmax = dmax.map(|m| m.max(top.max(d)));
+            }
+            match step {
+                Step::Reached => break,
+                Step::Internal => {
+                    for i in 0..n {
+                        acc.sq[i] += st.y[i] * st.y[i];
+                    }
+                    acc.count += 1;
+                }
+                Step::Contact(e) => {
+                    let face = (e.site - 1) as usize;
+                    match e.kind {
+                        EventKind::Enter => {
+                            acc.impacts[face] += 1;
+                            vel[face].push(e.v.abs());
+                            dmax = Some(0.0);
+                        }
+                        EventKind::Leave => {
+                            if let Some(m) = dmax.take() {
+                                peak[face].push(kc * m);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        per_batch.push(acc);
+    }
+    let est = |f: &dyn Fn(&Acc) -> f64| {
+        Estimate::of_batches(&per_batch.iter().map(f).collect::<Vec<_>>())
+    };
+    let rms = (0..n)
+        .map(|i| est(&|a: &Acc| a.sq[i] / a.count.max(1) as f64).sqrt())
+        .collect();
+    let face = |i: usize, vel: Vec<f64>, peak: Vec<f64>| FaceStats {
+        site: i as u8 + 1,
+        impacts: per_batch.iter().map(|a| a.impacts[i]).sum(),
+        impact_rate: est(&|a: &Acc| a.impacts[i] as f64 / batch),
+        work_rate: est(&|a: &Acc| a.work[i] / batch),
+        impact_velocities: vel,
+        peak_forces: peak,
+    };
+    let [v1, v2] = vel;
+    let [p1, p2] = peak;
+    Ok(LongRun {
+        correlation_time: tau_c,
+        transient,
+        batch_length: batch,
+        batches,
+        rms,
+        faces: [face(0, v1, p1), face(1, v2, p2)],
+        samples: per_batch.iter().map(|a| a.count).sum(),
+    })
+}

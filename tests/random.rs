@@ -1,0 +1,165 @@
+//! Random loads (`vibroimpact::random`): the synthesis against its defining sum, and the linear
+//! (non-impacting) response RMS of a long run against the FE frequency response,
+//! `sigma^2 = int |H_c(omega)|^2 S(omega) d omega`, within the run's batch-means interval.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use std::sync::Arc;
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::State;
+use vibroimpact::model::{ContactState, ModelConfig, ModelKind, System};
+use vibroimpact::random::stats::{correlation_time, long_run, BATCHES};
+use vibroimpact::random::{sample_step, synthesize, Spectrum, POINTS_PER_PERIOD};
+
+#[test]
+fn synthesis_is_its_defining_sum() {
+    // The first samples recomputed from the definition (module docs of `random`): the same
+    // ChaCha8 stream drawn here, the cosine sum evaluated directly (no FFT). Agreement to 1e-12
+    // of the RMS: the FFT's round-off over L = 2^12 terms is ~ sqrt(L) eps ~ 1e-14 relative.
+    let spec = Spectrum::Band {
+        lo: 0.5,
+        hi: 4.0,
+        rms: 0.7,
+    };
+    let seed = 20261215;
+    let duration = 600.0;
+    let sig = synthesize(&spec, seed, duration, POINTS_PER_PERIOD).unwrap();
+    let h = sample_step(&spec, POINTS_PER_PERIOD);
+    assert_eq!(sig.step(), h);
+    let n = sig.samples().len();
+    let l = n.next_power_of_two();
+    let dw = std::f64::consts::TAU / (l as f64 * h);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let coef: Vec<(f64, f64, f64)> = (1..l / 2)
+        .map(|j| {
+            let a: f64 = StandardNormal.sample(&mut rng);
+            let b: f64 = StandardNormal.sample(&mut rng);
+            (j as f64 * dw, a, b)
+        })
+        .collect();
+    for k in 0..16 {
+        let t = k as f64 * h;
+        let direct: f64 = coef
+            .iter()
+            .map(|&(w, a, b)| {
+                (spec.density(w) * dw).sqrt() * (a * (w * t).cos() + b * (w * t).sin())
+            })
+            .sum();
+        assert!(
+            (direct - sig.samples()[k]).abs() < 1e-12 * 0.7,
+            "sample {k}: {direct} vs {}",
+            sig.samples()[k]
+        );
+    }
+    // Same seed: the same signal; another seed: another one.
+    assert_eq!(
+        sig,
+        synthesize(&spec, seed, duration, POINTS_PER_PERIOD).unwrap()
+    );
+    assert_ne!(
+        sig.samples()[..8],
+        synthesize(&spec, seed + 1, duration, POINTS_PER_PERIOD)
+            .unwrap()
+            .samples()[..8]
+    );
+}
+
+fn linear_case(sys: &System, spec: &Spectrum, seed: u64, omega_unit: f64) {
+    let integ = ExactIntegrator::new(sys, omega_unit).unwrap();
+    let tau_c = correlation_time(&integ).unwrap();
+    let batch = 20.0 * tau_c;
+    let transient = 5.0 * tau_c;
+    let duration = transient + batch * BATCHES as f64 + 1.0;
+    let sig = Arc::new(synthesize(spec, seed, duration, POINTS_PER_PERIOD).unwrap());
+    let mut integ = integ.with_signal(sig).unwrap();
+    let run = long_run(&mut integ, State::at_rest(sys), transient, batch, BATCHES).unwrap();
+    assert_eq!(
+        run.faces[0].impacts + run.faces[1].impacts,
+        0,
+        "linear case"
+    );
+    let c = sys.contact.dof;
+    let analytic = oracle_variance(sys, spec, c).sqrt();
+    let est = run.rms[c];
+    eprintln!(
+        "tau_c {tau_c:.1}, rms {:.6e} [{:.6e}, {:.6e}] (half-width {:.2} %, lag1 {:.2}), analytic {analytic:.6e}",
+        est.mean,
+        est.lo,
+        est.hi,
+        100.0 * est.relative_half_width(),
+        est.lag1
+    );
+    assert!(est.lo <= analytic && analytic <= est.hi);
+    // The interval has teeth: narrower than 10 % of the value.
+    assert!(est.relative_half_width() < 0.1);
+}
+
+/// `int |H_c|^2 S` by the trapezoid rule on 400,000 points of the band, `H_c` from a complex LU
+/// of `K - omega^2 M + i omega C` (independent of the library's Simpson rule): the resonance
+/// half-widths (`~ 2 zeta omega ~ 1e-2`) are resolved by > 500 points.
+fn oracle_variance(sys: &System, spec: &Spectrum, dof: usize) -> f64 {
+    use nalgebra::{Complex, DMatrix, DVector};
+    let (lo, hi) = spec.support();
+    let m = 400_000;
+    let n = sys.ndof();
+    let k = sys.stiffness_in(ContactState::Free);
+    let f = DVector::from_fn(n, |i, _| Complex::new(sys.force[i], 0.0));
+    let dx = (hi - lo) / m as f64;
+    (0..=m)
+        .map(|i| {
+            let w = (lo + dx * i as f64).clamp(lo + 1e-9 * dx, hi - 1e-9 * dx);
+            let d = DMatrix::from_fn(n, n, |a, b| {
+                Complex::new(
+                    k[(a, b)] - w * w * sys.mass[(a, b)],
+                    w * sys.damping[(a, b)],
+                )
+            });
+            let x = d.lu().solve(&f).unwrap();
+            let wt = if i == 0 || i == m { 0.5 } else { 1.0 };
+            wt * x[dof].norm_sqr() * spec.density(w) * dx
+        })
+        .sum()
+}
+
+#[test]
+fn sdof_linear_rms_matches_frequency_response() {
+    let sys = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    }
+    .build()
+    .unwrap();
+    let spec = Spectrum::Band {
+        lo: 0.2,
+        hi: 3.0,
+        // The s.d.o.f.'s load amplitude is beta = 51.1 gaps (static): RMS 1e-5 keeps the
+        // response RMS at ~1e-2 gaps, no impact in the run.
+        rms: 1e-5,
+    };
+    linear_case(&sys, &spec, 7, 4.4);
+}
+
+#[test]
+fn beam_linear_rms_matches_frequency_response() {
+    let sys = ModelConfig::default().build().unwrap();
+    let spec = Spectrum::Band {
+        lo: 0.2,
+        hi: 8.0,
+        rms: 1e-3,
+    };
+    linear_case(&sys, &spec, 11, 6.505);
+}
+
+#[test]
+fn library_linear_variance_matches_the_oracle() {
+    let sys = ModelConfig::default().build().unwrap();
+    let spec = Spectrum::Table {
+        omega: vec![0.2, 1.0, 8.0],
+        density: vec![1e-6, 3e-6, 0.0],
+    };
+    let c = sys.contact.dof;
+    let lib = vibroimpact::random::linear_variance(&sys, &spec, c, 200_000).unwrap();
+    let oracle = oracle_variance(&sys, &spec, c);
+    assert!((lib / oracle - 1.0).abs() < 1e-6, "{lib} vs {oracle}");
+}
