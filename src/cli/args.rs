@@ -85,6 +85,10 @@ pub(crate) enum Command {
     /// Two-parameter map of the attractors (period map): each cell's attractor classified as
     /// period k, quasi-periodic, chaotic, non-impacting, escape or undecided (docs/scenes.md).
     Map(MapArgs),
+    /// One long run under a stationary Gaussian load from a one-sided PSD (band-limited white or
+    /// a table), integrated exactly, and its statistics: RMS, impact rate and work-rate per face
+    /// with 95 % batch-means intervals, histograms (docs/random.md).
+    Random(RandomArgs),
     /// Print the model's dimensionless matrices M, C, K, f, the contact (dof, stiffness, gaps),
     /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
     Export(ExportArgs),
@@ -697,4 +701,39 @@ pub(crate) struct RunArgs {
     /// Print one JSON document.
     #[arg(long)]
     pub(crate) json: bool,
+}
+
+// `random`
+#[derive(Args)]
+pub(crate) struct RandomArgs {
+    /// Band-limited white noise LO,HI (dimensionless angular frequency, like omega).
+    #[arg(long, value_name = "LO,HI", conflicts_with = "spectrum_file", allow_hyphen_values = true)]
+    pub(crate) band: Option<String>,
+    /// RMS of the load multiplier s (the load is f s(tau), f the harmonic load's amplitude);
+    /// with --band.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) rms: Option<f64>,
+    /// A tabulated one-sided PSD S(omega): one `omega S` pair a line (# comments).
+    #[arg(long)]
+    pub(crate) spectrum_file: Option<String>,
+    /// Seed of the synthesis.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    /// Batch length in correlation times (20 batches), in [1, 1e4].
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub(crate) batch_factor: f64,
+    /// Transient in correlation times, in [0, 1e4].
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub(crate) transient_factor: f64,
+    /// Load samples per period of the highest frequency, 4..=1000.
+    #[arg(long, default_value_t = 20)]
+    pub(crate) points_per_period: usize,
+    /// Histogram bins, 1..=1000.
+    #[arg(long, default_value_t = 30)]
+    pub(crate) bins: usize,
+    /// Write the histograms (CSV: site,quantity,lo,hi,count).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    #[command(flatten)]
+    pub(crate) common: Common,
 }

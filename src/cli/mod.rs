@@ -154,6 +154,7 @@ impl Command {
             Command::Manifold(a) => a.common.json,
             Command::Basin(a) => a.common.json,
             Command::Map(a) => a.json,
+            Command::Random(a) => a.common.json,
             Command::Export(_) => false,
             Command::Run(a) => a.json,
         }
@@ -242,6 +243,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Merge(a) => Ok(Job::Merge(a)),
         Command::Trajectory(a) => on_model(&a.common.model, || a.task()),
         Command::Psd(a) => on_model(&a.common.model, || a.task()),
+        Command::Random(a) => on_model(&a.common.model, || a.task()),
         Command::Export(a) => {
             let mut cfg = ModelConfig::default();
             a.model.apply(&mut cfg)?;

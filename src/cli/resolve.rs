@@ -264,3 +264,48 @@ pub(super) fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
         _ => Err(err()),
     }
 }
+
+impl args::RandomArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        use crate::random::Spectrum;
+        let bad = |k: &str, v: &str, a: &str| SceneError::invalid(k, v, a);
+        let spectrum = match (&self.band, &self.spectrum_file) {
+            (Some(b), None) => {
+                let parts: Vec<Option<f64>> =
+                    b.split(',').map(|x| x.trim().parse().ok()).collect();
+                let [Some(lo), Some(hi)] = parts[..] else {
+                    return Err(bad("--band", b, "two numbers LO,HI").into());
+                };
+                let Some(rms) = self.rms else {
+                    return Err(bad("--rms", "missing", "a number > 0 with --band").into());
+                };
+                Spectrum::Band { lo, hi, rms }
+            }
+            (None, Some(path)) => {
+                let text = crate::files::read_capped(path, 1 << 26, "--spectrum-file")
+                    .map_err(crate::scene::report::files_error)?;
+                Spectrum::parse_table(&text).map_err(|e| match e {
+                    crate::random::RandomError::Invalid(v) => SceneError::InvalidValue(v),
+                    other => bad("--spectrum-file", path, &other.to_string()),
+                })?
+            }
+            _ => {
+                return Err(bad(
+                    "--band",
+                    "missing",
+                    "one of --band LO,HI (with --rms) or --spectrum-file PATH",
+                )
+                .into())
+            }
+        };
+        Ok(Task::Random(crate::scene::random::RandomTask {
+            spectrum,
+            seed: self.seed,
+            batch_factor: self.batch_factor,
+            transient_factor: self.transient_factor,
+            points_per_period: self.points_per_period,
+            bins: self.bins,
+            csv: self.csv.clone(),
+        }))
+    }
+}

@@ -20,6 +20,7 @@ pub mod merge;
 pub mod modes;
 pub mod orbit;
 pub mod psd;
+pub mod random;
 pub mod report;
 pub mod simulate;
 pub mod task;

@@ -42,6 +42,8 @@ pub enum Task {
     Basin(super::basin::BasinTask),
     /// A two-parameter map of the attractors (period map), sharded like a diagram.
     Map(super::map::MapTask),
+    /// One long run under a random load and its statistics.
+    Random(super::random::RandomTask),
 }
 
 impl Task {
@@ -65,6 +67,7 @@ impl Task {
             Task::Manifold(m) => m.validate(),
             Task::Basin(b) => b.validate(),
             Task::Map(m) => m.validate(),
+            Task::Random(r) => r.validate(),
         }
     }
 }
@@ -100,6 +103,7 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
         Task::Manifold(t) => manifold::prepare(cfg, t),
         Task::Basin(t) => basin::prepare(cfg, t),
         Task::Map(t) => map::prepare(cfg, t, opts.quiet),
+        Task::Random(t) => super::random::prepare(cfg, t),
     }
 }
 
@@ -127,6 +131,7 @@ impl Task {
             Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Basin(t) => (Some(&mut t.svg), None, None),
             Task::Map(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
+            Task::Random(t) => (None, Some(&mut t.csv), None),
         }
     }
 
