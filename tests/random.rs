@@ -163,3 +163,54 @@ fn library_linear_variance_matches_the_oracle() {
     let oracle = oracle_variance(&sys, &spec, c);
     assert!((lib / oracle - 1.0).abs() < 1e-6, "{lib} vs {oracle}");
 }
+
+#[test]
+fn signal_work_rate_converges_to_the_harmonic_work() {
+    // The work per face of `long_run` (turning points of the signal piece's closed form) under
+    // the harmonic load given as a sampled signal, h = T / m, against `wear::work_until` under
+    // the closed-form harmonic load, over the same 20 periods after a 20-period transient
+    // (default beam at omega = 6.505, impacting on both faces). Only the load's interpolation
+    // error (second order in h) separates them: measured relative differences 6.5e-5 and
+    // 6.5e-5 at m = 4096, 2.6e-6 and 3.9e-6 at m = 16384 (ratios 25 and 17; 16 expected).
+    // Asserted: a ratio above 10 and the fine difference below 1e-5.
+    use vibroimpact::integrate::signal::Signal;
+    use vibroimpact::integrate::{run_until, Integrator, Time};
+    let sys = ModelConfig::default().build().unwrap();
+    let omega = 6.505;
+    let mut harm = ExactIntegrator::new(&sys, omega).unwrap();
+    let t = harm.period();
+    let mut st = State::at_rest(&sys);
+    run_until(&mut harm, &mut st, Time::period_start(20), |_, _| {}).unwrap();
+    let w = vibroimpact::wear::work_until(&mut harm, &mut st, Time::period_start(40)).unwrap();
+    assert!(w.site1 > 0.0 && w.site2 > 0.0);
+    let diffs: Vec<[f64; 2]> = [4096, 16384]
+        .iter()
+        .map(|&m| {
+            let sig = Signal::sampled(t / m as f64, m * 41 + 2, |tau| (omega * tau).cos()).unwrap();
+            let mut integ = ExactIntegrator::new(&sys, omega)
+                .unwrap()
+                .with_signal(Arc::new(sig))
+                .unwrap();
+            // 20 batches of one period each.
+            let run = long_run(&mut integ, State::at_rest(&sys), 20.0 * t, t, BATCHES).unwrap();
+            eprintln!(
+                "impacts {} {} vs contacts {:?}",
+                run.faces[0].impacts, run.faces[1].impacts, w.contacts
+            );
+            let total = |i: usize| run.faces[i].work_rate.mean * t * BATCHES as f64;
+            let d = [
+                (total(0) / w.site1 - 1.0).abs(),
+                (total(1) / w.site2 - 1.0).abs(),
+            ];
+            eprintln!(
+                "m = {m}: relative work differences {:.2e}, {:.2e}",
+                d[0], d[1]
+            );
+            d
+        })
+        .collect();
+    for i in 0..2 {
+        assert!(diffs[0][i] / diffs[1][i] > 10.0, "{diffs:?}");
+        assert!(diffs[1][i] < 1e-5, "{diffs:?}");
+    }
+}
