@@ -246,7 +246,8 @@ impl Event {
 /// What one call of [`Integrator::step`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Step {
-    /// An internal time step ended (fixed-step integrators only).
+    /// An internal time step ended (fixed-step integrators; the exact integrator at a sample
+    /// time of a signal load, [`signal`]).
     Internal,
     /// A contact switch happened; the state is at the switch, in its new contact state.
     Contact(Event),
