@@ -132,7 +132,8 @@ impl Signal {
     pub fn value(&self, tau: f64) -> f64 {
         let n = self.samples.len();
         let x = tau / self.step;
-        if !(x > 0.0) {
+        // Also for a NaN time: the first sample.
+        if x.is_nan() || x <= 0.0 {
             return self.samples[0];
         }
         let k = x.floor() as usize;
