@@ -472,7 +472,7 @@ pub(crate) use super::root::safe_step;
 /// `g_k = g - sigma sum_{j<k} Re t_j - sum_{j<k} |t_j| - margin`, `d_k = d - sigma sum_{j<k}
 /// Re(lambda_j t_j)`, `M_k = curv - sum_{j<k} |t_j| |lambda_j|^2`. Cut 0 is the global bound.
 #[allow(clippy::too_many_arguments)]
-fn split_safe_step(
+pub(crate) fn split_safe_step(
     g: f64,
     d: f64,
     sigma: f64,

@@ -18,6 +18,7 @@
 //! forcing phase stays exact over arbitrarily long runs.
 
 pub mod exact;
+pub mod multi;
 pub mod newmark;
 pub mod root;
 mod tables;

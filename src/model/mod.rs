@@ -33,6 +33,7 @@ pub mod config;
 pub mod keys;
 pub mod modes;
 pub mod sdof;
+pub mod supports;
 pub mod validate;
 
 pub use config::{
