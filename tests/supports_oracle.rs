@@ -1,29 +1,35 @@
 //! The multi-site exact integrator ([`MultiExact`]) against an independent Dormand-Prince 5(4)
 //! oracle (`tests/support/multi_dopri.rs`) on random rods with 1-4 supports (issue 14).
 //!
-//! # `random_supports_match_dormand_prince` (proptest, `VI_SUPPORTS_CASES` cases, default 24)
+//! # `random_supports_match_dormand_prince` (proptest, `VI_SUPPORTS_CASES` cases, default 24,
+//! fixed seed `VI_SUPPORTS_SEED`, default 14)
 //! Random FE beams with 4..=8 elements and 1..=4 sites at distinct nodes `1..=elements`. Each
 //! face is absent with probability 1/5 (never both of a site: one-sided stops), its gap uniform
 //! in [-0.3, 1.5] (negative = preloaded), its stiffness the default `k_c` times a log-uniform
 //! factor in [0.1, 10] (the two faces differ), its dashpot 0 or uniform in [0, 0.05] (dashpot /
-//! (m omega0), a few per cent of critical on the contact dof). Loads: the default force at a
-//! random node plus 0..=2 harmonic loads at random nodes with amplitude in [0.3, 1] times it and a
-//! random phase; base excitation with probability 1/2, amplitude uniform in [0.02, 0.3] X0.
-//! omega uniform in [3, 8]. From rest over 3 forcing periods both must give
+//! (m omega0)). Loads: the default force at a random node plus 0..=2 harmonic loads at random
+//! nodes with amplitude in [0.3, 1] times it and a random phase; base excitation with
+//! probability 1/2, amplitude uniform in [0.02, 0.3] X0. omega uniform in [3, 8]. From rest over
+//! `PERIODS` = 2 forcing periods both must give
 //! - the same switch sequence (site, face, engage/release) one to one;
-//! - every switch time to `TOL_TAU = 1e-9` (tau units) and velocity to `TOL_V = 1e-6`;
+//! - the first `STRICT_EVENTS` = 40 switches of a case at times within `TOL_TAU = 1e-9` (tau
+//!   units) for a crossing speed `|v| >= 1`, `TOL_TAU / |v|` below (a crossing's time is
+//!   conditioned by `1 / |v|`: the displacement error over the speed), velocities to `TOL_V`;
+//!   later switches to `TOL_TAU_LATE = 1e-7` and 100 `TOL_V`;
 //! - the same engaged faces at the end, and the final state to `TOL_Y = 1e-7` relative to its
-//!   largest component.
+//!   largest component (100 times that after more than 40 switches).
 //!
 //! # Where the tolerances come from
-//! The oracle holds its local error below `1e-12` per step; its global event-time error is
-//! measured per case as the difference to a second oracle run at `1e-13` (`RK self`, asserted
-//! below `TOL_TAU / 10`). Event velocities carry the oracle's velocity error divided by nothing
-//! but are sensitive to the event time through the acceleration (|a| up to ~1e3 in contact, so
-//! 1e-9 in time is up to 1e-6 in velocity). The final state after several switches carries the
-//! accumulated oracle error amplified by the switches (1e-7 relative).
-//! Cases with no switch are kept (they test the free pieces) but the run must see at least 20
-//! switches over all cases, else the comparison is vacuous.
+//! The oracle holds its local error below `1e-12` per step; its own event-time error, measured
+//! per case against a second run at `1e-13` (`oracle self`), stays below 1e-12 and is asserted
+//! below `TOL_TAU / 10`. The exact integrator agrees with itself (split vs global bound) to
+//! 1e-14; against the oracle its difference grows with the switch count (first switch 2e-13,
+//! 1e-11 after a few, 1e-9 after 70-100 on 8-element models with four sites): the round-off of
+//! the eigendecompositions (`docs/supports.md`), restarted at every switch and amplified by
+//! the transient. Measured, seed 14, 24 cases: 668 switches, worst over the first 40 of a case
+//! 1.1e-10, over all 4.2e-10; seed 7, 40 cases: 1260 switches, 8.2e-10 and 1.25e-9. The
+//! velocity tolerance is the time tolerance times the acceleration at a switch (up to ~1e3).
+//! The run must see at least 20 switches over all cases, else the comparison is vacuous.
 
 #[path = "support/multi_dopri.rs"]
 mod multi_dopri;

@@ -595,10 +595,17 @@ fn forced(sup: &Supported, s: FaceSet, omega: f64) -> Result<Forced, ModelError>
             s.label()
         ))
     };
-    let x = dyn_m
-        .lu()
-        .solve(&f)
-        .ok_or_else(|| resonance(f64::INFINITY))?;
+    // Without load the particular solution is zero at any omega, a resonance included (a free
+    // oscillation, `sdof.beta = 0`, at omega = 1 is no resonance).
+    let unloaded = f.iter().all(|z| z.re == 0.0 && z.im == 0.0);
+    let x = if unloaded {
+        DVector::zeros(n)
+    } else {
+        dyn_m
+            .lu()
+            .solve(&f)
+            .ok_or_else(|| resonance(f64::INFINITY))?
+    };
     // The real load the amplification is measured against: `force` itself when the load is
     // real (the one-site operations), else the magnitudes `|F_i|`.
     let real = f.iter().all(|z| z.im == 0.0) && sup.base.iter().all(|b| *b == 0.0);
