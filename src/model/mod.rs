@@ -34,6 +34,7 @@ pub mod keys;
 pub mod modes;
 pub mod sdof;
 pub mod supports;
+pub mod supports_config;
 pub mod validate;
 
 pub use config::{
