@@ -26,6 +26,13 @@ fn refused(cfg: &ModelConfig, kv: &[(&str, &str)], key: &str) -> String {
         .invalid_value()
         .unwrap_or_else(|| panic!("not a bad value: {err}"));
     assert_eq!(v.key, key, "{err}");
+    // docs/bad-input.md lists every message of this test verbatim.
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bad-input.md"))
+        .expect("docs/bad-input.md");
+    assert!(
+        doc.contains(&format!("`` {err} ``")),
+        "docs/bad-input.md lacks: {err}"
+    );
     err.to_string()
 }
 
