@@ -33,6 +33,8 @@ pub mod config;
 pub mod keys;
 pub mod modes;
 pub mod sdof;
+pub mod supports;
+pub mod supports_config;
 pub mod validate;
 
 pub use config::{
