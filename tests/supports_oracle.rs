@@ -22,7 +22,8 @@
 //! # Where the tolerances come from
 //! The oracle holds its local error below `1e-12` per step; its own event-time error, measured
 //! per case against a second run at `1e-13` (`oracle self`), stays below 1e-12 and is asserted
-//! below `TOL_TAU / 10`. The exact integrator agrees with itself (split vs global bound) to
+//! below `TOL_TAU / 10`. The exact integrator agreed with itself (split vs the global bound that
+//! issue 13 removed since) to
 //! 1e-14; against the oracle its difference grows with the switch count (first switch 2e-13,
 //! 1e-11 after a few, 1e-9 after 70-100 on 8-element models with four sites): the round-off of
 //! the eigendecompositions (`docs/supports.md`), restarted at every switch and amplified by
@@ -213,12 +214,6 @@ fn random_supports_match_dormand_prince() {
                 Err(e) => return Err(TestCaseError::fail(format!("exact: {e}"))),
             }
         }
-        let mut exg = MultiExact::new(&sup, c.omega).unwrap().with_bound(vibroimpact::integrate::exact::SwitchBound::Global);
-        let mut stg = MultiState::at_rest(&sup);
-        let mut evg = Vec::new();
-        while exg.step(&mut stg, Time::period_start(PERIODS)).unwrap() == MultiStep::Contact { evg.extend_from_slice(exg.events()); }
-        let gdiff: Vec<f64> = events.iter().zip(&evg).map(|(a, b)| (a.tau - b.tau).abs()).collect();
-        let _ = gdiff;
         let tau_end = PERIODS as f64 * ex.period();
         let (rk, y_rk, eng_rk) = Oracle::new(&sup, c.omega, 1e-12).run(&y0, &eng0, tau_end);
         let (chk, _, _) = Oracle::new(&sup, c.omega, 1e-13).run(&y0, &eng0, tau_end);

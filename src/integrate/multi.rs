@@ -23,7 +23,7 @@
 //! that of [`super::exact::ExactIntegrator`] with its default bound, so the events and states are
 //! bit-identical (`tests/supports_identity.rs`).
 
-use super::exact::{split_safe_step, SwitchBound, ROOT_TOL_DEFAULT};
+use super::exact::{split_safe_step, ROOT_TOL_DEFAULT};
 use super::root::{newton_lands, safe_step, Found, RootFinder, Switch};
 use super::tables::{Forced, StateTable};
 use super::{check_omega, EventKind, IntegrateError, Time};
@@ -160,7 +160,6 @@ pub struct MultiExact {
     yp: DVector<f64>,
     r: DVector<f64>,
     root_tol: f64,
-    bound: SwitchBound,
     events: Vec<FaceEvent>,
     /// Root-search probes so far (diagnostics).
     pub evaluations: u64,
@@ -198,7 +197,6 @@ impl MultiExact {
             yp: DVector::zeros(rmax),
             r: DVector::zeros(rmax),
             root_tol: ROOT_TOL_DEFAULT,
-            bound: SwitchBound::default(),
             events: Vec::new(),
             evaluations: 0,
         })
@@ -217,12 +215,6 @@ impl MultiExact {
     /// The forcing period `2 pi / omega`.
     pub fn period(&self) -> f64 {
         self.t_period
-    }
-
-    /// Choose the switch bound (default [`SwitchBound::Split`], as the one-site integrator).
-    pub fn with_bound(mut self, bound: SwitchBound) -> MultiExact {
-        self.bound = bound;
-        self
     }
 
     /// The switches of the last [`MultiStep::Contact`], in the order applied (the first
@@ -286,10 +278,7 @@ impl MultiExact {
         }
         for b in &mut self.sites {
             b.active.clear();
-            match self.bound {
-                SwitchBound::Global => b.active.extend(0..rcount),
-                SwitchBound::Split => b.active.extend_from_slice(&tab.fast_first),
-            }
+            b.active.extend_from_slice(&tab.fast_first);
             b.dropped_x = 0.0;
             b.dropped_curv = 0.0;
         }
@@ -325,14 +314,7 @@ impl MultiExact {
                     b.dropped_curv += m * l2;
                     curv += m * l2;
                     scale += m;
-                    match self.bound {
-                        SwitchBound::Global => {
-                            b.active.swap_remove(i);
-                        }
-                        SwitchBound::Split => {
-                            b.active.remove(i);
-                        }
-                    }
+                    b.active.remove(i);
                     continue;
                 }
                 let (sn, cs) = (l.im * s).sin_cos();
@@ -397,7 +379,6 @@ impl MultiExact {
             let mut sw: [Option<Switch<(usize, Side)>>; SLOTS] = [None; SLOTS];
             let mut sigmas = [0.0; SLOTS];
             let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
-            let split = self.bound == SwitchBound::Split;
             for (j, site) in self.sup.sites.iter().enumerate() {
                 let p = self.probes[j];
                 if !(p.x.is_finite() && p.v.is_finite()) {
@@ -407,7 +388,7 @@ impl MultiExact {
                 for (side, t) in watched(site, j, st, p.x, p.v) {
                     let Some((g, d, sigma)) = t else { continue };
                     let landed =
-                        d < 0.0 && (g <= tol || (split && newton_lands(g, d, p.curv, tol_t)));
+                        d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
                     let slot = 2 * j + side.offset();
                     sigmas[slot] = sigma;
                     sw[slot] = Some(Switch {
@@ -419,7 +400,7 @@ impl MultiExact {
                     });
                 }
             }
-            if split {
+            {
                 let mut refined = [false; SLOTS];
                 loop {
                     let lim = (0..SLOTS)
