@@ -31,9 +31,14 @@ pub(crate) struct ModelArgs {
 
 impl ModelArgs {
     pub(crate) fn apply(&self, cfg: &mut ModelConfig) -> Result<(), SceneError> {
+        apply_sets(cfg, &self.assignments())
+    }
+
+    /// The `--model` and `--set` options as `KEY=VALUE` assignments, in order.
+    pub(crate) fn assignments(&self) -> Vec<String> {
         let mut all: Vec<String> = self.model.iter().map(|m| format!("model={m}")).collect();
         all.extend(self.set.iter().cloned());
-        apply_sets(cfg, &all)
+        all
     }
 }
 
@@ -177,10 +182,10 @@ pub(crate) struct LyapunovArgs {
     /// Section: time (Sigma_t, per forcing period) or impact (Sigma, per impact).
     #[arg(long, value_enum, default_value_t = SectionKind::Stroboscopic)]
     pub(crate) section: SectionKind,
-    /// Map iterates before the tangent vector starts.
+    /// Map iterates before the tangent vector starts, 0..=1e7.
     #[arg(long, default_value_t = 300)]
     pub(crate) transient: usize,
-    /// Map iterates averaged (>= 2).
+    /// Map iterates averaged, 2..=1e7.
     #[arg(long, default_value_t = 2000)]
     pub(crate) iterates: usize,
     /// Start from this state (as for simulate --initial; the "state" of `orbit --json` works).
@@ -283,7 +288,7 @@ pub(crate) struct CurveArgs {
     /// Contact site of a grazing point (1 or 2).
     #[arg(long, default_value_t = 1)]
     pub(crate) site: u8,
-    /// Map iterates (periods) of the transient that gives the first guess.
+    /// Map iterates (periods) of the transient that gives the first guess, 0..=1e7.
     #[arg(long, default_value_t = 3000)]
     pub(crate) transient: usize,
     /// Start the transient from this state.
@@ -390,7 +395,7 @@ pub(crate) struct TrajectoryArgs {
     /// Forcing periods recorded.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) periods: u64,
-    /// Forcing periods discarded first.
+    /// Forcing periods discarded first, 0..=1e8.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub(crate) transient: u64,
     /// Samples per forcing period (every contact switch is added).
@@ -435,7 +440,7 @@ pub(crate) struct PsdArgs {
     /// Forcing periods analysed.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) periods: u64,
-    /// Forcing periods discarded first.
+    /// Forcing periods discarded first, 0..=1e8.
     #[arg(long, default_value_t = 500, allow_negative_numbers = true)]
     pub(crate) transient: u64,
     /// Samples per forcing period.
@@ -541,7 +546,7 @@ pub(crate) struct ManifoldArgs {
     /// Reach the saddle by continuation from this omega (e.g. 4.8 for the s.d.o.f. at 4.4).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) continue_from: Option<f64>,
-    /// Map iterates of the transient from rest before Newton.
+    /// Map iterates of the transient from rest before Newton, 0..=1e6.
     #[arg(long, default_value_t = 300)]
     pub(crate) transient: usize,
     /// Skip the stable half-manifolds (always skipped for the beam, which has no inverse map).
@@ -581,7 +586,7 @@ pub(crate) struct BasinArgs {
     /// Reach the saddle by continuation from this omega.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) continue_from: Option<f64>,
-    /// Map iterates of the transient from rest before Newton.
+    /// Map iterates of the transient from rest before Newton, 0..=1e6.
     #[arg(long, default_value_t = 300)]
     pub(crate) transient: usize,
     /// Write the figure (SVG).
@@ -624,10 +629,10 @@ pub(crate) struct MapArgs {
     /// What the figure colours: period (class), lyapunov, impacts, work_rate.
     #[arg(long, value_enum, default_value_t = crate::scene::map::Measure::Period)]
     pub(crate) measure: crate::scene::map::Measure,
-    /// Map iterates discarded per cell.
+    /// Map iterates discarded per cell, 0..=1e8.
     #[arg(long, default_value_t = 1000, allow_negative_numbers = true)]
     pub(crate) transient: usize,
-    /// Map iterates recorded per cell.
+    /// Map iterates recorded per cell, 2 max_period..=1e7.
     #[arg(long, default_value_t = 200, allow_negative_numbers = true)]
     pub(crate) iterates: usize,
     /// Start each cell of a row from the previous cell's final state (the first from rest).

@@ -11,7 +11,7 @@ mod resolve;
 use crate::model::ModelConfig;
 use crate::ErrorKind;
 use crate::scene::{
-    apply_set, apply_sets, merge, ModesTask, Run, RunOptions, Scene, SceneError, Task,
+    merge, set_value, ModesTask, Run, RunOptions, Scene, SceneError, Task,
 };
 use args::{Cli, Command};
 use clap::Parser;
@@ -179,11 +179,17 @@ fn on_model(
 fn resolve(cmd: Command) -> anyhow::Result<Job> {
     match cmd {
         Command::Modes(a) => {
+            // Only the beam's values are checked: `modes` uses no contact and no load, so
+            // `--elements 1` is not refused for the default `contact.node = 3` (issue 18).
             let mut cfg = ModelConfig::default();
-            a.common.model.apply(&mut cfg)?;
+            let mut all = a.common.model.assignments();
             if let Some(n) = a.elements {
-                apply_set(&mut cfg, &format!("beam.elements={n}"))?;
+                all.push(format!("beam.elements={n}"));
             }
+            for s in &all {
+                set_value(&mut cfg, s)?;
+            }
+            cfg.validate_beam_only().map_err(SceneError::from)?;
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
         Command::Simulate(a) => on_model(&a.common.model, || a.task()),
@@ -249,7 +255,12 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         }
         Command::Run(a) => {
             let mut sc = Scene::from_file(&a.scene)?;
-            apply_sets(&mut sc.model, &a.set)?;
+            let mut m = sc.model;
+            for s in &a.set {
+                set_value(&mut m, s)?;
+            }
+            m.validate_for(&sc.task).map_err(SceneError::from)?;
+            sc.model = m;
             sc.task
                 .resolve_scene_paths(&a.scene, a.allow_outside_paths)?;
             sc.task.override_outputs(a.svg, a.csv, a.out)?;

@@ -9,7 +9,9 @@
 //! then whichever of them is set. Keys of the model not in use have no rule.
 
 use super::config::K1_EQUIVALENT;
-use super::config::{BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0};
+use super::config::{
+    BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
+};
 use super::keys::{KeyValue, ModelKey};
 use super::{invalid, ModelError};
 
@@ -46,7 +48,7 @@ pub(crate) fn show(v: f64) -> String {
 /// for the length) or [`Rule::Below`] (damping); the rest are named after what they bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rule {
-    /// Any finite number (`sdof.beta`).
+    /// Any finite number (no key uses it since `sdof.beta` has [`Rule::SdofLoad`]).
     Finite,
     /// A finite number > 0 (`beam.omega0` in rad/s; its window around the fundamental is
     /// checked by [`ModelConfig::build`], which needs the eigenfrequency).
@@ -73,12 +75,27 @@ pub enum Rule {
         /// The largest |F| in N.
         max: f64,
     },
+    /// The s.d.o.f. load `beta` in `[-max, max]`, `max` = [`SPAN`] times its default 51.0997
+    /// (issue 18: `sdof.beta=1e307` overflowed the harmonic response, which was then reported as
+    /// an undamped resonance; below the bound, with the amplification capped at
+    /// [`super::RESONANCE_LIMIT`] = 1e8, the response stays below 1e16 of X0).
+    SdofLoad {
+        /// The largest |beta|.
+        max: f64,
+        /// The default beta.
+        default: f64,
+    },
     /// The s.d.o.f. damping ratio, `0 <= zeta < 1`.
     Zeta,
     /// The s.d.o.f. stiffness ratio `w^2 > 1` (and `w^2 > zeta^2`, implied once zeta < 1).
     W2 {
         /// The damping ratio of the model.
         zeta: f64,
+        /// The largest w^2: [`SPAN`] times the default 132.7414, as the beam's contact stiffness
+        /// (issue 18: `sdof.w2=1e300` failed as "eigendecomposition failed: NoConvergence").
+        max: f64,
+        /// The default w^2.
+        default: f64,
     },
     /// The number of beam elements, `1..=256`.
     Elements,
@@ -172,11 +189,12 @@ impl Rule {
                 hi: 1.0,
                 hi_closed: false,
             },
-            Rule::W2 { zeta } => Interval {
+            Rule::SdofLoad { max, .. } => closed(-max, max),
+            Rule::W2 { zeta, max, .. } => Interval {
                 lo: 1f64.max(zeta * zeta),
                 lo_closed: false,
-                hi: inf,
-                hi_closed: false,
+                hi: max,
+                hi_closed: true,
             },
             Rule::Elements => closed(1.0, MAX_ELEMENTS as f64),
             Rule::Node { elements } => closed(0.0, elements as f64),
@@ -245,9 +263,20 @@ impl Rule {
                     return Err(invalid(key, v, "0 <= zeta < 1"));
                 }
             }
-            Rule::W2 { zeta } => {
+            Rule::SdofLoad { max, default } => {
+                if !v.is_finite() {
+                    return Err(invalid(key, v, "a finite number"));
+                }
+                if v.abs() > max {
+                    return Err(invalid(key, show(v), sdof_load_text(max, default)));
+                }
+            }
+            Rule::W2 { zeta, max, default } => {
                 if !(v.is_finite() && v > 1.0 && v - zeta * zeta > 0.0) {
                     return Err(invalid(key, v, "a finite number > 1"));
+                }
+                if v > max {
+                    return Err(invalid(key, show(v), w2_text(max, default)));
                 }
             }
             Rule::Position { length } => {
@@ -296,6 +325,7 @@ impl Rule {
             Rule::Positive | Rule::Span { .. } => "a finite number > 0".into(),
             Rule::Below { .. } => "a finite number >= 0".into(),
             Rule::Amplitude { max } => amplitude_text(max),
+            Rule::SdofLoad { .. } => "a finite number".into(),
             Rule::Zeta => "0 <= zeta < 1".into(),
             Rule::W2 { .. } => "a finite number > 1".into(),
             Rule::Elements | Rule::Node { .. } => self.integer_text(),
@@ -306,6 +336,14 @@ impl Rule {
 
 fn amplitude_text(max: f64) -> String {
     format!("a finite number in [-{max:e}, {max:e}] N (at most 1e6 times the Table 1 value 6)")
+}
+
+fn sdof_load_text(max: f64, default: f64) -> String {
+    format!("a number in [-{max:e}, {max:e}] (at most 1e6 times the default {default}, as force.amplitude)")
+}
+
+fn w2_text(max: f64, default: f64) -> String {
+    format!("a number in (1, {max:e}] (at most 1e6 times the default {default}, as contact.stiffness)")
 }
 
 fn position_text(length: f64) -> String {
@@ -322,6 +360,7 @@ impl ModelKey {
         use ModelKey as K;
         let b = BeamConfig::default();
         let c = ContactConfig::default();
+        let sd = SdofConfig::default();
         let span = |default: f64, unit: &'static str| Rule::Span {
             default,
             span: SPAN,
@@ -332,9 +371,14 @@ impl ModelKey {
         Some(match self {
             K::ContactGap1 | K::ContactGap2 => span(1.0, "(units of X0)"),
             K::SdofZeta if sdof => Rule::Zeta,
-            K::SdofBeta if sdof => Rule::Finite,
+            K::SdofBeta if sdof => Rule::SdofLoad {
+                max: sd.beta * SPAN,
+                default: sd.beta,
+            },
             K::SdofW2 if sdof => Rule::W2 {
                 zeta: cfg.sdof.zeta,
+                max: sd.w2 * SPAN,
+                default: sd.w2,
             },
             K::BeamElements if beam => Rule::Elements,
             K::BeamDensity if beam => span(b.density, "kg/m^3"),
@@ -409,18 +453,8 @@ impl ModelConfig {
                 }
             }
             ModelKind::Beam => {
+                self.validate_beam_only()?;
                 for k in [
-                    K::BeamElements,
-                    K::BeamDensity,
-                    K::BeamArea,
-                    K::BeamLength,
-                    K::BeamFlexuralRigidity,
-                    K::BeamCM,
-                    K::BeamCK,
-                    K::BeamKTra,
-                    K::BeamKRot,
-                    K::BeamOmega0,
-                    K::BeamK1Equivalent,
                     K::ContactNode,
                     K::ContactStiffness,
                     K::ContactGapM,
@@ -440,5 +474,46 @@ impl ModelConfig {
             }
         }
         Ok(())
+    }
+
+    /// Check the values of the beam alone (`beam.*`, in the order of [`ModelConfig::validate`]),
+    /// whatever `model` says: what `modes` uses, which assembles no contact and no load (issue
+    /// 18: `modes --elements 1` failed on the default `contact.node = 3`).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the first offending `beam.*` key.
+    pub fn validate_beam_only(&self) -> Result<(), ModelError> {
+        use ModelKey as K;
+        let mut beam = *self;
+        beam.model = ModelKind::Beam;
+        for k in [
+            K::BeamElements,
+            K::BeamDensity,
+            K::BeamArea,
+            K::BeamLength,
+            K::BeamFlexuralRigidity,
+            K::BeamCM,
+            K::BeamCK,
+            K::BeamKTra,
+            K::BeamKRot,
+            K::BeamOmega0,
+            K::BeamK1Equivalent,
+        ] {
+            k.check(&beam)?;
+        }
+        Ok(())
+    }
+
+    /// [`ModelConfig::validate`], or for a `modes` task [`ModelConfig::validate_beam_only`]:
+    /// the values the task uses.
+    ///
+    /// # Errors
+    /// As those.
+    pub fn validate_for(&self, task: &crate::scene::Task) -> Result<(), ModelError> {
+        if matches!(task, crate::scene::Task::Modes(_)) {
+            self.validate_beam_only()
+        } else {
+            self.validate()
+        }
     }
 }

@@ -130,6 +130,7 @@ impl CurveTask {
         if self.param != "omega" {
             return Err(bad("param", self.param.clone(), "omega"));
         }
+        super::checks::check_transient(self.transient)?;
         if !super::valid_keys().iter().any(|k| k == &self.param2) {
             return Err(SceneError::UnknownKey {
                 key: self.param2.clone(),

@@ -126,7 +126,7 @@ impl Scene {
     /// [`SceneError::InvalidValue`] for a value out of range.
     pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
         let scene: Scene = parse_json(text, &format!("scene {name}"))?;
-        scene.model.validate()?;
+        scene.model.validate_for(&scene.task)?;
         scene.task.validate()?;
         Ok(scene)
     }

@@ -39,9 +39,17 @@ pub struct ModesReport {
 /// # Errors
 /// [`SceneError::InvalidValue`] if the beam is invalid or its matrices cannot be factorized.
 pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
+    cfg.validate_beam_only()?;
+    // The modes use no contact and no load: omega0 is assembled with the default ones, the
+    // contact at the tip (a node every element count has), so `contact.*` and `force.*` are
+    // neither checked nor used (issue 18: `modes --elements 1` failed on `contact.node = 3`).
     let mut beam_cfg = *cfg;
     beam_cfg.model = ModelKind::Beam;
-    beam_cfg.validate()?;
+    beam_cfg.contact = crate::model::ContactConfig {
+        node: cfg.beam.elements,
+        ..Default::default()
+    };
+    beam_cfg.force = crate::model::ForceConfig::default();
     let f = modes::beam_eigenfrequencies(&cfg.beam)?;
     let w1 = f[0];
     let w0 = beam_cfg.build()?.omega0;
