@@ -144,6 +144,9 @@ pub(crate) struct SimulateArgs {
     /// Trajectory samples per forcing period for --csv.
     #[arg(long, default_value_t = 64, allow_negative_numbers = true)]
     pub(crate) samples_per_period: u32,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
     #[command(flatten)]
     pub(crate) common: Common,
 }
@@ -247,6 +250,9 @@ pub(crate) struct ContinueArgs {
     /// flip or fold, recursively; the report gets the tree of branches.
     #[arg(long, default_value_t = 0)]
     pub(crate) switch: usize,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
     #[command(flatten)]
     pub(crate) common: Common,
 }
@@ -503,6 +509,9 @@ pub(crate) struct WearArgs {
     /// Write the path (CSV).
     #[arg(long)]
     pub(crate) csv: Option<String>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
     #[command(flatten)]
     pub(crate) common: Common,
 }

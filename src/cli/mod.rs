@@ -9,10 +9,8 @@ mod args;
 mod resolve;
 
 use crate::model::ModelConfig;
+use crate::scene::{merge, set_value, ModesTask, Run, RunOptions, Scene, SceneError, Task};
 use crate::ErrorKind;
-use crate::scene::{
-    merge, set_value, ModesTask, Run, RunOptions, Scene, SceneError, Task,
-};
 use args::{Cli, Command};
 use clap::Parser;
 use std::process::ExitCode;
@@ -117,7 +115,8 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
     // Compute first, then write (all or none), then print: a failing task writes and prints
     // nothing. The written paths go to stderr only, so the documented stdout (text and
     // `--json`) is unchanged (docs/bad-input.md, "Output files").
-    let written = run.outputs.commit()?;
+    let mut run = run;
+    let written = run.commit()?;
     for p in &written {
         let _ = std::io::Write::write_fmt(
             &mut std::io::stderr(),
@@ -192,12 +191,12 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             cfg.validate_beam_only().map_err(SceneError::from)?;
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
-        Command::Simulate(a) => on_model(&a.common.model, || a.task()),
+        Command::Simulate(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
         Command::Orbit(a) => on_model(&a.common.model, || a.task()),
         Command::Lyapunov(a) => on_model(&a.common.model, || a.task()),
-        Command::Continue(a) => on_model(&a.common.model, || a.task()),
+        Command::Continue(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
         Command::Curve(a) => on_model(&a.common.model, || a.task()),
-        Command::Wear(a) => on_model(&a.common.model, || a.task()),
+        Command::Wear(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
         Command::Calibrate(a) => {
             let sc = Scene::from_file(&a.scene)?;
             let Task::Calibrate(mut t) = sc.task.clone() else {
@@ -229,22 +228,8 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         }
         Command::Manifold(a) => on_model(&a.common.model, || a.task()),
         Command::Basin(a) => on_model(&a.common.model, || a.task()),
-        Command::Diagram(a) => {
-            let quiet = a.quiet;
-            let mut job = on_model(&a.model, || a.task())?;
-            if let Job::Task { opts, .. } = &mut job {
-                opts.quiet = quiet;
-            }
-            Ok(job)
-        }
-        Command::Map(a) => {
-            let quiet = a.quiet;
-            let mut job = on_model(&a.model, || a.task())?;
-            if let Job::Task { opts, .. } = &mut job {
-                opts.quiet = quiet;
-            }
-            Ok(job)
-        }
+        Command::Diagram(a) => quiet(a.quiet, on_model(&a.model, || a.task())),
+        Command::Map(a) => quiet(a.quiet, on_model(&a.model, || a.task())),
         Command::Merge(a) => Ok(Job::Merge(a)),
         Command::Trajectory(a) => on_model(&a.common.model, || a.task()),
         Command::Psd(a) => on_model(&a.common.model, || a.task()),
@@ -276,6 +261,15 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             })
         }
     }
+}
+
+/// `job` with `--quiet` (no progress bar) set as given.
+fn quiet(quiet: bool, job: anyhow::Result<Job>) -> anyhow::Result<Job> {
+    let mut job = job?;
+    if let Job::Task { opts, .. } = &mut job {
+        opts.quiet = quiet;
+    }
+    Ok(job)
 }
 
 fn on_model_cfg(model: ModelConfig, task: Task) -> anyhow::Result<Job> {

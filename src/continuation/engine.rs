@@ -396,6 +396,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
     'outer: while points.len() < s.max_points {
         let n = points.len();
         let last = points[n - 1].clone();
+        crate::files::progress::report((last.param - s.from) / (s.to - s.from));
         let predicted = if s.arclength {
             arclength_step(sv, &points[n - 2], &last, h, w, (lo, hi))
         } else {

@@ -11,6 +11,9 @@
 //!   [`DOCUMENT_MAX_BYTES`]), strips a UTF-8 byte-order mark, rejects invalid UTF-8 with the byte
 //!   offset.
 //!
+//! - [`progress`]: the progress bar of a long run on stderr (off a terminal or with `--quiet`
+//!   hidden), and the hook [`progress::report`] the engines call.
+//!
 //! Every failure is a [`FilesError`] that names the path; [`FilesError::kind`] tells bad input
 //! (exit 2) from an I/O failure.
 //!
@@ -31,6 +34,7 @@
 mod error;
 mod input;
 mod output;
+pub mod progress;
 mod scene_path;
 mod signals;
 

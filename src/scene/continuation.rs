@@ -545,12 +545,20 @@ impl Report for ContinueRun {
     }
 }
 
-/// Run the `continue` task and prepare its figure and CSV.
+/// Run the `continue` task with a progress bar over the parameter range on a terminal (unless
+/// `quiet`; the branch follower reports each accepted point, [`crate::files::progress::report`])
+/// and prepare its figure and CSV.
 ///
 /// # Errors
 /// As [`run_continue`].
-pub fn prepare(cfg: &ModelConfig, t: &ContinueTask) -> Result<Run, crate::Error> {
-    let r = run_continue(cfg, t)?;
+pub fn prepare(cfg: &ModelConfig, t: &ContinueTask, quiet: bool) -> Result<Run, crate::Error> {
+    let bar = crate::files::progress::Progress::fraction(
+        &format!("{} {} -> {}", t.param, t.from, t.to),
+        quiet,
+    );
+    let r = run_continue(cfg, t);
+    drop(bar);
+    let r = r?;
     let mut out = Outputs::default();
     out.add(t.svg.as_ref(), r.svg.as_ref());
     out.add(t.csv.as_ref(), r.csv.as_ref());

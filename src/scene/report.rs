@@ -52,6 +52,9 @@ pub struct Run {
     pub report: Box<dyn Report>,
     /// The prepared files.
     pub outputs: Outputs,
+    /// Outputs already streamed to their temporary files during the run (the `simulate` CSV),
+    /// committed before and together with `outputs` ([`Run::commit`]).
+    pub streamed: Option<crate::files::OutputSet>,
 }
 
 impl Run {
@@ -60,6 +63,30 @@ impl Run {
         Run {
             report: Box::new(report),
             outputs,
+            streamed: None,
+        }
+    }
+
+    /// This run with the outputs streamed into `set` during the run.
+    pub fn with_streamed(mut self, set: crate::files::OutputSet) -> Run {
+        self.streamed = Some(set);
+        self
+    }
+
+    /// Commit every output, the streamed ones first, all or none (as [`Outputs::commit`]).
+    /// The written paths, in order.
+    ///
+    /// # Errors
+    /// As [`Outputs::commit`].
+    pub fn commit(&mut self) -> Result<Vec<PathBuf>, FilesError> {
+        match self.streamed.take() {
+            None => self.outputs.commit(),
+            Some(mut set) => {
+                for (p, b) in &self.outputs.0 {
+                    set.add(p, b)?;
+                }
+                set.commit()
+            }
         }
     }
 }

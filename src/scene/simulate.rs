@@ -2,10 +2,11 @@
 //! (`vibroimpact simulate`).
 
 use super::initial::{initial_state_for, InitialState};
-use super::report::{line, report, Outputs, Run};
+use super::report::{files_error, line, report, Outputs, Run};
 use super::SceneError;
+use crate::files::progress::Progress;
 use crate::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, Integrator, State, Time,
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, Event, Integrator, State, Step, Time,
 };
 use crate::model::ModelConfig;
 use serde::{Deserialize, Serialize};
@@ -105,7 +106,8 @@ impl SimulateTask {
                 "an integer in 1..=100000",
             ));
         }
-        // The CSV is held until the commit (~60 bytes a row): at most 2e7 rows, as `trajectory`.
+        // The CSV is streamed to its file, but the file is bounded (~60 bytes a row): at most
+        // 2e7 rows (about 1.2 GB), as `trajectory`.
         if self.csv.is_some()
             && self.periods.saturating_mul(self.samples_per_period as u64) > MAX_CSV_ROWS
         {
@@ -194,7 +196,9 @@ pub fn run_simulate(cfg: &ModelConfig, t: &SimulateTask) -> Result<SimulateRepor
 
 /// Run a simulation; with `keep_events` false only the counts and the last 8 section
 /// velocities are kept (`events` and `section_velocities` stay empty), so the memory does not
-/// grow with `periods` (the text report prints no more).
+/// grow with `periods` (the text report prints no more). The CSV, if asked for, is returned
+/// in [`SimulateReport::csv`] (held in memory; `vibroimpact simulate` streams it to the file
+/// instead, [`prepare`]).
 ///
 /// # Errors
 /// As [`run_simulate`]; with `keep_events`, [`SceneError::InvalidValue`] for `periods` when
@@ -203,6 +207,55 @@ pub fn run_simulate_keeping(
     cfg: &ModelConfig,
     t: &SimulateTask,
     keep_events: bool,
+) -> Result<SimulateReport, crate::Error> {
+    let mut buf = Vec::new();
+    let csv = t
+        .csv
+        .is_some()
+        .then_some(&mut buf as &mut dyn std::io::Write);
+    let mut r = simulate_into(cfg, t, keep_events, csv, &Progress::new(0, "", true))?;
+    if t.csv.is_some() {
+        r.csv = Some(String::from_utf8(buf).expect("the CSV is ASCII"));
+    }
+    Ok(r)
+}
+
+/// The CSV row of `s`: `tau,x,v` of the contact node.
+fn csv_row(
+    w: &mut dyn std::io::Write,
+    s: &State,
+    tp: f64,
+    c: usize,
+    n: usize,
+) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{:.12},{:.12e},{:.12e}",
+        s.time.tau(tp),
+        s.y[c],
+        s.y[n + c]
+    )
+}
+
+/// A CSV write that failed, as the error naming the file.
+fn csv_error(t: &SimulateTask, e: std::io::Error) -> crate::Error {
+    SceneError::Io {
+        path: t.csv.clone().unwrap_or_default(),
+        message: e.to_string(),
+    }
+    .into()
+}
+
+/// The simulation, with the CSV rows written to `csv` as they are produced (when given) and the
+/// forcing periods done shown on `progress`. Steps the integrator exactly as
+/// [`crate::integrate::run_until`] does (the same calls to [`Integrator::step`]), so the
+/// results are bit-identical to it; only the progress is updated between steps.
+fn simulate_into(
+    cfg: &ModelConfig,
+    t: &SimulateTask,
+    keep_events: bool,
+    mut csv: Option<&mut dyn std::io::Write>,
+    progress: &Progress,
 ) -> Result<SimulateReport, crate::Error> {
     t.validate()?;
     if keep_events && t.periods - t.transient > MAX_JSON_PERIODS {
@@ -249,35 +302,54 @@ pub fn run_simulate_keeping(
             }
         }
     };
-    let csv = if t.csv.is_some() {
-        let mut text = String::from("tau,x,v\n");
+    // `run_until` with the progress shown after each step that starts a new period.
+    let mut shown = start;
+    let mut advance = |state: &mut State, until: Time| -> Result<(), crate::Error> {
+        loop {
+            match integ.step(state, until)? {
+                Step::Reached => return Ok(()),
+                Step::Contact(e) => record(&e, state),
+                Step::Internal => {}
+            }
+            if state.time.period != shown {
+                shown = state.time.period;
+                progress.set(shown - start);
+            }
+        }
+    };
+    if let Some(w) = csv.as_mut() {
         let c = sys.contact.dof;
         let n = sys.ndof();
         let m = t.samples_per_period as u64;
-        let push = |text: &mut String, s: &State| {
-            use std::fmt::Write;
-            let _ = writeln!(
-                text,
-                "{:.12},{:.12e},{:.12e}",
-                s.time.tau(tp),
-                s.y[c],
-                s.y[n + c]
-            );
-        };
-        push(&mut text, &state);
+        w.write_all(b"tau,x,v\n").map_err(|e| csv_error(t, e))?;
+        csv_row(*w, &state, tp, c, n).map_err(|e| csv_error(t, e))?;
         for target in crate::integrate::sample_times(start, t.periods, m, tp) {
             if target <= state.time {
                 continue;
             }
-            run_until(integ.as_mut(), &mut state, target, &mut record)?;
-            push(&mut text, &state);
+            advance(&mut state, target)?;
+            csv_row(*w, &state, tp, c, n).map_err(|e| csv_error(t, e))?;
         }
-        Some(text)
     } else {
-        run_until(integ.as_mut(), &mut state, end, &mut record)?;
-        None
-    };
+        advance(&mut state, end)?;
+    }
     let n = sys.ndof();
+    let final_state = FinalState {
+        tau: state.time.tau(tp),
+        period: state.time.period,
+        phase: state.time.phase,
+        x: state.y.rows(0, n).iter().copied().collect(),
+        v: state.y.rows(n, n).iter().copied().collect(),
+    };
+    // A state that is not finite at the end is no answer (issue 18: extreme in-range beam
+    // values, e.g. beam.length=6.4e-4 with flexural_rigidity=2.4e7 and density=1e-2, ended
+    // with x = [NaN, ...] and exit 0).
+    if !state.y.iter().all(|v| v.is_finite()) {
+        return Err(crate::integrate::IntegrateError::NonFinite {
+            tau: final_state.tau,
+        }
+        .into());
+    }
     Ok(SimulateReport {
         omega: t.omega,
         period: tp,
@@ -287,14 +359,8 @@ pub fn run_simulate_keeping(
         events_count,
         section_count,
         section_tail: tail.into_iter().collect(),
-        final_state: FinalState {
-            tau: state.time.tau(tp),
-            period: state.time.period,
-            phase: state.time.phase,
-            x: state.y.rows(0, n).iter().copied().collect(),
-            v: state.y.rows(n, n).iter().copied().collect(),
-        },
-        csv,
+        final_state,
+        csv: None,
     })
 }
 
@@ -328,13 +394,27 @@ fn text(r: &SimulateReport) -> String {
 }
 report!(SimulateReport, text);
 
-/// Run a simulation and prepare its CSV.
+/// Run a simulation with a progress bar over the forcing periods on a terminal (unless
+/// `quiet`), the CSV streamed as it is produced into a temporary file next to its target
+/// (committed with the other outputs, removed on a failure or a signal; memory does not grow
+/// with the CSV, issue 18).
 ///
 /// # Errors
-/// As [`run_simulate`].
-pub fn prepare(cfg: &ModelConfig, t: &SimulateTask, json: bool) -> Result<Run, crate::Error> {
-    let r = run_simulate_keeping(cfg, t, json)?;
-    let mut out = Outputs::default();
-    out.add(t.csv.as_ref(), r.csv.as_ref());
-    Ok(Run::new(r, out))
+/// As [`run_simulate`], or the CSV file's [`crate::files::FilesError`].
+pub fn prepare(
+    cfg: &ModelConfig,
+    t: &SimulateTask,
+    json: bool,
+    quiet: bool,
+) -> Result<Run, crate::Error> {
+    t.validate()?;
+    let progress = Progress::new(t.periods, "periods", quiet);
+    let Some(path) = &t.csv else {
+        let r = simulate_into(cfg, t, json, None, &progress)?;
+        return Ok(Run::new(r, Outputs::default()));
+    };
+    let mut set = crate::files::OutputSet::new().map_err(files_error)?;
+    let file = set.create(path).map_err(files_error)?;
+    let r = simulate_into(cfg, t, json, Some(file), &progress)?;
+    Ok(Run::new(r, Outputs::default()).with_streamed(set))
 }

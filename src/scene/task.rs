@@ -72,7 +72,8 @@ impl Task {
 /// How a task runs, beside its settings.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RunOptions {
-    /// No progress output on stderr (`diagram`, `calibrate`; they show none off a terminal).
+    /// No progress output on stderr (`simulate`, `continue`, `wear`, `diagram`, `map`,
+    /// `calibrate`; they show none off a terminal).
     pub quiet: bool,
     /// The `--json` document will be printed: tasks keep what only it shows (`simulate`'s
     /// events); without it they keep only what the text report prints.
@@ -87,12 +88,12 @@ pub struct RunOptions {
 pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
     match task {
         Task::Modes(_) => modes::prepare(cfg),
-        Task::Simulate(t) => simulate::prepare(cfg, t, opts.json),
+        Task::Simulate(t) => simulate::prepare(cfg, t, opts.json, opts.quiet),
         Task::Orbit(t) => orbit::prepare(cfg, t),
         Task::Lyapunov(t) => lyapunov::prepare(cfg, t),
-        Task::Continue(t) => continuation::prepare(cfg, t),
+        Task::Continue(t) => continuation::prepare(cfg, t, opts.quiet),
         Task::Curve(t) => curve::prepare(cfg, t),
-        Task::Wear(t) => wear::prepare(cfg, t),
+        Task::Wear(t) => wear::prepare(cfg, t, opts.quiet),
         Task::Calibrate(t) => calibrate::prepare(cfg, t, opts.quiet),
         Task::Diagram(t) => diagram::prepare(cfg, t, opts.quiet),
         Task::Trajectory(t) => trajectory::prepare(cfg, t),

@@ -410,12 +410,20 @@ impl Report for WearRun {
     }
 }
 
-/// Run the `wear` task and prepare its figures and CSV.
+/// Run the `wear` task with a progress bar over the gap range on a terminal (unless `quiet`;
+/// the wear integration reports each step, [`crate::files::progress::report`]) and prepare its
+/// figures and CSV.
 ///
 /// # Errors
 /// As [`run_wear`].
-pub fn prepare(cfg: &ModelConfig, t: &WearTask) -> Result<Run, crate::Error> {
-    let r = run_wear(cfg, t)?;
+pub fn prepare(cfg: &ModelConfig, t: &WearTask, quiet: bool) -> Result<Run, crate::Error> {
+    let bar = crate::files::progress::Progress::fraction(
+        &format!("gap1 {} -> {}", cfg.contact.gap1, t.to_gap),
+        quiet,
+    );
+    let r = run_wear(cfg, t);
+    drop(bar);
+    let r = r?;
     let mut out = Outputs::default();
     for (path, text) in &r.figures {
         out.add(Some(path), Some(text));

@@ -569,6 +569,7 @@ pub fn wear_evolution(
     let mut cur = e0;
     let (mut x1, mut x2, mut t) = (x10, x20, 0.0);
     while (s.x1_to - x1) * dir > 1e-12 {
+        crate::files::progress::report((x1 - x10) / (s.x1_to - x10));
         if cur.w1 <= 0.0 || cur.impacts.0 == 0 {
             stopped = Some(WearStop::NoImpactsAtSite1 { x1 });
             break;
