@@ -97,12 +97,15 @@ fn scene_inputs_are_capped_and_a_bom_is_accepted() {
 
 #[test]
 fn text_report_prints_huge_values_faithfully() {
+    // The largest load accepted (`sdof.beta` up to 1e6 times its default since the recheck of
+    // issue 18; 1e306 is refused, tests/issue_18_recheck.rs).
     let (code, stdout, err) =
-        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=1e306"));
+        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=5.10997e7"));
     assert_eq!(code, Some(0), "{err}");
     assert!(!stdout.contains("inf"), "{stdout}");
-    let (_, json, _) =
-        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=1e306 --json"));
+    let (_, json, _) = out(&w(
+        "simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=5.10997e7 --json",
+    ));
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let x = v["final"]["x"][0].as_f64().unwrap();
     let last = stdout.lines().last().unwrap();
@@ -113,7 +116,10 @@ fn text_report_prints_huge_values_faithfully() {
         .trim_end_matches(']')
         .parse()
         .unwrap();
-    assert_eq!(printed, x, "{last}");
+    // The text rounds to 6 decimals (`round6`); at this magnitude that cannot overflow, so the
+    // text is the JSON's value rounded, never `inf`.
+    assert!(x.abs() > 1e5, "{x}");
+    assert_eq!(printed, (x * 1e6).round() / 1e6, "{last}");
 }
 
 #[test]
