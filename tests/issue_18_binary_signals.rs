@@ -157,3 +157,58 @@ fn signals_during_a_three_output_diagram_leave_all_old_or_all_new_and_no_temp() 
     // moments did not cover the run (not a failure of the guarantee, but of this test).
     assert!(olds > 0, "no run was interrupted");
 }
+
+/// The streamed `simulate` CSV: its temporary file exists while the run goes on (the rows are
+/// written as they are produced) and SIGTERM / SIGINT removes it (was: `.big.csv.tmpPID` left,
+/// 31 MB).
+#[test]
+fn a_signal_during_a_streamed_simulate_csv_leaves_no_file() {
+    for (sig, name) in [(15, "TERM"), (2, "INT")] {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let mut c = Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+            .current_dir(dir)
+            .args([
+                "simulate",
+                "--omega",
+                "6.3",
+                "--periods",
+                "200000",
+                "--csv",
+                "big.csv",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the temporary file has grown past one 64 KiB buffer: the rows stream.
+        let t0 = Instant::now();
+        let streamed = loop {
+            let big = std::fs::read_dir(dir).unwrap().find_map(|e| {
+                let e = e.unwrap();
+                let len = e.metadata().unwrap().len();
+                (len > 1 << 17).then(|| e.file_name().to_string_lossy().into_owned())
+            });
+            if let Some(n) = big {
+                break n;
+            }
+            assert!(t0.elapsed().as_secs() < 60, "no temporary file grows");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        assert!(
+            streamed.starts_with(".big.csv.") && streamed.ends_with(".tmp"),
+            "{streamed}"
+        );
+        let _ = Command::new("kill")
+            .args(["-s", name, &c.id().to_string()])
+            .status()
+            .unwrap();
+        let status = c.wait().unwrap();
+        assert_eq!(status.code(), Some(128 + sig), "SIG{name}: {status:?}");
+        assert!(
+            listing(dir).is_empty(),
+            "SIG{name}: left {:?}",
+            listing(dir)
+        );
+    }
+}

@@ -184,3 +184,23 @@ fn every_transient_is_bounded_and_the_bound_is_in_help() {
         assert!(help.contains(text), "{cmd} --help lacks {text:?}:\n{help}");
     }
 }
+
+#[test]
+fn an_ill_conditioned_beam_names_the_values_that_set_it() {
+    // Each value in range; together the 2.5 um elements make the mass matrix lose positive
+    // definiteness in f64. Was only "linear algebra failure: mass matrix has a non-positive
+    // eigenvalue ...".
+    for cmd in [
+        "simulate --omega 6.3 --periods 2 --set beam.length=6.4e-4 --set beam.elements=256",
+        "modes --set beam.length=6.4e-4 --elements 256",
+    ] {
+        let (code, stdout, err) = out(&w(cmd));
+        assert_eq!(code, Some(3), "{cmd}: {err}");
+        assert!(stdout.is_empty());
+        assert!(err.contains("too ill-conditioned"), "{cmd}: {err}");
+        assert!(
+            err.contains("beam.length / beam.elements = 2.5e-6 m"),
+            "{cmd}: {err}"
+        );
+    }
+}

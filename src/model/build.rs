@@ -23,9 +23,28 @@ impl ModelConfig {
     pub fn build(&self) -> Result<System, ModelError> {
         self.validate()?;
         match self.model {
-            ModelKind::Beam => beam_system(&self.beam, &self.contact, &self.force),
+            ModelKind::Beam => beam_system(&self.beam, &self.contact, &self.force)
+                .map_err(|e| ill_conditioned(&self.beam, e)),
             ModelKind::Sdof => Ok(sdof::build_system(&self.sdof, &self.contact)),
         }
+    }
+}
+
+/// A factorization failure of a beam whose values are each in range says which values set the
+/// conditioning (issue 18: it said only "linear algebra failure: mass matrix has a
+/// non-positive eigenvalue ..." for `beam.length=6.4e-4` with `beam.elements=256`).
+fn ill_conditioned(b: &BeamConfig, e: ModelError) -> ModelError {
+    match e {
+        ModelError::Linalg(m) => ModelError::Linalg(format!(
+            "{m}: the beam's mass and stiffness matrices are too ill-conditioned to factorize in \
+             f64 with these values together (element length beam.length / beam.elements = \
+             {:e} m, beam.flexural_rigidity = {:e} N m^2, beam.density * beam.area = {:e} kg/m; \
+             Table 1: 0.16 m, 24.9 N m^2, 0.6625 kg/m); move them toward Table 1 or use fewer elements",
+            b.length / b.elements as f64,
+            b.flexural_rigidity,
+            b.density * b.area
+        )),
+        other => other,
     }
 }
 

@@ -50,9 +50,10 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
         ..Default::default()
     };
     beam_cfg.force = crate::model::ForceConfig::default();
+    // Assembled first: a factorization failure names the values that set the conditioning.
+    let w0 = beam_cfg.build()?.omega0;
     let f = modes::beam_eigenfrequencies(&cfg.beam)?;
     let w1 = f[0];
-    let w0 = beam_cfg.build()?.omega0;
     Ok(ModesReport {
         elements: cfg.beam.elements,
         fundamental_rad_s: w1,
