@@ -204,8 +204,20 @@ fn omega_minus_inf_is_a_value_and_run_help_lists_the_kinds() {
     assert_rejected(&w("simulate --periods 3 --omega -inf"), &["`omega`", "-inf"], &[]);
     let (code, stdout, _) = out(&w("run --help"));
     assert_eq!(code, Some(0));
-    for kind in ["modes", "simulate", "orbit", "continue", "lyapunov", "wear", "calibrate", "diagram", "trajectory", "psd", "manifold", "basin", "--allow-outside-paths"] {
-        assert!(stdout.contains(kind), "run --help lacks {kind}: {stdout}");
+    assert!(stdout.contains("--allow-outside-paths"), "{stdout}");
+    // The kinds the scene parser knows, from its own message for an unknown kind (so that a new
+    // kind missing from the help fails here).
+    let dir = temp_dir("issue18_kinds");
+    let f = write(&dir, "k.json", r#"{"task": {"kind": "dance"}}"#);
+    let (_, _, err) = out(&["run".into(), f]);
+    let list = err.split("expected one of ").nth(1).expect("the kinds").split(" at line").next().unwrap();
+    let kinds: Vec<&str> = list.split(", ").map(|k| k.trim_matches('`')).collect();
+    assert!(kinds.len() >= 14, "{kinds:?}");
+    let listed = stdout.split("is one of:").nth(1).expect("the list in run --help");
+    let listed = listed.split('.').next().unwrap().replace('\n', " ");
+    let listed: Vec<&str> = listed.split(',').map(str::trim).collect();
+    for kind in &kinds {
+        assert!(listed.contains(kind), "run --help lacks {kind}: {stdout}");
     }
     let (_, help, _) = out(&w("simulate --help"));
     assert!(help.contains("[1e-4, 1e4]") && help.contains("T / 1e6"), "{help}");
