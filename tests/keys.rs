@@ -275,8 +275,9 @@ fn every_rule_holds_at_both_ends_of_its_interval() {
     // Finite ends per beam configuration: 11 spans, 2 damping rules and the amplitude have two
     // each (28), elements two, force.position_m two, contact.node and force.node one each (the
     // lower end 0 has no integer below), omega0 one (0, open): 35; the s.d.o.f.: two gaps (4),
-    // zeta two, w2 one (1, open): 7.
-    assert_eq!(checked, 3 * 35 + 7, "interval ends checked");
+    // zeta two, w2 two (1 open, the upper bound 1e6 times the default closed), beta two
+    // (bounded since the issue 18 recheck): 10.
+    assert_eq!(checked, 3 * 35 + 10, "interval ends checked");
 }
 
 /// The numbers inside the first `[...]` of `text`.

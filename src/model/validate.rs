@@ -265,7 +265,7 @@ impl Rule {
             }
             Rule::SdofLoad { max, default } => {
                 if !v.is_finite() {
-                    return Err(invalid(key, v, "a finite number"));
+                    return Err(invalid(key, v, sdof_load_text(max, default)));
                 }
                 if v.abs() > max {
                     return Err(invalid(key, show(v), sdof_load_text(max, default)));
@@ -325,7 +325,7 @@ impl Rule {
             Rule::Positive | Rule::Span { .. } => "a finite number > 0".into(),
             Rule::Below { .. } => "a finite number >= 0".into(),
             Rule::Amplitude { max } => amplitude_text(max),
-            Rule::SdofLoad { .. } => "a finite number".into(),
+            Rule::SdofLoad { max, default } => sdof_load_text(max, default),
             Rule::Zeta => "0 <= zeta < 1".into(),
             Rule::W2 { .. } => "a finite number > 1".into(),
             Rule::Elements | Rule::Node { .. } => self.integer_text(),
@@ -339,7 +339,7 @@ fn amplitude_text(max: f64) -> String {
 }
 
 fn sdof_load_text(max: f64, default: f64) -> String {
-    format!("a number in [-{max:e}, {max:e}] (at most 1e6 times the default {default}, as force.amplitude)")
+    format!("a finite number in [-{max:e}, {max:e}] (at most 1e6 times the default {default}, as force.amplitude)")
 }
 
 fn w2_text(max: f64, default: f64) -> String {
