@@ -97,12 +97,15 @@ fn scene_inputs_are_capped_and_a_bom_is_accepted() {
 
 #[test]
 fn text_report_prints_huge_values_faithfully() {
+    // The largest load accepted (`sdof.beta` up to 1e6 times its default since the recheck of
+    // issue 18; 1e306 is refused, tests/issue_18_recheck.rs).
     let (code, stdout, err) =
-        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=1e306"));
+        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=5.10997e7"));
     assert_eq!(code, Some(0), "{err}");
     assert!(!stdout.contains("inf"), "{stdout}");
-    let (_, json, _) =
-        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=1e306 --json"));
+    let (_, json, _) = out(&w(
+        "simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=5.10997e7 --json",
+    ));
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let x = v["final"]["x"][0].as_f64().unwrap();
     let last = stdout.lines().last().unwrap();
@@ -113,7 +116,10 @@ fn text_report_prints_huge_values_faithfully() {
         .trim_end_matches(']')
         .parse()
         .unwrap();
-    assert_eq!(printed, x, "{last}");
+    // The text rounds to 6 decimals (`round6`); at this magnitude that cannot overflow, so the
+    // text is the JSON's value rounded, never `inf`.
+    assert!(x.abs() > 1e5, "{x}");
+    assert_eq!(printed, (x * 1e6).round() / 1e6, "{last}");
 }
 
 #[test]
@@ -198,8 +204,20 @@ fn omega_minus_inf_is_a_value_and_run_help_lists_the_kinds() {
     assert_rejected(&w("simulate --periods 3 --omega -inf"), &["`omega`", "-inf"], &[]);
     let (code, stdout, _) = out(&w("run --help"));
     assert_eq!(code, Some(0));
-    for kind in ["modes", "simulate", "orbit", "continue", "lyapunov", "wear", "calibrate", "diagram", "trajectory", "psd", "manifold", "basin", "--allow-outside-paths"] {
-        assert!(stdout.contains(kind), "run --help lacks {kind}: {stdout}");
+    assert!(stdout.contains("--allow-outside-paths"), "{stdout}");
+    // The kinds the scene parser knows, from its own message for an unknown kind (so that a new
+    // kind missing from the help fails here).
+    let dir = temp_dir("issue18_kinds");
+    let f = write(&dir, "k.json", r#"{"task": {"kind": "dance"}}"#);
+    let (_, _, err) = out(&["run".into(), f]);
+    let list = err.split("expected one of ").nth(1).expect("the kinds").split(" at line").next().unwrap();
+    let kinds: Vec<&str> = list.split(", ").map(|k| k.trim_matches('`')).collect();
+    assert!(kinds.len() >= 14, "{kinds:?}");
+    let listed = stdout.split("is one of:").nth(1).expect("the list in run --help");
+    let listed = listed.split('.').next().unwrap().replace('\n', " ");
+    let listed: Vec<&str> = listed.split(',').map(str::trim).collect();
+    for kind in &kinds {
+        assert!(listed.contains(kind), "run --help lacks {kind}: {stdout}");
     }
     let (_, help, _) = out(&w("simulate --help"));
     assert!(help.contains("[1e-4, 1e4]") && help.contains("T / 1e6"), "{help}");
