@@ -100,7 +100,7 @@ pub(crate) enum Command {
     /// Run a scene file (model + task), see docs/scenes.md.
     ///
     /// The task's `kind` is one of: modes, simulate, orbit, continue, curve, lyapunov, wear,
-    /// calibrate, diagram, trajectory, psd, manifold, basin, map.
+    /// calibrate, diagram, trajectory, psd, manifold, basin, map, random.
     ///
     /// Output paths in the scene (`svg`, `csv`, `out`) are resolved relative to the scene file and
     /// must stay inside its directory (no absolute path, no `..`) unless --allow-outside-paths;
