@@ -30,7 +30,10 @@ fn check(c: Candidate, lo: f64, hi: f64) {
     let f = evaluate(&ModelConfig::default(), c, (6.0, 7.2));
     println!("{f:?}");
     let wl = f.omega_loss.expect("a loss of stability");
-    assert!((lo..=hi).contains(&wl), "omega_loss {wl} outside [{lo}, {hi}]");
+    assert!(
+        (lo..=hi).contains(&wl),
+        "omega_loss {wl} outside [{lo}, {hi}]"
+    );
     assert_eq!(f.loss_kind, Some(BifurcationKind::CyclicFold));
 }
 
