@@ -387,8 +387,7 @@ impl MultiExact {
                 let tol = self.root_tol * (p.scale + site.gap_scale());
                 for (side, t) in watched(site, j, st, p.x, p.v) {
                     let Some((g, d, sigma)) = t else { continue };
-                    let landed =
-                        d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
+                    let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
                     let slot = 2 * j + side.offset();
                     sigmas[slot] = sigma;
                     sw[slot] = Some(Switch {
@@ -400,34 +399,32 @@ impl MultiExact {
                     });
                 }
             }
-            {
-                let mut refined = [false; SLOTS];
-                loop {
-                    let lim = (0..SLOTS)
-                        .filter_map(|i| sw[i].map(|w| (i, w.safe)))
-                        .min_by(|a, b| a.1.total_cmp(&b.1));
-                    let Some((i, h)) = lim else { break };
-                    let w = sw[i].as_mut().expect("present");
-                    if refined[i] || w.land.is_some() || s + h >= s_end {
-                        break;
-                    }
-                    refined[i] = true;
-                    let j = i / 2;
-                    let (p, b) = (self.probes[j], &self.sites[j]);
-                    let tol = self.root_tol * (p.scale + self.sup.sites[j].gap_scale());
-                    let na = b.active.len();
-                    w.safe = split_safe_step(
-                        w.g,
-                        w.d,
-                        sigmas[i],
-                        p.curv,
-                        tol,
-                        &b.term_x[..na],
-                        &b.term_v[..na],
-                        &b.term_m[..na],
-                        &b.term_c[..na],
-                    );
+            let mut refined = [false; SLOTS];
+            loop {
+                let lim = (0..SLOTS)
+                    .filter_map(|i| sw[i].map(|w| (i, w.safe)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                let Some((i, h)) = lim else { break };
+                let w = sw[i].as_mut().expect("present");
+                if refined[i] || w.land.is_some() || s + h >= s_end {
+                    break;
                 }
+                refined[i] = true;
+                let j = i / 2;
+                let (p, b) = (self.probes[j], &self.sites[j]);
+                let tol = self.root_tol * (p.scale + self.sup.sites[j].gap_scale());
+                let na = b.active.len();
+                w.safe = split_safe_step(
+                    w.g,
+                    w.d,
+                    sigmas[i],
+                    p.curv,
+                    tol,
+                    &b.term_x[..na],
+                    &b.term_v[..na],
+                    &b.term_m[..na],
+                    &b.term_c[..na],
+                );
             }
             Ok(sw)
         })?;
