@@ -53,11 +53,13 @@ fn period_one_branch_fingerprint() {
     let cfg = ModelConfig::default();
     let sys = cfg.build().unwrap();
     let b = period_one_branch(&cfg, 6.6);
-    // The orbit at 6.505 by Newton from the branch point nearest to it.
+    // The orbit at 6.505 by Newton from the stable branch point nearest to it (the branch
+    // turns at the fold and comes back unstable, so the nearest point of any stability may
+    // lie on the unstable return).
     let near = |w: f64| {
         b.points
             .iter()
-            .filter(|p| p.start.is_some())
+            .filter(|p| p.start.is_some() && p.stable)
             .min_by(|x, y| (x.param - w).abs().total_cmp(&(y.param - w).abs()))
             .unwrap()
     };
@@ -81,7 +83,14 @@ fn period_one_branch_fingerprint() {
     assert!(vibroimpact::continuation::spectral_radius(&change.multipliers) < 1.0);
     // The fold: one real multiplier at +1.
     assert!((fold.multipliers[0][0] - 1.0).abs() < 1e-5 && fold.multipliers[0][1] == 0.0);
-    let mut v = near(fold.param).section_velocities.clone();
+    // The paper's "two impacts with v ~ 2 and ~ 42" at 6.510: the orbit there, by Newton from
+    // the stable branch point nearest to it (a fixed parameter, so the entry does not depend on
+    // where the step control happened to place the points near the fold).
+    let mut map_f = PoincareMap::new(&sys, 6.510, SectionKind::Stroboscopic).unwrap();
+    let gf = near(6.510).start.clone().unwrap();
+    let (of, _) = solve(&mut map_f, &gf, 1, &NewtonSettings::default()).unwrap();
+    assert!(of.stable() && of.symmetric && of.impacts() == 2);
+    let mut v = of.section_velocities.clone();
     v.sort_by(f64::total_cmp);
     snap(
         "beam_period_one_fingerprint",
@@ -93,7 +102,7 @@ fn period_one_branch_fingerprint() {
             },
             "impact_count_change": entry("omega of the change from 1 to 2 impacts per period", change.param, 6.508, 7),
             "cyclic_fold": entry("omega of the cyclic fold ending the period-one branch", fold.param, 6.5131, 7),
-            "velocities_near_fold": {"ours": v.iter().map(|x| sig(*x, 4)).collect::<Vec<_>>(), "paper": [2.0, 42.0], "note": "paper: at 6.510, two impacts with v ~ 2 and ~ 42"},
+            "velocities_at_6_510": {"ours": v.iter().map(|x| sig(*x, 4)).collect::<Vec<_>>(), "paper": [2.0, 42.0], "note": "paper: at 6.510, two impacts with v ~ 2 and ~ 42"},
         }),
     );
 }

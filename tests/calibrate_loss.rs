@@ -64,13 +64,12 @@ fn e_x011_fe_damped_is_a_cyclic_fold() {
 }
 
 /// D: node 3, x_F 0.13 m, sqrt(k1/m), damped contact. The fold is in [6.51355, 6.51359] (the
-/// old run had 6.51357, labelled neimark_sacker); main reports no loss at all: the arclength
-/// step from the stable two-impact point at 6.512528 converges past the fold onto the unstable
+/// old run had 6.51357, labelled neimark_sacker). Before the corrector-jump rule
+/// (`continuation::engine::CORRECTOR_JUMP`) no loss was reported at all: the arclength step
+/// from the stable two-impact point at 6.512528 converged past the fold onto the unstable
 /// one-impact orbit at 6.414345, where the fold's test function has the same sign (first bad
-/// commit 326a6cd, the full-step corrector; with or without the guard). Open bug
-/// (docs/reproduction.md); run with `--ignored` to see it fail.
+/// commit 326a6cd, the full-step corrector; docs/continuation.md).
 #[test]
-#[ignore = "open bug: the calibration continuation jumps off the branch at this fold (326a6cd)"]
 fn d_x013_sdof_damped_is_a_cyclic_fold() {
     check(cand(0.13, Omega0::EquivalentSdof, true), 6.51355, 6.51359);
 }

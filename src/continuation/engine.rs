@@ -32,7 +32,24 @@ pub enum GuardFailure {
     SecantAngle,
     /// A period-doubled branch fell back onto the orbit of half its period.
     PeriodHalved,
+    /// The pseudo-arclength corrector converged farther than [`CORRECTOR_JUMP`] step lengths
+    /// from its prediction: it jumped onto another part of the branch, or another orbit
+    /// (checked whether the guard is enabled or not).
+    CorrectorJump,
 }
+
+/// Largest distance, in step lengths `h`, between the pseudo-arclength prediction and the
+/// corrected point, in the step's own metric `sqrt(w |u - u_pred|^2 + (p - p_pred)^2)`; a
+/// farther point is rejected ([`GuardFailure::CorrectorJump`]) and the step halved.
+///
+/// Where 4 comes from: on a smooth branch the corrected point lies `O(kappa h^2)` from the
+/// prediction (`kappa` the branch's curvature), under `h` whenever the secant predictor is any
+/// good. Measured on the default beam's golden branch (`tests/beam_golden.rs`, from 6.0, step
+/// 0.004; docs/continuation.md): every accepted step moved 1.03 to 2.12 step lengths, the
+/// largest across the corner of the 1 -> 2 impacts change at 6.5085, and the jumps past the
+/// fold at 6.5112 moved 25, 51 and 104. 4 is twice the largest smooth move and six times
+/// below the smallest jump.
+pub const CORRECTOR_JUMP: f64 = 4.0;
 
 impl fmt::Display for GuardFailure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -43,6 +60,7 @@ impl fmt::Display for GuardFailure {
             GuardFailure::ImpactsJumped => "the impacts per period jumped",
             GuardFailure::SecantAngle => "the secant turned too sharply",
             GuardFailure::PeriodHalved => "the orbit fell back to half its period",
+            GuardFailure::CorrectorJump => "the corrector jumped away from its prediction",
         })
     }
 }
@@ -539,7 +557,14 @@ fn arclength_step(
     let (tu, tp) = (du / norm, dp / norm);
     let up = &last.coords + &tu * h;
     let pp = last.param + tp * h;
-    match sv.correct_arclength((&up, pp), (&tu, tp), last.kn, w) {
+    let corrected = sv.correct_arclength((&up, pp), (&tu, tp), last.kn, w);
+    if let Some((u, p)) = &corrected {
+        let moved = (w * (u - &up).norm_squared() + (p - pp).powi(2)).sqrt();
+        if moved > CORRECTOR_JUMP * h {
+            return Predicted::Candidate(Err(GuardFailure::CorrectorJump), false);
+        }
+    }
+    match corrected {
         Some((u, p)) if !(lo - 1e-12..=hi + 1e-12).contains(&p) => {
             let end = if p > hi { hi } else { lo };
             if (end - last.param).abs() > 1e-12
