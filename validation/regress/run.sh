@@ -49,7 +49,7 @@ while IFS= read -r cmd; do
    timeout "$TIMEOUT" bash -c "vibroimpact() { \"\$BIN\" \"\$@\"; }; $cmd" \
      > "$OUT/$id.stdout" 2> "$OUT/$id.stderr"; echo $? > "$OUT/$id.rc")
   # wall-clock times are the only output that may differ between two runs: masked
-  sed -i -E 's/[0-9.]+ s \([0-9]+ iterates\/s\)/T s (N iterates\/s)/; s/candidates in [0-9.]+ s/candidates in T s/; s/"seconds":[0-9.eE+-]+/"seconds":T/' "$OUT/$id.stdout"
+  sed -i -E 's/[0-9.]+ s \([0-9]+ iterates\/s\)/T s (N iterates\/s)/; s/candidates in [0-9.]+ s/candidates in T s/; s/"seconds":[0-9.eE+-]+/"seconds":T/; s/: [0-9.]+ s \([0-9.]+ ms per cell\)/: T s (T ms per cell)/' "$OUT/$id.stdout"
   # `... | head -1` (docs/bad-input.md) may or may not see the closed pipe: that line is masked
   sed -i '/^error: stdout: Broken pipe (os error 32)$/d' "$OUT/$id.stderr"
   # every file the command created (fixtures excluded)
