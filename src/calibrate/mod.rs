@@ -189,19 +189,26 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
     match continue_branch(&cfg, scan.0, &start, &s) {
         Ok(b) => {
             // The velocity at 6.505 on the branch (the transient from rest may reach another
-            // attractor): linear interpolation between the stable one-impact points around it.
-            if let Some(w) = b.points.windows(2).find(|w| {
-                (w[0].param - 6.505) * (w[1].param - 6.505) <= 0.0
-                    && w[0].stable
-                    && w[1].stable
-                    && w[0].impacts == 1
-                    && w[1].impacts == 1
-            }) {
-                let u = (6.505 - w[0].param) / (w[1].param - w[0].param);
-                f.v_6505 = Some(
-                    w[0].section_velocities[0]
-                        + u * (w[1].section_velocities[0] - w[0].section_velocities[0]),
-                );
+            // attractor): the orbit at 6.505 by Newton from the stable one-impact branch point
+            // nearest to it, kept if it is stable with one impact. (Until 2026-12-15 this was a
+            // linear interpolation between two consecutive stable one-impact points around
+            // 6.505, which depended on where the step control put the points: with the
+            // corrector-jump rule the default's branch steps from 6.504205, one impact, to
+            // 6.510218, two, and no such pair existed; docs/reproduction.md.)
+            if let Some(near) = b
+                .points
+                .iter()
+                .filter(|p| p.stable && p.impacts == 1 && p.start.is_some())
+                .min_by(|x, y| (x.param - 6.505).abs().total_cmp(&(y.param - 6.505).abs()))
+            {
+                if let Ok(mut map) = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic) {
+                    let g = near.start.as_ref().expect("filtered on start");
+                    if let Ok((o, _)) = solve(&mut map, g, 1, &newton) {
+                        if o.stable() && o.impacts() == 1 {
+                            f.v_6505 = o.section_velocities.first().copied();
+                        }
+                    }
+                }
             }
             let change = b.bifurcations.iter().find(|x| {
                 x.kind == BifurcationKind::ImpactCountChange && x.impacts == Some((1, 2))
