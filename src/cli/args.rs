@@ -4,7 +4,7 @@
 use crate::model::ModelConfig;
 use crate::poincare::SectionKind;
 use crate::scene::trajectory::PlotKind;
-use crate::scene::{apply_sets, IntegratorKind, SceneError};
+use crate::scene::{IntegratorKind, SceneError};
 use clap::{Args, Parser, Subcommand};
 
 #[derive(Parser)]
@@ -30,8 +30,14 @@ pub(crate) struct ModelArgs {
 }
 
 impl ModelArgs {
-    pub(crate) fn apply(&self, cfg: &mut ModelConfig) -> Result<(), SceneError> {
-        apply_sets(cfg, &self.assignments())
+    /// Apply the `--model` / `--set` options: the supports keys (issue 14) into `sup`, the
+    /// others into `cfg` (`scene::supported::apply_sets_supported`).
+    pub(crate) fn apply_supported(
+        &self,
+        cfg: &mut ModelConfig,
+        sup: &mut crate::model::supports_config::SupportsConfig,
+    ) -> Result<(), SceneError> {
+        crate::scene::supported::apply_sets_supported(cfg, sup, &self.assignments())
     }
 
     /// The `--model` and `--set` options as `KEY=VALUE` assignments, in order.
@@ -437,6 +443,9 @@ pub(crate) struct TrajectoryArgs {
     /// Write the figure (SVG).
     #[arg(long)]
     pub(crate) svg: Option<String>,
+    /// Node drawn / analysed (default: the contact node; 0 for the s.d.o.f.).
+    #[arg(long)]
+    pub(crate) node: Option<usize>,
     #[command(flatten)]
     pub(crate) common: Common,
 }
@@ -465,6 +474,9 @@ pub(crate) struct PsdArgs {
     /// Write the figure (SVG).
     #[arg(long)]
     pub(crate) svg: Option<String>,
+    /// Node drawn / analysed (default: the contact node; 0 for the s.d.o.f.).
+    #[arg(long)]
+    pub(crate) node: Option<usize>,
     #[command(flatten)]
     pub(crate) common: Common,
 }

@@ -178,6 +178,7 @@ impl args::TrajectoryArgs {
             mirror: self.mirror,
             csv: self.csv.clone(),
             svg: self.svg.clone(),
+            node: self.node,
         }))
     }
 }
@@ -192,6 +193,7 @@ impl args::PsdArgs {
             max_frequency: self.max_frequency,
             csv: self.csv.clone(),
             svg: self.svg.clone(),
+            node: self.node,
         }))
     }
 }

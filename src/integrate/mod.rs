@@ -19,6 +19,7 @@
 
 pub mod exact;
 pub mod multi;
+pub mod multi_newmark;
 pub mod newmark;
 pub mod root;
 pub mod signal;

@@ -2,7 +2,8 @@
 
 use super::{valid_keys, SceneError};
 use crate::continuation::{with_param, Param};
-use crate::model::ModelConfig;
+use crate::model::supports_config::SupportsConfig;
+use crate::model::{ModelConfig, ModelKind};
 
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
     SceneError::invalid(key, value, allowed)
@@ -87,4 +88,49 @@ pub(crate) fn check_param(
         }
     }
     Ok(())
+}
+
+/// The tasks that run a multi-site model (`docs/supports.md`, "Command line").
+pub(crate) const MULTI_SITE_TASKS: &str = "simulate (exact and newmark), trajectory, psd, export";
+
+/// The one refusal point of a multi-site model (issue 14): `Ok` for the paper's one-site model,
+/// else [`SceneError::InvalidValue`] naming the key that made the model multi-site
+/// ([`super::supported::multi_reason`]) and the tasks that accept it. Every task but those of
+/// [`MULTI_SITE_TASKS`] calls it before running (through [`super::supported::run_supported`]); a
+/// task that learns to run several sites is taken out of that branch.
+///
+/// # Errors
+/// The refusal (exit 2).
+pub fn require_one_site(
+    task_name: &str,
+    cfg: &ModelConfig,
+    sup: &SupportsConfig,
+) -> Result<(), SceneError> {
+    match super::supported::multi_reason(cfg, sup) {
+        None => Ok(()),
+        Some((key, value)) => Err(bad(
+            &key,
+            value,
+            format!(
+                "the paper's one-site model for `{task_name}` (this key makes the model multi-site, which only {MULTI_SITE_TASKS} run)"
+            ),
+        )),
+    }
+}
+
+/// The dof of beam node `node` (`2 node`; 0 for the s.d.o.f.), with the key `node` and its range.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] naming `node`.
+pub(crate) fn node_dof(cfg: &ModelConfig, node: usize) -> Result<usize, SceneError> {
+    match cfg.model {
+        ModelKind::Sdof if node == 0 => Ok(0),
+        ModelKind::Sdof => Err(bad("node", node, "0 (the s.d.o.f. mass)")),
+        ModelKind::Beam if node <= cfg.beam.elements => Ok(2 * node),
+        ModelKind::Beam => Err(bad(
+            "node",
+            node,
+            format!("a beam node in 0..={} (beam.elements)", cfg.beam.elements),
+        )),
+    }
 }

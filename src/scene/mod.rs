@@ -7,7 +7,7 @@
 
 pub mod basin;
 pub mod calibrate;
-mod checks;
+pub mod checks;
 pub mod continuation;
 pub mod curve;
 pub mod diagram;
@@ -23,6 +23,7 @@ pub mod psd;
 pub mod random;
 pub mod report;
 pub mod simulate;
+pub mod supported;
 pub mod task;
 pub mod trajectory;
 pub mod wear;
@@ -117,6 +118,11 @@ pub struct Scene {
     pub model: ModelConfig,
     /// What to compute.
     pub task: Task,
+    /// The supports keys of `model` beyond the one-site model (`contacts`, `loads`, `base`,
+    /// `sdof.w2_1`, `sdof.w2_2`, a zero, negative or none `contact.gap1` / `contact.gap2`),
+    /// taken out of `model` by [`supported::split_scene_model`]; empty for the paper's model.
+    #[serde(skip)]
+    pub supports: crate::model::supports_config::SupportsConfig,
 }
 
 impl Scene {
@@ -126,9 +132,15 @@ impl Scene {
     /// [`SceneError::Malformed`] for invalid JSON, unknown keys or wrong types;
     /// [`SceneError::InvalidValue`] for a value out of range.
     pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
-        let scene: Scene = parse_json(text, &format!("scene {name}"))?;
+        let split = supported::split_scene_model(text, name)?;
+        let text = split.as_ref().map_or(text, |(t, _)| t.as_str());
+        let mut scene: Scene = parse_json(text, &format!("scene {name}"))?;
         scene.model.validate_for(&scene.task)?;
         scene.task.validate()?;
+        if let Some((_, sup)) = split {
+            supported::check_supports(&scene.model, &sup)?;
+            scene.supports = sup;
+        }
         Ok(scene)
     }
 

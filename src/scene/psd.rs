@@ -46,6 +46,9 @@ pub struct PsdTask {
     /// Write the figure (log PSD axis) here.
     #[serde(default)]
     pub svg: Option<String>,
+    /// Node whose displacement is analysed (default: the contact node; 0 for the s.d.o.f.).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<usize>,
 }
 
 impl PsdTask {
@@ -139,7 +142,10 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
     let mut integ = ExactIntegrator::new(&sys, t.omega)?;
     let tp = integ.period();
     let mut st = State::at_rest(&sys);
-    let c = sys.contact.dof;
+    let c = match t.node {
+        Some(k) => super::checks::node_dof(cfg, k)?,
+        None => sys.contact.dof,
+    };
     run_until(
         &mut integ,
         &mut st,
@@ -160,8 +166,20 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
             x.push(st.y[c]);
         }
     }
-    let dtau = tp / m as f64;
-    let p = psd(&x, dtau).map_err(|e| SceneError::invalid(e.key, e.value, e.allowed))?;
+    report_from_samples(&x, tp / m as f64, t)
+}
+
+/// The PSD report of the samples `x` at step `dtau` (shared with the multi-site `psd`,
+/// [`super::supported`]).
+///
+/// # Errors
+/// Bad input (too few samples) or a figure failure.
+pub(crate) fn report_from_samples(
+    x: &[f64],
+    dtau: f64,
+    t: &PsdTask,
+) -> Result<PsdReport, crate::Error> {
+    let p = psd(x, dtau).map_err(|e| SceneError::invalid(e.key, e.value, e.allowed))?;
     let mut peaks: Vec<Peak> = (1..p.power.len() - 1)
         .filter(|&k| p.power[k] > p.power[k - 1] && p.power[k] >= p.power[k + 1])
         .map(|k| Peak {

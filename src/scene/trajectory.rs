@@ -90,6 +90,10 @@ pub struct TrajectoryTask {
     /// Write the figure here.
     #[serde(default)]
     pub svg: Option<String>,
+    /// Node whose displacement and velocity are drawn (default: the contact node; 0 for the
+    /// s.d.o.f.).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<usize>,
 }
 
 impl TrajectoryTask {
@@ -280,7 +284,11 @@ fn trajectory_curve(
     let mut integ = ExactIntegrator::new(&sys, omega)?;
     let tp = integ.period();
     let mut st = initial_state_for(cfg, &sys, omega, None)?;
-    let (c, n) = (sys.contact.dof, sys.ndof());
+    let c = match t.node {
+        Some(k) => super::checks::node_dof(cfg, k)?,
+        None => sys.contact.dof,
+    };
+    let n = sys.ndof();
     if let Some(w0) = t.follow_from {
         let steps = t.follow_steps.max(2);
         let mut tp_old = std::f64::consts::TAU / w0;
@@ -409,6 +417,18 @@ pub fn run_trajectory(
             })
         })
         .collect::<Result<_, _>>()?;
+    report_from_curves(data, t)
+}
+
+/// The report of the integrated curves: summaries, figure and CSV (shared with the multi-site
+/// `trajectory`, [`super::supported`]).
+///
+/// # Errors
+/// A figure failure.
+pub(crate) fn report_from_curves(
+    data: Vec<Curve>,
+    t: &TrajectoryTask,
+) -> Result<TrajectoryReport, crate::Error> {
     let curves = data
         .iter()
         .map(|cv| CurveSummary {
