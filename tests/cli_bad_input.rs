@@ -32,13 +32,10 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         (&["--omega", "inf"], &["`omega`", "a finite number > 0"]),
         (&["--periods", "0"], &["`periods`", "an integer >= 1"]),
         (&["--periods", "-1"], &["--periods", "invalid digit"]),
+        // Issue 14: a zero or negative shorthand gap is a preload (site 0's face), in [-1e6, 1e6].
         (
-            &["--set", "contact.gap1=-1"],
-            &["`contact.gap1`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "contact.gap1=0"],
-            &["`contact.gap1`", "a finite number > 0"],
+            &["--set", "contact.gap1=-2e6"],
+            &["`contacts.0.gap_pos`", "[-1e6, 1e6]"],
         ),
         (
             &["--set", "contact.gap2=NaN"],

@@ -110,8 +110,9 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
             vec!["--section", "impact"],
         ),
         (
+            // Issue 14: a zero gap is a preload, a multi-site model `diagram` refuses.
             diagram(w("--from 6 --to 7 --steps 3 --set contact.gap1=0")),
-            vec!["`contact.gap1`", "a finite number > 0"],
+            vec!["`contact.gap1`", "one-site model"],
         ),
         (
             [

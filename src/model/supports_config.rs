@@ -496,7 +496,8 @@ impl SupportsConfig {
             let v = beam::load_vector(&cfg.beam, &f).map_err(|_| {
                 invalid(
                     &key("node"),
-                    format!("{:?} / position_m {:?}", l.node, l.position_m),
+                    l.node
+                        .map_or_else(|| format!("position_m {:?}", l.position_m), |n| n.to_string()),
                     format!(
                         "a node in 0..={nodes} or a position in [0, {}] m",
                         cfg.beam.length

@@ -177,8 +177,8 @@ pub fn multi_reason(cfg: &ModelConfig, sup: &SupportsConfig) -> Option<(String, 
         ];
         if let Some((f, v)) = fields.into_iter().find_map(|(f, v)| v.map(|v| (f, v))) {
             let key = match (k, f) {
-                (0, "gap_pos") => "contact.gap1 (contacts.0.gap_pos)".to_string(),
-                (0, "gap_neg") => "contact.gap2 (contacts.0.gap_neg)".to_string(),
+                (0, "gap_pos") => "contact.gap1".to_string(),
+                (0, "gap_neg") => "contact.gap2".to_string(),
                 _ => format!("contacts.{k}.{f}"),
             };
             return Some((key, v));

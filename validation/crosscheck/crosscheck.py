@@ -19,6 +19,11 @@ are the peers' errors. Rust's time per period is measured by the binary itself a
 difference of two runs (`--periods P` and `--periods 101 P`, min of 3 each) divided by 100 P,
 which removes process start and model set-up.
 
+A multi-site model (`--set contacts.1.node=8 ...`, issue 14: the export then lists every site
+and face) is integrated by scipy with one terminal event per face and compared in the same way
+(the switch sequence names site and face; scipy only). `run.sh` runs the paper's model and
+then the two-span beam of docs/supports.md ("Command line").
+
 Exit status 1 if scipy at its tightest tolerance disagrees with Rust by more than `TOL_TAU`
 in any event time (or the switch sequences differ), 0 otherwise.
 """
@@ -93,7 +98,8 @@ def compare(ev, ref):
         if a[1] != b[1] or a[2] != b[2]:
             return et, evel, i
         et = max(et, abs(a[0] - b[0]))
-        if a[1] == 1 and a[2] == "enter":
+        # Impacts on Sigma (site 1 entering); of a multi-site model, impacts on every face.
+        if (a[1] == 1 or isinstance(a[1], tuple)) and a[2] == "enter":
             evel = max(evel, abs(a[3] - b[3]))
     if len(ev) != len(ref):
         return et, evel, min(len(ev), len(ref))
@@ -145,6 +151,95 @@ def run_scipy(mdl, tau_end, tol):
         else:
             raise RuntimeError(f"solve_ivp failed: {sol.message}")
     return out
+
+class MultiModel:
+    """A model of several sites (`export --json` with `sites`, issue 14): the contact state is
+    the set of engaged faces, each face (site i, side +/-) with its own gap, stiffness and
+    dashpot; loads `force cos + force_sin sin + omega^2 base cos`."""
+
+    def __init__(self, ex, omega):
+        n = ex["ndof"]
+        self.n, self.omega = n, omega
+        self.m = np.array(ex["mass"])
+        self.c0 = np.array(ex["damping"])
+        self.k0 = np.array(ex["stiffness"])
+        self.minv = np.linalg.inv(self.m)
+        f = np.array(ex["force"]) + omega * omega * np.array(ex["base"])
+        self.bc = np.zeros(2 * n)
+        self.bc[n:] = self.minv @ f
+        self.bs = np.zeros(2 * n)
+        self.bs[n:] = self.minv @ np.array(ex["force_sin"])
+        # faces: (site, side, dof, gap, k, c); side "pos" engaged while x_d > gap, "neg" while x_d < -gap
+        self.faces = []
+        for i, st in enumerate(ex["sites"]):
+            for side in ("pos", "neg"):
+                fc = st[side]
+                if fc is not None:
+                    self.faces.append((i, side, st["dof"], fc["gap"], fc["stiffness"], fc["damping"]))
+        self.cache = {}
+
+    def system(self, engaged):
+        if engaged not in self.cache:
+            n = self.n
+            ks, cs, g = self.k0.copy(), self.c0.copy(), np.zeros(n)
+            for j in engaged:
+                _, side, d, gap, k, c = self.faces[j]
+                ks[d, d] += k
+                cs[d, d] += c
+                g[d] += k * gap if side == "pos" else -k * gap
+            a = np.zeros((2 * n, 2 * n))
+            a[:n, n:] = np.eye(n)
+            a[n:, :n] = -self.minv @ ks
+            a[n:, n:] = -self.minv @ cs
+            gg = np.zeros(2 * n)
+            gg[n:] = self.minv @ g
+            self.cache[engaged] = (a, gg)
+        return self.cache[engaged]
+
+    def at_rest(self):
+        return frozenset(j for j, f in enumerate(self.faces)
+                         if (f[1] == "pos" and 0.0 > f[3]) or (f[1] == "neg" and 0.0 < -f[3]))
+
+
+def run_scipy_multi(mdl, tau_end, tol):
+    """scipy DOP853 from rest, one terminal event per face (its threshold, crossed inwards when
+    open, outwards when engaged), restarted at each switch; events as (tau, site, side, kind, v)."""
+    n, w = mdl.n, mdl.omega
+    y = np.zeros(2 * n)
+    tau, eng = 0.0, mdl.at_rest()
+    out = []
+    while tau < tau_end:
+        a, g = mdl.system(eng)
+        evs = []
+        for j, (_, side, d, gap, _, _) in enumerate(mdl.faces):
+            thr = gap if side == "pos" else -gap
+            inward = 1 if side == "pos" else -1
+            def e(t, y, d=d, thr=thr):
+                return y[d] - thr
+            e.terminal = True
+            e.direction = -inward if j in eng else inward
+            e.face = j
+            evs.append(e)
+        rhs = lambda t, y: a @ y + g + mdl.bc * math.cos(w * t) + mdl.bs * math.sin(w * t)
+        sol = solve_ivp(rhs, (tau, tau_end), y, method="DOP853", rtol=tol, atol=tol, events=evs)
+        if sol.status == 1:
+            k = next(i for i, t in enumerate(sol.t_events) if len(t))
+            j = evs[k].face
+            site, side, d, gap, _, _ = mdl.faces[j]
+            tau = sol.t_events[k][0]
+            y = sol.y_events[k][0].copy()
+            y[d] = gap if side == "pos" else -gap
+            out.append((tau, (site, side), "leave" if j in eng else "enter", y[n + d]))
+            eng = eng - {j} if j in eng else eng | {j}
+        elif sol.status == 0:
+            tau = tau_end
+        else:
+            raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    return out
+
+
+def multi_events_of(rust):
+    return [(e["tau"], (e["site"], e["side"]), e["kind"], e["v"]) for e in rust["events"]]
 
 
 def make_diffrax(mdl):
@@ -235,10 +330,14 @@ def main():
 
     sets = [a for kv in args.set for a in ("--set", kv)]
     ex = run_json([args.bin, "export", "--json"] + sets)
-    mdl = Model(ex, w)
+    # A multi-site model (issue 14: `export` lists `sites`) is compared with scipy alone.
+    multi = "sites" in ex
+    mdl = MultiModel(ex, w) if multi else Model(ex, w)
+    if multi:
+        args.no_diffrax = True
     sim = [args.bin, "simulate", "--omega", str(w), "--json"] + sets
     rust = run_json(sim + ["--periods", str(periods)])
-    ref = events_of(rust)
+    ref = multi_events_of(rust) if multi else events_of(rust)
     t1, _ = time_min(lambda: run_json(sim + ["--periods", str(periods)]), 3)
     t2, _ = time_min(lambda: run_json(sim + ["--periods", str(101 * periods)]), 3)
     rust_pp = (t2 - t1) / (100 * periods)
@@ -262,13 +361,15 @@ def main():
     print("|---|---|---|---|---|---|---|")
     tols = [1e-6, 1e-9, 1e-12]
     for tol in tols:
-        secs, ev = time_min(lambda: run_scipy(mdl, tau_end, tol), 1)
+        secs, ev = time_min(lambda: (run_scipy_multi if multi else run_scipy)(mdl, tau_end, tol), 1)
         et, diff = report("scipy DOP853", tol, secs, ev)
         if tol == tols[-1] and (diff is not None or et > TOL_TAU):
             print(f"FAIL: scipy DOP853 at {tol:.0e} differs from Rust by {et:.2e} > {TOL_TAU:.0e} (or sequence)")
             ok = False
     diffrax_note = None
-    if args.no_diffrax:
+    if multi:
+        diffrax_note = f"multi-site model ({len(ex['sites'])} sites, {len(mdl.faces)} faces): scipy only"
+    elif args.no_diffrax:
         diffrax_note = "diffrax skipped (--no-diffrax)"
     else:
         try:

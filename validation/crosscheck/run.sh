@@ -28,3 +28,10 @@ if ! "$py" -m pip install --quiet --disable-pip-version-check -r "$here/requirem
     extra+=(--no-diffrax)
 fi
 "$py" "$here/crosscheck.py" --bin "$bin" "${extra[@]}" "$@"
+# Issue 14: the two-span beam (8 elements, sites at nodes 4 and 8) with a one-sided preloaded
+# face at node 8 and a damped face at node 4, through `export --json` and `simulate --json`
+# of several sites.
+echo
+"$py" "$here/crosscheck.py" --bin "$bin" --no-diffrax "$@" \
+    --set beam.elements=8 --set contact.node=4 --set contacts.0.dashpot_neg=2 \
+    --set contacts.1.node=8 --set contacts.1.gap_pos=-0.1 --set contacts.1.gap_neg=none

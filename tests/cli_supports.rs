@@ -1,0 +1,242 @@
+//! Several supports on the command line (issue 14), through the binary: a multi-site `simulate`
+//! equals `MultiExact` called from the library bit for bit; `contact.gap1=none` gives no event on
+//! that face; a preloaded s.d.o.f. at its static equilibrium prints no switch; the tasks that do
+//! not run several sites refuse with exit 2 naming the key; bad supports values exit 2 naming the
+//! key, with no output file; the rows of docs/bad-input.md's "Supports keys" table hold.
+
+use std::process::Command;
+use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep};
+use vibroimpact::integrate::Time;
+use vibroimpact::model::supports_config::SupportsConfig;
+use vibroimpact::model::ModelConfig;
+use vibroimpact::scene::supported::apply_sets_supported;
+
+/// A fresh scratch directory under the system's temp dir (one per call).
+fn tmpdir() -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "vibroimpact-cli-supports-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+}
+
+fn run(args: &[&str], dir: &std::path::Path) -> (i32, String, String) {
+    let o = bin().args(args).current_dir(dir).output().unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn sets(keys: &[&str]) -> Vec<String> {
+    keys.iter().flat_map(|k| ["--set".to_string(), k.to_string()]).collect()
+}
+
+const TWO_SPAN: [&str; 5] = [
+    "beam.elements=8",
+    "contact.node=4",
+    "contacts.1.node=8",
+    "contacts.1.gap_pos=-0.1",
+    "contacts.1.gap_neg=none",
+];
+
+#[test]
+fn multi_site_simulate_equals_the_library_integrator() {
+    let dir = tmpdir();
+    let mut args: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "4", "--json"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    args.extend(sets(&TWO_SPAN));
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = run(&a, &dir);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The library: the same keys, MultiExact from rest to period 4.
+    let mut cfg = ModelConfig::default();
+    let mut sc = SupportsConfig::default();
+    apply_sets_supported(&mut cfg, &mut sc, &TWO_SPAN).unwrap();
+    let sup = sc.build(&cfg).unwrap();
+    let mut m = MultiExact::new(&sup, 6.5).unwrap();
+    let mut st = MultiState::at_rest(&sup);
+    let mut lib = Vec::new();
+    while m.step(&mut st, Time::period_start(4)).unwrap() == MultiStep::Contact {
+        lib.extend(m.events().iter().copied());
+    }
+    let ev = doc["events"].as_array().unwrap();
+    assert!(lib.len() > 10, "{} switches", lib.len());
+    assert_eq!(ev.len(), lib.len());
+    for (j, l) in ev.iter().zip(&lib) {
+        assert_eq!(j["tau"].as_f64().unwrap().to_bits(), l.tau.to_bits());
+        assert_eq!(j["v"].as_f64().unwrap().to_bits(), l.v.to_bits());
+        assert_eq!(j["site"].as_u64().unwrap() as usize, l.site);
+        let side = if j["side"] == "pos" { '+' } else { '-' };
+        assert_eq!(j["face"], format!("site {} {side}", l.site));
+    }
+    let x: Vec<f64> = doc["final"]["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let n = sup.ndof();
+    for i in 0..n {
+        assert_eq!(x[i].to_bits(), st.y[i].to_bits(), "final x[{i}]");
+    }
+    // Site 1 has no negative face: no event names it.
+    assert!(ev.iter().all(|e| e["face"] != "site 1 -"));
+    assert!(ev.iter().any(|e| e["face"] == "site 1 +"));
+}
+
+#[test]
+fn no_stop_on_a_removed_face_and_newmark_runs() {
+    let dir = tmpdir();
+    for integ in ["exact", "newmark"] {
+        let (code, out, err) = run(
+            &[
+                "simulate", "--omega", "6.505", "--periods", "20", "--json", "--integrator", integ,
+                "--set", "contact.gap1=none",
+            ],
+            &dir,
+        );
+        assert_eq!(code, 0, "{err}");
+        let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let ev = doc["events"].as_array().unwrap();
+        assert!(ev.iter().all(|e| e["face"] != "site 0 +"), "{integ}");
+        assert!(ev.iter().any(|e| e["face"] == "site 0 -"), "{integ}: the other face works");
+    }
+}
+
+#[test]
+fn preloaded_sdof_at_its_static_equilibrium_prints_no_switch() {
+    // Positive face preloaded by p = 0.2 (gap -0.2), stiffness ratio w^2 = 1.5 (k = 0.5),
+    // unforced: equilibrium x* = -k p / (1 + k) inside the preload.
+    let dir = tmpdir();
+    let (k, p) = (0.5f64, 0.2f64);
+    let xs = -k * p / (1.0 + k);
+    std::fs::write(
+        dir.join("rest.json"),
+        format!("{{\"tau\": 0, \"x\": [{xs:e}], \"v\": [0]}}"),
+    )
+    .unwrap();
+    let (code, out, err) = run(
+        &[
+            "simulate", "--model", "sdof", "--omega", "1", "--periods", "20", "--initial",
+            "rest.json", "--set", "sdof.beta=0", "--set", "sdof.zeta=0", "--set",
+            "contact.gap1=-0.2", "--set", "sdof.w2_1=1.5", "--set", "contact.gap2=none",
+        ],
+        &dir,
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\n0 contact switches"), "{out}");
+    let x: f64 = out
+        .lines()
+        .last()
+        .unwrap()
+        .split('[')
+        .nth(1)
+        .unwrap()
+        .trim_end_matches(']')
+        .parse()
+        .unwrap();
+    // The text prints 6 decimals (round6).
+    assert!((x - xs).abs() < 1e-6, "{x} vs {xs}");
+}
+
+#[test]
+fn other_tasks_refuse_a_multi_site_model_naming_the_key() {
+    let dir = tmpdir();
+    let s = sets(&["beam.elements=8", "contacts.1.node=8"]);
+    let s: Vec<&str> = s.iter().map(String::as_str).collect();
+    for task in [
+        vec!["orbit", "--omega", "6.3"],
+        vec!["continue", "--from", "6.3", "--to", "6.4"],
+        vec!["wear", "--omega", "6.3", "--to-gap", "1.5"],
+        vec!["diagram", "--from", "6", "--to", "7", "--steps", "3"],
+        vec!["lyapunov", "--omega", "6.515"],
+    ] {
+        let mut a = task.clone();
+        a.extend(&s);
+        let (code, out, err) = run(&a, &dir);
+        assert_eq!(code, 2, "{task:?}: {err}");
+        assert!(out.is_empty());
+        assert!(err.contains("`contacts.1.node`"), "{task:?}: {err}");
+        assert!(err.contains("simulate"), "{err}");
+        assert!(err.contains(&format!("`{}`", task[0])), "{err}");
+    }
+    // contact.damping on the s.d.o.f. makes it multi-site too (the one-site s.d.o.f. ignores it).
+    let (code, _, err) = run(
+        &["orbit", "--model", "sdof", "--omega", "4.4", "--set", "contact.damping=true"],
+        &dir,
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("`contact.damping`"), "{err}");
+}
+
+#[test]
+fn bad_supports_values_exit_2_naming_the_key_and_write_nothing() {
+    let dir = tmpdir();
+    for (keys, named) in [
+        (vec!["contacts.1.node=9"], "contacts.1.node"),
+        (vec!["contacts.1.node=3"], "contacts.1.node"),
+        (vec!["contact.gap1=none", "contact.gap2=none"], "contacts.0.gap_pos"),
+        (vec!["contacts.1.node=2", "contacts.1.gap_pos=nan"], "contacts.1.gap_pos"),
+        (vec!["contacts.3.node=2"], "contacts.3.node"),
+        (vec!["contacts.1.height=2"], "contacts.1.height"),
+        (vec!["contacts.1.stiffness=-1"], "contacts.1.stiffness"),
+        (vec!["loads.0.amplitude=1"], "loads.0.amplitude"),
+        (vec!["base.amplitude=inf"], "base.amplitude"),
+        (vec!["model=sdof", "contacts.1.node=0"], "contacts.1.node"),
+        (vec!["model=sdof", "sdof.w2_1=0.5"], "sdof.w2_1"),
+    ] {
+        let mut a = vec!["simulate", "--omega", "6.5", "--periods", "2", "--csv", "out.csv"];
+        let s = sets(&keys);
+        a.extend(s.iter().map(String::as_str));
+        let (code, out, err) = run(&a, &dir);
+        assert_eq!(code, 2, "{keys:?}: {err}");
+        assert!(out.is_empty());
+        assert!(err.contains(&format!("`{named}`")), "{keys:?}: {err}");
+        assert!(err.contains("allowed"), "{err}");
+        assert!(!dir.join("out.csv").exists(), "{keys:?} wrote a file");
+    }
+}
+
+/// The rows of docs/bad-input.md's "Supports keys (issue 14)" table: command, exit code and the
+/// first stderr line as printed.
+#[test]
+fn the_documented_supports_rows_hold() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bad-input.md"))
+        .unwrap();
+    let sec = doc
+        .split("## Supports keys (issue 14)")
+        .nth(1)
+        .expect("the section exists");
+    let sec = sec.split("\n## ").next().unwrap();
+    let dir = tmpdir();
+    let mut n = 0;
+    for row in sec.lines().filter(|l| l.starts_with("| `vibroimpact ")) {
+        let cells: Vec<&str> = row.split(" | ").collect();
+        let cmd = cells[0].trim_start_matches("| `").trim_end_matches('`');
+        let code: i32 = cells[1].trim().parse().unwrap();
+        let want = cells[2]
+            .trim_end_matches(" |")
+            .trim_start_matches("`` ")
+            .trim_end_matches(" ``");
+        let args = cmd.split_whitespace().skip(1).collect::<Vec<_>>();
+        let (got, _, err) = run(&args, &dir);
+        assert_eq!(got, code, "{cmd}: {err}");
+        assert_eq!(err.lines().next().unwrap_or(""), want, "{cmd}");
+        n += 1;
+    }
+    assert!(n >= 10, "{n} rows");
+}
