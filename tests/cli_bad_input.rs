@@ -252,8 +252,9 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         ("no_task", r#"{"description": "x"}"#.into(), vec!["malformed scene", "missing field `task`"]),
         (
             "negative_gap",
-            serde_json::json!({"model": {"contact": {"gap1": -1.0}}, "task": sim("negative_gap")}).to_string(),
-            vec!["`contact.gap1`", "a finite number > 0"],
+            // Issue 14: a negative gap is a preload, in [-1e6, 1e6].
+            serde_json::json!({"model": {"contact": {"gap1": -2e6}}, "task": sim("negative_gap")}).to_string(),
+            vec!["`contacts.0.gap_pos`", "[-1e6, 1e6]"],
         ),
         (
             "zero_stiffness",

@@ -32,6 +32,6 @@ fi
 # face at node 8 and a damped face at node 4, through `export --json` and `simulate --json`
 # of several sites.
 echo
-"$py" "$here/crosscheck.py" --bin "$bin" --no-diffrax "$@" \
+"$py" "$here/crosscheck.py" --bin "$bin" --no-diffrax "$@" --periods 8 \
     --set beam.elements=8 --set contact.node=4 --set contacts.0.dashpot_neg=2 \
     --set contacts.1.node=8 --set contacts.1.gap_pos=-0.1 --set contacts.1.gap_neg=none
