@@ -39,7 +39,9 @@ fn run(args: &[&str], dir: &std::path::Path) -> (i32, String, String) {
 }
 
 fn sets(keys: &[&str]) -> Vec<String> {
-    keys.iter().flat_map(|k| ["--set".to_string(), k.to_string()]).collect()
+    keys.iter()
+        .flat_map(|k| ["--set".to_string(), k.to_string()])
+        .collect()
 }
 
 const TWO_SPAN: [&str; 5] = [
@@ -104,8 +106,16 @@ fn no_stop_on_a_removed_face_and_newmark_runs() {
     for integ in ["exact", "newmark"] {
         let (code, out, err) = run(
             &[
-                "simulate", "--omega", "6.505", "--periods", "20", "--json", "--integrator", integ,
-                "--set", "contact.gap1=none",
+                "simulate",
+                "--omega",
+                "6.505",
+                "--periods",
+                "20",
+                "--json",
+                "--integrator",
+                integ,
+                "--set",
+                "contact.gap1=none",
             ],
             &dir,
         );
@@ -113,7 +123,10 @@ fn no_stop_on_a_removed_face_and_newmark_runs() {
         let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
         let ev = doc["events"].as_array().unwrap();
         assert!(ev.iter().all(|e| e["face"] != "site 0 +"), "{integ}");
-        assert!(ev.iter().any(|e| e["face"] == "site 0 -"), "{integ}: the other face works");
+        assert!(
+            ev.iter().any(|e| e["face"] == "site 0 -"),
+            "{integ}: the other face works"
+        );
     }
 }
 
@@ -131,9 +144,25 @@ fn preloaded_sdof_at_its_static_equilibrium_prints_no_switch() {
     .unwrap();
     let (code, out, err) = run(
         &[
-            "simulate", "--model", "sdof", "--omega", "1", "--periods", "20", "--initial",
-            "rest.json", "--set", "sdof.beta=0", "--set", "sdof.zeta=0", "--set",
-            "contact.gap1=-0.2", "--set", "sdof.w2_1=1.5", "--set", "contact.gap2=none",
+            "simulate",
+            "--model",
+            "sdof",
+            "--omega",
+            "1",
+            "--periods",
+            "20",
+            "--initial",
+            "rest.json",
+            "--set",
+            "sdof.beta=0",
+            "--set",
+            "sdof.zeta=0",
+            "--set",
+            "contact.gap1=-0.2",
+            "--set",
+            "sdof.w2_1=1.5",
+            "--set",
+            "contact.gap2=none",
         ],
         &dir,
     );
@@ -176,7 +205,15 @@ fn other_tasks_refuse_a_multi_site_model_naming_the_key() {
     }
     // contact.damping on the s.d.o.f. makes it multi-site too (the one-site s.d.o.f. ignores it).
     let (code, _, err) = run(
-        &["orbit", "--model", "sdof", "--omega", "4.4", "--set", "contact.damping=true"],
+        &[
+            "orbit",
+            "--model",
+            "sdof",
+            "--omega",
+            "4.4",
+            "--set",
+            "contact.damping=true",
+        ],
         &dir,
     );
     assert_eq!(code, 2, "{err}");
@@ -189,8 +226,14 @@ fn bad_supports_values_exit_2_naming_the_key_and_write_nothing() {
     for (keys, named) in [
         (vec!["contacts.1.node=9"], "contacts.1.node"),
         (vec!["contacts.1.node=3"], "contacts.1.node"),
-        (vec!["contact.gap1=none", "contact.gap2=none"], "contacts.0.gap_pos"),
-        (vec!["contacts.1.node=2", "contacts.1.gap_pos=nan"], "contacts.1.gap_pos"),
+        (
+            vec!["contact.gap1=none", "contact.gap2=none"],
+            "contacts.0.gap_pos",
+        ),
+        (
+            vec!["contacts.1.node=2", "contacts.1.gap_pos=nan"],
+            "contacts.1.gap_pos",
+        ),
         (vec!["contacts.3.node=2"], "contacts.3.node"),
         (vec!["contacts.1.height=2"], "contacts.1.height"),
         (vec!["contacts.1.stiffness=-1"], "contacts.1.stiffness"),
@@ -199,7 +242,15 @@ fn bad_supports_values_exit_2_naming_the_key_and_write_nothing() {
         (vec!["model=sdof", "contacts.1.node=0"], "contacts.1.node"),
         (vec!["model=sdof", "sdof.w2_1=0.5"], "sdof.w2_1"),
     ] {
-        let mut a = vec!["simulate", "--omega", "6.5", "--periods", "2", "--csv", "out.csv"];
+        let mut a = vec![
+            "simulate",
+            "--omega",
+            "6.5",
+            "--periods",
+            "2",
+            "--csv",
+            "out.csv",
+        ];
         let s = sets(&keys);
         a.extend(s.iter().map(String::as_str));
         let (code, out, err) = run(&a, &dir);
@@ -215,8 +266,8 @@ fn bad_supports_values_exit_2_naming_the_key_and_write_nothing() {
 /// first stderr line as printed.
 #[test]
 fn the_documented_supports_rows_hold() {
-    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bad-input.md"))
-        .unwrap();
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bad-input.md")).unwrap();
     let sec = doc
         .split("## Supports keys (issue 14)")
         .nth(1)
@@ -239,4 +290,47 @@ fn the_documented_supports_rows_hold() {
         n += 1;
     }
     assert!(n >= 10, "{n} rows");
+}
+
+/// A scene's `model` object takes the supports keys (`contacts`, `loads`, a `"none"` shorthand
+/// gap) and gives the run of the same `--set` keys, byte for byte.
+#[test]
+fn a_scene_with_supports_equals_the_set_keys() {
+    let dir = tmpdir();
+    std::fs::write(
+        dir.join("sites.json"),
+        r#"{"model": {"beam": {"elements": 8}, "contact": {"node": 4, "gap2": "none"},
+            "contacts": [{}, {"node": 8, "gap_pos": -0.1, "gap_neg": null}],
+            "loads": [{"node": 6, "amplitude": 1, "phase": 0.3}]},
+            "task": {"kind": "simulate", "omega": 6.5, "periods": 3}}"#,
+    )
+    .unwrap();
+    let (code, scene_out, err) = run(&["run", "sites.json", "--json"], &dir);
+    assert_eq!(code, 0, "{err}");
+    let mut a = vec!["simulate", "--omega", "6.5", "--periods", "3", "--json"];
+    let s = sets(&[
+        "beam.elements=8",
+        "contact.node=4",
+        "contact.gap2=none",
+        "contacts.1.node=8",
+        "contacts.1.gap_pos=-0.1",
+        "contacts.1.gap_neg=none",
+        "loads.1.node=6",
+        "loads.1.amplitude=1",
+        "loads.1.phase=0.3",
+    ]);
+    a.extend(s.iter().map(String::as_str));
+    let (code, set_out, err) = run(&a, &dir);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(scene_out, set_out);
+    assert!(scene_out.contains("site 1 +") && !scene_out.contains("site 0 -"));
+    // A bad site in a scene: exit 2 naming the key.
+    std::fs::write(
+        dir.join("bad.json"),
+        r#"{"model": {"contacts": [{}, {"node": 9}]}, "task": {"kind": "simulate", "omega": 6.5, "periods": 3}}"#,
+    )
+    .unwrap();
+    let (code, _, err) = run(&["run", "bad.json"], &dir);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("`contacts.1.node`"), "{err}");
 }

@@ -257,9 +257,10 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             let mut m = sc.model;
             for s in &a.set {
                 match s.split_once('=') {
-                    Some((k, v)) if SupportsConfig::owns(k.trim(), v.trim()) => {
-                        sc.supports.set(k.trim(), v.trim()).map_err(SceneError::from)?
-                    }
+                    Some((k, v)) if SupportsConfig::owns(k.trim(), v.trim()) => sc
+                        .supports
+                        .set(k.trim(), v.trim())
+                        .map_err(SceneError::from)?,
                     _ => set_value(&mut m, s)?,
                 }
             }

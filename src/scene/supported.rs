@@ -489,11 +489,12 @@ fn simulate_text(r: &MultiSimulateReport) -> String {
     let mut s = String::new();
     line!(
         s,
-        "omega = {}, T = {:.6}, integrator = {:?}, {} sites (dofs {:?})",
+        "omega = {}, T = {:.6}, integrator = {:?}, {} site{} (dofs {:?})",
         r.omega,
         r.period,
         r.integrator,
         r.site_dofs.len(),
+        if r.site_dofs.len() == 1 { "" } else { "s" },
         r.site_dofs
     );
     let per: Vec<String> = r.impacts.iter().map(|(f, c)| format!("{f}: {c}")).collect();
