@@ -31,6 +31,7 @@ use crate::model::supports::{FaceSet, Side, Supported, MAX_SITES};
 use crate::model::{ContactState, ModelError, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 type C64 = Complex<f64>;
 
@@ -39,6 +40,12 @@ const MAX_STEPS_PER_PIECE: usize = 1_000_000;
 
 /// Slots of the root search: two faces per site.
 const SLOTS: usize = 2 * MAX_SITES;
+
+/// Piece state-transition matrices multiplied by every [`MultiExact`] of the process so far
+/// (all threads), the multi-site counterpart of [`super::exact::STM_PRODUCTS_TOTAL`]: counted
+/// only where an STM is tracked ([`MultiExact::track_stm`]), so a test can prove that a run
+/// without Jacobian does no Jacobian work.
+pub static MULTI_STM_PRODUCTS_TOTAL: AtomicU64 = AtomicU64::new(0);
 
 /// The integrated state of a [`Supported`] system.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,8 +168,20 @@ pub struct MultiExact {
     r: DVector<f64>,
     root_tol: f64,
     events: Vec<FaceEvent>,
+    /// The accumulated state-transition matrix `d y(now) / d y(start)` when tracking is on.
+    stm: Option<DMatrix<f64>>,
+    stm_piece: DMatrix<f64>,
+    stm_tmp: DMatrix<f64>,
+    /// Per site and side (`[pos, neg]`): `c_f M^-1 e_d` (n), the velocity rows of the face's
+    /// saltation term, for a face with a dashpot; `None` for an elastic face (no jump).
+    saltation: Vec<[Option<DVector<f64>>; 2]>,
+    /// `M^-1 force_sin` in the velocity rows (2n): the sine part of the load in the vector
+    /// field; `None` without phased loads.
+    b_sin: Option<DVector<f64>>,
     /// Root-search probes so far (diagnostics).
     pub evaluations: u64,
+    /// Piece STMs multiplied into the accumulated one so far (zero unless tracking is on).
+    pub stm_products: u64,
 }
 
 impl MultiExact {
@@ -186,6 +205,31 @@ impl MultiExact {
             term_m: vec![0.0; rmax],
             term_c: vec![0.0; rmax],
         };
+        let n = sup.ndof();
+        let lu = sup.sys.mass.clone().lu();
+        let singular = || ModelError::Linalg("mass matrix is singular".into());
+        let mut saltation = Vec::with_capacity(sup.sites.len());
+        for site in &sup.sites {
+            let mut pair = [None, None];
+            for side in [Side::Pos, Side::Neg] {
+                let Some(f) = site.face(side) else { continue };
+                if f.damping != 0.0 {
+                    // The operations of the one-site `ExactIntegrator::new`: M^-1 (c_d e_d).
+                    let mut e = DVector::zeros(n);
+                    e[site.dof] = f.damping;
+                    pair[side.offset()] = Some(lu.solve(&e).ok_or_else(singular)?);
+                }
+            }
+            saltation.push(pair);
+        }
+        let b_sin = if sup.force_sin.iter().any(|f| *f != 0.0) {
+            let m = lu.solve(&sup.force_sin).ok_or_else(singular)?;
+            let mut b = DVector::zeros(2 * n);
+            b.rows_mut(n, n).copy_from(&m);
+            Some(b)
+        } else {
+            None
+        };
         Ok(MultiExact {
             sup: sup.clone(),
             omega,
@@ -198,7 +242,13 @@ impl MultiExact {
             r: DVector::zeros(rmax),
             root_tol: ROOT_TOL_DEFAULT,
             events: Vec::new(),
+            stm: None,
+            stm_piece: DMatrix::zeros(rmax, rmax),
+            stm_tmp: DMatrix::zeros(rmax, rmax),
+            saltation,
+            b_sin,
             evaluations: 0,
+            stm_products: 0,
         })
     }
 
@@ -226,6 +276,88 @@ impl MultiExact {
     /// How many states have been entered (and so had their tables built).
     pub fn decomposed_states(&self) -> usize {
         self.tables.len()
+    }
+
+    /// The table of state `s` (first-order matrix, particular solution, eigendecomposition),
+    /// built on first use and cached (the series of a piece, [`crate::wear::multi`]).
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] when the state cannot be prepared (undamped resonance of `s`,
+    /// failed decomposition).
+    pub fn table(&mut self, s: FaceSet) -> Result<&StateTable, IntegrateError> {
+        self.ensure(s)?;
+        Ok(&self.tables[&s].table)
+    }
+
+    /// Start (or stop) accumulating the state-transition matrix `Phi = d y(now) / d y(start)`
+    /// over the following steps; starting resets it to the identity. Off by default: no
+    /// Jacobian work is done unless asked ([`MultiExact::stm_products`],
+    /// [`MULTI_STM_PRODUCTS_TOTAL`]).
+    ///
+    /// Within a piece `Phi(s) = Re(V e^{Lambda s} V^-1)` (the piece's closed form). At a switch
+    /// of face `f` (site dof `d`, dashpot `c_f`) `Phi` is multiplied by the saltation matrix
+    /// `S = I + (f+ - f-) n^T / (n^T f-)` with `n = (e_d, 0)`, `n^T f- = v_d`, the one-site rule
+    /// of [`super::exact::ExactIntegrator::track_stm`] per face: the face's elastic force
+    /// vanishes on its threshold, so an elastic face (`c_f = 0`) has `S = I` (nothing is
+    /// computed); a dashpot face's force jumps by `-+ c_f v_d e_d` (engaging / releasing), so
+    /// `S = I -+ c_f (0, M^-1 e_d) (e_d, 0)^T`. Simultaneous switches compose: the rank-one terms
+    /// have zero displacement rows, so the product of the faces' `S` is `I` plus the sum of their
+    /// terms, whatever the order. The jump is applied at every switch, the last one included
+    /// (`Phi` is the Jacobian of the state just after it), as in the one-site integrator.
+    pub fn track_stm(&mut self, on: bool) {
+        if on {
+            let n2 = 2 * self.sup.ndof();
+            let mut m = self.stm.take().unwrap_or_else(|| DMatrix::zeros(n2, n2));
+            m.fill_with_identity();
+            self.stm = Some(m);
+        } else {
+            self.stm = None;
+        }
+    }
+
+    /// The accumulated state-transition matrix, if tracking is on.
+    pub fn stm(&self) -> Option<&DMatrix<f64>> {
+        self.stm.as_ref()
+    }
+
+    /// The vector field at `state` (eq. 1 in first order, with the faces' forces):
+    /// `y' = A_s y + g_s + b cos(omega tau) + b_sin sin(omega tau)`, `b = M^-1 (force +
+    /// omega^2 base)` and `b_sin = M^-1 force_sin` in the velocity rows. Without phased loads the
+    /// operations of the one-site `ExactIntegrator::vector_field`.
+    ///
+    /// # Errors
+    /// As [`MultiExact::table`] for the state's faces.
+    pub fn vector_field(&mut self, state: &MultiState) -> Result<DVector<f64>, IntegrateError> {
+        self.ensure(state.faces)?;
+        let tab = &self.tables[&state.faces].table;
+        let ph = self.omega * state.time.phase;
+        let mut f = &tab.a * &state.y + &tab.g + &tab.b * ph.cos();
+        if let Some(bs) = &self.b_sin {
+            f += bs * ph.sin();
+        }
+        Ok(f)
+    }
+
+    /// Multiply the accumulated STM by the piece's `Phi(s) = Re(V e^{Lambda s} V^-1)` (the
+    /// operations of the one-site integrator).
+    fn accumulate_stm(&mut self, st: FaceSet, s: f64) {
+        let Some(acc) = self.stm.as_mut() else { return };
+        self.stm_products += 1;
+        MULTI_STM_PRODUCTS_TOTAL.fetch_add(1, Ordering::Relaxed);
+        let tab = &self.tables[&st].table;
+        let n2 = acc.nrows();
+        self.stm_piece.fill(0.0);
+        for k in 0..tab.lambda.len() {
+            let e = (tab.lambda[k] * s).exp() * tab.weight[k];
+            for j in 0..n2 {
+                let rj = tab.vinv[(k, j)] * e;
+                for i in 0..n2 {
+                    self.stm_piece[(i, j)] += (tab.vcols[(i, k)] * rj).re;
+                }
+            }
+        }
+        self.stm_piece.mul_to(acc, &mut self.stm_tmp);
+        std::mem::swap(acc, &mut self.stm_tmp);
     }
 
     /// Build (once) the tables of state `s`.
@@ -439,6 +571,7 @@ impl MultiExact {
                 state.y.copy_from(&y);
                 self.r = y;
                 state.time = until;
+                self.accumulate_stm(st, s_end);
                 Ok(MultiStep::Reached)
             }
             Found::StepLimit { .. } => Err(IntegrateError::StepLimit {
@@ -460,6 +593,7 @@ impl MultiExact {
         self.eval_state(from, phase0, se, &mut y);
         state.y.copy_from(&y);
         self.r = y;
+        self.accumulate_stm(from, se);
         state.time = state.time.add(se, self.t_period);
         let n = self.sup.ndof();
         let mut to = from;
@@ -477,6 +611,16 @@ impl MultiExact {
             } else {
                 EventKind::Enter
             };
+            if let (Some(acc), Some(m)) = (self.stm.as_mut(), &self.saltation[j][side.offset()]) {
+                // Engaging: S = I - c_f (0, M^-1 e_d) e_d^T; releasing: the opposite sign.
+                let sign = if kind == EventKind::Leave { 1.0 } else { -1.0 };
+                for col in 0..2 * n {
+                    let pc = sign * acc[(s.dof, col)];
+                    for i in 0..n {
+                        acc[(n + i, col)] += m[i] * pc;
+                    }
+                }
+            }
             *to = to.toggled(j, side);
             self.events.push(FaceEvent {
                 time: state.time,
