@@ -9,6 +9,8 @@
 //! Numerical Recipes' `lnsrch`); a trial point off the section (`v_c <= 0`) or without impact is
 //! rejected by halving the step.
 
+pub mod multi;
+
 use crate::integrate::{run_until, Event, State, Time};
 use crate::model::System;
 use crate::poincare::{PoincareError, PoincareMap, SectionKind};

@@ -26,6 +26,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 pub mod lyapunov;
+pub mod multi;
 pub use lyapunov::{largest_lyapunov, LyapunovEstimate};
 
 /// Which Poincaré section.
