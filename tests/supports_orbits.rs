@@ -163,3 +163,133 @@ fn bad_section_is_refused() {
     assert_eq!(st.faces.one_site(), Some(ContactState::Free));
     let _ = DVector::<f64>::zeros(1);
 }
+
+/// Eq. 9 per face for one site equals the one-site work-rates (`wear::orbit_work`) on the
+/// orbit at 6.505, and a short gap evolution (two RK4 steps of 0.01 in the positive face's gap)
+/// equals the one-site `wear_evolution` (x1 the control): the same orbit solves and the same
+/// closed-form turning points, so to round-off (measured difference printed; asserted 1e-10
+/// relative).
+#[test]
+fn one_site_work_rates_equal_the_one_site_wear() {
+    use vibroimpact::wear::multi::{gap_evolution, orbit_work_rates, MultiWearSettings};
+    use vibroimpact::wear::{orbit_work, wear_evolution, WearSettings};
+    let omega = 6.505;
+    let cfg = ModelConfig::default();
+    let sys = cfg.build().unwrap();
+    let sup = Supported::from_system(&sys);
+    let guess = one_site_guess(omega);
+    let s = NewtonSettings::default();
+    let mut map1 = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
+    let (o1, _) = orbit::solve(&mut map1, &guess, 1, &s).unwrap();
+    let (a, b) = orbit_work(&mut map1, &o1).unwrap().rates();
+    let mut map2 = MultiMap::new(&sup, omega, MultiSection::Stroboscopic).unwrap();
+    let (o2, _) = solve_on(&mut map2, &multi_state(&sup, &guess), 1, &s).unwrap();
+    let r = orbit_work_rates(&sup, &o2).unwrap();
+    println!(
+        "work-rates one-site ({a:.12e}, {b:.12e}), per face {:?}",
+        r[0]
+    );
+    assert!(a > 0.0 && b > 0.0);
+    assert!((r[0][0] - a).abs() <= 1e-10 * a, "{} vs {a}", r[0][0]);
+    assert!((r[0][1] - b).abs() <= 1e-10 * b, "{} vs {b}", r[0][1]);
+    // Gap evolution.
+    let ws = WearSettings {
+        omega,
+        x1_to: 1.02,
+        h: 0.01,
+        k: 1,
+        stop_unstable: false,
+        newton: s,
+    };
+    let p1 = wear_evolution(&cfg, &o1.start, &ws).unwrap();
+    let ms = MultiWearSettings {
+        control: (0, Side::Pos),
+        to: 1.02,
+        h: 0.01,
+        k: 1,
+        coeff: Vec::new(),
+        newton: s,
+    };
+    let p2 = gap_evolution(&sup, &o2, &ms).unwrap();
+    assert_eq!(
+        p1.steps.len(),
+        p2.steps.len(),
+        "{:?} / {:?}",
+        p1.stopped,
+        p2.stopped
+    );
+    let mut worst = 0.0f64;
+    for (x, y) in p1.steps.iter().zip(&p2.steps) {
+        let dx2 = (x.x2 - y.gaps[0][1].unwrap()).abs();
+        let dt = (x.t - y.t).abs() / x.t.abs().max(1.0);
+        let dw = (x.w1 - y.rates[0][0]).abs() / x.w1;
+        worst = worst.max(dx2).max(dt).max(dw);
+    }
+    println!(
+        "gap evolution: {} steps, x2 {:.10} vs {:.10}, worst difference {worst:.2e}",
+        p1.steps.len(),
+        p1.steps.last().unwrap().x2,
+        p2.steps.last().unwrap().gaps[0][1].unwrap()
+    );
+    assert!(worst <= 1e-10, "{worst:e}");
+}
+
+/// Base excitation in a continuation in omega: the s.d.o.f. with base amplitude `a` (no force,
+/// `a omega0^2 m` = the default force at the start omega `w0`) continued `w0 -> w0 + 0.2` on
+/// Sigma_t, and at every accepted omega the model with the equivalent
+/// force `omega^2 a m` (no base) solved from the branch point: the same orbit to the Newton
+/// tolerance (1e-11 relative, so asserted 1e-9). A load frozen at the start omega would differ
+/// by `(omega^2 - w0^2) a m`, 13 % of the load at the end for `w0 = 3`.
+#[test]
+fn base_excited_branch_equals_the_equivalent_force() {
+    use vibroimpact::continuation::multi::{continue_orbit, MultiContinuation, MultiParam};
+    let mut cfg = ModelConfig::default();
+    cfg.model = vibroimpact::model::ModelKind::Sdof;
+    let sys = cfg.build().unwrap();
+    let s = NewtonSettings::default();
+    // The first omega of this list where a transient of 400 periods from rest ends near a
+    // period-one orbit that Newton converges to (at 4.4 it does not).
+    let mut found = None;
+    for w0 in [3.0, 3.5, 5.0, 5.5, 6.0, 2.5] {
+        let mut base = Supported::from_system(&sys);
+        base.base = &sys.force / (w0 * w0);
+        base.sys.force.fill(0.0);
+        let mut map = MultiMap::new(&base, w0, MultiSection::Stroboscopic).unwrap();
+        let mut g = MultiState::at_rest(&base);
+        map.to_section(&mut g).unwrap();
+        map.iterate(&mut g, 400, false, |_| {}).unwrap();
+        if let Ok((o, _)) = solve_on(&mut map, &g, 1, &s) {
+            found = Some((w0, base, o));
+            break;
+        }
+    }
+    let (w0, base, o) = found.expect("a period-one orbit of the base-excited s.d.o.f.");
+    println!(
+        "base-excited s.d.o.f.: period-one orbit at omega {w0}, impacts {:?}",
+        o.impacts
+    );
+    let b = continue_orbit(
+        &base,
+        &o,
+        &MultiContinuation::new(MultiParam::Omega, w0 + 0.2, 0.02),
+    );
+    assert!(b.stopped.is_none(), "{:?}", b.stopped);
+    assert!(b.points.len() >= 5);
+    let mut worst = 0.0f64;
+    for p in &b.points {
+        let mut force = base.clone();
+        force.sys.force = &base.base * (p.param * p.param);
+        force.base.fill(0.0);
+        let mut fmap = MultiMap::new(&force, p.param, MultiSection::Stroboscopic).unwrap();
+        let (of, _) = solve_on(&mut fmap, &p.orbit.start, 1, &s).unwrap();
+        let d = (&of.coords - &p.orbit.coords).amax() / p.orbit.coords.amax();
+        worst = worst.max(d);
+    }
+    println!(
+        "base-excited branch: {} points to omega {:.3}, worst difference to the equivalent force {worst:.2e}, bifurcations {:?}",
+        b.points.len(),
+        b.points.last().unwrap().param,
+        b.bifurcations
+    );
+    assert!(worst <= 1e-9, "{worst:e}");
+}

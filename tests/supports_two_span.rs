@@ -78,3 +78,275 @@ fn two_span_beam_mirror_orbit_is_a_solution() {
     s.set("contacts.1.gap_neg", "1.2").unwrap();
     assert!(!s.build(&cfg).unwrap().is_mirror_symmetric());
 }
+
+// ---------------------------------------------------------------------------------------------
+// The demonstration of issue 14: period-one orbits of the two-span beam, their multipliers, a
+// short continuation in omega, the wear of each face along the branch, and a figure.
+// ---------------------------------------------------------------------------------------------
+
+use vibroimpact::continuation::multi::{continue_orbit, MultiContinuation, MultiParam};
+use vibroimpact::model::supports::{FaceSet, Supported};
+use vibroimpact::orbit::multi::{solve_on, MultiOrbit};
+use vibroimpact::orbit::NewtonSettings;
+use vibroimpact::poincare::multi::{MultiMap, MultiSection};
+use vibroimpact::wear::multi::orbit_work_rates;
+
+fn two_span() -> Supported {
+    let mut cfg = ModelConfig::default();
+    cfg.beam.elements = 8;
+    cfg.contact.node = 4;
+    let mut s = SupportsConfig::default();
+    s.set("contacts.1.node", "8").unwrap();
+    s.build(&cfg).unwrap()
+}
+
+/// The two-span model with every face's stiffness times `t`.
+fn softened(sup: &Supported, t: f64) -> Supported {
+    let mut s = sup.clone();
+    for site in &mut s.sites {
+        for f in [site.pos.as_mut(), site.neg.as_mut()].into_iter().flatten() {
+            f.stiffness *= t;
+        }
+    }
+    s
+}
+
+/// The linear (free-flight) harmonic response at phase 0 on Sigma_t: the guess of the softest
+/// model of the homotopy.
+fn linear_guess(map: &mut MultiMap) -> MultiState {
+    let sup = map.system().clone();
+    let tab = map.integrator().table(FaceSet::FREE).unwrap();
+    let y = tab.y_const.clone() + tab.y_harm.map(|z| z.re);
+    let n = sup.ndof();
+    MultiState::new(&sup, Time::ZERO, &y.as_slice()[..n], &y.as_slice()[n..])
+}
+
+/// A period-one orbit of `sup` at `omega` on Sigma_t by a homotopy in the faces' stiffness:
+/// from 1e-3 of it (nearly linear: Newton from the linear response converges) up to the full
+/// stiffness by factors of at most 1.5 (square-rooted on a failed corrector), each orbit the
+/// guess of the next. A transient from rest reaches no period-one orbit in 400 periods
+/// (docs/supports.md), and Newton from the linear response of the full model does not converge
+/// at omega 2-10 (measured); at 8 and 10 this homotopy does.
+fn homotopy_orbit(sup: &Supported, omega: f64) -> Result<MultiOrbit, String> {
+    let s = NewtonSettings {
+        max_iter: 60,
+        ..NewtonSettings::default()
+    };
+    let mut t = 1e-3;
+    let mut map = MultiMap::new(&softened(sup, t), omega, MultiSection::Stroboscopic).unwrap();
+    let g = linear_guess(&mut map);
+    let mut o = solve_on(&mut map, &g, 1, &s).map_err(|e| e.to_string())?.0;
+    let mut r: f64 = 1.5;
+    while t < 1.0 {
+        let tn = (t * r).min(1.0);
+        let m = softened(sup, tn);
+        let mut map = MultiMap::new(&m, omega, MultiSection::Stroboscopic).unwrap();
+        let mut g = o.start.clone();
+        g.faces = m.faces_of(&g.y.as_slice()[..m.ndof()]);
+        match solve_on(&mut map, &g, 1, &s) {
+            Ok((on, _)) => {
+                o = on;
+                t = tn;
+                r = (r * r).min(1.5);
+            }
+            Err(e) => {
+                r = r.sqrt();
+                if r < 1.0 + 1e-4 {
+                    return Err(format!("homotopy stuck at stiffness factor {t:.3e}: {e}"));
+                }
+            }
+        }
+    }
+    Ok(o)
+}
+
+#[test]
+fn two_span_period_one_orbits_branch_and_wear() {
+    let sup = two_span();
+    let omega = 10.0;
+    let o = homotopy_orbit(&sup, omega).expect("period-one orbit at omega 10");
+    let mods: Vec<f64> = o.multipliers.iter().map(|m| m.norm()).collect();
+    println!(
+        "two-span omega {omega}: impacts per face {:?}, symmetric {:?}, |mu| {:.4?}",
+        o.impacts,
+        o.symmetric,
+        &mods[..4]
+    );
+    // It is a fixed point: one period from it returns to it (Newton tolerance 1e-11 relative).
+    let mut map = MultiMap::new(&sup, omega, MultiSection::Stroboscopic).unwrap();
+    let mut st = o.start.clone();
+    map.iterate(&mut st, 1, false, |_| {}).unwrap();
+    let back = (&st.y - &o.start.y).amax() / o.start.y.amax().max(1.0);
+    assert!(back <= 1e-10, "{back:e}");
+    assert!(
+        o.impacts.iter().flatten().sum::<usize>() >= 2,
+        "an impacting orbit"
+    );
+    assert_eq!(o.symmetric, Some(true));
+    // The multipliers from the analytic Jacobian against central differences of the map.
+    let s = NewtonSettings {
+        jacobian: vibroimpact::orbit::JacobianKind::FiniteDifference,
+        ..NewtonSettings::default()
+    };
+    let (ofd, _) = solve_on(&mut map, &o.start, 1, &s).unwrap();
+    let dmu = o.spectral_radius() - ofd.spectral_radius();
+    println!(
+        "spectral radius analytic {:.8}, finite differences {:.8}",
+        o.spectral_radius(),
+        ofd.spectral_radius()
+    );
+    // FD step 1e-7 relative: truncation 1e-14 |D^3 P|, round-off ~1e-9 of |J| (eps / h), so
+    // 1e-6 on the spectral radius.
+    assert!(dmu.abs() <= 1e-6 * o.spectral_radius(), "{dmu:e}");
+
+    // A short continuation in omega, 10 -> 9.
+    let cs = MultiContinuation::new(MultiParam::Omega, 9.0, 0.05);
+    let b = continue_orbit(&sup, &o, &cs);
+    println!(
+        "branch: {} points, omega {:.4} .. {:.4}, stopped {:?}, bifurcations {:?}",
+        b.points.len(),
+        b.points[0].param,
+        b.points.last().unwrap().param,
+        b.stopped,
+        b.bifurcations
+    );
+    assert!(b.points.len() >= 5, "a short branch");
+    // Wear per face along the branch (eq. 9 per face).
+    let mut rows = Vec::new();
+    for p in &b.points {
+        let r = orbit_work_rates(&sup, &p.orbit).unwrap();
+        rows.push((p.param, p.orbit.spectral_radius(), r));
+    }
+    for (w, rho, r) in rows.iter() {
+        println!(
+            "omega {w:.4}: rho {rho:.4}, <w> site0 {:.4e} {:.4e}, site1 {:.4e} {:.4e}",
+            r[0][0], r[0][1], r[1][0], r[1][1]
+        );
+    }
+    // Symmetric orbits on a symmetric model: each site's two faces work equally (to the
+    // orbit's symmetry tolerance, 1e-7 relative).
+    for (_, _, r) in &rows {
+        for site in r {
+            let m = site[0].max(site[1]).max(1e-300);
+            if b.points.iter().all(|p| p.orbit.symmetric == Some(true)) {
+                assert!((site[0] - site[1]).abs() <= 1e-6 * m, "{site:?}");
+            }
+        }
+    }
+    if std::env::var_os("VI_TWO_SPAN_FIGURES").is_some() {
+        write_figures(&b, &rows);
+    }
+}
+
+fn write_figures(
+    b: &vibroimpact::continuation::multi::MultiBranch,
+    rows: &[(f64, f64, Vec<[f64; 2]>)],
+) {
+    use vibroimpact::plot::{render_svg, Figure, Series, Style};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/figures");
+    std::fs::create_dir_all(&dir).unwrap();
+    let series = |label: &str, color: usize, pts: Vec<(f64, f64)>| Series {
+        points: pts,
+        style: Style::Solid,
+        color,
+        label: label.into(),
+    };
+    let mut f = Figure::new(
+        "two-span beam: work-rate per face along the period-one branch",
+        "omega",
+        "<w> (eq. 9)",
+        Vec::new(),
+    );
+    for (i, (name, site, side)) in [
+        ("node 4 +", 0, 0),
+        ("node 4 -", 0, 1),
+        ("node 8 +", 1, 0),
+        ("node 8 -", 1, 1),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        f.series.push(series(
+            name,
+            i + 1,
+            rows.iter().map(|(w, _, r)| (*w, r[site][side])).collect(),
+        ));
+    }
+    std::fs::write(dir.join("two_span_work_rates.svg"), render_svg(&f).unwrap()).unwrap();
+    let mut g = Figure::new(
+        "two-span beam: largest |multiplier| along the period-one branch",
+        "omega",
+        "max |mu|",
+        Vec::new(),
+    );
+    g.series.push(series(
+        "period one",
+        0,
+        b.points
+            .iter()
+            .map(|p| (p.param, p.orbit.spectral_radius()))
+            .collect(),
+    ));
+    g.series.push(series(
+        "|mu| = 1",
+        3,
+        vec![
+            (b.points[0].param, 1.0),
+            (b.points.last().unwrap().param, 1.0),
+        ],
+    ));
+    std::fs::write(
+        dir.join("two_span_multipliers.svg"),
+        render_svg(&g).unwrap(),
+    )
+    .unwrap();
+}
+
+/// A second period-one orbit, at omega 12, by Newton from the linear response (26 iterations
+/// measured): asymmetric (both sites impact, the positive face of node 4 only), unstable; its
+/// mirror image is an orbit too (the model is symmetric), and the faces' work-rates of the two
+/// are each other's mirror: `<w>` of face + of one equals that of face - of the other (to the
+/// Newton tolerance, asserted 1e-8 relative).
+#[test]
+fn two_span_asymmetric_orbit_and_its_mirror() {
+    use vibroimpact::orbit::multi::{mirror_start, solve_with_periods};
+    let sup = two_span();
+    let omega = 12.0;
+    let s = NewtonSettings {
+        max_iter: 100,
+        ..NewtonSettings::default()
+    };
+    let mut map = MultiMap::new(&sup, omega, MultiSection::Stroboscopic).unwrap();
+    let g = linear_guess(&mut map);
+    let (o, info) = solve_on(&mut map, &g, 1, &s).unwrap();
+    let mods: Vec<f64> = o.multipliers.iter().map(|m| m.norm()).collect();
+    println!(
+        "two-span omega {omega}: {} iterations, impacts {:?}, symmetric {:?}, |mu| {:.4?}",
+        info.iterations,
+        o.impacts,
+        o.symmetric,
+        &mods[..4]
+    );
+    assert_eq!(o.symmetric, Some(false));
+    let m = mirror_start(&mut map, &o).unwrap();
+    let (om, mi) = solve_with_periods(&mut map, &m, 1, 1, &s).unwrap();
+    let moved = (&om.coords - &map.coords(&m)).amax() / om.coords.amax();
+    assert!(
+        moved <= 1e-9,
+        "the mirror start is a fixed point: moved {moved:e}"
+    );
+    let r = orbit_work_rates(&sup, &o).unwrap();
+    let rm = orbit_work_rates(&sup, &om).unwrap();
+    println!(
+        "<w> per face (site [+, -]): orbit {r:.4?}, mirror {rm:.4?} ({} iterations)",
+        mi.iterations
+    );
+    for (a, b) in r.iter().zip(&rm) {
+        let scale = a[0].max(a[1]).max(1e-300);
+        assert!((a[0] - b[1]).abs() <= 1e-8 * scale && (a[1] - b[0]).abs() <= 1e-8 * scale);
+    }
+    assert!(
+        r.iter().filter(|f| f[0] + f[1] > 0.0).count() == 2,
+        "both sites work"
+    );
+}

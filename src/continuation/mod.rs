@@ -22,6 +22,7 @@
 pub mod curve;
 mod engine;
 mod locate;
+pub mod multi;
 pub mod switch;
 pub mod testfn;
 

@@ -46,6 +46,16 @@ impl MultiSection {
         side: Side::Pos,
     };
 
+    /// A short name for messages and file names: `time`, or `impact:K+` / `impact:K-`.
+    pub fn label(self) -> String {
+        match self {
+            MultiSection::Stroboscopic => "time".into(),
+            MultiSection::Impact { site, side } => {
+                format!("impact:{site}{}", if side == Side::Pos { '+' } else { '-' })
+            }
+        }
+    }
+
     /// The mirror section (`x -> -x`): the same site's other face; Sigma_t is its own mirror.
     pub fn mirror(self) -> MultiSection {
         match self {

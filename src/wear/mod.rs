@@ -20,6 +20,8 @@
 //! stage solving the periodic orbit at the stage's gaps by Newton from the last orbit. The error
 //! is estimated by step doubling (the same path at `h/2`, Richardson).
 
+pub mod multi;
+
 use crate::integrate::root::{safe_step, Found, RootFinder, Switch};
 use crate::integrate::{exact::ExactIntegrator, IntegrateError, Integrator, State, Step, Time};
 use crate::model::ContactState;
