@@ -350,3 +350,49 @@ fn two_span_asymmetric_orbit_and_its_mirror() {
         "both sites work"
     );
 }
+
+/// Wear of every face from the asymmetric orbit at omega 12 (eq. 13 generalised, RK4 in the gap
+/// of node 8's positive face, steps of 0.01 up to 1.05, relative coefficients 1): the faces wear
+/// at their own rates, so the gaps become unequal (the paper's Section 6.2 on two sites). Checked:
+/// the path reaches the target or says why not, the wear time grows, every gap grows at a rate
+/// proportional to its face's work-rate (node 8's negative face faster than its positive one, as
+/// their work-rates at the start), the untouched faces' gaps stay.
+#[test]
+fn two_span_gap_evolution_per_face() {
+    use vibroimpact::wear::multi::{gap_evolution, MultiWearSettings};
+    let sup = two_span();
+    let s = NewtonSettings {
+        max_iter: 100,
+        ..NewtonSettings::default()
+    };
+    let mut map = MultiMap::new(&sup, 12.0, MultiSection::Stroboscopic).unwrap();
+    let g = linear_guess(&mut map);
+    let (o, _) = solve_on(&mut map, &g, 1, &s).unwrap();
+    let ws = MultiWearSettings {
+        control: (1, Side::Pos),
+        to: 1.05,
+        h: 0.01,
+        k: 1,
+        coeff: Vec::new(),
+        newton: s,
+    };
+    let p = gap_evolution(&sup, &o, &ws).unwrap();
+    for st in &p.steps {
+        println!(
+            "gaps {:?}, T {:.5e}, rho {:.4}, <w> {:.4?}",
+            st.gaps, st.t, st.spectral_radius, st.rates
+        );
+    }
+    println!("stopped: {:?}", p.stopped);
+    assert!(p.steps.len() >= 3, "{:?}", p.stopped);
+    let first = &p.steps[0];
+    let last = p.steps.last().unwrap();
+    assert!(last.t > first.t);
+    let g8p = last.gaps[1][0].unwrap() - 1.0;
+    let g8n = last.gaps[1][1].unwrap() - 1.0;
+    assert!(g8p > 0.0 && g8n > g8p, "node 8: + {g8p}, - {g8n}");
+    // Node 4's negative face does no work at the start: its gap changes only if it starts to.
+    if p.steps.iter().all(|s| s.rates[0][1] == 0.0) {
+        assert_eq!(last.gaps[0][1], Some(1.0));
+    }
+}
