@@ -19,9 +19,15 @@
 //!   switched at the same instant; [`MultiExact::events`] lists all of them (the symmetric
 //!   two-span beam hits both supports at once).
 //!
+//! - **State-transition matrix** (optional, off by default: [`MultiExact::track_stm`]): the
+//!   pieces' `Re(V e^{Lambda s} V^-1)` and, at each switch, the one-site saltation per face with
+//!   a dashpot (simultaneous switches compose); tested against central differences of the flow
+//!   in `tests/supports_stm.rs`.
+//!
 //! With one two-sided site built by [`Supported::from_system`] every floating-point operation is
 //! that of [`super::exact::ExactIntegrator`] with its default bound, so the events and states are
-//! bit-identical (`tests/supports_identity.rs`).
+//! bit-identical (`tests/supports_identity.rs`), and so are the STM and the vector field
+//! (`tests/supports_stm.rs`).
 
 use super::exact::{split_safe_step, ROOT_TOL_DEFAULT};
 use super::root::{newton_lands, safe_step, Found, RootFinder, Switch};
