@@ -188,7 +188,6 @@ fn other_tasks_refuse_a_multi_site_model_naming_the_key() {
     let s = sets(&["beam.elements=8", "contacts.1.node=8"]);
     let s: Vec<&str> = s.iter().map(String::as_str).collect();
     for task in [
-        vec!["orbit", "--omega", "6.3"],
         vec!["continue", "--from", "6.3", "--to", "6.4"],
         vec!["wear", "--omega", "6.3", "--to-gap", "1.5"],
         vec!["diagram", "--from", "6", "--to", "7", "--steps", "3"],
@@ -206,7 +205,7 @@ fn other_tasks_refuse_a_multi_site_model_naming_the_key() {
     // contact.damping on the s.d.o.f. makes it multi-site too (the one-site s.d.o.f. ignores it).
     let (code, _, err) = run(
         &[
-            "orbit",
+            "lyapunov",
             "--model",
             "sdof",
             "--omega",
@@ -333,4 +332,95 @@ fn a_scene_with_supports_equals_the_set_keys() {
     let (code, _, err) = run(&["run", "bad.json"], &dir);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("`contacts.1.node`"), "{err}");
+}
+
+fn json_of(args: &[&str], dir: &std::path::Path) -> serde_json::Value {
+    let (code, out, err) = run(args, dir);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+/// `orbit --face 0+` on the paper's model runs the multi-site solver and finds the one-site
+/// orbit: impact velocity and largest multiplier equal to the one-site `orbit` (the N = 1 bit
+/// identity of `MultiExact`, tests/supports_orbits.rs); `--face 0-` finds its mirror half (the
+/// impact on the other face of the same symmetric orbit).
+#[test]
+fn orbit_on_a_face_equals_the_one_site_orbit() {
+    let dir = tmpdir();
+    let one = json_of(&["orbit", "--omega", "6.3", "--json"], &dir);
+    let multi = json_of(&["orbit", "--omega", "6.3", "--face", "0+", "--json"], &dir);
+    let v1 = one["section_velocities"][0].as_f64().unwrap();
+    let faces = multi["faces"].as_array().unwrap();
+    assert_eq!(faces[0]["face"], "site 0 +");
+    assert_eq!(faces[0]["impacts"], 1);
+    let vm = faces[0]["velocities"][0].as_f64().unwrap();
+    assert_eq!(v1, vm, "one-site {v1} vs multi-site {vm}");
+    let r1 = one["spectral_radius"].as_f64().unwrap();
+    let rm = multi["spectral_radius"].as_f64().unwrap();
+    assert!((r1 - rm).abs() <= 1e-12, "{r1} vs {rm}");
+    assert_eq!(multi["symmetric"], true);
+    let neg = json_of(&["orbit", "--omega", "6.3", "--face", "0-", "--json"], &dir);
+    let vn = neg["faces"][1]["velocities"][0].as_f64().unwrap();
+    assert!((vn + v1).abs() <= 1e-9 * v1.abs(), "{vn} vs -{v1}");
+}
+
+/// A multi-site orbit is a fixed point of the flow: the library's `MultiExact`, started at the
+/// printed start state, returns to it after the printed number of forcing periods (to the
+/// Newton tolerance, 1e-9 relative, times the map's amplification); the faces' impact counts
+/// agree; a one-sided model has no mirror twin (`--mirror` exit 2) and no symmetry (`null`).
+#[test]
+fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
+    let dir = tmpdir();
+    let keys = ["model=sdof", "contact.gap2=none"];
+    let mut a = vec!["orbit", "--omega", "3.0", "--section", "time", "--json"];
+    let s = sets(&keys);
+    a.extend(s.iter().map(String::as_str));
+    let doc = json_of(&a, &dir);
+    assert!(doc["symmetric"].is_null());
+    let mut cfg = ModelConfig::default();
+    let mut sc = SupportsConfig::default();
+    apply_sets_supported(&mut cfg, &mut sc, &keys).unwrap();
+    let sup = sc.build(&cfg).unwrap();
+    let x: Vec<f64> = doc["start"]["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let v: Vec<f64> = doc["start"]["v"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let n = doc["period"].as_u64().unwrap();
+    let mut m = MultiExact::new(&sup, 3.0).unwrap();
+    let mut st = MultiState::new(&sup, Time::period_start(0), &x, &v);
+    let mut impacts = 0;
+    while m.step(&mut st, Time::period_start(n)).unwrap() == MultiStep::Contact {
+        impacts += m
+            .events()
+            .iter()
+            .filter(|e| e.kind == vibroimpact::integrate::EventKind::Enter)
+            .count();
+    }
+    let scale = x.iter().chain(&v).fold(1.0f64, |a, b| a.max(b.abs()));
+    for i in 0..x.len() {
+        assert!(
+            (st.y[i] - x[i]).abs() <= 1e-8 * scale,
+            "x[{i}] {} vs {}",
+            st.y[i],
+            x[i]
+        );
+        assert!((st.y[x.len() + i] - v[i]).abs() <= 1e-8 * scale, "v[{i}]");
+    }
+    assert_eq!(impacts as u64, doc["faces"][0]["impacts"].as_u64().unwrap());
+    let mut a = vec!["orbit", "--omega", "3.0", "--mirror"];
+    a.extend(s.iter().map(String::as_str));
+    let (code, out, err) = run(&a, &dir);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        out.is_empty() && err.contains("`mirror`") && err.contains("not mirror symmetric"),
+        "{err}"
+    );
 }

@@ -182,6 +182,10 @@ pub(crate) struct OrbitArgs {
     /// Also report the mirror orbit (built by symmetry).
     #[arg(long)]
     pub(crate) mirror: bool,
+    /// Impact section on this face, `K+` or `K-` (site K of `contacts.K`, from 0; default: site
+    /// 0's positive face, the paper's Sigma); runs the multi-site solver (issue 14).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) face: Option<String>,
     #[command(flatten)]
     pub(crate) common: Common,
 }

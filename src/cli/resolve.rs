@@ -38,6 +38,7 @@ impl args::OrbitArgs {
             transient: self.transient,
             initial: read(&self.initial)?,
             mirror: self.mirror,
+            face: self.face.clone(),
         }))
     }
 }

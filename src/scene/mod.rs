@@ -24,6 +24,7 @@ pub mod random;
 pub mod report;
 pub mod simulate;
 pub mod supported;
+pub mod supported_orbit;
 pub mod task;
 pub mod trajectory;
 pub mod wear;

@@ -39,6 +39,11 @@ pub struct OrbitTask {
     /// Also report the mirror orbit (x -> -x, tau -> tau + T/2), built by symmetry (default false).
     #[serde(default)]
     pub mirror: bool,
+    /// Impact section on this face, `K+` / `K-` (site K from 0, as `contacts.K`; issue 14);
+    /// default none: site 0's positive face (the paper's Sigma). Given, the orbit is solved by
+    /// the multi-site solver (`scene::supported_orbit`), on the paper's model too.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<String>,
 }
 
 impl OrbitTask {

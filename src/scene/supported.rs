@@ -224,10 +224,14 @@ pub fn run_supported(
 ) -> Result<Run, crate::Error> {
     check_supports(cfg, sup)?;
     let multi = multi_reason(cfg, sup).is_some() || unforced(cfg, sup);
-    if !multi {
+    let face = matches!(task, Task::Orbit(t) if t.face.is_some());
+    if !multi && !face {
         return super::run(cfg, task, opts);
     }
     match task {
+        Task::Orbit(t) => {
+            super::supported_orbit::prepare_orbit_multi(cfg, &supported(cfg, sup)?, t)
+        }
         Task::Simulate(t) => prepare_simulate(cfg, sup, t, opts.json, opts.quiet),
         Task::Trajectory(t) => prepare_trajectory(cfg, sup, t),
         Task::Psd(t) => prepare_psd(cfg, sup, t),
@@ -311,7 +315,7 @@ impl Integ {
 }
 
 /// The start state: from rest (preloaded faces engaged) or the checked initial state.
-fn start(
+pub(crate) fn start(
     cfg: &ModelConfig,
     sup: &Supported,
     omega: f64,
