@@ -94,13 +94,18 @@ pub(crate) enum Command {
     /// a table), integrated exactly, and its statistics: RMS, impact rate and work-rate per face
     /// with 95 % batch-means intervals, histograms (docs/random.md).
     Random(RandomArgs),
+    /// Monte Carlo over load seeds and uncertain model values (--vary KEY=DIST:A,B): each sample
+    /// one `random` run; the distributions of the work-rate per face and of the lifetime to a
+    /// wear depth (work-rate held, eq. 6), percentiles and histograms; sharded with --shard K/N
+    /// --out FILE and `merge` (docs/random.md).
+    Montecarlo(MonteCarloArgs),
     /// Print the model's dimensionless matrices M, C, K, f, the contact (dof, stiffness, gaps),
     /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
     Export(ExportArgs),
     /// Run a scene file (model + task), see docs/scenes.md.
     ///
     /// The task's `kind` is one of: modes, simulate, orbit, continue, curve, lyapunov, wear,
-    /// calibrate, diagram, trajectory, psd, manifold, basin, map, random.
+    /// calibrate, diagram, trajectory, psd, manifold, basin, map, random, montecarlo.
     ///
     /// Output paths in the scene (`svg`, `csv`, `out`) are resolved relative to the scene file and
     /// must stay inside its directory (no absolute path, no `..`) unless --allow-outside-paths;
@@ -754,6 +759,73 @@ pub(crate) struct RandomArgs {
     /// Write the histograms (CSV: site,quantity,lo,hi,count).
     #[arg(long)]
     pub(crate) csv: Option<String>,
+    /// Write the figures PREFIX-impacts.svg, PREFIX-forces.svg (histograms) and PREFIX-psd.svg
+    /// (displacement PSD of the contact node).
+    #[arg(long, value_name = "PREFIX")]
+    pub(crate) svg: Option<String>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    #[command(flatten)]
+    pub(crate) common: Common,
+}
+
+// `montecarlo`
+#[derive(Args)]
+pub(crate) struct MonteCarloArgs {
+    /// Band-limited white noise LO,HI (dimensionless angular frequency, like omega).
+    #[arg(long, value_name = "LO,HI", conflicts_with = "spectrum_file", allow_hyphen_values = true)]
+    pub(crate) band: Option<String>,
+    /// RMS of the load multiplier s; with --band.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) rms: Option<f64>,
+    /// A tabulated one-sided PSD S(omega): one `omega S` pair a line (# comments).
+    #[arg(long)]
+    pub(crate) spectrum_file: Option<String>,
+    /// Study seed: sample i draws its load seed and model values from (seed, i) alone.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    /// Number of samples, 1..=1000000.
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
+    pub(crate) samples: i64,
+    /// An uncertain model value (repeatable): KEY=normal:MEAN,SD, KEY=uniform:LO,HI or
+    /// KEY=lognormal:MEDIAN,SIGMA (SIGMA of the logarithm), KEY a real-valued model key
+    /// (contact.gap1, contact.stiffness, beam.c_k, sdof.zeta, ...).
+    #[arg(long, value_name = "KEY=DIST:A,B", allow_hyphen_values = true)]
+    pub(crate) vary: Vec<String>,
+    /// Batch length of each sample's run in correlation times (20 batches), in [0.01, 1e4].
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub(crate) batch_factor: f64,
+    /// Transient of each run in correlation times, in [0, 1e4].
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub(crate) transient_factor: f64,
+    /// Load samples per period of the highest frequency, 4..=1000.
+    #[arg(long, default_value_t = 20)]
+    pub(crate) points_per_period: usize,
+    /// Wear depth of the lifetime (gap units X0), > 0.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub(crate) depth: f64,
+    /// Percentiles reported, comma separated, each in [0, 100].
+    #[arg(long, value_name = "P,P,...", default_value = "1,5,10,25,50,75,90,95,99", allow_hyphen_values = true)]
+    pub(crate) percentiles: String,
+    /// Histogram bins, 1..=1000.
+    #[arg(long, default_value_t = 30)]
+    pub(crate) bins: usize,
+    /// Compute only the K-th of N parts (samples i with i mod N = K - 1; needs --out).
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
+    /// Write the Monte Carlo document (JSON; the input of `merge`).
+    #[arg(long)]
+    pub(crate) out: Option<String>,
+    /// Write one line per sample (CSV).
+    #[arg(long)]
+    pub(crate) csv: Option<String>,
+    /// Write the figures PREFIX-work.svg and PREFIX-lifetime.svg (histograms).
+    #[arg(long, value_name = "PREFIX")]
+    pub(crate) svg: Option<String>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub(crate) quiet: bool,
     #[command(flatten)]
     pub(crate) common: Common,
 }

@@ -154,6 +154,7 @@ impl Command {
             Command::Basin(a) => a.common.json,
             Command::Map(a) => a.json,
             Command::Random(a) => a.common.json,
+            Command::Montecarlo(a) => a.common.json,
             Command::Export(_) => false,
             Command::Run(a) => a.json,
         }
@@ -234,7 +235,8 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Merge(a) => Ok(Job::Merge(a)),
         Command::Trajectory(a) => on_model(&a.common.model, || a.task()),
         Command::Psd(a) => on_model(&a.common.model, || a.task()),
-        Command::Random(a) => on_model(&a.common.model, || a.task()),
+        Command::Random(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
+        Command::Montecarlo(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
         Command::Export(a) => {
             let mut cfg = ModelConfig::default();
             a.model.apply(&mut cfg)?;

@@ -267,39 +267,47 @@ pub(super) fn parse_window(s: &str) -> Result<[f64; 4], SceneError> {
     }
 }
 
+/// The load spectrum of `--band LO,HI` with `--rms`, or of `--spectrum-file PATH`.
+fn spectrum_of(
+    band: &Option<String>,
+    rms: Option<f64>,
+    file: &Option<String>,
+) -> anyhow::Result<crate::random::Spectrum> {
+    use crate::random::Spectrum;
+    let bad = |k: &str, v: &str, a: &str| SceneError::invalid(k, v, a);
+    Ok(match (band, file) {
+        (Some(b), None) => {
+            let parts: Vec<Option<f64>> = b.split(',').map(|x| x.trim().parse().ok()).collect();
+            let [Some(lo), Some(hi)] = parts[..] else {
+                return Err(bad("--band", b, "two numbers LO,HI").into());
+            };
+            let Some(rms) = rms else {
+                return Err(bad("--rms", "missing", "a number > 0 with --band").into());
+            };
+            Spectrum::Band { lo, hi, rms }
+        }
+        (None, Some(path)) => {
+            let text = crate::files::read_capped(path, 1 << 26, "--spectrum-file")
+                .map_err(crate::scene::report::files_error)?;
+            Spectrum::parse_table(&text).map_err(|e| match e {
+                crate::random::RandomError::Invalid(v) => SceneError::InvalidValue(v),
+                other => bad("--spectrum-file", path, &other.to_string()),
+            })?
+        }
+        _ => {
+            return Err(bad(
+                "--band",
+                "missing",
+                "one of --band LO,HI (with --rms) or --spectrum-file PATH",
+            )
+            .into())
+        }
+    })
+}
+
 impl args::RandomArgs {
     pub(super) fn task(&self) -> anyhow::Result<Task> {
-        use crate::random::Spectrum;
-        let bad = |k: &str, v: &str, a: &str| SceneError::invalid(k, v, a);
-        let spectrum = match (&self.band, &self.spectrum_file) {
-            (Some(b), None) => {
-                let parts: Vec<Option<f64>> =
-                    b.split(',').map(|x| x.trim().parse().ok()).collect();
-                let [Some(lo), Some(hi)] = parts[..] else {
-                    return Err(bad("--band", b, "two numbers LO,HI").into());
-                };
-                let Some(rms) = self.rms else {
-                    return Err(bad("--rms", "missing", "a number > 0 with --band").into());
-                };
-                Spectrum::Band { lo, hi, rms }
-            }
-            (None, Some(path)) => {
-                let text = crate::files::read_capped(path, 1 << 26, "--spectrum-file")
-                    .map_err(crate::scene::report::files_error)?;
-                Spectrum::parse_table(&text).map_err(|e| match e {
-                    crate::random::RandomError::Invalid(v) => SceneError::InvalidValue(v),
-                    other => bad("--spectrum-file", path, &other.to_string()),
-                })?
-            }
-            _ => {
-                return Err(bad(
-                    "--band",
-                    "missing",
-                    "one of --band LO,HI (with --rms) or --spectrum-file PATH",
-                )
-                .into())
-            }
-        };
+        let spectrum = spectrum_of(&self.band, self.rms, &self.spectrum_file)?;
         Ok(Task::Random(crate::scene::random::RandomTask {
             spectrum,
             seed: self.seed,
@@ -308,6 +316,82 @@ impl args::RandomArgs {
             points_per_period: self.points_per_period,
             bins: self.bins,
             csv: self.csv.clone(),
+            svg: self.svg.clone(),
+        }))
+    }
+}
+
+/// `--vary KEY=DIST:A,B` into an uncertain value (the distribution's parameters are checked by
+/// the task).
+fn parse_vary(s: &str) -> Result<crate::random::montecarlo::Uncertain, SceneError> {
+    use crate::random::montecarlo::{Distribution, Uncertain};
+    let err = || {
+        SceneError::invalid(
+            "--vary",
+            format!("`{s}`"),
+            "KEY=normal:MEAN,SD, KEY=uniform:LO,HI or KEY=lognormal:MEDIAN,SIGMA",
+        )
+    };
+    let (key, rest) = s.split_once('=').ok_or_else(err)?;
+    let (dist, params) = rest.split_once(':').ok_or_else(err)?;
+    let v: Vec<f64> = params
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| err())?;
+    let [a, b] = v[..] else { return Err(err()) };
+    let dist = match dist.trim() {
+        "normal" => Distribution::Normal { mean: a, sd: b },
+        "uniform" => Distribution::Uniform { lo: a, hi: b },
+        "lognormal" => Distribution::Lognormal {
+            median: a,
+            sigma: b,
+        },
+        _ => return Err(err()),
+    };
+    Ok(Uncertain {
+        key: key.trim().to_string(),
+        dist,
+    })
+}
+
+impl args::MonteCarloArgs {
+    pub(super) fn task(&self) -> anyhow::Result<Task> {
+        let spectrum = spectrum_of(&self.band, self.rms, &self.spectrum_file)?;
+        let vary = self
+            .vary
+            .iter()
+            .map(|v| parse_vary(v))
+            .collect::<Result<Vec<_>, _>>()?;
+        let percentiles = self
+            .percentiles
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| {
+                SceneError::invalid(
+                    "--percentiles",
+                    format!("`{}`", self.percentiles),
+                    "comma-separated numbers in [0, 100]",
+                )
+            })?;
+        let samples = usize::try_from(self.samples)
+            .map_err(|_| SceneError::invalid("samples", self.samples, "an integer in 1..=1000000"))?;
+        Ok(Task::Montecarlo(crate::scene::montecarlo::MonteCarloTask {
+            spectrum,
+            seed: self.seed,
+            samples,
+            vary,
+            batch_factor: self.batch_factor,
+            transient_factor: self.transient_factor,
+            points_per_period: self.points_per_period,
+            wear_depth: self.depth,
+            percentiles,
+            bins: self.bins,
+            shard: self.shard.clone(),
+            out: self.out.clone(),
+            csv: self.csv.clone(),
+            svg: self.svg.clone(),
         }))
     }
 }

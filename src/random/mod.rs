@@ -34,6 +34,7 @@
 //! and `p = 20` that is 0.8 % of its variance lost (0.4 % of its RMS), less below; the images
 //! above `2 pi / h - omega_max` are filtered by the structure.
 
+pub mod montecarlo;
 pub mod stats;
 
 use crate::integrate::signal::Signal;

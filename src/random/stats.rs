@@ -30,7 +30,7 @@ use crate::integrate::exact::ExactIntegrator;
 use crate::integrate::signal::SignalSeries;
 use crate::integrate::{EventKind, IntegrateError, Integrator, State, Step, Time};
 use crate::model::ContactState;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Number of batches of the batch-means intervals.
 pub const BATCHES: usize = 20;
@@ -38,7 +38,7 @@ pub const BATCHES: usize = 20;
 pub const T_QUANTILE_19: f64 = 2.093;
 
 /// A mean with its 95 % batch-means interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
     /// The mean over the batches.
     pub mean: f64,
@@ -84,7 +84,7 @@ impl Estimate {
 }
 
 /// A histogram of equal bins on `[0, max]`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Histogram {
     /// Bin edges (`bins + 1`).
     pub edges: Vec<f64>,
@@ -144,6 +144,10 @@ pub struct LongRun {
     pub faces: [FaceStats; 2],
     /// Samples in the RMS means.
     pub samples: u64,
+    /// The recorded degree of freedom's displacement at the sample times, one vector per batch
+    /// ([`long_run_recording`]; empty for [`long_run`]).
+    #[serde(skip)]
+    pub trace: Vec<Vec<f64>>,
 }
 
 /// The slowest decay time `1 / min |Re lambda|` of the free state of `integ`.
@@ -180,6 +184,24 @@ pub fn long_run(
     batch: f64,
     batches: usize,
 ) -> Result<LongRun, IntegrateError> {
+    long_run_recording(integ, start, transient, batch, batches, None)
+}
+
+/// [`long_run`], also recording the displacement of degree of freedom `record` at every
+/// sample time of the measured batches ([`LongRun::trace`], for the displacement PSD), and
+/// reporting the fraction of batches done to [`crate::files::progress::report`] (a no-op
+/// unless a progress bar over a fraction is live).
+///
+/// # Errors
+/// As [`Integrator::step`].
+pub fn long_run_recording(
+    integ: &mut ExactIntegrator,
+    start: State,
+    transient: f64,
+    batch: f64,
+    batches: usize,
+    record: Option<usize>,
+) -> Result<LongRun, IntegrateError> {
     let sys = integ.system().clone();
     let t = integ.period();
     let n = sys.ndof();
@@ -194,7 +216,9 @@ pub fn long_run(
     // Largest penetration of the contact phase in progress (None before its entry).
     let mut dmax: Option<f64> = None;
     let tau0 = t0.tau(t);
+    let mut trace: Vec<Vec<f64>> = Vec::new();
     for b in 0..batches {
+        let mut rec: Vec<f64> = Vec::new();
         let end = Time::ZERO.add(tau0 + batch * (b + 1) as f64, t);
         let mut acc = Acc {
             sq: vec![0.0; n],
@@ -241,6 +265,9 @@ pub fn long_run(
                         acc.sq[i] += st.y[i] * st.y[i];
                     }
                     acc.count += 1;
+                    if let Some(d) = record {
+                        rec.push(st.y[d]);
+                    }
                 }
                 Step::Contact(e) => {
                     let face = (e.site - 1) as usize;
@@ -260,6 +287,10 @@ pub fn long_run(
             }
         }
         per_batch.push(acc);
+        if record.is_some() {
+            trace.push(rec);
+        }
+        crate::files::progress::report((b + 1) as f64 / batches as f64);
     }
     let est = |f: &dyn Fn(&Acc) -> f64| {
         Estimate::of_batches(&per_batch.iter().map(f).collect::<Vec<_>>())
@@ -285,5 +316,6 @@ pub fn long_run(
         rms,
         faces: [face(0, v1, p1), face(1, v2, p2)],
         samples: per_batch.iter().map(|a| a.count).sum(),
+        trace,
     })
 }

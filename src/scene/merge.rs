@@ -327,6 +327,32 @@ fn prepare_basins(
     ))
 }
 
+/// Merge Monte Carlo part documents: the merged document (`out`), its CSV and its figures
+/// (`svg`, a prefix), and the whole study's report.
+fn prepare_montecarlos(
+    texts: &[(String, String)],
+    out: &str,
+    csv: Option<&str>,
+    svg: Option<&str>,
+) -> Result<Run, crate::Error> {
+    use super::montecarlo::{merge, whole_outputs, whole_report, McDoc};
+    check_outputs(
+        &super::montecarlo::svg_paths(svg)
+            .iter()
+            .map(|p| Some(p.as_str()))
+            .collect::<Vec<_>>(),
+    )?;
+    let mut docs = Vec::new();
+    for (f, text) in texts {
+        let d: McDoc = parse_json(text, &format!("Monte Carlo document {f}"))?;
+        docs.push((f.clone(), d));
+    }
+    let doc = merge(&docs).map_err(|(file, expected)| bad("merge", file, expected))?;
+    let r = whole_report(&doc, svg.is_some())?;
+    let outputs = whole_outputs(&r, Some(out), csv, svg);
+    Ok(Run::new(r, outputs))
+}
+
 /// The `format` field of a document's text (`None` if it is not a JSON object with one).
 fn format_of(text: &str) -> Option<String> {
     #[derive(serde::Deserialize)]
@@ -387,6 +413,9 @@ pub fn prepare(
                 return Err(bad(opt, "given", "not for calibration documents (only --out)").into());
             }
             return prepare_calibrations(&texts, out);
+        }
+        Some(super::montecarlo::MONTECARLO_FORMAT) => {
+            return prepare_montecarlos(&texts, out, csv, svg);
         }
         Some(crate::manifold::basin::BASIN_FORMAT) => {
             if csv.is_some() {

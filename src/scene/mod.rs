@@ -18,6 +18,7 @@ pub mod manifold;
 pub mod map;
 pub mod merge;
 pub mod modes;
+pub mod montecarlo;
 pub mod orbit;
 pub mod psd;
 pub mod random;

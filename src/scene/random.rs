@@ -9,7 +9,9 @@ use super::SceneError;
 use crate::integrate::exact::ExactIntegrator;
 use crate::integrate::State;
 use crate::model::ModelConfig;
-use crate::random::stats::{correlation_time, long_run, Estimate, Histogram, LongRun, BATCHES};
+use crate::random::stats::{
+    correlation_time, long_run_recording, Estimate, Histogram, LongRun, BATCHES,
+};
 use crate::random::{linear_variance, sample_step, synthesize, RandomError, Spectrum};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -61,6 +63,11 @@ pub struct RandomTask {
     /// Write the histograms here (`site,quantity,lo,hi,count`).
     #[serde(default)]
     pub csv: Option<String>,
+    /// Write the figures `PREFIX-impacts.svg` (impact-velocity histograms),
+    /// `PREFIX-forces.svg` (peak-contact-force histograms) and `PREFIX-psd.svg` (displacement
+    /// PSD of the contact node).
+    #[serde(default)]
+    pub svg: Option<String>,
 }
 
 impl RandomTask {
@@ -166,9 +173,235 @@ pub struct RandomReport {
     pub linear_rms_contact: f64,
     /// Site 1 then site 2.
     pub faces: Vec<FaceReport>,
+    /// Displacement PSD of the contact node ([`batch_psd`]).
+    pub psd: RunPsd,
     /// CSV text.
     #[serde(skip)]
     pub csv: Option<String>,
+    /// The figures `(suffix, SVG text)`.
+    #[serde(skip)]
+    pub svg: Vec<(String, String)>,
+}
+
+/// The displacement PSD of a long run: the Hann periodogram of [`crate::spectrum::psd`]
+/// averaged over the batches (Welch's method with the batches as segments, no overlap: 20
+/// segments give a relative scatter of about `1 / sqrt(20) = 22 %` per bin), then averaged over
+/// groups of consecutive bins (the integral kept) to at most [`PSD_POINTS`] points up to
+/// `1.5 omega_max` of the load spectrum.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunPsd {
+    /// Centre frequencies (dimensionless angular frequency, like omega).
+    pub frequency: Vec<f64>,
+    /// Power per unit of dimensionless angular frequency (units X0^2).
+    pub power: Vec<f64>,
+    /// The frequency of the largest power.
+    pub peak_frequency: f64,
+    /// `sum power dnu` over the whole periodogram (all bins): the mean square of the windowed,
+    /// mean-removed batches (Parseval), close to the RMS^2 of the contact node.
+    pub integrated: f64,
+}
+
+/// Points of the reported PSD (see [`RunPsd`]).
+pub const PSD_POINTS: usize = 400;
+
+/// The batch-averaged PSD of `trace` (one vector per batch, samples `h` apart) up to `top`
+/// ([`RunPsd`]).
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] when a batch has fewer than 4 samples.
+pub fn batch_psd(trace: &[Vec<f64>], h: f64, top: f64) -> Result<RunPsd, SceneError> {
+    let len = trace.iter().map(Vec::len).min().unwrap_or(0);
+    let mut sum: Option<crate::spectrum::Psd> = None;
+    for b in trace {
+        let p = crate::spectrum::psd(&b[..len], h)
+            .map_err(|e| SceneError::invalid("batch_factor", e.value, e.allowed))?;
+        match &mut sum {
+            None => sum = Some(p),
+            Some(s) => {
+                for (a, x) in s.power.iter_mut().zip(&p.power) {
+                    *a += x;
+                }
+            }
+        }
+    }
+    let Some(mut s) = sum else {
+        return Err(SceneError::invalid("batches", 0, "at least one batch"));
+    };
+    let nb = trace.len() as f64;
+    for a in &mut s.power {
+        *a /= nb;
+    }
+    let integrated = s.power.iter().sum::<f64>() * s.dnu;
+    let keep = s.frequency.iter().take_while(|&&f| f <= top).count().max(1);
+    let group = keep.div_ceil(PSD_POINTS).max(1);
+    let (mut frequency, mut power) = (Vec::new(), Vec::new());
+    for c in (0..keep).step_by(group) {
+        let e = (c + group).min(keep);
+        let m = (e - c) as f64;
+        frequency.push(s.frequency[c..e].iter().sum::<f64>() / m);
+        power.push(s.power[c..e].iter().sum::<f64>() / m);
+    }
+    let peak = power
+        .iter()
+        .enumerate()
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |b, (i, &p)| if p > b.1 { (i, p) } else { b },
+        )
+        .0;
+    Ok(RunPsd {
+        peak_frequency: frequency[peak],
+        frequency,
+        power,
+        integrated,
+    })
+}
+
+/// A histogram as a staircase line (for [`crate::plot::Figure`]).
+pub fn histogram_line(h: &Histogram) -> Vec<(f64, f64)> {
+    let mut pts = Vec::with_capacity(2 * h.counts.len() + 2);
+    pts.push((h.edges[0], 0.0));
+    for (i, &n) in h.counts.iter().enumerate() {
+        pts.push((h.edges[i], n as f64));
+        pts.push((h.edges[i + 1], n as f64));
+    }
+    pts.push((h.edges[h.counts.len()], 0.0));
+    pts
+}
+
+fn random_svgs(r: &RandomReport) -> Result<Vec<(String, String)>, SceneError> {
+    use crate::plot::{render_svg, Figure, Series, Style};
+    let hist_fig = |title: &str, xlabel: &str, pick: &dyn Fn(&FaceReport) -> &Histogram| {
+        let series = r
+            .faces
+            .iter()
+            .map(|f| Series {
+                points: histogram_line(pick(f)),
+                style: if f.site == 1 {
+                    Style::Solid
+                } else {
+                    Style::Dashed
+                },
+                color: f.site as usize,
+                label: format!("site {} ({} impacts)", f.site, f.impacts),
+            })
+            .collect();
+        Figure::new(title, xlabel, "count", series)
+    };
+    let psd = {
+        let mut f = Figure::new(
+            format!("displacement PSD of the contact node, seed {}", r.seed),
+            "omega",
+            "PSD (X0^2 per unit omega)",
+            vec![Series {
+                points: r
+                    .psd
+                    .frequency
+                    .iter()
+                    .copied()
+                    .zip(r.psd.power.iter().copied())
+                    .collect(),
+                style: Style::Solid,
+                color: 0,
+                label: String::new(),
+            }],
+        );
+        f.log_y = true;
+        f
+    };
+    let figs = [
+        (
+            "impacts",
+            hist_fig("impact velocities", "|v_c| at impact", &|f| {
+                &f.impact_velocity
+            }),
+        ),
+        (
+            "forces",
+            hist_fig("peak contact forces", "k_c d_max", &|f| &f.peak_force),
+        ),
+        ("psd", psd),
+    ];
+    figs.into_iter()
+        .map(|(name, fig)| {
+            render_svg(&fig)
+                .map(|t| (name.to_string(), t))
+                .map_err(|e| SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                })
+        })
+        .collect()
+}
+
+/// One long run of the `random` task's kind: the statistics and what set them up.
+#[derive(Debug, Clone)]
+pub struct SampleRun {
+    /// The statistics ([`crate::random::stats::long_run_recording`]).
+    pub run: LongRun,
+    /// The model built.
+    pub sys: crate::model::System,
+    /// Sample step `h` of the load (tau).
+    pub sample_step: f64,
+    /// Number of load samples.
+    pub load_samples: usize,
+}
+
+/// One long run on the model `cfg` under `spectrum` with the load seed `seed`: from rest, a
+/// transient of `transient_factor tau_c`, then [`BATCHES`] batches of `batch_factor tau_c`
+/// (`tau_c` the correlation time, [`correlation_time`]); with `record`, the contact node's
+/// displacement at every sample time is kept ([`LongRun::trace`]). The settings are not
+/// range-checked here (the tasks do it); at most 2^27 load samples.
+///
+/// # Errors
+/// A model that does not build, more than 2^27 load samples (key `batch_factor`), an
+/// integration failure.
+pub fn sample_run(
+    cfg: &ModelConfig,
+    spectrum: &Spectrum,
+    seed: u64,
+    batch_factor: f64,
+    transient_factor: f64,
+    points_per_period: usize,
+    record: bool,
+) -> Result<SampleRun, crate::Error> {
+    let sys = cfg.build()?;
+    let integ = ExactIntegrator::new(&sys, TIME_UNIT_OMEGA)?;
+    let tau_c = correlation_time(&integ)?;
+    let batch = batch_factor * tau_c;
+    let transient = transient_factor * tau_c;
+    let duration = transient + batch * BATCHES as f64;
+    let h = sample_step(spectrum, points_per_period);
+    if duration / h > (1u64 << 27) as f64 {
+        return Err(SceneError::invalid(
+            "batch_factor",
+            batch_factor,
+            format!(
+                "at most 2^27 load samples: (transient_factor + 20 batch_factor) tau_c / h with tau_c = {tau_c:e}, h = {h:e}"
+            ),
+        )
+        .into());
+    }
+    // One step of slack so that the last batch never runs past the last sample.
+    let sig =
+        synthesize(spectrum, seed, duration + 2.0 * h, points_per_period).map_err(crate_error)?;
+    let load_samples = sig.samples().len();
+    let mut integ = integ.with_signal(Arc::new(sig))?;
+    let dof = record.then_some(sys.contact.dof);
+    let run = long_run_recording(
+        &mut integ,
+        State::at_rest(&sys),
+        transient,
+        batch,
+        BATCHES,
+        dof,
+    )?;
+    Ok(SampleRun {
+        run,
+        sys,
+        sample_step: h,
+        load_samples,
+    })
 }
 
 /// Run the `random` task.
@@ -177,29 +410,21 @@ pub struct RandomReport {
 /// Bad input or an integration failure.
 pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, crate::Error> {
     t.validate()?;
-    let sys = cfg.build()?;
-    let integ = ExactIntegrator::new(&sys, TIME_UNIT_OMEGA)?;
-    let tau_c = correlation_time(&integ)?;
-    let batch = t.batch_factor * tau_c;
-    let transient = t.transient_factor * tau_c;
-    let duration = transient + batch * BATCHES as f64;
-    let h = sample_step(&t.spectrum, t.points_per_period);
-    if duration / h > (1u64 << 27) as f64 {
-        return Err(SceneError::invalid(
-            "batch_factor",
-            t.batch_factor,
-            format!(
-                "at most 2^27 load samples: (transient_factor + 20 batch_factor) tau_c / h with tau_c = {tau_c:e}, h = {h:e}"
-            ),
-        )
-        .into());
-    }
-    // One step of slack so that the last batch never runs past the last sample.
-    let sig = synthesize(&t.spectrum, t.seed, duration + 2.0 * h, t.points_per_period)
-        .map_err(crate_error)?;
-    let load_samples = sig.samples().len();
-    let mut integ = integ.with_signal(Arc::new(sig))?;
-    let run: LongRun = long_run(&mut integ, State::at_rest(&sys), transient, batch, BATCHES)?;
+    let SampleRun {
+        run,
+        sys,
+        sample_step: h,
+        load_samples,
+    } = sample_run(
+        cfg,
+        &t.spectrum,
+        t.seed,
+        t.batch_factor,
+        t.transient_factor,
+        t.points_per_period,
+        true,
+    )?;
+    let (tau_c, transient, batch) = (run.correlation_time, run.transient, run.batch_length);
     let c = sys.contact.dof;
     let linear = linear_variance(&sys, &t.spectrum, c, 100_000)?.sqrt();
     let faces: Vec<FaceReport> = run
@@ -235,7 +460,9 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
         }
         s
     });
-    Ok(RandomReport {
+    let top = 1.5 * t.spectrum.support().1;
+    let psd = batch_psd(&run.trace, h, top)?;
+    let mut r = RandomReport {
         seed: t.seed,
         load_variance: t.spectrum.variance(),
         sample_step: h,
@@ -249,8 +476,14 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
         rms: run.rms,
         linear_rms_contact: linear,
         faces,
+        psd,
         csv,
-    })
+        svg: Vec::new(),
+    };
+    if t.svg.is_some() {
+        r.svg = random_svgs(&r)?;
+    }
+    Ok(r)
 }
 
 fn est(e: &Estimate) -> String {
@@ -280,6 +513,12 @@ fn text(r: &RandomReport) -> String {
         est(&r.rms[r.contact_dof]),
         r.linear_rms_contact
     );
+    line!(
+        out,
+        "contact node PSD: peak at omega {:.4}, integral {:.6e}",
+        r.psd.peak_frequency,
+        r.psd.integrated
+    );
     for f in &r.faces {
         line!(
             out,
@@ -294,15 +533,38 @@ fn text(r: &RandomReport) -> String {
 }
 report!(RandomReport, text);
 
-/// Run the `random` task and prepare its CSV.
+/// The figure files of `svg = PREFIX`: `PREFIX-impacts.svg`, `PREFIX-forces.svg`,
+/// `PREFIX-psd.svg`.
+pub fn svg_paths(prefix: Option<&str>) -> Vec<String> {
+    prefix
+        .map(|p| {
+            ["impacts", "forces", "psd"]
+                .iter()
+                .map(|n| format!("{p}-{n}.svg"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Run the `random` task (a progress bar over its batches unless `quiet`) and prepare its CSV
+/// and figures.
 ///
 /// # Errors
 /// As [`run_random`]; an output directory that does not exist before any work.
-pub fn prepare(cfg: &ModelConfig, task: &RandomTask) -> Result<Run, crate::Error> {
+pub fn prepare(cfg: &ModelConfig, task: &RandomTask, quiet: bool) -> Result<Run, crate::Error> {
     task.validate()?;
-    check_outputs(&[task.csv.as_deref()])?;
-    let r = run_random(cfg, task)?;
+    let figs = svg_paths(task.svg.as_deref());
+    let mut paths: Vec<Option<&str>> = vec![task.csv.as_deref()];
+    paths.extend(figs.iter().map(|p| Some(p.as_str())));
+    check_outputs(&paths)?;
+    let r = {
+        let _bar = crate::files::progress::Progress::fraction("the random run's batches", quiet);
+        run_random(cfg, task)?
+    };
     let mut out = Outputs::default();
     out.add(task.csv.as_ref(), r.csv.as_ref());
+    for (path, (_, text)) in figs.iter().zip(&r.svg) {
+        out.add(Some(path), Some(text));
+    }
     Ok(Run::new(r, out))
 }

@@ -44,6 +44,9 @@ pub enum Task {
     Map(super::map::MapTask),
     /// One long run under a random load and its statistics.
     Random(super::random::RandomTask),
+    /// Monte Carlo over load seeds and uncertain model values: work-rate and lifetime
+    /// distributions, sharded like a diagram.
+    Montecarlo(super::montecarlo::MonteCarloTask),
 }
 
 impl Task {
@@ -68,6 +71,7 @@ impl Task {
             Task::Basin(b) => b.validate(),
             Task::Map(m) => m.validate(),
             Task::Random(r) => r.validate(),
+            Task::Montecarlo(m) => m.validate(),
         }
     }
 }
@@ -104,7 +108,8 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
         Task::Manifold(t) => manifold::prepare(cfg, t),
         Task::Basin(t) => basin::prepare(cfg, t),
         Task::Map(t) => map::prepare(cfg, t, opts.quiet),
-        Task::Random(t) => super::random::prepare(cfg, t),
+        Task::Random(t) => super::random::prepare(cfg, t, opts.quiet),
+        Task::Montecarlo(t) => super::montecarlo::prepare(cfg, t, opts.quiet),
     }
 }
 
@@ -132,7 +137,8 @@ impl Task {
             Task::Manifold(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
             Task::Basin(t) => (Some(&mut t.svg), None, Some(&mut t.out)),
             Task::Map(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
-            Task::Random(t) => (None, Some(&mut t.csv), None),
+            Task::Random(t) => (Some(&mut t.svg), Some(&mut t.csv), None),
+            Task::Montecarlo(t) => (Some(&mut t.svg), Some(&mut t.csv), Some(&mut t.out)),
         }
     }
 
@@ -146,9 +152,17 @@ impl Task {
             Task::Wear(w) => Some(!w.orbits_at.is_empty()),
             _ => None,
         };
+        // `random` and `montecarlo` take a prefix too: their figure files.
+        let prefixed = match self {
+            Task::Random(r) => Some(super::random::svg_paths(r.svg.as_deref())),
+            Task::Montecarlo(m) => Some(super::montecarlo::svg_paths(m.svg.as_deref())),
+            _ => None,
+        };
         let (svg, csv, out) = t.output_slots();
         let mut paths = Vec::new();
-        if let Some(Some(p)) = svg.map(|s| s.clone()) {
+        if let Some(figs) = prefixed {
+            paths.extend(figs);
+        } else if let Some(Some(p)) = svg.map(|s| s.clone()) {
             match wear_orbits {
                 Some(orbits) => {
                     for name in ["ratio", "work", "gaps"] {
@@ -236,11 +250,12 @@ impl Task {
             Task::Map(t) => t.shard = Some(s),
             Task::Calibrate(t) => t.shard = Some(s),
             Task::Basin(t) => t.shard = Some(s),
+            Task::Montecarlo(t) => t.shard = Some(s),
             _ => {
                 return Err(SceneError::invalid(
                     "--shard",
                     s,
-                    "a scene whose task shards (kind `diagram`, `map`, `calibrate` or `basin`)",
+                    "a scene whose task shards (kind `diagram`, `map`, `calibrate`, `basin` or `montecarlo`)",
                 ))
             }
         }

@@ -29,6 +29,60 @@ pub fn results_hash<T: Serialize + ?Sized>(shard: Shard, items: &T) -> String {
     fnv1a_hex(&serde_json::to_string(&(shard, items)).unwrap_or_default())
 }
 
+/// `vibroimpact <version>`: the `program` field of the part documents.
+pub fn program() -> String {
+    format!("vibroimpact {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// The header fields of a part document.
+#[derive(Debug, Clone, Copy)]
+pub struct Header<'a> {
+    /// Its `format`.
+    pub format: &'a str,
+    /// Its `version`.
+    pub version: u32,
+    /// Its `program`.
+    pub program: &'a str,
+    /// Its `study_hash`.
+    pub study_hash: &'a str,
+}
+
+/// The header checks every merge of part documents with a study makes (basin, calibration,
+/// Monte Carlo): the document's format and version are `expect`; it was written by this
+/// [`program`] and its `study_hash` equals `recomputed` (the hash of the study it holds); its
+/// study is the first document's (`first` = its file name and study hash; `same_study` the
+/// comparison of the two studies).
+///
+/// # Errors
+/// What was expected of the document.
+pub fn check_header(
+    expect: (&str, u32),
+    h: Header<'_>,
+    recomputed: &str,
+    first: (&str, &str),
+    same_study: bool,
+) -> Result<(), String> {
+    let (format, version) = expect;
+    if h.format != format || h.version != version {
+        return Err(format!("a {format} document of version {version}"));
+    }
+    if recomputed != h.study_hash || h.program != program() {
+        return Err(format!(
+            "a document written by {} whose study_hash matches its study (found {} from {})",
+            program(),
+            h.study_hash,
+            h.program
+        ));
+    }
+    if h.study_hash != first.1 || !same_study {
+        return Err(format!(
+            "a part of the same study as {} (study hash {}, found {})",
+            first.0, first.1, h.study_hash
+        ));
+    }
+    Ok(())
+}
+
 /// The parts seen by a merge: each `K` of one `N` at most once.
 #[derive(Debug)]
 pub struct Parts<'a> {
