@@ -19,13 +19,23 @@ work=${VI_SLURM_WORK:-$root/target/slurm-test}
 # The cases: name | how to run the whole task unsharded | what to shard | N | a command
 # writing shard 1/N of a different study (to FILE, appended as --out FILE).
 # "what to shard" is a scene file, or "-- SUBCOMMAND ARGS..." (see sweep.sbatch).
-# montecarlo: a line once it takes --shard K/N --out FILE.
+# montecarlo (issue 17): 1,000 samples over load seeds and both gaps; the foreign part is
+# shard 1/4 of the same study with another study seed.
 CASES=(
   "calibrate|run validation/slurm/cases/calibrate.json|validation/slurm/cases/calibrate.json|4|run validation/slurm/cases/calibrate-other.json --quiet --shard 1/4"
   "map|run validation/slurm/cases/map.json|validation/slurm/cases/map.json|4|map --model sdof --set sdof.zeta=0.01 --param omega --from 4 --to 5 --steps 12 --param2 sdof.beta --from2 40 --to2 55 --steps2 8 --transient 300 --iterates 100 --follow --quiet --shard 1/4"
   "diagram|run validation/slurm/cases/diagram.json|validation/slurm/cases/diagram.json|4|diagram --model sdof --set sdof.beta=50 --param omega --from 3.5 --to 5 --steps 48 --transient 300 --keep 100 --quiet --shard 1/4"
   "basin|run validation/slurm/cases/basin.json|validation/slurm/cases/basin.json|4|basin --model sdof --set sdof.beta=41.1 --set sdof.zeta=0.0051 --omega 4.4 --continue-from 4.8 --grid 8 --max-iter 300 --length 0 --shard 1/4"
+  "montecarlo|run validation/slurm/cases/montecarlo.json|validation/slurm/cases/montecarlo.json|4|montecarlo --band 0.2,8 --rms 0.015 --seed 18 --samples 1000 --vary contact.gap1=normal:1,0.05 --vary contact.gap2=normal:1,0.05 --batch-factor 0.25 --transient-factor 0.5 --depth 0.1 --quiet --shard 1/4"
 )
+# VI_SLURM_CASES="name name ...": run only these cases (default: all).
+if [ -n "${VI_SLURM_CASES:-}" ]; then
+  sel=()
+  for case in "${CASES[@]}"; do
+    for want in $VI_SLURM_CASES; do [ "${case%%|*}" = "$want" ] && sel+=("$case"); done
+  done
+  CASES=("${sel[@]}")
+fi
 
 fail() { echo "FAIL: slurm test: $*" >&2; diagnostics; exit 1; }
 diagnostics() {
