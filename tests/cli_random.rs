@@ -133,3 +133,41 @@ fn random_json_holds_the_statistics() {
     assert!(text.starts_with("site,quantity,lo,hi,count\n"));
     assert_eq!(text.lines().count(), 1 + 2 * 2 * 30);
 }
+
+#[test]
+fn random_svg_writes_the_three_figures_and_json_the_psd() {
+    let d = temp_dir("random-svg");
+    let prefix = d.join("r");
+    let o = run(&s(&[
+        "random",
+        "--band",
+        "0.2,8",
+        "--rms",
+        "0.015",
+        "--seed",
+        "3",
+        "--batch-factor",
+        "1",
+        "--svg",
+        &prefix.to_string_lossy(),
+        "--quiet",
+        "--json",
+    ]));
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["r-impacts.svg", "r-forces.svg", "r-psd.svg"] {
+        let t = std::fs::read_to_string(d.join(f)).unwrap();
+        assert!(t.starts_with("<svg"), "{f}");
+    }
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let psd = &v["psd"];
+    let (f, pw) = (psd["frequency"].as_array().unwrap(), psd["power"].as_array().unwrap());
+    assert_eq!(f.len(), pw.len());
+    assert!(f.len() <= 400 && f.len() > 10);
+    // Parseval: the batch-averaged periodogram integrates to the mean square of the windowed,
+    // mean-removed batches; the contact node's RMS^2 over the same run is the same quantity
+    // up to the window's weighting and the removed batch means: within 10 % here.
+    let c = v["contact_dof"].as_u64().unwrap() as usize;
+    let rms = v["rms"][c]["mean"].as_f64().unwrap();
+    let integ = psd["integrated"].as_f64().unwrap();
+    assert!((integ / (rms * rms) - 1.0).abs() < 0.1, "{integ} vs {}", rms * rms);
+}

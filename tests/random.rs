@@ -214,3 +214,57 @@ fn signal_work_rate_converges_to_the_harmonic_work() {
         assert!(diffs[1][i] < 1e-5, "{diffs:?}");
     }
 }
+
+#[test]
+fn interval_shrinks_as_one_over_sqrt_run_length_on_the_impacting_beam() {
+    // The impacting case of docs/random.md (default beam, band [0.2, 8], rms 0.015, seed 3) at
+    // batch lengths B = 1, 4, 16 tau_c (20 batches each): the 95 % half-width is t sd_b /
+    // sqrt(20), sd_b the batch values' standard deviation, which scales as 1 / sqrt(B) for
+    // batches longer than the correlation time, so ln(h_1 / h_16) / ln 16 = 1/2. Tolerance:
+    // the half-width is estimated from 20 batches, so ln h has the standard error
+    // 1 / sqrt(2 * 19) = 0.162 (the sample standard deviation of 19 degrees of freedom); the
+    // slope from two independent runs has sqrt(2) * 0.162 / ln 16 = 0.083, asserted within 3
+    // of them (0.25). That excludes no shrinking (slope 0) and 1 / run length (slope 1).
+    use vibroimpact::scene::random::{run_random, RandomTask};
+    let task = |b: f64| RandomTask {
+        spectrum: Spectrum::Band {
+            lo: 0.2,
+            hi: 8.0,
+            rms: 0.015,
+        },
+        seed: 3,
+        batch_factor: b,
+        transient_factor: 5.0,
+        points_per_period: POINTS_PER_PERIOD,
+        bins: 30,
+        csv: None,
+        svg: None,
+    };
+    let cfg = ModelConfig::default();
+    let runs: Vec<_> = [1.0, 4.0, 16.0]
+        .iter()
+        .map(|&b| run_random(&cfg, &task(b)).unwrap())
+        .collect();
+    let se = std::f64::consts::SQRT_2 / (2.0 * 19.0f64).sqrt() / 16f64.ln();
+    for site in 0..2 {
+        let h: Vec<f64> = runs
+            .iter()
+            .map(|r| r.faces[site].work_rate.relative_half_width() * r.faces[site].work_rate.mean)
+            .collect();
+        let slope = (h[0] / h[2]).ln() / 16f64.ln();
+        eprintln!(
+            "site {}: half-widths {:?} (relative {:?}), slope {slope:.3} +- {se:.3}",
+            site + 1,
+            h,
+            runs.iter()
+                .map(|r| r.faces[site].work_rate.relative_half_width())
+                .collect::<Vec<_>>()
+        );
+        assert!((slope - 0.5).abs() < 3.0 * se, "site {}: slope {slope}", site + 1);
+    }
+    let c = runs[0].contact_dof;
+    let hr: Vec<f64> = runs.iter().map(|r| r.rms[c].hi - r.rms[c].lo).collect();
+    let slope = (hr[0] / hr[2]).ln() / 16f64.ln();
+    eprintln!("contact RMS: widths {hr:?}, slope {slope:.3}");
+    assert!((slope - 0.5).abs() < 3.0 * se, "RMS: slope {slope}");
+}
