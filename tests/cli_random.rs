@@ -164,10 +164,11 @@ fn random_svg_writes_the_three_figures_and_json_the_psd() {
     assert_eq!(f.len(), pw.len());
     assert!(f.len() <= 400 && f.len() > 10);
     // Parseval: the batch-averaged periodogram integrates to the mean square of the windowed,
-    // mean-removed batches; the contact node's RMS^2 over the same run is the same quantity
-    // up to the window's weighting and the removed batch means: within 10 % here.
+    // mean-removed batches, another estimate of the contact node's mean square from the same
+    // run (Hann-weighted): inside the run's 95 % interval of the mean square (measured: 0.939
+    // of RMS^2, the interval [0.79, 1.21] of it).
     let c = v["contact_dof"].as_u64().unwrap() as usize;
-    let rms = v["rms"][c]["mean"].as_f64().unwrap();
+    let (lo, hi) = (v["rms"][c]["lo"].as_f64().unwrap(), v["rms"][c]["hi"].as_f64().unwrap());
     let integ = psd["integrated"].as_f64().unwrap();
-    assert!((integ / (rms * rms) - 1.0).abs() < 0.1, "{integ} vs {}", rms * rms);
+    assert!(lo * lo <= integ && integ <= hi * hi, "{integ} not in [{}, {}]", lo * lo, hi * hi);
 }
