@@ -742,7 +742,7 @@ pub(crate) struct RandomArgs {
     #[arg(long)]
     pub(crate) spectrum_file: Option<String>,
     /// Seed of the synthesis.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub(crate) seed: u64,
     /// Batch length in correlation times (20 batches), in [1, 1e4].
     #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
@@ -783,7 +783,7 @@ pub(crate) struct MonteCarloArgs {
     #[arg(long)]
     pub(crate) spectrum_file: Option<String>,
     /// Study seed: sample i draws its load seed and model values from (seed, i) alone.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub(crate) seed: u64,
     /// Number of samples, 1..=1000000.
     #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
