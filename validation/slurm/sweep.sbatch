@@ -11,7 +11,7 @@
 # Array task K writes DIR/shard-K.json (atomically: the program writes a temporary file and
 # renames it), and its log goes where sbatch's -o says (submit.sh: DIR/logs/).
 #  - SCENE.json: `vibroimpact run SCENE --shard K/N --out DIR/shard-K.json` (a scene whose task
-#    shards: `diagram`, `map`, `calibrate`, `basin`).
+#    shards: `diagram`, `map`, `calibrate`, `basin`, `montecarlo`).
 #  - -- SUBCOMMAND ARGS...: `vibroimpact SUBCOMMAND ARGS... --shard K/N --out DIR/shard-K.json`
 #    (`diagram ...`, `map ...`; not `basin ...`, which has no --quiet: use a scene).
 # N is VI_SHARDS, not SLURM_ARRAY_TASK_COUNT: a resubmission of one index (`--array=2`) has a
