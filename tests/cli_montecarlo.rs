@@ -36,7 +36,10 @@ fn parts_merge_to_the_unsharded_run_and_refusals_name_the_file() {
     let part = |k: usize| d.join(format!("part-{k}.json"));
     for k in 1..=3 {
         let t = ok(&mc(&["--shard", &format!("{k}/3"), "--out", &p(&part(k))]));
-        assert!(t.starts_with(&format!("montecarlo part {k}/3: 3 samples")), "{t}");
+        assert!(
+            t.starts_with(&format!("montecarlo part {k}/3: 3 samples")),
+            "{t}"
+        );
     }
     let merged = d.join("merged.json");
     let svg = d.join("fig");
@@ -169,37 +172,91 @@ fn bad_input_is_refused_by_name_with_nothing_written() {
     let out = d.join("o.json");
     let o = p(&out);
     let base = |extra: &[&str]| {
-        let mut a = s(&["montecarlo", "--band", "0.2,8", "--rms", "0.015", "--out", &o]);
+        let mut a = s(&[
+            "montecarlo",
+            "--band",
+            "0.2,8",
+            "--rms",
+            "0.015",
+            "--out",
+            &o,
+        ]);
         a.extend(extra.iter().map(|x| x.to_string()));
         a
     };
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (base(&["--samples", "0"]), vec!["samples", "1..=1000000"]),
         (base(&["--samples", "-3"]), vec!["samples"]),
-        (base(&["--batch-factor", "0.001"]), vec!["batch_factor", "[0.01, 1e4]"]),
-        (base(&["--transient-factor", "-1"]), vec!["transient_factor"]),
+        (
+            base(&["--batch-factor", "0.001"]),
+            vec!["batch_factor", "[0.01, 1e4]"],
+        ),
+        (
+            base(&["--transient-factor", "-1"]),
+            vec!["transient_factor"],
+        ),
         (base(&["--depth", "0"]), vec!["wear_depth", "> 0"]),
-        (base(&["--percentiles", "5,101"]), vec!["percentiles[1]", "[0, 100]"]),
+        (
+            base(&["--percentiles", "5,101"]),
+            vec!["percentiles[1]", "[0, 100]"],
+        ),
         (base(&["--percentiles", "a"]), vec!["--percentiles"]),
         (base(&["--bins", "0"]), vec!["bins", "1..=1000"]),
-        (base(&["--points-per-period", "2"]), vec!["points_per_period"]),
-        (base(&["--vary", "contact.gap1"]), vec!["--vary", "KEY=normal:MEAN,SD"]),
-        (base(&["--vary", "contact.gap1=beta:1,2"]), vec!["--vary"]),
-        (base(&["--vary", "contact.nope=normal:1,0.1"]), vec!["vary[0].key", "contact.nope"]),
-        (base(&["--vary", "beam.elements=normal:4,1"]), vec!["vary[0].key", "real-valued"]),
-        (base(&["--vary", "contact.gap1=normal:1,-0.1"]), vec!["vary[0].sd", ">= 0"]),
-        (base(&["--vary", "contact.gap1=uniform:1,0.5"]), vec!["vary[0].hi"]),
-        (base(&["--vary", "contact.gap1=lognormal:0,0.1"]), vec!["vary[0].median", "> 0"]),
         (
-            base(&["--vary", "contact.gap1=normal:1,0.1", "--vary", "contact.gap1=normal:1,0.2"]),
+            base(&["--points-per-period", "2"]),
+            vec!["points_per_period"],
+        ),
+        (
+            base(&["--vary", "contact.gap1"]),
+            vec!["--vary", "KEY=normal:MEAN,SD"],
+        ),
+        (base(&["--vary", "contact.gap1=beta:1,2"]), vec!["--vary"]),
+        (
+            base(&["--vary", "contact.nope=normal:1,0.1"]),
+            vec!["vary[0].key", "contact.nope"],
+        ),
+        (
+            base(&["--vary", "beam.elements=normal:4,1"]),
+            vec!["vary[0].key", "real-valued"],
+        ),
+        (
+            base(&["--vary", "contact.gap1=normal:1,-0.1"]),
+            vec!["vary[0].sd", ">= 0"],
+        ),
+        (
+            base(&["--vary", "contact.gap1=uniform:1,0.5"]),
+            vec!["vary[0].hi"],
+        ),
+        (
+            base(&["--vary", "contact.gap1=lognormal:0,0.1"]),
+            vec!["vary[0].median", "> 0"],
+        ),
+        (
+            base(&[
+                "--vary",
+                "contact.gap1=normal:1,0.1",
+                "--vary",
+                "contact.gap1=normal:1,0.2",
+            ]),
             vec!["vary[1].key", "at most once"],
         ),
         (base(&["--shard", "5/4"]), vec!["shard", "K/N"]),
         (
-            s(&["montecarlo", "--band", "0.2,8", "--rms", "0.015", "--shard", "1/2"]),
+            s(&[
+                "montecarlo",
+                "--band",
+                "0.2,8",
+                "--rms",
+                "0.015",
+                "--shard",
+                "1/2",
+            ]),
             vec!["out", "part"],
         ),
-        (base(&["--shard", "1/2", "--svg", "f"]), vec!["svg", "merge the parts"]),
+        (
+            base(&["--shard", "1/2", "--svg", "f"]),
+            vec!["svg", "merge the parts"],
+        ),
         (
             s(&["montecarlo", "--band", "0.2,8", "--rms", "-1", "--out", &o]),
             vec!["spectrum.rms"],

@@ -153,14 +153,22 @@ fn random_svg_writes_the_three_figures_and_json_the_psd() {
         "--quiet",
         "--json",
     ]));
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     for f in ["r-impacts.svg", "r-forces.svg", "r-psd.svg"] {
         let t = std::fs::read_to_string(d.join(f)).unwrap();
         assert!(t.starts_with("<svg"), "{f}");
     }
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let psd = &v["psd"];
-    let (f, pw) = (psd["frequency"].as_array().unwrap(), psd["power"].as_array().unwrap());
+    let (f, pw) = (
+        psd["frequency"].as_array().unwrap(),
+        psd["power"].as_array().unwrap(),
+    );
     assert_eq!(f.len(), pw.len());
     assert!(f.len() <= 400 && f.len() > 10);
     // Parseval: the batch-averaged periodogram integrates to the mean square of the windowed,
@@ -168,7 +176,15 @@ fn random_svg_writes_the_three_figures_and_json_the_psd() {
     // run (Hann-weighted): inside the run's 95 % interval of the mean square (measured: 0.939
     // of RMS^2, the interval [0.79, 1.21] of it).
     let c = v["contact_dof"].as_u64().unwrap() as usize;
-    let (lo, hi) = (v["rms"][c]["lo"].as_f64().unwrap(), v["rms"][c]["hi"].as_f64().unwrap());
+    let (lo, hi) = (
+        v["rms"][c]["lo"].as_f64().unwrap(),
+        v["rms"][c]["hi"].as_f64().unwrap(),
+    );
     let integ = psd["integrated"].as_f64().unwrap();
-    assert!(lo * lo <= integ && integ <= hi * hi, "{integ} not in [{}, {}]", lo * lo, hi * hi);
+    assert!(
+        lo * lo <= integ && integ <= hi * hi,
+        "{integ} not in [{}, {}]",
+        lo * lo,
+        hi * hi
+    );
 }

@@ -30,7 +30,10 @@ fn small_study() -> McStudy {
         vary: vec![
             Uncertain {
                 key: "contact.gap1".into(),
-                dist: Distribution::Normal { mean: 1.0, sd: 0.05 },
+                dist: Distribution::Normal {
+                    mean: 1.0,
+                    sd: 0.05,
+                },
             },
             Uncertain {
                 key: "contact.stiffness".into(),
@@ -70,7 +73,12 @@ fn shard_splits_merge_to_the_unsharded_study_byte_for_byte() {
         .all(|s| matches!(s.outcome, Outcome::Done { .. })));
     for n in [2usize, 3, 5] {
         let mut parts: Vec<(String, McDoc)> = (1..=n)
-            .map(|k| (format!("p{k}.json"), compute_part(&st, Shard { k, n }, true)))
+            .map(|k| {
+                (
+                    format!("p{k}.json"),
+                    compute_part(&st, Shard { k, n }, true),
+                )
+            })
             .collect();
         parts.reverse();
         // Through the JSON text, as `merge` reads the files.
@@ -180,7 +188,10 @@ fn lifetime_percentiles_of_a_lognormal_rate_match_the_closed_form() {
     // The normal and uniform draws: mean and sd within 4 standard errors of their own.
     let nv = [Uncertain {
         key: "contact.gap1".into(),
-        dist: Distribution::Normal { mean: 1.0, sd: 0.05 },
+        dist: Distribution::Normal {
+            mean: 1.0,
+            sd: 0.05,
+        },
     }];
     let x: Vec<f64> = (0..n).map(|i| draw(3, i, &nv).values[0]).collect();
     let sx = Summary::of(&x, &[50.0], 10);

@@ -260,7 +260,11 @@ fn interval_shrinks_as_one_over_sqrt_run_length_on_the_impacting_beam() {
                 .map(|r| r.faces[site].work_rate.relative_half_width())
                 .collect::<Vec<_>>()
         );
-        assert!((slope - 0.5).abs() < 3.0 * se, "site {}: slope {slope}", site + 1);
+        assert!(
+            (slope - 0.5).abs() < 3.0 * se,
+            "site {}: slope {slope}",
+            site + 1
+        );
     }
     let c = runs[0].contact_dof;
     let hr: Vec<f64> = runs.iter().map(|r| r.rms[c].hi - r.rms[c].lo).collect();

@@ -208,25 +208,19 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
     let candidates = first.study.candidates();
     for (name, d) in docs {
         let refuse = |e: String| (name.clone(), e);
-        if d.format != CALIBRATE_FORMAT || d.version != CALIBRATE_VERSION {
-            return Err(refuse(format!(
-                "a {CALIBRATE_FORMAT} document of version {CALIBRATE_VERSION}"
-            )));
-        }
-        if d.study.hash() != d.study_hash || d.program != program() {
-            return Err(refuse(format!(
-                "a document written by {} whose study_hash matches its study (found {} from {})",
-                program(),
-                d.study_hash,
-                d.program
-            )));
-        }
-        if d.study_hash != first.study_hash || d.study != first.study {
-            return Err(refuse(format!(
-                "a part of the same study as {name0} (study hash {}, found {})",
-                first.study_hash, d.study_hash
-            )));
-        }
+        crate::sweep::parts::check_header(
+            (CALIBRATE_FORMAT, CALIBRATE_VERSION),
+            crate::sweep::parts::Header {
+                format: &d.format,
+                version: d.version,
+                program: &d.program,
+                study_hash: &d.study_hash,
+            },
+            &d.study.hash(),
+            (name0, &first.study_hash),
+            d.study == first.study,
+        )
+        .map_err(refuse)?;
         parts.admit(name, d.shard, "").map_err(refuse)?;
         let expect: Vec<usize> = (0..candidates.len())
             .filter(|&i| d.shard.holds(i))

@@ -732,7 +732,12 @@ pub(crate) struct RunArgs {
 #[derive(Args)]
 pub(crate) struct RandomArgs {
     /// Band-limited white noise LO,HI (dimensionless angular frequency, like omega).
-    #[arg(long, value_name = "LO,HI", conflicts_with = "spectrum_file", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "LO,HI",
+        conflicts_with = "spectrum_file",
+        allow_hyphen_values = true
+    )]
     pub(crate) band: Option<String>,
     /// RMS of the load multiplier s (the load is f s(tau), f the harmonic load's amplitude);
     /// with --band.
@@ -774,7 +779,12 @@ pub(crate) struct RandomArgs {
 #[derive(Args)]
 pub(crate) struct MonteCarloArgs {
     /// Band-limited white noise LO,HI (dimensionless angular frequency, like omega).
-    #[arg(long, value_name = "LO,HI", conflicts_with = "spectrum_file", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "LO,HI",
+        conflicts_with = "spectrum_file",
+        allow_hyphen_values = true
+    )]
     pub(crate) band: Option<String>,
     /// RMS of the load multiplier s; with --band.
     #[arg(long, allow_negative_numbers = true)]
@@ -806,7 +816,12 @@ pub(crate) struct MonteCarloArgs {
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub(crate) depth: f64,
     /// Percentiles reported, comma separated, each in [0, 100].
-    #[arg(long, value_name = "P,P,...", default_value = "1,5,10,25,50,75,90,95,99", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "P,P,...",
+        default_value = "1,5,10,25,50,75,90,95,99",
+        allow_hyphen_values = true
+    )]
     pub(crate) percentiles: String,
     /// Histogram bins, 1..=1000.
     #[arg(long, default_value_t = 30)]

@@ -375,8 +375,9 @@ impl args::MonteCarloArgs {
                     "comma-separated numbers in [0, 100]",
                 )
             })?;
-        let samples = usize::try_from(self.samples)
-            .map_err(|_| SceneError::invalid("samples", self.samples, "an integer in 1..=1000000"))?;
+        let samples = usize::try_from(self.samples).map_err(|_| {
+            SceneError::invalid("samples", self.samples, "an integer in 1..=1000000")
+        })?;
         Ok(Task::Montecarlo(crate::scene::montecarlo::MonteCarloTask {
             spectrum,
             seed: self.seed,

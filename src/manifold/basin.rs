@@ -167,25 +167,19 @@ pub fn merge(docs: &[(String, BasinDoc)]) -> Result<BasinDoc, (String, String)> 
     let mut parts = Parts::new("part", name0, first.shard.n);
     for (name, d) in docs {
         let refuse = |e: String| (name.clone(), e);
-        if d.format != BASIN_FORMAT || d.version != BASIN_VERSION {
-            return Err(refuse(format!(
-                "a {BASIN_FORMAT} document of version {BASIN_VERSION}"
-            )));
-        }
-        if d.study.hash() != d.study_hash || d.program != program() {
-            return Err(refuse(format!(
-                "a document written by {} whose study_hash matches its study (found {} from {})",
-                program(),
-                d.study_hash,
-                d.program
-            )));
-        }
-        if d.study_hash != first.study_hash || d.study != first.study {
-            return Err(refuse(format!(
-                "a part of the same study as {name0} (study hash {}, found {})",
-                first.study_hash, d.study_hash
-            )));
-        }
+        crate::sweep::parts::check_header(
+            (BASIN_FORMAT, BASIN_VERSION),
+            crate::sweep::parts::Header {
+                format: &d.format,
+                version: d.version,
+                program: &d.program,
+                study_hash: &d.study_hash,
+            },
+            &d.study.hash(),
+            (name0, &first.study_hash),
+            d.study == first.study,
+        )
+        .map_err(refuse)?;
         parts.admit(name, d.shard, "").map_err(refuse)?;
         let expect = part_cells(d.study.settings.grid, d.shard);
         let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
