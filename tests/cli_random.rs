@@ -133,3 +133,58 @@ fn random_json_holds_the_statistics() {
     assert!(text.starts_with("site,quantity,lo,hi,count\n"));
     assert_eq!(text.lines().count(), 1 + 2 * 2 * 30);
 }
+
+#[test]
+fn random_svg_writes_the_three_figures_and_json_the_psd() {
+    let d = temp_dir("random-svg");
+    let prefix = d.join("r");
+    let o = run(&s(&[
+        "random",
+        "--band",
+        "0.2,8",
+        "--rms",
+        "0.015",
+        "--seed",
+        "3",
+        "--batch-factor",
+        "1",
+        "--svg",
+        &prefix.to_string_lossy(),
+        "--quiet",
+        "--json",
+    ]));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for f in ["r-impacts.svg", "r-forces.svg", "r-psd.svg"] {
+        let t = std::fs::read_to_string(d.join(f)).unwrap();
+        assert!(t.starts_with("<svg"), "{f}");
+    }
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let psd = &v["psd"];
+    let (f, pw) = (
+        psd["frequency"].as_array().unwrap(),
+        psd["power"].as_array().unwrap(),
+    );
+    assert_eq!(f.len(), pw.len());
+    assert!(f.len() <= 400 && f.len() > 10);
+    // Parseval: the batch-averaged periodogram integrates to the mean square of the windowed,
+    // mean-removed batches, another estimate of the contact node's mean square from the same
+    // run (Hann-weighted): inside the run's 95 % interval of the mean square (measured: 0.939
+    // of RMS^2, the interval [0.79, 1.21] of it).
+    let c = v["contact_dof"].as_u64().unwrap() as usize;
+    let (lo, hi) = (
+        v["rms"][c]["lo"].as_f64().unwrap(),
+        v["rms"][c]["hi"].as_f64().unwrap(),
+    );
+    let integ = psd["integrated"].as_f64().unwrap();
+    assert!(
+        lo * lo <= integ && integ <= hi * hi,
+        "{integ} not in [{}, {}]",
+        lo * lo,
+        hi * hi
+    );
+}
