@@ -27,6 +27,12 @@
 //! the two cases above and for 8, 16, 32 elements
 //! (the uncalibrated placement of `work_precision`'s growth table: contact node `3e/4`, force
 //! node `e/2`, on the attractor after 200 periods from rest). `VI_MT_PAIRED_ONLY=1` stops after.
+//!
+//! Issue 13, third session: each case is timed twice in the same rounds, interleaved, with the
+//! known transcendentals skipped (the default) and evaluated
+//! (`ExactIntegrator::skip_repeated_transcendentals(false)`, the path before); the event times
+//! of the two are asserted bit-identical, and the table gives both, their per-round ratio and
+//! the transcendental evaluations per period of each.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -114,24 +120,45 @@ fn paired_table(rounds: usize) {
         ));
     }
     eprintln!(
-        "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time\n\n\
-         | case | switches | probes / piece | min us / period | median us / period |\n\
-         |---|---|---|---|---|"
+        "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time, \
+         all transcendentals evaluated (old) and the known ones skipped (new), interleaved\n\n\
+         | case | switches | probes / piece | old: transc. / period | new: transc. / period \
+         | old: us / period (min / median) | new: us / period (min / median) | new / old (median of per-round ratios) |\n\
+         |---|---|---|---|---|---|---|---|"
     );
     for (name, sys) in &cases {
         let start = on_attractor(sys);
-        let mut integ = exact(sys);
-        let n = event_times(&mut integ, &start, PERIODS).len();
-        let c = integ.counters;
-        let mut f = || {
-            black_box(run_exact(&mut integ, &start));
+        let mut old = exact(sys);
+        old.skip_repeated_transcendentals(false);
+        let mut new = exact(sys);
+        let t_old = event_times(&mut old, &start, PERIODS);
+        let t_new = event_times(&mut new, &start, PERIODS);
+        assert!(
+            t_old.len() == t_new.len()
+                && t_old.iter().zip(&t_new).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{name}: the event times of the two paths differ"
+        );
+        let (co, cn) = (old.counters, new.counters);
+        assert_eq!((co.pieces, co.probes), (cn.pieces, cn.probes));
+        let mut f_old = || {
+            black_box(run_exact(&mut old, &start));
         };
-        let (min, med, _) = cputime::paired(rounds, &mut [&mut f])[0];
+        let mut f_new = || {
+            black_box(run_exact(&mut new, &start));
+        };
+        let r = cputime::paired(rounds, &mut [&mut f_old, &mut f_new]);
+        let us = |t: f64| t / PERIODS as f64 * 1e6;
         eprintln!(
-            "| {name} | {n} | {:.2} | {:.2} | {:.2} |",
-            c.probes as f64 / c.pieces as f64,
-            min / PERIODS as f64 * 1e6,
-            med / PERIODS as f64 * 1e6,
+            "| {name} | {} | {:.2} | {:.1} | {:.1} | {:.2} / {:.2} | {:.2} / {:.2} | {:.3} |",
+            t_new.len(),
+            cn.probes as f64 / cn.pieces as f64,
+            co.transcendentals as f64 / PERIODS as f64,
+            cn.transcendentals as f64 / PERIODS as f64,
+            us(r[0].0),
+            us(r[0].1),
+            us(r[1].0),
+            us(r[1].1),
+            r[1].2,
         );
     }
 }

@@ -211,7 +211,13 @@ impl Forced {
 impl StateTable {
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
     pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
-        let e = C64::from_polar(1.0, theta);
+        self.particular_with(C64::from_polar(1.0, theta), out);
+    }
+
+    /// Particular solution `y_p` from the phase factor `e = e^{i theta}` (as computed by
+    /// `C64::from_polar(1.0, theta)`, so that a cached factor gives the same bits) into `out`.
+    #[inline]
+    pub(crate) fn particular_with(&self, e: C64, out: &mut DVector<f64>) {
         for i in 0..out.len() {
             out[i] = self.y_const[i] + (self.y_harm[i] * e).re;
         }
