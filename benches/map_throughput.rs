@@ -29,10 +29,9 @@
 //! node `e/2`, on the attractor after 200 periods from rest). `VI_MT_PAIRED_ONLY=1` stops after.
 //!
 //! Issue 13, third session: each case is timed twice in the same rounds, interleaved, with the
-//! known transcendentals skipped (the default) and evaluated
-//! (`ExactIntegrator::skip_repeated_transcendentals(false)`, the path before); the event times
-//! of the two are asserted bit-identical, and the table gives both, their per-round ratio and
-//! the transcendental evaluations per period of each.
+//! piece start and end walking the tables contiguously (the default) and strided
+//! (`ExactIntegrator::contiguous_piece_ends(false)`, the path before); the event times of the
+//! two are asserted bit-identical, and the table gives both and their per-round ratio.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -121,15 +120,15 @@ fn paired_table(rounds: usize) {
     }
     eprintln!(
         "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time, \
-         all transcendentals evaluated (old) and the known ones skipped (new), interleaved\n\n\
-         | case | switches | probes / piece | old: transc. / period | new: transc. / period \
-         | old: us / period (min / median) | new: us / period (min / median) | new / old (median of per-round ratios) |\n\
-         |---|---|---|---|---|---|---|---|"
+         piece ends strided (old) and contiguous (new), interleaved\n\n\
+         | case | switches | probes / piece | old: us / period (min / median) \
+         | new: us / period (min / median) | new / old (median of per-round ratios) |\n\
+         |---|---|---|---|---|---|"
     );
     for (name, sys) in &cases {
         let start = on_attractor(sys);
         let mut old = exact(sys);
-        old.skip_repeated_transcendentals(false);
+        old.contiguous_piece_ends(false);
         let mut new = exact(sys);
         let t_old = event_times(&mut old, &start, PERIODS);
         let t_new = event_times(&mut new, &start, PERIODS);
@@ -138,8 +137,8 @@ fn paired_table(rounds: usize) {
                 && t_old.iter().zip(&t_new).all(|(a, b)| a.to_bits() == b.to_bits()),
             "{name}: the event times of the two paths differ"
         );
-        let (co, cn) = (old.counters, new.counters);
-        assert_eq!((co.pieces, co.probes), (cn.pieces, cn.probes));
+        let c = new.counters;
+        assert_eq!((old.counters.pieces, old.counters.probes), (c.pieces, c.probes));
         let mut f_old = || {
             black_box(run_exact(&mut old, &start));
         };
@@ -149,16 +148,83 @@ fn paired_table(rounds: usize) {
         let r = cputime::paired(rounds, &mut [&mut f_old, &mut f_new]);
         let us = |t: f64| t / PERIODS as f64 * 1e6;
         eprintln!(
-            "| {name} | {} | {:.2} | {:.1} | {:.1} | {:.2} / {:.2} | {:.2} / {:.2} | {:.3} |",
+            "| {name} | {} | {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {:.3} |",
             t_new.len(),
-            cn.probes as f64 / cn.pieces as f64,
-            co.transcendentals as f64 / PERIODS as f64,
-            cn.transcendentals as f64 / PERIODS as f64,
+            c.probes as f64 / c.pieces as f64,
             us(r[0].0),
             us(r[0].1),
             us(r[1].0),
             us(r[1].1),
             r[1].2,
+        );
+    }
+}
+
+/// `vzeroupper` when the CPU has AVX (the integrator's `clear_upper_vector_state`).
+fn zeroupper() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx")]
+        unsafe fn z() {
+            std::arch::x86_64::_mm256_zeroupper()
+        }
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX.
+            unsafe { z() }
+        }
+    }
+}
+
+/// Newmark at `e` elements (dtau = T/256, 10 periods from the attractor) after a faer
+/// eigendecomposition of the same size (an exact integrator's first table, as a run that uses
+/// both builds one), with and without a `vzeroupper` between the two: whether Newmark pays the
+/// SSE/AVX transition penalty the exact integrator paid (`docs/performance.md`).
+fn newmark_upper_state(rounds: usize) {
+    eprintln!(
+        "\nNewmark dtau = T/256, 10 periods, after a faer eigendecomposition, thread CPU time, \
+         {rounds} rounds interleaved\n\n\
+         | elements | dirty: us / period (min / median) | vzeroupper: us / period (min / median) | clean / dirty (median of per-round ratios) |\n\
+         |---|---|---|---|"
+    );
+    for e in [4usize, 8, 16] {
+        let sys = model_with_elements(e);
+        let start = on_attractor(&sys);
+        let tp = std::f64::consts::TAU / OMEGA;
+        let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / 256.0).unwrap();
+        let mut run = |clear: bool| {
+            let ex = exact(&sys);
+            ex.try_table(vibroimpact::model::ContactState::Free).unwrap();
+            if clear {
+                zeroupper();
+            }
+            let t0 = cputime::thread_cpu_s();
+            let mut st = start.clone();
+            let end = Time::period_start(st.time.period + 10);
+            run_until(&mut nm, &mut st, end, |_, _| {}).unwrap();
+            black_box(st.y[0]);
+            cputime::thread_cpu_s() - t0
+        };
+        let (mut td, mut tc) = (Vec::new(), Vec::new());
+        for r in 0..rounds {
+            if r % 2 == 0 {
+                td.push(run(false));
+                tc.push(run(true));
+            } else {
+                tc.push(run(true));
+                td.push(run(false));
+            }
+        }
+        let mut ratio: Vec<f64> = tc.iter().zip(&td).map(|(c, d)| c / d).collect();
+        let stats = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            (v[0] / 10.0 * 1e6, v[v.len() / 2] / 10.0 * 1e6)
+        };
+        let (dmin, dmed) = stats(&mut td);
+        let (cmin, cmed) = stats(&mut tc);
+        ratio.sort_by(f64::total_cmp);
+        eprintln!(
+            "| {e} | {dmin:.1} / {dmed:.1} | {cmin:.1} / {cmed:.1} | {:.3} |",
+            ratio[ratio.len() / 2]
         );
     }
 }
@@ -169,6 +235,7 @@ fn bench(c: &mut Criterion) {
         .and_then(|v| v.parse().ok())
     {
         paired_table(rounds);
+        newmark_upper_state(rounds);
         if std::env::var("VI_MT_PAIRED_ONLY").is_ok_and(|v| v == "1") {
             return;
         }

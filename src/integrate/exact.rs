@@ -115,13 +115,9 @@ pub struct ExactIntegrator {
     term_c: Vec<f64>,
     /// The load as a sampled signal instead of `cos(omega tau)` ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
-    /// One-entry cache of the harmonic phase factor `e^{i theta}`, keyed on the bits of
-    /// `theta` (see [`phase_factor`]).
-    polar: (u64, C64),
-    /// Whether the probe at a piece start and the cached phase factor skip their
-    /// transcendentals (the default); off only to time the old path beside the new one
-    /// ([`ExactIntegrator::skip_repeated_transcendentals`]).
-    reuse: bool,
+    /// Whether the piece start and end walk the tables contiguously (the default; see
+    /// [`ExactIntegrator::contiguous_piece_ends`]).
+    contiguous: bool,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
@@ -146,12 +142,6 @@ pub struct SearchCounters {
     pub probes: u64,
     /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
     pub stm_products: u64,
-    /// Transcendental evaluations (one `exp` and one `sin`/`cos` pair each) of the modal terms
-    /// and harmonic phase factors: per probe one per active term and one for the load, per
-    /// piece end one per term and one for the load. The first probe of a piece (at `s = 0`,
-    /// where `e^{lambda s} = 1`) and a phase factor equal to the last one computed cost none
-    /// (the values are the same bits; see [`ExactIntegrator::step`]).
-    pub transcendentals: u64,
 }
 
 /// Piece state-transition matrices multiplied by every [`ExactIntegrator`] of the process so
@@ -226,8 +216,7 @@ impl ExactIntegrator {
             term_m: vec![0.0; rmax],
             term_c: vec![0.0; rmax],
             signal: None,
-            polar: (0.0f64.to_bits(), C64::from_polar(1.0, 0.0)),
-            reuse: true,
+            contiguous: true,
             evaluations: 0,
             counters: SearchCounters::default(),
         })
@@ -259,14 +248,14 @@ impl ExactIntegrator {
         Ok(self)
     }
 
-    /// Skip the transcendentals whose values are known (on by default): the modal terms of the
-    /// first probe of a piece (`e^{lambda s} = 1` at `s = 0`) and a harmonic phase factor whose
-    /// phase has the same bits as the last one. Off, every one is evaluated, as before issue 13's
-    /// third session; the results are the same bits either way (`tests/search_counters.rs`).
-    /// Kept for `benches/map_throughput.rs` to time both in one run.
+    /// Walk the tables contiguously at a piece's start and end (on by default): the modal start
+    /// `z = V^-1 (y - y_p)` reads the rows of `V^-1` from [`StateTable`]'s row-major copy, the
+    /// state at the end adds each eigenvector column as a slice. Every value is summed with the
+    /// same operations in the same order, so the results are the same bits; off is the strided
+    /// walk before issue 13's third session, kept for `benches/map_throughput.rs` to time both.
     #[doc(hidden)]
-    pub fn skip_repeated_transcendentals(&mut self, on: bool) {
-        self.reuse = on;
+    pub fn contiguous_piece_ends(&mut self, on: bool) {
+        self.contiguous = on;
     }
 
     /// The relative root tolerance in use (default [`ROOT_TOL_DEFAULT`]).
@@ -425,21 +414,23 @@ impl ExactIntegrator {
             sl.start(state.contact, state.time, self.t_period, &tab.y_const);
             self.yp.copy_from(&sl.p0);
         } else {
-            let e = phase_factor(
-                &mut self.polar,
-                &mut self.counters,
-                self.omega * state.time.phase,
-                self.reuse,
-            );
-            tab.particular_with(e, &mut self.yp);
+            tab.particular(self.omega * state.time.phase, &mut self.yp);
         }
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
+        let n2 = self.r.len();
         for k in 0..rcount {
             let mut acc = C64::new(0.0, 0.0);
-            for i in 0..self.r.len() {
-                acc += tab.vinv[(k, i)] * self.r[i];
+            if self.contiguous {
+                let row = &tab.vinv_rows[k * n2..(k + 1) * n2];
+                for (a, b) in row.iter().zip(self.r.as_slice()) {
+                    acc += *a * *b;
+                }
+            } else {
+                for i in 0..n2 {
+                    acc += tab.vinv[(k, i)] * self.r[i];
+                }
             }
             self.z[k] = acc;
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
@@ -465,15 +456,7 @@ impl ExactIntegrator {
         let tab = built(&self.tables, st);
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
-        let e = phase_factor(
-            &mut self.polar,
-            &mut self.counters,
-            self.omega * (phase0 + s),
-            self.reuse,
-        );
-        // At the piece start `e^{lambda_k s}` is exactly 1 (`exp(+-0) = 1`, `sin_cos(+0) =
-        // (+0, 1)`, `Im lambda_k >= 0`): the same values without evaluating them.
-        let at_start = s == 0.0 && self.reuse;
+        let e = C64::from_polar(1.0, self.omega * (phase0 + s));
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;
         let hmag = tab.hmag;
@@ -491,7 +474,7 @@ impl ExactIntegrator {
         while i < self.active.len() {
             let k = self.active[i];
             let l = tab.lambda[k];
-            let er = if at_start { 1.0 } else { (l.re * s).exp() };
+            let er = (l.re * s).exp();
             let m = self.wmag[k] * er;
             let l2 = tab.lambda_abs2[k];
             if m * (1.0 + l2) < DROP * scale.max(1.0) {
@@ -503,12 +486,7 @@ impl ExactIntegrator {
                 self.active.remove(i);
                 continue;
             }
-            let (sn, cs) = if at_start {
-                (0.0, 1.0)
-            } else {
-                self.counters.transcendentals += 1;
-                (l.im * s).sin_cos()
-            };
+            let (sn, cs) = (l.im * s).sin_cos();
             let t = self.w[k] * C64::new(er * cs, er * sn);
             let tv = (l * t).re;
             x += t.re;
@@ -529,45 +507,26 @@ impl ExactIntegrator {
         let tab = built(&self.tables, st);
         match &self.signal {
             Some(sl) => sl.particular(s, out),
-            None => {
-                let e = phase_factor(
-                    &mut self.polar,
-                    &mut self.counters,
-                    self.omega * (phase0 + s),
-                    self.reuse,
-                );
-                tab.particular_with(e, out);
-            }
+            None => tab.particular(self.omega * (phase0 + s), out),
         }
-        self.counters.transcendentals += tab.lambda.len() as u64;
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
-            for i in 0..out.len() {
-                out[i] += (tab.vcols[(i, k)] * t).re;
+            if self.contiguous {
+                let n2 = out.len();
+                let col = &tab.vcols.as_slice()[k * n2..(k + 1) * n2];
+                for (o, a) in out.as_mut_slice().iter_mut().zip(col) {
+                    *o += (*a * t).re;
+                }
+            } else {
+                for i in 0..out.len() {
+                    out[i] += (tab.vcols[(i, k)] * t).re;
+                }
             }
         }
     }
 }
 
 pub(crate) use super::root::safe_step;
-
-/// `C64::from_polar(1.0, theta)`, from the one-entry `cache` when `theta` has the same bits as
-/// the last one (the same bits back: `from_polar` is a pure function). The phase of a piece's
-/// start is that of its first probe and, but for a wrap into the next period, of the previous
-/// piece's end, so two of the three load factors per piece come from the cache.
-#[inline]
-fn phase_factor(
-    cache: &mut (u64, C64),
-    counters: &mut SearchCounters,
-    theta: f64,
-    reuse: bool,
-) -> C64 {
-    if !reuse || cache.0 != theta.to_bits() {
-        counters.transcendentals += 1;
-        *cache = (theta.to_bits(), C64::from_polar(1.0, theta));
-    }
-    cache.1
-}
 
 /// The safe step of the split bound for the switch function `g = sigma x_c + const`
 /// (`d = g'`, `curv` the bound on `|x_c''|` over all terms): the largest of

@@ -263,6 +263,10 @@ impl Integrator for NewmarkIntegrator {
     }
 
     fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError> {
+        // The SSE/AVX transition penalty the exact integrator pays after a faer
+        // eigendecomposition hits Newmark's libm `cos` and nalgebra loops too (measured 1.32x
+        // at 8 elements, `docs/performance.md`); values unchanged.
+        super::exact::clear_upper_vector_state();
         let remaining = state.time.until(until, self.t_period);
         if remaining <= 0.0 {
             return Ok(Step::Reached);

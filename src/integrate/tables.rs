@@ -32,6 +32,10 @@ pub struct StateTable {
     pub vcols: DMatrix<C64>,
     /// Rows of `V^-1` of the representatives (r x 2n).
     pub vinv: DMatrix<C64>,
+    /// The same rows stored row after row (row `k` at `k 2n .. (k + 1) 2n`), so that the modal
+    /// start `z_k = sum_i V^-1[k, i] r_i` of every piece reads them contiguously (nalgebra
+    /// stores `vinv` by columns: a row is strided by `r`).
+    pub(crate) vinv_rows: Vec<C64>,
     /// Constant part of the particular solution, `-A_s^-1 g_s` (2n).
     pub y_const: DVector<f64>,
     /// Harmonic amplitude `Y` of the particular solution (2n).
@@ -104,6 +108,10 @@ impl StateTable {
         let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
         let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
         let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
+        let vinv_rows = (0..r)
+            .flat_map(|k| (0..2 * n).map(move |i| (k, i)))
+            .map(|(k, i)| vinv[(k, i)])
+            .collect();
         let c = sys.contact.dof;
         let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
         let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
@@ -115,6 +123,7 @@ impl StateTable {
             weight,
             vcols,
             vinv,
+            vinv_rows,
             y_const: f.y_const.clone(),
             y_harm: f.y_harm.clone(),
             a: f.a.clone(),
@@ -211,13 +220,7 @@ impl Forced {
 impl StateTable {
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
     pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
-        self.particular_with(C64::from_polar(1.0, theta), out);
-    }
-
-    /// Particular solution `y_p` from the phase factor `e = e^{i theta}` (as computed by
-    /// `C64::from_polar(1.0, theta)`, so that a cached factor gives the same bits) into `out`.
-    #[inline]
-    pub(crate) fn particular_with(&self, e: C64, out: &mut DVector<f64>) {
+        let e = C64::from_polar(1.0, theta);
         for i in 0..out.len() {
             out[i] = self.y_const[i] + (self.y_harm[i] * e).re;
         }
