@@ -31,7 +31,11 @@
 //! Issue 13, third session: each case is timed twice in the same rounds, interleaved, with the
 //! piece start and end walking the tables contiguously (the default) and strided
 //! (`ExactIntegrator::contiguous_piece_ends(false)`, the path before); the event times of the
-//! two are asserted bit-identical, and the table gives both and their per-round ratio.
+//! two are asserted bit-identical, and the table gives both and their per-round ratio. A second
+//! table (`newmark_upper_state`) times Newmark at 4, 8 and 16 elements right after a faer
+//! eigendecomposition, with and without a `vzeroupper` in between: whether it pays the SSE/AVX
+//! transition penalty (it did, 1.32x at 8 elements, until `NewmarkIntegrator::step` cleared the
+//! state itself; `docs/performance.md`).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
