@@ -28,10 +28,9 @@
 //! (the uncalibrated placement of `work_precision`'s growth table: contact node `3e/4`, force
 //! node `e/2`, on the attractor after 200 periods from rest). `VI_MT_PAIRED_ONLY=1` stops after.
 //!
-//! Issue 13, third session: each case is timed twice in the same rounds, interleaved, with the
-//! piece start and end walking the tables contiguously (the default) and strided
-//! (`ExactIntegrator::contiguous_piece_ends(false)`, the path before); the event times of the
-//! two are asserted bit-identical, and the table gives both and their per-round ratio. A second
+//! Issue 13, third session: the contiguous piece ends were timed here against the strided walk
+//! they replaced (both in the same rounds, event times asserted bit-identical); the setting was
+//! removed once the figures were in `docs/performance.md`. A second
 //! table (`newmark_upper_state`) times Newmark at 4, 8 and 16 elements right after a faer
 //! eigendecomposition, with and without a `vzeroupper` in between: whether it pays the SSE/AVX
 //! transition penalty (it did, 1.32x at 8 elements, until `NewmarkIntegrator::step` cleared the
@@ -123,43 +122,24 @@ fn paired_table(rounds: usize) {
         ));
     }
     eprintln!(
-        "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time, \
-         piece ends strided (old) and contiguous (new), interleaved\n\n\
-         | case | switches | probes / piece | old: us / period (min / median) \
-         | new: us / period (min / median) | new / old (median of per-round ratios) |\n\
-         |---|---|---|---|---|---|"
+        "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time\n\n\
+         | case | switches | probes / piece | min us / period | median us / period |\n\
+         |---|---|---|---|---|"
     );
     for (name, sys) in &cases {
         let start = on_attractor(sys);
-        let mut old = exact(sys);
-        old.contiguous_piece_ends(false);
-        let mut new = exact(sys);
-        let t_old = event_times(&mut old, &start, PERIODS);
-        let t_new = event_times(&mut new, &start, PERIODS);
-        assert!(
-            t_old.len() == t_new.len()
-                && t_old.iter().zip(&t_new).all(|(a, b)| a.to_bits() == b.to_bits()),
-            "{name}: the event times of the two paths differ"
-        );
-        let c = new.counters;
-        assert_eq!((old.counters.pieces, old.counters.probes), (c.pieces, c.probes));
-        let mut f_old = || {
-            black_box(run_exact(&mut old, &start));
+        let mut integ = exact(sys);
+        let n = event_times(&mut integ, &start, PERIODS).len();
+        let c = integ.counters;
+        let mut f = || {
+            black_box(run_exact(&mut integ, &start));
         };
-        let mut f_new = || {
-            black_box(run_exact(&mut new, &start));
-        };
-        let r = cputime::paired(rounds, &mut [&mut f_old, &mut f_new]);
-        let us = |t: f64| t / PERIODS as f64 * 1e6;
+        let (min, med, _) = cputime::paired(rounds, &mut [&mut f])[0];
         eprintln!(
-            "| {name} | {} | {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {:.3} |",
-            t_new.len(),
+            "| {name} | {n} | {:.2} | {:.2} | {:.2} |",
             c.probes as f64 / c.pieces as f64,
-            us(r[0].0),
-            us(r[0].1),
-            us(r[1].0),
-            us(r[1].1),
-            r[1].2,
+            min / PERIODS as f64 * 1e6,
+            med / PERIODS as f64 * 1e6,
         );
     }
 }
@@ -197,7 +177,8 @@ fn newmark_upper_state(rounds: usize) {
         let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / 256.0).unwrap();
         let mut run = |clear: bool| {
             let ex = exact(&sys);
-            ex.try_table(vibroimpact::model::ContactState::Free).unwrap();
+            ex.try_table(vibroimpact::model::ContactState::Free)
+                .unwrap();
             if clear {
                 zeroupper();
             }

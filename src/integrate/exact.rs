@@ -115,9 +115,6 @@ pub struct ExactIntegrator {
     term_c: Vec<f64>,
     /// The load as a sampled signal instead of `cos(omega tau)` ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
-    /// Whether the piece start and end walk the tables contiguously (the default; see
-    /// [`ExactIntegrator::contiguous_piece_ends`]).
-    contiguous: bool,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
@@ -216,7 +213,6 @@ impl ExactIntegrator {
             term_m: vec![0.0; rmax],
             term_c: vec![0.0; rmax],
             signal: None,
-            contiguous: true,
             evaluations: 0,
             counters: SearchCounters::default(),
         })
@@ -246,16 +242,6 @@ impl ExactIntegrator {
         }
         self.root_tol = rtol;
         Ok(self)
-    }
-
-    /// Walk the tables contiguously at a piece's start and end (on by default): the modal start
-    /// `z = V^-1 (y - y_p)` reads the rows of `V^-1` from [`StateTable`]'s row-major copy, the
-    /// state at the end adds each eigenvector column as a slice. Every value is summed with the
-    /// same operations in the same order, so the results are the same bits; off is the strided
-    /// walk before issue 13's third session, kept for `benches/map_throughput.rs` to time both.
-    #[doc(hidden)]
-    pub fn contiguous_piece_ends(&mut self, on: bool) {
-        self.contiguous = on;
     }
 
     /// The relative root tolerance in use (default [`ROOT_TOL_DEFAULT`]).
@@ -422,15 +408,10 @@ impl ExactIntegrator {
         let n2 = self.r.len();
         for k in 0..rcount {
             let mut acc = C64::new(0.0, 0.0);
-            if self.contiguous {
-                let row = &tab.vinv_rows[k * n2..(k + 1) * n2];
-                for (a, b) in row.iter().zip(self.r.as_slice()) {
-                    acc += *a * *b;
-                }
-            } else {
-                for i in 0..n2 {
-                    acc += tab.vinv[(k, i)] * self.r[i];
-                }
+            // The row of `V^-1` from the row-major copy: contiguous, summed in index order.
+            let row = &tab.vinv_rows[k * n2..(k + 1) * n2];
+            for (a, b) in row.iter().zip(self.r.as_slice()) {
+                acc += *a * *b;
             }
             self.z[k] = acc;
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
@@ -511,16 +492,11 @@ impl ExactIntegrator {
         }
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
-            if self.contiguous {
-                let n2 = out.len();
-                let col = &tab.vcols.as_slice()[k * n2..(k + 1) * n2];
-                for (o, a) in out.as_mut_slice().iter_mut().zip(col) {
-                    *o += (*a * t).re;
-                }
-            } else {
-                for i in 0..out.len() {
-                    out[i] += (tab.vcols[(i, k)] * t).re;
-                }
+            // Column k of the eigenvectors as a slice (column-major storage).
+            let n2 = out.len();
+            let col = &tab.vcols.as_slice()[k * n2..(k + 1) * n2];
+            for (o, a) in out.as_mut_slice().iter_mut().zip(col) {
+                *o += (*a * t).re;
             }
         }
     }
