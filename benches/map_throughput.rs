@@ -27,6 +27,14 @@
 //! the two cases above and for 8, 16, 32 elements
 //! (the uncalibrated placement of `work_precision`'s growth table: contact node `3e/4`, force
 //! node `e/2`, on the attractor after 200 periods from rest). `VI_MT_PAIRED_ONLY=1` stops after.
+//!
+//! Issue 13, third session: the contiguous piece ends were timed here against the strided walk
+//! they replaced (both in the same rounds, event times asserted bit-identical); the setting was
+//! removed once the figures were in `docs/performance.md`. A second
+//! table (`newmark_upper_state`) times Newmark at 4, 8 and 16 elements right after a faer
+//! eigendecomposition, with and without a `vzeroupper` in between: whether it pays the SSE/AVX
+//! transition penalty (it did, 1.32x at 8 elements, until `NewmarkIntegrator::step` cleared the
+//! state itself; `docs/performance.md`).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -136,12 +144,83 @@ fn paired_table(rounds: usize) {
     }
 }
 
+/// `vzeroupper` when the CPU has AVX (the integrator's `clear_upper_vector_state`).
+fn zeroupper() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx")]
+        unsafe fn z() {
+            std::arch::x86_64::_mm256_zeroupper()
+        }
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX.
+            unsafe { z() }
+        }
+    }
+}
+
+/// Newmark at `e` elements (dtau = T/256, 10 periods from the attractor) after a faer
+/// eigendecomposition of the same size (an exact integrator's first table, as a run that uses
+/// both builds one), with and without a `vzeroupper` between the two: whether Newmark pays the
+/// SSE/AVX transition penalty the exact integrator paid (`docs/performance.md`).
+fn newmark_upper_state(rounds: usize) {
+    eprintln!(
+        "\nNewmark dtau = T/256, 10 periods, after a faer eigendecomposition, thread CPU time, \
+         {rounds} rounds interleaved\n\n\
+         | elements | dirty: us / period (min / median) | vzeroupper: us / period (min / median) | clean / dirty (median of per-round ratios) |\n\
+         |---|---|---|---|"
+    );
+    for e in [4usize, 8, 16] {
+        let sys = model_with_elements(e);
+        let start = on_attractor(&sys);
+        let tp = std::f64::consts::TAU / OMEGA;
+        let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / 256.0).unwrap();
+        let mut run = |clear: bool| {
+            let ex = exact(&sys);
+            ex.try_table(vibroimpact::model::ContactState::Free)
+                .unwrap();
+            if clear {
+                zeroupper();
+            }
+            let t0 = cputime::thread_cpu_s();
+            let mut st = start.clone();
+            let end = Time::period_start(st.time.period + 10);
+            run_until(&mut nm, &mut st, end, |_, _| {}).unwrap();
+            black_box(st.y[0]);
+            cputime::thread_cpu_s() - t0
+        };
+        let (mut td, mut tc) = (Vec::new(), Vec::new());
+        for r in 0..rounds {
+            if r % 2 == 0 {
+                td.push(run(false));
+                tc.push(run(true));
+            } else {
+                tc.push(run(true));
+                td.push(run(false));
+            }
+        }
+        let mut ratio: Vec<f64> = tc.iter().zip(&td).map(|(c, d)| c / d).collect();
+        let stats = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            (v[0] / 10.0 * 1e6, v[v.len() / 2] / 10.0 * 1e6)
+        };
+        let (dmin, dmed) = stats(&mut td);
+        let (cmin, cmed) = stats(&mut tc);
+        ratio.sort_by(f64::total_cmp);
+        eprintln!(
+            "| {e} | {dmin:.1} / {dmed:.1} | {cmin:.1} / {cmed:.1} | {:.3} |",
+            ratio[ratio.len() / 2]
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     if let Some(rounds) = std::env::var("VI_MT_PAIRED")
         .ok()
         .and_then(|v| v.parse().ok())
     {
         paired_table(rounds);
+        newmark_upper_state(rounds);
         if std::env::var("VI_MT_PAIRED_ONLY").is_ok_and(|v| v == "1") {
             return;
         }

@@ -405,10 +405,13 @@ impl ExactIntegrator {
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
+        let n2 = self.r.len();
         for k in 0..rcount {
             let mut acc = C64::new(0.0, 0.0);
-            for i in 0..self.r.len() {
-                acc += tab.vinv[(k, i)] * self.r[i];
+            // The row of `V^-1` from the row-major copy: contiguous, summed in index order.
+            let row = &tab.vinv_rows[k * n2..(k + 1) * n2];
+            for (a, b) in row.iter().zip(self.r.as_slice()) {
+                acc += *a * *b;
             }
             self.z[k] = acc;
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
@@ -489,8 +492,11 @@ impl ExactIntegrator {
         }
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
-            for i in 0..out.len() {
-                out[i] += (tab.vcols[(i, k)] * t).re;
+            // Column k of the eigenvectors as a slice (column-major storage).
+            let n2 = out.len();
+            let col = &tab.vcols.as_slice()[k * n2..(k + 1) * n2];
+            for (o, a) in out.as_mut_slice().iter_mut().zip(col) {
+                *o += (*a * t).re;
             }
         }
     }
