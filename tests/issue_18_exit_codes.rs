@@ -37,7 +37,8 @@ fn a_bad_value_exits_2() {
     for args in [
         "orbit --omega -3",
         "simulate --omega 6.3 --periods 0",
-        "orbit --omega 6.3 --set contact.gap1=0",
+        // (a zero or negative gap is a preload since issue 14: NaN is the bad value)
+        "orbit --omega 6.3 --set contact.gap1=nan",
         "orbit --omega 6.3 --set nope=1",
     ] {
         let (code, err) = code_and_stderr(args);
