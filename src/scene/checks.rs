@@ -91,7 +91,7 @@ pub(crate) fn check_param(
 }
 
 /// The tasks that run a multi-site model (`docs/supports.md`, "Command line").
-pub(crate) const MULTI_SITE_TASKS: &str = "simulate (exact and newmark), trajectory, psd, orbit, export";
+pub(crate) const MULTI_SITE_TASKS: &str = "simulate (exact and newmark), trajectory, psd, orbit, wear, continue, export";
 
 /// The one refusal point of a multi-site model (issue 14): `Ok` for the paper's one-site model,
 /// else [`SceneError::InvalidValue`] naming the key that made the model multi-site

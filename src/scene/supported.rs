@@ -211,7 +211,8 @@ pub fn task_name(task: &Task) -> String {
 
 /// The one runner with supports: the one-site model (empty `sup`, no reason of
 /// [`multi_reason`]) runs [`super::run`] unchanged; a multi-site or unforced model runs
-/// `simulate`, `trajectory` and `psd` through the integrators of several sites; every other task
+/// `simulate`, `trajectory`, `psd`, `orbit`, `wear` and `continue` through the integrators of
+/// several sites; every other task
 /// is refused ([`super::checks::require_one_site`]).
 ///
 /// # Errors
@@ -235,6 +236,12 @@ pub fn run_supported(
         Task::Simulate(t) => prepare_simulate(cfg, sup, t, opts.json, opts.quiet),
         Task::Trajectory(t) => prepare_trajectory(cfg, sup, t),
         Task::Psd(t) => prepare_psd(cfg, sup, t),
+        Task::Wear(t) => {
+            super::supported_wear::prepare_wear_multi(cfg, &supported(cfg, sup)?, t)
+        }
+        Task::Continue(t) => {
+            super::supported_continue::prepare_continue_multi(cfg, &supported(cfg, sup)?, t)
+        }
         _ => {
             super::checks::require_one_site(&task_name(task), cfg, sup)?;
             super::run(cfg, task, opts)
