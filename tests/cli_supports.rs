@@ -188,8 +188,6 @@ fn other_tasks_refuse_a_multi_site_model_naming_the_key() {
     let s = sets(&["beam.elements=8", "contacts.1.node=8"]);
     let s: Vec<&str> = s.iter().map(String::as_str).collect();
     for task in [
-        vec!["continue", "--from", "6.3", "--to", "6.4"],
-        vec!["wear", "--omega", "6.3", "--to-gap", "1.5"],
         vec!["diagram", "--from", "6", "--to", "7", "--steps", "3"],
         vec!["lyapunov", "--omega", "6.515"],
     ] {
@@ -423,4 +421,311 @@ fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
         out.is_empty() && err.contains("`mirror`") && err.contains("not mirror symmetric"),
         "{err}"
     );
+}
+
+/// Relative difference `|a - b| / max(|a|, |b|, 1e-300)`.
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// `wear` on the paper's model made multi-site by a key that keeps it equal
+/// (`contacts.0.gap_pos=1`, the default gap) runs `wear::multi::gap_evolution` and gives the
+/// one-site `wear` (eq. 13): the start work-rates, every step's gaps, work-rates and wear time,
+/// and the lifetime to a target on the path, to round-off (1e-12 relative: the same orbit from
+/// the N = 1 bit identity of `MultiExact`, tests/supports_orbits.rs, and the same RK4 in x1;
+/// measured bit-identical).
+#[test]
+fn wear_on_an_equal_multi_site_model_equals_the_one_site_wear() {
+    let dir = tmpdir();
+    let base = [
+        "wear",
+        "--omega",
+        "6.3",
+        "--to-gap",
+        "1.05",
+        "--targets",
+        "1.025",
+        "--json",
+    ];
+    let one = json_of(&base, &dir);
+    let mut a = base.to_vec();
+    a.extend(["--set", "contacts.0.gap_pos=1"]);
+    let multi = json_of(&a, &dir);
+    assert_eq!(multi["control"], "site 0 +");
+    let w0 = one["start_work_rates"].as_array().unwrap();
+    let faces = multi["faces"].as_array().unwrap();
+    assert_eq!(faces.len(), 2);
+    for (w, face) in w0.iter().zip(faces) {
+        assert!(rel(f(w), f(&face["work_rate"])) < 1e-12, "{w} vs {face}");
+    }
+    let (s1, sm) = (
+        one["steps"].as_array().unwrap(),
+        multi["steps"].as_array().unwrap(),
+    );
+    assert_eq!(s1.len(), 6);
+    assert_eq!(s1.len(), sm.len());
+    for (p, q) in s1.iter().zip(sm) {
+        for (a, b) in [
+            (&p["x1"], &q["gaps"][0][0]),
+            (&p["x2"], &q["gaps"][0][1]),
+            (&p["w1"], &q["rates"][0][0]),
+            (&p["w2"], &q["rates"][0][1]),
+            (&p["t"], &q["t"]),
+            (&p["spectral_radius"], &q["spectral_radius"]),
+        ] {
+            assert!(
+                rel(f(a), f(b)) < 1e-12 || (f(a) - f(b)).abs() < 1e-15,
+                "{p} vs {q}"
+            );
+        }
+    }
+    let (l1, lm) = (&one["lifetimes"][0], &multi["lifetimes"][0]);
+    assert!(
+        rel(f(&l1["incremental"]), f(&lm["incremental"])) < 1e-12,
+        "{l1} vs {lm}"
+    );
+    assert!(
+        rel(f(&l1["linear"]), f(&lm["linear"])) < 1e-12,
+        "{l1} vs {lm}"
+    );
+}
+
+/// `continue` in omega on the same equal multi-site model follows the one-site branch: the
+/// start point's multipliers to round-off (1e-12, the same orbit), every point the two
+/// branches share (6.32, 6.4) has the same stability and largest |multiplier| to 1e-9 (the
+/// orbit Newton's tolerance; the two engines predict differently, measured 2.1e-11 at 6.4),
+/// and the work-rates there to 1e-9 relative. Continued on to 7, the natural-parameter branch
+/// ends (the corrector fails) just past its last point below the grazing that the one-site
+/// engine locates as an impact-count change at 6.50854: last point in (6.50, 6.50854].
+#[test]
+fn continue_on_an_equal_multi_site_model_follows_the_one_site_branch() {
+    let dir = tmpdir();
+    let base = [
+        "continue",
+        "--from",
+        "6.3",
+        "--to",
+        "6.4",
+        "--step",
+        "0.02",
+        "--work-rate",
+        "--json",
+        "--quiet",
+    ];
+    let one = json_of(&base, &dir);
+    let mut a = base.to_vec();
+    a.extend(["--set", "contacts.0.gap_pos=1"]);
+    let multi = json_of(&a, &dir);
+    assert_eq!(multi["section"], "impact:0+");
+    assert_eq!(multi["located"], false);
+    let (p1, pm) = (
+        one["points"].as_array().unwrap(),
+        multi["points"].as_array().unwrap(),
+    );
+    let sr = |p: &serde_json::Value| {
+        p["multipliers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| f(&m[0]).hypot(f(&m[1])))
+            .fold(0.0, f64::max)
+    };
+    assert!(rel(sr(&p1[0]), f(&pm[0]["spectral_radius"])) < 1e-12);
+    let mut shared = 0;
+    for q in pm {
+        assert!(q["stable"].as_bool().unwrap(), "{q}");
+        assert_eq!(q["faces"][0]["impacts"], 1);
+        let Some(i) = p1
+            .iter()
+            .position(|p| (f(&p["param"]) - f(&q["param"])).abs() < 1e-9)
+        else {
+            continue;
+        };
+        shared += 1;
+        assert_eq!(p1[i]["stable"], q["stable"]);
+        assert!((sr(&p1[i]) - f(&q["spectral_radius"])).abs() < 1e-9, "{q}");
+        for j in 0..2 {
+            let w = f(&one["work_rates"][i][j]);
+            assert!(rel(w, f(&q["faces"][j]["work_rate"])) < 1e-9, "{w} vs {q}");
+        }
+    }
+    assert_eq!(shared, 3, "6.3, 6.32, 6.4");
+    let long = json_of(
+        &[
+            "continue",
+            "--from",
+            "6.3",
+            "--to",
+            "7.0",
+            "--step",
+            "0.02",
+            "--json",
+            "--set",
+            "contacts.0.gap_pos=1",
+        ],
+        &dir,
+    );
+    let one_long = json_of(
+        &[
+            "continue", "--from", "6.3", "--to", "7.0", "--step", "0.02", "--json", "--quiet",
+        ],
+        &dir,
+    );
+    let graze = f(&one_long["bifurcations"][0]["param"]);
+    assert_eq!(one_long["bifurcations"][0]["kind"], "impact_count_change");
+    let last = f(&long["points"].as_array().unwrap().last().unwrap()["param"]);
+    assert!(last > 6.50 && last <= graze, "{last} vs {graze}");
+    assert!(long["stopped"]
+        .as_str()
+        .unwrap()
+        .contains("corrector failed"));
+}
+
+/// A one-sided s.d.o.f. (`contact.gap2=none`, omega 2: a stable period-one orbit with one
+/// impact, complex pair |mu| = 0.984415): `continue`'s first point is `orbit` at the same omega
+/// and transient (the same start, transient and Newton: equal to round-off, 1e-12), and `wear`'s
+/// start is `orbit --section time` there; the branch and the gap path run to their ends.
+#[test]
+fn one_sided_sdof_continue_and_wear_start_at_the_orbit() {
+    let dir = tmpdir();
+    let s = ["--model", "sdof", "--set", "contact.gap2=none"];
+    let with = |a: &[&str]| -> serde_json::Value {
+        let mut v = a.to_vec();
+        v.extend(s);
+        json_of(&v, &dir)
+    };
+    let o = with(&["orbit", "--omega", "2.0", "--transient", "300", "--json"]);
+    let c = with(&[
+        "continue",
+        "--from",
+        "2.0",
+        "--to",
+        "2.3",
+        "--step",
+        "0.05",
+        "--transient",
+        "300",
+        "--work-rate",
+        "--json",
+    ]);
+    let p = &c["points"][0];
+    assert!(rel(f(&o["spectral_radius"]), f(&p["spectral_radius"])) < 1e-12);
+    assert_eq!(o["faces"].as_array().unwrap().len(), 1);
+    assert_eq!(p["faces"].as_array().unwrap().len(), 1);
+    let (of, pf) = (&o["faces"][0], &p["faces"][0]);
+    assert_eq!(of["impacts"], pf["impacts"]);
+    assert!(rel(f(&of["velocities"][0]), f(&pf["velocities"][0])) < 1e-12);
+    assert!(rel(f(&of["work_rate"]), f(&pf["work_rate"])) < 1e-12);
+    let last = c["points"].as_array().unwrap().last().unwrap();
+    assert!((f(&last["param"]) - 2.3).abs() < 1e-12, "{last}");
+    assert!(c["stopped"].is_null());
+    let ot = with(&[
+        "orbit",
+        "--omega",
+        "2.0",
+        "--section",
+        "time",
+        "--transient",
+        "300",
+        "--json",
+    ]);
+    let w = with(&[
+        "wear",
+        "--omega",
+        "2.0",
+        "--to-gap",
+        "1.1",
+        "--step",
+        "0.02",
+        "--transient",
+        "300",
+        "--json",
+    ]);
+    assert!(
+        rel(
+            f(&ot["faces"][0]["work_rate"]),
+            f(&w["faces"][0]["work_rate"])
+        ) < 1e-12
+    );
+    let steps = w["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 6);
+    assert!((f(&steps[5]["gaps"][0][0]) - 1.1).abs() < 1e-12);
+    assert!(steps[5]["gaps"][0][1].is_null());
+}
+
+/// The keys the multi-site `continue` / `wear` do not do are refused (exit 2, the key named,
+/// nothing on stdout, no file written), never ignored.
+#[test]
+fn multi_site_continue_and_wear_refuse_what_they_do_not_do() {
+    let dir = tmpdir();
+    let s = ["--model", "sdof", "--set", "contact.gap2=none"];
+    for (args, key) in [
+        (
+            vec!["continue", "--from", "2", "--to", "2.1", "--arclength"],
+            "arclength",
+        ),
+        (
+            vec!["continue", "--from", "2", "--to", "2.1", "--switch", "1"],
+            "switch",
+        ),
+        (
+            vec!["continue", "--from", "2", "--to", "2.1", "--asymmetric"],
+            "asymmetric",
+        ),
+        (
+            vec!["continue", "--from", "2", "--to", "2.1", "--svg", "b.svg"],
+            "svg",
+        ),
+        (
+            vec![
+                "continue",
+                "--param",
+                "contacts.0.gap_neg",
+                "--omega",
+                "2",
+                "--from",
+                "1",
+                "--to",
+                "1.1",
+            ],
+            "param",
+        ),
+        (
+            vec!["wear", "--omega", "2", "--to-gap", "1.1", "--asymmetric"],
+            "asymmetric",
+        ),
+        (
+            vec![
+                "wear",
+                "--omega",
+                "2",
+                "--to-gap",
+                "1.1",
+                "--orbits-at",
+                "1.05",
+            ],
+            "orbits_at",
+        ),
+        (
+            vec!["wear", "--omega", "2", "--to-gap", "1.1", "--svg", "w"],
+            "svg",
+        ),
+        (
+            vec!["wear", "--omega", "2", "--to-gap", "1.1", "--mirror"],
+            "mirror",
+        ),
+        (vec!["wear", "--omega", "2", "--to-gap", "0.9"], "to_gap"),
+    ] {
+        let mut a = args.clone();
+        a.extend(s);
+        let (code, out, err) = run(&a, &dir);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{out}");
+        assert!(err.contains(&format!("`{key}`")), "{args:?}: {err}");
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
