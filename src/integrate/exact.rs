@@ -53,6 +53,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 
+use super::lanes::Lanes;
 use super::signal::{Signal, SignalLoad};
 use super::tables::Forced;
 pub use super::tables::StateTable;
@@ -115,6 +116,11 @@ pub struct ExactIntegrator {
     term_c: Vec<f64>,
     /// The load as a sampled signal instead of `cos(omega tau)` ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
+    /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
+    lanes: Lanes,
+    /// Evaluate them by the standard library's scalar `exp` / `sin_cos` instead (issue 13's
+    /// side-by-side benchmark; [`ExactIntegrator::set_libm_transcendentals`]).
+    libm: bool,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
@@ -213,9 +219,20 @@ impl ExactIntegrator {
             term_m: vec![0.0; rmax],
             term_c: vec![0.0; rmax],
             signal: None,
+            lanes: Lanes::new(rmax + 1),
+            libm: false,
             evaluations: 0,
             counters: SearchCounters::default(),
         })
+    }
+
+    /// Evaluate the probes' and piece ends' `exp` and `sin_cos` by the standard library's scalar
+    /// functions (the path before issue 13) instead of the batched lanes of `integrate::lanes`.
+    /// For the side-by-side benchmark only (`benches/map_throughput.rs`, `VI_MT_PAIRED`); to be
+    /// removed once its figures are in `docs/performance.md`.
+    #[doc(hidden)]
+    pub fn set_libm_transcendentals(&mut self, on: bool) {
+        self.libm = on;
     }
 
     /// Set the relative root tolerance `rtol` of the contact-switch search (default
@@ -361,8 +378,9 @@ impl ExactIntegrator {
         let tab = built(&self.tables, st);
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);
+        self.lanes.modal(&tab.lambda, s, self.libm);
         for k in 0..tab.lambda.len() {
-            let e = (tab.lambda[k] * s).exp() * tab.weight[k];
+            let e = self.lanes.term(k) * tab.weight[k];
             for j in 0..n2 {
                 let rj = tab.vinv[(k, j)] * e;
                 for i in 0..n2 {
@@ -415,7 +433,9 @@ impl ExactIntegrator {
             }
             self.z[k] = acc;
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
-            self.wmag[k] = self.w[k].norm();
+            // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured): the
+            // 1-2 ulps it may differ by are inside the padding of the bounds (module docs).
+            self.wmag[k] = self.w[k].norm_sqr().sqrt();
         }
         self.active.clear();
         self.active.extend_from_slice(&tab.fast_first);
@@ -437,7 +457,18 @@ impl ExactIntegrator {
         let tab = built(&self.tables, st);
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
-        let e = C64::from_polar(1.0, self.omega * (phase0 + s));
+        // The transcendentals of every active term and of the load's phase (the last lane) at
+        // once (`lanes`): e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s).
+        let na = self.active.len();
+        let lw = &mut self.lanes;
+        for (i, &k) in self.active.iter().enumerate() {
+            lw.a[i] = tab.lambda[k].re * s;
+            lw.b[i] = tab.lambda[k].im * s;
+        }
+        lw.a[na] = 0.0;
+        lw.b[na] = self.omega * (phase0 + s);
+        lw.eval(na + 1, self.libm);
+        let e = C64::new(lw.cs[na], lw.sn[na]);
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;
         let hmag = tab.hmag;
@@ -451,11 +482,12 @@ impl ExactIntegrator {
             curv = self.dropped_curv;
             scale = sl.p0[c].abs() + (sl.p1[c] * s).abs() + self.dropped_x;
         }
+        // `j` walks the lanes (the active terms at entry), `i` the terms still active.
         let mut i = 0;
-        while i < self.active.len() {
+        for j in 0..na {
             let k = self.active[i];
             let l = tab.lambda[k];
-            let er = (l.re * s).exp();
+            let er = lw.er[j];
             let m = self.wmag[k] * er;
             let l2 = tab.lambda_abs2[k];
             if m * (1.0 + l2) < DROP * scale.max(1.0) {
@@ -467,7 +499,7 @@ impl ExactIntegrator {
                 self.active.remove(i);
                 continue;
             }
-            let (sn, cs) = (l.im * s).sin_cos();
+            let (sn, cs) = (lw.sn[j], lw.cs[j]);
             let t = self.w[k] * C64::new(er * cs, er * sn);
             let tv = (l * t).re;
             x += t.re;
@@ -490,8 +522,9 @@ impl ExactIntegrator {
             Some(sl) => sl.particular(s, out),
             None => tab.particular(self.omega * (phase0 + s), out),
         }
+        self.lanes.modal(&tab.lambda, s, self.libm);
         for k in 0..tab.lambda.len() {
-            let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
+            let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
             // Column k of the eigenvectors as a slice (column-major storage).
             let n2 = out.len();
             let col = &tab.vcols.as_slice()[k * n2..(k + 1) * n2];

@@ -18,6 +18,7 @@
 //! forcing phase stays exact over arbitrarily long runs.
 
 pub mod exact;
+mod lanes;
 pub mod multi;
 pub mod multi_newmark;
 pub mod newmark;

@@ -30,6 +30,7 @@
 //! (`tests/supports_stm.rs`).
 
 use super::exact::{split_safe_step, ROOT_TOL_DEFAULT};
+use super::lanes::Lanes;
 use super::root::{newton_lands, safe_step, Found, RootFinder, Switch};
 use super::tables::{Forced, StateTable};
 use super::{check_omega, EventKind, IntegrateError, Time};
@@ -178,6 +179,8 @@ pub struct MultiExact {
     stm: Option<DMatrix<f64>>,
     stm_piece: DMatrix<f64>,
     stm_tmp: DMatrix<f64>,
+    /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
+    lanes: Lanes,
     /// Per site and side (`[pos, neg]`): `c_f M^-1 e_d` (n), the velocity rows of the face's
     /// saltation term, for a face with a dashpot; `None` for an elastic face (no jump).
     saltation: Vec<[Option<DVector<f64>>; 2]>,
@@ -251,6 +254,7 @@ impl MultiExact {
             stm: None,
             stm_piece: DMatrix::zeros(rmax, rmax),
             stm_tmp: DMatrix::zeros(rmax, rmax),
+            lanes: Lanes::new(rmax + 1),
             saltation,
             b_sin,
             evaluations: 0,
@@ -353,8 +357,9 @@ impl MultiExact {
         let tab = &self.tables[&st].table;
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);
+        self.lanes.modal(&tab.lambda, s, false);
         for k in 0..tab.lambda.len() {
-            let e = (tab.lambda[k] * s).exp() * tab.weight[k];
+            let e = self.lanes.term(k) * tab.weight[k];
             for j in 0..n2 {
                 let rj = tab.vinv[(k, j)] * e;
                 for i in 0..n2 {
@@ -411,7 +416,8 @@ impl MultiExact {
             self.z[k] = acc;
             for (j, b) in self.sites.iter_mut().enumerate() {
                 b.w[k] = e.rows[j][k] * acc * tab.weight[k];
-                b.wmag[k] = b.w[k].norm();
+                // As the one-site `start_piece`: sqrt(re^2 + im^2), not `hypot`.
+                b.wmag[k] = b.w[k].norm_sqr().sqrt();
             }
         }
         for b in &mut self.sites {
@@ -430,7 +436,13 @@ impl MultiExact {
         let e = &self.tables[&st];
         let tab = &e.table;
         let n = self.sup.ndof();
-        let ph = C64::from_polar(1.0, self.omega * (phase0 + s));
+        // The load's phase and each site's active terms by the batched transcendentals of the
+        // one-site probe (`super::lanes`), lane for lane the same values.
+        let lw = &mut self.lanes;
+        lw.a[0] = 0.0;
+        lw.b[0] = self.omega * (phase0 + s);
+        lw.eval(1, false);
+        let ph = C64::new(lw.cs[0], lw.sn[0]);
         for (j, b) in self.sites.iter_mut().enumerate() {
             let c = self.sup.sites[j].dof;
             let hx = tab.y_harm[c] * ph;
@@ -440,11 +452,18 @@ impl MultiExact {
             let mut v = hv.re;
             let mut curv = self.omega * self.omega * hmag + b.dropped_curv;
             let mut scale = tab.y_const[c].abs() + hmag + b.dropped_x;
+            let na = b.active.len();
+            for (i, &k) in b.active.iter().enumerate() {
+                lw.a[i] = tab.lambda[k].re * s;
+                lw.b[i] = tab.lambda[k].im * s;
+            }
+            lw.eval(na, false);
+            // `jl` walks the lanes (the active terms at entry), `i` the terms still active.
             let mut i = 0;
-            while i < b.active.len() {
+            for jl in 0..na {
                 let k = b.active[i];
                 let l = tab.lambda[k];
-                let er = (l.re * s).exp();
+                let er = lw.er[jl];
                 let m = b.wmag[k] * er;
                 let l2 = tab.lambda_abs2[k];
                 if m * (1.0 + l2) < DROP * scale.max(1.0) {
@@ -455,7 +474,7 @@ impl MultiExact {
                     b.active.remove(i);
                     continue;
                 }
-                let (sn, cs) = (l.im * s).sin_cos();
+                let (sn, cs) = (lw.sn[jl], lw.cs[jl]);
                 let t = b.w[k] * C64::new(er * cs, er * sn);
                 let tv = (l * t).re;
                 x += t.re;
@@ -473,11 +492,12 @@ impl MultiExact {
     }
 
     /// Full state at local time `s` of the current piece.
-    fn eval_state(&self, st: FaceSet, phase0: f64, s: f64, out: &mut DVector<f64>) {
+    fn eval_state(&mut self, st: FaceSet, phase0: f64, s: f64, out: &mut DVector<f64>) {
         let tab = &self.tables[&st].table;
         tab.particular(self.omega * (phase0 + s), out);
+        self.lanes.modal(&tab.lambda, s, false);
         for k in 0..tab.lambda.len() {
-            let t = self.z[k] * (tab.lambda[k] * s).exp() * tab.weight[k];
+            let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
             for i in 0..out.len() {
                 out[i] += (tab.vcols[(i, k)] * t).re;
             }
