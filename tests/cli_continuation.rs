@@ -22,6 +22,11 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&out).unwrap()
 }
 
+/// A state on the s.d.o.f.'s asymmetric focus at omega = 4.4 (the `state` of `vibroimpact orbit
+/// --model sdof --omega 4.4 --transient 4000 --json`, impact velocity 8.358110377586): a start
+/// guess, not a checked value; the test checks the branch continued from it.
+const FOCUS_4_4: &str = r#"{"tau": 4590.921291216213, "period": 3214, "phase": 1.3400236536698011, "x": [1.0], "v": [8.358110377586481]}"#;
+
 fn sb_params(branch: &serde_json::Value) -> Vec<f64> {
     branch["bifurcations"]
         .as_array()
@@ -32,8 +37,12 @@ fn sb_params(branch: &serde_json::Value) -> Vec<f64> {
         .collect()
 }
 
-/// The issue's command (with a transient long enough to reach the asymmetric focus from rest:
-/// 300 map iterates leave Newton 0.5 away, measured) reports the symmetry breaking at 4.6215.
+/// The issue's command reports the symmetry breaking at 4.6215. Up from 4.40 it starts on the
+/// asymmetric focus (|mu| 0.9929): from rest the s.d.o.f. at 4.4 wanders through a long chaotic
+/// transient, and whether 3000 map iterates end close enough for Newton is decided by round-off
+/// (they did before issue 13's lanes changed the last bits, they do not after; 4000 do). So the
+/// branch starts from a state on the focus (`FOCUS_4_4`) and a short transient, which reaches the
+/// same focus whatever the round-off; down from 4.80 the symmetric orbit is reached from rest.
 #[test]
 fn continue_reports_the_sdof_symmetry_breaking() {
     let base = [
@@ -46,7 +55,25 @@ fn continue_reports_the_sdof_symmetry_breaking() {
         "3000",
         "--json",
     ];
-    let up = json(&[&base[..], &["--from", "4.40", "--to", "4.80"]].concat());
+    let focus = std::env::temp_dir().join(format!("vi-focus-4-4-{}.json", std::process::id()));
+    std::fs::write(&focus, FOCUS_4_4).unwrap();
+    let focus = focus.to_str().unwrap();
+    let up = json(&[
+        "continue",
+        "--model",
+        "sdof",
+        "--param",
+        "omega",
+        "--transient",
+        "100",
+        "--initial",
+        focus,
+        "--json",
+        "--from",
+        "4.40",
+        "--to",
+        "4.80",
+    ]);
     let down = json(&[&base[..], &["--from", "4.80", "--to", "4.40"]].concat());
     let (a, b) = (sb_params(&up), sb_params(&down));
     assert_eq!(a.len(), 1, "{a:?}");

@@ -370,7 +370,10 @@ fn orbit_on_a_face_equals_the_one_site_orbit() {
 fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
     let dir = tmpdir();
     let keys = ["model=sdof", "contact.gap2=none"];
-    let mut a = vec!["orbit", "--omega", "3.0", "--section", "time", "--json"];
+    // omega = 2: the orbit is the attractor (|mu| 0.98), so the transient from rest reaches it
+    // whatever the round-off; at 3.0 it is a saddle found from a chaotic transient, which the
+    // lanes of issue 13 (other last bits) left where Newton does not converge.
+    let mut a = vec!["orbit", "--omega", "2.0", "--section", "time", "--json"];
     let s = sets(&keys);
     a.extend(s.iter().map(String::as_str));
     let doc = json_of(&a, &dir);
@@ -392,7 +395,7 @@ fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
         .map(|v| v.as_f64().unwrap())
         .collect();
     let n = doc["period"].as_u64().unwrap();
-    let mut m = MultiExact::new(&sup, 3.0).unwrap();
+    let mut m = MultiExact::new(&sup, 2.0).unwrap();
     let mut st = MultiState::new(&sup, Time::period_start(0), &x, &v);
     let mut impacts = 0;
     while m.step(&mut st, Time::period_start(n)).unwrap() == MultiStep::Contact {
@@ -413,7 +416,7 @@ fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
         assert!((st.y[x.len() + i] - v[i]).abs() <= 1e-8 * scale, "v[{i}]");
     }
     assert_eq!(impacts as u64, doc["faces"][0]["impacts"].as_u64().unwrap());
-    let mut a = vec!["orbit", "--omega", "3.0", "--mirror"];
+    let mut a = vec!["orbit", "--omega", "2.0", "--mirror"];
     a.extend(s.iter().map(String::as_str));
     let (code, out, err) = run(&a, &dir);
     assert_eq!(code, 2, "{err}");

@@ -29,8 +29,9 @@ use vibroimpact::continuation::{
 };
 use vibroimpact::integrate::State;
 use vibroimpact::model::ModelConfig;
-use vibroimpact::orbit::{solve, transient_guess, NewtonSettings, Orbit};
+use vibroimpact::orbit::{mirror_start, solve, transient_guess, NewtonSettings, Orbit};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
+use vibroimpact::scene::initial::{initial_state_for, InitialState};
 
 fn sig(x: f64, d: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
@@ -61,6 +62,51 @@ fn orbit_from_rest(cfg: &ModelConfig, omega: f64, k: usize, transient: usize) ->
     o
 }
 
+/// The stable orbit of period `k` from the `initial` state and `transient` of a scene file (its
+/// `task.from` the forcing frequency).
+fn orbit_from_scene_start(cfg: &ModelConfig, scene: &str, k: usize) -> Orbit {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let task = &doc["task"];
+    let omega = task["from"].as_f64().unwrap();
+    let init: InitialState = serde_json::from_value(task["initial"].clone()).unwrap();
+    let sys = cfg.build().unwrap();
+    let start = initial_state_for(cfg, &sys, omega, Some(&init)).unwrap();
+    let mut m = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
+    let g = transient_guess(&mut m, &start, task["transient"].as_u64().unwrap() as usize).unwrap();
+    let (o, _) = solve(&mut m, &g, k, &NewtonSettings::default()).unwrap();
+    assert!(
+        o.stable(),
+        "stable period-{k} orbit at {omega} from the start of {scene}"
+    );
+    o
+}
+
+/// As [`orbit_from_rest`], for an asymmetric orbit with `impacts` impacts on Sigma: if the
+/// transient ends on its mirror image (whose impacts on Sigma are the orbit's on the other
+/// site), the orbit is the mirror's mirror (`orbit::mirror_start`, then Newton). Which of the
+/// pair a chaotic transient from rest reaches is decided by round-off: issue 13's lanes (other
+/// last bits of every transcendental) moved the transient at 7.05 from the orbit to its mirror.
+fn asymmetric_from_rest(
+    cfg: &ModelConfig,
+    omega: f64,
+    k: usize,
+    transient: usize,
+    impacts: usize,
+) -> Orbit {
+    let o = orbit_from_rest(cfg, omega, k, transient);
+    assert!(!o.symmetric, "asymmetric period-{k} orbit at {omega}");
+    if o.impacts() == impacts {
+        return o;
+    }
+    let sys = cfg.build().unwrap();
+    let mut m = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
+    let g = mirror_start(&mut m, &o).unwrap();
+    let (mo, _) = solve(&mut m, &g, k, &NewtonSettings::default()).unwrap();
+    assert!(mo.stable() && !mo.symmetric && mo.impacts() == impacts);
+    mo
+}
+
 /// Pseudo-arclength continuation on Sigma_t of the period-`k` orbit through `start` at `from`.
 fn follow(cfg: &ModelConfig, start: &State, k: usize, from: f64, to: f64, step: f64) -> Branch {
     let mut s = ContinuationSettings::new(Param::Omega, from, to, step, SectionKind::Stroboscopic);
@@ -81,8 +127,20 @@ fn first_loss(b: &Branch) -> &Bifurcation {
             )
         })
         .min_by(|x, y| {
-            let d = |z: &Bifurcation| (z.param - b.points[0].param).abs();
-            x.segment.cmp(&y.segment).then(d(x).total_cmp(&d(y)))
+            // Position along the branch: the segment index plus the fraction of the segment
+            // (in the parameter) at which the point lies, so that two points located in one
+            // segment are ordered as the branch meets them.
+            let at = |z: &Bifurcation| {
+                let p0 = b.points[z.segment].param;
+                let p1 = b.points.get(z.segment + 1).map_or(p0, |q| q.param);
+                let frac = if p1 != p0 {
+                    ((z.param - p0) / (p1 - p0)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                z.segment as f64 + frac
+            };
+            at(x).total_cmp(&at(y))
         })
         .expect("a loss of stability on the branch")
 }
@@ -193,7 +251,12 @@ fn check_point(cfg: &ModelConfig, b: &Bifurcation, on: &Branch, k: usize) -> Val
 #[test]
 fn first_window_neimark_sacker() {
     let cfg = ModelConfig::default();
-    let o = orbit_from_rest(&cfg, 7.05, 4, 800);
+    // The start of the scenes (a state on the 5-impact orbit, 100 iterates): from rest or from
+    // the mirror's image the branch is sampled differently, and with the Neimark-Sacker point
+    // 8e-4 above the flip a step can contain both, where the complex pair has turned real at
+    // the step's end and the Neimark-Sacker test function shows no sign change (measured: the
+    // branch from the mirror image's fixed point located the flip alone).
+    let o = orbit_from_scene_start(&cfg, "validation/paper/bif_window1_down.json", 4);
     assert!(!o.symmetric && o.impacts() == 5);
     let down = follow(&cfg, &o.start, 4, 7.05, 6.98, 0.001);
     let up = follow(&cfg, &o.start, 4, 7.05, 7.12, 0.001);
@@ -223,8 +286,7 @@ fn first_window_neimark_sacker() {
 #[test]
 fn third_window_period_five() {
     let cfg = ModelConfig::default();
-    let o = orbit_from_rest(&cfg, 7.33, 5, 300);
-    assert!(!o.symmetric && o.impacts() == 5);
+    let o = asymmetric_from_rest(&cfg, 7.33, 5, 300, 5);
     let down = follow(&cfg, &o.start, 5, 7.33, 7.0, 0.004);
     let up = follow(&cfg, &o.start, 5, 7.33, 7.40, 0.002);
     let lo = first_loss(&down);
@@ -265,8 +327,7 @@ fn fourth_window_neimark_sacker_7_72125() {
     let hi_v = check_point(&cfg, hi, &up, 7);
     // Inside the paper's window: the default's periodic orbit of [7.79, 7.81] (period six,
     // asymmetric, 6 impacts at 7.80), followed down from 7.80 and up.
-    let o6 = orbit_from_rest(&cfg, 7.80, 6, 800);
-    assert!(o6.impacts() == 6 && !o6.symmetric);
+    let o6 = asymmetric_from_rest(&cfg, 7.80, 6, 800, 6);
     let down6 = follow(&cfg, &o6.start, 6, 7.80, 7.65, 0.001);
     let up6 = follow(&cfg, &o6.start, 6, 7.80, 7.95, 0.001);
     let lo6 = first_loss(&down6);
@@ -550,7 +611,7 @@ mod figures {
     pub fn all() {
         let cfg = ModelConfig::default();
         // Windows 1 and 4: both analogues are in [6.95, 7.09].
-        let o4 = orbit_from_rest(&cfg, 7.05, 4, 800);
+        let o4 = asymmetric_from_rest(&cfg, 7.05, 4, 800, 5);
         let o7 = orbit_from_rest(&cfg, 6.99, 7, 800);
         let b4d = follow(&cfg, &o4.start, 4, 7.05, 6.98, 0.001);
         let b4u = follow(&cfg, &o4.start, 4, 7.05, 7.09, 0.001);
@@ -587,7 +648,7 @@ mod figures {
         write("bif_window1_window4", &f);
 
         // Window 3.
-        let o5 = orbit_from_rest(&cfg, 7.33, 5, 300);
+        let o5 = asymmetric_from_rest(&cfg, 7.33, 5, 300, 5);
         let b5d = follow(&cfg, &o5.start, 5, 7.33, 7.26, 0.004);
         let b5u = follow(&cfg, &o5.start, 5, 7.33, 7.39, 0.002);
         let mut s = vec![diagram(&cfg, 7.26, 7.39, 131)];
@@ -625,7 +686,7 @@ mod figures {
         );
 
         // Window 4 inside the paper's window: the period-six orbit.
-        let o6 = orbit_from_rest(&cfg, 7.80, 6, 800);
+        let o6 = asymmetric_from_rest(&cfg, 7.80, 6, 800, 6);
         let b6d = follow(&cfg, &o6.start, 6, 7.80, 7.74, 0.001);
         let b6u = follow(&cfg, &o6.start, 6, 7.80, 7.83, 0.001);
         let mut s = vec![diagram(&cfg, 7.74, 7.83, 91)];
