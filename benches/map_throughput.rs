@@ -30,7 +30,9 @@
 //!
 //! Issue 13, third session: the contiguous piece ends were timed here against the strided walk
 //! they replaced (both in the same rounds, event times asserted bit-identical); the setting was
-//! removed once the figures were in `docs/performance.md`. A second
+//! removed once the figures were in `docs/performance.md`. Fourth session: glibc's scalar
+//! `exp`/`sin_cos` against the batched lanes of `integrate::lanes` in the same rounds (switch
+//! times compared over the first 20 switches, 2.8e-14); removed the same way. A second
 //! table (`newmark_upper_state`) times Newmark at 4, 8 and 16 elements right after a faer
 //! eigendecomposition, with and without a `vzeroupper` in between: whether it pays the SSE/AVX
 //! transition penalty (it did, 1.32x at 8 elements, until `NewmarkIntegrator::step` cleared the
@@ -122,48 +124,24 @@ fn paired_table(rounds: usize) {
         ));
     }
     eprintln!(
-        "\nexact integrator, {rounds} rounds of {PERIODS} periods per case, thread CPU time; \
-         libm = the scalar exp/sin_cos before issue 13's lanes, lanes = integrate::lanes\n\n\
-         | case | switches (libm / lanes) | max abs diff of the switch times | probes / piece (libm / lanes) | libm: us / period (min / median) | lanes: us / period (min / median) | lanes / libm (median of per-round ratios) |\n\
-         |---|---|---|---|---|---|---|"
+        "\nexact integrator, {rounds} runs of {PERIODS} periods per case, thread CPU time\n\n\
+         | case | switches | probes / piece | min us / period | median us / period |\n\
+         |---|---|---|---|---|"
     );
     for (name, sys) in &cases {
         let start = on_attractor(sys);
-        let mut old = exact(sys);
-        old.set_libm_transcendentals(true);
-        let mut new = exact(sys);
-        let (to, tn) = (
-            event_times(&mut old, &start, PERIODS),
-            event_times(&mut new, &start, PERIODS),
-        );
-        // Within the first switches the two agree to round-off; a chaotic case then diverges
-        // (e-fold per period), so the difference is taken over the first 20 switches.
-        let dmax = to
-            .iter()
-            .zip(&tn)
-            .take(20)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0f64, f64::max);
-        let (co, cn) = (old.counters, new.counters);
-        let mut fo = || {
-            black_box(run_exact(&mut old, &start));
+        let mut integ = exact(sys);
+        let n = event_times(&mut integ, &start, PERIODS).len();
+        let c = integ.counters;
+        let mut f = || {
+            black_box(run_exact(&mut integ, &start));
         };
-        let mut fnew = || {
-            black_box(run_exact(&mut new, &start));
-        };
-        let r = cputime::paired(rounds, &mut [&mut fo, &mut fnew]);
-        let us = |t: f64| t / PERIODS as f64 * 1e6;
+        let (min, med, _) = cputime::paired(rounds, &mut [&mut f])[0];
         eprintln!(
-            "| {name} | {} / {} | {dmax:.1e} (first 20) | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {:.3} |",
-            to.len(),
-            tn.len(),
-            co.probes as f64 / co.pieces as f64,
-            cn.probes as f64 / cn.pieces as f64,
-            us(r[0].0),
-            us(r[0].1),
-            us(r[1].0),
-            us(r[1].1),
-            r[1].2,
+            "| {name} | {n} | {:.2} | {:.2} | {:.2} |",
+            c.probes as f64 / c.pieces as f64,
+            min / PERIODS as f64 * 1e6,
+            med / PERIODS as f64 * 1e6,
         );
     }
 }

@@ -56,7 +56,7 @@ use std::sync::OnceLock;
 use super::lanes::Lanes;
 use super::signal::{Signal, SignalLoad};
 use super::tables::Forced;
-pub use super::tables::StateTable;
+pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES};
 
 type C64 = Complex<f64>;
 
@@ -118,9 +118,6 @@ pub struct ExactIntegrator {
     signal: Option<SignalLoad>,
     /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
     lanes: Lanes,
-    /// Evaluate them by the standard library's scalar `exp` / `sin_cos` instead (issue 13's
-    /// side-by-side benchmark; [`ExactIntegrator::set_libm_transcendentals`]).
-    libm: bool,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
@@ -220,20 +217,11 @@ impl ExactIntegrator {
             term_c: vec![0.0; rmax],
             signal: None,
             lanes: Lanes::new(rmax + 1),
-            libm: false,
             evaluations: 0,
             counters: SearchCounters::default(),
         })
     }
 
-    /// Evaluate the probes' and piece ends' `exp` and `sin_cos` by the standard library's scalar
-    /// functions (the path before issue 13) instead of the batched lanes of `integrate::lanes`.
-    /// For the side-by-side benchmark only (`benches/map_throughput.rs`, `VI_MT_PAIRED`); to be
-    /// removed once its figures are in `docs/performance.md`.
-    #[doc(hidden)]
-    pub fn set_libm_transcendentals(&mut self, on: bool) {
-        self.libm = on;
-    }
 
     /// Set the relative root tolerance `rtol` of the contact-switch search (default
     /// [`ROOT_TOL_DEFAULT`] = `16 eps`, the round-off level: switch times exact to round-off).
@@ -378,7 +366,7 @@ impl ExactIntegrator {
         let tab = built(&self.tables, st);
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);
-        self.lanes.modal(&tab.lambda, s, self.libm);
+        self.lanes.modal(&tab.lambda, s);
         for k in 0..tab.lambda.len() {
             let e = self.lanes.term(k) * tab.weight[k];
             for j in 0..n2 {
@@ -467,7 +455,7 @@ impl ExactIntegrator {
         }
         lw.a[na] = 0.0;
         lw.b[na] = self.omega * (phase0 + s);
-        lw.eval(na + 1, self.libm);
+        lw.eval(na + 1);
         let e = C64::new(lw.cs[na], lw.sn[na]);
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;
@@ -522,7 +510,7 @@ impl ExactIntegrator {
             Some(sl) => sl.particular(s, out),
             None => tab.particular(self.omega * (phase0 + s), out),
         }
-        self.lanes.modal(&tab.lambda, s, self.libm);
+        self.lanes.modal(&tab.lambda, s);
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
             // Column k of the eigenvectors as a slice (column-major storage).

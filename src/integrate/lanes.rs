@@ -235,29 +235,21 @@ impl Lanes {
         }
     }
 
-    /// Evaluate the first `n` lanes; with `libm`, by the standard library's scalar `exp` and
-    /// `sin_cos` instead (the path before issue 13, kept for the side-by-side benchmark).
+    /// Evaluate the first `n` lanes (whole blocks: the lanes past `n` get zero arguments,
+    /// finite and inside the range).
     #[inline]
-    pub(crate) fn eval(&mut self, n: usize, libm: bool) {
-        if libm {
-            for i in 0..n {
-                self.er[i] = self.a[i].exp();
-                (self.sn[i], self.cs[i]) = self.b[i].sin_cos();
-            }
-        } else {
-            // Whole blocks: the lanes past `n` get zero arguments (finite, inside the range).
-            let full = n.div_ceil(L) * L;
-            self.a[n..full].fill(0.0);
-            self.b[n..full].fill(0.0);
-            let (a, b) = (&self.a[..full], &self.b[..full]);
-            let (er, sn, cs) = (
-                &mut self.er[..full],
-                &mut self.sn[..full],
-                &mut self.cs[..full],
-            );
-            if !blocks_dispatch(a, b, er, sn, cs) {
-                outside(a, b, er, sn, cs);
-            }
+    pub(crate) fn eval(&mut self, n: usize) {
+        let full = n.div_ceil(L) * L;
+        self.a[n..full].fill(0.0);
+        self.b[n..full].fill(0.0);
+        let (a, b) = (&self.a[..full], &self.b[..full]);
+        let (er, sn, cs) = (
+            &mut self.er[..full],
+            &mut self.sn[..full],
+            &mut self.cs[..full],
+        );
+        if !blocks_dispatch(a, b, er, sn, cs) {
+            outside(a, b, er, sn, cs);
         }
     }
 
@@ -265,12 +257,12 @@ impl Lanes {
     /// `(er[k] cs[k], er[k] sn[k])`, the value of `num_complex`'s `(lambda_k s).exp()`
     /// up to the rounding of the transcendentals.
     #[inline]
-    pub(crate) fn modal(&mut self, lambda: &[nalgebra::Complex<f64>], s: f64, libm: bool) {
+    pub(crate) fn modal(&mut self, lambda: &[nalgebra::Complex<f64>], s: f64) {
         for (k, l) in lambda.iter().enumerate() {
             self.a[k] = l.re * s;
             self.b[k] = l.im * s;
         }
-        self.eval(lambda.len(), libm);
+        self.eval(lambda.len());
     }
 
     /// Term `k` of the last [`Lanes::modal`]: `e^{lambda_k s}`.

@@ -357,7 +357,7 @@ impl MultiExact {
         let tab = &self.tables[&st].table;
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);
-        self.lanes.modal(&tab.lambda, s, false);
+        self.lanes.modal(&tab.lambda, s);
         for k in 0..tab.lambda.len() {
             let e = self.lanes.term(k) * tab.weight[k];
             for j in 0..n2 {
@@ -441,7 +441,7 @@ impl MultiExact {
         let lw = &mut self.lanes;
         lw.a[0] = 0.0;
         lw.b[0] = self.omega * (phase0 + s);
-        lw.eval(1, false);
+        lw.eval(1);
         let ph = C64::new(lw.cs[0], lw.sn[0]);
         for (j, b) in self.sites.iter_mut().enumerate() {
             let c = self.sup.sites[j].dof;
@@ -457,7 +457,7 @@ impl MultiExact {
                 lw.a[i] = tab.lambda[k].re * s;
                 lw.b[i] = tab.lambda[k].im * s;
             }
-            lw.eval(na, false);
+            lw.eval(na);
             // `jl` walks the lanes (the active terms at entry), `i` the terms still active.
             let mut i = 0;
             for jl in 0..na {
@@ -495,7 +495,7 @@ impl MultiExact {
     fn eval_state(&mut self, st: FaceSet, phase0: f64, s: f64, out: &mut DVector<f64>) {
         let tab = &self.tables[&st].table;
         tab.particular(self.omega * (phase0 + s), out);
-        self.lanes.modal(&tab.lambda, s, false);
+        self.lanes.modal(&tab.lambda, s);
         for k in 0..tab.lambda.len() {
             let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
             for i in 0..out.len() {

@@ -2,9 +2,24 @@
 //! `A_s`, its particular solution for the harmonic load (built at construction, where an
 //! undamped resonance is found), and the balanced eigendecomposition `A_s = V Lambda V^-1`
 //! (built lazily on first entry of the state). The equations are in `exact.rs`'s module docs.
+//!
+//! # The eigendecompositions are shared (issue 13)
+//! `A_s` does not depend on the forcing frequency (time is scaled by `omega0`, the load enters
+//! only the particular solution), so a continuation in omega, a bifurcation diagram or a
+//! calibration would decompose the same matrix once per omega: in `calibrate` faer's
+//! eigendecomposition and the inverse of `V` were ~55 % of the run (perf). [`eigen_of`] keeps
+//! the decompositions of the most recently used matrices in a process-wide cache keyed by the
+//! exact bits of `A_s` and the contact dof, so a second integrator of the same model at another
+//! omega reuses them. The decomposition is a deterministic function of those bits, so a reused
+//! one is bit for bit the one that would be computed (`tests::cached_equals_computed`). The
+//! cache is bounded by [`EIGEN_CACHE_BYTES`] (oldest first out); a failed decomposition is not
+//! kept. [`eigendecompositions_total`] counts the decompositions actually computed.
 
 use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
+use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 type C64 = Complex<f64>;
 
@@ -56,83 +71,173 @@ pub struct StateTable {
     pub(crate) fast_first: Vec<usize>,
 }
 
-impl StateTable {
-    /// The eigendecomposition of state `s`, built on the state's first entry from its eager
-    /// part `f` (`O(n^3)`).
-    pub(crate) fn new(sys: &System, s: ContactState, f: &Forced) -> Result<StateTable, ModelError> {
-        let n = sys.ndof();
-        let a = &f.a;
-        // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
-        // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
-        // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
-        // and the eigenvector condition ~1e5, which cost 4-5 digits in the fundamental
-        // eigenvalue (a first-impact time off by 8e-12; measured with tests/beam_vs_rk.rs).
-        let kblock = a.view((n, 0), (n, n)).norm();
-        let sigma = if kblock > 0.0 { kblock.sqrt() } else { 1.0 };
-        let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
-            let d = |k: usize| if k < n { 1.0 } else { sigma };
-            a[(i, j)] * d(j) / d(i)
-        });
-        let eig = faer::linalg::solvers::Eigen::new_from_real(af.as_ref())
-            .map_err(|e| ModelError::Linalg(format!("eigendecomposition failed: {e:?}")))?;
-        let u = eig.U();
-        let sd = eig.S().column_vector();
-        // Back to y: V = D Vh.
-        let v = DMatrix::<C64>::from_fn(2 * n, 2 * n, |i, j| {
-            let z = u[(i, j)];
-            let d = if i < n { 1.0 } else { sigma };
-            C64::new(z.re * d, z.im * d)
-        });
-        let vinv_full = v.clone().try_inverse().ok_or_else(|| {
-            ModelError::Linalg(format!("eigenvectors of state {s:?} are singular"))
-        })?;
-        let mut reps = Vec::new();
-        let mut weight = Vec::new();
-        for j in 0..2 * n {
-            let l = sd[j];
-            if l.im == 0.0 {
-                reps.push(j);
-                weight.push(1.0);
-            } else if l.im > 0.0 {
-                reps.push(j);
-                weight.push(2.0);
+/// Upper bound on the bytes of eigendecompositions [`eigen_of`] keeps (64 MiB: about 150 states
+/// of the 32-element beam, 4000 of the 4-element one); the oldest entries are dropped first.
+pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
+
+/// The part of a state table that depends only on `A_s` and the contact dof.
+#[derive(Debug)]
+struct Eigen {
+    lambda: Vec<C64>,
+    weight: Vec<f64>,
+    vcols: DMatrix<C64>,
+    vinv: DMatrix<C64>,
+    vinv_rows: Vec<C64>,
+    lambda_abs2: Vec<f64>,
+    xc_row: Vec<C64>,
+    fast_first: Vec<usize>,
+}
+
+impl Eigen {
+    fn bytes(&self) -> usize {
+        std::mem::size_of::<C64>() * (self.vcols.len() + self.vinv.len() + self.vinv_rows.len())
+            + 64 * self.lambda.len()
+    }
+}
+
+/// Cache key: the contact dof and the bits of `A_s` (its dimension follows from the length).
+type EigenKey = (usize, Vec<u64>);
+
+#[derive(Default)]
+struct EigenCache {
+    map: HashMap<EigenKey, Arc<Eigen>>,
+    order: VecDeque<EigenKey>,
+    bytes: usize,
+}
+
+fn eigen_cache() -> &'static Mutex<EigenCache> {
+    static CACHE: std::sync::OnceLock<Mutex<EigenCache>> = std::sync::OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(EigenCache::default()))
+}
+
+static EIGEN_DECOMPOSITIONS_TOTAL: AtomicU64 = AtomicU64::new(0);
+
+/// Eigendecompositions computed so far in this process (cache misses of [`eigen_of`]).
+pub fn eigendecompositions_total() -> u64 {
+    EIGEN_DECOMPOSITIONS_TOTAL.load(Ordering::Relaxed)
+}
+
+/// The eigendecomposition of `a` (state `s`, contact dof `c`), from the cache or computed and
+/// kept. The lock is not held while computing: two threads may compute the same one, with the
+/// same result.
+fn eigen_of(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Arc<Eigen>, ModelError> {
+    let key: EigenKey = (c, a.iter().map(|x| x.to_bits()).collect());
+    if let Some(e) = eigen_cache()
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .map
+        .get(&key)
+    {
+        return Ok(Arc::clone(e));
+    }
+    let e = Arc::new(compute_eigen(a, c, s)?);
+    EIGEN_DECOMPOSITIONS_TOTAL.fetch_add(1, Ordering::Relaxed);
+    let mut cache = eigen_cache().lock().unwrap_or_else(|p| p.into_inner());
+    if !cache.map.contains_key(&key) {
+        cache.bytes += e.bytes();
+        cache.map.insert(key.clone(), Arc::clone(&e));
+        cache.order.push_back(key);
+        while cache.bytes > EIGEN_CACHE_BYTES && cache.order.len() > 1 {
+            let old = cache.order.pop_front().expect("non-empty");
+            if let Some(o) = cache.map.remove(&old) {
+                cache.bytes -= o.bytes();
             }
         }
-        let folded: f64 = weight.iter().sum();
-        if folded as usize != 2 * n {
-            return Err(ModelError::Linalg(format!(
-                "eigenvalues of state {s:?} do not come in exact conjugate pairs"
-            )));
-        }
-        let r = reps.len();
-        let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
-        let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
-        let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
-        let vinv_rows = (0..r)
-            .flat_map(|k| (0..2 * n).map(move |i| (k, i)))
-            .map(|(k, i)| vinv[(k, i)])
-            .collect();
-        let c = sys.contact.dof;
-        let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
-        let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
-        let mut fast_first: Vec<usize> = (0..r).collect();
-        fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
+    }
+    Ok(e)
+}
 
+/// The balanced, folded eigendecomposition of `a` (`O(n^3)`).
+fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, ModelError> {
+    let n = a.nrows() / 2;
+    // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
+    // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
+    // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
+    // and the eigenvector condition ~1e5, which cost 4-5 digits in the fundamental
+    // eigenvalue (a first-impact time off by 8e-12; measured with tests/beam_vs_rk.rs).
+    let kblock = a.view((n, 0), (n, n)).norm();
+    let sigma = if kblock > 0.0 { kblock.sqrt() } else { 1.0 };
+    let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
+        let d = |k: usize| if k < n { 1.0 } else { sigma };
+        a[(i, j)] * d(j) / d(i)
+    });
+    let eig = faer::linalg::solvers::Eigen::new_from_real(af.as_ref())
+        .map_err(|e| ModelError::Linalg(format!("eigendecomposition failed: {e:?}")))?;
+    let u = eig.U();
+    let sd = eig.S().column_vector();
+    // Back to y: V = D Vh.
+    let v = DMatrix::<C64>::from_fn(2 * n, 2 * n, |i, j| {
+        let z = u[(i, j)];
+        let d = if i < n { 1.0 } else { sigma };
+        C64::new(z.re * d, z.im * d)
+    });
+    let vinv_full = v
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| ModelError::Linalg(format!("eigenvectors of state {s:?} are singular")))?;
+    let mut reps = Vec::new();
+    let mut weight = Vec::new();
+    for j in 0..2 * n {
+        let l = sd[j];
+        if l.im == 0.0 {
+            reps.push(j);
+            weight.push(1.0);
+        } else if l.im > 0.0 {
+            reps.push(j);
+            weight.push(2.0);
+        }
+    }
+    let folded: f64 = weight.iter().sum();
+    if folded as usize != 2 * n {
+        return Err(ModelError::Linalg(format!(
+            "eigenvalues of state {s:?} do not come in exact conjugate pairs"
+        )));
+    }
+    let r = reps.len();
+    let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
+    let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
+    let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
+    let vinv_rows = (0..r)
+        .flat_map(|k| (0..2 * n).map(move |i| (k, i)))
+        .map(|(k, i)| vinv[(k, i)])
+        .collect();
+    let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
+    let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
+    let mut fast_first: Vec<usize> = (0..r).collect();
+    fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
+    Ok(Eigen {
+        lambda,
+        weight,
+        vcols,
+        vinv,
+        vinv_rows,
+        lambda_abs2,
+        xc_row,
+        fast_first,
+    })
+}
+
+impl StateTable {
+    /// The table of state `s`, built on the state's first entry from its eager part `f`: the
+    /// eigendecomposition of `A_s` from [`eigen_of`] (computed, `O(n^3)`, or reused), the
+    /// particular solution from `f`.
+    pub(crate) fn new(sys: &System, s: ContactState, f: &Forced) -> Result<StateTable, ModelError> {
+        let e = eigen_of(&f.a, sys.contact.dof, s)?;
         Ok(StateTable {
-            lambda,
-            weight,
-            vcols,
-            vinv,
-            vinv_rows,
+            lambda: e.lambda.clone(),
+            weight: e.weight.clone(),
+            vcols: e.vcols.clone(),
+            vinv: e.vinv.clone(),
+            vinv_rows: e.vinv_rows.clone(),
             y_const: f.y_const.clone(),
             y_harm: f.y_harm.clone(),
             a: f.a.clone(),
             g: f.g.clone(),
             b: f.b.clone(),
-            lambda_abs2,
+            lambda_abs2: e.lambda_abs2.clone(),
             hmag: f.hmag,
-            xc_row,
-            fast_first,
+            xc_row: e.xc_row.clone(),
+            fast_first: e.fast_first.clone(),
         })
     }
 }
@@ -223,6 +328,39 @@ impl StateTable {
         let e = C64::from_polar(1.0, theta);
         for i in 0..out.len() {
             out[i] = self.y_const[i] + (self.y_harm[i] * e).re;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ModelConfig;
+
+    /// A reused decomposition is bit for bit a fresh one (`tests/eigen_cache.rs` checks through
+    /// the counter that a second omega computes none).
+    #[test]
+    fn cached_equals_computed() {
+        let sys = ModelConfig::default().build().unwrap();
+        for st in [ContactState::Free, ContactState::Site1, ContactState::Site2] {
+            let f1 = Forced::forced(&sys, st, 6.3).unwrap();
+            let f2 = Forced::forced(&sys, st, 6.9).unwrap();
+            assert_eq!(f1.a, f2.a, "A_s does not depend on omega");
+            let t1 = StateTable::new(&sys, st, &f1).unwrap();
+            let t2 = StateTable::new(&sys, st, &f2).unwrap();
+            let fresh = compute_eigen(&f2.a, sys.contact.dof, st).unwrap();
+            let bits = |v: &[C64]| {
+                v.iter()
+                    .flat_map(|z| [z.re.to_bits(), z.im.to_bits()])
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&t2.lambda), bits(&fresh.lambda));
+            assert_eq!(bits(t2.vcols.as_slice()), bits(fresh.vcols.as_slice()));
+            assert_eq!(bits(t2.vinv.as_slice()), bits(fresh.vinv.as_slice()));
+            assert_eq!(bits(&t2.xc_row), bits(&fresh.xc_row));
+            assert_eq!(t2.fast_first, fresh.fast_first);
+            assert_eq!(bits(&t1.lambda), bits(&t2.lambda));
+            assert_ne!(t1.y_harm, t2.y_harm, "the particular solution is per omega");
         }
     }
 }
