@@ -53,7 +53,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 
-use super::lanes::Lanes;
+use super::lanes::{modal_start, modal_sum, Lanes};
 use super::signal::{Signal, SignalLoad};
 use super::tables::Forced;
 pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES};
@@ -86,6 +86,10 @@ pub struct ExactIntegrator {
     tables: [OnceLock<Result<StateTable, ModelError>>; 3],
     // Work buffers of the current piece.
     z: Vec<C64>,
+    /// Real and imaginary parts of `z` as the modal start computes them (and of the terms
+    /// `t_k` at a piece end).
+    zr: Vec<f64>,
+    zi: Vec<f64>,
     w: Vec<C64>,
     /// `|w_k|` of the current piece.
     wmag: Vec<f64>,
@@ -198,6 +202,8 @@ impl ExactIntegrator {
             forced,
             tables: Default::default(),
             z: vec![C64::new(0.0, 0.0); rmax],
+            zr: vec![0.0; rmax],
+            zi: vec![0.0; rmax],
             w: vec![C64::new(0.0, 0.0); rmax],
             wmag: vec![0.0; rmax],
             active: Vec::with_capacity(rmax),
@@ -411,14 +417,16 @@ impl ExactIntegrator {
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
-        let n2 = self.r.len();
+        // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`).
+        modal_start(
+            &tab.vinv_t_re,
+            &tab.vinv_t_im,
+            self.r.as_slice(),
+            &mut self.zr[..rcount],
+            &mut self.zi[..rcount],
+        );
         for k in 0..rcount {
-            let mut acc = C64::new(0.0, 0.0);
-            // The row of `V^-1` from the row-major copy: contiguous, summed in index order.
-            let row = &tab.vinv_rows[k * n2..(k + 1) * n2];
-            for (a, b) in row.iter().zip(self.r.as_slice()) {
-                acc += *a * *b;
-            }
+            let acc = C64::new(self.zr[k], self.zi[k]);
             self.z[k] = acc;
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
             // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured): the
@@ -511,15 +519,19 @@ impl ExactIntegrator {
             None => tab.particular(self.omega * (phase0 + s), out),
         }
         self.lanes.modal(&tab.lambda, s);
-        for k in 0..tab.lambda.len() {
+        let r = tab.lambda.len();
+        for k in 0..r {
             let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
-            // Column k of the eigenvectors as a slice (column-major storage).
-            let n2 = out.len();
-            let col = &tab.vcols.as_slice()[k * n2..(k + 1) * n2];
-            for (o, a) in out.as_mut_slice().iter_mut().zip(col) {
-                *o += (*a * t).re;
-            }
+            (self.zr[k], self.zi[k]) = (t.re, t.im);
         }
+        // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`).
+        modal_sum(
+            &tab.vcols_re,
+            &tab.vcols_im,
+            &self.zr[..r],
+            &self.zi[..r],
+            out.as_mut_slice(),
+        );
     }
 }
 

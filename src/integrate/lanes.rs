@@ -31,9 +31,10 @@
 //! absolute for `|b| <= 1e5`, `exp` within `1 eps` relative for `-700 <= a <= 0`. glibc's results are within
 //! about half an ulp, so these are within about 1.5 ulps of the exact values. The switch search
 //! pads its bounds by several `eps` of their sums and by the root tolerance (`16 eps` of the
-//! contact-node scale, `integrate::exact`), which covers that. Outside `-708 <= a <= 700` or
-//! `|b| <= 1e8` (where the reduction by `pi/2` stops being exact), and for non-finite arguments,
-//! a lane falls back to the standard library's `exp` / `sin_cos`, identically on both builds.
+//! contact-node scale, `integrate::exact`), which covers that. Below `a = -708` a lane returns
+//! 0 (the exact value is below 3.3e-308; see [`EXP_LO`]). Above `a = 700` or `|b| = 1e8` (where
+//! the reduction by `pi/2` stops being exact), and for non-finite arguments, a lane falls back
+//! to the standard library's `exp` / `sin_cos`, identically on both builds.
 
 // The polynomial coefficients are written as published (Cephes, via Agner Fog); clippy finds
 // more digits than an f64 holds, which round to the same values.
@@ -44,7 +45,11 @@ const L: usize = 4;
 /// `1.5 * 2^52`: for `|x| < 2^51`, `(x + MAGIC) - MAGIC` is `x` rounded to the nearest integer
 /// (ties to even), and the low bits of `x + MAGIC` hold that integer in two's complement.
 const MAGIC: f64 = 6_755_399_441_055_744.0;
-/// Range of `a` computed in lanes (`e^-708` is the smallest normal power reached).
+/// Range of `a` computed in lanes (`e^-708` is the smallest normal power reached); below it a
+/// lane returns 0 (the exact value is below 3.3e-308, subnormal or 0 in f64; a modal term that
+/// small is far under the switch search's drop level, 1e-18 of the sum, and under its padding).
+/// The standard library's `exp` takes a slow path with `errno` there, which cost 4 % of a run at
+/// 32 elements, where the stiff modes decay past it within a piece.
 const EXP_LO: f64 = -708.0;
 const EXP_HI: f64 = 700.0;
 /// Range of `|b|` computed in lanes: `y = round(|b| 2 / pi)` below `2^27`, so `y * DP1` and
@@ -55,8 +60,8 @@ const SIN_MAX: f64 = 1e8;
 fn exp_lane(a: f64) -> f64 {
     const LN2_HI: f64 = 0.693_145_751_953_125;
     const LN2_LO: f64 = 1.428_606_820_309_417_232_12e-6;
-    // Clamped so that the bit assembly of 2^r below stays in range; the lanes outside are
-    // replaced by the standard library's value afterwards.
+    // Clamped so that the bit assembly of 2^r below stays in range; below the range the lane
+    // returns 0, above it the standard library's value replaces it afterwards.
     let x = a.clamp(EXP_LO, EXP_HI);
     let rm = x * std::f64::consts::LOG2_E + MAGIC;
     let r = rm - MAGIC;
@@ -77,7 +82,9 @@ fn exp_lane(a: f64) -> f64 {
     let z = (p * (y * y) + y) + 1.0;
     // 2^r: the integer r sits in the low bits of rm; r + 1023 is the biased exponent.
     let two_r = f64::from_bits(rm.to_bits().wrapping_add(1023) << 52);
-    z * two_r
+    // Below the range: 0 (a bit mask, so that the lanes stay branch-free).
+    let keep = u64::from(a >= EXP_LO).wrapping_neg();
+    f64::from_bits((z * two_r).to_bits() & keep)
 }
 
 #[inline(always)]
@@ -139,7 +146,7 @@ fn blocks(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64]) 
         }
         for j in 0..L {
             // `&`, not `&&`: no branch per lane; NaN compares false and so counts as outside.
-            inside &= (a[j] >= EXP_LO) & (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
+            inside &= (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
         }
     }
     inside
@@ -178,7 +185,7 @@ fn blocks_dispatch(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mu
 #[cold]
 fn outside(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64]) {
     for i in 0..a.len() {
-        if !(EXP_LO..=EXP_HI).contains(&a[i]) {
+        if !(a[i] <= EXP_HI) {
             er[i] = a[i].exp();
         }
         if !(b[i].abs() <= SIN_MAX) {
@@ -192,7 +199,8 @@ fn outside(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64])
 #[cfg(test)]
 ///
 /// The same bits on every CPU (see the module docs); within about 1.5 ulps of the exact values
-/// on `-708 <= a <= 700`, `|b| <= 1e8`, the standard library's `exp` / `sin_cos` outside.
+/// on `-708 <= a <= 700`, `|b| <= 1e8`; 0 for `a < -708`; the standard library's `exp` /
+/// `sin_cos` above or for non-finite arguments.
 ///
 /// # Panics
 /// If `b`, `er`, `sn` or `cs` is shorter than `a`.
@@ -204,11 +212,166 @@ pub fn exp_sincos(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut
     for j in full..n {
         er[j] = exp_lane(a[j]);
         (sn[j], cs[j]) = sincos_lane(b[j]);
-        inside &= (a[j] >= EXP_LO) & (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
+        inside &= (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
     }
     if !inside {
         outside(a, b, er, sn, cs);
     }
+}
+
+// The two `O(n r)` products of a piece's ends, vectorized across the terms (start) or the
+// state's rows (end) but each sum in the order of the scalar loops they replace, so the values
+// are those of those loops bit for bit (no reassociation, no FMA), on both builds.
+
+/// Block `j` of length `len` of `v`.
+#[inline(always)]
+fn seg(v: &[f64], j: usize, len: usize) -> &[f64] {
+    &v[j * len..(j + 1) * len]
+}
+
+#[inline(always)]
+fn modal_start_body(vt_re: &[f64], vt_im: &[f64], b: &[f64], zr: &mut [f64], zi: &mut [f64]) {
+    let r = zr.len();
+    zr.fill(0.0);
+    zi.fill(0.0);
+    // Four rows of V^-1 per pass with the partial sums in registers: for every k the additions
+    // are still `((z + a_0 b_0) + a_1 b_1) + ...` in the order of i.
+    let nb = b.len();
+    let mut i = 0;
+    while i + 4 <= nb {
+        let (b0, b1, b2, b3) = (b[i], b[i + 1], b[i + 2], b[i + 3]);
+        let (r0, r1, r2, r3) = (
+            seg(vt_re, i, r),
+            seg(vt_re, i + 1, r),
+            seg(vt_re, i + 2, r),
+            seg(vt_re, i + 3, r),
+        );
+        let (m0, m1, m2, m3) = (
+            seg(vt_im, i, r),
+            seg(vt_im, i + 1, r),
+            seg(vt_im, i + 2, r),
+            seg(vt_im, i + 3, r),
+        );
+        for k in 0..r {
+            let mut a = zr[k];
+            a += r0[k] * b0;
+            a += r1[k] * b1;
+            a += r2[k] * b2;
+            a += r3[k] * b3;
+            zr[k] = a;
+            let mut c = zi[k];
+            c += m0[k] * b0;
+            c += m1[k] * b1;
+            c += m2[k] * b2;
+            c += m3[k] * b3;
+            zi[k] = c;
+        }
+        i += 4;
+    }
+    while i < nb {
+        let bi = b[i];
+        let (rr, ri) = (&vt_re[i * r..(i + 1) * r], &vt_im[i * r..(i + 1) * r]);
+        for k in 0..r {
+            zr[k] += rr[k] * bi;
+            zi[k] += ri[k] * bi;
+        }
+        i += 1;
+    }
+}
+
+fn modal_start_baseline(vt_re: &[f64], vt_im: &[f64], b: &[f64], zr: &mut [f64], zi: &mut [f64]) {
+    modal_start_body(vt_re, vt_im, b, zr, zi)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn modal_start_avx2(
+    vt_re: &[f64],
+    vt_im: &[f64],
+    b: &[f64],
+    zr: &mut [f64],
+    zi: &mut [f64],
+) {
+    modal_start_body(vt_re, vt_im, b, zr, zi)
+}
+
+/// The modal coordinates of a piece start, `z_k = sum_i V^-1[k, i] b_i` for `k < zr.len()`, real
+/// parts into `zr`, imaginary into `zi`, from `V^-1` transposed by parts (`vt_re[i r + k]`); each
+/// sum runs over `i` in index order from 0, as `sum += V^-1[k, i] * b_i` in complex arithmetic.
+pub(crate) fn modal_start(vt_re: &[f64], vt_im: &[f64], b: &[f64], zr: &mut [f64], zi: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
+            return unsafe { modal_start_avx2(vt_re, vt_im, b, zr, zi) };
+        }
+    }
+    modal_start_baseline(vt_re, vt_im, b, zr, zi)
+}
+
+#[inline(always)]
+fn modal_sum_body(vre: &[f64], vim: &[f64], tr: &[f64], ti: &[f64], out: &mut [f64]) {
+    let n2 = out.len();
+    let r = tr.len();
+    let col = |v, k| seg(v, k, n2);
+    // Four terms per pass with out[i] in a register: for every i the additions are still
+    // `((out + Re(V[i,0] t_0)) + Re(V[i,1] t_1)) + ...` in the order of k.
+    let mut k = 0;
+    while k + 4 <= r {
+        let (a0, a1, a2, a3) = (
+            col(vre, k),
+            col(vre, k + 1),
+            col(vre, k + 2),
+            col(vre, k + 3),
+        );
+        let (c0, c1, c2, c3) = (
+            col(vim, k),
+            col(vim, k + 1),
+            col(vim, k + 2),
+            col(vim, k + 3),
+        );
+        let (t0, t1, t2, t3) = (tr[k], tr[k + 1], tr[k + 2], tr[k + 3]);
+        let (u0, u1, u2, u3) = (ti[k], ti[k + 1], ti[k + 2], ti[k + 3]);
+        for i in 0..n2 {
+            let mut o = out[i];
+            o += a0[i] * t0 - c0[i] * u0;
+            o += a1[i] * t1 - c1[i] * u1;
+            o += a2[i] * t2 - c2[i] * u2;
+            o += a3[i] * t3 - c3[i] * u3;
+            out[i] = o;
+        }
+        k += 4;
+    }
+    while k < r {
+        let (a, c) = (col(vre, k), col(vim, k));
+        for i in 0..n2 {
+            out[i] += a[i] * tr[k] - c[i] * ti[k];
+        }
+        k += 1;
+    }
+}
+
+fn modal_sum_baseline(vre: &[f64], vim: &[f64], tr: &[f64], ti: &[f64], out: &mut [f64]) {
+    modal_sum_body(vre, vim, tr, ti, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn modal_sum_avx2(vre: &[f64], vim: &[f64], tr: &[f64], ti: &[f64], out: &mut [f64]) {
+    modal_sum_body(vre, vim, tr, ti, out)
+}
+
+/// `out[i] += sum_k Re(V[i, k] t_k)`, `k` in index order, each term `vre[k 2n + i] t_k.re -
+/// vim[k 2n + i] t_k.im` (the real part of the complex product as `num_complex` forms it).
+pub(crate) fn modal_sum(vre: &[f64], vim: &[f64], tr: &[f64], ti: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
+            return unsafe { modal_sum_avx2(vre, vim, tr, ti, out) };
+        }
+    }
+    modal_sum_baseline(vre, vim, tr, ti, out)
 }
 
 /// Work buffers of [`exp_sincos`] for one integrator: the arguments `a`, `b` and the results
@@ -280,7 +443,7 @@ fn exp_sincos_baseline(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs:
     for j in full..a.len() {
         er[j] = exp_lane(a[j]);
         (sn[j], cs[j]) = sincos_lane(b[j]);
-        inside &= (a[j] >= EXP_LO) & (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
+        inside &= (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
     }
     if !inside {
         outside(a, b, er, sn, cs);
@@ -360,13 +523,16 @@ mod tests {
             let e = a[i].exp();
             if a[i].is_nan() {
                 assert!(er[i].is_nan());
-            } else if e.is_normal() {
-                worst_e = worst_e.max(((er[i] - e) / e).abs());
-            } else {
+            } else if a[i] < EXP_LO {
+                assert_eq!(er[i], 0.0, "below the lanes' range: 0");
+                assert!(e < 3.4e-308, "e^{} = {e:e}", a[i]);
+            } else if a[i] > EXP_HI {
                 assert_eq!(
                     er[i], e,
-                    "outside the lanes' range: the standard library's value"
+                    "above the lanes' range: the standard library's value"
                 );
+            } else {
+                worst_e = worst_e.max(((er[i] - e) / e).abs());
             }
         }
         // One eps: the lanes' error (about one ulp) plus glibc's (half an ulp), measured

@@ -47,10 +47,14 @@ pub struct StateTable {
     pub vcols: DMatrix<C64>,
     /// Rows of `V^-1` of the representatives (r x 2n).
     pub vinv: DMatrix<C64>,
-    /// The same rows stored row after row (row `k` at `k 2n .. (k + 1) 2n`), so that the modal
-    /// start `z_k = sum_i V^-1[k, i] r_i` of every piece reads them contiguously (nalgebra
-    /// stores `vinv` by columns: a row is strided by `r`).
-    pub(crate) vinv_rows: Vec<C64>,
+    /// Real and imaginary parts of `V^-1` transposed (`[i r + k]` = `V^-1[k, i]`): the modal start
+    /// of a piece sums over `i` for all `k` at once ([`super::lanes::modal_start`]).
+    pub(crate) vinv_t_re: Vec<f64>,
+    pub(crate) vinv_t_im: Vec<f64>,
+    /// Real and imaginary parts of `vcols`, column-major (`[k 2n + i]` = `V[i, k]`): the state at
+    /// a piece end ([`super::lanes::modal_sum`]).
+    pub(crate) vcols_re: Vec<f64>,
+    pub(crate) vcols_im: Vec<f64>,
     /// Constant part of the particular solution, `-A_s^-1 g_s` (2n).
     pub y_const: DVector<f64>,
     /// Harmonic amplitude `Y` of the particular solution (2n).
@@ -82,7 +86,10 @@ struct Eigen {
     weight: Vec<f64>,
     vcols: DMatrix<C64>,
     vinv: DMatrix<C64>,
-    vinv_rows: Vec<C64>,
+    vinv_t_re: Vec<f64>,
+    vinv_t_im: Vec<f64>,
+    vcols_re: Vec<f64>,
+    vcols_im: Vec<f64>,
     lambda_abs2: Vec<f64>,
     xc_row: Vec<C64>,
     fast_first: Vec<usize>,
@@ -90,7 +97,12 @@ struct Eigen {
 
 impl Eigen {
     fn bytes(&self) -> usize {
-        std::mem::size_of::<C64>() * (self.vcols.len() + self.vinv.len() + self.vinv_rows.len())
+        std::mem::size_of::<C64>() * (self.vcols.len() + self.vinv.len())
+            + std::mem::size_of::<f64>()
+                * (self.vinv_t_re.len()
+                    + self.vinv_t_im.len()
+                    + self.vcols_re.len()
+                    + self.vcols_im.len())
             + 64 * self.lambda.len()
     }
 }
@@ -197,10 +209,16 @@ fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, M
     let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
     let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
     let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
-    let vinv_rows = (0..r)
-        .flat_map(|k| (0..2 * n).map(move |i| (k, i)))
-        .map(|(k, i)| vinv[(k, i)])
+    let vinv_t_re = (0..2 * n)
+        .flat_map(|i| (0..r).map(move |k| (k, i)))
+        .map(|(k, i)| vinv[(k, i)].re)
         .collect();
+    let vinv_t_im = (0..2 * n)
+        .flat_map(|i| (0..r).map(move |k| (k, i)))
+        .map(|(k, i)| vinv[(k, i)].im)
+        .collect();
+    let vcols_re = vcols.iter().map(|z| z.re).collect();
+    let vcols_im = vcols.iter().map(|z| z.im).collect();
     let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
     let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
     let mut fast_first: Vec<usize> = (0..r).collect();
@@ -210,7 +228,10 @@ fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, M
         weight,
         vcols,
         vinv,
-        vinv_rows,
+        vinv_t_re,
+        vinv_t_im,
+        vcols_re,
+        vcols_im,
         lambda_abs2,
         xc_row,
         fast_first,
@@ -228,7 +249,10 @@ impl StateTable {
             weight: e.weight.clone(),
             vcols: e.vcols.clone(),
             vinv: e.vinv.clone(),
-            vinv_rows: e.vinv_rows.clone(),
+            vinv_t_re: e.vinv_t_re.clone(),
+            vinv_t_im: e.vinv_t_im.clone(),
+            vcols_re: e.vcols_re.clone(),
+            vcols_im: e.vcols_im.clone(),
             y_const: f.y_const.clone(),
             y_harm: f.y_harm.clone(),
             a: f.a.clone(),
