@@ -17,7 +17,9 @@ impacts on Sigma (site 1, enter), and the run time per forcing period. Rust's ow
 ~1e-11 or less over this horizon (tests/beam_vs_rk.rs, docs/validation.md), so the differences
 are the peers' errors. Rust's time per period is measured by the binary itself as the
 difference of two runs (`--periods P` and `--periods 101 P`, min of 3 each) divided by 100 P,
-which removes process start and model set-up.
+which removes process start and model set-up. The timed runs print the text summary, not the
+JSON events (issue 13: encoding ~1e4 events and parsing them here had been timed with the
+integration, 2-3x its cost; the peers' times do not include their output either).
 
 A multi-site model (`--set contacts.1.node=8 ...`, issue 14: the export then lists every site
 and face) is integrated by scipy with one terminal event per face and compared in the same way
@@ -338,8 +340,15 @@ def main():
     sim = [args.bin, "simulate", "--omega", str(w), "--json"] + sets
     rust = run_json(sim + ["--periods", str(periods)])
     ref = multi_events_of(rust) if multi else events_of(rust)
-    t1, _ = time_min(lambda: run_json(sim + ["--periods", str(periods)]), 3)
-    t2, _ = time_min(lambda: run_json(sim + ["--periods", str(101 * periods)]), 3)
+    # Timed without --json: the integration and a one-paragraph summary, output discarded.
+    sim_t = [args.bin, "simulate", "--omega", str(w), "--quiet"] + sets
+
+    def run_quiet(extra):
+        subprocess.run(sim_t + extra, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       check=True)
+
+    t1, _ = time_min(lambda: run_quiet(["--periods", str(periods)]), 3)
+    t2, _ = time_min(lambda: run_quiet(["--periods", str(101 * periods)]), 3)
     rust_pp = (t2 - t1) / (100 * periods)
     print(f"omega = {w}, {periods} forcing periods from rest, {len(ref)} contact switches (Rust exact)")
     print(f"Rust exact: {rust_pp * 1e6:.1f} us per period (process start and set-up removed: "
