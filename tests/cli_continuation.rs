@@ -45,36 +45,25 @@ fn sb_params(branch: &serde_json::Value) -> Vec<f64> {
 /// same focus whatever the round-off; down from 4.80 the symmetric orbit is reached from rest.
 #[test]
 fn continue_reports_the_sdof_symmetry_breaking() {
-    let base = [
-        "continue",
-        "--model",
-        "sdof",
-        "--param",
-        "omega",
-        "--transient",
-        "3000",
-        "--json",
-    ];
+    let base = ["continue", "--model", "sdof", "--param", "omega", "--json"];
     let focus = std::env::temp_dir().join(format!("vi-focus-4-4-{}.json", std::process::id()));
     std::fs::write(&focus, FOCUS_4_4).unwrap();
     let focus = focus.to_str().unwrap();
-    let up = json(&[
-        "continue",
-        "--model",
-        "sdof",
-        "--param",
-        "omega",
-        "--transient",
-        "100",
-        "--initial",
-        focus,
-        "--json",
-        "--from",
-        "4.40",
-        "--to",
-        "4.80",
-    ]);
-    let down = json(&[&base[..], &["--from", "4.80", "--to", "4.40"]].concat());
+    let up = json(
+        &[
+            &base[..],
+            &["--transient", "100", "--initial", focus],
+            &["--from", "4.40", "--to", "4.80"],
+        ]
+        .concat(),
+    );
+    let down = json(
+        &[
+            &base[..],
+            &["--transient", "3000", "--from", "4.80", "--to", "4.40"],
+        ]
+        .concat(),
+    );
     let (a, b) = (sb_params(&up), sb_params(&down));
     assert_eq!(a.len(), 1, "{a:?}");
     assert_eq!(b.len(), 1, "{b:?}");

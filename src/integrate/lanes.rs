@@ -205,10 +205,23 @@ fn outside(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64])
 /// # Panics
 /// If `b`, `er`, `sn` or `cs` is shorter than `a`.
 pub fn exp_sincos(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64]) {
+    exp_sincos_by(blocks_dispatch, a, b, er, sn, cs)
+}
+
+/// [`exp_sincos`] with the whole blocks by `blocks` (the dispatched or the baseline build).
+#[cfg(test)]
+fn exp_sincos_by(
+    blocks: fn(&[f64], &[f64], &mut [f64], &mut [f64], &mut [f64]) -> bool,
+    a: &[f64],
+    b: &[f64],
+    er: &mut [f64],
+    sn: &mut [f64],
+    cs: &mut [f64],
+) {
     let n = a.len();
     let (b, er, sn, cs) = (&b[..n], &mut er[..n], &mut sn[..n], &mut cs[..n]);
     let full = n / L * L;
-    let mut inside = blocks_dispatch(&a[..full], &b[..full], er, sn, cs);
+    let mut inside = blocks(&a[..full], &b[..full], er, sn, cs);
     for j in full..n {
         er[j] = exp_lane(a[j]);
         (sn[j], cs[j]) = sincos_lane(b[j]);
@@ -438,16 +451,7 @@ impl Lanes {
 /// The lanes of the baseline build alone (the check of the two builds' identity).
 #[cfg(test)]
 fn exp_sincos_baseline(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64]) {
-    let full = a.len() / L * L;
-    let mut inside = blocks_baseline(&a[..full], &b[..full], er, sn, cs);
-    for j in full..a.len() {
-        er[j] = exp_lane(a[j]);
-        (sn[j], cs[j]) = sincos_lane(b[j]);
-        inside &= (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
-    }
-    if !inside {
-        outside(a, b, er, sn, cs);
-    }
+    exp_sincos_by(blocks_baseline, a, b, er, sn, cs)
 }
 
 #[cfg(test)]
