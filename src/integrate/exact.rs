@@ -228,7 +228,6 @@ impl ExactIntegrator {
         })
     }
 
-
     /// Set the relative root tolerance `rtol` of the contact-switch search (default
     /// [`ROOT_TOL_DEFAULT`] = `16 eps`, the round-off level: switch times exact to round-off).
     ///
@@ -463,7 +462,14 @@ impl ExactIntegrator {
         }
         lw.a[na] = 0.0;
         lw.b[na] = self.omega * (phase0 + s);
-        lw.eval(na + 1);
+        if s == 0.0 {
+            // The piece's first probe: every term's argument is zero (`Lanes::eval_zero`, the
+            // same bits without the transcendentals), only the load's phase needs one.
+            lw.eval_zero(na);
+            lw.eval_one(na);
+        } else {
+            lw.eval(na + 1);
+        }
         let e = C64::new(lw.cs[na], lw.sn[na]);
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;

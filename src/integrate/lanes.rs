@@ -429,6 +429,39 @@ impl Lanes {
         }
     }
 
+    /// Lane `i` alone, the value [`Lanes::eval`] gives it, bit for bit (the same lane
+    /// functions, and the standard library's outside their range), without the rest of its
+    /// block: for a probe's one lane with a nonzero argument at `s = 0` (the load's phase).
+    #[inline]
+    pub(crate) fn eval_one(&mut self, i: usize) {
+        let (a, b) = (self.a[i], self.b[i]);
+        self.er[i] = if a <= EXP_HI { exp_lane(a) } else { a.exp() };
+        (self.sn[i], self.cs[i]) = if b.abs() <= SIN_MAX {
+            sincos_lane(b)
+        } else {
+            b.sin_cos()
+        };
+    }
+
+    /// Lanes `0..n` when their arguments are `lambda * 0` (a probe at the piece's start, where
+    /// every term's argument is zero): `er = 1 + a`, `sn = b`, `cs = 1 + b`, which are the
+    /// values [`Lanes::eval`] computes for `a = +-0`, `b = +-0` bit for bit (the lanes give
+    /// `e^{+-0} = 1`, `sin(+-0) = +-0`, `cos(+-0) = 1` exactly) and NaN for a NaN argument
+    /// (`lambda` not finite) as the standard library does there (`tests::zero_arguments_exact`).
+    /// A probe at `s = 0` thus costs no transcendental but the load's; measured in
+    /// docs/performance.md ("Issue 13, fifth session").
+    #[inline]
+    pub(crate) fn eval_zero(&mut self, n: usize) {
+        for i in 0..n {
+            let (a, b) = (self.a[i], self.b[i]);
+            debug_assert!(a == 0.0 || a.is_nan());
+            debug_assert!(b == 0.0 || b.is_nan());
+            self.er[i] = 1.0 + a;
+            self.sn[i] = b;
+            self.cs[i] = 1.0 + b;
+        }
+    }
+
     /// `e^{lambda_k s}` of every term `k` into the lanes: the term is
     /// `(er[k] cs[k], er[k] sn[k])`, the value of `num_complex`'s `(lambda_k s).exp()`
     /// up to the rounding of the transcendentals.
@@ -546,5 +579,58 @@ mod tests {
         // The exact special values the integrator relies on: e^0 = 1, sin 0 = 0, cos 0 = 1.
         assert_eq!(er[n - 8], 1.0);
         assert_eq!((sn[n - 8], cs[n - 8]), (0.0, 1.0));
+    }
+
+    /// The bits of lanes `0..n` of `l` (e, sin, cos).
+    fn lane_bits(l: &Lanes, n: usize) -> Vec<[u64; 3]> {
+        (0..n)
+            .map(|i| [l.er[i].to_bits(), l.sn[i].to_bits(), l.cs[i].to_bits()])
+            .collect()
+    }
+
+    /// `eval_zero` and `eval_one` are shortcuts of `eval`: the same bits. Zero-time arguments
+    /// `lambda * 0` of eigenvalues with either sign of zero and non-finite ones (NaN, inf * 0)
+    /// for `eval_zero`; every argument of the million of `arguments` for `eval_one`, each as the
+    /// only nonzero lane of its block.
+    #[test]
+    fn zero_arguments_exact_and_one_lane_alone() {
+        let lambdas = [
+            (-3.5, 120.0),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (-1e-300, 1e300),
+            (f64::NAN, 2.0),
+            (-2.0, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NAN),
+        ];
+        let n = lambdas.len();
+        let (mut full, mut zero) = (Lanes::new(n), Lanes::new(n));
+        for (i, &(re, im)) in lambdas.iter().enumerate() {
+            for l in [&mut full, &mut zero] {
+                (l.a[i], l.b[i]) = (re * 0.0, im * 0.0);
+            }
+        }
+        full.eval(n);
+        zero.eval_zero(n);
+        assert_eq!(lane_bits(&zero, n), lane_bits(&full, n));
+
+        let (a, b) = arguments(1_000_000);
+        let (mut full, mut one) = (Lanes::new(L), Lanes::new(L));
+        for i in 0..a.len() {
+            for l in [&mut full, &mut one] {
+                l.a.fill(0.0);
+                l.b.fill(0.0);
+                (l.a[1], l.b[1]) = (a[i], b[i]);
+            }
+            full.eval(2);
+            one.eval_one(1);
+            assert_eq!(
+                lane_bits(&one, 2)[1],
+                lane_bits(&full, 2)[1],
+                "a = {}, b = {}",
+                a[i],
+                b[i]
+            );
+        }
     }
 }

@@ -441,7 +441,7 @@ impl MultiExact {
         let lw = &mut self.lanes;
         lw.a[0] = 0.0;
         lw.b[0] = self.omega * (phase0 + s);
-        lw.eval(1);
+        lw.eval_one(0);
         let ph = C64::new(lw.cs[0], lw.sn[0]);
         for (j, b) in self.sites.iter_mut().enumerate() {
             let c = self.sup.sites[j].dof;
@@ -457,7 +457,12 @@ impl MultiExact {
                 lw.a[i] = tab.lambda[k].re * s;
                 lw.b[i] = tab.lambda[k].im * s;
             }
-            lw.eval(na);
+            if s == 0.0 {
+                // The piece's first probe: zero arguments (as in the one-site probe).
+                lw.eval_zero(na);
+            } else {
+                lw.eval(na);
+            }
             // `jl` walks the lanes (the active terms at entry), `i` the terms still active.
             let mut i = 0;
             for jl in 0..na {
