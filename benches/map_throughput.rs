@@ -83,11 +83,14 @@ fn report_counters(case: &str, sys: &System, start: &State) {
     let t = event_times(&mut integ, start, PERIODS);
     let c = integ.counters;
     eprintln!(
-        "{case}: exact over {PERIODS} periods: {} switches, {} pieces, {} probes, {:.2} probes per piece",
+        "{case}: exact over {PERIODS} periods: {} switches, {} pieces, {} probes, {:.2} probes per piece \
+         (free flight {:.2}, in contact {:.2})",
         t.len(),
         c.pieces,
         c.probes,
-        c.probes as f64 / c.pieces as f64
+        c.probes as f64 / c.pieces as f64,
+        (c.probes - c.engaged_probes) as f64 / (c.pieces - c.engaged_pieces).max(1) as f64,
+        c.engaged_probes as f64 / c.engaged_pieces.max(1) as f64
     );
 }
 

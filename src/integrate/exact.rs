@@ -146,6 +146,12 @@ pub struct SearchCounters {
     pub probes: u64,
     /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
     pub stm_products: u64,
+    /// Of [`SearchCounters::pieces`], those in contact (an engaged state, either stop).
+    pub engaged_pieces: u64,
+    /// Of [`SearchCounters::probes`], those of the engaged pieces: a contact piece takes about
+    /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
+    /// `tests/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
+    pub engaged_probes: u64,
 }
 
 /// Piece state-transition matrices multiplied by every [`ExactIntegrator`] of the process so
@@ -406,6 +412,7 @@ impl ExactIntegrator {
     /// Start a piece at `state`: modal coordinates `z = V^-1 (y - y_p)`, contact-row weights `w`.
     fn start_piece(&mut self, state: &State) {
         self.counters.pieces += 1;
+        self.counters.engaged_pieces += u64::from(state.contact != ContactState::Free);
         let tab = built(&self.tables, state.contact);
         if let Some(sl) = self.signal.as_mut() {
             sl.start(state.contact, state.time, self.t_period, &tab.y_const);
@@ -449,6 +456,7 @@ impl ExactIntegrator {
         const DROP: f64 = 1e-18;
         self.evaluations += 1;
         self.counters.probes += 1;
+        self.counters.engaged_probes += u64::from(st != ContactState::Free);
         let tab = built(&self.tables, st);
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
