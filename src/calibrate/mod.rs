@@ -129,7 +129,9 @@ fn distance(f: &Fingerprint) -> f64 {
 }
 
 /// Evaluate one candidate: the period-one orbit at 6.505, and the period-one branch continued
-/// on Sigma_t by pseudo-arclength from `scan.0` to `scan.1` (dimensionless omega).
+/// on Sigma_t by pseudo-arclength from `scan.0` to `scan.1` (dimensionless omega). `v(6.505)` is
+/// the orbit at 6.505 by Newton from the nearest stable one-impact branch point; only when the
+/// branch gives none, the orbit Newton finds from a 600-period transient from rest.
 pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerprint {
     let cfg = c.model(base);
     let mut f = Fingerprint {
@@ -149,15 +151,17 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
     };
     f.omega0_rad_s = sys.omega0;
     let newton = NewtonSettings::default();
-    if let Ok(mut map) = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic) {
-        if let Ok(g) = transient_guess(&mut map, &State::at_rest(&sys), 600) {
-            if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
-                if o.stable() && o.impacts() == 1 {
-                    f.v_6505 = o.section_velocities.first().copied();
-                }
-            }
-        }
-    }
+    // v(6.505) from a 600-period transient from rest and Newton: only the fallback of the
+    // branch's value below (taken when the branch gives none), so computed only then (issue 13,
+    // "skip what a task doesn't need"; the fingerprints are those of computing it first).
+    let transient_v = || -> Option<f64> {
+        let mut map = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic).ok()?;
+        let g = transient_guess(&mut map, &State::at_rest(&sys), 600).ok()?;
+        let (o, _) = solve(&mut map, &g, 1, &newton).ok()?;
+        (o.stable() && o.impacts() == 1)
+            .then(|| o.section_velocities.first().copied())
+            .flatten()
+    };
     let start = (|| {
         let mut map = PoincareMap::new(&sys, scan.0, SectionKind::Stroboscopic).ok()?;
         let g = transient_guess(&mut map, &State::at_rest(&sys), 600).ok()?;
@@ -165,6 +169,7 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
         (o.stable() && o.impacts() == 1).then_some(o.start)
     })();
     let Some(start) = start else {
+        f.v_6505 = transient_v();
         f.note = Some(format!(
             "no stable period-one orbit with one impact at omega = {} from rest",
             scan.0
@@ -186,6 +191,7 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
     // the tight S between the 1 -> 2 impact change and the fold, docs/continuation.md), where
     // the unguarded arclength passes the fold and locates it.
     s.guard.enabled = false;
+    let mut from_branch = false;
     match continue_branch(&cfg, scan.0, &start, &s) {
         Ok(b) => {
             // The velocity at 6.505 on the branch (the transient from rest may reach another
@@ -206,6 +212,7 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
                     if let Ok((o, _)) = solve(&mut map, g, 1, &newton) {
                         if o.stable() && o.impacts() == 1 {
                             f.v_6505 = o.section_velocities.first().copied();
+                            from_branch = true;
                         }
                     }
                 }
@@ -233,7 +240,8 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
                 .filter(|p| p.stable && p.param <= CHAOS_OMEGA && p.start.is_some())
                 .max_by(|x, y| x.param.total_cmp(&y.param))
                 .and_then(|p| {
-                    let mut map = PoincareMap::new(&sys, CHAOS_OMEGA, SectionKind::Stroboscopic).ok()?;
+                    let mut map =
+                        PoincareMap::new(&sys, CHAOS_OMEGA, SectionKind::Stroboscopic).ok()?;
                     let st = p.start.as_ref()?;
                     largest_lyapunov(&mut map, st, 300, 2000).ok()
                 })
@@ -243,6 +251,9 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
             }
         }
         Err(e) => f.note = Some(e.to_string()),
+    }
+    if !from_branch {
+        f.v_6505 = transient_v();
     }
     f.distance = distance(&f);
     f
