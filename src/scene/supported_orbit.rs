@@ -117,7 +117,7 @@ pub struct MultiOrbitReport {
     pub period: u64,
     /// Map iterates `k`.
     pub k: usize,
-    /// Newton iterations and final `|F|_inf`.
+    /// Newton iterations taken (the final residual is the next field).
     pub newton_iterations: usize,
     /// Final residual `|F|_inf`.
     pub residual: f64,
