@@ -75,8 +75,9 @@ pub struct StateTable {
     pub(crate) fast_first: Vec<usize>,
 }
 
-/// Upper bound on the bytes of eigendecompositions [`eigen_of`] keeps (64 MiB: about 150 states
-/// of the 32-element beam, 4000 of the 4-element one); the oldest entries are dropped first.
+/// Upper bound on the bytes [`eigen_of`]'s cache holds, decompositions and keys (64 MiB: an
+/// entry of the 32-element beam, 2n = 132, r = 66, is 701 kB, so about 95 states; of the
+/// 4-element one 16.6 kB, about 4000); the oldest entries are dropped first.
 pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
 
 /// The part of a state table that depends only on `A_s` and the contact dof.
@@ -110,11 +111,38 @@ impl Eigen {
 /// Cache key: the contact dof and the bits of `A_s` (its dimension follows from the length).
 type EigenKey = (usize, Vec<u64>);
 
+/// The bytes an entry holds in the cache: its decomposition and its key (the bits of `A_s`,
+/// `(2n)^2` words, as large as one of the decomposition's matrices).
+fn entry_bytes(key: &EigenKey, e: &Eigen) -> usize {
+    e.bytes() + std::mem::size_of::<u64>() * key.1.len()
+}
+
 #[derive(Default)]
 struct EigenCache {
     map: HashMap<EigenKey, Arc<Eigen>>,
     order: VecDeque<EigenKey>,
     bytes: usize,
+}
+
+impl EigenCache {
+    /// Keep `e` under `key` (unless present), then drop the oldest entries while the held bytes
+    /// exceed `budget` (never the newest: one entry larger than the budget stays alone).
+    fn insert(&mut self, key: EigenKey, e: &Arc<Eigen>, budget: usize) {
+        if self.map.contains_key(&key) {
+            return;
+        }
+        self.bytes += entry_bytes(&key, e);
+        self.map.insert(key.clone(), Arc::clone(e));
+        self.order.push_back(key);
+        while self.bytes > budget && self.order.len() > 1 {
+            let Some(old) = self.order.pop_front() else {
+                break;
+            };
+            if let Some(o) = self.map.remove(&old) {
+                self.bytes -= entry_bytes(&old, &o);
+            }
+        }
+    }
 }
 
 fn eigen_cache() -> &'static Mutex<EigenCache> {
@@ -144,18 +172,10 @@ fn eigen_of(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Arc<Eigen>, M
     }
     let e = Arc::new(compute_eigen(a, c, s)?);
     EIGEN_DECOMPOSITIONS_TOTAL.fetch_add(1, Ordering::Relaxed);
-    let mut cache = eigen_cache().lock().unwrap_or_else(|p| p.into_inner());
-    if !cache.map.contains_key(&key) {
-        cache.bytes += e.bytes();
-        cache.map.insert(key.clone(), Arc::clone(&e));
-        cache.order.push_back(key);
-        while cache.bytes > EIGEN_CACHE_BYTES && cache.order.len() > 1 {
-            let old = cache.order.pop_front().expect("non-empty");
-            if let Some(o) = cache.map.remove(&old) {
-                cache.bytes -= o.bytes();
-            }
-        }
-    }
+    eigen_cache()
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .insert(key, &e, EIGEN_CACHE_BYTES);
     Ok(e)
 }
 
@@ -363,6 +383,32 @@ mod tests {
 
     /// A reused decomposition is bit for bit a fresh one (`tests/eigen_cache.rs` checks through
     /// the counter that a second omega computes none).
+    #[test]
+    fn the_cache_holds_at_most_its_budget_keys_included() {
+        let sys = ModelConfig::default().build().unwrap();
+        let a = Forced::forced(&sys, ContactState::Free, 6.3).unwrap().a;
+        let e = Arc::new(compute_eigen(&a, sys.contact.dof, ContactState::Free).unwrap());
+        let key = |i: u64| -> EigenKey { (i as usize, a.iter().map(|x| x.to_bits()).collect()) };
+        let one = entry_bytes(&key(0), &e);
+        assert!(one > e.bytes(), "the key's bits are counted");
+        let mut c = EigenCache::default();
+        for i in 0..10 {
+            c.insert(key(i), &e, 3 * one + one / 2);
+            let held: usize = c.order.iter().map(|k| entry_bytes(k, &c.map[k])).sum();
+            assert_eq!(c.bytes, held, "the count is that of the entries held");
+            assert!(c.bytes <= 3 * one + one / 2);
+            assert_eq!(c.map.len(), c.order.len());
+        }
+        assert_eq!(c.map.len(), 3, "three entries fit");
+        assert!(
+            c.map.contains_key(&key(9)) && !c.map.contains_key(&key(6)),
+            "oldest out"
+        );
+        // An entry above the budget stays, alone.
+        c.insert(key(10), &e, one / 2);
+        assert_eq!(c.order.iter().cloned().collect::<Vec<_>>(), vec![key(10)]);
+    }
+
     #[test]
     fn cached_equals_computed() {
         let sys = ModelConfig::default().build().unwrap();
