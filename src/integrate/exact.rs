@@ -461,23 +461,12 @@ impl ExactIntegrator {
         let c = self.sys.contact.dof;
         let n = self.sys.ndof();
         // The transcendentals of every active term and of the load's phase (the last lane) at
-        // once (`lanes`): e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s).
+        // once: e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s); at the piece's first probe
+        // (s = 0) only the load's phase needs one (`Lanes::probe_terms`).
         let na = self.active.len();
+        let load_phase = self.omega * (phase0 + s);
         let lw = &mut self.lanes;
-        for (i, &k) in self.active.iter().enumerate() {
-            lw.a[i] = tab.lambda[k].re * s;
-            lw.b[i] = tab.lambda[k].im * s;
-        }
-        lw.a[na] = 0.0;
-        lw.b[na] = self.omega * (phase0 + s);
-        if s == 0.0 {
-            // The piece's first probe: every term's argument is zero (`Lanes::eval_zero`, the
-            // same bits without the transcendentals), only the load's phase needs one.
-            lw.eval_zero(na);
-            lw.eval_one(na);
-        } else {
-            lw.eval(na + 1);
-        }
+        lw.probe_terms(&tab.lambda, &self.active, s, Some(load_phase));
         let e = C64::new(lw.cs[na], lw.sn[na]);
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;

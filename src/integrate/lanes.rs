@@ -462,6 +462,38 @@ impl Lanes {
         }
     }
 
+    /// The transcendentals of a probe at local time `s` of a piece: lane `i` of the active term
+    /// `k = active[i]` gets `e^{Re(lambda_k) s}` and `(sin, cos)(Im(lambda_k) s)`; with
+    /// `load_phase`, lane `active.len()` gets its `(sin, cos)` (and `e^0`). At `s = 0` the
+    /// terms' lanes are filled by [`Lanes::eval_zero`] and the load's by [`Lanes::eval_one`],
+    /// otherwise all by [`Lanes::eval`]: the same bits either way.
+    #[inline]
+    pub(crate) fn probe_terms(
+        &mut self,
+        lambda: &[nalgebra::Complex<f64>],
+        active: &[usize],
+        s: f64,
+        load_phase: Option<f64>,
+    ) {
+        let na = active.len();
+        for (i, &k) in active.iter().enumerate() {
+            self.a[i] = lambda[k].re * s;
+            self.b[i] = lambda[k].im * s;
+        }
+        if let Some(b) = load_phase {
+            self.a[na] = 0.0;
+            self.b[na] = b;
+        }
+        if s == 0.0 {
+            self.eval_zero(na);
+            if load_phase.is_some() {
+                self.eval_one(na);
+            }
+        } else {
+            self.eval(na + usize::from(load_phase.is_some()));
+        }
+    }
+
     /// `e^{lambda_k s}` of every term `k` into the lanes: the term is
     /// `(er[k] cs[k], er[k] sn[k])`, the value of `num_complex`'s `(lambda_k s).exp()`
     /// up to the rounding of the transcendentals.

@@ -453,16 +453,7 @@ impl MultiExact {
             let mut curv = self.omega * self.omega * hmag + b.dropped_curv;
             let mut scale = tab.y_const[c].abs() + hmag + b.dropped_x;
             let na = b.active.len();
-            for (i, &k) in b.active.iter().enumerate() {
-                lw.a[i] = tab.lambda[k].re * s;
-                lw.b[i] = tab.lambda[k].im * s;
-            }
-            if s == 0.0 {
-                // The piece's first probe: zero arguments (as in the one-site probe).
-                lw.eval_zero(na);
-            } else {
-                lw.eval(na);
-            }
+            lw.probe_terms(&tab.lambda, &b.active, s, None);
             // `jl` walks the lanes (the active terms at entry), `i` the terms still active.
             let mut i = 0;
             for jl in 0..na {
