@@ -46,7 +46,8 @@ fn sb_params(branch: &serde_json::Value) -> Vec<f64> {
 #[test]
 fn continue_reports_the_sdof_symmetry_breaking() {
     let base = ["continue", "--model", "sdof", "--param", "omega", "--json"];
-    let focus = std::env::temp_dir().join(format!("vi-focus-4-4-{}.json", std::process::id()));
+    let dir = tempfile::tempdir().unwrap();
+    let focus = dir.path().join("focus-4-4.json");
     std::fs::write(&focus, FOCUS_4_4).unwrap();
     let focus = focus.to_str().unwrap();
     let up = json(

@@ -387,7 +387,7 @@ pub(crate) fn modal_sum(vre: &[f64], vim: &[f64], tr: &[f64], ti: &[f64], out: &
     modal_sum_baseline(vre, vim, tr, ti, out)
 }
 
-/// Work buffers of [`exp_sincos`] for one integrator: the arguments `a`, `b` and the results
+/// Work buffers of the lanes for one integrator: the arguments `a`, `b` and the results
 /// `er = e^a`, `sn = sin b`, `cs = cos b`, each as long as the most lanes a probe uses.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Lanes {
