@@ -57,6 +57,7 @@ use super::lanes::{modal_start, modal_sum, Lanes};
 use super::signal::{Signal, SignalLoad};
 use super::tables::Forced;
 pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES};
+use super::terms::{split_safe_step, ActiveTerms, Sums};
 
 type C64 = Complex<f64>;
 
@@ -93,11 +94,9 @@ pub struct ExactIntegrator {
     w: Vec<C64>,
     /// `|w_k|` of the current piece.
     wmag: Vec<f64>,
-    /// Terms of the current piece still above the drop level (indices into the table).
-    active: Vec<usize>,
-    /// Upper bounds on the dropped terms' contributions to `x_c` and to `|x_c''|`.
-    dropped_x: f64,
-    dropped_curv: f64,
+    /// The terms of the current piece still above the drop level, and their values at the last
+    /// probe ([`super::terms`]).
+    terms: ActiveTerms,
     yp: DVector<f64>,
     r: DVector<f64>,
     /// Accumulated state-transition matrix `d y(now) / d y(reset)` when tracking is on.
@@ -112,12 +111,6 @@ pub struct ExactIntegrator {
     saltation: Option<DVector<f64>>,
     /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
     root_tol: f64,
-    /// Per active term of the last probe (in `active` order): `Re t_k`, `Re(lambda_k t_k)`,
-    /// `|t_k|` and `|t_k| |lambda_k|^2`, `t_k = w_k e^{lambda_k s}`.
-    term_x: Vec<f64>,
-    term_v: Vec<f64>,
-    term_m: Vec<f64>,
-    term_c: Vec<f64>,
     /// The load as a sampled signal instead of `cos(omega tau)` ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
     /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
@@ -212,9 +205,7 @@ impl ExactIntegrator {
             zi: vec![0.0; rmax],
             w: vec![C64::new(0.0, 0.0); rmax],
             wmag: vec![0.0; rmax],
-            active: Vec::with_capacity(rmax),
-            dropped_x: 0.0,
-            dropped_curv: 0.0,
+            terms: ActiveTerms::new(rmax),
             yp: DVector::zeros(n2),
             r: DVector::zeros(n2),
             stm: None,
@@ -223,10 +214,6 @@ impl ExactIntegrator {
             stm_tmp: DMatrix::zeros(n2, n2),
             saltation,
             root_tol: ROOT_TOL_DEFAULT,
-            term_x: vec![0.0; rmax],
-            term_v: vec![0.0; rmax],
-            term_m: vec![0.0; rmax],
-            term_c: vec![0.0; rmax],
             signal: None,
             lanes: Lanes::new(rmax + 1),
             evaluations: 0,
@@ -439,21 +426,20 @@ impl ExactIntegrator {
             // 1-2 ulps it may differ by are inside the padding of the bounds (module docs).
             self.wmag[k] = self.w[k].norm_sqr().sqrt();
         }
-        self.active.clear();
-        self.active.extend_from_slice(&tab.fast_first);
-        self.dropped_x = 0.0;
-        self.dropped_curv = 0.0;
+        self.terms.start(
+            &tab.fast_first,
+            &tab.lambda,
+            &tab.lambda_abs2,
+            &self.w,
+            &self.wmag,
+        );
     }
 
     /// Contact-node displacement, velocity and curvature bound at local time `s` of the piece
     /// started at phase `phase0` in state `st`. Successive calls within a piece must have
-    /// non-decreasing `s`: a term whose magnitude bound `|w_k| e^{Re lambda_k s}` has fallen below
-    /// `DROP` times the sum's scale (with its curvature `|lambda_k|^2` times that) is dropped for
-    /// the rest of the piece, its bounds kept in `dropped_x` and `dropped_curv` (every
-    /// `Re lambda_k <= 0`, so they stay bounds).
+    /// non-decreasing `s`: a term below the drop level is dropped for the rest of the piece
+    /// ([`ActiveTerms::accumulate`]).
     fn probe(&mut self, st: ContactState, phase0: f64, s: f64) -> Probe {
-        /// Relative size below which a decayed term no longer changes `x_c` at double precision.
-        const DROP: f64 = 1e-18;
         self.evaluations += 1;
         self.counters.probes += 1;
         self.counters.engaged_probes += u64::from(st != ContactState::Free);
@@ -462,55 +448,33 @@ impl ExactIntegrator {
         let n = self.sys.ndof();
         // The transcendentals of every active term and of the load's phase (the last lane) at
         // once: e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s); at the piece's first probe
-        // (s = 0) only the load's phase needs one (`Lanes::probe_terms`).
-        let na = self.active.len();
+        // (s = 0) only the load's phase needs one (`Lanes::eval_probe`).
+        let na = self.terms.n;
         let load_phase = self.omega * (phase0 + s);
         let lw = &mut self.lanes;
-        lw.probe_terms(&tab.lambda, &self.active, s, Some(load_phase));
+        self.terms.arguments(s, lw);
+        lw.eval_probe(na, s, Some(load_phase));
         let e = C64::new(lw.cs[na], lw.sn[na]);
         let hx = tab.y_harm[c] * e;
         let hv = tab.y_harm[n + c] * e;
         let hmag = tab.hmag;
-        let mut x = tab.y_const[c] + hx.re;
-        let mut v = hv.re;
-        let mut curv = self.omega * self.omega * hmag + self.dropped_curv;
-        let mut scale = tab.y_const[c].abs() + hmag + self.dropped_x;
+        let t = &self.terms;
+        let mut acc = Sums {
+            x: tab.y_const[c] + hx.re,
+            v: hv.re,
+            curv: self.omega * self.omega * hmag + t.dropped_curv,
+            scale: tab.y_const[c].abs() + hmag + t.dropped_x,
+        };
         if let Some(sl) = &self.signal {
             // The affine particular part of a signal piece: no curvature (signal.rs docs).
-            (x, v) = (sl.p0[c] + sl.p1[c] * s, sl.p1[c]);
-            curv = self.dropped_curv;
-            scale = sl.p0[c].abs() + (sl.p1[c] * s).abs() + self.dropped_x;
+            acc = Sums {
+                x: sl.p0[c] + sl.p1[c] * s,
+                v: sl.p1[c],
+                curv: t.dropped_curv,
+                scale: sl.p0[c].abs() + (sl.p1[c] * s).abs() + t.dropped_x,
+            };
         }
-        // `j` walks the lanes (the active terms at entry), `i` the terms still active.
-        let mut i = 0;
-        for j in 0..na {
-            let k = self.active[i];
-            let l = tab.lambda[k];
-            let er = lw.er[j];
-            let m = self.wmag[k] * er;
-            let l2 = tab.lambda_abs2[k];
-            if m * (1.0 + l2) < DROP * scale.max(1.0) {
-                self.dropped_x += m;
-                self.dropped_curv += m * l2;
-                curv += m * l2;
-                scale += m;
-                // Keep the fastest-first order the split bound walks.
-                self.active.remove(i);
-                continue;
-            }
-            let (sn, cs) = (lw.sn[j], lw.cs[j]);
-            let t = self.w[k] * C64::new(er * cs, er * sn);
-            let tv = (l * t).re;
-            x += t.re;
-            v += tv;
-            curv += m * l2;
-            scale += m;
-            self.term_x[i] = t.re;
-            self.term_v[i] = tv;
-            self.term_m[i] = m;
-            self.term_c[i] = m * l2;
-            i += 1;
-        }
+        let Sums { x, v, curv, scale } = self.terms.accumulate(&self.lanes, acc);
         Probe { x, v, curv, scale }
     }
 
@@ -539,45 +503,6 @@ impl ExactIntegrator {
 }
 
 pub(crate) use super::root::safe_step;
-
-/// The safe step of the split bound for the switch function `g = sigma x_c + const`
-/// (`d = g'`, `curv` the bound on `|x_c''|` over all terms): the largest of
-/// `safe_step(g_k, d_k, M_k)` over the cuts `k = 0..=r` of the active terms (fastest first), where
-/// the `k` fastest terms are bounded by their amplitude and the others by their curvature:
-/// `g_k = g - sigma sum_{j<k} Re t_j - sum_{j<k} |t_j| - margin`, `d_k = d - sigma sum_{j<k}
-/// Re(lambda_j t_j)`, `M_k = curv - sum_{j<k} |t_j| |lambda_j|^2`. Cut 0 is the global bound.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn split_safe_step(
-    g: f64,
-    d: f64,
-    sigma: f64,
-    curv: f64,
-    margin: f64,
-    tx: &[f64],
-    tv: &[f64],
-    tm: &[f64],
-    tc: &[f64],
-) -> f64 {
-    let mut best = safe_step(g, d, curv);
-    let (mut sx, mut sv, mut sa, mut sc) = (0.0, 0.0, 0.0, 0.0);
-    for j in 0..tx.len() {
-        sx += tx[j];
-        sv += tv[j];
-        sa += tm[j];
-        sc += tc[j];
-        // The amplitude sum is rounded up by a relative 4 eps so that the bound stays a bound
-        // after rounding; `margin` (the root tolerance) covers the rounding of `g` itself.
-        let gk = g - sigma * sx - sa * (1.0 + 4.0 * f64::EPSILON) - margin;
-        if gk <= 0.0 {
-            continue;
-        }
-        // The slow curvature: the total minus the fast terms', padded by 8 eps of the total so
-        // that the rounding of the difference cannot make it smaller than the true sum.
-        let mk = (curv - sc).max(0.0) + 8.0 * f64::EPSILON * curv;
-        best = best.max(safe_step(gk, d - sigma * sv, mk));
-    }
-    best
-}
 
 /// Clear the upper halves of the vector registers (`vzeroupper`) on x86-64 CPUs with AVX; a
 /// no-op elsewhere. Called at the start of every [`Integrator::step`]. Values are unchanged
@@ -661,7 +586,6 @@ impl Integrator for ExactIntegrator {
             // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
             // largest term of the sum; looser when set by `with_root_tol`.
             let tol = self.root_tol * (p.scale + gap1.max(gap2));
-            let na = self.active.len();
             // Landing on a root: `g` at the tolerance, or the Newton step's error bracket below
             // the round-off of the switch's phase.
             let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
@@ -695,17 +619,7 @@ impl Integrator for ExactIntegrator {
                     break;
                 }
                 refined[i] = true;
-                w.safe = split_safe_step(
-                    w.g,
-                    w.d,
-                    sigmas[i],
-                    p.curv,
-                    tol,
-                    &self.term_x[..na],
-                    &self.term_v[..na],
-                    &self.term_m[..na],
-                    &self.term_c[..na],
-                );
+                w.safe = split_safe_step(w.g, w.d, sigmas[i], p.curv, tol, &self.terms);
             }
             Ok(sw)
         })?;

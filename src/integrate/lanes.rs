@@ -41,7 +41,7 @@
 #![allow(clippy::excessive_precision)]
 
 /// Lanes per block.
-const L: usize = 4;
+pub(crate) const L: usize = 4;
 /// `1.5 * 2^52`: for `|x| < 2^51`, `(x + MAGIC) - MAGIC` is `x` rounded to the nearest integer
 /// (ties to even), and the low bits of `x + MAGIC` hold that integer in two's complement.
 const MAGIC: f64 = 6_755_399_441_055_744.0;
@@ -127,27 +127,56 @@ fn sincos_lane(b: f64) -> (f64, f64) {
 
 /// Lanes `0..a.len()` (a multiple of `L`); returns whether every argument was inside the lanes'
 /// range (otherwise the caller replaces the lanes outside by the standard library's values).
+///
+/// Up to three blocks are evaluated as one unit ([`unit`]), so that their polynomial chains
+/// (the exp's Horner chain of 13 dependent multiply-adds is the longest) run interleaved rather
+/// than one after the other; every lane still performs the same operations, so the bits are
+/// those of one block at a time.
 #[inline(always)]
 fn blocks(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64]) -> bool {
     let mut inside = true;
-    for i in (0..a.len()).step_by(L) {
-        let (a, b): (&[f64; L], &[f64; L]) = (
-            a[i..i + L].try_into().expect("L lanes"),
-            b[i..i + L].try_into().expect("L lanes"),
-        );
-        let er: &mut [f64; L] = (&mut er[i..i + L]).try_into().expect("L lanes");
-        let sn: &mut [f64; L] = (&mut sn[i..i + L]).try_into().expect("L lanes");
-        let cs: &mut [f64; L] = (&mut cs[i..i + L]).try_into().expect("L lanes");
-        for j in 0..L {
-            er[j] = exp_lane(a[j]);
-        }
-        for j in 0..L {
-            (sn[j], cs[j]) = sincos_lane(b[j]);
-        }
-        for j in 0..L {
-            // `&`, not `&&`: no branch per lane; NaN compares false and so counts as outside.
-            inside &= (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
-        }
+    let n = a.len();
+    let mut i = 0;
+    while i < n {
+        let w = (n - i).min(3 * L);
+        let (ra, rb) = (&a[i..i + w], &b[i..i + w]);
+        let (rer, rsn, rcs) = (&mut er[i..i + w], &mut sn[i..i + w], &mut cs[i..i + w]);
+        inside &= match w {
+            12 => unit::<12>(ra, rb, rer, rsn, rcs),
+            8 => unit::<8>(ra, rb, rer, rsn, rcs),
+            _ => unit::<L>(ra, rb, rer, rsn, rcs),
+        };
+        i += w;
+    }
+    inside
+}
+
+/// `W` lanes at once (`W` a multiple of `L`, the slices exactly `W` long).
+#[inline(always)]
+fn unit<const W: usize>(
+    a: &[f64],
+    b: &[f64],
+    er: &mut [f64],
+    sn: &mut [f64],
+    cs: &mut [f64],
+) -> bool {
+    let (a, b): (&[f64; W], &[f64; W]) = (
+        a.try_into().expect("W lanes"),
+        b.try_into().expect("W lanes"),
+    );
+    let er: &mut [f64; W] = er.try_into().expect("W lanes");
+    let sn: &mut [f64; W] = sn.try_into().expect("W lanes");
+    let cs: &mut [f64; W] = cs.try_into().expect("W lanes");
+    for j in 0..W {
+        er[j] = exp_lane(a[j]);
+    }
+    for j in 0..W {
+        (sn[j], cs[j]) = sincos_lane(b[j]);
+    }
+    let mut inside = true;
+    for j in 0..W {
+        // `&`, not `&&`: no branch per lane; NaN compares false and so counts as outside.
+        inside &= (a[j] <= EXP_HI) & (b[j].abs() <= SIN_MAX);
     }
     inside
 }
@@ -416,8 +445,16 @@ impl Lanes {
     #[inline]
     pub(crate) fn eval(&mut self, n: usize) {
         let full = n.div_ceil(L) * L;
-        self.a[n..full].fill(0.0);
-        self.b[n..full].fill(0.0);
+        // The (at most L - 1) lanes past `n`, by a loop of fixed length: `fill` on a slice this
+        // short calls `memset` (1.2 % of a chaotic run, measured).
+        if full > n {
+            for i in full - L..full {
+                if i >= n {
+                    self.a[i] = 0.0;
+                    self.b[i] = 0.0;
+                }
+            }
+        }
         let (a, b) = (&self.a[..full], &self.b[..full]);
         let (er, sn, cs) = (
             &mut self.er[..full],
@@ -462,24 +499,13 @@ impl Lanes {
         }
     }
 
-    /// The transcendentals of a probe at local time `s` of a piece: lane `i` of the active term
-    /// `k = active[i]` gets `e^{Re(lambda_k) s}` and `(sin, cos)(Im(lambda_k) s)`; with
-    /// `load_phase`, lane `active.len()` gets its `(sin, cos)` (and `e^0`). At `s = 0` the
-    /// terms' lanes are filled by [`Lanes::eval_zero`] and the load's by [`Lanes::eval_one`],
-    /// otherwise all by [`Lanes::eval`]: the same bits either way.
+    /// The transcendentals of a probe at local time `s` whose terms' arguments are already in
+    /// lanes `0..na` (`lambda * s`, [`super::terms::ActiveTerms::arguments`]); with
+    /// `load_phase`, lane `na` gets its `(sin, cos)` (and `e^0`). At `s = 0` the terms' lanes
+    /// are filled by [`Lanes::eval_zero`] and the load's by [`Lanes::eval_one`], otherwise all
+    /// by [`Lanes::eval`]: the same bits either way.
     #[inline]
-    pub(crate) fn probe_terms(
-        &mut self,
-        lambda: &[nalgebra::Complex<f64>],
-        active: &[usize],
-        s: f64,
-        load_phase: Option<f64>,
-    ) {
-        let na = active.len();
-        for (i, &k) in active.iter().enumerate() {
-            self.a[i] = lambda[k].re * s;
-            self.b[i] = lambda[k].im * s;
-        }
+    pub(crate) fn eval_probe(&mut self, na: usize, s: f64, load_phase: Option<f64>) {
         if let Some(b) = load_phase {
             self.a[na] = 0.0;
             self.b[na] = b;

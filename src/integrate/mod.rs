@@ -25,6 +25,7 @@ pub mod newmark;
 pub mod root;
 pub mod signal;
 mod tables;
+mod terms;
 
 use crate::model::{ContactState, ModelError, System};
 use nalgebra::DVector;

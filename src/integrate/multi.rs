@@ -29,10 +29,11 @@
 //! bit-identical (`tests/supports_identity.rs`), and so are the STM and the vector field
 //! (`tests/supports_stm.rs`).
 
-use super::exact::{split_safe_step, ROOT_TOL_DEFAULT};
+use super::exact::ROOT_TOL_DEFAULT;
 use super::lanes::Lanes;
 use super::root::{newton_lands, safe_step, Found, RootFinder, Switch};
 use super::tables::{Forced, StateTable};
+use super::terms::{split_safe_step, ActiveTerms, Sums};
 use super::{check_omega, EventKind, IntegrateError, Time};
 use crate::model::supports::{FaceSet, Side, Supported, MAX_SITES};
 use crate::model::{ContactState, ModelError, RESONANCE_LIMIT};
@@ -143,13 +144,7 @@ struct Entry {
 struct SiteBuf {
     w: Vec<C64>,
     wmag: Vec<f64>,
-    active: Vec<usize>,
-    dropped_x: f64,
-    dropped_curv: f64,
-    term_x: Vec<f64>,
-    term_v: Vec<f64>,
-    term_m: Vec<f64>,
-    term_c: Vec<f64>,
+    terms: ActiveTerms,
 }
 
 /// The site values of a probe.
@@ -206,13 +201,7 @@ impl MultiExact {
         let buf = SiteBuf {
             w: vec![C64::new(0.0, 0.0); rmax],
             wmag: vec![0.0; rmax],
-            active: Vec::with_capacity(rmax),
-            dropped_x: 0.0,
-            dropped_curv: 0.0,
-            term_x: vec![0.0; rmax],
-            term_v: vec![0.0; rmax],
-            term_m: vec![0.0; rmax],
-            term_c: vec![0.0; rmax],
+            terms: ActiveTerms::new(rmax),
         };
         let n = sup.ndof();
         let lu = sup.sys.mass.clone().lu();
@@ -421,17 +410,19 @@ impl MultiExact {
             }
         }
         for b in &mut self.sites {
-            b.active.clear();
-            b.active.extend_from_slice(&tab.fast_first);
-            b.dropped_x = 0.0;
-            b.dropped_curv = 0.0;
+            b.terms.start(
+                &tab.fast_first,
+                &tab.lambda,
+                &tab.lambda_abs2,
+                &b.w,
+                &b.wmag,
+            );
         }
     }
 
     /// Every site's displacement, velocity, curvature bound and scale at local time `s`
     /// (into `self.probes`), the one-site probe of [`super::exact`] per site.
     fn probe(&mut self, st: FaceSet, phase0: f64, s: f64) {
-        const DROP: f64 = 1e-18;
         self.evaluations += 1;
         let e = &self.tables[&st];
         let tab = &e.table;
@@ -448,41 +439,15 @@ impl MultiExact {
             let hx = tab.y_harm[c] * ph;
             let hv = tab.y_harm[n + c] * ph;
             let hmag = e.hmag[j];
-            let mut x = tab.y_const[c] + hx.re;
-            let mut v = hv.re;
-            let mut curv = self.omega * self.omega * hmag + b.dropped_curv;
-            let mut scale = tab.y_const[c].abs() + hmag + b.dropped_x;
-            let na = b.active.len();
-            lw.probe_terms(&tab.lambda, &b.active, s, None);
-            // `jl` walks the lanes (the active terms at entry), `i` the terms still active.
-            let mut i = 0;
-            for jl in 0..na {
-                let k = b.active[i];
-                let l = tab.lambda[k];
-                let er = lw.er[jl];
-                let m = b.wmag[k] * er;
-                let l2 = tab.lambda_abs2[k];
-                if m * (1.0 + l2) < DROP * scale.max(1.0) {
-                    b.dropped_x += m;
-                    b.dropped_curv += m * l2;
-                    curv += m * l2;
-                    scale += m;
-                    b.active.remove(i);
-                    continue;
-                }
-                let (sn, cs) = (lw.sn[jl], lw.cs[jl]);
-                let t = b.w[k] * C64::new(er * cs, er * sn);
-                let tv = (l * t).re;
-                x += t.re;
-                v += tv;
-                curv += m * l2;
-                scale += m;
-                b.term_x[i] = t.re;
-                b.term_v[i] = tv;
-                b.term_m[i] = m;
-                b.term_c[i] = m * l2;
-                i += 1;
-            }
+            let acc = Sums {
+                x: tab.y_const[c] + hx.re,
+                v: hv.re,
+                curv: self.omega * self.omega * hmag + b.terms.dropped_curv,
+                scale: tab.y_const[c].abs() + hmag + b.terms.dropped_x,
+            };
+            b.terms.arguments(s, lw);
+            lw.eval_probe(b.terms.n, s, None);
+            let Sums { x, v, curv, scale } = b.terms.accumulate(lw, acc);
             self.probes[j] = Probe { x, v, curv, scale };
         }
     }
@@ -567,18 +532,7 @@ impl MultiExact {
                 let j = i / 2;
                 let (p, b) = (self.probes[j], &self.sites[j]);
                 let tol = self.root_tol * (p.scale + self.sup.sites[j].gap_scale());
-                let na = b.active.len();
-                w.safe = split_safe_step(
-                    w.g,
-                    w.d,
-                    sigmas[i],
-                    p.curv,
-                    tol,
-                    &b.term_x[..na],
-                    &b.term_v[..na],
-                    &b.term_m[..na],
-                    &b.term_c[..na],
-                );
+                w.safe = split_safe_step(w.g, w.d, sigmas[i], p.curv, tol, &b.terms);
             }
             Ok(sw)
         })?;

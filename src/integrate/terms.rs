@@ -1,0 +1,446 @@
+//! The active modal terms of a piece, in lane order, and the per-term values of a probe: the
+//! `O(r)` part of the switch search's probe shared by the one-site ([`super::exact`]) and the
+//! multi-site ([`super::multi`]) integrators (issue 13).
+//!
+//! A probe at local time `s` needs, for every term `k` still above the drop level,
+//! `t_k = w_k e^{lambda_k s}` (from the lanes' `e^{Re lambda_k s}`, `sin` and `cos` of
+//! `Im lambda_k s`, [`super::lanes`]), its real part, `Re(lambda_k t_k)`, the magnitude bound
+//! `m_k = |w_k| e^{Re lambda_k s}` and `m_k |lambda_k|^2`. Those are elementwise, so they are
+//! computed for all terms at once in vector registers ([`ActiveTerms::accumulate`], a baseline
+//! and an AVX2 build of one loop, chosen at run time); only the sums (`x_c`, `x_c'`, the
+//! curvature bound and the round-off scale) and the drop test, which depend on the running sums,
+//! stay a scalar pass in the terms' order. Each product is the same IEEE-754 operation as in the
+//! scalar loop it replaces (the complex products as `num_complex` forms them, no fused
+//! multiply-add), and every sum runs in the same order, so a probe gives the same bits as before
+//! on every CPU: `validation/regress` byte-identical, and `tests::kernel_matches_the_scalar_loop`.
+//!
+//! The coefficients are gathered per piece in the split bound's fastest-first order
+//! ([`ActiveTerms::start`]); a dropped term is removed by compaction, which keeps that order.
+
+use super::lanes::{Lanes, L};
+use super::root::safe_step;
+use nalgebra::Complex;
+
+type C64 = Complex<f64>;
+
+/// Relative size below which a decayed term no longer changes `x_c` at double precision: a term
+/// whose bound `m_k (1 + |lambda_k|^2)` is below `DROP` times the sum's scale (at least 1) is
+/// dropped for the rest of the piece, its bounds kept in [`ActiveTerms::dropped_x`] and
+/// [`ActiveTerms::dropped_curv`] (every `Re lambda_k <= 0`, so they stay bounds).
+pub(crate) const DROP: f64 = 1e-18;
+
+/// The running sums of a probe at one contact dof: `x`, `v = x'`, the curvature bound `curv`
+/// (on `|x''|` from `s` on) and the round-off `scale` (the sum of the terms' magnitudes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Sums {
+    pub(crate) x: f64,
+    pub(crate) v: f64,
+    pub(crate) curv: f64,
+    pub(crate) scale: f64,
+}
+
+/// The active terms of the current piece at one contact dof (lane `i < n`, fastest first) and
+/// the values of the last probe, in the same lanes.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ActiveTerms {
+    /// Active terms.
+    pub(crate) n: usize,
+    lre: Vec<f64>,
+    lim: Vec<f64>,
+    wre: Vec<f64>,
+    wim: Vec<f64>,
+    wmag: Vec<f64>,
+    l2: Vec<f64>,
+    /// Of the last probe, per active term (lane): `Re t_k`, `Re(lambda_k t_k)`, `m_k`,
+    /// `m_k |lambda_k|^2` and `m_k (1 + |lambda_k|^2)` (the drop test's).
+    x: Vec<f64>,
+    v: Vec<f64>,
+    m: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    /// Of the last probe, the split bound's running sums over the kept terms `0..=i`, each from
+    /// zero in the terms' order: `sum Re t_j`, `sum Re(lambda_j t_j)`, `sum m_j`,
+    /// `sum m_j |lambda_j|^2` ([`split_safe_step`]).
+    pub(crate) px: Vec<f64>,
+    pub(crate) pv: Vec<f64>,
+    pub(crate) pm: Vec<f64>,
+    pub(crate) pc: Vec<f64>,
+    /// Upper bounds on the dropped terms' contributions to `x_c` and to `|x_c''|`.
+    pub(crate) dropped_x: f64,
+    pub(crate) dropped_curv: f64,
+}
+
+impl ActiveTerms {
+    /// Buffers for up to `r` terms (rounded up to whole blocks of lanes).
+    pub(crate) fn new(r: usize) -> ActiveTerms {
+        let r = r.div_ceil(L) * L;
+        let z = || vec![0.0; r];
+        ActiveTerms {
+            n: 0,
+            lre: z(),
+            lim: z(),
+            wre: z(),
+            wim: z(),
+            wmag: z(),
+            l2: z(),
+            x: z(),
+            v: z(),
+            m: z(),
+            c: z(),
+            d: z(),
+            px: z(),
+            pv: z(),
+            pm: z(),
+            pc: z(),
+            dropped_x: 0.0,
+            dropped_curv: 0.0,
+        }
+    }
+
+    /// Start a piece: every term `k` in the order `order` (fastest first), with eigenvalue
+    /// `lambda[k]`, `|lambda_k|^2 = lambda_abs2[k]`, contact-row weight `w[k]` and `|w_k| = wmag[k]`;
+    /// nothing dropped.
+    pub(crate) fn start(
+        &mut self,
+        order: &[usize],
+        lambda: &[C64],
+        lambda_abs2: &[f64],
+        w: &[C64],
+        wmag: &[f64],
+    ) {
+        for (i, &k) in order.iter().enumerate() {
+            (self.lre[i], self.lim[i]) = (lambda[k].re, lambda[k].im);
+            (self.wre[i], self.wim[i]) = (w[k].re, w[k].im);
+            self.wmag[i] = wmag[k];
+            self.l2[i] = lambda_abs2[k];
+        }
+        // Whole blocks: the lanes past `n` get zero coefficients (finite products).
+        let full = order.len().div_ceil(L) * L;
+        for v in [
+            &mut self.lre,
+            &mut self.lim,
+            &mut self.wre,
+            &mut self.wim,
+            &mut self.wmag,
+            &mut self.l2,
+        ] {
+            v[order.len()..full].fill(0.0);
+        }
+        self.n = order.len();
+        self.dropped_x = 0.0;
+        self.dropped_curv = 0.0;
+    }
+
+    /// The lanes' arguments of a probe at local time `s`: lane `i` gets `Re(lambda) s` and
+    /// `Im(lambda) s` of active term `i` (the products the scalar code formed).
+    #[inline]
+    pub(crate) fn arguments(&self, s: f64, lanes: &mut Lanes) {
+        let n = self.n;
+        for ((a, b), (lr, li)) in lanes.a[..n]
+            .iter_mut()
+            .zip(&mut lanes.b[..n])
+            .zip(self.lre[..n].iter().zip(&self.lim[..n]))
+        {
+            *a = lr * s;
+            *b = li * s;
+        }
+    }
+
+    /// The probe's terms from the lanes' transcendentals (lanes `0..n`, as
+    /// [`ActiveTerms::arguments`] set them), added to the running sums `acc` in the terms'
+    /// order; a term below the drop level ([`DROP`]) is moved to the dropped bounds and removed.
+    /// Successive calls within a piece must have non-decreasing `s`. Afterwards lanes `0..n`
+    /// of `px`, `pv`, `pm`, `pc` hold the split bound's running sums of the kept terms (their
+    /// chains run beside the sums', so the split bound does not wait for them).
+    #[inline]
+    pub(crate) fn accumulate(&mut self, lanes: &Lanes, mut acc: Sums) -> Sums {
+        let na = self.n;
+        products_dispatch(self, lanes, na.div_ceil(L) * L);
+        // The fields as separate slices of `na` lanes (no bounds checks, and the pointers stay
+        // in registers: the stores into `px..pc` cannot alias them).
+        let ActiveTerms {
+            lre,
+            lim,
+            wre,
+            wim,
+            wmag,
+            l2,
+            x,
+            v,
+            m,
+            c,
+            d,
+            px,
+            pv,
+            pm,
+            pc,
+            dropped_x,
+            dropped_curv,
+            ..
+        } = self;
+        let (x, v, m, c, d) = (&x[..na], &v[..na], &m[..na], &c[..na], &d[..na]);
+        let (px, pv, pm, pc) = (&mut px[..na], &mut pv[..na], &mut pm[..na], &mut pc[..na]);
+        // `j` walks the lanes (the active terms at entry), `i` the terms still active.
+        let mut i = 0;
+        let (mut sx, mut sv, mut sm, mut sc) = (0.0, 0.0, 0.0, 0.0);
+        for j in 0..na {
+            if d[j] < DROP * acc.scale.max(1.0) {
+                *dropped_x += m[j];
+                *dropped_curv += c[j];
+                acc.curv += c[j];
+                acc.scale += m[j];
+                continue;
+            }
+            acc.x += x[j];
+            acc.v += v[j];
+            acc.curv += c[j];
+            acc.scale += m[j];
+            sx += x[j];
+            sv += v[j];
+            sm += m[j];
+            sc += c[j];
+            (px[i], pv[i], pm[i], pc[i]) = (sx, sv, sm, sc);
+            if i != j {
+                // A drop's compaction (which keeps the order): lane j's coefficients into i.
+                for a in [
+                    &mut *lre, &mut *lim, &mut *wre, &mut *wim, &mut *wmag, &mut *l2,
+                ] {
+                    a[i] = a[j];
+                }
+            }
+            i += 1;
+        }
+        self.n = i;
+        acc
+    }
+}
+
+/// Lanes `0..full` of the probe's products. Per lane, the operations of the scalar loop this
+/// replaces: `t = w * Complex(er cs, er sn)` (`num_complex`'s product), `Re t`,
+/// `Re(lambda t) = lre Re t - lim Im t`, `m = |w| er`, `m |lambda|^2`, `m (1 + |lambda|^2)`.
+#[inline(always)]
+fn products_body(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+    // Blocks of `L` lanes as fixed-size arrays, so that each line is one vector operation (a
+    // loop over `full` lanes stays scalar at these lengths: the vectorizer's minimum trip count
+    // is above 12).
+    type B<'a> = &'a [f64; L];
+    for i in (0..full).step_by(L) {
+        let blk = |v: &[f64]| -> [f64; L] { *<B>::try_from(&v[i..i + L]).expect("L lanes") };
+        let (er, sn, cs) = (blk(&lanes.er), blk(&lanes.sn), blk(&lanes.cs));
+        let (lre, lim, wre, wim) = (blk(&t.lre), blk(&t.lim), blk(&t.wre), blk(&t.wim));
+        let (wmag, l2) = (blk(&t.wmag), blk(&t.l2));
+        let (mut x, mut v, mut m, mut c, mut d) =
+            ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+        for j in 0..L {
+            let e = er[j];
+            let (ecs, esn) = (e * cs[j], e * sn[j]);
+            let tre = wre[j] * ecs - wim[j] * esn;
+            let tim = wre[j] * esn + wim[j] * ecs;
+            x[j] = tre;
+            v[j] = lre[j] * tre - lim[j] * tim;
+            let mj = wmag[j] * e;
+            m[j] = mj;
+            c[j] = mj * l2[j];
+            d[j] = mj * (1.0 + l2[j]);
+        }
+        t.x[i..i + L].copy_from_slice(&x);
+        t.v[i..i + L].copy_from_slice(&v);
+        t.m[i..i + L].copy_from_slice(&m);
+        t.c[i..i + L].copy_from_slice(&c);
+        t.d[i..i + L].copy_from_slice(&d);
+    }
+}
+
+fn products_baseline(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+    products_body(t, lanes, full)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn products_avx2(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+    products_body(t, lanes, full)
+}
+
+/// [`products_body`] by the widest build the CPU runs.
+#[inline]
+fn products_dispatch(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
+            return unsafe { products_avx2(t, lanes, full) };
+        }
+    }
+    products_baseline(t, lanes, full)
+}
+
+/// The safe step of the split bound for the switch function `g = sigma x_c + const`
+/// (`d = g'`, `curv` the bound on `|x_c''|` over all terms, `margin` the root tolerance): the
+/// largest of [`safe_step`] over the cuts `k = 0..=n` of the active terms (fastest first), where
+/// the `k` fastest terms are bounded by their amplitude and the others by their curvature:
+/// `g_k = g - sigma sum_{j<k} Re t_j - sum_{j<k} |t_j| - margin`, `d_k = d - sigma sum_{j<k}
+/// Re(lambda_j t_j)`, `M_k = curv - sum_{j<k} |t_j| |lambda_j|^2` (the proof: module docs of
+/// [`super::exact`]). Cut 0 is the global bound. The running sums are those of the last
+/// [`ActiveTerms::accumulate`] (`px`, `pv`, `pm`, `pc`, lanes `0..n`).
+pub(crate) fn split_safe_step(
+    g: f64,
+    d: f64,
+    sigma: f64,
+    curv: f64,
+    margin: f64,
+    t: &ActiveTerms,
+) -> f64 {
+    let n = t.n;
+    let (px, pv, pm, pc) = (&t.px[..n], &t.pv[..n], &t.pm[..n], &t.pc[..n]);
+    let mut best = safe_step(g, d, curv);
+    for j in 0..n {
+        // The amplitude sum is rounded up by a relative 4 eps so that the bound stays a bound
+        // after rounding; `margin` (the root tolerance) covers the rounding of `g` itself.
+        let gk = g - sigma * px[j] - pm[j] * (1.0 + 4.0 * f64::EPSILON) - margin;
+        if gk <= 0.0 {
+            continue;
+        }
+        // The slow curvature: the total minus the fast terms', padded by 8 eps of the total so
+        // that the rounding of the difference cannot make it smaller than the true sum.
+        let mk = (curv - pc[j]).max(0.0) + 8.0 * f64::EPSILON * curv;
+        best = best.max(safe_step(gk, d - sigma * pv[j], mk));
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scalar loop the kernel replaced (the probe's term loop before issue 13's sixth
+    /// session), as the oracle of its bits: the sums, and the kept terms' values in order.
+    #[allow(clippy::too_many_arguments)]
+    fn scalar(
+        order: &[usize],
+        lambda: &[C64],
+        l2: &[f64],
+        w: &[C64],
+        wmag: &[f64],
+        lanes: &Lanes,
+        mut acc: Sums,
+    ) -> (Sums, [Vec<f64>; 4], Vec<usize>) {
+        let (er, sn, cs) = (&lanes.er, &lanes.sn, &lanes.cs);
+        let mut kept = Vec::new();
+        let mut vals: [Vec<f64>; 4] = Default::default();
+        for (j, &k) in order.iter().enumerate() {
+            let m = wmag[k] * er[j];
+            if m * (1.0 + l2[k]) < DROP * acc.scale.max(1.0) {
+                acc.curv += m * l2[k];
+                acc.scale += m;
+                continue;
+            }
+            let t = w[k] * C64::new(er[j] * cs[j], er[j] * sn[j]);
+            let tv = (lambda[k] * t).re;
+            acc.x += t.re;
+            acc.v += tv;
+            acc.curv += m * l2[k];
+            acc.scale += m;
+            for (v, a) in vals.iter_mut().zip([t.re, tv, m, m * l2[k]]) {
+                v.push(a);
+            }
+            kept.push(k);
+        }
+        (acc, vals, kept)
+    }
+
+    /// The split bound as it was written before its running sums moved into the probe's pass:
+    /// the oracle of [`split_safe_step`]'s bits.
+    #[allow(clippy::too_many_arguments)]
+    fn split_scalar(
+        g: f64,
+        d: f64,
+        sigma: f64,
+        curv: f64,
+        margin: f64,
+        vals: &[Vec<f64>; 4],
+    ) -> f64 {
+        let [tx, tv, tm, tc] = vals;
+        let mut best = safe_step(g, d, curv);
+        let (mut sx, mut sv, mut sa, mut sc) = (0.0, 0.0, 0.0, 0.0);
+        for j in 0..tx.len() {
+            sx += tx[j];
+            sv += tv[j];
+            sa += tm[j];
+            sc += tc[j];
+            let gk = g - sigma * sx - sa * (1.0 + 4.0 * f64::EPSILON) - margin;
+            if gk <= 0.0 {
+                continue;
+            }
+            let mk = (curv - sc).max(0.0) + 8.0 * f64::EPSILON * curv;
+            best = best.max(safe_step(gk, d - sigma * sv, mk));
+        }
+        best
+    }
+
+    /// A small deterministic generator (no dependency for a test's arguments).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Random pieces (1 to 13 terms, amplitudes over 30 decades so that terms drop, probes at
+    /// increasing `s` from 0), each probe against the scalar loop and each split bound against
+    /// the scalar split, bit for bit.
+    #[test]
+    fn kernel_and_split_match_the_scalar_loops() {
+        let mut seed = 7;
+        let mut dropped = 0;
+        for case in 0..3000 {
+            let r = 1 + case % 13;
+            let lambda: Vec<C64> = (0..r)
+                .map(|_| C64::new(-lcg(&mut seed) * 50.0, lcg(&mut seed) * 400.0))
+                .collect();
+            let l2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
+            let w: Vec<C64> = (0..r)
+                .map(|_| {
+                    let mag = 10f64.powf(-30.0 * lcg(&mut seed));
+                    C64::new(mag * (lcg(&mut seed) - 0.5), mag * (lcg(&mut seed) - 0.5))
+                })
+                .collect();
+            let wmag: Vec<f64> = w.iter().map(|w| w.norm_sqr().sqrt()).collect();
+            let mut order: Vec<usize> = (0..r).collect();
+            order.sort_by(|&a, &b| l2[b].total_cmp(&l2[a]));
+            let mut terms = ActiveTerms::new(r);
+            terms.start(&order, &lambda, &l2, &w, &wmag);
+            let mut lanes = Lanes::new(r + 1);
+            let mut active = order.clone();
+            let mut s = 0.0;
+            for step in 0..5 {
+                let acc0 = Sums {
+                    x: 0.3 + 0.01 * step as f64,
+                    v: -0.1,
+                    curv: 2.0,
+                    scale: 1.0,
+                };
+                terms.arguments(s, &mut lanes);
+                lanes.eval_probe(terms.n, s, None);
+                let (want, vals, kept) = scalar(&active, &lambda, &l2, &w, &wmag, &lanes, acc0);
+                let got = terms.accumulate(&lanes, acc0);
+                let bits = |a: Sums| [a.x, a.v, a.curv, a.scale].map(f64::to_bits);
+                assert_eq!(bits(got), bits(want), "case {case} step {step}");
+                assert_eq!(terms.n, kept.len(), "case {case} step {step}");
+                dropped += active.len() - kept.len();
+                for sigma in [1.0, -1.0] {
+                    let (g, d) = (lcg(&mut seed), lcg(&mut seed) - 0.5);
+                    let (curv, margin) = (want.curv, 1e-15);
+                    assert_eq!(
+                        split_safe_step(g, d, sigma, curv, margin, &terms).to_bits(),
+                        split_scalar(g, d, sigma, curv, margin, &vals).to_bits(),
+                        "case {case} step {step} sigma {sigma}"
+                    );
+                }
+                active = kept;
+                s += 0.05 * lcg(&mut seed);
+            }
+        }
+        // The drop path is exercised (and compacts the lanes in order).
+        assert!(dropped > 100, "{dropped} terms dropped");
+    }
+}
