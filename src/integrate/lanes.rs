@@ -128,7 +128,7 @@ fn sincos_lane(b: f64) -> (f64, f64) {
 /// Lanes `0..a.len()` (a multiple of `L`); returns whether every argument was inside the lanes'
 /// range (otherwise the caller replaces the lanes outside by the standard library's values).
 ///
-/// Up to three blocks are evaluated as one unit ([`unit`]), so that their polynomial chains
+/// Up to three blocks are evaluated as one unit ([`unit()`]), so that their polynomial chains
 /// (the exp's Horner chain of 13 dependent multiply-adds is the longest) run interleaved rather
 /// than one after the other; every lane still performs the same operations, so the bits are
 /// those of one block at a time.
