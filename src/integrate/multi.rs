@@ -30,7 +30,7 @@
 //! (`tests/supports_stm.rs`).
 
 use super::exact::ROOT_TOL_DEFAULT;
-use super::lanes::Lanes;
+use super::lanes::{modal_start, modal_sum, Lanes};
 use super::root::{newton_lands, safe_step, Found, RootFinder, Switch};
 use super::tables::{Forced, StateTable};
 use super::terms::{split_safe_step, ActiveTerms, Sums};
@@ -164,6 +164,10 @@ pub struct MultiExact {
     t_period: f64,
     tables: HashMap<FaceSet, Entry>,
     z: Vec<C64>,
+    /// Real and imaginary parts of `z` as the modal start computes them (and of the terms at a
+    /// piece end), as in [`super::exact`].
+    zr: Vec<f64>,
+    zi: Vec<f64>,
     sites: Vec<SiteBuf>,
     probes: Vec<Probe>,
     yp: DVector<f64>,
@@ -234,6 +238,8 @@ impl MultiExact {
             t_period: std::f64::consts::TAU / omega,
             tables: HashMap::new(),
             z: vec![C64::new(0.0, 0.0); rmax],
+            zr: vec![0.0; rmax],
+            zi: vec![0.0; rmax],
             sites: vec![buf; sup.sites.len()],
             probes: vec![Probe::default(); sup.sites.len()],
             yp: DVector::zeros(rmax),
@@ -397,11 +403,17 @@ impl MultiExact {
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
+        // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`, the
+        // one-site integrator's kernel: the values of `sum += V^-1[k, i] * r_i` bit for bit).
+        modal_start(
+            &tab.vinv_t_re,
+            &tab.vinv_t_im,
+            self.r.as_slice(),
+            &mut self.zr[..rcount],
+            &mut self.zi[..rcount],
+        );
         for k in 0..rcount {
-            let mut acc = C64::new(0.0, 0.0);
-            for i in 0..self.r.len() {
-                acc += tab.vinv[(k, i)] * self.r[i];
-            }
+            let acc = C64::new(self.zr[k], self.zi[k]);
             self.z[k] = acc;
             for (j, b) in self.sites.iter_mut().enumerate() {
                 b.w[k] = e.rows[j][k] * acc * tab.weight[k];
@@ -457,12 +469,19 @@ impl MultiExact {
         let tab = &self.tables[&st].table;
         tab.particular(self.omega * (phase0 + s), out);
         self.lanes.modal(&tab.lambda, s);
-        for k in 0..tab.lambda.len() {
+        let r = tab.lambda.len();
+        for k in 0..r {
             let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
-            for i in 0..out.len() {
-                out[i] += (tab.vcols[(i, k)] * t).re;
-            }
+            (self.zr[k], self.zi[k]) = (t.re, t.im);
         }
+        // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`, as the one-site end).
+        modal_sum(
+            &tab.vcols_re,
+            &tab.vcols_im,
+            &self.zr[..r],
+            &self.zi[..r],
+            out.as_mut_slice(),
+        );
     }
 
     /// Advance `state` towards `until`: stop at the first face switch (with the simultaneous
