@@ -429,12 +429,16 @@ mod tests {
                 dropped += active.len() - kept.len();
                 for sigma in [1.0, -1.0] {
                     let (g, d) = (lcg(&mut seed), lcg(&mut seed) - 0.5);
-                    let (curv, margin) = (want.curv, 1e-15);
-                    assert_eq!(
-                        split_safe_step(g, d, sigma, curv, margin, &terms).to_bits(),
-                        split_scalar(g, d, sigma, curv, margin, &vals).to_bits(),
-                        "case {case} step {step} sigma {sigma}"
-                    );
+                    // The probe's curvature bound, and 0 (every cut's M_k = 0, the
+                    // `safe_step` branch for m <= 0).
+                    for curv in [want.curv, 0.0] {
+                        let margin = 1e-15;
+                        assert_eq!(
+                            split_safe_step(g, d, sigma, curv, margin, &terms).to_bits(),
+                            split_scalar(g, d, sigma, curv, margin, &vals).to_bits(),
+                            "case {case} step {step} sigma {sigma} curv {curv}"
+                        );
+                    }
                 }
                 active = kept;
                 s += 0.05 * lcg(&mut seed);
