@@ -53,7 +53,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 
-use super::lanes::{modal_start, modal_sum, Lanes};
+use super::lanes::Lanes;
 use super::signal::{Signal, SignalLoad};
 use super::tables::Forced;
 pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES};
@@ -411,16 +411,9 @@ impl ExactIntegrator {
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
         // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`).
-        modal_start(
-            &tab.vinv_t_re,
-            &tab.vinv_t_im,
-            self.r.as_slice(),
-            &mut self.zr[..rcount],
-            &mut self.zi[..rcount],
-        );
+        tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
         for k in 0..rcount {
-            let acc = C64::new(self.zr[k], self.zi[k]);
-            self.z[k] = acc;
+            let acc = self.z[k];
             self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
             // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured): the
             // 1-2 ulps it may differ by are inside the padding of the bounds (module docs).
@@ -485,20 +478,9 @@ impl ExactIntegrator {
             Some(sl) => sl.particular(s, out),
             None => tab.particular(self.omega * (phase0 + s), out),
         }
-        self.lanes.modal(&tab.lambda, s);
-        let r = tab.lambda.len();
-        for k in 0..r {
-            let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
-            (self.zr[k], self.zi[k]) = (t.re, t.im);
-        }
         // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`).
-        modal_sum(
-            &tab.vcols_re,
-            &tab.vcols_im,
-            &self.zr[..r],
-            &self.zi[..r],
-            out.as_mut_slice(),
-        );
+        let (z, zr, zi) = (&self.z, &mut self.zr, &mut self.zi);
+        tab.add_modal(&mut self.lanes, z, s, zr, zi, out.as_mut_slice());
     }
 }
 

@@ -30,7 +30,7 @@
 //! (`tests/supports_stm.rs`).
 
 use super::exact::ROOT_TOL_DEFAULT;
-use super::lanes::{modal_start, modal_sum, Lanes};
+use super::lanes::Lanes;
 use super::root::{newton_lands, safe_step, Found, RootFinder, Switch};
 use super::tables::{Forced, StateTable};
 use super::terms::{split_safe_step, ActiveTerms, Sums};
@@ -403,18 +403,10 @@ impl MultiExact {
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
-        // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`, the
-        // one-site integrator's kernel: the values of `sum += V^-1[k, i] * r_i` bit for bit).
-        modal_start(
-            &tab.vinv_t_re,
-            &tab.vinv_t_im,
-            self.r.as_slice(),
-            &mut self.zr[..rcount],
-            &mut self.zi[..rcount],
-        );
+        // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`).
+        tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
         for k in 0..rcount {
-            let acc = C64::new(self.zr[k], self.zi[k]);
-            self.z[k] = acc;
+            let acc = self.z[k];
             for (j, b) in self.sites.iter_mut().enumerate() {
                 b.w[k] = e.rows[j][k] * acc * tab.weight[k];
                 // As the one-site `start_piece`: sqrt(re^2 + im^2), not `hypot`.
@@ -468,20 +460,9 @@ impl MultiExact {
     fn eval_state(&mut self, st: FaceSet, phase0: f64, s: f64, out: &mut DVector<f64>) {
         let tab = &self.tables[&st].table;
         tab.particular(self.omega * (phase0 + s), out);
-        self.lanes.modal(&tab.lambda, s);
-        let r = tab.lambda.len();
-        for k in 0..r {
-            let t = self.z[k] * self.lanes.term(k) * tab.weight[k];
-            (self.zr[k], self.zi[k]) = (t.re, t.im);
-        }
-        // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`, as the one-site end).
-        modal_sum(
-            &tab.vcols_re,
-            &tab.vcols_im,
-            &self.zr[..r],
-            &self.zi[..r],
-            out.as_mut_slice(),
-        );
+        // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`).
+        let (z, zr, zi) = (&self.z, &mut self.zr, &mut self.zi);
+        tab.add_modal(&mut self.lanes, z, s, zr, zi, out.as_mut_slice());
     }
 
     /// Advance `state` towards `until`: stop at the first face switch (with the simultaneous

@@ -15,6 +15,7 @@
 //! cache is bounded by [`EIGEN_CACHE_BYTES`] (oldest first out); a failed decomposition is not
 //! kept. [`eigendecompositions_total`] counts the decompositions actually computed.
 
+use super::lanes::{modal_start, modal_sum, Lanes};
 use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::{HashMap, VecDeque};
@@ -368,6 +369,50 @@ impl Forced {
 
 impl StateTable {
     /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
+    /// The modal coordinates of a piece start, `z = V^-1 r` for the state's representatives
+    /// (each sum in index order, [`modal_start`]), into `z` and, by parts, `zr`, `zi`.
+    pub(crate) fn modal_coordinates(
+        &self,
+        r: &[f64],
+        zr: &mut [f64],
+        zi: &mut [f64],
+        z: &mut [C64],
+    ) {
+        let rc = self.lambda.len();
+        modal_start(
+            &self.vinv_t_re,
+            &self.vinv_t_im,
+            r,
+            &mut zr[..rc],
+            &mut zi[..rc],
+        );
+        for k in 0..rc {
+            z[k] = C64::new(zr[k], zi[k]);
+        }
+    }
+
+    /// `out += sum_k Re(V[., k] t_k)`, `t_k = z_k e^{lambda_k s} weight_k`: the modal part of the
+    /// state at local time `s` of a piece started with modal coordinates `z` (the terms by the
+    /// lanes, written into the work buffers `zr`, `zi`; the sum over `k` in order,
+    /// [`modal_sum`]).
+    pub(crate) fn add_modal(
+        &self,
+        lanes: &mut Lanes,
+        z: &[C64],
+        s: f64,
+        zr: &mut [f64],
+        zi: &mut [f64],
+        out: &mut [f64],
+    ) {
+        lanes.modal(&self.lambda, s);
+        let r = self.lambda.len();
+        for k in 0..r {
+            let t = z[k] * lanes.term(k) * self.weight[k];
+            (zr[k], zi[k]) = (t.re, t.im);
+        }
+        modal_sum(&self.vcols_re, &self.vcols_im, &zr[..r], &zi[..r], out);
+    }
+
     pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
         let e = C64::from_polar(1.0, theta);
         for i in 0..out.len() {
