@@ -151,7 +151,8 @@ fn blocks(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut [f64]) 
     inside
 }
 
-/// `W` lanes at once (`W` a multiple of `L`, the slices exactly `W` long).
+/// `W` lanes at once (`W` a multiple of `L`, the slices exactly `W` long; the caller slices
+/// them so). Copied into fixed-size arrays, so that each loop is `W / L` vector operations.
 #[inline(always)]
 fn unit<const W: usize>(
     a: &[f64],
@@ -160,19 +161,20 @@ fn unit<const W: usize>(
     sn: &mut [f64],
     cs: &mut [f64],
 ) -> bool {
-    let (a, b): (&[f64; W], &[f64; W]) = (
-        a.try_into().expect("W lanes"),
-        b.try_into().expect("W lanes"),
-    );
-    let er: &mut [f64; W] = er.try_into().expect("W lanes");
-    let sn: &mut [f64; W] = sn.try_into().expect("W lanes");
-    let cs: &mut [f64; W] = cs.try_into().expect("W lanes");
+    // Sliced to `W` first, so that the copies carry no bounds check per lane.
+    let (a, b) = (&a[..W], &b[..W]);
+    let a: [f64; W] = std::array::from_fn(|j| a[j]);
+    let b: [f64; W] = std::array::from_fn(|j| b[j]);
+    let (mut e, mut s, mut c) = ([0.0; W], [0.0; W], [0.0; W]);
     for j in 0..W {
-        er[j] = exp_lane(a[j]);
+        e[j] = exp_lane(a[j]);
     }
     for j in 0..W {
-        (sn[j], cs[j]) = sincos_lane(b[j]);
+        (s[j], c[j]) = sincos_lane(b[j]);
     }
+    er[..W].copy_from_slice(&e);
+    sn[..W].copy_from_slice(&s);
+    cs[..W].copy_from_slice(&c);
     let mut inside = true;
     for j in 0..W {
         // `&`, not `&&`: no branch per lane; NaN compares false and so counts as outside.

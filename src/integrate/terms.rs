@@ -12,7 +12,8 @@
 //! stay a scalar pass in the terms' order. Each product is the same IEEE-754 operation as in the
 //! scalar loop it replaces (the complex products as `num_complex` forms them, no fused
 //! multiply-add), and every sum runs in the same order, so a probe gives the same bits as before
-//! on every CPU: `validation/regress` byte-identical, and `tests::kernel_matches_the_scalar_loop`.
+//! on every CPU: `validation/regress` byte-identical, and
+//! `tests::kernel_and_split_match_the_scalar_loops`.
 //!
 //! The coefficients are gathered per piece in the split bound's fastest-first order
 //! ([`ActiveTerms::start`]); a dropped term is removed by compaction, which keeps that order.
@@ -223,9 +224,11 @@ fn products_body(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
     // Blocks of `L` lanes as fixed-size arrays, so that each line is one vector operation (a
     // loop over `full` lanes stays scalar at these lengths: the vectorizer's minimum trip count
     // is above 12).
-    type B<'a> = &'a [f64; L];
     for i in (0..full).step_by(L) {
-        let blk = |v: &[f64]| -> [f64; L] { *<B>::try_from(&v[i..i + L]).expect("L lanes") };
+        let blk = |v: &[f64]| -> [f64; L] {
+            let v = &v[i..i + L];
+            std::array::from_fn(|j| v[j])
+        };
         let (er, sn, cs) = (blk(&lanes.er), blk(&lanes.sn), blk(&lanes.cs));
         let (lre, lim, wre, wim) = (blk(&t.lre), blk(&t.lim), blk(&t.wre), blk(&t.wim));
         let (wmag, l2) = (blk(&t.wmag), blk(&t.l2));
