@@ -95,8 +95,8 @@ fn split_bound_takes_fewer_probes_than_the_global_one_did() {
 }
 
 /// Where the probes go on the period-one orbit (one impact on each stop per period, so half
-/// the pieces are in contact): a free-flight piece takes 5 probes, a contact piece 9 (measured
-/// 5.01 and 9.03 over 2000 periods, `docs/performance.md`, fifth session). The engaged counters
+/// the pieces are in contact): a free-flight piece takes 5 probes, a contact piece 9 (this
+/// test prints 5.00 and 8.96 for periods 300-400, `docs/performance.md`, fifth session). The engaged counters
 /// are a part of the totals; the split is the figure the next bound must improve on.
 #[test]
 fn contact_pieces_take_the_most_probes() {
