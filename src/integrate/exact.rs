@@ -596,7 +596,7 @@ impl Integrator for ExactIntegrator {
                     .filter_map(|i| sw[i].map(|w: Switch<ContactState>| (i, w.safe)))
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 let Some((i, h)) = lim else { break };
-                let w = sw[i].as_mut().expect("present");
+                let Some(w) = sw[i].as_mut() else { break };
                 if refined[i] || w.land.is_some() || s + h >= s_end {
                     break;
                 }

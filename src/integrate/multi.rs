@@ -524,7 +524,7 @@ impl MultiExact {
                     .filter_map(|i| sw[i].map(|w| (i, w.safe)))
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 let Some((i, h)) = lim else { break };
-                let w = sw[i].as_mut().expect("present");
+                let Some(w) = sw[i].as_mut() else { break };
                 if refined[i] || w.land.is_some() || s + h >= s_end {
                     break;
                 }
