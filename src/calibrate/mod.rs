@@ -60,7 +60,7 @@ pub struct Candidate {
 impl Candidate {
     /// `base` with this candidate's contact node, contact dashpot, force position and omega0.
     pub fn model(&self, base: &ModelConfig) -> ModelConfig {
-        let mut cfg = *base;
+        let mut cfg = base.clone();
         cfg.contact.node = self.contact_node;
         cfg.contact.damping = self.contact_damping;
         cfg.force.place_at(self.force_position_m);

@@ -42,7 +42,7 @@
 //! study, model and program version) and that no part is missing or repeated.
 
 use crate::integrate::{State, Time};
-use crate::model::{ContactState, ModelConfig, System};
+use crate::model::{ModelConfig, System};
 use crate::orbit::{solve, NewtonSettings, Orbit};
 use crate::poincare::{largest_lyapunov, PoincareMap, SectionKind};
 use rayon::prelude::*;
@@ -237,24 +237,25 @@ impl Attractor {
 pub struct CellResult {
     /// The attractor.
     pub attractor: Attractor,
-    /// Impacts on site 1 (entering) per forcing period over the recorded iterates.
+    /// Impacts on the reference face (the paper's site 1, entering) per forcing period over the
+    /// recorded iterates.
     pub impacts_per_period: f64,
-    /// Largest |impact velocity| (either site) over the recorded iterates, gap units (0 if none).
+    /// Largest |impact velocity| (any face) over the recorded iterates, gap units (0 if none).
     pub max_impact_velocity: f64,
     /// Map iterates done in all (transient, recorded, extensions; not the Lyapunov run).
     pub map_iterates: usize,
-    /// Mean work-rates `[<w>_1, <w>_2]` (eq. 9, `k_c X0^2` per tau) over one period of the
-    /// orbit, for a periodic cell when [`ClassifySettings::work_rate`] is set (absent otherwise).
+    /// Mean work-rates per face (eq. 9, `k X0^2` per tau; `[<w>_1, <w>_2]` for the paper's rod)
+    /// over one period of the orbit, for a periodic cell when [`ClassifySettings::work_rate`] is
+    /// set (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub work_rate: Option<[f64; 2]>,
+    pub work_rate: Option<Vec<f64>>,
 }
 
 /// Move a state of a neighbouring cell onto the stroboscopic section of `sys` at period 0: on
 /// Sigma_t the phase is 0, so only the contact state is recomputed from the displacement.
 pub fn rebase(sys: &System, mut s: State) -> State {
     s.time = Time::period_start(0);
-    let c = &sys.contact;
-    s.contact = ContactState::of_displacement(s.y[c.dof], c.gap1, c.gap2);
+    s.faces = sys.faces_of(&s.y.as_slice()[..sys.ndof()]);
     s
 }
 
@@ -339,13 +340,14 @@ fn classify_with_orbit(
         // Record `iterates` points and the impacts among them.
         let mut pts = Vec::with_capacity(s.iterates + 1);
         let (mut impacts, mut switches, mut vmax) = (0usize, 0usize, 0.0f64);
+        let reference = sys.reference_face();
         pts.push(st.y.clone());
         for _ in 0..s.iterates {
             let r = map.iterate(&mut st, 1, false, |e| {
                 switches += 1;
                 if e.kind == crate::integrate::EventKind::Enter {
                     vmax = vmax.max(e.v.abs());
-                    if e.site == 1 {
+                    if e.face == reference {
                         impacts += 1;
                     }
                 }
@@ -414,10 +416,7 @@ fn classify_with_orbit(
                     if s.work_rate {
                         // Over the whole P^k orbit (k/d repeats of the minimal one): the same mean.
                         match crate::wear::orbit_work(&mut map, &orbit) {
-                            Ok(w) => {
-                                let (w1, w2) = w.rates();
-                                r.work_rate = Some([w1, w2]);
-                            }
+                            Ok(w) => r.work_rate = Some(w.rates()),
                             Err(e) => return (failed(e), None),
                         }
                     }

@@ -30,14 +30,10 @@ pub(crate) struct ModelArgs {
 }
 
 impl ModelArgs {
-    /// Apply the `--model` / `--set` options: the supports keys (issue 14) into `sup`, the
-    /// others into `cfg` (`scene::supported::apply_sets_supported`).
-    pub(crate) fn apply_supported(
-        &self,
-        cfg: &mut ModelConfig,
-        sup: &mut crate::model::supports_config::SupportsConfig,
-    ) -> Result<(), SceneError> {
-        crate::scene::supported::apply_sets_supported(cfg, sup, &self.assignments())
+    /// Apply the `--model` / `--set` options in order, then validate once
+    /// ([`crate::scene::apply_sets`]).
+    pub(crate) fn apply(&self, cfg: &mut ModelConfig) -> Result<(), SceneError> {
+        crate::scene::apply_sets(cfg, &self.assignments())
     }
 
     /// The `--model` and `--set` options as `KEY=VALUE` assignments, in order.
@@ -188,7 +184,7 @@ pub(crate) struct OrbitArgs {
     #[arg(long)]
     pub(crate) mirror: bool,
     /// Impact section on this face, `K+` or `K-` (site K of `contacts.K`, from 0; default: site
-    /// 0's positive face, the paper's Sigma); runs the multi-site solver (issue 14).
+    /// 0's positive face, the paper's Sigma); the report then lists every face.
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) face: Option<String>,
     #[command(flatten)]
@@ -272,6 +268,10 @@ pub(crate) struct ContinueArgs {
     /// No progress bar (it is also off when stderr is not a terminal).
     #[arg(long)]
     pub(crate) quiet: bool,
+    /// Impact section on this face, `K+` or `K-` (site K of `contacts.K`, from 0; default: site
+    /// 0's positive face, the paper's Sigma).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) face: Option<String>,
     #[command(flatten)]
     pub(crate) common: Common,
 }
@@ -322,6 +322,9 @@ pub(crate) struct CurveArgs {
     /// Write the curve figure (SVG).
     #[arg(long)]
     pub(crate) svg: Option<String>,
+    /// The face of a grazing point, `K+` or `K-` (overrides --site).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) face: Option<String>,
     #[command(flatten)]
     pub(crate) common: Common,
 }
@@ -537,6 +540,10 @@ pub(crate) struct WearArgs {
     /// No progress bar (it is also off when stderr is not a terminal).
     #[arg(long)]
     pub(crate) quiet: bool,
+    /// The control face whose gap is the path's parameter, `K+` or `K-` (default: site 0's
+    /// positive face, the paper's site 1).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) face: Option<String>,
     #[command(flatten)]
     pub(crate) common: Common,
 }

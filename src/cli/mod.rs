@@ -8,7 +8,6 @@
 mod args;
 mod resolve;
 
-use crate::model::supports_config::SupportsConfig;
 use crate::model::ModelConfig;
 use crate::scene::{merge, set_value, ModesTask, Run, RunOptions, Scene, SceneError, Task};
 use crate::ErrorKind;
@@ -22,15 +21,13 @@ use std::process::ExitCode;
 enum Job {
     Task {
         model: ModelConfig,
-        /// The supports keys beyond the one-site model (issue 14; empty by default).
-        supports: SupportsConfig,
         task: Task,
         opts: RunOptions,
         /// The scene's description, printed as `# ...` before a text report (`run` only).
         heading: String,
     },
     Merge(args::MergeArgs),
-    Export(ModelConfig, SupportsConfig),
+    Export(ModelConfig),
 }
 
 /// Parse the command line, run it, print the report; on an error the exit code of
@@ -100,7 +97,6 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
     let (run, heading): (Run, String) = match resolve(cmd)? {
         Job::Task {
             model,
-            supports,
             task,
             mut opts,
             heading,
@@ -108,17 +104,14 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
             opts.json = json;
             // Every output checked before any work: a run that could not write one writes none.
             crate::files::check_targets(&task.output_paths())?;
-            let run = crate::scene::supported::run_supported(&model, &supports, &task, opts)?;
+            let run = crate::scene::run(&model, &task, opts)?;
             (run, heading)
         }
         Job::Merge(m) => (
             merge::prepare(&m.files, &m.out, m.csv.as_deref(), m.svg.as_deref())?,
             String::new(),
         ),
-        Job::Export(model, sup) => (
-            crate::scene::supported::prepare_export(&model, &sup)?,
-            String::new(),
-        ),
+        Job::Export(model) => (crate::scene::export::prepare(&model)?, String::new()),
     };
     // Compute first, then write (all or none), then print: a failing task writes and prints
     // nothing. The written paths go to stderr only, so the documented stdout (text and
@@ -175,12 +168,12 @@ fn on_model(
     task: impl FnOnce() -> anyhow::Result<Task>,
 ) -> anyhow::Result<Job> {
     let mut cfg = ModelConfig::default();
-    let mut supports = SupportsConfig::default();
-    model.apply_supported(&mut cfg, &mut supports)?;
+    model.apply(&mut cfg)?;
+    let task = task()?;
+    crate::scene::check_model(&cfg, &task)?;
     Ok(Job::Task {
         model: cfg,
-        supports,
-        task: task()?,
+        task,
         opts: RunOptions::default(),
         heading: String::new(),
     })
@@ -230,7 +223,6 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             }
             Ok(Job::Task {
                 model: sc.model,
-                supports: sc.supports,
                 task: Task::Calibrate(t),
                 opts: RunOptions {
                     quiet: a.quiet,
@@ -250,24 +242,17 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         Command::Montecarlo(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
         Command::Export(a) => {
             let mut cfg = ModelConfig::default();
-            let mut sup = SupportsConfig::default();
-            a.model.apply_supported(&mut cfg, &mut sup)?;
-            Ok(Job::Export(cfg, sup))
+            a.model.apply(&mut cfg)?;
+            Ok(Job::Export(cfg))
         }
         Command::Run(a) => {
             let mut sc = Scene::from_file(&a.scene)?;
-            let mut m = sc.model;
+            let mut m = sc.model.clone();
             for s in &a.set {
-                match s.split_once('=') {
-                    Some((k, v)) if SupportsConfig::owns(k.trim(), v.trim()) => sc
-                        .supports
-                        .set(k.trim(), v.trim())
-                        .map_err(SceneError::from)?,
-                    _ => set_value(&mut m, s)?,
-                }
+                set_value(&mut m, s)?;
             }
             m.validate_for(&sc.task).map_err(SceneError::from)?;
-            crate::scene::supported::check_supports(&m, &sc.supports)?;
+            crate::scene::check_model(&m, &sc.task)?;
             sc.model = m;
             sc.task
                 .resolve_scene_paths(&a.scene, a.allow_outside_paths)?;
@@ -275,7 +260,6 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             sc.task.override_shard(a.shard)?;
             Ok(Job::Task {
                 model: sc.model,
-                supports: sc.supports,
                 task: sc.task,
                 opts: RunOptions {
                     quiet: a.quiet,
@@ -299,7 +283,6 @@ fn quiet(quiet: bool, job: anyhow::Result<Job>) -> anyhow::Result<Job> {
 fn on_model_cfg(model: ModelConfig, task: Task) -> anyhow::Result<Job> {
     Ok(Job::Task {
         model,
-        supports: SupportsConfig::default(),
         task,
         opts: RunOptions::default(),
         heading: String::new(),

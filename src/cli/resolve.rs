@@ -64,6 +64,7 @@ impl args::ContinueArgs {
             step: self.step,
             omega: self.omega,
             section: self.section,
+            face: self.face.clone(),
             period: self.period,
             arclength: self.arclength,
             transient: self.transient,
@@ -92,6 +93,7 @@ impl args::CurveArgs {
             steps: self.steps,
             step2: self.step,
             site: self.site,
+            face: self.face.clone(),
             transient: self.transient,
             initial: read(&self.initial)?,
             svg: self.svg.clone(),
@@ -120,6 +122,7 @@ impl args::WearArgs {
             follow_unstable: self.follow_unstable,
             svg: self.svg.clone(),
             csv: self.csv.clone(),
+            face: self.face.clone(),
         }))
     }
 }

@@ -23,6 +23,7 @@ use super::{with_param, BranchPoint, ContinuationError, ContinuationSettings, Pa
 use crate::integrate::{run_until, State};
 use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, newton, solve_with_periods, NewtonSettings};
+use crate::model::FaceId;
 use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -61,8 +62,8 @@ pub struct CurveSettings {
     /// The section of the orbit equations for fold, flip and Neimark-Sacker (impact); the
     /// symmetry breaking and grazing systems are always on Sigma_t.
     pub section: SectionKind,
-    /// Site of a grazing point (1 or 2; 1).
-    pub site: u8,
+    /// The face of a grazing point (`0+`, the paper's site 1).
+    pub face: FaceId,
     /// Maximum number of points (1000).
     pub max_points: usize,
     /// Newton settings (tolerance 1e-11 relative as for orbits).
@@ -79,7 +80,7 @@ impl Default for CurveSettings {
             to2: 1.0,
             step2: 0.02,
             section: SectionKind::Impact,
-            site: 1,
+            face: FaceId::PAPER_SITE1,
             max_points: 1000,
             newton: NewtonSettings::default(),
         }
@@ -322,8 +323,10 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     let sys = map.system().clone();
     let tp = map.period();
     let span = ctx.kn.1 as f64 * tp;
-    let sgn = if ctx.s.site == 2 { -1.0 } else { 1.0 };
-    let gap = if ctx.s.site == 2 { sys.contact.gap2 } else { sys.contact.gap1 };
+    let sgn = ctx.s.face.side.sign();
+    let gap = sys.face(ctx.s.face)?.gap;
+    let d = sys.dof(ctx.s.face);
+    let n = sys.ndof();
     let w = span / 16.0;
     let t0 = (tg - w).max(1e-9 * span);
     let t1 = (tg + w).min(span);
@@ -340,7 +343,7 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     for i in 1..=64 {
         let t = t0 + (t1 - t0) * i as f64 / 64.0;
         let cur = at(&prev, t - prev_t, integ)?;
-        let (va, vb) = (sgn * prev.vc(&sys), sgn * cur.vc(&sys));
+        let (va, vb) = (sgn * prev.y[n + d], sgn * cur.y[n + d]);
         let hit = if ctx.graze_max.get() {
             va > 0.0 && vb <= 0.0
         } else {
@@ -360,12 +363,12 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     for _ in 0..60 {
         len *= 0.5;
         let m = at(&lo_s, len, integ)?;
-        if (sgn * m.vc(&sys) > 0.0) == ctx.graze_max.get() {
+        if (sgn * m.y[n + d] > 0.0) == ctx.graze_max.get() {
             lo_s = m;
             lo_t += len;
         }
     }
-    let g = sgn * lo_s.xc(&sys) - gap;
+    let g = sgn * lo_s.y[d] - gap;
     Some((g, o.start.y.clone(), lo_t))
 }
 
@@ -437,26 +440,23 @@ fn grazing_time(ctx: &Ctx, y: &DVector<f64>, p: f64, p2: f64) -> Option<f64> {
     let st0 = map.state_from(y, 1)?;
     let n = 512 * ctx.kn.1 as usize;
     let dt = ctx.kn.1 as f64 * tp / n as f64;
-    let sgn = if ctx.s.site == 2 { -1.0 } else { 1.0 };
-    let gap = if ctx.s.site == 2 {
-        sys.contact.gap2
-    } else {
-        sys.contact.gap1
-    };
+    let sgn = ctx.s.face.side.sign();
+    let gap = sys.face(ctx.s.face)?.gap;
+    let (d, nd) = (sys.dof(ctx.s.face), sys.ndof());
     let mut st = st0.clone();
     let integ = map.integrator();
     let mut best: Option<(f64, f64, bool)> = None;
-    let mut prev_v = sgn * st.vc(&sys);
+    let mut prev_v = sgn * st.y[nd + d];
     for i in 1..=n {
         let t = st0.time.add(i as f64 * dt, tp);
         run_until(integ, &mut st, t, |_, _| {}).ok()?;
-        let v = sgn * st.vc(&sys);
+        let v = sgn * st.y[nd + d];
         let is_max = prev_v > 0.0 && v <= 0.0;
         let is_min = prev_v < 0.0 && v >= 0.0;
         if is_max || is_min {
-            let d = (sgn * st.xc(&sys) - gap).abs();
-            if best.is_none_or(|(bd, _, _)| d < bd) {
-                best = Some((d, (i as f64 - 0.5) * dt, is_max));
+            let dist = (sgn * st.y[d] - gap).abs();
+            if best.is_none_or(|(bd, _, _)| dist < bd) {
+                best = Some((dist, (i as f64 - 0.5) * dt, is_max));
             }
         }
         prev_v = v;
@@ -491,8 +491,17 @@ pub fn run_curve(
     if !(settings.step2.is_finite() && settings.step2 > 0.0) {
         return Err(bad("step2", settings.step2.to_string(), "a finite number > 0"));
     }
-    if settings.site != 1 && settings.site != 2 {
-        return Err(bad("site", settings.site.to_string(), "1 or 2"));
+    let sys = cfg.build()?;
+    if settings.kind == CurveKind::Grazing && sys.face(settings.face).is_none() {
+        return Err(bad("face", settings.face.to_string(), "a face of the model"));
+    }
+    if settings.kind == CurveKind::SymmetryBreaking && !sys.is_mirror_symmetric() {
+        return Err(bad(
+            "kind",
+            "symmetry_breaking".into(),
+            "a mirror-symmetric model (every site's two faces equal): the symmetry breaking is a \
+             bifurcation of the mirror symmetry",
+        ));
     }
     let kn = match settings.kind {
         CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => pt.kn,

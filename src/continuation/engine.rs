@@ -9,7 +9,7 @@ use super::{
 use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{newton, newton_with, solve_with_periods, Globalization, NewtonSettings, Orbit};
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::poincare::{PoincareMap, Section, SectionKind};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use std::fmt;
@@ -129,7 +129,8 @@ impl Solver<'_> {
     pub fn map_at(&self, p: f64) -> Result<PoincareMap, ContinuationError> {
         let (c, w) = with_param(self.cfg, self.omega, &self.s.param, p)?;
         let sys = c.build()?;
-        Ok(PoincareMap::new(&sys, w, self.s.section)?)
+        let section = Section::of(self.s.section, self.s.face, &sys)?;
+        Ok(PoincareMap::on(&sys, w, section)?)
     }
 
     /// The map of the stroboscopic section at `p` (for the half-period map).
@@ -306,8 +307,9 @@ pub(crate) fn point(
         param: p,
         half_period_distance,
         section_velocities: o.section_velocities.clone(),
-        site2_velocities: o.site2_velocities.clone(),
+        site2_velocities: o.mirror_velocities.clone(),
         impacts: o.impacts(),
+        face_impacts: map.system().faces().map(|f| (f, o.impacts_on(f))).collect(),
         stable: o.stable(),
         symmetric: o.symmetric,
         multipliers: mults(&o.multipliers),

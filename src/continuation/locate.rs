@@ -119,6 +119,20 @@ pub(crate) fn accept_segment(
                 .filter(|z| z[0].hypot(z[1]) >= 1.0)
                 .count()
         };
+        // The paper's rod reports site 1's impacts; a model with more faces the face that
+        // changed.
+        let (impacts, face) = match a.changed_face(b) {
+            Some(f) if !a.paper_faces() => {
+                let count = |p: &BranchPoint| {
+                    p.face_impacts
+                        .iter()
+                        .find(|x| x.0 == f)
+                        .map_or(0, |x| x.1)
+                };
+                ((count(a), count(b)), Some(f))
+            }
+            _ => ((a.impacts, b.impacts), None),
+        };
         let kind = if outside0(&lo) == outside0(&hi) {
             BifurcationKind::ImpactCountChange
         } else {
@@ -130,7 +144,8 @@ pub(crate) fn accept_segment(
             param: 0.5 * (lo.param + hi.param),
             multipliers: hi.multipliers.clone(),
             angle: None,
-            impacts: Some((a.impacts, b.impacts)),
+            impacts: Some(impacts),
+            face,
             segment: i,
             from_asymmetric: false,
             point: Some(hi),
@@ -162,6 +177,7 @@ fn locate(
         multipliers: hi.multipliers.clone(),
         angle: None,
         impacts: None,
+        face: None,
         segment: i,
         from_asymmetric: false,
         point: Some(hi),
@@ -283,6 +299,7 @@ fn sb_on_symmetric(sv: &Solver, a: &BranchPoint, b: &BranchPoint, i: usize) -> O
         multipliers: pt.multipliers.clone(),
         angle: None,
         impacts: None,
+        face: None,
         segment: i,
         from_asymmetric: false,
         point: Some(pt),
@@ -319,6 +336,7 @@ pub(crate) fn sb_ahead(
                 multipliers: pt.multipliers.clone(),
                 angle: None,
                 impacts: None,
+                face: None,
                 segment: i,
                 from_asymmetric: true,
                 point: Some(pt),

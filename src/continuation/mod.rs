@@ -22,7 +22,6 @@
 pub mod curve;
 mod engine;
 mod locate;
-pub mod multi;
 pub mod switch;
 pub mod testfn;
 
@@ -32,7 +31,7 @@ pub use switch::{run_tree, FailedSwitch, BirthPoint, BranchOrigin, BranchTree, T
 pub use testfn::TestValues;
 
 use crate::integrate::State;
-use crate::model::{ModelConfig, ModelError, ModelKey};
+use crate::model::{FaceId, ModelConfig, ModelError, ModelKey};
 use crate::orbit::{NewtonSettings, OrbitError};
 use crate::poincare::SectionKind;
 use nalgebra::{Complex, DVector};
@@ -62,9 +61,9 @@ impl Param {
     }
 
     /// The name (`omega` or the key).
-    pub fn name(&self) -> &'static str {
+    pub fn name(&self) -> String {
         match self {
-            Param::Omega => "omega",
+            Param::Omega => "omega".into(),
             Param::Model(k) => k.name(),
         }
     }
@@ -81,9 +80,9 @@ pub fn with_param(
     value: f64,
 ) -> Result<(ModelConfig, f64), ModelError> {
     match p {
-        Param::Omega => Ok((*cfg, value)),
+        Param::Omega => Ok((cfg.clone(), value)),
         Param::Model(key) => {
-            let mut c = *cfg;
+            let mut c = cfg.clone();
             key.set_f64(&mut c, value)?;
             c.validate()?;
             Ok((c, omega))
@@ -167,6 +166,8 @@ pub struct ContinuationSettings {
     pub step: f64,
     /// Section the orbits are solved on (impact).
     pub section: SectionKind,
+    /// The face of an impact section (`None`: the model's reference face, the paper's site 1).
+    pub face: Option<FaceId>,
     /// Map iterates of the fixed point (impacts per orbit on Sigma, periods on Sigma_t) (1).
     pub k: usize,
     /// Pseudo-arclength instead of sequential continuation (false).
@@ -199,6 +200,7 @@ impl ContinuationSettings {
             to,
             step,
             section,
+            face: None,
             k: 1,
             arclength: false,
             locate: true,
@@ -252,12 +254,18 @@ impl ContinuationSettings {
 pub struct BranchPoint {
     /// Parameter value.
     pub param: f64,
-    /// Impact velocities on Sigma along one period of the orbit.
+    /// Impact velocities on the reference face (the paper's Sigma, site 1) along one period of
+    /// the orbit.
     pub section_velocities: Vec<f64>,
-    /// Impact velocities on site 2 (entering, `v < 0`) along one period of the orbit.
+    /// Impact velocities on its mirror face (the paper's site 2, entering with `v < 0`) along
+    /// one period of the orbit.
     pub site2_velocities: Vec<f64>,
-    /// Impacts on Sigma per orbit period.
+    /// Impacts on the reference face per orbit period.
     pub impacts: usize,
+    /// Impacts on every face of the model per orbit period, `(face, count)`, for models beyond
+    /// the paper's one site (not serialized: the reports name the faces).
+    #[serde(skip)]
+    pub face_impacts: Vec<(FaceId, usize)>,
     /// Stable (all multipliers inside the unit circle).
     pub stable: bool,
     /// Mirror-symmetric orbit.
@@ -284,9 +292,27 @@ pub struct BranchPoint {
 }
 
 impl BranchPoint {
-    /// Impacts per orbit period on (site 1, site 2).
-    pub fn signature(&self) -> (usize, usize) {
-        (self.section_velocities.len(), self.site2_velocities.len())
+    /// Impacts per orbit period on every face (for the paper's rod: on site 1 and site 2): a
+    /// change of it between two points is an impact-count change or a grazing.
+    pub fn signature(&self) -> Vec<usize> {
+        self.face_impacts.iter().map(|&(_, n)| n).collect()
+    }
+
+    /// The first face whose impacts per period differ between `self` and `other` (`None` if
+    /// none does).
+    pub fn changed_face(&self, other: &BranchPoint) -> Option<FaceId> {
+        self.face_impacts
+            .iter()
+            .zip(&other.face_impacts)
+            .find(|(a, b)| a.1 != b.1)
+            .map(|(a, _)| a.0)
+    }
+
+    /// Whether the point's faces are the paper's two (site 0's `+` and `-`).
+    pub fn paper_faces(&self) -> bool {
+        self.face_impacts.len() == 2
+            && self.face_impacts[0].0 == FaceId::PAPER_SITE1
+            && self.face_impacts[1].0 == FaceId::PAPER_SITE2
     }
 }
 
@@ -323,8 +349,13 @@ pub struct Bifurcation {
     pub multipliers: Vec<[f64; 2]>,
     /// Angle `arg(mu)` of the critical pair in radians (Neimark-Sacker only).
     pub angle: Option<f64>,
-    /// Impacts per period before and after (impact-count changes).
+    /// Impacts per period before and after (impact-count changes): on the reference face for
+    /// the paper's rod, else on [`Bifurcation::face`].
     pub impacts: Option<(usize, usize)>,
+    /// The face whose impacts per period change (impact-count changes and grazings of a model
+    /// beyond the paper's two faces; `None` for the paper's rod, whose `impacts` are site 1's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face: Option<FaceId>,
     /// Index of the branch point before the event.
     pub segment: usize,
     /// Met from the asymmetric side (a symmetry breaking where an asymmetric branch ends on, or

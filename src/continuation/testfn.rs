@@ -17,7 +17,6 @@
 //!   marks a symmetry breaking met from the asymmetric side.
 
 use crate::integrate::{exact::ExactIntegrator, run_until, Integrator, State, Time};
-use crate::model::ContactState;
 use crate::poincare::PoincareError;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
@@ -78,14 +77,8 @@ pub fn half_map(
     n: u64,
     jac: bool,
 ) -> Result<(DVector<f64>, Option<DMatrix<f64>>), PoincareError> {
-    let sys = integ.system().clone();
-    let c = &sys.contact;
     let tp = integ.period();
-    let mut st = State {
-        time: Time::period_start(period),
-        contact: ContactState::of_displacement(y[c.dof], c.gap1, c.gap2),
-        y: y.clone(),
-    };
+    let mut st = State::from_y(integ.system(), Time::period_start(period), y.clone());
     let until = st.time.add(0.5 * n as f64 * tp, tp);
     integ.track_stm(jac);
     let r = run_until(integ, &mut st, until, |_, _| {});
@@ -129,8 +122,8 @@ pub fn evaluate(
         neimark_sacker: bialternate_product(mults),
         ..TestValues::default()
     };
-    let c = integ.system().contact;
-    if c.gap1 != c.gap2 || n % 2 == 0 {
+    // The half-period map is a symmetry of a mirror-symmetric model only.
+    if !integ.system().is_mirror_symmetric() || n % 2 == 0 {
         return Ok(t);
     }
     let s = strobe_point(integ, start)?;

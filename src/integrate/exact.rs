@@ -1,68 +1,80 @@
-//! The exact integrator: within one contact state the system `y' = A_s y + g_s + b cos(omega tau)`
-//! is linear with constant coefficients, so
+//! The exact integrator: within one contact state (a set of engaged faces) the system
+//! `y' = A_s y + g_s + b cos(omega tau) + b_sin sin(omega tau)` is linear with constant
+//! coefficients, so
 //!
 //! ```text
 //! y(tau0 + s) = y_p(tau0 + s) + V exp(Lambda s) V^-1 (y(tau0) - y_p(tau0)),
-//! y_p(tau)    = -A_s^-1 g_s + Re(Y e^{i omega tau}),   (i omega I - A_s) Y = b,
+//! y_p(tau)    = -A_s^-1 g_s + Re(Y e^{i omega tau}),   (i omega I - A_s) Y = b - i b_sin,
 //! ```
 //!
-//! with `A_s = V Lambda V^-1` computed once per model, omega and contact state (faer's
-//! non-symmetric eigendecomposition). Complex-conjugate pairs are folded: only eigenvalues with
-//! `Im >= 0` are kept, the pair counted twice through its real part.
+//! with `A_s = V Lambda V^-1` computed once per model and contact state (faer's non-symmetric
+//! eigendecomposition, [`super::tables`]) and the particular solution once per omega and state.
+//! Complex-conjugate pairs are folded: only eigenvalues with `Im >= 0` are kept, the pair counted
+//! twice through its real part. A state's tables are built on its first entry and kept: of the
+//! `3^N` states of N two-sided sites only the visited ones cost anything.
 //!
 //! # Contact switches
-//! The contact-node displacement `x_c(s) = c0 + Re(X_h e^{i omega (phase0 + s)}) + sum_j t_j(s)`,
-//! `t_j(s) = Re(w_j e^{lambda_j s})`, of a piece is a closed-form sum of exponentials. A switch
-//! is a root of `g(s) = sigma (x_c - threshold) >= 0` (`sigma = +-1`, the side of the current
-//! state). The search ([`super::root::RootFinder`]) steps from `s` by a length `u` on which a
-//! lower bound of `g` is proven positive, so no crossing can be missed, however close two
-//! crossings lie:
+//! Each face has one threshold: `x_d = +g` (positive face) or `x_d = -g` (negative face), `d` its
+//! site's dof. The site's displacement `x_d(s) = c0 + Re(X_h e^{i omega (phase0 + s)}) + sum_j
+//! t_j(s)`, `t_j(s) = Re(w_j e^{lambda_j s})`, of a piece is a closed-form sum of exponentials. A
+//! switch is a root of `g(s) = sigma (x_d - threshold) >= 0` (`sigma = +-1`, the side of the
+//! current state). The search ([`super::root::RootFinder`]) steps from `s` by a length `u` on
+//! which a lower bound of every watched face's `g` is proven positive, so no crossing can be
+//! missed, however close two crossings lie:
 //!
-//! - **Global bound** (the search before issue 13, cut 0 below): `g(s + u) >= g + g' u - M u^2 / 2`
-//!   with `M = omega^2 |X_h| + sum_j |w_j| |lambda_j|^2 e^{Re lambda_j s}` bounding `|g''|` on
-//!   `[s, inf)` (every `Re lambda_j <= 0`).
-//! - **Split bound** (the search since issue 13): for any subset `F` of the terms (the "fast"
-//!   ones), `|t_j(s + u)| <= |w_j| e^{Re lambda_j s} = m_j` for `u >= 0`, and the rest
-//!   `g_S = g - sigma sum_F t_j` has `|g_S''| <= M_S = M - sum_F m_j |lambda_j|^2`. Hence
-//!   `g(s + u) >= (g - sigma sum_F t_j(s) - sum_F m_j) + (g' - sigma sum_F t_j'(s)) u - M_S u^2 / 2`
-//!   for every `u >= 0`, which is again a quadratic lower bound; the step is the largest of
-//!   [`safe_step`] over the `r + 1` nested subsets "the `k` fastest terms" (`k = 0` is the global
-//!   bound, so the split step is never shorter). A stiff mode of tiny amplitude then costs its
-//!   amplitude instead of `|lambda|^2` times it. Both sums are rounded up (a relative `4 eps`
-//!   on `sum m_j`, `8 eps M` on `M_S`, and the root tolerance subtracted from the constant), so
-//!   the bound survives the rounding of its own evaluation.
+//! - **Global bound**: `g(s + u) >= g + g' u - M u^2 / 2` with `M = omega^2 |X_h| + sum_j |w_j|
+//!   |lambda_j|^2 e^{Re lambda_j s}` bounding `|g''|` on `[s, inf)` (every `Re lambda_j <= 0`).
+//! - **Split bound**: for any subset `F` of the terms (the "fast" ones), `|t_j(s + u)| <= |w_j|
+//!   e^{Re lambda_j s} = m_j` for `u >= 0`, and the rest `g_S = g - sigma sum_F t_j` has `|g_S''|
+//!   <= M_S = M - sum_F m_j |lambda_j|^2`. Hence `g(s + u) >= (g - sigma sum_F t_j(s) - sum_F
+//!   m_j) + (g' - sigma sum_F t_j'(s)) u - M_S u^2 / 2` for every `u >= 0`, again a quadratic
+//!   lower bound; the step is the largest of [`safe_step`] over the `r + 1` nested subsets "the
+//!   `k` fastest terms" (`k = 0` is the global bound, so the split step is never shorter). A stiff
+//!   mode of tiny amplitude then costs its amplitude instead of `|lambda|^2` times it. Both sums
+//!   are rounded up (a relative `4 eps` on `sum m_j`, `8 eps M` on `M_S`, and the root tolerance
+//!   subtracted from the constant), so the bound survives the rounding of its own evaluation.
 //!
-//! Landing: once `g` is below the round-off level of its sum (`tol`, [`ExactIntegrator::with_root_tol`])
-//! and decreasing, one Newton step `g / -g'` lands on the root. The Newton
-//! step is also taken earlier when the first root is proven to lie within the round-off of the
-//! switch phase of it ([`super::root::newton_lands`]: it lies between the roots of
-//! `g + g' u -+ M u^2 / 2`, as does the Newton point; the bracket is `~ M g^2 / |g'|^3` wide),
-//! which saves the last converging probe of most switches. A landing is taken only if no other
-//! threshold's safe step ends before it. `tests/stress.rs` re-integrates every piece of random
-//! models through a dense grid and finds no missed switch (`docs/validation.md`).
+//! Each site's sum has its own terms, drop list and split bound; every face of every site is
+//! watched, except the far face of a non-overlapping site with one face engaged (it cannot be
+//! reached first). Landing: once `g` is below the round-off level of its sum (`tol`,
+//! [`ExactIntegrator::with_root_tol`]) and decreasing, one Newton step `g / -g'` lands on the
+//! root. The Newton step is also taken earlier when the first root is proven to lie within the
+//! round-off of the switch phase of it ([`super::root::newton_lands`]: it lies between the roots
+//! of `g + g' u -+ M u^2 / 2`, as does the Newton point), which saves the last converging probe
+//! of most switches. A landing is taken only if no other threshold's safe step ends before it.
+//! `tests/stress.rs` re-integrates every piece of random models through a dense grid and finds
+//! no missed switch (`docs/validation.md`).
 //!
-//! An engaged state's damping is `C_s` ([`System::damping_in`]: `C`, plus the contact dashpot
-//! when `contact.damping` is on) in both `A_s` and the particular solution; with the dashpot the
-//! vector field jumps at a switch and the state-transition matrix takes the saltation jump
+//! **Simultaneous crossings.** After the first crossing, every other watched face at its
+//! round-off level (`g <= tol`) and moving across is switched at the same instant
+//! ([`Integrator::events`] lists them all: the symmetric two-span beam hits both supports at
+//! once).
+//!
+//! An engaged state's damping is `C_s` ([`System::damping_in`]: `C`, plus the dashpots of the
+//! engaged faces) in both `A_s` and the particular solution; with a dashpot the vector field
+//! jumps at that face's switch and the state-transition matrix takes the saltation jump
 //! described at [`ExactIntegrator::track_stm`].
+//!
+//! For the paper's one-site rod every floating-point operation is that of the one-site
+//! integrator this one replaced (the golden snapshots and `validation/regress` are unchanged).
 
 use super::root::{newton_lands, Found, RootFinder, Switch};
-use super::{check_omega, Event, IntegrateError, Integrator, State, Step, Time};
-use crate::model::{ContactState, ModelError, System};
+use super::{check_omega, Event, EventKind, IntegrateError, Integrator, State, Step, Time};
+use crate::model::{FaceId, FaceSet, ModelError, Side, Site, System};
 use nalgebra::{Complex, DMatrix, DVector};
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::OnceLock;
 
 use super::lanes::Lanes;
-use super::signal::{Signal, SignalLoad};
+use super::signal::{Signal, SignalLoad, SignalTerms};
 use super::tables::Forced;
 pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES};
 use super::terms::{split_safe_step, ActiveTerms, Sums};
 
 type C64 = Complex<f64>;
 
-/// Default and smallest root tolerance: the round-off level of the contact-node sum, a few ulps
-/// of its largest term (`16 eps`).
+/// Default and smallest root tolerance: the round-off level of a site's sum, a few ulps of its
+/// largest term (`16 eps`).
 pub const ROOT_TOL_DEFAULT: f64 = 16.0 * f64::EPSILON;
 /// Largest root tolerance accepted by [`ExactIntegrator::with_root_tol`].
 pub const ROOT_TOL_MAX: f64 = 1e-2;
@@ -71,32 +83,66 @@ pub const ROOT_TOL_MAX: f64 = 1e-2;
 /// reaching it means the state left the physical range, reported as an error).
 const MAX_STEPS_PER_PIECE: usize = 1_000_000;
 
+/// No table index yet (the transition cache's empty entry).
+const UNKNOWN: usize = usize::MAX;
+
+/// A hasher for [`FaceSet`] keys (one `u64`): a multiplicative hash, far cheaper than SipHash
+/// for the state lookup at every piece start. The keys are the integrator's own states, not
+/// input an adversary chooses.
+#[derive(Default, Clone, Copy)]
+struct FaceHasher(u64);
+
+impl std::hash::Hasher for FaceHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(*b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0 ^ i).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+type FaceMap = HashMap<FaceSet, usize, std::hash::BuildHasherDefault<FaceHasher>>;
+
 /// The exact integrator for one [`System`] at one forcing frequency.
 ///
-/// Construction precomputes the three state tables (`O(n^3)`); each [`Integrator::step`] then
-/// costs `O(n r)` per piece start and `O(r)` per root-search step (`r ~ n` representatives), and
-/// allocates nothing.
+/// Each visited state's tables are built once (`O(n^3)`, [`super::tables`]); each
+/// [`Integrator::step`] then costs `O(n r)` per piece start and `O(N r)` per root-search step
+/// (`r ~ n` representatives, `N` sites), and allocates nothing once its states are built.
 #[derive(Debug, Clone)]
 pub struct ExactIntegrator {
     sys: System,
     omega: f64,
     t_period: f64,
-    /// The eager part of each state's table (see [`Forced`]).
-    forced: [Forced; 3],
-    /// The eigendecomposition of each state, built on the state's first entry and kept.
-    tables: [OnceLock<Result<StateTable, ModelError>>; 3],
+    /// The tables of the states entered so far, and their index by state.
+    tables: Vec<StateTable>,
+    index: FaceMap,
+    /// `next[t * slots + f]`: the table index of state `t` with face slot `f` toggled, once
+    /// known ([`UNKNOWN`] before): a switch finds its new state's table without a lookup.
+    next: Vec<usize>,
+    /// The state of the current piece and its table index.
+    current: Option<(FaceSet, usize)>,
     // Work buffers of the current piece.
     z: Vec<C64>,
     /// Real and imaginary parts of `z` as the modal start computes them (and of the terms
     /// `t_k` at a piece end).
     zr: Vec<f64>,
     zi: Vec<f64>,
-    w: Vec<C64>,
-    /// `|w_k|` of the current piece.
-    wmag: Vec<f64>,
-    /// The terms of the current piece still above the drop level, and their values at the last
-    /// probe ([`super::terms`]).
-    terms: ActiveTerms,
+    /// Per site: the coefficients of its dof's sum and its active terms.
+    sites: Vec<SiteBuf>,
+    /// Per site: the values of the last probe.
+    probes: Vec<Probe>,
+    /// Per face slot (`2 site + side`): the switch functions of the last probe, their signs
+    /// `sigma`, and whether the split bound was applied.
+    slots: Vec<Option<Switch<FaceId>>>,
+    sigmas: Vec<f64>,
+    refined: Vec<bool>,
+    /// Per site: the larger gap magnitude of its faces (the root tolerance's length scale).
+    gap_scale: Vec<f64>,
     yp: DVector<f64>,
     r: DVector<f64>,
     /// Accumulated state-transition matrix `d y(now) / d y(reset)` when tracking is on.
@@ -106,27 +152,37 @@ pub struct ExactIntegrator {
     stm_spare: Option<DMatrix<f64>>,
     stm_piece: DMatrix<f64>,
     stm_tmp: DMatrix<f64>,
-    /// `c_d M^-1 e_c` (n), the velocity rows of the saltation matrix's rank-one term, when the
-    /// contact carries a dashpot (`c_d > 0`); `None` for undamped contact (no jump).
-    saltation: Option<DVector<f64>>,
+    /// Per face slot: `c_f M^-1 e_d` (n), the velocity rows of the saltation matrix's rank-one
+    /// term, for a face with a dashpot; `None` for an elastic face (no jump).
+    saltation: Vec<Option<DVector<f64>>>,
+    /// `M^-1 force_sin` in the velocity rows (2n): the sine part of the load in the vector
+    /// field; `None` without phased loads.
+    b_sin: Option<DVector<f64>>,
     /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
     root_tol: f64,
-    /// The load as a sampled signal instead of `cos(omega tau)` ([`ExactIntegrator::with_signal`]).
+    /// The load as a sampled signal instead of the harmonic one ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
+    /// `M^-1 f` of the signal's load vector in the velocity rows (the vector field's load).
+    b_signal: Option<DVector<f64>>,
     /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
     lanes: Lanes,
+    /// The switches of the last [`Step::Contact`].
+    events: Vec<Event>,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
     pub counters: SearchCounters,
 }
 
-/// The already built table of a state the current step has entered.
-fn built(tables: &[OnceLock<Result<StateTable, ModelError>>; 3], s: ContactState) -> &StateTable {
-    match tables[s.index()].get() {
-        Some(Ok(t)) => t,
-        _ => unreachable!("step() builds the table of a state before using it"),
-    }
+/// Per site: the search buffers of the current piece.
+#[derive(Debug, Clone)]
+struct SiteBuf {
+    w: Vec<C64>,
+    /// `|w_k|` of the current piece.
+    wmag: Vec<f64>,
+    /// The terms of the current piece still above the drop level, and their values at the last
+    /// probe ([`super::terms`]).
+    terms: ActiveTerms,
 }
 
 /// Counters of the work an [`ExactIntegrator`] did, for tests that prove work is skipped and for
@@ -135,11 +191,11 @@ fn built(tables: &[OnceLock<Result<StateTable, ModelError>>; 3], s: ContactState
 pub struct SearchCounters {
     /// Pieces started (one modal start `V^-1 (y - y_p)` each, `O(n r)`).
     pub pieces: u64,
-    /// Root-search probes (contact-node sum evaluations, `O(r)` each).
+    /// Root-search probes (site-sum evaluations of every site, `O(N r)` each).
     pub probes: u64,
     /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
     pub stm_products: u64,
-    /// Of [`SearchCounters::pieces`], those in contact (an engaged state, either stop).
+    /// Of [`SearchCounters::pieces`], those in contact (any face engaged).
     pub engaged_pieces: u64,
     /// Of [`SearchCounters::probes`], those of the engaged pieces: a contact piece takes about
     /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
@@ -154,68 +210,88 @@ pub struct SearchCounters {
 /// nothing when none is.
 pub static STM_PRODUCTS_TOTAL: AtomicU64 = AtomicU64::new(0);
 
-/// Contact-node values of a piece at local time `s`.
+/// A site's values at a probe at local time `s`.
+#[derive(Debug, Clone, Copy, Default)]
 struct Probe {
     x: f64,
     v: f64,
-    /// Bound on `|x_c''|` from `s` onwards.
+    /// Bound on `|x_d''|` from `s` onwards.
     curv: f64,
     /// Magnitude of the terms of the sum (round-off scale of `x`).
     scale: f64,
 }
 
 impl ExactIntegrator {
-    /// Prepare the integrator of `sys` at forcing frequency `omega` (dimensionless).
+    /// Prepare the integrator of `sys` at forcing frequency `omega` (dimensionless). The state
+    /// tables are built on each state's first entry.
     ///
     /// # Errors
-    /// [`IntegrateError::InvalidParameter`] for `omega <= 0` or non-finite;
-    /// [`IntegrateError::Model`] if a state's matrix cannot be decomposed or the dynamic
-    /// stiffness is singular (undamped resonance).
+    /// [`IntegrateError::InvalidParameter`] for `omega` out of range or non-finite;
+    /// [`IntegrateError::Model`] for bad sites ([`System::check`]) or a singular mass matrix.
     pub fn new(sys: &System, omega: f64) -> Result<ExactIntegrator, IntegrateError> {
         check_omega(omega)?;
-        let forced = [
-            Forced::forced(sys, ContactState::Free, omega)?,
-            Forced::forced(sys, ContactState::Site1, omega)?,
-            Forced::forced(sys, ContactState::Site2, omega)?,
-        ];
+        sys.check()?;
+        let n = sys.ndof();
         // At most 2n representatives per state (all eigenvalues real).
-        let rmax = 2 * sys.ndof();
-        let n2 = 2 * sys.ndof();
-        let saltation = if sys.contact.damping != 0.0 {
-            let mut e_c = DVector::zeros(sys.ndof());
-            e_c[sys.contact.dof] = sys.contact.damping;
-            Some(
-                sys.mass
-                    .clone()
-                    .lu()
-                    .solve(&e_c)
-                    .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?,
-            )
+        let rmax = 2 * n;
+        let lu = sys.mass.clone().lu();
+        let singular = || ModelError::Linalg("mass matrix is singular".into());
+        let nslots = 2 * sys.sites.len();
+        let mut saltation = vec![None; nslots];
+        for (j, site) in sys.sites.iter().enumerate() {
+            for side in [Side::Pos, Side::Neg] {
+                let Some(f) = site.face(side) else { continue };
+                if f.damping != 0.0 {
+                    // M^-1 (c_f e_d): the velocity rows of the face's saltation term.
+                    let mut e = DVector::zeros(n);
+                    e[site.dof] = f.damping;
+                    saltation[2 * j + side.offset()] = Some(lu.solve(&e).ok_or_else(singular)?);
+                }
+            }
+        }
+        let b_sin = if sys.force_sin.iter().any(|f| *f != 0.0) {
+            let m = lu.solve(&sys.force_sin).ok_or_else(singular)?;
+            let mut b = DVector::zeros(2 * n);
+            b.rows_mut(n, n).copy_from(&m);
+            Some(b)
         } else {
             None
+        };
+        let buf = SiteBuf {
+            w: vec![C64::new(0.0, 0.0); rmax],
+            wmag: vec![0.0; rmax],
+            terms: ActiveTerms::new(rmax),
         };
         Ok(ExactIntegrator {
             sys: sys.clone(),
             omega,
             t_period: std::f64::consts::TAU / omega,
-            forced,
-            tables: Default::default(),
+            tables: Vec::new(),
+            index: FaceMap::default(),
+            next: Vec::new(),
+            current: None,
             z: vec![C64::new(0.0, 0.0); rmax],
             zr: vec![0.0; rmax],
             zi: vec![0.0; rmax],
-            w: vec![C64::new(0.0, 0.0); rmax],
-            wmag: vec![0.0; rmax],
-            terms: ActiveTerms::new(rmax),
-            yp: DVector::zeros(n2),
-            r: DVector::zeros(n2),
+            sites: vec![buf; sys.sites.len()],
+            probes: vec![Probe::default(); sys.sites.len()],
+            slots: vec![None; nslots],
+            sigmas: vec![0.0; nslots],
+            refined: vec![false; nslots],
+            gap_scale: sys.sites.iter().map(Site::gap_scale).collect(),
+            yp: DVector::zeros(2 * n),
+            r: DVector::zeros(2 * n),
             stm: None,
             stm_spare: None,
-            stm_piece: DMatrix::zeros(n2, n2),
-            stm_tmp: DMatrix::zeros(n2, n2),
+            stm_piece: DMatrix::zeros(2 * n, 2 * n),
+            stm_tmp: DMatrix::zeros(2 * n, 2 * n),
             saltation,
+            b_sin,
             root_tol: ROOT_TOL_DEFAULT,
             signal: None,
+            b_signal: None,
             lanes: Lanes::new(rmax + 1),
+            events: Vec::new(),
             evaluations: 0,
             counters: SearchCounters::default(),
         })
@@ -225,9 +301,9 @@ impl ExactIntegrator {
     /// [`ROOT_TOL_DEFAULT`] = `16 eps`, the round-off level: switch times exact to round-off).
     ///
     /// The search stops approaching a root once the distance to the threshold satisfies
-    /// `g <= rtol (S + max(x1, x2))`, `S` the magnitude of the terms of the contact-node sum, and
-    /// then lands on the root by one Newton step `g / |g'|`. That step's time error is at most
-    /// `M g^2 / (2 |g'|^3)` (`M` the bound on `|x_c''|`), quadratic in `rtol`; a looser `rtol`
+    /// `g <= rtol (S + max gap)`, `S` the magnitude of the terms of the site's sum, and then
+    /// lands on the root by one Newton step `g / |g'|`. That step's time error is at most
+    /// `M g^2 / (2 |g'|^3)` (`M` the bound on `|x_d''|`), quadratic in `rtol`; a looser `rtol`
     /// saves the last few converging steps of each switch. Used by the work-precision benchmark
     /// (`benches/work_precision.rs`, `docs/performance.md`).
     ///
@@ -252,56 +328,79 @@ impl ExactIntegrator {
         self.root_tol
     }
 
-    /// The state table of contact state `s`, its eigendecomposition built on first use.
+    /// Build (once) the tables of state `s`; its index.
     ///
     /// # Errors
-    /// [`IntegrateError::Model`] if the state's first-order matrix cannot be decomposed.
-    pub fn try_table(&self, s: ContactState) -> Result<&StateTable, IntegrateError> {
-        let i = s.index();
-        self.tables[i]
-            .get_or_init(|| StateTable::new(&self.sys, s, &self.forced[i]))
-            .as_ref()
-            .map_err(|e| IntegrateError::Model(e.clone()))
-    }
-
-    /// The state table of contact state `s`, its eigendecomposition built on first use (see
-    /// [`ExactIntegrator::try_table`]).
-    ///
-    /// # Panics
-    /// If the decomposition of `s` fails, which [`Integrator::step`] reports as an error the
-    /// first time it enters `s`: call this for states the integrator has entered, or use
-    /// [`ExactIntegrator::try_table`].
-    pub fn table(&self, s: ContactState) -> &StateTable {
-        match self.try_table(s) {
-            Ok(t) => t,
-            Err(e) => panic!("state table of {s:?}: {e}"),
+    /// [`IntegrateError::Model`] if the state cannot be prepared: an undamped resonance of `s`
+    /// ([`ModelError::Resonance`]), a failed decomposition.
+    fn entry(&mut self, s: FaceSet) -> Result<usize, IntegrateError> {
+        if let Some(&i) = self.index.get(&s) {
+            return Ok(i);
         }
+        let f = Forced::forced(&self.sys, s, self.omega)?;
+        let mut t = StateTable::new(&self.sys, s, f)?;
+        if let Some(sl) = &self.signal {
+            t.signal = Some(SignalTerms::new(&self.sys, s, &sl.load)?);
+        }
+        let i = self.tables.len();
+        self.tables.push(t);
+        self.index.insert(s, i);
+        self.next
+            .extend(std::iter::repeat_n(UNKNOWN, self.slots.len()));
+        Ok(i)
     }
 
-    /// How many contact states have had their eigendecomposition built (at most 3): a state
-    /// the run never enters is never decomposed.
+    /// Build (once) the tables of state `s` (see [`ExactIntegrator::table_of`]).
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] when the state cannot be prepared (an undamped resonance of
+    /// `s`, a failed decomposition).
+    pub fn prepare(&mut self, s: FaceSet) -> Result<(), IntegrateError> {
+        self.entry(s).map(|_| ())
+    }
+
+    /// The table of state `s` (first-order matrix, particular solution, eigendecomposition),
+    /// built on first use and kept (the series of a piece, [`crate::wear`]).
+    ///
+    /// # Errors
+    /// As [`ExactIntegrator::prepare`].
+    pub fn table(&mut self, s: FaceSet) -> Result<&StateTable, IntegrateError> {
+        let i = self.entry(s)?;
+        Ok(&self.tables[i])
+    }
+
+    /// The table of state `s` if it has been built ([`ExactIntegrator::prepare`]).
+    pub fn table_of(&self, s: FaceSet) -> Option<&StateTable> {
+        self.index.get(&s).map(|&i| &self.tables[i])
+    }
+
+    /// How many contact states have had their tables built: a state the run never enters is
+    /// never decomposed.
     pub fn decomposed_states(&self) -> usize {
-        self.tables.iter().filter(|t| t.get().is_some()).count()
+        self.tables.len()
     }
 
     /// Start (or stop) accumulating the state-transition matrix `Phi = d y(now) / d y(start)`
     /// over the following steps; starting resets it to the identity. Off by default: no
     /// Jacobian work is done unless asked.
     ///
-    /// Across a contact switch `Phi` is multiplied by the saltation matrix
+    /// Within a piece `Phi(s) = Re(V e^{Lambda s} V^-1)` (the piece's closed form). Across a
+    /// switch of face `f` (site dof `d`) `Phi` is multiplied by the saltation matrix
     /// `S = I + (f+ - f-) n^T / (n^T f-)` (`f-`, `f+` the vector fields before and after the
-    /// switch, `n = (e_c, 0)` the normal of the threshold `x_c = +x1` or `-x2`, `n^T f- = v_c`):
-    /// - undamped contact (the default): the elastic contact force vanishes on the threshold, so
-    ///   `f+ = f-`, `S = I`, and `Phi` is continued without a jump (nothing is computed);
-    /// - with the contact dashpot `c_d` ([`crate::model::Contact::damping`]) the force jumps by
-    ///   `-c_d v_c e_c` on engaging and by `+c_d v_c e_c` on releasing, so
-    ///   `f+ - f- = -+ c_d v_c (0, M^-1 e_c)` and `S = I -+ c_d (0, M^-1 e_c) (e_c, 0)^T`
-    ///   (minus on engaging, plus on releasing; `v_c` cancels, so `S` stays bounded at grazing):
-    ///   the velocity rows of `Phi` change by `-+ c_d M^-1 e_c` times its row `c`.
+    /// switch, `n = (e_d, 0)` the normal of the threshold, `n^T f- = v_d`):
+    /// - an elastic face (the default): its force vanishes on the threshold, so `f+ = f-`,
+    ///   `S = I`, and `Phi` is continued without a jump (nothing is computed);
+    /// - a face with a dashpot `c_f` ([`crate::model::Face::damping`]): the force jumps by
+    ///   `-c_f v_d e_d` on engaging and by `+c_f v_d e_d` on releasing, so
+    ///   `f+ - f- = -+ c_f v_d (0, M^-1 e_d)` and `S = I -+ c_f (0, M^-1 e_d) (e_d, 0)^T`
+    ///   (minus on engaging, plus on releasing; `v_d` cancels, so `S` stays bounded at grazing):
+    ///   the velocity rows of `Phi` change by `-+ c_f M^-1 e_d` times its row `d`.
     ///
-    /// The jump is applied at every switch, the last one included, so that `Phi` is the
-    /// Jacobian of the state just after the final switch: projected along `f+` (the field of the
-    /// new state) onto the section it equals the projection along `f-` without that jump, as
+    /// Simultaneous switches compose: the rank-one terms have zero displacement rows, so the
+    /// product of the faces' `S` is `I` plus the sum of their terms, whatever the order. The jump
+    /// is applied at every switch, the last one included, so that `Phi` is the Jacobian of the
+    /// state just after the final switch: projected along `f+` (the field of the new state) onto
+    /// the section it equals the projection along `f-` without that jump, as
     /// [`crate::poincare`] uses it.
     pub fn track_stm(&mut self, on: bool) {
         let n2 = 2 * self.sys.ndof();
@@ -320,26 +419,53 @@ impl ExactIntegrator {
         self.stm.as_ref()
     }
 
-    /// The vector field `y' = A_s y + g_s + b cos(omega tau)` at `state` (eq. 1, first order);
-    /// `b s(tau)` with a signal load ([`ExactIntegrator::with_signal`]).
-    pub fn vector_field(&self, state: &State) -> DVector<f64> {
-        let tab = &self.forced[state.contact.index()];
-        let load = match &self.signal {
-            Some(sl) => sl.signal.value(state.time.tau(self.t_period)),
-            None => (self.omega * state.time.phase).cos(),
-        };
-        &tab.a * &state.y + &tab.g + &tab.b * load
-    }
-
-    /// Replace the harmonic load `f cos(omega tau)` by `f s(tau)`, `s` a sampled signal with
-    /// first-order hold (`super::signal`, where the exact ramp piece is derived). Each sample
-    /// time becomes an internal event ([`Step::Internal`]); `omega` keeps only its role of
-    /// setting the period `T` of [`Time`] (the stroboscopic section).
+    /// The vector field `y' = A_s y + g_s + b cos(omega tau) + b_sin sin(omega tau)` at `state`
+    /// (eq. 1, first order, with the engaged faces' forces); `b s(tau)` with a signal load
+    /// ([`ExactIntegrator::with_signal`]).
     ///
     /// # Errors
-    /// [`IntegrateError::Model`] if a state's stiffness matrix is singular.
+    /// As [`ExactIntegrator::prepare`] for the state's faces.
+    pub fn vector_field(&mut self, state: &State) -> Result<DVector<f64>, IntegrateError> {
+        let ti = self.entry(state.faces)?;
+        let tab = &self.tables[ti];
+        if let (Some(sl), Some(b)) = (&self.signal, &self.b_signal) {
+            let load = sl.signal.value(state.time.tau(self.t_period));
+            return Ok(&tab.a * &state.y + &tab.g + b * load);
+        }
+        let ph = self.omega * state.time.phase;
+        let mut f = &tab.a * &state.y + &tab.g + &tab.b * ph.cos();
+        if let Some(bs) = &self.b_sin {
+            f += bs * ph.sin();
+        }
+        Ok(f)
+    }
+
+    /// Replace the harmonic load by `f s(tau)`, `s` a sampled signal with first-order hold and
+    /// `f` the model's load vector (`super::signal`, where the exact ramp piece is derived and
+    /// `f` defined). Each sample time becomes an internal event ([`Step::Internal`]); `omega`
+    /// keeps only its role of setting the period `T` of [`Time`] (the stroboscopic section).
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] if the mass matrix is singular.
     pub fn with_signal(mut self, signal: std::sync::Arc<Signal>) -> Result<Self, IntegrateError> {
-        self.signal = Some(SignalLoad::new(&self.sys, signal)?);
+        let sl = SignalLoad::new(&self.sys, signal);
+        let n = self.sys.ndof();
+        let m = self
+            .sys
+            .mass
+            .clone()
+            .lu()
+            .solve(&sl.load)
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let mut b = DVector::zeros(2 * n);
+        b.rows_mut(n, n).copy_from(&m);
+        self.b_signal = Some(b);
+        self.signal = Some(sl);
+        // The tables built so far lack the signal's particular solution: build them anew.
+        self.tables.clear();
+        self.index.clear();
+        self.next.clear();
+        self.current = None;
         Ok(self)
     }
 
@@ -348,7 +474,7 @@ impl ExactIntegrator {
         self.signal.as_ref()
     }
 
-    /// The end of the current signal piece's sample interval (after [`Self::start_piece`]).
+    /// The end of the current signal piece's sample interval.
     fn sample_end(&self, state: &State) -> Option<Time> {
         let sl = self.signal.as_ref()?;
         let sig = &sl.signal;
@@ -357,11 +483,11 @@ impl ExactIntegrator {
     }
 
     /// Multiply the accumulated STM by the piece's `Phi(s) = Re(V e^{Lambda s} V^-1)`.
-    fn accumulate_stm(&mut self, st: ContactState, s: f64) {
+    fn accumulate_stm(&mut self, ti: usize, s: f64) {
         let Some(acc) = self.stm.as_mut() else { return };
         self.counters.stm_products += 1;
         STM_PRODUCTS_TOTAL.fetch_add(1, Ordering::Relaxed);
-        let tab = built(&self.tables, st);
+        let tab = &self.tables[ti];
         let n2 = acc.nrows();
         self.stm_piece.fill(0.0);
         self.lanes.modal(&tab.lambda, s);
@@ -378,31 +504,14 @@ impl ExactIntegrator {
         std::mem::swap(acc, &mut self.stm_tmp);
     }
 
-    /// Multiply the accumulated STM by the saltation matrix of a switch into `to` (see
-    /// [`ExactIntegrator::track_stm`]); nothing for undamped contact.
-    fn apply_saltation(&mut self, to: ContactState) {
-        let (Some(acc), Some(m)) = (self.stm.as_mut(), self.saltation.as_ref()) else {
-            return;
-        };
-        let n = m.len();
-        let c = self.sys.contact.dof;
-        // Engaging: S = I - c_d (0, M^-1 e_c) e_c^T; releasing: the opposite sign.
-        let sign = if to == ContactState::Free { 1.0 } else { -1.0 };
-        for j in 0..2 * n {
-            let pc = sign * acc[(c, j)];
-            for i in 0..n {
-                acc[(n + i, j)] += m[i] * pc;
-            }
-        }
-    }
-
-    /// Start a piece at `state`: modal coordinates `z = V^-1 (y - y_p)`, contact-row weights `w`.
-    fn start_piece(&mut self, state: &State) {
+    /// Start a piece at `state` (table `ti`): modal coordinates `z = V^-1 (y - y_p)`, and per
+    /// site the weights `w` of its dof's sum.
+    fn start_piece(&mut self, ti: usize, state: &State) {
         self.counters.pieces += 1;
-        self.counters.engaged_pieces += u64::from(state.contact != ContactState::Free);
-        let tab = built(&self.tables, state.contact);
-        if let Some(sl) = self.signal.as_mut() {
-            sl.start(state.contact, state.time, self.t_period, &tab.y_const);
+        self.counters.engaged_pieces += u64::from(!state.faces.is_free());
+        let tab = &self.tables[ti];
+        if let (Some(sl), Some(terms)) = (self.signal.as_mut(), tab.signal.as_ref()) {
+            sl.start(terms, state.time, self.t_period, &tab.y_const);
             self.yp.copy_from(&sl.p0);
         } else {
             tab.particular(self.omega * state.time.phase, &mut self.yp);
@@ -414,66 +523,139 @@ impl ExactIntegrator {
         tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
         for k in 0..rcount {
             let acc = self.z[k];
-            self.w[k] = tab.xc_row[k] * acc * tab.weight[k];
-            // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured): the
-            // 1-2 ulps it may differ by are inside the padding of the bounds (module docs).
-            self.wmag[k] = self.w[k].norm_sqr().sqrt();
+            for (j, b) in self.sites.iter_mut().enumerate() {
+                b.w[k] = tab.rows[j][k] * acc * tab.weight[k];
+                // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured):
+                // the 1-2 ulps it may differ by are inside the padding of the bounds.
+                b.wmag[k] = b.w[k].norm_sqr().sqrt();
+            }
         }
-        self.terms.start(
-            &tab.fast_first,
-            &tab.lambda,
-            &tab.lambda_abs2,
-            &self.w,
-            &self.wmag,
-        );
+        for b in &mut self.sites {
+            b.terms.start(
+                &tab.fast_first,
+                &tab.lambda,
+                &tab.lambda_abs2,
+                &b.w,
+                &b.wmag,
+            );
+        }
     }
 
-    /// Contact-node displacement, velocity and curvature bound at local time `s` of the piece
-    /// started at phase `phase0` in state `st`. Successive calls within a piece must have
-    /// non-decreasing `s`: a term below the drop level is dropped for the rest of the piece
-    /// ([`ActiveTerms::accumulate`]).
-    fn probe(&mut self, st: ContactState, phase0: f64, s: f64) -> Probe {
+    /// Every site's displacement, velocity, curvature bound and scale at local time `s` of the
+    /// piece started at phase `phase0` with table `ti` (into `self.probes`). Successive calls
+    /// within a piece must have non-decreasing `s`: a term below the drop level is dropped for
+    /// the rest of the piece ([`ActiveTerms::accumulate`]).
+    fn probe(&mut self, ti: usize, phase0: f64, s: f64) {
         self.evaluations += 1;
         self.counters.probes += 1;
-        self.counters.engaged_probes += u64::from(st != ContactState::Free);
-        let tab = built(&self.tables, st);
-        let c = self.sys.contact.dof;
+        let tab = &self.tables[ti];
+        self.counters.engaged_probes += u64::from(!tab.faces.is_free());
         let n = self.sys.ndof();
-        // The transcendentals of every active term and of the load's phase (the last lane) at
-        // once: e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s); at the piece's first probe
-        // (s = 0) only the load's phase needs one (`Lanes::eval_probe`).
-        let na = self.terms.n;
+        // The transcendentals of site 0's active terms and of the load's phase (its last lane)
+        // at once: e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s); at the piece's first probe
+        // (s = 0) only the load's phase needs one (`Lanes::eval_probe`). The other sites' terms
+        // follow, each in its own lanes.
         let load_phase = self.omega * (phase0 + s);
         let lw = &mut self.lanes;
-        self.terms.arguments(s, lw);
-        lw.eval_probe(na, s, Some(load_phase));
-        let e = C64::new(lw.cs[na], lw.sn[na]);
-        let hx = tab.y_harm[c] * e;
-        let hv = tab.y_harm[n + c] * e;
-        let hmag = tab.hmag;
-        let t = &self.terms;
-        let mut acc = Sums {
-            x: tab.y_const[c] + hx.re,
-            v: hv.re,
-            curv: self.omega * self.omega * hmag + t.dropped_curv,
-            scale: tab.y_const[c].abs() + hmag + t.dropped_x,
-        };
-        if let Some(sl) = &self.signal {
-            // The affine particular part of a signal piece: no curvature (signal.rs docs).
-            acc = Sums {
-                x: sl.p0[c] + sl.p1[c] * s,
-                v: sl.p1[c],
-                curv: t.dropped_curv,
-                scale: sl.p0[c].abs() + (sl.p1[c] * s).abs() + t.dropped_x,
+        let mut ph = C64::new(0.0, 0.0);
+        for (j, b) in self.sites.iter_mut().enumerate() {
+            let na = b.terms.n;
+            b.terms.arguments(s, lw);
+            if j == 0 {
+                lw.eval_probe(na, s, Some(load_phase));
+                ph = C64::new(lw.cs[na], lw.sn[na]);
+            } else {
+                lw.eval_probe(na, s, None);
+            }
+            let c = self.sys.sites[j].dof;
+            let hmag = tab.hmag[j];
+            let t = &b.terms;
+            let mut acc = Sums {
+                x: tab.y_const[c] + (tab.y_harm[c] * ph).re,
+                v: (tab.y_harm[n + c] * ph).re,
+                curv: self.omega * self.omega * hmag + t.dropped_curv,
+                scale: tab.y_const[c].abs() + hmag + t.dropped_x,
             };
+            if let Some(sl) = &self.signal {
+                // The affine particular part of a signal piece: no curvature (signal.rs docs).
+                acc = Sums {
+                    x: sl.p0[c] + sl.p1[c] * s,
+                    v: sl.p1[c],
+                    curv: t.dropped_curv,
+                    scale: sl.p0[c].abs() + (sl.p1[c] * s).abs() + t.dropped_x,
+                };
+            }
+            let Sums { x, v, curv, scale } = b.terms.accumulate(lw, acc);
+            self.probes[j] = Probe { x, v, curv, scale };
         }
-        let Sums { x, v, curv, scale } = self.terms.accumulate(&self.lanes, acc);
-        Probe { x, v, curv, scale }
     }
 
-    /// Full state at local time `s` of the current piece into `out`.
-    fn eval_state(&mut self, st: ContactState, phase0: f64, s: f64, out: &mut DVector<f64>) {
-        let tab = built(&self.tables, st);
+    /// The switch functions of every watched face at local time `s` into `out` (one slot per
+    /// face, `None` for a face that is absent or not watched), each with its safe step; the
+    /// split bound refines only the face that limits the step, and another only if the refined
+    /// step passes its global one, and none once the step reaches `s_end`.
+    #[allow(clippy::too_many_arguments)]
+    fn switches(
+        &mut self,
+        ti: usize,
+        phase0: f64,
+        s: f64,
+        s_end: f64,
+        tau0: f64,
+        out: &mut [Option<Switch<FaceId>>],
+    ) -> Result<(), IntegrateError> {
+        self.probe(ti, phase0, s);
+        let st = self.tables[ti].faces;
+        let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
+        for (j, site) in self.sys.sites.iter().enumerate() {
+            let p = self.probes[j];
+            if !(p.x.is_finite() && p.v.is_finite()) {
+                return Err(IntegrateError::NonFinite { tau: tau0 + s });
+            }
+            // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
+            // largest term of the sum; looser when set by `with_root_tol`.
+            let tol = self.root_tol * (p.scale + self.gap_scale[j]);
+            for (side, t) in watched(site, j, st, p.x, p.v) {
+                let slot = 2 * j + side.offset();
+                out[slot] = t.map(|(g, d, sigma)| {
+                    self.sigmas[slot] = sigma;
+                    // Landing on a root: `g` at the tolerance, or the Newton step's error
+                    // bracket below the round-off of the switch's phase.
+                    let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
+                    Switch {
+                        g,
+                        d,
+                        safe: safe_step(g, d, p.curv),
+                        land: landed.then(|| g.max(0.0) / -d),
+                        target: FaceId::new(j, side),
+                    }
+                });
+            }
+        }
+        self.refined.fill(false);
+        loop {
+            let lim = out
+                .iter()
+                .enumerate()
+                .filter_map(|(i, w)| w.map(|w| (i, w.safe)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let Some((i, h)) = lim else { break };
+            let Some(w) = out[i].as_mut() else { break };
+            if self.refined[i] || w.land.is_some() || s + h >= s_end {
+                break;
+            }
+            self.refined[i] = true;
+            let j = i / 2;
+            let p = self.probes[j];
+            let tol = self.root_tol * (p.scale + self.gap_scale[j]);
+            w.safe = split_safe_step(w.g, w.d, self.sigmas[i], p.curv, tol, &self.sites[j].terms);
+        }
+        Ok(())
+    }
+
+    /// Full state at local time `s` of the current piece (table `ti`) into `out`.
+    fn eval_state(&mut self, ti: usize, phase0: f64, s: f64, out: &mut DVector<f64>) {
+        let tab = &self.tables[ti];
         match &self.signal {
             Some(sl) => sl.particular(s, out),
             None => tab.particular(self.omega * (phase0 + s), out),
@@ -481,6 +663,109 @@ impl ExactIntegrator {
         // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`).
         let (z, zr, zi) = (&self.z, &mut self.zr, &mut self.zi);
         tab.add_modal(&mut self.lanes, z, s, zr, zi, out.as_mut_slice());
+    }
+
+    /// The table index of `state`'s faces: the current piece's when unchanged, else from the
+    /// transition cache or the index.
+    fn table_index(&mut self, faces: FaceSet) -> Result<usize, IntegrateError> {
+        if let Some((f, i)) = self.current {
+            if f == faces {
+                return Ok(i);
+            }
+        }
+        let i = self.entry(faces)?;
+        self.current = Some((faces, i));
+        Ok(i)
+    }
+
+    /// Apply the switch of `face` at local time `se` of the piece (table `ti`) and every
+    /// simultaneous one; the first event.
+    fn apply_switch(
+        &mut self,
+        state: &mut State,
+        ti: usize,
+        face: FaceId,
+        phase0: f64,
+        se: f64,
+    ) -> Event {
+        let from = state.faces;
+        let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
+        self.eval_state(ti, phase0, se, &mut y);
+        state.y.copy_from(&y);
+        self.r = y;
+        self.accumulate_stm(ti, se);
+        state.time = state.time.add(se, self.t_period);
+        let mut to = from;
+        self.switch_face(state, &mut to, face);
+        // Simultaneous crossings: the other watched faces at their round-off level, moving
+        // across, switch at the same instant.
+        let n = self.sys.ndof();
+        let mut more = false;
+        for j in 0..self.sys.sites.len() {
+            let s = self.sys.sites[j];
+            let (x, v) = (state.y[s.dof], state.y[n + s.dof]);
+            let tol = self.root_tol * (self.probes[j].scale + self.gap_scale[j]);
+            for (sd, t) in watched(&s, j, from, x, v) {
+                let Some((g, d, _)) = t else { continue };
+                if FaceId::new(j, sd) != face && g <= tol && d < 0.0 {
+                    self.switch_face(state, &mut to, FaceId::new(j, sd));
+                    more = true;
+                }
+            }
+        }
+        state.faces = to;
+        // The new state's table from the transition cache (one switch) or the index.
+        let nslots = self.slots.len();
+        let cached = if more {
+            self.index.get(&to).copied()
+        } else {
+            match self.next[ti * nslots + face.slot()] {
+                UNKNOWN => self.index.get(&to).copied().inspect(|&i| {
+                    self.next[ti * nslots + face.slot()] = i;
+                }),
+                i => Some(i),
+            }
+        };
+        self.current = cached.map(|i| (to, i));
+        self.events[0]
+    }
+
+    /// Switch `face` at the state's time: pin its site on the threshold (a round-off change,
+    /// so the new piece starts exactly at `g = 0`), apply the face's saltation to the STM,
+    /// toggle it in `to`, record the event.
+    fn switch_face(&mut self, state: &mut State, to: &mut FaceSet, face: FaceId) {
+        let n = self.sys.ndof();
+        let s = &self.sys.sites[face.site];
+        let gap = s.face(face.side).map_or(f64::NAN, |f| f.gap);
+        let thr = match face.side {
+            Side::Pos => gap,
+            Side::Neg => -gap,
+        };
+        state.y[s.dof] = thr;
+        let kind = if to.contains(face) {
+            EventKind::Leave
+        } else {
+            EventKind::Enter
+        };
+        if let (Some(acc), Some(m)) = (self.stm.as_mut(), &self.saltation[face.slot()]) {
+            // Engaging: S = I - c_f (0, M^-1 e_d) e_d^T; releasing: the opposite sign.
+            let sign = if kind == EventKind::Leave { 1.0 } else { -1.0 };
+            for col in 0..2 * n {
+                let pc = sign * acc[(s.dof, col)];
+                for i in 0..n {
+                    acc[(n + i, col)] += m[i] * pc;
+                }
+            }
+        }
+        *to = to.toggled_face(face);
+        self.events.push(Event {
+            time: state.time,
+            tau: state.time.tau(self.t_period),
+            face,
+            kind,
+            x: thr,
+            v: state.y[n + s.dof],
+        });
     }
 }
 
@@ -508,23 +793,33 @@ pub(crate) fn clear_upper_vector_state() {
     }
 }
 
-/// The thresholds a state can cross: (distance g, its derivative, sigma, target state), where
-/// `g = sigma x_c + const`.
-fn thresholds(
-    st: ContactState,
-    x: f64,
-    v: f64,
-    gap1: f64,
-    gap2: f64,
-) -> [Option<(f64, f64, f64, ContactState)>; 2] {
-    match st {
-        ContactState::Free => [
-            Some((gap1 - x, -v, -1.0, ContactState::Site1)),
-            Some((x + gap2, v, 1.0, ContactState::Site2)),
-        ],
-        ContactState::Site1 => [Some((x - gap1, v, 1.0, ContactState::Free)), None],
-        ContactState::Site2 => [Some((-gap2 - x, -v, -1.0, ContactState::Free)), None],
-    }
+/// The thresholds of site `j` watched in state `st` at the site's `x`, `v`: per side
+/// `(g, g', sigma)` with `g = sigma x + const >= 0` on the current side, `None` when the face
+/// is absent or cannot be reached first (a non-overlapping site with its other face engaged).
+#[inline]
+fn watched(site: &Site, j: usize, st: FaceSet, x: f64, v: f64) -> [(Side, Option<(f64, f64, f64)>); 2] {
+    let pe = st.engaged(j, Side::Pos);
+    let ne = st.engaged(j, Side::Neg);
+    let free_watch = site.overlaps();
+    let pos = site.pos.and_then(|f| {
+        if pe {
+            Some((x - f.gap, v, 1.0))
+        } else if ne && !free_watch {
+            None
+        } else {
+            Some((f.gap - x, -v, -1.0))
+        }
+    });
+    let neg = site.neg.and_then(|f| {
+        if ne {
+            Some((-f.gap - x, -v, -1.0))
+        } else if pe && !free_watch {
+            None
+        } else {
+            Some((x + f.gap, v, 1.0))
+        }
+    });
+    [(Side::Pos, pos), (Side::Neg, neg)]
 }
 
 impl Integrator for ExactIntegrator {
@@ -536,22 +831,25 @@ impl Integrator for ExactIntegrator {
         self.omega
     }
 
+    fn events(&self) -> &[Event] {
+        &self.events
+    }
+
     fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError> {
         clear_upper_vector_state();
+        self.events.clear();
         let mut s_end = state.time.until(until, self.t_period);
         if s_end <= 0.0 {
             return Ok(Step::Reached);
         }
-        self.try_table(state.contact)?;
-        self.start_piece(state);
+        let ti = self.table_index(state.faces)?;
+        self.start_piece(ti, state);
         // A signal piece ends at the next sample time (an internal event, signal.rs docs).
         let sample_end = self.sample_end(state).filter(|&t| t < until);
         if let Some(t) = sample_end {
             s_end = state.time.until(t, self.t_period);
         }
-        let st = state.contact;
         let phase0 = state.time.phase;
-        let (gap1, gap2) = (self.sys.contact.gap1, self.sys.contact.gap2);
         // Smallest step taken when the safe step degenerates (exact tangency): a few ulps of tau.
         let h_min = 8.0 * f64::EPSILON * (1.0 + state.time.tau(self.t_period).abs());
         let finder = RootFinder {
@@ -560,63 +858,23 @@ impl Integrator for ExactIntegrator {
             max_steps: MAX_STEPS_PER_PIECE,
         };
         let tau0 = state.time.tau(self.t_period);
-        let found = finder.first_root(0.0, s_end, |s| {
-            let p = self.probe(st, phase0, s);
-            if !(p.x.is_finite() && p.v.is_finite()) {
-                return Err(IntegrateError::NonFinite { tau: tau0 + s });
+        let mut slots = std::mem::take(&mut self.slots);
+        let found = finder.first_root_in(0.0, s_end, &mut slots, |s, out| {
+            self.switches(ti, phase0, s, s_end, tau0, out)
+        });
+        self.slots = slots;
+        match found? {
+            Found::Root { s: se, target } => {
+                Ok(Step::Contact(self.apply_switch(state, ti, target, phase0, se)))
             }
-            // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
-            // largest term of the sum; looser when set by `with_root_tol`.
-            let tol = self.root_tol * (p.scale + gap1.max(gap2));
-            // Landing on a root: `g` at the tolerance, or the Newton step's error bracket below
-            // the round-off of the switch's phase.
-            let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
-            let mut sigmas = [0.0; 2];
-            let mut sw = [None, None];
-            for (i, t) in thresholds(st, p.x, p.v, gap1, gap2).into_iter().enumerate() {
-                let Some((g, d, sigma, target)) = t else {
-                    continue;
-                };
-                let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
-                sigmas[i] = sigma;
-                sw[i] = Some(Switch {
-                    g,
-                    d,
-                    safe: safe_step(g, d, p.curv),
-                    land: landed.then(|| g.max(0.0) / -d),
-                    target,
-                });
-            }
-            // Refine (the split bound) only the threshold that limits the step, and another
-            // only if the refined step passes its global one; not at all once the step reaches
-            // the end of the interval.
-            let mut refined = [false; 2];
-            loop {
-                let lim = (0..2)
-                    .filter_map(|i| sw[i].map(|w: Switch<ContactState>| (i, w.safe)))
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                let Some((i, h)) = lim else { break };
-                let Some(w) = sw[i].as_mut() else { break };
-                if refined[i] || w.land.is_some() || s + h >= s_end {
-                    break;
-                }
-                refined[i] = true;
-                w.safe = split_safe_step(w.g, w.d, sigmas[i], p.curv, tol, &self.terms);
-            }
-            Ok(sw)
-        })?;
-        match found {
-            Found::Root { s: se, target } => Ok(Step::Contact(
-                self.apply_switch(state, st, target, phase0, se),
-            )),
             Found::End => {
                 // The whole remaining interval is free of crossings: land on `until` exactly.
                 let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
-                self.eval_state(st, phase0, s_end, &mut y);
+                self.eval_state(ti, phase0, s_end, &mut y);
                 state.y.copy_from(&y);
                 self.r = y;
                 state.time = sample_end.unwrap_or(until);
-                self.accumulate_stm(st, s_end);
+                self.accumulate_stm(ti, s_end);
                 Ok(if sample_end.is_some() {
                     Step::Internal
                 } else {
@@ -628,35 +886,5 @@ impl Integrator for ExactIntegrator {
                 steps: MAX_STEPS_PER_PIECE,
             }),
         }
-    }
-}
-
-impl ExactIntegrator {
-    fn apply_switch(
-        &mut self,
-        state: &mut State,
-        from: ContactState,
-        to: ContactState,
-        phase0: f64,
-        se: f64,
-    ) -> Event {
-        let mut y = std::mem::replace(&mut self.r, DVector::zeros(0));
-        self.eval_state(from, phase0, se, &mut y);
-        state.y.copy_from(&y);
-        self.r = y;
-        self.accumulate_stm(from, se);
-        self.apply_saltation(to);
-        let c = self.sys.contact.dof;
-        let n = self.sys.ndof();
-        // The switch lies on the threshold; pin x_c there (a round-off change) so the new piece
-        // starts exactly at g = 0.
-        let thr = match (from, to) {
-            (ContactState::Site1, _) | (_, ContactState::Site1) => self.sys.contact.gap1,
-            _ => -self.sys.contact.gap2,
-        };
-        state.y[c] = thr;
-        state.time = state.time.add(se, self.t_period);
-        state.contact = to;
-        Event::switch(from, to, state.time, self.t_period, thr, state.y[n + c])
     }
 }

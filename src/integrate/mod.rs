@@ -2,9 +2,12 @@
 //! switch.
 //!
 //! Two integrators share one interface, [`Integrator::step`], which advances a [`State`] until
-//! the next contact switch (applied inside the integrator, reported as [`Step::Contact`]), until
-//! an internal step ends ([`Step::Internal`], Newmark only), or until the requested time
-//! ([`Step::Reached`]):
+//! the next contact switch (applied inside the integrator, reported as [`Step::Contact`] with
+//! the face that switched, diffsol's `RootFound(t, idx)` shape; simultaneous switches of other
+//! faces at the same instant in [`Integrator::events`]), until an internal step ends
+//! ([`Step::Internal`]: a Newmark step, a sample time of a signal load), or until the requested
+//! time ([`Step::Reached`]). The contact state is the set of engaged faces of every site
+//! ([`FaceSet`]); the paper's rod is one site with two faces.
 //! - [`exact::ExactIntegrator`]: closed-form pieces through the eigendecomposition of each contact
 //!   state's first-order matrix; error from round-off and the root tolerance only.
 //! - [`newmark::NewmarkIntegrator`]: the paper's average-acceleration Newmark scheme with the step
@@ -19,15 +22,13 @@
 
 pub mod exact;
 mod lanes;
-pub mod multi;
-pub mod multi_newmark;
 pub mod newmark;
 pub mod root;
 pub mod signal;
 mod tables;
 mod terms;
 
-use crate::model::{ContactState, ModelError, System};
+use crate::model::{FaceId, FaceSet, ModelError, Side, System};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -148,21 +149,23 @@ pub struct State {
     pub time: Time,
     /// Displacements then velocities, dimensionless (`x = X / X0`, `v = dx / dtau`).
     pub y: DVector<f64>,
-    /// Contact state of `y`.
-    pub contact: ContactState,
+    /// The engaged faces of `y`.
+    pub faces: FaceSet,
 }
 
 impl State {
-    /// All displacements and velocities zero at tau = 0 ("from rest").
+    /// All displacements and velocities zero at tau = 0 ("from rest"); the faces engaged at
+    /// `x = 0` (the preloaded ones) are engaged.
     pub fn at_rest(sys: &System) -> State {
+        let n = sys.ndof();
         State {
             time: Time::ZERO,
-            y: DVector::zeros(2 * sys.ndof()),
-            contact: ContactState::Free,
+            y: DVector::zeros(2 * n),
+            faces: sys.faces_of(&vec![0.0; n]),
         }
     }
 
-    /// A state from given `x` and `v` at `time`; the contact state follows from `x_c`.
+    /// A state from given `x` and `v` at `time`; the faces follow from `x`.
     pub fn new(sys: &System, time: Time, x: &[f64], v: &[f64]) -> State {
         let n = sys.ndof();
         let mut y = DVector::zeros(2 * n);
@@ -170,22 +173,31 @@ impl State {
             y[i] = x[i];
             y[n + i] = v[i];
         }
-        let c = &sys.contact;
         State {
             time,
-            contact: ContactState::of_displacement(y[c.dof], c.gap1, c.gap2),
+            faces: sys.faces_of(&x[..n]),
             y,
         }
     }
 
-    /// Contact-node displacement `x_c`.
-    pub fn xc(&self, sys: &System) -> f64 {
-        self.y[sys.contact.dof]
+    /// A state of `y` at `time`, its faces from its displacements.
+    pub fn from_y(sys: &System, time: Time, y: DVector<f64>) -> State {
+        let n = sys.ndof();
+        State {
+            time,
+            faces: sys.faces_of(&y.as_slice()[..n]),
+            y,
+        }
     }
 
-    /// Contact-node velocity `v_c`.
-    pub fn vc(&self, sys: &System) -> f64 {
-        self.y[sys.ndof() + sys.contact.dof]
+    /// Displacement of site `j`'s dof.
+    pub fn site_x(&self, sys: &System, j: usize) -> f64 {
+        self.y[sys.sites[j].dof]
+    }
+
+    /// Velocity of site `j`'s dof.
+    pub fn site_v(&self, sys: &System, j: usize) -> f64 {
+        self.y[sys.ndof() + sys.sites[j].dof]
     }
 }
 
@@ -193,57 +205,54 @@ impl State {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
-    /// The contact node reaches a gap from inside: the spring engages (impact).
+    /// The site reaches a face's gap from inside: the face engages (impact).
     Enter,
-    /// The contact node returns inside the gaps: the spring releases.
+    /// The site returns inside the face's gap: the face releases.
     Leave,
 }
 
-/// A contact switch.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A contact switch of one face.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Event {
     /// Time of the switch.
-    #[serde(skip)]
     pub time: Time,
     /// Dimensionless time tau of the switch.
     pub tau: f64,
-    /// Contact site, 1 (at `+x1`) or 2 (at `-x2`).
-    pub site: u8,
-    /// Enter or leave.
+    /// The face that switched.
+    pub face: FaceId,
+    /// Enter (engage) or leave (release).
     pub kind: EventKind,
-    /// Contact-node displacement at the switch (`+x1` or `-x2` up to round-off).
+    /// The site's displacement at the switch (the face's threshold `+g` or `-g`).
     pub x: f64,
-    /// Contact-node velocity at the switch (the impact velocity for `Enter`).
+    /// The site's velocity at the switch (the impact velocity for `Enter`).
     pub v: f64,
 }
 
 impl Event {
-    /// Builds the event of the switch from `from` to `to` at `time`, with contact-node `x`, `v`.
-    pub fn switch(
-        from: ContactState,
-        to: ContactState,
-        time: Time,
-        t_period: f64,
-        x: f64,
-        v: f64,
-    ) -> Event {
-        let (site, kind) = match (from, to) {
-            (ContactState::Free, s) => (s.site(), EventKind::Enter),
-            (s, _) => (s.site(), EventKind::Leave),
-        };
-        Event {
-            time,
-            tau: time.tau(t_period),
-            site,
-            kind,
-            x,
-            v,
-        }
+    /// True for an impact (engaging) on face `f`: a point of that face's impact section
+    /// (eq. 2 for the paper's site 1, face `0+`).
+    pub fn is_impact_on(&self, f: FaceId) -> bool {
+        self.face == f && self.kind == EventKind::Enter
     }
 
-    /// True for an impact on site 1 with `v > 0`: a point of the impact section Sigma (eq. 2).
+    /// True for an impact on the paper's site 1 (`0+`), the section Sigma of eq. 2.
     pub fn is_impact_section(&self) -> bool {
-        self.site == 1 && self.kind == EventKind::Enter
+        self.is_impact_on(FaceId::PAPER_SITE1)
+    }
+
+    /// The site (index into [`System::sites`]).
+    pub fn site(&self) -> usize {
+        self.face.site
+    }
+
+    /// The side of the face.
+    pub fn side(&self) -> Side {
+        self.face.side
+    }
+
+    /// The paper's site number of a one-site model's face: 1 (positive), 2 (negative).
+    pub fn paper_site(&self) -> u8 {
+        self.face.side.paper_site()
     }
 }
 
@@ -253,7 +262,9 @@ pub enum Step {
     /// An internal time step ended (fixed-step integrators; the exact integrator at a sample
     /// time of a signal load, [`signal`]).
     Internal,
-    /// A contact switch happened; the state is at the switch, in its new contact state.
+    /// A contact switch happened; the state is at the switch, in its new contact state. The
+    /// event is the first face's; faces that switched at the same instant follow it in
+    /// [`Integrator::events`].
     Contact(Event),
     /// The requested time was reached exactly.
     Reached,
@@ -273,11 +284,17 @@ pub trait Integrator {
     /// contact switch, internal step end, or at `until`.
     ///
     /// # Errors
-    /// [`IntegrateError::NonFinite`] or [`IntegrateError::StepLimit`].
+    /// [`IntegrateError::NonFinite`], [`IntegrateError::StepLimit`], or
+    /// [`IntegrateError::Model`] when a contact state entered for the first time cannot be
+    /// prepared (an undamped resonance of that state).
     fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError>;
+    /// The switches of the last [`Step::Contact`], in the order applied: the first crossing,
+    /// then the faces at their threshold at the same instant (two supports hit at once).
+    fn events(&self) -> &[Event];
 }
 
-/// Advance `state` to `until`, calling `on_event` at every contact switch.
+/// Advance `state` to `until`, calling `on_event` at every contact switch (each face of a
+/// simultaneous switch in turn, with the state after all of them).
 ///
 /// # Errors
 /// As [`Integrator::step`].
@@ -290,14 +307,24 @@ pub fn run_until<I: Integrator + ?Sized>(
     loop {
         match integ.step(state, until)? {
             Step::Reached => return Ok(()),
-            Step::Contact(e) => on_event(&e, state),
+            Step::Contact(e) => {
+                let evs = integ.events();
+                if evs.len() <= 1 {
+                    on_event(&e, state);
+                } else {
+                    for e in evs {
+                        on_event(e, state);
+                    }
+                }
+            }
             Step::Internal => {}
         }
     }
 }
 
 /// Advance `state` until the next event accepted by `stop`, or until `until`, whichever is
-/// first. Returns the event that stopped the run, or `None` if `until` was reached.
+/// first. Returns the event that stopped the run, or `None` if `until` was reached. Every
+/// switch is shown to `stop` (each face of a simultaneous switch in turn).
 ///
 /// # Errors
 /// As [`Integrator::step`].
@@ -310,8 +337,25 @@ pub fn run_to_event<I: Integrator + ?Sized>(
     loop {
         match integ.step(state, until)? {
             Step::Reached => return Ok(None),
-            Step::Contact(e) if stop(&e) => return Ok(Some(e)),
-            _ => {}
+            Step::Contact(e) => {
+                let evs = integ.events();
+                if evs.len() <= 1 {
+                    if stop(&e) {
+                        return Ok(Some(e));
+                    }
+                } else {
+                    let mut hit = None;
+                    for e in evs {
+                        if stop(e) && hit.is_none() {
+                            hit = Some(*e);
+                        }
+                    }
+                    if hit.is_some() {
+                        return Ok(hit);
+                    }
+                }
+            }
+            Step::Internal => {}
         }
     }
 }

@@ -107,13 +107,34 @@ impl RootFinder {
         s_end: f64,
         mut probe: impl FnMut(f64) -> Result<[Option<Switch<T>>; K], E>,
     ) -> Result<Found<T>, E> {
+        let mut buf = [None; K];
+        self.first_root_in(s0, s_end, &mut buf, |s, out| {
+            out.copy_from_slice(&probe(s)?);
+            Ok(())
+        })
+    }
+
+    /// [`RootFinder::first_root`] with the switch functions written by `probe(s, slots)` into
+    /// the caller's buffer `slots` (one slot per function, `None` for one that cannot cross):
+    /// for a number of functions known only at run time (the faces of a model), without an
+    /// allocation per probe.
+    ///
+    /// # Errors
+    /// The probe's errors.
+    pub fn first_root_in<T: Copy, E>(
+        &self,
+        s0: f64,
+        s_end: f64,
+        slots: &mut [Option<Switch<T>>],
+        mut probe: impl FnMut(f64, &mut [Option<Switch<T>>]) -> Result<(), E>,
+    ) -> Result<Found<T>, E> {
         let mut s = s0;
         for _ in 0..self.max_steps {
-            let switches = probe(s)?;
+            probe(s, slots)?;
             // The earliest landing, and the smallest safe step of the other functions: a landing
             // is taken only if no other function can cross before it.
             let mut hit: Option<(f64, usize, T)> = None;
-            for (i, sw) in switches.iter().enumerate() {
+            for (i, sw) in slots.iter().enumerate() {
                 let Some(sw) = sw else { continue };
                 if let Some(u) = sw.land {
                     if hit.is_none_or(|(sh, _, _)| s + u < sh) {
@@ -123,7 +144,7 @@ impl RootFinder {
             }
             let mut h = self.h_max;
             let mut h_other = self.h_max;
-            for (i, sw) in switches.iter().enumerate() {
+            for (i, sw) in slots.iter().enumerate() {
                 let Some(sw) = sw else { continue };
                 h = h.min(sw.safe);
                 if hit.is_none_or(|(_, j, _)| j != i) {

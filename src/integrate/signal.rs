@@ -52,7 +52,7 @@
 use super::exact::ExactIntegrator;
 use super::root::{safe_step, Found, RootFinder, Switch};
 use super::{IntegrateError, Integrator, State, Time};
-use crate::model::{ContactState, ModelError, System};
+use crate::model::{FaceSet, ModelError, System};
 use nalgebra::{Complex, DVector};
 use std::sync::Arc;
 
@@ -190,66 +190,79 @@ impl Signal {
     }
 }
 
-/// The signal load of an [`super::exact::ExactIntegrator`]: per contact state the vectors `q`,
-/// `d` of the ramp's particular solution (module docs), and the affine particular solution
-/// `p0 + p1 u` of the current piece.
+/// The load vector a signal drives (n): the cosine load `force` plus the base's inertial load
+/// `a M r` (module docs).
+pub fn signal_load_vector(sys: &System) -> DVector<f64> {
+    if sys.base.iter().all(|b| *b == 0.0) {
+        sys.force.clone()
+    } else {
+        &sys.force + &sys.base
+    }
+}
+
+/// The ramp's particular-solution vectors of one contact state (module docs): `q = K_s^-1 f`
+/// and `d = K_s^-1 C_s q`, built with the state's table.
+#[derive(Debug, Clone)]
+pub(crate) struct SignalTerms {
+    q: DVector<f64>,
+    d: DVector<f64>,
+}
+
+impl SignalTerms {
+    /// The vectors of state `s` for the load vector `f`.
+    ///
+    /// # Errors
+    /// [`ModelError::Linalg`] if `K_s` is singular.
+    pub(crate) fn new(sys: &System, s: FaceSet, f: &DVector<f64>) -> Result<SignalTerms, ModelError> {
+        let lu = sys.stiffness_in(s).lu();
+        let singular = || ModelError::Linalg("stiffness matrix is singular".into());
+        let q = lu.solve(f).ok_or_else(singular)?;
+        let d = lu.solve(&(sys.damping_in(s) * &q)).ok_or_else(singular)?;
+        Ok(SignalTerms { q, d })
+    }
+}
+
+/// The signal load of an [`super::exact::ExactIntegrator`]: the signal, its load vector, and
+/// the affine particular solution `p0 + p1 u` of the current piece (the per-state vectors are
+/// [`SignalTerms`] in the state tables).
 #[derive(Debug, Clone)]
 pub(crate) struct SignalLoad {
     pub(crate) signal: Arc<Signal>,
-    /// `q_s = K_s^-1 f` per state (n).
-    q: [DVector<f64>; 3],
-    /// `d_s = K_s^-1 C_s q_s` per state (n).
-    d: [DVector<f64>; 3],
-    /// Particular solution of the current piece at its start (2n).
+    /// The load vector `f` of `f s(tau)` ([`signal_load_vector`]).
+    pub(crate) load: DVector<f64>,
     pub(crate) p0: DVector<f64>,
-    /// Its constant rate (2n).
     pub(crate) p1: DVector<f64>,
 }
 
 impl SignalLoad {
-    /// The per-state vectors of `sys` (three `O(n^3)` LU solves).
-    pub(crate) fn new(sys: &System, signal: Arc<Signal>) -> Result<SignalLoad, ModelError> {
+    /// The signal load of `sys`.
+    pub(crate) fn new(sys: &System, signal: Arc<Signal>) -> SignalLoad {
         let n = sys.ndof();
-        let mut q = Vec::with_capacity(3);
-        let mut d = Vec::with_capacity(3);
-        for s in ContactState::ALL {
-            let lu = sys.stiffness_in(s).lu();
-            let singular = || ModelError::Linalg("stiffness matrix is singular".into());
-            let qs = lu.solve(&sys.force).ok_or_else(singular)?;
-            let ds = lu.solve(&(sys.damping_in(s) * &qs)).ok_or_else(singular)?;
-            q.push(qs);
-            d.push(ds);
-        }
-        let arr = |v: Vec<DVector<f64>>| -> [DVector<f64>; 3] {
-            v.try_into().expect("three contact states")
-        };
-        Ok(SignalLoad {
+        SignalLoad {
             signal,
-            q: arr(q),
-            d: arr(d),
+            load: signal_load_vector(sys),
             p0: DVector::zeros(2 * n),
             p1: DVector::zeros(2 * n),
-        })
+        }
     }
 
-    /// Start a piece at `time` in state `st` (`y_const` that state's static part): sets `p0`
-    /// and `p1`.
+    /// Set the current piece's particular solution for a piece starting at `time` in the state
+    /// whose ramp vectors are `terms` and constant part `y_const`.
     pub(crate) fn start(
         &mut self,
-        st: ContactState,
+        terms: &SignalTerms,
         time: Time,
         t_period: f64,
         y_const: &DVector<f64>,
     ) {
         let (mut p0, mut p1) = (std::mem::take(&mut self.p0), std::mem::take(&mut self.p1));
-        self.fill(st, time, t_period, y_const, &mut p0, &mut p1);
+        self.fill(terms, time, t_period, y_const, &mut p0, &mut p1);
         (self.p0, self.p1) = (p0, p1);
     }
 
-    /// The affine particular solution `p0 + p1 u` of a piece starting at `time` in state `st`.
     fn fill(
         &self,
-        st: ContactState,
+        terms: &SignalTerms,
         time: Time,
         t_period: f64,
         y_const: &DVector<f64>,
@@ -264,7 +277,7 @@ impl SignalLoad {
         } else {
             sig.samples[k] + a * sig.time_of(k, t_period).until(time, t_period)
         };
-        let (q, d) = (&self.q[st.index()], &self.d[st.index()]);
+        let (q, d) = (&terms.q, &terms.d);
         let n = q.len();
         for i in 0..n {
             p0[i] = y_const[i] + q[i] * s0 - d[i] * a;
@@ -274,7 +287,7 @@ impl SignalLoad {
         }
     }
 
-    /// Particular solution of the current piece at local time `u` into `out`.
+    /// The current piece's particular solution at local time `u` into `out`.
     pub(crate) fn particular(&self, u: f64, out: &mut DVector<f64>) {
         for i in 0..out.len() {
             out[i] = self.p0[i] + self.p1[i] * u;
@@ -294,30 +307,33 @@ pub struct SignalSeries {
 }
 
 impl SignalSeries {
-    /// The series of the piece that `integ` (which must carry a signal,
-    /// [`ExactIntegrator::with_signal`]) starts at `state`; `None` without a signal.
+    /// The series of the piece starting at `state` for the dof of site `site`, when `integ`
+    /// carries a signal load (`None` otherwise).
     ///
     /// # Errors
-    /// [`IntegrateError::Model`] if the state's eigendecomposition fails.
+    /// [`IntegrateError::Model`] if the state's table cannot be built.
     pub fn of_piece(
-        integ: &ExactIntegrator,
+        integ: &mut ExactIntegrator,
         state: &State,
+        site: usize,
     ) -> Result<Option<SignalSeries>, IntegrateError> {
-        let Some(sl) = integ.signal_load() else {
+        if integ.signal_load().is_none() {
+            return Ok(None);
+        }
+        let t_period = integ.period();
+        let (n, c) = {
+            let sys = integ.system();
+            (sys.ndof(), sys.sites[site].dof)
+        };
+        integ.prepare(state.faces)?;
+        let (Some(sl), Some(tab)) = (integ.signal_load(), integ.table_of(state.faces)) else {
             return Ok(None);
         };
-        let sys = integ.system();
-        let (n, c) = (sys.ndof(), sys.contact.dof);
-        let tab = integ.try_table(state.contact)?;
+        let Some(terms) = tab.signal.as_ref() else {
+            return Ok(None);
+        };
         let (mut p0, mut p1) = (DVector::zeros(2 * n), DVector::zeros(2 * n));
-        sl.fill(
-            state.contact,
-            state.time,
-            integ.period(),
-            &tab.y_const,
-            &mut p0,
-            &mut p1,
-        );
+        sl.fill(terms, state.time, t_period, &tab.y_const, &mut p0, &mut p1);
         let r = &state.y - &p0;
         let terms = (0..tab.lambda.len())
             .map(|k| {

@@ -1,7 +1,9 @@
-//! Per-contact-state tables of the exact integrator ([`super::exact`]): the first-order matrix
-//! `A_s`, its particular solution for the harmonic load (built at construction, where an
-//! undamped resonance is found), and the balanced eigendecomposition `A_s = V Lambda V^-1`
-//! (built lazily on first entry of the state). The equations are in `exact.rs`'s module docs.
+//! Per-contact-state tables of the exact integrator ([`super::exact`]), built on the state's
+//! first entry and kept by the integrator: the first-order matrix `A_s`, its particular solution
+//! for the harmonic load (where an undamped resonance of the state is found), the balanced
+//! eigendecomposition `A_s = V Lambda V^-1`, and per site the row of `V` at the site's dof (the
+//! coefficients of the site's displacement in the piece's sum). The equations are in
+//! `exact.rs`'s module docs.
 //!
 //! # The eigendecompositions are shared (issue 13)
 //! `A_s` does not depend on the forcing frequency (time is scaled by `omega0`, the load enters
@@ -9,14 +11,14 @@
 //! calibration would decompose the same matrix once per omega: in `calibrate` faer's
 //! eigendecomposition and the inverse of `V` were ~55 % of the run (perf). [`eigen_of`] keeps
 //! the decompositions of the most recently used matrices in a process-wide cache keyed by the
-//! exact bits of `A_s` and the contact dof, so a second integrator of the same model at another
+//! exact bits of `A_s`, so a second integrator of the same model at another
 //! omega reuses them. The decomposition is a deterministic function of those bits, so a reused
 //! one is bit for bit the one that would be computed (`tests::cached_equals_computed`). The
 //! cache is bounded by [`EIGEN_CACHE_BYTES`] (oldest first out); a failed decomposition is not
 //! kept. [`eigendecompositions_total`] counts the decompositions actually computed.
 
 use super::lanes::{modal_start, modal_sum, Lanes};
-use crate::model::{ContactState, ModelError, System, RESONANCE_LIMIT};
+use crate::model::{FaceSet, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -24,9 +26,8 @@ use std::sync::{Arc, Mutex};
 
 type C64 = Complex<f64>;
 
-/// Per contact state, built at construction: the first-order system and its particular
-/// solution. Cheap next to the eigendecomposition, and it is where an undamped resonance is
-/// found, so that [`ExactIntegrator::new`] still rejects one for every state.
+/// Per contact state and omega: the first-order system and its particular solution. Cheap next
+/// to the eigendecomposition, and it is where an undamped resonance of the state is found.
 #[derive(Debug, Clone)]
 pub(crate) struct Forced {
     pub(crate) a: DMatrix<f64>,
@@ -34,12 +35,14 @@ pub(crate) struct Forced {
     pub(crate) b: DVector<f64>,
     pub(crate) y_const: DVector<f64>,
     pub(crate) y_harm: DVector<C64>,
-    pub(crate) hmag: f64,
 }
 
-/// Per contact state: the folded eigendecomposition and the particular solution.
+/// Per contact state: the folded eigendecomposition, the particular solution, and per site the
+/// coefficients of its dof.
 #[derive(Debug, Clone)]
 pub struct StateTable {
+    /// The engaged faces of the state.
+    pub faces: FaceSet,
     /// Representative eigenvalues (real ones and those with `Im > 0`).
     pub lambda: Vec<C64>,
     /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
@@ -68,12 +71,15 @@ pub struct StateTable {
     pub b: DVector<f64>,
     /// `|lambda_j|^2`.
     pub(crate) lambda_abs2: Vec<f64>,
-    /// `|Y_c|`, the amplitude of the contact-node harmonic response.
-    pub(crate) hmag: f64,
-    /// Contact-node row of the eigenvectors, `V[c, j]`.
-    pub(crate) xc_row: Vec<C64>,
+    /// Per site: `|Y_d|`, the amplitude of the harmonic response at the site's dof.
+    pub(crate) hmag: Vec<f64>,
+    /// Per site: the row of the eigenvectors at the site's dof, `V[d, j]`.
+    pub(crate) rows: Vec<Vec<C64>>,
     /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
     pub(crate) fast_first: Vec<usize>,
+    /// The particular solution of a signal load in this state (`super::signal`), when the
+    /// integrator has one.
+    pub(crate) signal: Option<super::signal::SignalTerms>,
 }
 
 /// Upper bound on the bytes [`eigen_of`]'s cache holds, decompositions and keys (64 MiB: an
@@ -81,7 +87,7 @@ pub struct StateTable {
 /// 4-element one 16.6 kB, about 4000); the oldest entries are dropped first.
 pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
 
-/// The part of a state table that depends only on `A_s` and the contact dof.
+/// The part of a state table that depends only on `A_s`.
 #[derive(Debug)]
 struct Eigen {
     lambda: Vec<C64>,
@@ -93,7 +99,6 @@ struct Eigen {
     vcols_re: Vec<f64>,
     vcols_im: Vec<f64>,
     lambda_abs2: Vec<f64>,
-    xc_row: Vec<C64>,
     fast_first: Vec<usize>,
 }
 
@@ -109,13 +114,13 @@ impl Eigen {
     }
 }
 
-/// Cache key: the contact dof and the bits of `A_s` (its dimension follows from the length).
-type EigenKey = (usize, Vec<u64>);
+/// Cache key: the bits of `A_s` (its dimension follows from the length).
+type EigenKey = Vec<u64>;
 
 /// The bytes an entry holds in the cache: its decomposition and its key (the bits of `A_s`,
 /// `(2n)^2` words, as large as one of the decomposition's matrices).
 fn entry_bytes(key: &EigenKey, e: &Eigen) -> usize {
-    e.bytes() + std::mem::size_of::<u64>() * key.1.len()
+    e.bytes() + std::mem::size_of::<u64>() * key.len()
 }
 
 #[derive(Default)]
@@ -158,11 +163,10 @@ pub fn eigendecompositions_total() -> u64 {
     EIGEN_DECOMPOSITIONS_TOTAL.load(Ordering::Relaxed)
 }
 
-/// The eigendecomposition of `a` (state `s`, contact dof `c`), from the cache or computed and
-/// kept. The lock is not held while computing: two threads may compute the same one, with the
-/// same result.
-fn eigen_of(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Arc<Eigen>, ModelError> {
-    let key: EigenKey = (c, a.iter().map(|x| x.to_bits()).collect());
+/// The eigendecomposition of `a` (state `s`), from the cache or computed and kept. The lock is
+/// not held while computing: two threads may compute the same one, with the same result.
+fn eigen_of(a: &DMatrix<f64>, s: FaceSet) -> Result<Arc<Eigen>, ModelError> {
+    let key: EigenKey = a.iter().map(|x| x.to_bits()).collect();
     if let Some(e) = eigen_cache()
         .lock()
         .unwrap_or_else(|p| p.into_inner())
@@ -171,7 +175,7 @@ fn eigen_of(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Arc<Eigen>, M
     {
         return Ok(Arc::clone(e));
     }
-    let e = Arc::new(compute_eigen(a, c, s)?);
+    let e = Arc::new(compute_eigen(a, s)?);
     EIGEN_DECOMPOSITIONS_TOTAL.fetch_add(1, Ordering::Relaxed);
     eigen_cache()
         .lock()
@@ -181,7 +185,7 @@ fn eigen_of(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Arc<Eigen>, M
 }
 
 /// The balanced, folded eigendecomposition of `a` (`O(n^3)`).
-fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, ModelError> {
+fn compute_eigen(a: &DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     let n = a.nrows() / 2;
     // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
     // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
@@ -207,7 +211,9 @@ fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, M
     let vinv_full = v
         .clone()
         .try_inverse()
-        .ok_or_else(|| ModelError::Linalg(format!("eigenvectors of state {s:?} are singular")))?;
+        .ok_or_else(|| {
+            ModelError::Linalg(format!("eigenvectors of state {} are singular", s.name()))
+        })?;
     let mut reps = Vec::new();
     let mut weight = Vec::new();
     for j in 0..2 * n {
@@ -223,7 +229,8 @@ fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, M
     let folded: f64 = weight.iter().sum();
     if folded as usize != 2 * n {
         return Err(ModelError::Linalg(format!(
-            "eigenvalues of state {s:?} do not come in exact conjugate pairs"
+            "eigenvalues of state {} do not come in exact conjugate pairs",
+            s.name()
         )));
     }
     let r = reps.len();
@@ -240,7 +247,6 @@ fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, M
         .collect();
     let vcols_re = vcols.iter().map(|z| z.re).collect();
     let vcols_im = vcols.iter().map(|z| z.im).collect();
-    let xc_row = reps.iter().map(|&j| v[(c, j)]).collect();
     let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
     let mut fast_first: Vec<usize> = (0..r).collect();
     fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
@@ -254,18 +260,29 @@ fn compute_eigen(a: &DMatrix<f64>, c: usize, s: ContactState) -> Result<Eigen, M
         vcols_re,
         vcols_im,
         lambda_abs2,
-        xc_row,
         fast_first,
     })
 }
 
 impl StateTable {
-    /// The table of state `s`, built on the state's first entry from its eager part `f`: the
-    /// eigendecomposition of `A_s` from [`eigen_of`] (computed, `O(n^3)`, or reused), the
-    /// particular solution from `f`.
-    pub(crate) fn new(sys: &System, s: ContactState, f: &Forced) -> Result<StateTable, ModelError> {
-        let e = eigen_of(&f.a, sys.contact.dof, s)?;
+    /// The table of state `s` of `sys` from its eager part `f`: the eigendecomposition of `A_s`
+    /// from [`eigen_of`] (computed, `O(n^3)`, or reused), the particular solution from `f`, the
+    /// sites' rows of `V`.
+    pub(crate) fn new(sys: &System, s: FaceSet, f: Forced) -> Result<StateTable, ModelError> {
+        let e = eigen_of(&f.a, s)?;
+        let r = e.lambda.len();
+        let rows = sys
+            .sites
+            .iter()
+            .map(|site| (0..r).map(|k| e.vcols[(site.dof, k)]).collect())
+            .collect();
+        let hmag = sys
+            .sites
+            .iter()
+            .map(|site| f.y_harm[site.dof].norm())
+            .collect();
         Ok(StateTable {
+            faces: s,
             lambda: e.lambda.clone(),
             weight: e.weight.clone(),
             vcols: e.vcols.clone(),
@@ -274,33 +291,40 @@ impl StateTable {
             vinv_t_im: e.vinv_t_im.clone(),
             vcols_re: e.vcols_re.clone(),
             vcols_im: e.vcols_im.clone(),
-            y_const: f.y_const.clone(),
-            y_harm: f.y_harm.clone(),
-            a: f.a.clone(),
-            g: f.g.clone(),
-            b: f.b.clone(),
+            y_const: f.y_const,
+            y_harm: f.y_harm,
+            a: f.a,
+            g: f.g,
+            b: f.b,
             lambda_abs2: e.lambda_abs2.clone(),
-            hmag: f.hmag,
-            xc_row: e.xc_row.clone(),
+            hmag,
+            rows,
             fast_first: e.fast_first.clone(),
+            signal: None,
         })
     }
 }
 
 impl Forced {
-    /// The eager part of state `s`: first-order matrix, loads and particular solution
-    /// (`O(n^3)` LU solves; fails at an undamped resonance of `s`).
-    pub(crate) fn forced(sys: &System, s: ContactState, omega: f64) -> Result<Forced, ModelError> {
+    /// The eager part of state `s` at `omega`: first-order matrix, loads and particular solution
+    /// (`O(n^3)` LU solves). `y' = A_s y + g_s + b cos(omega tau) (+ b_sin sin(omega tau))`:
+    /// constant part `K_s x = g_s`, harmonic part `(K_s - omega^2 M + i omega C_s) X = F`,
+    /// `Y = (X, i omega X)` with the complex load `F = force + omega^2 base - i force_sin`
+    /// ([`System::harmonic_load`]). Without any load the particular solution is zero at any
+    /// omega (a free oscillation is no resonance).
+    ///
+    /// # Errors
+    /// [`ModelError::Resonance`] at an undamped resonance of `s` (a singular dynamic stiffness,
+    /// or an amplification above [`RESONANCE_LIMIT`]); [`ModelError::Linalg`] for a singular
+    /// `M` or `K_s`.
+    pub(crate) fn forced(sys: &System, s: FaceSet, omega: f64) -> Result<Forced, ModelError> {
         let n = sys.ndof();
-        let c = sys.contact.dof;
         let a = sys.first_order_matrix(s)?;
-        // Particular solution. Constant: K_s x = g_s e_c, v = 0.
         let ks = sys.stiffness_in(s);
         let mut y_const = DVector::zeros(2 * n);
-        let g = sys.contact_load(s);
-        if g != 0.0 {
-            let mut rhs = DVector::zeros(n);
-            rhs[c] = g;
+        let rhs = sys.contact_load(s);
+        let loaded = rhs.iter().any(|g| *g != 0.0);
+        if loaded {
             let x = ks
                 .clone()
                 .lu()
@@ -308,7 +332,6 @@ impl Forced {
                 .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
             y_const.rows_mut(0, n).copy_from(&x);
         }
-        // Harmonic: (K_s - omega^2 M + i omega C_s) X = f, Y = (X, i omega X).
         let cs = sys.damping_in(s);
         let dyn_m = DMatrix::<C64>::from_fn(n, n, |i, j| {
             C64::new(
@@ -316,23 +339,34 @@ impl Forced {
                 omega * cs[(i, j)],
             )
         });
-        let f = DVector::<C64>::from_fn(n, |i, _| C64::new(sys.force[i], 0.0));
+        let f = sys.harmonic_load(omega);
         let resonance = |amplification: f64| ModelError::Resonance {
             omega,
             state: s,
             amplification,
         };
-        let x = dyn_m
-            .lu()
-            .solve(&f)
-            .ok_or_else(|| resonance(f64::INFINITY))?;
-        // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`).
-        let fmax = sys.force.amax();
+        let unloaded = f.iter().all(|z| z.re == 0.0 && z.im == 0.0);
+        let x = if unloaded {
+            DVector::zeros(n)
+        } else {
+            dyn_m
+                .lu()
+                .solve(&f)
+                .ok_or_else(|| resonance(f64::INFINITY))?
+        };
+        // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`), against the
+        // real load itself (the cosine load) when it is real, else the magnitudes `|F_i|`.
+        let fr = if sys.has_phased_load() {
+            DVector::from_fn(n, |i, _| f[i].norm())
+        } else {
+            sys.force.clone()
+        };
+        let fmax = fr.amax();
         if fmax > 0.0 {
             let xs = ks
                 .clone()
                 .lu()
-                .solve(&sys.force)
+                .solve(&fr)
                 .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
             let xmax = x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
             let amplification = xmax / xs.amax();
@@ -342,17 +376,14 @@ impl Forced {
         }
         let iw = C64::new(0.0, omega);
         let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
-        let hmag = y_harm[c].norm();
         let minv = sys.mass.clone().lu();
         let mut g_vec = DVector::zeros(2 * n);
         let mut b_vec = DVector::zeros(2 * n);
-        let mut unit = DVector::zeros(n);
-        unit[c] = g;
         let mg = minv
-            .solve(&unit)
+            .solve(&rhs)
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         let mf = minv
-            .solve(&sys.force)
+            .solve(&sys.cosine_load(omega))
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
         g_vec.rows_mut(n, n).copy_from(&mg);
         b_vec.rows_mut(n, n).copy_from(&mf);
@@ -362,7 +393,6 @@ impl Forced {
             b: b_vec,
             y_const,
             y_harm,
-            hmag,
         })
     }
 }
@@ -431,9 +461,13 @@ mod tests {
     #[test]
     fn the_cache_holds_at_most_its_budget_keys_included() {
         let sys = ModelConfig::default().build().unwrap();
-        let a = Forced::forced(&sys, ContactState::Free, 6.3).unwrap().a;
-        let e = Arc::new(compute_eigen(&a, sys.contact.dof, ContactState::Free).unwrap());
-        let key = |i: u64| -> EigenKey { (i as usize, a.iter().map(|x| x.to_bits()).collect()) };
+        let a = Forced::forced(&sys, FaceSet::FREE, 6.3).unwrap().a;
+        let e = Arc::new(compute_eigen(&a, FaceSet::FREE).unwrap());
+        let key = |i: u64| -> EigenKey {
+            let mut k: Vec<u64> = a.iter().map(|x| x.to_bits()).collect();
+            k[0] = i;
+            k
+        };
         let one = entry_bytes(&key(0), &e);
         assert!(one > e.bytes(), "the key's bits are counted");
         let mut c = EigenCache::default();
@@ -457,13 +491,13 @@ mod tests {
     #[test]
     fn cached_equals_computed() {
         let sys = ModelConfig::default().build().unwrap();
-        for st in [ContactState::Free, ContactState::Site1, ContactState::Site2] {
+        for st in [FaceSet(0), FaceSet(1), FaceSet(2)] {
             let f1 = Forced::forced(&sys, st, 6.3).unwrap();
             let f2 = Forced::forced(&sys, st, 6.9).unwrap();
             assert_eq!(f1.a, f2.a, "A_s does not depend on omega");
-            let t1 = StateTable::new(&sys, st, &f1).unwrap();
-            let t2 = StateTable::new(&sys, st, &f2).unwrap();
-            let fresh = compute_eigen(&f2.a, sys.contact.dof, st).unwrap();
+            let fresh = compute_eigen(&f2.a, st).unwrap();
+            let t1 = StateTable::new(&sys, st, f1).unwrap();
+            let t2 = StateTable::new(&sys, st, f2).unwrap();
             let bits = |v: &[C64]| {
                 v.iter()
                     .flat_map(|z| [z.re.to_bits(), z.im.to_bits()])
@@ -472,7 +506,6 @@ mod tests {
             assert_eq!(bits(&t2.lambda), bits(&fresh.lambda));
             assert_eq!(bits(t2.vcols.as_slice()), bits(fresh.vcols.as_slice()));
             assert_eq!(bits(t2.vinv.as_slice()), bits(fresh.vinv.as_slice()));
-            assert_eq!(bits(&t2.xc_row), bits(&fresh.xc_row));
             assert_eq!(t2.fast_first, fresh.fast_first);
             assert_eq!(bits(&t1.lambda), bits(&t2.lambda));
             assert_ne!(t1.y_harm, t2.y_harm, "the particular solution is per omega");

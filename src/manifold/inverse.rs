@@ -23,7 +23,7 @@
 
 use crate::integrate::root::{safe_step, Found, RootFinder, Switch};
 use crate::model::sdof::SdofPiece;
-use crate::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
+use crate::model::{FaceId, FaceSet, Side, System};
 
 /// Longest backward step `H` in tau (1.0, about T / 1.4 at omega = 4.4): bounds the backward
 /// growth factor `exp(zeta H)` used in the curvature bound.
@@ -37,6 +37,9 @@ pub enum InverseError {
     /// The backward flow is only implemented for the s.d.o.f. model.
     #[error("the inverse map needs model = sdof (got a beam)")]
     NotSdof,
+    /// The closed form of eq. (A.2) needs elastic faces and a real load.
+    #[error("the inverse map needs the closed form of eq. (A.2): {0}")]
+    Unsupported(&'static str),
     /// No earlier impact on Sigma within the backward horizon.
     #[error("no earlier impact on the section within {periods} forcing periods backward")]
     NoImpact {
@@ -65,8 +68,7 @@ pub struct Point {
 /// The backward flow of the s.d.o.f. oscillator (eq. A.1) at one forcing frequency.
 #[derive(Debug, Clone)]
 pub struct SdofBackward {
-    cfg: SdofConfig,
-    contact: ContactConfig,
+    sys: System,
     omega: f64,
     t_period: f64,
     /// Backward horizon of the search for the previous impact, in forcing periods (default 200).
@@ -74,17 +76,27 @@ pub struct SdofBackward {
 }
 
 impl SdofBackward {
-    /// The backward flow of the s.d.o.f. model `cfg` at forcing frequency `omega` (> 0).
+    /// The backward flow of the one-dof (s.d.o.f.) system `sys` at forcing frequency `omega`
+    /// (> 0), with any faces of its one site.
     ///
     /// # Errors
-    /// [`InverseError::NotSdof`] for a beam model.
-    pub fn new(cfg: &ModelConfig, omega: f64) -> Result<SdofBackward, InverseError> {
-        if cfg.model != ModelKind::Sdof {
+    /// [`InverseError::NotSdof`] for a beam model; [`InverseError::Unsupported`] for a face with
+    /// a dashpot, a phased load or base excitation (outside eq. A.2's closed form).
+    pub fn new(sys: &System, omega: f64) -> Result<SdofBackward, InverseError> {
+        if sys.ndof() != 1 || sys.sites.len() != 1 {
             return Err(InverseError::NotSdof);
         }
+        let s = &sys.sites[0];
+        if [s.pos, s.neg].iter().flatten().any(|f| f.damping != 0.0) {
+            return Err(InverseError::Unsupported("a face has a dashpot"));
+        }
+        if sys.has_phased_load() {
+            return Err(InverseError::Unsupported(
+                "the load has a phase or a base excitation",
+            ));
+        }
         Ok(SdofBackward {
-            cfg: cfg.sdof,
-            contact: cfg.contact,
+            sys: sys.clone(),
             omega,
             t_period: std::f64::consts::TAU / omega,
             max_periods: 200,
@@ -98,28 +110,34 @@ impl SdofBackward {
 
     /// The contact state the trajectory was in just BEFORE `p` (on a threshold it depends on the
     /// direction of motion).
-    fn state_before(&self, p: &Point) -> ContactState {
-        let (g1, g2) = (self.contact.gap1, self.contact.gap2);
-        if p.x > g1 || (p.x == g1 && p.v < 0.0) {
-            ContactState::Site1
-        } else if p.x < -g2 || (p.x == -g2 && p.v > 0.0) {
-            ContactState::Site2
-        } else {
-            ContactState::Free
+    fn state_before(&self, p: &Point) -> FaceSet {
+        let site = &self.sys.sites[0];
+        let mut st = FaceSet::FREE;
+        if let Some(f) = site.pos {
+            if p.x > f.gap || (p.x == f.gap && p.v < 0.0) {
+                st = st.toggled(0, Side::Pos);
+            }
         }
+        if let Some(f) = site.neg {
+            if p.x < -f.gap || (p.x == -f.gap && p.v > 0.0) {
+                st = st.toggled(0, Side::Neg);
+            }
+        }
+        st
     }
 
     /// Run backward from `p` to the previous point where the flow crosses a contact threshold or
-    /// reaches `tau_stop` (<= p.tau), whichever comes first. Returns the point, the state it
-    /// enters backward and whether a crossing `(from, to)` happened.
+    /// reaches `tau_stop` (<= p.tau), whichever comes first. Returns the point and the face
+    /// crossed with the state before the crossing (backward), if one was.
     fn piece_back(
         &self,
         p: Point,
-        st: ContactState,
+        st: FaceSet,
         tau_stop: f64,
-    ) -> Result<(Point, Option<(ContactState, ContactState)>), InverseError> {
-        let piece = SdofPiece::new(&self.cfg, &self.contact, self.omega, st, p.tau, p.x, p.v);
-        let (g1, g2) = (self.contact.gap1, self.contact.gap2);
+    ) -> Result<(Point, Option<(FaceSet, FaceId)>), InverseError> {
+        let piece = SdofPiece::new(&self.sys, self.omega, st, p.tau, p.x, p.v);
+        let site = self.sys.sites[0];
+        let gap_scale = site.gap_scale();
         let forced = self.omega * self.omega * piece.gamma.hypot(piece.delta);
         let wi2 = piece.omega_d * piece.omega_d + piece.zeta * piece.zeta;
         let tr = piece.a.hypot(piece.b) * wi2;
@@ -131,6 +149,8 @@ impl SdofBackward {
             h_max: H_MAX,
             max_steps: MAX_STEPS,
         };
+        let (pe, ne) = (st.engaged(0, Side::Pos), st.engaged(0, Side::Neg));
+        let watch_far = site.overlaps();
         let found = finder.first_root(0.0, s_end, |s| {
             let tau = p.tau - s;
             let (x, v) = (piece.x(tau), piece.v(tau));
@@ -142,32 +162,43 @@ impl SdofBackward {
             let scale = piece.a.hypot(piece.b) * grow
                 + piece.gamma.hypot(piece.delta)
                 + piece.offset.abs()
-                + g1.max(g2);
+                + gap_scale;
             let tol = 16.0 * f64::EPSILON * scale;
             let m = forced + tr * grow * (piece.zeta * H_MAX).exp();
-            // (distance g, dg/ds with s backward time, target state, threshold)
-            let cands: [Option<(f64, f64, ContactState, f64)>; 2] = match st {
-                ContactState::Free => [
-                    Some((g1 - x, v, ContactState::Site1, g1)),
-                    Some((x + g2, -v, ContactState::Site2, -g2)),
-                ],
-                ContactState::Site1 => [Some((x - g1, -v, ContactState::Free, g1)), None],
-                ContactState::Site2 => [Some((-g2 - x, v, ContactState::Free, -g2)), None],
-            };
-            Ok(cands.map(|c| {
-                c.map(|(g, d, target, thr)| Switch {
+            // (distance g, dg/ds with s backward time, face, threshold); the far face of a site
+            // with one face engaged cannot be reached first (unless the faces overlap).
+            let pos = site.pos.and_then(|f| {
+                if pe {
+                    Some((x - f.gap, -v, FaceId::PAPER_SITE1, f.gap))
+                } else if ne && !watch_far {
+                    None
+                } else {
+                    Some((f.gap - x, v, FaceId::PAPER_SITE1, f.gap))
+                }
+            });
+            let neg = site.neg.and_then(|f| {
+                if ne {
+                    Some((-f.gap - x, v, FaceId::PAPER_SITE2, -f.gap))
+                } else if pe && !watch_far {
+                    None
+                } else {
+                    Some((x + f.gap, -v, FaceId::PAPER_SITE2, -f.gap))
+                }
+            });
+            Ok([pos, neg].map(|c| {
+                c.map(|(g, d, face, thr)| Switch {
                     g,
                     d,
                     safe: safe_step(g, d, m),
                     land: (g <= tol && d < 0.0).then(|| g.max(0.0) / -d),
-                    target: (target, thr),
+                    target: (face, thr),
                 })
             }))
         })?;
         match found {
             Found::Root {
                 s: se,
-                target: (target, thr),
+                target: (face, thr),
             } => {
                 // Newton polish on the closed form: x(tau) = thr (the landing is already one
                 // Newton step; two more take the root to round-off).
@@ -186,7 +217,7 @@ impl SdofBackward {
                     x: thr,
                     v: piece.v(t),
                 };
-                Ok((q, Some((st, target))))
+                Ok((q, Some((st, face))))
             }
             Found::End => {
                 let q = Point {
@@ -200,12 +231,13 @@ impl SdofBackward {
         }
     }
 
-    /// The previous impact on the impact section Sigma (x = x1 entered with v > 0) before `p`:
-    /// the inverse of the impact map P of eq. (3). `p` is normally itself on Sigma.
+    /// The previous impact on the impact section of `face` (its threshold entered inward)
+    /// before `p`: the inverse of the impact map P of eq. (3) (Sigma for `face = 0+`). `p` is
+    /// normally itself on the section.
     ///
     /// # Errors
     /// [`InverseError::NoImpact`] beyond `max_periods` periods backward; [`InverseError::Failed`].
-    pub fn previous_impact(&self, p: Point) -> Result<Point, InverseError> {
+    pub fn previous_impact(&self, p: Point, face: FaceId) -> Result<Point, InverseError> {
         let tau_stop = p.tau - self.max_periods as f64 * self.t_period;
         let mut st = self.state_before(&p);
         let mut cur = p;
@@ -217,10 +249,10 @@ impl SdofBackward {
                         periods: self.max_periods,
                     })
                 }
-                // Backward out of site 1 into free flight: forward in time this is the impact.
-                Some((ContactState::Site1, ContactState::Free)) => return Ok(q),
-                Some((_, to)) => {
-                    st = to;
+                // Backward out of the face's contact: forward in time this is the impact.
+                Some((from, f)) if f == face && from.contains(face) => return Ok(q),
+                Some((from, f)) => {
+                    st = from.toggled_face(f);
                     cur = q;
                 }
             }
@@ -239,8 +271,8 @@ impl SdofBackward {
             let (q, cross) = self.piece_back(cur, st, tau_stop)?;
             match cross {
                 None => return Ok(q),
-                Some((_, to)) => {
-                    st = to;
+                Some((from, f)) => {
+                    st = from.toggled_face(f);
                     cur = q;
                 }
             }

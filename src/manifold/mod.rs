@@ -42,8 +42,8 @@ pub mod basin;
 pub mod fixed;
 pub mod inverse;
 
-use crate::model::ModelConfig;
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::model::{Side, System};
+use crate::poincare::{PoincareMap, Section, SectionKind};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -159,15 +159,15 @@ impl LiftedMap for ForwardMap {
 }
 
 /// The lifted inverse map `P^-k` of the s.d.o.f. oscillator (2-D coordinates `(phase, v)` on
-/// Sigma or `(x, v)` on Sigma_t).
+/// an impact section or `(x, v)` on Sigma_t).
 #[derive(Debug, Clone)]
 pub struct InverseMap {
     /// The backward flow.
     pub back: inverse::SdofBackward,
     /// The section.
-    pub section: SectionKind,
-    /// Gap of site 1 (the displacement of every point of Sigma).
-    pub gap1: f64,
+    pub section: Section,
+    /// The threshold of the section's face (the displacement of every point of the section).
+    pub threshold: f64,
     /// Map iterates `k` per application.
     pub k: usize,
     /// Forcing periods `n` of the fixed point (the lift adds `n T`).
@@ -175,21 +175,22 @@ pub struct InverseMap {
 }
 
 impl InverseMap {
-    /// The inverse of `P^k` for the s.d.o.f. model `cfg` at `omega`.
+    /// The inverse of `P^k` on `section` for the s.d.o.f. system `sys` at `omega`.
     ///
     /// # Errors
-    /// [`inverse::InverseError::NotSdof`] for a beam.
+    /// As [`inverse::SdofBackward::new`].
     pub fn new(
-        cfg: &ModelConfig,
+        sys: &System,
         omega: f64,
-        section: SectionKind,
+        section: Section,
         k: usize,
         periods: u64,
     ) -> Result<InverseMap, inverse::InverseError> {
+        let threshold = section.face().map_or(0.0, |f| sys.threshold(f));
         Ok(InverseMap {
-            back: inverse::SdofBackward::new(cfg, omega)?,
+            back: inverse::SdofBackward::new(sys, omega)?,
             section,
-            gap1: cfg.contact.gap1,
+            threshold,
             k,
             periods,
         })
@@ -203,24 +204,28 @@ impl LiftedMap for InverseMap {
         }
         let tp = self.back.period();
         match self.section {
-            SectionKind::Impact => {
-                if u[1] <= 0.0 {
+            Section::Impact(face) => {
+                let inward = match face.side {
+                    Side::Pos => u[1] > 0.0,
+                    Side::Neg => u[1] < 0.0,
+                };
+                if !inward {
                     return None;
                 }
                 let mut p = inverse::Point {
                     tau: u[0],
-                    x: self.gap1,
+                    x: self.threshold,
                     v: u[1],
                 };
                 for _ in 0..self.k {
-                    p = self.back.previous_impact(p).ok()?;
+                    p = self.back.previous_impact(p, face).ok()?;
                 }
                 Some(DVector::from_vec(vec![
                     p.tau + self.periods as f64 * tp,
                     p.v,
                 ]))
             }
-            SectionKind::Stroboscopic => {
+            Section::Stroboscopic => {
                 let p = inverse::Point {
                     tau: 0.0,
                     x: u[0],

@@ -3,8 +3,10 @@
 //! [`super::sdof`] and [`super::validate`].
 
 use super::config::{BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0};
+use super::supports_config::attach_supports;
 use super::validate::show;
-use super::{beam, invalid, modes, sdof, Contact, ModelError, System};
+use super::{beam, invalid, modes, sdof, ModelError, System};
+use nalgebra::DVector;
 
 /// The window `[w1 / 1e3, w1 * 1e3]` in rad/s that omega0 must lie in, for the fundamental
 /// eigenfrequency `w1` of the beam without contact: farther, the dimensionless matrices are
@@ -15,18 +17,22 @@ pub fn omega0_window(w1: f64) -> (f64, f64) {
 }
 
 impl ModelConfig {
-    /// Validate and assemble the dimensionless [`System`].
+    /// Validate and assemble the dimensionless [`System`]: the structure (beam or s.d.o.f.),
+    /// load 0, then the sites, extra loads and base excitation
+    /// ([`super::supports_config::attach_supports`]).
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] for a value out of range (including an omega0 outside
     /// [`omega0_window`]), [`ModelError::Linalg`] if the assembled matrices cannot be factorized.
     pub fn build(&self) -> Result<System, ModelError> {
         self.validate()?;
-        match self.model {
+        let mut sys = match self.model {
             ModelKind::Beam => beam_system(&self.beam, &self.contact, &self.force)
-                .map_err(|e| ill_conditioned(&self.beam, e)),
-            ModelKind::Sdof => Ok(sdof::build_system(&self.sdof, &self.contact)),
-        }
+                .map_err(|e| ill_conditioned(&self.beam, e))?,
+            ModelKind::Sdof => sdof::build_system(&self.sdof),
+        };
+        attach_supports(self, &mut sys)?;
+        Ok(sys)
     }
 }
 
@@ -48,7 +54,8 @@ fn ill_conditioned(b: &BeamConfig, e: ModelError) -> ModelError {
     }
 }
 
-/// Assemble the dimensionless [`System`] of the beam (eq. 1).
+/// Assemble the dimensionless [`System`] of the beam (eq. 1) with load 0 (`force`) and no site
+/// yet (the sites are attached by [`ModelConfig::build`]).
 ///
 /// omega0 follows `b.omega0` ([`Omega0`]): the fundamental eigenfrequency of the beam without
 /// contact, `sqrt(k1 / m)` (Appendix A), or a given value.
@@ -89,23 +96,15 @@ pub fn beam_system(
     let mref = b.density * b.area * b.length;
     let load = beam::load_vector(b, f)?;
     let damping = (&m * b.c_m + &k * b.c_k) / (mref * omega0);
+    let n = m.nrows();
     Ok(System {
         mass: &m / mref,
         damping,
         stiffness: &k / (mref * omega0 * omega0),
         force: load / (mref * omega0 * omega0 * c.gap_m),
-        contact: Contact {
-            dof: 2 * c.node,
-            stiffness: c.stiffness / (mref * omega0 * omega0),
-            gap1: c.gap1,
-            gap2: c.gap2,
-            // The same scaling as `damping` above: (c_k k_c) / (m_ref omega0).
-            damping: if c.damping {
-                b.c_k * c.stiffness / (mref * omega0)
-            } else {
-                0.0
-            },
-        },
+        force_sin: DVector::zeros(n),
+        base: DVector::zeros(n),
+        sites: Vec::new(),
         omega0,
         x0: c.gap_m,
     })

@@ -1,10 +1,12 @@
 //! Model configuration: plain data, deserialized from scene files, checked by
 //! [`ModelConfig::validate`] (`model/validate.rs`) and assembled by [`ModelConfig::build`]
-//! (`model/build.rs`). This file imports nothing else of the model.
+//! (`model/build.rs`). The sites beyond the `contact` shorthand, the extra loads and the base
+//! excitation are the types of [`super::supports_config`]; nothing else of the model is imported.
 //!
 //! Defaults are the paper's Table 1 (beam) and the s.d.o.f. parameters of Appendix A that
 //! reproduce the paper's symmetry-breaking point (see `docs/scenes.md`).
 
+use super::supports_config::{gap_serde, BaseConfig, Gap, LoadConfig, SiteConfig};
 use serde::{Deserialize, Serialize};
 
 /// Which model a scene integrates.
@@ -121,7 +123,9 @@ impl Default for BeamConfig {
     }
 }
 
-/// The contact sites (Section 2): one node, two linear springs at `+x1 X0` and `-x2 X0`.
+/// Site 0, the paper's contact (Section 2): one node, two linear springs at `+x1 X0` (the
+/// paper's site 1, the positive face) and `-x2 X0` (site 2, the negative face). More sites, and
+/// per-face values of site 0, are [`ModelConfig::contacts`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactConfig {
@@ -133,17 +137,23 @@ pub struct ContactConfig {
     pub stiffness: f64,
     /// The gap X0 in m that scales displacements (default 1.25e-4). Ignored by the s.d.o.f. model.
     pub gap_m: f64,
-    /// Gap of site 1 in units of X0 (default 1).
-    pub gap1: f64,
-    /// Gap of site 2 in units of X0 (default 1).
-    pub gap2: f64,
+    /// Gap of site 1 (the positive face) in units of X0 (default 1): a number in
+    /// `[1e-6, 1e6]`, zero or a negative number down to `-1e6` (a preload: the face is engaged
+    /// at rest), or none (`"none"` / `null`: no stop on that side). Also `contacts.0.gap_pos`.
+    #[serde(with = "gap_serde")]
+    pub gap1: Gap,
+    /// Gap of site 2 (the negative face), as `gap1` (default 1). Also `contacts.0.gap_neg`.
+    #[serde(with = "gap_serde")]
+    pub gap2: Gap,
     /// Contact damping switch (default `false`: undamped contact). When true, an engaged contact
     /// spring carries the Rayleigh stiffness-proportional damper `c_k k_c` (`beam.c_k` in s
     /// times `contact.stiffness` in N/m, a dashpot in N s/m) on the contact dof, so that the
     /// engaged state's damping matrix is `c_m M + c_k K_s` with `K_s` including `k_c`; when false
     /// the contact springs are purely elastic (`C = c_m M + c_k K` without `k_c`). The paper
     /// (Rayleigh damping) does not say which; the option lets the calibration test both.
-    /// Ignored by the s.d.o.f. model (its contact is always undamped).
+    /// On the s.d.o.f. an engaged face then carries `2 zeta k` (the analogue of `c_k k`: the
+    /// s.d.o.f.'s `C = 2 zeta K`). It is the default dashpot of every face of every site; a
+    /// face's own `contacts.K.dashpot_pos` / `dashpot_neg` overrides it.
     pub damping: bool,
 }
 
@@ -153,8 +163,8 @@ impl Default for ContactConfig {
             node: 3,
             stiffness: 123_750.0,
             gap_m: 1.25e-4,
-            gap1: 1.0,
-            gap2: 1.0,
+            gap1: Some(1.0),
+            gap2: Some(1.0),
             damping: false,
         }
     }
@@ -212,6 +222,12 @@ pub struct SdofConfig {
     pub beta: f64,
     /// Contact-state stiffness ratio w^2 = (k1 + k2) / k1 (default 132.7414). Range > 1.
     pub w2: f64,
+    /// The stiffness ratio of the positive face alone (`sdof.w2_1`; default: `w2`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub w2_1: Option<f64>,
+    /// The stiffness ratio of the negative face alone (`sdof.w2_2`; default: `w2`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub w2_2: Option<f64>,
 }
 
 impl Default for SdofConfig {
@@ -220,12 +236,19 @@ impl Default for SdofConfig {
             zeta: 0.005,
             beta: 51.0997,
             w2: 132.7414,
+            w2_1: None,
+            w2_2: None,
         }
     }
 }
 
 /// A whole model: which kind, and every parameter of both kinds (scene key prefix in brackets).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+///
+/// The paper's rod is `contact` (site 0) and `force` (load 0); `contacts`, `loads` and `base`
+/// add sites, per-face values, phased loads and base excitation (`docs/supports.md`). They are
+/// left out of the serialized model when empty, so the paper's model serializes (and hashes,
+/// `sweep::model_hash`) as it always has.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelConfig {
     /// `beam` (default) or `sdof` (scene key `model`).
@@ -238,6 +261,18 @@ pub struct ModelConfig {
     pub force: ForceConfig,
     /// s.d.o.f. parameters (`sdof.*`).
     pub sdof: SdofConfig,
+    /// The sites (`contacts.K.*`): entry 0 refines the `contact` shorthand (its per-face
+    /// stiffness and dashpots; its node and gaps are `contact.node`, `contact.gap1`,
+    /// `contact.gap2`), entries K >= 1 are further sites. Empty for the paper's rod.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub contacts: Vec<SiteConfig>,
+    /// Extra harmonic loads `A cos(omega tau - phase)` (`loads.K.*`, K >= 1; load 0 is `force` /
+    /// `sdof.beta`). Empty by default.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadConfig>,
+    /// Base excitation (`base.amplitude`; default none).
+    #[serde(skip_serializing_if = "BaseConfig::is_none")]
+    pub base: BaseConfig,
 }
 
 impl ModelConfig {

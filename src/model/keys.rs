@@ -16,9 +16,18 @@
 //!
 //! The text form of a value (`--set`) is read by [`ModelKey::parse_value`]: JSON (`8`, `0.5`,
 //! `null`, `"sdof"`) or a bare string when it is not JSON (`model=sdof`); a switch takes exactly
-//! `true` or `false`.
+//! `true` or `false`; a gap also `none`.
+//!
+//! Besides the leaves of the paper's model ([`ModelKey::ALL`]) there are the keys of the
+//! supports model: `base.amplitude`, `sdof.w2_1`, `sdof.w2_2` ([`ModelKey::SUPPORTS`]) and the
+//! indexed `contacts.K.<field>` ([`SiteField`]) and `loads.K.<field>` ([`LoadField`], K >= 1).
+//! `contacts.0.node`, `contacts.0.gap_pos` and `contacts.0.gap_neg` name the same values as
+//! `contact.node`, `contact.gap1` and `contact.gap2` (site 0 is the shorthand's); a message
+//! names the key as it was given.
 
 use super::config::{ModelConfig, ModelKind, Omega0};
+use super::supports::MAX_SITES;
+use super::supports_config::{LoadConfig, SiteConfig};
 use super::{invalid, ModelError};
 use serde_json::Value;
 
@@ -74,6 +83,98 @@ pub enum ModelKey {
     SdofW2,
     /// `sdof.zeta`: damping ratio.
     SdofZeta,
+    /// `base.amplitude`: base excitation amplitude in units of X0.
+    BaseAmplitude,
+    /// `sdof.w2_1`: the s.d.o.f.'s positive-face stiffness ratio.
+    SdofW2Pos,
+    /// `sdof.w2_2`: the s.d.o.f.'s negative-face stiffness ratio.
+    SdofW2Neg,
+    /// `contacts.K.<field>`: a value of site K (from 0).
+    Site(u8, SiteField),
+    /// `loads.K.<field>`: a value of extra load K (from 1; load 0 is `force` / `sdof.beta`).
+    Load(u8, LoadField),
+}
+
+/// A field of a site, `contacts.K.<field>` ([`SiteConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SiteField {
+    /// `node`: the beam node.
+    Node,
+    /// `gap_pos`: the positive face's gap (units of X0) or none.
+    GapPos,
+    /// `gap_neg`: the negative face's gap or none.
+    GapNeg,
+    /// `stiffness`: both faces' stiffness (N/m; the s.d.o.f.: the ratio w^2).
+    Stiffness,
+    /// `stiffness_pos`: the positive face's stiffness.
+    StiffnessPos,
+    /// `stiffness_neg`: the negative face's stiffness.
+    StiffnessNeg,
+    /// `dashpot_pos`: the positive face's dashpot (N s/m; the s.d.o.f.: `c / (m omega0)`).
+    DashpotPos,
+    /// `dashpot_neg`: the negative face's dashpot.
+    DashpotNeg,
+}
+
+impl SiteField {
+    /// Every field, in the order of [`SiteConfig`].
+    pub const ALL: [SiteField; 8] = [
+        SiteField::Node,
+        SiteField::GapPos,
+        SiteField::GapNeg,
+        SiteField::Stiffness,
+        SiteField::StiffnessPos,
+        SiteField::StiffnessNeg,
+        SiteField::DashpotPos,
+        SiteField::DashpotNeg,
+    ];
+
+    /// The field's name (`gap_pos`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SiteField::Node => "node",
+            SiteField::GapPos => "gap_pos",
+            SiteField::GapNeg => "gap_neg",
+            SiteField::Stiffness => "stiffness",
+            SiteField::StiffnessPos => "stiffness_pos",
+            SiteField::StiffnessNeg => "stiffness_neg",
+            SiteField::DashpotPos => "dashpot_pos",
+            SiteField::DashpotNeg => "dashpot_neg",
+        }
+    }
+}
+
+/// A field of an extra load, `loads.K.<field>` ([`LoadConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LoadField {
+    /// `node`: the beam node (clears `position_m`).
+    Node,
+    /// `position_m`: the position in m (clears `node`).
+    PositionM,
+    /// `amplitude`: N for the beam, beta units for the s.d.o.f.
+    Amplitude,
+    /// `phase`: the phase lag in rad.
+    Phase,
+}
+
+impl LoadField {
+    /// Every field, in the order of [`LoadConfig`].
+    pub const ALL: [LoadField; 4] = [
+        LoadField::Node,
+        LoadField::PositionM,
+        LoadField::Amplitude,
+        LoadField::Phase,
+    ];
+
+    /// The field's name (`amplitude`).
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadField::Node => "node",
+            LoadField::PositionM => "position_m",
+            LoadField::Amplitude => "amplitude",
+            LoadField::Phase => "phase",
+        }
+    }
 }
 
 /// The kind of value a [`ModelKey`] holds.
@@ -93,6 +194,8 @@ pub enum ValueKind {
     Model,
     /// An [`Omega0`] definition ([`KeyValue::Omega0`]; a number sets rad/s).
     Omega0,
+    /// A gap: a real number, or [`KeyValue::Unset`] for none (no stop on that side).
+    Gap,
 }
 
 /// A value read from or written to a [`ModelConfig`] by a [`ModelKey`].
@@ -108,29 +211,81 @@ pub enum KeyValue {
     Model(ModelKind),
     /// The omega0 definition (`beam.omega0`).
     Omega0(Omega0),
-    /// No value (`force.node` or `force.position_m` = `null`).
+    /// No value (`force.node` or `force.position_m` = `null`; a gap of `none`).
     Unset,
 }
 
 impl std::fmt::Display for ModelKey {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.write_str(&self.name())
     }
 }
 
 impl std::str::FromStr for ModelKey {
     type Err = ModelError;
 
-    /// The key of a dotted name (`contact.gap1`).
+    /// The key of a dotted name (`contact.gap1`, `contacts.1.node`, `loads.1.phase`).
     ///
     /// # Errors
-    /// [`ModelError::UnknownKey`] for any other text (`beam`, `no.such.key`).
+    /// [`ModelError::UnknownKey`] for any other text (`beam`, `no.such.key`);
+    /// [`ModelError::InvalidParameter`] for an indexed key with a bad index or field
+    /// (`contacts.99.node`, `loads.0.amplitude`, `contacts.1.nodes`).
     fn from_str(s: &str) -> Result<ModelKey, ModelError> {
-        ModelKey::ALL
+        if let Some(k) = ModelKey::ALL
             .iter()
+            .chain(ModelKey::SUPPORTS.iter())
             .copied()
             .find(|k| k.name() == s)
-            .ok_or_else(|| ModelError::UnknownKey { key: s.into() })
+        {
+            return Ok(k);
+        }
+        let mut parts = s.splitn(3, '.');
+        let (list, idx, field) = (parts.next(), parts.next(), parts.next());
+        let (list, max) = match list {
+            Some("contacts") => ("contacts", MAX_SITES - 1),
+            Some("loads") => ("loads", 255),
+            _ => return Err(ModelError::UnknownKey { key: s.into() }),
+        };
+        let Some(k) = idx.and_then(|k| k.parse::<usize>().ok()) else {
+            return Err(invalid(
+                s,
+                idx.unwrap_or(""),
+                "contacts.K.<field> or loads.K.<field> with K = 0, 1, ...",
+            ));
+        };
+        let field = field.unwrap_or("");
+        if list == "contacts" {
+            if k > max {
+                return Err(invalid(
+                    s,
+                    k,
+                    format!("a site index in 0..={max} (at most {MAX_SITES} sites)"),
+                ));
+            }
+            return SiteField::ALL
+                .into_iter()
+                .find(|f| f.name() == field)
+                .map(|f| ModelKey::Site(k as u8, f))
+                .ok_or_else(|| {
+                    let names: Vec<_> = SiteField::ALL.iter().map(|f| f.name()).collect();
+                    invalid(s, field, format!("a site field: {}", names.join(", ")))
+                });
+        }
+        if k == 0 || k > max {
+            return Err(invalid(
+                s,
+                k,
+                format!("loads.K with K in 1..={max} (load 0 is force.* / sdof.beta)"),
+            ));
+        }
+        LoadField::ALL
+            .into_iter()
+            .find(|f| f.name() == field)
+            .map(|f| ModelKey::Load(k as u8, f))
+            .ok_or_else(|| {
+                let names: Vec<_> = LoadField::ALL.iter().map(|f| f.name()).collect();
+                invalid(s, field, format!("a load field: {}", names.join(", ")))
+            })
     }
 }
 
@@ -166,15 +321,39 @@ impl ModelKey {
         ]
     };
 
+    /// The keys of the supports model that are not indexed.
+    pub const SUPPORTS: [ModelKey; 3] =
+        [ModelKey::BaseAmplitude, ModelKey::SdofW2Pos, ModelKey::SdofW2Neg];
+
     /// The names of [`ModelKey::ALL`], in that order.
-    pub fn names() -> Vec<&'static str> {
+    pub fn names() -> Vec<String> {
         ModelKey::ALL.iter().map(|k| k.name()).collect()
     }
 
-    /// The dotted scene key (`contact.gap1`).
-    pub fn name(self) -> &'static str {
+    /// Every key a model takes, as a message lists them: the names of [`ModelKey::ALL`] and
+    /// [`ModelKey::SUPPORTS`], then the indexed patterns `contacts.K.<field>` and
+    /// `loads.K.<field>`.
+    pub fn all_names() -> Vec<String> {
+        let mut v = ModelKey::names();
+        v.extend(ModelKey::SUPPORTS.iter().map(|k| k.name()));
+        v.extend(
+            SiteField::ALL
+                .iter()
+                .map(|f| format!("contacts.K.{}", f.name())),
+        );
+        v.extend(LoadField::ALL.iter().map(|f| format!("loads.K.{}", f.name())));
+        v
+    }
+
+    /// The dotted scene key (`contact.gap1`, `contacts.1.gap_pos`).
+    pub fn name(self) -> String {
         use ModelKey as K;
         match self {
+            K::Site(k, f) => return format!("contacts.{k}.{}", f.name()),
+            K::Load(k, f) => return format!("loads.{k}.{}", f.name()),
+            _ => {}
+        }
+        let s: &'static str = match self {
             K::BeamArea => "beam.area",
             K::BeamCK => "beam.c_k",
             K::BeamCM => "beam.c_m",
@@ -199,16 +378,27 @@ impl ModelKey {
             K::SdofBeta => "sdof.beta",
             K::SdofW2 => "sdof.w2",
             K::SdofZeta => "sdof.zeta",
-        }
+            K::BaseAmplitude => "base.amplitude",
+            K::SdofW2Pos => "sdof.w2_1",
+            K::SdofW2Neg => "sdof.w2_2",
+            K::Site(..) | K::Load(..) => unreachable!("named above"),
+        };
+        s.to_string()
     }
 
     /// The kind of value the key holds.
     pub fn kind(self) -> ValueKind {
         use ModelKey as K;
         match self {
-            K::BeamElements | K::ContactNode => ValueKind::Count,
-            K::ForceNode => ValueKind::OptionalCount,
-            K::ForcePositionM => ValueKind::OptionalNumber,
+            K::BeamElements | K::ContactNode | K::Site(0, SiteField::Node) => ValueKind::Count,
+            K::ForceNode | K::Site(_, SiteField::Node) | K::Load(_, LoadField::Node) => {
+                ValueKind::OptionalCount
+            }
+            K::ForcePositionM | K::Load(_, LoadField::PositionM) => ValueKind::OptionalNumber,
+            K::ContactGap1 | K::ContactGap2 => ValueKind::Gap,
+            K::Site(_, SiteField::GapPos | SiteField::GapNeg) => ValueKind::Gap,
+            K::SdofW2Pos | K::SdofW2Neg => ValueKind::OptionalNumber,
+            K::Site(..) => ValueKind::OptionalNumber,
             K::ContactDamping => ValueKind::Switch,
             K::Model => ValueKind::Model,
             K::BeamOmega0 => ValueKind::Omega0,
@@ -216,7 +406,7 @@ impl ModelKey {
         }
     }
 
-    /// The `f64` field of a [`ValueKind::Number`] key.
+    /// The `f64` field of a [`ValueKind::Number`] key of the paper's model.
     fn real_mut(self, cfg: &mut ModelConfig) -> Option<&mut f64> {
         use ModelKey as K;
         Some(match self {
@@ -229,24 +419,26 @@ impl ModelKey {
             K::BeamKRot => &mut cfg.beam.k_rot,
             K::BeamKTra => &mut cfg.beam.k_tra,
             K::BeamLength => &mut cfg.beam.length,
-            K::ContactGap1 => &mut cfg.contact.gap1,
-            K::ContactGap2 => &mut cfg.contact.gap2,
             K::ContactGapM => &mut cfg.contact.gap_m,
             K::ContactStiffness => &mut cfg.contact.stiffness,
             K::ForceAmplitude => &mut cfg.force.amplitude,
             K::SdofBeta => &mut cfg.sdof.beta,
             K::SdofW2 => &mut cfg.sdof.w2,
             K::SdofZeta => &mut cfg.sdof.zeta,
+            K::BaseAmplitude => &mut cfg.base.amplitude,
             _ => return None,
         })
     }
 
-    /// The value of this key in `cfg`.
+    /// The value of this key in `cfg`. A site's or load's field that is not set reads as its
+    /// default where it has one (a gap of site K >= 1: 1), else [`KeyValue::Unset`].
     pub fn get(self, cfg: &ModelConfig) -> KeyValue {
         use ModelKey as K;
+        let gap = |g: Option<f64>| g.map_or(KeyValue::Unset, KeyValue::Number);
+        let opt = |x: Option<f64>| x.map_or(KeyValue::Unset, KeyValue::Number);
         match self {
             K::BeamElements => KeyValue::Count(cfg.beam.elements),
-            K::ContactNode => KeyValue::Count(cfg.contact.node),
+            K::ContactNode | K::Site(0, SiteField::Node) => KeyValue::Count(cfg.contact.node),
             K::ForceNode => cfg.force.node.map_or(KeyValue::Unset, KeyValue::Count),
             K::ForcePositionM => cfg
                 .force
@@ -255,15 +447,47 @@ impl ModelKey {
             K::ContactDamping => KeyValue::Switch(cfg.contact.damping),
             K::Model => KeyValue::Model(cfg.model),
             K::BeamOmega0 => KeyValue::Omega0(cfg.beam.omega0),
+            K::ContactGap1 | K::Site(0, SiteField::GapPos) => gap(cfg.contact.gap1),
+            K::ContactGap2 | K::Site(0, SiteField::GapNeg) => gap(cfg.contact.gap2),
+            K::SdofW2Pos => opt(cfg.sdof.w2_1),
+            K::SdofW2Neg => opt(cfg.sdof.w2_2),
+            K::Site(k, f) => {
+                let s = cfg.contacts.get(k as usize).copied().unwrap_or_default();
+                match f {
+                    SiteField::Node => s.node.map_or(KeyValue::Unset, KeyValue::Count),
+                    SiteField::GapPos => gap(s.gap_pos.unwrap_or(Some(1.0))),
+                    SiteField::GapNeg => gap(s.gap_neg.unwrap_or(Some(1.0))),
+                    SiteField::Stiffness => opt(s.stiffness),
+                    SiteField::StiffnessPos => opt(s.stiffness_pos),
+                    SiteField::StiffnessNeg => opt(s.stiffness_neg),
+                    SiteField::DashpotPos => opt(s.dashpot_pos),
+                    SiteField::DashpotNeg => opt(s.dashpot_neg),
+                }
+            }
+            K::Load(k, f) => {
+                let Some(l) = cfg.loads.get(k as usize - 1) else {
+                    return KeyValue::Unset;
+                };
+                match f {
+                    LoadField::Node => l.node.map_or(KeyValue::Unset, KeyValue::Count),
+                    LoadField::PositionM => opt(l.position_m),
+                    LoadField::Amplitude => KeyValue::Number(l.amplitude),
+                    LoadField::Phase => KeyValue::Number(l.phase),
+                }
+            }
             _ => {
-                let mut c = *cfg;
+                let mut c = ModelConfig {
+                    contacts: Vec::new(),
+                    loads: Vec::new(),
+                    ..cfg.clone()
+                };
                 KeyValue::Number(self.real_mut(&mut c).map_or(f64::NAN, |x| *x))
             }
         }
     }
 
     /// The value of this key in `cfg` as a number: the real keys, `beam.omega0` in rad/s, a
-    /// set `force.position_m`, and the counts; `None` otherwise.
+    /// set `force.position_m`, a gap that is a number, and the counts; `None` otherwise.
     pub fn get_f64(self, cfg: &ModelConfig) -> Option<f64> {
         match self.get(cfg) {
             KeyValue::Number(x) | KeyValue::Omega0(Omega0::RadPerS(x)) => Some(x),
@@ -272,19 +496,73 @@ impl ModelKey {
         }
     }
 
+    /// The site entry `k` of `cfg.contacts`, appended when `k` is the next site (entry 0 is
+    /// created as the shorthand's refinement).
+    fn site_mut(self, cfg: &mut ModelConfig, k: usize) -> Result<&mut SiteConfig, ModelError> {
+        let count = cfg.site_count();
+        if k > count {
+            return Err(invalid(
+                &self.name(),
+                "a site past the next one",
+                format!(
+                    "a site index in 0..={} (sites are numbered from 0 without holes, at most {MAX_SITES})",
+                    count.min(MAX_SITES - 1)
+                ),
+            ));
+        }
+        while cfg.contacts.len() <= k {
+            cfg.contacts.push(SiteConfig::default());
+        }
+        Ok(&mut cfg.contacts[k])
+    }
+
+    /// The load entry `k` (from 1) of `cfg.loads`, appended when `k` is the next load.
+    fn load_mut(self, cfg: &mut ModelConfig, k: usize) -> Result<&mut LoadConfig, ModelError> {
+        let next = cfg.loads.len() + 1;
+        if k > next {
+            return Err(invalid(
+                &self.name(),
+                "a load past the next one",
+                format!("a load index in 1..={next} (numbered without holes)"),
+            ));
+        }
+        if k == next {
+            cfg.loads.push(LoadConfig::default());
+        }
+        Ok(&mut cfg.loads[k - 1])
+    }
+
     /// Write `value` to this key of `cfg`, without validating (see [`ModelConfig::validate`]).
-    /// Setting `force.node` to a node clears `force.position_m` and vice versa; setting either
-    /// to [`KeyValue::Unset`] leaves the other as it is. `beam.omega0` takes a
-    /// [`KeyValue::Omega0`] or a number in rad/s.
+    /// Setting `force.node` to a node clears `force.position_m` and vice versa (likewise a
+    /// load's `node` and `position_m`); setting either to [`KeyValue::Unset`] leaves the other as
+    /// it is. `beam.omega0` takes a [`KeyValue::Omega0`] or a number in rad/s. A gap takes a
+    /// number or [`KeyValue::Unset`] (none). A site's or load's field with the index of the next
+    /// site (load) appends it.
     ///
     /// # Errors
-    /// [`ModelError::WrongType`] if `value` is not of the key's [`ValueKind`].
+    /// [`ModelError::WrongType`] if `value` is not of the key's [`ValueKind`];
+    /// [`ModelError::InvalidParameter`] for a site or load index past the next one.
     pub fn set(self, cfg: &mut ModelConfig, value: KeyValue) -> Result<(), ModelError> {
         use KeyValue as V;
         use ModelKey as K;
+        let wrong = |key: ModelKey, value: KeyValue| ModelError::WrongType {
+            key,
+            value,
+            expected: key.kind(),
+        };
+        let gap = |v: KeyValue| match v {
+            V::Number(x) => Ok(Some(x)),
+            V::Unset => Ok(None),
+            other => Err(wrong(self, other)),
+        };
+        let opt = |v: KeyValue| match v {
+            V::Number(x) => Ok(Some(x)),
+            V::Unset => Ok(None),
+            other => Err(wrong(self, other)),
+        };
         match (self, value) {
             (K::BeamElements, V::Count(n)) => cfg.beam.elements = n,
-            (K::ContactNode, V::Count(n)) => cfg.contact.node = n,
+            (K::ContactNode | K::Site(0, SiteField::Node), V::Count(n)) => cfg.contact.node = n,
             (K::ForceNode, V::Count(n)) => cfg.force.place_at_node(n),
             (K::ForceNode, V::Unset) => cfg.force.node = None,
             (K::ForcePositionM, V::Number(p)) => cfg.force.place_at(p),
@@ -293,18 +571,49 @@ impl ModelKey {
             (K::Model, V::Model(m)) => cfg.model = m,
             (K::BeamOmega0, V::Omega0(o)) => cfg.beam.omega0 = o,
             (K::BeamOmega0, V::Number(w)) => cfg.beam.omega0 = Omega0::RadPerS(w),
+            (K::ContactGap1 | K::Site(0, SiteField::GapPos), v) => cfg.contact.gap1 = gap(v)?,
+            (K::ContactGap2 | K::Site(0, SiteField::GapNeg), v) => cfg.contact.gap2 = gap(v)?,
+            (K::SdofW2Pos, v) => cfg.sdof.w2_1 = opt(v)?,
+            (K::SdofW2Neg, v) => cfg.sdof.w2_2 = opt(v)?,
+            (K::Site(k, f), v) => {
+                let s = self.site_mut(cfg, k as usize)?;
+                match (f, v) {
+                    (SiteField::Node, V::Count(n)) => s.node = Some(n),
+                    (SiteField::Node, V::Unset) => s.node = None,
+                    (SiteField::GapPos, v) => s.gap_pos = Some(gap(v)?),
+                    (SiteField::GapNeg, v) => s.gap_neg = Some(gap(v)?),
+                    (SiteField::Stiffness, v) => s.stiffness = opt(v)?,
+                    (SiteField::StiffnessPos, v) => s.stiffness_pos = opt(v)?,
+                    (SiteField::StiffnessNeg, v) => s.stiffness_neg = opt(v)?,
+                    (SiteField::DashpotPos, v) => s.dashpot_pos = opt(v)?,
+                    (SiteField::DashpotNeg, v) => s.dashpot_neg = opt(v)?,
+                    (_, v) => return Err(wrong(self, v)),
+                }
+            }
+            (K::Load(k, f), v) => {
+                let l = self.load_mut(cfg, k as usize)?;
+                match (f, v) {
+                    (LoadField::Node, V::Count(n)) => {
+                        l.node = Some(n);
+                        l.position_m = None;
+                    }
+                    (LoadField::Node, V::Unset) => l.node = None,
+                    (LoadField::PositionM, V::Number(p)) => {
+                        l.position_m = Some(p);
+                        l.node = None;
+                    }
+                    (LoadField::PositionM, V::Unset) => l.position_m = None,
+                    (LoadField::Amplitude, V::Number(x)) => l.amplitude = x,
+                    (LoadField::Phase, V::Number(x)) => l.phase = x,
+                    (_, v) => return Err(wrong(self, v)),
+                }
+            }
             (k, V::Number(x)) if k.kind() == ValueKind::Number => {
                 if let Some(f) = k.real_mut(cfg) {
                     *f = x;
                 }
             }
-            (key, value) => {
-                return Err(ModelError::WrongType {
-                    key,
-                    value,
-                    expected: key.kind(),
-                })
-            }
+            (key, value) => return Err(wrong(key, value)),
         }
         Ok(())
     }
@@ -319,7 +628,7 @@ impl ModelKey {
     /// [`ModelError::InvalidParameter`] naming the key.
     pub fn set_f64(self, cfg: &mut ModelConfig, x: f64) -> Result<(), ModelError> {
         match self.kind() {
-            ValueKind::Number | ValueKind::OptionalNumber | ValueKind::Omega0 => {
+            ValueKind::Number | ValueKind::OptionalNumber | ValueKind::Omega0 | ValueKind::Gap => {
                 if !x.is_finite() {
                     return Err(self.not_json_number(cfg, x));
                 }
@@ -340,7 +649,7 @@ impl ModelKey {
             .rule(cfg)
             .and_then(|r| r.non_finite_text())
             .unwrap_or_else(|| "a finite number".into());
-        invalid(self.name(), x, allowed)
+        invalid(&self.name(), x, allowed)
     }
 
     /// Read the text of a value for this key (`--set KEY=VALUE`'s VALUE, trimmed): JSON (`8`,
@@ -359,8 +668,11 @@ impl ModelKey {
             return match raw {
                 "true" => Ok(KeyValue::Switch(true)),
                 "false" => Ok(KeyValue::Switch(false)),
-                _ => Err(invalid(self.name(), raw, "true or false")),
+                _ => Err(invalid(&self.name(), raw, "true or false")),
             };
+        }
+        if self.kind() == ValueKind::Gap && (raw == "none" || raw == "null") {
+            return Ok(KeyValue::Unset);
         }
         let json: Value = match serde_json::from_str(raw) {
             Ok(v) => v,
@@ -380,7 +692,7 @@ impl ModelKey {
             },
         };
         self.value_from_json(json)
-            .map_err(|e| invalid(self.name(), raw, format!("a value of the right type ({e})")))
+            .map_err(|e| invalid(&self.name(), raw, format!("a value of the right type ({e})")))
     }
 
     /// The value of a JSON value for this key, as serde reads it in a scene.
@@ -400,6 +712,11 @@ impl ModelKey {
             ValueKind::Switch => KeyValue::Switch(serde_json::from_value(v)?),
             ValueKind::Model => KeyValue::Model(serde_json::from_value(v)?),
             ValueKind::Omega0 => KeyValue::Omega0(serde_json::from_value(v)?),
+            ValueKind::Gap => match v {
+                Value::String(s) if s == "none" => KeyValue::Unset,
+                v => serde_json::from_value::<Option<f64>>(v)?
+                    .map_or(KeyValue::Unset, KeyValue::Number),
+            },
         })
     }
 }

@@ -3,27 +3,27 @@
 //!
 //! `x'' + 2 zeta x' + h(x) = beta cos(omega tau)`, `h(x) = x` for `-x2 <= x <= x1` and
 //! `h(x) = w^2 x - (w^2 - 1) x1` above `x1` (`+ (w^2 - 1) x2` below `-x2`); the paper has
-//! `x1 = x2 = 1`. As a [`System`] it is `M = 1`, `C = 2 zeta`, `K = 1`, `k_c = w^2 - 1`, `f = beta`.
+//! `x1 = x2 = 1`. As a [`System`] it is `M = 1`, `C = 2 zeta`, `K = 1`, `f = beta`, with one site
+//! whose faces have `k = w^2 - 1` (`sdof.w2`, or `sdof.w2_1` / `sdof.w2_2` per face).
 
-use super::config::{ContactConfig, SdofConfig};
-use super::{Contact, ContactState, System};
+use super::config::SdofConfig;
+use super::supports::{FaceSet, Side};
+use super::System;
 use nalgebra::{DMatrix, DVector};
 
-/// The s.d.o.f. oscillator as a one-dof [`System`] (omega0 = 1, X0 = 1: already dimensionless).
-/// Its contact is undamped: `contact.damping` is ignored (eq. A.1 has no contact dashpot).
-pub fn build_system(s: &SdofConfig, c: &ContactConfig) -> System {
+/// The s.d.o.f. oscillator as a one-dof [`System`] with load 0 (`beta`) and no site yet
+/// (omega0 = 1, X0 = 1: already dimensionless; the site is attached by
+/// [`super::ModelConfig::build`]). Its faces are undamped unless `contact.damping` (eq. A.1 has
+/// no contact dashpot).
+pub fn build_system(s: &SdofConfig) -> System {
     System {
         mass: DMatrix::from_element(1, 1, 1.0),
         damping: DMatrix::from_element(1, 1, 2.0 * s.zeta),
         stiffness: DMatrix::from_element(1, 1, 1.0),
         force: DVector::from_element(1, s.beta),
-        contact: Contact {
-            dof: 0,
-            stiffness: s.w2 - 1.0,
-            gap1: c.gap1,
-            gap2: c.gap2,
-            damping: 0.0,
-        },
+        force_sin: DVector::zeros(1),
+        base: DVector::zeros(1),
+        sites: Vec::new(),
         omega0: 1.0,
         x0: 1.0,
     }
@@ -65,25 +65,34 @@ pub struct SdofPiece {
 }
 
 impl SdofPiece {
-    /// The piece starting at `(tau0, x0, v0)` in contact state `state`.
-    pub fn new(
-        cfg: &SdofConfig,
-        c: &ContactConfig,
-        omega: f64,
-        state: ContactState,
-        tau0: f64,
-        x0: f64,
-        v0: f64,
-    ) -> Self {
-        let (wi2, offset) = match state {
-            ContactState::Free => (1.0, 0.0),
-            ContactState::Site1 => (cfg.w2, (1.0 - 1.0 / cfg.w2) * c.gap1),
-            ContactState::Site2 => (cfg.w2, -(1.0 - 1.0 / cfg.w2) * c.gap2),
+    /// The piece starting at `(tau0, x0, v0)` in contact state `state` of the s.d.o.f. `sys`
+    /// (one dof: `M = 1`, `C = 2 zeta`, `K = 1`, the cosine load beta; the engaged faces' springs
+    /// `k` and gaps `g` give `w_i^2 = 1 + sum k` and the offset `sum(+-k g) / w_i^2`). The faces
+    /// must be undamped (eq. A.1's contact), the load real (no phase, no base excitation).
+    pub fn new(sys: &System, omega: f64, state: FaceSet, tau0: f64, x0: f64, v0: f64) -> Self {
+        let mut wi2 = 1.0;
+        let mut push = 0.0;
+        for (_, side, f) in sys.engaged(state) {
+            wi2 += f.stiffness;
+            push += match side {
+                Side::Pos => f.stiffness * f.gap,
+                Side::Neg => -f.stiffness * f.gap,
+            };
+        }
+        // One engaged face: o = (1 - 1/w^2) g = k g / w^2, the operations of eq. (A.2).
+        let offset = if state.is_free() {
+            0.0
+        } else if let [(_, side, f)] = sys.engaged(state).collect::<Vec<_>>()[..] {
+            let w2 = 1.0 + f.stiffness;
+            side.sign() * ((1.0 - 1.0 / w2) * f.gap)
+        } else {
+            push / wi2
         };
-        let zeta = cfg.zeta;
+        let zeta = 0.5 * sys.damping[(0, 0)];
+        let beta = sys.force[0];
         let d = (wi2 - omega * omega).powi(2) + (2.0 * zeta * omega).powi(2);
-        let gamma = (wi2 - omega * omega) * cfg.beta / d;
-        let delta = 2.0 * zeta * omega * cfg.beta / d;
+        let gamma = (wi2 - omega * omega) * beta / d;
+        let delta = 2.0 * zeta * omega * beta / d;
         let omega_d = (wi2 - zeta * zeta).sqrt();
         let (c0, s0) = ((omega * tau0).cos(), (omega * tau0).sin());
         let xst = gamma * c0 + delta * s0;

@@ -1,15 +1,17 @@
-//! The configuration of a rod on several supports (issue 14): the `contacts` list, the extra
-//! harmonic `loads`, the `base` excitation and the s.d.o.f.'s per-face ratios, on top of a
-//! [`ModelConfig`] (whose `contact` is site 0 and `force` load 0), read from JSON or from
-//! `KEY=VALUE` pairs ([`SupportsConfig::set`]) and assembled by [`SupportsConfig::build`] into
-//! a [`Supported`] system. Keys, units and ranges: `docs/scenes.md` ("Supports"); choices:
-//! `docs/supports.md`.
+//! The configuration of the sites beyond the `contact` shorthand, of the extra harmonic loads
+//! and of the base excitation ([`SiteConfig`], [`LoadConfig`], [`BaseConfig`], fields of
+//! [`ModelConfig`]), and their assembly into the [`System`]'s sites and loads
+//! ([`attach_supports`], called by [`ModelConfig::build`]). Keys, units and ranges:
+//! `docs/scenes.md` ("Supports"); choices: `docs/supports.md`.
 //!
-//! Without any entry, `build` gives [`Supported::from_system`] of `ModelConfig::build`, the
-//! paper's model bit for bit.
+//! Site 0 is the `contact` shorthand (`contact.node`, `contact.gap1`, `contact.gap2`,
+//! `contact.stiffness`), refined by `contacts.0.*` (per-face stiffness and dashpots; its node
+//! and gaps are the shorthand's own, [`ModelConfig::normalize`]). Without any entry the model is
+//! the paper's one-site rod, operation for operation.
 
 use super::config::{ForceConfig, ModelConfig, ModelKind};
-use super::supports::{Face, Site, Supported, MAX_SITES};
+use super::supports::{Face, Site};
+use super::system::System;
 use super::{beam, invalid, ModelError};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -18,33 +20,50 @@ use serde::{Deserialize, Serialize};
 /// side (JSON `null` or `"none"`).
 pub type Gap = Option<f64>;
 
-/// One contact site (`contacts.K.*`). Unset fields of site 0 come from the `contact` shorthand
-/// (`contact.node`, `contact.gap1`, `contact.gap2`, `contact.stiffness`); of a site K >= 1:
-/// gaps 1, stiffness `contact.stiffness`, and `node` must be given.
+/// Largest gap magnitude of any face, in units of X0 (1e6: six decades above the paper's 1).
+pub const GAP_MAX: f64 = 1e6;
+
+/// One contact site (`contacts.K.*`). Unset fields of site 0 come from the `contact` shorthand;
+/// of a site K >= 1: gaps 1, stiffness `contact.stiffness` (the s.d.o.f. has one site only), and
+/// `node` must be given.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SiteConfig {
-    /// Beam node of the site, `0..=beam.elements`, distinct from every other site's.
+    /// Beam node of the site, `0..=beam.elements`, distinct from every other site's (site 0:
+    /// `contact.node`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub node: Option<usize>,
-    /// Gap of the positive face in units of X0 (any finite number; negative = preload), or
-    /// none (`Some(None)`: no stop).
-    #[serde(with = "gap_serde")]
+    /// Gap of the positive face in units of X0 (any finite number in `[-1e6, 1e6]`; negative =
+    /// preload), or none (`Some(None)`: no stop). Site 0: `contact.gap1`.
+    #[serde(with = "site_gap_serde", skip_serializing_if = "Option::is_none")]
     pub gap_pos: Option<Gap>,
-    /// Gap of the negative face (as `gap_pos`).
-    #[serde(with = "gap_serde")]
+    /// Gap of the negative face (as `gap_pos`). Site 0: `contact.gap2`.
+    #[serde(with = "site_gap_serde", skip_serializing_if = "Option::is_none")]
     pub gap_neg: Option<Gap>,
     /// Stiffness of both faces: N/m for the beam, the ratio `w^2 = (k1 + k2) / k1` for the
     /// s.d.o.f.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness: Option<f64>,
     /// Stiffness of the positive face (overrides `stiffness`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness_pos: Option<f64>,
     /// Stiffness of the negative face (overrides `stiffness`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness_neg: Option<f64>,
     /// Dashpot of the positive face while engaged: N s/m for the beam, `c / (m omega0)` for the
     /// s.d.o.f. Default: `contact.damping`'s rule (beam `c_k k`, s.d.o.f. `2 zeta k`) or 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dashpot_pos: Option<f64>,
     /// Dashpot of the negative face (as `dashpot_pos`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dashpot_neg: Option<f64>,
+}
+
+impl SiteConfig {
+    /// Whether no field is set.
+    pub fn is_empty(&self) -> bool {
+        *self == SiteConfig::default()
+    }
 }
 
 /// One extra harmonic load `A cos(omega tau - phase)` (`loads.K.*`, K >= 1; load 0 is `force`).
@@ -52,8 +71,10 @@ pub struct SiteConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct LoadConfig {
     /// Beam node (exclusive with `position_m`; one of them required). The s.d.o.f. ignores it.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub node: Option<usize>,
     /// Position in m from the supported end, as a consistent load.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub position_m: Option<f64>,
     /// Amplitude: N for the beam, `beta` units for the s.d.o.f.
     pub amplitude: f64,
@@ -61,41 +82,39 @@ pub struct LoadConfig {
     pub phase: f64,
 }
 
-/// Everything beyond the one-site model.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+/// The base excitation: the supports move by `amplitude cos(omega tau)` (`base.amplitude`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct SupportsConfig {
-    /// The sites; entry 0 refines the `contact` shorthand.
-    pub contacts: Vec<SiteConfig>,
-    /// Extra harmonic loads (load 0 is `force` / `sdof.beta`).
-    pub loads: Vec<LoadConfig>,
-    /// Base excitation amplitude `a` in units of X0 (`base.amplitude`; default 0): the supports
-    /// move by `a cos(omega tau)`.
-    pub base_amplitude: f64,
-    /// s.d.o.f. stiffness ratio of the positive face (`sdof.w2_1`; default `sdof.w2`).
-    pub w2_1: Option<f64>,
-    /// s.d.o.f. stiffness ratio of the negative face (`sdof.w2_2`; default `sdof.w2`).
-    pub w2_2: Option<f64>,
+pub struct BaseConfig {
+    /// Amplitude `a` in units of X0, in `[-1e6, 1e6]` (default 0: no base excitation).
+    pub amplitude: f64,
 }
 
-mod gap_serde {
-    use super::Gap;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+impl BaseConfig {
+    /// No base excitation (left out of the serialized model).
+    pub fn is_none(&self) -> bool {
+        self.amplitude == 0.0
+    }
+}
 
-    pub fn serialize<S: Serializer>(g: &Option<Gap>, s: S) -> Result<S::Ok, S::Error> {
+/// Serde of a [`Gap`]: a number, or `"none"` / `null` (written `"none"`).
+pub(crate) mod gap_serde {
+    use super::Gap;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(g: &Gap, s: S) -> Result<S::Ok, S::Error> {
         match g {
-            None => s.serialize_none(),
-            Some(None) => s.serialize_str("none"),
-            Some(Some(x)) => x.serialize(s),
+            None => s.serialize_str("none"),
+            Some(x) => s.serialize_f64(*x),
         }
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Gap>, D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Gap, D::Error> {
         let v = serde_json::Value::deserialize(d)?;
         match &v {
-            serde_json::Value::Null => Ok(Some(None)),
-            serde_json::Value::String(s) if s == "none" => Ok(Some(None)),
-            serde_json::Value::Number(n) => Ok(Some(n.as_f64())),
+            serde_json::Value::Null => Ok(None),
+            serde_json::Value::String(s) if s == "none" => Ok(None),
+            serde_json::Value::Number(n) => Ok(Some(n.as_f64().unwrap_or(f64::NAN))),
             other => Err(serde::de::Error::custom(format!(
                 "a gap is a number (units of X0) or \"none\", not {other}"
             ))),
@@ -103,427 +122,216 @@ mod gap_serde {
     }
 }
 
-/// The fields of `contacts.K.<field>`.
-pub const SITE_FIELDS: [&str; 8] = [
-    "node",
-    "gap_pos",
-    "gap_neg",
-    "stiffness",
-    "stiffness_pos",
-    "stiffness_neg",
-    "dashpot_pos",
-    "dashpot_neg",
-];
+/// Serde of an optional [`Gap`] (a site's field: absent = unset).
+mod site_gap_serde {
+    use super::Gap;
+    use serde::{Deserializer, Serializer};
 
-/// The fields of `loads.K.<field>`.
-pub const LOAD_FIELDS: [&str; 4] = ["node", "position_m", "amplitude", "phase"];
-
-/// A gap value: `none` or a finite number.
-fn gap_value(key: &str, raw: &str) -> Result<Gap, ModelError> {
-    if raw == "none" || raw == "null" {
-        return Ok(None);
-    }
-    number(
-        key,
-        raw,
-        "a finite number (units of X0; negative = preload) or none",
-    )
-    .map(Some)
-}
-
-fn number(key: &str, raw: &str, allowed: &str) -> Result<f64, ModelError> {
-    match raw.parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(x),
-        _ => Err(invalid(key, raw, allowed)),
-    }
-}
-
-fn count(key: &str, raw: &str, allowed: &str) -> Result<usize, ModelError> {
-    raw.parse::<usize>().map_err(|_| invalid(key, raw, allowed))
-}
-
-impl SupportsConfig {
-    /// Whether `key` is one of this configuration's keys (`contacts.*`, `loads.*`,
-    /// `base.amplitude`, `sdof.w2_1`, `sdof.w2_2`); `contact.gap1=none` / `contact.gap2=none`
-    /// are also taken here (see [`SupportsConfig::set`]).
-    pub fn owns(key: &str, raw: &str) -> bool {
-        key.starts_with("contacts.")
-            || key.starts_with("loads.")
-            || matches!(key, "base.amplitude" | "sdof.w2_1" | "sdof.w2_2")
-            || (matches!(key, "contact.gap1" | "contact.gap2")
-                && (raw == "none" || raw.parse::<f64>().is_ok_and(|g| g.is_finite() && g <= 0.0)))
-    }
-
-    /// Set `key` to the text `raw` (a `--set KEY=VALUE` pair). `contacts.K` / `loads.K` with
-    /// K equal to the list's length appends an entry; `contact.gap1` / `contact.gap2` set site
-    /// 0's faces (`none`, zero or negative gaps, which the shorthand's own range refuses).
-    ///
-    /// # Errors
-    /// [`ModelError::InvalidParameter`] naming the key: an unknown field (the fields listed), a
-    /// K past the end, a value not of the field's kind (NaN and infinities included).
-    pub fn set(&mut self, key: &str, raw: &str) -> Result<(), ModelError> {
-        let raw = raw.trim();
-        match key {
-            "base.amplitude" => {
-                self.base_amplitude = number(key, raw, "a finite number (units of X0)")?;
-                return Ok(());
-            }
-            "sdof.w2_1" | "sdof.w2_2" => {
-                let w = number(key, raw, "a finite number > 1")?;
-                if w <= 1.0 {
-                    return Err(invalid(key, raw, "a finite number > 1"));
-                }
-                *(if key == "sdof.w2_1" {
-                    &mut self.w2_1
-                } else {
-                    &mut self.w2_2
-                }) = Some(w);
-                return Ok(());
-            }
-            "contact.gap1" | "contact.gap2" => {
-                if self.contacts.is_empty() {
-                    self.contacts.push(SiteConfig::default());
-                }
-                let g = Some(gap_value(key, raw)?);
-                if key == "contact.gap1" {
-                    self.contacts[0].gap_pos = g;
-                } else {
-                    self.contacts[0].gap_neg = g;
-                }
-                return Ok(());
-            }
-            _ => {}
+    pub fn serialize<S: Serializer>(g: &Option<Gap>, s: S) -> Result<S::Ok, S::Error> {
+        match g {
+            None => s.serialize_none(),
+            Some(g) => super::gap_serde::serialize(g, s),
         }
-        let mut parts = key.splitn(3, '.');
-        let (list, k, field) = (parts.next(), parts.next(), parts.next());
-        let k: usize = match k.and_then(|k| k.parse().ok()) {
-            Some(k) => k,
-            None => {
-                return Err(invalid(
-                    key,
-                    raw,
-                    "contacts.K.<field> or loads.K.<field> with K = 0, 1, ...",
-                ))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Gap>, D::Error> {
+        super::gap_serde::deserialize(d).map(Some)
+    }
+}
+
+impl ModelConfig {
+    /// Fold `contacts.0`'s node and gaps into the shorthand (`contact.node`, `contact.gap1`,
+    /// `contact.gap2`: the one place site 0's values live) and drop trailing empty sites, so that
+    /// a model stated as a site list and the same model stated by the shorthand are one value
+    /// (same serialization, same hash). Called after a scene is read.
+    pub fn normalize(&mut self) {
+        if let Some(s0) = self.contacts.first_mut() {
+            if let Some(n) = s0.node.take() {
+                self.contact.node = n;
             }
+            if let Some(g) = s0.gap_pos.take() {
+                self.contact.gap1 = g;
+            }
+            if let Some(g) = s0.gap_neg.take() {
+                self.contact.gap2 = g;
+            }
+        }
+        while self.contacts.last().is_some_and(SiteConfig::is_empty) {
+            self.contacts.pop();
+        }
+    }
+
+    /// The number of contact sites (at least 1: site 0 is the shorthand).
+    pub fn site_count(&self) -> usize {
+        self.contacts.len().max(1)
+    }
+}
+
+/// Dimensionless factors of a beam's face values: stiffness `k / (m omega0^2)`, dashpot
+/// `c / (m omega0)`, load `F / (m omega0^2 X0)` (`m` the beam's mass).
+struct Scale {
+    mref: f64,
+    omega0: f64,
+}
+
+/// Put the sites of `cfg`, its extra loads and its base excitation into `sys` (built by
+/// [`ModelConfig::build`] with no site and load 0 only).
+///
+/// # Errors
+/// [`ModelError::InvalidParameter`] naming `contact.*`, `contacts.K.<field>`,
+/// `loads.K.<field>` or `base.amplitude`: a node out of range or used twice, a site without any
+/// face, the s.d.o.f. with more than one site, a load without a position.
+pub(crate) fn attach_supports(cfg: &ModelConfig, sys: &mut System) -> Result<(), ModelError> {
+    let sdof = cfg.model == ModelKind::Sdof;
+    if sdof && cfg.contacts.len() > 1 {
+        return Err(invalid(
+            "contacts.1.node",
+            cfg.contacts[1]
+                .node
+                .map_or("unset".into(), |n| n.to_string()),
+            "no second site: the s.d.o.f. has one degree of freedom (contacts.0 only)",
+        ));
+    }
+    let scale = Scale {
+        mref: cfg.beam.density * cfg.beam.area * cfg.beam.length,
+        omega0: sys.omega0,
+    };
+    let mut sites = Vec::new();
+    for k in 0..cfg.site_count() {
+        let site = site(cfg, k, &scale, &sites)?;
+        sites.push(site);
+    }
+    sys.sites = sites;
+    attach_loads(cfg, sys, &scale)?;
+    sys.check()
+}
+
+/// Site `k` of `cfg`, dimensionless; `others` the sites before it.
+fn site(cfg: &ModelConfig, k: usize, sc: &Scale, others: &[Site]) -> Result<Site, ModelError> {
+    let sdof = cfg.model == ModelKind::Sdof;
+    let nodes = if sdof { 0 } else { cfg.beam.elements };
+    let s = cfg.contacts.get(k).copied().unwrap_or_default();
+    let key = |f: &str| format!("contacts.{k}.{f}");
+    let (node, gap_pos, gap_neg) = if k == 0 {
+        (cfg.contact.node, cfg.contact.gap1, cfg.contact.gap2)
+    } else {
+        let node = s.node.ok_or_else(|| {
+            invalid(&key("node"), "unset", format!("a beam node in 0..={nodes}"))
+        })?;
+        (
+            node,
+            s.gap_pos.unwrap_or(Some(1.0)),
+            s.gap_neg.unwrap_or(Some(1.0)),
+        )
+    };
+    if !sdof && node > nodes {
+        return Err(invalid(
+            &if k == 0 { "contact.node".into() } else { key("node") },
+            node,
+            format!("a node in 0..={nodes} (beam.elements = {nodes})"),
+        ));
+    }
+    let dof = if sdof { 0 } else { 2 * node };
+    if others.iter().any(|o| o.dof == dof) {
+        return Err(invalid(&key("node"), node, "a node no other site uses"));
+    }
+    if gap_pos.is_none() && gap_neg.is_none() {
+        let name = if k == 0 { "contact.gap1".into() } else { key("gap_pos") };
+        return Err(invalid(
+            &name,
+            "none (and the other face's gap none)",
+            "at least one face per site (a number for gap_pos or gap_neg)",
+        ));
+    }
+    let kp = face_stiffness(cfg, s.stiffness_pos.or(s.stiffness), cfg.sdof.w2_1, sc);
+    let kn = face_stiffness(cfg, s.stiffness_neg.or(s.stiffness), cfg.sdof.w2_2, sc);
+    let face = |g: Gap, (kf, c_default): (f64, f64), d: Option<f64>| {
+        g.map(|gap| Face {
+            gap,
+            stiffness: kf,
+            damping: match d {
+                Some(c) if cfg.model == ModelKind::Sdof => c,
+                Some(c) => c / (sc.mref * sc.omega0),
+                None => c_default,
+            },
+        })
+    };
+    Ok(Site {
+        dof,
+        pos: face(gap_pos, kp, s.dashpot_pos),
+        neg: face(gap_neg, kn, s.dashpot_neg),
+    })
+}
+
+/// A face's dimensionless stiffness and its default dashpot. The beam's `k / (m omega0^2)` from
+/// N/m (default `contact.stiffness`) and, with `contact.damping`, the dashpot `c_k k / (m
+/// omega0)` (`c_k k` in N s/m: the Rayleigh stiffness-proportional damper of the spring); the
+/// s.d.o.f.'s `w^2 - 1` from the ratio (default `sdof.w2_i`, then `sdof.w2`) and `2 zeta k`.
+/// Without `contact.damping` the default dashpot is 0. The values were range-checked by
+/// [`ModelConfig::validate`].
+fn face_stiffness(
+    cfg: &ModelConfig,
+    given: Option<f64>,
+    w2_side: Option<f64>,
+    sc: &Scale,
+) -> (f64, f64) {
+    let on = cfg.contact.damping;
+    if cfg.model == ModelKind::Sdof {
+        let k = given.or(w2_side).unwrap_or(cfg.sdof.w2) - 1.0;
+        return (k, if on { 2.0 * cfg.sdof.zeta * k } else { 0.0 });
+    }
+    let k_n = given.unwrap_or(cfg.contact.stiffness);
+    let c = if on {
+        cfg.beam.c_k * k_n / (sc.mref * sc.omega0)
+    } else {
+        0.0
+    };
+    (k_n / (sc.mref * sc.omega0 * sc.omega0), c)
+}
+
+/// Add the extra loads and the base excitation of `cfg` to `sys`.
+fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), ModelError> {
+    let sdof = cfg.model == ModelKind::Sdof;
+    let nodes = cfg.beam.elements;
+    for (i, l) in cfg.loads.iter().enumerate() {
+        let k = i + 1;
+        let key = |f: &str| format!("loads.{k}.{f}");
+        let (c, s) = (l.amplitude * l.phase.cos(), l.amplitude * l.phase.sin());
+        if sdof {
+            sys.force[0] += c;
+            sys.force_sin[0] += s;
+            continue;
+        }
+        if l.node.is_none() && l.position_m.is_none() {
+            return Err(invalid(&key("node"), "unset", "a node or a position_m"));
+        }
+        let f = ForceConfig {
+            amplitude: 1.0,
+            node: l.node,
+            position_m: l.position_m,
         };
-        let field = field.unwrap_or("");
-        match list {
-            Some("contacts") => {
-                // Site 0 (the shorthand's) always exists.
-                if self.contacts.is_empty() {
-                    self.contacts.push(SiteConfig::default());
-                }
-                if k >= MAX_SITES || k > self.contacts.len() {
-                    return Err(invalid(
-                        key,
-                        raw,
-                        format!(
-                            "a site index in 0..={} (sites are numbered from 0 without holes, at most {MAX_SITES})",
-                            self.contacts.len().min(MAX_SITES - 1)
-                        ),
-                    ));
-                }
-                if !SITE_FIELDS.contains(&field) {
-                    return Err(invalid(
-                        key,
-                        field,
-                        format!("a site field: {}", SITE_FIELDS.join(", ")),
-                    ));
-                }
-                if k == self.contacts.len() {
-                    self.contacts.push(SiteConfig::default());
-                }
-                let s = &mut self.contacts[k];
-                let (is_k, is_c) = (field.starts_with("stiffness"), field.starts_with("dashpot"));
-                if is_k || is_c {
-                    let x = number(
-                        key,
-                        raw,
-                        if is_k {
-                            "a finite number > 0"
-                        } else {
-                            "a finite number >= 0"
-                        },
-                    )?;
-                    if (is_k && x <= 0.0) || x < 0.0 {
-                        return Err(invalid(
-                            key,
-                            raw,
-                            if is_k {
-                                "a finite number > 0"
-                            } else {
-                                "a finite number >= 0"
-                            },
-                        ));
-                    }
-                }
-                let pos = "a finite number > 0";
-                match field {
-                    "node" => s.node = Some(count(key, raw, "a beam node 0..=beam.elements")?),
-                    "gap_pos" => s.gap_pos = Some(gap_value(key, raw)?),
-                    "gap_neg" => s.gap_neg = Some(gap_value(key, raw)?),
-                    "stiffness" => s.stiffness = Some(number(key, raw, pos)?),
-                    "stiffness_pos" => s.stiffness_pos = Some(number(key, raw, pos)?),
-                    "stiffness_neg" => s.stiffness_neg = Some(number(key, raw, pos)?),
-                    "dashpot_pos" => {
-                        s.dashpot_pos = Some(number(key, raw, "a finite number >= 0")?)
-                    }
-                    _ => s.dashpot_neg = Some(number(key, raw, "a finite number >= 0")?),
-                }
-            }
-            Some("loads") => {
-                if k == 0 {
-                    return Err(invalid(
-                        key,
-                        raw,
-                        "loads.K with K >= 1 (load 0 is force.* / sdof.beta)",
-                    ));
-                }
-                if k > self.loads.len() + 1 {
-                    return Err(invalid(
-                        key,
-                        raw,
-                        format!(
-                            "a load index in 1..={} (numbered without holes)",
-                            self.loads.len() + 1
-                        ),
-                    ));
-                }
-                if !LOAD_FIELDS.contains(&field) {
-                    return Err(invalid(
-                        key,
-                        field,
-                        format!("a load field: {}", LOAD_FIELDS.join(", ")),
-                    ));
-                }
-                if k == self.loads.len() + 1 {
-                    self.loads.push(LoadConfig::default());
-                }
-                let l = &mut self.loads[k - 1];
-                match field {
-                    "node" => {
-                        l.node = Some(count(key, raw, "a beam node 0..=beam.elements")?);
-                        l.position_m = None;
-                    }
-                    "position_m" => {
-                        l.position_m = Some(number(key, raw, "a position in m")?);
-                        l.node = None;
-                    }
-                    "amplitude" => l.amplitude = number(key, raw, "a finite number")?,
-                    _ => l.phase = number(key, raw, "a finite number (rad)")?,
-                }
-            }
-            _ => return Err(invalid(key, raw, "contacts.K.<field> or loads.K.<field>")),
+        let v = beam::load_vector(&cfg.beam, &f).map_err(|_| {
+            invalid(
+                &key("node"),
+                l.node
+                    .map_or_else(|| format!("position_m {:?}", l.position_m), |n| n.to_string()),
+                format!(
+                    "a node in 0..={nodes} or a position in [0, {}] m",
+                    cfg.beam.length
+                ),
+            )
+        })?;
+        let scale = 1.0 / (sc.mref * sc.omega0 * sc.omega0 * cfg.contact.gap_m);
+        for d in 0..v.len() {
+            sys.force[d] += c * v[d] * scale;
+            sys.force_sin[d] += s * v[d] * scale;
         }
-        Ok(())
     }
-
-    /// Whether nothing goes beyond the one-site model.
-    pub fn is_empty(&self) -> bool {
-        *self == SupportsConfig::default()
+    let a = cfg.base.amplitude;
+    if a != 0.0 {
+        let n = sys.ndof();
+        let r = DVector::from_fn(n, |i, _| if sdof || i % 2 == 0 { 1.0 } else { 0.0 });
+        sys.base = &sys.mass * r * a;
     }
-
-    /// Assemble the [`Supported`] system of `cfg` with these supports.
-    ///
-    /// # Errors
-    /// The errors of [`ModelConfig::build`] (the shorthand's keys), and
-    /// [`ModelError::InvalidParameter`] naming `contacts.K.<field>`, `loads.K.<field>`,
-    /// `base.amplitude` or `sdof.w2_i`: a node out of range or used twice, a site without any
-    /// face, the s.d.o.f. with more than one site, a non-finite or out-of-range value.
-    pub fn build(&self, cfg: &ModelConfig) -> Result<Supported, ModelError> {
-        // The structure and site 0's defaults come from the shorthand. Its gaps are checked
-        // by the shorthand's rule only when site 0 does not replace them.
-        let mut base_cfg = *cfg;
-        if let Some(s0) = self.contacts.first() {
-            if s0.gap_pos.is_some() {
-                base_cfg.contact.gap1 = 1.0;
-            }
-            if s0.gap_neg.is_some() {
-                base_cfg.contact.gap2 = 1.0;
-            }
-        }
-        let sys = base_cfg.build()?;
-        let mut sup = Supported::from_system(&sys);
-        let sdof = cfg.model == ModelKind::Sdof;
-        if sdof && self.contacts.len() > 1 {
-            return Err(invalid(
-                "contacts.1.node",
-                self.contacts[1]
-                    .node
-                    .map_or("unset".into(), |n| n.to_string()),
-                "no second site: the s.d.o.f. has one degree of freedom (contacts.0 only)",
-            ));
-        }
-        let nodes = if sdof { 0 } else { cfg.beam.elements };
-        // N/m -> dimensionless: the factor the shorthand's stiffness was scaled by.
-        let mref = cfg.beam.density * cfg.beam.area * cfg.beam.length;
-        let kscale = 1.0 / (mref * sys.omega0 * sys.omega0);
-        let cscale = 1.0 / (mref * sys.omega0);
-        let mut sites = Vec::new();
-        let count = self.contacts.len().max(1);
-        for k in 0..count {
-            let sc = self.contacts.get(k).copied().unwrap_or_default();
-            let key = |f: &str| format!("contacts.{k}.{f}");
-            let node = match (sc.node, k) {
-                (Some(n), _) => n,
-                (None, 0) => cfg.contact.node,
-                (None, _) => {
-                    return Err(invalid(
-                        &key("node"),
-                        "unset",
-                        format!("a beam node in 0..={nodes}"),
-                    ))
-                }
-            };
-            if sdof && sc.node.is_some_and(|n| n != 0) {
-                return Err(invalid(&key("node"), node, "0 (the s.d.o.f. mass)"));
-            }
-            if !sdof && node > nodes {
-                return Err(invalid(
-                    &key("node"),
-                    node,
-                    format!("a beam node in 0..={nodes} (beam.elements = {nodes})"),
-                ));
-            }
-            let dof = if sdof { 0 } else { 2 * node };
-            if sites.iter().any(|s: &Site| s.dof == dof) {
-                return Err(invalid(&key("node"), node, "a node no other site uses"));
-            }
-            let (g1, g2) = if k == 0 {
-                (cfg.contact.gap1, cfg.contact.gap2)
-            } else {
-                (1.0, 1.0)
-            };
-            let gap_pos = sc.gap_pos.unwrap_or(Some(g1));
-            let gap_neg = sc.gap_neg.unwrap_or(Some(g2));
-            for (g, f) in [(gap_pos, "gap_pos"), (gap_neg, "gap_neg")] {
-                if let Some(g) = g {
-                    if !(g.is_finite() && g.abs() <= 1e6) {
-                        return Err(invalid(
-                            &key(f),
-                            g,
-                            "a finite number in [-1e6, 1e6] (units of X0) or none",
-                        ));
-                    }
-                }
-            }
-            if gap_pos.is_none() && gap_neg.is_none() {
-                return Err(invalid(
-                    &key("gap_pos"),
-                    "none (and gap_neg none)",
-                    "at least one face per site (a number for gap_pos or gap_neg)",
-                ));
-            }
-            // Stiffness of each face, dimensionless; the shorthand's own value when unchanged
-            // (so site 0 of the default is the System's contact operation for operation).
-            let face_k = |side_val: Option<f64>,
-                          side: &str,
-                          w2_side: Option<f64>|
-             -> Result<f64, ModelError> {
-                if sdof {
-                    let w2 = side_val.or(sc.stiffness).or(w2_side);
-                    return match w2 {
-                        None => Ok(sys.contact.stiffness),
-                        Some(w) if w.is_finite() && w > 1.0 => Ok(w - 1.0),
-                        Some(w) => {
-                            Err(invalid(&key(side), w, "a stiffness ratio w^2 > 1 (finite)"))
-                        }
-                    };
-                }
-                match side_val.or(sc.stiffness) {
-                    None if k == 0 => Ok(sys.contact.stiffness),
-                    None => Ok(cfg.contact.stiffness * kscale),
-                    Some(s) if s.is_finite() && s > 0.0 => Ok(s * kscale),
-                    Some(s) => Err(invalid(&key(side), s, "a finite number > 0 (N/m)")),
-                }
-            };
-            let kp = face_k(sc.stiffness_pos, "stiffness_pos", self.w2_1)?;
-            let kn = face_k(sc.stiffness_neg, "stiffness_neg", self.w2_2)?;
-            let dash = |d: Option<f64>, side: &str, kface: f64| -> Result<f64, ModelError> {
-                match d {
-                    Some(c) if c.is_finite() && c >= 0.0 => Ok(if sdof { c } else { c * cscale }),
-                    Some(c) => Err(invalid(&key(side), c, "a finite number >= 0")),
-                    None if !cfg.contact.damping => Ok(0.0),
-                    None if sdof => Ok(2.0 * cfg.sdof.zeta * kface),
-                    None if k == 0 && kface == sys.contact.stiffness => Ok(sys.contact.damping),
-                    // c_k k in N s/m over m omega0: c_k (s) times the dimensionless k times omega0.
-                    None => Ok(cfg.beam.c_k * kface * sys.omega0),
-                }
-            };
-            let face =
-                |g: Gap, kf: f64, d: Option<f64>, side: &str| -> Result<Option<Face>, ModelError> {
-                    g.map(|gap| {
-                        Ok(Face {
-                            gap,
-                            stiffness: kf,
-                            damping: dash(d, side, kf)?,
-                        })
-                    })
-                    .transpose()
-                };
-            sites.push(Site {
-                dof,
-                pos: face(gap_pos, kp, sc.dashpot_pos, "dashpot_pos")?,
-                neg: face(gap_neg, kn, sc.dashpot_neg, "dashpot_neg")?,
-            });
-        }
-        sup.sites = sites;
-        // Extra loads.
-        for (i, l) in self.loads.iter().enumerate() {
-            let k = i + 1;
-            let key = |f: &str| format!("loads.{k}.{f}");
-            if !(l.amplitude.is_finite() && l.phase.is_finite()) {
-                return Err(invalid(
-                    &key("amplitude"),
-                    l.amplitude,
-                    "a finite amplitude and phase",
-                ));
-            }
-            let (c, s) = (l.amplitude * l.phase.cos(), l.amplitude * l.phase.sin());
-            if sdof {
-                sup.sys.force[0] += c;
-                sup.force_sin[0] += s;
-                continue;
-            }
-            if l.node.is_none() && l.position_m.is_none() {
-                return Err(invalid(&key("node"), "unset", "a node or a position_m"));
-            }
-            let f = ForceConfig {
-                amplitude: 1.0,
-                node: l.node,
-                position_m: l.position_m,
-            };
-            let v = beam::load_vector(&cfg.beam, &f).map_err(|_| {
-                invalid(
-                    &key("node"),
-                    l.node
-                        .map_or_else(|| format!("position_m {:?}", l.position_m), |n| n.to_string()),
-                    format!(
-                        "a node in 0..={nodes} or a position in [0, {}] m",
-                        cfg.beam.length
-                    ),
-                )
-            })?;
-            let scale = 1.0 / (mref * sys.omega0 * sys.omega0 * cfg.contact.gap_m);
-            for d in 0..v.len() {
-                sup.sys.force[d] += c * v[d] * scale;
-                sup.force_sin[d] += s * v[d] * scale;
-            }
-        }
-        if self.base_amplitude != 0.0 {
-            let a = self.base_amplitude;
-            if !(a.is_finite() && a.abs() <= 1e6) {
-                return Err(invalid(
-                    "base.amplitude",
-                    a,
-                    "a finite number in [-1e6, 1e6] (units of X0)",
-                ));
-            }
-            let n = sup.ndof();
-            let r = DVector::from_fn(n, |i, _| if sdof || i % 2 == 0 { 1.0 } else { 0.0 });
-            sup.base = &sup.sys.mass * r * a;
-        }
-        sup.check()?;
-        Ok(sup)
-    }
+    Ok(())
 }

@@ -3,16 +3,19 @@
 //!
 //! The rules, in the order they are checked (the first failing value is reported):
 //! `contact.gap1`, `contact.gap2` (both models); for `model = sdof` then `sdof.zeta`,
-//! `sdof.beta`, `sdof.w2`; for `model = beam` then `beam.elements`, the beam's physical values,
-//! `beam.omega0` (when a number), `beam.k1_equivalent`, `contact.node`, `contact.stiffness`,
-//! `contact.gap_m`, `force.amplitude`, the exclusivity of `force.node` and `force.position_m`,
-//! then whichever of them is set. Keys of the model not in use have no rule.
+//! `sdof.beta`, `sdof.w2`, `sdof.w2_1`, `sdof.w2_2`; for `model = beam` then `beam.elements`,
+//! the beam's physical values, `beam.omega0` (when a number), `beam.k1_equivalent`,
+//! `contact.node`, `contact.stiffness`, `contact.gap_m`, `force.amplitude`, the exclusivity of
+//! `force.node` and `force.position_m`, then whichever of them is set; then (both models)
+//! `base.amplitude`, every set field of every site (`contacts.K.*`) and of every extra load
+//! (`loads.K.*`). Keys of the model not in use have no rule.
 
 use super::config::K1_EQUIVALENT;
 use super::config::{
     BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
 };
-use super::keys::{KeyValue, ModelKey};
+use super::keys::{KeyValue, LoadField, ModelKey, SiteField};
+use super::supports_config::GAP_MAX;
 use super::{invalid, ModelError};
 
 /// How far a physical value may lie from its Table 1 default: `SPAN^-1 .. SPAN` times it.
@@ -109,6 +112,16 @@ pub enum Rule {
         /// `beam.length` in m.
         length: f64,
     },
+    /// A finite number in `[-max, max]` (`base.amplitude`, a load's phase).
+    Magnitude {
+        /// The largest magnitude.
+        max: f64,
+        /// The unit, as printed.
+        unit: &'static str,
+    },
+    /// A gap: a finite number in `[-GAP_MAX, GAP_MAX]` (units of X0; zero or negative: the face
+    /// is engaged at rest, a preload), or none (no stop on that side).
+    Gap,
 }
 
 /// An interval of allowed values: `[lo, hi]` with each end open or closed.
@@ -199,6 +212,8 @@ impl Rule {
             Rule::Elements => closed(1.0, MAX_ELEMENTS as f64),
             Rule::Node { elements } => closed(0.0, elements as f64),
             Rule::Position { length } => closed(0.0, length),
+            Rule::Magnitude { max, .. } => closed(-max, max),
+            Rule::Gap => closed(-GAP_MAX, GAP_MAX),
         }
     }
 
@@ -284,6 +299,16 @@ impl Rule {
                     return Err(invalid(key, v, position_text(length)));
                 }
             }
+            Rule::Magnitude { max, unit } => {
+                if !(v.is_finite() && v.abs() <= max) {
+                    return Err(invalid(key, show(v), magnitude_text(max, unit)));
+                }
+            }
+            Rule::Gap => {
+                if !(v.is_finite() && v.abs() <= GAP_MAX) {
+                    return Err(invalid(key, show(v), gap_text()));
+                }
+            }
             Rule::Elements | Rule::Node { .. } => {
                 if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0) {
                     return Err(invalid(key, v, self.integer_text()));
@@ -330,8 +355,18 @@ impl Rule {
             Rule::W2 { .. } => "a finite number > 1".into(),
             Rule::Elements | Rule::Node { .. } => self.integer_text(),
             Rule::Position { length } => position_text(length),
+            Rule::Magnitude { max, unit } => magnitude_text(max, unit),
+            Rule::Gap => gap_text(),
         })
     }
+}
+
+fn magnitude_text(max: f64, unit: &str) -> String {
+    format!("a finite number in [-{max:e}, {max:e}] {unit}")
+}
+
+fn gap_text() -> String {
+    format!("a finite number in [-{GAP_MAX:e}, {GAP_MAX:e}] (units of X0; <= 0: a preload) or none")
 }
 
 fn amplitude_text(max: f64) -> String {
@@ -368,18 +403,64 @@ impl ModelKey {
         };
         let beam = cfg.model == ModelKind::Beam;
         let sdof = cfg.model == ModelKind::Sdof;
+        let w2 = Rule::W2 {
+            zeta: cfg.sdof.zeta,
+            max: sd.w2 * SPAN,
+            default: sd.w2,
+        };
         Some(match self {
-            K::ContactGap1 | K::ContactGap2 => span(1.0, "(units of X0)"),
+            K::ContactGap1 | K::ContactGap2 => Rule::Gap,
+            K::Site(_, SiteField::GapPos | SiteField::GapNeg) => Rule::Gap,
+            K::Site(_, SiteField::Node) if beam => Rule::Node {
+                elements: cfg.beam.elements,
+            },
+            K::Site(0, SiteField::Node) if sdof => return None,
+            K::Site(_, SiteField::Node) => Rule::Node { elements: 0 },
+            K::Site(_, SiteField::Stiffness | SiteField::StiffnessPos | SiteField::StiffnessNeg) => {
+                if sdof {
+                    w2
+                } else {
+                    span(c.stiffness, "N/m")
+                }
+            }
+            // The default dashpot of contact.damping (c_k k_c, N s/m; 2 zeta k on the s.d.o.f.)
+            // and up to 1e6 times it.
+            K::Site(_, SiteField::DashpotPos | SiteField::DashpotNeg) => Rule::Below {
+                default: if sdof {
+                    2.0 * sd.zeta * (sd.w2 - 1.0)
+                } else {
+                    b.c_k * c.stiffness
+                },
+                unit: if sdof { "(units of m omega0)" } else { "N s/m" },
+            },
+            K::Load(_, LoadField::Amplitude) if sdof => Rule::SdofLoad {
+                max: sd.beta * SPAN,
+                default: sd.beta,
+            },
+            K::Load(_, LoadField::Amplitude) => Rule::Amplitude {
+                max: ForceConfig::default().amplitude * SPAN,
+            },
+            K::Load(_, LoadField::Phase) => Rule::Magnitude {
+                max: SPAN,
+                unit: "rad",
+            },
+            K::Load(_, LoadField::Node) if beam => Rule::Node {
+                elements: cfg.beam.elements,
+            },
+            K::Load(_, LoadField::PositionM) if beam => Rule::Position {
+                length: cfg.beam.length,
+            },
+            K::BaseAmplitude => Rule::Magnitude {
+                max: GAP_MAX,
+                unit: "(units of X0)",
+            },
+            K::SdofW2Pos | K::SdofW2Neg if sdof => w2,
             K::SdofZeta if sdof => Rule::Zeta,
             K::SdofBeta if sdof => Rule::SdofLoad {
                 max: sd.beta * SPAN,
                 default: sd.beta,
             },
-            K::SdofW2 if sdof => Rule::W2 {
-                zeta: cfg.sdof.zeta,
-                max: sd.w2 * SPAN,
-                default: sd.w2,
-            },
+            K::SdofW2 if sdof => w2,
             K::BeamElements if beam => Rule::Elements,
             K::BeamDensity if beam => span(b.density, "kg/m^3"),
             K::BeamArea if beam => span(b.area, "m^2"),
@@ -426,8 +507,8 @@ impl ModelKey {
             return Ok(());
         };
         match self.get(cfg) {
-            v @ (KeyValue::Number(_) | KeyValue::Count(_)) => rule.check(self.name(), v),
-            KeyValue::Omega0(Omega0::RadPerS(w)) => rule.check(self.name(), KeyValue::Number(w)),
+            v @ (KeyValue::Number(_) | KeyValue::Count(_)) => rule.check(&self.name(), v),
+            KeyValue::Omega0(Omega0::RadPerS(w)) => rule.check(&self.name(), KeyValue::Number(w)),
             _ => Ok(()),
         }
     }
@@ -448,7 +529,7 @@ impl ModelConfig {
         K::ContactGap2.check(self)?;
         match self.model {
             ModelKind::Sdof => {
-                for k in [K::SdofZeta, K::SdofBeta, K::SdofW2] {
+                for k in [K::SdofZeta, K::SdofBeta, K::SdofW2, K::SdofW2Pos, K::SdofW2Neg] {
                     k.check(self)?;
                 }
             }
@@ -473,6 +554,40 @@ impl ModelConfig {
                 K::ForcePositionM.check(self)?;
             }
         }
+        self.validate_supports()
+    }
+
+    /// Check `base.amplitude`, every set field of every site and every extra load (in that
+    /// order; site 0's node and gaps are the shorthand's, checked above).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming the first offending key.
+    fn validate_supports(&self) -> Result<(), ModelError> {
+        use ModelKey as K;
+        K::BaseAmplitude.check(self)?;
+        for (k, s) in self.contacts.iter().enumerate() {
+            let k = k as u8;
+            for f in SiteField::ALL {
+                let site0_shorthand = k == 0
+                    && matches!(f, SiteField::Node | SiteField::GapPos | SiteField::GapNeg);
+                if !site0_shorthand && site_field_set(s, f) {
+                    K::Site(k, f).check(self)?;
+                }
+            }
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            let k = (i + 1) as u8;
+            if l.node.is_some() && l.position_m.is_some() {
+                return Err(invalid(
+                    &format!("loads.{k}.position_m"),
+                    "set together with node",
+                    "exactly one of node and position_m",
+                ));
+            }
+            for f in LoadField::ALL {
+                K::Load(k, f).check(self)?;
+            }
+        }
         Ok(())
     }
 
@@ -484,7 +599,7 @@ impl ModelConfig {
     /// [`ModelError::InvalidParameter`] naming the first offending `beam.*` key.
     pub fn validate_beam_only(&self) -> Result<(), ModelError> {
         use ModelKey as K;
-        let mut beam = *self;
+        let mut beam = self.clone();
         beam.model = ModelKind::Beam;
         for k in [
             K::BeamElements,
@@ -515,5 +630,19 @@ impl ModelConfig {
         } else {
             self.validate()
         }
+    }
+}
+
+/// Whether field `f` of a site's configuration is set.
+fn site_field_set(s: &super::SiteConfig, f: SiteField) -> bool {
+    match f {
+        SiteField::Node => s.node.is_some(),
+        SiteField::GapPos => s.gap_pos.is_some(),
+        SiteField::GapNeg => s.gap_neg.is_some(),
+        SiteField::Stiffness => s.stiffness.is_some(),
+        SiteField::StiffnessPos => s.stiffness_pos.is_some(),
+        SiteField::StiffnessNeg => s.stiffness_neg.is_some(),
+        SiteField::DashpotPos => s.dashpot_pos.is_some(),
+        SiteField::DashpotNeg => s.dashpot_neg.is_some(),
     }
 }

@@ -1,19 +1,19 @@
 //! Periodic orbits: fixed points of `P^k` (eq. 5) by a globally convergent Newton method, their
 //! Floquet multipliers, stability and mirror symmetry (paper Sections 3.2 and 4.1).
 //!
-//! Unknowns are the section's reduced coordinates `u` (see [`crate::poincare`]). The residual is
-//! `F(u) = P^k(u) - u` with, on Sigma, the time row `tau^ - tau - 2 pi n / omega` (eq. 5), `n` the
+//! Unknowns are the section's reduced coordinates `u` (see [`crate::poincare`]: Sigma_t or the
+//! impact section of any face). The residual is
+//! `F(u) = P^k(u) - u` with, on an impact section, the time row `tau^ - tau - 2 pi n / omega`
+//! (eq. 5), `n` the
 //! number of forcing periods the orbit spans. Newton steps `J p = -F` (`J = DP^k - I`, analytic)
 //! are globalized by a backtracking line search on `f = |F|^2 / 2` (Armijo constant 1e-4, quadratic
 //! then cubic backtracking bounded to `[0.1, 0.5]` of the previous step, as in the paper's ref. [30],
 //! Numerical Recipes' `lnsrch`); a trial point off the section (`v_c <= 0`) or without impact is
 //! rejected by halving the step.
 
-pub mod multi;
-
-use crate::integrate::{run_until, Event, State, Time};
-use crate::model::System;
-use crate::poincare::{PoincareError, PoincareMap, SectionKind};
+use crate::integrate::{run_until, Event, EventKind, IntegrateError, State, Time};
+use crate::model::{FaceId, System};
+use crate::poincare::{PoincareError, PoincareMap, Section, SectionKind};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 
@@ -91,7 +91,7 @@ pub struct ShootInfo {
 #[derive(Debug, Clone)]
 pub struct Orbit {
     /// The section the orbit was solved on.
-    pub section: SectionKind,
+    pub section: Section,
     /// Map iterates `k` of the fixed point (on Sigma_t equal to `periods`).
     pub k: usize,
     /// Forcing periods `n` the orbit spans (its period is `n T`).
@@ -104,13 +104,19 @@ pub struct Orbit {
     pub jacobian: DMatrix<f64>,
     /// Floquet multipliers (eigenvalues of the Jacobian), by decreasing modulus.
     pub multipliers: Vec<Complex<f64>>,
-    /// Impact velocities on Sigma (site 1 entering) along one period of the orbit, in time order.
+    /// The orbit's reference face: the impact section's face, or on Sigma_t the model's
+    /// reference face ([`System::reference_face`], the paper's site 1).
+    pub face: FaceId,
+    /// Impact velocities on the reference face (the paper's Sigma, site 1 entering) along one
+    /// period of the orbit, in time order.
     pub section_velocities: Vec<f64>,
-    /// Impact velocities on site 2 (entering, `v < 0`) along one period of the orbit.
-    pub site2_velocities: Vec<f64>,
+    /// Impact velocities on the reference face's mirror face (the paper's site 2, entering with
+    /// `v < 0`) along one period of the orbit.
+    pub mirror_velocities: Vec<f64>,
     /// Contact switches along one period of the orbit.
     pub events: Vec<Event>,
-    /// True if the orbit is its own mirror image (x -> -x, tau -> tau + T/2); needs equal gaps.
+    /// True if the orbit is its own mirror image (x -> -x, tau -> tau + T/2); false on a model
+    /// that is not mirror symmetric ([`System::is_mirror_symmetric`]).
     pub symmetric: bool,
 }
 
@@ -128,9 +134,23 @@ impl Orbit {
         self.spectral_radius() < 1.0
     }
 
-    /// Impacts on Sigma per orbit period.
+    /// Impacts on the reference face per orbit period.
     pub fn impacts(&self) -> usize {
         self.section_velocities.len()
+    }
+
+    /// The impact velocities (engaging) on face `f` along one period, in time order.
+    pub fn impact_velocities(&self, f: FaceId) -> Vec<f64> {
+        self.events
+            .iter()
+            .filter(|e| e.is_impact_on(f))
+            .map(|e| e.v)
+            .collect()
+    }
+
+    /// The impacts on face `f` per orbit period.
+    pub fn impacts_on(&self, f: FaceId) -> usize {
+        self.events.iter().filter(|e| e.is_impact_on(f)).count()
     }
 }
 
@@ -515,27 +535,31 @@ fn finish(
     let mut st = start.clone();
     let mut events = Vec::new();
     map.iterate(&mut st, k, false, |e| events.push(*e))?;
-    let section_velocities = events
-        .iter()
-        .filter(|e| e.is_impact_section())
-        .map(|e| e.v)
-        .collect();
-    let site2_velocities = events
-        .iter()
-        .filter(|e| e.site == 2 && e.kind == crate::integrate::EventKind::Enter)
-        .map(|e| e.v)
-        .collect();
+    let face = map
+        .section()
+        .face()
+        .unwrap_or_else(|| map.system().reference_face());
+    let on = |f: FaceId| -> Vec<f64> {
+        events
+            .iter()
+            .filter(|e| e.face == f && e.kind == EventKind::Enter)
+            .map(|e| e.v)
+            .collect()
+    };
+    let section_velocities = on(face);
+    let mirror_velocities = on(face.mirror());
     let symmetric = is_symmetric(map, &start, periods)?;
     Ok(Orbit {
-        section: map.kind(),
+        section: map.section(),
         k,
         periods,
         start,
         coords,
         jacobian,
         multipliers,
+        face,
         section_velocities,
-        site2_velocities,
+        mirror_velocities,
         events,
         symmetric,
     })
@@ -562,31 +586,46 @@ fn strobe_points(
     Ok(pts)
 }
 
-/// The mirror image of a state: `-y` half a period later.
-pub fn mirror_state(sys: &System, s: &State, t_period: f64) -> State {
-    let c = &sys.contact;
-    let y = -&s.y;
-    State {
-        time: s.time.add(0.5 * t_period, t_period),
-        contact: crate::model::ContactState::of_displacement(y[c.dof], c.gap1, c.gap2),
-        y,
-    }
+/// The refusal of a mirror image on a model that is not mirror symmetric (bad input, key
+/// `mirror`).
+fn not_symmetric() -> OrbitError {
+    OrbitError::Map(PoincareError::Integrate(IntegrateError::InvalidParameter {
+        key: "mirror".into(),
+        value: "true".into(),
+        allowed: "false: the model is not mirror symmetric (a site's two faces differ), so no \
+                  orbit has a mirror twin"
+            .into(),
+    }))
 }
 
-/// True if the orbit through `start` is its own mirror image (needs equal gaps).
+/// The mirror image of a state: `-y` half a period later, its faces from `-x`.
+///
+/// # Errors
+/// [`OrbitError::Map`] (key `mirror`) when `sys` is not mirror symmetric: then the image is no
+/// solution and is not returned.
+pub fn mirror_state(sys: &System, s: &State, t_period: f64) -> Result<State, OrbitError> {
+    if !sys.is_mirror_symmetric() {
+        return Err(not_symmetric());
+    }
+    Ok(State::from_y(
+        sys,
+        s.time.add(0.5 * t_period, t_period),
+        -&s.y,
+    ))
+}
+
+/// True if the orbit through `start` is its own mirror image (false on a model that is not
+/// mirror symmetric): the mirror image of its first stroboscopic point, run for half a period,
+/// meets one of its stroboscopic points.
 fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bool, OrbitError> {
     let sys = map.system().clone();
-    if sys.contact.gap1 != sys.contact.gap2 {
+    if !sys.is_mirror_symmetric() {
         return Ok(false);
     }
     let tp = map.period();
     let pts = strobe_points(map, start, periods)?;
-    let m0 = State {
-        time: Time::period_start(start.time.period + 1),
-        contact: crate::model::ContactState::Free,
-        y: pts[0].clone(),
-    };
-    let mut mir = mirror_state(&sys, &m0, tp);
+    let m0 = State::from_y(&sys, Time::period_start(start.time.period + 1), pts[0].clone());
+    let mut mir = mirror_state(&sys, &m0, tp)?;
     let next = Time::period_start(mir.time.period + 1);
     run_until(map.integrator(), &mut mir, next, |_, _| {}).map_err(PoincareError::from)?;
     let scale = pts.iter().map(|p| p.amax()).fold(1.0, f64::max);
@@ -596,15 +635,17 @@ fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bo
     Ok(pts.iter().any(|p| (p - &mir.y).amax() <= 1e-7 * scale))
 }
 
-/// The mirror orbit's fixed point on the same section: the image of `orbit.start` under
-/// `x -> -x, tau -> tau + T/2`, moved onto the section. Produced by symmetry, not searched for.
+/// The mirror orbit's fixed point on the mirror section: the image of `orbit.start` under
+/// `x -> -x, tau -> tau + T/2`, moved onto `map`'s section. Produced by symmetry, not searched
+/// for.
 ///
 /// # Errors
-/// [`OrbitError::Map`] if the mirror state does not reach the section.
+/// [`OrbitError::Map`] (key `mirror`) when the model is not mirror symmetric (the image would be
+/// no solution); [`OrbitError::Map`] if the image does not reach the section.
 pub fn mirror_start(map: &mut PoincareMap, orbit: &Orbit) -> Result<State, OrbitError> {
     let sys = map.system().clone();
     let tp = map.period();
-    let mut m = mirror_state(&sys, &orbit.start, tp);
+    let mut m = mirror_state(&sys, &orbit.start, tp)?;
     map.to_section(&mut m)?;
     Ok(m)
 }

@@ -1,40 +1,44 @@
 //! Poincaré sections and return maps (paper Sections 3.1 and 6.1.1).
 //!
-//! - [`SectionKind::Impact`]: Sigma = {x_c = +x1, v_c > 0} (eq. 2), the map P of eq. (3) from
-//!   one impact on site 1 to the next. A point of Sigma is `(tau, y)` with `x_c = x1`; its
-//!   reduced coordinates (eq. 3's `(tau, x^r, v)`) are `u = (tau, y without x_c)`, 2n values.
-//! - [`SectionKind::Stroboscopic`]: Sigma_t = {tau = 0 mod 2 pi / omega} (eq. 14); the
-//!   coordinates are the whole state `y`, 2n values.
+//! - An impact section [`Section::Impact`] on face `f` (site `K`, side `+` or `-`):
+//!   Sigma_f = {x_d = +g, v_d > 0} (positive face) or {x_d = -g, v_d < 0} (negative face), the
+//!   points just after the face engages (`d` the site's dof, `g` the face's gap). The paper's
+//!   Sigma (eq. 2) is the positive face of site 0, `0+` (its "site 1"), and the map P of eq. (3)
+//!   runs from one impact on it to the next. A point of Sigma_f is `(tau, y)` with `x_d` on the
+//!   threshold; its reduced coordinates (eq. 3's `(tau, x^r, v)`) are `u = (tau, y without x_d)`,
+//!   2n values (the phase in `[0, T)`).
+//! - [`Section::Stroboscopic`]: Sigma_t = {tau = 0 mod 2 pi / omega} (eq. 14); the coordinates
+//!   are the whole state `y`, 2n values.
 //!
 //! On request the Jacobian of `P^k` in these coordinates, computed analytically: the product
 //! `Phi` of the pieces' state-transition matrices and of the saltation matrices of the switches
-//! (the identity for undamped contact; a jump in the velocity rows with the contact dashpot, see
-//! [`ExactIntegrator::track_stm`]), and for Sigma the projection onto the section at the final
-//! hit: with `delta = Phi (dy0 - f0 dtau0)`,
-//! `dtau^ = -delta_c / v^_c` and `dy^ = (I - f^ e_c^T / v^_c) delta`. Here `f0` and `f^` are
-//! the vector fields of the engaged state (site 1) at the start and at the hit, the states in
-//! which the points of Sigma lie: `f0` is the field the map starts with, and `f^` belongs with
-//! `Phi` including the final switch's saltation (`(I - f+ e_c^T / v_c) S = I - f- e_c^T / v_c`,
+//! (the identity for an elastic face; a jump in the velocity rows with a dashpot, see
+//! [`ExactIntegrator::track_stm`]), and for an impact section the projection onto the section
+//! at the final hit: with `delta = Phi (dy0 - f0 dtau0)`,
+//! `dtau^ = -delta_d / v^_d` and `dy^ = (I - f^ e_d^T / v^_d) delta`. Here `f0` and `f^` are
+//! the vector fields of the engaged state at the start and at the hit, the states in which the
+//! points of the section lie: `f0` is the field the map starts with, and `f^` belongs with
+//! `Phi` including the final switch's saltation (`(I - f+ e_d^T / v_d) S = I - f- e_d^T / v_d`,
 //! so the result is the projection along the free-flight field `f-` the hit arrives with).
 //! Nothing here assumes `f+ = f-`.
 
 use crate::integrate::{
     exact::ExactIntegrator, run_to_event, run_until, Event, IntegrateError, Integrator, State, Time,
 };
-use crate::model::{ContactState, System};
+use crate::model::{FaceId, FaceSet, Side, System};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 pub mod lyapunov;
-pub mod multi;
 pub use lyapunov::{largest_lyapunov, LyapunovEstimate};
 
-/// Which Poincaré section.
+/// Which kind of Poincaré section (a task's setting; the face of an impact section is a
+/// separate setting, resolved into a [`Section`] by [`Section::of`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum SectionKind {
-    /// The impact section Sigma (eq. 2): site 1 engaged with `v_c > 0`.
+    /// An impact section (eq. 2): the impacts on one face (by default the paper's site 1, `0+`).
     #[default]
     Impact,
     /// The stroboscopic section Sigma_t (eq. 14): the start of every forcing period.
@@ -43,30 +47,115 @@ pub enum SectionKind {
     Stroboscopic,
 }
 
+/// A Poincaré section of a model: Sigma_t, or the impact section of one face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Section {
+    /// Sigma_t (eq. 14): the start of every forcing period.
+    Stroboscopic,
+    /// The impacts on one face (eq. 2 generalised): the face engaging.
+    Impact(FaceId),
+}
+
+impl Section {
+    /// The paper's Sigma (eq. 2): the impacts on site 0's positive face.
+    pub const PAPER_IMPACT: Section = Section::Impact(FaceId::PAPER_SITE1);
+
+    /// The section of `kind` on `sys`: an impact section on `face`, by default the model's
+    /// reference face ([`System::reference_face`]: `0+`, or `0-` when site 0 has no positive
+    /// face).
+    ///
+    /// # Errors
+    /// [`PoincareError::Integrate`] with an invalid value of `face` when the model has no such
+    /// face.
+    pub fn of(kind: SectionKind, face: Option<FaceId>, sys: &System) -> Result<Section, PoincareError> {
+        match kind {
+            SectionKind::Stroboscopic => Ok(Section::Stroboscopic),
+            SectionKind::Impact => {
+                let f = face.unwrap_or_else(|| sys.reference_face());
+                if sys.face(f).is_none() {
+                    return Err(PoincareError::Integrate(IntegrateError::InvalidParameter {
+                        key: "face".into(),
+                        value: f.to_string(),
+                        allowed: format!("a face of the model: {}", face_list(sys)),
+                    }));
+                }
+                Ok(Section::Impact(f))
+            }
+        }
+    }
+
+    /// The kind of the section.
+    pub fn kind(self) -> SectionKind {
+        match self {
+            Section::Stroboscopic => SectionKind::Stroboscopic,
+            Section::Impact(_) => SectionKind::Impact,
+        }
+    }
+
+    /// The face of an impact section.
+    pub fn face(self) -> Option<FaceId> {
+        match self {
+            Section::Stroboscopic => None,
+            Section::Impact(f) => Some(f),
+        }
+    }
+
+    /// A short name for messages and file names: `time`, or `impact:K+` / `impact:K-`.
+    pub fn label(self) -> String {
+        match self {
+            Section::Stroboscopic => "time".into(),
+            Section::Impact(f) => format!("impact:{f}"),
+        }
+    }
+
+    /// The mirror section (`x -> -x`): the same site's other face; Sigma_t is its own mirror.
+    pub fn mirror(self) -> Section {
+        match self {
+            Section::Stroboscopic => self,
+            Section::Impact(f) => Section::Impact(f.mirror()),
+        }
+    }
+}
+
+/// The faces of `sys` for a message (`0+, 0-, 1+`).
+pub fn face_list(sys: &System) -> String {
+    sys.faces().map(|f| f.to_string()).collect::<Vec<_>>().join(", ")
+}
+
+/// The name of face `f` of `sys` in messages: `site 1` / `site 2` for the paper's form
+/// ([`System::paper_form`]), else `face K+`.
+pub fn face_name(sys: &System, f: FaceId) -> String {
+    if sys.paper_form() {
+        format!("site {}", f.side.paper_site())
+    } else {
+        format!("face {f}")
+    }
+}
+
 /// Errors of the return maps.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PoincareError {
     /// The integration failed.
     #[error(transparent)]
     Integrate(#[from] IntegrateError),
-    /// No impact on Sigma within the search horizon.
-    #[error(
-        "no impact on the section (site 1) within {periods} forcing periods at omega = {omega}"
-    )]
+    /// No impact on the section's face within the search horizon.
+    #[error("no impact on the section ({face}) within {periods} forcing periods at omega = {omega}")]
     NoImpact {
         /// Forcing frequency.
         omega: f64,
         /// The horizon searched.
         periods: u64,
+        /// The section's face ([`face_name`]: `site 1` for the paper's Sigma).
+        face: String,
     },
-    /// A point handed to the impact map does not lie on Sigma.
+    /// A point handed to the impact map does not lie on the section.
     #[error(
         "state is not on the impact section: x_c - x1 = {offset}, v_c = {vc} (need 0 and > 0)"
     )]
     NotOnSection {
-        /// `x_c - x1`.
+        /// `x_d` minus the face's threshold.
         offset: f64,
-        /// `v_c`.
+        /// `v_d` (its sign must be the face's inward one).
         vc: f64,
     },
 }
@@ -75,7 +164,7 @@ pub enum PoincareError {
 #[derive(Debug, Clone)]
 pub struct PoincareMap {
     integ: ExactIntegrator,
-    kind: SectionKind,
+    section: Section,
     /// Horizon in forcing periods for the search of the next impact (default 1000).
     pub max_periods: u64,
 }
@@ -88,21 +177,39 @@ pub struct MapJacobian {
 }
 
 impl PoincareMap {
-    /// The map of section `kind` for `sys` at forcing frequency `omega`.
+    /// The map of section `kind` for `sys` at forcing frequency `omega`, an impact section on
+    /// the model's reference face (the paper's Sigma, `0+`).
     ///
     /// # Errors
-    /// As [`ExactIntegrator::new`].
+    /// As [`ExactIntegrator::new`]; as [`Section::of`].
     pub fn new(sys: &System, omega: f64, kind: SectionKind) -> Result<PoincareMap, PoincareError> {
+        PoincareMap::on(sys, omega, Section::of(kind, None, sys)?)
+    }
+
+    /// The map of `section` for `sys` at forcing frequency `omega`.
+    ///
+    /// # Errors
+    /// As [`ExactIntegrator::new`]; [`IntegrateError::InvalidParameter`] (key `face`) when the
+    /// impact section names a face the model does not have.
+    pub fn on(sys: &System, omega: f64, section: Section) -> Result<PoincareMap, PoincareError> {
+        if let Section::Impact(f) = section {
+            Section::of(SectionKind::Impact, Some(f), sys)?;
+        }
         Ok(PoincareMap {
             integ: ExactIntegrator::new(sys, omega)?,
-            kind,
+            section,
             max_periods: 1000,
         })
     }
 
-    /// The section.
+    /// The section's kind.
     pub fn kind(&self) -> SectionKind {
-        self.kind
+        self.section.kind()
+    }
+
+    /// The section.
+    pub fn section(&self) -> Section {
+        self.section
     }
 
     /// The underlying integrator.
@@ -115,53 +222,78 @@ impl PoincareMap {
         self.integ.system()
     }
 
+    /// The forcing frequency omega.
+    pub fn omega(&self) -> f64 {
+        self.integ.omega()
+    }
+
     /// Forcing period T.
     pub fn period(&self) -> f64 {
         self.integ.period()
     }
 
-    /// Move `state` onto the section: to the next period start (Sigma_t) or to the next impact on
-    /// site 1 (Sigma). A state already on the section is left where it is.
+    /// The impact face, its dof and threshold (`+g` or `-g`), `None` on Sigma_t.
+    fn face(&self) -> Option<(FaceId, usize, f64)> {
+        let f = self.section.face()?;
+        let sys = self.system();
+        Some((f, sys.dof(f), sys.threshold(f)))
+    }
+
+    fn no_impact(&self) -> PoincareError {
+        let f = self.section.face().unwrap_or(FaceId::PAPER_SITE1);
+        PoincareError::NoImpact {
+            omega: self.integ.omega(),
+            periods: self.max_periods,
+            face: face_name(self.system(), f),
+        }
+    }
+
+    /// Move `state` onto the section: to the next period start (Sigma_t) or to the next impact
+    /// on the section's face. A state already on the section is left where it is.
     ///
     /// # Errors
     /// [`PoincareError::NoImpact`] if no impact happens within `max_periods`.
     pub fn to_section(&mut self, state: &mut State) -> Result<(), PoincareError> {
-        match self.kind {
-            SectionKind::Stroboscopic => {
+        match self.face() {
+            None => {
                 if state.time.phase != 0.0 {
                     let next = Time::period_start(state.time.period + 1);
                     run_until(&mut self.integ, state, next, |_, _| {})?;
                 }
                 Ok(())
             }
-            SectionKind::Impact => {
+            Some((f, _, _)) => {
                 if self.on_impact_section(state) {
                     return Ok(());
                 }
                 let limit = Time::period_start(state.time.period + self.max_periods);
-                match run_to_event(&mut self.integ, state, limit, |e| e.is_impact_section())? {
+                match run_to_event(&mut self.integ, state, limit, |e| e.is_impact_on(f))? {
                     Some(_) => Ok(()),
-                    None => Err(PoincareError::NoImpact {
-                        omega: self.integ.omega(),
-                        periods: self.max_periods,
-                    }),
+                    None => Err(self.no_impact()),
                 }
             }
         }
     }
 
+    /// Whether `state` lies on the impact section: the face engaged, its site on the threshold,
+    /// moving in.
     fn on_impact_section(&self, state: &State) -> bool {
-        let sys = self.integ.system();
-        state.contact == ContactState::Site1
-            && state.xc(sys) == sys.contact.gap1
-            && state.vc(sys) > 0.0
+        let Some((f, d, thr)) = self.face() else {
+            return state.time.phase == 0.0;
+        };
+        let v = state.y[self.system().ndof() + d];
+        let inward = match f.side {
+            Side::Pos => v > 0.0,
+            Side::Neg => v < 0.0,
+        };
+        state.faces.contains(f) && state.y[d] == thr && inward
     }
 
     /// Apply `P^k` to a state on the section, calling `on_event` at every contact switch; with
     /// `jacobian` also return the Jacobian of `P^k` in the section's coordinates.
     ///
     /// # Errors
-    /// [`PoincareError::NotOnSection`] if `state` is not on Sigma (impact map);
+    /// [`PoincareError::NotOnSection`] if `state` is not on the impact section;
     /// [`PoincareError::NoImpact`] if an iterate finds no impact within `max_periods`.
     pub fn iterate(
         &mut self,
@@ -170,38 +302,46 @@ impl PoincareMap {
         jacobian: bool,
         mut on_event: impl FnMut(&Event),
     ) -> Result<Option<MapJacobian>, PoincareError> {
-        let sys_c = self.integ.system().contact;
         let n = self.integ.system().ndof();
-        if self.kind == SectionKind::Impact && !self.on_impact_section(state) {
-            return Err(PoincareError::NotOnSection {
-                offset: state.y[sys_c.dof] - sys_c.gap1,
-                vc: state.y[n + sys_c.dof],
-            });
+        let face = self.face();
+        if let Some((_, d, thr)) = face {
+            if !self.on_impact_section(state) {
+                return Err(PoincareError::NotOnSection {
+                    offset: state.y[d] - thr,
+                    vc: state.y[n + d],
+                });
+            }
         }
-        let f0 = if jacobian && self.kind == SectionKind::Impact {
-            Some(self.integ.vector_field(state))
-        } else {
-            None
+        let f0 = match (jacobian, face) {
+            (true, Some(_)) => Some(self.integ.vector_field(state)?),
+            _ => None,
         };
         self.integ.track_stm(jacobian);
         for _ in 0..k {
-            match self.kind {
-                SectionKind::Stroboscopic => {
+            match face {
+                None => {
                     let next = Time::period_start(state.time.period + 1);
-                    run_until(&mut self.integ, state, next, |e, _| on_event(e))?;
+                    if let Err(e) = run_until(&mut self.integ, state, next, |e, _| on_event(e)) {
+                        self.integ.track_stm(false);
+                        return Err(e.into());
+                    }
                 }
-                SectionKind::Impact => {
+                Some((f, _, _)) => {
                     let limit = Time::period_start(state.time.period + self.max_periods);
                     let hit = run_to_event(&mut self.integ, state, limit, |e| {
                         on_event(e);
-                        e.is_impact_section()
-                    })?;
-                    if hit.is_none() {
-                        self.integ.track_stm(false);
-                        return Err(PoincareError::NoImpact {
-                            omega: self.integ.omega(),
-                            periods: self.max_periods,
-                        });
+                        e.is_impact_on(f)
+                    });
+                    match hit {
+                        Ok(Some(_)) => {}
+                        Ok(None) => {
+                            self.integ.track_stm(false);
+                            return Err(self.no_impact());
+                        }
+                        Err(e) => {
+                            self.integ.track_stm(false);
+                            return Err(e.into());
+                        }
                     }
                 }
             }
@@ -215,12 +355,11 @@ impl PoincareMap {
             .cloned()
             .unwrap_or_else(|| DMatrix::identity(2 * n, 2 * n));
         self.integ.track_stm(false);
-        let jac = match self.kind {
-            SectionKind::Stroboscopic => phi,
-            SectionKind::Impact => {
+        let jac = match face {
+            None => phi,
+            Some((_, c, _)) => {
                 let f0 = f0.unwrap_or_else(|| DVector::zeros(2 * n));
-                let f1 = self.integ.vector_field(state);
-                let c = sys_c.dof;
+                let f1 = self.integ.vector_field(state)?;
                 let v1 = f1[c];
                 // Columns: d/dtau0 then d/dy0_j for j != c. delta = Phi (dy0 - f0 dtau0).
                 let m = 2 * n;
@@ -243,8 +382,8 @@ impl PoincareMap {
         Ok(Some(MapJacobian { jacobian: jac }))
     }
 
-    /// Reduced coordinates of a state on the section: `y` (Sigma_t) or `(phase, y without x_c)`
-    /// (Sigma; the time enters through its phase in `[0, T)`).
+    /// Reduced coordinates of a state on the section: `y` (Sigma_t) or `(phase, y without x_d)`
+    /// (an impact section; the time enters through its phase in `[0, T)`).
     pub fn coords(&self, state: &State) -> DVector<f64> {
         let mut u = DVector::zeros(state.y.len());
         self.coords_into(state, &mut u);
@@ -252,14 +391,13 @@ impl PoincareMap {
     }
 
     /// [`PoincareMap::coords`] into `out` (length `2n`), allocating nothing (the basin loop's
-    /// per-iterate coordinates, issue 13).
+    /// per-iterate coordinates).
     pub fn coords_into(&self, state: &State, out: &mut DVector<f64>) {
-        match self.kind {
-            SectionKind::Stroboscopic => out.copy_from(&state.y),
-            SectionKind::Impact => {
-                let c = self.integ.system().contact.dof;
+        match self.face() {
+            None => out.copy_from(&state.y),
+            Some((_, c, _)) => {
                 out[0] = state.time.phase;
-                // The reduced indices (`reduced_indices`): every coordinate but x_c.
+                // The reduced indices (`reduced_indices`): every coordinate but x_d.
                 let idx = (0..state.y.len()).filter(|&i| i != c);
                 for (r, i) in idx.enumerate() {
                     out[r + 1] = state.y[i];
@@ -269,54 +407,55 @@ impl PoincareMap {
     }
 
     /// The state on the section with reduced coordinates `u`, in forcing period `period`.
-    /// For Sigma the phase `u[0]` is wrapped into `[0, T)`. Returns `None` if the point is not on
-    /// Sigma (`v_c <= 0`).
+    /// On an impact section the phase `u[0]` is wrapped into `[0, T)` and the face is engaged.
+    /// Returns `None` if the point is not on the section (velocity not inward, a non-finite
+    /// phase, or a negative period after wrapping).
     pub fn state_from(&self, u: &DVector<f64>, period: u64) -> Option<State> {
         let sys = self.integ.system();
         let n = sys.ndof();
-        match self.kind {
-            SectionKind::Stroboscopic => {
-                let c = &sys.contact;
-                Some(State {
-                    time: Time::period_start(period),
-                    contact: ContactState::of_displacement(u[c.dof], c.gap1, c.gap2),
-                    y: u.clone(),
-                })
-            }
-            SectionKind::Impact => {
-                let c = sys.contact.dof;
-                let tp = self.period();
-                let mut y = DVector::zeros(2 * n);
-                for (r, &i) in reduced_indices(n, c).iter().enumerate() {
-                    y[i] = u[r + 1];
-                }
-                y[c] = sys.contact.gap1;
-                if y[n + c].is_nan() || y[n + c] <= 0.0 || !u[0].is_finite() {
-                    return None;
-                }
-                let shift = (u[0] / tp).floor();
-                let mut phase = u[0] - shift * tp;
-                if phase >= tp {
-                    phase -= tp;
-                }
-                let p = period as i64 + shift as i64;
-                if p < 0 {
-                    return None;
-                }
-                Some(State {
-                    time: Time {
-                        period: p as u64,
-                        phase: phase.max(0.0),
-                    },
-                    y,
-                    contact: ContactState::Site1,
-                })
-            }
+        let Some((f, c, thr)) = self.face() else {
+            return Some(State {
+                time: Time::period_start(period),
+                faces: sys.faces_of(&u.as_slice()[..n]),
+                y: u.clone(),
+            });
+        };
+        let tp = self.period();
+        let mut y = DVector::zeros(2 * n);
+        for (r, &i) in reduced_indices(n, c).iter().enumerate() {
+            y[i] = u[r + 1];
         }
+        y[c] = thr;
+        let v = y[n + c];
+        let inward = match f.side {
+            Side::Pos => v > 0.0,
+            Side::Neg => v < 0.0,
+        };
+        if v.is_nan() || !inward || !u[0].is_finite() {
+            return None;
+        }
+        let shift = (u[0] / tp).floor();
+        let mut phase = u[0] - shift * tp;
+        if phase >= tp {
+            phase -= tp;
+        }
+        let p = period as i64 + shift as i64;
+        if p < 0 {
+            return None;
+        }
+        let faces = FaceSet(sys.faces_of(&y.as_slice()[..n]).0 | f.bit());
+        Some(State {
+            time: Time {
+                period: p as u64,
+                phase: phase.max(0.0),
+            },
+            y,
+            faces,
+        })
     }
 }
 
-/// Indices of `y` kept in the impact section's reduced coordinates: all but `x_c`.
+/// Indices of `y` kept in an impact section's reduced coordinates: all but the face's `x_d`.
 pub fn reduced_indices(n: usize, c: usize) -> Vec<usize> {
     (0..2 * n).filter(|&i| i != c).collect()
 }

@@ -38,7 +38,7 @@ pub mod montecarlo;
 pub mod stats;
 
 use crate::integrate::signal::Signal;
-use crate::model::{ContactState, ModelError, System};
+use crate::model::{ModelError, System};
 use nalgebra::{Complex, DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -293,10 +293,12 @@ pub fn synthesize(
     Ok(Signal::new(h, out)?)
 }
 
-/// The linear (non-impacting) variance of the contact-node displacement under `spectrum`:
-/// `sigma^2 = int |H_c(omega)|^2 S(omega) d omega`, `H_c = [(K - omega^2 M + i omega C)^-1 f]_c`
-/// the FE frequency response of the free state, by composite Simpson on `panels` panels over
-/// the spectrum's support (refined where `S` has kinks: each table interval separately).
+/// The linear (non-impacting) variance of the displacement of `dof` under `spectrum`:
+/// `sigma^2 = int |H_d(omega)|^2 S(omega) d omega`, `H_d = [(K_s - omega^2 M + i omega C_s)^-1
+/// f]_d` the FE frequency response of the state at rest `s` (free flight, or the preloaded faces
+/// engaged) to the signal's load vector `f` ([`crate::integrate::signal`]), by composite Simpson
+/// on `panels` panels over the spectrum's support (refined where `S` has kinks: each table
+/// interval separately).
 ///
 /// # Errors
 /// [`ModelError::Linalg`] if the dynamic stiffness is singular on the grid.
@@ -307,9 +309,11 @@ pub fn linear_variance(
     panels: usize,
 ) -> Result<f64, ModelError> {
     let n = sys.ndof();
-    let k = sys.stiffness_in(ContactState::Free);
-    let c = sys.damping_in(ContactState::Free);
-    let f = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(sys.force[i], 0.0));
+    let rest = sys.faces_of(&vec![0.0; n]);
+    let k = sys.stiffness_in(rest);
+    let c = sys.damping_in(rest);
+    let load = crate::integrate::signal::signal_load_vector(sys);
+    let f = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(load[i], 0.0));
     let h2 = |w: f64| -> Result<f64, ModelError> {
         let d = DMatrix::<Complex<f64>>::from_fn(n, n, |i, j| {
             Complex::new(k[(i, j)] - w * w * sys.mass[(i, j)], w * c[(i, j)])

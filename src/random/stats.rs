@@ -29,7 +29,7 @@
 use crate::integrate::exact::ExactIntegrator;
 use crate::integrate::signal::SignalSeries;
 use crate::integrate::{EventKind, IntegrateError, Integrator, State, Step, Time};
-use crate::model::ContactState;
+use crate::model::FaceId;
 use serde::{Deserialize, Serialize};
 
 /// Number of batches of the batch-means intervals.
@@ -108,11 +108,15 @@ impl Histogram {
     }
 }
 
-/// Per face (site 1 at `+x1`, site 2 at `-x2`).
+/// Per face (for the paper's rod site 1 at `+x1`, site 2 at `-x2`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FaceStats {
-    /// Site number.
-    pub site: u8,
+    /// The paper's site number (1 or 2) of a face of the paper's rod; `None` otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub site: Option<u8>,
+    /// The face (`1+`), for a model beyond the paper's rod; `None` for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face: Option<FaceId>,
     /// Impacts (entries) over the measured time.
     pub impacts: u64,
     /// Impact rate, entries per unit tau.
@@ -140,8 +144,8 @@ pub struct LongRun {
     pub batches: usize,
     /// RMS of each degree of freedom's displacement (dimensionless, units X0).
     pub rms: Vec<Estimate>,
-    /// Site 1 then site 2.
-    pub faces: [FaceStats; 2],
+    /// Every face of the model (site 1 then site 2 for the paper's rod).
+    pub faces: Vec<FaceStats>,
     /// Samples in the RMS means.
     pub samples: u64,
     /// The recorded degree of freedom's displacement at the sample times, one vector per batch
@@ -150,12 +154,14 @@ pub struct LongRun {
     pub trace: Vec<Vec<f64>>,
 }
 
-/// The slowest decay time `1 / min |Re lambda|` of the free state of `integ`.
+/// The slowest decay time `1 / min |Re lambda|` of the state at rest of `integ` (free flight,
+/// or the preloaded faces engaged).
 ///
 /// # Errors
-/// [`IntegrateError::Model`] if the free state's eigendecomposition fails.
-pub fn correlation_time(integ: &ExactIntegrator) -> Result<f64, IntegrateError> {
-    let tab = integ.try_table(ContactState::Free)?;
+/// [`IntegrateError::Model`] if that state's eigendecomposition fails.
+pub fn correlation_time(integ: &mut ExactIntegrator) -> Result<f64, IntegrateError> {
+    let rest = State::at_rest(integ.system()).faces;
+    let tab = integ.table(rest)?;
     let slow = tab
         .lambda
         .iter()
@@ -168,8 +174,9 @@ pub fn correlation_time(integ: &ExactIntegrator) -> Result<f64, IntegrateError> 
 struct Acc {
     sq: Vec<f64>,
     count: u64,
-    work: [f64; 2],
-    impacts: [u64; 2],
+    /// Per face of the model.
+    work: Vec<f64>,
+    impacts: Vec<u64>,
 }
 
 /// Run `integ` (carrying a signal load) from `start` through `transient` and then `batches`
@@ -205,16 +212,18 @@ pub fn long_run_recording(
     let sys = integ.system().clone();
     let t = integ.period();
     let n = sys.ndof();
-    let kc = sys.contact.stiffness;
+    let faces: Vec<FaceId> = sys.faces().collect();
+    let nf = faces.len();
+    let slot = |f: FaceId| faces.iter().position(|&g| g == f);
     let tau_c = correlation_time(integ)?;
     let mut st = start;
     let t0 = st.time.add(transient, t);
     crate::integrate::run_until(integ, &mut st, t0, |_, _| {})?;
     let mut per_batch: Vec<Acc> = Vec::with_capacity(batches);
-    let mut vel: [Vec<f64>; 2] = Default::default();
-    let mut peak: [Vec<f64>; 2] = Default::default();
-    // Largest penetration of the contact phase in progress (None before its entry).
-    let mut dmax: Option<f64> = None;
+    let mut vel: Vec<Vec<f64>> = vec![Vec::new(); nf];
+    let mut peak: Vec<Vec<f64>> = vec![Vec::new(); nf];
+    // Per face: largest penetration of the contact phase in progress (None before its entry).
+    let mut dmax: Vec<Option<f64>> = vec![None; nf];
     let tau0 = t0.tau(t);
     let mut trace: Vec<Vec<f64>> = Vec::new();
     for b in 0..batches {
@@ -222,24 +231,22 @@ pub fn long_run_recording(
         let end = Time::ZERO.add(tau0 + batch * (b + 1) as f64, t);
         let mut acc = Acc {
             sq: vec![0.0; n],
-            ..Acc::default()
+            count: 0,
+            work: vec![0.0; nf],
+            impacts: vec![0; nf],
         };
         loop {
-            let contact = st.contact;
-            let series = if contact != ContactState::Free {
-                SignalSeries::of_piece(integ, &st)?
-            } else {
-                None
-            };
+            let mut pieces = Vec::new();
+            for f in st.faces.faces() {
+                if let (Some(i), Some(ser)) = (slot(f), SignalSeries::of_piece(integ, &st, f.site)?)
+                {
+                    pieces.push((i, sys.threshold(f), ser));
+                }
+            }
             let before = st.time;
             let step = integ.step(&mut st, end)?;
-            if let Some(series) = series {
+            for (i, thr, series) in pieces {
                 let u_end = before.until(st.time, t);
-                let thr = if contact == ContactState::Site1 {
-                    sys.contact.gap1
-                } else {
-                    -sys.contact.gap2
-                };
                 let pen = |u: f64| (series.derivative(u, 0) - thr).abs();
                 let (mut w, mut prev) = (0.0, pen(0.0));
                 let mut top = prev;
@@ -249,14 +256,13 @@ pub fn long_run_recording(
                     top = top.max(d);
                     prev = d;
                 }
-                let d = if matches!(step, Step::Contact(_)) {
-                    0.0
-                } else {
-                    pen(u_end)
-                };
+                // The face's own release ends the piece on its threshold.
+                let released = matches!(step, Step::Contact(_))
+                    && integ.events().iter().any(|e| slot(e.face) == Some(i));
+                let d = if released { 0.0 } else { pen(u_end) };
                 w += 0.5 * (d * d - prev * prev).abs();
-                acc.work[contact.index() - 1] += w;
-                dmax = dmax.map(|m| m.max(top.max(d)));
+                acc.work[i] += w;
+                dmax[i] = dmax[i].map(|m| m.max(top.max(d)));
             }
             match step {
                 Step::Reached => break,
@@ -269,17 +275,20 @@ pub fn long_run_recording(
                         rec.push(st.y[d]);
                     }
                 }
-                Step::Contact(e) => {
-                    let face = (e.site - 1) as usize;
-                    match e.kind {
-                        EventKind::Enter => {
-                            acc.impacts[face] += 1;
-                            vel[face].push(e.v.abs());
-                            dmax = Some(0.0);
-                        }
-                        EventKind::Leave => {
-                            if let Some(m) = dmax.take() {
-                                peak[face].push(kc * m);
+                Step::Contact(_) => {
+                    for e in integ.events() {
+                        let Some(i) = slot(e.face) else { continue };
+                        match e.kind {
+                            EventKind::Enter => {
+                                acc.impacts[i] += 1;
+                                vel[i].push(e.v.abs());
+                                dmax[i] = Some(0.0);
+                            }
+                            EventKind::Leave => {
+                                if let Some(m) = dmax[i].take() {
+                                    let k = sys.face(e.face).map_or(0.0, |f| f.stiffness);
+                                    peak[i].push(k * m);
+                                }
                             }
                         }
                     }
@@ -298,23 +307,29 @@ pub fn long_run_recording(
     let rms = (0..n)
         .map(|i| est(&|a: &Acc| a.sq[i] / a.count.max(1) as f64).sqrt())
         .collect();
+    let paper = sys.paper_form();
     let face = |i: usize, vel: Vec<f64>, peak: Vec<f64>| FaceStats {
-        site: i as u8 + 1,
+        site: paper.then(|| faces[i].side.paper_site()),
+        face: (!paper).then_some(faces[i]),
         impacts: per_batch.iter().map(|a| a.impacts[i]).sum(),
         impact_rate: est(&|a: &Acc| a.impacts[i] as f64 / batch),
         work_rate: est(&|a: &Acc| a.work[i] / batch),
         impact_velocities: vel,
         peak_forces: peak,
     };
-    let [v1, v2] = vel;
-    let [p1, p2] = peak;
+    let face_stats = vel
+        .into_iter()
+        .zip(peak)
+        .enumerate()
+        .map(|(i, (v, p))| face(i, v, p))
+        .collect();
     Ok(LongRun {
         correlation_time: tau_c,
         transient,
         batch_length: batch,
         batches,
         rms,
-        faces: [face(0, v1, p1), face(1, v2, p2)],
+        faces: face_stats,
         samples: per_batch.iter().map(|a| a.count).sum(),
         trace,
     })

@@ -263,7 +263,7 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
         saddle: [p[0], p[1]],
         foci,
         foci_t,
-        model: *cfg,
+        model: cfg.clone(),
     };
     Ok(Resolved { su, study })
 }

@@ -75,7 +75,7 @@ impl CalibrateTask {
             omega0: self.omega0.clone(),
             contact_damping: self.contact_damping.clone(),
             scan: self.scan,
-            model: *cfg,
+            model: cfg.clone(),
         }
     }
 

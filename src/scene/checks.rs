@@ -1,9 +1,8 @@
 //! Value checks shared by several task files (each message names the key and its range).
 
-use super::{valid_keys, SceneError};
+use super::SceneError;
 use crate::continuation::{with_param, Param};
-use crate::model::supports_config::SupportsConfig;
-use crate::model::{ModelConfig, ModelKind};
+use crate::model::{FaceId, ModelConfig, ModelKind, System};
 
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
     SceneError::invalid(key, value, allowed)
@@ -59,12 +58,8 @@ pub(crate) fn check_param(
         }
         return Ok(());
     }
-    if !valid_keys().iter().any(|k| k == param) {
-        return Err(SceneError::UnknownKey {
-            key: param.into(),
-            valid: valid_keys(),
-        });
-    }
+    // `omega` or a model key (the indexed `contacts.K.*`, `loads.K.*` included).
+    Param::parse(param)?;
     match omega {
         Some(w) => check_positive("omega", w)?,
         None => {
@@ -90,31 +85,37 @@ pub(crate) fn check_param(
     Ok(())
 }
 
-/// The tasks that run a multi-site model (`docs/supports.md`, "Command line").
-pub(crate) const MULTI_SITE_TASKS: &str = "simulate (exact and newmark), trajectory, psd, orbit, wear, continue, export";
-
-/// The one refusal point of a multi-site model (issue 14): `Ok` for the paper's one-site model,
-/// else [`SceneError::InvalidValue`] naming the key that made the model multi-site
-/// ([`super::supported::multi_reason`]) and the tasks that accept it. Every task but those of
-/// [`MULTI_SITE_TASKS`] calls it before running (through [`super::supported::run_supported`]); a
-/// task that learns to run several sites is taken out of that branch.
+/// The face named by `text` (`K+` / `K-`, option `face`) on `sys`, `None` for none given.
 ///
 /// # Errors
-/// The refusal (exit 2).
-pub fn require_one_site(
-    task_name: &str,
-    cfg: &ModelConfig,
-    sup: &SupportsConfig,
-) -> Result<(), SceneError> {
-    match super::supported::multi_reason(cfg, sup) {
-        None => Ok(()),
-        Some((key, value)) => Err(bad(
-            &key,
-            value,
-            format!(
-                "the paper's one-site model for `{task_name}` (this key makes the model multi-site, which only {MULTI_SITE_TASKS} run)"
-            ),
-        )),
+/// [`SceneError::InvalidValue`] naming `face`: not of the form `K+` / `K-`, or a face the model
+/// does not have (the faces it has listed).
+pub(crate) fn face_of(sys: &System, text: Option<&str>) -> Result<Option<FaceId>, SceneError> {
+    let Some(t) = text else { return Ok(None) };
+    let list = crate::poincare::face_list(sys);
+    let f: FaceId = t
+        .parse()
+        .map_err(|_| bad("face", t, format!("a face K+ or K- of the model: {list}")))?;
+    if sys.face(f).is_none() {
+        return Err(bad("face", t, format!("a face of the model: {list}")));
+    }
+    Ok(Some(f))
+}
+
+/// Refuse an option that needs a mirror-symmetric model (every site's two faces equal:
+/// `--mirror`, `--asymmetric`) on one that is not, naming the option and why.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] naming `key`.
+pub(crate) fn require_mirror(sys: &System, key: &str) -> Result<(), SceneError> {
+    if sys.is_mirror_symmetric() {
+        Ok(())
+    } else {
+        Err(bad(
+            key,
+            "true",
+            "false: the model is not mirror symmetric (a site's two faces differ), so no orbit has a mirror twin",
+        ))
     }
 }
 

@@ -1,5 +1,7 @@
 //! `continue`: a branch of periodic orbits continued in a parameter (sequential or
 //! pseudo-arclength), with its bifurcations, work-rates, CSV and figure (`vibroimpact continue`).
+//! Any model, any numeric model key (a face's gap `contacts.K.gap_pos`, a load's amplitude, ...),
+//! on Sigma_t or the impact section of any face.
 
 use super::checks::{check_k, check_positive as check_omega};
 use super::initial::{initial_state_for, InitialState};
@@ -9,7 +11,7 @@ use crate::continuation::{continue_branch, run_tree, Branch, BranchTree, Continu
 use crate::model::ModelConfig;
 use crate::orbit::{solve, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::poincare::{PoincareMap, Section, SectionKind};
 use serde::{Deserialize, Serialize};
 
 fn default_k() -> usize {
@@ -41,6 +43,10 @@ pub struct ContinueTask {
     /// Section (default impact).
     #[serde(default)]
     pub section: SectionKind,
+    /// Impact section on this face, `K+` / `K-` (default: site 0's positive face, the paper's
+    /// Sigma).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<String>,
     /// Map iterates of the fixed point (default 1).
     #[serde(default = "default_k")]
     pub period: usize,
@@ -62,7 +68,8 @@ pub struct ContinueTask {
     /// Write the branch points (param, stable, impacts, v...) here.
     #[serde(default)]
     pub csv: Option<String>,
-    /// Add the work-rates `<w>_1`, `<w>_2` (eq. 9) of every point (Fig. 12).
+    /// Add the work-rates (eq. 9) of every point, per face (`<w>_1`, `<w>_2` for the paper's
+    /// rod; Fig. 12).
     #[serde(default)]
     pub work_rate: bool,
     /// Start on the asymmetric branch: branch switching at the symmetric orbit the transient
@@ -116,12 +123,8 @@ impl ContinueTask {
                     ))
                 }
             }
-            if !super::valid_keys().iter().any(|k| k == &self.param) {
-                return Err(SceneError::UnknownKey {
-                    key: self.param.clone(),
-                    valid: super::valid_keys(),
-                });
-            }
+            // A model key (the indexed `contacts.K.*`, `loads.K.*` included).
+            Param::parse(&self.param)?;
         }
         if self.switch > 8 {
             return Err(bad("switch", self.switch.to_string(), "0 .. 8"));
@@ -138,8 +141,9 @@ pub struct ContinueReport {
     pub branch: Branch,
     /// The section.
     pub section: SectionKind,
-    /// Work-rates `[<w>_1, <w>_2]` of each point, when asked (`--work-rate`).
-    pub work_rates: Option<Vec<[f64; 2]>>,
+    /// Work-rates of each point per face (`[<w>_1, <w>_2]` for the paper's rod), when asked
+    /// (`--work-rate`).
+    pub work_rates: Option<Vec<Vec<f64>>>,
     /// The tree of branches when `switch > 0` (absent otherwise); its branch 0 is the branch
     /// above.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -162,7 +166,12 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     let omega = t.omega.unwrap_or(t.from);
     let (c0, w0) = crate::continuation::with_param(cfg, omega, &param, t.from)?;
     let sys = c0.build()?;
-    let mut map = PoincareMap::new(&sys, w0, t.section)?;
+    let face = super::checks::face_of(&sys, t.face.as_deref())?;
+    if t.asymmetric {
+        super::checks::require_mirror(&sys, "asymmetric")?;
+    }
+    let section = Section::of(t.section, face, &sys)?;
+    let mut map = PoincareMap::on(&sys, w0, section)?;
     let start = initial_state_for(&c0, &sys, w0, t.initial.as_ref())?;
     let mut guess = transient_guess(&mut map, &start, t.transient)?;
     if t.asymmetric {
@@ -185,6 +194,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         t.step.unwrap_or((t.to - t.from).abs() / 100.0),
         t.section,
     );
+    s.face = face;
     s.k = t.period;
     s.arclength = t.arclength;
     s.locate = t.locate;
@@ -223,7 +233,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
             let (c, w) =
                 crate::continuation::with_param(cfg, omega, &Param::parse(&t.param)?, p.param)?;
             let sys = c.build()?;
-            let mut map = PoincareMap::new(&sys, w, t.section)?;
+            let mut map = PoincareMap::on(&sys, w, Section::of(t.section, face, &sys)?)?;
             let start = p.start.clone().ok_or_else(|| {
                 SceneError::invalid("work_rate", p.param, "a branch point with its orbit")
             })?;
@@ -234,8 +244,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
                 st.time.add(p.kn.1 as f64 * map.period(), map.period())
             };
             let wk = crate::wear::work_until(map.integrator(), &mut st, until)?;
-            let (a, b) = wk.rates();
-            out.push([a, b]);
+            out.push(wk.rates());
         }
         Some(out)
     } else {
@@ -436,9 +445,10 @@ impl Report for ContinueRun {
         }
         for bf in &b.bifurcations {
             let rho = crate::continuation::spectral_radius(&bf.multipliers);
-            let extra = match (bf.angle, bf.impacts) {
-                (Some(a), _) => format!(", angle {a:.6} rad"),
-                (_, Some((a, c))) => format!(", impacts {a} -> {c}"),
+            let extra = match (bf.angle, bf.impacts, bf.face) {
+                (Some(a), _, _) => format!(", angle {a:.6} rad"),
+                (_, Some((a, c)), Some(f)) => format!(", impacts {a} -> {c} on face {f}"),
+                (_, Some((a, c)), None) => format!(", impacts {a} -> {c}"),
                 _ => String::new(),
             };
             line!(

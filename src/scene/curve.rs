@@ -106,9 +106,12 @@ pub struct CurveTask {
     /// Step in `param2` (> 0, default |to2 - from2| / steps).
     #[serde(default)]
     pub step2: Option<f64>,
-    /// Contact site of a grazing point (1 or 2, default 1).
+    /// Contact site of a grazing point of the paper's rod (1 or 2, default 1: faces `0+`, `0-`).
     #[serde(default = "default_site")]
     pub site: u8,
+    /// The face of a grazing point, `K+` / `K-` (overrides `site`; default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<String>,
     /// Map iterates of the transient that gives the first guess (default 3000).
     #[serde(default = "default_transient")]
     pub transient: usize,
@@ -131,15 +134,7 @@ impl CurveTask {
             return Err(bad("param", self.param.clone(), "omega"));
         }
         super::checks::check_transient(self.transient)?;
-        if !super::valid_keys().iter().any(|k| k == &self.param2) {
-            return Err(SceneError::UnknownKey {
-                key: self.param2.clone(),
-                valid: super::valid_keys(),
-            });
-        }
-        let key: crate::model::ModelKey = self.param2.parse().map_err(|_| {
-            bad("param2", self.param2.clone(), "a numeric model key")
-        })?;
+        let key: crate::model::ModelKey = self.param2.parse()?;
         if key.get_f64(&ModelConfig::default()).is_none() {
             return Err(bad(
                 "param2",
@@ -263,7 +258,11 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         to2: t.to2,
         step2: t.step2.unwrap_or(span / t.steps as f64),
         section: SectionKind::Stroboscopic,
-        site: t.site,
+        face: match super::checks::face_of(&c0.build()?, t.face.as_deref())? {
+            Some(f) => f,
+            None if t.site == 2 => crate::model::FaceId::PAPER_SITE2,
+            None => crate::model::FaceId::PAPER_SITE1,
+        },
         ..CurveSettings::default()
     };
     let pt = at.point.as_ref().ok_or_else(|| not_found(t, "no orbit at the point".into()))?;

@@ -205,6 +205,7 @@ impl DiagramTask {
             transient: self.transient,
             keep: self.keep,
             section: self.section,
+            face: None,
             follow: self.follow,
             shard: self.shard()?,
             threads: self.threads,
@@ -336,7 +337,7 @@ pub fn sweep_meta(cfg: &ModelConfig, t: &DiagramTask) -> SweepMeta {
         follow: t.follow,
         initial: t.initial.clone(),
         model_hash: model_hash(cfg),
-        model: *cfg,
+        model: cfg.clone(),
     }
 }
 

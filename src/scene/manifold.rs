@@ -285,7 +285,7 @@ pub(crate) fn setup(
     let sys = cfg.build()?;
     let map = PoincareMap::new(&sys, omega, section)?;
     let tp = map.period();
-    let (ndof, cdof) = (sys.ndof(), sys.contact.dof);
+    let (ndof, cdof) = (sys.ndof(), sys.dof(sys.reference_face()));
     let foci = fp
         .foci
         .iter()
@@ -308,7 +308,7 @@ fn plot_axes(
     section: SectionKind,
 ) -> Result<([usize; 2], [String; 2]), crate::Error> {
     let sys = cfg.build()?;
-    let (n, c) = (sys.ndof(), sys.contact.dof);
+    let (n, c) = (sys.ndof(), sys.dof(sys.reference_face()));
     Ok(match section {
         SectionKind::Impact => {
             let r = reduced_indices(n, c);
@@ -382,13 +382,20 @@ pub(crate) fn half_manifolds(
             )
         })?;
         let ks = map_power(1.0 / lam);
-        let mut inv = InverseMap::new(cfg, omega, section, ks, fp.saddle.periods * ks as u64)
-            .map_err(|_| {
-                invalid(
+        let sys = cfg.build()?;
+        let sec = crate::poincare::Section::of(section, None, &sys)?;
+        let mut inv = InverseMap::new(&sys, omega, sec, ks, fp.saddle.periods * ks as u64)
+            .map_err(|e| match e {
+                crate::manifold::inverse::InverseError::NotSdof => invalid(
                     "stable",
                     true,
                     "false for model = beam (the inverse map is implemented for the s.d.o.f. only)",
-                )
+                ),
+                e => invalid(
+                    "stable",
+                    true,
+                    &format!("false here: {e} (the inverse map is the closed form of eq. (A.2))"),
+                ),
             })?;
         let m_inv = 1.0 / lam.powi(ks as i32);
         for side in [1i8, -1] {

@@ -272,7 +272,7 @@ impl MapTask {
             omega: if neither { self.omega } else { None },
             follow: self.follow,
             settings: self.settings(),
-            model: *cfg,
+            model: cfg.clone(),
         }
     }
 }
@@ -335,9 +335,11 @@ pub fn map_csv(doc: &MapDoc) -> String {
             ),
             _ => (String::new(), String::new(), String::new(), String::new()),
         };
-        let (w1, w2) = match r.work_rate {
-            Some([a, b]) => (a.to_string(), b.to_string()),
-            None => (String::new(), String::new()),
+        // The first two faces' work-rates (site 1, site 2 of the paper's rod).
+        let (w1, w2) = match r.work_rate.as_deref() {
+            Some([a, b, ..]) => (a.to_string(), b.to_string()),
+            Some([a]) => (a.to_string(), String::new()),
+            _ => (String::new(), String::new()),
         };
         let _ = writeln!(
             s,
@@ -399,7 +401,7 @@ fn measure_of(c: &crate::classify::Cell, m: Measure) -> Option<f64> {
             _ => None,
         },
         Measure::Impacts => Some(c.result.impacts_per_period),
-        Measure::WorkRate => c.result.work_rate.map(|[a, b]| a + b),
+        Measure::WorkRate => c.result.work_rate.as_ref().map(|w| w.iter().sum()),
     }
 }
 
@@ -412,7 +414,15 @@ pub fn grazing_curve(study: &Study) -> Option<Vec<[f64; 2]>> {
     if m.model != ModelKind::Sdof || study.p1.name != "omega" || study.p2.name != "sdof.beta" {
         return None;
     }
-    let g = m.contact.gap1.min(m.contact.gap2);
+    // The nearer of the present faces' gaps (a one-sided stop: its own).
+    let g = match (m.contact.gap1, m.contact.gap2) {
+        (Some(a), Some(b)) => a.min(b),
+        (Some(a), None) | (None, Some(a)) => a,
+        (None, None) => return None,
+    };
+    if !(g > 0.0) || !m.contacts.is_empty() {
+        return None;
+    }
     let z = m.sdof.zeta;
     let (a, b) = (
         study.p1.from.min(study.p1.to),

@@ -291,7 +291,7 @@ fn prepare_basins(
     let svg_text = match svg {
         Some(_) => {
             let st = &doc.study;
-            let cfg = st.model;
+            let cfg = st.model.clone();
             let saddle = nalgebra::DVector::from_vec(st.saddle.to_vec());
             let tp = std::f64::consts::TAU / st.omega;
             Some(

@@ -19,15 +19,12 @@ pub mod map;
 pub mod merge;
 pub mod modes;
 pub mod montecarlo;
+pub mod naming;
 pub mod orbit;
 pub mod psd;
 pub mod random;
 pub mod report;
 pub mod simulate;
-pub mod supported;
-pub mod supported_continue;
-pub mod supported_orbit;
-pub mod supported_wear;
 pub mod task;
 pub mod trajectory;
 pub mod wear;
@@ -122,11 +119,6 @@ pub struct Scene {
     pub model: ModelConfig,
     /// What to compute.
     pub task: Task,
-    /// The supports keys of `model` beyond the one-site model (`contacts`, `loads`, `base`,
-    /// `sdof.w2_1`, `sdof.w2_2`, a zero, negative or none `contact.gap1` / `contact.gap2`),
-    /// taken out of `model` by [`supported::split_scene_model`]; empty for the paper's model.
-    #[serde(skip)]
-    pub supports: crate::model::supports_config::SupportsConfig,
 }
 
 impl Scene {
@@ -136,15 +128,11 @@ impl Scene {
     /// [`SceneError::Malformed`] for invalid JSON, unknown keys or wrong types;
     /// [`SceneError::InvalidValue`] for a value out of range.
     pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
-        let split = supported::split_scene_model(text, name)?;
-        let text = split.as_ref().map_or(text, |(t, _)| t.as_str());
         let mut scene: Scene = parse_json(text, &format!("scene {name}"))?;
+        scene.model.normalize();
         scene.model.validate_for(&scene.task)?;
         scene.task.validate()?;
-        if let Some((_, sup)) = split {
-            supported::check_supports(&scene.model, &sup)?;
-            scene.supports = sup;
-        }
+        check_model(&scene.model, &scene.task)?;
         Ok(scene)
     }
 
@@ -269,10 +257,25 @@ fn json_path_at(text: &str, line: usize, column: usize) -> Option<String> {
     (!path.is_empty()).then_some(path)
 }
 
-/// Every `--set` key of a model: the dotted paths of the leaves of [`ModelConfig`], sorted
-/// ([`ModelKey::ALL`]).
+/// Every `--set` key of a model ([`ModelKey::all_names`]): the dotted paths of the leaves of
+/// the paper's [`ModelConfig`] (sorted), the supports keys and the indexed patterns
+/// `contacts.K.<field>`, `loads.K.<field>`.
 pub fn valid_keys() -> Vec<String> {
-    ModelKey::ALL.iter().map(|k| k.name().to_string()).collect()
+    ModelKey::all_names()
+}
+
+/// Assemble the model once (unless the task is `modes`, which needs the beam alone), so that a
+/// bad value of the sites or loads (a node out of range or used twice, a site without any face,
+/// a load without a position) is refused before any task runs.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] naming the key; a model that does not assemble.
+pub fn check_model(cfg: &ModelConfig, task: &Task) -> Result<(), SceneError> {
+    if matches!(task, Task::Modes(_)) {
+        return Ok(());
+    }
+    cfg.build()?;
+    Ok(())
 }
 
 /// Apply one `KEY=VALUE` override to a model configuration, then validate it.
@@ -294,7 +297,7 @@ pub fn apply_sets<S: AsRef<str>>(
     cfg: &mut ModelConfig,
     assignments: &[S],
 ) -> Result<(), SceneError> {
-    let mut c = *cfg;
+    let mut c = cfg.clone();
     for a in assignments {
         set_value(&mut c, a.as_ref())?;
     }

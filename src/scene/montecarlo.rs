@@ -231,7 +231,7 @@ impl McStudy {
     /// The study of `task` on the model `cfg`.
     pub fn of(cfg: &ModelConfig, t: &MonteCarloTask) -> McStudy {
         McStudy {
-            model: *cfg,
+            model: cfg.clone(),
             spectrum: t.spectrum.clone(),
             seed: t.seed,
             samples: t.samples,
@@ -264,11 +264,11 @@ impl McStudy {
 pub enum Outcome {
     /// The long run finished.
     Done {
-        /// Impacts on site 1 and site 2.
-        impacts: [u64; 2],
-        /// Mean work-rate of site 1 and site 2 (units `k_c X0^2` per unit tau, eq. 9), with the
-        /// run's own 95 % batch-means interval.
-        work_rate: [Estimate; 2],
+        /// Impacts on every face (site 1 and site 2 for the paper's rod).
+        impacts: Vec<u64>,
+        /// Mean work-rate of every face (units `k X0^2` per unit tau, eq. 9), with the run's own
+        /// 95 % batch-means interval.
+        work_rate: Vec<Estimate>,
         /// RMS of the contact node's displacement (X0).
         rms_contact: f64,
     },
@@ -336,7 +336,7 @@ impl McDoc {
 pub fn run_sample(study: &McStudy, i: usize) -> McSample {
     let d = draw(study.seed, i, &study.vary);
     let outcome = (|| -> Result<Outcome, String> {
-        let mut cfg = study.model;
+        let mut cfg = study.model.clone();
         for (u, &x) in study.vary.iter().zip(&d.values) {
             let key: ModelKey = u
                 .key
@@ -357,9 +357,9 @@ pub fn run_sample(study: &McStudy, i: usize) -> McSample {
         .map_err(|e| e.to_string())?;
         let r = &s.run;
         Ok(Outcome::Done {
-            impacts: [r.faces[0].impacts, r.faces[1].impacts],
-            work_rate: [r.faces[0].work_rate, r.faces[1].work_rate],
-            rms_contact: r.rms[s.sys.contact.dof].mean,
+            impacts: r.faces.iter().map(|f| f.impacts).collect(),
+            work_rate: r.faces.iter().map(|f| f.work_rate).collect(),
+            rms_contact: r.rms[s.sys.sites[0].dof].mean,
         })
     })()
     .unwrap_or_else(|reason| Outcome::Failed { reason });
@@ -442,8 +442,15 @@ pub fn merge(docs: &[(String, McDoc)]) -> Result<McDoc, (String, String)> {
 /// The distributions of one face.
 #[derive(Debug, Clone, Serialize)]
 pub struct FaceSummary {
-    /// Site 1 (`+x1`) or 2 (`-x2`).
-    pub site: u8,
+    /// Site 1 (`+x1`) or 2 (`-x2`) of the paper's rod; absent for any other model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub site: Option<u8>,
+    /// The face (`1+`) of a model beyond the paper's rod; absent for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face: Option<crate::model::FaceId>,
+    /// The face's name in the text (`site 1`, `site 1 +`).
+    #[serde(skip)]
+    pub name: String,
     /// Samples without an impact on this face.
     pub no_impact: usize,
     /// The mean work-rate `<w>` over the samples (units `k_c X0^2` per unit tau, eq. 9).
@@ -464,9 +471,9 @@ pub struct McSummary {
     pub first_failure: Option<String>,
     /// The wear depth (X0).
     pub wear_depth: f64,
-    /// Site 1, site 2.
+    /// Every face (site 1, site 2 for the paper's rod).
     pub faces: Vec<FaceSummary>,
-    /// The lifetime of the support: the first face to wear `wear_depth`, `min(T_1, T_2)`.
+    /// The lifetime of the support: the first face to wear `wear_depth`, `min_f T_f`.
     pub lifetime: Summary,
     /// The drawn values of each uncertain key (a check of the draws).
     pub values: Vec<ValueSummary>,
@@ -485,7 +492,7 @@ pub struct ValueSummary {
 pub fn summarize(doc: &McDoc) -> McSummary {
     let st = &doc.study;
     let (p, bins) = (&st.percentiles, st.bins);
-    let done: Vec<(&[u64; 2], &[Estimate; 2])> = doc
+    let done: Vec<(&Vec<u64>, &Vec<Estimate>)> = doc
         .samples
         .iter()
         .filter_map(|s| match &s.outcome {
@@ -496,12 +503,27 @@ pub fn summarize(doc: &McDoc) -> McSummary {
         })
         .collect();
     let life = |w: f64| held_lifetime(st.wear_depth, w).unwrap_or(f64::INFINITY);
-    let faces = (0..2)
+    // The faces of the study's model (the draws change values, not faces).
+    let ids: Vec<crate::model::FaceId> = st
+        .model
+        .build()
+        .map(|sys| sys.faces().collect())
+        .unwrap_or_else(|_| vec![crate::model::FaceId::PAPER_SITE1, crate::model::FaceId::PAPER_SITE2]);
+    let paper = st.model.build().is_ok_and(|sys| sys.paper_form());
+    let nf = done.first().map_or(ids.len(), |(n, _)| n.len());
+    let faces = (0..nf)
         .map(|f| {
             let w: Vec<f64> = done.iter().map(|(_, e)| e[f].mean).collect();
             let t: Vec<f64> = w.iter().map(|&x| life(x)).collect();
+            let id = ids.get(f).copied().unwrap_or(crate::model::FaceId::PAPER_SITE1);
             FaceSummary {
-                site: f as u8 + 1,
+                site: paper.then(|| id.side.paper_site()),
+                face: (!paper).then_some(id),
+                name: if paper {
+                    format!("site {}", id.side.paper_site())
+                } else {
+                    format!("site {} {}", id.site, id.side.symbol())
+                },
                 no_impact: done.iter().filter(|(n, _)| n[f] == 0).count(),
                 work_rate: Summary::of(&w, p, bins),
                 lifetime: Summary::of(&t, p, bins),
@@ -510,7 +532,7 @@ pub fn summarize(doc: &McDoc) -> McSummary {
         .collect();
     let first: Vec<f64> = done
         .iter()
-        .map(|(_, e)| life(e[0].mean).min(life(e[1].mean)))
+        .map(|(_, e)| e.iter().map(|x| life(x.mean)).fold(f64::INFINITY, f64::min))
         .collect();
     let failures: Vec<&str> = doc
         .samples
@@ -614,12 +636,12 @@ fn text(r: &McReport) -> String {
         line!(
             out,
             "  {}",
-            summary_line(&format!("site {} work-rate", f.site), &f.work_rate)
+            summary_line(&format!("{} work-rate", f.name), &f.work_rate)
         );
         line!(
             out,
             "  {}",
-            summary_line(&format!("site {} lifetime", f.site), &f.lifetime)
+            summary_line(&format!("{} lifetime", f.name), &f.lifetime)
         );
     }
     line!(
@@ -666,14 +688,30 @@ fn doc_json(doc: &McDoc) -> Result<String, SceneError> {
     })
 }
 
+/// The CSV of a document: per sample its draw, then per face (1, 2, ... in the model's face
+/// order: site 1, site 2 for the paper's rod) impacts, work-rate and lifetime, then the first
+/// face's lifetime.
 fn csv_text(doc: &McDoc) -> String {
     use std::fmt::Write;
     let st = &doc.study;
+    let nf = doc
+        .samples
+        .iter()
+        .find_map(|x| match &x.outcome {
+            Outcome::Done { impacts, .. } => Some(impacts.len()),
+            Outcome::Failed { .. } => None,
+        })
+        .unwrap_or(2);
     let mut s = String::from("index,load_seed");
     for u in &st.vary {
         let _ = write!(s, ",{}", u.key);
     }
-    s.push_str(",impacts1,impacts2,work_rate1,work_rate2,lifetime1,lifetime2,lifetime\n");
+    for col in ["impacts", "work_rate", "lifetime"] {
+        for f in 1..=nf {
+            let _ = write!(s, ",{col}{f}");
+        }
+    }
+    s.push_str(",lifetime\n");
     let life = |w: f64| held_lifetime(st.wear_depth, w).unwrap_or(f64::INFINITY);
     for x in &doc.samples {
         let _ = write!(s, "{},{}", x.index, x.load_seed);
@@ -684,20 +722,23 @@ fn csv_text(doc: &McDoc) -> String {
             Outcome::Done {
                 impacts, work_rate, ..
             } => {
-                let (t1, t2) = (life(work_rate[0].mean), life(work_rate[1].mean));
-                let _ = writeln!(
-                    s,
-                    ",{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}",
-                    impacts[0],
-                    impacts[1],
-                    work_rate[0].mean,
-                    work_rate[1].mean,
-                    t1,
-                    t2,
-                    t1.min(t2)
-                );
+                let t: Vec<f64> = work_rate.iter().map(|w| life(w.mean)).collect();
+                for n in impacts {
+                    let _ = write!(s, ",{n}");
+                }
+                for w in work_rate {
+                    let _ = write!(s, ",{:.10e}", w.mean);
+                }
+                for x in &t {
+                    let _ = write!(s, ",{x:.10e}");
+                }
+                let first = t.iter().copied().fold(f64::INFINITY, f64::min);
+                let _ = writeln!(s, ",{first:.10e}");
             }
-            Outcome::Failed { .. } => s.push_str(",,,,,,,\n"),
+            Outcome::Failed { .. } => {
+                s.push_str(&",".repeat(3 * nf + 1));
+                s.push('\n');
+            }
         }
     }
     s
@@ -723,31 +764,28 @@ pub fn mc_svgs(s: &McSummary) -> Result<Vec<(String, String)>, SceneError> {
         "samples",
         s.faces
             .iter()
-            .map(|f| {
-                let st = if f.site == 1 {
+            .enumerate()
+            .map(|(i, f)| {
+                let st = if i % 2 == 0 {
                     Style::Solid
                 } else {
                     Style::Dashed
                 };
-                ser(
-                    &f.work_rate,
-                    st,
-                    f.site as usize,
-                    format!("site {}", f.site),
-                )
+                ser(&f.work_rate, st, i + 1, f.name.clone())
             })
             .collect(),
     );
     let mut life_series: Vec<Series> = s
         .faces
         .iter()
-        .map(|f| {
-            let st = if f.site == 1 {
+        .enumerate()
+        .map(|(i, f)| {
+            let st = if i % 2 == 0 {
                 Style::Solid
             } else {
                 Style::Dashed
             };
-            ser(&f.lifetime, st, f.site as usize, format!("site {}", f.site))
+            ser(&f.lifetime, st, i + 1, f.name.clone())
         })
         .collect();
     life_series.push(ser(&s.lifetime, Style::Dotted, 0, "first face".into()));

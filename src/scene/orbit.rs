@@ -1,13 +1,17 @@
 //! `orbit`: a periodic orbit (fixed point of `P^k`) by Newton from a transient or a given
 //! state, with its Floquet multipliers and optionally its mirror orbit (`vibroimpact orbit`).
+//! Any model, on Sigma_t or the impact section of any face; the paper's rod on its Sigma keeps
+//! its documented report, any other model (or a face given) adds every face's impacts and
+//! work-rate (eq. 9).
 
-use super::checks::{check_k, check_positive as check_omega};
+use super::checks::{check_k, check_positive as check_omega, face_of, require_mirror};
 use super::initial::{initial_state_for, InitialState, StateReport};
+use super::naming::face_label;
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
-use crate::model::ModelConfig;
+use crate::model::{ModelConfig, System};
 use crate::orbit::{mirror_start, solve, transient_guess, NewtonSettings, Orbit, ShootInfo};
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::poincare::{PoincareMap, Section, SectionKind};
 use serde::{Deserialize, Serialize};
 
 fn default_k() -> usize {
@@ -39,9 +43,9 @@ pub struct OrbitTask {
     /// Also report the mirror orbit (x -> -x, tau -> tau + T/2), built by symmetry (default false).
     #[serde(default)]
     pub mirror: bool,
-    /// Impact section on this face, `K+` / `K-` (site K from 0, as `contacts.K`; issue 14);
-    /// default none: site 0's positive face (the paper's Sigma). Given, the orbit is solved by
-    /// the multi-site solver (`scene::supported_orbit`), on the paper's model too.
+    /// Impact section on this face, `K+` / `K-` (site K from 0, as `contacts.K`); default none:
+    /// site 0's positive face (the paper's Sigma), or its negative face when it has none.
+    /// Given, the report lists every face.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub face: Option<String>,
 }
@@ -54,8 +58,45 @@ impl OrbitTask {
     pub fn validate(&self) -> Result<(), SceneError> {
         check_omega("omega", self.omega)?;
         super::checks::check_transient(self.transient)?;
+        if let (Some(f), SectionKind::Stroboscopic) = (&self.face, self.section) {
+            return Err(SceneError::invalid(
+                "face",
+                f,
+                "no face with section = time (the face chooses an impact section)",
+            ));
+        }
         check_k(self.period)
     }
+}
+
+/// One face of an orbit in the report (models beyond the paper's rod, or a face given).
+#[derive(Debug, Clone, Serialize)]
+pub struct FaceReport {
+    /// `site K +` / `site K -` (`site 1` / `site 2` for the paper's rod).
+    pub face: String,
+    /// Impacts (engaging switches) per orbit period.
+    pub impacts: usize,
+    /// Their impact velocities (dimensionless, in time order).
+    pub velocities: Vec<f64>,
+    /// Mean work-rate of the face along the orbit (eq. 9, per unit tau, units `k X0^2`).
+    pub work_rate: f64,
+}
+
+/// Every face of `o` with its impacts and work-rate.
+fn face_reports(sys: &System, map: &mut PoincareMap, o: &Orbit) -> Result<Vec<FaceReport>, crate::Error> {
+    let w = crate::wear::orbit_work(map, o)?;
+    Ok(sys
+        .faces()
+        .map(|f| {
+            let v = o.impact_velocities(f);
+            FaceReport {
+                face: face_label(sys, f),
+                impacts: v.len(),
+                velocities: v,
+                work_rate: w.rate(f),
+            }
+        })
+        .collect())
 }
 
 /// Report of the `orbit` task (`vibroimpact orbit --json`).
@@ -93,18 +134,31 @@ pub struct OrbitReport {
     pub iterations: usize,
     /// The mirror orbit's impact velocities on Sigma (when asked and the orbit is asymmetric).
     pub mirror_section_velocities: Option<Vec<f64>>,
+    /// The section's label (`impact:0+`, `time`), for a model beyond the paper's rod or a face
+    /// given (absent otherwise, as every field below).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub section_label: Option<String>,
+    /// Every face: impacts, velocities and work-rate per orbit period.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub faces: Option<Vec<FaceReport>>,
+    /// The mirror orbit's faces (when asked and the orbit is asymmetric).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mirror_faces: Option<Vec<FaceReport>>,
+    /// Whether the model is mirror symmetric (for the text of a model beyond the paper's rod).
+    #[serde(skip)]
+    pub model_symmetric: bool,
 }
 
 fn orbit_report(o: &Orbit, info: ShootInfo, omega: f64, tp: f64) -> OrbitReport {
     OrbitReport {
         converged: true,
         omega,
-        section: o.section,
+        section: o.section.kind(),
         period: o.periods,
         k: o.k,
         impacts_per_period: o.impacts(),
         section_velocities: o.section_velocities.clone(),
-        site2_velocities: o.site2_velocities.clone(),
+        site2_velocities: o.mirror_velocities.clone(),
         state: StateReport::of(&o.start, tp),
         multipliers: o.multipliers.iter().map(|m| [m.re, m.im]).collect(),
         spectral_radius: o.spectral_radius(),
@@ -113,6 +167,10 @@ fn orbit_report(o: &Orbit, info: ShootInfo, omega: f64, tp: f64) -> OrbitReport 
         residual: info.residual,
         iterations: info.iterations,
         mirror_section_velocities: None,
+        section_label: None,
+        faces: None,
+        mirror_faces: None,
+        model_symmetric: true,
     }
 }
 
@@ -123,21 +181,94 @@ fn orbit_report(o: &Orbit, info: ShootInfo, omega: f64, tp: f64) -> OrbitReport 
 pub fn run_orbit(cfg: &ModelConfig, t: &OrbitTask) -> Result<OrbitReport, crate::Error> {
     t.validate()?;
     let sys = cfg.build()?;
-    let mut map = PoincareMap::new(&sys, t.omega, t.section)?;
+    let face = face_of(&sys, t.face.as_deref())?;
+    if t.mirror {
+        require_mirror(&sys, "mirror")?;
+    }
+    let section = Section::of(t.section, face, &sys)?;
+    let mut map = PoincareMap::on(&sys, t.omega, section)?;
     let start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
     let guess = transient_guess(&mut map, &start, t.transient)?;
     let (o, info) = solve(&mut map, &guess, t.period, &NewtonSettings::default())?;
     let mut r = orbit_report(&o, info, t.omega, map.period());
+    let detail = !sys.paper_form() || face.is_some();
+    if detail {
+        r.section_label = Some(section.label());
+        r.faces = Some(face_reports(&sys, &mut map, &o)?);
+        r.model_symmetric = sys.is_mirror_symmetric();
+    }
     if t.mirror && !o.symmetric {
-        let m = mirror_start(&mut map, &o)?;
-        let (om, _) = solve(&mut map, &m, o.k, &NewtonSettings::default())?;
+        // The mirror orbit's fixed point on the mirror section (the same site's other face).
+        let mut mmap = PoincareMap::on(&sys, t.omega, section.mirror())?;
+        let m = mirror_start(&mut mmap, &o)?;
+        let (om, _) = solve(&mut mmap, &m, o.k, &NewtonSettings::default())?;
+        if detail {
+            r.mirror_faces = Some(face_reports(&sys, &mut mmap, &om)?);
+        }
         r.mirror_section_velocities = Some(om.section_velocities);
     }
     Ok(r)
 }
 
+/// The text of a model beyond the paper's rod (or a face given): the section, every face.
+fn faces_text(r: &OrbitReport, faces: &[FaceReport], out: &mut String) {
+    line!(
+        out,
+        "orbit at omega = {} on {} ({} map iterate(s), {} forcing period(s)): Newton {} iterations, residual {:.2e}",
+        r.omega,
+        r.section_label.as_deref().unwrap_or(""),
+        r.k,
+        r.period,
+        r.iterations,
+        r.residual
+    );
+    line!(
+        out,
+        "{}, largest |multiplier| {:.6}{}",
+        if r.stable { "stable" } else { "unstable" },
+        r.spectral_radius,
+        match (r.model_symmetric, r.symmetric) {
+            (true, true) => ", symmetric",
+            (true, false) => ", asymmetric",
+            (false, _) => " (the model is not mirror symmetric)",
+        }
+    );
+    for m in &r.multipliers {
+        line!(
+            out,
+            "  mu = {:+.6} {:+.6}i  |mu| = {:.6}",
+            m[0],
+            m[1],
+            m[0].hypot(m[1])
+        );
+    }
+    face_lines(faces, out);
+}
+
+fn face_lines(faces: &[FaceReport], out: &mut String) {
+    for f in faces {
+        let v: Vec<String> = f.velocities.iter().map(|v| format!("{v:.6}")).collect();
+        line!(
+            out,
+            "  {}: {} impact(s) per orbit [{}], work-rate {:.6e}",
+            f.face,
+            f.impacts,
+            v.join(", "),
+            f.work_rate
+        );
+    }
+}
+
 fn text(r: &OrbitReport) -> String {
     let mut out = String::new();
+    if let Some(faces) = &r.faces {
+        faces_text(r, faces, &mut out);
+        if let Some(m) = &r.mirror_faces {
+            line!(out, "mirror orbit:");
+            face_lines(m, &mut out);
+        }
+        return out;
+    }
     line!(
         out,
         "omega = {}, section = {:?}: period-{} orbit (k = {}), {} impact(s) on Sigma per period",

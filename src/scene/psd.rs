@@ -46,7 +46,8 @@ pub struct PsdTask {
     /// Write the figure (log PSD axis) here.
     #[serde(default)]
     pub svg: Option<String>,
-    /// Node whose displacement is analysed (default: the contact node; 0 for the s.d.o.f.).
+    /// Node whose displacement is analysed (default: site 0's node, the paper's contact node; 0
+    /// for the s.d.o.f.).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub node: Option<usize>,
 }
@@ -144,7 +145,7 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
     let mut st = State::at_rest(&sys);
     let c = match t.node {
         Some(k) => super::checks::node_dof(cfg, k)?,
-        None => sys.contact.dof,
+        None => sys.sites[0].dof,
     };
     run_until(
         &mut integ,
@@ -169,8 +170,7 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
     report_from_samples(&x, tp / m as f64, t)
 }
 
-/// The PSD report of the samples `x` at step `dtau` (shared with the multi-site `psd`,
-/// [`super::supported`]).
+/// The PSD report of the samples `x` at step `dtau`.
 ///
 /// # Errors
 /// Bad input (too few samples) or a figure failure.

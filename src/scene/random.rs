@@ -129,8 +129,15 @@ fn crate_error(e: RandomError) -> crate::Error {
 /// One face's statistics in the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct FaceReport {
-    /// Site 1 (`+x1`) or 2 (`-x2`).
-    pub site: u8,
+    /// Site 1 (`+x1`) or 2 (`-x2`) of the paper's rod; absent for any other model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub site: Option<u8>,
+    /// The face (`1+`) of a model beyond the paper's rod; absent for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face: Option<crate::model::FaceId>,
+    /// The face's name in the text (`site 1`, `site 1 +`).
+    #[serde(skip)]
+    pub name: String,
     /// Impacts over the measured time.
     pub impacts: u64,
     /// Impacts per unit tau, with the 95 % interval.
@@ -171,7 +178,7 @@ pub struct RandomReport {
     /// RMS of the contact node's displacement without contact, `sqrt(int |H_c|^2 S)` from the FE
     /// frequency response (the linear reference).
     pub linear_rms_contact: f64,
-    /// Site 1 then site 2.
+    /// Every face (site 1 then site 2 for the paper's rod).
     pub faces: Vec<FaceReport>,
     /// Displacement PSD of the contact node ([`batch_psd`]).
     pub psd: RunPsd,
@@ -275,15 +282,16 @@ fn random_svgs(r: &RandomReport) -> Result<Vec<(String, String)>, SceneError> {
         let series = r
             .faces
             .iter()
-            .map(|f| Series {
+            .enumerate()
+            .map(|(i, f)| Series {
                 points: histogram_line(pick(f)),
-                style: if f.site == 1 {
+                style: if i % 2 == 0 {
                     Style::Solid
                 } else {
                     Style::Dashed
                 },
-                color: f.site as usize,
-                label: format!("site {} ({} impacts)", f.site, f.impacts),
+                color: i + 1,
+                label: format!("{} ({} impacts)", f.name, f.impacts),
             })
             .collect();
         Figure::new(title, xlabel, "count", series)
@@ -366,8 +374,8 @@ pub fn sample_run(
     record: bool,
 ) -> Result<SampleRun, crate::Error> {
     let sys = cfg.build()?;
-    let integ = ExactIntegrator::new(&sys, TIME_UNIT_OMEGA)?;
-    let tau_c = correlation_time(&integ)?;
+    let mut integ = ExactIntegrator::new(&sys, TIME_UNIT_OMEGA)?;
+    let tau_c = correlation_time(&mut integ)?;
     let batch = batch_factor * tau_c;
     let transient = transient_factor * tau_c;
     let duration = transient + batch * BATCHES as f64;
@@ -387,7 +395,7 @@ pub fn sample_run(
         synthesize(spectrum, seed, duration + 2.0 * h, points_per_period).map_err(crate_error)?;
     let load_samples = sig.samples().len();
     let mut integ = integ.with_signal(Arc::new(sig))?;
-    let dof = record.then_some(sys.contact.dof);
+    let dof = record.then_some(sys.sites[0].dof);
     let run = long_run_recording(
         &mut integ,
         State::at_rest(&sys),
@@ -425,13 +433,17 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
         true,
     )?;
     let (tau_c, transient, batch) = (run.correlation_time, run.transient, run.batch_length);
-    let c = sys.contact.dof;
+    let c = sys.sites[0].dof;
     let linear = linear_variance(&sys, &t.spectrum, c, 100_000)?.sqrt();
+    let ids: Vec<crate::model::FaceId> = sys.faces().collect();
     let faces: Vec<FaceReport> = run
         .faces
         .iter()
-        .map(|f| FaceReport {
+        .zip(&ids)
+        .map(|(f, &id)| FaceReport {
             site: f.site,
+            face: f.face,
+            name: super::naming::face_label(&sys, id),
             impacts: f.impacts,
             impact_rate: f.impact_rate,
             work_rate: f.work_rate,
@@ -448,10 +460,14 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
                 ("peak_force", &f.peak_force),
             ] {
                 for (i, n) in hist.counts.iter().enumerate() {
+                    let site = match (f.site, f.face) {
+                        (Some(k), _) => k.to_string(),
+                        (None, Some(id)) => id.to_string(),
+                        _ => String::new(),
+                    };
                     let _ = writeln!(
                         s,
-                        "{},{name},{:.10e},{:.10e},{n}",
-                        f.site,
+                        "{site},{name},{:.10e},{:.10e},{n}",
                         hist.edges[i],
                         hist.edges[i + 1]
                     );
@@ -522,8 +538,8 @@ fn text(r: &RandomReport) -> String {
     for f in &r.faces {
         line!(
             out,
-            "site {}: {} impacts, rate {}, work-rate {}",
-            f.site,
+            "{}: {} impacts, rate {}, work-rate {}",
+            f.name,
             f.impacts,
             est(&f.impact_rate),
             est(&f.work_rate)

@@ -1,14 +1,18 @@
 //! `simulate`: integrate the model over forcing periods and report the contact switches
-//! (`vibroimpact simulate`).
+//! (`vibroimpact simulate`). Any model, exact or Newmark: the paper's rod reports its switches
+//! by site 1 / site 2 and the impacts on Sigma (site 1), any other model per face
+//! ([`super::naming`]).
 
 use super::initial::{initial_state_for, InitialState};
+use super::naming::{face_label, EventRecord};
 use super::report::{files_error, line, report, Outputs, Run};
 use super::SceneError;
 use crate::files::progress::Progress;
 use crate::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, Event, Integrator, State, Step, Time,
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, Event, EventKind, Integrator, State,
+    Step, Time,
 };
-use crate::model::ModelConfig;
+use crate::model::{FaceId, ModelConfig, System};
 use serde::{Deserialize, Serialize};
 
 /// Which integrator a simulation uses.
@@ -46,7 +50,8 @@ pub struct SimulateTask {
     /// Samples per forcing period of the optional trajectory CSV (default 64).
     #[serde(default = "default_samples")]
     pub samples_per_period: u32,
-    /// Write the contact-node trajectory `tau,x,v` to this CSV file (not stored otherwise).
+    /// Write the contact-node trajectory `tau,x,v` to this CSV file (not stored otherwise; a
+    /// model beyond the paper's rod: `tau,x_site0,v_site0,x_site1,...` of every site).
     #[serde(default)]
     pub csv: Option<String>,
 }
@@ -164,10 +169,19 @@ pub struct SimulateReport {
     pub period: f64,
     /// Integrator used.
     pub integrator: IntegratorKind,
+    /// The sites' dofs (`2 node` for the beam, 0 for the s.d.o.f.); absent for the paper's rod.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub site_dofs: Option<Vec<usize>>,
     /// Contact switches after the transient.
-    pub events: Vec<Event>,
-    /// Impact velocities on the impact section Sigma (site 1, entering) after the transient.
-    pub section_velocities: Vec<f64>,
+    pub events: Vec<EventRecord>,
+    /// Impact velocities on the impact section Sigma (site 1, entering) after the transient
+    /// (the paper's rod; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub section_velocities: Option<Vec<f64>>,
+    /// Impacts (engaging switches) after the transient per face, `site K +` (a model beyond the
+    /// paper's rod; absent for it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impacts: Option<Vec<(String, u64)>>,
     /// The state at the end.
     #[serde(rename = "final")]
     pub final_state: FinalState,
@@ -180,6 +194,9 @@ pub struct SimulateReport {
     /// The last (up to) 8 impact velocities on Sigma, for the text report.
     #[serde(skip)]
     pub section_tail: Vec<f64>,
+    /// The last (up to) 8 switches, for the text report of a model beyond the paper's rod.
+    #[serde(skip)]
+    pub tail: Vec<EventRecord>,
     /// The trajectory CSV text, when asked for (written by the caller, not serialized).
     #[serde(skip)]
     pub csv: Option<String>,
@@ -220,21 +237,27 @@ pub fn run_simulate_keeping(
     Ok(r)
 }
 
-/// The CSV row of `s`: `tau,x,v` of the contact node.
-fn csv_row(
-    w: &mut dyn std::io::Write,
-    s: &State,
-    tp: f64,
-    c: usize,
-    n: usize,
-) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "{:.12},{:.12e},{:.12e}",
-        s.time.tau(tp),
-        s.y[c],
-        s.y[n + c]
-    )
+/// The CSV header: `tau,x,v` of the contact node (the paper's rod), else `tau` and
+/// `x_siteK,v_siteK` of every site.
+fn csv_header(sys: &System) -> String {
+    if sys.paper_form() {
+        return "tau,x,v".into();
+    }
+    let mut head = "tau".to_string();
+    for k in 0..sys.sites.len() {
+        head.push_str(&format!(",x_site{k},v_site{k}"));
+    }
+    head
+}
+
+/// The CSV row of `s`: `tau` and `x,v` of every site (of the contact node for the paper's rod).
+fn csv_row(w: &mut dyn std::io::Write, s: &State, tp: f64, sys: &System) -> std::io::Result<()> {
+    let n = sys.ndof();
+    write!(w, "{:.12}", s.time.tau(tp))?;
+    for site in &sys.sites {
+        write!(w, ",{:.12e},{:.12e}", s.y[site.dof], s.y[n + site.dof])?;
+    }
+    writeln!(w)
 }
 
 /// A CSV write that failed, as the error naming the file.
@@ -280,11 +303,15 @@ fn simulate_into(
     let start = state.time.period;
     let keep_from = Time::period_start(start + t.transient);
     let end = Time::period_start(start + t.periods);
+    let paper = sys.paper_form();
+    let faces: Vec<FaceId> = sys.faces().collect();
+    let mut impacts = vec![0u64; faces.len()];
     let mut events = Vec::new();
     let mut section = Vec::new();
     let (mut events_count, mut section_count) = (0u64, 0u64);
     let mut tail = std::collections::VecDeque::with_capacity(8);
-    let mut record = |e: &Event, _s: &State| {
+    let mut last = std::collections::VecDeque::with_capacity(8);
+    let mut record = |e: &Event| {
         if e.time >= keep_from {
             if e.is_impact_section() {
                 section_count += 1;
@@ -296,9 +323,20 @@ fn simulate_into(
                     section.push(e.v);
                 }
             }
+            if e.kind == EventKind::Enter {
+                if let Some(i) = faces.iter().position(|&f| f == e.face) {
+                    impacts[i] += 1;
+                }
+            }
             events_count += 1;
+            if !paper {
+                if last.len() == 8 {
+                    last.pop_front();
+                }
+                last.push_back(EventRecord::of(&sys, e));
+            }
             if keep_events {
-                events.push(*e);
+                events.push(EventRecord::of(&sys, e));
             }
         }
     };
@@ -308,7 +346,14 @@ fn simulate_into(
         loop {
             match integ.step(state, until)? {
                 Step::Reached => return Ok(()),
-                Step::Contact(e) => record(&e, state),
+                Step::Contact(e) => {
+                    let evs = integ.events();
+                    if evs.len() <= 1 {
+                        record(&e);
+                    } else {
+                        evs.iter().for_each(&mut record);
+                    }
+                }
                 Step::Internal => {}
             }
             if state.time.period != shown {
@@ -318,17 +363,15 @@ fn simulate_into(
         }
     };
     if let Some(w) = csv.as_mut() {
-        let c = sys.contact.dof;
-        let n = sys.ndof();
         let m = t.samples_per_period as u64;
-        w.write_all(b"tau,x,v\n").map_err(|e| csv_error(t, e))?;
-        csv_row(*w, &state, tp, c, n).map_err(|e| csv_error(t, e))?;
+        writeln!(w, "{}", csv_header(&sys)).map_err(|e| csv_error(t, e))?;
+        csv_row(*w, &state, tp, &sys).map_err(|e| csv_error(t, e))?;
         for target in crate::integrate::sample_times(start, t.periods, m, tp) {
             if target <= state.time {
                 continue;
             }
             advance(&mut state, target)?;
-            csv_row(*w, &state, tp, c, n).map_err(|e| csv_error(t, e))?;
+            csv_row(*w, &state, tp, &sys).map_err(|e| csv_error(t, e))?;
         }
     } else {
         advance(&mut state, end)?;
@@ -354,11 +397,20 @@ fn simulate_into(
         omega: t.omega,
         period: tp,
         integrator: t.integrator,
+        site_dofs: (!paper).then(|| sys.sites.iter().map(|s| s.dof).collect()),
         events,
-        section_velocities: section,
+        section_velocities: paper.then_some(section),
+        impacts: (!paper).then(|| {
+            faces
+                .iter()
+                .zip(&impacts)
+                .map(|(&f, &c)| (face_label(&sys, f), c))
+                .collect()
+        }),
         events_count,
         section_count,
         section_tail: tail.into_iter().collect(),
+        tail: last.into_iter().collect(),
         final_state,
         csv: None,
     })
@@ -366,21 +418,54 @@ fn simulate_into(
 
 fn text(r: &SimulateReport) -> String {
     let mut s = String::new();
-    line!(
-        s,
-        "omega = {}, T = {:.6}, integrator = {:?}",
-        r.omega,
-        r.period,
-        r.integrator
-    );
-    line!(
-        s,
-        "{} contact switches, {} impacts on Sigma (site 1)",
-        r.events_count,
-        r.section_count
-    );
-    let tail: Vec<String> = r.section_tail.iter().map(|v| format!("{v:.6}")).collect();
-    line!(s, "last impact velocities on Sigma: [{}]", tail.join(", "));
+    if let (Some(dofs), Some(impacts)) = (&r.site_dofs, &r.impacts) {
+        line!(
+            s,
+            "omega = {}, T = {:.6}, integrator = {:?}, {} site{} (dofs {:?})",
+            r.omega,
+            r.period,
+            r.integrator,
+            dofs.len(),
+            if dofs.len() == 1 { "" } else { "s" },
+            dofs
+        );
+        let per: Vec<String> = impacts.iter().map(|(f, c)| format!("{f}: {c}")).collect();
+        line!(
+            s,
+            "{} contact switches; impacts per face: {}",
+            r.events_count,
+            per.join(", ")
+        );
+        for e in &r.tail {
+            line!(
+                s,
+                "  {} {} at tau = {:.9}, v = {:.6}",
+                e.face.as_deref().unwrap_or(""),
+                match e.kind {
+                    EventKind::Enter => "enter",
+                    EventKind::Leave => "leave",
+                },
+                e.tau,
+                e.v
+            );
+        }
+    } else {
+        line!(
+            s,
+            "omega = {}, T = {:.6}, integrator = {:?}",
+            r.omega,
+            r.period,
+            r.integrator
+        );
+        line!(
+            s,
+            "{} contact switches, {} impacts on Sigma (site 1)",
+            r.events_count,
+            r.section_count
+        );
+        let tail: Vec<String> = r.section_tail.iter().map(|v| format!("{v:.6}")).collect();
+        line!(s, "last impact velocities on Sigma: [{}]", tail.join(", "));
+    }
     let f = &r.final_state;
     line!(
         s,

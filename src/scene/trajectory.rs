@@ -286,7 +286,17 @@ fn trajectory_curve(
     let mut st = initial_state_for(cfg, &sys, omega, None)?;
     let c = match t.node {
         Some(k) => super::checks::node_dof(cfg, k)?,
-        None => sys.contact.dof,
+        None => sys.sites[0].dof,
+    };
+    if t.mirror {
+        super::checks::require_mirror(&sys, "mirror")?;
+    }
+    // The impacts counted: on the observed site's reference face (its positive face, else its
+    // negative one), site 0's when no site is at the observed dof.
+    let site = sys.sites.iter().position(|s| s.dof == c).unwrap_or(0);
+    let face = match sys.sites[site].pos {
+        Some(_) => crate::model::FaceId::new(site, crate::model::Side::Pos),
+        None => crate::model::FaceId::new(site, crate::model::Side::Neg),
     };
     let n = sys.ndof();
     if let Some(w0) = t.follow_from {
@@ -332,11 +342,11 @@ fn trajectory_curve(
             continue;
         }
         run_until(&mut integ, &mut st, target, |e, s| {
-            // Impacts on Sigma of the curve drawn: of the mirror image, the site-2 impacts.
+            // Impacts on Sigma of the curve drawn: of the mirror image, the mirror face's.
             let on_sigma = if t.mirror {
-                e.site == 2 && e.kind == crate::integrate::EventKind::Enter
+                e.is_impact_on(face.mirror())
             } else {
-                e.is_impact_section()
+                e.is_impact_on(face)
             };
             if on_sigma {
                 sec.push(if t.mirror { -e.v } else { e.v });
@@ -399,7 +409,7 @@ pub fn run_trajectory(
         None => t
             .omega
             .iter()
-            .map(|&w| (*cfg, w, None, format!("omega = {w}")))
+            .map(|&w| (cfg.clone(), w, None, format!("omega = {w}")))
             .collect(),
     };
     let data: Vec<Curve> = specs

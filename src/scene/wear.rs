@@ -1,15 +1,22 @@
 //! The `wear` task: work-rates on a periodic orbit, the wear-driven gap evolution (eq. 13) and
-//! the incremental against the linear lifetime (paper Sections 5 and 6.2, Figs. 13-16).
+//! the incremental against the linear lifetime (paper Sections 5 and 6.2, Figs. 13-16). Any
+//! model: every face wears, the control face's gap is the path's parameter (the paper's site 1
+//! by default; `face`). The paper's rod keeps its documented report (x1, x2, <w>_1, <w>_2), any
+//! other model reports every face ([`super::naming`]).
 
+use super::checks::{face_of, require_mirror};
 use super::initial::{initial_state_for, InitialState, StateReport};
+use super::naming::face_label;
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
 use crate::integrate::{run_until, State};
-use crate::model::ModelConfig;
+use crate::model::{FaceId, ModelConfig, System};
 use crate::orbit::{solve, switch_to_asymmetric, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
 use crate::poincare::{PoincareMap, SectionKind};
-use crate::wear::{lifetime, orbit_work, wear_evolution, Lifetime, WearPath, WearSettings};
+use crate::wear::{
+    gap_evolution, lifetime, orbit_work, Lifetime, WearPath, WearSettings, WearStep, WearStop,
+};
 use serde::{Deserialize, Serialize};
 
 fn default_step() -> f64 {
@@ -22,13 +29,14 @@ fn default_targets() -> Vec<f64> {
     vec![2.0, 3.0]
 }
 
-/// `wear`: follow the stable orbit while site 1 wears (eq. 13).
+/// `wear`: follow the stable orbit while every face wears (eq. 13), the control face's gap
+/// (site 1's by default) the parameter.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WearTask {
     /// Forcing frequency omega (> 0).
     pub omega: f64,
-    /// Final gap of site 1 (> the model's `contact.gap1`).
+    /// Final gap of the control face (> its gap in the model; site 1's: `contact.gap1`).
     pub to_gap: f64,
     /// RK4 step in `x1` (default 0.01).
     #[serde(default = "default_step")]
@@ -61,9 +69,14 @@ pub struct WearTask {
     /// `PREFIX-gaps.svg` (Fig. 15) and, with `orbits_at`, `PREFIX-orbits.svg` (Fig. 16).
     #[serde(default)]
     pub svg: Option<String>,
-    /// Write the path (x1, x2, ratio, w1, w2, T, stable) to this CSV file.
+    /// Write the path (x1, x2, ratio, w1, w2, T, stable) to this CSV file (a model beyond the
+    /// paper's rod: every face's gap and work-rate, T, the spectral radius).
     #[serde(default)]
     pub csv: Option<String>,
+    /// The control face, `K+` / `K-` (default: site 0's positive face, the paper's site 1, or
+    /// its negative face when it has none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<String>,
 }
 
 impl WearTask {
@@ -101,15 +114,117 @@ impl WearTask {
     }
 }
 
-/// The phase orbit of the contact node at one gap (Fig. 16).
+/// The phase orbit of the control face's site at one gap (Fig. 16).
 #[derive(Debug, Clone, Serialize)]
 pub struct PhaseOrbit {
-    /// Gap of site 1.
+    /// The control gap (site 1's for the paper's rod).
     pub x1: f64,
-    /// Gap of site 2 there.
+    /// Gap of site 2 there (the control face's mirror face; NaN if the site has none).
     pub x2: f64,
-    /// Contact-node `(x, v)` samples over one orbit period (256 per forcing period).
+    /// The site's `(x, v)` samples over one orbit period (256 per forcing period).
     pub points: Vec<[f64; 2]>,
+}
+
+/// One face at the start of a wear path (a model beyond the paper's rod).
+#[derive(Debug, Clone, Serialize)]
+pub struct WearFace {
+    /// `site K +` / `site K -`.
+    pub face: String,
+    /// The face's initial gap.
+    pub gap: f64,
+    /// Impact velocities of the start orbit on the face.
+    pub velocities: Vec<f64>,
+    /// The face's start work-rate (eq. 9).
+    pub work_rate: f64,
+}
+
+/// One point of the path as the report writes it: the paper's rod
+/// `{x1, x2, ratio, w1, w2, t, stable, spectral_radius, impacts: [n1, n2]}`, any other model
+/// `{gaps, rates, impacts, t, stable, spectral_radius}` per face (in `faces` order).
+#[derive(Debug, Clone, Serialize)]
+#[serde(untagged)]
+pub enum StepRecord {
+    /// The paper's rod.
+    Paper {
+        /// Gap of site 1 (control parameter, units of X0).
+        x1: f64,
+        /// Gap of site 2 (eq. 13).
+        x2: f64,
+        /// `x2 / x1` (Fig. 13).
+        ratio: f64,
+        /// `<w>_1` (Fig. 14), units `k_c X0^2` per unit tau.
+        w1: f64,
+        /// `<w>_2`.
+        w2: f64,
+        /// Wear time `T` (eq. 13, contains `k'`; Fig. 15).
+        t: f64,
+        /// The orbit is stable.
+        stable: bool,
+        /// Largest multiplier modulus.
+        spectral_radius: f64,
+        /// Impacts on site 1 and site 2 per orbit period.
+        impacts: (usize, usize),
+    },
+    /// Any other model.
+    Faces {
+        /// Per face: the gap.
+        gaps: Vec<f64>,
+        /// Per face: the work-rate.
+        rates: Vec<f64>,
+        /// Per face: impacts per orbit period.
+        impacts: Vec<usize>,
+        /// Wear time `T`.
+        t: f64,
+        /// The orbit is stable.
+        stable: bool,
+        /// Largest multiplier modulus.
+        spectral_radius: f64,
+    },
+}
+
+impl StepRecord {
+    fn of(p: &WearStep, paper: bool) -> StepRecord {
+        if paper {
+            let (x1, x2) = (p.gap(FaceId::PAPER_SITE1), p.gap(FaceId::PAPER_SITE2));
+            return StepRecord::Paper {
+                x1,
+                x2,
+                ratio: x2 / x1,
+                w1: p.rate(FaceId::PAPER_SITE1),
+                w2: p.rate(FaceId::PAPER_SITE2),
+                t: p.t,
+                stable: p.stable,
+                spectral_radius: p.spectral_radius,
+                impacts: (
+                    p.impacts_on(FaceId::PAPER_SITE1),
+                    p.impacts_on(FaceId::PAPER_SITE2),
+                ),
+            };
+        }
+        StepRecord::Faces {
+            gaps: p.gaps.clone(),
+            rates: p.rates.clone(),
+            impacts: p.impacts.clone(),
+            t: p.t,
+            stable: p.stable,
+            spectral_radius: p.spectral_radius,
+        }
+    }
+}
+
+/// The path as the report writes it (the fields of [`WearPath`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct PathReport {
+    /// Forcing frequency.
+    pub omega: f64,
+    /// Step in the control gap.
+    pub h: f64,
+    /// The path.
+    pub steps: Vec<StepRecord>,
+    /// Why it ended before the target, if it did.
+    pub stopped: Option<WearStop>,
+    /// The control gap where impacts at a face ceased, if they did.
+    pub impacts_cease_at: Option<f64>,
 }
 
 /// Report of the `wear` task.
@@ -117,17 +232,29 @@ pub struct PhaseOrbit {
 pub struct WearReport {
     /// The start orbit.
     pub start: StateReport,
-    /// Impact velocities of the start orbit on site 1 and site 2.
-    pub start_velocities: (Vec<f64>, Vec<f64>),
-    /// Work-rates `<w>_1`, `<w>_2` of the start orbit.
-    pub start_work_rates: (f64, f64),
+    /// Impact velocities of the start orbit on site 1 and site 2 (the paper's rod).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_velocities: Option<(Vec<f64>, Vec<f64>)>,
+    /// Work-rates `<w>_1`, `<w>_2` of the start orbit (the paper's rod).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_work_rates: Option<(f64, f64)>,
+    /// The control face (a model beyond the paper's rod).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control: Option<String>,
+    /// Every face at the start, in the order of each step's lists (a model beyond the paper's
+    /// rod).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub faces: Option<Vec<WearFace>>,
     /// The path (Figs. 13-15).
     #[serde(flatten)]
-    pub path: WearPath,
+    pub path: PathReport,
     /// Incremental against linear lifetime for each target gap.
     pub lifetimes: Vec<Lifetime>,
     /// Phase orbits at the requested gaps (Fig. 16).
     pub phase_orbits: Vec<PhaseOrbit>,
+    /// Forcing periods of the start orbit (for the text).
+    #[serde(skip)]
+    pub periods: u64,
     /// SVG files to write (path, text); not serialized.
     #[serde(skip)]
     pub figures: Vec<(String, String)>,
@@ -142,15 +269,25 @@ pub struct WearReport {
 /// Bad input, no start orbit, or a failed figure.
 pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Error> {
     t.validate()?;
-    if t.to_gap <= cfg.contact.gap1 {
-        return Err(SceneError::invalid(
-            "to_gap",
-            t.to_gap,
-            format!("a gap above contact.gap1 = {}", cfg.contact.gap1),
-        )
-        .into());
-    }
     let sys = cfg.build()?;
+    let control = face_of(&sys, t.face.as_deref())?.unwrap_or_else(|| sys.reference_face());
+    let g0 = sys.threshold(control).abs();
+    let gap0 = sys.face(control).map_or(f64::NAN, |f| f.gap);
+    if !(t.to_gap > gap0) {
+        let name = if sys.paper_form() && control == FaceId::PAPER_SITE1 {
+            "contact.gap1".to_string()
+        } else {
+            format!("the control face's ({})", face_label(&sys, control))
+        };
+        return Err(SceneError::invalid("to_gap", t.to_gap, format!("a gap above {name} = {gap0}")).into());
+    }
+    let _ = g0;
+    if t.asymmetric {
+        require_mirror(&sys, "asymmetric")?;
+    }
+    if t.mirror {
+        require_mirror(&sys, "mirror")?;
+    }
     let mut map = PoincareMap::new(&sys, t.omega, SectionKind::Stroboscopic)?;
     let start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
     let guess = transient_guess(&mut map, &start, t.transient)?;
@@ -163,26 +300,29 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         let m = crate::orbit::mirror_start(&mut map, &o)?;
         o = solve(&mut map, &m, 1, &newton)?.0;
     }
-    let w0 = orbit_work(&mut map, &o)?.rates();
+    let w0 = orbit_work(&mut map, &o)?;
     let settings = WearSettings {
         omega: t.omega,
-        x1_to: t.to_gap,
+        control,
+        to: t.to_gap,
         h: t.step,
         k: o.periods as usize,
         stop_unstable: !t.follow_unstable,
+        coeff: Vec::new(),
         newton,
     };
-    let path = wear_evolution(cfg, &o.start, &settings)?;
+    let path = gap_evolution(&sys, &o.start, &settings)?;
     let lifetimes = t.targets.iter().map(|&x| lifetime(&path, x)).collect();
     let phase_orbits = t
         .orbits_at
         .iter()
-        .filter_map(|&x| phase_orbit(cfg, t.omega, &path, x))
+        .filter_map(|&x| phase_orbit(&sys, t.omega, &path, x))
         .collect::<Vec<_>>();
+    let paper = sys.paper_form() && control == FaceId::PAPER_SITE1;
     let tp = map.period();
     let mut figures = Vec::new();
     if let Some(prefix) = &t.svg {
-        for (name, fig) in wear_figures(&path, &phase_orbits, t.omega) {
+        for (name, fig) in wear_figures(&sys, &path, &phase_orbits, t.omega) {
             let svg = crate::plot::render_svg(&fig).map_err(|e| SceneError::Io {
                 path: prefix.clone(),
                 message: e,
@@ -190,46 +330,101 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
             figures.push((format!("{prefix}-{name}.svg"), svg));
         }
     }
-    let csv = t.csv.as_ref().map(|_| {
-        let mut s = String::from("x1,x2,ratio,w1,w2,T,stable,spectral_radius\n");
-        for p in &path.steps {
-            s.push_str(&format!(
-                "{:.10},{:.10},{:.10},{:.10e},{:.10e},{:.10e},{},{:.8}\n",
-                p.x1, p.x2, p.ratio, p.w1, p.w2, p.t, p.stable, p.spectral_radius
-            ));
-        }
-        s
-    });
+    let csv = t.csv.as_ref().map(|_| path_csv(&sys, &path, paper));
     Ok(WearReport {
         start: StateReport::of(&o.start, tp),
-        start_velocities: (o.section_velocities.clone(), o.site2_velocities.clone()),
-        start_work_rates: w0,
-        path,
+        start_velocities: paper
+            .then(|| (o.section_velocities.clone(), o.mirror_velocities.clone())),
+        start_work_rates: paper.then(|| w0.paper_rates()),
+        control: (!paper).then(|| face_label(&sys, control)),
+        faces: (!paper).then(|| {
+            sys.faces()
+                .map(|f| WearFace {
+                    face: face_label(&sys, f),
+                    gap: sys.face(f).map_or(f64::NAN, |x| x.gap),
+                    velocities: o.impact_velocities(f),
+                    work_rate: w0.rate(f),
+                })
+                .collect()
+        }),
+        path: PathReport {
+            omega: path.omega,
+            h: path.h,
+            steps: path.steps.iter().map(|p| StepRecord::of(p, paper)).collect(),
+            stopped: path.stopped.clone(),
+            impacts_cease_at: path.impacts_cease_at,
+        },
         lifetimes,
         phase_orbits,
+        periods: o.periods,
         figures,
         csv,
     })
 }
 
-/// The contact-node phase orbit at gap `x1` on the path (the nearest path point's orbit).
-fn phase_orbit(cfg: &ModelConfig, omega: f64, path: &WearPath, x1: f64) -> Option<PhaseOrbit> {
+/// The path's CSV: the paper's rod `x1,x2,ratio,w1,w2,T,stable,spectral_radius`, any other
+/// model every face's gap and work-rate, then T and the spectral radius.
+fn path_csv(sys: &System, path: &WearPath, paper: bool) -> String {
+    if paper {
+        let mut s = String::from("x1,x2,ratio,w1,w2,T,stable,spectral_radius\n");
+        for p in &path.steps {
+            let (x1, x2) = (p.gap(FaceId::PAPER_SITE1), p.gap(FaceId::PAPER_SITE2));
+            s.push_str(&format!(
+                "{:.10},{:.10},{:.10},{:.10e},{:.10e},{:.10e},{},{:.8}\n",
+                x1,
+                x2,
+                x2 / x1,
+                p.rate(FaceId::PAPER_SITE1),
+                p.rate(FaceId::PAPER_SITE2),
+                p.t,
+                p.stable,
+                p.spectral_radius
+            ));
+        }
+        return s;
+    }
+    let faces: Vec<FaceId> = sys.faces().collect();
+    let names: Vec<String> = faces
+        .iter()
+        .map(|f| format!("gap_{f}"))
+        .chain(faces.iter().map(|f| format!("w_{f}")))
+        .collect();
+    let mut s = format!("{},T,stable,spectral_radius\n", names.join(","));
+    for p in &path.steps {
+        let mut row: Vec<String> = p.gaps.iter().map(|g| format!("{g:.10}")).collect();
+        row.extend(p.rates.iter().map(|w| format!("{w:.10e}")));
+        s.push_str(&format!(
+            "{},{:.10e},{},{:.8}\n",
+            row.join(","),
+            p.t,
+            p.stable,
+            p.spectral_radius
+        ));
+    }
+    s
+}
+
+/// The phase orbit of the control face's site at control gap `x` on the path (the nearest path
+/// point's orbit).
+fn phase_orbit(sys: &System, omega: f64, path: &WearPath, x: f64) -> Option<PhaseOrbit> {
     let p = path
         .steps
         .iter()
-        .min_by(|a, b| (a.x1 - x1).abs().total_cmp(&(b.x1 - x1).abs()))?;
-    if (p.x1 - x1).abs() > path.h {
+        .min_by(|a, b| (a.control - x).abs().total_cmp(&(b.control - x).abs()))?;
+    if (p.control - x).abs() > path.h {
         return None;
     }
-    let mut c = *cfg;
-    c.contact.gap1 = p.x1;
-    c.contact.gap2 = p.x2;
-    let sys = c.build().ok()?;
-    let mut integ = crate::integrate::exact::ExactIntegrator::new(&sys, omega).ok()?;
+    let mut m = sys.clone();
+    for (&f, &g) in p.faces.iter().zip(&p.gaps) {
+        if let Some(face) = m.sites[f.site].face_mut(f.side) {
+            face.gap = g;
+        }
+    }
+    let mut integ = crate::integrate::exact::ExactIntegrator::new(&m, omega).ok()?;
     let tp = std::f64::consts::TAU / omega;
     let mut st: State = p.start.clone();
-    let n = sys.ndof();
-    let dof = sys.contact.dof;
+    let n = m.ndof();
+    let dof = m.dof(path.control);
     let mut points = vec![[st.y[dof], st.y[n + dof]]];
     let p0 = st.time.period;
     for target in crate::integrate::sample_times(p0, 1, 256, tp) {
@@ -237,15 +432,52 @@ fn phase_orbit(cfg: &ModelConfig, omega: f64, path: &WearPath, x1: f64) -> Optio
         points.push([st.y[dof], st.y[n + dof]]);
     }
     Some(PhaseOrbit {
-        x1: p.x1,
-        x2: p.x2,
+        x1: p.control,
+        x2: p.gap(path.control.mirror()),
         points,
     })
 }
 
-fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'static str, Figure)> {
-    let pts = |f: &dyn Fn(&crate::wear::WearStep) -> (f64, f64)| {
-        path.steps.iter().map(f).collect::<Vec<_>>()
+/// The figures of Figs. 13-16: the gap ratio (mirror face over control face) against the
+/// control gap, every face's work-rate against it, every face's gap against the wear time, and
+/// the phase orbits. The paper's rod: `x1`, `x2`, site 1 solid, site 2 dashed.
+fn wear_figures(
+    sys: &System,
+    path: &WearPath,
+    orbits: &[PhaseOrbit],
+    omega: f64,
+) -> Vec<(&'static str, Figure)> {
+    let c = path.control;
+    let paper = sys.paper_form() && c == FaceId::PAPER_SITE1;
+    let faces: Vec<FaceId> = sys.faces().collect();
+    let pts = |f: &dyn Fn(&WearStep) -> (f64, f64)| path.steps.iter().map(f).collect::<Vec<_>>();
+    let (gname, gdesc) = if paper {
+        ("x1".to_string(), "x1 (gap of site 1, units of X0)".to_string())
+    } else {
+        (
+            format!("gap {c}"),
+            format!("gap of the control face {} (units of X0)", face_label(sys, c)),
+        )
+    };
+    // Per face: its label in the legends (site 1, site 2 / site K +), its style and colour.
+    let legend = |i: usize, f: FaceId, gap: bool| -> (String, Style, usize) {
+        let label = if paper {
+            if gap {
+                format!("x{}", f.side.paper_site())
+            } else {
+                face_label(sys, f)
+            }
+        } else {
+            face_label(sys, f)
+        };
+        let style = if i % 2 == 0 { Style::Solid } else { Style::Dashed };
+        (label, style, if paper { 2 * i } else { i })
+    };
+    let mirror = c.mirror();
+    let ratio_title = if paper {
+        format!("Gap ratio x2/x1 vs gap x1 at omega = {omega} (Fig. 13)")
+    } else {
+        format!("Gap ratio {mirror}/{c} vs gap {c} at omega = {omega} (Fig. 13)")
     };
     let mut out = vec![
         (
@@ -254,11 +486,15 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
                 x_range: None,
                 y_range: None,
                 log_y: false,
-                title: format!("Gap ratio x2/x1 vs gap x1 at omega = {omega} (Fig. 13)"),
-                xlabel: "x1 (gap of site 1, units of X0)".into(),
-                ylabel: "x2 / x1".into(),
+                title: ratio_title,
+                xlabel: gdesc.clone(),
+                ylabel: if paper {
+                    "x2 / x1".into()
+                } else {
+                    format!("gap {mirror} / gap {c}")
+                },
                 series: vec![Series {
-                    points: pts(&|p| (p.x1, p.ratio)),
+                    points: pts(&|p| (p.control, p.gap(mirror) / p.control)),
                     style: Style::Solid,
                     color: 0,
                     label: String::new(),
@@ -271,23 +507,22 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
                 x_range: None,
                 y_range: None,
                 log_y: false,
-                title: format!("Impact work-rate vs gap x1 at omega = {omega} (Fig. 14)"),
-                xlabel: "x1 (gap of site 1, units of X0)".into(),
+                title: format!("Impact work-rate vs gap {gname} at omega = {omega} (Fig. 14)"),
+                xlabel: gdesc.clone(),
                 ylabel: "<w> (units k_c X0^2 per unit tau)".into(),
-                series: vec![
-                    Series {
-                        points: pts(&|p| (p.x1, p.w1)),
-                        style: Style::Solid,
-                        color: 0,
-                        label: "site 1".into(),
-                    },
-                    Series {
-                        points: pts(&|p| (p.x1, p.w2)),
-                        style: Style::Dashed,
-                        color: 2,
-                        label: "site 2".into(),
-                    },
-                ],
+                series: faces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &f)| {
+                        let (label, style, color) = legend(i, f, false);
+                        Series {
+                            points: pts(&|p| (p.control, p.rate(f))),
+                            style,
+                            color,
+                            label,
+                        }
+                    })
+                    .collect(),
             },
         ),
         (
@@ -299,20 +534,19 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
                 title: format!("Gaps vs wear time at omega = {omega} (Fig. 15)"),
                 xlabel: "wear time T (eq. 13, includes k')".into(),
                 ylabel: "gap (units of X0)".into(),
-                series: vec![
-                    Series {
-                        points: pts(&|p| (p.t, p.x1)),
-                        style: Style::Solid,
-                        color: 0,
-                        label: "x1".into(),
-                    },
-                    Series {
-                        points: pts(&|p| (p.t, p.x2)),
-                        style: Style::Dashed,
-                        color: 2,
-                        label: "x2".into(),
-                    },
-                ],
+                series: faces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &f)| {
+                        let (label, style, color) = legend(i, f, true);
+                        Series {
+                            points: pts(&|p| (p.t, p.gap(f))),
+                            style,
+                            color,
+                            label,
+                        }
+                    })
+                    .collect(),
             },
         ),
     ];
@@ -333,7 +567,7 @@ fn wear_figures(path: &WearPath, orbits: &[PhaseOrbit], omega: f64) -> Vec<(&'st
                         points: o.points.iter().map(|p| (p[0], p[1])).collect(),
                         style: if i == 0 { Style::Solid } else { Style::Dashed },
                         color: if i == 0 { 0 } else { 3 },
-                        label: format!("x1 = {:.3}", o.x1),
+                        label: format!("{gname} = {:.3}", o.x1),
                     })
                     .collect(),
             },
@@ -351,62 +585,122 @@ struct WearRun {
 impl Report for WearRun {
     fn text(&self) -> String {
         let r = &self.r;
-        let task = self;
         let mut out = String::new();
-        line!(
-            out,
-            "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
-            task.omega,
-            r.start_velocities.0,
-            r.start_velocities.1
-        );
-        line!(
-            out,
-            "start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}",
-            r.start_work_rates.0,
-            r.start_work_rates.1
-        );
-        line!(
-            out,
-            "{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}",
-            "x1",
-            "x2",
-            "x2/x1",
-            "<w>_1",
-            "<w>_2",
-            "T",
-            "stable"
-        );
-        let n = r.path.steps.len();
-        let every = (n / 20).max(1);
-        for (i, p) in r.path.steps.iter().enumerate() {
-            if i % every == 0 || i + 1 == n {
-                line!(
-                    out,
-                    "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
-                    p.x1,
-                    p.x2,
-                    p.ratio,
-                    p.w1,
-                    p.w2,
-                    p.t,
-                    p.stable
-                );
-            }
+        match (&r.start_velocities, &r.start_work_rates, &r.faces) {
+            (Some(v), Some(w), _) => paper_text(self.omega, r, v, *w, &mut out),
+            (_, _, Some(faces)) => faces_text(self.omega, r, faces, &mut out),
+            _ => {}
         }
         if let Some(s) = &r.path.stopped {
             line!(out, "stopped: {s}");
         }
         for l in &r.lifetimes {
             match (l.incremental, l.ratio) {
-            (Some(t), Some(q)) => line!(out, "to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q),
-            _ => line!(out, "to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear),
-        }
+                (Some(t), Some(q)) => line!(out, "to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q),
+                _ => line!(out, "to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear),
+            }
         }
         out
     }
     fn json(&self) -> serde_json::Result<String> {
         serde_json::to_string(&self.r)
+    }
+}
+
+/// The rows shown: at most about 20, the last always.
+fn shown(n: usize) -> impl Fn(usize) -> bool {
+    let every = (n / 20).max(1);
+    move |i| i % every == 0 || i + 1 == n
+}
+
+/// The paper's rod: velocities, rates and the path of x1, x2, <w>_1, <w>_2.
+fn paper_text(omega: f64, r: &WearReport, v: &(Vec<f64>, Vec<f64>), w: (f64, f64), out: &mut String) {
+    line!(
+        out,
+        "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
+        omega,
+        v.0,
+        v.1
+    );
+    line!(
+        out,
+        "start work-rates <w>_1 = {:.6e}, <w>_2 = {:.6e}",
+        w.0,
+        w.1
+    );
+    line!(
+        out,
+        "{:>9} {:>9} {:>8} {:>12} {:>12} {:>12} {:>7}",
+        "x1",
+        "x2",
+        "x2/x1",
+        "<w>_1",
+        "<w>_2",
+        "T",
+        "stable"
+    );
+    let show = shown(r.path.steps.len());
+    for (i, p) in r.path.steps.iter().enumerate() {
+        if let (true, StepRecord::Paper { x1, x2, ratio, w1, w2, t, stable, .. }) = (show(i), p) {
+            line!(
+                out,
+                "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
+                x1,
+                x2,
+                ratio,
+                w1,
+                w2,
+                t,
+                stable
+            );
+        }
+    }
+}
+
+/// Any other model: every face's start, then every face's gap and work-rate along the path.
+fn faces_text(omega: f64, r: &WearReport, faces: &[WearFace], out: &mut String) {
+    line!(
+        out,
+        "omega = {}: start orbit on Sigma_t ({} forcing period(s)), control face {}",
+        omega,
+        r.periods,
+        r.control.as_deref().unwrap_or("")
+    );
+    for f in faces {
+        let v: Vec<String> = f.velocities.iter().map(|v| format!("{v:.6}")).collect();
+        line!(
+            out,
+            "  {}: gap {}, impacts [{}], start work-rate {:.6e}",
+            f.face,
+            f.gap,
+            v.join(", "),
+            f.work_rate
+        );
+    }
+    let tags: Vec<String> = faces
+        .iter()
+        .map(|f| f.face.trim_start_matches("site ").replace(' ', ""))
+        .collect();
+    let mut head = String::new();
+    for t in &tags {
+        head.push_str(&format!(" {:>9}", format!("gap {t}")));
+    }
+    for t in &tags {
+        head.push_str(&format!(" {:>12}", format!("<w> {t}")));
+    }
+    line!(out, "{head} {:>12} {:>8}", "T", "|mu|max");
+    let show = shown(r.path.steps.len());
+    for (i, p) in r.path.steps.iter().enumerate() {
+        if let (true, StepRecord::Faces { gaps, rates, t, spectral_radius, .. }) = (show(i), p) {
+            let mut row = String::new();
+            for g in gaps {
+                row.push_str(&format!(" {g:>9.4}"));
+            }
+            for w in rates {
+                row.push_str(&format!(" {w:>12.5e}"));
+            }
+            line!(out, "{row} {t:>12.5e} {spectral_radius:>8.5}");
+        }
     }
 }
 
@@ -417,8 +711,12 @@ impl Report for WearRun {
 /// # Errors
 /// As [`run_wear`].
 pub fn prepare(cfg: &ModelConfig, t: &WearTask, quiet: bool) -> Result<Run, crate::Error> {
+    let from = cfg
+        .contact
+        .gap1
+        .map_or_else(|| "none".to_string(), |g| g.to_string());
     let bar = crate::files::progress::Progress::fraction(
-        &format!("gap1 {} -> {}", cfg.contact.gap1, t.to_gap),
+        &format!("gap1 {from} -> {}", t.to_gap),
         quiet,
     );
     let r = run_wear(cfg, t);

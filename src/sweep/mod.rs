@@ -12,8 +12,8 @@
 
 use crate::continuation::{with_param, Param};
 use crate::integrate::{State, Time};
-use crate::model::{ContactState, ModelConfig, System};
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::model::{FaceId, ModelConfig, System};
+use crate::poincare::{PoincareMap, Section, SectionKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -84,6 +84,9 @@ pub struct Sweep {
     pub keep: usize,
     /// The section.
     pub section: SectionKind,
+    /// The face of an impact section, and the site whose dof the kept points record (`None`:
+    /// the model's reference face, the paper's site 1).
+    pub face: Option<FaceId>,
     /// Start each value from the previous value's final state (sequential within the shard).
     pub follow: bool,
     /// The part of the sweep computed.
@@ -171,7 +174,9 @@ pub fn detect_period(
 
 /// Move a state of a neighbouring parameter value to the model `sys` at forcing period
 /// `tp_new`: the forcing phase angle is kept (`phase * tp_new / tp_old`), the period index
-/// reset to 0, the contact state recomputed (kept when the state lies on Sigma of `sys`).
+/// reset to 0, the contact state recomputed from the displacements, except that an engaged face
+/// whose site lies exactly on its threshold stays engaged (the state lies on that face's impact
+/// section).
 pub fn rebase(sys: &System, mut s: State, tp_old: f64, tp_new: f64) -> State {
     let mut phase = s.time.phase * (tp_new / tp_old);
     let mut period = 0;
@@ -180,12 +185,13 @@ pub fn rebase(sys: &System, mut s: State, tp_old: f64, tp_new: f64) -> State {
         period = 1;
     }
     s.time = Time { period, phase };
-    let c = &sys.contact;
-    let xc = s.y[c.dof];
-    let on_sigma = s.contact == ContactState::Site1 && xc == c.gap1;
-    if !on_sigma {
-        s.contact = ContactState::of_displacement(xc, c.gap1, c.gap2);
+    let mut faces = sys.faces_of(&s.y.as_slice()[..sys.ndof()]);
+    for f in s.faces.faces() {
+        if sys.face(f).is_some() && s.y[sys.dof(f)] == sys.threshold(f) {
+            faces = crate::model::FaceSet(faces.0 | f.bit());
+        }
     }
+    s.faces = faces;
     s
 }
 
@@ -227,7 +233,7 @@ fn sweep_point(
             return (point, start);
         }
     };
-    let mut map = match PoincareMap::new(sys, w, t.section) {
+    let mut map = match Section::of(t.section, t.face, sys).and_then(|sec| PoincareMap::on(sys, w, sec)) {
         Ok(m) => m,
         Err(e) => {
             point.note = Some(e.to_string());
@@ -239,7 +245,8 @@ fn sweep_point(
         Some((s, tp_old)) => rebase(sys, s, tp_old, tp),
         None => State::at_rest(sys),
     };
-    let (c, n) = (sys.contact.dof, sys.ndof());
+    let face = t.face.unwrap_or_else(|| sys.reference_face());
+    let (c, n) = (sys.sites.get(face.site).map_or(0, |s| s.dof), sys.ndof());
     let mut taus = Vec::with_capacity(t.keep);
     point.v.reserve_exact(t.keep);
     if t.section == SectionKind::Stroboscopic {

@@ -1,0 +1,355 @@
+//! The dimensionless piecewise-linear system every task integrates (eq. 1 of the paper,
+//! generalised to several supports):
+//!
+//! ```text
+//! M x'' + C x' + K x = Re(F e^{i omega tau}) + omega^2 a M r cos(omega tau) + sum_faces f_face
+//! f_face = -(k (x_d - g) + c v_d) e_d   positive face, engaged while x_d >  g
+//! f_face = -(k (x_d + g) + c v_d) e_d   negative face, engaged while x_d < -g
+//! ```
+//!
+//! (`d` a site's dof, `g` the face's gap, `k`, `c` its stiffness and dashpot; `F = force - i
+//! force_sin`). The paper's rod and the s.d.o.f. of Appendix A are the one-site case with two
+//! faces of equal stiffness at gaps `x1` (the paper's site 1) and `x2` (site 2).
+//!
+//! Every quantity is dimensionless: `x = X / X0` for every degree of freedom, `tau = omega0 t`,
+//! `omega = Omega / omega0`, and every matrix divided by the reference mass `m` (the beam's total
+//! mass, or the s.d.o.f. mass): `M / m`, `C / (m omega0)`, `K / (m omega0^2)`,
+//! `f = F / (m omega0^2 X0)`, `k / (m omega0^2)`, `c / (m omega0)`. Energies are in units of
+//! `m omega0^2 X0^2`.
+//!
+//! Base excitation: the supports (the stops and the clamped end's springs) move rigidly by
+//! `a cos(omega tau)` (units of X0). In coordinates relative to the base, `x = X - a r cos`
+//! (`r` the rigid lateral translation: 1 on every deflection dof, 0 on the rotations; for the
+//! s.d.o.f. `r = 1`), the stops stay at their gaps and the base enters as the inertial load
+//! `omega^2 a M r cos(omega tau)`: its amplitude grows as omega^2, so it is rebuilt at every
+//! omega ([`System::harmonic_load`]). Displacements of a base-excited model are relative to the
+//! base.
+
+use super::supports::{Face, FaceId, FaceSet, Side, Site, MAX_SITES};
+use super::{invalid, ModelError};
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// A dimensionless structural system with contact sites (module docs).
+///
+/// Built by [`super::ModelConfig::build`] from a beam or s.d.o.f. configuration.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// Mass matrix `M / m` (n x n, symmetric positive definite).
+    pub mass: DMatrix<f64>,
+    /// Damping matrix `C / (m omega0)` without contact (n x n, symmetric positive
+    /// semi-definite); [`System::damping_in`] adds the dashpots of the engaged faces.
+    pub damping: DMatrix<f64>,
+    /// Stiffness matrix without contact `K / (m omega0^2)` (n x n, symmetric positive definite).
+    pub stiffness: DMatrix<f64>,
+    /// The cosine part of the harmonic load: `force cos(omega tau)` (n).
+    pub force: DVector<f64>,
+    /// The sine part of the harmonic load: the total load is
+    /// `force cos(omega tau) + force_sin sin(omega tau)`, i.e. `Re(F e^{i omega tau})` with
+    /// `F = force - i force_sin` (a load `A cos(omega tau - phi)` adds `A cos phi` and
+    /// `A sin phi`). Zero without phases.
+    pub force_sin: DVector<f64>,
+    /// `a M r`, the base excitation's load per omega^2 (zero without base excitation): the
+    /// base adds `omega^2 (a M r) cos(omega tau)` (module docs).
+    pub base: DVector<f64>,
+    /// The contact sites (at most [`MAX_SITES`], at distinct dofs).
+    pub sites: Vec<Site>,
+    /// The reference frequency omega0 in rad/s that scales time (`tau = omega0 t`).
+    /// For the s.d.o.f. model this is 1 (its time is dimensionless already).
+    pub omega0: f64,
+    /// The gap X0 in metres that scales displacements (1 for the s.d.o.f. model).
+    pub x0: f64,
+}
+
+impl System {
+    /// Number of degrees of freedom `n` (the first-order state has `2 n` components).
+    pub fn ndof(&self) -> usize {
+        self.mass.nrows()
+    }
+
+    /// The face `f`, if the model has it.
+    pub fn face(&self, f: FaceId) -> Option<&Face> {
+        self.sites.get(f.site).and_then(|s| s.face(f.side))
+    }
+
+    /// Every face the model has, by site then side.
+    pub fn faces(&self) -> impl Iterator<Item = FaceId> + '_ {
+        self.sites.iter().enumerate().flat_map(|(i, s)| {
+            [Side::Pos, Side::Neg]
+                .into_iter()
+                .filter(move |&side| s.face(side).is_some())
+                .map(move |side| FaceId::new(i, side))
+        })
+    }
+
+    /// The dof of face `f`'s site.
+    pub fn dof(&self, f: FaceId) -> usize {
+        self.sites[f.site].dof
+    }
+
+    /// The threshold of face `f`: `+g` for a positive face, `-g` for a negative one (NaN for a
+    /// face the model does not have).
+    pub fn threshold(&self, f: FaceId) -> f64 {
+        self.face(f).map_or(f64::NAN, |face| f.side.sign() * face.gap)
+    }
+
+    /// The reference face: site 0's positive face (the paper's site 1, whose impacts make the
+    /// section Sigma, eq. 2), or its negative face when it has none.
+    pub fn reference_face(&self) -> FaceId {
+        match self.sites.first() {
+            Some(s) if s.pos.is_none() => FaceId::PAPER_SITE2,
+            _ => FaceId::PAPER_SITE1,
+        }
+    }
+
+    /// Whether the model is the paper's form: one site with both faces (the results then name
+    /// the faces the paper's way, site 1 for `0+` and site 2 for `0-`).
+    pub fn paper_form(&self) -> bool {
+        self.sites.len() == 1 && self.sites[0].pos.is_some() && self.sites[0].neg.is_some()
+    }
+
+    /// The engaged faces at displacement `x` (length n): positive face engaged iff
+    /// `x_d > gap`, negative iff `x_d < -gap`; exactly at a gap the face is not engaged (its
+    /// elastic force is zero there).
+    pub fn faces_of(&self, x: &[f64]) -> FaceSet {
+        let mut s = 0u64;
+        for (i, site) in self.sites.iter().enumerate() {
+            let xd = x[site.dof];
+            if site.pos.is_some_and(|f| xd > f.gap) {
+                s |= FaceSet::bit(i, Side::Pos);
+            }
+            if site.neg.is_some_and(|f| xd < -f.gap) {
+                s |= FaceSet::bit(i, Side::Neg);
+            }
+        }
+        FaceSet(s)
+    }
+
+    /// The engaged faces of `s`, as (site, side, face).
+    pub fn engaged(&self, s: FaceSet) -> impl Iterator<Item = (usize, Side, &Face)> + '_ {
+        self.sites.iter().enumerate().flat_map(move |(i, site)| {
+            [Side::Pos, Side::Neg]
+                .into_iter()
+                .filter_map(move |side| site.face(side).map(|f| (i, side, f)))
+                .filter(move |(i, side, _)| s.engaged(*i, *side))
+        })
+    }
+
+    /// Stiffness matrix of state `s`: `K` plus `k e_d e_d^T` for every engaged face.
+    pub fn stiffness_in(&self, s: FaceSet) -> DMatrix<f64> {
+        let mut k = self.stiffness.clone();
+        for (i, _, f) in self.engaged(s) {
+            let d = self.sites[i].dof;
+            k[(d, d)] += f.stiffness;
+        }
+        k
+    }
+
+    /// Damping matrix of state `s`: `C` plus `c e_d e_d^T` for every engaged face with a
+    /// dashpot; exactly `C` otherwise.
+    pub fn damping_in(&self, s: FaceSet) -> DMatrix<f64> {
+        let mut c = self.damping.clone();
+        for (i, _, f) in self.engaged(s) {
+            if f.damping != 0.0 {
+                let d = self.sites[i].dof;
+                c[(d, d)] += f.damping;
+            }
+        }
+        c
+    }
+
+    /// Constant load of state `s` (n): `+k g e_d` for an engaged positive face, `-k g e_d` for
+    /// an engaged negative one, so that the elastic contact force is `-k x_d e_d` plus it.
+    pub fn contact_load(&self, s: FaceSet) -> DVector<f64> {
+        let mut g = DVector::zeros(self.ndof());
+        for (i, side, f) in self.engaged(s) {
+            let d = self.sites[i].dof;
+            g[d] += match side {
+                Side::Pos => f.stiffness * f.gap,
+                Side::Neg => -f.stiffness * f.gap,
+            };
+        }
+        g
+    }
+
+    /// Whether the model carries a sine load or a base excitation (beyond `force cos`).
+    pub fn has_phased_load(&self) -> bool {
+        self.force_sin.iter().any(|f| *f != 0.0) || self.base.iter().any(|b| *b != 0.0)
+    }
+
+    /// The complex harmonic load amplitude at `omega` (n): `F = force - i force_sin` plus the
+    /// base excitation `omega^2 base` (real). Without sine load and base it is `force + 0 i`.
+    pub fn harmonic_load(&self, omega: f64) -> DVector<Complex<f64>> {
+        let w2 = omega * omega;
+        DVector::from_fn(self.ndof(), |i, _| {
+            let base = self.base[i];
+            let re = if base != 0.0 {
+                self.force[i] + w2 * base
+            } else {
+                self.force[i]
+            };
+            // `0.0 - 0`: +0.0, the imaginary part of a real load.
+            Complex::new(re, 0.0 - self.force_sin[i])
+        })
+    }
+
+    /// The real load vector of `cos(omega tau)` at `omega`: `force + omega^2 base` (exactly
+    /// `force` without base excitation).
+    pub fn cosine_load(&self, omega: f64) -> DVector<f64> {
+        if self.base.iter().all(|b| *b == 0.0) {
+            return self.force.clone();
+        }
+        let w2 = omega * omega;
+        DVector::from_fn(self.ndof(), |i, _| self.force[i] + w2 * self.base[i])
+    }
+
+    /// The first-order matrix `A_s = [[0, I], [-M^-1 K_s, -M^-1 C_s]]` of state `s` (2n x 2n),
+    /// `K_s` = [`System::stiffness_in`], `C_s` = [`System::damping_in`].
+    ///
+    /// # Errors
+    /// [`ModelError::Linalg`] if `M` is singular.
+    pub fn first_order_matrix(&self, s: FaceSet) -> Result<DMatrix<f64>, ModelError> {
+        let n = self.ndof();
+        let lu = self.mass.clone().lu();
+        let minv_k = lu
+            .solve(&self.stiffness_in(s))
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let minv_c = lu
+            .solve(&self.damping_in(s))
+            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -minv_k[(i, j)];
+                a[(n + i, n + j)] = -minv_c[(i, j)];
+            }
+        }
+        Ok(a)
+    }
+
+    /// The contact forces at `x`, `v` (n): every engaged face's `-(k (x_d -+ g) + c v_d)`. The
+    /// elastic part is continuous and zero at the thresholds; with a dashpot the force jumps by
+    /// `c v_d` there.
+    pub fn contact_force(&self, x: &[f64], v: &[f64]) -> DVector<f64> {
+        let s = self.faces_of(x);
+        let mut f = DVector::zeros(self.ndof());
+        for (i, side, face) in self.engaged(s) {
+            let d = self.sites[i].dof;
+            let shift = match side {
+                Side::Pos => x[d] - face.gap,
+                Side::Neg => x[d] + face.gap,
+            };
+            f[d] -= face.stiffness * shift + face.damping * v[d];
+        }
+        f
+    }
+
+    /// Elastic energy stored in the faces engaged at `x`: `sum k (x_d -+ g)^2 / 2` (the
+    /// dashpots store none).
+    pub fn contact_energy(&self, x: &[f64]) -> f64 {
+        self.contact_energy_in(self.faces_of(x), x)
+    }
+
+    /// Elastic energy of the faces of state `s` at `x`.
+    pub fn contact_energy_in(&self, s: FaceSet, x: &[f64]) -> f64 {
+        self.engaged(s)
+            .map(|(i, side, f)| {
+                let xd = x[self.sites[i].dof];
+                let d = match side {
+                    Side::Pos => xd - f.gap,
+                    Side::Neg => xd + f.gap,
+                };
+                0.5 * f.stiffness * d * d
+            })
+            .sum()
+    }
+
+    /// Total mechanical energy `v^T M v / 2 + x^T K x / 2 + contact energy` of a state.
+    pub fn energy(&self, x: &DVector<f64>, v: &DVector<f64>) -> f64 {
+        0.5 * v.dot(&(&self.mass * v))
+            + 0.5 * x.dot(&(&self.stiffness * x))
+            + self.contact_energy(x.as_slice())
+    }
+
+    /// Whether `x -> -x, tau -> tau + pi / omega` maps solutions to solutions: every site's two
+    /// faces equal (same presence, gap, stiffness, dashpot). Loads and base only change sign
+    /// under the half-period shift, so they never break it. When false, a mirror orbit is no
+    /// solution and must not be reported.
+    pub fn is_mirror_symmetric(&self) -> bool {
+        self.sites.iter().all(|s| s.pos == s.neg)
+    }
+
+    /// The mirror image of a state vector: `(x, v) -> (-x, -v)`. On a mirror-symmetric model
+    /// the map `x -> -x, tau -> tau + pi / omega` takes solutions to solutions.
+    pub fn mirror(y: &DVector<f64>) -> DVector<f64> {
+        -y
+    }
+
+    /// Check the sites: at least one and at most [`MAX_SITES`], dofs in range and distinct,
+    /// finite gaps, stiffness > 0, dashpot >= 0, at least one face per site.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming `contacts.K.<field>`.
+    pub fn check(&self) -> Result<(), ModelError> {
+        if self.sites.len() > MAX_SITES {
+            return Err(invalid(
+                "contacts",
+                format!("{} sites", self.sites.len()),
+                format!("at most {MAX_SITES} sites"),
+            ));
+        }
+        if self.sites.is_empty() {
+            return Err(invalid("contacts", "no site", "at least one contact site"));
+        }
+        let n = self.ndof();
+        for (k, s) in self.sites.iter().enumerate() {
+            if s.dof >= n {
+                return Err(invalid(
+                    &format!("contacts.{k}.node"),
+                    s.dof,
+                    format!("a dof below {n}"),
+                ));
+            }
+            if self.sites[..k].iter().any(|o| o.dof == s.dof) {
+                return Err(invalid(
+                    &format!("contacts.{k}.node"),
+                    s.dof,
+                    "a node no other site uses",
+                ));
+            }
+            if s.pos.is_none() && s.neg.is_none() {
+                return Err(invalid(
+                    &format!("contacts.{k}.gap_pos"),
+                    "none (and gap_neg none)",
+                    "at least one face per site",
+                ));
+            }
+            for side in [Side::Pos, Side::Neg] {
+                let Some(f) = s.face(side) else { continue };
+                let name = if side == Side::Pos { "pos" } else { "neg" };
+                if !f.gap.is_finite() {
+                    return Err(invalid(
+                        &format!("contacts.{k}.gap_{name}"),
+                        f.gap,
+                        "a finite number or none",
+                    ));
+                }
+                if !(f.stiffness.is_finite() && f.stiffness > 0.0) {
+                    return Err(invalid(
+                        &format!("contacts.{k}.stiffness_{name}"),
+                        f.stiffness,
+                        "a finite number > 0",
+                    ));
+                }
+                if !(f.damping.is_finite() && f.damping >= 0.0) {
+                    return Err(invalid(
+                        &format!("contacts.{k}.dashpot_{name}"),
+                        f.damping,
+                        "a finite number >= 0",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
