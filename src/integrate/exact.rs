@@ -136,11 +136,9 @@ pub struct ExactIntegrator {
     sites: Vec<SiteBuf>,
     /// Per site: the values of the last probe.
     probes: Vec<Probe>,
-    /// Per face slot (`2 site + side`): the switch functions of the last probe, their signs
-    /// `sigma`, and whether the split bound was applied.
-    slots: Vec<Option<Switch<FaceId>>>,
-    sigmas: Vec<f64>,
-    refined: Vec<bool>,
+    /// Per face slot (`2 site + side`): the switch functions of the last probe (the target is
+    /// the slot).
+    slots: Vec<Option<Switch<u8>>>,
     /// Per site: the larger gap magnitude of its faces (the root tolerance's length scale).
     gap_scale: Vec<f64>,
     yp: DVector<f64>,
@@ -276,8 +274,6 @@ impl ExactIntegrator {
             sites: vec![buf; sys.sites.len()],
             probes: vec![Probe::default(); sys.sites.len()],
             slots: vec![None; nslots],
-            sigmas: vec![0.0; nslots],
-            refined: vec![false; nslots],
             gap_scale: sys.sites.iter().map(Site::gap_scale).collect(),
             yp: DVector::zeros(2 * n),
             r: DVector::zeros(2 * n),
@@ -521,16 +517,19 @@ impl ExactIntegrator {
         let rcount = tab.lambda.len();
         // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`).
         tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
-        for k in 0..rcount {
-            let acc = self.z[k];
-            for (j, b) in self.sites.iter_mut().enumerate() {
-                b.w[k] = tab.rows[j][k] * acc * tab.weight[k];
+        for (b, row) in self.sites.iter_mut().zip(&tab.rows) {
+            let (w, wmag) = (&mut b.w[..rcount], &mut b.wmag[..rcount]);
+            for (((w, m), (&r, &acc)), &wt) in w
+                .iter_mut()
+                .zip(wmag.iter_mut())
+                .zip(row.iter().zip(&self.z[..rcount]))
+                .zip(&tab.weight)
+            {
+                *w = r * acc * wt;
                 // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured):
                 // the 1-2 ulps it may differ by are inside the padding of the bounds.
-                b.wmag[k] = b.w[k].norm_sqr().sqrt();
+                *m = w.norm_sqr().sqrt();
             }
-        }
-        for b in &mut self.sites {
             b.terms.start(
                 &tab.fast_first,
                 &tab.lambda,
@@ -541,115 +540,173 @@ impl ExactIntegrator {
         }
     }
 
-    /// Every site's displacement, velocity, curvature bound and scale at local time `s` of the
-    /// piece started at phase `phase0` with table `ti` (into `self.probes`). Successive calls
-    /// within a piece must have non-decreasing `s`: a term below the drop level is dropped for
-    /// the rest of the piece ([`ActiveTerms::accumulate`]).
-    fn probe(&mut self, ti: usize, phase0: f64, s: f64) {
-        self.evaluations += 1;
-        self.counters.probes += 1;
+    /// Site `j`'s displacement, velocity, curvature bound and scale at local time `s` of the
+    /// piece with table `ti`; `ph = e^{i omega (phase0 + s)}` is computed with site 0's terms
+    /// (the load's phase in the lane after its last term: one batch of transcendentals, at the
+    /// piece's first probe, s = 0, only the load's, `Lanes::eval_probe`) and reused by the other
+    /// sites, whose terms follow each in its own lanes. Successive calls within a piece must have
+    /// non-decreasing `s`: a term below the drop level is dropped for the rest of the piece
+    /// ([`ActiveTerms::accumulate`]).
+    #[inline(always)]
+    fn probe_site(&mut self, ti: usize, j: usize, phase0: f64, s: f64, ph: &mut C64) -> Probe {
         let tab = &self.tables[ti];
-        self.counters.engaged_probes += u64::from(!tab.faces.is_free());
         let n = self.sys.ndof();
-        // The transcendentals of site 0's active terms and of the load's phase (its last lane)
-        // at once: e^{Re(lambda_k) s} and (sin, cos)(Im(lambda_k) s); at the piece's first probe
-        // (s = 0) only the load's phase needs one (`Lanes::eval_probe`). The other sites' terms
-        // follow, each in its own lanes.
-        let load_phase = self.omega * (phase0 + s);
         let lw = &mut self.lanes;
-        let mut ph = C64::new(0.0, 0.0);
-        for (j, b) in self.sites.iter_mut().enumerate() {
-            let na = b.terms.n;
-            b.terms.arguments(s, lw);
-            if j == 0 {
-                lw.eval_probe(na, s, Some(load_phase));
-                ph = C64::new(lw.cs[na], lw.sn[na]);
-            } else {
-                lw.eval_probe(na, s, None);
-            }
-            let c = self.sys.sites[j].dof;
-            let hmag = tab.hmag[j];
-            let t = &b.terms;
-            let mut acc = Sums {
-                x: tab.y_const[c] + (tab.y_harm[c] * ph).re,
-                v: (tab.y_harm[n + c] * ph).re,
-                curv: self.omega * self.omega * hmag + t.dropped_curv,
-                scale: tab.y_const[c].abs() + hmag + t.dropped_x,
+        let b = &mut self.sites[j];
+        let na = b.terms.n;
+        b.terms.arguments(s, lw);
+        if j == 0 {
+            lw.eval_probe(na, s, Some(self.omega * (phase0 + s)));
+            *ph = C64::new(lw.cs[na], lw.sn[na]);
+        } else {
+            lw.eval_probe(na, s, None);
+        }
+        let c = self.sys.sites[j].dof;
+        let hmag = tab.hmag[j];
+        let t = &b.terms;
+        let mut acc = Sums {
+            x: tab.y_const[c] + (tab.y_harm[c] * *ph).re,
+            v: (tab.y_harm[n + c] * *ph).re,
+            curv: self.omega * self.omega * hmag + t.dropped_curv,
+            scale: tab.y_const[c].abs() + hmag + t.dropped_x,
+        };
+        if let Some(sl) = &self.signal {
+            // The affine particular part of a signal piece: no curvature (signal.rs docs).
+            acc = Sums {
+                x: sl.p0[c] + sl.p1[c] * s,
+                v: sl.p1[c],
+                curv: t.dropped_curv,
+                scale: sl.p0[c].abs() + (sl.p1[c] * s).abs() + t.dropped_x,
             };
-            if let Some(sl) = &self.signal {
-                // The affine particular part of a signal piece: no curvature (signal.rs docs).
-                acc = Sums {
-                    x: sl.p0[c] + sl.p1[c] * s,
-                    v: sl.p1[c],
-                    curv: t.dropped_curv,
-                    scale: sl.p0[c].abs() + (sl.p1[c] * s).abs() + t.dropped_x,
-                };
-            }
-            let Sums { x, v, curv, scale } = b.terms.accumulate(lw, acc);
-            self.probes[j] = Probe { x, v, curv, scale };
+        }
+        let Sums { x, v, curv, scale } = b.terms.accumulate(lw, acc);
+        Probe { x, v, curv, scale }
+    }
+
+    /// The switch functions of site `j`'s watched faces from its probe `p` into `pair` (its two
+    /// slots, `None` for a face that is absent or not watched), each with its safe step.
+    #[inline(always)]
+    fn site_slots(
+        &self,
+        st: FaceSet,
+        j: usize,
+        p: &Probe,
+        tol_t: f64,
+        pair: &mut [Option<Switch<u8>>],
+    ) {
+        // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
+        // largest term of the sum; looser when set by `with_root_tol`.
+        let tol = self.root_tol * (p.scale + self.gap_scale[j]);
+        let site = &self.sys.sites[j];
+        for ((side, t), slot) in watched(site, j, st, p.x, p.v).into_iter().zip(pair) {
+            *slot = t.map(|(g, d, _)| {
+                // Landing on a root: `g` at the tolerance, or the Newton step's error bracket
+                // below the round-off of the switch's phase.
+                let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
+                Switch {
+                    g,
+                    d,
+                    safe: safe_step(g, d, p.curv),
+                    land: landed.then(|| g.max(0.0) / -d),
+                    target: (2 * j + side.offset()) as u8,
+                }
+            });
         }
     }
 
-    /// The switch functions of every watched face at local time `s` into `out` (one slot per
-    /// face, `None` for a face that is absent or not watched), each with its safe step; the
-    /// split bound refines only the face that limits the step, and another only if the refined
-    /// step passes its global one, and none once the step reaches `s_end`.
-    #[allow(clippy::too_many_arguments)]
-    fn switches(
+    /// Refine by the split bound only the slot that limits the step, and another only if the
+    /// refined step passes its global one, and none once the step reaches `s_end`; `probe(j)`
+    /// gives site `j`'s probe.
+    #[inline(always)]
+    fn refine(
+        &self,
+        st: FaceSet,
+        s: f64,
+        s_end: f64,
+        out: &mut [Option<Switch<u8>>],
+        probe: impl Fn(usize) -> Probe,
+    ) {
+        let mut refined = 0u64;
+        loop {
+            let mut lim: Option<(usize, f64)> = None;
+            for (i, w) in out.iter().enumerate() {
+                if let Some(w) = w {
+                    if lim.is_none_or(|(_, h)| w.safe < h) {
+                        lim = Some((i, w.safe));
+                    }
+                }
+            }
+            let Some((i, h)) = lim else { break };
+            let Some(w) = out[i].as_mut() else { break };
+            if refined & (1 << i) != 0 || w.land.is_some() || s + h >= s_end {
+                break;
+            }
+            refined |= 1 << i;
+            let j = i / 2;
+            let p = probe(j);
+            let tol = self.root_tol * (p.scale + self.gap_scale[j]);
+            // sigma: +1 where g = x - threshold (an engaged positive face, a free negative one).
+            let engaged = st.0 & (1 << i) != 0;
+            let sigma = if engaged == (i % 2 == 0) { 1.0 } else { -1.0 };
+            w.safe = split_safe_step(w.g, w.d, sigma, p.curv, tol, &self.sites[j].terms);
+        }
+    }
+
+    /// Count a probe.
+    #[inline(always)]
+    fn count_probe(&mut self, st: FaceSet) {
+        self.evaluations += 1;
+        self.counters.probes += 1;
+        self.counters.engaged_probes += u64::from(!st.is_free());
+    }
+
+    /// The switch functions at local time `s` of a one-site model (the paper's rod): the two
+    /// slots of site 0 by value.
+    #[inline(always)]
+    fn switches_one(
         &mut self,
         ti: usize,
         phase0: f64,
         s: f64,
         s_end: f64,
         tau0: f64,
-        out: &mut [Option<Switch<FaceId>>],
-    ) -> Result<(), IntegrateError> {
-        self.probe(ti, phase0, s);
+    ) -> Result<[Option<Switch<u8>>; 2], IntegrateError> {
         let st = self.tables[ti].faces;
+        self.count_probe(st);
+        let mut ph = C64::new(0.0, 0.0);
+        let p = self.probe_site(ti, 0, phase0, s, &mut ph);
+        if !(p.x.is_finite() && p.v.is_finite()) {
+            return Err(IntegrateError::NonFinite { tau: tau0 + s });
+        }
         let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
-        for (j, site) in self.sys.sites.iter().enumerate() {
-            let p = self.probes[j];
+        let mut out = [None; 2];
+        self.site_slots(st, 0, &p, tol_t, &mut out);
+        self.refine(st, s, s_end, &mut out, |_| p);
+        Ok(out)
+    }
+
+    /// The switch functions at local time `s` of every site into `out` (one slot per face).
+    fn switches_many(
+        &mut self,
+        ti: usize,
+        (phase0, s, s_end, tau0): (f64, f64, f64, f64),
+        out: &mut [Option<Switch<u8>>],
+    ) -> Result<(), IntegrateError> {
+        let st = self.tables[ti].faces;
+        self.count_probe(st);
+        let mut ph = C64::new(0.0, 0.0);
+        let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
+        for j in 0..self.sys.sites.len() {
+            let p = self.probe_site(ti, j, phase0, s, &mut ph);
             if !(p.x.is_finite() && p.v.is_finite()) {
                 return Err(IntegrateError::NonFinite { tau: tau0 + s });
             }
-            // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
-            // largest term of the sum; looser when set by `with_root_tol`.
-            let tol = self.root_tol * (p.scale + self.gap_scale[j]);
-            for (side, t) in watched(site, j, st, p.x, p.v) {
-                let slot = 2 * j + side.offset();
-                out[slot] = t.map(|(g, d, sigma)| {
-                    self.sigmas[slot] = sigma;
-                    // Landing on a root: `g` at the tolerance, or the Newton step's error
-                    // bracket below the round-off of the switch's phase.
-                    let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
-                    Switch {
-                        g,
-                        d,
-                        safe: safe_step(g, d, p.curv),
-                        land: landed.then(|| g.max(0.0) / -d),
-                        target: FaceId::new(j, side),
-                    }
-                });
-            }
+            self.probes[j] = p;
+            self.site_slots(st, j, &p, tol_t, &mut out[2 * j..2 * j + 2]);
         }
-        self.refined.fill(false);
-        loop {
-            let lim = out
-                .iter()
-                .enumerate()
-                .filter_map(|(i, w)| w.map(|w| (i, w.safe)))
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            let Some((i, h)) = lim else { break };
-            let Some(w) = out[i].as_mut() else { break };
-            if self.refined[i] || w.land.is_some() || s + h >= s_end {
-                break;
-            }
-            self.refined[i] = true;
-            let j = i / 2;
-            let p = self.probes[j];
-            let tol = self.root_tol * (p.scale + self.gap_scale[j]);
-            w.safe = split_safe_step(w.g, w.d, self.sigmas[i], p.curv, tol, &self.sites[j].terms);
-        }
+        let probes = std::mem::take(&mut self.probes);
+        self.refine(st, s, s_end, out, |j| probes[j]);
+        self.probes = probes;
         Ok(())
     }
 
@@ -858,14 +915,22 @@ impl Integrator for ExactIntegrator {
             max_steps: MAX_STEPS_PER_PIECE,
         };
         let tau0 = state.time.tau(self.t_period);
-        let mut slots = std::mem::take(&mut self.slots);
-        let found = finder.first_root_in(0.0, s_end, &mut slots, |s, out| {
-            self.switches(ti, phase0, s, s_end, tau0, out)
-        });
-        self.slots = slots;
+        // One site (the paper's rod): the two slots by value, a loop of known length.
+        let found = if self.slots.len() == 2 {
+            finder.first_root(0.0, s_end, |s| self.switches_one(ti, phase0, s, s_end, tau0))
+        } else {
+            let mut slots = std::mem::take(&mut self.slots);
+            let found = finder.first_root_in(0.0, s_end, &mut slots, |s, out| {
+                self.switches_many(ti, (phase0, s, s_end, tau0), out)
+            });
+            self.slots = slots;
+            found
+        };
         match found? {
             Found::Root { s: se, target } => {
-                Ok(Step::Contact(self.apply_switch(state, ti, target, phase0, se)))
+                let side = if target % 2 == 0 { Side::Pos } else { Side::Neg };
+                let face = FaceId::new(usize::from(target / 2), side);
+                Ok(Step::Contact(self.apply_switch(state, ti, face, phase0, se)))
             }
             Found::End => {
                 // The whole remaining interval is free of crossings: land on `until` exactly.

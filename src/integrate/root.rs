@@ -107,11 +107,15 @@ impl RootFinder {
         s_end: f64,
         mut probe: impl FnMut(f64) -> Result<[Option<Switch<T>>; K], E>,
     ) -> Result<Found<T>, E> {
-        let mut buf = [None; K];
-        self.first_root_in(s0, s_end, &mut buf, |s, out| {
-            out.copy_from_slice(&probe(s)?);
-            Ok(())
-        })
+        let mut s = s0;
+        for _ in 0..self.max_steps {
+            let switches = probe(s)?;
+            match self.decide(&switches, s, s_end) {
+                Decision::Done(f) => return Ok(f),
+                Decision::Advance(h) => s += h,
+            }
+        }
+        Ok(Found::StepLimit { s })
     }
 
     /// [`RootFinder::first_root`] with the switch functions written by `probe(s, slots)` into
@@ -131,40 +135,59 @@ impl RootFinder {
         let mut s = s0;
         for _ in 0..self.max_steps {
             probe(s, slots)?;
-            // The earliest landing, and the smallest safe step of the other functions: a landing
-            // is taken only if no other function can cross before it.
-            let mut hit: Option<(f64, usize, T)> = None;
-            for (i, sw) in slots.iter().enumerate() {
-                let Some(sw) = sw else { continue };
-                if let Some(u) = sw.land {
-                    if hit.is_none_or(|(sh, _, _)| s + u < sh) {
-                        hit = Some((s + u, i, sw.target));
-                    }
-                }
+            match self.decide(slots, s, s_end) {
+                Decision::Done(f) => return Ok(f),
+                Decision::Advance(h) => s += h,
             }
-            let mut h = self.h_max;
-            let mut h_other = self.h_max;
-            for (i, sw) in slots.iter().enumerate() {
-                let Some(sw) = sw else { continue };
-                h = h.min(sw.safe);
-                if hit.is_none_or(|(_, j, _)| j != i) {
-                    h_other = h_other.min(sw.safe);
-                }
-            }
-            if let Some((se, _, target)) = hit {
-                if se <= s_end && se <= s + h_other {
-                    return Ok(Found::Root { s: se, target });
-                }
-                if se > s_end && s + h_other >= s_end {
-                    return Ok(Found::End);
-                }
-            }
-            let h = h.max(self.h_min);
-            if s + h >= s_end {
-                return Ok(Found::End);
-            }
-            s += h;
         }
         Ok(Found::StepLimit { s })
     }
+
+    /// One step of the search at `s` from the switch functions there: the earliest landing if
+    /// no other function can cross before it, the end if the interval is proven free, else the
+    /// step to take (the smallest safe step, at least `h_min`).
+    #[inline(always)]
+    fn decide<T: Copy>(&self, switches: &[Option<Switch<T>>], s: f64, s_end: f64) -> Decision<T> {
+        // The earliest landing, and the smallest safe step of the other functions: a landing
+        // is taken only if no other function can cross before it.
+        let mut hit: Option<(f64, usize, T)> = None;
+        for (i, sw) in switches.iter().enumerate() {
+            let Some(sw) = sw else { continue };
+            if let Some(u) = sw.land {
+                if hit.is_none_or(|(sh, _, _)| s + u < sh) {
+                    hit = Some((s + u, i, sw.target));
+                }
+            }
+        }
+        let mut h = self.h_max;
+        let mut h_other = self.h_max;
+        for (i, sw) in switches.iter().enumerate() {
+            let Some(sw) = sw else { continue };
+            h = h.min(sw.safe);
+            if hit.is_none_or(|(_, j, _)| j != i) {
+                h_other = h_other.min(sw.safe);
+            }
+        }
+        if let Some((se, _, target)) = hit {
+            if se <= s_end && se <= s + h_other {
+                return Decision::Done(Found::Root { s: se, target });
+            }
+            if se > s_end && s + h_other >= s_end {
+                return Decision::Done(Found::End);
+            }
+        }
+        let h = h.max(self.h_min);
+        if s + h >= s_end {
+            return Decision::Done(Found::End);
+        }
+        Decision::Advance(h)
+    }
+}
+
+/// What one step of the search decided.
+enum Decision<T> {
+    /// The search is over.
+    Done(Found<T>),
+    /// Step on by this length.
+    Advance(f64),
 }

@@ -503,7 +503,7 @@ impl ModelKey {
         if k > count {
             return Err(invalid(
                 &self.name(),
-                "a site past the next one",
+                k,
                 format!(
                     "a site index in 0..={} (sites are numbered from 0 without holes, at most {MAX_SITES})",
                     count.min(MAX_SITES - 1)
@@ -522,7 +522,7 @@ impl ModelKey {
         if k > next {
             return Err(invalid(
                 &self.name(),
-                "a load past the next one",
+                k,
                 format!("a load index in 1..={next} (numbered without holes)"),
             ));
         }
@@ -562,6 +562,9 @@ impl ModelKey {
         };
         match (self, value) {
             (K::BeamElements, V::Count(n)) => cfg.beam.elements = n,
+            (K::Site(0, SiteField::Node), V::Count(n)) if cfg.model == ModelKind::Sdof && n != 0 => {
+                return Err(invalid(&self.name(), n, "0 (the s.d.o.f. mass)"));
+            }
             (K::ContactNode | K::Site(0, SiteField::Node), V::Count(n)) => cfg.contact.node = n,
             (K::ForceNode, V::Count(n)) => cfg.force.place_at_node(n),
             (K::ForceNode, V::Unset) => cfg.force.node = None,

@@ -164,11 +164,16 @@ impl MonteCarloTask {
                     "a real-valued model key (contact.gap1, contact.gap2, contact.stiffness, beam.c_k, beam.c_m, sdof.zeta, ...)",
                 )
             })?;
-            if key.kind() != ValueKind::Number {
+            // A real number: a plain value, a gap (a drawn gap is a number), or an optional one
+            // (a site's stiffness, a load's position) that the draw sets.
+            if !matches!(
+                key.kind(),
+                ValueKind::Number | ValueKind::Gap | ValueKind::OptionalNumber
+            ) {
                 return Err(bad(
                     &format!("{name}.key"),
                     format!("`{}`", u.key),
-                    "a real-valued model key (not a count, switch, unset-able or named value)",
+                    "a real-valued model key (not a count, switch or named value)",
                 ));
             }
             if self.vary[..i].iter().any(|v| v.key == u.key) {
