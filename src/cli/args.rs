@@ -80,14 +80,14 @@ pub(crate) enum Command {
     Trajectory(TrajectoryArgs),
     /// Displacement PSD of the contact node in steady state (paper Fig. 6).
     Psd(PsdArgs),
-    /// Follow a stable orbit while site 1 wears (eq. 13): gaps, work-rates, wear time, lifetime.
+    /// Follow a stable orbit while one face wears (eq. 13; default the paper's site 1, --face to choose): gaps, work-rates, wear time, lifetime.
     Wear(WearArgs),
     /// Rank candidate beam configurations by their distance to the paper's fingerprint.
     Calibrate(CalibrateArgs),
     /// Stable and unstable half-manifolds of a period-one saddle and their homoclinic
     /// intersections (paper Figs. 19-20).
     Manifold(ManifoldArgs),
-    /// Basins of attraction of the foci next to a saddle by brute force (s.d.o.f.).
+    /// Basins of attraction of the foci next to a saddle by brute force (on a beam in the plane of the contact dof through the saddle).
     Basin(BasinArgs),
     /// Two-parameter map of the attractors (period map): each cell's attractor classified as
     /// period k, quasi-periodic, chaotic, non-impacting, escape or undecided (docs/scenes.md).
@@ -615,15 +615,16 @@ pub(crate) struct BasinArgs {
     /// Cells per axis (2..=2000).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
     pub(crate) grid: i64,
-    /// Window u0_min,u0_max,u1_min,u1_max (phase and v on Sigma, x and v on Sigma_t).
+    /// Window u0_min,u0_max,u1_min,u1_max (phase and v_c on Sigma, x_c and v_c on Sigma_t).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) window: Option<String>,
     /// Most map iterates per cell (1..=1000000).
     #[arg(long, default_value_t = 3000, allow_negative_numbers = true)]
     pub(crate) max_iter: i64,
-    /// Arclength of the overlaid stable half-manifolds (0: none).
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
-    pub(crate) length: f64,
+    /// Arclength of the overlaid stable half-manifolds (default 10 on the s.d.o.f., 0 on a
+    /// beam, which has none to overlay; 0: none).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) length: Option<f64>,
     /// Reach the saddle by continuation from this omega.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) continue_from: Option<f64>,

@@ -73,10 +73,65 @@ pub struct BasinStudy {
     pub saddle: [f64; 2],
     /// The foci (the known attractors), section coordinates.
     pub foci: Vec<[f64; 2]>,
-    /// The foci's points on Sigma_t `[x, v]` (to recognise a classified period-1 cell).
+    /// The foci's points on Sigma_t `[x_c, v_c]` (to recognise a classified period-1 cell).
     pub foci_t: Vec<[f64; 2]>,
     /// The model.
     pub model: crate::model::ModelConfig,
+    /// The plane of the picture in a section of more than two coordinates (a beam); `None` for
+    /// a 2-D section (the s.d.o.f.), whose plane is the section itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plane: Option<BasinPlane>,
+}
+
+/// The plane of a basin picture in a section of any dimension: the cells vary two section
+/// coordinates (`axes`: `(phase, v_c)` on Sigma, `(x_c, v_c)` on Sigma_t) and hold every other
+/// at its value at the saddle (`through`); a cell is captured by a focus when its iterate comes
+/// within the capture radius of the focus in all coordinates (scaled by `scale`), not only in
+/// the two plotted ones.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinPlane {
+    /// The section coordinates of the window's `u0` and `u1`.
+    pub axes: [usize; 2],
+    /// The coordinates on Sigma_t of `(x_c, v_c)`: the points kept of a classified periodic
+    /// orbit and of the foci (`foci_t`).
+    pub strobe_axes: [usize; 2],
+    /// The point the plane passes through (the saddle), all section coordinates.
+    pub through: Vec<f64>,
+    /// The foci, all section coordinates.
+    pub foci: Vec<Vec<f64>>,
+    /// Scale of every section coordinate for the capture distance.
+    pub scale: Vec<f64>,
+}
+
+impl BasinPlane {
+    /// The plane of a 2-D section: the section itself, with `foci` and `scale` as given.
+    pub fn flat(foci: &[[f64; 2]], scale: [f64; 2]) -> BasinPlane {
+        BasinPlane {
+            axes: [0, 1],
+            strobe_axes: [0, 1],
+            through: vec![0.0, 0.0],
+            foci: foci.iter().map(|f| f.to_vec()).collect(),
+            scale: scale.to_vec(),
+        }
+    }
+
+    /// The section point of the cell centre `c`.
+    fn point(&self, c: [f64; 2]) -> DVector<f64> {
+        let mut u = DVector::from_column_slice(&self.through);
+        u[self.axes[0]] = c[0];
+        u[self.axes[1]] = c[1];
+        u
+    }
+}
+
+impl BasinStudy {
+    /// The plane of the picture ([`BasinStudy::plane`], or the 2-D section itself).
+    pub fn plane(&self) -> BasinPlane {
+        self.plane
+            .clone()
+            .unwrap_or_else(|| BasinPlane::flat(&self.foci, self.settings.scale))
+    }
 }
 
 impl BasinStudy {
@@ -214,7 +269,7 @@ pub enum CellEnd {
     /// The cell centre lies off the section (`v <= 0` on Sigma).
     OffSection,
     /// Not captured within `max_iter`: the classification from the last state, and for a
-    /// periodic attractor the points of its orbit on Sigma_t (`[x, v]`, `k` of them).
+    /// periodic attractor the points of its orbit on Sigma_t (`[x_c, v_c]`, `k` of them).
     Classified {
         /// The classification (on Sigma_t).
         result: CellResult,
@@ -237,7 +292,7 @@ pub struct BasinAttractor {
     /// cell appears), `chaotic`, `quasi_periodic`, `non_impacting`, `escape` (one each: the
     /// classification does not tell two chaotic attractors apart).
     pub label: String,
-    /// A point of it on Sigma_t `[x, v]` (the orbit point of least `x`), for a periodic one.
+    /// A point of it on Sigma_t `[x_c, v_c]` (the orbit point of least `x_c`), for a periodic one.
     pub point: Option<[f64; 2]>,
     /// Cells in its basin.
     pub cells: usize,
@@ -302,20 +357,25 @@ impl Basin {
     }
 }
 
-/// Distance in scaled coordinates, with coordinate 0 taken modulo `period` when given.
-fn sdist(a: &DVector<f64>, b: &[f64; 2], scale: &[f64; 2], period: Option<f64>) -> f64 {
-    let mut d0 = a[0] - b[0];
-    if let Some(t) = period {
-        d0 -= (d0 / t).round() * t;
+/// Distance in scaled coordinates over all coordinates, with coordinate 0 taken modulo `period`
+/// when given (for two coordinates `hypot(d0 / s0, d1 / s1)`: `hypot(0, a) = |a|` exactly).
+fn sdist(a: &DVector<f64>, b: &[f64], scale: &[f64], period: Option<f64>) -> f64 {
+    let mut acc = 0.0f64;
+    for (i, (&ai, &bi)) in a.iter().zip(b).enumerate() {
+        let mut d = ai - bi;
+        if i == 0 {
+            if let Some(t) = period {
+                d -= (d / t).round() * t;
+            }
+        }
+        acc = acc.hypot(d / scale[i]);
     }
-    (d0 / scale[0]).hypot((a[1] - b[1]) / scale[1])
+    acc
 }
 
-/// The end of every cell in `cells` (indices into the row-major grid), in that order.
-///
-/// `map` must be a 2-D section map (the s.d.o.f.); it is cloned once per worker thread.
-/// `attractors` are the known foci in the section's coordinates. The result does not depend on
-/// the thread count.
+/// The end of every cell in `cells` (indices into the row-major grid), in that order, on a 2-D
+/// section map (the s.d.o.f.): [`cell_ends_on`] the section itself, `attractors` being the known
+/// foci in the section's coordinates.
 pub fn cell_ends(
     map: &PoincareMap,
     omega: f64,
@@ -323,7 +383,21 @@ pub fn cell_ends(
     s: &BasinSettings,
     cells: &[usize],
 ) -> Vec<CellEnd> {
+    cell_ends_on(map, omega, &BasinPlane::flat(attractors, s.scale), s, cells)
+}
+
+/// The end of every cell in `cells` (indices into the row-major grid) of a picture on `plane`,
+/// in that order. `map` is cloned once per worker thread; the result does not depend on the
+/// thread count.
+pub fn cell_ends_on(
+    map: &PoincareMap,
+    omega: f64,
+    plane: &BasinPlane,
+    s: &BasinSettings,
+    cells: &[usize],
+) -> Vec<CellEnd> {
     let n = s.grid;
+    let [sx, sv] = plane.strobe_axes;
     let period = (map.kind() == SectionKind::Impact).then(|| map.period());
     let classify = ClassifySettings {
         transient: 0,
@@ -334,8 +408,7 @@ pub fn cell_ends(
         .map_init(
             || map.clone(),
             |m, &idx| {
-                let c = center(s.window, n, idx / n, idx % n);
-                let u = DVector::from_vec(vec![c[0], c[1]]);
+                let u = plane.point(center(s.window, n, idx / n, idx % n));
                 let Some(mut st) = m.state_from(&u, 1000) else {
                     return CellEnd::OffSection;
                 };
@@ -349,9 +422,10 @@ pub fn cell_ends(
                         };
                     }
                     m.coords_into(&st, &mut q);
-                    let hit = attractors
+                    let hit = plane
+                        .foci
                         .iter()
-                        .position(|a| sdist(&q, a, &s.scale, period) < s.capture);
+                        .position(|a| sdist(&q, a, &plane.scale, period) < s.capture);
                     match hit {
                         Some(k) if k as i32 == last => run += 1,
                         Some(k) => {
@@ -388,7 +462,7 @@ pub fn cell_ends(
                 let (result, _, orbit) = classify_cell_orbit(&sys, omega, Some(st), &classify);
                 CellEnd::Classified {
                     result,
-                    orbit: orbit.map(|o| o.iter().map(|p| [p[0], p[1]]).collect()),
+                    orbit: orbit.map(|o| o.iter().map(|p| [p[sx], p[sv]]).collect()),
                 }
             },
         )

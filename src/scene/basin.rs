@@ -1,21 +1,42 @@
-//! `basin`: basins of attraction by brute force (s.d.o.f.), with the stable half-manifolds
+//! `basin`: basins of attraction by brute force (on a beam in the `(phase, v_c)` or `(x_c, v_c)`
+//! plane through the saddle), with the stable half-manifolds (s.d.o.f.)
 //! overlaid: the foci next to a saddle and every other attractor a cell reaches (classified as
 //! the period maps are); shardable by cell (`--shard K/N --out FILE`, joined by `merge`). The
 //! numerics are [`crate::manifold::basin`].
 
 use super::manifold::{
-    check_common, default_length, default_transient, half_manifolds, invalid, lift_near, setup,
+    check_common, default_length, default_transient, half_manifolds, invalid, lift_near,
+    plot_axes, setup,
 };
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
 use crate::manifold::basin::{
-    self, distance_to_stable, Basin, BasinCell, BasinDoc, BasinSettings, BasinStudy,
+    self, distance_to_stable, Basin, BasinCell, BasinDoc, BasinPlane, BasinSettings, BasinStudy,
 };
 use crate::manifold::{HalfManifold, Resolution, Stability};
 use crate::model::{ModelConfig, ModelKind};
 use crate::poincare::SectionKind;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
+
+/// The arclength of the overlaid stable half-manifolds: as given, else 10 on a 2-D section and
+/// 0 on a beam's.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] for a length above 0 on a beam.
+fn overlay_length(t: &BasinTask, flat: bool) -> Result<f64, SceneError> {
+    match (t.length, flat) {
+        (Some(l), false) if l > 0.0 => Err(invalid(
+            "length",
+            l,
+            "0 on a beam (its saddle's stable manifold is a hypersurface of the section; the \
+             1-D half-manifolds are not its cut with the picture's plane)",
+        )),
+        (Some(l), _) => Ok(l),
+        (None, true) => Ok(default_length()),
+        (None, false) => Ok(0.0),
+    }
+}
 
 fn default_grid() -> usize {
     100
@@ -49,9 +70,12 @@ pub struct BasinTask {
     /// Most map iterates per cell (default 3000, range 1..=1000000).
     #[serde(default = "default_max_iter")]
     pub max_iter: usize,
-    /// Arclength of the overlaid stable half-manifolds (default 10; 0 for none).
-    #[serde(default = "default_length")]
-    pub length: f64,
+    /// Arclength of the overlaid stable half-manifolds (default 10 on the s.d.o.f.; 0 for none).
+    /// A beam's picture has none: its saddle's stable manifold is a hypersurface of the section,
+    /// whose cut with the picture's plane (the basin boundary there) the 1-D stable
+    /// half-manifolds are not; only 0 is accepted there.
+    #[serde(default)]
+    pub length: Option<f64>,
     /// Write the figure here (SVG).
     #[serde(default)]
     pub svg: Option<String>,
@@ -103,12 +127,10 @@ impl BasinTask {
                 ));
             }
         }
-        if !(self.length.is_finite() && (0.0..=1000.0).contains(&self.length)) {
-            return Err(invalid(
-                "length",
-                self.length,
-                "a finite number in [0, 1000]",
-            ));
+        if let Some(l) = self.length {
+            if !(l.is_finite() && (0.0..=1000.0).contains(&l)) {
+                return Err(invalid("length", l, "a finite number in [0, 1000]"));
+            }
         }
         if self.part()? != crate::sweep::Shard::WHOLE && self.out.is_none() {
             return Err(invalid(
@@ -135,6 +157,10 @@ pub struct BasinReport {
     pub attractors: Vec<[f64; 2]>,
     /// The settings used.
     pub settings: BasinSettings,
+    /// On a beam, the two coordinates of the picture's plane through the saddle (every other
+    /// section coordinate held at the saddle's value); absent on a 2-D section.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plane: Option<[String; 2]>,
     /// The basin picture's counts and labels.
     pub basin: Basin,
     /// Boundary cells (neighbours with different labels).
@@ -155,20 +181,24 @@ pub struct BasinReport {
     pub doc: Option<String>,
 }
 
-/// What a basin run resolved before the cells: the set-up, the study and its foci.
+/// What a basin run resolved before the cells: the set-up, the study and its foci, the plotted
+/// coordinates and the overlay's arclength.
 struct Resolved {
     su: super::manifold::Setup,
     study: BasinStudy,
+    /// The plotted coordinates' names on a beam (`None` on a 2-D section).
+    plane: Option<[String; 2]>,
+    length: f64,
 }
 
-/// The set-up of a basin picture: the saddle and foci, the window, the capture radius, the
-/// foci's points on Sigma_t.
+/// The set-up of a basin picture: the saddle and foci, the plane (the section itself on the
+/// s.d.o.f., the `(phase, v_c)` or `(x_c, v_c)` plane through the saddle on a beam), the window,
+/// the capture radius, the foci's points on Sigma_t.
 fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
     t.validate()?;
-    if cfg.model != ModelKind::Sdof {
-        return Err(invalid("model", "beam", "sdof (basins need a 2-D section)").into());
-    }
     let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    let flat = su.fp.saddle.coords.len() == 2;
+    let length = overlay_length(t, flat)?;
     if su.foci.is_empty() {
         return Err(invalid(
             "omega",
@@ -177,6 +207,8 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
         )
         .into());
     }
+    let (axes, names) = plot_axes(cfg, t.section)?;
+    let [a0, a1] = axes;
     let p = su.fp.saddle.coords.clone();
     let tp = su.tp;
     // Default window: centred on the saddle, 6 times the largest focus offset per coordinate
@@ -186,28 +218,29 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
         let d0 = su
             .foci
             .iter()
-            .map(|f| (f[0] - p[0]).abs())
+            .map(|f| (f[a0] - p[a0]).abs())
             .fold(0.0, f64::max)
-            .max(1e-3 * su.scale[0]);
+            .max(1e-3 * su.scale[a0]);
         let d1 = su
             .foci
             .iter()
-            .map(|f| (f[1] - p[1]).abs())
+            .map(|f| (f[a1] - p[a1]).abs())
             .fold(0.0, f64::max)
-            .max(1e-3 * su.scale[1]);
+            .max(1e-3 * su.scale[a1]);
         let h0 = match t.section {
             SectionKind::Impact => (6.0 * d0).min(0.5 * tp),
             SectionKind::Stroboscopic => 6.0 * d0,
         };
         let lo1 = if t.section == SectionKind::Impact {
-            (p[1] - 6.0 * d1).max(0.0)
+            (p[a1] - 6.0 * d1).max(0.0)
         } else {
-            p[1] - 6.0 * d1
+            p[a1] - 6.0 * d1
         };
-        [p[0] - h0, p[0] + h0, lo1, p[1] + 6.0 * d1]
+        [p[a0] - h0, p[a0] + h0, lo1, p[a1] + 6.0 * d1]
     });
-    // Capture radius: a quarter of the smallest scaled distance among the saddle and the foci, so
-    // that a captured point is nearer its focus than halfway to anything else.
+    // Capture radius: a quarter of the smallest scaled distance among the saddle and the foci
+    // (all coordinates), so that a captured point is nearer its focus than halfway to anything
+    // else.
     let mut pts: Vec<&DVector<f64>> = su.foci.iter().collect();
     pts.push(&p);
     let mut dmin = f64::INFINITY;
@@ -226,16 +259,18 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
         max_iter: t.max_iter,
         capture: 0.25 * dmin,
         confirm: 10,
-        scale: [su.scale[0], su.scale[1]],
+        scale: [su.scale[a0], su.scale[a1]],
         classify: crate::classify::ClassifySettings::default(),
     };
-    let foci: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[0], f[1]]).collect();
+    let foci: Vec<[f64; 2]> = su.foci.iter().map(|f| [f[a0], f[a1]]).collect();
+    let sys = cfg.build()?;
+    let c = sys.dof(sys.reference_face());
+    let strobe_axes = [c, sys.ndof() + c];
     // The foci on Sigma_t: from the section point to the next period start (on Sigma_t already
     // for a Sigma_t picture).
     let foci_t = match t.section {
         SectionKind::Stroboscopic => foci.clone(),
         SectionKind::Impact => {
-            let sys = cfg.build()?;
             let mut strobe =
                 crate::poincare::PoincareMap::new(&sys, t.omega, SectionKind::Stroboscopic)?;
             let mut out = Vec::new();
@@ -249,30 +284,43 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
                 })?;
                 strobe.to_section(&mut st)?;
                 let q = strobe.coords(&st);
-                out.push([q[0], q[1]]);
+                out.push([q[strobe_axes[0]], q[strobe_axes[1]]]);
             }
             out
         }
     };
+    let plane = (!flat).then(|| BasinPlane {
+        axes,
+        strobe_axes,
+        through: p.iter().copied().collect(),
+        foci: su.foci.iter().map(|f| f.iter().copied().collect()).collect(),
+        scale: su.scale.clone(),
+    });
     let study = BasinStudy {
         omega: t.omega,
         section: t.section,
         continue_from: t.continue_from,
         transient: t.transient,
         settings,
-        saddle: [p[0], p[1]],
+        saddle: [p[a0], p[a1]],
         foci,
         foci_t,
         model: cfg.clone(),
+        plane,
     };
-    Ok(Resolved { su, study })
+    Ok(Resolved {
+        su,
+        study,
+        plane: (!flat).then_some(names),
+        length,
+    })
 }
 
 /// Compute the cells of part `part` and their document.
 fn compute_part(r: &Resolved, part: crate::sweep::Shard) -> BasinDoc {
     let st = &r.study;
     let held = basin::part_cells(st.settings.grid, part);
-    let ends = basin::cell_ends(&r.su.map, st.omega, &st.foci, &st.settings, &held);
+    let ends = basin::cell_ends_on(&r.su.map, st.omega, &st.plane(), &st.settings, &held);
     let cells = held
         .into_iter()
         .zip(ends)
@@ -288,10 +336,10 @@ fn doc_json(doc: &BasinDoc) -> Result<String, SceneError> {
     })
 }
 
-/// Run the `basin` task (s.d.o.f. only: a 2-D section).
+/// Run the `basin` task (on any model: a beam's picture is a plane through the saddle).
 ///
 /// # Errors
-/// Bad input, a beam model (key `model`), no saddle, a failed figure.
+/// Bad input (a stable overlay `length` above 0 on a beam), no saddle, a failed figure.
 pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate::Error> {
     if t.part()? != crate::sweep::Shard::WHOLE {
         return Err(invalid(
@@ -306,13 +354,15 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
     let b = doc.finish();
     let (su, window) = (&r.su, r.study.settings.window);
     let p = su.fp.saddle.coords.clone();
+    let saddle2 = DVector::from_column_slice(&r.study.saddle);
     let tp = su.tp;
     let settings = r.study.settings.clone();
     let attractors = r.study.foci.clone();
     let bc = b.boundary_cells();
     let mut res = Resolution::new(su.scale.clone());
-    res.max_length = t.length;
-    let stable: Vec<HalfManifold> = if t.length > 0.0 {
+    res.max_length = r.length;
+    // Only on a 2-D section (`overlay_length` is 0 on a beam's).
+    let stable: Vec<HalfManifold> = if r.length > 0.0 {
         half_manifolds(cfg, su, t.omega, t.section, true, &res)?
             .into_iter()
             .filter(|c| c.1.kind == Stability::Stable)
@@ -346,7 +396,7 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
                 cfg,
                 &b,
                 &stable_curves,
-                &p,
+                &saddle2,
                 &attractors,
                 t.section,
                 tp,
@@ -364,6 +414,7 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
         saddle: p.iter().copied().collect(),
         attractors,
         settings,
+        plane: r.plane.clone(),
         boundary_cells: bc.len(),
         boundary_near_stable_manifold: near,
         stable_arclengths,
@@ -399,7 +450,8 @@ fn colour(l: i32) -> plotters::style::RGBColor {
 }
 
 /// The figure of a basin picture (the cells coloured by attractor, a legend with each
-/// attractor's cell count, `stable` curves, the saddle `p` and the foci `att` overlaid).
+/// attractor's cell count, `stable` curves, the saddle `p` and the foci `att` overlaid, all in
+/// the picture's plane).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn basin_svg(
     omega: f64,
@@ -417,18 +469,28 @@ pub(crate) fn basin_svg(
         let root = SVGBackend::with_string(&mut buf, (800, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let w = b.window;
-        let (xn, yn) = match section {
-            SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
-            SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
+        let ((xn, yn), caption) = if cfg.model == ModelKind::Sdof {
+            let names = match section {
+                SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
+                SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
+            };
+            let caption = format!(
+                "Basins at omega = {omega}, beta = {} (grey: undecided)",
+                cfg.sdof.beta
+            );
+            (
+                (names.0.to_string(), names.1.to_string()),
+                caption,
+            )
+        } else {
+            let (_, [a, b]) = plot_axes(cfg, section).map_err(|e| e.to_string())?;
+            let caption = format!(
+                "Basins at omega = {omega}, plane through the saddle, other coordinates held (grey: undecided)"
+            );
+            ((a, b), caption)
         };
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "Basins at omega = {omega}, beta = {} (grey: undecided)",
-                    cfg.sdof.beta
-                ),
-                ("sans-serif", 16),
-            )
+            .caption(caption, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(64)
@@ -589,6 +651,13 @@ fn text(r: &BasinReport) -> String {
         r.basin.grid,
         r.basin.window
     );
+    if let Some([a, b]) = &r.plane {
+        line!(
+            out,
+            "plane through the saddle: ({a}, {b}), the other {} section coordinates held at the saddle's",
+            r.saddle.len() - 2
+        );
+    }
     out.push_str(&counts_text(&r.basin));
     line!(out, "{} boundary cells", r.boundary_cells);
     if let Some(f) = r.boundary_near_stable_manifold {

@@ -98,7 +98,16 @@ impl CalibrateTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
         let bad = |key: &str, v: String, allowed: String| SceneError::invalid(key, v, allowed);
-        // Empty lists ran "0 candidates" and a numeric omega0 was dropped silently (issue 18).
+        // An s.d.o.f. has no contact node nor force position to vary: its candidates were all the
+        // same oscillator, ranked as if they differed.
+        if cfg.model == crate::model::ModelKind::Sdof {
+            return Err(bad(
+                "model",
+                "sdof".into(),
+                "beam (calibrate varies a beam's contact node, force position and omega0 definition)".into(),
+            ));
+        }
+        // Empty lists ran "0 candidates" and a numeric omega0 was dropped silently.
         if self.contact_nodes.is_empty() {
             return Err(bad("contact_nodes", "[]".into(), "a non-empty list of nodes".into()));
         }

@@ -303,7 +303,7 @@ pub(crate) fn setup(
 
 /// Indices of the two plotted coordinates and their names: `(phase, v_c)` on Sigma, `(x_c, v_c)`
 /// on Sigma_t.
-fn plot_axes(
+pub(crate) fn plot_axes(
     cfg: &ModelConfig,
     section: SectionKind,
 ) -> Result<([usize; 2], [String; 2]), crate::Error> {
