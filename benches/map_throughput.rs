@@ -181,9 +181,8 @@ fn newmark_upper_state(rounds: usize) {
         let tp = std::f64::consts::TAU / OMEGA;
         let mut nm = NewmarkIntegrator::new(&sys, OMEGA, tp / 256.0).unwrap();
         let mut run = |clear: bool| {
-            let ex = exact(&sys);
-            ex.try_table(vibroimpact::model::ContactState::Free)
-                .unwrap();
+            let mut ex = exact(&sys);
+            ex.table(vibroimpact::model::FaceSet::FREE).unwrap();
             if clear {
                 zeroupper();
             }

@@ -116,7 +116,7 @@ fn run_integrator<I: Integrator>(integ: &mut I, sys: &System, periods: u64) -> V
     run_until(integ, &mut st, Time::period_start(periods), |e, _| {
         out.push(Ev {
             tau: e.tau,
-            site: e.site,
+            site: e.paper_site(),
             kind: e.kind,
             v: e.v,
         })

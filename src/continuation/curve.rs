@@ -675,7 +675,7 @@ pub fn curve_from(
     settings: &CurveSettings,
 ) -> Result<CurveResult, ContinuationError> {
     let mut s = settings.clone();
-    s.param = branch_settings.param.clone();
+    s.param = branch_settings.param;
     if matches!(s.kind, CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker) {
         s.section = branch_settings.section;
     }

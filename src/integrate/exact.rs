@@ -850,11 +850,14 @@ pub(crate) fn clear_upper_vector_state() {
     }
 }
 
+/// A watched threshold `(g, g', sigma)`, or `None` when it is not watched ([`watched`]).
+type Watch = Option<(f64, f64, f64)>;
+
 /// The thresholds of site `j` watched in state `st` at the site's `x`, `v`: per side
 /// `(g, g', sigma)` with `g = sigma x + const >= 0` on the current side, `None` when the face
 /// is absent or cannot be reached first (a non-overlapping site with its other face engaged).
 #[inline]
-fn watched(site: &Site, j: usize, st: FaceSet, x: f64, v: f64) -> [(Side, Option<(f64, f64, f64)>); 2] {
+fn watched(site: &Site, j: usize, st: FaceSet, x: f64, v: f64) -> [(Side, Watch); 2] {
     let pe = st.engaged(j, Side::Pos);
     let ne = st.engaged(j, Side::Neg);
     let free_watch = site.overlaps();

@@ -69,7 +69,7 @@ pub enum ModelError {
     #[error(transparent)]
     InvalidParameter(InvalidValue),
     /// A key names no model value (`--set no.such.key=1`).
-    #[error("unknown key `{key}`; valid keys: {}", keys::ModelKey::names().join(", "))]
+    #[error("unknown key `{key}`; valid keys: {}", keys::ModelKey::all_names().join(", "))]
     UnknownKey {
         /// The key given.
         key: String,

@@ -519,7 +519,8 @@ impl ModelConfig {
     ///
     /// Beyond the sign and finiteness checks, the beam's physical values must lie within six
     /// decades of their Table 1 defaults ([`SPAN`]; damping and force from 0 up to 1e6 times
-    /// them; the length within three decades) and the gaps `x1`, `x2` within `[1e-6, 1e6]` (units of X0).
+    /// them; the length within three decades) and every gap within `[-1e6, 1e6]` (units of X0) or
+    /// none.
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] naming the first offending key and its allowed range.

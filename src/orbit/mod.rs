@@ -174,6 +174,9 @@ struct Residual<'a> {
     periods: u64,
     base_period: u64,
     fd: bool,
+    /// The first failure of the map (the cause reported when Newton cannot evaluate its start:
+    /// an undamped resonance, no impact within the horizon).
+    failure: Option<PoincareError>,
 }
 
 impl Residual<'_> {
@@ -212,7 +215,13 @@ impl Residual<'_> {
     ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
         let start = self.map.state_from(u, self.base_period)?;
         let mut st = start.clone();
-        let j = self.map.iterate(&mut st, self.k, jac, |_| {}).ok()?;
+        let j = match self.map.iterate(&mut st, self.k, jac, |_| {}) {
+            Ok(j) => j,
+            Err(e) => {
+                self.failure.get_or_insert(e);
+                return None;
+            }
+        };
         let mut f = self.map.coords(&st) - u;
         if self.map.kind() == SectionKind::Impact {
             let tp = self.map.period();
@@ -485,6 +494,7 @@ pub fn solve_with_periods(
         periods,
         base_period,
         fd: settings.jacobian == JacobianKind::FiniteDifference,
+        failure: None,
     };
     let root = newton(
         |u, jac| res.eval(u, jac),
@@ -493,7 +503,16 @@ pub fn solve_with_periods(
         },
         u0,
         settings,
-    )?;
+    )
+    .map_err(|e| match (e, res.failure.take()) {
+        // The start itself could not be mapped: the map's failure is the cause.
+        (OrbitError::NewtonDiverged { iterations: 0, residual }, Some(cause))
+            if residual.is_infinite() =>
+        {
+            OrbitError::Map(cause)
+        }
+        (e, _) => e,
+    })?;
     let (u, f, jac, iterations) = (root.u, root.f, root.jac, root.iterations);
     let dim = u.len();
     let residual = inf_norm(&f);

@@ -129,8 +129,22 @@ impl Scene {
     /// [`SceneError::InvalidValue`] for a value out of range.
     pub fn from_json(text: &str, name: &str) -> Result<Scene, SceneError> {
         let mut scene: Scene = parse_json(text, &format!("scene {name}"))?;
+        // Site 0's values stated in the site list: a refusal names them so.
+        let listed: Vec<&str> = scene.model.contacts.first().map_or(Vec::new(), |s0| {
+            [
+                (s0.node.is_some(), "contacts.0.node="),
+                (s0.gap_pos.is_some(), "contacts.0.gap_pos="),
+                (s0.gap_neg.is_some(), "contacts.0.gap_neg="),
+            ]
+            .into_iter()
+            .filter_map(|(set, k)| set.then_some(k))
+            .collect()
+        });
         scene.model.normalize();
-        scene.model.validate_for(&scene.task)?;
+        scene
+            .model
+            .validate_for(&scene.task)
+            .map_err(|e| named_as_given(e, &listed))?;
         scene.task.validate()?;
         check_model(&scene.model, &scene.task)?;
         Ok(scene)
@@ -301,9 +315,34 @@ pub fn apply_sets<S: AsRef<str>>(
     for a in assignments {
         set_value(&mut c, a.as_ref())?;
     }
-    c.validate()?;
+    c.validate().map_err(|e| named_as_given(e, assignments))?;
     *cfg = c;
     Ok(())
+}
+
+/// Site 0's node and gaps have two spellings, the shorthand (`contact.node`, `contact.gap1`,
+/// `contact.gap2`) and the site list's (`contacts.0.node`, `contacts.0.gap_pos`,
+/// `contacts.0.gap_neg`), stored once (the shorthand's). A refusal of such a value names the
+/// spelling of the last assignment of it in `assignments`.
+fn named_as_given<S: AsRef<str>>(e: ModelError, assignments: &[S]) -> ModelError {
+    const PAIRS: [(&str, &str); 3] = [
+        ("contact.node", "contacts.0.node"),
+        ("contact.gap1", "contacts.0.gap_pos"),
+        ("contact.gap2", "contacts.0.gap_neg"),
+    ];
+    let ModelError::InvalidParameter(mut iv) = e else {
+        return e;
+    };
+    if let Some(&(short, listed)) = PAIRS.iter().find(|p| p.0 == iv.key || p.1 == iv.key) {
+        let last = assignments.iter().rev().find_map(|a| {
+            let k = a.as_ref().split_once('=')?.0.trim();
+            (k == short || k == listed).then(|| k.to_string())
+        });
+        if let Some(k) = last {
+            iv.key = k;
+        }
+    }
+    ModelError::InvalidParameter(iv)
 }
 
 /// Apply one `KEY=VALUE` override without validating the whole model (see [`apply_sets`]).
