@@ -8,6 +8,7 @@
 //! The paper's values are printed beside ours with the deviation; they are not asserted.
 
 use serde_json::json;
+use vibroimpact::model::FaceId;
 use vibroimpact::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};
 use vibroimpact::integrate::State;
 use vibroimpact::model::ModelConfig;
@@ -113,7 +114,7 @@ fn period_one_branch_fingerprint() {
 /// impacting period-one orbit the wear study needs.
 fn kick(sys: &vibroimpact::model::System, v_c: f64) -> State {
     let n = sys.ndof();
-    let c = sys.contact.dof;
+    let c = sys.sites[0].dof;
     let mut st = State::at_rest(sys);
     for node in 0..n / 2 {
         st.y[n + 2 * node] = v_c * (2 * node) as f64 / c as f64;
@@ -144,13 +145,15 @@ fn wear_lifetimes() {
         let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
         let (o, _) = solve(&mut map, &start, 1, &NewtonSettings::default()).unwrap();
         assert!(o.stable() && o.impacts() == 1, "stable impacting orbit at {omega}");
-        let (w1, w2) = orbit_work(&mut map, &o).unwrap().rates();
+        let (w1, w2) = orbit_work(&mut map, &o).unwrap().paper_rates();
         let s = WearSettings {
             omega,
-            x1_to: 4.5,
+            control: vibroimpact::model::FaceId::PAPER_SITE1,
+            to: 4.5,
             h: 0.01,
             k: 1,
             stop_unstable: true,
+            coeff: Vec::new(),
             newton: NewtonSettings::default(),
         };
         let p = wear_evolution(&cfg, &o.start, &s).unwrap();
@@ -166,13 +169,13 @@ fn wear_lifetimes() {
             "start_work_rates": [sig(w1, 6), sig(w2, 6)],
             "incremental_over_linear_gap_2": l2.ratio.map(|r| entry("incremental / linear lifetime to gap 2 (wear depth 1)", r, paper_ratio, 5)),
             "incremental_over_linear_gap_3": l3.ratio.map(|r| entry("incremental / linear lifetime to gap 3 (wear depth 2)", r, paper_ratio, 5)),
-            "gap_ratio_at_end": sig(last.ratio, 6),
+            "gap_ratio_at_end": sig(last.gap(FaceId::PAPER_SITE2) / last.control, 6),
             // Where the followed orbit ends (a fold: the largest multiplier reaches 1), rounded:
             // the stop message itself carries round-off-sensitive residuals.
             "end_of_orbit": if kicked {
-                entry("x1 where the impacting orbit ends (paper: impacts cease beyond x1 = 4.20)", last.x1, 4.20, 4)
+                entry("x1 where the impacting orbit ends (paper: impacts cease beyond x1 = 4.20)", last.control, 4.20, 4)
             } else {
-                json!({"x1": sig(last.x1, 4)})
+                json!({"x1": sig(last.control, 4)})
             },
             "end_spectral_radius": sig(last.spectral_radius, 2),
             "stopped_before_4_5": p.stopped.is_some(),

@@ -5,7 +5,7 @@
 //! over `PERIODS` = 24 forcing periods, once by [`ExactIntegrator`] and once by an adaptive
 //! Dormand-Prince 5(4) Runge-Kutta integrator written in this file. The RK integrator builds its
 //! own first-order system `y' = A_s y + g_s + b cos(omega tau)` of each contact state `s`
-//! directly from the fields of [`System`] (`mass`, `damping`, `stiffness`, `force`, `contact`);
+//! directly from the fields of [`System`] (`mass`, `damping`, `stiffness`, `force`, `sites[0]` with its faces);
 //! nothing of the exact integrator (eigendecomposition, particular solution, root search) and
 //! none of `System`'s helpers (`first_order_matrix`, `stiffness_in`, `contact_load`) is used.
 //! Step control is the standard one (RMS norm of the embedded error estimate against
@@ -243,7 +243,7 @@ fn rk_oracle_first_impact_matches_high_precision_reference() {
         s(&sys.damping),
         s(&sys.stiffness),
         sys.force.iter().map(|z| z.abs()).sum(),
-        sys.contact.stiffness,
+        sys.sites[0].pos.unwrap().stiffness,
     ];
     let fp_ref = [
         1.0290438095238097,
@@ -271,7 +271,7 @@ fn rk_oracle_first_impact_matches_high_precision_reference() {
         let (ex_ev, _) = exact_run(&sys, omega, periods);
         let (r, e) = (rk_ev[0], ex_ev[0]);
         assert_eq!((r.site, r.kind), (site, EventKind::Enter));
-        assert_eq!((e.site, e.kind), (site, EventKind::Enter));
+        assert_eq!((e.paper_site(), e.kind), (site, EventKind::Enter));
         println!(
             "{omega:>7.3} {tau1:>20.17} {:>11.2e} {:>11.2e} {:>11.2e}",
             r.tau - tau1,

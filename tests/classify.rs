@@ -51,7 +51,7 @@ fn mirror_defect(cfg: &ModelConfig, omega: f64, st: &State) -> f64 {
     s.time = Time::period_start(0);
     let half = Time::period_start(0).add(0.5 * tp, tp);
     run_until(&mut integ, &mut s, half, |_, _| {}).unwrap();
-    let m = mirror_state(&sys, &s, tp);
+    let m = mirror_state(&sys, &s, tp).expect("the s.d.o.f. is mirror symmetric");
     (&m.y - &st.y).amax()
 }
 
@@ -105,7 +105,7 @@ fn asymmetric_foci_at_4_4_followed_from_4_8() {
         omega: None,
         follow: true,
         settings: long(),
-        model: cfg,
+        model: cfg.clone(),
     };
     let doc = run_grid(&study, Part::WHOLE, ShardBy::Rows, None, &cell_sdof, &|| {}).unwrap();
     let mut sym = Vec::new();
@@ -141,7 +141,7 @@ fn asymmetric_foci_at_4_4_followed_from_4_8() {
     }
     let (a, fa) = (a.unwrap(), st.unwrap());
     let tp = std::f64::consts::TAU / 4.4;
-    let mut mir = mirror_state(&sys, &fa, tp);
+    let mut mir = mirror_state(&sys, &fa, tp).expect("the s.d.o.f. is mirror symmetric");
     let mut integ = ExactIntegrator::new(&sys, 4.4).unwrap();
     let next = Time::period_start(mir.time.period + 1);
     run_until(&mut integ, &mut mir, next, |_, _| {}).unwrap();

@@ -1,15 +1,14 @@
-//! Several supports on the command line (issue 14), through the binary: a multi-site `simulate`
-//! equals `MultiExact` called from the library bit for bit; `contact.gap1=none` gives no event on
-//! that face; a preloaded s.d.o.f. at its static equilibrium prints no switch; the tasks that do
-//! not run several sites refuse with exit 2 naming the key; bad supports values exit 2 naming the
-//! key, with no output file; the rows of docs/bad-input.md's "Supports keys" table hold.
+//! Several supports on the command line, through the binary: a multi-site `simulate` equals the
+//! library's `ExactIntegrator` bit for bit; `contact.gap1=none` gives no event on that face; a
+//! preloaded s.d.o.f. at its static equilibrium prints no switch; every task runs a multi-site
+//! model (one engine) and honours its keys; bad supports values exit 2 naming the key, with no
+//! output file; the rows of docs/bad-input.md's "Supports keys" table hold.
 
 use std::process::Command;
-use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep};
-use vibroimpact::integrate::Time;
-use vibroimpact::model::supports_config::SupportsConfig;
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{Integrator, State, Step, Time};
 use vibroimpact::model::ModelConfig;
-use vibroimpact::scene::supported::apply_sets_supported;
+use vibroimpact::scene::apply_sets;
 
 /// A fresh scratch directory under the system's temp dir (one per call).
 fn tmpdir() -> std::path::PathBuf {
@@ -64,16 +63,19 @@ fn multi_site_simulate_equals_the_library_integrator() {
     let (code, out, err) = run(&a, &dir);
     assert_eq!(code, 0, "{err}");
     let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
-    // The library: the same keys, MultiExact from rest to period 4.
+    // The library: the same keys, the exact integrator from rest to period 4.
     let mut cfg = ModelConfig::default();
-    let mut sc = SupportsConfig::default();
-    apply_sets_supported(&mut cfg, &mut sc, &TWO_SPAN).unwrap();
-    let sup = sc.build(&cfg).unwrap();
-    let mut m = MultiExact::new(&sup, 6.5).unwrap();
-    let mut st = MultiState::at_rest(&sup);
+    apply_sets(&mut cfg, &TWO_SPAN).unwrap();
+    let sup = cfg.build().unwrap();
+    let mut m = ExactIntegrator::new(&sup, 6.5).unwrap();
+    let mut st = State::at_rest(&sup);
     let mut lib = Vec::new();
-    while m.step(&mut st, Time::period_start(4)).unwrap() == MultiStep::Contact {
-        lib.extend(m.events().iter().copied());
+    loop {
+        match m.step(&mut st, Time::period_start(4)).unwrap() {
+            Step::Contact(_) => lib.extend(m.events().iter().copied()),
+            Step::Reached => break,
+            Step::Internal => {}
+        }
     }
     let ev = doc["events"].as_array().unwrap();
     assert!(lib.len() > 10, "{} switches", lib.len());
@@ -81,9 +83,10 @@ fn multi_site_simulate_equals_the_library_integrator() {
     for (j, l) in ev.iter().zip(&lib) {
         assert_eq!(j["tau"].as_f64().unwrap().to_bits(), l.tau.to_bits());
         assert_eq!(j["v"].as_f64().unwrap().to_bits(), l.v.to_bits());
-        assert_eq!(j["site"].as_u64().unwrap() as usize, l.site);
+        assert_eq!(j["site"].as_u64().unwrap() as usize, l.site());
         let side = if j["side"] == "pos" { '+' } else { '-' };
-        assert_eq!(j["face"], format!("site {} {side}", l.site));
+        assert_eq!(l.face.side.symbol(), side);
+        assert_eq!(j["face"], format!("site {} {side}", l.site()));
     }
     let x: Vec<f64> = doc["final"]["x"]
         .as_array()
@@ -182,39 +185,43 @@ fn preloaded_sdof_at_its_static_equilibrium_prints_no_switch() {
     assert!((x - xs).abs() < 1e-6, "{x} vs {xs}");
 }
 
+/// One engine: the tasks that used to refuse a multi-site model (`diagram`, `lyapunov`) run
+/// it, and the site is not ignored (the results differ from the same mesh without it).
 #[test]
-fn other_tasks_refuse_a_multi_site_model_naming_the_key() {
+fn other_tasks_run_a_multi_site_model_and_honour_its_keys() {
     let dir = tmpdir();
-    let s = sets(&["beam.elements=8", "contacts.1.node=8"]);
-    let s: Vec<&str> = s.iter().map(String::as_str).collect();
-    for task in [
-        vec!["diagram", "--from", "6", "--to", "7", "--steps", "3"],
-        vec!["lyapunov", "--omega", "6.515"],
-    ] {
-        let mut a = task.clone();
-        a.extend(&s);
-        let (code, out, err) = run(&a, &dir);
-        assert_eq!(code, 2, "{task:?}: {err}");
-        assert!(out.is_empty());
-        assert!(err.contains("`contacts.1.node`"), "{task:?}: {err}");
-        assert!(err.contains("simulate"), "{err}");
-        assert!(err.contains(&format!("`{}`", task[0])), "{err}");
-    }
-    // contact.damping on the s.d.o.f. makes it multi-site too (the one-site s.d.o.f. ignores it).
-    let (code, _, err) = run(
-        &[
-            "lyapunov",
-            "--model",
-            "sdof",
-            "--omega",
-            "4.4",
-            "--set",
-            "contact.damping=true",
-        ],
-        &dir,
+    let with = sets(&["beam.elements=8", "contacts.1.node=8"]);
+    let without = sets(&["beam.elements=8"]);
+    let task = |t: &[&str], s: &[String]| -> serde_json::Value {
+        let mut a = t.to_vec();
+        a.push("--json");
+        a.extend(s.iter().map(String::as_str));
+        json_of(&a, &dir)
+    };
+    let diagram = ["diagram", "--from", "6", "--to", "7", "--steps", "3"];
+    let (d2, d1) = (task(&diagram, &with), task(&diagram, &without));
+    assert_eq!(d2["sweep"]["model"]["contacts"][1]["node"], 8);
+    assert!(d1["sweep"]["model"].get("contacts").is_none());
+    assert_ne!(d2["sweep"]["model_hash"], d1["sweep"]["model_hash"]);
+    assert_eq!(d2["points"].as_array().unwrap().len(), 3);
+    assert_ne!(
+        d2["points"], d1["points"],
+        "the second site changes the diagram"
     );
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("`contact.damping`"), "{err}");
+    let lyapunov = ["lyapunov", "--omega", "6.515"];
+    let exponent = |d: &serde_json::Value| f(&d["estimate"]["exponent"]);
+    let (l2, l1) = (
+        exponent(&task(&lyapunov, &with)),
+        exponent(&task(&lyapunov, &without)),
+    );
+    assert!(l2.is_finite() && l1.is_finite());
+    assert_ne!(l2, l1, "the second site changes the exponent");
+    // contact.damping on the s.d.o.f. puts the dashpot 2 zeta k on its faces: not ignored.
+    let sdof = ["lyapunov", "--model", "sdof", "--omega", "4.4"];
+    let damped = exponent(&task(&sdof, &sets(&["contact.damping=true"])));
+    let plain = exponent(&task(&sdof, &[]));
+    assert!(damped.is_finite());
+    assert_ne!(damped, plain, "contact.damping changes the s.d.o.f.");
 }
 
 #[test]
@@ -223,9 +230,10 @@ fn bad_supports_values_exit_2_naming_the_key_and_write_nothing() {
     for (keys, named) in [
         (vec!["contacts.1.node=9"], "contacts.1.node"),
         (vec!["contacts.1.node=3"], "contacts.1.node"),
+        // Site 0 without any face: named by the shorthand key given.
         (
             vec!["contact.gap1=none", "contact.gap2=none"],
-            "contacts.0.gap_pos",
+            "contact.gap1",
         ),
         (
             vec!["contacts.1.node=2", "contacts.1.gap_pos=nan"],
@@ -338,18 +346,25 @@ fn json_of(args: &[&str], dir: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&out).unwrap()
 }
 
-/// `orbit --face 0+` on the paper's model runs the multi-site solver and finds the one-site
-/// orbit: impact velocity and largest multiplier equal to the one-site `orbit` (the N = 1 bit
-/// identity of `MultiExact`, tests/supports_orbits.rs); `--face 0-` finds its mirror half (the
-/// impact on the other face of the same symmetric orbit).
+/// `orbit --face 0+` on the paper's model (the same engine on the impact section of face `0+`,
+/// with the per-face report; the paper's rod names its faces `site 1` / `site 2`) finds the
+/// orbit of the plain `orbit`: impact velocity and largest multiplier equal; `--face 0-` finds
+/// its mirror half (the impact on the other face of the same symmetric orbit).
 #[test]
 fn orbit_on_a_face_equals_the_one_site_orbit() {
     let dir = tmpdir();
     let one = json_of(&["orbit", "--omega", "6.3", "--json"], &dir);
     let multi = json_of(&["orbit", "--omega", "6.3", "--face", "0+", "--json"], &dir);
+    assert!(
+        one.get("faces").is_none(),
+        "the paper's report is unchanged"
+    );
+    assert_eq!(multi["section_label"], "impact:0+");
     let v1 = one["section_velocities"][0].as_f64().unwrap();
     let faces = multi["faces"].as_array().unwrap();
-    assert_eq!(faces[0]["face"], "site 0 +");
+    assert_eq!(faces.len(), 2);
+    assert_eq!(faces[0]["face"], "site 1");
+    assert_eq!(faces[1]["face"], "site 2");
     assert_eq!(faces[0]["impacts"], 1);
     let vm = faces[0]["velocities"][0].as_f64().unwrap();
     assert_eq!(v1, vm, "one-site {v1} vs multi-site {vm}");
@@ -358,14 +373,25 @@ fn orbit_on_a_face_equals_the_one_site_orbit() {
     assert!((r1 - rm).abs() <= 1e-12, "{r1} vs {rm}");
     assert_eq!(multi["symmetric"], true);
     let neg = json_of(&["orbit", "--omega", "6.3", "--face", "0-", "--json"], &dir);
+    assert_eq!(neg["section_label"], "impact:0-");
     let vn = neg["faces"][1]["velocities"][0].as_f64().unwrap();
     assert!((vn + v1).abs() <= 1e-9 * v1.abs(), "{vn} vs -{v1}");
+    // The text names the section and the faces.
+    let (code, out, err) = run(&["orbit", "--omega", "6.3", "--face", "0+"], &dir);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.starts_with("orbit at omega = 6.3 on impact:0+ "),
+        "{out}"
+    );
+    assert!(out.contains("\n  site 1: 1 impact(s) per orbit ["), "{out}");
+    assert!(out.contains("\n  site 2: 1 impact(s) per orbit ["), "{out}");
 }
 
 /// A multi-site orbit is a fixed point of the flow: the library's `MultiExact`, started at the
 /// printed start state, returns to it after the printed number of forcing periods (to the
 /// Newton tolerance, 1e-9 relative, times the map's amplification); the faces' impact counts
-/// agree; a one-sided model has no mirror twin (`--mirror` exit 2) and no symmetry (`null`).
+/// agree; a one-sided model has no mirror twin (`--mirror` exit 2) and its orbit is not
+/// symmetric (`false`; the text says the model is not mirror symmetric).
 #[test]
 fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
     let dir = tmpdir();
@@ -377,33 +403,51 @@ fn multi_site_orbit_is_a_fixed_point_of_the_flow() {
     let s = sets(&keys);
     a.extend(s.iter().map(String::as_str));
     let doc = json_of(&a, &dir);
-    assert!(doc["symmetric"].is_null());
+    assert_eq!(doc["symmetric"], false);
+    assert_eq!(doc["section_label"], "time");
+    assert_eq!(doc["faces"].as_array().unwrap().len(), 1);
+    assert_eq!(doc["faces"][0]["face"], "site 0 +");
+    let text_args: Vec<&str> = a.iter().copied().filter(|x| *x != "--json").collect();
+    let (code, text, err) = run(&text_args, &dir);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("(the model is not mirror symmetric)"),
+        "{text}"
+    );
+    assert!(text.contains("\n  site 0 +: "), "{text}");
     let mut cfg = ModelConfig::default();
-    let mut sc = SupportsConfig::default();
-    apply_sets_supported(&mut cfg, &mut sc, &keys).unwrap();
-    let sup = sc.build(&cfg).unwrap();
-    let x: Vec<f64> = doc["start"]["x"]
+    apply_sets(&mut cfg, &keys).unwrap();
+    let sup = cfg.build().unwrap();
+    // The fixed point as printed (`state`, on Sigma_t: phase 0).
+    assert_eq!(doc["state"]["phase"], 0.0);
+    let x: Vec<f64> = doc["state"]["x"]
         .as_array()
         .unwrap()
         .iter()
         .map(|v| v.as_f64().unwrap())
         .collect();
-    let v: Vec<f64> = doc["start"]["v"]
+    let v: Vec<f64> = doc["state"]["v"]
         .as_array()
         .unwrap()
         .iter()
         .map(|v| v.as_f64().unwrap())
         .collect();
     let n = doc["period"].as_u64().unwrap();
-    let mut m = MultiExact::new(&sup, 2.0).unwrap();
-    let mut st = MultiState::new(&sup, Time::period_start(0), &x, &v);
+    let mut m = ExactIntegrator::new(&sup, 2.0).unwrap();
+    let mut st = State::new(&sup, Time::period_start(0), &x, &v);
     let mut impacts = 0;
-    while m.step(&mut st, Time::period_start(n)).unwrap() == MultiStep::Contact {
-        impacts += m
-            .events()
-            .iter()
-            .filter(|e| e.kind == vibroimpact::integrate::EventKind::Enter)
-            .count();
+    loop {
+        match m.step(&mut st, Time::period_start(n)).unwrap() {
+            Step::Contact(_) => {
+                impacts += m
+                    .events()
+                    .iter()
+                    .filter(|e| e.kind == vibroimpact::integrate::EventKind::Enter)
+                    .count()
+            }
+            Step::Reached => break,
+            Step::Internal => {}
+        }
     }
     let scale = x.iter().chain(&v).fold(1.0f64, |a, b| a.max(b.abs()));
     for i in 0..x.len() {
@@ -435,12 +479,12 @@ fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
 
-/// `wear` on the paper's model made multi-site by a key that keeps it equal
-/// (`contacts.0.gap_pos=1`, the default gap) runs `wear::multi::gap_evolution` and gives the
-/// one-site `wear` (eq. 13): the start work-rates, every step's gaps, work-rates and wear time,
-/// and the lifetime to a target on the path, to round-off (1e-12 relative: the same orbit from
-/// the N = 1 bit identity of `MultiExact`, tests/supports_orbits.rs, and the same RK4 in x1;
-/// measured bit-identical).
+/// `wear` on the paper's model with a key that keeps it equal (`contacts.0.gap_pos=1`, the
+/// default gap, the same value as `contact.gap1`) is the paper's `wear` (eq. 13): the same model
+/// (one engine), so the same document byte for byte; the start work-rates, every step's gaps,
+/// work-rates and wear time, and the lifetime to a target on the path agree to round-off (the
+/// checks of the former multi-site engine, 1e-12 relative). `--face 0+` (the default control
+/// face named) gives it too.
 #[test]
 fn wear_on_an_equal_multi_site_model_equals_the_one_site_wear() {
     let dir = tmpdir();
@@ -454,16 +498,26 @@ fn wear_on_an_equal_multi_site_model_equals_the_one_site_wear() {
         "1.025",
         "--json",
     ];
-    let one = json_of(&base, &dir);
+    let (code, one_text, err) = run(&base, &dir);
+    assert_eq!(code, 0, "{err}");
+    let one: serde_json::Value = serde_json::from_str(&one_text).unwrap();
     let mut a = base.to_vec();
     a.extend(["--set", "contacts.0.gap_pos=1"]);
-    let multi = json_of(&a, &dir);
-    assert_eq!(multi["control"], "site 0 +");
+    let (code, multi_text, err) = run(&a, &dir);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(one_text, multi_text);
+    let mut a = base.to_vec();
+    a.extend(["--face", "0+"]);
+    let (code, face_text, err) = run(&a, &dir);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(one_text, face_text);
+    let multi: serde_json::Value = serde_json::from_str(&multi_text).unwrap();
     let w0 = one["start_work_rates"].as_array().unwrap();
-    let faces = multi["faces"].as_array().unwrap();
-    assert_eq!(faces.len(), 2);
-    for (w, face) in w0.iter().zip(faces) {
-        assert!(rel(f(w), f(&face["work_rate"])) < 1e-12, "{w} vs {face}");
+    let wm = multi["start_work_rates"].as_array().unwrap();
+    assert_eq!(w0.len(), 2);
+    assert_eq!(w0.len(), wm.len());
+    for (w, v) in w0.iter().zip(wm) {
+        assert!(rel(f(w), f(v)) < 1e-12, "{w} vs {v}");
     }
     let (s1, sm) = (
         one["steps"].as_array().unwrap(),
@@ -472,14 +526,8 @@ fn wear_on_an_equal_multi_site_model_equals_the_one_site_wear() {
     assert_eq!(s1.len(), 6);
     assert_eq!(s1.len(), sm.len());
     for (p, q) in s1.iter().zip(sm) {
-        for (a, b) in [
-            (&p["x1"], &q["gaps"][0][0]),
-            (&p["x2"], &q["gaps"][0][1]),
-            (&p["w1"], &q["rates"][0][0]),
-            (&p["w2"], &q["rates"][0][1]),
-            (&p["t"], &q["t"]),
-            (&p["spectral_radius"], &q["spectral_radius"]),
-        ] {
+        for key in ["x1", "x2", "w1", "w2", "t", "spectral_radius"] {
+            let (a, b) = (&p[key], &q[key]);
             assert!(
                 rel(f(a), f(b)) < 1e-12 || (f(a) - f(b)).abs() < 1e-15,
                 "{p} vs {q}"
@@ -497,13 +545,13 @@ fn wear_on_an_equal_multi_site_model_equals_the_one_site_wear() {
     );
 }
 
-/// `continue` in omega on the same equal multi-site model follows the one-site branch: the
-/// start point's multipliers to round-off (1e-12, the same orbit), every point the two
-/// branches share (6.32, 6.4) has the same stability and largest |multiplier| to 1e-9 (the
-/// orbit Newton's tolerance; the two engines predict differently, measured 2.1e-11 at 6.4),
-/// and the work-rates there to 1e-9 relative. Continued on to 7, the natural-parameter branch
-/// ends (the corrector fails) just past its last point below the grazing that the one-site
-/// engine locates as an impact-count change at 6.50854: last point in (6.50, 6.50854].
+/// `continue` in omega on the same equal model (`contacts.0.gap_pos=1`) is the paper's
+/// continuation (one engine): the same document byte for byte, so the start point's
+/// multipliers to round-off (1e-12), every point the two share (6.3, 6.32, 6.4) with the same
+/// stability and largest |multiplier| (1e-9) and the work-rates (1e-9 relative), the checks of
+/// the former multi-site engine. Continued on to 7, the branch is the paper's too: it locates
+/// the grazing as an impact-count change at 6.50854 (where the former engine's branch ended
+/// with its corrector failing) and ends just past it.
 #[test]
 fn continue_on_an_equal_multi_site_model_follows_the_one_site_branch() {
     let dir = tmpdir();
@@ -519,12 +567,16 @@ fn continue_on_an_equal_multi_site_model_follows_the_one_site_branch() {
         "--json",
         "--quiet",
     ];
-    let one = json_of(&base, &dir);
+    let (code, one_text, err) = run(&base, &dir);
+    assert_eq!(code, 0, "{err}");
     let mut a = base.to_vec();
     a.extend(["--set", "contacts.0.gap_pos=1"]);
-    let multi = json_of(&a, &dir);
-    assert_eq!(multi["section"], "impact:0+");
-    assert_eq!(multi["located"], false);
+    let (code, multi_text, err) = run(&a, &dir);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(one_text, multi_text);
+    let one: serde_json::Value = serde_json::from_str(&one_text).unwrap();
+    let multi: serde_json::Value = serde_json::from_str(&multi_text).unwrap();
+    assert_eq!(multi["section"], "impact");
     let (p1, pm) = (
         one["points"].as_array().unwrap(),
         multi["points"].as_array().unwrap(),
@@ -537,11 +589,11 @@ fn continue_on_an_equal_multi_site_model_follows_the_one_site_branch() {
             .map(|m| f(&m[0]).hypot(f(&m[1])))
             .fold(0.0, f64::max)
     };
-    assert!(rel(sr(&p1[0]), f(&pm[0]["spectral_radius"])) < 1e-12);
+    assert!(rel(sr(&p1[0]), sr(&pm[0])) < 1e-12);
     let mut shared = 0;
-    for q in pm {
+    for (k, q) in pm.iter().enumerate() {
         assert!(q["stable"].as_bool().unwrap(), "{q}");
-        assert_eq!(q["faces"][0]["impacts"], 1);
+        assert_eq!(q["impacts"], 1);
         let Some(i) = p1
             .iter()
             .position(|p| (f(&p["param"]) - f(&q["param"])).abs() < 1e-9)
@@ -550,14 +602,14 @@ fn continue_on_an_equal_multi_site_model_follows_the_one_site_branch() {
         };
         shared += 1;
         assert_eq!(p1[i]["stable"], q["stable"]);
-        assert!((sr(&p1[i]) - f(&q["spectral_radius"])).abs() < 1e-9, "{q}");
+        assert!((sr(&p1[i]) - sr(q)).abs() < 1e-9, "{q}");
         for j in 0..2 {
             let w = f(&one["work_rates"][i][j]);
-            assert!(rel(w, f(&q["faces"][j]["work_rate"])) < 1e-9, "{w} vs {q}");
+            assert!(rel(w, f(&multi["work_rates"][k][j])) < 1e-9, "{w} vs {q}");
         }
     }
-    assert_eq!(shared, 3, "6.3, 6.32, 6.4");
-    let long = json_of(
+    assert!(shared >= 3, "6.3, 6.32, 6.4: {shared}");
+    let (code, long_text, err) = run(
         &[
             "continue",
             "--from",
@@ -572,26 +624,29 @@ fn continue_on_an_equal_multi_site_model_follows_the_one_site_branch() {
         ],
         &dir,
     );
-    let one_long = json_of(
+    assert_eq!(code, 0, "{err}");
+    let (code, one_long_text, err) = run(
         &[
             "continue", "--from", "6.3", "--to", "7.0", "--step", "0.02", "--json", "--quiet",
         ],
         &dir,
     );
-    let graze = f(&one_long["bifurcations"][0]["param"]);
-    assert_eq!(one_long["bifurcations"][0]["kind"], "impact_count_change");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(long_text, one_long_text);
+    let long: serde_json::Value = serde_json::from_str(&long_text).unwrap();
+    let graze = f(&long["bifurcations"][0]["param"]);
+    assert_eq!(long["bifurcations"][0]["kind"], "impact_count_change");
+    assert!((graze - 6.50854).abs() < 1e-5, "{graze}");
     let last = f(&long["points"].as_array().unwrap().last().unwrap()["param"]);
-    assert!(last > 6.50 && last <= graze, "{last} vs {graze}");
-    assert!(long["stopped"]
-        .as_str()
-        .unwrap()
-        .contains("corrector failed"));
+    assert!(last > graze && last < 6.52, "{last} vs {graze}");
+    assert!(!long["stopped"].is_null());
 }
 
 /// A one-sided s.d.o.f. (`contact.gap2=none`, omega 2: a stable period-one orbit with one
 /// impact, complex pair |mu| = 0.984415): `continue`'s first point is `orbit` at the same omega
 /// and transient (the same start, transient and Newton: equal to round-off, 1e-12), and `wear`'s
-/// start is `orbit --section time` there; the branch and the gap path run to their ends.
+/// start is `orbit --section time` there; the branch and the gap path run to their ends, the
+/// path listing the one face there is.
 #[test]
 fn one_sided_sdof_continue_and_wear_start_at_the_orbit() {
     let dir = tmpdir();
@@ -615,14 +670,23 @@ fn one_sided_sdof_continue_and_wear_start_at_the_orbit() {
         "--work-rate",
         "--json",
     ]);
+    // A branch point has the paper's fields (multipliers, the section's impacts and
+    // velocities; the work-rates per face in `work_rates`).
     let p = &c["points"][0];
-    assert!(rel(f(&o["spectral_radius"]), f(&p["spectral_radius"])) < 1e-12);
+    let sr = p["multipliers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| f(&m[0]).hypot(f(&m[1])))
+        .fold(0.0, f64::max);
+    assert!(rel(f(&o["spectral_radius"]), sr) < 1e-12);
     assert_eq!(o["faces"].as_array().unwrap().len(), 1);
-    assert_eq!(p["faces"].as_array().unwrap().len(), 1);
-    let (of, pf) = (&o["faces"][0], &p["faces"][0]);
-    assert_eq!(of["impacts"], pf["impacts"]);
-    assert!(rel(f(&of["velocities"][0]), f(&pf["velocities"][0])) < 1e-12);
-    assert!(rel(f(&of["work_rate"]), f(&pf["work_rate"])) < 1e-12);
+    assert_eq!(c["work_rates"][0].as_array().unwrap().len(), 1);
+    let of = &o["faces"][0];
+    assert_eq!(of["face"], "site 0 +");
+    assert_eq!(of["impacts"], p["impacts"]);
+    assert!(rel(f(&of["velocities"][0]), f(&p["section_velocities"][0])) < 1e-12);
+    assert!(rel(f(&of["work_rate"]), f(&c["work_rates"][0][0])) < 1e-12);
     let last = c["points"].as_array().unwrap().last().unwrap();
     assert!((f(&last["param"]) - 2.3).abs() < 1e-12, "{last}");
     assert!(c["stopped"].is_null());
@@ -654,68 +718,34 @@ fn one_sided_sdof_continue_and_wear_start_at_the_orbit() {
             f(&w["faces"][0]["work_rate"])
         ) < 1e-12
     );
+    // The faces of the model: site 0's positive face only (its negative face removed), so
+    // each step lists one gap.
+    assert_eq!(w["control"], "site 0 +");
+    assert_eq!(w["faces"].as_array().unwrap().len(), 1);
+    assert_eq!(w["faces"][0]["face"], "site 0 +");
     let steps = w["steps"].as_array().unwrap();
     assert_eq!(steps.len(), 6);
-    assert!((f(&steps[5]["gaps"][0][0]) - 1.1).abs() < 1e-12);
-    assert!(steps[5]["gaps"][0][1].is_null());
+    assert_eq!(steps[5]["gaps"].as_array().unwrap().len(), 1);
+    assert!((f(&steps[5]["gaps"][0]) - 1.1).abs() < 1e-12);
 }
 
-/// The keys the multi-site `continue` / `wear` do not do are refused (exit 2, the key named,
-/// nothing on stdout, no file written), never ignored.
+/// What a one-sided model cannot have is refused (exit 2, the key named, nothing on stdout, no
+/// file written), never ignored: a mirror twin (`asymmetric`, `mirror`) and a target gap below
+/// the control face's. What the former multi-site engine refused and the one engine does
+/// (pseudo-arclength, branch switching, figures, a site key as the parameter, phase orbits
+/// along the wear path) runs and gives what was asked.
 #[test]
 fn multi_site_continue_and_wear_refuse_what_they_do_not_do() {
     let dir = tmpdir();
     let s = ["--model", "sdof", "--set", "contact.gap2=none"];
     for (args, key) in [
         (
-            vec!["continue", "--from", "2", "--to", "2.1", "--arclength"],
-            "arclength",
-        ),
-        (
-            vec!["continue", "--from", "2", "--to", "2.1", "--switch", "1"],
-            "switch",
-        ),
-        (
             vec!["continue", "--from", "2", "--to", "2.1", "--asymmetric"],
             "asymmetric",
         ),
         (
-            vec!["continue", "--from", "2", "--to", "2.1", "--svg", "b.svg"],
-            "svg",
-        ),
-        (
-            vec![
-                "continue",
-                "--param",
-                "contacts.0.gap_neg",
-                "--omega",
-                "2",
-                "--from",
-                "1",
-                "--to",
-                "1.1",
-            ],
-            "param",
-        ),
-        (
             vec!["wear", "--omega", "2", "--to-gap", "1.1", "--asymmetric"],
             "asymmetric",
-        ),
-        (
-            vec![
-                "wear",
-                "--omega",
-                "2",
-                "--to-gap",
-                "1.1",
-                "--orbits-at",
-                "1.05",
-            ],
-            "orbits_at",
-        ),
-        (
-            vec!["wear", "--omega", "2", "--to-gap", "1.1", "--svg", "w"],
-            "svg",
         ),
         (
             vec!["wear", "--omega", "2", "--to-gap", "1.1", "--mirror"],
@@ -731,4 +761,49 @@ fn multi_site_continue_and_wear_refuse_what_they_do_not_do() {
         assert!(err.contains(&format!("`{key}`")), "{args:?}: {err}");
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    let done = |args: &[&str]| -> serde_json::Value {
+        let mut a = args.to_vec();
+        a.extend(s);
+        a.extend(["--json", "--quiet"]);
+        json_of(&a, &dir)
+    };
+    let last_param =
+        |d: &serde_json::Value| f(&d["points"].as_array().unwrap().last().unwrap()["param"]);
+    let c = done(&["continue", "--from", "2", "--to", "2.1", "--arclength"]);
+    assert!((last_param(&c) - 2.1).abs() < 1e-9, "{}", c["stopped"]);
+    let c = done(&["continue", "--from", "2", "--to", "2.1", "--switch", "1"]);
+    assert!(!c["tree"]["branches"].as_array().unwrap().is_empty());
+    let c = done(&["continue", "--from", "2", "--to", "2.1", "--svg", "b.svg"]);
+    assert!(c["stopped"].is_null());
+    assert!(dir.join("b.svg").exists());
+    let c = done(&[
+        "continue",
+        "--param",
+        "contacts.0.gap_pos",
+        "--omega",
+        "2",
+        "--from",
+        "1",
+        "--to",
+        "1.1",
+    ]);
+    assert_eq!(c["param_name"], "contacts.0.gap_pos");
+    assert!((last_param(&c) - 1.1).abs() < 1e-9, "{}", c["stopped"]);
+    let w = done(&[
+        "wear",
+        "--omega",
+        "2",
+        "--to-gap",
+        "1.1",
+        "--orbits-at",
+        "1.05",
+    ]);
+    let orbits = w["phase_orbits"].as_array().unwrap();
+    assert_eq!(orbits.len(), 1);
+    assert!((f(&orbits[0]["x1"]) - 1.05).abs() < 1e-12);
+    assert!(!orbits[0]["points"].as_array().unwrap().is_empty());
+    done(&["wear", "--omega", "2", "--to-gap", "1.1", "--svg", "w"]);
+    for fig in ["w-ratio.svg", "w-work.svg", "w-gaps.svg"] {
+        assert!(dir.join(fig).exists(), "{fig}");
+    }
 }

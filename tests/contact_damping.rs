@@ -27,7 +27,7 @@ use vibroimpact::integrate::{
     exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, EventKind, Integrator,
     State, Step, Time,
 };
-use vibroimpact::model::{ContactState, ModelConfig, System};
+use vibroimpact::model::{FaceSet, ModelConfig, System};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 use vibroimpact::scene::{apply_set, Scene};
 
@@ -42,6 +42,15 @@ fn damped() -> ModelConfig {
     let mut cfg = ModelConfig::default();
     cfg.contact.damping = true;
     cfg
+}
+
+/// The paper's three contact states: free flight, site 1 (face `0+`), site 2 (face `0-`).
+const STATES: [FaceSet; 3] = [FaceSet::FREE, FaceSet(1), FaceSet(2)];
+
+/// The dashpots of the rod's two faces (site 1, site 2).
+fn face_dashpots(sys: &System) -> [f64; 2] {
+    let site = &sys.sites[0];
+    [site.pos.unwrap().damping, site.neg.unwrap().damping]
 }
 
 fn bits(v: impl IntoIterator<Item = f64>) -> Vec<u64> {
@@ -73,8 +82,8 @@ fn default_is_undamped_and_bit_identical() {
         "contact.damping must default to false"
     );
     let sys = def.build().unwrap();
-    assert_eq!(sys.contact.damping, 0.0);
-    for s in ContactState::ALL {
+    assert_eq!(face_dashpots(&sys), [0.0, 0.0]);
+    for s in STATES {
         assert_eq!(
             bits(sys.damping_in(s).iter().copied()),
             bits(sys.damping.iter().copied()),
@@ -94,9 +103,9 @@ fn default_is_undamped_and_bit_identical() {
     let mut on_zero = ModelConfig::default();
     on_zero.beam.c_k = 0.0;
     on_zero.contact.damping = true;
-    let mut off_zero = on_zero;
+    let mut off_zero = on_zero.clone();
     off_zero.contact.damping = false;
-    assert_eq!(on_zero.build().unwrap().contact.damping, 0.0);
+    assert_eq!(face_dashpots(&on_zero.build().unwrap()), [0.0, 0.0]);
 
     let reference = map_bits(&sys);
     assert_eq!(map_bits(&set.build().unwrap()), reference);
@@ -117,33 +126,56 @@ fn dashpot_is_ck_times_kc_in_the_damping_scaling() {
     let b = &cfg.beam;
     let mref = b.density * b.area * b.length;
     let expect = b.c_k * cfg.contact.stiffness / (mref * sys.omega0);
-    assert!((sys.contact.damping - expect).abs() <= 1e-15 * expect);
+    let site = sys.sites[0];
+    let (pos, neg) = (site.pos.unwrap(), site.neg.unwrap());
+    // Both faces carry the same dashpot (and the same spring).
+    assert_eq!(pos, neg);
+    let (kc, cd) = (pos.stiffness, pos.damping);
+    assert!((cd - expect).abs() <= 1e-15 * expect);
     // The same scaling as C: c_k k_c / (m omega0) = (c_k omega0) (k_c / (m omega0^2)).
-    let alt = b.c_k * sys.omega0 * sys.contact.stiffness;
-    assert!((sys.contact.damping - alt).abs() <= 1e-13 * expect);
-    let c = sys.contact.dof;
-    for s in ContactState::ALL {
+    let alt = b.c_k * sys.omega0 * kc;
+    assert!((cd - alt).abs() <= 1e-13 * expect);
+    let c = site.dof;
+    for s in STATES {
         let d = sys.damping_in(s);
-        let add = if s == ContactState::Free {
-            0.0
-        } else {
-            sys.contact.damping
-        };
+        let add = if s == FaceSet::FREE { 0.0 } else { cd };
         assert_eq!(d[(c, c)], sys.damping[(c, c)] + add);
         let mut rest = d.clone();
         rest[(c, c)] = sys.damping[(c, c)];
         assert_eq!(rest, sys.damping);
     }
-    // The contact force: elastic plus the dashpot while engaged, zero in the gap.
-    let (k, cd) = (sys.contact.stiffness, sys.contact.damping);
-    assert_eq!(sys.contact_force(0.5, 3.0), 0.0);
-    assert_eq!(sys.contact_force(1.25, 3.0), -k * 0.25 - cd * 3.0);
-    assert_eq!(sys.contact_force(-1.5, -2.0), -k * -0.5 - cd * -2.0);
-    assert_eq!(sys.contact_energy(1.25), 0.5 * k * 0.25 * 0.25);
-    // The s.d.o.f. model ignores the switch.
+    // The contact force: elastic plus the dashpot while engaged, zero in the gap; only on the
+    // contact dof.
+    let k = kc;
+    let n = sys.ndof();
+    let at = |xc: f64| {
+        let mut x = vec![0.0; n];
+        x[c] = xc;
+        x
+    };
+    let force = |xc: f64, vc: f64| {
+        let f = sys.contact_force(&at(xc), &at(vc));
+        for (i, fi) in f.iter().enumerate() {
+            if i != c {
+                assert_eq!(*fi, 0.0, "contact force on dof {i} (not the contact dof)");
+            }
+        }
+        f[c]
+    };
+    assert_eq!(force(0.5, 3.0), 0.0);
+    assert_eq!(force(1.25, 3.0), -k * 0.25 - cd * 3.0);
+    assert_eq!(force(-1.5, -2.0), -k * -0.5 - cd * -2.0);
+    assert_eq!(sys.contact_energy(&at(1.25)), 0.5 * k * 0.25 * 0.25);
+    // The s.d.o.f. model: its faces carry the analogue of c_k k_c, `2 zeta k` (its
+    // `C = 2 zeta K`); without the switch none.
     let mut sdof = damped();
     apply_set(&mut sdof, "model=sdof").unwrap();
-    assert_eq!(sdof.build().unwrap().contact.damping, 0.0);
+    let sd = sdof.build().unwrap();
+    let f = sd.sites[0].pos.unwrap();
+    assert_eq!(face_dashpots(&sd), [2.0 * sdof.sdof.zeta * f.stiffness; 2]);
+    assert!(f.damping > 0.0);
+    sdof.contact.damping = false;
+    assert_eq!(face_dashpots(&sdof.build().unwrap()), [0.0, 0.0]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -385,7 +417,8 @@ fn damped_newmark_energy_balance_and_convergence() {
         cfg.beam.c_k *= ck_factor;
         let sys = cfg.build().unwrap();
         let n = sys.ndof();
-        let c = sys.contact.dof;
+        let c = sys.sites[0].dof;
+        let cd = sys.sites[0].pos.unwrap().damping;
         let h = std::f64::consts::TAU / omega * frac;
         let mut integ = NewmarkIntegrator::new(&sys, omega, h).unwrap();
         integ.record_energy(true);
@@ -393,7 +426,7 @@ fn damped_newmark_energy_balance_and_convergence() {
         let until = Time::period_start(6);
         loop {
             let y0: Vec<f64> = state.y.iter().copied().collect();
-            let (st, t0) = (state.contact, state.time);
+            let (st, t0) = (state.faces, state.time);
             let step = integ.step(&mut state, until).unwrap();
             let e = integ.last_energy().unwrap();
             let y1: Vec<f64> = state.y.iter().copied().collect();
@@ -405,13 +438,13 @@ fn damped_newmark_energy_balance_and_convergence() {
             );
             worst = worst.max(e.residual().abs() / mag);
             steps += 1;
-            if st != ContactState::Free {
+            if st != FaceSet::FREE {
                 // The ledger's dissipation is hs vbar^T C_s vbar (hs the step taken, cut or not),
                 // the dashpot's part hs c_d vbar_c^2.
                 let hs = t0.until(state.time, integ.period());
                 let vbar = DVector::from_fn(n, |i, _| 0.5 * (y0[n + i] + y1[n + i]));
                 let want = hs * vbar.dot(&(&sys.damping_in(st) * &vbar));
-                let dash = hs * sys.contact.damping * vbar[c] * vbar[c];
+                let dash = hs * cd * vbar[c] * vbar[c];
                 assert!(
                     (e.dissipation - want).abs() <= 1e-9 * want.abs(),
                     "dissipation {e:?} is not hs vbar^T C_s vbar = {want:e} (dashpot part {dash:e})"
@@ -460,8 +493,8 @@ fn damped_newmark_energy_balance_and_convergence() {
         let mut err = 0.0f64;
         for (a, b) in got.iter().zip(&reference) {
             assert_eq!(
-                (a.site, a.kind),
-                (b.site, b.kind),
+                (a.face, a.kind),
+                (b.face, b.kind),
                 "T/{n}: switch sequence differs"
             );
             err = err.max((a.tau - b.tau).abs());

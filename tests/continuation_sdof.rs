@@ -170,7 +170,7 @@ fn grazing_curve_matches_the_closed_form() {
         .find(|x| matches!(x.kind, BifurcationKind::ImpactCountChange | BifurcationKind::Grazing))
         .expect("the orbit starts to impact");
     let zeta = cfg.sdof.zeta;
-    let gap = sys.contact.gap1;
+    let gap = sys.sites[0].pos.unwrap().gap;
     let closed = |w: f64| gap * ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2)).sqrt();
     println!("one-parameter grazing at omega = {:.10} (closed form {:.10} there: beta {:.12})", change.param, change.param, closed(change.param));
     let cs = CurveSettings {
@@ -219,7 +219,7 @@ fn symmetry_breaking_curve_passes_through_the_one_parameter_points() {
     assert!(c.stopped.is_none(), "{:?}", c.stopped);
     assert!((c.points[0].param - sbp.param).abs() < 1e-8, "{} vs {}", c.points[0].param, sbp.param);
     for p in c.points.iter().skip(2).step_by(3) {
-        let mut cb = cfg;
+        let mut cb = cfg.clone();
         cb.sdof.beta = p.param2;
         let sys = cb.build().unwrap();
         let mut m = PoincareMap::new(&sys, 4.8, SectionKind::Impact).unwrap();

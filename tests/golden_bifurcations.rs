@@ -476,6 +476,7 @@ mod figures {
             transient: 800,
             keep: 40,
             section: SectionKind::Impact,
+            face: None,
             follow: false,
             shard: Shard::parse("1/1").unwrap(),
             threads: None,

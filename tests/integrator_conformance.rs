@@ -1,12 +1,13 @@
-//! The `Integrator` contract, checked once for every integrator (issue 16: "an `Integrator`
-//! conformance test run over both integrators"), on the paper's s.d.o.f. (Appendix A) and on the
-//! default beam:
+//! The `Integrator` contract, checked once for every integrator (one conformance test run over
+//! both integrators), on the paper's s.d.o.f. (Appendix A), on the default beam, and on the
+//! two-span beam (8 elements, sites at node 4 and node 8: two sites, four faces):
 //!
 //! 1. `run_until` ends exactly at the requested time, with `Step::Reached`;
 //! 2. the events are strictly ordered in time, each lies on its threshold (`|x| = gap` to the
 //!    root tolerance: both integrators locate the switch, Newmark by cutting its step), enter and
-//!    leave alternate per site, and the state's contact after the last event is the one it
-//!    announced;
+//!    leave alternate per face (and a face enters only while its site's other face is released,
+//!    the gaps summing to more than zero), and the state's engaged faces after the last event
+//!    are the ones the events announced;
 //! 3. running to `T/2` and then to `T` gives the same switches as one run to `T` (the exact
 //!    integrator to round-off; Newmark's steps are cut at `T/2`, so to its own error);
 //! 4. the switch sequence is the exact integrator's, and Newmark's switch times converge to it at
@@ -19,7 +20,7 @@ use vibroimpact::integrate::{
     exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, Event, EventKind, Integrator,
     State, Time,
 };
-use vibroimpact::model::{ContactState, ModelConfig, ModelKind, System};
+use vibroimpact::model::{FaceSet, ModelConfig, ModelKind, System};
 
 const PERIODS: u64 = 6;
 
@@ -34,6 +35,18 @@ fn sdof() -> System {
 
 fn beam() -> System {
     ModelConfig::default().build().unwrap()
+}
+
+/// The two-span beam: 8 elements, site 0 at node 4 (mid-length), site 1 at node 8 (the free
+/// end), both with gaps 1 and the default stiffness.
+fn two_span() -> System {
+    let mut cfg = ModelConfig::default();
+    vibroimpact::scene::apply_sets(
+        &mut cfg,
+        &["beam.elements=8", "contact.node=4", "contacts.1.node=8"],
+    )
+    .unwrap();
+    cfg.build().unwrap()
 }
 
 /// Run `integ` from `state` to `until`, collecting the switches; assert the run ends exactly
@@ -55,7 +68,6 @@ fn contract<I: Integrator>(
     tol_x: f64,
     tol_split: f64,
 ) -> Vec<Event> {
-    let (g1, g2) = (sys.contact.gap1, sys.contact.gap2);
     let mut integ = make();
     let mut state = State::at_rest(sys);
     let end = Time::period_start(PERIODS);
@@ -65,7 +77,11 @@ fn contract<I: Integrator>(
         "the case must impact (got {} switches)",
         ev.len()
     );
-    let mut contact = ContactState::Free;
+    assert!(
+        sys.sites.iter().all(|s| !s.overlaps()),
+        "the cases have no preload: a site engages one face at a time"
+    );
+    let mut contact = FaceSet::FREE;
     for (i, e) in ev.iter().enumerate() {
         if i > 0 {
             assert!(
@@ -74,34 +90,37 @@ fn contract<I: Integrator>(
                 i - 1
             );
         }
-        let gap = if e.site == 1 { g1 } else { -g2 };
+        // The face's threshold: +gap for a positive face (the paper's site 1), -gap for a
+        // negative one.
+        let gap = sys.threshold(e.face);
         assert!(
             (e.x - gap).abs() <= tol_x * gap.abs(),
             "switch {i} at x = {} off its threshold {gap}",
             e.x
         );
-        let site = if e.site == 1 {
-            ContactState::Site1
-        } else {
-            ContactState::Site2
-        };
         match e.kind {
             EventKind::Enter => {
-                assert_eq!(
-                    contact,
-                    ContactState::Free,
-                    "switch {i}: enter while engaged"
+                assert!(
+                    !contact.engaged(e.site(), e.side())
+                        && !contact.engaged(e.site(), e.side().other()),
+                    "switch {i}: enter on face {} while its site is engaged ({})",
+                    e.face,
+                    contact.name()
                 );
-                contact = site;
             }
             EventKind::Leave => {
-                assert_eq!(contact, site, "switch {i}: leave of a site not engaged");
-                contact = ContactState::Free;
+                assert!(
+                    contact.contains(e.face),
+                    "switch {i}: leave of face {} not engaged ({})",
+                    e.face,
+                    contact.name()
+                );
             }
         }
+        contact = contact.toggled_face(e.face);
     }
     assert_eq!(
-        state.contact, contact,
+        state.faces, contact,
         "final contact state differs from the events"
     );
 
@@ -116,7 +135,7 @@ fn contract<I: Integrator>(
         "a split run finds another number of switches"
     );
     for (a, b) in ev.iter().zip(&ev2) {
-        assert_eq!((a.site, a.kind), (b.site, b.kind));
+        assert_eq!((a.face, a.kind), (b.face, b.kind));
         assert!(
             (a.tau - b.tau).abs() <= tol_split,
             "split run: switch at {} vs {}",
@@ -133,8 +152,8 @@ fn max_dtau(a: &[Event], b: &[Event]) -> f64 {
         .zip(b)
         .map(|(x, y)| {
             assert_eq!(
-                (x.site, x.kind),
-                (y.site, y.kind),
+                (x.face, x.kind),
+                (y.face, y.kind),
                 "switch sequences differ"
             );
             (x.tau - y.tau).abs()
@@ -198,4 +217,12 @@ fn sdof_both_integrators_keep_the_contract() {
 fn beam_both_integrators_keep_the_contract() {
     // The default beam at the paper's period-one frequency (Section 6.1).
     conformance(&beam(), 6.505);
+}
+
+#[test]
+fn two_span_beam_both_integrators_keep_the_contract() {
+    // Two sites: the contract holds face by face.
+    let sys = two_span();
+    assert_eq!(sys.sites.len(), 2);
+    conformance(&sys, 6.505);
 }

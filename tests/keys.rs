@@ -2,7 +2,9 @@
 //! oracles:
 //!
 //! - the key list against the leaves of the serialized `ModelConfig` (the serde tree the old
-//!   `--set` edited), and every typed write against the same write through that tree;
+//!   `--set` edited), and every typed write against the same write through that tree; the keys
+//!   of the supports model (`ModelKey::SUPPORTS`, the indexed `contacts.K.*`, `loads.K.*`)
+//!   parse back to themselves;
 //! - every rule at both ends of its interval: the end itself accepted or refused as the interval
 //!   says, one ulp beyond refused by `ModelConfig::validate` naming the key;
 //! - the printed ranges parsed back: the printed bounds are the bounds to the last bit, and the
@@ -14,7 +16,8 @@
 use vibroimpact::continuation::{with_param, Param};
 use vibroimpact::model::modes::beam_eigenfrequencies;
 use vibroimpact::model::{
-    InvalidValue, KeyValue, ModelConfig, ModelError, ModelKey, ModelKind, Omega0, Rule, ValueKind,
+    InvalidValue, KeyValue, LoadField, ModelConfig, ModelError, ModelKey, ModelKind, Omega0, Rule,
+    SiteField, ValueKind,
 };
 use vibroimpact::scene::{apply_set, SceneError};
 use vibroimpact::wear::{wear_evolution, WearError, WearSettings, WearStop};
@@ -82,7 +85,9 @@ fn keys_are_the_leaves_of_the_serialized_model() {
         &mut tree,
     );
     assert_eq!(ModelKey::names(), tree);
-    assert_eq!(vibroimpact::scene::valid_keys(), tree);
+    // The keys `--set` names in its refusal: the paper's leaves first, then those of the
+    // supports model (checked below).
+    assert_eq!(vibroimpact::scene::valid_keys(), ModelKey::all_names());
     for k in ModelKey::ALL {
         assert_eq!(k.name().parse::<ModelKey>().unwrap(), k);
         assert_eq!(k.to_string(), k.name());
@@ -93,6 +98,40 @@ fn keys_are_the_leaves_of_the_serialized_model() {
             Err(ModelError::UnknownKey { key: bad.into() })
         );
     }
+    // The keys of the supports model: not leaves of the paper's serialized model (empty
+    // supports are left out of it), but named and parsed the same way.
+    for k in ModelKey::SUPPORTS {
+        assert!(!tree.contains(&k.name()), "{k}");
+        assert_eq!(k.name().parse::<ModelKey>().unwrap(), k);
+        assert_eq!(k.to_string(), k.name());
+    }
+    assert_eq!(
+        ModelKey::SUPPORTS.map(|k| k.name()),
+        ["base.amplitude", "sdof.w2_1", "sdof.w2_2"]
+    );
+    for f in SiteField::ALL {
+        for i in [0u8, 1, 3] {
+            let k = ModelKey::Site(i, f);
+            assert_eq!(k.name(), format!("contacts.{i}.{}", f.name()));
+            assert_eq!(k.name().parse::<ModelKey>().unwrap(), k);
+        }
+    }
+    for f in LoadField::ALL {
+        for i in [1u8, 2] {
+            let k = ModelKey::Load(i, f);
+            assert_eq!(k.name(), format!("loads.{i}.{}", f.name()));
+            assert_eq!(k.name().parse::<ModelKey>().unwrap(), k);
+        }
+    }
+    // The message's list: the paper's keys, the supports' scalar keys, the indexed patterns.
+    let all = ModelKey::all_names();
+    assert_eq!(all[..24], tree[..]);
+    assert_eq!(
+        all.len(),
+        24 + ModelKey::SUPPORTS.len() + SiteField::ALL.len() + LoadField::ALL.len()
+    );
+    assert!(all.contains(&"contacts.K.gap_pos".to_string()));
+    assert!(all.contains(&"loads.K.phase".to_string()));
 }
 
 /// A value of the key's kind different from `v`.
@@ -101,7 +140,7 @@ fn other(k: ModelKey, v: KeyValue) -> KeyValue {
         (_, KeyValue::Number(x)) => KeyValue::Number(x * 1.5 + 0.25),
         (_, KeyValue::Count(n)) => KeyValue::Count(if n == 0 { 1 } else { n - 1 }),
         (ValueKind::OptionalCount, KeyValue::Unset) => KeyValue::Count(1),
-        (ValueKind::OptionalNumber, KeyValue::Unset) => KeyValue::Number(0.2),
+        (ValueKind::OptionalNumber | ValueKind::Gap, KeyValue::Unset) => KeyValue::Number(0.2),
         (_, KeyValue::Switch(b)) => KeyValue::Switch(!b),
         (_, KeyValue::Model(ModelKind::Beam)) => KeyValue::Model(ModelKind::Sdof),
         (_, KeyValue::Model(ModelKind::Sdof)) => KeyValue::Model(ModelKind::Beam),
@@ -128,17 +167,18 @@ fn every_key_round_trips_and_writes_what_the_serde_tree_would() {
     for cfg in configs() {
         for k in ModelKey::ALL {
             // get then set changes nothing.
-            let mut c = cfg;
+            let mut c = cfg.clone();
             k.set(&mut c, k.get(&cfg)).unwrap();
             assert_eq!(c, cfg, "{k}: set(get) changed the model");
             // A new value is read back, and equals the write through the serialized tree
             // (with the old rule that a set force.node clears force.position_m and back).
             let v = other(k, k.get(&cfg));
-            let mut c = cfg;
+            let mut c = cfg.clone();
             k.set(&mut c, v).unwrap();
             assert_eq!(k.get(&c), v, "{k}");
-            let mut tree = serde_json::to_value(cfg).unwrap();
-            let parts: Vec<&str> = k.name().split('.').collect();
+            let mut tree = serde_json::to_value(&cfg).unwrap();
+            let name = k.name();
+            let parts: Vec<&str> = name.split('.').collect();
             let mut node = &mut tree;
             for p in &parts[..parts.len() - 1] {
                 node = node.get_mut(*p).unwrap();
@@ -158,6 +198,22 @@ fn every_key_round_trips_and_writes_what_the_serde_tree_would() {
             obj.insert(parts[parts.len() - 1].into(), json(v));
             let via_tree: ModelConfig = serde_json::from_value(tree).unwrap();
             assert_eq!(c, via_tree, "{k} = {v:?}");
+            // A gap can also be none (no stop on that side): `null` in the tree.
+            if k.kind() == ValueKind::Gap {
+                let mut c = cfg.clone();
+                k.set(&mut c, KeyValue::Unset).unwrap();
+                assert_eq!(k.get(&c), KeyValue::Unset, "{k}");
+                let mut tree = serde_json::to_value(&cfg).unwrap();
+                let mut node = &mut tree;
+                for p in &parts[..parts.len() - 1] {
+                    node = node.get_mut(*p).unwrap();
+                }
+                node.as_object_mut()
+                    .unwrap()
+                    .insert(parts[parts.len() - 1].into(), serde_json::Value::Null);
+                let via_tree: ModelConfig = serde_json::from_value(tree).unwrap();
+                assert_eq!(c, via_tree, "{k} = none");
+            }
         }
     }
 }
@@ -170,7 +226,7 @@ fn set_refuses_a_value_of_another_kind() {
         Err(ModelError::WrongType {
             key: ModelKey::ContactGap1,
             value: KeyValue::Count(2),
-            expected: ValueKind::Number,
+            expected: ValueKind::Gap,
         })
     );
     assert!(matches!(
@@ -244,7 +300,7 @@ fn every_rule_holds_at_both_ends_of_its_interval() {
                 if !end.is_finite() || (int && end + outward < 0.0) {
                     continue;
                 }
-                let mut c = base;
+                let mut c = base.clone();
                 set_number(&mut c, k, end, int);
                 assert_eq!(
                     refused_for(&c, k).is_none(),
@@ -252,11 +308,11 @@ fn every_rule_holds_at_both_ends_of_its_interval() {
                     "{k} = {end} (closed: {closed})"
                 );
                 let inside = if closed { end } else { step(end, -outward) };
-                let mut c = base;
+                let mut c = base.clone();
                 set_number(&mut c, k, inside, int);
                 assert!(refused_for(&c, k).is_none(), "{k} = {inside} refused");
                 let beyond = step(end, outward);
-                let mut c = base;
+                let mut c = base.clone();
                 set_number(&mut c, k, beyond, int);
                 assert!(refused_for(&c, k).is_some(), "{k} = {beyond} accepted");
                 checked += 1;
@@ -265,18 +321,18 @@ fn every_rule_holds_at_both_ends_of_its_interval() {
             // (which are infinite and not checked above).
             if !int {
                 for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-                    let mut c = base;
+                    let mut c = base.clone();
                     set_number(&mut c, k, x, false);
                     assert!(refused_for(&c, k).is_some(), "{k} = {x} accepted");
                 }
             }
         }
     }
-    // Finite ends per beam configuration: 11 spans, 2 damping rules and the amplitude have two
-    // each (28), elements two, force.position_m two, contact.node and force.node one each (the
-    // lower end 0 has no integer below), omega0 one (0, open): 35; the s.d.o.f.: two gaps (4),
-    // zeta two, w2 two (1 open, the upper bound 1e6 times the default closed), beta two
-    // (bounded since the issue 18 recheck): 10.
+    // Finite ends per beam configuration: 9 spans, the 2 gaps ([-1e6, 1e6], closed), 2 damping
+    // rules and the amplitude have two each (28), elements two, force.position_m two,
+    // contact.node and force.node one each (the lower end 0 has no integer below), omega0 one
+    // (0, open): 35; the s.d.o.f.: two gaps (4), zeta two, w2 two (1 open, the upper bound 1e6
+    // times the default closed), beta two (bounded since the issue 18 recheck): 10.
     assert_eq!(checked, 3 * 35 + 10, "interval ends checked");
 }
 
@@ -295,12 +351,12 @@ fn printed_ranges_are_the_bounds_to_the_last_bit() {
         for (k, rule) in ruled(&base) {
             if !matches!(
                 rule,
-                Rule::Span { .. } | Rule::Below { .. } | Rule::Amplitude { .. }
+                Rule::Span { .. } | Rule::Below { .. } | Rule::Amplitude { .. } | Rule::Gap
             ) {
                 continue;
             }
             let iv = rule.interval();
-            let mut c = base;
+            let mut c = base.clone();
             set_number(&mut c, k, up(iv.hi), false);
             let v = refused_for(&c, k).expect("refused above the range");
             let (lo, hi) = bracket(&v.allowed);
@@ -310,14 +366,14 @@ fn printed_ranges_are_the_bounds_to_the_last_bit() {
                 "{k}: {v}"
             );
             // The printed upper bound is accepted.
-            let mut c = base;
+            let mut c = base.clone();
             set_number(&mut c, k, hi, false);
             assert!(refused_for(&c, k).is_none(), "{k} = printed {hi} refused");
             checked += 1;
         }
     }
-    // Per beam configuration 11 spans, 2 damping rules and the amplitude; the s.d.o.f. its
-    // two gap spans.
+    // Per beam configuration 9 spans, the 2 gaps, 2 damping rules and the amplitude; the
+    // s.d.o.f. its two gaps.
     assert_eq!(checked, 3 * 14 + 2);
 }
 
@@ -327,7 +383,7 @@ fn printed_omega0_window_is_exact_and_its_ends_are_accepted() {
     // against the continuous beam).
     let base = ModelConfig::default();
     let w1 = beam_eigenfrequencies(&base.beam).unwrap()[0];
-    let mut c = base;
+    let mut c = base.clone();
     c.beam.omega0 = Omega0::RadPerS(1e300);
     let v = match c.build() {
         Err(ModelError::InvalidParameter(v)) => v,
@@ -337,7 +393,7 @@ fn printed_omega0_window_is_exact_and_its_ends_are_accepted() {
     let (lo, hi) = bracket(&v.allowed);
     assert_eq!((lo, hi), (w1 * 1e-3, w1 * 1e3));
     for (end, outward) in [(lo, down(lo)), (hi, up(hi))] {
-        let mut c = base;
+        let mut c = base.clone();
         c.beam.omega0 = Omega0::RadPerS(end);
         assert!(c.build().is_ok(), "printed end {end} refused");
         c.beam.omega0 = Omega0::RadPerS(outward);
@@ -358,7 +414,7 @@ fn non_finite_values_are_told_what_validation_tells_the_old_stand_in() {
             // The old `finite_range`: validate a stand-in outside every range and read the
             // refusal if it names this key; otherwise "a finite number".
             let integer = matches!(k.kind(), ValueKind::Count | ValueKind::OptionalCount);
-            let mut probe = base;
+            let mut probe = base.clone();
             if integer {
                 k.set(&mut probe, KeyValue::Count(usize::MAX)).unwrap();
             } else {
@@ -388,7 +444,7 @@ fn typed_parameters_equal_the_old_text_path() {
         for k in ModelKey::ALL {
             for x in [0.3, 1.0, 1.7, 2.0, 4.0, 50.0, 1e-7, -2.5, 1e300, f64::NAN] {
                 let typed = with_param(&base, 6.5, &Param::Model(k), x).map(|r| r.0);
-                let mut c = base;
+                let mut c = base.clone();
                 let text = apply_set(&mut c, &format!("{}={x:e}", k.name())).map(|()| c);
                 match (typed, text) {
                     (Ok(a), Ok(b)) => assert_eq!(a, b, "{k} = {x}"),
@@ -414,24 +470,37 @@ fn typed_parameters_equal_the_old_text_path() {
 #[test]
 fn errors_are_classified() {
     // Bad input: a value out of range, through every layer.
+    // (A negative gap is a preload now, allowed; out of range is a gap beyond 1e6 X0 either way.)
     let mut c = ModelConfig::default();
-    let e = apply_set(&mut c, "contact.gap1=-1").unwrap_err();
+    let e = apply_set(&mut c, "contact.gap1=-2e6").unwrap_err();
     assert!(
-        matches!(&e, SceneError::InvalidValue(v) if v.key == "contact.gap1" && v.value == "-1")
+        matches!(&e, SceneError::InvalidValue(v) if v.key == "contact.gap1" && v.value == "-2e6")
     );
     assert_eq!(e.kind(), ErrorKind::BadInput);
+    let mut p = ModelConfig::default();
+    apply_set(&mut p, "contact.gap1=-1").unwrap();
+    assert_eq!(p.contact.gap1, Some(-1.0));
     let e = apply_set(&mut c, "no.such.key=1").unwrap_err();
     assert!(
-        matches!(&e, SceneError::UnknownKey { key, valid } if key == "no.such.key" && valid.len() == 24)
+        matches!(&e, SceneError::UnknownKey { key, valid } if key == "no.such.key" && *valid == ModelKey::all_names())
     );
     assert_eq!(Error::from(e).kind(), ErrorKind::BadInput);
     let e = apply_set(&mut c, "contact.damping=maybe").unwrap_err();
     assert!(matches!(&e, SceneError::InvalidValue(v) if v.allowed == "true or false"));
-    // A valid model the integrator cannot take: undamped resonance (numerical).
+    // A valid model the integrator cannot take: undamped resonance (numerical). The tables of
+    // the contact states are built on first use, so the free state's refusal comes with the
+    // first step from rest.
     let mut s = sdof();
     s.sdof.zeta = 0.0;
     let sys = s.build().unwrap();
-    let e = vibroimpact::integrate::exact::ExactIntegrator::new(&sys, 1.0).unwrap_err();
+    let mut integ = vibroimpact::integrate::exact::ExactIntegrator::new(&sys, 1.0).unwrap();
+    let mut st = vibroimpact::integrate::State::at_rest(&sys);
+    let e = vibroimpact::integrate::Integrator::step(
+        &mut integ,
+        &mut st,
+        vibroimpact::integrate::Time::period_start(1),
+    )
+    .unwrap_err();
     let e = Error::from(e);
     assert!(matches!(
         &e,
@@ -463,27 +532,48 @@ fn wear_reports_why_it_cannot_start_as_a_typed_cause() {
     let start = vibroimpact::integrate::State::at_rest(&ModelConfig::default().build().unwrap());
     let s = WearSettings {
         omega: 6.505,
-        x1_to: 2.0,
+        control: vibroimpact::model::FaceId::PAPER_SITE1,
+        to: 2.0,
         h: 0.01,
         k: 1,
         stop_unstable: true,
+        coeff: Vec::new(),
         newton: Default::default(),
     };
+    // The study assembles the model once, before it looks for the first orbit (the gaps along
+    // the path are set in the assembled system), so the refusal is the model's own.
     let e = wear_evolution(&cfg, &start, &s).unwrap_err();
+    assert!(
+        matches!(&e, WearError::Model(ModelError::InvalidParameter(v)) if v.key == "beam.omega0"),
+        "{e:?}"
+    );
+    assert_eq!(e.kind(), ErrorKind::BadInput);
+    // No orbit at the initial gaps: the undamped s.d.o.f. at its free resonance builds, and
+    // the study cannot start; the integrator's refusal is the typed cause.
+    let mut res = sdof();
+    res.sdof.zeta = 0.0;
+    let sys = res.build().unwrap();
+    let s1 = WearSettings {
+        omega: 1.0,
+        ..s.clone()
+    };
+    let e = wear_evolution(&res, &vibroimpact::integrate::State::at_rest(&sys), &s1).unwrap_err();
     match &e {
         WearError::Start { omega, cause } => {
-            assert_eq!(*omega, 6.505);
+            assert_eq!(*omega, 1.0);
             assert!(
-                matches!(&**cause, WearError::Model(ModelError::InvalidParameter(v)) if v.key == "beam.omega0")
+                matches!(&**cause, WearError::OrbitLost { gaps, .. } if gaps == "x1 = 1.000000, x2 = 1.000000"),
+                "{cause:?}"
             );
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(e.kind(), ErrorKind::BadInput);
-    // Stop reasons serialize as the sentence the JSON has always carried.
+    assert_eq!(e.kind(), ErrorKind::Numerical);
+    // Stop reasons serialize as the sentence the JSON has always carried (the face and the
+    // control gap now arrive as the text the study formats, `x1 = {:.6}` for the paper's rod).
     let stop = WearStop::ImpactsCease {
-        site: 2,
-        x1: 2.3456789,
+        face: "site 2".into(),
+        gap: format!("x1 = {:.6}", 2.3456789),
     };
     assert_eq!(
         serde_json::to_value(&stop).unwrap(),

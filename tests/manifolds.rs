@@ -12,7 +12,7 @@ use nalgebra::DVector;
 use vibroimpact::manifold::basin::distance_to_stable;
 use vibroimpact::manifold::{distance_to_polyline, ForwardMap, InverseMap, LiftedMap, Stability};
 use vibroimpact::model::{ModelConfig, ModelKind};
-use vibroimpact::poincare::{PoincareMap, SectionKind};
+use vibroimpact::poincare::{PoincareMap, Section, SectionKind};
 use vibroimpact::scene::basin::{run_basin, BasinTask};
 use vibroimpact::scene::manifold::{run_manifold, ManifoldReport, ManifoldTask};
 
@@ -48,7 +48,8 @@ fn backward_flow_inverts_the_forward_maps() {
             k: 1,
             periods: 1,
         };
-        let mut inv = InverseMap::new(&cfg, 4.4, section, 1, 1).unwrap();
+        let mut inv =
+            InverseMap::new(&sys, 4.4, Section::of(section, None, &sys).unwrap(), 1, 1).unwrap();
         let tp = std::f64::consts::TAU / 4.4;
         let (mut errs, mut worst_slow, mut tried) = (Vec::new(), 0.0f64, 0);
         // Impacts slower than v = 2 on Sigma: near grazing the impact time is ill-conditioned
@@ -228,7 +229,7 @@ fn stable_manifold_is_the_basin_boundary_at_beta_41_1() {
         grid: 30,
         window: None,
         max_iter: 2000,
-        length: 10.0,
+        length: Some(10.0),
         svg: None,
         shard: None,
         out: None,

@@ -48,7 +48,7 @@ fn check_mirror(
     let (eb, sb) = run(&sys, omega, &ym, t1, HORIZON);
     prop_assert_eq!(ea.len(), eb.len());
     for (a, b) in ea.iter().zip(&eb) {
-        prop_assert_eq!(a.site, 3 - b.site);
+        prop_assert_eq!(a.face, b.face.mirror());
         prop_assert_eq!(a.kind, b.kind);
         prop_assert!(
             (a.tau + 0.5 * tp - b.tau).abs() < 1e-9 * (1.0 + a.tau.abs()),
@@ -87,8 +87,8 @@ proptest! {
         cfg.sdof.zeta = zeta;
         cfg.sdof.w2 = w2;
         cfg.sdof.beta = beta;
-        cfg.contact.gap1 = gap;
-        cfg.contact.gap2 = gap;
+        cfg.contact.gap1 = Some(gap);
+        cfg.contact.gap2 = Some(gap);
         check_mirror(cfg, omega, vec![x0, v0], phase)?;
     }
 
@@ -96,8 +96,8 @@ proptest! {
     fn beam_mirror(omega in 1.0f64..12.0, gap in 0.3f64..3.0, node in 1usize..=4, force_node in 1usize..=4,
                    phase in 0.0f64..1.0, amp in 0.0f64..5.0, seed in proptest::collection::vec(-1.0f64..1.0, 20)) {
         let mut cfg = ModelConfig::default();
-        cfg.contact.gap1 = gap;
-        cfg.contact.gap2 = gap;
+        cfg.contact.gap1 = Some(gap);
+        cfg.contact.gap2 = Some(gap);
         cfg.contact.node = node;
         cfg.force.place_at_node(force_node);
         let y0: Vec<f64> = seed.iter().map(|s| s * amp).collect();

@@ -5,7 +5,7 @@
 //! refusals.
 
 use vibroimpact::integrate::State;
-use vibroimpact::model::ModelConfig;
+use vibroimpact::model::{FaceId, ModelConfig};
 use vibroimpact::random::montecarlo::{
     draw, held_lifetime, quantile, Distribution, Summary, Uncertain,
 };
@@ -214,21 +214,22 @@ fn held_rate_lifetime_is_the_wear_study_linear_formula() {
     // the rate w: the Monte Carlo's held-rate lifetime must be the same number.
     let sys = ModelConfig::default().build().unwrap();
     for (x1, w, depth) in [(1.0, 1.7e-5, 0.1), (0.93, 3.2e-6, 0.25)] {
+        // The paper's rod: x1 = the gap of 0+ (the control face), x2 = that of 0-.
         let step = WearStep {
-            x1,
-            x2: 1.0,
-            ratio: 1.0 / x1,
-            w1: w,
-            w2: w,
+            faces: vec![FaceId::PAPER_SITE1, FaceId::PAPER_SITE2],
+            gaps: vec![x1, 1.0],
+            rates: vec![w, w],
+            impacts: vec![1, 1],
+            control: x1,
             t: 0.0,
             stable: true,
             spectral_radius: 0.5,
-            impacts: (1, 1),
             start: State::at_rest(&sys),
         };
         let path = WearPath {
             omega: 6.5,
             h: 0.01,
+            control: FaceId::PAPER_SITE1,
             steps: vec![step],
             stopped: None,
             impacts_cease_at: None,
@@ -259,7 +260,9 @@ fn summary_of_a_study_counts_every_sample() {
                     .samples
                     .iter()
                     .map(|x| match &x.outcome {
-                        Outcome::Done { work_rate, .. } => work_rate[f.site as usize - 1].mean,
+                        Outcome::Done { work_rate, .. } => {
+                            work_rate[f.site.expect("a face of the paper's rod") as usize - 1].mean
+                        }
                         Outcome::Failed { .. } => unreachable!(),
                     })
                     .collect();

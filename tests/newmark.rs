@@ -127,7 +127,7 @@ fn switch_time_convergence(name: &str, sys: &System, omega: f64, periods: u64) -
         got.truncate(reference.len());
         let first_diff = (0..reference.len()).find(|&i| {
             got.get(i)
-                .is_none_or(|a| (a.site, a.kind) != (reference[i].site, reference[i].kind))
+                .is_none_or(|a| (a.face, a.kind) != (reference[i].face, reference[i].kind))
         });
         let errs: Vec<f64> = got
             .iter()

@@ -8,7 +8,7 @@ use rand_distr::{Distribution, StandardNormal};
 use std::sync::Arc;
 use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::State;
-use vibroimpact::model::{ContactState, ModelConfig, ModelKind, System};
+use vibroimpact::model::{FaceSet, ModelConfig, ModelKind, System};
 use vibroimpact::random::stats::{correlation_time, long_run, BATCHES};
 use vibroimpact::random::{sample_step, synthesize, Spectrum, POINTS_PER_PERIOD};
 
@@ -66,8 +66,8 @@ fn synthesis_is_its_defining_sum() {
 }
 
 fn linear_case(sys: &System, spec: &Spectrum, seed: u64, omega_unit: f64) {
-    let integ = ExactIntegrator::new(sys, omega_unit).unwrap();
-    let tau_c = correlation_time(&integ).unwrap();
+    let mut integ = ExactIntegrator::new(sys, omega_unit).unwrap();
+    let tau_c = correlation_time(&mut integ).unwrap();
     let batch = 20.0 * tau_c;
     let transient = 5.0 * tau_c;
     let duration = transient + batch * BATCHES as f64 + 1.0;
@@ -79,7 +79,7 @@ fn linear_case(sys: &System, spec: &Spectrum, seed: u64, omega_unit: f64) {
         0,
         "linear case"
     );
-    let c = sys.contact.dof;
+    let c = sys.sites[0].dof;
     let analytic = oracle_variance(sys, spec, c).sqrt();
     let est = run.rms[c];
     eprintln!(
@@ -103,7 +103,7 @@ fn oracle_variance(sys: &System, spec: &Spectrum, dof: usize) -> f64 {
     let (lo, hi) = spec.support();
     let m = 400_000;
     let n = sys.ndof();
-    let k = sys.stiffness_in(ContactState::Free);
+    let k = sys.stiffness_in(FaceSet::FREE);
     let f = DVector::from_fn(n, |i, _| Complex::new(sys.force[i], 0.0));
     let dx = (hi - lo) / m as f64;
     (0..=m)
@@ -158,7 +158,7 @@ fn library_linear_variance_matches_the_oracle() {
         omega: vec![0.2, 1.0, 8.0],
         density: vec![1e-6, 3e-6, 0.0],
     };
-    let c = sys.contact.dof;
+    let c = sys.sites[0].dof;
     let lib = vibroimpact::random::linear_variance(&sys, &spec, c, 200_000).unwrap();
     let oracle = oracle_variance(&sys, &spec, c);
     assert!((lib / oracle - 1.0).abs() < 1e-6, "{lib} vs {oracle}");
@@ -182,7 +182,15 @@ fn signal_work_rate_converges_to_the_harmonic_work() {
     let mut st = State::at_rest(&sys);
     run_until(&mut harm, &mut st, Time::period_start(20), |_, _| {}).unwrap();
     let w = vibroimpact::wear::work_until(&mut harm, &mut st, Time::period_start(40)).unwrap();
-    assert!(w.site1 > 0.0 && w.site2 > 0.0);
+    assert_eq!(
+        w.faces,
+        [
+            vibroimpact::model::FaceId::PAPER_SITE1,
+            vibroimpact::model::FaceId::PAPER_SITE2
+        ]
+    );
+    let (w_site1, w_site2) = (w.work[0], w.work[1]);
+    assert!(w_site1 > 0.0 && w_site2 > 0.0);
     let diffs: Vec<[f64; 2]> = [4096, 16384]
         .iter()
         .map(|&m| {
@@ -199,8 +207,8 @@ fn signal_work_rate_converges_to_the_harmonic_work() {
             );
             let total = |i: usize| run.faces[i].work_rate.mean * t * BATCHES as f64;
             let d = [
-                (total(0) / w.site1 - 1.0).abs(),
-                (total(1) / w.site2 - 1.0).abs(),
+                (total(0) / w_site1 - 1.0).abs(),
+                (total(1) / w_site2 - 1.0).abs(),
             ];
             eprintln!(
                 "m = {m}: relative work differences {:.2e}, {:.2e}",

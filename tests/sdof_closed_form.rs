@@ -14,7 +14,35 @@
 
 use vibroimpact::integrate::{exact::ExactIntegrator, run_until, EventKind, State, Time};
 use vibroimpact::model::sdof::SdofPiece;
-use vibroimpact::model::{ContactConfig, ContactState, ModelConfig, ModelKind, SdofConfig};
+use vibroimpact::model::{ContactConfig, FaceSet, ModelConfig, ModelKind, SdofConfig, System};
+
+/// The paper's contact states: free flight, site 1 (face `0+`), site 2 (face `0-`).
+const FREE: FaceSet = FaceSet::FREE;
+const SITE1: FaceSet = FaceSet(1);
+const SITE2: FaceSet = FaceSet(2);
+
+/// The paper's site number of a one-face state (1 or 2).
+fn site_of(st: FaceSet) -> u8 {
+    st.faces().next().expect("an engaged face").side.paper_site()
+}
+
+/// The gaps of the s.d.o.f.'s two faces (site 1, site 2).
+fn gaps(sys: &System) -> (f64, f64) {
+    let site = &sys.sites[0];
+    (site.pos.unwrap().gap, site.neg.unwrap().gap)
+}
+
+/// The s.d.o.f. system of `s` with the contact `c`.
+fn sdof_system(s: SdofConfig, c: ContactConfig) -> System {
+    ModelConfig {
+        model: ModelKind::Sdof,
+        sdof: s,
+        contact: c,
+        ..ModelConfig::default()
+    }
+    .build()
+    .unwrap()
+}
 
 #[derive(Debug, Clone, Copy)]
 struct OracleEvent {
@@ -26,20 +54,12 @@ struct OracleEvent {
 }
 
 /// Distance to the threshold(s) of `st`: positive inside the state.
-fn dist(st: ContactState, x: f64, c: &ContactConfig) -> [(f64, ContactState); 2] {
+fn dist(st: FaceSet, x: f64, (gap1, gap2): (f64, f64)) -> [(f64, FaceSet); 2] {
     match st {
-        ContactState::Free => [
-            (c.gap1 - x, ContactState::Site1),
-            (x + c.gap2, ContactState::Site2),
-        ],
-        ContactState::Site1 => [
-            (x - c.gap1, ContactState::Free),
-            (f64::INFINITY, ContactState::Free),
-        ],
-        ContactState::Site2 => [
-            (-c.gap2 - x, ContactState::Free),
-            (f64::INFINITY, ContactState::Free),
-        ],
+        FREE => [(gap1 - x, SITE1), (x + gap2, SITE2)],
+        SITE1 => [(x - gap1, FREE), (f64::INFINITY, FREE)],
+        SITE2 => [(-gap2 - x, FREE), (f64::INFINITY, FREE)],
+        other => panic!("state {} is none of the paper's", other.name()),
     }
 }
 
@@ -60,31 +80,24 @@ fn bisect(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
 }
 
 /// Chain the closed-form pieces from rest up to `tau_end`.
-fn oracle(s: &SdofConfig, c: &ContactConfig, omega: f64, tau_end: f64) -> Vec<OracleEvent> {
-    oracle_from(
-        s,
-        c,
-        omega,
-        (0.0, 0.0, 0.0, ContactState::Free),
-        tau_end,
-        usize::MAX,
-    )
+fn oracle(sys: &System, omega: f64, tau_end: f64) -> Vec<OracleEvent> {
+    oracle_from(sys, omega, (0.0, 0.0, 0.0, FREE), tau_end, usize::MAX)
 }
 
 /// Chain the closed-form pieces from `(tau0, x0, v0, state)` up to `tau_end` or `max_events`.
 fn oracle_from(
-    s: &SdofConfig,
-    c: &ContactConfig,
+    sys: &System,
     omega: f64,
-    start: (f64, f64, f64, ContactState),
+    start: (f64, f64, f64, FaceSet),
     tau_end: f64,
     max_events: usize,
 ) -> Vec<OracleEvent> {
     let mut events = Vec::new();
     let (mut tau0, mut x0, mut v0, mut st) = start;
     let h = 1e-3;
+    let c = gaps(sys);
     'pieces: loop {
-        let p = SdofPiece::new(s, c, omega, st, tau0, x0, v0);
+        let p = SdofPiece::new(sys, omega, st, tau0, x0, v0);
         let mut a = tau0;
         loop {
             let b = (a + h).min(tau_end);
@@ -111,8 +124,8 @@ fn oracle_from(
                     let target = dist(st, 0.0, c)[which].1;
                     let (x, v) = (p.x(t), p.v(t));
                     let (site, enter) = match (st, target) {
-                        (ContactState::Free, s2) => (s2.site(), true),
-                        (s1, _) => (s1.site(), false),
+                        (FREE, s2) => (site_of(s2), true),
+                        (s1, _) => (site_of(s1), false),
                     };
                     events.push(OracleEvent {
                         tau: t,
@@ -125,7 +138,7 @@ fn oracle_from(
                         break 'pieces;
                     }
                     tau0 = t;
-                    x0 = if site == 1 { c.gap1 } else { -c.gap2 };
+                    x0 = if site == 1 { c.0 } else { -c.1 };
                     v0 = v;
                     st = target;
                     continue 'pieces;
@@ -146,13 +159,7 @@ fn run_ours(
     omega: f64,
     periods: u64,
 ) -> Vec<vibroimpact::integrate::Event> {
-    let cfg = ModelConfig {
-        model: ModelKind::Sdof,
-        sdof: s,
-        contact: c,
-        ..ModelConfig::default()
-    };
-    let sys = cfg.build().unwrap();
+    let sys = sdof_system(s, c);
     let mut integ = ExactIntegrator::new(&sys, omega).unwrap();
     let mut state = State::at_rest(&sys);
     let mut ours = Vec::new();
@@ -170,11 +177,11 @@ fn run_ours(
     ours
 }
 
-fn state_after(e: &vibroimpact::integrate::Event) -> ContactState {
-    match (e.site, e.kind) {
-        (1, EventKind::Enter) => ContactState::Site1,
-        (2, EventKind::Enter) => ContactState::Site2,
-        _ => ContactState::Free,
+fn state_after(e: &vibroimpact::integrate::Event) -> FaceSet {
+    match (e.paper_site(), e.kind) {
+        (1, EventKind::Enter) => SITE1,
+        (2, EventKind::Enter) => SITE2,
+        _ => FREE,
     }
 }
 
@@ -184,11 +191,11 @@ fn state_after(e: &vibroimpact::integrate::Event) -> ContactState {
 fn compare(name: &str, s: SdofConfig, c: ContactConfig, omega: f64, periods: u64) -> usize {
     let ours = run_ours(s, c, omega, periods);
     let tp = std::f64::consts::TAU / omega;
-    let theirs = oracle(&s, &c, omega, periods as f64 * tp);
+    let theirs = oracle(&sdof_system(s, c), omega, periods as f64 * tp);
     assert_eq!(ours.len(), theirs.len(), "{name}: event counts differ");
     let (mut dt, mut dv) = (0.0f64, 0.0f64);
     for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
-        assert_eq!(a.site, b.site, "{name}: event {k} site");
+        assert_eq!(a.paper_site(), b.site, "{name}: event {k} site");
         assert_eq!(
             a.kind == EventKind::Enter,
             b.enter,
@@ -215,11 +222,12 @@ fn compare(name: &str, s: SdofConfig, c: ContactConfig, omega: f64, periods: u64
 /// round-off-amplifying whole.
 fn compare_pieces(name: &str, s: SdofConfig, c: ContactConfig, omega: f64, periods: u64) -> usize {
     let ours = run_ours(s, c, omega, periods);
+    let sys = sdof_system(s, c);
     let (mut dt, mut dv) = (0.0f64, 0.0f64);
     // The first piece starts from rest.
-    let mut start = (0.0, 0.0, 0.0, ContactState::Free);
+    let mut start = (0.0, 0.0, 0.0, FREE);
     for (k, a) in ours.iter().enumerate() {
-        let next = oracle_from(&s, &c, omega, start, a.tau + 1.0, 1);
+        let next = oracle_from(&sys, omega, start, a.tau + 1.0, 1);
         assert_eq!(
             next.len(),
             1,
@@ -227,7 +235,7 @@ fn compare_pieces(name: &str, s: SdofConfig, c: ContactConfig, omega: f64, perio
         );
         let b = next[0];
         assert_eq!(
-            (a.site, a.kind == EventKind::Enter),
+            (a.paper_site(), a.kind == EventKind::Enter),
             (b.site, b.enter),
             "{name}: event {k} kind"
         );
@@ -261,6 +269,7 @@ fn off_paper_parameters() {
         zeta: 0.02,
         w2: 50.0,
         beta: 7.0,
+        ..SdofConfig::default()
     };
     // Chaotic at omega = 2.3: the global comparison with the oracle agrees to 5e-12 for the
     // first 80 switches (tau < 48), then the difference grows tenfold per ~10 tau (measured:
@@ -277,10 +286,11 @@ fn off_paper_parameters() {
         zeta: 0.01,
         w2: 10.0,
         beta: 3.0,
+        ..SdofConfig::default()
     };
     let c = ContactConfig {
-        gap1: 1.2,
-        gap2: 0.8,
+        gap1: Some(1.2),
+        gap2: Some(0.8),
         ..ContactConfig::default()
     };
     // Sensitive too (the global difference reaches 8e-10 by 100 periods): piecewise only.
@@ -291,6 +301,7 @@ fn off_paper_parameters() {
         zeta: 0.05,
         w2: 10.0,
         beta: 3.0,
+        ..SdofConfig::default()
     };
     compare("asym. gaps, zeta 0.05", s, c, 1.7, 100);
     compare_pieces("asym. gaps, zeta 0.05", s, c, 1.7, 100);
@@ -308,6 +319,7 @@ fn near_grazing() {
             zeta,
             w2: 132.7414,
             beta: (1.0 + overshoot) / amp1,
+            ..SdofConfig::default()
         };
         let name = format!("near grazing ({overshoot:e} overshoot)");
         let n = compare(&name, s, ContactConfig::default(), omega, 100);

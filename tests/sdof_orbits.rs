@@ -201,8 +201,8 @@ fn saddle_and_two_foci_at_omega_4_4() {
         );
         assert!(t.mirror.stable() && !t.mirror.symmetric);
         // The mirror orbit has the focus's site-2 impacts on site 1 and vice versa.
-        assert!((t.mirror.section_velocities[0] + t.focus.site2_velocities[0]).abs() < 1e-8);
-        assert!((t.mirror.site2_velocities[0] + t.focus.section_velocities[0]).abs() < 1e-8);
+        assert!((t.mirror.section_velocities[0] + t.focus.mirror_velocities[0]).abs() < 1e-8);
+        assert!((t.mirror.mirror_velocities[0] + t.focus.section_velocities[0]).abs() < 1e-8);
         // Liouville: the map of a linear-damped 2-D flow over one forcing period T has Jacobian
         // determinant exp(-2 zeta T) whatever the contact state (the trace of A_s is -2 zeta
         // in every state), so the product of the multipliers is known in closed form; a focus
@@ -222,7 +222,7 @@ fn saddle_and_two_foci_at_omega_4_4() {
         snap.push(json!({
             "beta": beta,
             "saddle": {"v_site1": sig(t.saddle.section_velocities[0], 6), "multipliers_abs": t.saddle.multipliers.iter().map(|m| sig(m.norm(), 4)).collect::<Vec<_>>()},
-            "focus": {"v_site1": sig(t.focus.section_velocities[0], 6), "v_site2": sig(t.focus.site2_velocities[0], 6), "multiplier_abs": sig(t.focus.spectral_radius(), 4)},
+            "focus": {"v_site1": sig(t.focus.section_velocities[0], 6), "v_site2": sig(t.focus.mirror_velocities[0], 6), "multiplier_abs": sig(t.focus.spectral_radius(), 4)},
             "paper": "two stable foci and one saddle (Fig. 19); velocities not printed",
         }));
     }

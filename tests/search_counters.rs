@@ -64,7 +64,7 @@ fn states_are_decomposed_on_first_entry_only() {
     assert_eq!(integ.decomposed_states(), 1, "only the free state entered");
     let mut sites = [false; 2];
     run_until(&mut integ, &mut st, Time::period_start(50), |e, _| {
-        sites[e.site as usize - 1] = true
+        sites[e.paper_site() as usize - 1] = true
     })
     .unwrap();
     assert_eq!(sites, [true, true], "the orbit impacts both stops");

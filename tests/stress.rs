@@ -38,7 +38,7 @@ use vibroimpact::integrate::{
     exact::ExactIntegrator, newmark::NewmarkIntegrator, run_until, IntegrateError, Integrator,
     State, Step, Time,
 };
-use vibroimpact::model::{ContactState, ModelConfig, ModelError, System};
+use vibroimpact::model::{FaceSet, ModelConfig, ModelError, System};
 use vibroimpact::scene::apply_sets;
 
 /// Switches per case at most (bounds the run time of a case with a very stiff, chattering stop).
@@ -138,11 +138,12 @@ fn case_strategy() -> impl Strategy<Value = Case> {
 }
 
 /// Signed distance of `x_c` into the allowed region of contact state `s` (>= 0 inside).
-fn inside(s: ContactState, xc: f64, gap1: f64, gap2: f64) -> f64 {
+fn inside(s: FaceSet, xc: f64, gap1: f64, gap2: f64) -> f64 {
     match s {
-        ContactState::Free => (gap1 - xc).min(xc + gap2),
-        ContactState::Site1 => xc - gap1,
-        ContactState::Site2 => -gap2 - xc,
+        FaceSet::FREE => (gap1 - xc).min(xc + gap2),
+        FaceSet(1) => xc - gap1,
+        FaceSet(2) => -gap2 - xc,
+        other => panic!("state {} is none of the one-site rod's", other.name()),
     }
 }
 
@@ -207,7 +208,10 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
             Step::Internal => {}
         }
     }
-    let (gap1, gap2) = (sys.contact.gap1, sys.contact.gap2);
+    let (gap1, gap2) = (
+        sys.sites[0].pos.unwrap().gap,
+        sys.sites[0].neg.unwrap().gap,
+    );
     let mut worst_side = 0.0f64;
     let mut samples = 0;
     let mut probe = integ.clone();
@@ -238,15 +242,15 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
                 Step::Internal => unreachable!("the exact integrator has no internal steps"),
             }
             samples += 1;
-            let xc = s.y[sys.contact.dof];
+            let xc = s.y[sys.sites[0].dof];
             let scale = 1f64.max(xc.abs()).max(gap1).max(gap2);
-            let viol = (-inside(start.contact, xc, gap1, gap2) / scale).max(0.0);
+            let viol = (-inside(start.faces, xc, gap1, gap2) / scale).max(0.0);
             worst_side = worst_side.max(viol);
             prop_assert!(
                 viol <= TOL_SIDE,
                 "missed switch: x_c = {xc} at tau = {} lies outside state {:?} (gaps {gap1}, {gap2})",
                 s.time.tau(tp),
-                start.contact
+                start.faces
             );
         }
     }

@@ -1,4 +1,4 @@
-//! Closed forms for the multi-site model (issue 14), on hand-built s.d.o.f. systems
+//! Closed forms for the multi-site model, on hand-built s.d.o.f. systems
 //! (`M = 1`, `K = 1`, `C = 2 zeta`):
 //!
 //! - a preloaded face at rest: the static equilibrium `x* = -k p / (1 + k)` inside the preload
@@ -14,35 +14,29 @@
 //!   oscillator alone.
 
 use nalgebra::{DMatrix, DVector};
-use vibroimpact::integrate::multi::{FaceEvent, MultiExact, MultiState, MultiStep};
-use vibroimpact::integrate::{EventKind, Time};
-use vibroimpact::model::supports::{Face, FaceSet, Side, Site, Supported};
-use vibroimpact::model::{Contact, System};
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{Event, EventKind, Integrator, State, Step, Time};
+use vibroimpact::model::{Face, FaceSet, Side, Site, System};
 
-fn sdof(zeta: f64, beta: f64, pos: Option<Face>, neg: Option<Face>) -> Supported {
+fn sdof(zeta: f64, beta: f64, pos: Option<Face>, neg: Option<Face>) -> System {
     let sys = System {
         mass: DMatrix::from_element(1, 1, 1.0),
         damping: DMatrix::from_element(1, 1, 2.0 * zeta),
         stiffness: DMatrix::from_element(1, 1, 1.0),
         force: DVector::from_element(1, beta),
-        contact: Contact {
-            dof: 0,
-            stiffness: 1.0,
-            gap1: 1.0,
-            gap2: 1.0,
-            damping: 0.0,
-        },
+        force_sin: DVector::zeros(1),
+        base: DVector::zeros(1),
+        sites: vec![Site { dof: 0, pos, neg }],
         omega0: 1.0,
         x0: 1.0,
     };
-    let mut s = Supported::from_system(&sys);
-    s.sites = vec![Site { dof: 0, pos, neg }];
-    s
+    sys.check().expect("a valid s.d.o.f.");
+    sys
 }
 
-fn run(m: &mut MultiExact, st: &mut MultiState, periods: u64) -> Vec<FaceEvent> {
+fn run(m: &mut ExactIntegrator, st: &mut State, periods: u64) -> Vec<Event> {
     let mut ev = Vec::new();
-    while m.step(st, Time::period_start(periods)).expect("step") == MultiStep::Contact {
+    while let Step::Contact(_) = m.step(st, Time::period_start(periods)).expect("step") {
         ev.extend_from_slice(m.events());
     }
     ev
@@ -59,8 +53,8 @@ fn preloaded_sdof_rests_in_static_equilibrium() {
     let xstar = -k * p / (1.0 + k);
     // At the equilibrium: no switch, no motion (undamped, so nothing would settle a drift).
     let sup = sdof(0.0, 0.0, Some(face), Some(Face { gap: 1.0, ..face }));
-    let mut m = MultiExact::new(&sup, 1.0).expect("unforced at omega = 1 is accepted");
-    let mut st = MultiState::new(&sup, Time::ZERO, &[xstar], &[0.0]);
+    let mut m = ExactIntegrator::new(&sup, 1.0).expect("unforced at omega = 1 is accepted");
+    let mut st = State::new(&sup, Time::ZERO, &[xstar], &[0.0]);
     assert!(st.faces.engaged(0, Side::Pos), "x* lies inside the preload");
     let ev = run(&mut m, &mut st, 20);
     assert!(ev.is_empty(), "a preloaded rest switched: {ev:?}");
@@ -77,8 +71,8 @@ fn preloaded_sdof_rests_in_static_equilibrium() {
     );
     // From x = 0 (damped): oscillates in [2 x*, 0] > -p... never leaves the preload, settles.
     let sup = sdof(0.05, 0.0, Some(face), None);
-    let mut m = MultiExact::new(&sup, 1.0).unwrap();
-    let mut st = MultiState::at_rest(&sup);
+    let mut m = ExactIntegrator::new(&sup, 1.0).unwrap();
+    let mut st = State::at_rest(&sup);
     assert!(
         st.faces.engaged(0, Side::Pos),
         "at rest inside the preload the face is engaged"
@@ -106,8 +100,8 @@ fn one_sided_undamped_free_period_has_its_closed_form() {
         }),
         None,
     );
-    let mut m = MultiExact::new(&sup, 1.0).expect("unforced at omega = 1");
-    let mut st = MultiState::new(&sup, Time::ZERO, &[0.0], &[v0]);
+    let mut m = ExactIntegrator::new(&sup, 1.0).expect("unforced at omega = 1");
+    let mut st = State::new(&sup, Time::ZERO, &[0.0], &[v0]);
     let ev = run(&mut m, &mut st, 12);
     let enters: Vec<f64> = ev
         .iter()
@@ -116,7 +110,7 @@ fn one_sided_undamped_free_period_has_its_closed_form() {
         .collect();
     assert!(enters.len() >= 6, "{} impacts", enters.len());
     assert!(
-        ev.iter().all(|e| e.side == Side::Pos),
+        ev.iter().all(|e| e.side() == Side::Pos),
         "only the positive face exists"
     );
     let vg = (v0 * v0 - g * g).sqrt();
@@ -168,10 +162,10 @@ fn base_excitation_equals_the_equivalent_force() {
     base.base = DVector::from_element(1, a);
     let force = sdof(0.02, omega * omega * a, faces.0, faces.1);
     let (mut mb, mut mf) = (
-        MultiExact::new(&base, omega).unwrap(),
-        MultiExact::new(&force, omega).unwrap(),
+        ExactIntegrator::new(&base, omega).unwrap(),
+        ExactIntegrator::new(&force, omega).unwrap(),
     );
-    let (mut sb, mut sf) = (MultiState::at_rest(&base), MultiState::at_rest(&force));
+    let (mut sb, mut sf) = (State::at_rest(&base), State::at_rest(&force));
     let (eb, ef) = (run(&mut mb, &mut sb, 30), run(&mut mf, &mut sf, 30));
     assert!(eb.len() > 10, "{} switches", eb.len());
     assert_eq!(eb, ef, "base excitation and its equivalent force differ");
@@ -186,52 +180,51 @@ fn symmetric_pair_switches_simultaneously() {
         stiffness: 30.0,
         damping: 0.0,
     };
-    let sys = System {
+    let pair = System {
         mass: DMatrix::identity(2, 2),
         damping: DMatrix::identity(2, 2) * 0.04,
         stiffness: DMatrix::from_row_slice(2, 2, &[1.0 + kappa, -kappa, -kappa, 1.0 + kappa]),
         force: DVector::from_element(2, 1.3),
-        contact: Contact {
-            dof: 0,
-            stiffness: 1.0,
-            gap1: 1.0,
-            gap2: 1.0,
-            damping: 0.0,
-        },
+        force_sin: DVector::zeros(2),
+        base: DVector::zeros(2),
+        sites: (0..2)
+            .map(|d| Site {
+                dof: d,
+                pos: Some(face),
+                neg: Some(face),
+            })
+            .collect(),
         omega0: 1.0,
         x0: 1.0,
     };
-    let mut pair = Supported::from_system(&sys);
-    pair.sites = (0..2)
-        .map(|d| Site {
-            dof: d,
-            pos: Some(face),
-            neg: Some(face),
-        })
-        .collect();
+    pair.check().expect("a valid pair");
     // The symmetric motion x0 = x1 = x is that of one oscillator (the coupling does not act).
     let one = sdof(0.02, 1.3, Some(face), Some(face));
     let omega = 1.1;
     let (mut mp, mut m1) = (
-        MultiExact::new(&pair, omega).unwrap(),
-        MultiExact::new(&one, omega).unwrap(),
+        ExactIntegrator::new(&pair, omega).unwrap(),
+        ExactIntegrator::new(&one, omega).unwrap(),
     );
-    let (mut sp, mut s1) = (MultiState::at_rest(&pair), MultiState::at_rest(&one));
+    let (mut sp, mut s1) = (State::at_rest(&pair), State::at_rest(&one));
     let mut n = 0;
     loop {
         let a = mp.step(&mut sp, Time::period_start(20)).unwrap();
         let b = m1.step(&mut s1, Time::period_start(20)).unwrap();
-        assert_eq!(a, b, "outcomes differ after {n} switches");
-        if a == MultiStep::Reached {
+        assert_eq!(
+            std::mem::discriminant(&a),
+            std::mem::discriminant(&b),
+            "outcomes differ after {n} switches: {a:?} vs {b:?}"
+        );
+        if a == Step::Reached {
             break;
         }
         let (ev, e1) = (mp.events(), m1.events()[0]);
         assert_eq!(ev.len(), 2, "switch {n} not simultaneous: {ev:?}");
-        let mut sites: Vec<usize> = ev.iter().map(|e| e.site).collect();
+        let mut sites: Vec<usize> = ev.iter().map(|e| e.site()).collect();
         sites.sort();
         assert_eq!(sites, [0, 1], "switch {n}: both sites");
         for e in ev {
-            assert_eq!((e.side, e.kind), (e1.side, e1.kind), "switch {n}");
+            assert_eq!((e.side(), e.kind), (e1.side(), e1.kind), "switch {n}");
             // The pair's modal sums differ from the one oscillator's in round-off only:
             // the time to 1e-12 over tau ~ 100.
             assert!(

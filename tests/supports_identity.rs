@@ -1,68 +1,162 @@
-//! N = 1 reproduces the one-site model bit for bit (issue 14): the multi-site integrator
-//! ([`MultiExact`]) on [`Supported::from_system`] gives exactly the events and states of the
-//! one-site [`ExactIntegrator`] (every `f64` compared by its bits, not to a tolerance: the same
-//! operations in the same order), on the default beam, the default s.d.o.f., the beam with the
-//! contact dashpot and a beam with unequal gaps.
+//! The paper's rod stated as a site list is the paper's rod, bit for bit: the one-site model of
+//! the `contact` shorthand (`contact.node`, `contact.gap1`, `contact.gap2`, `contact.stiffness`,
+//! the `contact.damping` rule) and the same values given as site 0's keys (`contacts.0.node`,
+//! `contacts.0.gap_pos`, `contacts.0.gap_neg`, `contacts.0.stiffness_pos`,
+//! `contacts.0.stiffness_neg`, and the dashpots `contacts.0.dashpot_pos` / `_neg` when the
+//! contact is damped) build the same [`System`] (every `f64` compared by its bits), and the exact
+//! integrator gives exactly the same events and states on both (bits again, not a tolerance), on
+//! the default beam, the beam with the contact dashpot, a beam with unequal gaps and the default
+//! s.d.o.f.
 
 use vibroimpact::integrate::exact::ExactIntegrator;
-use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep};
 use vibroimpact::integrate::{Integrator, State, Step, Time};
-use vibroimpact::model::supports::Supported;
 use vibroimpact::model::{ModelConfig, ModelKind, System};
 
-fn compare(label: &str, sys: &System, omega: f64, periods: u64) -> usize {
-    let mut one = ExactIntegrator::new(sys, omega).expect("one-site integrator");
-    let sup = Supported::from_system(sys);
-    let mut multi = MultiExact::new(&sup, omega).expect("multi-site integrator");
-    let mut a = State::at_rest(sys);
-    let mut b = MultiState::at_rest(&sup);
+/// `cfg` with site 0 stated as a site list: its node, gaps, per-face stiffness (and per-face
+/// dashpots when the contact is damped) given explicitly, the values the shorthand implies.
+fn site_list(cfg: &ModelConfig) -> ModelConfig {
+    let sdof = cfg.model == ModelKind::Sdof;
+    let node = if sdof { 0 } else { cfg.contact.node };
+    // The beam's face stiffness in N/m; the s.d.o.f.'s the ratio w^2.
+    let k = if sdof {
+        cfg.sdof.w2
+    } else {
+        cfg.contact.stiffness
+    };
+    let gap = |g: Option<f64>| g.map_or("none".to_string(), |g| format!("{g:?}"));
+    let mut sets = vec![
+        format!("contacts.0.node={node}"),
+        format!("contacts.0.gap_pos={}", gap(cfg.contact.gap1)),
+        format!("contacts.0.gap_neg={}", gap(cfg.contact.gap2)),
+        format!("contacts.0.stiffness_pos={k:?}"),
+        format!("contacts.0.stiffness_neg={k:?}"),
+    ];
+    if cfg.contact.damping {
+        // The dashpot the damping rule gives: beam `c_k k` in N s/m, s.d.o.f. `2 zeta (w^2 - 1)`.
+        let c = if sdof {
+            2.0 * cfg.sdof.zeta * (k - 1.0)
+        } else {
+            cfg.beam.c_k * k
+        };
+        sets.push(format!("contacts.0.dashpot_pos={c:?}"));
+        sets.push(format!("contacts.0.dashpot_neg={c:?}"));
+    }
+    let mut c = cfg.clone();
+    vibroimpact::scene::apply_sets(&mut c, &sets).expect("site 0's keys are valid");
+    assert_eq!(c.contacts.len(), 1, "site 0 stated by its keys");
+    c
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// The two systems are the same, every value by its bits.
+fn assert_same_system(label: &str, a: &System, b: &System) {
+    assert_eq!(
+        bits(a.mass.as_slice()),
+        bits(b.mass.as_slice()),
+        "{label}: mass"
+    );
+    assert_eq!(
+        bits(a.damping.as_slice()),
+        bits(b.damping.as_slice()),
+        "{label}: damping"
+    );
+    assert_eq!(
+        bits(a.stiffness.as_slice()),
+        bits(b.stiffness.as_slice()),
+        "{label}: stiffness"
+    );
+    assert_eq!(
+        bits(a.force.as_slice()),
+        bits(b.force.as_slice()),
+        "{label}: force"
+    );
+    assert_eq!(
+        bits(a.force_sin.as_slice()),
+        bits(b.force_sin.as_slice()),
+        "{label}: force_sin"
+    );
+    assert_eq!(
+        bits(a.base.as_slice()),
+        bits(b.base.as_slice()),
+        "{label}: base"
+    );
+    assert_eq!(a.omega0.to_bits(), b.omega0.to_bits(), "{label}: omega0");
+    assert_eq!(a.x0.to_bits(), b.x0.to_bits(), "{label}: x0");
+    assert_eq!(a.sites.len(), 1, "{label}: one site");
+    assert_eq!(a.sites.len(), b.sites.len(), "{label}: site count");
+    for (s, t) in a.sites.iter().zip(&b.sites) {
+        assert_eq!(s.dof, t.dof, "{label}: site dof");
+        for (f, g) in [(s.pos, t.pos), (s.neg, t.neg)] {
+            let fb = f.map(|f| bits(&[f.gap, f.stiffness, f.damping]));
+            let gb = g.map(|g| bits(&[g.gap, g.stiffness, g.damping]));
+            assert_eq!(fb, gb, "{label}: face {f:?} vs {g:?}");
+        }
+    }
+}
+
+/// Build the shorthand model and its site-list twin, check they are one system, and run the
+/// exact integrator on both from rest over `periods` periods in lockstep: the same states,
+/// times, faces and events, by their bits. Returns the number of switches.
+fn compare(label: &str, cfg: &ModelConfig, omega: f64, periods: u64) -> usize {
+    let short = cfg.build().expect("shorthand model");
+    let listed = site_list(cfg).build().expect("site-list model");
+    assert_same_system(label, &short, &listed);
+    assert!(
+        short.paper_form() && listed.paper_form(),
+        "{label}: the paper's form"
+    );
+    let mut one = ExactIntegrator::new(&short, omega).expect("integrator on the shorthand");
+    let mut two = ExactIntegrator::new(&listed, omega).expect("integrator on the site list");
+    let mut a = State::at_rest(&short);
+    let mut b = State::at_rest(&listed);
     let until = Time::period_start(periods);
     let mut events = 0;
     loop {
-        let sa = one.step(&mut a, until).expect("one-site step");
-        let sb = multi.step(&mut b, until).expect("multi step");
-        let bits = |y: &nalgebra::DVector<f64>| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let sa = one.step(&mut a, until).expect("shorthand step");
+        let sb = two.step(&mut b, until).expect("site-list step");
         assert_eq!(
-            bits(&a.y),
-            bits(&b.y),
+            bits(a.y.as_slice()),
+            bits(b.y.as_slice()),
             "{label}: states differ after {events} events"
         );
         assert_eq!(
             a.time, b.time,
             "{label}: times differ after {events} events"
         );
-        assert_eq!(
-            Some(a.contact),
-            b.faces.one_site(),
-            "{label}: contact states differ"
-        );
+        assert_eq!(a.faces, b.faces, "{label}: contact states differ");
         match (sa, sb) {
-            (Step::Reached, MultiStep::Reached) => return events,
-            (Step::Contact(e), MultiStep::Contact) => {
-                let ev = multi.events();
+            (Step::Reached, Step::Reached) => return events,
+            (Step::Contact(_), Step::Contact(_)) => {
+                let (ea, eb) = (one.events(), two.events());
                 assert_eq!(
-                    ev.len(),
+                    ea.len(),
                     1,
                     "{label}: a one-site switch is never simultaneous"
                 );
-                let f = ev[0];
-                assert_eq!(
-                    (
-                        e.tau.to_bits(),
-                        e.x.to_bits(),
-                        e.v.to_bits(),
-                        e.site,
-                        e.kind
-                    ),
-                    (
-                        f.tau.to_bits(),
-                        f.x.to_bits(),
-                        f.v.to_bits(),
-                        f.side.paper_site(),
-                        f.kind
-                    ),
-                    "{label}: event {events} differs: {e:?} vs {f:?}"
-                );
+                assert_eq!(ea.len(), eb.len(), "{label}: switch counts of a step");
+                for (e, f) in ea.iter().zip(eb) {
+                    assert_eq!(
+                        (
+                            e.tau.to_bits(),
+                            e.x.to_bits(),
+                            e.v.to_bits(),
+                            e.face,
+                            e.kind
+                        ),
+                        (
+                            f.tau.to_bits(),
+                            f.x.to_bits(),
+                            f.v.to_bits(),
+                            f.face,
+                            f.kind
+                        ),
+                        "{label}: event {events} differs: {e:?} vs {f:?}"
+                    );
+                    assert_eq!(e.time, f.time, "{label}: event {events} time");
+                }
                 events += 1;
             }
             other => panic!("{label}: step outcomes differ after {events} events: {other:?}"),
@@ -71,21 +165,24 @@ fn compare(label: &str, sys: &System, omega: f64, periods: u64) -> usize {
 }
 
 #[test]
-fn one_site_is_bit_identical_to_the_paper_model() {
-    let beam = ModelConfig::default().build().unwrap();
+fn site_list_is_bit_identical_to_the_paper_model() {
+    let beam = ModelConfig::default();
     let n = compare("default beam, omega 6.505", &beam, 6.505, 40);
     assert!(n > 40, "the comparison needs impacts, got {n}");
     compare("default beam, omega 3.2", &beam, 3.2, 30);
     let mut c = ModelConfig::default();
     c.contact.damping = true;
-    compare("beam with contact dashpot", &c.build().unwrap(), 6.505, 30);
+    compare("beam with contact dashpot", &c, 6.505, 30);
     let mut c = ModelConfig::default();
-    c.contact.gap1 = 0.7;
-    c.contact.gap2 = 1.6;
-    compare("beam with unequal gaps", &c.build().unwrap(), 5.0, 30);
+    c.contact.gap1 = Some(0.7);
+    c.contact.gap2 = Some(1.6);
+    compare("beam with unequal gaps", &c, 5.0, 30);
     let mut c = ModelConfig::default();
     c.model = ModelKind::Sdof;
-    let sdof = c.build().unwrap();
-    let n = compare("s.d.o.f., omega 4.4", &sdof, 4.4, 200);
+    let n = compare("s.d.o.f., omega 4.4", &c, 4.4, 200);
     assert!(n > 100, "the comparison needs impacts, got {n}");
+    let mut c = ModelConfig::default();
+    c.model = ModelKind::Sdof;
+    c.contact.damping = true;
+    compare("s.d.o.f. with contact dashpot, omega 4.4", &c, 4.4, 100);
 }

@@ -1,27 +1,23 @@
-//! Newmark for several sites (`integrate::multi_newmark`, issue 14) against the exact
-//! integrator of several sites (`MultiExact`) on a 3-site beam with a one-sided face, a preloaded
+//! Newmark ([`NewmarkIntegrator`], any number of sites) against the exact integrator
+//! ([`ExactIntegrator`]) on a 3-site beam with a one-sided face, a preloaded
 //! face and damped faces, phased loads and base excitation: the same switch sequence, and the
 //! error of the state after the run falls as `dtau^2` (the average-acceleration scheme is second
 //! order; with the step cut on every crossing the switch times carry no first-order error).
 //! Also the per-step energy ledger within a state (`StepEnergy`, as `tests/newmark.rs`).
 
-use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep};
-use vibroimpact::integrate::multi_newmark::{MultiNewmark, NewmarkStep};
-use vibroimpact::integrate::Time;
-use vibroimpact::model::supports::{Side, Supported};
-use vibroimpact::model::supports_config::SupportsConfig;
-use vibroimpact::model::ModelConfig;
-use vibroimpact::scene::supported::apply_sets_supported;
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::newmark::NewmarkIntegrator;
+use vibroimpact::integrate::{Integrator, State, Step, Time};
+use vibroimpact::model::{ModelConfig, Side, System};
+use vibroimpact::scene::apply_sets;
 
 /// 6 elements; site 0 at node 3 one-sided (positive face only, gap 0.5), site 1 at node 6
 /// with a preloaded positive face (gap -0.05) and a negative face at 1, site 2 at node 5 with
 /// dashpots on both faces (gap 1.5); a second load at node 2 with phase 1 rad; base excitation.
-fn model() -> Supported {
+fn model() -> System {
     let mut cfg = ModelConfig::default();
-    let mut sup = SupportsConfig::default();
-    apply_sets_supported(
+    apply_sets(
         &mut cfg,
-        &mut sup,
         &[
             "beam.elements=6",
             "contact.node=3",
@@ -42,29 +38,29 @@ fn model() -> Supported {
         ],
     )
     .expect("valid keys");
-    sup.build(&cfg).expect("builds")
+    cfg.build().expect("builds")
 }
 
 const OMEGA: f64 = 6.5;
 const PERIODS: u64 = 2;
 
 /// Switches (site, side, tau) and the final state of the exact run.
-fn exact(sup: &Supported) -> (Vec<(usize, Side, f64)>, Vec<f64>) {
-    let mut m = MultiExact::new(sup, OMEGA).unwrap();
-    let mut st = MultiState::at_rest(sup);
+fn exact(sup: &System) -> (Vec<(usize, Side, f64)>, Vec<f64>) {
+    let mut m = ExactIntegrator::new(sup, OMEGA).unwrap();
+    let mut st = State::at_rest(sup);
     let end = Time::period_start(PERIODS);
     let mut ev = Vec::new();
-    while m.step(&mut st, end).unwrap() == MultiStep::Contact {
-        ev.extend(m.events().iter().map(|e| (e.site, e.side, e.tau)));
+    while let Step::Contact(_) = m.step(&mut st, end).unwrap() {
+        ev.extend(m.events().iter().map(|e| (e.site(), e.side(), e.tau)));
     }
     (ev, st.y.iter().copied().collect())
 }
 
-fn newmark(sup: &Supported, per_period: f64) -> (Vec<(usize, Side, f64)>, Vec<f64>, f64) {
+fn newmark(sup: &System, per_period: f64) -> (Vec<(usize, Side, f64)>, Vec<f64>, f64) {
     let tp = std::f64::consts::TAU / OMEGA;
-    let mut m = MultiNewmark::new(sup, OMEGA, tp / per_period).unwrap();
+    let mut m = NewmarkIntegrator::new(sup, OMEGA, tp / per_period).unwrap();
     m.record_energy(true);
-    let mut st = MultiState::at_rest(sup);
+    let mut st = State::at_rest(sup);
     let end = Time::period_start(PERIODS);
     let mut ev = Vec::new();
     let mut worst = 0.0f64;
@@ -72,8 +68,8 @@ fn newmark(sup: &Supported, per_period: f64) -> (Vec<(usize, Side, f64)>, Vec<f6
         let r = m.step(&mut st, end).unwrap();
         let e = m.last_energy().unwrap();
         worst = worst.max(e.residual().abs() / e.scale);
-        ev.extend(m.events().iter().map(|e| (e.site, e.side, e.tau)));
-        if r == NewmarkStep::Reached {
+        ev.extend(m.events().iter().map(|e| (e.site(), e.side(), e.tau)));
+        if r == Step::Reached {
             break;
         }
     }

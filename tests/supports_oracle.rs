@@ -1,5 +1,5 @@
-//! The multi-site exact integrator ([`MultiExact`]) against an independent Dormand-Prince 5(4)
-//! oracle (`tests/support/multi_dopri.rs`) on random rods with 1-4 supports (issue 14).
+//! The exact integrator ([`ExactIntegrator`], any number of sites) against an independent
+//! Dormand-Prince 5(4) oracle (`tests/support/multi_dopri.rs`) on random rods with 1-4 supports.
 //!
 //! # `random_supports_match_dormand_prince` (proptest, `VI_SUPPORTS_CASES` cases, default 24,
 //! fixed seed `VI_SUPPORTS_SEED`, default 14)
@@ -22,9 +22,8 @@
 //! # Where the tolerances come from
 //! The oracle holds its local error below `1e-12` per step; its own event-time error, measured
 //! per case against a second run at `1e-13` (`oracle self`), stays below 1e-12 and is asserted
-//! below `TOL_TAU / 10`. The exact integrator agreed with itself (split vs the global bound that
-//! issue 13 removed since) to
-//! 1e-14; against the oracle its difference grows with the switch count (first switch 2e-13,
+//! below `TOL_TAU / 10`. The exact integrator agreed with itself (split vs a former global bound
+//! of the root search) to 1e-14; against the oracle its difference grows with the switch count (first switch 2e-13,
 //! 1e-11 after a few, 1e-9 after 70-100 on 8-element models with four sites): the round-off of
 //! the eigendecompositions (`docs/supports.md`), restarted at every switch and amplified by
 //! the transient. Measured, seed 14, 24 cases: 668 switches, worst over the first 40 of a case
@@ -39,9 +38,9 @@ use multi_dopri::Oracle;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::cell::Cell;
-use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep};
-use vibroimpact::integrate::Time;
-use vibroimpact::model::supports::{Side, Supported};
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{Integrator, State, Step, Time};
+use vibroimpact::model::{Side, System};
 
 const TOL_TAU: f64 = 1e-9;
 const TOL_V: f64 = 1e-6;
@@ -55,7 +54,7 @@ const PERIODS: u64 = 2;
 mod supports_draw;
 use supports_draw::{build, case};
 
-fn engaged_list(sup: &Supported, st: &MultiState) -> Vec<bool> {
+fn engaged_list(sup: &System, st: &State) -> Vec<bool> {
     let mut v = Vec::new();
     for (j, s) in sup.sites.iter().enumerate() {
         if s.pos.is_some() {
@@ -97,15 +96,16 @@ fn random_supports_match_dormand_prince() {
     });
     let result = runner.run(&case(), |c| {
         let sup = build(&c);
-        let mut ex = MultiExact::new(&sup, c.omega).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut st = MultiState::at_rest(&sup);
+        let mut ex = ExactIntegrator::new(&sup, c.omega).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut st = State::at_rest(&sup);
         let eng0 = engaged_list(&sup, &st);
         let y0: Vec<f64> = st.y.iter().copied().collect();
         let mut events = Vec::new();
         loop {
             match ex.step(&mut st, Time::period_start(PERIODS)) {
-                Ok(MultiStep::Reached) => break,
-                Ok(MultiStep::Contact) => events.extend_from_slice(ex.events()),
+                Ok(Step::Reached) => break,
+                Ok(Step::Contact(_)) => events.extend_from_slice(ex.events()),
+                Ok(Step::Internal) => {}
                 Err(e) => return Err(TestCaseError::fail(format!("exact: {e}"))),
             }
         }
@@ -115,7 +115,7 @@ fn random_supports_match_dormand_prince() {
         let seq = |v: &mut dyn Iterator<Item = (usize, Side, vibroimpact::integrate::EventKind)>| {
             v.collect::<Vec<_>>()
         };
-        let se = seq(&mut events.iter().map(|e| (e.site, e.side, e.kind)));
+        let se = seq(&mut events.iter().map(|e| (e.site(), e.side(), e.kind)));
         let sr = seq(&mut rk.iter().map(|e| (e.site, e.side, e.kind)));
         let sc = seq(&mut chk.iter().map(|e| (e.site, e.side, e.kind)));
         prop_assert_eq!(&sr, &sc, "oracle sequence depends on its tolerance");

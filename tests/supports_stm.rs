@@ -1,11 +1,12 @@
-//! The state-transition matrix of the multi-site exact integrator ([`MultiExact::track_stm`],
-//! issue 14).
+//! The state-transition matrix of the exact integrator on any number of sites
+//! ([`ExactIntegrator::track_stm`]).
 //!
-//! - `one_site_stm_is_bit_identical`: with one two-sided site built by
-//!   `Supported::from_system`, the accumulated STM after every step equals the one-site
-//!   `ExactIntegrator`'s bit for bit (the same floating-point operations: the piece products and
-//!   the dashpot saltation), on the default beam at omega 6.505, the beam with the contact
-//!   dashpot and the s.d.o.f. with the dashpot; and so does the vector field.
+//! - `site_list_stm_is_bit_identical`: the paper's rod stated as a site list (site 0's node,
+//!   gaps, per-face stiffness and dashpots given as `contacts.0.*` keys, the values of the
+//!   `contact` shorthand) has, after every step, the accumulated STM, the state, the events and
+//!   the vector field of the shorthand model bit for bit (the same floating-point operations:
+//!   the piece products and the dashpot saltation), on the default beam at omega 6.505, the beam
+//!   with the contact dashpot and the s.d.o.f. with the dashpot.
 //! - `stm_matches_central_differences`: random beams (4-8 elements, 1-4 sites, one-sided,
 //!   preloaded, unequal and damped faces, phased loads, base excitation: the generator of
 //!   `tests/supports_oracle.rs`) from the state reached after one period from rest, over one
@@ -16,20 +17,51 @@
 //!   flow over one period amplifies both by `|Phi|`, so the test asserts
 //!   `|Phi_fd - Phi| <= 1e-5 max(1, |Phi|)` per column and prints the worst value measured.
 //! - `no_jacobian_work_when_not_asked`: a run without tracking leaves the process-wide counter
-//!   [`MULTI_STM_PRODUCTS_TOTAL`] and the integrator's own counter unchanged.
+//!   [`STM_PRODUCTS_TOTAL`] and the integrator's own counter unchanged.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::cell::Cell;
 use std::sync::atomic::Ordering;
-use vibroimpact::integrate::exact::ExactIntegrator;
-use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep, MULTI_STM_PRODUCTS_TOTAL};
+use vibroimpact::integrate::exact::{ExactIntegrator, STM_PRODUCTS_TOTAL};
 use vibroimpact::integrate::{Integrator, State, Step, Time};
-use vibroimpact::model::supports::Supported;
 use vibroimpact::model::{ModelConfig, ModelKind};
 
+/// `cfg` with site 0 stated as a site list: its node, gaps, per-face stiffness and (the contact
+/// being damped) per-face dashpots given explicitly, the values the shorthand implies.
+fn site_list(cfg: &ModelConfig) -> ModelConfig {
+    let sdof = cfg.model == ModelKind::Sdof;
+    let node = if sdof { 0 } else { cfg.contact.node };
+    let k = if sdof {
+        cfg.sdof.w2
+    } else {
+        cfg.contact.stiffness
+    };
+    let gap = |g: Option<f64>| g.map_or("none".to_string(), |g| format!("{g:?}"));
+    let mut sets = vec![
+        format!("contacts.0.node={node}"),
+        format!("contacts.0.gap_pos={}", gap(cfg.contact.gap1)),
+        format!("contacts.0.gap_neg={}", gap(cfg.contact.gap2)),
+        format!("contacts.0.stiffness_pos={k:?}"),
+        format!("contacts.0.stiffness_neg={k:?}"),
+    ];
+    if cfg.contact.damping {
+        let c = if sdof {
+            2.0 * cfg.sdof.zeta * (k - 1.0)
+        } else {
+            cfg.beam.c_k * k
+        };
+        sets.push(format!("contacts.0.dashpot_pos={c:?}"));
+        sets.push(format!("contacts.0.dashpot_neg={c:?}"));
+    }
+    let mut c = cfg.clone();
+    vibroimpact::scene::apply_sets(&mut c, &sets).expect("site 0's keys are valid");
+    assert_eq!(c.contacts.len(), 1, "site 0 stated by its keys");
+    c
+}
+
 #[test]
-fn one_site_stm_is_bit_identical() {
+fn site_list_stm_is_bit_identical() {
     let mut damped = ModelConfig::default();
     damped.contact.damping = true;
     let mut sdof = ModelConfig::default();
@@ -43,40 +75,58 @@ fn one_site_stm_is_bit_identical() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for (cfg, omega, periods) in cases {
         let sys = cfg.build().unwrap();
-        let sup = Supported::from_system(&sys);
+        let listed = site_list(&cfg).build().unwrap();
         let mut one = ExactIntegrator::new(&sys, omega).unwrap();
-        let mut multi = MultiExact::new(&sup, omega).unwrap();
+        let mut two = ExactIntegrator::new(&listed, omega).unwrap();
         let mut a = State::at_rest(&sys);
-        let mut b = MultiState::at_rest(&sup);
+        let mut b = State::at_rest(&listed);
         // A transient first, then the STM over `periods` periods.
         let t1 = Time::period_start(3);
         while one.step(&mut a, t1).unwrap() != Step::Reached {}
-        while multi.step(&mut b, t1).unwrap() != MultiStep::Reached {}
+        while two.step(&mut b, t1).unwrap() != Step::Reached {}
         one.track_stm(true);
-        multi.track_stm(true);
+        two.track_stm(true);
         let until = Time::period_start(3 + periods);
-        let mut steps = 0;
+        let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let (mut steps, mut switches) = (0, 0);
         loop {
             let sa = one.step(&mut a, until).unwrap();
-            let sb = multi.step(&mut b, until).unwrap();
+            let sb = two.step(&mut b, until).unwrap();
             steps += 1;
-            assert_eq!(a.y, b.y, "state at step {steps}");
             assert_eq!(
-                one.stm().unwrap(),
-                multi.stm().unwrap(),
+                bits(a.y.as_slice()),
+                bits(b.y.as_slice()),
+                "state at step {steps}"
+            );
+            assert_eq!(a.faces, b.faces, "faces at step {steps}");
+            assert_eq!(
+                bits(one.stm().unwrap().as_slice()),
+                bits(two.stm().unwrap().as_slice()),
                 "STM at step {steps}"
             );
-            let fa = one.vector_field(&a);
-            let fb = multi.vector_field(&b).unwrap();
-            assert_eq!(fa, fb, "vector field at step {steps}");
+            let fa = one.vector_field(&a).unwrap();
+            let fb = two.vector_field(&b).unwrap();
+            assert_eq!(
+                bits(fa.as_slice()),
+                bits(fb.as_slice()),
+                "vector field at step {steps}"
+            );
             match (sa, sb) {
-                (Step::Reached, MultiStep::Reached) => break,
-                (Step::Contact(_), MultiStep::Contact) => {}
+                (Step::Reached, Step::Reached) => break,
+                (Step::Contact(ea), Step::Contact(eb)) => {
+                    assert_eq!(
+                        (ea.tau.to_bits(), ea.v.to_bits(), ea.face, ea.kind),
+                        (eb.tau.to_bits(), eb.v.to_bits(), eb.face, eb.kind),
+                        "event at step {steps}"
+                    );
+                    switches += 1;
+                }
                 other => panic!("steps differ: {other:?}"),
             }
         }
         assert!(steps > 4, "{steps} steps: vacuous");
-        println!("one-site STM bit-identical over {steps} steps (omega {omega})");
+        assert!(switches > 2, "{switches} switches: vacuous");
+        println!("site-list STM bit-identical over {steps} steps (omega {omega})");
     }
 }
 
@@ -85,18 +135,14 @@ mod supports_draw;
 use supports_draw::{build, case};
 
 /// The flow over `[start.time, until]`: the end state and the switch sequence (site, side, kind).
-fn flow(
-    m: &mut MultiExact,
-    start: &MultiState,
-    until: Time,
-) -> (MultiState, Vec<(usize, u8, bool)>) {
+fn flow(m: &mut ExactIntegrator, start: &State, until: Time) -> (State, Vec<(usize, u8, bool)>) {
     let mut st = start.clone();
     let mut seq = Vec::new();
-    while m.step(&mut st, until).unwrap() == MultiStep::Contact {
+    while let Step::Contact(_) = m.step(&mut st, until).unwrap() {
         for e in m.events() {
             seq.push((
-                e.site,
-                e.side.offset() as u8,
+                e.site(),
+                e.side().offset() as u8,
                 e.kind == vibroimpact::integrate::EventKind::Enter,
             ));
         }
@@ -120,8 +166,8 @@ fn stm_matches_central_differences() {
     runner
         .run(&case(), |c| {
             let sup = build(&c);
-            let mut m = MultiExact::new(&sup, c.omega).unwrap();
-            let (y0, _) = flow(&mut m, &MultiState::at_rest(&sup), Time::period_start(1));
+            let mut m = ExactIntegrator::new(&sup, c.omega).unwrap();
+            let (y0, _) = flow(&mut m, &State::at_rest(&sup), Time::period_start(1));
             let until = Time::period_start(2);
             m.track_stm(true);
             let (y1, seq) = flow(&mut m, &y0, until);
@@ -185,23 +231,22 @@ fn stm_matches_central_differences() {
 fn no_jacobian_work_when_not_asked() {
     let mut cfg = ModelConfig::default();
     cfg.contact.damping = true;
-    let sys = cfg.build().unwrap();
-    let sup = Supported::from_system(&sys);
-    let mut m = MultiExact::new(&sup, 6.505).unwrap();
+    let sup = cfg.build().unwrap();
+    let mut m = ExactIntegrator::new(&sup, 6.505).unwrap();
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let before = MULTI_STM_PRODUCTS_TOTAL.load(Ordering::Relaxed);
-    let (_, seq) = flow(&mut m, &MultiState::at_rest(&sup), Time::period_start(5));
+    let before = STM_PRODUCTS_TOTAL.load(Ordering::Relaxed);
+    let (_, seq) = flow(&mut m, &State::at_rest(&sup), Time::period_start(5));
     assert!(seq.len() > 4);
-    assert_eq!(m.stm_products, 0);
+    assert_eq!(m.counters.stm_products, 0);
     assert!(m.stm().is_none());
-    assert_eq!(MULTI_STM_PRODUCTS_TOTAL.load(Ordering::Relaxed), before);
+    assert_eq!(STM_PRODUCTS_TOTAL.load(Ordering::Relaxed), before);
     // The counter does count when asked (so the equality above is not vacuous).
     m.track_stm(true);
-    let (_, _) = flow(&mut m, &MultiState::at_rest(&sup), Time::period_start(1));
-    assert!(m.stm_products > 0);
+    let (_, _) = flow(&mut m, &State::at_rest(&sup), Time::period_start(1));
+    assert!(m.counters.stm_products > 0);
     assert_eq!(
-        MULTI_STM_PRODUCTS_TOTAL.load(Ordering::Relaxed),
-        before + m.stm_products
+        STM_PRODUCTS_TOTAL.load(Ordering::Relaxed),
+        before + m.counters.stm_products
     );
 }
 

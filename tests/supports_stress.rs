@@ -1,4 +1,4 @@
-//! No missed switch on several supports (issue 14), in the style of `tests/stress.rs`: random
+//! No missed switch on several supports, in the style of `tests/stress.rs`: random
 //! rods of the generator of `tests/supports_oracle.rs` (4-8 elements, 1-4 sites, one-sided,
 //! preloaded, unequal and damped faces, phased loads, base excitation; 24 cases, seed 14),
 //! integrated from rest over 2 periods twice:
@@ -19,9 +19,9 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::cell::Cell;
-use vibroimpact::integrate::multi::{MultiExact, MultiState, MultiStep};
-use vibroimpact::integrate::Time;
-use vibroimpact::model::supports::Side;
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{Integrator, State, Step, Time};
+use vibroimpact::model::Side;
 
 const SAMPLES: u64 = 4000;
 const PERIODS: u64 = 2;
@@ -44,17 +44,17 @@ fn no_missed_switch_on_a_dense_grid() {
         .run(&case(), |c| {
             let sup = build(&c);
             let n = sup.ndof();
-            let mut m = MultiExact::new(&sup, c.omega).unwrap();
+            let mut m = ExactIntegrator::new(&sup, c.omega).unwrap();
             let until = Time::period_start(PERIODS);
-            let mut st = MultiState::at_rest(&sup);
+            let mut st = State::at_rest(&sup);
             let mut plain = Vec::new();
-            while m.step(&mut st, until).unwrap() == MultiStep::Contact {
+            while let Step::Contact(_) = m.step(&mut st, until).unwrap() {
                 for e in m.events() {
-                    plain.push((e.site, e.side, e.kind, e.tau));
+                    plain.push((e.site(), e.side(), e.kind, e.tau));
                 }
             }
             let tp = m.period();
-            let mut st = MultiState::at_rest(&sup);
+            let mut st = State::at_rest(&sup);
             let mut dense = Vec::new();
             for k in 1..=PERIODS * SAMPLES {
                 let t = Time {
@@ -66,9 +66,9 @@ fn no_missed_switch_on_a_dense_grid() {
                 } else {
                     t
                 };
-                while m.step(&mut st, t).unwrap() == MultiStep::Contact {
+                while let Step::Contact(_) = m.step(&mut st, t).unwrap() {
                     for e in m.events() {
-                        dense.push((e.site, e.side, e.kind, e.tau));
+                        dense.push((e.site(), e.side(), e.kind, e.tau));
                     }
                 }
                 grid.set(grid.get() + 1);

@@ -1,4 +1,4 @@
-//! The two-span beam (issue 14): the Table 1 beam with 8 elements, supported with clearance at
+//! The two-span beam: the Table 1 beam with 8 elements, supported with clearance at
 //! node 4 (mid-length) and node 8 (the free end), symmetric gaps 1, default stiffness and force.
 //! Its faces are mirror symmetric, so `z(tau) = -y(tau + T/2)` is a solution whenever `y` is:
 //! the run started from `-y(T/2)` must switch on the opposite faces, in the same order, at the
@@ -8,39 +8,45 @@
 //! switches of the oracle test, `tests/supports_oracle.rs`); the horizon is 2 periods.
 //! An unsymmetric model (one gap changed) is reported as not symmetric.
 
-use vibroimpact::integrate::multi::{FaceEvent, MultiExact, MultiState, MultiStep};
-use vibroimpact::integrate::Time;
-use vibroimpact::model::supports::Side;
-use vibroimpact::model::supports_config::SupportsConfig;
-use vibroimpact::model::ModelConfig;
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{Event, Integrator, State, Step, Time};
+use vibroimpact::model::{FaceId, ModelConfig, Side, System};
+use vibroimpact::scene::apply_sets;
 
-fn run(m: &mut MultiExact, st: &mut MultiState, until: Time) -> Vec<FaceEvent> {
+fn run(m: &mut ExactIntegrator, st: &mut State, until: Time) -> Vec<Event> {
     let mut ev = Vec::new();
-    while m.step(st, until).unwrap() == MultiStep::Contact {
+    while let Step::Contact(_) = m.step(st, until).unwrap() {
         ev.extend_from_slice(m.events());
     }
     ev
 }
 
+/// The two-span model's configuration: 8 elements, site 0 at node 4, site 1 at node 8.
+fn two_span_config() -> ModelConfig {
+    let mut cfg = ModelConfig::default();
+    apply_sets(
+        &mut cfg,
+        &["beam.elements=8", "contact.node=4", "contacts.1.node=8"],
+    )
+    .unwrap();
+    cfg
+}
+
 #[test]
 fn two_span_beam_mirror_orbit_is_a_solution() {
-    let mut cfg = ModelConfig::default();
-    cfg.beam.elements = 8;
-    cfg.contact.node = 4;
-    let mut s = SupportsConfig::default();
-    s.set("contacts.1.node", "8").unwrap();
-    let sup = s.build(&cfg).unwrap();
+    let mut cfg = two_span_config();
+    let sup = cfg.build().unwrap();
     assert!(sup.is_mirror_symmetric());
     let omega = 6.5;
-    let mut m = MultiExact::new(&sup, omega).unwrap();
+    let mut m = ExactIntegrator::new(&sup, omega).unwrap();
     let t = m.period();
     let half = Time {
         period: 0,
         phase: t / 2.0,
     };
-    let mut y = MultiState::at_rest(&sup);
+    let mut y = State::at_rest(&sup);
     run(&mut m, &mut y, half);
-    let mut z = MultiState::new(
+    let mut z = State::new(
         &sup,
         Time::ZERO,
         &(-&y.y).as_slice()[..sup.ndof()],
@@ -59,12 +65,12 @@ fn two_span_beam_mirror_orbit_is_a_solution() {
     assert_eq!(ey.len(), ez.len(), "switch counts differ");
     let mut worst = 0.0f64;
     for (a, b) in ey.iter().zip(&ez) {
-        let flip = if a.side == Side::Pos {
+        let flip = if a.side() == Side::Pos {
             Side::Neg
         } else {
             Side::Pos
         };
-        assert_eq!((a.site, flip, a.kind), (b.site, b.side, b.kind));
+        assert_eq!((a.site(), flip, a.kind), (b.site(), b.side(), b.kind));
         worst = worst.max((a.tau - t / 2.0 - b.tau).abs());
     }
     let dy = (&y.y + &z.y).amax() / y.y.amax();
@@ -75,33 +81,52 @@ fn two_span_beam_mirror_orbit_is_a_solution() {
     assert!(worst < 1e-9, "{worst:e}");
     assert!(dy < 1e-8, "{dy:e}");
     // One gap changed: no longer symmetric, and said so.
-    s.set("contacts.1.gap_neg", "1.2").unwrap();
-    assert!(!s.build(&cfg).unwrap().is_mirror_symmetric());
+    apply_sets(&mut cfg, &["contacts.1.gap_neg=1.2"]).unwrap();
+    assert!(!cfg.build().unwrap().is_mirror_symmetric());
 }
 
 // ---------------------------------------------------------------------------------------------
-// The demonstration of issue 14: period-one orbits of the two-span beam, their multipliers, a
+// The demonstration: period-one orbits of the two-span beam, their multipliers, a
 // short continuation in omega, the wear of each face along the branch, and a figure.
 // ---------------------------------------------------------------------------------------------
 
-use vibroimpact::continuation::multi::{continue_orbit, MultiContinuation, MultiParam};
-use vibroimpact::model::supports::{FaceSet, Supported};
-use vibroimpact::orbit::multi::{solve_on, MultiOrbit};
-use vibroimpact::orbit::NewtonSettings;
-use vibroimpact::poincare::multi::{MultiMap, MultiSection};
-use vibroimpact::wear::multi::orbit_work_rates;
+use vibroimpact::continuation::{
+    continue_branch, spectral_radius, Branch, ContinuationSettings, Param,
+};
+use vibroimpact::model::FaceSet;
+use vibroimpact::orbit::{self, NewtonSettings, Orbit};
+use vibroimpact::poincare::{PoincareMap, SectionKind};
+use vibroimpact::wear::{orbit_work, work_until, Work};
 
-fn two_span() -> Supported {
-    let mut cfg = ModelConfig::default();
-    cfg.beam.elements = 8;
-    cfg.contact.node = 4;
-    let mut s = SupportsConfig::default();
-    s.set("contacts.1.node", "8").unwrap();
-    s.build(&cfg).unwrap()
+fn two_span() -> System {
+    two_span_config().build().unwrap()
+}
+
+/// Work-rates per site, `[pos, neg]` (eq. 9 per face; 0 for an absent face).
+fn per_site(sys: &System, w: &Work) -> Vec<[f64; 2]> {
+    (0..sys.sites.len())
+        .map(|j| {
+            [
+                w.rate(FaceId::new(j, Side::Pos)),
+                w.rate(FaceId::new(j, Side::Neg)),
+            ]
+        })
+        .collect()
+}
+
+/// The work-rates per site of the orbit of `map`.
+fn orbit_work_rates(map: &mut PoincareMap, o: &Orbit) -> Vec<[f64; 2]> {
+    let sys = map.system().clone();
+    per_site(&sys, &orbit_work(map, o).unwrap())
+}
+
+/// Impacts per orbit period on every face of the model, `(face, count)`.
+fn face_impacts(sys: &System, o: &Orbit) -> Vec<(FaceId, usize)> {
+    sys.faces().map(|f| (f, o.impacts_on(f))).collect()
 }
 
 /// The two-span model with every face's stiffness times `t`.
-fn softened(sup: &Supported, t: f64) -> Supported {
+fn softened(sup: &System, t: f64) -> System {
     let mut s = sup.clone();
     for site in &mut s.sites {
         for f in [site.pos.as_mut(), site.neg.as_mut()].into_iter().flatten() {
@@ -113,12 +138,12 @@ fn softened(sup: &Supported, t: f64) -> Supported {
 
 /// The linear (free-flight) harmonic response at phase 0 on Sigma_t: the guess of the softest
 /// model of the homotopy.
-fn linear_guess(map: &mut MultiMap) -> MultiState {
+fn linear_guess(map: &mut PoincareMap) -> State {
     let sup = map.system().clone();
     let tab = map.integrator().table(FaceSet::FREE).unwrap();
     let y = tab.y_const.clone() + tab.y_harm.map(|z| z.re);
     let n = sup.ndof();
-    MultiState::new(&sup, Time::ZERO, &y.as_slice()[..n], &y.as_slice()[n..])
+    State::new(&sup, Time::ZERO, &y.as_slice()[..n], &y.as_slice()[n..])
 }
 
 /// A period-one orbit of `sup` at `omega` on Sigma_t by a homotopy in the faces' stiffness:
@@ -127,23 +152,25 @@ fn linear_guess(map: &mut MultiMap) -> MultiState {
 /// guess of the next. A transient from rest reaches no period-one orbit in 400 periods
 /// (docs/supports.md), and Newton from the linear response of the full model does not converge
 /// at omega 2-10 (measured); at 8 and 10 this homotopy does.
-fn homotopy_orbit(sup: &Supported, omega: f64) -> Result<MultiOrbit, String> {
+fn homotopy_orbit(sup: &System, omega: f64) -> Result<Orbit, String> {
     let s = NewtonSettings {
         max_iter: 60,
         ..NewtonSettings::default()
     };
     let mut t = 1e-3;
-    let mut map = MultiMap::new(&softened(sup, t), omega, MultiSection::Stroboscopic).unwrap();
+    let mut map = PoincareMap::new(&softened(sup, t), omega, SectionKind::Stroboscopic).unwrap();
     let g = linear_guess(&mut map);
-    let mut o = solve_on(&mut map, &g, 1, &s).map_err(|e| e.to_string())?.0;
+    let mut o = orbit::solve(&mut map, &g, 1, &s)
+        .map_err(|e| e.to_string())?
+        .0;
     let mut r: f64 = 1.5;
     while t < 1.0 {
         let tn = (t * r).min(1.0);
         let m = softened(sup, tn);
-        let mut map = MultiMap::new(&m, omega, MultiSection::Stroboscopic).unwrap();
+        let mut map = PoincareMap::new(&m, omega, SectionKind::Stroboscopic).unwrap();
         let mut g = o.start.clone();
         g.faces = m.faces_of(&g.y.as_slice()[..m.ndof()]);
-        match solve_on(&mut map, &g, 1, &s) {
+        match orbit::solve(&mut map, &g, 1, &s) {
             Ok((on, _)) => {
                 o = on;
                 t = tn;
@@ -168,27 +195,29 @@ fn two_span_period_one_orbits_branch_and_wear() {
     let mods: Vec<f64> = o.multipliers.iter().map(|m| m.norm()).collect();
     println!(
         "two-span omega {omega}: impacts per face {:?}, symmetric {:?}, |mu| {:.4?}",
-        o.impacts,
+        face_impacts(&sup, &o),
         o.symmetric,
         &mods[..4]
     );
     // It is a fixed point: one period from it returns to it (Newton tolerance 1e-11 relative).
-    let mut map = MultiMap::new(&sup, omega, MultiSection::Stroboscopic).unwrap();
+    let mut map = PoincareMap::new(&sup, omega, SectionKind::Stroboscopic).unwrap();
     let mut st = o.start.clone();
     map.iterate(&mut st, 1, false, |_| {}).unwrap();
     let back = (&st.y - &o.start.y).amax() / o.start.y.amax().max(1.0);
     assert!(back <= 1e-10, "{back:e}");
     assert!(
-        o.impacts.iter().flatten().sum::<usize>() >= 2,
+        face_impacts(&sup, &o).iter().map(|f| f.1).sum::<usize>() >= 2,
         "an impacting orbit"
     );
-    assert_eq!(o.symmetric, Some(true));
+    // The model is mirror symmetric, so the flag is a verdict (not the refusal of one).
+    assert!(sup.is_mirror_symmetric());
+    assert!(o.symmetric, "a symmetric orbit");
     // The multipliers from the analytic Jacobian against central differences of the map.
     let s = NewtonSettings {
         jacobian: vibroimpact::orbit::JacobianKind::FiniteDifference,
         ..NewtonSettings::default()
     };
-    let (ofd, _) = solve_on(&mut map, &o.start, 1, &s).unwrap();
+    let (ofd, _) = orbit::solve(&mut map, &o.start, 1, &s).unwrap();
     let dmu = o.spectral_radius() - ofd.spectral_radius();
     println!(
         "spectral radius analytic {:.8}, finite differences {:.8}",
@@ -199,9 +228,9 @@ fn two_span_period_one_orbits_branch_and_wear() {
     // 1e-6 on the spectral radius.
     assert!(dmu.abs() <= 1e-6 * o.spectral_radius(), "{dmu:e}");
 
-    // A short continuation in omega, 10 -> 9.
-    let cs = MultiContinuation::new(MultiParam::Omega, 9.0, 0.05);
-    let b = continue_orbit(&sup, &o, &cs);
+    // A short continuation in omega, 10 -> 9, on Sigma_t.
+    let cs = ContinuationSettings::new(Param::Omega, omega, 9.0, 0.05, SectionKind::Stroboscopic);
+    let b = continue_branch(&two_span_config(), omega, &o.start, &cs).unwrap();
     println!(
         "branch: {} points, omega {:.4} .. {:.4}, stopped {:?}, bifurcations {:?}",
         b.points.len(),
@@ -209,13 +238,21 @@ fn two_span_period_one_orbits_branch_and_wear() {
         b.points.last().unwrap().param,
         b.stopped,
         b.bifurcations
+            .iter()
+            .map(|f| (f.kind, f.param))
+            .collect::<Vec<_>>()
     );
     assert!(b.points.len() >= 5, "a short branch");
-    // Wear per face along the branch (eq. 9 per face).
+    // Wear per face along the branch (eq. 9 per face), over one orbit period from each point's
+    // fixed point.
     let mut rows = Vec::new();
     for p in &b.points {
-        let r = orbit_work_rates(&sup, &p.orbit).unwrap();
-        rows.push((p.param, p.orbit.spectral_radius(), r));
+        let mut integ = ExactIntegrator::new(&sup, p.param).unwrap();
+        let mut st = p.start.clone().expect("a branch point's fixed point");
+        assert_eq!(st.time.phase, 0.0, "a point of Sigma_t");
+        let until = Time::period_start(st.time.period + p.kn.1);
+        let w = work_until(&mut integ, &mut st, until).unwrap();
+        rows.push((p.param, spectral_radius(&p.multipliers), per_site(&sup, &w)));
     }
     for (w, rho, r) in rows.iter() {
         println!(
@@ -228,7 +265,7 @@ fn two_span_period_one_orbits_branch_and_wear() {
     for (_, _, r) in &rows {
         for site in r {
             let m = site[0].max(site[1]).max(1e-300);
-            if b.points.iter().all(|p| p.orbit.symmetric == Some(true)) {
+            if b.points.iter().all(|p| p.symmetric) {
                 assert!((site[0] - site[1]).abs() <= 1e-6 * m, "{site:?}");
             }
         }
@@ -238,10 +275,7 @@ fn two_span_period_one_orbits_branch_and_wear() {
     }
 }
 
-fn write_figures(
-    b: &vibroimpact::continuation::multi::MultiBranch,
-    rows: &[(f64, f64, Vec<[f64; 2]>)],
-) {
+fn write_figures(b: &Branch, rows: &[(f64, f64, Vec<[f64; 2]>)]) {
     use vibroimpact::plot::{render_svg, Figure, Series, Style};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/figures");
     std::fs::create_dir_all(&dir).unwrap();
@@ -284,7 +318,7 @@ fn write_figures(
         0,
         b.points
             .iter()
-            .map(|p| (p.param, p.orbit.spectral_radius()))
+            .map(|p| (p.param, spectral_radius(&p.multipliers)))
             .collect(),
     ));
     g.series.push(series(
@@ -309,25 +343,27 @@ fn write_figures(
 /// Newton tolerance, asserted 1e-8 relative).
 #[test]
 fn two_span_asymmetric_orbit_and_its_mirror() {
-    use vibroimpact::orbit::multi::{mirror_start, solve_with_periods};
+    use vibroimpact::orbit::{mirror_start, solve_with_periods};
     let sup = two_span();
     let omega = 12.0;
     let s = NewtonSettings {
         max_iter: 100,
         ..NewtonSettings::default()
     };
-    let mut map = MultiMap::new(&sup, omega, MultiSection::Stroboscopic).unwrap();
+    let mut map = PoincareMap::new(&sup, omega, SectionKind::Stroboscopic).unwrap();
     let g = linear_guess(&mut map);
-    let (o, info) = solve_on(&mut map, &g, 1, &s).unwrap();
+    let (o, info) = orbit::solve(&mut map, &g, 1, &s).unwrap();
     let mods: Vec<f64> = o.multipliers.iter().map(|m| m.norm()).collect();
     println!(
         "two-span omega {omega}: {} iterations, impacts {:?}, symmetric {:?}, |mu| {:.4?}",
         info.iterations,
-        o.impacts,
+        face_impacts(&sup, &o),
         o.symmetric,
         &mods[..4]
     );
-    assert_eq!(o.symmetric, Some(false));
+    // The model is mirror symmetric, so `false` is the verdict of the symmetry test.
+    assert!(sup.is_mirror_symmetric());
+    assert!(!o.symmetric, "an asymmetric orbit");
     let m = mirror_start(&mut map, &o).unwrap();
     let (om, mi) = solve_with_periods(&mut map, &m, 1, 1, &s).unwrap();
     let moved = (&om.coords - &map.coords(&m)).amax() / om.coords.amax();
@@ -335,8 +371,8 @@ fn two_span_asymmetric_orbit_and_its_mirror() {
         moved <= 1e-9,
         "the mirror start is a fixed point: moved {moved:e}"
     );
-    let r = orbit_work_rates(&sup, &o).unwrap();
-    let rm = orbit_work_rates(&sup, &om).unwrap();
+    let r = orbit_work_rates(&mut map, &o);
+    let rm = orbit_work_rates(&mut map, &om);
     println!(
         "<w> per face (site [+, -]): orbit {r:.4?}, mirror {rm:.4?} ({} iterations)",
         mi.iterations
@@ -359,24 +395,33 @@ fn two_span_asymmetric_orbit_and_its_mirror() {
 /// their work-rates at the start), the untouched faces' gaps stay.
 #[test]
 fn two_span_gap_evolution_per_face() {
-    use vibroimpact::wear::multi::{gap_evolution, MultiWearSettings};
+    use vibroimpact::wear::{gap_evolution, WearSettings};
     let sup = two_span();
     let s = NewtonSettings {
         max_iter: 100,
         ..NewtonSettings::default()
     };
-    let mut map = MultiMap::new(&sup, 12.0, MultiSection::Stroboscopic).unwrap();
+    let omega = 12.0;
+    let mut map = PoincareMap::new(&sup, omega, SectionKind::Stroboscopic).unwrap();
     let g = linear_guess(&mut map);
-    let (o, _) = solve_on(&mut map, &g, 1, &s).unwrap();
-    let ws = MultiWearSettings {
-        control: (1, Side::Pos),
+    let (o, _) = orbit::solve(&mut map, &g, 1, &s).unwrap();
+    let (g8p, g8n, g4n) = (
+        FaceId::new(1, Side::Pos),
+        FaceId::new(1, Side::Neg),
+        FaceId::new(0, Side::Neg),
+    );
+    let ws = WearSettings {
+        omega,
+        control: g8p,
         to: 1.05,
         h: 0.01,
         k: 1,
+        // The orbit is unstable: follow it all the same.
+        stop_unstable: false,
         coeff: Vec::new(),
         newton: s,
     };
-    let p = gap_evolution(&sup, &o, &ws).unwrap();
+    let p = gap_evolution(&sup, &o.start, &ws).unwrap();
     for st in &p.steps {
         println!(
             "gaps {:?}, T {:.5e}, rho {:.4}, <w> {:.4?}",
@@ -388,11 +433,11 @@ fn two_span_gap_evolution_per_face() {
     let first = &p.steps[0];
     let last = p.steps.last().unwrap();
     assert!(last.t > first.t);
-    let g8p = last.gaps[1][0].unwrap() - 1.0;
-    let g8n = last.gaps[1][1].unwrap() - 1.0;
-    assert!(g8p > 0.0 && g8n > g8p, "node 8: + {g8p}, - {g8n}");
+    let d8p = last.gap(g8p) - 1.0;
+    let d8n = last.gap(g8n) - 1.0;
+    assert!(d8p > 0.0 && d8n > d8p, "node 8: + {d8p}, - {d8n}");
     // Node 4's negative face does no work at the start: its gap changes only if it starts to.
-    if p.steps.iter().all(|s| s.rates[0][1] == 0.0) {
-        assert_eq!(last.gaps[0][1], Some(1.0));
+    if p.steps.iter().all(|s| s.rate(g4n) == 0.0) {
+        assert_eq!(last.gap(g4n), 1.0);
     }
 }

@@ -13,7 +13,7 @@
 //! - Wear path: RK4 in `x1`, step doubling changes the wear time by less than 1e-6 relative.
 
 use vibroimpact::integrate::{exact::ExactIntegrator, Integrator, State, Step, Time};
-use vibroimpact::model::{ContactState, ModelConfig, ModelKind};
+use vibroimpact::model::{FaceId, FaceSet, ModelConfig, ModelKind};
 use vibroimpact::orbit::{
     mirror_start, solve, switch_to_asymmetric, transient_guess, NewtonSettings,
 };
@@ -37,28 +37,33 @@ fn undamped_contact_phase_work_is_the_squared_penetration() {
         let mut integ = ExactIntegrator::new(&sys, 0.7).unwrap();
         // Enter site 1 at x = 1 with speed v0, then run the contact phase to its end.
         let mut st = State::new(&sys, Time::ZERO, &[1.0], &[v0]);
-        st.contact = ContactState::Site1;
+        st.faces = FaceSet(1);
         // The contact phase is the first piece: from entry to the release event.
-        let series = ContactSeries::of_piece(&integ, &st).unwrap();
+        let series = ContactSeries::of_piece(&mut integ, &st, 0).unwrap();
         let step = integ.step(&mut st, Time::period_start(1)).unwrap();
-        assert!(matches!(step, Step::Contact(e) if e.site == 1), "{step:?}");
+        assert!(
+            matches!(step, Step::Contact(e) if e.paper_site() == 1),
+            "{step:?}"
+        );
         let len = st.time.tau(integ.period());
-        let site1 = piece_work(&series, ContactState::Site1, 1.0, len);
+        let site1 = piece_work(&series, 1.0, len);
         // The same through work_until over that stretch.
         let mut st2 = State::new(&sys, Time::ZERO, &[1.0], &[v0]);
-        st2.contact = ContactState::Site1;
+        st2.faces = FaceSet(1);
         let w = work_until(&mut integ, &mut st2, st.time).unwrap();
-        assert_eq!(w.site1, site1);
+        assert_eq!(w.faces, [FaceId::PAPER_SITE1, FaceId::PAPER_SITE2]);
+        let (w_site1, w_site2) = (w.work[0], w.work[1]);
+        assert_eq!(w_site1, site1);
         let a = (1.0 / (w2 * w2) + v0 * v0 / w2).sqrt();
         let d = a - 1.0 / w2;
-        let rel = (w.site1 - d * d).abs() / (d * d);
+        let rel = (w_site1 - d * d).abs() / (d * d);
         println!(
             "w2 {w2:>8} v0 {v0:>5}: work {:.15e} closed form {:.15e} rel {rel:.1e}",
-            w.site1,
+            w_site1,
             d * d
         );
-        assert!(rel < 1e-12, "w2 {w2} v0 {v0}: {} vs {}", w.site1, d * d);
-        assert_eq!(w.site2, 0.0);
+        assert!(rel < 1e-12, "w2 {w2} v0 {v0}: {} vs {}", w_site1, d * d);
+        assert_eq!(w_site2, 0.0);
     }
 }
 
@@ -85,18 +90,18 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
     let mut checked = 0;
     while checked < 4 {
         let s0 = st.clone();
-        let series = ContactSeries::of_piece(&integ, &s0).unwrap();
+        let series = ContactSeries::of_piece(&mut integ, &s0, 0).unwrap();
         let step = integ.step(&mut st, Time::period_start(400)).unwrap();
-        if s0.contact == ContactState::Free {
+        if s0.faces.is_free() {
             continue;
         }
         let len = s0.time.until(st.time, tp);
-        let thr = if s0.contact == ContactState::Site1 {
-            sys.contact.gap1
+        let thr = if s0.faces == FaceSet(1) {
+            sys.sites[0].pos.unwrap().gap
         } else {
-            -sys.contact.gap2
+            -sys.sites[0].neg.unwrap().gap
         };
-        let exact = piece_work(&series, s0.contact, thr, len);
+        let exact = piece_work(&series, thr, len);
         // Turning points by dense sampling (independent of the safe-step root search).
         let n = 20_000;
         let mut cuts = vec![0.0];
@@ -135,7 +140,7 @@ fn exact_work_matches_refined_quadrature_on_beam_contact_phases() {
             }
             errs.push((q - exact).abs() / exact.abs().max(1e-300));
         }
-        println!("{:?} phase of length {len:.4}, {} turning points: exact {exact:.12e}; GL8 rel. errors {:?}", s0.contact, cuts.len() - 2, errs.iter().map(|e| format!("{e:.1e}")).collect::<Vec<_>>());
+        println!("{:?} phase of length {len:.4}, {} turning points: exact {exact:.12e}; GL8 rel. errors {:?}", s0.faces, cuts.len() - 2, errs.iter().map(|e| format!("{e:.1e}")).collect::<Vec<_>>());
         assert!(errs[3] < 1e-10, "{errs:?}");
         assert!(
             errs.windows(2).all(|e| e[1] <= e[0] * 1.01 || e[1] < 1e-13),
@@ -159,7 +164,7 @@ fn mirror_symmetry_of_the_work_rates() {
     let g = transient_guess(&mut map, &State::at_rest(&sys), 2000).unwrap();
     let (o, _) = solve(&mut map, &g, 1, &NewtonSettings::default()).unwrap();
     assert!(o.symmetric);
-    let (a, b) = orbit_work(&mut map, &o).unwrap().rates();
+    let (a, b) = orbit_work(&mut map, &o).unwrap().paper_rates();
     println!("symmetric orbit at 5.61: <w>_1 = {a:.15e}, <w>_2 = {b:.15e}");
     assert!((a - b).abs() < 1e-12 * a, "{a} vs {b}");
     // An asymmetric orbit (branch switching at 5.388) and its mirror.
@@ -180,8 +185,8 @@ fn mirror_symmetry_of_the_work_rates() {
     .unwrap();
     let m = mirror_start(&mut map, &asym).unwrap();
     let (mir, _) = solve(&mut map, &m, 1, &NewtonSettings::default()).unwrap();
-    let (a1, a2) = orbit_work(&mut map, &asym).unwrap().rates();
-    let (m1, m2) = orbit_work(&mut map, &mir).unwrap().rates();
+    let (a1, a2) = orbit_work(&mut map, &asym).unwrap().paper_rates();
+    let (m1, m2) = orbit_work(&mut map, &mir).unwrap().paper_rates();
     println!("asymmetric orbit at 5.388: ({a1:.12e}, {a2:.12e}); mirror ({m1:.12e}, {m2:.12e})");
     assert!((a1 - m2).abs() < 1e-9 * a1 && (a2 - m1).abs() < 1e-9 * a2);
     assert!(
@@ -201,10 +206,12 @@ fn wear_path_is_fourth_order_in_the_step() {
     for h in [0.1, 0.05, 0.025] {
         let s = WearSettings {
             omega: 5.61,
-            x1_to: 1.5,
+            control: FaceId::PAPER_SITE1,
+            to: 1.5,
             h,
             k: 1,
             stop_unstable: true,
+            coeff: Vec::new(),
             newton: NewtonSettings::default(),
         };
         let p = wear_evolution(&cfg, &o.start, &s).unwrap();

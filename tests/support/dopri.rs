@@ -3,8 +3,9 @@
 //! row of the work-precision table); included by `#[path]`, so each user compiles its own copy.
 //!
 //! It builds its own first-order system `y' = A_s y + g_s + b cos(omega tau)` of each contact state
-//! from the raw fields of [`System`] (the contact dashpot `contact.damping` added to `C` of the
-//! engaged states here, not through `System::damping_in`) and nothing of the exact integrator.
+//! from the raw fields of [`System`] (the one site `sites[0]` and its two faces' gap, stiffness
+//! and dashpot; an engaged face's dashpot added to `C` here, not through `System::damping_in`)
+//! and nothing of the exact integrator.
 //! See the header of `tests/beam_vs_rk.rs` for the step control, the switch location and the
 //! measured accuracy.
 #![allow(dead_code)] // each includer uses a subset (the bench reads no step counts)
@@ -61,10 +62,14 @@ impl Rhs {
     pub fn new(sys: &System, omega: f64) -> Rhs {
         let n = sys.mass.nrows();
         let n2 = 2 * n;
-        let c = sys.contact.dof;
-        let kc = sys.contact.stiffness;
-        // The contact dashpot of an engaged spring (0 unless `contact.damping` is on).
-        let cd = sys.contact.damping;
+        let site = &sys.sites[0];
+        let c = site.dof;
+        let pos = site.pos.expect("the oracle's site has a positive face");
+        let neg = site.neg.expect("the oracle's site has a negative face");
+        // Stiffness and dashpot of the engaged face of each state (the dashpot 0 unless
+        // `contact.damping` is on).
+        let kc = [0.0, pos.stiffness, neg.stiffness];
+        let cd = [0.0, pos.damping, neg.damping];
         let minv = sys
             .mass
             .clone()
@@ -74,14 +79,14 @@ impl Rhs {
         let mut g: [Vec<f64>; 3] = [vec![0.0; n2], vec![0.0; n2], vec![0.0; n2]];
         // Contact force on dof c: Site1: -kc (x_c - gap1) - cd v_c = -kc x_c + kc gap1 - cd v_c,
         //                         Site2: -kc (x_c + gap2) - cd v_c = -kc x_c - kc gap2 - cd v_c.
-        let preload = [0.0, kc * sys.contact.gap1, -kc * sys.contact.gap2];
+        let preload = [0.0, kc[1] * pos.gap, -kc[2] * neg.gap];
         for s in 0..3 {
             let mut ks = sys.stiffness.clone();
             let mut cs = sys.damping.clone();
             if s != 0 {
-                ks[(c, c)] += kc;
-                if cd != 0.0 {
-                    cs[(c, c)] += cd;
+                ks[(c, c)] += kc[s];
+                if cd[s] != 0.0 {
+                    cs[(c, c)] += cd[s];
                 }
             }
             let mk = &minv * &ks;
@@ -105,8 +110,8 @@ impl Rhs {
             n2,
             c,
             cv: n + c,
-            gap1: sys.contact.gap1,
-            gap2: sys.contact.gap2,
+            gap1: pos.gap,
+            gap2: neg.gap,
             a,
             g,
             b,

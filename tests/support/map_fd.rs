@@ -9,17 +9,17 @@
 
 use nalgebra::DVector;
 use vibroimpact::integrate::{EventKind, State};
-use vibroimpact::model::System;
+use vibroimpact::model::{FaceId, System};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 
-/// The switch signature of one map application: (site, kind) of every contact switch.
-pub type Signature = Vec<(u8, EventKind)>;
+/// The switch signature of one map application: (face, kind) of every contact switch.
+pub type Signature = Vec<(FaceId, EventKind)>;
 
 /// `P(u)` as coordinates (absolute time in the first slot for Sigma) and its switch signature.
 pub fn apply(map: &mut PoincareMap, u: &DVector<f64>) -> Option<(DVector<f64>, Signature)> {
     let mut st = map.state_from(u, 0)?;
     let mut sig = Vec::new();
-    map.iterate(&mut st, 1, false, |e| sig.push((e.site, e.kind)))
+    map.iterate(&mut st, 1, false, |e| sig.push((e.face, e.kind)))
         .ok()?;
     let mut c = map.coords(&st);
     if map.kind() == SectionKind::Impact {

@@ -1,8 +1,8 @@
-//! Adaptive Dormand-Prince 5(4) oracle for a rod on several supports (issue 14), independent
-//! of the exact integrator: it builds the vector field from the raw fields of [`Supported`]
-//! (mass, damping, stiffness, loads, base, and each face's gap, stiffness and dashpot), with
-//! `M^-1` from nalgebra's inverse, and none of `Supported`'s helpers (`stiffness_in`,
-//! `contact_load`, `first_order_matrix`) nor anything of `integrate`.
+//! Adaptive Dormand-Prince 5(4) oracle for a rod on several supports, independent of the exact
+//! integrator: it builds the vector field from the raw fields of [`System`] (mass, damping,
+//! stiffness, loads, base, and each face's gap, stiffness and dashpot), with `M^-1` from
+//! nalgebra's inverse, and none of `System`'s helpers (`stiffness_in`, `contact_load`,
+//! `first_order_matrix`, `harmonic_load`) nor anything of `integrate` but the `EventKind` label.
 //!
 //! Step control as `tests/support/dopri.rs`: RMS of the embedded error against
 //! `tol (1 + max(|y_n|, |y_n+1|))`, factor `0.9 err^-1/5` in `[0.2, 5]`, `h <= 0.02`. A switch:
@@ -16,7 +16,7 @@
 
 use nalgebra::DMatrix;
 use vibroimpact::integrate::EventKind;
-use vibroimpact::model::supports::{Side, Supported};
+use vibroimpact::model::{Side, System};
 
 /// A switch found by the oracle.
 #[derive(Debug, Clone, Copy)]
@@ -87,8 +87,7 @@ const E: [f64; 7] = [
 ];
 
 impl Oracle {
-    pub fn new(sup: &Supported, omega: f64, tol: f64) -> Oracle {
-        let s = &sup.sys;
+    pub fn new(s: &System, omega: f64, tol: f64) -> Oracle {
         let n = s.mass.nrows();
         let minv = s
             .mass
@@ -96,10 +95,10 @@ impl Oracle {
             .try_inverse()
             .expect("mass matrix invertible");
         let w2 = omega * omega;
-        let fc = (0..n).map(|i| s.force[i] + w2 * sup.base[i]).collect();
-        let fs = (0..n).map(|i| sup.force_sin[i]).collect();
+        let fc = (0..n).map(|i| s.force[i] + w2 * s.base[i]).collect();
+        let fs = (0..n).map(|i| s.force_sin[i]).collect();
         let mut faces = Vec::new();
-        for (j, site) in sup.sites.iter().enumerate() {
+        for (j, site) in s.sites.iter().enumerate() {
             if let Some(f) = site.pos {
                 faces.push((j, Side::Pos, site.dof, f.gap, f.stiffness, f.damping));
             }

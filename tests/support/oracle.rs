@@ -58,7 +58,7 @@ pub fn match_events(label: &str, exact: &[Event], rk: &[RkEvent], check: &[RkEve
         "{label}: event counts differ (exact {}, RK {});\nexact {:?}\nRK    {:?}",
         exact.len(),
         rk.len(),
-        sk(&mut exact.iter().map(|e| (e.site, e.kind))),
+        sk(&mut exact.iter().map(|e| (e.paper_site(), e.kind))),
         sk(&mut rk.iter().map(|e| (e.site, e.kind))),
     );
     assert_eq!(
@@ -69,7 +69,7 @@ pub fn match_events(label: &str, exact: &[Event], rk: &[RkEvent], check: &[RkEve
     let mut d = EventDiff::default();
     for (i, ((e, r), q)) in exact.iter().zip(rk).zip(check).enumerate() {
         assert_eq!(
-            (e.site, e.kind),
+            (e.paper_site(), e.kind),
             (r.site, r.kind),
             "{label}: event {i} differs: exact {e:?}, RK {r:?}"
         );

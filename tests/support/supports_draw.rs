@@ -1,12 +1,13 @@
-//! Random multi-site models for the property tests of issue 14 (`tests/supports_oracle.rs`,
+//! Random multi-site models for the property tests (`tests/supports_oracle.rs`,
 //! `tests/supports_stm.rs`, `tests/supports_stress.rs`): 4-8 element beams with 1-4 sites, each
 //! face present or not, any gap (preloads included), its own stiffness and dashpot, phased extra
-//! loads and base excitation (`case()`), assembled into a `Supported` (`build`).
+//! loads and base excitation (`case()`), assembled into a [`System`] (`build`): the default beam
+//! of `case.elements` elements with its sites, loads and base set directly on the system's
+//! public fields.
 #![allow(dead_code)]
 
 use proptest::prelude::*;
-use vibroimpact::model::supports::{Face, Site, Supported};
-use vibroimpact::model::ModelConfig;
+use vibroimpact::model::{Face, ModelConfig, Site, System};
 
 #[derive(Debug, Clone)]
 pub struct FaceDraw {
@@ -69,13 +70,17 @@ pub fn case() -> impl Strategy<Value = Case> {
         )
 }
 
-pub fn build(c: &Case) -> Supported {
+pub fn build(c: &Case) -> System {
     let mut cfg = ModelConfig::default();
     cfg.beam.elements = c.elements;
     cfg.force.place_at_node(c.force_node);
     let sys = cfg.build().expect("random beam builds");
-    let kc = sys.contact.stiffness;
-    let mut sup = Supported::from_system(&sys);
+    // The default contact stiffness k_c (dimensionless) of the shorthand's site 0.
+    let kc = sys.sites[0]
+        .pos
+        .expect("the default site has a positive face")
+        .stiffness;
+    let mut sup = sys.clone();
     let mk = |d: &FaceDraw| {
         d.present.then(|| Face {
             gap: d.gap,
@@ -105,7 +110,7 @@ pub fn build(c: &Case) -> Supported {
         .collect();
     let amp = sys.force.amax();
     for &(node, a, phi) in &c.loads {
-        sup.sys.force[2 * node] += amp * a * phi.cos();
+        sup.force[2 * node] += amp * a * phi.cos();
         sup.force_sin[2 * node] += amp * a * phi.sin();
     }
     if let Some(a) = c.base {
@@ -113,5 +118,6 @@ pub fn build(c: &Case) -> Supported {
         let r = nalgebra::DVector::from_fn(n, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
         sup.base = &sys.mass * r * a;
     }
+    sup.check().expect("a valid random model");
     sup
 }
