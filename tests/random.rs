@@ -75,24 +75,27 @@ fn linear_case(sys: &System, spec: &Spectrum, seed: u64, omega_unit: f64) {
     let mut integ = integ.with_signal(sig).unwrap();
     let run = long_run(&mut integ, State::at_rest(sys), transient, batch, BATCHES).unwrap();
     assert_eq!(
-        run.faces[0].impacts + run.faces[1].impacts,
+        run.faces.iter().map(|f| f.impacts).sum::<u64>(),
         0,
-        "linear case"
+        "linear case: no face reached"
     );
-    let c = sys.sites[0].dof;
-    let analytic = oracle_variance(sys, spec, c).sqrt();
-    let est = run.rms[c];
-    eprintln!(
-        "tau_c {tau_c:.1}, rms {:.6e} [{:.6e}, {:.6e}] (half-width {:.2} %, lag1 {:.2}), analytic {analytic:.6e}",
-        est.mean,
-        est.lo,
-        est.hi,
-        100.0 * est.relative_half_width(),
-        est.lag1
-    );
-    assert!(est.lo <= analytic && analytic <= est.hi);
-    // The interval has teeth: narrower than 10 % of the value.
-    assert!(est.relative_half_width() < 0.1);
+    // The RMS at every site's dof (the library watches each site with its own terms).
+    for site in &sys.sites {
+        let c = site.dof;
+        let analytic = oracle_variance(sys, spec, c).sqrt();
+        let est = run.rms[c];
+        eprintln!(
+            "dof {c}: tau_c {tau_c:.1}, rms {:.6e} [{:.6e}, {:.6e}] (half-width {:.2} %, lag1 {:.2}), analytic {analytic:.6e}",
+            est.mean,
+            est.lo,
+            est.hi,
+            100.0 * est.relative_half_width(),
+            est.lag1
+        );
+        assert!(est.lo <= analytic && analytic <= est.hi, "dof {c}");
+        // The interval has teeth: narrower than 10 % of the value.
+        assert!(est.relative_half_width() < 0.1);
+    }
 }
 
 /// `int |H_c|^2 S` by the trapezoid rule on 400,000 points of the band, `H_c` from a complex LU
@@ -149,6 +152,27 @@ fn beam_linear_rms_matches_frequency_response() {
         rms: 1e-3,
     };
     linear_case(&sys, &spec, 11, 6.505);
+}
+
+/// The two-site beam (site 1 at node 2, gaps 1.5) under a load too weak to reach any stop: the
+/// one engine's run with two watched sites gives the frequency response's RMS at both sites'
+/// dofs (the contact-free `K`, `C` are the paper's beam's: the sites only act when engaged).
+#[test]
+fn two_site_beam_linear_rms_matches_frequency_response() {
+    let mut cfg = ModelConfig::default();
+    vibroimpact::scene::apply_sets(
+        &mut cfg,
+        &["contacts.1.node=2", "contacts.1.gap_pos=1.5", "contacts.1.gap_neg=1.5"],
+    )
+    .unwrap();
+    let sys = cfg.build().unwrap();
+    assert_eq!(sys.sites.len(), 2);
+    let spec = Spectrum::Band {
+        lo: 0.2,
+        hi: 8.0,
+        rms: 1e-3,
+    };
+    linear_case(&sys, &spec, 13, 6.505);
 }
 
 #[test]
