@@ -241,7 +241,7 @@ impl wear::WearError {
 
 impl manifold::ManifoldError {
     /// The kind of the cause where there is one (model, map, orbit solve, continuation);
-    /// no saddle found, not a saddle, no eigenvector: numerical.
+    /// no saddle found, not a saddle, no eigenvector, no foci: numerical.
     pub fn kind(&self) -> ErrorKind {
         use manifold::ManifoldError as E;
         match self {
@@ -252,7 +252,8 @@ impl manifold::ManifoldError {
             E::NoStableStart { .. }
             | E::BranchShort { .. }
             | E::NotASaddle { .. }
-            | E::NoEigenvector { .. } => ErrorKind::Numerical,
+            | E::NoEigenvector { .. }
+            | E::NoFoci { .. } => ErrorKind::Numerical,
         }
     }
 }

@@ -183,8 +183,8 @@ fn on_model(
 fn resolve(cmd: Command) -> anyhow::Result<Job> {
     match cmd {
         Command::Modes(a) => {
-            // Only the beam's values are checked: `modes` uses no contact and no load, so
-            // `--elements 1` is not refused for the default `contact.node = 3` (issue 18).
+            // On the beam only the beam's values are checked: `modes` uses no contact and no
+            // load, so `--elements 1` is not refused for the default `contact.node = 3`.
             let mut cfg = ModelConfig::default();
             let mut all = a.common.model.assignments();
             if let Some(n) = a.elements {
@@ -193,7 +193,8 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             for s in &all {
                 set_value(&mut cfg, s)?;
             }
-            cfg.validate_beam_only().map_err(SceneError::from)?;
+            cfg.validate_for(&Task::Modes(ModesTask {}))
+                .map_err(SceneError::from)?;
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
         Command::Simulate(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),

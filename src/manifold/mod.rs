@@ -116,6 +116,13 @@ pub enum ManifoldError {
         /// The frequency.
         omega: f64,
     },
+    /// The saddle has no stable focus next to it (the basin picture needs an attractor to
+    /// capture the cells).
+    #[error("invalid value {omega} for `omega`: allowed an omega where stable foci are found next to the saddle")]
+    NoFoci {
+        /// The frequency.
+        omega: f64,
+    },
 }
 
 /// Base forcing period of the states the lifted forward map starts from: phases down to

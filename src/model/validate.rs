@@ -620,13 +620,13 @@ impl ModelConfig {
         Ok(())
     }
 
-    /// [`ModelConfig::validate`], or for a `modes` task [`ModelConfig::validate_beam_only`]:
+    /// [`ModelConfig::validate`], or for a `modes` task on the beam [`ModelConfig::validate_beam_only`]:
     /// the values the task uses.
     ///
     /// # Errors
     /// As those.
     pub fn validate_for(&self, task: &crate::scene::Task) -> Result<(), ModelError> {
-        if matches!(task, crate::scene::Task::Modes(_)) {
+        if matches!(task, crate::scene::Task::Modes(_)) && self.model == ModelKind::Beam {
             self.validate_beam_only()
         } else {
             self.validate()

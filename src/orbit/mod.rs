@@ -40,6 +40,12 @@ pub enum OrbitError {
     /// The eigenvalue solver failed.
     #[error("eigenvalue computation failed")]
     Eigen,
+    /// Branch switching found no asymmetric orbit next to a symmetric one.
+    #[error("no asymmetric orbit next to the symmetric one: {reason}")]
+    NoAsymmetric {
+        /// Why (no real multiplier near +1, or every displaced start converged back).
+        reason: String,
+    },
 }
 
 /// How the Newton matrix `DP^k` is obtained.
@@ -710,7 +716,8 @@ pub fn real_eigenvector(m: &DMatrix<f64>, mu: f64) -> Option<DVector<f64>> {
 /// converged orbit that is not symmetric.
 ///
 /// # Errors
-/// [`OrbitError::NewtonDiverged`] when no displaced start converges to an asymmetric orbit.
+/// [`OrbitError::NoAsymmetric`] when the orbit has no real positive multiplier or no displaced
+/// start converges to an asymmetric orbit.
 pub fn switch_to_asymmetric(
     map: &mut PoincareMap,
     orbit: &Orbit,
@@ -723,9 +730,10 @@ pub fn switch_to_asymmetric(
         .filter(|m| m.im == 0.0 && m.re > 0.0)
         .min_by(|a, b| (a.re - 1.0).abs().total_cmp(&(b.re - 1.0).abs()))
         .map(|m| m.re)
-        .ok_or(OrbitError::NewtonDiverged {
-            iterations: 0,
-            residual: f64::INFINITY,
+        .ok_or_else(|| OrbitError::NoAsymmetric {
+            reason: "the symmetric orbit has no real positive multiplier (no symmetry breaking \
+                     direction)"
+                .into(),
         })?;
     let v = real_eigenvector(&orbit.jacobian, mu).ok_or(OrbitError::Eigen)?;
     let scale = orbit.coords.amax().max(1.0);
@@ -742,8 +750,11 @@ pub fn switch_to_asymmetric(
             }
         }
     }
-    Err(OrbitError::NewtonDiverged {
-        iterations: 0,
-        residual: f64::INFINITY,
+    Err(OrbitError::NoAsymmetric {
+        reason: format!(
+            "Newton from {} displaced starts along the eigenvector of the multiplier {mu:.3e} (distances {:?} of |u|, both signs) converged to none",
+            2 * ladder.len(),
+            ladder
+        ),
     })
 }

@@ -200,12 +200,7 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
     let flat = su.fp.saddle.coords.len() == 2;
     let length = overlay_length(t, flat)?;
     if su.foci.is_empty() {
-        return Err(invalid(
-            "omega",
-            t.omega,
-            "an omega where stable foci are found next to the saddle",
-        )
-        .into());
+        return Err(crate::manifold::ManifoldError::NoFoci { omega: t.omega }.into());
     }
     let (axes, names) = plot_axes(cfg, t.section)?;
     let [a0, a1] = axes;

@@ -220,6 +220,14 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
     let param2 = Param::parse(&t.param2)?;
     let (c0, _) = crate::continuation::with_param(cfg, t.start, &param2, t.from2)?;
     let sys = c0.build()?;
+    if matches!(t.curve_kind, CurveTaskKind::SymmetryBreaking) && !sys.is_mirror_symmetric() {
+        return Err(SceneError::invalid(
+            "kind",
+            "symmetry_breaking",
+            "a kind other than symmetry_breaking: the model is not mirror symmetric (a site's two faces differ), so it has no symmetric orbit to break",
+        )
+        .into());
+    }
     let mut map = PoincareMap::new(&sys, t.start, SectionKind::Stroboscopic)?;
     let rest = initial_state_for(&c0, &sys, t.start, t.initial.as_ref())?;
     let guess = transient_guess(&mut map, &rest, t.transient)?;

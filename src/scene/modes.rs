@@ -1,5 +1,6 @@
 //! `modes`: the FE eigenfrequencies of the beam without contact and, for comparison, the
-//! continuous beam's with the same supports (`vibroimpact modes`).
+//! continuous beam's with the same supports (`vibroimpact modes`); on the s.d.o.f. its natural
+//! frequencies without contact and with each face engaged.
 
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
@@ -114,10 +115,63 @@ impl Report for ModesReport {
     }
 }
 
-/// Run the `modes` task (it writes no file).
+/// Report of the `modes` task on the s.d.o.f. (eq. A.1): its natural frequencies in units of
+/// omega0 (the dimensionless time of eq. 1), without contact and with each face engaged.
+#[derive(Debug, Clone, Serialize)]
+pub struct SdofModesReport {
+    /// `sqrt(k / m)` without contact: 1 by the scaling of Appendix A.
+    pub free: f64,
+    /// Per face (`0+`, `0-`), `sqrt((k1 + k_face) / m) = sqrt(w^2)` with that face engaged.
+    pub engaged: Vec<(String, f64)>,
+    /// The damping ratio `sdof.zeta`.
+    pub zeta: f64,
+}
+
+/// Compute the [`SdofModesReport`] of an s.d.o.f. configuration.
 ///
 /// # Errors
-/// As [`run_modes`].
+/// A model that does not build.
+pub fn run_sdof_modes(cfg: &ModelConfig) -> Result<SdofModesReport, crate::Error> {
+    let sys = cfg.build()?;
+    let m = sys.mass[(0, 0)];
+    let w = |st: crate::model::FaceSet| (sys.stiffness_in(st)[(0, 0)] / m).sqrt();
+    Ok(SdofModesReport {
+        free: w(crate::model::FaceSet::FREE),
+        engaged: sys
+            .faces()
+            .map(|f| (f.to_string(), w(crate::model::FaceSet::FREE.toggled_face(f))))
+            .collect(),
+        zeta: cfg.sdof.zeta,
+    })
+}
+
+impl Report for SdofModesReport {
+    fn text(&self) -> String {
+        let mut s = String::new();
+        line!(
+            s,
+            "s.d.o.f. (eq. A.1, frequencies in units of omega0): {:.4} without contact, damping ratio {}",
+            self.free,
+            self.zeta
+        );
+        for (f, w) in &self.engaged {
+            line!(s, "  face {f} engaged: {w:.4}");
+        }
+        s
+    }
+    fn json(&self) -> serde_json::Result<String> {
+        serde_json::to_string_pretty(self)
+    }
+}
+
+/// Run the `modes` task (it writes no file): the beam's FE modes, or the s.d.o.f.'s
+/// frequencies.
+///
+/// # Errors
+/// As [`run_modes`] / [`run_sdof_modes`].
 pub fn prepare(cfg: &ModelConfig) -> Result<Run, crate::Error> {
+    if cfg.model == ModelKind::Sdof {
+        return Ok(Run::new(run_sdof_modes(cfg)?, Outputs::default()));
+    }
     Ok(Run::new(run_modes(cfg)?, Outputs::default()))
 }
