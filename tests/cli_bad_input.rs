@@ -32,18 +32,23 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         (&["--omega", "inf"], &["`omega`", "a finite number > 0"]),
         (&["--periods", "0"], &["`periods`", "an integer >= 1"]),
         (&["--periods", "-1"], &["--periods", "invalid digit"]),
-        // Issue 14: a zero or negative shorthand gap is a preload (site 0's face), in [-1e6, 1e6].
+        // A zero or negative gap is a preload: every gap, the shorthand's too, in [-1e6, 1e6] or
+        // none, named as given.
         (
             &["--set", "contact.gap1=-2e6"],
+            &["`contact.gap1`", "[-1e6, 1e6]"],
+        ),
+        (
+            &["--set", "contacts.0.gap_pos=-2e6"],
             &["`contacts.0.gap_pos`", "[-1e6, 1e6]"],
         ),
         (
             &["--set", "contact.gap2=NaN"],
-            &["`contact.gap2`", "a finite number > 0"],
+            &["`contact.gap2`", "a finite number in [-1e6, 1e6]"],
         ),
         (
             &["--set", "contact.gap2=inf"],
-            &["`contact.gap2`", "a finite number > 0"],
+            &["`contact.gap2`", "a finite number in [-1e6, 1e6]"],
         ),
         (
             &["--set", "beam.length=0"],
@@ -242,7 +247,7 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         (
             "wrong_type_pretty",
             "{\n  \"model\": {\n    \"contact\": {\"node\": 3, \"gap1\": true}\n  },\n  \"task\": {\"kind\": \"modes\"}\n}\n".into(),
-            vec!["malformed scene", "at `model.contact.gap1`", "expected f64", "line 3"],
+            vec!["malformed scene", "at `model.contact.gap1`", "a gap is a number", "line 3"],
         ),
         (
             "wrong_type_task",
@@ -252,9 +257,9 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         ("no_task", r#"{"description": "x"}"#.into(), vec!["malformed scene", "missing field `task`"]),
         (
             "negative_gap",
-            // Issue 14: a negative gap is a preload, in [-1e6, 1e6].
+            // A negative gap is a preload, in [-1e6, 1e6].
             serde_json::json!({"model": {"contact": {"gap1": -2e6}}, "task": sim("negative_gap")}).to_string(),
-            vec!["`contacts.0.gap_pos`", "[-1e6, 1e6]"],
+            vec!["`contact.gap1`", "[-1e6, 1e6]"],
         ),
         (
             "zero_stiffness",

@@ -116,13 +116,14 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
             &["--omega", "6.505", "--set", "contact.gap_m=1e-300"],
             &["`contact.gap_m`", " m "],
         ),
+        // Every gap in [-1e6, 1e6] (<= 0: a preload) or none.
         (
             &["--omega", "6.505", "--set", "contact.gap1=1e300"],
-            &["`contact.gap1`", "[1e-6, 1e6] (units of X0)"],
+            &["`contact.gap1`", "[-1e6, 1e6] (units of X0"],
         ),
         (
-            &["--omega", "6.505", "--set", "contact.gap2=1e-9"],
-            &["`contact.gap2`", "(units of X0)"],
+            &["--omega", "6.505", "--set", "contact.gap2=-2e6"],
+            &["`contact.gap2`", "[-1e6, 1e6] (units of X0"],
         ),
         (
             &["--omega", "6.505", "--set", "force.amplitude=1e300"],

@@ -333,7 +333,7 @@ fn cells(dir: &Path) -> Vec<Cell> {
                 ),
                 &[],
             ),
-            Runs,
+            NeedsMirror("kind"),
             vec![],
         );
         add(

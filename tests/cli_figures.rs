@@ -96,8 +96,9 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
             vec!["`omega`", "needed when param = contact.gap1"],
         ),
         (
+            // Gaps are allowed in [-1e6, 1e6] (<= 0: a preload).
             diagram(w(
-                "--param contact.gap1 --omega 6.5 --from -1 --to 1.2 --steps 3",
+                "--param contact.gap1 --omega 6.5 --from -2e6 --to 1.2 --steps 3",
             )),
             vec!["`from`", "contact.gap1"],
         ),
@@ -110,9 +111,8 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
             vec!["--section", "impact"],
         ),
         (
-            // Issue 14: a zero gap is a preload, a multi-site model `diagram` refuses.
-            diagram(w("--from 6 --to 7 --steps 3 --set contact.gap1=0")),
-            vec!["`contact.gap1`", "one-site model"],
+            diagram(w("--from 6 --to 7 --steps 3 --set contact.gap1=2e6")),
+            vec!["`contact.gap1`", "[-1e6, 1e6]"],
         ),
         (
             [
@@ -158,7 +158,7 @@ fn bad_input_to_figure_commands_exits_2_naming_the_option() {
         ),
         (
             traj(w(
-                "--omega 6.5 --periods 2 --param contact.gap1 --values -1",
+                "--omega 6.5 --periods 2 --param contact.gap1 --values 2e6",
             )),
             vec!["`values`", "contact.gap1"],
         ),

@@ -136,15 +136,16 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
             "case {i} {args:?}: output file written"
         );
     }
-    // The beam: basins need a 2-D section, and the beam has no inverse map for W^s.
+    // The beam: its basin picture is a plane through the saddle, without a W^s overlay (no
+    // inverse map for the beam, and a 1-D W^s half-manifold is not the cut of a hypersurface).
     let svg = dir.join("beam.svg");
     let out = bin()
-        .args(["basin", "--omega", "5.407", "--svg", &svg.to_string_lossy()])
+        .args(["basin", "--omega", "5.407", "--length", "1", "--svg", &svg.to_string_lossy()])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("`model`") && err.contains("sdof"), "{err}");
+    assert!(err.contains("`length`") && err.contains("0 on a beam"), "{err}");
     assert!(!svg.exists());
     let bad_scene = dir.join("scene.json");
     std::fs::write(

@@ -267,14 +267,14 @@ fn bad_supports_values_exit_2_naming_the_key_and_write_nothing() {
     }
 }
 
-/// The rows of docs/bad-input.md's "Supports keys (issue 14)" table: command, exit code and the
+/// The rows of docs/bad-input.md's "Supports keys" table: command, exit code and the
 /// first stderr line as printed.
 #[test]
 fn the_documented_supports_rows_hold() {
     let doc =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bad-input.md")).unwrap();
     let sec = doc
-        .split("## Supports keys (issue 14)")
+        .split("## Supports keys")
         .nth(1)
         .expect("the section exists");
     let sec = sec.split("\n## ").next().unwrap();

@@ -196,9 +196,10 @@ struct Resolved {
 /// the capture radius, the foci's points on Sigma_t.
 fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
     t.validate()?;
-    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
-    let flat = su.fp.saddle.coords.len() == 2;
+    // The s.d.o.f.'s sections are 2-D (the picture is the section), a beam's are not.
+    let flat = cfg.model == ModelKind::Sdof;
     let length = overlay_length(t, flat)?;
+    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
     if su.foci.is_empty() {
         return Err(crate::manifold::ManifoldError::NoFoci { omega: t.omega }.into());
     }
