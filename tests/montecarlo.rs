@@ -261,7 +261,7 @@ fn summary_of_a_study_counts_every_sample() {
                     .iter()
                     .map(|x| match &x.outcome {
                         Outcome::Done { work_rate, .. } => {
-                            work_rate[f.site.expect("a face of the paper's rod") as usize - 1].mean
+                            work_rate[f.tag.site.expect("a face of the paper's rod") as usize - 1].mean
                         }
                         Outcome::Failed { .. } => unreachable!(),
                     })

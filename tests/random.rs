@@ -12,6 +12,9 @@ use vibroimpact::model::{FaceSet, ModelConfig, ModelKind, System};
 use vibroimpact::random::stats::{correlation_time, long_run, BATCHES};
 use vibroimpact::random::{sample_step, synthesize, Spectrum, POINTS_PER_PERIOD};
 
+#[path = "support/models.rs"]
+mod models;
+
 #[test]
 fn synthesis_is_its_defining_sum() {
     // The first samples recomputed from the definition (module docs of `random`): the same
@@ -159,13 +162,7 @@ fn beam_linear_rms_matches_frequency_response() {
 /// dofs (the contact-free `K`, `C` are the paper's beam's: the sites only act when engaged).
 #[test]
 fn two_site_beam_linear_rms_matches_frequency_response() {
-    let mut cfg = ModelConfig::default();
-    vibroimpact::scene::apply_sets(
-        &mut cfg,
-        &["contacts.1.node=2", "contacts.1.gap_pos=1.5", "contacts.1.gap_neg=1.5"],
-    )
-    .unwrap();
-    let sys = cfg.build().unwrap();
+    let sys = models::two_site_beam().build().unwrap();
     assert_eq!(sys.sites.len(), 2);
     let spec = Spectrum::Band {
         lo: 0.2,

@@ -24,6 +24,10 @@ use vibroimpact::orbit::{solve, transient_guess, NewtonSettings, Orbit, ShootInf
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 use vibroimpact::scene::apply_sets;
 
+#[path = "support/models.rs"]
+mod models;
+use models::two_site_beam;
+
 /// The distance from the located parameter at which the orbits on either side are solved (the
 /// brief's 1e-5): far enough that the critical multiplier has left the unit circle by much more
 /// than the eigenvalues' round-off (~1e-10), near enough that nothing else changes.
@@ -56,20 +60,6 @@ fn one_sided_sdof() -> ModelConfig {
     cfg
 }
 
-/// The default beam with a second site at node 2, gaps 1.5 on both sides.
-fn two_site_beam() -> ModelConfig {
-    let mut cfg = ModelConfig::default();
-    apply_sets(
-        &mut cfg,
-        &[
-            "contacts.1.node=2",
-            "contacts.1.gap_pos=1.5",
-            "contacts.1.gap_neg=1.5",
-        ],
-    )
-    .unwrap();
-    cfg
-}
 
 /// Newton (`orbit::solve`, one map iterate) at `omega` from `guess`.
 fn orbit_at(

@@ -22,21 +22,11 @@ use vibroimpact::integrate::State;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::orbit::{mirror_start, solve, transient_guess, NewtonSettings, Orbit, ShootInfo};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
-use vibroimpact::scene::apply_sets;
 
-fn two_site_beam() -> ModelConfig {
-    let mut cfg = ModelConfig::default();
-    apply_sets(
-        &mut cfg,
-        &[
-            "contacts.1.node=2",
-            "contacts.1.gap_pos=1.5",
-            "contacts.1.gap_neg=1.5",
-        ],
-    )
-    .unwrap();
-    cfg
-}
+#[path = "support/models.rs"]
+mod models;
+use models::two_site_beam;
+
 
 /// The tree of [`tree`], computed once for the tests of this file.
 fn shared_tree() -> &'static (ModelConfig, BranchTree) {

@@ -27,38 +27,9 @@ use vibroimpact::integrate::exact::{ExactIntegrator, STM_PRODUCTS_TOTAL};
 use vibroimpact::integrate::{Integrator, State, Step, Time};
 use vibroimpact::model::{ModelConfig, ModelKind};
 
-/// `cfg` with site 0 stated as a site list: its node, gaps, per-face stiffness and (the contact
-/// being damped) per-face dashpots given explicitly, the values the shorthand implies.
-fn site_list(cfg: &ModelConfig) -> ModelConfig {
-    let sdof = cfg.model == ModelKind::Sdof;
-    let node = if sdof { 0 } else { cfg.contact.node };
-    let k = if sdof {
-        cfg.sdof.w2
-    } else {
-        cfg.contact.stiffness
-    };
-    let gap = |g: Option<f64>| g.map_or("none".to_string(), |g| format!("{g:?}"));
-    let mut sets = vec![
-        format!("contacts.0.node={node}"),
-        format!("contacts.0.gap_pos={}", gap(cfg.contact.gap1)),
-        format!("contacts.0.gap_neg={}", gap(cfg.contact.gap2)),
-        format!("contacts.0.stiffness_pos={k:?}"),
-        format!("contacts.0.stiffness_neg={k:?}"),
-    ];
-    if cfg.contact.damping {
-        let c = if sdof {
-            2.0 * cfg.sdof.zeta * (k - 1.0)
-        } else {
-            cfg.beam.c_k * k
-        };
-        sets.push(format!("contacts.0.dashpot_pos={c:?}"));
-        sets.push(format!("contacts.0.dashpot_neg={c:?}"));
-    }
-    let mut c = cfg.clone();
-    vibroimpact::scene::apply_sets(&mut c, &sets).expect("site 0's keys are valid");
-    assert_eq!(c.contacts.len(), 1, "site 0 stated by its keys");
-    c
-}
+#[path = "support/models.rs"]
+mod models;
+use models::site_list;
 
 #[test]
 fn site_list_stm_is_bit_identical() {

@@ -27,7 +27,7 @@ pub use config::{
     DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
 };
 pub use keys::{KeyValue, LoadField, ModelKey, SiteField, ValueKind};
-pub use supports::{Face, FaceId, FaceSet, Side, Site, MAX_SITES};
+pub use supports::{Face, FaceId, FaceSet, FaceTag, Side, Site, MAX_SITES};
 pub use supports_config::{BaseConfig, Gap, LoadConfig, SiteConfig};
 pub use system::System;
 pub use validate::{Interval, Rule, SPAN};

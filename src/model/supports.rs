@@ -244,6 +244,42 @@ impl FaceId {
     }
 }
 
+/// A face as the reports name it: on the paper's rod ([`super::System::paper_form`]) the
+/// paper's site number (1 for `0+`, 2 for `0-`), on any other model the face; and its text name
+/// (`site 1`, `site 1 +`). Serialized as `{"site": 1}` or `{"face": "1+"}` (flattened into the
+/// record that holds it).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FaceTag {
+    /// The paper's site number (1 or 2) of a face of the paper's rod; `None` otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub site: Option<u8>,
+    /// The face (`1+`) of a model beyond the paper's rod; `None` for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face: Option<FaceId>,
+    /// The name in a text report (not serialized).
+    #[serde(skip)]
+    pub name: String,
+}
+
+impl FaceTag {
+    /// The tag of face `f` of a model of the paper's form (`paper`) or not.
+    pub fn new(paper: bool, f: FaceId) -> FaceTag {
+        if paper {
+            FaceTag {
+                site: Some(f.side.paper_site()),
+                face: None,
+                name: format!("site {}", f.side.paper_site()),
+            }
+        } else {
+            FaceTag {
+                site: None,
+                face: Some(f),
+                name: format!("site {} {}", f.site, f.side.symbol()),
+            }
+        }
+    }
+}
+
 impl std::fmt::Display for FaceId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}{}", self.site, self.side.symbol())

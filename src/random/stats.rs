@@ -111,12 +111,9 @@ impl Histogram {
 /// Per face (for the paper's rod site 1 at `+x1`, site 2 at `-x2`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FaceStats {
-    /// The paper's site number (1 or 2) of a face of the paper's rod; `None` otherwise.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub site: Option<u8>,
-    /// The face (`1+`), for a model beyond the paper's rod; `None` for it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub face: Option<FaceId>,
+    /// Which face (the paper's site number on the paper's rod).
+    #[serde(flatten)]
+    pub tag: crate::model::FaceTag,
     /// Impacts (entries) over the measured time.
     pub impacts: u64,
     /// Impact rate, entries per unit tau.
@@ -309,8 +306,7 @@ pub fn long_run_recording(
         .collect();
     let paper = sys.paper_form();
     let face = |i: usize, vel: Vec<f64>, peak: Vec<f64>| FaceStats {
-        site: paper.then(|| faces[i].side.paper_site()),
-        face: (!paper).then_some(faces[i]),
+        tag: crate::model::FaceTag::new(paper, faces[i]),
         impacts: per_batch.iter().map(|a| a.impacts[i]).sum(),
         impact_rate: est(&|a: &Acc| a.impacts[i] as f64 / batch),
         work_rate: est(&|a: &Acc| a.work[i] / batch),

@@ -447,15 +447,9 @@ pub fn merge(docs: &[(String, McDoc)]) -> Result<McDoc, (String, String)> {
 /// The distributions of one face.
 #[derive(Debug, Clone, Serialize)]
 pub struct FaceSummary {
-    /// Site 1 (`+x1`) or 2 (`-x2`) of the paper's rod; absent for any other model.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub site: Option<u8>,
-    /// The face (`1+`) of a model beyond the paper's rod; absent for it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub face: Option<crate::model::FaceId>,
-    /// The face's name in the text (`site 1`, `site 1 +`).
-    #[serde(skip)]
-    pub name: String,
+    /// Which face: site 1 (`+x1`) or 2 (`-x2`) of the paper's rod, the face of any other model.
+    #[serde(flatten)]
+    pub tag: crate::model::FaceTag,
     /// Samples without an impact on this face.
     pub no_impact: usize,
     /// The mean work-rate `<w>` over the samples (units `k_c X0^2` per unit tau, eq. 9).
@@ -522,13 +516,7 @@ pub fn summarize(doc: &McDoc) -> McSummary {
             let t: Vec<f64> = w.iter().map(|&x| life(x)).collect();
             let id = ids.get(f).copied().unwrap_or(crate::model::FaceId::PAPER_SITE1);
             FaceSummary {
-                site: paper.then(|| id.side.paper_site()),
-                face: (!paper).then_some(id),
-                name: if paper {
-                    format!("site {}", id.side.paper_site())
-                } else {
-                    format!("site {} {}", id.site, id.side.symbol())
-                },
+                tag: crate::model::FaceTag::new(paper, id),
                 no_impact: done.iter().filter(|(n, _)| n[f] == 0).count(),
                 work_rate: Summary::of(&w, p, bins),
                 lifetime: Summary::of(&t, p, bins),
@@ -641,12 +629,12 @@ fn text(r: &McReport) -> String {
         line!(
             out,
             "  {}",
-            summary_line(&format!("{} work-rate", f.name), &f.work_rate)
+            summary_line(&format!("{} work-rate", f.tag.name), &f.work_rate)
         );
         line!(
             out,
             "  {}",
-            summary_line(&format!("{} lifetime", f.name), &f.lifetime)
+            summary_line(&format!("{} lifetime", f.tag.name), &f.lifetime)
         );
     }
     line!(
@@ -776,7 +764,7 @@ pub fn mc_svgs(s: &McSummary) -> Result<Vec<(String, String)>, SceneError> {
                 } else {
                     Style::Dashed
                 };
-                ser(&f.work_rate, st, i + 1, f.name.clone())
+                ser(&f.work_rate, st, i + 1, f.tag.name.clone())
             })
             .collect(),
     );
@@ -790,7 +778,7 @@ pub fn mc_svgs(s: &McSummary) -> Result<Vec<(String, String)>, SceneError> {
             } else {
                 Style::Dashed
             };
-            ser(&f.lifetime, st, i + 1, f.name.clone())
+            ser(&f.lifetime, st, i + 1, f.tag.name.clone())
         })
         .collect();
     life_series.push(ser(&s.lifetime, Style::Dotted, 0, "first face".into()));

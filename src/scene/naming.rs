@@ -9,11 +9,7 @@ use serde::Serialize;
 
 /// The name of face `f` in a report: `site 1` / `site 2` for the paper's rod, else `site K +`.
 pub fn face_label(sys: &System, f: FaceId) -> String {
-    if sys.paper_form() {
-        format!("site {}", f.side.paper_site())
-    } else {
-        format!("site {} {}", f.site, f.side.symbol())
-    }
+    crate::model::FaceTag::new(sys.paper_form(), f).name
 }
 
 /// One contact switch as a report serializes it: for the paper's rod

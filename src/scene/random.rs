@@ -129,15 +129,9 @@ fn crate_error(e: RandomError) -> crate::Error {
 /// One face's statistics in the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct FaceReport {
-    /// Site 1 (`+x1`) or 2 (`-x2`) of the paper's rod; absent for any other model.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub site: Option<u8>,
-    /// The face (`1+`) of a model beyond the paper's rod; absent for it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub face: Option<crate::model::FaceId>,
-    /// The face's name in the text (`site 1`, `site 1 +`).
-    #[serde(skip)]
-    pub name: String,
+    /// Which face: site 1 (`+x1`) or 2 (`-x2`) of the paper's rod, the face of any other model.
+    #[serde(flatten)]
+    pub tag: crate::model::FaceTag,
     /// Impacts over the measured time.
     pub impacts: u64,
     /// Impacts per unit tau, with the 95 % interval.
@@ -291,7 +285,7 @@ fn random_svgs(r: &RandomReport) -> Result<Vec<(String, String)>, SceneError> {
                     Style::Dashed
                 },
                 color: i + 1,
-                label: format!("{} ({} impacts)", f.name, f.impacts),
+                label: format!("{} ({} impacts)", f.tag.name, f.impacts),
             })
             .collect();
         Figure::new(title, xlabel, "count", series)
@@ -435,15 +429,11 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
     let (tau_c, transient, batch) = (run.correlation_time, run.transient, run.batch_length);
     let c = sys.sites[0].dof;
     let linear = linear_variance(&sys, &t.spectrum, c, 100_000)?.sqrt();
-    let ids: Vec<crate::model::FaceId> = sys.faces().collect();
     let faces: Vec<FaceReport> = run
         .faces
         .iter()
-        .zip(&ids)
-        .map(|(f, &id)| FaceReport {
-            site: f.site,
-            face: f.face,
-            name: super::naming::face_label(&sys, id),
+        .map(|f| FaceReport {
+            tag: f.tag.clone(),
             impacts: f.impacts,
             impact_rate: f.impact_rate,
             work_rate: f.work_rate,
@@ -460,7 +450,7 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
                 ("peak_force", &f.peak_force),
             ] {
                 for (i, n) in hist.counts.iter().enumerate() {
-                    let site = match (f.site, f.face) {
+                    let site = match (f.tag.site, f.tag.face) {
                         (Some(k), _) => k.to_string(),
                         (None, Some(id)) => id.to_string(),
                         _ => String::new(),
@@ -539,7 +529,7 @@ fn text(r: &RandomReport) -> String {
         line!(
             out,
             "{}: {} impacts, rate {}, work-rate {}",
-            f.name,
+            f.tag.name,
             f.impacts,
             est(&f.impact_rate),
             est(&f.work_rate)
