@@ -483,8 +483,11 @@ pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
             } else {
                 side.draw(&Rectangle::new([(8, y), (30, y + 14)], fill.filled()))
                     .map_err(|e| e.to_string())?;
-                side.draw(&Rectangle::new([(8, y), (30, y + 14)], BLACK.stroke_width(1)))
-                    .map_err(|e| e.to_string())?;
+                side.draw(&Rectangle::new(
+                    [(8, y), (30, y + 14)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(|e| e.to_string())?;
             }
             side.draw(&Text::new(
                 label.to_string(),

@@ -21,9 +21,9 @@
 use super::testfn::{bialternate_product, det_shift, half_map, strobe_point};
 use super::{with_param, BranchPoint, ContinuationError, ContinuationSettings, Param};
 use crate::integrate::{run_until, State};
+use crate::model::FaceId;
 use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, newton, solve_with_periods, NewtonSettings};
-use crate::model::FaceId;
 use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -311,7 +311,13 @@ impl Ctx<'_> {
 /// of the contact displacement nearest `tg` (bracketed on 64 samples of `n T / 8` around it,
 /// refined by 60 bisections of `v_c = 0`): `g = +-x_c(tau*) - gap` (0 at the tangency; positive
 /// once it is a contact phase). Returns `(g, y, tau*)`.
-fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(f64, DVector<f64>, f64)> {
+fn graze_eval(
+    ctx: &Ctx,
+    p: f64,
+    p2: f64,
+    y: &DVector<f64>,
+    tg: f64,
+) -> Option<(f64, DVector<f64>, f64)> {
     let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
     let st = map.state_from(y, 1)?;
     let (o, _) = solve_with_periods(&mut map, &st, ctx.kn.0, ctx.kn.1, &ctx.s.newton).ok()?;
@@ -331,7 +337,10 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     let t0 = (tg - w).max(1e-9 * span);
     let t1 = (tg + w).min(span);
     let integ = map.integrator();
-    let at = |from: &State, dt: f64, integ: &mut crate::integrate::exact::ExactIntegrator| -> Option<State> {
+    let at = |from: &State,
+              dt: f64,
+              integ: &mut crate::integrate::exact::ExactIntegrator|
+     -> Option<State> {
         let mut s = from.clone();
         let until = s.time.add(dt, tp);
         run_until(integ, &mut s, until, |_, _| {}).ok()?;
@@ -375,7 +384,13 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
 /// Solve `g(p) = 0` at fixed `p2` by the secant method from `p` (and `p + 1e-6 max(1, |p|)`),
 /// the orbit re-solved at every evaluation; to `|dp| <= 1e-13 max(1, |p|)` (accepted at
 /// `1e-11`, with `|g| <= 1e-8 max(1, |y|)`).
-fn graze_solve(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(f64, DVector<f64>, f64)> {
+fn graze_solve(
+    ctx: &Ctx,
+    p: f64,
+    p2: f64,
+    y: &DVector<f64>,
+    tg: f64,
+) -> Option<(f64, DVector<f64>, f64)> {
     let mut p0 = p;
     let (mut g0, mut y0, mut t0) = graze_eval(ctx, p0, p2, y, tg)?;
     let mut p1 = p + 1e-6 * p.abs().max(1.0);
@@ -420,7 +435,11 @@ fn initial(ctx: &Ctx, pt: &BranchPoint, p2: f64) -> Option<DVector<f64>> {
         }
     };
     let m = u.len();
-    let extra = if ctx.s.kind == CurveKind::Grazing { 2 } else { 1 };
+    let extra = if ctx.s.kind == CurveKind::Grazing {
+        2
+    } else {
+        1
+    };
     let mut z = DVector::zeros(m + extra);
     z.rows_mut(0, m).copy_from(&u);
     z[m] = p;
@@ -484,16 +503,27 @@ pub fn run_curve(
         value,
         allowed,
     };
-    if !(settings.from2.is_finite() && settings.to2.is_finite()) || settings.from2 == settings.to2
-    {
-        return Err(bad("to2", settings.to2.to_string(), "finite, different from from2"));
+    if !(settings.from2.is_finite() && settings.to2.is_finite()) || settings.from2 == settings.to2 {
+        return Err(bad(
+            "to2",
+            settings.to2.to_string(),
+            "finite, different from from2",
+        ));
     }
     if !(settings.step2.is_finite() && settings.step2 > 0.0) {
-        return Err(bad("step2", settings.step2.to_string(), "a finite number > 0"));
+        return Err(bad(
+            "step2",
+            settings.step2.to_string(),
+            "a finite number > 0",
+        ));
     }
     let sys = cfg.build()?;
     if settings.kind == CurveKind::Grazing && sys.face(settings.face).is_none() {
-        return Err(bad("face", settings.face.to_string(), "a face of the model"));
+        return Err(bad(
+            "face",
+            settings.face.to_string(),
+            "a face of the model",
+        ));
     }
     if settings.kind == CurveKind::SymmetryBreaking && !sys.is_mirror_symmetric() {
         return Err(bad(
@@ -523,7 +553,11 @@ pub fn run_curve(
         graze_stable: std::cell::Cell::new(None),
     };
     let z0 = initial(&ctx, pt, settings.from2).ok_or_else(|| {
-        bad("start", pt.param.to_string(), "a located point whose orbit can be integrated")
+        bad(
+            "start",
+            pt.param.to_string(),
+            "a located point whose orbit can be integrated",
+        )
     })?;
     let dir = (settings.to2 - settings.from2).signum();
     let span = (settings.to2 - settings.from2).abs();
@@ -629,7 +663,11 @@ fn grazing_curve(ctx: &Ctx, z0: &DVector<f64>, mut out: CurveResult) -> CurveRes
         if done >= span * (1.0 - 1e-12) {
             break;
         }
-        let q1 = if done + h >= span * (1.0 - 1e-9) { s.to2 } else { q + dir * h };
+        let q1 = if done + h >= span * (1.0 - 1e-9) {
+            s.to2
+        } else {
+            q + dir * h
+        };
         let pg = if pts.len() >= 2 {
             let (qa, pa, _, _) = &pts[pts.len() - 2];
             p + (p - pa) * (q1 - q) / (q - qa)
@@ -676,7 +714,10 @@ pub fn curve_from(
 ) -> Result<CurveResult, ContinuationError> {
     let mut s = settings.clone();
     s.param = branch_settings.param;
-    if matches!(s.kind, CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker) {
+    if matches!(
+        s.kind,
+        CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker
+    ) {
         s.section = branch_settings.section;
     }
     run_curve(cfg, omega, pt, &s)

@@ -123,12 +123,8 @@ pub(crate) fn accept_segment(
         // changed.
         let (impacts, face) = match a.changed_face(b) {
             Some(f) if !a.paper_faces() => {
-                let count = |p: &BranchPoint| {
-                    p.face_impacts
-                        .iter()
-                        .find(|x| x.0 == f)
-                        .map_or(0, |x| x.1)
-                };
+                let count =
+                    |p: &BranchPoint| p.face_impacts.iter().find(|x| x.0 == f).map_or(0, |x| x.1);
                 ((count(a), count(b)), Some(f))
             }
             _ => ((a.impacts, b.impacts), None),

@@ -25,9 +25,12 @@ mod locate;
 pub mod switch;
 pub mod testfn;
 
-pub use curve::{curve_from, run_curve, CurveEvent, StableSide, CurveKind, CurvePoint, CurveResult, CurveSettings, CurveStop};
+pub use curve::{
+    curve_from, run_curve, CurveEvent, CurveKind, CurvePoint, CurveResult, CurveSettings,
+    CurveStop, StableSide,
+};
 pub use engine::{continue_branch, Branch, GuardFailure, StopReason};
-pub use switch::{run_tree, FailedSwitch, BirthPoint, BranchOrigin, BranchTree, TreeNode};
+pub use switch::{run_tree, BirthPoint, BranchOrigin, BranchTree, FailedSwitch, TreeNode};
 pub use testfn::TestValues;
 
 use crate::integrate::State;

@@ -123,7 +123,10 @@ pub fn run_tree(
         }],
         failed_switches: Vec::new(),
     };
-    let (lo, hi) = (settings.from.min(settings.to), settings.from.max(settings.to));
+    let (lo, hi) = (
+        settings.from.min(settings.to),
+        settings.from.max(settings.to),
+    );
     let mut next = 0;
     while next < tree.branches.len() {
         let node = tree.branches[next].clone();

@@ -170,12 +170,16 @@ impl FilesError {
     pub fn kind(&self) -> FilesErrorKind {
         use std::io::ErrorKind as K;
         match self {
-            FilesError::Write { .. } | FilesError::PartialCommit { .. } | FilesError::Signal { .. } => {
-                FilesErrorKind::Io
-            }
+            FilesError::Write { .. }
+            | FilesError::PartialCommit { .. }
+            | FilesError::Signal { .. } => FilesErrorKind::Io,
             FilesError::Read { cause, .. } => match cause.kind() {
-                K::NotFound | K::PermissionDenied | K::IsADirectory | K::InvalidInput
-                | K::InvalidData | K::NotADirectory => FilesErrorKind::BadInput,
+                K::NotFound
+                | K::PermissionDenied
+                | K::IsADirectory
+                | K::InvalidInput
+                | K::InvalidData
+                | K::NotADirectory => FilesErrorKind::BadInput,
                 // EISDIR from read(2) of a directory opened with open(2)
                 _ if cause.raw_os_error() == Some(21) => FilesErrorKind::BadInput,
                 _ => FilesErrorKind::Io,

@@ -34,7 +34,11 @@ const BOM: &[u8] = b"\xEF\xBB\xBF";
 /// [`FilesError::Read`] if the file cannot be opened or read (a directory, a missing file),
 /// [`FilesError::TooLarge`] past the cap, [`FilesError::InvalidUtf8`] with the offset of the
 /// first invalid byte.
-pub fn read_capped(path: impl AsRef<Path>, max_bytes: u64, what: &str) -> Result<String, FilesError> {
+pub fn read_capped(
+    path: impl AsRef<Path>,
+    max_bytes: u64,
+    what: &str,
+) -> Result<String, FilesError> {
     let path = path.as_ref();
     let read_err = |cause| FilesError::Read {
         path: path.to_path_buf(),

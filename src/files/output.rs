@@ -237,7 +237,10 @@ impl PreparedFile {
     }
 
     fn named(&self, e: std::io::Error) -> std::io::Error {
-        std::io::Error::new(e.kind(), format!("{}: cannot write: {e}", self.target.display()))
+        std::io::Error::new(
+            e.kind(),
+            format!("{}: cannot write: {e}", self.target.display()),
+        )
     }
 
     /// Flush and fsync the contents: after this, only the rename is left.
@@ -371,12 +374,17 @@ impl OutputSet {
     ///
     /// # Errors
     /// As [`OutputSet::create`], or [`FilesError::Write`] if the bytes cannot be written.
-    pub fn add(&mut self, path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> Result<(), FilesError> {
+    pub fn add(
+        &mut self,
+        path: impl AsRef<Path>,
+        bytes: impl AsRef<[u8]>,
+    ) -> Result<(), FilesError> {
         let f = self.create(path)?;
-        f.write_all(bytes.as_ref()).map_err(|cause| FilesError::Write {
-            path: f.target.clone(),
-            cause,
-        })
+        f.write_all(bytes.as_ref())
+            .map_err(|cause| FilesError::Write {
+                path: f.target.clone(),
+                cause,
+            })
     }
 
     /// The targets in the set, in the order they were added.

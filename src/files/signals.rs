@@ -43,8 +43,8 @@ pub fn live_temp_files() -> Vec<PathBuf> {
 pub fn install_signal_cleanup() -> Result<(), FilesError> {
     let r = INSTALLED.get_or_init(|| {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-        let mut signals =
-            signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]).map_err(|e| e.to_string())?;
+        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+            .map_err(|e| e.to_string())?;
         std::thread::Builder::new()
             .name("vibroimpact-signals".into())
             .spawn(move || {

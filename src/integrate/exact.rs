@@ -920,7 +920,9 @@ impl Integrator for ExactIntegrator {
         let tau0 = state.time.tau(self.t_period);
         // One site (the paper's rod): the two slots by value, a loop of known length.
         let found = if self.slots.len() == 2 {
-            finder.first_root(0.0, s_end, |s| self.switches_one(ti, phase0, s, s_end, tau0))
+            finder.first_root(0.0, s_end, |s| {
+                self.switches_one(ti, phase0, s, s_end, tau0)
+            })
         } else {
             let mut slots = std::mem::take(&mut self.slots);
             let found = finder.first_root_in(0.0, s_end, &mut slots, |s, out| {
@@ -931,9 +933,15 @@ impl Integrator for ExactIntegrator {
         };
         match found? {
             Found::Root { s: se, target } => {
-                let side = if target % 2 == 0 { Side::Pos } else { Side::Neg };
+                let side = if target % 2 == 0 {
+                    Side::Pos
+                } else {
+                    Side::Neg
+                };
                 let face = FaceId::new(usize::from(target / 2), side);
-                Ok(Step::Contact(self.apply_switch(state, ti, face, phase0, se)))
+                Ok(Step::Contact(
+                    self.apply_switch(state, ti, face, phase0, se),
+                ))
             }
             Found::End => {
                 // The whole remaining interval is free of crossings: land on `until` exactly.

@@ -459,7 +459,11 @@ impl Integrator for NewmarkIntegrator {
                 };
                 // The earliest crossing, and every other face at its round-off level moving
                 // across (simultaneous crossings).
-                let sigma = if engaged == (side == Side::Pos) { 1.0 } else { -1.0 };
+                let sigma = if engaged == (side == Side::Pos) {
+                    1.0
+                } else {
+                    -1.0
+                };
                 let moving_across = sigma * tc.v[d] < 0.0;
                 let tol = 4.0 * f64::EPSILON * (thr.abs() + tc.x[d].abs()).max(1e-300);
                 if face == face0 || ((tc.x[d] - thr).abs() <= tol && moving_across) {

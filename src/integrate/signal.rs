@@ -213,7 +213,11 @@ impl SignalTerms {
     ///
     /// # Errors
     /// [`ModelError::Linalg`] if `K_s` is singular.
-    pub(crate) fn new(sys: &System, s: FaceSet, f: &DVector<f64>) -> Result<SignalTerms, ModelError> {
+    pub(crate) fn new(
+        sys: &System,
+        s: FaceSet,
+        f: &DVector<f64>,
+    ) -> Result<SignalTerms, ModelError> {
         let lu = sys.stiffness_in(s).lu();
         let singular = || ModelError::Linalg("stiffness matrix is singular".into());
         let q = lu.solve(f).ok_or_else(singular)?;

@@ -208,12 +208,9 @@ fn compute_eigen(a: &DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
         let d = if i < n { 1.0 } else { sigma };
         C64::new(z.re * d, z.im * d)
     });
-    let vinv_full = v
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| {
-            ModelError::Linalg(format!("eigenvectors of state {} are singular", s.name()))
-        })?;
+    let vinv_full = v.clone().try_inverse().ok_or_else(|| {
+        ModelError::Linalg(format!("eigenvectors of state {} are singular", s.name()))
+    })?;
     let mut reps = Vec::new();
     let mut weight = Vec::new();
     for j in 0..2 * n {

@@ -322,8 +322,11 @@ impl ModelKey {
     };
 
     /// The keys of the supports model that are not indexed.
-    pub const SUPPORTS: [ModelKey; 3] =
-        [ModelKey::BaseAmplitude, ModelKey::SdofW2Pos, ModelKey::SdofW2Neg];
+    pub const SUPPORTS: [ModelKey; 3] = [
+        ModelKey::BaseAmplitude,
+        ModelKey::SdofW2Pos,
+        ModelKey::SdofW2Neg,
+    ];
 
     /// The names of [`ModelKey::ALL`], in that order.
     pub fn names() -> Vec<String> {
@@ -341,7 +344,11 @@ impl ModelKey {
                 .iter()
                 .map(|f| format!("contacts.K.{}", f.name())),
         );
-        v.extend(LoadField::ALL.iter().map(|f| format!("loads.K.{}", f.name())));
+        v.extend(
+            LoadField::ALL
+                .iter()
+                .map(|f| format!("loads.K.{}", f.name())),
+        );
         v
     }
 
@@ -562,7 +569,9 @@ impl ModelKey {
         };
         match (self, value) {
             (K::BeamElements, V::Count(n)) => cfg.beam.elements = n,
-            (K::Site(0, SiteField::Node), V::Count(n)) if cfg.model == ModelKind::Sdof && n != 0 => {
+            (K::Site(0, SiteField::Node), V::Count(n))
+                if cfg.model == ModelKind::Sdof && n != 0 =>
+            {
                 return Err(invalid(&self.name(), n, "0 (the s.d.o.f. mass)"));
             }
             (K::ContactNode | K::Site(0, SiteField::Node), V::Count(n)) => cfg.contact.node = n,
@@ -694,8 +703,13 @@ impl ModelKey {
                 _ => Value::String(raw.into()),
             },
         };
-        self.value_from_json(json)
-            .map_err(|e| invalid(&self.name(), raw, format!("a value of the right type ({e})")))
+        self.value_from_json(json).map_err(|e| {
+            invalid(
+                &self.name(),
+                raw,
+                format!("a value of the right type ({e})"),
+            )
+        })
     }
 
     /// The value of a JSON value for this key, as serde reads it in a scene.

@@ -32,7 +32,6 @@ pub use supports_config::{BaseConfig, Gap, LoadConfig, SiteConfig};
 pub use system::System;
 pub use validate::{Interval, Rule, SPAN};
 
-
 /// A value outside its allowed range: the one payload every layer reports bad values with
 /// ([`ModelError::InvalidParameter`], `scene::SceneError::InvalidValue`,
 /// `manifold::ManifoldError`). Printed `invalid value VALUE for `KEY`: allowed ALLOWED`.

@@ -215,9 +215,9 @@ fn site(cfg: &ModelConfig, k: usize, sc: &Scale, others: &[Site]) -> Result<Site
     let (node, gap_pos, gap_neg) = if k == 0 {
         (cfg.contact.node, cfg.contact.gap1, cfg.contact.gap2)
     } else {
-        let node = s.node.ok_or_else(|| {
-            invalid(&key("node"), "unset", format!("a beam node in 0..={nodes}"))
-        })?;
+        let node = s
+            .node
+            .ok_or_else(|| invalid(&key("node"), "unset", format!("a beam node in 0..={nodes}")))?;
         (
             node,
             s.gap_pos.unwrap_or(Some(1.0)),
@@ -226,7 +226,11 @@ fn site(cfg: &ModelConfig, k: usize, sc: &Scale, others: &[Site]) -> Result<Site
     };
     if !sdof && node > nodes {
         return Err(invalid(
-            &if k == 0 { "contact.node".into() } else { key("node") },
+            &if k == 0 {
+                "contact.node".into()
+            } else {
+                key("node")
+            },
             node,
             format!("a node in 0..={nodes} (beam.elements = {nodes})"),
         ));
@@ -236,7 +240,11 @@ fn site(cfg: &ModelConfig, k: usize, sc: &Scale, others: &[Site]) -> Result<Site
         return Err(invalid(&key("node"), node, "a node no other site uses"));
     }
     if gap_pos.is_none() && gap_neg.is_none() {
-        let name = if k == 0 { "contact.gap1".into() } else { key("gap_pos") };
+        let name = if k == 0 {
+            "contact.gap1".into()
+        } else {
+            key("gap_pos")
+        };
         return Err(invalid(
             &name,
             "none (and the other face's gap none)",
@@ -313,8 +321,10 @@ fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), M
         let v = beam::load_vector(&cfg.beam, &f).map_err(|_| {
             invalid(
                 &key("node"),
-                l.node
-                    .map_or_else(|| format!("position_m {:?}", l.position_m), |n| n.to_string()),
+                l.node.map_or_else(
+                    || format!("position_m {:?}", l.position_m),
+                    |n| n.to_string(),
+                ),
                 format!(
                     "a node in 0..={nodes} or a position in [0, {}] m",
                     cfg.beam.length

@@ -89,7 +89,8 @@ impl System {
     /// The threshold of face `f`: `+g` for a positive face, `-g` for a negative one (NaN for a
     /// face the model does not have).
     pub fn threshold(&self, f: FaceId) -> f64 {
-        self.face(f).map_or(f64::NAN, |face| f.side.sign() * face.gap)
+        self.face(f)
+            .map_or(f64::NAN, |face| f.side.sign() * face.gap)
     }
 
     /// The reference face: site 0's positive face (the paper's site 1, whose impacts make the

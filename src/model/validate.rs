@@ -378,7 +378,9 @@ fn sdof_load_text(max: f64, default: f64) -> String {
 }
 
 fn w2_text(max: f64, default: f64) -> String {
-    format!("a number in (1, {max:e}] (at most 1e6 times the default {default}, as contact.stiffness)")
+    format!(
+        "a number in (1, {max:e}] (at most 1e6 times the default {default}, as contact.stiffness)"
+    )
 }
 
 fn position_text(length: f64) -> String {
@@ -416,7 +418,10 @@ impl ModelKey {
             },
             K::Site(0, SiteField::Node) if sdof => return None,
             K::Site(_, SiteField::Node) => Rule::Node { elements: 0 },
-            K::Site(_, SiteField::Stiffness | SiteField::StiffnessPos | SiteField::StiffnessNeg) => {
+            K::Site(
+                _,
+                SiteField::Stiffness | SiteField::StiffnessPos | SiteField::StiffnessNeg,
+            ) => {
                 if sdof {
                     w2
                 } else {
@@ -530,7 +535,13 @@ impl ModelConfig {
         K::ContactGap2.check(self)?;
         match self.model {
             ModelKind::Sdof => {
-                for k in [K::SdofZeta, K::SdofBeta, K::SdofW2, K::SdofW2Pos, K::SdofW2Neg] {
+                for k in [
+                    K::SdofZeta,
+                    K::SdofBeta,
+                    K::SdofW2,
+                    K::SdofW2Pos,
+                    K::SdofW2Neg,
+                ] {
                     k.check(self)?;
                 }
             }
@@ -569,8 +580,8 @@ impl ModelConfig {
         for (k, s) in self.contacts.iter().enumerate() {
             let k = k as u8;
             for f in SiteField::ALL {
-                let site0_shorthand = k == 0
-                    && matches!(f, SiteField::Node | SiteField::GapPos | SiteField::GapNeg);
+                let site0_shorthand =
+                    k == 0 && matches!(f, SiteField::Node | SiteField::GapPos | SiteField::GapNeg);
                 if !site0_shorthand && site_field_set(s, f) {
                     K::Site(k, f).check(self)?;
                 }

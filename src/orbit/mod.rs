@@ -352,7 +352,10 @@ pub fn newton_with(
                 residual: f64::INFINITY,
             })?;
             let a = newton_matrix(j, u.len());
-            let d = a.lu().solve(&(-&f)).ok_or(OrbitError::Singular { iteration: it + 1 })?;
+            let d = a
+                .lu()
+                .solve(&(-&f))
+                .ok_or(OrbitError::Singular { iteration: it + 1 })?;
             u += &d;
             let scale = u.amax().max(1.0);
             if d.amax() <= step_tol * scale && f.amax() <= residual_tol * scale {
@@ -504,19 +507,19 @@ pub fn solve_with_periods(
     };
     let root = newton(
         |u, jac| res.eval(u, jac),
-        |j, dim| {
-            j.unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim)
-        },
+        |j, dim| j.unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim),
         u0,
         settings,
     )
     .map_err(|e| match (e, res.failure.take()) {
         // The start itself could not be mapped: the map's failure is the cause.
-        (OrbitError::NewtonDiverged { iterations: 0, residual }, Some(cause))
-            if residual.is_infinite() =>
-        {
-            OrbitError::Map(cause)
-        }
+        (
+            OrbitError::NewtonDiverged {
+                iterations: 0,
+                residual,
+            },
+            Some(cause),
+        ) if residual.is_infinite() => OrbitError::Map(cause),
         (e, _) => e,
     })?;
     let (u, f, jac, iterations) = (root.u, root.f, root.jac, root.iterations);
@@ -649,7 +652,11 @@ fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bo
     }
     let tp = map.period();
     let pts = strobe_points(map, start, periods)?;
-    let m0 = State::from_y(&sys, Time::period_start(start.time.period + 1), pts[0].clone());
+    let m0 = State::from_y(
+        &sys,
+        Time::period_start(start.time.period + 1),
+        pts[0].clone(),
+    );
     let mut mir = mirror_state(&sys, &m0, tp)?;
     let next = Time::period_start(mir.time.period + 1);
     run_until(map.integrator(), &mut mir, next, |_, _| {}).map_err(PoincareError::from)?;

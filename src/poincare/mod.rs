@@ -67,7 +67,11 @@ impl Section {
     /// # Errors
     /// [`PoincareError::Integrate`] with an invalid value of `face` when the model has no such
     /// face.
-    pub fn of(kind: SectionKind, face: Option<FaceId>, sys: &System) -> Result<Section, PoincareError> {
+    pub fn of(
+        kind: SectionKind,
+        face: Option<FaceId>,
+        sys: &System,
+    ) -> Result<Section, PoincareError> {
         match kind {
             SectionKind::Stroboscopic => Ok(Section::Stroboscopic),
             SectionKind::Impact => {
@@ -119,7 +123,10 @@ impl Section {
 
 /// The faces of `sys` for a message (`0+, 0-, 1+`).
 pub fn face_list(sys: &System) -> String {
-    sys.faces().map(|f| f.to_string()).collect::<Vec<_>>().join(", ")
+    sys.faces()
+        .map(|f| f.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The name of face `f` of `sys` in messages: `site 1` / `site 2` for the paper's form
@@ -139,7 +146,9 @@ pub enum PoincareError {
     #[error(transparent)]
     Integrate(#[from] IntegrateError),
     /// No impact on the section's face within the search horizon.
-    #[error("no impact on the section ({face}) within {periods} forcing periods at omega = {omega}")]
+    #[error(
+        "no impact on the section ({face}) within {periods} forcing periods at omega = {omega}"
+    )]
     NoImpact {
         /// Forcing frequency.
         omega: f64,

@@ -5,8 +5,8 @@
 //! numerics are [`crate::manifold::basin`].
 
 use super::manifold::{
-    check_common, default_length, default_transient, half_manifolds, invalid, lift_near,
-    plot_axes, setup,
+    check_common, default_length, default_transient, half_manifolds, invalid, lift_near, plot_axes,
+    setup,
 };
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
@@ -289,7 +289,11 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
         axes,
         strobe_axes,
         through: p.iter().copied().collect(),
-        foci: su.foci.iter().map(|f| f.iter().copied().collect()).collect(),
+        foci: su
+            .foci
+            .iter()
+            .map(|f| f.iter().copied().collect())
+            .collect(),
         scale: su.scale.clone(),
     });
     let study = BasinStudy {
@@ -474,10 +478,7 @@ pub(crate) fn basin_svg(
                 "Basins at omega = {omega}, beta = {} (grey: undecided)",
                 cfg.sdof.beta
             );
-            (
-                (names.0.to_string(), names.1.to_string()),
-                caption,
-            )
+            ((names.0.to_string(), names.1.to_string()), caption)
         } else {
             let (_, [a, b]) = plot_axes(cfg, section).map_err(|e| e.to_string())?;
             let caption = format!(

@@ -109,7 +109,11 @@ impl CalibrateTask {
         }
         // Empty lists ran "0 candidates" and a numeric omega0 was dropped silently.
         if self.contact_nodes.is_empty() {
-            return Err(bad("contact_nodes", "[]".into(), "a non-empty list of nodes".into()));
+            return Err(bad(
+                "contact_nodes",
+                "[]".into(),
+                "a non-empty list of nodes".into(),
+            ));
         }
         if self.positions_m.as_ref().is_some_and(|p| p.is_empty()) {
             return Err(bad(
@@ -219,7 +223,11 @@ pub fn run_calibrate(
     let mut ranking: Vec<Fingerprint> = fps.into_iter().map(|(_, f)| f).collect();
     ranking.sort_by(|a, b| a.distance.total_cmp(&b.distance));
     let n_cands = ranking.len();
-    let second_n = if part == crate::sweep::Shard::WHOLE { t.second_stage } else { 0 };
+    let second_n = if part == crate::sweep::Shard::WHOLE {
+        t.second_stage
+    } else {
+        0
+    };
     let second = ranking
         .iter()
         .take(second_n)

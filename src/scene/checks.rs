@@ -18,7 +18,11 @@ pub(crate) fn check_transient(transient: usize) -> Result<(), SceneError> {
     if transient <= MAX_TRANSIENT {
         Ok(())
     } else {
-        Err(bad("transient", transient, format!("an integer in 0..={MAX_TRANSIENT}")))
+        Err(bad(
+            "transient",
+            transient,
+            format!("an integer in 0..={MAX_TRANSIENT}"),
+        ))
     }
 }
 

@@ -7,7 +7,9 @@ use super::checks::{check_k, check_positive as check_omega};
 use super::initial::{initial_state_for, InitialState};
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
-use crate::continuation::{continue_branch, run_tree, Branch, BranchTree, ContinuationSettings, Param};
+use crate::continuation::{
+    continue_branch, run_tree, Branch, BranchTree, ContinuationSettings, Param,
+};
 use crate::model::ModelConfig;
 use crate::orbit::{solve, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
@@ -210,7 +212,10 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         let tree = run_tree(cfg, omega, &guess, &s).map_err(no_start)?;
         (tree.branches[0].branch.clone(), Some(tree))
     } else {
-        (continue_branch(cfg, omega, &guess, &s).map_err(no_start)?, None)
+        (
+            continue_branch(cfg, omega, &guess, &s).map_err(no_start)?,
+            None,
+        )
     };
     let svg = match &t.svg {
         Some(_) => Some(
@@ -218,11 +223,9 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
                 Some(tr) => tree_figure(tr, t.section),
                 None => branch_figure(&branch, t.section),
             })
-            .map_err(|e| {
-                SceneError::Io {
-                    path: "svg".into(),
-                    message: e,
-                }
+            .map_err(|e| SceneError::Io {
+                path: "svg".into(),
+                message: e,
             })?,
         ),
         None => None,
@@ -476,9 +479,13 @@ impl Report for ContinueRun {
                     ),
                     _ => String::new(),
                 };
-                let (lo, hi) = node.branch.points.iter().fold((f64::MAX, f64::MIN), |a, p| {
-                    (a.0.min(p.param), a.1.max(p.param))
-                });
+                let (lo, hi) = node
+                    .branch
+                    .points
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |a, p| {
+                        (a.0.min(p.param), a.1.max(p.param))
+                    });
                 line!(
                     out,
                     "#{} {} (depth {}, {} periods{born}): {} points in [{lo:.6}, {hi:.6}]",
@@ -526,7 +533,11 @@ impl Report for ContinueRun {
             if flips.len() >= 2 {
                 line!(out, "period-doubling cascade:");
                 for (n, p) in &flips {
-                    line!(out, "    flip of period {n:>3} at {} = {p:.10}", tree.param_name);
+                    line!(
+                        out,
+                        "    flip of period {n:>3} at {} = {p:.10}",
+                        tree.param_name
+                    );
                 }
                 for (i, w) in flips.windows(3).enumerate() {
                     line!(

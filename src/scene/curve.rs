@@ -164,7 +164,11 @@ impl CurveTask {
             }
         }
         if !(1..=1000).contains(&self.steps) {
-            return Err(bad("steps", self.steps.to_string(), "an integer in 1..=1000"));
+            return Err(bad(
+                "steps",
+                self.steps.to_string(),
+                "an integer in 1..=1000",
+            ));
         }
         if let Some(h) = self.step2 {
             check_positive("step2", h)?;
@@ -237,7 +241,8 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
     let mut found: Vec<Bifurcation> = Vec::new();
     let mut last_err = None;
     for to in [t.start + t.search, t.start - t.search] {
-        let mut s = ContinuationSettings::new(Param::Omega, t.start, to, h, SectionKind::Stroboscopic);
+        let mut s =
+            ContinuationSettings::new(Param::Omega, t.start, to, h, SectionKind::Stroboscopic);
         s.arclength = true;
         match continue_branch(&c0, t.start, &o.start, &s) {
             Ok(b) => found.extend(
@@ -248,10 +253,11 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
             Err(e) => last_err = Some(e.to_string()),
         }
     }
-    let Some(at) = found
-        .into_iter()
-        .min_by(|a, b| (a.param - t.start).abs().total_cmp(&(b.param - t.start).abs()))
-    else {
+    let Some(at) = found.into_iter().min_by(|a, b| {
+        (a.param - t.start)
+            .abs()
+            .total_cmp(&(b.param - t.start).abs())
+    }) else {
         return Err(not_found(
             t,
             last_err.unwrap_or_else(|| "none located on the branch through start".into()),
@@ -273,18 +279,22 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         },
         ..CurveSettings::default()
     };
-    let pt = at.point.as_ref().ok_or_else(|| not_found(t, "no orbit at the point".into()))?;
+    let pt = at
+        .point
+        .as_ref()
+        .ok_or_else(|| not_found(t, "no orbit at the point".into()))?;
     let curve = run_curve(&c0, t.start, pt, &cs)
         .map_err(|e| not_found(t, format!("the curve cannot start there: {e}")))?;
-    let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
-            SceneError::Io {
-                path: "svg".into(),
-                message: e,
-            }
-        })?),
-        None => None,
-    };
+    let svg =
+        match &t.svg {
+            Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
+                SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                }
+            })?),
+            None => None,
+        };
     let mut located = at;
     located.point = None;
     Ok(CurveReport {

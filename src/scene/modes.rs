@@ -139,7 +139,12 @@ pub fn run_sdof_modes(cfg: &ModelConfig) -> Result<SdofModesReport, crate::Error
         free: w(crate::model::FaceSet::FREE),
         engaged: sys
             .faces()
-            .map(|f| (f.to_string(), w(crate::model::FaceSet::FREE.toggled_face(f))))
+            .map(|f| {
+                (
+                    f.to_string(),
+                    w(crate::model::FaceSet::FREE.toggled_face(f)),
+                )
+            })
             .collect(),
         zeta: cfg.sdof.zeta,
     })

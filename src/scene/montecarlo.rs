@@ -507,14 +507,22 @@ pub fn summarize(doc: &McDoc) -> McSummary {
         .model
         .build()
         .map(|sys| sys.faces().collect())
-        .unwrap_or_else(|_| vec![crate::model::FaceId::PAPER_SITE1, crate::model::FaceId::PAPER_SITE2]);
+        .unwrap_or_else(|_| {
+            vec![
+                crate::model::FaceId::PAPER_SITE1,
+                crate::model::FaceId::PAPER_SITE2,
+            ]
+        });
     let paper = st.model.build().is_ok_and(|sys| sys.paper_form());
     let nf = done.first().map_or(ids.len(), |(n, _)| n.len());
     let faces = (0..nf)
         .map(|f| {
             let w: Vec<f64> = done.iter().map(|(_, e)| e[f].mean).collect();
             let t: Vec<f64> = w.iter().map(|&x| life(x)).collect();
-            let id = ids.get(f).copied().unwrap_or(crate::model::FaceId::PAPER_SITE1);
+            let id = ids
+                .get(f)
+                .copied()
+                .unwrap_or(crate::model::FaceId::PAPER_SITE1);
             FaceSummary {
                 tag: crate::model::FaceTag::new(paper, id),
                 no_impact: done.iter().filter(|(n, _)| n[f] == 0).count(),

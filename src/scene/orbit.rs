@@ -83,7 +83,11 @@ pub struct FaceReport {
 }
 
 /// Every face of `o` with its impacts and work-rate.
-fn face_reports(sys: &System, map: &mut PoincareMap, o: &Orbit) -> Result<Vec<FaceReport>, crate::Error> {
+fn face_reports(
+    sys: &System,
+    map: &mut PoincareMap,
+    o: &Orbit,
+) -> Result<Vec<FaceReport>, crate::Error> {
     let w = crate::wear::orbit_work(map, o)?;
     Ok(sys
         .faces()

@@ -9,8 +9,8 @@ use super::report::{files_error, line, report, Outputs, Run};
 use super::SceneError;
 use crate::files::progress::Progress;
 use crate::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, Event, EventKind, Integrator, State,
-    Step, Time,
+    exact::ExactIntegrator, newmark::NewmarkIntegrator, Event, EventKind, Integrator, State, Step,
+    Time,
 };
 use crate::model::{FaceId, ModelConfig, System};
 use serde::{Deserialize, Serialize};

@@ -3,9 +3,9 @@
 //! task is one file in `scene/` (settings, report, `prepare`), one arm here, and one args
 //! struct in `cli/`.
 
+use super::orbit;
 use super::report::Run;
 use super::{basin, calibrate, continuation, curve, diagram, lyapunov, manifold, map, modes};
-use super::orbit;
 use super::{psd, simulate, trajectory, wear, SceneError};
 use crate::model::ModelConfig;
 use serde::{Deserialize, Serialize};

@@ -279,7 +279,12 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         } else {
             format!("the control face's ({})", face_label(&sys, control))
         };
-        return Err(SceneError::invalid("to_gap", t.to_gap, format!("a gap above {name} = {gap0}")).into());
+        return Err(SceneError::invalid(
+            "to_gap",
+            t.to_gap,
+            format!("a gap above {name} = {gap0}"),
+        )
+        .into());
     }
     let _ = g0;
     if t.asymmetric {
@@ -350,7 +355,11 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         path: PathReport {
             omega: path.omega,
             h: path.h,
-            steps: path.steps.iter().map(|p| StepRecord::of(p, paper)).collect(),
+            steps: path
+                .steps
+                .iter()
+                .map(|p| StepRecord::of(p, paper))
+                .collect(),
             stopped: path.stopped.clone(),
             impacts_cease_at: path.impacts_cease_at,
         },
@@ -452,11 +461,17 @@ fn wear_figures(
     let faces: Vec<FaceId> = sys.faces().collect();
     let pts = |f: &dyn Fn(&WearStep) -> (f64, f64)| path.steps.iter().map(f).collect::<Vec<_>>();
     let (gname, gdesc) = if paper {
-        ("x1".to_string(), "x1 (gap of site 1, units of X0)".to_string())
+        (
+            "x1".to_string(),
+            "x1 (gap of site 1, units of X0)".to_string(),
+        )
     } else {
         (
             format!("gap {c}"),
-            format!("gap of the control face {} (units of X0)", face_label(sys, c)),
+            format!(
+                "gap of the control face {} (units of X0)",
+                face_label(sys, c)
+            ),
         )
     };
     // Per face: its label in the legends (site 1, site 2 / site K +), its style and colour.
@@ -470,7 +485,11 @@ fn wear_figures(
         } else {
             face_label(sys, f)
         };
-        let style = if i % 2 == 0 { Style::Solid } else { Style::Dashed };
+        let style = if i % 2 == 0 {
+            Style::Solid
+        } else {
+            Style::Dashed
+        };
         (label, style, if paper { 2 * i } else { i })
     };
     let mirror = c.mirror();
@@ -614,7 +633,13 @@ fn shown(n: usize) -> impl Fn(usize) -> bool {
 }
 
 /// The paper's rod: velocities, rates and the path of x1, x2, <w>_1, <w>_2.
-fn paper_text(omega: f64, r: &WearReport, v: &(Vec<f64>, Vec<f64>), w: (f64, f64), out: &mut String) {
+fn paper_text(
+    omega: f64,
+    r: &WearReport,
+    v: &(Vec<f64>, Vec<f64>),
+    w: (f64, f64),
+    out: &mut String,
+) {
     line!(
         out,
         "omega = {}: start orbit impact velocities site 1 {:?}, site 2 {:?}",
@@ -641,7 +666,20 @@ fn paper_text(omega: f64, r: &WearReport, v: &(Vec<f64>, Vec<f64>), w: (f64, f64
     );
     let show = shown(r.path.steps.len());
     for (i, p) in r.path.steps.iter().enumerate() {
-        if let (true, StepRecord::Paper { x1, x2, ratio, w1, w2, t, stable, .. }) = (show(i), p) {
+        if let (
+            true,
+            StepRecord::Paper {
+                x1,
+                x2,
+                ratio,
+                w1,
+                w2,
+                t,
+                stable,
+                ..
+            },
+        ) = (show(i), p)
+        {
             line!(
                 out,
                 "{:>9.4} {:>9.4} {:>8.4} {:>12.5e} {:>12.5e} {:>12.5e} {:>7}",
@@ -691,7 +729,17 @@ fn faces_text(omega: f64, r: &WearReport, faces: &[WearFace], out: &mut String) 
     line!(out, "{head} {:>12} {:>8}", "T", "|mu|max");
     let show = shown(r.path.steps.len());
     for (i, p) in r.path.steps.iter().enumerate() {
-        if let (true, StepRecord::Faces { gaps, rates, t, spectral_radius, .. }) = (show(i), p) {
+        if let (
+            true,
+            StepRecord::Faces {
+                gaps,
+                rates,
+                t,
+                spectral_radius,
+                ..
+            },
+        ) = (show(i), p)
+        {
             let mut row = String::new();
             for g in gaps {
                 row.push_str(&format!(" {g:>9.4}"));
@@ -715,10 +763,8 @@ pub fn prepare(cfg: &ModelConfig, t: &WearTask, quiet: bool) -> Result<Run, crat
         .contact
         .gap1
         .map_or_else(|| "none".to_string(), |g| g.to_string());
-    let bar = crate::files::progress::Progress::fraction(
-        &format!("gap1 {from} -> {}", t.to_gap),
-        quiet,
-    );
+    let bar =
+        crate::files::progress::Progress::fraction(&format!("gap1 {from} -> {}", t.to_gap), quiet);
     let r = run_wear(cfg, t);
     drop(bar);
     let r = r?;

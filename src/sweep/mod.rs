@@ -233,13 +233,14 @@ fn sweep_point(
             return (point, start);
         }
     };
-    let mut map = match Section::of(t.section, t.face, sys).and_then(|sec| PoincareMap::on(sys, w, sec)) {
-        Ok(m) => m,
-        Err(e) => {
-            point.note = Some(e.to_string());
-            return (point, start);
-        }
-    };
+    let mut map =
+        match Section::of(t.section, t.face, sys).and_then(|sec| PoincareMap::on(sys, w, sec)) {
+            Ok(m) => m,
+            Err(e) => {
+                point.note = Some(e.to_string());
+                return (point, start);
+            }
+        };
     let tp = map.period();
     let mut st = match start {
         Some((s, tp_old)) => rebase(sys, s, tp_old, tp),

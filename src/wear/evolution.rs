@@ -259,9 +259,9 @@ impl Evaluator<'_> {
         let gs = State::from_y(&sys, guess.time, guess.y.clone());
         let (o, _) = solve_with_periods(&mut map, &gs, self.s.k, self.s.k as u64, &self.s.newton)
             .map_err(|e| WearError::OrbitLost {
-                gaps: self.gaps_text(g),
-                source: e,
-            })?;
+            gaps: self.gaps_text(g),
+            source: e,
+        })?;
         let w: Work = orbit_work(&mut map, &o)?;
         Ok(Eval {
             rates: w.rates(),
@@ -285,13 +285,13 @@ impl Evaluator<'_> {
 pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<WearPath, WearError> {
     let faces: Vec<FaceId> = sys.faces().collect();
     let Some(ci) = faces.iter().position(|&f| f == s.control) else {
-        return Err(WearError::Model(crate::model::ModelError::InvalidParameter(
-            crate::model::InvalidValue::new(
+        return Err(WearError::Model(
+            crate::model::ModelError::InvalidParameter(crate::model::InvalidValue::new(
                 "face",
                 s.control,
                 format!("a face of the model: {}", crate::poincare::face_list(sys)),
-            ),
-        )));
+            )),
+        ));
     };
     let ev = Evaluator {
         sys,

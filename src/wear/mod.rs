@@ -24,7 +24,9 @@ pub use evolution::{
 };
 
 use crate::integrate::root::{safe_step, Found, RootFinder, Switch};
-use crate::integrate::{exact::ExactIntegrator, EventKind, IntegrateError, Integrator, State, Step, Time};
+use crate::integrate::{
+    exact::ExactIntegrator, EventKind, IntegrateError, Integrator, State, Step, Time,
+};
 use crate::model::{FaceId, System};
 use crate::orbit::Orbit;
 use crate::poincare::PoincareMap;
@@ -239,7 +241,10 @@ impl Work {
 
     /// The paper's `(<w>_1, <w>_2)`: the work-rates of site 0's faces `0+` and `0-`.
     pub fn paper_rates(&self) -> (f64, f64) {
-        (self.rate(FaceId::PAPER_SITE1), self.rate(FaceId::PAPER_SITE2))
+        (
+            self.rate(FaceId::PAPER_SITE1),
+            self.rate(FaceId::PAPER_SITE2),
+        )
     }
 
     /// Impacts on face `f` during the stretch.
@@ -299,7 +304,11 @@ pub fn work_until(
             Step::Reached => break,
             Step::Contact(e) => {
                 let evs = integ.events();
-                let list: &[crate::integrate::Event] = if evs.is_empty() { std::slice::from_ref(&e) } else { evs };
+                let list: &[crate::integrate::Event] = if evs.is_empty() {
+                    std::slice::from_ref(&e)
+                } else {
+                    evs
+                };
                 for ev in list {
                     if ev.kind == EventKind::Enter {
                         if let Some(i) = w.slot(ev.face) {
@@ -371,7 +380,12 @@ pub fn running_work_rate(
     }
     let sum = |w: &Work| w.rates().iter().sum::<f64>();
     let second = Work {
-        work: total.work.iter().zip(&half.work).map(|(a, b)| a - b).collect(),
+        work: total
+            .work
+            .iter()
+            .zip(&half.work)
+            .map(|(a, b)| a - b)
+            .collect(),
         contacts: vec![0; total.faces.len()],
         duration: total.duration - half.duration,
         faces: total.faces.clone(),
