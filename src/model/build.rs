@@ -3,7 +3,8 @@
 //! [`super::sdof`] and [`super::validate`].
 
 use super::config::{BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0};
-use super::supports_config::attach_supports;
+use super::supports::{Face, Site};
+use super::supports_config::Gap;
 use super::validate::show;
 use super::{beam, invalid, modes, sdof, ModelError, System};
 use nalgebra::DVector;
@@ -19,7 +20,7 @@ pub fn omega0_window(w1: f64) -> (f64, f64) {
 impl ModelConfig {
     /// Validate and assemble the dimensionless [`System`]: the structure (beam or s.d.o.f.),
     /// load 0, then the sites, extra loads and base excitation
-    /// ([`super::supports_config::attach_supports`]).
+    /// ([`attach_supports`]).
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] for a value out of range (including an omega0 outside
@@ -108,4 +109,183 @@ pub fn beam_system(
         omega0,
         x0: c.gap_m,
     })
+}
+
+/// Dimensionless factors of a beam's face values: stiffness `k / (m omega0^2)`, dashpot
+/// `c / (m omega0)`, load `F / (m omega0^2 X0)` (`m` the beam's mass).
+struct Scale {
+    mref: f64,
+    omega0: f64,
+}
+
+/// Put the sites of `cfg`, its extra loads and its base excitation into `sys` (built by
+/// [`ModelConfig::build`] with no site and load 0 only).
+///
+/// # Errors
+/// [`ModelError::InvalidParameter`] naming `contact.*`, `contacts.K.<field>`,
+/// `loads.K.<field>` or `base.amplitude`: a node out of range or used twice, a site without any
+/// face, the s.d.o.f. with more than one site, a load without a position.
+pub(crate) fn attach_supports(cfg: &ModelConfig, sys: &mut System) -> Result<(), ModelError> {
+    let sdof = cfg.model == ModelKind::Sdof;
+    if sdof && cfg.contacts.len() > 1 {
+        return Err(invalid(
+            "contacts.1.node",
+            cfg.contacts[1]
+                .node
+                .map_or("unset".into(), |n| n.to_string()),
+            "no second site: the s.d.o.f. has one degree of freedom (contacts.0 only)",
+        ));
+    }
+    let scale = Scale {
+        mref: cfg.beam.density * cfg.beam.area * cfg.beam.length,
+        omega0: sys.omega0,
+    };
+    let mut sites = Vec::new();
+    for k in 0..cfg.site_count() {
+        let site = site(cfg, k, &scale, &sites)?;
+        sites.push(site);
+    }
+    sys.sites = sites;
+    attach_loads(cfg, sys, &scale)?;
+    sys.check()
+}
+
+/// Site `k` of `cfg`, dimensionless; `others` the sites before it.
+fn site(cfg: &ModelConfig, k: usize, sc: &Scale, others: &[Site]) -> Result<Site, ModelError> {
+    let sdof = cfg.model == ModelKind::Sdof;
+    let nodes = if sdof { 0 } else { cfg.beam.elements };
+    let s = cfg.contacts.get(k).copied().unwrap_or_default();
+    let key = |f: &str| format!("contacts.{k}.{f}");
+    let (node, gap_pos, gap_neg) = if k == 0 {
+        (cfg.contact.node, cfg.contact.gap1, cfg.contact.gap2)
+    } else {
+        let node = s
+            .node
+            .ok_or_else(|| invalid(&key("node"), "unset", format!("a beam node in 0..={nodes}")))?;
+        (
+            node,
+            s.gap_pos.unwrap_or(Some(1.0)),
+            s.gap_neg.unwrap_or(Some(1.0)),
+        )
+    };
+    if !sdof && node > nodes {
+        return Err(invalid(
+            &if k == 0 {
+                "contact.node".into()
+            } else {
+                key("node")
+            },
+            node,
+            format!("a node in 0..={nodes} (beam.elements = {nodes})"),
+        ));
+    }
+    let dof = if sdof { 0 } else { 2 * node };
+    if others.iter().any(|o| o.dof == dof) {
+        return Err(invalid(&key("node"), node, "a node no other site uses"));
+    }
+    if gap_pos.is_none() && gap_neg.is_none() {
+        let name = if k == 0 {
+            "contact.gap1".into()
+        } else {
+            key("gap_pos")
+        };
+        return Err(invalid(
+            &name,
+            "none (and the other face's gap none)",
+            "at least one face per site (a number for gap_pos or gap_neg)",
+        ));
+    }
+    let kp = face_stiffness(cfg, s.stiffness_pos.or(s.stiffness), cfg.sdof.w2_1, sc);
+    let kn = face_stiffness(cfg, s.stiffness_neg.or(s.stiffness), cfg.sdof.w2_2, sc);
+    let face = |g: Gap, (kf, c_default): (f64, f64), d: Option<f64>| {
+        g.map(|gap| Face {
+            gap,
+            stiffness: kf,
+            damping: match d {
+                Some(c) if cfg.model == ModelKind::Sdof => c,
+                Some(c) => c / (sc.mref * sc.omega0),
+                None => c_default,
+            },
+        })
+    };
+    Ok(Site {
+        dof,
+        pos: face(gap_pos, kp, s.dashpot_pos),
+        neg: face(gap_neg, kn, s.dashpot_neg),
+    })
+}
+
+/// A face's dimensionless stiffness and its default dashpot. The beam's `k / (m omega0^2)` from
+/// N/m (default `contact.stiffness`) and, with `contact.damping`, the dashpot `c_k k / (m
+/// omega0)` (`c_k k` in N s/m: the Rayleigh stiffness-proportional damper of the spring); the
+/// s.d.o.f.'s `w^2 - 1` from the ratio (default `sdof.w2_i`, then `sdof.w2`) and `2 zeta k`.
+/// Without `contact.damping` the default dashpot is 0. The values were range-checked by
+/// [`ModelConfig::validate`].
+fn face_stiffness(
+    cfg: &ModelConfig,
+    given: Option<f64>,
+    w2_side: Option<f64>,
+    sc: &Scale,
+) -> (f64, f64) {
+    let on = cfg.contact.damping;
+    if cfg.model == ModelKind::Sdof {
+        let k = given.or(w2_side).unwrap_or(cfg.sdof.w2) - 1.0;
+        return (k, if on { 2.0 * cfg.sdof.zeta * k } else { 0.0 });
+    }
+    let k_n = given.unwrap_or(cfg.contact.stiffness);
+    let c = if on {
+        cfg.beam.c_k * k_n / (sc.mref * sc.omega0)
+    } else {
+        0.0
+    };
+    (k_n / (sc.mref * sc.omega0 * sc.omega0), c)
+}
+
+/// Add the extra loads and the base excitation of `cfg` to `sys`.
+fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), ModelError> {
+    let sdof = cfg.model == ModelKind::Sdof;
+    let nodes = cfg.beam.elements;
+    for (i, l) in cfg.loads.iter().enumerate() {
+        let k = i + 1;
+        let key = |f: &str| format!("loads.{k}.{f}");
+        let (c, s) = (l.amplitude * l.phase.cos(), l.amplitude * l.phase.sin());
+        if sdof {
+            sys.force[0] += c;
+            sys.force_sin[0] += s;
+            continue;
+        }
+        if l.node.is_none() && l.position_m.is_none() {
+            return Err(invalid(&key("node"), "unset", "a node or a position_m"));
+        }
+        let f = ForceConfig {
+            amplitude: 1.0,
+            node: l.node,
+            position_m: l.position_m,
+        };
+        let v = beam::load_vector(&cfg.beam, &f).map_err(|_| {
+            invalid(
+                &key("node"),
+                l.node.map_or_else(
+                    || format!("position_m {:?}", l.position_m),
+                    |n| n.to_string(),
+                ),
+                format!(
+                    "a node in 0..={nodes} or a position in [0, {}] m",
+                    cfg.beam.length
+                ),
+            )
+        })?;
+        let scale = 1.0 / (sc.mref * sc.omega0 * sc.omega0 * cfg.contact.gap_m);
+        for d in 0..v.len() {
+            sys.force[d] += c * v[d] * scale;
+            sys.force_sin[d] += s * v[d] * scale;
+        }
+    }
+    let a = cfg.base.amplitude;
+    if a != 0.0 {
+        let n = sys.ndof();
+        let r = DVector::from_fn(n, |i, _| if sdof || i % 2 == 0 { 1.0 } else { 0.0 });
+        sys.base = &sys.mass * r * a;
+    }
+    Ok(())
 }

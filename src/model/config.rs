@@ -1,7 +1,8 @@
 //! Model configuration: plain data, deserialized from scene files, checked by
 //! [`ModelConfig::validate`] (`model/validate.rs`) and assembled by [`ModelConfig::build`]
 //! (`model/build.rs`). The sites beyond the `contact` shorthand, the extra loads and the base
-//! excitation are the types of [`super::supports_config`]; nothing else of the model is imported.
+//! excitation are the types of [`super::supports_config`] (plain data); nothing else of the
+//! model is imported.
 //!
 //! Defaults are the paper's Table 1 (beam) and the s.d.o.f. parameters of Appendix A that
 //! reproduce the paper's symmetry-breaking point (see `docs/scenes.md`).
@@ -286,5 +287,33 @@ impl ModelConfig {
         c.beam.omega0 = Omega0::FeFundamental;
         c.force.place_at_node(2);
         c
+    }
+}
+
+impl ModelConfig {
+    /// Fold `contacts.0`'s node and gaps into the shorthand (`contact.node`, `contact.gap1`,
+    /// `contact.gap2`: the one place site 0's values live) and drop trailing empty sites, so that
+    /// a model stated as a site list and the same model stated by the shorthand are one value
+    /// (same serialization, same hash). Called after a scene is read.
+    pub fn normalize(&mut self) {
+        if let Some(s0) = self.contacts.first_mut() {
+            if let Some(n) = s0.node.take() {
+                self.contact.node = n;
+            }
+            if let Some(g) = s0.gap_pos.take() {
+                self.contact.gap1 = g;
+            }
+            if let Some(g) = s0.gap_neg.take() {
+                self.contact.gap2 = g;
+            }
+        }
+        while self.contacts.last().is_some_and(SiteConfig::is_empty) {
+            self.contacts.pop();
+        }
+    }
+
+    /// The number of contact sites (at least 1: site 0 is the shorthand).
+    pub fn site_count(&self) -> usize {
+        self.contacts.len().max(1)
     }
 }
