@@ -21,6 +21,7 @@
 use super::testfn::{bialternate_product, det_shift, half_map, strobe_point};
 use super::{with_param, BranchPoint, ContinuationError, ContinuationSettings, Param};
 use crate::integrate::{run_until, State};
+use crate::model::FaceId;
 use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, newton, solve_with_periods, NewtonSettings};
 use crate::poincare::{PoincareMap, SectionKind};
@@ -61,8 +62,8 @@ pub struct CurveSettings {
     /// The section of the orbit equations for fold, flip and Neimark-Sacker (impact); the
     /// symmetry breaking and grazing systems are always on Sigma_t.
     pub section: SectionKind,
-    /// Site of a grazing point (1 or 2; 1).
-    pub site: u8,
+    /// The face of a grazing point (`0+`, the paper's site 1).
+    pub face: FaceId,
     /// Maximum number of points (1000).
     pub max_points: usize,
     /// Newton settings (tolerance 1e-11 relative as for orbits).
@@ -79,7 +80,7 @@ impl Default for CurveSettings {
             to2: 1.0,
             step2: 0.02,
             section: SectionKind::Impact,
-            site: 1,
+            face: FaceId::PAPER_SITE1,
             max_points: 1000,
             newton: NewtonSettings::default(),
         }
@@ -310,7 +311,13 @@ impl Ctx<'_> {
 /// of the contact displacement nearest `tg` (bracketed on 64 samples of `n T / 8` around it,
 /// refined by 60 bisections of `v_c = 0`): `g = +-x_c(tau*) - gap` (0 at the tangency; positive
 /// once it is a contact phase). Returns `(g, y, tau*)`.
-fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(f64, DVector<f64>, f64)> {
+fn graze_eval(
+    ctx: &Ctx,
+    p: f64,
+    p2: f64,
+    y: &DVector<f64>,
+    tg: f64,
+) -> Option<(f64, DVector<f64>, f64)> {
     let mut map = ctx.map(p, p2, SectionKind::Stroboscopic)?;
     let st = map.state_from(y, 1)?;
     let (o, _) = solve_with_periods(&mut map, &st, ctx.kn.0, ctx.kn.1, &ctx.s.newton).ok()?;
@@ -322,13 +329,18 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     let sys = map.system().clone();
     let tp = map.period();
     let span = ctx.kn.1 as f64 * tp;
-    let sgn = if ctx.s.site == 2 { -1.0 } else { 1.0 };
-    let gap = if ctx.s.site == 2 { sys.contact.gap2 } else { sys.contact.gap1 };
+    let sgn = ctx.s.face.side.sign();
+    let gap = sys.face(ctx.s.face)?.gap;
+    let d = sys.dof(ctx.s.face);
+    let n = sys.ndof();
     let w = span / 16.0;
     let t0 = (tg - w).max(1e-9 * span);
     let t1 = (tg + w).min(span);
     let integ = map.integrator();
-    let at = |from: &State, dt: f64, integ: &mut crate::integrate::exact::ExactIntegrator| -> Option<State> {
+    let at = |from: &State,
+              dt: f64,
+              integ: &mut crate::integrate::exact::ExactIntegrator|
+     -> Option<State> {
         let mut s = from.clone();
         let until = s.time.add(dt, tp);
         run_until(integ, &mut s, until, |_, _| {}).ok()?;
@@ -340,7 +352,7 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     for i in 1..=64 {
         let t = t0 + (t1 - t0) * i as f64 / 64.0;
         let cur = at(&prev, t - prev_t, integ)?;
-        let (va, vb) = (sgn * prev.vc(&sys), sgn * cur.vc(&sys));
+        let (va, vb) = (sgn * prev.y[n + d], sgn * cur.y[n + d]);
         let hit = if ctx.graze_max.get() {
             va > 0.0 && vb <= 0.0
         } else {
@@ -360,19 +372,25 @@ fn graze_eval(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(
     for _ in 0..60 {
         len *= 0.5;
         let m = at(&lo_s, len, integ)?;
-        if (sgn * m.vc(&sys) > 0.0) == ctx.graze_max.get() {
+        if (sgn * m.y[n + d] > 0.0) == ctx.graze_max.get() {
             lo_s = m;
             lo_t += len;
         }
     }
-    let g = sgn * lo_s.xc(&sys) - gap;
+    let g = sgn * lo_s.y[d] - gap;
     Some((g, o.start.y.clone(), lo_t))
 }
 
 /// Solve `g(p) = 0` at fixed `p2` by the secant method from `p` (and `p + 1e-6 max(1, |p|)`),
 /// the orbit re-solved at every evaluation; to `|dp| <= 1e-13 max(1, |p|)` (accepted at
 /// `1e-11`, with `|g| <= 1e-8 max(1, |y|)`).
-fn graze_solve(ctx: &Ctx, p: f64, p2: f64, y: &DVector<f64>, tg: f64) -> Option<(f64, DVector<f64>, f64)> {
+fn graze_solve(
+    ctx: &Ctx,
+    p: f64,
+    p2: f64,
+    y: &DVector<f64>,
+    tg: f64,
+) -> Option<(f64, DVector<f64>, f64)> {
     let mut p0 = p;
     let (mut g0, mut y0, mut t0) = graze_eval(ctx, p0, p2, y, tg)?;
     let mut p1 = p + 1e-6 * p.abs().max(1.0);
@@ -417,7 +435,11 @@ fn initial(ctx: &Ctx, pt: &BranchPoint, p2: f64) -> Option<DVector<f64>> {
         }
     };
     let m = u.len();
-    let extra = if ctx.s.kind == CurveKind::Grazing { 2 } else { 1 };
+    let extra = if ctx.s.kind == CurveKind::Grazing {
+        2
+    } else {
+        1
+    };
     let mut z = DVector::zeros(m + extra);
     z.rows_mut(0, m).copy_from(&u);
     z[m] = p;
@@ -437,26 +459,23 @@ fn grazing_time(ctx: &Ctx, y: &DVector<f64>, p: f64, p2: f64) -> Option<f64> {
     let st0 = map.state_from(y, 1)?;
     let n = 512 * ctx.kn.1 as usize;
     let dt = ctx.kn.1 as f64 * tp / n as f64;
-    let sgn = if ctx.s.site == 2 { -1.0 } else { 1.0 };
-    let gap = if ctx.s.site == 2 {
-        sys.contact.gap2
-    } else {
-        sys.contact.gap1
-    };
+    let sgn = ctx.s.face.side.sign();
+    let gap = sys.face(ctx.s.face)?.gap;
+    let (d, nd) = (sys.dof(ctx.s.face), sys.ndof());
     let mut st = st0.clone();
     let integ = map.integrator();
     let mut best: Option<(f64, f64, bool)> = None;
-    let mut prev_v = sgn * st.vc(&sys);
+    let mut prev_v = sgn * st.y[nd + d];
     for i in 1..=n {
         let t = st0.time.add(i as f64 * dt, tp);
         run_until(integ, &mut st, t, |_, _| {}).ok()?;
-        let v = sgn * st.vc(&sys);
+        let v = sgn * st.y[nd + d];
         let is_max = prev_v > 0.0 && v <= 0.0;
         let is_min = prev_v < 0.0 && v >= 0.0;
         if is_max || is_min {
-            let d = (sgn * st.xc(&sys) - gap).abs();
-            if best.is_none_or(|(bd, _, _)| d < bd) {
-                best = Some((d, (i as f64 - 0.5) * dt, is_max));
+            let dist = (sgn * st.y[d] - gap).abs();
+            if best.is_none_or(|(bd, _, _)| dist < bd) {
+                best = Some((dist, (i as f64 - 0.5) * dt, is_max));
             }
         }
         prev_v = v;
@@ -484,15 +503,35 @@ pub fn run_curve(
         value,
         allowed,
     };
-    if !(settings.from2.is_finite() && settings.to2.is_finite()) || settings.from2 == settings.to2
-    {
-        return Err(bad("to2", settings.to2.to_string(), "finite, different from from2"));
+    if !(settings.from2.is_finite() && settings.to2.is_finite()) || settings.from2 == settings.to2 {
+        return Err(bad(
+            "to2",
+            settings.to2.to_string(),
+            "finite, different from from2",
+        ));
     }
     if !(settings.step2.is_finite() && settings.step2 > 0.0) {
-        return Err(bad("step2", settings.step2.to_string(), "a finite number > 0"));
+        return Err(bad(
+            "step2",
+            settings.step2.to_string(),
+            "a finite number > 0",
+        ));
     }
-    if settings.site != 1 && settings.site != 2 {
-        return Err(bad("site", settings.site.to_string(), "1 or 2"));
+    let sys = cfg.build()?;
+    if settings.kind == CurveKind::Grazing && sys.face(settings.face).is_none() {
+        return Err(bad(
+            "face",
+            settings.face.to_string(),
+            "a face of the model",
+        ));
+    }
+    if settings.kind == CurveKind::SymmetryBreaking && !sys.is_mirror_symmetric() {
+        return Err(bad(
+            "kind",
+            "symmetry_breaking".into(),
+            "a mirror-symmetric model (every site's two faces equal): the symmetry breaking is a \
+             bifurcation of the mirror symmetry",
+        ));
     }
     let kn = match settings.kind {
         CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => pt.kn,
@@ -514,7 +553,11 @@ pub fn run_curve(
         graze_stable: std::cell::Cell::new(None),
     };
     let z0 = initial(&ctx, pt, settings.from2).ok_or_else(|| {
-        bad("start", pt.param.to_string(), "a located point whose orbit can be integrated")
+        bad(
+            "start",
+            pt.param.to_string(),
+            "a located point whose orbit can be integrated",
+        )
     })?;
     let dir = (settings.to2 - settings.from2).signum();
     let span = (settings.to2 - settings.from2).abs();
@@ -620,7 +663,11 @@ fn grazing_curve(ctx: &Ctx, z0: &DVector<f64>, mut out: CurveResult) -> CurveRes
         if done >= span * (1.0 - 1e-12) {
             break;
         }
-        let q1 = if done + h >= span * (1.0 - 1e-9) { s.to2 } else { q + dir * h };
+        let q1 = if done + h >= span * (1.0 - 1e-9) {
+            s.to2
+        } else {
+            q + dir * h
+        };
         let pg = if pts.len() >= 2 {
             let (qa, pa, _, _) = &pts[pts.len() - 2];
             p + (p - pa) * (q1 - q) / (q - qa)
@@ -666,8 +713,11 @@ pub fn curve_from(
     settings: &CurveSettings,
 ) -> Result<CurveResult, ContinuationError> {
     let mut s = settings.clone();
-    s.param = branch_settings.param.clone();
-    if matches!(s.kind, CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker) {
+    s.param = branch_settings.param;
+    if matches!(
+        s.kind,
+        CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker
+    ) {
         s.section = branch_settings.section;
     }
     run_curve(cfg, omega, pt, &s)

@@ -110,40 +110,84 @@ impl RootFinder {
         let mut s = s0;
         for _ in 0..self.max_steps {
             let switches = probe(s)?;
-            // The earliest landing, and the smallest safe step of the other functions: a landing
-            // is taken only if no other function can cross before it.
-            let mut hit: Option<(f64, usize, T)> = None;
-            for (i, sw) in switches.iter().enumerate() {
-                let Some(sw) = sw else { continue };
-                if let Some(u) = sw.land {
-                    if hit.is_none_or(|(sh, _, _)| s + u < sh) {
-                        hit = Some((s + u, i, sw.target));
-                    }
-                }
+            match self.decide(&switches, s, s_end) {
+                Decision::Done(f) => return Ok(f),
+                Decision::Advance(h) => s += h,
             }
-            let mut h = self.h_max;
-            let mut h_other = self.h_max;
-            for (i, sw) in switches.iter().enumerate() {
-                let Some(sw) = sw else { continue };
-                h = h.min(sw.safe);
-                if hit.is_none_or(|(_, j, _)| j != i) {
-                    h_other = h_other.min(sw.safe);
-                }
-            }
-            if let Some((se, _, target)) = hit {
-                if se <= s_end && se <= s + h_other {
-                    return Ok(Found::Root { s: se, target });
-                }
-                if se > s_end && s + h_other >= s_end {
-                    return Ok(Found::End);
-                }
-            }
-            let h = h.max(self.h_min);
-            if s + h >= s_end {
-                return Ok(Found::End);
-            }
-            s += h;
         }
         Ok(Found::StepLimit { s })
     }
+
+    /// [`RootFinder::first_root`] with the switch functions written by `probe(s, slots)` into
+    /// the caller's buffer `slots` (one slot per function, `None` for one that cannot cross):
+    /// for a number of functions known only at run time (the faces of a model), without an
+    /// allocation per probe.
+    ///
+    /// # Errors
+    /// The probe's errors.
+    pub fn first_root_in<T: Copy, E>(
+        &self,
+        s0: f64,
+        s_end: f64,
+        slots: &mut [Option<Switch<T>>],
+        mut probe: impl FnMut(f64, &mut [Option<Switch<T>>]) -> Result<(), E>,
+    ) -> Result<Found<T>, E> {
+        let mut s = s0;
+        for _ in 0..self.max_steps {
+            probe(s, slots)?;
+            match self.decide(slots, s, s_end) {
+                Decision::Done(f) => return Ok(f),
+                Decision::Advance(h) => s += h,
+            }
+        }
+        Ok(Found::StepLimit { s })
+    }
+
+    /// One step of the search at `s` from the switch functions there: the earliest landing if
+    /// no other function can cross before it, the end if the interval is proven free, else the
+    /// step to take (the smallest safe step, at least `h_min`).
+    #[inline(always)]
+    fn decide<T: Copy>(&self, switches: &[Option<Switch<T>>], s: f64, s_end: f64) -> Decision<T> {
+        // The earliest landing, and the smallest safe step of the other functions: a landing
+        // is taken only if no other function can cross before it.
+        let mut hit: Option<(f64, usize, T)> = None;
+        for (i, sw) in switches.iter().enumerate() {
+            let Some(sw) = sw else { continue };
+            if let Some(u) = sw.land {
+                if hit.is_none_or(|(sh, _, _)| s + u < sh) {
+                    hit = Some((s + u, i, sw.target));
+                }
+            }
+        }
+        let mut h = self.h_max;
+        let mut h_other = self.h_max;
+        for (i, sw) in switches.iter().enumerate() {
+            let Some(sw) = sw else { continue };
+            h = h.min(sw.safe);
+            if hit.is_none_or(|(_, j, _)| j != i) {
+                h_other = h_other.min(sw.safe);
+            }
+        }
+        if let Some((se, _, target)) = hit {
+            if se <= s_end && se <= s + h_other {
+                return Decision::Done(Found::Root { s: se, target });
+            }
+            if se > s_end && s + h_other >= s_end {
+                return Decision::Done(Found::End);
+            }
+        }
+        let h = h.max(self.h_min);
+        if s + h >= s_end {
+            return Decision::Done(Found::End);
+        }
+        Decision::Advance(h)
+    }
+}
+
+/// What one step of the search decided.
+enum Decision<T> {
+    /// The search is over.
+    Done(Found<T>),
+    /// Step on by this length.
+    Advance(f64),
 }

@@ -1,19 +1,19 @@
 //! Periodic orbits: fixed points of `P^k` (eq. 5) by a globally convergent Newton method, their
 //! Floquet multipliers, stability and mirror symmetry (paper Sections 3.2 and 4.1).
 //!
-//! Unknowns are the section's reduced coordinates `u` (see [`crate::poincare`]). The residual is
-//! `F(u) = P^k(u) - u` with, on Sigma, the time row `tau^ - tau - 2 pi n / omega` (eq. 5), `n` the
+//! Unknowns are the section's reduced coordinates `u` (see [`crate::poincare`]: Sigma_t or the
+//! impact section of any face). The residual is
+//! `F(u) = P^k(u) - u` with, on an impact section, the time row `tau^ - tau - 2 pi n / omega`
+//! (eq. 5), `n` the
 //! number of forcing periods the orbit spans. Newton steps `J p = -F` (`J = DP^k - I`, analytic)
 //! are globalized by a backtracking line search on `f = |F|^2 / 2` (Armijo constant 1e-4, quadratic
 //! then cubic backtracking bounded to `[0.1, 0.5]` of the previous step, as in the paper's ref. [30],
 //! Numerical Recipes' `lnsrch`); a trial point off the section (`v_c <= 0`) or without impact is
 //! rejected by halving the step.
 
-pub mod multi;
-
-use crate::integrate::{run_until, Event, State, Time};
-use crate::model::System;
-use crate::poincare::{PoincareError, PoincareMap, SectionKind};
+use crate::integrate::{run_until, Event, EventKind, IntegrateError, State, Time};
+use crate::model::{FaceId, System};
+use crate::poincare::{PoincareError, PoincareMap, Section, SectionKind};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 
@@ -40,6 +40,12 @@ pub enum OrbitError {
     /// The eigenvalue solver failed.
     #[error("eigenvalue computation failed")]
     Eigen,
+    /// Branch switching found no asymmetric orbit next to a symmetric one.
+    #[error("no asymmetric orbit next to the symmetric one: {reason}")]
+    NoAsymmetric {
+        /// Why (no real multiplier near +1, or every displaced start converged back).
+        reason: String,
+    },
 }
 
 /// How the Newton matrix `DP^k` is obtained.
@@ -91,7 +97,7 @@ pub struct ShootInfo {
 #[derive(Debug, Clone)]
 pub struct Orbit {
     /// The section the orbit was solved on.
-    pub section: SectionKind,
+    pub section: Section,
     /// Map iterates `k` of the fixed point (on Sigma_t equal to `periods`).
     pub k: usize,
     /// Forcing periods `n` the orbit spans (its period is `n T`).
@@ -104,13 +110,19 @@ pub struct Orbit {
     pub jacobian: DMatrix<f64>,
     /// Floquet multipliers (eigenvalues of the Jacobian), by decreasing modulus.
     pub multipliers: Vec<Complex<f64>>,
-    /// Impact velocities on Sigma (site 1 entering) along one period of the orbit, in time order.
+    /// The orbit's reference face: the impact section's face, or on Sigma_t the model's
+    /// reference face ([`System::reference_face`], the paper's site 1).
+    pub face: FaceId,
+    /// Impact velocities on the reference face (the paper's Sigma, site 1 entering) along one
+    /// period of the orbit, in time order.
     pub section_velocities: Vec<f64>,
-    /// Impact velocities on site 2 (entering, `v < 0`) along one period of the orbit.
-    pub site2_velocities: Vec<f64>,
+    /// Impact velocities on the reference face's mirror face (the paper's site 2, entering with
+    /// `v < 0`) along one period of the orbit.
+    pub mirror_velocities: Vec<f64>,
     /// Contact switches along one period of the orbit.
     pub events: Vec<Event>,
-    /// True if the orbit is its own mirror image (x -> -x, tau -> tau + T/2); needs equal gaps.
+    /// True if the orbit is its own mirror image (x -> -x, tau -> tau + T/2); false on a model
+    /// that is not mirror symmetric ([`System::is_mirror_symmetric`]).
     pub symmetric: bool,
 }
 
@@ -128,9 +140,23 @@ impl Orbit {
         self.spectral_radius() < 1.0
     }
 
-    /// Impacts on Sigma per orbit period.
+    /// Impacts on the reference face per orbit period.
     pub fn impacts(&self) -> usize {
         self.section_velocities.len()
+    }
+
+    /// The impact velocities (engaging) on face `f` along one period, in time order.
+    pub fn impact_velocities(&self, f: FaceId) -> Vec<f64> {
+        self.events
+            .iter()
+            .filter(|e| e.is_impact_on(f))
+            .map(|e| e.v)
+            .collect()
+    }
+
+    /// The impacts on face `f` per orbit period.
+    pub fn impacts_on(&self, f: FaceId) -> usize {
+        self.events.iter().filter(|e| e.is_impact_on(f)).count()
     }
 }
 
@@ -154,6 +180,9 @@ struct Residual<'a> {
     periods: u64,
     base_period: u64,
     fd: bool,
+    /// The first failure of the map (the cause reported when Newton cannot evaluate its start:
+    /// an undamped resonance, no impact within the horizon).
+    failure: Option<PoincareError>,
 }
 
 impl Residual<'_> {
@@ -192,7 +221,13 @@ impl Residual<'_> {
     ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
         let start = self.map.state_from(u, self.base_period)?;
         let mut st = start.clone();
-        let j = self.map.iterate(&mut st, self.k, jac, |_| {}).ok()?;
+        let j = match self.map.iterate(&mut st, self.k, jac, |_| {}) {
+            Ok(j) => j,
+            Err(e) => {
+                self.failure.get_or_insert(e);
+                return None;
+            }
+        };
         let mut f = self.map.coords(&st) - u;
         if self.map.kind() == SectionKind::Impact {
             let tp = self.map.period();
@@ -317,7 +352,10 @@ pub fn newton_with(
                 residual: f64::INFINITY,
             })?;
             let a = newton_matrix(j, u.len());
-            let d = a.lu().solve(&(-&f)).ok_or(OrbitError::Singular { iteration: it + 1 })?;
+            let d = a
+                .lu()
+                .solve(&(-&f))
+                .ok_or(OrbitError::Singular { iteration: it + 1 })?;
             u += &d;
             let scale = u.amax().max(1.0);
             if d.amax() <= step_tol * scale && f.amax() <= residual_tol * scale {
@@ -465,15 +503,25 @@ pub fn solve_with_periods(
         periods,
         base_period,
         fd: settings.jacobian == JacobianKind::FiniteDifference,
+        failure: None,
     };
     let root = newton(
         |u, jac| res.eval(u, jac),
-        |j, dim| {
-            j.unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim)
-        },
+        |j, dim| j.unwrap_or_else(|| DMatrix::identity(dim, dim)) - DMatrix::identity(dim, dim),
         u0,
         settings,
-    )?;
+    )
+    .map_err(|e| match (e, res.failure.take()) {
+        // The start itself could not be mapped: the map's failure is the cause.
+        (
+            OrbitError::NewtonDiverged {
+                iterations: 0,
+                residual,
+            },
+            Some(cause),
+        ) if residual.is_infinite() => OrbitError::Map(cause),
+        (e, _) => e,
+    })?;
     let (u, f, jac, iterations) = (root.u, root.f, root.jac, root.iterations);
     let dim = u.len();
     let residual = inf_norm(&f);
@@ -515,27 +563,31 @@ fn finish(
     let mut st = start.clone();
     let mut events = Vec::new();
     map.iterate(&mut st, k, false, |e| events.push(*e))?;
-    let section_velocities = events
-        .iter()
-        .filter(|e| e.is_impact_section())
-        .map(|e| e.v)
-        .collect();
-    let site2_velocities = events
-        .iter()
-        .filter(|e| e.site == 2 && e.kind == crate::integrate::EventKind::Enter)
-        .map(|e| e.v)
-        .collect();
+    let face = map
+        .section()
+        .face()
+        .unwrap_or_else(|| map.system().reference_face());
+    let on = |f: FaceId| -> Vec<f64> {
+        events
+            .iter()
+            .filter(|e| e.face == f && e.kind == EventKind::Enter)
+            .map(|e| e.v)
+            .collect()
+    };
+    let section_velocities = on(face);
+    let mirror_velocities = on(face.mirror());
     let symmetric = is_symmetric(map, &start, periods)?;
     Ok(Orbit {
-        section: map.kind(),
+        section: map.section(),
         k,
         periods,
         start,
         coords,
         jacobian,
         multipliers,
+        face,
         section_velocities,
-        site2_velocities,
+        mirror_velocities,
         events,
         symmetric,
     })
@@ -562,31 +614,50 @@ fn strobe_points(
     Ok(pts)
 }
 
-/// The mirror image of a state: `-y` half a period later.
-pub fn mirror_state(sys: &System, s: &State, t_period: f64) -> State {
-    let c = &sys.contact;
-    let y = -&s.y;
-    State {
-        time: s.time.add(0.5 * t_period, t_period),
-        contact: crate::model::ContactState::of_displacement(y[c.dof], c.gap1, c.gap2),
-        y,
-    }
+/// The refusal of a mirror image on a model that is not mirror symmetric (bad input, key
+/// `mirror`).
+fn not_symmetric() -> OrbitError {
+    OrbitError::Map(PoincareError::Integrate(IntegrateError::InvalidParameter {
+        key: "mirror".into(),
+        value: "true".into(),
+        allowed: "false: the model is not mirror symmetric (a site's two faces differ), so no \
+                  orbit has a mirror twin"
+            .into(),
+    }))
 }
 
-/// True if the orbit through `start` is its own mirror image (needs equal gaps).
+/// The mirror image of a state: `-y` half a period later, its faces from `-x`.
+///
+/// # Errors
+/// [`OrbitError::Map`] (key `mirror`) when `sys` is not mirror symmetric: then the image is no
+/// solution and is not returned.
+pub fn mirror_state(sys: &System, s: &State, t_period: f64) -> Result<State, OrbitError> {
+    if !sys.is_mirror_symmetric() {
+        return Err(not_symmetric());
+    }
+    Ok(State::from_y(
+        sys,
+        s.time.add(0.5 * t_period, t_period),
+        -&s.y,
+    ))
+}
+
+/// True if the orbit through `start` is its own mirror image (false on a model that is not
+/// mirror symmetric): the mirror image of its first stroboscopic point, run for half a period,
+/// meets one of its stroboscopic points.
 fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bool, OrbitError> {
     let sys = map.system().clone();
-    if sys.contact.gap1 != sys.contact.gap2 {
+    if !sys.is_mirror_symmetric() {
         return Ok(false);
     }
     let tp = map.period();
     let pts = strobe_points(map, start, periods)?;
-    let m0 = State {
-        time: Time::period_start(start.time.period + 1),
-        contact: crate::model::ContactState::Free,
-        y: pts[0].clone(),
-    };
-    let mut mir = mirror_state(&sys, &m0, tp);
+    let m0 = State::from_y(
+        &sys,
+        Time::period_start(start.time.period + 1),
+        pts[0].clone(),
+    );
+    let mut mir = mirror_state(&sys, &m0, tp)?;
     let next = Time::period_start(mir.time.period + 1);
     run_until(map.integrator(), &mut mir, next, |_, _| {}).map_err(PoincareError::from)?;
     let scale = pts.iter().map(|p| p.amax()).fold(1.0, f64::max);
@@ -596,15 +667,17 @@ fn is_symmetric(map: &mut PoincareMap, start: &State, periods: u64) -> Result<bo
     Ok(pts.iter().any(|p| (p - &mir.y).amax() <= 1e-7 * scale))
 }
 
-/// The mirror orbit's fixed point on the same section: the image of `orbit.start` under
-/// `x -> -x, tau -> tau + T/2`, moved onto the section. Produced by symmetry, not searched for.
+/// The mirror orbit's fixed point on the mirror section: the image of `orbit.start` under
+/// `x -> -x, tau -> tau + T/2`, moved onto `map`'s section. Produced by symmetry, not searched
+/// for.
 ///
 /// # Errors
-/// [`OrbitError::Map`] if the mirror state does not reach the section.
+/// [`OrbitError::Map`] (key `mirror`) when the model is not mirror symmetric (the image would be
+/// no solution); [`OrbitError::Map`] if the image does not reach the section.
 pub fn mirror_start(map: &mut PoincareMap, orbit: &Orbit) -> Result<State, OrbitError> {
     let sys = map.system().clone();
     let tp = map.period();
-    let mut m = mirror_state(&sys, &orbit.start, tp);
+    let mut m = mirror_state(&sys, &orbit.start, tp)?;
     map.to_section(&mut m)?;
     Ok(m)
 }
@@ -650,7 +723,8 @@ pub fn real_eigenvector(m: &DMatrix<f64>, mu: f64) -> Option<DVector<f64>> {
 /// converged orbit that is not symmetric.
 ///
 /// # Errors
-/// [`OrbitError::NewtonDiverged`] when no displaced start converges to an asymmetric orbit.
+/// [`OrbitError::NoAsymmetric`] when the orbit has no real positive multiplier or no displaced
+/// start converges to an asymmetric orbit.
 pub fn switch_to_asymmetric(
     map: &mut PoincareMap,
     orbit: &Orbit,
@@ -663,9 +737,10 @@ pub fn switch_to_asymmetric(
         .filter(|m| m.im == 0.0 && m.re > 0.0)
         .min_by(|a, b| (a.re - 1.0).abs().total_cmp(&(b.re - 1.0).abs()))
         .map(|m| m.re)
-        .ok_or(OrbitError::NewtonDiverged {
-            iterations: 0,
-            residual: f64::INFINITY,
+        .ok_or_else(|| OrbitError::NoAsymmetric {
+            reason: "the symmetric orbit has no real positive multiplier (no symmetry breaking \
+                     direction)"
+                .into(),
         })?;
     let v = real_eigenvector(&orbit.jacobian, mu).ok_or(OrbitError::Eigen)?;
     let scale = orbit.coords.amax().max(1.0);
@@ -682,8 +757,11 @@ pub fn switch_to_asymmetric(
             }
         }
     }
-    Err(OrbitError::NewtonDiverged {
-        iterations: 0,
-        residual: f64::INFINITY,
+    Err(OrbitError::NoAsymmetric {
+        reason: format!(
+            "Newton from {} displaced starts along the eigenvector of the multiplier {mu:.3e} (distances {:?} of |u|, both signs) converged to none",
+            2 * ladder.len(),
+            ladder
+        ),
     })
 }

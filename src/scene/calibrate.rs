@@ -75,7 +75,7 @@ impl CalibrateTask {
             omega0: self.omega0.clone(),
             contact_damping: self.contact_damping.clone(),
             scan: self.scan,
-            model: *cfg,
+            model: cfg.clone(),
         }
     }
 
@@ -98,9 +98,22 @@ impl CalibrateTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self, cfg: &ModelConfig) -> Result<(), SceneError> {
         let bad = |key: &str, v: String, allowed: String| SceneError::invalid(key, v, allowed);
-        // Empty lists ran "0 candidates" and a numeric omega0 was dropped silently (issue 18).
+        // An s.d.o.f. has no contact node nor force position to vary: its candidates were all the
+        // same oscillator, ranked as if they differed.
+        if cfg.model == crate::model::ModelKind::Sdof {
+            return Err(bad(
+                "model",
+                "sdof".into(),
+                "beam (calibrate varies a beam's contact node, force position and omega0 definition)".into(),
+            ));
+        }
+        // Empty lists ran "0 candidates" and a numeric omega0 was dropped silently.
         if self.contact_nodes.is_empty() {
-            return Err(bad("contact_nodes", "[]".into(), "a non-empty list of nodes".into()));
+            return Err(bad(
+                "contact_nodes",
+                "[]".into(),
+                "a non-empty list of nodes".into(),
+            ));
         }
         if self.positions_m.as_ref().is_some_and(|p| p.is_empty()) {
             return Err(bad(
@@ -210,7 +223,11 @@ pub fn run_calibrate(
     let mut ranking: Vec<Fingerprint> = fps.into_iter().map(|(_, f)| f).collect();
     ranking.sort_by(|a, b| a.distance.total_cmp(&b.distance));
     let n_cands = ranking.len();
-    let second_n = if part == crate::sweep::Shard::WHOLE { t.second_stage } else { 0 };
+    let second_n = if part == crate::sweep::Shard::WHOLE {
+        t.second_stage
+    } else {
+        0
+    };
     let second = ranking
         .iter()
         .take(second_n)

@@ -106,9 +106,12 @@ pub struct CurveTask {
     /// Step in `param2` (> 0, default |to2 - from2| / steps).
     #[serde(default)]
     pub step2: Option<f64>,
-    /// Contact site of a grazing point (1 or 2, default 1).
+    /// Contact site of a grazing point of the paper's rod (1 or 2, default 1: faces `0+`, `0-`).
     #[serde(default = "default_site")]
     pub site: u8,
+    /// The face of a grazing point, `K+` / `K-` (overrides `site`; default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<String>,
     /// Map iterates of the transient that gives the first guess (default 3000).
     #[serde(default = "default_transient")]
     pub transient: usize,
@@ -131,15 +134,7 @@ impl CurveTask {
             return Err(bad("param", self.param.clone(), "omega"));
         }
         super::checks::check_transient(self.transient)?;
-        if !super::valid_keys().iter().any(|k| k == &self.param2) {
-            return Err(SceneError::UnknownKey {
-                key: self.param2.clone(),
-                valid: super::valid_keys(),
-            });
-        }
-        let key: crate::model::ModelKey = self.param2.parse().map_err(|_| {
-            bad("param2", self.param2.clone(), "a numeric model key")
-        })?;
+        let key: crate::model::ModelKey = self.param2.parse()?;
         if key.get_f64(&ModelConfig::default()).is_none() {
             return Err(bad(
                 "param2",
@@ -169,7 +164,11 @@ impl CurveTask {
             }
         }
         if !(1..=1000).contains(&self.steps) {
-            return Err(bad("steps", self.steps.to_string(), "an integer in 1..=1000"));
+            return Err(bad(
+                "steps",
+                self.steps.to_string(),
+                "an integer in 1..=1000",
+            ));
         }
         if let Some(h) = self.step2 {
             check_positive("step2", h)?;
@@ -225,6 +224,14 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
     let param2 = Param::parse(&t.param2)?;
     let (c0, _) = crate::continuation::with_param(cfg, t.start, &param2, t.from2)?;
     let sys = c0.build()?;
+    if matches!(t.curve_kind, CurveTaskKind::SymmetryBreaking) && !sys.is_mirror_symmetric() {
+        return Err(SceneError::invalid(
+            "kind",
+            "symmetry_breaking",
+            "a kind other than symmetry_breaking: the model is not mirror symmetric (a site's two faces differ), so it has no symmetric orbit to break",
+        )
+        .into());
+    }
     let mut map = PoincareMap::new(&sys, t.start, SectionKind::Stroboscopic)?;
     let rest = initial_state_for(&c0, &sys, t.start, t.initial.as_ref())?;
     let guess = transient_guess(&mut map, &rest, t.transient)?;
@@ -234,7 +241,8 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
     let mut found: Vec<Bifurcation> = Vec::new();
     let mut last_err = None;
     for to in [t.start + t.search, t.start - t.search] {
-        let mut s = ContinuationSettings::new(Param::Omega, t.start, to, h, SectionKind::Stroboscopic);
+        let mut s =
+            ContinuationSettings::new(Param::Omega, t.start, to, h, SectionKind::Stroboscopic);
         s.arclength = true;
         match continue_branch(&c0, t.start, &o.start, &s) {
             Ok(b) => found.extend(
@@ -245,10 +253,11 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
             Err(e) => last_err = Some(e.to_string()),
         }
     }
-    let Some(at) = found
-        .into_iter()
-        .min_by(|a, b| (a.param - t.start).abs().total_cmp(&(b.param - t.start).abs()))
-    else {
+    let Some(at) = found.into_iter().min_by(|a, b| {
+        (a.param - t.start)
+            .abs()
+            .total_cmp(&(b.param - t.start).abs())
+    }) else {
         return Err(not_found(
             t,
             last_err.unwrap_or_else(|| "none located on the branch through start".into()),
@@ -263,21 +272,29 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         to2: t.to2,
         step2: t.step2.unwrap_or(span / t.steps as f64),
         section: SectionKind::Stroboscopic,
-        site: t.site,
+        face: match super::checks::face_of(&c0.build()?, t.face.as_deref())? {
+            Some(f) => f,
+            None if t.site == 2 => crate::model::FaceId::PAPER_SITE2,
+            None => crate::model::FaceId::PAPER_SITE1,
+        },
         ..CurveSettings::default()
     };
-    let pt = at.point.as_ref().ok_or_else(|| not_found(t, "no orbit at the point".into()))?;
+    let pt = at
+        .point
+        .as_ref()
+        .ok_or_else(|| not_found(t, "no orbit at the point".into()))?;
     let curve = run_curve(&c0, t.start, pt, &cs)
         .map_err(|e| not_found(t, format!("the curve cannot start there: {e}")))?;
-    let svg = match &t.svg {
-        Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
-            SceneError::Io {
-                path: "svg".into(),
-                message: e,
-            }
-        })?),
-        None => None,
-    };
+    let svg =
+        match &t.svg {
+            Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
+                SceneError::Io {
+                    path: "svg".into(),
+                    message: e,
+                }
+            })?),
+            None => None,
+        };
     let mut located = at;
     located.point = None;
     Ok(CurveReport {
