@@ -27,6 +27,9 @@
 //! assert!(impacts > 0);
 //! ```
 #![warn(missing_docs)]
+// Range checks are written `!(x > 0.0)`: true for NaN, so a NaN is refused with the range
+// (`partial_cmp` would hide that the comparison is the NaN test).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod calibrate;
 pub mod classify;
@@ -42,6 +45,7 @@ pub mod plot;
 pub mod poincare;
 pub mod random;
 pub mod scene;
+pub mod simulation;
 pub mod spectrum;
 pub mod sweep;
 pub mod wear;
@@ -77,7 +81,7 @@ pub enum Error {
     Manifold(#[from] manifold::ManifoldError),
 }
 
-/// What kind of failure an error is: the seam for the binary's exit codes (issue 18: 2 for bad
+/// What kind of failure an error is: the seam for the binary's exit codes (2 for bad
 /// input, 3 for a numerical failure).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ErrorKind {
@@ -93,7 +97,7 @@ pub enum ErrorKind {
 }
 
 impl ErrorKind {
-    /// The exit code issue 18 assigns: 2 for [`ErrorKind::BadInput`] and [`ErrorKind::Io`]
+    /// The exit code: 2 for [`ErrorKind::BadInput`] and [`ErrorKind::Io`]
     /// (as today), 3 for [`ErrorKind::Numerical`].
     pub fn exit_code(self) -> u8 {
         match self {

@@ -152,8 +152,8 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
     f.omega0_rad_s = sys.omega0;
     let newton = NewtonSettings::default();
     // v(6.505) from a 600-period transient from rest and Newton: only the fallback of the
-    // branch's value below (taken when the branch gives none), so computed only then (issue 13,
-    // "skip what a task doesn't need"; the fingerprints are those of computing it first).
+    // branch's value below (taken when the branch gives none), so computed only then (what a
+    // task does not need is not computed; the fingerprints are those of computing it first).
     let transient_v = || -> Option<f64> {
         let mut map = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic).ok()?;
         let g = transient_guess(&mut map, &State::at_rest(&sys), 600).ok()?;

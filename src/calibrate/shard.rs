@@ -1,4 +1,4 @@
-//! Sharding of the calibration study by candidate (issue 15): part `K/N` evaluates the
+//! Sharding of the calibration study by candidate: part `K/N` evaluates the
 //! candidates `i` (in the order of [`super::candidates`]) with `i mod N = K - 1`; a part's
 //! document holds its fingerprints in candidate order, and [`merge`] joins the parts of one
 //! study into the document of the unsharded run, byte for byte. The ranking is the stable sort
@@ -237,7 +237,7 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
             .map_or(Ok(()), Err)
             .and_then(|()| check_items("part", "candidates", d.shard, &expect, &got))
             .map_err(refuse)?;
-        // Every entry's candidate is the study's candidate at its index (issue 18).
+        // Every entry's candidate is the study's candidate at its index.
         if let Some(e) = d
             .entries
             .iter()

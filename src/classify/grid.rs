@@ -406,7 +406,7 @@ pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
         let expect = part_cells(&d.study, d.shard, d.by);
         let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
         check_items("part", "cells", d.shard, &expect, &got).map_err(refuse)?;
-        // Every cell on the study's grid, to the bit (issue 18: an edited parameter value).
+        // Every cell on the study's grid, to the bit (an edited parameter value is refused).
         let (a1, a2, n1) = (&d.study.p1, &d.study.p2, d.study.p1.steps);
         if let Some(c) = d.cells.iter().find(|c| {
             c.i != c.index % n1

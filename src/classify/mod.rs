@@ -1,5 +1,5 @@
 //! Classification of the attractor reached in one cell of a parameter plane, and the
-//! two-parameter grid driver behind a period map (issue 15; `docs/cluster.md`).
+//! two-parameter grid driver behind a period map (`docs/cluster.md`).
 //!
 //! One cell is a model and a forcing frequency. From a start state (rest, or the final state of
 //! the previous cell of the same row when following), the stroboscopic map `P` (Sigma_t, eq. 14)

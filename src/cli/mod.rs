@@ -193,7 +193,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             for s in &all {
                 set_value(&mut cfg, s)?;
             }
-            cfg.validate_for(&Task::Modes(ModesTask {}))
+            Task::Modes(ModesTask {}).validate_model(&cfg)
                 .map_err(SceneError::from)?;
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
@@ -252,7 +252,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             for s in &a.set {
                 set_value(&mut m, s)?;
             }
-            m.validate_for(&sc.task).map_err(SceneError::from)?;
+            sc.task.validate_model(&m).map_err(SceneError::from)?;
             crate::scene::check_model(&m, &sc.task)?;
             sc.model = m;
             sc.task

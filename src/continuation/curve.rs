@@ -141,7 +141,9 @@ pub struct CurveEvent {
 /// A two-parameter curve.
 #[derive(Debug, Clone, Serialize)]
 pub struct CurveResult {
-    /// Kind of the point followed.
+    /// Kind of the point followed: the system solved (serialized as `system`, beside the
+    /// `kind` a task asked for: `grazing` for an `impact_change`).
+    #[serde(rename = "system")]
     pub kind: CurveKind,
     /// Name of the first parameter.
     pub param: String,

@@ -32,7 +32,7 @@ pub enum GuardFailure {
     SecantAngle,
     /// A period-doubled branch fell back onto the orbit of half its period.
     PeriodHalved,
-    /// The pseudo-arclength corrector converged farther than [`CORRECTOR_JUMP`] step lengths
+    /// The pseudo-arclength corrector converged farther than `CORRECTOR_JUMP` step lengths
     /// from its prediction: it jumped onto another part of the branch, or another orbit
     /// (checked whether the guard is enabled or not).
     CorrectorJump,
@@ -347,12 +347,12 @@ pub(crate) fn start_point(sv: &Solver, guess: &State) -> Result<BranchPoint, Con
     let mut map = sv.map_at(sv.s.from)?;
     let (o0, info) = crate::orbit::solve(&mut map, guess, sv.s.k, &sv.s.newton)
         .map_err(ContinuationError::Start)?;
-    point(&mut map, sv.s.from, &o0, info.iterations).ok_or_else(|| {
-        ContinuationError::Start(crate::orbit::OrbitError::NewtonDiverged {
+    point(&mut map, sv.s.from, &o0, info.iterations).ok_or(ContinuationError::Start(
+        crate::orbit::OrbitError::NewtonDiverged {
             iterations: info.iterations,
             residual: f64::NAN,
-        })
-    })
+        },
+    ))
 }
 
 /// The weighted secant metric's norm of `b - a`.
@@ -423,7 +423,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
             sequential_step(sv, &last, h, dir, span)
         };
         let (cand, at_end) = match predicted {
-            Predicted::Candidate(c, at_end) => (c, at_end),
+            Predicted::Candidate(c, at_end) => (*c, at_end),
             Predicted::Done => break 'outer,
             Predicted::Degenerate => {
                 stopped = Some(StopReason::StepTooSmall {
@@ -532,7 +532,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
 enum Predicted {
     /// A corrected point (or why the correction failed), and whether it lands on an end of the
     /// range.
-    Candidate(Result<BranchPoint, GuardFailure>, bool),
+    Candidate(Box<Result<BranchPoint, GuardFailure>>, bool),
     /// The range is done.
     Done,
     /// The secant has zero length (two equal points): no direction to go on.
@@ -563,7 +563,7 @@ fn arclength_step(
     if let Some((u, p)) = &corrected {
         let moved = (w * (u - &up).norm_squared() + (p - pp).powi(2)).sqrt();
         if moved > CORRECTOR_JUMP * h {
-            return Predicted::Candidate(Err(GuardFailure::CorrectorJump), false);
+            return Predicted::Candidate(Box::new(Err(GuardFailure::CorrectorJump)), false);
         }
     }
     match corrected {
@@ -577,16 +577,16 @@ fn arclength_step(
                 let c = sv
                     .correct(end, &ue, last.kn)
                     .ok_or(GuardFailure::NewtonFailed);
-                Predicted::Candidate(c, true)
+                Predicted::Candidate(Box::new(c), true)
             } else {
                 Predicted::Done
             }
         }
         Some((u, p)) => Predicted::Candidate(
-            sv.correct(p, &u, last.kn).ok_or(GuardFailure::NewtonFailed),
+            Box::new(sv.correct(p, &u, last.kn).ok_or(GuardFailure::NewtonFailed)),
             false,
         ),
-        None => Predicted::Candidate(Err(GuardFailure::NewtonFailed), false),
+        None => Predicted::Candidate(Box::new(Err(GuardFailure::NewtonFailed)), false),
     }
 }
 
@@ -616,7 +616,7 @@ fn sequential_step(sv: &Solver, last: &BranchPoint, h: f64, dir: f64, span: f64)
                 .find_map(|k| sv.correct(p, &last.coords, (k, last.kn.1)))
         })
         .ok_or(GuardFailure::NewtonFailed);
-    Predicted::Candidate(c, false)
+    Predicted::Candidate(Box::new(c), false)
 }
 
 /// The guard's point checks (all but the secant angle): Newton iterations, symmetry, no

@@ -289,13 +289,9 @@ fn displaced(
 ) -> Option<BranchPoint> {
     let mut map = sv.map_at(p_star).ok()?;
     let st = pt.start.clone()?;
-    let (o, _) = solve_with_periods(&mut map, &st, pt.kn.0, pt.kn.1, &sv.s.newton)
-        .ok()
-        .or_else(|| {
-            // At the point itself Newton may stall on the singular direction; the branch
-            // point's own Jacobian is as good.
-            None
-        })?;
+    // At the point itself Newton may stall on the singular direction: then there is no
+    // direction to displace along, and no switch from this point.
+    let (o, _) = solve_with_periods(&mut map, &st, pt.kn.0, pt.kn.1, &sv.s.newton).ok()?;
     let m = o
         .multipliers
         .iter()

@@ -20,7 +20,7 @@ pub const STATE_MAX_BYTES: u64 = 64 << 20;
 
 /// Cap of a data document read back (`merge` shards), 256 MiB: one diagram point is about 25
 /// bytes of JSON, so this holds about 10 million points; it must be at least what the diagram
-/// command may write once its point cap exists (issue 18).
+/// command may write with its point cap.
 pub const DOCUMENT_MAX_BYTES: u64 = 256 << 20;
 
 const BOM: &[u8] = b"\xEF\xBB\xBF";

@@ -1,4 +1,4 @@
-//! Safe output files and bounded input files (issue 18; guarantees and caps in `docs/files.md`).
+//! Safe output files and bounded input files (guarantees and caps in `docs/files.md`).
 //!
 //! - [`OutputSet`]: all outputs of one command are checked up front ([`check_targets`]), written
 //!   to temporary files created exclusively in each target's directory, and committed together

@@ -1,4 +1,4 @@
-//! Progress of a long run on stderr (issue 18): an indicatif bar with the elapsed time and an
+//! Progress of a long run on stderr: an indicatif bar with the elapsed time and an
 //! estimate of the time left, drawn only when stderr is a terminal and `--quiet` is not given.
 //!
 //! A command that knows its own loop (`simulate`: forcing periods) sets the position of its

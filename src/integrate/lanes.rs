@@ -1,5 +1,5 @@
 //! `e^a` and `(sin b, cos b)` for a batch of modal terms at once: the transcendentals of the
-//! exact integrator's probe (issue 13).
+//! exact integrator's probe.
 //!
 //! A probe of the switch search evaluates `t_k(s) = w_k e^{lambda_k s}` for every active modal
 //! term, one `exp` and one `sincos` each (r = 10 terms at 4 elements, plus the load's phase).
@@ -239,10 +239,14 @@ pub fn exp_sincos(a: &[f64], b: &[f64], er: &mut [f64], sn: &mut [f64], cs: &mut
     exp_sincos_by(blocks_dispatch, a, b, er, sn, cs)
 }
 
+/// A whole-blocks kernel of [`exp_sincos`]: `(a, b, e^a, sin b, cos b)`, true when done.
+#[cfg(test)]
+type BlocksFn = fn(&[f64], &[f64], &mut [f64], &mut [f64], &mut [f64]) -> bool;
+
 /// [`exp_sincos`] with the whole blocks by `blocks` (the dispatched or the baseline build).
 #[cfg(test)]
 fn exp_sincos_by(
-    blocks: fn(&[f64], &[f64], &mut [f64], &mut [f64], &mut [f64]) -> bool,
+    blocks: BlocksFn,
     a: &[f64],
     b: &[f64],
     er: &mut [f64],

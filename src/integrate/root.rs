@@ -1,7 +1,7 @@
 //! The contact-switch search shared by the exact integrator ([`super::exact`]), the backward
 //! s.d.o.f. flow ([`crate::manifold::inverse`]) and the turning points of the wear series
 //! ([`crate::wear`]): the first root of a few switch functions on `[s0, s_end]`, never stepping
-//! over one (the role of diffsol's `RootFinder`, issue 16).
+//! over one (the role of diffsol's `RootFinder`).
 //!
 //! # The contract
 //! The caller's probe returns, at a local time `s`, for each switch function `g_i` (>= 0 on the

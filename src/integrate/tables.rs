@@ -5,7 +5,7 @@
 //! coefficients of the site's displacement in the piece's sum). The equations are in
 //! `exact.rs`'s module docs.
 //!
-//! # The eigendecompositions are shared (issue 13)
+//! # The eigendecompositions are shared
 //! `A_s` does not depend on the forcing frequency (time is scaled by `omega0`, the load enters
 //! only the particular solution), so a continuation in omega, a bifurcation diagram or a
 //! calibration would decompose the same matrix once per omega: in `calibrate` faer's
@@ -82,7 +82,7 @@ pub struct StateTable {
     pub(crate) signal: Option<super::signal::SignalTerms>,
 }
 
-/// Upper bound on the bytes [`eigen_of`]'s cache holds, decompositions and keys (64 MiB: an
+/// Upper bound on the bytes `eigen_of`'s cache holds, decompositions and keys (64 MiB: an
 /// entry of the 32-element beam, 2n = 132, r = 66, is 701 kB, so about 95 states; of the
 /// 4-element one 16.6 kB, about 4000); the oldest entries are dropped first.
 pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
@@ -158,7 +158,7 @@ fn eigen_cache() -> &'static Mutex<EigenCache> {
 
 static EIGEN_DECOMPOSITIONS_TOTAL: AtomicU64 = AtomicU64::new(0);
 
-/// Eigendecompositions computed so far in this process (cache misses of [`eigen_of`]).
+/// Eigendecompositions computed so far in this process (cache misses of `eigen_of`).
 pub fn eigendecompositions_total() -> u64 {
     EIGEN_DECOMPOSITIONS_TOTAL.load(Ordering::Relaxed)
 }
@@ -314,7 +314,7 @@ impl Forced {
     /// [`ModelError::Resonance`] at an undamped resonance of `s` (a singular dynamic stiffness,
     /// or an amplification above [`RESONANCE_LIMIT`]); [`ModelError::Linalg`] for a singular
     /// `M` or `K_s`.
-    pub(crate) fn forced(sys: &System, s: FaceSet, omega: f64) -> Result<Forced, ModelError> {
+    pub(crate) fn new(sys: &System, s: FaceSet, omega: f64) -> Result<Forced, ModelError> {
         let n = sys.ndof();
         let a = sys.first_order_matrix(s)?;
         let ks = sys.stiffness_in(s);
@@ -458,7 +458,7 @@ mod tests {
     #[test]
     fn the_cache_holds_at_most_its_budget_keys_included() {
         let sys = ModelConfig::default().build().unwrap();
-        let a = Forced::forced(&sys, FaceSet::FREE, 6.3).unwrap().a;
+        let a = Forced::new(&sys, FaceSet::FREE, 6.3).unwrap().a;
         let e = Arc::new(compute_eigen(&a, FaceSet::FREE).unwrap());
         let key = |i: u64| -> EigenKey {
             let mut k: Vec<u64> = a.iter().map(|x| x.to_bits()).collect();
@@ -489,8 +489,8 @@ mod tests {
     fn cached_equals_computed() {
         let sys = ModelConfig::default().build().unwrap();
         for st in [FaceSet(0), FaceSet(1), FaceSet(2)] {
-            let f1 = Forced::forced(&sys, st, 6.3).unwrap();
-            let f2 = Forced::forced(&sys, st, 6.9).unwrap();
+            let f1 = Forced::new(&sys, st, 6.3).unwrap();
+            let f2 = Forced::new(&sys, st, 6.9).unwrap();
             assert_eq!(f1.a, f2.a, "A_s does not depend on omega");
             let fresh = compute_eigen(&f2.a, st).unwrap();
             let t1 = StateTable::new(&sys, st, f1).unwrap();

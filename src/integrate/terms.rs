@@ -1,6 +1,6 @@
 //! The active modal terms of a piece, in lane order, and the per-term values of a probe: the
-//! `O(r)` part of the switch search's probe shared by the one-site ([`super::exact`]) and the
-//! multi-site ([`super::multi`]) integrators (issue 13).
+//! `O(r)` part of the switch search's probe of the exact integrator ([`super::exact`]), per
+//! site.
 //!
 //! A probe at local time `s` needs, for every term `k` still above the drop level,
 //! `t_k = w_k e^{lambda_k s}` (from the lanes' `e^{Re lambda_k s}`, `sin` and `cos` of
@@ -315,8 +315,8 @@ pub(crate) fn split_safe_step(
 mod tests {
     use super::*;
 
-    /// The scalar loop the kernel replaced (the probe's term loop before issue 13's sixth
-    /// session), as the oracle of its bits: the sums, and the kept terms' values in order.
+    /// The scalar loop the kernel replaced (the probe's term loop before the lane
+    /// kernels), as the oracle of its bits: the sums, and the kept terms' values in order.
     #[allow(clippy::too_many_arguments)]
     fn scalar(
         order: &[usize],

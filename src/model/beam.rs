@@ -6,7 +6,7 @@
 //! node 0 (no dof is fixed), Rayleigh damping `C = c_m M + c_k K` with `K` the stiffness of the
 //! beam and its support springs. The contact springs add no damping by default; with
 //! `contact.damping` an engaged spring adds the dashpot `c_k k_c` on the contact dof
-//! ([`super::Contact::damping`]), so an engaged state's damping is `c_m M + c_k (K + k_c e_c e_c^T)`.
+//! (`super::Contact::damping`), so an engaged state's damping is `c_m M + c_k (K + k_c e_c e_c^T)`.
 
 //!
 //! This file holds the FE matrices only; [`super::modes`] solves their eigenproblem and

@@ -20,7 +20,7 @@ pub fn omega0_window(w1: f64) -> (f64, f64) {
 impl ModelConfig {
     /// Validate and assemble the dimensionless [`System`]: the structure (beam or s.d.o.f.),
     /// load 0, then the sites, extra loads and base excitation
-    /// ([`attach_supports`]).
+    /// (`attach_supports`).
     ///
     /// # Errors
     /// [`ModelError::InvalidParameter`] for a value out of range (including an omega0 outside
@@ -38,7 +38,7 @@ impl ModelConfig {
 }
 
 /// A factorization failure of a beam whose values are each in range says which values set the
-/// conditioning (issue 18: it said only "linear algebra failure: mass matrix has a
+/// conditioning (it once said only "linear algebra failure: mass matrix has a
 /// non-positive eigenvalue ..." for `beam.length=6.4e-4` with `beam.elements=256`).
 fn ill_conditioned(b: &BeamConfig, e: ModelError) -> ModelError {
     match e {
@@ -87,7 +87,7 @@ pub fn beam_system(
             _ => "beam.omega0",
         };
         // The bounds in Rust's shortest round-trip form, so that the printed bounds are
-        // accepted (issue 18: `{:.4e}` printed the upper one rounded up, and refused it).
+        // accepted (`{:.4e}` printed the upper one rounded up, and refused it).
         return Err(invalid(
             key,
             show(omega0),

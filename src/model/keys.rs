@@ -692,7 +692,7 @@ impl ModelKey {
                 // Parses as a number but is not JSON: NaN or an infinity.
                 (Ok(x), false) if !x.is_finite() => return Err(self.not_json_number(cfg, x)),
                 // Any other spelling Rust's `f64` / `usize` parsing accepts (`+1.2`, `.5`, `1.`,
-                // `01.5`, `04`) is that number (issue 18: they were refused with the parsed value
+                // `01.5`, `04`) is that number (they were once refused with the parsed value
                 // printed as if it were out of range).
                 (Ok(x), false) => match (self.kind(), raw.parse::<usize>()) {
                     (ValueKind::Count | ValueKind::OptionalCount, Ok(n)) => Value::from(n),

@@ -47,7 +47,7 @@ pub(crate) fn show(v: f64) -> String {
 
 /// The allowed values of one numeric model key, as [`ModelConfig::validate`] checks them.
 ///
-/// Physical values of the beam use [`Rule::Span`] ([`SPAN`] around Table 1, [`LENGTH_SPAN`]
+/// Physical values of the beam use [`Rule::Span`] ([`SPAN`] around Table 1, `LENGTH_SPAN`
 /// for the length) or [`Rule::Below`] (damping); the rest are named after what they bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rule {
@@ -61,7 +61,7 @@ pub enum Rule {
     Span {
         /// The Table 1 value.
         default: f64,
-        /// The factor either way ([`SPAN`], or [`LENGTH_SPAN`] for `beam.length`).
+        /// The factor either way ([`SPAN`], or `LENGTH_SPAN` for `beam.length`).
         span: f64,
         /// The unit, as printed.
         unit: &'static str,
@@ -79,7 +79,7 @@ pub enum Rule {
         max: f64,
     },
     /// The s.d.o.f. load `beta` in `[-max, max]`, `max` = [`SPAN`] times its default 51.0997
-    /// (issue 18: `sdof.beta=1e307` overflowed the harmonic response, which was then reported as
+    /// (unbounded, `sdof.beta=1e307` overflowed the harmonic response, which was then reported as
     /// an undamped resonance; below the bound, with the amplification capped at
     /// [`super::RESONANCE_LIMIT`] = 1e8, the response stays below 1e16 of X0).
     SdofLoad {
@@ -95,7 +95,7 @@ pub enum Rule {
         /// The damping ratio of the model.
         zeta: f64,
         /// The largest w^2: [`SPAN`] times the default 132.7414, as the beam's contact stiffness
-        /// (issue 18: `sdof.w2=1e300` failed as "eigendecomposition failed: NoConvergence").
+        /// (unbounded, `sdof.w2=1e300` failed as "eigendecomposition failed: NoConvergence").
         max: f64,
         /// The default w^2.
         default: f64,
@@ -631,18 +631,6 @@ impl ModelConfig {
         Ok(())
     }
 
-    /// [`ModelConfig::validate`], or for a `modes` task on the beam [`ModelConfig::validate_beam_only`]:
-    /// the values the task uses.
-    ///
-    /// # Errors
-    /// As those.
-    pub fn validate_for(&self, task: &crate::scene::Task) -> Result<(), ModelError> {
-        if matches!(task, crate::scene::Task::Modes(_)) && self.model == ModelKind::Beam {
-            self.validate_beam_only()
-        } else {
-            self.validate()
-        }
-    }
 }
 
 /// Whether field `f` of a site's configuration is set.

@@ -7,7 +7,7 @@
 //! (eq. 5), `n` the
 //! number of forcing periods the orbit spans. Newton steps `J p = -F` (`J = DP^k - I`, analytic)
 //! are globalized by a backtracking line search on `f = |F|^2 / 2` (Armijo constant 1e-4, quadratic
-//! then cubic backtracking bounded to `[0.1, 0.5]` of the previous step, as in the paper's ref. [30],
+//! then cubic backtracking bounded to `[0.1, 0.5]` of the previous step, as in the paper's ref. \[30\],
 //! Numerical Recipes' `lnsrch`); a trial point off the section (`v_c <= 0`) or without impact is
 //! rejected by halving the step.
 
@@ -290,7 +290,7 @@ pub struct NewtonRoot {
 }
 
 /// The globally convergent Newton method of the orbit solve and of the continuation's
-/// correctors (the paper's ref. [30], Numerical Recipes' `newt`/`lnsrch`), written once.
+/// correctors (the paper's ref. \[30\], Numerical Recipes' `newt`/`lnsrch`), written once.
 ///
 /// `eval(u, jac)` returns `F(u)` and, when `jac`, a matrix from which `newton_matrix` makes the
 /// Newton matrix `dF/du` (the orbit solve returns `DP^k` and subtracts `I`; a bordered system

@@ -1,7 +1,9 @@
 //! Random loads: a stationary Gaussian load history from a one-sided power spectral density, by
 //! spectral synthesis with a seed ([`synthesize`]), integrated exactly as a sampled signal
-//! ([`crate::integrate::signal`]); the statistics of a long run ([`stats`]); the linear
-//! reference `sigma^2 = int |H(omega)|^2 S(omega) d omega` ([`linear_variance`]).
+//! ([`crate::integrate::signal`]); one long run and its batch PSD ([`run`]); the statistics of a
+//! long run ([`stats`]); the linear reference `sigma^2 = int |H(omega)|^2 S(omega) d omega`
+//! ([`linear_variance`]); the Monte Carlo draws and distributions ([`montecarlo`]) and the
+//! study over them: samples, documents, merge, summary ([`study`]).
 //!
 //! # Units
 //! The load is `f s(tau)`, `f` the model's load vector (the harmonic load's amplitude, `force.*`
@@ -35,7 +37,9 @@
 //! above `2 pi / h - omega_max` are filtered by the structure.
 
 pub mod montecarlo;
+pub mod run;
 pub mod stats;
+pub mod study;
 
 use crate::integrate::signal::Signal;
 use crate::model::{ModelError, System};

@@ -1,4 +1,4 @@
-//! Monte Carlo over seeds and uncertain model values (issue 17): the draw of sample `i` from
+//! Monte Carlo over seeds and uncertain model values: the draw of sample `i` from
 //! the study seed alone ([`draw`]), the distributions ([`Distribution`]), the lifetime of Archard's
 //! law with the work-rate held ([`held_lifetime`], eq. 6 and eq. 12), and the summary of a set of
 //! sample values: percentiles ([`quantile`]) and a histogram ([`Summary`]).

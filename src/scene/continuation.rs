@@ -242,7 +242,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
             })?;
             let mut st = start.clone();
             let until = if st.time.phase == 0.0 {
-                crate::integrate::Time::period_start(st.time.period + p.kn.1)
+                crate::simulation::Time::period_start(st.time.period + p.kn.1)
             } else {
                 st.time.add(p.kn.1 as f64 * map.period(), map.period())
             };

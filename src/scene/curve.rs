@@ -188,7 +188,7 @@ impl CurveTask {
 pub struct CurveReport {
     /// The kind asked for.
     pub kind: CurveTaskKind,
-    /// The curve (its `kind` is the system solved: `grazing` for `impact_change`).
+    /// The curve (its `system` is the system solved: `grazing` for `impact_change`).
     #[serde(flatten)]
     pub curve: CurveResult,
     /// The located point the curve starts from (parameter, kind) at `param2 = from2`.

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 /// The `format` tag of a diagram data document.
 pub const DIAGRAM_FORMAT: &str = "vibroimpact-diagram";
-/// The version of the diagram data document (2: `results_hash` added, issue 15).
+/// The version of the diagram data document (2: `results_hash` added).
 pub const DIAGRAM_VERSION: u32 = 2;
 
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
@@ -151,8 +151,8 @@ impl DiagramTask {
         if !(1..=100_000).contains(&self.keep) {
             return Err(bad("keep", self.keep, "an integer in 1..=100000"));
         }
-        // Every kept point is held (and written, ~25 bytes each): at most 1e8 points (issue 18:
-        // `--steps 1000000 --keep 100000` asked for 1e11).
+        // Every kept point is held (and written, ~25 bytes each): at most 1e8 points
+        // (`--steps 1000000 --keep 100000` would ask for 1e11).
         if (self.steps as u64).saturating_mul(self.keep as u64) > 100_000_000 {
             return Err(bad(
                 "keep",

@@ -1,4 +1,4 @@
-//! `map`: a two-parameter period map (issue 15) around [`crate::classify::run_grid`]: its
+//! `map`: a two-parameter period map around [`crate::classify::run_grid`]: its
 //! settings, the data document (the `--out` file, the input of `merge`), its CSV, its figure
 //! (the classic period map, with the s.d.o.f. grazing curve and any given curves overlaid) and
 //! its text report.

@@ -45,7 +45,7 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
         let got: Vec<usize> = d.points.iter().map(|p| p.index).collect();
         check_items("shard", "points", d.shard, &expect, &got).map_err(refuse)?;
         // Every point's parameter must be the sweep's value at its index, to the bit (JSON
-        // numbers round-trip exactly): an edited `param` was merged before (issue 18).
+        // numbers round-trip exactly): an edited `param` is refused.
         let sw = &first.sweep;
         if let Some(p) = d.points.iter().find(|p| {
             p.param.to_bits() != crate::sweep::value(sw.from, sw.to, sw.steps, p.index).to_bits()
@@ -68,7 +68,7 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
                 p.index
             )));
         }
-        // The kept values: the content hash written with them (issue 18).
+        // The kept values: the content hash written with them.
         check_hash("points", &d.results_hash, &results_hash(d.shard, &d.points)).map_err(refuse)?;
     }
     parts
@@ -335,7 +335,8 @@ fn prepare_montecarlos(
     csv: Option<&str>,
     svg: Option<&str>,
 ) -> Result<Run, crate::Error> {
-    use super::montecarlo::{merge, whole_outputs, whole_report, McDoc};
+    use super::montecarlo::{whole_outputs, whole_report};
+    use crate::random::study::{merge, McDoc};
     check_outputs(
         &super::montecarlo::svg_paths(svg)
             .iter()
@@ -377,7 +378,7 @@ pub fn prepare(
     check_outputs(&[Some(out), csv, svg])?;
     let mut texts = Vec::new();
     for f in files {
-        // At most `DOCUMENT_MAX_BYTES` (256 MiB) per shard (issue 18).
+        // At most `DOCUMENT_MAX_BYTES` (256 MiB) per shard.
         let text = crate::files::read_capped(f, crate::files::DOCUMENT_MAX_BYTES, "document")
             .map_err(super::report::files_error)?;
         texts.push((f.clone(), text));
@@ -402,7 +403,7 @@ pub fn prepare(
             .into());
         }
     }
-    // One arm per document format; a new shardable task (the Monte Carlo of issue 17) adds
+    // One arm per document format; a new shardable task adds
     // its format here with a `prepare_*` that parses its documents, checks them with
     // `crate::sweep::parts` (same study, each part once, none missing, items on the study,
     // `results_hash`) and builds the merged document with the unsharded run's constructor.
@@ -414,7 +415,7 @@ pub fn prepare(
             }
             return prepare_calibrations(&texts, out);
         }
-        Some(super::montecarlo::MONTECARLO_FORMAT) => {
+        Some(crate::random::study::MONTECARLO_FORMAT) => {
             return prepare_montecarlos(&texts, out, csv, svg);
         }
         Some(crate::manifold::basin::BASIN_FORMAT) => {

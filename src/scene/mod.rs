@@ -142,8 +142,8 @@ impl Scene {
         });
         scene.model.normalize();
         scene
-            .model
-            .validate_for(&scene.task)
+            .task
+            .validate_model(&scene.model)
             .map_err(|e| named_as_given(e, &listed))?;
         scene.task.validate()?;
         check_model(&scene.model, &scene.task)?;
@@ -156,7 +156,7 @@ impl Scene {
     /// [`SceneError::Io`] if the file cannot be read, else as [`Scene::from_json`].
     pub fn from_file(path: &str) -> Result<Scene, SceneError> {
         // At most `SCENE_MAX_BYTES` (1 MiB; `/dev/zero` costs the cap, not all memory), a
-        // UTF-8 byte-order mark dropped (issue 18).
+        // UTF-8 byte-order mark dropped.
         let text = crate::files::read_capped(path, crate::files::SCENE_MAX_BYTES, "scene file")
             .map_err(report::files_error)?;
         Scene::from_json(&text, path)

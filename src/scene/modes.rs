@@ -43,7 +43,7 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
     cfg.validate_beam_only()?;
     // The modes use no contact and no load: omega0 is assembled with the default ones, the
     // contact at the tip (a node every element count has), so `contact.*` and `force.*` are
-    // neither checked nor used (issue 18: `modes --elements 1` failed on `contact.node = 3`).
+    // neither checked nor used (`modes --elements 1` must not fail on `contact.node = 3`).
     let mut beam_cfg = cfg.clone();
     beam_cfg.model = ModelKind::Beam;
     beam_cfg.contact = crate::model::ContactConfig {

@@ -3,7 +3,7 @@
 //! reports their documented one-site form; any other model names its faces `site K +` /
 //! `site K -` (sites from 0, `contacts.K`).
 
-use crate::integrate::{Event, EventKind};
+use crate::simulation::{Event, EventKind};
 use crate::model::{FaceId, Side, System};
 use serde::Serialize;
 

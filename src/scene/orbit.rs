@@ -202,14 +202,29 @@ pub fn run_orbit(cfg: &ModelConfig, t: &OrbitTask) -> Result<OrbitReport, crate:
         r.model_symmetric = sys.is_mirror_symmetric();
     }
     if t.mirror && !o.symmetric {
-        // The mirror orbit's fixed point on the mirror section (the same site's other face).
-        let mut mmap = PoincareMap::on(&sys, t.omega, section.mirror())?;
-        let m = mirror_start(&mut mmap, &o)?;
-        let (om, _) = solve(&mut mmap, &m, o.k, &NewtonSettings::default())?;
+        // The mirror orbit on the same section (the paper's "mirror orbit on Sigma": its
+        // impacts on this face are the original's on the mirror face); an orbit that never
+        // impacts the mirror face has a twin that never impacts this one: that twin is solved
+        // on the mirror section, and its impacts on this face (none) reported.
+        let same = mirror_start(&mut map, &o)
+            .and_then(|m| solve(&mut map, &m, o.k, &NewtonSettings::default()));
+        let (om, mut mmap, on_this_face) = match same {
+            Ok((om, _)) => (om, map, true),
+            Err(_) => {
+                let mut mmap = PoincareMap::on(&sys, t.omega, section.mirror())?;
+                let m = mirror_start(&mut mmap, &o)?;
+                let (om, _) = solve(&mut mmap, &m, o.k, &NewtonSettings::default())?;
+                (om, mmap, false)
+            }
+        };
         if detail {
             r.mirror_faces = Some(face_reports(&sys, &mut mmap, &om)?);
         }
-        r.mirror_section_velocities = Some(om.section_velocities);
+        r.mirror_section_velocities = Some(if on_this_face {
+            om.section_velocities
+        } else {
+            om.mirror_velocities
+        });
     }
     Ok(r)
 }

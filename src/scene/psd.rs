@@ -4,7 +4,7 @@
 use super::checks::check_positive;
 use super::report::{check_outputs, line, report, Outputs, Run};
 use super::SceneError;
-use crate::integrate::{exact::ExactIntegrator, run_until, Integrator, State, Time};
+use crate::simulation::{Runner, Schedule, State};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
 use crate::spectrum::{psd, Psd};
@@ -140,33 +140,23 @@ pub struct PsdReport {
 pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error> {
     t.validate()?;
     let sys = cfg.build()?;
-    let mut integ = ExactIntegrator::new(&sys, t.omega)?;
+    let mut integ = Runner::exact(&sys, t.omega)?;
     let tp = integ.period();
     let mut st = State::at_rest(&sys);
     let c = match t.node {
         Some(k) => super::checks::node_dof(cfg, k)?,
         None => sys.sites[0].dof,
     };
-    run_until(
-        &mut integ,
-        &mut st,
-        Time::period_start(t.transient),
-        |_, _| {},
-    )?;
+    integ.sample(&mut st, t.transient, Schedule::None, |_, _| {}, |_| {})?;
     let m = t.samples_per_period as u64;
     let mut x = Vec::with_capacity((t.periods * m) as usize);
-    for k in t.transient..t.transient + t.periods {
-        for j in 0..m {
-            let target = Time {
-                period: k,
-                phase: tp * j as f64 / m as f64,
-            };
-            if target > st.time {
-                run_until(&mut integ, &mut st, target, |_, _| {})?;
-            }
-            x.push(st.y[c]);
-        }
-    }
+    integ.sample(
+        &mut st,
+        t.transient + t.periods,
+        Schedule::Uniform(m),
+        |_, _| {},
+        |s| x.push(s.y[c]),
+    )?;
     report_from_samples(&x, tp / m as f64, t)
 }
 

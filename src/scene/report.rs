@@ -115,7 +115,7 @@ pub fn files_error(e: FilesError) -> SceneError {
 }
 
 /// `x` rounded to 6 decimals for a text report, or `x` itself where `x * 1e6` overflows
-/// (issue 18: `sdof.beta=1e306` printed `x = [inf]` while the JSON held 5.7e303); bit-identical
+/// (`sdof.beta=1e306` would print `x = [inf]` while the JSON holds 5.7e303); bit-identical
 /// to `(x * 1e6).round() / 1e6` wherever that is finite.
 pub fn round6(x: f64) -> f64 {
     let r = (x * 1e6).round() / 1e6;

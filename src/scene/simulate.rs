@@ -8,24 +8,10 @@ use super::naming::{face_label, EventRecord};
 use super::report::{files_error, line, report, Outputs, Run};
 use super::SceneError;
 use crate::files::progress::Progress;
-use crate::integrate::{
-    exact::ExactIntegrator, newmark::NewmarkIntegrator, Event, EventKind, Integrator, State, Step,
-    Time,
-};
 use crate::model::{FaceId, ModelConfig, System};
+pub use crate::simulation::IntegratorKind;
+use crate::simulation::{Event, EventKind, Schedule, State, Time};
 use serde::{Deserialize, Serialize};
-
-/// Which integrator a simulation uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-#[serde(rename_all = "snake_case")]
-pub enum IntegratorKind {
-    /// Closed-form pieces with exact contact-switch location (default).
-    #[default]
-    Exact,
-    /// Newmark average acceleration with the step cut at contact switches.
-    Newmark,
-}
 
 /// `simulate`: integrate `periods` forcing periods.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -270,9 +256,7 @@ fn csv_error(t: &SimulateTask, e: std::io::Error) -> crate::Error {
 }
 
 /// The simulation, with the CSV rows written to `csv` as they are produced (when given) and the
-/// forcing periods done shown on `progress`. Steps the integrator exactly as
-/// [`crate::integrate::run_until`] does (the same calls to [`Integrator::step`]), so the
-/// results are bit-identical to it; only the progress is updated between steps.
+/// forcing periods done shown on `progress` ([`crate::simulation::run`]).
 fn simulate_into(
     cfg: &ModelConfig,
     t: &SimulateTask,
@@ -292,17 +276,9 @@ fn simulate_into(
     let sys = cfg.build()?;
     let mut state = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
     let tp = std::f64::consts::TAU / t.omega;
-    let mut integ: Box<dyn Integrator> = match t.integrator {
-        IntegratorKind::Exact => Box::new(ExactIntegrator::new(&sys, t.omega)?),
-        IntegratorKind::Newmark => Box::new(NewmarkIntegrator::new(
-            &sys,
-            t.omega,
-            t.dt.unwrap_or(tp / 256.0),
-        )?),
-    };
+    let mut integ = crate::simulation::Runner::new(&sys, t.omega, t.integrator, t.dt)?;
     let start = state.time.period;
     let keep_from = Time::period_start(start + t.transient);
-    let end = Time::period_start(start + t.periods);
     let paper = sys.paper_form();
     let faces: Vec<FaceId> = sys.faces().collect();
     let mut impacts = vec![0u64; faces.len()];
@@ -311,7 +287,7 @@ fn simulate_into(
     let (mut events_count, mut section_count) = (0u64, 0u64);
     let mut tail = std::collections::VecDeque::with_capacity(8);
     let mut last = std::collections::VecDeque::with_capacity(8);
-    let mut record = |e: &Event| {
+    let record = |e: &Event, _: &State| {
         if e.time >= keep_from {
             if e.is_impact_section() {
                 section_count += 1;
@@ -340,41 +316,29 @@ fn simulate_into(
             }
         }
     };
-    // `run_until` with the progress shown after each step that starts a new period.
-    let mut shown = start;
-    let mut advance = |state: &mut State, until: Time| -> Result<(), crate::Error> {
-        loop {
-            match integ.step(state, until)? {
-                Step::Reached => return Ok(()),
-                Step::Contact(e) => {
-                    let evs = integ.events();
-                    if evs.len() <= 1 {
-                        record(&e);
-                    } else {
-                        evs.iter().for_each(&mut record);
-                    }
-                }
-                Step::Internal => {}
-            }
-            if state.time.period != shown {
-                shown = state.time.period;
-                progress.set(shown - start);
-            }
-        }
-    };
-    if let Some(w) = csv.as_mut() {
-        let m = t.samples_per_period as u64;
-        writeln!(w, "{}", csv_header(&sys)).map_err(|e| csv_error(t, e))?;
-        csv_row(*w, &state, tp, &sys).map_err(|e| csv_error(t, e))?;
-        for target in crate::integrate::sample_times(start, t.periods, m, tp) {
-            if target <= state.time {
-                continue;
-            }
-            advance(&mut state, target)?;
+    let on_period = |k: u64| progress.set(k - start);
+    match csv.as_mut() {
+        Some(w) => {
+            writeln!(w, "{}", csv_header(&sys)).map_err(|e| csv_error(t, e))?;
             csv_row(*w, &state, tp, &sys).map_err(|e| csv_error(t, e))?;
+            let m = t.samples_per_period as u64;
+            integ.run(
+                &mut state,
+                start + t.periods,
+                Schedule::PerPeriod(m),
+                record,
+                |s: &State| csv_row(*w, s, tp, &sys).map_err(|e| csv_error(t, e)),
+                on_period,
+            )?;
         }
-    } else {
-        advance(&mut state, end)?;
+        None => integ.run(
+            &mut state,
+            start + t.periods,
+            Schedule::None,
+            record,
+            |_: &State| Ok::<(), crate::Error>(()),
+            on_period,
+        )?,
     }
     let n = sys.ndof();
     let final_state = FinalState {
@@ -384,11 +348,11 @@ fn simulate_into(
         x: state.y.rows(0, n).iter().copied().collect(),
         v: state.y.rows(n, n).iter().copied().collect(),
     };
-    // A state that is not finite at the end is no answer (issue 18: extreme in-range beam
+    // A state that is not finite at the end is no answer (extreme in-range beam
     // values, e.g. beam.length=6.4e-4 with flexural_rigidity=2.4e7 and density=1e-2, ended
     // with x = [NaN, ...] and exit 0).
     if !state.y.iter().all(|v| v.is_finite()) {
-        return Err(crate::integrate::IntegrateError::NonFinite {
+        return Err(crate::simulation::IntegrateError::NonFinite {
             tau: final_state.tau,
         }
         .into());
@@ -482,7 +446,7 @@ report!(SimulateReport, text);
 /// Run a simulation with a progress bar over the forcing periods on a terminal (unless
 /// `quiet`), the CSV streamed as it is produced into a temporary file next to its target
 /// (committed with the other outputs, removed on a failure or a signal; memory does not grow
-/// with the CSV, issue 18).
+/// with the CSV).
 ///
 /// # Errors
 /// As [`run_simulate`], or the CSV file's [`crate::files::FilesError`].

@@ -50,6 +50,20 @@ pub enum Task {
 }
 
 impl Task {
+    /// Check the model values this task uses: all of them ([`ModelConfig::validate`]), but for
+    /// `modes` on the beam only the beam's ([`ModelConfig::validate_beam_only`]: it assembles no
+    /// contact and no load).
+    ///
+    /// # Errors
+    /// [`crate::model::ModelError::InvalidParameter`] naming the first offending key.
+    pub fn validate_model(&self, cfg: &ModelConfig) -> Result<(), crate::model::ModelError> {
+        if matches!(self, Task::Modes(_)) && cfg.model == crate::model::ModelKind::Beam {
+            cfg.validate_beam_only()
+        } else {
+            cfg.validate()
+        }
+    }
+
     /// Check the task's values.
     ///
     /// # Errors

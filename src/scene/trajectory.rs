@@ -7,7 +7,7 @@ use super::initial::{initial_state_for, StateReport};
 use super::report::{check_outputs, line, report, Outputs, Run};
 use super::SceneError;
 use crate::continuation::{with_param, Param};
-use crate::integrate::{exact::ExactIntegrator, run_until, Integrator, State, Time};
+use crate::simulation::{Schedule, State};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
 use crate::sweep::rebase;
@@ -281,8 +281,8 @@ fn trajectory_curve(
     t: &TrajectoryTask,
 ) -> Result<CurveData, crate::Error> {
     let sys = cfg.build()?;
-    let mut integ = ExactIntegrator::new(&sys, omega)?;
-    let tp = integ.period();
+    let mut integ = crate::simulation::Runner::exact(&sys, omega)?;
+    let tp = std::f64::consts::TAU / omega;
     let mut st = initial_state_for(cfg, &sys, omega, None)?;
     let c = match t.node {
         Some(k) => super::checks::node_dof(cfg, k)?,
@@ -304,58 +304,59 @@ fn trajectory_curve(
         let mut tp_old = std::f64::consts::TAU / w0;
         for j in 0..steps - 1 {
             let wj = w0 + (omega - w0) * j as f64 / (steps - 1) as f64;
-            let mut ig = ExactIntegrator::new(&sys, wj)?;
-            st = rebase(&sys, st, tp_old, ig.period());
-            let until = Time::period_start(st.time.period + t.transient);
-            run_until(&mut ig, &mut st, until, |_, _| {})?;
-            tp_old = ig.period();
+            let tj = std::f64::consts::TAU / wj;
+            st = rebase(&sys, st, tp_old, tj);
+            crate::simulation::settle(&sys, wj, &mut st, t.transient)?;
+            tp_old = tj;
         }
         st = rebase(&sys, st, tp_old, tp);
     }
-    let until = Time::period_start(st.time.period + t.transient);
-    run_until(&mut integ, &mut st, until, |_, _| {})?;
+    let end = st.time.period + t.transient;
+    integ.sample(&mut st, end, Schedule::None, |_, _| {}, |_| {})?;
     let base = st.time.period;
     let cap = if t.strobe {
         t.periods as usize + 1
     } else {
         (t.periods * t.samples_per_period as u64) as usize + 1
     };
-    let (mut tau, mut x, mut v, mut sec) = (
-        Vec::with_capacity(cap),
-        Vec::with_capacity(cap),
-        Vec::with_capacity(cap),
-        Vec::new(),
-    );
-    let push = |s: &State, tau: &mut Vec<f64>, x: &mut Vec<f64>, v: &mut Vec<f64>| {
-        tau.push(s.time.tau(tp));
-        x.push(s.y[c]);
-        v.push(s.y[n + c]);
-    };
-    push(&st, &mut tau, &mut x, &mut v);
-    let m = if t.strobe {
-        1
-    } else {
-        t.samples_per_period as u64
-    };
-    for target in crate::integrate::sample_times(base, t.periods, m, tp) {
-        if target <= st.time {
-            continue;
-        }
-        run_until(&mut integ, &mut st, target, |e, s| {
-            // Impacts on Sigma of the curve drawn: of the mirror image, the mirror face's.
-            let on_sigma = if t.mirror {
-                e.is_impact_on(face.mirror())
-            } else {
-                e.is_impact_on(face)
-            };
-            if on_sigma {
-                sec.push(if t.mirror { -e.v } else { e.v });
-            }
-            if !t.strobe {
-                push(s, &mut tau, &mut x, &mut v);
-            }
-        })?;
-        push(&st, &mut tau, &mut x, &mut v);
+    let mut tau = Vec::with_capacity(cap);
+    let mut x = Vec::with_capacity(cap);
+    let mut v = Vec::with_capacity(cap);
+    let mut sec = Vec::new();
+    {
+        let pts = std::cell::RefCell::new((&mut tau, &mut x, &mut v));
+        let push = |s: &State| {
+            let mut p = pts.borrow_mut();
+            p.0.push(s.time.tau(tp));
+            p.1.push(s.y[c]);
+            p.2.push(s.y[n + c]);
+        };
+        push(&st);
+        let m = if t.strobe {
+            1
+        } else {
+            t.samples_per_period as u64
+        };
+        integ.sample(
+            &mut st,
+            base + t.periods,
+            Schedule::PerPeriod(m),
+            |e, s| {
+                // Impacts on Sigma of the curve drawn: of the mirror image, the mirror face's.
+                let on_sigma = if t.mirror {
+                    e.is_impact_on(face.mirror())
+                } else {
+                    e.is_impact_on(face)
+                };
+                if on_sigma {
+                    sec.push(if t.mirror { -e.v } else { e.v });
+                }
+                if !t.strobe {
+                    push(s);
+                }
+            },
+            push,
+        )?;
     }
     if t.mirror {
         x.iter_mut().for_each(|z| *z = -*z);
@@ -430,8 +431,7 @@ pub fn run_trajectory(
     report_from_curves(data, t)
 }
 
-/// The report of the integrated curves: summaries, figure and CSV (shared with the multi-site
-/// `trajectory`, [`super::supported`]).
+/// The report of the integrated curves: summaries, figure and CSV.
 ///
 /// # Errors
 /// A figure failure.

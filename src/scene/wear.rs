@@ -1,7 +1,7 @@
 //! The `wear` task: work-rates on a periodic orbit, the wear-driven gap evolution (eq. 13) and
 //! the incremental against the linear lifetime (paper Sections 5 and 6.2, Figs. 13-16). Any
 //! model: every face wears, the control face's gap is the path's parameter (the paper's site 1
-//! by default; `face`). The paper's rod keeps its documented report (x1, x2, <w>_1, <w>_2), any
+//! by default; `face`). The paper's rod keeps its documented report (`x1`, `x2`, `<w>_1`, `<w>_2`), any
 //! other model reports every face ([`super::naming`]).
 
 use super::checks::{face_of, require_mirror};
@@ -9,7 +9,7 @@ use super::initial::{initial_state_for, InitialState, StateReport};
 use super::naming::face_label;
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
-use crate::integrate::{run_until, State};
+use crate::simulation::{Runner, Schedule, State};
 use crate::model::{FaceId, ModelConfig, System};
 use crate::orbit::{solve, switch_to_asymmetric, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
@@ -429,17 +429,17 @@ fn phase_orbit(sys: &System, omega: f64, path: &WearPath, x: f64) -> Option<Phas
             face.gap = g;
         }
     }
-    let mut integ = crate::integrate::exact::ExactIntegrator::new(&m, omega).ok()?;
-    let tp = std::f64::consts::TAU / omega;
+    let mut integ = Runner::exact(&m, omega).ok()?;
     let mut st: State = p.start.clone();
     let n = m.ndof();
     let dof = m.dof(path.control);
     let mut points = vec![[st.y[dof], st.y[n + dof]]];
-    let p0 = st.time.period;
-    for target in crate::integrate::sample_times(p0, 1, 256, tp) {
-        run_until(&mut integ, &mut st, target, |_, _| {}).ok()?;
-        points.push([st.y[dof], st.y[n + dof]]);
-    }
+    let end = st.time.period + 1;
+    integ
+        .sample(&mut st, end, Schedule::PerPeriod(256), |_, _| {}, |s| {
+            points.push([s.y[dof], s.y[n + dof]])
+        })
+        .ok()?;
     Some(PhaseOrbit {
         x1: p.control,
         x2: p.gap(path.control.mirror()),

@@ -1,11 +1,11 @@
-//! What every merge of part documents shares (diagram, map, basin, calibration; the Monte
-//! Carlo of issue 17 is to use the same): the hash of a text, the content hash of a part's
+//! What every merge of part documents shares (diagram, map, basin, calibration, Monte
+//! Carlo): the hash of a text, the content hash of a part's
 //! results, and the bookkeeping "each part `K/N` once, none missing, each holding exactly its
 //! items in order".
 //!
 //! The content hash (`results_hash` in every part document) is FNV-1a (64 bit) of the JSON
 //! text of what the part computed, so a document whose values were edited by hand (or damaged
-//! in transit) without recomputing the hash is refused by `merge` (issue 18). It is a checksum,
+//! in transit) without recomputing the hash is refused by `merge`. It is a checksum,
 //! not a signature: whoever edits a value and recomputes the hash gets past it.
 
 use super::Shard;

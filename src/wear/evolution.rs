@@ -181,7 +181,7 @@ pub struct Lifetime {
     pub wear_depth: f64,
     /// Wear time by the incremental approach (this study), `None` if the target was not reached.
     pub incremental: Option<f64>,
-    /// Linear estimate `Delta g / r_ref^0` (the paper's ref. [24]).
+    /// Linear estimate `Delta g / r_ref^0` (the paper's ref. \[24\]).
     pub linear: f64,
     /// `incremental / linear`: > 1 means the linear estimate under-estimates the lifetime.
     pub ratio: Option<f64>,

@@ -14,7 +14,7 @@
 //! elastic impact work above, computed the same way. `<w>_f = w_f / (tau_m - tau_0)` over one
 //! orbit period (eq. 9). For the paper's rod the faces `0+`, `0-` are its sites 1 and 2.
 //!
-//! # Gap evolution (eqs. 10-13): [`evolution`]
+//! # Gap evolution (eqs. 10-13): `evolution`
 
 mod evolution;
 

@@ -18,10 +18,10 @@ impacts on Sigma (site 1, enter), and the run time per forcing period. Rust's ow
 are the peers' errors. Rust's time per period is measured by the binary itself as the
 difference of two runs (`--periods P` and `--periods 101 P`, min of 3 each) divided by 100 P,
 which removes process start and model set-up. The timed runs print the text summary, not the
-JSON events (issue 13: encoding ~1e4 events and parsing them here had been timed with the
+JSON events (encoding ~1e4 events and parsing them here had been timed with the
 integration, 2-3x its cost; the peers' times do not include their output either).
 
-A multi-site model (`--set contacts.1.node=8 ...`, issue 14: the export then lists every site
+A multi-site model (`--set contacts.1.node=8 ...`: the export then lists every site
 and face) is integrated by scipy with one terminal event per face and compared in the same way
 (the switch sequence names site and face; scipy only). `run.sh` runs the paper's model and
 then the two-span beam of docs/supports.md ("Command line").
@@ -155,7 +155,7 @@ def run_scipy(mdl, tau_end, tol):
     return out
 
 class MultiModel:
-    """A model of several sites (`export --json` with `sites`, issue 14): the contact state is
+    """A model of several sites (`export --json` with `sites`): the contact state is
     the set of engaged faces, each face (site i, side +/-) with its own gap, stiffness and
     dashpot; loads `force cos + force_sin sin + omega^2 base cos`."""
 
@@ -332,7 +332,7 @@ def main():
 
     sets = [a for kv in args.set for a in ("--set", kv)]
     ex = run_json([args.bin, "export", "--json"] + sets)
-    # A multi-site model (issue 14: `export` lists `sites`) is compared with scipy alone.
+    # A multi-site model (`export` lists `sites`) is compared with scipy alone.
     multi = "sites" in ex
     mdl = MultiModel(ex, w) if multi else Model(ex, w)
     if multi:

@@ -28,7 +28,7 @@ if ! "$py" -m pip install --quiet --disable-pip-version-check -r "$here/requirem
     extra+=(--no-diffrax)
 fi
 "$py" "$here/crosscheck.py" --bin "$bin" "${extra[@]}" "$@"
-# Issue 14: the two-span beam (8 elements, sites at nodes 4 and 8) with a one-sided preloaded
+# the two-span beam (8 elements, sites at nodes 4 and 8) with a one-sided preloaded
 # face at node 8 and a damped face at node 4, through `export --json` and `simulate --json`
 # of several sites.
 echo

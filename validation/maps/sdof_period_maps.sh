@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The s.d.o.f. (omega, beta) period maps of docs/figures.md with the two-parameter bifurcation
-# curves overlaid (issue 15): the symmetry breaking of the symmetric period-one orbit (located
+# curves overlaid: the symmetry breaking of the symmetric period-one orbit (located
 # at omega 4.6215 at beta 51.0997 and followed by `curve` down to beta 6 and up to 60) and the
 # grazing of the non-impacting orbit (located at omega 4.4721 at beta 19 from the linear
 # response and followed by `curve` down to 6 and up to 60), passed to `map` as `task.curves`.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Whole-process paired timings of issue 13's cases (docs/performance.md, "Issue 13, fifth
+# Whole-process paired timings of the speed cases (docs/performance.md, "Issue 13, fifth
 # session"): two or more `vibroimpact` binaries run the same commands in turn (A B A B ...),
 # ROUNDS times, and each case's line gives the median user CPU time of each binary and the
 # median of the per-round ratios to the first binary. User CPU time, not wall time: the

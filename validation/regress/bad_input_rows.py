@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Rerun every exact row of docs/bad-input.md against a binary (issue 18).
+"""Rerun every exact row of docs/bad-input.md against a binary.
 
 A row is checked when its first cell is a `vibroimpact ...` command in backticks, followed by an
 exit code and the exact stderr (tables "command | exit | stderr"), or followed by the stderr

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Slurm test (issue 15; run by .ci/run): start a single-node cluster (cluster.sh), and for
+# The Slurm test (run by .ci/run): start a single-node cluster (cluster.sh), and for
 # every case below submit the sweep as an array of N tasks plus the dependent merge
 # (submit.sh), wait, compare the merged document byte for byte with the unsharded run, redo one
 # array index (delete its document, resubmit it with --only K) and compare again, check that a
@@ -19,7 +19,7 @@ work=${VI_SLURM_WORK:-$root/target/slurm-test}
 # The cases: name | how to run the whole task unsharded | what to shard | N | a command
 # writing shard 1/N of a different study (to FILE, appended as --out FILE).
 # "what to shard" is a scene file, or "-- SUBCOMMAND ARGS..." (see sweep.sbatch).
-# montecarlo (issue 17): 1,000 samples over load seeds and both gaps; the foreign part is
+# montecarlo: 1,000 samples over load seeds and both gaps; the foreign part is
 # shard 1/4 of the same study with another study seed.
 CASES=(
   "calibrate|run validation/slurm/cases/calibrate.json|validation/slurm/cases/calibrate.json|4|run validation/slurm/cases/calibrate-other.json --quiet --shard 1/4"
