@@ -47,6 +47,7 @@ pub mod random;
 pub mod scene;
 pub mod simulation;
 pub mod spectrum;
+pub mod stop;
 pub mod sweep;
 pub mod wear;
 
@@ -79,11 +80,21 @@ pub enum Error {
     /// The fixed points of a manifold or basin were not found.
     #[error(transparent)]
     Manifold(#[from] manifold::ManifoldError),
+    /// The backward flow of the s.d.o.f. (stable half-manifolds) failed.
+    #[error(transparent)]
+    Inverse(#[from] manifold::inverse::InverseError),
+    /// A random-load run could not be set up or failed.
+    #[error(transparent)]
+    Random(#[from] random::RandomError),
+    /// A two-parameter grid (period map) could not be set up or merged.
+    #[error(transparent)]
+    Grid(#[from] classify::GridError),
 }
 
 /// What kind of failure an error is: the seam for the binary's exit codes (2 for bad
 /// input, 3 for a numerical failure).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ErrorKind {
     /// The input is wrong: a value out of range, an unknown key, a malformed file, an option
     /// that does not apply. The message names the key and what is allowed.
@@ -128,7 +139,10 @@ impl ErrorKind {
                 scene::SceneError,
                 continuation::ContinuationError,
                 wear::WearError,
-                manifold::ManifoldError
+                manifold::ManifoldError,
+                manifold::inverse::InverseError,
+                random::RandomError,
+                classify::GridError
             );
             if x.downcast_ref::<std::io::Error>().is_some() {
                 return ErrorKind::Io;
@@ -151,7 +165,41 @@ impl Error {
             Error::Continuation(e) => e.kind(),
             Error::Wear(e) => e.kind(),
             Error::Manifold(e) => e.kind(),
+            Error::Inverse(e) => e.kind(),
+            Error::Random(e) => e.kind(),
+            Error::Grid(e) => e.kind(),
         }
+    }
+}
+
+impl manifold::inverse::InverseError {
+    /// A beam or a model without the closed form is bad input; no earlier impact or a failed
+    /// backward integration numerical.
+    pub fn kind(&self) -> ErrorKind {
+        use manifold::inverse::InverseError as E;
+        match self {
+            E::NotSdof | E::Unsupported(_) => ErrorKind::BadInput,
+            E::NoImpact { .. } | E::Failed { .. } => ErrorKind::Numerical,
+        }
+    }
+}
+
+impl random::RandomError {
+    /// A value out of range is bad input; the model's or the integration's kind otherwise.
+    pub fn kind(&self) -> ErrorKind {
+        use random::RandomError as E;
+        match self {
+            E::Invalid(_) => ErrorKind::BadInput,
+            E::Integrate(e) => e.kind(),
+            E::Model(e) => e.kind(),
+        }
+    }
+}
+
+impl classify::GridError {
+    /// Settings, fields and parts out of range are bad input.
+    pub fn kind(&self) -> ErrorKind {
+        ErrorKind::BadInput
     }
 }
 

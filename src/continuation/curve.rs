@@ -114,19 +114,6 @@ pub struct CurvePoint {
     pub stable_side: StableSide,
 }
 
-/// Why a curve ended before `to2`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "reason")]
-pub enum CurveStop {
-    /// Newton failed at the step floor.
-    NewtonFailed {
-        /// The last `param2` reached.
-        param2: f64,
-    },
-    /// `max_points` reached.
-    MaxPoints,
-}
-
 /// A codimension-two annotation: another test function changed sign between two curve points.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CurveEvent {
@@ -154,7 +141,7 @@ pub struct CurveResult {
     /// Codimension-two annotations met on the way.
     pub events: Vec<CurveEvent>,
     /// Why the curve ended before `to2`.
-    pub stopped: Option<CurveStop>,
+    pub stopped: Option<crate::stop::Stop>,
 }
 
 struct Ctx<'a> {
@@ -575,7 +562,7 @@ pub fn run_curve(
         return Ok(grazing_curve(&ctx, &z0, out));
     }
     let Some(z) = ctx.solve(&z0, settings.from2) else {
-        out.stopped = Some(CurveStop::NewtonFailed {
+        out.stopped = Some(crate::stop::Stop::NewtonFailed {
             param2: settings.from2,
         });
         return Ok(out);
@@ -633,13 +620,13 @@ pub fn run_curve(
             }
             None if h > settings.step2 / 64.0 => h *= 0.5,
             None => {
-                out.stopped = Some(CurveStop::NewtonFailed { param2: q });
+                out.stopped = Some(crate::stop::Stop::NewtonFailed { param2: q });
                 return Ok(out);
             }
         }
     }
     if out.points.len() >= settings.max_points {
-        out.stopped = Some(CurveStop::MaxPoints);
+        out.stopped = Some(crate::stop::Stop::MaxPoints);
     }
     Ok(out)
 }
@@ -654,7 +641,7 @@ fn grazing_curve(ctx: &Ctx, z0: &DVector<f64>, mut out: CurveResult) -> CurveRes
     let dir = (s.to2 - s.from2).signum();
     let span = (s.to2 - s.from2).abs();
     let Some(first) = graze_solve(ctx, p0, s.from2, &y0, tg0) else {
-        out.stopped = Some(CurveStop::NewtonFailed { param2: s.from2 });
+        out.stopped = Some(crate::stop::Stop::NewtonFailed { param2: s.from2 });
         return out;
     };
     let mut pts: Vec<(f64, f64, DVector<f64>, f64)> = vec![(s.from2, first.0, first.1, first.2)];
@@ -683,7 +670,7 @@ fn grazing_curve(ctx: &Ctx, z0: &DVector<f64>, mut out: CurveResult) -> CurveRes
             }
             None if h > s.step2 / 64.0 => h *= 0.5,
             None => {
-                out.stopped = Some(CurveStop::NewtonFailed { param2: q });
+                out.stopped = Some(crate::stop::Stop::NewtonFailed { param2: q });
                 break;
             }
         }
@@ -697,7 +684,7 @@ fn grazing_curve(ctx: &Ctx, z0: &DVector<f64>, mut out: CurveResult) -> CurveRes
         }
     }
     if out.stopped.is_none() && pts.len() >= s.max_points {
-        out.stopped = Some(CurveStop::MaxPoints);
+        out.stopped = Some(crate::stop::Stop::MaxPoints);
     }
     out
 }

@@ -12,31 +12,9 @@ use crate::orbit::{newton, newton_with, solve_with_periods, Globalization, Newto
 use crate::poincare::{PoincareMap, Section, SectionKind};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
-use std::fmt;
+pub use crate::stop::{GuardFailure, Stop};
 
 use super::locate::{accept_segment, sb_ahead, symmetric_step};
-
-/// Why a step was rejected by the branch guard.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GuardFailure {
-    /// Newton did not converge (or the map failed).
-    NewtonFailed,
-    /// Newton needed more than `guard.max_iterations`.
-    SlowNewton,
-    /// The corrected orbit's mirror symmetry differs from the branch's.
-    SymmetryChanged,
-    /// The impacts per period changed and no continuous change was located between the points.
-    ImpactsJumped,
-    /// The angle between successive secants exceeded `guard.max_angle_deg`.
-    SecantAngle,
-    /// A period-doubled branch fell back onto the orbit of half its period.
-    PeriodHalved,
-    /// The pseudo-arclength corrector converged farther than `CORRECTOR_JUMP` step lengths
-    /// from its prediction: it jumped onto another part of the branch, or another orbit
-    /// (checked whether the guard is enabled or not).
-    CorrectorJump,
-}
 
 /// Largest distance, in step lengths `h`, between the pseudo-arclength prediction and the
 /// corrected point, in the step's own metric `sqrt(w |u - u_pred|^2 + (p - p_pred)^2)`; a
@@ -44,65 +22,12 @@ pub enum GuardFailure {
 ///
 /// Where 4 comes from: on a smooth branch the corrected point lies `O(kappa h^2)` from the
 /// prediction (`kappa` the branch's curvature), under `h` whenever the secant predictor is any
-/// good. Measured on the default beam's golden branch (`tests/beam_golden.rs`, from 6.0, step
+/// good. Measured on the default beam's golden branch (`tests/golden/beam.rs`, from 6.0, step
 /// 0.004; docs/continuation.md): every accepted step moved 1.03 to 2.12 step lengths, the
 /// largest across the corner of the 1 -> 2 impacts change at 6.5085, and the jumps past the
 /// fold at 6.5112 moved 25, 51 and 104. 4 is twice the largest smooth move and six times
 /// below the smallest jump.
 pub const CORRECTOR_JUMP: f64 = 4.0;
-
-impl fmt::Display for GuardFailure {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            GuardFailure::NewtonFailed => "Newton failed",
-            GuardFailure::SlowNewton => "Newton needed too many iterations",
-            GuardFailure::SymmetryChanged => "the orbit's symmetry changed",
-            GuardFailure::ImpactsJumped => "the impacts per period jumped",
-            GuardFailure::SecantAngle => "the secant turned too sharply",
-            GuardFailure::PeriodHalved => "the orbit fell back to half its period",
-            GuardFailure::CorrectorJump => "the corrector jumped away from its prediction",
-        })
-    }
-}
-
-/// Why a branch ended before `to`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "reason")]
-pub enum StopReason {
-    /// `max_points` reached.
-    MaxPoints,
-    /// The step was halved to its floor and still rejected.
-    StepTooSmall {
-        /// The parameter of the last accepted point.
-        param: f64,
-        /// The last rejection.
-        failure: GuardFailure,
-    },
-    /// No second point for the first secant (arclength; 16 halvings of the step).
-    NoSecant,
-    /// The asymmetric branch ended on the symmetric branch at a located symmetry breaking.
-    MetSymmetricBranch {
-        /// The symmetry breaking.
-        param: f64,
-    },
-}
-
-impl fmt::Display for StopReason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            StopReason::MaxPoints => write!(f, "max_points reached"),
-            StopReason::StepTooSmall { param, failure } => write!(
-                f,
-                "step at its floor after {param}: {failure} (orbit lost: fold, grazing or loss of the impact)"
-            ),
-            StopReason::NoSecant => write!(f, "no second point for the secant (16 halvings of the step)"),
-            StopReason::MetSymmetricBranch { param } => write!(
-                f,
-                "the asymmetric branch ends on the symmetric branch at the symmetry breaking {param}"
-            ),
-        }
-    }
-}
 
 /// A computed branch.
 #[derive(Debug, Clone, Serialize)]
@@ -114,7 +39,7 @@ pub struct Branch {
     /// The located events.
     pub bifurcations: Vec<Bifurcation>,
     /// Why the branch ended before `to`, if it did.
-    pub stopped: Option<StopReason>,
+    pub stopped: Option<Stop>,
     /// Steps rejected by the guard (each followed by a halving).
     pub rejected_steps: usize,
 }
@@ -400,7 +325,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
                 param_name: s.param.name().to_string(),
                 points,
                 bifurcations: bifs,
-                stopped: Some(StopReason::NoSecant),
+                stopped: Some(Stop::NoSecant),
                 rejected_steps: 0,
             };
         };
@@ -426,7 +351,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
             Predicted::Candidate(c, at_end) => (*c, at_end),
             Predicted::Done => break 'outer,
             Predicted::Degenerate => {
-                stopped = Some(StopReason::StepTooSmall {
+                stopped = Some(Stop::StepTooSmall {
                     param: last.param,
                     failure: GuardFailure::NewtonFailed,
                 });
@@ -504,11 +429,11 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
                         if !known {
                             bifs.push(bf);
                         }
-                        stopped = Some(StopReason::MetSymmetricBranch { param });
+                        stopped = Some(Stop::MetSymmetricBranch { param });
                         break;
                     }
                 }
-                stopped = Some(StopReason::StepTooSmall {
+                stopped = Some(Stop::StepTooSmall {
                     param: last.param,
                     failure: f,
                 });
@@ -517,7 +442,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
         }
     }
     if stopped.is_none() && points.len() >= s.max_points {
-        stopped = Some(StopReason::MaxPoints);
+        stopped = Some(Stop::MaxPoints);
     }
     Branch {
         param_name: s.param.name().to_string(),

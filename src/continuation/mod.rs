@@ -27,9 +27,10 @@ pub mod testfn;
 
 pub use curve::{
     curve_from, run_curve, CurveEvent, CurveKind, CurvePoint, CurveResult, CurveSettings,
-    CurveStop, StableSide,
+    StableSide,
 };
-pub use engine::{continue_branch, Branch, GuardFailure, StopReason};
+pub use crate::stop::{GuardFailure, Stop};
+pub use engine::{continue_branch, Branch, CORRECTOR_JUMP};
 pub use switch::{run_tree, BirthPoint, BranchOrigin, BranchTree, FailedSwitch, TreeNode};
 pub use testfn::TestValues;
 

@@ -361,7 +361,7 @@ fn mirror_branch(sv: &Solver, b: &Branch) -> Branch {
         param_name: b.param_name.clone(),
         points,
         bifurcations,
-        stopped: b.stopped,
+        stopped: b.stopped.clone(),
         rejected_steps: 0,
     }
 }

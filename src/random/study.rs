@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 /// The `format` of a Monte Carlo document.
 pub const MONTECARLO_FORMAT: &str = "vibroimpact-montecarlo";
 /// The version of the Monte Carlo document.
-pub const MONTECARLO_VERSION: u32 = 1;
+pub const MONTECARLO_VERSION: u32 = 2;
 
 /// What a Monte Carlo study computes (hashed into the documents' `study_hash`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,8 +79,8 @@ pub enum Outcome {
     },
     /// The drawn model was refused (a value out of the model's range) or the run failed.
     Failed {
-        /// The message.
-        reason: String,
+        /// Its class and message.
+        failure: crate::stop::Failure,
     },
 }
 
@@ -140,16 +140,13 @@ impl McDoc {
 /// Sample `i` of `study`: its draw, the drawn model, one long run (module docs).
 pub fn run_sample(study: &McStudy, i: usize) -> McSample {
     let d = draw(study.seed, i, &study.vary);
-    let outcome = (|| -> Result<Outcome, String> {
+    let outcome = (|| -> Result<Outcome, crate::Error> {
         let mut cfg = study.model.clone();
         for (u, &x) in study.vary.iter().zip(&d.values) {
-            let key: ModelKey = u
-                .key
-                .parse()
-                .map_err(|e: crate::model::ModelError| e.to_string())?;
-            key.set_f64(&mut cfg, x).map_err(|e| e.to_string())?;
+            let key: ModelKey = u.key.parse()?;
+            key.set_f64(&mut cfg, x)?;
         }
-        cfg.validate().map_err(|e| e.to_string())?;
+        cfg.validate()?;
         let s = super::run::sample_run(
             &cfg,
             &study.spectrum,
@@ -158,8 +155,7 @@ pub fn run_sample(study: &McStudy, i: usize) -> McSample {
             study.transient_factor,
             study.points_per_period,
             false,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let r = &s.run;
         Ok(Outcome::Done {
             impacts: r.faces.iter().map(|f| f.impacts).collect(),
@@ -167,7 +163,9 @@ pub fn run_sample(study: &McStudy, i: usize) -> McSample {
             rms_contact: r.rms[s.sys.sites[0].dof].mean,
         })
     })()
-    .unwrap_or_else(|reason| Outcome::Failed { reason });
+    .unwrap_or_else(|e| Outcome::Failed {
+        failure: crate::stop::Failure::of(&e),
+    });
     McSample {
         index: i,
         load_seed: d.load_seed,
@@ -339,7 +337,7 @@ pub fn summarize(doc: &McDoc) -> McSummary {
         .samples
         .iter()
         .filter_map(|s| match &s.outcome {
-            Outcome::Failed { reason } => Some(reason.as_str()),
+            Outcome::Failed { failure } => Some(failure.message.as_str()),
             Outcome::Done { .. } => None,
         })
         .collect();

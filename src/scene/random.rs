@@ -108,13 +108,6 @@ fn scene_error(e: RandomError) -> SceneError {
     }
 }
 
-fn crate_error(e: RandomError) -> crate::Error {
-    match e {
-        RandomError::Invalid(v) => SceneError::InvalidValue(v).into(),
-        RandomError::Integrate(e) => e.into(),
-        RandomError::Model(e) => e.into(),
-    }
-}
 
 /// One face's statistics in the report.
 #[derive(Debug, Clone, Serialize)]
@@ -272,7 +265,7 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
         t.points_per_period,
         true,
     )
-    .map_err(crate_error)?;
+    .map_err(crate::Error::from)?;
     let (tau_c, transient, batch) = (run.correlation_time, run.transient, run.batch_length);
     let c = sys.sites[0].dof;
     let linear = linear_variance(&sys, &t.spectrum, c, 100_000)?.sqrt();
@@ -314,7 +307,7 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
         s
     });
     let top = 1.5 * t.spectrum.support().1;
-    let psd = batch_psd(&run.trace, h, top).map_err(crate_error)?;
+    let psd = batch_psd(&run.trace, h, top).map_err(crate::Error::from)?;
     let mut r = RandomReport {
         seed: t.seed,
         load_variance: t.spectrum.variance(),

@@ -54,57 +54,9 @@ pub enum WearError {
     Map(#[from] crate::poincare::PoincareError),
 }
 
-/// Why a wear path ended before its target (argmin's `TerminationReason`): printed and
-/// serialized as the sentence it stands for (`"impacts cease at site 2 at x1 = 2.345678"`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum WearStop {
-    /// The control face does no work (or has no impact) on the orbit at `gap`.
-    NoImpacts {
-        /// The control face (`site 1` for the paper's rod).
-        face: String,
-        /// The control gap, as text (`x1 = 1.000000`).
-        gap: String,
-    },
-    /// Impacts at `face` ceased inside a step; the control gap located by bisection to 1e-6.
-    ImpactsCease {
-        /// The face whose impacts ceased (`site 1`, `site 2`, `face 1+`).
-        face: String,
-        /// The control gap where they cease, as text.
-        gap: String,
-    },
-    /// The orbit was lost: the RK4 step failed after four halvings.
-    Failed(WearError),
-    /// The orbit became unstable (and the settings stop there).
-    Unstable {
-        /// The control gap, as text.
-        gap: String,
-        /// Largest multiplier modulus.
-        spectral_radius: f64,
-    },
-}
-
-impl std::fmt::Display for WearStop {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            WearStop::NoImpacts { face, gap } => write!(f, "no impacts at {face} at {gap}"),
-            WearStop::ImpactsCease { face, gap } => write!(f, "impacts cease at {face} at {gap}"),
-            WearStop::Failed(e) => write!(f, "{e}"),
-            WearStop::Unstable {
-                gap,
-                spectral_radius,
-            } => write!(
-                f,
-                "orbit unstable at {gap} (largest |multiplier| {spectral_radius:.6})"
-            ),
-        }
-    }
-}
-
-impl Serialize for WearStop {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
-    }
-}
+/// Why a wear path ended before its target: [`crate::stop::Stop`] (`no_impacts`,
+/// `impacts_cease`, `failed`, `unstable`).
+pub use crate::stop::Stop as WearStop;
 
 /// Settings of a wear study (defaults in brackets).
 #[derive(Debug, Clone)]
@@ -244,15 +196,6 @@ impl Evaluator<'_> {
         }
     }
 
-    /// The control gap as text: `x1 = ..` for the paper's rod's site 1, else `gap K+ = ..`.
-    fn control_text(&self, x: f64) -> String {
-        if self.sys.paper_form() && self.s.control == FaceId::PAPER_SITE1 {
-            format!("x1 = {x:.6}")
-        } else {
-            format!("gap {} = {x:.6}", self.s.control)
-        }
-    }
-
     fn at(&self, g: &[f64], guess: &State) -> Result<Eval, WearError> {
         let sys = self.with_gaps(g);
         let mut map = PoincareMap::new(&sys, self.s.omega, SectionKind::Stroboscopic)?;
@@ -336,7 +279,13 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
         spectral_radius: e.orbit.spectral_radius(),
         start: e.orbit.start.clone(),
     };
-    let name = |i: usize| face_name(sys, faces[i]);
+    let paper = sys.paper_form();
+    // The face as a stop names it (`site 2`, `face 1+`).
+    let tag = |i: usize| crate::model::FaceTag {
+        name: face_name(sys, faces[i]),
+        ..crate::model::FaceTag::new(paper, faces[i])
+    };
+    let at = |x: f64| crate::stop::GapAt::new(paper, s.control, x);
     let mut steps = vec![mk(&g0, 0.0, &e0)];
     let mut stopped = None;
     let mut cease = None;
@@ -354,8 +303,8 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
         crate::files::progress::report((g[ci] - x10) / (s.to - x10));
         let Some(k1) = rhs(&cur.rates).filter(|_| cur.impacts[ci] > 0) else {
             stopped = Some(WearStop::NoImpacts {
-                face: name(ci),
-                gap: ev.control_text(g[ci]),
+                face: tag(ci),
+                at: at(g[ci]),
             });
             break;
         };
@@ -423,8 +372,8 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
                             break;
                         }
                     }
-                    let at = 0.5 * (lo + hi);
-                    cease = Some(at);
+                    let x_cease = 0.5 * (lo + hi);
+                    cease = Some(x_cease);
                     let e = &v.2;
                     let face = if e.impacts[ci] == 0 || e.rates[ci] <= 0.0 {
                         ci
@@ -436,15 +385,20 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
                             .unwrap_or(ci)
                     };
                     stopped = Some(WearStop::ImpactsCease {
-                        face: name(face),
-                        gap: ev.control_text(at),
+                        face: tag(face),
+                        at: at(x_cease),
                     });
                     break None;
                 }
                 Err(m) => {
                     attempt += 1;
                     if attempt > 4 {
-                        stopped = Some(WearStop::Failed(m));
+                        stopped = Some(WearStop::Failed {
+                            failure: crate::stop::Failure {
+                                kind: m.kind(),
+                                message: m.to_string(),
+                            },
+                        });
                         break None;
                     }
                     h *= 0.5;
@@ -462,7 +416,7 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
         cur = en;
         if unstable && s.stop_unstable {
             stopped = Some(WearStop::Unstable {
-                gap: ev.control_text(g[ci]),
+                at: at(g[ci]),
                 spectral_radius: cur.orbit.spectral_radius(),
             });
             break;
