@@ -5,7 +5,7 @@
 //! motion, like Fig. 2b), each from rest, 100 + 100 iterates of the impact map: 1600 iterates
 //! (the Throughput). The construction of one `ExactIntegrator` per omega (~0.1 ms) is included,
 //! as in a real sweep. Run `cargo bench --bench diagram`; criterion prints elements/s = map
-//! iterates per second. Results are identical on any thread count (tests/figures.rs).
+//! iterates per second. Results are identical on any thread count (tests/figures/tasks.rs).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;

@@ -1,5 +1,4 @@
-//! Work the map loops skip, counted (issue 13, "skip what a task doesn't need"; counters, not
-//! timings):
+//! Work the map loops skip, counted (skip what a task doesn't need; counters, not timings):
 //!
 //! - **allocations per map iterate**, by a counting global allocator: the diagram's loop
 //!   (`PoincareMap::iterate` without a Jacobian, on Sigma_t and on Sigma), a whole `diagram`
@@ -216,7 +215,7 @@ fn map_loops_allocate_nothing_per_iterate_and_tasks_track_no_stm() {
         assert_eq!(n, 0, "STM products in {task}");
     }
     // The basin task locates its saddle and foci by Newton (Jacobians) and classifies a cell
-    // no focus captures with the multiplier test of `classify` (issue 15: Jacobians by design);
+    // no focus captures with the multiplier test of `classify` (which needs Jacobians by design);
     // the capture loop itself tracks none.
     let before = STM_PRODUCTS_TOTAL.load(Ordering::SeqCst);
     cell_ends(&map, 4.4, &[[0.3, 10.0]], &settings(100), &cells);

@@ -1,4 +1,4 @@
-//! Issue 13: the eigendecompositions of the contact states are computed once per model, not once
+//! The eigendecompositions of the contact states are computed once per model, not once
 //! per forcing frequency (`integrate::tables`, the process-wide cache keyed by the bits of
 //! `A_s`). One test in its own binary, so that no other test decomposes while it counts.
 

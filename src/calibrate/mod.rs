@@ -12,7 +12,7 @@
 //! | `omega_loss`: omega where the period-one branch loses stability | 6.5131 | 0.065 (as above) |
 //! | `fold_gap`: `omega_loss - omega_12` | 0.0051 | 0.002 (the structure: the fold follows the change closely) |
 //! | `kind`: the loss is a cyclic fold (real multiplier through +1) | cyclic fold | a mismatch counts 3 |
-//! | `lyapunov_6515`: largest Lyapunov exponent of the map at 6.515 from the last stable branch point | > 0 ("chaotic motion is prevalent at 6.515") | a non-positive or missing exponent counts 3 (the sign is the observable; its size depends on the run length, see `tests/lyapunov.rs`) |
+//! | `lyapunov_6515`: largest Lyapunov exponent of the map at 6.515 from the last stable branch point | > 0 ("chaotic motion is prevalent at 6.515") | a non-positive or missing exponent counts 3 (the sign is the observable; its size depends on the run length, see `tests/orbits/lyapunov.rs`) |
 //!
 //! The windows of Fig. 2b, the period-three pair and the period-seven orbit form a second
 //! stage ([`windows`]), evaluated by `scene::calibrate` on the best candidates only (it needs a

@@ -25,7 +25,7 @@
 //! `C_s`); [`NewmarkIntegrator::last_energy`] reports its terms. A step begins with the
 //! acceleration of its own state's equation of motion, so the acceleration jump of a
 //! dashpot at a switch needs no special treatment. Second order in `dtau` against the exact
-//! integrator (`tests/supports_newmark.rs`).
+//! integrator (`tests/integrate/supports_newmark.rs`).
 //!
 //! For the paper's one-site rod every floating-point operation is that of the one-site scheme
 //! this one replaced.
@@ -53,7 +53,7 @@ pub struct StepEnergy {
     /// `|v|^T |M| |v|` and `|g_s|^T |x|`. The state terms carry the round-off of
     /// `x_{n+1} = x_n + D` (rounded to `eps |x|`, while `v_{n+1}` is formed from the unrounded
     /// `D`), which leaves about `eps |x| |K x - f|` in the balance; without them a large force on
-    /// a small state gives `|residual| / scale` without bound (tests/newmark.rs,
+    /// a small state gives `|residual| / scale` without bound (tests/integrate/newmark.rs,
     /// `energy_balance_with_large_force_and_small_state`).
     pub scale: f64,
 }

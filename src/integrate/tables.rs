@@ -191,7 +191,7 @@ fn compute_eigen(a: &DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
     // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
     // and the eigenvector condition ~1e5, which cost 4-5 digits in the fundamental
-    // eigenvalue (a first-impact time off by 8e-12; measured with tests/beam_vs_rk.rs).
+    // eigenvalue (a first-impact time off by 8e-12; measured with tests/integrate/beam_vs_rk.rs).
     let kblock = a.view((n, 0), (n, n)).norm();
     let sigma = if kblock > 0.0 { kblock.sqrt() } else { 1.0 };
     let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {

@@ -114,7 +114,7 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
         .last()
         .filter(|l| l.im == 0.0 && l.norm() > 0.0 && saddle.jacobian.nrows() == 2)
         .and_then(|l| crate::orbit::real_eigenvector(&saddle.jacobian, l.re).map(|v| (l.re, v)));
-    // Branch switching, as in tests/sdof_orbits.rs: Newton from the saddle displaced along e_u by
+    // Branch switching, as in tests/golden/sdof_orbits.rs: Newton from the saddle displaced along e_u by
     // a ladder of distances (both signs); the first stable asymmetric fixed point is a focus.
     let mut foci = Vec::new();
     'search: for d in [1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0] {

@@ -6,7 +6,7 @@
 //! Backward in time the damped transient `exp(-zeta (tau - tau_i))` grows, by `exp(zeta T)`
 //! (0.7 % at omega = 4.4, zeta = 0.005) per forcing period: harmless for the 2-D s.d.o.f.,
 //! and the closed form has no discretisation error, so `P(P^-1(u)) = u` holds to round-off
-//! (tested to 1e-10 in `tests/manifolds.rs`). The beam's inverse would need the same for a
+//! (tested to 1e-10 in `tests/orbits/manifolds.rs`). The beam's inverse would need the same for a
 //! 20-D state whose stiff modes grow by `exp(400 zeta_k T)` backward; it is not offered.
 //!
 //! # Never missing a crossing

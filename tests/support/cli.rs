@@ -1,4 +1,4 @@
-//! The binary helpers of the command-line tests (`tests/cli_*.rs`): run `vibroimpact` with
+//! The binary helpers of the command-line tests (`tests/cli/`): run `vibroimpact` with
 //! arguments, fresh temporary directories, and the common check of a rejected input.
 
 use std::ffi::OsStr;
@@ -15,9 +15,18 @@ pub fn run<S: AsRef<OsStr>>(args: &[S]) -> Output {
     bin().args(args).output().expect("run vibroimpact")
 }
 
-/// A fresh directory for one test: temp dir + process id + test name.
+/// A fresh directory for one test: temp dir + process id + the calling file's stem + test name
+/// (the files of the `cli` test binary run in one process, so `test` need only be unique within
+/// its file).
+#[track_caller]
 pub fn temp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vibroimpact-cli-{}-{test}", std::process::id()));
+    let file = Path::new(std::panic::Location::caller().file())
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let d = std::env::temp_dir().join(format!(
+        "vibroimpact-cli-{}-{file}-{test}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("create temp dir");
     d

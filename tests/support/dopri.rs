@@ -1,13 +1,15 @@
 //! Adaptive Dormand-Prince 5(4) oracle for the piecewise-linear beam (eq. 1), shared by
-//! `tests/beam_vs_rk.rs` (the exact-integrator oracle) and `benches/work_precision.rs` (the RK
-//! row of the work-precision table); included by `#[path]`, so each user compiles its own copy.
+//! `tests/integrate/beam_vs_rk.rs` (the exact-integrator oracle) and `benches/work_precision.rs`
+//! (the RK row of the work-precision table); a module of the `support` of the test crates that use
+//! it (`#[path = "../support"]` in their `main.rs`) and included by `#[path]` in the bench, so each
+//! user compiles its own copy.
 //!
 //! It builds its own first-order system `y' = A_s y + g_s + b cos(omega tau)` of each contact state
 //! from the raw fields of [`System`] (the one site `sites[0]` and its two faces' gap, stiffness
 //! and dashpot; an engaged face's dashpot added to `C` here, not through `System::damping_in`)
 //! and nothing of the exact integrator.
-//! See the header of `tests/beam_vs_rk.rs` for the step control, the switch location and the
-//! measured accuracy.
+//! See the header of `tests/integrate/beam_vs_rk.rs` for the step control, the switch location and
+//! the measured accuracy.
 #![allow(dead_code)] // each includer uses a subset (the bench reads no step counts)
 
 use vibroimpact::integrate::EventKind;

@@ -1,5 +1,6 @@
-//! Finite-difference check of the analytic Poincaré-map Jacobian, shared by `tests/jacobian.rs`
-//! (proptest over states and models) and `tests/contact_damping.rs` (the saltation matrix).
+//! Finite-difference check of the analytic Poincaré-map Jacobian, shared by
+//! `tests/orbits/jacobian.rs` (proptest over states and models) and
+//! `tests/integrate/contact_damping.rs` (the saltation matrix).
 //!
 //! The reference is the Richardson extrapolation of central differences at
 //! `h = 1e-5 max(1, |u_j|)` and `h/4` (truncation O(h^4), round-off ~1e-11 |P|). A point is

@@ -1,11 +1,11 @@
-//! The exact-vs-Runge-Kutta comparison loop, once, for `tests/beam_vs_rk.rs` and
-//! `tests/contact_damping.rs` (it was written in both): the exact run from rest, and the
+//! The exact-vs-Runge-Kutta comparison loop, once, for `tests/integrate/beam_vs_rk.rs` and
+//! `tests/integrate/contact_damping.rs` (it was written in both): the exact run from rest, and the
 //! one-to-one match of its switches with the oracle's at two tolerances.
 //!
-//! Include after `#[path = "support/dopri.rs"] mod dopri;` (it names `crate::dopri`).
+//! Declare beside `dopri` in the same `support` module (it names `super::dopri`).
 #![allow(dead_code)]
 
-use crate::dopri::RkEvent;
+use super::dopri::RkEvent;
 use vibroimpact::integrate::{exact::ExactIntegrator, run_until, Event, State, Time};
 use vibroimpact::model::System;
 

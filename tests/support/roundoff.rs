@@ -1,5 +1,6 @@
 //! Round-off magnitude of a Newmark step's discrete energy balance, shared by
-//! `tests/newmark.rs` (where `ENERGY_TOL` explains the bound) and `tests/contact_damping.rs`.
+//! `tests/integrate/newmark.rs` (where `ENERGY_TOL` explains the bound) and
+//! `tests/integrate/contact_damping.rs`.
 
 use vibroimpact::model::System;
 

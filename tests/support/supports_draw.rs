@@ -1,5 +1,5 @@
-//! Random multi-site models for the property tests (`tests/supports_oracle.rs`,
-//! `tests/supports_stm.rs`, `tests/supports_stress.rs`): 4-8 element beams with 1-4 sites, each
+//! Random multi-site models for the property tests (`tests/integrate/supports_oracle.rs`,
+//! `tests/stm.rs`, `tests/integrate/supports_stress.rs`): 4-8 element beams with 1-4 sites, each
 //! face present or not, any gap (preloads included), its own stiffness and dashpot, phased extra
 //! loads and base excitation (`case()`), assembled into a [`System`] (`build`): the default beam
 //! of `case.elements` elements with its sites, loads and base set directly on the system's

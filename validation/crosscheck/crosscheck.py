@@ -14,7 +14,7 @@ dof, stiffness and gaps in the scaling of src/model/mod.rs); the first-order sys
 Reported per run: the contact-switch sequence (must match the Rust one), the max event-time
 difference |tau - tau_rust| over all switches and the max section-velocity difference over the
 impacts on Sigma (site 1, enter), and the run time per forcing period. Rust's own error is
-~1e-11 or less over this horizon (tests/beam_vs_rk.rs, docs/validation.md), so the differences
+~1e-11 or less over this horizon (tests/integrate/beam_vs_rk.rs, docs/validation.md), so the differences
 are the peers' errors. Rust's time per period is measured by the binary itself as the
 difference of two runs (`--periods P` and `--periods 101 P`, min of 3 each) divided by 100 P,
 which removes process start and model set-up. The timed runs print the text summary, not the

@@ -1,4 +1,4 @@
-"""40-digit first impact from rest of the FE beam, for tests/beam_vs_rk.rs.
+"""40-digit first impact from rest of the FE beam, for tests/integrate/beam_vs_rk.rs.
 
 Reads the model's f64 matrices (`vibroimpact export`, round-trip exact JSON) and computes, in
 mpmath at `mp.dps = 40`, the free-flight solution from rest

@@ -63,7 +63,8 @@ echo "ran $n commands into $OUT"
 
 if [ "${GOLDEN:-1}" != 0 ]; then
   # The golden snapshots (golden/*.snap) through their tests: pass/fail and the test names.
-  (cd "$REPO" && for t in $(grep -l 'golden' tests/*.rs | xargs -n1 basename | sed 's/\.rs$//'); do
+  (cd "$REPO" && for t in $( (grep -l 'golden' tests/*.rs | xargs -r -n1 basename | sed 's/\.rs$//'; \
+                  grep -rl 'golden' tests/*/ --include=*.rs | grep -v '^tests/support/' | cut -d/ -f2) | sort -u); do
      INSTA_UPDATE=no cargo test --release --test "$t" 2>&1 \
        | grep -E '^test |^test result' | sed 's/ finished in .*//' | sort > "$OUT/golden-$t.txt"
    done)

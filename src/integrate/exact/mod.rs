@@ -42,7 +42,7 @@
 //! round-off of the switch phase of it ([`super::root::newton_lands`]: it lies between the roots
 //! of `g + g' u -+ M u^2 / 2`, as does the Newton point), which saves the last converging probe
 //! of most switches. A landing is taken only if no other threshold's safe step ends before it.
-//! `tests/stress.rs` re-integrates every piece of random models through a dense grid and finds
+//! `tests/integrate/stress.rs` re-integrates every piece of random models through a dense grid and finds
 //! no missed switch (`docs/validation.md`).
 //!
 //! **Simultaneous crossings.** After the first crossing, every other watched face at its
@@ -200,7 +200,7 @@ pub struct SearchCounters {
     pub engaged_pieces: u64,
     /// Of [`SearchCounters::probes`], those of the engaged pieces: a contact piece takes about
     /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
-    /// `tests/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
+    /// `tests/integrate/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
     pub engaged_probes: u64,
 }
 

@@ -1,0 +1,54 @@
+//! The exit-code classes: a numerical failure of a valid input (Newton not converging, no impact
+//! on the section, "no orbit there") used to exit 2 like bad input, so a script could not tell
+//! "your input is wrong" from "this orbit does not exist here". Now bad input exits 2 and a
+//! numerical failure exits 3 with `error: numerical failure: CAUSE`.
+
+use crate::support::cli;
+
+use cli::{run, w};
+
+fn code_and_stderr(args: &str) -> (Option<i32>, String) {
+    let o = run(&w(args));
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn newton_that_does_not_converge_exits_3_with_its_cause() {
+    // The probe's case (docs/bad-input-probe.md): no transient, Newton from rest at 6.515.
+    let (code, err) = code_and_stderr("orbit --omega 6.515 --transient 0");
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("error: numerical failure: Newton did not converge"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn no_orbit_there_exits_3() {
+    // Gaps far larger than the free response: the rod never reaches the support.
+    let (code, err) =
+        code_and_stderr("orbit --omega 6.3 --set contact.gap1=1000 --set contact.gap2=1000");
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("no impact on the section"), "{err}");
+}
+
+#[test]
+fn a_bad_value_exits_2() {
+    for args in [
+        "orbit --omega -3",
+        "simulate --omega 6.3 --periods 0",
+        // (a zero or negative gap is a preload: NaN is the bad value)
+        "orbit --omega 6.3 --set contact.gap1=nan",
+        "orbit --omega 6.3 --set nope=1",
+    ] {
+        let (code, err) = code_and_stderr(args);
+        assert_eq!(code, Some(2), "{args}: {err}");
+        assert!(err.starts_with("error: "), "{args}: {err}");
+        assert!(!err.contains("numerical failure"), "{args}: {err}");
+    }
+}
+
+#[test]
+fn an_unwritable_output_exits_2() {
+    let (code, err) = code_and_stderr("simulate --omega 6.3 --periods 3 --csv /nonexistent-dir/x.csv");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("/nonexistent-dir/x.csv"), "{err}");
+}

@@ -1,0 +1,27 @@
+//! The command line, through the release binary (`CARGO_BIN_EXE_vibroimpact`): bad input and
+//! its messages, exit codes, bounds, progress, signals, every task on every model, the figure,
+//! random and Monte Carlo commands, sharded runs and their merge, and fuzzed scenes.
+
+#[path = "../support"]
+mod support {
+    pub mod cli;
+}
+
+mod bad_input;
+mod bounds;
+mod continuation;
+mod every_model;
+mod exit_codes;
+mod figures;
+mod fuzz_scenes;
+mod magnitudes;
+mod manifolds;
+mod merge_checks;
+mod montecarlo;
+mod progress;
+mod random;
+mod shard_calibrate;
+mod shard_map;
+mod signals;
+mod supports;
+mod validation;

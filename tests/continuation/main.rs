@@ -1,0 +1,12 @@
+//! Continuation: branches, located bifurcations, two-parameter curves and branch switching.
+
+#[path = "../support"]
+mod support {
+    pub mod models;
+}
+
+mod beam;
+mod sdof;
+mod sdof_proptest;
+mod supports_bifurcations;
+mod supports_branch_switching;

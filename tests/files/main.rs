@@ -1,0 +1,4 @@
+//! The output and input guarantees of `vibroimpact::files`, signals included.
+
+mod guarantees;
+mod signals;

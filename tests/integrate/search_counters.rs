@@ -1,0 +1,136 @@
+//! Work the exact integrator skips, proven by its counters (`SearchCounters`,
+//! `ExactIntegrator::decomposed_states`), not by timings (skip what a task doesn't need):
+//!
+//! - no state-transition matrix unless a Jacobian is asked for: `PoincareMap::iterate` without
+//!   a Jacobian multiplies no piece STM (`stm_products == 0`), with one it multiplies one per
+//!   piece;
+//! - no eigendecomposition of a contact state the run never enters: a new integrator has none,
+//!   a run in free flight before the first impact has one (Free), a run through impacts on both
+//!   stops has three;
+//! - the split bound of the switch search takes fewer probes per piece on the period-one orbit
+//!   than the global bound it replaced (9.90 per piece on this run, measured beside it before the
+//!   global bound was removed, `docs/performance.md`; the split bound measured 7.14, and the
+//!   switch times of the two agreed to 5.1e-13);
+//! - on that orbit a contact piece takes about twice the probes of a free-flight one.
+
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{run_until, State, Time};
+use vibroimpact::model::ModelConfig;
+use vibroimpact::poincare::{PoincareMap, SectionKind};
+
+const OMEGA: f64 = 6.505;
+
+#[test]
+fn no_stm_without_jacobian() {
+    let sys = ModelConfig::uncalibrated().build().unwrap();
+    let mut map = PoincareMap::new(&sys, OMEGA, SectionKind::Stroboscopic).unwrap();
+    let mut st = State::at_rest(&sys);
+    map.iterate(&mut st, 20, false, |_| {}).unwrap();
+    let c = map.integrator().counters;
+    assert!(c.pieces > 20, "pieces {}", c.pieces);
+    assert_eq!(c.stm_products, 0, "STM products without a Jacobian");
+    let before = c.pieces;
+    map.iterate(&mut st, 1, true, |_| {}).unwrap();
+    let c = map.integrator().counters;
+    assert_eq!(
+        c.stm_products,
+        c.pieces - before,
+        "one STM product per piece with a Jacobian"
+    );
+}
+
+#[test]
+fn states_are_decomposed_on_first_entry_only() {
+    let sys = ModelConfig::uncalibrated().build().unwrap();
+    let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();
+    assert_eq!(
+        integ.decomposed_states(),
+        0,
+        "nothing decomposed at construction"
+    );
+    let mut st = State::at_rest(&sys);
+    // From rest the first impact comes after several tenths of a period; 0.01 T is free flight.
+    let tp = std::f64::consts::TAU / OMEGA;
+    let mut events = 0;
+    run_until(
+        &mut integ,
+        &mut st,
+        Time::ZERO.add(0.01 * tp, tp),
+        |_, _| events += 1,
+    )
+    .unwrap();
+    assert_eq!(events, 0);
+    assert_eq!(integ.decomposed_states(), 1, "only the free state entered");
+    let mut sites = [false; 2];
+    run_until(&mut integ, &mut st, Time::period_start(50), |e, _| {
+        sites[e.paper_site() as usize - 1] = true
+    })
+    .unwrap();
+    assert_eq!(sites, [true, true], "the orbit impacts both stops");
+    assert_eq!(integ.decomposed_states(), 3);
+}
+
+#[test]
+fn split_bound_takes_fewer_probes_than_the_global_one_did() {
+    /// Probes per piece of the removed global bound on this run (`docs/performance.md`).
+    const GLOBAL_PROBES_PER_PIECE: f64 = 9.90;
+    let sys = ModelConfig::uncalibrated().build().unwrap();
+    let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();
+    let mut st = State::at_rest(&sys);
+    let mut n = 0;
+    run_until(&mut integ, &mut st, Time::period_start(300), |_, _| n += 1).unwrap();
+    let c = integ.counters;
+    let ps = c.probes as f64 / c.pieces as f64;
+    println!("{n} switches; probes per piece {ps:.2} (global bound: {GLOBAL_PROBES_PER_PIECE})");
+    assert_eq!(
+        c.pieces,
+        n + 1,
+        "one modal start per piece, one piece per switch"
+    );
+    assert!(
+        ps < 0.8 * GLOBAL_PROBES_PER_PIECE,
+        "split bound: {ps} probes per piece"
+    );
+}
+
+/// Where the probes go on the period-one orbit (one impact on each stop per period, so half
+/// the pieces are in contact): a free-flight piece takes 5 probes, a contact piece 9 (this
+/// test prints 5.00 and 8.96 for periods 300-400, `docs/performance.md`, fifth session). The engaged counters
+/// are a part of the totals; the split is the figure the next bound must improve on.
+#[test]
+fn contact_pieces_take_the_most_probes() {
+    let sys = ModelConfig::uncalibrated().build().unwrap();
+    let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();
+    let mut st = State::at_rest(&sys);
+    run_until(&mut integ, &mut st, Time::period_start(300), |_, _| {}).unwrap();
+    let before = integ.counters;
+    let mut n = 0;
+    run_until(&mut integ, &mut st, Time::period_start(400), |_, _| n += 1).unwrap();
+    let c = integ.counters;
+    let pieces = c.pieces - before.pieces;
+    let engaged = c.engaged_pieces - before.engaged_pieces;
+    let free_probes = (c.probes - c.engaged_probes) - (before.probes - before.engaged_probes);
+    let engaged_probes = c.engaged_probes - before.engaged_probes;
+    assert!(engaged <= pieces && engaged_probes <= c.probes - before.probes);
+    // On the orbit: 4 switches per period, every other piece in contact (one per stop); the
+    // run's first piece starts where the transient's last one was cut, so it is counted twice.
+    assert_eq!(n, 400, "switches of 100 periods on the orbit");
+    assert_eq!(pieces, n + 1, "one piece per switch, and the first");
+    assert!(
+        engaged == n / 2 || engaged == n / 2 + 1,
+        "{engaged} contact pieces of {pieces}"
+    );
+    let (pf, pe) = (
+        free_probes as f64 / (pieces - engaged) as f64,
+        engaged_probes as f64 / engaged as f64,
+    );
+    println!("probes per piece: free flight {pf:.2}, in contact {pe:.2}");
+    assert!(
+        (4.5..5.5).contains(&pf),
+        "free flight: {pf} probes per piece"
+    );
+    assert!(
+        (8.5..9.5).contains(&pe),
+        "in contact: {pe} probes per piece"
+    );
+}

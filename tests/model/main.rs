@@ -1,0 +1,12 @@
+//! The model: FE eigenfrequencies, the `--set` keys and their validation rules, the supports
+//! configuration, and the paper's rod as a site list.
+
+#[path = "../support"]
+mod support {
+    pub mod models;
+}
+
+mod keys;
+mod modes;
+mod supports_config;
+mod supports_identity;

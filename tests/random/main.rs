@@ -1,0 +1,9 @@
+//! Random loads and the Monte Carlo lifetime study.
+
+#[path = "../support"]
+mod support {
+    pub mod models;
+}
+
+mod loads;
+mod montecarlo;
