@@ -275,36 +275,16 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             let pts = plotted(fig, s);
             let line = clip(&pts, (x0, x1), (y0, y1));
             let drawn = match s.style {
-                Style::Solid => {
+                Style::Solid | Style::Dashed | Style::Dotted => {
                     let mut last = None;
                     for r in runs(&line) {
-                        last = Some(
-                            chart
-                                .draw_series(LineSeries::new(r, c.stroke_width(2)))
-                                .map_err(|e| e.to_string())?,
-                        );
-                    }
-                    last
-                }
-                Style::Dashed => {
-                    let mut last = None;
-                    for r in runs(&line) {
-                        last = Some(
-                            chart
-                                .draw_series(DashedLineSeries::new(r, 6, 4, c.stroke_width(2)))
-                                .map_err(|e| e.to_string())?,
-                        );
-                    }
-                    last
-                }
-                Style::Dotted => {
-                    let mut last = None;
-                    for r in runs(&line) {
-                        last = Some(
-                            chart
-                                .draw_series(DashedLineSeries::new(r, 2, 3, c.stroke_width(2)))
-                                .map_err(|e| e.to_string())?,
-                        );
+                        let pen = c.stroke_width(2);
+                        let drawn = match s.style {
+                            Style::Dashed => chart.draw_series(DashedLineSeries::new(r, 6, 4, pen)),
+                            Style::Dotted => chart.draw_series(DashedLineSeries::new(r, 2, 3, pen)),
+                            _ => chart.draw_series(LineSeries::new(r, pen)),
+                        };
+                        last = Some(drawn.map_err(|e| e.to_string())?);
                     }
                     last
                 }

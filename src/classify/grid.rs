@@ -5,12 +5,12 @@ use super::{build, classify_cells, classify_row, CellResult, ClassifySettings, S
 use crate::model::{ModelConfig, System};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::fmt::Display;
 
 /// The `format` field of a map document.
 pub const MAP_FORMAT: &str = "vibroimpact-map";
-/// The `version` of the map document layout (2: `results_hash` added).
-pub const MAP_VERSION: u32 = 2;
+/// The `version` of the map document layout (2: `results_hash` added; 3: a failed cell holds a
+/// `failure {kind, message}` instead of a `reason` string).
+pub const MAP_VERSION: u32 = 3;
 
 /// One parameter axis: `steps` values from `from` to `to`, both included.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -245,7 +245,7 @@ pub fn run_grid<F, E>(
 ) -> Result<MapDoc, GridError>
 where
     F: Fn(f64, f64) -> Result<(ModelConfig, f64), E> + Sync,
-    E: Display,
+    E: Into<crate::Error>,
 {
     study.settings.validate()?;
     study.p1.validate("p1")?;
@@ -275,9 +275,9 @@ where
     let by = if part.n == 1 { ShardBy::Rows } else { by };
     let n1 = study.p1.steps;
     let held = part_cells(study, part, by);
-    let make = |c: usize| -> Result<(System, f64), String> {
-        let (cfg, omega) = cell_model(study.p1.value(c % n1), study.p2.value(c / n1))
-            .map_err(|e| e.to_string())?;
+    let make = |c: usize| -> Result<(System, f64), crate::Error> {
+        let (cfg, omega) =
+            cell_model(study.p1.value(c % n1), study.p2.value(c / n1)).map_err(Into::into)?;
         Ok((build(&cfg)?, omega))
     };
     let s = &study.settings;
@@ -300,7 +300,7 @@ where
                     let r = classify_row(row, true, s, |c| {
                         let (cfg, omega) =
                             cell_model(study.p1.value(c % n1), study.p2.value(c / n1))
-                                .map_err(|e| e.to_string())?;
+                                .map_err(Into::into)?;
                         let mut l = last.borrow_mut();
                         if let Some((c0, sys)) = l.as_ref() {
                             if *c0 == cfg {

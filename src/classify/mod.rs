@@ -210,8 +210,8 @@ pub enum Attractor {
     },
     /// The model could not be built, or the integration or map failed.
     Failed {
-        /// The error.
-        reason: String,
+        /// The error: its class (bad input or numerical) and message.
+        failure: crate::stop::Failure,
     },
 }
 
@@ -259,10 +259,10 @@ pub fn rebase(sys: &System, mut s: State) -> State {
     s
 }
 
-fn failed(reason: impl ToString) -> CellResult {
+fn failed(e: impl Into<crate::Error>) -> CellResult {
     CellResult {
         attractor: Attractor::Failed {
-            reason: reason.to_string(),
+            failure: crate::stop::Failure::of(&e.into()),
         },
         impacts_per_period: 0.0,
         max_impact_velocity: 0.0,
@@ -476,7 +476,7 @@ pub(crate) fn classify_row<F>(
     cell: F,
 ) -> Vec<CellResult>
 where
-    F: Fn(usize) -> Result<(System, f64), String>,
+    F: Fn(usize) -> Result<(System, f64), crate::Error>,
 {
     let mut state: Option<State> = None;
     let mut out = Vec::with_capacity(cells.len());
@@ -497,7 +497,7 @@ where
 /// Classify cells independently (from rest), in parallel, results in the order of `cells`.
 pub(crate) fn classify_cells<F>(cells: &[usize], s: &ClassifySettings, cell: F) -> Vec<CellResult>
 where
-    F: Fn(usize) -> Result<(System, f64), String> + Sync,
+    F: Fn(usize) -> Result<(System, f64), crate::Error> + Sync,
 {
     cells
         .par_iter()
@@ -508,9 +508,9 @@ where
         .collect()
 }
 
-/// Build the system of a cell from a model (the error as text, kept in the cell's result).
-pub(crate) fn build(cfg: &ModelConfig) -> Result<System, String> {
-    cfg.build().map_err(|e| e.to_string())
+/// Build the system of a cell from a model (the error is kept in the cell's result).
+pub(crate) fn build(cfg: &ModelConfig) -> Result<System, crate::Error> {
+    Ok(cfg.build()?)
 }
 
 /// A cell without a period: the class its largest Lyapunov exponent `lambda` (uncertainty

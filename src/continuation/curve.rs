@@ -21,7 +21,7 @@
 use super::testfn::{bialternate_product, det_shift, half_map, strobe_point};
 use super::{with_param, BranchPoint, ContinuationError, ContinuationSettings, Param};
 use crate::integrate::{run_until, State};
-use crate::model::FaceId;
+use crate::model::{FaceId, System};
 use crate::model::ModelConfig;
 use crate::orbit::{eigenvalues, newton, solve_with_periods, NewtonSettings};
 use crate::poincare::{PoincareMap, SectionKind};
@@ -475,18 +475,9 @@ fn grazing_time(ctx: &Ctx, y: &DVector<f64>, p: f64, p2: f64) -> Option<f64> {
     })
 }
 
-/// Follow the located point `pt` (a branch point at `pt.param`, from a branch computed with
-/// `param2 = settings.from2`, e.g. [`super::Bifurcation::point`]) in `param2` from `from2` to
-/// `to2`.
-///
-/// # Errors
-/// [`ContinuationError::Setting`] for bad settings or a point the system cannot start from.
-pub fn run_curve(
-    cfg: &ModelConfig,
-    omega: f64,
-    pt: &BranchPoint,
-    settings: &CurveSettings,
-) -> Result<CurveResult, ContinuationError> {
+/// The curve's settings against the model: a finite `param2` interval, a positive `step2`, the
+/// grazing curve's face on the model, a mirror-symmetric model for the symmetry-breaking curve.
+fn check_settings(sys: &System, settings: &CurveSettings) -> Result<(), ContinuationError> {
     let bad = |key, value: String, allowed| ContinuationError::Setting {
         key,
         value,
@@ -506,7 +497,6 @@ pub fn run_curve(
             "a finite number > 0",
         ));
     }
-    let sys = cfg.build()?;
     if settings.kind == CurveKind::Grazing && sys.face(settings.face).is_none() {
         return Err(bad(
             "face",
@@ -522,6 +512,28 @@ pub fn run_curve(
              bifurcation of the mirror symmetry",
         ));
     }
+    Ok(())
+}
+
+/// Follow the located point `pt` (a branch point at `pt.param`, from a branch computed with
+/// `param2 = settings.from2`, e.g. [`super::Bifurcation::point`]) in `param2` from `from2` to
+/// `to2`.
+///
+/// # Errors
+/// [`ContinuationError::Setting`] for bad settings or a point the system cannot start from.
+pub fn run_curve(
+    cfg: &ModelConfig,
+    omega: f64,
+    pt: &BranchPoint,
+    settings: &CurveSettings,
+) -> Result<CurveResult, ContinuationError> {
+    let bad = |key, value: String, allowed| ContinuationError::Setting {
+        key,
+        value,
+        allowed,
+    };
+    let sys = cfg.build()?;
+    check_settings(&sys, settings)?;
     let kn = match settings.kind {
         CurveKind::Fold | CurveKind::Flip | CurveKind::NeimarkSacker => pt.kn,
         _ => (pt.kn.1 as usize, pt.kn.1),

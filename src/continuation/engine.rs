@@ -298,6 +298,16 @@ fn cos_angle(a0: &BranchPoint, a: &BranchPoint, b: &BranchPoint, w: f64) -> f64 
     }
 }
 
+/// The second point of the first secant (arclength mode): the corrected point at the first of
+/// 16 halvings of the step from `f` in direction `dir` that the branch guard accepts.
+fn second_point(sv: &Solver, f: &BranchPoint, dir: f64) -> Option<BranchPoint> {
+    let s = sv.s;
+    (0..16).find_map(|i| {
+        let b = sv.correct(f.param + dir * s.step / 2f64.powi(i), &f.coords, f.kn)?;
+        (!s.guard.enabled || same_branch(s, f, &b).is_ok()).then_some(b)
+    })
+}
+
 /// Follow the branch from `first` (and `second`, a second point giving the first secant in
 /// arclength mode) to `settings.to`.
 pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint>) -> Branch {
@@ -313,13 +323,7 @@ pub(crate) fn follow(sv: &Solver, first: BranchPoint, second: Option<BranchPoint
     let mut rejected = 0;
     let mut h = s.step;
     if s.arclength {
-        let second = second.or_else(|| {
-            let f = points[0].clone();
-            (0..16).find_map(|i| {
-                let b = sv.correct(f.param + dir * s.step / 2f64.powi(i), &f.coords, f.kn)?;
-                (!s.guard.enabled || same_branch(s, &f, &b).is_ok()).then_some(b)
-            })
-        });
+        let second = second.or_else(|| second_point(sv, &points[0], dir));
         let Some(p1) = second else {
             return Branch {
                 param_name: s.param.name().to_string(),

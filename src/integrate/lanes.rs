@@ -492,7 +492,7 @@ impl Lanes {
     /// `e^{+-0} = 1`, `sin(+-0) = +-0`, `cos(+-0) = 1` exactly) and NaN for a NaN argument
     /// (`lambda` not finite) as the standard library does there (`tests::zero_arguments_exact`).
     /// A probe at `s = 0` thus costs no transcendental but the load's; measured in
-    /// docs/performance.md ("Issue 13, fifth session").
+    /// docs/performance.md (the fifth session on the switch search).
     #[inline]
     pub(crate) fn eval_zero(&mut self, n: usize) {
         for i in 0..n {

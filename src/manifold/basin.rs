@@ -51,8 +51,9 @@ pub struct BasinSettings {
 
 /// The `format` of a basin document.
 pub const BASIN_FORMAT: &str = "vibroimpact-basin";
-/// Its layout version.
-pub const BASIN_VERSION: u32 = 1;
+/// Its layout version (2: a failed cell holds a `failure {kind, message}` instead of a `reason`
+/// string).
+pub const BASIN_VERSION: u32 = 2;
 
 /// What determines a basin picture's cells (the study hash covers it): the task's values as
 /// resolved (window, capture radius, scales) and what the set-up found (saddle, foci).
@@ -277,10 +278,10 @@ pub enum CellEnd {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         orbit: Option<Vec<[f64; 2]>>,
     },
-    /// The section map failed before `max_iter` (the reason).
+    /// The section map failed before `max_iter`.
     Failed {
-        /// The error.
-        reason: String,
+        /// The error: its class (bad input or numerical) and message.
+        failure: crate::stop::Failure,
     },
 }
 
@@ -418,7 +419,7 @@ pub fn cell_ends_on(
                 for it in 0..s.max_iter {
                     if let Err(e) = m.iterate(&mut st, 1, false, |_| {}) {
                         return CellEnd::Failed {
-                            reason: e.to_string(),
+                            failure: crate::stop::Failure::of(&e.into()),
                         };
                     }
                     m.coords_into(&st, &mut q);
@@ -450,13 +451,13 @@ pub fn cell_ends_on(
                     Ok(p) => p,
                     Err(e) => {
                         return CellEnd::Failed {
-                            reason: e.to_string(),
+                            failure: crate::stop::Failure::of(&e.into()),
                         }
                     }
                 };
                 if let Err(e) = strobe.to_section(&mut st) {
                     return CellEnd::Failed {
-                        reason: e.to_string(),
+                        failure: crate::stop::Failure::of(&e.into()),
                     };
                 }
                 let (result, _, orbit) = classify_cell_orbit(&sys, omega, Some(st), &classify);
@@ -517,10 +518,10 @@ pub fn finish(s: &BasinSettings, foci_t: &[[f64; 2]], ends: &[CellEnd]) -> Basin
                 off += 1;
                 OFF_SECTION
             }
-            CellEnd::Failed { reason } => {
+            CellEnd::Failed { failure } => {
                 undecided += 1;
                 *reasons
-                    .entry(format!("map failed: {}", short(reason)))
+                    .entry(format!("map failed: {}", short(&failure.message)))
                     .or_default() += 1;
                 UNDECIDED
             }
@@ -554,9 +555,15 @@ pub fn finish(s: &BasinSettings, foci_t: &[[f64; 2]], ends: &[CellEnd]) -> Basin
                         }
                     }
                 }
-                (Attractor::Undecided { reason } | Attractor::Failed { reason }, _) => {
+                (
+                    Attractor::Undecided { reason: text }
+                    | Attractor::Failed {
+                        failure: crate::stop::Failure { message: text, .. },
+                    },
+                    _,
+                ) => {
                     undecided += 1;
-                    *reasons.entry(short(reason)).or_default() += 1;
+                    *reasons.entry(short(text)).or_default() += 1;
                     UNDECIDED
                 }
                 (a, _) => {

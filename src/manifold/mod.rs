@@ -627,6 +627,21 @@ pub struct Crossing {
     pub shift: i64,
 }
 
+/// `[x_min, x_max, y_min, y_max]` of the finite points of `p` (infinite for none).
+fn bounding_box(p: &[[f64; 2]]) -> [f64; 4] {
+    p.iter()
+        .filter(|q| q[0].is_finite() && q[1].is_finite())
+        .fold(
+            [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ],
+            |m, q| [m[0].min(q[0]), m[1].max(q[0]), m[2].min(q[1]), m[3].max(q[1])],
+        )
+}
+
 /// All crossings of polyline `a` with polyline `b` and its translates `b + m (period, 0)` (for
 /// the lifted impact section; `period = None`: no translates), in the plane of the first two
 /// coordinates, skipping segments with an end closer than `exclude_radius` (scaled) to `center`
@@ -648,27 +663,7 @@ pub fn crossings(
         .map(|q| [q[0] / scale[0], q[1] / scale[1]])
         .collect();
     let c = [center[0] / scale[0], center[1] / scale[1]];
-    let bbox = |p: &[[f64; 2]]| {
-        p.iter()
-            .filter(|q| q[0].is_finite() && q[1].is_finite())
-            .fold(
-                [
-                    f64::INFINITY,
-                    f64::NEG_INFINITY,
-                    f64::INFINITY,
-                    f64::NEG_INFINITY,
-                ],
-                |m, q| {
-                    [
-                        m[0].min(q[0]),
-                        m[1].max(q[0]),
-                        m[2].min(q[1]),
-                        m[3].max(q[1]),
-                    ]
-                },
-            )
-    };
-    let (ba, bb) = (bbox(&pa), bbox(&pb));
+    let (ba, bb) = (bounding_box(&pa), bounding_box(&pb));
     if !ba[0].is_finite() || !bb[0].is_finite() {
         return Vec::new();
     }

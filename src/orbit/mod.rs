@@ -329,6 +329,34 @@ pub enum Globalization {
     },
 }
 
+/// The next line-search factor after `lam` failed the sufficient-decrease test with
+/// `f(lam) = fv` (`fval = f(0)`, `slope = f'(0)`): the minimiser of the quadratic through them
+/// (first backtrack, `prev = None`) or of the cubic through the last two trials
+/// (`prev = (lam2, f(lam2))`); the caller clamps it to `[0.1 lam, 0.5 lam]`.
+fn backtrack(lam: f64, slope: f64, fv: f64, fval: f64, prev: Option<(f64, f64)>) -> f64 {
+    match prev {
+        None => -slope / (2.0 * (fv - fval - slope)),
+        Some((lam2, f2)) => {
+            let r1 = fv - fval - lam * slope;
+            let r2 = f2 - fval - lam2 * slope;
+            let a = (r1 / (lam * lam) - r2 / (lam2 * lam2)) / (lam - lam2);
+            let b = (-lam2 * r1 / (lam * lam) + lam * r2 / (lam2 * lam2)) / (lam - lam2);
+            if a == 0.0 {
+                -slope / (2.0 * b)
+            } else {
+                let disc = b * b - 3.0 * a * slope;
+                if disc < 0.0 {
+                    0.5 * lam
+                } else if b <= 0.0 {
+                    (-b + disc.sqrt()) / (3.0 * a)
+                } else {
+                    -slope / (b + disc.sqrt())
+                }
+            }
+        }
+    }
+}
+
 /// [`newton`] with a choice of [`Globalization`].
 ///
 /// # Errors
@@ -420,29 +448,7 @@ pub fn newton_with(
                     if fv <= fval + 1e-4 * lam * slope {
                         break Some(trial);
                     }
-                    // Quadratic (first) or cubic (later) backtracking.
-                    let tmp = match prev {
-                        None => -slope / (2.0 * (fv - fval - slope)),
-                        Some((lam2, f2)) => {
-                            let r1 = fv - fval - lam * slope;
-                            let r2 = f2 - fval - lam2 * slope;
-                            let a = (r1 / (lam * lam) - r2 / (lam2 * lam2)) / (lam - lam2);
-                            let b = (-lam2 * r1 / (lam * lam) + lam * r2 / (lam2 * lam2))
-                                / (lam - lam2);
-                            if a == 0.0 {
-                                -slope / (2.0 * b)
-                            } else {
-                                let disc = b * b - 3.0 * a * slope;
-                                if disc < 0.0 {
-                                    0.5 * lam
-                                } else if b <= 0.0 {
-                                    (-b + disc.sqrt()) / (3.0 * a)
-                                } else {
-                                    -slope / (b + disc.sqrt())
-                                }
-                            }
-                        }
-                    };
+                    let tmp = backtrack(lam, slope, fv, fval, prev);
                     prev = Some((lam, fv));
                     let tmp = if tmp.is_finite() {
                         tmp.min(0.5 * lam)

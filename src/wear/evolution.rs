@@ -20,6 +20,7 @@ use crate::integrate::{IntegrateError, State};
 use crate::model::{FaceId, System};
 use crate::orbit::{solve_with_periods, NewtonSettings, Orbit};
 use crate::poincare::{face_name, PoincareMap, SectionKind};
+use crate::simulation::{Runner, Schedule};
 use serde::Serialize;
 
 /// Errors of the wear study.
@@ -156,6 +157,54 @@ pub struct WearPath {
     pub impacts_cease_at: Option<f64>,
 }
 
+/// The phase orbit of the control face's site at one gap (Fig. 16).
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseOrbit {
+    /// The control gap (site 1's for the paper's rod).
+    pub x1: f64,
+    /// Gap of site 2 there (the control face's mirror face; NaN if the site has none).
+    pub x2: f64,
+    /// The site's `(x, v)` samples over one orbit period (256 per forcing period).
+    pub points: Vec<[f64; 2]>,
+}
+
+impl WearPath {
+    /// The phase orbit of the control face's site at control gap `x` on the path (the orbit of
+    /// the nearest path point, integrated exactly over one period of `sys`, the path's model);
+    /// `None` when no point lies within one step `h` of `x` or the integration fails.
+    pub fn phase_orbit(&self, sys: &System, x: f64) -> Option<PhaseOrbit> {
+        let p = self
+            .steps
+            .iter()
+            .min_by(|a, b| (a.control - x).abs().total_cmp(&(b.control - x).abs()))?;
+        if (p.control - x).abs() > self.h {
+            return None;
+        }
+        let mut m = sys.clone();
+        for (&f, &g) in p.faces.iter().zip(&p.gaps) {
+            if let Some(face) = m.sites[f.site].face_mut(f.side) {
+                face.gap = g;
+            }
+        }
+        let mut integ = Runner::exact(&m, self.omega).ok()?;
+        let mut st: State = p.start.clone();
+        let n = m.ndof();
+        let dof = m.dof(self.control);
+        let mut points = vec![[st.y[dof], st.y[n + dof]]];
+        let end = st.time.period + 1;
+        integ
+            .sample(&mut st, end, Schedule::PerPeriod(256), |_, _| {}, |s| {
+                points.push([s.y[dof], s.y[n + dof]])
+            })
+            .ok()?;
+        Some(PhaseOrbit {
+            x1: p.control,
+            x2: p.gap(self.control.mirror()),
+            points,
+        })
+    }
+}
+
 /// An orbit at given gaps and its work.
 struct Eval {
     rates: Vec<f64>,
@@ -167,9 +216,107 @@ struct Evaluator<'a> {
     sys: &'a System,
     faces: Vec<FaceId>,
     s: &'a WearSettings,
+    /// The control face's index in `faces`.
+    ci: usize,
+    /// Each face's stiffness.
+    stiff: Vec<f64>,
 }
 
 impl Evaluator<'_> {
+    /// The right-hand side: (dg_f / dg_ref per face, dT / dg_ref); `None` when the control face
+    /// does no work. For the paper's rod r_f = ((1 k) / k) w_f = w_f exactly.
+    fn rhs(&self, rates: &[f64]) -> Option<(Vec<f64>, f64)> {
+        let ci = self.ci;
+        let r = |i: usize| {
+            self.s.coeff.get(i).copied().unwrap_or(1.0) * self.stiff[i] / self.stiff[ci] * rates[i]
+        };
+        let rr = r(ci);
+        if !(rr > 0.0) {
+            return None;
+        }
+        Some(((0..self.faces.len()).map(|i| r(i) / rr).collect(), 1.0 / rr))
+    }
+
+    /// `g + a d` per face, the control face `+ a` exactly (its derivative is 1).
+    fn axpy(&self, g: &[f64], a: f64, d: &[f64]) -> Vec<f64> {
+        (0..g.len())
+            .map(|i| if i == self.ci { g[i] + a } else { g[i] + a * d[i] })
+            .collect()
+    }
+
+    /// One RK4 step of `h` in the control gap from gaps `g` and time `t`, with `k1` the right-hand
+    /// side at `g` and `cur` the orbit there: the gaps, time and orbit at the step's end.
+    fn rk4_step(
+        &self,
+        g: &[f64],
+        t: f64,
+        h: f64,
+        k1: &(Vec<f64>, f64),
+        cur: &Eval,
+    ) -> Result<(Vec<f64>, f64, Eval), WearError> {
+        let lost = |g: &[f64]| WearError::OrbitLost {
+            gaps: self.gaps_text(g),
+            source: crate::orbit::OrbitError::NewtonDiverged {
+                iterations: 0,
+                residual: f64::NAN,
+            },
+        };
+        let g2 = self.axpy(g, 0.5 * h, &k1.0);
+        let e2 = self.at(&g2, &cur.orbit.start)?;
+        let k2 = self.rhs(&e2.rates).ok_or_else(|| lost(&g2))?;
+        let g3 = self.axpy(g, 0.5 * h, &k2.0);
+        let e3 = self.at(&g3, &e2.orbit.start)?;
+        let k3 = self.rhs(&e3.rates).ok_or_else(|| lost(&g3))?;
+        let g4 = self.axpy(g, h, &k3.0);
+        let e4 = self.at(&g4, &e3.orbit.start)?;
+        let k4 = self.rhs(&e4.rates).ok_or_else(|| lost(&g4))?;
+        // g + h/6 (k1 + 2 k2 + 2 k3 + k4), the control gap g + h exactly.
+        let gn: Vec<f64> = (0..g.len())
+            .map(|i| {
+                if i == self.ci {
+                    g[i] + h
+                } else {
+                    g[i] + h / 6.0 * (k1.0[i] + 2.0 * k2.0[i] + 2.0 * k3.0[i] + k4.0[i])
+                }
+            })
+            .collect();
+        let tn = t + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        let en = self.at(&gn, &e4.orbit.start)?;
+        Ok((gn, tn, en))
+    }
+
+    /// The control gap where impacts cease inside the step from `g` to `end` (the other gaps on
+    /// the line between), by bisection to 1e-6 on `keeps`, starting Newton from `guess`.
+    fn locate_cease(
+        &self,
+        g: &[f64],
+        end: &[f64],
+        mut guess: State,
+        keeps: &impl Fn(&Eval) -> bool,
+    ) -> f64 {
+        let ci = self.ci;
+        let (mut lo, mut hi) = (g[ci], end[ci]);
+        let h = end[ci] - g[ci];
+        let slopes: Vec<f64> = (0..g.len()).map(|i| (end[i] - g[i]) / h).collect();
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            let gm: Vec<f64> = (0..g.len())
+                .map(|i| if i == ci { mid } else { g[i] + slopes[i] * (mid - g[ci]) })
+                .collect();
+            match self.at(&gm, &guess) {
+                Ok(e) if keeps(&e) => {
+                    guess = e.orbit.start.clone();
+                    lo = mid;
+                }
+                _ => hi = mid,
+            }
+            if (hi - lo).abs() < 1e-6 {
+                break;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// The model with every face's gap from `g` ([`Evaluator::faces`] order).
     fn with_gaps(&self, g: &[f64]) -> System {
         let mut m = self.sys.clone();
@@ -236,26 +383,16 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
             )),
         ));
     };
-    let ev = Evaluator {
-        sys,
-        faces: faces.clone(),
-        s,
-    };
     let stiff: Vec<f64> = faces
         .iter()
         .map(|&f| sys.face(f).map_or(0.0, |x| x.stiffness))
         .collect();
-    let coeff = |i: usize| s.coeff.get(i).copied().unwrap_or(1.0);
-    let k_ref = stiff[ci];
-    // The right-hand side: (dg_f / dg_ref per face, dT / dg_ref); `None` when the control face
-    // does no work. For the paper's rod r_f = ((1 k) / k) w_f = w_f exactly.
-    let rhs = |rates: &[f64]| -> Option<(Vec<f64>, f64)> {
-        let r = |i: usize| coeff(i) * stiff[i] / k_ref * rates[i];
-        let rr = r(ci);
-        if !(rr > 0.0) {
-            return None;
-        }
-        Some(((0..faces.len()).map(|i| r(i) / rr).collect(), 1.0 / rr))
+    let ev = Evaluator {
+        sys,
+        faces: faces.clone(),
+        s,
+        ci,
+        stiff,
     };
     let g0: Vec<f64> = faces
         .iter()
@@ -293,15 +430,9 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
     let dir = (s.to - x10).signum();
     let mut cur = e0;
     let (mut g, mut t) = (g0.clone(), 0.0);
-    // g + a d per face, the control face + a exactly (its derivative is 1).
-    let axpy = |g: &[f64], a: f64, d: &[f64]| -> Vec<f64> {
-        (0..g.len())
-            .map(|i| if i == ci { g[i] + a } else { g[i] + a * d[i] })
-            .collect()
-    };
     while (s.to - g[ci]) * dir > 1e-12 {
         crate::files::progress::report((g[ci] - x10) / (s.to - x10));
-        let Some(k1) = rhs(&cur.rates).filter(|_| cur.impacts[ci] > 0) else {
+        let Some(k1) = ev.rhs(&cur.rates).filter(|_| cur.impacts[ci] > 0) else {
             stopped = Some(WearStop::NoImpacts {
                 face: tag(ci),
                 at: at(g[ci]),
@@ -311,68 +442,11 @@ pub fn gap_evolution(sys: &System, start: &State, s: &WearSettings) -> Result<We
         let mut h = (s.h * dir).abs().min((s.to - g[ci]).abs()) * dir;
         let mut attempt = 0;
         let next = loop {
-            let stages = || -> Result<(Vec<f64>, f64, Eval), WearError> {
-                let lost = |g: &[f64]| WearError::OrbitLost {
-                    gaps: ev.gaps_text(g),
-                    source: crate::orbit::OrbitError::NewtonDiverged {
-                        iterations: 0,
-                        residual: f64::NAN,
-                    },
-                };
-                let g2 = axpy(&g, 0.5 * h, &k1.0);
-                let e2 = ev.at(&g2, &cur.orbit.start)?;
-                let k2 = rhs(&e2.rates).ok_or_else(|| lost(&g2))?;
-                let g3 = axpy(&g, 0.5 * h, &k2.0);
-                let e3 = ev.at(&g3, &e2.orbit.start)?;
-                let k3 = rhs(&e3.rates).ok_or_else(|| lost(&g3))?;
-                let g4 = axpy(&g, h, &k3.0);
-                let e4 = ev.at(&g4, &e3.orbit.start)?;
-                let k4 = rhs(&e4.rates).ok_or_else(|| lost(&g4))?;
-                // g + h/6 (k1 + 2 k2 + 2 k3 + k4), the control gap g + h exactly.
-                let gn: Vec<f64> = (0..g.len())
-                    .map(|i| {
-                        if i == ci {
-                            g[i] + h
-                        } else {
-                            g[i] + h / 6.0 * (k1.0[i] + 2.0 * k2.0[i] + 2.0 * k3.0[i] + k4.0[i])
-                        }
-                    })
-                    .collect();
-                let tn = t + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-                let en = ev.at(&gn, &e4.orbit.start)?;
-                Ok((gn, tn, en))
-            };
-            match stages() {
+            match ev.rk4_step(&g, t, h, &k1, &cur) {
                 Ok(v) if keeps(&v.2) => break Some((h, v)),
                 Ok(v) => {
-                    // Impacts ceased inside the step: locate the control gap by bisection (the
-                    // other gaps on the line to the step's end) and stop there.
-                    let (mut lo, mut hi) = (g[ci], g[ci] + h);
-                    let slopes: Vec<f64> = (0..g.len()).map(|i| (v.0[i] - g[i]) / h).collect();
-                    let mut guess = cur.orbit.start.clone();
-                    for _ in 0..40 {
-                        let mid = 0.5 * (lo + hi);
-                        let gm: Vec<f64> = (0..g.len())
-                            .map(|i| {
-                                if i == ci {
-                                    mid
-                                } else {
-                                    g[i] + slopes[i] * (mid - g[ci])
-                                }
-                            })
-                            .collect();
-                        match ev.at(&gm, &guess) {
-                            Ok(e) if keeps(&e) => {
-                                guess = e.orbit.start.clone();
-                                lo = mid;
-                            }
-                            _ => hi = mid,
-                        }
-                        if (hi - lo).abs() < 1e-6 {
-                            break;
-                        }
-                    }
-                    let x_cease = 0.5 * (lo + hi);
+                    // Impacts ceased inside the step: locate the control gap and stop there.
+                    let x_cease = ev.locate_cease(&g, &v.0, cur.orbit.start.clone(), &keeps);
                     cease = Some(x_cease);
                     let e = &v.2;
                     let face = if e.impacts[ci] == 0 || e.rates[ci] <= 0.0 {

@@ -19,8 +19,8 @@
 mod evolution;
 
 pub use evolution::{
-    gap_evolution, lifetime, time_at, wear_evolution, Lifetime, WearError, WearPath, WearSettings,
-    WearStep, WearStop,
+    gap_evolution, lifetime, time_at, wear_evolution, Lifetime, PhaseOrbit, WearError, WearPath,
+    WearSettings, WearStep, WearStop,
 };
 
 use crate::integrate::root::{safe_step, Found, RootFinder, Switch};

@@ -174,9 +174,11 @@ fn asymmetric_foci_at_4_4_followed_from_4_8() {
     assert!((ra - rs).abs() < 1e-6, "{ra} vs {rs}");
 }
 
-fn cell_sdof(w: f64, b: f64) -> Result<(ModelConfig, f64), String> {
-    if !(b > 0.0) {
-        return Err(format!("sdof.beta = {b}: allowed > 0"));
+fn cell_sdof(w: f64, b: f64) -> Result<(ModelConfig, f64), vibroimpact::model::ModelError> {
+    if b.is_nan() || b <= 0.0 {
+        return Err(vibroimpact::model::ModelError::InvalidParameter(
+            vibroimpact::model::InvalidValue::new("sdof.beta", b, "> 0"),
+        ));
     }
     Ok((sdof(b), w))
 }
@@ -408,5 +410,7 @@ fn bad_settings_and_parts_name_the_field() {
     s.p2.to = -1.0;
     s.p2.steps = 1;
     let d = run_grid(&s, Part::WHOLE, ShardBy::Rows, None, &cell_sdof, &|| {}).unwrap();
-    assert!(d.cells.iter().all(|c| matches!(&c.result.attractor, Attractor::Failed { reason } if reason.contains("sdof.beta"))));
+    // The failure keeps its class: the model's value is bad input.
+    assert!(d.cells.iter().all(|c| matches!(&c.result.attractor, Attractor::Failed { failure }
+        if failure.kind == vibroimpact::ErrorKind::BadInput && failure.message.contains("sdof.beta"))));
 }
