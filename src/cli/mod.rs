@@ -1,12 +1,13 @@
 //! The `vibroimpact` command line (feature `cli`, on by default): [`main`] parses the arguments
-//! (`args`, clap derive), resolves the subcommand into a model and a scene [`Task`] (the
-//! `Args -> Settings` step), runs it through the one runner [`crate::scene::run`], commits the
+//! (`args`, clap derive: a task's options are its scene settings struct, flattened), resolves
+//! the subcommand into a model and a scene [`Task`] (the command line's own forms put into the
+//! task by `convert`), runs it through the one runner [`crate::scene::run`], commits the
 //! prepared outputs and prints the report. `run SCENE` takes the same path with the scene's
 //! model and task. On an error, `error: ...` on stderr and the exit code of its [`ErrorKind`]
 //! ([`exit_code`]): 2 for bad input (and I/O), 3 for a numerical failure of a valid input.
 
 mod args;
-mod resolve;
+mod convert;
 
 use crate::model::ModelConfig;
 use crate::scene::{merge, set_value, ModesTask, Run, RunOptions, Scene, SceneError, Task};
@@ -179,7 +180,7 @@ fn on_model(
     })
 }
 
-/// The `Args -> Settings` step: each subcommand's options into a model and a task.
+/// Each subcommand's options into a model and a task.
 fn resolve(cmd: Command) -> anyhow::Result<Job> {
     match cmd {
         Command::Modes(a) => {
@@ -193,16 +194,17 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             for s in &all {
                 set_value(&mut cfg, s)?;
             }
-            Task::Modes(ModesTask {}).validate_model(&cfg)
+            Task::Modes(ModesTask {})
+                .validate_model(&cfg)
                 .map_err(SceneError::from)?;
             on_model_cfg(cfg, Task::Modes(ModesTask {}))
         }
-        Command::Simulate(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
+        Command::Simulate(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Orbit(a) => on_model(&a.common.model, || a.task()),
         Command::Lyapunov(a) => on_model(&a.common.model, || a.task()),
-        Command::Continue(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
+        Command::Continue(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Curve(a) => on_model(&a.common.model, || a.task()),
-        Command::Wear(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
+        Command::Wear(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Calibrate(a) => {
             let sc = Scene::from_file(&a.scene)?;
             let Task::Calibrate(mut t) = sc.task.clone() else {
@@ -234,13 +236,13 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         }
         Command::Manifold(a) => on_model(&a.common.model, || a.task()),
         Command::Basin(a) => on_model(&a.common.model, || a.task()),
-        Command::Diagram(a) => quiet(a.quiet, on_model(&a.model, || a.task())),
-        Command::Map(a) => quiet(a.quiet, on_model(&a.model, || a.task())),
+        Command::Diagram(a) => quiet(a.progress.quiet, on_model(&a.model, || a.task())),
+        Command::Map(a) => quiet(a.progress.quiet, on_model(&a.model, || a.task())),
         Command::Merge(a) => Ok(Job::Merge(a)),
         Command::Trajectory(a) => on_model(&a.common.model, || a.task()),
         Command::Psd(a) => on_model(&a.common.model, || a.task()),
-        Command::Random(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
-        Command::Montecarlo(a) => quiet(a.quiet, on_model(&a.common.model, || a.task())),
+        Command::Random(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
+        Command::Montecarlo(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Export(a) => {
             let mut cfg = ModelConfig::default();
             a.model.apply(&mut cfg)?;
@@ -270,6 +272,13 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             })
         }
     }
+}
+
+/// `values` as one comma-separated default of an option (`2,3`): clap's `default_values_t`
+/// would show `[default: 2 3]`. Built once per parse (the few bytes are kept for the process).
+pub(crate) fn comma_list(values: &[f64]) -> &'static str {
+    let text: Vec<String> = values.iter().map(f64::to_string).collect();
+    Box::leak(text.join(",").into_boxed_str())
 }
 
 /// `job` with `--quiet` (no progress bar) set as given.

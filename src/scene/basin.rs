@@ -38,55 +38,69 @@ fn overlay_length(t: &BasinTask, flat: bool) -> Result<f64, SceneError> {
     }
 }
 
-fn default_grid() -> usize {
+pub(crate) fn default_grid() -> usize {
     100
 }
-fn default_max_iter() -> usize {
+pub(crate) fn default_max_iter() -> usize {
     3000
 }
 
 /// `basin`: basins of attraction of the foci by brute force, with the stable manifold overlaid.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct BasinTask {
-    /// Forcing frequency omega (> 0).
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Section (default impact).
+    /// Section: impact or time.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub section: SectionKind,
-    /// As for [`crate::scene::manifold::ManifoldTask::continue_from`].
+    /// Reach the saddle by continuation from this omega (as for `manifold`).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub continue_from: Option<f64>,
-    /// Map iterates of the transient from rest (default 300).
+    /// Map iterates of the transient from rest before Newton, 0..=1e6.
     #[serde(default = "default_transient")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_transient()))]
     pub transient: usize,
-    /// Cells per axis (default 100, range 2..=2000).
+    /// Cells per axis (default 100, range 2..=2000; the command line's `--grid`, read as a
+    /// signed integer so that a negative one is refused by this range).
     #[serde(default = "default_grid")]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub grid: usize,
     /// Window `[u0_min, u0_max, u1_min, u1_max]` (default: centred on the saddle, 6 times the
-    /// largest focus offset in each coordinate, at most T wide in phase, `v >= 0` on Sigma).
+    /// largest focus offset in each coordinate, at most T wide in phase, `v >= 0` on Sigma; the
+    /// command line parses `--window u0_min,u0_max,u1_min,u1_max`).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub window: Option<[f64; 4]>,
-    /// Most map iterates per cell (default 3000, range 1..=1000000).
+    /// Most map iterates per cell (default 3000, range 1..=1000000; `--max-iter` as `grid`).
     #[serde(default = "default_max_iter")]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub max_iter: usize,
-    /// Arclength of the overlaid stable half-manifolds (default 10 on the s.d.o.f.; 0 for none).
-    /// A beam's picture has none: its saddle's stable manifold is a hypersurface of the section,
-    /// whose cut with the picture's plane (the basin boundary there) the 1-D stable
-    /// half-manifolds are not; only 0 is accepted there.
+    /// Arclength of the overlaid stable half-manifolds (default 10 on the s.d.o.f., 0 on a
+    /// beam, which has none to overlay; 0: none).
+    ///
+    /// A beam's saddle's stable manifold is a hypersurface of the section, whose cut with the
+    /// picture's plane (the basin boundary there) the 1-D stable half-manifolds are not; only 0
+    /// is accepted there.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub length: Option<f64>,
-    /// Write the figure here (SVG).
+    /// Write the figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
-    /// Compute only part `"K/N"` of the cells (those `c = i * grid + j` with `c mod N = K -
-    /// 1`; default: all). A part writes its document (`out`) and no figure; `merge` joins the
-    /// parts into the whole picture's document.
+    /// Compute only the K-th of N parts (cells c = i * grid + j with c mod N = K - 1; needs
+    /// --out). A part writes its document and no figure; `merge` joins the parts.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
-    /// Write the basin document (JSON, [`crate::manifold::basin::BasinDoc`]; the input of
-    /// `merge`).
+    /// Write the basin document (JSON; the input of `merge`).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub out: Option<String>,
 }
 
@@ -449,6 +463,31 @@ fn colour(l: i32) -> plotters::style::RGBColor {
     }
 }
 
+/// The axis names and the caption of a basin picture.
+fn basin_axes(
+    omega: f64,
+    cfg: &ModelConfig,
+    section: SectionKind,
+) -> Result<((String, String), String), String> {
+    Ok(if cfg.model == ModelKind::Sdof {
+        let names = match section {
+            SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
+            SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
+        };
+        let caption = format!(
+            "Basins at omega = {omega}, beta = {} (grey: undecided)",
+            cfg.sdof.beta
+        );
+        ((names.0.to_string(), names.1.to_string()), caption)
+    } else {
+        let (_, [a, b]) = plot_axes(cfg, section).map_err(|e| e.to_string())?;
+        let caption = format!(
+            "Basins at omega = {omega}, plane through the saddle, other coordinates held (grey: undecided)"
+        );
+        ((a, b), caption)
+    })
+}
+
 /// The figure of a basin picture (the cells coloured by attractor, a legend with each
 /// attractor's cell count, `stable` curves, the saddle `p` and the foci `att` overlaid, all in
 /// the picture's plane).
@@ -469,23 +508,7 @@ pub(crate) fn basin_svg(
         let root = SVGBackend::with_string(&mut buf, (800, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let w = b.window;
-        let ((xn, yn), caption) = if cfg.model == ModelKind::Sdof {
-            let names = match section {
-                SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
-                SectionKind::Stroboscopic => ("x at tau = 0 mod T", "v at tau = 0 mod T"),
-            };
-            let caption = format!(
-                "Basins at omega = {omega}, beta = {} (grey: undecided)",
-                cfg.sdof.beta
-            );
-            ((names.0.to_string(), names.1.to_string()), caption)
-        } else {
-            let (_, [a, b]) = plot_axes(cfg, section).map_err(|e| e.to_string())?;
-            let caption = format!(
-                "Basins at omega = {omega}, plane through the saddle, other coordinates held (grey: undecided)"
-            );
-            ((a, b), caption)
-        };
+        let ((xn, yn), caption) = basin_axes(omega, cfg, section)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(caption, ("sans-serif", 16))
             .margin(12)

@@ -28,60 +28,86 @@ fn default_true() -> bool {
 
 /// `continue`: a branch of periodic orbits in a parameter.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct ContinueTask {
-    /// `omega` or a numeric model key (`contact.gap1`, `sdof.beta`, ...).
+    /// omega, or a numeric model key (contact.gap1, sdof.beta, ...).
+    #[cfg_attr(feature = "cli", arg(long, default_value = "omega"))]
     pub param: String,
     /// Start value of the parameter.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub from: f64,
     /// End value.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub to: f64,
     /// Parameter step (sequential) or initial arclength step (default |to - from| / 100).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub step: Option<f64>,
-    /// Forcing frequency when the parameter is not omega.
+    /// Forcing frequency when --param is not omega.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: Option<f64>,
-    /// Section (default impact).
+    /// Section: impact or time.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub section: SectionKind,
-    /// Impact section on this face, `K+` / `K-` (default: site 0's positive face, the paper's
-    /// Sigma).
+    /// Impact section on this face, `K+` or `K-` (site K of `contacts.K`, from 0; default: site
+    /// 0's positive face, the paper's Sigma).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub face: Option<String>,
-    /// Map iterates of the fixed point (default 1).
+    /// Map iterates k of the fixed point.
     #[serde(default = "default_k")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_k()))]
     pub period: usize,
-    /// Pseudo-arclength continuation (passes folds) instead of sequential.
+    /// Pseudo-arclength continuation (passes folds, traces unstable parts) instead of
+    /// sequential.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub arclength: bool,
-    /// Map iterates of the transient that gives the first guess (default 300).
+    /// Map iterates of the transient that gives the first guess, 0..=1e7.
     #[serde(default = "default_transient")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_transient()))]
     pub transient: usize,
-    /// Start state of the transient (default: from rest).
+    /// Start state of the transient (default: from rest; the command line reads it from the
+    /// `--initial` file).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Locate bifurcations to 1e-9 (default true).
+    /// Locate bifurcations to 1e-9 (default true; the command line's `--no-locate` clears it).
     #[serde(default = "default_true")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(
+            long = "no-locate",
+            action = clap::ArgAction::SetFalse,
+            help = "Do not locate bifurcations"
+        )
+    )]
     pub locate: bool,
-    /// Write the branch figure here.
+    /// Write the branch figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
-    /// Write the branch points (param, stable, impacts, v...) here.
+    /// Write the branch points (CSV: param, stable, impacts, v...).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// Add the work-rates (eq. 9) of every point, per face (`<w>_1`, `<w>_2` for the paper's
-    /// rod; Fig. 12).
+    /// Add the work-rates (eq. 9) of each point, per face (`<w>_1`, `<w>_2` for the paper's rod;
+    /// Fig. 12).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub work_rate: bool,
-    /// Start on the asymmetric branch: branch switching at the symmetric orbit the transient
-    /// finds at `from` (default false).
+    /// Start on the asymmetric branch (branch switching at the symmetric orbit found at --from).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub asymmetric: bool,
-    /// Branch-switching depth (0 .. 8, default 0): follow what is born at each located
-    /// symmetry breaking, flip or (sequential) fold, recursively to this depth; the report
-    /// gets the tree of branches (docs/continuation.md, "Branch switching").
+    /// Branch-switching depth 0..8: follow what is born at each located symmetry breaking,
+    /// flip or fold, recursively; the report gets the tree of branches (docs/continuation.md,
+    /// "Branch switching").
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t))]
     pub switch: usize,
 }
 

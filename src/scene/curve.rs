@@ -78,48 +78,71 @@ fn default_steps() -> usize {
 
 /// `curve`: a located point followed in a second parameter.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct CurveTask {
-    /// The kind of point (`fold`, `flip`, `neimark_sacker`, `symmetry_breaking`, `grazing`,
-    /// `impact_change`).
+    /// The kind of point followed.
     #[serde(rename = "curve")]
+    #[cfg_attr(feature = "cli", arg(long = "kind", value_enum, value_name = "KIND"))]
     pub curve_kind: CurveTaskKind,
-    /// The first parameter, solved for: `omega` (the only one supported).
+    /// The first parameter, solved for (omega only).
+    #[cfg_attr(feature = "cli", arg(long, default_value = "omega"))]
     pub param: String,
-    /// The second parameter, stepped: a numeric model key (`sdof.beta`, `contact.gap1`, ...).
+    /// The second parameter: a numeric model key (sdof.beta, contact.gap1, ...).
+    #[cfg_attr(feature = "cli", arg(long))]
     pub param2: String,
-    /// Start of `param2` (the model is set to it before the point is located).
+    /// Start value of param2 (the model is set to it).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub from2: f64,
-    /// End of `param2` (!= from2).
+    /// End value of param2 (!= from2).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub to2: f64,
-    /// Forcing frequency the point is searched from (> 0).
+    /// Forcing frequency the point is searched from: continued in omega up and down by
+    /// --search, the located point of the kind nearest to it is followed.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub start: f64,
-    /// Half-width in omega of the search around `start` (> 0, default 0.25).
+    /// Half-width in omega of the search around --start.
     #[serde(default = "default_search")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_search(), allow_negative_numbers = true)
+    )]
     pub search: f64,
-    /// Arclength step of the search (> 0, default search / 50).
+    /// Arclength step of the search (default search / 50).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub search_step: Option<f64>,
-    /// Number of steps in `param2` (1 ..= 1000, default 50); ignored when `step2` is given.
+    /// Number of steps in param2 (ignored with --step).
     #[serde(default = "default_steps")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_steps()))]
     pub steps: usize,
-    /// Step in `param2` (> 0, default |to2 - from2| / steps).
+    /// Step in param2 (default |to2 - from2| / steps).
     #[serde(default)]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "step", value_name = "STEP", allow_negative_numbers = true)
+    )]
     pub step2: Option<f64>,
-    /// Contact site of a grazing point of the paper's rod (1 or 2, default 1: faces `0+`, `0-`).
+    /// Contact site of a grazing point (1 or 2).
     #[serde(default = "default_site")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_site()))]
     pub site: u8,
-    /// The face of a grazing point, `K+` / `K-` (overrides `site`; default none).
+    /// The face of a grazing point, `K+` or `K-` (overrides --site).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub face: Option<String>,
-    /// Map iterates of the transient that gives the first guess (default 3000).
+    /// Map iterates (periods) of the transient that gives the first guess, 0..=1e7.
     #[serde(default = "default_transient")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_transient()))]
     pub transient: usize,
-    /// Start state of the transient (default: from rest).
+    /// Start state of the transient (default: from rest; the command line reads it from the
+    /// `--initial` file).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Write the curve figure (param2 against param) here.
+    /// Write the curve figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
 }
 

@@ -55,33 +55,47 @@ fn default_keep() -> usize {
 /// value) is moved onto the section, the map is applied `transient` times, then `keep` more
 /// times, each image kept.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct DiagramTask {
-    /// `omega` (default) or a numeric model key (`contact.gap1`, `sdof.beta`, `force.amplitude`,
-    /// ...), applied as by [`with_param`].
+    /// omega, or a numeric model key (contact.gap1, sdof.beta, force.amplitude, ...).
     #[serde(default = "default_param")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_param()))]
     pub param: String,
     /// First parameter value.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub from: f64,
-    /// Last parameter value (may be below `from`).
+    /// Last parameter value (may be below from).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub to: f64,
-    /// Number of parameter values, `1..=1000000`.
+    /// Number of parameter values (from and to included), 1..=1e6.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub steps: usize,
-    /// Forcing frequency when `param` is not omega (required then).
+    /// Forcing frequency when --param is not omega.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: Option<f64>,
-    /// Map iterates discarded per value (default 800), `0..=10000000`.
+    /// Map iterates discarded per value, 0..=1e7.
     #[serde(default = "default_diagram_transient")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_diagram_transient(), allow_negative_numbers = true)
+    )]
     pub transient: usize,
-    /// Map iterates kept per value (default 200), `1..=100000`.
+    /// Map iterates kept per value, 1..=1e5, and steps * keep <= 1e8.
     #[serde(default = "default_keep")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_keep(), allow_negative_numbers = true)
+    )]
     pub keep: usize,
-    /// Section: `impact` (Sigma, default, keeps `v`) or `time` (Sigma_t, keeps `x` and `v`).
+    /// Section: impact (Sigma, keeps v) or time (Sigma_t, keeps x and v).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub section: SectionKind,
-    /// Start each value from the previous value's final state (sequential within a shard)
-    /// instead of from rest (default false).
+    /// Start each value from the previous value's final state (sequential within a shard).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub follow: bool,
     /// Start state instead of rest (default `None`: from rest), the form of the `initial` of
     /// `continue`, `orbit`, `simulate` (the `final` state of a `trajectory` or `simulate` report
@@ -89,24 +103,29 @@ pub struct DiagramTask {
     /// for the first value `p_0` only (the other values start from rest); with `follow` it
     /// starts the sequence of each shard (the whole sweep: `p_0`), so a sweep can start on a
     /// chosen branch where the first value has several attractors. Part of the sweep's identity
-    /// (`merge` checks it).
+    /// (`merge` checks it). The command line reads it from the `--initial` file.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Compute only this shard, `"K/N"` (default: the whole sweep).
+    /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
-    /// Worker threads (default: rayon's default, one per core), `1..=1024`. Does not change
-    /// the output.
+    /// Worker threads, 1..=1024 (default: one per core); the output does not depend on it.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub threads: Option<usize>,
-    /// Write the data document (JSON, the shard format of [`crate::scene::merge::merge_diagrams`]) here.
+    /// Write the data document (JSON; the input of `merge`).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub out: Option<String>,
-    /// Write the kept points as CSV here.
+    /// Write the kept points (CSV).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// Write the figure (SVG) here.
+    /// Write the figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
 }
 

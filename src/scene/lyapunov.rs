@@ -23,21 +23,37 @@ fn default_lyapunov_iterates() -> usize {
 /// ([`crate::poincare::largest_lyapunov`]): positive on a chaotic attractor (the paper's
 /// "chaos at 6.515", Section 6.1), `ln |mu_max|` per iterate on a stable periodic orbit.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct LyapunovTask {
-    /// Forcing frequency omega, > 0.
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Section (default `time`, Sigma_t: the exponent is per forcing period).
+    /// Section: time (Sigma_t, per forcing period) or impact (Sigma, per impact).
     #[serde(default = "default_lyapunov_section")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_enum, default_value_t = default_lyapunov_section())
+    )]
     pub section: SectionKind,
-    /// Map iterates before the tangent vector is started (default 300), `0..=10000000`.
+    /// Map iterates before the tangent vector starts, 0..=1e7.
     #[serde(default = "default_lyapunov_transient")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_lyapunov_transient())
+    )]
     pub transient: usize,
-    /// Map iterates averaged (default 2000), `2..=10000000`.
+    /// Map iterates averaged, 2..=1e7.
     #[serde(default = "default_lyapunov_iterates")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_lyapunov_iterates())
+    )]
     pub iterates: usize,
-    /// Start state (default: from rest; give a state on a branch to measure its attractor).
+    /// Start state (default: from rest; give a state on a branch to measure its attractor; the
+    /// command line reads it from the `--initial` file).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
 }
 

@@ -51,33 +51,46 @@ pub(crate) fn check_common(
 
 /// `manifold`: the half-manifolds of a period-one saddle (Figs. 19, 20).
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct ManifoldTask {
-    /// Forcing frequency omega of the saddle (> 0).
+    /// Forcing frequency omega of the saddle, in [1e-4, 1e4].
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Section: `impact` (Sigma, default) or `time` (Sigma_t).
+    /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub section: SectionKind,
-    /// Reach the saddle by continuation from this omega (see [`SaddleSearch::continue_from`];
-    /// default: Newton from a transient from rest at `omega`).
+    /// Reach the saddle by continuation from this omega (e.g. 4.8 for the s.d.o.f. at 4.4;
+    /// default: Newton from a transient from rest at omega).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub continue_from: Option<f64>,
-    /// Map iterates of the transient from rest (default 300).
+    /// Map iterates of the transient from rest before Newton, 0..=1e6.
     #[serde(default = "default_transient")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_transient()))]
     pub transient: usize,
-    /// Arclength of each half-manifold in scaled units (each coordinate divided by its scale,
-    /// about the size of the fixed points' coordinates; default 10, range (0, 1000]).
+    /// Arclength of each half-manifold, scaled units (coordinates divided by the fixed
+    /// points' size); (0, 1000].
     #[serde(default = "default_length")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_length(), allow_negative_numbers = true)
+    )]
     pub length: f64,
     /// Also the stable half-manifolds (default: true for the s.d.o.f., which has an inverse map;
-    /// the beam has none, so `true` with the beam is an error).
+    /// the beam has none, so `true` with the beam is an error; the command line's `--no-stable`
+    /// sets false).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub stable: Option<bool>,
-    /// Write the figure here (SVG).
+    /// Write the figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
-    /// Write the curves here (CSV: `curve,index,level,u0,u1,...`).
+    /// Write the curves (CSV: curve,index,level,u0,u1,...).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
 }
 

@@ -69,67 +69,96 @@ fn default_iterates() -> usize {
 /// `param2` value; with `follow` each cell of a row starts from the final state of the
 /// previous cell of the row (the first from rest), else every cell from rest.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct MapTask {
-    /// First parameter (along the rows, followed): `omega` (default) or a numeric model key.
+    /// First parameter, along the rows (followed with --follow): omega or a numeric model key.
     #[serde(default = "default_param")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_param()))]
     pub param: String,
-    /// First value of `param`.
+    /// First value of --param.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub from: f64,
-    /// Last value of `param`.
+    /// Last value of --param.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub to: f64,
-    /// Values of `param`, `1..=10000`.
+    /// Values of --param (1..=10000).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub steps: usize,
-    /// Second parameter (one row per value): `omega` or a numeric model key (`sdof.beta`,
-    /// `contact.gap1`, ...), not `param`.
+    /// Second parameter, one row per value: omega or a numeric model key (sdof.beta,
+    /// contact.gap1, ...), not --param.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub param2: String,
-    /// First value of `param2`.
+    /// First value of --param2.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub from2: f64,
-    /// Last value of `param2`.
+    /// Last value of --param2.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub to2: f64,
-    /// Values of `param2`, `1..=10000`; `steps * steps2 <= 1000000`.
+    /// Values of --param2 (1..=10000; steps * steps2 <= 1000000).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub steps2: usize,
-    /// Forcing frequency when neither parameter is omega (required then).
+    /// Forcing frequency when neither parameter is omega.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub omega: Option<f64>,
-    /// What the figure colours (default `period`; `work_rate` also computes the work-rates).
+    /// What the figure colours: period (class), lyapunov, impacts, work_rate (also computes the
+    /// work-rates).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub measure: Measure,
-    /// Map iterates discarded per cell (default 1000), `0..=1e8`.
+    /// Map iterates discarded per cell, 0..=1e8.
     #[serde(default = "default_transient")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_transient(), allow_negative_numbers = true)
+    )]
     pub transient: usize,
-    /// Map iterates recorded per cell (default 200), `2 max_period ..= 1e7`.
+    /// Map iterates recorded per cell, 2 max_period..=1e7.
     #[serde(default = "default_iterates")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_iterates(), allow_negative_numbers = true)
+    )]
     pub iterates: usize,
     /// The other classification settings (`max_period`, `tol`, `extend`, `lyapunov_iterates`,
     /// `lyapunov_zero`, `escape`; defaults of [`ClassifySettings`]); `transient`, `iterates`
-    /// and `work_rate` here are replaced by the task's.
+    /// and `work_rate` here are replaced by the task's. Not on the command line.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub settings: ClassifySettings,
-    /// Follow along `param` (default false).
+    /// Start each cell of a row from the previous cell's final state (the first from rest).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub follow: bool,
-    /// Compute only this part, `"K/N"` (default: the whole map).
+    /// Compute only the K-th of N parts (rows j with j mod N = K - 1).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
     /// How parts are cut: `rows` (default; `param2` index `j mod N = K - 1`) or `cells`
-    /// (flattened index; not with `follow`).
+    /// (flattened index; not with `follow`). Not on the command line (rows).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub by: ShardBy,
-    /// Worker threads (default: one per core), `1..=1024`; does not change the output.
+    /// Worker threads, 1..=1024 (default: one per core); the output does not depend on it.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub threads: Option<usize>,
-    /// Curves to draw over the figure (default none).
+    /// Curves to draw over the figure (default none). Not on the command line.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub curves: Vec<MapCurve>,
     /// Write the data document (JSON; the input of `merge`).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub out: Option<String>,
     /// Write one line per cell (CSV).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
     /// Write the figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
 }
 

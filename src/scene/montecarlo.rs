@@ -37,50 +37,87 @@ fn default_percentiles() -> Vec<f64> {
 
 /// `montecarlo`: the settings of a Monte Carlo study.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct MonteCarloTask {
-    /// The one-sided PSD of the load multiplier (as `random`).
+    /// The one-sided PSD of the load multiplier (as `random`; the command line builds it from
+    /// `--band` and `--rms` or `--spectrum-file`, the value here is a placeholder it replaces).
+    #[cfg_attr(
+        feature = "cli",
+        arg(skip = Spectrum::Band { lo: 0.0, hi: 0.0, rms: 0.0 })
+    )]
     pub spectrum: Spectrum,
-    /// Study seed (default 0): sample `i` draws from it and `i` alone.
+    /// Study seed: sample i draws its load seed and model values from (seed, i) alone.
     #[serde(default)]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t, allow_negative_numbers = true)
+    )]
     pub seed: u64,
-    /// Number of samples, `1..=1000000`.
+    /// Number of samples, `1..=1000000` (the command line's `--samples`, read as a signed
+    /// integer so that a negative one is refused by this range).
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub samples: usize,
     /// The uncertain model values: `{"key": "contact.gap1", "dist": "normal", "mean": 1,
     /// "sd": 0.05}` (`uniform`: `lo`, `hi`; `lognormal`: `median`, `sigma`); real-valued model
-    /// keys, each at most once. Empty: seeds only.
+    /// keys, each at most once. Empty: seeds only. (The command line parses `--vary`.)
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub vary: Vec<Uncertain>,
-    /// Batch length of each sample's run in correlation times (default 20), in `[0.01, 1e4]`.
+    /// Batch length of each sample's run in correlation times (20 batches), in [0.01, 1e4].
     #[serde(default = "default_batch_factor")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_batch_factor(), allow_negative_numbers = true)
+    )]
     pub batch_factor: f64,
-    /// Transient of each run in correlation times (default 5), in `[0, 1e4]`.
+    /// Transient of each run in correlation times, in [0, 1e4].
     #[serde(default = "default_transient_factor")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_transient_factor(), allow_negative_numbers = true)
+    )]
     pub transient_factor: f64,
-    /// Load samples per period of the spectrum's highest frequency (default 20), `4..=1000`.
+    /// Load samples per period of the highest frequency, 4..=1000.
     #[serde(default = "default_ppp")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_ppp()))]
     pub points_per_period: usize,
-    /// The wear depth of the lifetime, in gap units X0 (default 0.1), finite and `> 0`.
+    /// Wear depth of the lifetime (gap units X0), > 0.
     #[serde(default = "default_depth")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(
+            long = "depth",
+            value_name = "DEPTH",
+            default_value_t = default_depth(),
+            allow_negative_numbers = true
+        )
+    )]
     pub wear_depth: f64,
     /// Percentiles reported (default 1, 5, 10, 25, 50, 75, 90, 95, 99), each in `[0, 100]`,
-    /// 1 to 100 of them.
+    /// 1 to 100 of them. (The command line parses `--percentiles`.)
     #[serde(default = "default_percentiles")]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub percentiles: Vec<f64>,
-    /// Histogram bins (default 30), `1..=1000`.
+    /// Histogram bins, 1..=1000.
     #[serde(default = "default_bins")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_bins()))]
     pub bins: usize,
-    /// Compute only part `K/N` (samples `i` with `i mod N = K - 1`; needs `out`).
+    /// Compute only the K-th of N parts (samples i with i mod N = K - 1; needs --out).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
     /// Write the Monte Carlo document (JSON; the input of `merge`).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub out: Option<String>,
     /// Write one line per sample (CSV).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// Write the figures `PREFIX-work.svg` and `PREFIX-lifetime.svg` (histograms).
+    /// Write the figures PREFIX-work.svg and PREFIX-lifetime.svg (histograms).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "PREFIX"))]
     pub svg: Option<String>,
 }
 

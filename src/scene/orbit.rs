@@ -23,30 +23,37 @@ fn default_transient() -> usize {
 
 /// `orbit`: a periodic orbit by Newton from a transient (or a given state).
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct OrbitTask {
-    /// Forcing frequency omega (> 0).
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Section: `impact` (Sigma, default) or `time` (Sigma_t).
+    /// Section: impact (Sigma, eq. 2) or time (Sigma_t, eq. 14).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub section: SectionKind,
-    /// Map iterates `k` of the fixed point: impacts on Sigma per orbit, or forcing periods on
-    /// Sigma_t (default 1).
+    /// Map iterates k: impacts on Sigma per orbit, or forcing periods on Sigma_t.
     #[serde(default = "default_k")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_k()))]
     pub period: usize,
-    /// Map iterates from the start state before Newton (default 300).
+    /// Map iterates of the transient before Newton, 0..=1e7.
     #[serde(default = "default_transient")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_transient()))]
     pub transient: usize,
-    /// Start state (default: from rest).
+    /// Start state (default: from rest; the command line reads it from the `--initial` file).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Also report the mirror orbit (x -> -x, tau -> tau + T/2), built by symmetry (default false).
+    /// Also report the mirror orbit (x -> -x, tau -> tau + T/2), built by symmetry.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub mirror: bool,
-    /// Impact section on this face, `K+` / `K-` (site K from 0, as `contacts.K`); default none:
-    /// site 0's positive face (the paper's Sigma), or its negative face when it has none.
-    /// Given, the report lists every face.
+    /// Impact section on this face, `K+` or `K-` (site K of `contacts.K`, from 0; default: site
+    /// 0's positive face, the paper's Sigma, or its negative face when it has none); the report
+    /// then lists every face.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub face: Option<String>,
 }
 

@@ -24,31 +24,44 @@ fn default_psd_transient() -> u64 {
 /// `psd`: the displacement PSD of the contact node at `omega` over `periods` periods after a
 /// transient (Fig. 6).
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct PsdTask {
     /// Forcing frequency (> 0).
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Forcing periods analysed, `4..=1000000`.
+    /// Forcing periods analysed, 4..=1e6.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub periods: u64,
-    /// Forcing periods discarded first (default 500).
+    /// Forcing periods discarded first, 0..=1e8.
     #[serde(default = "default_psd_transient")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_psd_transient(), allow_negative_numbers = true)
+    )]
     pub transient: u64,
-    /// Samples per forcing period (default 64, Nyquist frequency `samples_per_period * omega / 2`),
-    /// `2..=4096`.
+    /// Samples per forcing period, 2..=4096 (Nyquist frequency samples-per-period * omega / 2).
     #[serde(default = "default_psd_spp")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_psd_spp(), allow_negative_numbers = true)
+    )]
     pub samples_per_period: u32,
     /// Upper end of the plotted frequency axis (default 10 omega; the CSV has all bins).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub max_frequency: Option<f64>,
-    /// Write `frequency,psd` here.
+    /// Write frequency,psd (CSV).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// Write the figure (log PSD axis) here.
+    /// Write the figure (SVG, log PSD axis).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
-    /// Node whose displacement is analysed (default: site 0's node, the paper's contact node; 0
-    /// for the s.d.o.f.).
+    /// Node drawn / analysed (default: the contact node; 0 for the s.d.o.f.).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub node: Option<usize>,
 }
 

@@ -30,33 +30,56 @@ fn default_bins() -> usize {
 
 /// `random`: the settings of one long run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct RandomTask {
     /// The one-sided PSD of the load multiplier (`{"kind": "band", "lo", "hi", "rms"}` or
     /// `{"kind": "table", "omega": [...], "density": [...]}`; dimensionless angular frequency).
+    /// The command line builds it from `--band` and `--rms` or `--spectrum-file` (the value
+    /// here is a placeholder it replaces).
+    #[cfg_attr(
+        feature = "cli",
+        arg(skip = Spectrum::Band { lo: 0.0, hi: 0.0, rms: 0.0 })
+    )]
     pub spectrum: Spectrum,
-    /// Seed of the synthesis (default 0).
+    /// Seed of the synthesis.
     #[serde(default = "default_seed")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_seed(), allow_negative_numbers = true)
+    )]
     pub seed: u64,
-    /// Batch length in correlation times `tau_c` (default 20), in `[1, 1e4]`.
+    /// Batch length in correlation times tau_c (20 batches), in [1, 1e4].
     #[serde(default = "default_batch_factor")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_batch_factor(), allow_negative_numbers = true)
+    )]
     pub batch_factor: f64,
-    /// Transient discarded first, in correlation times (default 5), in `[0, 1e4]`.
+    /// Transient discarded first, in correlation times, in [0, 1e4].
     #[serde(default = "default_transient_factor")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_transient_factor(), allow_negative_numbers = true)
+    )]
     pub transient_factor: f64,
-    /// Samples per period of the spectrum's highest frequency (default 20), `4..=1000`.
+    /// Load samples per period of the highest frequency, 4..=1000.
     #[serde(default = "default_ppp")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_ppp()))]
     pub points_per_period: usize,
-    /// Histogram bins (default 30), `1..=1000`.
+    /// Histogram bins, 1..=1000.
     #[serde(default = "default_bins")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_bins()))]
     pub bins: usize,
-    /// Write the histograms here (`site,quantity,lo,hi,count`).
+    /// Write the histograms (CSV: site,quantity,lo,hi,count).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// Write the figures `PREFIX-impacts.svg` (impact-velocity histograms),
-    /// `PREFIX-forces.svg` (peak-contact-force histograms) and `PREFIX-psd.svg` (displacement
-    /// PSD of the contact node).
+    /// Write the figures PREFIX-impacts.svg, PREFIX-forces.svg (histograms of the impact
+    /// velocity and the peak contact force) and PREFIX-psd.svg (displacement PSD of the
+    /// contact node).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "PREFIX"))]
     pub svg: Option<String>,
 }
 

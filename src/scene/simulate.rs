@@ -15,30 +15,48 @@ use serde::{Deserialize, Serialize};
 
 /// `simulate`: integrate `periods` forcing periods.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct SimulateTask {
-    /// Forcing frequency omega = Omega / omega0, > 0.
+    /// Forcing frequency omega = Omega / omega0, in [1e-4, 1e4].
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Number of forcing periods to integrate, >= 1.
+    /// Number of forcing periods, 1..=1e9 (with --json, periods - transient <= 1e6; with --csv,
+    /// periods * samples-per-period <= 2e7).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub periods: u64,
-    /// Integrator (default `exact`).
+    /// Integrator.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub integrator: IntegratorKind,
-    /// Newmark step dtau (default `T / 256`); ignored by the exact integrator.
+    /// Newmark step dtau (default T/256), at least max(T / 1e6, periods * T / 1e9); ignored by
+    /// the exact integrator.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub dt: Option<f64>,
-    /// Periods whose events are not reported (default 0): a transient to discard.
+    /// Periods at the start whose events are not reported (< periods).
     #[serde(default)]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t, allow_negative_numbers = true)
+    )]
     pub transient: u64,
-    /// Start state (default: from rest at tau = 0).
+    /// Start state (default: from rest at tau = 0); the command line reads it from the file of
+    /// `--initial`.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Samples per forcing period of the optional trajectory CSV (default 64).
+    /// Trajectory samples per forcing period for --csv.
     #[serde(default = "default_samples")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_samples(), allow_negative_numbers = true)
+    )]
     pub samples_per_period: u32,
-    /// Write the contact-node trajectory `tau,x,v` to this CSV file (not stored otherwise; a
-    /// model beyond the paper's rod: `tau,x_site0,v_site0,x_site1,...` of every site).
+    /// Write the contact-node trajectory (tau,x,v) to this CSV file (a model beyond the paper's
+    /// rod: tau,x_site0,v_site0,x_site1,... of every site).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
 }
 

@@ -41,58 +41,92 @@ fn default_follow_steps() -> usize {
 /// transient of `transient` periods from rest, for one or several curves (omegas, or values of
 /// a model key at one omega).
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct TrajectoryTask {
-    /// Forcing frequencies, one curve each (or exactly one when `values` is given).
+    /// Forcing frequency (repeatable: one curve each, drawn solid, dotted, dashed; exactly one
+    /// with --values).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, required = true, allow_negative_numbers = true)
+    )]
     pub omega: Vec<f64>,
-    /// A model key varied between curves (with `values`), e.g. `contact.gap1` (Fig. 16).
+    /// A model key varied between curves at one omega (with --values), e.g. contact.gap1.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub param: Option<String>,
-    /// Values of `param`, one curve each.
+    /// Values of --param, comma-separated: one curve each.
     #[serde(default)]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_delimiter = ',', allow_negative_numbers = true)
+    )]
     pub values: Vec<f64>,
-    /// Forcing periods recorded, `1..=1000000`.
+    /// Forcing periods recorded, 1..=1e6.
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub periods: u64,
-    /// Forcing periods discarded first (default 0), `0..=100000000`.
+    /// Forcing periods discarded first, 0..=1e8.
     #[serde(default)]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t, allow_negative_numbers = true)
+    )]
     pub transient: u64,
-    /// Samples per forcing period (default 200), `1..=100000`; every contact switch is added.
+    /// Samples per forcing period, 1..=1e5 (every contact switch is added).
     #[serde(default = "default_spp")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_spp(), allow_negative_numbers = true)
+    )]
     pub samples_per_period: u32,
-    /// Record only the stroboscopic points `tau = 0 mod T` (Sigma_t, Fig. 10), drawn as circles.
+    /// Only the points on Sigma_t (one per period), drawn as circles (Fig. 10).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub strobe: bool,
-    /// Phase portrait (default) or time history.
+    /// Phase portrait (v vs x) or time history (x vs tau).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t))]
     pub plot: PlotKind,
     /// Axis ranges `[h0, h1, v0, v1]`: `x0, x1, v0, v1` of a phase portrait (zoom, Fig. 4),
-    /// `tau0, tau1, x0, x1` of a time history. The CSV holds all points.
+    /// `tau0, tau1, x0, x1` of a time history. The CSV holds all points. (The command line
+    /// parses `--window h0,h1,v0,v1`.)
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub window: Option<[f64; 4]>,
-    /// Reach the attractor by a ramp in omega (default `None`: from rest at omega): start from
-    /// rest at `follow_from`, integrate `transient` periods at each of `follow_steps` omegas
-    /// evenly from `follow_from` to the curve's omega, each from the previous final state (the
+    /// Reach the attractor by a ramp in omega from this value (from rest there), keeping the
+    /// branch a slow sweep follows.
+    ///
+    /// From rest at this value, --transient periods are integrated at each of --follow-steps
+    /// omegas evenly from it to the curve's omega, each from the previous final state (the
     /// forcing phase angle kept). Selects the branch a slow sweep follows where attractors
     /// coexist (the period-one branch of the default beam in 6.42-6.5112, up to its cyclic
-    /// fold, where from rest the motion falls on a chaotic attractor). Not with `param`.
+    /// fold, where from rest the motion falls on a chaotic attractor). Not with --param.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub follow_from: Option<f64>,
-    /// Number of omegas of the ramp, `2..=10000` (default 20).
+    /// Omegas in the ramp, 2..=1e4 (each integrated --transient periods).
     #[serde(default = "default_follow_steps")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_follow_steps(), allow_negative_numbers = true)
+    )]
     pub follow_steps: usize,
-    /// Draw the mirror image `x -> -x, v -> -v` (the mirror orbit, Fig. 11b; exact by the
-    /// symmetry of the two-sided stops when `gap1 = gap2`) instead of the computed curve.
+    /// Draw the mirror image x -> -x, v -> -v (the mirror orbit, Fig. 11b; exact by the
+    /// symmetry of the two-sided stops when gap1 = gap2) instead of the computed curve.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub mirror: bool,
-    /// Write the points (`curve,omega,value,tau,x,v`) here.
+    /// Write the points (CSV: curve,omega,value,tau,x,v).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// Write the figure here.
+    /// Write the figure (SVG).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
-    /// Node whose displacement and velocity are drawn (default: the contact node; 0 for the
-    /// s.d.o.f.).
+    /// Node drawn / analysed (default: the contact node; 0 for the s.d.o.f.).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub node: Option<usize>,
 }
 

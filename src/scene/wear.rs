@@ -9,11 +9,11 @@ use super::initial::{initial_state_for, InitialState, StateReport};
 use super::naming::face_label;
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
-use crate::simulation::{Runner, Schedule, State};
 use crate::model::{FaceId, ModelConfig, System};
 use crate::orbit::{solve, switch_to_asymmetric, transient_guess, NewtonSettings};
 use crate::plot::{Figure, Series, Style};
 use crate::poincare::{PoincareMap, SectionKind};
+pub use crate::wear::PhaseOrbit;
 use crate::wear::{
     gap_evolution, lifetime, orbit_work, Lifetime, WearPath, WearSettings, WearStep, WearStop,
 };
@@ -32,50 +32,79 @@ fn default_targets() -> Vec<f64> {
 /// `wear`: follow the stable orbit while every face wears (eq. 13), the control face's gap
 /// (site 1's by default) the parameter.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct WearTask {
-    /// Forcing frequency omega (> 0).
+    /// Forcing frequency omega, in [1e-4, 1e4].
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub omega: f64,
-    /// Final gap of the control face (> its gap in the model; site 1's: `contact.gap1`).
+    /// Final gap of the control face (units of X0, > its gap in the model; site 1's by
+    /// default: contact.gap1).
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub to_gap: f64,
-    /// RK4 step in `x1` (default 0.01).
+    /// RK4 step in x1, in [1e-6, 1].
     #[serde(default = "default_step")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, default_value_t = default_step(), allow_negative_numbers = true)
+    )]
     pub step: f64,
-    /// Impact-map iterates of the transient that gives the start orbit (default 1000).
+    /// Impact-map iterates of the transient that gives the start orbit, 0..=1e7.
     #[serde(default = "default_transient")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_transient()))]
     pub transient: usize,
-    /// Start the transient from this state (default: rest).
+    /// Start the transient from this state (default: rest; the command line reads it from the
+    /// `--from-orbit` file, and then runs no transient).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Start from the asymmetric orbit reached by branch switching at the symmetric orbit found
-    /// by the transient (default false).
+    /// Start from the asymmetric orbit found by branch switching at the symmetric one.
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub asymmetric: bool,
-    /// Start from the mirror image of the start orbit (site 1 and 2 swap roles; default false).
+    /// Start from the mirror image of the start orbit (site 1 and 2 swap roles).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub mirror: bool,
-    /// Gaps `x1` at which to record the phase orbit of the contact node (Fig. 16).
+    /// Gaps x1 at which to record the contact-node phase orbit (Fig. 16), comma-separated.
     #[serde(default)]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_delimiter = ',', allow_negative_numbers = true)
+    )]
     pub orbits_at: Vec<f64>,
-    /// Target gaps of the lifetime comparison (default [2, 3]: the two readings of "a wear
-    /// depth twice the initial gap").
+    /// Target gaps of the lifetime comparison, comma-separated (the default: the two readings
+    /// of "a wear depth twice the initial gap").
     #[serde(default = "default_targets")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(
+            long,
+            value_delimiter = ',',
+            default_value = crate::cli::comma_list(&default_targets()),
+            allow_negative_numbers = true
+        )
+    )]
     pub targets: Vec<f64>,
-    /// Follow the orbit after it loses stability (default false: stop there, as the paper
-    /// follows stable branches).
+    /// Keep following the orbit after it loses stability (without it the path stops there, as
+    /// the paper follows stable branches).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub follow_unstable: bool,
-    /// Write the figures to `PREFIX-ratio.svg` (Fig. 13), `PREFIX-work.svg` (Fig. 14),
-    /// `PREFIX-gaps.svg` (Fig. 15) and, with `orbits_at`, `PREFIX-orbits.svg` (Fig. 16).
+    /// Figure prefix: PREFIX-ratio.svg (Fig. 13), PREFIX-work.svg (Fig. 14), PREFIX-gaps.svg
+    /// (Fig. 15) and, with --orbits-at, PREFIX-orbits.svg (Fig. 16).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
-    /// Write the path (x1, x2, ratio, w1, w2, T, stable) to this CSV file (a model beyond the
-    /// paper's rod: every face's gap and work-rate, T, the spectral radius).
+    /// Write the path (CSV: x1, x2, ratio, w1, w2, T, stable; a model beyond the paper's rod:
+    /// every face's gap and work-rate, T, the spectral radius).
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
-    /// The control face, `K+` / `K-` (default: site 0's positive face, the paper's site 1, or
-    /// its negative face when it has none).
+    /// The control face whose gap is the path's parameter, `K+` or `K-` (default: site 0's
+    /// positive face, the paper's site 1, or its negative face when it has none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub face: Option<String>,
 }
 
@@ -112,17 +141,6 @@ impl WearTask {
         }
         Ok(())
     }
-}
-
-/// The phase orbit of the control face's site at one gap (Fig. 16).
-#[derive(Debug, Clone, Serialize)]
-pub struct PhaseOrbit {
-    /// The control gap (site 1's for the paper's rod).
-    pub x1: f64,
-    /// Gap of site 2 there (the control face's mirror face; NaN if the site has none).
-    pub x2: f64,
-    /// The site's `(x, v)` samples over one orbit period (256 per forcing period).
-    pub points: Vec<[f64; 2]>,
 }
 
 /// One face at the start of a wear path (a model beyond the paper's rod).
@@ -321,7 +339,7 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
     let phase_orbits = t
         .orbits_at
         .iter()
-        .filter_map(|&x| phase_orbit(&sys, t.omega, &path, x))
+        .filter_map(|&x| path.phase_orbit(&sys, x))
         .collect::<Vec<_>>();
     let paper = sys.paper_form() && control == FaceId::PAPER_SITE1;
     let tp = map.period();
@@ -411,40 +429,6 @@ fn path_csv(sys: &System, path: &WearPath, paper: bool) -> String {
         ));
     }
     s
-}
-
-/// The phase orbit of the control face's site at control gap `x` on the path (the nearest path
-/// point's orbit).
-fn phase_orbit(sys: &System, omega: f64, path: &WearPath, x: f64) -> Option<PhaseOrbit> {
-    let p = path
-        .steps
-        .iter()
-        .min_by(|a, b| (a.control - x).abs().total_cmp(&(b.control - x).abs()))?;
-    if (p.control - x).abs() > path.h {
-        return None;
-    }
-    let mut m = sys.clone();
-    for (&f, &g) in p.faces.iter().zip(&p.gaps) {
-        if let Some(face) = m.sites[f.site].face_mut(f.side) {
-            face.gap = g;
-        }
-    }
-    let mut integ = Runner::exact(&m, omega).ok()?;
-    let mut st: State = p.start.clone();
-    let n = m.ndof();
-    let dof = m.dof(path.control);
-    let mut points = vec![[st.y[dof], st.y[n + dof]]];
-    let end = st.time.period + 1;
-    integ
-        .sample(&mut st, end, Schedule::PerPeriod(256), |_, _| {}, |s| {
-            points.push([s.y[dof], s.y[n + dof]])
-        })
-        .ok()?;
-    Some(PhaseOrbit {
-        x1: p.control,
-        x2: p.gap(path.control.mirror()),
-        points,
-    })
 }
 
 /// The figures of Figs. 13-16: the gap ratio (mirror face over control face) against the
