@@ -36,8 +36,10 @@ use models::site_list;
 fn site_list_stm_is_bit_identical() {
     let mut damped = ModelConfig::default();
     damped.contact.damping = true;
-    let mut sdof = ModelConfig::default();
-    sdof.model = ModelKind::Sdof;
+    let mut sdof = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     sdof.contact.damping = true;
     let cases = [
         (ModelConfig::default(), 6.505, 6u64),

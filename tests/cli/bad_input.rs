@@ -7,7 +7,7 @@
 use crate::support::cli;
 
 use cli::{bin, run, s, temp_dir, write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// One rejected input: the arguments, substrings stderr must contain (the key first, then the
 /// allowed range or the reason), and the `--csv` path that must not exist afterwards.
@@ -17,158 +17,160 @@ struct Case {
     out: Option<PathBuf>,
 }
 
-#[test]
-fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
-    let dir = temp_dir("bad_input");
-    let mut cases: Vec<Case> = Vec::new();
+/// The bad `simulate` options, one each, and the substrings stderr must contain: run after
+/// `simulate` and the defaults `--omega 6.505 --periods 3` (where the case gives no value of its
+/// own), with a `--csv` that must not appear.
+const SIMULATE: &[(&[&str], &[&str])] = &[
+    (&["--omega", "0"], &["`omega`", "a finite number > 0"]),
+    (&["--omega", "-1"], &["`omega`", "a finite number > 0"]),
+    (&["--omega", "nan"], &["`omega`", "a finite number > 0"]),
+    (&["--omega", "inf"], &["`omega`", "a finite number > 0"]),
+    (&["--periods", "0"], &["`periods`", "an integer >= 1"]),
+    (&["--periods", "-1"], &["--periods", "invalid digit"]),
+    // A zero or negative gap is a preload: every gap, the shorthand's too, in [-1e6, 1e6] or
+    // none, named as given.
+    (
+        &["--set", "contact.gap1=-2e6"],
+        &["`contact.gap1`", "[-1e6, 1e6]"],
+    ),
+    (
+        &["--set", "contacts.0.gap_pos=-2e6"],
+        &["`contacts.0.gap_pos`", "[-1e6, 1e6]"],
+    ),
+    (
+        &["--set", "contact.gap2=NaN"],
+        &["`contact.gap2`", "a finite number in [-1e6, 1e6]"],
+    ),
+    (
+        &["--set", "contact.gap2=inf"],
+        &["`contact.gap2`", "a finite number in [-1e6, 1e6]"],
+    ),
+    (
+        &["--set", "beam.length=0"],
+        &["`beam.length`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.density=-5"],
+        &["`beam.density`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.area=1e999"],
+        &["`beam.area`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.flexural_rigidity=0"],
+        &["`beam.flexural_rigidity`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.c_m=-1"],
+        &["`beam.c_m`", "a finite number >= 0"],
+    ),
+    (
+        &["--set", "beam.k_tra=-1"],
+        &["`beam.k_tra`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.k_rot=0"],
+        &["`beam.k_rot`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.omega0=0"],
+        &["`beam.omega0`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "beam.elements=0"],
+        &["`beam.elements`", "an integer in 1..=256"],
+    ),
+    (
+        &["--set", "beam.elements=1.5"],
+        &["`beam.elements`", "expected usize"],
+    ),
+    (
+        &["--set", "contact.stiffness=0"],
+        &["`contact.stiffness`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "contact.gap_m=0"],
+        &["`contact.gap_m`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "contact.node=9"],
+        &["`contact.node`", "a node in 0..=4"],
+    ),
+    (
+        &["--set", "contact.node=-1"],
+        &["`contact.node`", "expected usize"],
+    ),
+    (
+        &["--set", "force.node=5"],
+        &["`force.node`", "a node in 0..=4"],
+    ),
+    (
+        &["--set", "beam.omega0=fast"],
+        &[
+            "`beam.omega0`",
+            "a number in rad/s, \"fe_fundamental\" or \"equivalent_sdof\"",
+        ],
+    ),
+    (
+        &["--set", "beam.k1_equivalent=-1"],
+        &["`beam.k1_equivalent`", "a finite number > 0"],
+    ),
+    (
+        &["--set", "force.position_m=0.7"],
+        &["`force.position_m`", "a position in [0, 0.64] m"],
+    ),
+    (
+        &["--set", "force.amplitude=inf"],
+        &["`force.amplitude`", "a finite number"],
+    ),
+    (
+        &["--set", "model=foo"],
+        &["`model`", "expected `beam` or `sdof`"],
+    ),
+    (
+        &["--set", "no.such.key=1"],
+        &["unknown key `no.such.key`", "valid keys:"],
+    ),
+    (
+        &["--set", "contact.gap1"],
+        &["`--set`", "`contact.gap1`", "KEY=VALUE"],
+    ),
+    (
+        &["--set", "sdof.w2=0.5", "--model", "sdof"],
+        &["`sdof.w2`", "a finite number > 1"],
+    ),
+    (
+        &["--set", "sdof.zeta=1.5", "--model", "sdof"],
+        &["`sdof.zeta`", "0 <= zeta < 1"],
+    ),
+    (
+        &["--set", "sdof.beta=nan", "--model", "sdof"],
+        &["`sdof.beta`", "a finite number"],
+    ),
+    (
+        &["--dt", "0", "--integrator", "newmark"],
+        &["`dt`", "a finite number > 0"],
+    ),
+    (
+        &["--dt", "nan", "--integrator", "newmark"],
+        &["`dt`", "a finite number > 0"],
+    ),
+    (
+        &["--transient", "5", "--periods", "5"],
+        &["`transient`", "an integer < periods (5)"],
+    ),
+    (
+        &["--samples-per-period", "0"],
+        &["`samples_per_period`", "an integer in 1..=100000"],
+    ),
+];
 
-    // `simulate` with one bad option each; every case also asks for a CSV that must not appear.
-    let simulate: &[(&[&str], &[&str])] = &[
-        (&["--omega", "0"], &["`omega`", "a finite number > 0"]),
-        (&["--omega", "-1"], &["`omega`", "a finite number > 0"]),
-        (&["--omega", "nan"], &["`omega`", "a finite number > 0"]),
-        (&["--omega", "inf"], &["`omega`", "a finite number > 0"]),
-        (&["--periods", "0"], &["`periods`", "an integer >= 1"]),
-        (&["--periods", "-1"], &["--periods", "invalid digit"]),
-        // A zero or negative gap is a preload: every gap, the shorthand's too, in [-1e6, 1e6] or
-        // none, named as given.
-        (
-            &["--set", "contact.gap1=-2e6"],
-            &["`contact.gap1`", "[-1e6, 1e6]"],
-        ),
-        (
-            &["--set", "contacts.0.gap_pos=-2e6"],
-            &["`contacts.0.gap_pos`", "[-1e6, 1e6]"],
-        ),
-        (
-            &["--set", "contact.gap2=NaN"],
-            &["`contact.gap2`", "a finite number in [-1e6, 1e6]"],
-        ),
-        (
-            &["--set", "contact.gap2=inf"],
-            &["`contact.gap2`", "a finite number in [-1e6, 1e6]"],
-        ),
-        (
-            &["--set", "beam.length=0"],
-            &["`beam.length`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.density=-5"],
-            &["`beam.density`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.area=1e999"],
-            &["`beam.area`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.flexural_rigidity=0"],
-            &["`beam.flexural_rigidity`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.c_m=-1"],
-            &["`beam.c_m`", "a finite number >= 0"],
-        ),
-        (
-            &["--set", "beam.k_tra=-1"],
-            &["`beam.k_tra`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.k_rot=0"],
-            &["`beam.k_rot`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.omega0=0"],
-            &["`beam.omega0`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "beam.elements=0"],
-            &["`beam.elements`", "an integer in 1..=256"],
-        ),
-        (
-            &["--set", "beam.elements=1.5"],
-            &["`beam.elements`", "expected usize"],
-        ),
-        (
-            &["--set", "contact.stiffness=0"],
-            &["`contact.stiffness`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "contact.gap_m=0"],
-            &["`contact.gap_m`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "contact.node=9"],
-            &["`contact.node`", "a node in 0..=4"],
-        ),
-        (
-            &["--set", "contact.node=-1"],
-            &["`contact.node`", "expected usize"],
-        ),
-        (
-            &["--set", "force.node=5"],
-            &["`force.node`", "a node in 0..=4"],
-        ),
-        (
-            &["--set", "beam.omega0=fast"],
-            &[
-                "`beam.omega0`",
-                "a number in rad/s, \"fe_fundamental\" or \"equivalent_sdof\"",
-            ],
-        ),
-        (
-            &["--set", "beam.k1_equivalent=-1"],
-            &["`beam.k1_equivalent`", "a finite number > 0"],
-        ),
-        (
-            &["--set", "force.position_m=0.7"],
-            &["`force.position_m`", "a position in [0, 0.64] m"],
-        ),
-        (
-            &["--set", "force.amplitude=inf"],
-            &["`force.amplitude`", "a finite number"],
-        ),
-        (
-            &["--set", "model=foo"],
-            &["`model`", "expected `beam` or `sdof`"],
-        ),
-        (
-            &["--set", "no.such.key=1"],
-            &["unknown key `no.such.key`", "valid keys:"],
-        ),
-        (
-            &["--set", "contact.gap1"],
-            &["`--set`", "`contact.gap1`", "KEY=VALUE"],
-        ),
-        (
-            &["--set", "sdof.w2=0.5", "--model", "sdof"],
-            &["`sdof.w2`", "a finite number > 1"],
-        ),
-        (
-            &["--set", "sdof.zeta=1.5", "--model", "sdof"],
-            &["`sdof.zeta`", "0 <= zeta < 1"],
-        ),
-        (
-            &["--set", "sdof.beta=nan", "--model", "sdof"],
-            &["`sdof.beta`", "a finite number"],
-        ),
-        (
-            &["--dt", "0", "--integrator", "newmark"],
-            &["`dt`", "a finite number > 0"],
-        ),
-        (
-            &["--dt", "nan", "--integrator", "newmark"],
-            &["`dt`", "a finite number > 0"],
-        ),
-        (
-            &["--transient", "5", "--periods", "5"],
-            &["`transient`", "an integer < periods (5)"],
-        ),
-        (
-            &["--samples-per-period", "0"],
-            &["`samples_per_period`", "an integer in 1..=100000"],
-        ),
-    ];
-    for (i, (extra, expect)) in simulate.iter().enumerate() {
+/// `simulate` with one bad option each ([`SIMULATE`]), a CSV into a missing directory, and `modes`
+/// with a bad beam.
+fn simulate_and_modes_cases(dir: &Path) -> Vec<Case> {
+    let mut cases: Vec<Case> = Vec::new();
+    for (i, (extra, expect)) in SIMULATE.iter().enumerate() {
         let out = dir.join(format!("simulate{i}.csv"));
         let mut args = s(&["simulate"]);
         // Defaults first so that the case's own --omega / --periods is the one that counts.
@@ -214,8 +216,13 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         expect: s(&["`beam.length`", "> 0"]),
         out: None,
     });
+    cases
+}
 
-    // `run` with bad scene files; the scenes that could run name a CSV that must not appear.
+/// `run` with bad scene files (the scenes that could run name a CSV that must not appear), a
+/// missing one, and a good one with a bad `--set`.
+fn scene_cases(dir: &Path) -> Vec<Case> {
+    let mut cases: Vec<Case> = Vec::new();
     let scene_csv = |name: &str| dir.join(format!("{name}.csv"));
     let sim = |name: &str| serde_json::json!({"kind": "simulate", "omega": 6.505, "periods": 3, "csv": scene_csv(name).to_string_lossy()});
     let scenes: Vec<(&str, String, Vec<&str>)> = vec![
@@ -295,7 +302,7 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         ),
     ];
     for (name, text, expect) in &scenes {
-        let path = write(&dir, &format!("{name}.json"), text);
+        let path = write(dir, &format!("{name}.json"), text);
         let mut e = s(expect);
         if e[0] == "malformed scene" {
             e.push(path.clone());
@@ -312,14 +319,18 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         expect: s(&[&missing, "cannot read scene file"]),
         out: None,
     });
-    let good_scene = write(&dir, "good.json", r#"{"task": {"kind": "modes"}}"#);
+    let good_scene = write(dir, "good.json", r#"{"task": {"kind": "modes"}}"#);
     cases.push(Case {
         args: s(&["run", &good_scene, "--set", "beam.density=-5"]),
         expect: s(&["`beam.density`", "a finite number > 0"]),
         out: None,
     });
+    cases
+}
 
-    // `--initial` files: wrong lengths, malformed, missing.
+/// `simulate --initial` with bad files: wrong lengths, malformed, missing.
+fn initial_cases(dir: &Path) -> Vec<Case> {
+    let mut cases: Vec<Case> = Vec::new();
     let ten = "[0,0,0,0,0,0,0,0,0,0]";
     let initials: Vec<(&str, String, Vec<&str>)> = vec![
         (
@@ -383,7 +394,7 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         ),
     ];
     for (name, text, expect) in &initials {
-        let path = write(&dir, &format!("{name}.json"), text);
+        let path = write(dir, &format!("{name}.json"), text);
         let out = dir.join(format!("{name}.csv"));
         let mut args = s(&[
             "simulate",
@@ -423,11 +434,17 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
         expect: s(&[&missing_init, "cannot read --initial file"]),
         out: None,
     });
+    cases
+}
 
+/// What is wrong with each case's run (exit code 2, `error:` and every expected substring on
+/// stderr, the valid keys listed after an unknown key, no panic, nothing on stdout, no output
+/// file): one line per failing case.
+fn failures(cases: &[Case]) -> Vec<String> {
     let valid = vibroimpact::scene::valid_keys();
     assert!(valid.len() >= 20, "valid_keys: {valid:?}");
     let mut failures = Vec::new();
-    for c in &cases {
+    for c in cases {
         let o = run(&c.args);
         let stderr = String::from_utf8_lossy(&o.stderr);
         let stdout = String::from_utf8_lossy(&o.stdout);
@@ -470,6 +487,16 @@ fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
             ));
         }
     }
+    failures
+}
+
+#[test]
+fn bad_input_is_rejected_with_exit_code_2_and_a_named_key() {
+    let dir = temp_dir("bad_input");
+    let mut cases = simulate_and_modes_cases(&dir);
+    cases.extend(scene_cases(&dir));
+    cases.extend(initial_cases(&dir));
+    let failures = failures(&cases);
     // No temporary file of the atomic writer is left behind either.
     let leftovers: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()

@@ -15,7 +15,8 @@
 //! asymmetric model exits 2 naming the option and saying that the model is not mirror symmetric;
 //! `calibrate` (which varies a beam's contact node and force position) on an s.d.o.f. exits 2
 //! naming `model`. On a symmetric model those options are accepted, and where the model has an
-//! asymmetric orbit or a mirror image to draw they give it (checked against the plain run).
+//! asymmetric orbit or a mirror image to draw they give it (checked against the plain run in
+//! `every_model_mirror.rs`).
 //!
 //! Every run is made in a fresh temporary directory (the working directory of the binary), and
 //! every figure goes there.
@@ -31,9 +32,9 @@ use vibroimpact::model::{ModelConfig, ModelKind};
 /// A model of the matrix: its command-line flags, the same model as a scene's `model` object
 /// (for `calibrate`, which takes its model from a scene only), whether it is the s.d.o.f., and
 /// whether it is mirror symmetric.
-struct Model {
+pub(super) struct Model {
     name: &'static str,
-    flags: &'static [&'static str],
+    pub(super) flags: &'static [&'static str],
     scene: &'static str,
     sdof: bool,
     symmetric: bool,
@@ -43,7 +44,7 @@ struct Model {
     saddle: f64,
 }
 
-const MODELS: [Model; 5] = [
+pub(super) const MODELS: [Model; 5] = [
     Model {
         name: "two-site beam",
         flags: &[
@@ -133,10 +134,10 @@ struct Cell {
 
 /// The result of one run: exit code (`None`: killed by a signal or by the timeout), stdout,
 /// stderr, wall time.
-struct Ran {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
+pub(super) struct Ran {
+    pub(super) code: Option<i32>,
+    pub(super) stdout: String,
+    pub(super) stderr: String,
     secs: f64,
 }
 
@@ -145,7 +146,7 @@ struct Ran {
 const RUN_TIMEOUT: Duration = Duration::from_secs(120);
 
 /// Run the binary with `args` in `dir`, killing it (by its handle) after [`RUN_TIMEOUT`].
-fn run_in(dir: &Path, args: &[String]) -> Ran {
+pub(super) fn run_in(dir: &Path, args: &[String]) -> Ran {
     use std::io::Read;
     let t0 = Instant::now();
     let mut child = cli::bin()
@@ -214,10 +215,309 @@ fn run_all(dir: &Path, jobs: &[Vec<String>], workers: usize) -> Vec<Ran> {
 }
 
 /// Owned arguments: `line` split at whitespace, then `extra`.
-fn args(line: &str, extra: &[&str]) -> Vec<String> {
+pub(super) fn args(line: &str, extra: &[&str]) -> Vec<String> {
     let mut a = cli::w(line);
     a.extend(extra.iter().map(|s| s.to_string()));
     a
+}
+
+/// One model's row of the matrix as it is built: the model, its small-cost parameters, where its
+/// outputs go, and the cells so far.
+struct Row<'a> {
+    dir: &'a Path,
+    mi: usize,
+    m: &'a Model,
+    /// Forcing frequencies with impacts: the beam's 6.3 (the paper's Fig. 2 range), the
+    /// s.d.o.f.'s 2.0.
+    w: f64,
+    w2: f64,
+    /// A second parameter the model uses, and two values of it: the s.d.o.f.'s load is
+    /// `sdof.beta` (it ignores the beam's `force.amplitude`).
+    p2: &'static str,
+    a2: f64,
+    b2: f64,
+    cells: Vec<Cell>,
+}
+
+impl<'a> Row<'a> {
+    fn new(dir: &'a Path, mi: usize, m: &'a Model) -> Self {
+        let (w, w2) = if m.sdof { (2.0, 2.2) } else { (6.3, 6.35) };
+        let (p2, a2, b2) = if m.sdof {
+            ("sdof.beta", 50.0, 51.0)
+        } else {
+            ("force.amplitude", 5.0, 6.0)
+        };
+        Row {
+            dir,
+            mi,
+            m,
+            w,
+            w2,
+            p2,
+            a2,
+            b2,
+            cells: Vec::new(),
+        }
+    }
+
+    /// An output file of this model in `dir`.
+    fn file(&self, name: &str) -> PathBuf {
+        self.dir.join(format!("m{}-{name}", self.mi))
+    }
+
+    /// A cell of `task` run with `a`, then the model's flags.
+    fn add(&mut self, task: &'static str, mut a: Vec<String>, expect: Expect, files: Vec<PathBuf>) {
+        a.extend(self.m.flags.iter().map(|s| s.to_string()));
+        self.push(task, a, expect, files);
+    }
+
+    /// A cell of `task` run with `args` as they are.
+    fn push(&mut self, task: &'static str, args: Vec<String>, expect: Expect, files: Vec<PathBuf>) {
+        self.cells.push(Cell {
+            model: self.m.name,
+            task,
+            args,
+            expect,
+            symmetric: self.m.symmetric,
+            sdof: self.m.sdof,
+            files,
+        });
+    }
+}
+
+/// `modes`, `simulate`, `orbit` (plain and `--mirror`) and `lyapunov`.
+fn orbit_cells(r: &mut Row) {
+    use Expect::*;
+    let w = r.w;
+    r.add("modes", args("modes", &[]), Runs, vec![]);
+    r.add(
+        "simulate",
+        args(&format!("simulate --omega {w} --periods 5"), &[]),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "orbit",
+        args(&format!("orbit --omega {w} --section time"), &[]),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "orbit --mirror",
+        args(&format!("orbit --omega {w} --section time --mirror"), &[]),
+        NeedsMirror("mirror"),
+        vec![],
+    );
+    r.add(
+        "lyapunov",
+        args(
+            &format!("lyapunov --omega {w} --iterates 100 --transient 50"),
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+}
+
+/// `continue` (pseudo-arclength with a figure and work-rates, branch switching, `--asymmetric`)
+/// and `curve` (grazing, symmetry breaking).
+fn continuation_cells(r: &mut Row) {
+    use Expect::*;
+    let (w, w2, p2, b2) = (r.w, r.w2, r.p2, r.b2);
+    let cont = format!("continue --from {w} --to {w2} --step 0.02 --section time");
+    let cont_svg = r.file("continue.svg");
+    r.add(
+        "continue --arclength --svg --work-rate",
+        args(
+            &format!("{cont} --arclength --work-rate --svg"),
+            &[&cli::p(&cont_svg)],
+        ),
+        Runs,
+        vec![cont_svg.clone()],
+    );
+    r.add(
+        "continue --switch",
+        args(&format!("{cont} --switch 1"), &[]),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "continue --asymmetric",
+        args(&format!("{cont} --asymmetric"), &[]),
+        NeedsMirror("asymmetric"),
+        vec![],
+    );
+    r.add(
+        "curve",
+        args(
+            &format!(
+                "curve --kind grazing --param2 {p2} --from2 {b2} --to2 {} --start {w} \
+                 --search 0.2 --steps 3",
+                b2 + 0.1
+            ),
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "curve --kind symmetry_breaking",
+        args(
+            &format!(
+                "curve --kind symmetry_breaking --param2 {p2} --from2 {b2} --to2 {} \
+                 --start {w} --search 0.2 --steps 3",
+                b2 + 0.1
+            ),
+            &[],
+        ),
+        NeedsMirror("kind"),
+        vec![],
+    );
+}
+
+/// The figure tasks: `diagram`, `map`, `trajectory` (plain and `--mirror`) and `psd`.
+fn figure_cells(r: &mut Row) {
+    use Expect::*;
+    let (w, w2, p2, a2, b2) = (r.w, r.w2, r.p2, r.a2, r.b2);
+    r.add(
+        "diagram",
+        args(
+            &format!("diagram --from {w} --to {w2} --steps 3 --transient 20 --keep 10"),
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "map",
+        args(
+            &format!(
+                "map --from {w} --to {w2} --steps 2 --param2 {p2} --from2 {a2} --to2 {b2} \
+                 --steps2 2 --transient 20 --iterates 40"
+            ),
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "trajectory",
+        args(
+            &format!("trajectory --omega {w} --periods 2 --transient 10"),
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "trajectory --mirror",
+        args(
+            &format!("trajectory --omega {w} --periods 2 --transient 10 --mirror"),
+            &[],
+        ),
+        NeedsMirror("mirror"),
+        vec![],
+    );
+    r.add(
+        "psd",
+        args(&format!("psd --omega {w} --periods 16 --transient 10"), &[]),
+        Runs,
+        vec![],
+    );
+}
+
+/// `wear` (with figures and phase orbits, `--asymmetric`, `--mirror`) and `calibrate`.
+fn wear_and_calibrate_cells(r: &mut Row) {
+    use Expect::*;
+    let w = r.w;
+    let wear = format!("wear --omega {w} --to-gap 1.05 --step 0.025 --transient 100");
+    let wear_svg = r.file("wear");
+    r.add(
+        "wear --svg --orbits-at",
+        args(
+            &format!("{wear} --orbits-at 1.02 --svg"),
+            &[&cli::p(&wear_svg)],
+        ),
+        Runs,
+        vec![r.file("wear-ratio.svg")],
+    );
+    r.add(
+        "wear --asymmetric",
+        args(&format!("{wear} --asymmetric"), &[]),
+        NeedsMirror("asymmetric"),
+        vec![],
+    );
+    r.add(
+        "wear --mirror",
+        args(&format!("{wear} --mirror"), &[]),
+        NeedsMirror("mirror"),
+        vec![],
+    );
+    let scene = format!(
+        r#"{{"model": {}, "task": {{"kind": "calibrate", "contact_nodes": [3], "positions_m": [0.3], "omega0": ["fe_fundamental"], "second_stage": 0}}}}"#,
+        r.m.scene
+    );
+    let scene_path = cli::write(r.dir, &format!("m{}-calibrate.json", r.mi), &scene);
+    // `calibrate` takes its model from the scene only (no --model/--set): pushed as is.
+    r.push(
+        "calibrate",
+        args("calibrate --quiet --scene", &[&scene_path]),
+        BeamOnly,
+        vec![],
+    );
+}
+
+/// `manifold` (at an impacting frequency and at a saddle), `basin`, `random`, `montecarlo` and
+/// `export`.
+fn manifold_random_and_export_cells(r: &mut Row) {
+    use Expect::*;
+    let w = r.w;
+    let vary = if r.m.sdof {
+        "sdof.zeta=normal:0.005,0.0001"
+    } else {
+        "contact.stiffness=normal:123750,100"
+    };
+    r.add(
+        "manifold",
+        args(&format!("manifold --omega {w} --length 1"), &[]),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "manifold at a saddle",
+        args(&format!("manifold --omega {} --length 1", r.m.saddle), &[]),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "basin",
+        args(
+            &format!("basin --omega {w} --grid 4 --max-iter 50 --length 0"),
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "random",
+        args(
+            "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 1 --transient-factor 0.5",
+            &[],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add(
+        "montecarlo",
+        args(
+            "montecarlo --band 0.2,8 --rms 0.015 --seed 4 --samples 2 --batch-factor 0.05 \
+             --transient-factor 0.5 --quiet --vary",
+            &[vary],
+        ),
+        Runs,
+        vec![],
+    );
+    r.add("export", args("export", &[]), Runs, vec![]);
 }
 
 /// The cells of the matrix: every task on every model, with small-cost arguments (those of the
@@ -225,239 +525,13 @@ fn args(line: &str, extra: &[&str]) -> Vec<String> {
 fn cells(dir: &Path) -> Vec<Cell> {
     let mut cells = Vec::new();
     for (mi, m) in MODELS.iter().enumerate() {
-        // Forcing frequencies with impacts: the beam's 6.3 (the paper's Fig. 2 range), the
-        // s.d.o.f.'s 2.0.
-        let (w, w2) = if m.sdof { (2.0, 2.2) } else { (6.3, 6.35) };
-        // A second parameter the model uses: the s.d.o.f.'s load is `sdof.beta` (it ignores the
-        // beam's `force.amplitude`).
-        let (p2, a2, b2) = if m.sdof {
-            ("sdof.beta", 50.0, 51.0)
-        } else {
-            ("force.amplitude", 5.0, 6.0)
-        };
-        let vary = if m.sdof {
-            "sdof.zeta=normal:0.005,0.0001"
-        } else {
-            "contact.stiffness=normal:123750,100"
-        };
-        let file = |name: &str| dir.join(format!("m{mi}-{name}"));
-        let cont = format!("continue --from {w} --to {w2} --step 0.02 --section time");
-        let wear = format!("wear --omega {w} --to-gap 1.05 --step 0.025 --transient 100");
-        let cont_svg = file("continue.svg");
-        let wear_svg = file("wear");
-        let mut add =
-            |task: &'static str, mut a: Vec<String>, expect: Expect, files: Vec<PathBuf>| {
-                a.extend(m.flags.iter().map(|s| s.to_string()));
-                cells.push(Cell {
-                    model: m.name,
-                    task,
-                    args: a,
-                    expect,
-                    symmetric: m.symmetric,
-                    sdof: m.sdof,
-                    files,
-                });
-            };
-        use Expect::*;
-        add("modes", args("modes", &[]), Runs, vec![]);
-        add(
-            "simulate",
-            args(&format!("simulate --omega {w} --periods 5"), &[]),
-            Runs,
-            vec![],
-        );
-        add(
-            "orbit",
-            args(&format!("orbit --omega {w} --section time"), &[]),
-            Runs,
-            vec![],
-        );
-        add(
-            "orbit --mirror",
-            args(&format!("orbit --omega {w} --section time --mirror"), &[]),
-            NeedsMirror("mirror"),
-            vec![],
-        );
-        add(
-            "lyapunov",
-            args(
-                &format!("lyapunov --omega {w} --iterates 100 --transient 50"),
-                &[],
-            ),
-            Runs,
-            vec![],
-        );
-        add(
-            "continue --arclength --svg --work-rate",
-            args(
-                &format!("{cont} --arclength --work-rate --svg"),
-                &[&cli::p(&cont_svg)],
-            ),
-            Runs,
-            vec![cont_svg.clone()],
-        );
-        add(
-            "continue --switch",
-            args(&format!("{cont} --switch 1"), &[]),
-            Runs,
-            vec![],
-        );
-        add(
-            "continue --asymmetric",
-            args(&format!("{cont} --asymmetric"), &[]),
-            NeedsMirror("asymmetric"),
-            vec![],
-        );
-        add(
-            "curve",
-            args(
-                &format!(
-                    "curve --kind grazing --param2 {p2} --from2 {b2} --to2 {} --start {w} \
-                     --search 0.2 --steps 3",
-                    b2 + 0.1
-                ),
-                &[],
-            ),
-            Runs,
-            vec![],
-        );
-        add(
-            "curve --kind symmetry_breaking",
-            args(
-                &format!(
-                    "curve --kind symmetry_breaking --param2 {p2} --from2 {b2} --to2 {} \
-                     --start {w} --search 0.2 --steps 3",
-                    b2 + 0.1
-                ),
-                &[],
-            ),
-            NeedsMirror("kind"),
-            vec![],
-        );
-        add(
-            "diagram",
-            args(
-                &format!("diagram --from {w} --to {w2} --steps 3 --transient 20 --keep 10"),
-                &[],
-            ),
-            Runs,
-            vec![],
-        );
-        add(
-            "map",
-            args(
-                &format!(
-                    "map --from {w} --to {w2} --steps 2 --param2 {p2} --from2 {a2} --to2 {b2} \
-                     --steps2 2 --transient 20 --iterates 40"
-                ),
-                &[],
-            ),
-            Runs,
-            vec![],
-        );
-        add(
-            "trajectory",
-            args(
-                &format!("trajectory --omega {w} --periods 2 --transient 10"),
-                &[],
-            ),
-            Runs,
-            vec![],
-        );
-        add(
-            "trajectory --mirror",
-            args(
-                &format!("trajectory --omega {w} --periods 2 --transient 10 --mirror"),
-                &[],
-            ),
-            NeedsMirror("mirror"),
-            vec![],
-        );
-        add(
-            "psd",
-            args(&format!("psd --omega {w} --periods 16 --transient 10"), &[]),
-            Runs,
-            vec![],
-        );
-        add(
-            "wear --svg --orbits-at",
-            args(
-                &format!("{wear} --orbits-at 1.02 --svg"),
-                &[&cli::p(&wear_svg)],
-            ),
-            Runs,
-            vec![file("wear-ratio.svg")],
-        );
-        add(
-            "wear --asymmetric",
-            args(&format!("{wear} --asymmetric"), &[]),
-            NeedsMirror("asymmetric"),
-            vec![],
-        );
-        add(
-            "wear --mirror",
-            args(&format!("{wear} --mirror"), &[]),
-            NeedsMirror("mirror"),
-            vec![],
-        );
-        let scene = format!(
-            r#"{{"model": {}, "task": {{"kind": "calibrate", "contact_nodes": [3], "positions_m": [0.3], "omega0": ["fe_fundamental"], "second_stage": 0}}}}"#,
-            m.scene
-        );
-        let scene_path = cli::write(dir, &format!("m{mi}-calibrate.json"), &scene);
-        // `calibrate` takes its model from the scene only (no --model/--set): pushed as is.
-        cells.push(Cell {
-            model: m.name,
-            task: "calibrate",
-            args: args("calibrate --quiet --scene", &[&scene_path]),
-            expect: BeamOnly,
-            symmetric: m.symmetric,
-            sdof: m.sdof,
-            files: vec![],
-        });
-        let mut add = |task: &'static str, mut a: Vec<String>| {
-            a.extend(m.flags.iter().map(|s| s.to_string()));
-            cells.push(Cell {
-                model: m.name,
-                task,
-                args: a,
-                expect: Runs,
-                symmetric: m.symmetric,
-                sdof: m.sdof,
-                files: vec![],
-            });
-        };
-        add(
-            "manifold",
-            args(&format!("manifold --omega {w} --length 1"), &[]),
-        );
-        add(
-            "manifold at a saddle",
-            args(&format!("manifold --omega {} --length 1", m.saddle), &[]),
-        );
-        add(
-            "basin",
-            args(
-                &format!("basin --omega {w} --grid 4 --max-iter 50 --length 0"),
-                &[],
-            ),
-        );
-        add(
-            "random",
-            args(
-                "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 1 --transient-factor 0.5",
-                &[],
-            ),
-        );
-        add(
-            "montecarlo",
-            args(
-                "montecarlo --band 0.2,8 --rms 0.015 --seed 4 --samples 2 --batch-factor 0.05 \
-                 --transient-factor 0.5 --quiet --vary",
-                &[vary],
-            ),
-        );
-        add("export", args("export", &[]));
+        let mut r = Row::new(dir, mi, m);
+        orbit_cells(&mut r);
+        continuation_cells(&mut r);
+        figure_cells(&mut r);
+        wear_and_calibrate_cells(&mut r);
+        manifold_random_and_export_cells(&mut r);
+        cells.extend(r.cells);
     }
     cells
 }
@@ -513,9 +587,9 @@ fn check(c: &Cell, r: &Ran) -> Result<(), String> {
     }
 }
 
-/// Every task on every model (23 per model, 115 runs): exits 0 or 3 with a cause, or the
+/// Every task on every model (25 per model, 125 runs): exits 0 or 3 with a cause, or the
 /// documented refusal (exit 2, saying why), never another 2 nor a panic. The matrix of exit
-/// codes is printed. Run on three threads: 115 runs take ~20 s of CPU in release (measured; the
+/// codes is printed. Run on three threads: the runs take ~20 s of CPU in release (measured; the
 /// three beam `calibrate` runs ~10 s of it).
 #[test]
 fn every_task_runs_on_every_model() {
@@ -605,137 +679,6 @@ fn matrix_models_are_stated_alike_and_classified_as_documented() {
         let sys = cfg.build().unwrap();
         assert_eq!(sys.is_mirror_symmetric(), m.symmetric, "{}", m.name);
     }
-}
-
-/// JSON stdout of a run that must succeed.
-fn json_ok(dir: &Path, a: &[String]) -> serde_json::Value {
-    let r = run_in(dir, a);
-    assert_eq!(r.code, Some(0), "{a:?}: {}", r.stderr);
-    serde_json::from_str(&r.stdout).unwrap_or_else(|e| panic!("{a:?}: {e}: {}", r.stdout))
-}
-
-/// Options that need mirror symmetry are accepted on mirror-symmetric models and do what they
-/// say, checked against the same model's plain run:
-/// - `trajectory --mirror` on the two-site beam (equal gaps) draws the mirror image: its x and
-///   v ranges are the plain trajectory's negated and swapped (negation is exact in floating
-///   point, so to 1e-12 relative, far below any difference of two orbits);
-/// - `orbit --mirror` on the two-site beam (whose orbit at 6.3 is asymmetric) reports the mirror
-///   orbit, each face's work-rate the opposite face's of the orbit; on the paper's beam
-///   (symmetric orbit) it is accepted too;
-/// - on the paper's uncalibrated beam (`beam.omega0=fe_fundamental`, `force.node=2`, the model
-///   of `validation/paper/fig13a.json`), which has a stable asymmetric orbit at 5.385 and a
-///   symmetry breaking near 5.389: `continue --asymmetric` follows an asymmetric branch (every
-///   point not symmetric), `wear --asymmetric` starts on an asymmetric orbit (its two faces'
-///   work-rates differ by more than 1 %: a symmetric orbit's agree to round-off), and
-///   `continue --switch 1` across the symmetry breaking locates it and follows what is born
-///   there (a tree of at least two branches).
-#[test]
-fn options_needing_mirror_symmetry_are_accepted_on_symmetric_models() {
-    let dir = cli::temp_dir("every-model-mirror");
-    let two_site = MODELS[0].flags;
-    let traj = |extra: &[&str]| {
-        let mut a = args(
-            "trajectory --omega 6.3 --periods 2 --transient 10 --json",
-            extra,
-        );
-        a.extend(two_site.iter().map(|s| s.to_string()));
-        let v = json_ok(&dir, &a);
-        let c = &v["curves"][0];
-        let r = |k: &str| (c[k][0].as_f64().unwrap(), c[k][1].as_f64().unwrap());
-        (r("x_range"), r("v_range"))
-    };
-    let (plain, mirror) = (traj(&[]), traj(&["--mirror"]));
-    let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0);
-    for (p, m) in [(plain.0, mirror.0), (plain.1, mirror.1)] {
-        assert!(near(m.0, -p.1) && near(m.1, -p.0), "mirror {m:?} of {p:?}");
-    }
-    // `orbit --mirror` on the two-site beam (its orbit at 6.3 is asymmetric): the mirror
-    // orbit's face `K+` is the orbit's face `K-` mirrored, so their work-rates agree. The mirror
-    // is integrated from the mirrored start: they differ by the round-off of one period (measured
-    // 5e-15 relative on the velocities), far inside 1e-9.
-    let mut a = args("orbit --omega 6.3 --section time --mirror --json", &[]);
-    a.extend(two_site.iter().map(|s| s.to_string()));
-    let o = json_ok(&dir, &a);
-    assert_eq!(o["symmetric"], false, "{o}");
-    let rate = |faces: &serde_json::Value, name: &str| {
-        faces
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|f| f["face"] == name)
-            .unwrap_or_else(|| panic!("no face {name}: {faces}"))["work_rate"]
-            .as_f64()
-            .unwrap()
-    };
-    for site in 0..2 {
-        for (side, other) in [("+", "-"), ("-", "+")] {
-            let plain = rate(&o["faces"], &format!("site {site} {other}"));
-            let mirrored = rate(&o["mirror_faces"], &format!("site {site} {side}"));
-            assert!(
-                (plain - mirrored).abs() <= 1e-9 * plain.abs(),
-                "site {site} {side}: mirror {mirrored} vs {plain}"
-            );
-        }
-    }
-    // On the paper's beam the orbit at 6.3 is symmetric: `--mirror` is accepted all the same.
-    let o = json_ok(
-        &dir,
-        &args("orbit --omega 6.3 --section time --mirror --json", &[]),
-    );
-    assert_eq!(o["symmetric"], true, "{o}");
-    let uncal = [
-        "--set",
-        "beam.omega0=fe_fundamental",
-        "--set",
-        "force.node=2",
-    ];
-    let c = json_ok(
-        &dir,
-        &args(
-            "continue --from 5.385 --to 5.387 --step 0.001 --section time --transient 2000 \
-             --asymmetric --json --quiet",
-            &uncal,
-        ),
-    );
-    let pts = c["points"].as_array().unwrap();
-    assert!(pts.len() >= 2, "{c}");
-    assert!(pts.iter().all(|p| p["symmetric"] == false), "{c}");
-    let w = json_ok(
-        &dir,
-        &args(
-            "wear --omega 5.385 --to-gap 1.02 --step 0.01 --transient 2000 --asymmetric --json \
-             --quiet",
-            &uncal,
-        ),
-    );
-    let rates: Vec<f64> = w["start_work_rates"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
-    assert!(
-        (rates[0] - rates[1]).abs() > 0.01 * rates[0].abs().max(rates[1].abs()),
-        "{rates:?}"
-    );
-    let t = json_ok(
-        &dir,
-        &args(
-            "continue --from 5.38 --to 5.40 --step 0.005 --section time --transient 2000 \
-             --switch 1 --json --quiet",
-            &uncal,
-        ),
-    );
-    assert!(
-        t["bifurcations"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|b| b["kind"] == "symmetry_breaking"),
-        "{t}"
-    );
-    assert!(t["tree"]["branches"].as_array().unwrap().len() >= 2, "{t}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `basin` at a period-one saddle of every model (each model's `saddle`, where `manifold` exits 0)

@@ -7,195 +7,242 @@ use crate::support::cli;
 use cli::{assert_rejected, p, run, temp_dir, w};
 use std::path::PathBuf;
 
-/// Every rejected case: exit 2, `error:` and each expected substring on stderr, empty stdout,
-/// and none of the output paths exists afterwards.
-#[test]
-fn bad_input_to_figure_commands_exits_2_naming_the_option() {
-    let dir = temp_dir("bad");
-    let svg = dir.join("out.svg");
-    let csv = dir.join("out.csv");
-    let out = dir.join("out.json");
-    let outs = |cmd: &str, a: Vec<String>| {
+/// A table of rejected command lines and the substrings stderr must contain.
+type Cases = Vec<(Vec<String>, Vec<&'static str>)>;
+
+/// The output files every rejected figure command names; none may exist afterwards.
+struct Outs {
+    svg: PathBuf,
+    csv: PathBuf,
+    out: PathBuf,
+}
+
+impl Outs {
+    /// `cmd`, then `--svg` and `--csv` to the outputs, then `a`.
+    fn outs(&self, cmd: &str, a: Vec<String>) -> Vec<String> {
         let mut v = w(cmd);
-        v.extend(["--svg".into(), p(&svg), "--csv".into(), p(&csv)]);
+        v.extend(["--svg".into(), p(&self.svg), "--csv".into(), p(&self.csv)]);
         v.extend(a);
         v
-    };
-    let diagram = |a: Vec<String>| {
-        let mut v = outs("diagram --transient 2", a);
-        v.extend(["--out".into(), p(&out), "--quiet".into()]);
+    }
+
+    /// `diagram --transient 2` with the outputs, `a`, `--out` and `--quiet`.
+    fn diagram(&self, a: Vec<String>) -> Vec<String> {
+        let mut v = self.outs("diagram --transient 2", a);
+        v.extend(["--out".into(), p(&self.out), "--quiet".into()]);
         v
-    };
-    let traj = |a: Vec<String>| outs("trajectory", a);
-    let psd = |a: Vec<String>| outs("psd", a);
-    let missing_dir = p(&dir.join("no-such-dir").join("f.svg"));
-    let short = dir.join("short.json");
-    std::fs::write(&short, r#"{"x": [0.0], "v": [0.0]}"#).expect("write short.json");
-    let (short, no_file) = (p(&short), p(&dir.join("none.json")));
-    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+    }
+
+    fn traj(&self, a: Vec<String>) -> Vec<String> {
+        self.outs("trajectory", a)
+    }
+
+    fn psd(&self, a: Vec<String>) -> Vec<String> {
+        self.outs("psd", a)
+    }
+}
+
+/// Bad `diagram` input: an `--initial` file that is missing (`no_file`) or of the wrong length
+/// (`short`), out-of-range options, a bad parameter, and an SVG into `missing_dir`.
+fn diagram_cases(o: &Outs, no_file: &str, short: &str, missing_dir: &str) -> Cases {
+    vec![
         (
-            diagram(
+            o.diagram(
                 [
                     w("--from 6 --to 7 --steps 3 --initial"),
-                    vec![no_file.clone()],
+                    vec![no_file.to_string()],
                 ]
                 .concat(),
             ),
             vec!["--initial", "none.json"],
         ),
         (
-            diagram(
+            o.diagram(
                 [
                     w("--from 6 --to 7 --steps 3 --initial"),
-                    vec![short.clone()],
+                    vec![short.to_string()],
                 ]
                 .concat(),
             ),
             vec!["`initial.x`", "length 10"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 0")),
+            o.diagram(w("--from 6 --to 7 --steps 0")),
             vec!["`steps`", "1..=1000000"],
         ),
         (
-            diagram(w("--from 0 --to 7 --steps 3")),
+            o.diagram(w("--from 0 --to 7 --steps 3")),
             vec!["`from`", "a finite number > 0"],
         ),
         (
-            diagram(w("--from 6 --to nan --steps 3")),
+            o.diagram(w("--from 6 --to nan --steps 3")),
             vec!["`to`", "a finite number"],
         ),
         (
-            diagram(w("--from 6 --to 6 --steps 3")),
+            o.diagram(w("--from 6 --to 6 --steps 3")),
             vec!["`to`", "!= from"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 3 --keep 0")),
+            o.diagram(w("--from 6 --to 7 --steps 3 --keep 0")),
             vec!["`keep`", "1..=100000"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 3 --shard 4/3")),
+            o.diagram(w("--from 6 --to 7 --steps 3 --shard 4/3")),
             vec!["`shard`", "K/N"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 3 --shard x")),
+            o.diagram(w("--from 6 --to 7 --steps 3 --shard x")),
             vec!["`shard`", "K/N"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 3 --threads 0")),
+            o.diagram(w("--from 6 --to 7 --steps 3 --threads 0")),
             vec!["`threads`", "1..=1024"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps -2")),
+            o.diagram(w("--from 6 --to 7 --steps -2")),
             vec!["--steps", "invalid digit"],
         ),
         (
-            diagram(w("--param contact.gap1 --from 1 --to 1.2 --steps 3")),
+            o.diagram(w("--param contact.gap1 --from 1 --to 1.2 --steps 3")),
             vec!["`omega`", "needed when param = contact.gap1"],
         ),
         (
             // Gaps are allowed in [-1e6, 1e6] (<= 0: a preload).
-            diagram(w(
+            o.diagram(w(
                 "--param contact.gap1 --omega 6.5 --from -2e6 --to 1.2 --steps 3",
             )),
             vec!["`from`", "contact.gap1"],
         ),
         (
-            diagram(w("--param no.such --omega 6.5 --from 1 --to 1.2 --steps 3")),
+            o.diagram(w("--param no.such --omega 6.5 --from 1 --to 1.2 --steps 3")),
             vec!["unknown key `no.such`"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 3 --section space")),
+            o.diagram(w("--from 6 --to 7 --steps 3 --section space")),
             vec!["--section", "impact"],
         ),
         (
-            diagram(w("--from 6 --to 7 --steps 3 --set contact.gap1=2e6")),
+            o.diagram(w("--from 6 --to 7 --steps 3 --set contact.gap1=2e6")),
             vec!["`contact.gap1`", "[-1e6, 1e6]"],
         ),
         (
             [
                 w("diagram --from 6 --to 7 --steps 2 --svg"),
-                vec![missing_dir.clone()],
+                vec![missing_dir.to_string()],
             ]
             .concat(),
             vec!["no-such-dir", "cannot write"],
         ),
+    ]
+}
+
+/// Bad `trajectory` input, and a CSV into `missing_dir`.
+fn trajectory_cases(o: &Outs, missing_dir: &str) -> Cases {
+    vec![
         (
-            traj(w("--omega 0 --periods 2")),
+            o.traj(w("--omega 0 --periods 2")),
             vec!["`omega`", "a finite number > 0"],
         ),
         (
-            traj(w("--omega 6.5 --periods 0")),
+            o.traj(w("--omega 6.5 --periods 0")),
             vec!["`periods`", "1..=1000000"],
         ),
         (
-            traj(w("--omega 6.5 --periods 2 --samples-per-period 0")),
+            o.traj(w("--omega 6.5 --periods 2 --samples-per-period 0")),
             vec!["`samples_per_period`", "1..=100000"],
         ),
         (
-            traj(w("--omega 6.5 --periods 2 --window 1,0,0,1")),
+            o.traj(w("--omega 6.5 --periods 2 --window 1,0,0,1")),
             vec!["--window", "h0 < h1"],
         ),
         (
-            traj(w("--omega 6.5 --periods 2 --window a,b")),
+            o.traj(w("--omega 6.5 --periods 2 --window a,b")),
             vec!["--window", "four finite numbers"],
         ),
         (
-            traj(w("--omega 6.5 --periods 2 --values 1.2")),
+            o.traj(w("--omega 6.5 --periods 2 --values 1.2")),
             vec!["`values`", "unless param is given"],
         ),
         (
-            traj(w("--omega 6.5 --periods 2 --param contact.gap1")),
+            o.traj(w("--omega 6.5 --periods 2 --param contact.gap1")),
             vec!["`values`", "1 to 16 values"],
         ),
         (
-            traj(w(
+            o.traj(w(
                 "--omega 6.5 --omega 6.6 --periods 2 --param contact.gap1 --values 1.2",
             )),
             vec!["`omega`", "exactly one"],
         ),
         (
-            traj(w(
+            o.traj(w(
                 "--omega 6.5 --periods 2 --param contact.gap1 --values 2e6",
             )),
             vec!["`values`", "contact.gap1"],
         ),
         (
-            traj(w("--omega 6.5 --periods 2 --plot polar")),
+            o.traj(w("--omega 6.5 --periods 2 --plot polar")),
             vec!["--plot", "phase"],
         ),
-        (traj(w("--periods 2")), vec!["--omega"]),
+        (o.traj(w("--periods 2")), vec!["--omega"]),
         (
             [
                 w("trajectory --omega 6.5 --periods 2 --csv"),
-                vec![missing_dir.clone()],
+                vec![missing_dir.to_string()],
             ]
             .concat(),
             vec!["no-such-dir", "cannot write"],
         ),
+    ]
+}
+
+/// Bad `psd` input.
+fn psd_cases(o: &Outs) -> Cases {
+    vec![
         (
-            psd(w("--omega -1 --periods 8")),
+            o.psd(w("--omega -1 --periods 8")),
             vec!["`omega`", "a finite number > 0"],
         ),
         (
-            psd(w("--omega 6.5 --periods 3")),
+            o.psd(w("--omega 6.5 --periods 3")),
             vec!["`periods`", "4..=1000000"],
         ),
         (
-            psd(w("--omega 6.5 --periods 8 --samples-per-period 1")),
+            o.psd(w("--omega 6.5 --periods 8 --samples-per-period 1")),
             vec!["`samples_per_period`", "2..=4096"],
         ),
         (
-            psd(w("--omega 6.5 --periods 8 --max-frequency 0")),
+            o.psd(w("--omega 6.5 --periods 8 --max-frequency 0")),
             vec!["`max_frequency`", "a finite number > 0"],
         ),
         (
-            psd(w("--omega 6.5 --periods 8 --set beam.elements=0")),
+            o.psd(w("--omega 6.5 --periods 8 --set beam.elements=0")),
             vec!["`beam.elements`", "1..=256"],
         ),
-    ];
+    ]
+}
+
+/// Every rejected case: exit 2, `error:` and each expected substring on stderr, empty stdout,
+/// and none of the output paths exists afterwards.
+#[test]
+fn bad_input_to_figure_commands_exits_2_naming_the_option() {
+    let dir = temp_dir("bad");
+    let o = Outs {
+        svg: dir.join("out.svg"),
+        csv: dir.join("out.csv"),
+        out: dir.join("out.json"),
+    };
+    let missing_dir = p(&dir.join("no-such-dir").join("f.svg"));
+    let short = dir.join("short.json");
+    std::fs::write(&short, r#"{"x": [0.0], "v": [0.0]}"#).expect("write short.json");
+    let (short, no_file) = (p(&short), p(&dir.join("none.json")));
+    let cases = [
+        diagram_cases(&o, &no_file, &short, &missing_dir),
+        trajectory_cases(&o, &missing_dir),
+        psd_cases(&o),
+    ]
+    .concat();
     for (args, expect) in &cases {
-        assert_rejected(args, expect, &[&svg, &csv, &out]);
+        assert_rejected(args, expect, &[&o.svg, &o.csv, &o.out]);
     }
 }
 

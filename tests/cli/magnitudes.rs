@@ -24,6 +24,108 @@ use crate::support::cli;
 
 use cli::run;
 
+/// The rejected `simulate` options (after `simulate --periods 2 --csv out.csv`) and the
+/// substrings stderr must contain; an `undamped resonance` case exits 3, every other 2.
+const CASES: &[(&[&str], &[&str])] = &[
+    (
+        // omega = 1 is the fundamental only when it is the time scale.
+        &[
+            "--omega",
+            "1",
+            "--set",
+            "beam.c_m=0",
+            "--set",
+            "beam.c_k=0",
+            "--set",
+            "beam.omega0=fe_fundamental",
+        ],
+        &["undamped resonance", "omega = 1", "Free", "add damping"],
+    ),
+    (
+        &["--omega", "1", "--model", "sdof", "--set", "sdof.zeta=0"],
+        &["undamped resonance", "omega = 1", "Free", "add damping"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.flexural_rigidity=1e300"],
+        &[
+            "`beam.flexural_rigidity`",
+            "1e300",
+            "[2.49e-5, 2.49e7] N m^2",
+        ],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.flexural_rigidity=1e-300"],
+        &["`beam.flexural_rigidity`", "1e-300"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.density=1e-300"],
+        &["`beam.density`", "kg/m^3"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.density=1e300"],
+        &["`beam.density`", "kg/m^3"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.area=1e-300"],
+        &["`beam.area`", "m^2"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.length=1e300"],
+        &["`beam.length`", "[6.4e-4, 6.4e2] m"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.length=6.5e-7"],
+        &["`beam.length`", "[6.4e-4, 6.4e2] m"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.k_tra=1e300"],
+        &["`beam.k_tra`", "N/m"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.k_rot=1e-300"],
+        &["`beam.k_rot`", "N m/rad"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.c_k=1e300"],
+        &["`beam.c_k`", "[0, 2.975e1] s"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.c_m=1e300"],
+        &["`beam.c_m`", "1/s"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.omega0=1e300"],
+        &["`beam.omega0`", "fundamental eigenfrequency 46.1896 rad/s"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "beam.omega0=1e-3"],
+        &["`beam.omega0`", "rad/s"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "contact.stiffness=1e300"],
+        &["`contact.stiffness`", "[1.2375e-1, 1.2375e11] N/m"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "contact.gap_m=1e-300"],
+        &["`contact.gap_m`", " m "],
+    ),
+    // Every gap in [-1e6, 1e6] (<= 0: a preload) or none.
+    (
+        &["--omega", "6.505", "--set", "contact.gap1=1e300"],
+        &["`contact.gap1`", "[-1e6, 1e6] (units of X0"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "contact.gap2=-2e6"],
+        &["`contact.gap2`", "[-1e6, 1e6] (units of X0"],
+    ),
+    (
+        &["--omega", "6.505", "--set", "force.amplitude=1e300"],
+        &["`force.amplitude`", "[-6e6, 6e6] N"],
+    ),
+    (&["--omega", "1e300"], &["`omega`", "[1e-4, 1e4]"]),
+    (&["--omega", "1e-300"], &["`omega`", "[1e-4, 1e4]"]),
+];
+
 #[test]
 fn magnitudes_and_resonance_are_rejected_by_name() {
     let dir = std::env::temp_dir().join(format!("vibroimpact-cli-extra-{}", std::process::id()));
@@ -31,107 +133,8 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("out.csv");
     let csv_s = csv.to_string_lossy().into_owned();
-    let cases: &[(&[&str], &[&str])] = &[
-        (
-            // omega = 1 is the fundamental only when it is the time scale.
-            &[
-                "--omega",
-                "1",
-                "--set",
-                "beam.c_m=0",
-                "--set",
-                "beam.c_k=0",
-                "--set",
-                "beam.omega0=fe_fundamental",
-            ],
-            &["undamped resonance", "omega = 1", "Free", "add damping"],
-        ),
-        (
-            &["--omega", "1", "--model", "sdof", "--set", "sdof.zeta=0"],
-            &["undamped resonance", "omega = 1", "Free", "add damping"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.flexural_rigidity=1e300"],
-            &[
-                "`beam.flexural_rigidity`",
-                "1e300",
-                "[2.49e-5, 2.49e7] N m^2",
-            ],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.flexural_rigidity=1e-300"],
-            &["`beam.flexural_rigidity`", "1e-300"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.density=1e-300"],
-            &["`beam.density`", "kg/m^3"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.density=1e300"],
-            &["`beam.density`", "kg/m^3"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.area=1e-300"],
-            &["`beam.area`", "m^2"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.length=1e300"],
-            &["`beam.length`", "[6.4e-4, 6.4e2] m"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.length=6.5e-7"],
-            &["`beam.length`", "[6.4e-4, 6.4e2] m"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.k_tra=1e300"],
-            &["`beam.k_tra`", "N/m"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.k_rot=1e-300"],
-            &["`beam.k_rot`", "N m/rad"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.c_k=1e300"],
-            &["`beam.c_k`", "[0, 2.975e1] s"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.c_m=1e300"],
-            &["`beam.c_m`", "1/s"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.omega0=1e300"],
-            &["`beam.omega0`", "fundamental eigenfrequency 46.1896 rad/s"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "beam.omega0=1e-3"],
-            &["`beam.omega0`", "rad/s"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "contact.stiffness=1e300"],
-            &["`contact.stiffness`", "[1.2375e-1, 1.2375e11] N/m"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "contact.gap_m=1e-300"],
-            &["`contact.gap_m`", " m "],
-        ),
-        // Every gap in [-1e6, 1e6] (<= 0: a preload) or none.
-        (
-            &["--omega", "6.505", "--set", "contact.gap1=1e300"],
-            &["`contact.gap1`", "[-1e6, 1e6] (units of X0"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "contact.gap2=-2e6"],
-            &["`contact.gap2`", "[-1e6, 1e6] (units of X0"],
-        ),
-        (
-            &["--omega", "6.505", "--set", "force.amplitude=1e300"],
-            &["`force.amplitude`", "[-6e6, 6e6] N"],
-        ),
-        (&["--omega", "1e300"], &["`omega`", "[1e-4, 1e4]"]),
-        (&["--omega", "1e-300"], &["`omega`", "[1e-4, 1e4]"]),
-    ];
     let mut failures = Vec::new();
-    for (args, expect) in cases {
+    for (args, expect) in CASES {
         let mut full = vec!["simulate", "--periods", "2", "--csv", &csv_s];
         full.extend_from_slice(args);
         let out = run(&full);
@@ -180,7 +183,7 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
         failures.is_empty(),
         "{} of {} cases wrong:\n{}",
         failures.len(),
-        cases.len() + 1,
+        CASES.len() + 1,
         failures.join("\n")
     );
 }

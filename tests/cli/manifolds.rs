@@ -7,98 +7,101 @@ use crate::support::cli;
 
 use cli::{bin, temp_dir};
 
+/// The rejected `manifold` and `basin` command lines (each run with `--model sdof`, `--svg` and,
+/// for `manifold`, `--csv`) and the substrings stderr must contain.
+const CASES: &[(&[&str], &[&str])] = &[
+    (
+        &["manifold", "--omega", "0"],
+        &["`omega`", "a finite number > 0"],
+    ),
+    (
+        &["manifold", "--omega", "-4.4"],
+        &["`omega`", "a finite number > 0"],
+    ),
+    (
+        &["manifold", "--omega", "nan"],
+        &["`omega`", "a finite number > 0"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--length", "0"],
+        &["`length`", "(0, 1000]"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--length", "-1"],
+        &["`length`", "(0, 1000]"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--length", "inf"],
+        &["`length`", "(0, 1000]"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--continue-from", "-1"],
+        &["`continue_from`", "a finite number > 0"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--continue-from", "4.4"],
+        &["`continue_from`", "other than omega"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--section", "space"],
+        &["--section", "invalid value"],
+    ),
+    // A stable symmetric orbit is no saddle.
+    (
+        &["manifold", "--omega", "4.8", "--transient", "3000"],
+        &["`omega`", "a saddle with one real unstable multiplier"],
+    ),
+    (
+        &["manifold", "--omega", "4.4", "--set", "sdof.beta=nan"],
+        &["`sdof.beta`", "a finite number"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--grid", "1"],
+        &["`grid`", "2..=2000"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--grid", "-5"],
+        &["`grid`", "2..=2000"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--grid", "5000"],
+        &["`grid`", "2..=2000"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--max-iter", "0"],
+        &["`max_iter`", "1..=1000000"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--window", "1,2,3"],
+        &["`--window`", "four finite numbers"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--window", "2,1,0,1"],
+        &["`--window`", "h0 < h1"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--window", "0,1,a,2"],
+        &["`--window`", "four finite numbers"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--window", "0,1,0,inf"],
+        &["`--window`", "four finite numbers"],
+    ),
+    (
+        &["basin", "--omega", "4.4", "--length", "-1"],
+        &["`length`", "[0, 1000]"],
+    ),
+    (
+        &["basin", "--omega", "0"],
+        &["`omega`", "a finite number > 0"],
+    ),
+];
+
 #[test]
 fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
     let dir = temp_dir("bad");
     let sdof = ["--model", "sdof"];
-    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
-        (
-            vec!["manifold", "--omega", "0"],
-            vec!["`omega`", "a finite number > 0"],
-        ),
-        (
-            vec!["manifold", "--omega", "-4.4"],
-            vec!["`omega`", "a finite number > 0"],
-        ),
-        (
-            vec!["manifold", "--omega", "nan"],
-            vec!["`omega`", "a finite number > 0"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--length", "0"],
-            vec!["`length`", "(0, 1000]"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--length", "-1"],
-            vec!["`length`", "(0, 1000]"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--length", "inf"],
-            vec!["`length`", "(0, 1000]"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--continue-from", "-1"],
-            vec!["`continue_from`", "a finite number > 0"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--continue-from", "4.4"],
-            vec!["`continue_from`", "other than omega"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--section", "space"],
-            vec!["--section", "invalid value"],
-        ),
-        // A stable symmetric orbit is no saddle.
-        (
-            vec!["manifold", "--omega", "4.8", "--transient", "3000"],
-            vec!["`omega`", "a saddle with one real unstable multiplier"],
-        ),
-        (
-            vec!["manifold", "--omega", "4.4", "--set", "sdof.beta=nan"],
-            vec!["`sdof.beta`", "a finite number"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--grid", "1"],
-            vec!["`grid`", "2..=2000"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--grid", "-5"],
-            vec!["`grid`", "2..=2000"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--grid", "5000"],
-            vec!["`grid`", "2..=2000"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--max-iter", "0"],
-            vec!["`max_iter`", "1..=1000000"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--window", "1,2,3"],
-            vec!["`--window`", "four finite numbers"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--window", "2,1,0,1"],
-            vec!["`--window`", "h0 < h1"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--window", "0,1,a,2"],
-            vec!["`--window`", "four finite numbers"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--window", "0,1,0,inf"],
-            vec!["`--window`", "four finite numbers"],
-        ),
-        (
-            vec!["basin", "--omega", "4.4", "--length", "-1"],
-            vec!["`length`", "[0, 1000]"],
-        ),
-        (
-            vec!["basin", "--omega", "0"],
-            vec!["`omega`", "a finite number > 0"],
-        ),
-    ];
-    for (i, (args, expect)) in cases.iter().enumerate() {
+    for (i, &(args, expect)) in CASES.iter().enumerate() {
         let svg = dir.join(format!("case{i}.svg"));
         let csv = dir.join(format!("case{i}.csv"));
         let mut cmd = bin();

@@ -75,7 +75,7 @@ proptest! {
         prop_assert!(asym.is_some(), "no asymmetric branch switched onto at {w_ref}");
         let asym = asym.unwrap();
         // A start on the asymmetric branch well below the point.
-        let a0 = asym.branch.points.iter().filter(|p| p.param < w_ref - 0.1).last()
+        let a0 = asym.branch.points.iter().rfind(|p| p.param < w_ref - 0.1)
             .or(asym.branch.points.last()).unwrap();
         let mut down = ContinuationSettings::new(Param::Omega, 4.8, 4.2, step_down, SectionKind::Impact);
         down.k = 1;

@@ -4,4 +4,5 @@
 
 mod beam;
 mod bifurcations;
+mod bifurcations_figures;
 mod sdof_orbits;

@@ -143,9 +143,9 @@ fn random_supports_match_dormand_prince() {
         }
         prop_assert_eq!(engaged_list(&sup, &st), eng_rk, "final engaged faces differ");
         let ymax = y_rk.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        for i in 0..y_rk.len() {
-            let tol_y = if events.len() <= STRICT_EVENTS { TOL_Y } else { 100.0 * TOL_Y };
-            prop_assert!((st.y[i] - y_rk[i]).abs() <= tol_y * ymax, "final state component {}", i);
+        let tol_y = if events.len() <= STRICT_EVENTS { TOL_Y } else { 100.0 * TOL_Y };
+        for (i, yr) in y_rk.iter().enumerate() {
+            prop_assert!((st.y[i] - yr).abs() <= tol_y * ymax, "final state component {}", i);
         }
         total.set(total.get() + events.len());
         Ok(())

@@ -52,8 +52,10 @@ fn refused(cfg: &ModelConfig, kv: &[&str], key: &str, undocumented: &mut Vec<Str
 #[test]
 fn empty_supports_are_the_one_site_model() {
     for model in [ModelKind::Beam, ModelKind::Sdof] {
-        let mut cfg = ModelConfig::default();
-        cfg.model = model;
+        let cfg = ModelConfig {
+            model,
+            ..ModelConfig::default()
+        };
         assert!(cfg.contacts.is_empty() && cfg.loads.is_empty());
         let none: [&str; 0] = [];
         let a = set(&cfg, &none);
@@ -167,8 +169,10 @@ fn keys_build_the_sites() {
     assert!(!sup.is_mirror_symmetric());
     assert!(!sup.paper_form());
     // The s.d.o.f.: per-face ratios and the contact dashpot 2 zeta k.
-    let mut cfg = ModelConfig::default();
-    cfg.model = ModelKind::Sdof;
+    let mut cfg = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     cfg.contact.damping = true;
     let sup = set(&cfg, &["sdof.w2_1=50", "sdof.w2_2=200"]);
     let (p, n) = (sup.sites[0].pos.unwrap(), sup.sites[0].neg.unwrap());
@@ -215,8 +219,10 @@ fn bad_supports_name_their_key() {
     refused(&cfg, &["loads.0.amplitude=1"], "loads.0.amplitude", &mut u);
     refused(&cfg, &["loads.1.amplitude=1"], "loads.1.node", &mut u);
     refused(&cfg, &["base.amplitude=nan"], "base.amplitude", &mut u);
-    let mut sd = ModelConfig::default();
-    sd.model = ModelKind::Sdof;
+    let sd = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     // `sdof.w2_1` is checked where the s.d.o.f. uses it (like `sdof.w2`, which the beam
     // ignores).
     refused(&sd, &["sdof.w2_1=1"], "sdof.w2_1", &mut u);

@@ -145,12 +145,16 @@ fn site_list_is_bit_identical_to_the_paper_model() {
     c.contact.gap1 = Some(0.7);
     c.contact.gap2 = Some(1.6);
     compare("beam with unequal gaps", &c, 5.0, 30);
-    let mut c = ModelConfig::default();
-    c.model = ModelKind::Sdof;
+    let c = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     let n = compare("s.d.o.f., omega 4.4", &c, 4.4, 200);
     assert!(n > 100, "the comparison needs impacts, got {n}");
-    let mut c = ModelConfig::default();
-    c.model = ModelKind::Sdof;
+    let mut c = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     c.contact.damping = true;
     compare("s.d.o.f. with contact dashpot, omega 4.4", &c, 4.4, 100);
 }

@@ -303,8 +303,10 @@ fn site_list_work_rates_equal_the_shorthand_wear() {
 #[test]
 fn base_excited_branch_equals_the_equivalent_force() {
     use vibroimpact::continuation::{continue_branch, ContinuationSettings, Param};
-    let mut cfg = ModelConfig::default();
-    cfg.model = ModelKind::Sdof;
+    let cfg = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
     let beta = cfg.sdof.beta;
     let s = NewtonSettings::default();
     // The s.d.o.f. driven by the base at amplitude `a` only (no force).
