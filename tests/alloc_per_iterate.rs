@@ -22,9 +22,9 @@
 
 use std::alloc::{GlobalAlloc, Layout, System as SysAlloc};
 use std::sync::atomic::{AtomicU64, Ordering};
+use vibroimpact::classify::ClassifySettings;
 use vibroimpact::integrate::exact::STM_PRODUCTS_TOTAL;
 use vibroimpact::integrate::State;
-use vibroimpact::classify::ClassifySettings;
 use vibroimpact::manifold::basin::{cell_ends, BasinSettings};
 use vibroimpact::model::ModelConfig;
 use vibroimpact::poincare::{largest_lyapunov, PoincareMap, SectionKind};

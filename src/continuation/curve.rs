@@ -21,8 +21,8 @@
 use super::testfn::{bialternate_product, det_shift, half_map, strobe_point};
 use super::{with_param, BranchPoint, ContinuationError, ContinuationSettings, Param};
 use crate::integrate::{run_until, State};
-use crate::model::{FaceId, System};
 use crate::model::ModelConfig;
+use crate::model::{FaceId, System};
 use crate::orbit::{eigenvalues, newton, solve_with_periods, NewtonSettings};
 use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::{DMatrix, DVector};

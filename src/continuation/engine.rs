@@ -10,9 +10,9 @@ use crate::integrate::State;
 use crate::model::ModelConfig;
 use crate::orbit::{newton, newton_with, solve_with_periods, Globalization, NewtonSettings, Orbit};
 use crate::poincare::{PoincareMap, Section, SectionKind};
+pub use crate::stop::{GuardFailure, Stop};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
-pub use crate::stop::{GuardFailure, Stop};
 
 use super::locate::{accept_segment, sb_ahead, symmetric_step};
 

@@ -25,11 +25,11 @@ mod locate;
 pub mod switch;
 pub mod testfn;
 
+pub use crate::stop::{GuardFailure, Stop};
 pub use curve::{
     curve_from, run_curve, CurveEvent, CurveKind, CurvePoint, CurveResult, CurveSettings,
     StableSide,
 };
-pub use crate::stop::{GuardFailure, Stop};
 pub use engine::{continue_branch, Branch, CORRECTOR_JUMP};
 pub use switch::{run_tree, BirthPoint, BranchOrigin, BranchTree, FailedSwitch, TreeNode};
 pub use testfn::TestValues;

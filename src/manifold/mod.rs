@@ -638,7 +638,14 @@ fn bounding_box(p: &[[f64; 2]]) -> [f64; 4] {
                 f64::INFINITY,
                 f64::NEG_INFINITY,
             ],
-            |m, q| [m[0].min(q[0]), m[1].max(q[0]), m[2].min(q[1]), m[3].max(q[1])],
+            |m, q| {
+                [
+                    m[0].min(q[0]),
+                    m[1].max(q[0]),
+                    m[2].min(q[1]),
+                    m[3].max(q[1]),
+                ]
+            },
         )
 }
 

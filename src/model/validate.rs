@@ -630,7 +630,6 @@ impl ModelConfig {
         }
         Ok(())
     }
-
 }
 
 /// Whether field `f` of a site's configuration is set.

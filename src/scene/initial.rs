@@ -5,8 +5,8 @@
 
 use super::{parse_json, SceneError};
 use crate::model::ModelConfig;
-pub use crate::simulation::{InitialState, MAX_INITIAL_PERIOD};
 use crate::simulation::State;
+pub use crate::simulation::{InitialState, MAX_INITIAL_PERIOD};
 use serde::Serialize;
 
 /// The start state of a task: from rest, or the checked [`InitialState`] at forcing frequency

@@ -3,8 +3,8 @@
 //! reports their documented one-site form; any other model names its faces `site K +` /
 //! `site K -` (sites from 0, `contacts.K`).
 
-use crate::simulation::{Event, EventKind};
 use crate::model::{FaceId, Side, System};
+use crate::simulation::{Event, EventKind};
 use serde::Serialize;
 
 /// The name of face `f` in a report: `site 1` / `site 2` for the paper's rod, else `site K +`.

@@ -4,9 +4,9 @@
 use super::checks::check_positive;
 use super::report::{check_outputs, line, report, Outputs, Run};
 use super::SceneError;
-use crate::simulation::{Runner, Schedule, State};
 use crate::model::ModelConfig;
 use crate::plot::{Figure, Series, Style};
+use crate::simulation::{Runner, Schedule, State};
 use crate::spectrum::{psd, Psd};
 use serde::{Deserialize, Serialize};
 

@@ -131,7 +131,6 @@ fn scene_error(e: RandomError) -> SceneError {
     }
 }
 
-
 /// One face's statistics in the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct FaceReport {

@@ -11,8 +11,8 @@
 
 pub mod start;
 
-pub use crate::integrate::{Event, EventKind, IntegrateError, State, Time};
 use crate::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, Integrator, Step};
+pub use crate::integrate::{Event, EventKind, IntegrateError, State, Time};
 use crate::model::System;
 use serde::{Deserialize, Serialize};
 pub use start::{start_state, InitialState, MAX_INITIAL_PERIOD};

@@ -193,9 +193,13 @@ impl WearPath {
         let mut points = vec![[st.y[dof], st.y[n + dof]]];
         let end = st.time.period + 1;
         integ
-            .sample(&mut st, end, Schedule::PerPeriod(256), |_, _| {}, |s| {
-                points.push([s.y[dof], s.y[n + dof]])
-            })
+            .sample(
+                &mut st,
+                end,
+                Schedule::PerPeriod(256),
+                |_, _| {},
+                |s| points.push([s.y[dof], s.y[n + dof]]),
+            )
             .ok()?;
         Some(PhaseOrbit {
             x1: p.control,
@@ -240,7 +244,13 @@ impl Evaluator<'_> {
     /// `g + a d` per face, the control face `+ a` exactly (its derivative is 1).
     fn axpy(&self, g: &[f64], a: f64, d: &[f64]) -> Vec<f64> {
         (0..g.len())
-            .map(|i| if i == self.ci { g[i] + a } else { g[i] + a * d[i] })
+            .map(|i| {
+                if i == self.ci {
+                    g[i] + a
+                } else {
+                    g[i] + a * d[i]
+                }
+            })
             .collect()
     }
 
@@ -301,7 +311,13 @@ impl Evaluator<'_> {
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
             let gm: Vec<f64> = (0..g.len())
-                .map(|i| if i == ci { mid } else { g[i] + slopes[i] * (mid - g[ci]) })
+                .map(|i| {
+                    if i == ci {
+                        mid
+                    } else {
+                        g[i] + slopes[i] * (mid - g[ci])
+                    }
+                })
                 .collect();
             match self.at(&gm, &guess) {
                 Ok(e) if keeps(&e) => {

@@ -76,7 +76,10 @@ fn small_study_ranks_and_runs_the_second_stage() {
     // window, not a chaotic detail); the first paper window has no overlapping window.
     let third = &s.matches[1];
     let w = third.ours.as_ref().expect("a window near the third");
-    assert!(third.jaccard > 0.0 && third.mark == Mark::Close, "{third:?}");
+    assert!(
+        third.jaccard > 0.0 && third.mark == Mark::Close,
+        "{third:?}"
+    );
     assert!(w.periods.contains(&(5, 5)), "{w:?}");
     assert_eq!(s.matches[0].mark, Mark::NotReproduced);
 }

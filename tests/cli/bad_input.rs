@@ -536,7 +536,11 @@ fn simulate_json_and_csv() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "stderr: {stderr}");
     // The one written file is listed on stderr, nothing else.
-    assert_eq!(stderr, format!("wrote {}\n", csv.display()), "stderr: {stderr}");
+    assert_eq!(
+        stderr,
+        format!("wrote {}\n", csv.display()),
+        "stderr: {stderr}"
+    );
     let v: serde_json::Value =
         serde_json::from_slice(&o.stdout).expect("stdout is one JSON document");
     assert!(v["events"].is_array(), "{v}");

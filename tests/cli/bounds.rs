@@ -54,9 +54,17 @@ fn unbounded_counts_are_refused_with_their_range() {
     ];
     for (args, expect) in cases {
         let started = std::time::Instant::now();
-        assert_rejected(&w(args), expect, &[std::path::Path::new("/tmp/never-written-bounds.csv")]);
+        assert_rejected(
+            &w(args),
+            expect,
+            &[std::path::Path::new("/tmp/never-written-bounds.csv")],
+        );
         // Refused before any work (each of these ran for minutes or until killed before).
-        assert!(started.elapsed().as_secs() < 20, "{args}: took {:?}", started.elapsed());
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "{args}: took {:?}",
+            started.elapsed()
+        );
     }
 }
 
@@ -65,8 +73,16 @@ fn initial_state_far_in_time_is_refused() {
     let dir = temp_dir("initial");
     let z = "[0,0,0,0,0,0,0,0,0,0]";
     for (name, time, key) in [
-        ("p.json", "\"period\": 18446744073709551615", "`initial.period`"),
-        ("p2.json", "\"period\": 100000000000000000", "`initial.period`"),
+        (
+            "p.json",
+            "\"period\": 18446744073709551615",
+            "`initial.period`",
+        ),
+        (
+            "p2.json",
+            "\"period\": 100000000000000000",
+            "`initial.period`",
+        ),
         ("t.json", "\"tau\": 1e300", "`initial.tau`"),
     ] {
         let f = write(&dir, name, &format!("{{{time}, \"x\": {z}, \"v\": {z}}}"));
@@ -79,7 +95,11 @@ fn initial_state_far_in_time_is_refused() {
 #[test]
 fn scene_inputs_are_capped_and_a_bom_is_accepted() {
     let started = std::time::Instant::now();
-    assert_rejected(&w("run /dev/zero"), &["/dev/zero", "larger than the limit of 1048576 bytes"], &[]);
+    assert_rejected(
+        &w("run /dev/zero"),
+        &["/dev/zero", "larger than the limit of 1048576 bytes"],
+        &[],
+    );
     assert_rejected(
         &w("simulate --omega 6.3 --periods 3 --initial /dev/zero"),
         &["/dev/zero", "larger than the limit"],
@@ -87,7 +107,11 @@ fn scene_inputs_are_capped_and_a_bom_is_accepted() {
     );
     assert!(started.elapsed().as_secs() < 20);
     let dir = temp_dir("bom");
-    let f = write(&dir, "bom.json", "\u{feff}{\"task\": {\"kind\": \"modes\"}}");
+    let f = write(
+        &dir,
+        "bom.json",
+        "\u{feff}{\"task\": {\"kind\": \"modes\"}}",
+    );
     let (code, stdout, err) = out(&["run".into(), f]);
     assert_eq!(code, Some(0), "{err}");
     assert!(!stdout.is_empty());
@@ -97,8 +121,9 @@ fn scene_inputs_are_capped_and_a_bom_is_accepted() {
 fn text_report_prints_huge_values_faithfully() {
     // The largest load accepted (`sdof.beta` up to 1e6 times its default; 1e306 is refused,
     // tests/cli/validation.rs).
-    let (code, stdout, err) =
-        out(&w("simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=5.10997e7"));
+    let (code, stdout, err) = out(&w(
+        "simulate --model sdof --omega 2.8 --periods 3 --set sdof.beta=5.10997e7",
+    ));
     assert_eq!(code, Some(0), "{err}");
     assert!(!stdout.contains("inf"), "{stdout}");
     let (_, json, _) = out(&w(
@@ -130,8 +155,15 @@ fn description_control_characters_are_escaped() {
     );
     let o = run(&["run".to_string(), f]);
     assert_eq!(o.status.code(), Some(0));
-    assert!(!o.stdout.iter().any(|&b| b == 0x1b || b == b'\r' || b == 7), "raw control bytes");
-    let first = String::from_utf8_lossy(&o.stdout).lines().next().unwrap().to_string();
+    assert!(
+        !o.stdout.iter().any(|&b| b == 0x1b || b == b'\r' || b == 7),
+        "raw control bytes"
+    );
+    let first = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
     assert_eq!(first, r"# \u{1b}[31mRED\u{1b}[0m\r\u{7}");
 }
 
@@ -144,7 +176,11 @@ fn scene_paths_stay_next_to_the_scene_and_written_files_are_listed() {
         "up.json",
         r#"{"task": {"kind": "simulate", "omega": 6.3, "periods": 3, "csv": "../x.csv"}}"#,
     );
-    assert_rejected(&["run".to_string(), up.clone()], &["`task.csv`", "--allow-outside-paths"], &[&dir.join("x.csv")]);
+    assert_rejected(
+        &["run".to_string(), up.clone()],
+        &["`task.csv`", "--allow-outside-paths"],
+        &[&dir.join("x.csv")],
+    );
     let abs = write(
         &dir.join("a"),
         "abs.json",
@@ -153,7 +189,11 @@ fn scene_paths_stay_next_to_the_scene_and_written_files_are_listed() {
             dir.join("abs.csv").display()
         ),
     );
-    assert_rejected(&["run".to_string(), abs], &["`task.csv`", "absolute"], &[&dir.join("abs.csv")]);
+    assert_rejected(
+        &["run".to_string(), abs],
+        &["`task.csv`", "absolute"],
+        &[&dir.join("abs.csv")],
+    );
     // With the flag it writes there, and says so.
     let (code, _, err) = out(&["run".into(), up, "--allow-outside-paths".into()]);
     assert_eq!(code, Some(0), "{err}");
@@ -165,7 +205,11 @@ fn scene_paths_stay_next_to_the_scene_and_written_files_are_listed() {
         "here.json",
         r#"{"task": {"kind": "simulate", "omega": 6.3, "periods": 3, "csv": "h.csv"}}"#,
     );
-    let o = cli::bin().args(["run", &here]).current_dir("/").output().unwrap();
+    let o = cli::bin()
+        .args(["run", &here])
+        .current_dir("/")
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(0));
     assert!(dir.join("a/h.csv").is_file());
     assert_eq!(
@@ -194,12 +238,19 @@ fn one_unwritable_output_leaves_no_other() {
     a.push(link.display().to_string());
     assert_rejected(&a, &["symbolic link"], &[]);
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
-    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
 }
 
 #[test]
 fn omega_minus_inf_is_a_value_and_run_help_lists_the_kinds() {
-    assert_rejected(&w("simulate --periods 3 --omega -inf"), &["`omega`", "-inf"], &[]);
+    assert_rejected(
+        &w("simulate --periods 3 --omega -inf"),
+        &["`omega`", "-inf"],
+        &[],
+    );
     let (code, stdout, _) = out(&w("run --help"));
     assert_eq!(code, Some(0));
     assert!(stdout.contains("--allow-outside-paths"), "{stdout}");
@@ -208,17 +259,29 @@ fn omega_minus_inf_is_a_value_and_run_help_lists_the_kinds() {
     let dir = temp_dir("kinds");
     let f = write(&dir, "k.json", r#"{"task": {"kind": "dance"}}"#);
     let (_, _, err) = out(&["run".into(), f]);
-    let list = err.split("expected one of ").nth(1).expect("the kinds").split(" at line").next().unwrap();
+    let list = err
+        .split("expected one of ")
+        .nth(1)
+        .expect("the kinds")
+        .split(" at line")
+        .next()
+        .unwrap();
     let kinds: Vec<&str> = list.split(", ").map(|k| k.trim_matches('`')).collect();
     assert!(kinds.len() >= 14, "{kinds:?}");
-    let listed = stdout.split("is one of:").nth(1).expect("the list in run --help");
+    let listed = stdout
+        .split("is one of:")
+        .nth(1)
+        .expect("the list in run --help");
     let listed = listed.split('.').next().unwrap().replace('\n', " ");
     let listed: Vec<&str> = listed.split(',').map(str::trim).collect();
     for kind in &kinds {
         assert!(listed.contains(kind), "run --help lacks {kind}: {stdout}");
     }
     let (_, help, _) = out(&w("simulate --help"));
-    assert!(help.contains("[1e-4, 1e4]") && help.contains("T / 1e6"), "{help}");
+    assert!(
+        help.contains("[1e-4, 1e4]") && help.contains("T / 1e6"),
+        "{help}"
+    );
 }
 
 #[test]
@@ -234,8 +297,21 @@ fn calibrate_scenes_with_empty_lists_or_a_numeric_omega0_are_refused() {
     .into_iter()
     .enumerate()
     {
-        let f = write(&dir, &format!("c{i}.json"), &format!(r#"{{"task": {{"kind": "calibrate", {field}}}}}"#));
-        assert_rejected(&["calibrate".to_string(), "--scene".into(), f.clone(), "--quiet".into()], &[key], &[]);
+        let f = write(
+            &dir,
+            &format!("c{i}.json"),
+            &format!(r#"{{"task": {{"kind": "calibrate", {field}}}}}"#),
+        );
+        assert_rejected(
+            &[
+                "calibrate".to_string(),
+                "--scene".into(),
+                f.clone(),
+                "--quiet".into(),
+            ],
+            &[key],
+            &[],
+        );
         assert_rejected(&["run".to_string(), f, "--quiet".into()], &[key], &[]);
     }
 }
@@ -246,7 +322,8 @@ fn merge_checks_every_point_against_its_sweep() {
     let dir = temp_dir("merge");
     let shard = |k: &str| {
         let f = dir.join(format!("s{k}.json"));
-        let mut a = w("diagram --from 6.2 --to 6.6 --steps 5 --transient 50 --keep 20 --quiet --shard");
+        let mut a =
+            w("diagram --from 6.2 --to 6.6 --steps 5 --transient 50 --keep 20 --quiet --shard");
         a.push(format!("{k}/2"));
         a.push("--out".into());
         a.push(f.display().to_string());
@@ -255,16 +332,29 @@ fn merge_checks_every_point_against_its_sweep() {
     };
     let (s1, s2) = (shard("1"), shard("2"));
     let m = dir.join("m.json");
-    let ok = run(&["merge".to_string(), s1.display().to_string(), s2.display().to_string(), "--out".into(), m.display().to_string()]);
+    let ok = run(&[
+        "merge".to_string(),
+        s1.display().to_string(),
+        s2.display().to_string(),
+        "--out".into(),
+        m.display().to_string(),
+    ]);
     assert_eq!(ok.status.code(), Some(0));
-    let mut d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&s2).unwrap()).unwrap();
+    let mut d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&s2).unwrap()).unwrap();
     let p = d["points"][0]["param"].as_f64().unwrap();
     d["points"][0]["param"] = serde_json::json!(p + 0.5);
     let e = dir.join("s2e.json");
     std::fs::write(&e, d.to_string()).unwrap();
     let m2 = dir.join("m2.json");
     assert_rejected(
-        &["merge".to_string(), s1.display().to_string(), e.display().to_string(), "--out".into(), m2.display().to_string()],
+        &[
+            "merge".to_string(),
+            s1.display().to_string(),
+            e.display().to_string(),
+            "--out".into(),
+            m2.display().to_string(),
+        ],
         &["s2e.json", "points on the sweep"],
         &[&m2],
     );
@@ -276,8 +366,12 @@ fn set_accepts_every_number_rust_parses() {
     // > 0" and `beam.elements=04` as "invalid value 4 ... 1..=256": now they are those numbers,
     // the same run as the JSON spelling.
     for (spelled, json) in [("+1.2", "1.2"), (".5", "0.5"), ("1.", "1"), ("01.5", "1.5")] {
-        let a = out(&w(&format!("simulate --omega 6.3 --periods 3 --json --set contact.gap1={spelled}")));
-        let b = out(&w(&format!("simulate --omega 6.3 --periods 3 --json --set contact.gap1={json}")));
+        let a = out(&w(&format!(
+            "simulate --omega 6.3 --periods 3 --json --set contact.gap1={spelled}"
+        )));
+        let b = out(&w(&format!(
+            "simulate --omega 6.3 --periods 3 --json --set contact.gap1={json}"
+        )));
         assert_eq!(a.0, Some(0), "{spelled}: {}", a.2);
         assert_eq!(a.1, b.1, "{spelled}");
     }
@@ -285,5 +379,9 @@ fn set_accepts_every_number_rust_parses() {
     let b = out(&w("modes --json --set beam.elements=4"));
     assert_eq!(a.0, Some(0), "{}", a.2);
     assert_eq!(a.1, b.1);
-    assert_rejected(&w("modes --set beam.elements=4.5"), &["`beam.elements`", "4.5"], &[]);
+    assert_rejected(
+        &w("modes --set beam.elements=4.5"),
+        &["`beam.elements`", "4.5"],
+        &[],
+    );
 }

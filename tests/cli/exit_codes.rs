@@ -9,7 +9,10 @@ use cli::{run, w};
 
 fn code_and_stderr(args: &str) -> (Option<i32>, String) {
     let o = run(&w(args));
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -17,7 +20,10 @@ fn newton_that_does_not_converge_exits_3_with_its_cause() {
     // The probe's case (docs/bad-input-probe.md): no transient, Newton from rest at 6.515.
     let (code, err) = code_and_stderr("orbit --omega 6.515 --transient 0");
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("error: numerical failure: Newton did not converge"), "{err}");
+    assert!(
+        err.contains("error: numerical failure: Newton did not converge"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -48,7 +54,8 @@ fn a_bad_value_exits_2() {
 
 #[test]
 fn an_unwritable_output_exits_2() {
-    let (code, err) = code_and_stderr("simulate --omega 6.3 --periods 3 --csv /nonexistent-dir/x.csv");
+    let (code, err) =
+        code_and_stderr("simulate --omega 6.3 --periods 3 --csv /nonexistent-dir/x.csv");
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("/nonexistent-dir/x.csv"), "{err}");
 }

@@ -30,11 +30,17 @@ const CASES: u32 = 150;
 const SEED: u64 = 18;
 
 fn seed() -> u64 {
-    std::env::var("VIBRO_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(SEED)
+    std::env::var("VIBRO_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(SEED)
 }
 
 fn cases() -> u32 {
-    std::env::var("VIBRO_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(CASES)
+    std::env::var("VIBRO_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(CASES)
 }
 /// Per-run wall-clock limit; the child is killed after it.
 const RUN_TIMEOUT: Duration = Duration::from_secs(3);
@@ -113,9 +119,13 @@ fn edge_number() -> impl Strategy<Value = Value> {
         Just(Value::String(format!("{RAW}18446744073709551616"))),
         Just(Value::String(format!("{RAW}1e999"))),
         Just(Value::String(format!("{RAW}-1e999"))),
-        Just(Value::String(format!("{RAW}123456789012345678901234567890"))),
+        Just(Value::String(format!(
+            "{RAW}123456789012345678901234567890"
+        ))),
         Just(Value::String(format!("{RAW}1e-400"))),
-        any::<f64>().prop_filter("finite", |x| x.is_finite()).prop_map(|x| json!(x)),
+        any::<f64>()
+            .prop_filter("finite", |x| x.is_finite())
+            .prop_map(|x| json!(x)),
         any::<i64>().prop_map(|x| json!(x)),
         any::<u64>().prop_map(|x| json!(x)),
     ]
@@ -231,7 +241,12 @@ fn mutate(sk: usize, path: usize, op: u8, value: Value) -> (Value, String) {
     let mut all = Vec::new();
     paths(&scene, &mut Vec::new(), &mut all);
     let p = all[path % all.len()].clone();
-    let field = p.iter().rev().find(|k| k.parse::<usize>().is_err()).cloned().unwrap_or_default();
+    let field = p
+        .iter()
+        .rev()
+        .find(|k| k.parse::<usize>().is_err())
+        .cloned()
+        .unwrap_or_default();
     let (parent, last) = p.split_at(p.len() - 1);
     let parent_v = get_mut(&mut scene, parent).expect("path exists");
     match (op % 4, parent_v) {
@@ -313,14 +328,18 @@ fn check(scene: &Value, field: &str) -> Result<(), String> {
         if RUN_LENGTH_FIELDS.contains(&field) {
             return Ok(());
         }
-        return Err(format!("timeout after {RUN_TIMEOUT:?} (changed field `{field}`): {short}"));
+        return Err(format!(
+            "timeout after {RUN_TIMEOUT:?} (changed field `{field}`): {short}"
+        ));
     };
     if stderr.contains("panicked") {
         return Err(format!("panic: {stderr}\nscene: {short}"));
     }
     let code = match (status.code(), status.signal()) {
         (Some(c), _) => c,
-        (None, Some(sig)) => return Err(format!("killed by signal {sig}: {stderr}\nscene: {short}")),
+        (None, Some(sig)) => {
+            return Err(format!("killed by signal {sig}: {stderr}\nscene: {short}"))
+        }
         _ => unreachable!(),
     };
     if !ALLOWED_EXIT.contains(&code) {
@@ -331,7 +350,9 @@ fn check(scene: &Value, field: &str) -> Result<(), String> {
         files_under(root.path(), &mut left);
         left.retain(|f| !f.ends_with("/a/b/scene.json"));
         if !left.is_empty() {
-            return Err(format!("exit {code} left files {left:?}: {stderr}\nscene: {short}"));
+            return Err(format!(
+                "exit {code} left files {left:?}: {stderr}\nscene: {short}"
+            ));
         }
     }
     Ok(())
@@ -380,7 +401,11 @@ fn skeletons_are_valid() {
             .current_dir(root.path())
             .output()
             .unwrap();
-        assert!(out.status.success(), "{text}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{text}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 

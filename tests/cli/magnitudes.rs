@@ -141,7 +141,11 @@ fn magnitudes_and_resonance_are_rejected_by_name() {
         let err = String::from_utf8_lossy(&out.stderr);
         // An undamped resonance of a valid model is a numerical failure (exit 3);
         // every other case is bad input (exit 2).
-        let want = if expect.contains(&"undamped resonance") { 3 } else { 2 };
+        let want = if expect.contains(&"undamped resonance") {
+            3
+        } else {
+            2
+        };
         let ok = out.status.code() == Some(want)
             && err.starts_with("error:")
             && expect.iter().all(|e| err.contains(e))

@@ -118,7 +118,11 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
         let out = cmd.output().expect("run vibroimpact");
         let err = String::from_utf8_lossy(&out.stderr);
         // "Not a saddle there" is a numerical finding on a valid input: exit 3 (numerical failure).
-        let want = if expect.iter().any(|e| e.contains("saddle")) { 3 } else { 2 };
+        let want = if expect.iter().any(|e| e.contains("saddle")) {
+            3
+        } else {
+            2
+        };
         assert_eq!(
             out.status.code(),
             Some(want),
@@ -141,12 +145,23 @@ fn bad_input_to_manifold_and_basin_exits_2_naming_the_option() {
     // inverse map for the beam, and a 1-D W^s half-manifold is not the cut of a hypersurface).
     let svg = dir.join("beam.svg");
     let out = bin()
-        .args(["basin", "--omega", "5.407", "--length", "1", "--svg", &svg.to_string_lossy()])
+        .args([
+            "basin",
+            "--omega",
+            "5.407",
+            "--length",
+            "1",
+            "--svg",
+            &svg.to_string_lossy(),
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("`length`") && err.contains("0 on a beam"), "{err}");
+    assert!(
+        err.contains("`length`") && err.contains("0 on a beam"),
+        "{err}"
+    );
     assert!(!svg.exists());
     let bad_scene = dir.join("scene.json");
     std::fs::write(

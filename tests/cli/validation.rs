@@ -51,9 +51,21 @@ fn modes_checks_only_the_beam() {
 #[test]
 fn sdof_load_and_stiffness_are_bounded_with_the_range() {
     for (set, key, range) in [
-        ("sdof.beta=1e307", "sdof.beta", "a finite number in [-5.10997e7, 5.10997e7]"),
-        ("sdof.beta=1e306", "sdof.beta", "a finite number in [-5.10997e7, 5.10997e7]"),
-        ("sdof.beta=-5.11e7", "sdof.beta", "a finite number in [-5.10997e7, 5.10997e7]"),
+        (
+            "sdof.beta=1e307",
+            "sdof.beta",
+            "a finite number in [-5.10997e7, 5.10997e7]",
+        ),
+        (
+            "sdof.beta=1e306",
+            "sdof.beta",
+            "a finite number in [-5.10997e7, 5.10997e7]",
+        ),
+        (
+            "sdof.beta=-5.11e7",
+            "sdof.beta",
+            "a finite number in [-5.10997e7, 5.10997e7]",
+        ),
         ("sdof.w2=1e300", "sdof.w2", "a number in (1, 1.327414e8]"),
     ] {
         let (code, stdout, err) = out(&w(&format!(

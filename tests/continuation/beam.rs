@@ -23,7 +23,10 @@ fn fold_and_impact_count_change_curves_in_gap1() {
     let find = |k: BifurcationKind| b.bifurcations.iter().find(|x| x.kind == k).unwrap().clone();
     let fold = find(BifurcationKind::CyclicFold);
     let change = find(BifurcationKind::ImpactCountChange);
-    println!("located: fold {:.9}, impact-count change {:.9}", fold.param, change.param);
+    println!(
+        "located: fold {:.9}, impact-count change {:.9}",
+        fold.param, change.param
+    );
     for (kind, at) in [(CurveKind::Fold, &fold), (CurveKind::Grazing, &change)] {
         let cs = CurveSettings {
             kind,
@@ -43,9 +46,15 @@ fn fold_and_impact_count_change_curves_in_gap1() {
         assert!((c.points.last().unwrap().param2 - 1.1).abs() < 1e-12);
         // The curve starts at the one-parameter location (bisection to 1e-9 in omega).
         let d = (c.points[0].param - at.param).abs();
-        println!("{kind:?}: curve start {:.10} vs located {:.10}: {d:.2e}", c.points[0].param, at.param);
+        println!(
+            "{kind:?}: curve start {:.10} vs located {:.10}: {d:.2e}",
+            c.points[0].param, at.param
+        );
         assert!(d < 1e-8, "{d}");
         // And moves continuously (no step of the curve jumps by more than 0.05 in omega).
-        assert!(c.points.windows(2).all(|w| (w[1].param - w[0].param).abs() < 0.05));
+        assert!(c
+            .points
+            .windows(2)
+            .all(|w| (w[1].param - w[0].param).abs() < 0.05));
     }
 }

@@ -31,7 +31,15 @@ fn attractor(cfg: &ModelConfig, omega: f64) -> vibroimpact::orbit::Orbit {
     panic!("no stable period-one orbit from rest at {omega}");
 }
 
-fn run(cfg: &ModelConfig, start: &State, from: f64, to: f64, step: f64, section: SectionKind, arclength: bool) -> Branch {
+fn run(
+    cfg: &ModelConfig,
+    start: &State,
+    from: f64,
+    to: f64,
+    step: f64,
+    section: SectionKind,
+    arclength: bool,
+) -> Branch {
     let mut s = ContinuationSettings::new(Param::Omega, from, to, step, section);
     s.arclength = arclength;
     continue_branch(cfg, from, start, &s).unwrap()
@@ -48,7 +56,10 @@ fn sb(b: &Branch) -> Vec<&Bifurcation> {
 fn symmetry_breaking_found_from_both_sides_at_default_and_tenfold_step() {
     let cfg = sdof();
     let focus = attractor(&cfg, 4.4);
-    assert!(!focus.symmetric, "the attractor from rest at 4.4 is the asymmetric focus");
+    assert!(
+        !focus.symmetric,
+        "the attractor from rest at 4.4 is the asymmetric focus"
+    );
     let sym = attractor(&cfg, 4.8);
     assert!(sym.symmetric, "the attractor at 4.8 is the symmetric orbit");
     let mut found = Vec::new();
@@ -66,14 +77,24 @@ fn symmetry_breaking_found_from_both_sides_at_default_and_tenfold_step() {
                         b.stopped.as_ref().map(|s| s.to_string()),
                         s.iter().map(|x| (x.param, x.from_asymmetric)).collect::<Vec<_>>()
                     );
-                    assert_eq!(s.len(), 1, "{section:?} step {step} from {from}: {:?}", b.bifurcations);
+                    assert_eq!(
+                        s.len(),
+                        1,
+                        "{section:?} step {step} from {from}: {:?}",
+                        b.bifurcations
+                    );
                     found.push(s[0].param);
                 }
             }
         }
     }
-    let (mn, mx) = found.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-    println!("symmetry breaking: min {mn:.10} max {mx:.10} spread {:.2e}", mx - mn);
+    let (mn, mx) = found
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    println!(
+        "symmetry breaking: min {mn:.10} max {mx:.10} spread {:.2e}",
+        mx - mn
+    );
     // Located to 1e-9 each (bisection tolerance), so all agree to 1e-8.
     assert!(mx - mn < 1e-8, "{found:?}");
     assert!((mn - 4.6215).abs() < 1e-4);
@@ -107,19 +128,23 @@ fn flip_cascade_with_branch_switching_and_feigenbaum_ratios() {
         };
         assert!(f.resolved, "flip at {} not resolved", f.param);
         // The critical multiplier is -1 (to the location's resolution).
-        let crit = f.multipliers.iter().map(|z| (z[0] + 1.0).abs() + z[1].abs()).fold(f64::MAX, f64::min);
-        println!("period {:>2}: multiplier at the located flip -1 + {crit:.1e}", node.kn.1);
+        let crit = f
+            .multipliers
+            .iter()
+            .map(|z| (z[0] + 1.0).abs() + z[1].abs())
+            .fold(f64::MAX, f64::min);
+        println!(
+            "period {:>2}: multiplier at the located flip -1 + {crit:.1e}",
+            node.kn.1
+        );
         // 1e-4: the located point is within 1e-9 of the root, and d mu / d omega grows with
         // the period (measured 4.2e-5 at period 8; 1.5e-4 at period 16, printed, not asserted).
-        assert!(
-            crit < 1e-4 || node.kn.1 > 8,
-            "{:?}",
-            f.multipliers
-        );
+        assert!(crit < 1e-4 || node.kn.1 > 8, "{:?}", f.multipliers);
         // Liouville: the product of the multipliers of P^n is exp(-2 zeta n T).
         let n = node.kn.1 as f64;
         let det = (-2.0 * 0.005 * n * std::f64::consts::TAU / f.param).exp();
-        let prod = f.multipliers[0][0] * f.multipliers[1][0] - f.multipliers[0][1] * f.multipliers[1][1];
+        let prod =
+            f.multipliers[0][0] * f.multipliers[1][0] - f.multipliers[0][1] * f.multipliers[1][1];
         assert!((prod - det).abs() < 1e-8, "period {n}: {prod} vs {det}");
         println!("period {:>2}: flip at omega = {:.10}", node.kn.1, f.param);
         flips.push(f.param);
@@ -147,7 +172,12 @@ fn flip_cascade_with_branch_switching_and_feigenbaum_ratios() {
     }
     // Weak damping (det J = exp(-2 zeta n T), 0.94 at period 8): the cascade sits between the
     // area-preserving and the dissipative universal constants (docs/continuation.md).
-    assert!(ratios.iter().all(|&r| r > 4.6692 * 0.95 && r < 8.7210 * 1.02), "{ratios:?}");
+    assert!(
+        ratios
+            .iter()
+            .all(|&r| r > 4.6692 * 0.95 && r < 8.7210 * 1.02),
+        "{ratios:?}"
+    );
 }
 
 /// The grazing curve of the non-impacting orbit in (omega, beta) against the closed form
@@ -163,16 +193,34 @@ fn grazing_curve_matches_the_closed_form() {
     let g = transient_guess(&mut m, &State::at_rest(&sys), 2000).unwrap();
     let (o, _) = solve(&mut m, &g, 1, &NewtonSettings::default()).unwrap();
     assert_eq!(o.events.len(), 0, "non-impacting at 0.5");
-    let b = run(&cfg, &o.start, 0.5, 0.8, 0.01, SectionKind::Stroboscopic, false);
+    let b = run(
+        &cfg,
+        &o.start,
+        0.5,
+        0.8,
+        0.01,
+        SectionKind::Stroboscopic,
+        false,
+    );
     let change = b
         .bifurcations
         .iter()
-        .find(|x| matches!(x.kind, BifurcationKind::ImpactCountChange | BifurcationKind::Grazing))
+        .find(|x| {
+            matches!(
+                x.kind,
+                BifurcationKind::ImpactCountChange | BifurcationKind::Grazing
+            )
+        })
         .expect("the orbit starts to impact");
     let zeta = cfg.sdof.zeta;
     let gap = sys.sites[0].pos.unwrap().gap;
     let closed = |w: f64| gap * ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2)).sqrt();
-    println!("one-parameter grazing at omega = {:.10} (closed form {:.10} there: beta {:.12})", change.param, change.param, closed(change.param));
+    println!(
+        "one-parameter grazing at omega = {:.10} (closed form {:.10} there: beta {:.12})",
+        change.param,
+        change.param,
+        closed(change.param)
+    );
     let cs = CurveSettings {
         kind: CurveKind::Grazing,
         param2: Param::parse("sdof.beta").unwrap(),
@@ -187,10 +235,21 @@ fn grazing_curve_matches_the_closed_form() {
     let mut worst: f64 = 0.0;
     for p in &c.points {
         let rel = (p.param2 - closed(p.param)).abs() / p.param2;
-        println!("  beta {:.6} omega {:.10} closed {:.12} rel {rel:.2e} side {:?}", p.param2, p.param, closed(p.param), p.stable_side);
+        println!(
+            "  beta {:.6} omega {:.10} closed {:.12} rel {rel:.2e} side {:?}",
+            p.param2,
+            p.param,
+            closed(p.param),
+            p.stable_side
+        );
         worst = worst.max(rel);
     }
-    println!("grazing curve: {} points, omega {:.6} .. {:.6}, worst relative error in beta {worst:.2e}", c.points.len(), c.points[0].param, c.points.last().unwrap().param);
+    println!(
+        "grazing curve: {} points, omega {:.6} .. {:.6}, worst relative error in beta {worst:.2e}",
+        c.points.len(),
+        c.points[0].param,
+        c.points.last().unwrap().param
+    );
     // 1e-9: the extended system is solved to 1e-11 relative; the closed form is exact.
     assert!(worst < 1e-9, "{worst}");
     // The one-parameter location agrees with the closed form too (bisection to 1e-9 in omega,
@@ -205,7 +264,15 @@ fn symmetry_breaking_curve_passes_through_the_one_parameter_points() {
     use vibroimpact::continuation::{run_curve, CurveKind, CurveSettings};
     let cfg = sdof();
     let sym = attractor(&cfg, 4.8);
-    let b = run(&cfg, &sym.start, 4.8, 4.4, 0.01, SectionKind::Stroboscopic, true);
+    let b = run(
+        &cfg,
+        &sym.start,
+        4.8,
+        4.4,
+        0.01,
+        SectionKind::Stroboscopic,
+        true,
+    );
     let sbp = sb(&b)[0].clone();
     let cs = CurveSettings {
         kind: CurveKind::SymmetryBreaking,
@@ -217,7 +284,12 @@ fn symmetry_breaking_curve_passes_through_the_one_parameter_points() {
     };
     let c = run_curve(&cfg, 4.8, sbp.point.as_ref().unwrap(), &cs).unwrap();
     assert!(c.stopped.is_none(), "{:?}", c.stopped);
-    assert!((c.points[0].param - sbp.param).abs() < 1e-8, "{} vs {}", c.points[0].param, sbp.param);
+    assert!(
+        (c.points[0].param - sbp.param).abs() < 1e-8,
+        "{} vs {}",
+        c.points[0].param,
+        sbp.param
+    );
     for p in c.points.iter().skip(2).step_by(3) {
         let mut cb = cfg.clone();
         cb.sdof.beta = p.param2;
@@ -229,7 +301,10 @@ fn symmetry_breaking_curve_passes_through_the_one_parameter_points() {
         let s1 = sb(&bb);
         assert_eq!(s1.len(), 1, "beta {}: {:?}", p.param2, bb.bifurcations);
         let d = (s1[0].param - p.param).abs();
-        println!("beta {:.4}: curve omega {:.10}, one-parameter {:.10}, difference {d:.2e}", p.param2, p.param, s1[0].param);
+        println!(
+            "beta {:.4}: curve omega {:.10}, one-parameter {:.10}, difference {d:.2e}",
+            p.param2, p.param, s1[0].param
+        );
         assert!(d < 1e-8);
     }
 }

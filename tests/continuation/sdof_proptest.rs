@@ -20,7 +20,10 @@ fn paper_symmetric_start() -> State {
     let sys = cfg.build().unwrap();
     let mut m = PoincareMap::new(&sys, 4.8, SectionKind::Impact).unwrap();
     let g = transient_guess(&mut m, &State::at_rest(&sys), 3000).unwrap();
-    solve(&mut m, &g, 1, &NewtonSettings::default()).unwrap().0.start
+    solve(&mut m, &g, 1, &NewtonSettings::default())
+        .unwrap()
+        .0
+        .start
 }
 
 fn seed() -> proptest::test_runner::RngSeed {

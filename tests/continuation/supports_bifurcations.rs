@@ -59,7 +59,6 @@ fn one_sided_sdof() -> ModelConfig {
     cfg
 }
 
-
 /// Newton (`orbit::solve`, one map iterate) at `omega` from `guess`.
 fn orbit_at(
     cfg: &ModelConfig,

@@ -26,7 +26,6 @@ use vibroimpact::poincare::{PoincareMap, SectionKind};
 use crate::support::models;
 use models::two_site_beam;
 
-
 /// The tree of [`tree`], computed once for the tests of this file.
 fn shared_tree() -> &'static (ModelConfig, BranchTree) {
     static TREE: OnceLock<(ModelConfig, BranchTree)> = OnceLock::new();

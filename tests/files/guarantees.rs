@@ -39,8 +39,14 @@ fn commit_writes_all_and_lists_them_in_order() {
         writeln!(w, "{i},{i}").unwrap();
     }
     let written = set.commit().unwrap();
-    assert_eq!(written, vec![d.path().join("a.json"), d.path().join("b.csv")]);
-    assert_eq!(std::fs::read_to_string(d.path().join("a.json")).unwrap(), "{\"a\":1}");
+    assert_eq!(
+        written,
+        vec![d.path().join("a.json"), d.path().join("b.csv")]
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("a.json")).unwrap(),
+        "{\"a\":1}"
+    );
     let b = std::fs::read_to_string(d.path().join("b.csv")).unwrap();
     assert_eq!(b.lines().count(), 1000);
     assert_eq!(b.lines().last(), Some("999,999"));
@@ -61,7 +67,10 @@ fn a_later_bad_output_leaves_no_file_and_the_old_ones() {
     assert!(e.to_string().contains("missing/x.svg"), "{e}");
     drop(set);
     assert_eq!(entries(d.path()), ["ok.json"]);
-    assert_eq!(std::fs::read_to_string(d.path().join("ok.json")).unwrap(), "old");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("ok.json")).unwrap(),
+        "old"
+    );
     no_live_temp_in(d.path());
 }
 
@@ -112,15 +121,24 @@ fn non_regular_targets_are_refused_and_not_followed() {
             other => panic!("{}: {other:?}", p.display()),
         }
         let e = OutputSet::new().unwrap().add(&p, "x").unwrap_err();
-        assert!(e.to_string().contains(&*p.to_string_lossy()) && e.to_string().contains(found), "{e}");
+        assert!(
+            e.to_string().contains(&*p.to_string_lossy()) && e.to_string().contains(found),
+            "{e}"
+        );
     }
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
-    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
     // A read-only regular file is not replaced either.
     let ro = d.path().join("ro.csv");
     std::fs::write(&ro, "keep").unwrap();
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
-    assert!(matches!(check_target(&ro), Err(FilesError::ReadOnlyTarget { .. })));
+    assert!(matches!(
+        check_target(&ro),
+        Err(FilesError::ReadOnlyTarget { .. })
+    ));
 }
 
 #[test]
@@ -135,7 +153,10 @@ fn a_target_replaced_by_a_symlink_before_commit_is_refused_at_commit() {
     std::os::unix::fs::symlink(&victim, d.path().join("b.csv")).unwrap();
     let e = set.commit().unwrap_err();
     assert!(matches!(e, FilesError::NotRegular { .. }), "{e}");
-    assert_eq!(std::fs::read_to_string(d.path().join("a.csv")).unwrap(), "old a");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("a.csv")).unwrap(),
+        "old a"
+    );
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
     assert_eq!(entries(d.path()), ["a.csv", "b.csv", "victim.txt"]);
     no_live_temp_in(d.path());
@@ -153,8 +174,16 @@ fn temp_names_are_not_predictable_and_planted_links_are_not_followed() {
     for _ in 0..20 {
         let mut set = OutputSet::new().unwrap();
         let f = set.create(d.path().join("out.csv")).unwrap();
-        let name = f.temp_path().file_name().unwrap().to_string_lossy().into_owned();
-        assert!(name.starts_with(".out.csv.") && name.ends_with(".tmp"), "{name}");
+        let name = f
+            .temp_path()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        assert!(
+            name.starts_with(".out.csv.") && name.ends_with(".tmp"),
+            "{name}"
+        );
         assert_ne!(f.temp_path(), old_name);
         names.insert(name);
         f.write_all(b"new").unwrap();
@@ -162,7 +191,10 @@ fn temp_names_are_not_predictable_and_planted_links_are_not_followed() {
     }
     assert!(names.len() >= 19, "temp names repeat: {names:?}");
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
-    assert_eq!(std::fs::read_to_string(d.path().join("out.csv")).unwrap(), "new");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("out.csv")).unwrap(),
+        "new"
+    );
 }
 
 /// The umask of this process, from /proc/self/status.
@@ -204,19 +236,27 @@ fn read_capped_stops_at_the_cap() {
     let t = std::time::Instant::now();
     let e = read_capped("/dev/zero", 1 << 20, "scene file").unwrap_err();
     match &e {
-        FilesError::TooLarge { path, max_bytes, .. } => {
+        FilesError::TooLarge {
+            path, max_bytes, ..
+        } => {
             assert_eq!(path, Path::new("/dev/zero"));
             assert_eq!(*max_bytes, 1 << 20);
         }
         other => panic!("{other:?}"),
     }
-    assert!(e.to_string().contains("/dev/zero") && e.to_string().contains("1048576"), "{e}");
+    assert!(
+        e.to_string().contains("/dev/zero") && e.to_string().contains("1048576"),
+        "{e}"
+    );
     assert!(t.elapsed().as_secs() < 5);
     let d = tempfile::tempdir().unwrap();
     let p = d.path().join("s.json");
     std::fs::write(&p, "0123456789").unwrap();
     assert_eq!(read_capped(&p, 10, "scene file").unwrap(), "0123456789");
-    assert!(matches!(read_capped(&p, 9, "scene file"), Err(FilesError::TooLarge { .. })));
+    assert!(matches!(
+        read_capped(&p, 9, "scene file"),
+        Err(FilesError::TooLarge { .. })
+    ));
 }
 
 #[test]
@@ -233,13 +273,19 @@ fn read_capped_strips_a_bom_and_locates_bad_utf8() {
     std::fs::write(&p, b"ab\xC3").unwrap(); // truncated two-byte sequence
     match read_capped(&p, 100, "--initial file") {
         Err(e @ FilesError::InvalidUtf8 { .. }) => {
-            assert!(e.to_string().contains("offset 2") && e.to_string().contains("--initial file"), "{e}");
+            assert!(
+                e.to_string().contains("offset 2") && e.to_string().contains("--initial file"),
+                "{e}"
+            );
             assert_eq!(e.kind(), FilesErrorKind::BadInput);
         }
         other => panic!("{other:?}"),
     }
     let e = read_capped(d.path().join("missing.json"), 100, "scene file").unwrap_err();
-    assert!(matches!(e, FilesError::Read { .. }) && e.kind() == FilesErrorKind::BadInput, "{e}");
+    assert!(
+        matches!(e, FilesError::Read { .. }) && e.kind() == FilesErrorKind::BadInput,
+        "{e}"
+    );
     let e = read_capped(d.path(), 100, "scene file").unwrap_err();
     assert_eq!(e.kind(), FilesErrorKind::BadInput, "{e:?}");
 }
@@ -257,11 +303,21 @@ fn scene_paths_stay_in_the_scene_directory() {
         resolve_scene_path(&scene, "sub/./o.svg", "task.svg", false).unwrap(),
         d.path().join("scenes/sub/./o.svg")
     );
-    assert_eq!(resolve_scene_path("s.json", "o.csv", "task.csv", false).unwrap(), Path::new("./o.csv"));
-    for (v, why) in [("../o.csv", "`..`"), ("sub/../../o.csv", "`..`"), ("/tmp/o.csv", "absolute")] {
+    assert_eq!(
+        resolve_scene_path("s.json", "o.csv", "task.csv", false).unwrap(),
+        Path::new("./o.csv")
+    );
+    for (v, why) in [
+        ("../o.csv", "`..`"),
+        ("sub/../../o.csv", "`..`"),
+        ("/tmp/o.csv", "absolute"),
+    ] {
         let e = resolve_scene_path(&scene, v, "task.csv", false).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("`task.csv`") && m.contains(v) && m.contains(why), "{m}");
+        assert!(
+            m.contains("`task.csv`") && m.contains(v) && m.contains(why),
+            "{m}"
+        );
         assert_eq!(e.kind(), FilesErrorKind::BadInput);
     }
     // A symbolic link inside the scene's directory that leads out of it.
@@ -277,5 +333,8 @@ fn scene_paths_stay_in_the_scene_directory() {
         resolve_scene_path(&scene, "../o.csv", "task.csv", true).unwrap(),
         d.path().join("scenes/../o.csv")
     );
-    assert!(matches!(resolve_scene_path(&scene, "", "task.csv", false), Err(FilesError::InvalidPath { .. })));
+    assert!(matches!(
+        resolve_scene_path(&scene, "", "task.csv", false),
+        Err(FilesError::InvalidPath { .. })
+    ));
 }

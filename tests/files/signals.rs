@@ -28,7 +28,12 @@ fn test_name() -> String {
 
 fn new_contents(name: &str) -> Vec<u8> {
     let line = format!("new contents of {name}\n");
-    line.as_bytes().iter().copied().cycle().take(CHUNKS * CHUNK).collect()
+    line.as_bytes()
+        .iter()
+        .copied()
+        .cycle()
+        .take(CHUNKS * CHUNK)
+        .collect()
 }
 
 fn child(dir: &Path) {
@@ -58,7 +63,12 @@ impl Rng {
 
 fn spawn(dir: &Path) -> std::process::Child {
     Command::new(std::env::current_exe().unwrap())
-        .args([test_name().as_str(), "--exact", "--nocapture", "--test-threads=1"])
+        .args([
+            test_name().as_str(),
+            "--exact",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env("VIBRO_FILES_SIGNAL_CHILD", dir)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -88,7 +98,11 @@ fn sigterm_and_sigint_leave_all_old_or_all_new_and_no_temp() {
     let t0 = Instant::now();
     let out = spawn(dir).wait_with_output().unwrap();
     let full = t0.elapsed();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for name in NAMES {
         assert_eq!(std::fs::read(dir.join(name)).unwrap(), new_contents(name));
     }
@@ -120,7 +134,16 @@ fn sigterm_and_sigint_leave_all_old_or_all_new_and_no_temp() {
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
         left.sort();
-        assert_eq!(left, NAMES.iter().copied().collect::<std::collections::BTreeSet<_>>().into_iter().collect::<Vec<_>>(), "run {i} (SIG{name} at {at:?}): temporary file left");
+        assert_eq!(
+            left,
+            NAMES
+                .iter()
+                .copied()
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect::<Vec<_>>(),
+            "run {i} (SIG{name} at {at:?}): temporary file left"
+        );
         let is_new: Vec<bool> = NAMES
             .iter()
             .map(|n| {
@@ -128,7 +151,11 @@ fn sigterm_and_sigint_leave_all_old_or_all_new_and_no_temp() {
                 if b == new_contents(n) {
                     true
                 } else {
-                    assert_eq!(b, format!("old {n}").as_bytes(), "run {i}: {n} is neither old nor new");
+                    assert_eq!(
+                        b,
+                        format!("old {n}").as_bytes(),
+                        "run {i}: {n} is neither old nor new"
+                    );
                     false
                 }
             })

@@ -8,9 +8,9 @@
 //! The paper's values are printed beside ours with the deviation; they are not asserted.
 
 use serde_json::json;
-use vibroimpact::model::FaceId;
 use vibroimpact::continuation::{continue_branch, BifurcationKind, ContinuationSettings, Param};
 use vibroimpact::integrate::State;
+use vibroimpact::model::FaceId;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::orbit::{solve, transient_guess, NewtonSettings};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
@@ -135,7 +135,11 @@ fn wear_lifetimes() {
     {
         let start = {
             let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
-            let from = if kicked { kick(&sys, 60.0) } else { State::at_rest(&sys) };
+            let from = if kicked {
+                kick(&sys, 60.0)
+            } else {
+                State::at_rest(&sys)
+            };
             let g = transient_guess(&mut map, &from, 2000).unwrap();
             solve(&mut map, &g, 1, &NewtonSettings::default())
                 .unwrap()
@@ -144,7 +148,10 @@ fn wear_lifetimes() {
         };
         let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
         let (o, _) = solve(&mut map, &start, 1, &NewtonSettings::default()).unwrap();
-        assert!(o.stable() && o.impacts() == 1, "stable impacting orbit at {omega}");
+        assert!(
+            o.stable() && o.impacts() == 1,
+            "stable impacting orbit at {omega}"
+        );
         let (w1, w2) = orbit_work(&mut map, &o).unwrap().paper_rates();
         let s = WearSettings {
             omega,

@@ -74,8 +74,8 @@ const TOL_Y: f64 = 1e-8;
 
 use crate::support::dopri;
 use crate::support::oracle;
-use oracle::{exact_run, match_events};
 use dopri::{Rhs, Rk};
+use oracle::{exact_run, match_events};
 
 /// One exact-vs-RK comparison at one omega.
 struct Comparison {
@@ -90,7 +90,6 @@ struct Comparison {
     rk_steps: usize,
     rk_rejected: usize,
 }
-
 
 /// Integrate both ways; assert the one-to-one (site, kind) match and the given tolerances.
 fn compare(sys: &System, omega: f64, tol_tau: f64, tol_v: f64, tol_y: f64) -> Comparison {

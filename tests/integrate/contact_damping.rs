@@ -33,8 +33,8 @@ use vibroimpact::scene::{apply_set, Scene};
 
 use crate::support::dopri;
 use crate::support::oracle;
-use oracle::{exact_run, match_events};
 use dopri::{Rhs, Rk};
+use oracle::{exact_run, match_events};
 
 fn damped() -> ModelConfig {
     let mut cfg = ModelConfig::default();
@@ -199,7 +199,6 @@ const RK_TOL_HALF: f64 = 0.5e-12;
 /// (~10), as in `tests/integrate/beam_vs_rk.rs`.
 const ORACLE_TOL_TAU: f64 = 1e-9;
 
-
 /// Exact vs oracle on one model: (events, impacts, max |dtau|, max |dv|, final |dy| / |y|,
 /// max |dtau| of RK(tol) vs RK(tol / 2), first release time exact and RK).
 struct OracleRow {
@@ -360,7 +359,9 @@ fn damped_jacobian_matches_finite_differences() {
                     |_, _| {},
                 )
                 .unwrap();
-                let Some((err, scale, switches)) = map_fd::jacobian_error(&sys, omega, kind, st).ok() else {
+                let Some((err, scale, switches)) =
+                    map_fd::jacobian_error(&sys, omega, kind, st).ok()
+                else {
                     println!(
                         "{omega:>6} {ck_factor:>5} {:>7} skipped (grazing or no return)",
                         if ki == 0 { "Sigma" } else { "Sigma_t" }

@@ -23,7 +23,11 @@ const SITE2: FaceSet = FaceSet(2);
 
 /// The paper's site number of a one-face state (1 or 2).
 fn site_of(st: FaceSet) -> u8 {
-    st.faces().next().expect("an engaged face").side.paper_site()
+    st.faces()
+        .next()
+        .expect("an engaged face")
+        .side
+        .paper_site()
 }
 
 /// The gaps of the s.d.o.f.'s two faces (site 1, site 2).

@@ -209,10 +209,7 @@ fn check_exact(sys: &System, omega: f64) -> Result<ExactStats, TestCaseError> {
             Step::Internal => {}
         }
     }
-    let (gap1, gap2) = (
-        sys.sites[0].pos.unwrap().gap,
-        sys.sites[0].neg.unwrap().gap,
-    );
+    let (gap1, gap2) = (sys.sites[0].pos.unwrap().gap, sys.sites[0].neg.unwrap().gap);
     let mut worst_side = 0.0f64;
     let mut samples = 0;
     let mut probe = integ.clone();

@@ -16,8 +16,8 @@
 use vibroimpact::continuation::{with_param, Param};
 use vibroimpact::model::modes::beam_eigenfrequencies;
 use vibroimpact::model::{
-    FaceId, FaceTag, InvalidValue, KeyValue, LoadField, ModelConfig, ModelError, ModelKey, ModelKind, Omega0, Rule,
-    SiteField, ValueKind,
+    FaceId, FaceTag, InvalidValue, KeyValue, LoadField, ModelConfig, ModelError, ModelKey,
+    ModelKind, Omega0, Rule, SiteField, ValueKind,
 };
 use vibroimpact::scene::{apply_set, SceneError};
 use vibroimpact::stop::GapAt;

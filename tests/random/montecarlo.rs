@@ -260,7 +260,8 @@ fn summary_of_a_study_counts_every_sample() {
                     .iter()
                     .map(|x| match &x.outcome {
                         Outcome::Done { work_rate, .. } => {
-                            work_rate[f.tag.site.expect("a face of the paper's rod") as usize - 1].mean
+                            work_rate[f.tag.site.expect("a face of the paper's rod") as usize - 1]
+                                .mean
                         }
                         Outcome::Failed { .. } => unreachable!(),
                     })

@@ -44,7 +44,9 @@ pub fn jacobian_error(
     map.to_section(&mut st)
         .map_err(|_| "no impact within 50 periods")?;
     let u = map.coords(&st);
-    let mut s0 = map.state_from(&u, st.time.period).ok_or("not on the section")?;
+    let mut s0 = map
+        .state_from(&u, st.time.period)
+        .ok_or("not on the section")?;
     let j = map
         .iterate(&mut s0, 1, true, |_| {})
         .ok()

@@ -648,7 +648,6 @@ impl ExactIntegrator {
     }
 }
 
-
 /// Clear the upper halves of the vector registers (`vzeroupper`) on x86-64 CPUs with AVX; a
 /// no-op elsewhere. Called at the start of every [`Integrator::step`]. Values are unchanged
 /// (the low 128 bits, all this crate's scalar code uses, are kept), only the speed: faer's

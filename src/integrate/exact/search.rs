@@ -4,10 +4,10 @@
 //! the refinement of the limiting one by the split bound. The search itself is the one
 //! [`super::super::root::RootFinder`]; the module docs of [`super`] derive the safe step.
 
-use super::{ExactIntegrator, C64};
 use super::super::root::{newton_lands, safe_step, Switch};
 use super::super::terms::{split_safe_step, Sums};
 use super::super::IntegrateError;
+use super::{ExactIntegrator, C64};
 use crate::model::{FaceSet, Side, Site};
 
 /// A site's values at a probe at local time `s`.
