@@ -41,6 +41,7 @@
 pub mod basin;
 pub mod fixed;
 pub mod inverse;
+pub mod picture;
 
 use crate::model::{Side, System};
 use crate::poincare::{PoincareMap, Section, SectionKind};

@@ -4,14 +4,15 @@
 
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
-use crate::manifold::fixed::{self, FixedPoints, SaddleSearch};
+use crate::manifold::picture::{self, map_power, nearest_focus};
+pub(crate) use crate::manifold::picture::{lift_near, plot_axes, setup, Setup};
 use crate::manifold::{
-    crossings, grow, Crossing, ForwardMap, HalfManifold, InverseMap, Resolution, Stability,
+    crossings, Crossing, ForwardMap, HalfManifold, InverseMap, Resolution, Stability,
 };
 use crate::model::{ModelConfig, ModelKind};
 use crate::orbit::Orbit;
 use crate::plot::{Figure, Series, Style};
-use crate::poincare::{reduced_indices, PoincareMap, SectionKind};
+use crate::poincare::SectionKind;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
@@ -208,19 +209,6 @@ pub struct ManifoldReport {
 }
 
 /// Lift the phase of `u` (Sigma) to the representative nearest `p`.
-pub(crate) fn lift_near(
-    u: &DVector<f64>,
-    p: &DVector<f64>,
-    section: SectionKind,
-    tp: f64,
-) -> DVector<f64> {
-    let mut v = u.clone();
-    if section == SectionKind::Impact {
-        v[0] -= ((v[0] - p[0]) / tp).round() * tp;
-    }
-    v
-}
-
 fn point_report(o: &Orbit, coords: &DVector<f64>, axes: [usize; 2]) -> PointReport {
     PointReport {
         plot: [coords[axes[0]], coords[axes[1]]],
@@ -231,138 +219,8 @@ fn point_report(o: &Orbit, coords: &DVector<f64>, axes: [usize; 2]) -> PointRepo
     }
 }
 
-/// Coordinate scales: the period T for the phase on Sigma; for the displacements (and rotations)
-/// together the largest modulus among them over the fixed points, and likewise for the
-/// velocities (one scale per group, so that a coordinate that is nearly zero at the fixed points
-/// does not dominate the distances), floored at 1e-12.
-fn scales(
-    fp: &FixedPoints,
-    section: SectionKind,
-    tp: f64,
-    ndof: usize,
-    contact_dof: usize,
-) -> Vec<f64> {
-    let m = fp.saddle.coords.len();
-    // y-index of each coordinate (None for the phase).
-    let yidx: Vec<Option<usize>> = match section {
-        SectionKind::Stroboscopic => (0..m).map(Some).collect(),
-        SectionKind::Impact => std::iter::once(None)
-            .chain(reduced_indices(ndof, contact_dof).into_iter().map(Some))
-            .collect(),
-    };
-    let pts: Vec<&DVector<f64>> = std::iter::once(&fp.saddle.coords)
-        .chain(fp.foci.iter().map(|f| &f.coords))
-        .collect();
-    let group_max = |vel: bool| {
-        (0..m)
-            .filter(|&i| yidx[i].is_some_and(|y| (y >= ndof) == vel))
-            .flat_map(|i| pts.iter().map(move |c| c[i].abs()))
-            .fold(0.0, f64::max)
-            .max(1e-12)
-    };
-    let (sx, sv) = (group_max(false), group_max(true));
-    yidx.iter()
-        .map(|y| match y {
-            None => tp,
-            Some(y) if *y >= ndof => sv,
-            Some(_) => sx,
-        })
-        .collect()
-}
-
-/// The saddle, foci and per-model data shared by the two tasks.
-pub(crate) struct Setup {
-    pub(crate) fp: FixedPoints,
-    pub(crate) map: PoincareMap,
-    pub(crate) tp: f64,
-    pub(crate) foci: Vec<DVector<f64>>,
-    pub(crate) scale: Vec<f64>,
-}
-
-pub(crate) fn setup(
-    cfg: &ModelConfig,
-    omega: f64,
-    section: SectionKind,
-    continue_from: Option<f64>,
-    transient: usize,
-) -> Result<Setup, crate::Error> {
-    let fp = fixed::find(
-        cfg,
-        &SaddleSearch {
-            omega,
-            section,
-            continue_from,
-            transient,
-        },
-    )?;
-    let sys = cfg.build()?;
-    let map = PoincareMap::new(&sys, omega, section)?;
-    let tp = map.period();
-    let (ndof, cdof) = (sys.ndof(), sys.dof(sys.reference_face()));
-    let foci = fp
-        .foci
-        .iter()
-        .map(|f| lift_near(&f.coords, &fp.saddle.coords, section, tp))
-        .collect();
-    let scale = scales(&fp, section, tp, ndof, cdof);
-    Ok(Setup {
-        fp,
-        map,
-        tp,
-        foci,
-        scale,
-    })
-}
-
-/// Indices of the two plotted coordinates and their names: `(phase, v_c)` on Sigma, `(x_c, v_c)`
-/// on Sigma_t.
-pub(crate) fn plot_axes(
-    cfg: &ModelConfig,
-    section: SectionKind,
-) -> Result<([usize; 2], [String; 2]), crate::Error> {
-    let sys = cfg.build()?;
-    let (n, c) = (sys.ndof(), sys.dof(sys.reference_face()));
-    Ok(match section {
-        SectionKind::Impact => {
-            let r = reduced_indices(n, c);
-            let iv = r
-                .iter()
-                .position(|&i| i == n + c)
-                .map(|p| p + 1)
-                .unwrap_or(1);
-            (
-                [0, iv],
-                [
-                    "tau mod T (impact phase, lifted)".into(),
-                    "v_c (impact velocity)".into(),
-                ],
-            )
-        }
-        SectionKind::Stroboscopic => (
-            [c, n + c],
-            ["x_c at tau = 0 mod T".into(), "v_c at tau = 0 mod T".into()],
-        ),
-    })
-}
-
-/// The power `m` of the map used to grow a half-manifold with multiplier `mu` (`|mu| > 1`): the
-/// smallest even `m` (for `mu < 0`, so that each half is invariant) or any `m` (for `mu > 0`)
-/// with `|mu|^m >= 2`, at most 1000. `W^u` of `P^m` is `W^u` of `P`; a weak saddle (`mu` = 1.009
-/// for the beam near its symmetry breaking) would otherwise need thousands of short levels.
-fn map_power(mu: f64) -> usize {
-    let a = mu.abs();
-    let mut m = if a > 1.0 {
-        (2f64.ln() / a.ln()).ceil().max(1.0) as usize
-    } else {
-        1
-    };
-    if mu < 0.0 && m % 2 == 1 {
-        m += 1;
-    }
-    m.min(1000)
-}
-
-/// Grow the requested half-manifolds of the saddle.
+/// The requested half-manifolds of the saddle: the unstable pair, and with `stable` the stable
+/// pair under the inverse map (the s.d.o.f. only: a bad-input refusal of `stable` otherwise).
 pub(crate) fn half_manifolds(
     cfg: &ModelConfig,
     su: &Setup,
@@ -371,22 +229,9 @@ pub(crate) fn half_manifolds(
     stable: bool,
     res: &Resolution,
 ) -> Result<Vec<(String, HalfManifold)>, crate::Error> {
-    let fp = &su.fp;
-    let p = &fp.saddle.coords;
-    let k2 = map_power(fp.mu);
-    let periods = fp.saddle.periods * k2 as u64;
-    let mut fwd = ForwardMap {
-        map: su.map.clone(),
-        k: k2,
-        periods,
-    };
-    let mu = fp.mu.powi(k2 as i32);
-    let mut out = Vec::new();
-    for side in [1i8, -1] {
-        let h = grow(&mut fwd, p, &fp.e_u, mu, side, Stability::Unstable, res);
-        out.push((format!("Wu{}", if side > 0 { "+" } else { "-" }), h));
-    }
+    let mut out = picture::unstable_halves(su, res);
     if stable {
+        let fp = &su.fp;
         let (lam, e_s) = fp.stable.clone().ok_or_else(|| {
             invalid(
                 "stable",
@@ -410,26 +255,9 @@ pub(crate) fn half_manifolds(
                     &format!("false here: {e} (the inverse map is the closed form of eq. (A.2))"),
                 ),
             })?;
-        let m_inv = 1.0 / lam.powi(ks as i32);
-        for side in [1i8, -1] {
-            let h = grow(&mut inv, p, &e_s, m_inv, side, Stability::Stable, res);
-            out.push((format!("Ws{}", if side > 0 { "+" } else { "-" }), h));
-        }
+        out.extend(picture::stable_halves(su, &mut inv, lam, &e_s, res));
     }
     Ok(out)
-}
-
-fn nearest_focus(
-    q: &DVector<f64>,
-    foci: &[DVector<f64>],
-    res: &Resolution,
-    section: SectionKind,
-    tp: f64,
-) -> Option<(usize, f64)> {
-    foci.iter()
-        .enumerate()
-        .map(|(i, f)| (i, res.dist(&lift_near(q, f, section, tp), f)))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// Run the `manifold` task.
@@ -541,7 +369,7 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
             ))
             .map_err(|e| SceneError::Io {
                 path: "svg".into(),
-                message: e,
+                message: e.to_string(),
             })?,
         ),
         None => None,
