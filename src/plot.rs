@@ -6,6 +6,24 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::series::DashedLineSeries;
 
+/// A figure that could not be drawn: the message of plotters' SVG backend (or of the model
+/// whose coordinates a figure names).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct PlotError {
+    /// What failed.
+    pub message: String,
+}
+
+impl PlotError {
+    /// The error of a failed drawing call.
+    pub fn draw(e: impl std::fmt::Display) -> PlotError {
+        PlotError {
+            message: e.to_string(),
+        }
+    }
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
@@ -233,12 +251,12 @@ fn tick(v: f64) -> String {
 /// Render the figure to SVG text (800 x 560 px).
 ///
 /// # Errors
-/// A message if plotters fails to draw.
-pub fn render_svg(fig: &Figure) -> Result<String, String> {
+/// [`PlotError`] if plotters fails to draw.
+pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (800, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(PlotError::draw)?;
         let ((x0, x1), (y0, y1)) = bounds(fig);
         let log_y = fig.log_y;
         let ylab = move |v: &f64| {
@@ -255,7 +273,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             .x_label_area_size(44)
             .y_label_area_size(64)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
+            .map_err(PlotError::draw)?;
         chart
             .configure_mesh()
             .x_desc(&fig.xlabel)
@@ -264,7 +282,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
             .x_label_formatter(&xlab)
             .light_line_style(WHITE.mix(0.0))
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(PlotError::draw)?;
         let mut legend = false;
         let inside = |p: &(f64, f64)| {
             p.0.is_finite() && p.1.is_finite() && p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1
@@ -284,7 +302,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                             Style::Dotted => chart.draw_series(DashedLineSeries::new(r, 2, 3, pen)),
                             _ => chart.draw_series(LineSeries::new(r, pen)),
                         };
-                        last = Some(drawn.map_err(|e| e.to_string())?);
+                        last = Some(drawn.map_err(PlotError::draw)?);
                     }
                     last
                 }
@@ -295,7 +313,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                                 .filter(|p| inside(p))
                                 .map(|&p| Circle::new(p, 2, c.stroke_width(1))),
                         )
-                        .map_err(|e| e.to_string())?,
+                        .map_err(PlotError::draw)?,
                 ),
                 Style::Points => Some(
                     chart
@@ -304,7 +322,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                                 .filter(|p| inside(p))
                                 .map(|&p| Circle::new(p, 1, c.filled())),
                         )
-                        .map_err(|e| e.to_string())?,
+                        .map_err(PlotError::draw)?,
                 ),
                 Style::Markers => Some(
                     chart
@@ -313,7 +331,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                                 .filter(|p| inside(p))
                                 .map(|&p| Cross::new(p, 6, c.stroke_width(2))),
                         )
-                        .map_err(|e| e.to_string())?,
+                        .map_err(PlotError::draw)?,
                 ),
             };
             if let (Some(d), false) = (drawn, label.is_empty()) {
@@ -356,9 +374,9 @@ pub fn render_svg(fig: &Figure) -> Result<String, String> {
                 .border_style(BLACK)
                 .position(SeriesLabelPosition::UpperLeft)
                 .draw()
-                .map_err(|e| e.to_string())?;
+                .map_err(PlotError::draw)?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(PlotError::draw)?;
     }
     Ok(buf)
 }
@@ -387,12 +405,12 @@ pub struct MapFigure {
 /// Render a map figure to SVG text (900 x 620 px; the legend right of the plot area).
 ///
 /// # Errors
-/// A message if plotters fails to draw.
-pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
+/// [`PlotError`] if plotters fails to draw.
+pub fn render_map_svg(fig: &MapFigure) -> Result<String, PlotError> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (900, 620)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(PlotError::draw)?;
         let (plot, side) = root.split_horizontally(720);
         let (dx, dy) = (fig.cell_size.0.abs(), fig.cell_size.1.abs());
         let (mut x0, mut x1, mut y0, mut y1) = (
@@ -420,7 +438,7 @@ pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
             .x_label_area_size(44)
             .y_label_area_size(64)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
+            .map_err(PlotError::draw)?;
         chart
             .configure_mesh()
             .x_desc(&fig.xlabel)
@@ -429,7 +447,7 @@ pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
             .y_label_formatter(&xlab)
             .light_line_style(WHITE.mix(0.0))
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(PlotError::draw)?;
         let rgb = |i: usize| {
             let (r, g, b) = fig.classes.get(i).map(|c| c.1).unwrap_or((255, 255, 255));
             RGBColor(r, g, b)
@@ -441,40 +459,40 @@ pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
                     rgb(c).filled(),
                 )
             }))
-            .map_err(|e| e.to_string())?;
+            .map_err(PlotError::draw)?;
         for s in &fig.curves {
             let c = color(s.color);
             for r in runs(&clip(&s.points, (x0, x1), (y0, y1))) {
                 chart
                     .draw_series(LineSeries::new(r, c.stroke_width(3)))
-                    .map_err(|e| e.to_string())?;
+                    .map_err(PlotError::draw)?;
             }
         }
         // The legend: classes, then curves.
         let mut row = 0i32;
-        let mut entry = |label: &str, fill: RGBColor, line: bool| -> Result<(), String> {
+        let mut entry = |label: &str, fill: RGBColor, line: bool| -> Result<(), PlotError> {
             let y = 40 + 22 * row;
             if line {
                 side.draw(&PathElement::new(
                     vec![(8, y + 7), (30, y + 7)],
                     fill.stroke_width(3),
                 ))
-                .map_err(|e| e.to_string())?;
+                .map_err(PlotError::draw)?;
             } else {
                 side.draw(&Rectangle::new([(8, y), (30, y + 14)], fill.filled()))
-                    .map_err(|e| e.to_string())?;
+                    .map_err(PlotError::draw)?;
                 side.draw(&Rectangle::new(
                     [(8, y), (30, y + 14)],
                     BLACK.stroke_width(1),
                 ))
-                .map_err(|e| e.to_string())?;
+                .map_err(PlotError::draw)?;
             }
             side.draw(&Text::new(
                 label.to_string(),
                 (36, y),
                 ("sans-serif", 13).into_font(),
             ))
-            .map_err(|e| e.to_string())?;
+            .map_err(PlotError::draw)?;
             row += 1;
             Ok(())
         };
@@ -484,7 +502,7 @@ pub fn render_map_svg(fig: &MapFigure) -> Result<String, String> {
         for s in fig.curves.iter().filter(|s| !s.label.is_empty()) {
             entry(&s.label, color(s.color), true)?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(PlotError::draw)?;
     }
     Ok(buf)
 }

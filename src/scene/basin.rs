@@ -417,7 +417,7 @@ pub fn run_basin(cfg: &ModelConfig, t: &BasinTask) -> Result<BasinReport, crate:
             )
             .map_err(|e| SceneError::Io {
                 path: "svg".into(),
-                message: e,
+                message: e.to_string(),
             })?,
         ),
         None => None,
@@ -468,7 +468,7 @@ fn basin_axes(
     omega: f64,
     cfg: &ModelConfig,
     section: SectionKind,
-) -> Result<((String, String), String), String> {
+) -> Result<((String, String), String), crate::plot::PlotError> {
     Ok(if cfg.model == ModelKind::Sdof {
         let names = match section {
             SectionKind::Impact => ("tau mod T (impact phase, lifted)", "v (impact velocity)"),
@@ -480,7 +480,7 @@ fn basin_axes(
         );
         ((names.0.to_string(), names.1.to_string()), caption)
     } else {
-        let (_, [a, b]) = plot_axes(cfg, section).map_err(|e| e.to_string())?;
+        let (_, [a, b]) = plot_axes(cfg, section).map_err(crate::plot::PlotError::draw)?;
         let caption = format!(
             "Basins at omega = {omega}, plane through the saddle, other coordinates held (grey: undecided)"
         );
@@ -501,12 +501,12 @@ pub(crate) fn basin_svg(
     att: &[[f64; 2]],
     section: SectionKind,
     tp: f64,
-) -> Result<String, String> {
+) -> Result<String, crate::plot::PlotError> {
     use plotters::prelude::*;
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (800, 640)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(crate::plot::PlotError::draw)?;
         let w = b.window;
         let ((xn, yn), caption) = basin_axes(omega, cfg, section)?;
         let mut chart = ChartBuilder::on(&root)
@@ -515,14 +515,14 @@ pub(crate) fn basin_svg(
             .x_label_area_size(44)
             .y_label_area_size(64)
             .build_cartesian_2d(w[0]..w[1], w[2]..w[3])
-            .map_err(|e| e.to_string())?;
+            .map_err(crate::plot::PlotError::draw)?;
         chart
             .configure_mesh()
             .x_desc(xn)
             .y_desc(yn)
             .light_line_style(WHITE.mix(0.0))
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(crate::plot::PlotError::draw)?;
         let n = b.grid;
         let h0 = (w[1] - w[0]) / n as f64;
         let h1 = (w[3] - w[2]) / n as f64;
@@ -544,7 +544,7 @@ pub(crate) fn basin_svg(
                         [(x0, y0), (x1, y0 + h1)],
                         col(l).filled(),
                     )))
-                    .map_err(|e| e.to_string())?;
+                    .map_err(crate::plot::PlotError::draw)?;
                 j = k + 1;
             }
         }
@@ -557,7 +557,7 @@ pub(crate) fn basin_svg(
             };
             for m in shifts {
                 let mut run: Vec<(f64, f64)> = Vec::new();
-                let mut flush = |run: &mut Vec<(f64, f64)>| -> Result<(), String> {
+                let mut flush = |run: &mut Vec<(f64, f64)>| -> Result<(), crate::plot::PlotError> {
                     if run.len() > 1 {
                         chart
                             .draw_series(LineSeries::new(
@@ -568,7 +568,7 @@ pub(crate) fn basin_svg(
                                     RGBColor(60, 60, 60).stroke_width(1)
                                 },
                             ))
-                            .map_err(|e| e.to_string())?;
+                            .map_err(crate::plot::PlotError::draw)?;
                     }
                     run.clear();
                     Ok(())
@@ -605,7 +605,7 @@ pub(crate) fn basin_svg(
             let c = col(l);
             chart
                 .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-                .map_err(|e| e.to_string())?
+                .map_err(crate::plot::PlotError::draw)?
                 .label(label)
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
         }
@@ -615,21 +615,21 @@ pub(crate) fn basin_svg(
             .border_style(BLACK)
             .position(SeriesLabelPosition::UpperRight)
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(crate::plot::PlotError::draw)?;
         chart
             .draw_series(std::iter::once(Cross::new(
                 (p[0], p[1]),
                 7,
                 RGBColor(20, 140, 60).stroke_width(3),
             )))
-            .map_err(|e| e.to_string())?;
+            .map_err(crate::plot::PlotError::draw)?;
         chart
             .draw_series(
                 att.iter()
                     .map(|a| Cross::new((a[0], a[1]), 7, BLACK.stroke_width(3))),
             )
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+            .map_err(crate::plot::PlotError::draw)?;
+        root.present().map_err(crate::plot::PlotError::draw)?;
     }
     Ok(buf)
 }

@@ -241,7 +241,7 @@ pub fn run_calibrate(
             Some(
                 crate::plot::render_svg(&figure(&ranking)).map_err(|e| SceneError::Io {
                     path: "svg".into(),
-                    message: e,
+                    message: e.to_string(),
                 })?,
             )
         }

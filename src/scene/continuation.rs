@@ -251,7 +251,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
             })
             .map_err(|e| SceneError::Io {
                 path: "svg".into(),
-                message: e,
+                message: e.to_string(),
             })?,
         ),
         None => None,

@@ -313,7 +313,7 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
             Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
                 SceneError::Io {
                     path: "svg".into(),
-                    message: e,
+                    message: e.to_string(),
                 }
             })?),
             None => None,

@@ -513,7 +513,7 @@ fn progress_bar(len: u64, quiet: bool) -> indicatif::ProgressBar {
 pub fn diagram_svg(doc: &DiagramDoc) -> Result<String, SceneError> {
     crate::plot::render_svg(&diagram_figure(doc)).map_err(|e| SceneError::Io {
         path: "svg".into(),
-        message: e,
+        message: e.to_string(),
     })
 }
 

@@ -626,7 +626,7 @@ pub fn map_figure(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> MapFig
 pub fn map_svg(doc: &MapDoc, measure: Measure, curves: &[MapCurve]) -> Result<String, SceneError> {
     crate::plot::render_map_svg(&map_figure(doc, measure, curves)).map_err(|e| SceneError::Io {
         path: "svg".into(),
-        message: e,
+        message: e.to_string(),
     })
 }
 

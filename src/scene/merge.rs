@@ -307,7 +307,7 @@ fn prepare_basins(
                 )
                 .map_err(|e| SceneError::Io {
                     path: "svg".into(),
-                    message: e,
+                    message: e.to_string(),
                 })?,
             )
         }

@@ -492,7 +492,7 @@ pub fn mc_svgs(s: &McSummary) -> Result<Vec<(String, String)>, SceneError> {
                 .map(|t| (n.to_string(), t))
                 .map_err(|e| SceneError::Io {
                     path: "svg".into(),
-                    message: e,
+                    message: e.to_string(),
                 })
         })
         .collect()

@@ -198,7 +198,7 @@ pub(crate) fn report_from_samples(
             Some(
                 crate::plot::render_svg(&psd_figure(&p, t)).map_err(|e| SceneError::Io {
                     path: "svg".into(),
-                    message: e,
+                    message: e.to_string(),
                 })?,
             )
         }

@@ -261,7 +261,7 @@ fn random_svgs(r: &RandomReport) -> Result<Vec<(String, String)>, SceneError> {
                 .map(|t| (name.to_string(), t))
                 .map_err(|e| SceneError::Io {
                     path: "svg".into(),
-                    message: e,
+                    message: e.to_string(),
                 })
         })
         .collect()

@@ -490,7 +490,7 @@ pub(crate) fn report_from_curves(
         Some(_) => Some(
             crate::plot::render_svg(&trajectory_figure(&data, t)).map_err(|e| SceneError::Io {
                 path: "svg".into(),
-                message: e,
+                message: e.to_string(),
             })?,
         ),
         None => None,

@@ -348,7 +348,7 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
         for (name, fig) in wear_figures(&sys, &path, &phase_orbits, t.omega) {
             let svg = crate::plot::render_svg(&fig).map_err(|e| SceneError::Io {
                 path: prefix.clone(),
-                message: e,
+                message: e.to_string(),
             })?;
             figures.push((format!("{prefix}-{name}.svg"), svg));
         }
