@@ -10,8 +10,8 @@
 //! contact-switch location) -> [`poincare`] (sections, return maps, Jacobians) -> [`orbit`]
 //! (Newton, Floquet multipliers) -> [`continuation`], [`wear`], [`manifold`], [`sweep`] (the
 //! brute-force diagram sweep), [`spectrum`] (the PSD), [`calibrate`] -> [`scene`] (JSON scenes,
-//! one file per task, the one runner `scene::run`) -> `cli` (feature `cli`: clap args resolved
-//! into a scene task) -> the `vibroimpact` binary.
+//! one file per task, the one runner `scene::run`) -> `cli` (feature `cli`: each task's settings
+//! struct is its clap argument struct) -> the `vibroimpact` binary.
 //!
 //! ```
 //! use vibroimpact::model::ModelConfig;
