@@ -227,12 +227,33 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     s.arclength = t.arclength;
     s.locate = t.locate;
     s.switch = t.switch;
-    let no_start = |e: crate::continuation::ContinuationError| {
-        SceneError::invalid(
-            "from",
-            t.from,
-            format!("a parameter value with a periodic orbit ({e})"),
-        )
+    // No orbit at the start is a numerical failure (exit 3) that says what was tried and what
+    // to do next; a setting or model value out of range stays bad input under its own name.
+    let no_start = |e: crate::continuation::ContinuationError| -> crate::Error {
+        match e {
+            crate::continuation::ContinuationError::Start(cause) => {
+                crate::continuation::ContinuationError::NotFound {
+                    what: format!(
+                        "period-{} orbit at the start of the branch ({} = {})",
+                        t.period, t.param, t.from
+                    ),
+                    cause: format!(
+                        "{cause}; Newton started from the state after {} map iterates from {} \
+                         (the motion may not have settled there: try a longer --transient, an \
+                         --initial state on the orbit, or `lyapunov` and `basin` at this value \
+                         to see where the motion goes)",
+                        t.transient,
+                        if t.initial.is_some() {
+                            "the initial state"
+                        } else {
+                            "rest"
+                        }
+                    ),
+                }
+                .into()
+            }
+            e => e.into(),
+        }
     };
     let (branch, tree) = if t.switch > 0 {
         let tree = run_tree(cfg, omega, &guess, &s).map_err(no_start)?;

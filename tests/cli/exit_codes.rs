@@ -37,6 +37,31 @@ fn no_orbit_there_exits_3() {
 }
 
 #[test]
+fn a_continuation_without_an_orbit_at_its_start_exits_3_and_says_what_was_tried() {
+    // The s.d.o.f. at 4.4 on the time section: the motion from rest is still chaotic after the
+    // default 300 iterates, so Newton from there does not converge. That is no fault of the
+    // input (it used to be refused as an invalid `from`, exit 2).
+    let (code, err) =
+        code_and_stderr("continue --model sdof --param omega --from 4.4 --to 4.6 --section time");
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("error: numerical failure: no period-1 orbit at the start of the branch (omega = 4.4): Newton did not converge"),
+        "{err}"
+    );
+    for hint in [
+        "after 300 map iterates from rest",
+        "--transient",
+        "--initial",
+        "basin",
+    ] {
+        assert!(err.contains(hint), "{hint}: {err}");
+    }
+    // A bad setting is still bad input, under its own name.
+    let (code, err) = code_and_stderr("continue --model sdof --param omega --from 4.4 --to 4.4");
+    assert_eq!(code, Some(2), "{err}");
+}
+
+#[test]
 fn a_bad_value_exits_2() {
     for args in [
         "orbit --omega -3",
