@@ -307,17 +307,26 @@ pub fn run_until<I: Integrator + ?Sized>(
     loop {
         match integ.step(state, until)? {
             Step::Reached => return Ok(()),
-            Step::Contact(e) => {
-                let evs = integ.events();
-                if evs.len() <= 1 {
-                    on_event(&e, state);
-                } else {
-                    for e in evs {
-                        on_event(e, state);
-                    }
-                }
-            }
+            Step::Contact(e) => each_event(integ, &e, state, &mut on_event),
             Step::Internal => {}
+        }
+    }
+}
+
+/// Show the switches of a [`Step::Contact`] `e` to `on_event`: `e` itself, or each face of a
+/// simultaneous switch in turn ([`Integrator::events`]), each with the state after all of them.
+pub fn each_event<I: Integrator + ?Sized>(
+    integ: &I,
+    e: &Event,
+    state: &State,
+    on_event: &mut impl FnMut(&Event, &State),
+) {
+    let evs = integ.events();
+    if evs.len() <= 1 {
+        on_event(e, state);
+    } else {
+        for e in evs {
+            on_event(e, state);
         }
     }
 }

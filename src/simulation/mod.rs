@@ -162,16 +162,7 @@ pub fn run<I: Integrator + ?Sized, E: From<IntegrateError>>(
         loop {
             match integ.step(state, until)? {
                 Step::Reached => return Ok(()),
-                Step::Contact(e) => {
-                    let evs = integ.events();
-                    if evs.len() <= 1 {
-                        on_event(&e, state);
-                    } else {
-                        for e in evs {
-                            on_event(e, state);
-                        }
-                    }
-                }
+                Step::Contact(e) => crate::integrate::each_event(&*integ, &e, state, &mut on_event),
                 Step::Internal => {}
             }
             if state.time.period != shown {
