@@ -220,23 +220,25 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
             (name0, &first.study_hash),
             d.study == first.study,
         )
-        .map_err(refuse)?;
-        parts.admit(name, d.shard, "").map_err(refuse)?;
+        .map_err(|r| refuse(r.into()))?;
+        parts
+            .admit(name, d.shard, "")
+            .map_err(|r| refuse(r.into()))?;
         let expect: Vec<usize> = (0..candidates.len())
             .filter(|&i| d.shard.holds(i))
             .collect();
         let got: Vec<usize> = d.entries.iter().map(|e| e.index).collect();
         let count = (d.candidates != candidates.len()).then(|| {
-            format!(
+            crate::sweep::parts::Refusal::expected(format!(
                 "the study's {} candidates (found candidates = {})",
                 candidates.len(),
                 d.candidates
-            )
+            ))
         });
         count
             .map_or(Ok(()), Err)
             .and_then(|()| check_items("part", "candidates", d.shard, &expect, &got))
-            .map_err(refuse)?;
+            .map_err(|r| refuse(r.into()))?;
         // Every entry's candidate is the study's candidate at its index.
         if let Some(e) = d
             .entries
@@ -253,7 +255,7 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
             &d.results_hash,
             &results_hash(d.shard, &d.entries),
         )
-        .map_err(refuse)?;
+        .map_err(|r| refuse(r.into()))?;
     }
     parts.complete(docs.len())?;
     let mut entries: Vec<Entry> = docs

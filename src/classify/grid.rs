@@ -402,10 +402,12 @@ pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
                 first.shard.n, d.shard.k, d.shard.n, d.by
             )));
         }
-        parts.admit(name, d.shard, &how).map_err(refuse)?;
+        parts
+            .admit(name, d.shard, &how)
+            .map_err(|r| refuse(r.into()))?;
         let expect = part_cells(&d.study, d.shard, d.by);
         let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
-        check_items("part", "cells", d.shard, &expect, &got).map_err(refuse)?;
+        check_items("part", "cells", d.shard, &expect, &got).map_err(|r| refuse(r.into()))?;
         // Every cell on the study's grid, to the bit (an edited parameter value is refused).
         let (a1, a2, n1) = (&d.study.p1, &d.study.p2, d.study.p1.steps);
         if let Some(c) = d.cells.iter().find(|c| {
@@ -429,7 +431,8 @@ pub fn merge(docs: &[(String, MapDoc)]) -> Result<MapDoc, GridError> {
                 a2.value(c.index / n1)
             )));
         }
-        check_hash("cells", &d.results_hash, &results_hash(d.shard, &d.cells)).map_err(refuse)?;
+        check_hash("cells", &d.results_hash, &results_hash(d.shard, &d.cells))
+            .map_err(|r| refuse(r.into()))?;
     }
     parts.complete(docs.len()).map_err(|(f, e)| bad(&f, e))?;
     let mut cells: Vec<Cell> = docs

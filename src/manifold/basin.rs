@@ -235,12 +235,15 @@ pub fn merge(docs: &[(String, BasinDoc)]) -> Result<BasinDoc, (String, String)> 
             (name0, &first.study_hash),
             d.study == first.study,
         )
-        .map_err(refuse)?;
-        parts.admit(name, d.shard, "").map_err(refuse)?;
+        .map_err(|r| refuse(r.into()))?;
+        parts
+            .admit(name, d.shard, "")
+            .map_err(|r| refuse(r.into()))?;
         let expect = part_cells(d.study.settings.grid, d.shard);
         let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();
-        check_items("part", "cells", d.shard, &expect, &got).map_err(refuse)?;
-        check_hash("cells", &d.results_hash, &results_hash(d.shard, &d.cells)).map_err(refuse)?;
+        check_items("part", "cells", d.shard, &expect, &got).map_err(|r| refuse(r.into()))?;
+        check_hash("cells", &d.results_hash, &results_hash(d.shard, &d.cells))
+            .map_err(|r| refuse(r.into()))?;
     }
     parts.complete(docs.len())?;
     let mut cells: Vec<BasinCell> = docs

@@ -40,6 +40,24 @@ pub enum OrbitError {
     /// The eigenvalue solver failed.
     #[error("eigenvalue computation failed")]
     Eigen,
+    /// Newton found no orbit from the end of a transient: the failure, with what the start was
+    /// ([`explain_start`]).
+    #[error("{cause}; Newton started from the state after {transient} map iterates from {}, which is {closure:.2e} (relative) away from closing after {k} iterate(s){}; to reach an orbit: a longer `transient`, an `initial` state on it, or `basin` and `lyapunov` to see where the motion goes", if *.from_rest { "rest" } else { "the initial state" }, .lyapunov.map_or(String::new(), |l| format!(": the motion there is chaotic (largest Lyapunov exponent {l:.3} per iterate over {LYAPUNOV_PROBE} more iterates)")))]
+    NoOrbitFromStart {
+        /// Newton's failure.
+        cause: Box<OrbitError>,
+        /// Map iterates of the transient before Newton.
+        transient: usize,
+        /// The transient started from rest (else from a given state).
+        from_rest: bool,
+        /// Map iterates of the orbit sought.
+        k: usize,
+        /// `|P^k x - x|_inf / max(1, |x|_inf)` at the transient's end.
+        closure: f64,
+        /// The largest Lyapunov exponent from there, when it is positive beyond its own
+        /// uncertainty (`lambda - 2 |lambda - lambda_half| > 0.01`).
+        lyapunov: Option<f64>,
+    },
     /// Branch switching found no asymmetric orbit next to a symmetric one.
     #[error("no asymmetric orbit next to the symmetric one: {reason}")]
     NoAsymmetric {
@@ -702,6 +720,56 @@ pub fn transient_guess(
     map.to_section(&mut st)?;
     map.iterate(&mut st, transient, false, |_| {})?;
     Ok(st)
+}
+
+/// Map iterates of the Lyapunov estimate [`explain_start`] runs from a start Newton failed from.
+pub const LYAPUNOV_PROBE: usize = 400;
+
+/// Newton's failure `cause` from `guess` (the state after `transient` map iterates, from rest
+/// or not) explained: how far `guess` is from closing after `k` iterates of `map`, and the
+/// largest Lyapunov exponent over [`LYAPUNOV_PROBE`] more iterates where it is positive beyond
+/// its uncertainty (the motion from this start is chaotic, so a transient will not settle).
+/// Failures other than Newton's, and a start the map cannot iterate, are returned as they are.
+pub fn explain_start(
+    map: &mut PoincareMap,
+    guess: &State,
+    k: usize,
+    transient: usize,
+    from_rest: bool,
+    cause: OrbitError,
+) -> OrbitError {
+    if !matches!(
+        cause,
+        OrbitError::NewtonDiverged { .. } | OrbitError::Singular { .. }
+    ) {
+        return cause;
+    }
+    let x0 = map.coords(guess);
+    let mut st = guess.clone();
+    if map.iterate(&mut st, k, false, |_| {}).is_err() {
+        return cause;
+    }
+    let x1 = map.coords(&st);
+    let mut d = &x1 - &x0;
+    if map.kind() == SectionKind::Impact {
+        // On Sigma the phase closes modulo the forcing period.
+        let p = map.period();
+        d[0] -= (d[0] / p).round() * p;
+    }
+    let closure = d.amax() / x0.amax().max(1.0);
+    let lyapunov = crate::poincare::largest_lyapunov(map, guess, 0, LYAPUNOV_PROBE)
+        .ok()
+        .map(|e| (e.exponent, (e.exponent - e.first_half).abs()))
+        .filter(|&(l, sigma)| l.is_finite() && l - 2.0 * sigma > 0.01)
+        .map(|(l, _)| l);
+    OrbitError::NoOrbitFromStart {
+        cause: Box::new(cause),
+        transient,
+        from_rest,
+        k,
+        closure,
+        lyapunov,
+    }
 }
 
 /// A real eigenvector of `m` for the real eigenvalue `mu`, by inverse iteration on

@@ -221,17 +221,19 @@ pub fn merge(docs: &[(String, McDoc)]) -> Result<McDoc, (String, String)> {
             (name0, &first.study_hash),
             d.study == first.study,
         )
-        .map_err(refuse)?;
-        parts.admit(name, d.shard, "").map_err(refuse)?;
+        .map_err(|r| refuse(r.into()))?;
+        parts
+            .admit(name, d.shard, "")
+            .map_err(|r| refuse(r.into()))?;
         let expect: Vec<usize> = (0..d.study.samples).filter(|&i| d.shard.holds(i)).collect();
         let got: Vec<usize> = d.samples.iter().map(|s| s.index).collect();
-        check_items("part", "samples", d.shard, &expect, &got).map_err(refuse)?;
+        check_items("part", "samples", d.shard, &expect, &got).map_err(|r| refuse(r.into()))?;
         check_hash(
             "samples",
             &d.results_hash,
             &results_hash(d.shard, &d.samples),
         )
-        .map_err(refuse)?;
+        .map_err(|r| refuse(r.into()))?;
     }
     parts.complete(docs.len())?;
     let mut samples: Vec<McSample> = docs

@@ -38,12 +38,14 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
         if d.sweep != first.sweep {
             return Err(refuse(format!("a shard of the same sweep as {name0} (param, range, steps, section, transient, keep, follow and model hash {} must agree)", first.sweep.model_hash)));
         }
-        parts.admit(name, d.shard, "").map_err(refuse)?;
+        parts
+            .admit(name, d.shard, "")
+            .map_err(|r| refuse(r.into()))?;
         let expect: Vec<usize> = (0..first.sweep.steps)
             .filter(|&i| d.shard.holds(i))
             .collect();
         let got: Vec<usize> = d.points.iter().map(|p| p.index).collect();
-        check_items("shard", "points", d.shard, &expect, &got).map_err(refuse)?;
+        check_items("shard", "points", d.shard, &expect, &got).map_err(|r| refuse(r.into()))?;
         // Every point's parameter must be the sweep's value at its index, to the bit (JSON
         // numbers round-trip exactly): an edited `param` is refused.
         let sw = &first.sweep;
@@ -69,7 +71,8 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
             )));
         }
         // The kept values: the content hash written with them.
-        check_hash("points", &d.results_hash, &results_hash(d.shard, &d.points)).map_err(refuse)?;
+        check_hash("points", &d.results_hash, &results_hash(d.shard, &d.points))
+            .map_err(|r| refuse(r.into()))?;
     }
     parts
         .complete(docs.len())

@@ -10,7 +10,9 @@ use super::naming::face_label;
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
 use crate::model::{ModelConfig, System};
-use crate::orbit::{mirror_start, solve, transient_guess, NewtonSettings, Orbit, ShootInfo};
+use crate::orbit::{
+    explain_start, mirror_start, solve, transient_guess, NewtonSettings, Orbit, ShootInfo,
+};
 use crate::poincare::{PoincareMap, Section, SectionKind};
 use serde::{Deserialize, Serialize};
 
@@ -200,7 +202,16 @@ pub fn run_orbit(cfg: &ModelConfig, t: &OrbitTask) -> Result<OrbitReport, crate:
     let mut map = PoincareMap::on(&sys, t.omega, section)?;
     let start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
     let guess = transient_guess(&mut map, &start, t.transient)?;
-    let (o, info) = solve(&mut map, &guess, t.period, &NewtonSettings::default())?;
+    let (o, info) = solve(&mut map, &guess, t.period, &NewtonSettings::default()).map_err(|e| {
+        explain_start(
+            &mut map,
+            &guess,
+            t.period,
+            t.transient,
+            t.initial.is_none(),
+            e,
+        )
+    })?;
     let mut r = orbit_report(&o, info, t.omega, map.period());
     let detail = !sys.paper_form() || face.is_some();
     if detail {

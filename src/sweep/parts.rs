@@ -47,6 +47,28 @@ pub struct Header<'a> {
     pub study_hash: &'a str,
 }
 
+/// Why a merge refuses a part document: what the document should have been. The caller
+/// raises it as the allowed range of a bad-input error that names the file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{expected}")]
+pub struct Refusal {
+    /// What was expected of the document.
+    pub expected: String,
+}
+
+impl Refusal {
+    /// The refusal that expected `what`.
+    pub fn expected(what: String) -> Refusal {
+        Refusal { expected: what }
+    }
+}
+
+impl From<Refusal> for String {
+    fn from(r: Refusal) -> String {
+        r.expected
+    }
+}
+
 /// The header checks every merge of part documents with a study makes (basin, calibration,
 /// Monte Carlo): the document's format and version are `expect`; it was written by this
 /// [`program`] and its `study_hash` equals `recomputed` (the hash of the study it holds); its
@@ -61,24 +83,26 @@ pub fn check_header(
     recomputed: &str,
     first: (&str, &str),
     same_study: bool,
-) -> Result<(), String> {
+) -> Result<(), Refusal> {
     let (format, version) = expect;
     if h.format != format || h.version != version {
-        return Err(format!("a {format} document of version {version}"));
+        return Err(Refusal::expected(format!(
+            "a {format} document of version {version}"
+        )));
     }
     if recomputed != h.study_hash || h.program != program() {
-        return Err(format!(
+        return Err(Refusal::expected(format!(
             "a document written by {} whose study_hash matches its study (found {} from {})",
             program(),
             h.study_hash,
             h.program
-        ));
+        )));
     }
     if h.study_hash != first.1 || !same_study {
-        return Err(format!(
+        return Err(Refusal::expected(format!(
             "a part of the same study as {} (study hash {}, found {})",
             first.0, first.1, h.study_hash
-        ));
+        )));
     }
     Ok(())
 }
@@ -109,19 +133,19 @@ impl<'a> Parts<'a> {
     ///
     /// # Errors
     /// What was expected of `file`.
-    pub fn admit(&mut self, file: &'a str, shard: Shard, how: &str) -> Result<(), String> {
+    pub fn admit(&mut self, file: &'a str, shard: Shard, how: &str) -> Result<(), Refusal> {
         let (noun, n) = (self.noun, self.seen.len());
         if shard.n != n || shard.k == 0 || shard.k > n {
-            return Err(format!(
+            return Err(Refusal::expected(format!(
                 "a {noun} K/{n}{how} like {} (found {}/{})",
                 self.first, shard.k, shard.n
-            ));
+            )));
         }
         if let Some(other) = self.seen[shard.k - 1] {
-            return Err(format!(
+            return Err(Refusal::expected(format!(
                 "{noun} {}/{n} only once (also in {other})",
                 shard.k
-            ));
+            )));
         }
         self.seen[shard.k - 1] = Some(file);
         Ok(())
@@ -153,30 +177,30 @@ pub fn check_items(
     shard: Shard,
     expect: &[usize],
     got: &[usize],
-) -> Result<(), String> {
+) -> Result<(), Refusal> {
     if got == expect {
         return Ok(());
     }
-    Err(format!(
+    Err(Refusal::expected(format!(
         "the {} {items} of {noun} {}/{} in index order (found {})",
         expect.len(),
         shard.k,
         shard.n,
         got.len()
-    ))
+    )))
 }
 
 /// The content hash check: `found` (the document's `results_hash`) must equal `recomputed`.
 ///
 /// # Errors
 /// What was expected.
-pub fn check_hash(items: &str, found: &str, recomputed: &str) -> Result<(), String> {
+pub fn check_hash(items: &str, found: &str, recomputed: &str) -> Result<(), Refusal> {
     if found == recomputed {
         return Ok(());
     }
-    Err(format!(
+    Err(Refusal::expected(format!(
         "{items} unchanged since they were computed: results_hash {found} in the document, {recomputed} recomputed from its {items} (a value was edited or the file damaged)"
-    ))
+    )))
 }
 
 #[cfg(test)]
@@ -195,11 +219,15 @@ mod tests {
     fn parts_once_each_and_complete() {
         let mut p = Parts::new("part", "a.json", 3);
         p.admit("a.json", Shard { k: 2, n: 3 }, "").unwrap();
-        let e = p.admit("b.json", Shard { k: 2, n: 3 }, "").unwrap_err();
+        let e = p
+            .admit("b.json", Shard { k: 2, n: 3 }, "")
+            .unwrap_err()
+            .expected;
         assert!(e.contains("part 2/3 only once (also in a.json)"), "{e}");
         let e = p
             .admit("c.json", Shard { k: 1, n: 4 }, " cut by rows")
-            .unwrap_err();
+            .unwrap_err()
+            .expected;
         assert!(
             e.contains("a part K/3 cut by rows like a.json (found 1/4)"),
             "{e}"
@@ -216,7 +244,9 @@ mod tests {
     fn items_and_hash() {
         let s = Shard { k: 1, n: 2 };
         assert!(check_items("shard", "points", s, &[0, 2], &[0, 2]).is_ok());
-        let e = check_items("shard", "points", s, &[0, 2], &[2, 0]).unwrap_err();
+        let e = check_items("shard", "points", s, &[0, 2], &[2, 0])
+            .unwrap_err()
+            .expected;
         assert!(
             e.contains("the 2 points of shard 1/2 in index order (found 2)"),
             "{e}"
@@ -228,6 +258,7 @@ mod tests {
         assert!(check_hash("points", &h, &h).is_ok());
         assert!(check_hash("points", "0", &h)
             .unwrap_err()
+            .expected
             .contains("edited"));
     }
 }

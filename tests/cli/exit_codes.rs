@@ -37,6 +37,36 @@ fn no_orbit_there_exits_3() {
 }
 
 #[test]
+fn an_orbit_from_a_chaotic_transient_says_so_and_what_to_try() {
+    // The s.d.o.f. at 4.4 on the time section: stable orbits coexist with a chaotic motion that
+    // the transient from rest stays on, so Newton from its end fails. The error says how far
+    // the start was from closing, that the motion there is chaotic (its largest Lyapunov
+    // exponent, about 0.77 per period), and what to try.
+    let (code, err) = code_and_stderr("orbit --model sdof --omega 4.4 --section time");
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("error: numerical failure: Newton did not converge"),
+        "{err}"
+    );
+    assert!(
+        err.contains("after 300 map iterates from rest, which is "),
+        "{err}"
+    );
+    let lyap: f64 = err
+        .split("largest Lyapunov exponent ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no exponent in: {err}"));
+    // The lyapunov task's 6000-iterate estimates at this omega lie in 0.75-0.92; 400
+    // iterates from the transient's end carry an uncertainty of a few hundredths.
+    assert!((0.5..1.0).contains(&lyap), "{lyap}: {err}");
+    for hint in ["`transient`", "`initial`", "`basin`"] {
+        assert!(err.contains(hint), "{hint}: {err}");
+    }
+}
+
+#[test]
 fn a_continuation_without_an_orbit_at_its_start_exits_3_and_says_what_was_tried() {
     // The s.d.o.f. at 4.4 on the time section: the motion from rest is still chaotic after the
     // default 300 iterates, so Newton from there does not converge. That is no fault of the
