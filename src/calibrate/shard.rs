@@ -208,21 +208,22 @@ pub fn merge(docs: &[(String, CalibrateDoc)]) -> Result<CalibrateDoc, (String, S
     let candidates = first.study.candidates();
     for (name, d) in docs {
         let refuse = |e: String| (name.clone(), e);
-        crate::sweep::parts::check_header(
-            (CALIBRATE_FORMAT, CALIBRATE_VERSION),
-            crate::sweep::parts::Header {
-                format: &d.format,
-                version: d.version,
-                program: &d.program,
-                study_hash: &d.study_hash,
-            },
-            &d.study.hash(),
-            (name0, &first.study_hash),
-            d.study == first.study,
-        )
-        .map_err(|r| refuse(r.into()))?;
+        let header = crate::sweep::parts::Header {
+            format: &d.format,
+            version: d.version,
+            program: &d.program,
+            study_hash: &d.study_hash,
+        };
+        let study = (d.study.hash(), d.study == first.study);
         parts
-            .admit(name, d.shard, "")
+            .admit_document(
+                name,
+                (CALIBRATE_FORMAT, CALIBRATE_VERSION),
+                header,
+                (&study.0, study.1),
+                &first.study_hash,
+                d.shard,
+            )
             .map_err(|r| refuse(r.into()))?;
         let expect: Vec<usize> = (0..candidates.len())
             .filter(|&i| d.shard.holds(i))

@@ -223,21 +223,22 @@ pub fn merge(docs: &[(String, BasinDoc)]) -> Result<BasinDoc, (String, String)> 
     let mut parts = Parts::new("part", name0, first.shard.n);
     for (name, d) in docs {
         let refuse = |e: String| (name.clone(), e);
-        crate::sweep::parts::check_header(
-            (BASIN_FORMAT, BASIN_VERSION),
-            crate::sweep::parts::Header {
-                format: &d.format,
-                version: d.version,
-                program: &d.program,
-                study_hash: &d.study_hash,
-            },
-            &d.study.hash(),
-            (name0, &first.study_hash),
-            d.study == first.study,
-        )
-        .map_err(|r| refuse(r.into()))?;
+        let header = crate::sweep::parts::Header {
+            format: &d.format,
+            version: d.version,
+            program: &d.program,
+            study_hash: &d.study_hash,
+        };
+        let study = (d.study.hash(), d.study == first.study);
         parts
-            .admit(name, d.shard, "")
+            .admit_document(
+                name,
+                (BASIN_FORMAT, BASIN_VERSION),
+                header,
+                (&study.0, study.1),
+                &first.study_hash,
+                d.shard,
+            )
             .map_err(|r| refuse(r.into()))?;
         let expect = part_cells(d.study.settings.grid, d.shard);
         let got: Vec<usize> = d.cells.iter().map(|c| c.index).collect();

@@ -199,7 +199,7 @@ pub fn compute_part(study: &McStudy, part: Shard, quiet: bool) -> McDoc {
 /// # Errors
 /// `(file, what was expected)`.
 pub fn merge(docs: &[(String, McDoc)]) -> Result<McDoc, (String, String)> {
-    use crate::sweep::parts::{check_hash, check_header, check_items, results_hash, Header, Parts};
+    use crate::sweep::parts::{check_hash, check_items, results_hash, Parts};
     let Some((name0, first)) = docs.first() else {
         return Err((
             "(no files)".into(),
@@ -209,21 +209,22 @@ pub fn merge(docs: &[(String, McDoc)]) -> Result<McDoc, (String, String)> {
     let mut parts = Parts::new("part", name0, first.shard.n);
     for (name, d) in docs {
         let refuse = |e: String| (name.clone(), e);
-        check_header(
-            (MONTECARLO_FORMAT, MONTECARLO_VERSION),
-            Header {
-                format: &d.format,
-                version: d.version,
-                program: &d.program,
-                study_hash: &d.study_hash,
-            },
-            &d.study.hash(),
-            (name0, &first.study_hash),
-            d.study == first.study,
-        )
-        .map_err(|r| refuse(r.into()))?;
+        let header = crate::sweep::parts::Header {
+            format: &d.format,
+            version: d.version,
+            program: &d.program,
+            study_hash: &d.study_hash,
+        };
+        let study = (d.study.hash(), d.study == first.study);
         parts
-            .admit(name, d.shard, "")
+            .admit_document(
+                name,
+                (MONTECARLO_FORMAT, MONTECARLO_VERSION),
+                header,
+                (&study.0, study.1),
+                &first.study_hash,
+                d.shard,
+            )
             .map_err(|r| refuse(r.into()))?;
         let expect: Vec<usize> = (0..d.study.samples).filter(|&i| d.shard.holds(i)).collect();
         let got: Vec<usize> = d.samples.iter().map(|s| s.index).collect();

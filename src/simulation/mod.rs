@@ -1,9 +1,9 @@
 //! Runs of the integrators for the tasks: from a start state over forcing periods, every contact
 //! switch shown to the caller, the state sampled at equally spaced times, the periods done
 //! reported for a progress line ([`run`], [`Schedule`]); the integrator a task asks for
-//! ([`IntegratorKind`], [`Runner`]); start states ([`start`]). The tasks of `crate::scene`
-//! drive time only through this module: they receive the switches and the samples and turn them
-//! into reports, figures and files.
+//! ([`IntegratorKind`], [`Runner`]); start states ([`start`]). The tasks above drive time only
+//! through this module: they receive the switches and the samples and turn them into reports,
+//! figures and files.
 //!
 //! [`run`] steps the integrator exactly as [`crate::integrate::run_until`] does (the same calls
 //! to [`Integrator::step`], the same stops at the sample times), so a task's numbers do not

@@ -151,6 +151,27 @@ impl<'a> Parts<'a> {
         Ok(())
     }
 
+    /// Admit part document `file` of a study (the merges of the basin, calibration and Monte
+    /// Carlo studies): its header `h` checked against `expect` and the first document
+    /// ([`check_header`]; `study` = the recomputed hash of the study it holds and whether that
+    /// study is the first document's, `first_hash` the first document's study hash), then its
+    /// part `shard` admitted ([`Parts::admit`]).
+    ///
+    /// # Errors
+    /// What was expected of `file`.
+    pub fn admit_document(
+        &mut self,
+        file: &'a str,
+        expect: (&str, u32),
+        h: Header<'_>,
+        study: (&str, bool),
+        first_hash: &str,
+        shard: Shard,
+    ) -> Result<(), Refusal> {
+        check_header(expect, h, study.0, (self.first, first_hash), study.1)?;
+        self.admit(file, shard, "")
+    }
+
     /// Every part admitted?
     ///
     /// # Errors

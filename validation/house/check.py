@@ -140,9 +140,11 @@ def main():
     for f in rust:
         if not f.startswith("src/"):
             continue
-        text = code_only(open(os.path.join(ROOT, f), encoding="utf-8").read())
+        raw = open(os.path.join(ROOT, f), encoding="utf-8").read()
+        text = code_only(raw)
         upper = f.startswith(("src/scene/", "src/cli/")) or f in ("src/main.rs", "src/lib.rs")
-        if not upper and re.search(r"\bcrate::scene\b|\bsuper::scene\b", text):
+        # In code or in a doc comment (an intra-doc link is a reference upward too).
+        if not upper and re.search(r"\bcrate::scene\b|\bsuper::scene\b", raw):
             breaches.append(f"{f}: imports crate::scene from below the scene")
         if f.startswith("src/scene/") and re.search(r"\bcrate::integrate\b", text):
             breaches.append(f"{f}: a scene file drives time itself (imports crate::integrate)")
