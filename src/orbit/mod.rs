@@ -11,7 +11,9 @@
 //! Numerical Recipes' `lnsrch`); a trial point off the section (`v_c <= 0`) or without impact is
 //! rejected by halving the step.
 
+mod census;
 mod start;
+pub use census::{census, Census, CensusOrbit, CensusSettings, Origin};
 pub use start::{explain_start, transient_guess, LYAPUNOV_PROBE};
 
 use crate::integrate::{run_until, Event, EventKind, IntegrateError, State, Time};

@@ -7,6 +7,7 @@
 
 pub mod basin;
 pub mod calibrate;
+pub mod census;
 pub mod checks;
 pub mod continuation;
 pub mod curve;

@@ -22,6 +22,9 @@ fn default_k() -> usize {
 fn default_transient() -> usize {
     300
 }
+fn default_starts() -> usize {
+    64
+}
 
 /// `orbit`: a periodic orbit by Newton from a transient (or a given state).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -57,6 +60,16 @@ pub struct OrbitTask {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub face: Option<String>,
+    /// A census instead of one orbit: every orbit of 1..=period map iterates found by Newton
+    /// from the transient's points, a window of states around it and those states settled
+    /// (docs/orbits.md, "Orbits without a start"); `transient` <= 1e5 then.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub search: bool,
+    /// Window starts of the census, 1..=4096.
+    #[serde(default = "default_starts")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = default_starts()))]
+    pub starts: usize,
 }
 
 impl OrbitTask {
@@ -73,6 +86,16 @@ impl OrbitTask {
                 f,
                 "no face with section = time (the face chooses an impact section)",
             ));
+        }
+        if self.search {
+            super::census::check_census(self.starts, self.transient)?;
+            if self.mirror {
+                return Err(SceneError::invalid(
+                    "mirror",
+                    "true",
+                    "false with search (the census lists every mirror twin)",
+                ));
+            }
         }
         check_k(self.period)
     }
@@ -354,5 +377,27 @@ report!(OrbitReport, text, pretty);
 /// # Errors
 /// As [`run_orbit`].
 pub fn prepare(cfg: &ModelConfig, t: &OrbitTask) -> Result<Run, crate::Error> {
+    if t.search {
+        return Ok(Run::new(run_census(cfg, t)?, Outputs::default()));
+    }
     Ok(Run::new(run_orbit(cfg, t)?, Outputs::default()))
+}
+
+/// Run `orbit --search`: the census of the orbits of `1..=period` map iterates.
+///
+/// # Errors
+/// Bad input ([`SceneError`]) or a transient that never reaches the section.
+pub fn run_census(
+    cfg: &ModelConfig,
+    t: &OrbitTask,
+) -> Result<super::census::CensusReport, crate::Error> {
+    t.validate()?;
+    let sys = cfg.build()?;
+    let face = face_of(&sys, t.face.as_deref())?;
+    let section = Section::of(t.section, face, &sys)?;
+    let mut map = PoincareMap::on(&sys, t.omega, section)?;
+    let start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
+    let s = super::census::settings(t.period, t.starts, t.transient);
+    let c = crate::orbit::census(&mut map, &start, &s)?;
+    Ok(super::census::census_report(&map, &c, t.period))
 }
