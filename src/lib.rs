@@ -306,6 +306,7 @@ impl manifold::ManifoldError {
             | E::NotASaddle { .. }
             | E::NoEigenvector { .. }
             | E::NoFoci { .. } => ErrorKind::Numerical,
+            E::NoCensusEntry { .. } => ErrorKind::BadInput,
         }
     }
 }

@@ -6,7 +6,10 @@ use super::ManifoldError;
 use crate::continuation::{continue_branch, ContinuationSettings, Param};
 use crate::integrate::State;
 use crate::model::ModelConfig;
-use crate::orbit::{eigenvalues, mirror_start, solve, transient_guess, NewtonSettings, Orbit};
+use crate::orbit::{
+    census, eigenvalues, mirror_start, solve, transient_guess, CensusSettings, NewtonSettings,
+    Orbit,
+};
 use crate::poincare::{PoincareMap, SectionKind};
 use nalgebra::DVector;
 
@@ -28,6 +31,18 @@ pub struct SaddleSearch {
     pub continue_from: Option<f64>,
     /// Map iterates of the transient from rest when `continue_from` is not set (300).
     pub transient: usize,
+    /// The saddle is entry N of the census at `omega` on the section (`orbit --search`;
+    /// `None`: from `continue_from` or the transient, and when the transient's end gives no
+    /// saddle, the first saddle of the census).
+    pub orbit: Option<usize>,
+    /// Window starts of the census (64).
+    pub starts: usize,
+}
+
+/// A saddle with exactly one real multiplier outside the unit circle.
+fn is_saddle(o: &Orbit) -> bool {
+    let mut out = o.multipliers.iter().filter(|m| m.norm() > 1.0);
+    matches!((out.next(), out.next()), (Some(m), None) if m.im == 0.0)
 }
 
 /// The saddle, its eigen-directions, and the stable fixed points.
@@ -54,6 +69,20 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
     let sys = cfg.build()?;
     let mut map = PoincareMap::new(&sys, s.omega, s.section)?;
     let newton = NewtonSettings::default();
+    if let Some(n) = s.orbit {
+        let c = census(&mut map, &State::at_rest(&sys), &census_settings(s))?;
+        let count = c.orbits.len();
+        let e = c
+            .orbits
+            .into_iter()
+            .nth(n)
+            .ok_or(ManifoldError::NoCensusEntry {
+                entry: n,
+                count,
+                omega: s.omega,
+            })?;
+        return around(&mut map, s, e.orbit);
+    }
     let guess = match s.continue_from {
         Some(w0) => {
             let mut m0 = PoincareMap::new(&sys, w0, SectionKind::Impact)?;
@@ -90,10 +119,44 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
         }
         None => transient_guess(&mut map, &State::at_rest(&sys), s.transient)?,
     };
-    let (saddle, _) = solve(&mut map, &guess, 1, &newton).map_err(|e| ManifoldError::NoOrbit {
+    let solved = solve(&mut map, &guess, 1, &newton).map_err(|e| ManifoldError::NoOrbit {
         omega: s.omega,
         source: e,
-    })?;
+    });
+    let saddle = match solved {
+        Ok((o, _)) if is_saddle(&o) || s.continue_from.is_some() => o,
+        // The transient's end gives no saddle: the first saddle of a census, else the failure.
+        other => {
+            let c = census(&mut map, &State::at_rest(&sys), &census_settings(s))?;
+            match c.orbits.into_iter().find(|e| is_saddle(&e.orbit)) {
+                Some(e) => e.orbit,
+                None => other?.0,
+            }
+        }
+    };
+    around(&mut map, s, saddle)
+}
+
+/// The census of [`SaddleSearch::orbit`] and of the fallback: period one on the section, the
+/// transient's length (at most 1e5) for its trail and settling.
+fn census_settings(s: &SaddleSearch) -> CensusSettings {
+    CensusSettings {
+        max_k: 1,
+        starts: s.starts,
+        transient: s.transient.min(100_000),
+        settle: s.transient.min(100_000),
+        ..CensusSettings::default()
+    }
+}
+
+/// The saddle's unstable multiplier and eigenvector, its stable one where real, and the foci
+/// next to it.
+fn around(
+    map: &mut PoincareMap,
+    s: &SaddleSearch,
+    saddle: Orbit,
+) -> Result<FixedPoints, ManifoldError> {
+    let newton = NewtonSettings::default();
     let outside: Vec<_> = saddle
         .multipliers
         .iter()
@@ -123,7 +186,7 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
             let Some(g) = map.state_from(&u, saddle.start.time.period) else {
                 continue;
             };
-            if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
+            if let Ok((o, _)) = solve(map, &g, 1, &newton) {
                 if o.stable() && !o.symmetric {
                     foci.push(o);
                     break 'search;
@@ -142,7 +205,7 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
             if map.iterate(&mut g, SETTLE_FOCI, false, |_| {}).is_err() {
                 continue;
             }
-            if let Ok((o, _)) = solve(&mut map, &g, 1, &newton) {
+            if let Ok((o, _)) = solve(map, &g, 1, &newton) {
                 if o.stable() && !o.symmetric {
                     foci.push(o);
                     break 'settle;
@@ -151,8 +214,8 @@ pub fn find(cfg: &ModelConfig, s: &SaddleSearch) -> Result<FixedPoints, Manifold
         }
     }
     if let Some(f) = foci.first().cloned() {
-        if let Ok(m) = mirror_start(&mut map, &f) {
-            if let Ok((o, _)) = solve(&mut map, &m, 1, &newton) {
+        if let Ok(m) = mirror_start(map, &f) {
+            if let Ok((o, _)) = solve(map, &m, 1, &newton) {
                 foci.push(o);
             }
         }

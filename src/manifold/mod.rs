@@ -124,6 +124,16 @@ pub enum ManifoldError {
         /// The frequency.
         omega: f64,
     },
+    /// The census asked for (`orbit`) has no such entry.
+    #[error("invalid value {entry} for `orbit`: allowed an entry of the census at omega = {omega} ({count} orbit(s){}; `orbit --search` lists them)", if *count > 0 { format!(": 0..={}", count - 1) } else { String::new() })]
+    NoCensusEntry {
+        /// The entry asked for.
+        entry: usize,
+        /// Orbits in the census.
+        count: usize,
+        /// The frequency.
+        omega: f64,
+    },
 }
 
 /// Base forcing period of the states the lifted forward map starts from: phases down to

@@ -88,22 +88,9 @@ pub struct Setup {
 ///
 /// # Errors
 /// No saddle ([`crate::manifold::ManifoldError`]), the model's assembly, the map.
-pub fn setup(
-    cfg: &ModelConfig,
-    omega: f64,
-    section: SectionKind,
-    continue_from: Option<f64>,
-    transient: usize,
-) -> Result<Setup, crate::Error> {
-    let fp = fixed::find(
-        cfg,
-        &SaddleSearch {
-            omega,
-            section,
-            continue_from,
-            transient,
-        },
-    )?;
+pub fn setup(cfg: &ModelConfig, search: &SaddleSearch) -> Result<Setup, crate::Error> {
+    let (omega, section) = (search.omega, search.section);
+    let fp = fixed::find(cfg, search)?;
     let sys = cfg.build()?;
     let map = PoincareMap::new(&sys, omega, section)?;
     let tp = map.period();

@@ -213,7 +213,17 @@ fn resolve(cfg: &ModelConfig, t: &BasinTask) -> Result<Resolved, crate::Error> {
     // The s.d.o.f.'s sections are 2-D (the picture is the section), a beam's are not.
     let flat = cfg.model == ModelKind::Sdof;
     let length = overlay_length(t, flat)?;
-    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    let su = setup(
+        cfg,
+        &crate::manifold::fixed::SaddleSearch {
+            omega: t.omega,
+            section: t.section,
+            continue_from: t.continue_from,
+            transient: t.transient,
+            orbit: None,
+            starts: super::census::default_starts(),
+        },
+    )?;
     if su.foci.is_empty() {
         return Err(crate::manifold::ManifoldError::NoFoci { omega: t.omega }.into());
     }

@@ -109,6 +109,16 @@ pub struct ContinueTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, default_value_t))]
     pub switch: usize,
+    /// Start on entry N of the census at --from (`orbit --search` with the same section and
+    /// period lists it) instead of the transient's end; without it, a census is run only when
+    /// Newton does not converge from the transient's end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
+    pub orbit: Option<usize>,
+    /// Window starts of that census, 1..=4096.
+    #[serde(default = "super::census::default_starts")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = super::census::default_starts()))]
+    pub starts: usize,
 }
 
 impl ContinueTask {
@@ -157,6 +167,7 @@ impl ContinueTask {
         if self.switch > 8 {
             return Err(bad("switch", self.switch.to_string(), "0 .. 8"));
         }
+        super::census::check_census_of(self.orbit, self.starts, self.transient)?;
         check_k(self.period)
     }
 }
@@ -182,6 +193,10 @@ pub struct ContinueReport {
     /// CSV text of the points (written by the caller, not serialized).
     #[serde(skip)]
     pub csv: Option<String>,
+    /// The census entry the branch started on, when not from the transient (absent
+    /// otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub census_start: Option<super::census::CensusStart>,
 }
 
 /// Run the `continue` task.
@@ -201,10 +216,22 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     let section = Section::of(t.section, face, &sys)?;
     let mut map = PoincareMap::on(&sys, w0, section)?;
     let start = initial_state_for(&c0, &sys, w0, t.initial.as_ref())?;
-    let mut guess = transient_guess(&mut map, &start, t.transient)?;
+    let census = super::census::settings(t.period, t.starts, t.transient);
+    let guess = transient_guess(&mut map, &start, t.transient)?;
+    let (mut guess, mut census_start) =
+        super::census::chosen_start(&mut map, &start, guess, t.orbit, &census)?;
     if t.asymmetric {
         let newton = NewtonSettings::default();
-        let (o, _) = solve(&mut map, &guess, t.period, &newton)?;
+        let o = match solve(&mut map, &guess, t.period, &newton) {
+            Ok((o, _)) => o,
+            Err(e) if t.orbit.is_none() => {
+                let (st, cs) =
+                    super::census::fallback(&mut map, &start, t.period, &census)?.map_err(|_| e)?;
+                census_start = Some(cs);
+                solve(&mut map, &st, t.period, &newton)?.0
+            }
+            Err(e) => return Err(e.into()),
+        };
         if o.symmetric {
             guess = crate::orbit::switch_to_asymmetric(
                 &mut map,
@@ -229,40 +256,53 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
     s.switch = t.switch;
     // No orbit at the start is a numerical failure (exit 3) that says what was tried and what
     // to do next; a setting or model value out of range stays bad input under its own name.
+    let no_orbit = |cause: crate::orbit::OrbitError, census: Option<String>| -> crate::Error {
+        crate::continuation::ContinuationError::NotFound {
+            what: format!(
+                "period-{} orbit at the start of the branch ({} = {})",
+                t.period, t.param, t.from
+            ),
+            cause: format!(
+                "{cause}; Newton started from the state after {} map iterates from {}{} \
+                 (the motion may not have settled there: try a longer --transient, an \
+                 --initial state on the orbit, or `orbit --search`, `lyapunov` and `basin` at \
+                 this value to see where the motion goes)",
+                t.transient,
+                if t.initial.is_some() {
+                    "the initial state"
+                } else {
+                    "rest"
+                },
+                census.map_or(String::new(), |c| format!("; {c}"))
+            ),
+        }
+        .into()
+    };
     let no_start = |e: crate::continuation::ContinuationError| -> crate::Error {
         match e {
-            crate::continuation::ContinuationError::Start(cause) => {
-                crate::continuation::ContinuationError::NotFound {
-                    what: format!(
-                        "period-{} orbit at the start of the branch ({} = {})",
-                        t.period, t.param, t.from
-                    ),
-                    cause: format!(
-                        "{cause}; Newton started from the state after {} map iterates from {} \
-                         (the motion may not have settled there: try a longer --transient, an \
-                         --initial state on the orbit, or `lyapunov` and `basin` at this value \
-                         to see where the motion goes)",
-                        t.transient,
-                        if t.initial.is_some() {
-                            "the initial state"
-                        } else {
-                            "rest"
-                        }
-                    ),
-                }
-                .into()
-            }
+            crate::continuation::ContinuationError::Start(cause) => no_orbit(cause, None),
             e => e.into(),
         }
     };
-    let (branch, tree) = if t.switch > 0 {
-        let tree = run_tree(cfg, omega, &guess, &s).map_err(no_start)?;
-        (tree.branches[0].branch.clone(), Some(tree))
-    } else {
-        (
-            continue_branch(cfg, omega, &guess, &s).map_err(no_start)?,
-            None,
-        )
+    let follow = |g: &crate::simulation::State| {
+        if t.switch > 0 {
+            run_tree(cfg, omega, g, &s).map(|tree| (tree.branches[0].branch.clone(), Some(tree)))
+        } else {
+            continue_branch(cfg, omega, g, &s).map(|b| (b, None))
+        }
+    };
+    let (branch, tree) = match follow(&guess) {
+        // Newton did not converge from the transient's end: start on the census instead.
+        Err(crate::continuation::ContinuationError::Start(cause)) if census_start.is_none() => {
+            match super::census::fallback(&mut map, &start, t.period, &census)? {
+                Ok((st, cs)) => {
+                    census_start = Some(cs);
+                    follow(&st).map_err(no_start)?
+                }
+                Err(found) => return Err(no_orbit(cause, Some(found))),
+            }
+        }
+        r => r.map_err(no_start)?,
     };
     let svg = match &t.svg {
         Some(_) => Some(
@@ -278,25 +318,7 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         None => None,
     };
     let work_rates = if t.work_rate {
-        let mut out = Vec::with_capacity(branch.points.len());
-        for p in &branch.points {
-            let (c, w) =
-                crate::continuation::with_param(cfg, omega, &Param::parse(&t.param)?, p.param)?;
-            let sys = c.build()?;
-            let mut map = PoincareMap::on(&sys, w, Section::of(t.section, face, &sys)?)?;
-            let start = p.start.clone().ok_or_else(|| {
-                SceneError::invalid("work_rate", p.param, "a branch point with its orbit")
-            })?;
-            let mut st = start.clone();
-            let until = if st.time.phase == 0.0 {
-                crate::simulation::Time::period_start(st.time.period + p.kn.1)
-            } else {
-                st.time.add(p.kn.1 as f64 * map.period(), map.period())
-            };
-            let wk = crate::wear::work_until(map.integrator(), &mut st, until)?;
-            out.push(wk.rates());
-        }
-        Some(out)
+        Some(point_work_rates(cfg, omega, t, face, &branch)?)
     } else {
         None
     };
@@ -308,7 +330,37 @@ pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueRepor
         work_rates,
         svg,
         csv,
+        census_start,
     })
+}
+
+/// The work-rates (eq. 9) per face of every point of `branch` (`continue --work-rate`).
+fn point_work_rates(
+    cfg: &ModelConfig,
+    omega: f64,
+    t: &ContinueTask,
+    face: Option<crate::model::FaceId>,
+    branch: &Branch,
+) -> Result<Vec<Vec<f64>>, crate::Error> {
+    let mut out = Vec::with_capacity(branch.points.len());
+    for p in &branch.points {
+        let (c, w) =
+            crate::continuation::with_param(cfg, omega, &Param::parse(&t.param)?, p.param)?;
+        let sys = c.build()?;
+        let mut map = PoincareMap::on(&sys, w, Section::of(t.section, face, &sys)?)?;
+        let start = p.start.clone().ok_or_else(|| {
+            SceneError::invalid("work_rate", p.param, "a branch point with its orbit")
+        })?;
+        let mut st = start.clone();
+        let until = if st.time.phase == 0.0 {
+            crate::simulation::Time::period_start(st.time.period + p.kn.1)
+        } else {
+            st.time.add(p.kn.1 as f64 * map.period(), map.period())
+        };
+        let wk = crate::wear::work_until(map.integrator(), &mut st, until)?;
+        out.push(wk.rates());
+    }
+    Ok(out)
 }
 
 /// CSV of a branch: `param,stable,symmetric,impacts,spectral_radius,v1,v2,...`.
@@ -482,6 +534,9 @@ impl Report for ContinueRun {
         let (r, task) = (&self.r, self);
         let mut out = String::new();
         let b = &r.branch;
+        if let Some(cs) = &r.census_start {
+            line!(out, "{}", cs.text());
+        }
         line!(
             out,
             "{} points in {} = [{}, {}]",

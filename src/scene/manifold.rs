@@ -93,15 +93,48 @@ pub struct ManifoldTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
+    /// The saddle is entry N of the census at omega on the section (`orbit --search`); without
+    /// it (and without --continue-from) a census is run only when the transient's end gives no
+    /// saddle, and its first saddle taken.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
+    pub orbit: Option<usize>,
+    /// Window starts of that census, 1..=4096.
+    #[serde(default = "super::census::default_starts")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = super::census::default_starts()))]
+    pub starts: usize,
 }
 
 impl ManifoldTask {
+    /// How the saddle is found: by continuation from `continue_from`, as census entry
+    /// `orbit`, or from the transient (with the census as the fallback).
+    pub fn saddle_search(&self) -> crate::manifold::fixed::SaddleSearch {
+        crate::manifold::fixed::SaddleSearch {
+            omega: self.omega,
+            section: self.section,
+            continue_from: self.continue_from,
+            transient: self.transient,
+            orbit: self.orbit,
+            starts: self.starts,
+        }
+    }
+
     /// Check the task's values against the model.
     ///
     /// # Errors
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
         check_common(self.omega, self.continue_from, self.transient)?;
+        super::census::check_census_of(self.orbit, self.starts, self.transient)?;
+        if let (Some(n), Some(w)) = (self.orbit, self.continue_from) {
+            return Err(invalid(
+                "orbit",
+                n,
+                &format!(
+                    "no census entry with continue_from = {w} (the saddle comes from one or the other)"
+                ),
+            ));
+        }
         if !(self.length.is_finite() && self.length > 0.0 && self.length <= 1000.0) {
             return Err(invalid(
                 "length",
@@ -275,7 +308,7 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
         )
         .into());
     }
-    let su = setup(cfg, t.omega, t.section, t.continue_from, t.transient)?;
+    let su = setup(cfg, &t.saddle_search())?;
     let mut res = Resolution::new(su.scale.clone());
     res.max_length = t.length;
     let curves = half_manifolds(cfg, &su, t.omega, t.section, stable, &res)?;

@@ -106,6 +106,16 @@ pub struct WearTask {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(feature = "cli", arg(long, allow_hyphen_values = true))]
     pub face: Option<String>,
+    /// Start on entry N of the census at omega on Sigma_t (`orbit --search --section time`)
+    /// instead of the transient's end; without it a census is run only when Newton does not
+    /// converge from the transient's end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
+    pub orbit: Option<usize>,
+    /// Window starts of that census, 1..=4096.
+    #[serde(default = "super::census::default_starts")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = super::census::default_starts()))]
+    pub starts: usize,
 }
 
 impl WearTask {
@@ -116,6 +126,7 @@ impl WearTask {
     pub fn validate(&self) -> Result<(), SceneError> {
         let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
         super::checks::check_transient(self.transient)?;
+        super::census::check_census_of(self.orbit, self.starts, self.transient)?;
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -250,6 +261,9 @@ pub struct PathReport {
 pub struct WearReport {
     /// The start orbit.
     pub start: StateReport,
+    /// The census entry the path started on, when not from the transient (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub census_start: Option<super::census::CensusStart>,
     /// Impact velocities of the start orbit on site 1 and site 2 (the paper's rod).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub start_velocities: Option<(Vec<f64>, Vec<f64>)>,
@@ -313,9 +327,29 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
     }
     let mut map = PoincareMap::new(&sys, t.omega, SectionKind::Stroboscopic)?;
     let start = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
+    let census = super::census::settings(1, t.starts, t.transient);
     let guess = transient_guess(&mut map, &start, t.transient)?;
+    let (guess, mut census_start) =
+        super::census::chosen_start(&mut map, &start, guess, t.orbit, &census)?;
     let newton = NewtonSettings::default();
-    let (mut o, _) = solve(&mut map, &guess, 1, &newton)?;
+    let mut o = match solve(&mut map, &guess, 1, &newton) {
+        Ok((o, _)) => o,
+        Err(e) if census_start.is_none() => {
+            let (st, cs) =
+                super::census::fallback(&mut map, &start, 1, &census)?.map_err(|found| {
+                    crate::continuation::ContinuationError::NotFound {
+                        what: format!(
+                            "period-one orbit at omega = {} to start the wear path on",
+                            t.omega
+                        ),
+                        cause: format!("{e}; {found}"),
+                    }
+                })?;
+            census_start = Some(cs);
+            solve(&mut map, &st, 1, &newton)?.0
+        }
+        Err(e) => return Err(e.into()),
+    };
     if t.asymmetric && o.symmetric {
         o = switch_to_asymmetric(&mut map, &o, &[1e-3, 1e-2, 3e-2, 0.1, 0.3], &newton)?;
     }
@@ -356,6 +390,7 @@ pub fn run_wear(cfg: &ModelConfig, t: &WearTask) -> Result<WearReport, crate::Er
     let csv = t.csv.as_ref().map(|_| path_csv(&sys, &path, paper));
     Ok(WearReport {
         start: StateReport::of(&o.start, tp),
+        census_start,
         start_velocities: paper
             .then(|| (o.section_velocities.clone(), o.mirror_velocities.clone())),
         start_work_rates: paper.then(|| w0.paper_rates()),
@@ -589,6 +624,9 @@ impl Report for WearRun {
     fn text(&self) -> String {
         let r = &self.r;
         let mut out = String::new();
+        if let Some(cs) = &r.census_start {
+            line!(out, "{}", cs.text());
+        }
         match (&r.start_velocities, &r.start_work_rates, &r.faces) {
             (Some(v), Some(w), _) => paper_text(self.omega, r, v, *w, &mut out),
             (_, _, Some(faces)) => faces_text(self.omega, r, faces, &mut out),

@@ -67,25 +67,42 @@ fn an_orbit_from_a_chaotic_transient_says_so_and_what_to_try() {
 }
 
 #[test]
-fn a_continuation_without_an_orbit_at_its_start_exits_3_and_says_what_was_tried() {
+fn a_continuation_whose_transient_did_not_settle_starts_on_the_census() {
     // The s.d.o.f. at 4.4 on the time section: the motion from rest is still chaotic after the
     // default 300 iterates, so Newton from there does not converge. That is no fault of the
-    // input (it used to be refused as an invalid `from`, exit 2).
-    let (code, err) =
-        code_and_stderr("continue --model sdof --param omega --from 4.4 --to 4.6 --section time");
-    assert_eq!(code, Some(3), "{err}");
+    // input (it used to be refused as an invalid `from`, exit 2); the branch starts on the
+    // census' first period-one orbit instead, and says so.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+        .args(
+            "continue --model sdof --param omega --from 4.4 --to 4.6 --section time --json"
+                .split_whitespace(),
+        )
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let d: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(d["census_start"]["asked"], false);
+    assert!(d["census_start"]["census_entry"].is_u64());
+    assert!(d["points"].as_array().unwrap().len() > 10);
+    // Where Newton converges from the transient's end, no census runs and the report has no
+    // `census_start` (the documented outputs are unchanged).
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vibroimpact"))
+        .args("continue --param omega --from 6.2 --to 6.25 --json".split_whitespace())
+        .output()
+        .unwrap();
+    let d: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(d.get("census_start").is_none());
+    // A census entry that does not exist is bad input naming `orbit` and the entries there.
+    let (code, err) = code_and_stderr(
+        "continue --model sdof --param omega --from 4.4 --to 4.6 --section time --orbit 99",
+    );
+    assert_eq!(code, Some(2), "{err}");
     assert!(
-        err.contains("error: numerical failure: no period-1 orbit at the start of the branch (omega = 4.4): Newton did not converge"),
+        err.contains(
+            "invalid value 99 for `orbit`: allowed an entry of the census at omega = 4.4 on time"
+        ),
         "{err}"
     );
-    for hint in [
-        "after 300 map iterates from rest",
-        "--transient",
-        "--initial",
-        "basin",
-    ] {
-        assert!(err.contains(hint), "{hint}: {err}");
-    }
     // A bad setting is still bad input, under its own name.
     let (code, err) = code_and_stderr("continue --model sdof --param omega --from 4.4 --to 4.4");
     assert_eq!(code, Some(2), "{err}");

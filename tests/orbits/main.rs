@@ -7,6 +7,7 @@ mod support {
     pub mod map_fd;
 }
 
+mod census;
 mod jacobian;
 mod lyapunov;
 mod manifolds;

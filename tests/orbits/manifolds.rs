@@ -35,6 +35,8 @@ fn task(length: f64) -> ManifoldTask {
         stable: None,
         svg: None,
         csv: None,
+        orbit: None,
+        starts: 64,
     }
 }
 
@@ -337,6 +339,8 @@ fn beam_unstable_half_manifolds_end_on_the_two_foci() {
         stable: None,
         svg: None,
         csv: None,
+        orbit: None,
+        starts: 64,
     };
     let r = run_manifold(&cfg, &t).unwrap();
     assert!(r.saddle.symmetric && r.mu > 1.0);
