@@ -21,6 +21,7 @@
 
 pub mod curve;
 mod engine;
+pub mod graze_linear;
 mod locate;
 pub mod switch;
 pub mod testfn;

@@ -144,6 +144,16 @@ pub struct CurveTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long))]
     pub svg: Option<String>,
+    /// Search from entry N of the census at --start on Sigma_t (`orbit --search --section
+    /// time` lists it) instead of the transient's end; without it, a census is run only when
+    /// Newton does not converge from the transient's end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
+    pub orbit: Option<usize>,
+    /// Window starts of that census, 1..=4096.
+    #[serde(default = "super::census::default_starts")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = super::census::default_starts()))]
+    pub starts: usize,
 }
 
 impl CurveTask {
@@ -202,7 +212,7 @@ impl CurveTask {
         if self.site != 1 && self.site != 2 {
             return Err(bad("site", self.site.to_string(), "1 or 2"));
         }
-        Ok(())
+        super::census::check_census_of(self.orbit, self.starts, self.transient)
     }
 }
 
@@ -216,6 +226,10 @@ pub struct CurveReport {
     pub curve: CurveResult,
     /// The located point the curve starts from (parameter, kind) at `param2 = from2`.
     pub located: Bifurcation,
+    /// The census entry the search started on, when not from the transient (absent
+    /// otherwise).
+    #[serde(rename = "census_start", skip_serializing_if = "Option::is_none")]
+    pub start_orbit: Option<super::census::CensusStart>,
     /// SVG text (written by the caller).
     #[serde(skip)]
     pub svg: Option<String>,
@@ -238,6 +252,67 @@ fn not_found(t: &CurveTask, why: String) -> crate::Error {
     .into()
 }
 
+/// The curve of a grazing (or impact-count change) of the non-impacting orbit, when the
+/// steady state at `start` touches no face: located and followed in closed form
+/// ([`crate::continuation::graze_linear`]); `None` otherwise (the orbit at `start` impacts, or
+/// a census entry was asked for).
+fn linear_grazing(
+    c0: &ModelConfig,
+    t: &CurveTask,
+    cs: &CurveSettings,
+) -> Result<Option<CurveReport>, crate::Error> {
+    use crate::continuation::graze_linear;
+    if !matches!(
+        t.curve_kind,
+        CurveTaskKind::Grazing | CurveTaskKind::ImpactChange
+    ) || t.orbit.is_some()
+    {
+        return Ok(None);
+    }
+    let Some(w) = graze_linear::locate(c0, t.start, t.search, cs)? else {
+        return Ok(None);
+    };
+    let curve = graze_linear::grazing_curve(c0, w, cs)?;
+    let Some(first) = curve.points.first() else {
+        return Err(not_found(
+            t,
+            format!(
+                "the steady state grazes at omega = {w}, but the map does not confirm the orbit there"
+            ),
+        ));
+    };
+    let sys = c0.build()?;
+    let located = Bifurcation {
+        kind: BifurcationKind::ImpactCountChange,
+        param: w,
+        resolved: true,
+        multipliers: first.multipliers.clone(),
+        angle: None,
+        impacts: Some((0, 1)),
+        face: (!sys.paper_form()).then_some(cs.face),
+        segment: 0,
+        from_asymmetric: false,
+        point: None,
+    };
+    let svg =
+        match &t.svg {
+            Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
+                SceneError::Io {
+                    path: "svg".into(),
+                    message: e.to_string(),
+                }
+            })?),
+            None => None,
+        };
+    Ok(Some(CurveReport {
+        kind: t.curve_kind,
+        curve,
+        located,
+        start_orbit: None,
+        svg,
+    }))
+}
+
 /// Run the `curve` task.
 ///
 /// # Errors
@@ -255,11 +330,64 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         )
         .into());
     }
+    let face = match super::checks::face_of(&sys, t.face.as_deref())? {
+        Some(f) => f,
+        None if t.site == 2 => crate::model::FaceId::PAPER_SITE2,
+        None => crate::model::FaceId::PAPER_SITE1,
+    };
+    let span = (t.to2 - t.from2).abs();
+    let cs = CurveSettings {
+        kind: t.curve_kind.system(),
+        param: Param::Omega,
+        param2,
+        from2: t.from2,
+        to2: t.to2,
+        step2: t.step2.unwrap_or(span / t.steps as f64),
+        section: SectionKind::Stroboscopic,
+        face,
+        ..CurveSettings::default()
+    };
+    if let Some(r) = linear_grazing(&c0, t, &cs)? {
+        return Ok(r);
+    }
     let mut map = PoincareMap::new(&sys, t.start, SectionKind::Stroboscopic)?;
     let rest = initial_state_for(&c0, &sys, t.start, t.initial.as_ref())?;
+    let census = super::census::settings(1, t.starts, t.transient);
     let guess = transient_guess(&mut map, &rest, t.transient)?;
-    let (o, _) = solve(&mut map, &guess, 1, &NewtonSettings::default())
-        .map_err(|e| not_found(t, format!("no period-one orbit at start: {e}")))?;
+    let (guess, mut census_start) =
+        super::census::chosen_start(&mut map, &rest, guess, t.orbit, &census)?;
+    // The symmetry breaking is a bifurcation of a symmetric orbit: an asymmetric orbit from
+    // the transient is no start for it, a symmetric census orbit is.
+    let symmetric_kind = t.curve_kind == CurveTaskKind::SymmetryBreaking;
+    let solved = solve(&mut map, &guess, 1, &NewtonSettings::default()).and_then(|(o, i)| {
+        if symmetric_kind && !o.symmetric && census_start.is_none() {
+            Err(crate::orbit::OrbitError::NoAsymmetric {
+                reason: "the orbit from the transient is asymmetric".into(),
+            })
+        } else {
+            Ok((o, i))
+        }
+    });
+    let o = match solved {
+        Ok((o, _)) => o,
+        Err(e) if census_start.is_none() => {
+            match super::census::fallback_where(&mut map, &rest, 1, &census, |o| {
+                !symmetric_kind || o.symmetric
+            })? {
+                Ok((st, cs)) => {
+                    census_start = Some(cs);
+                    solve(&mut map, &st, 1, &NewtonSettings::default())?.0
+                }
+                Err(found) => {
+                    return Err(not_found(
+                        t,
+                        format!("no period-one orbit at start: {e}; {found}"),
+                    ))
+                }
+            }
+        }
+        Err(e) => return Err(not_found(t, format!("no period-one orbit at start: {e}"))),
+    };
     let h = t.search_step.unwrap_or(t.search / 50.0);
     let mut found: Vec<Bifurcation> = Vec::new();
     let mut last_err = None;
@@ -286,22 +414,6 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
             last_err.unwrap_or_else(|| "none located on the branch through start".into()),
         ));
     };
-    let span = (t.to2 - t.from2).abs();
-    let cs = CurveSettings {
-        kind: t.curve_kind.system(),
-        param: Param::Omega,
-        param2,
-        from2: t.from2,
-        to2: t.to2,
-        step2: t.step2.unwrap_or(span / t.steps as f64),
-        section: SectionKind::Stroboscopic,
-        face: match super::checks::face_of(&c0.build()?, t.face.as_deref())? {
-            Some(f) => f,
-            None if t.site == 2 => crate::model::FaceId::PAPER_SITE2,
-            None => crate::model::FaceId::PAPER_SITE1,
-        },
-        ..CurveSettings::default()
-    };
     let pt = at
         .point
         .as_ref()
@@ -324,6 +436,7 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         kind: t.curve_kind,
         curve,
         located,
+        start_orbit: census_start,
         svg,
     })
 }
@@ -363,6 +476,9 @@ impl Report for CurveRun {
         let r = &self.0;
         let c = &r.curve;
         let mut out = String::new();
+        if let Some(cs) = &r.start_orbit {
+            line!(out, "{}", cs.text());
+        }
         line!(
             out,
             "located at {} = {}: {} = {:.10}",

@@ -9,6 +9,7 @@ mod support {
 
 mod bad_input;
 mod bounds;
+mod census_starts;
 mod continuation;
 mod every_model;
 mod every_model_mirror;

@@ -6,6 +6,7 @@ mod support {
 }
 
 mod beam;
+mod grazing_closed_form;
 mod sdof;
 mod sdof_proptest;
 mod supports_bifurcations;
