@@ -31,10 +31,13 @@
 //!
 //! # Sample step
 //! `h = 2 pi / (p omega_max)`, `omega_max` the highest frequency where `S > 0` and `p` points
-//! per period of it ([`POINTS_PER_PERIOD`] = 20 by default). The first-order hold passes a
-//! component at `omega` with gain `sinc^2(omega h / 2) ~ 1 - (omega h)^2 / 12`: at `omega_max`
-//! and `p = 20` that is 0.8 % of its variance lost (0.4 % of its RMS), less below; the images
-//! above `2 pi / h - omega_max` are filtered by the structure.
+//! per period of it ([`POINTS_PER_PERIOD`] = 20 by default). The first-order hold (linear
+//! interpolation: the samples convolved with a triangle of half-width `h`, whose transform is
+//! `h sinc^2(omega h / 2)`) passes a component at `omega` with the amplitude gain
+//! `sinc^2(omega h / 2) ~ 1 - (omega h)^2 / 12`, so its variance with `sinc^4(omega h / 2) ~ 1 -
+//! (omega h)^2 / 6`: at `omega_max` and `p = 20` that is 1.6 % of its variance lost (0.8 % of
+//! its RMS), less below; the images above `2 pi / h - omega_max` are filtered by the structure.
+//! Nothing corrects by this factor (docs/random.md, section 2).
 
 pub mod montecarlo;
 pub mod run;

@@ -216,3 +216,69 @@ fn signal_steps_are_internal_events_and_keep_the_jacobian() {
         }
     }
 }
+
+/// The fundamental (amplitude of the component at `omega`) of the steady response of degree of
+/// freedom 0 of `integ` from rest: the state sampled at `q` points per period over `periods`
+/// periods after `skip` periods, projected on `cos` and `sin` (the trapezoid rule, exact for
+/// the harmonics below `q - 1`).
+fn fundamental(integ: &mut ExactIntegrator, sys: &System, skip: u64, periods: u64) -> f64 {
+    let q = 64;
+    let t = integ.period();
+    let mut st = State::at_rest(sys);
+    run_until(integ, &mut st, Time::period_start(skip), |_, _| {}).unwrap();
+    let (mut c, mut s) = (0.0, 0.0);
+    for k in 0..periods * q {
+        let phase = std::f64::consts::TAU * (k % q) as f64 / q as f64;
+        let next = Time::period_start(skip).add(t * (k + 1) as f64 / q as f64, t);
+        let x = st.y[0];
+        c += x * phase.cos();
+        s += x * phase.sin();
+        run_until(integ, &mut st, next, |_, _| {}).unwrap();
+    }
+    let n = (periods * q) as f64;
+    2.0 * (c * c + s * s).sqrt() / n
+}
+
+#[test]
+fn first_order_hold_passes_a_line_with_amplitude_sinc_squared() {
+    // cos(omega tau) sampled at 4 points per period is 1, 0, -1, 0: its first-order hold is the
+    // triangle wave, whose fundamental is exactly 8 / pi^2 = sinc^2(omega h / 2) at omega h / 2 =
+    // pi / 4 (linear interpolation = the samples convolved with the triangle of half-width h,
+    // whose transform is h sinc^2(omega h / 2)). So a line loses the factor sinc^2 of its
+    // amplitude and sinc^4 of its variance (not sinc, sinc^2). Measured through the structure:
+    // the s.d.o.f. (beta = 0.05: no contact) at omega = 4 under the held signal against the
+    // closed-form harmonic run; the harmonics 3 omega, 5 omega, ... of the triangle are
+    // orthogonal to the projection. Tolerance: the transient from rest left after 3000 tau,
+    // e^{-zeta 3000} = 3e-7 of the response, and round-off; asserted 1e-5 (sinc instead of
+    // sinc^2 would be off by 0.09).
+    let mut cfg = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
+    cfg.sdof.beta = 0.05;
+    let sys = cfg.build().unwrap();
+    let omega = 4.0;
+    let t = std::f64::consts::TAU / omega;
+    let (skip, periods) = ((3000.0 / t) as u64, 50);
+    let sig = harmonic_signal(omega, 4, skip + periods + 1);
+    let mut held = ExactIntegrator::new(&sys, omega)
+        .unwrap()
+        .with_signal(sig)
+        .unwrap();
+    let mut closed = ExactIntegrator::new(&sys, omega).unwrap();
+    let a_held = fundamental(&mut held, &sys, skip, periods);
+    let a_closed = fundamental(&mut closed, &sys, skip, periods);
+    let ratio = a_held / a_closed;
+    let x = std::f64::consts::FRAC_PI_4;
+    let sinc = x.sin() / x;
+    eprintln!(
+        "fundamental ratio {ratio:.8} (sinc^2 = {:.8}, sinc = {sinc:.8}); response {a_closed:.4e}",
+        sinc * sinc
+    );
+    assert!(
+        a_closed < 0.5,
+        "no contact: the response stays inside the gap"
+    );
+    assert!((ratio - sinc * sinc).abs() < 1e-5, "ratio {ratio}");
+    assert!((sinc * sinc - 8.0 / std::f64::consts::PI.powi(2)).abs() < 1e-15);
+}
