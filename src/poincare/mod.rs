@@ -30,7 +30,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 pub mod lyapunov;
-pub use lyapunov::{largest_lyapunov, LyapunovEstimate};
+pub use lyapunov::{largest_lyapunov, LyapunovEstimate, Verdict};
 
 /// Which kind of Poincaré section (a task's setting; the face of an impact section is a
 /// separate setting, resolved into a [`Section`] by [`Section::of`]).
@@ -156,6 +156,19 @@ pub enum PoincareError {
         periods: u64,
         /// The section's face ([`face_name`]: `site 1` for the paper's Sigma).
         face: String,
+    },
+    /// The tangent vector of [`largest_lyapunov`] left the floating-point range over one
+    /// iterate even when the iterate was split (on Sigma_t) into the finest sub-intervals.
+    #[error(
+        "the tangent vector of the Lyapunov estimate grew by {growth:e} over {span} at omega = {omega} (outside [1e-200, 1e200], the range kept for its logarithm): the exponent per iterate is beyond what one iterate resolves; use the time section (it splits the period) or a larger omega"
+    )]
+    TangentOutOfRange {
+        /// Forcing frequency.
+        omega: f64,
+        /// The growth factor `|J u| / |u|` found (0 or infinite when it over- or underflowed).
+        growth: f64,
+        /// Over what: one impact-map iterate, or the finest sub-interval of a period.
+        span: String,
     },
     /// A point handed to the impact map does not lie on the section.
     #[error(

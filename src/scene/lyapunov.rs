@@ -6,7 +6,7 @@ use super::initial::{initial_state_for, InitialState};
 use super::report::{line, report, Outputs, Run};
 use super::SceneError;
 use crate::model::ModelConfig;
-use crate::poincare::{PoincareMap, SectionKind};
+use crate::poincare::{PoincareMap, SectionKind, Verdict};
 use serde::{Deserialize, Serialize};
 
 fn default_lyapunov_section() -> SectionKind {
@@ -86,8 +86,11 @@ pub struct LyapunovReport {
     pub omega: f64,
     /// Section used.
     pub section: SectionKind,
-    /// The estimate (exponent per map iterate, its first half, iterates).
+    /// The estimate (exponent per map iterate, its first half, iterates, switches).
     pub estimate: crate::poincare::LyapunovEstimate,
+    /// What it says ([`crate::poincare::LyapunovEstimate::verdict`]: `chaotic` only when the
+    /// exponent exceeds twice its spread between the halves of the run).
+    pub verdict: Verdict,
 }
 
 /// Run the `lyapunov` task.
@@ -104,6 +107,7 @@ pub fn run_lyapunov(cfg: &ModelConfig, t: &LyapunovTask) -> Result<LyapunovRepor
     Ok(LyapunovReport {
         omega: t.omega,
         section: t.section,
+        verdict: estimate.verdict(),
         estimate,
     })
 }
@@ -121,7 +125,15 @@ fn text(r: &LyapunovReport) -> String {
         r.estimate.exponent,
         r.estimate.iterates,
         r.estimate.first_half,
-        if r.estimate.exponent > 0.0 { "chaotic" } else { "not chaotic (an attracting orbit or torus)" }
+        match r.verdict {
+            Verdict::Chaotic => "chaotic".to_string(),
+            Verdict::Attracting => "not chaotic (an attracting orbit)".to_string(),
+            Verdict::Unresolved => format!(
+                "not resolved (zero within twice the spread {:.2e} between the halves: a torus, or more iterates needed)",
+                r.estimate.sigma()
+            ),
+            Verdict::Linear => "not chaotic (no contact switch over the iterates: linear motion, the exponent is its slowest modal decay)".to_string(),
+        }
     );
     out
 }

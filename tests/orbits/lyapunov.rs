@@ -110,6 +110,116 @@ fn lyapunov_command() {
     }
 }
 
+/// The slowest modal decay `max Re lambda` of the free state of `sys`, from the eigenvalues of
+/// the first-order matrix `[[0, I], [-M^-1 K, -M^-1 C]]` built here from the FE matrices (not
+/// from the integrator's tables), and the Frobenius norm of that matrix (the scale of the
+/// eigenvalues' round-off, `eps |A|`).
+fn slowest_decay(sys: &vibroimpact::model::System) -> (f64, f64) {
+    let n = sys.ndof();
+    let rest = sys.faces_of(&vec![0.0; n]);
+    let minv = sys.mass.clone().try_inverse().unwrap();
+    let (mk, mc) = (&minv * sys.stiffness_in(rest), &minv * sys.damping_in(rest));
+    let a = nalgebra::DMatrix::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -mk[(i - n, j)],
+        (false, false) => -mc[(i - n, j - n)],
+    });
+    let top = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (top, a.norm())
+}
+
+/// The exponent over `iterates` periods from `st`, the tangent vector pushed through the STMs
+/// of `parts` equal sub-intervals of each period and renormalized after each: the same product
+/// as the library's, grouped differently.
+fn exponent_in_parts(map: &mut PoincareMap, st: &State, iterates: u64, parts: u64) -> f64 {
+    use vibroimpact::integrate::{run_until, Time};
+    let t = map.period();
+    let mut st = st.clone();
+    let dim = st.y.len();
+    let mut u = nalgebra::DVector::from_fn(dim, |i, _| 1.0 + 0.37 * i as f64);
+    u /= u.norm();
+    let mut sum = 0.0;
+    for _ in 0..iterates {
+        let start = st.time;
+        for k in 1..=parts {
+            let end = if k == parts {
+                Time::period_start(start.period + 1)
+            } else {
+                start.add(t * k as f64 / parts as f64, t)
+            };
+            let integ = map.integrator();
+            integ.track_stm(true);
+            run_until(integ, &mut st, end, |_, _| {}).unwrap();
+            u = integ.stm().unwrap() * &u;
+            integ.track_stm(false);
+            let g = u.norm();
+            sum += g.ln();
+            u /= g;
+        }
+    }
+    sum / iterates as f64
+}
+
+/// Far from the model's time scale, on the beam and the s.d.o.f.: at omega = 1e4 the motion from
+/// rest never reaches a stop, so the map is linear and the exponent is exactly `T max Re lambda`
+/// (the slowest modal decay, from the FE matrices here; the two eigen-solutions agree to their
+/// round-off `eps |A|`, asserted within 100 of it: measured 1.0e-14 on the beam's exponent, 6e-4
+/// of the bound), verdict linear (Benettin's 2000-iterate mean was +7.0e-4 on the beam,
+/// "chaotic"); at omega = 1e-4 the beam's one-period STM
+/// underflowed to 0 (exponent NaN): now finite, negative, attracting, and equal to the exponent
+/// of the same product taken in 64 sub-intervals per period to 1e-9 of its size (the sums of
+/// logs of the same matrix product in another grouping: round-off only).
+#[test]
+fn exponent_is_finite_and_the_verdict_right_far_from_the_time_scale() {
+    use vibroimpact::model::ModelKind;
+    use vibroimpact::poincare::Verdict;
+    for kind in [ModelKind::Beam, ModelKind::Sdof] {
+        let cfg = ModelConfig {
+            model: kind,
+            ..ModelConfig::default()
+        };
+        let sys = cfg.build().unwrap();
+        let start = |map: &mut PoincareMap| {
+            let mut st = State::at_rest(&sys);
+            map.to_section(&mut st).unwrap();
+            st
+        };
+        let omega = 1e4;
+        let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
+        let st = start(&mut map);
+        let e = largest_lyapunov(&mut map, &st, 300, 2000).unwrap();
+        let (decay, norm) = slowest_decay(&sys);
+        let t = std::f64::consts::TAU / omega;
+        let (exact, tol) = (decay * t, 100.0 * f64::EPSILON * norm * t);
+        println!("{kind:?} omega 1e4: {e:?}, exact {exact:e} (tolerance {tol:.1e})");
+        assert_eq!((e.switches, e.verdict()), (0, Verdict::Linear));
+        assert!(exact < 0.0 && (e.exponent - exact).abs() < tol, "{exact}");
+        let omega = 1e-4;
+        let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
+        let st = start(&mut map);
+        let e = largest_lyapunov(&mut map, &st, 2, 20).unwrap();
+        let mut map = PoincareMap::new(&sys, omega, SectionKind::Stroboscopic).unwrap();
+        let mut st2 = start(&mut map);
+        map.iterate(&mut st2, 2, false, |_| {}).unwrap();
+        let parts = exponent_in_parts(&mut map, &st2, 20, 64);
+        println!("{kind:?} omega 1e-4: {e:?}, in 64 parts a period {parts}");
+        assert!(e.exponent.is_finite() && e.exponent < 0.0, "{e:?}");
+        assert!(
+            e.switches > 0 && e.verdict() == Verdict::Attracting,
+            "{e:?}"
+        );
+        assert!(
+            (e.exponent - parts).abs() < 1e-9 * parts.abs(),
+            "{e:?} vs {parts}"
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The one-sided s.d.o.f. (no stop below) on a chaotic attractor, against an independent
 // closed-form integrator written here.
