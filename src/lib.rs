@@ -185,13 +185,15 @@ impl manifold::inverse::InverseError {
 }
 
 impl random::RandomError {
-    /// A value out of range is bad input; the model's or the integration's kind otherwise.
+    /// A value out of range is bad input; a non-finite statistic or a Monte Carlo study whose
+    /// every sample failed numerical; the model's or the integration's kind otherwise.
     pub fn kind(&self) -> ErrorKind {
         use random::RandomError as E;
         match self {
             E::Invalid(_) => ErrorKind::BadInput,
             E::Integrate(e) => e.kind(),
             E::Model(e) => e.kind(),
+            E::NonFinite { .. } | E::AllSamplesFailed { .. } => ErrorKind::Numerical,
         }
     }
 }

@@ -55,6 +55,17 @@ use serde::{Deserialize, Serialize};
 /// Default points per period of the highest frequency of the spectrum (see the module docs).
 pub const POINTS_PER_PERIOD: usize = 20;
 
+/// Largest RMS of the load multiplier `s`, `sqrt(int S)`: 1e6 (the load at most 1e6 times the
+/// model's load amplitude, the bound `force.amplitude` has against its default). Beyond it the
+/// squares of the response overflowed: `--rms 1e150` printed an RMS interval `[0, inf]` and a
+/// work-rate `[-inf, inf]`.
+pub const RMS_MAX: f64 = 1e6;
+
+/// Largest tabulated density `S_i`: 1e16 = `RMS_MAX^2 / 1e-4`, the largest RMS in a band of
+/// 1e-4, about the frequency resolution `2 pi / (run length)` of the default run (a narrower
+/// peak is not resolved by the synthesis: its lines are `2 pi / (L h)` apart).
+pub const DENSITY_MAX: f64 = 1e16;
+
 /// Errors of the random-load set-up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RandomError {
@@ -67,6 +78,24 @@ pub enum RandomError {
     /// The model could not be prepared.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A statistic of a run came out infinite or NaN (an overflow inside the bounded inputs).
+    #[error("the {what} came out {value} (an overflow of the run's sums); a smaller load (spectrum rms) or a stiffer model")]
+    NonFinite {
+        /// Which statistic.
+        what: String,
+        /// Its value (`inf` or `NaN`).
+        value: f64,
+    },
+    /// Every sample of a Monte Carlo study failed: there is no distribution.
+    #[error("all {samples} samples failed, no distribution; the first (sample {index}): {first}")]
+    AllSamplesFailed {
+        /// Samples in the study.
+        samples: usize,
+        /// The first failed sample's index.
+        index: usize,
+        /// Its message.
+        first: String,
+    },
 }
 
 fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> RandomError {
@@ -115,8 +144,12 @@ impl Spectrum {
                         &format!("a finite number > spectrum.lo = {lo} and <= 1e4"),
                     ));
                 }
-                if !(rms.is_finite() && *rms > 0.0) {
-                    return Err(invalid("spectrum.rms", rms, "a finite number > 0"));
+                if !(rms.is_finite() && *rms > 0.0 && *rms <= RMS_MAX) {
+                    return Err(invalid(
+                        "spectrum.rms",
+                        crate::model::validate::show(*rms),
+                        "a number in (0, 1e6] (the RMS of the load multiplier s: at most 1e6 times the model's load amplitude, as force.amplitude)",
+                    ));
                 }
             }
             Spectrum::Table { omega, density } => {
@@ -141,19 +174,27 @@ impl Spectrum {
                     }
                 }
                 for (i, s) in density.iter().enumerate() {
-                    if !(s.is_finite() && *s >= 0.0) {
+                    if !(s.is_finite() && *s >= 0.0 && *s <= DENSITY_MAX) {
                         return Err(invalid(
                             &format!("spectrum.density[{i}]"),
-                            s,
-                            "a finite number >= 0",
+                            crate::model::validate::show(*s),
+                            "a number in [0, 1e16] (an RMS of at most 1e6 in a band of 1e-4)",
                         ));
                     }
                 }
-                if self.variance() <= 0.0 {
+                let var = self.variance();
+                if var <= 0.0 {
                     return Err(invalid(
                         "spectrum.density",
                         "all zero",
                         "a spectrum with a positive integral",
+                    ));
+                }
+                if var.sqrt() > RMS_MAX {
+                    return Err(invalid(
+                        "spectrum.density",
+                        format!("RMS sqrt(int S) = {:e}", var.sqrt()),
+                        "an RMS of at most 1e6 (the load at most 1e6 times the model's load amplitude, as force.amplitude)",
                     ));
                 }
             }

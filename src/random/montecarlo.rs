@@ -244,7 +244,10 @@ pub fn quantile(sorted: &[f64], p: f64) -> Option<f64> {
 pub struct Percentile {
     /// The percentage (0-100).
     pub p: f64,
-    /// The value (`None`: infinite, i.e. beyond the last finite value).
+    /// The value (`None`: infinite, i.e. beyond the last finite value: a lifetime without
+    /// wear). Left out of the JSON when `None` (JSON has no infinity, and `null` is not a
+    /// number); the text says `none (no wear)`.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub value: Option<f64>,
 }
 
@@ -255,13 +258,20 @@ pub struct Summary {
     pub count: usize,
     /// Of them, infinite (a lifetime without wear).
     pub infinite: usize,
-    /// Mean of the finite values (`None` without any).
+    /// Mean of the finite values (`None` without any). The `None`s of this struct are left out
+    /// of the JSON (a statistic the sample count does not define is absent, never `null` or
+    /// `inf`); the text says `undefined`.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub mean: Option<f64>,
-    /// Sample standard deviation of the finite values (`None` for fewer than 2).
+    /// Sample standard deviation of the finite values (`None` for fewer than 2: one value has
+    /// no spread).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub sd: Option<f64>,
     /// Smallest finite value.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
     /// Largest finite value.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
     /// The percentiles asked for, type 7 over all values (infinite ones last).
     pub percentiles: Vec<Percentile>,

@@ -21,10 +21,12 @@
 //! to independent when `L` is long against the correlation time of the response,
 //! `tau_c = 1 / min_j |Re lambda_j|` (the slowest decay rate of the free state: the response's
 //! autocorrelation decays at least that fast once the load's own correlation time, `~ 1 /
-//! bandwidth`, is shorter): for an exponential autocorrelation the correlation of neighbouring
-//! batch means is `~ tau_c / L`, so the default `L = 20 tau_c` leaves 5 % (the interval too
-//! narrow by `~ sqrt(1 + 2 * 0.05) - 1 = 5 %`). The lag-1 correlation of the batch means is
-//! reported as the check. The RMS interval is the square root of the `x^2` interval's ends.
+//! bandwidth`, is shorter): the envelope of `x^2` decays at `2 / tau_c`, so neighbouring batch
+//! means correlate by `rho_1 ~ tau_c / (4 L)`: the default `L = 20 tau_c` leaves 1.3 % (the
+//! interval too narrow by `sqrt(1 + 2 rho_1) - 1 = 1.3 %`), the `random` task's shortest batch
+//! `5 tau_c` 5 % (docs/random.md, section 3: the derivation and the coverage measured over
+//! seeds). The lag-1 correlation of the batch means is reported as the check. The RMS
+//! interval is the square root of the `x^2` interval's ends.
 
 use crate::integrate::exact::ExactIntegrator;
 use crate::integrate::signal::SignalSeries;
@@ -149,6 +151,9 @@ pub struct LongRun {
     /// ([`long_run_recording`]; empty for [`long_run`]).
     #[serde(skip)]
     pub trace: Vec<Vec<f64>>,
+    /// The sums of every batch, in order.
+    #[serde(skip)]
+    pub batch_sums: Vec<BatchSums>,
 }
 
 /// The slowest decay time `1 / min |Re lambda|` of the state at rest of `integ` (free flight,
@@ -167,13 +172,17 @@ pub fn correlation_time(integ: &mut ExactIntegrator) -> Result<f64, IntegrateErr
     Ok(1.0 / slow)
 }
 
-#[derive(Default, Clone)]
-struct Acc {
-    sq: Vec<f64>,
-    count: u64,
-    /// Per face of the model.
-    work: Vec<f64>,
-    impacts: Vec<u64>,
+/// The sums of one batch (the raw material of every estimate of [`LongRun`]).
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct BatchSums {
+    /// Per degree of freedom: the sum of `x_i^2` over the batch's sample times.
+    pub sq: Vec<f64>,
+    /// Sample times in the batch.
+    pub count: u64,
+    /// Per face of the model: the work (units `k_c X0^2`).
+    pub work: Vec<f64>,
+    /// Per face of the model: the impacts.
+    pub impacts: Vec<u64>,
 }
 
 /// Run `integ` (carrying a signal load) from `start` through `transient` and then `batches`
@@ -216,7 +225,7 @@ pub fn long_run_recording(
     let mut st = start;
     let t0 = st.time.add(transient, t);
     crate::integrate::run_until(integ, &mut st, t0, |_, _| {})?;
-    let mut per_batch: Vec<Acc> = Vec::with_capacity(batches);
+    let mut per_batch: Vec<BatchSums> = Vec::with_capacity(batches);
     let mut vel: Vec<Vec<f64>> = vec![Vec::new(); nf];
     let mut peak: Vec<Vec<f64>> = vec![Vec::new(); nf];
     // Per face: largest penetration of the contact phase in progress (None before its entry).
@@ -226,7 +235,7 @@ pub fn long_run_recording(
     for b in 0..batches {
         let mut rec: Vec<f64> = Vec::new();
         let end = Time::ZERO.add(tau0 + batch * (b + 1) as f64, t);
-        let mut acc = Acc {
+        let mut acc = BatchSums {
             sq: vec![0.0; n],
             count: 0,
             work: vec![0.0; nf],
@@ -298,18 +307,18 @@ pub fn long_run_recording(
         }
         crate::files::progress::report((b + 1) as f64 / batches as f64);
     }
-    let est = |f: &dyn Fn(&Acc) -> f64| {
+    let est = |f: &dyn Fn(&BatchSums) -> f64| {
         Estimate::of_batches(&per_batch.iter().map(f).collect::<Vec<_>>())
     };
     let rms = (0..n)
-        .map(|i| est(&|a: &Acc| a.sq[i] / a.count.max(1) as f64).sqrt())
+        .map(|i| est(&|a: &BatchSums| a.sq[i] / a.count.max(1) as f64).sqrt())
         .collect();
     let paper = sys.paper_form();
     let face = |i: usize, vel: Vec<f64>, peak: Vec<f64>| FaceStats {
         tag: crate::model::FaceTag::new(paper, faces[i]),
         impacts: per_batch.iter().map(|a| a.impacts[i]).sum(),
-        impact_rate: est(&|a: &Acc| a.impacts[i] as f64 / batch),
-        work_rate: est(&|a: &Acc| a.work[i] / batch),
+        impact_rate: est(&|a: &BatchSums| a.impacts[i] as f64 / batch),
+        work_rate: est(&|a: &BatchSums| a.work[i] / batch),
         impact_velocities: vel,
         peak_forces: peak,
     };
@@ -328,5 +337,6 @@ pub fn long_run_recording(
         faces: face_stats,
         samples: per_batch.iter().map(|a| a.count).sum(),
         trace,
+        batch_sums: per_batch,
     })
 }

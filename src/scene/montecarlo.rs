@@ -121,6 +121,12 @@ pub struct MonteCarloTask {
     pub svg: Option<String>,
 }
 
+/// Largest wear depth (gap units X0): 1000 gaps. The held-rate lifetime `D / <w>` is linear in
+/// `D`, so a larger depth only rescales it, and with `D <= 1000` it is finite for every
+/// work-rate above 1e-305 (`--depth 1e308` made every lifetime overflow to `inf` although the
+/// faces impacted).
+pub const WEAR_DEPTH_MAX: f64 = 1000.0;
+
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
     SceneError::invalid(key, value, allowed)
 }
@@ -165,8 +171,12 @@ impl MonteCarloTask {
             ));
         }
         let d = self.wear_depth;
-        if !(d.is_finite() && d > 0.0) {
-            return Err(bad("wear_depth", d, "a finite number > 0 (gap units X0)"));
+        if !(d.is_finite() && d > 0.0 && d <= WEAR_DEPTH_MAX) {
+            return Err(bad(
+                "wear_depth",
+                crate::model::validate::show(d),
+                "a number in (0, 1000] (gap units X0; the held-rate lifetime D / <w> is linear in D, and up to 1000 gaps it stays finite for every work-rate above 1e-305)",
+            ));
         }
         if self.percentiles.is_empty() || self.percentiles.len() > 100 {
             return Err(bad(
@@ -274,15 +284,23 @@ pub struct McReport {
     pub svg: Vec<(String, String)>,
 }
 
+/// A statistic of the text report: `undefined` where the sample count does not define it (no
+/// finite value for a mean, fewer than 2 for an sd).
 fn num(x: Option<f64>) -> String {
-    x.map_or("inf".into(), |v| format!("{v:.4e}"))
+    x.map_or("undefined".into(), |v| format!("{v:.4e}"))
 }
 
 fn summary_line(name: &str, s: &Summary) -> String {
+    // A percentile beyond the last finite value reaches a sample without wear.
     let ps: Vec<String> = s
         .percentiles
         .iter()
-        .map(|q| format!("p{} {}", q.p, num(q.value)))
+        .map(|q| {
+            let v = q
+                .value
+                .map_or("none (no wear)".into(), |v| format!("{v:.4e}"));
+            format!("p{} {v}", q.p)
+        })
         .collect();
     format!(
         "{name}: mean {}, sd {}; {}{}",
@@ -290,7 +308,7 @@ fn summary_line(name: &str, s: &Summary) -> String {
         num(s.sd),
         ps.join(", "),
         if s.infinite > 0 {
-            format!(" ({} infinite)", s.infinite)
+            format!(" ({} without wear: no finite lifetime)", s.infinite)
         } else {
             String::new()
         }
@@ -416,11 +434,19 @@ fn csv_text(doc: &McDoc) -> String {
                 for w in work_rate {
                     let _ = write!(s, ",{:.10e}", w.mean);
                 }
+                // An empty cell: no wear on the face, no finite lifetime (never `inf`).
+                let cell = |x: f64| {
+                    if x.is_finite() {
+                        format!("{x:.10e}")
+                    } else {
+                        String::new()
+                    }
+                };
                 for x in &t {
-                    let _ = write!(s, ",{x:.10e}");
+                    let _ = write!(s, ",{}", cell(*x));
                 }
                 let first = t.iter().copied().fold(f64::INFINITY, f64::min);
-                let _ = writeln!(s, ",{first:.10e}");
+                let _ = writeln!(s, ",{}", cell(first));
             }
             Outcome::Failed { .. } => {
                 s.push_str(&",".repeat(3 * nf + 1));
@@ -508,9 +534,23 @@ pub fn svg_paths(prefix: Option<&str>) -> Vec<String> {
 /// The report, CSV and figures of a whole document.
 ///
 /// # Errors
-/// As [`mc_svgs`]; a document that does not serialize.
-pub fn whole_report(doc: &McDoc, svg: bool) -> Result<McReport, SceneError> {
+/// [`crate::random::RandomError::AllSamplesFailed`] (exit 3) when no sample succeeded; as
+/// [`mc_svgs`]; a document that does not serialize.
+pub fn whole_report(doc: &McDoc, svg: bool) -> Result<McReport, crate::Error> {
     let summary = summarize(doc);
+    if summary.failed == summary.samples {
+        let first = doc.samples.iter().find_map(|s| match &s.outcome {
+            Outcome::Failed { failure } => Some((s.index, failure.message.clone())),
+            Outcome::Done { .. } => None,
+        });
+        let (index, first) = first.unwrap_or((0, "no sample".into()));
+        return Err(crate::random::RandomError::AllSamplesFailed {
+            samples: summary.samples,
+            index,
+            first,
+        }
+        .into());
+    }
     let svg = if svg { mc_svgs(&summary)? } else { Vec::new() };
     Ok(McReport {
         study_hash: doc.study_hash.clone(),

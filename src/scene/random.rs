@@ -12,6 +12,14 @@ use crate::random::stats::{Estimate, Histogram, BATCHES};
 use crate::random::{linear_variance, RandomError, Spectrum};
 use serde::{Deserialize, Serialize};
 
+/// Shortest batch of the `random` task, in correlation times: 5. Neighbouring batch means of
+/// `x^2` correlate by `rho_1 ~ tau_c / (4 L)` (the envelope of a lightly damped response decays
+/// at `2 / tau_c`), which leaves the grand mean's spread `sqrt(1 + 2 rho_1)` wider than the
+/// batch-means interval assumes: 5 % at `L = 5 tau_c` (a nominal 95 % interval covers 93.9 %),
+/// 29 % at `L = tau_c` (measured on the s.d.o.f.: 81 % of 200 seeds; docs/random.md, section
+/// 3).
+pub const BATCH_FACTOR_MIN: f64 = 5.0;
+
 fn default_seed() -> u64 {
     0
 }
@@ -49,7 +57,7 @@ pub struct RandomTask {
         arg(long, default_value_t = default_seed(), allow_negative_numbers = true)
     )]
     pub seed: u64,
-    /// Batch length in correlation times tau_c (20 batches), in [1, 1e4].
+    /// Batch length in correlation times tau_c (20 batches), in [5, 1e4].
     #[serde(default = "default_batch_factor")]
     #[cfg_attr(
         feature = "cli",
@@ -91,11 +99,11 @@ impl RandomTask {
     pub fn validate(&self) -> Result<(), SceneError> {
         self.spectrum.validate().map_err(scene_error)?;
         let bf = self.batch_factor;
-        if !(bf.is_finite() && (1.0..=1e4).contains(&bf)) {
+        if !(bf.is_finite() && (BATCH_FACTOR_MIN..=1e4).contains(&bf)) {
             return Err(SceneError::invalid(
                 "batch_factor",
                 bf,
-                "a number in [1, 1e4]",
+                "a number in [5, 1e4] (shorter batches correlate: the 95 % interval would cover less, 81 % of seeds at 1; docs/random.md)",
             ));
         }
         let tf = self.transient_factor;
@@ -348,10 +356,55 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
         csv,
         svg: Vec::new(),
     };
+    check_finite(&r).map_err(crate::Error::from)?;
     if t.svg.is_some() {
         r.svg = random_svgs(&r)?;
     }
     Ok(r)
+}
+
+/// Every number of the report is finite (inside the bounded inputs an overflow is a numerical
+/// failure, exit 3, never an `inf` or `NaN` printed).
+///
+/// # Errors
+/// [`RandomError::NonFinite`] naming the first statistic that is not.
+fn check_finite(r: &RandomReport) -> Result<(), RandomError> {
+    let bad = |what: String, value: f64| Err(RandomError::NonFinite { what, value });
+    let est = |what: String, e: &Estimate| {
+        for v in [e.mean, e.lo, e.hi, e.lag1] {
+            if !v.is_finite() {
+                return bad(what, v);
+            }
+        }
+        Ok(())
+    };
+    for (i, e) in r.rms.iter().enumerate() {
+        est(format!("RMS of degree of freedom {i}"), e)?;
+    }
+    for f in &r.faces {
+        est(format!("impact rate of {}", f.tag.name), &f.impact_rate)?;
+        est(format!("work-rate of {}", f.tag.name), &f.work_rate)?;
+        let hists = [&f.impact_velocity, &f.peak_force];
+        if let Some(v) = hists.iter().flat_map(|h| &h.edges).find(|v| !v.is_finite()) {
+            return bad(format!("histogram of {}", f.tag.name), *v);
+        }
+    }
+    let psd = std::iter::once(r.psd.integrated).chain(r.psd.power.iter().copied());
+    for (what, v) in [
+        (
+            "linear RMS of the contact node".to_string(),
+            r.linear_rms_contact,
+        ),
+        ("load variance".to_string(), r.load_variance),
+    ]
+    .into_iter()
+    .chain(psd.map(|v| ("displacement PSD".to_string(), v)))
+    {
+        if !v.is_finite() {
+            return bad(what, v);
+        }
+    }
+    Ok(())
 }
 
 fn est(e: &Estimate) -> String {

@@ -501,7 +501,7 @@ fn manifold_random_and_export_cells(r: &mut Row) {
     r.add(
         "random",
         args(
-            "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 1 --transient-factor 0.5",
+            "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 5 --transient-factor 0.5",
             &[],
         ),
         Runs,

@@ -193,7 +193,12 @@ fn bad_input_is_refused_by_name_with_nothing_written() {
             base(&["--transient-factor", "-1"]),
             vec!["transient_factor"],
         ),
-        (base(&["--depth", "0"]), vec!["wear_depth", "> 0"]),
+        (base(&["--depth", "0"]), vec!["wear_depth", "(0, 1000]"]),
+        // Every lifetime overflowed to inf although the faces impacted.
+        (
+            base(&["--depth", "1e308"]),
+            vec!["wear_depth", "1e308", "(0, 1000]"],
+        ),
         (
             base(&["--percentiles", "5,101"]),
             vec!["percentiles[1]", "[0, 100]"],
@@ -263,4 +268,92 @@ fn bad_input_is_refused_by_name_with_nothing_written() {
     for (args, expect) in cases {
         assert_rejected(&args, &expect, &[out.as_path()]);
     }
+}
+
+/// The words of a report: no `inf` or `NaN` among them (a statistic the sample count does not
+/// define says `undefined`, a percentile reaching a sample without wear `none (no wear)`).
+fn assert_no_inf_or_nan(what: &str, text: &str) {
+    for w in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-')) {
+        let w = w.to_ascii_lowercase();
+        assert!(
+            !(w == "inf" || w == "-inf" || w == "nan" || w == "infinity"),
+            "{what}: {w} in {text}"
+        );
+    }
+}
+
+/// Walk a JSON value: no `null` (JSON has no infinity; an undefined statistic is left out, not
+/// `null`) except the string field `first_failure`.
+fn assert_no_null(path: &str, v: &serde_json::Value) {
+    match v {
+        serde_json::Value::Null => assert!(path.ends_with("first_failure"), "null at {path}"),
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                assert_no_null(&format!("{path}[{i}]"), x);
+            }
+        }
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                assert_no_null(&format!("{path}.{k}"), x);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// One sample, its site 2 out of reach (gap 50-60: no impact there): the sd of one value is
+/// undefined (text `sd undefined`, absent from the JSON), site 2's lifetime has no finite value
+/// (mean undefined, percentiles `none (no wear)`, absent from the JSON, empty CSV cells);
+/// before, "sd inf", "p50 inf" and `inf` in the CSV. A study whose every sample fails (a drawn
+/// contact stiffness < 0) exits 3 with the count and the first failure (before: exit 0 and
+/// "mean inf, sd inf, p1 inf"), nothing on stdout and no file written.
+#[test]
+fn undefined_statistics_are_absent_and_a_study_of_failures_exits_3() {
+    let d = cli::temp_dir("mc-undefined");
+    let csv = d.join("mc.csv");
+    let base = "montecarlo --band 0.2,8 --rms 0.015 --seed 4 --batch-factor 0.05 --transient-factor 0.5 --quiet";
+    let one = |extra: &str| {
+        let mut a: Vec<String> = base.split_whitespace().map(String::from).collect();
+        a.extend(extra.split_whitespace().map(String::from));
+        a
+    };
+    let t = ok(&run(&one(&format!(
+        "--samples 1 --vary contact.gap2=uniform:50,60 --csv {}",
+        p(&csv)
+    ))));
+    assert!(t.contains("sd undefined"), "{t}");
+    assert!(t.contains("site 2 lifetime: mean undefined"), "{t}");
+    assert!(t.contains("p50 none (no wear)"), "{t}");
+    assert_no_inf_or_nan("text", &t);
+    let c = std::fs::read_to_string(&csv).unwrap();
+    assert_no_inf_or_nan("csv", &c);
+    let col = |name: &str| c.lines().next().unwrap().split(',').position(|h| h == name);
+    let row: Vec<&str> = c.lines().nth(1).unwrap().split(',').collect();
+    let cell = |name: &str| row[col(name).unwrap()];
+    assert_eq!(cell("lifetime2"), "", "{c}");
+    assert!(
+        !cell("lifetime1").is_empty() && !cell("lifetime").is_empty(),
+        "{c}"
+    );
+    let j = ok(&run(&one(
+        "--samples 1 --vary contact.gap2=uniform:50,60 --json",
+    )));
+    assert_no_inf_or_nan("json", &j);
+    let v: serde_json::Value = serde_json::from_str(&j).unwrap();
+    assert_no_null("", &v);
+    assert!(v["lifetime"].get("sd").is_none() && v["lifetime"].get("mean").is_some());
+    let site2 = &v["faces"][1]["lifetime"];
+    assert_eq!(site2["infinite"], 1);
+    assert!(site2.get("mean").is_none() && site2["percentiles"][0].get("value").is_none());
+    let out = d.join("fail.json");
+    let o = run(&one(&format!(
+        "--samples 3 --vary contact.stiffness=uniform:-3,-2 --out {}",
+        p(&out)
+    )));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    for e in ["all 3 samples failed", "sample 0", "contact.stiffness"] {
+        assert!(err.contains(e), "stderr lacks {e}: {err}");
+    }
+    assert!(o.stdout.is_empty() && !out.exists(), "{err}");
 }

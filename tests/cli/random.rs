@@ -59,6 +59,25 @@ fn random_bad_input_is_refused_by_name() {
     for (args, expect) in cases {
         assert_rejected(&args, &expect, &[csv.as_path()]);
     }
+    // Load magnitudes beyond the physical range (the squares of the response overflowed: an
+    // RMS interval [0, inf], lag-1 NaN and a work-rate [-inf, inf] printed with exit 0).
+    assert_rejected(
+        &s(&["random", "--band", "0.2,8", "--rms", "1e150", "--csv", &c]),
+        &["spectrum.rms", "1e150", "(0, 1e6]"],
+        &[csv.as_path()],
+    );
+    let huge = write(&d, "huge.txt", "0.5 1e300\n2 1e300\n");
+    assert_rejected(
+        &s(&["random", "--spectrum-file", &huge, "--csv", &c]),
+        &["spectrum.density[0]", "1e300", "[0, 1e16]"],
+        &[csv.as_path()],
+    );
+    let loud = write(&d, "loud.txt", "0.5 1e15\n0.6 1e15\n2 1e15\n");
+    assert_rejected(
+        &s(&["random", "--spectrum-file", &loud, "--csv", &c]),
+        &["spectrum.density", "RMS sqrt(int S) = 3.87", "at most 1e6"],
+        &[csv.as_path()],
+    );
     let bad_line = write(&d, "bad.txt", "0.1 1e-6\n0.5 x\n");
     assert_rejected(
         &s(&["random", "--spectrum-file", &bad_line]),
@@ -85,7 +104,7 @@ fn random_json_holds_the_statistics() {
         "--seed",
         "3",
         "--batch-factor",
-        "1",
+        "5",
         "--csv",
         &csv.to_string_lossy(),
         "--json",
@@ -145,7 +164,7 @@ fn random_svg_writes_the_three_figures_and_json_the_psd() {
         "--seed",
         "3",
         "--batch-factor",
-        "1",
+        "5",
         "--svg",
         &prefix.to_string_lossy(),
         "--quiet",

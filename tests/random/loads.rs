@@ -253,31 +253,30 @@ fn interval_shrinks_as_one_over_sqrt_run_length_on_the_impacting_beam() {
     // 1 / sqrt(2 * 19) = 0.162 (the sample standard deviation of 19 degrees of freedom); the
     // slope from two independent runs has sqrt(2) * 0.162 / ln 16 = 0.083, asserted within 3
     // of them (0.25). That excludes no shrinking (slope 0) and 1 / run length (slope 1).
-    use vibroimpact::scene::random::{run_random, RandomTask};
-    let task = |b: f64| RandomTask {
-        spectrum: Spectrum::Band {
-            lo: 0.2,
-            hi: 8.0,
-            rms: 0.015,
-        },
-        seed: 3,
-        batch_factor: b,
-        transient_factor: 5.0,
-        points_per_period: POINTS_PER_PERIOD,
-        bins: 30,
-        csv: None,
-        svg: None,
+    // The run of the `random` task (`sample_run`) below the task's shortest batch (5 tau_c, for
+    // the interval's level): the scaling holds at any batch length.
+    use vibroimpact::random::run::sample_run;
+    let spectrum = Spectrum::Band {
+        lo: 0.2,
+        hi: 8.0,
+        rms: 0.015,
     };
     let cfg = ModelConfig::default();
     let runs: Vec<_> = [1.0, 4.0, 16.0]
         .iter()
-        .map(|&b| run_random(&cfg, &task(b)).unwrap())
+        .map(|&b| {
+            let r = sample_run(&cfg, &spectrum, 3, b, 5.0, POINTS_PER_PERIOD, false).unwrap();
+            let c = r.sys.sites[0].dof;
+            (r.run, c)
+        })
         .collect();
     let se = std::f64::consts::SQRT_2 / (2.0 * 19.0f64).sqrt() / 16f64.ln();
     for site in 0..2 {
         let h: Vec<f64> = runs
             .iter()
-            .map(|r| r.faces[site].work_rate.relative_half_width() * r.faces[site].work_rate.mean)
+            .map(|(r, _)| {
+                r.faces[site].work_rate.relative_half_width() * r.faces[site].work_rate.mean
+            })
             .collect();
         let slope = (h[0] / h[2]).ln() / 16f64.ln();
         eprintln!(
@@ -285,7 +284,7 @@ fn interval_shrinks_as_one_over_sqrt_run_length_on_the_impacting_beam() {
             site + 1,
             h,
             runs.iter()
-                .map(|r| r.faces[site].work_rate.relative_half_width())
+                .map(|(r, _)| r.faces[site].work_rate.relative_half_width())
                 .collect::<Vec<_>>()
         );
         assert!(
@@ -294,9 +293,96 @@ fn interval_shrinks_as_one_over_sqrt_run_length_on_the_impacting_beam() {
             site + 1
         );
     }
-    let c = runs[0].contact_dof;
-    let hr: Vec<f64> = runs.iter().map(|r| r.rms[c].hi - r.rms[c].lo).collect();
+    let hr: Vec<f64> = runs
+        .iter()
+        .map(|(r, c)| r.rms[*c].hi - r.rms[*c].lo)
+        .collect();
     let slope = (hr[0] / hr[2]).ln() / 16f64.ln();
     eprintln!("contact RMS: widths {hr:?}, slope {slope:.3}");
     assert!((slope - 0.5).abs() < 3.0 * se, "RMS: slope {slope}");
+}
+
+/// The stated 95 % interval is one: over 100 seeds of the s.d.o.f. (band [0.2, 3], rms 1e-5: no
+/// contact) at the task's shortest batch (`scene::random::BATCH_FACTOR_MIN` = 5 tau_c), the RMS
+/// interval of the contact node covers the linear reference in a fraction consistent with 95 %.
+///
+/// Reference, independent of the library: `sigma^2 = int |H|^2 S sinc^4(omega h / 2) d omega`,
+/// `H = beta / (1 - omega^2 + 2 i zeta omega)` the s.d.o.f.'s frequency response and `sinc^4` the
+/// variance the first-order hold passes (docs/random.md, section 2), by Simpson's rule on 400,000
+/// panels (the resonance's half-power width 0.01 spans 1,400 of them). Bound: the number of
+/// intervals covering is `Binomial(100, 0.95)` if the level is right; asserted >= 89
+/// (`P(X <= 88) = 0.43 %`). Measured at 1 tau_c (the old shortest batch): 81 % of 200 seeds, at
+/// 2: 90 %, at 5: 93.5 %, at 20: 96 % of 100. The seeds' mean square is asserted within 3 of
+/// its standard errors of the reference (the reference is the right one).
+#[test]
+fn rms_interval_covers_the_linear_reference_in_95_percent_of_seeds() {
+    use vibroimpact::random::run::sample_run;
+    use vibroimpact::scene::random::BATCH_FACTOR_MIN;
+    let cfg = ModelConfig {
+        model: ModelKind::Sdof,
+        ..ModelConfig::default()
+    };
+    let (lo, hi, rms) = (0.2, 3.0, 1e-5);
+    let spectrum = Spectrum::Band { lo, hi, rms };
+    let (beta, zeta) = (cfg.sdof.beta, cfg.sdof.zeta);
+    let h = sample_step(&spectrum, POINTS_PER_PERIOD);
+    let f = |w: f64| {
+        let x = 0.5 * w * h;
+        let sinc = x.sin() / x;
+        let h2 = beta * beta / ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2));
+        h2 * rms * rms / (hi - lo) * sinc.powi(4)
+    };
+    let m = 400_000;
+    let dw = (hi - lo) / m as f64;
+    let simpson: f64 = (0..=m)
+        .map(|i| {
+            let wt = if i == 0 || i == m {
+                1.0
+            } else {
+                (2 + 2 * (i % 2)) as f64
+            };
+            wt * f(lo + dw * i as f64)
+        })
+        .sum::<f64>()
+        * dw
+        / 3.0;
+    let reference = simpson.sqrt();
+    let seeds: Vec<u64> = (0..100).collect();
+    let one = |seed: u64| {
+        let r = sample_run(
+            &cfg,
+            &spectrum,
+            seed,
+            BATCH_FACTOR_MIN,
+            5.0,
+            POINTS_PER_PERIOD,
+            false,
+        )
+        .unwrap();
+        r.run.rms[r.sys.sites[0].dof]
+    };
+    let est: Vec<_> = std::thread::scope(|sc| {
+        let halves: Vec<_> = seeds
+            .chunks(50)
+            .map(|c| sc.spawn(move || c.iter().map(|&s| one(s)).collect::<Vec<_>>()))
+            .collect();
+        halves.into_iter().flat_map(|t| t.join().unwrap()).collect()
+    });
+    let covered = est
+        .iter()
+        .filter(|e| e.lo <= reference && reference <= e.hi)
+        .count();
+    let sq: Vec<f64> = est.iter().map(|e| e.mean * e.mean).collect();
+    let n = sq.len() as f64;
+    let mean = sq.iter().sum::<f64>() / n;
+    let se = (sq.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+    eprintln!(
+        "reference RMS {reference:.6e}: covered by {covered} of 100 intervals; mean square of the \
+         seeds {mean:.6e} +- {se:.2e} (reference {simpson:.6e})"
+    );
+    assert!(
+        covered >= 89,
+        "{covered} of 100 intervals cover the reference"
+    );
+    assert!((mean - simpson).abs() < 3.0 * se, "{mean} vs {simpson}");
 }
