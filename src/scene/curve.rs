@@ -294,16 +294,7 @@ fn linear_grazing(
         from_asymmetric: false,
         point: None,
     };
-    let svg =
-        match &t.svg {
-            Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
-                SceneError::Io {
-                    path: "svg".into(),
-                    message: e.to_string(),
-                }
-            })?),
-            None => None,
-        };
+    let svg = curve_svg(t, &curve)?;
     Ok(Some(CurveReport {
         kind: t.curve_kind,
         curve,
@@ -420,16 +411,7 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         .ok_or_else(|| not_found(t, "no orbit at the point".into()))?;
     let curve = run_curve(&c0, t.start, pt, &cs)
         .map_err(|e| not_found(t, format!("the curve cannot start there: {e}")))?;
-    let svg =
-        match &t.svg {
-            Some(_) => Some(crate::plot::render_svg(&curve_figure(&curve)).map_err(|e| {
-                SceneError::Io {
-                    path: "svg".into(),
-                    message: e.to_string(),
-                }
-            })?),
-            None => None,
-        };
+    let svg = curve_svg(t, &curve)?;
     let mut located = at;
     located.point = None;
     Ok(CurveReport {
@@ -439,6 +421,18 @@ pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, c
         start_orbit: census_start,
         svg,
     })
+}
+
+/// The curve's SVG when the task asks for one.
+fn curve_svg(t: &CurveTask, curve: &CurveResult) -> Result<Option<String>, crate::Error> {
+    let Some(_) = &t.svg else {
+        return Ok(None);
+    };
+    let svg = crate::plot::render_svg(&curve_figure(curve)).map_err(|e| SceneError::Io {
+        path: "svg".into(),
+        message: e.to_string(),
+    })?;
+    Ok(Some(svg))
 }
 
 /// The curve figure: `param2` against `param`, solid, the points marked.
