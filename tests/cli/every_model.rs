@@ -285,7 +285,7 @@ impl<'a> Row<'a> {
     }
 }
 
-/// `modes`, `simulate`, `orbit` (plain and `--mirror`) and `lyapunov`.
+/// `modes`, `simulate`, `orbit` (plain, `--mirror` and the census `--search`) and `lyapunov`.
 fn orbit_cells(r: &mut Row) {
     use Expect::*;
     let w = r.w;
@@ -306,6 +306,15 @@ fn orbit_cells(r: &mut Row) {
         "orbit --mirror",
         args(&format!("orbit --omega {w} --section time --mirror"), &[]),
         NeedsMirror("mirror"),
+        vec![],
+    );
+    r.add(
+        "orbit --search",
+        args(
+            &format!("orbit --omega {w} --search --period 2 --starts 8 --transient 50"),
+            &[],
+        ),
+        Runs,
         vec![],
     );
     r.add(
