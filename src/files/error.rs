@@ -67,6 +67,24 @@ pub enum FilesError {
         /// The output path.
         path: PathBuf,
     },
+    /// The output exists as a regular file that this process cannot replace by a rename (another
+    /// user's file in a sticky directory, an immutable or append-only file): it is not replaced.
+    #[error("{}: refusing to replace it: {reason}", path.display())]
+    NotReplaceable {
+        /// The output path.
+        path: PathBuf,
+        /// Why it cannot be replaced.
+        reason: &'static str,
+    },
+    /// A rename failed after others had succeeded, and every output replaced before it was
+    /// restored from its old file kept aside: no output was replaced.
+    #[error("{}: cannot replace: {cause}; no output was replaced (the old files were restored)", path.display())]
+    RolledBack {
+        /// The output whose rename failed.
+        path: PathBuf,
+        /// The system's reason.
+        cause: std::io::Error,
+    },
     /// Two outputs of one command name the same file.
     #[error("{}: named twice as an output of one command", path.display())]
     DuplicateTarget {
@@ -82,8 +100,10 @@ pub enum FilesError {
         /// The system's reason.
         cause: std::io::Error,
     },
-    /// A rename failed after others had succeeded: `committed` hold the new contents, `path` and
-    /// `not_committed` their old ones (see `docs/files.md`, "commit").
+    /// A rename failed after others had succeeded and putting the old files back failed as well
+    /// (the file system itself failing): `committed` hold the new contents (their old ones are
+    /// kept under the `.NAME.XXXXXX.bak` names listed in `cause`), `path` and `not_committed`
+    /// their old ones (see `docs/files.md`, "Commit").
     #[error(
         "{}: cannot replace: {cause}; already replaced: [{}]; left unchanged: [{}]",
         path.display(),
@@ -172,6 +192,7 @@ impl FilesError {
         match self {
             FilesError::Write { .. }
             | FilesError::PartialCommit { .. }
+            | FilesError::RolledBack { .. }
             | FilesError::Signal { .. } => FilesErrorKind::Io,
             FilesError::Read { cause, .. } => match cause.kind() {
                 K::NotFound
@@ -203,6 +224,8 @@ impl FilesError {
             | FilesError::NotRegular { path, .. }
             | FilesError::ReadOnlyTarget { path }
             | FilesError::DuplicateTarget { path }
+            | FilesError::NotReplaceable { path, .. }
+            | FilesError::RolledBack { path, .. }
             | FilesError::Write { path, .. }
             | FilesError::PartialCommit { path, .. }
             | FilesError::OutsideSceneDir { path, .. }

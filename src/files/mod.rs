@@ -31,6 +31,7 @@
 //! assert_eq!(text, "{}");
 //! ```
 
+mod backup;
 mod error;
 mod input;
 mod output;

@@ -8,6 +8,7 @@ use std::path::{Component, Path, PathBuf};
 
 use tempfile::NamedTempFile;
 
+use super::backup::{self, Backup};
 use super::signals;
 use super::FilesError;
 
@@ -175,8 +176,32 @@ fn remove_registered(tmp: NamedTempFile) {
 pub fn check_target(path: impl AsRef<Path>) -> Result<(), FilesError> {
     let path = path.as_ref();
     let (dir, perms) = check_static(path)?;
-    remove_registered(create_temp(path, &dir, perms.as_ref())?);
-    Ok(())
+    let probe = create_temp(path, &dir, perms.as_ref())?;
+    let uid = owner(&probe);
+    remove_registered(probe);
+    check_replaceable(path, &dir, uid)
+}
+
+/// The owner of a file this process created: its file-system uid (root is 0).
+fn owner(tmp: &NamedTempFile) -> Option<u32> {
+    use std::os::unix::fs::MetadataExt;
+    tmp.as_file().metadata().ok().map(|m| m.uid())
+}
+
+/// An existing target can be replaced by a rename by this process (`uid`): not another user's
+/// file in a sticky directory, not immutable or append-only ([`backup::not_replaceable`]).
+fn check_replaceable(path: &Path, dir: &Path, uid: Option<u32>) -> Result<(), FilesError> {
+    let (Some(uid), Ok(meta)) = (uid, std::fs::symlink_metadata(path)) else {
+        return Ok(());
+    };
+    let _live = signals::lock(); // the hard-link probe is removed before a signal's cleanup
+    match backup::not_replaceable(path, dir, &meta, uid) {
+        Some(reason) => Err(FilesError::NotReplaceable {
+            path: path.to_path_buf(),
+            reason,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The identity of a target for the duplicate check: its directory made canonical, joined with
@@ -402,21 +427,40 @@ impl OutputSet {
         self.files.is_empty()
     }
 
-    /// Commit every output: flush and fsync each temporary file, check each target again (still
-    /// absent or a writable regular file), then rename each temporary file onto its target, in
-    /// the order added, and fsync each directory. Returns the written paths in that order (for
-    /// the "wrote PATH" lines on stderr and the `--json` list).
+    /// Commit every output as one transaction: flush and fsync each temporary file, check each
+    /// target again (still absent or a writable regular file that this process can replace by
+    /// a rename), keep each old file aside (a hard link `.NAME.XXXXXX.bak` next to it, or a copy
+    /// where the file system has no hard links), then rename each temporary file onto its
+    /// target in the order added, remove the old files kept aside and fsync each directory.
+    /// Returns the written paths in that order (for the "wrote PATH" lines on stderr).
     ///
     /// Before the first rename, any failure removes every temporary file and leaves every target
-    /// as it was. The renames run under the registry lock, so a SIGINT/SIGTERM during them waits
-    /// until the last one. If a rename itself fails (an I/O error, the file system remounted
-    /// read-only), the outputs before it hold their new contents and it and those after it their
-    /// old ones: [`FilesError::PartialCommit`] lists both.
+    /// as it was. If a rename fails after others succeeded (a target replaced by a directory in
+    /// the meantime, an I/O error), the targets already replaced get their old files back (or
+    /// are removed if they had none): [`FilesError::RolledBack`], no output replaced. The
+    /// renames and the rollback run under the registry lock, so a SIGINT/SIGTERM during them
+    /// waits until the last one and finds no temporary or aside file. Only if putting an old
+    /// file back fails too is the result mixed: [`FilesError::PartialCommit`] lists both groups
+    /// and where the old files were kept.
     ///
     /// # Errors
-    /// [`FilesError::Write`] (flush or fsync), the errors of [`check_target`] if a target changed
-    /// since it was checked, or [`FilesError::PartialCommit`].
-    pub fn commit(mut self) -> Result<Vec<PathBuf>, FilesError> {
+    /// [`FilesError::Write`] (flush, fsync, keeping an old file aside), the errors of
+    /// [`check_target`] if a target changed since it was checked, [`FilesError::RolledBack`] or
+    /// [`FilesError::PartialCommit`].
+    pub fn commit(self) -> Result<Vec<PathBuf>, FilesError> {
+        self.commit_observing(|_| {})
+    }
+
+    /// [`OutputSet::commit`], calling `before_rename(target)` just before each rename (with the
+    /// registry lock held). For tests of the rollback: the hook can make a target unreplaceable
+    /// inside the commit, after every check, as another process could.
+    ///
+    /// # Errors
+    /// As [`OutputSet::commit`].
+    pub fn commit_observing(
+        mut self,
+        mut before_rename: impl FnMut(&Path),
+    ) -> Result<Vec<PathBuf>, FilesError> {
         for f in &mut self.files {
             f.finish()?;
         }
@@ -431,32 +475,42 @@ impl OutputSet {
             }
         }
         let mut live = signals::lock();
-        let mut committed = Vec::with_capacity(pending.len());
-        let mut iter = pending.into_iter();
-        while let Some((target, tmp)) = iter.next() {
+        let backups = match keep_aside(&pending, &mut live) {
+            Ok(b) => b,
+            Err(e) => {
+                for (_, tmp) in pending {
+                    live.remove(tmp.path());
+                }
+                return Err(e);
+            }
+        };
+        let mut done: Vec<Backup> = Vec::with_capacity(pending.len());
+        let mut iter = pending.into_iter().zip(backups);
+        while let Some(((target, tmp), backup)) = iter.next() {
             let temp = tmp.path().to_path_buf();
+            before_rename(&target);
             match tmp.persist(&target) {
                 Ok(_) => {
                     live.remove(&temp);
-                    committed.push(target);
+                    done.push(backup);
                 }
                 Err(e) => {
                     drop(e.file);
                     live.remove(&temp);
+                    forget_aside(&mut live, &backup);
                     let mut not_committed = Vec::new();
-                    for (t, rest) in iter {
+                    for ((t, rest), b) in iter {
                         live.remove(rest.path());
-                        drop(rest);
+                        forget_aside(&mut live, &b);
                         not_committed.push(t);
                     }
-                    return Err(FilesError::PartialCommit {
-                        path: target,
-                        cause: e.error,
-                        committed,
-                        not_committed,
-                    });
+                    return Err(roll_back(&mut live, target, e.error, done, not_committed));
                 }
             }
+        }
+        let committed: Vec<PathBuf> = done.iter().map(|b| b.target.clone()).collect();
+        for b in done {
+            forget_aside(&mut live, &b);
         }
         drop(live);
         // Durability of the renames: best effort (the contents were fsynced before).
@@ -467,6 +521,94 @@ impl OutputSet {
             }
         }
         Ok(committed)
+    }
+}
+
+/// Before the first rename: every target replaceable by this process, and every old file kept
+/// aside (registered in `live`, so that nothing is left if the process is signalled later).
+fn keep_aside(
+    pending: &[(PathBuf, NamedTempFile)],
+    live: &mut BTreeSet<PathBuf>,
+) -> Result<Vec<Backup>, FilesError> {
+    let uid = pending.first().and_then(|(_, t)| owner(t));
+    let mut backups: Vec<Backup> = Vec::with_capacity(pending.len());
+    let fail = |live: &mut BTreeSet<PathBuf>, backups: Vec<Backup>, e| {
+        for b in &backups {
+            forget_aside(live, b);
+        }
+        Err(e)
+    };
+    for (target, _) in pending {
+        let dir = dir_of(target);
+        if let (Some(uid), Ok(meta)) = (uid, std::fs::symlink_metadata(target)) {
+            if let Some(reason) = backup::not_replaceable(target, dir, &meta, uid) {
+                let e = FilesError::NotReplaceable {
+                    path: target.clone(),
+                    reason,
+                };
+                return fail(live, backups, e);
+            }
+        }
+        match Backup::take(target, dir) {
+            Ok(b) => {
+                if let Some(p) = b.aside() {
+                    live.insert(p.to_path_buf());
+                }
+                backups.push(b);
+            }
+            Err(e) => return fail(live, backups, e),
+        }
+    }
+    Ok(backups)
+}
+
+/// Remove an old file kept aside (dropping its name; the target holds the file or its
+/// successor) and its registry entry.
+fn forget_aside(live: &mut BTreeSet<PathBuf>, b: &Backup) {
+    if let Some(p) = b.aside() {
+        live.remove(p);
+    }
+    if let Some(p) = b.aside() {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+/// A rename of `failed` failed after the targets of `done` were replaced: put their old files
+/// back, last first. [`FilesError::RolledBack`] if every one is restored, else
+/// [`FilesError::PartialCommit`] naming those left new.
+fn roll_back(
+    live: &mut BTreeSet<PathBuf>,
+    failed: PathBuf,
+    cause: std::io::Error,
+    done: Vec<Backup>,
+    mut not_committed: Vec<PathBuf>,
+) -> FilesError {
+    let mut left_new = Vec::new();
+    let mut why = Vec::new();
+    for b in done.into_iter().rev() {
+        let target = b.target.clone();
+        if let Some(p) = b.aside() {
+            live.remove(p);
+        }
+        match b.restore() {
+            Ok(()) => not_committed.insert(0, target),
+            Err(e) => {
+                why.push(e.to_string());
+                left_new.insert(0, target);
+            }
+        }
+    }
+    if left_new.is_empty() {
+        return FilesError::RolledBack {
+            path: failed,
+            cause,
+        };
+    }
+    FilesError::PartialCommit {
+        path: failed,
+        cause: std::io::Error::new(cause.kind(), format!("{cause}; {}", why.join("; "))),
+        committed: left_new,
+        not_committed,
     }
 }
 

@@ -2,3 +2,4 @@
 
 mod guarantees;
 mod signals;
+mod transaction;
