@@ -294,7 +294,7 @@ pub(crate) struct CalibrateArgs {
     /// The study's scene (task kind `calibrate`), e.g. validation/calibrate.json.
     #[arg(long)]
     pub(crate) scene: String,
-    /// Evaluate only the K-th of N parts of the candidates (i mod N = K - 1); no second stage.
+    /// Evaluate only the K-th of N parts of the candidates (i mod N = K - 1); no second stage; needs --out.
     #[arg(long, value_name = "K/N")]
     pub(crate) shard: Option<String>,
     /// Write the calibration document (JSON; the input of `merge`).
@@ -387,7 +387,8 @@ pub(crate) struct RunArgs {
     /// Write a diagram's data document here (overrides the scene's `out`).
     #[arg(long)]
     pub(crate) out: Option<String>,
-    /// Compute only part K of N of a scene whose task shards (diagram, map).
+    /// Compute only part K of N of a scene whose task shards (diagram, map, calibrate, basin,
+    /// montecarlo), written to the file given by --out (required with it).
     #[arg(long, value_name = "K/N")]
     pub(crate) shard: Option<String>,
     /// No progress bar.

@@ -259,6 +259,16 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             sc.model = m;
             sc.task
                 .resolve_scene_paths(&a.scene, a.allow_outside_paths)?;
+            // A part named on the command line is written to a file named there too, not over
+            // the whole study's document named in the scene.
+            if a.shard.is_some() && a.out.is_none() {
+                return Err(SceneError::invalid(
+                    "out",
+                    "absent",
+                    "a file given by --out with --shard (the scene's own `out` is the whole study's document)",
+                )
+                .into());
+            }
             sc.task.override_outputs(a.svg, a.csv, a.out)?;
             sc.task.override_shard(a.shard)?;
             Ok(Job::Task {

@@ -57,7 +57,7 @@ pub struct CalibrateTask {
     #[serde(default)]
     pub svg: Option<String>,
     /// Evaluate only part `"K/N"` of the candidates (those `i` with `i mod N = K - 1`; default:
-    /// all). A part skips the second stage (it needs the whole ranking).
+    /// all). A part skips the second stage (it needs the whole ranking) and needs `out`.
     #[serde(default)]
     pub shard: Option<String>,
     /// Write the calibration document (JSON, [`crate::calibrate::shard::CalibrateDoc`]; the
@@ -155,6 +155,14 @@ impl CalibrateTask {
                 "positions_m",
                 p.to_string(),
                 format!("positions in [0, {}] m", cfg.beam.length),
+            ));
+        }
+        // A part without its own file was printed and dropped: it is the input of `merge`.
+        if self.part()?.n > 1 && self.out.is_none() {
+            return Err(bad(
+                "out",
+                "absent".into(),
+                "a file for the part's document when shard is a part K/N with N > 1".into(),
             ));
         }
         if self.contact_damping.is_empty() {

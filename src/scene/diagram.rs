@@ -107,7 +107,7 @@ pub struct DiagramTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1).
+    /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1; needs out).
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
@@ -183,7 +183,14 @@ impl DiagramTask {
             ));
         }
         if let Some(s) = &self.shard {
-            parse_shard(s)?;
+            // A part without its own file was printed and dropped: it is the input of `merge`.
+            if parse_shard(s)?.n > 1 && self.out.is_none() {
+                return Err(bad(
+                    "out",
+                    "absent",
+                    "a file for the part's document when shard is a part K/N with N > 1",
+                ));
+            }
         }
         if let Some(t) = self.threads {
             if !(1..=1024).contains(&t) {

@@ -131,7 +131,7 @@ pub struct MapTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long))]
     pub follow: bool,
-    /// Compute only the K-th of N parts (rows j with j mod N = K - 1).
+    /// Compute only the K-th of N parts (rows j with j mod N = K - 1; needs out).
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
@@ -228,6 +228,15 @@ impl MapTask {
                 "by",
                 "cells",
                 "rows when following along param (a cell starts from its row's previous cell)",
+            ));
+        }
+        // A part without its own file was printed and dropped (or, from a scene, written over
+        // the whole study's `out`): a part is only useful as the input of `merge`.
+        if part.n > 1 && self.out.is_none() {
+            return Err(bad(
+                "out",
+                "absent",
+                "a file for the part's document when shard is a part K/N with N > 1",
             ));
         }
         if let Some(t) = self.threads {

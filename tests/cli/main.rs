@@ -19,6 +19,7 @@ mod magnitudes;
 mod manifolds;
 mod merge_checks;
 mod montecarlo;
+mod outputs;
 mod progress;
 mod random;
 mod shard_calibrate;

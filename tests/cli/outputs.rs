@@ -1,0 +1,114 @@
+//! The output paths of a command through the binary: a target the process cannot replace is
+//! refused before the run with every old file intact, a path that cannot name an output file
+//! is refused naming it, and a sharded run names its part's own file.
+
+use crate::support::cli;
+
+use cli::{assert_rejected, p, temp_dir};
+use std::path::Path;
+use std::process::Command;
+
+/// Every entry of `dir`, sorted (temporary and aside files start with `.`: none is hidden).
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+const MAP: &str = "map --model sdof --from 2 --to 2.2 --steps 2 --param2 sdof.beta --from2 50 \
+                   --to2 51 --steps2 2 --transient 20 --iterates 40";
+
+/// `map --out n.json --csv o.csv --svg n.svg` with o.csv immutable (`chattr +i`): exit 2 naming
+/// o.csv and why, o.csv as it was, neither new file, no temporary file. Needs the attribute
+/// (root on ext4 here); elsewhere it says so and checks nothing, the library's rollback test
+/// (`tests/files/transaction.rs`) covering the commit by another route.
+#[test]
+fn an_immutable_output_is_refused_before_the_run_and_nothing_is_written() {
+    let d = temp_dir("immutable");
+    let (n, o, svg) = (d.join("n.json"), d.join("o.csv"), d.join("n.svg"));
+    std::fs::write(&o, "old").unwrap();
+    let chattr = |flag: &str| {
+        Command::new("chattr")
+            .arg(flag)
+            .arg(&o)
+            .output()
+            .is_ok_and(|r| r.status.success())
+    };
+    if !chattr("+i") {
+        eprintln!("chattr +i not available here: immutable output not exercised");
+        return;
+    }
+    let mut a = cli::w(MAP);
+    a.extend([
+        "--out".into(),
+        p(&n),
+        "--csv".into(),
+        p(&o),
+        "--svg".into(),
+        p(&svg),
+    ]);
+    let r = cli::run(&a);
+    assert!(chattr("-i"));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("o.csv: refusing to replace it"), "{err}");
+    assert!(err.contains("immutable"), "{err}");
+    assert_eq!(std::fs::read_to_string(&o).unwrap(), "old");
+    assert_eq!(entries(&d), ["o.csv"]);
+}
+
+/// A part K/N (N > 1) without `--out` was printed and dropped, or (`run` with a scene naming
+/// its own `out`) written over the whole study's document: refused naming `out`, nothing
+/// written. A whole `1/1` needs no file.
+#[test]
+fn a_shard_without_its_own_out_is_refused() {
+    let d = temp_dir("shard");
+    let scene_out = d.join("whole.json");
+    let scene = cli::write(
+        &d,
+        "diagram.json",
+        &format!(
+            r#"{{"model": {{"model": "sdof"}}, "task": {{"kind": "diagram", "from": 3.5,
+               "to": 5.0, "steps": 4, "transient": 10, "keep": 5, "out": "{}"}}}}"#,
+            p(&scene_out)
+        ),
+    );
+    let cal = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("validation/slurm/cases/calibrate.json");
+    let diagram = "diagram --from 6.3 --to 6.35 --steps 4 --transient 10 --keep 5 --shard";
+    let map = format!("{MAP} --shard");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            cli::w(&format!("{diagram} 1/2")),
+            "a file for the part's document",
+        ),
+        (
+            cli::w(&format!("{map} 2/2")),
+            "a file for the part's document",
+        ),
+        (
+            cli::s(&[
+                "calibrate",
+                "--scene",
+                &p(&cal),
+                "--shard",
+                "1/4",
+                "--quiet",
+            ]),
+            "a file for the part's document",
+        ),
+        (
+            cli::s(&["run", &scene, "--allow-outside-paths", "--shard", "1/2"]),
+            "a file given by --out with --shard",
+        ),
+    ];
+    for (a, why) in &cases {
+        assert_rejected(a, &["`out`", why], &[&scene_out]);
+    }
+    assert_eq!(entries(&d), ["diagram.json"]);
+    let whole = cli::run(&cli::w(&format!("{diagram} 1/1")));
+    assert_eq!(whole.status.code(), Some(0));
+}
