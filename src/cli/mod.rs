@@ -104,7 +104,7 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
         } => {
             opts.json = json;
             // Every output checked before any work: a run that could not write one writes none.
-            crate::files::check_targets(&task.output_paths())?;
+            task.check_outputs()?;
             let run = crate::scene::run(&model, &task, opts)?;
             (run, heading)
         }

@@ -19,7 +19,7 @@ pub enum FilesErrorKind {
 #[derive(Debug, thiserror::Error)]
 pub enum FilesError {
     /// The output path cannot name a file (empty, or ending in `..` or `/`).
-    #[error("{}: not a file name: {reason}", path.display())]
+    #[error("{}: not a file name: {reason}", shown(path))]
     InvalidPath {
         /// The path as given.
         path: PathBuf,
@@ -27,7 +27,11 @@ pub enum FilesError {
         reason: &'static str,
     },
     /// The output's directory does not exist.
-    #[error("{}: cannot write: directory {} does not exist", path.display(), dir.display())]
+    #[error(
+        "{}: cannot write: directory {} does not exist",
+        shown(path),
+        shown(dir)
+    )]
     DirectoryMissing {
         /// The output path.
         path: PathBuf,
@@ -35,7 +39,7 @@ pub enum FilesError {
         dir: PathBuf,
     },
     /// The output's "directory" is not a directory.
-    #[error("{}: cannot write: {} is not a directory", path.display(), dir.display())]
+    #[error("{}: cannot write: {} is not a directory", shown(path), shown(dir))]
     NotADirectory {
         /// The output path.
         path: PathBuf,
@@ -44,7 +48,11 @@ pub enum FilesError {
     },
     /// No file can be created in the output's directory: bad input for permissions or a
     /// read-only file system, an I/O failure for a full disk or `EIO`.
-    #[error("{}: cannot write: cannot create a file in {}: {cause}", path.display(), dir.display())]
+    #[error(
+        "{}: cannot write: cannot create a file in {}: {cause}",
+        shown(path),
+        shown(dir)
+    )]
     NotWritable {
         /// The output path.
         path: PathBuf,
@@ -54,7 +62,10 @@ pub enum FilesError {
         cause: std::io::Error,
     },
     /// The output exists and is not a regular file: it is not replaced.
-    #[error("{}: refusing to replace {found} (only a regular file is replaced)", path.display())]
+    #[error(
+        "{}: refusing to replace {found} (only a regular file is replaced)",
+        shown(path)
+    )]
     NotRegular {
         /// The output path.
         path: PathBuf,
@@ -62,14 +73,14 @@ pub enum FilesError {
         found: &'static str,
     },
     /// The output exists as a read-only regular file: it is not replaced.
-    #[error("{}: refusing to replace a read-only file", path.display())]
+    #[error("{}: refusing to replace a read-only file", shown(path))]
     ReadOnlyTarget {
         /// The output path.
         path: PathBuf,
     },
     /// The output exists as a regular file that this process cannot replace by a rename (another
     /// user's file in a sticky directory, an immutable or append-only file): it is not replaced.
-    #[error("{}: refusing to replace it: {reason}", path.display())]
+    #[error("{}: refusing to replace it: {reason}", shown(path))]
     NotReplaceable {
         /// The output path.
         path: PathBuf,
@@ -78,7 +89,10 @@ pub enum FilesError {
     },
     /// A rename failed after others had succeeded, and every output replaced before it was
     /// restored from its old file kept aside: no output was replaced.
-    #[error("{}: cannot replace: {cause}; no output was replaced (the old files were restored)", path.display())]
+    #[error(
+        "{}: cannot replace: {cause}; no output was replaced (the old files were restored)",
+        shown(path)
+    )]
     RolledBack {
         /// The output whose rename failed.
         path: PathBuf,
@@ -86,14 +100,14 @@ pub enum FilesError {
         cause: std::io::Error,
     },
     /// Two outputs of one command name the same file.
-    #[error("{}: named twice as an output of one command", path.display())]
+    #[error("{}: named twice as an output of one command", shown(path))]
     DuplicateTarget {
         /// The output path (as given the second time).
         path: PathBuf,
     },
     /// Writing, flushing or syncing the temporary file of an output failed; no output was
     /// replaced.
-    #[error("{}: cannot write: {cause}", path.display())]
+    #[error("{}: cannot write: {cause}", shown(path))]
     Write {
         /// The output path.
         path: PathBuf,
@@ -106,7 +120,7 @@ pub enum FilesError {
     /// their old ones (see `docs/files.md`, "Commit").
     #[error(
         "{}: cannot replace: {cause}; already replaced: [{}]; left unchanged: [{}]",
-        path.display(),
+        shown(path),
         list(committed),
         list(not_committed)
     )]
@@ -123,8 +137,8 @@ pub enum FilesError {
     /// A path named in a scene file leaves the scene file's directory.
     #[error(
         "invalid value {} for `{field}`: allowed a relative path inside the scene's directory {} ({reason}; `run --allow-outside-paths` allows it)",
-        path.display(),
-        scene_dir.display()
+        shown(path),
+        shown(scene_dir)
     )]
     OutsideSceneDir {
         /// The scene field that names the path (`task.csv`, ...).
@@ -137,7 +151,7 @@ pub enum FilesError {
         reason: &'static str,
     },
     /// An input file cannot be opened or read.
-    #[error("{}: cannot read {what}: {cause}", path.display())]
+    #[error("{}: cannot read {what}: {cause}", shown(path))]
     Read {
         /// The input path.
         path: PathBuf,
@@ -147,7 +161,10 @@ pub enum FilesError {
         cause: std::io::Error,
     },
     /// An input file is larger than its cap; reading stopped at the cap.
-    #[error("{}: {what} is larger than the limit of {max_bytes} bytes", path.display())]
+    #[error(
+        "{}: {what} is larger than the limit of {max_bytes} bytes",
+        shown(path)
+    )]
     TooLarge {
         /// The input path.
         path: PathBuf,
@@ -157,7 +174,10 @@ pub enum FilesError {
         max_bytes: u64,
     },
     /// An input file is not valid UTF-8.
-    #[error("{}: {what} is not valid UTF-8 (first bad byte at offset {offset})", path.display())]
+    #[error(
+        "{}: {what} is not valid UTF-8 (first bad byte at offset {offset})",
+        shown(path)
+    )]
     InvalidUtf8 {
         /// The input path.
         path: PathBuf,
@@ -174,10 +194,26 @@ pub enum FilesError {
     },
 }
 
+/// A path for a message, every control character escaped (`\n`, `\u{1b}`): a path cannot
+/// add a line to stderr or reach the terminal as an escape sequence.
+fn shown(path: &std::path::Path) -> String {
+    path.display()
+        .to_string()
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 fn list(paths: &[PathBuf]) -> String {
     paths
         .iter()
-        .map(|p| p.display().to_string())
+        .map(|p| shown(p))
         .collect::<Vec<_>>()
         .join(", ")
 }

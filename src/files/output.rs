@@ -45,20 +45,7 @@ fn describe(meta: &Metadata) -> Option<&'static str> {
 /// Checks on the name and the directory: the path names a file, whose directory exists. Returns
 /// the directory and the existing target's permissions, if there is a target.
 fn check_static(path: &Path) -> Result<(PathBuf, Option<Permissions>), FilesError> {
-    let invalid = |reason| FilesError::InvalidPath {
-        path: path.to_path_buf(),
-        reason,
-    };
-    if path.as_os_str().is_empty() {
-        return Err(invalid("the path is empty"));
-    }
-    if path.as_os_str().as_encoded_bytes().ends_with(b"/") {
-        return Err(invalid("the path ends in `/`"));
-    }
-    match path.components().next_back() {
-        Some(Component::Normal(_)) => {}
-        _ => return Err(invalid("the path ends in `.`, `..` or a root")),
-    }
+    check_name(path)?;
     let dir = dir_of(path);
     match std::fs::metadata(dir) {
         Ok(m) if m.is_dir() => {}
@@ -92,6 +79,40 @@ fn check_static(path: &Path) -> Result<(PathBuf, Option<Permissions>), FilesErro
     Ok((dir.to_path_buf(), perms))
 }
 
+/// The path can name an output file: not empty, not ending in `/`, its last component not `.`
+/// or `..` (`Path::components` drops a trailing `.`, so `a/.` is caught by its bytes), and no
+/// control character anywhere (a newline in `--out` would forge a `wrote PATH` line on stderr;
+/// an escape sequence would reach the terminal).
+///
+/// # Errors
+/// [`FilesError::InvalidPath`] saying which.
+pub fn check_name(path: impl AsRef<Path>) -> Result<(), FilesError> {
+    let path = path.as_ref();
+    let invalid = |reason| FilesError::InvalidPath {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let bytes = path.as_os_str().as_encoded_bytes();
+    if bytes.is_empty() {
+        return Err(invalid("the path is empty"));
+    }
+    if bytes.iter().any(|b| b.is_ascii_control()) {
+        return Err(invalid(
+            "the path contains a control character (a newline, a tab, an escape, ...)",
+        ));
+    }
+    if bytes.ends_with(b"/") {
+        return Err(invalid("the path ends in `/`"));
+    }
+    if bytes == b"." || bytes.ends_with(b"/.") {
+        return Err(invalid("the path ends in `.`, `..` or a root"));
+    }
+    match path.components().next_back() {
+        Some(Component::Normal(_)) => Ok(()),
+        _ => Err(invalid("the path ends in `.`, `..` or a root")),
+    }
+}
+
 /// The target is absent or a writable regular file (not followed if it is a symbolic link).
 fn check_existing(path: &Path) -> Result<Option<Permissions>, FilesError> {
     match std::fs::symlink_metadata(path) {
@@ -117,6 +138,16 @@ fn check_existing(path: &Path) -> Result<Option<Permissions>, FilesError> {
     }
 }
 
+/// `tempfile`'s error without the temporary file's name it appends (`... at path "DIR/.NAME.
+/// XXXXXX.tmp"`): the message names the output and its directory already. Its kind is kept.
+fn without_temp_path(e: std::io::Error) -> std::io::Error {
+    let text = e.to_string();
+    match text.rfind(" at path \"") {
+        Some(i) if e.raw_os_error().is_none() => std::io::Error::new(e.kind(), &text[..i]),
+        _ => e,
+    }
+}
+
 /// Create a temporary file for `target` in `dir`, registered for removal on a signal. The name
 /// is `.NAME.<six random characters>.tmp` with six random characters; `tempfile` opens it with
 /// `O_CREAT | O_EXCL`, so an existing file or symbolic link at that name is never opened or
@@ -139,7 +170,7 @@ fn create_temp(
     let tmp = b.tempfile_in(dir).map_err(|e| FilesError::NotWritable {
         path: target.to_path_buf(),
         dir: dir.to_path_buf(),
-        cause: e,
+        cause: without_temp_path(e),
     })?;
     live.insert(tmp.path().to_path_buf());
     drop(live);
@@ -235,8 +266,24 @@ pub fn check_targets<P: AsRef<Path>>(paths: &[P]) -> Result<(), FilesError> {
     Ok(())
 }
 
+/// A temporary file written through its `File`: the system's error as it is, without the
+/// temporary file's path that `NamedTempFile`'s own `Write` appends (`... at path
+/// "DIR/.NAME.XXXXXX.tmp"`), so that the message of a failed write names the output once,
+/// where it is reported.
+struct Raw(NamedTempFile);
+
+impl Write for Raw {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.as_file_mut().write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.as_file_mut().flush()
+    }
+}
+
 enum Stage {
-    Writing(BufWriter<NamedTempFile>),
+    Writing(BufWriter<Raw>),
     Done(NamedTempFile),
     Gone,
 }
@@ -261,13 +308,6 @@ impl PreparedFile {
         &self.temp
     }
 
-    fn named(&self, e: std::io::Error) -> std::io::Error {
-        std::io::Error::new(
-            e.kind(),
-            format!("{}: cannot write: {e}", self.target.display()),
-        )
-    }
-
     /// Flush and fsync the contents: after this, only the rename is left.
     fn finish(&mut self) -> Result<(), FilesError> {
         let w = match std::mem::replace(&mut self.stage, Stage::Gone) {
@@ -282,11 +322,11 @@ impl PreparedFile {
             cause,
         };
         let tmp = match w.into_inner() {
-            Ok(t) => t,
+            Ok(t) => t.0,
             Err(e) => {
-                let cause = std::io::Error::new(e.error().kind(), e.error().to_string());
-                let (w, _) = e.into_inner().into_parts();
-                remove_registered(w);
+                let (cause, w) = e.into_parts();
+                let (w, _) = w.into_parts();
+                remove_registered(w.0);
                 return Err(err(cause));
             }
         };
@@ -301,7 +341,7 @@ impl PreparedFile {
     fn take(&mut self) -> Option<NamedTempFile> {
         match std::mem::replace(&mut self.stage, Stage::Gone) {
             Stage::Done(t) => Some(t),
-            Stage::Writing(w) => Some(w.into_parts().0),
+            Stage::Writing(w) => Some(w.into_parts().0 .0),
             Stage::Gone => None,
         }
     }
@@ -313,7 +353,7 @@ impl Write for PreparedFile {
             Stage::Writing(w) => w.write(buf),
             _ => Err(std::io::Error::other("the file was already finished")),
         };
-        r.map_err(|e| self.named(e))
+        r
     }
 
     fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
@@ -321,7 +361,7 @@ impl Write for PreparedFile {
             Stage::Writing(w) => w.write_all(buf),
             _ => Err(std::io::Error::other("the file was already finished")),
         };
-        r.map_err(|e| self.named(e))
+        r
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
@@ -329,7 +369,7 @@ impl Write for PreparedFile {
             Stage::Writing(w) => w.flush(),
             _ => Ok(()),
         };
-        r.map_err(|e| self.named(e))
+        r
     }
 }
 
@@ -390,7 +430,7 @@ impl OutputSet {
         self.files.push(PreparedFile {
             target: path.to_path_buf(),
             temp,
-            stage: Stage::Writing(BufWriter::with_capacity(1 << 16, tmp)),
+            stage: Stage::Writing(BufWriter::with_capacity(1 << 16, Raw(tmp))),
         });
         Ok(self.files.last_mut().expect("just pushed"))
     }

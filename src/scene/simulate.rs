@@ -268,7 +268,7 @@ fn csv_row(w: &mut dyn std::io::Write, s: &State, tp: f64, sys: &System) -> std:
 fn csv_error(t: &SimulateTask, e: std::io::Error) -> crate::Error {
     SceneError::Io {
         path: t.csv.clone().unwrap_or_default(),
-        message: e.to_string(),
+        message: format!("cannot write: {e}"),
     }
     .into()
 }

@@ -197,6 +197,26 @@ impl Task {
         paths
     }
 
+    /// Check every output before the run: the figure prefix of `wear`, `random` and
+    /// `montecarlo` must itself name a file ([`crate::files::check_name`]: `--svg .` wrote the
+    /// dotfiles `.-ratio.svg`, ...), then every path of [`Task::output_paths`]
+    /// ([`crate::files::check_targets`]).
+    ///
+    /// # Errors
+    /// The first [`crate::files::FilesError`].
+    pub fn check_outputs(&self) -> Result<(), crate::files::FilesError> {
+        let prefix = match self {
+            Task::Wear(t) => t.svg.as_deref(),
+            Task::Random(t) => t.svg.as_deref(),
+            Task::Montecarlo(t) => t.svg.as_deref(),
+            _ => None,
+        };
+        if let Some(p) = prefix {
+            crate::files::check_name(p)?;
+        }
+        crate::files::check_targets(&self.output_paths())
+    }
+
     /// Resolve every output path of a scene file's task relative to the scene file and keep it
     /// inside the scene's directory unless `allow_outside` ([`crate::files::resolve_scene_path`];
     /// the field is named `task.svg`, `task.csv`, `task.out`).

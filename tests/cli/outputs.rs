@@ -112,3 +112,111 @@ fn a_shard_without_its_own_out_is_refused() {
     let whole = cli::run(&cli::w(&format!("{diagram} 1/1")));
     assert_eq!(whole.status.code(), Some(0));
 }
+
+/// A path that cannot name an output file is refused before the run, naming the path (its
+/// control characters escaped, so the message stays one line) and why: a control character
+/// (`--out` with a newline forged a `wrote PATH` line), a last component `.` or `..` (`--svg .`
+/// of `wear` wrote the dotfiles `.-ratio.svg`, ...), for a figure prefix as for a file.
+#[test]
+fn a_path_that_names_no_file_is_refused() {
+    let d = temp_dir("names");
+    let forged = d.join("a\nwrote /etc/passwd");
+    let wear = "wear --omega 9.9 --to-gap 1.1 --step 0.05 --transient 300 --set contact.gap2=1.0";
+    let random = "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 1 --transient-factor 1";
+    let sim = "simulate --omega 6.3 --periods 3";
+    let ctrl = "the path contains a control character";
+    let dot = "the path ends in `.`, `..` or a root";
+    let under = |name: &str| format!("{}/{name}", p(&d));
+    let cases: Vec<(Vec<String>, String, &str)> = vec![
+        (
+            [cli::w(sim), vec!["--csv".into(), p(&forged)]].concat(),
+            format!("{}: not a file name", p(&d.join("a\\nwrote /etc/passwd"))),
+            ctrl,
+        ),
+        (
+            [cli::w(sim), vec!["--csv".into(), under("x\u{1b}[31m.csv")]].concat(),
+            "x\\u{1b}[31m.csv: not a file name".into(),
+            ctrl,
+        ),
+        (
+            [cli::w(wear), vec!["--svg".into(), under(".")]].concat(),
+            format!("{}/.: not a file name", p(&d)),
+            dot,
+        ),
+        (
+            [cli::w(random), vec!["--svg".into(), under("sub/..")]].concat(),
+            "sub/..: not a file name".into(),
+            dot,
+        ),
+        (
+            [cli::w(sim), vec!["--csv".into(), under("x/.")]].concat(),
+            "x/.: not a file name".into(),
+            dot,
+        ),
+        (
+            [
+                cli::w("trajectory --omega 6.3 --periods 2"),
+                vec!["--svg".into(), under("..")],
+            ]
+            .concat(),
+            "..: not a file name".into(),
+            dot,
+        ),
+    ];
+    for (a, named, why) in &cases {
+        assert_rejected(a, &[named, why], &[]);
+        let r = cli::run(a);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert!(!err.contains("\nwrote"), "{err}");
+    }
+    assert!(entries(&d).is_empty(), "{:?}", entries(&d));
+}
+
+/// The output named once in a failed write (it was `big.csv: big.csv: cannot write: ...` for a
+/// streamed CSV and `big.json: cannot write: big.json: cannot write: ... at path
+/// "DIR/.big.json.XXXXXX.tmp"` for a whole file): on a full file system (a 64 KiB tmpfs,
+/// mounted where the test may, i.e. as root; elsewhere it says so and checks nothing). Nothing
+/// is left in the directory.
+#[test]
+fn a_full_disk_names_the_output_once() {
+    struct Mount(std::path::PathBuf);
+    impl Drop for Mount {
+        fn drop(&mut self) {
+            let _ = Command::new("umount").arg(&self.0).status();
+        }
+    }
+    let d = temp_dir("full").join("small");
+    std::fs::create_dir_all(&d).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+        .arg(&d)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("cannot mount a small tmpfs here: full disk not exercised");
+        return;
+    }
+    let _m = Mount(d.clone());
+    let cases = [
+        ("simulate --omega 6.3 --periods 100 --csv big.csv", "big.csv"),
+        (
+            "diagram --from 6.2 --to 6.6 --steps 50 --transient 50 --keep 200 --quiet --out big.json",
+            "big.json",
+        ),
+    ];
+    for (line, name) in cases {
+        let r = cli::bin()
+            .args(cli::w(line))
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{err}");
+        assert_eq!(
+            err.trim_end(),
+            format!("error: {name}: cannot write: No space left on device (os error 28)"),
+        );
+        assert!(entries(&d).is_empty(), "{:?}", entries(&d));
+    }
+}
