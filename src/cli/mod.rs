@@ -250,6 +250,9 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         }
         Command::Run(a) => {
             let mut sc = Scene::from_file(&a.scene)?;
+            if matches!(sc.task, Task::Calibrate(_)) {
+                refuse_varied_sets(&a.set)?;
+            }
             let mut m = sc.model.clone();
             for s in &a.set {
                 set_value(&mut m, s)?;
@@ -282,6 +285,33 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
             })
         }
     }
+}
+
+/// The model keys every calibration candidate sets (`calibrate::Candidate::apply`): a `--set`
+/// of one of them on a calibrate scene was accepted and then overwritten by every candidate.
+const CALIBRATE_VARIES: [&str; 6] = [
+    "contact.node",
+    "contacts.0.node",
+    "force.node",
+    "force.position_m",
+    "beam.omega0",
+    "contact.damping",
+];
+
+/// Refuse a `--set` of a key the calibration varies (it would be ignored), naming it and the
+/// task field that chooses its values.
+fn refuse_varied_sets(sets: &[String]) -> Result<(), SceneError> {
+    for s in sets {
+        let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k).trim();
+        if CALIBRATE_VARIES.contains(&key) {
+            return Err(SceneError::invalid(
+                "--set",
+                format!("`{s}`"),
+                "a key the calibration does not vary: each candidate sets contact.node, force.node / force.position_m, beam.omega0 and contact.damping (choose them with the task's contact_nodes, positions_m, omega0 and contact_damping)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `values` as one comma-separated default of an option (`2,3`): clap's `default_values_t`

@@ -133,6 +133,27 @@ impl ContinueTask {
                 return Err(bad("step", h.to_string(), "at least |to - from| / 1e6"));
             }
         }
+        if let (true, Some(w)) = (self.param == "omega", self.omega) {
+            return Err(bad(
+                "omega",
+                w.to_string(),
+                "absent when param = omega (the continued forcing frequency starts at from)",
+            ));
+        }
+        if self.switch > 0 && !self.locate {
+            return Err(bad(
+                "switch",
+                self.switch.to_string(),
+                "0 with --no-locate (locate = false): branches are switched at located bifurcations",
+            ));
+        }
+        if self.switch > 0 && self.csv.is_some() {
+            return Err(bad(
+                "csv",
+                "given".into(),
+                "absent when switch > 0: the CSV holds one branch, the tree of branches is in the --json report",
+            ));
+        }
         if self.param == "omega" {
             for (k, v) in [("from", self.from), ("to", self.to)] {
                 check_omega(k, v)?;

@@ -151,6 +151,13 @@ impl DiagramTask {
         if !(1..=1_000_000).contains(&self.steps) {
             return Err(bad("steps", self.steps, "an integer in 1..=1000000"));
         }
+        if let (true, Some(w)) = (self.param == "omega", self.omega) {
+            return Err(bad(
+                "omega",
+                w,
+                "absent when param = omega (the swept forcing frequency is given by from and to)",
+            ));
+        }
         check_param(
             cfg,
             &self.param,

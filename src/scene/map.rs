@@ -196,6 +196,13 @@ impl MapTask {
                 self.omega
             }
         };
+        if let (true, Some(w)) = (self.param == "omega" || self.param2 == "omega", self.omega) {
+            return Err(bad(
+                "omega",
+                w,
+                "absent when param or param2 = omega (the swept forcing frequency is given by its from and to)",
+            ));
+        }
         let om1 = if self.param2 == "omega" {
             Some(self.from2)
         } else {

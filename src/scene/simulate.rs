@@ -100,6 +100,13 @@ impl SimulateTask {
             if !(dt.is_finite() && dt > 0.0) {
                 return Err(bad("dt", dt.to_string(), "a finite number > 0"));
             }
+            if self.integrator == IntegratorKind::Exact {
+                return Err(bad(
+                    "dt",
+                    dt.to_string(),
+                    "absent with integrator = exact (it steps from contact switch to contact switch; dt is the newmark step)",
+                ));
+            }
         }
         if self.transient >= self.periods {
             return Err(bad(

@@ -15,6 +15,7 @@ mod every_model_mirror;
 mod exit_codes;
 mod figures;
 mod fuzz_scenes;
+mod ignored_options;
 mod json_documents;
 mod magnitudes;
 mod manifolds;
