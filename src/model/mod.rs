@@ -55,9 +55,30 @@ impl InvalidValue {
     ) -> InvalidValue {
         InvalidValue {
             key: key.into(),
-            value: value.to_string(),
+            value: short_number(value.to_string()),
             allowed: allowed.into(),
         }
+    }
+}
+
+/// A value's text as a message shows it: a real number that Rust's `{}` expands to hundreds of
+/// digits (`1e-300` is `0.000...0001`, `1e300` a 301-digit integer) in the shortest round-trip
+/// exponent form (`1e-300`, `1e300`) below 1e-5 or from 1e21 on in magnitude (an integer of up
+/// to 20 digits may be a count, `u64::MAX` included, and is kept); any other text as it is.
+fn short_number(text: String) -> String {
+    let digits = text.strip_prefix('-').unwrap_or(&text);
+    let decimal = digits.contains('.') && digits.bytes().all(|b| b.is_ascii_digit() || b == b'.');
+    let long_integer = digits.len() > 20 && digits.bytes().all(|b| b.is_ascii_digit());
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && (decimal || long_integer) => {
+            let a = x.abs();
+            if (a != 0.0 && a < 1e-5) || a >= 1e21 {
+                format!("{x:e}")
+            } else {
+                text
+            }
+        }
+        _ => text,
     }
 }
 

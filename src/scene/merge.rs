@@ -197,20 +197,26 @@ impl Report for CalibrateMergeRun {
             self.doc.entries.len(),
             self.doc.study_hash
         );
+        // As the scene writes them: omega0 `equivalent_sdof`, damping on/off, `-` for no value
+        // (the Rust debug forms `EquivalentSdof`, `Some(40.59...)`, `None` were printed).
+        let o = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |v| v.to_string());
         for (r, e) in self.doc.ranking().iter().enumerate().take(10) {
             let c = &e.candidate;
+            let omega0 = serde_json::to_value(c.omega0)
+                .map(|v| v.as_str().map_or_else(|| v.to_string(), String::from))
+                .unwrap_or_default();
             line!(
                 out,
-                "  {:2}. distance {:.3}: node {}, x_F {:.4} m, omega0 {:?}, damping {}, v(6.505) {:?}, 1->2 at {:?}, loss at {:?} ({})",
+                "  {:2}. distance {:.3}: node {}, x_F {:.4} m, omega0 {}, damping {}, v(6.505) {}, 1->2 at {}, loss at {} ({})",
                 r + 1,
                 e.distance,
                 c.contact_node,
                 c.force_position_m,
-                c.omega0,
-                c.contact_damping,
-                e.v_6505,
-                e.omega_12,
-                e.omega_loss,
+                omega0,
+                if c.contact_damping { "on" } else { "off" },
+                o(e.v_6505),
+                o(e.omega_12),
+                o(e.omega_loss),
                 e.loss_kind.as_deref().unwrap_or("none")
             );
         }

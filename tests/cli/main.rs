@@ -20,6 +20,7 @@ mod json_documents;
 mod magnitudes;
 mod manifolds;
 mod merge_checks;
+mod messages;
 mod montecarlo;
 mod outputs;
 mod progress;
