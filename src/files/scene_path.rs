@@ -26,10 +26,7 @@ pub fn resolve_scene_path(
     allow_outside: bool,
 ) -> Result<PathBuf, FilesError> {
     let value = value.as_ref();
-    let base = match scene_file.as_ref().parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let base = scene_base(scene_file.as_ref());
     if value.as_os_str().is_empty() {
         return Err(FilesError::InvalidPath {
             path: value.to_path_buf(),
@@ -72,4 +69,23 @@ pub fn resolve_scene_path(
         }
     }
     Ok(joined)
+}
+
+/// The directory a scene's relative output paths are resolved in: the scene file's own
+/// directory; for a scene named by a descriptor (`/dev/stdin`, `/dev/fd/N`, `/proc/self/fd/N`)
+/// on a regular file, that file's directory; for a scene that is not a regular
+/// file (`/dev/stdin` on a pipe or a terminal, a FIFO, a device), which has no directory of its
+/// own, the working directory (`run /dev/stdin` with `"csv": "x.csv"` wrote `/dev/x.csv`).
+fn scene_base(scene_file: &Path) -> PathBuf {
+    let parent = |p: &Path| match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    match std::fs::metadata(scene_file) {
+        Ok(m) if !m.is_file() => PathBuf::from("."),
+        Ok(_) if scene_file.starts_with("/dev") || scene_file.starts_with("/proc") => {
+            std::fs::canonicalize(scene_file).map_or_else(|_| parent(scene_file), |c| parent(&c))
+        }
+        _ => parent(scene_file),
+    }
 }

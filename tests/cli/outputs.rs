@@ -220,3 +220,54 @@ fn a_full_disk_names_the_output_once() {
         assert!(entries(&d).is_empty(), "{:?}", entries(&d));
     }
 }
+
+/// A scene read from a pipe (`run /dev/stdin`) has no directory of its own: its relative
+/// outputs go to the working directory (they went to `/dev/x.csv`, which root could create);
+/// `/dev/stdin` redirected from a scene file writes next to that file.
+#[test]
+fn a_scene_from_a_pipe_writes_relative_outputs_in_the_working_directory() {
+    use std::io::Write;
+    let d = temp_dir("stdin");
+    let work = d.join("work");
+    std::fs::create_dir_all(&work).unwrap();
+    let text =
+        r#"{"task": {"kind": "simulate", "omega": 6.3, "periods": 3, "csv": "x-piped.csv"}}"#;
+    let mut child = cli::bin()
+        .args(["run", "/dev/stdin"])
+        .current_dir(&work)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(text.as_bytes())
+        .unwrap();
+    let r = child.wait_with_output().unwrap();
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(work.join("x-piped.csv").is_file());
+    assert!(!Path::new("/dev/x-piped.csv").exists());
+    let scene = cli::write(&d, "s.json", &text.replace("x-piped", "x-redirected"));
+    let r = cli::bin()
+        .args(["run", "/dev/stdin"])
+        .current_dir(&work)
+        .stdin(std::fs::File::open(&scene).unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(d.join("x-redirected.csv").is_file(), "{:?}", entries(&d));
+    assert!(!Path::new("/dev/x-redirected.csv").exists());
+}
