@@ -125,10 +125,9 @@ impl Backup {
     pub(crate) fn take(target: &Path, dir: &Path) -> Result<Backup, FilesError> {
         let err = |cause| FilesError::Write {
             path: target.to_path_buf(),
-            cause: std::io::Error::new(
-                ErrorKind::Other,
-                format!("cannot keep the old file aside before replacing it: {cause}"),
-            ),
+            cause: std::io::Error::other(format!(
+                "cannot keep the old file aside before replacing it: {cause}"
+            )),
         };
         let old = match std::fs::symlink_metadata(target) {
             Err(e) if e.kind() == ErrorKind::NotFound => None,

@@ -349,27 +349,24 @@ impl PreparedFile {
 
 impl Write for PreparedFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let r = match &mut self.stage {
+        match &mut self.stage {
             Stage::Writing(w) => w.write(buf),
             _ => Err(std::io::Error::other("the file was already finished")),
-        };
-        r
+        }
     }
 
     fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        let r = match &mut self.stage {
+        match &mut self.stage {
             Stage::Writing(w) => w.write_all(buf),
             _ => Err(std::io::Error::other("the file was already finished")),
-        };
-        r
+        }
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        let r = match &mut self.stage {
+        match &mut self.stage {
             Stage::Writing(w) => w.flush(),
             _ => Ok(()),
-        };
-        r
+        }
     }
 }
 

@@ -6,7 +6,7 @@
 use crate::support::cli;
 
 use cli::{p, temp_dir, w};
-use serde::de::{self, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use std::collections::BTreeSet;
 use std::fmt;
 use std::path::Path;
