@@ -107,7 +107,7 @@ pub struct DiagramTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(skip))]
     pub initial: Option<InitialState>,
-    /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1).
+    /// Compute only the K-th of N interleaved parts (values i with i mod N = K - 1; needs out).
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
@@ -151,6 +151,13 @@ impl DiagramTask {
         if !(1..=1_000_000).contains(&self.steps) {
             return Err(bad("steps", self.steps, "an integer in 1..=1000000"));
         }
+        if let (true, Some(w)) = (self.param == "omega", self.omega) {
+            return Err(bad(
+                "omega",
+                w,
+                "absent when param = omega (the swept forcing frequency is given by from and to)",
+            ));
+        }
         check_param(
             cfg,
             &self.param,
@@ -183,7 +190,14 @@ impl DiagramTask {
             ));
         }
         if let Some(s) = &self.shard {
-            parse_shard(s)?;
+            // A part without its own file was printed and dropped: it is the input of `merge`.
+            if parse_shard(s)?.n > 1 && self.out.is_none() {
+                return Err(bad(
+                    "out",
+                    "absent",
+                    "a file for the part's document when shard is a part K/N with N > 1",
+                ));
+            }
         }
         if let Some(t) = self.threads {
             if !(1..=1024).contains(&t) {

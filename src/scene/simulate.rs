@@ -100,6 +100,13 @@ impl SimulateTask {
             if !(dt.is_finite() && dt > 0.0) {
                 return Err(bad("dt", dt.to_string(), "a finite number > 0"));
             }
+            if self.integrator == IntegratorKind::Exact {
+                return Err(bad(
+                    "dt",
+                    dt.to_string(),
+                    "absent with integrator = exact (it steps from contact switch to contact switch; dt is the newmark step)",
+                ));
+            }
         }
         if self.transient >= self.periods {
             return Err(bad(
@@ -268,7 +275,7 @@ fn csv_row(w: &mut dyn std::io::Write, s: &State, tp: f64, sys: &System) -> std:
 fn csv_error(t: &SimulateTask, e: std::io::Error) -> crate::Error {
     SceneError::Io {
         path: t.csv.clone().unwrap_or_default(),
-        message: e.to_string(),
+        message: format!("cannot write: {e}"),
     }
     .into()
 }
