@@ -120,7 +120,7 @@ fn invocations(dir: &Path) -> Vec<Vec<String>> {
         "manifold --model sdof --omega 4.4 --continue-from 4.8 --length 2 --no-stable --json",
         "basin --model sdof --omega 4.4 --continue-from 4.8 --grid 6 --max-iter 100 --length 0 \
          --json",
-        "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 1 --transient-factor 1 --json",
+        "random --band 0.2,8 --rms 0.015 --seed 3 --batch-factor 5 --transient-factor 1 --json",
         "montecarlo --band 0.2,8 --rms 0.015 --seed 4 --samples 2 --vary \
          contact.gap1=normal:1,0.05 --batch-factor 0.05 --transient-factor 0.5 --quiet --json",
         "merge part1.json part2.json --out merged.json --json",

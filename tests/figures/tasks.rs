@@ -50,6 +50,8 @@ fn merged_shards_equal_the_unsharded_sweep_bit_for_bit() {
         for k in [3usize, 1, 2] {
             let mut ts = t.clone();
             ts.shard = Some(format!("{k}/3"));
+            // A part names its document (the library returns it; the caller writes it).
+            ts.out = Some(format!("part{k}.json"));
             let d = run_diagram(&cfg, &ts, &|| {}).expect("shard");
             assert_eq!(d.shard, Shard { k, n: 3 });
             let back: DiagramDoc = serde_json::from_str(&json(&d)).expect("read back");
