@@ -74,6 +74,24 @@ impl Param {
     }
 }
 
+/// A swept forcing frequency `w` (field `key`: a sweep's end, a scan's) must lie in
+/// [`crate::integrate::OMEGA_RANGE`], the integrator's range (refused there only per cell or per
+/// point: a sweep past it ran to exit 0 with "failed" cells).
+///
+/// # Errors
+/// [`ModelError::InvalidParameter`] naming `key` and the range.
+pub fn check_omega_range(key: &str, w: f64) -> Result<(), ModelError> {
+    let (lo, hi) = crate::integrate::OMEGA_RANGE;
+    if (lo..=hi).contains(&w) {
+        return Ok(());
+    }
+    Err(ModelError::InvalidParameter(crate::model::InvalidValue::new(
+        key,
+        crate::model::validate::show(w),
+        format!("a number in [{lo:e}, {hi:e}] (omega = Omega / omega0, four decades either side of the fundamental)"),
+    )))
+}
+
 /// A model and forcing frequency with the parameter applied, and the model validated.
 ///
 /// # Errors

@@ -502,6 +502,63 @@ impl ModelKey {
         })
     }
 
+    /// Whether the model `kind` reads this key: the `sdof.*` keys only the s.d.o.f.; the
+    /// `beam.*` keys, `contact.node`, `contact.stiffness`, `contact.gap_m`, `force.*` and a
+    /// load's `node` and `position_m` only the beam; the rest (`model`, `contact.damping`, the
+    /// gaps, `base.amplitude`, the sites' fields, a load's `amplitude` and `phase`) both. A
+    /// sweep or a draw of a key the model does not read gives values identical across it.
+    pub fn read_by(self, kind: ModelKind) -> bool {
+        use ModelKey as K;
+        match self {
+            K::SdofBeta | K::SdofW2 | K::SdofZeta | K::SdofW2Pos | K::SdofW2Neg => {
+                kind == ModelKind::Sdof
+            }
+            K::BeamArea
+            | K::BeamCK
+            | K::BeamCM
+            | K::BeamDensity
+            | K::BeamElements
+            | K::BeamFlexuralRigidity
+            | K::BeamK1Equivalent
+            | K::BeamKRot
+            | K::BeamKTra
+            | K::BeamLength
+            | K::BeamOmega0
+            | K::ContactNode
+            | K::ContactStiffness
+            | K::ContactGapM
+            | K::ForceAmplitude
+            | K::ForceNode
+            | K::ForcePositionM
+            | K::Load(_, LoadField::Node | LoadField::PositionM) => kind == ModelKind::Beam,
+            _ => true,
+        }
+    }
+
+    /// Refuse this key as the value of `option` (a swept or varied key) when the model of
+    /// `cfg` does not read it ([`ModelKey::read_by`]), naming the option and the model the key
+    /// belongs to.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidParameter`] naming `option`.
+    pub fn check_read(self, cfg: &ModelConfig, option: &str) -> Result<(), ModelError> {
+        if self.read_by(cfg.model) {
+            return Ok(());
+        }
+        let (used, other) = match cfg.model {
+            ModelKind::Beam => ("beam", "s.d.o.f. model (--model sdof)"),
+            ModelKind::Sdof => ("s.d.o.f.", "beam model (--model beam)"),
+        };
+        Err(invalid(
+            option,
+            self.name(),
+            format!(
+                "a key the {used} model reads: `{}` belongs to the {other}, so every value of it would give the same result",
+                self.name()
+            ),
+        ))
+    }
+
     /// Check this key's value in `cfg` against its [`rule`](ModelKey::rule) (nothing to check
     /// for a named omega0 or an unset force position).
     ///

@@ -179,6 +179,11 @@ impl CalibrateTask {
                 "0 < from < to".into(),
             ));
         }
+        // The scan is in omega: each end in the integrator's range (past it the candidates
+        // failed one by one and a distance was still ranked).
+        for w in [self.scan.0, self.scan.1] {
+            super::checks::check_omega_range("scan", w)?;
+        }
         Ok(())
     }
 }

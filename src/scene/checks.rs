@@ -44,9 +44,13 @@ pub(crate) fn check_k(k: usize) -> Result<(), SceneError> {
     }
 }
 
-/// Check `param` is `omega` or a model key, and that the parameter can be applied at `values`.
+/// Check `param` (the value of option `option`) is `omega` or a model key, and that the
+/// parameter can be applied at `values`: a swept omega in `[1e-4, 1e4]`; a model key one the
+/// model reads, at values it accepts. The fixed `omega` of a model-key sweep is checked
+/// likewise.
 pub(crate) fn check_param(
     cfg: Option<&ModelConfig>,
+    option: &str,
     param: &str,
     omega: Option<f64>,
     values: &[(&str, f64)],
@@ -59,13 +63,17 @@ pub(crate) fn check_param(
     if param == "omega" {
         for &(k, v) in values {
             check_positive(k, v)?;
+            check_omega_range(k, v)?;
         }
         return Ok(());
     }
     // `omega` or a model key (the indexed `contacts.K.*`, `loads.K.*` included).
     Param::parse(param)?;
     match omega {
-        Some(w) => check_positive("omega", w)?,
+        Some(w) => {
+            check_positive("omega", w)?;
+            check_omega_range("omega", w)?;
+        }
         None => {
             return Err(bad(
                 "omega",
@@ -76,6 +84,7 @@ pub(crate) fn check_param(
     }
     if let Some(cfg) = cfg {
         let p = Param::parse(param)?;
+        check_swept_read(cfg, option, &p)?;
         for &(k, v) in values {
             with_param(cfg, omega.unwrap_or(1.0), &p, v).map_err(|e| {
                 bad(
@@ -87,6 +96,25 @@ pub(crate) fn check_param(
         }
     }
     Ok(())
+}
+
+/// A swept forcing frequency `w` (field `key`) must lie in the integrator's omega range
+/// ([`crate::continuation::check_omega_range`]).
+pub(crate) fn check_omega_range(key: &str, w: f64) -> Result<(), SceneError> {
+    Ok(crate::continuation::check_omega_range(key, w)?)
+}
+
+/// A swept or varied model key (option `option`) must be one the model of `cfg` reads
+/// ([`ModelKey::read_by`](crate::model::ModelKey::read_by)); `omega` always is.
+pub(crate) fn check_swept_read(
+    cfg: &ModelConfig,
+    option: &str,
+    p: &Param,
+) -> Result<(), SceneError> {
+    match p {
+        Param::Omega => Ok(()),
+        Param::Model(key) => Ok(key.check_read(cfg, option)?),
+    }
 }
 
 /// The face named by `text` (`K+` / `K-`, option `face`) on `sys`, `None` for none given.

@@ -3,7 +3,7 @@
 //! Any model, any numeric model key (a face's gap `contacts.K.gap_pos`, a load's amplitude, ...),
 //! on Sigma_t or the impact section of any face.
 
-use super::checks::{check_k, check_positive as check_omega};
+use super::checks::{check_k, check_omega_range, check_positive as check_omega};
 use super::initial::{initial_state_for, InitialState};
 use super::report::{line, Outputs, Report, Run};
 use super::SceneError;
@@ -167,10 +167,14 @@ impl ContinueTask {
         if self.param == "omega" {
             for (k, v) in [("from", self.from), ("to", self.to)] {
                 check_omega(k, v)?;
+                check_omega_range(k, v)?;
             }
         } else {
             match self.omega {
-                Some(w) => check_omega("omega", w)?,
+                Some(w) => {
+                    check_omega("omega", w)?;
+                    check_omega_range("omega", w)?;
+                }
                 None => {
                     return Err(bad(
                         "omega",
@@ -227,7 +231,13 @@ pub struct ContinueReport {
 pub fn run_continue(cfg: &ModelConfig, t: &ContinueTask) -> Result<ContinueReport, crate::Error> {
     t.validate()?;
     let param = Param::parse(&t.param)?;
+    super::checks::check_swept_read(cfg, "param", &param)?;
     let omega = t.omega.unwrap_or(t.from);
+    // Both ends in the key's range (the start alone was checked, a branch past the end failed).
+    crate::continuation::with_param(cfg, omega, &param, t.to).map_err(|e| {
+        let allowed = format!("a value of `{}` the model accepts ({e})", t.param);
+        SceneError::invalid("to", crate::model::validate::show(t.to), allowed)
+    })?;
     let (c0, w0) = crate::continuation::with_param(cfg, omega, &param, t.from)?;
     let sys = c0.build()?;
     let face = super::checks::face_of(&sys, t.face.as_deref())?;

@@ -182,6 +182,7 @@ impl CurveTask {
             return Err(bad("to2", self.to2.to_string(), "a finite number != from2"));
         }
         check_positive("start", self.start)?;
+        super::checks::check_omega_range("start", self.start)?;
         check_positive("search", self.search)?;
         if self.search >= self.start {
             return Err(bad(
@@ -311,6 +312,11 @@ fn linear_grazing(
 pub fn run_curve_task(cfg: &ModelConfig, t: &CurveTask) -> Result<CurveReport, crate::Error> {
     t.validate()?;
     let param2 = Param::parse(&t.param2)?;
+    super::checks::check_swept_read(cfg, "param2", &param2)?;
+    crate::continuation::with_param(cfg, t.start, &param2, t.to2).map_err(|e| {
+        let allowed = format!("a value of `{}` the model accepts ({e})", t.param2);
+        SceneError::invalid("to2", crate::model::validate::show(t.to2), allowed)
+    })?;
     let (c0, _) = crate::continuation::with_param(cfg, t.start, &param2, t.from2)?;
     let sys = c0.build()?;
     if matches!(t.curve_kind, CurveTaskKind::SymmetryBreaking) && !sys.is_mirror_symmetric() {

@@ -160,6 +160,7 @@ impl DiagramTask {
         }
         check_param(
             cfg,
+            "param",
             &self.param,
             self.omega,
             &[("from", self.from), ("to", self.to)],

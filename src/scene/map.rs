@@ -210,12 +210,14 @@ impl MapTask {
         };
         check_param(
             cfg,
+            "param",
             &self.param,
             om1,
             &[("from", self.from), ("to", self.to)],
         )?;
         check_param(
             cfg,
+            "param2",
             &self.param2,
             omega_for(&self.param),
             &[("from2", self.from2), ("to2", self.to2)],

@@ -585,6 +585,12 @@ pub fn whole_outputs(
 /// Bad input (before any work, including an output directory that does not exist).
 pub fn prepare(cfg: &ModelConfig, t: &MonteCarloTask, quiet: bool) -> Result<Run, crate::Error> {
     t.validate()?;
+    // A varied key the model does not read was drawn and reported, its samples all alike.
+    for (i, u) in t.vary.iter().enumerate() {
+        let key: ModelKey = u.key.parse()?;
+        key.check_read(cfg, &format!("vary[{i}].key"))
+            .map_err(SceneError::from)?;
+    }
     let figs = svg_paths(t.svg.as_deref());
     let mut paths: Vec<Option<&str>> = vec![t.out.as_deref(), t.csv.as_deref()];
     paths.extend(figs.iter().map(|p| Some(p.as_str())));

@@ -182,7 +182,7 @@ impl TrajectoryTask {
                     ));
                 }
                 let vals: Vec<(&str, f64)> = self.values.iter().map(|&v| ("values", v)).collect();
-                check_param(cfg, p, Some(self.omega[0]), &vals)?;
+                check_param(cfg, "param", p, Some(self.omega[0]), &vals)?;
             }
             None => {
                 if !self.values.is_empty() {
