@@ -582,3 +582,37 @@ fn wear_reports_why_it_cannot_start_as_a_typed_cause() {
         serde_json::json!({"reason": "impacts_cease", "face": {"site": 2}, "at": {"control": "0+", "gap": 2.3456789}})
     );
 }
+
+/// `ModelKey::read_by` agrees with the validation rules: a numeric key with a rule on one model
+/// and none on the other is read by that model alone (so a sweep of it on the other is refused),
+/// and every key of `sdof.*` / `beam.*` is read by its own model only.
+#[test]
+fn read_by_agrees_with_the_rules_of_each_model() {
+    use vibroimpact::model::{ModelConfig, ModelKey, ModelKind};
+    let of = |kind| ModelConfig {
+        model: kind,
+        ..ModelConfig::default()
+    };
+    let (beam, sdof) = (of(ModelKind::Beam), of(ModelKind::Sdof));
+    for key in ModelKey::ALL.iter().chain(ModelKey::SUPPORTS.iter()) {
+        let name = key.name();
+        if name.starts_with("sdof.") {
+            assert!(
+                key.read_by(ModelKind::Sdof) && !key.read_by(ModelKind::Beam),
+                "{name}"
+            );
+        }
+        if name.starts_with("beam.") {
+            assert!(
+                key.read_by(ModelKind::Beam) && !key.read_by(ModelKind::Sdof),
+                "{name}"
+            );
+        }
+        match (key.rule(&beam).is_some(), key.rule(&sdof).is_some()) {
+            (true, false) => assert!(!key.read_by(ModelKind::Sdof), "{name}"),
+            (false, true) => assert!(!key.read_by(ModelKind::Beam), "{name}"),
+            _ => {}
+        }
+        assert!(key.check_read(&beam, "param").is_ok() == key.read_by(ModelKind::Beam));
+    }
+}
