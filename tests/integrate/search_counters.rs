@@ -134,3 +134,57 @@ fn contact_pieces_take_the_most_probes() {
         "in contact: {pe} probes per piece"
     );
 }
+
+/// The bound on the tables held (`ExactIntegrator::with_table_bytes`): a beam with four
+/// two-sided sites enters many states; with room for about two tables it drops and rebuilds
+/// them, holds no more than the bound, and switches at the same times, in the same states, to
+/// the same final state, bit for bit, as the integrator that keeps every table.
+#[test]
+fn the_table_bound_drops_and_rebuilds_without_changing_a_bit() {
+    let mut cfg = ModelConfig::default();
+    let mut sets = vec!["beam.elements=8".to_string()];
+    for k in 0..4 {
+        sets.push(format!("contacts.{k}.node={}", 2 * k + 2));
+        sets.push(format!("contacts.{k}.gap_pos=0.05"));
+        sets.push(format!("contacts.{k}.gap_neg=0.05"));
+    }
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    vibroimpact::scene::apply_sets(&mut cfg, &sets).unwrap();
+    let sys = cfg.build().unwrap();
+    let omega = 6.5;
+    let run = |integ: &mut ExactIntegrator| {
+        let mut st = State::at_rest(&sys);
+        let mut ev = Vec::new();
+        run_until(integ, &mut st, Time::period_start(6), |e, s| {
+            ev.push((
+                e.face,
+                e.tau.to_bits(),
+                s.faces,
+                s.y.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            ))
+        })
+        .unwrap();
+        (ev, st.y.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+    };
+    let mut all = ExactIntegrator::new(&sys, omega).unwrap();
+    let kept = run(&mut all);
+    let one = all.table_bytes_held() / all.decomposed_states();
+    let budget = 2 * one + one / 2;
+    let mut bounded = ExactIntegrator::new(&sys, omega)
+        .unwrap()
+        .with_table_bytes(budget);
+    let dropped = run(&mut bounded);
+    assert!(
+        all.decomposed_states() > 3,
+        "{} states",
+        all.decomposed_states()
+    );
+    assert!(
+        bounded.decomposed_states() > all.decomposed_states(),
+        "tables rebuilt: {} against {}",
+        bounded.decomposed_states(),
+        all.decomposed_states()
+    );
+    assert!(bounded.table_bytes_held() <= budget);
+    assert_eq!(kept, dropped, "the same run to the bit");
+}

@@ -11,7 +11,9 @@
 //! eigendecomposition, `super::tables`) and the particular solution once per omega and state.
 //! Complex-conjugate pairs are folded: only eigenvalues with `Im >= 0` are kept, the pair counted
 //! twice through its real part. A state's tables are built on its first entry and kept: of the
-//! `3^N` states of N two-sided sites only the visited ones cost anything.
+//! `3^N` states of N two-sided sites only the visited ones cost anything, and at most
+//! [`STATE_TABLES_BYTES`] of them are held (least recently used out, rebuilt on a new entry;
+//! `store`).
 //!
 //! # Contact switches
 //! Each face has one threshold: `x_d = +g` (positive face) or `x_d = -g` (negative face), `d` its
@@ -72,7 +74,9 @@ pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES
 use super::terms::ActiveTerms;
 
 mod search;
+mod store;
 use search::{watched, Probe};
+pub use store::STATE_TABLES_BYTES;
 
 type C64 = Complex<f64>;
 
@@ -129,6 +133,10 @@ pub struct ExactIntegrator {
     next: Vec<usize>,
     /// The state of the current piece and its table index.
     current: Option<(FaceSet, usize)>,
+    /// Last use and bytes of each table, for the bound [`ExactIntegrator::with_table_bytes`].
+    usage: store::Usage,
+    /// The bound on the tables' bytes (default [`STATE_TABLES_BYTES`]).
+    table_budget: usize,
     // Work buffers of the current piece.
     z: Vec<C64>,
     /// Real and imaginary parts of `z` as the modal start computes them (and of the terms
@@ -260,6 +268,8 @@ impl ExactIntegrator {
             index: FaceMap::default(),
             next: Vec::new(),
             current: None,
+            usage: store::Usage::default(),
+            table_budget: STATE_TABLES_BYTES,
             z: vec![C64::new(0.0, 0.0); rmax],
             zr: vec![0.0; rmax],
             zi: vec![0.0; rmax],
@@ -323,6 +333,7 @@ impl ExactIntegrator {
     /// ([`ModelError::Resonance`]), a failed decomposition.
     fn entry(&mut self, s: FaceSet) -> Result<usize, IntegrateError> {
         if let Some(&i) = self.index.get(&s) {
+            self.usage.touch(i);
             return Ok(i);
         }
         let f = Forced::new(&self.sys, s, self.omega)?;
@@ -330,12 +341,22 @@ impl ExactIntegrator {
         if let Some(sl) = &self.signal {
             t.signal = Some(SignalTerms::new(&self.sys, s, &sl.load)?);
         }
-        let i = self.tables.len();
-        self.tables.push(t);
-        self.index.insert(s, i);
-        self.next
-            .extend(std::iter::repeat_n(UNKNOWN, self.slots.len()));
-        Ok(i)
+        let bytes = store::table_bytes(&t, self.slots.len());
+        Ok(self.keep(t, bytes, self.table_budget))
+    }
+
+    /// Bound the bytes of the state tables held to `bytes` (default [`STATE_TABLES_BYTES`]; the
+    /// least recently used are dropped and rebuilt when entered again, with the same result to
+    /// the bit). A table larger than the bound is held alone.
+    pub fn with_table_bytes(mut self, bytes: usize) -> ExactIntegrator {
+        self.table_budget = bytes;
+        self
+    }
+
+    /// The bytes of the state tables held now, keys included (at most the bound of
+    /// [`ExactIntegrator::with_table_bytes`] unless one table exceeds it).
+    pub fn table_bytes_held(&self) -> usize {
+        self.usage.held()
     }
 
     /// Build (once) the tables of state `s` (see [`ExactIntegrator::table_of`]).
@@ -362,10 +383,11 @@ impl ExactIntegrator {
         self.index.get(&s).map(|&i| &self.tables[i])
     }
 
-    /// How many contact states have had their tables built: a state the run never enters is
-    /// never decomposed.
+    /// How many contact state tables have been built: a state the run never enters is never
+    /// decomposed; a state whose table was dropped by the bound
+    /// ([`ExactIntegrator::with_table_bytes`]) and entered again counts again.
     pub fn decomposed_states(&self) -> usize {
-        self.tables.len()
+        self.usage.built
     }
 
     /// Start (or stop) accumulating the state-transition matrix `Phi = d y(now) / d y(start)`
@@ -454,6 +476,7 @@ impl ExactIntegrator {
         self.index.clear();
         self.next.clear();
         self.current = None;
+        self.usage = store::Usage::default();
         Ok(self)
     }
 
@@ -549,6 +572,7 @@ impl ExactIntegrator {
     fn table_index(&mut self, faces: FaceSet) -> Result<usize, IntegrateError> {
         if let Some((f, i)) = self.current {
             if f == faces {
+                self.usage.touch(i);
                 return Ok(i);
             }
         }

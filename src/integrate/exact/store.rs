@@ -1,0 +1,130 @@
+//! The bound on the state tables an [`ExactIntegrator`] keeps. Of the `3^N` contact states of
+//! N two-sided sites a run builds the tables of those it enters; a long run of a model with many
+//! sites can enter thousands (a 64-element beam with 16 sites reached 5 GB resident), so the
+//! tables held are bounded by [`STATE_TABLES_BYTES`], counted with their keys (the state in the
+//! index and its row of the transition cache). When a new state's table would exceed the bound,
+//! the least recently used tables are dropped; a dropped state entered again is built again
+//! (its eigendecomposition from the process-wide cache when still there, `super::super::tables`).
+//! A rebuilt table is bit for bit the dropped one (a deterministic function of the model, the
+//! state and omega), so the bound changes memory and time, never an output.
+
+use super::{ExactIntegrator, StateTable, UNKNOWN};
+use nalgebra::Complex;
+
+/// Upper bound on the bytes of the state tables one [`ExactIntegrator`] holds, keys included
+/// (128 MiB). A table of the `2n`-dimensional first-order system is about `40 (2n)^2` bytes:
+/// 2.7 MB at 64 elements (`2n = 256`, 48 states held), 42 MB at the largest beam
+/// (`MAX_ELEMENTS` = 256, `2n = 1024`, 3 states), so every allowed model's table fits. A
+/// command running integrators in parallel holds one bound per worker thread, plus the shared
+/// eigendecomposition cache ([`super::EIGEN_CACHE_BYTES`]).
+pub const STATE_TABLES_BYTES: usize = 128 << 20;
+
+/// Least-recent-use bookkeeping of the tables held, by table index.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Usage {
+    /// Per table: the clock of its last use.
+    last: Vec<u64>,
+    /// Per table: its bytes ([`table_bytes`]).
+    bytes: Vec<usize>,
+    clock: u64,
+    /// The bytes held, the sum of `bytes`.
+    held: usize,
+    /// Tables built so far, rebuilt ones included.
+    pub(super) built: usize,
+}
+
+impl Usage {
+    /// Mark table `i` as used now.
+    pub(super) fn touch(&mut self, i: usize) {
+        self.clock += 1;
+        self.last[i] = self.clock;
+    }
+
+    /// The bytes held.
+    pub(super) fn held(&self) -> usize {
+        self.held
+    }
+}
+
+/// The bytes table `t` holds, with its keys: the matrices and vectors of the table, the state
+/// and index in the integrator's index, and its row of `nslots` transition entries.
+pub(super) fn table_bytes(t: &StateTable, nslots: usize) -> usize {
+    let c = std::mem::size_of::<Complex<f64>>();
+    let f = std::mem::size_of::<f64>();
+    let u = std::mem::size_of::<usize>();
+    let rows: usize = t.rows.iter().map(Vec::len).sum();
+    let signal = t.signal.as_ref().map_or(0, |_| 2 * t.y_const.len() * f);
+    c * (t.vcols.len() + t.vinv.len() + t.lambda.len() + t.y_harm.len() + rows)
+        + f * (t.vinv_t_re.len()
+            + t.vinv_t_im.len()
+            + t.vcols_re.len()
+            + t.vcols_im.len()
+            + t.a.len()
+            + t.g.len()
+            + t.b.len()
+            + t.y_const.len()
+            + t.weight.len()
+            + t.lambda_abs2.len()
+            + t.hmag.len())
+        + u * (t.fast_first.len() + nslots + 2)
+        + signal
+        + std::mem::size_of::<StateTable>()
+}
+
+impl ExactIntegrator {
+    /// Keep `t` (of `bytes` bytes), first dropping the least recently used tables while the
+    /// held bytes and `bytes` exceed `budget` (a table larger than the budget is kept alone);
+    /// its index.
+    pub(super) fn keep(&mut self, t: StateTable, bytes: usize, budget: usize) -> usize {
+        while !self.tables.is_empty() && self.usage.held + bytes > budget {
+            let lru = (0..self.tables.len())
+                .min_by_key(|&i| self.usage.last[i])
+                .unwrap_or(0);
+            self.drop_table(lru);
+        }
+        let i = self.tables.len();
+        self.index.insert(t.faces, i);
+        self.tables.push(t);
+        self.next
+            .extend(std::iter::repeat_n(UNKNOWN, self.slots.len()));
+        self.usage.last.push(0);
+        self.usage.bytes.push(bytes);
+        self.usage.held += bytes;
+        self.usage.built += 1;
+        self.usage.touch(i);
+        i
+    }
+
+    /// Drop table `i`: the last table takes its index (the index, the transition cache and
+    /// the current piece follow it); transitions to `i` are forgotten.
+    fn drop_table(&mut self, i: usize) {
+        let nslots = self.slots.len();
+        let last = self.tables.len() - 1;
+        self.index.remove(&self.tables[i].faces);
+        for e in &mut self.next {
+            if *e == i {
+                *e = UNKNOWN;
+            }
+        }
+        self.tables.swap_remove(i);
+        self.usage.held -= self.usage.bytes[i];
+        self.usage.last.swap_remove(i);
+        self.usage.bytes.swap_remove(i);
+        if i != last {
+            self.index.insert(self.tables[i].faces, i);
+            for e in &mut self.next {
+                if *e == last {
+                    *e = i;
+                }
+            }
+            self.next
+                .copy_within(last * nslots..(last + 1) * nslots, i * nslots);
+        }
+        self.next.truncate(last * nslots);
+        self.current = match self.current {
+            Some((_, c)) if c == i => None,
+            Some((f, c)) if c == last => Some((f, i)),
+            other => other,
+        };
+    }
+}
