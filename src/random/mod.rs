@@ -285,6 +285,16 @@ impl Spectrum {
     }
 }
 
+/// The largest number of load samples of one run (2^24 = 16777216): a sample's load history
+/// (8 bytes a sample, 128 MiB) and the buffers of its inverse FFT (length `L <= 2^24`: 128 MiB
+/// in, 128 MiB out) stay within [`SAMPLE_LOAD_BYTES`]. `montecarlo` runs one sample per worker
+/// thread, so its load memory is at most the thread count times that.
+pub const MAX_LOAD_SAMPLES: usize = 1 << 24;
+
+/// The bound on the bytes of one run's load synthesis implied by [`MAX_LOAD_SAMPLES`]
+/// (384 MiB: the history, and the FFT's input and output of length `2^24`).
+pub const SAMPLE_LOAD_BYTES: usize = 384 << 20;
+
 /// The sample step `h = 2 pi / (p omega_max)` (module docs, "Sample step").
 pub fn sample_step(spectrum: &Spectrum, points_per_period: usize) -> f64 {
     std::f64::consts::TAU / (points_per_period.max(2) as f64 * spectrum.support().1)
@@ -295,7 +305,7 @@ pub fn sample_step(spectrum: &Spectrum, points_per_period: usize) -> f64 {
 ///
 /// # Errors
 /// [`RandomError::Invalid`] for a bad spectrum, a `duration` not finite and `> 0`, or more
-/// than 2^28 samples.
+/// than [`MAX_LOAD_SAMPLES`] samples.
 pub fn synthesize(
     spectrum: &Spectrum,
     seed: u64,
@@ -305,12 +315,12 @@ pub fn synthesize(
     spectrum.validate()?;
     let h = sample_step(spectrum, points_per_period);
     let count = duration / h;
-    if !(duration.is_finite() && duration > 0.0 && count <= (1u64 << 28) as f64) {
+    if !(duration.is_finite() && duration > 0.0 && count.ceil() + 2.0 <= MAX_LOAD_SAMPLES as f64) {
         return Err(invalid(
             "duration",
             duration,
             &format!(
-                "a finite number > 0 of at most 2^28 sample steps (h = {h:e} from the spectrum)"
+                "a finite number > 0 of at most 2^24 - 2 sample steps (h = {h:e} from the spectrum; the load's memory bound of 384 MiB)"
             ),
         ));
     }

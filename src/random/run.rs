@@ -35,11 +35,11 @@ pub struct SampleRun {
 /// transient of `transient_factor tau_c`, then [`BATCHES`] batches of `batch_factor tau_c`
 /// (`tau_c` the correlation time, [`correlation_time`]); with `record`, the contact node's
 /// displacement at every sample time is kept ([`LongRun::trace`]). The settings are not
-/// range-checked here (the tasks do it); at most 2^27 load samples.
+/// range-checked here (the tasks do it); at most [`super::MAX_LOAD_SAMPLES`] load samples.
 ///
 /// # Errors
 /// [`RandomError::Model`] for a model that does not build, [`RandomError::Invalid`] for more
-/// than 2^27 load samples (key `batch_factor`) or a spectrum the synthesis refuses,
+/// than [`super::MAX_LOAD_SAMPLES`] load samples (key `batch_factor`) or a spectrum the synthesis refuses,
 /// [`RandomError::Integrate`] for an integration failure.
 pub fn sample_run(
     cfg: &ModelConfig,
@@ -57,12 +57,13 @@ pub fn sample_run(
     let transient = transient_factor * tau_c;
     let duration = transient + batch * BATCHES as f64;
     let h = sample_step(spectrum, points_per_period);
-    if duration / h > (1u64 << 27) as f64 {
+    // The synthesis takes `duration + 2 h` and two samples of slack, rounded up: 5 steps.
+    if duration / h + 5.0 > super::MAX_LOAD_SAMPLES as f64 {
         return Err(RandomError::Invalid(InvalidValue::new(
             "batch_factor",
             batch_factor,
             format!(
-                "at most 2^27 load samples: (transient_factor + 20 batch_factor) tau_c / h with tau_c = {tau_c:e}, h = {h:e}"
+                "at most 2^24 load samples (a sample's load within 384 MiB): (transient_factor + 20 batch_factor) tau_c / h with tau_c = {tau_c:e}, h = {h:e}"
             ),
         )));
     }

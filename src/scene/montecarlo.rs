@@ -64,7 +64,10 @@ pub struct MonteCarloTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(skip))]
     pub vary: Vec<Uncertain>,
-    /// Batch length of each sample's run in correlation times (20 batches), in [0.01, 1e4].
+    /// Batch length of each sample's run in correlation times (20 batches), in [0.01, 1e4]; a
+    /// sample takes at most 2^24 load samples (its load within 384 MiB,
+    /// `random::MAX_LOAD_SAMPLES`), and the samples run one per worker thread (RAYON_NUM_THREADS,
+    /// default the cores), so the load memory is at most 384 MiB a thread.
     #[serde(default = "default_batch_factor")]
     #[cfg_attr(
         feature = "cli",

@@ -57,7 +57,10 @@ pub struct RandomTask {
         arg(long, default_value_t = default_seed(), allow_negative_numbers = true)
     )]
     pub seed: u64,
-    /// Batch length in correlation times tau_c (20 batches), in [5, 1e4].
+    /// Batch length in correlation times tau_c (20 batches), in [5, 1e4]; the run takes at most
+    /// 2^24 load samples, (transient_factor + 20 batch_factor) tau_c / h with h = 2 pi /
+    /// (points_per_period omega_max): the load's memory within 384 MiB
+    /// (`random::MAX_LOAD_SAMPLES`).
     #[serde(default = "default_batch_factor")]
     #[cfg_attr(
         feature = "cli",
