@@ -20,6 +20,7 @@ mod ignored_options;
 mod json_documents;
 mod magnitudes;
 mod manifolds;
+mod memory_limits;
 mod merge_checks;
 mod messages;
 mod montecarlo;
