@@ -229,6 +229,24 @@ pub fn merge(docs: &[(String, McDoc)]) -> Result<McDoc, (String, String)> {
         let expect: Vec<usize> = (0..d.study.samples).filter(|&i| d.shard.holds(i)).collect();
         let got: Vec<usize> = d.samples.iter().map(|s| s.index).collect();
         check_items("part", "samples", d.shard, &expect, &got).map_err(|r| refuse(r.into()))?;
+        // Each sample's draw is a function of (seed, index): its values and load seed, to the
+        // bit, or the sample was edited.
+        for s in &d.samples {
+            let dr = draw(d.study.seed, s.index, &d.study.vary);
+            let same = dr.load_seed == s.load_seed
+                && dr.values.len() == s.values.len()
+                && dr
+                    .values
+                    .iter()
+                    .zip(&s.values)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+            if !same {
+                return Err(refuse(format!(
+                    "sample {}'s values and load_seed drawn from (seed {}, index {}): load_seed {}, values {:?} (the document has {}, {:?})",
+                    s.index, d.study.seed, s.index, dr.load_seed, dr.values, s.load_seed, s.values
+                )));
+            }
+        }
         check_hash(
             "samples",
             &d.results_hash,

@@ -38,6 +38,15 @@ pub fn merge_diagrams(docs: &[(String, DiagramDoc)]) -> Result<DiagramDoc, Scene
         if d.sweep != first.sweep {
             return Err(refuse(format!("a shard of the same sweep as {name0} (param, range, steps, section, transient, keep, follow and model hash {} must agree)", first.sweep.model_hash)));
         }
+        // The model the points were computed on: its hash recomputed, so an edited
+        // `sweep.model` is refused (as the other kinds recompute their study hash).
+        let recomputed = crate::sweep::model_hash(&d.sweep.model);
+        if recomputed != d.sweep.model_hash {
+            return Err(refuse(format!(
+                "`sweep.model` of hash sweep.model_hash = {} (the model's hash is {recomputed}: the model was edited)",
+                d.sweep.model_hash
+            )));
+        }
         parts
             .admit(name, d.shard, "")
             .map_err(|r| refuse(r.into()))?;

@@ -227,3 +227,75 @@ fn calibrate_merge_refusals() {
         "entries on the study's candidates",
     );
 }
+
+/// A diagram part's `sweep.model` edited in every part alike (the parts then agree with each
+/// other): its `model_hash` recomputed no longer matches, and the merge refuses naming the part
+/// and the field.
+#[test]
+fn diagram_merge_refuses_an_edited_model() {
+    let d = dir("merge_checks_diagram_model");
+    let part = |k: usize| {
+        let out = d.join(format!("p{k}.json"));
+        let mut a: Vec<String> =
+            "diagram --from 6.2 --to 6.6 --steps 4 --transient 20 --keep 5 --quiet"
+                .split(' ')
+                .map(String::from)
+                .collect();
+        a.extend(["--shard".into(), format!("{k}/2"), "--out".into(), s(&out)]);
+        ok(a);
+        out
+    };
+    let (p1, p2) = (part(1), part(2));
+    let edit = |v: &mut Value| {
+        let m = v["sweep"]["model"].as_object_mut().unwrap();
+        let gap = m.get("contact").and_then(|c| c.get("gap1")).cloned();
+        assert!(gap.is_some(), "the model holds contact.gap1: {m:?}");
+        m.get_mut("contact").unwrap()["gap1"] = 1.2.into();
+    };
+    let e1 = edited(&p1, &d.join("model-edited-1.json"), edit);
+    let e2 = edited(&p2, &d.join("model-edited-2.json"), edit);
+    refused(
+        &d,
+        "edited model",
+        &[&e1, &e2],
+        &["model-edited-1.json", "sweep.model", "edited"],
+    );
+}
+
+/// A Monte Carlo part whose sample's drawn values or load seed were edited (no longer the draw
+/// of (seed, index)) is refused naming the part and the field, before its content hash.
+#[test]
+fn montecarlo_merge_refuses_an_edited_draw() {
+    let d = dir("merge_checks_montecarlo_draw");
+    let part = |k: usize| {
+        let out = d.join(format!("p{k}.json"));
+        let mut a: Vec<String> = "montecarlo --band 0.2,8 --rms 0.015 --seed 4 --samples 2 --vary contact.gap1=normal:1,0.05 --batch-factor 0.05 --transient-factor 0.5 --depth 0.1 --quiet"
+            .split(' ')
+            .map(String::from)
+            .collect();
+        a.extend(["--shard".into(), format!("{k}/2"), "--out".into(), s(&out)]);
+        ok(a);
+        out
+    };
+    let (p1, p2) = (part(1), part(2));
+    let e = edited(&p2, &d.join("seed-edited.json"), |v| {
+        let x = v["samples"][0]["load_seed"].as_u64().unwrap();
+        v["samples"][0]["load_seed"] = (x ^ 1).into();
+    });
+    refused(
+        &d,
+        "edited load seed",
+        &[&p1, &e],
+        &["seed-edited.json", "load_seed", "sample 1"],
+    );
+    let e = edited(&p2, &d.join("values-edited.json"), |v| {
+        let x = v["samples"][0]["values"][0].as_f64().unwrap();
+        v["samples"][0]["values"][0] = (x + 1e-9).into();
+    });
+    refused(
+        &d,
+        "edited values",
+        &[&p1, &e],
+        &["values-edited.json", "values", "sample 1"],
+    );
+}
