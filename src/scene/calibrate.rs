@@ -27,6 +27,15 @@ fn default_second_stage() -> usize {
     6
 }
 
+/// The most candidates a `calibrate` study evaluates (10000): the default grid is 276, each
+/// candidate a continuation of about 0.4 s of CPU (docs/performance.md), so the cap is about an
+/// hour on two cores; a larger grid is refused before any work (shard a study of the cap
+/// instead of raising it).
+pub const MAX_CANDIDATES: usize = 10_000;
+
+/// The most candidates given the second stage (100): about 20 s each, so at most about 35 min.
+pub const MAX_SECOND_STAGE: usize = 100;
+
 /// `calibrate`: the candidate grid and the scan range of the continuation.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -50,7 +59,8 @@ pub struct CalibrateTask {
     pub scan: (f64, f64),
     /// How many of the best candidates get the second stage (`crate::calibrate::windows`: a
     /// sweep of the impact map over [5.75, 8.2], 491 values, 800 + 200 iterates each as
-    /// the paper's Fig. 2b, followed and from rest, about 20 s per candidate); default 6, 0 skips it.
+    /// the paper's Fig. 2b, followed and from rest, about 20 s per candidate); default 6, 0 skips it,
+    /// at most [`MAX_SECOND_STAGE`].
     #[serde(default = "default_second_stage")]
     pub second_stage: usize,
     /// Write the figure (omega of the 1 -> 2 change and of the loss against force position).
@@ -155,6 +165,37 @@ impl CalibrateTask {
                 "positions_m",
                 p.to_string(),
                 format!("positions in [0, {}] m", cfg.beam.length),
+            ));
+        }
+        // The grid: 100000 positions ran without end.
+        let positions = self
+            .positions_m
+            .as_ref()
+            .map_or(2 * cfg.beam.elements, Vec::len);
+        let mut damping = self.contact_damping.clone();
+        damping.sort_unstable();
+        damping.dedup();
+        let count = self
+            .contact_nodes
+            .len()
+            .saturating_mul(positions)
+            .saturating_mul(2 * damping.len());
+        if count > MAX_CANDIDATES {
+            return Err(bad(
+                "positions_m",
+                format!("{positions} positions"),
+                format!(
+                    "at most {MAX_CANDIDATES} candidates: contact_nodes ({}) x positions_m ({positions}) x 2 omega0 x contact_damping ({}) = {count}",
+                    self.contact_nodes.len(),
+                    damping.len()
+                ),
+            ));
+        }
+        if self.second_stage > MAX_SECOND_STAGE {
+            return Err(bad(
+                "second_stage",
+                self.second_stage.to_string(),
+                format!("an integer in 0..={MAX_SECOND_STAGE} (about 20 s of CPU per candidate)"),
             ));
         }
         // A part without its own file was printed and dropped: it is the input of `merge`.
