@@ -110,8 +110,21 @@ fn merge_refuses_missing_repeated_foreign_and_edited_parts() {
     let e = merge(&[("a".into(), a.clone()), ("f".into(), p(2, 2, &other))]).unwrap_err();
     assert_eq!(e.0, "f");
     assert!(e.1.contains("a part of the same study as a"), "{e:?}");
+    // An edited draw is not the draw of (seed, index); an edited outcome breaks the hash.
     let mut edited = b.clone();
     edited.samples[0].values[0] += 1e-3;
+    let e = merge(&[("a".into(), a.clone()), ("e".into(), edited)]).unwrap_err();
+    assert!(e.1.contains("sample 1's values and load_seed"), "{e:?}");
+    let mut edited = b.clone();
+    edited.samples[0].load_seed ^= 1;
+    let e = merge(&[("a".into(), a.clone()), ("e".into(), edited)]).unwrap_err();
+    assert!(e.1.contains("sample 1's values and load_seed"), "{e:?}");
+    let mut edited = b.clone();
+    if let Outcome::Done { rms_contact, .. } = &mut edited.samples[0].outcome {
+        *rms_contact += 1e-3;
+    } else {
+        panic!("sample 1 finished");
+    }
     let e = merge(&[("a".into(), a.clone()), ("e".into(), edited)]).unwrap_err();
     assert!(e.1.contains("results_hash"), "{e:?}");
     let mut short = b.clone();
