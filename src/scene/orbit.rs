@@ -372,13 +372,21 @@ fn text(r: &OrbitReport) -> String {
 }
 report!(OrbitReport, text, pretty);
 
-/// Run the `orbit` task (it writes no file).
+/// Run the `orbit` task (it writes no file); a census (`search`) shows a progress bar on a
+/// terminal unless `quiet`.
 ///
 /// # Errors
 /// As [`run_orbit`].
-pub fn prepare(cfg: &ModelConfig, t: &OrbitTask) -> Result<Run, crate::Error> {
+pub fn prepare(cfg: &ModelConfig, t: &OrbitTask, quiet: bool) -> Result<Run, crate::Error> {
     if t.search {
-        return Ok(Run::new(run_census(cfg, t)?, Outputs::default()));
+        // The census reports the share of its starts solved (a terminal and not --quiet).
+        let bar = crate::files::progress::Progress::fraction(
+            &format!("the census' starts at omega {}", t.omega),
+            quiet,
+        );
+        let r = run_census(cfg, t);
+        drop(bar);
+        return Ok(Run::new(r?, Outputs::default()));
     }
     Ok(Run::new(run_orbit(cfg, t)?, Outputs::default()))
 }

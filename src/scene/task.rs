@@ -110,7 +110,7 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
     match task {
         Task::Modes(_) => modes::prepare(cfg),
         Task::Simulate(t) => simulate::prepare(cfg, t, opts.json, opts.quiet),
-        Task::Orbit(t) => orbit::prepare(cfg, t),
+        Task::Orbit(t) => orbit::prepare(cfg, t, opts.quiet),
         Task::Lyapunov(t) => lyapunov::prepare(cfg, t),
         Task::Continue(t) => continuation::prepare(cfg, t, opts.quiet),
         Task::Curve(t) => curve::prepare(cfg, t),
