@@ -116,7 +116,7 @@ pub enum FilesError {
     },
     /// A rename failed after others had succeeded and putting the old files back failed as well
     /// (the file system itself failing): `committed` hold the new contents (their old ones are
-    /// kept under the `.NAME.XXXXXX.bak` names listed in `cause`), `path` and `not_committed`
+    /// kept under the `.NAME.<random>.bak` names listed in `cause`), `path` and `not_committed`
     /// their old ones (see `docs/files.md`, "Commit").
     #[error(
         "{}: cannot replace: {cause}; already replaced: [{}]; left unchanged: [{}]",

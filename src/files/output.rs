@@ -139,7 +139,7 @@ fn check_existing(path: &Path) -> Result<Option<Permissions>, FilesError> {
 }
 
 /// `tempfile`'s error without the temporary file's name it appends (`... at path "DIR/.NAME.
-/// XXXXXX.tmp"`): the message names the output and its directory already. Its kind is kept.
+/// <random>.tmp"`): the message names the output and its directory already. Its kind is kept.
 fn without_temp_path(e: std::io::Error) -> std::io::Error {
     let text = e.to_string();
     match text.rfind(" at path \"") {
@@ -268,7 +268,7 @@ pub fn check_targets<P: AsRef<Path>>(paths: &[P]) -> Result<(), FilesError> {
 
 /// A temporary file written through its `File`: the system's error as it is, without the
 /// temporary file's path that `NamedTempFile`'s own `Write` appends (`... at path
-/// "DIR/.NAME.XXXXXX.tmp"`), so that the message of a failed write names the output once,
+/// "DIR/.NAME.<random>.tmp"`), so that the message of a failed write names the output once,
 /// where it is reported.
 struct Raw(NamedTempFile);
 
@@ -466,7 +466,7 @@ impl OutputSet {
 
     /// Commit every output as one transaction: flush and fsync each temporary file, check each
     /// target again (still absent or a writable regular file that this process can replace by
-    /// a rename), keep each old file aside (a hard link `.NAME.XXXXXX.bak` next to it, or a copy
+    /// a rename), keep each old file aside (a hard link `.NAME.<random>.bak` next to it, or a copy
     /// where the file system has no hard links), then rename each temporary file onto its
     /// target in the order added, remove the old files kept aside and fsync each directory.
     /// Returns the written paths in that order (for the "wrote PATH" lines on stderr).
