@@ -25,14 +25,14 @@ use vibroimpact::scene::{self, RunOptions, Scene, SceneError, Task};
 use vibroimpact::ErrorKind;
 
 create_exception!(
-    _core,
+    vibroimpact,
     BadInput,
     PyValueError,
     "The input is wrong (the CLI's exit code 2): a value out of range, an unknown key or field, \
      a malformed scene. The message is the CLI's and names the key and what is allowed."
 );
 create_exception!(
-    _core,
+    vibroimpact,
     NumericalFailure,
     PyRuntimeError,
     "The input is valid but the computation failed (the CLI's exit code 3): Newton did not \
