@@ -18,7 +18,7 @@ mod convert;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc, Mutex, OnceLock};
 use std::time::Duration;
 use vibroimpact::model::ModelConfig;
 use vibroimpact::scene::{self, RunOptions, Scene, SceneError, Task};
@@ -71,9 +71,33 @@ fn files_err(e: vibroimpact::files::FilesError) -> PyErr {
 /// A model: the scene's `model` object (the defaults of Table 1 / Appendix A, changed by scene
 /// keys).
 #[pyclass(module = "vibroimpact._core", name = "ModelConfig", frozen)]
-#[derive(Clone)]
 struct PyModel {
     cfg: ModelConfig,
+    /// Whether the model assembles (`scene::check_model` for every task but `modes`), found
+    /// once per model: the check assembles the whole system, a cost per call otherwise.
+    assembles: OnceLock<Result<(), (ErrorKind, String)>>,
+}
+
+impl PyModel {
+    fn of(cfg: ModelConfig) -> PyModel {
+        PyModel {
+            cfg,
+            assembles: OnceLock::new(),
+        }
+    }
+
+    /// `scene::check_model` for `task`, its outcome kept for the next task on this model.
+    fn check(&self, task: &Task) -> PyResult<()> {
+        if matches!(task, Task::Modes(_)) {
+            return Ok(());
+        }
+        self.assembles
+            .get_or_init(|| {
+                scene::check_model(&self.cfg, task).map_err(|e| (e.kind(), e.to_string()))
+            })
+            .clone()
+            .map_err(|(kind, msg)| py_err(kind, msg))
+    }
 }
 
 #[pymethods]
@@ -84,14 +108,14 @@ impl PyModel {
     fn new(assignments: Vec<String>) -> PyResult<PyModel> {
         let mut cfg = ModelConfig::default();
         scene::apply_sets(&mut cfg, &assignments).map_err(scene_err)?;
-        Ok(PyModel { cfg })
+        Ok(PyModel::of(cfg))
     }
 
     /// This model with more assignments (as the constructor).
     fn with_sets(&self, assignments: Vec<String>) -> PyResult<PyModel> {
         let mut cfg = self.cfg.clone();
         scene::apply_sets(&mut cfg, &assignments).map_err(scene_err)?;
-        Ok(PyModel { cfg })
+        Ok(PyModel::of(cfg))
     }
 
     /// The model as the JSON of a scene's `model` object (every value, defaults included).
@@ -119,7 +143,7 @@ fn read_scene(path: &str) -> PyResult<(PyModel, String, String)> {
         .map_err(files_err)?;
     let task =
         serde_json::to_string(&sc.task).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    Ok((PyModel { cfg: sc.model }, task, sc.description))
+    Ok((PyModel::of(sc.model), task, sc.description))
 }
 
 /// The task settings with the output paths (`svg`, `csv`, `out`) removed: nothing is written,
@@ -171,7 +195,7 @@ fn run_task(
         t.validate_model(&cfg)
             .map_err(|e| scene_err(SceneError::from(e)))?;
         t.validate().map_err(scene_err)?;
-        scene::check_model(&cfg, &t).map_err(scene_err)?;
+        model.check(&t)?;
         Some(if write {
             t.check_outputs().map_err(files_err)?;
             t
