@@ -9,9 +9,10 @@
 //! whose numeric arrays are numpy arrays, built from `Vec<f64>` / `Vec<i64>` without one Python
 //! object per element ([`convert`]).
 //!
-//! A task runs on a worker thread with the GIL released; the calling thread waits in slices of
-//! [`POLL`] and calls `check_signals`, so Ctrl-C raises `KeyboardInterrupt` within a slice
-//! (the worker is then abandoned: its result, and any file it would write, is dropped).
+//! A task runs on a worker thread (kept for the next task) with the GIL released; the calling
+//! thread waits in slices of [`POLL`] and calls `check_signals`, so Ctrl-C raises
+//! `KeyboardInterrupt` within a slice (the worker is then abandoned: its result, and any file it
+//! would write, is dropped; the library has no cancellation hook, so it computes on to its end).
 
 mod convert;
 
@@ -243,6 +244,49 @@ fn run_task(
     wait_for(py, work, &abandoned)
 }
 
+/// A task for a worker thread.
+type Job = Box<dyn FnOnce() + Send>;
+
+/// Idle worker threads, each by the sender of its queue. A worker is kept and reused (its
+/// stack pages and its allocator arena stay warm: with a new thread per call, 1,000 `orbit`
+/// calls cost 1.22x the CPU time of the same solves in Rust, with a kept worker 1.04x;
+/// docs/python.md); one still busy with an abandoned task is not here, so a new call never
+/// waits behind it.
+static IDLE: Mutex<Vec<mpsc::Sender<Job>>> = Mutex::new(Vec::new());
+
+/// At most this many idle workers are kept; a worker finding the list full ends.
+const MAX_IDLE: usize = 2;
+
+/// Hand `job` to an idle worker, or to a new one.
+fn submit(job: Job) -> PyResult<()> {
+    let idle = IDLE.lock().unwrap_or_else(|e| e.into_inner()).pop();
+    let job = match idle {
+        Some(tx) => match tx.send(job) {
+            Ok(()) => return Ok(()),
+            Err(mpsc::SendError(job)) => job,
+        },
+        None => job,
+    };
+    let (tx, rx) = mpsc::channel::<Job>();
+    let mine = tx.clone();
+    std::thread::Builder::new()
+        .name("vibroimpact-task".into())
+        .stack_size(WORKER_STACK)
+        .spawn(move || {
+            for job in rx.iter() {
+                job();
+                let mut idle = IDLE.lock().unwrap_or_else(|e| e.into_inner());
+                if idle.len() >= MAX_IDLE {
+                    break;
+                }
+                idle.push(mine.clone());
+            }
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the task's thread: {e}")))?;
+    tx.send(job)
+        .map_err(|_| PyRuntimeError::new_err("the task's thread ended before its task"))
+}
+
 /// Run `work` on a worker thread and wait for it with the GIL released, checking for signals
 /// every [`POLL`]; on a Python exception (KeyboardInterrupt) mark the work `abandoned` and
 /// raise it.
@@ -252,23 +296,29 @@ fn wait_for(
     abandoned: &Arc<Mutex<bool>>,
 ) -> PyResult<(String, Vec<String>)> {
     let (tx, rx) = mpsc::channel::<Outcome>();
-    let handle = std::thread::Builder::new()
-        .name("vibroimpact-task".into())
-        .stack_size(WORKER_STACK)
-        .spawn(move || {
-            let _ = tx.send(work());
-        })
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the task's thread: {e}")))?;
+    submit(Box::new(move || {
+        // A panic is caught here so that the worker lives on; the caller reports it.
+        let outcome =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).unwrap_or_else(|p| {
+                let why = p
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default();
+                Err((
+                    ErrorKind::Numerical,
+                    format!("internal error: the task panicked: {why}"),
+                ))
+            });
+        let _ = tx.send(outcome);
+    }))?;
     let mut rx = rx;
     loop {
         // The receiver is moved into the detached closure and back (it is `Send`, not `Sync`).
         let (got, back) = py.detach(move || (rx.recv_timeout(POLL), rx));
         rx = back;
         match got {
-            Ok(outcome) => {
-                let _ = handle.join();
-                return outcome.map_err(|(kind, msg)| py_err(kind, msg));
-            }
+            Ok(outcome) => return outcome.map_err(|(kind, msg)| py_err(kind, msg)),
             Err(mpsc::RecvTimeoutError::Timeout) => {
                 if let Err(e) = py.check_signals() {
                     *abandoned.lock().unwrap_or_else(|e| e.into_inner()) = true;
@@ -276,17 +326,9 @@ fn wait_for(
                 }
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => {
-                let why = match handle.join() {
-                    Err(p) => p
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                        .unwrap_or_default(),
-                    Ok(()) => String::new(),
-                };
-                return Err(PyRuntimeError::new_err(format!(
-                    "internal error: the task panicked: {why}"
-                )));
+                return Err(PyRuntimeError::new_err(
+                    "internal error: the task's thread ended without a result",
+                ))
             }
         }
     }
