@@ -155,9 +155,20 @@ pub struct State {
 
 impl State {
     /// All displacements and velocities zero at tau = 0 ("from rest"); the faces engaged at
-    /// `x = 0` (the preloaded ones) are engaged.
+    /// `x = 0` (the preloaded ones) are engaged. With a constant load (gravity, a static load:
+    /// [`System::constant`]) the displacements are its static equilibrium instead, and the faces
+    /// those engaged there.
     pub fn at_rest(sys: &System) -> State {
         let n = sys.ndof();
+        if let Some(c) = &sys.constant {
+            let mut y = DVector::zeros(2 * n);
+            y.rows_mut(0, n).copy_from(&c.rest);
+            return State {
+                time: Time::ZERO,
+                faces: sys.faces_of(c.rest.as_slice()),
+                y,
+            };
+        }
         State {
             time: Time::ZERO,
             y: DVector::zeros(2 * n),

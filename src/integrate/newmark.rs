@@ -212,6 +212,11 @@ impl NewmarkIntegrator {
     /// `rhs + g_s` (the contact load of the engaged faces, added at their dofs).
     fn add_contact_load(&self, st: FaceSet, rhs: &mut DVector<f64>) {
         let g = &self.mats[&st].g;
+        if self.sys.constant.is_some() {
+            // The constant load is on every dof, not only the engaged faces'.
+            *rhs += g;
+            return;
+        }
         for (i, _, _) in self.sys.engaged(st) {
             let d = self.sys.sites[i].dof;
             rhs[d] += g[d];

@@ -77,7 +77,9 @@ pub fn hermite_shape(xi: f64, l: f64) -> [f64; 4] {
     ]
 }
 
-/// Dimensional global matrices `(M, K)` in kg and N/m of the beam with its support springs.
+/// Dimensional global matrices `(M, K)` in kg and N/m of the beam with its node-0 support
+/// springs (when `beam.end0` is `springs`, the default), all `2 (n + 1)` dofs; the other
+/// springs and the constraints are [`super::rod`]'s.
 pub fn assemble(b: &BeamConfig) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = b.elements;
     let ndof = 2 * (n + 1);
@@ -95,8 +97,10 @@ pub fn assemble(b: &BeamConfig) -> (DMatrix<f64>, DMatrix<f64>) {
             }
         }
     }
-    k[(0, 0)] += b.k_tra;
-    k[(1, 1)] += b.k_rot;
+    if b.end0.is_springs() {
+        k[(0, 0)] += b.k_tra;
+        k[(1, 1)] += b.k_rot;
+    }
     (m, k)
 }
 

@@ -3,6 +3,7 @@
 //! [`super::sdof`] and [`super::validate`].
 
 use super::config::{BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0};
+use super::rod::{self, ConstantLoad, SpringConfig};
 use super::supports::{Face, Site};
 use super::supports_config::Gap;
 use super::validate::show;
@@ -28,8 +29,10 @@ impl ModelConfig {
     pub fn build(&self) -> Result<System, ModelError> {
         self.validate()?;
         let mut sys = match self.model {
-            ModelKind::Beam => beam_system(&self.beam, &self.contact, &self.force)
-                .map_err(|e| ill_conditioned(&self.beam, e))?,
+            ModelKind::Beam => {
+                beam_system_with(&self.beam, &self.supports, &self.contact, &self.force)
+                    .map_err(|e| ill_conditioned(&self.beam, e))?
+            }
             ModelKind::Sdof => sdof::build_system(&self.sdof),
         };
         attach_supports(self, &mut sys)?;
@@ -70,8 +73,39 @@ pub fn beam_system(
     c: &ContactConfig,
     f: &ForceConfig,
 ) -> Result<System, ModelError> {
-    let (m, k) = beam::assemble(b);
-    let w1 = modes::eigenfrequencies(&m, &k)?[0];
+    beam_system_with(b, &[], c, f)
+}
+
+/// [`beam_system`] with the spring supports `supports` and the end conditions of `b`: the
+/// constrained dofs removed from every matrix and load ([`rod::free_dofs`]).
+///
+/// # Errors
+/// As [`beam_system`]; [`ModelError::InvalidParameter`] naming `beam.end0` for ends and
+/// supports that leave a rigid-body motion, `force.node` for a force at a fixed deflection.
+pub fn beam_system_with(
+    b: &BeamConfig,
+    supports: &[SpringConfig],
+    c: &ContactConfig,
+    f: &ForceConfig,
+) -> Result<System, ModelError> {
+    let (m, k) = rod::assemble(b, supports);
+    let w1 = match modes::eigenfrequencies(&m, &k) {
+        Err(ModelError::Linalg(msg))
+            if msg.contains("stiffness") && (rod::constrained(b) || !supports.is_empty()) =>
+        {
+            return Err(invalid(
+                "beam.end0",
+                b.end0.name(),
+                format!(
+                    "ends and supports that hold the beam without a rigid-body motion \
+                     (beam.end1 = {}, {} spring supports: {msg})",
+                    b.end1.name(),
+                    supports.len()
+                ),
+            ))
+        }
+        r => r?[0],
+    };
     let mref = b.density * b.area * b.length;
     let omega0 = match b.omega0 {
         Omega0::FeFundamental => w1,
@@ -95,7 +129,14 @@ pub fn beam_system(
         ));
     }
     let mref = b.density * b.area * b.length;
-    let load = beam::load_vector(b, f)?;
+    if let Some(why) = f.node.and_then(|node| rod::fixed_by(b, node)) {
+        return Err(invalid(
+            "force.node",
+            f.node.unwrap_or_default(),
+            format!("a node whose deflection is free ({why})"),
+        ));
+    }
+    let load = rod::reduce_load(b, beam::load_vector(b, f)?);
     let damping = (&m * b.c_m + &k * b.c_k) / (mref * omega0);
     let n = m.nrows();
     Ok(System {
@@ -108,6 +149,7 @@ pub fn beam_system(
         sites: Vec::new(),
         omega0,
         x0: c.gap_m,
+        constant: None,
     })
 }
 
@@ -179,7 +221,24 @@ fn site(cfg: &ModelConfig, k: usize, sc: &Scale, others: &[Site]) -> Result<Site
             format!("a node in 0..={nodes} (beam.elements = {nodes})"),
         ));
     }
-    let dof = if sdof { 0 } else { 2 * node };
+    let dof = if sdof {
+        0
+    } else {
+        rod::deflection_dof(&cfg.beam, node).ok_or_else(|| {
+            invalid(
+                &if k == 0 {
+                    "contact.node".into()
+                } else {
+                    key("node")
+                },
+                node,
+                format!(
+                    "a node whose deflection is free ({})",
+                    rod::fixed_by(&cfg.beam, node).unwrap_or_default()
+                ),
+            )
+        })?
+    };
     if others.iter().any(|o| o.dof == dof) {
         return Err(invalid(&key("node"), node, "a node no other site uses"));
     }
@@ -245,6 +304,7 @@ fn face_stiffness(
 fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), ModelError> {
     let sdof = cfg.model == ModelKind::Sdof;
     let nodes = cfg.beam.elements;
+    let mut constant = DVector::zeros(sys.ndof());
     for (i, l) in cfg.loads.iter().enumerate() {
         let k = i + 1;
         let key = |f: &str| format!("loads.{k}.{f}");
@@ -252,7 +312,15 @@ fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), M
         if sdof {
             sys.force[0] += c;
             sys.force_sin[0] += s;
+            constant[0] += l.static_n;
             continue;
+        }
+        if let Some(why) = l.node.and_then(|node| rod::fixed_by(&cfg.beam, node)) {
+            return Err(invalid(
+                &key("node"),
+                l.node.unwrap_or_default(),
+                format!("a node whose deflection is free ({why})"),
+            ));
         }
         if l.node.is_none() && l.position_m.is_none() {
             return Err(invalid(&key("node"), "unset", "a node or a position_m"));
@@ -275,17 +343,35 @@ fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), M
                 ),
             )
         })?;
+        let v = rod::reduce_load(&cfg.beam, v);
         let scale = 1.0 / (sc.mref * sc.omega0 * sc.omega0 * cfg.contact.gap_m);
         for d in 0..v.len() {
             sys.force[d] += c * v[d] * scale;
             sys.force_sin[d] += s * v[d] * scale;
+            constant[d] += l.static_n * v[d] * scale;
         }
     }
     let a = cfg.base.amplitude;
     if a != 0.0 {
-        let n = sys.ndof();
-        let r = DVector::from_fn(n, |i, _| if sdof || i % 2 == 0 { 1.0 } else { 0.0 });
+        let r = if sdof {
+            DVector::from_element(1, 1.0)
+        } else {
+            let full = 2 * (cfg.beam.elements + 1);
+            let r = DVector::from_fn(full, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
+            rod::reduce_load(&cfg.beam, r)
+        };
         sys.base = &sys.mass * r * a;
+    }
+    if !sdof && cfg.gravity != 0.0 {
+        let q = rod::reduce_load(&cfg.beam, rod::gravity_load(&cfg.beam, cfg.gravity));
+        constant += q / (sc.mref * sc.omega0 * sc.omega0 * cfg.contact.gap_m);
+    }
+    if constant.iter().any(|f| *f != 0.0) {
+        let rest = rod::static_equilibrium(sys, &constant)?;
+        sys.constant = Some(ConstantLoad {
+            load: constant,
+            rest,
+        });
     }
     Ok(())
 }

@@ -7,6 +7,7 @@
 //! Defaults are the paper's Table 1 (beam) and the s.d.o.f. parameters of Appendix A that
 //! reproduce the paper's symmetry-breaking point (see `docs/scenes.md`).
 
+use super::rod::{End, SpringConfig};
 use super::supports_config::{gap_serde, BaseConfig, Gap, LoadConfig, SiteConfig};
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +54,14 @@ pub struct BeamConfig {
     /// The equivalent s.d.o.f. stiffness k1 in N/m of Appendix A that the `"equivalent_sdof"`
     /// omega0 uses (default [`K1_EQUIVALENT`] = 939.34 N/m).
     pub k1_equivalent: f64,
+    /// The condition at node 0 ([`End`]; default [`End::Springs`]: `k_tra`, `k_rot`, the
+    /// paper's rod).
+    #[serde(skip_serializing_if = "End::is_springs")]
+    pub end0: End,
+    /// The condition at node `elements` ([`End`]; default [`End::Free`], the paper's rod).
+    /// `springs` puts `k_tra` and `k_rot` there too.
+    #[serde(skip_serializing_if = "End::is_free")]
+    pub end1: End,
 }
 
 /// The Appendix A stiffness `k1 = F / (beta X0)` in N/m with Table 1's `F = 6 N`,
@@ -120,6 +129,8 @@ impl Default for BeamConfig {
             k_rot: 5.35e2,
             omega0: Omega0::EquivalentSdof,
             k1_equivalent: K1_EQUIVALENT,
+            end0: End::Springs,
+            end1: End::Free,
         }
     }
 }
@@ -274,6 +285,19 @@ pub struct ModelConfig {
     /// Base excitation (`base.amplitude`; default none).
     #[serde(skip_serializing_if = "BaseConfig::is_none")]
     pub base: BaseConfig,
+    /// Spring supports to ground at beam nodes (`supports.K.*`, K from 0; `super::rod`). Empty
+    /// by default.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub supports: Vec<SpringConfig>,
+    /// Gravity in m/s^2 along the deflection axis (`gravity`; default 0): the constant load
+    /// `rho A g` N/m, whose static equilibrium is the rest state (`super::rod`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub gravity: f64,
+}
+
+/// Whether `x` is zero (a constant load left out of the serialized model).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl ModelConfig {

@@ -16,6 +16,7 @@ pub mod build;
 pub mod config;
 pub mod keys;
 pub mod modes;
+pub mod rod;
 pub mod sdof;
 pub mod supports;
 pub mod supports_config;
@@ -27,9 +28,10 @@ pub use config::{
     DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
 };
 pub use keys::{KeyValue, LoadField, ModelKey, SiteField, ValueKind};
+pub use rod::{ConstantLoad, End, SpringConfig};
 pub use supports::{Face, FaceId, FaceSet, FaceTag, Side, Site, MAX_SITES};
 pub use supports_config::{BaseConfig, Gap, LoadConfig, SiteConfig};
-pub use system::System;
+pub use system::{Energies, System};
 pub use validate::{Interval, Rule, SPAN};
 
 /// A value outside its allowed range: the one payload every layer reports bad values with

@@ -3,6 +3,7 @@
 //! (the oracle the FE values converge to).
 
 use super::config::BeamConfig;
+use super::rod::{End, SpringConfig};
 use super::ModelError;
 use nalgebra::{DMatrix, Matrix4};
 
@@ -46,8 +47,61 @@ pub fn eigenfrequencies(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Vec<f64>, 
 /// # Errors
 /// As [`eigenfrequencies`].
 pub fn beam_eigenfrequencies(b: &BeamConfig) -> Result<Vec<f64>, ModelError> {
-    let (m, k) = super::beam::assemble(b);
+    supported_eigenfrequencies(b, &[])
+}
+
+/// FE eigenfrequencies in rad/s of the beam with its end conditions and the spring supports
+/// `supports`, without contact, ascending (the constrained dofs removed, `super::rod`).
+///
+/// # Errors
+/// As [`eigenfrequencies`].
+pub fn supported_eigenfrequencies(
+    b: &BeamConfig,
+    supports: &[SpringConfig],
+) -> Result<Vec<f64>, ModelError> {
+    let (m, k) = super::rod::assemble(b, supports);
     eigenfrequencies(&m, &k)
+}
+
+/// The two boundary rows of the frequency determinant at one end and their normalisation, in
+/// the columns `A, B, C, D` of `w = A cos bx + B sin bx + C cosh bx + D sinh bx` (the hyperbolic
+/// columns times `exp(-b L)`); `f` = `[cos, sin, cosh, sinh]` at that end, so that `w = [c, s,
+/// ch, sh]`, `w' / b = [-s, c, sh, ch]`, `w'' / b^2 = [-c, -s, ch, sh]`, `w''' / b^3 = [s, -c,
+/// sh, ch]`. Springs at x = 0: `EI w''' = -k_tra w`, `EI w'' = k_rot w'`; at x = L: `EI w''' =
+/// k_tra w`, `EI w'' = -k_rot w'`.
+fn end_rows(
+    b: &BeamConfig,
+    end: End,
+    at_tip: bool,
+    beta: f64,
+    f: [f64; 4],
+) -> ([[f64; 4]; 2], f64) {
+    let [c, s, ch, sh] = f;
+    let w = [c, s, ch, sh];
+    let w1 = [-s, c, sh, ch];
+    let w2 = [-c, -s, ch, sh];
+    let w3 = [s, -c, sh, ch];
+    let ei = b.flexural_rigidity;
+    let (b3, b2) = (ei * beta.powi(3), ei * beta * beta);
+    let (kt, kr) = (b.k_tra, b.k_rot);
+    let sg = if at_tip { -1.0 } else { 1.0 };
+    let comb = |p: f64, u: [f64; 4], q: f64, v: [f64; 4]| {
+        [
+            p * u[0] + q * v[0],
+            p * u[1] + q * v[1],
+            p * u[2] + q * v[2],
+            p * u[3] + q * v[3],
+        ]
+    };
+    match end {
+        End::Clamped => ([w, w1], 1.0),
+        End::Pinned => ([w, w2], 1.0),
+        End::Free => ([w2, w3], 1.0),
+        End::Springs => (
+            [comb(b3, w3, sg * kt, w), comb(b2, w2, -sg * kr * beta, w1)],
+            (kt + b3) * (b2 + kr * beta),
+        ),
+    }
 }
 
 /// Determinant of the continuous beam's boundary-condition matrix at wavenumber `beta` (1/m),
@@ -56,6 +110,22 @@ pub fn beam_eigenfrequencies(b: &BeamConfig) -> Result<Vec<f64>, ModelError> {
 /// `w(x) = A cos bx + B sin bx + C cosh bx + D sinh bx` with, at x = 0 (springs),
 /// `EI w''' = -k_tra w` and `EI w'' = k_rot w'`, and at x = L (free) `w'' = w''' = 0`.
 pub fn frequency_determinant(b: &BeamConfig, beta: f64) -> f64 {
+    if b.end0.is_springs() && b.end1.is_free() {
+        return springs_free_determinant(b, beta);
+    }
+    let a = beta * b.length;
+    let e = (-a).exp();
+    let (ch, sh) = (0.5 * (1.0 + e * e), 0.5 * (1.0 - e * e));
+    let (r0, n0) = end_rows(b, b.end0, false, beta, [1.0, 0.0, e, 0.0]);
+    let (r1, n1) = end_rows(b, b.end1, true, beta, [a.cos(), a.sin(), ch, sh]);
+    let rows = [r0[0], r0[1], r1[0], r1[1]];
+    let m = Matrix4::from_fn(|i, j| rows[i][j]);
+    m.determinant() / (n0 * n1)
+}
+
+/// [`frequency_determinant`] of the paper's supports (springs at x = 0, free at x = L), as it
+/// has always been computed (its roots are the `modes` task's documented output).
+fn springs_free_determinant(b: &BeamConfig, beta: f64) -> f64 {
     let ei = b.flexural_rigidity;
     let a = beta * b.length;
     let (ca, sa) = (a.cos(), a.sin());

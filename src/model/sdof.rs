@@ -26,6 +26,7 @@ pub fn build_system(s: &SdofConfig) -> System {
         sites: Vec::new(),
         omega0: 1.0,
         x0: 1.0,
+        constant: None,
     }
 }
 

@@ -75,6 +75,15 @@ pub struct LoadConfig {
     pub amplitude: f64,
     /// Phase lag in rad (`A cos(omega tau - phase)`), finite.
     pub phase: f64,
+    /// A constant (static) load at the same place (`loads.K.static`): N for the beam, `beta`
+    /// units for the s.d.o.f., in `[-6e6, 6e6]`; default 0 (`super::rod`).
+    #[serde(rename = "static", skip_serializing_if = "is_zero")]
+    pub static_n: f64,
+}
+
+/// Whether `x` is zero (a static load left out of the serialized model).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// The base excitation: the supports move by `amplitude cos(omega tau)` (`base.amplitude`).

@@ -25,9 +25,26 @@
 //! omega ([`System::harmonic_load`]). Displacements of a base-excited model are relative to the
 //! base.
 
+use super::rod::ConstantLoad;
 use super::supports::{Face, FaceId, FaceSet, Side, Site, MAX_SITES};
 use super::{invalid, ModelError};
 use nalgebra::{Complex, DMatrix, DVector};
+
+/// The mechanical energies of a state, in units of `m omega0^2 X0^2` (module docs): without
+/// damping and harmonic load `total` is conserved, across contact switches too.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Energies {
+    /// `v^T M v / 2`.
+    pub kinetic: f64,
+    /// `x^T K x / 2`: the beam's strain energy and its end and support springs'.
+    pub strain: f64,
+    /// `sum k (x_d -+ g)^2 / 2` over the engaged faces.
+    pub contact: f64,
+    /// The constant load's potential `-f_c^T x` (0 without a constant load).
+    pub load: f64,
+    /// The sum of the four.
+    pub total: f64,
+}
 
 /// A dimensionless structural system with contact sites (module docs).
 ///
@@ -58,6 +75,10 @@ pub struct System {
     pub omega0: f64,
     /// The gap X0 in metres that scales displacements (1 for the s.d.o.f. model).
     pub x0: f64,
+    /// The constant load (gravity, static point loads) and its static equilibrium, the rest
+    /// state ([`ConstantLoad`]); `None` without one (the paper's rod). It enters every contact
+    /// state's constant term ([`System::contact_load`]).
+    pub constant: Option<ConstantLoad>,
 }
 
 impl System {
@@ -159,9 +180,13 @@ impl System {
     }
 
     /// Constant load of state `s` (n): `+k g e_d` for an engaged positive face, `-k g e_d` for
-    /// an engaged negative one, so that the elastic contact force is `-k x_d e_d` plus it.
+    /// an engaged negative one, so that the elastic contact force is `-k x_d e_d` plus it; plus
+    /// the model's constant load ([`System::constant`]) when it has one.
     pub fn contact_load(&self, s: FaceSet) -> DVector<f64> {
-        let mut g = DVector::zeros(self.ndof());
+        let mut g = match &self.constant {
+            Some(c) => c.load.clone(),
+            None => DVector::zeros(self.ndof()),
+        };
         for (i, side, f) in self.engaged(s) {
             let d = self.sites[i].dof;
             g[d] += match side {
@@ -265,11 +290,33 @@ impl System {
             .sum()
     }
 
-    /// Total mechanical energy `v^T M v / 2 + x^T K x / 2 + contact energy` of a state.
+    /// The energies of a state (units of `m omega0^2 X0^2`): kinetic, strain (beam and its
+    /// springs), contact (engaged faces) and the constant load's potential.
+    pub fn energies(&self, x: &DVector<f64>, v: &DVector<f64>) -> Energies {
+        let kinetic = 0.5 * v.dot(&(&self.mass * v));
+        let strain = 0.5 * x.dot(&(&self.stiffness * x));
+        // `+ 0.0`: an empty sum is -0.0, printed `-0.0`.
+        let contact = self.contact_energy(x.as_slice()) + 0.0;
+        let load = self.constant.as_ref().map_or(0.0, |c| -c.load.dot(x));
+        Energies {
+            kinetic,
+            strain,
+            contact,
+            load,
+            total: kinetic + strain + contact + load,
+        }
+    }
+
+    /// Total mechanical energy `v^T M v / 2 + x^T K x / 2 + contact energy` of a state, less
+    /// the constant load's work `f_c^T x` when the model has one (its potential).
     pub fn energy(&self, x: &DVector<f64>, v: &DVector<f64>) -> f64 {
-        0.5 * v.dot(&(&self.mass * v))
+        let e = 0.5 * v.dot(&(&self.mass * v))
             + 0.5 * x.dot(&(&self.stiffness * x))
-            + self.contact_energy(x.as_slice())
+            + self.contact_energy(x.as_slice());
+        match &self.constant {
+            Some(c) => e - c.load.dot(x),
+            None => e,
+        }
     }
 
     /// Whether `x -> -x, tau -> tau + pi / omega` maps solutions to solutions: every site's two

@@ -623,7 +623,8 @@ impl ModelConfig {
                 K::ForcePositionM.check(self)?;
             }
         }
-        self.validate_supports()
+        self.validate_supports()?;
+        super::rod::validate_rod(self)
     }
 
     /// Check `base.amplitude`, every set field of every site and every extra load (in that
@@ -685,7 +686,7 @@ impl ModelConfig {
         ] {
             k.check(&beam)?;
         }
-        Ok(())
+        super::rod::validate_rod(&beam)
     }
 }
 

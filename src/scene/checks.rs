@@ -151,7 +151,9 @@ pub(crate) fn require_mirror(sys: &System, key: &str) -> Result<(), SceneError> 
     }
 }
 
-/// The dof of beam node `node` (`2 node`; 0 for the s.d.o.f.), with the key `node` and its range.
+/// The dof of beam node `node`'s deflection (`2 node` less the dofs an end condition removes,
+/// [`crate::model::rod::deflection_dof`]; 0 for the s.d.o.f.), with the key `node` and its
+/// range (a node whose deflection an end fixes is refused).
 ///
 /// # Errors
 /// [`SceneError::InvalidValue`] naming `node`.
@@ -159,7 +161,18 @@ pub(crate) fn node_dof(cfg: &ModelConfig, node: usize) -> Result<usize, SceneErr
     match cfg.model {
         ModelKind::Sdof if node == 0 => Ok(0),
         ModelKind::Sdof => Err(bad("node", node, "0 (the s.d.o.f. mass)")),
-        ModelKind::Beam if node <= cfg.beam.elements => Ok(2 * node),
+        ModelKind::Beam if node <= cfg.beam.elements => {
+            crate::model::rod::deflection_dof(&cfg.beam, node).ok_or_else(|| {
+                bad(
+                    "node",
+                    node,
+                    format!(
+                        "a node whose deflection is free ({})",
+                        crate::model::rod::fixed_by(&cfg.beam, node).unwrap_or_default()
+                    ),
+                )
+            })
+        }
         ModelKind::Beam => Err(bad(
             "node",
             node,

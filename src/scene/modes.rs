@@ -31,7 +31,8 @@ pub struct ModesReport {
     /// `frequencies_rad_s / omega0_rad_s`: the eigenfrequencies in the dimensionless time of
     /// eq. 1 (compare with the forcing frequency omega).
     pub dimensionless: Vec<f64>,
-    /// The first four eigenfrequencies of the continuous beam with the same supports, rad/s.
+    /// The first four eigenfrequencies of the continuous beam with the same end conditions,
+    /// rad/s (empty with spring supports `supports.K`, which the closed form does not hold).
     pub continuous_rad_s: Vec<f64>,
 }
 
@@ -46,14 +47,19 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
     // neither checked nor used (`modes --elements 1` must not fail on `contact.node = 3`).
     let mut beam_cfg = cfg.clone();
     beam_cfg.model = ModelKind::Beam;
+    // The tip, or the last node whose deflection no end condition fixes.
+    let node = (0..=cfg.beam.elements)
+        .rev()
+        .find(|&k| crate::model::rod::deflection_dof(&cfg.beam, k).is_some())
+        .unwrap_or(cfg.beam.elements);
     beam_cfg.contact = crate::model::ContactConfig {
-        node: cfg.beam.elements,
+        node,
         ..Default::default()
     };
     beam_cfg.force = crate::model::ForceConfig::default();
     // Assembled first: a factorization failure names the values that set the conditioning.
     let w0 = beam_cfg.build()?.omega0;
-    let f = modes::beam_eigenfrequencies(&cfg.beam)?;
+    let f = modes::supported_eigenfrequencies(&cfg.beam, &cfg.supports)?;
     let w1 = f[0];
     Ok(ModesReport {
         elements: cfg.beam.elements,
@@ -63,7 +69,11 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
         ratios: f.iter().map(|w| w / w1).collect(),
         dimensionless: f.iter().map(|w| w / w0).collect(),
         frequencies_rad_s: f,
-        continuous_rad_s: modes::continuous_eigenfrequencies(&cfg.beam, 4),
+        continuous_rad_s: if cfg.supports.is_empty() {
+            modes::continuous_eigenfrequencies(&cfg.beam, 4)
+        } else {
+            Vec::new()
+        },
     })
 }
 

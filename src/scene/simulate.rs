@@ -196,6 +196,9 @@ pub struct SimulateReport {
     /// The state at the end.
     #[serde(rename = "final")]
     pub final_state: FinalState,
+    /// The energies of the end state (units of `m omega0^2 X0^2`: kinetic, strain, contact,
+    /// the constant load's potential, total).
+    pub energy: crate::model::Energies,
     /// Contact switches after the transient (the length of `events` when they are kept).
     #[serde(skip)]
     pub events_count: u64,
@@ -248,8 +251,8 @@ pub fn run_simulate_keeping(
     Ok(r)
 }
 
-/// The CSV header: `tau,x,v` of the contact node (the paper's rod), else `tau` and
-/// `x_siteK,v_siteK` of every site.
+/// The CSV header: `tau,x,v` of the contact node (the paper's rod), else `tau`,
+/// `x_siteK,v_siteK` of every site and the energies `kinetic,strain,contact,load`.
 fn csv_header(sys: &System) -> String {
     if sys.paper_form() {
         return "tau,x,v".into();
@@ -258,15 +261,25 @@ fn csv_header(sys: &System) -> String {
     for k in 0..sys.sites.len() {
         head.push_str(&format!(",x_site{k},v_site{k}"));
     }
+    head.push_str(",kinetic,strain,contact,load");
     head
 }
 
-/// The CSV row of `s`: `tau` and `x,v` of every site (of the contact node for the paper's rod).
+/// The CSV row of `s`: `tau` and `x,v` of every site (of the contact node for the paper's rod),
+/// then (beyond the paper's rod) the energies of [`System::energies`].
 fn csv_row(w: &mut dyn std::io::Write, s: &State, tp: f64, sys: &System) -> std::io::Result<()> {
     let n = sys.ndof();
     write!(w, "{:.12}", s.time.tau(tp))?;
     for site in &sys.sites {
         write!(w, ",{:.12e},{:.12e}", s.y[site.dof], s.y[n + site.dof])?;
+    }
+    if !sys.paper_form() {
+        let e = sys.energies(&s.y.rows(0, n).into_owned(), &s.y.rows(n, n).into_owned());
+        write!(
+            w,
+            ",{:.12e},{:.12e},{:.12e},{:.12e}",
+            e.kinetic, e.strain, e.contact, e.load
+        )?;
     }
     writeln!(w)
 }
@@ -400,6 +413,10 @@ fn simulate_into(
         section_count,
         section_tail: tail.into_iter().collect(),
         tail: last.into_iter().collect(),
+        energy: sys.energies(
+            &state.y.rows(0, n).into_owned(),
+            &state.y.rows(n, n).into_owned(),
+        ),
         final_state,
         csv: None,
     })

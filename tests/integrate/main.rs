@@ -14,6 +14,7 @@ mod support {
 
 mod beam_vs_rk;
 mod conformance;
+mod constant_load;
 mod contact_damping;
 mod newmark;
 mod root_tol;

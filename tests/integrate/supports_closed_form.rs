@@ -29,6 +29,7 @@ fn sdof(zeta: f64, beta: f64, pos: Option<Face>, neg: Option<Face>) -> System {
         sites: vec![Site { dof: 0, pos, neg }],
         omega0: 1.0,
         x0: 1.0,
+        constant: None,
     };
     sys.check().expect("a valid s.d.o.f.");
     sys
@@ -196,6 +197,7 @@ fn symmetric_pair_switches_simultaneously() {
             .collect(),
         omega0: 1.0,
         x0: 1.0,
+        constant: None,
     };
     pair.check().expect("a valid pair");
     // The symmetric motion x0 = x1 = x is that of one oscillator (the coupling does not act).

@@ -8,5 +8,6 @@ mod support {
 
 mod keys;
 mod modes;
+mod rod;
 mod supports_config;
 mod supports_identity;

@@ -1,6 +1,6 @@
 //! Adaptive Dormand-Prince 5(4) oracle for a rod on several supports, independent of the exact
 //! integrator: it builds the vector field from the raw fields of [`System`] (mass, damping,
-//! stiffness, loads, base, and each face's gap, stiffness and dashpot), with `M^-1` from
+//! stiffness, loads, base, the constant load, and each face's gap, stiffness and dashpot), with `M^-1` from
 //! nalgebra's inverse, and none of `System`'s helpers (`stiffness_in`, `contact_load`,
 //! `first_order_matrix`, `harmonic_load`) nor anything of `integrate` but the `EventKind` label.
 //!
@@ -36,6 +36,8 @@ pub struct Oracle {
     c: DMatrix<f64>,
     fc: Vec<f64>,
     fs: Vec<f64>,
+    /// The constant load (gravity, static loads; zero without), from `System::constant`.
+    f0: Vec<f64>,
     /// (site, side, dof, gap, stiffness, dashpot) of every face.
     faces: Vec<(usize, Side, usize, f64, f64, f64)>,
     omega: f64,
@@ -97,6 +99,9 @@ impl Oracle {
         let w2 = omega * omega;
         let fc = (0..n).map(|i| s.force[i] + w2 * s.base[i]).collect();
         let fs = (0..n).map(|i| s.force_sin[i]).collect();
+        let f0 = (0..n)
+            .map(|i| s.constant.as_ref().map_or(0.0, |c| c.load[i]))
+            .collect();
         let mut faces = Vec::new();
         for (j, site) in s.sites.iter().enumerate() {
             if let Some(f) = site.pos {
@@ -113,6 +118,7 @@ impl Oracle {
             c: s.damping.clone(),
             fc,
             fs,
+            f0,
             faces,
             omega,
             tol,
@@ -138,7 +144,7 @@ impl Oracle {
         let n = self.n;
         let (cw, sw) = ((self.omega * tau).cos(), (self.omega * tau).sin());
         for i in 0..n {
-            let mut f = self.fc[i] * cw + self.fs[i] * sw;
+            let mut f = self.fc[i] * cw + self.fs[i] * sw + self.f0[i];
             for j in 0..n {
                 f -= self.k[(i, j)] * y[j] + self.c[(i, j)] * y[n + j];
             }
