@@ -28,6 +28,7 @@ mod montecarlo;
 mod outputs;
 mod progress;
 mod random;
+mod rods;
 mod shard_calibrate;
 mod shard_map;
 mod signals;
