@@ -82,6 +82,8 @@ fn the_fuel_rod_scene_runs_orbit_continuation_random_and_wear() {
     assert!(parts[0] >= 0.0 && parts[1] > 0.0 && parts[2] >= 0.0, "{e}");
     // Gravity pulls towards the negative faces: its potential -f_c^T x is negative at the sag.
     assert!(parts[3] < 0.0, "{e}");
+    // `total` is the same four-term sum, rounded in JSON's shortest round-trip form: equal to
+    // a few ulps.
     assert!((parts.iter().sum::<f64>() - total).abs() <= 1e-12 * total.abs().max(1.0));
     // 28 dofs, less the two pinned deflections.
     assert_eq!(sim["final"]["x"].as_array().unwrap().len(), 28);

@@ -258,7 +258,8 @@ fn the_sag_engages_a_stop_it_reaches() {
     assert!(rest[d] < -10.0, "tip at {}", rest[d]);
     let s = sys.faces_of(rest.as_slice());
     assert!(!s.is_free());
-    // K_s x = f_c + g_s holds at the rest state of its own face set.
+    // K_s x = f_c + g_s holds at the rest state of its own face set, to the round-off of the
+    // Cholesky solve (eps times the condition of K_s at 32 elements, ~1e7).
     let r = sys.stiffness_in(s) * rest - sys.contact_load(s);
     assert!(
         r.amax() < 1e-9 * sys.contact_load(s).amax(),
