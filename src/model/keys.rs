@@ -20,12 +20,16 @@
 //!
 //! Besides the leaves of the paper's model ([`ModelKey::ALL`]) there are the keys of the
 //! supports model: `base.amplitude`, `sdof.w2_1`, `sdof.w2_2` ([`ModelKey::SUPPORTS`]) and the
-//! indexed `contacts.K.<field>` ([`SiteField`]) and `loads.K.<field>` ([`LoadField`], K >= 1).
+//! indexed `contacts.K.<field>` ([`SiteField`]) and `loads.K.<field>` ([`LoadField`], K >= 1);
+//! and the keys of the full-length rod ([`ModelKey::ROD`]): `beam.end0`, `beam.end1`,
+//! `gravity` and the indexed `supports.K.<field>` ([`SupportField`], K from 0).
 //! `contacts.0.node`, `contacts.0.gap_pos` and `contacts.0.gap_neg` name the same values as
 //! `contact.node`, `contact.gap1` and `contact.gap2` (site 0 is the shorthand's); a message
 //! names the key as it was given.
 
 use super::config::{ModelConfig, ModelKind, Omega0};
+pub use super::key_fields::{LoadField, SiteField, SupportField};
+use super::rod::{End, SpringConfig};
 use super::supports::MAX_SITES;
 use super::supports_config::{LoadConfig, SiteConfig};
 use super::{invalid, ModelError};
@@ -93,88 +97,14 @@ pub enum ModelKey {
     Site(u8, SiteField),
     /// `loads.K.<field>`: a value of extra load K (from 1; load 0 is `force` / `sdof.beta`).
     Load(u8, LoadField),
-}
-
-/// A field of a site, `contacts.K.<field>` ([`SiteConfig`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum SiteField {
-    /// `node`: the beam node.
-    Node,
-    /// `gap_pos`: the positive face's gap (units of X0) or none.
-    GapPos,
-    /// `gap_neg`: the negative face's gap or none.
-    GapNeg,
-    /// `stiffness`: both faces' stiffness (N/m; the s.d.o.f.: the ratio w^2).
-    Stiffness,
-    /// `stiffness_pos`: the positive face's stiffness.
-    StiffnessPos,
-    /// `stiffness_neg`: the negative face's stiffness.
-    StiffnessNeg,
-    /// `dashpot_pos`: the positive face's dashpot (N s/m; the s.d.o.f.: `c / (m omega0)`).
-    DashpotPos,
-    /// `dashpot_neg`: the negative face's dashpot.
-    DashpotNeg,
-}
-
-impl SiteField {
-    /// Every field, in the order of [`SiteConfig`].
-    pub const ALL: [SiteField; 8] = [
-        SiteField::Node,
-        SiteField::GapPos,
-        SiteField::GapNeg,
-        SiteField::Stiffness,
-        SiteField::StiffnessPos,
-        SiteField::StiffnessNeg,
-        SiteField::DashpotPos,
-        SiteField::DashpotNeg,
-    ];
-
-    /// The field's name (`gap_pos`).
-    pub fn name(self) -> &'static str {
-        match self {
-            SiteField::Node => "node",
-            SiteField::GapPos => "gap_pos",
-            SiteField::GapNeg => "gap_neg",
-            SiteField::Stiffness => "stiffness",
-            SiteField::StiffnessPos => "stiffness_pos",
-            SiteField::StiffnessNeg => "stiffness_neg",
-            SiteField::DashpotPos => "dashpot_pos",
-            SiteField::DashpotNeg => "dashpot_neg",
-        }
-    }
-}
-
-/// A field of an extra load, `loads.K.<field>` ([`LoadConfig`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum LoadField {
-    /// `node`: the beam node (clears `position_m`).
-    Node,
-    /// `position_m`: the position in m (clears `node`).
-    PositionM,
-    /// `amplitude`: N for the beam, beta units for the s.d.o.f.
-    Amplitude,
-    /// `phase`: the phase lag in rad.
-    Phase,
-}
-
-impl LoadField {
-    /// Every field, in the order of [`LoadConfig`].
-    pub const ALL: [LoadField; 4] = [
-        LoadField::Node,
-        LoadField::PositionM,
-        LoadField::Amplitude,
-        LoadField::Phase,
-    ];
-
-    /// The field's name (`amplitude`).
-    pub fn name(self) -> &'static str {
-        match self {
-            LoadField::Node => "node",
-            LoadField::PositionM => "position_m",
-            LoadField::Amplitude => "amplitude",
-            LoadField::Phase => "phase",
-        }
-    }
+    /// `beam.end0`: the condition at node 0 ([`End`]).
+    BeamEnd0,
+    /// `beam.end1`: the condition at the last node ([`End`]).
+    BeamEnd1,
+    /// `gravity`: m/s^2 along the deflection axis.
+    Gravity,
+    /// `supports.K.<field>`: a value of spring support K (from 0).
+    Support(u8, SupportField),
 }
 
 /// The kind of value a [`ModelKey`] holds.
@@ -196,6 +126,8 @@ pub enum ValueKind {
     Omega0,
     /// A gap: a real number, or [`KeyValue::Unset`] for none (no stop on that side).
     Gap,
+    /// An end condition ([`KeyValue::End`]).
+    End,
 }
 
 /// A value read from or written to a [`ModelConfig`] by a [`ModelKey`].
@@ -213,6 +145,8 @@ pub enum KeyValue {
     Omega0(Omega0),
     /// No value (`force.node` or `force.position_m` = `null`; a gap of `none`).
     Unset,
+    /// An end condition (`beam.end0`, `beam.end1`).
+    End(End),
 }
 
 impl std::fmt::Display for ModelKey {
@@ -234,6 +168,7 @@ impl std::str::FromStr for ModelKey {
         if let Some(k) = ModelKey::ALL
             .iter()
             .chain(ModelKey::SUPPORTS.iter())
+            .chain(ModelKey::ROD.iter())
             .copied()
             .find(|k| k.name() == s)
         {
@@ -244,16 +179,30 @@ impl std::str::FromStr for ModelKey {
         let (list, max) = match list {
             Some("contacts") => ("contacts", MAX_SITES - 1),
             Some("loads") => ("loads", 255),
+            Some("supports") => ("supports", 255),
             _ => return Err(ModelError::UnknownKey { key: s.into() }),
         };
         let Some(k) = idx.and_then(|k| k.parse::<usize>().ok()) else {
             return Err(invalid(
                 s,
                 idx.unwrap_or(""),
-                "contacts.K.<field> or loads.K.<field> with K = 0, 1, ...",
+                "contacts.K.<field>, loads.K.<field> or supports.K.<field> with K = 0, 1, ...",
             ));
         };
         let field = field.unwrap_or("");
+        if list == "supports" {
+            if k > max {
+                return Err(invalid(s, k, format!("a support index in 0..={max}")));
+            }
+            return SupportField::ALL
+                .into_iter()
+                .find(|f| f.name() == field)
+                .map(|f| ModelKey::Support(k as u8, f))
+                .ok_or_else(|| {
+                    let names: Vec<_> = SupportField::ALL.iter().map(|f| f.name()).collect();
+                    invalid(s, field, format!("a support field: {}", names.join(", ")))
+                });
+        }
         if list == "contacts" {
             if k > max {
                 return Err(invalid(
@@ -328,17 +277,22 @@ impl ModelKey {
         ModelKey::SdofW2Neg,
     ];
 
+    /// The keys of the full-length rod that are not indexed (`beam.end0`, `beam.end1`,
+    /// `gravity`; `docs/supports.md`, "Ends, springs and constant loads").
+    pub const ROD: [ModelKey; 3] = [ModelKey::BeamEnd0, ModelKey::BeamEnd1, ModelKey::Gravity];
+
     /// The names of [`ModelKey::ALL`], in that order.
     pub fn names() -> Vec<String> {
         ModelKey::ALL.iter().map(|k| k.name()).collect()
     }
 
     /// Every key a model takes, as a message lists them: the names of [`ModelKey::ALL`] and
-    /// [`ModelKey::SUPPORTS`], then the indexed patterns `contacts.K.<field>` and
-    /// `loads.K.<field>`.
+    /// [`ModelKey::SUPPORTS`] and [`ModelKey::ROD`], then the indexed patterns
+    /// `contacts.K.<field>`, `loads.K.<field>` and `supports.K.<field>`.
     pub fn all_names() -> Vec<String> {
         let mut v = ModelKey::names();
         v.extend(ModelKey::SUPPORTS.iter().map(|k| k.name()));
+        v.extend(ModelKey::ROD.iter().map(|k| k.name()));
         v.extend(
             SiteField::ALL
                 .iter()
@@ -349,6 +303,11 @@ impl ModelKey {
                 .iter()
                 .map(|f| format!("loads.K.{}", f.name())),
         );
+        v.extend(
+            SupportField::ALL
+                .iter()
+                .map(|f| format!("supports.K.{}", f.name())),
+        );
         v
     }
 
@@ -358,6 +317,7 @@ impl ModelKey {
         match self {
             K::Site(k, f) => return format!("contacts.{k}.{}", f.name()),
             K::Load(k, f) => return format!("loads.{k}.{}", f.name()),
+            K::Support(k, f) => return format!("supports.{k}.{}", f.name()),
             _ => {}
         }
         let s: &'static str = match self {
@@ -388,7 +348,10 @@ impl ModelKey {
             K::BaseAmplitude => "base.amplitude",
             K::SdofW2Pos => "sdof.w2_1",
             K::SdofW2Neg => "sdof.w2_2",
-            K::Site(..) | K::Load(..) => unreachable!("named above"),
+            K::BeamEnd0 => "beam.end0",
+            K::BeamEnd1 => "beam.end1",
+            K::Gravity => "gravity",
+            K::Site(..) | K::Load(..) | K::Support(..) => unreachable!("named above"),
         };
         s.to_string()
     }
@@ -398,9 +361,11 @@ impl ModelKey {
         use ModelKey as K;
         match self {
             K::BeamElements | K::ContactNode | K::Site(0, SiteField::Node) => ValueKind::Count,
-            K::ForceNode | K::Site(_, SiteField::Node) | K::Load(_, LoadField::Node) => {
-                ValueKind::OptionalCount
-            }
+            K::ForceNode
+            | K::Site(_, SiteField::Node)
+            | K::Load(_, LoadField::Node)
+            | K::Support(_, SupportField::Node) => ValueKind::OptionalCount,
+            K::BeamEnd0 | K::BeamEnd1 => ValueKind::End,
             K::ForcePositionM | K::Load(_, LoadField::PositionM) => ValueKind::OptionalNumber,
             K::ContactGap1 | K::ContactGap2 => ValueKind::Gap,
             K::Site(_, SiteField::GapPos | SiteField::GapNeg) => ValueKind::Gap,
@@ -433,6 +398,7 @@ impl ModelKey {
             K::SdofW2 => &mut cfg.sdof.w2,
             K::SdofZeta => &mut cfg.sdof.zeta,
             K::BaseAmplitude => &mut cfg.base.amplitude,
+            K::Gravity => &mut cfg.gravity,
             _ => return None,
         })
     }
@@ -480,6 +446,19 @@ impl ModelKey {
                     LoadField::PositionM => opt(l.position_m),
                     LoadField::Amplitude => KeyValue::Number(l.amplitude),
                     LoadField::Phase => KeyValue::Number(l.phase),
+                    LoadField::Static => KeyValue::Number(l.static_n),
+                }
+            }
+            K::BeamEnd0 => KeyValue::End(cfg.beam.end0),
+            K::BeamEnd1 => KeyValue::End(cfg.beam.end1),
+            K::Support(k, f) => {
+                let Some(s) = cfg.supports.get(k as usize) else {
+                    return KeyValue::Unset;
+                };
+                match f {
+                    SupportField::Node => s.node.map_or(KeyValue::Unset, KeyValue::Count),
+                    SupportField::KTra => KeyValue::Number(s.k_tra),
+                    SupportField::KRot => KeyValue::Number(s.k_rot),
                 }
             }
             _ => {
@@ -537,6 +516,23 @@ impl ModelKey {
             cfg.loads.push(LoadConfig::default());
         }
         Ok(&mut cfg.loads[k - 1])
+    }
+
+    /// The spring support entry `k` (from 0) of `cfg.supports`, appended when `k` is the next
+    /// one.
+    fn support_mut(self, cfg: &mut ModelConfig, k: usize) -> Result<&mut SpringConfig, ModelError> {
+        let next = cfg.supports.len();
+        if k > next {
+            return Err(invalid(
+                &self.name(),
+                k,
+                format!("a support index in 0..={next} (numbered from 0 without holes)"),
+            ));
+        }
+        if k == next {
+            cfg.supports.push(SpringConfig::default());
+        }
+        Ok(&mut cfg.supports[k])
     }
 
     /// Write `value` to this key of `cfg`, without validating (see [`ModelConfig::validate`]).
@@ -617,6 +613,19 @@ impl ModelKey {
                     (LoadField::PositionM, V::Unset) => l.position_m = None,
                     (LoadField::Amplitude, V::Number(x)) => l.amplitude = x,
                     (LoadField::Phase, V::Number(x)) => l.phase = x,
+                    (LoadField::Static, V::Number(x)) => l.static_n = x,
+                    (_, v) => return Err(wrong(self, v)),
+                }
+            }
+            (K::BeamEnd0, V::End(e)) => cfg.beam.end0 = e,
+            (K::BeamEnd1, V::End(e)) => cfg.beam.end1 = e,
+            (K::Support(k, f), v) => {
+                let s = self.support_mut(cfg, k as usize)?;
+                match (f, v) {
+                    (SupportField::Node, V::Count(n)) => s.node = Some(n),
+                    (SupportField::Node, V::Unset) => s.node = None,
+                    (SupportField::KTra, V::Number(x)) => s.k_tra = x,
+                    (SupportField::KRot, V::Number(x)) => s.k_rot = x,
                     (_, v) => return Err(wrong(self, v)),
                 }
             }
@@ -703,6 +712,11 @@ impl ModelKey {
                 _ => Value::String(raw.into()),
             },
         };
+        if self.kind() == ValueKind::End {
+            return self
+                .value_from_json(json)
+                .map_err(|_| invalid(&self.name(), raw, End::ALLOWED));
+        }
         self.value_from_json(json).map_err(|e| {
             invalid(
                 &self.name(),
@@ -729,6 +743,7 @@ impl ModelKey {
             ValueKind::Switch => KeyValue::Switch(serde_json::from_value(v)?),
             ValueKind::Model => KeyValue::Model(serde_json::from_value(v)?),
             ValueKind::Omega0 => KeyValue::Omega0(serde_json::from_value(v)?),
+            ValueKind::End => KeyValue::End(serde_json::from_value(v)?),
             ValueKind::Gap => match v {
                 Value::String(s) if s == "none" => KeyValue::Unset,
                 v => serde_json::from_value::<Option<f64>>(v)?

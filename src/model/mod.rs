@@ -14,6 +14,7 @@
 pub mod beam;
 pub mod build;
 pub mod config;
+pub mod key_fields;
 pub mod keys;
 pub mod modes;
 pub mod rod;
@@ -27,7 +28,8 @@ pub use config::{
     BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
     DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
 };
-pub use keys::{KeyValue, LoadField, ModelKey, SiteField, ValueKind};
+pub use key_fields::{LoadField, SiteField, SupportField};
+pub use keys::{KeyValue, ModelKey, ValueKind};
 pub use rod::{ConstantLoad, End, SpringConfig};
 pub use supports::{Face, FaceId, FaceSet, FaceTag, Side, Site, MAX_SITES};
 pub use supports_config::{BaseConfig, Gap, LoadConfig, SiteConfig};

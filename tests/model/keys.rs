@@ -17,7 +17,7 @@ use vibroimpact::continuation::{with_param, Param};
 use vibroimpact::model::modes::beam_eigenfrequencies;
 use vibroimpact::model::{
     FaceId, FaceTag, InvalidValue, KeyValue, LoadField, ModelConfig, ModelError, ModelKey,
-    ModelKind, Omega0, Rule, SiteField, ValueKind,
+    ModelKind, Omega0, Rule, SiteField, SupportField, ValueKind,
 };
 use vibroimpact::scene::{apply_set, SceneError};
 use vibroimpact::stop::GapAt;
@@ -129,8 +129,23 @@ fn keys_are_the_leaves_of_the_serialized_model() {
     assert_eq!(all[..24], tree[..]);
     assert_eq!(
         all.len(),
-        24 + ModelKey::SUPPORTS.len() + SiteField::ALL.len() + LoadField::ALL.len()
+        24 + ModelKey::SUPPORTS.len()
+            + ModelKey::ROD.len()
+            + SiteField::ALL.len()
+            + LoadField::ALL.len()
+            + SupportField::ALL.len()
     );
+    for k in ModelKey::ROD {
+        assert!(!tree.contains(&k.name()), "{k}");
+        assert_eq!(k.name().parse::<ModelKey>().unwrap(), k);
+    }
+    for f in SupportField::ALL {
+        for i in [0u8, 2] {
+            let k = ModelKey::Support(i, f);
+            assert_eq!(k.name(), format!("supports.{i}.{}", f.name()));
+            assert_eq!(k.name().parse::<ModelKey>().unwrap(), k);
+        }
+    }
     assert!(all.contains(&"contacts.K.gap_pos".to_string()));
     assert!(all.contains(&"loads.K.phase".to_string()));
 }
@@ -159,6 +174,7 @@ fn json(v: KeyValue) -> serde_json::Value {
         KeyValue::Switch(b) => serde_json::json!(b),
         KeyValue::Model(m) => serde_json::to_value(m).unwrap(),
         KeyValue::Omega0(o) => serde_json::to_value(o).unwrap(),
+        KeyValue::End(e) => serde_json::to_value(e).unwrap(),
         KeyValue::Unset => serde_json::Value::Null,
     }
 }
@@ -615,4 +631,58 @@ fn read_by_agrees_with_the_rules_of_each_model() {
         }
         assert!(key.check_read(&beam, "param").is_ok() == key.read_by(ModelKind::Beam));
     }
+}
+
+/// The keys of the full-length rod (`beam.end0`, `beam.end1`, `gravity`, `supports.K.*`,
+/// `loads.K.static`) set through their text (`--set`) give the model the scene's JSON gives.
+#[test]
+fn rod_keys_set_by_text_equal_the_scene_tree() {
+    let sets = [
+        ("beam.end0", "clamped"),
+        ("beam.end1", "pinned"),
+        ("gravity", "9.81"),
+        ("supports.0.node", "2"),
+        ("supports.0.k_tra", "1e4"),
+        ("supports.0.k_rot", "50"),
+        ("supports.1.node", "3"),
+        ("supports.1.k_tra", "2e3"),
+        ("loads.1.node", "3"),
+        ("loads.1.static", "-2.5"),
+    ];
+    let mut c = ModelConfig::default();
+    for (key, text) in sets {
+        let k: ModelKey = key.parse().unwrap();
+        let v = k.parse_value(&c, text).unwrap();
+        k.set(&mut c, v).unwrap();
+        assert_eq!(k.get(&c), v, "{key}");
+    }
+    let mut tree = serde_json::to_value(ModelConfig::default()).unwrap();
+    let o = tree.as_object_mut().unwrap();
+    o["beam"]["end0"] = "clamped".into();
+    o["beam"]["end1"] = "pinned".into();
+    o.insert("gravity".into(), 9.81.into());
+    o.insert(
+        "supports".into(),
+        serde_json::json!([
+            {"node": 2, "k_tra": 1e4, "k_rot": 50.0},
+            {"node": 3, "k_tra": 2e3}
+        ]),
+    );
+    o.insert(
+        "loads".into(),
+        serde_json::json!([{"node": 3, "amplitude": 0.0, "phase": 0.0, "static": -2.5}]),
+    );
+    let via_tree: ModelConfig = serde_json::from_value(tree).unwrap();
+    assert_eq!(c, via_tree);
+    c.validate().unwrap();
+    // An unknown end names the allowed ones; a support index past the next is refused.
+    let k: ModelKey = "beam.end1".parse().unwrap();
+    let e = k.parse_value(&c, "welded").unwrap_err().to_string();
+    assert!(
+        e.contains("beam.end1") && e.contains("clamped, pinned, free, springs"),
+        "{e}"
+    );
+    let k: ModelKey = "supports.5.node".parse().unwrap();
+    let e = k.set(&mut c, KeyValue::Count(1)).unwrap_err().to_string();
+    assert!(e.contains("supports.5.node") && e.contains("0..=2"), "{e}");
 }
