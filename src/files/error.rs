@@ -99,6 +99,20 @@ pub enum FilesError {
         /// The system's reason.
         cause: std::io::Error,
     },
+    /// The output's directory was replaced after it was checked (its path, or a component of
+    /// it, now leads to another directory: a directory swapped for a symbolic link during the
+    /// run): nothing is written, neither there nor in the directory that was checked.
+    #[error(
+        "{}: cannot write: directory {} was replaced after it was checked (it leads to another directory now); no output was written",
+        shown(path),
+        shown(dir)
+    )]
+    DirectoryReplaced {
+        /// The output path.
+        path: PathBuf,
+        /// Its directory, as given.
+        dir: PathBuf,
+    },
     /// Two outputs of one command name the same file.
     #[error("{}: named twice as an output of one command", shown(path))]
     DuplicateTarget {
@@ -256,6 +270,7 @@ impl FilesError {
             FilesError::InvalidPath { path, .. }
             | FilesError::DirectoryMissing { path, .. }
             | FilesError::NotADirectory { path, .. }
+            | FilesError::DirectoryReplaced { path, .. }
             | FilesError::NotWritable { path, .. }
             | FilesError::NotRegular { path, .. }
             | FilesError::ReadOnlyTarget { path }

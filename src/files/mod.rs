@@ -32,6 +32,7 @@
 //! ```
 
 mod backup;
+mod dir;
 mod error;
 mod input;
 mod output;

@@ -1,14 +1,17 @@
 //! [`OutputSet`]: the outputs of one command, prepared in temporary files and committed together.
 
 use std::collections::BTreeSet;
-use std::fs::{Metadata, Permissions};
+use std::ffi::{OsStr, OsString};
+use std::fs::{File, Permissions};
 use std::io::{BufWriter, Write};
-use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
 
-use tempfile::NamedTempFile;
+use rustix::fs::FileType;
 
 use super::backup::{self, Backup};
+use super::dir::{self, Dir};
 use super::signals;
 use super::FilesError;
 
@@ -20,63 +23,54 @@ fn dir_of(path: &Path) -> &Path {
     }
 }
 
+/// The file name of an output (checked by [`check_name`] to be a normal component).
+fn name_of(path: &Path) -> &OsStr {
+    path.file_name().unwrap_or_default()
+}
+
 /// What a non-regular file is, for the message of [`FilesError::NotRegular`].
-fn describe(meta: &Metadata) -> Option<&'static str> {
-    let t = meta.file_type();
-    if t.is_file() {
-        None
-    } else if t.is_symlink() {
-        Some("a symbolic link")
-    } else if t.is_dir() {
-        Some("a directory")
-    } else if t.is_char_device() {
-        Some("a character device")
-    } else if t.is_block_device() {
-        Some("a block device")
-    } else if t.is_fifo() {
-        Some("a FIFO")
-    } else if t.is_socket() {
-        Some("a socket")
-    } else {
-        Some("a file that is not a regular file")
+fn describe(t: FileType) -> Option<&'static str> {
+    match t {
+        FileType::RegularFile => None,
+        FileType::Symlink => Some("a symbolic link"),
+        FileType::Directory => Some("a directory"),
+        FileType::CharacterDevice => Some("a character device"),
+        FileType::BlockDevice => Some("a block device"),
+        FileType::Fifo => Some("a FIFO"),
+        FileType::Socket => Some("a socket"),
+        _ => Some("a file that is not a regular file"),
     }
 }
 
 /// Checks on the name and the directory: the path names a file, whose directory exists. Returns
-/// the directory and the existing target's permissions, if there is a target.
-fn check_static(path: &Path) -> Result<(PathBuf, Option<Permissions>), FilesError> {
+/// the directory, open ([`dir::pinned`]: the one a check before the run opened, if any, kept
+/// for later if `pin`), and the existing target's permission bits, if there is a target.
+fn check_static(path: &Path, pin: bool) -> Result<(Arc<Dir>, Option<u32>), FilesError> {
     check_name(path)?;
     let dir = dir_of(path);
-    match std::fs::metadata(dir) {
-        Ok(m) if m.is_dir() => {}
-        Ok(_) => {
-            return Err(FilesError::NotADirectory {
+    let d = match dir::pinned(dir, pin) {
+        Ok(d) => d,
+        Err(None) => {
+            return Err(FilesError::DirectoryReplaced {
                 path: path.to_path_buf(),
                 dir: dir.to_path_buf(),
             })
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotADirectory => {
-            return Err(FilesError::NotADirectory {
-                path: path.to_path_buf(),
-                dir: dir.to_path_buf(),
-            })
+        Err(Some(e)) => {
+            let (path, dir) = (path.to_path_buf(), dir.to_path_buf());
+            return Err(match e.kind() {
+                std::io::ErrorKind::NotADirectory => FilesError::NotADirectory { path, dir },
+                std::io::ErrorKind::NotFound => FilesError::DirectoryMissing { path, dir },
+                _ => FilesError::NotWritable {
+                    path,
+                    dir,
+                    cause: e,
+                },
+            });
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(FilesError::DirectoryMissing {
-                path: path.to_path_buf(),
-                dir: dir.to_path_buf(),
-            })
-        }
-        Err(e) => {
-            return Err(FilesError::NotWritable {
-                path: path.to_path_buf(),
-                dir: dir.to_path_buf(),
-                cause: e,
-            })
-        }
-    }
-    let perms = check_existing(path)?;
-    Ok((dir.to_path_buf(), perms))
+    };
+    let mode = check_existing(path, &d)?;
+    Ok((d, mode))
 }
 
 /// The path can name an output file: not empty, not ending in `/`, its last component not `.`
@@ -114,26 +108,27 @@ pub fn check_name(path: impl AsRef<Path>) -> Result<(), FilesError> {
 }
 
 /// The target is absent or a writable regular file (not followed if it is a symbolic link).
-fn check_existing(path: &Path) -> Result<Option<Permissions>, FilesError> {
-    match std::fs::symlink_metadata(path) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+/// Returns its permission bits if it exists.
+fn check_existing(path: &Path, d: &Dir) -> Result<Option<u32>, FilesError> {
+    match d.stat(name_of(path)) {
         Err(e) => Err(FilesError::Write {
             path: path.to_path_buf(),
             cause: e,
         }),
-        Ok(m) => {
-            if let Some(found) = describe(&m) {
+        Ok(None) => Ok(None),
+        Ok(Some(m)) => {
+            if let Some(found) = describe(m.file_type) {
                 return Err(FilesError::NotRegular {
                     path: path.to_path_buf(),
                     found,
                 });
             }
-            if m.permissions().readonly() {
+            if m.mode & 0o222 == 0 {
                 return Err(FilesError::ReadOnlyTarget {
                     path: path.to_path_buf(),
                 });
             }
-            Ok(Some(m.permissions()))
+            Ok(Some(m.mode))
         }
     }
 }
@@ -148,52 +143,72 @@ fn without_temp_path(e: std::io::Error) -> std::io::Error {
     }
 }
 
-/// Create a temporary file for `target` in `dir`, registered for removal on a signal. The name
-/// is `.NAME.<six random characters>.tmp` with six random characters; `tempfile` opens it with
-/// `O_CREAT | O_EXCL`, so an existing file or symbolic link at that name is never opened or
-/// followed (another name is drawn). Mode: the target's, or `0o666` less the umask for a new file.
-fn create_temp(
-    target: &Path,
-    dir: &Path,
-    perms: Option<&Permissions>,
-) -> Result<NamedTempFile, FilesError> {
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let prefix = format!(".{name}.");
-    let mut b = tempfile::Builder::new();
-    b.prefix(&prefix).suffix(".tmp").rand_bytes(6);
-    let new_mode = Permissions::from_mode(0o666);
-    b.permissions(new_mode);
+/// A temporary file of an output: its name in its directory (kept open) and its absolute path
+/// (in the registry of files a signal removes).
+#[derive(Debug)]
+struct Temp {
+    dir: Arc<Dir>,
+    name: OsString,
+    path: PathBuf,
+}
+
+impl Temp {
+    /// Remove the file through its directory and its registry entry (`live`: the registry,
+    /// locked by the caller).
+    fn remove_locked(&self, live: &mut BTreeSet<PathBuf>) {
+        let _ = self.dir.unlink(&self.name);
+        live.remove(&self.path);
+    }
+
+    /// [`Temp::remove_locked`], taking the registry lock.
+    fn remove(&self) {
+        self.remove_locked(&mut signals::lock());
+    }
+}
+
+/// Create a temporary file for `target` in `d`, registered for removal on a signal. The name
+/// is `.NAME.<six random characters>.tmp`, created through the directory's descriptor with
+/// `O_CREAT | O_EXCL | O_NOFOLLOW`, so an existing file or symbolic link at that name is never
+/// opened or followed (another name is drawn). Mode: the target's (`mode`), or `0o666` less the
+/// umask for a new file.
+fn create_temp(target: &Path, d: &Arc<Dir>, mode: Option<u32>) -> Result<(File, Temp), FilesError> {
+    let mut file = None;
     let mut live = signals::lock();
-    let tmp = b.tempfile_in(dir).map_err(|e| FilesError::NotWritable {
-        path: target.to_path_buf(),
-        dir: dir.to_path_buf(),
-        cause: without_temp_path(e),
-    })?;
-    live.insert(tmp.path().to_path_buf());
+    let name = d
+        .exclusive_name(name_of(target), ".tmp", |n| {
+            file = Some(d.create_new(n, 0o666)?);
+            Ok(())
+        })
+        .map_err(|e| FilesError::NotWritable {
+            path: target.to_path_buf(),
+            dir: d.path().to_path_buf(),
+            cause: without_temp_path(e),
+        })?;
+    let temp = Temp {
+        dir: Arc::clone(d),
+        path: d.join(&name),
+        name,
+    };
+    live.insert(temp.path.clone());
     drop(live);
-    if let Some(p) = perms {
+    let Some(file) = file else {
+        temp.remove();
+        return Err(FilesError::Write {
+            path: target.to_path_buf(),
+            cause: std::io::Error::other("the temporary file was not created"),
+        });
+    };
+    if let Some(m) = mode {
         // The open(2) mode went through the umask; an existing target's mode is kept exactly.
-        let keep = Permissions::from_mode(p.mode() & 0o7777);
-        if let Err(e) = tmp.as_file().set_permissions(keep) {
-            remove_registered(tmp);
+        if let Err(e) = file.set_permissions(Permissions::from_mode(m & 0o7777)) {
+            temp.remove();
             return Err(FilesError::Write {
                 path: target.to_path_buf(),
                 cause: e,
             });
         }
     }
-    Ok(tmp)
-}
-
-/// Remove a temporary file and its registry entry (takes the registry lock).
-fn remove_registered(tmp: NamedTempFile) {
-    let mut live = signals::lock();
-    let p = tmp.path().to_path_buf();
-    drop(tmp);
-    live.remove(&p);
+    Ok((file, temp))
 }
 
 /// Check one output target up front, before any work: the path names a file, its directory
@@ -206,27 +221,23 @@ fn remove_registered(tmp: NamedTempFile) {
 /// [`FilesError::NotWritable`], [`FilesError::NotRegular`], [`FilesError::ReadOnlyTarget`].
 pub fn check_target(path: impl AsRef<Path>) -> Result<(), FilesError> {
     let path = path.as_ref();
-    let (dir, perms) = check_static(path)?;
-    let probe = create_temp(path, &dir, perms.as_ref())?;
-    let uid = owner(&probe);
-    remove_registered(probe);
-    check_replaceable(path, &dir, uid)
+    let (d, mode) = check_static(path, true)?;
+    let (probe, temp) = create_temp(path, &d, mode)?;
+    let uid = probe.metadata().ok().map(|m| m.uid());
+    drop(probe);
+    temp.remove();
+    check_replaceable(path, &d, uid)
 }
 
-/// The owner of a file this process created: its file-system uid (root is 0).
-fn owner(tmp: &NamedTempFile) -> Option<u32> {
-    use std::os::unix::fs::MetadataExt;
-    tmp.as_file().metadata().ok().map(|m| m.uid())
-}
-
-/// An existing target can be replaced by a rename by this process (`uid`): not another user's
-/// file in a sticky directory, not immutable or append-only ([`backup::not_replaceable`]).
-fn check_replaceable(path: &Path, dir: &Path, uid: Option<u32>) -> Result<(), FilesError> {
-    let (Some(uid), Ok(meta)) = (uid, std::fs::symlink_metadata(path)) else {
+/// An existing target can be replaced by a rename by this process (`uid`, the owner of a file
+/// it created): not another user's file in a sticky directory, not immutable or append-only
+/// ([`backup::not_replaceable`]).
+fn check_replaceable(path: &Path, d: &Dir, uid: Option<u32>) -> Result<(), FilesError> {
+    let (Some(uid), Ok(Some(entry))) = (uid, d.stat(name_of(path))) else {
         return Ok(());
     };
     let _live = signals::lock(); // the hard-link probe is removed before a signal's cleanup
-    match backup::not_replaceable(path, dir, &meta, uid) {
+    match backup::not_replaceable(d, name_of(path), &entry, uid) {
         Some(reason) => Err(FilesError::NotReplaceable {
             path: path.to_path_buf(),
             reason,
@@ -266,25 +277,9 @@ pub fn check_targets<P: AsRef<Path>>(paths: &[P]) -> Result<(), FilesError> {
     Ok(())
 }
 
-/// A temporary file written through its `File`: the system's error as it is, without the
-/// temporary file's path that `NamedTempFile`'s own `Write` appends (`... at path
-/// "DIR/.NAME.<random>.tmp"`), so that the message of a failed write names the output once,
-/// where it is reported.
-struct Raw(NamedTempFile);
-
-impl Write for Raw {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.as_file_mut().write(buf)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.0.as_file_mut().flush()
-    }
-}
-
 enum Stage {
-    Writing(BufWriter<Raw>),
-    Done(NamedTempFile),
+    Writing(BufWriter<File>),
+    Done(File),
     Gone,
 }
 
@@ -293,7 +288,7 @@ enum Stage {
 /// removes it. Dropping the set removes the temporary file.
 pub struct PreparedFile {
     target: PathBuf,
-    temp: PathBuf,
+    temp: Temp,
     stage: Stage,
 }
 
@@ -303,9 +298,10 @@ impl PreparedFile {
         &self.target
     }
 
-    /// The temporary file written now (`DIR/.NAME.<six random characters>.tmp`).
+    /// The temporary file written now (`DIR/.NAME.<six random characters>.tmp`, `DIR` made
+    /// absolute).
     pub fn temp_path(&self) -> &Path {
-        &self.temp
+        &self.temp.path
     }
 
     /// Flush and fsync the contents: after this, only the rename is left.
@@ -321,27 +317,26 @@ impl PreparedFile {
             path: self.target.clone(),
             cause,
         };
-        let tmp = match w.into_inner() {
-            Ok(t) => t.0,
+        let file = match w.into_inner() {
+            Ok(f) => f,
             Err(e) => {
-                let (cause, w) = e.into_parts();
-                let (w, _) = w.into_parts();
-                remove_registered(w.0);
-                return Err(err(cause));
+                self.temp.remove();
+                return Err(err(e.into_error()));
             }
         };
-        if let Err(e) = tmp.as_file().sync_all() {
-            remove_registered(tmp);
+        if let Err(e) = file.sync_all() {
+            self.temp.remove();
             return Err(err(e));
         }
-        self.stage = Stage::Done(tmp);
+        self.stage = Stage::Done(file);
         Ok(())
     }
 
-    fn take(&mut self) -> Option<NamedTempFile> {
+    /// Close the file; true if its temporary file still exists (not yet renamed or removed).
+    fn take(&mut self) -> Option<File> {
         match std::mem::replace(&mut self.stage, Stage::Gone) {
-            Stage::Done(t) => Some(t),
-            Stage::Writing(w) => Some(w.into_parts().0 .0),
+            Stage::Done(f) => Some(f),
+            Stage::Writing(w) => Some(w.into_parts().0),
             Stage::Gone => None,
         }
     }
@@ -372,8 +367,8 @@ impl Write for PreparedFile {
 
 impl Drop for PreparedFile {
     fn drop(&mut self) {
-        if let Some(t) = self.take() {
-            remove_registered(t);
+        if self.take().is_some() {
+            self.temp.remove();
         }
     }
 }
@@ -397,6 +392,16 @@ pub struct OutputSet {
     seen: BTreeSet<PathBuf>,
 }
 
+impl Drop for OutputSet {
+    /// The directories opened by the checks before the run are released once the set that
+    /// used them is committed or dropped.
+    fn drop(&mut self) {
+        for f in &self.files {
+            dir::release(dir_of(&f.target));
+        }
+    }
+}
+
 impl OutputSet {
     /// An empty set. Installs the signal cleanup ([`super::install_signal_cleanup`]) so that a
     /// SIGINT, SIGTERM or SIGHUP during the run removes the temporary files.
@@ -416,18 +421,17 @@ impl OutputSet {
     /// As [`check_target`], or [`FilesError::DuplicateTarget`].
     pub fn create(&mut self, path: impl AsRef<Path>) -> Result<&mut PreparedFile, FilesError> {
         let path = path.as_ref();
-        let (dir, perms) = check_static(path)?;
+        let (d, mode) = check_static(path, false)?;
         if !self.seen.insert(identity(path)) {
             return Err(FilesError::DuplicateTarget {
                 path: path.to_path_buf(),
             });
         }
-        let tmp = create_temp(path, &dir, perms.as_ref())?;
-        let temp = tmp.path().to_path_buf();
+        let (file, temp) = create_temp(path, &d, mode)?;
         self.files.push(PreparedFile {
             target: path.to_path_buf(),
             temp,
-            stage: Stage::Writing(BufWriter::with_capacity(1 << 16, Raw(tmp))),
+            stage: Stage::Writing(BufWriter::with_capacity(1 << 16, file)),
         });
         Ok(self.files.last_mut().expect("just pushed"))
     }
@@ -502,72 +506,80 @@ impl OutputSet {
             f.finish()?;
         }
         for f in &self.files {
-            check_existing(&f.target)?;
+            check_existing(&f.target, &f.temp.dir)?;
         }
         // Taken out of the PreparedFiles: from here on, they drop without touching the registry.
-        let mut pending: Vec<(PathBuf, NamedTempFile)> = Vec::with_capacity(self.files.len());
+        let mut uid = None;
+        let mut pending: Vec<(PathBuf, Temp)> = Vec::with_capacity(self.files.len());
         for f in &mut self.files {
-            if let Some(t) = f.take() {
-                pending.push((f.target.clone(), t));
+            if let Some(file) = f.take() {
+                uid = uid.or_else(|| file.metadata().ok().map(|m| m.uid()));
+                let temp = Temp {
+                    dir: Arc::clone(&f.temp.dir),
+                    name: f.temp.name.clone(),
+                    path: f.temp.path.clone(),
+                };
+                pending.push((f.target.clone(), temp));
             }
         }
         let mut live = signals::lock();
-        let backups = match keep_aside(&pending, &mut live) {
+        let backups = match keep_aside(&pending, &mut live, uid) {
             Ok(b) => b,
             Err(e) => {
-                for (_, tmp) in pending {
-                    live.remove(tmp.path());
+                for (_, temp) in &pending {
+                    temp.remove_locked(&mut live);
                 }
                 return Err(e);
             }
         };
         let mut done: Vec<Backup> = Vec::with_capacity(pending.len());
         let mut iter = pending.into_iter().zip(backups);
-        while let Some(((target, tmp), backup)) = iter.next() {
-            let temp = tmp.path().to_path_buf();
+        while let Some(((target, temp), backup)) = iter.next() {
             before_rename(&target);
-            match tmp.persist(&target) {
-                Ok(_) => {
-                    live.remove(&temp);
+            match temp.dir.rename(&temp.name, name_of(&target)) {
+                Ok(()) => {
+                    live.remove(&temp.path);
                     done.push(backup);
                 }
                 Err(e) => {
-                    drop(e.file);
-                    live.remove(&temp);
+                    temp.remove_locked(&mut live);
                     forget_aside(&mut live, &backup);
                     let mut not_committed = Vec::new();
                     for ((t, rest), b) in iter {
-                        live.remove(rest.path());
+                        rest.remove_locked(&mut live);
                         forget_aside(&mut live, &b);
                         not_committed.push(t);
                     }
-                    return Err(roll_back(&mut live, target, e.error, done, not_committed));
+                    return Err(roll_back(&mut live, target, e, done, not_committed));
                 }
             }
         }
         let committed: Vec<PathBuf> = done.iter().map(|b| b.target.clone()).collect();
+        let mut dirs: Vec<Arc<Dir>> = Vec::new();
         for b in done {
             forget_aside(&mut live, &b);
+            if !dirs.iter().any(|d| Arc::ptr_eq(d, b.dir())) {
+                dirs.push(Arc::clone(b.dir()));
+            }
         }
         drop(live);
         // Durability of the renames: best effort (the contents were fsynced before).
-        let dirs: BTreeSet<&Path> = committed.iter().map(|p| dir_of(p)).collect();
         for d in dirs {
-            if let Ok(f) = std::fs::File::open(d) {
-                let _ = f.sync_all();
-            }
+            let _ = d.sync();
         }
         Ok(committed)
     }
 }
 
-/// Before the first rename: every target replaceable by this process, and every old file kept
-/// aside (registered in `live`, so that nothing is left if the process is signalled later).
+/// Before the first rename: every target's directory still the one checked (its path not
+/// leading to another directory by now: [`FilesError::DirectoryReplaced`]), every target
+/// replaceable by this process (`uid`), and every old file kept aside (registered in `live`, so
+/// that nothing is left if the process is signalled later).
 fn keep_aside(
-    pending: &[(PathBuf, NamedTempFile)],
+    pending: &[(PathBuf, Temp)],
     live: &mut BTreeSet<PathBuf>,
+    uid: Option<u32>,
 ) -> Result<Vec<Backup>, FilesError> {
-    let uid = pending.first().and_then(|(_, t)| owner(t));
     let mut backups: Vec<Backup> = Vec::with_capacity(pending.len());
     let fail = |live: &mut BTreeSet<PathBuf>, backups: Vec<Backup>, e| {
         for b in &backups {
@@ -575,10 +587,19 @@ fn keep_aside(
         }
         Err(e)
     };
-    for (target, _) in pending {
-        let dir = dir_of(target);
-        if let (Some(uid), Ok(meta)) = (uid, std::fs::symlink_metadata(target)) {
-            if let Some(reason) = backup::not_replaceable(target, dir, &meta, uid) {
+    for (target, temp) in pending {
+        if !temp.dir.still_at_path() {
+            let e = FilesError::DirectoryReplaced {
+                path: target.clone(),
+                dir: temp.dir.path().to_path_buf(),
+            };
+            return fail(live, backups, e);
+        }
+    }
+    for (target, temp) in pending {
+        let (d, name) = (&temp.dir, name_of(target));
+        if let (Some(uid), Ok(Some(entry))) = (uid, d.stat(name)) {
+            if let Some(reason) = backup::not_replaceable(d, name, &entry, uid) {
                 let e = FilesError::NotReplaceable {
                     path: target.clone(),
                     reason,
@@ -586,10 +607,10 @@ fn keep_aside(
                 return fail(live, backups, e);
             }
         }
-        match Backup::take(target, dir) {
+        match Backup::take(target, d, name) {
             Ok(b) => {
                 if let Some(p) = b.aside() {
-                    live.insert(p.to_path_buf());
+                    live.insert(p);
                 }
                 backups.push(b);
             }
@@ -603,11 +624,9 @@ fn keep_aside(
 /// successor) and its registry entry.
 fn forget_aside(live: &mut BTreeSet<PathBuf>, b: &Backup) {
     if let Some(p) = b.aside() {
-        live.remove(p);
+        live.remove(&p);
     }
-    if let Some(p) = b.aside() {
-        let _ = std::fs::remove_file(p);
-    }
+    b.forget();
 }
 
 /// A rename of `failed` failed after the targets of `done` were replaced: put their old files
@@ -625,7 +644,7 @@ fn roll_back(
     for b in done.into_iter().rev() {
         let target = b.target.clone();
         if let Some(p) = b.aside() {
-            live.remove(p);
+            live.remove(&p);
         }
         match b.restore() {
             Ok(()) => not_committed.insert(0, target),

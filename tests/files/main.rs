@@ -1,5 +1,6 @@
 //! The output and input guarantees of `vibroimpact::files`, signals included.
 
+mod directories;
 mod guarantees;
 mod signals;
 mod transaction;
