@@ -67,20 +67,6 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     ErrorKind::of(e.as_ref()).exit_code()
 }
 
-/// `text` with every control character escaped (`\u{1b}`, `\r`, ...), so that a scene's
-/// `description` cannot move the cursor or recolour the terminal.
-fn escape_control(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_debug().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
-}
-
 /// Write to stdout, an error instead of a panic when stdout is closed (`| head`) or full.
 fn say(text: &str) -> Result<(), SceneError> {
     use std::io::Write as _;
@@ -129,7 +115,7 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
         say(&format!("{}\n", run.report.json()?))?;
     } else {
         if !heading.is_empty() {
-            say(&format!("# {}\n", escape_control(&heading)))?;
+            say(&format!("# {}\n", crate::files::escape_control(&heading)))?;
         }
         say(&run.report.text())?;
     }

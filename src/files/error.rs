@@ -208,12 +208,11 @@ pub enum FilesError {
     },
 }
 
-/// A path for a message, every control character escaped (`\n`, `\u{1b}`): a path cannot
-/// add a line to stderr or reach the terminal as an escape sequence.
-fn shown(path: &std::path::Path) -> String {
-    path.display()
-        .to_string()
-        .chars()
+/// `text` with every control character escaped (`\n`, `\r`, `\u{1b}`, ...), for a message or
+/// a heading on a terminal: a path or a scene's `description` cannot add a line to stderr, move
+/// the cursor or recolour the terminal.
+pub fn escape_control(text: &str) -> String {
+    text.chars()
         .map(|c| {
             if c.is_control() {
                 c.escape_debug().to_string()
@@ -222,6 +221,11 @@ fn shown(path: &std::path::Path) -> String {
             }
         })
         .collect()
+}
+
+/// A path for a message, every control character escaped ([`escape_control`]).
+fn shown(path: &std::path::Path) -> String {
+    escape_control(&path.display().to_string())
 }
 
 fn list(paths: &[PathBuf]) -> String {

@@ -40,7 +40,7 @@ pub mod progress;
 mod scene_path;
 mod signals;
 
-pub use error::{FilesError, FilesErrorKind};
+pub use error::{escape_control, FilesError, FilesErrorKind};
 pub use input::{read_capped, DOCUMENT_MAX_BYTES, SCENE_MAX_BYTES, STATE_MAX_BYTES};
 pub use output::{check_name, check_target, check_targets, commit_all, OutputSet, PreparedFile};
 pub use scene_path::resolve_scene_path;
