@@ -26,7 +26,9 @@
 //! interval too narrow by `sqrt(1 + 2 rho_1) - 1 = 1.3 %`), the `random` task's shortest batch
 //! `5 tau_c` 5 % (docs/random.md, section 3: the derivation and the coverage measured over
 //! seeds). The lag-1 correlation of the batch means is reported as the check. The RMS
-//! interval is the square root of the `x^2` interval's ends.
+//! interval is the square root of the `x^2` interval's ends. The work-rate's batch values are
+//! skewed (a few batches hold the largest bursts of impacts): its interval is Hall's
+//! skewness-corrected one ([`Estimate::of_skewed_batches`]), wider above the mean.
 
 use crate::integrate::exact::ExactIntegrator;
 use crate::integrate::signal::SignalSeries;
@@ -66,6 +68,41 @@ impl Estimate {
             lo: mean - half,
             hi: mean + half,
             lag1: if den > 0.0 { num / den } else { 0.0 },
+        }
+    }
+
+    /// The estimate of right-skewed batch values (the work-rate, dominated by the batches that
+    /// hold the largest bursts of impacts): the mean of [`Estimate::of_batches`] with Hall's
+    /// skewness-corrected 95 % interval (P. Hall, "On the removal of skewness by
+    /// transformation", J. R. Statist. Soc. B 54 (1992) 221-228). With `n` batches, `s` their
+    /// standard deviation, `G` their adjusted sample skewness (`g_1 sqrt(n (n - 1)) / (n - 2)`)
+    /// and `a = G / sqrt(n)`, the studentized mean `T = (mean - mu) / (s / sqrt(n))` is mapped
+    /// by `g(T) = ((1 + a T / 3)^3 - 1) / a + a / 6`, close to symmetric, so the interval is
+    /// `mean - s / sqrt(n) g^-1(+-t)`, `t` = [`T_QUANTILE_19`]:
+    /// `g^-1(y) = 3 ((1 + a (y - a / 6))^(1/3) - 1) / a`. It is wider above the mean than below
+    /// it. The symmetric interval of skewed batch values is too low when the run drew few
+    /// large batches (its mean and its spread are then small together): measured 91.0 % of
+    /// 400 seeds at 5 correlation times a batch against 93.8 % for this one (docs/random.md,
+    /// section 3). For a zero spread or a skewness below `1e-12` it is the symmetric interval.
+    pub fn of_skewed_batches(b: &[f64]) -> Estimate {
+        let base = Estimate::of_batches(b);
+        let n = b.len() as f64;
+        let m2 = b.iter().map(|x| (x - base.mean).powi(2)).sum::<f64>() / n;
+        let m3 = b.iter().map(|x| (x - base.mean).powi(3)).sum::<f64>() / n;
+        if b.len() < 3 || !(m2 > 0.0) {
+            return base;
+        }
+        let adjusted = m3 / m2.powf(1.5) * (n * (n - 1.0)).sqrt() / (n - 2.0);
+        let a = adjusted / n.sqrt();
+        if !(a.abs() >= 1e-12) {
+            return base;
+        }
+        let se = (m2 / (n - 1.0)).sqrt();
+        let inverse = |y: f64| 3.0 * ((1.0 + a * (y - a / 6.0)).cbrt() - 1.0) / a;
+        Estimate {
+            lo: base.mean - se * inverse(T_QUANTILE_19),
+            hi: base.mean - se * inverse(-T_QUANTILE_19),
+            ..base
         }
     }
 
@@ -120,7 +157,8 @@ pub struct FaceStats {
     pub impacts: u64,
     /// Impact rate, entries per unit tau.
     pub impact_rate: Estimate,
-    /// Mean work-rate `<w>` (units `k_c X0^2` per unit tau, eq. 9).
+    /// Mean work-rate `<w>` (units `k_c X0^2` per unit tau, eq. 9), with the skewness-corrected
+    /// interval of [`Estimate::of_skewed_batches`].
     pub work_rate: Estimate,
     /// Impact velocities `|v_c|` at entry.
     #[serde(skip)]
@@ -318,7 +356,12 @@ pub fn long_run_recording(
         tag: crate::model::FaceTag::new(paper, faces[i]),
         impacts: per_batch.iter().map(|a| a.impacts[i]).sum(),
         impact_rate: est(&|a: &BatchSums| a.impacts[i] as f64 / batch),
-        work_rate: est(&|a: &BatchSums| a.work[i] / batch),
+        work_rate: Estimate::of_skewed_batches(
+            &per_batch
+                .iter()
+                .map(|a| a.work[i] / batch)
+                .collect::<Vec<_>>(),
+        ),
         impact_velocities: vel,
         peak_forces: peak,
     };

@@ -7,3 +7,4 @@ mod support {
 
 mod loads;
 mod montecarlo;
+mod work_rate_coverage;
