@@ -66,8 +66,8 @@ fn coverage(est: &[Estimate]) -> (usize, usize, usize) {
     (covered, below, above)
 }
 
-/// 200 seeds: if the level is right the count covering is `Binomial(200, 0.95)`; asserted
-/// >= 185 (`P(X <= 184) = 4.4 %`). Measured: 187 (the symmetric t interval of the same batch
+/// 200 seeds: if the level is right the count covering is `Binomial(200, 0.95)`; asserted at
+/// least 185 (`P(X <= 184) = 4.4 %`). Measured: 187 (the symmetric t interval of the same batch
 /// values: 184, its misses nearly all with the true value above the interval).
 #[test]
 fn work_rate_interval_covers_the_true_mean_in_95_percent_of_seeds() {
@@ -80,7 +80,7 @@ fn work_rate_interval_covers_the_true_mean_in_95_percent_of_seeds() {
     );
 }
 
-/// 400 seeds (about 80 s of one core): asserted >= 370 (`P(X <= 369) = 1.1 %` for
+/// 400 seeds (about 80 s of one core): asserted at least 370 (`P(X <= 369) = 1.1 %` for
 /// `Binomial(400, 0.95)`). Measured: 375 (93.8 %; misses 7 below, 18 above); the symmetric t
 /// interval covers 364 (91.0 %, misses 1 below, 35 above) and fails it.
 #[test]
