@@ -287,8 +287,8 @@ impl Spectrum {
 
 /// The largest number of load samples of one run (2^24 = 16777216): a sample's load history
 /// (8 bytes a sample, 128 MiB) and the buffers of its inverse FFT (length `L <= 2^24`: 128 MiB
-/// in, 128 MiB out) stay within [`SAMPLE_LOAD_BYTES`]. `montecarlo` runs one sample per worker
-/// thread, so its load memory is at most the thread count times that.
+/// in, 128 MiB out) stay within [`SAMPLE_LOAD_BYTES`]. `montecarlo` runs at most
+/// [`study::MAX_SAMPLE_WORKERS`] samples at once (within [`study::MONTECARLO_BYTES`]).
 pub const MAX_LOAD_SAMPLES: usize = 1 << 24;
 
 /// The bound on the bytes of one run's load synthesis implied by [`MAX_LOAD_SAMPLES`]

@@ -174,21 +174,55 @@ pub fn run_sample(study: &McStudy, i: usize) -> McSample {
     }
 }
 
-/// The samples of part `part` of `study`, in index order, in parallel (rayon), with a progress
-/// bar over the samples unless `quiet`. The result does not depend on the thread count.
+/// The memory one sample may take at most (512 MiB): its load history and inverse FFT
+/// ([`super::SAMPLE_LOAD_BYTES`], 384 MiB) and its integrator's per-state tables
+/// ([`crate::integrate::exact::STATE_TABLES_BYTES`], 128 MiB).
+pub const SAMPLE_BYTES: usize =
+    super::SAMPLE_LOAD_BYTES + crate::integrate::exact::STATE_TABLES_BYTES;
+
+/// The memory of the samples running at once, at most (4 GiB): [`compute_part`] runs at most
+/// `MONTECARLO_BYTES / SAMPLE_BYTES` = [`MAX_SAMPLE_WORKERS`] samples at a time.
+pub const MONTECARLO_BYTES: usize = 4 << 30;
+
+/// The most samples [`compute_part`] runs at once (8 = [`MONTECARLO_BYTES`] / [`SAMPLE_BYTES`]).
+pub const MAX_SAMPLE_WORKERS: usize = MONTECARLO_BYTES / SAMPLE_BYTES;
+
+/// The worker threads of [`compute_part`]: rayon's (`RAYON_NUM_THREADS`, default the cores),
+/// at most [`MAX_SAMPLE_WORKERS`].
+pub fn sample_workers() -> usize {
+    rayon::current_num_threads().clamp(1, MAX_SAMPLE_WORKERS)
+}
+
+/// The samples of part `part` of `study`, in index order, in parallel on [`sample_workers`]
+/// threads (so within [`MONTECARLO_BYTES`]), with a progress bar over the samples unless
+/// `quiet`. The result does not depend on the thread count.
 pub fn compute_part(study: &McStudy, part: Shard, quiet: bool) -> McDoc {
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(sample_workers())
+        .build()
+    {
+        Ok(pool) => pool.install(|| compute_part_here(study, part, quiet, true)),
+        // No thread could be started for the pool: the samples run one after another here.
+        Err(_) => compute_part_here(study, part, quiet, false),
+    }
+}
+
+/// [`compute_part`] on the current rayon pool (`parallel`) or on this thread.
+fn compute_part_here(study: &McStudy, part: Shard, quiet: bool, parallel: bool) -> McDoc {
     let idx: Vec<usize> = (0..study.samples).filter(|&i| part.holds(i)).collect();
     let bar = crate::files::progress::Progress::new(idx.len() as u64, "samples", quiet);
     let done = std::sync::atomic::AtomicU64::new(0);
-    let samples: Vec<McSample> = idx
-        .par_iter()
-        .map(|&i| {
-            let s = run_sample(study, i);
-            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            bar.set(n);
-            s
-        })
-        .collect();
+    let one = |&i: &usize| {
+        let s = run_sample(study, i);
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        bar.set(n);
+        s
+    };
+    let samples: Vec<McSample> = if parallel {
+        idx.par_iter().map(one).collect()
+    } else {
+        idx.iter().map(one).collect()
+    };
     McDoc::new(study, part, samples)
 }
 

@@ -289,3 +289,25 @@ fn summary_of_a_study_counts_every_sample() {
         assert!((tm - 0.1 / wm).abs() <= 1e-12 * tm, "{tm} vs {}", 0.1 / wm);
     }
 }
+
+/// The Monte Carlo's memory bound is enforced: on a pool of 16 threads (as `RAYON_NUM_THREADS=16`
+/// or a 16-core machine gives) at most 8 samples of at most 512 MiB run at once, 4 GiB in all;
+/// on 2 threads, 2.
+#[test]
+fn montecarlo_runs_at_most_eight_samples_at_once() {
+    use vibroimpact::random::study::{
+        sample_workers, MAX_SAMPLE_WORKERS, MONTECARLO_BYTES, SAMPLE_BYTES,
+    };
+    assert_eq!(SAMPLE_BYTES, 512 << 20);
+    assert_eq!(MAX_SAMPLE_WORKERS, 8);
+    assert_eq!(MONTECARLO_BYTES, 4 << 30);
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(sample_workers)
+    };
+    assert_eq!(on(16), 8);
+    assert_eq!(on(2), 2);
+}
