@@ -1,7 +1,9 @@
 //! Every numeric model key set to extreme values on a cheap task (`simulate --periods 2
 //! --json`, on the beam and on the s.d.o.f.): +-1e300, 1e-300, 0, -0, and one past each end
 //! of the key's range where the range is known (`ModelKey::rule`). Each run must end with exit
-//! 0, 2 or 3 (never a panic or a signal); on exit 2 the message names the key; on exit 0 the
+//! 0, 2 or 3 (never a panic or a signal); on exit 2 the message names the key, on exit 3 it
+//! states the cause (`error: numerical failure: CAUSE`), and no fixed extreme exits 3 (each is
+//! in range or refused by it, before any integration); on exit 0 the
 //! JSON document holds no `null`, and no string `inf` / `NaN`, where a number stands. The
 //! fixed values run exhaustively, then proptest draws any finite value for a random key.
 
@@ -108,8 +110,17 @@ fn non_number(v: &Value, path: &str) -> Option<String> {
     }
 }
 
-/// Run `simulate --periods 2 --json` with `key = x` on `kind`; check the outcome.
-fn check(key: ModelKey, kind: ModelKind, x: f64) -> Result<(), String> {
+/// An exit 3 states its cause: `error: numerical failure: CAUSE`, the cause not empty.
+fn states_a_cause(stderr: &str) -> bool {
+    stderr
+        .lines()
+        .filter_map(|l| l.strip_prefix("error: numerical failure: "))
+        .any(|cause| cause.trim().len() > 3)
+}
+
+/// Run `simulate --periods 2 --json` with `key = x` on `kind`; check the outcome. `Ok(code)`:
+/// the exit code of a clean outcome (0, 2 naming the key, 3 stating a cause).
+fn check(key: ModelKey, kind: ModelKind, x: f64) -> Result<i32, String> {
     let (m, omega) = match kind {
         ModelKind::Beam => ("beam", "6.3"),
         ModelKind::Sdof => ("sdof", "1.3"),
@@ -167,30 +178,41 @@ fn check(key: ModelKey, kind: ModelKind, x: f64) -> Result<(), String> {
             };
             match non_number(&doc, "") {
                 Some(p) => fail(&format!("a non-number at {p}")),
-                None => Ok(()),
+                None => Ok(0),
             }
         }
-        Some(2) if err.contains(&key.name()) => Ok(()),
+        Some(2) if err.contains(&key.name()) => Ok(2),
         Some(2) => fail("exit 2 without naming the key"),
-        Some(3) => Ok(()),
+        Some(3) if states_a_cause(&err) => Ok(3),
+        Some(3) => fail("exit 3 without `numerical failure: CAUSE`"),
         c => fail(&format!("exit {c:?}")),
     }
 }
 
-/// Every numeric key at every fixed extreme, on both models.
+/// Every numeric key at every fixed extreme, on both models; none of them exits 3: each is in
+/// range (exit 0) or refused naming the key (exit 2), as every extreme is a value of a model
+/// key, which the model's ranges decide before any integration.
 #[test]
 fn every_numeric_key_at_its_extremes_exits_cleanly() {
     let mut failures = Vec::new();
+    let mut exit3 = Vec::new();
     for kind in [ModelKind::Beam, ModelKind::Sdof] {
         for key in keys_of(kind) {
             for x in extremes(key, kind) {
-                if let Err(e) = check(key, kind, x) {
-                    failures.push(e);
+                match check(key, kind, x) {
+                    Err(e) => failures.push(e),
+                    Ok(3) => exit3.push(format!("{kind:?} {}={x:e}", key.name())),
+                    Ok(_) => {}
                 }
             }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(
+        exit3.is_empty(),
+        "exit 3 where the range should have refused the value (exit 2):\n{}",
+        exit3.join("\n")
+    );
 }
 
 /// A random numeric key at any finite value (any magnitude), on either model.
@@ -218,7 +240,9 @@ fn a_random_key_at_any_finite_value_exits_cleanly() {
                 ModelKind::Beam
             };
             let keys = &keys[usize::from(sdof)];
-            check(keys[i.index(keys.len())], kind, x).map_err(TestCaseError::fail)
+            check(keys[i.index(keys.len())], kind, x)
+                .map(|_| ())
+                .map_err(TestCaseError::fail)
         })
         .unwrap();
 }
