@@ -235,7 +235,7 @@ pub(crate) struct DiagramArgs {
 // `merge`
 #[derive(Args)]
 pub(crate) struct MergeArgs {
-    /// The shard documents, in any order.
+    /// The shard documents, in any order (each at most 256 MiB, `files::DOCUMENT_MAX_BYTES`).
     #[arg(required = true)]
     pub(crate) files: Vec<String>,
     /// Write the merged document here.
@@ -291,7 +291,9 @@ pub(crate) struct WearArgs {
 // `calibrate`
 #[derive(Args)]
 pub(crate) struct CalibrateArgs {
-    /// The study's scene (task kind `calibrate`), e.g. validation/calibrate.json.
+    /// The study's scene (task kind `calibrate`, at most 1 MiB), e.g. validation/calibrate.json;
+    /// at most 10000 candidates (contact_nodes x positions_m x 2 omega0 x contact_damping) and 100
+    /// in the second stage (`scene::calibrate::MAX_CANDIDATES`, `MAX_SECOND_STAGE`).
     #[arg(long)]
     pub(crate) scene: String,
     /// Evaluate only the K-th of N parts of the candidates (i mod N = K - 1); no second stage; needs --out.
