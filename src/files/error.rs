@@ -99,6 +99,20 @@ pub enum FilesError {
         /// The system's reason.
         cause: std::io::Error,
     },
+    /// The output's directory was replaced after it was checked (its path, or a component of
+    /// it, now leads to another directory: a directory swapped for a symbolic link during the
+    /// run): nothing is written, neither there nor in the directory that was checked.
+    #[error(
+        "{}: cannot write: directory {} was replaced after it was checked (it leads to another directory now); no output was written",
+        shown(path),
+        shown(dir)
+    )]
+    DirectoryReplaced {
+        /// The output path.
+        path: PathBuf,
+        /// Its directory, as given.
+        dir: PathBuf,
+    },
     /// Two outputs of one command name the same file.
     #[error("{}: named twice as an output of one command", shown(path))]
     DuplicateTarget {
@@ -194,12 +208,11 @@ pub enum FilesError {
     },
 }
 
-/// A path for a message, every control character escaped (`\n`, `\u{1b}`): a path cannot
-/// add a line to stderr or reach the terminal as an escape sequence.
-fn shown(path: &std::path::Path) -> String {
-    path.display()
-        .to_string()
-        .chars()
+/// `text` with every control character escaped (`\n`, `\r`, `\u{1b}`, ...), for a message or
+/// a heading on a terminal: a path or a scene's `description` cannot add a line to stderr, move
+/// the cursor or recolour the terminal.
+pub fn escape_control(text: &str) -> String {
+    text.chars()
         .map(|c| {
             if c.is_control() {
                 c.escape_debug().to_string()
@@ -208,6 +221,11 @@ fn shown(path: &std::path::Path) -> String {
             }
         })
         .collect()
+}
+
+/// A path for a message, every control character escaped ([`escape_control`]).
+fn shown(path: &std::path::Path) -> String {
+    escape_control(&path.display().to_string())
 }
 
 fn list(paths: &[PathBuf]) -> String {
@@ -256,6 +274,7 @@ impl FilesError {
             FilesError::InvalidPath { path, .. }
             | FilesError::DirectoryMissing { path, .. }
             | FilesError::NotADirectory { path, .. }
+            | FilesError::DirectoryReplaced { path, .. }
             | FilesError::NotWritable { path, .. }
             | FilesError::NotRegular { path, .. }
             | FilesError::ReadOnlyTarget { path }
