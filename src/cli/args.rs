@@ -22,11 +22,20 @@ use crate::scene::wear::WearTask;
 use crate::scene::{basin, basin::BasinTask, SceneError, SimulateTask};
 use clap::{Args, Parser, Subcommand};
 
+/// The memory bound of the exact integrator's contact-state tables, as `--help` states it
+/// (`STATE_TABLES_BYTES`, `EIGEN_CACHE_BYTES`; a test checks the figures).
+pub(crate) const MEMORY_HELP: &str = "Memory: the exact integrator builds the eigendecomposition \
+of a contact state on its first entry and keeps those of the states it enters within 256 MiB \
+per integrator (least recently used out; a state entered again is rebuilt, to the same bits), \
+shared through a process-wide cache of 64 MiB (least recently used out) with the other \
+integrators of the model (other omegas, worker threads).";
+
 #[derive(Parser)]
 #[command(
     name = "vibroimpact",
     version,
-    about = "Vibro-impact dynamics and impact wear of loosely supported rods"
+    about = "Vibro-impact dynamics and impact wear of loosely supported rods",
+    after_long_help = MEMORY_HELP
 )]
 pub(crate) struct Cli {
     #[command(subcommand)]
@@ -463,4 +472,18 @@ pub(crate) struct MonteCarloArgs {
     pub(crate) progress: Progress,
     #[command(flatten)]
     pub(crate) common: Common,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MEMORY_HELP;
+    use crate::integrate::exact::{EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
+
+    #[test]
+    fn the_help_states_the_memory_bounds_in_force() {
+        let tables = format!("within {} MiB", STATE_TABLES_BYTES >> 20);
+        let cache = format!("cache of {} MiB", EIGEN_CACHE_BYTES >> 20);
+        assert!(MEMORY_HELP.contains(&tables), "{MEMORY_HELP}");
+        assert!(MEMORY_HELP.contains(&cache), "{MEMORY_HELP}");
+    }
 }

@@ -341,8 +341,8 @@ impl SignalSeries {
         let r = &state.y - &p0;
         let terms = (0..tab.lambda.len())
             .map(|k| {
-                let z: C64 = (0..2 * n).map(|i| tab.vinv[(k, i)] * r[i]).sum();
-                (tab.vcols[(c, k)] * z * tab.weight[k], tab.lambda[k])
+                let z: C64 = (0..2 * n).map(|i| tab.vinv(k, i) * r[i]).sum();
+                (tab.vcol(c, k) * z * tab.weight()[k], tab.lambda[k])
             })
             .collect();
         Ok(Some(SignalSeries {

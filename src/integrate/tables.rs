@@ -14,13 +14,13 @@
 //! exact bits of `A_s`, so a second integrator of the same model at another
 //! omega reuses them. The decomposition is a deterministic function of those bits, so a reused
 //! one is bit for bit the one that would be computed (`tests::cached_equals_computed`). The
-//! cache is bounded by [`EIGEN_CACHE_BYTES`] (oldest first out); a failed decomposition is not
+//! cache is bounded by [`EIGEN_CACHE_BYTES`] (least recently used out); a failed decomposition is not
 //! kept. [`eigendecompositions_total`] counts the decompositions actually computed.
 
 use super::lanes::{modal_start, modal_sum, Lanes};
 use crate::model::{FaceSet, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -37,116 +37,185 @@ pub(crate) struct Forced {
     pub(crate) y_harm: DVector<C64>,
 }
 
-/// Per contact state: the folded eigendecomposition, the particular solution, and per site the
-/// coefficients of its dof.
+/// Per contact state: the folded eigendecomposition (shared, [`Eigen`]), the particular
+/// solution, and per site the coefficients of its dof.
 #[derive(Debug, Clone)]
 pub struct StateTable {
     /// The engaged faces of the state.
     pub faces: FaceSet,
-    /// Representative eigenvalues (real ones and those with `Im > 0`).
+    /// The part that depends only on `A_s`, shared with the process-wide cache and with every
+    /// other table of the same `A_s` (the two sides of a site give the same matrix).
+    pub(crate) eigen: Arc<Eigen>,
+    /// Representative eigenvalues (real ones and those with `Im > 0`; a copy of the shared
+    /// decomposition's).
     pub lambda: Vec<C64>,
-    /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
-    pub weight: Vec<f64>,
-    /// Eigenvector columns of the representatives (2n x r).
-    pub vcols: DMatrix<C64>,
-    /// Rows of `V^-1` of the representatives (r x 2n).
-    pub vinv: DMatrix<C64>,
-    /// Real and imaginary parts of `V^-1` transposed (`[i r + k]` = `V^-1[k, i]`): the modal start
-    /// of a piece sums over `i` for all `k` at once ([`super::lanes::modal_start`]).
-    pub(crate) vinv_t_re: Vec<f64>,
-    pub(crate) vinv_t_im: Vec<f64>,
-    /// Real and imaginary parts of `vcols`, column-major (`[k 2n + i]` = `V[i, k]`): the state at
-    /// a piece end ([`super::lanes::modal_sum`]).
-    pub(crate) vcols_re: Vec<f64>,
-    pub(crate) vcols_im: Vec<f64>,
     /// Constant part of the particular solution, `-A_s^-1 g_s` (2n).
     pub y_const: DVector<f64>,
     /// Harmonic amplitude `Y` of the particular solution (2n).
     pub y_harm: DVector<C64>,
-    /// The first-order matrix `A_s` (2n x 2n).
-    pub a: DMatrix<f64>,
     /// Constant load `g_s` of the first-order system (contact pre-load, 2n).
     pub g: DVector<f64>,
     /// Harmonic load amplitude `b` of the first-order system (`M^-1 f` in the velocity rows).
     pub b: DVector<f64>,
-    /// `|lambda_j|^2`.
-    pub(crate) lambda_abs2: Vec<f64>,
     /// Per site: `|Y_d|`, the amplitude of the harmonic response at the site's dof.
     pub(crate) hmag: Vec<f64>,
     /// Per site: the row of the eigenvectors at the site's dof, `V[d, j]`.
     pub(crate) rows: Vec<Vec<C64>>,
-    /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
-    pub(crate) fast_first: Vec<usize>,
     /// The particular solution of a signal load in this state (`super::signal`), when the
     /// integrator has one.
     pub(crate) signal: Option<super::signal::SignalTerms>,
 }
 
-/// Upper bound on the bytes `eigen_of`'s cache holds, decompositions and keys (64 MiB: an
-/// entry of the 32-element beam, 2n = 132, r = 66, is 701 kB, so about 95 states; of the
-/// 4-element one 16.6 kB, about 4000); the oldest entries are dropped first.
-pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
+impl StateTable {
+    /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
+    pub fn weight(&self) -> &[f64] {
+        &self.eigen.weight
+    }
 
-/// The part of a state table that depends only on `A_s`.
-#[derive(Debug)]
-struct Eigen {
-    lambda: Vec<C64>,
-    weight: Vec<f64>,
-    vcols: DMatrix<C64>,
-    vinv: DMatrix<C64>,
-    vinv_t_re: Vec<f64>,
-    vinv_t_im: Vec<f64>,
-    vcols_re: Vec<f64>,
-    vcols_im: Vec<f64>,
-    lambda_abs2: Vec<f64>,
-    fast_first: Vec<usize>,
-}
+    /// The first-order matrix `A_s` (2n x 2n).
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.eigen.a
+    }
 
-impl Eigen {
-    fn bytes(&self) -> usize {
-        std::mem::size_of::<C64>() * (self.vcols.len() + self.vinv.len())
-            + std::mem::size_of::<f64>()
-                * (self.vinv_t_re.len()
-                    + self.vinv_t_im.len()
-                    + self.vcols_re.len()
-                    + self.vcols_im.len())
-            + 64 * self.lambda.len()
+    /// `V[i, k]`: row `i` (of 2n) of the eigenvector of representative `k`.
+    pub fn vcol(&self, i: usize, k: usize) -> C64 {
+        let e = &self.eigen;
+        let j = k * e.a.nrows() + i;
+        C64::new(e.vcols_re[j], e.vcols_im[j])
+    }
+
+    /// `V^-1[k, i]`: column `i` (of 2n) of the row of `V^-1` of representative `k`.
+    pub fn vinv(&self, k: usize, i: usize) -> C64 {
+        let e = &self.eigen;
+        let j = i * e.lambda.len() + k;
+        C64::new(e.vinv_t_re[j], e.vinv_t_im[j])
     }
 }
 
-/// Cache key: the bits of `A_s` (its dimension follows from the length).
-type EigenKey = Vec<u64>;
+/// Upper bound on the bytes `eigen_of`'s cache holds, decompositions and their keys (`A_s`)
+/// (64 MiB: an entry of the 32-element beam, 2n = 132, r = 66, is ~420 kB, so about 160
+/// states; of the 80-element one ~2.5 MB, 26 states; of the 4-element one ~2.6 kB); the least
+/// recently used entries are dropped first.
+pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
 
-/// The bytes an entry holds in the cache: its decomposition and its key (the bits of `A_s`,
-/// `(2n)^2` words, as large as one of the decomposition's matrices).
-fn entry_bytes(key: &EigenKey, e: &Eigen) -> usize {
-    e.bytes() + std::mem::size_of::<u64>() * key.len()
+/// The part of a state table that depends only on `A_s`: `A_s` itself (the cache's key) and its
+/// folded eigendecomposition. `V` and `V^-1` are held once, by real and imaginary parts in the
+/// order the piece's loops read them ([`StateTable::vcol`], [`StateTable::vinv`] give an entry).
+#[derive(Debug)]
+pub(crate) struct Eigen {
+    /// The first-order matrix `A_s` (2n x 2n).
+    pub(crate) a: DMatrix<f64>,
+    /// Representative eigenvalues (real ones and those with `Im > 0`).
+    pub(crate) lambda: Vec<C64>,
+    /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
+    pub(crate) weight: Vec<f64>,
+    /// Real and imaginary parts of `V^-1` transposed (`[i r + k]` = `V^-1[k, i]`): the modal start
+    /// of a piece sums over `i` for all `k` at once ([`super::lanes::modal_start`]).
+    pub(crate) vinv_t_re: Vec<f64>,
+    pub(crate) vinv_t_im: Vec<f64>,
+    /// Real and imaginary parts of the representatives' eigenvectors, column-major (`[k 2n + i]`
+    /// = `V[i, k]`): the state at a piece end ([`super::lanes::modal_sum`]).
+    pub(crate) vcols_re: Vec<f64>,
+    pub(crate) vcols_im: Vec<f64>,
+    /// `|lambda_j|^2`.
+    pub(crate) lambda_abs2: Vec<f64>,
+    /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
+    pub(crate) fast_first: Vec<usize>,
 }
 
+impl Eigen {
+    /// The bytes it holds, `A_s` (the key) included: `(2n)^2` words of `A_s` and `4 (2n) r` of
+    /// `V` and `V^-1`, about `24 (2n)^2` bytes with `r ~ n`.
+    pub(crate) fn bytes(&self) -> usize {
+        std::mem::size_of::<f64>()
+            * (self.a.len()
+                + self.vinv_t_re.len()
+                + self.vinv_t_im.len()
+                + self.vcols_re.len()
+                + self.vcols_im.len())
+            + 64 * self.lambda.len()
+            + std::mem::size_of::<Eigen>()
+    }
+
+    /// Whether `a` is bit for bit this entry's `A_s`.
+    fn is_of(&self, a: &DMatrix<f64>) -> bool {
+        self.a.shape() == a.shape()
+            && self
+                .a
+                .iter()
+                .zip(a.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+}
+
+/// Cache key: a hash of the bits of `A_s`; an entry is taken only if its own `A_s` is bit for
+/// bit the one asked for ([`Eigen::is_of`]), so a collision costs a decomposition, never a
+/// wrong one.
+fn key_of(a: &DMatrix<f64>) -> u64 {
+    use std::hash::Hasher;
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    h.write_usize(a.nrows());
+    for x in a.iter() {
+        h.write_u64(x.to_bits());
+    }
+    h.finish()
+}
+
+/// The process-wide cache of decompositions, least recently used out.
 #[derive(Default)]
 struct EigenCache {
-    map: HashMap<EigenKey, Arc<Eigen>>,
-    order: VecDeque<EigenKey>,
+    /// Per key: the entries of that hash and the clock of their last use.
+    map: HashMap<u64, Vec<(Arc<Eigen>, u64)>>,
+    clock: u64,
     bytes: usize,
+    entries: usize,
 }
 
 impl EigenCache {
-    /// Keep `e` under `key` (unless present), then drop the oldest entries while the held bytes
-    /// exceed `budget` (never the newest: one entry larger than the budget stays alone).
-    fn insert(&mut self, key: EigenKey, e: &Arc<Eigen>, budget: usize) {
-        if self.map.contains_key(&key) {
+    /// The entry of `a`, marked as used now.
+    fn get(&mut self, key: u64, a: &DMatrix<f64>) -> Option<Arc<Eigen>> {
+        self.clock += 1;
+        let clock = self.clock;
+        let (e, last) = self
+            .map
+            .get_mut(&key)?
+            .iter_mut()
+            .find(|(e, _)| e.is_of(a))?;
+        *last = clock;
+        Some(Arc::clone(e))
+    }
+
+    /// Keep `e` under `key` (unless present), then drop the least recently used entries while
+    /// the held bytes exceed `budget` (never the newest: one entry larger than the budget stays
+    /// alone).
+    fn insert(&mut self, key: u64, e: &Arc<Eigen>, budget: usize) {
+        if self.get(key, &e.a).is_some() {
             return;
         }
-        self.bytes += entry_bytes(&key, e);
-        self.map.insert(key.clone(), Arc::clone(e));
-        self.order.push_back(key);
-        while self.bytes > budget && self.order.len() > 1 {
-            let Some(old) = self.order.pop_front() else {
+        self.bytes += e.bytes();
+        self.entries += 1;
+        let clock = self.clock;
+        self.map
+            .entry(key)
+            .or_default()
+            .push((Arc::clone(e), clock));
+        while self.bytes > budget && self.entries > 1 {
+            let Some((k, j)) = self
+                .map
+                .iter()
+                .flat_map(|(k, v)| v.iter().enumerate().map(move |(j, (_, t))| (*t, *k, j)))
+                .min()
+                .map(|(_, k, j)| (k, j))
+            else {
                 break;
             };
-            if let Some(o) = self.map.remove(&old) {
-                self.bytes -= entry_bytes(&old, &o);
+            let Some(v) = self.map.get_mut(&k) else { break };
+            let (old, _) = v.swap_remove(j);
+            if v.is_empty() {
+                self.map.remove(&k);
             }
+            self.bytes -= old.bytes();
+            self.entries -= 1;
         }
     }
 }
@@ -165,15 +234,14 @@ pub fn eigendecompositions_total() -> u64 {
 
 /// The eigendecomposition of `a` (state `s`), from the cache or computed and kept. The lock is
 /// not held while computing: two threads may compute the same one, with the same result.
-fn eigen_of(a: &DMatrix<f64>, s: FaceSet) -> Result<Arc<Eigen>, ModelError> {
-    let key: EigenKey = a.iter().map(|x| x.to_bits()).collect();
+fn eigen_of(a: DMatrix<f64>, s: FaceSet) -> Result<Arc<Eigen>, ModelError> {
+    let key = key_of(&a);
     if let Some(e) = eigen_cache()
         .lock()
         .unwrap_or_else(|p| p.into_inner())
-        .map
-        .get(&key)
+        .get(key, &a)
     {
-        return Ok(Arc::clone(e));
+        return Ok(e);
     }
     let e = Arc::new(compute_eigen(a, s)?);
     EIGEN_DECOMPOSITIONS_TOTAL.fetch_add(1, Ordering::Relaxed);
@@ -185,7 +253,7 @@ fn eigen_of(a: &DMatrix<f64>, s: FaceSet) -> Result<Arc<Eigen>, ModelError> {
 }
 
 /// The balanced, folded eigendecomposition of `a` (`O(n^3)`).
-fn compute_eigen(a: &DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
+fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     let n = a.nrows() / 2;
     // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
     // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
@@ -232,26 +300,26 @@ fn compute_eigen(a: &DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     }
     let r = reps.len();
     let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
-    let vcols = DMatrix::from_fn(2 * n, r, |i, k| v[(i, reps[k])]);
-    let vinv = DMatrix::from_fn(r, 2 * n, |k, i| vinv_full[(reps[k], i)]);
+    let vinv_at = |k: usize, i: usize| vinv_full[(reps[k], i)];
     let vinv_t_re = (0..2 * n)
         .flat_map(|i| (0..r).map(move |k| (k, i)))
-        .map(|(k, i)| vinv[(k, i)].re)
+        .map(|(k, i)| vinv_at(k, i).re)
         .collect();
     let vinv_t_im = (0..2 * n)
         .flat_map(|i| (0..r).map(move |k| (k, i)))
-        .map(|(k, i)| vinv[(k, i)].im)
+        .map(|(k, i)| vinv_at(k, i).im)
         .collect();
-    let vcols_re = vcols.iter().map(|z| z.re).collect();
-    let vcols_im = vcols.iter().map(|z| z.im).collect();
+    let vcol = |(k, i): (usize, usize)| v[(i, reps[k])];
+    let cols = || (0..r).flat_map(|k| (0..2 * n).map(move |i| (k, i)));
+    let vcols_re = cols().map(|ki| vcol(ki).re).collect();
+    let vcols_im = cols().map(|ki| vcol(ki).im).collect();
     let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
     let mut fast_first: Vec<usize> = (0..r).collect();
     fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
     Ok(Eigen {
+        a,
         lambda,
         weight,
-        vcols,
-        vinv,
         vinv_t_re,
         vinv_t_im,
         vcols_re,
@@ -266,12 +334,20 @@ impl StateTable {
     /// from [`eigen_of`] (computed, `O(n^3)`, or reused), the particular solution from `f`, the
     /// sites' rows of `V`.
     pub(crate) fn new(sys: &System, s: FaceSet, f: Forced) -> Result<StateTable, ModelError> {
-        let e = eigen_of(&f.a, s)?;
+        let e = eigen_of(f.a, s)?;
         let r = e.lambda.len();
+        let n2 = e.a.nrows();
         let rows = sys
             .sites
             .iter()
-            .map(|site| (0..r).map(|k| e.vcols[(site.dof, k)]).collect())
+            .map(|site| {
+                (0..r)
+                    .map(|k| {
+                        let j = k * n2 + site.dof;
+                        C64::new(e.vcols_re[j], e.vcols_im[j])
+                    })
+                    .collect()
+            })
             .collect();
         let hmag = sys
             .sites
@@ -281,22 +357,13 @@ impl StateTable {
         Ok(StateTable {
             faces: s,
             lambda: e.lambda.clone(),
-            weight: e.weight.clone(),
-            vcols: e.vcols.clone(),
-            vinv: e.vinv.clone(),
-            vinv_t_re: e.vinv_t_re.clone(),
-            vinv_t_im: e.vinv_t_im.clone(),
-            vcols_re: e.vcols_re.clone(),
-            vcols_im: e.vcols_im.clone(),
+            eigen: e,
             y_const: f.y_const,
             y_harm: f.y_harm,
-            a: f.a,
             g: f.g,
             b: f.b,
-            lambda_abs2: e.lambda_abs2.clone(),
             hmag,
             rows,
-            fast_first: e.fast_first.clone(),
             signal: None,
         })
     }
@@ -405,10 +472,10 @@ impl StateTable {
         zi: &mut [f64],
         z: &mut [C64],
     ) {
-        let rc = self.lambda.len();
+        let rc = self.eigen.lambda.len();
         modal_start(
-            &self.vinv_t_re,
-            &self.vinv_t_im,
+            &self.eigen.vinv_t_re,
+            &self.eigen.vinv_t_im,
             r,
             &mut zr[..rc],
             &mut zi[..rc],
@@ -431,13 +498,19 @@ impl StateTable {
         zi: &mut [f64],
         out: &mut [f64],
     ) {
-        lanes.modal(&self.lambda, s);
-        let r = self.lambda.len();
+        lanes.modal(&self.eigen.lambda, s);
+        let r = self.eigen.lambda.len();
         for k in 0..r {
-            let t = z[k] * lanes.term(k) * self.weight[k];
+            let t = z[k] * lanes.term(k) * self.eigen.weight[k];
             (zr[k], zi[k]) = (t.re, t.im);
         }
-        modal_sum(&self.vcols_re, &self.vcols_im, &zr[..r], &zi[..r], out);
+        modal_sum(
+            &self.eigen.vcols_re,
+            &self.eigen.vcols_im,
+            &zr[..r],
+            &zi[..r],
+            out,
+        );
     }
 
     pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
@@ -453,36 +526,64 @@ mod tests {
     use super::*;
     use crate::model::ModelConfig;
 
-    /// A reused decomposition is bit for bit a fresh one (`tests/eigen_cache.rs` checks through
-    /// the counter that a second omega computes none).
+    /// The cache holds at most its budget, and drops the least recently used entry first: an
+    /// entry read since it was kept outlives older unread ones.
     #[test]
-    fn the_cache_holds_at_most_its_budget_keys_included() {
+    fn the_cache_holds_at_most_its_budget_least_recently_used_out() {
         let sys = ModelConfig::default().build().unwrap();
-        let a = Forced::new(&sys, FaceSet::FREE, 6.3).unwrap().a;
-        let e = Arc::new(compute_eigen(&a, FaceSet::FREE).unwrap());
-        let key = |i: u64| -> EigenKey {
-            let mut k: Vec<u64> = a.iter().map(|x| x.to_bits()).collect();
-            k[0] = i;
-            k
+        let a0 = Forced::new(&sys, FaceSet::FREE, 6.3).unwrap().a;
+        let entry = |i: u64| {
+            let mut a = a0.clone();
+            a[(0, 0)] = i as f64;
+            Arc::new(compute_eigen(a, FaceSet::FREE).unwrap())
         };
-        let one = entry_bytes(&key(0), &e);
-        assert!(one > e.bytes(), "the key's bits are counted");
+        let es: Vec<Arc<Eigen>> = (0..10).map(entry).collect();
+        let one = es[0].bytes();
+        assert!(one > 8 * a0.len(), "the key's bits (A_s) are counted");
+        let budget = 3 * one + one / 2;
         let mut c = EigenCache::default();
-        for i in 0..10 {
-            c.insert(key(i), &e, 3 * one + one / 2);
-            let held: usize = c.order.iter().map(|k| entry_bytes(k, &c.map[k])).sum();
+        for (i, e) in es.iter().enumerate() {
+            c.insert(key_of(&e.a), e, budget);
+            let held: usize = c.map.values().flatten().map(|(e, _)| e.bytes()).sum();
             assert_eq!(c.bytes, held, "the count is that of the entries held");
-            assert!(c.bytes <= 3 * one + one / 2);
-            assert_eq!(c.map.len(), c.order.len());
+            assert!(c.bytes <= budget);
+            if i >= 1 {
+                // Entry 0 is read after every insertion: it stays.
+                assert!(
+                    c.get(key_of(&es[0].a), &es[0].a).is_some(),
+                    "used entry kept"
+                );
+            }
         }
-        assert_eq!(c.map.len(), 3, "three entries fit");
+        assert_eq!(c.entries, 3, "three entries fit");
+        let held = |c: &EigenCache, i: usize| {
+            c.map
+                .values()
+                .flatten()
+                .any(|(e, _)| Arc::ptr_eq(e, &es[i]))
+        };
         assert!(
-            c.map.contains_key(&key(9)) && !c.map.contains_key(&key(6)),
-            "oldest out"
+            held(&c, 0) && held(&c, 9) && held(&c, 8) && !held(&c, 7),
+            "least recently used out"
         );
         // An entry above the budget stays, alone.
-        c.insert(key(10), &e, one / 2);
-        assert_eq!(c.order.iter().cloned().collect::<Vec<_>>(), vec![key(10)]);
+        c.insert(key_of(&es[5].a), &es[5], one / 2);
+        assert_eq!(c.entries, 1);
+        assert!(held(&c, 5));
+    }
+
+    /// A key collision cannot return another matrix's decomposition.
+    #[test]
+    fn an_entry_is_taken_only_for_its_own_matrix() {
+        let sys = ModelConfig::default().build().unwrap();
+        let a = Forced::new(&sys, FaceSet::FREE, 6.3).unwrap().a;
+        let mut b = a.clone();
+        b[(0, 0)] = 1.0;
+        let e = Arc::new(compute_eigen(a.clone(), FaceSet::FREE).unwrap());
+        let mut c = EigenCache::default();
+        c.insert(7, &e, usize::MAX);
+        assert!(c.get(7, &a).is_some());
+        assert!(c.get(7, &b).is_none(), "same hash, other matrix: no entry");
     }
 
     #[test]
@@ -492,7 +593,7 @@ mod tests {
             let f1 = Forced::new(&sys, st, 6.3).unwrap();
             let f2 = Forced::new(&sys, st, 6.9).unwrap();
             assert_eq!(f1.a, f2.a, "A_s does not depend on omega");
-            let fresh = compute_eigen(&f2.a, st).unwrap();
+            let fresh = compute_eigen(f2.a.clone(), st).unwrap();
             let t1 = StateTable::new(&sys, st, f1).unwrap();
             let t2 = StateTable::new(&sys, st, f2).unwrap();
             let bits = |v: &[C64]| {
@@ -500,10 +601,13 @@ mod tests {
                     .flat_map(|z| [z.re.to_bits(), z.im.to_bits()])
                     .collect::<Vec<_>>()
             };
+            let fbits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&t2.lambda), bits(&fresh.lambda));
-            assert_eq!(bits(t2.vcols.as_slice()), bits(fresh.vcols.as_slice()));
-            assert_eq!(bits(t2.vinv.as_slice()), bits(fresh.vinv.as_slice()));
-            assert_eq!(t2.fast_first, fresh.fast_first);
+            assert_eq!(fbits(&t2.eigen.vcols_re), fbits(&fresh.vcols_re));
+            assert_eq!(fbits(&t2.eigen.vcols_im), fbits(&fresh.vcols_im));
+            assert_eq!(fbits(&t2.eigen.vinv_t_re), fbits(&fresh.vinv_t_re));
+            assert_eq!(fbits(&t2.eigen.vinv_t_im), fbits(&fresh.vinv_t_im));
+            assert_eq!(t2.eigen.fast_first, fresh.fast_first);
             assert_eq!(bits(&t1.lambda), bits(&t2.lambda));
             assert_ne!(t1.y_harm, t2.y_harm, "the particular solution is per omega");
         }

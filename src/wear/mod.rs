@@ -81,7 +81,7 @@ impl ContactSeries {
             let mut acc = C64::new(0.0, 0.0);
             for i in 0..n2 {
                 let yp = tab.y_const[i] + (tab.y_harm[i] * e).re;
-                acc += tab.vinv[(k, i)] * (state.y[i] - yp);
+                acc += tab.vinv(k, i) * (state.y[i] - yp);
             }
             z.push(acc);
         }
@@ -93,7 +93,7 @@ impl ContactSeries {
                 c0: tab.y_const[d],
                 h: tab.y_harm[d],
                 terms: (0..tab.lambda.len())
-                    .map(|k| (tab.vcols[(d, k)] * z[k] * tab.weight[k], tab.lambda[k]))
+                    .map(|k| (tab.vcol(d, k) * z[k] * tab.weight()[k], tab.lambda[k]))
                     .collect(),
             })
             .collect())

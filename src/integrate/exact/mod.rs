@@ -440,10 +440,10 @@ impl ExactIntegrator {
         let tab = &self.tables[ti];
         if let (Some(sl), Some(b)) = (&self.signal, &self.b_signal) {
             let load = sl.signal.value(state.time.tau(self.t_period));
-            return Ok(&tab.a * &state.y + &tab.g + b * load);
+            return Ok(tab.a() * &state.y + &tab.g + b * load);
         }
         let ph = self.omega * state.time.phase;
-        let mut f = &tab.a * &state.y + &tab.g + &tab.b * ph.cos();
+        let mut f = tab.a() * &state.y + &tab.g + &tab.b * ph.cos();
         if let Some(bs) = &self.b_sin {
             f += bs * ph.sin();
         }
@@ -503,11 +503,11 @@ impl ExactIntegrator {
         self.stm_piece.fill(0.0);
         self.lanes.modal(&tab.lambda, s);
         for k in 0..tab.lambda.len() {
-            let e = self.lanes.term(k) * tab.weight[k];
+            let e = self.lanes.term(k) * tab.weight()[k];
             for j in 0..n2 {
-                let rj = tab.vinv[(k, j)] * e;
+                let rj = tab.vinv(k, j) * e;
                 for i in 0..n2 {
-                    self.stm_piece[(i, j)] += (tab.vcols[(i, k)] * rj).re;
+                    self.stm_piece[(i, j)] += (tab.vcol(i, k) * rj).re;
                 }
             }
         }
@@ -538,7 +538,7 @@ impl ExactIntegrator {
                 .iter_mut()
                 .zip(wmag.iter_mut())
                 .zip(row.iter().zip(&self.z[..rcount]))
-                .zip(&tab.weight)
+                .zip(tab.weight())
             {
                 *w = r * acc * wt;
                 // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured):
@@ -546,9 +546,9 @@ impl ExactIntegrator {
                 *m = w.norm_sqr().sqrt();
             }
             b.terms.start(
-                &tab.fast_first,
+                &tab.eigen.fast_first,
                 &tab.lambda,
-                &tab.lambda_abs2,
+                &tab.eigen.lambda_abs2,
                 &b.w,
                 &b.wmag,
             );

@@ -12,12 +12,14 @@ use super::{ExactIntegrator, StateTable, UNKNOWN};
 use nalgebra::Complex;
 
 /// Upper bound on the bytes of the state tables one [`ExactIntegrator`] holds, keys included
-/// (128 MiB). A table of the `2n`-dimensional first-order system is about `40 (2n)^2` bytes:
-/// 2.7 MB at 64 elements (`2n = 256`, 48 states held), 42 MB at the largest beam
-/// (`MAX_ELEMENTS` = 256, `2n = 1024`, 3 states), so every allowed model's table fits. A
-/// command running integrators in parallel holds one bound per worker thread, plus the shared
-/// eigendecomposition cache ([`super::EIGEN_CACHE_BYTES`]).
-pub const STATE_TABLES_BYTES: usize = 128 << 20;
+/// (256 MiB). A table of the `2n`-dimensional first-order system is about `24 (2n)^2` bytes
+/// (`A_s`, and `V`, `V^-1` once each by real and imaginary parts; its decomposition is shared
+/// with the process-wide cache and counted here whole): 2.5 MB at 80 elements (`2n = 324`, ~100
+/// states held), 25 MB at the largest beam (`MAX_ELEMENTS` = 256, `2n = 1028`, 10 states), so
+/// every allowed model's table fits. A command running integrators in parallel holds one bound
+/// per worker thread, plus the shared eigendecomposition cache ([`super::EIGEN_CACHE_BYTES`];
+/// an entry held by both is in memory once).
+pub const STATE_TABLES_BYTES: usize = 256 << 20;
 
 /// Least-recent-use bookkeeping of the tables held, by table index.
 #[derive(Debug, Clone, Default)]
@@ -46,27 +48,20 @@ impl Usage {
     }
 }
 
-/// The bytes table `t` holds, with its keys: the matrices and vectors of the table, the state
-/// and index in the integrator's index, and its row of `nslots` transition entries.
+/// The bytes table `t` holds, with its keys: its decomposition (counted whole, although it is
+/// shared with the process-wide cache and with the table of the other side's state), the
+/// vectors of the table, the state and index in the integrator's index, and its row of `nslots`
+/// transition entries.
 pub(super) fn table_bytes(t: &StateTable, nslots: usize) -> usize {
     let c = std::mem::size_of::<Complex<f64>>();
     let f = std::mem::size_of::<f64>();
     let u = std::mem::size_of::<usize>();
     let rows: usize = t.rows.iter().map(Vec::len).sum();
     let signal = t.signal.as_ref().map_or(0, |_| 2 * t.y_const.len() * f);
-    c * (t.vcols.len() + t.vinv.len() + t.lambda.len() + t.y_harm.len() + rows)
-        + f * (t.vinv_t_re.len()
-            + t.vinv_t_im.len()
-            + t.vcols_re.len()
-            + t.vcols_im.len()
-            + t.a.len()
-            + t.g.len()
-            + t.b.len()
-            + t.y_const.len()
-            + t.weight.len()
-            + t.lambda_abs2.len()
-            + t.hmag.len())
-        + u * (t.fast_first.len() + nslots + 2)
+    t.eigen.bytes()
+        + c * (t.y_harm.len() + rows)
+        + f * (t.g.len() + t.b.len() + t.y_const.len() + t.hmag.len())
+        + u * (nslots + 2)
         + signal
         + std::mem::size_of::<StateTable>()
 }
