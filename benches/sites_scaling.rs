@@ -8,13 +8,18 @@
 //! `--set contacts.K.node`); the force stays at the default position.
 //!
 //! Environment: `VI_SS_CASES="e:s,e:s,..."` (default `80:1,80:8`), `VI_SS_PERIODS` (default
-//! 200), `VI_SS_MODES` (`reduction.modes`, default 0 = full model).
+//! 200), `VI_SS_MODES="m,m,..."`: also the Craig-Bampton reduced model with `m` fixed-interface
+//! modes (`model::reduction`), each row with its errors against the full model over the
+//! switches both have before their face sequences part: max |tau - tau_full|, max |v -
+//! v_full| (`v` the site's velocity at the switch, the impact velocity on entering), and the
+//! number of switches that agree.
 //! Run `cargo bench --bench sites_scaling`.
 
 use std::collections::HashSet;
 use std::time::Instant;
 use vibroimpact::integrate::exact::{eigendecompositions_total, ExactIntegrator};
 use vibroimpact::integrate::{run_until, State, Time};
+use vibroimpact::model::reduction::reduce;
 use vibroimpact::model::{FaceSet, ModelConfig, System};
 use vibroimpact::scene::apply_sets;
 
@@ -45,34 +50,74 @@ fn main() {
     let extra: Vec<String> = std::env::var("VI_SS_SETS")
         .map(|s| s.split_whitespace().map(String::from).collect())
         .unwrap_or_default();
-    println!("| elements | sites | periods | switches / period | states entered | tables built | eigendecompositions | set-up + run (s) | ms / period | us / switch |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let modes: Vec<usize> = std::env::var("VI_SS_MODES")
+        .map(|s| s.split(',').filter_map(|m| m.parse().ok()).collect())
+        .unwrap_or_default();
+    println!("| elements | sites | model | periods | switches / period | states entered | tables built | eigendecompositions | set-up + run (s) | ms / period | us / switch | err tau | err v | switches agreeing |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases.split(',') {
         let (e, s) = case.split_once(':').expect("e:s");
         let (e, s): (usize, usize) = (e.parse().unwrap(), s.parse().unwrap());
         let t0 = Instant::now();
         let sys = system(e, s, &extra);
-        let eig0 = eigendecompositions_total();
-        let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();
-        let mut st = State::at_rest(&sys);
-        let mut states: HashSet<FaceSet> = HashSet::new();
-        states.insert(st.faces);
-        let mut switches = 0u64;
-        run_until(&mut integ, &mut st, Time::period_start(periods), |_, s| {
-            switches += 1;
-            states.insert(s.faces);
-        })
-        .unwrap();
-        let dt = t0.elapsed().as_secs_f64();
-        println!(
-            "| {e} | {s} | {periods} | {:.1} | {} | {} | {} | {:.3} | {:.3} | {:.1} |",
-            switches as f64 / periods as f64,
-            states.len(),
-            integ.decomposed_states(),
-            eigendecompositions_total() - eig0,
-            dt,
-            1e3 * dt / periods as f64,
-            1e6 * dt / switches.max(1) as f64,
-        );
+        let full = row(&sys, e, s, "full", periods, t0, None);
+        for &m in &modes {
+            let t0 = Instant::now();
+            let r = reduce(&sys, m).unwrap();
+            row(
+                &r.system,
+                e,
+                s,
+                &format!("reduced m = {m}"),
+                periods,
+                t0,
+                Some(&full),
+            );
+        }
     }
+}
+
+/// Integrate, print the row; the switches (face slot, tau, v).
+fn row(
+    sys: &System,
+    e: usize,
+    s: usize,
+    label: &str,
+    periods: u64,
+    t0: Instant,
+    reference: Option<&[(usize, f64, f64)]>,
+) -> Vec<(usize, f64, f64)> {
+    let eig0 = eigendecompositions_total();
+    let mut integ = ExactIntegrator::new(sys, OMEGA).unwrap();
+    let mut st = State::at_rest(sys);
+    let mut states: HashSet<FaceSet> = HashSet::new();
+    states.insert(st.faces);
+    let mut sw = Vec::new();
+    run_until(&mut integ, &mut st, Time::period_start(periods), |ev, s| {
+        sw.push((ev.face.slot(), ev.tau, ev.v));
+        states.insert(s.faces);
+    })
+    .unwrap();
+    let dt = t0.elapsed().as_secs_f64();
+    let n = sw.len().max(1) as f64;
+    let errs = reference.map_or("- | - | -".to_string(), |r| {
+        let agree = r.iter().zip(&sw).take_while(|(a, b)| a.0 == b.0).count();
+        let (mut et, mut ev) = (0.0f64, 0.0f64);
+        for (a, b) in r.iter().zip(&sw).take(agree) {
+            et = et.max((a.1 - b.1).abs());
+            ev = ev.max((a.2 - b.2).abs());
+        }
+        format!("{et:.2e} | {ev:.2e} | {agree} of {}", r.len())
+    });
+    println!(
+        "| {e} | {s} | {label} | {periods} | {:.1} | {} | {} | {} | {:.3} | {:.3} | {:.1} | {errs} |",
+        n / periods as f64,
+        states.len(),
+        integ.decomposed_states(),
+        eigendecompositions_total() - eig0,
+        dt,
+        1e3 * dt / periods as f64,
+        1e6 * dt / n,
+    );
+    sw
 }

@@ -37,8 +37,8 @@ pub(crate) struct Forced {
     pub(crate) y_harm: DVector<C64>,
 }
 
-/// Per contact state: the folded eigendecomposition (shared, [`Eigen`]), the particular
-/// solution, and per site the coefficients of its dof.
+/// Per contact state: the folded eigendecomposition (shared with the process-wide cache), the
+/// particular solution, and per site the coefficients of its dof.
 #[derive(Debug, Clone)]
 pub struct StateTable {
     /// The engaged faces of the state.

@@ -16,6 +16,7 @@ pub mod build;
 pub mod config;
 pub mod keys;
 pub mod modes;
+pub mod reduction;
 pub mod sdof;
 pub mod supports;
 pub mod supports_config;

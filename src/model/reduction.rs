@@ -1,0 +1,269 @@
+//! Modal reduction of a [`System`] that keeps every contact site a physical coordinate
+//! (Craig-Bampton): the reduced coordinates are the sites' dofs `x_b` themselves, followed by
+//! the amplitudes `eta` of the lowest `m` fixed-interface modes,
+//!
+//! ```text
+//! x = T q,   q = (x_b, eta),   T = [[I, 0], [Psi, Phi_m]]   (rows: sites' dofs, other dofs)
+//! Psi = -K_ii^-1 K_ib          (static constraint modes: the static shape of a unit x_b)
+//! K_ii phi_k = w_k^2 M_ii phi_k (the other dofs' modes with every site held, phi^T M_ii phi = 1)
+//! M_r = T^T M T,  C_r = T^T C T,  K_r = T^T K T,  f_r = T^T f,  base_r = T^T (a M r)
+//! ```
+//!
+//! (`i` the dofs that carry no site, `b` the sites' dofs, `K` the stiffness without contact).
+//! A face's spring and dashpot act on its site's dof alone, which is coordinate `j` of `q` for
+//! site `j`, so the reduced model is again a [`System`] with one coordinate per site: the exact
+//! integrator, its switch search, the state-transition matrix and every task on top run on it
+//! unchanged, in `2 (N + m)` first-order coordinates instead of `2 n`.
+//!
+//! # Why Craig-Bampton and not free modes plus static corrections
+//! The lowest `m` free-structure modes augmented by the static correction shape of a unit load
+//! at each contact dof span the same kind of space (the local flexibility of each face is kept
+//! either way, through the static shapes), but the sites' displacements are then sums over all
+//! coordinates; a site's threshold would be a linear function of the state, not a coordinate,
+//! and the integrator, the section of the Poincare map (`x_d = g`) and the saltation matrices
+//! all assume one coordinate per site. Craig-Bampton keeps them as they are. With
+//! `m = n - N` (all fixed-interface modes) `T` is square and invertible and the reduced model
+//! is the full one in other coordinates (reproduced to round-off: `tests`).
+//!
+//! The state of a reduced model is `q`; [`Reduction::full_state`] maps it back to the physical
+//! `x = T q`, `v = T q'`.
+
+use super::{ModelError, System};
+use nalgebra::{DMatrix, DVector};
+
+/// A reduced model: the reduced [`System`] and the basis `T` that maps its coordinates back.
+#[derive(Debug, Clone)]
+pub struct Reduction {
+    /// The reduced system (coordinates `q = (x_b, eta)`: site `j`'s dof is coordinate `j`).
+    pub system: System,
+    /// The basis `T` (n x (N + m)): `x = T q`.
+    pub basis: DMatrix<f64>,
+    /// The fixed-interface modes kept, `m`.
+    pub modes: usize,
+    /// The fixed-interface eigenvalues `w_k^2` of the modes kept (dimensionless, ascending).
+    pub omega2: Vec<f64>,
+}
+
+/// The number of fixed-interface modes `sys` has: its dofs less its sites' (the largest `m` of
+/// [`reduce`]).
+pub fn interior_dofs(sys: &System) -> usize {
+    sys.ndof() - sys.sites.len()
+}
+
+/// Reduce `sys` to its sites' dofs and its lowest `modes` fixed-interface modes (module docs).
+///
+/// # Errors
+/// [`ModelError::InvalidParameter`] (key `reduction.modes`) if `modes` exceeds
+/// [`interior_dofs`]; [`ModelError::Linalg`] if the stiffness of the dofs without a site is
+/// not positive definite (a structure that is free once its sites are held: not a beam of this
+/// crate, whose supports hold it).
+pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
+    let n = sys.ndof();
+    let ni = interior_dofs(sys);
+    if modes > ni {
+        return Err(super::invalid(
+            "reduction.modes",
+            modes,
+            format!("an integer in 0..={ni} (the dofs without a site)"),
+        ));
+    }
+    let b: Vec<usize> = sys.sites.iter().map(|s| s.dof).collect();
+    let inner: Vec<usize> = (0..n).filter(|d| !b.contains(d)).collect();
+    let nb = b.len();
+    let sub = |m: &DMatrix<f64>, r: &[usize], c: &[usize]| {
+        DMatrix::from_fn(r.len(), c.len(), |i, j| m[(r[i], c[j])])
+    };
+    let k_ii = sub(&sys.stiffness, &inner, &inner);
+    let m_ii = sub(&sys.mass, &inner, &inner);
+    let k_ib = sub(&sys.stiffness, &inner, &b);
+    let not_pd = || {
+        ModelError::Linalg("the stiffness without the sites' dofs is not positive definite".into())
+    };
+    let chol = k_ii.clone().cholesky().ok_or_else(not_pd)?;
+    let psi = -chol.solve(&k_ib);
+    // Fixed-interface modes as in `super::modes::eigenfrequencies`: with K_ii = L L^T, the
+    // symmetric L^-1 M_ii L^-T psi = mu psi, w^2 = 1 / mu, phi = L^-T psi / sqrt(mu) (so that
+    // phi^T M_ii phi = 1): the low modes are the largest mu, to relative round-off.
+    let l = chol.l();
+    let linv = l.clone().try_inverse().ok_or_else(not_pd)?;
+    let a = &linv * &m_ii * linv.transpose();
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut order: Vec<usize> = (0..ni).collect();
+    order.sort_by(|&x, &y| eig.eigenvalues[y].total_cmp(&eig.eigenvalues[x]));
+    let lt_inv = linv.transpose();
+    let mut t = DMatrix::zeros(n, nb + modes);
+    for (j, &d) in b.iter().enumerate() {
+        t[(d, j)] = 1.0;
+        for (i, &r) in inner.iter().enumerate() {
+            t[(r, j)] = psi[(i, j)];
+        }
+    }
+    let mut omega2 = Vec::with_capacity(modes);
+    for (k, &o) in order.iter().take(modes).enumerate() {
+        let mu = eig.eigenvalues[o];
+        if !(mu > 0.0) {
+            return Err(not_pd());
+        }
+        omega2.push(1.0 / mu);
+        let phi = &lt_inv * eig.eigenvectors.column(o) / mu.sqrt();
+        for (i, &r) in inner.iter().enumerate() {
+            t[(r, nb + k)] = phi[i];
+        }
+    }
+    let project = |m: &DMatrix<f64>| {
+        let r = t.transpose() * m * &t;
+        (&r + r.transpose()) * 0.5
+    };
+    let vec = |v: &DVector<f64>| t.transpose() * v;
+    let mut sites = sys.sites.clone();
+    for (j, s) in sites.iter_mut().enumerate() {
+        s.dof = j;
+    }
+    let system = System {
+        mass: project(&sys.mass),
+        damping: project(&sys.damping),
+        stiffness: project(&sys.stiffness),
+        force: vec(&sys.force),
+        force_sin: vec(&sys.force_sin),
+        base: vec(&sys.base),
+        sites,
+        omega0: sys.omega0,
+        x0: sys.x0,
+    };
+    Ok(Reduction {
+        system,
+        basis: t,
+        modes,
+        omega2,
+    })
+}
+
+impl Reduction {
+    /// The physical first-order state `(T q, T q')` (2n) of a reduced state `(q, q')`.
+    pub fn full_state(&self, y: &DVector<f64>) -> DVector<f64> {
+        let (n, nr) = self.basis.shape();
+        let mut out = DVector::zeros(2 * n);
+        out.rows_mut(0, n).copy_from(&(&self.basis * y.rows(0, nr)));
+        out.rows_mut(n, n)
+            .copy_from(&(&self.basis * y.rows(nr, nr)));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::exact::ExactIntegrator;
+    use crate::integrate::{run_until, State, Time};
+    use crate::model::{ModelConfig, SiteConfig};
+
+    /// A 16-element beam with three two-sided sites (nodes 6, 11, 16).
+    fn three_sites() -> System {
+        let mut cfg = ModelConfig::default();
+        cfg.beam.elements = 16;
+        cfg.contact.node = 16;
+        let site = |node| SiteConfig {
+            node: Some(node),
+            ..SiteConfig::default()
+        };
+        cfg.contacts = vec![SiteConfig::default(), site(6), site(11)];
+        cfg.build().unwrap()
+    }
+
+    /// The switches of `periods` periods from rest at omega = 6.5: (face slot, tau, v).
+    fn switches(sys: &System, periods: u64) -> Vec<(usize, f64, f64)> {
+        let mut integ = ExactIntegrator::new(sys, 6.5).unwrap();
+        let mut st = State::at_rest(sys);
+        let mut out = Vec::new();
+        run_until(&mut integ, &mut st, Time::period_start(periods), |e, _| {
+            out.push((e.face.slot(), e.tau, e.v))
+        })
+        .unwrap();
+        out
+    }
+
+    /// The largest switch-time and impact-velocity differences of `b` against `a` over their
+    /// common switches, and whether the face sequences agree.
+    fn errors(a: &[(usize, f64, f64)], b: &[(usize, f64, f64)]) -> (f64, f64, bool) {
+        let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.0 == y.0);
+        let (mut et, mut ev) = (0.0f64, 0.0f64);
+        for (x, y) in a.iter().zip(b) {
+            if x.0 != y.0 {
+                return (f64::INFINITY, f64::INFINITY, false);
+            }
+            et = et.max((x.1 - y.1).abs());
+            ev = ev.max((x.2 - y.2).abs());
+        }
+        (et, ev, same)
+    }
+
+    #[test]
+    fn all_modes_reproduce_the_full_model_to_round_off() {
+        let sys = three_sites();
+        let r = reduce(&sys, interior_dofs(&sys)).unwrap();
+        assert_eq!(r.system.ndof(), sys.ndof());
+        let full = switches(&sys, 2);
+        let red = switches(&r.system, 2);
+        assert!(full.len() > 6, "{} switches", full.len());
+        let (et, ev, same) = errors(&full, &red);
+        assert!(same, "the same switch sequence");
+        let w = crate::model::modes::eigenfrequencies(&sys.mass, &sys.stiffness).unwrap();
+        let kappa = f64::EPSILON * (w[w.len() - 1] / w[0]).powi(2);
+        // Two exact integrations of one model in two bases differ by the integrator's own error
+        // level, eps (w_max / w_1)^2 (the eigenvector conditioning of a stiff model, 6.3e-9
+        // here), grown over two periods of impacts: measured 1.9e-8 = 3.0 kappa in tau.
+        assert!(
+            et < 10.0 * kappa && ev < 1e3 * kappa,
+            "tau {et:e}, v {ev:e}, kappa {kappa:e}"
+        );
+        // The physical state comes back: the first switch's dof value is the threshold.
+        let mut integ = ExactIntegrator::new(&r.system, 6.5).unwrap();
+        let mut st = State::at_rest(&r.system);
+        let mut full_at = None;
+        run_until(&mut integ, &mut st, Time::period_start(5), |e, s| {
+            if full_at.is_none() {
+                full_at = Some((e.face, r.full_state(&s.y)));
+            }
+        })
+        .unwrap();
+        let (face, y) = full_at.unwrap();
+        let d = sys.sites[face.site].dof;
+        assert!((y[d] - sys.threshold(face)).abs() < 1e-12, "x_d = {}", y[d]);
+    }
+
+    /// The error of the reduced model against the full one falls as `m` grows: the switches of
+    /// the first 3 periods from rest at m = 8, 12, 16, 24 and all 31 modes (at m = 2 and 4 the
+    /// switch sequence differs). Measured: 2.1e-3, -, 3.5e-5, -, 6.3e-8 in tau.
+    #[test]
+    fn the_reduced_model_converges_to_the_full_one_as_modes_grow() {
+        let sys = three_sites();
+        let full = switches(&sys, 3);
+        let mut table = Vec::new();
+        for m in [8, 12, 16, 24, interior_dofs(&sys)] {
+            let r = reduce(&sys, m).unwrap();
+            let (et, ev, same) = errors(&full, &switches(&r.system, 3));
+            table.push((m, et, ev, same));
+        }
+        let shown: Vec<String> = table
+            .iter()
+            .map(|(m, et, ev, s)| format!("m {m}: tau {et:.2e}, v {ev:.2e}, same {s}"))
+            .collect();
+        let shown = shown.join("\n");
+        for w in table.windows(2) {
+            assert!(w[1].1 < w[0].1 && w[1].2 < w[0].2, "not monotone:\n{shown}");
+        }
+        let last = table.last().unwrap();
+        assert!(last.3 && last.1 < 1e-6, "{shown}");
+        assert!(table[0].3, "8 modes keep the switch sequence:\n{shown}");
+    }
+
+    #[test]
+    fn too_many_modes_are_refused_naming_the_key() {
+        let sys = three_sites();
+        let e = reduce(&sys, interior_dofs(&sys) + 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("reduction.modes") && e.contains("0..=31"), "{e}");
+    }
+}
