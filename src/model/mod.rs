@@ -17,6 +17,7 @@ pub mod config;
 pub mod key_fields;
 pub mod keys;
 pub mod modes;
+pub mod reduction;
 pub mod rod;
 pub mod sdof;
 pub mod supports;
