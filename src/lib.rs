@@ -32,6 +32,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod calibrate;
+pub mod cancel;
 pub mod classify;
 #[cfg(feature = "cli")]
 pub mod cli;
@@ -89,6 +90,9 @@ pub enum Error {
     /// A two-parameter grid (period map) could not be set up or merged.
     #[error(transparent)]
     Grid(#[from] classify::GridError),
+    /// The computation was cancelled ([`cancel::request`]; never from the command line).
+    #[error(transparent)]
+    Interrupted(#[from] cancel::Interrupted),
 }
 
 /// What kind of failure an error is: the seam for the binary's exit codes (2 for bad
@@ -168,6 +172,7 @@ impl Error {
             Error::Inverse(e) => e.kind(),
             Error::Random(e) => e.kind(),
             Error::Grid(e) => e.kind(),
+            Error::Interrupted(_) => ErrorKind::Numerical,
         }
     }
 }

@@ -312,6 +312,7 @@ pub fn study(
     let mut out: Vec<Fingerprint> = cands
         .par_iter()
         .map(|&c| {
+            crate::cancel::point();
             let f = evaluate(base, c, scan);
             let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(k, cands.len());

@@ -501,9 +501,14 @@ where
 {
     cells
         .par_iter()
-        .map(|&i| match cell(i) {
-            Ok((sys, omega)) => classify_cell(&sys, omega, None, s).0,
-            Err(e) => failed(e),
+        .map(|&i| {
+            match {
+                crate::cancel::point();
+                cell(i)
+            } {
+                Ok((sys, omega)) => classify_cell(&sys, omega, None, s).0,
+                Err(e) => failed(e),
+            }
         })
         .collect()
 }

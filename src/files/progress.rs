@@ -21,8 +21,15 @@ fn sink() -> &'static Mutex<Option<Sink>> {
 }
 
 /// Report that the fraction `done` (in `[0, 1]`; clamped) of the range of the running engine is
-/// done. A no-op unless a [`Progress::fraction`] bar is live.
+/// done. Records it for [`crate::cancel::progress`] (per mille) and is a cancellation point
+/// ([`crate::cancel::point`]); otherwise a no-op unless a [`Progress::fraction`] bar is live.
 pub fn report(done: f64) {
+    let d = if done.is_finite() {
+        done.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    crate::cancel::tick((d * FRACTION_LEN as f64).round() as u64, FRACTION_LEN);
     let f = sink().lock().ok().and_then(|g| g.clone());
     if let Some(f) = f {
         f(done);
@@ -38,6 +45,8 @@ pub fn shown(quiet: bool) -> bool {
 pub struct Progress {
     bar: ProgressBar,
     sink: bool,
+    /// The units in all (for [`crate::cancel::tick`]).
+    len: u64,
 }
 
 /// Units of a bar over a fraction of a range: per mille.
@@ -57,7 +66,11 @@ impl Progress {
         } else {
             ProgressBar::hidden()
         };
-        Progress { bar, sink: false }
+        Progress {
+            bar,
+            sink: false,
+            len,
+        }
     }
 
     /// A bar over the range `what` (`"omega 6 -> 7"`) of an engine that calls [`report`]; the
@@ -87,11 +100,17 @@ impl Progress {
         if let Ok(mut g) = sink().lock() {
             *g = Some(f);
         }
-        Progress { bar, sink: true }
+        Progress {
+            bar,
+            sink: true,
+            len: FRACTION_LEN,
+        }
     }
 
-    /// Set the position (units done).
+    /// Set the position (units done); recorded for [`crate::cancel::progress`], and a
+    /// cancellation point ([`crate::cancel::point`]).
     pub fn set(&self, pos: u64) {
+        crate::cancel::tick(pos, self.len);
         self.bar.set_position(pos);
     }
 

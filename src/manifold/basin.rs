@@ -413,6 +413,7 @@ pub fn cell_ends_on(
         .map_init(
             || map.clone(),
             |m, &idx| {
+                crate::cancel::point();
                 let u = plane.point(center(s.window, n, idx / n, idx % n));
                 let Some(mut st) = m.state_from(&u, 1000) else {
                     return CellEnd::OffSection;

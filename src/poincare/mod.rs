@@ -340,6 +340,7 @@ impl PoincareMap {
         };
         self.integ.track_stm(jacobian);
         for _ in 0..k {
+            crate::cancel::point();
             match face {
                 None => {
                     let next = Time::period_start(state.time.period + 1);

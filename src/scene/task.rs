@@ -102,11 +102,17 @@ pub struct RunOptions {
 }
 
 /// Run `task` on the model `cfg`: the report and the outputs it prepared (nothing is written
-/// yet: commit them with [`super::Outputs::commit`]).
+/// yet: commit them with [`super::Outputs::commit`]). A cancel requested meanwhile
+/// ([`crate::cancel::request`]) ends the run with [`crate::Error::Interrupted`].
 ///
 /// # Errors
-/// The task's bad input or numerical failure.
+/// The task's bad input or numerical failure; [`crate::Error::Interrupted`] when cancelled.
 pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
+    crate::cancel::catch(|| run_task(cfg, task, opts))?
+}
+
+/// [`run`] without the cancellation's catch.
+fn run_task(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
     match task {
         Task::Modes(_) => modes::prepare(cfg),
         Task::Simulate(t) => simulate::prepare(cfg, t, opts.json, opts.quiet),

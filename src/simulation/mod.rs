@@ -166,6 +166,7 @@ pub fn run<I: Integrator + ?Sized, E: From<IntegrateError>>(
                 Step::Internal => {}
             }
             if state.time.period != shown {
+                crate::cancel::point();
                 shown = state.time.period;
                 on_period(shown);
             }

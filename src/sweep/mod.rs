@@ -307,6 +307,7 @@ pub fn run(
             indices
                 .par_iter()
                 .map(|&i| {
+                    crate::cancel::point();
                     let s0 = if i == 0 { start.clone() } else { None };
                     let p = sweep_point(cfg, base, t, param, i, s0).0;
                     progress();
