@@ -11,8 +11,10 @@
 //!
 //! A task runs on a worker thread (kept for the next task) with the GIL released; the calling
 //! thread waits in slices of [`POLL`] and calls `check_signals`, so Ctrl-C raises
-//! `KeyboardInterrupt` within a slice (the worker is then abandoned: its result, and any file it
-//! would write, is dropped; the library has no cancellation hook, so it computes on to its end).
+//! `KeyboardInterrupt` within a slice: it then requests the library's cancel
+//! ([`vibroimpact::cancel`]), waits up to [`CANCEL_WAIT`] for the worker to stop, resets the
+//! request and raises. A progress callback is called from the waiting thread, with the GIL, with
+//! the progress the library's ticks record ([`vibroimpact::cancel::progress`]).
 
 mod convert;
 
@@ -43,6 +45,14 @@ create_exception!(
 /// How long the calling thread waits for the worker before it checks for signals (Ctrl-C):
 /// 50 ms, so that a KeyboardInterrupt is raised well within the second the module promises.
 const POLL: Duration = Duration::from_millis(50);
+
+/// How long a Ctrl-C waits for the cancelled worker to return before it raises anyway: 2 s (a
+/// cancellation point is passed every forcing period, every map iterate and every sweep point,
+/// microseconds to milliseconds apart).
+const CANCEL_WAIT: Duration = Duration::from_secs(2);
+
+/// The shortest interval between two calls of a progress callback: 100 ms (at most ten a second).
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
 
 /// Stack of the worker thread: 64 MiB, more than the 8 MiB of a main thread, so that no task
 /// runs out of stack on the worker where it would not from the CLI.
@@ -171,14 +181,16 @@ type Outcome = Result<(String, Vec<String>), (ErrorKind, String)>;
 /// Run `task_json` (a scene's `task` object, tagged by `kind`; `{"kind": "export"}` for the
 /// matrices) on `model`, off the GIL. With `write`, the task's output files are written (all or
 /// none, as the CLI); without, output paths are dropped before the run. The `--json` document
-/// and the written paths.
+/// and the written paths. `progress`, if given, is called as `progress(done, total)` (units of
+/// the task's progress line) at most every [`PROGRESS_EVERY`], from the calling thread.
 #[pyfunction]
-#[pyo3(signature = (model, task_json, write=false))]
+#[pyo3(signature = (model, task_json, write=false, progress=None))]
 fn run_task(
     py: Python<'_>,
     model: &PyModel,
     task_json: &str,
     write: bool,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<(String, Vec<String>)> {
     let cfg = model.cfg.clone();
     let is_export = serde_json::from_str::<serde_json::Value>(task_json)
@@ -241,7 +253,9 @@ fn run_task(
         }
         Ok((doc, written))
     };
-    wait_for(py, work, &abandoned)
+    // A request left by an earlier task (one that outlived its CANCEL_WAIT) is withdrawn.
+    vibroimpact::cancel::reset();
+    wait_for(py, work, &abandoned, progress.as_ref())
 }
 
 /// A task for a worker thread.
@@ -288,12 +302,14 @@ fn submit(job: Job) -> PyResult<()> {
 }
 
 /// Run `work` on a worker thread and wait for it with the GIL released, checking for signals
-/// every [`POLL`]; on a Python exception (KeyboardInterrupt) mark the work `abandoned` and
-/// raise it.
+/// every [`POLL`] and calling `progress` with the recorded progress when it changed (at most
+/// every [`PROGRESS_EVERY`]); on a Python exception (KeyboardInterrupt, or one raised by
+/// `progress`) mark the work `abandoned`, cancel it ([`cancel`]) and raise the exception.
 fn wait_for(
     py: Python<'_>,
     work: impl FnOnce() -> Outcome + Send + 'static,
     abandoned: &Arc<Mutex<bool>>,
+    progress: Option<&Py<PyAny>>,
 ) -> PyResult<(String, Vec<String>)> {
     let (tx, rx) = mpsc::channel::<Outcome>();
     submit(Box::new(move || {
@@ -313,6 +329,8 @@ fn wait_for(
         let _ = tx.send(outcome);
     }))?;
     let mut rx = rx;
+    let mut shown = (0, 0);
+    let mut last = std::time::Instant::now();
     loop {
         // The receiver is moved into the detached closure and back (it is `Send`, not `Sync`).
         let (got, back) = py.detach(move || (rx.recv_timeout(POLL), rx));
@@ -320,8 +338,18 @@ fn wait_for(
         match got {
             Ok(outcome) => return outcome.map_err(|(kind, msg)| py_err(kind, msg)),
             Err(mpsc::RecvTimeoutError::Timeout) => {
-                if let Err(e) = py.check_signals() {
+                let mut checked = py.check_signals();
+                if let (Ok(()), Some(f)) = (&checked, progress) {
+                    let now = vibroimpact::cancel::progress();
+                    if now != shown && now.1 > 0 && last.elapsed() >= PROGRESS_EVERY {
+                        shown = now;
+                        last = std::time::Instant::now();
+                        checked = f.call1(py, now).map(|_| ());
+                    }
+                }
+                if let Err(e) = checked {
                     *abandoned.lock().unwrap_or_else(|e| e.into_inner()) = true;
+                    cancel(py, rx);
                     return Err(e);
                 }
             }
@@ -332,6 +360,16 @@ fn wait_for(
             }
         }
     }
+}
+
+/// Request the library's cancel, wait up to [`CANCEL_WAIT`] (GIL released) for the worker's
+/// outcome on `rx` (dropped: the caller raises), and withdraw the request.
+fn cancel(py: Python<'_>, rx: mpsc::Receiver<Outcome>) {
+    vibroimpact::cancel::request();
+    py.detach(move || {
+        let _ = rx.recv_timeout(CANCEL_WAIT);
+    });
+    vibroimpact::cancel::reset();
 }
 
 /// Every valid model key (`--set` keys), sorted.

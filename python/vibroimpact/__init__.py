@@ -30,7 +30,7 @@ Nothing is written to disk unless ``write=True`` is given with the task's ``svg`
 from __future__ import annotations
 
 import json as _json
-from typing import Any, Dict, List, Mapping, Optional
+from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
@@ -167,11 +167,21 @@ class Model:
     def __repr__(self) -> str:
         return f"Model({self.to_json()})"
 
-    def run(self, kind: str, *, write: bool = False, **settings: Any) -> "Result":
+    def run(
+        self,
+        kind: str,
+        *,
+        write: bool = False,
+        progress: Optional[Callable[[int, int], Any]] = None,
+        **settings: Any,
+    ) -> "Result":
         """Run the task ``kind`` (a scene's ``task.kind``: ``"orbit"``, ``"continue"``, ...)
         with ``settings`` (the scene's ``task`` fields). With ``write=True`` the task's output
-        files (``svg``, ``csv``, ``out``) are written, all or none; otherwise nothing is."""
-        doc, written = _core.run_task(self._cfg, _settings_json(kind, settings), write)
+        files (``svg``, ``csv``, ``out``) are written, all or none; otherwise nothing is.
+        ``progress``, if given, is called as ``progress(done, total)`` (the units of the task's
+        progress line: periods, points, samples, or per mille of a range) at most ten times a
+        second, from this thread; an exception it raises cancels the task and is raised."""
+        doc, written = _core.run_task(self._cfg, _settings_json(kind, settings), write, progress)
         return _RESULTS.get(kind, Result)(kind, doc, list(written))
 
     def run_scene_task(self, *, write: bool = False) -> "Result":

@@ -515,6 +515,7 @@ pub fn prepare(cfg: &ModelConfig, task: &CalibrateTask, quiet: bool) -> Result<R
     use std::io::IsTerminal;
     let show = !quiet && std::io::stderr().is_terminal();
     let progress = move |k: usize, n: usize| {
+        crate::cancel::tick(k as u64, n as u64);
         if show {
             let _ = std::io::Write::write_fmt(
                 &mut std::io::stderr(),

@@ -548,7 +548,10 @@ pub fn prepare(cfg: &ModelConfig, task: &DiagramTask, quiet: bool) -> Result<Run
     let count = (0..task.steps).filter(|&i| shard.holds(i)).count();
     let pb = progress_bar(count as u64, quiet);
     let t0 = std::time::Instant::now();
-    let doc = run_diagram(cfg, task, &|| pb.inc(1))?;
+    let doc = run_diagram(cfg, task, &|| {
+        pb.inc(1);
+        crate::cancel::tick(pb.position(), count as u64);
+    })?;
     let elapsed = t0.elapsed().as_secs_f64();
     pb.finish_and_clear();
     let text = serde_json::to_string(&doc).map_err(|e| SceneError::Io {

@@ -739,7 +739,10 @@ pub fn prepare(cfg: &ModelConfig, task: &MapTask, quiet: bool) -> Result<Run, cr
     let count = crate::classify::part_cells(&study, task.part()?, task.by).len();
     let pb = progress_bar(count as u64, quiet);
     let t0 = std::time::Instant::now();
-    let doc = run_map(cfg, task, &|| pb.inc(1))?;
+    let doc = run_map(cfg, task, &|| {
+        pb.inc(1);
+        crate::cancel::tick(pb.position(), count as u64);
+    })?;
     let elapsed = t0.elapsed().as_secs_f64();
     pb.finish_and_clear();
     let text = map_json(&doc)?;
