@@ -502,10 +502,8 @@ where
     cells
         .par_iter()
         .map(|&i| {
-            match {
-                crate::cancel::point();
-                cell(i)
-            } {
+            crate::cancel::point();
+            match cell(i) {
                 Ok((sys, omega)) => classify_cell(&sys, omega, None, s).0,
                 Err(e) => failed(e),
             }
