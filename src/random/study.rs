@@ -174,15 +174,15 @@ pub fn run_sample(study: &McStudy, i: usize) -> McSample {
     }
 }
 
-/// The memory one sample may take at most (512 MiB): its load history and inverse FFT
+/// The memory one sample may take at most (640 MiB): its load history and inverse FFT
 /// ([`super::SAMPLE_LOAD_BYTES`], 384 MiB) and its integrator's per-state tables
-/// ([`crate::integrate::exact::STATE_TABLES_BYTES`], 128 MiB).
+/// ([`crate::integrate::exact::STATE_TABLES_BYTES`], 256 MiB).
 pub const SAMPLE_BYTES: usize =
     super::SAMPLE_LOAD_BYTES + crate::integrate::exact::STATE_TABLES_BYTES;
 
-/// The memory of the samples running at once, at most (4 GiB): [`compute_part`] runs at most
+/// The memory of the samples running at once, at most (5 GiB): [`compute_part`] runs at most
 /// `MONTECARLO_BYTES / SAMPLE_BYTES` = [`MAX_SAMPLE_WORKERS`] samples at a time.
-pub const MONTECARLO_BYTES: usize = 4 << 30;
+pub const MONTECARLO_BYTES: usize = 5 << 30;
 
 /// The most samples [`compute_part`] runs at once (8 = [`MONTECARLO_BYTES`] / [`SAMPLE_BYTES`]).
 pub const MAX_SAMPLE_WORKERS: usize = MONTECARLO_BYTES / SAMPLE_BYTES;

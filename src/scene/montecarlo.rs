@@ -66,9 +66,9 @@ pub struct MonteCarloTask {
     pub vary: Vec<Uncertain>,
     /// Batch length of each sample's run in correlation times (20 batches), in [0.01, 1e4]; a
     /// sample takes at most 2^24 load samples (its load within 384 MiB,
-    /// `random::MAX_LOAD_SAMPLES`; with its integrator's tables, 512 MiB), and at most 8
+    /// `random::MAX_LOAD_SAMPLES`; with its integrator's tables, 640 MiB), and at most 8
     /// samples run at once (one per worker thread, RAYON_NUM_THREADS, default the cores, at most
-    /// 8): the samples' memory is within 4 GiB (`random::study::MONTECARLO_BYTES`).
+    /// 8): the samples' memory is within 5 GiB (`random::study::MONTECARLO_BYTES`).
     #[serde(default = "default_batch_factor")]
     #[cfg_attr(
         feature = "cli",

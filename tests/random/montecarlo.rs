@@ -291,16 +291,16 @@ fn summary_of_a_study_counts_every_sample() {
 }
 
 /// The Monte Carlo's memory bound is enforced: on a pool of 16 threads (as `RAYON_NUM_THREADS=16`
-/// or a 16-core machine gives) at most 8 samples of at most 512 MiB run at once, 4 GiB in all;
+/// or a 16-core machine gives) at most 8 samples of at most 640 MiB run at once, 5 GiB in all;
 /// on 2 threads, 2.
 #[test]
 fn montecarlo_runs_at_most_eight_samples_at_once() {
     use vibroimpact::random::study::{
         sample_workers, MAX_SAMPLE_WORKERS, MONTECARLO_BYTES, SAMPLE_BYTES,
     };
-    assert_eq!(SAMPLE_BYTES, 512 << 20);
+    assert_eq!(SAMPLE_BYTES, 640 << 20);
     assert_eq!(MAX_SAMPLE_WORKERS, 8);
-    assert_eq!(MONTECARLO_BYTES, 4 << 30);
+    assert_eq!(MONTECARLO_BYTES, 5 << 30);
     let on = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
