@@ -5,17 +5,8 @@
 
 use std::path::Path;
 
+use super::entries;
 use vibroimpact::files::{check_targets, live_temp_files, FilesError, FilesErrorKind, OutputSet};
-
-/// Every entry of `dir`, sorted (temporary and aside files start with `.`: none is hidden).
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 /// `root/out` (holding an old `a.csv`), and `root/elsewhere`, the directory an attacker wants
 /// the output written in.

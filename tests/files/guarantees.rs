@@ -4,20 +4,11 @@ use std::io::Write;
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
+use super::entries;
 use vibroimpact::files::{
     check_target, check_targets, commit_all, live_temp_files, read_capped, resolve_scene_path,
     FilesError, FilesErrorKind, OutputSet,
 };
-
-/// Every entry of `dir`, sorted (temporary files start with `.`, so none is hidden from this).
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 fn no_live_temp_in(dir: &Path) {
     let live = live_temp_files();

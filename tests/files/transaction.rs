@@ -6,17 +6,8 @@ use std::os::unix::fs::MetadataExt;
 use std::path::Path;
 use std::process::Command;
 
+use super::entries;
 use vibroimpact::files::{check_target, live_temp_files, FilesError, OutputSet};
-
-/// Every entry of `dir`, sorted (temporary and aside files start with `.`: none is hidden).
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 fn no_live_file_in(dir: &Path) {
     let live = live_temp_files();
