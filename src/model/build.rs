@@ -36,6 +36,9 @@ impl ModelConfig {
             ModelKind::Sdof => sdof::build_system(&self.sdof),
         };
         attach_supports(self, &mut sys)?;
+        if !self.reduction.is_full() {
+            sys = super::reduction::reduce(&sys, self.reduction.modes)?.system;
+        }
         Ok(sys)
     }
 }

@@ -293,6 +293,28 @@ pub struct ModelConfig {
     /// `rho A g` N/m, whose static equilibrium is the rest state (`super::rod`).
     #[serde(skip_serializing_if = "is_zero")]
     pub gravity: f64,
+    /// The modal reduction (`reduction.*`; default none: the full model). Left out of the
+    /// serialized model when none.
+    #[serde(skip_serializing_if = "ReductionConfig::is_full")]
+    pub reduction: ReductionConfig,
+}
+
+/// The Craig-Bampton reduction of a beam ([`super::reduction`], `docs/supports.md`,
+/// "Modal reduction"): every site's dof kept as a coordinate, with the static constraint modes
+/// and the lowest `modes` fixed-interface modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReductionConfig {
+    /// The fixed-interface modes kept (`reduction.modes`): 0 (the default) is the full model,
+    /// else at most the free dofs without a site (`model::reduction::interior_dofs`).
+    pub modes: usize,
+}
+
+impl ReductionConfig {
+    /// Whether this is the full model (`modes` = 0).
+    pub fn is_full(&self) -> bool {
+        self.modes == 0
+    }
 }
 
 /// Whether `x` is zero (a constant load left out of the serialized model).

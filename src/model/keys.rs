@@ -105,6 +105,9 @@ pub enum ModelKey {
     Gravity,
     /// `supports.K.<field>`: a value of spring support K (from 0).
     Support(u8, SupportField),
+    /// `reduction.modes`: the fixed-interface modes of the Craig-Bampton reduction (0: the
+    /// full model).
+    ReductionModes,
 }
 
 /// The kind of value a [`ModelKey`] holds.
@@ -278,8 +281,14 @@ impl ModelKey {
     ];
 
     /// The keys of the full-length rod that are not indexed (`beam.end0`, `beam.end1`,
-    /// `gravity`; `docs/supports.md`, "Ends, springs and constant loads").
-    pub const ROD: [ModelKey; 3] = [ModelKey::BeamEnd0, ModelKey::BeamEnd1, ModelKey::Gravity];
+    /// `gravity`, `reduction.modes`; `docs/supports.md`, "Ends, springs and constant loads",
+    /// "Modal reduction").
+    pub const ROD: [ModelKey; 4] = [
+        ModelKey::BeamEnd0,
+        ModelKey::BeamEnd1,
+        ModelKey::Gravity,
+        ModelKey::ReductionModes,
+    ];
 
     /// The names of [`ModelKey::ALL`], in that order.
     pub fn names() -> Vec<String> {
@@ -351,6 +360,7 @@ impl ModelKey {
             K::BeamEnd0 => "beam.end0",
             K::BeamEnd1 => "beam.end1",
             K::Gravity => "gravity",
+            K::ReductionModes => "reduction.modes",
             K::Site(..) | K::Load(..) | K::Support(..) => unreachable!("named above"),
         };
         s.to_string()
@@ -360,7 +370,9 @@ impl ModelKey {
     pub fn kind(self) -> ValueKind {
         use ModelKey as K;
         match self {
-            K::BeamElements | K::ContactNode | K::Site(0, SiteField::Node) => ValueKind::Count,
+            K::BeamElements | K::ContactNode | K::Site(0, SiteField::Node) | K::ReductionModes => {
+                ValueKind::Count
+            }
             K::ForceNode
             | K::Site(_, SiteField::Node)
             | K::Load(_, LoadField::Node)
@@ -411,6 +423,7 @@ impl ModelKey {
         let opt = |x: Option<f64>| x.map_or(KeyValue::Unset, KeyValue::Number);
         match self {
             K::BeamElements => KeyValue::Count(cfg.beam.elements),
+            K::ReductionModes => KeyValue::Count(cfg.reduction.modes),
             K::ContactNode | K::Site(0, SiteField::Node) => KeyValue::Count(cfg.contact.node),
             K::ForceNode => cfg.force.node.map_or(KeyValue::Unset, KeyValue::Count),
             K::ForcePositionM => cfg
@@ -565,6 +578,7 @@ impl ModelKey {
         };
         match (self, value) {
             (K::BeamElements, V::Count(n)) => cfg.beam.elements = n,
+            (K::ReductionModes, V::Count(n)) => cfg.reduction.modes = n,
             (K::Site(0, SiteField::Node), V::Count(n))
                 if cfg.model == ModelKind::Sdof && n != 0 =>
             {

@@ -26,8 +26,8 @@ pub mod system;
 pub mod validate;
 
 pub use config::{
-    BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
-    DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
+    BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, ReductionConfig,
+    SdofConfig, DEFAULT_FORCE_FRACTION, K1_EQUIVALENT,
 };
 pub use key_fields::{LoadField, SiteField, SupportField};
 pub use keys::{KeyValue, ModelKey, ValueKind};

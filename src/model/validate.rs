@@ -122,6 +122,12 @@ pub enum Rule {
     /// A gap: a finite number in `[-GAP_MAX, GAP_MAX]` (units of X0; zero or negative: the face
     /// is engaged at rest, a preload), or none (no stop on that side).
     Gap,
+    /// The fixed-interface modes of a reduction, `0..=max` (`reduction.modes`; 0: the full
+    /// model).
+    Modes {
+        /// The free dofs without a site ([`super::reduction::interior_dofs`]; 0 on the s.d.o.f.).
+        max: usize,
+    },
 }
 
 /// An interval of allowed values: `[lo, hi]` with each end open or closed.
@@ -214,12 +220,16 @@ impl Rule {
             Rule::Position { length } => closed(0.0, length),
             Rule::Magnitude { max, .. } => closed(-max, max),
             Rule::Gap => closed(-GAP_MAX, GAP_MAX),
+            Rule::Modes { max } => closed(0.0, max as f64),
         }
     }
 
     /// Whether the rule holds integers (`beam.elements`, the nodes).
     pub fn is_integer(&self) -> bool {
-        matches!(self, Rule::Elements | Rule::Node { .. })
+        matches!(
+            self,
+            Rule::Elements | Rule::Node { .. } | Rule::Modes { .. }
+        )
     }
 
     /// Check `value` for `key`.
@@ -309,7 +319,7 @@ impl Rule {
                     return Err(invalid(key, show(v), gap_text()));
                 }
             }
-            Rule::Elements | Rule::Node { .. } => {
+            Rule::Elements | Rule::Node { .. } | Rule::Modes { .. } => {
                 if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0) {
                     return Err(invalid(key, v, self.integer_text()));
                 }
@@ -323,6 +333,7 @@ impl Rule {
         let ok = match *self {
             Rule::Elements => (1..=MAX_ELEMENTS).contains(&n),
             Rule::Node { elements } => n <= elements,
+            Rule::Modes { max } => n <= max,
             _ => return self.check(key, KeyValue::Number(n as f64)),
         };
         if ok {
@@ -337,6 +348,13 @@ impl Rule {
             Rule::Node { elements } => {
                 format!("a node in 0..={elements} (beam.elements = {elements})")
             }
+            Rule::Modes { max: 0 } => {
+                "0 (the full model: no dof without a site to reduce)".to_string()
+            }
+            Rule::Modes { max } => format!(
+                "an integer in 0..={max} (0: the full model; at most the free dofs without a \
+                 site: 2 (beam.elements + 1), less the fixed ones, less the sites)"
+            ),
             _ => format!("an integer in 1..={MAX_ELEMENTS}"),
         }
     }
@@ -353,7 +371,7 @@ impl Rule {
             Rule::SdofLoad { max, default } => sdof_load_text(max, default),
             Rule::Zeta => "0 <= zeta < 1".into(),
             Rule::W2 { .. } => "a finite number > 1".into(),
-            Rule::Elements | Rule::Node { .. } => self.integer_text(),
+            Rule::Elements | Rule::Node { .. } | Rule::Modes { .. } => self.integer_text(),
             Rule::Position { length } => position_text(length),
             Rule::Magnitude { max, unit } => magnitude_text(max, unit),
             Rule::Gap => gap_text(),
@@ -411,6 +429,15 @@ impl ModelKey {
             default: sd.w2,
         };
         Some(match self {
+            K::ReductionModes => Rule::Modes {
+                max: if beam {
+                    super::rod::free_dofs(&cfg.beam)
+                        .len()
+                        .saturating_sub(cfg.site_count())
+                } else {
+                    0
+                },
+            },
             K::ContactGap1 | K::ContactGap2 => Rule::Gap,
             K::Site(_, SiteField::GapPos | SiteField::GapNeg) => Rule::Gap,
             K::Site(_, SiteField::Node) if beam => Rule::Node {
@@ -624,7 +651,8 @@ impl ModelConfig {
             }
         }
         self.validate_supports()?;
-        super::rod::validate_rod(self)
+        super::rod::validate_rod(self)?;
+        K::ReductionModes.check(self)
     }
 
     /// Check `base.amplitude`, every set field of every site and every extra load (in that

@@ -161,6 +161,9 @@ pub(crate) fn node_dof(cfg: &ModelConfig, node: usize) -> Result<usize, SceneErr
     match cfg.model {
         ModelKind::Sdof if node == 0 => Ok(0),
         ModelKind::Sdof => Err(bad("node", node, "0 (the s.d.o.f. mass)")),
+        ModelKind::Beam if node <= cfg.beam.elements && !cfg.reduction.is_full() => {
+            reduced_site_coordinate(cfg, node)
+        }
         ModelKind::Beam if node <= cfg.beam.elements => {
             crate::model::rod::deflection_dof(&cfg.beam, node).ok_or_else(|| {
                 bad(
@@ -179,4 +182,25 @@ pub(crate) fn node_dof(cfg: &ModelConfig, node: usize) -> Result<usize, SceneErr
             format!("a beam node in 0..={} (beam.elements)", cfg.beam.elements),
         )),
     }
+}
+
+/// The coordinate of `node` in a reduced beam (`reduction.modes` > 0): site `j`'s deflection
+/// is coordinate `j` (`model::reduction`), and a node without a site is no coordinate.
+fn reduced_site_coordinate(cfg: &ModelConfig, node: usize) -> Result<usize, SceneError> {
+    let nodes: Vec<usize> = std::iter::once(cfg.contact.node)
+        .chain(cfg.contacts.iter().skip(1).filter_map(|s| s.node))
+        .collect();
+    nodes.iter().position(|&n| n == node).ok_or_else(|| {
+        let list: Vec<String> = nodes.iter().map(|n| n.to_string()).collect();
+        bad(
+            "node",
+            node,
+            format!(
+                "a site's node ({}) with reduction.modes = {}: the reduced coordinates are the \
+                 sites' deflections and modal amplitudes",
+                list.join(", "),
+                cfg.reduction.modes
+            ),
+        )
+    })
 }

@@ -57,6 +57,8 @@ pub fn run_modes(cfg: &ModelConfig) -> Result<ModesReport, SceneError> {
         ..Default::default()
     };
     beam_cfg.force = crate::model::ForceConfig::default();
+    // The full beam's modes: a reduction is a model of the dynamics with its sites.
+    beam_cfg.reduction = crate::model::ReductionConfig::default();
     // Assembled first: a factorization failure names the values that set the conditioning.
     let w0 = beam_cfg.build()?.omega0;
     let f = modes::supported_eigenfrequencies(&cfg.beam, &cfg.supports)?;

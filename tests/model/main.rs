@@ -8,6 +8,7 @@ mod support {
 
 mod keys;
 mod modes;
+mod reduction;
 mod rod;
 mod supports_config;
 mod supports_identity;

@@ -1,0 +1,160 @@
+//! The `reduction.modes` key: the Craig-Bampton reduced beam reached through the model keys
+//! (scene, `--set`, Python) is the library's `model::reduction::reduce` bit for bit, its range
+//! is named when refused, and the per-face work-rates of the reduced model converge to the full
+//! model's as the modes grow (docs/supports.md, "Modal reduction").
+
+use vibroimpact::integrate::exact::ExactIntegrator;
+use vibroimpact::integrate::{State, Time};
+use vibroimpact::model::reduction::{interior_dofs, reduce};
+use vibroimpact::model::{ModelConfig, System};
+use vibroimpact::scene::apply_sets;
+use vibroimpact::wear::work_until;
+
+/// A 16-element beam with three two-sided sites (nodes 16, 6, 11; gaps 1).
+fn three_sites() -> ModelConfig {
+    let mut cfg = ModelConfig::default();
+    apply_sets(
+        &mut cfg,
+        &[
+            "beam.elements=16",
+            "contact.node=16",
+            "contacts.1.node=6",
+            "contacts.2.node=11",
+        ],
+    )
+    .expect("valid keys");
+    cfg
+}
+
+fn with_modes(cfg: &ModelConfig, m: usize) -> ModelConfig {
+    let mut c = cfg.clone();
+    apply_sets(&mut c, &[format!("reduction.modes={m}")]).expect("in range");
+    c
+}
+
+#[test]
+fn the_key_builds_the_library_reduction_bit_for_bit() {
+    let cfg = three_sites();
+    let full = cfg.build().unwrap();
+    let red = with_modes(&cfg, 8);
+    assert_eq!(red.reduction.modes, 8);
+    let sys = red.build().unwrap();
+    let lib = reduce(&full, 8).unwrap().system;
+    assert_eq!(sys.ndof(), 3 + 8);
+    assert_eq!(sys.mass, lib.mass);
+    assert_eq!(sys.damping, lib.damping);
+    assert_eq!(sys.stiffness, lib.stiffness);
+    assert_eq!(sys.force, lib.force);
+    assert_eq!(sys.base, lib.base);
+    let dofs: Vec<usize> = sys.sites.iter().map(|s| s.dof).collect();
+    assert_eq!(dofs, vec![0, 1, 2], "site j is coordinate j");
+    // The scene's `"reduction": {"modes": 8}` is the same model; without a reduction the key is
+    // left out of the serialized model (so the paper's model and its hash are unchanged).
+    let json = serde_json::to_value(&red).unwrap();
+    assert_eq!(json["reduction"]["modes"], 8);
+    let back: ModelConfig = serde_json::from_value(json).unwrap();
+    assert_eq!(back, red);
+    assert!(serde_json::to_value(&cfg)
+        .unwrap()
+        .get("reduction")
+        .is_none());
+    assert!(serde_json::to_value(ModelConfig::default())
+        .unwrap()
+        .get("reduction")
+        .is_none());
+}
+
+#[test]
+fn modes_past_the_interior_dofs_are_refused_naming_the_key_and_range() {
+    let cfg = three_sites();
+    let full = cfg.build().unwrap();
+    let max = interior_dofs(&full);
+    assert_eq!(max, full.ndof() - 3);
+    assert_eq!(with_modes(&cfg, max).build().unwrap().ndof(), full.ndof());
+    let mut c = cfg.clone();
+    c.reduction.modes = max + 1;
+    let e = c.build().unwrap_err().to_string();
+    assert!(
+        e.contains("reduction.modes") && e.contains(&format!("0..={max}")),
+        "{e}"
+    );
+    let mut sdof = ModelConfig::default();
+    apply_sets(&mut sdof, &["model=sdof"]).unwrap();
+    sdof.reduction.modes = 1;
+    let e = sdof.build().unwrap_err().to_string();
+    assert!(
+        e.contains("reduction.modes") && e.contains("0 (the full model"),
+        "{e}"
+    );
+}
+
+/// Per-face work-rates over `periods` periods after `transient` periods from rest.
+fn work_rates(sys: &System, omega: f64, transient: u64, periods: u64) -> Vec<f64> {
+    let mut integ = ExactIntegrator::new(sys, omega).unwrap();
+    let mut st = State::at_rest(sys);
+    work_until(&mut integ, &mut st, Time::period_start(transient)).unwrap();
+    work_until(&mut integ, &mut st, Time::period_start(transient + periods))
+        .unwrap()
+        .rates()
+}
+
+/// The largest relative work-rate error of `b` against `a` over the faces that work (more
+/// than 1e-3 of the largest rate).
+fn rate_error(a: &[f64], b: &[f64]) -> f64 {
+    let top = a.iter().cloned().fold(0.0, f64::max);
+    a.iter()
+        .zip(b)
+        .filter(|(x, _)| **x > 1e-3 * top)
+        .map(|(x, y)| (x - y).abs() / x)
+        .fold(0.0, f64::max)
+}
+
+/// A 16-element beam with its one site at the tip (node 16): at omega = 4 its motion from rest
+/// settles on a periodic orbit (the work-rates over periods 300-320 and 340-360 agree to
+/// 1.4e-7), so the reduced models' rates converge to the full model's instead of scattering
+/// as the chaotic motions of the three-site beam do (their rates over two windows of one run
+/// differ by 20-50 % at every omega tried, 1.5 to 8).
+fn tip_site() -> ModelConfig {
+    let mut cfg = ModelConfig::default();
+    apply_sets(&mut cfg, &["beam.elements=16", "contact.node=16"]).expect("valid keys");
+    cfg
+}
+
+#[test]
+fn per_face_work_rates_converge_to_the_full_models_as_modes_grow() {
+    let cfg = tip_site();
+    let full = cfg.build().unwrap();
+    let (omega, transient, periods) = (4.0, 400, 20);
+    let reference = work_rates(&full, omega, transient, periods);
+    let mut table = Vec::new();
+    // m = 1 and 2 settle on another orbit (rates 2.3x and 2.5x the full model's); from 4 on
+    // the reduced orbit is the full one's. Measured: 6.8e-1, 8.7e-3, 2.8e-4, 2.3e-8.
+    for m in [4, 8, 16, interior_dofs(&full)] {
+        let sys = with_modes(&cfg, m).build().unwrap();
+        let rates = work_rates(&sys, omega, transient, periods);
+        table.push((m, rate_error(&reference, &rates), rates));
+    }
+    let list = |r: &[f64]| {
+        let v: Vec<String> = r.iter().map(|x| format!("{x:.6e}")).collect();
+        v.join(" ")
+    };
+    let shown: Vec<String> = table
+        .iter()
+        .map(|(m, e, r)| format!("m {m}: err {e:.2e} rates {}", list(r)))
+        .collect();
+    let shown = format!("full rates {}\n{}", list(&reference), shown.join("\n"));
+    println!("{shown}");
+    for w in table.windows(2) {
+        assert!(w[1].1 < w[0].1, "not monotone:\n{shown}");
+    }
+    // Every mode kept: the full model in other coordinates, so the difference is the exact
+    // integrator's own error level kappa = eps (w_max / w_1)^2 (the eigenvector conditioning
+    // of the model) in either basis: measured 2.3e-8 = 3.7 kappa, asserted below 10 kappa.
+    let w = vibroimpact::model::modes::eigenfrequencies(&full.mass, &full.stiffness).unwrap();
+    let kappa = f64::EPSILON * (w[w.len() - 1] / w[0]).powi(2);
+    assert!(table[0].1 > 0.1, "4 modes are visibly off:\n{shown}");
+    assert!(
+        table.last().unwrap().1 < 10.0 * kappa,
+        "kappa {kappa:e}\n{shown}"
+    );
+}
