@@ -116,7 +116,7 @@ pub struct TrajectoryTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long))]
     pub mirror: bool,
-    /// Write the points (CSV: curve,omega,value,tau,x,v).
+    /// Write the points (CSV: curve,omega,value,tau,x,v,kinetic,strain,contact,load).
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long))]
     pub csv: Option<String>,
@@ -261,6 +261,10 @@ pub struct Curve {
     pub v: Vec<f64>,
     /// Impact velocities on Sigma (site 1) over the recorded periods.
     pub section_velocities: Vec<f64>,
+    /// The energies of each sample, `[kinetic, strain, contact, load]` in units of
+    /// `m omega0^2 X0^2` ([`crate::model::System::energies`]; their sum is conserved without
+    /// damping and harmonic load); computed only when the CSV is asked for, else empty.
+    pub energies: Vec<[f64; 4]>,
     /// The state at the end (usable as an `initial` state of `orbit`, `continue`, `simulate`;
     /// not mirrored).
     pub final_state: StateReport,
@@ -306,8 +310,15 @@ pub struct CurveSummary {
 }
 
 /// Integrate one curve: transient, then samples (or stroboscopic points) and every switch.
-/// `(tau, x, v, impact velocities on Sigma, final state)` of one curve.
-type CurveData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, StateReport);
+/// `(tau, x, v, impact velocities on Sigma, energies, final state)` of one curve.
+type CurveData = (
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<[f64; 4]>,
+    StateReport,
+);
 
 fn trajectory_curve(
     cfg: &ModelConfig,
@@ -357,13 +368,19 @@ fn trajectory_curve(
     let mut x = Vec::with_capacity(cap);
     let mut v = Vec::with_capacity(cap);
     let mut sec = Vec::new();
+    // The energies only for the CSV, the one output that shows them (O(n^2) a sample).
+    let mut energies = Vec::with_capacity(if t.csv.is_some() { cap } else { 0 });
     {
-        let pts = std::cell::RefCell::new((&mut tau, &mut x, &mut v));
+        let pts = std::cell::RefCell::new((&mut tau, &mut x, &mut v, &mut energies));
         let push = |s: &State| {
             let mut p = pts.borrow_mut();
             p.0.push(s.time.tau(tp));
             p.1.push(s.y[c]);
             p.2.push(s.y[n + c]);
+            if t.csv.is_some() {
+                let e = sys.energies(&s.y.rows(0, n).into_owned(), &s.y.rows(n, n).into_owned());
+                p.3.push([e.kinetic, e.strain, e.contact, e.load]);
+            }
         };
         push(&st);
         let m = if t.strobe {
@@ -396,7 +413,7 @@ fn trajectory_curve(
         x.iter_mut().for_each(|z| *z = -*z);
         v.iter_mut().for_each(|z| *z = -*z);
     }
-    Ok((tau, x, v, sec, StateReport::of(&st, tp)))
+    Ok((tau, x, v, sec, energies, StateReport::of(&st, tp)))
 }
 
 fn range(s: &[f64]) -> [f64; 2] {
@@ -450,7 +467,7 @@ pub fn run_trajectory(
     let data: Vec<Curve> = specs
         .par_iter()
         .map(|(c, w, val, label)| {
-            trajectory_curve(c, *w, t).map(|(tau, x, v, sec, fin)| Curve {
+            trajectory_curve(c, *w, t).map(|(tau, x, v, sec, energies, fin)| Curve {
                 omega: *w,
                 value: *val,
                 label: label.clone(),
@@ -458,6 +475,7 @@ pub fn run_trajectory(
                 x,
                 v,
                 section_velocities: sec,
+                energies,
                 final_state: fin,
             })
         })
@@ -504,18 +522,29 @@ pub(crate) fn report_from_curves(
     })
 }
 
-/// CSV of the curves: `curve,omega,value,tau,x,v` (value empty when no key is varied).
+/// CSV of the curves: `curve,omega,value,tau,x,v,kinetic,strain,contact,load` (value empty
+/// when no key is varied; the energies of [`Curve::energies`], empty where not computed).
 pub fn trajectory_csv(data: &[Curve]) -> String {
     use std::fmt::Write;
-    let mut s = String::from("curve,omega,value,tau,x,v\n");
+    let mut s = String::from("curve,omega,value,tau,x,v,kinetic,strain,contact,load\n");
     for (i, cv) in data.iter().enumerate() {
         let val = cv.value.map(|v| v.to_string()).unwrap_or_default();
         for j in 0..cv.x.len() {
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "{i},{},{val},{:.12},{:.12e},{:.12e}",
                 cv.omega, cv.tau[j], cv.x[j], cv.v[j]
             );
+            match cv.energies.get(j) {
+                Some(e) => {
+                    let _ = writeln!(
+                        s,
+                        ",{:.12e},{:.12e},{:.12e},{:.12e}",
+                        e[0], e[1], e[2], e[3]
+                    );
+                }
+                None => s.push_str(",,,,\n"),
+            }
         }
     }
     s

@@ -400,7 +400,7 @@ fn trajectory_and_psd_write_svg_and_csv() {
     );
     assert!(std::fs::read_to_string(&svg).expect("svg").contains("<svg"));
     let text = std::fs::read_to_string(&csv).expect("csv");
-    assert!(text.starts_with("curve,omega,value,tau,x,v\n"));
+    assert!(text.starts_with("curve,omega,value,tau,x,v,kinetic,strain,contact,load\n"));
     assert!(text.lines().count() > 2 * 2 * 200);
     let (svg, csv) = (dir.join("p.svg"), dir.join("p.csv"));
     let o = run(&[

@@ -88,3 +88,125 @@ fn the_fuel_rod_scene_runs_orbit_continuation_random_and_wear() {
     // 28 dofs, less the two pinned deflections.
     assert_eq!(sim["final"]["x"].as_array().unwrap().len(), 28);
 }
+
+/// The energy columns of `trajectory --csv`: on a rod hanging at its static equilibrium
+/// (gravity, no harmonic force, from rest; no stop below, which the sag would reach) nothing
+/// moves, so every sample has no kinetic or
+/// contact energy and, `K x = f_c` being linear, the load's potential `-f_c^T x` is exactly
+/// `-2` times the strain energy `x^T K x / 2` (to round-off of the solve: 1e-12 relative);
+/// on the paper's forced rod the columns are finite, the kinetic and contact energy positive
+/// somewhere (impacts).
+#[test]
+fn trajectory_csv_carries_the_energies_of_each_sample() {
+    let dir = temp_dir("trajectory_energies");
+    let csv = dir.join("hang.csv");
+    let out = run(&[
+        "trajectory",
+        "--omega",
+        "6.5",
+        "--periods",
+        "2",
+        "--samples-per-period",
+        "20",
+        "--set",
+        "gravity=-9.81",
+        "--set",
+        "force.amplitude=0",
+        "--set",
+        "contact.gap2=none",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = energy_rows(&csv);
+    assert!(rows.len() > 40, "{} rows", rows.len());
+    for [kinetic, strain, contact, load] in rows {
+        assert!(
+            kinetic.abs() < 1e-20 && contact == 0.0,
+            "{kinetic} {contact}"
+        );
+        assert!(strain > 0.0, "the rod sags: {strain}");
+        assert!(
+            (load + 2.0 * strain).abs() < 1e-12 * strain,
+            "{load} {strain}"
+        );
+    }
+    let csv = dir.join("paper.csv");
+    let out = run(&[
+        "trajectory",
+        "--omega",
+        "6.505",
+        "--periods",
+        "3",
+        "--transient",
+        "100",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let rows = energy_rows(&csv);
+    assert!(rows.iter().flatten().all(|e| e.is_finite()));
+    assert!(rows.iter().any(|r| r[0] > 0.0) && rows.iter().any(|r| r[2] > 0.0));
+    assert!(rows
+        .iter()
+        .all(|r| r[0] >= 0.0 && r[1] >= 0.0 && r[2] >= 0.0));
+}
+
+/// The `kinetic,strain,contact,load` columns of a trajectory CSV.
+fn energy_rows(csv: &std::path::Path) -> Vec<[f64; 4]> {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("curve,omega,value,tau,x,v,kinetic,strain,contact,load")
+    );
+    lines
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').skip(6).map(|x| x.parse().unwrap()).collect();
+            [c[0], c[1], c[2], c[3]]
+        })
+        .collect()
+}
+
+/// `reduction.modes` from the command line: a reduced run's state is `q` (the site's deflection
+/// and the modal amplitudes), past the range the key and the range are named, and a node
+/// without a site is no coordinate of the reduced model (docs/supports.md, "Modal reduction").
+#[test]
+fn a_reduced_rod_runs_and_refuses_what_it_has_not() {
+    let base = "--omega 6.5 --periods 3 --set beam.elements=16 --set contact.node=16";
+    let args = |extra: &str| -> Vec<String> {
+        format!("{base} {extra}")
+            .split_whitespace()
+            .map(String::from)
+            .collect()
+    };
+    let mut sim = vec!["simulate".to_string(), "--json".into()];
+    sim.extend(args("--set reduction.modes=8"));
+    let out = run(&sim.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(0));
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["final"]["x"].as_array().unwrap().len(), 1 + 8, "{doc}");
+    let mut bad = vec!["simulate".to_string()];
+    bad.extend(args("--set reduction.modes=34"));
+    let out = run(&bad.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("reduction.modes") && err.contains("0..=33"),
+        "{err}"
+    );
+    let mut node = vec!["trajectory".to_string()];
+    node.extend(args("--set reduction.modes=8 --node 8"));
+    let out = run(&node.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("node") && err.contains("a site's node (16)"),
+        "{err}"
+    );
+}
