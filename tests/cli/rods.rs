@@ -210,3 +210,16 @@ fn a_reduced_rod_runs_and_refuses_what_it_has_not() {
         "{err}"
     );
 }
+
+/// The scene's own task, as its README runs it: the period-one orbit at omega = 1.8 on the
+/// stroboscopic section (it once named the impact section, where Newton fails from the
+/// transient, so the documented command exited 3).
+#[test]
+fn the_fuel_rod_scene_as_committed_finds_its_orbit() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/validation/rods/pwr17x17.json");
+    let doc = json_of(path);
+    assert!(
+        doc["multipliers"].as_array().is_some_and(|m| m.len() > 2),
+        "{doc}"
+    );
+}
