@@ -136,11 +136,13 @@ impl ClassifySettings {
             return e("max_period", self.max_period.to_string(), "1..=1000");
         }
         if self.iterates < 2 * self.max_period || self.iterates > 10_000_000 {
-            return e(
-                "iterates",
-                self.iterates.to_string(),
-                "2 max_period ..= 1e7",
+            // The lower end as a number: "2 max_period" did not say what max_period is.
+            let allowed = format!(
+                "an integer in {}..=1e7 (at least 2 max_period, max_period = {})",
+                2 * self.max_period,
+                self.max_period
             );
+            return e("iterates", self.iterates.to_string(), &allowed);
         }
         if self.transient > 100_000_000 {
             return e("transient", self.transient.to_string(), "0..=1e8");

@@ -194,6 +194,8 @@ pub(crate) struct LyapunovArgs {
     #[arg(long)]
     pub(crate) initial: Option<String>,
     #[command(flatten)]
+    pub(crate) progress: Progress,
+    #[command(flatten)]
     pub(crate) common: Common,
 }
 

@@ -8,12 +8,12 @@
 
 mod args;
 mod convert;
+mod parse;
 
 use crate::model::ModelConfig;
 use crate::scene::{merge, set_value, ModesTask, Run, RunOptions, Scene, SceneError, Task};
 use crate::ErrorKind;
-use args::{Cli, Command};
-use clap::Parser;
+use args::Command;
 use std::process::ExitCode;
 
 /// What a command line asks for: a task on a model, or a merge of shard documents.
@@ -36,7 +36,8 @@ enum Job {
 pub fn main() -> ExitCode {
     // First thing: Ctrl-C / SIGTERM at any moment removes the temporary outputs (exit 128 + signo).
     let _ = crate::files::install_signal_cleanup();
-    let cli = Cli::parse();
+    let cli = parse::parse_args();
+    let aliases = option_aliases(&cli.command);
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -45,11 +46,45 @@ pub fn main() -> ExitCode {
             // Not `eprintln!`: that panics when stderr is closed.
             let _ = std::io::Write::write_fmt(
                 &mut std::io::stderr(),
-                format_args!("error: {cause}{e}\n"),
+                format_args!("error: {cause}{}\n", with_options(&e.to_string(), aliases)),
             );
             ExitCode::from(code)
         }
     }
+}
+
+/// The scene fields of a subcommand whose option has another name (field, option): a message
+/// naming the field names the option too.
+fn option_aliases(cmd: &Command) -> &'static [(&'static str, &'static str)] {
+    match cmd {
+        Command::Modes(_) => &[("beam.elements", "elements")],
+        Command::Curve(_) => &[("step2", "step")],
+        Command::Random(_) => &[
+            ("spectrum.lo", "band"),
+            ("spectrum.hi", "band"),
+            ("spectrum.rms", "rms"),
+        ],
+        Command::Montecarlo(_) => &[
+            ("spectrum.lo", "band"),
+            ("spectrum.hi", "band"),
+            ("spectrum.rms", "rms"),
+            ("wear_depth", "depth"),
+        ],
+        _ => &[],
+    }
+}
+
+/// `message` with `` for `FIELD`: `` read `` for `FIELD` (`--option`): `` for each alias: the
+/// message names the scene field, the command line gave the option.
+fn with_options(message: &str, aliases: &[(&str, &str)]) -> String {
+    let mut m = message.to_string();
+    for (field, option) in aliases {
+        m = m.replace(
+            &format!("for `{field}`:"),
+            &format!("for `{field}` (`--{option}`):"),
+        );
+    }
+    m
 }
 
 /// The exit code of an error: the [`ErrorKind`] of the first crate error in its chain
@@ -187,7 +222,7 @@ fn resolve(cmd: Command) -> anyhow::Result<Job> {
         }
         Command::Simulate(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Orbit(a) => on_model(&a.common.model, || a.task()),
-        Command::Lyapunov(a) => on_model(&a.common.model, || a.task()),
+        Command::Lyapunov(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Continue(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),
         Command::Curve(a) => on_model(&a.common.model, || a.task()),
         Command::Wear(a) => quiet(a.progress.quiet, on_model(&a.common.model, || a.task())),

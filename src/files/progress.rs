@@ -49,6 +49,9 @@ pub struct Progress {
     len: u64,
 }
 
+/// The redraw interval of a drawn bar (its elapsed time moves while no unit is done).
+const TICK: std::time::Duration = std::time::Duration::from_secs(1);
+
 /// Units of a bar over a fraction of a range: per mille.
 const FRACTION_LEN: u64 = 1000;
 
@@ -62,6 +65,9 @@ impl Progress {
             )) {
                 pb.set_style(style.progress_chars("=> "));
             }
+            // Drawn from the start and redrawn each second: a first unit that takes long (a
+            // transient of 1e7 iterates) shows the elapsed time, not a blank line.
+            pb.enable_steady_tick(TICK);
             pb
         } else {
             ProgressBar::hidden()
@@ -84,6 +90,7 @@ impl Progress {
             )) {
                 pb.set_style(style.progress_chars("=> "));
             }
+            pb.enable_steady_tick(TICK);
             pb
         } else {
             ProgressBar::hidden()
@@ -103,6 +110,29 @@ impl Progress {
         Progress {
             bar,
             sink: true,
+            len: FRACTION_LEN,
+        }
+    }
+
+    /// A line with the elapsed time of a task that has no measure of its progress (`what`:
+    /// `"orbit at omega = 6.3"`), redrawn each second, for the tasks without a bar of their
+    /// own: a long run (a transient of 1e7 iterates) is seen to be running.
+    pub fn ticker(what: &str, quiet: bool) -> Progress {
+        let bar = if shown(quiet) {
+            let pb = ProgressBar::new_spinner();
+            if let Ok(style) =
+                ProgressStyle::with_template(&format!("{{elapsed_precise}} {{spinner}} {what}"))
+            {
+                pb.set_style(style);
+            }
+            pb.enable_steady_tick(TICK);
+            pb
+        } else {
+            ProgressBar::hidden()
+        };
+        Progress {
+            bar,
+            sink: false,
             len: FRACTION_LEN,
         }
     }

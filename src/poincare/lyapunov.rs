@@ -204,8 +204,11 @@ pub fn largest_lyapunov(
     iterates: usize,
 ) -> Result<LyapunovEstimate, PoincareError> {
     let mut st = start.clone();
-    for _ in 0..transient {
+    // The fraction done, for a progress bar (a no-op without one).
+    let all = (transient + iterates.max(2)) as f64;
+    for i in 0..transient {
         map.iterate(&mut st, 1, false, |_| {})?;
+        crate::files::progress::report(i as f64 / all);
     }
     let dim = map.coords(&st).len();
     // A fixed, generic direction (not aligned with any dof).
@@ -241,6 +244,7 @@ pub fn largest_lyapunov(
             sum += g.ln();
             u /= g;
         }
+        crate::files::progress::report((transient + k) as f64 / all);
         if k + 1 == iterates / 2 {
             half = sum / (iterates / 2) as f64;
         }

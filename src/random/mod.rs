@@ -134,14 +134,18 @@ impl Spectrum {
     pub fn validate(&self) -> Result<(), RandomError> {
         match self {
             Spectrum::Band { lo, hi, rms } => {
-                if !(lo.is_finite() && *lo >= 0.0) {
-                    return Err(invalid("spectrum.lo", lo, "a finite number >= 0"));
+                // Below the top of the omega range: a larger lo was refused as `spectrum.hi`.
+                if !(lo.is_finite() && *lo >= 0.0 && *lo < crate::integrate::OMEGA_RANGE.1) {
+                    return Err(invalid("spectrum.lo", lo, "a number in [0, 1e4)"));
                 }
                 if !(hi.is_finite() && hi > lo && *hi <= crate::integrate::OMEGA_RANGE.1) {
                     return Err(invalid(
                         "spectrum.hi",
                         hi,
-                        &format!("a finite number > spectrum.lo = {lo} and <= 1e4"),
+                        &format!(
+                            "a finite number > spectrum.lo = {} and <= 1e4",
+                            crate::model::validate::show(*lo)
+                        ),
                     ));
                 }
                 if !(rms.is_finite() && *rms > 0.0 && *rms <= RMS_MAX) {

@@ -518,6 +518,8 @@ fn progress_bar(len: u64, quiet: bool) -> indicatif::ProgressBar {
     ) {
         pb.set_style(style.progress_chars("=> "));
     }
+    // Drawn from the start: a value's transient of up to 1e7 iterates shows the elapsed time.
+    pb.enable_steady_tick(std::time::Duration::from_secs(1));
     pb
 }
 

@@ -143,6 +143,13 @@ report!(LyapunovReport, text, pretty);
 ///
 /// # Errors
 /// As [`run_lyapunov`].
-pub fn prepare(cfg: &ModelConfig, t: &LyapunovTask) -> Result<Run, crate::Error> {
-    Ok(Run::new(run_lyapunov(cfg, t)?, Outputs::default()))
+pub fn prepare(cfg: &ModelConfig, t: &LyapunovTask, quiet: bool) -> Result<Run, crate::Error> {
+    // Up to 2e7 map iterates: a bar over them on a terminal (`largest_lyapunov` reports).
+    let bar = crate::files::progress::Progress::fraction(
+        &format!("{} + {} iterates", t.transient, t.iterates),
+        quiet,
+    );
+    let r = run_lyapunov(cfg, t);
+    drop(bar);
+    Ok(Run::new(r?, Outputs::default()))
 }

@@ -407,17 +407,7 @@ pub fn run_manifold(cfg: &ModelConfig, t: &ManifoldTask) -> Result<ManifoldRepor
         ),
         None => None,
     };
-    let csv = t.csv.as_ref().map(|_| {
-        use std::fmt::Write;
-        let mut s = String::from("curve,index,level,coords\n");
-        for (name, h) in &curves {
-            for (i, (q, l)) in h.points.iter().zip(&h.levels).enumerate() {
-                let cs: Vec<String> = q.iter().map(|z| format!("{z:.12e}")).collect();
-                let _ = writeln!(s, "{name},{i},{l},{}", cs.join(","));
-            }
-        }
-        s
-    });
+    let csv = t.csv.as_ref().map(|_| curves_csv(&curves));
     Ok(ManifoldReport {
         omega: t.omega,
         section: t.section,
@@ -576,4 +566,27 @@ pub fn prepare(cfg: &ModelConfig, t: &ManifoldTask) -> Result<Run, crate::Error>
     out.add(t.svg.as_ref(), r.svg.as_ref());
     out.add(t.csv.as_ref(), r.csv.as_ref());
     Ok(Run::new(r, out))
+}
+
+/// The curves as CSV (`curve,index,level,coords`): a break of a curve (its non-finite marker
+/// point) as empty cells, not `NaN`.
+fn curves_csv(curves: &[(String, HalfManifold)]) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("curve,index,level,coords\n");
+    for (name, h) in curves {
+        for (i, (q, l)) in h.points.iter().zip(&h.levels).enumerate() {
+            let cs: Vec<String> = q
+                .iter()
+                .map(|z| {
+                    if z.is_finite() {
+                        format!("{z:.12e}")
+                    } else {
+                        String::new()
+                    }
+                })
+                .collect();
+            let _ = writeln!(s, "{name},{i},{l},{}", cs.join(","));
+        }
+    }
+    s
 }

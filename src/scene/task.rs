@@ -113,11 +113,29 @@ pub fn run(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crat
 
 /// [`run`] without the cancellation's catch.
 fn run_task(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
+    // The tasks without a bar of their own show their elapsed time on a terminal (a transient
+    // of up to 1e7 or 1e8 iterates takes minutes).
+    let ticker = match task {
+        Task::Orbit(t) if !t.search => Some("orbit"),
+        Task::Curve(_) => Some("curve"),
+        Task::Trajectory(_) => Some("trajectory"),
+        Task::Psd(_) => Some("psd"),
+        Task::Manifold(_) => Some("manifold"),
+        Task::Basin(_) => Some("basin"),
+        _ => None,
+    }
+    .map(|what| crate::files::progress::Progress::ticker(&format!("{what}: running"), opts.quiet));
+    let run = run_task_body(cfg, task, opts);
+    drop(ticker);
+    run
+}
+
+fn run_task_body(cfg: &ModelConfig, task: &Task, opts: RunOptions) -> Result<Run, crate::Error> {
     match task {
         Task::Modes(_) => modes::prepare(cfg),
         Task::Simulate(t) => simulate::prepare(cfg, t, opts.json, opts.quiet),
         Task::Orbit(t) => orbit::prepare(cfg, t, opts.quiet),
-        Task::Lyapunov(t) => lyapunov::prepare(cfg, t),
+        Task::Lyapunov(t) => lyapunov::prepare(cfg, t, opts.quiet),
         Task::Continue(t) => continuation::prepare(cfg, t, opts.quiet),
         Task::Curve(t) => curve::prepare(cfg, t),
         Task::Wear(t) => wear::prepare(cfg, t, opts.quiet),

@@ -142,13 +142,11 @@ impl WearTask {
                 "a gap in (0, 100] (units of X0), above contact.gap1",
             ));
         }
-        if let Some(x) = self
-            .orbits_at
-            .iter()
-            .chain(&self.targets)
-            .find(|x| !(x.is_finite() && **x > 0.0))
-        {
-            return Err(bad("orbits_at/targets", x.to_string(), "finite gaps > 0"));
+        // Each list by its own name (one message named `orbits_at/targets`).
+        for (field, list) in [("orbits_at", &self.orbits_at), ("targets", &self.targets)] {
+            if let Some(x) = list.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                return Err(bad(field, x.to_string(), "finite gaps > 0"));
+            }
         }
         Ok(())
     }
@@ -637,8 +635,11 @@ impl Report for WearRun {
         }
         for l in &r.lifetimes {
             match (l.incremental, l.ratio) {
-                (Some(t), Some(q)) => line!(out, "to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear, q),
-                _ => line!(out, "to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, l.linear),
+                (Some(t), Some(q)) => line!(out, "to gap {:.3} (wear depth {:.3}): incremental T = {:.6e}, linear = {:.6e}, incremental / linear = {:.4}", l.target_gap, l.wear_depth, t, l.linear.unwrap_or_default(), q),
+                _ => match l.linear {
+                    Some(lin) => line!(out, "to gap {:.3}: not reached (linear estimate {:.6e})", l.target_gap, lin),
+                    None => line!(out, "to gap {:.3}: not reached (no linear estimate: the start orbit does no work on the control face)", l.target_gap),
+                },
             }
         }
         out

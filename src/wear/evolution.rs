@@ -134,8 +134,11 @@ pub struct Lifetime {
     pub wear_depth: f64,
     /// Wear time by the incremental approach (this study), `None` if the target was not reached.
     pub incremental: Option<f64>,
-    /// Linear estimate `Delta g / r_ref^0` (the paper's ref. \[24\]).
-    pub linear: f64,
+    /// Linear estimate `Delta g / r_ref^0` (the paper's ref. \[24\]); `None` (absent from
+    /// the JSON, was `null` for an infinite estimate) when the start orbit does no work on the
+    /// control face (`r_ref^0 = 0`: no impact there, as at omega = 1e4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linear: Option<f64>,
     /// `incremental / linear`: > 1 means the linear estimate under-estimates the lifetime.
     pub ratio: Option<f64>,
 }
@@ -571,13 +574,16 @@ pub fn time_at(path: &WearPath, x: f64) -> Option<f64> {
 pub fn lifetime(path: &WearPath, target: f64) -> Lifetime {
     let s0 = &path.steps[0];
     let depth = target - s0.control;
-    let linear = depth / s0.rate(path.control);
+    let linear = Some(depth / s0.rate(path.control)).filter(|l| l.is_finite());
     let incremental = time_at(path, target);
     Lifetime {
         target_gap: target,
         wear_depth: depth,
         incremental,
         linear,
-        ratio: incremental.map(|t| t / linear),
+        ratio: incremental
+            .zip(linear)
+            .map(|(t, l)| t / l)
+            .filter(|q| q.is_finite()),
     }
 }

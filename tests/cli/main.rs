@@ -15,6 +15,7 @@ mod every_model;
 mod every_model_mirror;
 mod exit_codes;
 mod extreme_keys;
+mod extreme_options;
 mod figures;
 mod fuzz_scenes;
 mod ignored_options;
