@@ -250,7 +250,7 @@ fn held_rate_lifetime_is_the_wear_study_linear_formula() {
         // The same depth (the wear study's `target - x1`, which differs from `depth` by the
         // rounding of the sum) gives the same number to the bit.
         assert!((l.wear_depth - depth).abs() <= 1e-15);
-        assert_eq!(held_lifetime(l.wear_depth, w), Some(l.linear));
+        assert_eq!(held_lifetime(l.wear_depth, w), l.linear);
     }
     assert_eq!(held_lifetime(0.1, 0.0), None);
 }

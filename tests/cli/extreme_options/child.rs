@@ -13,7 +13,7 @@ pub(super) fn plain(text: &str) -> String {
             '\u{1b}' => {
                 if chars.peek() == Some(&'[') {
                     chars.next();
-                    while let Some(d) = chars.next() {
+                    for d in chars.by_ref() {
                         if d.is_ascii_alphabetic() {
                             break;
                         }
