@@ -690,7 +690,7 @@ fn refused_option_values_name_the_option_and_the_allowed_range() {
         ),
         (
             "simulate --periods 2 --omega -inf",
-            &["`omega`", "allowed a number in [1e-4, 1e4]"],
+            &["`omega`", "allowed a finite number > 0"],
         ),
         // A scene field named where the command line has another name.
         (

@@ -100,7 +100,7 @@ fn diagram_cases(o: &Outs, no_file: &str, short: &str, missing_dir: &str) -> Cas
         ),
         (
             o.diagram(w("--from 6 --to 7 --steps -2")),
-            vec!["--steps", "invalid digit"],
+            vec!["`--steps`", "allowed an integer in 1..=1e6"],
         ),
         (
             o.diagram(w("--param contact.gap1 --from 1 --to 1.2 --steps 3")),
