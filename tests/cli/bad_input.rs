@@ -26,7 +26,10 @@ const SIMULATE: &[(&[&str], &[&str])] = &[
     (&["--omega", "nan"], &["`omega`", "a finite number > 0"]),
     (&["--omega", "inf"], &["`omega`", "a finite number > 0"]),
     (&["--periods", "0"], &["`periods`", "an integer >= 1"]),
-    (&["--periods", "-1"], &["`--periods`", "allowed an integer in"]),
+    (
+        &["--periods", "-1"],
+        &["`--periods`", "allowed an integer in"],
+    ),
     // A zero or negative gap is a preload: every gap, the shorthand's too, in [-1e6, 1e6] or
     // none, named as given.
     (
