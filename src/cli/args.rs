@@ -30,6 +30,13 @@ per integrator (least recently used out; a state entered again is rebuilt, to th
 shared through a process-wide cache of 64 MiB (least recently used out) with the other \
 integrators of the model (other omegas, worker threads).";
 
+/// The "Memory: ..." paragraph of subcommand `task` ([`crate::scene::memory::TaskMemory::help`]).
+fn memory_help(task: &str) -> String {
+    crate::scene::memory::task(task)
+        .map(|t| t.help())
+        .unwrap_or_default()
+}
+
 #[derive(Parser)]
 #[command(
     name = "vibroimpact",
@@ -89,52 +96,70 @@ pub(crate) struct Progress {
 #[derive(Subcommand)]
 pub(crate) enum Command {
     /// Eigenfrequencies of the beam without contact (FE and continuous).
+    #[command(after_long_help = memory_help("modes"))]
     Modes(ModesArgs),
     /// Integrate the model over forcing periods and report the contact switches.
+    #[command(after_long_help = memory_help("simulate"))]
     Simulate(SimulateArgs),
     /// Find a periodic orbit (fixed point of P^k) by Newton, with its Floquet multipliers.
+    #[command(after_long_help = memory_help("orbit"))]
     Orbit(OrbitArgs),
     /// Largest Lyapunov exponent of the Poincaré map: > 0 on a chaotic attractor (the paper's
     /// chaos at 6.515), ln|mu_max| per iterate on a stable periodic orbit.
+    #[command(after_long_help = memory_help("lyapunov"))]
     Lyapunov(LyapunovArgs),
     /// Continue a branch of periodic orbits in a parameter and locate its bifurcations.
+    #[command(after_long_help = memory_help("continue"))]
     Continue(ContinueArgs),
     /// Follow a located fold, flip, Neimark-Sacker, symmetry breaking, grazing or impact-count
     /// change in a second parameter (two-parameter bifurcation curve).
+    #[command(after_long_help = memory_help("curve"))]
     Curve(CurveArgs),
     /// Brute-force bifurcation diagram: the last --keep of --transient + --keep map iterates
     /// for each parameter value (paper Fig. 2), parallel over the values.
+    #[command(after_long_help = memory_help("diagram"))]
     Diagram(DiagramArgs),
     /// Join the shard documents (diagram --shard K/N --out FILE) of one sweep.
+    #[command(after_long_help = memory_help("merge"))]
     Merge(MergeArgs),
     /// Contact-node trajectory: phase portrait, time history or stroboscopic points
     /// (paper Figs. 3-5, 10, 11, 16).
+    #[command(after_long_help = memory_help("trajectory"))]
     Trajectory(TrajectoryArgs),
     /// Displacement PSD of the contact node in steady state (paper Fig. 6).
+    #[command(after_long_help = memory_help("psd"))]
     Psd(PsdArgs),
     /// Follow a stable orbit while one face wears (eq. 13; default the paper's site 1, --face to choose): gaps, work-rates, wear time, lifetime.
+    #[command(after_long_help = memory_help("wear"))]
     Wear(WearArgs),
     /// Rank candidate beam configurations by their distance to the paper's fingerprint.
+    #[command(after_long_help = memory_help("calibrate"))]
     Calibrate(CalibrateArgs),
     /// Stable and unstable half-manifolds of a period-one saddle and their homoclinic
     /// intersections (paper Figs. 19-20).
+    #[command(after_long_help = memory_help("manifold"))]
     Manifold(ManifoldArgs),
     /// Basins of attraction of the foci next to a saddle by brute force (on a beam in the plane of the contact dof through the saddle).
+    #[command(after_long_help = memory_help("basin"))]
     Basin(BasinArgs),
     /// Two-parameter map of the attractors (period map): each cell's attractor classified as
     /// period k, quasi-periodic, chaotic, non-impacting, escape or undecided (docs/scenes.md).
+    #[command(after_long_help = memory_help("map"))]
     Map(MapArgs),
     /// One long run under a stationary Gaussian load from a one-sided PSD (band-limited white or
     /// a table), integrated exactly, and its statistics: RMS, impact rate and work-rate per face
     /// with 95 % batch-means intervals, histograms (docs/random.md).
+    #[command(after_long_help = memory_help("random"))]
     Random(RandomArgs),
     /// Monte Carlo over load seeds and uncertain model values (--vary KEY=DIST:A,B): each sample
     /// one `random` run; the distributions of the work-rate per face and of the lifetime to a
     /// wear depth (work-rate held, eq. 6), percentiles and histograms; sharded with --shard K/N
     /// --out FILE and `merge` (docs/random.md).
+    #[command(after_long_help = memory_help("montecarlo"))]
     Montecarlo(MonteCarloArgs),
     /// Print the model's dimensionless matrices M, C, K, f, the contact (dof, stiffness, gaps),
     /// omega0 and X0 as one JSON document (for cross-checks, see validation/crosscheck/).
+    #[command(after_long_help = memory_help("export"))]
     Export(ExportArgs),
     /// Run a scene file (model + task), see docs/scenes.md.
     ///
@@ -145,6 +170,7 @@ pub(crate) enum Command {
     /// must stay inside its directory (no absolute path, no `..`) unless --allow-outside-paths;
     /// paths given here (--svg, --csv, --out) are taken as they are. Every written file is listed
     /// on stderr (`wrote PATH`).
+    #[command(after_long_help = memory_help("run"))]
     Run(RunArgs),
 }
 

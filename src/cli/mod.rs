@@ -37,6 +37,7 @@ pub fn main() -> ExitCode {
     // First thing: Ctrl-C / SIGTERM at any moment removes the temporary outputs (exit 128 + signo).
     let _ = crate::files::install_signal_cleanup();
     let cli = Cli::parse();
+    bound_workers();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -50,6 +51,23 @@ pub fn main() -> ExitCode {
             ExitCode::from(code)
         }
     }
+}
+
+/// Bound rayon's global pool to at most [`crate::scene::memory::MAX_WORKERS`] threads
+/// (`RAYON_NUM_THREADS` when set, else one per core): each worker holds its integrator's
+/// tables, so the thread count bounds the memory of the parallel tasks (`scene::memory`).
+/// Set through `RAYON_NUM_THREADS`, which rayon reads when a task first uses the pool, so a
+/// task that runs nothing in parallel starts no thread (and reserves no thread's memory).
+fn bound_workers() {
+    let asked = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|s| s.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let n = asked.clamp(1, crate::scene::memory::MAX_WORKERS);
+    // Here the process has one thread (the signal handler's thread, if any, reads no
+    // environment), so setting the variable races with nothing.
+    std::env::set_var("RAYON_NUM_THREADS", n.to_string());
 }
 
 /// The exit code of an error: the [`ErrorKind`] of the first crate error in its chain

@@ -70,6 +70,10 @@ pub struct CurveSettings {
     pub newton: NewtonSettings,
 }
 
+/// The most points of a two-parameter curve (1000, [`CurveSettings::max_points`]'s default;
+/// the command line does not change it).
+pub const MAX_CURVE_POINTS: usize = 1000;
+
 impl Default for CurveSettings {
     fn default() -> Self {
         CurveSettings {
@@ -81,7 +85,7 @@ impl Default for CurveSettings {
             step2: 0.02,
             section: SectionKind::Impact,
             face: FaceId::PAPER_SITE1,
-            max_points: 1000,
+            max_points: MAX_CURVE_POINTS,
             newton: NewtonSettings::default(),
         }
     }

@@ -208,6 +208,10 @@ pub struct ContinuationSettings {
     pub switch: usize,
 }
 
+/// The most points of a continued branch (10000, [`ContinuationSettings::max_points`]'s
+/// default; the command line does not change it).
+pub const MAX_BRANCH_POINTS: usize = 10_000;
+
 impl Default for ContinuationSettings {
     fn default() -> Self {
         ContinuationSettings::new(Param::Omega, 0.0, 1.0, 0.01, SectionKind::Impact)
@@ -227,7 +231,7 @@ impl ContinuationSettings {
             k: 1,
             arclength: false,
             locate: true,
-            max_points: 10_000,
+            max_points: MAX_BRANCH_POINTS,
             newton: NewtonSettings::default(),
             guard: GuardSettings::default(),
             switch: 0,

@@ -287,6 +287,10 @@ pub struct Resolution {
     pub max_levels: usize,
 }
 
+/// The most points of a half-manifold (20000, [`Resolution::max_points`]'s default; the
+/// command line does not change it).
+pub const MAX_MANIFOLD_POINTS: usize = 20_000;
+
 impl Resolution {
     /// The defaults for coordinate scales `scale`.
     pub fn new(scale: Vec<f64>) -> Resolution {
@@ -299,7 +303,7 @@ impl Resolution {
             min_dist: 1e-6,
             min_param: 1e-12,
             max_length: 10.0,
-            max_points: 20_000,
+            max_points: MAX_MANIFOLD_POINTS,
             max_levels: 1000,
         }
     }

@@ -19,6 +19,9 @@ use crate::poincare::SectionKind;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
+/// The most cells per axis of a basin picture (2000: 4e6 cells).
+pub const MAX_GRID: usize = 2000;
+
 /// The arclength of the overlaid stable half-manifolds: as given, else 10 on a 2-D section and
 /// 0 on a beam's.
 ///
@@ -122,8 +125,12 @@ impl BasinTask {
     /// [`SceneError::InvalidValue`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
         check_common(self.omega, self.continue_from, self.transient)?;
-        if !(2..=2000).contains(&self.grid) {
-            return Err(invalid("grid", self.grid, "an integer in 2..=2000"));
+        if !(2..=MAX_GRID).contains(&self.grid) {
+            return Err(invalid(
+                "grid",
+                self.grid,
+                &format!("an integer in 2..={MAX_GRID}"),
+            ));
         }
         if !(1..=1_000_000).contains(&self.max_iter) {
             return Err(invalid(

@@ -13,6 +13,29 @@ fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display
 /// work, where an unbounded `usize` let `--transient 18446744073709551615` run until killed.
 pub(crate) const MAX_TRANSIENT: usize = 10_000_000;
 
+/// The most steps of a `wear` gap path (1e6, `to_gap / step`): each step's gaps, work-rates and
+/// impacts are kept (`scene::memory::WEAR_ITEM_BYTES`); `to_gap <= 100` with `step >= 1e-6`
+/// allowed 1e8.
+pub const MAX_WEAR_STEPS: usize = 1_000_000;
+
+/// A wear path from a gap above 0 to `to_gap` in steps of `step` takes at most
+/// [`MAX_WEAR_STEPS`]: `to_gap / step <= 1e6` (checked only for finite positive values; their
+/// own ranges are checked by the task).
+pub(crate) fn check_wear_steps(to_gap: f64, step: f64) -> Result<(), SceneError> {
+    let finite = to_gap.is_finite() && step.is_finite() && to_gap > 0.0 && step > 0.0;
+    if finite && to_gap / step > MAX_WEAR_STEPS as f64 {
+        return Err(bad(
+            "step",
+            step,
+            format!(
+                "a step >= to_gap / 1e6 = {:e} (at most {MAX_WEAR_STEPS} steps of the gap path, each kept, scene::memory; to_gap = {to_gap})",
+                to_gap / MAX_WEAR_STEPS as f64
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// `transient` must be in `0..=MAX_TRANSIENT`.
 pub(crate) fn check_transient(transient: usize) -> Result<(), SceneError> {
     if transient <= MAX_TRANSIENT {

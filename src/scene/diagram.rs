@@ -13,6 +13,12 @@ use crate::poincare::SectionKind;
 use crate::sweep::{self, model_hash, periodic_windows, DiagramPoint, Shard, Sweep};
 use serde::{Deserialize, Serialize};
 
+/// The most kept points of a diagram (`steps * keep`, 1e7): each is held with its text in the
+/// document, the CSV and the figure until they are written (`scene::memory::DIAGRAM_ITEM_BYTES`),
+/// and the document of 1e7 points (about 18 bytes a point) fits a `merge` input
+/// (`files::DOCUMENT_MAX_BYTES`).
+pub const MAX_POINTS: usize = 10_000_000;
+
 /// The `format` tag of a diagram data document.
 pub const DIAGRAM_FORMAT: &str = "vibroimpact-diagram";
 /// The version of the diagram data document (2: `results_hash` added).
@@ -82,7 +88,7 @@ pub struct DiagramTask {
         arg(long, default_value_t = default_diagram_transient(), allow_negative_numbers = true)
     )]
     pub transient: usize,
-    /// Map iterates kept per value, 1..=1e5, and steps * keep <= 1e8.
+    /// Map iterates kept per value, 1..=1e5, and steps * keep <= 1e7.
     #[serde(default = "default_keep")]
     #[cfg_attr(
         feature = "cli",
@@ -111,7 +117,7 @@ pub struct DiagramTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, value_name = "K/N"))]
     pub shard: Option<String>,
-    /// Worker threads, 1..=1024 (default: one per core); the output does not depend on it.
+    /// Worker threads, 1..=16 (default: one per core, at most 16); the output does not depend on it.
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub threads: Option<usize>,
@@ -178,14 +184,14 @@ impl DiagramTask {
         if !(1..=100_000).contains(&self.keep) {
             return Err(bad("keep", self.keep, "an integer in 1..=100000"));
         }
-        // Every kept point is held (and written, ~25 bytes each): at most 1e8 points
-        // (`--steps 1000000 --keep 100000` would ask for 1e11).
-        if (self.steps as u64).saturating_mul(self.keep as u64) > 100_000_000 {
+        // Every kept point is held with its texts until written: at most 1e7 points
+        // (`--steps 1000000 --keep 100000` would ask for 1e11; 1e8 was about 30 GB).
+        if (self.steps as u64).saturating_mul(self.keep as u64) > MAX_POINTS as u64 {
             return Err(bad(
                 "keep",
                 self.keep,
                 format!(
-                    "at most 1e8 points: steps * keep <= 100000000 (steps = {})",
+                    "at most 1e7 points: steps * keep <= {MAX_POINTS} (steps = {}; each point held with its text until written, scene::memory)",
                     self.steps
                 ),
             ));
@@ -201,8 +207,8 @@ impl DiagramTask {
             }
         }
         if let Some(t) = self.threads {
-            if !(1..=1024).contains(&t) {
-                return Err(bad("threads", t, "an integer in 1..=1024"));
+            if !(1..=super::memory::MAX_WORKERS).contains(&t) {
+                return Err(bad("threads", t, super::memory::threads_allowed()));
             }
         }
         Ok(())

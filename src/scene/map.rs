@@ -140,7 +140,7 @@ pub struct MapTask {
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(skip))]
     pub by: ShardBy,
-    /// Worker threads, 1..=1024 (default: one per core); the output does not depend on it.
+    /// Worker threads, 1..=16 (default: one per core, at most 16); the output does not depend on it.
     #[serde(default)]
     #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true))]
     pub threads: Option<usize>,
@@ -249,8 +249,8 @@ impl MapTask {
             ));
         }
         if let Some(t) = self.threads {
-            if !(1..=1024).contains(&t) {
-                return Err(bad("threads", t, "an integer in 1..=1024"));
+            if !(1..=super::memory::MAX_WORKERS).contains(&t) {
+                return Err(bad("threads", t, super::memory::threads_allowed()));
             }
         }
         for c in &self.curves {

@@ -5,6 +5,7 @@
 use super::diagram::{
     diagram_csv, diagram_svg, windows_text, DiagramDoc, DIAGRAM_FORMAT, DIAGRAM_VERSION,
 };
+use super::memory::MERGE_INPUT_BYTES;
 use super::report::{check_outputs, line, Outputs, Report, Run};
 use super::{parse_json, SceneError};
 use crate::sweep::{periodic_windows, DiagramPoint, Shard};
@@ -381,6 +382,18 @@ fn format_of(text: &str) -> Option<String> {
     serde_json::from_str::<Head>(text).ok()?.format
 }
 
+/// The refusal of inputs over [`MERGE_INPUT_BYTES`] in all (`f` the file that passed it).
+fn too_much(f: &str, total: u64) -> SceneError {
+    bad(
+        "merge",
+        f,
+        format!(
+            "input documents of at most {} in all (MERGE_INPUT_BYTES, scene::memory; these are {total} bytes): merge fewer or smaller parts",
+            super::memory::size(MERGE_INPUT_BYTES)
+        ),
+    )
+}
+
 /// Read the shard documents `files`, merge them and prepare the merged document (`out`), its
 /// CSV and its figure.
 ///
@@ -395,10 +408,21 @@ pub fn prepare(
 ) -> Result<Run, crate::Error> {
     check_outputs(&[Some(out), csv, svg])?;
     let mut texts = Vec::new();
+    // At most `DOCUMENT_MAX_BYTES` (256 MiB) per shard, `MERGE_INPUT_BYTES` (1 GiB) in all:
+    // the sizes summed before any is read, the texts as they are read.
+    let sizes = files.iter().filter_map(|f| std::fs::metadata(f).ok());
+    let listed: u64 = sizes.filter(|m| m.is_file()).map(|m| m.len()).sum();
+    if listed > MERGE_INPUT_BYTES {
+        return Err(too_much(&files[files.len() - 1], listed).into());
+    }
+    let mut total = 0u64;
     for f in files {
-        // At most `DOCUMENT_MAX_BYTES` (256 MiB) per shard.
         let text = crate::files::read_capped(f, crate::files::DOCUMENT_MAX_BYTES, "document")
             .map_err(super::report::files_error)?;
+        total += text.len() as u64;
+        if total > MERGE_INPUT_BYTES {
+            return Err(too_much(f, total).into());
+        }
         texts.push((f.clone(), text));
     }
     // Dispatch on the first document's format; every other must have the same.

@@ -17,6 +17,7 @@ pub mod initial;
 pub mod lyapunov;
 pub mod manifold;
 pub mod map;
+pub mod memory;
 pub mod merge;
 pub mod modes;
 pub mod montecarlo;

@@ -16,6 +16,9 @@ use crate::random::Spectrum;
 use crate::sweep::Shard;
 use serde::{Deserialize, Serialize};
 
+/// The most samples of a Monte Carlo study (1e6), each a record kept for the distributions.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 fn default_batch_factor() -> f64 {
     20.0
 }
@@ -156,8 +159,12 @@ impl MonteCarloTask {
             crate::random::RandomError::Invalid(v) => SceneError::InvalidValue(v),
             other => bad("spectrum", other.to_string(), "a valid spectrum"),
         })?;
-        if !(1..=1_000_000).contains(&self.samples) {
-            return Err(bad("samples", self.samples, "an integer in 1..=1000000"));
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(bad(
+                "samples",
+                self.samples,
+                format!("an integer in 1..={MAX_SAMPLES}"),
+            ));
         }
         let bf = self.batch_factor;
         if !(bf.is_finite() && (0.01..=1e4).contains(&bf)) {

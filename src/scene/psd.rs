@@ -10,6 +10,10 @@ use crate::simulation::{Runner, Schedule, State};
 use crate::spectrum::{psd, Psd};
 use serde::{Deserialize, Serialize};
 
+/// The most samples of a `psd` run (`periods * samples_per_period`, 5e7): the signal, its
+/// window and FFT within `scene::memory::PSD_ITEM_BYTES` each.
+pub const MAX_SAMPLES: u64 = 50_000_000;
+
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
     SceneError::invalid(key, value, allowed)
 }
@@ -89,7 +93,7 @@ impl PsdTask {
                 "an integer in 2..=4096",
             ));
         }
-        if self.periods * self.samples_per_period as u64 > 50_000_000 {
+        if self.periods * self.samples_per_period as u64 > MAX_SAMPLES {
             return Err(bad(
                 "periods",
                 self.periods,

@@ -70,6 +70,10 @@ pub const MAX_NEWMARK_STEPS_PER_PERIOD: f64 = 1e6;
 /// The most periods recorded (`periods - transient`) when the events are kept for `--json`
 /// (~350 bytes of JSON a period at omega = 6.3: 350 MB).
 pub const MAX_JSON_PERIODS: u64 = 1_000_000;
+/// The most contact switches kept for `--json` (4e6: four a period over [`MAX_JSON_PERIODS`],
+/// the default rod's rate at omega = 6.3), each within `scene::memory::EVENT_ITEM_BYTES`; a
+/// run that would keep more (many sites, chatter) stops keeping and fails naming `periods`.
+pub const MAX_JSON_EVENTS: u64 = 4_000_000;
 
 fn default_samples() -> u32 {
     64
@@ -325,7 +329,13 @@ fn simulate_into(
     let (mut events_count, mut section_count) = (0u64, 0u64);
     let mut tail = std::collections::VecDeque::with_capacity(8);
     let mut last = std::collections::VecDeque::with_capacity(8);
+    // The period in which the kept switches passed MAX_JSON_EVENTS (then none more is kept).
+    let mut overflow: Option<u64> = None;
     let record = |e: &Event, _: &State| {
+        if keep_events && overflow.is_none() && events_count >= MAX_JSON_EVENTS {
+            overflow = Some(e.time.period);
+        }
+        let keep_events = keep_events && overflow.is_none();
         if e.time >= keep_from {
             if e.is_impact_section() {
                 section_count += 1;
@@ -377,6 +387,14 @@ fn simulate_into(
             |_: &State| Ok::<(), crate::Error>(()),
             on_period,
         )?,
+    }
+    if let Some(at) = overflow {
+        return Err(SceneError::invalid(
+            "periods",
+            t.periods,
+            format!("with --json at most {MAX_JSON_EVENTS} contact switches kept (4e6, scene::memory), reached in period {at}; fewer periods, or no --json"),
+        )
+        .into());
     }
     let n = sys.ndof();
     let final_state = FinalState {

@@ -14,6 +14,11 @@ use crate::sweep::rebase;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// The most samples of a `trajectory` run, all curves together (`curves * periods *
+/// samples_per_period`, 2e7): each held with its CSV row and figure text until written
+/// (`scene::memory::TRAJECTORY_ITEM_BYTES`).
+pub const MAX_SAMPLES: u64 = 20_000_000;
+
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl std::fmt::Display) -> SceneError {
     SceneError::invalid(key, value, allowed)
 }
@@ -211,8 +216,13 @@ impl TrajectoryTask {
                 "an integer in 1..=100000",
             ));
         }
-        if !self.strobe && self.periods * self.samples_per_period as u64 > 20_000_000 {
+        if !self.strobe && self.periods * self.samples_per_period as u64 > MAX_SAMPLES {
             return Err(bad("periods", self.periods, format!("at most 2e7 samples: periods * samples_per_period <= 20000000 (samples_per_period = {})", self.samples_per_period)));
+        }
+        // The curves are held together (computed in parallel): 2e7 samples in all.
+        let curves = self.omega.len().max(self.values.len()) as u64;
+        if !self.strobe && curves * self.periods * self.samples_per_period as u64 > MAX_SAMPLES {
+            return Err(bad("periods", self.periods, format!("at most 2e7 samples in all curves: curves * periods * samples_per_period <= {MAX_SAMPLES} (curves = {curves}, samples_per_period = {}; each sample held with its text until written, scene::memory)", self.samples_per_period)));
         }
         if let Some(w0) = self.follow_from {
             check_positive("follow_from", w0)?;
