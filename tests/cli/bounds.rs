@@ -44,7 +44,7 @@ fn unbounded_counts_are_refused_with_their_range() {
         ),
         (
             "diagram --from 6 --to 7 --steps 1000000 --keep 100000 --quiet",
-            &["`keep`", "steps * keep <= 100000000"],
+            &["`keep`", "steps * keep <= 10000000"],
         ),
         (
             "simulate --omega 6.3 --periods 1000 --samples-per-period 100000 --csv /tmp/never-written-bounds.csv",

@@ -96,7 +96,7 @@ fn diagram_cases(o: &Outs, no_file: &str, short: &str, missing_dir: &str) -> Cas
         ),
         (
             o.diagram(w("--from 6 --to 7 --steps 3 --threads 0")),
-            vec!["`threads`", "1..=1024"],
+            vec!["`threads`", "1..=16"],
         ),
         (
             o.diagram(w("--from 6 --to 7 --steps -2")),

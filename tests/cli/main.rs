@@ -21,6 +21,7 @@ mod ignored_options;
 mod json_documents;
 mod magnitudes;
 mod manifolds;
+mod memory_help;
 mod memory_limits;
 mod merge_checks;
 mod messages;

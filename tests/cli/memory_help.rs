@@ -1,0 +1,137 @@
+//! Every subcommand's `--help` ends with its "Memory: ..." paragraph (`scene::memory`), and
+//! its figures are the library's constants: the integrator's tables and the cache, the worker
+//! cap, and the count caps the task enforces.
+
+use crate::support::cli::bin;
+use vibroimpact::integrate::exact::{EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
+use vibroimpact::scene::memory::{self, count_text, size, MAX_WORKERS, TASKS};
+
+/// The long help of `task` (`vibroimpact TASK --help`).
+fn long_help(task: &str) -> String {
+    let out = bin().args([task, "--help"]).output().expect("runs");
+    assert!(out.status.success(), "{task} --help");
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
+
+/// The "Memory:" paragraph of `help` (one line: clap does not wrap `after_long_help`).
+fn memory_paragraph(task: &str, help: &str) -> String {
+    let lines: Vec<&str> = help.lines().filter(|l| l.starts_with("Memory: ")).collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "{task} --help has one Memory paragraph:\n{help}"
+    );
+    lines[0].to_string()
+}
+
+#[test]
+fn every_subcommand_is_one_with_a_stated_bound() {
+    let out = bin().arg("--help").output().expect("runs");
+    let help = String::from_utf8(out.stdout).expect("UTF-8");
+    let listed: Vec<&str> = help
+        .split("Commands:")
+        .nth(1)
+        .expect("a command list")
+        .lines()
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
+    let mut listed = listed;
+    let mut tasks: Vec<&str> = TASKS.to_vec();
+    listed.sort_unstable();
+    tasks.sort_unstable();
+    assert_eq!(listed, tasks, "memory::TASKS names every subcommand");
+}
+
+#[test]
+fn every_subcommand_states_its_memory_bound_from_the_constants() {
+    let tables = size(STATE_TABLES_BYTES as u64);
+    let cache = size(EIGEN_CACHE_BYTES as u64);
+    assert_eq!((tables.as_str(), cache.as_str()), ("256 MiB", "64 MiB"));
+    for task in TASKS {
+        let stated = memory_paragraph(task, &long_help(task));
+        let m = memory::task(task).expect("a bound for every task");
+        assert_eq!(stated, m.help(), "{task}");
+        assert!(
+            stated.contains(&format!("At most {} in all", size(m.bound()))),
+            "{stated}"
+        );
+        if m.integrators > 0 {
+            assert!(stated.contains(&format!("({tables}")), "{stated}");
+            assert!(stated.contains(&format!("cache ({cache})")), "{stated}");
+        }
+        if m.integrators > 1 {
+            assert_eq!(m.integrators, MAX_WORKERS);
+            assert!(stated.contains(&format!("at most {MAX_WORKERS} integrators")));
+        }
+        for s in &m.storage {
+            assert!(
+                stated.contains(&format!("{} x {} B", count_text(s.count), s.item_bytes)),
+                "{stated}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_stated_caps_are_the_enforced_constants() {
+    use vibroimpact::scene::{basin, diagram, map, montecarlo, psd, simulate, trajectory};
+    let has = |task: &str, figure: String| {
+        let stated = memory_paragraph(task, &long_help(task));
+        assert!(stated.contains(&figure), "{task}: {figure} in {stated}");
+    };
+    has(
+        "diagram",
+        format!("steps * keep <= {}", count_text(diagram::MAX_POINTS as u64)),
+    );
+    has("diagram", format!("--threads, at most {MAX_WORKERS}"));
+    has(
+        "map",
+        format!("steps * steps2 <= {}", count_text(map::MAX_CELLS as u64)),
+    );
+    has(
+        "trajectory",
+        format!("<= {}", count_text(trajectory::MAX_SAMPLES)),
+    );
+    has("psd", format!("<= {}", count_text(psd::MAX_SAMPLES)));
+    has(
+        "simulate",
+        format!("at most {} switches", count_text(simulate::MAX_JSON_EVENTS)),
+    );
+    has("basin", format!("grid <= {}", basin::MAX_GRID));
+    has(
+        "montecarlo",
+        format!(
+            "--samples <= {}",
+            count_text(montecarlo::MAX_SAMPLES as u64)
+        ),
+    );
+    has(
+        "montecarlo",
+        size(vibroimpact::random::study::MONTECARLO_BYTES as u64),
+    );
+    has(
+        "random",
+        size(vibroimpact::random::SAMPLE_LOAD_BYTES as u64),
+    );
+    has("merge", size(vibroimpact::files::DOCUMENT_MAX_BYTES));
+    has("merge", size(memory::MERGE_INPUT_BYTES));
+    has(
+        "calibrate",
+        format!("at most {}", vibroimpact::scene::calibrate::MAX_CANDIDATES),
+    );
+    // The figures in the docs table are the stated ones.
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bad-input.md"))
+        .expect("docs/bad-input.md");
+    for task in TASKS {
+        let bound = size(memory::task(task).expect("bound").bound());
+        let row = format!("| `{task}` |");
+        let line = docs
+            .lines()
+            .find(|l| l.starts_with(&row))
+            .unwrap_or_else(|| panic!("docs/bad-input.md has a row {row}"));
+        assert!(line.contains(&bound), "{line} states {bound}");
+    }
+}
