@@ -127,7 +127,6 @@ impl WearTask {
         let bad = |key: &str, v: String, allowed: &str| SceneError::invalid(key, v, allowed);
         super::checks::check_transient(self.transient)?;
         super::census::check_census_of(self.orbit, self.starts, self.transient)?;
-        super::checks::check_wear_steps(self.to_gap, self.step)?;
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return Err(bad("omega", self.omega.to_string(), "a finite number > 0"));
         }
@@ -143,6 +142,7 @@ impl WearTask {
                 "a gap in (0, 100] (units of X0), above contact.gap1",
             ));
         }
+        super::checks::check_wear_steps(self.to_gap, self.step)?;
         if let Some(x) = self
             .orbits_at
             .iter()
