@@ -142,6 +142,7 @@ impl WearTask {
                 "a gap in (0, 100] (units of X0), above contact.gap1",
             ));
         }
+        super::checks::check_wear_steps(self.to_gap, self.step)?;
         // Each list by its own name (one message named `orbits_at/targets`).
         for (field, list) in [("orbits_at", &self.orbits_at), ("targets", &self.targets)] {
             if let Some(x) = list.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
