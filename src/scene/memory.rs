@@ -49,10 +49,11 @@ pub const EVENT_ITEM_BYTES: usize = 384;
 /// docs/bad-input.md), with the vectors' growth slack.
 pub const DIAGRAM_ITEM_BYTES: usize = 512;
 
-/// A `trajectory` sample at most (320 bytes): tau, x, v (24 bytes) and the sample's CSV row and
-/// figure text (216 bytes a sample resident in all, measured at 2e6 samples,
+/// A `trajectory` sample at most (512 bytes): tau, x, v and the four energies (56 bytes), the
+/// sample's CSV row (about 128 bytes, held twice while it is committed) and figure text (372
+/// bytes a sample resident in all, measured at 2.06e6 samples with `--csv --svg`,
 /// docs/bad-input.md), with the vectors' growth slack.
-pub const TRAJECTORY_ITEM_BYTES: usize = 320;
+pub const TRAJECTORY_ITEM_BYTES: usize = 512;
 
 /// A `psd` sample at most (64 bytes): the signal, the window, the FFT's complex buffer at the
 /// next power of two and the CSV row of its bin (51 bytes a sample measured at the cap,
