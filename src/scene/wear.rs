@@ -143,7 +143,6 @@ impl WearTask {
             ));
         }
         super::checks::check_wear_steps(self.to_gap, self.step)?;
-        // Each list by its own name (one message named `orbits_at/targets`).
         for (field, list) in [("orbits_at", &self.orbits_at), ("targets", &self.targets)] {
             if let Some(x) = list.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
                 return Err(bad(field, x.to_string(), "finite gaps > 0"));
