@@ -87,18 +87,20 @@ fn extremes(key: ModelKey, kind: ModelKind) -> Vec<f64> {
     v
 }
 
+/// Whether a JSON string spells a non-finite number (`inf`, `NaN`, `-Infinity`, any case): a
+/// number the document could not hold as one.
+pub(crate) fn non_finite_text(s: &str) -> bool {
+    matches!(
+        s.to_ascii_lowercase().as_str(),
+        "inf" | "-inf" | "+inf" | "nan" | "infinity" | "-infinity"
+    )
+}
+
 /// Whether `v` holds a `null` or a non-finite string anywhere (the path of the first).
 fn non_number(v: &Value, path: &str) -> Option<String> {
     match v {
         Value::Null => Some(path.to_string()),
-        Value::String(s) => {
-            let t = s.to_ascii_lowercase();
-            matches!(
-                t.as_str(),
-                "inf" | "-inf" | "+inf" | "nan" | "infinity" | "-infinity"
-            )
-            .then(|| format!("{path} = {s}"))
-        }
+        Value::String(s) => non_finite_text(s).then(|| format!("{path} = {s}")),
         Value::Array(a) => a
             .iter()
             .enumerate()

@@ -70,12 +70,7 @@ fn non_number(v: &Value, path: &str, allowed: &BTreeSet<String>) -> Option<Strin
             (!allowed.contains(path) && !OPTIONAL.contains(&path)).then(|| format!("{path} = null"))
         }
         Value::String(s) => {
-            let t = s.to_ascii_lowercase();
-            matches!(
-                t.as_str(),
-                "inf" | "-inf" | "+inf" | "nan" | "infinity" | "-infinity"
-            )
-            .then(|| format!("{path} = {s}"))
+            crate::extreme_keys::non_finite_text(s).then(|| format!("{path} = {s}"))
         }
         Value::Array(a) => a
             .iter()
