@@ -65,6 +65,16 @@ EXAMPLES = [
         "lyapunov --omega 6.3 --set beam.elements=8 --set contacts.1.node=8",
         lambda: vi.Model("beam", {"beam.elements": 8, "contacts.1.node": 8}).lyapunov(omega=6.3),
     ),
+    ("run validation/rods/pwr17x17.json", lambda: vi.run_scene("validation/rods/pwr17x17.json")),
+    (
+        "simulate --omega 6.5 --periods 20 --set beam.elements=80 --set contact.node=80 "
+        + " ".join(f"--set contacts.{k}.node={10 * k}" for k in range(1, 8))
+        + " --set reduction.modes=8",
+        lambda: vi.Model(
+            "beam",
+            {"beam.elements": 80, "contact.node": 80, **{f"contacts.{k}.node": 10 * k for k in range(1, 8)}, "reduction.modes": 8},
+        ).simulate(omega=6.5, periods=20),
+    ),
     (
         "basin --omega 5.407 --set beam.omega0=fe_fundamental --set force.node=4 --continue-from 5.45 --section time --grid 8 --max-iter 300",
         lambda: vi.Model("beam", {"beam.omega0": "fe_fundamental", "force.node": 4}).basin(
