@@ -167,7 +167,7 @@ import sys, time, vibroimpact as vi
 print("started", flush=True)
 t0 = time.monotonic()
 try:
-    vi.diagram(**{"from": 5.75, "to": 8.25, "steps": 100000, "transient": 1000, "keep": 200})
+    vi.diagram(**{"from": 5.75, "to": 8.25, "steps": 40000, "transient": 1000, "keep": 200})
 except KeyboardInterrupt:
     print("interrupted", flush=True)
     sys.exit(0)

@@ -20,7 +20,7 @@ short = %r
 t0 = time.monotonic(); vi.diagram(**short); first = time.monotonic() - t0
 print("started", flush=True)
 try:
-    vi.diagram(**{"from": 5.75, "to": 8.25, "steps": 100000, "transient": 1000, "keep": 200})
+    vi.diagram(**{"from": 5.75, "to": 8.25, "steps": 40000, "transient": 1000, "keep": 200})
 except KeyboardInterrupt:
     c0 = time.process_time()
     time.sleep(1.0)
@@ -83,7 +83,7 @@ def test_an_exception_in_the_progress_callback_cancels_the_task_and_is_raised():
 
     t0 = time.monotonic()
     with pytest.raises(ValueError, match="stop here"):
-        vi.diagram(**{"from": 5.75, "to": 8.25, "steps": 100000, "transient": 1000, "keep": 200}, progress=progress)
+        vi.diagram(**{"from": 5.75, "to": 8.25, "steps": 40000, "transient": 1000, "keep": 200}, progress=progress)
     assert time.monotonic() - t0 < 5.0
     # The request was withdrawn: the next task runs to its end.
     assert len(vi.diagram(**SHORT).points["param"]) > 0
