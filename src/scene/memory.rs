@@ -45,18 +45,18 @@ pub const EVENT_ITEM_BYTES: usize = 384;
 
 /// A kept point of `diagram` (and of a merged diagram) at most (512 bytes): its value and
 /// stroboscopic displacement (16 bytes), its text in the document, the CSV and the figure
-/// (154 bytes of files; 310 bytes a point resident in all, measured at 1e6 points,
+/// (154 bytes of files; 325 bytes a point resident in all (KiB of `/usr/bin/time`), measured at 1e6 points,
 /// docs/bad-input.md), with the vectors' growth slack.
 pub const DIAGRAM_ITEM_BYTES: usize = 512;
 
 /// A `trajectory` sample at most (512 bytes): tau, x, v and the four energies (56 bytes), the
-/// sample's CSV row (about 128 bytes, held twice while it is committed) and figure text (372
+/// sample's CSV row (about 128 bytes, held twice while it is committed) and figure text (381
 /// bytes a sample resident in all, measured at 2.06e6 samples with `--csv --svg`,
 /// docs/bad-input.md), with the vectors' growth slack.
 pub const TRAJECTORY_ITEM_BYTES: usize = 512;
 
 /// A `psd` sample at most (64 bytes): the signal, the window, the FFT's complex buffer at the
-/// next power of two and the CSV row of its bin (51 bytes a sample measured at the cap,
+/// next power of two and the CSV row of its bin (52 bytes a sample measured at the cap,
 /// docs/bad-input.md).
 pub const PSD_ITEM_BYTES: usize = 64;
 

@@ -91,9 +91,9 @@ fn the_fuel_rod_scene_runs_orbit_continuation_random_and_wear() {
 
 /// The energy columns of `trajectory --csv`: on a rod hanging at its static equilibrium
 /// (gravity, no harmonic force, from rest; no stop below, which the sag would reach) nothing
-/// moves, so every sample has no kinetic or
-/// contact energy and, `K x = f_c` being linear, the load's potential `-f_c^T x` is exactly
-/// `-2` times the strain energy `x^T K x / 2` (to round-off of the solve: 1e-12 relative);
+/// moves, so every sample has no kinetic (below 1e-20: the round-off velocities of the
+/// rest state, 1e-14, give 1e-28) or contact energy and, `K x = f_c` being linear, the
+/// load's potential `-f_c^T x` is exactly `-2` times the strain energy `x^T K x / 2` (to round-off of the solve: 1e-12 relative);
 /// on the paper's forced rod the columns are finite, the kinetic and contact energy positive
 /// somewhere (impacts).
 #[test]
