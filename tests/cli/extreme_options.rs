@@ -16,7 +16,7 @@ use crate::support::cli;
 mod child;
 mod rows;
 
-use child::{drain, plain, pty};
+use child::{drain, plain, pty, settle};
 use rows::{Row, INPUTS, NOT_NUMERIC, ROWS};
 
 use proptest::prelude::*;
@@ -262,18 +262,22 @@ impl Bench {
     fn spawn(&self, args: &[String]) -> Result<(Outcome, Vec<u8>, String), String> {
         let mut cmd = cli::bin();
         cmd.args(args).stdout(Stdio::piped()).stdin(Stdio::null());
-        let master = match pty() {
-            Some((master, slave)) => {
+        // The parent keeps a copy of the slave: the child's exit is then no hangup, whose race
+        // with the kernel's flush of the last writes can drop them (seen on a CI machine: a
+        // message cut after `error:`). The copy is closed once the text has stopped growing.
+        let (master, keep_slave) = match pty().and_then(|(m, s)| Some((m, s.try_clone().ok()?, s)))
+        {
+            Some((master, keep, slave)) => {
                 cmd.stderr(Stdio::from(slave));
-                Some(master)
+                (Some(master), Some(keep))
             }
             None => {
                 cmd.stderr(Stdio::piped());
-                None
+                (None, None)
             }
         };
         let mut child = cmd.spawn().map_err(|e| format!("{args:?}: spawn: {e}"))?;
-        // The slave's copy in `cmd` closes here: the master then ends with the child.
+        // The slave's copy in `cmd` closes here; the parent's copy ends the master later.
         drop(cmd);
         let out = drain(child.stdout.take().expect("stdout"));
         let err_buf = std::sync::Arc::new(Mutex::new(Vec::new()));
@@ -307,6 +311,8 @@ impl Bench {
                 match (st.code(), st.signal()) {
                     (Some(c), _) => break Outcome::Exit(c),
                     (None, s) => {
+                        settle(&err_buf);
+                        drop(keep_slave);
                         let _ = err.join();
                         let e = String::from_utf8_lossy(&err_buf.lock().unwrap()).into_owned();
                         return Err(format!("{args:?}: killed by signal {s:?}; stderr {e}"));
@@ -329,6 +335,8 @@ impl Bench {
             std::thread::sleep(Duration::from_millis(3));
         };
         let stdout = out.join().unwrap_or_default();
+        settle(&err_buf);
+        drop(keep_slave);
         let _ = err.join();
         let stderr = plain(&String::from_utf8_lossy(&err_buf.lock().unwrap()));
         Ok((outcome, stdout, stderr))

@@ -81,3 +81,18 @@ pub(super) fn drain<R: Read + Send + 'static>(mut r: R) -> std::thread::JoinHand
         out
     })
 }
+
+/// Wait until `buf` (a reader thread's text of an exited child) has not grown for 10 ms, at
+/// most 2 s: the terminal's last writes reach the master after the child is gone.
+pub(super) fn settle(buf: &std::sync::Mutex<Vec<u8>>) {
+    let start = std::time::Instant::now();
+    let mut seen = usize::MAX;
+    while start.elapsed() < std::time::Duration::from_secs(2) {
+        let n = buf.lock().unwrap().len();
+        if n == seen {
+            return;
+        }
+        seen = n;
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
