@@ -174,56 +174,98 @@ pub(crate) fn require_mirror(sys: &System, key: &str) -> Result<(), SceneError> 
     }
 }
 
-/// The dof of beam node `node`'s deflection (`2 node` less the dofs an end condition removes,
-/// [`crate::model::rod::deflection_dof`]; 0 for the s.d.o.f.), with the key `node` and its
-/// range (a node whose deflection an end fixes is refused).
-///
-/// # Errors
-/// [`SceneError::InvalidValue`] naming `node`.
-pub(crate) fn node_dof(cfg: &ModelConfig, node: usize) -> Result<usize, SceneError> {
-    match cfg.model {
-        ModelKind::Sdof if node == 0 => Ok(0),
-        ModelKind::Sdof => Err(bad("node", node, "0 (the s.d.o.f. mass)")),
-        ModelKind::Beam if node <= cfg.beam.elements && !cfg.reduction.is_full() => {
-            reduced_site_coordinate(cfg, node)
+/// How a task reads beam node `node`'s deflection (and velocity) from a state.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum NodeReading {
+    /// One coordinate of the state: the node's dof (the full model), a site's coordinate (a
+    /// reduced model), 0 (the s.d.o.f.).
+    Coordinate(usize),
+    /// A node of a reduced beam that carries no site: its row of the Craig-Bampton basis,
+    /// `x_node = T[d, :] q` (`model::reduction`), so the reading is the physical deflection the
+    /// reduced model gives there, not a coordinate.
+    Combination(Vec<f64>),
+}
+
+impl NodeReading {
+    /// The node's deflection (units of X0) in the first-order state `y = (x, v)`.
+    pub(crate) fn displacement(&self, y: &nalgebra::DVector<f64>) -> f64 {
+        match self {
+            Self::Coordinate(c) => y[*c],
+            Self::Combination(row) => row.iter().zip(y.iter()).map(|(t, q)| t * q).sum(),
         }
-        ModelKind::Beam if node <= cfg.beam.elements => {
-            crate::model::rod::deflection_dof(&cfg.beam, node).ok_or_else(|| {
-                bad(
-                    "node",
-                    node,
-                    format!(
-                        "a node whose deflection is free ({})",
-                        crate::model::rod::fixed_by(&cfg.beam, node).unwrap_or_default()
-                    ),
-                )
-            })
+    }
+
+    /// The node's velocity `dx / dtau` in `y = (x, v)` of `n` dofs.
+    pub(crate) fn velocity(&self, y: &nalgebra::DVector<f64>, n: usize) -> f64 {
+        match self {
+            Self::Coordinate(c) => y[n + *c],
+            Self::Combination(row) => row.iter().zip(y.iter().skip(n)).map(|(t, q)| t * q).sum(),
         }
-        ModelKind::Beam => Err(bad(
-            "node",
-            node,
-            format!("a beam node in 0..={} (beam.elements)", cfg.beam.elements),
-        )),
+    }
+
+    /// The state coordinate read, if the reading is one coordinate.
+    pub(crate) fn coordinate(&self) -> Option<usize> {
+        match self {
+            Self::Coordinate(c) => Some(*c),
+            Self::Combination(_) => None,
+        }
     }
 }
 
-/// The coordinate of `node` in a reduced beam (`reduction.modes` > 0): site `j`'s deflection
-/// is coordinate `j` (`model::reduction`), and a node without a site is no coordinate.
-fn reduced_site_coordinate(cfg: &ModelConfig, node: usize) -> Result<usize, SceneError> {
-    let nodes: Vec<usize> = std::iter::once(cfg.contact.node)
-        .chain(cfg.contacts.iter().skip(1).filter_map(|s| s.node))
-        .collect();
-    nodes.iter().position(|&n| n == node).ok_or_else(|| {
-        let list: Vec<String> = nodes.iter().map(|n| n.to_string()).collect();
+/// How to read beam node `node`'s deflection from a state of `cfg`'s model: its dof (`2 node`
+/// less the dofs an end condition removes, [`crate::model::rod::deflection_dof`]; 0 for the
+/// s.d.o.f.); on a reduced beam a site's coordinate, or for any other node the row of the
+/// reduction's basis at the node's dof (docs/supports.md, "Modal reduction"). A node whose
+/// deflection an end fixes is refused, with the key `node` and its range.
+///
+/// # Errors
+/// [`SceneError::InvalidValue`] naming `node`; a model the reduction cannot build.
+pub(crate) fn node_reading(cfg: &ModelConfig, node: usize) -> Result<NodeReading, crate::Error> {
+    match cfg.model {
+        ModelKind::Sdof if node == 0 => Ok(NodeReading::Coordinate(0)),
+        ModelKind::Sdof => Err(bad("node", node, "0 (the s.d.o.f. mass)").into()),
+        ModelKind::Beam if node > cfg.beam.elements => Err(bad(
+            "node",
+            node,
+            format!("a beam node in 0..={} (beam.elements)", cfg.beam.elements),
+        )
+        .into()),
+        ModelKind::Beam if cfg.reduction.is_full() => {
+            Ok(NodeReading::Coordinate(free_deflection_dof(cfg, node)?))
+        }
+        ModelKind::Beam => {
+            if let Some(j) = reduced_site_coordinate(cfg, node) {
+                return Ok(NodeReading::Coordinate(j));
+            }
+            let d = free_deflection_dof(cfg, node)?;
+            let mut full = cfg.clone();
+            full.reduction = crate::model::ReductionConfig::default();
+            let red = crate::model::reduction::reduce(&full.build()?, cfg.reduction.modes)?;
+            Ok(NodeReading::Combination(
+                red.basis.row(d).iter().copied().collect(),
+            ))
+        }
+    }
+}
+
+/// The full beam's dof of node `node`'s deflection, refused if an end fixes it.
+fn free_deflection_dof(cfg: &ModelConfig, node: usize) -> Result<usize, SceneError> {
+    crate::model::rod::deflection_dof(&cfg.beam, node).ok_or_else(|| {
         bad(
             "node",
             node,
             format!(
-                "a site's node ({}) with reduction.modes = {}: the reduced coordinates are the \
-                 sites' deflections and modal amplitudes",
-                list.join(", "),
-                cfg.reduction.modes
+                "a node whose deflection is free ({})",
+                crate::model::rod::fixed_by(&cfg.beam, node).unwrap_or_default()
             ),
         )
     })
+}
+
+/// The coordinate of `node` in a reduced beam (`reduction.modes` > 0) if a site is there: site
+/// `j`'s deflection is coordinate `j` (`model::reduction`).
+fn reduced_site_coordinate(cfg: &ModelConfig, node: usize) -> Option<usize> {
+    std::iter::once(cfg.contact.node)
+        .chain(cfg.contacts.iter().skip(1).filter_map(|s| s.node))
+        .position(|n| n == node)
 }

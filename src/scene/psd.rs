@@ -161,8 +161,8 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
     let tp = integ.period();
     let mut st = State::at_rest(&sys);
     let c = match t.node {
-        Some(k) => super::checks::node_dof(cfg, k)?,
-        None => sys.sites[0].dof,
+        Some(k) => super::checks::node_reading(cfg, k)?,
+        None => super::checks::NodeReading::Coordinate(sys.sites[0].dof),
     };
     integ.sample(&mut st, t.transient, Schedule::None, |_, _| {}, |_| {})?;
     let m = t.samples_per_period as u64;
@@ -172,7 +172,7 @@ pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error
         t.transient + t.periods,
         Schedule::Uniform(m),
         |_, _| {},
-        |s| x.push(s.y[c]),
+        |s| x.push(c.displacement(&s.y)),
     )?;
     report_from_samples(&x, tp / m as f64, t)
 }

@@ -340,15 +340,19 @@ fn trajectory_curve(
     let tp = std::f64::consts::TAU / omega;
     let mut st = initial_state_for(cfg, &sys, omega, None)?;
     let c = match t.node {
-        Some(k) => super::checks::node_dof(cfg, k)?,
-        None => sys.sites[0].dof,
+        Some(k) => super::checks::node_reading(cfg, k)?,
+        None => super::checks::NodeReading::Coordinate(sys.sites[0].dof),
     };
     if t.mirror {
         super::checks::require_mirror(&sys, "mirror")?;
     }
     // The impacts counted: on the observed site's reference face (its positive face, else its
     // negative one), site 0's when no site is at the observed dof.
-    let site = sys.sites.iter().position(|s| s.dof == c).unwrap_or(0);
+    let site = sys
+        .sites
+        .iter()
+        .position(|s| Some(s.dof) == c.coordinate())
+        .unwrap_or(0);
     let face = match sys.sites[site].pos {
         Some(_) => crate::model::FaceId::new(site, crate::model::Side::Pos),
         None => crate::model::FaceId::new(site, crate::model::Side::Neg),
@@ -385,8 +389,8 @@ fn trajectory_curve(
         let push = |s: &State| {
             let mut p = pts.borrow_mut();
             p.0.push(s.time.tau(tp));
-            p.1.push(s.y[c]);
-            p.2.push(s.y[n + c]);
+            p.1.push(c.displacement(&s.y));
+            p.2.push(c.velocity(&s.y, n));
             if t.csv.is_some() {
                 let e = sys.energies(&s.y.rows(0, n).into_owned(), &s.y.rows(n, n).into_owned());
                 p.3.push([e.kinetic, e.strain, e.contact, e.load]);

@@ -174,8 +174,8 @@ fn energy_rows(csv: &std::path::Path) -> Vec<[f64; 4]> {
 }
 
 /// `reduction.modes` from the command line: a reduced run's state is `q` (the site's deflection
-/// and the modal amplitudes), past the range the key and the range are named, and a node
-/// without a site is no coordinate of the reduced model (docs/supports.md, "Modal reduction").
+/// and the modal amplitudes), past the range the key and the range are named, and a node past
+/// the beam is refused as on the full model (docs/supports.md, "Modal reduction").
 #[test]
 fn a_reduced_rod_runs_and_refuses_what_it_has_not() {
     let base = "--omega 6.5 --periods 3 --set beam.elements=16 --set contact.node=16";
@@ -201,14 +201,110 @@ fn a_reduced_rod_runs_and_refuses_what_it_has_not() {
         "{err}"
     );
     let mut node = vec!["trajectory".to_string()];
-    node.extend(args("--set reduction.modes=8 --node 8"));
+    node.extend(args("--set reduction.modes=8 --node 17"));
     let out = run(&node.iter().map(String::as_str).collect::<Vec<_>>());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("node") && err.contains("a site's node (16)"),
-        "{err}"
+    assert!(err.contains("node") && err.contains("0..=16"), "{err}");
+}
+
+/// The `x`, `v` columns of a trajectory CSV written for `node` of the 16-element beam with its
+/// site at the tip, periods 400-402 from rest at omega = 4 (a periodic orbit), `modes` kept.
+fn node_columns(dir: &std::path::Path, node: usize, modes: usize) -> (Vec<f64>, Vec<f64>) {
+    let csv = dir.join(format!("node{node}_m{modes}.csv"));
+    let out = run(&[
+        "trajectory",
+        "--omega",
+        "4",
+        "--transient",
+        "400",
+        "--periods",
+        "2",
+        "--samples-per-period",
+        "50",
+        "--set",
+        "beam.elements=16",
+        "--set",
+        "contact.node=16",
+        "--set",
+        &format!("reduction.modes={modes}"),
+        "--node",
+        &node.to_string(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .skip(4)
+                .take(2)
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    (
+        rows.iter().map(|r| r[0]).collect(),
+        rows.iter().map(|r| r[1]).collect(),
+    )
+}
+
+/// The largest difference of `b` from `a`, relative to the largest `|a|`.
+fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "the runs have the same samples and switches"
+    );
+    let top = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+        / top
+}
+
+/// A node without a site on a reduced beam is read in physical coordinates (its row of the
+/// Craig-Bampton basis times `q`): its deflection and velocity converge to the full model's as
+/// the modes grow, and with every mode kept (the full model in other coordinates) agree to the
+/// exact integrator's own error level kappa = eps (w_max / w_1)^2.
+#[test]
+fn a_reduced_rods_node_without_a_site_converges_to_the_full_models() {
+    let dir = temp_dir("reduced_node");
+    let (x0, v0) = node_columns(&dir, 8, 0);
+    let mut table = Vec::new();
+    // Measured (x, v): 1.7e-2 6.7e-2 (m = 4), 1.8e-3 3.0e-3 (8), 6.1e-5 9.2e-5 (16),
+    // 1.9e-8 2.2e-8 (33, all) = 3.1 and 3.6 kappa.
+    for m in [4, 8, 16, 33] {
+        let (x, v) = node_columns(&dir, 8, m);
+        table.push((m, relative_gap(&x0, &x), relative_gap(&v0, &v)));
+    }
+    let shown = format!("{table:?}");
+    for w in table.windows(2) {
+        assert!(w[1].1 < w[0].1 && w[1].2 < w[0].2, "not monotone: {shown}");
+    }
+    let mut cfg = vibroimpact::model::ModelConfig::default();
+    vibroimpact::scene::apply_sets(&mut cfg, &["beam.elements=16", "contact.node=16"]).unwrap();
+    let full = cfg.build().unwrap();
+    let w = vibroimpact::model::modes::eigenfrequencies(&full.mass, &full.stiffness).unwrap();
+    let kappa = f64::EPSILON * (w[w.len() - 1] / w[0]).powi(2);
+    let (_, ex, ev) = table[table.len() - 1];
+    assert!(
+        ex < 10.0 * kappa && ev < 10.0 * kappa,
+        "kappa {kappa:e}: {shown}"
+    );
+    // The tip is site 0, coordinate 0 of q: read as before, the same column as the full
+    // model's to the reduction's error.
+    let (xt, _) = node_columns(&dir, 16, 33);
+    let (xt0, _) = node_columns(&dir, 16, 0);
+    assert!(relative_gap(&xt0, &xt) < 10.0 * kappa, "tip: {shown}");
 }
 
 /// The scene's own task, as its README runs it: the period-one orbit at omega = 1.8 on the
