@@ -126,11 +126,8 @@ impl NewmarkIntegrator {
             .clone()
             .try_inverse()
             .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
-        let fsin = sys
-            .force_sin
-            .iter()
-            .any(|f| *f != 0.0)
-            .then(|| sys.force_sin.clone());
+        let sine = sys.sine_load(omega);
+        let fsin = sine.iter().any(|f| *f != 0.0).then_some(sine);
         let mut integ = NewmarkIntegrator {
             sys: sys.clone(),
             omega,

@@ -148,6 +148,7 @@ pub fn beam_system_with(
         stiffness: &k / (mref * omega0 * omega0),
         force: load / (mref * omega0 * omega0 * c.gap_m),
         force_sin: DVector::zeros(n),
+        base_sin: DVector::zeros(n),
         base: DVector::zeros(n),
         sites: Vec::new(),
         omega0,
@@ -303,6 +304,43 @@ fn face_stiffness(
     (k_n / (sc.mref * sc.omega0 * sc.omega0), c)
 }
 
+/// The base excitation `a cos(omega tau)` of `cfg` (`base.*`, `a != 0`) in `sys`.
+///
+/// Relative to the base (the default), `x = X - r b`, `b = a cos(omega tau)`, `r` the rigid
+/// lateral translation (1 on every deflection dof of the full beam, 0 on the rotations; 1 on
+/// the s.d.o.f.): `M x'' + C x' + K x = f + omega^2 B cos(omega tau)` with `B = a (M_full
+/// r_full)` on the free dofs, the consistent load of the distributed inertia `-rho A b''`
+/// (`M_full` before an end's dofs are removed, so the element next to a clamped or pinned end
+/// carries its share: `M_ff r_f`, the reduced mass times the reduced `r`, missed the coupling
+/// to the fixed dof).
+///
+/// With `base.fixed_stops` the model is stated in absolute coordinates `X = x + r_f b`, in
+/// which the stops are fixed at their gaps: substituting, `M X'' + C X' + K X = f + omega^2
+/// (B - a M r_f) cos + a K r_f cos - omega a C r_f sin`, so `base = B - a M r_f` (exactly 0
+/// without a fixed end), `force += a K r_f` (the springs' and fixed ends' pull of the moving
+/// base) and `base_sin = -a C r_f` (docs/supports.md, "Stops fixed in space").
+fn attach_base(cfg: &ModelConfig, sys: &mut System, sc: &Scale) {
+    let a = cfg.base.amplitude;
+    let (consistent, r) = if cfg.model == ModelKind::Sdof {
+        let r = DVector::from_element(1, 1.0);
+        (&sys.mass * &r, r)
+    } else {
+        let full = 2 * (cfg.beam.elements + 1);
+        let r = DVector::from_fn(full, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
+        // Without a fixed end `M_full / m` is `sys.mass` itself, so the product is the one
+        // the model always had, bit for bit.
+        let m_full = beam::assemble(&cfg.beam).0 / sc.mref;
+        let consistent = rod::reduce_load(&cfg.beam, &m_full * &r);
+        (consistent, rod::reduce_load(&cfg.beam, r))
+    };
+    sys.base = consistent * a;
+    if cfg.base.fixed_stops {
+        sys.base -= &sys.mass * &r * a;
+        sys.force += &sys.stiffness * &r * a;
+        sys.base_sin = -(&sys.damping * &r * a);
+    }
+}
+
 /// Add the extra loads and the base excitation of `cfg` to `sys`.
 fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), ModelError> {
     let sdof = cfg.model == ModelKind::Sdof;
@@ -354,16 +392,8 @@ fn attach_loads(cfg: &ModelConfig, sys: &mut System, sc: &Scale) -> Result<(), M
             constant[d] += l.static_n * v[d] * scale;
         }
     }
-    let a = cfg.base.amplitude;
-    if a != 0.0 {
-        let r = if sdof {
-            DVector::from_element(1, 1.0)
-        } else {
-            let full = 2 * (cfg.beam.elements + 1);
-            let r = DVector::from_fn(full, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
-            rod::reduce_load(&cfg.beam, r)
-        };
-        sys.base = &sys.mass * r * a;
+    if cfg.base.amplitude != 0.0 {
+        attach_base(cfg, sys, sc);
     }
     if !sdof && cfg.gravity != 0.0 {
         let q = rod::reduce_load(&cfg.beam, rod::gravity_load(&cfg.beam, cfg.gravity));

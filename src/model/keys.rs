@@ -19,7 +19,8 @@
 //! `true` or `false`; a gap also `none`.
 //!
 //! Besides the leaves of the paper's model ([`ModelKey::ALL`]) there are the keys of the
-//! supports model: `base.amplitude`, `sdof.w2_1`, `sdof.w2_2` ([`ModelKey::SUPPORTS`]) and the
+//! supports model: `base.amplitude`, `base.fixed_stops`, `sdof.w2_1`, `sdof.w2_2`
+//! ([`ModelKey::SUPPORTS`]) and the
 //! indexed `contacts.K.<field>` ([`SiteField`]) and `loads.K.<field>` ([`LoadField`], K >= 1);
 //! and the keys of the full-length rod ([`ModelKey::ROD`]): `beam.end0`, `beam.end1`,
 //! `gravity` and the indexed `supports.K.<field>` ([`SupportField`], K from 0).
@@ -89,6 +90,8 @@ pub enum ModelKey {
     SdofZeta,
     /// `base.amplitude`: base excitation amplitude in units of X0.
     BaseAmplitude,
+    /// `base.fixed_stops`: the stops fixed in space under base excitation (a switch).
+    BaseFixedStops,
     /// `sdof.w2_1`: the s.d.o.f.'s positive-face stiffness ratio.
     SdofW2Pos,
     /// `sdof.w2_2`: the s.d.o.f.'s negative-face stiffness ratio.
@@ -274,8 +277,9 @@ impl ModelKey {
     };
 
     /// The keys of the supports model that are not indexed.
-    pub const SUPPORTS: [ModelKey; 3] = [
+    pub const SUPPORTS: [ModelKey; 4] = [
         ModelKey::BaseAmplitude,
+        ModelKey::BaseFixedStops,
         ModelKey::SdofW2Pos,
         ModelKey::SdofW2Neg,
     ];
@@ -355,6 +359,7 @@ impl ModelKey {
             K::SdofW2 => "sdof.w2",
             K::SdofZeta => "sdof.zeta",
             K::BaseAmplitude => "base.amplitude",
+            K::BaseFixedStops => "base.fixed_stops",
             K::SdofW2Pos => "sdof.w2_1",
             K::SdofW2Neg => "sdof.w2_2",
             K::BeamEnd0 => "beam.end0",
@@ -383,7 +388,7 @@ impl ModelKey {
             K::Site(_, SiteField::GapPos | SiteField::GapNeg) => ValueKind::Gap,
             K::SdofW2Pos | K::SdofW2Neg => ValueKind::OptionalNumber,
             K::Site(..) => ValueKind::OptionalNumber,
-            K::ContactDamping => ValueKind::Switch,
+            K::ContactDamping | K::BaseFixedStops => ValueKind::Switch,
             K::Model => ValueKind::Model,
             K::BeamOmega0 => ValueKind::Omega0,
             _ => ValueKind::Number,
@@ -431,6 +436,7 @@ impl ModelKey {
                 .position_m
                 .map_or(KeyValue::Unset, KeyValue::Number),
             K::ContactDamping => KeyValue::Switch(cfg.contact.damping),
+            K::BaseFixedStops => KeyValue::Switch(cfg.base.fixed_stops),
             K::Model => KeyValue::Model(cfg.model),
             K::BeamOmega0 => KeyValue::Omega0(cfg.beam.omega0),
             K::ContactGap1 | K::Site(0, SiteField::GapPos) => gap(cfg.contact.gap1),
@@ -590,6 +596,7 @@ impl ModelKey {
             (K::ForcePositionM, V::Number(p)) => cfg.force.place_at(p),
             (K::ForcePositionM, V::Unset) => cfg.force.position_m = None,
             (K::ContactDamping, V::Switch(b)) => cfg.contact.damping = b,
+            (K::BaseFixedStops, V::Switch(b)) => cfg.base.fixed_stops = b,
             (K::Model, V::Model(m)) => cfg.model = m,
             (K::BeamOmega0, V::Omega0(o)) => cfg.beam.omega0 = o,
             (K::BeamOmega0, V::Number(w)) => cfg.beam.omega0 = Omega0::RadPerS(w),
@@ -698,7 +705,7 @@ impl ModelKey {
     /// range for a non-JSON number ([`Rule::non_finite_text`](super::Rule::non_finite_text));
     /// "a value of the right type (serde's message)" for a value of the wrong type.
     pub fn parse_value(self, cfg: &ModelConfig, raw: &str) -> Result<KeyValue, ModelError> {
-        if self == ModelKey::ContactDamping {
+        if self.kind() == ValueKind::Switch {
             // A switch: exactly `true` or `false`, nothing JSON would coerce.
             return match raw {
                 "true" => Ok(KeyValue::Switch(true)),

@@ -127,6 +127,7 @@ pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
         force: vec(&sys.force),
         force_sin: vec(&sys.force_sin),
         base: vec(&sys.base),
+        base_sin: vec(&sys.base_sin),
         sites,
         omega0: sys.omega0,
         x0: sys.x0,

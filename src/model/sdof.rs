@@ -22,6 +22,7 @@ pub fn build_system(s: &SdofConfig) -> System {
         stiffness: DMatrix::from_element(1, 1, 1.0),
         force: DVector::from_element(1, s.beta),
         force_sin: DVector::zeros(1),
+        base_sin: DVector::zeros(1),
         base: DVector::zeros(1),
         sites: Vec::new(),
         omega0: 1.0,

@@ -92,12 +92,19 @@ fn is_zero(x: &f64) -> bool {
 pub struct BaseConfig {
     /// Amplitude `a` in units of X0, in `[-1e6, 1e6]` (default 0: no base excitation).
     pub amplitude: f64,
+    /// `base.fixed_stops`: the stops (every site's faces) stay fixed in space while the base
+    /// (the rod's ends and spring supports) moves; the model is then stated in absolute
+    /// coordinates (docs/supports.md, "Stops fixed in space"). Default `false`: the stops move
+    /// with the base and displacements are relative to it. Left out of the serialized model
+    /// when false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub fixed_stops: bool,
 }
 
 impl BaseConfig {
-    /// No base excitation (left out of the serialized model).
+    /// No base excitation and no key set (left out of the serialized model).
     pub fn is_none(&self) -> bool {
-        self.amplitude == 0.0
+        self.amplitude == 0.0 && !self.fixed_stops
     }
 }
 

@@ -68,6 +68,10 @@ pub struct System {
     /// `a M r`, the base excitation's load per omega^2 (zero without base excitation): the
     /// base adds `omega^2 (a M r) cos(omega tau)` (module docs).
     pub base: DVector<f64>,
+    /// The sine load per omega of a base excitation with the stops fixed in space
+    /// (`base.fixed_stops`): `-a C r`, adding `omega base_sin sin(omega tau)`, the damping force
+    /// of the moving base in absolute coordinates (module docs). Zero otherwise.
+    pub base_sin: DVector<f64>,
     /// The contact sites (at most [`MAX_SITES`], at distinct dofs).
     pub sites: Vec<Site>,
     /// The reference frequency omega0 in rad/s that scales time (`tau = omega0 t`).
@@ -199,13 +203,37 @@ impl System {
 
     /// Whether the model carries a sine load or a base excitation (beyond `force cos`).
     pub fn has_phased_load(&self) -> bool {
-        self.force_sin.iter().any(|f| *f != 0.0) || self.base.iter().any(|b| *b != 0.0)
+        self.force_sin.iter().any(|f| *f != 0.0)
+            || self.base.iter().any(|b| *b != 0.0)
+            || self.has_base_sine()
+    }
+
+    /// Whether the model carries the base's sine load (`base.fixed_stops`, [`System::base_sin`]).
+    pub fn has_base_sine(&self) -> bool {
+        self.base_sin.iter().any(|b| *b != 0.0)
+    }
+
+    /// The real load vector of `sin(omega tau)` at `omega`: `force_sin + omega base_sin`
+    /// (exactly `force_sin` without the base's sine load).
+    pub fn sine_load(&self, omega: f64) -> DVector<f64> {
+        if !self.has_base_sine() {
+            return self.force_sin.clone();
+        }
+        DVector::from_fn(self.ndof(), |i, _| {
+            self.force_sin[i] + omega * self.base_sin[i]
+        })
     }
 
     /// The complex harmonic load amplitude at `omega` (n): `F = force - i force_sin` plus the
-    /// base excitation `omega^2 base` (real). Without sine load and base it is `force + 0 i`.
+    /// base excitation `omega^2 base` (real) and, with the stops fixed in space, `- i omega
+    /// base_sin`. Without sine load and base it is `force + 0 i`.
     pub fn harmonic_load(&self, omega: f64) -> DVector<Complex<f64>> {
         let w2 = omega * omega;
+        if self.has_base_sine() {
+            let s = self.sine_load(omega);
+            let c = self.cosine_load(omega);
+            return DVector::from_fn(self.ndof(), |i, _| Complex::new(c[i], 0.0 - s[i]));
+        }
         DVector::from_fn(self.ndof(), |i, _| {
             let base = self.base[i];
             let re = if base != 0.0 {

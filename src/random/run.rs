@@ -50,6 +50,16 @@ pub fn sample_run(
     points_per_period: usize,
     record: bool,
 ) -> Result<SampleRun, RandomError> {
+    if cfg.base.fixed_stops && cfg.base.amplitude != 0.0 {
+        // The signal drives the load vector `force + base` (the base's inertia); with the
+        // stops fixed in space the model is in absolute coordinates, where a random base
+        // motion also loads through `K r b(tau)` and `C r b'(tau)`: not built.
+        return Err(RandomError::Invalid(InvalidValue::new(
+            "base.fixed_stops",
+            true,
+            "false for a random load (a random base motion with the stops fixed in space is not built)",
+        )));
+    }
     let sys = cfg.build()?;
     let mut integ = ExactIntegrator::new(&sys, TIME_UNIT_OMEGA)?;
     let tau_c = correlation_time(&mut integ)?;

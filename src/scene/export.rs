@@ -27,7 +27,7 @@ pub struct ExportReport {
     /// Stiffness matrix without contact (n x n); an engaged face adds its stiffness.
     pub stiffness: Vec<Vec<f64>>,
     /// Cosine load `f`: the load is `force cos(omega tau) + force_sin sin(omega tau)
-    /// + omega^2 base cos(omega tau)` (n).
+    /// + omega^2 base cos(omega tau) (+ omega base_sin sin(omega tau))` (n).
     pub force: Vec<f64>,
     /// Sine load (phased loads) (sites document).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -35,6 +35,11 @@ pub struct ExportReport {
     /// Base excitation load per omega^2 (sites document).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub base: Option<Vec<f64>>,
+    /// The base's sine load per omega, `omega base_sin sin(omega tau)` (`base.fixed_stops`
+    /// only: the model is then in absolute coordinates; docs/supports.md, "Stops fixed in
+    /// space").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_sin: Option<Vec<f64>>,
     /// The sites; an engaged positive face adds `-(k (x_d - gap) + c v_d)` on dof `d`, a negative
     /// face `-(k (x_d + gap) + c v_d)` (sites document).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -121,6 +126,9 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
         force: sys.force.iter().copied().collect(),
         force_sin: (!one_contact).then(|| sys.force_sin.iter().copied().collect()),
         base: (!one_contact).then(|| sys.base.iter().copied().collect()),
+        base_sin: sys
+            .has_base_sine()
+            .then(|| sys.base_sin.iter().copied().collect()),
         sites: (!one_contact).then(|| {
             sys.sites
                 .iter()

@@ -319,3 +319,61 @@ fn the_fuel_rod_scene_as_committed_finds_its_orbit() {
         "{doc}"
     );
 }
+
+/// `base.fixed_stops` from the command line and from a scene give the same model and the same
+/// run; `export` writes the base's sine load `base_sin = -a C r` (the s.d.o.f.: `C = 2 zeta`,
+/// `r = 1`) and the moving spring's pull `a k1` added to the cosine load (docs/supports.md,
+/// "Stops fixed in space").
+#[test]
+fn fixed_stops_from_a_scene_or_the_command_line_are_one_model() {
+    let dir = temp_dir("fixed_stops");
+    let sets = [
+        "--model",
+        "sdof",
+        "--set",
+        "base.amplitude=0.3",
+        "--set",
+        "base.fixed_stops=true",
+    ];
+    let mut sim = vec!["simulate", "--omega", "1.3", "--periods", "20", "--json"];
+    sim.extend(sets);
+    let by_set = run(&sim);
+    assert_eq!(by_set.status.code(), Some(0));
+    let scene = write(
+        &dir,
+        "fixed.json",
+        r#"{"model": {"model": "sdof", "base": {"amplitude": 0.3, "fixed_stops": true}},
+            "task": {"kind": "simulate", "omega": 1.3, "periods": 20}}"#,
+    );
+    let by_scene = run(&["run", &scene, "--json"]);
+    assert_eq!(
+        by_scene.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&by_scene.stderr)
+    );
+    let (a, b): (Value, Value) = (
+        serde_json::from_slice(&by_set.stdout).unwrap(),
+        serde_json::from_slice(&by_scene.stdout).unwrap(),
+    );
+    assert_eq!(a["final"], b["final"]);
+    assert_eq!(a["events"], b["events"]);
+    // The same run with the stops moving with the base is another motion.
+    let mut moving = vec!["simulate", "--omega", "1.3", "--periods", "20", "--json"];
+    moving.extend(&sets[..4]);
+    let m: Value = serde_json::from_slice(&run(&moving).stdout).unwrap();
+    assert_ne!(m["final"], a["final"]);
+    let mut export = vec!["export", "--json"];
+    export.extend(sets);
+    let doc: Value = serde_json::from_slice(&run(&export).stdout).unwrap();
+    let mut plain = vec!["export", "--json"];
+    plain.extend(&sets[..4]);
+    let base: Value = serde_json::from_slice(&run(&plain).stdout).unwrap();
+    let c = doc["damping"][0][0].as_f64().unwrap();
+    let k = doc["stiffness"][0][0].as_f64().unwrap();
+    assert_eq!(doc["base_sin"][0].as_f64(), Some(-0.3 * c), "{doc}");
+    assert!(base.get("base_sin").is_none(), "{base}");
+    let f = |d: &Value| d["force"][0].as_f64().unwrap();
+    assert!((f(&doc) - f(&base) - 0.3 * k).abs() < 1e-12, "{doc} {base}");
+    assert_eq!(doc["base"][0].as_f64(), Some(0.0));
+}

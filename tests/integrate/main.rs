@@ -16,6 +16,7 @@ mod beam_vs_rk;
 mod conformance;
 mod constant_load;
 mod contact_damping;
+mod fixed_stops;
 mod newmark;
 mod root_tol;
 mod sdof_closed_form;

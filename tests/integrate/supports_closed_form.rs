@@ -25,6 +25,7 @@ fn sdof(zeta: f64, beta: f64, pos: Option<Face>, neg: Option<Face>) -> System {
         stiffness: DMatrix::from_element(1, 1, 1.0),
         force: DVector::from_element(1, beta),
         force_sin: DVector::zeros(1),
+        base_sin: DVector::zeros(1),
         base: DVector::zeros(1),
         sites: vec![Site { dof: 0, pos, neg }],
         omega0: 1.0,
@@ -187,6 +188,7 @@ fn symmetric_pair_switches_simultaneously() {
         stiffness: DMatrix::from_row_slice(2, 2, &[1.0 + kappa, -kappa, -kappa, 1.0 + kappa]),
         force: DVector::from_element(2, 1.3),
         force_sin: DVector::zeros(2),
+        base_sin: DVector::zeros(2),
         base: DVector::zeros(2),
         sites: (0..2)
             .map(|d| Site {

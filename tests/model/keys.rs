@@ -108,7 +108,12 @@ fn keys_are_the_leaves_of_the_serialized_model() {
     }
     assert_eq!(
         ModelKey::SUPPORTS.map(|k| k.name()),
-        ["base.amplitude", "sdof.w2_1", "sdof.w2_2"]
+        [
+            "base.amplitude",
+            "base.fixed_stops",
+            "sdof.w2_1",
+            "sdof.w2_2"
+        ]
     );
     for f in SiteField::ALL {
         for i in [0u8, 1, 3] {

@@ -12,6 +12,11 @@
 //! `theta h < 1e-14` for the first `theta` at which any face has crossed, switches every face
 //! crossed there (simultaneous crossings) with its displacement pinned on the threshold, and
 //! continues. Its own error is estimated by a second run at another tolerance.
+//!
+//! [`Oracle::with_stops_moving_by`] moves every stop by `-b(tau)`, `b = a cos(omega tau)`: the
+//! relative model of a base excitation whose stops are fixed in space (a face engaged while
+//! `x_d + b -+ g` is past zero, its force `-(k (x_d + b -+ g) + c (v_d + b'))`), written from
+//! the equations of motion without the exact integrator's change to absolute coordinates.
 #![allow(dead_code)]
 
 use nalgebra::DMatrix;
@@ -41,6 +46,8 @@ pub struct Oracle {
     /// (site, side, dof, gap, stiffness, dashpot) of every face.
     faces: Vec<(usize, Side, usize, f64, f64, f64)>,
     omega: f64,
+    /// The amplitude `a` of the stops' motion `-a cos(omega tau)` (0: fixed stops).
+    stops_a: f64,
     tol: f64,
     kbuf: [Vec<f64>; 7],
     tmp: Vec<f64>,
@@ -121,6 +128,7 @@ impl Oracle {
             f0,
             faces,
             omega,
+            stops_a: 0.0,
             tol,
             kbuf: std::array::from_fn(|_| vec![0.0; 2 * n]),
             tmp: vec![0.0; 2 * n],
@@ -128,10 +136,25 @@ impl Oracle {
         }
     }
 
-    /// Signed distance of face `i` to its threshold, >= 0 on the side of `engaged`.
-    fn g(&self, i: usize, engaged: bool, y: &[f64]) -> f64 {
+    /// The stops move by `-a cos(omega tau)` (module docs).
+    pub fn with_stops_moving_by(mut self, a: f64) -> Oracle {
+        self.stops_a = a;
+        self
+    }
+
+    /// The base displacement `b(tau)` and velocity `b'(tau)` the stops move against.
+    fn base(&self, tau: f64) -> (f64, f64) {
+        let a = self.stops_a;
+        (
+            a * (self.omega * tau).cos(),
+            -a * self.omega * (self.omega * tau).sin(),
+        )
+    }
+
+    /// Signed distance of face `i` to its threshold at `tau`, >= 0 on the side of `engaged`.
+    fn g(&self, i: usize, engaged: bool, tau: f64, y: &[f64]) -> f64 {
         let (_, side, d, gap, _, _) = self.faces[i];
-        let x = y[d];
+        let x = y[d] + self.base(tau).0;
         match (side, engaged) {
             (Side::Pos, false) => gap - x,
             (Side::Pos, true) => x - gap,
@@ -150,13 +173,14 @@ impl Oracle {
             }
             self.force[i] = f;
         }
+        let (b, db) = self.base(tau);
         for (fi, &(_, side, d, gap, k, c)) in self.faces.iter().enumerate() {
             if eng[fi] {
                 let shift = match side {
-                    Side::Pos => y[d] - gap,
-                    Side::Neg => y[d] + gap,
+                    Side::Pos => y[d] + b - gap,
+                    Side::Neg => y[d] + b + gap,
                 };
-                self.force[d] -= k * shift + c * y[n + d];
+                self.force[d] -= k * shift + c * (y[n + d] + db);
             }
         }
         for i in 0..n {
@@ -212,8 +236,8 @@ impl Oracle {
         (sum / n2 as f64).sqrt()
     }
 
-    fn crossed(&self, eng: &[bool], y: &[f64]) -> bool {
-        (0..self.faces.len()).any(|i| self.g(i, eng[i], y) < 0.0)
+    fn crossed(&self, eng: &[bool], tau: f64, y: &[f64]) -> bool {
+        (0..self.faces.len()).any(|i| self.g(i, eng[i], tau, y) < 0.0)
     }
 
     /// Integrate from `y0` with engaged faces `eng0` (in the order of the sites' faces) at
@@ -247,7 +271,7 @@ impl Oracle {
             } else {
                 (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
             };
-            let mut hi = if self.crossed(&eng, &y1) {
+            let mut hi = if self.crossed(&eng, tau + hs, &y1) {
                 Some(1.0)
             } else {
                 None
@@ -265,9 +289,9 @@ impl Oracle {
                             + (-2.0 * t3 + 3.0 * t2) * x1
                             + (t3 - t2) * d1;
                     }
-                    if self.crossed(&eng, &yi) {
+                    if self.crossed(&eng, tau + t * hs, &yi) {
                         self.step(&eng, tau, &y, t * hs, &mut ye);
-                        if self.crossed(&eng, &ye) {
+                        if self.crossed(&eng, tau + t * hs, &ye) {
                             hi = Some(t);
                         }
                         break 'scan;
@@ -282,7 +306,7 @@ impl Oracle {
                         break;
                     }
                     self.step(&eng, tau, &y, m * hs, &mut ye);
-                    if self.crossed(&eng, &ye) {
+                    if self.crossed(&eng, tau + m * hs, &ye) {
                         b = m;
                     } else {
                         a = m;
@@ -291,10 +315,11 @@ impl Oracle {
                 self.step(&eng, tau, &y, b * hs, &mut ye);
                 tau += b * hs;
                 let mut new = eng.clone();
+                let (b_now, db_now) = self.base(tau);
                 for i in 0..self.faces.len() {
-                    if self.g(i, eng[i], &ye) < 0.0 {
+                    if self.g(i, eng[i], tau, &ye) < 0.0 {
                         let (site, side, d, gap, _, _) = self.faces[i];
-                        ye[d] = if side == Side::Pos { gap } else { -gap };
+                        ye[d] = if side == Side::Pos { gap } else { -gap } - b_now;
                         new[i] = !eng[i];
                         events.push(OEvent {
                             tau,
@@ -305,7 +330,7 @@ impl Oracle {
                             } else {
                                 EventKind::Enter
                             },
-                            v: ye[n + d],
+                            v: ye[n + d] + db_now,
                         });
                     }
                 }

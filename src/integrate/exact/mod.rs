@@ -164,8 +164,8 @@ pub struct ExactIntegrator {
     /// Per face slot: `c_f M^-1 e_d` (n), the velocity rows of the saltation matrix's rank-one
     /// term, for a face with a dashpot; `None` for an elastic face (no jump).
     saltation: Vec<Option<DVector<f64>>>,
-    /// `M^-1 force_sin` in the velocity rows (2n): the sine part of the load in the vector
-    /// field; `None` without phased loads.
+    /// `M^-1 (force_sin + omega base_sin)` in the velocity rows (2n): the sine part of the load
+    /// in the vector field ([`System::sine_load`]); `None` without phased loads.
     b_sin: Option<DVector<f64>>,
     /// Relative root tolerance (see [`ExactIntegrator::with_root_tol`]).
     root_tol: f64,
@@ -247,8 +247,9 @@ impl ExactIntegrator {
                 }
             }
         }
-        let b_sin = if sys.force_sin.iter().any(|f| *f != 0.0) {
-            let m = lu.solve(&sys.force_sin).ok_or_else(singular)?;
+        let sine = sys.sine_load(omega);
+        let b_sin = if sine.iter().any(|f| *f != 0.0) {
+            let m = lu.solve(&sine).ok_or_else(singular)?;
             let mut b = DVector::zeros(2 * n);
             b.rows_mut(n, n).copy_from(&m);
             Some(b)
