@@ -154,6 +154,20 @@ def test_write_true_writes_the_task_outputs(tmp_path):
     assert r.written == [str(svg)] and svg.read_text().startswith("<svg")
 
 
+def test_fixed_stops_switch_from_python_equals_the_cli(cli):
+    keys = {"base.amplitude": 0.3, "base.fixed_stops": True}
+    m = vi.Model("sdof", keys)
+    assert json.loads(m.to_json())["base"] == {"amplitude": 0.3, "fixed_stops": True}
+    doc = json.loads(m.export().to_json())
+    assert doc["base_sin"] == [-0.3 * doc["damping"][0][0]]
+    sets = ["--model", "sdof", "--set", "base.amplitude=0.3", "--set", "base.fixed_stops=true"]
+    got = json.loads(m.simulate(omega=1.3, periods=20).to_json())
+    want = json.loads(cli("simulate", "--omega", "1.3", "--periods", "20", "--json", *sets))
+    assert got == want
+    with pytest.raises(vi.BadInput, match="base.fixed_stops"):
+        vi.Model("sdof", {"base.fixed_stops": "yes"})
+
+
 def test_model_keys_match_the_cli_set():
     m = vi.Model("beam", {"contact.gap1": 1.2, "contacts.1.node": 2})
     cfg = json.loads(m.to_json())
