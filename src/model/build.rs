@@ -27,6 +27,36 @@ impl ModelConfig {
     /// [`ModelError::InvalidParameter`] for a value out of range (including an omega0 outside
     /// [`omega0_window`]), [`ModelError::Linalg`] if the assembled matrices cannot be factorized.
     pub fn build(&self) -> Result<System, ModelError> {
+        let sys = self.build_unreduced()?;
+        if self.reduction.is_full() {
+            return Ok(sys);
+        }
+        Ok(self.reduction.reduce(&sys)?.0.system)
+    }
+
+    /// The model's reduction (`reduction.*`), with its basis `T` and, for `reduction.tolerance`,
+    /// the modes chosen; `None` for the full model.
+    ///
+    /// # Errors
+    /// As [`ModelConfig::build`].
+    pub fn build_reduction(
+        &self,
+    ) -> Result<
+        Option<(
+            super::reduction::Reduction,
+            Option<super::reduction::ModeChoice>,
+        )>,
+        ModelError,
+    > {
+        if self.reduction.is_full() {
+            self.validate()?;
+            return Ok(None);
+        }
+        Ok(Some(self.reduction.reduce(&self.build_unreduced()?)?))
+    }
+
+    /// The assembled model without its reduction (the validation included).
+    fn build_unreduced(&self) -> Result<System, ModelError> {
         self.validate()?;
         let mut sys = match self.model {
             ModelKind::Beam => {
@@ -36,9 +66,6 @@ impl ModelConfig {
             ModelKind::Sdof => sdof::build_system(&self.sdof),
         };
         attach_supports(self, &mut sys)?;
-        if !self.reduction.is_full() {
-            sys = super::reduction::reduce(&sys, self.reduction.modes)?.system;
-        }
         Ok(sys)
     }
 }

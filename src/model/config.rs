@@ -9,6 +9,7 @@
 
 use super::rod::{End, SpringConfig};
 use super::supports_config::{gap_serde, BaseConfig, Gap, LoadConfig, SiteConfig};
+use super::ModelError;
 use serde::{Deserialize, Serialize};
 
 /// Which model a scene integrates.
@@ -301,20 +302,61 @@ pub struct ModelConfig {
 
 /// The Craig-Bampton reduction of a beam ([`super::reduction`], `docs/supports.md`,
 /// "Modal reduction"): every site's dof kept as a coordinate, with the static constraint modes
-/// and the lowest `modes` fixed-interface modes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+/// and the lowest `modes` fixed-interface modes, or as many as a requested `tolerance` on the
+/// eigenfrequencies below `band` needs ([`super::reduction::choose_modes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct ReductionConfig {
     /// The fixed-interface modes kept (`reduction.modes`): 0 (the default) is the full model,
     /// else at most the free dofs without a site (`model::reduction::interior_dofs`).
+    #[serde(skip_serializing_if = "is_zero_count")]
     pub modes: usize,
+    /// `reduction.tolerance`: choose the modes instead, the fewest that keep every undamped
+    /// eigenfrequency below `band` (open and stiffest contact state) within this relative
+    /// error; in `[1e-8, 0.5]`, with `band` and without `modes`. Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// `reduction.band`: the frequency range of interest of `tolerance`, dimensionless omega
+    /// (`Omega / omega0`) in `(0, 1e4]`. Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub band: Option<f64>,
 }
 
 impl ReductionConfig {
-    /// Whether this is the full model (`modes` = 0).
+    /// Whether this is the full model (`modes` = 0 and no tolerance).
     pub fn is_full(&self) -> bool {
-        self.modes == 0
+        self.modes == 0 && self.tolerance.is_none()
     }
+
+    /// The reduction of the assembled full model `sys`: with `modes`, or with the modes
+    /// [`super::reduction::choose_modes`] picks for `tolerance` and `band` (and that choice).
+    ///
+    /// # Errors
+    /// As [`super::reduction::reduce`] and [`super::reduction::choose_modes`].
+    pub fn reduce(
+        &self,
+        sys: &super::System,
+    ) -> Result<
+        (
+            super::reduction::Reduction,
+            Option<super::reduction::ModeChoice>,
+        ),
+        ModelError,
+    > {
+        use super::reduction::{choose_modes, reduce};
+        match (self.tolerance, self.band) {
+            (Some(t), Some(b)) => {
+                let choice = choose_modes(sys, t, b)?;
+                Ok((reduce(sys, choice.modes)?, Some(choice)))
+            }
+            _ => Ok((reduce(sys, self.modes)?, None)),
+        }
+    }
+}
+
+/// Whether a count is zero (left out of the serialized model).
+fn is_zero_count(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Whether `x` is zero (a constant load left out of the serialized model).

@@ -111,6 +111,10 @@ pub enum ModelKey {
     /// `reduction.modes`: the fixed-interface modes of the Craig-Bampton reduction (0: the
     /// full model).
     ReductionModes,
+    /// `reduction.tolerance`: the modes chosen instead, for this relative eigenfrequency error.
+    ReductionTolerance,
+    /// `reduction.band`: the frequency range (dimensionless omega) of `reduction.tolerance`.
+    ReductionBand,
 }
 
 /// The kind of value a [`ModelKey`] holds.
@@ -285,13 +289,15 @@ impl ModelKey {
     ];
 
     /// The keys of the full-length rod that are not indexed (`beam.end0`, `beam.end1`,
-    /// `gravity`, `reduction.modes`; `docs/supports.md`, "Ends, springs and constant loads",
-    /// "Modal reduction").
-    pub const ROD: [ModelKey; 4] = [
+    /// `gravity`, `reduction.modes`, `reduction.tolerance`, `reduction.band`;
+    /// `docs/supports.md`, "Ends, springs and constant loads", "Modal reduction").
+    pub const ROD: [ModelKey; 6] = [
         ModelKey::BeamEnd0,
         ModelKey::BeamEnd1,
         ModelKey::Gravity,
         ModelKey::ReductionModes,
+        ModelKey::ReductionTolerance,
+        ModelKey::ReductionBand,
     ];
 
     /// The names of [`ModelKey::ALL`], in that order.
@@ -366,6 +372,8 @@ impl ModelKey {
             K::BeamEnd1 => "beam.end1",
             K::Gravity => "gravity",
             K::ReductionModes => "reduction.modes",
+            K::ReductionTolerance => "reduction.tolerance",
+            K::ReductionBand => "reduction.band",
             K::Site(..) | K::Load(..) | K::Support(..) => unreachable!("named above"),
         };
         s.to_string()
@@ -387,6 +395,7 @@ impl ModelKey {
             K::ContactGap1 | K::ContactGap2 => ValueKind::Gap,
             K::Site(_, SiteField::GapPos | SiteField::GapNeg) => ValueKind::Gap,
             K::SdofW2Pos | K::SdofW2Neg => ValueKind::OptionalNumber,
+            K::ReductionTolerance | K::ReductionBand => ValueKind::OptionalNumber,
             K::Site(..) => ValueKind::OptionalNumber,
             K::ContactDamping | K::BaseFixedStops => ValueKind::Switch,
             K::Model => ValueKind::Model,
@@ -429,6 +438,8 @@ impl ModelKey {
         match self {
             K::BeamElements => KeyValue::Count(cfg.beam.elements),
             K::ReductionModes => KeyValue::Count(cfg.reduction.modes),
+            K::ReductionTolerance => opt(cfg.reduction.tolerance),
+            K::ReductionBand => opt(cfg.reduction.band),
             K::ContactNode | K::Site(0, SiteField::Node) => KeyValue::Count(cfg.contact.node),
             K::ForceNode => cfg.force.node.map_or(KeyValue::Unset, KeyValue::Count),
             K::ForcePositionM => cfg
@@ -585,6 +596,8 @@ impl ModelKey {
         match (self, value) {
             (K::BeamElements, V::Count(n)) => cfg.beam.elements = n,
             (K::ReductionModes, V::Count(n)) => cfg.reduction.modes = n,
+            (K::ReductionTolerance, v) => cfg.reduction.tolerance = opt(v)?,
+            (K::ReductionBand, v) => cfg.reduction.band = opt(v)?,
             (K::Site(0, SiteField::Node), V::Count(n))
                 if cfg.model == ModelKind::Sdof && n != 0 =>
             {

@@ -50,35 +50,40 @@ pub fn interior_dofs(sys: &System) -> usize {
     sys.ndof() - sys.sites.len()
 }
 
-/// Reduce `sys` to its sites' dofs and its lowest `modes` fixed-interface modes (module docs).
+/// The fixed-interface decomposition of a [`System`]: the static constraint modes and every
+/// fixed-interface mode, from which [`assemble`] builds the reduction for any `m`.
+#[derive(Debug, Clone)]
+pub struct InterfaceModes {
+    /// The sites' dofs `b`.
+    boundary: Vec<usize>,
+    /// The other dofs `i`.
+    inner: Vec<usize>,
+    /// `Psi = -K_ii^-1 K_ib` (inner x sites).
+    psi: DMatrix<f64>,
+    /// Every fixed-interface mode `phi_k` (inner x n_i, columns by ascending `w_k`,
+    /// `phi^T M_ii phi = 1`).
+    phi: DMatrix<f64>,
+    /// `w_k^2`, ascending; a mode of `mu <= 0` (not positive definite) is NaN.
+    omega2: Vec<f64>,
+}
+
+/// The fixed-interface decomposition of `sys` (module docs).
 ///
 /// # Errors
-/// [`ModelError::InvalidParameter`] (key `reduction.modes`) if `modes` exceeds
-/// [`interior_dofs`]; [`ModelError::Linalg`] if the stiffness of the dofs without a site is
-/// not positive definite (a structure that is free once its sites are held: not a beam of this
-/// crate, whose supports hold it).
-pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
+/// [`ModelError::Linalg`] if the stiffness of the dofs without a site is not positive
+/// definite (a structure that is free once its sites are held: not a beam of this crate, whose
+/// supports hold it).
+pub fn interface_modes(sys: &System) -> Result<InterfaceModes, ModelError> {
     let n = sys.ndof();
     let ni = interior_dofs(sys);
-    if modes > ni {
-        return Err(super::invalid(
-            "reduction.modes",
-            modes,
-            format!("an integer in 0..={ni} (the dofs without a site)"),
-        ));
-    }
     let b: Vec<usize> = sys.sites.iter().map(|s| s.dof).collect();
     let inner: Vec<usize> = (0..n).filter(|d| !b.contains(d)).collect();
-    let nb = b.len();
     let sub = |m: &DMatrix<f64>, r: &[usize], c: &[usize]| {
         DMatrix::from_fn(r.len(), c.len(), |i, j| m[(r[i], c[j])])
     };
     let k_ii = sub(&sys.stiffness, &inner, &inner);
     let m_ii = sub(&sys.mass, &inner, &inner);
     let k_ib = sub(&sys.stiffness, &inner, &b);
-    let not_pd = || {
-        ModelError::Linalg("the stiffness without the sites' dofs is not positive definite".into())
-    };
     let chol = k_ii.clone().cholesky().ok_or_else(not_pd)?;
     let psi = -chol.solve(&k_ib);
     // Fixed-interface modes as in `super::modes::eigenfrequencies`: with K_ii = L L^T, the
@@ -92,25 +97,77 @@ pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
     let mut order: Vec<usize> = (0..ni).collect();
     order.sort_by(|&x, &y| eig.eigenvalues[y].total_cmp(&eig.eigenvalues[x]));
     let lt_inv = linv.transpose();
-    let mut t = DMatrix::zeros(n, nb + modes);
-    for (j, &d) in b.iter().enumerate() {
-        t[(d, j)] = 1.0;
-        for (i, &r) in inner.iter().enumerate() {
-            t[(r, j)] = psi[(i, j)];
-        }
-    }
-    let mut omega2 = Vec::with_capacity(modes);
-    for (k, &o) in order.iter().take(modes).enumerate() {
+    let mut phi = DMatrix::zeros(inner.len(), ni);
+    let mut omega2 = Vec::with_capacity(ni);
+    for (k, &o) in order.iter().enumerate() {
         let mu = eig.eigenvalues[o];
         if !(mu > 0.0) {
-            return Err(not_pd());
+            omega2.push(f64::NAN);
+            continue;
         }
         omega2.push(1.0 / mu);
-        let phi = &lt_inv * eig.eigenvectors.column(o) / mu.sqrt();
-        for (i, &r) in inner.iter().enumerate() {
-            t[(r, nb + k)] = phi[i];
+        phi.set_column(k, &(&lt_inv * eig.eigenvectors.column(o) / mu.sqrt()));
+    }
+    Ok(InterfaceModes {
+        boundary: b,
+        inner,
+        psi,
+        phi,
+        omega2,
+    })
+}
+
+fn not_pd() -> ModelError {
+    ModelError::Linalg("the stiffness without the sites' dofs is not positive definite".into())
+}
+
+/// Reduce `sys` to its sites' dofs and its lowest `modes` fixed-interface modes (module docs).
+///
+/// # Errors
+/// [`ModelError::InvalidParameter`] (key `reduction.modes`) if `modes` exceeds
+/// [`interior_dofs`]; [`ModelError::Linalg`] as [`interface_modes`].
+pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
+    let ni = interior_dofs(sys);
+    if modes > ni {
+        return Err(super::invalid(
+            "reduction.modes",
+            modes,
+            format!("an integer in 0..={ni} (the dofs without a site)"),
+        ));
+    }
+    assemble(sys, &interface_modes(sys)?, modes)
+}
+
+/// The basis `T` (n x (N + m)) of the lowest `m` modes of `im` (module docs).
+fn basis(n: usize, im: &InterfaceModes, modes: usize) -> DMatrix<f64> {
+    let nb = im.boundary.len();
+    let mut t = DMatrix::zeros(n, nb + modes);
+    for (j, &d) in im.boundary.iter().enumerate() {
+        t[(d, j)] = 1.0;
+        for (i, &r) in im.inner.iter().enumerate() {
+            t[(r, j)] = im.psi[(i, j)];
         }
     }
+    for k in 0..modes {
+        for (i, &r) in im.inner.iter().enumerate() {
+            t[(r, nb + k)] = im.phi[(i, k)];
+        }
+    }
+    t
+}
+
+/// The reduction of `sys` with the lowest `modes` (`<= interior_dofs`) modes of `im`, its
+/// fixed-interface decomposition.
+///
+/// # Errors
+/// [`ModelError::Linalg`] for a mode that is not positive (`w^2` NaN), or a constant load
+/// whose static equilibrium fails.
+pub fn assemble(sys: &System, im: &InterfaceModes, modes: usize) -> Result<Reduction, ModelError> {
+    let omega2: Vec<f64> = im.omega2[..modes].to_vec();
+    if omega2.iter().any(|w| w.is_nan()) {
+        return Err(not_pd());
+    }
+    let t = basis(sys.ndof(), im, modes);
     let project = |m: &DMatrix<f64>| {
         let r = t.transpose() * m * &t;
         (&r + r.transpose()) * 0.5
@@ -146,6 +203,109 @@ pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
         basis: t,
         modes,
         omega2,
+    })
+}
+
+/// The number of modes [`choose_modes`] picked, and what it measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeChoice {
+    /// The fixed-interface modes kept, `m`.
+    pub modes: usize,
+    /// The largest relative eigenfrequency error at `m` ([`choose_modes`]), `<= tolerance`.
+    pub error: f64,
+    /// The eigenfrequencies of the full model checked (both states, below the band).
+    pub checked: usize,
+}
+
+/// The stiffness of `sys` with every site's stiffer face engaged (its stiffest contact state).
+fn stiffest(sys: &System) -> DMatrix<f64> {
+    let mut k = sys.stiffness.clone();
+    for s in &sys.sites {
+        let kf = [s.pos, s.neg]
+            .iter()
+            .flatten()
+            .map(|f| f.stiffness)
+            .fold(0.0, f64::max);
+        k[(s.dof, s.dof)] += kf;
+    }
+    k
+}
+
+/// The smallest `m` whose reduction keeps every undamped eigenfrequency of `sys` below `band`
+/// (dimensionless omega) within relative `tolerance`, in the open state (no face engaged) and in
+/// the stiffest contact state (every site's stiffer face engaged): `max_j (w_r,j / w_j - 1)`
+/// over the full model's `w_j <= band` of both states, `w_r,j` the reduced model's `j`-th
+/// (`reduction.tolerance`, `reduction.band`; docs/supports.md, "Modal reduction").
+///
+/// The reduced eigenfrequencies are Rayleigh-Ritz values of nested subspaces (the basis for
+/// `m + 1` holds the one for `m`), so each falls monotonically to the full model's as `m`
+/// grows and the smallest `m` is found by bisection.
+///
+/// # Errors
+/// [`ModelError::Linalg`] as [`interface_modes`]; [`ModelError::InvalidParameter`] naming
+/// `reduction.tolerance` if even every mode misses it (round-off: the bound is 1e-8).
+pub fn choose_modes(sys: &System, tolerance: f64, band: f64) -> Result<ModeChoice, ModelError> {
+    let im = interface_modes(sys)?;
+    let states = [sys.stiffness.clone(), stiffest(sys)];
+    let full: Vec<Vec<f64>> = states
+        .iter()
+        .map(|k| {
+            super::modes::eigenfrequencies(&sys.mass, k)
+                .map(|w| w.into_iter().filter(|&w| w <= band).collect())
+        })
+        .collect::<Result<_, _>>()?;
+    let checked = full.iter().map(Vec::len).sum();
+    let error = |m: usize| -> Result<f64, ModelError> {
+        let t = basis(sys.ndof(), &im, m);
+        let mr = t.transpose() * &sys.mass * &t;
+        let mut worst = 0.0f64;
+        for (k, w) in states.iter().zip(&full) {
+            let kr = t.transpose() * k * &t;
+            let wr = super::modes::eigenfrequencies(
+                &((&mr + mr.transpose()) * 0.5),
+                &((&kr + kr.transpose()) * 0.5),
+            )?;
+            if wr.len() < w.len() {
+                return Ok(f64::INFINITY);
+            }
+            for (a, b) in wr.iter().zip(w) {
+                worst = worst.max(a / b - 1.0);
+            }
+        }
+        Ok(worst)
+    };
+    let ni = interior_dofs(sys);
+    let top = error(ni)?;
+    if top > tolerance {
+        return Err(super::invalid(
+            "reduction.tolerance",
+            tolerance,
+            format!("a tolerance this model can meet: with every mode kept the eigenfrequencies below the band differ by {top:e}"),
+        ));
+    }
+    let (mut lo, mut hi, mut at_hi) = (0usize, ni, top);
+    let e0 = error(0)?;
+    if e0 <= tolerance {
+        return Ok(ModeChoice {
+            modes: 0,
+            error: e0,
+            checked,
+        });
+    }
+    // error(lo) > tolerance >= error(hi).
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        let e = error(mid)?;
+        if e <= tolerance {
+            (hi, at_hi) = (mid, e);
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(ModeChoice {
+        modes: hi,
+        error: at_hi,
+        checked,
     })
 }
 

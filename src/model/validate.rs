@@ -128,6 +128,15 @@ pub enum Rule {
         /// The free dofs without a site ([`super::reduction::interior_dofs`]; 0 on the s.d.o.f.).
         max: usize,
     },
+    /// A finite number in `[lo, hi]` (`reduction.tolerance`, `reduction.band`).
+    Closed {
+        /// The smallest value.
+        lo: f64,
+        /// The largest value.
+        hi: f64,
+        /// What the value is, as printed.
+        unit: &'static str,
+    },
 }
 
 /// An interval of allowed values: `[lo, hi]` with each end open or closed.
@@ -221,6 +230,7 @@ impl Rule {
             Rule::Magnitude { max, .. } => closed(-max, max),
             Rule::Gap => closed(-GAP_MAX, GAP_MAX),
             Rule::Modes { max } => closed(0.0, max as f64),
+            Rule::Closed { lo, hi, .. } => closed(lo, hi),
         }
     }
 
@@ -319,6 +329,11 @@ impl Rule {
                     return Err(invalid(key, show(v), gap_text()));
                 }
             }
+            Rule::Closed { lo, hi, unit } => {
+                if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                    return Err(invalid(key, show(v), closed_text(lo, hi, unit)));
+                }
+            }
             Rule::Elements | Rule::Node { .. } | Rule::Modes { .. } => {
                 if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0) {
                     return Err(invalid(key, v, self.integer_text()));
@@ -375,8 +390,13 @@ impl Rule {
             Rule::Position { length } => position_text(length),
             Rule::Magnitude { max, unit } => magnitude_text(max, unit),
             Rule::Gap => gap_text(),
+            Rule::Closed { lo, hi, unit } => closed_text(lo, hi, unit),
         })
     }
+}
+
+fn closed_text(lo: f64, hi: f64, unit: &str) -> String {
+    format!("a finite number in [{}, {}] {unit}", show(lo), show(hi))
 }
 
 fn magnitude_text(max: f64, unit: &str) -> String {
@@ -437,6 +457,16 @@ impl ModelKey {
                 } else {
                     0
                 },
+            },
+            K::ReductionTolerance => Rule::Closed {
+                lo: 1e-8,
+                hi: 0.5,
+                unit: "(the relative eigenfrequency error below reduction.band)",
+            },
+            K::ReductionBand => Rule::Closed {
+                lo: 1e-4,
+                hi: 1e4,
+                unit: "(dimensionless omega, the forcing range)",
             },
             K::ContactGap1 | K::ContactGap2 => Rule::Gap,
             K::Site(_, SiteField::GapPos | SiteField::GapNeg) => Rule::Gap,
@@ -652,7 +682,40 @@ impl ModelConfig {
         }
         self.validate_supports()?;
         super::rod::validate_rod(self)?;
-        K::ReductionModes.check(self)
+        K::ReductionModes.check(self)?;
+        K::ReductionTolerance.check(self)?;
+        K::ReductionBand.check(self)?;
+        self.check_reduction_choice()
+    }
+
+    /// `reduction.tolerance` needs `reduction.band` (and the reverse), a beam, and no
+    /// `reduction.modes` (the tolerance chooses them).
+    fn check_reduction_choice(&self) -> Result<(), ModelError> {
+        let r = &self.reduction;
+        match (r.tolerance, r.band) {
+            (None, None) => Ok(()),
+            (Some(t), None) => Err(invalid(
+                "reduction.band",
+                "unset",
+                format!("a band for reduction.tolerance = {} (the frequency range of interest, dimensionless omega)", show(t)),
+            )),
+            (None, Some(b)) => Err(invalid(
+                "reduction.tolerance",
+                "unset",
+                format!("a tolerance for reduction.band = {}", show(b)),
+            )),
+            _ if self.model == ModelKind::Sdof => Err(invalid(
+                "reduction.tolerance",
+                show(r.tolerance.unwrap_or_default()),
+                "unset (the s.d.o.f. has no dof to reduce)",
+            )),
+            _ if r.modes != 0 => Err(invalid(
+                "reduction.modes",
+                r.modes,
+                "0 with reduction.tolerance (the tolerance chooses the modes)",
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// Check `base.amplitude`, every set field of every site and every extra load (in that

@@ -238,9 +238,9 @@ pub(crate) fn node_reading(cfg: &ModelConfig, node: usize) -> Result<NodeReading
                 return Ok(NodeReading::Coordinate(j));
             }
             let d = free_deflection_dof(cfg, node)?;
-            let mut full = cfg.clone();
-            full.reduction = crate::model::ReductionConfig::default();
-            let red = crate::model::reduction::reduce(&full.build()?, cfg.reduction.modes)?;
+            let (red, _) = cfg
+                .build_reduction()?
+                .ok_or_else(|| bad("reduction.modes", 0, "a reduced model"))?;
             Ok(NodeReading::Combination(
                 red.basis.row(d).iter().copied().collect(),
             ))

@@ -60,10 +60,25 @@ pub struct ExportReport {
     /// Gap of site 2 (`x_c < -gap2` engages site 2), units of X0.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gap2: Option<f64>,
+    /// The modes `reduction.tolerance` chose (only with it; docs/supports.md, "Modal
+    /// reduction").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction: Option<ExportReduction>,
     /// The reference frequency omega0 in rad/s (`tau = omega0 t`; 1 for the s.d.o.f. model).
     pub omega0: f64,
     /// The gap X0 in m (1 for the s.d.o.f. model).
     pub x0: f64,
+}
+
+/// The choice of `reduction.tolerance` in `export` ([`crate::model::reduction::ModeChoice`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct ExportReduction {
+    /// The fixed-interface modes kept.
+    pub modes: usize,
+    /// The largest relative eigenfrequency error below the band at that many modes.
+    pub error: f64,
+    /// The full model's eigenfrequencies checked (open and stiffest state, below the band).
+    pub checked: usize,
 }
 
 /// One face in `export`.
@@ -118,6 +133,17 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
     };
     let (pos, neg) = (s0.pos, s0.neg);
     let gap = |f: Option<crate::model::Face>| f.map(|f| f.gap);
+    let reduction = match cfg.reduction.tolerance {
+        Some(_) => cfg
+            .build_reduction()?
+            .and_then(|(_, c)| c)
+            .map(|c| ExportReduction {
+                modes: c.modes,
+                error: c.error,
+                checked: c.checked,
+            }),
+        None => None,
+    };
     Ok(ExportReport {
         ndof: sys.ndof(),
         mass: rows(&sys.mass),
@@ -144,6 +170,7 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
         contact_damping: pos.filter(|_| one_contact).map(|f| f.damping),
         gap1: gap(pos).filter(|_| one_contact),
         gap2: gap(neg).filter(|_| one_contact),
+        reduction,
         omega0: sys.omega0,
         x0: sys.x0,
     })

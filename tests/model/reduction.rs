@@ -158,3 +158,98 @@ fn per_face_work_rates_converge_to_the_full_models_as_modes_grow() {
         "kappa {kappa:e}\n{shown}"
     );
 }
+
+/// The largest relative eigenfrequency error of `red` (a reduction of `full`) below `band`, in
+/// the open state and with every site's stiffer face engaged, computed here from the matrices
+/// (the oracle of `choose_modes`).
+fn eigenfrequency_error(full: &System, red: &System, band: f64) -> f64 {
+    use vibroimpact::model::modes::eigenfrequencies;
+    let stiffest = |s: &System| {
+        let mut k = s.stiffness.clone();
+        for site in &s.sites {
+            let kf = [site.pos, site.neg]
+                .iter()
+                .flatten()
+                .map(|f| f.stiffness)
+                .fold(0.0, f64::max);
+            k[(site.dof, site.dof)] += kf;
+        }
+        k
+    };
+    let mut worst = 0.0f64;
+    for (kf, kr) in [
+        (full.stiffness.clone(), red.stiffness.clone()),
+        (stiffest(full), stiffest(red)),
+    ] {
+        let wf = eigenfrequencies(&full.mass, &kf).unwrap();
+        let wr = eigenfrequencies(&red.mass, &kr).unwrap();
+        for (j, w) in wf.iter().take_while(|&&w| w <= band).enumerate() {
+            worst = worst.max(wr.get(j).map_or(f64::INFINITY, |r| r / w - 1.0));
+        }
+    }
+    worst
+}
+
+/// `reduction.tolerance` with `reduction.band`: on the periodic tip-site beam (omega = 4, band
+/// 80: the open and the engaged state's lowest 6 eigenfrequencies each) the modes chosen grow
+/// as the tolerance falls; the error reported is the oracle's, within the tolerance, and one
+/// mode fewer misses it (the smallest m); the chosen model's per-face work-rates follow the
+/// tolerance. Measured (tolerance: m, eigenfrequency error, work-rate error): 1e-1: 5, 9.6e-2,
+/// 1.6e-2; 1e-2: 7, 5.2e-3, 2.0e-2; 1e-3: 10, 7.4e-4, 2.7e-3; 1e-4: 15, 8.9e-5, 3.4e-4. The
+/// work-rates are asserted within 5 times the tolerance from 1e-2 down (measured 2.0 to 3.4):
+/// what this case shows, not a bound the tolerance guarantees (docs/supports.md).
+#[test]
+fn a_requested_tolerance_chooses_the_modes_and_the_work_rates_follow_it() {
+    use vibroimpact::model::reduction::reduce;
+    let cfg = tip_site();
+    let full = cfg.build().unwrap();
+    let (omega, transient, periods, band) = (4.0, 400, 20, 80.0);
+    let reference = work_rates(&full, omega, transient, periods);
+    let mut rows = Vec::new();
+    for tol in [1e-1, 1e-2, 1e-3, 1e-4] {
+        let mut c = cfg.clone();
+        apply_sets(
+            &mut c,
+            &[
+                format!("reduction.tolerance={tol}"),
+                format!("reduction.band={band}"),
+            ],
+        )
+        .unwrap();
+        let (red, choice) = c.build_reduction().unwrap().unwrap();
+        let choice = choice.unwrap();
+        assert_eq!(red.modes, choice.modes);
+        let e = eigenfrequency_error(&full, &red.system, band);
+        assert!(
+            (e - choice.error).abs() <= 1e-9 * e.max(1e-6),
+            "{e:e} {choice:?}"
+        );
+        assert!(choice.error <= tol, "{choice:?}");
+        let fewer = reduce(&full, choice.modes - 1).unwrap().system;
+        assert!(
+            eigenfrequency_error(&full, &fewer, band) > tol,
+            "{choice:?}"
+        );
+        let rates = work_rates(&red.system, omega, transient, periods);
+        rows.push((
+            tol,
+            choice.modes,
+            choice.error,
+            rate_error(&reference, &rates),
+        ));
+    }
+    let shown: Vec<String> = rows
+        .iter()
+        .map(|(t, m, e, w)| {
+            format!("tol {t:e}: m {m}, eigenfrequency error {e:.2e}, work-rate error {w:.2e}")
+        })
+        .collect();
+    let shown = shown.join("\n");
+    println!("{shown}");
+    for w in rows.windows(2) {
+        assert!(w[1].1 > w[0].1, "m grows:\n{shown}");
+    }
+    for &(tol, _, _, w) in &rows[1..] {
+        assert!(w <= 5.0 * tol, "work-rates:\n{shown}");
+    }
+}
