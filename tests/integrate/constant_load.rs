@@ -18,10 +18,10 @@
 //! the first switch is off by 5e-10 with or without the constant load and a later one by 9e-9
 //! (the exact integrator's error grows like eps `(omega_max / omega_min)^2`), so 6 are used.
 
-use crate::support::multi_dopri::Oracle;
+use crate::support::multi_dopri::{engaged_faces as engaged, Oracle};
 use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::{Integrator, State, Step, Time};
-use vibroimpact::model::{End, LoadConfig, ModelConfig, SiteConfig, System};
+use vibroimpact::model::{End, LoadConfig, ModelConfig, SiteConfig};
 
 const TOL_TAU: f64 = 1e-9;
 const TOL_Y: f64 = 1e-7;
@@ -54,18 +54,6 @@ fn rod() -> ModelConfig {
         ..LoadConfig::default()
     }];
     cfg
-}
-
-fn engaged(sys: &System, st: &State) -> Vec<bool> {
-    let mut v = Vec::new();
-    for (i, s) in sys.sites.iter().enumerate() {
-        for side in [vibroimpact::model::Side::Pos, vibroimpact::model::Side::Neg] {
-            if s.face(side).is_some() {
-                v.push(st.faces.engaged(i, side));
-            }
-        }
-    }
-    v
 }
 
 #[test]

@@ -11,7 +11,7 @@
 //!   whose stops move by `-b(tau)` (`tests/support/multi_dopri.rs`): the same switches, at the
 //!   same times, and the same final state, on a clamped rod with two sites and on the s.d.o.f.
 
-use crate::support::multi_dopri::Oracle;
+use crate::support::multi_dopri::{engaged_faces as engaged, Oracle};
 use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::{run_until, Event, Integrator, State, Time};
 use vibroimpact::model::rod::{gravity_load, reduce_load};
@@ -136,19 +136,6 @@ fn fixed_stops_without_contact_are_the_relative_motion_plus_the_base() {
             "{end0:?}: dx {dx:e}, dv {dv:e}, |y| {top:e}"
         );
     }
-}
-
-/// The engaged flags of `st` in the order of the sites' faces (the oracle's order).
-fn engaged(sys: &System, st: &State) -> Vec<bool> {
-    let mut v = Vec::new();
-    for (i, s) in sys.sites.iter().enumerate() {
-        for side in [vibroimpact::model::Side::Pos, vibroimpact::model::Side::Neg] {
-            if s.face(side).is_some() {
-                v.push(st.faces.engaged(i, side));
-            }
-        }
-    }
-    v
 }
 
 /// The exact integrator on `cfg` with fixed stops against the oracle on its relative model

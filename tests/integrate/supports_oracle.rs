@@ -39,7 +39,7 @@ use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::cell::Cell;
 use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::{Integrator, State, Step, Time};
-use vibroimpact::model::{Side, System};
+use vibroimpact::model::Side;
 
 const TOL_TAU: f64 = 1e-9;
 const TOL_V: f64 = 1e-6;
@@ -52,18 +52,7 @@ const PERIODS: u64 = 2;
 use crate::support::supports_draw;
 use supports_draw::{build, case};
 
-fn engaged_list(sup: &System, st: &State) -> Vec<bool> {
-    let mut v = Vec::new();
-    for (j, s) in sup.sites.iter().enumerate() {
-        if s.pos.is_some() {
-            v.push(st.faces.engaged(j, Side::Pos));
-        }
-        if s.neg.is_some() {
-            v.push(st.faces.engaged(j, Side::Neg));
-        }
-    }
-    v
-}
+use crate::support::multi_dopri::engaged_faces as engaged_list;
 
 /// The proptest seed: fixed (`VI_SUPPORTS_SEED`, default 14) so a failure reproduces.
 fn seed() -> u64 {

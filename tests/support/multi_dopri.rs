@@ -20,8 +20,22 @@
 #![allow(dead_code)]
 
 use nalgebra::DMatrix;
-use vibroimpact::integrate::EventKind;
+use vibroimpact::integrate::{EventKind, State};
 use vibroimpact::model::{Side, System};
+
+/// The engaged flags of `st`, one per face in the oracle's order (by site, positive face
+/// first): the `eng0` of [`Oracle::run`] and the comparison of its end state.
+pub fn engaged_faces(sys: &System, st: &State) -> Vec<bool> {
+    let mut v = Vec::new();
+    for (j, s) in sys.sites.iter().enumerate() {
+        for side in [Side::Pos, Side::Neg] {
+            if s.face(side).is_some() {
+                v.push(st.faces.engaged(j, side));
+            }
+        }
+    }
+    v
+}
 
 /// A switch found by the oracle.
 #[derive(Debug, Clone, Copy)]
