@@ -181,6 +181,7 @@ pub fn beam_system_with(
         omega0,
         x0: c.gap_m,
         constant: None,
+        base_strain: None,
     })
 }
 
@@ -363,7 +364,12 @@ fn attach_base(cfg: &ModelConfig, sys: &mut System, sc: &Scale) {
     sys.base = consistent * a;
     if cfg.base.fixed_stops {
         sys.base -= &sys.mass * &r * a;
-        sys.force += &sys.stiffness * &r * a;
+        let kr = &sys.stiffness * &r * a;
+        sys.base_strain = Some(super::system::BaseStrain {
+            rkr: a * r.dot(&kr),
+            kr: kr.clone(),
+        });
+        sys.force += kr;
         sys.base_sin = -(&sys.damping * &r * a);
     }
 }

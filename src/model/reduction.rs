@@ -189,6 +189,10 @@ pub fn assemble(sys: &System, im: &InterfaceModes, modes: usize) -> Result<Reduc
         omega0: sys.omega0,
         x0: sys.x0,
         constant: None,
+        base_strain: sys.base_strain.as_ref().map(|b| super::system::BaseStrain {
+            kr: vec(&b.kr),
+            rkr: b.rkr,
+        }),
     };
     // A constant load is projected as the harmonic ones; its rest state is the reduced
     // model's own static equilibrium (Craig-Bampton's constraint modes make it exact for

@@ -28,6 +28,7 @@ pub fn build_system(s: &SdofConfig) -> System {
         omega0: 1.0,
         x0: 1.0,
         constant: None,
+        base_strain: None,
     }
 }
 

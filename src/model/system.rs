@@ -83,6 +83,20 @@ pub struct System {
     /// state ([`ConstantLoad`]); `None` without one (the paper's rod). It enters every contact
     /// state's constant term ([`System::contact_load`]).
     pub constant: Option<ConstantLoad>,
+    /// With the stops fixed in space (`base.fixed_stops`), what the strain energy needs of the
+    /// moving base ([`BaseStrain`], [`System::energies_at`]); `None` otherwise.
+    pub base_strain: Option<BaseStrain>,
+}
+
+/// The moving base's share of the strain energy in absolute coordinates (`base.fixed_stops`):
+/// the springs and fixed ends are stretched by `X - r b`, not `X`, so with `b = a cos(omega
+/// tau)` the strain energy is `X^T K X / 2 - cos (a K r)^T X + cos^2 a^2 r^T K r / 2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseStrain {
+    /// `a K r` (n; projected `T^T a K r` in a reduced model).
+    pub kr: DVector<f64>,
+    /// `a^2 r^T K r` (of the full model).
+    pub rkr: f64,
 }
 
 impl System {
@@ -316,6 +330,25 @@ impl System {
                 0.5 * f.stiffness * d * d
             })
             .sum()
+    }
+
+    /// The energies of a state at time `tau` of forcing frequency `omega`: [`System::energies`],
+    /// with the strain energy of the springs and fixed ends measured from the moving base when
+    /// the stops are fixed in space ([`BaseStrain`]; bit for bit [`System::energies`] otherwise).
+    pub fn energies_at(
+        &self,
+        x: &DVector<f64>,
+        v: &DVector<f64>,
+        omega: f64,
+        tau: f64,
+    ) -> Energies {
+        let mut e = self.energies(x, v);
+        if let Some(bs) = &self.base_strain {
+            let c = (omega * tau).cos();
+            e.strain += -c * bs.kr.dot(x) + 0.5 * c * c * bs.rkr;
+            e.total = e.kinetic + e.strain + e.contact + e.load;
+        }
+        e
     }
 
     /// The energies of a state (units of `m omega0^2 X0^2`): kinetic, strain (beam and its

@@ -278,7 +278,12 @@ fn csv_row(w: &mut dyn std::io::Write, s: &State, tp: f64, sys: &System) -> std:
         write!(w, ",{:.12e},{:.12e}", s.y[site.dof], s.y[n + site.dof])?;
     }
     if !sys.paper_form() {
-        let e = sys.energies(&s.y.rows(0, n).into_owned(), &s.y.rows(n, n).into_owned());
+        let e = sys.energies_at(
+            &s.y.rows(0, n).into_owned(),
+            &s.y.rows(n, n).into_owned(),
+            std::f64::consts::TAU / tp,
+            s.time.tau(tp),
+        );
         write!(
             w,
             ",{:.12e},{:.12e},{:.12e},{:.12e}",
@@ -431,9 +436,11 @@ fn simulate_into(
         section_count,
         section_tail: tail.into_iter().collect(),
         tail: last.into_iter().collect(),
-        energy: sys.energies(
+        energy: sys.energies_at(
             &state.y.rows(0, n).into_owned(),
             &state.y.rows(n, n).into_owned(),
+            std::f64::consts::TAU / tp,
+            state.time.tau(tp),
         ),
         final_state,
         csv: None,

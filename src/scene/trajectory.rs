@@ -392,7 +392,8 @@ fn trajectory_curve(
             p.1.push(c.displacement(&s.y));
             p.2.push(c.velocity(&s.y, n));
             if t.csv.is_some() {
-                let e = sys.energies(&s.y.rows(0, n).into_owned(), &s.y.rows(n, n).into_owned());
+                let (x, v) = (s.y.rows(0, n).into_owned(), s.y.rows(n, n).into_owned());
+                let e = sys.energies_at(&x, &v, omega, s.time.tau(tp));
                 p.3.push([e.kinetic, e.strain, e.contact, e.load]);
             }
         };

@@ -135,6 +135,24 @@ fn fixed_stops_without_contact_are_the_relative_motion_plus_the_base() {
             dx < 1e-10 * top && dv < 1e-10 * top,
             "{end0:?}: dx {dx:e}, dv {dv:e}, |y| {top:e}"
         );
+        // The strain energy is the springs' and fixed ends' stretch from the moving base: at a
+        // period's end (b = a, b' = 0) the absolute model's energies are the relative one's.
+        let tau = periods as f64 * std::f64::consts::TAU / omega;
+        let (xa, va) = (sa.y.rows(0, n).into_owned(), sa.y.rows(n, n).into_owned());
+        let (xr, vr) = (sr.y.rows(0, n).into_owned(), sr.y.rows(n, n).into_owned());
+        let (ea, er) = (
+            abs_sys.energies_at(&xa, &va, omega, tau),
+            rel_sys.energies(&xr, &vr),
+        );
+        let scale = er.kinetic + er.strain;
+        assert!(
+            (ea.strain - er.strain).abs() < 1e-9 * scale
+                && (ea.kinetic - er.kinetic).abs() < 1e-9 * scale,
+            "{end0:?}: {ea:?} vs {er:?}"
+        );
+        // Without the base's share the strain at X is another number (the test can fail).
+        let plain = abs_sys.energies(&xa, &va);
+        assert!((plain.strain - er.strain).abs() > 1e-6 * scale, "{plain:?}");
     }
 }
 

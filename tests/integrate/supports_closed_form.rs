@@ -31,6 +31,7 @@ fn sdof(zeta: f64, beta: f64, pos: Option<Face>, neg: Option<Face>) -> System {
         omega0: 1.0,
         x0: 1.0,
         constant: None,
+        base_strain: None,
     };
     sys.check().expect("a valid s.d.o.f.");
     sys
@@ -200,6 +201,7 @@ fn symmetric_pair_switches_simultaneously() {
         omega0: 1.0,
         x0: 1.0,
         constant: None,
+        base_strain: None,
     };
     pair.check().expect("a valid pair");
     // The symmetric motion x0 = x1 = x is that of one oscillator (the coupling does not act).
