@@ -265,10 +265,8 @@ pub fn choose_modes(sys: &System, tolerance: f64, band: f64) -> Result<ModeChoic
         let mut worst = 0.0f64;
         for (k, w) in states.iter().zip(&full) {
             let kr = t.transpose() * k * &t;
-            let wr = super::modes::eigenfrequencies(
-                &((&mr + mr.transpose()) * 0.5),
-                &((&kr + kr.transpose()) * 0.5),
-            )?;
+            // (`eigenfrequencies` reads `K`'s lower triangle and symmetrizes its own product.)
+            let wr = super::modes::eigenfrequencies(&mr, &kr)?;
             if wr.len() < w.len() {
                 return Ok(f64::INFINITY);
             }

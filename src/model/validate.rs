@@ -704,9 +704,9 @@ impl ModelConfig {
                 "unset",
                 format!("a tolerance for reduction.band = {}", show(b)),
             )),
-            _ if self.model == ModelKind::Sdof => Err(invalid(
+            (Some(t), Some(_)) if self.model == ModelKind::Sdof => Err(invalid(
                 "reduction.tolerance",
-                show(r.tolerance.unwrap_or_default()),
+                show(t),
                 "unset (the s.d.o.f. has no dof to reduce)",
             )),
             _ if r.modes != 0 => Err(invalid(

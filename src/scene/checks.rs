@@ -212,40 +212,55 @@ impl NodeReading {
     }
 }
 
-/// How to read beam node `node`'s deflection from a state of `cfg`'s model: its dof (`2 node`
-/// less the dofs an end condition removes, [`crate::model::rod::deflection_dof`]; 0 for the
-/// s.d.o.f.); on a reduced beam a site's coordinate, or for any other node the row of the
-/// reduction's basis at the node's dof (docs/supports.md, "Modal reduction"). A node whose
-/// deflection an end fixes is refused, with the key `node` and its range.
+/// The model of `cfg`, built once, and how to read node `node`'s deflection from its states
+/// (`None`: site 0's coordinate): the node's dof (`2 node` less the dofs an end condition
+/// removes, [`crate::model::rod::deflection_dof`]; 0 for the s.d.o.f.); on a reduced beam a
+/// site's coordinate, or for any other node the row of the reduction's basis at the node's dof
+/// (docs/supports.md, "Modal reduction"). A node past the beam or whose deflection an end fixes
+/// is refused, with the key `node` and its range.
 ///
 /// # Errors
-/// [`SceneError::InvalidValue`] naming `node`; a model the reduction cannot build.
-pub(crate) fn node_reading(cfg: &ModelConfig, node: usize) -> Result<NodeReading, crate::Error> {
-    match cfg.model {
-        ModelKind::Sdof if node == 0 => Ok(NodeReading::Coordinate(0)),
-        ModelKind::Sdof => Err(bad("node", node, "0 (the s.d.o.f. mass)").into()),
-        ModelKind::Beam if node > cfg.beam.elements => Err(bad(
-            "node",
-            node,
-            format!("a beam node in 0..={} (beam.elements)", cfg.beam.elements),
-        )
-        .into()),
+/// The model's own errors first, then [`SceneError::InvalidValue`] naming `node`.
+pub(crate) fn model_and_reading(
+    cfg: &ModelConfig,
+    node: Option<usize>,
+) -> Result<(System, NodeReading), crate::Error> {
+    cfg.validate()?;
+    let Some(node) = node else {
+        let sys = cfg.build()?;
+        let c = NodeReading::Coordinate(sys.sites[0].dof);
+        return Ok((sys, c));
+    };
+    let reading = match cfg.model {
+        ModelKind::Sdof if node == 0 => NodeReading::Coordinate(0),
+        ModelKind::Sdof => return Err(bad("node", node, "0 (the s.d.o.f. mass)").into()),
+        ModelKind::Beam if node > cfg.beam.elements => {
+            return Err(bad(
+                "node",
+                node,
+                format!("a beam node in 0..={} (beam.elements)", cfg.beam.elements),
+            )
+            .into())
+        }
         ModelKind::Beam if cfg.reduction.is_full() => {
-            Ok(NodeReading::Coordinate(free_deflection_dof(cfg, node)?))
+            NodeReading::Coordinate(free_deflection_dof(cfg, node)?)
         }
-        ModelKind::Beam => {
-            if let Some(j) = reduced_site_coordinate(cfg, node) {
-                return Ok(NodeReading::Coordinate(j));
+        ModelKind::Beam => match reduced_site_coordinate(cfg, node) {
+            Some(j) => NodeReading::Coordinate(j),
+            None => {
+                let d = free_deflection_dof(cfg, node)?;
+                match cfg.build_reduction()? {
+                    Some((red, _)) => {
+                        let row = red.basis.row(d).iter().copied().collect();
+                        return Ok((red.system, NodeReading::Combination(row)));
+                    }
+                    // (Not reached: a beam that is not full has a reduction.)
+                    None => NodeReading::Coordinate(d),
+                }
             }
-            let d = free_deflection_dof(cfg, node)?;
-            let (red, _) = cfg
-                .build_reduction()?
-                .ok_or_else(|| bad("reduction.modes", 0, "a reduced model"))?;
-            Ok(NodeReading::Combination(
-                red.basis.row(d).iter().copied().collect(),
-            ))
-        }
-    }
+        },
+    };
+    Ok((cfg.build()?, reading))
 }
 
 /// The full beam's dof of node `node`'s deflection, refused if an end fixes it.

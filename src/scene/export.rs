@@ -108,7 +108,11 @@ pub struct ExportSite {
 /// # Errors
 /// [`SceneError`] from an invalid configuration.
 pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
-    let sys = cfg.build()?;
+    // A reduced model is built once, with the modes `reduction.tolerance` chose.
+    let (sys, choice) = match cfg.build_reduction()? {
+        Some((red, choice)) => (red.system, choice),
+        None => (cfg.build()?, None),
+    };
     let rows = |m: &nalgebra::DMatrix<f64>| {
         (0..m.nrows())
             .map(|i| m.row(i).iter().copied().collect())
@@ -133,17 +137,11 @@ pub fn run_export(cfg: &ModelConfig) -> Result<ExportReport, SceneError> {
     };
     let (pos, neg) = (s0.pos, s0.neg);
     let gap = |f: Option<crate::model::Face>| f.map(|f| f.gap);
-    let reduction = match cfg.reduction.tolerance {
-        Some(_) => cfg
-            .build_reduction()?
-            .and_then(|(_, c)| c)
-            .map(|c| ExportReduction {
-                modes: c.modes,
-                error: c.error,
-                checked: c.checked,
-            }),
-        None => None,
-    };
+    let reduction = choice.map(|c| ExportReduction {
+        modes: c.modes,
+        error: c.error,
+        checked: c.checked,
+    });
     Ok(ExportReport {
         ndof: sys.ndof(),
         mass: rows(&sys.mass),

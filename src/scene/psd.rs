@@ -156,14 +156,10 @@ pub struct PsdReport {
 /// Bad input or an integration failure.
 pub fn run_psd(cfg: &ModelConfig, t: &PsdTask) -> Result<PsdReport, crate::Error> {
     t.validate()?;
-    let sys = cfg.build()?;
+    let (sys, c) = super::checks::model_and_reading(cfg, t.node)?;
     let mut integ = Runner::exact(&sys, t.omega)?;
     let tp = integ.period();
     let mut st = State::at_rest(&sys);
-    let c = match t.node {
-        Some(k) => super::checks::node_reading(cfg, k)?,
-        None => super::checks::NodeReading::Coordinate(sys.sites[0].dof),
-    };
     integ.sample(&mut st, t.transient, Schedule::None, |_, _| {}, |_| {})?;
     let m = t.samples_per_period as u64;
     let mut x = Vec::with_capacity((t.periods * m) as usize);

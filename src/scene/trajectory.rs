@@ -335,14 +335,10 @@ fn trajectory_curve(
     omega: f64,
     t: &TrajectoryTask,
 ) -> Result<CurveData, crate::Error> {
-    let sys = cfg.build()?;
+    let (sys, c) = super::checks::model_and_reading(cfg, t.node)?;
     let mut integ = crate::simulation::Runner::exact(&sys, omega)?;
     let tp = std::f64::consts::TAU / omega;
     let mut st = initial_state_for(cfg, &sys, omega, None)?;
-    let c = match t.node {
-        Some(k) => super::checks::node_reading(cfg, k)?,
-        None => super::checks::NodeReading::Coordinate(sys.sites[0].dof),
-    };
     if t.mirror {
         super::checks::require_mirror(&sys, "mirror")?;
     }

@@ -15,6 +15,18 @@ fn scene(dir: &std::path::Path, name: &str, task: &str) -> String {
     write(dir, name, &s.to_string())
 }
 
+/// Run the binary with `args`, asserting exit 0 (the stderr shown otherwise).
+fn run_ok(args: &[&str]) -> std::process::Output {
+    let out = run(args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Run `run FILE --json --quiet` and return the document, asserting exit 0 and no NaN / inf.
 fn json_of(file: &str) -> Value {
     let out = run(&["run", file, "--json", "--quiet"]);
@@ -100,7 +112,7 @@ fn the_fuel_rod_scene_runs_orbit_continuation_random_and_wear() {
 fn trajectory_csv_carries_the_energies_of_each_sample() {
     let dir = temp_dir("trajectory_energies");
     let csv = dir.join("hang.csv");
-    let out = run(&[
+    run_ok(&[
         "trajectory",
         "--omega",
         "6.5",
@@ -117,12 +129,6 @@ fn trajectory_csv_carries_the_energies_of_each_sample() {
         "--csv",
         csv.to_str().unwrap(),
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let rows = energy_rows(&csv);
     assert!(rows.len() > 40, "{} rows", rows.len());
     for [kinetic, strain, contact, load] in rows {
@@ -212,7 +218,7 @@ fn a_reduced_rod_runs_and_refuses_what_it_has_not() {
 /// site at the tip, periods 400-402 from rest at omega = 4 (a periodic orbit), `modes` kept.
 fn node_columns(dir: &std::path::Path, node: usize, modes: usize) -> (Vec<f64>, Vec<f64>) {
     let csv = dir.join(format!("node{node}_m{modes}.csv"));
-    let out = run(&[
+    run_ok(&[
         "trajectory",
         "--omega",
         "4",
@@ -233,12 +239,6 @@ fn node_columns(dir: &std::path::Path, node: usize, modes: usize) -> (Vec<f64>, 
         "--csv",
         csv.to_str().unwrap(),
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<Vec<f64>> = text
         .lines()
@@ -345,13 +345,7 @@ fn fixed_stops_from_a_scene_or_the_command_line_are_one_model() {
         r#"{"model": {"model": "sdof", "base": {"amplitude": 0.3, "fixed_stops": true}},
             "task": {"kind": "simulate", "omega": 1.3, "periods": 20}}"#,
     );
-    let by_scene = run(&["run", &scene, "--json"]);
-    assert_eq!(
-        by_scene.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&by_scene.stderr)
-    );
+    let by_scene = run_ok(&["run", &scene, "--json"]);
     let (a, b): (Value, Value) = (
         serde_json::from_slice(&by_set.stdout).unwrap(),
         serde_json::from_slice(&by_scene.stdout).unwrap(),
