@@ -55,23 +55,38 @@ const TICK: std::time::Duration = std::time::Duration::from_secs(1);
 /// Units of a bar over a fraction of a range: per mille.
 const FRACTION_LEN: u64 = 1000;
 
+/// The bar `make` gives, styled by `template` (with `chars` for a bar's fill), drawn from the
+/// start and redrawn each second: a first unit that takes long (a transient of 1e7 iterates)
+/// shows the elapsed time, not a blank line. A hidden bar when not shown.
+fn drawn(
+    quiet: bool,
+    make: impl FnOnce() -> ProgressBar,
+    template: &str,
+    chars: Option<&str>,
+) -> ProgressBar {
+    if !shown(quiet) {
+        return ProgressBar::hidden();
+    }
+    let pb = make();
+    if let Ok(style) = ProgressStyle::with_template(template) {
+        pb.set_style(match chars {
+            Some(c) => style.progress_chars(c),
+            None => style,
+        });
+    }
+    pb.enable_steady_tick(TICK);
+    pb
+}
+
 impl Progress {
     /// A bar over `len` units named `unit` (`"periods"`), with an estimate of the time left.
     pub fn new(len: u64, unit: &str, quiet: bool) -> Progress {
-        let bar = if shown(quiet) {
-            let pb = ProgressBar::new(len);
-            if let Ok(style) = ProgressStyle::with_template(&format!(
-                "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, eta {{eta}}"
-            )) {
-                pb.set_style(style.progress_chars("=> "));
-            }
-            // Drawn from the start and redrawn each second: a first unit that takes long (a
-            // transient of 1e7 iterates) shows the elapsed time, not a blank line.
-            pb.enable_steady_tick(TICK);
-            pb
-        } else {
-            ProgressBar::hidden()
-        };
+        let bar = drawn(
+            quiet,
+            || ProgressBar::new(len),
+            &format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, eta {{eta}}"),
+            Some("=> "),
+        );
         Progress {
             bar,
             sink: false,
@@ -118,18 +133,12 @@ impl Progress {
     /// `"orbit at omega = 6.3"`), redrawn each second, for the tasks without a bar of their
     /// own: a long run (a transient of 1e7 iterates) is seen to be running.
     pub fn ticker(what: &str, quiet: bool) -> Progress {
-        let bar = if shown(quiet) {
-            let pb = ProgressBar::new_spinner();
-            if let Ok(style) =
-                ProgressStyle::with_template(&format!("{{elapsed_precise}} {{spinner}} {what}"))
-            {
-                pb.set_style(style);
-            }
-            pb.enable_steady_tick(TICK);
-            pb
-        } else {
-            ProgressBar::hidden()
-        };
+        let bar = drawn(
+            quiet,
+            ProgressBar::new_spinner,
+            &format!("{{elapsed_precise}} {{spinner}} {what}"),
+            None,
+        );
         Progress {
             bar,
             sink: false,
