@@ -12,7 +12,12 @@
 //! modes (`model::reduction`), each row with its errors against the full model over the
 //! switches both have before their face sequences part: max |tau - tau_full|, max |v -
 //! v_full| (`v` the site's velocity at the switch, the impact velocity on entering), and the
-//! number of switches that agree.
+//! number of switches that agree. `VI_SS_SEARCH="due,every"` (default `due`): the switch
+//! searches to run, each a row: `due` probes only the sites whose proven root-free step ran out
+//! (the integrator's default), `every` probes every site at every probe
+//! (`ExactIntegrator::probe_every_site`, the eager search it replaced); the column "site sums /
+//! probe" counts the sites evaluated per probe. `VI_SS_FULL=0`: no full-model row (the
+//! reduced rows' error columns then read `-`), for long reduced runs of a large rod.
 //! Run `cargo bench --bench sites_scaling`.
 
 use std::collections::HashSet;
@@ -53,42 +58,55 @@ fn main() {
     let modes: Vec<usize> = std::env::var("VI_SS_MODES")
         .map(|s| s.split(',').filter_map(|m| m.parse().ok()).collect())
         .unwrap_or_default();
-    println!("| elements | sites | model | periods | switches / period | states entered | tables built | eigendecompositions | set-up + run (s) | ms / period | us / switch | err tau | err v | switches agreeing |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let searches: Vec<bool> = std::env::var("VI_SS_SEARCH")
+        .unwrap_or_else(|_| "due".into())
+        .split(',')
+        .map(|s| match s {
+            "due" => false,
+            "every" => true,
+            other => panic!("VI_SS_SEARCH: `{other}` is not `due` or `every`"),
+        })
+        .collect();
+    let with_full = std::env::var("VI_SS_FULL").map_or(true, |v| v != "0");
+    println!("| elements | sites | model | search | periods | switches / period | site sums / probe | states entered | tables built | eigendecompositions | set-up + run (s) | ms / period | us / switch | err tau | err v | switches agreeing |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases.split(',') {
         let (e, s) = case.split_once(':').expect("e:s");
         let (e, s): (usize, usize) = (e.parse().unwrap(), s.parse().unwrap());
-        let t0 = Instant::now();
-        let sys = system(e, s, &extra);
-        let full = row(&sys, e, s, "full", periods, t0, None);
-        for &m in &modes {
+        for &every in &searches {
             let t0 = Instant::now();
-            let r = reduce(&sys, m).unwrap();
-            row(
-                &r.system,
-                e,
-                s,
-                &format!("reduced m = {m}"),
-                periods,
-                t0,
-                Some(&full),
-            );
+            let sys = system(e, s, &extra);
+            let full = with_full.then(|| row(&sys, (e, s, every), "full", periods, t0, None));
+            for &m in &modes {
+                let t0 = Instant::now();
+                let r = reduce(&sys, m).unwrap();
+                row(
+                    &r.system,
+                    (e, s, every),
+                    &format!("reduced m = {m}"),
+                    periods,
+                    t0,
+                    full.as_deref(),
+                );
+            }
         }
     }
 }
 
-/// Integrate, print the row; the switches (face slot, tau, v).
+/// Integrate, print the row; the switches (face slot, tau, v). `case`: elements, sites, and
+/// whether the search probes every site.
 fn row(
     sys: &System,
-    e: usize,
-    s: usize,
+    (e, s, every): (usize, usize, bool),
     label: &str,
     periods: u64,
     t0: Instant,
     reference: Option<&[(usize, f64, f64)]>,
 ) -> Vec<(usize, f64, f64)> {
     let eig0 = eigendecompositions_total();
-    let mut integ = ExactIntegrator::new(sys, OMEGA).unwrap();
+    let mut integ = ExactIntegrator::new(sys, OMEGA)
+        .unwrap()
+        .probe_every_site(every);
     let mut st = State::at_rest(sys);
     let mut states: HashSet<FaceSet> = HashSet::new();
     states.insert(st.faces);
@@ -110,8 +128,10 @@ fn row(
         format!("{et:.2e} | {ev:.2e} | {agree} of {}", r.len())
     });
     println!(
-        "| {e} | {s} | {label} | {periods} | {:.1} | {} | {} | {} | {:.3} | {:.3} | {:.1} | {errs} |",
+        "| {e} | {s} | {label} | {} | {periods} | {:.1} | {:.2} | {} | {} | {} | {:.3} | {:.3} | {:.1} | {errs} |",
+        if every { "every" } else { "due" },
         n / periods as f64,
+        integ.counters.site_probes as f64 / integ.counters.probes.max(1) as f64,
         states.len(),
         integ.decomposed_states(),
         eigendecompositions_total() - eig0,

@@ -188,3 +188,58 @@ fn the_table_bound_drops_and_rebuilds_without_changing_a_bit() {
     assert!(bounded.table_bytes_held() <= budget);
     assert_eq!(kept, dropped, "the same run to the bit");
 }
+
+/// Only the sites that are due are probed (`ExactIntegrator::probe_every_site`, the search's
+/// module docs): a 16-element beam with eight two-sided sites, from rest over 4 periods. The
+/// economical search evaluates fewer than half of the site sums the search probing every site
+/// does (2.8 per probe against 8 here), and finds the same switches: the same faces in the same
+/// order, the times within `1e-11` (round-off of the Newton landings, taken from other probe
+/// times, grown over the 200 switches of a contact-rich transient; measured 4.8e-13).
+#[test]
+fn only_the_sites_due_are_probed() {
+    let mut cfg = ModelConfig::default();
+    let mut sets = vec!["beam.elements=16".to_string()];
+    for k in 0..8 {
+        sets.push(format!("contacts.{k}.node={}", 2 * k + 2));
+        sets.push(format!("contacts.{k}.gap_pos=0.5"));
+        sets.push(format!("contacts.{k}.gap_neg=0.5"));
+    }
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    vibroimpact::scene::apply_sets(&mut cfg, &sets).unwrap();
+    let sys = cfg.build().unwrap();
+    let run = |every: bool| {
+        let mut integ = ExactIntegrator::new(&sys, 6.5)
+            .unwrap()
+            .probe_every_site(every);
+        let mut st = State::at_rest(&sys);
+        let mut ev = Vec::new();
+        run_until(&mut integ, &mut st, Time::period_start(4), |e, _| {
+            ev.push((e.face, e.tau))
+        })
+        .unwrap();
+        (ev, integ.counters)
+    };
+    let (every, ce) = run(true);
+    let (due, cd) = run(false);
+    assert!(every.len() > 50, "{} switches", every.len());
+    assert_eq!(ce.site_probes, 8 * ce.probes, "every site at every probe");
+    let per_probe = cd.site_probes as f64 / cd.probes as f64;
+    assert!(per_probe < 4.0, "{per_probe:.2} site sums per probe");
+    assert_eq!(
+        every.iter().map(|e| e.0).collect::<Vec<_>>(),
+        due.iter().map(|e| e.0).collect::<Vec<_>>(),
+        "the same switches"
+    );
+    let worst = every
+        .iter()
+        .zip(&due)
+        .map(|(a, b)| (a.1 - b.1).abs())
+        .fold(0.0f64, f64::max);
+    assert!(worst < 1e-11, "switch times differ by {worst:.2e}");
+    eprintln!(
+        "{} switches, {per_probe:.2} site sums per probe, probes {} / {}, times within {worst:.2e}",
+        every.len(),
+        cd.probes,
+        ce.probes
+    );
+}

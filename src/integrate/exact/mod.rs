@@ -75,6 +75,7 @@ use super::terms::ActiveTerms;
 
 mod search;
 mod store;
+pub use search::SearchCounters;
 use search::{watched, Probe};
 pub use store::STATE_TABLES_BYTES;
 
@@ -150,6 +151,12 @@ pub struct ExactIntegrator {
     /// Per face slot (`2 site + side`): the switch functions of the last probe (the target is
     /// the slot).
     slots: Vec<Option<Switch<u8>>>,
+    /// Per face slot: the local time of the current piece up to which the face is proven not
+    /// to cross (its site's last probe plus its safe step; `-inf` when its site must be probed
+    /// at the next probe, `+inf` for a face not watched in the piece). `search`'s module docs.
+    until: Vec<f64>,
+    /// Probe every site at every probe (off by default; [`ExactIntegrator::probe_every_site`]).
+    every_site: bool,
     /// Per site: the larger gap magnitude of its faces (the root tolerance's length scale).
     gap_scale: Vec<f64>,
     yp: DVector<f64>,
@@ -192,24 +199,6 @@ struct SiteBuf {
     /// The terms of the current piece still above the drop level, and their values at the last
     /// probe ([`super::terms`]).
     terms: ActiveTerms,
-}
-
-/// Counters of the work an [`ExactIntegrator`] did, for tests that prove work is skipped and for
-/// the steps-per-piece figures of `docs/performance.md`. All start at zero.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct SearchCounters {
-    /// Pieces started (one modal start `V^-1 (y - y_p)` each, `O(n r)`).
-    pub pieces: u64,
-    /// Root-search probes (site-sum evaluations of every site, `O(N r)` each).
-    pub probes: u64,
-    /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
-    pub stm_products: u64,
-    /// Of [`SearchCounters::pieces`], those in contact (any face engaged).
-    pub engaged_pieces: u64,
-    /// Of [`SearchCounters::probes`], those of the engaged pieces: a contact piece takes about
-    /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
-    /// `tests/integrate/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
-    pub engaged_probes: u64,
 }
 
 /// Piece state-transition matrices multiplied by every [`ExactIntegrator`] of the process so
@@ -277,6 +266,8 @@ impl ExactIntegrator {
             sites: vec![buf; sys.sites.len()],
             probes: vec![Probe::default(); sys.sites.len()],
             slots: vec![None; nslots],
+            until: vec![f64::NEG_INFINITY; nslots],
+            every_site: false,
             gap_scale: sys.sites.iter().map(Site::gap_scale).collect(),
             yp: DVector::zeros(2 * n),
             r: DVector::zeros(2 * n),
@@ -320,6 +311,16 @@ impl ExactIntegrator {
         }
         self.root_tol = rtol;
         Ok(self)
+    }
+
+    /// Probe every site at every probe of the switch search (`on`), instead of only the sites
+    /// whose proven root-free step has run out (the default, `search`'s module docs): the
+    /// search before that economy, kept as its oracle (`tests/integrate/search_counters.rs`)
+    /// and for same-run timings (`benches/sites_scaling.rs`). Both find every switch; their
+    /// switch times agree to round-off. A one-site model is unaffected.
+    pub fn probe_every_site(mut self, on: bool) -> ExactIntegrator {
+        self.every_site = on;
+        self
     }
 
     /// The relative root tolerance in use (default [`ROOT_TOL_DEFAULT`]).
@@ -531,6 +532,8 @@ impl ExactIntegrator {
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
+        // Every site is probed at the piece's first probe.
+        self.until.fill(f64::NEG_INFINITY);
         // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`).
         tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
         for (b, row) in self.sites.iter_mut().zip(&tab.rows) {

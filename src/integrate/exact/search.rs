@@ -3,6 +3,29 @@
 //! phase once per probe), the switch functions of its watched faces with their safe steps, and
 //! the refinement of the limiting one by the split bound. The search itself is the one
 //! [`super::super::root::RootFinder`]; the module docs of [`super`] derive the safe step.
+//!
+//! # Only the sites that are due
+//! A site's safe step is a proof that its faces do not cross on `(s_j, s_j + u)` (`s_j` its last
+//! probe), whatever happens at the other sites, so a later probe at `s` needs the site's sum only
+//! when that proof runs out: its slots keep `until = s_j + u` and enter the search with the safe
+//! step `until - s` and no landing. A probe evaluates, in this order:
+//! 1. the sites **due**: every site at the piece's first probe, a site with a landing pending
+//!    (its Newton step was from `s_j`), a site whose proof has run out (`until <= s`: it limited
+//!    the last step);
+//! 2. the split bound of the limiting fresh slot ([`ExactIntegrator::refine`]);
+//! 3. every other site whose remaining proof `until - s` is shorter than the step the fresh slots
+//!    now allow (it would limit the step: a fresh probe may prove a longer one), then the split
+//!    bound again.
+//!
+//! So a remaining proof limits a step only where it is at least the step a fresh probe of the
+//! sites due allows, and the search stays one that cannot pass a root (the contract of
+//! [`super::super::root`]). On the 80-element rod with 8 sites it evaluates 2.9 site sums per probe
+//! instead of 8, full and reduced alike (200 periods from rest) (`docs/performance.md`, "A full-length rod"). The one-site model (the paper's rod)
+//! keeps its own path, [`ExactIntegrator::switches_one`], bit for bit; a many-site model's switch
+//! times move within their round-off (the landing's Newton step is taken from other probe times).
+//! The simultaneous-crossing test of a switch uses each site's scale from its last probe, which
+//! is at least the scale now (the terms' magnitudes only decay within a piece), so its tolerance
+//! stays at the round-off level.
 
 use super::super::root::{newton_lands, safe_step, Switch};
 use super::super::terms::{split_safe_step, Sums};
@@ -23,32 +46,45 @@ pub(super) struct Probe {
 
 impl ExactIntegrator {
     /// Site `j`'s displacement, velocity, curvature bound and scale at local time `s` of the
-    /// piece with table `ti`; `ph = e^{i omega (phase0 + s)}` is computed with site 0's terms
-    /// (the load's phase in the lane after its last term: one batch of transcendentals, at the
-    /// piece's first probe, s = 0, only the load's, `Lanes::eval_probe`) and reused by the other
-    /// sites, whose terms follow each in its own lanes. Successive calls within a piece must have
+    /// piece with table `ti`; `ph = e^{i omega (phase0 + s)}` is computed with the terms of the
+    /// probe's first site (`ph` is `None`: the load's phase in the lane after its last term, one
+    /// batch of transcendentals, at the piece's first probe, s = 0, only the load's,
+    /// `Lanes::eval_probe`) and reused by the other sites, whose terms follow each in its own
+    /// lanes. Successive calls within a piece must have
     /// non-decreasing `s`: a term below the drop level is dropped for the rest of the piece
     /// ([`ActiveTerms::accumulate`]).
     #[inline(always)]
-    fn probe_site(&mut self, ti: usize, j: usize, phase0: f64, s: f64, ph: &mut C64) -> Probe {
+    fn probe_site(
+        &mut self,
+        ti: usize,
+        j: usize,
+        phase0: f64,
+        s: f64,
+        ph: &mut Option<C64>,
+    ) -> Probe {
+        self.counters.site_probes += 1;
         let tab = &self.tables[ti];
         let n = self.sys.ndof();
         let lw = &mut self.lanes;
         let b = &mut self.sites[j];
         let na = b.terms.n;
         b.terms.arguments(s, lw);
-        if j == 0 {
-            lw.eval_probe(na, s, Some(self.omega * (phase0 + s)));
-            *ph = C64::new(lw.cs[na], lw.sn[na]);
-        } else {
-            lw.eval_probe(na, s, None);
-        }
+        let ph = match *ph {
+            Some(p) => {
+                lw.eval_probe(na, s, None);
+                p
+            }
+            None => {
+                lw.eval_probe(na, s, Some(self.omega * (phase0 + s)));
+                *ph.insert(C64::new(lw.cs[na], lw.sn[na]))
+            }
+        };
         let c = self.sys.sites[j].dof;
         let hmag = tab.hmag[j];
         let t = &b.terms;
         let mut acc = Sums {
-            x: tab.y_const[c] + (tab.y_harm[c] * *ph).re,
-            v: (tab.y_harm[n + c] * *ph).re,
+            x: tab.y_const[c] + (tab.y_harm[c] * ph).re,
+            v: (tab.y_harm[n + c] * ph).re,
             curv: self.omega * self.omega * hmag + t.dropped_curv,
             scale: tab.y_const[c].abs() + hmag + t.dropped_x,
         };
@@ -97,18 +133,18 @@ impl ExactIntegrator {
     }
 
     /// Refine by the split bound only the slot that limits the step, and another only if the
-    /// refined step passes its global one, and none once the step reaches `s_end`; `probe(j)`
-    /// gives site `j`'s probe.
+    /// refined step passes its global one, and none once the step reaches `s_end` or is limited
+    /// by a slot not in `fresh` (bit `i`: slot `i` was probed at `s`); `probe(j)` gives site
+    /// `j`'s probe, `refined` the slots refined at this probe so far.
     #[inline(always)]
     fn refine(
         &self,
         st: FaceSet,
-        s: f64,
-        s_end: f64,
+        (s, s_end): (f64, f64),
         out: &mut [Option<Switch<u8>>],
+        (fresh, refined): (u64, &mut u64),
         probe: impl Fn(usize) -> Probe,
     ) {
-        let mut refined = 0u64;
         loop {
             let mut lim: Option<(usize, f64)> = None;
             for (i, w) in out.iter().enumerate() {
@@ -120,10 +156,14 @@ impl ExactIntegrator {
             }
             let Some((i, h)) = lim else { break };
             let Some(w) = out[i].as_mut() else { break };
-            if refined & (1 << i) != 0 || w.land.is_some() || s + h >= s_end {
+            if fresh & (1 << i) == 0
+                || *refined & (1 << i) != 0
+                || w.land.is_some()
+                || s + h >= s_end
+            {
                 break;
             }
-            refined |= 1 << i;
+            *refined |= 1 << i;
             let j = i / 2;
             let p = probe(j);
             let tol = self.root_tol * (p.scale + self.gap_scale[j]);
@@ -155,19 +195,44 @@ impl ExactIntegrator {
     ) -> Result<[Option<Switch<u8>>; 2], IntegrateError> {
         let st = self.tables[ti].faces;
         self.count_probe(st);
-        let mut ph = C64::new(0.0, 0.0);
-        let p = self.probe_site(ti, 0, phase0, s, &mut ph);
+        let p = self.probe_site(ti, 0, phase0, s, &mut None);
         if !(p.x.is_finite() && p.v.is_finite()) {
             return Err(IntegrateError::NonFinite { tau: tau0 + s });
         }
         let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
         let mut out = [None; 2];
         self.site_slots(st, 0, &p, tol_t, &mut out);
-        self.refine(st, s, s_end, &mut out, |_| p);
+        self.refine(st, (s, s_end), &mut out, (0b11, &mut 0), |_| p);
         Ok(out)
     }
 
-    /// The switch functions at local time `s` of every site into `out` (one slot per face).
+    /// The smallest remaining proof `until - s` of site `j`'s faces (module docs).
+    #[inline(always)]
+    fn remaining(&self, j: usize, s: f64) -> f64 {
+        (self.until[2 * j] - s).min(self.until[2 * j + 1] - s)
+    }
+
+    /// Probe site `j` at `s` into its two slots of `out` and its `probes` entry.
+    #[inline(always)]
+    fn probe_into(
+        &mut self,
+        (ti, j): (usize, usize),
+        (phase0, s, tau0, tol_t): (f64, f64, f64, f64),
+        ph: &mut Option<C64>,
+        out: &mut [Option<Switch<u8>>],
+    ) -> Result<(), IntegrateError> {
+        let st = self.tables[ti].faces;
+        let p = self.probe_site(ti, j, phase0, s, ph);
+        if !(p.x.is_finite() && p.v.is_finite()) {
+            return Err(IntegrateError::NonFinite { tau: tau0 + s });
+        }
+        self.probes[j] = p;
+        self.site_slots(st, j, &p, tol_t, &mut out[2 * j..2 * j + 2]);
+        Ok(())
+    }
+
+    /// The switch functions at local time `s` of every site into `out` (one slot per face):
+    /// fresh for the sites due, from their remaining proof for the others (module docs).
     pub(super) fn switches_many(
         &mut self,
         ti: usize,
@@ -176,19 +241,56 @@ impl ExactIntegrator {
     ) -> Result<(), IntegrateError> {
         let st = self.tables[ti].faces;
         self.count_probe(st);
-        let mut ph = C64::new(0.0, 0.0);
+        let mut ph = None;
         let tol_t = f64::EPSILON * (phase0 + s).max(1.0);
-        for j in 0..self.sys.sites.len() {
-            let p = self.probe_site(ti, j, phase0, s, &mut ph);
-            if !(p.x.is_finite() && p.v.is_finite()) {
-                return Err(IntegrateError::NonFinite { tau: tau0 + s });
+        let at = (phase0, s, tau0, tol_t);
+        let nsites = self.sys.sites.len();
+        let mut fresh = 0u64;
+        for j in 0..nsites {
+            if self.every_site || self.remaining(j, s) <= 0.0 {
+                self.probe_into((ti, j), at, &mut ph, out)?;
+                fresh |= 0b11 << (2 * j);
+            } else {
+                for i in [2 * j, 2 * j + 1] {
+                    if let Some(w) = out[i].as_mut() {
+                        w.safe = self.until[i] - s;
+                        w.land = None;
+                    }
+                }
             }
-            self.probes[j] = p;
-            self.site_slots(st, j, &p, tol_t, &mut out[2 * j..2 * j + 2]);
         }
+        let mut refined = 0u64;
         let probes = std::mem::take(&mut self.probes);
-        self.refine(st, s, s_end, out, |j| probes[j]);
+        self.refine(st, (s, s_end), out, (fresh, &mut refined), |j| probes[j]);
         self.probes = probes;
+        // The step the fresh slots allow; a remaining proof shorter than it is renewed.
+        let h = (0..out.len())
+            .filter(|i| fresh & (1 << i) != 0)
+            .filter_map(|i| out[i].map(|w| w.safe))
+            .fold(f64::INFINITY, f64::min);
+        let mut more = false;
+        for j in 0..nsites {
+            if fresh & (0b11 << (2 * j)) == 0 && self.remaining(j, s) < h {
+                self.probe_into((ti, j), at, &mut ph, out)?;
+                fresh |= 0b11 << (2 * j);
+                more = true;
+            }
+        }
+        if more {
+            let probes = std::mem::take(&mut self.probes);
+            self.refine(st, (s, s_end), out, (fresh, &mut refined), |j| probes[j]);
+            self.probes = probes;
+        }
+        // The fresh slots' proofs; a pending landing makes its site due at the next probe.
+        for (i, w) in out.iter().enumerate() {
+            if fresh & (1 << i) != 0 {
+                self.until[i] = match w {
+                    None => f64::INFINITY,
+                    Some(w) if w.land.is_some() => f64::NEG_INFINITY,
+                    Some(w) => s + w.safe,
+                };
+            }
+        }
         Ok(())
     }
 }
@@ -223,4 +325,26 @@ pub(super) fn watched(site: &Site, j: usize, st: FaceSet, x: f64, v: f64) -> [(S
         }
     });
     [(Side::Pos, pos), (Side::Neg, neg)]
+}
+
+/// Counters of the work an [`ExactIntegrator`] did, for tests that prove work is skipped and for
+/// the steps-per-piece figures of `docs/performance.md`. All start at zero.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SearchCounters {
+    /// Pieces started (one modal start `V^-1 (y - y_p)` each, `O(n r)`).
+    pub pieces: u64,
+    /// Root-search probes (one search step each: the sums of the sites due, `super::exact`'s
+    /// `search` module).
+    pub probes: u64,
+    /// Site sums evaluated by the probes (`O(r)` each): every site at a piece's first probe,
+    /// then only those whose proven root-free step runs out (at most `N` per probe).
+    pub site_probes: u64,
+    /// Piece state-transition matrices multiplied into the accumulated STM (`O(n^2 r + n^3)`).
+    pub stm_products: u64,
+    /// Of [`SearchCounters::pieces`], those in contact (any face engaged).
+    pub engaged_pieces: u64,
+    /// Of [`SearchCounters::probes`], those of the engaged pieces: a contact piece takes about
+    /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
+    /// `tests/integrate/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
+    pub engaged_probes: u64,
 }
