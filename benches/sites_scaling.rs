@@ -18,6 +18,8 @@
 //! (`ExactIntegrator::probe_every_site`, the eager search it replaced); the column "site sums /
 //! probe" counts the sites evaluated per probe. `VI_SS_FULL=0`: no full-model row (the
 //! reduced rows' error columns then read `-`), for long reduced runs of a large rod.
+//! `VI_SS_TABLE_MIB`: the integrator's bound on its state tables in MiB (default
+//! `STATE_TABLES_BYTES`, `ExactIntegrator::with_table_bytes`).
 //! Run `cargo bench --bench sites_scaling`.
 
 use std::collections::HashSet;
@@ -107,6 +109,12 @@ fn row(
     let mut integ = ExactIntegrator::new(sys, OMEGA)
         .unwrap()
         .probe_every_site(every);
+    if let Some(mib) = std::env::var("VI_SS_TABLE_MIB")
+        .ok()
+        .and_then(|m| m.parse::<usize>().ok())
+    {
+        integ = integ.with_table_bytes(mib << 20);
+    }
     let mut st = State::at_rest(sys);
     let mut states: HashSet<FaceSet> = HashSet::new();
     states.insert(st.faces);

@@ -401,6 +401,21 @@ fn columns<'py>(py: Python<'py>, doc: &str, pointer: &str) -> PyResult<Bound<'py
     convert::columns(py, rows)
 }
 
+/// Set the bound of the state tables of every exact integrator built from now on, in MiB
+/// (16..=16384; default 256): the CLI's `VIBROIMPACT_TABLE_MIB`
+/// (`integrate::exact::set_default_table_bytes`). Time and memory change, never a result.
+#[pyfunction]
+fn set_table_memory(mib: i64) -> PyResult<()> {
+    let (lo, hi) = vibroimpact::integrate::exact::TABLE_MIB_RANGE;
+    let refused = || {
+        BadInput::new_err(format!(
+            "invalid value '{mib}' for `table_memory`: allowed an integer number of MiB in {lo}..={hi}"
+        ))
+    };
+    let mib = usize::try_from(mib).map_err(|_| refused())?;
+    vibroimpact::integrate::exact::set_default_table_bytes(mib).map_err(|_| refused())
+}
+
 /// The extension module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -410,6 +425,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(valid_keys, m)?)?;
     m.add_function(wrap_pyfunction!(to_python, m)?)?;
     m.add_function(wrap_pyfunction!(columns, m)?)?;
+    m.add_function(wrap_pyfunction!(set_table_memory, m)?)?;
     m.add("BadInput", m.py().get_type::<BadInput>())?;
     m.add("NumericalFailure", m.py().get_type::<NumericalFailure>())?;
     Ok(())

@@ -176,6 +176,24 @@ def test_model_keys_match_the_cli_set():
     assert m.with_keys({"contact.gap1": 1.3}).to_json() != m.to_json()
 
 
+def test_the_table_bound_is_checked_and_changes_no_result():
+    sets = {"beam.elements": 16}
+    for k in range(4):
+        sets[f"contacts.{k}.node"] = 4 * k + 4
+        sets[f"contacts.{k}.gap_pos"] = 0.05
+        sets[f"contacts.{k}.gap_neg"] = 0.05
+    m = vi.Model("beam", sets)
+    default = m.simulate(omega=6.5, periods=3).to_json()
+    for bad in (0, 15, 16385, -1):
+        with pytest.raises(vi.BadInput, match="16..=16384"):
+            vi.set_table_memory(bad)
+    vi.set_table_memory(16)
+    try:
+        assert m.simulate(omega=6.5, periods=3).to_json() == default
+    finally:
+        vi.set_table_memory(256)
+
+
 CTRL_C = """
 import sys, time, vibroimpact as vi
 print("started", flush=True)

@@ -50,6 +50,7 @@ __all__ = [
     "DiagramResult",
     "run_scene",
     "valid_keys",
+    "set_table_memory",
     "TASKS",
 ]
 
@@ -80,6 +81,14 @@ TASKS: Dict[str, str] = {
 def valid_keys() -> List[str]:
     """Every model key accepted by :class:`Model` (the CLI's ``--set`` keys), sorted."""
     return list(_core.valid_keys())
+
+
+def set_table_memory(mib: int) -> None:
+    """Bound the contact-state tables of every integrator built from now on to ``mib`` MiB
+    (16..=16384, default 256; the CLI's ``VIBROIMPACT_TABLE_MIB``). A rod with many contact
+    sites enters hundreds of states: a bound that holds them all builds each once. Time and
+    memory change, never a result. Raises :class:`BadInput` outside the range."""
+    _core.set_table_memory(int(mib))
 
 
 def _assignment(key: str, value: Any) -> str:

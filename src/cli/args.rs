@@ -28,7 +28,11 @@ pub(crate) const MEMORY_HELP: &str = "Memory: the exact integrator builds the ei
 of a contact state on its first entry and keeps those of the states it enters within 256 MiB \
 per integrator (least recently used out; a state entered again is rebuilt, to the same bits), \
 shared through a process-wide cache of 64 MiB (least recently used out) with the other \
-integrators of the model (other omegas, worker threads).";
+integrators of the model (other omegas, worker threads). The environment variable \
+VIBROIMPACT_TABLE_MIB=N (16..=16384) sets the per-integrator bound to N MiB: a rod with many \
+contact sites enters hundreds of states, and a bound that holds them all builds each once \
+(more memory, less time, the same output; the figures a task's Memory paragraph states \
+assume the default).";
 
 /// The "Memory: ..." paragraph of subcommand `task` ([`crate::scene::memory::TaskMemory::help`]).
 fn memory_help(task: &str) -> String {
@@ -515,5 +519,8 @@ mod tests {
         let cache = format!("cache of {} MiB", EIGEN_CACHE_BYTES >> 20);
         assert!(MEMORY_HELP.contains(&tables), "{MEMORY_HELP}");
         assert!(MEMORY_HELP.contains(&cache), "{MEMORY_HELP}");
+        let (lo, hi) = crate::integrate::exact::TABLE_MIB_RANGE;
+        let var = format!("{}=N ({lo}..={hi})", crate::cli::TABLE_MIB_VAR);
+        assert!(MEMORY_HELP.contains(&var), "{MEMORY_HELP}");
     }
 }

@@ -38,6 +38,10 @@ pub fn main() -> ExitCode {
     let _ = crate::files::install_signal_cleanup();
     let cli = parse::parse_args();
     bound_workers();
+    if let Err(e) = table_memory() {
+        let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("error: {e}\n"));
+        return ExitCode::from(2);
+    }
     let aliases = option_aliases(&cli.command);
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
@@ -103,6 +107,29 @@ fn bound_workers() {
     // Here the process has one thread (the signal handler's thread, if any, reads no
     // environment), so setting the variable races with nothing.
     std::env::set_var("RAYON_NUM_THREADS", n.to_string());
+}
+
+/// The environment variable setting every exact integrator's table bound, in MiB
+/// ([`crate::integrate::exact::set_default_table_bytes`]; `--help`'s "Memory" paragraph).
+pub(crate) const TABLE_MIB_VAR: &str = "VIBROIMPACT_TABLE_MIB";
+
+/// Apply [`TABLE_MIB_VAR`] when set: the bound of the state tables of every exact integrator
+/// of this run (per worker; default 256 MiB). Read before any task starts, so no output is
+/// begun when the value is refused.
+fn table_memory() -> Result<(), String> {
+    let Some(v) = std::env::var_os(TABLE_MIB_VAR) else {
+        return Ok(());
+    };
+    let (lo, hi) = crate::integrate::exact::TABLE_MIB_RANGE;
+    let text = v.to_string_lossy();
+    let refused = || {
+        format!(
+            "invalid value '{}' for `{TABLE_MIB_VAR}`: allowed an integer number of MiB in {lo}..={hi}",
+            crate::files::escape_control(&text)
+        )
+    };
+    let mib: usize = text.trim().parse().map_err(|_| refused())?;
+    crate::integrate::exact::set_default_table_bytes(mib).map_err(|_| refused())
 }
 
 /// The exit code of an error: the [`ErrorKind`] of the first crate error in its chain

@@ -188,9 +188,13 @@ pub const MONTECARLO_BYTES: usize = 5 << 30;
 pub const MAX_SAMPLE_WORKERS: usize = MONTECARLO_BYTES / SAMPLE_BYTES;
 
 /// The worker threads of [`compute_part`]: rayon's (`RAYON_NUM_THREADS`, default the cores),
-/// at most [`MAX_SAMPLE_WORKERS`].
+/// at most [`MAX_SAMPLE_WORKERS`], and at most as many samples as [`MONTECARLO_BYTES`] holds
+/// with the table bound in force (`integrate::exact::default_table_bytes`, raised by
+/// `VIBROIMPACT_TABLE_MIB`; one at least).
 pub fn sample_workers() -> usize {
-    rayon::current_num_threads().clamp(1, MAX_SAMPLE_WORKERS)
+    let sample = super::SAMPLE_LOAD_BYTES + crate::integrate::exact::default_table_bytes();
+    let fit = (MONTECARLO_BYTES / sample).max(1);
+    rayon::current_num_threads().clamp(1, MAX_SAMPLE_WORKERS.min(fit))
 }
 
 /// The samples of part `part` of `study`, in index order, in parallel on [`sample_workers`]

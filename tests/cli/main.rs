@@ -37,4 +37,5 @@ mod signals;
 mod supports;
 mod supports_continuation;
 mod sweep_keys;
+mod table_memory;
 mod validation;

@@ -15,10 +15,24 @@
 
 use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::{run_until, State, Time};
-use vibroimpact::model::ModelConfig;
+use vibroimpact::model::{ModelConfig, System};
 use vibroimpact::poincare::{PoincareMap, SectionKind};
 
 const OMEGA: f64 = 6.505;
+
+/// The beam of `elements` elements with a two-sided site (both gaps `gap`) at each of `nodes`.
+fn beam_with_sites(elements: usize, nodes: impl Iterator<Item = usize>, gap: f64) -> System {
+    let mut cfg = ModelConfig::default();
+    let mut sets = vec![format!("beam.elements={elements}")];
+    for (k, node) in nodes.enumerate() {
+        sets.push(format!("contacts.{k}.node={node}"));
+        sets.push(format!("contacts.{k}.gap_pos={gap}"));
+        sets.push(format!("contacts.{k}.gap_neg={gap}"));
+    }
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    vibroimpact::scene::apply_sets(&mut cfg, &sets).unwrap();
+    cfg.build().unwrap()
+}
 
 #[test]
 fn no_stm_without_jacobian() {
@@ -141,16 +155,7 @@ fn contact_pieces_take_the_most_probes() {
 /// the same final state, bit for bit, as the integrator that keeps every table.
 #[test]
 fn the_table_bound_drops_and_rebuilds_without_changing_a_bit() {
-    let mut cfg = ModelConfig::default();
-    let mut sets = vec!["beam.elements=8".to_string()];
-    for k in 0..4 {
-        sets.push(format!("contacts.{k}.node={}", 2 * k + 2));
-        sets.push(format!("contacts.{k}.gap_pos=0.05"));
-        sets.push(format!("contacts.{k}.gap_neg=0.05"));
-    }
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    vibroimpact::scene::apply_sets(&mut cfg, &sets).unwrap();
-    let sys = cfg.build().unwrap();
+    let sys = beam_with_sites(8, (0..4).map(|k| 2 * k + 2), 0.05);
     let omega = 6.5;
     let run = |integ: &mut ExactIntegrator| {
         let mut st = State::at_rest(&sys);
@@ -197,16 +202,7 @@ fn the_table_bound_drops_and_rebuilds_without_changing_a_bit() {
 /// times, grown over the 200 switches of a contact-rich transient; measured 4.8e-13).
 #[test]
 fn only_the_sites_due_are_probed() {
-    let mut cfg = ModelConfig::default();
-    let mut sets = vec!["beam.elements=16".to_string()];
-    for k in 0..8 {
-        sets.push(format!("contacts.{k}.node={}", 2 * k + 2));
-        sets.push(format!("contacts.{k}.gap_pos=0.5"));
-        sets.push(format!("contacts.{k}.gap_neg=0.5"));
-    }
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    vibroimpact::scene::apply_sets(&mut cfg, &sets).unwrap();
-    let sys = cfg.build().unwrap();
+    let sys = beam_with_sites(16, (0..8).map(|k| 2 * k + 2), 0.5);
     let run = |every: bool| {
         let mut integ = ExactIntegrator::new(&sys, 6.5)
             .unwrap()
@@ -242,4 +238,56 @@ fn only_the_sites_due_are_probed() {
         cd.probes,
         ce.probes
     );
+}
+
+/// The process-wide default bound (`set_default_table_bytes`, the command line's
+/// `VIBROIMPACT_TABLE_MIB`) is the bound of the integrators built after it is set: a 32-element
+/// beam with eight two-sided sites (gaps 0.05) enters more states in 3 periods than 16 MiB of
+/// its tables (~0.45 MB each) hold, so under that default it holds at most 16 MiB and rebuilds,
+/// and switches as the unbounded integrator does, bit for bit. Values outside
+/// `TABLE_MIB_RANGE` are refused naming the key. The default is restored at the end (tests
+/// running meanwhile in this binary may build under it: it changes their time, not a bit).
+#[test]
+fn the_default_table_bound_applies_to_integrators_built_after_it() {
+    use vibroimpact::integrate::exact::{
+        default_table_bytes, set_default_table_bytes, STATE_TABLES_BYTES, TABLE_MIB_RANGE,
+    };
+    use vibroimpact::integrate::IntegrateError;
+    let sys = beam_with_sites(32, (0..8).map(|k| 4 * k + 4), 0.05);
+    let run = |integ: &mut ExactIntegrator| {
+        let mut st = State::at_rest(&sys);
+        let mut ev = Vec::new();
+        run_until(integ, &mut st, Time::period_start(3), |e, _| {
+            ev.push((e.face, e.tau.to_bits()))
+        })
+        .unwrap();
+        ev
+    };
+    for bad in [0, TABLE_MIB_RANGE.0 - 1, TABLE_MIB_RANGE.1 + 1] {
+        match set_default_table_bytes(bad) {
+            Err(IntegrateError::InvalidParameter { key, .. }) => assert_eq!(key, "table-memory"),
+            other => panic!("{bad} MiB: {other:?}"),
+        }
+    }
+    assert_eq!(
+        default_table_bytes(),
+        STATE_TABLES_BYTES,
+        "refused values change nothing"
+    );
+    let mut all = ExactIntegrator::new(&sys, 6.5)
+        .unwrap()
+        .with_table_bytes(usize::MAX);
+    let kept = run(&mut all);
+    set_default_table_bytes(16).unwrap();
+    let mut bounded = ExactIntegrator::new(&sys, 6.5).unwrap();
+    set_default_table_bytes(STATE_TABLES_BYTES >> 20).unwrap();
+    let dropped = run(&mut bounded);
+    assert!(
+        all.table_bytes_held() > 16 << 20,
+        "the unbounded run holds {} bytes",
+        all.table_bytes_held()
+    );
+    assert!(bounded.table_bytes_held() <= 16 << 20);
+    assert!(bounded.decomposed_states() > all.decomposed_states());
+    assert_eq!(kept, dropped, "the same run to the bit");
 }

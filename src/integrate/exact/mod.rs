@@ -12,8 +12,8 @@
 //! Complex-conjugate pairs are folded: only eigenvalues with `Im >= 0` are kept, the pair counted
 //! twice through its real part. A state's tables are built on its first entry and kept: of the
 //! `3^N` states of N two-sided sites only the visited ones cost anything, and at most
-//! [`STATE_TABLES_BYTES`] of them are held (least recently used out, rebuilt on a new entry;
-//! `store`).
+//! [`STATE_TABLES_BYTES`] of them are held by default ([`set_default_table_bytes`], the command
+//! line's `--table-memory`; least recently used out, rebuilt on a new entry; `store`).
 //!
 //! # Contact switches
 //! Each face has one threshold: `x_d = +g` (positive face) or `x_d = -g` (negative face), `d` its
@@ -77,7 +77,9 @@ mod search;
 mod store;
 pub use search::SearchCounters;
 use search::{watched, Probe};
-pub use store::STATE_TABLES_BYTES;
+pub use store::{
+    default_table_bytes, set_default_table_bytes, STATE_TABLES_BYTES, TABLE_MIB_RANGE,
+};
 
 type C64 = Complex<f64>;
 
@@ -136,7 +138,7 @@ pub struct ExactIntegrator {
     current: Option<(FaceSet, usize)>,
     /// Last use and bytes of each table, for the bound [`ExactIntegrator::with_table_bytes`].
     usage: store::Usage,
-    /// The bound on the tables' bytes (default [`STATE_TABLES_BYTES`]).
+    /// The bound on the tables' bytes (default [`default_table_bytes`]).
     table_budget: usize,
     // Work buffers of the current piece.
     z: Vec<C64>,
@@ -259,7 +261,7 @@ impl ExactIntegrator {
             next: Vec::new(),
             current: None,
             usage: store::Usage::default(),
-            table_budget: STATE_TABLES_BYTES,
+            table_budget: default_table_bytes(),
             z: vec![C64::new(0.0, 0.0); rmax],
             zr: vec![0.0; rmax],
             zi: vec![0.0; rmax],
@@ -347,7 +349,7 @@ impl ExactIntegrator {
         Ok(self.keep(t, bytes, self.table_budget))
     }
 
-    /// Bound the bytes of the state tables held to `bytes` (default [`STATE_TABLES_BYTES`]; the
+    /// Bound the bytes of the state tables held to `bytes` (default [`default_table_bytes`]; the
     /// least recently used are dropped and rebuilt when entered again, with the same result to
     /// the bit). A table larger than the bound is held alone.
     pub fn with_table_bytes(mut self, bytes: usize) -> ExactIntegrator {

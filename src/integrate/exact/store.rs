@@ -8,8 +8,10 @@
 //! A rebuilt table is bit for bit the dropped one (a deterministic function of the model, the
 //! state and omega), so the bound changes memory and time, never an output.
 
+use super::super::IntegrateError;
 use super::{ExactIntegrator, StateTable, UNKNOWN};
 use nalgebra::Complex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Upper bound on the bytes of the state tables one [`ExactIntegrator`] holds, keys included
 /// (256 MiB). A table of the `2n`-dimensional first-order system is about `24 (2n)^2` bytes
@@ -20,6 +22,45 @@ use nalgebra::Complex;
 /// per worker thread, plus the shared eigendecomposition cache ([`super::EIGEN_CACHE_BYTES`];
 /// an entry held by both is in memory once).
 pub const STATE_TABLES_BYTES: usize = 256 << 20;
+
+/// The per-integrator table bounds a process may set as its default, in MiB (16 MiB to 16 GiB):
+/// below 16 MiB the 80-element rod's tables (2.5 MB each) would be rebuilt at nearly every
+/// switch; above 16 GiB is more than the machines this tool runs on hold. A larger bound
+/// changes time and memory, never an output (the module docs): the 80-element rod with 8
+/// sites entered 251 states in 200 periods from rest, built 1567 tables under the default
+/// bound and 251 under 2 GiB (6.4x faster, 1.3 GB resident; docs/performance.md).
+pub const TABLE_MIB_RANGE: (usize, usize) = (16, 16 << 10);
+
+/// The bound every [`ExactIntegrator`] built from now on starts with (bytes), set by
+/// [`set_default_table_bytes`]; [`STATE_TABLES_BYTES`] until then.
+static DEFAULT_TABLE_BYTES: AtomicUsize = AtomicUsize::new(STATE_TABLES_BYTES);
+
+/// The table bound of the integrators built from now on (bytes; default
+/// [`STATE_TABLES_BYTES`]).
+pub fn default_table_bytes() -> usize {
+    DEFAULT_TABLE_BYTES.load(Ordering::Relaxed)
+}
+
+/// Set the table bound of every [`ExactIntegrator`] built from now on in this process to `mib`
+/// MiB (the command line's `--table-memory`; one integrator's
+/// [`ExactIntegrator::with_table_bytes`] overrides it). A command running integrators in
+/// parallel holds one bound per worker.
+///
+/// # Errors
+/// [`IntegrateError::InvalidParameter`] (key `table-memory`) for `mib` outside
+/// [`TABLE_MIB_RANGE`].
+pub fn set_default_table_bytes(mib: usize) -> Result<(), IntegrateError> {
+    let (lo, hi) = TABLE_MIB_RANGE;
+    if !(lo..=hi).contains(&mib) {
+        return Err(IntegrateError::InvalidParameter {
+            key: "table-memory".into(),
+            value: mib.to_string(),
+            allowed: format!("an integer number of MiB in {lo}..={hi}"),
+        });
+    }
+    DEFAULT_TABLE_BYTES.store(mib << 20, Ordering::Relaxed);
+    Ok(())
+}
 
 /// Least-recent-use bookkeeping of the tables held, by table index.
 #[derive(Debug, Clone, Default)]

@@ -1,0 +1,73 @@
+//! `VIBROIMPACT_TABLE_MIB`: the per-integrator bound of the exact integrator's state tables
+//! (`integrate::exact::set_default_table_bytes`). A value outside 16..=16384 MiB, or not an
+//! integer, is refused before any task starts (exit 2, the variable and the range named, no
+//! output file); an accepted one changes time and memory, never an output.
+
+use crate::support::cli::{bin, p, temp_dir};
+
+/// A 32-element beam with eight two-sided sites (gaps 0.05) over 3 periods: it enters more
+/// states than 16 MiB of its tables hold (`tests/integrate/search_counters.rs`).
+fn many_site_args() -> Vec<String> {
+    let mut a: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "3", "--json"]
+        .map(String::from)
+        .into();
+    a.extend(["--set".into(), "beam.elements=32".into()]);
+    for k in 0..8 {
+        for kv in [
+            format!("contacts.{k}.node={}", 4 * k + 4),
+            format!("contacts.{k}.gap_pos=0.05"),
+            format!("contacts.{k}.gap_neg=0.05"),
+        ] {
+            a.extend(["--set".into(), kv]);
+        }
+    }
+    a
+}
+
+#[test]
+fn a_bad_table_bound_is_refused_before_any_output() {
+    let dir = temp_dir("table_memory_refused");
+    let csv = dir.join("t.csv");
+    for bad in [
+        "abc",
+        "",
+        "0",
+        "15",
+        "16385",
+        "-1",
+        "1e3",
+        "99999999999999999999999",
+    ] {
+        let out = bin()
+            .env("VIBROIMPACT_TABLE_MIB", bad)
+            .args(["trajectory", "--omega", "6.5", "--periods", "1", "--csv"])
+            .arg(p(&csv))
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(
+            err.contains("`VIBROIMPACT_TABLE_MIB`") && err.contains("16..=16384"),
+            "{bad:?}: {err}"
+        );
+        assert!(!csv.exists(), "{bad:?}: no output file");
+    }
+}
+
+#[test]
+fn the_table_bound_changes_no_output() {
+    let default = bin().args(many_site_args()).output().expect("runs");
+    assert!(default.status.success());
+    for mib in ["16", "4096"] {
+        let bounded = bin()
+            .env("VIBROIMPACT_TABLE_MIB", mib)
+            .args(many_site_args())
+            .output()
+            .expect("runs");
+        assert!(bounded.status.success(), "{mib} MiB");
+        assert_eq!(
+            bounded.stdout, default.stdout,
+            "{mib} MiB: the same document"
+        );
+    }
+}
