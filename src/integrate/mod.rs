@@ -27,6 +27,7 @@ pub mod root;
 pub mod signal;
 mod tables;
 mod terms;
+mod vinv;
 
 use crate::model::{FaceId, FaceSet, ModelError, Side, System};
 use nalgebra::DVector;

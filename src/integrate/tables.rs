@@ -16,8 +16,12 @@
 //! one is bit for bit the one that would be computed (`tests::cached_equals_computed`). The
 //! cache is bounded by [`EIGEN_CACHE_BYTES`] (least recently used out); a failed decomposition is not
 //! kept. [`eigendecompositions_total`] counts the decompositions actually computed.
+//!
+//! The rows of `V^-1` come from [`super::vinv`]: the complex inverse below 64 state rows (every
+//! output of the small models as it was), the real basis of the eigenvectors from there on.
 
 use super::lanes::{modal_start, modal_sum, Lanes};
+use super::vinv::rep_rows;
 use crate::model::{FaceSet, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
@@ -252,8 +256,18 @@ fn eigen_of(a: DMatrix<f64>, s: FaceSet) -> Result<Arc<Eigen>, ModelError> {
     Ok(e)
 }
 
-/// The balanced, folded eigendecomposition of `a` (`O(n^3)`).
-fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
+/// The balanced eigendecomposition of `a` (faer's, `O(n^3)`): `V` (2n x 2n, in the unbalanced
+/// coordinates `y`), all eigenvalues, the representatives (real eigenvalues and those with
+/// `Im > 0`, the columns of `V` kept) and their weights (1 real, 2 a pair).
+pub(super) struct Eigenvectors {
+    pub(super) v: DMatrix<C64>,
+    pub(super) lambda: Vec<C64>,
+    pub(super) reps: Vec<usize>,
+    pub(super) weight: Vec<f64>,
+}
+
+/// [`Eigenvectors`] of `a`.
+pub(super) fn eigenvectors(a: &DMatrix<f64>) -> Result<Eigenvectors, ModelError> {
     let n = a.nrows() / 2;
     // Balance before the eigendecomposition: with y = D yh, D = diag(I, sigma I),
     // D^-1 A D = [[0, sigma I], [-M^-1 K / sigma, -M^-1 C]]. sigma = sqrt(|M^-1 K|_F) puts
@@ -276,13 +290,10 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
         let d = if i < n { 1.0 } else { sigma };
         C64::new(z.re * d, z.im * d)
     });
-    let vinv_full = v.clone().try_inverse().ok_or_else(|| {
-        ModelError::Linalg(format!("eigenvectors of state {} are singular", s.name()))
-    })?;
+    let lambda: Vec<C64> = (0..2 * n).map(|j| C64::new(sd[j].re, sd[j].im)).collect();
     let mut reps = Vec::new();
     let mut weight = Vec::new();
-    for j in 0..2 * n {
-        let l = sd[j];
+    for (j, l) in lambda.iter().enumerate() {
         if l.im == 0.0 {
             reps.push(j);
             weight.push(1.0);
@@ -291,6 +302,23 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
             weight.push(2.0);
         }
     }
+    Ok(Eigenvectors {
+        v,
+        lambda,
+        reps,
+        weight,
+    })
+}
+
+/// The balanced, folded eigendecomposition of `a` (`O(n^3)`).
+fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
+    let n = a.nrows() / 2;
+    let Eigenvectors {
+        v,
+        lambda: all,
+        reps,
+        weight,
+    } = eigenvectors(&a)?;
     let folded: f64 = weight.iter().sum();
     if folded as usize != 2 * n {
         return Err(ModelError::Linalg(format!(
@@ -298,9 +326,12 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
             s.name()
         )));
     }
+    let vinv = rep_rows(&v, &reps, &weight).ok_or_else(|| {
+        ModelError::Linalg(format!("eigenvectors of state {} are singular", s.name()))
+    })?;
     let r = reps.len();
-    let lambda: Vec<C64> = reps.iter().map(|&j| C64::new(sd[j].re, sd[j].im)).collect();
-    let vinv_at = |k: usize, i: usize| vinv_full[(reps[k], i)];
+    let lambda: Vec<C64> = reps.iter().map(|&j| all[j]).collect();
+    let vinv_at = |k: usize, i: usize| vinv.at(&reps, k, i);
     let vinv_t_re = (0..2 * n)
         .flat_map(|i| (0..r).map(move |k| (k, i)))
         .map(|(k, i)| vinv_at(k, i).re)
