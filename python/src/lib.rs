@@ -403,7 +403,7 @@ fn columns<'py>(py: Python<'py>, doc: &str, pointer: &str) -> PyResult<Bound<'py
 
 /// Set the bound of the state tables of every exact integrator built from now on, in MiB
 /// (16..=16384; default 256): the CLI's `VIBROIMPACT_TABLE_MIB`
-/// (`integrate::exact::set_default_table_bytes`). Time and memory change, never a result.
+/// (`integrate::exact::set_default_table_mib`). Time and memory change, never a result.
 #[pyfunction]
 fn set_table_memory(mib: i64) -> PyResult<()> {
     let (lo, hi) = vibroimpact::integrate::exact::TABLE_MIB_RANGE;
@@ -413,7 +413,7 @@ fn set_table_memory(mib: i64) -> PyResult<()> {
         ))
     };
     let mib = usize::try_from(mib).map_err(|_| refused())?;
-    vibroimpact::integrate::exact::set_default_table_bytes(mib).map_err(|_| refused())
+    vibroimpact::integrate::exact::set_default_table_mib(mib).map_err(|_| refused())
 }
 
 /// The extension module.

@@ -110,7 +110,7 @@ fn bound_workers() {
 }
 
 /// The environment variable setting every exact integrator's table bound, in MiB
-/// ([`crate::integrate::exact::set_default_table_bytes`]; `--help`'s "Memory" paragraph).
+/// ([`crate::integrate::exact::set_default_table_mib`]; `--help`'s "Memory" paragraph).
 pub(crate) const TABLE_MIB_VAR: &str = "VIBROIMPACT_TABLE_MIB";
 
 /// Apply [`TABLE_MIB_VAR`] when set: the bound of the state tables of every exact integrator
@@ -129,7 +129,7 @@ fn table_memory() -> Result<(), String> {
         )
     };
     let mib: usize = text.trim().parse().map_err(|_| refused())?;
-    crate::integrate::exact::set_default_table_bytes(mib).map_err(|_| refused())
+    crate::integrate::exact::set_default_table_mib(mib).map_err(|_| refused())
 }
 
 /// The exit code of an error: the [`ErrorKind`] of the first crate error in its chain

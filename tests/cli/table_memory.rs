@@ -1,5 +1,5 @@
 //! `VIBROIMPACT_TABLE_MIB`: the per-integrator bound of the exact integrator's state tables
-//! (`integrate::exact::set_default_table_bytes`). A value outside 16..=16384 MiB, or not an
+//! (`integrate::exact::set_default_table_mib`). A value outside 16..=16384 MiB, or not an
 //! integer, is refused before any task starts (exit 2, the variable and the range named, no
 //! output file); an accepted one changes time and memory, never an output.
 

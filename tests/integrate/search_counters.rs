@@ -240,7 +240,7 @@ fn only_the_sites_due_are_probed() {
     );
 }
 
-/// The process-wide default bound (`set_default_table_bytes`, the command line's
+/// The process-wide default bound (`set_default_table_mib`, the command line's
 /// `VIBROIMPACT_TABLE_MIB`) is the bound of the integrators built after it is set: a 32-element
 /// beam with eight two-sided sites (gaps 0.05) enters more states in 3 periods than 16 MiB of
 /// its tables (~0.45 MB each) hold, so under that default it holds at most 16 MiB and rebuilds,
@@ -250,7 +250,7 @@ fn only_the_sites_due_are_probed() {
 #[test]
 fn the_default_table_bound_applies_to_integrators_built_after_it() {
     use vibroimpact::integrate::exact::{
-        default_table_bytes, set_default_table_bytes, STATE_TABLES_BYTES, TABLE_MIB_RANGE,
+        default_table_bytes, set_default_table_mib, STATE_TABLES_BYTES, TABLE_MIB_RANGE,
     };
     use vibroimpact::integrate::IntegrateError;
     let sys = beam_with_sites(32, (0..8).map(|k| 4 * k + 4), 0.05);
@@ -264,8 +264,8 @@ fn the_default_table_bound_applies_to_integrators_built_after_it() {
         ev
     };
     for bad in [0, TABLE_MIB_RANGE.0 - 1, TABLE_MIB_RANGE.1 + 1] {
-        match set_default_table_bytes(bad) {
-            Err(IntegrateError::InvalidParameter { key, .. }) => assert_eq!(key, "table-memory"),
+        match set_default_table_mib(bad) {
+            Err(IntegrateError::InvalidParameter { key, .. }) => assert_eq!(key, "table_memory"),
             other => panic!("{bad} MiB: {other:?}"),
         }
     }
@@ -278,9 +278,9 @@ fn the_default_table_bound_applies_to_integrators_built_after_it() {
         .unwrap()
         .with_table_bytes(usize::MAX);
     let kept = run(&mut all);
-    set_default_table_bytes(16).unwrap();
+    set_default_table_mib(16).unwrap();
     let mut bounded = ExactIntegrator::new(&sys, 6.5).unwrap();
-    set_default_table_bytes(STATE_TABLES_BYTES >> 20).unwrap();
+    set_default_table_mib(STATE_TABLES_BYTES >> 20).unwrap();
     let dropped = run(&mut bounded);
     assert!(
         all.table_bytes_held() > 16 << 20,

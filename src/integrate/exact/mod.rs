@@ -12,8 +12,8 @@
 //! Complex-conjugate pairs are folded: only eigenvalues with `Im >= 0` are kept, the pair counted
 //! twice through its real part. A state's tables are built on its first entry and kept: of the
 //! `3^N` states of N two-sided sites only the visited ones cost anything, and at most
-//! [`STATE_TABLES_BYTES`] of them are held by default ([`set_default_table_bytes`], the command
-//! line's `--table-memory`; least recently used out, rebuilt on a new entry; `store`).
+//! [`STATE_TABLES_BYTES`] of them are held by default ([`set_default_table_mib`], the command
+//! line's `VIBROIMPACT_TABLE_MIB`; least recently used out, rebuilt on a new entry; `store`).
 //!
 //! # Contact switches
 //! Each face has one threshold: `x_d = +g` (positive face) or `x_d = -g` (negative face), `d` its
@@ -77,9 +77,7 @@ mod search;
 mod store;
 pub use search::SearchCounters;
 use search::{watched, Probe};
-pub use store::{
-    default_table_bytes, set_default_table_bytes, STATE_TABLES_BYTES, TABLE_MIB_RANGE,
-};
+pub use store::{default_table_bytes, set_default_table_mib, STATE_TABLES_BYTES, TABLE_MIB_RANGE};
 
 type C64 = Complex<f64>;
 

@@ -32,7 +32,7 @@ pub const STATE_TABLES_BYTES: usize = 256 << 20;
 pub const TABLE_MIB_RANGE: (usize, usize) = (16, 16 << 10);
 
 /// The bound every [`ExactIntegrator`] built from now on starts with (bytes), set by
-/// [`set_default_table_bytes`]; [`STATE_TABLES_BYTES`] until then.
+/// [`set_default_table_mib`]; [`STATE_TABLES_BYTES`] until then.
 static DEFAULT_TABLE_BYTES: AtomicUsize = AtomicUsize::new(STATE_TABLES_BYTES);
 
 /// The table bound of the integrators built from now on (bytes; default
@@ -42,18 +42,18 @@ pub fn default_table_bytes() -> usize {
 }
 
 /// Set the table bound of every [`ExactIntegrator`] built from now on in this process to `mib`
-/// MiB (the command line's `--table-memory`; one integrator's
+/// MiB (the command line's `VIBROIMPACT_TABLE_MIB`, Python's `set_table_memory`; one integrator's
 /// [`ExactIntegrator::with_table_bytes`] overrides it). A command running integrators in
 /// parallel holds one bound per worker.
 ///
 /// # Errors
-/// [`IntegrateError::InvalidParameter`] (key `table-memory`) for `mib` outside
+/// [`IntegrateError::InvalidParameter`] (key `table_memory`) for `mib` outside
 /// [`TABLE_MIB_RANGE`].
-pub fn set_default_table_bytes(mib: usize) -> Result<(), IntegrateError> {
+pub fn set_default_table_mib(mib: usize) -> Result<(), IntegrateError> {
     let (lo, hi) = TABLE_MIB_RANGE;
     if !(lo..=hi).contains(&mib) {
         return Err(IntegrateError::InvalidParameter {
-            key: "table-memory".into(),
+            key: "table_memory".into(),
             value: mib.to_string(),
             allowed: format!("an integer number of MiB in {lo}..={hi}"),
         });
