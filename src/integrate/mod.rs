@@ -23,6 +23,7 @@
 pub mod exact;
 mod lanes;
 pub mod newmark;
+mod panel;
 pub mod root;
 pub mod signal;
 mod tables;

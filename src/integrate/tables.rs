@@ -20,7 +20,8 @@
 //! The rows of `V^-1` come from [`super::vinv`]: the complex inverse below 64 state rows (every
 //! output of the small models as it was), the real basis of the eigenvectors from there on.
 
-use super::lanes::{modal_start, modal_sum, Lanes};
+use super::lanes::Lanes;
+use super::panel::{modal_start, modal_sum, Panel};
 use super::vinv::rep_rows;
 use crate::model::{FaceSet, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -84,15 +85,13 @@ impl StateTable {
     /// `V[i, k]`: row `i` (of 2n) of the eigenvector of representative `k`.
     pub fn vcol(&self, i: usize, k: usize) -> C64 {
         let e = &self.eigen;
-        let j = k * e.a.nrows() + i;
-        C64::new(e.vcols_re[j], e.vcols_im[j])
+        e.vcols.get(k, i)
     }
 
     /// `V^-1[k, i]`: column `i` (of 2n) of the row of `V^-1` of representative `k`.
     pub fn vinv(&self, k: usize, i: usize) -> C64 {
         let e = &self.eigen;
-        let j = i * e.lambda.len() + k;
-        C64::new(e.vinv_t_re[j], e.vinv_t_im[j])
+        e.vinv_t.get(i, k)
     }
 }
 
@@ -113,14 +112,13 @@ pub(crate) struct Eigen {
     pub(crate) lambda: Vec<C64>,
     /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
     pub(crate) weight: Vec<f64>,
-    /// Real and imaginary parts of `V^-1` transposed (`[i r + k]` = `V^-1[k, i]`): the modal start
-    /// of a piece sums over `i` for all `k` at once ([`super::lanes::modal_start`]).
-    pub(crate) vinv_t_re: Vec<f64>,
-    pub(crate) vinv_t_im: Vec<f64>,
-    /// Real and imaginary parts of the representatives' eigenvectors, column-major (`[k 2n + i]`
-    /// = `V[i, k]`): the state at a piece end ([`super::lanes::modal_sum`]).
-    pub(crate) vcols_re: Vec<f64>,
-    pub(crate) vcols_im: Vec<f64>,
+    /// `V^-1` transposed: column `i` (of 2n) holds `V^-1[k, i]` for the representatives `k`;
+    /// the modal start of a piece sums over `i` for all `k` at once
+    /// ([`super::panel::modal_start`], whose layout it is).
+    pub(crate) vinv_t: Panel,
+    /// The representatives' eigenvectors: column `k` holds `V[i, k]`, `i < 2n`; the state at a
+    /// piece end ([`super::panel::modal_sum`]).
+    pub(crate) vcols: Panel,
     /// `|lambda_j|^2`.
     pub(crate) lambda_abs2: Vec<f64>,
     /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
@@ -131,12 +129,7 @@ impl Eigen {
     /// The bytes it holds, `A_s` (the key) included: `(2n)^2` words of `A_s` and `4 (2n) r` of
     /// `V` and `V^-1`, about `24 (2n)^2` bytes with `r ~ n`.
     pub(crate) fn bytes(&self) -> usize {
-        std::mem::size_of::<f64>()
-            * (self.a.len()
-                + self.vinv_t_re.len()
-                + self.vinv_t_im.len()
-                + self.vcols_re.len()
-                + self.vcols_im.len())
+        std::mem::size_of::<f64>() * (self.a.len() + self.vinv_t.len() + self.vcols.len())
             + 64 * self.lambda.len()
             + std::mem::size_of::<Eigen>()
     }
@@ -332,18 +325,8 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     let r = reps.len();
     let lambda: Vec<C64> = reps.iter().map(|&j| all[j]).collect();
     let vinv_at = |k: usize, i: usize| vinv.at(&reps, k, i);
-    let vinv_t_re = (0..2 * n)
-        .flat_map(|i| (0..r).map(move |k| (k, i)))
-        .map(|(k, i)| vinv_at(k, i).re)
-        .collect();
-    let vinv_t_im = (0..2 * n)
-        .flat_map(|i| (0..r).map(move |k| (k, i)))
-        .map(|(k, i)| vinv_at(k, i).im)
-        .collect();
-    let vcol = |(k, i): (usize, usize)| v[(i, reps[k])];
-    let cols = || (0..r).flat_map(|k| (0..2 * n).map(move |i| (k, i)));
-    let vcols_re = cols().map(|ki| vcol(ki).re).collect();
-    let vcols_im = cols().map(|ki| vcol(ki).im).collect();
+    let vinv_t = Panel::from_fn(2 * n, r, |i, k| vinv_at(k, i));
+    let vcols = Panel::from_fn(r, 2 * n, |k, i| v[(i, reps[k])]);
     let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
     let mut fast_first: Vec<usize> = (0..r).collect();
     fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
@@ -351,10 +334,8 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
         a,
         lambda,
         weight,
-        vinv_t_re,
-        vinv_t_im,
-        vcols_re,
-        vcols_im,
+        vinv_t,
+        vcols,
         lambda_abs2,
         fast_first,
     })
@@ -367,18 +348,10 @@ impl StateTable {
     pub(crate) fn new(sys: &System, s: FaceSet, f: Forced) -> Result<StateTable, ModelError> {
         let e = eigen_of(f.a, s)?;
         let r = e.lambda.len();
-        let n2 = e.a.nrows();
         let rows = sys
             .sites
             .iter()
-            .map(|site| {
-                (0..r)
-                    .map(|k| {
-                        let j = k * n2 + site.dof;
-                        C64::new(e.vcols_re[j], e.vcols_im[j])
-                    })
-                    .collect()
-            })
+            .map(|site| (0..r).map(|k| e.vcols.get(k, site.dof)).collect())
             .collect();
         let hmag = sys
             .sites
@@ -504,13 +477,7 @@ impl StateTable {
         z: &mut [C64],
     ) {
         let rc = self.eigen.lambda.len();
-        modal_start(
-            &self.eigen.vinv_t_re,
-            &self.eigen.vinv_t_im,
-            r,
-            &mut zr[..rc],
-            &mut zi[..rc],
-        );
+        modal_start(&self.eigen.vinv_t, r, &mut zr[..rc], &mut zi[..rc]);
         for k in 0..rc {
             z[k] = C64::new(zr[k], zi[k]);
         }
@@ -535,13 +502,7 @@ impl StateTable {
             let t = z[k] * lanes.term(k) * self.eigen.weight[k];
             (zr[k], zi[k]) = (t.re, t.im);
         }
-        modal_sum(
-            &self.eigen.vcols_re,
-            &self.eigen.vcols_im,
-            &zr[..r],
-            &zi[..r],
-            out,
-        );
+        modal_sum(&self.eigen.vcols, &zr[..r], &zi[..r], out);
     }
 
     pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
@@ -634,10 +595,8 @@ mod tests {
             };
             let fbits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&t2.lambda), bits(&fresh.lambda));
-            assert_eq!(fbits(&t2.eigen.vcols_re), fbits(&fresh.vcols_re));
-            assert_eq!(fbits(&t2.eigen.vcols_im), fbits(&fresh.vcols_im));
-            assert_eq!(fbits(&t2.eigen.vinv_t_re), fbits(&fresh.vinv_t_re));
-            assert_eq!(fbits(&t2.eigen.vinv_t_im), fbits(&fresh.vinv_t_im));
+            assert_eq!(fbits(t2.eigen.vcols.data()), fbits(fresh.vcols.data()));
+            assert_eq!(fbits(t2.eigen.vinv_t.data()), fbits(fresh.vinv_t.data()));
             assert_eq!(t2.eigen.fast_first, fresh.fast_first);
             assert_eq!(bits(&t1.lambda), bits(&t2.lambda));
             assert_ne!(t1.y_harm, t2.y_harm, "the particular solution is per omega");

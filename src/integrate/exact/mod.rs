@@ -534,7 +534,7 @@ impl ExactIntegrator {
         let rcount = tab.lambda.len();
         // Every site is probed at the piece's first probe.
         self.until.fill(f64::NEG_INFINITY);
-        // z = V^-1 r for all terms at once, each sum in index order (`lanes::modal_start`).
+        // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`).
         tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
         for (b, row) in self.sites.iter_mut().zip(&tab.rows) {
             let (w, wmag) = (&mut b.w[..rcount], &mut b.wmag[..rcount]);
@@ -566,7 +566,7 @@ impl ExactIntegrator {
             Some(sl) => sl.particular(s, out),
             None => tab.particular(self.omega * (phase0 + s), out),
         }
-        // out += sum_k Re(V[., k] t_k), k in order (`lanes::modal_sum`).
+        // out += sum_k Re(V[., k] t_k), k in order (`panel::modal_sum`).
         let (z, zr, zi) = (&self.z, &mut self.zr, &mut self.zi);
         tab.add_modal(&mut self.lanes, z, s, zr, zi, out.as_mut_slice());
     }
