@@ -64,11 +64,13 @@ impl RepRows {
 /// inverse).
 pub(crate) fn rep_rows(v: &DMatrix<C64>, reps: &[usize], weight: &[f64]) -> Option<RepRows> {
     let n2 = v.nrows();
-    let real_vectors = reps
-        .iter()
-        .zip(weight)
-        .all(|(&j, &w)| w == 2.0 || v.column(j).iter().all(|z| z.im == 0.0));
-    if n2 < REAL_BASIS_FROM || !real_vectors {
+    // `||` stops before the scan of the eigenvectors below the size.
+    if n2 < REAL_BASIS_FROM
+        || !reps
+            .iter()
+            .zip(weight)
+            .all(|(&j, &w)| w == 2.0 || v.column(j).iter().all(|z| z.im == 0.0))
+    {
         return v.clone().try_inverse().map(RepRows::Complex);
     }
     let mut w = faer::Mat::<f64>::zeros(n2, n2);
