@@ -23,7 +23,7 @@
 use super::lanes::Lanes;
 use super::panel::{modal_start, modal_sum, Panel};
 use super::vinv::rep_rows;
-use crate::model::{FaceSet, ModelError, System, RESONANCE_LIMIT};
+use crate::model::{FaceSet, FirstOrderBase, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -385,19 +385,44 @@ impl Forced {
     /// [`ModelError::Resonance`] at an undamped resonance of `s` (a singular dynamic stiffness,
     /// or an amplification above [`RESONANCE_LIMIT`]); [`ModelError::Linalg`] for a singular
     /// `M` or `K_s`.
+    #[cfg(test)]
     pub(crate) fn new(sys: &System, s: FaceSet, omega: f64) -> Result<Forced, ModelError> {
+        Forced::with_base(sys, &sys.first_order_base()?, s, omega)
+    }
+
+    /// [`Forced::new`] with the model's [`FirstOrderBase`] computed once
+    /// ([`System::first_order_matrix_from`]).
+    pub(crate) fn with_base(
+        sys: &System,
+        base: &FirstOrderBase,
+        s: FaceSet,
+        omega: f64,
+    ) -> Result<Forced, ModelError> {
         let n = sys.ndof();
-        let a = sys.first_order_matrix(s)?;
+        let a = sys.first_order_matrix_from(base, s)?;
         let ks = sys.stiffness_in(s);
         let mut y_const = DVector::zeros(2 * n);
         let rhs = sys.contact_load(s);
         let loaded = rhs.iter().any(|g| *g != 0.0);
+        let f = sys.harmonic_load(omega);
+        // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`), against the
+        // real load itself (the cosine load) when it is real, else the magnitudes `|F_i|`.
+        let fr = if sys.has_phased_load() {
+            DVector::from_fn(n, |i, _| f[i].norm())
+        } else {
+            sys.force.clone()
+        };
+        let fmax = fr.amax();
+        // One LU of `K_s` for the static response and the amplification bound.
+        let ks_lu = (loaded || fmax > 0.0).then(|| ks.clone().lu());
+        let ks_solve = |b: &DVector<f64>| {
+            ks_lu
+                .as_ref()
+                .and_then(|lu| lu.solve(b))
+                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))
+        };
         if loaded {
-            let x = ks
-                .clone()
-                .lu()
-                .solve(&rhs)
-                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            let x = ks_solve(&rhs)?;
             y_const.rows_mut(0, n).copy_from(&x);
         }
         let cs = sys.damping_in(s);
@@ -407,7 +432,6 @@ impl Forced {
                 omega * cs[(i, j)],
             )
         });
-        let f = sys.harmonic_load(omega);
         let resonance = |amplification: f64| ModelError::Resonance {
             omega,
             state: s,
@@ -422,20 +446,8 @@ impl Forced {
                 .solve(&f)
                 .ok_or_else(|| resonance(f64::INFINITY))?
         };
-        // Amplification over the static response K_s^-1 f (see `RESONANCE_LIMIT`), against the
-        // real load itself (the cosine load) when it is real, else the magnitudes `|F_i|`.
-        let fr = if sys.has_phased_load() {
-            DVector::from_fn(n, |i, _| f[i].norm())
-        } else {
-            sys.force.clone()
-        };
-        let fmax = fr.amax();
         if fmax > 0.0 {
-            let xs = ks
-                .clone()
-                .lu()
-                .solve(&fr)
-                .ok_or_else(|| ModelError::Linalg("stiffness matrix is singular".into()))?;
+            let xs = ks_solve(&fr)?;
             let xmax = x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
             let amplification = xmax / xs.amax();
             if amplification.is_nan() || amplification > RESONANCE_LIMIT {
@@ -444,7 +456,7 @@ impl Forced {
         }
         let iw = C64::new(0.0, omega);
         let y_harm = DVector::from_fn(2 * n, |i, _| if i < n { x[i] } else { iw * x[i - n] });
-        let minv = sys.mass.clone().lu();
+        let minv = base.mass_lu();
         let mut g_vec = DVector::zeros(2 * n);
         let mut b_vec = DVector::zeros(2 * n);
         let mg = minv

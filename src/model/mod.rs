@@ -34,7 +34,7 @@ pub use keys::{KeyValue, ModelKey, ValueKind};
 pub use rod::{ConstantLoad, End, SpringConfig};
 pub use supports::{Face, FaceId, FaceSet, FaceTag, Side, Site, MAX_SITES};
 pub use supports_config::{BaseConfig, Gap, LoadConfig, SiteConfig};
-pub use system::{BaseStrain, Energies, System};
+pub use system::{BaseStrain, Energies, FirstOrderBase, System};
 pub use validate::{Interval, Rule, SPAN};
 
 /// A value outside its allowed range: the one payload every layer reports bad values with

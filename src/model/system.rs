@@ -46,6 +46,21 @@ pub struct Energies {
     pub total: f64,
 }
 
+/// The contact-free part of every state's first-order matrix ([`System::first_order_base`]).
+#[derive(Debug, Clone)]
+pub struct FirstOrderBase {
+    lu: nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    minv_k: DMatrix<f64>,
+    minv_c: DMatrix<f64>,
+}
+
+impl FirstOrderBase {
+    /// `M`'s LU (nalgebra's, partial pivoting).
+    pub fn mass_lu(&self) -> &nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn> {
+        &self.lu
+    }
+}
+
 /// A dimensionless structural system with contact sites (module docs).
 ///
 /// Built by [`super::ModelConfig::build`] from a beam or s.d.o.f. configuration.
@@ -276,14 +291,59 @@ impl System {
     /// # Errors
     /// [`ModelError::Linalg`] if `M` is singular.
     pub fn first_order_matrix(&self, s: FaceSet) -> Result<DMatrix<f64>, ModelError> {
-        let n = self.ndof();
+        self.first_order_matrix_from(&self.first_order_base()?, s)
+    }
+
+    /// What every state's first-order matrix shares: `M`'s LU, `M^-1 K` and `M^-1 C` without
+    /// contact (`O(n^3)`, once per model; [`System::first_order_matrix_from`]).
+    ///
+    /// # Errors
+    /// [`ModelError::Linalg`] if `M` is singular.
+    pub fn first_order_base(&self) -> Result<FirstOrderBase, ModelError> {
         let lu = self.mass.clone().lu();
-        let minv_k = lu
-            .solve(&self.stiffness_in(s))
-            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
-        let minv_c = lu
-            .solve(&self.damping_in(s))
-            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+        let singular = || ModelError::Linalg("mass matrix is singular".into());
+        let minv_k = lu.solve(&self.stiffness).ok_or_else(singular)?;
+        let minv_c = lu.solve(&self.damping).ok_or_else(singular)?;
+        Ok(FirstOrderBase { lu, minv_k, minv_c })
+    }
+
+    /// [`System::first_order_matrix`] from the model's [`FirstOrderBase`]: a face adds to one
+    /// diagonal entry of `K_s` (and of `C_s` with a dashpot), so only the columns of the
+    /// engaged sites' dofs are solved again (`O(n^2)` each). Bit for bit the matrix of a whole
+    /// solve: the LU solves each column on its own, in the same operations
+    /// (`tests::the_shared_base_gives_the_same_bits`).
+    ///
+    /// # Errors
+    /// [`ModelError::Linalg`] if `M` is singular.
+    pub fn first_order_matrix_from(
+        &self,
+        base: &FirstOrderBase,
+        s: FaceSet,
+    ) -> Result<DMatrix<f64>, ModelError> {
+        let n = self.ndof();
+        let mut minv_k = std::borrow::Cow::Borrowed(&base.minv_k);
+        let mut minv_c = std::borrow::Cow::Borrowed(&base.minv_c);
+        let singular = || ModelError::Linalg("mass matrix is singular".into());
+        for (i, _, _) in self.engaged(s) {
+            let d = self.sites[i].dof;
+            // The column of `K_s` (`C_s`) at `d`, summed as `stiffness_in` (`damping_in`) does.
+            let (mut kd, mut cd) = (self.stiffness.column(d).into_owned(), None);
+            for (j, _, f) in self.engaged(s) {
+                if self.sites[j].dof == d {
+                    kd[d] += f.stiffness;
+                    if f.damping != 0.0 {
+                        let c = cd.get_or_insert_with(|| self.damping.column(d).into_owned());
+                        c[d] += f.damping;
+                    }
+                }
+            }
+            let x = base.lu.solve(&kd).ok_or_else(singular)?;
+            minv_k.to_mut().set_column(d, &x);
+            if let Some(c) = cd {
+                let y = base.lu.solve(&c).ok_or_else(singular)?;
+                minv_c.to_mut().set_column(d, &y);
+            }
+        }
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {
             a[(i, n + i)] = 1.0;
@@ -460,5 +520,58 @@ impl System {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{ModelConfig, SiteConfig};
+
+    /// The first-order matrix from the shared base is bit for bit that of a whole solve of
+    /// `M^-1 K_s` and `M^-1 C_s`, on the paper's rod and on a 24-element rod with 4 sites, one
+    /// face with a dashpot, one preloaded (gap -0.5), in every state of up to two faces.
+    #[test]
+    fn the_shared_base_gives_the_same_bits() {
+        let mut big = ModelConfig::default();
+        big.beam.elements = 24;
+        big.contact.node = 24;
+        big.contacts = (0..4)
+            .map(|k| SiteConfig {
+                node: (k > 0).then_some(6 * k),
+                dashpot_pos: (k == 2).then_some(40.0),
+                gap_neg: (k == 3).then_some(Some(-0.5)),
+                ..SiteConfig::default()
+            })
+            .collect();
+        for cfg in [ModelConfig::default(), big] {
+            let sys = cfg.build().unwrap();
+            let base = sys.first_order_base().unwrap();
+            let faces = 2 * sys.sites.len();
+            let mut states = vec![FaceSet::FREE];
+            for a in 0..faces {
+                states.push(FaceSet(1 << a));
+                for b in a + 1..faces {
+                    states.push(FaceSet((1 << a) | (1 << b)));
+                }
+            }
+            let bits = |m: &DMatrix<f64>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for s in states {
+                let lu = sys.mass.clone().lu();
+                let minv_k = lu.solve(&sys.stiffness_in(s)).unwrap();
+                let minv_c = lu.solve(&sys.damping_in(s)).unwrap();
+                let n = sys.ndof();
+                let mut whole = DMatrix::zeros(2 * n, 2 * n);
+                for i in 0..n {
+                    whole[(i, n + i)] = 1.0;
+                    for j in 0..n {
+                        whole[(n + i, j)] = -minv_k[(i, j)];
+                        whole[(n + i, n + j)] = -minv_c[(i, j)];
+                    }
+                }
+                let from = sys.first_order_matrix_from(&base, s).unwrap();
+                assert_eq!(bits(&from), bits(&whole), "state {}", s.name());
+            }
+        }
     }
 }

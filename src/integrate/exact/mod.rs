@@ -62,7 +62,7 @@
 
 use super::root::{Found, RootFinder, Switch};
 use super::{check_omega, Event, EventKind, IntegrateError, Integrator, State, Step, Time};
-use crate::model::{FaceId, FaceSet, ModelError, Side, Site, System};
+use crate::model::{FaceId, FaceSet, FirstOrderBase, ModelError, Side, Site, System};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -124,6 +124,8 @@ type FaceMap = HashMap<FaceSet, usize, std::hash::BuildHasherDefault<FaceHasher>
 #[derive(Debug, Clone)]
 pub struct ExactIntegrator {
     sys: System,
+    /// `M`'s LU, `M^-1 K`, `M^-1 C`: built on the first state's entry, shared by all.
+    first_order: Option<FirstOrderBase>,
     omega: f64,
     t_period: f64,
     /// The tables of the states entered so far, and their index by state.
@@ -252,6 +254,7 @@ impl ExactIntegrator {
         };
         Ok(ExactIntegrator {
             sys: sys.clone(),
+            first_order: None,
             omega,
             t_period: std::f64::consts::TAU / omega,
             tables: Vec::new(),
@@ -338,8 +341,13 @@ impl ExactIntegrator {
             self.usage.touch(i);
             return Ok(i);
         }
-        let f = Forced::new(&self.sys, s, self.omega)?;
-        let mut t = StateTable::new(&self.sys, s, f)?;
+        let base = match self.first_order.take() {
+            Some(b) => b,
+            None => self.sys.first_order_base()?,
+        };
+        let f = Forced::with_base(&self.sys, &base, s, self.omega);
+        self.first_order = Some(base);
+        let mut t = StateTable::new(&self.sys, s, f?)?;
         if let Some(sl) = &self.signal {
             t.signal = Some(SignalTerms::new(&self.sys, s, &sl.load)?);
         }
