@@ -200,10 +200,25 @@ impl NewmarkIntegrator {
     /// Replace the harmonic load by `f s(tau)`, the sampled signal with first-order hold of
     /// [`super::signal`] and its load vector `f` (the same load the exact integrator takes). The
     /// steps do not stop at the sample times.
-    pub fn with_signal(mut self, signal: std::sync::Arc<super::signal::Signal>) -> Self {
+    ///
+    /// # Errors
+    /// [`IntegrateError::InvalidParameter`] (key `base.fixed_stops`) for a model with the stops
+    /// fixed in space and a base amplitude: its base's own loads are the exact integrator's
+    /// (`ExactIntegrator::with_signal_and_base`), not built here.
+    pub fn with_signal(
+        mut self,
+        signal: std::sync::Arc<super::signal::Signal>,
+    ) -> Result<Self, IntegrateError> {
+        if self.sys.base_strain.is_some() {
+            return Err(IntegrateError::InvalidParameter {
+                key: "base.fixed_stops".into(),
+                value: "true".into(),
+                allowed: "false for a signal load with Newmark (a moving base with the stops fixed in space: the exact integrator)".into(),
+            });
+        }
         let f = super::signal::signal_load_vector(&self.sys);
         self.signal = Some((signal, f, 0.0));
-        self
+        Ok(self)
     }
 
     /// `rhs + g_s` (the contact load of the engaged faces, added at their dofs).

@@ -45,6 +45,27 @@
 //! probe, and the scale of the root tolerance (`|p0_c| + |p1_c| u`). The bounds hold only on the
 //! sample interval, and the piece never extends past it.
 //!
+//! # A moving base with the stops fixed in space
+//! With `base.fixed_stops` and a base amplitude `a` the model is in absolute coordinates
+//! (`model::build`'s `attach_base`), where the base `b = a d(tau)` loads the rod through its
+//! springs and fixed ends and their dampers: `M X'' + C X' + K X = f s + a K r d + a C r d'`
+//! (`f` = [`signal_load_vector`], the inertia at the fixed ends included; the signal `s` is the
+//! base acceleration per `a` with the sign of the relative model's load, `d'' = -s`). `d` is
+//! sampled on the grid of `s` (linear in between, [`BaseMotion`]), so on interval `k` the base
+//! adds the ramp `a K r (d_k + e_k u)` and the constant `a C r e_k` (`e_k` the slope), whose
+//! particular solution is, as above,
+//!
+//! ```text
+//! y_p += ( q_b d(tau) + (h_b - d_b) e_k ,  q_b e_k ),  q_b = K_s^-1 a K r,  d_b = K_s^-1 C_s q_b,
+//! h_b = K_s^-1 a C r.
+//! ```
+//!
+//! `d'` jumps at a sample time; the jump is at a fixed time, not at a state's threshold, so the
+//! state-transition matrix needs no saltation there, and the piece's affine part still has zero
+//! curvature (the switch search's bounds hold). Checked against the harmonic run of the same
+//! model (tests/integrate/fixed_stops.rs: `s = omega^2 cos`, `d = cos` sampled, second-order
+//! convergence).
+//!
 //! # Beyond the samples
 //! After the last sample `s_{N-1}` the signal is held constant (`a = 0`, no further sample
 //! event); before the first one (`tau < 0`) there is no time in this program.
@@ -191,21 +212,52 @@ impl Signal {
 }
 
 /// The load vector a signal drives (n): the cosine load `force` plus the base's inertial load
-/// `a M r` (module docs).
+/// `a M r` (module docs); with the stops fixed in space, the model's own force (without the
+/// base's pull `a K r`, which the base displacement drives, [`BaseMotion`]) plus the base's
+/// inertia at the fixed ends, `B - a M r`.
 pub fn signal_load_vector(sys: &System) -> DVector<f64> {
+    let force = sys.base_strain.as_ref().map_or(&sys.force, |b| &b.force);
     if sys.base.iter().all(|b| *b == 0.0) {
-        sys.force.clone()
+        force.clone()
     } else {
-        &sys.force + &sys.base
+        force + &sys.base
     }
 }
 
+/// A base moving by `b = a d(tau)` under a signal load with the stops fixed in space
+/// (`base.fixed_stops`, docs/supports.md): the model is in absolute coordinates, where the base
+/// loads the rod through its springs and fixed ends, `a K r d(tau)`, and their dampers, `a C r
+/// d'(tau)` (module docs, "A moving base with the stops fixed in space"). `d` is sampled on the
+/// grid of the load signal `s` with `d'' = -s` (`crate::random::synthesize_base`), linear in
+/// between, so `d'` is the slope of its interval.
+#[derive(Debug, Clone)]
+pub(crate) struct BaseMotion {
+    pub(crate) signal: Arc<Signal>,
+    /// `a K r` (n).
+    kr: DVector<f64>,
+    /// `a C r` (n).
+    cr: DVector<f64>,
+    /// `(0, M^-1 a K r)` and `(0, M^-1 a C r)` (2n), for the vector field.
+    pub(crate) b_kr: DVector<f64>,
+    pub(crate) b_cr: DVector<f64>,
+}
+
 /// The ramp's particular-solution vectors of one contact state (module docs): `q = K_s^-1 f`
-/// and `d = K_s^-1 C_s q`, built with the state's table.
+/// and `d = K_s^-1 C_s q`, built with the state's table; with a moving base ([`BaseMotion`]),
+/// those of `a K r` and `K_s^-1 a C r`.
 #[derive(Debug, Clone)]
 pub(crate) struct SignalTerms {
     q: DVector<f64>,
     d: DVector<f64>,
+    base: Option<BaseTerms>,
+}
+
+/// `q_b = K_s^-1 a K r`, `d_b = K_s^-1 C_s q_b`, `h_b = K_s^-1 a C r` (module docs).
+#[derive(Debug, Clone)]
+struct BaseTerms {
+    q: DVector<f64>,
+    d: DVector<f64>,
+    h: DVector<f64>,
 }
 
 impl SignalTerms {
@@ -216,13 +268,23 @@ impl SignalTerms {
     pub(crate) fn new(
         sys: &System,
         s: FaceSet,
-        f: &DVector<f64>,
+        load: &SignalLoad,
     ) -> Result<SignalTerms, ModelError> {
         let lu = sys.stiffness_in(s).lu();
+        let cs = sys.damping_in(s);
         let singular = || ModelError::Linalg("stiffness matrix is singular".into());
-        let q = lu.solve(f).ok_or_else(singular)?;
-        let d = lu.solve(&(sys.damping_in(s) * &q)).ok_or_else(singular)?;
-        Ok(SignalTerms { q, d })
+        let q = lu.solve(&load.load).ok_or_else(singular)?;
+        let d = lu.solve(&(&cs * &q)).ok_or_else(singular)?;
+        let base = match &load.base {
+            None => None,
+            Some(bm) => {
+                let q = lu.solve(&bm.kr).ok_or_else(singular)?;
+                let d = lu.solve(&(&cs * &q)).ok_or_else(singular)?;
+                let h = lu.solve(&bm.cr).ok_or_else(singular)?;
+                Some(BaseTerms { q, d, h })
+            }
+        };
+        Ok(SignalTerms { q, d, base })
     }
 }
 
@@ -234,20 +296,98 @@ pub(crate) struct SignalLoad {
     pub(crate) signal: Arc<Signal>,
     /// The load vector `f` of `f s(tau)` ([`signal_load_vector`]).
     pub(crate) load: DVector<f64>,
+    /// `(0, M^-1 f)` (2n), for the vector field.
+    pub(crate) b: DVector<f64>,
+    /// The moving base with the stops fixed in space, if the model has one.
+    pub(crate) base: Option<BaseMotion>,
     pub(crate) p0: DVector<f64>,
     pub(crate) p1: DVector<f64>,
 }
 
 impl SignalLoad {
-    /// The signal load of `sys`.
-    pub(crate) fn new(sys: &System, signal: Arc<Signal>) -> SignalLoad {
+    /// The signal load of `sys`: `f s(tau)`, and with the stops fixed in space under a base
+    /// amplitude the base displacement `base` (`d`, on the grid of `signal`, [`BaseMotion`]).
+    ///
+    /// # Errors
+    /// [`IntegrateError::InvalidParameter`] (key `base.fixed_stops`) for a model with the stops
+    /// fixed in space and a base amplitude but no `base` (its loads `a K r d + a C r d'` would
+    /// be missing), or a `base` the model has no use for; (key `signal.samples`) for a `base`
+    /// not on the grid of `signal`; [`IntegrateError::Model`] for a singular mass matrix.
+    pub(crate) fn new(
+        sys: &System,
+        signal: Arc<Signal>,
+        base: Option<Arc<Signal>>,
+    ) -> Result<SignalLoad, IntegrateError> {
         let n = sys.ndof();
-        SignalLoad {
+        let lu = sys.mass.clone().lu();
+        let first_order = |f: &DVector<f64>| -> Result<DVector<f64>, IntegrateError> {
+            let m = lu
+                .solve(f)
+                .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
+            let mut b = DVector::zeros(2 * n);
+            b.rows_mut(n, n).copy_from(&m);
+            Ok(b)
+        };
+        let load = signal_load_vector(sys);
+        let b = first_order(&load)?;
+        let refuse = |allowed: &str| IntegrateError::InvalidParameter {
+            key: "base.fixed_stops".into(),
+            value: "true".into(),
+            allowed: allowed.into(),
+        };
+        let base = match (&sys.base_strain, base) {
+            (None, None) => None,
+            (None, Some(_)) => {
+                return Err(refuse(
+                    "a base displacement only with the stops fixed in space and a base amplitude",
+                ))
+            }
+            (Some(_), None) => {
+                return Err(refuse(
+                    "a base displacement signal with the load signal (the base loads the rod through its springs and dampers in absolute coordinates)",
+                ))
+            }
+            (Some(bs), Some(d)) => {
+                if d.step() != signal.step() || d.samples().len() != signal.samples().len() {
+                    return Err(IntegrateError::InvalidParameter {
+                        key: "signal.samples".into(),
+                        value: format!("{} base samples at step {:e}", d.samples().len(), d.step()),
+                        allowed: format!(
+                            "the load signal's grid: {} samples at step {:e}",
+                            signal.samples().len(),
+                            signal.step()
+                        ),
+                    });
+                }
+                let cr = -&sys.base_sin;
+                Some(BaseMotion {
+                    signal: d,
+                    b_kr: first_order(&bs.kr)?,
+                    b_cr: first_order(&cr)?,
+                    kr: bs.kr.clone(),
+                    cr,
+                })
+            }
+        };
+        Ok(SignalLoad {
             signal,
-            load: signal_load_vector(sys),
+            load,
+            b,
+            base,
             p0: DVector::zeros(2 * n),
             p1: DVector::zeros(2 * n),
+        })
+    }
+
+    /// The load's first-order vector at `tau`: `b s(tau)`, plus `b_kr d(tau) + b_cr d'(tau)`
+    /// with a moving base.
+    pub(crate) fn vector_at(&self, tau: f64, t_period: f64, time: Time) -> DVector<f64> {
+        let mut f = &self.b * self.signal.value(tau);
+        if let Some(bm) = &self.base {
+            let k = bm.signal.interval_of(time, t_period);
+            f += &bm.b_kr * bm.signal.value(tau) + &bm.b_cr * bm.signal.slope(k);
         }
+        f
     }
 
     /// Set the current piece's particular solution for a piece starting at `time` in the state
@@ -288,6 +428,21 @@ impl SignalLoad {
             p0[n + i] = y_const[n + i] + q[i] * a;
             p1[i] = q[i] * a;
             p1[n + i] = 0.0;
+        }
+        // A moving base: the ramp `d0 + e u` of `a K r` and the constant `a C r e`.
+        if let (Some(bm), Some(bt)) = (&self.base, &terms.base) {
+            let sig = &bm.signal;
+            let e = sig.slope(k);
+            let d0 = if k + 1 >= sig.samples.len() {
+                sig.samples[sig.samples.len() - 1]
+            } else {
+                sig.samples[k] + e * sig.time_of(k, t_period).until(time, t_period)
+            };
+            for i in 0..n {
+                p0[i] += bt.q[i] * d0 + (bt.h[i] - bt.d[i]) * e;
+                p0[n + i] += bt.q[i] * e;
+                p1[i] += bt.q[i] * e;
+            }
         }
     }
 

@@ -368,6 +368,7 @@ fn attach_base(cfg: &ModelConfig, sys: &mut System, sc: &Scale) {
         sys.base_strain = Some(super::system::BaseStrain {
             rkr: a * r.dot(&kr),
             kr: kr.clone(),
+            force: sys.force.clone(),
         });
         sys.force += kr;
         sys.base_sin = -(&sys.damping * &r * a);

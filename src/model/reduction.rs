@@ -191,6 +191,7 @@ pub fn assemble(sys: &System, im: &InterfaceModes, modes: usize) -> Result<Reduc
         constant: None,
         base_strain: sys.base_strain.as_ref().map(|b| super::system::BaseStrain {
             kr: vec(&b.kr),
+            force: vec(&b.force),
             rkr: b.rkr,
         }),
     };

@@ -110,6 +110,9 @@ pub struct System {
 pub struct BaseStrain {
     /// `a K r` (n; projected `T^T a K r` in a reduced model).
     pub kr: DVector<f64>,
+    /// The model's own cosine load, before `a K r` was added to [`System::force`] (n; projected
+    /// in a reduced model): what a signal load drives (`integrate::signal::signal_load_vector`).
+    pub force: DVector<f64>,
     /// `a^2 r^T K r` (of the full model).
     pub rkr: f64,
 }

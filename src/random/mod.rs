@@ -316,6 +316,50 @@ pub fn synthesize(
     duration: f64,
     points_per_period: usize,
 ) -> Result<Signal, RandomError> {
+    synthesize_scaled(spectrum, seed, duration, points_per_period, |_| 1.0)
+}
+
+/// The base displacement `d` that goes with the load history `s` of [`synthesize`] (the same
+/// `spectrum`, `seed`, `duration` and grid) when `s` is a base acceleration with the stops
+/// fixed in space: `d'' = -s`, each spectral line of `s` divided by `omega_j^2` (the same
+/// random draws, so the same phases; `integrate::signal`, "A moving base with the stops fixed
+/// in space").
+///
+/// # Errors
+/// As [`synthesize`]; [`RandomError::Invalid`] (key `spectrum`) for a spectrum whose support
+/// reaches `omega = 0`, where the displacement of a random acceleration has no finite variance.
+pub fn synthesize_base(
+    spectrum: &Spectrum,
+    seed: u64,
+    duration: f64,
+    points_per_period: usize,
+) -> Result<Signal, RandomError> {
+    spectrum.validate()?;
+    let lo = spectrum.support().0;
+    if !(lo > 0.0) {
+        let why = "for a random base motion with the stops fixed in space (its displacement, S / omega^4, has no finite variance at omega = 0)";
+        return Err(match spectrum {
+            Spectrum::Band { .. } => invalid("spectrum.lo", lo, &format!("a number > 0 {why}")),
+            Spectrum::Table { .. } => invalid(
+                "spectrum.density",
+                format!("nonzero from omega = {lo}"),
+                &format!("a density that is zero below some omega > 0 {why}"),
+            ),
+        });
+    }
+    synthesize_scaled(spectrum, seed, duration, points_per_period, |w| {
+        1.0 / (w * w)
+    })
+}
+
+/// [`synthesize`] with each spectral line at `omega_j` multiplied by `scale(omega_j)`.
+fn synthesize_scaled(
+    spectrum: &Spectrum,
+    seed: u64,
+    duration: f64,
+    points_per_period: usize,
+    scale: impl Fn(f64) -> f64,
+) -> Result<Signal, RandomError> {
     spectrum.validate()?;
     let h = sample_step(spectrum, points_per_period);
     let count = duration / h;
@@ -338,7 +382,8 @@ pub fn synthesize(
     for (j, z) in spec.iter_mut().enumerate().take(l / 2).skip(1) {
         let a: f64 = StandardNormal.sample(&mut rng);
         let b: f64 = StandardNormal.sample(&mut rng);
-        let amp = (spectrum.density(j as f64 * dw) * dw).sqrt();
+        let w = j as f64 * dw;
+        let amp = (spectrum.density(w) * dw).sqrt() * scale(w);
         // The inverse FFT gives x_k = X_0 + 2 sum Re(X_j e^{+i omega_j k h}) + ..., and
         // Re((a - i b) e^{i phi}) = a cos(phi) + b sin(phi).
         *z = Complex::new(0.5 * amp * a, -0.5 * amp * b);
@@ -375,8 +420,15 @@ pub fn linear_variance(
     let k = sys.stiffness_in(rest);
     let c = sys.damping_in(rest);
     let load = crate::integrate::signal::signal_load_vector(sys);
-    let f = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(load[i], 0.0));
     let h2 = |w: f64| -> Result<f64, ModelError> {
+        // With the stops fixed in space the base adds `a K r d + a C r d'`, `d = s / omega^2`
+        // line by line (`d'' = -s`, [`synthesize_base`]).
+        let f = match &sys.base_strain {
+            None => DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(load[i], 0.0)),
+            Some(bs) => DVector::from_fn(n, |i, _| {
+                Complex::new(load[i] + bs.kr[i] / (w * w), -sys.base_sin[i] / w)
+            }),
+        };
         let d = DMatrix::<Complex<f64>>::from_fn(n, n, |i, j| {
             Complex::new(k[(i, j)] - w * w * sys.mass[(i, j)], w * c[(i, j)])
         });

@@ -5,7 +5,7 @@
 //! batch-averaged displacement PSD of a recorded run ([`batch_psd`]).
 
 use super::stats::{correlation_time, long_run_recording, LongRun, BATCHES};
-use super::{sample_step, synthesize, RandomError, Spectrum};
+use super::{sample_step, synthesize, synthesize_base, RandomError, Spectrum};
 use crate::integrate::exact::ExactIntegrator;
 use crate::integrate::State;
 use crate::model::{InvalidValue, ModelConfig};
@@ -50,16 +50,6 @@ pub fn sample_run(
     points_per_period: usize,
     record: bool,
 ) -> Result<SampleRun, RandomError> {
-    if cfg.base.fixed_stops && cfg.base.amplitude != 0.0 {
-        // The signal drives the load vector `force + base` (the base's inertia); with the
-        // stops fixed in space the model is in absolute coordinates, where a random base
-        // motion also loads through `K r b(tau)` and `C r b'(tau)`: not built.
-        return Err(RandomError::Invalid(InvalidValue::new(
-            "base.fixed_stops",
-            true,
-            "false for a random load (a random base motion with the stops fixed in space is not built)",
-        )));
-    }
     let sys = cfg.build()?;
     let mut integ = ExactIntegrator::new(&sys, TIME_UNIT_OMEGA)?;
     let tau_c = correlation_time(&mut integ)?;
@@ -80,7 +70,15 @@ pub fn sample_run(
     // One step of slack so that the last batch never runs past the last sample.
     let sig = synthesize(spectrum, seed, duration + 2.0 * h, points_per_period)?;
     let load_samples = sig.samples().len();
-    let mut integ = integ.with_signal(Arc::new(sig))?;
+    // With the stops fixed in space the base moves by `a d(tau)`, `d'' = -s`: its own history,
+    // of the same draws (`integrate::signal`, "A moving base with the stops fixed in space").
+    let base = if sys.base_strain.is_some() {
+        let d = synthesize_base(spectrum, seed, duration + 2.0 * h, points_per_period)?;
+        Some(Arc::new(d))
+    } else {
+        None
+    };
+    let mut integ = integ.with_signal_and_base(Arc::new(sig), base)?;
     let dof = record.then_some(sys.sites[0].dof);
     let run = long_run_recording(
         &mut integ,

@@ -371,3 +371,63 @@ fn fixed_stops_from_a_scene_or_the_command_line_are_one_model() {
     assert!((f(&doc) - f(&base) - 0.3 * k).abs() < 1e-12, "{doc} {base}");
     assert_eq!(doc["base"][0].as_f64(), Some(0.0));
 }
+
+/// `random` with the stops fixed in space under a base amplitude runs (the base's displacement
+/// synthesized with the load, docs/supports.md "Stops fixed in space"): its linear reference is
+/// the library's `linear_variance` of the absolute model, and a run too weak to reach a stop
+/// has the contact node's RMS interval around it; a band from 0 is refused (exit 2, the key
+/// named, no file written).
+#[test]
+fn random_runs_with_the_stops_fixed_in_space() {
+    let dir = temp_dir("random_fixed_stops");
+    let sets = [
+        "--set",
+        "base.amplitude=1e-3",
+        "--set",
+        "base.fixed_stops=true",
+        "--set",
+        "force.amplitude=0",
+    ];
+    let mut args = vec![
+        "random",
+        "--band",
+        "1,8",
+        "--rms",
+        "1",
+        "--batch-factor",
+        "5",
+    ];
+    args.extend(["--transient-factor", "1", "--json"]);
+    args.extend(sets);
+    let out = run_ok(&args);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut cfg = vibroimpact::model::ModelConfig::default();
+    cfg.base.amplitude = 1e-3;
+    cfg.base.fixed_stops = true;
+    cfg.force.amplitude = 0.0;
+    let sys = cfg.build().unwrap();
+    let spec = vibroimpact::random::Spectrum::Band {
+        lo: 1.0,
+        hi: 8.0,
+        rms: 1.0,
+    };
+    let c = sys.sites[0].dof;
+    let lin = vibroimpact::random::linear_variance(&sys, &spec, c, 100_000)
+        .unwrap()
+        .sqrt();
+    let reported = v["linear_rms_contact"].as_f64().unwrap();
+    assert!((reported / lin - 1.0).abs() < 1e-9, "{reported} vs {lin}");
+    let rms = &v["rms"][v["contact_dof"].as_u64().unwrap() as usize];
+    let (lo, hi) = (rms["lo"].as_f64().unwrap(), rms["hi"].as_f64().unwrap());
+    assert!(lo <= lin && lin <= hi, "[{lo}, {hi}] around {lin}");
+    let csv = dir.join("h.csv");
+    let mut zero = vec!["random", "--band", "0,8", "--rms", "1", "--csv"];
+    let csv_s = csv.to_string_lossy().into_owned();
+    zero.push(&csv_s);
+    zero.extend(sets);
+    let bad = run(&zero);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("`spectrum.lo`"), "{err}");
+    assert!(!csv.exists(), "no output file");
+}

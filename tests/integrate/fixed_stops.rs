@@ -245,3 +245,79 @@ fn fixed_stops_match_dormand_prince_with_moving_thresholds() {
     sdof.base.fixed_stops = true;
     compare_with_oracle(&sdof, 1.3, 3, 6);
 }
+
+/// The clamped rod's run with the stops fixed in space, its base `a cos(omega tau)` given as
+/// sampled signals (`s = omega^2 cos`, the base acceleration per `-a`; `d = cos`, the
+/// displacement per `a`; `h = T / m`), against its harmonic run: the switch times and the final
+/// state converge at second order (orders within 0.25 of 2 between halvings of `h`, from `m =
+/// 512` on: from 256 to 512 the state's was 2.32, before the asymptotic range; the
+/// interpolation error `|s - s_h| <= omega^2 h^2 / 8` is the only one). Without the base's
+/// displacement (`d = 0`: its loads `a K r d + a C r d'` missing) the run stays far off.
+#[test]
+fn a_sampled_base_with_fixed_stops_converges_to_the_harmonic_run() {
+    use std::sync::Arc;
+    use vibroimpact::integrate::signal::Signal;
+    let mut cfg = clamped_rod(0.6, true);
+    cfg.contact.damping = true;
+    cfg.force.amplitude = 0.0;
+    let sys = cfg.build().unwrap();
+    let (omega, periods) = (0.8, 4u64);
+    let n = sys.ndof();
+    let zero = vec![0.0; n];
+    let (reference, ref_events) = run(&sys, omega, &zero, &zero, periods);
+    assert!(
+        ref_events.len() >= 6,
+        "the case impacts: {}",
+        ref_events.len()
+    );
+    let t = std::f64::consts::TAU / omega;
+    let sampled = |m: usize, base_scale: f64| {
+        let h = t / m as f64;
+        let count = m * periods as usize + 2;
+        let s = Signal::sampled(h, count, |tau| omega * omega * (omega * tau).cos()).unwrap();
+        let d = Signal::sampled(h, count, |tau| base_scale * (omega * tau).cos()).unwrap();
+        let mut integ = ExactIntegrator::new(&sys, omega)
+            .unwrap()
+            .with_signal_and_base(Arc::new(s), Some(Arc::new(d)))
+            .unwrap();
+        let mut st = State::new(&sys, Time::ZERO, &zero, &zero);
+        let mut events = Vec::new();
+        run_until(&mut integ, &mut st, Time::period_start(periods), |e, _| {
+            events.push(*e)
+        })
+        .unwrap();
+        (st, events)
+    };
+    let mut errs = Vec::new();
+    for m in [512usize, 1024, 2048, 4096] {
+        let (st, events) = sampled(m, 1.0);
+        assert_eq!(events.len(), ref_events.len(), "m = {m}: the same switches");
+        let dt = events
+            .iter()
+            .zip(&ref_events)
+            .map(|(a, b)| (a.tau - b.tau).abs())
+            .fold(0.0, f64::max);
+        let dy = (&st.y - &reference.y).amax();
+        eprintln!("m = {m}: dtau {dt:.3e}, dy {dy:.3e}");
+        errs.push((dt, dy));
+    }
+    for w in errs.windows(2) {
+        let (pt, py) = ((w[0].0 / w[1].0).log2(), (w[0].1 / w[1].1).log2());
+        eprintln!("orders: switch times {pt:.3}, state {py:.3}");
+        assert!(
+            (pt - 2.0).abs() < 0.25 && (py - 2.0).abs() < 0.25,
+            "{pt} {py}"
+        );
+    }
+    let (st, _) = sampled(4096, 0.0);
+    let off = (&st.y - &reference.y).amax();
+    eprintln!("without the base displacement: dy {off:.3e}");
+    assert!(off > 1e3 * errs[3].1, "the base's loads matter: {off:e}");
+    // A signal without the base's displacement is refused, naming the key.
+    let s = Arc::new(Signal::sampled(t / 64.0, 300, |tau| (omega * tau).cos()).unwrap());
+    let err = ExactIntegrator::new(&sys, omega)
+        .unwrap()
+        .with_signal(s)
+        .unwrap_err();
+    assert!(err.to_string().contains("base.fixed_stops"), "{err}");
+}

@@ -143,7 +143,8 @@ fn newmark_takes_the_same_signal() {
         .map(|&m| {
             let mut nm = NewmarkIntegrator::new(&sys, omega, t / m as f64)
                 .unwrap()
-                .with_signal(sig.clone());
+                .with_signal(sig.clone())
+                .unwrap();
             let (dt, dy) = diff(&reference, &run(&mut nm, &sys, 3));
             eprintln!("newmark T/{m}: dtau {dt:.3e}, dy {dy:.3e}");
             dt.max(dy)

@@ -5,6 +5,7 @@ mod support {
     pub mod models;
 }
 
+mod fixed_stops;
 mod loads;
 mod montecarlo;
 mod work_rate_coverage;

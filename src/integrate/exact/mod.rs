@@ -180,8 +180,6 @@ pub struct ExactIntegrator {
     root_tol: f64,
     /// The load as a sampled signal instead of the harmonic one ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
-    /// `M^-1 f` of the signal's load vector in the velocity rows (the vector field's load).
-    b_signal: Option<DVector<f64>>,
     /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
     lanes: Lanes,
     /// The switches of the last [`Step::Contact`].
@@ -282,7 +280,6 @@ impl ExactIntegrator {
             b_sin,
             root_tol: ROOT_TOL_DEFAULT,
             signal: None,
-            b_signal: None,
             lanes: Lanes::new(rmax + 1),
             events: Vec::new(),
             evaluations: 0,
@@ -349,7 +346,7 @@ impl ExactIntegrator {
         self.first_order = Some(base);
         let mut t = StateTable::new(&self.sys, s, f?)?;
         if let Some(sl) = &self.signal {
-            t.signal = Some(SignalTerms::new(&self.sys, s, &sl.load)?);
+            t.signal = Some(SignalTerms::new(&self.sys, s, sl)?);
         }
         let bytes = store::table_bytes(&t, self.slots.len());
         Ok(self.keep(t, bytes, self.table_budget))
@@ -448,9 +445,10 @@ impl ExactIntegrator {
     pub fn vector_field(&mut self, state: &State) -> Result<DVector<f64>, IntegrateError> {
         let ti = self.entry(state.faces)?;
         let tab = &self.tables[ti];
-        if let (Some(sl), Some(b)) = (&self.signal, &self.b_signal) {
-            let load = sl.signal.value(state.time.tau(self.t_period));
-            return Ok(tab.a() * &state.y + &tab.g + b * load);
+        if let Some(sl) = &self.signal {
+            let tau = state.time.tau(self.t_period);
+            let load = sl.vector_at(tau, self.t_period, state.time);
+            return Ok(tab.a() * &state.y + &tab.g + load);
         }
         let ph = self.omega * state.time.phase;
         let mut f = tab.a() * &state.y + &tab.g + &tab.b * ph.cos();
@@ -466,21 +464,28 @@ impl ExactIntegrator {
     /// keeps only its role of setting the period `T` of [`Time`] (the stroboscopic section).
     ///
     /// # Errors
-    /// [`IntegrateError::Model`] if the mass matrix is singular.
-    pub fn with_signal(mut self, signal: std::sync::Arc<Signal>) -> Result<Self, IntegrateError> {
-        let sl = SignalLoad::new(&self.sys, signal);
-        let n = self.sys.ndof();
-        let m = self
-            .sys
-            .mass
-            .clone()
-            .lu()
-            .solve(&sl.load)
-            .ok_or_else(|| ModelError::Linalg("mass matrix is singular".into()))?;
-        let mut b = DVector::zeros(2 * n);
-        b.rows_mut(n, n).copy_from(&m);
-        self.b_signal = Some(b);
-        self.signal = Some(sl);
+    /// [`IntegrateError::Model`] if the mass matrix is singular;
+    /// [`IntegrateError::InvalidParameter`] for a model with the stops fixed in space and a base
+    /// amplitude, whose base needs its displacement ([`ExactIntegrator::with_signal_and_base`]).
+    pub fn with_signal(self, signal: std::sync::Arc<Signal>) -> Result<Self, IntegrateError> {
+        self.with_signal_and_base(signal, None)
+    }
+
+    /// [`ExactIntegrator::with_signal`] with, for a model with the stops fixed in space
+    /// (`base.fixed_stops`) and a base amplitude `a`, the base displacement `b = a d(tau)`
+    /// sampled on the grid of `signal` with `d'' = -s` (`crate::random::synthesize_base`): in
+    /// absolute coordinates it loads the rod by `a K r d + a C r d'` (`super::signal`, "A
+    /// moving base with the stops fixed in space").
+    ///
+    /// # Errors
+    /// As [`ExactIntegrator::with_signal`]; [`IntegrateError::InvalidParameter`] for a `base`
+    /// off the grid of `signal`, or one the model has no use for.
+    pub fn with_signal_and_base(
+        mut self,
+        signal: std::sync::Arc<Signal>,
+        base: Option<std::sync::Arc<Signal>>,
+    ) -> Result<Self, IntegrateError> {
+        self.signal = Some(SignalLoad::new(&self.sys, signal, base)?);
         // The tables built so far lack the signal's particular solution: build them anew.
         self.tables.clear();
         self.index.clear();
