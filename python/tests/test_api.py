@@ -168,6 +168,17 @@ def test_fixed_stops_switch_from_python_equals_the_cli(cli):
         vi.Model("sdof", {"base.fixed_stops": "yes"})
 
 
+def test_random_base_with_fixed_stops_from_python_equals_the_cli(cli):
+    keys = {"base.amplitude": 1e-3, "base.fixed_stops": True, "force.amplitude": 0}
+    band = {"kind": "band", "lo": 1.0, "hi": 8.0, "rms": 1.0}
+    got = json.loads(vi.Model("beam", keys).random(spectrum=band, seed=2, batch_factor=5).to_json())
+    sets = ["--set", "base.amplitude=1e-3", "--set", "base.fixed_stops=true", "--set", "force.amplitude=0"]
+    want = json.loads(cli("random", "--band", "1,8", "--rms", "1", "--seed", "2", "--batch-factor", "5", "--json", *sets))
+    assert got == want
+    with pytest.raises(vi.BadInput, match="spectrum.lo"):
+        vi.Model("beam", keys).random(spectrum={**band, "lo": 0.0}, seed=2, batch_factor=5)
+
+
 def test_model_keys_match_the_cli_set():
     m = vi.Model("beam", {"contact.gap1": 1.2, "contacts.1.node": 2})
     cfg = json.loads(m.to_json())
