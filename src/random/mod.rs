@@ -400,7 +400,9 @@ fn synthesize_scaled(
     Ok(Signal::new(h, out)?)
 }
 
-/// The linear (non-impacting) variance of the displacement of `dof` under `spectrum`:
+/// The linear (non-impacting) variance of the displacement of `dof` about its rest position
+/// (the static equilibrium under a constant load, [`crate::model::rod::ConstantLoad`]; the mean
+/// square is this plus the rest position squared) under `spectrum`:
 /// `sigma^2 = int |H_d(omega)|^2 S(omega) d omega`, `H_d = [(K_s - omega^2 M + i omega C_s)^-1
 /// f]_d` the FE frequency response of the state at rest `s` (free flight, or the preloaded faces
 /// engaged) to the signal's load vector `f` ([`crate::integrate::signal`]), by composite Simpson
@@ -416,7 +418,11 @@ pub fn linear_variance(
     panels: usize,
 ) -> Result<f64, ModelError> {
     let n = sys.ndof();
-    let rest = sys.faces_of(&vec![0.0; n]);
+    // The state at rest: the static equilibrium's under a constant load, else at x = 0.
+    let rest = match &sys.constant {
+        Some(c) => sys.faces_of(c.rest.as_slice()),
+        None => sys.faces_of(&vec![0.0; n]),
+    };
     let k = sys.stiffness_in(rest);
     let c = sys.damping_in(rest);
     let load = crate::integrate::signal::signal_load_vector(sys);

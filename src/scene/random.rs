@@ -301,7 +301,10 @@ pub fn run_random(cfg: &ModelConfig, t: &RandomTask) -> Result<RandomReport, cra
     .map_err(crate::Error::from)?;
     let (tau_c, transient, batch) = (run.correlation_time, run.transient, run.batch_length);
     let c = sys.sites[0].dof;
-    let linear = linear_variance(&sys, &t.spectrum, c, 100_000)?.sqrt();
+    // The run's RMS is about the undeformed axis, so under a constant load the linear reference
+    // is the static deflection and the fluctuation about it together.
+    let rest = sys.constant.as_ref().map_or(0.0, |k| k.rest[c]);
+    let linear = (linear_variance(&sys, &t.spectrum, c, 100_000)? + rest * rest).sqrt();
     let faces: Vec<FaceReport> = run
         .faces
         .iter()

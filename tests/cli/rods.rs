@@ -431,3 +431,64 @@ fn random_runs_with_the_stops_fixed_in_space() {
     assert!(err.contains("`spectrum.lo`"), "{err}");
     assert!(!csv.exists(), "no output file");
 }
+
+/// Under a constant load the run's RMS is about the undeformed axis, so `random`'s linear
+/// reference is the static deflection and the fluctuation about it together: on a clamped
+/// 16-element rod sagging under its weight (no stop reached) it lies in the run's interval, and
+/// it is `sqrt(sigma^2 + x_rest^2)` with the library's variance about the rest state.
+#[test]
+fn the_linear_reference_under_gravity_includes_the_static_deflection() {
+    let sets = [
+        "--set",
+        "beam.elements=16",
+        "--set",
+        "contact.node=16",
+        "--set",
+        "beam.end0=clamped",
+        "--set",
+        "gravity=-0.01",
+        "--set",
+        "base.amplitude=1e-3",
+        "--set",
+        "force.amplitude=0",
+    ];
+    let mut args = vec![
+        "random",
+        "--band",
+        "1,8",
+        "--rms",
+        "1",
+        "--batch-factor",
+        "5",
+    ];
+    args.push("--json");
+    args.extend(sets);
+    let v: Value = serde_json::from_slice(&run_ok(&args).stdout).unwrap();
+    let c = v["contact_dof"].as_u64().unwrap() as usize;
+    let rms = &v["rms"][c];
+    let (lo, hi) = (rms["lo"].as_f64().unwrap(), rms["hi"].as_f64().unwrap());
+    let lin = v["linear_rms_contact"].as_f64().unwrap();
+    assert_eq!(v["faces"][0]["impacts"], 0, "no stop reached");
+    assert!(lo <= lin && lin <= hi, "[{lo}, {hi}] around {lin}");
+    let mut cfg = vibroimpact::model::ModelConfig::default();
+    cfg.beam.elements = 16;
+    cfg.contact.node = 16;
+    cfg.beam.end0 = vibroimpact::model::End::Clamped;
+    cfg.gravity = -0.01;
+    cfg.base.amplitude = 1e-3;
+    cfg.force.amplitude = 0.0;
+    let sys = cfg.build().unwrap();
+    let spec = vibroimpact::random::Spectrum::Band {
+        lo: 1.0,
+        hi: 8.0,
+        rms: 1.0,
+    };
+    let var = vibroimpact::random::linear_variance(&sys, &spec, c, 100_000).unwrap();
+    let rest = sys.constant.as_ref().unwrap().rest[c];
+    assert!(
+        rest.abs() > 3.0 * var.sqrt(),
+        "the sag dominates: {rest} vs {}",
+        var.sqrt()
+    );
+    assert!(((var + rest * rest).sqrt() / lin - 1.0).abs() < 1e-12);
+}
