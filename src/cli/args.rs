@@ -29,10 +29,10 @@ of a contact state on its first entry and keeps those of the states it enters wi
 per integrator (least recently used out; a state entered again is rebuilt, to the same bits), \
 shared through a process-wide cache of 64 MiB (least recently used out) with the other \
 integrators of the model (other omegas, worker threads). The environment variable \
-VIBROIMPACT_TABLE_MIB=N (16..=16384) sets the per-integrator bound to N MiB: a rod with many \
-contact sites enters hundreds of states, and a bound that holds them all builds each once \
-(more memory, less time, the same output; the figures a task's Memory paragraph states \
-assume the default).";
+VIBROIMPACT_TABLE_MIB=N (16..=16384) sets the per-integrator bound to N MiB, and the cache's \
+to N / 4 MiB, at least 64: a rod with many contact sites enters hundreds of states, and a \
+bound that holds them all builds each once, for every omega of a sweep (more memory, less \
+time, the same output; the figures a task's Memory paragraph states assume the default).";
 
 /// The "Memory: ..." paragraph of subcommand `task` ([`crate::scene::memory::TaskMemory::help`]).
 fn memory_help(task: &str) -> String {

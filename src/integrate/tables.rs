@@ -26,7 +26,7 @@ use super::vinv::rep_rows;
 use crate::model::{FaceSet, FirstOrderBase, ModelError, System, RESONANCE_LIMIT};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 type C64 = Complex<f64>;
@@ -100,6 +100,24 @@ impl StateTable {
 /// states; of the 80-element one ~2.5 MB, 26 states; of the 4-element one ~2.6 kB); the least
 /// recently used entries are dropped first.
 pub const EIGEN_CACHE_BYTES: usize = 64 << 20;
+
+/// The cache's bound in force: a quarter of the per-integrator table bound
+/// ([`super::exact::set_default_table_mib`]), at least [`EIGEN_CACHE_BYTES`] (which is the
+/// quarter of the default bound, 256 MiB).
+static EIGEN_CACHE_BUDGET: AtomicUsize = AtomicUsize::new(EIGEN_CACHE_BYTES);
+
+/// The bound of the process-wide eigendecomposition cache in force (bytes).
+pub fn eigen_cache_bytes() -> usize {
+    EIGEN_CACHE_BUDGET.load(Ordering::Relaxed)
+}
+
+/// Let the cache hold a quarter of one integrator's table bound `table_bytes` (the set bound of
+/// a process, `VIBROIMPACT_TABLE_MIB`), at least [`EIGEN_CACHE_BYTES`]: with a large bound the
+/// integrators of other omegas and worker threads then find the states one of them decomposed
+/// (docs/performance.md, "The cache follows the table bound").
+pub(crate) fn follow_table_bound(table_bytes: usize) {
+    EIGEN_CACHE_BUDGET.store((table_bytes / 4).max(EIGEN_CACHE_BYTES), Ordering::Relaxed);
+}
 
 /// The part of a state table that depends only on `A_s`: `A_s` itself (the cache's key) and its
 /// folded eigendecomposition. `V` and `V^-1` are held once, by real and imaginary parts in the
@@ -245,7 +263,7 @@ fn eigen_of(a: DMatrix<f64>, s: FaceSet) -> Result<Arc<Eigen>, ModelError> {
     eigen_cache()
         .lock()
         .unwrap_or_else(|p| p.into_inner())
-        .insert(key, &e, EIGEN_CACHE_BYTES);
+        .insert(key, &e, eigen_cache_bytes());
     Ok(e)
 }
 

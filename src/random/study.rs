@@ -190,10 +190,13 @@ pub const MAX_SAMPLE_WORKERS: usize = MONTECARLO_BYTES / SAMPLE_BYTES;
 /// The worker threads of [`compute_part`]: rayon's (`RAYON_NUM_THREADS`, default the cores),
 /// at most [`MAX_SAMPLE_WORKERS`], and at most as many samples as [`MONTECARLO_BYTES`] holds
 /// with the table bound in force (`integrate::exact::default_table_bytes`, raised by
-/// `VIBROIMPACT_TABLE_MIB`; one at least).
+/// `VIBROIMPACT_TABLE_MIB`) and what the eigendecomposition cache holds beyond its default
+/// (it follows the bound, `integrate::exact::eigen_cache_bytes`); one at least.
 pub fn sample_workers() -> usize {
-    let sample = super::SAMPLE_LOAD_BYTES + crate::integrate::exact::default_table_bytes();
-    let fit = (MONTECARLO_BYTES / sample).max(1);
+    use crate::integrate::exact::{default_table_bytes, eigen_cache_bytes, EIGEN_CACHE_BYTES};
+    let sample = super::SAMPLE_LOAD_BYTES + default_table_bytes();
+    let extra_cache = eigen_cache_bytes().saturating_sub(EIGEN_CACHE_BYTES);
+    let fit = (MONTECARLO_BYTES.saturating_sub(extra_cache) / sample).max(1);
     rayon::current_num_threads().clamp(1, MAX_SAMPLE_WORKERS.min(fit))
 }
 

@@ -290,4 +290,13 @@ fn the_default_table_bound_applies_to_integrators_built_after_it() {
     assert!(bounded.table_bytes_held() <= 16 << 20);
     assert!(bounded.decomposed_states() > all.decomposed_states());
     assert_eq!(kept, dropped, "the same run to the bit");
+    // The process-wide cache follows the bound, a quarter of it, never below its own; at the
+    // default bound it is its own.
+    use vibroimpact::integrate::exact::{eigen_cache_bytes, EIGEN_CACHE_BYTES};
+    set_default_table_mib(16).unwrap();
+    assert_eq!(eigen_cache_bytes(), EIGEN_CACHE_BYTES);
+    set_default_table_mib(4096).unwrap();
+    assert_eq!(eigen_cache_bytes(), 1 << 30);
+    set_default_table_mib(STATE_TABLES_BYTES >> 20).unwrap();
+    assert_eq!(eigen_cache_bytes(), EIGEN_CACHE_BYTES);
 }

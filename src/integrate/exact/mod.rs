@@ -70,7 +70,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use super::lanes::Lanes;
 use super::signal::{Signal, SignalLoad, SignalTerms};
 use super::tables::Forced;
-pub use super::tables::{eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES};
+pub use super::tables::{
+    eigen_cache_bytes, eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES,
+};
 use super::terms::ActiveTerms;
 
 mod search;

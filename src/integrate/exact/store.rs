@@ -44,7 +44,9 @@ pub fn default_table_bytes() -> usize {
 /// Set the table bound of every [`ExactIntegrator`] built from now on in this process to `mib`
 /// MiB (the command line's `VIBROIMPACT_TABLE_MIB`, Python's `set_table_memory`; one integrator's
 /// [`ExactIntegrator::with_table_bytes`] overrides it). A command running integrators in
-/// parallel holds one bound per worker.
+/// parallel holds one bound per worker. The process-wide eigendecomposition cache follows it:
+/// a quarter of it, at least [`super::EIGEN_CACHE_BYTES`] (`tables::eigen_cache_bytes`), so with
+/// a large bound the integrators of other omegas find the states one of them decomposed.
 ///
 /// # Errors
 /// [`IntegrateError::InvalidParameter`] (key `table_memory`) for `mib` outside
@@ -59,6 +61,7 @@ pub fn set_default_table_mib(mib: usize) -> Result<(), IntegrateError> {
         });
     }
     DEFAULT_TABLE_BYTES.store(mib << 20, Ordering::Relaxed);
+    super::super::tables::follow_table_bound(mib << 20);
     Ok(())
 }
 
