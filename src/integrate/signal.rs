@@ -51,7 +51,7 @@
 //! springs and fixed ends and their dampers: `M X'' + C X' + K X = f s + a K r d + a C r d'`
 //! (`f` = [`signal_load_vector`], the inertia at the fixed ends included; the signal `s` is the
 //! base acceleration per `a` with the sign of the relative model's load, `d'' = -s`). `d` is
-//! sampled on the grid of `s` (linear in between, [`BaseMotion`]), so on interval `k` the base
+//! sampled on the grid of `s` (linear in between, `BaseMotion`), so on interval `k` the base
 //! adds the ramp `a K r (d_k + e_k u)` and the constant `a C r e_k` (`e_k` the slope), whose
 //! particular solution is, as above,
 //!
@@ -213,7 +213,7 @@ impl Signal {
 
 /// The load vector a signal drives (n): the cosine load `force` plus the base's inertial load
 /// `a M r` (module docs); with the stops fixed in space, the model's own force (without the
-/// base's pull `a K r`, which the base displacement drives, [`BaseMotion`]) plus the base's
+/// base's pull `a K r`, which the base displacement drives, `BaseMotion`) plus the base's
 /// inertia at the fixed ends, `B - a M r`.
 pub fn signal_load_vector(sys: &System) -> DVector<f64> {
     let force = sys.base_strain.as_ref().map_or(&sys.force, |b| &b.force);
