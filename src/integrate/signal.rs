@@ -201,6 +201,18 @@ impl Signal {
         k
     }
 
+    /// The value at `time` in interval `k` (`interval_of(time)`), the interval's start sample
+    /// plus the slope times the time since it (the last sample from the end on), and the slope.
+    fn value_and_slope_in(&self, k: usize, time: Time, t_period: f64) -> (f64, f64) {
+        let a = self.slope(k);
+        let v = if k + 1 >= self.samples.len() {
+            self.samples[self.samples.len() - 1]
+        } else {
+            self.samples[k] + a * self.time_of(k, t_period).until(time, t_period)
+        };
+        (v, a)
+    }
+
     /// Slope `a_k` of interval `k` (0 from the last sample on).
     pub fn slope(&self, k: usize) -> f64 {
         if k + 1 >= self.samples.len() {
@@ -415,12 +427,7 @@ impl SignalLoad {
     ) {
         let sig = &self.signal;
         let k = sig.interval_of(time, t_period);
-        let a = sig.slope(k);
-        let s0 = if k + 1 >= sig.samples.len() {
-            sig.samples[sig.samples.len() - 1]
-        } else {
-            sig.samples[k] + a * sig.time_of(k, t_period).until(time, t_period)
-        };
+        let (s0, a) = sig.value_and_slope_in(k, time, t_period);
         let (q, d) = (&terms.q, &terms.d);
         let n = q.len();
         for i in 0..n {
@@ -431,13 +438,7 @@ impl SignalLoad {
         }
         // A moving base: the ramp `d0 + e u` of `a K r` and the constant `a C r e`.
         if let (Some(bm), Some(bt)) = (&self.base, &terms.base) {
-            let sig = &bm.signal;
-            let e = sig.slope(k);
-            let d0 = if k + 1 >= sig.samples.len() {
-                sig.samples[sig.samples.len() - 1]
-            } else {
-                sig.samples[k] + e * sig.time_of(k, t_period).until(time, t_period)
-            };
+            let (d0, e) = bm.signal.value_and_slope_in(k, time, t_period);
             for i in 0..n {
                 p0[i] += bt.q[i] * d0 + (bt.h[i] - bt.d[i]) * e;
                 p0[n + i] += bt.q[i] * e;

@@ -392,7 +392,15 @@ impl StateTable {
 }
 
 impl Forced {
-    /// The eager part of state `s` at `omega`: first-order matrix, loads and particular solution
+    /// [`Forced::with_base`] with the model's [`FirstOrderBase`] built for this one state (the
+    /// tests' entry; the integrator keeps one base for all its states).
+    #[cfg(test)]
+    pub(crate) fn new(sys: &System, s: FaceSet, omega: f64) -> Result<Forced, ModelError> {
+        Forced::with_base(sys, &sys.first_order_base()?, s, omega)
+    }
+
+    /// The eager part of state `s` at `omega`, `A_s` from the model's [`FirstOrderBase`]
+    /// ([`System::first_order_matrix_from`]): first-order matrix, loads and particular solution
     /// (`O(n^3)` LU solves). `y' = A_s y + g_s + b cos(omega tau) (+ b_sin sin(omega tau))`:
     /// constant part `K_s x = g_s`, harmonic part `(K_s - omega^2 M + i omega C_s) X = F`,
     /// `Y = (X, i omega X)` with the complex load `F = force + omega^2 base - i force_sin`
@@ -403,13 +411,6 @@ impl Forced {
     /// [`ModelError::Resonance`] at an undamped resonance of `s` (a singular dynamic stiffness,
     /// or an amplification above [`RESONANCE_LIMIT`]); [`ModelError::Linalg`] for a singular
     /// `M` or `K_s`.
-    #[cfg(test)]
-    pub(crate) fn new(sys: &System, s: FaceSet, omega: f64) -> Result<Forced, ModelError> {
-        Forced::with_base(sys, &sys.first_order_base()?, s, omega)
-    }
-
-    /// [`Forced::new`] with the model's [`FirstOrderBase`] computed once
-    /// ([`System::first_order_matrix_from`]).
     pub(crate) fn with_base(
         sys: &System,
         base: &FirstOrderBase,

@@ -327,8 +327,14 @@ impl System {
         let mut minv_k = std::borrow::Cow::Borrowed(&base.minv_k);
         let mut minv_c = std::borrow::Cow::Borrowed(&base.minv_c);
         let singular = || ModelError::Linalg("mass matrix is singular".into());
+        let mut solved: Vec<usize> = Vec::new();
         for (i, _, _) in self.engaged(s) {
             let d = self.sites[i].dof;
+            // Both faces of a preloaded site may be engaged: its column once.
+            if solved.contains(&d) {
+                continue;
+            }
+            solved.push(d);
             // The column of `K_s` (`C_s`) at `d`, summed as `stiffness_in` (`damping_in`) does.
             let (mut kd, mut cd) = (self.stiffness.column(d).into_owned(), None);
             for (j, _, f) in self.engaged(s) {

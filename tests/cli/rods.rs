@@ -372,6 +372,36 @@ fn fixed_stops_from_a_scene_or_the_command_line_are_one_model() {
     assert_eq!(doc["base"][0].as_f64(), Some(0.0));
 }
 
+/// `random --band 1,8 --rms 1 --batch-factor 5 --json` with `extra` arguments: its JSON, the
+/// contact node's RMS interval and its linear reference.
+fn random_band_1_8(extra: &[&str]) -> (Value, (f64, f64), f64) {
+    let mut args = vec![
+        "random",
+        "--band",
+        "1,8",
+        "--rms",
+        "1",
+        "--batch-factor",
+        "5",
+    ];
+    args.push("--json");
+    args.extend(extra);
+    let v: Value = serde_json::from_slice(&run_ok(&args).stdout).unwrap();
+    let rms = &v["rms"][v["contact_dof"].as_u64().unwrap() as usize];
+    let interval = (rms["lo"].as_f64().unwrap(), rms["hi"].as_f64().unwrap());
+    let lin = v["linear_rms_contact"].as_f64().unwrap();
+    (v, interval, lin)
+}
+
+/// The spectrum of [`random_band_1_8`].
+fn band_1_8() -> vibroimpact::random::Spectrum {
+    vibroimpact::random::Spectrum::Band {
+        lo: 1.0,
+        hi: 8.0,
+        rms: 1.0,
+    }
+}
+
 /// `random` with the stops fixed in space under a base amplitude runs (the base's displacement
 /// synthesized with the load, docs/supports.md "Stops fixed in space"): its linear reference is
 /// the library's `linear_variance` of the absolute model, and a run too weak to reach a stop
@@ -388,37 +418,19 @@ fn random_runs_with_the_stops_fixed_in_space() {
         "--set",
         "force.amplitude=0",
     ];
-    let mut args = vec![
-        "random",
-        "--band",
-        "1,8",
-        "--rms",
-        "1",
-        "--batch-factor",
-        "5",
-    ];
-    args.extend(["--transient-factor", "1", "--json"]);
-    args.extend(sets);
-    let out = run_ok(&args);
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut extra = vec!["--transient-factor", "1"];
+    extra.extend(sets);
+    let (_, (lo, hi), reported) = random_band_1_8(&extra);
     let mut cfg = vibroimpact::model::ModelConfig::default();
     cfg.base.amplitude = 1e-3;
     cfg.base.fixed_stops = true;
     cfg.force.amplitude = 0.0;
     let sys = cfg.build().unwrap();
-    let spec = vibroimpact::random::Spectrum::Band {
-        lo: 1.0,
-        hi: 8.0,
-        rms: 1.0,
-    };
     let c = sys.sites[0].dof;
-    let lin = vibroimpact::random::linear_variance(&sys, &spec, c, 100_000)
+    let lin = vibroimpact::random::linear_variance(&sys, &band_1_8(), c, 100_000)
         .unwrap()
         .sqrt();
-    let reported = v["linear_rms_contact"].as_f64().unwrap();
     assert!((reported / lin - 1.0).abs() < 1e-9, "{reported} vs {lin}");
-    let rms = &v["rms"][v["contact_dof"].as_u64().unwrap() as usize];
-    let (lo, hi) = (rms["lo"].as_f64().unwrap(), rms["hi"].as_f64().unwrap());
     assert!(lo <= lin && lin <= hi, "[{lo}, {hi}] around {lin}");
     let csv = dir.join("h.csv");
     let mut zero = vec!["random", "--band", "0,8", "--rms", "1", "--csv"];
@@ -452,22 +464,8 @@ fn the_linear_reference_under_gravity_includes_the_static_deflection() {
         "--set",
         "force.amplitude=0",
     ];
-    let mut args = vec![
-        "random",
-        "--band",
-        "1,8",
-        "--rms",
-        "1",
-        "--batch-factor",
-        "5",
-    ];
-    args.push("--json");
-    args.extend(sets);
-    let v: Value = serde_json::from_slice(&run_ok(&args).stdout).unwrap();
+    let (v, (lo, hi), lin) = random_band_1_8(&sets);
     let c = v["contact_dof"].as_u64().unwrap() as usize;
-    let rms = &v["rms"][c];
-    let (lo, hi) = (rms["lo"].as_f64().unwrap(), rms["hi"].as_f64().unwrap());
-    let lin = v["linear_rms_contact"].as_f64().unwrap();
     assert_eq!(v["faces"][0]["impacts"], 0, "no stop reached");
     assert!(lo <= lin && lin <= hi, "[{lo}, {hi}] around {lin}");
     let mut cfg = vibroimpact::model::ModelConfig::default();
@@ -478,12 +476,7 @@ fn the_linear_reference_under_gravity_includes_the_static_deflection() {
     cfg.base.amplitude = 1e-3;
     cfg.force.amplitude = 0.0;
     let sys = cfg.build().unwrap();
-    let spec = vibroimpact::random::Spectrum::Band {
-        lo: 1.0,
-        hi: 8.0,
-        rms: 1.0,
-    };
-    let var = vibroimpact::random::linear_variance(&sys, &spec, c, 100_000).unwrap();
+    let var = vibroimpact::random::linear_variance(&sys, &band_1_8(), c, 100_000).unwrap();
     let rest = sys.constant.as_ref().unwrap().rest[c];
     assert!(
         rest.abs() > 3.0 * var.sqrt(),
