@@ -147,7 +147,12 @@ impl RootFinder {
     /// no other function can cross before it, the end if the interval is proven free, else the
     /// step to take (the smallest safe step, at least `h_min`).
     #[inline(always)]
-    fn decide<T: Copy>(&self, switches: &[Option<Switch<T>>], s: f64, s_end: f64) -> Decision<T> {
+    pub(crate) fn decide<T: Copy>(
+        &self,
+        switches: &[Option<Switch<T>>],
+        s: f64,
+        s_end: f64,
+    ) -> Decision<T> {
         // The earliest landing, and the smallest safe step of the other functions: a landing
         // is taken only if no other function can cross before it.
         let mut hit: Option<(f64, usize, T)> = None;
@@ -168,7 +173,21 @@ impl RootFinder {
                 h_other = h_other.min(sw.safe);
             }
         }
-        if let Some((se, _, target)) = hit {
+        self.conclude(hit.map(|(se, _, t)| (se, t)), (h, h_other), s, s_end)
+    }
+
+    /// The end of [`RootFinder::decide`], shared with the exact integrator's many-site slots:
+    /// from the earliest landing `hit` (`(s + u, target)`), the smallest safe step `h` of all
+    /// functions and `h_other` of the others than the landing one (each at most `h_max`).
+    #[inline(always)]
+    pub(crate) fn conclude<T: Copy>(
+        &self,
+        hit: Option<(f64, T)>,
+        (h, h_other): (f64, f64),
+        s: f64,
+        s_end: f64,
+    ) -> Decision<T> {
+        if let Some((se, target)) = hit {
             if se <= s_end && se <= s + h_other {
                 return Decision::Done(Found::Root { s: se, target });
             }
@@ -185,7 +204,7 @@ impl RootFinder {
 }
 
 /// What one step of the search decided.
-enum Decision<T> {
+pub(crate) enum Decision<T> {
     /// The search is over.
     Done(Found<T>),
     /// Step on by this length.

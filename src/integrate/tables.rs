@@ -137,10 +137,13 @@ pub(crate) struct Eigen {
     /// The representatives' eigenvectors: column `k` holds `V[i, k]`, `i < 2n`; the state at a
     /// piece end ([`super::panel::modal_sum`]).
     pub(crate) vcols: Panel,
-    /// `|lambda_j|^2`.
-    pub(crate) lambda_abs2: Vec<f64>,
     /// Representatives ordered by `|lambda|` descending (fastest first), for the split bound.
     pub(crate) fast_first: Vec<usize>,
+    /// `Re lambda`, `Im lambda` and `|lambda|^2` in the order `fast_first`, as every site's
+    /// terms take them at a piece start (`super::terms::ActiveTerms::start`).
+    pub(crate) ff_re: Vec<f64>,
+    pub(crate) ff_im: Vec<f64>,
+    pub(crate) ff_abs2: Vec<f64>,
 }
 
 impl Eigen {
@@ -348,14 +351,22 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     let lambda_abs2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
     let mut fast_first: Vec<usize> = (0..r).collect();
     fast_first.sort_by(|&a, &b| lambda_abs2[b].total_cmp(&lambda_abs2[a]));
+    let ff = |f: &dyn Fn(usize) -> f64| fast_first.iter().map(|&k| f(k)).collect::<Vec<f64>>();
+    let (ff_re, ff_im, ff_abs2) = (
+        ff(&|k| lambda[k].re),
+        ff(&|k| lambda[k].im),
+        ff(&|k| lambda_abs2[k]),
+    );
     Ok(Eigen {
         a,
         lambda,
         weight,
         vinv_t,
         vcols,
-        lambda_abs2,
         fast_first,
+        ff_re,
+        ff_im,
+        ff_abs2,
     })
 }
 

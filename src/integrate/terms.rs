@@ -98,22 +98,26 @@ impl ActiveTerms {
         }
     }
 
-    /// Start a piece: every term `k` in the order `order` (fastest first), with eigenvalue
-    /// `lambda[k]`, `|lambda_k|^2 = lambda_abs2[k]`, contact-row weight `w[k]` and `|w_k| = wmag[k]`;
-    /// nothing dropped.
+    /// Start a piece: every term `k` in the order `order` (fastest first), whose eigenvalues'
+    /// real and imaginary parts and `|lambda|^2` are `lre`, `lim`, `l2` already in that order,
+    /// with the contact-row weight `w_k = row_k z_k weight_k` (the site's row of `V`, the modal
+    /// coordinate, 1 or 2 for a conjugate pair) and `|w_k|`; nothing dropped.
     pub(crate) fn start(
         &mut self,
         order: &[usize],
-        lambda: &[C64],
-        lambda_abs2: &[f64],
-        w: &[C64],
-        wmag: &[f64],
+        (lre, lim, l2): (&[f64], &[f64], &[f64]),
+        (row, z, weight): (&[C64], &[C64], &[f64]),
     ) {
+        let r = order.len();
+        self.lre[..r].copy_from_slice(lre);
+        self.lim[..r].copy_from_slice(lim);
+        self.l2[..r].copy_from_slice(l2);
         for (i, &k) in order.iter().enumerate() {
-            (self.lre[i], self.lim[i]) = (lambda[k].re, lambda[k].im);
-            (self.wre[i], self.wim[i]) = (w[k].re, w[k].im);
-            self.wmag[i] = wmag[k];
-            self.l2[i] = lambda_abs2[k];
+            let w = row[k] * z[k] * weight[k];
+            (self.wre[i], self.wim[i]) = (w.re, w.im);
+            // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured): the
+            // 1-2 ulps it may differ by are inside the padding of the bounds.
+            self.wmag[i] = w.norm_sqr().sqrt();
         }
         // Whole blocks: the lanes past `n` get zero coefficients (finite products).
         let full = order.len().div_ceil(L) * L;
@@ -411,7 +415,16 @@ mod tests {
             let mut order: Vec<usize> = (0..r).collect();
             order.sort_by(|&a, &b| l2[b].total_cmp(&l2[a]));
             let mut terms = ActiveTerms::new(r);
-            terms.start(&order, &lambda, &l2, &w, &wmag);
+            let in_order =
+                |f: &dyn Fn(usize) -> f64| order.iter().map(|&k| f(k)).collect::<Vec<_>>();
+            let (lre, lim, lo2) = (
+                in_order(&|k| lambda[k].re),
+                in_order(&|k| lambda[k].im),
+                in_order(&|k| l2[k]),
+            );
+            // w_k = w_k * 1 * 1: the same bits.
+            let ones = vec![C64::new(1.0, 0.0); r];
+            terms.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
             let mut lanes = Lanes::new(r + 1);
             let mut active = order.clone();
             let mut s = 0.0;

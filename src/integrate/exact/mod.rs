@@ -60,7 +60,7 @@
 //! For the paper's one-site rod every floating-point operation is that of the one-site
 //! integrator this one replaced (the golden snapshots and `validation/regress` are unchanged).
 
-use super::root::{Found, RootFinder, Switch};
+use super::root::{Found, RootFinder};
 use super::{check_omega, Event, EventKind, IntegrateError, Integrator, State, Step, Time};
 use crate::model::{FaceId, FaceSet, FirstOrderBase, ModelError, Side, Site, System};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -154,7 +154,7 @@ pub struct ExactIntegrator {
     probes: Vec<Probe>,
     /// Per face slot (`2 site + side`): the switch functions of the last probe (the target is
     /// the slot).
-    slots: Vec<Option<Switch<u8>>>,
+    slots: search::Slots,
     /// Per face slot: the local time of the current piece up to which the face is proven not
     /// to cross (its site's last probe plus its safe step; `-inf` when its site must be probed
     /// at the next probe, `+inf` for a face not watched in the piece). `search`'s module docs.
@@ -195,9 +195,6 @@ pub struct ExactIntegrator {
 /// Per site: the search buffers of the current piece.
 #[derive(Debug, Clone)]
 struct SiteBuf {
-    w: Vec<C64>,
-    /// `|w_k|` of the current piece.
-    wmag: Vec<f64>,
     /// The terms of the current piece still above the drop level, and their values at the last
     /// probe ([`super::terms`]).
     terms: ActiveTerms,
@@ -248,8 +245,6 @@ impl ExactIntegrator {
             None
         };
         let buf = SiteBuf {
-            w: vec![C64::new(0.0, 0.0); rmax],
-            wmag: vec![0.0; rmax],
             terms: ActiveTerms::new(rmax),
         };
         Ok(ExactIntegrator {
@@ -268,7 +263,7 @@ impl ExactIntegrator {
             zi: vec![0.0; rmax],
             sites: vec![buf; sys.sites.len()],
             probes: vec![Probe::default(); sys.sites.len()],
-            slots: vec![None; nslots],
+            slots: search::Slots::new(nslots),
             until: vec![f64::NEG_INFINITY; nslots],
             every_site: false,
             gap_scale: sys.sites.iter().map(Site::gap_scale).collect(),
@@ -350,7 +345,7 @@ impl ExactIntegrator {
         if let Some(sl) = &self.signal {
             t.signal = Some(SignalTerms::new(&self.sys, s, sl)?);
         }
-        let bytes = store::table_bytes(&t, self.slots.len());
+        let bytes = store::table_bytes(&t, self.slots.len);
         Ok(self.keep(t, bytes, self.table_budget))
     }
 
@@ -533,7 +528,7 @@ impl ExactIntegrator {
     }
 
     /// Start a piece at `state` (table `ti`): modal coordinates `z = V^-1 (y - y_p)`, and per
-    /// site the weights `w` of its dof's sum.
+    /// site the weights `w` of its dof's sum (`ActiveTerms::start`).
     fn start_piece(&mut self, ti: usize, state: &State) {
         self.counters.pieces += 1;
         self.counters.engaged_pieces += u64::from(!state.faces.is_free());
@@ -547,29 +542,16 @@ impl ExactIntegrator {
         self.r.copy_from(&state.y);
         self.r -= &self.yp;
         let rcount = tab.lambda.len();
+        let e = &tab.eigen;
         // Every site is probed at the piece's first probe.
         self.until.fill(f64::NEG_INFINITY);
         // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`).
         tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
         for (b, row) in self.sites.iter_mut().zip(&tab.rows) {
-            let (w, wmag) = (&mut b.w[..rcount], &mut b.wmag[..rcount]);
-            for (((w, m), (&r, &acc)), &wt) in w
-                .iter_mut()
-                .zip(wmag.iter_mut())
-                .zip(row.iter().zip(&self.z[..rcount]))
-                .zip(tab.weight())
-            {
-                *w = r * acc * wt;
-                // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured):
-                // the 1-2 ulps it may differ by are inside the padding of the bounds.
-                *m = w.norm_sqr().sqrt();
-            }
             b.terms.start(
-                &tab.eigen.fast_first,
-                &tab.lambda,
-                &tab.eigen.lambda_abs2,
-                &b.w,
-                &b.wmag,
+                &e.fast_first,
+                (&e.ff_re, &e.ff_im, &e.ff_abs2),
+                (row, &self.z[..rcount], tab.weight()),
             );
         }
     }
@@ -637,7 +619,7 @@ impl ExactIntegrator {
         }
         state.faces = to;
         // The new state's table from the transition cache (one switch) or the index.
-        let nslots = self.slots.len();
+        let nslots = self.slots.len;
         let cached = if more {
             self.index.get(&to).copied()
         } else {
@@ -750,15 +732,13 @@ impl Integrator for ExactIntegrator {
         };
         let tau0 = state.time.tau(self.t_period);
         // One site (the paper's rod): the two slots by value, a loop of known length.
-        let found = if self.slots.len() == 2 {
+        let found = if self.slots.len == 2 {
             finder.first_root(0.0, s_end, |s| {
                 self.switches_one(ti, phase0, s, s_end, tau0)
             })
         } else {
             let mut slots = std::mem::take(&mut self.slots);
-            let found = finder.first_root_in(0.0, s_end, &mut slots, |s, out| {
-                self.switches_many(ti, (phase0, s, s_end, tau0), out)
-            });
+            let found = self.first_switch_many(&finder, ti, (phase0, s_end, tau0), &mut slots);
             self.slots = slots;
             found
         };

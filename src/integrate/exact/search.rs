@@ -26,8 +26,17 @@
 //! The simultaneous-crossing test of a switch uses each site's scale from its last probe, which
 //! is at least the scale now (the terms' magnitudes only decay within a piece), so its tolerance
 //! stays at the round-off level.
+//!
+//! # The slots as arrays
+//! A many-site probe keeps its switch functions as arrays ([`Slots`]: which slots hold one and
+//! which land as bit masks, an absent slot's safe step infinite), so the minima of the
+//! refinement and of the search's decision run over plain numbers; the decision is
+//! [`RootFinder`]'s, the same comparisons in the same order (`tests`), and a face's safe step,
+//! landing and split bound are the one-site path's helpers. On the reduced 8-site rod the
+//! `Option` slots' loops were a third of the run (`docs/performance.md`, "The many-site search
+//! on arrays").
 
-use super::super::root::{newton_lands, safe_step, Switch};
+use super::super::root::{newton_lands, safe_step, Decision, Found, RootFinder, Switch};
 use super::super::terms::{split_safe_step, Sums};
 use super::super::IntegrateError;
 use super::{ExactIntegrator, C64};
@@ -112,24 +121,50 @@ impl ExactIntegrator {
         tol_t: f64,
         pair: &mut [Option<Switch<u8>>],
     ) {
-        // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
-        // largest term of the sum; looser when set by `with_root_tol`.
-        let tol = self.root_tol * (p.scale + self.gap_scale[j]);
         let site = &self.sys.sites[j];
         for ((side, t), slot) in watched(site, j, st, p.x, p.v).into_iter().zip(pair) {
             *slot = t.map(|(g, d, _)| {
-                // Landing on a root: `g` at the tolerance, or the Newton step's error bracket
-                // below the round-off of the switch's phase.
-                let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
+                let (safe, land) = self.face_switch(j, p, tol_t, (g, d));
                 Switch {
                     g,
                     d,
-                    safe: safe_step(g, d, p.curv),
-                    land: landed.then(|| g.max(0.0) / -d),
+                    safe,
+                    land,
                     target: (2 * j + side.offset()) as u8,
                 }
             });
         }
+    }
+
+    /// The safe step of a face of site `j` whose switch function is `g`, `g' = d` at the probe
+    /// `p`, and its landing step if it lands (`tol_t` the round-off of the switch's phase).
+    #[inline(always)]
+    fn face_switch(
+        &self,
+        j: usize,
+        p: &Probe,
+        tol_t: f64,
+        (g, d): (f64, f64),
+    ) -> (f64, Option<f64>) {
+        // Root tolerance on g: by default the round-off level, a few ulps (16 eps) of the
+        // largest term of the sum; looser when set by `with_root_tol`.
+        let tol = self.root_tol * (p.scale + self.gap_scale[j]);
+        // Landing on a root: `g` at the tolerance, or the Newton step's error bracket below the
+        // round-off of the switch's phase.
+        let landed = d < 0.0 && (g <= tol || newton_lands(g, d, p.curv, tol_t));
+        (safe_step(g, d, p.curv), landed.then(|| g.max(0.0) / -d))
+    }
+
+    /// The split bound's safe step of face slot `i` (site `i / 2`, probe `p`) in state `st`
+    /// from its `g`, `g' = d`.
+    #[inline(always)]
+    fn split_step(&self, st: FaceSet, i: usize, p: &Probe, (g, d): (f64, f64)) -> f64 {
+        let j = i / 2;
+        let tol = self.root_tol * (p.scale + self.gap_scale[j]);
+        // sigma: +1 where g = x - threshold (an engaged positive face, a free negative one).
+        let engaged = st.0 & (1 << i) != 0;
+        let sigma = if engaged == (i % 2 == 0) { 1.0 } else { -1.0 };
+        split_safe_step(g, d, sigma, p.curv, tol, &self.sites[j].terms)
     }
 
     /// Refine by the split bound only the slot that limits the step, and another only if the
@@ -164,13 +199,7 @@ impl ExactIntegrator {
                 break;
             }
             *refined |= 1 << i;
-            let j = i / 2;
-            let p = probe(j);
-            let tol = self.root_tol * (p.scale + self.gap_scale[j]);
-            // sigma: +1 where g = x - threshold (an engaged positive face, a free negative one).
-            let engaged = st.0 & (1 << i) != 0;
-            let sigma = if engaged == (i % 2 == 0) { 1.0 } else { -1.0 };
-            w.safe = split_safe_step(w.g, w.d, sigma, p.curv, tol, &self.sites[j].terms);
+            w.safe = self.split_step(st, i, &probe(i / 2), (w.g, w.d));
         }
     }
 
@@ -219,7 +248,7 @@ impl ExactIntegrator {
         (ti, j): (usize, usize),
         (phase0, s, tau0, tol_t): (f64, f64, f64, f64),
         ph: &mut Option<C64>,
-        out: &mut [Option<Switch<u8>>],
+        out: &mut Slots,
     ) -> Result<(), IntegrateError> {
         let st = self.tables[ti].faces;
         let p = self.probe_site(ti, j, phase0, s, ph);
@@ -227,8 +256,64 @@ impl ExactIntegrator {
             return Err(IntegrateError::NonFinite { tau: tau0 + s });
         }
         self.probes[j] = p;
-        self.site_slots(st, j, &p, tol_t, &mut out[2 * j..2 * j + 2]);
+        // The two slots as `site_slots` forms them.
+        let site = &self.sys.sites[j];
+        for (side, t) in watched(site, j, st, p.x, p.v) {
+            let i = 2 * j + side.offset();
+            let bit = 1u64 << i;
+            match t {
+                Some((g, d, _)) => {
+                    let (safe, land) = self.face_switch(j, &p, tol_t, (g, d));
+                    out.present |= bit;
+                    (out.g[i], out.d[i], out.safe[i]) = (g, d, safe);
+                    match land {
+                        Some(u) => {
+                            out.landing |= bit;
+                            out.land[i] = u;
+                        }
+                        None => out.landing &= !bit,
+                    }
+                }
+                None => {
+                    out.present &= !bit;
+                    out.landing &= !bit;
+                    out.safe[i] = f64::INFINITY;
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// [`ExactIntegrator::refine`] on the slots of a many-site probe: the split bound of the
+    /// slot that limits the step (the first of the smallest safe steps), again while the
+    /// refined one was limiting, fresh, unrefined, not landing and short of `s_end`.
+    #[inline(always)]
+    fn refine_slots(
+        &self,
+        st: FaceSet,
+        (s, s_end): (f64, f64),
+        out: &mut Slots,
+        (fresh, refined): (u64, &mut u64),
+    ) {
+        loop {
+            // An absent slot's safe step is infinite, and a limiting infinite step ends the
+            // loop as `s + h >= s_end` does in `refine`.
+            let (mut i, mut h) = (usize::MAX, f64::INFINITY);
+            for (k, &u) in out.safe[..out.len].iter().enumerate() {
+                if u < h {
+                    (i, h) = (k, u);
+                }
+            }
+            if i == usize::MAX {
+                break;
+            }
+            let bit = 1u64 << i;
+            if fresh & bit == 0 || *refined & bit != 0 || out.landing & bit != 0 || s + h >= s_end {
+                break;
+            }
+            *refined |= bit;
+            out.safe[i] = self.split_step(st, i, &self.probes[i / 2], (out.g[i], out.d[i]));
+        }
     }
 
     /// The switch functions at local time `s` of every site into `out` (one slot per face):
@@ -237,7 +322,7 @@ impl ExactIntegrator {
         &mut self,
         ti: usize,
         (phase0, s, s_end, tau0): (f64, f64, f64, f64),
-        out: &mut [Option<Switch<u8>>],
+        out: &mut Slots,
     ) -> Result<(), IntegrateError> {
         let st = self.tables[ti].faces;
         self.count_probe(st);
@@ -252,22 +337,22 @@ impl ExactIntegrator {
                 fresh |= 0b11 << (2 * j);
             } else {
                 for i in [2 * j, 2 * j + 1] {
-                    if let Some(w) = out[i].as_mut() {
-                        w.safe = self.until[i] - s;
-                        w.land = None;
+                    if out.present & (1 << i) != 0 {
+                        out.safe[i] = self.until[i] - s;
                     }
                 }
+                out.landing &= !(0b11 << (2 * j));
             }
         }
         let mut refined = 0u64;
-        let probes = std::mem::take(&mut self.probes);
-        self.refine(st, (s, s_end), out, (fresh, &mut refined), |j| probes[j]);
-        self.probes = probes;
+        self.refine_slots(st, (s, s_end), out, (fresh, &mut refined));
         // The step the fresh slots allow; a remaining proof shorter than it is renewed.
-        let h = (0..out.len())
-            .filter(|i| fresh & (1 << i) != 0)
-            .filter_map(|i| out[i].map(|w| w.safe))
-            .fold(f64::INFINITY, f64::min);
+        let mut h = f64::INFINITY;
+        for i in 0..out.len {
+            if fresh & out.present & (1 << i) != 0 {
+                h = h.min(out.safe[i]);
+            }
+        }
         let mut more = false;
         for j in 0..nsites {
             if fresh & (0b11 << (2 * j)) == 0 && self.remaining(j, s) < h {
@@ -277,21 +362,106 @@ impl ExactIntegrator {
             }
         }
         if more {
-            let probes = std::mem::take(&mut self.probes);
-            self.refine(st, (s, s_end), out, (fresh, &mut refined), |j| probes[j]);
-            self.probes = probes;
+            self.refine_slots(st, (s, s_end), out, (fresh, &mut refined));
         }
         // The fresh slots' proofs; a pending landing makes its site due at the next probe.
-        for (i, w) in out.iter().enumerate() {
-            if fresh & (1 << i) != 0 {
-                self.until[i] = match w {
-                    None => f64::INFINITY,
-                    Some(w) if w.land.is_some() => f64::NEG_INFINITY,
-                    Some(w) => s + w.safe,
+        for i in 0..out.len {
+            let bit = 1u64 << i;
+            if fresh & bit != 0 {
+                self.until[i] = if out.present & bit == 0 {
+                    f64::INFINITY
+                } else if out.landing & bit != 0 {
+                    f64::NEG_INFINITY
+                } else {
+                    s + out.safe[i]
                 };
             }
         }
         Ok(())
+    }
+
+    /// The first switch of the piece with table `ti` on `[0, s_end]` of a many-site model: the
+    /// search of [`RootFinder::first_root_in`] over the slots of [`ExactIntegrator::switches_many`],
+    /// its decision on their arrays (the same comparisons in the same order, so the same
+    /// result).
+    pub(super) fn first_switch_many(
+        &mut self,
+        finder: &RootFinder,
+        ti: usize,
+        (phase0, s_end, tau0): (f64, f64, f64),
+        out: &mut Slots,
+    ) -> Result<Found<u8>, IntegrateError> {
+        let mut s = 0.0;
+        for _ in 0..finder.max_steps {
+            self.switches_many(ti, (phase0, s, s_end, tau0), out)?;
+            match out.decide(finder, s, s_end) {
+                Decision::Done(found) => return Ok(found),
+                Decision::Advance(h) => s += h,
+            }
+        }
+        Ok(Found::StepLimit { s })
+    }
+}
+
+/// The switch functions of a many-site probe, one slot per face (`2 site + side`, which is also
+/// the target), as arrays, so that the search's minima run over plain numbers; at most 64
+/// slots (`MAX_SITES` is 16).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Slots {
+    /// Slots in use (`2 N`).
+    pub(super) len: usize,
+    /// Bit `i`: slot `i` holds a switch function (its face was watched at its site's last probe).
+    pub(super) present: u64,
+    /// Bit `i`: slot `i` lands on its root ([`Switch::land`]).
+    pub(super) landing: u64,
+    /// `g`, `g'` of the site's last probe.
+    g: Vec<f64>,
+    d: Vec<f64>,
+    /// The safe step; infinite for an absent slot.
+    safe: Vec<f64>,
+    /// The landing step where `landing` has the bit.
+    land: Vec<f64>,
+}
+
+impl Slots {
+    /// `n` empty slots.
+    pub(super) fn new(n: usize) -> Slots {
+        assert!(n <= 64, "at most 64 face slots");
+        Slots {
+            len: n,
+            present: 0,
+            landing: 0,
+            g: vec![0.0; n],
+            d: vec![0.0; n],
+            safe: vec![f64::INFINITY; n],
+            land: vec![0.0; n],
+        }
+    }
+
+    /// One step of the search at `s`: [`RootFinder`]'s decision on these slots (the earliest
+    /// landing, the first of equal ones; the smallest safe steps; an absent slot's is infinite
+    /// and leaves them as they are).
+    #[inline(always)]
+    fn decide(&self, finder: &RootFinder, s: f64, s_end: f64) -> Decision<u8> {
+        let mut hit: Option<(f64, usize)> = None;
+        let mut bits = self.landing & self.present;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let se = s + self.land[i];
+            if hit.is_none_or(|(sh, _)| se < sh) {
+                hit = Some((se, i));
+            }
+        }
+        let mut h = finder.h_max;
+        let mut h_other = finder.h_max;
+        for (i, &u) in self.safe[..self.len].iter().enumerate() {
+            h = h.min(u);
+            if hit.is_none_or(|(_, j)| j != i) {
+                h_other = h_other.min(u);
+            }
+        }
+        finder.conclude(hit.map(|(se, i)| (se, i as u8)), (h, h_other), s, s_end)
     }
 }
 
@@ -347,4 +517,68 @@ pub struct SearchCounters {
     /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
     /// `tests/integrate/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
     pub engaged_probes: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The decision on the slot arrays is [`RootFinder`]'s on the same switch functions as
+    /// `Option` slots: random slot sets (absent slots, infinite and equal safe steps, several
+    /// landings, ties) at random `s`, `s_end`, 20000 cases.
+    #[test]
+    fn the_slot_arrays_decide_as_the_root_finder() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let finder = RootFinder {
+            h_min: 1e-12,
+            h_max: f64::INFINITY,
+            max_steps: 10,
+        };
+        let pick = |r: u64| [0.5, 1.0, 1.0, 0.25, 2.0, f64::INFINITY, 1e-13, 3.0][(r % 8) as usize];
+        let key = |d: Decision<u8>| match d {
+            Decision::Done(Found::Root { s, target }) => (0, s, target),
+            Decision::Done(Found::End) => (1, 0.0, 0),
+            Decision::Done(Found::StepLimit { s }) => (2, s, 0),
+            Decision::Advance(h) => (3, h, 0),
+        };
+        for _ in 0..20000 {
+            let n = 2 * (1 + (next() % 6) as usize);
+            let mut slots = Slots::new(n);
+            let mut opt: Vec<Option<Switch<u8>>> = vec![None; n];
+            for (i, o) in opt.iter_mut().enumerate() {
+                let r = next();
+                if r % 4 == 0 {
+                    continue;
+                }
+                let safe = pick(r >> 3);
+                let land = (r % 3 == 0).then(|| pick(r >> 11));
+                slots.present |= 1 << i;
+                slots.safe[i] = safe;
+                if let Some(u) = land {
+                    slots.landing |= 1 << i;
+                    slots.land[i] = u;
+                }
+                *o = Some(Switch {
+                    g: 0.0,
+                    d: 0.0,
+                    safe,
+                    land,
+                    target: i as u8,
+                });
+            }
+            let s = pick(next()) % 1.5;
+            let s_end = s + pick(next()).min(4.0);
+            let a = key(finder.decide(&opt, s, s_end));
+            let b = key(slots.decide(&finder, s, s_end));
+            assert_eq!(a.0, b.0, "{opt:?} s {s} s_end {s_end}");
+            assert_eq!(a.1.to_bits(), b.1.to_bits(), "{opt:?} s {s} s_end {s_end}");
+            assert_eq!(a.2, b.2, "{opt:?} s {s} s_end {s_end}");
+        }
+    }
 }

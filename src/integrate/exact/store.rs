@@ -125,7 +125,7 @@ impl ExactIntegrator {
         self.index.insert(t.faces, i);
         self.tables.push(t);
         self.next
-            .extend(std::iter::repeat_n(UNKNOWN, self.slots.len()));
+            .extend(std::iter::repeat_n(UNKNOWN, self.slots.len));
         self.usage.last.push(0);
         self.usage.bytes.push(bytes);
         self.usage.held += bytes;
@@ -137,7 +137,7 @@ impl ExactIntegrator {
     /// Drop table `i`: the last table takes its index (the index, the transition cache and
     /// the current piece follow it); transitions to `i` are forgotten.
     fn drop_table(&mut self, i: usize) {
-        let nslots = self.slots.len();
+        let nslots = self.slots.len;
         let last = self.tables.len() - 1;
         self.index.remove(&self.tables[i].faces);
         for e in &mut self.next {
