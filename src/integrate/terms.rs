@@ -30,6 +30,40 @@ type C64 = Complex<f64>;
 /// [`ActiveTerms::dropped_curv`] (every `Re lambda_k <= 0`, so they stay bounds).
 pub(crate) const DROP: f64 = 1e-18;
 
+/// The transcendentals of the current probe that its sites share (a many-site model), by the
+/// terms' position in the piece's order: `e^{Re lambda s}`, `sin` and `cos` of `Im lambda s`,
+/// each stamped with the probe it belongs to (the integrator's count of probes, from 1: a new
+/// probe, or piece, makes every entry stale), and the probe whose first site's values are still
+/// in the lanes (`owner`, 0 for none) with that site's positions.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SharedLanes {
+    er: Vec<f64>,
+    sn: Vec<f64>,
+    cs: Vec<f64>,
+    stamp: Vec<u64>,
+    owner: u64,
+    owner_n: usize,
+    owner_pos: Vec<u32>,
+    /// Work buffer: the lanes a site lacks.
+    missing: Vec<u32>,
+}
+
+impl SharedLanes {
+    /// Room for `r` terms, every entry stale.
+    pub(crate) fn new(r: usize) -> SharedLanes {
+        SharedLanes {
+            er: vec![0.0; r],
+            sn: vec![0.0; r],
+            cs: vec![0.0; r],
+            stamp: vec![0; r],
+            owner: 0,
+            owner_n: 0,
+            owner_pos: vec![0; r],
+            missing: vec![0; r],
+        }
+    }
+}
+
 /// The running sums of a probe at one contact dof: `x`, `v = x'`, the curvature bound `curv`
 /// (on `|x''|` from `s` on) and the round-off `scale` (the sum of the terms' magnitudes).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -46,6 +80,9 @@ pub(crate) struct Sums {
 pub(crate) struct ActiveTerms {
     /// Active terms.
     pub(crate) n: usize,
+    /// Per lane, the term's position in the piece's order (fastest first): where a probe's
+    /// transcendentals shared by its sites are kept ([`SharedLanes`]).
+    pos: Vec<u32>,
     lre: Vec<f64>,
     lim: Vec<f64>,
     wre: Vec<f64>,
@@ -78,6 +115,7 @@ impl ActiveTerms {
         let z = || vec![0.0; r];
         ActiveTerms {
             n: 0,
+            pos: (0..r as u32).collect(),
             lre: z(),
             lim: z(),
             wre: z(),
@@ -109,6 +147,9 @@ impl ActiveTerms {
         (row, z, weight): (&[C64], &[C64], &[f64]),
     ) {
         let r = order.len();
+        for (i, p) in self.pos[..r].iter_mut().enumerate() {
+            *p = i as u32;
+        }
         self.lre[..r].copy_from_slice(lre);
         self.lim[..r].copy_from_slice(lim);
         self.l2[..r].copy_from_slice(l2);
@@ -151,6 +192,65 @@ impl ActiveTerms {
         }
     }
 
+    /// Note that the lanes hold this site's transcendentals of probe `id` (just evaluated, the
+    /// probe's first site), so that a later site of the probe can take them
+    /// ([`ActiveTerms::shared_transcendentals`]); the lanes must not be evaluated again before.
+    #[inline]
+    pub(crate) fn hand_over(&self, id: u64, shared: &mut SharedLanes) {
+        shared.owner = id;
+        shared.owner_n = self.n;
+        shared.owner_pos[..self.n].copy_from_slice(&self.pos[..self.n]);
+    }
+
+    /// The lanes' transcendentals of a probe `id` at local time `s > 0` for a site after the
+    /// probe's first: each term of a piece has the argument `lambda_k s` at every site, so the
+    /// values the probe's earlier sites computed are taken (the first site's from the lanes it
+    /// left, [`ActiveTerms::hand_over`]) and only the terms none of them had are evaluated, then
+    /// kept. The lanes compute each lane alone, so every value is the one
+    /// [`ActiveTerms::arguments`] and [`Lanes::eval`] give, bit for bit
+    /// (`tests::shared_transcendentals_are_the_sites_own`).
+    #[inline]
+    pub(crate) fn shared_transcendentals(
+        &self,
+        s: f64,
+        id: u64,
+        lanes: &mut Lanes,
+        shared: &mut SharedLanes,
+    ) {
+        if shared.owner == id {
+            for (q, &p) in shared.owner_pos[..shared.owner_n].iter().enumerate() {
+                let p = p as usize;
+                shared.stamp[p] = id;
+                (shared.er[p], shared.sn[p], shared.cs[p]) =
+                    (lanes.er[q], lanes.sn[q], lanes.cs[q]);
+            }
+            shared.owner = 0;
+        }
+        let n = self.n;
+        let mut k = 0;
+        for i in 0..n {
+            if shared.stamp[self.pos[i] as usize] != id {
+                shared.missing[k] = i as u32;
+                lanes.a[k] = self.lre[i] * s;
+                lanes.b[k] = self.lim[i] * s;
+                k += 1;
+            }
+        }
+        if k > 0 {
+            lanes.eval(k);
+            for (q, &i) in shared.missing[..k].iter().enumerate() {
+                let p = self.pos[i as usize] as usize;
+                shared.stamp[p] = id;
+                (shared.er[p], shared.sn[p], shared.cs[p]) =
+                    (lanes.er[q], lanes.sn[q], lanes.cs[q]);
+            }
+        }
+        for i in 0..n {
+            let p = self.pos[i] as usize;
+            (lanes.er[i], lanes.sn[i], lanes.cs[i]) = (shared.er[p], shared.sn[p], shared.cs[p]);
+        }
+    }
+
     /// The probe's terms from the lanes' transcendentals (lanes `0..n`, as
     /// [`ActiveTerms::arguments`] set them), added to the running sums `acc` in the terms'
     /// order; a term below the drop level ([`DROP`]) is moved to the dropped bounds and removed.
@@ -164,6 +264,7 @@ impl ActiveTerms {
         // The fields as separate slices of `na` lanes (no bounds checks, and the pointers stay
         // in registers: the stores into `px..pc` cannot alias them).
         let ActiveTerms {
+            pos,
             lre,
             lim,
             wre,
@@ -207,6 +308,7 @@ impl ActiveTerms {
             (px[i], pv[i], pm[i], pc[i]) = (sx, sv, sm, sc);
             if i != j {
                 // A drop's compaction (which keeps the order): lane j's coefficients into i.
+                pos[i] = pos[j];
                 for a in [
                     &mut *lre, &mut *lim, &mut *wre, &mut *wim, &mut *wmag, &mut *l2,
                 ] {
@@ -462,5 +564,81 @@ mod tests {
         }
         // The drop path is exercised (and compacts the lanes in order).
         assert!(dropped > 100, "{dropped} terms dropped");
+    }
+
+    /// The transcendentals a site takes from its probe's earlier sites are those it computes
+    /// itself, bit for bit: random pieces of 1-13 terms shared by 2-4 sites whose amplitudes span
+    /// 30 decades (so each drops its own terms and the lanes' layouts part), probes at
+    /// increasing `s > 0`, the first site handing its lanes over as the integrator's first site
+    /// does (with the load's phase in the lane after its terms).
+    #[test]
+    fn shared_transcendentals_are_the_sites_own() {
+        let mut seed = 11;
+        let mut parted = 0;
+        for case in 0..1500 {
+            let r = 1 + case % 13;
+            let nsites = 2 + case % 3;
+            let lambda: Vec<C64> = (0..r)
+                .map(|_| C64::new(-lcg(&mut seed) * 80.0, lcg(&mut seed) * 400.0))
+                .collect();
+            let l2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
+            let mut order: Vec<usize> = (0..r).collect();
+            order.sort_by(|&a, &b| l2[b].total_cmp(&l2[a]));
+            let in_order =
+                |f: &dyn Fn(usize) -> f64| order.iter().map(|&k| f(k)).collect::<Vec<_>>();
+            let (lre, lim, lo2) = (
+                in_order(&|k| lambda[k].re),
+                in_order(&|k| lambda[k].im),
+                in_order(&|k| l2[k]),
+            );
+            let ones = vec![C64::new(1.0, 0.0); r];
+            let mut sites: Vec<ActiveTerms> = (0..nsites)
+                .map(|_| {
+                    let w: Vec<C64> = (0..r)
+                        .map(|_| {
+                            let mag = 10f64.powf(-30.0 * lcg(&mut seed));
+                            C64::new(mag * (lcg(&mut seed) - 0.5), mag * (lcg(&mut seed) - 0.5))
+                        })
+                        .collect();
+                    let mut t = ActiveTerms::new(r);
+                    t.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
+                    t
+                })
+                .collect();
+            let (mut lanes, mut own) = (Lanes::new(r + 1), Lanes::new(r + 1));
+            let mut shared = SharedLanes::new(r);
+            let mut s = 0.0;
+            for id in 1..=6u64 {
+                s += 0.02 * lcg(&mut seed) + 1e-3;
+                let acc0 = Sums {
+                    x: 0.0,
+                    v: 0.0,
+                    curv: 0.0,
+                    scale: 1.0,
+                };
+                for (j, t) in sites.iter_mut().enumerate() {
+                    t.arguments(s, &mut own);
+                    own.eval(t.n);
+                    if j == 0 {
+                        t.arguments(s, &mut lanes);
+                        lanes.eval_probe(t.n, s, Some(0.7 * s));
+                        t.hand_over(id, &mut shared);
+                    } else {
+                        t.shared_transcendentals(s, id, &mut lanes, &mut shared);
+                    }
+                    let bits = |l: &Lanes| {
+                        (0..t.n)
+                            .map(|i| [l.er[i], l.sn[i], l.cs[i]].map(f64::to_bits))
+                            .collect::<Vec<_>>()
+                    };
+                    assert_eq!(bits(&lanes), bits(&own), "case {case} probe {id} site {j}");
+                    t.accumulate(&lanes, acc0);
+                }
+                let n0 = sites[0].n;
+                parted += usize::from(sites.iter().any(|t| t.n != n0));
+            }
+        }
+        // The sites' layouts differ in many probes (the positions, not the lanes, are shared).
+        assert!(parted > 500, "{parted} probes with parted layouts");
     }
 }

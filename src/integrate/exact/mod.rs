@@ -73,7 +73,7 @@ use super::tables::Forced;
 pub use super::tables::{
     eigen_cache_bytes, eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES,
 };
-use super::terms::ActiveTerms;
+use super::terms::{ActiveTerms, SharedLanes};
 
 mod search;
 mod store;
@@ -182,8 +182,11 @@ pub struct ExactIntegrator {
     root_tol: f64,
     /// The load as a sampled signal instead of the harmonic one ([`ExactIntegrator::with_signal`]).
     signal: Option<SignalLoad>,
-    /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]).
+    /// The batched transcendentals of a probe and of a piece end ([`super::lanes`]), those the
+    /// sites of a probe share, and the count of probes that stamps them.
     lanes: Lanes,
+    shared: SharedLanes,
+    probe_id: u64,
     /// The switches of the last [`Step::Contact`].
     events: Vec<Event>,
     /// Number of root-search evaluations so far (diagnostics).
@@ -278,6 +281,8 @@ impl ExactIntegrator {
             root_tol: ROOT_TOL_DEFAULT,
             signal: None,
             lanes: Lanes::new(rmax + 1),
+            shared: SharedLanes::new(rmax),
+            probe_id: 0,
             events: Vec::new(),
             evaluations: 0,
             counters: SearchCounters::default(),

@@ -59,17 +59,17 @@ impl ExactIntegrator {
     /// probe's first site (`ph` is `None`: the load's phase in the lane after its last term, one
     /// batch of transcendentals, at the piece's first probe, s = 0, only the load's,
     /// `Lanes::eval_probe`) and reused by the other sites, whose terms follow each in its own
-    /// lanes. Successive calls within a piece must have
-    /// non-decreasing `s`: a term below the drop level is dropped for the rest of the piece
-    /// ([`ActiveTerms::accumulate`]).
+    /// lanes; with `share` (a many-site model) the sites of one probe at `s > 0` share their
+    /// terms' transcendentals ([`ActiveTerms::shared_transcendentals`], the same bits).
+    /// Successive calls within a piece must have non-decreasing `s`: a term below the drop
+    /// level is dropped for the rest of the piece ([`ActiveTerms::accumulate`]).
     #[inline(always)]
     fn probe_site(
         &mut self,
-        ti: usize,
-        j: usize,
-        phase0: f64,
-        s: f64,
+        (ti, j): (usize, usize),
+        (phase0, s): (f64, f64),
         ph: &mut Option<C64>,
+        share: bool,
     ) -> Probe {
         self.counters.site_probes += 1;
         let tab = &self.tables[ti];
@@ -77,14 +77,24 @@ impl ExactIntegrator {
         let lw = &mut self.lanes;
         let b = &mut self.sites[j];
         let na = b.terms.n;
-        b.terms.arguments(s, lw);
+        let shared = share && s != 0.0;
         let ph = match *ph {
+            Some(p) if shared => {
+                let sh = &mut self.shared;
+                b.terms.shared_transcendentals(s, self.probe_id, lw, sh);
+                p
+            }
             Some(p) => {
+                b.terms.arguments(s, lw);
                 lw.eval_probe(na, s, None);
                 p
             }
             None => {
+                b.terms.arguments(s, lw);
                 lw.eval_probe(na, s, Some(self.omega * (phase0 + s)));
+                if shared {
+                    b.terms.hand_over(self.probe_id, &mut self.shared);
+                }
                 *ph.insert(C64::new(lw.cs[na], lw.sn[na]))
             }
         };
@@ -207,6 +217,7 @@ impl ExactIntegrator {
     #[inline(always)]
     fn count_probe(&mut self, st: FaceSet) {
         self.evaluations += 1;
+        self.probe_id += 1;
         self.counters.probes += 1;
         self.counters.engaged_probes += u64::from(!st.is_free());
     }
@@ -224,7 +235,7 @@ impl ExactIntegrator {
     ) -> Result<[Option<Switch<u8>>; 2], IntegrateError> {
         let st = self.tables[ti].faces;
         self.count_probe(st);
-        let p = self.probe_site(ti, 0, phase0, s, &mut None);
+        let p = self.probe_site((ti, 0), (phase0, s), &mut None, false);
         if !(p.x.is_finite() && p.v.is_finite()) {
             return Err(IntegrateError::NonFinite { tau: tau0 + s });
         }
@@ -251,7 +262,7 @@ impl ExactIntegrator {
         out: &mut Slots,
     ) -> Result<(), IntegrateError> {
         let st = self.tables[ti].faces;
-        let p = self.probe_site(ti, j, phase0, s, ph);
+        let p = self.probe_site((ti, j), (phase0, s), ph, true);
         if !(p.x.is_finite() && p.v.is_finite()) {
             return Err(IntegrateError::NonFinite { tau: tau0 + s });
         }
