@@ -416,6 +416,15 @@ fn set_table_memory(mib: i64) -> PyResult<()> {
     vibroimpact::integrate::exact::set_default_table_mib(mib).map_err(|_| refused())
 }
 
+/// What the table bounds cost this process so far (`integrate::exact::table_rebuilds`): the
+/// tables built again after a bound dropped them, and the MiB (rounded up) one integrator would
+/// have held with every state it entered kept.
+#[pyfunction]
+fn table_rebuilds() -> (u64, usize) {
+    let (n, bytes) = vibroimpact::integrate::exact::table_rebuilds();
+    (n, bytes.div_ceil(1 << 20))
+}
+
 /// The extension module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -426,6 +435,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(to_python, m)?)?;
     m.add_function(wrap_pyfunction!(columns, m)?)?;
     m.add_function(wrap_pyfunction!(set_table_memory, m)?)?;
+    m.add_function(wrap_pyfunction!(table_rebuilds, m)?)?;
     m.add("BadInput", m.py().get_type::<BadInput>())?;
     m.add("NumericalFailure", m.py().get_type::<NumericalFailure>())?;
     Ok(())

@@ -205,6 +205,30 @@ def test_the_table_bound_is_checked_and_changes_no_result():
         vi.set_table_memory(256)
 
 
+def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them():
+    sets = {"beam.elements": 32}
+    for k in range(8):
+        sets[f"contacts.{k}.node"] = 4 * k + 4
+        sets[f"contacts.{k}.gap_pos"] = 0.05
+        sets[f"contacts.{k}.gap_neg"] = 0.05
+    m = vi.Model("beam", sets)
+    before, _ = vi.table_rebuilds()
+    vi.set_table_memory(16)
+    try:
+        small = m.simulate(omega=6.5, periods=30).to_json()
+    finally:
+        vi.set_table_memory(256)
+    rebuilt, need = vi.table_rebuilds()
+    # Measured from the CLI: 1651 rebuilds, 269 MiB for every state entered.
+    assert rebuilt - before > 100 and need > 16
+    vi.set_table_memory(need + need // 8)
+    try:
+        assert m.simulate(omega=6.5, periods=30).to_json() == small
+        assert vi.table_rebuilds()[0] == rebuilt
+    finally:
+        vi.set_table_memory(256)
+
+
 CTRL_C = """
 import sys, time, vibroimpact as vi
 print("started", flush=True)

@@ -30,7 +30,7 @@ Nothing is written to disk unless ``write=True`` is given with the task's ``svg`
 from __future__ import annotations
 
 import json as _json
-from typing import Any, Callable, Dict, List, Mapping, Optional
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -51,6 +51,7 @@ __all__ = [
     "run_scene",
     "valid_keys",
     "set_table_memory",
+    "table_rebuilds",
     "TASKS",
 ]
 
@@ -89,6 +90,15 @@ def set_table_memory(mib: int) -> None:
     sites enters hundreds of states: a bound that holds them all builds each once. Time and
     memory change, never a result. Raises :class:`BadInput` outside the range."""
     _core.set_table_memory(int(mib))
+
+
+def table_rebuilds() -> Tuple[int, int]:
+    """What the table bounds cost this process so far: ``(rebuilt, mib)``, the contact-state
+    tables built again after a bound dropped them, and the MiB one integrator would have held
+    with every state it entered kept (a :func:`set_table_memory` that large builds each state
+    once). The CLI notes it on stderr from 100 rebuilds on."""
+    n, mib = _core.table_rebuilds()
+    return int(n), int(mib)
 
 
 def _assignment(key: str, value: Any) -> str:

@@ -32,7 +32,9 @@ integrators of the model (other omegas, worker threads). The environment variabl
 VIBROIMPACT_TABLE_MIB=N (16..=16384) sets the per-integrator bound to N MiB, and the cache's \
 to N / 4 MiB, at least 64: a rod with many contact sites enters hundreds of states, and a \
 bound that holds them all builds each once, for every omega of a sweep (more memory, less \
-time, the same output; the figures a task's Memory paragraph states assume the default).";
+time, the same output; the figures a task's Memory paragraph states assume the default). A run \
+whose integrators built 100 tables or more again after the bound dropped them ends with a note on \
+stderr naming the bound that would have held every state it entered.";
 
 /// The "Memory: ..." paragraph of subcommand `task` ([`crate::scene::memory::TaskMemory::help`]).
 fn memory_help(task: &str) -> String {
@@ -522,5 +524,7 @@ mod tests {
         let (lo, hi) = crate::integrate::exact::TABLE_MIB_RANGE;
         let var = format!("{}=N ({lo}..={hi})", crate::cli::TABLE_MIB_VAR);
         assert!(MEMORY_HELP.contains(&var), "{MEMORY_HELP}");
+        let noted = format!("built {} tables or more", crate::cli::REBUILDS_NOTED);
+        assert!(MEMORY_HELP.contains(&noted), "{MEMORY_HELP}");
     }
 }

@@ -43,7 +43,9 @@ pub fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let aliases = option_aliases(&cli.command);
-    match execute(cli.command) {
+    let done = execute(cli.command);
+    note_table_rebuilds();
+    match done {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let code = exit_code(&e);
@@ -112,6 +114,45 @@ fn bound_workers() {
 /// The environment variable setting every exact integrator's table bound, in MiB
 /// ([`crate::integrate::exact::set_default_table_mib`]; `--help`'s "Memory" paragraph).
 pub(crate) const TABLE_MIB_VAR: &str = "VIBROIMPACT_TABLE_MIB";
+
+/// Rebuilt tables from which the run's note on stderr starts ([`note_table_rebuilds`]): a
+/// rebuild costs one eigendecomposition, ~20 ms at 80 elements (`2n = 324`), so a hundred are a
+/// second or more of a large model's run.
+pub(crate) const REBUILDS_NOTED: u64 = 100;
+
+/// After a task: when its exact integrators built [`REBUILDS_NOTED`] or more contact-state
+/// tables again because the table bound had dropped them, one line on stderr with the bound
+/// that would have held every state the run entered (the same output in less time; `--help`,
+/// Memory). The full 80-element rod with 8 sites over 2000 periods: 249 s under the default
+/// bound, 11 s with one that holds its states (docs/performance.md).
+fn note_table_rebuilds() {
+    use crate::integrate::exact::{default_table_bytes, table_rebuilds, TABLE_MIB_RANGE};
+    let (rebuilt, demand) = table_rebuilds();
+    if rebuilt < REBUILDS_NOTED {
+        return;
+    }
+    let mib = |b: usize| b.div_ceil(1 << 20);
+    let want = mib(demand + demand / 8).max(TABLE_MIB_RANGE.0);
+    let advice = if want <= TABLE_MIB_RANGE.1 {
+        format!("{TABLE_MIB_VAR}={want} would hold them all")
+    } else {
+        format!(
+            "more than {TABLE_MIB_VAR}={} allows would hold them all",
+            TABLE_MIB_RANGE.1
+        )
+    };
+    // Not `eprintln!`: that panics when stderr is closed.
+    let _ = std::io::Write::write_fmt(
+        &mut std::io::stderr(),
+        format_args!(
+            "note: {rebuilt} contact-state tables were built again after the bound of {} MiB per \
+             integrator had dropped them; the states entered need {} MiB, and {advice} (the same \
+             output in less time; --help, Memory)\n",
+            mib(default_table_bytes()),
+            mib(demand)
+        ),
+    );
+}
 
 /// Apply [`TABLE_MIB_VAR`] when set: the bound of the state tables of every exact integrator
 /// of this run (per worker; default 256 MiB). Read before any task starts, so no output is

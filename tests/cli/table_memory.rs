@@ -71,3 +71,45 @@ fn the_table_bound_changes_no_output() {
         );
     }
 }
+
+/// A run whose tables the bound drops and rebuilds a hundred times or more ends with one note
+/// on stderr naming the bound that would hold every state it entered; with that bound the run
+/// builds each state once (no note) and prints the same document. The 32-element, 8-site beam
+/// over 30 periods under 16 MiB: 1651 rebuilds, its states need 269 MiB (measured).
+#[test]
+fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
+    let mut args = many_site_args();
+    let at = args
+        .iter()
+        .position(|a| a == "--periods")
+        .expect("the periods")
+        + 1;
+    args[at] = "30".into();
+    let small = bin()
+        .env("VIBROIMPACT_TABLE_MIB", "16")
+        .args(&args)
+        .output()
+        .expect("runs");
+    assert!(small.status.success());
+    let err = String::from_utf8_lossy(&small.stderr);
+    assert!(
+        err.contains("note:") && err.contains("the bound of 16 MiB per integrator"),
+        "{err}"
+    );
+    let want: String = err
+        .split("VIBROIMPACT_TABLE_MIB=")
+        .nth(1)
+        .expect("a bound named")
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    let held = bin()
+        .env("VIBROIMPACT_TABLE_MIB", &want)
+        .args(&args)
+        .output()
+        .expect("runs");
+    assert!(held.status.success());
+    let err = String::from_utf8_lossy(&held.stderr);
+    assert!(!err.contains("note:"), "{want} MiB: {err}");
+    assert_eq!(held.stdout, small.stdout, "the same document");
+}

@@ -79,7 +79,9 @@ mod search;
 mod store;
 pub use search::SearchCounters;
 use search::{watched, Probe};
-pub use store::{default_table_bytes, set_default_table_mib, STATE_TABLES_BYTES, TABLE_MIB_RANGE};
+pub use store::{
+    default_table_bytes, set_default_table_mib, table_rebuilds, STATE_TABLES_BYTES, TABLE_MIB_RANGE,
+};
 
 type C64 = Complex<f64>;
 

@@ -9,9 +9,33 @@
 //! state and omega), so the bound changes memory and time, never an output.
 
 use super::super::IntegrateError;
-use super::{ExactIntegrator, StateTable, UNKNOWN};
+use super::{ExactIntegrator, FaceMap, StateTable, UNKNOWN};
 use nalgebra::Complex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+/// Tables built again after the bound dropped them, by every [`ExactIntegrator`] of the process
+/// so far ([`table_rebuilds`]).
+static TABLE_REBUILDS_TOTAL: AtomicU64 = AtomicU64::new(0);
+
+/// The largest bytes of tables one integrator of the process would have held with every state
+/// it entered kept ([`table_rebuilds`]).
+static TABLE_DEMAND_PEAK: AtomicUsize = AtomicUsize::new(0);
+
+/// The dropped states one integrator remembers (to count their rebuilds and the bytes that
+/// would hold them): 2^20 entries, 24 MiB at most; past it a rebuild is not counted.
+const DROPPED_REMEMBERED: usize = 1 << 20;
+
+/// What the table bounds cost this process so far: the tables the [`ExactIntegrator`]s built
+/// again after dropping them, and the largest bytes one of them would have held with every
+/// state it entered kept (a bound that large, [`set_default_table_mib`], would have built each
+/// once). The command line notes it on stderr when the rebuilds are many (`--help`, Memory);
+/// the outputs do not depend on it (the module docs).
+pub fn table_rebuilds() -> (u64, usize) {
+    (
+        TABLE_REBUILDS_TOTAL.load(Ordering::Relaxed),
+        TABLE_DEMAND_PEAK.load(Ordering::Relaxed),
+    )
+}
 
 /// Upper bound on the bytes of the state tables one [`ExactIntegrator`] holds, keys included
 /// (256 MiB). A table of the `2n`-dimensional first-order system is about `24 (2n)^2` bytes
@@ -77,6 +101,10 @@ pub(super) struct Usage {
     held: usize,
     /// Tables built so far, rebuilt ones included.
     pub(super) built: usize,
+    /// The states dropped and not built again, with their bytes (at most
+    /// [`DROPPED_REMEMBERED`]), and the sum of those bytes.
+    dropped: FaceMap,
+    dropped_bytes: usize,
 }
 
 impl Usage {
@@ -121,6 +149,10 @@ impl ExactIntegrator {
                 .unwrap_or(0);
             self.drop_table(lru);
         }
+        if let Some(b) = self.usage.dropped.remove(&t.faces) {
+            self.usage.dropped_bytes -= b;
+            TABLE_REBUILDS_TOTAL.fetch_add(1, Ordering::Relaxed);
+        }
         let i = self.tables.len();
         self.index.insert(t.faces, i);
         self.tables.push(t);
@@ -131,6 +163,10 @@ impl ExactIntegrator {
         self.usage.held += bytes;
         self.usage.built += 1;
         self.usage.touch(i);
+        TABLE_DEMAND_PEAK.fetch_max(
+            self.usage.held + self.usage.dropped_bytes,
+            Ordering::Relaxed,
+        );
         i
     }
 
@@ -145,7 +181,11 @@ impl ExactIntegrator {
                 *e = UNKNOWN;
             }
         }
-        self.tables.swap_remove(i);
+        let gone = self.tables.swap_remove(i);
+        if self.usage.dropped.len() < DROPPED_REMEMBERED {
+            self.usage.dropped.insert(gone.faces, self.usage.bytes[i]);
+            self.usage.dropped_bytes += self.usage.bytes[i];
+        }
         self.usage.held -= self.usage.bytes[i];
         self.usage.last.swap_remove(i);
         self.usage.bytes.swap_remove(i);
