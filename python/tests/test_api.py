@@ -187,13 +187,18 @@ def test_model_keys_match_the_cli_set():
     assert m.with_keys({"contact.gap1": 1.3}).to_json() != m.to_json()
 
 
-def test_the_table_bound_is_checked_and_changes_no_result():
-    sets = {"beam.elements": 16}
-    for k in range(4):
+def _many_sites(elements, sites):
+    """A beam with two-sided sites (gaps 0.05) at nodes 4, 8, ...: it enters many states."""
+    sets = {"beam.elements": elements}
+    for k in range(sites):
         sets[f"contacts.{k}.node"] = 4 * k + 4
         sets[f"contacts.{k}.gap_pos"] = 0.05
         sets[f"contacts.{k}.gap_neg"] = 0.05
-    m = vi.Model("beam", sets)
+    return vi.Model("beam", sets)
+
+
+def test_the_table_bound_is_checked_and_changes_no_result():
+    m = _many_sites(16, 4)
     default = m.simulate(omega=6.5, periods=3).to_json()
     for bad in (0, 15, 16385, -1):
         with pytest.raises(vi.BadInput, match="16..=16384"):
@@ -206,12 +211,7 @@ def test_the_table_bound_is_checked_and_changes_no_result():
 
 
 def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them():
-    sets = {"beam.elements": 32}
-    for k in range(8):
-        sets[f"contacts.{k}.node"] = 4 * k + 4
-        sets[f"contacts.{k}.gap_pos"] = 0.05
-        sets[f"contacts.{k}.gap_neg"] = 0.05
-    m = vi.Model("beam", sets)
+    m = _many_sites(32, 8)
     before, _ = vi.table_rebuilds()
     vi.set_table_memory(16)
     try:

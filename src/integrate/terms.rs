@@ -486,6 +486,22 @@ mod tests {
         best
     }
 
+    /// The fastest-first order of `lambda` (by `|lambda|^2` descending, as the tables sort it)
+    /// and `Re lambda`, `Im lambda`, `|lambda|^2` in it (what `Eigen` holds for
+    /// [`ActiveTerms::start`]).
+    fn fast_first(lambda: &[C64]) -> (Vec<usize>, [Vec<f64>; 3]) {
+        let l2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
+        let mut order: Vec<usize> = (0..lambda.len()).collect();
+        order.sort_by(|&a, &b| l2[b].total_cmp(&l2[a]));
+        let in_order = |f: &dyn Fn(usize) -> f64| order.iter().map(|&k| f(k)).collect::<Vec<_>>();
+        let cols = [
+            in_order(&|k| lambda[k].re),
+            in_order(&|k| lambda[k].im),
+            in_order(&|k| l2[k]),
+        ];
+        (order, cols)
+    }
+
     /// A small deterministic generator (no dependency for a test's arguments).
     fn lcg(state: &mut u64) -> f64 {
         *state = state
@@ -514,16 +530,8 @@ mod tests {
                 })
                 .collect();
             let wmag: Vec<f64> = w.iter().map(|w| w.norm_sqr().sqrt()).collect();
-            let mut order: Vec<usize> = (0..r).collect();
-            order.sort_by(|&a, &b| l2[b].total_cmp(&l2[a]));
+            let (order, [lre, lim, lo2]) = fast_first(&lambda);
             let mut terms = ActiveTerms::new(r);
-            let in_order =
-                |f: &dyn Fn(usize) -> f64| order.iter().map(|&k| f(k)).collect::<Vec<_>>();
-            let (lre, lim, lo2) = (
-                in_order(&|k| lambda[k].re),
-                in_order(&|k| lambda[k].im),
-                in_order(&|k| l2[k]),
-            );
             // w_k = w_k * 1 * 1: the same bits.
             let ones = vec![C64::new(1.0, 0.0); r];
             terms.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
@@ -581,16 +589,7 @@ mod tests {
             let lambda: Vec<C64> = (0..r)
                 .map(|_| C64::new(-lcg(&mut seed) * 80.0, lcg(&mut seed) * 400.0))
                 .collect();
-            let l2: Vec<f64> = lambda.iter().map(|l| l.norm_sqr()).collect();
-            let mut order: Vec<usize> = (0..r).collect();
-            order.sort_by(|&a, &b| l2[b].total_cmp(&l2[a]));
-            let in_order =
-                |f: &dyn Fn(usize) -> f64| order.iter().map(|&k| f(k)).collect::<Vec<_>>();
-            let (lre, lim, lo2) = (
-                in_order(&|k| lambda[k].re),
-                in_order(&|k| lambda[k].im),
-                in_order(&|k| l2[k]),
-            );
+            let (order, [lre, lim, lo2]) = fast_first(&lambda);
             let ones = vec![C64::new(1.0, 0.0); r];
             let mut sites: Vec<ActiveTerms> = (0..nsites)
                 .map(|_| {

@@ -434,10 +434,12 @@ pub(super) struct Slots {
     land: Vec<f64>,
 }
 
+// Every face slot has a bit of the masks: two per site.
+const _: () = assert!(2 * crate::model::MAX_SITES <= 64);
+
 impl Slots {
-    /// `n` empty slots.
+    /// `n` empty slots (`n <= 2 MAX_SITES`, which the masks' 64 bits hold).
     pub(super) fn new(n: usize) -> Slots {
-        assert!(n <= 64, "at most 64 face slots");
         Slots {
             len: n,
             present: 0,
