@@ -201,14 +201,14 @@ pub fn evaluate(base: &ModelConfig, c: Candidate, scan: (f64, f64)) -> Fingerpri
             // 6.505, which depended on where the step control put the points: with the
             // corrector-jump rule the default's branch steps from 6.504205, one impact, to
             // 6.510218, two, and no such pair existed; docs/reproduction.md.)
-            if let Some(near) = b
+            if let Some((_, g)) = b
                 .points
                 .iter()
-                .filter(|p| p.stable && p.impacts == 1 && p.start.is_some())
-                .min_by(|x, y| (x.param - 6.505).abs().total_cmp(&(y.param - 6.505).abs()))
+                .filter(|p| p.stable && p.impacts == 1)
+                .filter_map(|p| p.start.as_ref().map(|g| (p.param, g)))
+                .min_by(|x, y| (x.0 - 6.505).abs().total_cmp(&(y.0 - 6.505).abs()))
             {
                 if let Ok(mut map) = PoincareMap::new(&sys, 6.505, SectionKind::Stroboscopic) {
-                    let g = near.start.as_ref().expect("filtered on start");
                     if let Ok((o, _)) = solve(&mut map, g, 1, &newton) {
                         if o.stable() && o.impacts() == 1 {
                             f.v_6505 = o.section_velocities.first().copied();

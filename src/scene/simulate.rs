@@ -250,7 +250,8 @@ pub fn run_simulate_keeping(
         .then_some(&mut buf as &mut dyn std::io::Write);
     let mut r = simulate_into(cfg, t, keep_events, csv, &Progress::new(0, "", true))?;
     if t.csv.is_some() {
-        r.csv = Some(String::from_utf8(buf).expect("the CSV is ASCII"));
+        // The CSV is ASCII, so the lossy conversion is the exact one.
+        r.csv = Some(String::from_utf8_lossy(&buf).into_owned());
     }
     Ok(r)
 }
