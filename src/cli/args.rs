@@ -25,16 +25,17 @@ use clap::{Args, Parser, Subcommand};
 /// The memory bound of the exact integrator's contact-state tables, as `--help` states it
 /// (`STATE_TABLES_BYTES`, `EIGEN_CACHE_BYTES`; a test checks the figures).
 pub(crate) const MEMORY_HELP: &str = "Memory: the exact integrator builds the eigendecomposition \
-of a contact state on its first entry and keeps those of the states it enters within 256 MiB \
-per integrator (least recently used out; a state entered again is rebuilt, to the same bits), \
-shared through a process-wide cache of 64 MiB (least recently used out) with the other \
-integrators of the model (other omegas, worker threads). The environment variable \
-VIBROIMPACT_TABLE_MIB=N (16..=16384) sets the per-integrator bound to N MiB, and the cache's \
-to N / 4 MiB, at least 64: a rod with many contact sites enters hundreds of states, and a \
-bound that holds them all builds each once, for every omega of a sweep (more memory, less \
-time, the same output; the figures a task's Memory paragraph states assume the default). A run \
-whose integrators built 100 tables or more again after the bound dropped them ends with a note on \
-stderr naming the bound that would have held every state it entered.";
+of a contact state on its first entry and keeps those of the states it enters within 2 GiB per \
+task, split among the integrators the task runs at once (one per worker thread), at least 256 MiB \
+each (least recently used out; a state entered again is rebuilt, to the same bits); they are \
+shared through a process-wide cache of a quarter of an integrator's bound, at least 64 MiB (least \
+recently used out), with the other integrators of the model (other omegas, worker threads). The \
+environment variable VIBROIMPACT_TABLE_MIB=N (16..=16384) sets each integrator's bound to N MiB \
+instead, and the cache's to N / 4 MiB, at least 64: a rod with many contact sites enters hundreds \
+of states, and a bound that holds them all builds each once, for every omega of a sweep (more \
+memory, less time, the same output; the figures a task's Memory paragraph states assume it \
+unset). A run whose integrators built 100 tables or more again after the bound dropped them ends \
+with a note on stderr naming the bound that would have held every state it entered.";
 
 /// The "Memory: ..." paragraph of subcommand `task` ([`crate::scene::memory::TaskMemory::help`]).
 fn memory_help(task: &str) -> String {
@@ -517,8 +518,23 @@ mod tests {
 
     #[test]
     fn the_help_states_the_memory_bounds_in_force() {
-        let tables = format!("within {} MiB", STATE_TABLES_BYTES >> 20);
-        let cache = format!("cache of {} MiB", EIGEN_CACHE_BYTES >> 20);
+        let task = crate::scene::memory::TASK_TABLES_MIB;
+        assert_eq!(task % 1024, 0, "stated in GiB");
+        let tables = format!(
+            "within {} GiB per task, split among the integrators the task runs at once (one per \
+             worker thread), at least {} MiB each",
+            task >> 10,
+            STATE_TABLES_BYTES >> 20
+        );
+        let cache = format!(
+            "cache of a quarter of an integrator's bound, at least {} MiB",
+            EIGEN_CACHE_BYTES >> 20
+        );
+        assert_eq!(crate::integrate::exact::eigen_cache_for(1 << 32), 1 << 30);
+        assert_eq!(
+            crate::integrate::exact::eigen_cache_for(1 << 20),
+            EIGEN_CACHE_BYTES
+        );
         assert!(MEMORY_HELP.contains(&tables), "{MEMORY_HELP}");
         assert!(MEMORY_HELP.contains(&cache), "{MEMORY_HELP}");
         let (lo, hi) = crate::integrate::exact::TABLE_MIB_RANGE;

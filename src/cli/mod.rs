@@ -37,13 +37,13 @@ pub fn main() -> ExitCode {
     // First thing: Ctrl-C / SIGTERM at any moment removes the temporary outputs (exit 128 + signo).
     let _ = crate::files::install_signal_cleanup();
     let cli = parse::parse_args();
-    bound_workers();
+    let workers = bound_workers();
     if let Err(e) = table_memory() {
         let _ = std::io::Write::write_fmt(&mut std::io::stderr(), format_args!("error: {e}\n"));
         return ExitCode::from(2);
     }
     let aliases = option_aliases(&cli.command);
-    let done = execute(cli.command);
+    let done = execute(cli.command, workers);
     note_table_rebuilds();
     match done {
         Ok(()) => ExitCode::SUCCESS,
@@ -99,7 +99,7 @@ fn with_options(message: &str, aliases: &[(&str, &str)]) -> String {
 /// tables, so the thread count bounds the memory of the parallel tasks (`scene::memory`).
 /// Set through `RAYON_NUM_THREADS`, which rayon reads when a task first uses the pool, so a
 /// task that runs nothing in parallel starts no thread (and reserves no thread's memory).
-fn bound_workers() {
+fn bound_workers() -> usize {
     let asked = std::env::var("RAYON_NUM_THREADS")
         .ok()
         .and_then(|s| s.trim().parse::<usize>().ok())
@@ -109,6 +109,21 @@ fn bound_workers() {
     // Here the process has one thread (the signal handler's thread, if any, reads no
     // environment), so setting the variable races with nothing.
     std::env::set_var("RAYON_NUM_THREADS", n.to_string());
+    n
+}
+
+/// Unless [`TABLE_MIB_VAR`] is set: give the exact integrators of `task` their share of the
+/// task's table memory (`scene::memory::TASK_TABLES_MIB` split among the integrators it runs at
+/// once on `workers` threads, at least 256 MiB each; `--help`, Memory). Time and memory only:
+/// the bound changes no output (`integrate::exact::store`).
+fn task_table_memory(task: &crate::scene::Task, workers: usize) {
+    use crate::scene::memory::{integrators_at_once, tables_mib_per_integrator};
+    if std::env::var_os(TABLE_MIB_VAR).is_some() {
+        return;
+    }
+    let n = integrators_at_once(task.name(), workers, task.threads());
+    // In TABLE_MIB_RANGE by construction (256..=2048 MiB), so never refused.
+    let _ = crate::integrate::exact::set_default_table_mib(tables_mib_per_integrator(n));
 }
 
 /// The environment variable setting every exact integrator's table bound, in MiB
@@ -123,8 +138,8 @@ pub(crate) const REBUILDS_NOTED: u64 = 100;
 /// After a task: when its exact integrators built [`REBUILDS_NOTED`] or more contact-state
 /// tables again because the table bound had dropped them, one line on stderr with the bound
 /// that would have held every state the run entered (the same output in less time; `--help`,
-/// Memory). The full 80-element rod with 8 sites over 2000 periods: 249 s under the default
-/// bound, 11 s with one that holds its states (docs/performance.md).
+/// Memory). The full 80-element rod with 8 sites over 2000 periods: 249 s under a bound of
+/// 256 MiB, 11 s with one that holds its states (docs/performance.md).
 fn note_table_rebuilds() {
     use crate::integrate::exact::{default_table_bytes, table_rebuilds, TABLE_MIB_RANGE};
     let (rebuilt, demand) = table_rebuilds();
@@ -155,8 +170,8 @@ fn note_table_rebuilds() {
 }
 
 /// Apply [`TABLE_MIB_VAR`] when set: the bound of the state tables of every exact integrator
-/// of this run (per worker; default 256 MiB). Read before any task starts, so no output is
-/// begun when the value is refused.
+/// of this run (per worker; unset, each task takes its share of 2 GiB, [`task_table_memory`]).
+/// Read before any task starts, so no output is begun when the value is refused.
 fn table_memory() -> Result<(), String> {
     let Some(v) = std::env::var_os(TABLE_MIB_VAR) else {
         return Ok(());
@@ -200,7 +215,7 @@ fn say(text: &str) -> Result<(), SceneError> {
         })
 }
 
-fn execute(cmd: Command) -> anyhow::Result<()> {
+fn execute(cmd: Command, workers: usize) -> anyhow::Result<()> {
     let json = cmd.json();
     let (run, heading): (Run, String) = match resolve(cmd)? {
         Job::Task {
@@ -212,6 +227,7 @@ fn execute(cmd: Command) -> anyhow::Result<()> {
             opts.json = json;
             // Every output checked before any work: a run that could not write one writes none.
             task.check_outputs()?;
+            task_table_memory(&task, workers);
             let run = crate::scene::run(&model, &task, opts)?;
             (run, heading)
         }

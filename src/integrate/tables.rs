@@ -116,7 +116,14 @@ pub fn eigen_cache_bytes() -> usize {
 /// integrators of other omegas and worker threads then find the states one of them decomposed
 /// (docs/performance.md, "The cache follows the table bound").
 pub(crate) fn follow_table_bound(table_bytes: usize) {
-    EIGEN_CACHE_BUDGET.store((table_bytes / 4).max(EIGEN_CACHE_BYTES), Ordering::Relaxed);
+    EIGEN_CACHE_BUDGET.store(eigen_cache_for(table_bytes), Ordering::Relaxed);
+}
+
+/// The cache's bound when one integrator's table bound is `table_bytes`: a quarter of it, at
+/// least [`EIGEN_CACHE_BYTES`] (what [`super::exact::set_default_table_mib`] sets; the memory
+/// each task states, `scene::memory`).
+pub fn eigen_cache_for(table_bytes: usize) -> usize {
+    (table_bytes / 4).max(EIGEN_CACHE_BYTES)
 }
 
 /// The part of a state table that depends only on `A_s`: `A_s` itself (the cache's key) and its

@@ -5,9 +5,12 @@
 //! measured figures.
 //!
 //! A task's bound ([`TaskMemory::bound`]) is the sum of
-//! - the exact integrator's contact-state tables, [`STATE_TABLES_BYTES`] for each integrator
-//!   alive at once (one per worker thread; the command line runs at most [`MAX_WORKERS`]),
-//! - the process-wide eigendecomposition cache, [`EIGEN_CACHE_BYTES`], when the task integrates,
+//! - the exact integrator's contact-state tables: [`TASK_TABLES_MIB`] split among the
+//!   integrators alive at once, at least [`STATE_TABLES_BYTES`] each
+//!   ([`tables_mib_per_integrator`]; one per worker thread, the command line runs at most
+//!   [`MAX_WORKERS`]), taken at the worker count that gives the most,
+//! - the process-wide eigendecomposition cache, a quarter of one integrator's tables and at
+//!   least [`EIGEN_CACHE_BYTES`] ([`eigen_cache_for`]), when the task integrates,
 //! - the model and a task's small records, [`MODEL_BYTES`],
 //! - the task's own storage at its option maxima: a count cap times the bytes one item takes at
 //!   most (the `*_ITEM_BYTES` constants: an item's fields, its text in the JSON, CSV and SVG
@@ -15,18 +18,50 @@
 //!   vectors holding them; each checked with `/usr/bin/time -v` at a cheap-to-reach count,
 //!   docs/bad-input.md).
 
-use crate::simulation::{EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
+use crate::simulation::{eigen_cache_for, EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
+
+/// The contact-state tables the command line lets one task's exact integrators hold in all, in
+/// MiB (2048: 2 GiB), split among the integrators the task runs at once
+/// ([`tables_mib_per_integrator`]) unless `VIBROIMPACT_TABLE_MIB` sets one integrator's bound.
+/// A task of one integrator (`simulate`, `lyapunov`, `psd`, `random`) may hold 2 GiB: the full
+/// 80-element rod with 8 two-sided sites enters ~350 contact states over 2000 periods, 618 MB of
+/// tables, which the library's default of 256 MiB drops and rebuilds ~23x slower (249 s against
+/// 11 s, docs/performance.md). The library itself (Rust, Python) keeps its default,
+/// [`STATE_TABLES_BYTES`]: it does not know how many integrators its caller runs.
+pub const TASK_TABLES_MIB: usize = 2 << 10;
+
+/// One integrator's table bound in MiB when a task runs `integrators` at once:
+/// [`TASK_TABLES_MIB`] split evenly, at least [`STATE_TABLES_BYTES`] (256 MiB) each, so a task
+/// of 16 workers keeps the bound it had; 2048 MiB for one, 1024 for two, 256 from 8 on.
+pub fn tables_mib_per_integrator(integrators: usize) -> usize {
+    (TASK_TABLES_MIB / integrators.max(1)).max(STATE_TABLES_BYTES >> 20)
+}
+
+/// The integrators the command line's task `name` (one of [`TASKS`]) runs at once on a pool of
+/// `workers` threads (`RAYON_NUM_THREADS`, clamped to [`MAX_WORKERS`]), `threads` its
+/// `--threads` when given (`diagram`, `map`: their own pool of that many): one for a task of
+/// one integrator, Monte Carlo's samples at once at most
+/// [`crate::random::study::MAX_SAMPLE_WORKERS`], the pool's threads otherwise.
+pub fn integrators_at_once(name: &str, workers: usize, threads: Option<usize>) -> usize {
+    let pool = threads.unwrap_or(workers).clamp(1, MAX_WORKERS);
+    match task(name).map(|t| t.integrators) {
+        Some(1) => 1,
+        _ if name == "montecarlo" => pool.min(crate::random::study::MAX_SAMPLE_WORKERS),
+        _ => pool,
+    }
+}
 
 /// The most worker threads of the command line (16): its rayon pool has
 /// `min(RAYON_NUM_THREADS or the cores, MAX_WORKERS)` threads and `diagram`/`map --threads` is
 /// at most this. Each worker builds its own integrator, so each may hold
-/// [`STATE_TABLES_BYTES`] of tables: 16 workers 4 GiB.
+/// [`tables_mib_per_integrator`] of tables: 16 workers 256 MiB each, 4 GiB.
 pub const MAX_WORKERS: usize = 16;
 
 /// The allowed range of `--threads` (diagram, map), with why.
 pub fn threads_allowed() -> String {
     format!(
-        "an integer in 1..={MAX_WORKERS} (each worker holds its integrator's tables, up to {} each)",
+        "an integer in 1..={MAX_WORKERS} (each worker holds its integrator's tables, {} split among them, at least {} each)",
+        size((TASK_TABLES_MIB as u64) << 20),
         size(STATE_TABLES_BYTES as u64)
     )
 }
@@ -147,15 +182,23 @@ pub fn size(bytes: u64) -> String {
 }
 
 impl TaskMemory {
-    /// The bound: the integrators' tables, the cache (when it integrates), the fixed terms and
-    /// the storage terms.
+    /// The integrators' tables and the cache at the worker count (1 to [`Self::integrators`])
+    /// that gives the most, with that count: `(count, tables, cache)` in bytes; zeros for a task
+    /// that does not integrate.
+    pub fn tables(&self) -> (usize, u64, u64) {
+        (1..=self.integrators)
+            .map(|n| {
+                let one = (tables_mib_per_integrator(n) as u64) << 20;
+                (n, n as u64 * one, eigen_cache_for(one as usize) as u64)
+            })
+            .max_by_key(|&(n, t, c)| (t + c, n))
+            .unwrap_or((0, 0, 0))
+    }
+
+    /// The bound: the integrators' tables and the cache (when it integrates, at the worst worker
+    /// count, [`Self::tables`]), the fixed terms and the storage terms.
     pub fn bound(&self) -> u64 {
-        let tables = (self.integrators * STATE_TABLES_BYTES) as u64;
-        let cache = if self.integrators > 0 {
-            EIGEN_CACHE_BYTES as u64
-        } else {
-            0
-        };
+        let (_, tables, cache) = self.tables();
         let fixed: u64 = self.fixed.iter().map(|f| f.1).sum();
         let storage: u64 = self.storage.iter().map(Storage::bytes).sum();
         tables + cache + fixed + storage
@@ -165,17 +208,23 @@ impl TaskMemory {
     pub fn help(&self) -> String {
         let mut terms = Vec::new();
         if self.integrators > 0 {
-            let tables = STATE_TABLES_BYTES as u64;
+            let (n, tables, cache) = self.tables();
+            let split = format!(
+                "{} split among them, at least {} each",
+                size((TASK_TABLES_MIB as u64) << 20),
+                size(STATE_TABLES_BYTES as u64)
+            );
             terms.push(match self.integrators {
                 1 => format!("one integrator's contact-state tables ({})", size(tables)),
-                n => format!(
-                    "the contact-state tables of at most {n} integrators, one per worker ({} each)",
+                m => format!(
+                    "the contact-state tables of at most {m} integrators, one per worker ({split}: {} with {n})",
                     size(tables)
                 ),
             });
             terms.push(format!(
-                "the eigendecomposition cache ({})",
-                size(EIGEN_CACHE_BYTES as u64)
+                "the eigendecomposition cache (a quarter of an integrator's tables, at least {}: {})",
+                size(EIGEN_CACHE_BYTES as u64),
+                size(cache)
             ));
         }
         for (what, b) in &self.fixed {

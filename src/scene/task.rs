@@ -50,6 +50,38 @@ pub enum Task {
 }
 
 impl Task {
+    /// The task's `kind`, which is also its subcommand (`scene::memory::TASKS`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Task::Modes(_) => "modes",
+            Task::Simulate(_) => "simulate",
+            Task::Orbit(_) => "orbit",
+            Task::Continue(_) => "continue",
+            Task::Curve(_) => "curve",
+            Task::Lyapunov(_) => "lyapunov",
+            Task::Wear(_) => "wear",
+            Task::Calibrate(_) => "calibrate",
+            Task::Diagram(_) => "diagram",
+            Task::Trajectory(_) => "trajectory",
+            Task::Psd(_) => "psd",
+            Task::Manifold(_) => "manifold",
+            Task::Basin(_) => "basin",
+            Task::Map(_) => "map",
+            Task::Random(_) => "random",
+            Task::Montecarlo(_) => "montecarlo",
+        }
+    }
+
+    /// The worker threads of a task that runs its own pool (`diagram`, `map`: `threads`), when
+    /// given; the others run on the process's pool.
+    pub fn threads(&self) -> Option<usize> {
+        match self {
+            Task::Diagram(d) => d.threads,
+            Task::Map(m) => m.threads,
+            _ => None,
+        }
+    }
+
     /// Check the model values this task uses: all of them ([`ModelConfig::validate`]), but for
     /// `modes` on the beam only the beam's ([`ModelConfig::validate_beam_only`]: it assembles no
     /// contact and no load).

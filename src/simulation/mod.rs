@@ -13,7 +13,7 @@ pub mod start;
 
 /// The exact integrator's memory bounds (its per-state tables, the process-wide cache), for
 /// the tasks' stated bounds (`scene::memory`).
-pub use crate::integrate::exact::{EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
+pub use crate::integrate::exact::{eigen_cache_for, EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
 use crate::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, Integrator, Step};
 pub use crate::integrate::{Event, EventKind, IntegrateError, State, Time};
 use crate::model::System;

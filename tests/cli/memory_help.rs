@@ -4,7 +4,9 @@
 
 use crate::support::cli::bin;
 use vibroimpact::integrate::exact::{EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
-use vibroimpact::scene::memory::{self, count_text, size, MAX_WORKERS, TASKS};
+use vibroimpact::scene::memory::{
+    self, count_text, size, tables_mib_per_integrator, MAX_WORKERS, TASKS, TASK_TABLES_MIB,
+};
 
 /// The long help of `task` (`vibroimpact TASK --help`).
 fn long_help(task: &str) -> String {
@@ -47,9 +49,19 @@ fn every_subcommand_is_one_with_a_stated_bound() {
 
 #[test]
 fn every_subcommand_states_its_memory_bound_from_the_constants() {
-    let tables = size(STATE_TABLES_BYTES as u64);
+    let least = size(STATE_TABLES_BYTES as u64);
     let cache = size(EIGEN_CACHE_BYTES as u64);
-    assert_eq!((tables.as_str(), cache.as_str()), ("256 MiB", "64 MiB"));
+    let task_tables = size((TASK_TABLES_MIB as u64) << 20);
+    assert_eq!(
+        (least.as_str(), cache.as_str(), task_tables.as_str()),
+        ("256 MiB", "64 MiB", "2 GiB")
+    );
+    // One integrator takes the task's 2 GiB, two 1 GiB each, 16 the least, 256 MiB each.
+    let per = |n| tables_mib_per_integrator(n);
+    assert_eq!(
+        (per(1), per(2), per(3), per(8), per(16)),
+        (2048, 1024, 682, 256, 256)
+    );
     for task in TASKS {
         let stated = memory_paragraph(task, &long_help(task));
         let m = memory::task(task).expect("a bound for every task");
@@ -58,13 +70,34 @@ fn every_subcommand_states_its_memory_bound_from_the_constants() {
             stated.contains(&format!("At most {} in all", size(m.bound()))),
             "{stated}"
         );
-        if m.integrators > 0 {
-            assert!(stated.contains(&format!("({tables}")), "{stated}");
-            assert!(stated.contains(&format!("cache ({cache})")), "{stated}");
+        // The tables and the cache are stated at the worker count that needs the most: one
+        // integrator's 2 GiB with a cache of 512 MiB, or 16 of 256 MiB with the least cache.
+        let (n, tables, c) = m.tables();
+        if m.integrators == 1 {
+            assert_eq!((n, tables, c), (1, 2 << 30, 512 << 20));
+            assert!(
+                stated.contains(&format!("tables ({task_tables})")),
+                "{stated}"
+            );
+            assert!(stated.contains(": 512 MiB)"), "{stated}");
         }
         if m.integrators > 1 {
             assert_eq!(m.integrators, MAX_WORKERS);
+            assert_eq!(
+                (n, tables, c),
+                (MAX_WORKERS, 4 << 30, EIGEN_CACHE_BYTES as u64)
+            );
             assert!(stated.contains(&format!("at most {MAX_WORKERS} integrators")));
+            assert!(
+                stated.contains(&format!(
+                    "({task_tables} split among them, at least {least} each: 4 GiB with {MAX_WORKERS})"
+                )),
+                "{stated}"
+            );
+            assert!(
+                stated.contains(&format!("at least {cache}: {cache})")),
+                "{stated}"
+            );
         }
         for s in &m.storage {
             assert!(
@@ -134,4 +167,22 @@ fn the_stated_caps_are_the_enforced_constants() {
             .unwrap_or_else(|| panic!("docs/bad-input.md has a row {row}"));
         assert!(line.contains(&bound), "{line} states {bound}");
     }
+}
+
+/// The integrators a task runs at once, whose share of the task's tables each takes: one for a
+/// task of one integrator whatever the pool, `--threads` when a task has its own pool, Monte
+/// Carlo's samples at once at most 8, the pool's threads (clamped to 16) otherwise.
+#[test]
+fn each_task_splits_its_tables_among_the_integrators_it_runs_at_once() {
+    use memory::integrators_at_once as at_once;
+    for single in ["simulate", "lyapunov", "psd", "random"] {
+        assert_eq!(at_once(single, 16, None), 1, "{single}");
+    }
+    assert_eq!(at_once("diagram", 2, Some(5)), 5);
+    assert_eq!(at_once("map", 16, Some(1)), 1);
+    assert_eq!(at_once("diagram", 2, None), 2);
+    assert_eq!(at_once("orbit", 2, None), 2);
+    assert_eq!(at_once("continue", 40, None), MAX_WORKERS);
+    assert_eq!(at_once("montecarlo", 16, None), 8);
+    assert_eq!(at_once("montecarlo", 2, None), 2);
 }

@@ -4,7 +4,8 @@
 //!
 //! - a 64-element beam with 16 two-sided sites (gaps 0.05) enters hundreds of contact states
 //!   in one period; before the integrator's tables were bounded (`STATE_TABLES_BYTES`, 256 MiB
-//!   per integrator) it aborted under this limit (exit 134), now it runs to the end;
+//!   per integrator, pinned here by `VIBROIMPACT_TABLE_MIB`) it aborted under this limit (exit
+//!   134), now it runs to the end;
 //! - a wide load band asks more load samples than `random::MAX_LOAD_SAMPLES` (2^24, the load
 //!   within 384 MiB): `random` refuses with exit 2 and `montecarlo` exits 3, both naming the
 //!   cap, before any synthesis (3.7 GB before);
@@ -16,7 +17,7 @@
 //!   exit 2 naming the option and the bound, before any work;
 //! - `simulate --json` keeps at most 4e6 contact switches (`MAX_JSON_EVENTS`): an s.d.o.f. at
 //!   omega = 0.2 (72 a period) over 1e5 periods fails naming `periods` under an address-space
-//!   limit of the bound its `--help` states (1.9 GiB; 986 MB resident just under the cap).
+//!   limit of the bound its `--help` states (4.1 GiB; 986 MB resident just under the cap).
 
 use crate::support::cli::{bin, p, temp_dir};
 use std::process::Output;
@@ -31,12 +32,23 @@ fn limited(dir: &std::path::Path, args: &[String]) -> Output {
 
 /// Run the binary with `args` under an address-space limit of `limit` bytes from `dir`.
 fn limited_to(dir: &std::path::Path, args: &[String], limit: &str) -> Output {
+    limited_env(dir, args, limit, &[])
+}
+
+/// [`limited_to`] with the environment variables `env` set.
+fn limited_env(
+    dir: &std::path::Path,
+    args: &[String],
+    limit: &str,
+    env: &[(&str, &str)],
+) -> Output {
     let exe = bin().get_program().to_owned();
     std::process::Command::new("prlimit")
         .arg(format!("--as={limit}"))
         .arg("--")
         .arg(exe)
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(dir)
         .output()
         .expect("prlimit (util-linux) runs")
@@ -76,7 +88,10 @@ fn sixteen_sites_on_sixty_four_elements_run_within_the_limit() {
             args.push(set);
         }
     }
-    let out = limited(&dir, &args);
+    // The table bound pinned at the library's 256 MiB (the command line's own share for
+    // `simulate`, 2 GiB, is more than this limit; that bound is checked against the stated one
+    // below and in tests/cli/table_memory.rs).
+    let out = limited_env(&dir, &args, LIMIT_AS, &[("VIBROIMPACT_TABLE_MIB", "256")]);
     assert_eq!(
         assert_clean(&out, &[]),
         0,

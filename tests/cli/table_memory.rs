@@ -113,3 +113,43 @@ fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
     assert!(!err.contains("note:"), "{want} MiB: {err}");
     assert_eq!(held.stdout, small.stdout, "the same document");
 }
+
+/// Unset, the bound is the task's share of 2 GiB (`scene::memory::tables_mib_per_integrator`):
+/// `simulate` runs one integrator, which may hold 2 GiB. The 48-element beam with eight
+/// two-sided sites (gaps 0.05) over 30 periods enters states whose tables need 619 MiB
+/// (measured): under 256 MiB, the library's default, it rebuilds 256 of them and ends with the
+/// note; unset, it builds each once (no note, 2.5x less time measured) and prints the same
+/// document.
+#[test]
+fn a_task_of_one_integrator_holds_its_share_of_the_task_tables() {
+    let mut args: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "30", "--json"]
+        .map(String::from)
+        .into();
+    args.extend(["--set".into(), "beam.elements=48".into()]);
+    for k in 0..8 {
+        for kv in [
+            format!("contacts.{k}.node={}", 6 * k + 6),
+            format!("contacts.{k}.gap_pos=0.05"),
+            format!("contacts.{k}.gap_neg=0.05"),
+        ] {
+            args.extend(["--set".into(), kv]);
+        }
+    }
+    let library_default = bin()
+        .env("VIBROIMPACT_TABLE_MIB", "256")
+        .args(&args)
+        .output()
+        .expect("runs");
+    assert!(library_default.status.success());
+    let err = String::from_utf8_lossy(&library_default.stderr);
+    assert!(err.contains("the bound of 256 MiB per integrator"), "{err}");
+    let share = bin()
+        .env_remove("VIBROIMPACT_TABLE_MIB")
+        .args(&args)
+        .output()
+        .expect("runs");
+    assert!(share.status.success());
+    let err = String::from_utf8_lossy(&share.stderr);
+    assert!(!err.contains("note:"), "unset: {err}");
+    assert_eq!(share.stdout, library_default.stdout, "the same document");
+}

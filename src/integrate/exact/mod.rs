@@ -71,7 +71,7 @@ use super::lanes::Lanes;
 use super::signal::{Signal, SignalLoad, SignalTerms};
 use super::tables::Forced;
 pub use super::tables::{
-    eigen_cache_bytes, eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES,
+    eigen_cache_bytes, eigen_cache_for, eigendecompositions_total, StateTable, EIGEN_CACHE_BYTES,
 };
 use super::terms::{ActiveTerms, SharedLanes};
 
