@@ -216,6 +216,15 @@ fn run_task(
             without_outputs(&t).map_err(scene_err)?
         })
     };
+    if let Some(t) = &task {
+        if !TABLE_MEMORY_SET.load(std::sync::atomic::Ordering::Relaxed) {
+            // The task's share of its tables on the process's pool, as the CLI's (in
+            // TABLE_MIB_RANGE by construction, so never refused).
+            let workers = vibroimpact::scene::memory::pool_workers();
+            let mib = vibroimpact::scene::memory::task_tables_mib(t, workers);
+            let _ = vibroimpact::integrate::exact::set_default_table_mib(mib);
+        }
+    }
     // Set by the caller when it gives up (Ctrl-C): the worker then writes nothing.
     let abandoned = Arc::new(Mutex::new(false));
     let flag = abandoned.clone();
@@ -401,11 +410,21 @@ fn columns<'py>(py: Python<'py>, doc: &str, pointer: &str) -> PyResult<Bound<'py
     convert::columns(py, rows)
 }
 
+/// Whether `set_table_memory` has set the table bound: then every task keeps it; until then
+/// each task takes its share of the task's tables, as the CLI (`scene::memory::task_tables_mib`).
+static TABLE_MEMORY_SET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Set the bound of the state tables of every exact integrator built from now on, in MiB
-/// (16..=16384; default 256): the CLI's `VIBROIMPACT_TABLE_MIB`
-/// (`integrate::exact::set_default_table_mib`). Time and memory change, never a result.
+/// (16..=16384): the CLI's `VIBROIMPACT_TABLE_MIB` (`integrate::exact::set_default_table_mib`).
+/// Until it is called, and again after `None`, each task takes its share of 2 GiB, as the
+/// CLI's. Time and memory change, never a result.
 #[pyfunction]
-fn set_table_memory(mib: i64) -> PyResult<()> {
+#[pyo3(signature = (mib=None))]
+fn set_table_memory(mib: Option<i64>) -> PyResult<()> {
+    let Some(mib) = mib else {
+        TABLE_MEMORY_SET.store(false, std::sync::atomic::Ordering::Relaxed);
+        return Ok(());
+    };
     let (lo, hi) = vibroimpact::integrate::exact::TABLE_MIB_RANGE;
     let refused = || {
         BadInput::new_err(format!(
@@ -413,7 +432,9 @@ fn set_table_memory(mib: i64) -> PyResult<()> {
         ))
     };
     let mib = usize::try_from(mib).map_err(|_| refused())?;
-    vibroimpact::integrate::exact::set_default_table_mib(mib).map_err(|_| refused())
+    vibroimpact::integrate::exact::set_default_table_mib(mib).map_err(|_| refused())?;
+    TABLE_MEMORY_SET.store(true, std::sync::atomic::Ordering::Relaxed);
+    Ok(())
 }
 
 /// What the table bounds cost this process so far (`integrate::exact::table_rebuilds`): the

@@ -207,7 +207,7 @@ def test_the_table_bound_is_checked_and_changes_no_result():
     try:
         assert m.simulate(omega=6.5, periods=3).to_json() == default
     finally:
-        vi.set_table_memory(256)
+        vi.set_table_memory(None)
 
 
 def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them():
@@ -217,7 +217,7 @@ def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them
     try:
         small = m.simulate(omega=6.5, periods=30).to_json()
     finally:
-        vi.set_table_memory(256)
+        vi.set_table_memory(None)
     rebuilt, need = vi.table_rebuilds()
     # Measured from the CLI: 1651 rebuilds, 269 MiB for every state entered.
     assert rebuilt - before > 100 and need > 16
@@ -226,7 +226,29 @@ def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them
         assert m.simulate(omega=6.5, periods=30).to_json() == small
         assert vi.table_rebuilds()[0] == rebuilt
     finally:
-        vi.set_table_memory(256)
+        vi.set_table_memory(None)
+
+
+def test_a_task_takes_its_share_of_the_tables_until_a_bound_is_set():
+    # The 48-element beam with eight sites at nodes 6, 12, ..., 48 over 30 periods enters
+    # states whose tables need 619 MiB (measured from the CLI): `simulate` runs one integrator,
+    # whose share is 2 GiB, so nothing is rebuilt; under the library's 256 MiB it rebuilds.
+    sets = {"beam.elements": 48}
+    for k in range(8):
+        sets[f"contacts.{k}.node"] = 6 * k + 6
+        sets[f"contacts.{k}.gap_pos"] = 0.05
+        sets[f"contacts.{k}.gap_neg"] = 0.05
+    m = vi.Model("beam", sets)
+    vi.set_table_memory(None)
+    before, _ = vi.table_rebuilds()
+    share = m.simulate(omega=6.5, periods=30).to_json()
+    assert vi.table_rebuilds()[0] == before
+    vi.set_table_memory(256)
+    try:
+        assert m.simulate(omega=6.5, periods=30).to_json() == share
+        assert vi.table_rebuilds()[0] - before > 100
+    finally:
+        vi.set_table_memory(None)
 
 
 CTRL_C = """

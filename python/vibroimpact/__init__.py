@@ -84,12 +84,15 @@ def valid_keys() -> List[str]:
     return list(_core.valid_keys())
 
 
-def set_table_memory(mib: int) -> None:
+def set_table_memory(mib: Optional[int] = None) -> None:
     """Bound the contact-state tables of every integrator built from now on to ``mib`` MiB
-    (16..=16384, default 256; the CLI's ``VIBROIMPACT_TABLE_MIB``). A rod with many contact
-    sites enters hundreds of states: a bound that holds them all builds each once. Time and
-    memory change, never a result. Raises :class:`BadInput` outside the range."""
-    _core.set_table_memory(int(mib))
+    (16..=16384; the CLI's ``VIBROIMPACT_TABLE_MIB``). Until it is called, and again after
+    ``set_table_memory(None)``, each task's integrators share 2 GiB, at least 256 MiB each
+    (one integrator for ``simulate``, ``lyapunov``, ``psd``, ``random``; the pool's threads for
+    the others), as the CLI's tasks do. A rod with many contact sites enters hundreds of
+    states: a bound that holds them all builds each once. Time and memory change, never a
+    result. Raises :class:`BadInput` outside the range."""
+    _core.set_table_memory(None if mib is None else int(mib))
 
 
 def table_rebuilds() -> Tuple[int, int]:

@@ -23,8 +23,9 @@ class NumericalFailure(RuntimeError):
 def valid_keys() -> List[str]:
     """Every model key (the CLI's ``--set`` keys), sorted."""
 
-def set_table_memory(mib: int) -> None:
-    """Bound every later integrator's contact-state tables to ``mib`` MiB (16..=16384)."""
+def set_table_memory(mib: Optional[int] = None) -> None:
+    """Bound every later integrator's contact-state tables to ``mib`` MiB (16..=16384); ``None``:
+    each task's share of 2 GiB, the default."""
 
 class Result:
     """A task's result: ``to_json()`` is the CLI's ``--json`` document; ``data`` its values with

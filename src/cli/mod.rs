@@ -117,13 +117,12 @@ fn bound_workers() -> usize {
 /// once on `workers` threads, at least 256 MiB each; `--help`, Memory). Time and memory only:
 /// the bound changes no output (`integrate::exact::store`).
 fn task_table_memory(task: &crate::scene::Task, workers: usize) {
-    use crate::scene::memory::{integrators_at_once, tables_mib_per_integrator};
     if std::env::var_os(TABLE_MIB_VAR).is_some() {
         return;
     }
-    let n = integrators_at_once(task.name(), workers, task.threads());
+    let mib = crate::scene::memory::task_tables_mib(task, workers);
     // In TABLE_MIB_RANGE by construction (256..=2048 MiB), so never refused.
-    let _ = crate::integrate::exact::set_default_table_mib(tables_mib_per_integrator(n));
+    let _ = crate::integrate::exact::set_default_table_mib(mib);
 }
 
 /// The environment variable setting every exact integrator's table bound, in MiB

@@ -26,8 +26,9 @@ use crate::simulation::{eigen_cache_for, EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
 /// A task of one integrator (`simulate`, `lyapunov`, `psd`, `random`) may hold 2 GiB: the full
 /// 80-element rod with 8 two-sided sites enters ~350 contact states over 2000 periods, 618 MB of
 /// tables, which the library's default of 256 MiB drops and rebuilds ~23x slower (249 s against
-/// 11 s, docs/performance.md). The library itself (Rust, Python) keeps its default,
-/// [`STATE_TABLES_BYTES`]: it does not know how many integrators its caller runs.
+/// 11 s, docs/performance.md). The Python module sets the same share before each task
+/// ([`task_tables_mib`]); an integrator a Rust caller builds itself keeps the library's
+/// default, [`STATE_TABLES_BYTES`] (the library does not know how many its caller runs).
 pub const TASK_TABLES_MIB: usize = 2 << 10;
 
 /// One integrator's table bound in MiB when a task runs `integrators` at once:
@@ -35,6 +36,21 @@ pub const TASK_TABLES_MIB: usize = 2 << 10;
 /// of 16 workers keeps the bound it had; 2048 MiB for one, 1024 for two, 256 from 8 on.
 pub fn tables_mib_per_integrator(integrators: usize) -> usize {
     (TASK_TABLES_MIB / integrators.max(1)).max(STATE_TABLES_BYTES >> 20)
+}
+
+/// The table bound in MiB one integrator of `task` takes when the task runs on a pool of
+/// `workers` threads: its share of [`TASK_TABLES_MIB`] ([`integrators_at_once`],
+/// [`tables_mib_per_integrator`]). The command line sets it before each task unless
+/// `VIBROIMPACT_TABLE_MIB` is set, and so does the Python module unless `set_table_memory` was
+/// called (`crate::integrate::exact::set_default_table_mib`).
+pub fn task_tables_mib(task: &super::Task, workers: usize) -> usize {
+    tables_mib_per_integrator(integrators_at_once(task.name(), workers, task.threads()))
+}
+
+/// The worker threads of this process's rayon pool (starting it when it has not started):
+/// what a library caller's parallel tasks run on, for [`task_tables_mib`].
+pub fn pool_workers() -> usize {
+    rayon::current_num_threads()
 }
 
 /// The integrators the command line's task `name` (one of [`TASKS`]) runs at once on a pool of
