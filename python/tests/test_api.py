@@ -219,7 +219,7 @@ def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them
     finally:
         vi.set_table_memory(None)
     rebuilt, need = vi.table_rebuilds()
-    # Measured from the CLI: 1651 rebuilds, 269 MiB for every state entered.
+    # Measured from the CLI: 1614 rebuilds, 192 MiB for every state entered.
     assert rebuilt - before > 100 and need > 16
     vi.set_table_memory(need + need // 8)
     try:
@@ -230,8 +230,8 @@ def test_table_rebuilds_count_the_bounds_cost_and_name_the_bound_that_holds_them
 
 
 def test_a_task_takes_its_share_of_the_tables_until_a_bound_is_set():
-    # The 48-element beam with eight sites at nodes 6, 12, ..., 48 over 30 periods enters
-    # states whose tables need 619 MiB (measured from the CLI): `simulate` runs one integrator,
+    # The 48-element beam with eight sites at nodes 6, 12, ..., 48 over 60 periods enters
+    # states whose tables need 475 MiB (measured from the CLI): `simulate` runs one integrator,
     # whose share is 2 GiB, so nothing is rebuilt; under the library's 256 MiB it rebuilds.
     sets = {"beam.elements": 48}
     for k in range(8):
@@ -241,11 +241,11 @@ def test_a_task_takes_its_share_of_the_tables_until_a_bound_is_set():
     m = vi.Model("beam", sets)
     vi.set_table_memory(None)
     before, _ = vi.table_rebuilds()
-    share = m.simulate(omega=6.5, periods=30).to_json()
+    share = m.simulate(omega=6.5, periods=60).to_json()
     assert vi.table_rebuilds()[0] == before
     vi.set_table_memory(256)
     try:
-        assert m.simulate(omega=6.5, periods=30).to_json() == share
+        assert m.simulate(omega=6.5, periods=60).to_json() == share
         assert vi.table_rebuilds()[0] - before > 100
     finally:
         vi.set_table_memory(None)

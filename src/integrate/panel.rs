@@ -12,6 +12,19 @@
 //! chunks of 4 rows, `[re of the 4 columns' rows, im of the 4 columns' rows]` (32 numbers), one
 //! after the other, so a pass reads one contiguous stream, and a chunk is 8 vectors of 4 lanes.
 //!
+//! # Real chunks, and terms that have decayed to zero
+//! With Rayleigh damping a large model's fast modes are overdamped: their eigenvalues and
+//! eigenvectors are real (of the 80-element rod's 302 representatives, 280). A chunk whose
+//! imaginary parts are all `+0.0` is stored by its real parts alone (a *real chunk*, [`Panel`]),
+//! so the tables hold ~54 % of the numbers and a piece's products read that much less; and
+//! their fastest terms, `e^{lambda s}` with `lambda` down to `-2e7`, are exactly zero at a
+//! piece's end (124 of the 302 at `s = 0.03`, in groups: the decomposition orders them fastest
+//! first), so [`modal_sum`] skips a group of four terms that are all zero. Neither changes a
+//! sum but for the sign of an exact zero: a real chunk's products skip `(+0) u`, a zero term
+//! adds `+-0`, and `x - (+-0) = x`, `x + (+-0) = x` for every `x` but `-0.0` (which a state
+//! component, a sum of the particular solution and the terms, is not in practice; the
+//! regression commands are byte-identical).
+//!
 //! # The same bits
 //! The layout changes where the numbers are, not the arithmetic: every sum runs in the order of
 //! the scalar loops these replace (`((out + Re(V[i,0] t_0)) + Re(V[i,1] t_1)) + ...` in the
@@ -26,49 +39,93 @@ type C64 = Complex<f64>;
 /// Columns per group and rows per chunk.
 const G: usize = 4;
 
+/// The imaginary parts of a chunk held by its real parts alone (all `+0.0`).
+const ZERO_CHUNK: [f64; G * G] = [0.0; G * G];
+
 /// A complex matrix of `cols` columns of length `len` by groups of [`G`] columns: group `b`,
 /// chunk `q` (rows `4q..4q+4`) holds the real parts of its 4 columns' rows (column-major within
-/// the chunk), then their imaginary parts. The last `cols % 4` columns are stored one by one,
-/// each by chunks of `[re of 4 rows, im of 4 rows]`. Rows are padded with zeros to a multiple
-/// of 4.
+/// the chunk), then their imaginary parts, unless these are all `+0.0`: then the chunk is its
+/// real parts alone (a *real chunk*). The last `cols % 4` columns are stored one by one, each by
+/// chunks of `[re of 4 rows, im of 4 rows]`. Rows are padded with zeros to a multiple of 4.
+///
+/// Real chunks are most of a large model's tables: with Rayleigh damping the fast modes are
+/// overdamped, their eigenvalues and eigenvectors real (of the 80-element rod's 302
+/// representatives 280 are real, 69 of its 75 groups of columns all real), so `V` and `V^-1`
+/// hold ~54 % of the numbers and a piece's two products read that much less from memory. The
+/// products take a real chunk's imaginary parts as `+0.0` ([`ZERO_CHUNK`]) in the same
+/// arithmetic, so every sum keeps its bits.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Panel {
     data: Vec<f64>,
     cols: usize,
     len: usize,
+    /// Per chunk of the full groups (group-major: chunk `q` of group `b` is entry `b nq + q`,
+    /// `nq = len4 / 4`): where it starts in `data`, and whether it is a real chunk.
+    at: Vec<usize>,
+    real: Vec<bool>,
+    /// Where the columns stored one by one start.
+    tail: usize,
 }
 
 impl Panel {
     /// The panel of entries `f(col, row)`.
     pub(crate) fn from_fn(cols: usize, len: usize, f: impl Fn(usize, usize) -> C64) -> Panel {
         let len4 = len.div_ceil(G) * G;
+        let (nq, full) = (len4 / G, cols / G * G);
+        let entry = |c: usize, i: usize| if i < len { f(c, i) } else { C64::new(0.0, 0.0) };
+        let mut data = Vec::with_capacity(2 * cols * len4);
+        let (mut at, mut real) = (Vec::with_capacity(full / G * nq), Vec::new());
+        for b in 0..full / G {
+            for q in 0..nq {
+                let z: Vec<C64> = (0..G * G)
+                    .map(|e| entry(b * G + e / G, q * G + e % G))
+                    .collect();
+                let is_real = z.iter().all(|z| z.im.to_bits() == 0);
+                at.push(data.len());
+                real.push(is_real);
+                data.extend(z.iter().map(|z| z.re));
+                if !is_real {
+                    data.extend(z.iter().map(|z| z.im));
+                }
+            }
+        }
+        let tail = data.len();
+        data.resize(tail + 2 * (cols - full) * len4, 0.0);
         let mut p = Panel {
-            data: vec![0.0; 2 * cols * len4],
+            data,
             cols,
             len,
+            at,
+            real,
+            tail,
         };
-        for c in 0..cols {
+        for c in full..cols {
             for i in 0..len {
                 let (re, im) = p.index(c, i);
                 let z = f(c, i);
-                (p.data[re], p.data[im]) = (z.re, z.im);
+                p.data[re] = z.re;
+                if let Some(im) = im {
+                    p.data[im] = z.im;
+                }
             }
         }
         p
     }
 
-    /// The positions of entry `(col, row)`'s real and imaginary parts.
+    /// The positions of entry `(col, row)`'s real and imaginary parts (`None`: a real chunk's
+    /// `+0.0`).
     #[inline]
-    fn index(&self, col: usize, row: usize) -> (usize, usize) {
+    fn index(&self, col: usize, row: usize) -> (usize, Option<usize>) {
         let len4 = self.len.div_ceil(G) * G;
         let full = self.cols / G * G;
         let (q, j) = (row / G, row % G);
         if col < full {
-            let re = (col / G) * len4 * 2 * G + q * 2 * G * G + (col % G) * G + j;
-            (re, re + G * G)
+            let c = (col / G) * (len4 / G) + q;
+            let re = self.at[c] + (col % G) * G + j;
+            (re, (!self.real[c]).then_some(re + G * G))
         } else {
-            let re = full * len4 * 2 + (col - full) * len4 * 2 + q * 2 * G + j;
-            (re, re + G)
+            let re = self.tail + (col - full) * len4 * 2 + q * 2 * G + j;
+            (re, Some(re + G))
         }
     }
 
@@ -76,7 +133,7 @@ impl Panel {
     #[inline]
     pub(crate) fn get(&self, col: usize, row: usize) -> C64 {
         let (re, im) = self.index(col, row);
-        C64::new(self.data[re], self.data[im])
+        C64::new(self.data[re], im.map_or(0.0, |im| self.data[im]))
     }
 
     /// The numbers held (padding included).
@@ -89,6 +146,20 @@ impl Panel {
     pub(crate) fn data(&self) -> &[f64] {
         &self.data
     }
+
+    /// Chunk `c` of the full groups: its real parts and its imaginary parts (`G^2` numbers
+    /// each).
+    #[inline(always)]
+    fn chunk(&self, c: usize) -> (&[f64], &[f64]) {
+        let at = self.at[c];
+        let re = &self.data[at..at + G * G];
+        let im = if self.real[c] {
+            &ZERO_CHUNK[..]
+        } else {
+            &self.data[at + G * G..at + 2 * G * G]
+        };
+        (re, im)
+    }
 }
 
 /// `[f64; G]` from `v[at..at + G]`.
@@ -97,10 +168,24 @@ fn lanes(v: &[f64], at: usize) -> [f64; G] {
     std::array::from_fn(|j| v[at + j])
 }
 
-/// The chunk of `2 G^2` numbers at `at`.
+/// `x[j] += p[l G + j] s` for the `G` lanes (row `l` of a chunk's part `p`): one vector
+/// operation per call, each lane's sum in the order of the calls.
 #[inline(always)]
-fn chunk(v: &[f64], at: usize) -> &[f64; 2 * G * G] {
-    v[at..at + 2 * G * G].try_into().expect("a whole chunk")
+fn add_products(x: &mut [f64; G], p: &[f64], l: usize, s: f64) {
+    let p: [f64; G] = lanes(p, l * G);
+    for j in 0..G {
+        x[j] += p[j] * s;
+    }
+}
+
+/// `x[j] += p[l G + j] t - pi[l G + j] u` for the `G` lanes (the real part of `(p + i pi) (t + i
+/// u)` as `num_complex` forms it, added).
+#[inline(always)]
+fn add_real_parts(x: &mut [f64; G], (p, pi): (&[f64], &[f64]), l: usize, (t, u): (f64, f64)) {
+    let (p, pi): ([f64; G], [f64; G]) = (lanes(p, l * G), lanes(pi, l * G));
+    for j in 0..G {
+        x[j] += p[j] * t - pi[j] * u;
+    }
 }
 
 #[inline(always)]
@@ -108,30 +193,37 @@ fn modal_sum_body(v: &Panel, tr: &[f64], ti: &[f64], out: &mut [f64]) {
     let n2 = out.len();
     let len4 = v.len.div_ceil(G) * G;
     let full = v.cols / G * G;
+    let nq = len4 / G;
     for b in 0..full / G {
         let k = b * G;
         let t: [f64; G] = lanes(tr, k);
         let u: [f64; G] = lanes(ti, k);
-        let base = b * len4 * 2 * G;
-        for q in 0..len4 / G {
-            let ch = base + q * 2 * G * G;
-            let p: &[f64; 2 * G * G] = chunk(&v.data, ch);
+        if t.iter().chain(&u).all(|&x| x == 0.0) {
+            // Four terms decayed to exactly zero (the overdamped fast modes, `e^{lambda s}`
+            // below the smallest double): each would add `+-0` (module docs).
+            continue;
+        }
+        for q in 0..nq {
+            let c = b * nq + q;
+            let (p, pi) = v.chunk(c);
             let i0 = q * G;
             if i0 + G <= n2 {
                 let o: &mut [f64; G] = (&mut out[i0..i0 + G]).try_into().expect("a chunk");
-                for j in 0..G {
-                    let mut x = o[j];
-                    x += p[j] * t[0] - p[G * G + j] * u[0];
-                    x += p[G + j] * t[1] - p[G * G + G + j] * u[1];
-                    x += p[2 * G + j] * t[2] - p[G * G + 2 * G + j] * u[2];
-                    x += p[3 * G + j] * t[3] - p[G * G + 3 * G + j] * u[3];
-                    o[j] = x;
+                if v.real[c] {
+                    // `x + (p t - (+0) u)` is `x + p t` but for the sign of an exact zero.
+                    for (l, &tl) in t.iter().enumerate() {
+                        add_products(o, p, l, tl);
+                    }
+                    continue;
+                }
+                for (l, (&tl, &ul)) in t.iter().zip(&u).enumerate() {
+                    add_real_parts(o, (p, pi), l, (tl, ul));
                 }
             } else {
                 for j in 0..n2 - i0 {
                     let mut o = out[i0 + j];
                     for l in 0..G {
-                        o += p[l * G + j] * t[l] - p[G * G + l * G + j] * u[l];
+                        o += p[l * G + j] * t[l] - pi[l * G + j] * u[l];
                     }
                     out[i0 + j] = o;
                 }
@@ -139,7 +231,10 @@ fn modal_sum_body(v: &Panel, tr: &[f64], ti: &[f64], out: &mut [f64]) {
         }
     }
     for k in full..v.cols {
-        let base = full * len4 * 2 + (k - full) * len4 * 2;
+        if tr[k] == 0.0 && ti[k] == 0.0 {
+            continue;
+        }
+        let base = v.tail + (k - full) * len4 * 2;
         for (i, o) in out.iter_mut().enumerate() {
             let re = base + (i / G) * 2 * G + i % G;
             *o += v.data[re] * tr[k] - v.data[re + G] * ti[k];
@@ -180,30 +275,30 @@ fn modal_start_body(vt: &Panel, bv: &[f64], zr: &mut [f64], zi: &mut [f64]) {
     zi.fill(0.0);
     let len4 = vt.len.div_ceil(G) * G;
     let full = vt.cols / G * G;
+    let nq = len4 / G;
     for blk in 0..full / G {
         let i = blk * G;
         let b: [f64; G] = lanes(bv, i);
-        let base = blk * len4 * 2 * G;
-        for q in 0..len4 / G {
-            let ch = base + q * 2 * G * G;
-            let p: &[f64; 2 * G * G] = chunk(&vt.data, ch);
+        for q in 0..nq {
+            let ci = blk * nq + q;
+            let (p, pi) = vt.chunk(ci);
             let k0 = q * G;
             if k0 + G <= r {
                 let a: &mut [f64; G] = (&mut zr[k0..k0 + G]).try_into().expect("a chunk");
+                if vt.real[ci] {
+                    // `zi` stays `+0.0`: from the fill, adding `(+0) b` keeps it (for finite
+                    // `b`; a non-finite `b` shows in `zr`).
+                    for (l, &bl) in b.iter().enumerate() {
+                        add_products(a, p, l, bl);
+                    }
+                    continue;
+                }
                 let c: &mut [f64; G] = (&mut zi[k0..k0 + G]).try_into().expect("a chunk");
-                for j in 0..G {
-                    let mut x = a[j];
-                    x += p[j] * b[0];
-                    x += p[G + j] * b[1];
-                    x += p[2 * G + j] * b[2];
-                    x += p[3 * G + j] * b[3];
-                    a[j] = x;
-                    let mut y = c[j];
-                    y += p[G * G + j] * b[0];
-                    y += p[G * G + G + j] * b[1];
-                    y += p[G * G + 2 * G + j] * b[2];
-                    y += p[G * G + 3 * G + j] * b[3];
-                    c[j] = y;
+                for (l, &bl) in b.iter().enumerate() {
+                    add_products(a, p, l, bl);
+                }
+                for (l, &bl) in b.iter().enumerate() {
+                    add_products(c, pi, l, bl);
                 }
             } else {
                 for j in 0..r - k0 {
@@ -212,7 +307,7 @@ fn modal_start_body(vt: &Panel, bv: &[f64], zr: &mut [f64], zi: &mut [f64]) {
                         a += p[l * G + j] * b[l];
                     }
                     for l in 0..G {
-                        c += p[G * G + l * G + j] * b[l];
+                        c += pi[l * G + j] * b[l];
                     }
                     (zr[k0 + j], zi[k0 + j]) = (a, c);
                 }
@@ -220,7 +315,7 @@ fn modal_start_body(vt: &Panel, bv: &[f64], zr: &mut [f64], zi: &mut [f64]) {
         }
     }
     for (i, &bi) in bv.iter().enumerate().take(vt.cols).skip(full) {
-        let base = full * len4 * 2 + (i - full) * len4 * 2;
+        let base = vt.tail + (i - full) * len4 * 2;
         for (k, (a, c)) in zr.iter_mut().zip(zi.iter_mut()).enumerate() {
             let re = base + (k / G) * 2 * G + k % G;
             *a += vt.data[re] * bi;
@@ -271,11 +366,28 @@ mod tests {
         C64::new(h(2 * k) * 1e3f64.powf(h(7 * k)), h(2 * k + 1))
     }
 
+    /// [`value`] with the imaginary part `+0.0` for `real(c, i)`, and `-0.0` (which a real
+    /// chunk cannot hold) where `c % 7 == 5`.
+    fn value_real(c: usize, i: usize, salt: u64, real: impl Fn(usize, usize) -> bool) -> C64 {
+        let z = value(c, i, salt);
+        match (real(c, i), c % 7 == 5) {
+            (true, false) => C64::new(z.re, 0.0),
+            (true, true) => C64::new(z.re, -0.0),
+            _ => z,
+        }
+    }
+
     /// Both products give, bit for bit, the scalar loops they replace (the sums in order, the
     /// complex products as `num_complex` forms them), on both builds, for column counts and
-    /// lengths with and without a partial group or chunk.
+    /// lengths with and without a partial group or chunk, with real chunks (imaginary parts
+    /// `+0.0`, held by their real parts alone) among complex ones: of `V` whole groups of real
+    /// columns, of `V^-1` transposed chunks of real rows, as a large model's tables have; and
+    /// with terms that are exactly zero, which `modal_sum` skips.
     #[test]
     fn the_panel_products_are_the_scalar_loops() {
+        let complex: fn(usize, usize) -> bool = |_, _| false;
+        let real_cols: fn(usize, usize) -> bool = |c, _| c % 9 > 2;
+        let real_rows: fn(usize, usize) -> bool = |_, i| i % 11 > 3;
         for (cols, len) in [
             (1, 1),
             (3, 5),
@@ -285,10 +397,48 @@ mod tests {
             (17, 34),
             (66, 132),
         ] {
+            for (vreal, vtreal) in [(complex, complex), (real_cols, real_rows)] {
+                products_match((cols, len), vreal, vtreal);
+            }
+        }
+        // The real chunks are held by half the numbers.
+        let all = Panel::from_fn(66, 132, |c, i| value(c, i, 1));
+        let real = Panel::from_fn(66, 132, |c, i| value_real(c, i, 1, |_, _| true));
+        let (full, tail) = (64 * 132, 2 * 2 * 132);
+        assert_eq!(all.len(), 2 * full + tail);
+        // Groups with a column `c % 7 == 5` (-0.0) stay complex: 9 of the 16 full groups.
+        assert_eq!(real.len(), 7 * 4 * 132 + 9 * 2 * 4 * 132 + tail);
+    }
+
+    /// [`the_panel_products_are_the_scalar_loops`] for one shape, the entries of `V` and of
+    /// `V^-1` transposed real where `vreal`, `vtreal` say.
+    fn products_match(
+        (cols, len): (usize, usize),
+        vreal: fn(usize, usize) -> bool,
+        vtreal: fn(usize, usize) -> bool,
+    ) {
+        let value = |c: usize, i: usize, salt: u64| {
+            if salt == 1 {
+                value_real(c, i, salt, vreal)
+            } else if salt == 5 {
+                value_real(c, i, salt, vtreal)
+            } else {
+                value(c, i, salt)
+            }
+        };
+        {
             // modal_sum: V is len x cols (rows i, terms k).
             let v = Panel::from_fn(cols, len, |k, i| value(k, i, 1));
-            let tr: Vec<f64> = (0..cols).map(|k| value(k, 999, 2).re).collect();
-            let ti: Vec<f64> = (0..cols).map(|k| value(k, 999, 3).re).collect();
+            // Terms decayed to zero (signed zeros) in every third group and the last column,
+            // as a large model's fastest terms at a piece's end.
+            let zero = |k: usize| (k / G) % 3 == 1 || k + 1 == cols;
+            let term = |k: usize, salt: u64| match (zero(k), k % 2) {
+                (true, 0) => 0.0,
+                (true, _) => -0.0,
+                _ => value(k, 999, salt).re,
+            };
+            let tr: Vec<f64> = (0..cols).map(|k| term(k, 2)).collect();
+            let ti: Vec<f64> = (0..cols).map(|k| term(k, 3)).collect();
             let mut want: Vec<f64> = (0..len).map(|i| value(0, i, 4).re).collect();
             let start = want.clone();
             for (k, (t, u)) in tr.iter().zip(&ti).enumerate() {

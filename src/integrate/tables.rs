@@ -154,8 +154,9 @@ pub(crate) struct Eigen {
 }
 
 impl Eigen {
-    /// The bytes it holds, `A_s` (the key) included: `(2n)^2` words of `A_s` and `4 (2n) r` of
-    /// `V` and `V^-1`, about `24 (2n)^2` bytes with `r ~ n`.
+    /// The bytes it holds, `A_s` (the key) included: `(2n)^2` words of `A_s` and, of `V` and
+    /// `V^-1`, `4 (2n)` per complex representative and `2 (2n)` per real one (real chunks,
+    /// [`Panel`]; 2.5 MB at 80 elements, `2n = 324`).
     pub(crate) fn bytes(&self) -> usize {
         std::mem::size_of::<f64>() * (self.a.len() + self.vinv_t.len() + self.vcols.len())
             + 64 * self.lambda.len()

@@ -75,7 +75,7 @@ fn the_table_bound_changes_no_output() {
 /// A run whose tables the bound drops and rebuilds a hundred times or more ends with one note
 /// on stderr naming the bound that would hold every state it entered; with that bound the run
 /// builds each state once (no note) and prints the same document. The 32-element, 8-site beam
-/// over 30 periods under 16 MiB: 1651 rebuilds, its states need 269 MiB (measured).
+/// over 30 periods under 16 MiB: 1614 rebuilds, its states need 192 MiB (measured).
 #[test]
 fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
     let mut args = many_site_args();
@@ -116,13 +116,13 @@ fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
 
 /// Unset, the bound is the task's share of 2 GiB (`scene::memory::tables_mib_per_integrator`):
 /// `simulate` runs one integrator, which may hold 2 GiB. The 48-element beam with eight
-/// two-sided sites (gaps 0.05) over 30 periods enters states whose tables need 619 MiB
-/// (measured): under 256 MiB, the library's default, it rebuilds 256 of them and ends with the
-/// note; unset, it builds each once (no note, 2.5x less time measured) and prints the same
+/// two-sided sites (gaps 0.05) over 60 periods enters states whose tables need 475 MiB
+/// (measured): under 256 MiB, the library's default, it rebuilds 336 of them and ends with the
+/// note; unset, it builds each once (no note, 2.3x less time measured) and prints the same
 /// document.
 #[test]
 fn a_task_of_one_integrator_holds_its_share_of_the_task_tables() {
-    let mut args: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "30", "--json"]
+    let mut args: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "60", "--json"]
         .map(String::from)
         .into();
     args.extend(["--set".into(), "beam.elements=48".into()]);

@@ -38,11 +38,13 @@ pub fn table_rebuilds() -> (u64, usize) {
 }
 
 /// Upper bound on the bytes of the state tables one [`ExactIntegrator`] holds, keys included
-/// (256 MiB). A table of the `2n`-dimensional first-order system is about `24 (2n)^2` bytes
-/// (`A_s`, and `V`, `V^-1` once each by real and imaginary parts; its decomposition is shared
-/// with the process-wide cache and counted here whole): 2.5 MB at 80 elements (`2n = 324`, ~100
-/// states held), 25 MB at the largest beam (`MAX_ELEMENTS` = 256, `2n = 1028`, 10 states), so
-/// every allowed model's table fits. A command running integrators in parallel holds one bound
+/// (256 MiB). A table of the `2n`-dimensional first-order system holds `8 (2n)^2` bytes of
+/// `A_s` and `V`, `V^-1` once each, `32 (2n)` bytes per complex representative and `16 (2n)`
+/// per real one (a real eigenvector without its zero imaginary parts, `panel::Panel`; its
+/// decomposition is shared with the process-wide cache and counted here whole): 2.5 MB at 80
+/// elements (`2n = 324`, 280 of its 302 representatives real, ~100 states held), about 25 MB
+/// at the largest beam (`MAX_ELEMENTS` = 256, `2n = 1028`, 10 states), so every allowed model's
+/// table fits. A command running integrators in parallel holds one bound
 /// per worker thread, plus the shared eigendecomposition cache ([`super::EIGEN_CACHE_BYTES`];
 /// an entry held by both is in memory once).
 pub const STATE_TABLES_BYTES: usize = 256 << 20;
