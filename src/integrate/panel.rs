@@ -77,9 +77,8 @@ impl Panel {
         let (mut at, mut real) = (Vec::with_capacity(full / G * nq), Vec::new());
         for b in 0..full / G {
             for q in 0..nq {
-                let z: Vec<C64> = (0..G * G)
-                    .map(|e| entry(b * G + e / G, q * G + e % G))
-                    .collect();
+                let z: [C64; G * G] =
+                    std::array::from_fn(|e| entry(b * G + e / G, q * G + e % G));
                 let is_real = z.iter().all(|z| z.im.to_bits() == 0);
                 at.push(data.len());
                 real.push(is_real);
