@@ -77,8 +77,7 @@ impl Panel {
         let (mut at, mut real) = (Vec::with_capacity(full / G * nq), Vec::new());
         for b in 0..full / G {
             for q in 0..nq {
-                let z: [C64; G * G] =
-                    std::array::from_fn(|e| entry(b * G + e / G, q * G + e % G));
+                let z: [C64; G * G] = std::array::from_fn(|e| entry(b * G + e / G, q * G + e % G));
                 let is_real = z.iter().all(|z| z.im.to_bits() == 0);
                 at.push(data.len());
                 real.push(is_real);

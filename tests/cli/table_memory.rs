@@ -5,16 +5,17 @@
 
 use crate::support::cli::{bin, p, temp_dir};
 
-/// A 32-element beam with eight two-sided sites (gaps 0.05) over 3 periods: it enters more
-/// states than 16 MiB of its tables hold (`tests/integrate/search_counters.rs`).
-fn many_site_args() -> Vec<String> {
-    let mut a: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "3", "--json"]
+/// `simulate --json` of the beam of `elements` elements with eight two-sided sites (gaps 0.05)
+/// at nodes `e / 8, 2 e / 8, ..., e` over `periods` periods.
+fn eight_site_args(elements: usize, periods: u32) -> Vec<String> {
+    let mut a: Vec<String> = ["simulate", "--omega", "6.5", "--json"]
         .map(String::from)
         .into();
-    a.extend(["--set".into(), "beam.elements=32".into()]);
+    a.extend(["--periods".into(), periods.to_string()]);
+    a.extend(["--set".into(), format!("beam.elements={elements}")]);
     for k in 0..8 {
         for kv in [
-            format!("contacts.{k}.node={}", 4 * k + 4),
+            format!("contacts.{k}.node={}", elements / 8 * (k + 1)),
             format!("contacts.{k}.gap_pos=0.05"),
             format!("contacts.{k}.gap_neg=0.05"),
         ] {
@@ -22,6 +23,26 @@ fn many_site_args() -> Vec<String> {
         }
     }
     a
+}
+
+/// Run `args` with `VIBROIMPACT_TABLE_MIB` set to `mib` (unset for `None`): it succeeds; its
+/// stdout and stderr.
+fn run_under(args: &[String], mib: Option<&str>) -> (Vec<u8>, String) {
+    let mut cmd = bin();
+    match mib {
+        Some(m) => cmd.env("VIBROIMPACT_TABLE_MIB", m),
+        None => cmd.env_remove("VIBROIMPACT_TABLE_MIB"),
+    };
+    let out = cmd.args(args).output().expect("runs");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{mib:?} MiB: {err}");
+    (out.stdout, err)
+}
+
+/// The 32-element beam with eight sites over 3 periods: it enters more states than 16 MiB of
+/// its tables hold (`tests/integrate/search_counters.rs`).
+fn many_site_args() -> Vec<String> {
+    eight_site_args(32, 3)
 }
 
 #[test]
@@ -78,20 +99,8 @@ fn the_table_bound_changes_no_output() {
 /// over 30 periods under 16 MiB: 1614 rebuilds, its states need 192 MiB (measured).
 #[test]
 fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
-    let mut args = many_site_args();
-    let at = args
-        .iter()
-        .position(|a| a == "--periods")
-        .expect("the periods")
-        + 1;
-    args[at] = "30".into();
-    let small = bin()
-        .env("VIBROIMPACT_TABLE_MIB", "16")
-        .args(&args)
-        .output()
-        .expect("runs");
-    assert!(small.status.success());
-    let err = String::from_utf8_lossy(&small.stderr);
+    let args = eight_site_args(32, 30);
+    let (small, err) = run_under(&args, Some("16"));
     assert!(
         err.contains("note:") && err.contains("the bound of 16 MiB per integrator"),
         "{err}"
@@ -103,15 +112,9 @@ fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
         .chars()
         .take_while(char::is_ascii_digit)
         .collect();
-    let held = bin()
-        .env("VIBROIMPACT_TABLE_MIB", &want)
-        .args(&args)
-        .output()
-        .expect("runs");
-    assert!(held.status.success());
-    let err = String::from_utf8_lossy(&held.stderr);
+    let (held, err) = run_under(&args, Some(&want));
     assert!(!err.contains("note:"), "{want} MiB: {err}");
-    assert_eq!(held.stdout, small.stdout, "the same document");
+    assert_eq!(held, small, "the same document");
 }
 
 /// Unset, the bound is the task's share of 2 GiB (`scene::memory::tables_mib_per_integrator`):
@@ -122,34 +125,10 @@ fn a_run_that_rebuilds_tables_names_the_bound_that_holds_them() {
 /// document.
 #[test]
 fn a_task_of_one_integrator_holds_its_share_of_the_task_tables() {
-    let mut args: Vec<String> = ["simulate", "--omega", "6.5", "--periods", "60", "--json"]
-        .map(String::from)
-        .into();
-    args.extend(["--set".into(), "beam.elements=48".into()]);
-    for k in 0..8 {
-        for kv in [
-            format!("contacts.{k}.node={}", 6 * k + 6),
-            format!("contacts.{k}.gap_pos=0.05"),
-            format!("contacts.{k}.gap_neg=0.05"),
-        ] {
-            args.extend(["--set".into(), kv]);
-        }
-    }
-    let library_default = bin()
-        .env("VIBROIMPACT_TABLE_MIB", "256")
-        .args(&args)
-        .output()
-        .expect("runs");
-    assert!(library_default.status.success());
-    let err = String::from_utf8_lossy(&library_default.stderr);
+    let args = eight_site_args(48, 60);
+    let (library_default, err) = run_under(&args, Some("256"));
     assert!(err.contains("the bound of 256 MiB per integrator"), "{err}");
-    let share = bin()
-        .env_remove("VIBROIMPACT_TABLE_MIB")
-        .args(&args)
-        .output()
-        .expect("runs");
-    assert!(share.status.success());
-    let err = String::from_utf8_lossy(&share.stderr);
+    let (share, err) = run_under(&args, None);
     assert!(!err.contains("note:"), "unset: {err}");
-    assert_eq!(share.stdout, library_default.stdout, "the same document");
+    assert_eq!(share, library_default, "the same document");
 }
