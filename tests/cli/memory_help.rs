@@ -186,3 +186,50 @@ fn each_task_splits_its_tables_among_the_integrators_it_runs_at_once() {
     assert_eq!(at_once("montecarlo", 16, None), 8);
     assert_eq!(at_once("montecarlo", 2, None), 2);
 }
+
+/// `Task::name`, by which a task takes its share of the tables, is the scene's `kind` (and a
+/// subcommand of `memory::TASKS`) for every scene under validation/.
+#[test]
+fn a_task_is_named_by_its_kind() {
+    fn scenes(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("a directory").flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                scenes(&p, out);
+            } else if p.extension().is_some_and(|x| x == "json") {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    scenes(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation"),
+        &mut files,
+    );
+    let mut kinds = std::collections::BTreeSet::new();
+    for f in files {
+        let Ok(scene) = vibroimpact::scene::Scene::from_file(&f.to_string_lossy()) else {
+            continue;
+        };
+        let text = std::fs::read_to_string(&f).expect("readable");
+        let doc: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        let kind = doc["task"]["kind"].as_str().expect("a task kind");
+        assert_eq!(scene.task.name(), kind, "{}", f.display());
+        assert!(TASKS.contains(&kind), "{kind}");
+        kinds.insert(kind.to_string());
+    }
+    // The kinds no scene there has, from their smallest settings.
+    for (kind, json) in [
+        ("lyapunov", r#"{"kind": "lyapunov", "omega": 6.5}"#),
+        (
+            "random",
+            r#"{"kind": "random", "spectrum": {"kind": "band", "lo": 0.2, "hi": 8.0, "rms": 0.015}}"#,
+        ),
+    ] {
+        let t: vibroimpact::scene::Task =
+            vibroimpact::scene::parse_json(json, "task").expect("a task");
+        assert_eq!(t.name(), kind);
+        kinds.insert(kind.to_string());
+    }
+    assert_eq!(kinds.len(), 16, "every task kind: {kinds:?}");
+}
