@@ -258,9 +258,29 @@ impl ActiveTerms {
     /// of `px`, `pv`, `pm`, `pc` hold the split bound's running sums of the kept terms (their
     /// chains run beside the sums', so the split bound does not wait for them).
     #[inline]
-    pub(crate) fn accumulate(&mut self, lanes: &Lanes, mut acc: Sums) -> Sums {
+    pub(crate) fn accumulate(&mut self, lanes: &Lanes, acc: Sums) -> Sums {
+        products_dispatch(self, Some(lanes), self.n.div_ceil(L) * L);
+        self.fold(acc)
+    }
+
+    /// [`ActiveTerms::accumulate`] at a piece's first probe, `s = 0`, without the lanes: each
+    /// term's transcendentals are those of the argument `lambda * 0`, `er = 1 + Re(lambda) 0`,
+    /// `sn = Im(lambda) 0`, `cs = 1 + Im(lambda) 0` ([`Lanes::eval_zero`]'s values), formed
+    /// beside the products ([`products_body`] without lanes), so the sums are those of
+    /// [`ActiveTerms::arguments`], [`Lanes::eval_zero`] and `accumulate` bit for bit
+    /// (`tests::the_first_probe_without_lanes_is_the_lanes_probe`).
+    #[inline]
+    pub(crate) fn accumulate_at_zero(&mut self, acc: Sums) -> Sums {
+        products_dispatch(self, None, self.n.div_ceil(L) * L);
+        self.fold(acc)
+    }
+
+    /// The probe's products (`x`, `v`, `m`, `c`, `d`, lanes `0..n`) added to the running sums
+    /// `acc` in the terms' order, the drops and the split bound's running sums
+    /// ([`ActiveTerms::accumulate`]).
+    #[inline(always)]
+    fn fold(&mut self, mut acc: Sums) -> Sums {
         let na = self.n;
-        products_dispatch(self, lanes, na.div_ceil(L) * L);
         // The fields as separate slices of `na` lanes (no bounds checks, and the pointers stay
         // in registers: the stores into `px..pc` cannot alias them).
         let ActiveTerms {
@@ -326,7 +346,7 @@ impl ActiveTerms {
 /// replaces: `t = w * Complex(er cs, er sn)` (`num_complex`'s product), `Re t`,
 /// `Re(lambda t) = lre Re t - lim Im t`, `m = |w| er`, `m |lambda|^2`, `m (1 + |lambda|^2)`.
 #[inline(always)]
-fn products_body(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+fn products_body(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
     // Blocks of `L` lanes as fixed-size arrays, so that each line is one vector operation (a
     // loop over `full` lanes stays scalar at these lengths: the vectorizer's minimum trip count
     // is above 12).
@@ -335,8 +355,15 @@ fn products_body(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
             let v = &v[i..i + L];
             std::array::from_fn(|j| v[j])
         };
-        let (er, sn, cs) = (blk(&lanes.er), blk(&lanes.sn), blk(&lanes.cs));
         let (lre, lim, wre, wim) = (blk(&t.lre), blk(&t.lim), blk(&t.wre), blk(&t.wim));
+        let (er, sn, cs) = match lanes {
+            Some(l) => (blk(&l.er), blk(&l.sn), blk(&l.cs)),
+            // At `s = 0` the transcendentals of `lambda * 0` as `Lanes::eval_zero` forms them.
+            None => {
+                let (a, b): ([f64; L], [f64; L]) = (lre.map(|x| x * 0.0), lim.map(|x| x * 0.0));
+                (a.map(|x| 1.0 + x), b, b.map(|x| 1.0 + x))
+            }
+        };
         let (wmag, l2) = (blk(&t.wmag), blk(&t.l2));
         let (mut x, mut v, mut m, mut c, mut d) =
             ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
@@ -360,19 +387,19 @@ fn products_body(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
     }
 }
 
-fn products_baseline(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+fn products_baseline(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
     products_body(t, lanes, full)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn products_avx2(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+unsafe fn products_avx2(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
     products_body(t, lanes, full)
 }
 
 /// [`products_body`] by the widest build the CPU runs.
 #[inline]
-fn products_dispatch(t: &mut ActiveTerms, lanes: &Lanes, full: usize) {
+fn products_dispatch(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -508,6 +535,77 @@ mod tests {
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1_442_695_040_888_963_407);
         (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The piece's first probe without lanes (`accumulate_at_zero`) against the lanes' probe at
+    /// `s = 0` (`arguments`, `Lanes::eval_probe`, `accumulate`), bit for bit: the sums, the
+    /// drops, the split bound's running sums and the compaction, on random pieces with real
+    /// eigenvalues (`Im` of either zero sign), zero weights and amplitudes over 30 decades.
+    #[test]
+    fn the_first_probe_without_lanes_is_the_lanes_probe() {
+        let mut seed = 11;
+        let mut dropped = 0;
+        for case in 0..3000 {
+            let r = 1 + case % 13;
+            // Real eigenvalues (`Im = +-0`) and a zero weight among them, as the tables have.
+            let lambda: Vec<C64> = (0..r)
+                .map(|k| match k % 5 {
+                    0 => C64::new(-lcg(&mut seed) * 2e7, 0.0),
+                    1 => C64::new(-lcg(&mut seed) * 50.0, -0.0),
+                    _ => C64::new(-lcg(&mut seed) * 50.0, (lcg(&mut seed) - 0.5) * 800.0),
+                })
+                .collect();
+            let w: Vec<C64> = (0..r)
+                .map(|k| {
+                    let mag = if k % 7 == 3 {
+                        0.0
+                    } else {
+                        10f64.powf(-30.0 * lcg(&mut seed))
+                    };
+                    C64::new(mag * (lcg(&mut seed) - 0.5), mag * (lcg(&mut seed) - 0.5))
+                })
+                .collect();
+            let (order, [lre, lim, lo2]) = fast_first(&lambda);
+            let ones = vec![C64::new(1.0, 0.0); r];
+            let mut lanes_probe = ActiveTerms::new(r);
+            lanes_probe.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
+            let mut fused = lanes_probe.clone();
+            let acc0 = Sums {
+                x: 0.3 * lcg(&mut seed),
+                v: -0.1,
+                curv: 2.0,
+                scale: 10f64.powf(-8.0 * lcg(&mut seed)),
+            };
+            let mut lanes = Lanes::new(r + 1);
+            lanes_probe.arguments(0.0, &mut lanes);
+            lanes.eval_probe(lanes_probe.n, 0.0, None);
+            let want = lanes_probe.accumulate(&lanes, acc0);
+            let got = fused.accumulate_at_zero(acc0);
+            let bits = |a: Sums| [a.x, a.v, a.curv, a.scale].map(f64::to_bits);
+            assert_eq!(bits(got), bits(want), "case {case}");
+            let n = lanes_probe.n;
+            assert_eq!(fused.n, n, "case {case}");
+            dropped += r - n;
+            let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for (g, w) in [
+                (&fused.px, &lanes_probe.px),
+                (&fused.pv, &lanes_probe.pv),
+                (&fused.pm, &lanes_probe.pm),
+                (&fused.pc, &lanes_probe.pc),
+                (&fused.wre, &lanes_probe.wre),
+            ] {
+                assert_eq!(b(&g[..n]), b(&w[..n]), "case {case}");
+            }
+            assert_eq!(fused.pos[..n], lanes_probe.pos[..n], "case {case}");
+            assert_eq!(
+                (fused.dropped_x.to_bits(), fused.dropped_curv.to_bits()),
+                (
+                    lanes_probe.dropped_x.to_bits(),
+                    lanes_probe.dropped_curv.to_bits()
+                )
+            );
+        }
+        assert!(dropped > 100, "the drops at s = 0 are exercised: {dropped}");
     }
 
     /// Random pieces (1 to 13 terms, amplitudes over 30 decades so that terms drop, probes at

@@ -79,6 +79,14 @@ impl ExactIntegrator {
         let na = b.terms.n;
         let shared = share && s != 0.0;
         let ph = match *ph {
+            // The piece's first probe: the terms need no lanes (`accumulate_at_zero` below),
+            // the load's phase its own lane.
+            Some(p) if s == 0.0 => p,
+            None if s == 0.0 => {
+                (lw.a[na], lw.b[na]) = (0.0, self.omega * phase0);
+                lw.eval_one(na);
+                *ph.insert(C64::new(lw.cs[na], lw.sn[na]))
+            }
             Some(p) if shared => {
                 let sh = &mut self.shared;
                 b.terms.shared_transcendentals(s, self.probe_id, lw, sh);
@@ -116,7 +124,11 @@ impl ExactIntegrator {
                 scale: sl.p0[c].abs() + (sl.p1[c] * s).abs() + t.dropped_x,
             };
         }
-        let Sums { x, v, curv, scale } = b.terms.accumulate(lw, acc);
+        let Sums { x, v, curv, scale } = if s == 0.0 {
+            b.terms.accumulate_at_zero(acc)
+        } else {
+            b.terms.accumulate(lw, acc)
+        };
         Probe { x, v, curv, scale }
     }
 
