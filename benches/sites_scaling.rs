@@ -27,26 +27,13 @@ use std::time::Instant;
 use vibroimpact::integrate::exact::{eigendecompositions_total, ExactIntegrator};
 use vibroimpact::integrate::{run_until, State, Time};
 use vibroimpact::model::reduction::reduce;
-use vibroimpact::model::{FaceSet, ModelConfig, System};
-use vibroimpact::scene::apply_sets;
+use vibroimpact::model::{FaceSet, System};
+
+#[path = "support/site_rod.rs"]
+mod site_rod;
+use site_rod::site_rod;
 
 const OMEGA: f64 = 6.5;
-
-fn system(elements: usize, sites: usize, extra: &[String]) -> System {
-    let mut sets = vec![format!("beam.elements={elements}")];
-    for k in 1..=sites {
-        let node = elements * k / sites;
-        if k == sites {
-            sets.push(format!("contact.node={node}"));
-        } else {
-            sets.push(format!("contacts.{k}.node={node}"));
-        }
-    }
-    sets.extend(extra.iter().cloned());
-    let mut cfg = ModelConfig::default();
-    apply_sets(&mut cfg, &sets).unwrap();
-    cfg.build().unwrap()
-}
 
 fn main() {
     let cases = std::env::var("VI_SS_CASES").unwrap_or_else(|_| "80:1,80:8".into());
@@ -77,7 +64,7 @@ fn main() {
         let (e, s): (usize, usize) = (e.parse().unwrap(), s.parse().unwrap());
         for &every in &searches {
             let t0 = Instant::now();
-            let sys = system(e, s, &extra);
+            let sys = site_rod(e, s, &extra);
             let full = with_full.then(|| row(&sys, (e, s, every), "full", periods, t0, None));
             for &m in &modes {
                 let t0 = Instant::now();
