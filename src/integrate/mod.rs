@@ -25,6 +25,7 @@ mod lanes;
 pub mod newmark;
 mod panel;
 pub mod root;
+pub(crate) mod series;
 pub mod signal;
 mod tables;
 mod terms;

@@ -71,13 +71,11 @@
 //! event); before the first one (`tau < 0`) there is no time in this program.
 
 use super::exact::ExactIntegrator;
-use super::root::{safe_step, Found, RootFinder, Switch};
+use super::series::{sign_changes, ModalTerms, SeriesProbe};
 use super::{IntegrateError, Integrator, State, Time};
 use crate::model::{FaceSet, ModelError, System};
-use nalgebra::{Complex, DVector};
+use nalgebra::DVector;
 use std::sync::Arc;
-
-type C64 = Complex<f64>;
 
 /// A sampled scalar load history: `s(k h) = samples[k]`, linear in between, held after the last
 /// sample. Multiplies the model's load vector `f` (so `s = cos(omega tau)` sampled reproduces the
@@ -463,7 +461,7 @@ impl SignalLoad {
 pub struct SignalSeries {
     c0: f64,
     c1: f64,
-    terms: Vec<(C64, C64)>,
+    terms: ModalTerms,
 }
 
 impl SignalSeries {
@@ -495,12 +493,13 @@ impl SignalSeries {
         let (mut p0, mut p1) = (DVector::zeros(2 * n), DVector::zeros(2 * n));
         sl.fill(terms, state.time, t_period, &tab.y_const, &mut p0, &mut p1);
         let r = &state.y - &p0;
-        let terms = (0..tab.lambda.len())
-            .map(|k| {
-                let z: C64 = (0..2 * n).map(|i| tab.vinv(k, i) * r[i]).sum();
-                (tab.vcol(c, k) * z * tab.weight()[k], tab.lambda[k])
-            })
-            .collect();
+        let z = tab.modal_start_of(r.as_slice());
+        let terms = ModalTerms::new(
+            z.iter()
+                .enumerate()
+                .map(|(k, zk)| (tab.vcol(c, k) * zk * tab.weight()[k], tab.lambda[k]))
+                .collect(),
+        );
         Ok(Some(SignalSeries {
             c0: p0[c],
             c1: p1[c],
@@ -510,83 +509,46 @@ impl SignalSeries {
 
     /// The `m`-th derivative of `x_c` at local time `u`.
     pub fn derivative(&self, u: f64, m: i32) -> f64 {
-        let mut x = match m {
+        self.terms.derivative(self.affine(u, m), u, m)
+    }
+
+    /// The affine part's `m`-th derivative at `u`.
+    fn affine(&self, u: f64, m: i32) -> f64 {
+        match m {
             0 => self.c0 + self.c1 * u,
             1 => self.c1,
             _ => 0.0,
-        };
-        for (w, l) in &self.terms {
-            x += (w * l.powi(m) * (l * u).exp()).re;
         }
-        x
     }
 
-    /// A bound on `|x_c^(m)|` on `[u, u_end]`: the affine part's (`|c0| + |c1| u_end` for
-    /// `m = 0`, `|c1|` for 1, 0 above) plus `sum |w_k| |lambda_k|^m e^{Re lambda_k u}` (every
-    /// `Re lambda_k <= 0`).
-    fn bound(&self, u: f64, u_end: f64, m: i32) -> f64 {
-        let mut b = match m {
+    /// The affine part's bound on `|x_c^(m)|` on `[u, u_end]`: `|c0| + |c1| u_end` for `m = 0`,
+    /// `|c1|` for 1, 0 above.
+    fn affine_bound(&self, u_end: f64, m: i32) -> f64 {
+        match m {
             0 => self.c0.abs() + (self.c1 * u_end).abs(),
             1 => self.c1.abs(),
             _ => 0.0,
-        };
-        for (w, l) in &self.terms {
-            b += w.norm() * l.norm().powi(m) * (l.re.min(0.0) * u).exp();
         }
-        b
     }
 
     /// All sign changes of `x_c^(m)` in `(0, u_end)`, in order, by the safe step of
-    /// [`super::root`]: `|f| + f' u sign(f) - M u^2 / 2` with `M` the bound of `|x_c^(m+2)|`
-    /// (the same search as [`crate::wear::ContactSeries::roots`]; for `m >= 1` the affine part
-    /// adds nothing to `M`).
+    /// [`super::root`]: `|f| + f' u sign(f) - M u^2 / 2` with `M` the bound of `|x_c^(m+2)|`,
+    /// the affine part's (`|c0| + |c1| u_end` for `m = 0`, `|c1|` for 1, 0 above) plus `sum |w_k|
+    /// |lambda_k|^m e^{Re lambda_k u}` (every `Re lambda_k <= 0`); the same search as
+    /// [`crate::wear::ContactSeries::roots`] (`series::sign_changes`, one pass over the terms
+    /// per probe).
     pub fn roots(&self, m: i32, u_end: f64) -> Vec<f64> {
-        let mut out = Vec::new();
-        let finder = RootFinder {
-            h_min: 8.0 * f64::EPSILON * (1.0 + u_end.abs()),
-            h_max: f64::INFINITY,
-            max_steps: 1_000_000,
-        };
-        let f0 = self.derivative(0.0, m);
-        let mut sg = if f0 > 0.0 || (f0 == 0.0 && self.derivative(0.0, m + 1) >= 0.0) {
-            1.0
-        } else {
-            -1.0
-        };
-        let (mut s, mut fresh) = (0.0, false);
-        loop {
-            let found = finder.first_root(s, u_end, |u| {
-                let mut g = sg * self.derivative(u, m);
-                let d = sg * self.derivative(u, m + 1);
-                let curv = self.bound(u, u_end, m + 2);
-                let tol = 16.0 * f64::EPSILON * self.bound(u, u_end, m);
-                let mut land = None;
-                if fresh {
-                    fresh = false;
-                    if g.abs() <= tol {
-                        g = 0.0;
-                    }
-                } else if g < 0.0 || (g <= tol && d < 0.0) {
-                    land = Some(g.max(0.0) / -d.min(-f64::MIN_POSITIVE));
-                }
-                Ok::<_, std::convert::Infallible>([Some(Switch {
-                    g,
-                    d,
-                    safe: safe_step(g.max(0.0), d, curv),
-                    land,
-                    target: (),
-                })])
-            });
-            match found {
-                Ok(Found::Root { s: r, .. }) if r < u_end => {
-                    out.push(r);
-                    s = r;
-                    sg = -sg;
-                    fresh = true;
-                }
-                _ => break,
-            }
-        }
-        out
+        sign_changes(u_end, |u| {
+            self.terms.probe(
+                u,
+                m,
+                SeriesProbe {
+                    f: self.affine(u, m),
+                    slope: self.affine(u, m + 1),
+                    curv: self.affine_bound(u_end, m + 2),
+                    scale: self.affine_bound(u_end, m),
+                },
+            )
+        })
     }
 }

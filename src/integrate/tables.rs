@@ -516,7 +516,6 @@ impl Forced {
 }
 
 impl StateTable {
-    /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
     /// The modal coordinates of a piece start, `z = V^-1 r` for the state's representatives
     /// (each sum in index order, [`modal_start`]), into `z` and, by parts, `zr`, `zi`.
     pub(crate) fn modal_coordinates(
@@ -555,6 +554,23 @@ impl StateTable {
         modal_sum(&self.eigen.vcols, &zr[..r], &zi[..r], out);
     }
 
+    /// The modal coordinates `z = V^-1 r` of a piece whose state less its particular solution
+    /// is `r` (length `2n`), by the integrator's own kernel ([`Self::modal_coordinates`]), so
+    /// a task's closed-form series of a piece (`wear::ContactSeries`, `signal::SignalSeries`)
+    /// starts from the bits the integrator's piece does: each sum in index order, as the sum
+    /// `sum_i V^-1[k, i] r_i` of complex products with a real `r_i` (the scalar loop these
+    /// series had, `tests::the_modal_start_of_a_series_is_the_scalar_sum`), at the kernel's
+    /// speed (the scalar loop read `V^-1` one entry at a time: on the 80-element 8-site rod it
+    /// took 2/3 of a work-rate run, docs/performance.md).
+    pub(crate) fn modal_start_of(&self, r: &[f64]) -> Vec<C64> {
+        let rc = self.eigen.lambda.len();
+        let (mut zr, mut zi) = (vec![0.0; rc], vec![0.0; rc]);
+        let mut z = vec![C64::new(0.0, 0.0); rc];
+        self.modal_coordinates(r, &mut zr, &mut zi, &mut z);
+        z
+    }
+
+    /// Particular solution `y_p` at phase angle `theta = omega tau` into `out`.
     pub(crate) fn particular(&self, theta: f64, out: &mut DVector<f64>) {
         let e = C64::from_polar(1.0, theta);
         for i in 0..out.len() {
@@ -651,5 +667,58 @@ mod tests {
             assert_eq!(bits(&t1.lambda), bits(&t2.lambda));
             assert_ne!(t1.y_harm, t2.y_harm, "the particular solution is per omega");
         }
+    }
+
+    /// A series' modal start by the kernel is, bit for bit, the scalar sum the series had
+    /// (`sum_i V^-1[k, i] r_i` in index order, complex products with a real `r_i`), on a
+    /// complex table (the 4-element rod, `2n = 10`) and on real-basis ones (a 32-element rod
+    /// with two sites, `2n = 132`, free and engaged), for residuals of every sign and scale.
+    #[test]
+    fn the_modal_start_of_a_series_is_the_scalar_sum() {
+        let small = ModelConfig::default().build().unwrap();
+        let mut cfg = ModelConfig::default();
+        cfg.beam.elements = 32;
+        cfg.contact.node = 32;
+        cfg.contacts = vec![
+            crate::model::SiteConfig::default(),
+            crate::model::SiteConfig {
+                node: Some(16),
+                ..crate::model::SiteConfig::default()
+            },
+        ];
+        let large = cfg.build().unwrap();
+        let mut checked = 0;
+        for (sys, states) in [
+            (&small, vec![FaceSet(0), FaceSet(1)]),
+            (&large, vec![FaceSet(0), FaceSet(1), FaceSet(0b0110)]),
+        ] {
+            for st in states {
+                let tab = StateTable::new(sys, st, Forced::new(sys, st, 6.5).unwrap()).unwrap();
+                let n2 = 2 * sys.ndof();
+                for seed in 0..4u64 {
+                    let r: Vec<f64> = (0..n2)
+                        .map(|i| {
+                            let h = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seed;
+                            let u = (h >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                            u * 10f64.powi((h % 7) as i32 - 3)
+                        })
+                        .collect();
+                    let z = tab.modal_start_of(&r);
+                    for (k, zk) in z.iter().enumerate() {
+                        let mut acc = C64::new(0.0, 0.0);
+                        for (i, ri) in r.iter().enumerate() {
+                            acc += tab.vinv(k, i) * ri;
+                        }
+                        assert_eq!(
+                            (zk.re.to_bits(), zk.im.to_bits()),
+                            (acc.re.to_bits(), acc.im.to_bits()),
+                            "state {st:?}, term {k}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 500, "{checked}");
     }
 }

@@ -23,7 +23,7 @@ pub use evolution::{
     WearSettings, WearStep, WearStop,
 };
 
-use crate::integrate::root::{safe_step, Found, RootFinder, Switch};
+use crate::integrate::series::{sign_changes, ModalTerms, SeriesProbe};
 use crate::integrate::{
     exact::ExactIntegrator, EventKind, IntegrateError, Integrator, State, Step, Time,
 };
@@ -44,7 +44,7 @@ pub struct ContactSeries {
     phase0: f64,
     c0: f64,
     h: C64,
-    terms: Vec<(C64, C64)>,
+    terms: ModalTerms,
 }
 
 impl ContactSeries {
@@ -73,18 +73,12 @@ impl ContactSeries {
         dofs: &[usize],
     ) -> Result<Vec<ContactSeries>, IntegrateError> {
         let omega = integ.omega();
-        let n2 = state.y.len();
         let tab = integ.table(state.faces)?;
-        let e = C64::from_polar(1.0, omega * state.time.phase);
-        let mut z = Vec::with_capacity(tab.lambda.len());
-        for k in 0..tab.lambda.len() {
-            let mut acc = C64::new(0.0, 0.0);
-            for i in 0..n2 {
-                let yp = tab.y_const[i] + (tab.y_harm[i] * e).re;
-                acc += tab.vinv(k, i) * (state.y[i] - yp);
-            }
-            z.push(acc);
-        }
+        // `r = y - y_p`, then `z = V^-1 r` as the integrator's piece start forms it.
+        let mut r = state.y.clone();
+        tab.particular(omega * state.time.phase, &mut r);
+        r.zip_apply(&state.y, |p, y| *p = y - *p);
+        let z = tab.modal_start_of(r.as_slice());
         Ok(dofs
             .iter()
             .map(|&d| ContactSeries {
@@ -92,93 +86,55 @@ impl ContactSeries {
                 phase0: state.time.phase,
                 c0: tab.y_const[d],
                 h: tab.y_harm[d],
-                terms: (0..tab.lambda.len())
-                    .map(|k| (tab.vcol(d, k) * z[k] * tab.weight()[k], tab.lambda[k]))
-                    .collect(),
+                terms: ModalTerms::new(
+                    (0..tab.lambda.len())
+                        .map(|k| (tab.vcol(d, k) * z[k] * tab.weight()[k], tab.lambda[k]))
+                        .collect(),
+                ),
             })
             .collect())
     }
 
     /// The `m`-th derivative of `x_c` at local time `s` (m = 0: `x_c`, 1: `v_c`, 2: `a_c`).
     pub fn derivative(&self, s: f64, m: i32) -> f64 {
+        self.terms.derivative(self.harmonic(s, m), s, m)
+    }
+
+    /// The particular part's `m`-th derivative at `s`: `c0 + Re(h e^{i omega (phase0 + s)})`.
+    fn harmonic(&self, s: f64, m: i32) -> f64 {
         let iw = C64::new(0.0, self.omega);
         let e = C64::from_polar(1.0, self.omega * (self.phase0 + s));
-        let mut x = (self.h * iw.powi(m) * e).re + if m == 0 { self.c0 } else { 0.0 };
-        for (w, l) in &self.terms {
-            x += (w * l.powi(m) * (l * s).exp()).re;
-        }
-        x
+        (self.h * iw.powi(m) * e).re + if m == 0 { self.c0 } else { 0.0 }
+    }
+
+    /// The particular part's bound on `|x_c^(m)|`: `omega^m |h|`, plus `|c0|` for `m = 0`.
+    fn harmonic_bound(&self, m: i32) -> f64 {
+        self.omega.powi(m) * self.h.norm() + if m == 0 { self.c0.abs() } else { 0.0 }
     }
 
     /// A bound on `|x_c^(m)|` on `[s, inf)`: `omega^m |h| + sum |w_k| |lambda_k|^m e^{Re lambda_k s}`
     /// (every `Re lambda_k <= 0`), plus `|c0|` for `m = 0`.
     pub fn bound(&self, s: f64, m: i32) -> f64 {
-        let mut b = self.omega.powi(m) * self.h.norm() + if m == 0 { self.c0.abs() } else { 0.0 };
-        for (w, l) in &self.terms {
-            b += w.norm() * l.norm().powi(m) * (l.re.min(0.0) * s).exp();
-        }
-        b
+        self.terms.bound(self.harmonic_bound(m), s, m)
     }
 
     /// All sign changes of `x_c^(m)` in `(0, s_end)`, in order: safe steps that keep
     /// `|f| + f' u sign(f) - M u^2 / 2 > 0` (`M` the bound of `|x_c^(m+2)|`), so that no root is
-    /// stepped over, and one Newton step once `|f|` is at its round-off level.
+    /// stepped over, and one Newton step once `|f|` is at its round-off level
+    /// (`integrate::series::sign_changes`, one pass over the terms per probe).
     pub fn roots(&self, m: i32, s_end: f64) -> Vec<f64> {
-        let mut out = Vec::new();
-        let h_min = 8.0 * f64::EPSILON * (1.0 + s_end.abs());
-        let mut s = 0.0;
-        // The sign of f on the current root-free stretch: fixed until a root is recorded, so a
-        // step that lands a rounding error past a root is caught (g < 0) instead of silently
-        // changing sides.
-        let f0 = self.derivative(0.0, m);
-        let mut sg = if f0 > 0.0 || (f0 == 0.0 && self.derivative(0.0, m + 1) >= 0.0) {
-            1.0
-        } else {
-            -1.0
-        };
-        let mut fresh = false;
-        let finder = RootFinder {
-            h_min,
-            h_max: f64::INFINITY,
-            max_steps: 1_000_000,
-        };
-        loop {
-            let found = finder.first_root(s, s_end, |s| {
-                let f = self.derivative(s, m);
-                let mut g = sg * f;
-                let d = sg * self.derivative(s, m + 1);
-                let curv = self.bound(s, m + 2);
-                let tol = 16.0 * f64::EPSILON * self.bound(s, m);
-                let mut land = None;
-                if fresh {
-                    // Just past a recorded root: f is at its round-off level there, whatever its
-                    // sign.
-                    fresh = false;
-                    if g.abs() <= tol {
-                        g = 0.0;
-                    }
-                } else if g < 0.0 || (g <= tol && d < 0.0) {
-                    land = Some(g.max(0.0) / -d.min(-f64::MIN_POSITIVE));
-                }
-                Ok::<_, std::convert::Infallible>([Some(Switch {
-                    g,
-                    d,
-                    safe: safe_step(g.max(0.0), d, curv),
-                    land,
-                    target: (),
-                })])
-            });
-            match found {
-                Ok(Found::Root { s: r, .. }) if r < s_end => {
-                    out.push(r);
-                    s = r;
-                    sg = -sg;
-                    fresh = true;
-                }
-                _ => break,
-            }
-        }
-        out
+        sign_changes(s_end, |s| {
+            self.terms.probe(
+                s,
+                m,
+                SeriesProbe {
+                    f: self.harmonic(s, m),
+                    slope: self.harmonic(s, m + 1),
+                    curv: self.harmonic_bound(m + 2),
+                    scale: self.harmonic_bound(m),
+                },
+            )
+        })
     }
 }
 
