@@ -475,14 +475,26 @@ impl SignalSeries {
         state: &State,
         site: usize,
     ) -> Result<Option<SignalSeries>, IntegrateError> {
+        Ok(SignalSeries::of_sites(integ, state, &[site])?.map(|mut v| v.remove(0)))
+    }
+
+    /// The series of the piece starting at `state` for the dofs of `sites` (in that order), when
+    /// `integ` carries a signal load (`None` otherwise): the modal start `V^-1 (y - y_p)` formed
+    /// once for all of them.
+    ///
+    /// # Errors
+    /// [`IntegrateError::Model`] if the state's table cannot be built.
+    pub fn of_sites(
+        integ: &mut ExactIntegrator,
+        state: &State,
+        sites: &[usize],
+    ) -> Result<Option<Vec<SignalSeries>>, IntegrateError> {
         if integ.signal_load().is_none() {
             return Ok(None);
         }
         let t_period = integ.period();
-        let (n, c) = {
-            let sys = integ.system();
-            (sys.ndof(), sys.sites[site].dof)
-        };
+        let n = integ.system().ndof();
+        let dofs: Vec<usize> = sites.iter().map(|&j| integ.system().sites[j].dof).collect();
         integ.prepare(state.faces)?;
         let (Some(sl), Some(tab)) = (integ.signal_load(), integ.table_of(state.faces)) else {
             return Ok(None);
@@ -494,17 +506,25 @@ impl SignalSeries {
         sl.fill(terms, state.time, t_period, &tab.y_const, &mut p0, &mut p1);
         let r = &state.y - &p0;
         let z = tab.modal_start_of(r.as_slice());
-        let terms = ModalTerms::new(
-            z.iter()
-                .enumerate()
-                .map(|(k, zk)| (tab.vcol(c, k) * zk * tab.weight()[k], tab.lambda[k]))
+        Ok(Some(
+            sites
+                .iter()
+                .zip(&dofs)
+                .map(|(&j, &c)| SignalSeries {
+                    c0: p0[c],
+                    c1: p1[c],
+                    // `rows[j][k]` is `V[c, k]` (the site's row of the table, the same bits).
+                    terms: ModalTerms::new(
+                        z.iter()
+                            .zip(&tab.rows[j])
+                            .zip(tab.weight())
+                            .zip(&tab.lambda)
+                            .map(|(((zk, vk), wk), lk)| (vk * zk * wk, *lk))
+                            .collect(),
+                    ),
+                })
                 .collect(),
-        );
-        Ok(Some(SignalSeries {
-            c0: p0[c],
-            c1: p1[c],
-            terms,
-        }))
+        ))
     }
 
     /// The `m`-th derivative of `x_c` at local time `u`.

@@ -280,11 +280,19 @@ pub fn long_run_recording(
             impacts: vec![0; nf],
         };
         loop {
+            // The engaged faces' series, one modal start for all of them.
+            let engaged: Vec<(usize, FaceId)> = st
+                .faces
+                .faces()
+                .filter_map(|f| slot(f).map(|i| (i, f)))
+                .collect();
+            let sites: Vec<usize> = engaged.iter().map(|(_, f)| f.site).collect();
             let mut pieces = Vec::new();
-            for f in st.faces.faces() {
-                if let (Some(i), Some(ser)) = (slot(f), SignalSeries::of_piece(integ, &st, f.site)?)
-                {
-                    pieces.push((i, sys.threshold(f), ser));
+            if !sites.is_empty() {
+                if let Some(series) = SignalSeries::of_sites(integ, &st, &sites)? {
+                    for ((i, f), ser) in engaged.iter().zip(series) {
+                        pieces.push((*i, sys.threshold(*f), ser));
+                    }
                 }
             }
             let before = st.time;
