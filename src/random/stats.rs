@@ -238,6 +238,33 @@ pub fn long_run(
     long_run_recording(integ, start, transient, batch, batches, None)
 }
 
+/// The series of the piece starting at `st` of its engaged faces, each with its index in
+/// `faces` and its threshold: one modal start for all of them ([`SignalSeries::of_sites`]).
+fn engaged_series(
+    integ: &mut ExactIntegrator,
+    st: &State,
+    faces: &[FaceId],
+) -> Result<Vec<(usize, f64, SignalSeries)>, IntegrateError> {
+    let engaged: Vec<(usize, FaceId)> = st
+        .faces
+        .faces()
+        .filter_map(|f| faces.iter().position(|&g| g == f).map(|i| (i, f)))
+        .collect();
+    if engaged.is_empty() {
+        return Ok(Vec::new());
+    }
+    let sites: Vec<usize> = engaged.iter().map(|(_, f)| f.site).collect();
+    let Some(series) = SignalSeries::of_sites(integ, st, &sites)? else {
+        return Ok(Vec::new());
+    };
+    let sys = integ.system();
+    Ok(engaged
+        .iter()
+        .zip(series)
+        .map(|((i, f), ser)| (*i, sys.threshold(*f), ser))
+        .collect())
+}
+
 /// [`long_run`], also recording the displacement of degree of freedom `record` at every
 /// sample time of the measured batches ([`LongRun::trace`], for the displacement PSD), and
 /// reporting the fraction of batches done to [`crate::files::progress::report`] (a no-op
@@ -280,21 +307,7 @@ pub fn long_run_recording(
             impacts: vec![0; nf],
         };
         loop {
-            // The engaged faces' series, one modal start for all of them.
-            let engaged: Vec<(usize, FaceId)> = st
-                .faces
-                .faces()
-                .filter_map(|f| slot(f).map(|i| (i, f)))
-                .collect();
-            let sites: Vec<usize> = engaged.iter().map(|(_, f)| f.site).collect();
-            let mut pieces = Vec::new();
-            if !sites.is_empty() {
-                if let Some(series) = SignalSeries::of_sites(integ, &st, &sites)? {
-                    for ((i, f), ser) in engaged.iter().zip(series) {
-                        pieces.push((*i, sys.threshold(*f), ser));
-                    }
-                }
-            }
+            let pieces = engaged_series(integ, &st, &faces)?;
             let before = st.time;
             let step = integ.step(&mut st, end)?;
             for (i, thr, series) in pieces {
