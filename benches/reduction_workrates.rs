@@ -1,8 +1,8 @@
 //! `reduction_workrates`: the per-face work-rates (eq. 9) of the many-site rod, full model
 //! against its Craig-Bampton reductions (`model::reduction`), as statistics of one long run
-//! each: the 80-element, 8-site rod is chaotic at omega = 6.5 (and over omega = 2-12 at force
-//! amplitudes 1.5, 3 and 6), so a reduced model's run parts from the full one's within a few
-//! periods and the two can only agree as means. Each run: `transient` periods from rest, then
+//! each: the 80-element, 8-site rod is chaotic at omega = 6.5 (and has no motion of period 8 or
+//! less over omega = 2-12 at force amplitudes 1.5, 3 and 6), so a reduced model's run parts from
+//! the full one's within a few periods and the two can only agree as means. Each run: `transient` periods from rest, then
 //! [`BATCHES`] batches of `batch` periods; per face the mean work-rate with its 95 %
 //! batch-means interval (Hall's skewness-corrected one, [`Estimate::of_skewed_batches`], as
 //! `random` reports it). Per reduced model and face: the relative difference of the means
@@ -15,7 +15,7 @@
 //! `VI_RW_OMEGA` (6.5), `VI_RW_TRANSIENT` (200), `VI_RW_BATCH` (periods per batch, 1000),
 //! `VI_RW_MODES` (`"8,16"`), `VI_RW_SETS` (extra `--set` values, space-separated),
 //! `VI_RW_TABLE_MIB` (the full model's table bound, default 4096: the 8-site rod enters ~350
-//! states of 1.35 MB each). Run `cargo bench --bench reduction_workrates`.
+//! states of ~2.5 MB each, `STATE_TABLES_BYTES`). Run `cargo bench --bench reduction_workrates`.
 
 use std::time::Instant;
 use vibroimpact::integrate::exact::ExactIntegrator;
