@@ -296,21 +296,33 @@ pub(super) fn eigenvectors(a: &DMatrix<f64>) -> Result<Eigenvectors, ModelError>
     // both off-diagonal blocks at the same scale; unbalanced, |A| ~ 1e6 for the Table 1 beam
     // and the eigenvector condition ~1e5, which cost 4-5 digits in the fundamental
     // eigenvalue (a first-impact time off by 8e-12; measured with tests/integrate/beam_vs_rk.rs).
+    // From REAL_BASIS_FROM state rows on, every row and column is balanced as well (nalgebra's
+    // Parlett-Reinsch, P = diag of powers of 2, so P^-1 (D^-1 A D) P is exact): one scale for
+    // the velocity block leaves a fine mesh's A_s far from normal (rotations against
+    // deflections, the stiff near-end dofs), and faer's eigensolver then lost the fundamental
+    // eigenvalue to 6.7e-3 at 80 elements, 9e-5 at 48, 1e-6 at 24 (against the symmetric
+    // problem of (K, M), tests/integrate/large_rod_accuracy.rs); balanced, 3.8e-7, 1.4e-8,
+    // 2e-10, each below 0.15 eps (w_max / w_1)^2. Below REAL_BASIS_FROM (P = I) every small
+    // model keeps its bits; its error there is at most 2.3 eps (w_max / w_1)^2 (12 elements).
     let kblock = a.view((n, 0), (n, n)).norm();
     let sigma = if kblock > 0.0 { kblock.sqrt() } else { 1.0 };
-    let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
-        let d = |k: usize| if k < n { 1.0 } else { sigma };
-        a[(i, j)] * d(j) / d(i)
-    });
+    let d = |k: usize| if k < n { 1.0 } else { sigma };
+    let mut ab = DMatrix::<f64>::from_fn(2 * n, 2 * n, |i, j| a[(i, j)] * d(j) / d(i));
+    let p = if 2 * n >= super::vinv::REAL_BASIS_FROM {
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut ab)
+    } else {
+        DVector::from_element(2 * n, 1.0)
+    };
+    let af = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| ab[(i, j)]);
     let eig = faer::linalg::solvers::Eigen::new_from_real(af.as_ref())
         .map_err(|e| ModelError::Linalg(format!("eigendecomposition failed: {e:?}")))?;
     let u = eig.U();
     let sd = eig.S().column_vector();
-    // Back to y: V = D Vh.
+    // Back to y: V = D P Vh (P = I below REAL_BASIS_FROM: the bits of `z * d`).
     let v = DMatrix::<C64>::from_fn(2 * n, 2 * n, |i, j| {
         let z = u[(i, j)];
-        let d = if i < n { 1.0 } else { sigma };
-        C64::new(z.re * d, z.im * d)
+        let s = d(i) * p[i];
+        C64::new(z.re * s, z.im * s)
     });
     let lambda: Vec<C64> = (0..2 * n).map(|j| C64::new(sd[j].re, sd[j].im)).collect();
     let mut reps = Vec::new();

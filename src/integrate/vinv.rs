@@ -24,8 +24,10 @@ use nalgebra::{Complex, DMatrix};
 type C64 = Complex<f64>;
 
 /// The state-row count `2n` from which the real basis is inverted (64: a beam of about 16
-/// elements and more). At `2n = 32` the two inverses cost the same (the timing program of the
-/// module docs); below 64 the complex one keeps the small models' outputs to the bit.
+/// elements and more), and from which `tables::eigenvectors` balances every row of `A_s`
+/// before the eigendecomposition. At `2n = 32` the two inverses cost the same (the timing
+/// program of the module docs); below 64 the complex one and the one-scale balance keep the
+/// small models' outputs to the bit.
 pub(crate) const REAL_BASIS_FROM: usize = 64;
 
 /// The rows of `V^-1` of the representatives: entry `(k, i)` is `V^-1[reps[k], i]`.

@@ -17,6 +17,7 @@ mod conformance;
 mod constant_load;
 mod contact_damping;
 mod fixed_stops;
+mod large_rod_accuracy;
 mod newmark;
 mod root_tol;
 mod sdof_closed_form;
