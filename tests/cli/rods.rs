@@ -281,12 +281,14 @@ fn a_reduced_rods_node_without_a_site_converges_to_the_full_models() {
     let (x0, v0) = node_columns(&dir, 8, 0);
     let mut table = Vec::new();
     // Measured (x, v): 1.7e-2 6.7e-2 (m = 4), 1.8e-3 3.0e-3 (8), 6.1e-5 9.2e-5 (16),
-    // 1.9e-8 2.2e-8 (33, all) = 3.1 and 3.6 kappa.
+    // 1.0e-11 1.3e-11 (33, all; 1.9e-8 2.2e-8 = 3.1 and 3.6 kappa before every row of A_s was
+    // balanced, integrate::tables).
     for m in [4, 8, 16, 33] {
         let (x, v) = node_columns(&dir, 8, m);
         table.push((m, relative_gap(&x0, &x), relative_gap(&v0, &v)));
     }
     let shown = format!("{table:?}");
+    println!("(m, x, v): {shown}");
     for w in table.windows(2) {
         assert!(w[1].1 < w[0].1 && w[1].2 < w[0].2, "not monotone: {shown}");
     }

@@ -128,7 +128,7 @@ fn per_face_work_rates_converge_to_the_full_models_as_modes_grow() {
     let reference = work_rates(&full, omega, transient, periods);
     let mut table = Vec::new();
     // m = 1 and 2 settle on another orbit (rates 2.3x and 2.5x the full model's); from 4 on
-    // the reduced orbit is the full one's. Measured: 6.8e-1, 8.7e-3, 2.8e-4, 2.3e-8.
+    // the reduced orbit is the full one's. Measured: 6.8e-1, 8.7e-3, 2.8e-4, 1.5e-11.
     for m in [4, 8, 16, interior_dofs(&full)] {
         let sys = with_modes(&cfg, m).build().unwrap();
         let rates = work_rates(&sys, omega, transient, periods);
@@ -149,7 +149,8 @@ fn per_face_work_rates_converge_to_the_full_models_as_modes_grow() {
     }
     // Every mode kept: the full model in other coordinates, so the difference is the exact
     // integrator's own error level kappa = eps (w_max / w_1)^2 (the eigenvector conditioning
-    // of the model) in either basis: measured 2.3e-8 = 3.7 kappa, asserted below 10 kappa.
+    // of the model) in either basis: measured 1.5e-11 (2.3e-8 = 3.7 kappa before every row
+    // of A_s was balanced, integrate::tables), asserted below 10 kappa.
     let w = vibroimpact::model::modes::eigenfrequencies(&full.mass, &full.stiffness).unwrap();
     let kappa = f64::EPSILON * (w[w.len() - 1] / w[0]).powi(2);
     assert!(table[0].1 > 0.1, "4 modes are visibly off:\n{shown}");
