@@ -38,12 +38,9 @@ use vibroimpact::wear::orbit_work;
 mod site_rod;
 use site_rod::site_rod;
 
-fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
-    std::env::var(key)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
+#[path = "support/env.rs"]
+mod env;
+use env::env_or;
 
 /// One model's orbit: its work-rates per face, impact velocities in order, and the solve's cost.
 struct Solved {

@@ -29,12 +29,9 @@ use vibroimpact::wear::work_until;
 mod site_rod;
 use site_rod::site_rod;
 
-fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
-    std::env::var(key)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
+#[path = "support/env.rs"]
+mod env;
+use env::env_or;
 
 /// The run of one model: per face its estimate, and the run's seconds.
 struct Run {
