@@ -428,12 +428,13 @@ impl OutputSet {
             });
         }
         let (file, temp) = create_temp(path, &d, mode)?;
+        let at = self.files.len();
         self.files.push(PreparedFile {
             target: path.to_path_buf(),
             temp,
             stage: Stage::Writing(BufWriter::with_capacity(1 << 16, file)),
         });
-        Ok(self.files.last_mut().expect("just pushed"))
+        Ok(&mut self.files[at])
     }
 
     /// Add an output at `path` with the whole contents `bytes`.

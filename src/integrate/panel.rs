@@ -205,8 +205,7 @@ fn modal_sum_body(v: &Panel, tr: &[f64], ti: &[f64], out: &mut [f64]) {
             let c = b * nq + q;
             let (p, pi) = v.chunk(c);
             let i0 = q * G;
-            if i0 + G <= n2 {
-                let o: &mut [f64; G] = (&mut out[i0..i0 + G]).try_into().expect("a chunk");
+            if let Some(o) = out[i0..n2].first_chunk_mut::<G>() {
                 if v.real[c] {
                     // `x + (p t - (+0) u)` is `x + p t` but for the sign of an exact zero.
                     for (l, &tl) in t.iter().enumerate() {
@@ -281,8 +280,10 @@ fn modal_start_body(vt: &Panel, bv: &[f64], zr: &mut [f64], zi: &mut [f64]) {
             let ci = blk * nq + q;
             let (p, pi) = vt.chunk(ci);
             let k0 = q * G;
-            if k0 + G <= r {
-                let a: &mut [f64; G] = (&mut zr[k0..k0 + G]).try_into().expect("a chunk");
+            if let (Some(a), Some(c)) = (
+                zr[k0..r].first_chunk_mut::<G>(),
+                zi[k0..r].first_chunk_mut::<G>(),
+            ) {
                 if vt.real[ci] {
                     // `zi` stays `+0.0`: from the fill, adding `(+0) b` keeps it (for finite
                     // `b`; a non-finite `b` shows in `zr`).
@@ -291,7 +292,6 @@ fn modal_start_body(vt: &Panel, bv: &[f64], zr: &mut [f64], zi: &mut [f64]) {
                     }
                     continue;
                 }
-                let c: &mut [f64; G] = (&mut zi[k0..k0 + G]).try_into().expect("a chunk");
                 for (l, &bl) in b.iter().enumerate() {
                     add_products(a, p, l, bl);
                 }
