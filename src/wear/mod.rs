@@ -25,7 +25,8 @@ pub use evolution::{
 
 use crate::integrate::series::{sign_changes, ModalTerms, SeriesProbe};
 use crate::integrate::{
-    exact::ExactIntegrator, EventKind, IntegrateError, Integrator, State, Step, Time,
+    exact::{ExactIntegrator, StateTable},
+    EventKind, IntegrateError, Integrator, State, Step, Time,
 };
 use crate::model::{FaceId, System};
 use crate::orbit::Orbit;
@@ -79,8 +80,19 @@ impl ContactSeries {
         tab.particular(omega * state.time.phase, &mut r);
         r.zip_apply(&state.y, |p, y| *p = y - *p);
         let z = tab.modal_start_of(r.as_slice());
-        Ok(dofs
-            .iter()
+        Ok(ContactSeries::with_start(omega, tab, state, dofs, &z))
+    }
+
+    /// The series at each of `dofs` of the piece that starts at `state` in table `tab`, from
+    /// its modal coordinates `z`.
+    fn with_start(
+        omega: f64,
+        tab: &StateTable,
+        state: &State,
+        dofs: &[usize],
+        z: &[C64],
+    ) -> Vec<ContactSeries> {
+        dofs.iter()
             .map(|&d| ContactSeries {
                 omega,
                 phase0: state.time.phase,
@@ -92,7 +104,32 @@ impl ContactSeries {
                         .collect(),
                 ),
             })
-            .collect())
+            .collect()
+    }
+
+    /// The series at each of `dofs` of the piece the last step of `integ` integrated from
+    /// `start`, from the modal coordinates the step formed (bit for bit those
+    /// [`ContactSeries::of_dofs`] would form); formed anew when the step started no piece, ran
+    /// under a signal, or its table has left the bound.
+    fn of_last_piece(
+        integ: &mut ExactIntegrator,
+        start: &State,
+        dofs: &[usize],
+        started: bool,
+    ) -> Result<Vec<ContactSeries>, IntegrateError> {
+        if started && integ.signal_load().is_none() {
+            if let Some(tab) = integ.table_of(start.faces) {
+                let z = integ.last_piece_start(tab.lambda.len());
+                return Ok(ContactSeries::with_start(
+                    integ.omega(),
+                    tab,
+                    start,
+                    dofs,
+                    z,
+                ));
+            }
+        }
+        ContactSeries::of_dofs(integ, start, dofs)
     }
 
     /// The `m`-th derivative of `x_c` at local time `s` (m = 0: `x_c`, 1: `v_c`, 2: `a_c`).
@@ -243,14 +280,15 @@ pub fn work_until(
                 dofs.push(sys.dof(f));
             }
         }
-        let series = if engaged.is_empty() {
-            Vec::new()
-        } else {
-            ContactSeries::of_dofs(integ, state, &dofs)?
-        };
+        // The series of an engaged piece from the modal start its step forms (one `O(n r)`
+        // product a piece instead of two).
+        let before = (!engaged.is_empty()).then(|| state.clone());
+        let pieces = integ.counters.pieces;
         let start = state.time;
         let step = integ.step(state, until)?;
-        if !engaged.is_empty() {
+        if let Some(before) = &before {
+            let started = integ.counters.pieces == pieces + 1;
+            let series = ContactSeries::of_last_piece(integ, before, &dofs, started)?;
             let len = start.until(state.time, tp);
             for (&(i, thr, _), ser) in engaged.iter().zip(&series) {
                 w.work[i] += piece_work(ser, thr, len);
@@ -371,4 +409,57 @@ pub fn orbit_work(map: &mut PoincareMap, orbit: &Orbit) -> Result<Work, Integrat
         until
     };
     work_until(map.integrator(), &mut st, until)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ModelConfig;
+
+    /// [`work_until`] takes each engaged piece's modal start from its step; the work of the
+    /// series formed before each step (`ContactSeries::of_dofs`, the integrator's kernel again)
+    /// is the same to the bit, on a 16-element rod with three sites (`2n = 68`: the real basis
+    /// and the balanced decomposition).
+    #[test]
+    fn the_series_from_the_steps_modal_start_is_the_series_formed_again() {
+        let mut cfg = ModelConfig::default();
+        cfg.beam.elements = 16;
+        cfg.contact.node = 16;
+        let site = |node| crate::model::SiteConfig {
+            node: Some(node),
+            ..crate::model::SiteConfig::default()
+        };
+        cfg.contacts = vec![crate::model::SiteConfig::default(), site(6), site(11)];
+        let sys = cfg.build().unwrap();
+        let until = Time::period_start(30);
+        let mut integ = ExactIntegrator::new(&sys, 6.5).unwrap();
+        let mut st = State::at_rest(&sys);
+        let fast = work_until(&mut integ, &mut st, until).unwrap();
+        // The same run, each engaged piece's series formed before its step.
+        let mut integ = ExactIntegrator::new(&sys, 6.5).unwrap();
+        let mut st = State::at_rest(&sys);
+        let mut work = vec![0.0; fast.work.len()];
+        let tp = integ.period();
+        loop {
+            let faces: Vec<FaceId> = st.faces.faces().collect();
+            let dofs: Vec<usize> = faces.iter().map(|&f| sys.dof(f)).collect();
+            let series = ContactSeries::of_dofs(&mut integ, &st, &dofs).unwrap();
+            let start = st.time;
+            let step = integ.step(&mut st, until).unwrap();
+            let len = start.until(st.time, tp);
+            for (&f, ser) in faces.iter().zip(&series) {
+                work[fast.slot(f).unwrap()] += piece_work(ser, sys.threshold(f), len);
+            }
+            if step == Step::Reached {
+                break;
+            }
+        }
+        assert!(
+            fast.work.iter().filter(|w| **w > 0.0).count() >= 4,
+            "{:?}",
+            fast.work
+        );
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&fast.work), bits(&work));
+    }
 }

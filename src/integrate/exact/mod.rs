@@ -394,6 +394,16 @@ impl ExactIntegrator {
         self.index.get(&s).map(|&i| &self.tables[i])
     }
 
+    /// The modal coordinates `z = V^-1 (y - y_p)` with which the last [`Integrator::step`]
+    /// started its piece (the first `reps` representatives of that piece's table, as
+    /// `StateTable::modal_start_of` forms them from the same `y - y_p`), so a caller that needs
+    /// the same piece's series does not form them again (`wear::work_until`). Meaningful only
+    /// when that step started a piece (`counters.pieces` grew by one) under the harmonic load
+    /// (no signal: a signal piece subtracts the signal's particular solution).
+    pub(crate) fn last_piece_start(&self, reps: usize) -> &[Complex<f64>] {
+        &self.z[..reps]
+    }
+
     /// How many contact state tables have been built: a state the run never enters is never
     /// decomposed; a state whose table was dropped by the bound
     /// ([`ExactIntegrator::with_table_bytes`]) and entered again counts again.
