@@ -228,8 +228,7 @@ pub fn largest_lyapunov(
             sum += strobe_period(map, &mut st, &mut u, &mut w, &mut switches)?;
         } else {
             let j = map
-                .iterate(&mut st, 1, true, |_| switches += 1)?
-                .expect("jacobian requested")
+                .iterate_with_jacobian(&mut st, 1, |_| switches += 1)?
                 .jacobian;
             j.mul_to(&u, &mut w.ju);
             std::mem::swap(&mut u, &mut w.ju);

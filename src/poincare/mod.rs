@@ -312,7 +312,8 @@ impl PoincareMap {
     }
 
     /// Apply `P^k` to a state on the section, calling `on_event` at every contact switch; with
-    /// `jacobian` also return the Jacobian of `P^k` in the section's coordinates.
+    /// `jacobian` also return the Jacobian of `P^k` in the section's coordinates
+    /// ([`PoincareMap::iterate_with_jacobian`]).
     ///
     /// # Errors
     /// [`PoincareError::NotOnSection`] if `state` is not on the impact section;
@@ -324,54 +325,34 @@ impl PoincareMap {
         jacobian: bool,
         mut on_event: impl FnMut(&Event),
     ) -> Result<Option<MapJacobian>, PoincareError> {
+        if jacobian {
+            return self.iterate_with_jacobian(state, k, on_event).map(Some);
+        }
+        self.check_on_section(state)?;
+        self.integ.track_stm(false);
+        self.advance(state, k, &mut on_event)?;
+        Ok(None)
+    }
+
+    /// [`PoincareMap::iterate`] with the Jacobian of `P^k` in the section's coordinates.
+    ///
+    /// # Errors
+    /// As [`PoincareMap::iterate`].
+    pub fn iterate_with_jacobian(
+        &mut self,
+        state: &mut State,
+        k: usize,
+        mut on_event: impl FnMut(&Event),
+    ) -> Result<MapJacobian, PoincareError> {
         let n = self.integ.system().ndof();
         let face = self.face();
-        if let Some((_, d, thr)) = face {
-            if !self.on_impact_section(state) {
-                return Err(PoincareError::NotOnSection {
-                    offset: state.y[d] - thr,
-                    vc: state.y[n + d],
-                });
-            }
-        }
-        let f0 = match (jacobian, face) {
-            (true, Some(_)) => Some(self.integ.vector_field(state)?),
-            _ => None,
+        self.check_on_section(state)?;
+        let f0 = match face {
+            Some(_) => Some(self.integ.vector_field(state)?),
+            None => None,
         };
-        self.integ.track_stm(jacobian);
-        for _ in 0..k {
-            crate::cancel::point();
-            match face {
-                None => {
-                    let next = Time::period_start(state.time.period + 1);
-                    if let Err(e) = run_until(&mut self.integ, state, next, |e, _| on_event(e)) {
-                        self.integ.track_stm(false);
-                        return Err(e.into());
-                    }
-                }
-                Some((f, _, _)) => {
-                    let limit = Time::period_start(state.time.period + self.max_periods);
-                    let hit = run_to_event(&mut self.integ, state, limit, |e| {
-                        on_event(e);
-                        e.is_impact_on(f)
-                    });
-                    match hit {
-                        Ok(Some(_)) => {}
-                        Ok(None) => {
-                            self.integ.track_stm(false);
-                            return Err(self.no_impact());
-                        }
-                        Err(e) => {
-                            self.integ.track_stm(false);
-                            return Err(e.into());
-                        }
-                    }
-                }
-            }
-        }
-        if !jacobian {
-            return Ok(None);
-        }
+        self.integ.track_stm(true);
+        self.advance(state, k, &mut on_event)?;
         let phi = self
             .integ
             .stm()
@@ -402,7 +383,64 @@ impl PoincareMap {
                 jred
             }
         };
-        Ok(Some(MapJacobian { jacobian: jac }))
+        Ok(MapJacobian { jacobian: jac })
+    }
+
+    /// [`PoincareError::NotOnSection`] unless `state` lies on the impact section (always `Ok`
+    /// on Sigma_t).
+    fn check_on_section(&self, state: &State) -> Result<(), PoincareError> {
+        if let Some((_, d, thr)) = self.face() {
+            if !self.on_impact_section(state) {
+                let n = self.integ.system().ndof();
+                return Err(PoincareError::NotOnSection {
+                    offset: state.y[d] - thr,
+                    vc: state.y[n + d],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The `k` iterates of `P` (periods on Sigma_t, impacts on the face otherwise), the state
+    /// transition matrix tracked as the caller set it; tracking off on an error.
+    fn advance(
+        &mut self,
+        state: &mut State,
+        k: usize,
+        on_event: &mut impl FnMut(&Event),
+    ) -> Result<(), PoincareError> {
+        let face = self.face();
+        for _ in 0..k {
+            crate::cancel::point();
+            match face {
+                None => {
+                    let next = Time::period_start(state.time.period + 1);
+                    if let Err(e) = run_until(&mut self.integ, state, next, |e, _| on_event(e)) {
+                        self.integ.track_stm(false);
+                        return Err(e.into());
+                    }
+                }
+                Some((f, _, _)) => {
+                    let limit = Time::period_start(state.time.period + self.max_periods);
+                    let hit = run_to_event(&mut self.integ, state, limit, |e| {
+                        on_event(e);
+                        e.is_impact_on(f)
+                    });
+                    match hit {
+                        Ok(Some(_)) => {}
+                        Ok(None) => {
+                            self.integ.track_stm(false);
+                            return Err(self.no_impact());
+                        }
+                        Err(e) => {
+                            self.integ.track_stm(false);
+                            return Err(e.into());
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Reduced coordinates of a state on the section: `y` (Sigma_t) or `(phase, y without x_d)`
