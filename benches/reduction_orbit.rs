@@ -38,6 +38,10 @@ use vibroimpact::wear::orbit_work;
 mod site_rod;
 use site_rod::site_rod;
 
+#[path = "../tests/support/work_rates.rs"]
+mod work_rates;
+use work_rates::rate_error;
+
 #[path = "support/env.rs"]
 mod env;
 use env::env_or;
@@ -73,17 +77,6 @@ fn solve_orbit(sys: &System, omega: f64, guess: &State) -> Solved {
         seconds: t0.elapsed().as_secs_f64(),
         orbit,
     }
-}
-
-/// The largest relative difference of `b` against `a` over the faces that work (more than
-/// 1e-3 of the largest rate).
-fn rate_error(a: &[f64], b: &[f64]) -> f64 {
-    let top = a.iter().cloned().fold(0.0, f64::max);
-    a.iter()
-        .zip(b)
-        .filter(|(x, _)| **x > 1e-3 * top)
-        .map(|(x, y)| (x - y).abs() / x)
-        .fold(0.0, f64::max)
 }
 
 /// The largest impact-velocity difference relative to the largest velocity (NaN when the

@@ -4,6 +4,7 @@
 #[path = "../support"]
 mod support {
     pub mod models;
+    pub mod work_rates;
 }
 
 mod keys;

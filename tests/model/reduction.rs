@@ -10,6 +10,8 @@ use vibroimpact::model::{ModelConfig, System};
 use vibroimpact::scene::apply_sets;
 use vibroimpact::wear::work_until;
 
+use crate::support::work_rates::rate_error;
+
 /// A 16-element beam with three two-sided sites (nodes 16, 6, 11; gaps 1).
 fn three_sites() -> ModelConfig {
     let mut cfg = ModelConfig::default();
@@ -96,17 +98,6 @@ fn work_rates(sys: &System, omega: f64, transient: u64, periods: u64) -> Vec<f64
     work_until(&mut integ, &mut st, Time::period_start(transient + periods))
         .unwrap()
         .rates()
-}
-
-/// The largest relative work-rate error of `b` against `a` over the faces that work (more
-/// than 1e-3 of the largest rate).
-fn rate_error(a: &[f64], b: &[f64]) -> f64 {
-    let top = a.iter().cloned().fold(0.0, f64::max);
-    a.iter()
-        .zip(b)
-        .filter(|(x, _)| **x > 1e-3 * top)
-        .map(|(x, y)| (x - y).abs() / x)
-        .fold(0.0, f64::max)
 }
 
 /// A 16-element beam with its one site at the tip (node 16): at omega = 4 its motion from rest
