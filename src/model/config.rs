@@ -320,12 +320,23 @@ pub struct ReductionConfig {
     /// (`Omega / omega0`) in `(0, 1e4]`. Default none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub band: Option<f64>,
+    /// `reduction.residuals`: append to the modes the residual shapes, the part of each load's
+    /// and each site's inertia's static response that the modes miss
+    /// ([`super::reduction::residual_shapes`]; with `modes` = 0 the reduction is the sites and
+    /// these shapes alone). Default false (plain Craig-Bampton).
+    #[serde(skip_serializing_if = "is_false")]
+    pub residuals: bool,
+}
+
+/// Whether a flag is off (left out of the serialized model).
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl ReductionConfig {
-    /// Whether this is the full model (`modes` = 0 and no tolerance).
+    /// Whether this is the full model (`modes` = 0, no tolerance and no residual shapes).
     pub fn is_full(&self) -> bool {
-        self.modes == 0 && self.tolerance.is_none()
+        self.modes == 0 && self.tolerance.is_none() && !self.residuals
     }
 
     /// The reduction of the assembled full model `sys`: with `modes`, or with the modes
@@ -346,10 +357,10 @@ impl ReductionConfig {
         use super::reduction::{choose_modes, reduce};
         match (self.tolerance, self.band) {
             (Some(t), Some(b)) => {
-                let choice = choose_modes(sys, t, b)?;
-                Ok((reduce(sys, choice.modes)?, Some(choice)))
+                let choice = choose_modes(sys, t, b, self.residuals)?;
+                Ok((reduce(sys, choice.modes, self.residuals)?, Some(choice)))
             }
-            _ => Ok((reduce(sys, self.modes)?, None)),
+            _ => Ok((reduce(sys, self.modes, self.residuals)?, None)),
         }
     }
 }

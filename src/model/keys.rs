@@ -115,6 +115,8 @@ pub enum ModelKey {
     ReductionTolerance,
     /// `reduction.band`: the frequency range (dimensionless omega) of `reduction.tolerance`.
     ReductionBand,
+    /// `reduction.residuals`: the residual shapes appended to the modes (a switch).
+    ReductionResiduals,
 }
 
 /// The kind of value a [`ModelKey`] holds.
@@ -289,15 +291,17 @@ impl ModelKey {
     ];
 
     /// The keys of the full-length rod that are not indexed (`beam.end0`, `beam.end1`,
-    /// `gravity`, `reduction.modes`, `reduction.tolerance`, `reduction.band`;
+    /// `gravity`, `reduction.modes`, `reduction.tolerance`, `reduction.band`,
+    /// `reduction.residuals`;
     /// `docs/supports.md`, "Ends, springs and constant loads", "Modal reduction").
-    pub const ROD: [ModelKey; 6] = [
+    pub const ROD: [ModelKey; 7] = [
         ModelKey::BeamEnd0,
         ModelKey::BeamEnd1,
         ModelKey::Gravity,
         ModelKey::ReductionModes,
         ModelKey::ReductionTolerance,
         ModelKey::ReductionBand,
+        ModelKey::ReductionResiduals,
     ];
 
     /// The names of [`ModelKey::ALL`], in that order.
@@ -374,6 +378,7 @@ impl ModelKey {
             K::ReductionModes => "reduction.modes",
             K::ReductionTolerance => "reduction.tolerance",
             K::ReductionBand => "reduction.band",
+            K::ReductionResiduals => "reduction.residuals",
             K::Site(..) | K::Load(..) | K::Support(..) => unreachable!("named above"),
         };
         s.to_string()
@@ -397,7 +402,7 @@ impl ModelKey {
             K::SdofW2Pos | K::SdofW2Neg => ValueKind::OptionalNumber,
             K::ReductionTolerance | K::ReductionBand => ValueKind::OptionalNumber,
             K::Site(..) => ValueKind::OptionalNumber,
-            K::ContactDamping | K::BaseFixedStops => ValueKind::Switch,
+            K::ContactDamping | K::BaseFixedStops | K::ReductionResiduals => ValueKind::Switch,
             K::Model => ValueKind::Model,
             K::BeamOmega0 => ValueKind::Omega0,
             _ => ValueKind::Number,
@@ -440,6 +445,7 @@ impl ModelKey {
             K::ReductionModes => KeyValue::Count(cfg.reduction.modes),
             K::ReductionTolerance => opt(cfg.reduction.tolerance),
             K::ReductionBand => opt(cfg.reduction.band),
+            K::ReductionResiduals => KeyValue::Switch(cfg.reduction.residuals),
             K::ContactNode | K::Site(0, SiteField::Node) => KeyValue::Count(cfg.contact.node),
             K::ForceNode => cfg.force.node.map_or(KeyValue::Unset, KeyValue::Count),
             K::ForcePositionM => cfg
@@ -598,6 +604,7 @@ impl ModelKey {
             (K::ReductionModes, V::Count(n)) => cfg.reduction.modes = n,
             (K::ReductionTolerance, v) => cfg.reduction.tolerance = opt(v)?,
             (K::ReductionBand, v) => cfg.reduction.band = opt(v)?,
+            (K::ReductionResiduals, V::Switch(b)) => cfg.reduction.residuals = b,
             (K::Site(0, SiteField::Node), V::Count(n))
                 if cfg.model == ModelKind::Sdof && n != 0 =>
             {

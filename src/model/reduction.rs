@@ -27,6 +27,30 @@
 //!
 //! The state of a reduced model is `q`; [`Reduction::full_state`] maps it back to the physical
 //! `x = T q`, `v = T q'`.
+//!
+//! # Residual shapes (`reduction.residuals`)
+//! Craig-Bampton's error is what the left-out modes `k > m` would have done. Driven far below
+//! their frequencies (the forcing, and impacts whose contact frequencies lie under the
+//! interior's: the 80-element, 8-site rod's interior starts at `w = 87`, its forcing is 6.5),
+//! they answer quasi-statically: `eta_k = phi_k^T r / w_k^2` for an interior load `r`, and
+//! summed over `k > m` that is the residual flexibility `(K_ii^-1 - Phi_m W_m^-2 Phi_m^T) r`.
+//! The interior's loads are the model's load vectors `f_i` (harmonic, base, constant: their
+//! time functions multiply fixed shapes) and the sites' inertia `-(M_ib + M_ii Psi) x_b''`
+//! (the coupling of each site's acceleration to the interior, through its constraint mode). So
+//! the residual flexibility's response lies in the span of
+//!
+//! ```text
+//! R = (I - Phi_m Phi_m^T M_ii) K_ii^-1 [f_i ..., M_ib + M_ii Psi]   (inner x (loads + N))
+//! ```
+//!
+//! and appending that span to the basis carries it exactly: the error drops to the next order
+//! in `(w / w_k)^2` (the modal truncation augmentation of a load, applied to the sites'
+//! inertia too). [`residual_shapes`] orthonormalizes `R` in `M_ii` against the kept modes and
+//! itself and diagonalizes `K_ii` on it (a Rayleigh-Ritz step), so the reduced interior block
+//! stays diagonal. On six unstable orbits of the 80-element, 8-site rod (`docs/performance.md`)
+//! the work-rates per face came within 1.0e-4 to 2.3e-4 of the full model's at m = 2 (`N + 2 +
+//! 9` coordinates), where plain Craig-Bampton needed m = 20 and 24 for 1e-3. The sites stay
+//! one coordinate each, and with every mode kept `R` is round-off and nothing is appended.
 
 use super::{ModelError, System};
 use nalgebra::{DMatrix, DVector};
@@ -42,6 +66,10 @@ pub struct Reduction {
     pub modes: usize,
     /// The fixed-interface eigenvalues `w_k^2` of the modes kept (dimensionless, ascending).
     pub omega2: Vec<f64>,
+    /// The Rayleigh-Ritz `w^2` of the residual shapes appended after the modes
+    /// ([`residual_shapes`]; empty without them), ascending: their count is the basis's
+    /// columns less `N + m`.
+    pub residual_omega2: Vec<f64>,
 }
 
 /// The number of fixed-interface modes `sys` has: its dofs less its sites' (the largest `m` of
@@ -65,6 +93,28 @@ pub struct InterfaceModes {
     phi: DMatrix<f64>,
     /// `w_k^2`, ascending; a mode of `mu <= 0` (not positive definite) is NaN.
     omega2: Vec<f64>,
+    /// `M_ii`, `K_ii` (inner x inner), for the residual shapes' Gram matrices.
+    m_ii: DMatrix<f64>,
+    k_ii: DMatrix<f64>,
+    /// The static responses with every site held (inner x (loads + sites)): `K_ii^-1 f_i` of
+    /// each of the model's load vectors ([`load_vectors`]), then `K_ii^-1 (M_ib + M_ii Psi)`,
+    /// the response to each site's unit acceleration; [`residual_shapes`] keeps what the kept
+    /// modes miss of them.
+    statics: DMatrix<f64>,
+}
+
+/// The model's load vectors, every one that is not zero: the harmonic load's cosine and sine
+/// parts, the base excitation's two, the loads a signal drives and the constant load.
+fn load_vectors(sys: &System) -> Vec<&DVector<f64>> {
+    let mut out = vec![&sys.force, &sys.force_sin, &sys.base, &sys.base_sin];
+    if let Some(b) = &sys.base_strain {
+        out.push(&b.force);
+    }
+    if let Some(c) = &sys.constant {
+        out.push(&c.load);
+    }
+    out.retain(|v| v.iter().any(|&x| x != 0.0));
+    out
 }
 
 /// The fixed-interface decomposition of `sys` (module docs).
@@ -86,6 +136,18 @@ pub fn interface_modes(sys: &System) -> Result<InterfaceModes, ModelError> {
     let k_ib = sub(&sys.stiffness, &inner, &b);
     let chol = k_ii.clone().cholesky().ok_or_else(not_pd)?;
     let psi = -chol.solve(&k_ib);
+    let loads = load_vectors(sys);
+    let f_i = DMatrix::from_fn(inner.len(), loads.len(), |i, j| loads[j][inner[i]]);
+    let mut statics = DMatrix::zeros(inner.len(), loads.len() + b.len());
+    statics
+        .columns_mut(0, loads.len())
+        .copy_from(&chol.solve(&f_i));
+    // The interior's inertia load of a unit acceleration of each site, with the constraint
+    // modes: (M_ib + M_ii Psi) (the coupling of the sites to the fixed-interface modes).
+    let g = sub(&sys.mass, &inner, &b) + &m_ii * &psi;
+    statics
+        .columns_mut(loads.len(), b.len())
+        .copy_from(&chol.solve(&g));
     // Fixed-interface modes as in `super::modes::eigenfrequencies`: with K_ii = L L^T, the
     // symmetric L^-1 M_ii L^-T psi = mu psi, w^2 = 1 / mu, phi = L^-T psi / sqrt(mu) (so that
     // phi^T M_ii phi = 1): the low modes are the largest mu, to relative round-off.
@@ -114,6 +176,9 @@ pub fn interface_modes(sys: &System) -> Result<InterfaceModes, ModelError> {
         psi,
         phi,
         omega2,
+        m_ii,
+        k_ii,
+        statics,
     })
 }
 
@@ -121,12 +186,14 @@ fn not_pd() -> ModelError {
     ModelError::Linalg("the stiffness without the sites' dofs is not positive definite".into())
 }
 
-/// Reduce `sys` to its sites' dofs and its lowest `modes` fixed-interface modes (module docs).
+/// Reduce `sys` to its sites' dofs and its lowest `modes` fixed-interface modes, with the
+/// residual shapes appended if `residuals` (`reduction.modes`, `reduction.residuals`; module
+/// docs).
 ///
 /// # Errors
 /// [`ModelError::InvalidParameter`] (key `reduction.modes`) if `modes` exceeds
 /// [`interior_dofs`]; [`ModelError::Linalg`] as [`interface_modes`].
-pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
+pub fn reduce(sys: &System, modes: usize, residuals: bool) -> Result<Reduction, ModelError> {
     let ni = interior_dofs(sys);
     if modes > ni {
         return Err(super::invalid(
@@ -135,13 +202,65 @@ pub fn reduce(sys: &System, modes: usize) -> Result<Reduction, ModelError> {
             format!("an integer in 0..={ni} (the dofs without a site)"),
         ));
     }
-    assemble(sys, &interface_modes(sys)?, modes)
+    assemble(sys, &interface_modes(sys)?, modes, residuals)
 }
 
-/// The basis `T` (n x (N + m)) of the lowest `m` modes of `im` (module docs).
-fn basis(n: usize, im: &InterfaceModes, modes: usize) -> DMatrix<f64> {
+/// A residual below this fraction of its static response (both in the `M_ii` norm) is left
+/// out: the kept modes and residuals already hold that response to 1e-8, the level at which a
+/// direction recovered as the difference of two vectors is mostly their round-off (with every
+/// mode kept each residual is ~1e-15 and all are left out).
+const RESIDUAL_FLOOR: f64 = 1e-8;
+
+/// The residual shapes of `im` with its lowest `modes` modes kept (module docs, "Residual
+/// shapes"): the part of each static response of `im` (every load vector's, every site's
+/// inertia's) that the kept modes miss, `M_ii`-orthonormal to them and to each other, rotated so
+/// that `K_ii` is diagonal on them too (a Rayleigh-Ritz step on their span); with their `w^2 =
+/// s^T K_ii s`, ascending (inner x a, `a <=` loads + sites).
+pub fn residual_shapes(im: &InterfaceModes, modes: usize) -> (DMatrix<f64>, Vec<f64>) {
+    let ni = im.inner.len();
+    let phi = im.phi.columns(0, modes);
+    let m_norm = |v: &DVector<f64>| v.dot(&(&im.m_ii * v)).max(0.0).sqrt();
+    let mut kept: Vec<DVector<f64>> = Vec::new();
+    for u in im.statics.column_iter() {
+        let u = u.into_owned();
+        let size = m_norm(&u);
+        let mut r = u;
+        // Classical Gram-Schmidt in the M_ii inner product, twice (once loses orthogonality
+        // to the square of the residual's smallness).
+        for _ in 0..2 {
+            let mr = &im.m_ii * &r;
+            r -= phi * (phi.transpose() * &mr);
+            for q in &kept {
+                let c = q.dot(&mr);
+                r -= q * c;
+            }
+        }
+        let nr = m_norm(&r);
+        if size > 0.0 && nr > RESIDUAL_FLOOR * size {
+            kept.push(r / nr);
+        }
+    }
+    if kept.is_empty() {
+        return (DMatrix::zeros(ni, 0), Vec::new());
+    }
+    let q = DMatrix::from_columns(&kept);
+    let kq = q.transpose() * &im.k_ii * &q;
+    let eig = ((&kq + kq.transpose()) * 0.5).symmetric_eigen();
+    let mut order: Vec<usize> = (0..kept.len()).collect();
+    order.sort_by(|&x, &y| eig.eigenvalues[x].total_cmp(&eig.eigenvalues[y]));
+    let mut shapes = DMatrix::zeros(ni, kept.len());
+    for (k, &o) in order.iter().enumerate() {
+        shapes.set_column(k, &(&q * eig.eigenvectors.column(o)));
+    }
+    let omega2 = order.iter().map(|&o| eig.eigenvalues[o]).collect();
+    (shapes, omega2)
+}
+
+/// The basis `T` (n x (N + m + a)) of the lowest `m` modes of `im` and the residual shapes
+/// `shapes` (inner x a) (module docs).
+fn basis(n: usize, im: &InterfaceModes, modes: usize, shapes: &DMatrix<f64>) -> DMatrix<f64> {
     let nb = im.boundary.len();
-    let mut t = DMatrix::zeros(n, nb + modes);
+    let mut t = DMatrix::zeros(n, nb + modes + shapes.ncols());
     for (j, &d) in im.boundary.iter().enumerate() {
         t[(d, j)] = 1.0;
         for (i, &r) in im.inner.iter().enumerate() {
@@ -153,21 +272,35 @@ fn basis(n: usize, im: &InterfaceModes, modes: usize) -> DMatrix<f64> {
             t[(r, nb + k)] = im.phi[(i, k)];
         }
     }
+    for k in 0..shapes.ncols() {
+        for (i, &r) in im.inner.iter().enumerate() {
+            t[(r, nb + modes + k)] = shapes[(i, k)];
+        }
+    }
     t
 }
 
 /// The reduction of `sys` with the lowest `modes` (`<= interior_dofs`) modes of `im`, its
-/// fixed-interface decomposition.
+/// fixed-interface decomposition, and the residual shapes if `residuals` ([`residual_shapes`]).
 ///
 /// # Errors
 /// [`ModelError::Linalg`] for a mode that is not positive (`w^2` NaN), or a constant load
 /// whose static equilibrium fails.
-pub fn assemble(sys: &System, im: &InterfaceModes, modes: usize) -> Result<Reduction, ModelError> {
+pub fn assemble(
+    sys: &System,
+    im: &InterfaceModes,
+    modes: usize,
+    residuals: bool,
+) -> Result<Reduction, ModelError> {
     let omega2: Vec<f64> = im.omega2[..modes].to_vec();
     if omega2.iter().any(|w| w.is_nan()) {
         return Err(not_pd());
     }
-    let t = basis(sys.ndof(), im, modes);
+    let (residual_vectors, residual_omega2) = match residuals {
+        true => residual_shapes(im, modes),
+        false => (DMatrix::zeros(im.inner.len(), 0), Vec::new()),
+    };
+    let t = basis(sys.ndof(), im, modes, &residual_vectors);
     let project = |m: &DMatrix<f64>| {
         let r = t.transpose() * m * &t;
         (&r + r.transpose()) * 0.5
@@ -208,6 +341,7 @@ pub fn assemble(sys: &System, im: &InterfaceModes, modes: usize) -> Result<Reduc
         basis: t,
         modes,
         omega2,
+        residual_omega2,
     })
 }
 
@@ -242,14 +376,21 @@ fn stiffest(sys: &System) -> DMatrix<f64> {
 /// over the full model's `w_j <= band` of both states, `w_r,j` the reduced model's `j`-th
 /// (`reduction.tolerance`, `reduction.band`; docs/supports.md, "Modal reduction").
 ///
+/// With `residuals` the reductions measured carry the residual shapes ([`residual_shapes`]).
 /// The reduced eigenfrequencies are Rayleigh-Ritz values of nested subspaces (the basis for
-/// `m + 1` holds the one for `m`), so each falls monotonically to the full model's as `m`
+/// `m + 1` holds the one for `m`; with the residual shapes too, since `span(Phi_m, R_m) =
+/// span(Phi_m, K_ii^-1 [f_i, ...])`), so each falls monotonically to the full model's as `m`
 /// grows and the smallest `m` is found by bisection.
 ///
 /// # Errors
 /// [`ModelError::Linalg`] as [`interface_modes`]; [`ModelError::InvalidParameter`] naming
 /// `reduction.tolerance` if even every mode misses it (round-off: the bound is 1e-8).
-pub fn choose_modes(sys: &System, tolerance: f64, band: f64) -> Result<ModeChoice, ModelError> {
+pub fn choose_modes(
+    sys: &System,
+    tolerance: f64,
+    band: f64,
+    residuals: bool,
+) -> Result<ModeChoice, ModelError> {
     let im = interface_modes(sys)?;
     let states = [sys.stiffness.clone(), stiffest(sys)];
     let full: Vec<Vec<f64>> = states
@@ -261,7 +402,11 @@ pub fn choose_modes(sys: &System, tolerance: f64, band: f64) -> Result<ModeChoic
         .collect::<Result<_, _>>()?;
     let checked = full.iter().map(Vec::len).sum();
     let error = |m: usize| -> Result<f64, ModelError> {
-        let t = basis(sys.ndof(), &im, m);
+        let sv = match residuals {
+            true => residual_shapes(&im, m).0,
+            false => DMatrix::zeros(im.inner.len(), 0),
+        };
+        let t = basis(sys.ndof(), &im, m, &sv);
         let mr = t.transpose() * &sys.mass * &t;
         let mut worst = 0.0f64;
         for (k, w) in states.iter().zip(&full) {
@@ -374,7 +519,7 @@ mod tests {
     #[test]
     fn all_modes_reproduce_the_full_model_to_round_off() {
         let sys = three_sites();
-        let r = reduce(&sys, interior_dofs(&sys)).unwrap();
+        let r = reduce(&sys, interior_dofs(&sys), false).unwrap();
         assert_eq!(r.system.ndof(), sys.ndof());
         let full = switches(&sys, 2);
         let red = switches(&r.system, 2);
@@ -414,7 +559,7 @@ mod tests {
         let full = switches(&sys, 3);
         let mut table = Vec::new();
         for m in [8, 12, 16, 24, interior_dofs(&sys)] {
-            let r = reduce(&sys, m).unwrap();
+            let r = reduce(&sys, m, false).unwrap();
             let (et, ev, same) = errors(&full, &switches(&r.system, 3));
             table.push((m, et, ev, same));
         }
@@ -431,10 +576,57 @@ mod tests {
         assert!(table[0].3, "8 modes keep the switch sequence:\n{shown}");
     }
 
+    /// The residual shapes are `M_ii`-orthonormal to the kept modes and to each other and
+    /// diagonalize `K_ii`; with them the reduced model's static response to its load is the
+    /// full model's (the load's static response lies in the basis), which plain Craig-Bampton's
+    /// is not for a load between the sites (the default force, at 11/64 of the length).
+    #[test]
+    fn residual_shapes_are_orthonormal_and_hold_the_loads_static_response() {
+        let sys = three_sites();
+        let im = interface_modes(&sys).unwrap();
+        let m = 4;
+        let (r, w2) = residual_shapes(&im, m);
+        assert_eq!(r.ncols(), 1 + 3, "the force's and the three sites' inertia");
+        let phi = im.phi.columns(0, m);
+        let cross = phi.transpose() * &im.m_ii * &r;
+        assert!(cross.amax() < 1e-12, "{cross}");
+        let gram = r.transpose() * &im.m_ii * &r - DMatrix::identity(4, 4);
+        assert!(gram.amax() < 1e-12, "{gram}");
+        let kr = r.transpose() * &im.k_ii * &r;
+        for i in 0..4 {
+            for j in 0..4 {
+                let want = if i == j { w2[i] } else { 0.0 };
+                assert!((kr[(i, j)] - want).abs() < 1e-10 * w2[3], "{kr}");
+            }
+        }
+        assert!(w2.windows(2).all(|p| p[0] <= p[1]) && w2[0] > im.omega2[m - 1]);
+        // Static response: K^-1 f of the full model against T K_r^-1 f_r.
+        let exact = sys.stiffness.clone().cholesky().unwrap().solve(&sys.force);
+        let top = exact.amax();
+        // Two solves of one static problem in two bases differ by the round-off of K's
+        // condition, eps (w_max / w_1)^2 = 6.3e-9 here (measured 8.8e-12).
+        let w = crate::model::modes::eigenfrequencies(&sys.mass, &sys.stiffness).unwrap();
+        let kappa = f64::EPSILON * (w[w.len() - 1] / w[0]).powi(2);
+        for (residuals, bound) in [(true, kappa), (false, f64::INFINITY)] {
+            let red = reduce(&sys, m, residuals).unwrap();
+            let q = red.system.stiffness.clone().cholesky().unwrap();
+            let x = &red.basis * q.solve(&red.system.force);
+            let err = (&x - &exact).amax() / top;
+            if residuals {
+                assert!(err < bound, "with residuals {err:e}");
+            } else {
+                assert!(
+                    err > 1e-4,
+                    "plain Craig-Bampton misses the interior load: {err:e}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn too_many_modes_are_refused_naming_the_key() {
         let sys = three_sites();
-        let e = reduce(&sys, interior_dofs(&sys) + 1)
+        let e = reduce(&sys, interior_dofs(&sys) + 1, false)
             .unwrap_err()
             .to_string();
         assert!(e.contains("reduction.modes") && e.contains("0..=31"), "{e}");

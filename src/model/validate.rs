@@ -10,9 +10,9 @@
 //! `base.amplitude`, every set field of every site (`contacts.K.*`) and of every extra load
 //! (`loads.K.*`). Keys of the model not in use have no rule.
 
-use super::config::K1_EQUIVALENT;
 use super::config::{
     BeamConfig, ContactConfig, ForceConfig, ModelConfig, ModelKind, Omega0, SdofConfig,
+    K1_EQUIVALENT,
 };
 use super::keys::{KeyValue, LoadField, ModelKey, SiteField};
 use super::supports_config::GAP_MAX;
@@ -689,10 +689,13 @@ impl ModelConfig {
     }
 
     /// `reduction.tolerance` needs `reduction.band` (and the reverse), a beam, and no
-    /// `reduction.modes` (the tolerance chooses them).
+    /// `reduction.modes` (the tolerance chooses them); `reduction.residuals` needs a beam.
     fn check_reduction_choice(&self) -> Result<(), ModelError> {
+        const KEY: &str = "reduction.residuals";
+        const NO_DOF: &str = "false (the s.d.o.f. has no dof to reduce)";
         let r = &self.reduction;
         match (r.tolerance, r.band) {
+            _ if r.residuals && self.model == ModelKind::Sdof => Err(invalid(KEY, "true", NO_DOF)),
             (None, None) => Ok(()),
             (Some(t), None) => Err(invalid(
                 "reduction.band",

@@ -41,7 +41,7 @@ fn the_key_builds_the_library_reduction_bit_for_bit() {
     let red = with_modes(&cfg, 8);
     assert_eq!(red.reduction.modes, 8);
     let sys = red.build().unwrap();
-    let lib = reduce(&full, 8).unwrap().system;
+    let lib = reduce(&full, 8, false).unwrap().system;
     assert_eq!(sys.ndof(), 3 + 8);
     assert_eq!(sys.mass, lib.mass);
     assert_eq!(sys.damping, lib.damping);
@@ -217,7 +217,7 @@ fn a_requested_tolerance_chooses_the_modes_and_the_work_rates_follow_it() {
             "{e:e} {choice:?}"
         );
         assert!(choice.error <= tol, "{choice:?}");
-        let fewer = reduce(&full, choice.modes - 1).unwrap().system;
+        let fewer = reduce(&full, choice.modes - 1, false).unwrap().system;
         assert!(
             eigenfrequency_error(&full, &fewer, band) > tol,
             "{choice:?}"
@@ -244,4 +244,59 @@ fn a_requested_tolerance_chooses_the_modes_and_the_work_rates_follow_it() {
     for &(tol, _, _, w) in &rows[1..] {
         assert!(w <= 5.0 * tol, "work-rates:\n{shown}");
     }
+}
+
+/// `reduction.residuals`: the residual shapes (the part of the load's and the site's inertia's
+/// static response the kept modes miss, `model::reduction::residual_shapes`) on the periodic
+/// tip-site beam (two shapes: the force's and the site's). Measured (m: with residuals, plain):
+/// 0: 2.0 (another orbit), -; 1: 1.7, 1.3 (both another orbit); 2: 1.1e-1, 1.5; 4: 6.0e-2,
+/// 6.8e-1; 8: 4.4e-4, 8.7e-3; 16: 4.8e-10, 2.8e-4. The gain grows with m, as the quasi-static
+/// argument says it should (the left-out modes' frequencies over the motion's, squared): this
+/// beam's interior is one long span, whose lowest fixed-interface modes are not far above the
+/// forcing, unlike the short spans of a many-site rod (docs/supports.md). Asserted: monotone
+/// from m = 2, and below a fifth of plain Craig-Bampton's error from m = 4 on (on the same
+/// orbit; measured 11x, 20x, 6e5x). With every mode kept the residuals are round-off and none
+/// is appended: the model is plain Craig-Bampton's bit for bit.
+#[test]
+fn residual_shapes_bring_the_work_rates_to_the_full_models_with_fewer_modes() {
+    let cfg = tip_site();
+    let full = cfg.build().unwrap();
+    let all = interior_dofs(&full);
+    let (omega, transient, periods) = (4.0, 400, 20);
+    let reference = work_rates(&full, omega, transient, periods);
+    let mut rows = Vec::new();
+    for m in [0, 1, 2, 4, 8, 16] {
+        let mut c = with_modes(&cfg, m);
+        apply_sets(&mut c, &["reduction.residuals=true"]).unwrap();
+        let sys = c.build().unwrap();
+        let plain = (m > 0).then(|| {
+            let p = with_modes(&cfg, m).build().unwrap();
+            rate_error(&reference, &work_rates(&p, omega, transient, periods))
+        });
+        let err = rate_error(&reference, &work_rates(&sys, omega, transient, periods));
+        rows.push((m, sys.ndof(), err, plain));
+    }
+    let shown: Vec<String> = rows
+        .iter()
+        .map(|(m, n, e, p)| {
+            let p = p.map_or("-".to_string(), |p| format!("{p:.2e}"));
+            format!("m {m}: {n} coordinates, err {e:.2e}, plain {p}")
+        })
+        .collect();
+    let shown = shown.join("\n");
+    println!("{shown}");
+    for w in rows[2..].windows(2) {
+        assert!(w[1].2 < w[0].2, "not monotone:\n{shown}");
+    }
+    for &(m, _, e, plain) in &rows[3..] {
+        let plain = plain.expect("plain Craig-Bampton at m > 0");
+        assert!(e < plain / 5.0, "m {m}:\n{shown}");
+    }
+    let mut c = with_modes(&cfg, all);
+    apply_sets(&mut c, &["reduction.residuals=true"]).unwrap();
+    let with_all = c.build().unwrap();
+    let plain_all = with_modes(&cfg, all).build().unwrap();
+    assert_eq!(with_all.ndof(), full.ndof(), "nothing appended");
+    assert_eq!(with_all.mass, plain_all.mass);
+    assert_eq!(with_all.stiffness, plain_all.stiffness);
 }
