@@ -7,11 +7,12 @@
 //! resolves (`reduction_workrates`). The chaos is made of unstable periodic orbits, and the
 //! stroboscopic census (`orbit --search`) finds several of period one on the reduced model. An
 //! orbit is a fixed point of `P` in every model that has it, so its work-rates per face can be
-//! compared to the last digits: the census runs on the reduced model of `VI_RO_SEED` modes, its
-//! orbit `VI_RO_PICK` (in the census's order) is continued in `m` (each Newton from the last
-//! model's fixed point: the fixed-interface bases are nested, so a model's coordinates are the
-//! previous ones with zeros for the modes added), and the full model's orbit is solved from the
-//! largest reduced one's physical state (`Reduction::full_state`). Per model: its impacts per
+//! compared to the last digits: the census runs on the plain reduced model of `VI_RO_SEED`
+//! modes, its orbit `VI_RO_PICK` (in the census's order) is continued in `m` (each Newton from
+//! the last model's fixed point, projected onto the next model's basis: the bases are nested,
+//! so the projection is exact), and the full model's orbit is solved from the largest reduced
+//! one's physical state (`Reduction::full_state`). With `VI_RO_RESIDUALS=1` the models followed
+//! carry the residual shapes (`reduction.residuals`). Per model: its impacts per
 //! period, spectral radius, Newton iterations, per-face work-rates, and the largest relative
 //! work-rate error against the full model over the faces that work (more than 1e-3 of the
 //! largest rate), with the largest impact-velocity error relative to the largest impact
@@ -20,7 +21,9 @@
 //!
 //! Environment: `VI_RO_CASE="e:s"` (default `80:8`, the rod of `sites_scaling`), `VI_RO_OMEGA`
 //! (6.5), `VI_RO_SEED` (8), `VI_RO_PICK` (the census index of the orbit, default: the first
-//! symmetric one), `VI_RO_MODES` (`"8,12,16,24,32,48,all"`, `all` every fixed-interface mode: the full model in other coordinates), `VI_RO_SETS` (extra `--set` values,
+//! symmetric one), `VI_RO_MODES` (`"8,12,16,24,32,48,all"`, `all` every fixed-interface mode:
+//! the full model in other coordinates), `VI_RO_RESIDUALS` (`1`: with the residual shapes),
+//! `VI_RO_SETS` (extra `--set` values,
 //! space-separated), `VI_RO_TABLE_MIB` (the full model's table bound, 4096). Run `cargo bench
 //! --bench reduction_orbit`.
 
@@ -92,14 +95,21 @@ fn velocity_error(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The state of reduction `to` with the coordinates of reduction `from`'s state `s` (the
-/// bases are nested: sites first, then the fixed-interface modes by ascending frequency).
-fn lift(s: &State, from: &Reduction, to: &Reduction) -> State {
-    let (nf, nt) = (from.basis.ncols(), to.basis.ncols());
-    assert!(nt >= nf, "the modes are continued upwards");
+/// The state of reduction `to` nearest (in `mass`'s norm) to reduction `from`'s state `s`: the
+/// `M`-orthogonal projection of its physical state onto `to`'s basis. The bases are nested
+/// (sites, the fixed-interface modes by ascending frequency, then the load shapes, whose span
+/// with the modes holds every load's static response), so the projection is exact.
+fn lift(s: &State, from: &Reduction, to: &Reduction, mass: &nalgebra::DMatrix<f64>) -> State {
+    let nt = to.basis.ncols();
+    let x = from.full_state(&s.y);
+    let n = from.basis.nrows();
+    let tm = to.basis.transpose() * mass;
+    let gram = (&tm * &to.basis).cholesky().expect("a basis of full rank");
     let mut y = nalgebra::DVector::zeros(2 * nt);
-    y.rows_mut(0, nf).copy_from(&s.y.rows(0, nf));
-    y.rows_mut(nt, nf).copy_from(&s.y.rows(nf, nf));
+    y.rows_mut(0, nt)
+        .copy_from(&gram.solve(&(&tm * x.rows(0, n))));
+    y.rows_mut(nt, nt)
+        .copy_from(&gram.solve(&(&tm * x.rows(n, n))));
     State {
         time: s.time,
         y,
@@ -136,6 +146,7 @@ fn main() {
     let seed: usize = env_or("VI_RO_SEED", 8);
     let pick: Option<usize> = std::env::var("VI_RO_PICK").ok().map(|v| v.parse().unwrap());
     let table_mib: usize = env_or("VI_RO_TABLE_MIB", 4096);
+    let residuals = std::env::var("VI_RO_RESIDUALS").is_ok_and(|v| v == "1");
     let extra: Vec<String> = std::env::var("VI_RO_SETS")
         .map(|v| v.split_whitespace().map(String::from).collect())
         .unwrap_or_default();
@@ -154,7 +165,7 @@ fn main() {
 
     // The census on the seed model.
     let t0 = Instant::now();
-    let seed_red = reduce(&full, seed).unwrap();
+    let seed_red = reduce(&full, seed, false).unwrap();
     let mut map = PoincareMap::new(&seed_red.system, omega, SectionKind::Stroboscopic).unwrap();
     let settings = CensusSettings {
         transient: 200,
@@ -162,6 +173,14 @@ fn main() {
         ..CensusSettings::default()
     };
     let found = census(&mut map, &State::at_rest(&seed_red.system), &settings).unwrap();
+    for (k, o) in found.orbits.iter().enumerate() {
+        println!(
+            "census orbit {k}: {} impacts, max |mu| {:.4}, symmetric {}",
+            impact_velocities(&o.orbit.events).len(),
+            o.orbit.spectral_radius(),
+            o.orbit.symmetric
+        );
+    }
     let index = pick.unwrap_or_else(|| {
         found
             .orbits
@@ -183,13 +202,17 @@ fn main() {
     // Followed in m, each Newton from the previous model's fixed point.
     let mut rows: Vec<(String, Solved)> = Vec::new();
     let (mut prev_red, mut prev_state) = (seed_red.clone(), chosen.start.clone());
-    for &m in modes.iter().filter(|&&m| m >= seed) {
-        let red = reduce(&full, m).unwrap();
-        let guess = lift(&prev_state, &prev_red, &red);
+    for &m in &modes {
+        let red = reduce(&full, m, residuals).unwrap();
+        let guess = lift(&prev_state, &prev_red, &red, &full.mass);
         let solved = solve_orbit(&red.system, omega, &guess);
+        let name = match red.residual_omega2.len() {
+            0 => format!("reduced m = {m}"),
+            a => format!("reduced m = {m} + {a} residual shapes"),
+        };
         prev_state = solved.orbit.start.clone();
         prev_red = red;
-        rows.push((format!("reduced m = {m}"), solved));
+        rows.push((name, solved));
     }
     let physical = State {
         time: prev_state.time,

@@ -96,7 +96,7 @@ fn main() {
             (
                 m,
                 run(
-                    &reduce(&sys, m).unwrap().system,
+                    &reduce(&sys, m, false).unwrap().system,
                     omega,
                     transient,
                     batch,

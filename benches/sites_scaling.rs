@@ -18,6 +18,8 @@
 //! (`ExactIntegrator::probe_every_site`, the eager search it replaced); the column "site sums /
 //! probe" counts the sites evaluated per probe. `VI_SS_FULL=0`: no full-model row (the
 //! reduced rows' error columns then read `-`), for long reduced runs of a large rod.
+//! `VI_SS_RESIDUALS=1`: the reduced models carry the residual shapes (`reduction.residuals`,
+//! `model::reduction::residual_shapes`).
 //! `VI_SS_TABLE_MIB`: the integrator's bound on its state tables in MiB (default
 //! `STATE_TABLES_BYTES`, `ExactIntegrator::with_table_bytes`).
 //! Run `cargo bench --bench sites_scaling`.
@@ -37,6 +39,7 @@ const OMEGA: f64 = 6.5;
 
 fn main() {
     let cases = std::env::var("VI_SS_CASES").unwrap_or_else(|_| "80:1,80:8".into());
+    let residuals = std::env::var("VI_SS_RESIDUALS").is_ok_and(|v| v == "1");
     let periods: u64 = std::env::var("VI_SS_PERIODS")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -68,11 +71,15 @@ fn main() {
             let full = with_full.then(|| row(&sys, (e, s, every), "full", periods, t0, None));
             for &m in &modes {
                 let t0 = Instant::now();
-                let r = reduce(&sys, m).unwrap();
+                let r = reduce(&sys, m, residuals).unwrap();
+                let name = match r.residual_omega2.len() {
+                    0 => format!("reduced m = {m}"),
+                    a => format!("reduced m = {m} + {a} residuals"),
+                };
                 row(
                     &r.system,
                     (e, s, every),
-                    &format!("reduced m = {m}"),
+                    &name,
                     periods,
                     t0,
                     full.as_deref(),
