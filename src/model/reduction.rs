@@ -623,6 +623,40 @@ mod tests {
         }
     }
 
+    /// Under gravity with preloaded faces (the rest state a static equilibrium with contact,
+    /// `rod::static_equilibrium`), the reduced model's rest state with residual shapes is the
+    /// full model's sag: the distributed load's static response lies in the basis, the faces
+    /// act on site coordinates. Plain Craig-Bampton's sag is off between the sites.
+    #[test]
+    fn residual_shapes_give_the_full_models_sag_under_gravity() {
+        let mut cfg = ModelConfig::default();
+        cfg.beam.elements = 16;
+        cfg.contact.node = 16;
+        cfg.gravity = -9.81;
+        let site = |node, gap| SiteConfig {
+            node: Some(node),
+            gap_pos: Some(Some(gap)),
+            ..SiteConfig::default()
+        };
+        cfg.contacts = vec![SiteConfig::default(), site(6, -0.2), site(11, 0.3)];
+        let sys = cfg.build().unwrap();
+        let full = sys.constant.as_ref().unwrap().rest.clone();
+        let top = full.amax();
+        let w = crate::model::modes::eigenfrequencies(&sys.mass, &sys.stiffness).unwrap();
+        let kappa = f64::EPSILON * (w[w.len() - 1] / w[0]).powi(2);
+        for residuals in [true, false] {
+            let red = reduce(&sys, 4, residuals).unwrap();
+            let rest = &red.basis * &red.system.constant.as_ref().unwrap().rest;
+            let err = (&rest - &full).amax() / top;
+            match residuals {
+                // Two solves of one static problem in two bases: below eps (w_max / w_1)^2 =
+                // 6.3e-9 (measured 7.2e-14; plain Craig-Bampton 5.3e-3).
+                true => assert!(err < kappa, "with residuals {err:e}, kappa {kappa:e}"),
+                false => assert!(err > 1e-4, "plain Craig-Bampton's sag {err:e}"),
+            }
+        }
+    }
+
     #[test]
     fn too_many_modes_are_refused_naming_the_key() {
         let sys = three_sites();
