@@ -225,8 +225,9 @@ pub fn residual_shapes(im: &InterfaceModes, modes: usize) -> (DMatrix<f64>, Vec<
         let u = u.into_owned();
         let size = m_norm(&u);
         let mut r = u;
-        // Classical Gram-Schmidt in the M_ii inner product, twice (once loses orthogonality
-        // to the square of the residual's smallness).
+        // Classical Gram-Schmidt in the M_ii inner product, twice: one pass leaves the
+        // residual non-orthogonal by about eps over its relative size (it is the difference of
+        // nearly equal vectors), a second brings that to round-off ("twice is enough").
         for _ in 0..2 {
             let mr = &im.m_ii * &r;
             r -= phi * (phi.transpose() * &mr);
@@ -379,7 +380,8 @@ fn stiffest(sys: &System) -> DMatrix<f64> {
 /// With `residuals` the reductions measured carry the residual shapes ([`residual_shapes`]).
 /// The reduced eigenfrequencies are Rayleigh-Ritz values of nested subspaces (the basis for
 /// `m + 1` holds the one for `m`; with the residual shapes too, since `span(Phi_m, R_m) =
-/// span(Phi_m, K_ii^-1 [f_i, ...])`), so each falls monotonically to the full model's as `m`
+/// span(Phi_m, K_ii^-1 [f_i, ...])` up to the residuals below 1e-8 of their response left out),
+/// so each falls monotonically to the full model's as `m`
 /// grows and the smallest `m` is found by bisection.
 ///
 /// # Errors
