@@ -13,7 +13,8 @@
 //!
 //! Environment: `VI_RW_CASE="e:s"` (default `80:8`, the rod of `sites_scaling`),
 //! `VI_RW_OMEGA` (6.5), `VI_RW_TRANSIENT` (200), `VI_RW_BATCH` (periods per batch, 1000),
-//! `VI_RW_MODES` (`"8,16"`), `VI_RW_SETS` (extra `--set` values, space-separated),
+//! `VI_RW_MODES` (`"8,16"`), `VI_RW_RESIDUALS` (`1`: the reduced models with the residual
+//! shapes, `reduction.residuals`), `VI_RW_SETS` (extra `--set` values, space-separated),
 //! `VI_RW_TABLE_MIB` (the full model's table bound, default 4096: the 8-site rod enters ~350
 //! states of ~2.5 MB each, `STATE_TABLES_BYTES`). Run `cargo bench --bench reduction_workrates`.
 
@@ -79,6 +80,7 @@ fn main() {
     let transient: u64 = env_or("VI_RW_TRANSIENT", 200);
     let batch: u64 = env_or("VI_RW_BATCH", 1000);
     let table_mib: usize = env_or("VI_RW_TABLE_MIB", 4096);
+    let residuals = std::env::var("VI_RW_RESIDUALS").is_ok_and(|v| v == "1");
     let modes: Vec<usize> = std::env::var("VI_RW_MODES")
         .unwrap_or_else(|_| "8,16".into())
         .split(',')
@@ -96,7 +98,7 @@ fn main() {
             (
                 m,
                 run(
-                    &reduce(&sys, m, false).unwrap().system,
+                    &reduce(&sys, m, residuals).unwrap().system,
                     omega,
                     transient,
                     batch,
@@ -106,7 +108,7 @@ fn main() {
         })
         .collect();
     println!(
-        "{e} elements, {s} sites, omega {omega}, periods {transient} + {BATCHES} x {batch}; seconds: full {:.1}{}",
+        "{e} elements, {s} sites, omega {omega}, periods {transient} + {BATCHES} x {batch}, residual shapes {residuals}; seconds: full {:.1}{}",
         full.seconds,
         reduced
             .iter()
