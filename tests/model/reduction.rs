@@ -66,6 +66,35 @@ fn the_key_builds_the_library_reduction_bit_for_bit() {
         .is_none());
 }
 
+/// `reduction.residuals` from `--set` is the library's `reduce(.., true)` bit for bit, a scene's
+/// `"reduction": {"modes": 2, "residuals": true}` is the same model, and without it the key is
+/// left out of the serialized model (so every plain reduced model keeps its hash). With
+/// `reduction.modes` 0 it alone makes the reduction: the sites and the shapes (the force's and
+/// the three sites').
+#[test]
+fn the_residuals_key_builds_the_library_reduction_bit_for_bit() {
+    let cfg = three_sites();
+    let full = cfg.build().unwrap();
+    for m in [0, 2] {
+        let mut c = with_modes(&cfg, m);
+        apply_sets(&mut c, &["reduction.residuals=true"]).unwrap();
+        let sys = c.build().unwrap();
+        let lib = reduce(&full, m, true).unwrap();
+        assert_eq!(sys.ndof(), 3 + m + 4);
+        assert_eq!(lib.residual_omega2.len(), 4);
+        assert_eq!(sys.mass, lib.system.mass);
+        assert_eq!(sys.damping, lib.system.damping);
+        assert_eq!(sys.stiffness, lib.system.stiffness);
+        assert_eq!(sys.force, lib.system.force);
+        let json = serde_json::to_value(&c).unwrap();
+        assert_eq!(json["reduction"]["residuals"], true);
+        let back: ModelConfig = serde_json::from_value(json).unwrap();
+        assert_eq!(back, c);
+    }
+    let plain = serde_json::to_value(with_modes(&cfg, 2)).unwrap();
+    assert!(plain["reduction"].get("residuals").is_none(), "{plain}");
+}
+
 #[test]
 fn modes_past_the_interior_dofs_are_refused_naming_the_key_and_range() {
     let cfg = three_sites();
