@@ -1,7 +1,8 @@
-//! The `reduction.modes` key: the Craig-Bampton reduced beam reached through the model keys
-//! (scene, `--set`, Python) is the library's `model::reduction::reduce` bit for bit, its range
-//! is named when refused, and the per-face work-rates of the reduced model converge to the full
-//! model's as the modes grow (docs/supports.md, "Modal reduction").
+//! The `reduction.modes` and `reduction.residuals` keys: the Craig-Bampton reduced beam reached
+//! through the model keys (scene, `--set`, Python) is the library's `model::reduction::reduce`
+//! bit for bit, its range is named when refused, and the per-face work-rates of the reduced
+//! model converge to the full model's as the modes grow, faster with the residual shapes
+//! (docs/supports.md, "Modal reduction").
 
 use vibroimpact::integrate::exact::ExactIntegrator;
 use vibroimpact::integrate::{State, Time};
