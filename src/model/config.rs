@@ -324,13 +324,8 @@ pub struct ReductionConfig {
     /// and each site's inertia's static response that the modes miss
     /// ([`super::reduction::residual_shapes`]; with `modes` = 0 the reduction is the sites and
     /// these shapes alone). Default false (plain Craig-Bampton).
-    #[serde(skip_serializing_if = "is_false")]
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub residuals: bool,
-}
-
-/// Whether a flag is off (left out of the serialized model).
-fn is_false(b: &bool) -> bool {
-    !*b
 }
 
 impl ReductionConfig {
