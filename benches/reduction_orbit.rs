@@ -21,11 +21,10 @@
 //!
 //! Environment: `VI_RO_CASE="e:s"` (default `80:8`, the rod of `sites_scaling`), `VI_RO_OMEGA`
 //! (6.5), `VI_RO_SEED` (8), `VI_RO_PICK` (the census index of the orbit, default: the first
-//! symmetric one), `VI_RO_MODES` (`"8,12,16,24,32,48,all"`, `all` every fixed-interface mode:
-//! the full model in other coordinates), `VI_RO_RESIDUALS` (`1`: with the residual shapes),
-//! `VI_RO_SETS` (extra `--set` values,
-//! space-separated), `VI_RO_TABLE_MIB` (the full model's table bound, 4096). Run `cargo bench
-//! --bench reduction_orbit`.
+//! symmetric one, else the first), `VI_RO_MODES` (`"8,12,16,24,32,48,all"`, `all` every
+//! fixed-interface mode: the full model in other coordinates), `VI_RO_RESIDUALS` (`1`: with the
+//! residual shapes), `VI_RO_SETS` (extra `--set` values, space-separated), `VI_RO_TABLE_MIB`
+//! (the full model's table bound, 4096). Run `cargo bench --bench reduction_orbit`.
 
 use std::time::Instant;
 use vibroimpact::integrate::exact::set_default_table_mib;
@@ -181,12 +180,17 @@ fn main() {
             o.orbit.symmetric
         );
     }
+    assert!(
+        !found.orbits.is_empty(),
+        "the census on m = {seed} found no period-one orbit at omega = {omega}"
+    );
+    // The first symmetric orbit, else the first one.
     let index = pick.unwrap_or_else(|| {
         found
             .orbits
             .iter()
             .position(|o| o.orbit.symmetric)
-            .expect("the census found no symmetric orbit: set VI_RO_PICK")
+            .unwrap_or(0)
     });
     let chosen = &found.orbits[index].orbit;
     println!(
