@@ -17,6 +17,7 @@ elements, its sites at nodes 4 (k + 1)); BANDS and MODES comma lists. Needs nump
 """
 
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -31,7 +32,8 @@ def case_sets(case):
     if case == "tip16":
         return ["beam.elements=16", "contact.node=16"]
     if case == "pwr28":
-        with open("validation/rods/pwr17x17.json") as f:
+        scene = pathlib.Path(__file__).resolve().parents[1] / "rods" / "pwr17x17.json"
+        with open(scene) as f:
             model = json.load(f)["model"]
         sets = [f"beam.{k}={v}" for k, v in model["beam"].items() if k != "elements"]
         sets += ["beam.elements=28", f"gravity={model['gravity']}"]
