@@ -66,6 +66,10 @@ pub struct StateTable {
     pub(crate) hmag: Vec<f64>,
     /// Per site: the row of the eigenvectors at the site's dof, `V[d, j]`.
     pub(crate) rows: Vec<Vec<C64>>,
+    /// Per site: the same row in the order `Eigen::fast_first`, by real and imaginary parts,
+    /// padded with zeros to whole blocks of lanes: what a piece start reads contiguously
+    /// (`super::terms::ActiveTerms::start`).
+    pub(crate) ff_rows: Vec<[Vec<f64>; 2]>,
     /// The particular solution of a signal load in this state (`super::signal`), when the
     /// integrator has one.
     pub(crate) signal: Option<super::signal::SignalTerms>,
@@ -137,6 +141,8 @@ pub(crate) struct Eigen {
     pub(crate) lambda: Vec<C64>,
     /// Weight of each representative: 1 for a real eigenvalue, 2 for a conjugate pair.
     pub(crate) weight: Vec<f64>,
+    /// The weights in the order `fast_first`, padded with zeros to whole blocks of lanes.
+    pub(crate) ff_weight: Vec<f64>,
     /// `V^-1` transposed: column `i` (of 2n) holds `V^-1[k, i]` for the representatives `k`;
     /// the modal start of a piece sums over `i` for all `k` at once
     /// ([`super::panel::modal_start`], whose layout it is).
@@ -344,6 +350,12 @@ pub(super) fn eigenvectors(a: &DMatrix<f64>) -> Result<Eigenvectors, ModelError>
     })
 }
 
+/// `v` padded with zeros to whole blocks of [`super::lanes::L`] lanes.
+fn padded(mut v: Vec<f64>) -> Vec<f64> {
+    v.resize(v.len().div_ceil(super::lanes::L) * super::lanes::L, 0.0);
+    v
+}
+
 /// The balanced, folded eigendecomposition of `a` (`O(n^3)`).
 fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
     let n = a.nrows() / 2;
@@ -377,10 +389,12 @@ fn compute_eigen(a: DMatrix<f64>, s: FaceSet) -> Result<Eigen, ModelError> {
         ff(&|k| lambda[k].im),
         ff(&|k| lambda_abs2[k]),
     );
+    let ff_weight = padded(ff(&|k| weight[k]));
     Ok(Eigen {
         a,
         lambda,
         weight,
+        ff_weight,
         vinv_t,
         vcols,
         fast_first,
@@ -397,10 +411,18 @@ impl StateTable {
     pub(crate) fn new(sys: &System, s: FaceSet, f: Forced) -> Result<StateTable, ModelError> {
         let e = eigen_of(f.a, s)?;
         let r = e.lambda.len();
-        let rows = sys
+        let rows: Vec<Vec<C64>> = sys
             .sites
             .iter()
             .map(|site| (0..r).map(|k| e.vcols.get(k, site.dof)).collect())
+            .collect();
+        let ff_rows = rows
+            .iter()
+            .map(|row| {
+                let part =
+                    |f: fn(&C64) -> f64| padded(e.fast_first.iter().map(|&k| f(&row[k])).collect());
+                [part(|c| c.re), part(|c| c.im)]
+            })
             .collect();
         let hmag = sys
             .sites
@@ -417,6 +439,7 @@ impl StateTable {
             b: f.b,
             hmag,
             rows,
+            ff_rows,
             signal: None,
         })
     }
@@ -542,6 +565,19 @@ impl StateTable {
         for k in 0..rc {
             z[k] = C64::new(zr[k], zi[k]);
         }
+    }
+
+    /// The modal coordinates `z` (index order) by real and imaginary parts in the order
+    /// `fast_first` into `zr`, `zi`, zero up to whole blocks of lanes (the piece start's
+    /// weights, [`super::terms::ActiveTerms::start`]).
+    pub(crate) fn fast_first_parts(&self, z: &[C64], zr: &mut [f64], zi: &mut [f64]) {
+        let ff = &self.eigen.fast_first;
+        for (i, &k) in ff.iter().enumerate() {
+            (zr[i], zi[i]) = (z[k].re, z[k].im);
+        }
+        let full = ff.len().div_ceil(super::lanes::L) * super::lanes::L;
+        zr[ff.len()..full].fill(0.0);
+        zi[ff.len()..full].fill(0.0);
     }
 
     /// `out += sum_k Re(V[., k] t_k)`, `t_k = z_k e^{lambda_k s} weight_k`: the modal part of the

@@ -67,7 +67,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::lanes::Lanes;
+use super::lanes::{Lanes, L};
 use super::signal::{Signal, SignalLoad, SignalTerms};
 use super::tables::Forced;
 pub use super::tables::{
@@ -264,8 +264,8 @@ impl ExactIntegrator {
             usage: store::Usage::default(),
             table_budget: default_table_bytes(),
             z: vec![C64::new(0.0, 0.0); rmax],
-            zr: vec![0.0; rmax],
-            zi: vec![0.0; rmax],
+            zr: vec![0.0; rmax.div_ceil(L) * L],
+            zi: vec![0.0; rmax.div_ceil(L) * L],
             sites: vec![buf; sys.sites.len()],
             probes: vec![Probe::default(); sys.sites.len()],
             slots: search::Slots::new(nslots),
@@ -562,14 +562,14 @@ impl ExactIntegrator {
         let e = &tab.eigen;
         // Every site is probed at the piece's first probe.
         self.until.fill(f64::NEG_INFINITY);
-        // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`).
+        // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`), then
+        // by parts in the split bound's order for every site's weights.
         tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
-        for (b, row) in self.sites.iter_mut().zip(&tab.rows) {
-            b.terms.start(
-                &e.fast_first,
-                (&e.ff_re, &e.ff_im, &e.ff_abs2),
-                (row, &self.z[..rcount], tab.weight()),
-            );
+        tab.fast_first_parts(&self.z[..rcount], &mut self.zr, &mut self.zi);
+        let ff = (&e.ff_re[..], &e.ff_im[..], &e.ff_abs2[..]);
+        for (b, [rre, rim]) in self.sites.iter_mut().zip(&tab.ff_rows) {
+            let z = [&self.zr[..], &self.zi[..]];
+            b.terms.start(ff, [rre, rim], z, &e.ff_weight);
         }
     }
 

@@ -124,7 +124,8 @@ impl Usage {
 
 /// The bytes table `t` holds, with its keys: its decomposition (counted whole, although it is
 /// shared with the process-wide cache and with the table of the other side's state), the
-/// vectors of the table, the state and index in the integrator's index, and its row of `nslots`
+/// vectors of the table (the sites' rows twice: in index order and, by parts, in the order of
+/// the split bound), the state and index in the integrator's index, and its row of `nslots`
 /// transition entries.
 pub(super) fn table_bytes(t: &StateTable, nslots: usize) -> usize {
     let c = std::mem::size_of::<Complex<f64>>();
@@ -133,7 +134,7 @@ pub(super) fn table_bytes(t: &StateTable, nslots: usize) -> usize {
     let rows: usize = t.rows.iter().map(Vec::len).sum();
     let signal = t.signal.as_ref().map_or(0, |_| 2 * t.y_const.len() * f);
     t.eigen.bytes()
-        + c * (t.y_harm.len() + rows)
+        + c * (t.y_harm.len() + 2 * rows)
         + f * (t.g.len() + t.b.len() + t.y_const.len() + t.hmag.len())
         + u * (nslots + 2)
         + signal

@@ -20,9 +20,9 @@
 
 use super::lanes::{Lanes, L};
 use super::root::safe_step;
-use nalgebra::Complex;
+mod kernels;
 
-type C64 = Complex<f64>;
+use kernels::{products_dispatch, weights_dispatch};
 
 /// Relative size below which a decayed term no longer changes `x_c` at double precision: a term
 /// whose bound `m_k (1 + |lambda_k|^2)` is below `DROP` times the sum's scale (at least 1) is
@@ -136,43 +136,35 @@ impl ActiveTerms {
         }
     }
 
-    /// Start a piece: every term `k` in the order `order` (fastest first), whose eigenvalues'
-    /// real and imaginary parts and `|lambda|^2` are `lre`, `lim`, `l2` already in that order,
-    /// with the contact-row weight `w_k = row_k z_k weight_k` (the site's row of `V`, the modal
-    /// coordinate, 1 or 2 for a conjugate pair) and `|w_k|`; nothing dropped.
+    /// Start a piece: its `r` terms in the split bound's order (fastest first), whose
+    /// eigenvalues' real and imaginary parts and `|lambda|^2` are `lre`, `lim`, `l2`, with the
+    /// contact-row weight `w_k = (row_k z_k) weight_k` (the site's row of `V`, the modal
+    /// coordinate, 1 or 2 for a conjugate pair; each by real and imaginary parts in the same
+    /// order, at least `r` rounded up to whole blocks of lanes, zero past `r`) and `|w_k|`;
+    /// nothing dropped. The weights are formed a block of lanes at a time
+    /// ([`kernels`]) in the operations of `num_complex`'s products, so they are the
+    /// bits of the scalar `row[k] * z[k] * weight[k]` they replace.
     pub(crate) fn start(
         &mut self,
-        order: &[usize],
         (lre, lim, l2): (&[f64], &[f64], &[f64]),
-        (row, z, weight): (&[C64], &[C64], &[f64]),
+        row: [&[f64]; 2],
+        z: [&[f64]; 2],
+        weight: &[f64],
     ) {
-        let r = order.len();
+        let r = lre.len();
         for (i, p) in self.pos[..r].iter_mut().enumerate() {
             *p = i as u32;
         }
         self.lre[..r].copy_from_slice(lre);
         self.lim[..r].copy_from_slice(lim);
         self.l2[..r].copy_from_slice(l2);
-        for (i, &k) in order.iter().enumerate() {
-            let w = row[k] * z[k] * weight[k];
-            (self.wre[i], self.wim[i]) = (w.re, w.im);
-            // |w_k| as sqrt(re^2 + im^2), not `hypot` (5.7 % of a chaotic run, measured): the
-            // 1-2 ulps it may differ by are inside the padding of the bounds.
-            self.wmag[i] = w.norm_sqr().sqrt();
-        }
         // Whole blocks: the lanes past `n` get zero coefficients (finite products).
-        let full = order.len().div_ceil(L) * L;
-        for v in [
-            &mut self.lre,
-            &mut self.lim,
-            &mut self.wre,
-            &mut self.wim,
-            &mut self.wmag,
-            &mut self.l2,
-        ] {
-            v[order.len()..full].fill(0.0);
+        let full = r.div_ceil(L) * L;
+        for v in [&mut self.lre, &mut self.lim, &mut self.l2] {
+            v[r..full].fill(0.0);
         }
-        self.n = order.len();
+        weights_dispatch(self, row, z, weight, full);
+        self.n = r;
         self.dropped_x = 0.0;
         self.dropped_curv = 0.0;
     }
@@ -342,74 +334,6 @@ impl ActiveTerms {
     }
 }
 
-/// Lanes `0..full` of the probe's products. Per lane, the operations of the scalar loop this
-/// replaces: `t = w * Complex(er cs, er sn)` (`num_complex`'s product), `Re t`,
-/// `Re(lambda t) = lre Re t - lim Im t`, `m = |w| er`, `m |lambda|^2`, `m (1 + |lambda|^2)`.
-#[inline(always)]
-fn products_body(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    // Blocks of `L` lanes as fixed-size arrays, so that each line is one vector operation (a
-    // loop over `full` lanes stays scalar at these lengths: the vectorizer's minimum trip count
-    // is above 12).
-    for i in (0..full).step_by(L) {
-        let blk = |v: &[f64]| -> [f64; L] {
-            let v = &v[i..i + L];
-            std::array::from_fn(|j| v[j])
-        };
-        let (lre, lim, wre, wim) = (blk(&t.lre), blk(&t.lim), blk(&t.wre), blk(&t.wim));
-        let (er, sn, cs) = match lanes {
-            Some(l) => (blk(&l.er), blk(&l.sn), blk(&l.cs)),
-            // At `s = 0` the transcendentals of `lambda * 0` as `Lanes::eval_zero` forms them.
-            None => {
-                let (a, b): ([f64; L], [f64; L]) = (lre.map(|x| x * 0.0), lim.map(|x| x * 0.0));
-                (a.map(|x| 1.0 + x), b, b.map(|x| 1.0 + x))
-            }
-        };
-        let (wmag, l2) = (blk(&t.wmag), blk(&t.l2));
-        let (mut x, mut v, mut m, mut c, mut d) =
-            ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
-        for j in 0..L {
-            let e = er[j];
-            let (ecs, esn) = (e * cs[j], e * sn[j]);
-            let tre = wre[j] * ecs - wim[j] * esn;
-            let tim = wre[j] * esn + wim[j] * ecs;
-            x[j] = tre;
-            v[j] = lre[j] * tre - lim[j] * tim;
-            let mj = wmag[j] * e;
-            m[j] = mj;
-            c[j] = mj * l2[j];
-            d[j] = mj * (1.0 + l2[j]);
-        }
-        t.x[i..i + L].copy_from_slice(&x);
-        t.v[i..i + L].copy_from_slice(&v);
-        t.m[i..i + L].copy_from_slice(&m);
-        t.c[i..i + L].copy_from_slice(&c);
-        t.d[i..i + L].copy_from_slice(&d);
-    }
-}
-
-fn products_baseline(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    products_body(t, lanes, full)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn products_avx2(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    products_body(t, lanes, full)
-}
-
-/// [`products_body`] by the widest build the CPU runs.
-#[inline]
-fn products_dispatch(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
-            return unsafe { products_avx2(t, lanes, full) };
-        }
-    }
-    products_baseline(t, lanes, full)
-}
-
 /// The safe step of the split bound for the switch function `g = sigma x_c + const`
 /// (`d = g'`, `curv` the bound on `|x_c''|` over all terms, `margin` the root tolerance): the
 /// largest of [`safe_step`] over the cuts `k = 0..=n` of the active terms (fastest first), where
@@ -446,7 +370,11 @@ pub(crate) fn split_safe_step(
 
 #[cfg(test)]
 mod tests {
+    use super::kernels::weights_baseline;
     use super::*;
+    use nalgebra::Complex;
+
+    type C64 = Complex<f64>;
 
     /// The scalar loop the kernel replaced (the probe's term loop before the lane
     /// kernels), as the oracle of its bits: the sums, and the kept terms' values in order.
@@ -529,6 +457,86 @@ mod tests {
         (order, cols)
     }
 
+    /// [`ActiveTerms::start`] from a site's row, the modal coordinates and the weights in index
+    /// order (as the tables hold them), gathered in `order` and padded as the integrator
+    /// gathers them.
+    fn start_in_order(
+        t: &mut ActiveTerms,
+        order: &[usize],
+        cols: (&[f64], &[f64], &[f64]),
+        row: &[C64],
+        z: &[C64],
+        weight: &[f64],
+    ) {
+        let full = order.len().div_ceil(L) * L;
+        let part = |f: &dyn Fn(usize) -> f64| {
+            let mut v: Vec<f64> = order.iter().map(|&k| f(k)).collect();
+            v.resize(full, 0.0);
+            v
+        };
+        let (rr, ri) = (part(&|k| row[k].re), part(&|k| row[k].im));
+        let (zr, zi) = (part(&|k| z[k].re), part(&|k| z[k].im));
+        t.start(cols, [&rr, &ri], [&zr, &zi], &part(&|k| weight[k]));
+    }
+
+    /// The piece's weights from the lanes (either build) are the scalar
+    /// `row[k] * z[k] * weight[k]` and `|w|` of `num_complex`, bit for bit, in the fastest-first
+    /// order: random rows and coordinates over 40 decades, exact zeros and weights 1 and 2.
+    #[test]
+    fn the_weights_in_lanes_are_the_scalar_products() {
+        let mut seed = 5;
+        for case in 0..2000 {
+            let r = 1 + case % 17;
+            let mut draw = |zero: bool| {
+                let mag = if zero {
+                    0.0
+                } else {
+                    10f64.powf(20.0 - 40.0 * lcg(&mut seed))
+                };
+                C64::new(mag * (lcg(&mut seed) - 0.5), mag * (lcg(&mut seed) - 0.5))
+            };
+            let row: Vec<C64> = (0..r).map(|k| draw(k % 6 == 5)).collect();
+            let z: Vec<C64> = (0..r).map(|k| draw(k % 7 == 4)).collect();
+            let weight: Vec<f64> = (0..r).map(|k| [1.0, 2.0][(k * 3 + case) % 2]).collect();
+            let lambda: Vec<C64> = (0..r)
+                .map(|k| C64::new(-(k as f64), 3.0 * k as f64))
+                .collect();
+            let (order, [lre, lim, lo2]) = fast_first(&lambda);
+            let mut t = ActiveTerms::new(r);
+            start_in_order(&mut t, &order, (&lre, &lim, &lo2), &row, &z, &weight);
+            let mut base = t.clone();
+            let full = r.div_ceil(L) * L;
+            let part = |f: &dyn Fn(usize) -> f64| {
+                let mut v: Vec<f64> = order.iter().map(|&k| f(k)).collect();
+                v.resize(full, 0.0);
+                v
+            };
+            let (rr, ri) = (part(&|k| row[k].re), part(&|k| row[k].im));
+            let (zr, zi) = (part(&|k| z[k].re), part(&|k| z[k].im));
+            weights_baseline(
+                &mut base,
+                [&rr, &ri],
+                [&zr, &zi],
+                &part(&|k| weight[k]),
+                full,
+            );
+            for (i, &k) in order.iter().enumerate() {
+                let w = row[k] * z[k] * weight[k];
+                let want = [w.re, w.im, w.norm_sqr().sqrt()].map(f64::to_bits);
+                for u in [&t, &base] {
+                    let got = [u.wre[i], u.wim[i], u.wmag[i]].map(f64::to_bits);
+                    assert_eq!(got, want, "case {case} term {i}");
+                }
+            }
+            for u in [&t, &base] {
+                assert!(u.wre[r..full]
+                    .iter()
+                    .chain(&u.wmag[r..full])
+                    .all(|&x| x == 0.0));
+            }
+        }
+    }
+
     /// A small deterministic generator (no dependency for a test's arguments).
     fn lcg(state: &mut u64) -> f64 {
         *state = state
@@ -568,7 +576,14 @@ mod tests {
             let (order, [lre, lim, lo2]) = fast_first(&lambda);
             let ones = vec![C64::new(1.0, 0.0); r];
             let mut lanes_probe = ActiveTerms::new(r);
-            lanes_probe.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
+            start_in_order(
+                &mut lanes_probe,
+                &order,
+                (&lre, &lim, &lo2),
+                &w,
+                &ones,
+                &vec![1.0; r],
+            );
             let mut fused = lanes_probe.clone();
             let acc0 = Sums {
                 x: 0.3 * lcg(&mut seed),
@@ -632,7 +647,14 @@ mod tests {
             let mut terms = ActiveTerms::new(r);
             // w_k = w_k * 1 * 1: the same bits.
             let ones = vec![C64::new(1.0, 0.0); r];
-            terms.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
+            start_in_order(
+                &mut terms,
+                &order,
+                (&lre, &lim, &lo2),
+                &w,
+                &ones,
+                &vec![1.0; r],
+            );
             let mut lanes = Lanes::new(r + 1);
             let mut active = order.clone();
             let mut s = 0.0;
@@ -698,7 +720,7 @@ mod tests {
                         })
                         .collect();
                     let mut t = ActiveTerms::new(r);
-                    t.start(&order, (&lre, &lim, &lo2), (&w, &ones, &vec![1.0; r]));
+                    start_in_order(&mut t, &order, (&lre, &lim, &lo2), &w, &ones, &vec![1.0; r]);
                     t
                 })
                 .collect();
