@@ -655,7 +655,7 @@ fn shown(n: usize) -> impl Fn(usize) -> bool {
     move |i| i % every == 0 || i + 1 == n
 }
 
-/// The paper's rod: velocities, rates and the path of x1, x2, <w>_1, <w>_2.
+/// The paper's rod: velocities, rates and the path of x1, x2, `<w>_1`, `<w>_2`.
 fn paper_text(
     omega: f64,
     r: &WearReport,

@@ -60,9 +60,9 @@ impl ExactIntegrator {
     /// batch of transcendentals, at the piece's first probe, s = 0, only the load's,
     /// `Lanes::eval_probe`) and reused by the other sites, whose terms follow each in its own
     /// lanes; with `share` (a many-site model) the sites of one probe at `s > 0` share their
-    /// terms' transcendentals ([`ActiveTerms::shared_transcendentals`], the same bits).
+    /// terms' transcendentals ([`super::super::terms::ActiveTerms::shared_transcendentals`], the same bits).
     /// Successive calls within a piece must have non-decreasing `s`: a term below the drop
-    /// level is dropped for the rest of the piece ([`ActiveTerms::accumulate`]).
+    /// level is dropped for the rest of the piece ([`super::super::terms::ActiveTerms::accumulate`]).
     #[inline(always)]
     fn probe_site(
         &mut self,

@@ -258,7 +258,7 @@ impl ActiveTerms {
     /// [`ActiveTerms::accumulate`] at a piece's first probe, `s = 0`, without the lanes: each
     /// term's transcendentals are those of the argument `lambda * 0`, `er = 1 + Re(lambda) 0`,
     /// `sn = Im(lambda) 0`, `cs = 1 + Im(lambda) 0` ([`Lanes::eval_zero`]'s values), formed
-    /// beside the products ([`products_body`] without lanes), so the sums are those of
+    /// beside the products (`kernels::products_body` without lanes), so the sums are those of
     /// [`ActiveTerms::arguments`], [`Lanes::eval_zero`] and `accumulate` bit for bit
     /// (`tests::the_first_probe_without_lanes_is_the_lanes_probe`).
     #[inline]
