@@ -7,6 +7,36 @@
 use super::super::lanes::{Lanes, L};
 use super::ActiveTerms;
 
+/// A kernel `body` compiled twice, for the x86-64 baseline (`base`) and with AVX2 enabled
+/// (`avx2`), and `dispatch`, which runs the widest build the CPU has.
+macro_rules! two_builds {
+    ($(#[$doc:meta])* $dispatch:ident, $base:ident, $avx2:ident => $body:ident
+     ($($arg:ident: $ty:ty),*)) => {
+        pub(super) fn $base($($arg: $ty),*) {
+            $body($($arg),*)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        unsafe fn $avx2($($arg: $ty),*) {
+            $body($($arg),*)
+        }
+
+        $(#[$doc])*
+        #[inline]
+        pub(super) fn $dispatch($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
+                    return unsafe { $avx2($($arg),*) };
+                }
+            }
+            $base($($arg),*)
+        }
+    };
+}
+
 /// Lanes `0..full` of a piece's weights: `w = (row z) weight` as `num_complex` forms the two
 /// products (`(a + ib)(c + id) = (ac - bd) + i(ad + bc)`, then both parts times the real
 /// weight), and `|w| = sqrt(Re w^2 + Im w^2)`, not `hypot` (5.7 % of a chaotic run, measured):
@@ -38,46 +68,11 @@ fn weights_body(
     }
 }
 
-pub(super) fn weights_baseline(
-    t: &mut ActiveTerms,
-    row: [&[f64]; 2],
-    z: [&[f64]; 2],
-    w: &[f64],
-    full: usize,
-) {
-    weights_body(t, row, z, w, full)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn weights_avx2(
-    t: &mut ActiveTerms,
-    row: [&[f64]; 2],
-    z: [&[f64]; 2],
-    w: &[f64],
-    full: usize,
-) {
-    weights_body(t, row, z, w, full)
-}
-
-/// [`weights_body`] by the widest build the CPU runs.
-#[inline]
-pub(super) fn weights_dispatch(
-    t: &mut ActiveTerms,
-    row: [&[f64]; 2],
-    z: [&[f64]; 2],
-    w: &[f64],
-    full: usize,
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
-            return unsafe { weights_avx2(t, row, z, w, full) };
-        }
-    }
-    weights_baseline(t, row, z, w, full)
-}
+two_builds!(
+    /// [`weights_body`] by the widest build the CPU runs.
+    weights_dispatch, weights_baseline, weights_avx2 => weights_body
+    (t: &mut ActiveTerms, row: [&[f64]; 2], z: [&[f64]; 2], w: &[f64], full: usize)
+);
 
 /// Lanes `0..full` of the probe's products. Per lane, the operations of the scalar loop this
 /// replaces: `t = w * Complex(er cs, er sn)` (`num_complex`'s product), `Re t`,
@@ -124,25 +119,8 @@ fn products_body(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
     }
 }
 
-fn products_baseline(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    products_body(t, lanes, full)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn products_avx2(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    products_body(t, lanes, full)
-}
-
-/// [`products_body`] by the widest build the CPU runs.
-#[inline]
-pub(super) fn products_dispatch(t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, the only feature the function is compiled for.
-            return unsafe { products_avx2(t, lanes, full) };
-        }
-    }
-    products_baseline(t, lanes, full)
-}
+two_builds!(
+    /// [`products_body`] by the widest build the CPU runs.
+    products_dispatch, products_baseline, products_avx2 => products_body
+    (t: &mut ActiveTerms, lanes: Option<&Lanes>, full: usize)
+);

@@ -457,9 +457,26 @@ mod tests {
         (order, cols)
     }
 
-    /// [`ActiveTerms::start`] from a site's row, the modal coordinates and the weights in index
-    /// order (as the tables hold them), gathered in `order` and padded as the integrator
-    /// gathers them.
+    /// A site's row, the modal coordinates and the weights in index order (as the tables hold
+    /// them) gathered in `order` by parts and padded to whole blocks, as the integrator gathers
+    /// them for [`ActiveTerms::start`].
+    fn gathered(order: &[usize], row: &[C64], z: &[C64], weight: &[f64]) -> [Vec<f64>; 5] {
+        let full = order.len().div_ceil(L) * L;
+        let part = |f: &dyn Fn(usize) -> f64| {
+            let mut v: Vec<f64> = order.iter().map(|&k| f(k)).collect();
+            v.resize(full, 0.0);
+            v
+        };
+        [
+            part(&|k| row[k].re),
+            part(&|k| row[k].im),
+            part(&|k| z[k].re),
+            part(&|k| z[k].im),
+            part(&|k| weight[k]),
+        ]
+    }
+
+    /// [`ActiveTerms::start`] from the index-order inputs of [`gathered`].
     fn start_in_order(
         t: &mut ActiveTerms,
         order: &[usize],
@@ -468,15 +485,8 @@ mod tests {
         z: &[C64],
         weight: &[f64],
     ) {
-        let full = order.len().div_ceil(L) * L;
-        let part = |f: &dyn Fn(usize) -> f64| {
-            let mut v: Vec<f64> = order.iter().map(|&k| f(k)).collect();
-            v.resize(full, 0.0);
-            v
-        };
-        let (rr, ri) = (part(&|k| row[k].re), part(&|k| row[k].im));
-        let (zr, zi) = (part(&|k| z[k].re), part(&|k| z[k].im));
-        t.start(cols, [&rr, &ri], [&zr, &zi], &part(&|k| weight[k]));
+        let [rr, ri, zr, zi, wt] = gathered(order, row, z, weight);
+        t.start(cols, [&rr, &ri], [&zr, &zi], &wt);
     }
 
     /// The piece's weights from the lanes (either build) are the scalar
@@ -504,22 +514,14 @@ mod tests {
             let (order, [lre, lim, lo2]) = fast_first(&lambda);
             let mut t = ActiveTerms::new(r);
             start_in_order(&mut t, &order, (&lre, &lim, &lo2), &row, &z, &weight);
+            // The baseline build from weights cleared, so that it must form every one.
             let mut base = t.clone();
+            for v in [&mut base.wre, &mut base.wim, &mut base.wmag] {
+                v.fill(f64::NAN);
+            }
             let full = r.div_ceil(L) * L;
-            let part = |f: &dyn Fn(usize) -> f64| {
-                let mut v: Vec<f64> = order.iter().map(|&k| f(k)).collect();
-                v.resize(full, 0.0);
-                v
-            };
-            let (rr, ri) = (part(&|k| row[k].re), part(&|k| row[k].im));
-            let (zr, zi) = (part(&|k| z[k].re), part(&|k| z[k].im));
-            weights_baseline(
-                &mut base,
-                [&rr, &ri],
-                [&zr, &zi],
-                &part(&|k| weight[k]),
-                full,
-            );
+            let [rr, ri, zr, zi, wt] = gathered(&order, &row, &z, &weight);
+            weights_baseline(&mut base, [&rr, &ri], [&zr, &zi], &wt, full);
             for (i, &k) in order.iter().enumerate() {
                 let w = row[k] * z[k] * weight[k];
                 let want = [w.re, w.im, w.norm_sqr().sqrt()].map(f64::to_bits);
