@@ -106,6 +106,8 @@ pub(crate) struct ActiveTerms {
     /// Upper bounds on the dropped terms' contributions to `x_c` and to `|x_c''|`.
     pub(crate) dropped_x: f64,
     pub(crate) dropped_curv: f64,
+    /// Work buffer of a probe's fold: the lanes it dropped, in order.
+    drops: Vec<u32>,
 }
 
 impl ActiveTerms {
@@ -133,6 +135,7 @@ impl ActiveTerms {
             pc: z(),
             dropped_x: 0.0,
             dropped_curv: 0.0,
+            drops: vec![0; r],
         }
     }
 
@@ -294,6 +297,7 @@ impl ActiveTerms {
             pc,
             dropped_x,
             dropped_curv,
+            drops,
             ..
         } = self;
         let (x, v, m, c, d) = (&x[..na], &v[..na], &m[..na], &c[..na], &d[..na]);
@@ -307,6 +311,7 @@ impl ActiveTerms {
                 *dropped_curv += c[j];
                 acc.curv += c[j];
                 acc.scale += m[j];
+                drops[j - i] = j as u32;
                 continue;
             }
             acc.x += x[j];
@@ -318,16 +323,29 @@ impl ActiveTerms {
             sm += m[j];
             sc += c[j];
             (px[i], pv[i], pm[i], pc[i]) = (sx, sv, sm, sc);
-            if i != j {
-                // A drop's compaction (which keeps the order): lane j's coefficients into i.
-                pos[i] = pos[j];
+            i += 1;
+        }
+        // The drops' compaction, which keeps the order: each run of kept lanes after a drop
+        // moves down by the drops before it, one block move per coefficient array (moving lane
+        // by lane inside the loop above cost most of a probe after an early drop: the fastest
+        // terms come first, so every later lane moved).
+        let nd = na - i;
+        for q in 0..nd {
+            let from = drops[q] as usize + 1;
+            let to = if q + 1 < nd {
+                drops[q + 1] as usize
+            } else {
+                na
+            };
+            if from < to {
+                let dst = from - (q + 1);
+                pos.copy_within(from..to, dst);
                 for a in [
                     &mut *lre, &mut *lim, &mut *wre, &mut *wim, &mut *wmag, &mut *l2,
                 ] {
-                    a[i] = a[j];
+                    a.copy_within(from..to, dst);
                 }
             }
-            i += 1;
         }
         self.n = i;
         acc
