@@ -305,6 +305,12 @@ pub trait Integrator {
     /// The switches of the last [`Step::Contact`], in the order applied: the first crossing,
     /// then the faces at their threshold at the same instant (two supports hit at once).
     fn events(&self) -> &[Event];
+    /// Whether the caller reads the state at a contact switch (default: it does). A task that
+    /// reads only the events (their times, faces, `x` and `v`) and the states at the ends of
+    /// its steps (`until`) may say `false`: an integrator may then leave `state.y` unformed at a
+    /// [`Step::Contact`] (all `NaN`) and continue from its own record of it, which the exact
+    /// integrator does on large many-site models ([`exact::ExactIntegrator::with_switch_states`]).
+    fn set_switch_states(&mut self, _wanted: bool) {}
 }
 
 /// Advance `state` to `until`, calling `on_event` at every contact switch (each face of a

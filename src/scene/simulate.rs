@@ -325,6 +325,8 @@ fn simulate_into(
     let mut state = initial_state_for(cfg, &sys, t.omega, t.initial.as_ref())?;
     let tp = std::f64::consts::TAU / t.omega;
     let mut integ = crate::simulation::Runner::new(&sys, t.omega, t.integrator, t.dt)?;
+    // `record` reads the events alone.
+    integ.switch_states(false);
     let start = state.time.period;
     let keep_from = Time::period_start(start + t.transient);
     let paper = sys.paper_form();

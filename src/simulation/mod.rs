@@ -13,7 +13,9 @@ pub mod start;
 
 /// The exact integrator's memory bounds (its per-state tables, the process-wide cache), for
 /// the tasks' stated bounds (`scene::memory`).
-pub use crate::integrate::exact::{eigen_cache_for, EIGEN_CACHE_BYTES, STATE_TABLES_BYTES};
+pub use crate::integrate::exact::{
+    eigen_cache_for, EIGEN_CACHE_BYTES, PRODUCTS_BYTES, STATE_TABLES_BYTES,
+};
 use crate::integrate::{exact::ExactIntegrator, newmark::NewmarkIntegrator, Integrator, Step};
 pub use crate::integrate::{Event, EventKind, IntegrateError, State, Time};
 use crate::model::System;
@@ -70,6 +72,13 @@ impl Runner {
     /// As [`ExactIntegrator::new`].
     pub fn exact(sys: &System, omega: f64) -> Result<Runner, IntegrateError> {
         Runner::new(sys, omega, IntegratorKind::Exact, None)
+    }
+
+    /// Whether the run's `on_event` reads the state at a switch ([`Integrator::set_switch_states`];
+    /// default: it does). With `false` the state shown to `on_event` may be unformed (all `NaN`);
+    /// the samples and the final state are always formed.
+    pub fn switch_states(&mut self, wanted: bool) {
+        self.integ.set_switch_states(wanted);
     }
 
     /// The forcing period `T = 2 pi / omega`.

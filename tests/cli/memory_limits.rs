@@ -17,7 +17,7 @@
 //!   exit 2 naming the option and the bound, before any work;
 //! - `simulate --json` keeps at most 4e6 contact switches (`MAX_JSON_EVENTS`): an s.d.o.f. at
 //!   omega = 0.2 (72 a period) over 1e5 periods fails naming `periods` under an address-space
-//!   limit of the bound its `--help` states (4.1 GiB; 986 MB resident just under the cap).
+//!   limit of the bound its `--help` states (4.6 GiB; 986 MB resident just under the cap).
 
 use crate::support::cli::{bin, p, temp_dir};
 use std::process::Output;

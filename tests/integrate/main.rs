@@ -28,3 +28,4 @@ mod supports_closed_form;
 mod supports_newmark;
 mod supports_oracle;
 mod supports_stress;
+mod switch_products;

@@ -75,8 +75,10 @@ pub use super::tables::{
 };
 use super::terms::{ActiveTerms, SharedLanes};
 
+mod products;
 mod search;
 mod store;
+pub use products::PRODUCTS_BYTES;
 pub use search::SearchCounters;
 use search::{watched, Probe};
 pub use store::{
@@ -191,6 +193,11 @@ pub struct ExactIntegrator {
     probe_id: u64,
     /// The switches of the last [`Step::Contact`].
     events: Vec<Event>,
+    /// Whether a switch's state is read ([`ExactIntegrator::with_switch_states`]), the products
+    /// of the switches without it, and the switch left unformed (time, state; its `z` in place).
+    switch_states: bool,
+    products: products::Products,
+    pending: Option<(Time, FaceSet)>,
     /// Number of root-search evaluations so far (diagnostics).
     pub evaluations: u64,
     /// Work counters (diagnostics; see [`SearchCounters`]).
@@ -271,6 +278,9 @@ impl ExactIntegrator {
             slots: search::Slots::new(nslots),
             until: vec![f64::NEG_INFINITY; nslots],
             every_site: false,
+            switch_states: true,
+            products: products::Products::default(),
+            pending: None,
             gap_scale: sys.sites.iter().map(Site::gap_scale).collect(),
             yp: DVector::zeros(2 * n),
             r: DVector::zeros(2 * n),
@@ -354,20 +364,6 @@ impl ExactIntegrator {
         }
         let bytes = store::table_bytes(&t, self.slots.len);
         Ok(self.keep(t, bytes, self.table_budget))
-    }
-
-    /// Bound the bytes of the state tables held to `bytes` (default [`default_table_bytes`]; the
-    /// least recently used are dropped and rebuilt when entered again, with the same result to
-    /// the bit). A table larger than the bound is held alone.
-    pub fn with_table_bytes(mut self, bytes: usize) -> ExactIntegrator {
-        self.table_budget = bytes;
-        self
-    }
-
-    /// The bytes of the state tables held now, keys included (at most the bound of
-    /// [`ExactIntegrator::with_table_bytes`] unless one table exceeds it).
-    pub fn table_bytes_held(&self) -> usize {
-        self.usage.held()
     }
 
     /// Build (once) the tables of state `s` (see [`ExactIntegrator::table_of`]).
@@ -556,15 +552,18 @@ impl ExactIntegrator {
         } else {
             tab.particular(self.omega * state.time.phase, &mut self.yp);
         }
-        self.r.copy_from(&state.y);
-        self.r -= &self.yp;
         let rcount = tab.lambda.len();
         let e = &tab.eigen;
         // Every site is probed at the piece's first probe.
         self.until.fill(f64::NEG_INFINITY);
-        // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`), then
-        // by parts in the split bound's order for every site's weights.
-        tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
+        // A switch by its transition product left `z` in place and `y` unformed (`products`).
+        if self.pending.take() != Some((state.time, state.faces)) || !state.y[0].is_nan() {
+            self.r.copy_from(&state.y);
+            self.r -= &self.yp;
+            // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`).
+            tab.modal_coordinates(self.r.as_slice(), &mut self.zr, &mut self.zi, &mut self.z);
+        }
+        // `z` by parts in the split bound's order for every site's weights.
         tab.fast_first_parts(&self.z[..rcount], &mut self.zr, &mut self.zi);
         let ff = (&e.ff_re[..], &e.ff_im[..], &e.ff_abs2[..]);
         for (b, [rre, rim]) in self.sites.iter_mut().zip(&tab.ff_rows) {
@@ -725,12 +724,16 @@ impl Integrator for ExactIntegrator {
         &self.events
     }
 
+    fn set_switch_states(&mut self, wanted: bool) {
+        self.switch_states = wanted;
+    }
+
     fn step(&mut self, state: &mut State, until: Time) -> Result<Step, IntegrateError> {
         clear_upper_vector_state();
         self.events.clear();
         let mut s_end = state.time.until(until, self.t_period);
         if s_end <= 0.0 {
-            return Ok(Step::Reached);
+            return self.form_pending(state).map(|()| Step::Reached);
         }
         let ti = self.table_index(state.faces)?;
         self.start_piece(ti, state);
@@ -767,6 +770,9 @@ impl Integrator for ExactIntegrator {
                     Side::Neg
                 };
                 let face = FaceId::new(usize::from(target / 2), side);
+                if let Some(e) = self.switch_by_product(state, ti, face, phase0, se) {
+                    return Ok(Step::Contact(e));
+                }
                 Ok(Step::Contact(
                     self.apply_switch(state, ti, face, phase0, se),
                 ))

@@ -542,6 +542,11 @@ pub struct SearchCounters {
     /// twice the probes of a free-flight one (9.0 against 5.0 on the period-one orbit at 6.505,
     /// `tests/integrate/search_counters.rs`; where they go: `docs/performance.md`, fifth session).
     pub engaged_probes: u64,
+    /// Switches taken by a transition product without forming the state
+    /// ([`ExactIntegrator::with_switch_states`], `products`).
+    pub product_switches: u64,
+    /// Transition products built (each `O((2n)^3)`).
+    pub products_built: u64,
 }
 
 #[cfg(test)]

@@ -142,6 +142,20 @@ pub(super) fn table_bytes(t: &StateTable, nslots: usize) -> usize {
 }
 
 impl ExactIntegrator {
+    /// Bound the bytes of the state tables held to `bytes` (default [`default_table_bytes`]; the
+    /// least recently used are dropped and rebuilt when entered again, with the same result to
+    /// the bit). A table larger than the bound is held alone.
+    pub fn with_table_bytes(mut self, bytes: usize) -> ExactIntegrator {
+        self.table_budget = bytes;
+        self
+    }
+
+    /// The bytes of the state tables held now, keys included (at most the bound of
+    /// [`ExactIntegrator::with_table_bytes`] unless one table exceeds it).
+    pub fn table_bytes_held(&self) -> usize {
+        self.usage.held()
+    }
+
     /// Keep `t` (of `bytes` bytes), first dropping the least recently used tables while the
     /// held bytes and `bytes` exceed `budget` (a table larger than the budget is kept alone);
     /// its index.

@@ -7,6 +7,7 @@ use crate::files::{DOCUMENT_MAX_BYTES, SCENE_MAX_BYTES};
 use crate::manifold::MAX_MANIFOLD_POINTS;
 use crate::random::study::{MAX_SAMPLE_WORKERS, MONTECARLO_BYTES};
 use crate::random::SAMPLE_LOAD_BYTES;
+use crate::simulation::PRODUCTS_BYTES;
 
 fn term(what: String, count: u64, item_bytes: usize) -> Storage {
     Storage {
@@ -45,6 +46,17 @@ fn mk(
     }
 }
 
+impl TaskMemory {
+    /// The task's integrator takes its frequent switches by transition products
+    /// ([`PRODUCTS_BYTES`]): it reads only the switches' events.
+    fn with_products(mut self) -> TaskMemory {
+        let what = "the transition products of the frequent switches of a many-site rod";
+        let bytes = PRODUCTS_BYTES as u64;
+        self.fixed.push((what.into(), bytes));
+        self
+    }
+}
+
 fn workers() -> String {
     format!("the worker threads (at most {MAX_WORKERS})")
 }
@@ -73,6 +85,7 @@ fn single(name: &str) -> Option<TaskMemory> {
                 vec![term("the kept switches".into(), ev, EVENT_ITEM_BYTES)],
                 "SimulateTask::validate and simulate_into (exit 2 naming periods)",
             )
+            .with_products()
         }
         "lyapunov" => m(
             "lyapunov",
