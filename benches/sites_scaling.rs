@@ -21,7 +21,10 @@
 //! `VI_SS_RESIDUALS=1`: the reduced models carry the residual shapes (`reduction.residuals`,
 //! `model::reduction::residual_shapes`).
 //! `VI_SS_TABLE_MIB`: the integrator's bound on its state tables in MiB (default
-//! `STATE_TABLES_BYTES`, `ExactIntegrator::with_table_bytes`).
+//! `STATE_TABLES_BYTES`, `ExactIntegrator::with_table_bytes`). `VI_SS_PRODUCTS=1`: after the
+//! full row, the full model again with the frequent switches by transition products, as
+//! `simulate` runs it (`ExactIntegrator::with_switch_states(false)`; model "full, products",
+//! its error columns against the full row up to where the chaotic motions part).
 //! Run `cargo bench --bench sites_scaling`.
 
 use std::collections::HashSet;
@@ -60,6 +63,7 @@ fn main() {
         })
         .collect();
     let with_full = std::env::var("VI_SS_FULL").map_or(true, |v| v != "0");
+    let products = std::env::var("VI_SS_PRODUCTS").is_ok_and(|v| v == "1");
     println!("| elements | sites | model | search | periods | switches / period | site sums / probe | states entered | tables built | eigendecompositions | set-up + run (s) | ms / period | us / switch | err tau | err v | switches agreeing |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases.split(',') {
@@ -69,6 +73,10 @@ fn main() {
             let t0 = Instant::now();
             let sys = site_rod(e, s, &extra);
             let full = with_full.then(|| row(&sys, (e, s, every), "full", periods, t0, None));
+            if products && with_full {
+                let (t0, label) = (Instant::now(), "full, products");
+                row(&sys, (e, s, every), label, periods, t0, full.as_deref());
+            }
             for &m in &modes {
                 let t0 = Instant::now();
                 let r = reduce(&sys, m, residuals).unwrap();
@@ -102,7 +110,8 @@ fn row(
     let eig0 = eigendecompositions_total();
     let mut integ = ExactIntegrator::new(sys, OMEGA)
         .unwrap()
-        .probe_every_site(every);
+        .probe_every_site(every)
+        .with_switch_states(label != "full, products");
     if let Some(mib) = std::env::var("VI_SS_TABLE_MIB")
         .ok()
         .and_then(|m| m.parse::<usize>().ok())
