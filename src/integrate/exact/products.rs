@@ -83,6 +83,15 @@ pub(super) struct Product {
     rb: usize,
 }
 
+/// An upper bound on [`Product::bytes`] for `2n = n2` and `sites` sites (every
+/// representative's eigenvector taken complex), known before the product is built, so that a
+/// product that would not fit under [`PRODUCTS_BYTES`] is not built only to be dropped.
+fn bytes_bound(n2: usize, sites: usize) -> usize {
+    8 * (n2 * n2 + 5 * n2 + 2 * sites * n2)
+        + std::mem::size_of::<usize>() * 2 * n2
+        + std::mem::size_of::<Product>()
+}
+
 impl Product {
     /// The bytes it holds.
     fn bytes(&self) -> usize {
@@ -172,6 +181,9 @@ struct Entry {
     uses: u32,
     last: u64,
     product: Option<Box<Product>>,
+    /// Its product could not be built (a real form not of `2n` numbers, a table that failed):
+    /// never tried again, so a failure costs one attempt, not one a switch.
+    unbuildable: bool,
 }
 
 /// The transitions seen and the products held (module docs).
@@ -362,12 +374,18 @@ impl ExactIntegrator {
         entry.uses = entry.uses.saturating_add(1);
         entry.last = clock;
         if entry.product.is_none() {
-            if entry.uses < ADMIT || self.products.held >= PRODUCTS_BYTES {
+            let room = PRODUCTS_BYTES.saturating_sub(self.products.held);
+            let unwanted = entry.uses < ADMIT || entry.unbuildable;
+            if unwanted || bytes_bound(2 * n, self.sys.sites.len()) > room {
                 return None;
             }
-            let pr = self.build_product(ti, to, face)?;
+            let Some(pr) = self.build_product(ti, to, face) else {
+                self.products.map.entry(key).or_default().unbuildable = true;
+                return None;
+            };
             let bytes = pr.bytes();
-            if self.products.held + bytes > PRODUCTS_BYTES {
+            if bytes > room {
+                // Not reached: `bytes_bound` bounds `bytes` (kept so the cap holds regardless).
                 return None;
             }
             self.products.held += bytes;
