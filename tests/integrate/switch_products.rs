@@ -170,3 +170,43 @@ fn a_step_of_zero_length_forms_a_switch_left_unformed() {
     let diff = (&st.y - &sf.y).amax() / scale;
     assert!(diff <= 1e-9, "{diff:e}");
 }
+
+/// The products' bound holds and is checked before a product is built: with room for one
+/// product (its bytes bound, `8 (2n)^2` and its vectors) exactly one is built over 300 periods
+/// (the first transition taken 64 times; every later one would not fit, and no transition is
+/// built twice), and with a bound of 0 none is, and the run is the full switches' to the bit.
+#[test]
+fn the_products_bound_is_checked_before_a_build() {
+    let sys = rod();
+    let n2 = 2 * sys.ndof();
+    let sites = sys.sites.len();
+    let run = |bytes: Option<usize>| {
+        let mut integ = ExactIntegrator::new(&sys, OMEGA).unwrap();
+        integ = match bytes {
+            Some(b) => integ.with_switch_states(false).with_products_bytes(b),
+            None => integ,
+        };
+        let mut st = State::at_rest(&sys);
+        let mut ev = Vec::new();
+        run_until(&mut integ, &mut st, Time::period_start(300), |e, _| {
+            ev.push((e.face, e.tau.to_bits(), e.v.to_bits()))
+        })
+        .unwrap();
+        (ev, integ.counters)
+    };
+    // One product's bytes at most: `8 (2n^2 + 5 (2n) + 2 sites (2n))` and its index vectors,
+    // with a margin below a second product's.
+    let one = 8 * (n2 * n2 + 5 * n2 + 2 * sites * n2) + 16 * n2 + 4096;
+    let (ev_one, c_one) = run(Some(one));
+    println!(
+        "room for one: {} built, {} switches by product",
+        c_one.products_built, c_one.product_switches
+    );
+    assert_eq!(c_one.products_built, 1);
+    assert!(c_one.product_switches > 0);
+    let (ev_none, c_none) = run(Some(0));
+    let (ev_full, _) = run(None);
+    assert_eq!((c_none.products_built, c_none.product_switches), (0, 0));
+    assert_eq!(ev_none, ev_full);
+    assert!(ev_one.len() > 1000, "{} switches", ev_one.len());
+}

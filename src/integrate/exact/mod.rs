@@ -87,8 +87,7 @@ pub use store::{
 
 type C64 = Complex<f64>;
 
-/// Default and smallest root tolerance: the round-off level of a site's sum, a few ulps of its
-/// largest term (`16 eps`).
+/// Default and smallest root tolerance: a site's sum's round-off, `16 eps` of its largest term.
 pub const ROOT_TOL_DEFAULT: f64 = 16.0 * f64::EPSILON;
 /// Largest root tolerance accepted by [`ExactIntegrator::with_root_tol`].
 pub const ROOT_TOL_MAX: f64 = 1e-2;
@@ -545,6 +544,8 @@ impl ExactIntegrator {
     fn start_piece(&mut self, ti: usize, state: &State) {
         self.counters.pieces += 1;
         self.counters.engaged_pieces += u64::from(!state.faces.is_free());
+        // A switch by its transition product left `z` in place and `y` unformed (`products`).
+        let pending = self.take_pending(state);
         let tab = &self.tables[ti];
         if let (Some(sl), Some(terms)) = (self.signal.as_mut(), tab.signal.as_ref()) {
             sl.start(terms, state.time, self.t_period, &tab.y_const);
@@ -556,8 +557,7 @@ impl ExactIntegrator {
         let e = &tab.eigen;
         // Every site is probed at the piece's first probe.
         self.until.fill(f64::NEG_INFINITY);
-        // A switch by its transition product left `z` in place and `y` unformed (`products`).
-        if self.pending.take() != Some((state.time, state.faces)) || !state.y[0].is_nan() {
+        if !pending {
             self.r.copy_from(&state.y);
             self.r -= &self.yp;
             // z = V^-1 r for all terms at once, each sum in index order (`panel::modal_start`).

@@ -23,7 +23,8 @@
 //!
 //! A product costs `O((2n)^3)` and its bytes (`8 (2n)^2`, 840 kB at 80 elements) to keep, so
 //! it is built only for a transition taken [`ADMIT`] times, and the products held are bounded
-//! by [`PRODUCTS_BYTES`] (a fixed figure; a product not used for [`RETIRE_AFTER`] switches out).
+//! by [`PRODUCTS_BYTES`] (a fixed figure, [`ExactIntegrator::with_products_bytes`] for another;
+//! a product not used for [`RETIRE_AFTER`] switches out).
 
 use super::super::{Event, EventKind, IntegrateError, State};
 use super::{ExactIntegrator, Forced, StateTable, C64};
@@ -187,13 +188,27 @@ struct Entry {
 }
 
 /// The transitions seen and the products held (module docs).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(super) struct Products {
     map: HashMap<(FaceSet, usize), Entry>,
     held: usize,
+    /// The bytes `held` may reach ([`PRODUCTS_BYTES`] unless set otherwise).
+    cap: usize,
     clock: u64,
     /// The columns a switch keeps ([`kept_columns`]; scratch).
     kept: Vec<usize>,
+}
+
+impl Default for Products {
+    fn default() -> Products {
+        Products {
+            map: HashMap::new(),
+            held: 0,
+            cap: PRODUCTS_BYTES,
+            clock: 0,
+            kept: Vec::new(),
+        }
+    }
 }
 
 impl Products {
@@ -308,6 +323,26 @@ impl ExactIntegrator {
         self
     }
 
+    /// Bound the bytes of transition products held to `bytes` (default [`PRODUCTS_BYTES`]; 0
+    /// takes every switch in full). A product whose bytes would not fit is not built; which
+    /// switches take a product, and so an output's last bits, depends on this bound.
+    pub fn with_products_bytes(mut self, bytes: usize) -> ExactIntegrator {
+        self.products.cap = bytes;
+        self
+    }
+
+    /// Whether `state` is the one a switch by product left unformed (its `z` in place).
+    fn is_pending(&self, state: &State) -> bool {
+        self.pending == Some((state.time, state.faces)) && state.y[0].is_nan()
+    }
+
+    /// [`Self::is_pending`], the record cleared (a piece starts from `state`).
+    pub(super) fn take_pending(&mut self, state: &State) -> bool {
+        let pending = self.is_pending(state);
+        self.pending = None;
+        pending
+    }
+
     /// The product of the switch of `face` from the state of table `ti` to `to`, the table of
     /// `to` taken from the index or built aside (the same bits, `super::store`), so that the
     /// products do not depend on the tables the bound holds.
@@ -329,7 +364,7 @@ impl ExactIntegrator {
     /// Form the state a switch by product left unformed (its `z` in place), when a step of
     /// zero length would otherwise return it so: a switch found at the very end of a step.
     pub(super) fn form_pending(&mut self, state: &mut State) -> Result<(), IntegrateError> {
-        if self.pending != Some((state.time, state.faces)) || !state.y[0].is_nan() {
+        if !self.is_pending(state) {
             return Ok(());
         }
         let ti = self.table_index(state.faces)?;
@@ -374,22 +409,24 @@ impl ExactIntegrator {
         entry.uses = entry.uses.saturating_add(1);
         entry.last = clock;
         if entry.product.is_none() {
-            let room = PRODUCTS_BYTES.saturating_sub(self.products.held);
+            let room = self.products.cap.saturating_sub(self.products.held);
             let unwanted = entry.uses < ADMIT || entry.unbuildable;
             if unwanted || bytes_bound(2 * n, self.sys.sites.len()) > room {
                 return None;
             }
+            self.counters.products_built += 1;
             let Some(pr) = self.build_product(ti, to, face) else {
                 self.products.map.entry(key).or_default().unbuildable = true;
                 return None;
             };
             let bytes = pr.bytes();
             if bytes > room {
-                // Not reached: `bytes_bound` bounds `bytes` (kept so the cap holds regardless).
+                // Not reached: `bytes_bound` bounds `bytes` (kept so the cap holds regardless,
+                // and the transition not built again).
+                self.products.map.entry(key).or_default().unbuildable = true;
                 return None;
             }
             self.products.held += bytes;
-            self.counters.products_built += 1;
             if let Some(e) = self.products.map.get_mut(&key) {
                 e.product = Some(Box::new(pr));
             }

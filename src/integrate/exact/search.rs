@@ -545,7 +545,8 @@ pub struct SearchCounters {
     /// Switches taken by a transition product without forming the state
     /// ([`ExactIntegrator::with_switch_states`], `products`).
     pub product_switches: u64,
-    /// Transition products built (each `O((2n)^3)`).
+    /// Transition products built (each `O((2n)^3)`), those that failed or did not fit under the
+    /// bound after all included: a transition is built at most once while it is not retired.
     pub products_built: u64,
 }
 
