@@ -134,6 +134,34 @@ impl Panel {
         C64::new(self.data[re], im.map_or(0.0, |im| self.data[im]))
     }
 
+    /// `f(col, row, entry)` for every entry, in the order they are stored (one pass over the
+    /// numbers, not [`Panel::get`]'s index per entry; a real chunk's imaginary parts `+0.0`).
+    pub(crate) fn for_each(&self, mut f: impl FnMut(usize, usize, C64)) {
+        let len4 = self.len.div_ceil(G) * G;
+        let (nq, full) = (len4 / G, self.cols / G * G);
+        for b in 0..full / G {
+            for q in 0..nq {
+                let (re, im) = self.chunk(b * nq + q);
+                for e in 0..G * G {
+                    let row = q * G + e % G;
+                    if row < self.len {
+                        f(b * G + e / G, row, C64::new(re[e], im[e]));
+                    }
+                }
+            }
+        }
+        for c in full..self.cols {
+            let col = &self.data[self.tail + (c - full) * len4 * 2..][..len4 * 2];
+            for (q, chunk) in col.chunks_exact(2 * G).enumerate() {
+                for j in 0..G {
+                    if q * G + j < self.len {
+                        f(c, q * G + j, C64::new(chunk[j], chunk[G + j]));
+                    }
+                }
+            }
+        }
+    }
+
     /// The numbers held (padding included).
     pub(crate) fn len(&self) -> usize {
         self.data.len()
@@ -398,6 +426,20 @@ mod tests {
             for (vreal, vtreal) in [(complex, complex), (real_cols, real_rows)] {
                 products_match((cols, len), vreal, vtreal);
             }
+        }
+        // `for_each` visits every entry once, with `get`'s bits.
+        for (cols, len) in [(5, 3), (8, 8), (66, 131)] {
+            let v = Panel::from_fn(cols, len, |c, i| value_real(c, i, 1, |c, _| c % 3 == 0));
+            let mut seen = vec![0u8; cols * len];
+            v.for_each(|c, i, z| {
+                seen[c * len + i] += 1;
+                let g = v.get(c, i);
+                assert_eq!(
+                    (z.re.to_bits(), z.im.to_bits()),
+                    (g.re.to_bits(), g.im.to_bits())
+                );
+            });
+            assert!(seen.iter().all(|&n| n == 1), "{cols} x {len}");
         }
         // The real chunks are held by half the numbers.
         let all = Panel::from_fn(66, 132, |c, i| value(c, i, 1));

@@ -102,12 +102,18 @@ impl Product {
     }
 }
 
-/// The representatives of `t` whose eigenvector or row of `V^-1` has an imaginary part.
-fn complex_reps(t: &StateTable) -> Vec<usize> {
-    let n2 = t.y_const.len();
-    (0..t.lambda.len())
-        .filter(|&k| (0..n2).any(|i| t.vcol(i, k).im != 0.0 || t.vinv(k, i).im != 0.0))
-        .collect()
+/// The representatives of `t` whose eigenvector or row of `V^-1` has an imaginary part, and
+/// per representative its place among them (one pass over each table's numbers).
+fn complex_reps(t: &StateTable) -> (Vec<usize>, Vec<Option<usize>>) {
+    let mut complex = vec![false; t.lambda.len()];
+    t.eigen.vcols.for_each(|k, _, v| complex[k] |= v.im != 0.0);
+    t.eigen.vinv_t.for_each(|_, k, v| complex[k] |= v.im != 0.0);
+    let reps: Vec<usize> = (0..complex.len()).filter(|&k| complex[k]).collect();
+    let mut place = vec![None; complex.len()];
+    for (q, &k) in reps.iter().enumerate() {
+        place[k] = Some(q);
+    }
+    (reps, place)
 }
 
 /// The product of the switch from `a` to `b` of the face at dof `dof` (`n` dofs, the sites'
@@ -121,27 +127,27 @@ fn build(
     site_dofs: &[usize],
 ) -> Option<Product> {
     let n2 = 2 * n;
-    let (im_a, im_b) = (complex_reps(a), complex_reps(b));
+    let ((im_a, place_a), (im_b, place_b)) = (complex_reps(a), complex_reps(b));
     let (ra, rb) = (a.lambda.len(), b.lambda.len());
     if ra + im_a.len() != n2 || rb + im_b.len() != n2 {
         return None;
     }
     // V_A in real form: column k the real part of eigenvector k, column ra + q minus the
     // imaginary part of eigenvector im_a[q] (`Re(V t) = Re V Re t - Im V Im t`).
-    let va = DMatrix::from_fn(n2, n2, |i, c| {
-        if c < ra {
-            a.vcol(i, c).re
-        } else {
-            -a.vcol(i, im_a[c - ra]).im
+    let mut va = DMatrix::zeros(n2, n2);
+    a.eigen.vcols.for_each(|k, i, v| {
+        va[(i, k)] = v.re;
+        if let Some(q) = place_a[k] {
+            va[(i, ra + q)] = -v.im;
         }
     });
     // V_B^-1 in real form: row k the real part of row k, row rb + q the imaginary part of row
     // im_b[q] (`z = V^-1 b` for a real `b`).
-    let wb = DMatrix::from_fn(n2, n2, |c, i| {
-        if c < rb {
-            b.vinv(c, i).re
-        } else {
-            b.vinv(im_b[c - rb], i).im
+    let mut wb = DMatrix::zeros(n2, n2);
+    b.eigen.vinv_t.for_each(|i, k, v| {
+        wb[(k, i)] = v.re;
+        if let Some(q) = place_b[k] {
+            wb[(rb + q, i)] = v.im;
         }
     });
     let p = &wb * &va;
