@@ -530,3 +530,66 @@ impl ExactIntegrator {
         Some(self.events[0])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A product of `2n = n2` with no complex representative, for the bookkeeping alone.
+    fn product(n2: usize) -> Box<Product> {
+        Box::new(Product {
+            p: DMatrix::zeros(n2, n2),
+            c_const: vec![0.0; n2],
+            c_cos: vec![0.0; n2],
+            c_sin: vec![0.0; n2],
+            pin: vec![0.0; n2],
+            site_rows: vec![0.0; 2 * n2],
+            col_norm: vec![0.0; n2],
+            im_a: Vec::new(),
+            im_b: Vec::new(),
+            rb: n2,
+        })
+    }
+
+    /// Every [`RETIRE_AFTER`] ticks the products not used in the last `RETIRE_AFTER` are dropped,
+    /// their bytes returned and their transitions counted again from zero; a product used since
+    /// is kept, and a transition that could not be built stays so.
+    #[test]
+    fn retire_drops_the_products_unused_for_a_window() {
+        let mut pr = Products::default();
+        let (old, recent, failed) = ((FaceSet(1), 0), (FaceSet(2), 1), (FaceSet(3), 2));
+        for (key, last, built) in [
+            (old, 5, true),
+            (recent, RETIRE_AFTER + 7, true),
+            (failed, 1, false),
+        ] {
+            let product = built.then(|| product(8));
+            pr.held += product.as_ref().map_or(0, |p| p.bytes());
+            let entry = Entry {
+                uses: 99,
+                last,
+                product,
+                unbuildable: !built,
+            };
+            pr.map.insert(key, entry);
+        }
+        assert!(product(8).bytes() <= bytes_bound(8, 1));
+        let one = product(8).bytes();
+        assert_eq!(pr.held, 2 * one);
+        // Not at a multiple of RETIRE_AFTER: nothing happens.
+        pr.clock = 2 * RETIRE_AFTER - 1;
+        pr.retire();
+        assert_eq!(pr.held, 2 * one);
+        pr.clock = 2 * RETIRE_AFTER;
+        pr.retire();
+        assert_eq!(pr.held, one, "the old product's bytes returned");
+        let e = &pr.map[&old];
+        assert!(e.product.is_none() && e.uses == 0);
+        let e = &pr.map[&recent];
+        assert!(e.product.is_some() && e.uses == 99);
+        assert!(
+            pr.map[&failed].unbuildable,
+            "a failed build is not tried again"
+        );
+    }
+}
