@@ -65,7 +65,7 @@ use super::{check_omega, Event, EventKind, IntegrateError, Integrator, State, St
 use crate::model::{FaceId, FaceSet, FirstOrderBase, ModelError, Side, Site, System};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::AtomicU64;
 
 use super::lanes::{Lanes, L};
 use super::signal::{Signal, SignalLoad, SignalTerms};
@@ -77,6 +77,7 @@ use super::terms::{ActiveTerms, SharedLanes};
 
 mod products;
 mod search;
+mod stm;
 mod store;
 pub use products::PRODUCTS_BYTES;
 pub use search::SearchCounters;
@@ -515,28 +516,6 @@ impl ExactIntegrator {
         let sig = &sl.signal;
         let k = sig.interval_of(state.time, self.t_period);
         (k + 1 < sig.samples().len()).then(|| sig.time_of(k + 1, self.t_period))
-    }
-
-    /// Multiply the accumulated STM by the piece's `Phi(s) = Re(V e^{Lambda s} V^-1)`.
-    fn accumulate_stm(&mut self, ti: usize, s: f64) {
-        let Some(acc) = self.stm.as_mut() else { return };
-        self.counters.stm_products += 1;
-        STM_PRODUCTS_TOTAL.fetch_add(1, Ordering::Relaxed);
-        let tab = &self.tables[ti];
-        let n2 = acc.nrows();
-        self.stm_piece.fill(0.0);
-        self.lanes.modal(&tab.lambda, s);
-        for k in 0..tab.lambda.len() {
-            let e = self.lanes.term(k) * tab.weight()[k];
-            for j in 0..n2 {
-                let rj = tab.vinv(k, j) * e;
-                for i in 0..n2 {
-                    self.stm_piece[(i, j)] += (tab.vcol(i, k) * rj).re;
-                }
-            }
-        }
-        self.stm_piece.mul_to(acc, &mut self.stm_tmp);
-        std::mem::swap(acc, &mut self.stm_tmp);
     }
 
     /// Start a piece at `state` (table `ti`): modal coordinates `z = V^-1 (y - y_p)`, and per
