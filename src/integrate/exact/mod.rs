@@ -176,6 +176,8 @@ pub struct ExactIntegrator {
     stm_spare: Option<DMatrix<f64>>,
     stm_piece: DMatrix<f64>,
     stm_tmp: DMatrix<f64>,
+    /// A piece STM's terms `e^{lambda_k s} weight_k` (scratch, `stm`).
+    stm_terms: Vec<C64>,
     /// Per face slot: `c_f M^-1 e_d` (n), the velocity rows of the saltation matrix's rank-one
     /// term, for a face with a dashpot; `None` for an elastic face (no jump).
     saltation: Vec<Option<DVector<f64>>>,
@@ -288,6 +290,7 @@ impl ExactIntegrator {
             stm_spare: None,
             stm_piece: DMatrix::zeros(2 * n, 2 * n),
             stm_tmp: DMatrix::zeros(2 * n, 2 * n),
+            stm_terms: Vec::new(),
             saltation,
             b_sin,
             root_tol: ROOT_TOL_DEFAULT,

@@ -80,13 +80,14 @@ impl ExactIntegrator {
         let tab = &self.tables[ti];
         self.lanes.modal(&tab.lambda, s);
         let lanes = &self.lanes;
-        let terms: Vec<C64> = (0..tab.lambda.len())
-            .map(|k| lanes.term(k) * tab.weight()[k])
-            .collect();
+        let terms = &mut self.stm_terms;
+        terms.clear();
+        terms.extend((0..tab.lambda.len()).map(|k| lanes.term(k) * tab.weight()[k]));
         if acc.nrows() >= DENSE_DIM {
-            piece_stm_dense(tab, &terms, &mut self.stm_piece);
+            // Its matrices are allocated a call (`O((2n) r)`, next to its `O((2n)^2 r)` products).
+            piece_stm_dense(tab, terms, &mut self.stm_piece);
         } else {
-            piece_stm_loop(tab, &terms, &mut self.stm_piece);
+            piece_stm_loop(tab, terms, &mut self.stm_piece);
         }
         self.stm_piece.mul_to(acc, &mut self.stm_tmp);
         std::mem::swap(acc, &mut self.stm_tmp);
