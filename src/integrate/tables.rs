@@ -97,6 +97,25 @@ impl StateTable {
         let e = &self.eigen;
         e.vinv_t.get(i, k)
     }
+
+    /// The representatives whose eigenvector or row of `V^-1` has an imaginary part, and per
+    /// representative its place among them (one pass over each panel): the imaginary halves of
+    /// the real forms of `V` and `V^-1`.
+    pub(crate) fn complex_reps(&self) -> (Vec<usize>, Vec<Option<usize>>) {
+        let mut complex = vec![false; self.lambda.len()];
+        self.eigen
+            .vcols
+            .for_each(|k, _, v| complex[k] |= v.im != 0.0);
+        self.eigen
+            .vinv_t
+            .for_each(|_, k, v| complex[k] |= v.im != 0.0);
+        let reps: Vec<usize> = (0..complex.len()).filter(|&k| complex[k]).collect();
+        let mut place = vec![None; complex.len()];
+        for (q, &k) in reps.iter().enumerate() {
+            place[k] = Some(q);
+        }
+        (reps, place)
+    }
 }
 
 /// Upper bound on the bytes `eigen_of`'s cache holds, decompositions and their keys (`A_s`)

@@ -102,20 +102,6 @@ impl Product {
     }
 }
 
-/// The representatives of `t` whose eigenvector or row of `V^-1` has an imaginary part, and
-/// per representative its place among them (one pass over each table's numbers).
-fn complex_reps(t: &StateTable) -> (Vec<usize>, Vec<Option<usize>>) {
-    let mut complex = vec![false; t.lambda.len()];
-    t.eigen.vcols.for_each(|k, _, v| complex[k] |= v.im != 0.0);
-    t.eigen.vinv_t.for_each(|_, k, v| complex[k] |= v.im != 0.0);
-    let reps: Vec<usize> = (0..complex.len()).filter(|&k| complex[k]).collect();
-    let mut place = vec![None; complex.len()];
-    for (q, &k) in reps.iter().enumerate() {
-        place[k] = Some(q);
-    }
-    (reps, place)
-}
-
 /// The product of the switch from `a` to `b` of the face at dof `dof` (`n` dofs, the sites'
 /// dofs `site_dofs`); `None` when a real form is not `2n` numbers (an eigenvector basis the
 /// real form does not hold).
@@ -127,7 +113,7 @@ fn build(
     site_dofs: &[usize],
 ) -> Option<Product> {
     let n2 = 2 * n;
-    let ((im_a, place_a), (im_b, place_b)) = (complex_reps(a), complex_reps(b));
+    let ((im_a, place_a), (im_b, place_b)) = (a.complex_reps(), b.complex_reps());
     let (ra, rb) = (a.lambda.len(), b.lambda.len());
     if ra + im_a.len() != n2 || rb + im_b.len() != n2 {
         return None;

@@ -37,21 +37,8 @@ fn piece_stm_loop(tab: &StateTable, terms: &[C64], out: &mut DMatrix<f64>) {
 /// [`piece_stm_loop`] by dense products (module docs).
 fn piece_stm_dense(tab: &StateTable, terms: &[C64], out: &mut DMatrix<f64>) {
     let (n2, r) = (out.nrows(), terms.len());
-    let mut complex = vec![false; r];
-    tab.eigen
-        .vcols
-        .for_each(|k, _, v| complex[k] |= v.im != 0.0);
-    tab.eigen
-        .vinv_t
-        .for_each(|_, k, v| complex[k] |= v.im != 0.0);
-    let mut place = vec![None; r];
-    let mut nc = 0;
-    for (k, &c) in complex.iter().enumerate() {
-        if c {
-            place[k] = Some(nc);
-            nc += 1;
-        }
-    }
+    let (reps, place) = tab.complex_reps();
+    let nc = reps.len();
     let (mut v_re, mut v_im) = (DMatrix::zeros(n2, r), DMatrix::zeros(n2, nc));
     tab.eigen.vcols.for_each(|k, i, v| {
         v_re[(i, k)] = v.re;
