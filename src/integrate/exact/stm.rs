@@ -15,9 +15,9 @@ use nalgebra::DMatrix;
 use std::sync::atomic::Ordering;
 
 /// Smallest first-order dimension `2n` whose piece STM is formed by dense products: below it
-/// (the paper's rod, `2n = 20`; every beam up to 31 elements with one site) the term loop
-/// stays, bit for bit. The 80-element rod's `2n = 324` took ~0.2 s a piece by the loop
-/// (`perf`: 88 % of an `orbit`, docs/performance.md).
+/// (the paper's rod, `2n = 20`; every beam of up to 30 elements, `2n = 4 (elements + 1)`) the
+/// term loop stays, bit for bit. The 80-element rod's `2n = 324` spent 88 % of an `orbit` in
+/// the loop (`perf`, docs/performance.md).
 pub(super) const DENSE_DIM: usize = 128;
 
 /// `Phi = Re(V D V^-1)` of table `tab` with `d_k = terms[k]` into `out` by the term loop.
